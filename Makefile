@@ -1,0 +1,53 @@
+# vkrender: `make render` and `make test` set up everything they need on a fresh Debian 12
+# machine (apt packages as root, a venv, SPIR-V), then render / test.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools vulkan-validationlayers
+GLSLANG := glslangValidator
+GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
+
+STAGES := $(wildcard glsl/*.vert glsl/*.frag glsl/*.geom glsl/*.comp)
+SPIRV := $(patsubst glsl/%,spirv/%.spv,$(STAGES))
+
+.PHONY: all render test bench gallery shaders system-deps venv clean
+all: render
+
+system-deps: .make/system-deps
+.make/system-deps:
+	@bash tools/install-system-deps.sh $(APT_PACKAGES)
+	@mkdir -p .make && touch $@
+
+venv: $(VENV)/.installed
+$(VENV)/.installed: pyproject.toml | .make/system-deps
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV) || { \
+	  echo "error: '$(PYTHON) -m venv' failed; install the Debian package python3-venv" >&2; exit 1; }
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	@touch $@
+
+shaders: $(SPIRV)
+spirv/%.spv: glsl/% | .make/system-deps
+	@mkdir -p spirv
+	@$(GLSLANG) $(GLSL_FLAGS) --depfile spirv/$*.d -o $@ $< > spirv/$*.log 2>&1 \
+	  || { grep -E "ERROR|error" spirv/$*.log >&2; rm -f $@; exit 1; }
+	@rm -f spirv/$*.log
+	@echo "glslang $< -> $@"
+
+-include $(wildcard spirv/*.d)
+
+render: venv shaders
+	$(PY) -m vkrender render --out out/render.png
+
+test: venv shaders
+	$(PY) -m pytest tests -q
+
+bench: venv shaders
+	$(PY) -m vkrender.bench
+
+gallery: venv shaders
+	$(PY) -m vkrender gallery --out out/gallery
+
+clean:
+	rm -rf spirv/*.spv spirv/*.d out .make

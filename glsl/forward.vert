@@ -1,0 +1,29 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Forward pass, vertex stage: world position and normal (normal matrix, renormalised);
+// in Gouraud mode also the lighting of the vertex (SPEC §4).
+#include "lib/shading.glsl"
+
+layout(constant_id = 0) const int SHADING = SHADING_PHONG;
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+
+#define VKR_IO out
+#define VKR_SUFFIX
+#include "forward_io.glsl"
+
+void main() {
+    Instance inst = instances[gl_InstanceIndex];
+    vec4 world = inst.model * vec4(in_position, 1.0);
+    vec3 n = normalize(mat3(inst.normal_matrix) * in_normal);
+    io_world = world.xyz;
+    io_normal = n;
+    io_instance = gl_InstanceIndex;
+    io_flat = vec3(0.0);
+    io_gouraud = SHADING == SHADING_GOURAUD
+        ? shade(world.xyz, n, normalize(frame.eye.xyz - world.xyz), inst.material)
+        : vec3(0.0);
+    gl_Position = frame.view_proj * world;
+}

@@ -1,0 +1,35 @@
+// The scene as the passes see it: per-frame constants, instances and lights.
+// Binding numbers are written here only; the Python side reads them from the SPIR-V.
+#ifndef VKR_SCENE_GLSL
+#define VKR_SCENE_GLSL
+
+#include "lights.glsl"
+
+struct Material {
+    vec4 albedo;         // rgb k_d (linear), a unused
+    vec4 f0_shininess;   // rgb F0 (linear), w = Blinn-Phong shininess s
+    vec4 params;         // x roughness, y metallic, z model id, w unused
+};
+
+struct Instance {
+    mat4 model;          // object → world
+    mat4 normal_matrix;  // (M^T)^-1 of the model's upper 3×3, in a mat4 for alignment
+    Material material;
+};
+
+layout(set = 0, binding = 0, std140) uniform FrameBlock {
+    mat4 view_proj;
+    vec4 eye;            // xyz camera position (world)
+    vec4 ambient;        // rgb ambient level: ambient term = k_d * ambient
+    uvec4 counts;        // x = number of lights
+} frame;
+
+layout(set = 0, binding = 1, std430) readonly buffer InstanceBlock {
+    Instance instances[];
+};
+
+layout(set = 0, binding = 2, std430) readonly buffer LightBlock {
+    Light lights[];
+};
+
+#endif

@@ -1,0 +1,31 @@
+"""vkrender: a small, tested, headless Vulkan renderer for Mesa lavapipe.
+
+The scene side (`vkrender.scene`, `vkrender.color`) is pure numpy; `Renderer` (imported on
+first use, since it loads the Vulkan loader) renders to numpy arrays.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .color import linear_to_srgb, srgb_to_linear
+from .errors import FormatError, NoDeviceError, SceneError, ShaderError, ValidationError, VkRenderError
+from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
+from .scene.lights import DirectionalLight, PointLight, SpotLight
+from .scene.materials import F0_PRESETS, Material
+from .scene.scene import Instance, Scene, default_scene
+
+if TYPE_CHECKING:
+    from .frame import Frame
+    from .renderer import PreparedFrame, Renderer
+
+__version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> object:
+    if name in ("Renderer", "PreparedFrame"):
+        from . import renderer
+        return getattr(renderer, name)
+    if name == "Frame":
+        from .frame import Frame
+        return Frame
+    raise AttributeError(f"module 'vkrender' has no attribute {name!r}")

@@ -1,0 +1,29 @@
+"""The errors vkrender raises: each names the input and the problem, so a user can act on it."""
+from __future__ import annotations
+
+
+class VkRenderError(Exception):
+    """Base class of every error vkrender raises on purpose."""
+
+
+class NoDeviceError(VkRenderError):
+    """No usable Vulkan loader or device; the message says which Debian package to install."""
+
+
+class ShaderError(VkRenderError):
+    """A GLSL source failed to compile, or its SPIR-V is missing or stale.
+
+    The message carries glslang's own ``file:line: message`` lines.
+    """
+
+
+class FormatError(VkRenderError):
+    """An image format is not supported for the requested use on this device."""
+
+
+class ValidationError(VkRenderError):
+    """The Khronos validation layer reported a message while strict validation was on."""
+
+
+class SceneError(VkRenderError):
+    """A scene description (file or object) is invalid; the message names the field."""

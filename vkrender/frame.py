@@ -1,0 +1,66 @@
+"""A rendered frame as numpy arrays, and writing it to PNG."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass
+class Frame:
+    """What one render produced.
+
+    ``color``: H×W×C display image in the output format's numpy type (uint8 sRGB for the
+    default ``rgba8``); ``linear``: H×W×4 float32 linear radiance before clamping;
+    ``depth``: H×W float32 depth in [0,1] (Vulkan convention, 1 = far plane / background);
+    ``gpu_ms``: GPU time per pass from timestamp queries.
+    """
+
+    color: np.ndarray
+    linear: np.ndarray | None = None
+    depth: np.ndarray | None = None
+    gbuffer: dict[str, np.ndarray] = field(default_factory=dict)
+    gpu_ms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def width(self) -> int:
+        return int(self.color.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.color.shape[0])
+
+    def save_png(self, path: str | Path) -> Path:
+        """Write ``color`` as an 8-bit RGBA PNG (creating parent folders)."""
+        return save_png(self.color, path)
+
+
+def to_rgba8(image: np.ndarray) -> np.ndarray:
+    """An image of any supported output layout as 8-bit RGBA, for PNG and viewing."""
+    img = np.asarray(image)
+    if img.ndim == 2:
+        img = img[:, :, None]
+    if img.dtype == np.uint8 and img.shape[2] == 4:
+        return img
+    if img.dtype == np.uint8:
+        channels = [img[:, :, min(i, img.shape[2] - 1)] for i in range(3)]
+        return np.dstack(channels + [np.full(img.shape[:2], 255, np.uint8)])
+    if img.dtype == np.uint16 and img.shape[2] == 4:
+        return ((img.astype(np.uint32) * 255 + 32767) // 65535).astype(np.uint8)
+    if img.dtype.kind == "f":
+        rgb = np.clip(np.nan_to_num(img[:, :, :3].astype(np.float64)), 0, 1)
+        out = np.dstack([rgb[:, :, min(i, rgb.shape[2] - 1)] for i in range(3)])
+        return np.dstack([np.floor(out * 255 + 0.5).astype(np.uint8),
+                          np.full(img.shape[:2], 255, np.uint8)])
+    raise ValueError(f"cannot convert an image of dtype {img.dtype} and shape {img.shape} "
+                     "to RGBA8")
+
+
+def save_png(image: np.ndarray, path: str | Path) -> Path:
+    from PIL import Image as PILImage
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    PILImage.fromarray(to_rgba8(image), "RGBA").save(path)
+    return path

@@ -1,0 +1,1 @@
+"""Thin Vulkan wrappers with explicit ownership; no rendering knowledge."""

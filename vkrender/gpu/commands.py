@@ -1,0 +1,134 @@
+"""Command buffers, fences and barriers.
+
+A `CommandBuffer` is recorded once and may be submitted many times (``submit``); `one_shot`
+records, submits and waits in a ``with`` block for uploads and set-up work.
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterator
+
+from ._vk import vk
+from .device import Device
+
+_FENCE_TIMEOUT_NS = 120 * 10**9
+
+
+class CommandBuffer:
+    """A primary command buffer with its own fence; record with ``begin``/``end``."""
+
+    def __init__(self, device: Device) -> None:
+        self.device = device
+        self.handle = vk.vkAllocateCommandBuffers(device.device, vk.VkCommandBufferAllocateInfo(
+            commandPool=device.command_pool, level=vk.VK_COMMAND_BUFFER_LEVEL_PRIMARY,
+            commandBufferCount=1))[0]
+        self.fence = vk.vkCreateFence(device.device, vk.VkFenceCreateInfo(), None)
+        self._submit_info = vk.VkSubmitInfo(commandBufferCount=1,
+                                            pCommandBuffers=[self.handle])
+        self._pending = False
+
+    def begin(self, one_time: bool = False) -> object:
+        """Start recording (resets the buffer); returns the raw handle for vkCmd* calls."""
+        self.wait()
+        vk.vkResetCommandBuffer(self.handle, 0)
+        flags = vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT if one_time else 0
+        vk.vkBeginCommandBuffer(self.handle, vk.VkCommandBufferBeginInfo(flags=flags))
+        return self.handle
+
+    def end(self) -> None:
+        vk.vkEndCommandBuffer(self.handle)
+
+    def submit(self) -> None:
+        """Queue the recorded commands; call ``wait`` before reading results."""
+        self.wait()
+        vk.vkResetFences(self.device.device, 1, [self.fence])
+        vk.vkQueueSubmit(self.device.queue, 1, [self._submit_info], self.fence)
+        self._pending = True
+
+    def wait(self) -> None:
+        if self._pending:
+            vk.vkWaitForFences(self.device.device, 1, [self.fence], vk.VK_TRUE,
+                               _FENCE_TIMEOUT_NS)
+            self._pending = False
+
+    def run(self) -> None:
+        """Submit and wait."""
+        self.submit()
+        self.wait()
+
+    def close(self) -> None:
+        if self.fence is None:
+            return
+        self.wait()
+        dev = self.device.device
+        vk.vkDestroyFence(dev, self.fence, None)
+        vk.vkFreeCommandBuffers(dev, self.device.command_pool, 1, [self.handle])
+        self.fence = None
+
+    def __enter__(self) -> "CommandBuffer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+@contextmanager
+def one_shot(device: Device) -> Iterator[object]:
+    """Record commands in the block; they are submitted and waited for on exit."""
+    with CommandBuffer(device) as cb:
+        cmd = cb.begin(one_time=True)
+        yield cmd
+        cb.end()
+        cb.run()
+
+
+def image_barrier(cmd: object, image: object, subresource_range: object,
+                  old_layout: int, new_layout: int,
+                  src_stage: int, src_access: int, dst_stage: int, dst_access: int) -> None:
+    """One image memory barrier with a layout transition."""
+    barrier = vk.VkImageMemoryBarrier(
+        srcAccessMask=src_access, dstAccessMask=dst_access,
+        oldLayout=old_layout, newLayout=new_layout,
+        srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+        dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+        image=image, subresourceRange=subresource_range)
+    vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, None, 0, None, 1, [barrier])
+
+
+def memory_barrier(cmd: object, src_stage: int, src_access: int,
+                   dst_stage: int, dst_access: int) -> None:
+    """A global memory barrier (buffer writes made visible to later reads)."""
+    barrier = vk.VkMemoryBarrier(srcAccessMask=src_access, dstAccessMask=dst_access)
+    vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, [barrier], 0, None, 0, None)
+
+
+class TimestampQueries:
+    """A pool of GPU timestamps, for the time each pass of a frame takes."""
+
+    def __init__(self, device: Device, count: int) -> None:
+        self.device = device
+        self.count = count
+        self.pool = vk.vkCreateQueryPool(device.device, vk.VkQueryPoolCreateInfo(
+            queryType=vk.VK_QUERY_TYPE_TIMESTAMP, queryCount=count), None)
+        self.period_ns = device.info.timestamp_period_ns
+
+    def reset(self, cmd: object) -> None:
+        vk.vkCmdResetQueryPool(cmd, self.pool, 0, self.count)
+
+    def write(self, cmd: object, index: int, stage: int = vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
+              ) -> None:
+        vk.vkCmdWriteTimestamp(cmd, stage, self.pool, index)
+
+    def read_ms(self) -> list[float]:
+        """Every timestamp, in milliseconds since the first one."""
+        data = vk.ffi.new(f"uint64_t[{self.count}]")
+        vk.vkGetQueryPoolResults(self.device.device, self.pool, 0, self.count,
+                                 8 * self.count, data, 8,
+                                 vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT)
+        t0 = data[0]
+        return [(data[i] - t0) * self.period_ns * 1e-6 for i in range(self.count)]
+
+    def close(self) -> None:
+        if self.pool is not None:
+            vk.vkDestroyQueryPool(self.device.device, self.pool, None)
+            self.pool = None

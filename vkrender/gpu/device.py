@@ -1,0 +1,293 @@
+"""Vulkan instance, physical-device choice, queue and the validation messenger.
+
+`Device` owns the instance, the debug messenger, the logical device and one command pool;
+every other GPU object takes a `Device` and is destroyed before it.
+
+Environment:
+- ``VKRENDER_DEVICE``: index or case-insensitive substring of the device name to use
+  (default: the first CPU device, i.e. lavapipe, else the first device).
+- ``VKRENDER_VALIDATION``: ``1`` turns on the Khronos validation layer with synchronisation
+  validation; ``0`` (default) leaves it off.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Callable
+
+from ..errors import NoDeviceError, ValidationError
+from ._vk import API_VERSION, ffi, vk
+
+VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
+_SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT
+
+# The bindings hold one process-wide debug callback; it forwards to every live Device
+# and to PROCESS_LOG, which the test-suite checks after every test.
+_SINKS: list[Callable[[int, str], None]] = []
+
+
+def _debug_callback(severity: int, types: int, data: object, user: object) -> int:
+    text = ffi.string(data.pMessage).decode("utf-8", errors="replace")
+    PROCESS_LOG.messages.append(text)
+    for sink in list(_SINKS):
+        sink(severity, text)
+    return 0
+
+
+@dataclass(frozen=True)
+class DeviceInfo:
+    """What the chosen physical device is, for reports and benchmarks."""
+
+    name: str
+    driver_name: str
+    driver_info: str
+    api_version: str
+    device_type: str
+    timestamp_period_ns: float
+
+
+@dataclass
+class ValidationLog:
+    """Messages the validation layer printed; tests fail on any."""
+
+    messages: list[str] = field(default_factory=list)
+
+    def take(self) -> list[str]:
+        out, self.messages = self.messages, []
+        return out
+
+
+PROCESS_LOG = ValidationLog()
+
+
+def _env_validation() -> bool:
+    return os.environ.get("VKRENDER_VALIDATION", "0").strip() not in ("", "0", "false", "no")
+
+
+_DEVICE_TYPES = {
+    vk.VK_PHYSICAL_DEVICE_TYPE_OTHER: "other",
+    vk.VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: "integrated-gpu",
+    vk.VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: "discrete-gpu",
+    vk.VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: "virtual-gpu",
+    vk.VK_PHYSICAL_DEVICE_TYPE_CPU: "cpu",
+}
+
+
+class Device:
+    """Instance + logical device + graphics/compute queue, closed in reverse order.
+
+    ``select`` picks the physical device (see module doc); ``validation`` overrides
+    ``VKRENDER_VALIDATION``.
+    """
+
+    def __init__(self, select: str | int | None = None, validation: bool | None = None) -> None:
+        self.validation = _env_validation() if validation is None else validation
+        self.log = ValidationLog()
+        self._messenger = None
+        self._destroy_messenger = None
+        self.device = None
+        self.command_pool = None
+        self.instance = self._create_instance()
+        try:
+            self.physical_device = self._choose(select)
+            self._create_device()
+        except BaseException:
+            self.close()
+            raise
+
+    # -- creation -------------------------------------------------------------------------
+    def _create_instance(self) -> object:
+        layers: list[str] = []
+        extensions: list[str] = []
+        next_chain = None
+        if self.validation:
+            available = {p.layerName for p in vk.vkEnumerateInstanceLayerProperties()}
+            if VALIDATION_LAYER not in available:
+                raise NoDeviceError(
+                    f"validation was requested but {VALIDATION_LAYER} is not installed: "
+                    "install the Debian package vulkan-validationlayers"
+                )
+            layers.append(VALIDATION_LAYER)
+            extensions.append(vk.VK_EXT_DEBUG_UTILS_EXTENSION_NAME)
+            next_chain = vk.VkValidationFeaturesEXT(
+                enabledValidationFeatureCount=1,
+                pEnabledValidationFeatures=[_SYNC_VALIDATION],
+            )
+        app = vk.VkApplicationInfo(
+            pApplicationName="vkrender", applicationVersion=1, pEngineName="vkrender",
+            engineVersion=1, apiVersion=API_VERSION,
+        )
+        info = vk.VkInstanceCreateInfo(
+            pNext=next_chain, pApplicationInfo=app,
+            enabledLayerCount=len(layers), ppEnabledLayerNames=layers or None,
+            enabledExtensionCount=len(extensions), ppEnabledExtensionNames=extensions or None,
+        )
+        try:
+            instance = vk.vkCreateInstance(info, None)
+        except vk.VkErrorIncompatibleDriver as exc:
+            raise NoDeviceError(self._no_device_message()) from exc
+        if self.validation:
+            self._sink = self._on_message
+            _SINKS.append(self._sink)
+            create = vk.vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT")
+            self._destroy_messenger = vk.vkGetInstanceProcAddr(
+                instance, "vkDestroyDebugUtilsMessengerEXT")
+            messenger_info = vk.VkDebugUtilsMessengerCreateInfoEXT(
+                messageSeverity=vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT
+                | vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
+                messageType=vk.VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT
+                | vk.VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT
+                | vk.VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
+                pfnUserCallback=_debug_callback,
+            )
+            self._messenger = create(instance, messenger_info, None)
+        return instance
+
+    @staticmethod
+    def _no_device_message() -> str:
+        return ("no Vulkan device found: install the Debian package mesa-vulkan-drivers "
+                "(lavapipe, the CPU Vulkan driver), or check VK_ICD_FILENAMES / "
+                "VK_DRIVER_FILES if they are set")
+
+    def _choose(self, select: str | int | None) -> object:
+        try:
+            devices = list(vk.vkEnumeratePhysicalDevices(self.instance))
+        except vk.VkErrorInitializationFailed as exc:
+            raise NoDeviceError(self._no_device_message()) from exc
+        if not devices:
+            raise NoDeviceError(self._no_device_message())
+        props = [vk.vkGetPhysicalDeviceProperties(d) for d in devices]
+        names = [p.deviceName for p in props]
+        select = os.environ.get("VKRENDER_DEVICE") if select is None else select
+        if select is None or str(select).strip() == "":
+            for dev, p in zip(devices, props):
+                if p.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU:
+                    return dev
+            return devices[0]
+        text = str(select).strip()
+        if text.isdigit():
+            index = int(text)
+            if index < len(devices):
+                return devices[index]
+        else:
+            for dev, name in zip(devices, names):
+                if text.lower() in name.lower():
+                    return dev
+        raise NoDeviceError(f"VKRENDER_DEVICE={text!r} matches no Vulkan device; "
+                            f"available: {', '.join(f'{i}: {n}' for i, n in enumerate(names))}")
+
+    def _create_device(self) -> None:
+        pd = self.physical_device
+        families = vk.vkGetPhysicalDeviceQueueFamilyProperties(pd)
+        want = vk.VK_QUEUE_GRAPHICS_BIT | vk.VK_QUEUE_COMPUTE_BIT
+        family = next((i for i, f in enumerate(families) if f.queueFlags & want == want), None)
+        if family is None:
+            raise NoDeviceError("the chosen Vulkan device has no graphics+compute queue")
+        self.queue_family = family
+
+        # Query the optional features this project uses, enable the ones present.
+        v11 = vk.VkPhysicalDeviceVulkan11Features()
+        v12 = vk.VkPhysicalDeviceVulkan12Features(pNext=v11)
+        v13 = vk.VkPhysicalDeviceVulkan13Features(pNext=v12)
+        query = vk.VkPhysicalDeviceFeatures2(pNext=v13)
+        vk.vkGetPhysicalDeviceFeatures2(pd, query)
+        base = query.features
+        self.features = {
+            "geometryShader": bool(base.geometryShader),
+            "multiview": bool(v11.multiview),
+            "shaderOutputLayer": bool(v12.shaderOutputLayer),
+            "samplerFilterMinmax": bool(v12.samplerFilterMinmax),
+            "hostQueryReset": bool(v12.hostQueryReset),
+            "synchronization2": bool(v13.synchronization2),
+        }
+        f = self.features
+        en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
+        en12 = vk.VkPhysicalDeviceVulkan12Features(
+            pNext=en11, shaderOutputLayer=f["shaderOutputLayer"],
+            samplerFilterMinmax=f["samplerFilterMinmax"], hostQueryReset=f["hostQueryReset"])
+        en13 = vk.VkPhysicalDeviceVulkan13Features(
+            pNext=en12, synchronization2=f["synchronization2"])
+        base_en = vk.VkPhysicalDeviceFeatures(
+            geometryShader=f["geometryShader"],
+            samplerAnisotropy=bool(base.samplerAnisotropy),
+            fillModeNonSolid=bool(base.fillModeNonSolid),
+            vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
+            fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),
+            shaderStorageImageWriteWithoutFormat=bool(base.shaderStorageImageWriteWithoutFormat),
+        )
+        enable = vk.VkPhysicalDeviceFeatures2(pNext=en13, features=base_en)
+        queue_info = vk.VkDeviceQueueCreateInfo(
+            queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0])
+        info = vk.VkDeviceCreateInfo(
+            pNext=enable, queueCreateInfoCount=1, pQueueCreateInfos=[queue_info])
+        self.device = vk.vkCreateDevice(pd, info, None)
+        self.queue = vk.vkGetDeviceQueue(self.device, family, 0)
+        self.command_pool = vk.vkCreateCommandPool(self.device, vk.VkCommandPoolCreateInfo(
+            flags=vk.VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
+            queueFamilyIndex=family), None)
+
+        props = vk.vkGetPhysicalDeviceProperties(pd)
+        self.limits = props.limits
+        drv = vk.VkPhysicalDeviceDriverProperties()
+        vk.vkGetPhysicalDeviceProperties2(pd, vk.VkPhysicalDeviceProperties2(pNext=drv))
+        v = props.apiVersion
+        self.info = DeviceInfo(
+            name=props.deviceName,
+            driver_name=ffi.string(drv.driverName).decode(),
+            driver_info=ffi.string(drv.driverInfo).decode(),
+            api_version=f"{v >> 22}.{(v >> 12) & 0x3FF}.{v & 0xFFF}",
+            device_type=_DEVICE_TYPES.get(props.deviceType, "unknown"),
+            timestamp_period_ns=float(props.limits.timestampPeriod),
+        )
+        self.memory_properties = vk.vkGetPhysicalDeviceMemoryProperties(pd)
+
+    # -- services -------------------------------------------------------------------------
+    def _on_message(self, severity: int, text: str) -> None:
+        self.log.messages.append(text)
+
+    def check_validation(self) -> None:
+        """Raise ValidationError with every message the layer printed since the last check."""
+        messages = self.log.take()
+        if messages:
+            raise ValidationError(f"{len(messages)} validation message(s):\n" + "\n".join(messages))
+
+    def memory_type(self, type_bits: int, flags: int) -> int:
+        """Index of the first memory type allowed by ``type_bits`` that has all of ``flags``."""
+        mp = self.memory_properties
+        for i in range(mp.memoryTypeCount):
+            if type_bits & (1 << i) and mp.memoryTypes[i].propertyFlags & flags == flags:
+                return i
+        raise NoDeviceError(f"no Vulkan memory type with flags {flags:#x} on {self.info.name}")
+
+    def format_features(self, fmt: int) -> int:
+        """Optimal-tiling format feature bits of ``fmt`` on this device."""
+        return vk.vkGetPhysicalDeviceFormatProperties(
+            self.physical_device, fmt).optimalTilingFeatures
+
+    def wait_idle(self) -> None:
+        if self.device is not None:
+            vk.vkDeviceWaitIdle(self.device)
+
+    def close(self) -> None:
+        """Destroy pool, device, messenger and instance, in that order."""
+        if self.device is not None:
+            vk.vkDeviceWaitIdle(self.device)
+            if self.command_pool is not None:
+                vk.vkDestroyCommandPool(self.device, self.command_pool, None)
+                self.command_pool = None
+            vk.vkDestroyDevice(self.device, None)
+            self.device = None
+        if self._messenger is not None:
+            self._destroy_messenger(self.instance, self._messenger, None)
+            self._messenger = None
+        if getattr(self, "_sink", None) in _SINKS:
+            _SINKS.remove(self._sink)
+        if self.instance is not None:
+            vk.vkDestroyInstance(self.instance, None)
+            self.instance = None
+
+    def __enter__(self) -> "Device":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

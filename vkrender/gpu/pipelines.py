@@ -1,0 +1,247 @@
+"""Pipeline layouts derived from shader reflection, descriptor sets, and pipelines.
+
+Binding numbers live in GLSL only: `PipelineLayout` merges what every stage declares.
+"""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from typing import Sequence
+
+from ..errors import ShaderError
+from ._vk import vk
+from .device import Device
+from .memory import Buffer
+from .shaders import ShaderModule
+
+SpecValues = dict[str, "int | float | bool"]
+
+
+class PipelineLayout:
+    """Descriptor-set layouts and push-constant range of a set of shader stages."""
+
+    def __init__(self, device: Device, modules: Sequence[ShaderModule]) -> None:
+        self.device = device
+        merged: dict[tuple[int, int], list] = {}
+        push_size, push_stages = 0, 0
+        for m in modules:
+            r = m.reflection
+            for b in r.bindings:
+                key = (b.set, b.binding)
+                if key in merged and merged[key][:2] != [b.type, b.count]:
+                    raise ShaderError(f"{m.name}: set {b.set} binding {b.binding} ({b.name}) "
+                                      "disagrees with another stage's declaration")
+                entry = merged.setdefault(key, [b.type, b.count, 0, b.name])
+                entry[2] |= r.stage
+            if r.push_constant_size:
+                push_size = max(push_size, r.push_constant_size)
+                push_stages |= r.stage
+        self.bindings = merged
+        self.push_constant_size, self.push_stages = push_size, push_stages
+        n_sets = 1 + max((s for s, _ in merged), default=-1)
+        self.set_layouts = []
+        for s in range(n_sets):
+            entries = [vk.VkDescriptorSetLayoutBinding(
+                binding=b, descriptorType=t, descriptorCount=c, stageFlags=st)
+                for (ss, b), (t, c, st, _) in sorted(merged.items()) if ss == s]
+            self.set_layouts.append(vk.vkCreateDescriptorSetLayout(
+                device.device, vk.VkDescriptorSetLayoutCreateInfo(
+                    bindingCount=len(entries), pBindings=entries or None), None))
+        ranges = ([vk.VkPushConstantRange(stageFlags=push_stages, offset=0, size=push_size)]
+                  if push_size else [])
+        self.handle = vk.vkCreatePipelineLayout(device.device, vk.VkPipelineLayoutCreateInfo(
+            setLayoutCount=len(self.set_layouts), pSetLayouts=self.set_layouts or None,
+            pushConstantRangeCount=len(ranges), pPushConstantRanges=ranges or None), None)
+
+    def close(self) -> None:
+        if self.handle is None:
+            return
+        dev = self.device.device
+        vk.vkDestroyPipelineLayout(dev, self.handle, None)
+        for sl in reversed(self.set_layouts):
+            vk.vkDestroyDescriptorSetLayout(dev, sl, None)
+        self.handle = None
+
+
+class DescriptorSet:
+    """One descriptor set of a layout, with its own pool; ``write_*`` binds resources."""
+
+    def __init__(self, layout: PipelineLayout, set_index: int = 0) -> None:
+        self.device = layout.device
+        self.layout = layout
+        self.set_index = set_index
+        counts: dict[int, int] = {}
+        for (s, _), (t, c, _, _) in layout.bindings.items():
+            if s == set_index:
+                counts[t] = counts.get(t, 0) + c
+        sizes = [vk.VkDescriptorPoolSize(type=t, descriptorCount=c) for t, c in counts.items()]
+        self.pool = vk.vkCreateDescriptorPool(self.device.device, vk.VkDescriptorPoolCreateInfo(
+            maxSets=1, poolSizeCount=len(sizes), pPoolSizes=sizes or None), None)
+        self.handle = vk.vkAllocateDescriptorSets(self.device.device, vk.VkDescriptorSetAllocateInfo(
+            descriptorPool=self.pool, descriptorSetCount=1,
+            pSetLayouts=[layout.set_layouts[set_index]]))[0]
+
+    def _type(self, binding: int) -> int:
+        try:
+            return self.layout.bindings[(self.set_index, binding)][0]
+        except KeyError:
+            raise ShaderError(f"no shader declares set {self.set_index} binding {binding}") from None
+
+    def write_buffer(self, binding: int, buffer: Buffer, offset: int = 0,
+                     size: int | None = None) -> None:
+        info = vk.VkDescriptorBufferInfo(buffer=buffer.buffer, offset=offset,
+                                         range=buffer.size - offset if size is None else size)
+        vk.vkUpdateDescriptorSets(self.device.device, 1, [vk.VkWriteDescriptorSet(
+            dstSet=self.handle, dstBinding=binding, descriptorCount=1,
+            descriptorType=self._type(binding), pBufferInfo=[info])], 0, None)
+
+    def write_image(self, binding: int, view: object, layout: int,
+                    sampler: object | None = None, element: int = 0) -> None:
+        info = vk.VkDescriptorImageInfo(sampler=sampler, imageView=view, imageLayout=layout)
+        vk.vkUpdateDescriptorSets(self.device.device, 1, [vk.VkWriteDescriptorSet(
+            dstSet=self.handle, dstBinding=binding, dstArrayElement=element, descriptorCount=1,
+            descriptorType=self._type(binding), pImageInfo=[info])], 0, None)
+
+    def close(self) -> None:
+        if self.pool is not None:
+            vk.vkDestroyDescriptorPool(self.device.device, self.pool, None)
+            self.pool = None
+
+
+def _specialization(module: ShaderModule, values: SpecValues) -> object | None:
+    ids = module.reflection.spec_ids
+    used = [(ids[k], v) for k, v in values.items() if k in ids]
+    if not used:
+        return None
+    entries, data = [], b""
+    for i, (spec_id, value) in enumerate(used):
+        if isinstance(value, bool) or isinstance(value, int):
+            data += struct.pack("<i", int(value))
+        else:
+            data += struct.pack("<f", float(value))
+        entries.append(vk.VkSpecializationMapEntry(constantID=spec_id, offset=4 * i, size=4))
+    return vk.VkSpecializationInfo(mapEntryCount=len(entries), pMapEntries=entries,
+                                   dataSize=len(data), pData=vk.ffi.from_buffer(data))
+
+
+def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
+    known = set().union(*(m.reflection.spec_ids for m in modules))
+    unknown = set(values) - known
+    if unknown:
+        names = ", ".join(m.name for m in modules)
+        raise ShaderError(f"specialisation constant(s) {sorted(unknown)} not declared in {names}")
+
+
+class ComputePipeline:
+    """A compute pipeline and its reflected layout, from ``spirv/<name>.spv``."""
+
+    def __init__(self, device: Device, name: str, spec: SpecValues | None = None) -> None:
+        self.device = device
+        self.module = ShaderModule(device, name)
+        spec = spec or {}
+        _check_spec([self.module], spec)
+        self.layout = PipelineLayout(device, [self.module])
+        spec_info = _specialization(self.module, spec)
+        stage = vk.VkPipelineShaderStageCreateInfo(
+            stage=vk.VK_SHADER_STAGE_COMPUTE_BIT, module=self.module.handle, pName="main",
+            pSpecializationInfo=spec_info)
+        info = vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout.handle)
+        self.handle = vk.vkCreateComputePipelines(device.device, None, 1, [info], None)[0]
+        del stage, spec_info
+
+    def close(self) -> None:
+        if self.handle is None:
+            return
+        vk.vkDestroyPipeline(self.device.device, self.handle, None)
+        self.layout.close()
+        self.module.close()
+        self.handle = None
+
+
+@dataclass(frozen=True)
+class VertexLayout:
+    """One interleaved vertex buffer: stride and (location, format, offset) attributes."""
+
+    stride: int
+    attributes: tuple[tuple[int, int, int], ...]
+
+
+@dataclass
+class GraphicsState:
+    """Fixed-function state of a graphics pipeline."""
+
+    vertex: VertexLayout | None = None
+    cull_back: bool = True
+    depth_test: bool = True
+    depth_write: bool = True
+    depth_compare: int = vk.VK_COMPARE_OP_LESS
+    color_count: int = 1
+    topology: int = vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST
+    spec: SpecValues = field(default_factory=dict)
+
+
+class GraphicsPipeline:
+    """A graphics pipeline from named stages (``forward.vert``, ``forward.frag``, ...).
+
+    Viewport and scissor are dynamic so one pipeline serves any framebuffer size.
+    """
+
+    def __init__(self, device: Device, stages: Sequence[str], render_pass: object,
+                 state: GraphicsState, subpass: int = 0) -> None:
+        self.device = device
+        self.modules = [ShaderModule(device, s) for s in stages]
+        _check_spec(self.modules, state.spec)
+        self.layout = PipelineLayout(device, self.modules)
+        spec_infos = [_specialization(m, state.spec) for m in self.modules]
+        stage_infos = [vk.VkPipelineShaderStageCreateInfo(
+            stage=m.stage, module=m.handle, pName="main", pSpecializationInfo=si)
+            for m, si in zip(self.modules, spec_infos)]
+        if state.vertex is not None:
+            vb = [vk.VkVertexInputBindingDescription(
+                binding=0, stride=state.vertex.stride, inputRate=vk.VK_VERTEX_INPUT_RATE_VERTEX)]
+            va = [vk.VkVertexInputAttributeDescription(location=loc, binding=0, format=fmt,
+                                                       offset=off)
+                  for loc, fmt, off in state.vertex.attributes]
+            vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
+                vertexBindingDescriptionCount=1, pVertexBindingDescriptions=vb,
+                vertexAttributeDescriptionCount=len(va), pVertexAttributeDescriptions=va)
+        else:
+            vertex_input = vk.VkPipelineVertexInputStateCreateInfo()
+        assembly = vk.VkPipelineInputAssemblyStateCreateInfo(topology=state.topology)
+        viewport = vk.VkPipelineViewportStateCreateInfo(viewportCount=1, scissorCount=1)
+        raster = vk.VkPipelineRasterizationStateCreateInfo(
+            polygonMode=vk.VK_POLYGON_MODE_FILL,
+            cullMode=vk.VK_CULL_MODE_BACK_BIT if state.cull_back else vk.VK_CULL_MODE_NONE,
+            frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE, lineWidth=1.0)
+        multisample = vk.VkPipelineMultisampleStateCreateInfo(
+            rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT)
+        depth = vk.VkPipelineDepthStencilStateCreateInfo(
+            depthTestEnable=state.depth_test, depthWriteEnable=state.depth_write,
+            depthCompareOp=state.depth_compare)
+        mask = (vk.VK_COLOR_COMPONENT_R_BIT | vk.VK_COLOR_COMPONENT_G_BIT
+                | vk.VK_COLOR_COMPONENT_B_BIT | vk.VK_COLOR_COMPONENT_A_BIT)
+        blends = [vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
+                  for _ in range(state.color_count)]
+        blend = vk.VkPipelineColorBlendStateCreateInfo(
+            attachmentCount=len(blends), pAttachments=blends or None)
+        dynamic = vk.VkPipelineDynamicStateCreateInfo(
+            dynamicStateCount=2,
+            pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR])
+        info = vk.VkGraphicsPipelineCreateInfo(
+            stageCount=len(stage_infos), pStages=stage_infos, pVertexInputState=vertex_input,
+            pInputAssemblyState=assembly, pViewportState=viewport, pRasterizationState=raster,
+            pMultisampleState=multisample, pDepthStencilState=depth, pColorBlendState=blend,
+            pDynamicState=dynamic, layout=self.layout.handle, renderPass=render_pass,
+            subpass=subpass)
+        self.handle = vk.vkCreateGraphicsPipelines(device.device, None, 1, [info], None)[0]
+        del stage_infos, spec_infos
+
+    def close(self) -> None:
+        if self.handle is None:
+            return
+        vk.vkDestroyPipeline(self.device.device, self.handle, None)
+        self.layout.close()
+        for m in reversed(self.modules):
+            m.close()
+        self.handle = None
+

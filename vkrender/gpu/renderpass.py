@@ -1,0 +1,195 @@
+"""Render passes with several attachments: the Vulkan form of the lecture's FBOs.
+
+`Attachment` declares one target (format, load/store, what it is used for afterwards);
+`RenderPass` orders the colour attachments as the fragment shader's ``layout(location=i)``
+outputs (the lecture's ``glNamedFramebufferDrawBuffers`` list) and checks, before any Vulkan
+object is created, that the device supports every format for its use (the lecture's
+``glCheckNamedFramebufferStatus``). `Framebuffer` owns the images it renders into.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+from ..errors import FormatError
+from ._vk import FORMAT_FEATURE_TRANSFER_SRC_BIT, vk
+from .device import Device
+from .formats import format_name
+from .memory import Image, aspect_of
+
+@dataclass(frozen=True)
+class Attachment:
+    """One render target of a pass.
+
+    ``then`` says what happens to it after the pass: ``"copy"`` (read back to the host),
+    ``"sample"`` (read by a later pass through a sampler), ``"storage"`` (read or written
+    by a compute pass), or ``"none"`` (discarded, e.g. a depth buffer nobody reads).
+    """
+
+    name: str
+    format: int
+    clear: tuple[float, float, float, float] | float = (0.0, 0.0, 0.0, 0.0)
+    then: str = "copy"
+
+    @property
+    def is_depth(self) -> bool:
+        return aspect_of(self.format) != vk.VK_IMAGE_ASPECT_COLOR_BIT
+
+    def usage(self) -> int:
+        u = (vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT if self.is_depth
+             else vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT)
+        u |= {"copy": vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+              "sample": vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+              "storage": vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+              "none": 0}[self.then]
+        return u
+
+    def final_layout(self) -> int:
+        if self.then == "copy":
+            return vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL
+        if self.then == "sample":
+            return (vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL if self.is_depth
+                    else vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+        if self.then == "storage":
+            return vk.VK_IMAGE_LAYOUT_GENERAL
+        return (vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL if self.is_depth
+                else vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+
+    def required_features(self) -> list[tuple[int, str]]:
+        need = [(vk.VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT, "depth/stencil attachment")
+                if self.is_depth else (vk.VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT,
+                                       "colour attachment")]
+        if self.then in ("copy", "sample", "storage"):
+            need.append((FORMAT_FEATURE_TRANSFER_SRC_BIT, "transfer source (readback)"))
+        if self.then == "sample":
+            need.append((vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT, "sampled image"))
+        if self.then == "storage":
+            need.append((vk.VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT, "storage image"))
+        return need
+
+
+def check_formats(device: Device, attachments: Sequence[Attachment]) -> None:
+    """Raise FormatError naming the first attachment whose format the device cannot serve."""
+    for a in attachments:
+        have = device.format_features(a.format)
+        for bit, what in a.required_features():
+            if not have & bit:
+                raise FormatError(
+                    f"attachment '{a.name}': format {format_name(a.format)} cannot be used as "
+                    f"a {what} on {device.info.name}")
+
+
+def _clear_value(a: Attachment) -> object:
+    if a.is_depth:
+        depth = a.clear if isinstance(a.clear, (int, float)) else a.clear[0]
+        return vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=float(depth),
+                                                                        stencil=0))
+    return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(a.clear)))
+
+
+class RenderPass:
+    """A single-subpass render pass: colour attachments in shader-location order + depth."""
+
+    def __init__(self, device: Device, colors: Sequence[Attachment],
+                 depth: Attachment | None = None) -> None:
+        all_attachments = list(colors) + ([depth] if depth else [])
+        check_formats(device, all_attachments)
+        self.device = device
+        self.colors, self.depth = list(colors), depth
+        self.attachments = all_attachments
+        descs = []
+        for a in all_attachments:
+            store = vk.VK_ATTACHMENT_STORE_OP_DONT_CARE if a.then == "none" else \
+                vk.VK_ATTACHMENT_STORE_OP_STORE
+            descs.append(vk.VkAttachmentDescription(
+                format=a.format, samples=vk.VK_SAMPLE_COUNT_1_BIT,
+                loadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR, storeOp=store,
+                stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                stencilStoreOp=store if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
+                else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
+                initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED, finalLayout=a.final_layout()))
+        color_refs = [vk.VkAttachmentReference(
+            attachment=i, layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+            for i in range(len(colors))]
+        depth_ref = (vk.VkAttachmentReference(
+            attachment=len(colors), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
+            if depth else None)
+        subpass = vk.VkSubpassDescription(
+            pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+            colorAttachmentCount=len(color_refs), pColorAttachments=color_refs or None,
+            pDepthStencilAttachment=depth_ref)
+        att_stages = (vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT
+                      | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
+                      | vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT)
+        att_access = (vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT
+                      | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT)
+        after_stages = (vk.VK_PIPELINE_STAGE_TRANSFER_BIT | vk.VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT
+                        | vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT)
+        after_access = (vk.VK_ACCESS_TRANSFER_READ_BIT | vk.VK_ACCESS_SHADER_READ_BIT
+                        | vk.VK_ACCESS_SHADER_WRITE_BIT)
+        deps = [
+            # Earlier uses of the images (reads by copies or shaders) finish before we write.
+            vk.VkSubpassDependency(
+                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0,
+                srcStageMask=after_stages | att_stages, dstStageMask=att_stages,
+                srcAccessMask=after_access | att_access,
+                dstAccessMask=att_access | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT),
+            # Our writes are visible to the copies / shaders that follow the pass.
+            vk.VkSubpassDependency(
+                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL,
+                srcStageMask=att_stages, dstStageMask=after_stages,
+                srcAccessMask=att_access, dstAccessMask=after_access),
+        ]
+        self.handle = vk.vkCreateRenderPass(device.device, vk.VkRenderPassCreateInfo(
+            attachmentCount=len(descs), pAttachments=descs, subpassCount=1,
+            pSubpasses=[subpass], dependencyCount=len(deps), pDependencies=deps), None)
+        self.clear_values = [_clear_value(a) for a in all_attachments]
+
+    def close(self) -> None:
+        if self.handle is not None:
+            vk.vkDestroyRenderPass(self.device.device, self.handle, None)
+            self.handle = None
+
+
+class Framebuffer:
+    """The images of a render pass at one size, and the VkFramebuffer that binds them."""
+
+    def __init__(self, render_pass: RenderPass, width: int, height: int) -> None:
+        self.device = render_pass.device
+        self.render_pass = render_pass
+        self.width, self.height = width, height
+        self.images: dict[str, Image] = {}
+        try:
+            for a in render_pass.attachments:
+                self.images[a.name] = Image(self.device, width, height, a.format, a.usage(),
+                                            name=a.name)
+            views = [self.images[a.name].view for a in render_pass.attachments]
+            self.handle = vk.vkCreateFramebuffer(self.device.device, vk.VkFramebufferCreateInfo(
+                renderPass=render_pass.handle, attachmentCount=len(views), pAttachments=views,
+                width=width, height=height, layers=1), None)
+        except BaseException:
+            for img in reversed(list(self.images.values())):
+                img.close()
+            raise
+
+    def begin(self, cmd: object) -> None:
+        """vkCmdBeginRenderPass over the whole framebuffer, with viewport and scissor set."""
+        area = vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0),
+                           extent=vk.VkExtent2D(width=self.width, height=self.height))
+        rp = self.render_pass
+        vk.vkCmdBeginRenderPass(cmd, vk.VkRenderPassBeginInfo(
+            renderPass=rp.handle, framebuffer=self.handle, renderArea=area,
+            clearValueCount=len(rp.clear_values), pClearValues=rp.clear_values),
+            vk.VK_SUBPASS_CONTENTS_INLINE)
+        vk.vkCmdSetViewport(cmd, 0, 1, [vk.VkViewport(
+            x=0.0, y=0.0, width=float(self.width), height=float(self.height),
+            minDepth=0.0, maxDepth=1.0)])
+        vk.vkCmdSetScissor(cmd, 0, 1, [area])
+
+    def close(self) -> None:
+        if getattr(self, "handle", None) is None:
+            return
+        vk.vkDestroyFramebuffer(self.device.device, self.handle, None)
+        for img in reversed(list(self.images.values())):
+            img.close()
+        self.handle = None

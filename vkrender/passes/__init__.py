@@ -1,0 +1,1 @@
+"""Render passes: one module per technique of the lecture."""

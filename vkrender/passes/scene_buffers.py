@@ -1,0 +1,143 @@
+"""The scene as GPU buffers: vertices, indices, instances, lights and per-frame constants.
+
+Meshes shared by several instances are uploaded once and drawn with one instanced draw:
+instances are sorted by mesh, and ``gl_InstanceIndex`` (firstInstance + i) indexes the
+instance buffer. The numpy dtypes below mirror the std140/std430 structs of
+``glsl/lib/scene.glsl`` and ``glsl/lib/lights.glsl``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.memory import Buffer
+from ..gpu.pipelines import VertexLayout
+from ..scene.camera import Camera
+from ..scene.geometry import Mesh
+from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
+from ..scene.scene import Scene
+from ..scene.transforms import normal_matrix
+
+VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
+VERTEX_LAYOUT = VertexLayout(stride=VERTEX_DTYPE.itemsize, attributes=(
+    (0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
+    (1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
+    (2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
+))
+INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16),
+                           ("albedo", "<f4", 4), ("f0_shininess", "<f4", 4),
+                           ("params", "<f4", 4)])
+LIGHT_DTYPE = np.dtype([("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
+                        ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)])
+FRAME_DTYPE = np.dtype([("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4),
+                        ("counts", "<u4", 4)])
+LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = 0, 1, 2
+
+
+def gl_matrix(m: np.ndarray) -> np.ndarray:
+    """A 4×4 numpy matrix (column-vector convention) as GLSL's column-major floats."""
+    return np.asarray(m, dtype=np.float32).T.reshape(16)
+
+
+def pack_lights(lights: list[Light]) -> np.ndarray:
+    """Lights as LIGHT_DTYPE records (at least one record, so the buffer is never empty)."""
+    out = np.zeros(max(len(lights), 1), dtype=LIGHT_DTYPE)
+    for rec, light in zip(out, lights):
+        rng = 0.0
+        if isinstance(light, DirectionalLight):
+            rec["position_type"] = (0.0, 0.0, 0.0, LIGHT_DIRECTIONAL)
+            rec["direction_cos_outer"][:3] = light.direction
+        elif isinstance(light, SpotLight):
+            rec["position_type"] = (*light.position, LIGHT_SPOT)
+            rec["direction_cos_outer"] = (*light.direction, np.cos(np.radians(light.outer_deg)))
+            rec["cos_inner_pad"][0] = np.cos(np.radians(light.inner_deg))
+            rng = light.range or 0.0
+        elif isinstance(light, PointLight):
+            rec["position_type"] = (*light.position, LIGHT_POINT)
+            rng = light.range or 0.0
+        else:
+            raise TypeError(f"not a light: {light!r}")
+        rec["radiance_range"] = (*light.radiance, rng)
+    return out
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One instanced indexed draw: a mesh and the consecutive instances that use it."""
+
+    index_count: int
+    instance_count: int
+    first_index: int
+    vertex_offset: int
+    first_instance: int
+
+
+class SceneBuffers:
+    """Uploads a Scene; ``set_camera`` writes the per-frame constants for one view."""
+
+    def __init__(self, device: Device, scene: Scene) -> None:
+        if not scene.instances:
+            raise ValueError("scene has no instances to render")
+        self.device = device
+        self.scene = scene
+        by_mesh: dict[int, list] = {}
+        meshes: dict[int, Mesh] = {}
+        for inst in scene.instances:
+            by_mesh.setdefault(id(inst.mesh), []).append(inst)
+            meshes[id(inst.mesh)] = inst.mesh
+        vertices, indices, records, draws = [], [], [], []
+        v_base = i_base = n_inst = 0
+        for key, insts in by_mesh.items():
+            mesh = meshes[key]
+            v = np.zeros(mesh.vertex_count, dtype=VERTEX_DTYPE)
+            v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+            vertices.append(v)
+            indices.append(mesh.indices.reshape(-1))
+            draws.append(Draw(mesh.indices.size, len(insts), i_base, v_base, n_inst))
+            for inst in insts:
+                rec = np.zeros((), dtype=INSTANCE_DTYPE)
+                rec["model"] = gl_matrix(inst.transform)
+                nm = np.eye(4)
+                nm[:3, :3] = normal_matrix(inst.transform)
+                rec["normal_matrix"] = gl_matrix(nm)
+                mat = inst.material
+                rec["albedo"] = (*mat.albedo, 1.0)
+                rec["f0_shininess"] = (*mat.f0, mat.shininess)
+                records.append(rec)
+            v_base += mesh.vertex_count
+            i_base += mesh.indices.size
+            n_inst += len(insts)
+        self.draws = draws
+        self.instance_count = n_inst
+        usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        self.vertices = Buffer.from_array(device, np.concatenate(vertices),
+                                          vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
+        self.indices = Buffer.from_array(device, np.concatenate(indices).astype(np.uint32),
+                                         vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
+        self.instances = Buffer.from_array(device, np.stack(records), usage_storage)
+        self.lights = Buffer.from_array(device, pack_lights(scene.lights), usage_storage)
+        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
+
+    def set_camera(self, camera: Camera, aspect: float) -> None:
+        f = self.frame_constants
+        f["view_proj"][0] = gl_matrix(camera.view_projection(aspect))
+        f["eye"][0] = (*np.asarray(camera.eye, dtype=np.float64), 1.0)
+        f["ambient"][0] = (*self.scene.ambient, 0.0)
+        f["counts"][0] = (len(self.scene.lights), 0, 0, 0)
+
+    def record_draws(self, cmd: object) -> None:
+        """Bind vertex and index buffers and issue one instanced draw per mesh."""
+        vk.vkCmdBindVertexBuffers(cmd, 0, 1, [self.vertices.buffer], [0])
+        vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
+        for d in self.draws:
+            vk.vkCmdDrawIndexed(cmd, d.index_count, d.instance_count, d.first_index,
+                                d.vertex_offset, d.first_instance)
+
+    def close(self) -> None:
+        del self.frame_constants
+        for b in (self.frame, self.lights, self.instances, self.indices, self.vertices):
+            b.close()

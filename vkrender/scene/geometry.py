@@ -1,0 +1,400 @@
+"""Triangle meshes: the vertex data the renderer uploads, built-in shapes and an OBJ loader.
+
+Conventions (shared with :mod:`vkrender.scene.transforms`):
+
+* Right-handed world, +Y up.
+* Front faces are counter-clockwise when seen from outside, so the face normal
+  ``AB x AC`` of triangle ``(A, B, C)`` points out of the solid.
+* Texture coordinates use the OpenGL convention: ``(0, 0)`` is the bottom-left of
+  the image and ``v`` grows upwards. Whoever samples an image stored top row first
+  must flip ``v``.
+"""
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import transforms
+
+if TYPE_CHECKING:
+    import trimesh
+
+_Fail = Callable[[str], ValueError]
+_UNIT_TOLERANCE = 1e-3
+_DEGENERATE_RELATIVE = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """An indexed triangle mesh in the layout the GPU vertex and index buffers use.
+
+    ``positions`` (V, 3) float32, ``normals`` (V, 3) float32 of unit length,
+    ``uvs`` (V, 2) float32 and ``indices`` (T, 3) uint32. The constructor coerces
+    the arrays to those dtypes (C-contiguous, ready to copy into a buffer) and
+    rejects anything a draw call would choke on, with a ``ValueError`` naming the
+    mesh. The arrays are not copied when they already have the right layout.
+    """
+
+    positions: NDArray[np.float32]
+    normals: NDArray[np.float32]
+    uvs: NDArray[np.float32]
+    indices: NDArray[np.uint32]
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        label = f"mesh {self.name!r}" if self.name else "unnamed mesh"
+
+        def fail(problem: str) -> ValueError:
+            return ValueError(f"{label}: {problem}")
+
+        positions = _float_array(self.positions, 3, "positions", fail)
+        vertex_count = positions.shape[0]
+        if vertex_count == 0:
+            raise fail("positions is empty; a mesh needs at least one vertex")
+        normals = _float_array(self.normals, 3, "normals", fail)
+        uvs = _float_array(self.uvs, 2, "uvs", fail)
+        for field, array in (("normals", normals), ("uvs", uvs)):
+            if array.shape[0] != vertex_count:
+                raise fail(f"{field} has {array.shape[0]} rows but positions has {vertex_count}")
+        lengths = np.linalg.norm(normals.astype(np.float64), axis=1)
+        bad = np.flatnonzero(np.abs(lengths - 1.0) > _UNIT_TOLERANCE)
+        if bad.size:
+            raise fail(
+                f"normals must have unit length; {bad.size} do not "
+                f"(first: vertex {bad[0]}, length {lengths[bad[0]]:.6g})"
+            )
+        indices = _index_array(self.indices, vertex_count, fail)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "normals", normals)
+        object.__setattr__(self, "uvs", uvs)
+        object.__setattr__(self, "indices", indices)
+
+    @property
+    def vertex_count(self) -> int:
+        """Number of vertices V."""
+        return int(self.positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        """Number of triangles T."""
+        return int(self.indices.shape[0])
+
+
+def _float_array(values: ArrayLike, columns: int, field: str, fail: _Fail) -> NDArray[np.float32]:
+    """Coerce one per-vertex attribute to C-contiguous float32 (V, columns), checking it."""
+    try:
+        array = np.asarray(values)
+    except ValueError as exc:
+        raise fail(f"{field} is not a rectangular array: {exc}") from exc
+    if array.dtype.kind not in "biuf":
+        raise fail(f"{field} must be numeric, got dtype {array.dtype}")
+    if array.ndim != 2 or array.shape[1] != columns:
+        raise fail(f"{field} must have shape (V, {columns}), got {array.shape}")
+    result = np.ascontiguousarray(array, dtype=np.float32)
+    finite = np.all(np.isfinite(result), axis=1)
+    if not np.all(finite):
+        row = int(np.flatnonzero(~finite)[0])
+        raise fail(f"{field} has a non-finite value or one too large for float32 (first at vertex {row})")
+    return result
+
+
+def _index_array(values: ArrayLike, vertex_count: int, fail: _Fail) -> NDArray[np.uint32]:
+    """Coerce the triangle list to C-contiguous uint32 (T, 3), checking every index."""
+    try:
+        array = np.asarray(values)
+    except ValueError as exc:
+        raise fail(f"indices is not a rectangular array: {exc}") from exc
+    if array.dtype.kind not in "iu":
+        raise fail(f"indices must be integers, got dtype {array.dtype}")
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise fail(f"indices must have shape (T, 3), got {array.shape}")
+    if array.shape[0] == 0:
+        raise fail("indices is empty; a mesh needs at least one triangle")
+    low, high = int(array.min()), int(array.max())
+    if low < 0:
+        raise fail(f"indices has a negative index ({low})")
+    if high >= vertex_count:
+        raise fail(f"indices refers to vertex {high} but the mesh has only {vertex_count} vertices")
+    return np.ascontiguousarray(array, dtype=np.uint32)
+
+
+def _triangle_corners(
+    positions: ArrayLike, indices: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
+    """Corners A, B, C of every triangle in float64, plus the indices as intp."""
+    p = np.asarray(positions, dtype=np.float64)
+    idx = np.asarray(indices).astype(np.intp, copy=False)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"positions must have shape (V, 3), got {p.shape}")
+    if idx.ndim != 2 or idx.shape[1] != 3:
+        raise ValueError(f"indices must have shape (T, 3), got {idx.shape}")
+    if idx.size and (idx.min() < 0 or idx.max() >= p.shape[0]):
+        raise ValueError(f"indices must lie in [0, {p.shape[0]}) for {p.shape[0]} positions")
+    return p[idx[:, 0]], p[idx[:, 1]], p[idx[:, 2]], idx
+
+
+def face_normals(positions: ArrayLike, indices: ArrayLike, normalize: bool = True) -> NDArray[np.float64]:
+    """Per-triangle normals ``AB x AC`` (T, 3) float64, outward for counter-clockwise faces.
+
+    Unnormalised, the length is twice the triangle's area, which is what makes
+    :func:`vertex_normals` area-weighted. With ``normalize=True`` the result is
+    unit length, except degenerate triangles (cross product zero, or below
+    rounding noise relative to ``|AB| |AC|``) which give ``(0, 0, 0)``, never NaN.
+    """
+    a, b, c, _ = _triangle_corners(positions, indices)
+    ab = b - a
+    ac = c - a
+    cross = np.cross(ab, ac)
+    if not normalize:
+        return cross
+    length = np.linalg.norm(cross, axis=1)
+    scale = np.linalg.norm(ab, axis=1) * np.linalg.norm(ac, axis=1)
+    valid = length > _DEGENERATE_RELATIVE * scale
+    result = np.zeros_like(cross)
+    result[valid] = cross[valid] / length[valid, None]
+    return result
+
+
+def vertex_normals(positions: ArrayLike, indices: ArrayLike) -> NDArray[np.float32]:
+    """Smooth per-vertex normals (V, 3) float32: the normalised sum of adjacent face normals.
+
+    The face normals are summed unnormalised, so each triangle counts in
+    proportion to its area and slivers barely tilt the result. A vertex whose sum
+    vanishes (used by no triangle, or by faces that cancel, such as a two-sided
+    sheet) has no meaningful direction; it gets ``(0, 1, 0)`` so that every normal
+    stays unit length, as :class:`Mesh` requires.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    cross = face_normals(p, indices, normalize=False)
+    _, _, _, idx = _triangle_corners(p, indices)
+    summed = np.zeros((p.shape[0], 3), dtype=np.float64)
+    weight = np.zeros(p.shape[0], dtype=np.float64)
+    face_length = np.linalg.norm(cross, axis=1)
+    for corner in range(3):
+        np.add.at(summed, idx[:, corner], cross)
+        np.add.at(weight, idx[:, corner], face_length)
+    length = np.linalg.norm(summed, axis=1)
+    valid = length > _DEGENERATE_RELATIVE * weight
+    result = np.tile(np.array([0.0, 1.0, 0.0]), (p.shape[0], 1))
+    result[valid] = summed[valid] / length[valid, None]
+    return result.astype(np.float32)
+
+
+def uv_sphere(radius: float = 1.0, segments: int = 96, rings: int = 48, name: str = "sphere") -> Mesh:
+    """A latitude/longitude sphere centred on the origin with analytic normals.
+
+    Vertex ``(i, j)`` for ring ``i = 0..rings`` (``i = 0`` is the north pole, +Y)
+    and segment ``j = 0..segments`` (the seam column is duplicated so that ``u``
+    can run from 0 to 1) sits at ``theta = pi*i/rings``, ``phi = 2*pi*j/segments``::
+
+        position = radius * (sin(theta) cos(phi), cos(theta), -sin(theta) sin(phi))
+
+    so increasing ``phi`` turns right-handedly about +Y (+X towards -Z) and, seen
+    from outside with +Y up, ``u = j/segments`` grows to the right (the texture is
+    not mirrored); ``v = 1 - i/rings`` is 1 at the north pole. There are
+    ``(rings+1)(segments+1)`` vertices. The quads touching a pole would have one
+    zero-area triangle each; those are dropped, leaving ``2*segments*(rings-1)``
+    counter-clockwise triangles (9024 for 96 x 48).
+    """
+    if not (np.isfinite(radius) and radius > 0):
+        raise ValueError(f"uv_sphere {name!r}: radius must be a positive finite number, got {radius!r}")
+    if int(segments) != segments or segments < 3:
+        raise ValueError(f"uv_sphere {name!r}: segments must be an integer >= 3, got {segments!r}")
+    if int(rings) != rings or rings < 2:
+        raise ValueError(f"uv_sphere {name!r}: rings must be an integer >= 2, got {rings!r}")
+    segments = int(segments)
+    rings = int(rings)
+
+    theta = np.pi * np.arange(rings + 1) / rings
+    phi = 2.0 * np.pi * np.arange(segments + 1) / segments
+    sin_t, cos_t = np.sin(theta), np.cos(theta)
+    sin_t[[0, -1]] = 0.0
+    cos_t[[0, -1]] = [1.0, -1.0]
+    sin_p, cos_p = np.sin(phi), np.cos(phi)
+    sin_p[-1], cos_p[-1] = sin_p[0], cos_p[0]
+    direction = np.stack(
+        [
+            np.outer(sin_t, cos_p),
+            np.repeat(cos_t[:, None], segments + 1, axis=1),
+            -np.outer(sin_t, sin_p),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    u, v = np.meshgrid(np.arange(segments + 1) / segments, 1.0 - np.arange(rings + 1) / rings)
+    uvs = np.stack([u.ravel(), v.ravel()], axis=-1)
+
+    row = np.arange(rings)[:, None]
+    col = np.arange(segments)[None, :]
+    a = row * (segments + 1) + col
+    b = a + segments + 1
+    c = b + 1
+    d = a + 1
+    lower = np.stack([a, b, c], axis=-1)[: rings - 1].reshape(-1, 3)
+    upper = np.stack([a, c, d], axis=-1)[1:].reshape(-1, 3)
+    indices = np.concatenate([lower, upper])
+
+    return Mesh(
+        positions=radius * direction,
+        normals=direction,
+        uvs=uvs,
+        indices=indices.astype(np.uint32),
+        name=name,
+    )
+
+
+def plane(size: float = 20.0, y: float = 0.0, name: str = "plane") -> Mesh:
+    """A square ground plane in XZ at height ``y``, facing +Y, corners at ``+-size/2``.
+
+    Two counter-clockwise (seen from above) triangles. ``u`` grows along +X and
+    ``v`` along -Z: ``uv (0, 0)`` is the ``(-x, +z)`` corner and ``(1, 1)`` the
+    ``(+x, -z)`` corner, so the texture reads unmirrored from above with -Z at the
+    top of the view.
+    """
+    if not (np.isfinite(size) and size > 0):
+        raise ValueError(f"plane {name!r}: size must be a positive finite number, got {size!r}")
+    if not np.isfinite(y):
+        raise ValueError(f"plane {name!r}: y must be finite, got {y!r}")
+    h = 0.5 * size
+    positions = [[-h, y, h], [h, y, h], [h, y, -h], [-h, y, -h]]
+    uvs = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    normals = [[0.0, 1.0, 0.0]] * 4
+    indices = np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32)
+    return Mesh(positions=positions, normals=normals, uvs=uvs, indices=indices, name=name)
+
+
+_CUBE_FACES = (
+    ((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+    ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+    ((0, 1, 0), (1, 0, 0), (0, 0, -1)),
+    ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+    ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
+    ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+)
+"""Per face: outward normal n, tangent t (u direction), bitangent b (v direction), with t x b = n."""
+
+
+def cube(size: float = 1.0, name: str = "cube") -> Mesh:
+    """An axis-aligned cube centred on the origin with edge ``size`` and flat shading.
+
+    Each face has its own 4 vertices (24 in all) so each can carry its face normal;
+    12 counter-clockwise triangles. Per face, ``u`` runs along a tangent ``t`` and
+    ``v`` along ``b`` with ``t x b`` = the outward normal, so every face's texture
+    reads unmirrored from outside, upright on the side faces.
+    """
+    if not (np.isfinite(size) and size > 0):
+        raise ValueError(f"cube {name!r}: size must be a positive finite number, got {size!r}")
+    h = 0.5 * size
+    corners_uv = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    positions, normals, uvs, indices = [], [], [], []
+    for face, (n, t, b) in enumerate(_CUBE_FACES):
+        n, t, b = np.array(n, float), np.array(t, float), np.array(b, float)
+        for u, v in corners_uv:
+            positions.append(h * (n + (2.0 * u - 1.0) * t + (2.0 * v - 1.0) * b))
+            normals.append(n)
+        uvs.extend(corners_uv)
+        base = 4 * face
+        indices.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]])
+    return Mesh(
+        positions=np.array(positions),
+        normals=np.array(normals),
+        uvs=np.array(uvs),
+        indices=np.array(indices, dtype=np.uint32),
+        name=name,
+    )
+
+
+def load_obj(path: str | os.PathLike[str]) -> Mesh:
+    """Load a Wavefront OBJ file with trimesh into one :class:`Mesh` named after the file.
+
+    Every triangle mesh in the file is merged (with its scene transform applied).
+    Normals come from the file where it has a normal for every vertex (renormalised;
+    any zero ones are replaced by computed ones), otherwise they are computed with
+    :func:`vertex_normals`. UVs come from the file where present, else zeros.
+
+    Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the
+    path for a file that is not UTF-8 text, cannot be parsed or holds no triangles.
+    """
+    import trimesh
+
+    file = Path(path)
+    if not file.exists():
+        raise FileNotFoundError(f"OBJ file not found: {str(file)!r}")
+    if not file.is_file():
+        raise ValueError(f"OBJ path {str(file)!r} is not a regular file")
+    data = file.read_bytes()
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"OBJ file {str(file)!r} is not UTF-8 text (byte {exc.start} is invalid)") from exc
+    if b"\0" in data:
+        raise ValueError(f"OBJ file {str(file)!r} is not a text file (it contains NUL bytes)")
+    try:
+        scene = trimesh.load(str(file), file_type="obj", force="scene", process=False)
+        parts = []
+        for node in scene.graph.nodes_geometry:
+            transform, geometry_name = scene.graph[node]
+            geometry = scene.geometry[geometry_name]
+            if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
+                parts.append(_obj_part(geometry, np.asarray(transform, dtype=np.float64)))
+    except Exception as exc:
+        raise ValueError(f"could not parse OBJ file {str(file)!r}: {type(exc).__name__}: {exc}") from exc
+    if not parts:
+        raise ValueError(f"OBJ file {str(file)!r} contains no triangle faces")
+
+    positions, normals, uvs, indices = [], [], [], []
+    offset = 0
+    for part_positions, part_normals, part_uvs, part_indices in parts:
+        positions.append(part_positions)
+        normals.append(part_normals)
+        uvs.append(part_uvs)
+        indices.append(part_indices + offset)
+        offset += part_positions.shape[0]
+    try:
+        return Mesh(
+            positions=np.concatenate(positions),
+            normals=np.concatenate(normals),
+            uvs=np.concatenate(uvs),
+            indices=np.concatenate(indices),
+            name=file.stem,
+        )
+    except ValueError as exc:
+        raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
+
+
+def _obj_part(geometry: "trimesh.Trimesh", transform: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Positions, normals, uvs and indices of one trimesh geometry, in world space.
+
+    trimesh keeps normals read from the file in its cache and computes them
+    otherwise; its own OBJ exporter tells the two apart the same way as here.
+    """
+    positions = np.asarray(geometry.vertices, dtype=np.float64)
+    indices = np.asarray(geometry.faces, dtype=np.int64)
+    identity = np.allclose(transform, np.eye(4))
+    if not identity:
+        positions = transforms.transform_points(transform, positions)
+    computed = vertex_normals(positions, indices).astype(np.float64)
+
+    cached = geometry._cache.cache.get("vertex_normals")
+    if cached is not None and np.shape(cached) == positions.shape:
+        file_normals = np.asarray(cached, dtype=np.float64)
+        if not identity:
+            file_normals = file_normals @ transforms.normal_matrix(transform).T
+        length = np.linalg.norm(file_normals, axis=1)
+        usable = np.isfinite(length) & (length > 1e-12)
+        normals = computed
+        normals[usable] = file_normals[usable] / length[usable, None]
+    else:
+        normals = computed
+
+    uv = getattr(geometry.visual, "uv", None)
+    if uv is not None and np.shape(uv) == (positions.shape[0], 2):
+        uvs = np.asarray(uv, dtype=np.float64)
+    else:
+        uvs = np.zeros((positions.shape[0], 2))
+    return positions, normals, uvs, indices

@@ -1,0 +1,94 @@
+"""A scene: mesh instances with materials and transforms, lights, ambient and background.
+
+Pure data with validation at construction; passes turn it into GPU buffers.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .camera import Camera
+from .geometry import Mesh, plane, uv_sphere
+from .lights import DirectionalLight, Light, PointLight, SpotLight
+from .materials import Color, Material, _rgb
+from .transforms import scale, translate
+
+
+@dataclass(frozen=True)
+class Instance:
+    """One placement of a mesh: ``transform`` (4×4, object → world) and a material."""
+
+    mesh: Mesh
+    material: Material = Material()
+    transform: np.ndarray = field(default_factory=lambda: np.eye(4))
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.mesh, Mesh):
+            raise TypeError(f"Instance mesh must be a Mesh, got {type(self.mesh).__name__}")
+        if not isinstance(self.material, Material):
+            raise TypeError(f"Instance material must be a Material, got "
+                            f"{type(self.material).__name__}")
+        m = np.asarray(self.transform, dtype=np.float64)
+        if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+            raise ValueError(f"instance of mesh {self.mesh.name!r}: transform must be a finite "
+                             f"4x4 matrix, got shape {m.shape}")
+        if abs(np.linalg.det(m[:3, :3])) < 1e-12:
+            raise ValueError(f"instance of mesh {self.mesh.name!r}: transform is singular")
+        object.__setattr__(self, "transform", m)
+
+
+@dataclass
+class Scene:
+    """Everything a render needs besides the camera. Colours are linear RGB.
+
+    ``ambient`` is the lecture's ambient level: each surface adds k_d × ambient.
+    """
+
+    instances: list[Instance] = field(default_factory=list)
+    lights: list[Light] = field(default_factory=list)
+    ambient: Color = (0.03, 0.03, 0.03)
+    background: Color = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        self.ambient = _rgb(self.ambient, "scene ambient")
+        self.background = _rgb(self.background, "scene background")
+
+    def add(self, mesh: Mesh, material: Material | None = None,
+            transform: np.ndarray | None = None) -> Instance:
+        inst = Instance(mesh, material or Material(),
+                        np.eye(4) if transform is None else transform)
+        self.instances.append(inst)
+        return inst
+
+    def add_light(self, light: Light) -> Light:
+        if not isinstance(light, (PointLight, SpotLight, DirectionalLight)):
+            raise TypeError(f"not a light: {light!r}")
+        self.lights.append(light)
+        return light
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(i.mesh.triangle_count for i in self.instances)
+
+
+def default_scene() -> tuple[Scene, Camera]:
+    """Spheres of several materials on a grey plane under three coloured point lights."""
+    scene = Scene(ambient=(0.03, 0.03, 0.03), background=(0.01, 0.012, 0.02))
+    sphere = uv_sphere(1.0, 64, 32)
+    scene.add(plane(16.0), Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=16, name="floor"))
+    materials = [
+        Material(albedo=(0.70, 0.08, 0.06), f0=0.04, shininess=64, name="red plastic"),
+        Material.preset("gold", shininess=128),
+        Material(albedo=(0.10, 0.30, 0.75), f0=0.05, shininess=256, name="blue plastic"),
+        Material.preset("copper", shininess=64),
+        Material(albedo=(0.80, 0.80, 0.78), f0=0.04, shininess=8, name="chalk"),
+    ]
+    for k, mat in enumerate(materials):
+        x = -4.0 + 2.0 * k
+        scene.add(sphere, mat, translate((x, 0.8, 0.0)) @ scale(0.8))
+    scene.add_light(PointLight((-4.0, 4.0, 4.0), color=(1.0, 0.85, 0.7), intensity=14.0))
+    scene.add_light(PointLight((4.0, 3.0, 3.0), color=(0.6, 0.75, 1.0), intensity=10.0))
+    scene.add_light(PointLight((0.0, 5.0, -4.0), color=(1.0, 1.0, 1.0), intensity=12.0))
+    camera = Camera(eye=(0.0, 3.5, 9.0), target=(0.0, 0.6, 0.0), fov_y_deg=40.0)
+    return scene, camera
