@@ -41,7 +41,8 @@ render: venv shaders
 	$(PY) -m vkrender render --out out/render.png
 
 test: venv shaders
-	$(PY) -m pytest tests -q
+	@$(PY) -m pytest tests -q; rc=$$?; \
+	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
 bench: venv shaders
 	$(PY) -m vkrender.bench

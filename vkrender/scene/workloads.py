@@ -1,0 +1,43 @@
+"""Standard workloads: scenes every renderer (this one or a peer) can draw identically.
+
+`spheres_1080p` is SPEC §9, every constant as written there.
+"""
+from __future__ import annotations
+
+import colorsys
+import math
+
+from .camera import Camera
+from .geometry import plane, uv_sphere
+from .lights import PointLight
+from .materials import Material
+from .scene import Scene
+from .transforms import translate
+
+SPHERES_1080P_SIZE = (1920, 1080)
+
+
+def spheres_1080p() -> tuple[Scene, Camera]:
+    """64 UV spheres (96×48) in an 8×8 grid on a 20×20 ground quad, 32 coloured point lights.
+
+    Lambert + the lecture's energy-normalised Blinn-Phong, F0 = 0.04, shininess 64,
+    ambient 0.03·k_d, lights L_i = (4/π)·HSV(i/32, 0.5, 1) falling off as 1/d².
+    """
+    scene = Scene(ambient=(0.03, 0.03, 0.03), background=(0.0, 0.0, 0.0))
+    sphere = uv_sphere(0.5, 96, 48, name="sphere96x48")
+    for iz in range(8):
+        for ix in range(8):
+            k = 8 * iz + ix
+            albedo = colorsys.hsv_to_rgb(k / 64, 0.65, 0.85)
+            scene.add(sphere, Material(albedo=albedo, f0=0.04, shininess=64, name=f"sphere{k}"),
+                      translate((-5.25 + 1.5 * ix, 0.5, -5.25 + 1.5 * iz)))
+    scene.add(plane(20.0, name="ground"), Material(albedo=(0.5, 0.5, 0.5), f0=0.04,
+                                                   shininess=64, name="ground"))
+    for i in range(32):
+        a = 2 * math.pi * i / 32
+        color = colorsys.hsv_to_rgb(i / 32, 0.5, 1.0)
+        scene.add_light(PointLight((6 * math.cos(a), 3.0, 6 * math.sin(a)), color=color,
+                                   intensity=4 / math.pi))
+    camera = Camera(eye=(0.0, 6.0, 14.0), target=(0.0, 0.0, 0.0), fov_y_deg=45.0,
+                    near=0.1, far=100.0)
+    return scene, camera
