@@ -4,12 +4,7 @@
 #define VKR_SCENE_GLSL
 
 #include "lights.glsl"
-
-struct Material {
-    vec4 albedo;         // rgb k_d (linear), a unused
-    vec4 f0_shininess;   // rgb F0 (linear), w = Blinn-Phong shininess s
-    vec4 params;         // x roughness, y metallic, z model id, w unused
-};
+#include "material.glsl"
 
 struct Instance {
     mat4 model;          // object → world

@@ -1,27 +1,69 @@
 // Shading a point with every light of the scene (SPEC §3):
 // L = k_d·ambient + Σ_i f_r(l_i, v) max(n·l_i, 0) π L_i att_i.
+//
+// Speed: lavapipe executes both sides of a branch that varies per pixel (masked), so a
+// per-light dispatch on the model costs every model the pipeline enables. `shade` branches
+// once, outside the light loop: the default (lecture) model runs its own loop, every other
+// model the dispatching loop. A pass that sets BRDF_MODEL_MASK (material.glsl) to its scene's
+// models pays only for those; with the default model alone the dispatch compiles out.
 #ifndef VKR_SHADING_GLSL
 #define VKR_SHADING_GLSL
 
 #include "brdf.glsl"
+#include "material.glsl"
 #include "scene.glsl"
 
 #define SHADING_FLAT 0
 #define SHADING_GOURAUD 1
 #define SHADING_PHONG 2
 
+// Ambient term L_a = k_a · ambient with k_a = k_d (the lecture's stand-in for indirect light).
+vec3 shade_ambient(Material m) {
+    return material_kd(m) * frame.ambient.rgb;
+}
+
+// One light: f_r(l, v) max(n·l, 0) π L_i att, f_r by m's model; anisotropic GGX gets its
+// tangent from tangent_from_normal(n).
+vec3 shade_light(Light light, vec3 x, vec3 n, vec3 v, Material m) {
+    LightSample ls = sample_light(light, x);
+    float nl = dot(n, ls.l);
+    if (nl <= 0.0) {
+        return vec3(0.0);
+    }
+    int model = int(m.params.z);
+    bool anisotropic = brdf_model_enabled(BRDF_GGX_ANISOTROPIC) && model == BRDF_GGX_ANISOTROPIC;
+    vec3 t = anisotropic ? tangent_from_normal(n) : n;  // other models ignore t
+    return brdf_of_model(model, m, n, t, ls.l, v) * (nl * PI) * ls.radiance;
+}
+
+// One light through the lecture's model (the default), without the model dispatch.
+vec3 shade_light_lecture(Light light, vec3 x, vec3 n, vec3 v, Material m) {
+    LightSample ls = sample_light(light, x);
+    float nl = dot(n, ls.l);
+    if (nl <= 0.0) {
+        return vec3(0.0);
+    }
+    vec3 f = brdf_blinn_phong_normalized(m.albedo.rgb, m.f0_shininess.rgb, m.f0_shininess.w, n,
+                                         ls.l, v);
+    return f * (nl * PI) * ls.radiance;
+}
+
+// Whether m takes the lecture model's loop; passes branch on it outside their light loops.
+bool shade_as_lecture(Material m) {
+    return brdf_default_only() || int(m.params.z) == BRDF_BLINN_PHONG_NORMALIZED;
+}
+
+// Outgoing radiance at x (normal n, toward the eye v) under every light, by m's model.
 vec3 shade(vec3 x, vec3 n, vec3 v, Material m) {
-    vec3 kd = m.albedo.rgb;
-    vec3 L = kd * frame.ambient.rgb;
-    for (uint i = 0u; i < frame.counts.x; ++i) {
-        LightSample ls = sample_light(lights[i], x);
-        float nl = dot(n, ls.l);
-        if (nl <= 0.0) {
-            continue;
+    vec3 L = shade_ambient(m);
+    if (shade_as_lecture(m)) {
+        for (uint i = 0u; i < frame.counts.x; ++i) {
+            L += shade_light_lecture(lights[i], x, n, v, m);
         }
-        vec3 f = brdf_blinn_phong_normalized(kd, m.f0_shininess.rgb, m.f0_shininess.w, n,
-                                             ls.l, v);
-        L += f * nl * PI * ls.radiance;
+    } else {
+        for (uint i = 0u; i < frame.counts.x; ++i) {
+            L += shade_light(lights[i], x, n, v, m);
+        }
     }
     return L;
 }

@@ -8,12 +8,15 @@ Stored depth: z_ndc = f (d - n) / (d (f - n)) with d the distance along forward.
 
 from __future__ import annotations
 
-from typing import Literal, NamedTuple, Sequence
+from typing import Callable, Literal, Mapping, NamedTuple, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from reference import brdf as ref_brdf
 from reference.shading import Light, normalize, shade
+
+LECTURE_MODEL = "blinn_phong_normalized"
 
 PIXEL_CORNERS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0))
 
@@ -31,6 +34,25 @@ class SphereRender(NamedTuple):
 
     color: NDArray[np.float64]
     inside_mask: NDArray[np.bool_]
+
+
+def model_shader(
+    model: str, params: Mapping[str, ArrayLike] | None, kd: ArrayLike | None, f0: ArrayLike | None,
+    shininess: float | None, lights: Sequence[Light], ambient: ArrayLike,
+) -> Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]:
+    """shade(x, n, v) for one material: the lecture model from kd/f0/shininess, or ``model`` of
+    reference.brdf with ``params`` (its keyword arguments; ambient factor k_a = its k_d)."""
+    if model == LECTURE_MODEL and params is None:
+        return lambda x, n, v: shade(x, n, v, kd, f0, shininess, lights, ambient)
+    if model not in ref_brdf.MODELS:
+        raise ValueError(f"unknown model {model!r}")
+    p = dict(params or {})
+    ka = ref_brdf.diffuse_albedo(model, **p)
+
+    def f_r(n: NDArray[np.float64], l: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+        return ref_brdf.MODELS[model](n, l, v, **p)
+
+    return lambda x, n, v: shade(x, n, v, ka, 0.0, 0.0, lights, ambient, brdf=f_r)
 
 
 def camera_basis(
@@ -207,16 +229,21 @@ def render_reference(
     fov_y_deg: float,
     width: int,
     height: int,
-    kd: ArrayLike,
-    f0: ArrayLike,
-    shininess: float,
+    kd: ArrayLike | None = None,
+    f0: ArrayLike | None = None,
+    shininess: float | None = None,
     lights: Sequence[Light],
     ambient: ArrayLike = (0.0, 0.0, 0.0),
     shading: Literal["flat", "gouraud", "phong"] = "phong",
     offsets: tuple[float, float] = (0.5, 0.5),
     chunk: int = 1 << 16,
+    model: str = LECTURE_MODEL,
+    params: Mapping[str, ArrayLike] | None = None,
 ) -> MeshRender:
     """Ray-cast a world-space mesh with one material and shade it.
+
+    The material is the lecture model's kd/f0/shininess, or BRDF ``model`` of reference.brdf
+    with keyword ``params`` (see model_shader).
 
     phong: n = normalize(sum b_k n_k), x = hit point, v = -dir, lit per pixel.
     gouraud: lit at each vertex (vertex position, normalize(vertex normal), v = normalize(eye - vertex)),
@@ -228,6 +255,7 @@ def render_reference(
     tris = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
     eye_v = np.asarray(eye, dtype=np.float64)
     origins, dirs = camera_rays(eye_v, target, up, fov_y_deg, width, height, offsets)
+    shade_at = model_shader(model, params, kd, f0, shininess, lights, ambient)
     t, tri, bary = ray_mesh(origins, dirs, pos, tris, chunk=chunk)
     color = np.full((height, width, 3), np.nan)
     hit = tri >= 0
@@ -237,15 +265,15 @@ def render_reference(
         if shading == "phong":
             x = origins[hit] + t[hit][:, None] * dirs[hit]
             n_interp = normalize(np.einsum("pk,pkc->pc", b, nrm[corner]))
-            color[hit] = shade(x, n_interp, -dirs[hit], kd, f0, shininess, lights, ambient)
+            color[hit] = shade_at(x, n_interp, -dirs[hit])
         elif shading == "gouraud":
-            vertex_color = shade(pos, normalize(nrm), normalize(eye_v - pos), kd, f0, shininess, lights, ambient)
+            vertex_color = shade_at(pos, normalize(nrm), normalize(eye_v - pos))
             color[hit] = np.einsum("pk,pkc->pc", b, vertex_color[corner])
         elif shading == "flat":
             a, bb, c = pos[tris[:, 0]], pos[tris[:, 1]], pos[tris[:, 2]]
             centroid = (a + bb + c) / 3.0
             face_n = normalize(np.cross(bb - a, c - a))
-            face_color = shade(centroid, face_n, normalize(eye_v - centroid), kd, f0, shininess, lights, ambient)
+            face_color = shade_at(centroid, face_n, normalize(eye_v - centroid))
             color[hit] = face_color[tri[hit]]
         else:
             raise ValueError(f"unknown shading mode {shading!r}")
@@ -264,16 +292,20 @@ def sphere_reference(
     fov_y_deg: float,
     width: int,
     height: int,
-    kd: ArrayLike,
-    f0: ArrayLike,
-    shininess: float,
+    kd: ArrayLike | None = None,
+    f0: ArrayLike | None = None,
+    shininess: float | None = None,
     lights: Sequence[Light],
     ambient: ArrayLike = (0.0, 0.0, 0.0),
+    model: str = LECTURE_MODEL,
+    params: Mapping[str, ArrayLike] | None = None,
 ) -> SphereRender:
     """Analytic ray-cast of an exact sphere, n = (x - c) / r, v = -dir, Phong (per-pixel) lighting.
 
     inside_mask is True where the rays through all four pixel corners also hit the sphere.
+    The material is as in render_reference (lecture model, or ``model`` with ``params``).
     """
+    shade_at = model_shader(model, params, kd, f0, shininess, lights, ambient)
     c = np.asarray(centre, dtype=np.float64)
     origins, dirs = camera_rays(eye, target, up, fov_y_deg, width, height)
     t = ray_sphere(origins, dirs, c, radius)
@@ -281,7 +313,7 @@ def sphere_reference(
     color = np.full((height, width, 3), np.nan)
     if np.any(hit):
         x = origins[hit] + t[hit][:, None] * dirs[hit]
-        color[hit] = shade(x, (x - c) / float(radius), -dirs[hit], kd, f0, shininess, lights, ambient)
+        color[hit] = shade_at(x, (x - c) / float(radius), -dirs[hit])
     inside = hit.copy()
     for corner in PIXEL_CORNERS:
         o_c, d_c = camera_rays(eye, target, up, fov_y_deg, width, height, corner)

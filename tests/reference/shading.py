@@ -10,7 +10,7 @@ so the outgoing radiance is
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence, Union
+from typing import Callable, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -128,12 +128,15 @@ def shade(
     shininess: ArrayLike,
     lights: Sequence[Light],
     ambient: ArrayLike = (0.0, 0.0, 0.0),
+    brdf: Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]] | None = None,
 ) -> NDArray[np.float64]:
     """Outgoing linear RGB radiance (..., 3) of the lecture model (see module docstring).
 
     x: points (..., 3); n: unit normals; v: unit vectors towards the eye; kd: (..., 3) or (3,);
     f0: (..., 3), (3,) or scalar; shininess: scalar or (...,); ambient: RGB. Per light,
     h = normalize(l + v), F = schlick(f0, v.h), and n.h is clamped to [0, 1].
+    ``brdf(n, l, v) -> f_r`` (flat (M, 3) arrays), if given, replaces the lecture model's f_r;
+    kd is then only the ambient factor k_a (f0 and shininess are unused).
     """
     x = np.asarray(x, dtype=np.float64)
     n = np.asarray(n, dtype=np.float64)
@@ -149,10 +152,16 @@ def shade(
     for light in lights:
         l, att, spot = light_terms(light, x)
         n_dot_l = np.maximum(_dot(n, l), 0.0)
-        h = normalize(l + v)
-        n_dot_h = np.clip(_dot(n, h), 0.0, 1.0)
-        fresnel = schlick(f0, _dot(v, h)[..., None])
-        brdf = lambert(kd) + kn * fresnel * n_dot_h[..., None] ** s
+        if brdf is None:
+            h = normalize(l + v)
+            n_dot_h = np.clip(_dot(n, h), 0.0, 1.0)
+            fresnel = schlick(f0, _dot(v, h)[..., None])
+            f_r = lambert(kd) + kn * fresnel * n_dot_h[..., None] ** s
+        else:
+            lit = np.broadcast_to(n_dot_l > 0.0, shape[:-1])
+            f_r = np.zeros(shape)
+            if np.any(lit):
+                f_r[lit] = brdf(*(np.broadcast_to(a, shape)[lit] for a in (n, l, v)))
         scale = (n_dot_l * att * spot)[..., None]
-        radiance = radiance + brdf * scale * np.pi * np.asarray(light.radiance, dtype=np.float64)
+        radiance = radiance + f_r * scale * np.pi * np.asarray(light.radiance, dtype=np.float64)
     return radiance

@@ -3,7 +3,7 @@
 Meshes shared by several instances are uploaded once and drawn with one instanced draw:
 instances are sorted by mesh, and ``gl_InstanceIndex`` (firstInstance + i) indexes the
 instance buffer. The numpy dtypes below mirror the std140/std430 structs of
-``glsl/lib/scene.glsl`` and ``glsl/lib/lights.glsl``.
+``glsl/lib/scene.glsl``, ``glsl/lib/material.glsl`` and ``glsl/lib/lights.glsl``.
 """
 from __future__ import annotations
 
@@ -27,6 +27,8 @@ VERTEX_LAYOUT = VertexLayout(stride=VERTEX_DTYPE.itemsize, attributes=(
     (1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
     (2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
 ))
+# Material part (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
+# params x roughness, y metallic, z model id (BRDF_*), w anisotropy.
 INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16),
                            ("albedo", "<f4", 4), ("f0_shininess", "<f4", 4),
                            ("params", "<f4", 4)])
@@ -106,12 +108,17 @@ class SceneBuffers:
                 mat = inst.material
                 rec["albedo"] = (*mat.albedo, 1.0)
                 rec["f0_shininess"] = (*mat.f0, mat.shininess)
+                rec["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
                 records.append(rec)
             v_base += mesh.vertex_count
             i_base += mesh.indices.size
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
+        # BRDF_MODEL_MASK (glsl/lib/material.glsl) for the pipelines that draw this scene.
+        self.model_mask = 0
+        for inst in scene.instances:
+            self.model_mask |= 1 << inst.material.model_id
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         self.vertices = Buffer.from_array(device, np.concatenate(vertices),
                                           vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)

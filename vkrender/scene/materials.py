@@ -1,17 +1,27 @@
-"""Materials: albedo k_d, Fresnel F0 and Blinn-Phong shininess, plus the lecture's F0 table.
+"""Materials: the BRDF model a surface uses and its parameters, plus the lecture's F0 table.
 
 All colours are linear RGB. ``F0_PRESETS`` is the lecture's table of reflectance at normal
-incidence (SPEC §2); `Material.preset` makes a material from one entry.
+incidence (SPEC §2); `Material.preset` makes a material from one entry and
+`Material.metallic_roughness` one in glTF's parametrisation. The model names are those of
+`vkrender.brdf.evaluate`; their GPU ids are read from ``glsl/lib/material.glsl``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..glsl_constants import glsl_ids
+
 Color = tuple[float, float, float]
 
-# The lecture's F0 table (linear). Dielectrics are grey; metals are coloured.
+# name → id of every BRDF model, as glsl/lib/material.glsl declares them (BRDF_*).
+BRDF_MODELS: dict[str, int] = glsl_ids("lib/material.glsl", "BRDF_")
+DEFAULT_MODEL = "blinn_phong_normalized"
+
+# The lecture's F0 table (linear), checked entry by entry in tests/test_color.py.
+# Dielectrics are grey; metals are coloured.
 F0_PRESETS: dict[str, Color] = {
     "water": (0.02, 0.02, 0.02),
     "plastic": (0.03, 0.03, 0.03),
@@ -27,6 +37,7 @@ F0_PRESETS: dict[str, Color] = {
     "silver": (0.95, 0.93, 0.88),
 }
 METALS = frozenset({"iron", "copper", "gold", "aluminium", "silver"})
+DIELECTRIC_F0 = 0.04
 
 
 def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str) -> Color:
@@ -39,34 +50,70 @@ def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str)
     return (float(arr[0]), float(arr[1]), float(arr[2]))
 
 
+def _in_range(value: float, lo: float, hi: float, what: str) -> float:
+    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)
+            and lo <= value <= hi):
+        raise ValueError(f"{what} must be a number in [{lo}, {hi}], got {value!r}")
+    return float(value)
+
+
 @dataclass(frozen=True)
 class Material:
-    """Surface parameters of the lecture's model (Lambert + normalised Blinn-Phong).
+    """Surface parameters; ``model`` picks the BRDF (see docs/brdf.md for the formulas).
 
-    ``albedo`` is k_d, ``f0`` the Fresnel reflectance at normal incidence (0.04 for
-    insulators), ``shininess`` the Blinn-Phong exponent s.
+    ==========================  ==========================================================
+    model                       fields it uses
+    ==========================  ==========================================================
+    ``blinn_phong_normalized``  albedo (k_d), f0, shininess — the lecture's model, default
+    ``lambert``                 albedo
+    ``phong``, ``blinn_phong``  albedo, f0 as the specular colour k_s, shininess
+    ``cook_torrance``           albedo, f0, shininess (Blinn-Phong D exponent)
+    ``ggx``                     albedo, f0, roughness (α = roughness²)
+    ``ggx_anisotropic``         albedo, f0, roughness, anisotropy (α_t = α(1+a),
+                                α_b = α(1−a)); tangent from the normal and world +Y
+    ``metallic_roughness``      albedo as base colour, metallic, roughness (glTF)
+    ==========================  ==========================================================
+
+    ``f0`` is the Fresnel reflectance at normal incidence (0.04 for insulators).
     """
 
     albedo: Color = (0.8, 0.8, 0.8)
-    f0: Color | float = 0.04
+    f0: Color | float = DIELECTRIC_F0
     shininess: float = 64.0
     name: str = field(default="", compare=False)
+    model: str = DEFAULT_MODEL
+    roughness: float = 0.5
+    metallic: float = 0.0
+    anisotropy: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "albedo", _rgb(self.albedo, f"material {self.name!r} albedo"))
-        object.__setattr__(self, "f0", _rgb(self.f0, f"material {self.name!r} f0"))
+        what = f"material {self.name!r}"
+        object.__setattr__(self, "albedo", _rgb(self.albedo, f"{what} albedo"))
+        object.__setattr__(self, "f0", _rgb(self.f0, f"{what} f0"))
         if max(self.albedo) > 1.0:
-            raise ValueError(f"material {self.name!r} albedo must be <= 1 (energy), "
-                             f"got {self.albedo}")
+            raise ValueError(f"{what} albedo must be <= 1 (energy), got {self.albedo}")
         if max(self.f0) > 1.0:
-            raise ValueError(f"material {self.name!r} f0 must be <= 1, got {self.f0}")
+            raise ValueError(f"{what} f0 must be <= 1, got {self.f0}")
         if not (np.isfinite(self.shininess) and self.shininess >= 0):
-            raise ValueError(f"material {self.name!r} shininess must be >= 0, "
-                             f"got {self.shininess!r}")
+            raise ValueError(f"{what} shininess must be >= 0, got {self.shininess!r}")
+        if self.model not in BRDF_MODELS:
+            raise ValueError(f"{what} model must be one of {', '.join(BRDF_MODELS)}, "
+                             f"got {self.model!r}")
+        object.__setattr__(self, "roughness", _in_range(self.roughness, 0.0, 1.0,
+                                                        f"{what} roughness"))
+        object.__setattr__(self, "metallic", _in_range(self.metallic, 0.0, 1.0,
+                                                       f"{what} metallic"))
+        object.__setattr__(self, "anisotropy", _in_range(self.anisotropy, -1.0, 1.0,
+                                                         f"{what} anisotropy"))
+
+    @property
+    def model_id(self) -> int:
+        """The GPU id of ``model`` (``BRDF_*`` in glsl/lib/material.glsl)."""
+        return BRDF_MODELS[self.model]
 
     @classmethod
-    def preset(cls, name: str, albedo: Color | None = None, shininess: float = 64.0
-               ) -> "Material":
+    def preset(cls, name: str, albedo: Color | None = None, shininess: float = 64.0,
+               model: str = DEFAULT_MODEL, roughness: float = 0.5) -> "Material":
         """A material with F0 from the lecture's table; metals get a black diffuse albedo."""
         key = name.lower()
         if key not in F0_PRESETS:
@@ -74,4 +121,18 @@ class Material:
                              f"{', '.join(F0_PRESETS)}")
         if albedo is None:
             albedo = (0.0, 0.0, 0.0) if key in METALS else (0.5, 0.5, 0.5)
-        return cls(albedo=albedo, f0=F0_PRESETS[key], shininess=shininess, name=key)
+        return cls(albedo=albedo, f0=F0_PRESETS[key], shininess=shininess, name=key,
+                   model=model, roughness=roughness)
+
+    @classmethod
+    def metallic_roughness(cls, base_color: Color, metallic: float, roughness: float,
+                           name: str = "") -> "Material":
+        """glTF's parametrisation: k_d = base·(1−metallic), F0 = mix(0.04, base, metallic).
+
+        ``f0`` is filled in for information; the shader derives both from base and metallic.
+        """
+        base = _rgb(base_color, f"material {name!r} base_color")
+        m = _in_range(metallic, 0.0, 1.0, f"material {name!r} metallic")
+        f0 = tuple(DIELECTRIC_F0 + (c - DIELECTRIC_F0) * m for c in base)
+        return cls(albedo=base, f0=f0, name=name, model="metallic_roughness",
+                   roughness=roughness, metallic=m)
