@@ -3,87 +3,129 @@
 A render is prepared once (scene upload, command buffer recorded) and may be submitted any
 number of times: `Renderer.prepare` returns a `PreparedFrame` for that, and
 `Renderer.render` is prepare + run + read back for one-off use.
+
+Two techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``) and
+``"deferred"`` (G-buffer + compute lighting, per-pixel shading, light culling
+``tiled``/``none``).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .frame import Frame
-from .gpu._vk import vk
-from .gpu.commands import CommandBuffer, TimestampQueries
+from .gbuffer_views import decode_gbuffer
+from .gpu.commands import CommandBuffer
 from .gpu.device import Device
 from .gpu.formats import format_info
 from .gpu.readback import Readback
+from .passes.deferred import DeferredPass, culling_mode
 from .passes.forward import ForwardPass, shading_mode
 from .passes.scene_buffers import SceneBuffers
+from .passes.timing import PassTimer
 from .scene.camera import Camera
 from .scene.scene import Scene
 
-_TOP = vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT
-_BOTTOM = vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
+TECHNIQUES = ("forward", "deferred")
+Pass = ForwardPass | DeferredPass
 
 
 class PreparedFrame:
     """A scene uploaded and a frame's commands recorded once; ``run`` resubmits them."""
 
-    def __init__(self, renderer: "Renderer", scene: Scene, camera: Camera, shading: str,
-                 readback: bool) -> None:
+    def __init__(self, renderer: "Renderer", scene: Scene, camera: Camera, technique: str,
+                 shading: str, culling: str, readback: bool | str) -> None:
+        if technique not in TECHNIQUES:
+            raise ValueError(f"unknown technique {technique!r}; choose one of "
+                             f"{', '.join(TECHNIQUES)}")
         shading_mode(shading)
+        culling_mode(culling)
+        if technique == "deferred" and shading != "phong":
+            raise ValueError(f"deferred shading lights every pixel; shading={shading!r} "
+                             "exists only with technique='forward'")
         self.renderer = renderer
+        self.technique = technique
         device = renderer.device
-        self.readback_enabled = readback
-        self.pass_ = renderer._forward_pass(scene.background, keep=readback)
+        self.pass_ = renderer._pass(technique, scene.background)
         self.buffers = SceneBuffers(device, scene)
-        self.buffers.set_camera(camera, renderer.width / renderer.height)
-        self.descriptors = self.pass_.descriptors(shading, self.buffers)
-        images = self.pass_.framebuffer.images
-        self.readback = (Readback(device, [images["color"], images["linear"], images["depth"]])
-                         if readback else None)
-        self.timestamps = TimestampQueries(device, 3)
+        self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
+                        else self.pass_.bind(self.buffers, culling))
+        self.set_camera(camera)
+        outputs = self.pass_.outputs()
+        if readback == "color":
+            outputs = outputs[:1]
+        elif readback not in (True, False):
+            raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
+        self.readback = Readback(device, outputs) if readback else None
+        self.timer = PassTimer(device)
         self.commands = CommandBuffer(device)
         cmd = self.commands.begin()
-        self.timestamps.reset(cmd)
-        self.timestamps.write(cmd, 0, _TOP)
-        self.pass_.record(cmd, shading, self.buffers, self.descriptors)
-        self.timestamps.write(cmd, 1, _BOTTOM)
+        self.timer.start(cmd)
+        self.pass_.record(cmd, self.binding, self.timer, readback)
         if self.readback is not None:
             self.readback.record(cmd)
-        self.timestamps.write(cmd, 2, _BOTTOM)
+            self.timer.mark(cmd, "readback")
         self.commands.end()
 
+    @property
+    def aspect(self) -> float:
+        return self.renderer.width / self.renderer.height
+
     def set_camera(self, camera: Camera) -> None:
-        """Move the camera without re-recording (the constants live in a mapped buffer)."""
-        self.commands.wait()
-        self.buffers.set_camera(camera, self.renderer.width / self.renderer.height)
+        """Move the camera without re-recording (the constants live in mapped buffers)."""
+        if hasattr(self, "commands"):
+            self.commands.wait()
+        self.buffers.set_camera(camera, self.aspect)
+        self.binding.set_camera(camera, self.aspect)
 
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
         self.commands.run()
 
     def gpu_ms(self) -> dict[str, float]:
-        t = self.timestamps.read_ms()
-        out = {"forward": t[1] - t[0]}
-        if self.readback is not None:
-            out["readback"] = t[2] - t[1]
-        return out
+        """GPU time of each pass of the last run, from timestamp queries."""
+        return self.timer.read_ms()
 
-    def frame(self) -> Frame:
-        """Copy the read-back images out of mapped memory into a Frame (one copy each)."""
+    def frame(self, into: Frame | None = None) -> Frame:
+        """The read-back images as a Frame: one copy out of mapped memory per image.
+
+        With ``into`` (a Frame from an earlier call) the bytes are copied into its arrays,
+        so a loop of frames allocates nothing.
+        """
         if self.readback is None:
             raise RuntimeError("this frame was prepared with readback=False")
         rb = self.readback
         color = rb.view("color")
         if color.shape[2] == 1:
             color = color[:, :, 0]
-        return Frame(color=color.copy(), linear=rb.view("linear").copy(),
-                     depth=rb.view("depth")[:, :, 0].copy(), gpu_ms=self.gpu_ms())
+        if len(rb.images) == 1:  # readback="color"
+            if into is None:
+                return Frame(color=color.copy(), gpu_ms=self.gpu_ms())
+            np.copyto(into.color, color)
+            into.gpu_ms = self.gpu_ms()
+            return into
+        linear, depth = rb.view("linear"), rb.view("depth")[:, :, 0]
+        raw = {}
+        if self.technique == "deferred":
+            raw = {n: rb.view(n) for n in ("albedo", "normal", "instance", "light_count")}
+        if into is not None:
+            np.copyto(into.color, color)
+            np.copyto(into.linear, linear)
+            np.copyto(into.depth, depth)
+            if raw:
+                into.gbuffer.update(decode_gbuffer(raw), depth=into.depth)
+            into.gpu_ms = self.gpu_ms()
+            return into
+        depth = depth.copy()
+        gbuffer = dict(decode_gbuffer(raw), depth=depth) if raw else {}
+        return Frame(color=color.copy(), linear=linear.copy(), depth=depth, gbuffer=gbuffer,
+                     gpu_ms=self.gpu_ms())
 
     def close(self) -> None:
         self.commands.close()
-        self.timestamps.close()
+        self.timer.close()
         if self.readback is not None:
             self.readback.close()
-        self.descriptors.close()
+        self.binding.close()
         self.buffers.close()
 
 
@@ -109,23 +151,35 @@ class Renderer:
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
         self.device = Device(device, validation)
-        self._passes: dict[tuple, ForwardPass] = {}
+        self._passes: dict[tuple, Pass] = {}
 
-    def _forward_pass(self, background: tuple[float, float, float], keep: bool) -> ForwardPass:
-        key = (tuple(background), keep)
+    def _pass(self, technique: str, background: tuple[float, float, float]) -> Pass:
+        key = (technique, tuple(background))
         if key not in self._passes:
-            self._passes[key] = ForwardPass(self.device, self.width, self.height, self.output,
-                                            background, keep)
+            cls = ForwardPass if technique == "forward" else DeferredPass
+            self._passes[key] = cls(self.device, self.width, self.height, self.output,
+                                    background)
         return self._passes[key]
 
     def prepare(self, scene: Scene, camera: Camera, shading: str = "phong",
-                readback: bool = True) -> PreparedFrame:
-        """Upload ``scene`` and record its frame once; the caller closes the result."""
-        return PreparedFrame(self, scene, camera, shading, readback)
+                technique: str = "forward", culling: str = "tiled",
+                readback: bool | str = True) -> PreparedFrame:
+        """Upload ``scene`` and record its frame once; the caller closes the result.
 
-    def render(self, scene: Scene, camera: Camera, shading: str = "phong") -> Frame:
-        """Render one frame: ``shading`` is ``"flat"``, ``"gouraud"`` or ``"phong"``."""
-        prepared = self.prepare(scene, camera, shading)
+        ``readback``: True copies every output (colour, linear, depth, G-buffer) to the
+        host each run, ``"color"`` only the display colour, False nothing.
+        """
+        return PreparedFrame(self, scene, camera, technique, shading, culling, readback)
+
+    def render(self, scene: Scene, camera: Camera, shading: str = "phong",
+               technique: str = "forward", culling: str = "tiled") -> Frame:
+        """Render one frame.
+
+        ``shading``: ``"flat"``, ``"gouraud"`` or ``"phong"`` (forward only; deferred is
+        per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
+        ``"tiled"`` or ``"none"``.
+        """
+        prepared = self.prepare(scene, camera, shading, technique, culling)
         try:
             prepared.run()
             return prepared.frame()

@@ -119,14 +119,14 @@ class TimestampQueries:
               ) -> None:
         vk.vkCmdWriteTimestamp(cmd, stage, self.pool, index)
 
-    def read_ms(self) -> list[float]:
-        """Every timestamp, in milliseconds since the first one."""
-        data = vk.ffi.new(f"uint64_t[{self.count}]")
-        vk.vkGetQueryPoolResults(self.device.device, self.pool, 0, self.count,
-                                 8 * self.count, data, 8,
+    def read_ms(self, count: int | None = None) -> list[float]:
+        """The first ``count`` timestamps (all by default), in ms since the first one."""
+        n = self.count if count is None else count
+        data = vk.ffi.new(f"uint64_t[{n}]")
+        vk.vkGetQueryPoolResults(self.device.device, self.pool, 0, n, 8 * n, data, 8,
                                  vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT)
         t0 = data[0]
-        return [(data[i] - t0) * self.period_ns * 1e-6 for i in range(self.count)]
+        return [(data[i] - t0) * self.period_ns * 1e-6 for i in range(n)]
 
     def close(self) -> None:
         if self.pool is not None:

@@ -199,6 +199,8 @@ class Device:
             "samplerFilterMinmax": bool(v12.samplerFilterMinmax),
             "hostQueryReset": bool(v12.hostQueryReset),
             "synchronization2": bool(v13.synchronization2),
+            "shaderStorageImageWriteWithoutFormat":
+                bool(base.shaderStorageImageWriteWithoutFormat),
         }
         f = self.features
         en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
@@ -213,7 +215,7 @@ class Device:
             fillModeNonSolid=bool(base.fillModeNonSolid),
             vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
             fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),
-            shaderStorageImageWriteWithoutFormat=bool(base.shaderStorageImageWriteWithoutFormat),
+            shaderStorageImageWriteWithoutFormat=f["shaderStorageImageWriteWithoutFormat"],
         )
         enable = vk.VkPhysicalDeviceFeatures2(pNext=en13, features=base_en)
         queue_info = vk.VkDeviceQueueCreateInfo(

@@ -9,10 +9,13 @@ from __future__ import annotations
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
+from ..gpu.memory import Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..color import linear_to_srgb
+from ..scene.camera import Camera
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
+from .timing import PassTimer
 
 SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
@@ -30,52 +33,56 @@ def shading_mode(name: str) -> int:
 class ForwardPass:
     """Render pass, framebuffer and one pipeline per shading mode, at one size and format."""
 
+    technique = "forward"
+
     def __init__(self, device: Device, width: int, height: int, output: FormatInfo,
-                 background: tuple[float, float, float], keep: bool = True) -> None:
+                 background: tuple[float, float, float]) -> None:
         self.device = device
         self.output = output
         self.encode_srgb = not output.srgb and output.dtype.kind == "u"
         bg = tuple(float(c) for c in background)
         shown = tuple(float(c) for c in linear_to_srgb([min(max(c, 0.0), 1.0) for c in bg])) \
             if self.encode_srgb else bg
-        then = "copy" if keep else "none"
         self.render_pass = RenderPass(device, colors=[
             Attachment("color", output.vk_format, clear=(*shown, 1.0), then="copy"),
-            Attachment("linear", LINEAR_FORMAT, clear=(*bg, 1.0), then=then),
-        ], depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then=then))
+            Attachment("linear", LINEAR_FORMAT, clear=(*bg, 1.0), then="copy"),
+        ], depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"))
         self.framebuffer = Framebuffer(self.render_pass, width, height)
-        self._pipelines: dict[str, GraphicsPipeline] = {}
+        self._pipelines: dict[tuple[str, int], GraphicsPipeline] = {}
 
-    def pipeline(self, shading: str) -> GraphicsPipeline:
-        """The pipeline for a shading mode, created on first use."""
+    def pipeline(self, shading: str, model_mask: int) -> GraphicsPipeline:
+        """The pipeline for a shading mode and set of BRDF models, created on first use."""
         mode = shading_mode(shading)
-        if shading not in self._pipelines:
+        key = (shading, model_mask)
+        if key not in self._pipelines:
             stages = ["forward.vert", "forward.frag"]
             if shading == "flat":
                 stages.insert(1, "forward_flat.geom")
             state = GraphicsState(vertex=VERTEX_LAYOUT, color_count=2,
-                                  spec={"SHADING": mode, "ENCODE_SRGB": int(self.encode_srgb)})
-            self._pipelines[shading] = GraphicsPipeline(
+                                  spec={"SHADING": mode, "ENCODE_SRGB": int(self.encode_srgb),
+                                        "BRDF_MODEL_MASK": model_mask})
+            self._pipelines[key] = GraphicsPipeline(
                 self.device, stages, self.render_pass.handle, state)
-        return self._pipelines[shading]
+        return self._pipelines[key]
 
-    def descriptors(self, shading: str, buffers: SceneBuffers) -> DescriptorSet:
-        """A descriptor set binding the scene's buffers for the mode's pipeline."""
-        ds = DescriptorSet(self.pipeline(shading).layout)
-        ds.write_buffer(0, buffers.frame)
-        ds.write_buffer(1, buffers.instances)
-        ds.write_buffer(2, buffers.lights)
-        return ds
+    def bind(self, buffers: SceneBuffers, shading: str = "phong") -> "ForwardBinding":
+        return ForwardBinding(self, buffers, shading)
 
-    def record(self, cmd: object, shading: str, buffers: SceneBuffers,
-               descriptors: DescriptorSet) -> None:
-        pipe = self.pipeline(shading)
+    def outputs(self) -> list[Image]:
+        imgs = self.framebuffer.images
+        return [imgs["color"], imgs["linear"], imgs["depth"]]
+
+    def record(self, cmd: object, binding: "ForwardBinding", timer: PassTimer,
+               readback: bool) -> None:
+        """The render pass; its final layouts already suit the readback copies."""
+        pipe = binding.pipeline
         self.framebuffer.begin(cmd)
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.handle)
         vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.layout.handle,
-                                   0, 1, [descriptors.handle], 0, None)
-        buffers.record_draws(cmd)
+                                   0, 1, [binding.descriptors.handle], 0, None)
+        binding.buffers.record_draws(cmd)
         vk.vkCmdEndRenderPass(cmd)
+        timer.mark(cmd, "forward")
 
     def close(self) -> None:
         for p in reversed(list(self._pipelines.values())):
@@ -83,3 +90,22 @@ class ForwardPass:
         self._pipelines.clear()
         self.framebuffer.close()
         self.render_pass.close()
+
+
+class ForwardBinding:
+    """The descriptor set of one scene in the forward pass, for one shading mode."""
+
+    def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, shading: str) -> None:
+        self.buffers = buffers
+        self.shading = shading
+        self.pipeline = pass_.pipeline(shading, buffers.model_mask)
+        self.descriptors = DescriptorSet(self.pipeline.layout)
+        self.descriptors.write_buffer(0, buffers.frame)
+        self.descriptors.write_buffer(1, buffers.instances)
+        self.descriptors.write_buffer(2, buffers.lights)
+
+    def set_camera(self, camera: Camera, aspect: float) -> None:
+        """Nothing beyond the scene's frame constants depends on the camera here."""
+
+    def close(self) -> None:
+        self.descriptors.close()

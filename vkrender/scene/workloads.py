@@ -7,6 +7,8 @@ from __future__ import annotations
 import colorsys
 import math
 
+import numpy as np
+
 from .camera import Camera
 from .geometry import plane, uv_sphere
 from .lights import PointLight
@@ -41,3 +43,21 @@ def spheres_1080p() -> tuple[Scene, Camera]:
     camera = Camera(eye=(0.0, 6.0, 14.0), target=(0.0, 0.0, 0.0), fov_y_deg=45.0,
                     near=0.1, far=100.0)
     return scene, camera
+
+
+def many_lights(count: int, seed: int = 7, light_range: float = 2.5) -> tuple[Scene, Camera]:
+    """A 7×7 field of spheres on a ground quad under ``count`` small lights of finite range,
+    scattered at random (fixed seed): the workload of tiled light culling."""
+    rng = np.random.default_rng(seed)
+    scene = Scene(ambient=(0.02, 0.02, 0.02))
+    scene.add(plane(24.0), Material(albedo=(0.5, 0.5, 0.5), shininess=32, name="ground"))
+    ball = uv_sphere(0.6, 24, 12)
+    for x in np.linspace(-8, 8, 7):
+        for z in np.linspace(-8, 8, 7):
+            scene.add(ball, Material(albedo=tuple(rng.uniform(0.2, 0.9, 3)), shininess=64),
+                      translate((x, 0.6, z)))
+    for _ in range(count):
+        pos = (rng.uniform(-11, 11), rng.uniform(0.3, 2.0), rng.uniform(-11, 11))
+        scene.add_light(PointLight(pos, color=tuple(rng.uniform(0.3, 1.0, 3)),
+                                   intensity=float(rng.uniform(0.5, 2.0)), range=light_range))
+    return scene, Camera(eye=(0.0, 9.0, 13.0), target=(0.0, 0.0, 0.0), fov_y_deg=50.0)

@@ -1,0 +1,142 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Deferred lighting (SPEC §6), one 16×16 tile per workgroup. With TILED = 1 the workgroup
+// first culls the scene's lights against the tile's frustum, bounded by the tile's min/max
+// depth (tiled deferred shading, beyond the lecture), then shades its pixels with the
+// surviving lights only; TILED = 0 shades every pixel with every light (brute force).
+// Lights without a range reach everywhere and are never culled.
+#include "lib/color.glsl"
+#include "lib/deferred.glsl"
+#include "lib/normals.glsl"
+#include "lib/shading.glsl"
+
+#define TILE 16
+#define MAX_TILE_LIGHTS 1024
+
+layout(local_size_x = TILE, local_size_y = TILE) in;
+layout(constant_id = 0) const int TILED = 1;
+layout(constant_id = 1) const int ENCODE_SRGB = 1;
+
+layout(set = 0, binding = 4) uniform sampler2D g_albedo;
+layout(set = 0, binding = 5) uniform sampler2D g_normal;
+layout(set = 0, binding = 6) uniform usampler2D g_instance;
+layout(set = 0, binding = 7) uniform sampler2D g_depth;
+layout(set = 0, binding = 8) uniform writeonly image2D out_color;  // the output format
+layout(set = 0, binding = 9, rgba32f) uniform writeonly image2D out_linear;
+layout(set = 0, binding = 10, r16ui) uniform writeonly uimage2D out_light_count;
+
+shared uint s_depth_min;
+shared uint s_depth_max;
+shared uint s_count;
+shared uint s_lights[MAX_TILE_LIGHTS];
+
+// Does the sphere (c, r) in view space touch the tile's frustum? Side planes pass through
+// the eye; `planes` hold their inward normals. Conservative: may keep a light it need not.
+bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far) {
+    float dist = -c.z;
+    if (dist + r < z_near || dist - r > z_far) {
+        return false;
+    }
+    for (int k = 0; k < 4; ++k) {
+        if (dot(planes[k], c) < -r) {
+            return false;
+        }
+    }
+    return true;
+}
+
+// The inward normals of the tile's four side planes, from the projection's scale factors.
+void tile_planes(uvec2 tile, out vec3 planes[4]) {
+    vec2 lo = vec2(tile * TILE) / vec2(deferred.size.xy) * 2.0 - 1.0;
+    vec2 hi = vec2(min((tile + 1u) * TILE, deferred.size.xy)) / vec2(deferred.size.xy) * 2.0 - 1.0;
+    float px = deferred.proj.x, py = deferred.proj.y;
+    // A view-space direction (x, y, -1) lands at NDC (px x, py y); the tile edges are the
+    // planes through the eye containing those directions.
+    vec3 c00 = vec3(lo.x / px, lo.y / py, -1.0);
+    vec3 c10 = vec3(hi.x / px, lo.y / py, -1.0);
+    vec3 c11 = vec3(hi.x / px, hi.y / py, -1.0);
+    vec3 c01 = vec3(lo.x / px, hi.y / py, -1.0);
+    vec3 centre = (c00 + c11) * 0.5;
+    vec3 corners[4] = vec3[4](c00, c10, c11, c01);
+    for (int k = 0; k < 4; ++k) {
+        vec3 n = normalize(cross(corners[k], corners[(k + 1) % 4]));
+        planes[k] = dot(n, centre) < 0.0 ? -n : n;
+    }
+}
+
+void write_pixel(ivec2 p, vec3 L, uint light_count) {
+    imageStore(out_light_count, p, uvec4(light_count));
+    imageStore(out_linear, p, vec4(L, 1.0));
+    vec3 c = clamp(L, 0.0, 1.0);
+    imageStore(out_color, p, vec4(ENCODE_SRGB == 1 ? linear_to_srgb(c) : c, 1.0));
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    bool in_image = all(lessThan(gl_GlobalInvocationID.xy, deferred.size.xy));
+    float depth = in_image ? texelFetch(g_depth, p, 0).r : 1.0;
+    bool surface = depth < 1.0;
+    uint n_lights = frame.counts.x;
+
+    if (TILED == 1) {
+        if (gl_LocalInvocationIndex == 0u) {
+            s_depth_min = floatBitsToUint(1.0);
+            s_depth_max = 0u;
+            s_count = 0u;
+        }
+        barrier();
+        if (surface) {
+            atomicMin(s_depth_min, floatBitsToUint(depth));
+            atomicMax(s_depth_max, floatBitsToUint(depth));
+        }
+        barrier();
+        if (s_depth_max > 0u) {
+            vec3 planes[4];
+            tile_planes(gl_WorkGroupID.xy, planes);
+            float z_near = view_distance(uintBitsToFloat(s_depth_min));
+            float z_far = view_distance(uintBitsToFloat(s_depth_max));
+            for (uint i = gl_LocalInvocationIndex; i < n_lights; i += TILE * TILE) {
+                Light light = lights[i];
+                float range = light.radiance_range.w;
+                bool keep = int(light.position_type.w) == LIGHT_DIRECTIONAL || range <= 0.0;
+                if (!keep) {
+                    vec3 c = (deferred.view * vec4(light.position_type.xyz, 1.0)).xyz;
+                    keep = sphere_in_tile(c, range, planes, z_near, z_far);
+                }
+                if (keep) {
+                    uint slot = atomicAdd(s_count, 1u);
+                    if (slot < MAX_TILE_LIGHTS) {
+                        s_lights[slot] = i;
+                    }
+                }
+            }
+        }
+        barrier();
+    }
+    if (!in_image) {
+        return;
+    }
+    if (!surface) {
+        write_pixel(p, deferred.background.rgb, 0u);
+        return;
+    }
+    vec3 x = world_from_depth(p, depth);
+    vec3 n = oct_decode(texelFetch(g_normal, p, 0).xy);
+    vec3 v = normalize(frame.eye.xyz - x);
+    Material m = instances[texelFetch(g_instance, p, 0).r].material;
+    m.albedo.rgb = texelFetch(g_albedo, p, 0).rgb;
+    vec3 L = shade_ambient(m);
+    bool culled = TILED == 1 && s_count <= MAX_TILE_LIGHTS;
+    uint evaluated = culled ? s_count : n_lights;
+    // The model branch stays outside the light loops (see lib/shading.glsl).
+    if (shade_as_lecture(m)) {
+        for (uint j = 0u; j < evaluated; ++j) {
+            L += shade_light_lecture(lights[culled ? s_lights[j] : j], x, n, v, m);
+        }
+    } else {
+        for (uint j = 0u; j < evaluated; ++j) {
+            L += shade_light(lights[culled ? s_lights[j] : j], x, n, v, m);
+        }
+    }
+    write_pixel(p, L, evaluated);
+}

@@ -1,0 +1,24 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// G-buffer pass (SPEC §6): writes the surface, not the lighting. Vertex stage: forward.vert.
+//   location 0 albedo    RGBA8_SRGB   k_d (stored sRGB-encoded: perceptual precision in 8 bits)
+//   location 1 normal    RG16_SNORM   world normal, octahedral
+//   location 2 instance  R16_UINT     instance index: the lighting pass reads the exact
+//                                     material (F0, shininess, model) from the instance buffer
+// Depth (D32F) gives the position back through the inverse view-projection.
+#include "lib/normals.glsl"
+#include "lib/scene.glsl"
+
+#define VKR_IO in
+#define VKR_SUFFIX
+#include "forward_io.glsl"
+
+layout(location = 0) out vec4 out_albedo;
+layout(location = 1) out vec2 out_normal;
+layout(location = 2) out uint out_instance;
+
+void main() {
+    out_albedo = vec4(instances[io_instance].material.albedo.rgb, 1.0);
+    out_normal = oct_encode(normalize(io_normal));
+    out_instance = io_instance;
+}

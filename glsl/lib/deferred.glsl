@@ -1,0 +1,28 @@
+// Constants of the deferred lighting pass: how to get a pixel's world position back from
+// its depth, and the view-space data tile culling needs.
+#ifndef VKR_DEFERRED_GLSL
+#define VKR_DEFERRED_GLSL
+
+layout(set = 0, binding = 3, std140) uniform DeferredBlock {
+    mat4 inv_view_proj;  // NDC (Vulkan: y down, depth 0..1) → world
+    mat4 view;           // world → view (right-handed, looking down -Z)
+    vec4 proj;           // x = P[0][0], y = P[1][1] (signed), z = near, w = far
+    vec4 background;     // rgb background radiance (linear)
+    uvec4 size;          // x, y = image size in pixels
+} deferred;
+
+// World position of pixel p (integer coordinates) at depth d: the pixel centre is at NDC
+// ((p + 0.5) / size * 2 - 1), as the rasteriser samples it.
+vec3 world_from_depth(ivec2 p, float d) {
+    vec2 ndc = (vec2(p) + 0.5) / vec2(deferred.size.xy) * 2.0 - 1.0;
+    vec4 w = deferred.inv_view_proj * vec4(ndc, d, 1.0);
+    return w.xyz / w.w;
+}
+
+// View-space distance along -Z of Vulkan depth d (perspective, depth 0 at near, 1 at far).
+float view_distance(float d) {
+    float n = deferred.proj.z, f = deferred.proj.w;
+    return n * f / (f - d * (f - n));
+}
+
+#endif

@@ -1,0 +1,215 @@
+"""Deferred shading (SPEC §6): a G-buffer render pass, then a compute lighting pass.
+
+G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
+
+| attachment | format      | holds                                                        |
+|------------|-------------|--------------------------------------------------------------|
+| albedo     | RGBA8_SRGB  | k_d, stored sRGB-encoded so 8 bits keep dark tones precise    |
+| normal     | RG16_SNORM  | world-space normal, octahedral (≈3e-5 per component)          |
+| instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
+| depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
+
+The lighting pass (``glsl/deferred_light.comp``) shades each pixel with the same
+``shade_light`` as the forward pass. ``culling="tiled"`` culls lights per 16×16 tile against
+the tile's depth-bounded frustum so that cost follows the lights that reach a tile;
+``culling="none"`` is the brute-force loop over every light. The number of lights evaluated
+per pixel is written too (``frame.gbuffer["light_count"]``, a debug heat map).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import FormatError
+from ..gpu._vk import vk
+from ..gpu.commands import image_barrier
+from ..gpu.device import Device
+from ..gpu.formats import FormatInfo, format_name
+from ..gpu.memory import Buffer, Image
+from ..gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState
+from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
+from ..gpu.samplers import Sampler
+from ..scene.camera import Camera
+from .forward import SHADING_MODES
+from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
+from .timing import PassTimer
+
+TILE = 16
+CULLING = {"tiled": 1, "none": 0}
+GBUFFER = (
+    Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_SRGB, then="sample"),
+    Attachment("normal", vk.VK_FORMAT_R16G16_SNORM, then="sample"),
+    Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"),
+)
+DEPTH = Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample")
+DEFERRED_DTYPE = np.dtype([("inv_view_proj", "<f4", 16), ("view", "<f4", 16),
+                           ("proj", "<f4", 4), ("background", "<f4", 4), ("size", "<u4", 4)])
+MAX_INSTANCES = 65535  # R16_UINT instance ids
+_SHADER_READ = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
+_DEPTH_READ = vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
+_COMPUTE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
+_TRANSFER = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
+
+
+def culling_mode(name: str) -> int:
+    try:
+        return CULLING[name]
+    except KeyError:
+        raise ValueError(f"unknown light culling {name!r}; choose one of "
+                         f"{', '.join(CULLING)}") from None
+
+
+class DeferredBinding:
+    """The descriptor sets and per-view constants of one scene in the deferred pass."""
+
+    def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, culling: str) -> None:
+        if buffers.instance_count > MAX_INSTANCES:
+            raise ValueError(f"deferred shading stores instance ids in 16 bits: at most "
+                             f"{MAX_INSTANCES} instances, the scene has {buffers.instance_count}")
+        self.pass_ = pass_
+        self.buffers = buffers
+        self.culling = culling
+        self.constants = Buffer(pass_.device, DEFERRED_DTYPE.itemsize,
+                                vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self._view = self.constants.view(DEFERRED_DTYPE, (1,))
+        self.gbuffer_set = DescriptorSet(pass_.gbuffer_pipeline.layout)
+        self.gbuffer_set.write_buffer(0, buffers.frame)
+        self.gbuffer_set.write_buffer(1, buffers.instances)
+        self.gbuffer_set.write_buffer(2, buffers.lights)
+        self.lighting = pass_.lighting_pipeline(culling, buffers.model_mask)
+        light = self.lighting
+        self.light_set = DescriptorSet(light.layout)
+        self.light_set.write_buffer(0, buffers.frame)
+        self.light_set.write_buffer(1, buffers.instances)
+        self.light_set.write_buffer(2, buffers.lights)
+        self.light_set.write_buffer(3, self.constants)
+        images = pass_.framebuffer.images
+        smp = pass_.sampler.handle
+        for binding, name in ((4, "albedo"), (5, "normal"), (6, "instance")):
+            self.light_set.write_image(binding, images[name].view, _SHADER_READ, smp)
+        self.light_set.write_image(7, images["depth"].view, _DEPTH_READ, smp)
+        for binding, img in ((8, pass_.color), (9, pass_.linear), (10, pass_.light_count)):
+            self.light_set.write_image(binding, img.view, vk.VK_IMAGE_LAYOUT_GENERAL)
+
+    def set_camera(self, camera: Camera, aspect: float) -> None:
+        proj = camera.projection(aspect)
+        c = self._view
+        c["inv_view_proj"][0] = gl_matrix(np.linalg.inv(proj @ camera.view()))
+        c["view"][0] = gl_matrix(camera.view())
+        c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
+        c["background"][0] = (*self.pass_.background, 1.0)
+        c["size"][0] = (self.pass_.width, self.pass_.height, 0, 0)
+
+    def close(self) -> None:
+        self.light_set.close()
+        self.gbuffer_set.close()
+        del self._view
+        self.constants.close()
+
+
+class DeferredPass:
+    """G-buffer render pass + compute lighting, at one size and output format."""
+
+    technique = "deferred"
+
+    def __init__(self, device: Device, width: int, height: int, output: FormatInfo,
+                 background: tuple[float, float, float]) -> None:
+        storage = vk.VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT
+        if not device.format_features(output.vk_format) & storage:
+            raise FormatError(f"attachment 'color': format {format_name(output.vk_format)} "
+                              f"cannot be written by the deferred lighting pass (no storage-"
+                              f"image support on {device.info.name}); use rgba8, rgba16, "
+                              "rgba16f or rgba32f")
+        if not device.features["shaderStorageImageWriteWithoutFormat"]:
+            raise FormatError(f"{device.info.name} lacks shaderStorageImageWriteWithoutFormat, "
+                              "which the deferred lighting pass needs to write its output")
+        self.device = device
+        self.width, self.height = width, height
+        self.output = output
+        self.background = tuple(float(c) for c in background)
+        self.encode_srgb = not output.srgb and output.dtype.kind == "u"
+        self.render_pass = RenderPass(device, colors=GBUFFER, depth=DEPTH)
+        self.framebuffer = Framebuffer(self.render_pass, width, height)
+        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        self.color = Image(device, width, height, output.vk_format, usage, name="color")
+        self.linear = Image(device, width, height, vk.VK_FORMAT_R32G32B32A32_SFLOAT, usage,
+                            name="linear")
+        self.light_count = Image(device, width, height, vk.VK_FORMAT_R16_UINT, usage,
+                                 name="light_count")
+        self.sampler = Sampler(device, "nearest")
+        self.gbuffer_pipeline = GraphicsPipeline(
+            device, ["forward.vert", "gbuffer.frag"], self.render_pass.handle,
+            GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER),
+                          spec={"SHADING": SHADING_MODES["phong"]}))
+        self._lighting: dict[tuple[str, int], ComputePipeline] = {}
+
+    def lighting_pipeline(self, culling: str, model_mask: int) -> ComputePipeline:
+        """The lighting pipeline for a culling mode and set of BRDF models (spec constants)."""
+        mode = culling_mode(culling)
+        key = (culling, model_mask)
+        if key not in self._lighting:
+            self._lighting[key] = ComputePipeline(
+                self.device, "deferred_light.comp",
+                {"TILED": mode, "ENCODE_SRGB": int(self.encode_srgb),
+                 "BRDF_MODEL_MASK": model_mask})
+        return self._lighting[key]
+
+    def bind(self, buffers: SceneBuffers, culling: str = "tiled") -> DeferredBinding:
+        return DeferredBinding(self, buffers, culling)
+
+    def outputs(self) -> list[Image]:
+        imgs = self.framebuffer.images
+        return [self.color, self.linear, imgs["depth"], imgs["albedo"], imgs["normal"],
+                imgs["instance"], self.light_count]
+
+    def storage_outputs(self) -> tuple[Image, Image, Image]:
+        """What the lighting pass writes: display colour, linear radiance, lights per pixel."""
+        return self.color, self.linear, self.light_count
+
+    def record(self, cmd: object, binding: DeferredBinding, timer: PassTimer,
+               readback: bool) -> None:
+        """G-buffer pass, lighting dispatch, and (if ``readback``) layouts for the copies."""
+        pipe = self.gbuffer_pipeline
+        self.framebuffer.begin(cmd)
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.handle)
+        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.layout.handle,
+                                   0, 1, [binding.gbuffer_set.handle], 0, None)
+        binding.buffers.record_draws(cmd)
+        vk.vkCmdEndRenderPass(cmd)
+        timer.mark(cmd, "gbuffer")
+
+        for img in self.storage_outputs():
+            image_barrier(cmd, img.image, img.subresource_range(),
+                          vk.VK_IMAGE_LAYOUT_UNDEFINED, vk.VK_IMAGE_LAYOUT_GENERAL,
+                          _TRANSFER | _COMPUTE, vk.VK_ACCESS_TRANSFER_READ_BIT,
+                          _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT)
+        light = binding.lighting
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, light.handle)
+        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, light.layout.handle,
+                                   0, 1, [binding.light_set.handle], 0, None)
+        vk.vkCmdDispatch(cmd, (self.width + TILE - 1) // TILE, (self.height + TILE - 1) // TILE, 1)
+        timer.mark(cmd, "lighting")
+        if not readback:
+            return
+        for img in self.storage_outputs():
+            image_barrier(cmd, img.image, img.subresource_range(),
+                          vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                          _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT,
+                          _TRANSFER, vk.VK_ACCESS_TRANSFER_READ_BIT)
+        for a in GBUFFER + (DEPTH,):
+            img = self.framebuffer.images[a.name]
+            image_barrier(cmd, img.image, img.subresource_range(),
+                          a.final_layout(), vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                          _COMPUTE, vk.VK_ACCESS_SHADER_READ_BIT,
+                          _TRANSFER, vk.VK_ACCESS_TRANSFER_READ_BIT)
+
+    def close(self) -> None:
+        for p in reversed(list(self._lighting.values())):
+            p.close()
+        self._lighting.clear()
+        self.gbuffer_pipeline.close()
+        self.sampler.close()
+        self.light_count.close()
+        self.linear.close()
+        self.color.close()
+        self.framebuffer.close()
+        self.render_pass.close()
