@@ -4,7 +4,8 @@ SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools vulkan-validationlayers
+APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools vulkan-validationlayers \
+                libegl1 libegl-mesa0 libgl1-mesa-dri
 GLSLANG := glslangValidator
 GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 

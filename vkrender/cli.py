@@ -6,6 +6,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .errors import VkRenderError
 
 BUILTIN_SCENES = ("default", "spheres-1080p")
@@ -39,12 +41,22 @@ def cmd_render(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     with Renderer(args.width, args.height, output_format=args.format,
                   device=args.device) as renderer:
-        frame = renderer.render(scene, camera, shading=args.shading)
+        frame = renderer.render(scene, camera, shading=args.shading, technique=args.technique,
+                                culling=args.culling)
         renderer.device.check_validation()
         path = frame.save_png(args.out)
+        if args.debug_views:
+            if not frame.gbuffer:
+                raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
+            from .gbuffer_views import write_debug_views
+
+            views = write_debug_views(frame.gbuffer, camera.linearize_depth(
+                np.where(frame.depth < 1.0, frame.depth, np.nan)), path.parent, path.stem)
+            print("debug views: " + ", ".join(str(v) for v in views))
         name = renderer.device.info.name
     elapsed = time.perf_counter() - t0
-    print(f"wrote {path.resolve()} ({args.width}x{args.height}, {args.shading} shading, "
+    print(f"wrote {path.resolve()} ({args.width}x{args.height}, {args.technique}, "
+          f"{args.shading} shading, "
           f"{scene.triangle_count} triangles, {len(scene.lights)} lights) "
           f"in {elapsed:.2f} s on {name}")
     return 0
@@ -58,6 +70,16 @@ def cmd_info(args: argparse.Namespace) -> int:
         print(f"device: {i.name} ({i.device_type})\ndriver: {i.driver_name} {i.driver_info}\n"
               f"api: {i.api_version}\nfeatures: "
               + ", ".join(k for k, v in dev.features.items() if v))
+    return 0
+
+
+def cmd_gallery(args: argparse.Namespace) -> int:
+    from .gallery import write_gallery
+
+    t0 = time.perf_counter()
+    paths = write_gallery(args.out, size=args.size, device=args.device)
+    print(f"wrote {', '.join(str(p.resolve()) for p in paths)} "
+          f"in {time.perf_counter() - t0:.2f} s")
     return 0
 
 
@@ -76,14 +98,33 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--shading", choices=("flat", "gouraud", "phong"), default="phong")
     r.add_argument("--format", default="rgba8",
                    choices=("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"))
+    r.add_argument("--technique", choices=("forward", "deferred"), default="forward")
+    r.add_argument("--culling", choices=("tiled", "none"), default="tiled",
+                   help="deferred light culling (default: tiled)")
+    r.add_argument("--debug-views", action="store_true",
+                   help="also write each G-buffer attachment as PNG (deferred)")
     r.set_defaults(func=cmd_render)
+
+    b = sub.add_parser("bench", help="run the benchmark (see: vkrender bench --help)",
+                       add_help=False)
+    b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.bench
 
     i = sub.add_parser("info", help="print the Vulkan device vkrender would use")
     i.set_defaults(func=cmd_info)
+
+    g = sub.add_parser("gallery", help="write PNG sheets of the BRDF models and F0 presets")
+    g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
+    g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
+    g.set_defaults(func=cmd_gallery)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["bench"]:
+        from .bench import main as bench_main
+
+        return bench_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)

@@ -1,0 +1,48 @@
+"""The benchmark runs end to end at a small size and its JSON has every field.
+
+Speed is never asserted here; `make bench` measures it.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FIELDS = {"workload", "variant", "width", "height", "triangles", "lights", "frames",
+          "ms_median", "ms_min", "ms_max", "gpu_ms", "python_cpu_ms", "device", "driver"}
+
+
+def test_bench_small_run_writes_complete_json(tmp_path):
+    out = tmp_path / "bench.jsonl"
+    proc = subprocess.run(
+        [sys.executable, "-m", "vkrender.bench", "--size", "160x90", "--frames", "2",
+         "--warmup", "1", "--json", str(out), "--save", str(tmp_path / "png"),
+         "--peer", "moderngl"],
+        capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    ours = [r for r in rows if r.get("renderer", "vkrender") == "vkrender" and "ms_median" in r]
+    variants = {r["variant"] for r in ours if r["workload"] == "spheres-1080p"}
+    assert variants == {"forward", "deferred", "forward+readback", "deferred+readback"}
+    for r in ours:
+        assert FIELDS <= set(r), FIELDS - set(r)
+        assert r["frames"] == 2 and r["ms_min"] <= r["ms_median"] <= r["ms_max"]
+    spheres = [r for r in ours if r["workload"] == "spheres-1080p"]
+    assert all(r["triangles"] == 577538 and r["lights"] == 32 for r in spheres)
+    assert {"gbuffer", "lighting"} <= set(next(r for r in spheres
+                                               if r["variant"] == "deferred")["gpu_ms"])
+    culling = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("many")}
+    assert culling == {(f"many-lights-{n}", f"deferred-{c}") for n in (256, 1024)
+                       for c in ("tiled", "none")}
+    copy = next(r for r in rows if r["workload"] == "readback-rgba8")
+    assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
+    peer = [r for r in rows if r.get("renderer") == "moderngl"]
+    assert {r["variant"] for r in peer} == variants
+    for r in peer:
+        assert r["image_vs_vkrender"]["mean_abs_lsb"] < 0.5, r["image_vs_vkrender"]
+    assert "vs peer" in proc.stdout  # the human table
+    assert sorted(p.name for p in (tmp_path / "png").iterdir()) == [
+        "spheres-1080p.deferred.moderngl.png", "spheres-1080p.deferred.png",
+        "spheres-1080p.forward.moderngl.png", "spheres-1080p.forward.png"]

@@ -1,0 +1,250 @@
+"""The benchmark: ``python -m vkrender.bench`` / ``make bench`` / ``vkrender bench``.
+
+Runs the standard workload ``spheres-1080p`` (SPEC §9) in the variants forward, deferred,
+forward+readback, deferred+readback, then micro-benchmarks (tiled vs brute-force deferred
+lighting with 256 and 1024 lights; readback against a plain numpy copy). Each result is a
+warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
+JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
+llvmpipe (OpenGL) and prints vkrender/peer ratios and how much the images differ.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .frame import Frame, save_png
+from .renderer import PreparedFrame, Renderer
+from .scene.camera import Camera
+from .scene.scene import Scene
+from .scene.workloads import SPHERES_1080P_SIZE, spheres_1080p
+
+VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
+
+
+def _stats(samples_ms: list[float]) -> dict[str, float]:
+    return {"ms_median": round(statistics.median(samples_ms), 3),
+            "ms_min": round(min(samples_ms), 3), "ms_max": round(max(samples_ms), 3)}
+
+
+def time_frames(step: Callable[[], None], frames: int, warmup: int,
+                gpu: Callable[[], dict[str, float]] | None = None) -> dict:
+    """Wall time, Python-thread CPU time and per-pass GPU time of ``frames`` calls."""
+    for _ in range(warmup):
+        step()
+    wall, cpu, passes = [], [], {}
+    for _ in range(frames):
+        c0, t0 = time.thread_time(), time.perf_counter()
+        step()
+        wall.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.thread_time() - c0) * 1e3)
+        for name, ms in (gpu() if gpu else {}).items():
+            passes.setdefault(name, []).append(ms)
+    out = _stats(wall)
+    out["frames"] = frames
+    out["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in passes.items()}
+    out["python_cpu_ms"] = round(statistics.median(cpu), 3)
+    return out
+
+
+def bench_variant(renderer: Renderer, scene: Scene, camera: Camera, variant: str,
+                  frames: int, warmup: int) -> tuple[dict, Frame | None]:
+    technique, _, rb = variant.partition("+")
+    prepared: PreparedFrame = renderer.prepare(scene, camera, technique=technique,
+                                               readback="color" if rb else False)
+    try:
+        last = None
+        if rb:
+            prepared.run()
+            last = prepared.frame()
+
+            def step() -> None:
+                prepared.run()
+                prepared.frame(into=last)
+        else:
+            step = prepared.run
+        result = time_frames(step, frames, warmup, prepared.gpu_ms)
+        if last is None:
+            prepared.commands.wait()
+        return result, last
+    finally:
+        prepared.close()
+
+
+def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera,
+                        frames: int) -> dict:
+    """Host side of readback: copying the mapped RGBA8 frame out vs a numpy-to-numpy copy."""
+    prepared = renderer.prepare(scene, camera, readback="color")
+    try:
+        prepared.run()
+        mapped = prepared.readback.view("color")
+        dst = np.empty_like(mapped)
+        src = mapped.copy()
+        t_map = time_frames(lambda: np.copyto(dst, mapped), frames, 2)
+        t_np = time_frames(lambda: np.copyto(dst, src), frames, 2)
+    finally:
+        prepared.close()
+    return {"mapped_copy_ms": t_map["ms_median"], "numpy_copy_ms": t_np["ms_median"],
+            "ratio": round(t_map["ms_median"] / max(t_np["ms_median"], 1e-9), 3),
+            "bytes": int(dst.nbytes)}
+
+
+def bench_culling(width: int, height: int, frames: int, warmup: int, device: str | None
+                  ) -> list[dict]:
+    """Deferred lighting with many ranged lights: tiled culling vs brute force."""
+    from .scene.workloads import many_lights
+
+    rows = []
+    with Renderer(width, height, device=device) as r:
+        for count in (256, 1024):
+            scene, camera = many_lights(count)
+            for culling in ("tiled", "none"):
+                p = r.prepare(scene, camera, technique="deferred", culling=culling,
+                              readback=False)
+                try:
+                    res = time_frames(p.run, frames, warmup, p.gpu_ms)
+                finally:
+                    p.close()
+                rows.append({"workload": f"many-lights-{count}", "variant": f"deferred-{culling}",
+                             "width": width, "height": height,
+                             "triangles": scene.triangle_count, "lights": count, **res})
+    return rows
+
+
+def image_difference(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
+    d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int))
+    return {"mean_abs_lsb": round(float(d.mean()), 4), "max_abs_lsb": int(d.max()),
+            "pixels_over_2lsb": round(float((d.max(axis=-1) > 2).mean()), 5)}
+
+
+def run(args: argparse.Namespace) -> list[dict]:
+    width, height = args.size
+    scene, camera = spheres_1080p()
+    rows: list[dict] = []
+    frames_out: dict[str, Frame] = {}
+
+    def emit(row: dict) -> None:
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+
+    with Renderer(width, height, device=args.device) as r:
+        info = r.device.info
+        base = {"workload": "spheres-1080p", "width": width, "height": height,
+                "triangles": scene.triangle_count, "lights": len(scene.lights),
+                "device": info.name, "driver": f"{info.driver_name} {info.driver_info}"}
+        for variant in args.variants:
+            res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup)
+            if last is not None:
+                frames_out[variant.split("+")[0]] = last
+            emit({**base, "variant": variant, **res})
+        if "readback-copy" in args.micro:
+            emit({**base, "workload": "readback-rgba8", "variant": "host-copy",
+                  **bench_readback_copy(r, scene, camera, args.frames)})
+        for technique in ("forward", "deferred"):
+            if technique not in frames_out and any(v.startswith(technique) for v in args.variants):
+                frames_out[technique] = r.render(scene, camera, technique=technique)
+    if "culling" in args.micro:
+        for row in bench_culling(width, height, args.frames, args.warmup, args.device):
+            emit({**row, "device": base["device"], "driver": base["driver"]})
+    if args.peer:
+        run_peer(args, scene, camera, frames_out, emit, base)
+    if args.save:
+        for name, frame in frames_out.items():
+            save_png(frame.color, Path(args.save) / f"spheres-1080p.{name}.png")
+    return rows
+
+
+def run_peer(args: argparse.Namespace, scene: Scene, camera: Camera,
+             frames_out: dict[str, Frame], emit: Callable[[dict], None], base: dict) -> None:
+    """The same variants rendered by the moderngl peer, each compared with our image."""
+    from .peers.moderngl_peer import ModernGLPeer
+
+    width, height = args.size
+    with ModernGLPeer(scene, camera, width, height) as peer:
+        for variant in args.variants:
+            technique, _, rb = variant.partition("+")
+            res = peer.time_variant(technique, frames=args.frames, warmup=args.warmup,
+                                    readback=bool(rb))
+            image = peer.read()
+            row = {**base, **res, "variant": variant, "renderer": "moderngl",
+                   "peer_gl_renderer": res.get("renderer", "?")}
+            if technique in frames_out:
+                row["image_vs_vkrender"] = image_difference(image, frames_out[technique].color)
+            if args.save:
+                save_png(image, Path(args.save) / f"spheres-1080p.{technique}.moderngl.png")
+            emit(row)
+
+
+def table(rows: list[dict]) -> str:
+    """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
+    peer = {(r["workload"], r["variant"]): r for r in rows if r.get("renderer") == "moderngl"}
+    lines = [f"{'workload':<20} {'variant':<20} {'renderer':<9} {'median ms':>10} "
+             f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"]
+    for r in rows:
+        if "ms_median" not in r:
+            lines.append(f"{r['workload']:<20} {r['variant']:<20} mapped copy "
+                         f"{r['mapped_copy_ms']:.2f} ms vs numpy copy {r['numpy_copy_ms']:.2f} "
+                         f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)")
+            continue
+        who = r.get("renderer", "vkrender")
+        ratio = ""
+        other = peer.get((r["workload"], r["variant"]))
+        if who == "vkrender" and other:
+            ratio = f"{r['ms_median'] / other['ms_median']:.2f}"
+        passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
+        lines.append(f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
+                     f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
+                     f"{ratio:>8}  {passes}")
+    return "\n".join(lines)
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 1920x1080, got {text!r}") from None
+    if w <= 0 or h <= 0:
+        raise argparse.ArgumentTypeError(f"size must be positive, got {text!r}")
+    return w, h
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="vkrender bench", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--size", type=_size, default=SPHERES_1080P_SIZE,
+                   help="render size WxH (default 1920x1080, the workload's size)")
+    p.add_argument("--frames", type=int, default=20, help="timed frames per result (>= 1)")
+    p.add_argument("--warmup", type=int, default=2)
+    p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    p.add_argument("--micro", nargs="*", choices=("readback-copy", "culling"),
+                   default=["readback-copy", "culling"], help="micro-benchmarks to run")
+    p.add_argument("--peer", choices=("moderngl",), default=None,
+                   help="also render with this peer and print ratios")
+    p.add_argument("--save", type=Path, default=None, help="write each variant's last frame")
+    p.add_argument("--json", type=Path, default=None, help="write the JSON lines to a file")
+    p.add_argument("--device", default=None)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.frames < 1:
+        print("vkrender bench: error: --frames must be >= 1", file=sys.stderr)
+        return 2
+    rows = run(args)
+    print()
+    print(table(rows))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

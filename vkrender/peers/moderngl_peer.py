@@ -1,0 +1,523 @@
+"""A moderngl (OpenGL 4.5 core, llvmpipe via EGL) peer that draws vkrender scenes identically.
+
+It exists to put vkrender's frame times next to another renderer's on the same CPU rasteriser
+(SPEC §9). Same maths as vkrender: Lambert + the lecture's energy-normalised Blinn-Phong with
+Schlick Fresnel at v·h, point lights falling off as 1/d², clamp, exact sRGB encode in the
+shader into an RGBA8 texture. Same conventions: right-handed world, counter-clockwise front
+faces culled at the back, depth test, and ``read()`` returns row 0 = top of the image.
+
+GL specifics: the projection is OpenGL's (NDC y up, depth −1..1) built from the camera's view,
+field of view, near and far, so the frame comes out bottom row first and is flipped on read.
+Instances sharing a mesh are one instanced draw; their model matrices, normal matrices and
+materials live in a std430 SSBO indexed by ``u_first + gl_InstanceID``. Lights are a std140
+UBO (position, radiance = colour × intensity).
+
+Variants:
+
+* ``forward``: one pass, every light per fragment.
+* ``deferred``: a G-buffer pass (albedo RGBA8; normal RGBA16F with w = index into a small
+  std140 table of (F0, shininess); depth 24-bit) and a full-screen fragment lighting pass that
+  reconstructs the world position from depth with the inverse view-projection and writes the
+  sRGB-encoded result. A compute lighting pass (imageLoad, workgroups 8×8 to 64×1) measured
+  243–287 ms against the fragment pass's 200–213 ms at 1920×1080 on llvmpipe, so the
+  fragment pass is the one kept.
+"""
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from collections.abc import Callable
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+
+from ..scene.camera import Camera
+from ..scene.geometry import Mesh
+from ..scene.lights import PointLight
+from ..scene.scene import Scene
+from ..scene.transforms import normal_matrix
+
+INSTALL_HINT = ("the moderngl peer needs moderngl (`pip install .[bench]`) and OpenGL through "
+                "EGL: on Debian install libegl1 libegl-mesa0 libgl1-mesa-dri")
+VARIANTS = ("forward", "deferred")
+LECTURE_MODEL = "blinn_phong_normalized"  # Lambert + energy-normalised Blinn-Phong (SPEC §9)
+MAX_MATERIALS = 1024  # (F0, shininess) pairs: a std140 vec4 table within the 16 KiB UBO minimum
+
+INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16),
+                           ("albedo_material", "<f4", 4), ("f0_shininess", "<f4", 4)])
+
+VERTEX_SHADER = """
+#version 450 core
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+
+struct Instance {
+    mat4 model;             // object -> world
+    mat4 normal_matrix;     // (M^T)^-1 of the model's upper 3x3
+    vec4 albedo_material;   // rgb k_d (linear), w = index into the deferred material table
+    vec4 f0_shininess;      // rgb F0, w = Blinn-Phong exponent s
+};
+layout(std430, binding = 0) readonly buffer Instances { Instance instances[]; };
+
+uniform mat4 u_view_proj;   // OpenGL clip space: y up, depth -1..1
+uniform int u_first;        // first instance of this draw in the SSBO
+
+out vec3 v_world;
+out vec3 v_normal;
+flat out vec4 v_albedo_material;
+flat out vec4 v_f0_shininess;
+
+void main() {
+    Instance inst = instances[u_first + gl_InstanceID];
+    vec4 world = inst.model * vec4(in_position, 1.0);
+    v_world = world.xyz;
+    v_normal = mat3(inst.normal_matrix) * in_normal;
+    v_albedo_material = inst.albedo_material;
+    v_f0_shininess = inst.f0_shininess;
+    gl_Position = u_view_proj * world;
+}
+"""
+
+SHADING_GLSL = """
+const float PI = 3.14159265358979323846;
+
+layout(std140, binding = 0) uniform Lights {
+    vec4 light_position[LIGHT_SLOTS];   // xyz world position
+    vec4 light_radiance[LIGHT_SLOTS];   // rgb L_i = colour * intensity
+};
+uniform vec3 u_eye;
+uniform vec3 u_ambient;
+
+// pow(x, s) for x in [0, 1], results below 2^-126 flushed to 0: llvmpipe does not flush
+// denormals in every stage, and denormal arithmetic is very slow there.
+float spec_power(float x, float s) {
+    float e = s * log2(max(x, 1e-30));
+    return e > -126.0 ? exp2(e) : 0.0;
+}
+
+// L = k_d ambient + sum_i (k_d/pi + F k_n (n.h)^s) max(n.l, 0) pi L_i / d^2.
+vec3 shade(vec3 x, vec3 n, vec3 kd, vec3 f0, float s) {
+    vec3 v = normalize(u_eye - x);
+    float kn = (s + 2.0) * (s + 4.0) / (8.0 * PI * (exp2(-0.5 * s) + s));
+    vec3 diffuse = kd / PI;
+    vec3 radiance = kd * u_ambient;
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 to_light = light_position[i].xyz - x;
+        float d2 = dot(to_light, to_light);
+        vec3 l = to_light * inversesqrt(d2);
+        float nl = max(dot(n, l), 0.0);
+        vec3 h = l + v;
+        float h2 = dot(h, h);
+        h = h2 > 1e-12 ? h * inversesqrt(h2) : vec3(0.0);
+        float nh = clamp(dot(n, h), 0.0, 1.0);
+        float m = 1.0 - clamp(dot(v, h), 0.0, 1.0);
+        float m2 = m * m;
+        vec3 fresnel = f0 + (1.0 - f0) * (m2 * m2 * m);
+        vec3 brdf = diffuse + kn * fresnel * spec_power(nh, s);
+        radiance += brdf * (nl * PI / d2) * light_radiance[i].rgb;
+    }
+    return radiance;
+}
+
+// Exact IEC 61966-2-1 encode of a radiance clamped to [0, 1].
+vec3 encode_srgb(vec3 radiance) {
+    vec3 c = clamp(radiance, 0.0, 1.0);
+    vec3 hi = 1.055 * pow(max(c, vec3(0.0031308)), vec3(1.0 / 2.4)) - 0.055;
+    return mix(hi, 12.92 * c, lessThanEqual(c, vec3(0.0031308)));
+}
+"""
+
+FORWARD_FRAGMENT = """
+#version 450 core
+{defines}
+{shading}
+in vec3 v_world;
+in vec3 v_normal;
+flat in vec4 v_albedo_material;
+flat in vec4 v_f0_shininess;
+layout(location = 0) out vec4 out_color;
+
+void main() {{
+    vec3 n = normalize(v_normal);
+    vec3 radiance = shade(v_world, n, v_albedo_material.rgb, v_f0_shininess.rgb, v_f0_shininess.w);
+    out_color = vec4(encode_srgb(radiance), 1.0);
+}}
+"""
+
+GBUFFER_FRAGMENT = """
+#version 450 core
+in vec3 v_world;
+in vec3 v_normal;
+flat in vec4 v_albedo_material;
+flat in vec4 v_f0_shininess;
+layout(location = 0) out vec4 out_albedo;   // RGBA8: rgb k_d
+layout(location = 1) out vec4 out_normal;   // RGBA16F: xyz world normal, w material index
+
+void main() {
+    out_albedo = vec4(v_albedo_material.rgb, 1.0);
+    out_normal = vec4(normalize(v_normal), v_albedo_material.w);
+}
+"""
+
+FULLSCREEN_VERTEX = """
+#version 450 core
+void main() {
+    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+"""
+
+LIGHTING_FRAGMENT = """
+#version 450 core
+{defines}
+{shading}
+layout(binding = 0) uniform sampler2D g_albedo;
+layout(binding = 1) uniform sampler2D g_normal;
+layout(binding = 2) uniform sampler2D g_depth;
+layout(std140, binding = 1) uniform Materials {{
+    vec4 material_f0_shininess[NUM_MATERIALS];   // rgb F0, w shininess
+}};
+uniform mat4 u_inv_view_proj;   // OpenGL NDC -> world
+uniform vec2 u_inv_size;        // 1 / (width, height)
+uniform vec3 u_background;      // already sRGB-encoded
+layout(location = 0) out vec4 out_color;
+
+void main() {{
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    float depth = texelFetch(g_depth, p, 0).r;
+    if (depth >= 1.0) {{
+        out_color = vec4(u_background, 1.0);
+        return;
+    }}
+    vec4 ndc = vec4(gl_FragCoord.xy * u_inv_size * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
+    vec4 world = u_inv_view_proj * ndc;
+    vec3 x = world.xyz / world.w;
+    vec4 normal_material = texelFetch(g_normal, p, 0);
+    vec4 spec = material_f0_shininess[int(normal_material.w + 0.5)];
+    vec3 kd = texelFetch(g_albedo, p, 0).rgb;
+    vec3 radiance = shade(x, normalize(normal_material.xyz), kd, spec.rgb, spec.w);
+    out_color = vec4(encode_srgb(radiance), 1.0);
+}}
+"""
+
+
+def _gl_projection(camera: Camera, aspect: float) -> np.ndarray:
+    """OpenGL perspective (view → clip, NDC y up, depth −1..1) with the camera's fov, near, far."""
+    f = 1.0 / math.tan(math.radians(camera.fov_y_deg) / 2.0)
+    n, fa = camera.near, camera.far
+    m = np.zeros((4, 4))
+    m[0, 0] = f / aspect
+    m[1, 1] = f
+    m[2, 2] = (fa + n) / (n - fa)
+    m[2, 3] = 2.0 * fa * n / (n - fa)
+    m[3, 2] = -1.0
+    return m
+
+
+def _mat_bytes(m: np.ndarray) -> bytes:
+    """A column-vector 4×4 matrix as the column-major float32 bytes GLSL reads."""
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype=np.float32).tobytes()
+
+
+def _linear_to_srgb(c: float) -> float:
+    """Exact sRGB encode of one channel clamped to [0, 1] (for the clear colour)."""
+    c = min(max(c, 0.0), 1.0)
+    return 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1.0 / 2.4) - 0.055
+
+
+class ModernGLPeer:
+    """The scene and camera on an OpenGL 4.5 llvmpipe context, renderable as forward or deferred.
+
+    ``front_to_back`` sorts the instances of each mesh nearest first and draws the mesh groups
+    with the most instances first (so the ground, one large quad, comes last and loses its
+    hidden fragments to the depth test); off by default, keeping vkrender's order (the
+    scene's, grouped by mesh). Either order gives the same image.
+    """
+
+    def __init__(self, scene: Scene, camera: Camera, width: int, height: int, *,
+                 front_to_back: bool = False) -> None:
+        try:
+            import moderngl
+        except ImportError as exc:
+            raise RuntimeError(f"moderngl is not installed: {INSTALL_HINT}") from exc
+        if int(width) != width or int(height) != height or width < 1 or height < 1:
+            raise ValueError(f"width and height must be positive integers, got {width}×{height}")
+        self.width, self.height = int(width), int(height)
+        self._moderngl = moderngl
+        try:
+            self.ctx = moderngl.create_context(standalone=True, backend="egl", require=450)
+        except Exception as exc:  # moderngl raises bare Exception subclasses from glcontext
+            raise RuntimeError(f"could not create an OpenGL 4.5 context through EGL ({exc}): "
+                               f"{INSTALL_HINT}") from exc
+        self._objects: list[Any] = []
+        try:
+            self._build(scene, camera, front_to_back)
+        except BaseException:
+            self.close()
+            raise
+
+    def _keep(self, obj: Any) -> Any:
+        """Remember a GL object so that close() releases it."""
+        self._objects.append(obj)
+        return obj
+
+    def _build(self, scene: Scene, camera: Camera, front_to_back: bool) -> None:
+        """Upload meshes, instances, lights and materials; compile programs; make targets."""
+        mgl, ctx = self._moderngl, self.ctx
+        w, h = self.width, self.height
+        lights = list(scene.lights)
+        for light in lights:
+            if not isinstance(light, PointLight) or light.range is not None:
+                raise ValueError(f"the moderngl peer draws unbounded point lights only, "
+                                 f"got {light!r}")
+        if not scene.instances:
+            raise ValueError("the scene has no instances to draw")
+        for inst in scene.instances:
+            model = getattr(inst.material, "model", LECTURE_MODEL)
+            if model != LECTURE_MODEL:
+                raise ValueError(f"the moderngl peer draws the {LECTURE_MODEL!r} BRDF only; "
+                                 f"material {inst.material.name!r} uses {model!r}")
+
+        view = camera.view()
+        self._view_proj = _gl_projection(camera, w / h) @ view
+        eye = np.asarray(camera.eye, dtype=np.float64)
+
+        groups: dict[int, tuple[Mesh, list[int]]] = {}
+        for index, inst in enumerate(scene.instances):
+            groups.setdefault(id(inst.mesh), (inst.mesh, []))[1].append(index)
+        ordered = list(groups.values())
+        if front_to_back:
+            def distance(i: int) -> float:
+                return float(np.linalg.norm(scene.instances[i].transform[:3, 3] - eye))
+            for _, members in ordered:
+                members.sort(key=distance)
+            ordered.sort(key=lambda g: len(g[1]), reverse=True)
+
+        materials: dict[tuple[float, ...], int] = {}
+        instances = np.zeros(len(scene.instances), dtype=INSTANCE_DTYPE)
+        self._draws: list[tuple[tuple[Any, Any], int, int]] = []
+        program = self._keep(ctx.program(vertex_shader=VERTEX_SHADER,
+                                         fragment_shader=self._forward_source(len(lights))))
+        gbuffer = self._keep(ctx.program(vertex_shader=VERTEX_SHADER,
+                                         fragment_shader=GBUFFER_FRAGMENT))
+        self._forward_program, self._gbuffer_program = program, gbuffer
+        row = 0
+        for mesh, members in ordered:
+            vertices = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            vbo = self._keep(ctx.buffer(vertices.tobytes()))
+            ibo = self._keep(ctx.buffer(mesh.indices.astype(np.uint32).tobytes()))
+            vaos = tuple(self._keep(ctx.vertex_array(p, [(vbo, "3f 3f", "in_position",
+                                                          "in_normal")],
+                                                     index_buffer=ibo, index_element_size=4))
+                         for p in (program, gbuffer))
+            self._draws.append((vaos, row, len(members)))
+            for i in members:
+                inst = scene.instances[i]
+                mat = inst.material
+                key = (*mat.f0, float(mat.shininess))
+                materials.setdefault(key, len(materials))
+                instances[row]["model"] = inst.transform.T.ravel()
+                instances[row]["normal_matrix"] = np.pad(normal_matrix(inst.transform),
+                                                         (0, 1)).T.ravel()
+                instances[row]["albedo_material"] = (*mat.albedo, materials[key])
+                instances[row]["f0_shininess"] = key
+                row += 1
+        if len(materials) > MAX_MATERIALS:
+            raise ValueError(f"the deferred G-buffer indexes at most {MAX_MATERIALS} distinct "
+                             f"(F0, shininess) pairs, the scene has {len(materials)}")
+        self._instances = self._keep(ctx.buffer(instances.tobytes()))
+
+        slots = max(1, len(lights))
+        light_data = np.zeros((2, slots, 4), dtype=np.float32)
+        for i, light in enumerate(lights):
+            light_data[0, i, :3] = light.position
+            light_data[1, i, :3] = light.radiance
+        self._lights = self._keep(ctx.buffer(light_data.tobytes()))
+        table = np.zeros((max(1, len(materials)), 4), dtype=np.float32)
+        for key, k in materials.items():
+            table[k] = key
+        self._materials = self._keep(ctx.buffer(table.tobytes()))
+
+        lighting = self._keep(ctx.program(
+            vertex_shader=FULLSCREEN_VERTEX,
+            fragment_shader=LIGHTING_FRAGMENT.format(
+                defines=self._defines(len(lights)) + f"#define NUM_MATERIALS {len(table)}\n",
+                shading=SHADING_GLSL)))
+        self._fullscreen = self._keep(ctx.vertex_array(lighting, []))
+
+        for prog in (program, gbuffer):
+            prog["u_view_proj"].write(_mat_bytes(self._view_proj))
+        for prog in (program, lighting):
+            prog["u_eye"].value = tuple(float(c) for c in eye)
+            prog["u_ambient"].value = tuple(float(c) for c in scene.ambient)
+        lighting["u_inv_view_proj"].write(_mat_bytes(np.linalg.inv(self._view_proj)))
+        lighting["u_inv_size"].value = (1.0 / w, 1.0 / h)
+        self._background = tuple(_linear_to_srgb(c) for c in scene.background)
+        lighting["u_background"].value = self._background
+
+        self._color = self._keep(ctx.texture((w, h), 4, dtype="f1"))
+        self._depth_rb = self._keep(ctx.depth_renderbuffer((w, h)))
+        self._forward_fbo = self._keep(ctx.framebuffer([self._color], self._depth_rb))
+        self._albedo = self._keep(ctx.texture((w, h), 4, dtype="f1"))
+        self._normal = self._keep(ctx.texture((w, h), 4, dtype="f2"))
+        self._depth = self._keep(ctx.depth_texture((w, h)))
+        self._depth.compare_func = ""
+        for tex in (self._albedo, self._normal, self._depth):
+            tex.filter = (mgl.NEAREST, mgl.NEAREST)
+        self._gbuffer_fbo = self._keep(ctx.framebuffer([self._albedo, self._normal], self._depth))
+        self._lighting_fbo = self._keep(ctx.framebuffer([self._color]))
+
+        self._raw = np.empty((h, w, 4), dtype=np.uint8)
+        self._frame = np.empty((h, w, 4), dtype=np.uint8)
+        self._queries = {name: self._keep(ctx.query(time=True))
+                         for name in ("forward", "gbuffer", "lighting")}
+        self._marks: list[tuple[str, float]] = []
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+
+    @staticmethod
+    def _defines(light_count: int) -> str:
+        return f"#define NUM_LIGHTS {light_count}\n#define LIGHT_SLOTS {max(1, light_count)}\n"
+
+    def _forward_source(self, light_count: int) -> str:
+        return FORWARD_FRAGMENT.format(defines=self._defines(light_count), shading=SHADING_GLSL)
+
+    def _draw_scene(self, which: int) -> None:
+        """Every mesh group as one instanced draw with program ``which`` (0 forward, 1 G-buffer)."""
+        ctx = self.ctx
+        ctx.enable(self._moderngl.DEPTH_TEST | self._moderngl.CULL_FACE)
+        self._instances.bind_to_storage_buffer(0)
+        prog = self._forward_program if which == 0 else self._gbuffer_program
+        for vaos, first, count in self._draws:
+            prog["u_first"].value = first
+            vaos[which].render(self._moderngl.TRIANGLES, instances=count)
+
+    def _pass(self, name: str, draw: Callable[[], None], timed: bool) -> None:
+        """Run one pass; when timed, inside a GL timer query and followed by ctx.finish().
+
+        The finish costs nothing measurable here (llvmpipe waits for the G-buffer before the
+        lighting pass samples it anyway) and gives each pass a host wall time.
+        """
+        if not timed:
+            draw()
+            return
+        with self._queries[name]:
+            draw()
+        self.ctx.finish()
+        self._marks.append((name, time.perf_counter()))
+
+    def _forward(self, timed: bool) -> None:
+        self._forward_fbo.use()
+        self._forward_fbo.clear(*self._background, 1.0, depth=1.0)
+        self._lights.bind_to_uniform_block(0)
+        self._pass("forward", lambda: self._draw_scene(0), timed)
+
+    def _deferred(self, timed: bool) -> None:
+        mgl, ctx = self._moderngl, self.ctx
+        self._gbuffer_fbo.use()
+        self._gbuffer_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        self._pass("gbuffer", lambda: self._draw_scene(1), timed)
+        self._lighting_fbo.use()
+        ctx.disable(mgl.DEPTH_TEST | mgl.CULL_FACE)
+        self._lights.bind_to_uniform_block(0)
+        self._materials.bind_to_uniform_block(1)
+        self._albedo.use(0)
+        self._normal.use(1)
+        self._depth.use(2)
+        self._pass("lighting", lambda: self._fullscreen.render(mgl.TRIANGLES, vertices=3), timed)
+
+    def forward(self) -> None:
+        """Render one frame in one pass, all lights per fragment (no wait for completion)."""
+        self._forward(False)
+
+    def deferred(self) -> None:
+        """Render one frame as G-buffer pass + full-screen lighting pass (no wait)."""
+        self._deferred(False)
+
+    def _read_into(self) -> np.ndarray:
+        """Read the colour texture into the preallocated frame, flipped to row 0 = top."""
+        self._color.read_into(self._raw)
+        np.copyto(self._frame, self._raw[::-1])
+        return self._frame
+
+    def read(self) -> np.ndarray:
+        """The last frame as a new (H, W, 4) uint8 sRGB array, row 0 = top of the image."""
+        return self._read_into().copy()
+
+    def _renderer(self, name: str) -> Callable[[bool], None]:
+        if name not in VARIANTS:
+            raise ValueError(f"unknown variant {name!r}; choose one of {', '.join(VARIANTS)}")
+        return self._forward if name == "forward" else self._deferred
+
+    def time_variant(self, name: str, frames: int = 10, warmup: int = 2,
+                     readback: bool = False) -> dict[str, Any]:
+        """Time ``frames`` frames of variant ``name`` after ``warmup`` untimed ones.
+
+        A frame is timed on the host from its first GL call to ``ctx.finish()``, plus the read
+        into a preallocated top-row-first numpy array when ``readback``. Per pass it reports the
+        host wall time (a finish closes each pass) and the GL timer query; llvmpipe takes those
+        timestamps in its rasteriser threads, so they leave out vertex shading and binning,
+        which run on the calling thread. Returns medians, min and max in ms.
+        """
+        render = self._renderer(name)
+        if frames < 1 or warmup < 0:
+            raise ValueError(f"frames must be >= 1 and warmup >= 0, got {frames}, {warmup}")
+        passes = ("forward",) if name == "forward" else ("gbuffer", "lighting")
+        for _ in range(warmup):
+            render(True)
+            if readback:
+                self._read_into()
+            self.ctx.finish()
+        wall: list[float] = []
+        pass_wall: dict[str, list[float]] = {p: [] for p in passes}
+        pass_gl: dict[str, list[float]] = {p: [] for p in passes}
+        read_ms: list[float] = []
+        for _ in range(frames):
+            self._marks.clear()
+            start = time.perf_counter()
+            render(True)
+            rendered = time.perf_counter()
+            if readback:
+                self._read_into()
+            self.ctx.finish()
+            end = time.perf_counter()
+            wall.append((end - start) * 1e3)
+            read_ms.append((end - rendered) * 1e3)
+            previous = start
+            for p, mark in self._marks:
+                pass_wall[p].append((mark - previous) * 1e3)
+                previous = mark
+            for p in passes:
+                pass_gl[p].append(self._queries[p].elapsed / 1e6)
+        result: dict[str, Any] = {
+            "variant": name, "readback": readback, "frames": frames,
+            "width": self.width, "height": self.height,
+            "ms_median": statistics.median(wall), "ms_min": min(wall), "ms_max": max(wall),
+            "pass_ms": {p: statistics.median(v) for p, v in pass_wall.items()},
+            "pass_gl_timer_ms": {p: statistics.median(v) for p, v in pass_gl.items()},
+            "renderer": self.ctx.info.get("GL_RENDERER", "?"),
+        }
+        if readback:
+            result["readback_ms"] = statistics.median(read_ms)
+        return result
+
+    def close(self) -> None:
+        """Release every GL object and the context; safe to call twice."""
+        for obj in reversed(self._objects):
+            release = getattr(obj, "release", None)
+            if release is not None:
+                release()
+        self._objects.clear()
+        ctx = getattr(self, "ctx", None)
+        if ctx is not None:
+            ctx.release()
+            self.ctx = None
+
+    def __enter__(self) -> "ModernGLPeer":
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
