@@ -15,7 +15,13 @@
 
 layout(local_size_x = TILE, local_size_y = TILE) in;
 layout(constant_id = 0) const int TILED = 1;
+// Only lights with a range can be culled; without any, the culling pass would only add
+// the indirection through s_lights (slower on lavapipe), so it compiles out.
+const bool CULL = TILED == 1 && (LIGHT_FEATURES & LIGHT_FEATURE_RANGE) != 0u;
 layout(constant_id = 1) const int ENCODE_SRGB = 1;
+// 1: also write the linear radiance and the per-pixel light count (when they are read back;
+// the two extra images cost ~60 ms a 1080p frame on lavapipe).
+layout(constant_id = 2) const int WRITE_EXTRAS = 1;
 
 layout(set = 0, binding = 4) uniform sampler2D g_albedo;
 layout(set = 0, binding = 5) uniform sampler2D g_normal;
@@ -65,8 +71,10 @@ void tile_planes(uvec2 tile, out vec3 planes[4]) {
 }
 
 void write_pixel(ivec2 p, vec3 L, uint light_count) {
-    imageStore(out_light_count, p, uvec4(light_count));
-    imageStore(out_linear, p, vec4(L, 1.0));
+    if (WRITE_EXTRAS == 1) {
+        imageStore(out_light_count, p, uvec4(light_count));
+        imageStore(out_linear, p, vec4(L, 1.0));
+    }
     vec3 c = clamp(L, 0.0, 1.0);
     imageStore(out_color, p, vec4(ENCODE_SRGB == 1 ? linear_to_srgb(c) : c, 1.0));
 }
@@ -78,7 +86,7 @@ void main() {
     bool surface = depth < 1.0;
     uint n_lights = frame.counts.x;
 
-    if (TILED == 1) {
+    if (CULL) {
         if (gl_LocalInvocationIndex == 0u) {
             s_depth_min = floatBitsToUint(1.0);
             s_depth_max = 0u;
@@ -126,12 +134,14 @@ void main() {
     Material m = instances[texelFetch(g_instance, p, 0).r].material;
     m.albedo.rgb = texelFetch(g_albedo, p, 0).rgb;
     vec3 L = shade_ambient(m);
-    bool culled = TILED == 1 && s_count <= MAX_TILE_LIGHTS;
+    bool culled = CULL && s_count <= MAX_TILE_LIGHTS;
     uint evaluated = culled ? s_count : n_lights;
     // The model branch stays outside the light loops (see lib/shading.glsl).
     if (shade_as_lecture(m)) {
+        float nv = dot(n, v);
+        float kn = kn_blinn_phong(m.f0_shininess.w);
         for (uint j = 0u; j < evaluated; ++j) {
-            L += shade_light_lecture(lights[culled ? s_lights[j] : j], x, n, v, m);
+            L += shade_light_lecture(lights[culled ? s_lights[j] : j], x, n, v, nv, kn, m);
         }
     } else {
         for (uint j = 0u; j < evaluated; ++j) {

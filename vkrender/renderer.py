@@ -45,16 +45,15 @@ class PreparedFrame:
         self.renderer = renderer
         self.technique = technique
         device = renderer.device
+        if readback not in (True, False, "color"):
+            raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
+        full = readback is True  # linear radiance, depth and G-buffer too
         self.pass_ = renderer._pass(technique, scene.background)
         self.buffers = SceneBuffers(device, scene)
         self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
-                        else self.pass_.bind(self.buffers, culling))
+                        else self.pass_.bind(self.buffers, culling, extras=full))
         self.set_camera(camera)
-        outputs = self.pass_.outputs()
-        if readback == "color":
-            outputs = outputs[:1]
-        elif readback not in (True, False):
-            raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
+        outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
         self.readback = Readback(device, outputs) if readback else None
         self.timer = PassTimer(device)
         self.commands = CommandBuffer(device)

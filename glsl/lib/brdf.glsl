@@ -40,12 +40,52 @@ float kn_blinn_phong(float s) {
     return (s + 2.0) * (s + 4.0) / (8.0 * PI * (exp2(-0.5 * s) + s));
 }
 
+// x^s for x in [0,1], s >= 0, flushed to 0 where it would be denormal (< 2^-126): lavapipe's
+// compute threads keep denormals and are many times slower on them. Error < 1.2e-38.
+float pow_unit(float x, float s) {
+    float e = s * log2(x);
+    return s == 0.0 ? 1.0 : (e > -126.0 ? exp2(e) : 0.0);
+}
+
+// A pass compiles in the Blinn-Phong exponent when every material it shades has the same
+// integer one (0: not known, each material's s is used).
+layout(constant_id = 18) const int CONST_SHININESS = 0;
+
+// (n·h)^s: with a compiled-in integer s by binary exponentiation (log2 s squarings instead
+// of log2 and exp2), else pow_unit. Inputs below 2^(-126/s) give 0, as in pow_unit, and no
+// intermediate power goes below x^s, so no denormal is ever made.
+float blinn_phong_power(float x, float s) {
+    if (CONST_SHININESS <= 0) {
+        return pow_unit(x, s);
+    }
+    float b = x > exp2(-126.0 / float(CONST_SHININESS)) ? x : 0.0;
+    float r = 1.0;
+    // Bit k of s: multiply in b = x^(2^k); square b only while higher bits remain. Every
+    // condition is a constant, so the compiler keeps just the multiplies s needs.
+    for (int k = 0; k < 13; ++k) {
+        if (((CONST_SHININESS >> k) & 1) != 0) {
+            r *= b;
+        }
+        if ((CONST_SHININESS >> (k + 1)) != 0) {
+            b *= b;
+        }
+    }
+    return r;
+}
+
+// The lecture's combined model from dot products alone, no half vector needed:
+// v·h = √((1 + l·v)/2), n·h = (n·l + n·v) / (2 v·h); then k_d/π + k_n F(R0, v·h) (n·h)^s.
+vec3 brdf_blinn_phong_normalized_dots(vec3 kd, vec3 f0, float s, float kn, float nl, float nv,
+                                      float lv) {
+    float vh = sqrt(clamp(0.5 + 0.5 * lv, 0.0, 1.0));
+    float nh = vh > 1e-6 ? clamp((nl + nv) / (2.0 * vh), 0.0, 1.0) : 0.0;
+    return brdf_lambert(kd) + kn * F_schlick(f0, vh) * blinn_phong_power(nh, s);
+}
+
 // The lecture's combined model: k_d/π + k_n F(R0, l, h) (n·h)^s, F Schlick at v·h.
 vec3 brdf_blinn_phong_normalized(vec3 kd, vec3 f0, float s, vec3 n, vec3 l, vec3 v) {
-    vec3 h = half_vector(l, v);
-    float nh = clamp(dot(n, h), 0.0, 1.0);
-    float vh = clamp(dot(v, h), 0.0, 1.0);
-    return brdf_lambert(kd) + kn_blinn_phong(s) * F_schlick(f0, vh) * pow(nh, s);
+    return brdf_blinn_phong_normalized_dots(kd, f0, s, kn_blinn_phong(s), dot(n, l), dot(n, v),
+                                            dot(l, v));
 }
 
 // Normalised Blinn-Phong facet distribution: D = (s+2)/(2π) (n·h)^s, ∫ D (n·h) dω = 1.

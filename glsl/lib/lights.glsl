@@ -7,6 +7,16 @@
 #define LIGHT_SPOT 1
 #define LIGHT_DIRECTIONAL 2
 
+// Which light features a pipeline compiles in (bits: 1 << LIGHT_* type, LIGHT_FEATURE_RANGE
+// for a finite range). lavapipe evaluates both sides of a branch, so a scene of plain point
+// lights pays for spot cones and range windows unless its pass sets this to what it uses.
+#define LIGHT_FEATURE_RANGE 8u
+layout(constant_id = 17) const uint LIGHT_FEATURES = 0xFFFFFFFFu;
+
+bool light_feature(uint bit) {
+    return (LIGHT_FEATURES & bit) != 0u;
+}
+
 struct Light {
     vec4 position_type;        // xyz position (world), w = LIGHT_* type
     vec4 radiance_range;       // rgb radiance L_i, w = range (0: unbounded)
@@ -42,7 +52,7 @@ float spot_factor(vec3 l, vec3 direction, float cos_outer, float cos_inner) {
 LightSample sample_light(Light light, vec3 x) {
     LightSample s;
     int type = int(light.position_type.w);
-    if (type == LIGHT_DIRECTIONAL) {
+    if (light_feature(1u << LIGHT_DIRECTIONAL) && type == LIGHT_DIRECTIONAL) {
         s.l = -normalize(light.direction_cos_outer.xyz);
         s.radiance = light.radiance_range.rgb;
         return s;
@@ -50,8 +60,9 @@ LightSample sample_light(Light light, vec3 x) {
     vec3 d = light.position_type.xyz - x;
     float d2 = dot(d, d);
     s.l = d * inversesqrt(max(d2, 1e-16));
-    float att = distance_attenuation(d2, light.radiance_range.w);
-    if (type == LIGHT_SPOT) {
+    float att = light_feature(LIGHT_FEATURE_RANGE)
+        ? distance_attenuation(d2, light.radiance_range.w) : 1.0 / max(d2, 1e-8);
+    if (light_feature(1u << LIGHT_SPOT) && type == LIGHT_SPOT) {
         att *= spot_factor(s.l, light.direction_cos_outer.xyz, light.direction_cos_outer.w,
                            light.cos_inner_pad.x);
     }

@@ -37,14 +37,15 @@ vec3 shade_light(Light light, vec3 x, vec3 n, vec3 v, Material m) {
 }
 
 // One light through the lecture's model (the default), without the model dispatch.
-vec3 shade_light_lecture(Light light, vec3 x, vec3 n, vec3 v, Material m) {
+// nv = n·v and kn = kn_blinn_phong(s) are per-pixel constants the caller hoists.
+vec3 shade_light_lecture(Light light, vec3 x, vec3 n, vec3 v, float nv, float kn, Material m) {
     LightSample ls = sample_light(light, x);
     float nl = dot(n, ls.l);
     if (nl <= 0.0) {
         return vec3(0.0);
     }
-    vec3 f = brdf_blinn_phong_normalized(m.albedo.rgb, m.f0_shininess.rgb, m.f0_shininess.w, n,
-                                         ls.l, v);
+    vec3 f = brdf_blinn_phong_normalized_dots(m.albedo.rgb, m.f0_shininess.rgb, m.f0_shininess.w,
+                                              kn, nl, nv, dot(ls.l, v));
     return f * (nl * PI) * ls.radiance;
 }
 
@@ -57,8 +58,10 @@ bool shade_as_lecture(Material m) {
 vec3 shade(vec3 x, vec3 n, vec3 v, Material m) {
     vec3 L = shade_ambient(m);
     if (shade_as_lecture(m)) {
+        float nv = dot(n, v);
+        float kn = kn_blinn_phong(m.f0_shininess.w);
         for (uint i = 0u; i < frame.counts.x; ++i) {
-            L += shade_light_lecture(lights[i], x, n, v, m);
+            L += shade_light_lecture(lights[i], x, n, v, nv, kn, m);
         }
     } else {
         for (uint i = 0u; i < frame.counts.x; ++i) {

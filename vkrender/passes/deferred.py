@@ -61,7 +61,8 @@ def culling_mode(name: str) -> int:
 class DeferredBinding:
     """The descriptor sets and per-view constants of one scene in the deferred pass."""
 
-    def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, culling: str) -> None:
+    def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, culling: str,
+                 extras: bool) -> None:
         if buffers.instance_count > MAX_INSTANCES:
             raise ValueError(f"deferred shading stores instance ids in 16 bits: at most "
                              f"{MAX_INSTANCES} instances, the scene has {buffers.instance_count}")
@@ -75,7 +76,8 @@ class DeferredBinding:
         self.gbuffer_set.write_buffer(0, buffers.frame)
         self.gbuffer_set.write_buffer(1, buffers.instances)
         self.gbuffer_set.write_buffer(2, buffers.lights)
-        self.lighting = pass_.lighting_pipeline(culling, buffers.model_mask)
+        self.lighting = pass_.lighting_pipeline(culling, {**buffers.features,
+                                                          "WRITE_EXTRAS": int(extras)})
         light = self.lighting
         self.light_set = DescriptorSet(light.layout)
         self.light_set.write_buffer(0, buffers.frame)
@@ -140,21 +142,23 @@ class DeferredPass:
             device, ["forward.vert", "gbuffer.frag"], self.render_pass.handle,
             GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER),
                           spec={"SHADING": SHADING_MODES["phong"]}))
-        self._lighting: dict[tuple[str, int], ComputePipeline] = {}
+        self._lighting: dict[tuple, ComputePipeline] = {}
 
-    def lighting_pipeline(self, culling: str, model_mask: int) -> ComputePipeline:
-        """The lighting pipeline for a culling mode and set of BRDF models (spec constants)."""
+    def lighting_pipeline(self, culling: str, features: dict[str, int]) -> ComputePipeline:
+        """The lighting pipeline for a culling mode and a scene's shader features
+        (specialisation constants, e.g. WRITE_EXTRAS: also write linear and light counts)."""
         mode = culling_mode(culling)
-        key = (culling, model_mask)
+        key = (culling, tuple(sorted(features.items())))
         if key not in self._lighting:
             self._lighting[key] = ComputePipeline(
                 self.device, "deferred_light.comp",
-                {"TILED": mode, "ENCODE_SRGB": int(self.encode_srgb),
-                 "BRDF_MODEL_MASK": model_mask})
+                {"TILED": mode, "ENCODE_SRGB": int(self.encode_srgb), **features})
         return self._lighting[key]
 
-    def bind(self, buffers: SceneBuffers, culling: str = "tiled") -> DeferredBinding:
-        return DeferredBinding(self, buffers, culling)
+    def bind(self, buffers: SceneBuffers, culling: str = "tiled",
+             extras: bool = True) -> DeferredBinding:
+        """Descriptor sets for ``buffers``; ``extras`` writes linear radiance and light counts."""
+        return DeferredBinding(self, buffers, culling, extras)
 
     def outputs(self) -> list[Image]:
         imgs = self.framebuffer.images

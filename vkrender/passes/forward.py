@@ -48,19 +48,20 @@ class ForwardPass:
             Attachment("linear", LINEAR_FORMAT, clear=(*bg, 1.0), then="copy"),
         ], depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"))
         self.framebuffer = Framebuffer(self.render_pass, width, height)
-        self._pipelines: dict[tuple[str, int], GraphicsPipeline] = {}
+        self._pipelines: dict[tuple, GraphicsPipeline] = {}
 
-    def pipeline(self, shading: str, model_mask: int) -> GraphicsPipeline:
-        """The pipeline for a shading mode and set of BRDF models, created on first use."""
+    def pipeline(self, shading: str, features: dict[str, int]) -> GraphicsPipeline:
+        """The pipeline for a shading mode and a scene's shader features (spec constants),
+        created on first use."""
         mode = shading_mode(shading)
-        key = (shading, model_mask)
+        key = (shading, tuple(sorted(features.items())))
         if key not in self._pipelines:
             stages = ["forward.vert", "forward.frag"]
             if shading == "flat":
                 stages.insert(1, "forward_flat.geom")
             state = GraphicsState(vertex=VERTEX_LAYOUT, color_count=2,
                                   spec={"SHADING": mode, "ENCODE_SRGB": int(self.encode_srgb),
-                                        "BRDF_MODEL_MASK": model_mask})
+                                        **features})
             self._pipelines[key] = GraphicsPipeline(
                 self.device, stages, self.render_pass.handle, state)
         return self._pipelines[key]
@@ -98,7 +99,7 @@ class ForwardBinding:
     def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, shading: str) -> None:
         self.buffers = buffers
         self.shading = shading
-        self.pipeline = pass_.pipeline(shading, buffers.model_mask)
+        self.pipeline = pass_.pipeline(shading, buffers.features)
         self.descriptors = DescriptorSet(self.pipeline.layout)
         self.descriptors.write_buffer(0, buffers.frame)
         self.descriptors.write_buffer(1, buffers.instances)

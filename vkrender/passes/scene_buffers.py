@@ -37,6 +37,7 @@ LIGHT_DTYPE = np.dtype([("position_type", "<f4", 4), ("radiance_range", "<f4", 4
 FRAME_DTYPE = np.dtype([("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4),
                         ("counts", "<u4", 4)])
 LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = 0, 1, 2
+LIGHT_FEATURE_RANGE = 8  # glsl/lib/lights.glsl
 
 
 def gl_matrix(m: np.ndarray) -> np.ndarray:
@@ -115,10 +116,24 @@ class SceneBuffers:
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
-        # BRDF_MODEL_MASK (glsl/lib/material.glsl) for the pipelines that draw this scene.
-        self.model_mask = 0
+        model_mask = 0
         for inst in scene.instances:
-            self.model_mask |= 1 << inst.material.model_id
+            model_mask |= 1 << inst.material.model_id
+        light_features = 1 << LIGHT_POINT  # the (unused) padding record of a light-less scene
+        for light in scene.lights:
+            kind = {DirectionalLight: LIGHT_DIRECTIONAL, SpotLight: LIGHT_SPOT}.get(
+                type(light), LIGHT_POINT)
+            light_features |= 1 << kind
+            if getattr(light, "range", None):
+                light_features |= LIGHT_FEATURE_RANGE
+        # Specialisation constants that compile out what this scene does not use (lavapipe
+        # runs both sides of every divergent branch); passes key their pipelines on them.
+        shininess = {inst.material.shininess for inst in scene.instances
+                     if inst.material.model_id == 0}
+        s = shininess.pop() if len(shininess) == 1 else 0.0
+        const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
+        self.features = {"BRDF_MODEL_MASK": model_mask, "LIGHT_FEATURES": light_features,
+                         "CONST_SHININESS": const_shininess}
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         self.vertices = Buffer.from_array(device, np.concatenate(vertices),
                                           vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
