@@ -23,8 +23,11 @@ layout(set = 0, binding = 1, std430) readonly buffer InstanceBlock {
     Instance instances[];
 };
 
-layout(set = 0, binding = 2, std430) readonly buffer LightBlock {
-    Light lights[];
+// A uniform buffer, not a storage buffer: lavapipe's light loop runs ~25% faster from
+// one. 64 KiB (its maxUniformBufferRange) bounds a scene to MAX_LIGHTS lights.
+#define MAX_LIGHTS 1024
+layout(set = 0, binding = 2, std140) uniform LightBlock {
+    Light lights[MAX_LIGHTS];
 };
 
 #endif

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.memory import Buffer
@@ -45,9 +46,18 @@ def gl_matrix(m: np.ndarray) -> np.ndarray:
     return np.asarray(m, dtype=np.float32).T.reshape(16)
 
 
+def max_lights() -> int:
+    """How many lights the light uniform buffer holds (MAX_LIGHTS in glsl/lib/scene.glsl)."""
+    return glsl_ids("lib/scene.glsl", "MAX_")["lights"]
+
+
 def pack_lights(lights: list[Light]) -> np.ndarray:
-    """Lights as LIGHT_DTYPE records (at least one record, so the buffer is never empty)."""
-    out = np.zeros(max(len(lights), 1), dtype=LIGHT_DTYPE)
+    """Lights as LIGHT_DTYPE records, padded to the uniform buffer's full MAX_LIGHTS."""
+    capacity = max_lights()
+    if len(lights) > capacity:
+        raise ValueError(f"scene has {len(lights)} lights; vkrender shades at most {capacity} "
+                         "(one 64 KiB uniform buffer)")
+    out = np.zeros(capacity, dtype=LIGHT_DTYPE)
     for rec, light in zip(out, lights):
         rng = 0.0
         if isinstance(light, DirectionalLight):
@@ -140,7 +150,8 @@ class SceneBuffers:
         self.indices = Buffer.from_array(device, np.concatenate(indices).astype(np.uint32),
                                          vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
         self.instances = Buffer.from_array(device, np.stack(records), usage_storage)
-        self.lights = Buffer.from_array(device, pack_lights(scene.lights), usage_storage)
+        self.lights = Buffer.from_array(device, pack_lights(scene.lights),
+                                        vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
 
