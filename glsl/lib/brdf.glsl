@@ -77,8 +77,10 @@ float blinn_phong_power(float x, float s) {
 // v·h = √((1 + l·v)/2), n·h = (n·l + n·v) / (2 v·h); then k_d/π + k_n F(R0, v·h) (n·h)^s.
 vec3 brdf_blinn_phong_normalized_dots(vec3 kd, vec3 f0, float s, float kn, float nl, float nv,
                                       float lv) {
-    float vh = sqrt(clamp(0.5 + 0.5 * lv, 0.0, 1.0));
-    float nh = vh > 1e-6 ? clamp((nl + nv) / (2.0 * vh), 0.0, 1.0) : 0.0;
+    float vh2 = clamp(0.5 + 0.5 * lv, 1e-12, 1.0);
+    float inv_vh = inversesqrt(vh2);  // one inverse square root gives v·h and 1/(2 v·h)
+    float vh = vh2 * inv_vh;
+    float nh = clamp((nl + nv) * 0.5 * inv_vh, 0.0, 1.0);
     return brdf_lambert(kd) + kn * F_schlick(f0, vh) * blinn_phong_power(nh, s);
 }
 

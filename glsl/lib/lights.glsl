@@ -58,10 +58,11 @@ LightSample sample_light(Light light, vec3 x) {
         return s;
     }
     vec3 d = light.position_type.xyz - x;
-    float d2 = dot(d, d);
-    s.l = d * inversesqrt(max(d2, 1e-16));
+    float d2 = max(dot(d, d), 1e-16);
+    float inv_d = inversesqrt(d2);
+    s.l = d * inv_d;
     float att = light_feature(LIGHT_FEATURE_RANGE)
-        ? distance_attenuation(d2, light.radiance_range.w) : 1.0 / max(d2, 1e-8);
+        ? distance_attenuation(d2, light.radiance_range.w) : inv_d * inv_d;
     if (light_feature(1u << LIGHT_SPOT) && type == LIGHT_SPOT) {
         att *= spot_factor(s.l, light.direction_cos_outer.xyz, light.direction_cos_outer.w,
                            light.cos_inner_pad.x);
