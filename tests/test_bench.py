@@ -17,7 +17,8 @@ FIELDS = {"workload", "variant", "width", "height", "triangles", "lights", "fram
 def test_bench_small_run_writes_complete_json(tmp_path):
     out = tmp_path / "bench.jsonl"
     proc = subprocess.run(
-        [sys.executable, "-m", "vkrender.bench", "--size", "160x90", "--frames", "2",
+        [sys.executable, "-m", "vkrender.bench", "--size", "160x90", "--culling-size", "160x90",
+         "--frames", "2",
          "--warmup", "1", "--json", str(out), "--save", str(tmp_path / "png"),
          "--peer", "moderngl"],
         capture_output=True, text=True, timeout=600, cwd=ROOT)
@@ -36,6 +37,8 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     culling = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("many")}
     assert culling == {(f"many-lights-{n}", f"deferred-{c}") for n in (256, 1024)
                        for c in ("tiled", "none")}
+    assert {r["variant"] for r in ours if r["workload"] == "brdf-evaluate"} == {
+        "blinn_phong_normalized", "ggx"}
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
     peer = [r for r in rows if r.get("renderer") == "moderngl"]

@@ -2,7 +2,8 @@
 
 Runs the standard workload ``spheres-1080p`` (SPEC §9) in the variants forward, deferred,
 forward+readback, deferred+readback, then micro-benchmarks (tiled vs brute-force deferred
-lighting with 256 and 1024 lights; readback against a plain numpy copy). Each result is a
+lighting with 256 and 1024 ranged lights at ``--culling-size``; readback against a plain
+numpy copy; BRDF evaluator throughput on 2^20 samples). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
 llvmpipe (OpenGL) and prints vkrender/peer ratios and how much the images differ.
@@ -117,6 +118,31 @@ def bench_culling(width: int, height: int, frames: int, warmup: int, device: str
     return rows
 
 
+def bench_brdf(count: int, frames: int, warmup: int) -> list[dict]:
+    """Throughput of the BRDF evaluator (vkrender.brdf, its default device) on ``count``
+    random configurations: packing, upload, the compute kernel and the copy back, as a user
+    calls it; the warm-up pays for the pipeline."""
+    from . import brdf
+
+    rng = np.random.default_rng(1)
+
+    def unit(k: int) -> np.ndarray:
+        v = rng.normal(size=(k, 3))
+        v[:, 2] = np.abs(v[:, 2])
+        return (v / np.linalg.norm(v, axis=1, keepdims=True)).astype(np.float32)
+
+    n = np.tile(np.float32([0, 0, 1]), (count, 1))
+    l, v = unit(count), unit(count)
+    rows = []
+    for model, params in (("blinn_phong_normalized", {"kd": 0.5, "f0": 0.04, "shininess": 64.0}),
+                          ("ggx", {"kd": 0.5, "f0": 0.04, "roughness": 0.5})):
+        res = time_frames(lambda: brdf.evaluate(model, n, l, v, **params), frames,
+                          max(warmup, 1))
+        rows.append({"workload": "brdf-evaluate", "variant": model, "samples": count,
+                     "msamples_per_s": round(count / res["ms_median"] / 1e3, 2), **res})
+    return rows
+
+
 def image_difference(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
     d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int))
     return {"mean_abs_lsb": round(float(d.mean()), 4), "max_abs_lsb": int(d.max()),
@@ -150,8 +176,13 @@ def run(args: argparse.Namespace) -> list[dict]:
             if technique not in frames_out and any(v.startswith(technique) for v in args.variants):
                 frames_out[technique] = r.render(scene, camera, technique=technique)
     if "culling" in args.micro:
-        for row in bench_culling(width, height, args.frames, args.warmup, args.device):
+        cw, ch = args.culling_size
+        for row in bench_culling(cw, ch, args.frames, args.warmup, args.device):
             emit({**row, "device": base["device"], "driver": base["driver"]})
+    if "brdf" in args.micro:
+        for row in bench_brdf(1 << 20, args.frames, args.warmup):
+            emit({**row, "width": 0, "height": 0, "triangles": 0, "lights": 0,
+                  "device": base["device"], "driver": base["driver"]})
     if args.peer:
         run_peer(args, scene, camera, frames_out, emit, base)
     if args.save:
@@ -222,8 +253,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=20, help="timed frames per result (>= 1)")
     p.add_argument("--warmup", type=int, default=2)
     p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
-    p.add_argument("--micro", nargs="*", choices=("readback-copy", "culling"),
-                   default=["readback-copy", "culling"], help="micro-benchmarks to run")
+    p.add_argument("--micro", nargs="*", choices=("readback-copy", "culling", "brdf"),
+                   default=["readback-copy", "culling", "brdf"],
+                   help="micro-benchmarks to run (none: --micro with no names)")
+    p.add_argument("--culling-size", type=_size, default=(960, 540),
+                   help="size of the light-culling micro-benchmark (default 960x540: brute "
+                        "force with 1024 lights takes ~8 s a frame at 1080p)")
     p.add_argument("--peer", choices=("moderngl",), default=None,
                    help="also render with this peer and print ratios")
     p.add_argument("--save", type=Path, default=None, help="write each variant's last frame")

@@ -246,16 +246,17 @@ def _field_values(name: str, value: object, count: int) -> np.ndarray:
     """``value`` checked and flattened to float32: one value/colour, or one per sample."""
     width = _PARAM_FIELDS[name][1]
     try:
-        arr = np.asarray(value, dtype=np.float64)
+        arr = np.asarray(value, dtype=np.float32)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be numeric, got {value!r}") from None
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must be finite")
     if name in _VECTORS:
         if arr.shape != (count, 3):
             raise ValueError(f"{name} must have shape ({count}, 3), got {arr.shape}")
-        length = np.linalg.norm(arr, axis=1)
-        if np.any(np.abs(length - 1.0) > 1e-3):
+        length2 = np.einsum("ij,ij->i", arr, arr)  # squared lengths, cheaper than norm
+        if np.any(np.abs(length2 - 1.0) > 2e-3):
+            length = np.sqrt(length2)
             raise ValueError(f"{name} must be unit vectors (|{name}| = 1 within 1e-3); "
                              f"lengths range {length.min():.4g}..{length.max():.4g}")
     elif name == "tangent":
@@ -276,7 +277,7 @@ def _field_values(name: str, value: object, count: int) -> np.ndarray:
                              f"[{arr.min():.4g}, {arr.max():.4g}]")
     if name == "eta" and np.any(arr <= 0):
         raise ValueError("eta (relative index of refraction n_t/n_i) must be > 0")
-    return arr.astype(np.float32).reshape(-1)
+    return arr.reshape(-1)
 
 
 def _fields(kind: str, name: str, required: tuple[str, ...], optional: tuple[str, ...],
