@@ -11,6 +11,7 @@ llvmpipe (OpenGL) and prints vkrender/peer ratios and how much the images differ
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import statistics
 import sys
@@ -159,22 +160,35 @@ def run(args: argparse.Namespace) -> list[dict]:
         rows.append(row)
         print(json.dumps(row), flush=True)
 
-    with Renderer(width, height, device=args.device) as r:
+    with contextlib.ExitStack() as stack:
+        r = stack.enter_context(Renderer(width, height, device=args.device))
+        peer = None
+        if args.peer:
+            from .peers.moderngl_peer import ModernGLPeer
+
+            peer = stack.enter_context(ModernGLPeer(scene, camera, width, height))
         info = r.device.info
         base = {"workload": "spheres-1080p", "width": width, "height": height,
                 "triangles": scene.triangle_count, "lights": len(scene.lights),
                 "device": info.name, "driver": f"{info.driver_name} {info.driver_info}"}
         for variant in args.variants:
+            technique = variant.split("+")[0]
             res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup)
-            if last is not None:
-                frames_out[variant.split("+")[0]] = last
-            emit({**base, "variant": variant, **res})
+            if technique not in frames_out:
+                frames_out[technique] = last or r.render(scene, camera, technique=technique)
+            ours = {**base, "variant": variant, **res}
+            if peer is None:
+                emit(ours)
+                continue
+            # The peer runs right after us, so both see the same machine load.
+            theirs = bench_peer_variant(peer, variant, args, frames_out[technique].color)
+            ours["vs_peer"] = {"median": round(ours["ms_median"] / theirs["ms_median"], 3),
+                               "min": round(ours["ms_min"] / theirs["ms_min"], 3)}
+            emit(ours)
+            emit({**base, **theirs})
         if "readback-copy" in args.micro:
             emit({**base, "workload": "readback-rgba8", "variant": "host-copy",
                   **bench_readback_copy(r, scene, camera, args.frames)})
-        for technique in ("forward", "deferred"):
-            if technique not in frames_out and any(v.startswith(technique) for v in args.variants):
-                frames_out[technique] = r.render(scene, camera, technique=technique)
     if "culling" in args.micro:
         cw, ch = args.culling_size
         for row in bench_culling(cw, ch, args.frames, args.warmup, args.device):
@@ -183,38 +197,28 @@ def run(args: argparse.Namespace) -> list[dict]:
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
             emit({**row, "width": 0, "height": 0, "triangles": 0, "lights": 0,
                   "device": base["device"], "driver": base["driver"]})
-    if args.peer:
-        run_peer(args, scene, camera, frames_out, emit, base)
     if args.save:
         for name, frame in frames_out.items():
             save_png(frame.color, Path(args.save) / f"spheres-1080p.{name}.png")
     return rows
 
 
-def run_peer(args: argparse.Namespace, scene: Scene, camera: Camera,
-             frames_out: dict[str, Frame], emit: Callable[[dict], None], base: dict) -> None:
-    """The same variants rendered by the moderngl peer, each compared with our image."""
-    from .peers.moderngl_peer import ModernGLPeer
-
-    width, height = args.size
-    with ModernGLPeer(scene, camera, width, height) as peer:
-        for variant in args.variants:
-            technique, _, rb = variant.partition("+")
-            res = peer.time_variant(technique, frames=args.frames, warmup=args.warmup,
-                                    readback=bool(rb))
-            image = peer.read()
-            row = {**base, **res, "variant": variant, "renderer": "moderngl",
-                   "peer_gl_renderer": res.get("renderer", "?")}
-            if technique in frames_out:
-                row["image_vs_vkrender"] = image_difference(image, frames_out[technique].color)
-            if args.save:
-                save_png(image, Path(args.save) / f"spheres-1080p.{technique}.moderngl.png")
-            emit(row)
+def bench_peer_variant(peer: object, variant: str, args: argparse.Namespace,
+                       ours: np.ndarray) -> dict:
+    """One variant rendered by the moderngl peer, and how far its image is from ours."""
+    technique, _, rb = variant.partition("+")
+    res = peer.time_variant(technique, frames=args.frames, warmup=args.warmup,
+                            readback=bool(rb))
+    image = peer.read()
+    if args.save:
+        save_png(image, Path(args.save) / f"spheres-1080p.{technique}.moderngl.png")
+    return {**res, "variant": variant, "renderer": "moderngl",
+            "peer_gl_renderer": res.get("renderer", "?"),
+            "image_vs_vkrender": image_difference(image, ours)}
 
 
 def table(rows: list[dict]) -> str:
     """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
-    peer = {(r["workload"], r["variant"]): r for r in rows if r.get("renderer") == "moderngl"}
     lines = [f"{'workload':<20} {'variant':<20} {'renderer':<9} {'median ms':>10} "
              f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"]
     for r in rows:
@@ -224,10 +228,7 @@ def table(rows: list[dict]) -> str:
                          f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)")
             continue
         who = r.get("renderer", "vkrender")
-        ratio = ""
-        other = peer.get((r["workload"], r["variant"]))
-        if who == "vkrender" and other:
-            ratio = f"{r['ms_median'] / other['ms_median']:.2f}"
+        ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
                      f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
