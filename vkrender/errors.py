@@ -27,3 +27,12 @@ class ValidationError(VkRenderError):
 
 class SceneError(VkRenderError):
     """A scene description (file or object) is invalid; the message names the field."""
+
+
+def choose(table: dict, name: object, what: str) -> object:
+    """``table[name]``, or a ValueError that names the bad ``what`` and the valid choices."""
+    try:
+        return table[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown {what} {name!r}; choose one of "
+                         f"{', '.join(map(str, table))}") from None

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import FormatError
+from ..errors import FormatError, choose
 from ..gpu._vk import vk
 from ..gpu.commands import image_barrier
 from ..gpu.device import Device
@@ -51,11 +51,7 @@ _TRANSFER = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
 
 
 def culling_mode(name: str) -> int:
-    try:
-        return CULLING[name]
-    except KeyError:
-        raise ValueError(f"unknown light culling {name!r}; choose one of "
-                         f"{', '.join(CULLING)}") from None
+    return choose(CULLING, name, "light culling")
 
 
 class DeferredBinding:

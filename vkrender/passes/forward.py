@@ -6,6 +6,7 @@ Attachments, in fragment-output order: ``color`` (location 0, the chosen output 
 """
 from __future__ import annotations
 
+from ..errors import choose
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
@@ -23,11 +24,7 @@ DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 
 
 def shading_mode(name: str) -> int:
-    try:
-        return SHADING_MODES[name]
-    except KeyError:
-        raise ValueError(f"unknown shading mode {name!r}; choose one of "
-                         f"{', '.join(SHADING_MODES)}") from None
+    return choose(SHADING_MODES, name, "shading mode")
 
 
 class ForwardPass:
