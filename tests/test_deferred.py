@@ -30,7 +30,11 @@ def silhouette_edges(depth: np.ndarray) -> np.ndarray:
 def test_forward_and_deferred_agree(renderer):
     """Several materials and lights: mean |Δ| < 0.5/255 over the image; the largest
     differences are explained as 1-LSB rounding (8-bit albedo in the G-buffer, position
-    from depth) or object edges."""
+    from depth) or object edges.
+
+    Measured (default scene, 320×180): mean 0.27 LSB, max 1 LSB everywhere including the
+    2.6% edge pixels, 48% of pixels 1 LSB off in some channel (the albedo quantisation);
+    linear radiance off edges within 7e-4 of the peak."""
     scene, camera = default_scene()
     r = renderer(W, H)
     fwd = r.render(scene, camera, technique="forward")
