@@ -369,14 +369,6 @@ def sphere_material(model: str, p: dict) -> Material:
                     anisotropy=p.get("anisotropy", 0.0), model=model)
 
 
-def interior(hit: np.ndarray) -> np.ndarray:
-    """Pixels whose 8 neighbours' centres also hit (away from the silhouette)."""
-    out = hit.copy()
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            out &= np.roll(np.roll(hit, dy, 0), dx, 1)
-    return out
-
 
 @pytest.mark.parametrize("model", list(SPHERE_PARAMS))
 def test_rendered_sphere_matches_reference(renderer, model: str) -> None:
@@ -396,7 +388,7 @@ def test_rendered_sphere_matches_reference(renderer, model: str) -> None:
         ambient=AMBIENT, model=model, params=SPHERE_PARAMS[model])
     hit = want.tri_index >= 0
     assert np.array_equal(hit, frame.depth < 1.0)
-    inside = interior(hit)
+    inside = raycast.interior(hit)
     gpu = frame.linear[..., :3].astype(np.float64)[inside]
     ref_px = want.color[inside]
     scale = np.maximum(np.abs(ref_px), 0.01 * ref_px.max())

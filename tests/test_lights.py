@@ -35,13 +35,6 @@ def reference_light(light: PointLight | SpotLight | DirectionalLight) -> ref_sha
     return ref_shading.PointLight(light.position, light.radiance, light.range)
 
 
-def interior(hit: np.ndarray) -> np.ndarray:
-    out = hit.copy()
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            out &= np.roll(np.roll(hit, dy, 0), dx, 1)
-    return out
-
 
 def render_and_compare(renderer, lights: list, with_ball: bool, model: str | None = None
                        ) -> tuple[float, np.ndarray]:
@@ -81,7 +74,7 @@ def render_and_compare(renderer, lights: list, with_ball: bool, model: str | Non
         want[nearer], depth[nearer], nearest[nearer] = r.color[nearer], t[nearer], k
     same = np.zeros((SIZE, SIZE), bool)
     for k in range(len(objects)):
-        same |= interior(nearest == k)
+        same |= raycast.interior(nearest == k)
     got = frame.linear[..., :3].astype(np.float64)
     scale = np.maximum(np.abs(want[same]), 0.01 * np.max(want[same]))
     return float(np.max(np.abs(got[same] - want[same]) / scale)), want

@@ -19,6 +19,11 @@ if TYPE_CHECKING:
     from .renderer import PreparedFrame, Renderer
 
 __version__ = "0.1.0"
+__all__ = ["Camera", "DirectionalLight", "F0_PRESETS", "FormatError", "Frame", "Instance",
+           "Material", "Mesh", "NoDeviceError", "PointLight", "PreparedFrame", "Renderer",
+           "Scene", "SceneError", "ShaderError", "SpotLight", "ValidationError", "VkRenderError",
+           "cube", "default_scene", "linear_to_srgb", "load_obj", "plane", "srgb_to_linear",
+           "uv_sphere"]
 
 
 def __getattr__(name: str) -> object:

@@ -319,3 +319,12 @@ def sphere_reference(
         o_c, d_c = camera_rays(eye, target, up, fov_y_deg, width, height, corner)
         inside &= np.isfinite(ray_sphere(o_c, d_c, c, radius))
     return SphereRender(color, inside)
+
+
+def interior(hit: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Pixels whose 8 neighbours' centres also hit (away from the silhouette)."""
+    out = hit.copy()
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            out &= np.roll(np.roll(hit, dy, 0), dx, 1)
+    return out

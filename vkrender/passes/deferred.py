@@ -168,13 +168,8 @@ class DeferredPass:
     def record(self, cmd: object, binding: DeferredBinding, timer: PassTimer,
                readback: bool) -> None:
         """G-buffer pass, lighting dispatch, and (if ``readback``) layouts for the copies."""
-        pipe = self.gbuffer_pipeline
-        self.framebuffer.begin(cmd)
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.layout.handle,
-                                   0, 1, [binding.gbuffer_set.handle], 0, None)
-        binding.buffers.record_draws(cmd)
-        vk.vkCmdEndRenderPass(cmd)
+        binding.buffers.record_pass(cmd, self.framebuffer, self.gbuffer_pipeline,
+                                    binding.gbuffer_set)
         timer.mark(cmd, "gbuffer")
 
         for img in self.storage_outputs():

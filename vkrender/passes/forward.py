@@ -73,13 +73,8 @@ class ForwardPass:
     def record(self, cmd: object, binding: "ForwardBinding", timer: PassTimer,
                readback: bool) -> None:
         """The render pass; its final layouts already suit the readback copies."""
-        pipe = binding.pipeline
-        self.framebuffer.begin(cmd)
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.layout.handle,
-                                   0, 1, [binding.descriptors.handle], 0, None)
-        binding.buffers.record_draws(cmd)
-        vk.vkCmdEndRenderPass(cmd)
+        binding.buffers.record_pass(cmd, self.framebuffer, binding.pipeline,
+                                    binding.descriptors)
         timer.mark(cmd, "forward")
 
     def close(self) -> None:

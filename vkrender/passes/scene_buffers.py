@@ -15,7 +15,8 @@ from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.memory import Buffer
-from ..gpu.pipelines import VertexLayout
+from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, VertexLayout
+from ..gpu.renderpass import Framebuffer
 from ..scene.camera import Camera
 from ..scene.geometry import Mesh
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
@@ -161,6 +162,16 @@ class SceneBuffers:
         f["eye"][0] = (*np.asarray(camera.eye, dtype=np.float64), 1.0)
         f["ambient"][0] = (*self.scene.ambient, 0.0)
         f["counts"][0] = (len(self.scene.lights), 0, 0, 0)
+
+    def record_pass(self, cmd: object, framebuffer: Framebuffer, pipeline: GraphicsPipeline,
+                    descriptors: DescriptorSet) -> None:
+        """One render pass that draws the whole scene with ``pipeline``."""
+        framebuffer.begin(cmd)
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle)
+        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                                   pipeline.layout.handle, 0, 1, [descriptors.handle], 0, None)
+        self.record_draws(cmd)
+        vk.vkCmdEndRenderPass(cmd)
 
     def record_draws(self, cmd: object) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh."""

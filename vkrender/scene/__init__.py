@@ -14,3 +14,8 @@ from .transforms import (
     transform_points,
     translate,
 )
+
+__all__ = ["Camera", "Mesh", "cube", "face_normals", "load_obj", "plane", "uv_sphere",
+           "vertex_normals", "look_at", "normal_matrix", "perspective", "rotate", "rotate_x",
+           "rotate_y", "rotate_z", "scale", "transform_normals", "transform_points",
+           "translate"]
