@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .color import linear_to_srgb, srgb_to_linear
-from .errors import FormatError, NoDeviceError, SceneError, ShaderError, ValidationError, VkRenderError
+from .errors import FormatError, NoDeviceError, ShaderError, ValidationError, VkRenderError
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 __all__ = ["Camera", "DirectionalLight", "F0_PRESETS", "FormatError", "Frame", "Instance",
            "Material", "Mesh", "NoDeviceError", "PointLight", "PreparedFrame", "Renderer",
-           "Scene", "SceneError", "ShaderError", "SpotLight", "ValidationError", "VkRenderError",
+           "Scene", "ShaderError", "SpotLight", "ValidationError", "VkRenderError",
            "cube", "default_scene", "linear_to_srgb", "load_obj", "plane", "srgb_to_linear",
            "uv_sphere"]
 

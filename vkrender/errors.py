@@ -25,10 +25,6 @@ class ValidationError(VkRenderError):
     """The Khronos validation layer reported a message while strict validation was on."""
 
 
-class SceneError(VkRenderError):
-    """A scene description (file or object) is invalid; the message names the field."""
-
-
 def choose(table: dict, name: object, what: str) -> object:
     """``table[name]``, or a ValueError that names the bad ``what`` and the valid choices."""
     try:
