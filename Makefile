@@ -46,7 +46,7 @@ test: venv shaders
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
 bench: venv shaders
-	$(PY) -m vkrender.bench
+	$(PY) -m vkrender.bench --peer moderngl --json out/bench.jsonl
 
 gallery: venv shaders
 	$(PY) -m vkrender gallery --out out/gallery
