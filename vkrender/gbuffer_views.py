@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .color import srgb_to_linear
+from .color import linear_to_srgb, srgb_to_linear
 from .frame import save_png
 
 
@@ -35,13 +35,13 @@ def write_debug_views(gbuffer: dict[str, np.ndarray], depth_linear: np.ndarray,
     out = Path(out_dir)
     covered = np.isfinite(depth_linear)
     paths = []
-    albedo = gbuffer["albedo"] * covered[..., None]
-    paths.append(save_png(np.dstack([albedo, np.ones(albedo.shape[:2])]).astype(np.float32)
-                          ** (1 / 2.2), out / f"{stem}.albedo.png"))
+    albedo = linear_to_srgb(gbuffer["albedo"] * covered[..., None])  # shown as it would render
+    paths.append(save_png(np.dstack([albedo, np.ones(albedo.shape[:2])]).astype(np.float32),
+                          out / f"{stem}.albedo.png"))
     normal = (gbuffer["normal"] * 0.5 + 0.5) * covered[..., None]
     paths.append(save_png(np.dstack([normal, np.ones(normal.shape[:2])]).astype(np.float32),
                           out / f"{stem}.normal.png"))
-    ids = gbuffer["instance"].astype(np.uint64)
+    ids = gbuffer["instance"].astype(np.uint64) + np.uint64(1)  # id 0 must not be black
     hashed = (ids * np.uint64(2654435761)) % np.uint64(1 << 24)
     rgb = np.dstack([(hashed >> np.uint64(s)) & np.uint64(255) for s in (16, 8, 0)])
     rgb = (rgb * covered[..., None]).astype(np.uint8)
