@@ -52,11 +52,11 @@ class PreparedFrame:
         self.buffers = SceneBuffers(device, scene)
         self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
                         else self.pass_.bind(self.buffers, culling, extras=full))
+        self.commands = CommandBuffer(device)
         self.set_camera(camera)
         outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
         self.readback = Readback(device, outputs) if readback else None
         self.timer = PassTimer(device)
-        self.commands = CommandBuffer(device)
         cmd = self.commands.begin()
         self.timer.start(cmd)
         self.pass_.record(cmd, self.binding, self.timer, readback)
@@ -71,8 +71,7 @@ class PreparedFrame:
 
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
-        if hasattr(self, "commands"):
-            self.commands.wait()
+        self.commands.wait()
         self.buffers.set_camera(camera, self.aspect)
         self.binding.set_camera(camera, self.aspect)
 
@@ -93,31 +92,21 @@ class PreparedFrame:
         if self.readback is None:
             raise RuntimeError("this frame was prepared with readback=False")
         rb = self.readback
-        color = rb.view("color")
-        if color.shape[2] == 1:
-            color = color[:, :, 0]
-        if len(rb.images) == 1:  # readback="color"
-            if into is None:
-                return Frame(color=color.copy(), gpu_ms=self.gpu_ms())
-            np.copyto(into.color, color)
-            into.gpu_ms = self.gpu_ms()
-            return into
-        linear, depth = rb.view("linear"), rb.view("depth")[:, :, 0]
-        raw = {}
-        if self.technique == "deferred":
+        views = {"color": rb.view("color")}
+        if views["color"].shape[2] == 1:
+            views["color"] = views["color"][:, :, 0]
+        if len(rb.images) > 1:  # readback=True: linear radiance and depth too
+            views["linear"], views["depth"] = rb.view("linear"), rb.view("depth")[:, :, 0]
+        if into is None:
+            into = Frame(**{name: view.copy() for name, view in views.items()})
+        else:
+            for name, view in views.items():
+                np.copyto(getattr(into, name), view)
+        if self.technique == "deferred" and len(rb.images) > 1:
             raw = {n: rb.view(n) for n in ("albedo", "normal", "instance", "light_count")}
-        if into is not None:
-            np.copyto(into.color, color)
-            np.copyto(into.linear, linear)
-            np.copyto(into.depth, depth)
-            if raw:
-                into.gbuffer.update(decode_gbuffer(raw), depth=into.depth)
-            into.gpu_ms = self.gpu_ms()
-            return into
-        depth = depth.copy()
-        gbuffer = dict(decode_gbuffer(raw), depth=depth) if raw else {}
-        return Frame(color=color.copy(), linear=linear.copy(), depth=depth, gbuffer=gbuffer,
-                     gpu_ms=self.gpu_ms())
+            into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
+        into.gpu_ms = self.gpu_ms()
+        return into
 
     def close(self) -> None:
         self.commands.close()

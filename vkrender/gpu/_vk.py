@@ -12,11 +12,8 @@ except OSError as exc:  # the bindings dlopen libvulkan.so.1 at import time
     ) from exc
 
 ffi = vk.ffi
-WHOLE_SIZE = (1 << 64) - 1  # vk.VK_WHOLE_SIZE is -1 in the bindings and overflows
 API_VERSION = vk.VK_MAKE_VERSION(1, 3, 0)
 # Core bits the bindings lack (promoted from extensions); values from the Vulkan headers.
 FORMAT_FEATURE_TRANSFER_SRC_BIT = 0x00004000
-FORMAT_FEATURE_TRANSFER_DST_BIT = 0x00008000
 
-__all__ = ["vk", "ffi", "WHOLE_SIZE", "API_VERSION", "FORMAT_FEATURE_TRANSFER_SRC_BIT",
-           "FORMAT_FEATURE_TRANSFER_DST_BIT"]
+__all__ = ["vk", "ffi", "API_VERSION", "FORMAT_FEATURE_TRANSFER_SRC_BIT"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._vk import WHOLE_SIZE, vk
+from ._vk import vk
 from .device import Device
 
 HOST_MEMORY = vk.VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | vk.VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
@@ -159,4 +159,4 @@ class Image:
         self.close()
 
 
-__all__ = ["Buffer", "Image", "aspect_of", "WHOLE_SIZE"]
+__all__ = ["Buffer", "Image", "aspect_of"]
