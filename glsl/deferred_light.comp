@@ -134,19 +134,24 @@ void main() {
     Material m = instances[texelFetch(g_instance, p, 0).r].material;
     m.albedo.rgb = texelFetch(g_albedo, p, 0).rgb;
     vec3 L = shade_ambient(m);
-    bool culled = CULL && s_count <= MAX_TILE_LIGHTS;
-    uint evaluated = culled ? s_count : n_lights;
-    // The model branch stays outside the light loops (see lib/shading.glsl).
-    if (shade_as_lecture(m)) {
-        float nv = dot(n, v);
-        float kn = kn_blinn_phong(m.f0_shininess.w);
-        for (uint j = 0u; j < evaluated; ++j) {
-            L += shade_light_lecture(lights[culled ? s_lights[j] : j], x, n, v, nv, kn, m);
+    if (CULL) {
+        // The model branch stays outside the light loops (see lib/shading.glsl).
+        bool indirect = s_count <= MAX_TILE_LIGHTS;
+        uint evaluated = indirect ? s_count : n_lights;
+        if (shade_as_lecture(m)) {
+            float nv = dot(n, v);
+            float kn = kn_blinn_phong(m.f0_shininess.w);
+            for (uint j = 0u; j < evaluated; ++j) {
+                L += shade_light_lecture(lights[indirect ? s_lights[j] : j], x, n, v, nv, kn, m);
+            }
+        } else {
+            for (uint j = 0u; j < evaluated; ++j) {
+                L += shade_light(lights[indirect ? s_lights[j] : j], x, n, v, m);
+            }
         }
+        write_pixel(p, L, evaluated);
     } else {
-        for (uint j = 0u; j < evaluated; ++j) {
-            L += shade_light(lights[culled ? s_lights[j] : j], x, n, v, m);
-        }
+        L += shade_as_lecture(m) ? shade_lights_lecture(x, n, v, m) : shade_lights_any(x, n, v, m);
+        write_pixel(p, L, BAKED_LIGHTS > 0 ? uint(BAKED_LIGHTS) : n_lights);
     }
-    write_pixel(p, L, evaluated);
 }

@@ -48,6 +48,25 @@ def test_forward_and_deferred_agree(renderer):
     assert np.abs(lin_f - lin_d).max() < 1e-2 * lin_f.max()
 
 
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_baked_lights_shade_like_the_light_buffer(renderer, technique):
+    """Lights compiled into the pipeline (the default for up to 32) and read from the light
+    buffer give the same image: the same maths on the same float32 values. Measured: equal
+    to ~1e-7 of the peak in linear radiance, identical 8-bit colour."""
+    scene, camera = default_scene()
+    r = renderer(W, H)
+    baked = r.render(scene, camera, technique=technique)
+    buffer = r.render(scene, camera, technique=technique, bake_lights=False)
+    peak = baked.linear[..., :3].max()
+    assert peak > 0.1
+    assert np.abs(baked.linear - buffer.linear).max() < 1e-5 * peak
+    assert np.abs(baked.color.astype(int) - buffer.color.astype(int)).max() <= 1
+    if technique == "deferred":
+        count = baked.gbuffer["light_count"]
+        assert np.array_equal(count, buffer.gbuffer["light_count"])
+        assert count.max() == len(scene.lights)
+
+
 def srgb8(linear: np.ndarray) -> np.ndarray:
     return ref_color.linear_to_srgb(linear) * 255
 

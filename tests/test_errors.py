@@ -43,8 +43,10 @@ def test_compile_glsl_builds_valid_spirv():
     r = shaders.reflect(code)
     assert code[:4] == b"\x03\x02\x23\x07"
     assert {(b.set, b.binding) for b in r.bindings} == {(0, 0), (0, 1), (0, 2)}
+    baked = {f"baked_{k}_{f}" for k in range(32) for f in range(16)}
     assert set(r.spec_ids) == {"SHADING", "ENCODE_SRGB", "BRDF_MODEL_MASK", "LIGHT_FEATURES",
-                               "CONST_SHININESS"}
+                               "CONST_SHININESS", "BAKED_LIGHTS"} | baked
+    assert r.spec_ids["baked_3_5"] == 64 + 16 * 3 + 5
 
 
 def test_missing_spirv_says_to_run_make(monkeypatch, tmp_path):

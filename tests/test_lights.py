@@ -36,9 +36,10 @@ def reference_light(light: PointLight | SpotLight | DirectionalLight) -> ref_sha
 
 
 
-def render_and_compare(renderer, lights: list, with_ball: bool, model: str | None = None
-                       ) -> tuple[float, np.ndarray]:
-    """Render a floor (and a ball) under ``lights``; (max relative error, reference image)."""
+def render_and_compare(renderer, lights: list, with_ball: bool, model: str | None = None,
+                       bake_lights: bool = True) -> tuple[float, np.ndarray]:
+    """Render a floor (and a ball) under ``lights``; (max relative error, reference image).
+    ``bake_lights``: the lights compiled into the pipeline, or read from the light buffer."""
     scene = Scene(ambient=AMBIENT, background=(0.0, 0.0, 0.0))
     floor = plane(6.0)
     scene.add(floor, FLOOR)
@@ -51,7 +52,7 @@ def render_and_compare(renderer, lights: list, with_ball: bool, model: str | Non
         objects.append((ball, ball_mat, translate((0.3, 0.5, 0.2))))
     for light in lights:
         scene.add_light(light)
-    frame = renderer(SIZE, SIZE).render(scene, CAMERA)
+    frame = renderer(SIZE, SIZE).render(scene, CAMERA, bake_lights=bake_lights)
     ref_lights = [reference_light(light) for light in lights]
     rays = raycast.camera_rays(CAMERA.eye, CAMERA.target, CAMERA.up, CAMERA.fov_y_deg, SIZE, SIZE)
     want = np.full((SIZE, SIZE, 3), np.nan)
@@ -108,12 +109,16 @@ def test_directional_light(renderer) -> None:
     assert err < TOL, f"max relative error {err:.2e}"
 
 
+@pytest.mark.parametrize("bake_lights", [True, False], ids=["baked", "buffer"])
 @pytest.mark.parametrize("model", [None, "ggx"])
-def test_point_spot_and_directional_together(renderer, model: str | None) -> None:
-    """Lights sum: one of each kind, with the lecture model and with GGX on the ball."""
+def test_point_spot_and_directional_together(renderer, model: str | None,
+                                             bake_lights: bool) -> None:
+    """Lights sum: one of each kind, with the lecture model and with GGX on the ball, the
+    lights compiled into the pipeline and read from the light buffer."""
     lights = [PointLight((1.5, 1.5, 1.0), color=(0.4, 0.6, 1.0), intensity=3.0, range=6.0),
               SpotLight((-1.0, 3.0, 0.0), direction=(0.3, -1.0, 0.0), intensity=9.0,
                         inner_deg=15.0, outer_deg=30.0),
               DirectionalLight(direction=(0.0, -1.0, -1.0), intensity=0.5)]
-    err, _ = render_and_compare(renderer, lights, with_ball=True, model=model)
+    err, _ = render_and_compare(renderer, lights, with_ball=True, model=model,
+                                bake_lights=bake_lights)
     assert err < TOL, f"max relative error {err:.2e}"

@@ -77,7 +77,7 @@ def _render_cell(renderer: Renderer, material: Material) -> Image.Image:
     scene.add(SPHERE, material)
     for light in LIGHTS:
         scene.add_light(light)
-    frame = renderer.render(scene, CAMERA)
+    frame = renderer.render(scene, CAMERA, bake_lights=False)  # small cells: compile less
     return Image.fromarray(frame.color[..., :3].copy(), "RGB")
 
 

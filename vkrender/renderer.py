@@ -33,7 +33,8 @@ class PreparedFrame:
     """A scene uploaded and a frame's commands recorded once; ``run`` resubmits them."""
 
     def __init__(self, renderer: "Renderer", scene: Scene, camera: Camera, technique: str,
-                 shading: str, culling: str, readback: bool | str) -> None:
+                 shading: str, culling: str, readback: bool | str,
+                 bake_lights: bool = True) -> None:
         if technique not in TECHNIQUES:
             raise ValueError(f"unknown technique {technique!r}; choose one of "
                              f"{', '.join(TECHNIQUES)}")
@@ -49,7 +50,7 @@ class PreparedFrame:
             raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
         full = readback is True  # linear radiance, depth and G-buffer too
         self.pass_ = renderer._pass(technique, scene.background)
-        self.buffers = SceneBuffers(device, scene)
+        self.buffers = SceneBuffers(device, scene, bake_lights)
         self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
                         else self.pass_.bind(self.buffers, culling, extras=full))
         self.commands = CommandBuffer(device)
@@ -151,23 +152,29 @@ class Renderer:
 
     def prepare(self, scene: Scene, camera: Camera, shading: str = "phong",
                 technique: str = "forward", culling: str = "tiled",
-                readback: bool | str = True) -> PreparedFrame:
+                readback: bool | str = True, bake_lights: bool = True) -> PreparedFrame:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
         ``readback``: True copies every output (colour, linear, depth, G-buffer) to the
         host each run, ``"color"`` only the display colour, False nothing.
+        ``bake_lights``: compile the scene's lights (up to 32) into the pipelines as
+        specialisation constants: much faster shading on lavapipe, one pipeline compile
+        (~0.1–0.3 s) per distinct light set; False reads them from the light buffer.
         """
-        return PreparedFrame(self, scene, camera, technique, shading, culling, readback)
+        return PreparedFrame(self, scene, camera, technique, shading, culling, readback,
+                             bake_lights)
 
     def render(self, scene: Scene, camera: Camera, shading: str = "phong",
-               technique: str = "forward", culling: str = "tiled") -> Frame:
+               technique: str = "forward", culling: str = "tiled",
+               bake_lights: bool = True) -> Frame:
         """Render one frame.
 
         ``shading``: ``"flat"``, ``"gouraud"`` or ``"phong"`` (forward only; deferred is
         per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
-        ``"tiled"`` or ``"none"``.
+        ``"tiled"`` or ``"none"``. ``bake_lights``: see `prepare`.
         """
-        prepared = self.prepare(scene, camera, shading, technique, culling)
+        prepared = self.prepare(scene, camera, shading, technique, culling,
+                                bake_lights=bake_lights)
         try:
             prepared.run()
             return prepared.frame()

@@ -9,6 +9,7 @@
 #ifndef VKR_SHADING_GLSL
 #define VKR_SHADING_GLSL
 
+#include "baked_lights.glsl"
 #include "brdf.glsl"
 #include "material.glsl"
 #include "scene.glsl"
@@ -54,21 +55,39 @@ bool shade_as_lecture(Material m) {
     return brdf_default_only() || int(m.params.z) == BRDF_BLINN_PHONG_NORMALIZED;
 }
 
-// Outgoing radiance at x (normal n, toward the eye v) under every light, by m's model.
-vec3 shade(vec3 x, vec3 n, vec3 v, Material m) {
-    vec3 L = shade_ambient(m);
-    if (shade_as_lecture(m)) {
-        float nv = dot(n, v);
-        float kn = kn_blinn_phong(m.f0_shininess.w);
+// Σ over the scene's lights of the lecture model's term (no ambient): from the baked lights
+// (lib/baked_lights.glsl) when the pipeline has them, else from the light uniform buffer.
+vec3 shade_lights_lecture(vec3 x, vec3 n, vec3 v, Material m) {
+    float nv = dot(n, v);
+    float kn = kn_blinn_phong(m.f0_shininess.w);
+    vec3 L = vec3(0.0);
+    if (BAKED_LIGHTS > 0) {
+#define VKR_STEP(i) if (i < BAKED_LIGHTS) { L += shade_light_lecture(baked_light_##i(), x, n, v, nv, kn, m); }
+        VKR_BAKED_UNROLL(VKR_STEP)
+#undef VKR_STEP
+    } else {
         for (uint i = 0u; i < frame.counts.x; ++i) {
             L += shade_light_lecture(lights[i], x, n, v, nv, kn, m);
         }
-    } else {
-        for (uint i = 0u; i < frame.counts.x; ++i) {
-            L += shade_light(lights[i], x, n, v, m);
-        }
     }
     return L;
+}
+
+// Σ over the scene's lights of m's model's term (no ambient), from the light buffer: baking
+// serves the lecture model only (32 unrolled copies of every model would make each pipeline
+// compile several times slower).
+vec3 shade_lights_any(vec3 x, vec3 n, vec3 v, Material m) {
+    vec3 L = vec3(0.0);
+    for (uint i = 0u; i < frame.counts.x; ++i) {
+        L += shade_light(lights[i], x, n, v, m);
+    }
+    return L;
+}
+
+// Outgoing radiance at x (normal n, toward the eye v) under every light, by m's model.
+vec3 shade(vec3 x, vec3 n, vec3 v, Material m) {
+    return shade_ambient(m)
+        + (shade_as_lecture(m) ? shade_lights_lecture(x, n, v, m) : shade_lights_any(x, n, v, m));
 }
 
 #endif

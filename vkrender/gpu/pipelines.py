@@ -5,8 +5,9 @@ Binding numbers live in GLSL only: `PipelineLayout` merges what every stage decl
 from __future__ import annotations
 
 import struct
+from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Callable, Generic, Hashable, Protocol, Sequence, TypeVar
 
 from ..errors import ShaderError
 from ._vk import vk
@@ -245,3 +246,47 @@ class GraphicsPipeline:
             m.close()
         self.handle = None
 
+
+
+class _Closable(Protocol):
+    def close(self) -> None: ...
+
+
+P = TypeVar("P", bound=_Closable)
+
+
+class PipelineCache(Generic[P]):
+    """Pipelines by key (a pass's specialisation constants), built on first use and shared.
+
+    Users ``acquire`` a pipeline and ``release`` it when done. A scene with baked lights
+    specialises its own pipeline, so keys keep coming while lights change: of the pipelines
+    no user holds, the ``idle`` most recently used are kept and older ones closed.
+    """
+
+    def __init__(self, build: Callable[[Hashable], P], idle: int = 8) -> None:
+        self._build = build
+        self._idle = idle
+        self._entries: OrderedDict[Hashable, list] = OrderedDict()  # key -> [pipeline, users]
+
+    def acquire(self, key: Hashable) -> P:
+        entry = self._entries.get(key)
+        if entry is None:
+            entry = self._entries[key] = [self._build(key), 0]
+        entry[1] += 1
+        self._entries.move_to_end(key)
+        return entry[0]
+
+    def release(self, key: Hashable) -> None:
+        self._entries[key][1] -= 1
+        idle = [k for k, (_, users) in self._entries.items() if users == 0]
+        for k in idle[:max(0, len(idle) - self._idle)]:
+            self._entries.pop(k)[0].close()
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def close(self) -> None:
+        """Close every pipeline, held or not (the owner closes last)."""
+        for pipeline, _ in reversed(list(self._entries.values())):
+            pipeline.close()
+        self._entries.clear()

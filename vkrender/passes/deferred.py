@@ -25,7 +25,8 @@ from ..gpu.commands import image_barrier
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
 from ..gpu.memory import Buffer, Image
-from ..gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState
+from ..gpu.pipelines import (ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState,
+                             PipelineCache)
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from ..scene.camera import Camera
@@ -72,8 +73,9 @@ class DeferredBinding:
         self.gbuffer_set.write_buffer(0, buffers.frame)
         self.gbuffer_set.write_buffer(1, buffers.instances)
         self.gbuffer_set.write_buffer(2, buffers.lights)
-        self.lighting = pass_.lighting_pipeline(culling, {**buffers.features,
-                                                          "WRITE_EXTRAS": int(extras)})
+        self._pipelines = pass_.lighting
+        self._key = pass_.lighting_key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
+        self.lighting = self._pipelines.acquire(self._key)
         light = self.lighting
         self.light_set = DescriptorSet(light.layout)
         self.light_set.write_buffer(0, buffers.frame)
@@ -102,6 +104,7 @@ class DeferredBinding:
         self.gbuffer_set.close()
         del self._view
         self.constants.close()
+        self._pipelines.release(self._key)
 
 
 class DeferredPass:
@@ -138,18 +141,19 @@ class DeferredPass:
             device, ["forward.vert", "gbuffer.frag"], self.render_pass.handle,
             GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER),
                           spec={"SHADING": SHADING_MODES["phong"]}))
-        self._lighting: dict[tuple, ComputePipeline] = {}
+        self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
 
-    def lighting_pipeline(self, culling: str, features: dict[str, int]) -> ComputePipeline:
-        """The lighting pipeline for a culling mode and a scene's shader features
-        (specialisation constants, e.g. WRITE_EXTRAS: also write linear and light counts)."""
-        mode = culling_mode(culling)
-        key = (culling, tuple(sorted(features.items())))
-        if key not in self._lighting:
-            self._lighting[key] = ComputePipeline(
-                self.device, "deferred_light.comp",
-                {"TILED": mode, "ENCODE_SRGB": int(self.encode_srgb), **features})
-        return self._lighting[key]
+    @staticmethod
+    def lighting_key(culling: str, features: dict[str, int | float]) -> tuple:
+        """The cache key of a culling mode and a scene's shader features (specialisation
+        constants, e.g. WRITE_EXTRAS: also write linear radiance and light counts)."""
+        culling_mode(culling)
+        return (culling, tuple(sorted(features.items())))
+
+    def _build_lighting(self, key: tuple) -> ComputePipeline:
+        return ComputePipeline(self.device, "deferred_light.comp",
+                               {"TILED": culling_mode(key[0]),
+                                "ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])})
 
     def bind(self, buffers: SceneBuffers, culling: str = "tiled",
              extras: bool = True) -> DeferredBinding:
@@ -198,9 +202,7 @@ class DeferredPass:
                           _TRANSFER, vk.VK_ACCESS_TRANSFER_READ_BIT)
 
     def close(self) -> None:
-        for p in reversed(list(self._lighting.values())):
-            p.close()
-        self._lighting.clear()
+        self.lighting.close()
         self.gbuffer_pipeline.close()
         self.sampler.close()
         self.light_count.close()

@@ -11,7 +11,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
 from ..gpu.memory import Image
-from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
+from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..color import linear_to_srgb
 from ..scene.camera import Camera
@@ -45,23 +45,22 @@ class ForwardPass:
             Attachment("linear", LINEAR_FORMAT, clear=(*bg, 1.0), then="copy"),
         ], depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"))
         self.framebuffer = Framebuffer(self.render_pass, width, height)
-        self._pipelines: dict[tuple, GraphicsPipeline] = {}
+        self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
 
-    def pipeline(self, shading: str, features: dict[str, int]) -> GraphicsPipeline:
-        """The pipeline for a shading mode and a scene's shader features (spec constants),
-        created on first use."""
-        mode = shading_mode(shading)
-        key = (shading, tuple(sorted(features.items())))
-        if key not in self._pipelines:
-            stages = ["forward.vert", "forward.frag"]
-            if shading == "flat":
-                stages.insert(1, "forward_flat.geom")
-            state = GraphicsState(vertex=VERTEX_LAYOUT, color_count=2,
-                                  spec={"SHADING": mode, "ENCODE_SRGB": int(self.encode_srgb),
-                                        **features})
-            self._pipelines[key] = GraphicsPipeline(
-                self.device, stages, self.render_pass.handle, state)
-        return self._pipelines[key]
+    @staticmethod
+    def pipeline_key(shading: str, features: dict[str, int | float]) -> tuple:
+        """The cache key of a shading mode and a scene's shader features (spec constants)."""
+        return (shading, tuple(sorted(features.items())))
+
+    def _build(self, key: tuple) -> GraphicsPipeline:
+        shading, features = key[0], dict(key[1])
+        stages = ["forward.vert", "forward.frag"]
+        if shading == "flat":
+            stages.insert(1, "forward_flat.geom")
+        state = GraphicsState(vertex=VERTEX_LAYOUT, color_count=2,
+                              spec={"SHADING": shading_mode(shading),
+                                    "ENCODE_SRGB": int(self.encode_srgb), **features})
+        return GraphicsPipeline(self.device, stages, self.render_pass.handle, state)
 
     def bind(self, buffers: SceneBuffers, shading: str = "phong") -> "ForwardBinding":
         return ForwardBinding(self, buffers, shading)
@@ -78,9 +77,7 @@ class ForwardPass:
         timer.mark(cmd, "forward")
 
     def close(self) -> None:
-        for p in reversed(list(self._pipelines.values())):
-            p.close()
-        self._pipelines.clear()
+        self.pipelines.close()
         self.framebuffer.close()
         self.render_pass.close()
 
@@ -91,7 +88,9 @@ class ForwardBinding:
     def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, shading: str) -> None:
         self.buffers = buffers
         self.shading = shading
-        self.pipeline = pass_.pipeline(shading, buffers.features)
+        self._pipelines = pass_.pipelines
+        self._key = pass_.pipeline_key(shading, buffers.features)
+        self.pipeline = self._pipelines.acquire(self._key)
         self.descriptors = DescriptorSet(self.pipeline.layout)
         self.descriptors.write_buffer(0, buffers.frame)
         self.descriptors.write_buffer(1, buffers.instances)
@@ -102,3 +101,4 @@ class ForwardBinding:
 
     def close(self) -> None:
         self.descriptors.close()
+        self._pipelines.release(self._key)

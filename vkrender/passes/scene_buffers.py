@@ -78,6 +78,27 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
     return out
 
 
+def max_baked_lights() -> int:
+    """How many lights a pipeline can compile in (BAKED_MAX in glsl/lib/baked_lights.glsl)."""
+    return glsl_ids("lib/baked_lights.glsl", "BAKED_")["max"]
+
+
+def baked_light_constants(packed: np.ndarray) -> dict[str, int | float]:
+    """Specialisation constants that compile LIGHT_DTYPE records into a pipeline.
+
+    lavapipe reads each float of a uniform buffer through a bounds-checked load; as constants
+    the lights cost nothing to read (~2.6 ms a light in a 1080p lighting pass), at the price
+    of a pipeline compile per light set. Light k's 16 floats are ``baked_<k>_<field>``.
+    """
+    if len(packed) > max_baked_lights():
+        raise ValueError(f"{len(packed)} lights; a pipeline bakes at most {max_baked_lights()}")
+    floats = np.ascontiguousarray(packed).view(np.float32).reshape(len(packed), 16)
+    out: dict[str, int | float] = {"BAKED_LIGHTS": len(packed)}
+    for k, row in enumerate(floats):
+        out.update({f"baked_{k}_{f}": float(v) for f, v in enumerate(row)})
+    return out
+
+
 @dataclass(frozen=True)
 class Draw:
     """One instanced indexed draw: a mesh and the consecutive instances that use it."""
@@ -92,7 +113,9 @@ class Draw:
 class SceneBuffers:
     """Uploads a Scene; ``set_camera`` writes the per-frame constants for one view."""
 
-    def __init__(self, device: Device, scene: Scene) -> None:
+    def __init__(self, device: Device, scene: Scene, bake_lights: bool = True) -> None:
+        """``bake_lights``: compile the scene's lights into the pipelines (at most
+        `max_baked_lights`; more are read from the light buffer), see `baked_light_constants`."""
         if not scene.instances:
             raise ValueError("scene has no instances to render")
         self.device = device
@@ -145,13 +168,17 @@ class SceneBuffers:
         const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
         self.features = {"BRDF_MODEL_MASK": model_mask, "LIGHT_FEATURES": light_features,
                          "CONST_SHININESS": const_shininess}
+        packed = pack_lights(scene.lights)
+        self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
+        if self.baked_lights:
+            self.features.update(baked_light_constants(packed[:len(scene.lights)]))
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         self.vertices = Buffer.from_array(device, np.concatenate(vertices),
                                           vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
         self.indices = Buffer.from_array(device, np.concatenate(indices).astype(np.uint32),
                                          vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
         self.instances = Buffer.from_array(device, np.stack(records), usage_storage)
-        self.lights = Buffer.from_array(device, pack_lights(scene.lights),
+        self.lights = Buffer.from_array(device, packed,
                                         vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
