@@ -1,6 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Deferred lighting (SPEC §6), one 16×16 tile per workgroup. With TILED = 1 the workgroup
+// Deferred lighting (SPEC §6), one 16×16 tile per workgroup, over the tiles that
+// deferred_tiles.comp listed (the rest is background, cleared). With TILED = 1 the workgroup
 // first culls the scene's lights against the tile's frustum, bounded by the tile's min/max
 // depth (tiled deferred shading, beyond the lecture), then shades its pixels with the
 // surviving lights only; TILED = 0 shades every pixel with every light (brute force).
@@ -10,7 +11,6 @@
 #include "lib/normals.glsl"
 #include "lib/shading.glsl"
 
-#define TILE 16
 #define MAX_TILE_LIGHTS 1024
 
 layout(local_size_x = TILE, local_size_y = TILE) in;
@@ -26,7 +26,6 @@ layout(constant_id = 2) const int WRITE_EXTRAS = 1;
 layout(set = 0, binding = 4) uniform sampler2D g_albedo;
 layout(set = 0, binding = 5) uniform sampler2D g_normal;
 layout(set = 0, binding = 6) uniform usampler2D g_instance;
-layout(set = 0, binding = 7) uniform sampler2D g_depth;
 layout(set = 0, binding = 8) uniform writeonly image2D out_color;  // the output format
 layout(set = 0, binding = 9, rgba32f) uniform writeonly image2D out_linear;
 layout(set = 0, binding = 10, r16ui) uniform writeonly uimage2D out_light_count;
@@ -80,8 +79,12 @@ void write_pixel(ivec2 p, vec3 L, uint light_count) {
 }
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    bool in_image = all(lessThan(gl_GlobalInvocationID.xy, deferred.size.xy));
+    uint tile_index = tile_list.tiles[gl_WorkGroupID.x];
+    uvec2 tiles = tile_count();
+    uvec2 tile = uvec2(tile_index % tiles.x, tile_index / tiles.x);
+    uvec2 pixel = tile * TILE + gl_LocalInvocationID.xy;
+    ivec2 p = ivec2(pixel);
+    bool in_image = all(lessThan(pixel, deferred.size.xy));
     float depth = in_image ? texelFetch(g_depth, p, 0).r : 1.0;
     bool surface = depth < 1.0;
     uint n_lights = frame.counts.x;
@@ -100,7 +103,7 @@ void main() {
         barrier();
         if (s_depth_max > 0u) {
             vec3 planes[4];
-            tile_planes(gl_WorkGroupID.xy, planes);
+            tile_planes(tile, planes);
             float z_near = view_distance(uintBitsToFloat(s_depth_min));
             float z_far = view_distance(uintBitsToFloat(s_depth_max));
             for (uint i = gl_LocalInvocationIndex; i < n_lights; i += TILE * TILE) {

@@ -1,5 +1,5 @@
 // Constants of the deferred lighting pass: how to get a pixel's world position back from
-// its depth, and the view-space data tile culling needs.
+// its depth, the view-space data tile culling needs, and the list of tiles to light.
 #ifndef VKR_DEFERRED_GLSL
 #define VKR_DEFERRED_GLSL
 
@@ -10,6 +10,22 @@ layout(set = 0, binding = 3, std140) uniform DeferredBlock {
     vec4 background;     // rgb background radiance (linear)
     uvec4 size;          // x, y = image size in pixels
 } deferred;
+
+// The G-buffer's depth (D32F), sampled with a nearest sampler.
+layout(set = 0, binding = 7) uniform sampler2D g_depth;
+
+// Lighting works on TILE × TILE pixel tiles; deferred_tiles.comp lists the tiles that show
+// any surface, and the lighting pass is dispatched indirectly over that list only. Tiles of
+// pure background (a third of spheres-1080p) cost nothing but the clear to the background.
+#define TILE 16
+layout(set = 0, binding = 11, std430) buffer TileBlock {
+    uvec4 dispatch;  // xyz: VkDispatchIndirectCommand (x = tiles listed; y = z = 1)
+    uint tiles[];    // tile index ty * tiles_x + tx, in no particular order
+} tile_list;
+
+uvec2 tile_count() {
+    return (deferred.size.xy + uvec2(TILE - 1)) / uvec2(TILE);
+}
 
 // World position of pixel p (integer coordinates) at depth d: the pixel centre is at NDC
 // ((p + 0.5) / size * 2 - 1), as the rasteriser samples it.

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..errors import FormatError, choose
 from ..gpu._vk import vk
-from ..gpu.commands import image_barrier
+from ..color import linear_to_srgb
+from ..gpu.commands import image_barrier, memory_barrier
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
 from ..gpu.memory import Buffer, Image
@@ -34,7 +35,8 @@ from .forward import SHADING_MODES
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
 from .timing import PassTimer
 
-TILE = 16
+TILE = 16  # glsl/lib/deferred.glsl
+TILE_GROUP = 64  # deferred_tiles.comp's local_size_x
 CULLING = {"tiled": 1, "none": 0}
 GBUFFER = (
     Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_SRGB, then="sample"),
@@ -49,6 +51,7 @@ _SHADER_READ = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
 _DEPTH_READ = vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
 _COMPUTE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
 _TRANSFER = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
+_INDIRECT = vk.VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT
 
 
 def culling_mode(name: str) -> int:
@@ -66,6 +69,7 @@ class DeferredBinding:
         self.pass_ = pass_
         self.buffers = buffers
         self.culling = culling
+        self.extras = extras
         self.constants = Buffer(pass_.device, DEFERRED_DTYPE.itemsize,
                                 vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self._view = self.constants.view(DEFERRED_DTYPE, (1,))
@@ -82,11 +86,16 @@ class DeferredBinding:
         self.light_set.write_buffer(1, buffers.instances)
         self.light_set.write_buffer(2, buffers.lights)
         self.light_set.write_buffer(3, self.constants)
+        self.light_set.write_buffer(11, pass_.tile_list)
+        self.tiles_set = DescriptorSet(pass_.tiles_pipeline.layout)
+        self.tiles_set.write_buffer(3, self.constants)
+        self.tiles_set.write_buffer(11, pass_.tile_list)
         images = pass_.framebuffer.images
         smp = pass_.sampler.handle
         for binding, name in ((4, "albedo"), (5, "normal"), (6, "instance")):
             self.light_set.write_image(binding, images[name].view, _SHADER_READ, smp)
         self.light_set.write_image(7, images["depth"].view, _DEPTH_READ, smp)
+        self.tiles_set.write_image(7, images["depth"].view, _DEPTH_READ, smp)
         for binding, img in ((8, pass_.color), (9, pass_.linear), (10, pass_.light_count)):
             self.light_set.write_image(binding, img.view, vk.VK_IMAGE_LAYOUT_GENERAL)
 
@@ -100,6 +109,7 @@ class DeferredBinding:
         c["size"][0] = (self.pass_.width, self.pass_.height, 0, 0)
 
     def close(self) -> None:
+        self.tiles_set.close()
         self.light_set.close()
         self.gbuffer_set.close()
         del self._view
@@ -130,13 +140,28 @@ class DeferredPass:
         self.encode_srgb = not output.srgb and output.dtype.kind == "u"
         self.render_pass = RenderPass(device, colors=GBUFFER, depth=DEPTH)
         self.framebuffer = Framebuffer(self.render_pass, width, height)
-        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        usage = (vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+                 | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT)
         self.color = Image(device, width, height, output.vk_format, usage, name="color")
         self.linear = Image(device, width, height, vk.VK_FORMAT_R32G32B32A32_SFLOAT, usage,
                             name="linear")
         self.light_count = Image(device, width, height, vk.VK_FORMAT_R16_UINT, usage,
                                  name="light_count")
         self.sampler = Sampler(device, "nearest")
+        shown = np.clip(self.background, 0.0, 1.0)
+        self.clear_values = {  # what the lighting pass writes for background (write_pixel)
+            "color": vk.VkClearColorValue(float32=[
+                *(linear_to_srgb(shown) if self.encode_srgb else shown), 1.0]),
+            "linear": vk.VkClearColorValue(float32=[*self.background, 1.0]),
+            "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0])}
+        self.tile_count = (-(-width // TILE)) * (-(-height // TILE))
+        self.tile_list = Buffer(device, 16 + 4 * self.tile_count,
+                                vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+                                | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
+                                | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT)
+        self._tile_header = self.tile_list.view(np.uint32, (4,))
+        self._tile_header[:] = (0, 1, 1, 0)  # x: zeroed and counted each frame; y = z = 1
+        self.tiles_pipeline = ComputePipeline(device, "deferred_tiles.comp")
         self.gbuffer_pipeline = GraphicsPipeline(
             device, ["forward.vert", "gbuffer.frag"], self.render_pass.handle,
             GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER),
@@ -160,6 +185,10 @@ class DeferredPass:
         """Descriptor sets for ``buffers``; ``extras`` writes linear radiance and light counts."""
         return DeferredBinding(self, buffers, culling, extras)
 
+    def lit_tiles(self) -> int:
+        """How many TILE×TILE tiles the last frame lit (the others are pure background)."""
+        return int(self._tile_header[0])
+
     def outputs(self) -> list[Image]:
         imgs = self.framebuffer.images
         return [self.color, self.linear, imgs["depth"], imgs["albedo"], imgs["normal"],
@@ -176,16 +205,44 @@ class DeferredPass:
                                     binding.gbuffer_set)
         timer.mark(cmd, "gbuffer")
 
+        # List the tiles that show a surface (the previous frame's lighting read the list).
+        tiles = self.tile_list.buffer
+        memory_barrier(cmd, _INDIRECT | _COMPUTE, 0, _TRANSFER, vk.VK_ACCESS_TRANSFER_WRITE_BIT)
+        vk.vkCmdFillBuffer(cmd, tiles, 0, 4, 0)
+        memory_barrier(cmd, _TRANSFER, vk.VK_ACCESS_TRANSFER_WRITE_BIT, _COMPUTE,
+                       vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT)
+        classify = self.tiles_pipeline
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, classify.handle)
+        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE,
+                                   classify.layout.handle, 0, 1, [binding.tiles_set.handle], 0,
+                                   None)
+        vk.vkCmdDispatch(cmd, -(-self.tile_count // TILE_GROUP), 1, 1)
+
+        # Background everywhere first; the lighting pass overwrites the listed tiles.
+        written = self.storage_outputs() if binding.extras else self.storage_outputs()[:1]
         for img in self.storage_outputs():
             image_barrier(cmd, img.image, img.subresource_range(),
                           vk.VK_IMAGE_LAYOUT_UNDEFINED, vk.VK_IMAGE_LAYOUT_GENERAL,
                           _TRANSFER | _COMPUTE, vk.VK_ACCESS_TRANSFER_READ_BIT,
+                          _TRANSFER | _COMPUTE,
+                          vk.VK_ACCESS_TRANSFER_WRITE_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT)
+        for img in written:
+            vk.vkCmdClearColorImage(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL,
+                                    self.clear_values[img.name], 1, [img.subresource_range()])
+        for img in written:
+            image_barrier(cmd, img.image, img.subresource_range(),
+                          vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_GENERAL,
+                          _TRANSFER, vk.VK_ACCESS_TRANSFER_WRITE_BIT,
                           _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT)
+        memory_barrier(cmd, _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT, _INDIRECT | _COMPUTE,
+                       vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT | vk.VK_ACCESS_SHADER_READ_BIT)
+        timer.mark(cmd, "tiles")
+
         light = binding.lighting
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, light.handle)
         vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, light.layout.handle,
                                    0, 1, [binding.light_set.handle], 0, None)
-        vk.vkCmdDispatch(cmd, (self.width + TILE - 1) // TILE, (self.height + TILE - 1) // TILE, 1)
+        vk.vkCmdDispatchIndirect(cmd, tiles, 0)
         timer.mark(cmd, "lighting")
         if not readback:
             return
@@ -203,6 +260,9 @@ class DeferredPass:
 
     def close(self) -> None:
         self.lighting.close()
+        self.tiles_pipeline.close()
+        del self._tile_header
+        self.tile_list.close()
         self.gbuffer_pipeline.close()
         self.sampler.close()
         self.light_count.close()
