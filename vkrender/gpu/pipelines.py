@@ -161,10 +161,13 @@ class ComputePipeline:
 
 @dataclass(frozen=True)
 class VertexLayout:
-    """One interleaved vertex buffer: stride and (location, format, offset) attributes."""
+    """Interleaved vertex buffers: binding 0 per vertex, optionally binding 1 per instance;
+    each with a stride and (location, format, offset) attributes."""
 
     stride: int
     attributes: tuple[tuple[int, int, int], ...]
+    instance_stride: int = 0
+    instance_attributes: tuple[tuple[int, int, int], ...] = ()
 
 
 @dataclass
@@ -198,13 +201,18 @@ class GraphicsPipeline:
             stage=m.stage, module=m.handle, pName="main", pSpecializationInfo=si)
             for m, si in zip(self.modules, spec_infos)]
         if state.vertex is not None:
-            vb = [vk.VkVertexInputBindingDescription(
-                binding=0, stride=state.vertex.stride, inputRate=vk.VK_VERTEX_INPUT_RATE_VERTEX)]
-            va = [vk.VkVertexInputAttributeDescription(location=loc, binding=0, format=fmt,
+            layout = state.vertex
+            rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]
+            if layout.instance_attributes:
+                rates.append((layout.instance_stride, vk.VK_VERTEX_INPUT_RATE_INSTANCE,
+                              layout.instance_attributes))
+            vb = [vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
+                  for b, (stride, rate, _) in enumerate(rates)]
+            va = [vk.VkVertexInputAttributeDescription(location=loc, binding=b, format=fmt,
                                                        offset=off)
-                  for loc, fmt, off in state.vertex.attributes]
+                  for b, (_, _, attrs) in enumerate(rates) for loc, fmt, off in attrs]
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
-                vertexBindingDescriptionCount=1, pVertexBindingDescriptions=vb,
+                vertexBindingDescriptionCount=len(vb), pVertexBindingDescriptions=vb,
                 vertexAttributeDescriptionCount=len(va), pVertexAttributeDescriptions=va)
         else:
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo()

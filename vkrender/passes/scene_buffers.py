@@ -24,16 +24,25 @@ from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
-VERTEX_LAYOUT = VertexLayout(stride=VERTEX_DTYPE.itemsize, attributes=(
-    (0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
-    (1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
-    (2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
-))
 # Material part (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
 # params x roughness, y metallic, z model id (BRDF_*), w anisotropy.
 INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16),
                            ("albedo", "<f4", 4), ("f0_shininess", "<f4", 4),
                            ("params", "<f4", 4)])
+_VEC4 = vk.VK_FORMAT_R32G32B32A32_SFLOAT
+# The instance buffer is also vertex binding 1 (per instance): the vertex stage gets each
+# instance's matrices as attributes (locations 3-6 model, 7-9 normal matrix columns), which
+# lavapipe fetches once per instance instead of gathering them from the storage buffer per
+# vertex.
+VERTEX_LAYOUT = VertexLayout(
+    stride=VERTEX_DTYPE.itemsize, attributes=(
+        (0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
+        (1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
+        (2, vk.VK_FORMAT_R32G32_SFLOAT, 24)),
+    instance_stride=INSTANCE_DTYPE.itemsize, instance_attributes=tuple(
+        [(3 + c, _VEC4, 16 * c) for c in range(4)]
+        + [(7 + c, _VEC4, INSTANCE_DTYPE.fields["normal_matrix"][1] + 16 * c)
+           for c in range(3)]))
 LIGHT_DTYPE = np.dtype([("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
                         ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)])
 FRAME_DTYPE = np.dtype([("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4),
@@ -173,11 +182,12 @@ class SceneBuffers:
         if self.baked_lights:
             self.features.update(baked_light_constants(packed[:len(scene.lights)]))
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
         self.vertices = Buffer.from_array(device, np.concatenate(vertices),
                                           vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
         self.indices = Buffer.from_array(device, np.concatenate(indices).astype(np.uint32),
                                          vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
-        self.instances = Buffer.from_array(device, np.stack(records), usage_storage)
+        self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
         self.lights = Buffer.from_array(device, packed,
                                         vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
@@ -202,7 +212,8 @@ class SceneBuffers:
 
     def record_draws(self, cmd: object) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh."""
-        vk.vkCmdBindVertexBuffers(cmd, 0, 1, [self.vertices.buffer], [0])
+        vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer],
+                                  [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
         for d in self.draws:
             vk.vkCmdDrawIndexed(cmd, d.index_count, d.instance_count, d.first_index,
