@@ -134,8 +134,12 @@ void main() {
     vec3 x = world_from_depth(p, depth);
     vec3 n = oct_decode(texelFetch(g_normal, p, 0).xy);
     vec3 v = normalize(frame.eye.xyz - x);
-    Material m = instances[texelFetch(g_instance, p, 0).r].material;
-    m.albedo.rgb = texelFetch(g_albedo, p, 0).rgb;
+    vec3 albedo = texelFetch(g_albedo, p, 0).rgb;
+    Material m = shared_material(albedo);
+    if (SHARED_MATERIAL == 0) {
+        m = instances[texelFetch(g_instance, p, 0).r].material;
+        m.albedo.rgb = albedo;
+    }
     vec3 L = shade_ambient(m);
     if (CULL) {
         // The model branch stays outside the light loops (see lib/shading.glsl).

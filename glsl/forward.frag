@@ -26,7 +26,7 @@ void main() {
     } else {
         vec3 x = io_world;
         L = shade(x, normalize(io_normal), normalize(frame.eye.xyz - x),
-                  instances[io_instance].material);
+                  instance_material(io_instance));
     }
     out_linear = vec4(L, 1.0);
     vec3 c = clamp(L, 0.0, 1.0);

@@ -28,7 +28,7 @@ void main() {
     io_flat = vec3(0.0);
     io_gouraud = SHADING == SHADING_GOURAUD
         ? shade(world.xyz, n, normalize(frame.eye.xyz - world.xyz),
-                instances[gl_InstanceIndex].material)
+                instance_material(gl_InstanceIndex))
         : vec3(0.0);
     gl_Position = frame.view_proj * world;
 }

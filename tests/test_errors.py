@@ -45,7 +45,10 @@ def test_compile_glsl_builds_valid_spirv():
     assert {(b.set, b.binding) for b in r.bindings} == {(0, 0), (0, 1), (0, 2)}
     baked = {f"baked_{k}_{f}" for k in range(32) for f in range(16)}
     assert set(r.spec_ids) == {"SHADING", "ENCODE_SRGB", "BRDF_MODEL_MASK", "LIGHT_FEATURES",
-                               "CONST_SHININESS", "BAKED_LIGHTS"} | baked
+                               "CONST_SHININESS", "BAKED_LIGHTS", "SHARED_MATERIAL",
+                               *(f"shared_{k}" for k in ("f0_r", "f0_g", "f0_b", "shininess",
+                                                         "roughness", "metallic", "model",
+                                                         "anisotropy"))} | baked
     assert r.spec_ids["baked_3_5"] == 64 + 16 * 3 + 5
 
 

@@ -179,26 +179,33 @@ def test_plane_highlight_phong_vs_gouraud(renderer):
             assert frame.linear[..., :3][hit].max() < 0.5 * phong_peak
 
 
-def test_instances_and_nonuniform_scale(renderer):
+@pytest.mark.parametrize("blue_shininess", [16, 32], ids=["own-material", "shared-material"])
+def test_instances_and_nonuniform_scale(renderer, blue_shininess):
     """Two instances of one mesh (one instanced draw), one squashed: the normal matrix
-    (M^T)^-1 must keep its shading equal to the reference's transformed normals."""
+    (M^T)^-1 must keep its shading equal to the reference's transformed normals. With equal
+    shininess the two materials differ in albedo only, and the pass compiles the shared rest
+    in (SHARED_MATERIAL); each instance must still get its own albedo."""
     r = renderer(SIZE, SIZE)
     mesh = uv_sphere(1.0, 32, 16)
     left = translate((-0.9, 0.0, 0.0)) @ rotate_y(0.4) @ scale((0.5, 0.9, 0.35))
     right = translate((0.9, 0.0, 0.0)) @ scale(0.6)
-    blue = Material(albedo=(0.1, 0.2, 0.7), f0=0.04, shininess=16)
+    blue = Material(albedo=(0.1, 0.2, 0.7), f0=0.04, shininess=blue_shininess)
     scene = Scene(ambient=AMBIENT)
     scene.add(mesh, MATERIAL, left)
     scene.add(mesh, blue, right)
     scene.add_light(LIGHT)
-    frame = r.render(scene, CAMERA, "phong")
+    refs = []
     for transform, mat in ((left, MATERIAL), (right, blue)):
-        ref = reference(mesh, transform, "phong", material=mat).color
-        corners = corner_triangles(mesh, transform)
-        inside = np.all(corners >= 0, axis=-1)
+        inside = np.all(corner_triangles(mesh, transform) >= 0, axis=-1)
         assert inside.sum() > 1000
-        err = np.abs(frame.linear[..., :3][inside] - ref[inside])
-        assert err.max() < 2e-3 * ref[inside].max(), err.max()
+        refs.append((reference(mesh, transform, "phong", material=mat).color, inside))
+    for technique in ("forward", "deferred"):
+        frame = r.render(scene, CAMERA, technique=technique)
+        for ref, inside in refs:
+            err = np.abs(frame.linear[..., :3][inside] - ref[inside])
+            # deferred: albedo stored in 8-bit sRGB (≤ half a step, 0.2% of dark tones)
+            tol = 2e-3 if technique == "forward" else 8e-3
+            assert err.max() < tol * ref[inside].max(), (technique, err.max())
 
 
 def test_background_and_linear_output(renderer):

@@ -21,6 +21,26 @@ struct Material {
     vec4 params;         // x roughness, y metallic, z model id (BRDF_*), w anisotropy
 };
 
+// A pass whose scene's materials differ only in albedo (spheres-1080p's do) compiles the
+// shared rest in (SHARED_MATERIAL = 1): a pixel then reads its albedo alone, not the
+// 12 floats of an instance's material, which lavapipe gathers lane by lane.
+layout(constant_id = 20) const int SHARED_MATERIAL = 0;
+layout(constant_id = 21) const float shared_f0_r = 0.0;
+layout(constant_id = 22) const float shared_f0_g = 0.0;
+layout(constant_id = 23) const float shared_f0_b = 0.0;
+layout(constant_id = 24) const float shared_shininess = 0.0;
+layout(constant_id = 25) const float shared_roughness = 0.0;
+layout(constant_id = 26) const float shared_metallic = 0.0;
+layout(constant_id = 27) const float shared_model = 0.0;
+layout(constant_id = 28) const float shared_anisotropy = 0.0;
+
+// The shared material (SHARED_MATERIAL = 1) with albedo k_d.
+Material shared_material(vec3 albedo) {
+    return Material(vec4(albedo, 1.0),
+                    vec4(shared_f0_r, shared_f0_g, shared_f0_b, shared_shininess),
+                    vec4(shared_roughness, shared_metallic, shared_model, shared_anisotropy));
+}
+
 // The diffuse albedo k_d (also the ambient factor k_a = k_d): base (1 - metallic) for
 // metallic_roughness, the albedo otherwise.
 vec3 material_kd(Material m) {

@@ -23,6 +23,15 @@ layout(set = 0, binding = 1, std430) readonly buffer InstanceBlock {
     Instance instances[];
 };
 
+// The material of instance i: the shared one with i's albedo when the pipeline has it
+// (SHARED_MATERIAL, lib/material.glsl), else the instance buffer's record.
+Material instance_material(uint i) {
+    if (SHARED_MATERIAL == 1) {
+        return shared_material(instances[i].material.albedo.rgb);
+    }
+    return instances[i].material;
+}
+
 // A uniform buffer, not a storage buffer: lavapipe's light loop runs ~25% faster from
 // one. 64 KiB (its maxUniformBufferRange) bounds a scene to MAX_LIGHTS lights.
 #define MAX_LIGHTS 1024

@@ -20,6 +20,7 @@ from ..gpu.renderpass import Framebuffer
 from ..scene.camera import Camera
 from ..scene.geometry import Mesh
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
+from ..scene.materials import Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
@@ -108,6 +109,21 @@ def baked_light_constants(packed: np.ndarray) -> dict[str, int | float]:
     return out
 
 
+def shared_material_constants(materials: list[Material]) -> dict[str, int | float]:
+    """SHARED_MATERIAL and its values when ``materials`` differ in albedo at most (the
+    passes then compile the rest in, glsl/lib/material.glsl), else {}."""
+    rest = {(tuple(m.f0), m.shininess, m.roughness, m.metallic, m.model_id, m.anisotropy)
+            for m in materials}
+    if len(rest) != 1:
+        return {}
+    f0, shininess, roughness, metallic, model, anisotropy = rest.pop()
+    values = dict(zip(("shared_f0_r", "shared_f0_g", "shared_f0_b"), map(float, f0)))
+    values.update(shared_shininess=float(shininess), shared_roughness=float(roughness),
+                  shared_metallic=float(metallic), shared_model=float(model),
+                  shared_anisotropy=float(anisotropy))
+    return {"SHARED_MATERIAL": 1, **values}
+
+
 @dataclass(frozen=True)
 class Draw:
     """One instanced indexed draw: a mesh and the consecutive instances that use it."""
@@ -177,6 +193,7 @@ class SceneBuffers:
         const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
         self.features = {"BRDF_MODEL_MASK": model_mask, "LIGHT_FEATURES": light_features,
                          "CONST_SHININESS": const_shininess}
+        self.features.update(shared_material_constants([i.material for i in scene.instances]))
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
