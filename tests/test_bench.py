@@ -32,8 +32,11 @@ def test_bench_small_run_writes_complete_json(tmp_path):
         assert r["frames"] == 2 and r["ms_min"] <= r["ms_median"] <= r["ms_max"]
     spheres = [r for r in ours if r["workload"] == "spheres-1080p"]
     assert all(r["triangles"] == 577538 and r["lights"] == 32 for r in spheres)
-    assert {"gbuffer", "lighting"} <= set(next(r for r in spheres
-                                               if r["variant"] == "deferred")["gpu_ms"])
+    deferred = next(r for r in spheres if r["variant"] == "deferred")
+    assert {"gbuffer", "tiles", "lighting"} <= set(deferred["gpu_ms"])
+    assert 0 < deferred["lit_tiles"] < 1  # the sky above the ground is skipped
+    assert all(r["specialised"] == {"baked_lights": 32, "shared_material": True}
+               for r in spheres)
     culling = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("many")}
     assert culling == {(f"many-lights-{n}", f"deferred-{c}") for n in (256, 1024)
                        for c in ("tiled", "none")}

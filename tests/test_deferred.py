@@ -119,6 +119,40 @@ def test_gbuffer_matches_reference(renderer):
     assert np.all(g["depth"][~on_sphere & ~np.isfinite(t_p) & interior] == 1.0)
 
 
+def test_only_tiles_showing_a_surface_are_lit(renderer):
+    """A small ball off-centre: the lighting pass runs over exactly the 16×16 tiles that
+    show a surface (counted from the depth in numpy); every other pixel holds the
+    background in colour and linear radiance and counts no lights."""
+    from vkrender.passes.deferred import TILE
+    background = (0.05, 0.1, 0.2)
+    scene = Scene(ambient=(0.03, 0.03, 0.03), background=background)
+    scene.add(uv_sphere(0.3, 24, 12), Material(albedo=(0.8, 0.4, 0.1)),
+              translate((1.2, 0.5, 0.0)))
+    scene.add_light(PointLight((0.0, 3.0, 2.0), intensity=5.0))
+    camera = Camera(eye=(0.0, 0.5, 4.0), target=(0.0, 0.5, 0.0), fov_y_deg=50.0)
+    r = renderer(W, H)
+    prepared = r.prepare(scene, camera, technique="deferred")
+    try:
+        prepared.run()
+        frame = prepared.frame()
+        lit = prepared.pass_.lit_tiles()
+    finally:
+        prepared.close()
+    surface = frame.depth < 1.0
+    padded = np.zeros((-(-H // TILE) * TILE, -(-W // TILE) * TILE), bool)
+    padded[:H, :W] = surface
+    tiles = padded.reshape(padded.shape[0] // TILE, TILE, -1, TILE).any(axis=(1, 3))
+    assert 0 < tiles.sum() < 0.2 * tiles.size
+    assert lit == tiles.sum()
+    sky = ~surface
+    sky_linear = np.tile(np.float32((*background, 1.0)), (sky.sum(), 1))
+    assert np.array_equal(frame.linear[sky], sky_linear)
+    want = np.round(ref_color.linear_to_srgb(np.array(background)) * 255)
+    assert np.abs(frame.color[sky][:, :3].astype(int) - want).max() <= 1
+    assert frame.gbuffer["light_count"][sky].max() == 0
+    assert frame.gbuffer["light_count"][surface].min() == 1
+
+
 @pytest.mark.parametrize("count", [256, 1024])
 def test_tiled_culling_matches_brute_force(renderer, count):
     """Culling is exact where light ranges are (attenuation reaches 0 at the range), so the

@@ -56,10 +56,12 @@ def time_frames(step: Callable[[], None], frames: int, warmup: int,
 
 
 def bench_variant(renderer: Renderer, scene: Scene, camera: Camera, variant: str,
-                  frames: int, warmup: int) -> tuple[dict, Frame | None]:
+                  frames: int, warmup: int, bake_lights: bool = True
+                  ) -> tuple[dict, Frame | None]:
     technique, _, rb = variant.partition("+")
     prepared: PreparedFrame = renderer.prepare(scene, camera, technique=technique,
-                                               readback="color" if rb else False)
+                                               readback="color" if rb else False,
+                                               bake_lights=bake_lights)
     try:
         last = None
         if rb:
@@ -74,6 +76,12 @@ def bench_variant(renderer: Renderer, scene: Scene, camera: Camera, variant: str
         result = time_frames(step, frames, warmup, prepared.gpu_ms)
         if last is None:
             prepared.commands.wait()
+        features = prepared.buffers.features
+        result["specialised"] = {"baked_lights": int(features.get("BAKED_LIGHTS", 0)),
+                                 "shared_material": bool(features.get("SHARED_MATERIAL", 0))}
+        if technique == "deferred":
+            result["lit_tiles"] = round(prepared.pass_.lit_tiles() / prepared.pass_.tile_count,
+                                        3)
         return result, last
     finally:
         prepared.close()
@@ -173,9 +181,11 @@ def run(args: argparse.Namespace) -> list[dict]:
                 "device": info.name, "driver": f"{info.driver_name} {info.driver_info}"}
         for variant in args.variants:
             technique = variant.split("+")[0]
-            res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup)
+            res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup,
+                                      args.bake_lights)
             if technique not in frames_out:
-                frames_out[technique] = last or r.render(scene, camera, technique=technique)
+                frames_out[technique] = last or r.render(scene, camera, technique=technique,
+                                                         bake_lights=args.bake_lights)
             ours = {**base, "variant": variant, **res}
             if peer is None:
                 emit(ours)
@@ -264,6 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also render with this peer and print ratios")
     p.add_argument("--save", type=Path, default=None, help="write each variant's last frame")
     p.add_argument("--json", type=Path, default=None, help="write the JSON lines to a file")
+    p.add_argument("--no-bake-lights", dest="bake_lights", action="store_false",
+                   help="read the lights from the light buffer instead of compiling them "
+                        "into the pipelines (to measure what baking buys)")
     p.add_argument("--device", default=None)
     return p
 
