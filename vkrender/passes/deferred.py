@@ -9,8 +9,10 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 | instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
 | depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
 
-The lighting pass (``glsl/deferred_light.comp``) shades each pixel with the same
-``shade_light`` as the forward pass. ``culling="tiled"`` culls lights per 16×16 tile against
+Before lighting, ``glsl/deferred_tiles.comp`` lists the 16×16 tiles whose depth shows a
+surface; the outputs are cleared to the background and the lighting pass
+(``glsl/deferred_light.comp``) is dispatched indirectly over the listed tiles only. It shades
+each pixel with the same light terms as the forward pass. ``culling="tiled"`` culls lights per 16×16 tile against
 the tile's depth-bounded frustum so that cost follows the lights that reach a tile;
 ``culling="none"`` is the brute-force loop over every light. The number of lights evaluated
 per pixel is written too (``frame.gbuffer["light_count"]``, a debug heat map).
