@@ -2,8 +2,9 @@
 // specialisation constants instead of uniform-buffer records. lavapipe reads every float of
 // a uniform buffer through a bounds-checked scalar load, ~2.6 ms per light at 1080p; a
 // constant costs nothing, so a 32-light deferred lighting pass runs ~85 ms faster. The price
-// is a pipeline compile whenever the lights change, so a pass bakes its lights only when asked
-// and only up to BAKED_MAX of them; BAKED_LIGHTS = 0 reads the uniform buffer.
+// is a pipeline compile whenever the lights change: a scene bakes at most BAKED_MAX lights,
+// and only for the lecture model's loop (lib/shading.glsl); BAKED_LIGHTS = 0 reads the
+// uniform buffer (vkrender: prepare(..., bake_lights=False)).
 //
 // A baked light k is 16 constants, baked_k_0 .. baked_k_15 (constant_id 64 + 16 k + field),
 // in the order of the Light struct's floats (lib/lights.glsl).

@@ -62,7 +62,8 @@ vec3 shade_lights_lecture(vec3 x, vec3 n, vec3 v, Material m) {
     float kn = kn_blinn_phong(m.f0_shininess.w);
     vec3 L = vec3(0.0);
     if (BAKED_LIGHTS > 0) {
-#define VKR_STEP(i) if (i < BAKED_LIGHTS) { L += shade_light_lecture(baked_light_##i(), x, n, v, nv, kn, m); }
+#define VKR_STEP(i) if (i < BAKED_LIGHTS) { \
+            L += shade_light_lecture(baked_light_##i(), x, n, v, nv, kn, m); }
         VKR_BAKED_UNROLL(VKR_STEP)
 #undef VKR_STEP
     } else {

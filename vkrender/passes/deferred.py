@@ -11,19 +11,21 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 
 Before lighting, ``glsl/deferred_tiles.comp`` lists the 16×16 tiles whose depth shows a
 surface; the outputs are cleared to the background and the lighting pass
-(``glsl/deferred_light.comp``) is dispatched indirectly over the listed tiles only. It shades
-each pixel with the same light terms as the forward pass. ``culling="tiled"`` culls lights per 16×16 tile against
-the tile's depth-bounded frustum so that cost follows the lights that reach a tile;
-``culling="none"`` is the brute-force loop over every light. The number of lights evaluated
-per pixel is written too (``frame.gbuffer["light_count"]``, a debug heat map).
+(``glsl/deferred_light.comp``) is dispatched indirectly over the listed tiles only. It
+shades each pixel with the same light terms as the forward pass. ``culling="tiled"`` culls
+lights per 16×16 tile against the tile's depth-bounded frustum so that cost follows the
+lights that reach a tile; ``culling="none"`` is the brute-force loop over every light. The
+number of lights evaluated per pixel is written too (``frame.gbuffer["light_count"]``, a
+debug heat map).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import FormatError, choose
-from ..gpu._vk import vk
 from ..color import linear_to_srgb
+from ..errors import FormatError, choose
+from ..glsl_constants import glsl_ids
+from ..gpu._vk import vk
 from ..gpu.commands import image_barrier, memory_barrier
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
@@ -37,8 +39,8 @@ from .forward import SHADING_MODES
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
 from .timing import PassTimer
 
-TILE = 16  # glsl/lib/deferred.glsl
-TILE_GROUP = 64  # deferred_tiles.comp's local_size_x
+TILE = glsl_ids("lib/deferred.glsl", "TILE_")["size"]  # lighting tiles are TILE × TILE
+TILE_GROUP = glsl_ids("lib/deferred.glsl", "TILES_")["per_group"]  # tiles a listing group
 CULLING = {"tiled": 1, "none": 0}
 GBUFFER = (
     Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_SRGB, then="sample"),
