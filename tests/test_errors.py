@@ -140,3 +140,20 @@ def test_cli_reports_a_broken_obj(tmp_path):
     missing = tmp_path / "missing.obj"
     proc = _run_vkrender(["render", "--obj", str(missing), "--out", str(tmp_path / "y.png")])
     assert proc.returncode == 2 and str(missing) in proc.stderr
+
+
+def test_prepared_frame_outlives_its_renderer_safely():
+    """Closing the Renderer first closes its open prepared frames; their own close() is then
+    a no-op, and using them says so instead of touching freed Vulkan objects."""
+    from vkrender import Renderer, default_scene
+    scene, camera = default_scene()
+    renderer = Renderer(32, 24)
+    first = renderer.prepare(scene, camera)
+    second = renderer.prepare(scene, camera, technique="deferred")
+    first.run()
+    first.close()
+    first.close()  # twice is fine
+    renderer.close()
+    second.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        second.run()

@@ -50,34 +50,47 @@ class PreparedFrame:
             raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
         full = readback is True  # linear radiance, depth and G-buffer too
         self.pass_ = renderer._pass(technique, scene.background)
-        self.buffers = SceneBuffers(device, scene, bake_lights)
-        self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
-                        else self.pass_.bind(self.buffers, culling, extras=full))
-        self.commands = CommandBuffer(device)
-        self.set_camera(camera)
-        outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
-        self.readback = Readback(device, outputs) if readback else None
-        self.timer = PassTimer(device)
-        cmd = self.commands.begin()
-        self.timer.start(cmd)
-        self.pass_.record(cmd, self.binding, self.timer, readback)
-        if self.readback is not None:
-            self.readback.record(cmd)
-            self.timer.mark(cmd, "readback")
-        self.commands.end()
+        self._closed = False
+        try:
+            self.buffers = SceneBuffers(device, scene, bake_lights)
+            self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
+                            else self.pass_.bind(self.buffers, culling, extras=full))
+            self.commands = CommandBuffer(device)
+            self.set_camera(camera)
+            outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
+            self.readback = Readback(device, outputs) if readback else None
+            self.timer = PassTimer(device)
+            cmd = self.commands.begin()
+            self.timer.start(cmd)
+            self.pass_.record(cmd, self.binding, self.timer, readback)
+            if self.readback is not None:
+                self.readback.record(cmd)
+                self.timer.mark(cmd, "readback")
+            self.commands.end()
+        except BaseException:
+            self.close()  # what was made so far, nothing leaks
+            raise
+        renderer._prepared[id(self)] = self
 
     @property
     def aspect(self) -> float:
         return self.renderer.width / self.renderer.height
 
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("this prepared frame is closed (or its Renderer is); "
+                               "prepare the scene again")
+
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
+        self._check_open()
         self.commands.wait()
         self.buffers.set_camera(camera, self.aspect)
         self.binding.set_camera(camera, self.aspect)
 
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
+        self._check_open()
         self.commands.run()
 
     def gpu_ms(self) -> dict[str, float]:
@@ -90,6 +103,7 @@ class PreparedFrame:
         With ``into`` (a Frame from an earlier call) the bytes are copied into its arrays,
         so a loop of frames allocates nothing.
         """
+        self._check_open()
         if self.readback is None:
             raise RuntimeError("this frame was prepared with readback=False")
         rb = self.readback
@@ -110,12 +124,22 @@ class PreparedFrame:
         return into
 
     def close(self) -> None:
-        self.commands.close()
-        self.timer.close()
-        if self.readback is not None:
-            self.readback.close()
-        self.binding.close()
-        self.buffers.close()
+        """Free the frame's commands and buffers (reverse order of creation). Safe to call
+        again, and after `Renderer.close`, which closes its prepared frames first."""
+        if self._closed:
+            return
+        self._closed = True
+        self.renderer._prepared.pop(id(self), None)
+        for name in ("commands", "timer", "readback", "binding", "buffers"):
+            part = getattr(self, name, None)
+            if part is not None:
+                part.close()
+
+    def __enter__(self) -> "PreparedFrame":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 class Renderer:
@@ -141,6 +165,7 @@ class Renderer:
         self.output = format_info(output_format)
         self.device = Device(device, validation)
         self._passes: dict[tuple, Pass] = {}
+        self._prepared: dict[int, PreparedFrame] = {}  # open prepared frames, oldest first
 
     def _pass(self, technique: str, background: tuple[float, float, float]) -> Pass:
         key = (technique, tuple(background))
@@ -182,7 +207,10 @@ class Renderer:
             prepared.close()
 
     def close(self) -> None:
+        """Close open prepared frames, the passes, then the device."""
         self.device.wait_idle()
+        for prepared in reversed(list(self._prepared.values())):
+            prepared.close()
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
