@@ -255,7 +255,6 @@ class GraphicsPipeline:
         self.handle = None
 
 
-
 class _Closable(Protocol):
     def close(self) -> None: ...
 
@@ -275,6 +274,12 @@ class PipelineCache(Generic[P]):
         self._build = build
         self._idle = idle
         self._entries: OrderedDict[Hashable, list] = OrderedDict()  # key -> [pipeline, users]
+
+    @staticmethod
+    def key(variant: str, spec: dict[str, int | float]) -> tuple:
+        """A hashable key of a pass variant (shading or culling mode) and its
+        specialisation constants; ``build`` gets it back as (variant, sorted spec items)."""
+        return (variant, tuple(sorted(spec.items())))
 
     def acquire(self, key: Hashable) -> P:
         entry = self._entries.get(key)

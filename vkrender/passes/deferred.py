@@ -82,7 +82,8 @@ class DeferredBinding:
         self.gbuffer_set.write_buffer(1, buffers.instances)
         self.gbuffer_set.write_buffer(2, buffers.lights)
         self._pipelines = pass_.lighting
-        self._key = pass_.lighting_key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
+        # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
+        self._key = PipelineCache.key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
         self.lighting = self._pipelines.acquire(self._key)
         light = self.lighting
         self.light_set = DescriptorSet(light.layout)
@@ -171,13 +172,6 @@ class DeferredPass:
             GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER),
                           spec={"SHADING": SHADING_MODES["phong"]}))
         self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
-
-    @staticmethod
-    def lighting_key(culling: str, features: dict[str, int | float]) -> tuple:
-        """The cache key of a culling mode and a scene's shader features (specialisation
-        constants, e.g. WRITE_EXTRAS: also write linear radiance and light counts)."""
-        culling_mode(culling)
-        return (culling, tuple(sorted(features.items())))
 
     def _build_lighting(self, key: tuple) -> ComputePipeline:
         return ComputePipeline(self.device, "deferred_light.comp",

@@ -47,11 +47,6 @@ class ForwardPass:
         self.framebuffer = Framebuffer(self.render_pass, width, height)
         self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
 
-    @staticmethod
-    def pipeline_key(shading: str, features: dict[str, int | float]) -> tuple:
-        """The cache key of a shading mode and a scene's shader features (spec constants)."""
-        return (shading, tuple(sorted(features.items())))
-
     def _build(self, key: tuple) -> GraphicsPipeline:
         shading, features = key[0], dict(key[1])
         stages = ["forward.vert", "forward.frag"]
@@ -89,7 +84,7 @@ class ForwardBinding:
         self.buffers = buffers
         self.shading = shading
         self._pipelines = pass_.pipelines
-        self._key = pass_.pipeline_key(shading, buffers.features)
+        self._key = PipelineCache.key(shading, buffers.features)
         self.pipeline = self._pipelines.acquire(self._key)
         self.descriptors = DescriptorSet(self.pipeline.layout)
         self.descriptors.write_buffer(0, buffers.frame)
