@@ -11,7 +11,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 FIELDS = {"workload", "variant", "width", "height", "triangles", "lights", "frames",
-          "ms_median", "ms_min", "ms_max", "gpu_ms", "python_cpu_ms", "device", "driver"}
+          "ms_median", "ms_min", "ms_max", "gpu_ms", "python_cpu_ms", "device", "driver",
+          "host_heap_kept"}
 
 
 def test_bench_small_run_writes_complete_json(tmp_path):

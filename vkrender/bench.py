@@ -178,7 +178,9 @@ def run(args: argparse.Namespace) -> list[dict]:
         info = r.device.info
         base = {"workload": "spheres-1080p", "width": width, "height": height,
                 "triangles": scene.triangle_count, "lights": len(scene.lights),
-                "device": info.name, "driver": f"{info.driver_name} {info.driver_info}"}
+                "device": info.name, "driver": f"{info.driver_name} {info.driver_info}",
+                # Process-wide, so the peer (same process) runs with the same setting.
+                "host_heap_kept": r.device.host_heap_kept}
         for variant in args.variants:
             technique = variant.split("+")[0]
             res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup,
@@ -202,11 +204,13 @@ def run(args: argparse.Namespace) -> list[dict]:
     if "culling" in args.micro:
         cw, ch = args.culling_size
         for row in bench_culling(cw, ch, args.frames, args.warmup, args.device):
-            emit({**row, "device": base["device"], "driver": base["driver"]})
+            emit({**row, "device": base["device"], "driver": base["driver"],
+                  "host_heap_kept": base["host_heap_kept"]})
     if "brdf" in args.micro:
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
             emit({**row, "width": 0, "height": 0, "triangles": 0, "lights": 0,
-                  "device": base["device"], "driver": base["driver"]})
+                  "device": base["device"], "driver": base["driver"],
+                  "host_heap_kept": base["host_heap_kept"]})
     if args.save:
         for name, frame in frames_out.items():
             save_png(frame.color, Path(args.save) / f"spheres-1080p.{name}.png")

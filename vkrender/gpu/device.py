@@ -8,6 +8,8 @@ Environment:
   (default: the first CPU device, i.e. lavapipe, else the first device).
 - ``VKRENDER_VALIDATION``: ``1`` turns on the Khronos validation layer with synchronisation
   validation; ``0`` (default) leaves it off.
+- ``VKRENDER_KEEP_HOST_HEAP``: ``0`` leaves glibc's heap trimming as it is when a CPU device
+  opens (default ``1``: keep freed memory, see `host_heap`).
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..errors import NoDeviceError, ValidationError
+from . import host_heap
 from ._vk import API_VERSION, ffi, vk
 
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
@@ -242,6 +245,9 @@ class Device:
             timestamp_period_ns=float(props.limits.timestampPeriod),
         )
         self.memory_properties = vk.vkGetPhysicalDeviceMemoryProperties(pd)
+        # A CPU driver's per-draw vertex buffers would page-fault afresh every frame.
+        self.host_heap_kept = (props.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU
+                               and host_heap.wanted() and host_heap.keep_freed_memory())
 
     # -- services -------------------------------------------------------------------------
     def _on_message(self, severity: int, text: str) -> None:

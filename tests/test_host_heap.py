@@ -1,0 +1,47 @@
+"""The host-heap setting for CPU drivers (vkrender/gpu/host_heap.py).
+
+What it buys (no page faults in the driver's per-draw vertex buffers) is measured by
+`make bench`; here: that it takes effect, only where it should, and that the environment
+can turn it off.
+"""
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vkrender.gpu import host_heap
+
+ROOT = Path(__file__).resolve().parents[1]
+GLIBC = sys.platform.startswith("linux") and platform.libc_ver()[0] == "glibc"
+
+
+@pytest.mark.parametrize("value, wanted", [("1", True), ("", True), ("0", False),
+                                           ("off", False), ("no", False)])
+def test_environment_switch(monkeypatch: pytest.MonkeyPatch, value: str, wanted: bool) -> None:
+    monkeypatch.setenv(host_heap.ENV, value)
+    assert host_heap.wanted() is wanted
+
+
+def test_cpu_device_keeps_freed_memory(renderer) -> None:
+    """The suite runs on lavapipe (a CPU device): the tuning is in effect on glibc."""
+    device = renderer(16, 16).device
+    assert device.info.device_type == "cpu"
+    assert device.host_heap_kept is GLIBC
+    assert host_heap.applied() is GLIBC
+    assert host_heap.keep_freed_memory() is GLIBC  # idempotent
+
+
+def test_environment_turns_it_off() -> None:
+    code = ("from vkrender.gpu.device import Device\n"
+            "from vkrender.gpu import host_heap\n"
+            "with Device() as d:\n"
+            "    print(d.host_heap_kept, host_heap.applied())\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, cwd=ROOT, env={**os.environ, host_heap.ENV: "0"})
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["False", "False"]

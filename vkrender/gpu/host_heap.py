@@ -1,0 +1,61 @@
+"""The host heap under a CPU driver: keep freed memory instead of handing it back each frame.
+
+lavapipe runs the vertex stage on its queue thread, and for every draw (every instance of
+an instanced draw) its draw module mallocs the shaded vertices, about 2.3 MB for a
+96×48 UV sphere, and frees them again. That thread allocates from a glibc thread arena,
+and glibc trims the arena's top whenever it passes the trim threshold (``madvise``
+``MADV_DONTNEED``), or unmaps a whole 64 MB arena heap once it is empty. Every draw then
+writes to fresh pages: on spheres-1080p about 37 000 page faults a frame, which measured
+25–30 ms of the 56 ms the G-buffer pass spends on geometry.
+
+`keep_freed_memory` raises glibc's trim threshold and top pad (``mallopt``) so the arena
+keeps its pages and the next draw reuses them. The settings are process-wide and glibc
+offers no way back to its adaptive defaults, so it runs at most once; what it costs is
+that the process keeps its peak heap resident instead of returning it to the system.
+`Device` applies it when it opens a CPU device, unless ``VKRENDER_KEEP_HOST_HEAP=0``.
+Without glibc (musl, macOS) it does nothing and returns False.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import sys
+
+ENV = "VKRENDER_KEEP_HOST_HEAP"
+# mallopt parameters (malloc.h): M_TRIM_THRESHOLD, M_TOP_PAD.
+_M_TRIM_THRESHOLD = -1
+_M_TOP_PAD = -2
+TRIM_THRESHOLD = 1 << 30  # never trim a heap's top below 1 GiB of free space
+TOP_PAD = 64 << 20  # grow a heap by 64 MB at a time: one glibc thread-arena heap
+
+_applied: bool | None = None  # None: not tried yet
+
+
+def wanted() -> bool:
+    """Whether the environment allows the tuning (``VKRENDER_KEEP_HOST_HEAP``, default on)."""
+    return os.environ.get(ENV, "1").strip().lower() not in ("0", "false", "no", "off")
+
+
+def keep_freed_memory() -> bool:
+    """Set glibc to keep freed heap memory (once per process); True if it is in effect."""
+    global _applied
+    if _applied is None:
+        _applied = _mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD) and _mallopt(_M_TOP_PAD, TOP_PAD)
+    return _applied
+
+
+def applied() -> bool:
+    """Whether this process runs with the tuning (for benchmark reports)."""
+    return bool(_applied)
+
+
+def _mallopt(param: int, value: int) -> bool:
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # not glibc
+        return False
+    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
+    mallopt.restype = ctypes.c_int
+    return mallopt(param, value) == 1
