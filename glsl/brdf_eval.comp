@@ -30,6 +30,7 @@
 #define TERM_F_DIELECTRIC 5
 #define TERM_F_DIELECTRIC_S 6
 #define TERM_F_DIELECTRIC_P 7
+#define TERM_BLINN_PHONG_INVERSE_SQUARE 8  // the field l holds the light's offset d
 
 layout(local_size_x = 64) in;
 
@@ -85,6 +86,13 @@ vec3 eval_term(int term, uint i, vec3 n, vec3 t, vec3 l, vec3 v) {
         return vec3(F_dielectric(cos_theta, eta));
     case TERM_F_DIELECTRIC_S:
         return vec3(F_dielectric_s(cos_theta, eta));
+    case TERM_BLINN_PHONG_INVERSE_SQUARE: {
+        float s = scalar_field(FIELD_SHININESS, i);
+        return blinn_phong_normalized_inverse_square(
+            brdf_lambert(vec3_field(FIELD_KD, i)), vec3_field(FIELD_F0, i), s, kn_blinn_phong(s),
+            l, n, v, dot(n, v));
+    }
+    case TERM_F_DIELECTRIC_P:
     default:
         return vec3(F_dielectric_p(cos_theta, eta));
     }

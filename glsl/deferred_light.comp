@@ -149,8 +149,10 @@ void main() {
         if (shade_as_lecture(m)) {
             float nv = dot(n, v);
             float kn = kn_blinn_phong(m.f0_shininess.w);
+            vec3 kd_pi = brdf_lambert(m.albedo.rgb);
             for (uint j = 0u; j < evaluated; ++j) {
-                L += shade_light_lecture(lights[indirect ? s_lights[j] : j], x, n, v, nv, kn, m);
+                L += shade_light_lecture(lights[indirect ? s_lights[j] : j], x, n, v, nv, kn,
+                                         kd_pi, m);
             }
         } else {
             for (uint j = 0u; j < evaluated; ++j) {

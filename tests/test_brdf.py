@@ -130,6 +130,42 @@ def test_microfacet_term_matches_reference(term: str) -> None:
     assert err < TOL, f"{term}: max relative error {err:.2e}"
 
 
+def test_inverse_square_light_term_matches_reference() -> None:
+    """The passes' point-light term: f_r(l, v) max(n·l, 0) / d², from the light's offset d.
+
+    Half the lights sit below the surface (n·l < 0): their term is exactly 0."""
+    cfg = random_configs(seed=16)
+    rng = np.random.default_rng(17)
+    below = rng.uniform(size=N) < 0.5
+    l = cfg["l"].astype(np.float64)
+    n = cfg["n"].astype(np.float64)
+    l[below] -= 2.0 * np.sum(l[below] * n[below], axis=1, keepdims=True) * n[below]
+    distance = np.exp(rng.uniform(np.log(0.3), np.log(5.0), N))
+    offset = (l * distance[:, None]).astype(np.float32)
+    gpu = brdf.evaluate_term("blinn_phong_inverse_square", n=cfg["n"], v=cfg["v"],
+                             offset=offset, kd=cfg["kd"], f0=cfg["f0"],
+                             shininess=cfg["shininess"])
+    ref_in = as_reference(cfg, ("n", "v", "kd", "f0", "shininess"))
+    d = offset.astype(np.float64)
+    dist2 = np.sum(d * d, axis=1)
+    l_unit = d / np.sqrt(dist2)[:, None]
+    f = ref.blinn_phong_normalized(ref_in["n"], l_unit, ref_in["v"], ref_in["kd"],
+                                   ref_in["f0"], ref_in["shininess"])
+    nl = np.maximum(np.sum(ref_in["n"] * l_unit, axis=1), 0.0)
+    want = f * (nl / dist2)[:, None]
+    assert gpu.shape == (N, 3)
+    assert np.all(gpu[below] == 0.0)
+    err = rel_error(gpu[~below], want[~below])
+    assert err < TOL, f"max relative error {err:.2e}"
+
+
+def test_inverse_square_term_rejects_a_zero_offset() -> None:
+    with pytest.raises(ValueError, match="offset must be non-zero"):
+        brdf.evaluate_term("blinn_phong_inverse_square", n=[[0.0, 0.0, 1.0]],
+                           v=[[0.0, 0.0, 1.0]], offset=[[0.0, 0.0, 0.0]], kd=0.5, f0=0.04,
+                           shininess=64.0)
+
+
 def test_default_tangent_is_the_renderers_rule() -> None:
     """Without a tangent, anisotropic GGX uses normalize(Y × n) (X × n near the Y poles)."""
     cfg = random_configs(seed=14, count=2000)

@@ -24,22 +24,27 @@ name                        parameters
 
 Terms, ``evaluate_term(name, **inputs)`` (D and G at h = normalize(l + v)):
 
-===========================  ==================================================  ======
-name                         inputs                                              result
-===========================  ==================================================  ======
-``D_ggx``                    n, l, v, roughness                                  (N,)
-``G_smith_ggx``              n, l, v, roughness (height-correlated G, not V)     (N,)
-``D_ggx_anisotropic``        n, l, v, roughness, anisotropy, tangent (optional)  (N,)
-``G_smith_ggx_anisotropic``  n, l, v, roughness, anisotropy, tangent (optional)  (N,)
-``F_schlick``                cos_theta, f0                                       (N, 3)
-``F_dielectric``             cos_theta, eta — exact, unpolarised (R_s + R_p)/2   (N,)
-``F_dielectric_s``           cos_theta, eta — s-polarised R_s                    (N,)
-``F_dielectric_p``           cos_theta, eta — p-polarised R_p                    (N,)
-===========================  ==================================================  ======
+==============================  ==================================================  ======
+name                            inputs                                              result
+==============================  ==================================================  ======
+``D_ggx``                       n, l, v, roughness                                  (N,)
+``G_smith_ggx``                 n, l, v, roughness (height-correlated G, not V)     (N,)
+``D_ggx_anisotropic``           n, l, v, roughness, anisotropy, tangent (optional)  (N,)
+``G_smith_ggx_anisotropic``     n, l, v, roughness, anisotropy, tangent (optional)  (N,)
+``F_schlick``                   cos_theta, f0                                       (N, 3)
+``F_dielectric``                cos_theta, eta — exact, unpolarised (R_s + R_p)/2   (N,)
+``F_dielectric_s``              cos_theta, eta — s-polarised R_s                    (N,)
+``F_dielectric_p``              cos_theta, eta — p-polarised R_p                    (N,)
+``blinn_phong_inverse_square``  n, v, offset, kd, f0, shininess — the lecture's     (N, 3)
+                                model under a light at ``offset`` from the point
+                                with 1/d² falloff: f_r max(n·l, 0) / |offset|²
+                                (the passes' term for plain point lights)
+==============================  ==================================================  ======
 
 Parameters:
 
 - ``n``, ``l``, ``v``: (N, 3) unit vectors — normal, toward the light, toward the eye.
+- ``offset``: (N, 3) non-zero vectors from the point to the light.
 - ``tangent``: (N, 3) or (3,), made orthogonal to n in the shader; omitted, the renderer's
   rule is used: normalize(Y × n), or X × n where |n_y| > 0.999.
 - colours ``kd``, ``ks``, ``f0``, ``base_color``: scalar (grey), (3,) (one colour), (N,)
@@ -81,6 +86,7 @@ _MAX_GROUPS = 65535
 # ks and f0 are F0, base_color is the albedo.
 _PARAM_FIELDS: dict[str, tuple[str, int]] = {
     "n": ("n", 3), "l": ("l", 3), "v": ("v", 3), "tangent": ("tangent", 3),
+    "offset": ("l", 3),
     "kd": ("kd", 3), "base_color": ("kd", 3), "ks": ("f0", 3), "f0": ("f0", 3),
     "shininess": ("shininess", 1), "roughness": ("roughness", 1), "metallic": ("metallic", 1),
     "anisotropy": ("anisotropy", 1), "cos_theta": ("cos_theta", 1), "eta": ("eta", 1),
@@ -113,6 +119,7 @@ TERMS: dict[str, tuple[tuple[str, ...], tuple[str, ...], int]] = {
     "F_dielectric": (("cos_theta", "eta"), (), 1),
     "F_dielectric_s": (("cos_theta", "eta"), (), 1),
     "F_dielectric_p": (("cos_theta", "eta"), (), 1),
+    "blinn_phong_inverse_square": (("n", "v", "offset", "kd", "f0", "shininess"), (), 3),
 }
 
 
@@ -259,6 +266,11 @@ def _field_values(name: str, value: object, count: int) -> np.ndarray:
             length = np.sqrt(length2)
             raise ValueError(f"{name} must be unit vectors (|{name}| = 1 within 1e-3); "
                              f"lengths range {length.min():.4g}..{length.max():.4g}")
+    elif name == "offset":
+        if arr.shape != (count, 3):
+            raise ValueError(f"offset must have shape ({count}, 3), got {arr.shape}")
+        if np.any(np.einsum("ij,ij->i", arr, arr) < 1e-12):
+            raise ValueError("offset must be non-zero (the light is not at the point)")
     elif name == "tangent":
         if arr.shape not in ((3,), (count, 3)):
             raise ValueError(f"tangent must have shape (3,) or ({count}, 3), got {arr.shape}")

@@ -51,26 +51,35 @@ float pow_unit(float x, float s) {
 // integer one (0: not known, each material's s is used).
 layout(constant_id = 18) const int CONST_SHININESS = 0;
 
-// (n·h)^s: with a compiled-in integer s by binary exponentiation (log2 s squarings instead
-// of log2 and exp2), else pow_unit. Inputs below 2^(-126/s) give 0, as in pow_unit, and no
-// intermediate power goes below x^s, so no denormal is ever made.
-float blinn_phong_power(float x, float s) {
-    if (CONST_SHININESS <= 0) {
-        return pow_unit(x, s);
-    }
-    float b = x > exp2(-126.0 / float(CONST_SHININESS)) ? x : 0.0;
+// b^e for b in [0,1] and a compile-time integer e >= 1 (after inlining), by binary
+// exponentiation: log2 e squarings instead of log2 and exp2. Bases below 2^(-126/e) give 0,
+// as in pow_unit, and no intermediate power goes below b^e, so no denormal is ever made.
+float unit_power_int(float b, int e) {
+    b = b > exp2(-126.0 / float(e)) ? b : 0.0;
     float r = 1.0;
-    // Bit k of s: multiply in b = x^(2^k); square b only while higher bits remain. Every
-    // condition is a constant, so the compiler keeps just the multiplies s needs.
+    // Bit k of e: multiply in b^(2^k); square b only while higher bits remain. Every
+    // condition is a constant, so the compiler keeps just the multiplies e needs.
     for (int k = 0; k < 13; ++k) {
-        if (((CONST_SHININESS >> k) & 1) != 0) {
+        if (((e >> k) & 1) != 0) {
             r *= b;
         }
-        if ((CONST_SHININESS >> (k + 1)) != 0) {
+        if ((e >> (k + 1)) != 0) {
             b *= b;
         }
     }
     return r;
+}
+
+// (n·h)^s: by unit_power_int when s is compiled in, else pow_unit.
+float blinn_phong_power(float x, float s) {
+    return CONST_SHININESS > 0 ? unit_power_int(x, CONST_SHININESS) : pow_unit(x, s);
+}
+
+// (n·h)^s from (n·h)² (no square root needed): (x²)^(s/2), by unit_power_int when s is
+// compiled in and even, else pow_unit.
+float blinn_phong_power_sq(float x2, float s) {
+    return CONST_SHININESS > 0 && CONST_SHININESS % 2 == 0
+        ? unit_power_int(x2, CONST_SHININESS / 2) : pow_unit(x2, 0.5 * s);
 }
 
 // The lecture's combined model from dot products alone, no half vector needed:
@@ -82,6 +91,30 @@ vec3 brdf_blinn_phong_normalized_dots(vec3 kd, vec3 f0, float s, float kn, float
     float vh = vh2 * inv_vh;
     float nh = clamp((nl + nv) * 0.5 * inv_vh, 0.0, 1.0);
     return brdf_lambert(kd) + kn * F_schlick(f0, vh) * blinn_phong_power(nh, s);
+}
+
+// The lecture's model under a light at offset d from the point with 1/|d|² falloff:
+// f_r(l, v) max(n·l, 0) / |d|², from unnormalised dot products. With a = 2|d|(|d| + d·v)
+// = 4|d|²(v·h)² and b = |d|³: (v·h)² = (|d| + d·v)²/a, (n·h)² = (d·n + |d| n·v)²/a and
+// max(n·l, 0)/|d|² = max(d·n, 0)/b, so one division (of a·b) and two square roots (|d|
+// and v·h) serve a light where l, h and the falloff would take four (lavapipe computes
+// inversesqrt as a square root and a division). kd_pi = k_d/π and nv = n·v are per-point
+// constants the caller hoists; v·h is kept at least 1e-6 as brdf_blinn_phong_normalized_dots does.
+vec3 blinn_phong_normalized_inverse_square(vec3 kd_pi, vec3 f0, float s, float kn, vec3 d,
+                                           vec3 n, vec3 v, float nv) {
+    float d2 = max(dot(d, d), 1e-16);
+    float dn = dot(d, n);
+    float len = sqrt(d2);
+    float lv1 = max(len + dot(d, v), 2e-12 * len);  // |d|(1 + l·v) = 2|d|(v·h)²
+    float a = 2.0 * len * lv1;
+    float b = len * d2;
+    float r = 1.0 / max(a * b, 1e-37);
+    float inv_a = r * b;
+    float vh = sqrt(lv1 * lv1 * inv_a);
+    float t = max(dn + nv * len, 0.0);  // |d|(n·l + n·v) = 2|d|(v·h)(n·h), clamped at 0
+    float nh2 = min(t * t * inv_a, 1.0);
+    vec3 f = kd_pi + kn * F_schlick(f0, vh) * blinn_phong_power_sq(nh2, s);
+    return f * (max(dn, 0.0) * (r * a));
 }
 
 // The lecture's combined model: k_d/π + k_n F(R0, l, h) (n·h)^s, F Schlick at v·h.

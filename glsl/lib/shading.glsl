@@ -37,17 +37,26 @@ vec3 shade_light(Light light, vec3 x, vec3 n, vec3 v, Material m) {
     return brdf_of_model(model, m, n, t, ls.l, v) * (nl * PI) * ls.radiance;
 }
 
-// One light through the lecture's model (the default), without the model dispatch.
-// nv = n·v and kn = kn_blinn_phong(s) are per-pixel constants the caller hoists.
-vec3 shade_light_lecture(Light light, vec3 x, vec3 n, vec3 v, float nv, float kn, Material m) {
+// Whether every light of the pass is a plain point light (no spot cone, no range window),
+// known when the pipeline is built: then the lecture loop takes the inverse-square term.
+const bool POINT_LIGHTS_ONLY = (LIGHT_FEATURES & ~(1u << LIGHT_POINT)) == 0u;
+
+// One light through the lecture's model (the default), without the model dispatch and
+// without a branch (lavapipe would run both sides). nv = n·v, kn = kn_blinn_phong(s) and
+// kd_pi = k_d/π are per-point constants the caller hoists.
+vec3 shade_light_lecture(Light light, vec3 x, vec3 n, vec3 v, float nv, float kn, vec3 kd_pi,
+                         Material m) {
+    if (POINT_LIGHTS_ONLY) {
+        return blinn_phong_normalized_inverse_square(
+                   kd_pi, m.f0_shininess.rgb, m.f0_shininess.w, kn,
+                   light.position_type.xyz - x, n, v, nv)
+            * (PI * light.radiance_range.rgb);
+    }
     LightSample ls = sample_light(light, x);
     float nl = dot(n, ls.l);
-    if (nl <= 0.0) {
-        return vec3(0.0);
-    }
     vec3 f = brdf_blinn_phong_normalized_dots(m.albedo.rgb, m.f0_shininess.rgb, m.f0_shininess.w,
                                               kn, nl, nv, dot(ls.l, v));
-    return f * (nl * PI) * ls.radiance;
+    return f * (max(nl, 0.0) * PI) * ls.radiance;
 }
 
 // Whether m takes the lecture model's loop; passes branch on it outside their light loops.
@@ -60,15 +69,16 @@ bool shade_as_lecture(Material m) {
 vec3 shade_lights_lecture(vec3 x, vec3 n, vec3 v, Material m) {
     float nv = dot(n, v);
     float kn = kn_blinn_phong(m.f0_shininess.w);
+    vec3 kd_pi = brdf_lambert(m.albedo.rgb);
     vec3 L = vec3(0.0);
     if (BAKED_LIGHTS > 0) {
 #define VKR_STEP(i) if (i < BAKED_LIGHTS) { \
-            L += shade_light_lecture(baked_light_##i(), x, n, v, nv, kn, m); }
+            L += shade_light_lecture(baked_light_##i(), x, n, v, nv, kn, kd_pi, m); }
         VKR_BAKED_UNROLL(VKR_STEP)
 #undef VKR_STEP
     } else {
         for (uint i = 0u; i < frame.counts.x; ++i) {
-            L += shade_light_lecture(lights[i], x, n, v, nv, kn, m);
+            L += shade_light_lecture(lights[i], x, n, v, nv, kn, kd_pi, m);
         }
     }
     return L;
