@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // G-buffer pass (SPEC §6): writes the surface, not the lighting. Vertex stage: forward.vert.
-//   location 0 albedo    RGBA8_SRGB   k_d (stored sRGB-encoded: perceptual precision in 8 bits)
+//   location 0 albedo    RGBA8_UNORM  linear k_d (the lecture's RGBA8 colour buffer)
 //   location 1 normal    RG16_SNORM   world normal, octahedral
 //   location 2 instance  R16_UINT     instance index: the lighting pass reads the exact
 //                                     material (F0, shininess, model) from the instance buffer

@@ -67,10 +67,6 @@ def test_baked_lights_shade_like_the_light_buffer(renderer, technique):
         assert count.max() == len(scene.lights)
 
 
-def srgb8(linear: np.ndarray) -> np.ndarray:
-    return ref_color.linear_to_srgb(linear) * 255
-
-
 def test_gbuffer_matches_reference(renderer):
     """A sphere over a plane: normals of the sphere, depth of the plane, albedo, ids."""
     sphere = uv_sphere(1.0, 32, 16)
@@ -108,12 +104,9 @@ def test_gbuffer_matches_reference(renderer):
     want = raycast.depth_ndc(t_p, d, camera.eye, camera.target, camera.near, camera.far)
     assert np.abs(g["depth"][plane_px] - want[plane_px]).max() < 1e-6
 
-    # Albedo within one sRGB8 step (the driver's encode may round either way), ids by
-    # instance, background empty.
+    # Albedo rounded to 8-bit linear (half a step), ids by instance, background empty.
     for px, mat in ((on_sphere & interior, red), (plane_px, grey)):
-        codes = np.round(srgb8(np.asarray(mat.albedo)))
-        step = ref_color.srgb_to_linear((codes + 1) / 255) - ref_color.srgb_to_linear(codes / 255)
-        assert np.all(np.abs(g["albedo"][px] - mat.albedo) <= step + 1e-6)
+        assert np.all(np.abs(g["albedo"][px] - mat.albedo) <= 0.5 / 255 + 1e-6)
     assert np.all(g["instance"][on_sphere & interior] == 0)
     assert np.all(g["instance"][plane_px] == 1)
     assert np.all(g["depth"][~on_sphere & ~np.isfinite(t_p) & interior] == 1.0)

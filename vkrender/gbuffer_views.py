@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .color import linear_to_srgb, srgb_to_linear
+from .color import linear_to_srgb
 from .frame import save_png
 
 
@@ -22,7 +22,7 @@ def oct_decode(e: np.ndarray) -> np.ndarray:
 def decode_gbuffer(raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Raw attachment views → ``albedo`` (H×W×3 linear k_d), ``normal`` (H×W×3 unit world
     normals), ``instance`` (H×W instance index), ``light_count`` (H×W lights evaluated)."""
-    albedo = srgb_to_linear(raw["albedo"][..., :3] / 255.0).astype(np.float32)
+    albedo = (raw["albedo"][..., :3] / np.float32(255.0)).astype(np.float32)
     normal = oct_decode(np.maximum(raw["normal"] / 32767.0, -1.0))
     return {"albedo": albedo, "normal": normal, "instance": raw["instance"][..., 0].copy(),
             "light_count": raw["light_count"][..., 0].copy()}

@@ -57,7 +57,8 @@ def _depfile_sources(spv: Path) -> list[Path]:
 def stale_sources(name: str) -> list[Path]:
     """The GLSL files (source and includes) newer than ``spirv/<name>.spv``."""
     spv = SPIRV_DIR / f"{name}.spv"
-    sources = [GLSL_DIR / name] + _depfile_sources(spv)
+    # The depfile lists the source itself too; keep each path once, in order.
+    sources = list(dict.fromkeys([GLSL_DIR / name] + _depfile_sources(spv)))
     built = spv.stat().st_mtime
     return [s for s in sources if s.is_file() and s.stat().st_mtime > built]
 

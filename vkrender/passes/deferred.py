@@ -4,7 +4,7 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 
 | attachment | format      | holds                                                        |
 |------------|-------------|--------------------------------------------------------------|
-| albedo     | RGBA8_SRGB  | k_d, stored sRGB-encoded so 8 bits keep dark tones precise    |
+| albedo     | RGBA8_UNORM | linear k_d (±1/510; an sRGB attachment costs ~8 ms a frame)   |
 | normal     | RG16_SNORM  | world-space normal, octahedral (≈3e-5 per component)          |
 | instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
 | depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
@@ -43,7 +43,7 @@ TILE = glsl_ids("lib/deferred.glsl", "TILE_")["size"]  # lighting tiles are TILE
 TILE_GROUP = glsl_ids("lib/deferred.glsl", "TILES_")["per_group"]  # tiles a listing group
 CULLING = {"tiled": 1, "none": 0}
 GBUFFER = (
-    Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_SRGB, then="sample"),
+    Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_UNORM, then="sample"),
     Attachment("normal", vk.VK_FORMAT_R16G16_SNORM, then="sample"),
     Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"),
 )
