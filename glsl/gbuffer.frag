@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// G-buffer pass (SPEC §6): writes the surface, not the lighting. Vertex stage: forward.vert.
+// G-buffer pass (SPEC §6): writes the surface, not the lighting. Vertex stage: gbuffer.vert.
 //   location 0 albedo    RGBA8_UNORM  linear k_d (the lecture's RGBA8 colour buffer)
 //   location 1 normal    RG16_SNORM   world normal, octahedral
 //   location 2 instance  R16_UINT     instance index: the lighting pass reads the exact
@@ -10,8 +10,7 @@
 #include "lib/scene.glsl"
 
 #define VKR_IO in
-#define VKR_SUFFIX
-#include "forward_io.glsl"
+#include "gbuffer_io.glsl"
 
 layout(location = 0) out vec4 out_albedo;
 layout(location = 1) out vec2 out_normal;

@@ -35,7 +35,6 @@ from ..gpu.pipelines import (ComputePipeline, DescriptorSet, GraphicsPipeline, G
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from ..scene.camera import Camera
-from .forward import SHADING_MODES
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
 from .timing import PassTimer
 
@@ -168,9 +167,8 @@ class DeferredPass:
         self._tile_header[:] = (0, 1, 1, 0)  # x: zeroed and counted each frame; y = z = 1
         self.tiles_pipeline = ComputePipeline(device, "deferred_tiles.comp")
         self.gbuffer_pipeline = GraphicsPipeline(
-            device, ["forward.vert", "gbuffer.frag"], self.render_pass.handle,
-            GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER),
-                          spec={"SHADING": SHADING_MODES["phong"]}))
+            device, ["gbuffer.vert", "gbuffer.frag"], self.render_pass.handle,
+            GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER)))
         self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
 
     def _build_lighting(self, key: tuple) -> ComputePipeline:
