@@ -7,7 +7,6 @@
 //                                     material (F0, shininess, model) from the instance buffer
 // Depth (D32F) gives the position back through the inverse view-projection.
 #include "lib/normals.glsl"
-#include "lib/scene.glsl"
 
 #define VKR_IO in
 #include "gbuffer_io.glsl"
@@ -17,7 +16,7 @@ layout(location = 1) out vec2 out_normal;
 layout(location = 2) out uint out_instance;
 
 void main() {
-    out_albedo = vec4(instances[io_instance].material.albedo.rgb, 1.0);
+    out_albedo = vec4(io_albedo, 1.0);
     out_normal = oct_encode(normalize(io_normal));
     out_instance = io_instance;
 }
