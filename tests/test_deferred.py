@@ -48,6 +48,19 @@ def test_forward_and_deferred_agree(renderer):
     assert np.abs(lin_f - lin_d).max() < 1e-2 * lin_f.max()
 
 
+@pytest.mark.parametrize("fmt, tol", [("rgba16f", 1e-3), ("rgba32f", 1e-6)])
+def test_float_outputs_hold_the_clamped_radiance(renderer, fmt, tol):
+    """A float output of the lighting pass holds the clamped linear radiance (within the
+    format's precision), not encoded; encoding it gives the rgba8 image within 1 LSB."""
+    scene, camera = default_scene()
+    f = renderer(W, H, fmt).render(scene, camera, technique="deferred")
+    rgba8 = renderer(W, H).render(scene, camera, technique="deferred")
+    shown = f.color[..., :3].astype(np.float64)
+    assert np.abs(shown - np.clip(f.linear[..., :3], 0.0, 1.0)).max() <= tol
+    encoded = np.round(ref_color.linear_to_srgb(shown) * 255)
+    assert np.abs(encoded - rgba8.color[..., :3]).max() <= 1
+
+
 @pytest.mark.parametrize("technique", ["forward", "deferred"])
 def test_baked_lights_shade_like_the_light_buffer(renderer, technique):
     """Lights compiled into the pipeline (the default for up to 32) and read from the light
