@@ -99,21 +99,24 @@ vec3 brdf_blinn_phong_normalized_dots(vec3 kd, vec3 f0, float s, float kn, float
 // max(n·l, 0)/|d|² = max(d·n, 0)/b, so one division (of a·b) and two square roots (|d|
 // and v·h) serve a light where l, h and the falloff would take four (lavapipe computes
 // inversesqrt as a square root and a division). kd_pi = k_d/π and nv = n·v are per-point
-// constants the caller hoists; v·h is kept at least 1e-6 as brdf_blinn_phong_normalized_dots does.
+// constants the caller hoists.
 vec3 blinn_phong_normalized_inverse_square(vec3 kd_pi, vec3 f0, float s, float kn, vec3 d,
                                            vec3 n, vec3 v, float nv) {
-    float d2 = max(dot(d, d), 1e-16);
+    // No clamp is spent where the maths stays finite: at d = 0 the floor on a·b keeps r
+    // finite and the term 0; (n·h)² may exceed 1 by a rounding error, which the power
+    // carries as such. The floor on |d| + d·v only serves l = -v (then n·l > 0 means the
+    // point faces away from the eye).
+    float d2 = dot(d, d);
     float dn = dot(d, n);
     float len = sqrt(d2);
-    float lv1 = max(len + dot(d, v), 2e-12 * len);  // |d|(1 + l·v) = 2|d|(v·h)²
+    float lv1 = max(len + dot(d, v), 1e-20);  // |d|(1 + l·v) = 2|d|(v·h)²
     float a = 2.0 * len * lv1;
     float b = len * d2;
     float r = 1.0 / max(a * b, 1e-37);
     float inv_a = r * b;
     float vh = sqrt(lv1 * lv1 * inv_a);
     float t = max(dn + nv * len, 0.0);  // |d|(n·l + n·v) = 2|d|(v·h)(n·h), clamped at 0
-    float nh2 = min(t * t * inv_a, 1.0);
-    vec3 f = kd_pi + kn * F_schlick(f0, vh) * blinn_phong_power_sq(nh2, s);
+    vec3 f = kd_pi + kn * F_schlick(f0, vh) * blinn_phong_power_sq(t * t * inv_a, s);
     return f * (max(dn, 0.0) * (r * a));
 }
 
