@@ -4,7 +4,7 @@
 #define VKR_DEFERRED_GLSL
 
 layout(set = 0, binding = 3, std140) uniform DeferredBlock {
-    mat4 inv_view_proj;  // NDC (Vulkan: y down, depth 0..1) → world
+    mat4 pixel_to_world; // (pixel x, y, depth, 1) → homogeneous world (see world_from_depth)
     mat4 view;           // world → view (right-handed, looking down -Z)
     vec4 proj;           // x = P[0][0], y = P[1][1] (signed), z = near, w = far
     vec4 background;     // rgb background radiance (linear)
@@ -29,12 +29,12 @@ uvec2 tile_count() {
     return (deferred.size.xy + uvec2(TILE_SIZE - 1)) / uvec2(TILE_SIZE);
 }
 
-// World position of pixel p (integer coordinates) at depth d: the pixel centre is at NDC
-// ((p + 0.5) / size * 2 - 1), as the rasteriser samples it.
+// World position of pixel p (integer coordinates) at depth d. The pixel centre is at NDC
+// ((p + 0.5) / size * 2 - 1), as the rasteriser samples it; pixel_to_world folds that map
+// into the inverse view-projection, which leaves one division a pixel instead of five.
 vec3 world_from_depth(ivec2 p, float d) {
-    vec2 ndc = (vec2(p) + 0.5) / vec2(deferred.size.xy) * 2.0 - 1.0;
-    vec4 w = deferred.inv_view_proj * vec4(ndc, d, 1.0);
-    return w.xyz / w.w;
+    vec4 w = deferred.pixel_to_world * vec4(vec2(p), d, 1.0);
+    return w.xyz * (1.0 / w.w);
 }
 
 // View-space distance along -Z of Vulkan depth d (perspective, depth 0 at near, 1 at far).

@@ -47,7 +47,7 @@ GBUFFER = (
     Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"),
 )
 DEPTH = Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample")
-DEFERRED_DTYPE = np.dtype([("inv_view_proj", "<f4", 16), ("view", "<f4", 16),
+DEFERRED_DTYPE = np.dtype([("pixel_to_world", "<f4", 16), ("view", "<f4", 16),
                            ("proj", "<f4", 4), ("background", "<f4", 4), ("size", "<u4", 4)])
 MAX_INSTANCES = 65535  # R16_UINT instance ids
 _SHADER_READ = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
@@ -106,7 +106,13 @@ class DeferredBinding:
     def set_camera(self, camera: Camera, aspect: float) -> None:
         proj = camera.projection(aspect)
         c = self._view
-        c["inv_view_proj"][0] = gl_matrix(np.linalg.inv(proj @ camera.view()))
+        w, h = self.pass_.width, self.pass_.height
+        # Pixel (x, y) with centre (x + 0.5, y + 0.5) → NDC, then the inverse view-projection.
+        pixel_to_ndc = np.array([[2.0 / w, 0.0, 0.0, 1.0 / w - 1.0],
+                                 [0.0, 2.0 / h, 0.0, 1.0 / h - 1.0],
+                                 [0.0, 0.0, 1.0, 0.0],
+                                 [0.0, 0.0, 0.0, 1.0]])
+        c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(proj @ camera.view()) @ pixel_to_ndc)
         c["view"][0] = gl_matrix(camera.view())
         c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
         c["background"][0] = (*self.pass_.background, 1.0)
