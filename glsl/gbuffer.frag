@@ -17,6 +17,6 @@ layout(location = 2) out uint out_instance;
 
 void main() {
     out_albedo = vec4(io_albedo, 1.0);
-    out_normal = oct_encode(normalize(io_normal));
+    out_normal = oct_encode(io_normal);  // oct_encode needs no unit vector
     out_instance = io_instance;
 }

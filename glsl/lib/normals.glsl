@@ -2,11 +2,12 @@
 #ifndef VKR_NORMALS_GLSL
 #define VKR_NORMALS_GLSL
 
-// Octahedral encoding of a unit vector into [-1,1]² (Cigolle et al. 2014, "A Survey of
+// Octahedral encoding of a direction into [-1,1]² (Cigolle et al. 2014, "A Survey of
 // Efficient Representations for Independent Unit Vectors"): project onto |x|+|y|+|z| = 1,
-// fold the lower hemisphere over the diagonals.
+// fold the lower hemisphere over the diagonals. The projection makes it independent of
+// |n|, so n need not be normalised first.
 vec2 oct_encode(vec3 n) {
-    vec2 p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    vec2 p = n.xy * (1.0 / (abs(n.x) + abs(n.y) + abs(n.z)));
     if (n.z < 0.0) {
         p = (1.0 - abs(p.yx)) * vec2(p.x >= 0.0 ? 1.0 : -1.0, p.y >= 0.0 ? 1.0 : -1.0);
     }
