@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Deferred lighting (SPEC §6), one 16×16 tile per workgroup, over the tiles that
+// Deferred lighting (SPEC §6), one 32×8 tile per workgroup, over the tiles that
 // deferred_tiles.comp listed (the rest is background, cleared). With TILED = 1 the workgroup
 // first culls the scene's lights against the tile's frustum, bounded by the tile's min/max
 // depth (tiled deferred shading, beyond the lecture), then shades its pixels with the
@@ -13,7 +13,7 @@
 
 #define MAX_TILE_LIGHTS 1024
 
-layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
+layout(local_size_x = TILE_WIDTH, local_size_y = TILE_HEIGHT) in;
 layout(constant_id = 0) const int TILED = 1;
 // Only lights with a range can be culled; without any, the culling pass would only add
 // the indirection through s_lights (slower on lavapipe), so it compiles out.
@@ -52,8 +52,8 @@ bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far) 
 
 // The inward normals of the tile's four side planes, from the projection's scale factors.
 void tile_planes(uvec2 tile, out vec3 planes[4]) {
-    vec2 lo = vec2(tile * TILE_SIZE) / vec2(deferred.size.xy) * 2.0 - 1.0;
-    vec2 hi = vec2(min((tile + 1u) * TILE_SIZE, deferred.size.xy)) / vec2(deferred.size.xy)
+    vec2 lo = vec2(tile * TILE_EXTENT) / vec2(deferred.size.xy) * 2.0 - 1.0;
+    vec2 hi = vec2(min((tile + 1u) * TILE_EXTENT, deferred.size.xy)) / vec2(deferred.size.xy)
         * 2.0 - 1.0;
     float px = deferred.proj.x, py = deferred.proj.y;
     // A view-space direction (x, y, -1) lands at NDC (px x, py y); the tile edges are the
@@ -83,7 +83,7 @@ void main() {
     uint tile_index = tile_list.tiles[gl_WorkGroupID.x];
     uvec2 tiles = tile_count();
     uvec2 tile = uvec2(tile_index % tiles.x, tile_index / tiles.x);
-    uvec2 pixel = tile * TILE_SIZE + gl_LocalInvocationID.xy;
+    uvec2 pixel = tile * TILE_EXTENT + gl_LocalInvocationID.xy;
     ivec2 p = ivec2(pixel);
     bool in_image = all(lessThan(pixel, deferred.size.xy));
     float depth = in_image ? texelFetch(g_depth, p, 0).r : 1.0;
@@ -107,7 +107,7 @@ void main() {
             tile_planes(tile, planes);
             float z_near = view_distance(uintBitsToFloat(s_depth_min));
             float z_far = view_distance(uintBitsToFloat(s_depth_max));
-            for (uint i = gl_LocalInvocationIndex; i < n_lights; i += TILE_SIZE * TILE_SIZE) {
+            for (uint i = gl_LocalInvocationIndex; i < n_lights; i += TILE_WIDTH * TILE_HEIGHT) {
                 Light light = lights[i];
                 float range = light.radiance_range.w;
                 bool keep = int(light.position_type.w) == LIGHT_DIRECTIONAL || range <= 0.0;

@@ -14,8 +14,8 @@ void main() {
     if (t >= tiles.x * tiles.y) {
         return;
     }
-    uvec2 origin = uvec2(t % tiles.x, t / tiles.x) * TILE_SIZE;
-    uvec2 extent = min(uvec2(TILE_SIZE), deferred.size.xy - origin);
+    uvec2 origin = uvec2(t % tiles.x, t / tiles.x) * TILE_EXTENT;
+    uvec2 extent = min(TILE_EXTENT, deferred.size.xy - origin);
     bool surface = false;
     // The loop ends for a group of tiles once each has found a surface (lavapipe leaves a
     // loop when all its lanes have), so only background tiles read all their depths.

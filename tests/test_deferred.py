@@ -126,10 +126,10 @@ def test_gbuffer_matches_reference(renderer):
 
 
 def test_only_tiles_showing_a_surface_are_lit(renderer):
-    """A small ball off-centre: the lighting pass runs over exactly the 16×16 tiles that
+    """A small ball off-centre: the lighting pass runs over exactly the tiles (32×8) that
     show a surface (counted from the depth in numpy); every other pixel holds the
     background in colour and linear radiance and counts no lights."""
-    from vkrender.passes.deferred import TILE
+    from vkrender.passes.deferred import TILE_H, TILE_W
     background = (0.05, 0.1, 0.2)
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=background)
     scene.add(uv_sphere(0.3, 24, 12), Material(albedo=(0.8, 0.4, 0.1)),
@@ -145,9 +145,9 @@ def test_only_tiles_showing_a_surface_are_lit(renderer):
     finally:
         prepared.close()
     surface = frame.depth < 1.0
-    padded = np.zeros((-(-H // TILE) * TILE, -(-W // TILE) * TILE), bool)
+    padded = np.zeros((-(-H // TILE_H) * TILE_H, -(-W // TILE_W) * TILE_W), bool)
     padded[:H, :W] = surface
-    tiles = padded.reshape(padded.shape[0] // TILE, TILE, -1, TILE).any(axis=(1, 3))
+    tiles = padded.reshape(padded.shape[0] // TILE_H, TILE_H, -1, TILE_W).any(axis=(1, 3))
     assert 0 < tiles.sum() < 0.2 * tiles.size
     assert lit == tiles.sum()
     sky = ~surface

@@ -9,11 +9,11 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 | instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
 | depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
 
-Before lighting, ``glsl/deferred_tiles.comp`` lists the 16×16 tiles whose depth shows a
+Before lighting, ``glsl/deferred_tiles.comp`` lists the 32×8 tiles whose depth shows a
 surface; the outputs are cleared to the background and the lighting pass
 (``glsl/deferred_light.comp``) is dispatched indirectly over the listed tiles only. It
 shades each pixel with the same light terms as the forward pass. ``culling="tiled"`` culls
-lights per 16×16 tile against the tile's depth-bounded frustum so that cost follows the
+lights per 32×8 tile against the tile's depth-bounded frustum so that cost follows the
 lights that reach a tile; ``culling="none"`` is the brute-force loop over every light. The
 number of lights evaluated per pixel is written too (``frame.gbuffer["light_count"]``, a
 debug heat map).
@@ -38,7 +38,8 @@ from ..scene.camera import Camera
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
 from .timing import PassTimer
 
-TILE = glsl_ids("lib/deferred.glsl", "TILE_")["size"]  # lighting tiles are TILE × TILE
+_TILE = glsl_ids("lib/deferred.glsl", "TILE_")
+TILE_W, TILE_H = _TILE["width"], _TILE["height"]  # lighting tiles are TILE_W × TILE_H pixels
 TILE_GROUP = glsl_ids("lib/deferred.glsl", "TILES_")["per_group"]  # tiles a listing group
 CULLING = {"tiled": 1, "none": 0}
 GBUFFER = (
@@ -164,7 +165,7 @@ class DeferredPass:
                 *(linear_to_srgb(shown) if self.encode_srgb else shown), 1.0]),
             "linear": vk.VkClearColorValue(float32=[*self.background, 1.0]),
             "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0])}
-        self.tile_count = (-(-width // TILE)) * (-(-height // TILE))
+        self.tile_count = (-(-width // TILE_W)) * (-(-height // TILE_H))
         self.tile_list = Buffer(device, 16 + 4 * self.tile_count,
                                 vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
                                 | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
@@ -188,7 +189,7 @@ class DeferredPass:
         return DeferredBinding(self, buffers, culling, extras)
 
     def lit_tiles(self) -> int:
-        """How many TILE×TILE tiles the last frame lit (the others are pure background)."""
+        """How many tiles (TILE_W × TILE_H) the last frame lit (the others are pure background)."""
         return int(self._tile_header[0])
 
     def outputs(self) -> list[Image]:
