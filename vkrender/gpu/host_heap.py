@@ -5,8 +5,9 @@ an instanced draw) its draw module mallocs the shaded vertices, about 2.3 MB for
 96×48 UV sphere, and frees them again. That thread allocates from a glibc thread arena,
 and glibc trims the arena's top whenever it passes the trim threshold (``madvise``
 ``MADV_DONTNEED``), or unmaps a whole 64 MB arena heap once it is empty. Every draw then
-writes to fresh pages: on spheres-1080p about 37 000 page faults a frame, which measured
-25–30 ms of the 56 ms the G-buffer pass spends on geometry.
+writes to fresh pages: on spheres-1080p ~19 000 page faults a frame (~260 with this
+tuning), and the G-buffer pass at 192×108, where geometry is all it does, took 69–74 ms
+instead of 40–52.
 
 `keep_freed_memory` raises glibc's trim threshold and top pad (``mallopt``) so the arena
 keeps its pages and the next draw reuses them. The settings are process-wide and glibc
