@@ -13,7 +13,6 @@ layout(location = 2) in vec2 in_uv;
 // three columns of Instance.normal_matrix.
 layout(location = 3) in mat4 in_model;
 layout(location = 7) in vec4 in_normal_matrix[3];
-layout(location = 10) in vec4 in_albedo;  // used by gbuffer.vert only
 
 #define VKR_IO out
 #define VKR_SUFFIX

@@ -37,19 +37,17 @@ def test_cpu_device_keeps_freed_memory(renderer) -> None:
     device = renderer(16, 16).device
     assert device.info.device_type == "cpu"
     assert device.host_heap_kept is GLIBC
-    assert host_heap.applied() is GLIBC
     assert host_heap.keep_freed_memory() is GLIBC  # idempotent
 
 
 def test_environment_turns_it_off() -> None:
     code = ("from vkrender.gpu.device import Device\n"
-            "from vkrender.gpu import host_heap\n"
             "with Device() as d:\n"
-            "    print(d.host_heap_kept, host_heap.applied())\n")
+            "    print(d.host_heap_kept)\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120, cwd=ROOT, env={**os.environ, host_heap.ENV: "0"})
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.split() == ["False", "False"]
+    assert proc.stdout.split() == ["False"]
 
 
 @turned_off

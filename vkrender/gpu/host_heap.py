@@ -45,11 +45,6 @@ def keep_freed_memory() -> bool:
     return _applied
 
 
-def applied() -> bool:
-    """Whether this process runs with the tuning (for benchmark reports)."""
-    return bool(_applied)
-
-
 def _mallopt(param: int, value: int) -> bool:
     if not sys.platform.startswith("linux"):
         return False

@@ -35,7 +35,7 @@ from ..gpu.pipelines import (ComputePipeline, DescriptorSet, GraphicsPipeline, G
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from ..scene.camera import Camera
-from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
+from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers, gl_matrix
 from .timing import PassTimer
 
 _TILE = glsl_ids("lib/deferred.glsl", "TILE_")
@@ -175,7 +175,7 @@ class DeferredPass:
         self.tiles_pipeline = ComputePipeline(device, "deferred_tiles.comp")
         self.gbuffer_pipeline = GraphicsPipeline(
             device, ["gbuffer.vert", "gbuffer.frag"], self.render_pass.handle,
-            GraphicsState(vertex=VERTEX_LAYOUT, color_count=len(GBUFFER)))
+            GraphicsState(vertex=VERTEX_LAYOUT_WITH_ALBEDO, color_count=len(GBUFFER)))
         self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
 
     def _build_lighting(self, key: tuple) -> ComputePipeline:

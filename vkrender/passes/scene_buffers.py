@@ -7,7 +7,7 @@ instance buffer. The numpy dtypes below mirror the std140/std430 structs of
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -43,8 +43,10 @@ VERTEX_LAYOUT = VertexLayout(
     instance_stride=INSTANCE_DTYPE.itemsize, instance_attributes=tuple(
         [(3 + c, _VEC4, 16 * c) for c in range(4)]
         + [(7 + c, _VEC4, INSTANCE_DTYPE.fields["normal_matrix"][1] + 16 * c)
-           for c in range(3)]
-        + [(10, _VEC4, INSTANCE_DTYPE.fields["albedo"][1])]))
+           for c in range(3)]))
+# The G-buffer pass takes each instance's albedo as an attribute too (location 10).
+VERTEX_LAYOUT_WITH_ALBEDO = replace(VERTEX_LAYOUT, instance_attributes=(
+    *VERTEX_LAYOUT.instance_attributes, (10, _VEC4, INSTANCE_DTYPE.fields["albedo"][1])))
 LIGHT_DTYPE = np.dtype([("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
                         ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)])
 FRAME_DTYPE = np.dtype([("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4),
