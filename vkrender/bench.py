@@ -89,20 +89,32 @@ def bench_variant(renderer: Renderer, scene: Scene, camera: Camera, variant: str
 
 def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera,
                         frames: int) -> dict:
-    """Host side of readback: copying the mapped RGBA8 frame out vs a numpy-to-numpy copy."""
+    """Host side of readback: copying the mapped RGBA8 frame out vs a numpy-to-numpy copy.
+
+    The two copies alternate, one of each a frame, so both see the same machine state (timed
+    one after the other, a sub-millisecond copy drifted by up to a third between them)."""
     prepared = renderer.prepare(scene, camera, readback="color")
     try:
         prepared.run()
         mapped = prepared.readback.view("color")
         dst = np.empty_like(mapped)
         src = mapped.copy()
-        t_map = time_frames(lambda: np.copyto(dst, mapped), frames, 2)
-        t_np = time_frames(lambda: np.copyto(dst, src), frames, 2)
+        t_map, t_np = [], []
+        for i in range(frames + 2):  # two warm-up rounds
+            t0 = time.perf_counter()
+            np.copyto(dst, mapped)
+            t1 = time.perf_counter()
+            np.copyto(dst, src)
+            t2 = time.perf_counter()
+            if i >= 2:
+                t_map.append((t1 - t0) * 1e3)
+                t_np.append((t2 - t1) * 1e3)
     finally:
         prepared.close()
-    return {"mapped_copy_ms": t_map["ms_median"], "numpy_copy_ms": t_np["ms_median"],
-            "ratio": round(t_map["ms_median"] / max(t_np["ms_median"], 1e-9), 3),
-            "bytes": int(dst.nbytes)}
+    ms_map, ms_np = statistics.median(t_map), statistics.median(t_np)
+    return {"mapped_copy_ms": round(ms_map, 3), "numpy_copy_ms": round(ms_np, 3),
+            "ratio": round(ms_map / max(ms_np, 1e-9), 3), "bytes": int(dst.nbytes),
+            "frames": frames}
 
 
 def bench_culling(width: int, height: int, frames: int, warmup: int, device: str | None
