@@ -6,7 +6,8 @@ lighting with 256 and 1024 ranged lights at ``--culling-size``; readback against
 numpy copy; BRDF evaluator throughput on 2^20 samples). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
-llvmpipe (OpenGL) and prints vkrender/peer ratios and how much the images differ.
+llvmpipe (OpenGL) and prints vkrender/peer ratios and how much the images differ; half of
+the peer's frames of a variant run just before ours and half just after.
 """
 from __future__ import annotations
 
@@ -194,9 +195,18 @@ def run(args: argparse.Namespace) -> list[dict]:
                 # Process-wide, so the peer (same process) runs with the same setting.
                 "host_heap_kept": r.device.host_heap_kept}
         for variant in args.variants:
-            technique = variant.split("+")[0]
+            technique, _, rb = variant.partition("+")
+            # Half the peer's frames run before ours and half after, so a drift of the
+            # machine's speed during the run (10-15 % within a minute) weighs on both alike.
+            peer_samples: list[dict] = []
+            if peer is not None:
+                peer_frame = peer.frame_timer(technique, readback=bool(rb))
+                peer_samples += _peer_frames(peer_frame, args.warmup, args.frames // 2)
             res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup,
                                       args.bake_lights)
+            if peer is not None:
+                peer_samples += _peer_frames(peer_frame, args.warmup,
+                                             args.frames - args.frames // 2)
             if technique not in frames_out:
                 frames_out[technique] = last or r.render(scene, camera, technique=technique,
                                                          bake_lights=args.bake_lights)
@@ -204,8 +214,7 @@ def run(args: argparse.Namespace) -> list[dict]:
             if peer is None:
                 emit(ours)
                 continue
-            # The peer runs right after us, so both see the same machine load.
-            theirs = bench_peer_variant(peer, variant, args, frames_out[technique].color)
+            theirs = peer_result(peer, variant, args, peer_samples, frames_out[technique].color)
             ours["vs_peer"] = {"median": round(ours["ms_median"] / theirs["ms_median"], 3),
                                "min": round(ours["ms_min"] / theirs["ms_min"], 3)}
             emit(ours)
@@ -229,12 +238,18 @@ def run(args: argparse.Namespace) -> list[dict]:
     return rows
 
 
-def bench_peer_variant(peer: object, variant: str, args: argparse.Namespace,
-                       ours: np.ndarray) -> dict:
-    """One variant rendered by the moderngl peer, and how far its image is from ours."""
+def _peer_frames(frame: Callable[[], dict], warmup: int, frames: int) -> list[dict]:
+    """``warmup`` untimed then ``frames`` timed frames of the peer; their samples."""
+    for _ in range(warmup):
+        frame()
+    return [frame() for _ in range(frames)]
+
+
+def peer_result(peer: object, variant: str, args: argparse.Namespace,
+                samples: list[dict], ours: np.ndarray) -> dict:
+    """The peer's timed frames of one variant, and how far its last image is from ours."""
     technique, _, rb = variant.partition("+")
-    res = peer.time_variant(technique, frames=args.frames, warmup=args.warmup,
-                            readback=bool(rb))
+    res = peer.summarise(technique, bool(rb), samples)
     image = peer.read()
     if args.save:
         save_png(image, Path(args.save) / f"spheres-1080p.{technique}.moderngl.png")

@@ -451,30 +451,19 @@ class ModernGLPeer:
             raise ValueError(f"unknown variant {name!r}; choose one of {', '.join(VARIANTS)}")
         return self._forward if name == "forward" else self._deferred
 
-    def time_variant(self, name: str, frames: int = 10, warmup: int = 2,
-                     readback: bool = False) -> dict[str, Any]:
-        """Time ``frames`` frames of variant ``name`` after ``warmup`` untimed ones.
+    def frame_timer(self, name: str, readback: bool = False) -> Callable[[], dict[str, Any]]:
+        """A function that renders one timed frame of variant ``name`` and returns its sample.
 
         A frame is timed on the host from its first GL call to ``ctx.finish()``, plus the read
-        into a preallocated top-row-first numpy array when ``readback``. Per pass it reports the
+        into a preallocated top-row-first numpy array when ``readback``. Per pass it records the
         host wall time (a finish closes each pass) and the GL timer query; llvmpipe takes those
         timestamps in its rasteriser threads, so they leave out vertex shading and binning,
-        which run on the calling thread. Returns medians, min and max in ms.
+        which run on the calling thread. `summarise` turns samples into the result.
         """
         render = self._renderer(name)
-        if frames < 1 or warmup < 0:
-            raise ValueError(f"frames must be >= 1 and warmup >= 0, got {frames}, {warmup}")
         passes = ("forward",) if name == "forward" else ("gbuffer", "lighting")
-        for _ in range(warmup):
-            render(True)
-            if readback:
-                self._read_into()
-            self.ctx.finish()
-        wall: list[float] = []
-        pass_wall: dict[str, list[float]] = {p: [] for p in passes}
-        pass_gl: dict[str, list[float]] = {p: [] for p in passes}
-        read_ms: list[float] = []
-        for _ in range(frames):
+
+        def frame() -> dict[str, Any]:
             self._marks.clear()
             start = time.perf_counter()
             render(True)
@@ -483,24 +472,43 @@ class ModernGLPeer:
                 self._read_into()
             self.ctx.finish()
             end = time.perf_counter()
-            wall.append((end - start) * 1e3)
-            read_ms.append((end - rendered) * 1e3)
-            previous = start
+            pass_wall, previous = {}, start
             for p, mark in self._marks:
-                pass_wall[p].append((mark - previous) * 1e3)
+                pass_wall[p] = (mark - previous) * 1e3
                 previous = mark
-            for p in passes:
-                pass_gl[p].append(self._queries[p].elapsed / 1e6)
+            return {"wall": (end - start) * 1e3, "read": (end - rendered) * 1e3,
+                    "pass_wall": pass_wall,
+                    "pass_gl": {p: self._queries[p].elapsed / 1e6 for p in passes}}
+        return frame
+
+    def time_variant(self, name: str, frames: int = 10, warmup: int = 2,
+                     readback: bool = False) -> dict[str, Any]:
+        """Time ``frames`` frames of variant ``name`` after ``warmup`` untimed ones (see
+        `frame_timer`). Returns medians, min and max in ms."""
+        frame = self.frame_timer(name, readback)
+        if frames < 1 or warmup < 0:
+            raise ValueError(f"frames must be >= 1 and warmup >= 0, got {frames}, {warmup}")
+        for _ in range(warmup):
+            frame()
+        return self.summarise(name, readback, [frame() for _ in range(frames)])
+
+    def summarise(self, name: str, readback: bool, samples: list[dict[str, Any]]
+                  ) -> dict[str, Any]:
+        """The result of timed frames of variant ``name``: medians, min and max in ms."""
+        wall = [s["wall"] for s in samples]
+        passes = samples[0]["pass_gl"]
         result: dict[str, Any] = {
-            "variant": name, "readback": readback, "frames": frames,
+            "variant": name, "readback": readback, "frames": len(samples),
             "width": self.width, "height": self.height,
             "ms_median": statistics.median(wall), "ms_min": min(wall), "ms_max": max(wall),
-            "pass_ms": {p: statistics.median(v) for p, v in pass_wall.items()},
-            "pass_gl_timer_ms": {p: statistics.median(v) for p, v in pass_gl.items()},
+            "pass_ms": {p: statistics.median(s["pass_wall"][p] for s in samples)
+                        for p in passes},
+            "pass_gl_timer_ms": {p: statistics.median(s["pass_gl"][p] for s in samples)
+                                 for p in passes},
             "renderer": self.ctx.info.get("GL_RENDERER", "?"),
         }
         if readback:
-            result["readback_ms"] = statistics.median(read_ms)
+            result["readback_ms"] = statistics.median(s["read"] for s in samples)
         return result
 
     def close(self) -> None:
