@@ -48,3 +48,15 @@ def test_materials_that_differ_in_albedo_only_are_shared() -> None:
 def test_materials_that_differ_in_more_are_not_shared(other: Material) -> None:
     a = Material(albedo=(0.9, 0.1, 0.1), f0=0.04, shininess=64)
     assert shared_material_constants([a, other]) == {}
+
+
+def test_light_ids_come_from_the_glsl() -> None:
+    """The host packs light kinds and the range feature bit as lib/lights.glsl defines them,
+    an unsigned literal (8u) included."""
+    from vkrender.glsl_constants import glsl_ids
+    from vkrender.passes import scene_buffers
+
+    assert glsl_ids("lib/lights.glsl", "LIGHT_") == {
+        "point": 0, "spot": 1, "directional": 2, "feature_range": 8}
+    assert (scene_buffers.LIGHT_POINT, scene_buffers.LIGHT_SPOT,
+            scene_buffers.LIGHT_DIRECTIONAL, scene_buffers.LIGHT_FEATURE_RANGE) == (0, 1, 2, 8)

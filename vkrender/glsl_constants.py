@@ -12,12 +12,13 @@ from functools import lru_cache
 from pathlib import Path
 
 GLSL_DIR = Path(os.environ.get("VKRENDER_GLSL_DIR", Path(__file__).resolve().parents[1] / "glsl"))
-_DEFINE = re.compile(r"^\s*#define\s+([A-Z][A-Z0-9_]*)\s+(-?\d+)\b", re.MULTILINE)
+_DEFINE = re.compile(r"^\s*#define\s+([A-Z][A-Z0-9_]*)\s+(-?\d+)[uU]?\b", re.MULTILINE)
 
 
 @lru_cache(maxsize=None)
 def glsl_ids(source: str, prefix: str) -> dict[str, int]:
-    """``{name: value}`` of every ``#define <prefix><NAME> <int>`` in ``glsl/<source>``.
+    """``{name: value}`` of every ``#define <prefix><NAME> <int>`` (or ``<int>u``) in
+    ``glsl/<source>``.
 
     Names are lower-cased with the prefix removed (``BRDF_GGX`` → ``"ggx"``).
     """

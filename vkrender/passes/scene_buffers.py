@@ -51,8 +51,10 @@ LIGHT_DTYPE = np.dtype([("position_type", "<f4", 4), ("radiance_range", "<f4", 4
                         ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)])
 FRAME_DTYPE = np.dtype([("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4),
                         ("counts", "<u4", 4)])
-LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = 0, 1, 2
-LIGHT_FEATURE_RANGE = 8  # glsl/lib/lights.glsl
+_LIGHT_IDS = glsl_ids("lib/lights.glsl", "LIGHT_")
+LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (_LIGHT_IDS[k] for k in ("point", "spot",
+                                                                    "directional"))
+LIGHT_FEATURE_RANGE = _LIGHT_IDS["feature_range"]
 
 
 def gl_matrix(m: np.ndarray) -> np.ndarray:
