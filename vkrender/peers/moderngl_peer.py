@@ -481,17 +481,6 @@ class ModernGLPeer:
                     "pass_gl": {p: self._queries[p].elapsed / 1e6 for p in passes}}
         return frame
 
-    def time_variant(self, name: str, frames: int = 10, warmup: int = 2,
-                     readback: bool = False) -> dict[str, Any]:
-        """Time ``frames`` frames of variant ``name`` after ``warmup`` untimed ones (see
-        `frame_timer`). Returns medians, min and max in ms."""
-        frame = self.frame_timer(name, readback)
-        if frames < 1 or warmup < 0:
-            raise ValueError(f"frames must be >= 1 and warmup >= 0, got {frames}, {warmup}")
-        for _ in range(warmup):
-            frame()
-        return self.summarise(name, readback, [frame() for _ in range(frames)])
-
     def summarise(self, name: str, readback: bool, samples: list[dict[str, Any]]
                   ) -> dict[str, Any]:
         """The result of timed frames of variant ``name``: medians, min and max in ms."""
