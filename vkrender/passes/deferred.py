@@ -117,7 +117,7 @@ class DeferredBinding:
         c["view"][0] = gl_matrix(camera.view())
         c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
         c["background"][0] = (*self.pass_.background, 1.0)
-        c["size"][0] = (self.pass_.width, self.pass_.height, 0, 0)
+        c["size"][0] = (w, h, 0, 0)
 
     def close(self) -> None:
         self.tiles_set.close()
