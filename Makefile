@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools vulkan-validationlayers \
-                libegl1 libegl-mesa0 libgl1-mesa-dri
+                libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri
 GLSLANG := glslangValidator
 GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 
@@ -21,7 +21,7 @@ system-deps: .make/system-deps
 	@mkdir -p .make && touch $@
 
 venv: $(VENV)/.installed
-$(VENV)/.installed: pyproject.toml | .make/system-deps
+$(VENV)/.installed: pyproject.toml setup.py | .make/system-deps
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV) || { \
 	  echo "error: '$(PYTHON) -m venv' failed; install the Debian package python3-venv" >&2; exit 1; }
 	$(PY) -m pip install --quiet --upgrade pip

@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .color import linear_to_srgb, srgb_to_linear
+from .package_data import package_version
 from .errors import FormatError, NoDeviceError, ShaderError, ValidationError, VkRenderError
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, PointLight, SpotLight
@@ -18,7 +19,7 @@ if TYPE_CHECKING:
     from .frame import Frame
     from .renderer import PreparedFrame, Renderer
 
-__version__ = "0.1.0"
+__version__ = package_version()
 __all__ = ["Camera", "DirectionalLight", "F0_PRESETS", "FormatError", "Frame", "Instance",
            "Material", "Mesh", "NoDeviceError", "PointLight", "PreparedFrame", "Renderer",
            "Scene", "ShaderError", "SpotLight", "ValidationError", "VkRenderError",

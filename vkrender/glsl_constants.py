@@ -6,12 +6,12 @@ from the SPIR-V. Pure text parsing: no Vulkan, so the scene layer may use it.
 """
 from __future__ import annotations
 
-import os
 import re
 from functools import lru_cache
-from pathlib import Path
 
-GLSL_DIR = Path(os.environ.get("VKRENDER_GLSL_DIR", Path(__file__).resolve().parents[1] / "glsl"))
+from .package_data import glsl_dir
+
+GLSL_DIR = glsl_dir()
 _DEFINE = re.compile(r"^\s*#define\s+([A-Z][A-Z0-9_]*)\s+(-?\d+)[uU]?\b", re.MULTILINE)
 
 

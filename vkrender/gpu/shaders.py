@@ -1,7 +1,8 @@
 """SPIR-V modules: loading (with a staleness check), GLSL compilation, and reflection.
 
-The SPIR-V of every shader is built from ``glsl/`` into ``spirv/<name>.spv`` by the Makefile
-(``make shaders``). Descriptor bindings and push-constant sizes are read from the SPIR-V
+In a source checkout the SPIR-V of every shader is built from ``glsl/`` into
+``spirv/<name>.spv`` by the Makefile (``make shaders``); an installed wheel carries it inside
+the package, or compiles it on first use (`vkrender.package_data`). Descriptor bindings and push-constant sizes are read from the SPIR-V
 itself (`reflect`), so binding numbers are written once, in GLSL.
 """
 from __future__ import annotations
@@ -13,13 +14,14 @@ import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import package_data
 from ..errors import ShaderError
 from ._vk import vk
 from .device import Device
 
-ROOT = Path(__file__).resolve().parents[2]
-GLSL_DIR = Path(os.environ.get("VKRENDER_GLSL_DIR", ROOT / "glsl"))
-SPIRV_DIR = Path(os.environ.get("VKRENDER_SPIRV_DIR", ROOT / "spirv"))
+ROOT = package_data.CHECKOUT
+GLSL_DIR = package_data.glsl_dir()
+SPIRV_DIR = package_data.spirv_dir()
 TARGET_ENV = "vulkan1.2"
 
 
@@ -64,8 +66,17 @@ def stale_sources(name: str) -> list[Path]:
 
 
 def load_spirv(name: str) -> bytes:
-    """The SPIR-V of ``glsl/<name>``; fails clearly if missing or older than its sources."""
+    """The SPIR-V of ``glsl/<name>``.
+
+    In a checkout it fails clearly if missing or older than its sources (run ``make
+    shaders``). An installed package reads what it ships, or compiles the stage once into
+    the per-user cache when the wheel was built without glslangValidator.
+    """
     spv = SPIRV_DIR / f"{name}.spv"
+    if package_data.installed():
+        if spv.is_file():
+            return spv.read_bytes()
+        return _cached_spirv(name)
     if not spv.is_file():
         raise ShaderError(f"{spv}: SPIR-V not built; run 'make shaders'")
     stale = stale_sources(name)
@@ -73,6 +84,22 @@ def load_spirv(name: str) -> bytes:
         raise ShaderError(f"{spv} is older than {', '.join(map(str, stale))}; "
                           "run 'make shaders'")
     return spv.read_bytes()
+
+
+def _cached_spirv(name: str) -> bytes:
+    """``name`` compiled once into the per-user cache (a wheel that shipped GLSL only)."""
+    cached = package_data.spirv_cache_dir(GLSL_DIR) / f"{name}.spv"
+    if cached.is_file():
+        return cached.read_bytes()
+    if shutil.which("glslangValidator") is None:
+        raise ShaderError(f"{SPIRV_DIR / (name + '.spv')}: this vkrender was installed without "
+                          "compiled shaders and glslangValidator is not on PATH to compile them; "
+                          "install the Debian package glslang-tools")
+    cached.parent.mkdir(parents=True, exist_ok=True)
+    tmp = cached.with_name(f"{cached.name}.{os.getpid()}.tmp")
+    code = compile_glsl(GLSL_DIR / name, tmp)
+    tmp.replace(cached)  # atomic: a concurrent first use never reads half a module
+    return code
 
 
 # -- reflection ----------------------------------------------------------------------------
