@@ -105,37 +105,186 @@ def _cached_spirv(name: str) -> bytes:
 # -- reflection ----------------------------------------------------------------------------
 _STAGES = {0: vk.VK_SHADER_STAGE_VERTEX_BIT, 3: vk.VK_SHADER_STAGE_GEOMETRY_BIT,
            4: vk.VK_SHADER_STAGE_FRAGMENT_BIT, 5: vk.VK_SHADER_STAGE_COMPUTE_BIT}
+# SPIR-V storage classes and decorations that reflection reads.
+_UNIFORM_CONSTANT, _UNIFORM, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 2, 9, 12
+_SPEC_ID, _BUFFER_BLOCK, _ROW_MAJOR, _ARRAY_STRIDE, _MATRIX_STRIDE = 1, 3, 4, 6, 7
+_BINDING, _SET, _OFFSET = 33, 34, 35
+
+
+@dataclass(frozen=True)
+class Scalar:
+    """A scalar member type: ``kind`` is "float", "int", "uint" or "bool"; ``width`` bytes."""
+
+    kind: str
+    width: int
+
+    @property
+    def size(self) -> int:
+        return self.width
+
+    def glsl(self) -> str:
+        return "double" if (self.kind, self.width) == ("float", 8) else self.kind
+
+
+@dataclass(frozen=True)
+class Vector:
+    """``count`` consecutive scalars (vec2..vec4, uvec4, ...)."""
+
+    component: Scalar
+    count: int
+
+    @property
+    def size(self) -> int:
+        return self.component.width * self.count
+
+    def glsl(self) -> str:
+        prefix = {"float": "", "int": "i", "uint": "u", "bool": "b"}[self.component.kind]
+        return f"{'d' if self.component.width == 8 else prefix}vec{self.count}"
+
+
+@dataclass(frozen=True)
+class Matrix:
+    """``columns`` column vectors ``stride`` bytes apart (MatrixStride); row-major blocks
+    store rows ``stride`` bytes apart instead."""
+
+    column: Vector
+    columns: int
+    stride: int
+    row_major: bool = False
+
+    @property
+    def size(self) -> int:
+        return (self.column.count if self.row_major else self.columns) * self.stride
+
+    def glsl(self) -> str:
+        c, r = self.columns, self.column.count
+        return f"mat{c}" if c == r else f"mat{c}x{r}"
+
+
+@dataclass(frozen=True)
+class Array:
+    """``length`` elements (None: a runtime-sized array) ``stride`` bytes apart (ArrayStride)."""
+
+    element: "Type"
+    length: int | None
+    stride: int
+
+    @property
+    def size(self) -> int:
+        return self.stride * (self.length or 0)
+
+    def glsl(self) -> str:
+        return f"{self.element.glsl()}[{'' if self.length is None else self.length}]"
+
+
+@dataclass(frozen=True)
+class Member:
+    """One member of a struct: its GLSL name (OpMemberName), byte offset and type."""
+
+    name: str
+    offset: int
+    type: "Type"
+
+
+@dataclass(frozen=True)
+class Struct:
+    """A struct or block type with explicit layout (std140/std430 as the GLSL declares)."""
+
+    name: str
+    members: tuple[Member, ...]
+
+    @property
+    def size(self) -> int:
+        """Bytes up to the end of the last member (a runtime array counts as empty)."""
+        return max((m.offset + m.type.size for m in self.members), default=0)
+
+    def glsl(self) -> str:
+        return self.name
+
+    def member(self, name: str) -> Member:
+        for m in self.members:
+            if m.name == name:
+                return m
+        raise KeyError(name)
+
+
+Type = Scalar | Vector | Matrix | Array | Struct
+
+
+@dataclass(frozen=True)
+class Block:
+    """A uniform, storage or push-constant block as declared in GLSL.
+
+    ``name`` is the name GLSL code reads it by: the instance name (``frame`` of
+    ``uniform FrameBlock {...} frame;``), else, for an anonymous block, its only member's
+    name (``lights``), else the block's type name. ``storage``: "uniform", "storage" or
+    "push_constant"; ``set``/``binding`` are None for push constants.
+    """
+
+    name: str
+    struct: Struct
+    storage: str
+    set: int | None = None
+    binding: int | None = None
+
+    @property
+    def size(self) -> int:
+        return self.struct.size
 
 
 @dataclass(frozen=True)
 class Binding:
-    """One descriptor binding a shader declares."""
+    """One descriptor binding a shader declares; ``name`` as GLSL code reads it (see
+    `Block`), ``aliases`` other names that identify it (block type name, the members of an
+    anonymous block)."""
 
     set: int
     binding: int
     type: int
     count: int
     name: str
+    aliases: tuple[str, ...] = ()
+    block: Block | None = None
 
 
 @dataclass
 class Reflection:
-    """What a SPIR-V module needs from its pipeline layout."""
+    """What a SPIR-V module needs from its pipeline layout, and its blocks' layouts."""
 
     stage: int
     bindings: list[Binding] = field(default_factory=list)
     push_constant_size: int = 0
     spec_ids: dict[str, int] = field(default_factory=dict)
+    blocks: list[Block] = field(default_factory=list)
+    push_constants: Block | None = None
+
+    def block(self, name: str) -> Block:
+        """The uniform/storage/push-constant block ``name`` (a binding name or alias, or the
+        block's type name); ShaderError listing the blocks otherwise."""
+        every = self.blocks + ([self.push_constants] if self.push_constants else [])
+        for b in every:
+            if name in (b.name, b.struct.name):
+                return b
+        known = ", ".join(f"{b.name} ({b.struct.name})" for b in every) or "none"
+        raise ShaderError(f"no block {name!r} in this shader; its blocks: {known}")
+
+
+def _string(args: tuple[int, ...]) -> str:
+    return struct.pack(f"<{len(args)}I", *args).split(b"\0")[0].decode()
 
 
 def reflect(code: bytes) -> Reflection:
-    """Read entry-point stage, descriptor bindings, push-constant size and spec ids."""
+    """Read entry-point stage, descriptor bindings, block layouts, push constants and spec
+    ids from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
+    if len(code) < 20 or len(code) % 4:
+        raise ShaderError("not a SPIR-V module (size is not a whole number of words)")
     words = struct.unpack(f"<{len(code) // 4}I", code)
     if words[0] != 0x07230203:
         raise ShaderError("not a SPIR-V module (bad magic number)")
     names: dict[int, str] = {}
+    member_names: dict[int, dict[int, str]] = {}
     decos: dict[int, dict[int, int]] = {}
-    member_offsets: dict[int, dict[int, int]] = {}
+    member_decos: dict[int, dict[int, dict[int, int]]] = {}
     types: dict[int, tuple] = {}
     constants: dict[int, int] = {}
     variables: list[tuple[int, int, int]] = []
@@ -143,17 +292,26 @@ def reflect(code: bytes) -> Reflection:
     i = 5
     while i < len(words):
         count, op = words[i] >> 16, words[i] & 0xFFFF
+        if count == 0:
+            raise ShaderError(f"corrupt SPIR-V: zero-length instruction at word {i}")
         args = words[i + 1:i + count]
         if op == 15 and stage is None:  # OpEntryPoint
             stage = _STAGES.get(args[0])
         elif op == 5:  # OpName
-            names[args[0]] = struct.pack(f"<{len(args) - 1}I", *args[1:]).split(b"\0")[0].decode()
+            names[args[0]] = _string(args[1:])
+        elif op == 6:  # OpMemberName
+            member_names.setdefault(args[0], {})[args[1]] = _string(args[2:])
         elif op == 71:  # OpDecorate
             decos.setdefault(args[0], {})[args[1]] = args[2] if len(args) > 2 else 1
-        elif op == 72 and args[2] == 35:  # OpMemberDecorate Offset
-            member_offsets.setdefault(args[0], {})[args[1]] = args[3]
-        elif op in (21, 22):  # OpTypeInt / OpTypeFloat
-            types[args[0]] = ("scalar", args[1] // 8)
+        elif op == 72:  # OpMemberDecorate
+            member_decos.setdefault(args[0], {}).setdefault(args[1], {})[args[2]] = (
+                args[3] if len(args) > 3 else 1)
+        elif op == 20:  # OpTypeBool
+            types[args[0]] = ("scalar", "bool", 4)
+        elif op == 21:  # OpTypeInt
+            types[args[0]] = ("scalar", "int" if args[2] else "uint", args[1] // 8)
+        elif op == 22:  # OpTypeFloat
+            types[args[0]] = ("scalar", "float", args[1] // 8)
         elif op == 23:  # OpTypeVector
             types[args[0]] = ("vector", args[1], args[2])
         elif op == 24:  # OpTypeMatrix
@@ -172,7 +330,7 @@ def reflect(code: bytes) -> Reflection:
             types[args[0]] = ("struct", tuple(args[1:]))
         elif op == 32:  # OpTypePointer
             types[args[0]] = ("pointer", args[1], args[2])
-        elif op == 43:  # OpConstant
+        elif op in (43, 50):  # OpConstant, OpSpecConstant (an array length's default)
             constants[args[1]] = args[2]
         elif op == 59:  # OpVariable
             variables.append((args[0], args[1], args[2]))
@@ -180,31 +338,52 @@ def reflect(code: bytes) -> Reflection:
     if stage is None:
         raise ShaderError("SPIR-V module has no supported entry point")
 
-    def size_of(tid: int) -> int:
+    def layout_type(tid: int, member: dict[int, int]) -> Type:
+        """The explicit-layout type ``tid``; ``member``: the decorations of the struct member
+        of this type (MatrixStride and RowMajor are member decorations)."""
         t = types[tid]
         if t[0] == "scalar":
-            return t[1]
+            return Scalar(t[1], t[2])
         if t[0] == "vector":
-            return size_of(t[1]) * t[2]
+            component = layout_type(t[1], member)
+            assert isinstance(component, Scalar)
+            return Vector(component, t[2])
         if t[0] == "matrix":
-            return decos.get(tid, {}).get(7, 16) * t[2]
-        if t[0] == "array":
-            return decos.get(tid, {}).get(6, size_of(t[1])) * constants[t[2]]
+            column = layout_type(t[1], member)
+            assert isinstance(column, Vector)
+            return Matrix(column, t[2], member.get(_MATRIX_STRIDE, 0), _ROW_MAJOR in member)
+        if t[0] in ("array", "runtime_array"):
+            length = constants[t[2]] if t[0] == "array" else None
+            return Array(layout_type(t[1], member), length, decos.get(tid, {}).get(_ARRAY_STRIDE, 0))
         if t[0] == "struct":
-            offs = member_offsets.get(tid, {})
-            return max(offs.get(m, 0) + size_of(mt) for m, mt in enumerate(t[1]))
-        raise ShaderError(f"cannot size SPIR-V type {t[0]}")
+            return struct_type(tid)
+        raise ShaderError(f"SPIR-V type {t[0]} has no memory layout")
+
+    structs: dict[int, Struct] = {}
+
+    def struct_type(tid: int) -> Struct:
+        if tid not in structs:
+            mdecos = member_decos.get(tid, {})
+            mnames = member_names.get(tid, {})
+            structs[tid] = Struct(names.get(tid, ""), tuple(
+                Member(mnames.get(k, f"member{k}"), mdecos.get(k, {}).get(_OFFSET, 0),
+                       layout_type(mt, mdecos.get(k, {})))
+                for k, mt in enumerate(types[tid][1])))
+        return structs[tid]
 
     out = Reflection(stage=stage)
     for id_, deco in decos.items():
-        if 1 in deco and id_ in names:  # SpecId
-            out.spec_ids[names[id_]] = deco[1]
+        if _SPEC_ID in deco and id_ in names:
+            out.spec_ids[names[id_]] = deco[_SPEC_ID]
     for ptr_type, var, storage in variables:
         pointee = types[ptr_type][2]
-        if storage == 9:  # PushConstant
-            out.push_constant_size = size_of(pointee)
+        if storage == _PUSH_CONSTANT:
+            layout = struct_type(pointee)
+            out.push_constants = Block(names.get(var) or layout.name, layout, "push_constant")
+            out.push_constant_size = layout.size
             continue
-        if storage not in (0, 2, 12) or 33 not in decos.get(var, {}):
+        if storage not in (_UNIFORM_CONSTANT, _UNIFORM, _STORAGE_BUFFER) \
+                or _BINDING not in decos.get(var, {}):
             continue
         count = 1
         t = types[pointee]
@@ -213,9 +392,10 @@ def reflect(code: bytes) -> Reflection:
             base = types[pointee][1]
         else:
             base = pointee
-        if storage == 12 or (storage == 2 and 3 in decos.get(base, {})):
+        if storage == _STORAGE_BUFFER or (storage == _UNIFORM
+                                          and _BUFFER_BLOCK in decos.get(base, {})):
             dtype = vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-        elif storage == 2:
+        elif storage == _UNIFORM:
             dtype = vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
         elif t[0] == "sampled_image":
             dtype = vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
@@ -232,8 +412,19 @@ def reflect(code: bytes) -> Reflection:
         else:
             continue
         d = decos[var]
-        out.bindings.append(Binding(set=d.get(34, 0), binding=d[33], type=dtype, count=count,
-                                    name=names.get(var, "") or names.get(base, "")))
+        name, aliases, block = names.get(var, ""), [], None
+        if t[0] == "struct":
+            layout = struct_type(base)
+            members = [m.name for m in layout.members]
+            if not name:  # an anonymous block: GLSL reads its members by their own names
+                name = members[0] if len(members) == 1 else layout.name
+                aliases += [m for m in members if m != name]
+            aliases += [layout.name] if layout.name != name else []
+            block = Block(name, layout, "storage" if dtype == vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                          else "uniform", d.get(_SET, 0), d[_BINDING])
+            out.blocks.append(block)
+        out.bindings.append(Binding(set=d.get(_SET, 0), binding=d[_BINDING], type=dtype,
+                                    count=count, name=name, aliases=tuple(aliases), block=block))
     return out
 
 
