@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Generic, Hashable, Protocol, Sequence, TypeVar
 
 from ..errors import ShaderError
+from . import layouts
 from ._vk import vk
 from .device import Device
 from .memory import Buffer
@@ -19,14 +20,21 @@ SpecValues = dict[str, "int | float | bool"]
 
 
 class PipelineLayout:
-    """Descriptor-set layouts and push-constant range of a set of shader stages."""
+    """Descriptor-set layouts and push-constant range of a set of shader stages.
+
+    Before any Vulkan object is made, every numpy dtype registered in `layouts` for a
+    struct these stages declare is checked against their SPIR-V.
+    """
 
     def __init__(self, device: Device, modules: Sequence[ShaderModule]) -> None:
         self.device = device
+        self.modules = list(modules)
         merged: dict[tuple[int, int], list] = {}
+        names: dict[str, set[tuple[int, int]]] = {}
         push_size, push_stages = 0, 0
         for m in modules:
             r = m.reflection
+            layouts.check_registered(m.name, r)
             for b in r.bindings:
                 key = (b.set, b.binding)
                 if key in merged and merged[key][:2] != [b.type, b.count]:
@@ -34,10 +42,14 @@ class PipelineLayout:
                                       "disagrees with another stage's declaration")
                 entry = merged.setdefault(key, [b.type, b.count, 0, b.name])
                 entry[2] |= r.stage
+                for n in (b.name, *b.aliases):
+                    if n:
+                        names.setdefault(n, set()).add(key)
             if r.push_constant_size:
                 push_size = max(push_size, r.push_constant_size)
                 push_stages |= r.stage
         self.bindings = merged
+        self._names = names
         self.push_constant_size, self.push_stages = push_size, push_stages
         n_sets = 1 + max((s for s, _ in merged), default=-1)
         self.set_layouts = []
@@ -53,6 +65,48 @@ class PipelineLayout:
         self.handle = vk.vkCreatePipelineLayout(device.device, vk.VkPipelineLayoutCreateInfo(
             setLayoutCount=len(self.set_layouts), pSetLayouts=self.set_layouts or None,
             pushConstantRangeCount=len(ranges), pPushConstantRanges=ranges or None), None)
+
+    def _stage_names(self) -> str:
+        return ", ".join(m.name for m in self.modules)
+
+    def binding_names(self, set_index: int = 0) -> dict[str, int]:
+        """``{name: binding}`` of set ``set_index``: each binding's GLSL name (``frame``,
+        ``lights``, ``g_albedo``) and aliases (block type names such as ``FrameBlock``)."""
+        return {n: b for n, keys in sorted(self._names.items()) if len(keys) == 1
+                for s, b in keys if s == set_index}
+
+    def binding(self, name_or_number: str | int, set_index: int = 0) -> int:
+        """The binding number of ``name_or_number`` in set ``set_index``: a number is
+        returned as is; a name is the GLSL variable or block instance name (see
+        `binding_names`). ShaderError listing the known names otherwise."""
+        if isinstance(name_or_number, int):
+            return name_or_number
+        keys = self._names.get(name_or_number, set())
+        if len(keys) > 1:
+            raise ShaderError(f"{self._stage_names()}: binding name {name_or_number!r} names "
+                              f"several bindings {sorted(keys)}; use the GLSL instance name or "
+                              "the binding number")
+        if keys:
+            (s, b), = keys
+            if s == set_index:
+                return b
+            raise ShaderError(f"{self._stage_names()}: {name_or_number!r} is in set {s}, not "
+                              f"set {set_index}: write it through a DescriptorSet of set {s}")
+        known = ", ".join(self.binding_names(set_index)) or "none"
+        raise ShaderError(f"{self._stage_names()}: no binding named {name_or_number!r} in set "
+                          f"{set_index}; known names: {known}")
+
+    def check_block(self, name: str, dtype: object, label: str | None = None) -> None:
+        """Check numpy ``dtype`` against layout ``name`` (a block name such as ``pc`` or
+        ``data``, a struct name, or ``Block.member``; see `vkrender.gpu.layouts`) in every
+        stage that declares it; ShaderError naming shader, struct and member on a
+        mismatch, or if no stage declares ``name``."""
+        declaring = [m for m in self.modules if layouts.declares(m.reflection, name)]
+        if not declaring:
+            raise ShaderError(f"{self._stage_names()}: no stage declares a block or struct "
+                              f"{name!r} to check {label or 'the dtype'} against")
+        for m in declaring:
+            layouts.check(m.name, m.reflection, name, dtype, label)
 
     def close(self) -> None:
         if self.handle is None:
@@ -88,20 +142,26 @@ class DescriptorSet:
         except KeyError:
             raise ShaderError(f"no shader declares set {self.set_index} binding {binding}") from None
 
-    def write_buffer(self, binding: int, buffer: Buffer, offset: int = 0,
+    def write_buffer(self, binding: str | int, buffer: Buffer, offset: int = 0,
                      size: int | None = None) -> None:
+        """Bind ``buffer`` (from ``offset``, ``size`` bytes or the rest) to ``binding``: the
+        GLSL block name (``"frame"``, ``"lights"``) or its number."""
+        number = self.layout.binding(binding, self.set_index)
         info = vk.VkDescriptorBufferInfo(buffer=buffer.buffer, offset=offset,
                                          range=buffer.size - offset if size is None else size)
         vk.vkUpdateDescriptorSets(self.device.device, 1, [vk.VkWriteDescriptorSet(
-            dstSet=self.handle, dstBinding=binding, descriptorCount=1,
-            descriptorType=self._type(binding), pBufferInfo=[info])], 0, None)
+            dstSet=self.handle, dstBinding=number, descriptorCount=1,
+            descriptorType=self._type(number), pBufferInfo=[info])], 0, None)
 
-    def write_image(self, binding: int, view: object, layout: int,
+    def write_image(self, binding: str | int, view: object, layout: int,
                     sampler: object | None = None, element: int = 0) -> None:
+        """Bind an image view (in ``layout``, with ``sampler`` for a combined image sampler)
+        to ``binding``: the GLSL variable name (``"g_albedo"``) or its number."""
+        number = self.layout.binding(binding, self.set_index)
         info = vk.VkDescriptorImageInfo(sampler=sampler, imageView=view, imageLayout=layout)
         vk.vkUpdateDescriptorSets(self.device.device, 1, [vk.VkWriteDescriptorSet(
-            dstSet=self.handle, dstBinding=binding, dstArrayElement=element, descriptorCount=1,
-            descriptorType=self._type(binding), pImageInfo=[info])], 0, None)
+            dstSet=self.handle, dstBinding=number, dstArrayElement=element, descriptorCount=1,
+            descriptorType=self._type(number), pImageInfo=[info])], 0, None)
 
     def close(self) -> None:
         if self.pool is not None:
