@@ -61,7 +61,6 @@ lazily created module-level `Device` is used (closed at exit); with one, a tempo
 from __future__ import annotations
 
 import atexit
-import struct
 from contextlib import contextmanager
 from typing import Iterator
 
@@ -81,6 +80,11 @@ _FIELDS = {k: v for k, v in glsl_ids(KERNEL, "FIELD_").items() if k != "count"}
 _TERM_IDS = glsl_ids(KERNEL, "TERM_")
 _LOCAL_SIZE = 64
 _MAX_GROUPS = 65535
+# The kernel's push constants (``Push pc``) and buffer elements (``data``, ``result``),
+# checked against its SPIR-V when a BrdfEvaluator builds the pipeline.
+PUSH_DTYPE = np.dtype([("base", "<u4"), ("count", "<u4"), ("model", "<i4"), ("term", "<i4"),
+                       ("broadcast", "<u4"), ("offset", "<u4", len(_FIELDS))])
+DATA_DTYPE = RESULT_DTYPE = np.dtype("<f4")
 
 # Parameter name → (kernel field, components). Models share fields as Material packs them:
 # ks and f0 are F0, base_color is the albedo.
@@ -129,6 +133,14 @@ class BrdfEvaluator:
     def __init__(self, device: Device) -> None:
         self.device = device
         self.pipeline = ComputePipeline(device, KERNEL)
+        try:
+            layout = self.pipeline.layout
+            layout.check_block("pc", PUSH_DTYPE, "PUSH_DTYPE (vkrender.brdf)")
+            layout.check_block("data", DATA_DTYPE, "DATA_DTYPE (vkrender.brdf)")
+            layout.check_block("result", RESULT_DTYPE, "RESULT_DTYPE (vkrender.brdf)")
+        except BaseException:
+            self.pipeline.close()
+            raise
         self.descriptors = DescriptorSet(self.pipeline.layout)
         self._inputs: Buffer | None = None
         self._outputs: Buffer | None = None
@@ -139,20 +151,22 @@ class BrdfEvaluator:
             if self._inputs is not None:
                 self._inputs.close()
             self._inputs = Buffer(self.device, in_bytes, usage)
-            self.descriptors.write_buffer(0, self._inputs)
+            self.descriptors.write_buffer("data", self._inputs)
         if self._outputs is None or self._outputs.size < out_bytes:
             if self._outputs is not None:
                 self._outputs.close()
             self._outputs = Buffer(self.device, out_bytes, usage)
-            self.descriptors.write_buffer(1, self._outputs)
+            self.descriptors.write_buffer("result", self._outputs)
         return self._inputs, self._outputs
 
     def run(self, count: int, fields: dict[str, np.ndarray], model: int = -1,
             term: int = -1) -> np.ndarray:
         """Evaluate ``count`` samples; ``fields`` maps field name → flat float32 values
         (one value or vector for all samples, or one per sample). Returns (count, 3)."""
-        offsets = [0] * len(_FIELDS)
-        broadcast = (1 << len(_FIELDS)) - 1  # fields not given: the zeros at offset 0
+        push = np.zeros((), PUSH_DTYPE)
+        push["count"], push["model"], push["term"] = count, model, term
+        offsets = push["offset"]  # fields not given: the zeros at offset 0
+        broadcast = (1 << len(_FIELDS)) - 1
         chunks = [np.zeros(4, np.float32)]
         size = 4
         for name, values in fields.items():
@@ -163,7 +177,8 @@ class BrdfEvaluator:
             offsets[index] = size
             chunks.append(values)
             size += values.size
-        data = np.concatenate(chunks).astype(np.float32, copy=False)
+        push["broadcast"] = broadcast
+        data = np.concatenate(chunks).astype(DATA_DTYPE, copy=False)
         inputs, outputs = self._buffers(data.nbytes, 12 * count)
         inputs.write(data)
         layout = self.pipeline.layout
@@ -173,16 +188,15 @@ class BrdfEvaluator:
                                        0, 1, [self.descriptors.handle], 0, None)
             per_dispatch = _LOCAL_SIZE * _MAX_GROUPS
             for base in range(0, count, per_dispatch):
-                push = struct.pack(f"<IIiiI{len(offsets)}I", base, count, model, term,
-                                   broadcast, *offsets)
-                vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0, len(push),
-                                      ffi.from_buffer(push))
+                push["base"] = base
+                vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0,
+                                      PUSH_DTYPE.itemsize, ffi.from_buffer(push.tobytes()))
                 groups = -(-min(per_dispatch, count - base) // _LOCAL_SIZE)
                 vk.vkCmdDispatch(cmd, groups, 1, 1)
             memory_barrier(cmd, vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                            vk.VK_ACCESS_SHADER_WRITE_BIT, vk.VK_PIPELINE_STAGE_HOST_BIT,
                            vk.VK_ACCESS_HOST_READ_BIT)
-        return outputs.view(np.float32, (count, 3)).copy()
+        return outputs.view(RESULT_DTYPE, (count, 3)).copy()
 
     def close(self) -> None:
         for b in (self._outputs, self._inputs):

@@ -3,7 +3,9 @@
 Meshes shared by several instances are uploaded once and drawn with one instanced draw:
 instances are sorted by mesh, and ``gl_InstanceIndex`` (firstInstance + i) indexes the
 instance buffer. The numpy dtypes below mirror the std140/std430 structs of
-``glsl/lib/scene.glsl``, ``glsl/lib/material.glsl`` and ``glsl/lib/lights.glsl``.
+``glsl/lib/scene.glsl``, ``glsl/lib/material.glsl`` and ``glsl/lib/lights.glsl``; every
+pipeline built from shaders that declare them checks them against the SPIR-V
+(`vkrender.gpu.layouts`).
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..glsl_constants import glsl_ids
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.memory import Buffer
@@ -25,11 +28,17 @@ from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
-# Material part (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
+# The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
+# declare one check it against their SPIR-V when built (names, offsets, types, strides).
+# Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
 # params x roughness, y metallic, z model id (BRDF_*), w anisotropy.
-INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16),
-                           ("albedo", "<f4", 4), ("f0_shininess", "<f4", 4),
-                           ("params", "<f4", 4)])
+MATERIAL_DTYPE = layouts.register("Material", np.dtype(
+    [("albedo", "<f4", 4), ("f0_shininess", "<f4", 4), ("params", "<f4", 4)]),
+    "MATERIAL_DTYPE (vkrender.passes.scene_buffers)")
+# Instance (glsl/lib/scene.glsl), one element of the instance buffer: matrices column-major.
+INSTANCE_DTYPE = layouts.register("Instance", np.dtype(
+    [("model", "<f4", 16), ("normal_matrix", "<f4", 16), ("material", MATERIAL_DTYPE)]),
+    "INSTANCE_DTYPE (vkrender.passes.scene_buffers)")
 _VEC4 = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 # The instance buffer is also vertex binding 1 (per instance): the vertex stage gets each
 # instance's matrices as attributes (locations 3-6 model, 7-9 normal matrix columns), which
@@ -45,12 +54,18 @@ VERTEX_LAYOUT = VertexLayout(
         + [(7 + c, _VEC4, INSTANCE_DTYPE.fields["normal_matrix"][1] + 16 * c)
            for c in range(3)]))
 # The G-buffer pass takes each instance's albedo as an attribute too (location 10).
+_ALBEDO_OFFSET = INSTANCE_DTYPE.fields["material"][1] + MATERIAL_DTYPE.fields["albedo"][1]
 VERTEX_LAYOUT_WITH_ALBEDO = replace(VERTEX_LAYOUT, instance_attributes=(
-    *VERTEX_LAYOUT.instance_attributes, (10, _VEC4, INSTANCE_DTYPE.fields["albedo"][1])))
-LIGHT_DTYPE = np.dtype([("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
-                        ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)])
-FRAME_DTYPE = np.dtype([("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4),
-                        ("counts", "<u4", 4)])
+    *VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)))
+# Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
+LIGHT_DTYPE = layouts.register("Light", np.dtype(
+    [("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
+     ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)]),
+    "LIGHT_DTYPE (vkrender.passes.scene_buffers)")
+# FrameBlock (glsl/lib/scene.glsl), the per-frame uniform buffer `frame`.
+FRAME_DTYPE = layouts.register("FrameBlock", np.dtype(
+    [("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4), ("counts", "<u4", 4)]),
+    "FRAME_DTYPE (vkrender.passes.scene_buffers)")
 _LIGHT_IDS = glsl_ids("lib/lights.glsl", "LIGHT_")
 LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (_LIGHT_IDS[k] for k in ("point", "spot",
                                                                     "directional"))
@@ -170,10 +185,10 @@ class SceneBuffers:
                 nm = np.eye(4)
                 nm[:3, :3] = normal_matrix(inst.transform)
                 rec["normal_matrix"] = gl_matrix(nm)
-                mat = inst.material
-                rec["albedo"] = (*mat.albedo, 1.0)
-                rec["f0_shininess"] = (*mat.f0, mat.shininess)
-                rec["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
+                mat, out = inst.material, rec["material"]
+                out["albedo"] = (*mat.albedo, 1.0)
+                out["f0_shininess"] = (*mat.f0, mat.shininess)
+                out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
                 records.append(rec)
             v_base += mesh.vertex_count
             i_base += mesh.indices.size
