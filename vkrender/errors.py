@@ -21,6 +21,11 @@ class FormatError(VkRenderError):
     """An image format is not supported for the requested use on this device."""
 
 
+class GraphError(VkRenderError):
+    """A frame's passes do not fit together: a read of what no earlier pass wrote, formats
+    that disagree, a use a resource does not allow. Raised before anything is recorded."""
+
+
 class ValidationError(VkRenderError):
     """The Khronos validation layer reported a message while strict validation was on."""
 

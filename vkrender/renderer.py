@@ -2,7 +2,9 @@
 
 A render is prepared once (scene upload, command buffer recorded) and may be submitted any
 number of times: `Renderer.prepare` returns a `PreparedFrame` for that, and
-`Renderer.render` is prepare + run + read back for one-off use.
+`Renderer.render` is prepare + run + read back for one-off use. A prepared frame is a list of
+frame-graph passes (the technique's, then the readback's) recorded with the barriers the
+graph derives (`vkrender.gpu.graph`).
 
 Two techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``) and
 ``"deferred"`` (G-buffer + compute lighting, per-pixel shading, light culling
@@ -17,16 +19,16 @@ from .gbuffer_views import decode_gbuffer
 from .gpu.commands import CommandBuffer
 from .gpu.device import Device
 from .gpu.formats import format_info
+from .gpu.graph import FrameGraph, Pass, PassTimer
 from .gpu.readback import Readback
 from .passes.deferred import DeferredPass, culling_mode
 from .passes.forward import ForwardPass, shading_mode
 from .passes.scene_buffers import SceneBuffers
-from .passes.timing import PassTimer
 from .scene.camera import Camera
 from .scene.scene import Scene
 
 TECHNIQUES = ("forward", "deferred")
-Pass = ForwardPass | DeferredPass
+Technique = ForwardPass | DeferredPass
 
 
 class PreparedFrame:
@@ -49,7 +51,7 @@ class PreparedFrame:
         if readback not in (True, False, "color"):
             raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
         full = readback is True  # linear radiance, depth and G-buffer too
-        self.pass_ = renderer._pass(technique, scene.background)
+        self.pass_ = renderer._pass(technique)
         self._closed = False
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
@@ -60,12 +62,12 @@ class PreparedFrame:
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
-            cmd = self.commands.begin()
-            self.timer.start(cmd)
-            self.pass_.record(cmd, self.binding, self.timer, readback)
+            passes: list[Pass] = self.binding.passes()
             if self.readback is not None:
-                self.readback.record(cmd)
-                self.timer.mark(cmd, "readback")
+                passes += self.readback.passes()
+            self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(),
+                                    timer=self.timer)
+            self.graph.record(self.commands.begin())
             self.commands.end()
         except BaseException:
             self.close()  # what was made so far, nothing leaks
@@ -164,16 +166,16 @@ class Renderer:
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
         self.device = Device(device, validation)
-        self._passes: dict[tuple, Pass] = {}
+        self._passes: dict[str, Technique] = {}
         self._prepared: dict[int, PreparedFrame] = {}  # open prepared frames, oldest first
 
-    def _pass(self, technique: str, background: tuple[float, float, float]) -> Pass:
-        key = (technique, tuple(background))
-        if key not in self._passes:
+    def _pass(self, technique: str) -> Technique:
+        """The technique's pass at this size and format, made on first use and kept (its
+        framebuffer does not depend on the scene: each frame clears to its background)."""
+        if technique not in self._passes:
             cls = ForwardPass if technique == "forward" else DeferredPass
-            self._passes[key] = cls(self.device, self.width, self.height, self.output,
-                                    background)
-        return self._passes[key]
+            self._passes[technique] = cls(self.device, self.width, self.height, self.output)
+        return self._passes[technique]
 
     def prepare(self, scene: Scene, camera: Camera, shading: str = "phong",
                 technique: str = "forward", culling: str = "tiled",

@@ -17,10 +17,11 @@ HOST_MEMORY = vk.VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | vk.VK_MEMORY_PROPERTY_HOS
 class Buffer:
     """A VkBuffer with its own host-visible, coherent memory, mapped for its whole life."""
 
-    def __init__(self, device: Device, size: int, usage: int) -> None:
+    def __init__(self, device: Device, size: int, usage: int, name: str = "buffer") -> None:
         if size <= 0:
-            raise ValueError(f"buffer size must be positive, got {size}")
+            raise ValueError(f"{name}: buffer size must be positive, got {size}")
         self.device = device
+        self.name = name
         self.size = int(size)
         dev = device.device
         self.buffer = vk.vkCreateBuffer(dev, vk.VkBufferCreateInfo(
@@ -34,10 +35,11 @@ class Buffer:
         self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
 
     @classmethod
-    def from_array(cls, device: Device, array: np.ndarray, usage: int) -> "Buffer":
+    def from_array(cls, device: Device, array: np.ndarray, usage: int,
+                   name: str = "buffer") -> "Buffer":
         """A buffer holding a copy of ``array``'s bytes."""
         data = np.ascontiguousarray(array)
-        buf = cls(device, max(data.nbytes, 4), usage)
+        buf = cls(device, max(data.nbytes, 4), usage, name)
         buf.write(data)
         return buf
 

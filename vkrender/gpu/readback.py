@@ -1,7 +1,8 @@
 """Reading images back: one GPU copy into a mapped buffer, then numpy views of it.
 
-The copy is recorded into the frame's command buffer, so a pre-recorded frame reads itself
-back with no extra submission; the host sees the bytes through zero-copy numpy views.
+The copy is a pass of the frame (`Readback.passes`: the copies, then the host read the
+frame graph makes them visible to), so a pre-recorded frame reads itself back with no extra
+submission; the host sees the bytes through zero-copy numpy views.
 """
 from __future__ import annotations
 
@@ -12,11 +13,17 @@ import numpy as np
 from ._vk import vk
 from .device import Device
 from .formats import format_info
+from .graph import Pass, Use, layout_of
 from .memory import Buffer, Image
+from .passes import HostReadPass
 
 
 class Readback:
-    """A host buffer laid out to hold a copy of each given image (mip 0, layer 0..n)."""
+    """A host buffer laid out to hold a copy of each given image (mip 0, layer 0..n), and
+    the pass that copies them into it."""
+
+    name = label = "readback"
+    queue = "compute"
 
     def __init__(self, device: Device, images: Sequence[Image]) -> None:
         self.device = device
@@ -28,10 +35,19 @@ class Readback:
             self.offsets[img.name] = offset
             size = img.width * img.height * img.layers * info.texel_bytes
             offset += (size + 255) // 256 * 256
-        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT)
+        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                             name="readback")
+
+    def passes(self) -> list[Pass]:
+        """The copies, then the host's read of the buffer."""
+        return [self, HostReadPass("readback_host", [self.buffer], label=self.label)]
+
+    def uses(self) -> list[Use]:
+        return [*(Use(img, "transfer_src") for img in self.images),
+                Use(self.buffer, "transfer_dst")]
 
     def record(self, cmd: object) -> None:
-        """Copy every image (already in TRANSFER_SRC_OPTIMAL layout) into the buffer."""
+        """Copy every image into the buffer."""
         for img in self.images:
             aspect = img.aspect & vk.VK_IMAGE_ASPECT_DEPTH_BIT or img.aspect
             region = vk.VkBufferImageCopy(
@@ -40,12 +56,8 @@ class Readback:
                     aspectMask=aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers),
                 imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
                 imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
-            vk.vkCmdCopyImageToBuffer(cmd, img.image, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+            vk.vkCmdCopyImageToBuffer(cmd, img.image, layout_of("transfer_src", img),
                                       self.buffer.buffer, 1, [region])
-        barrier = vk.VkMemoryBarrier(srcAccessMask=vk.VK_ACCESS_TRANSFER_WRITE_BIT,
-                                     dstAccessMask=vk.VK_ACCESS_HOST_READ_BIT)
-        vk.vkCmdPipelineBarrier(cmd, vk.VK_PIPELINE_STAGE_TRANSFER_BIT,
-                                vk.VK_PIPELINE_STAGE_HOST_BIT, 0, 1, [barrier], 0, None, 0, None)
 
     def view(self, name: str) -> np.ndarray:
         """Zero-copy numpy view (layers×)H×W×C of image ``name``; valid until the next frame."""

@@ -21,9 +21,11 @@ from .memory import Image, aspect_of
 class Attachment:
     """One render target of a pass.
 
-    ``then`` says what happens to it after the pass: ``"copy"`` (read back to the host),
-    ``"sample"`` (read by a later pass through a sampler), ``"storage"`` (read or written
-    by a compute pass), or ``"none"`` (discarded, e.g. a depth buffer nobody reads).
+    ``then`` says what happens to it after the pass, which decides its image usage and
+    the format features checked: ``"copy"`` (read back to the host), ``"sample"`` (read by
+    a later pass through a sampler), ``"storage"`` (read or written by a compute pass), or
+    ``"none"`` (discarded, e.g. a depth buffer nobody reads). ``clear`` is the default
+    clear value; a frame may pass its own.
     """
 
     name: str
@@ -44,14 +46,8 @@ class Attachment:
               "none": 0}[self.then]
         return u
 
-    def final_layout(self) -> int:
-        if self.then == "copy":
-            return vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL
-        if self.then == "sample":
-            return (vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL if self.is_depth
-                    else vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
-        if self.then == "storage":
-            return vk.VK_IMAGE_LAYOUT_GENERAL
+    def layout(self) -> int:
+        """The attachment layout, which the render pass keeps from start to end."""
         return (vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL if self.is_depth
                 else vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
 
@@ -79,16 +75,21 @@ def check_formats(device: Device, attachments: Sequence[Attachment]) -> None:
                     f"a {what} on {device.info.name}")
 
 
-def _clear_value(a: Attachment) -> object:
+def _clear_value(a: Attachment, value: object) -> object:
     if a.is_depth:
-        depth = a.clear if isinstance(a.clear, (int, float)) else a.clear[0]
+        depth = value if isinstance(value, (int, float)) else value[0]  # type: ignore[index]
         return vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=float(depth),
                                                                         stencil=0))
-    return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(a.clear)))
+    return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(value)))  # type: ignore
 
 
 class RenderPass:
-    """A single-subpass render pass: colour attachments in shader-location order + depth."""
+    """A single-subpass render pass: colour attachments in shader-location order + depth.
+
+    Attachments stay in their attachment layout throughout (initial = subpass = final
+    layout) and the pass declares no subpass dependencies: the frame graph records the
+    transitions and barriers around it (`vkrender.gpu.graph`).
+    """
 
     def __init__(self, device: Device, colors: Sequence[Attachment],
                  depth: Attachment | None = None) -> None:
@@ -107,43 +108,24 @@ class RenderPass:
                 stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
                 stencilStoreOp=store if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
                 else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
-                initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED, finalLayout=a.final_layout()))
-        color_refs = [vk.VkAttachmentReference(
-            attachment=i, layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
-            for i in range(len(colors))]
-        depth_ref = (vk.VkAttachmentReference(
-            attachment=len(colors), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
-            if depth else None)
+                initialLayout=a.layout(), finalLayout=a.layout()))
+        color_refs = [vk.VkAttachmentReference(attachment=i, layout=a.layout())
+                      for i, a in enumerate(colors)]
+        depth_ref = (vk.VkAttachmentReference(attachment=len(colors), layout=depth.layout())
+                     if depth else None)
         subpass = vk.VkSubpassDescription(
             pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
             colorAttachmentCount=len(color_refs), pColorAttachments=color_refs or None,
             pDepthStencilAttachment=depth_ref)
-        att_stages = (vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT
-                      | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
-                      | vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT)
-        att_access = (vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT
-                      | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT)
-        after_stages = (vk.VK_PIPELINE_STAGE_TRANSFER_BIT | vk.VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT
-                        | vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT)
-        after_access = (vk.VK_ACCESS_TRANSFER_READ_BIT | vk.VK_ACCESS_SHADER_READ_BIT
-                        | vk.VK_ACCESS_SHADER_WRITE_BIT)
-        deps = [
-            # Earlier uses of the images (reads by copies or shaders) finish before we write.
-            vk.VkSubpassDependency(
-                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0,
-                srcStageMask=after_stages | att_stages, dstStageMask=att_stages,
-                srcAccessMask=after_access | att_access,
-                dstAccessMask=att_access | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT),
-            # Our writes are visible to the copies / shaders that follow the pass.
-            vk.VkSubpassDependency(
-                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL,
-                srcStageMask=att_stages, dstStageMask=after_stages,
-                srcAccessMask=att_access, dstAccessMask=after_access),
-        ]
         self.handle = vk.vkCreateRenderPass(device.device, vk.VkRenderPassCreateInfo(
             attachmentCount=len(descs), pAttachments=descs, subpassCount=1,
-            pSubpasses=[subpass], dependencyCount=len(deps), pDependencies=deps), None)
-        self.clear_values = [_clear_value(a) for a in all_attachments]
+            pSubpasses=[subpass]), None)
+
+    def clear_values(self, values: dict[str, object] | None = None) -> list[object]:
+        """VkClearValues in attachment order: ``values[name]`` where given, else the
+        attachment's default. A frame passes its own (the scene's background)."""
+        values = values or {}
+        return [_clear_value(a, values.get(a.name, a.clear)) for a in self.attachments]
 
     def close(self) -> None:
         if self.handle is not None:
@@ -172,14 +154,15 @@ class Framebuffer:
                 img.close()
             raise
 
-    def begin(self, cmd: object) -> None:
-        """vkCmdBeginRenderPass over the whole framebuffer, with viewport and scissor set."""
+    def begin(self, cmd: object, clear_values: Sequence[object]) -> None:
+        """vkCmdBeginRenderPass over the whole framebuffer, with viewport and scissor set;
+        ``clear_values`` from `RenderPass.clear_values`."""
         area = vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0),
                            extent=vk.VkExtent2D(width=self.width, height=self.height))
         rp = self.render_pass
         vk.vkCmdBeginRenderPass(cmd, vk.VkRenderPassBeginInfo(
             renderPass=rp.handle, framebuffer=self.handle, renderArea=area,
-            clearValueCount=len(rp.clear_values), pClearValues=rp.clear_values),
+            clearValueCount=len(clear_values), pClearValues=list(clear_values)),
             vk.VK_SUBPASS_CONTENTS_INLINE)
         vk.vkCmdSetViewport(cmd, 0, 1, [vk.VkViewport(
             x=0.0, y=0.0, width=float(self.width), height=float(self.height),

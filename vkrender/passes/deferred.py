@@ -22,21 +22,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..color import linear_to_srgb
 from ..errors import FormatError, choose
 from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
-from ..gpu.commands import image_barrier, memory_barrier
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
+from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Buffer, Image
+from ..gpu.passes import ClearPass, ComputePass, FillPass
 from ..gpu.pipelines import (ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState,
                              PipelineCache)
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from ..scene.camera import Camera
+from .display import background_clears, encodes_srgb
 from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers, gl_matrix
-from .timing import PassTimer
+from .scene_pass import ScenePass, scene_inputs
 
 _TILE = glsl_ids("lib/deferred.glsl", "TILE_")
 TILE_W, TILE_H = _TILE["width"], _TILE["height"]  # lighting tiles are TILE_W × TILE_H pixels
@@ -51,11 +52,6 @@ DEPTH = Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample")
 DEFERRED_DTYPE = np.dtype([("pixel_to_world", "<f4", 16), ("view", "<f4", 16),
                            ("proj", "<f4", 4), ("background", "<f4", 4), ("size", "<u4", 4)])
 MAX_INSTANCES = 65535  # R16_UINT instance ids
-_SHADER_READ = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
-_DEPTH_READ = vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
-_COMPUTE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
-_TRANSFER = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
-_INDIRECT = vk.VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT
 
 
 def culling_mode(name: str) -> int:
@@ -63,7 +59,8 @@ def culling_mode(name: str) -> int:
 
 
 class DeferredBinding:
-    """The descriptor sets and per-view constants of one scene in the deferred pass."""
+    """One scene in the deferred pass: descriptor sets, per-view constants, and the
+    frame-graph passes (G-buffer, tile list, background, lighting)."""
 
     def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, culling: str,
                  extras: bool) -> None:
@@ -74,35 +71,92 @@ class DeferredBinding:
         self.buffers = buffers
         self.culling = culling
         self.extras = extras
-        self.constants = Buffer(pass_.device, DEFERRED_DTYPE.itemsize,
-                                vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-        self._view = self.constants.view(DEFERRED_DTYPE, (1,))
-        self.gbuffer_set = DescriptorSet(pass_.gbuffer_pipeline.layout)
-        self.gbuffer_set.write_buffer(0, buffers.frame)
-        self.gbuffer_set.write_buffer(1, buffers.instances)
-        self.gbuffer_set.write_buffer(2, buffers.lights)
         self._pipelines = pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
         self._key = PipelineCache.key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
+        self._parts: list = []
+        try:
+            self._bind()
+        except BaseException:
+            self.close()
+            raise
+
+    def _bind(self) -> None:
+        pass_, buffers = self.pass_, self.buffers
+        self.constants = Buffer(pass_.device, DEFERRED_DTYPE.itemsize,
+                                vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="deferred")
+        self._parts.append(self.constants)
+        self._view = self.constants.view(DEFERRED_DTYPE, (1,))
+        self.gbuffer_set = self._set(pass_.gbuffer_pipeline)
+        for binding, buf in ((0, buffers.frame), (1, buffers.instances), (2, buffers.lights)):
+            self.gbuffer_set.write_buffer(binding, buf)
         self.lighting = self._pipelines.acquire(self._key)
-        light = self.lighting
-        self.light_set = DescriptorSet(light.layout)
-        self.light_set.write_buffer(0, buffers.frame)
-        self.light_set.write_buffer(1, buffers.instances)
-        self.light_set.write_buffer(2, buffers.lights)
-        self.light_set.write_buffer(3, self.constants)
-        self.light_set.write_buffer(11, pass_.tile_list)
-        self.tiles_set = DescriptorSet(pass_.tiles_pipeline.layout)
+        self._parts.append(self._key)
+        self.light_set = self._set(self.lighting)
+        for binding, buf in ((0, buffers.frame), (1, buffers.instances), (2, buffers.lights),
+                             (3, self.constants), (11, pass_.tile_list)):
+            self.light_set.write_buffer(binding, buf)
+        self.tiles_set = self._set(pass_.tiles_pipeline)
         self.tiles_set.write_buffer(3, self.constants)
         self.tiles_set.write_buffer(11, pass_.tile_list)
         images = pass_.framebuffer.images
         smp = pass_.sampler.handle
-        for binding, name in ((4, "albedo"), (5, "normal"), (6, "instance")):
-            self.light_set.write_image(binding, images[name].view, _SHADER_READ, smp)
-        self.light_set.write_image(7, images["depth"].view, _DEPTH_READ, smp)
-        self.tiles_set.write_image(7, images["depth"].view, _DEPTH_READ, smp)
+        for binding, name in ((4, "albedo"), (5, "normal"), (6, "instance"), (7, "depth")):
+            self.light_set.write_image(binding, images[name].view,
+                                       layout_of("sampled", images[name]), smp)
+        self.tiles_set.write_image(7, images["depth"].view,
+                                   layout_of("sampled", images["depth"]), smp)
         for binding, img in ((8, pass_.color), (9, pass_.linear), (10, pass_.light_count)):
-            self.light_set.write_image(binding, img.view, vk.VK_IMAGE_LAYOUT_GENERAL)
+            self.light_set.write_image(binding, img.view, layout_of("storage_write", img))
+        self._graph_passes = self._make_passes()
+
+    def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
+        ds = DescriptorSet(pipeline.layout)
+        self._parts.append(ds)
+        return ds
+
+    def _make_passes(self) -> list[Pass]:
+        pass_, b = self.pass_, self.buffers
+        images = pass_.framebuffer.images
+        gbuffer = [images[a.name] for a in GBUFFER]
+        depth = images[DEPTH.name]
+        scene = [Use(b.frame, "uniform"), Use(b.lights, "uniform"),
+                 Use(b.instances, "storage_read")]
+        written = pass_.storage_outputs() if self.extras else pass_.storage_outputs()[:1]
+        clears = background_clears(b.scene.background, pass_.output)
+        clear_values = {
+            "color": vk.VkClearColorValue(float32=list(clears["color"])),
+            "linear": vk.VkClearColorValue(float32=list(clears["linear"])),
+            "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0])}
+        return [
+            ScenePass("gbuffer", pass_.framebuffer, pass_.gbuffer_pipeline, self.gbuffer_set,
+                      b),
+            # List the tiles that show a surface: the count is zeroed, then appended to.
+            FillPass("tile_reset", pass_.tile_list, 0, 4, 0, label="tiles"),
+            ComputePass("tile_list", pass_.tiles_pipeline, self.tiles_set,
+                        [Use(depth, "sampled", format=DEPTH.format),
+                         Use(self.constants, "uniform"), Use(pass_.tile_list, "storage")],
+                        groups=(-(-pass_.tile_count // TILE_GROUP), 1, 1), label="tiles"),
+            # Background everywhere first; the lighting pass overwrites the listed tiles.
+            ClearPass("background", [(img, clear_values[img.name]) for img in written],
+                      label="tiles"),
+            ComputePass("lighting", self.lighting, self.light_set,
+                        [*(Use(img, "sampled", format=a.format)
+                           for img, a in zip(gbuffer, GBUFFER)),
+                         Use(depth, "sampled", format=DEPTH.format), *scene,
+                         Use(self.constants, "uniform"),
+                         Use(pass_.tile_list, "storage_read"),
+                         *(Use(img, "storage_write") for img in written)],
+                        indirect=pass_.tile_list),
+        ]
+
+    def passes(self) -> list[Pass]:
+        """The frame-graph passes of this technique, in order."""
+        return list(self._graph_passes)
+
+    def inputs(self) -> list[Buffer]:
+        """What the host writes for these passes: the scene and the per-view constants."""
+        return [*scene_inputs(self.buffers), self.constants]
 
     def set_camera(self, camera: Camera, aspect: float) -> None:
         proj = camera.projection(aspect)
@@ -116,16 +170,18 @@ class DeferredBinding:
         c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(proj @ camera.view()) @ pixel_to_ndc)
         c["view"][0] = gl_matrix(camera.view())
         c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
-        c["background"][0] = (*self.pass_.background, 1.0)
+        c["background"][0] = (*self.buffers.scene.background, 1.0)
         c["size"][0] = (w, h, 0, 0)
 
     def close(self) -> None:
-        self.tiles_set.close()
-        self.light_set.close()
-        self.gbuffer_set.close()
-        del self._view
-        self.constants.close()
-        self._pipelines.release(self._key)
+        """Free what was made, newest first (also after a failed construction)."""
+        self._view = None
+        for part in reversed(self._parts):
+            if isinstance(part, tuple):
+                self._pipelines.release(part)
+            else:
+                part.close()
+        self._parts.clear()
 
 
 class DeferredPass:
@@ -133,8 +189,7 @@ class DeferredPass:
 
     technique = "deferred"
 
-    def __init__(self, device: Device, width: int, height: int, output: FormatInfo,
-                 background: tuple[float, float, float]) -> None:
+    def __init__(self, device: Device, width: int, height: int, output: FormatInfo) -> None:
         storage = vk.VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT
         if not device.format_features(output.vk_format) & storage:
             raise FormatError(f"attachment 'color': format {format_name(output.vk_format)} "
@@ -147,8 +202,7 @@ class DeferredPass:
         self.device = device
         self.width, self.height = width, height
         self.output = output
-        self.background = tuple(float(c) for c in background)
-        self.encode_srgb = not output.srgb and output.dtype.kind == "u"
+        self.encode_srgb = encodes_srgb(output)
         self.render_pass = RenderPass(device, colors=GBUFFER, depth=DEPTH)
         self.framebuffer = Framebuffer(self.render_pass, width, height)
         usage = (vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
@@ -159,17 +213,11 @@ class DeferredPass:
         self.light_count = Image(device, width, height, vk.VK_FORMAT_R16_UINT, usage,
                                  name="light_count")
         self.sampler = Sampler(device, "nearest")
-        shown = np.clip(self.background, 0.0, 1.0)
-        self.clear_values = {  # what the lighting pass writes for background (write_pixel)
-            "color": vk.VkClearColorValue(float32=[
-                *(linear_to_srgb(shown) if self.encode_srgb else shown), 1.0]),
-            "linear": vk.VkClearColorValue(float32=[*self.background, 1.0]),
-            "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0])}
         self.tile_count = (-(-width // TILE_W)) * (-(-height // TILE_H))
         self.tile_list = Buffer(device, 16 + 4 * self.tile_count,
                                 vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
                                 | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
-                                | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT)
+                                | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="tile_list")
         self._tile_header = self.tile_list.view(np.uint32, (4,))
         self._tile_header[:] = (0, 1, 1, 0)  # x: zeroed and counted each frame; y = z = 1
         self.tiles_pipeline = ComputePipeline(device, "deferred_tiles.comp")
@@ -200,66 +248,6 @@ class DeferredPass:
     def storage_outputs(self) -> tuple[Image, Image, Image]:
         """What the lighting pass writes: display colour, linear radiance, lights per pixel."""
         return self.color, self.linear, self.light_count
-
-    def record(self, cmd: object, binding: DeferredBinding, timer: PassTimer,
-               readback: bool) -> None:
-        """G-buffer pass, lighting dispatch, and (if ``readback``) layouts for the copies."""
-        binding.buffers.record_pass(cmd, self.framebuffer, self.gbuffer_pipeline,
-                                    binding.gbuffer_set)
-        timer.mark(cmd, "gbuffer")
-
-        # List the tiles that show a surface (the previous frame's lighting read the list).
-        tiles = self.tile_list.buffer
-        memory_barrier(cmd, _INDIRECT | _COMPUTE, 0, _TRANSFER, vk.VK_ACCESS_TRANSFER_WRITE_BIT)
-        vk.vkCmdFillBuffer(cmd, tiles, 0, 4, 0)
-        memory_barrier(cmd, _TRANSFER, vk.VK_ACCESS_TRANSFER_WRITE_BIT, _COMPUTE,
-                       vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT)
-        classify = self.tiles_pipeline
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, classify.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE,
-                                   classify.layout.handle, 0, 1, [binding.tiles_set.handle], 0,
-                                   None)
-        vk.vkCmdDispatch(cmd, -(-self.tile_count // TILE_GROUP), 1, 1)
-
-        # Background everywhere first; the lighting pass overwrites the listed tiles.
-        written = self.storage_outputs() if binding.extras else self.storage_outputs()[:1]
-        for img in self.storage_outputs():
-            image_barrier(cmd, img.image, img.subresource_range(),
-                          vk.VK_IMAGE_LAYOUT_UNDEFINED, vk.VK_IMAGE_LAYOUT_GENERAL,
-                          _TRANSFER | _COMPUTE, vk.VK_ACCESS_TRANSFER_READ_BIT,
-                          _TRANSFER | _COMPUTE,
-                          vk.VK_ACCESS_TRANSFER_WRITE_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT)
-        for img in written:
-            vk.vkCmdClearColorImage(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL,
-                                    self.clear_values[img.name], 1, [img.subresource_range()])
-        for img in written:
-            image_barrier(cmd, img.image, img.subresource_range(),
-                          vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_GENERAL,
-                          _TRANSFER, vk.VK_ACCESS_TRANSFER_WRITE_BIT,
-                          _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT)
-        memory_barrier(cmd, _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT, _INDIRECT | _COMPUTE,
-                       vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT | vk.VK_ACCESS_SHADER_READ_BIT)
-        timer.mark(cmd, "tiles")
-
-        light = binding.lighting
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, light.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, light.layout.handle,
-                                   0, 1, [binding.light_set.handle], 0, None)
-        vk.vkCmdDispatchIndirect(cmd, tiles, 0)
-        timer.mark(cmd, "lighting")
-        if not readback:
-            return
-        for img in self.storage_outputs():
-            image_barrier(cmd, img.image, img.subresource_range(),
-                          vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                          _COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT,
-                          _TRANSFER, vk.VK_ACCESS_TRANSFER_READ_BIT)
-        for a in GBUFFER + (DEPTH,):
-            img = self.framebuffer.images[a.name]
-            image_barrier(cmd, img.image, img.subresource_range(),
-                          a.final_layout(), vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                          _COMPUTE, vk.VK_ACCESS_SHADER_READ_BIT,
-                          _TRANSFER, vk.VK_ACCESS_TRANSFER_READ_BIT)
 
     def close(self) -> None:
         self.lighting.close()

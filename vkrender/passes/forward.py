@@ -2,7 +2,8 @@
 per triangle), writing the display colour, the linear radiance and depth (SPEC §4, §6).
 
 Attachments, in fragment-output order: ``color`` (location 0, the chosen output format),
-``linear`` (location 1, RGBA32F radiance before clamping), then ``depth`` (D32F).
+``linear`` (location 1, RGBA32F radiance before clamping), then ``depth`` (D32F). The pass
+is independent of the scene's background: each bound scene clears to its own.
 """
 from __future__ import annotations
 
@@ -10,13 +11,14 @@ from ..errors import choose
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
-from ..gpu.memory import Image
+from ..gpu.graph import Pass
+from ..gpu.memory import Buffer, Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
-from ..color import linear_to_srgb
 from ..scene.camera import Camera
+from .display import background_clears, encodes_srgb
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
-from .timing import PassTimer
+from .scene_pass import ScenePass, scene_inputs
 
 SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
@@ -32,19 +34,19 @@ class ForwardPass:
 
     technique = "forward"
 
-    def __init__(self, device: Device, width: int, height: int, output: FormatInfo,
-                 background: tuple[float, float, float]) -> None:
+    def __init__(self, device: Device, width: int, height: int, output: FormatInfo) -> None:
         self.device = device
         self.output = output
-        self.encode_srgb = not output.srgb and output.dtype.kind == "u"
-        bg = tuple(float(c) for c in background)
-        shown = tuple(float(c) for c in linear_to_srgb([min(max(c, 0.0), 1.0) for c in bg])) \
-            if self.encode_srgb else bg
+        self.encode_srgb = encodes_srgb(output)
         self.render_pass = RenderPass(device, colors=[
-            Attachment("color", output.vk_format, clear=(*shown, 1.0), then="copy"),
-            Attachment("linear", LINEAR_FORMAT, clear=(*bg, 1.0), then="copy"),
+            Attachment("color", output.vk_format, then="copy"),
+            Attachment("linear", LINEAR_FORMAT, then="copy"),
         ], depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"))
-        self.framebuffer = Framebuffer(self.render_pass, width, height)
+        try:
+            self.framebuffer = Framebuffer(self.render_pass, width, height)
+        except BaseException:
+            self.render_pass.close()
+            raise
         self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
 
     def _build(self, key: tuple) -> GraphicsPipeline:
@@ -64,13 +66,6 @@ class ForwardPass:
         imgs = self.framebuffer.images
         return [imgs["color"], imgs["linear"], imgs["depth"]]
 
-    def record(self, cmd: object, binding: "ForwardBinding", timer: PassTimer,
-               readback: bool) -> None:
-        """The render pass; its final layouts already suit the readback copies."""
-        binding.buffers.record_pass(cmd, self.framebuffer, binding.pipeline,
-                                    binding.descriptors)
-        timer.mark(cmd, "forward")
-
     def close(self) -> None:
         self.pipelines.close()
         self.framebuffer.close()
@@ -78,7 +73,8 @@ class ForwardPass:
 
 
 class ForwardBinding:
-    """The descriptor set of one scene in the forward pass, for one shading mode."""
+    """One scene in the forward pass, for one shading mode: its descriptor set and the
+    frame-graph pass that draws it."""
 
     def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, shading: str) -> None:
         self.buffers = buffers
@@ -86,10 +82,25 @@ class ForwardBinding:
         self._pipelines = pass_.pipelines
         self._key = PipelineCache.key(shading, buffers.features)
         self.pipeline = self._pipelines.acquire(self._key)
-        self.descriptors = DescriptorSet(self.pipeline.layout)
-        self.descriptors.write_buffer(0, buffers.frame)
-        self.descriptors.write_buffer(1, buffers.instances)
-        self.descriptors.write_buffer(2, buffers.lights)
+        try:
+            self.descriptors = DescriptorSet(self.pipeline.layout)
+            self.descriptors.write_buffer(0, buffers.frame)
+            self.descriptors.write_buffer(1, buffers.instances)
+            self.descriptors.write_buffer(2, buffers.lights)
+        except BaseException:
+            self._pipelines.release(self._key)
+            raise
+        self.draw = ScenePass("forward", pass_.framebuffer, self.pipeline, self.descriptors,
+                              buffers, background_clears(buffers.scene.background,
+                                                         pass_.output))
+
+    def passes(self) -> list[Pass]:
+        """The frame-graph passes of this technique, in order."""
+        return [self.draw]
+
+    def inputs(self) -> list[Buffer]:
+        """What the host writes for these passes: the scene's buffers."""
+        return scene_inputs(self.buffers)
 
     def set_camera(self, camera: Camera, aspect: float) -> None:
         """Nothing beyond the scene's frame constants depends on the camera here."""

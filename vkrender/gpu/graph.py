@@ -1,0 +1,391 @@
+"""The frame graph: a frame is an ordered list of passes, and synchronisation is derived.
+
+Each pass states what it touches (`Use`: a resource and how, e.g. ``"color"``,
+``"sampled"``, ``"storage_write"``, ``"transfer_src"``, ``"indirect"``) and records only its
+own work. `FrameGraph` checks the declarations before anything is recorded (a read of what
+no earlier pass wrote, formats that disagree), then records the passes with every pipeline
+barrier and image layout transition in between, derived from the uses: images know their
+layout and each resource its last write and the reads since. This is the one module that
+writes barriers or layout transitions.
+
+Render passes need no subpass dependencies: their attachments stay in the attachment layout
+from ``initialLayout`` to ``finalLayout``, and the barriers the graph records before
+``vkCmdBeginRenderPass`` and before the next user synchronise with the attachment writes.
+
+A recorded frame is submitted again and again, so the state at its start is the state at its
+end: each resource's first use waits for (and transitions from) its last use in the frame.
+A first use that overwrites the whole resource (``discard``: a cleared attachment, a full
+write) starts from ``UNDEFINED`` instead; a resource first read, then written later in the
+frame (history, such as last frame's depth) is put into its end-of-frame layout once, when
+the graph is made.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, Sequence, Union
+
+from ..errors import GraphError
+from ._vk import vk
+from .commands import TimestampQueries, one_shot
+from .device import Device
+from .formats import format_name
+from .memory import Buffer, Image
+
+Resource = Union[Image, Buffer]
+
+_SHADER = {"graphics": (vk.VK_PIPELINE_STAGE_VERTEX_SHADER_BIT
+                        | vk.VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT
+                        | vk.VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT),
+           "compute": vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT}
+_FRAGMENT_TESTS = (vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
+                   | vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT)
+_READ_ACCESS = (vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT | vk.VK_ACCESS_UNIFORM_READ_BIT
+                | vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_COLOR_ATTACHMENT_READ_BIT
+                | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
+                | vk.VK_ACCESS_TRANSFER_READ_BIT | vk.VK_ACCESS_HOST_READ_BIT
+                | vk.VK_ACCESS_INPUT_ATTACHMENT_READ_BIT)
+
+
+@dataclass(frozen=True)
+class Usage:
+    """What one way of using a resource means to Vulkan."""
+
+    stages: int                 # pipeline stages that touch it (0: the pass's shader stages)
+    access: int                 # access types
+    layout: int | None          # image layout it needs (None: buffers only)
+    writes: bool
+    images: bool = True         # allowed on images
+    buffers: bool = False       # allowed on buffers
+
+
+_G = vk.VK_IMAGE_LAYOUT_GENERAL
+USAGES: dict[str, Usage] = {
+    "color": Usage(vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                   vk.VK_ACCESS_COLOR_ATTACHMENT_READ_BIT
+                   | vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                   vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, True),
+    "depth": Usage(_FRAGMENT_TESTS, vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
+                   | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                   vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, True),
+    "sampled": Usage(0, vk.VK_ACCESS_SHADER_READ_BIT,
+                     vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, False),
+    "storage_read": Usage(0, vk.VK_ACCESS_SHADER_READ_BIT, _G, False, buffers=True),
+    "storage_write": Usage(0, vk.VK_ACCESS_SHADER_WRITE_BIT, _G, True, buffers=True),
+    "storage": Usage(0, vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT, _G, True,
+                     buffers=True),
+    "uniform": Usage(0, vk.VK_ACCESS_UNIFORM_READ_BIT, None, False, images=False,
+                     buffers=True),
+    "vertex": Usage(vk.VK_PIPELINE_STAGE_VERTEX_INPUT_BIT,
+                    vk.VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | vk.VK_ACCESS_INDEX_READ_BIT,
+                    None, False, images=False, buffers=True),
+    "indirect": Usage(vk.VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                      vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT, None, False, images=False,
+                      buffers=True),
+    "transfer_src": Usage(vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_ACCESS_TRANSFER_READ_BIT,
+                          vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, False, buffers=True),
+    "transfer_dst": Usage(vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_ACCESS_TRANSFER_WRITE_BIT,
+                          vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, True, buffers=True),
+    "host_read": Usage(vk.VK_PIPELINE_STAGE_HOST_BIT, vk.VK_ACCESS_HOST_READ_BIT, None, False,
+                       images=False, buffers=True),
+}
+# A depth image sampled by a shader stays in a depth layout.
+_DEPTH_SAMPLED = vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
+
+
+@dataclass(frozen=True)
+class Use:
+    """One resource a pass touches, and how (a key of `USAGES`).
+
+    ``format``: the format the pass was built for (its render pass or shader), checked
+    against the image. ``discard``: the pass overwrites all of it, so nothing earlier is
+    kept (no wait for older contents' layout).
+    """
+
+    resource: Resource
+    how: str
+    format: int | None = None
+    discard: bool = False
+
+
+class Pass(Protocol):
+    """What the graph needs of a pass: a name, what it touches, and its commands."""
+
+    name: str     # in errors
+    label: str    # GPU-timer label; consecutive passes with one label share a timestamp
+    queue: str    # "graphics" or "compute": the shader stages of "sampled"/"storage" uses
+
+    def uses(self) -> Sequence[Use]: ...
+
+    def record(self, cmd: object) -> None: ...
+
+
+def layout_of(how: str, image: Image) -> int:
+    """The layout the graph keeps ``image`` in while a pass uses it as ``how``: what a
+    descriptor of it, or a command that names a layout, must state."""
+    if how == "sampled" and image.aspect & vk.VK_IMAGE_ASPECT_DEPTH_BIT:
+        return _DEPTH_SAMPLED
+    layout = USAGES[how].layout
+    if layout is None:
+        raise GraphError(f"'{image.name}': {how!r} is not a use of images")
+    return layout
+
+
+def _name(resource: Resource) -> str:
+    return getattr(resource, "name", type(resource).__name__)
+
+
+@dataclass
+class _State:
+    """What the graph knows of one resource while it walks the frame."""
+
+    layout: int = vk.VK_IMAGE_LAYOUT_UNDEFINED
+    write_stages: int = 0
+    write_access: int = 0
+    read_stages: int = 0          # reads since the last write (a later write waits for them)
+    visible: dict[int, int] = field(default_factory=dict)  # stage → accesses made visible
+
+
+@dataclass
+class _Barrier:
+    src_stages: int = 0
+    dst_stages: int = 0
+    src_access: int = 0
+    dst_access: int = 0
+    images: list[tuple[Image, int, int, int, int]] = field(default_factory=list)
+
+    def empty(self) -> bool:
+        return not (self.src_stages or self.images)
+
+
+class FrameGraph:
+    """An ordered list of passes, checked, then recorded with derived synchronisation.
+
+    ``inputs``: resources that the host or an earlier submission wrote (uniform buffers,
+    uploaded textures); they may be read without an earlier pass writing them, and an input
+    image is expected, and left, in the layout its ``layout`` attribute names (default
+    ``SHADER_READ_ONLY_OPTIMAL``). ``timer``: write a GPU timestamp after each label.
+    """
+
+    def __init__(self, device: Device, passes: Sequence[Pass],
+                 inputs: Sequence[Resource] = (), timer: "PassTimer | None" = None) -> None:
+        self.device = device
+        self.passes = list(passes)
+        self.inputs = list(inputs)
+        self.timer = timer
+        self._check()
+        self._barriers, self._restore, self._prime = self._plan()
+        if self._prime:
+            self._prime_layouts()
+
+    # -- checks ---------------------------------------------------------------------------
+    def _check(self) -> None:
+        """Every read has an earlier writer (or is an input, or last frame's history), and
+        every use fits its resource and agrees with the others on the format."""
+        written: set[int] = {id(r) for r in self.inputs}
+        writers = {id(u.resource) for p in self.passes for u in p.uses()
+                   if u.how in USAGES and USAGES[u.how].writes}
+        formats: dict[int, tuple[int, str]] = {}
+        for p in self.passes:
+            for u in p.uses():
+                self._check_use(p, u, formats)
+                rid = id(u.resource)
+                if USAGES[u.how].writes or rid in written:
+                    continue
+                if getattr(u.resource, "history", False) and rid in writers:
+                    continue  # last frame's contents, written later in this frame
+                raise GraphError(
+                    f"pass '{p.name}' reads '{_name(u.resource)}' ({u.how}), which no earlier "
+                    "pass writes; write it in an earlier pass or give it to the frame as an "
+                    "input")
+            written |= {id(u.resource) for u in p.uses() if USAGES[u.how].writes}
+
+    @staticmethod
+    def _check_use(p: Pass, u: Use, formats: dict[int, tuple[int, str]]) -> None:
+        if u.how not in USAGES:
+            raise GraphError(f"pass '{p.name}': unknown use {u.how!r} of '{_name(u.resource)}'; "
+                             f"choose one of {', '.join(USAGES)}")
+        usage = USAGES[u.how]
+        is_image = isinstance(u.resource, Image)
+        if (is_image and not usage.images) or (not is_image and not usage.buffers):
+            kind = "an image" if is_image else "a buffer"
+            raise GraphError(f"pass '{p.name}': '{_name(u.resource)}' is {kind}, which cannot "
+                             f"be used as {u.how!r}")
+        if not is_image:
+            return
+        img = u.resource
+        assert isinstance(img, Image)
+        if u.format is not None and u.format != img.format:
+            raise GraphError(f"pass '{p.name}' expects '{img.name}' as {format_name(u.format)}, "
+                             f"but it is {format_name(img.format)}")
+        seen = formats.get(id(img))
+        if u.format is not None:
+            if seen is not None and seen[0] != u.format:
+                raise GraphError(f"passes '{seen[1]}' and '{p.name}' disagree on the format of "
+                                 f"'{img.name}': {format_name(seen[0])} and "
+                                 f"{format_name(u.format)}")
+            formats[id(img)] = (u.format, p.name)
+
+    # -- planning -------------------------------------------------------------------------
+    def _layout(self, u: Use) -> int | None:
+        if not isinstance(u.resource, Image):
+            return None
+        return layout_of(u.how, u.resource)
+
+    def _stages(self, p: Pass, u: Use) -> int:
+        return USAGES[u.how].stages or _SHADER[p.queue]
+
+    def _walk(self, start: dict[int, _State]) -> tuple[list[_Barrier], dict[int, _State]]:
+        """Barriers before each pass, given each resource's state at the frame's start."""
+        states = {k: _State(v.layout, v.write_stages, v.write_access, v.read_stages,
+                            dict(v.visible)) for k, v in start.items()}
+        first_use: set[int] = set()
+        out = []
+        for p in self.passes:
+            b = _Barrier()
+            for u in p.uses():
+                self._sync(b, p, u, states.setdefault(id(u.resource), _State()),
+                           first=id(u.resource) not in first_use)
+                first_use.add(id(u.resource))
+            out.append(b)
+        return out, states
+
+    def _sync(self, b: _Barrier, p: Pass, u: Use, s: _State, first: bool) -> None:
+        """Add to ``b`` what ``u`` needs after the uses ``s`` sums up; update ``s``."""
+        usage = USAGES[u.how]
+        stages, access = self._stages(p, u), usage.access
+        layout = self._layout(u)
+        # A first use that discards starts from UNDEFINED: true on the first submission too.
+        transition = layout is not None and (layout != s.layout or (first and u.discard))
+        if usage.writes or transition:
+            # Write after read: wait for the reads; after a write: make it available.
+            src_stages, src_access = s.read_stages | s.write_stages, s.write_access
+        elif s.write_stages and access & ~s.visible.get(stages, 0):
+            src_stages, src_access = s.write_stages, s.write_access  # read after write
+        else:
+            src_stages = src_access = 0
+        if transition:
+            assert isinstance(u.resource, Image) and layout is not None
+            old = vk.VK_IMAGE_LAYOUT_UNDEFINED if first and u.discard else s.layout
+            b.images.append((u.resource, old, layout, src_access, access))
+            b.src_stages |= src_stages
+            b.dst_stages |= stages
+        elif src_stages:
+            b.src_stages |= src_stages
+            b.dst_stages |= stages
+            b.src_access |= src_access
+            b.dst_access |= access
+        if layout is not None:
+            s.layout = layout
+        if usage.writes:
+            s.write_stages, s.write_access = stages, access & ~_READ_ACCESS
+            s.read_stages, s.visible = 0, {}
+        elif transition:
+            # The transition is a write that this barrier made visible to ``stages`` only.
+            s.write_stages, s.write_access = stages, 0
+            s.read_stages, s.visible = stages, {stages: access}
+        else:
+            s.read_stages |= stages
+            s.visible[stages] = s.visible.get(stages, 0) | access
+
+    def _plan(self) -> tuple[list[_Barrier], _Barrier, list[tuple[Image, int]]]:
+        start: dict[int, _State] = {}
+        for r in self.inputs:
+            start[id(r)] = _State(layout=getattr(r, "layout",
+                                                 vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+                                  if isinstance(r, Image) else vk.VK_IMAGE_LAYOUT_UNDEFINED)
+        # Walk once to learn the end-of-frame state, then again from it (resubmission).
+        _, end = self._walk(start)
+        restore = _Barrier()
+        input_ids = {id(r) for r in self.inputs}
+        for r in self.inputs:
+            s = end.get(id(r))
+            if isinstance(r, Image) and s is not None and s.layout != start[id(r)].layout:
+                restore.src_stages |= s.read_stages | s.write_stages
+                restore.dst_stages |= vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
+                restore.images.append((r, s.layout, start[id(r)].layout, s.write_access, 0))
+                end[id(r)] = _State(layout=start[id(r)].layout,
+                                    write_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT)
+        cyclic = {k: v for k, v in end.items() if k not in input_ids}
+        cyclic.update({k: v for k, v in start.items()})
+        barriers, _ = self._walk(cyclic)
+        # Resources whose first use keeps old contents must be in their end layout before
+        # the first submission.
+        prime: list[tuple[Image, int]] = []
+        seen: set[int] = set()
+        for p in self.passes:
+            for u in p.uses():
+                r = u.resource
+                if id(r) in seen:
+                    continue
+                seen.add(id(r))
+                if isinstance(r, Image) and id(r) not in input_ids and not u.discard:
+                    prime.append((r, end[id(r)].layout))
+        return barriers, restore, prime
+
+    def _prime_layouts(self) -> None:
+        with one_shot(self.device) as cmd:
+            b = _Barrier(dst_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT,
+                         src_stages=vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT)
+            b.images = [(img, vk.VK_IMAGE_LAYOUT_UNDEFINED, layout, 0, 0)
+                        for img, layout in self._prime]
+            _emit(cmd, b)
+
+    # -- recording ------------------------------------------------------------------------
+    def record(self, cmd: object) -> None:
+        """Record every pass, with its barriers, into ``cmd`` (between begin and end)."""
+        timer = self.timer
+        if timer is not None:
+            timer.start(cmd)
+        for i, (p, b) in enumerate(zip(self.passes, self._barriers)):
+            if not b.empty():
+                _emit(cmd, b)
+            p.record(cmd)
+            last = i + 1 == len(self.passes) or self.passes[i + 1].label != p.label
+            if timer is not None and last:
+                timer.mark(cmd, p.label)
+        if not self._restore.empty():
+            _emit(cmd, self._restore)
+
+
+def _emit(cmd: object, b: _Barrier) -> None:
+    """One vkCmdPipelineBarrier: a global memory barrier and the image transitions."""
+    memory = ([vk.VkMemoryBarrier(srcAccessMask=b.src_access, dstAccessMask=b.dst_access)]
+              if b.src_access or b.dst_access else [])
+    images = [vk.VkImageMemoryBarrier(
+        srcAccessMask=src_access, dstAccessMask=dst_access, oldLayout=old, newLayout=new,
+        srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+        dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+        image=img.image, subresourceRange=img.subresource_range())
+        for img, old, new, src_access, dst_access in b.images]
+    vk.vkCmdPipelineBarrier(cmd, b.src_stages or vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+                            b.dst_stages or vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0,
+                            len(memory), memory or None, 0, None, len(images), images or None)
+
+
+class PassTimer:
+    """GPU timestamps after each label of a recorded frame, reported in ms per label."""
+
+    MAX_MARKS = 16
+
+    def __init__(self, device: Device) -> None:
+        self.queries = TimestampQueries(device, self.MAX_MARKS)
+        self.labels: list[str] = []
+
+    def start(self, cmd: object) -> None:
+        self.labels = []
+        self.queries.reset(cmd)
+        self.queries.write(cmd, 0, vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT)
+
+    def mark(self, cmd: object, label: str) -> None:
+        """Close ``label``: the time since the previous mark is charged to it."""
+        if len(self.labels) + 1 >= self.MAX_MARKS:
+            raise GraphError(f"more than {self.MAX_MARKS - 1} timed labels in one frame")
+        self.labels.append(label)
+        self.queries.write(cmd, len(self.labels), vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT)
+
+    def read_ms(self) -> dict[str, float]:
+        t = self.queries.read_ms(len(self.labels) + 1)
+        return {label: t[i + 1] - t[i] for i, label in enumerate(self.labels)}
+
+    def close(self) -> None:
+        self.queries.close()
