@@ -10,18 +10,19 @@
 #include "lib/deferred.glsl"
 #include "lib/normals.glsl"
 #include "lib/shading.glsl"
+#include "lib/spec_ids.glsl"
 
 #define MAX_TILE_LIGHTS 1024
 
 layout(local_size_x = TILE_WIDTH, local_size_y = TILE_HEIGHT) in;
-layout(constant_id = 0) const int TILED = 1;
+layout(constant_id = SPEC_TILED) const int TILED = 1;
 // Only lights with a range can be culled; without any, the culling pass would only add
 // the indirection through s_lights (slower on lavapipe), so it compiles out.
 const bool CULL = TILED == 1 && (LIGHT_FEATURES & LIGHT_FEATURE_RANGE) != 0u;
-layout(constant_id = 1) const int ENCODE_SRGB = 1;
+layout(constant_id = SPEC_ENCODE_SRGB) const int ENCODE_SRGB = 1;
 // 1: also write the linear radiance and the per-pixel light count (when they are read back;
 // the two extra images cost ~60 ms a 1080p frame on lavapipe).
-layout(constant_id = 2) const int WRITE_EXTRAS = 1;
+layout(constant_id = SPEC_WRITE_EXTRAS) const int WRITE_EXTRAS = 1;
 
 layout(set = 0, binding = 4) uniform sampler2D g_albedo;
 layout(set = 0, binding = 5) uniform sampler2D g_normal;

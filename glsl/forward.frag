@@ -5,10 +5,11 @@
 // linear radiance (location 1).
 #include "lib/color.glsl"
 #include "lib/shading.glsl"
+#include "lib/spec_ids.glsl"
 
-layout(constant_id = 0) const int SHADING = SHADING_PHONG;
+layout(constant_id = SPEC_SHADING) const int SHADING = SHADING_PHONG;
 // 1: encode sRGB by hand (UNORM target); 0: write linear (float or _SRGB target).
-layout(constant_id = 1) const int ENCODE_SRGB = 1;
+layout(constant_id = SPEC_ENCODE_SRGB) const int ENCODE_SRGB = 1;
 
 #define VKR_IO in
 #define VKR_SUFFIX

@@ -3,8 +3,9 @@
 // Forward pass, vertex stage: world position and normal (normal matrix, renormalised);
 // in Gouraud mode also the lighting of the vertex (SPEC §4).
 #include "lib/shading.glsl"
+#include "lib/spec_ids.glsl"
 
-layout(constant_id = 0) const int SHADING = SHADING_PHONG;
+layout(constant_id = SPEC_SHADING) const int SHADING = SHADING_PHONG;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;

@@ -6,33 +6,36 @@
 // and only for the lecture model's loop (lib/shading.glsl); BAKED_LIGHTS = 0 reads the
 // uniform buffer (vkrender: prepare(..., bake_lights=False)).
 //
-// A baked light k is 16 constants, baked_k_0 .. baked_k_15 (constant_id 64 + 16 k + field),
-// in the order of the Light struct's floats (lib/lights.glsl).
+// A baked light k is one constant per float of the Light struct (lib/lights.glsl), in its
+// order: baked_k_0 .. baked_k_15, ids SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f
+// (lib/spec_ids.glsl). vkrender fills them from LIGHT_DTYPE records, which every pipeline
+// checks against the reflected Light; tests check that the constants cover its floats.
 #ifndef VKR_BAKED_LIGHTS_GLSL
 #define VKR_BAKED_LIGHTS_GLSL
 
 #include "lights.glsl"
+#include "spec_ids.glsl"
 
 #define BAKED_MAX 32
-layout(constant_id = 19) const int BAKED_LIGHTS = 0;
+layout(constant_id = SPEC_BAKED_LIGHTS) const int BAKED_LIGHTS = 0;
 
 #define VKR_BAKED_DECLARE(i) \
-    layout(constant_id = 64 + 16 * i + 0) const float baked_##i##_0 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 1) const float baked_##i##_1 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 2) const float baked_##i##_2 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 3) const float baked_##i##_3 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 4) const float baked_##i##_4 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 5) const float baked_##i##_5 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 6) const float baked_##i##_6 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 7) const float baked_##i##_7 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 8) const float baked_##i##_8 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 9) const float baked_##i##_9 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 10) const float baked_##i##_10 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 11) const float baked_##i##_11 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 12) const float baked_##i##_12 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 13) const float baked_##i##_13 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 14) const float baked_##i##_14 = 0.0; \
-    layout(constant_id = 64 + 16 * i + 15) const float baked_##i##_15 = 0.0;
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 0) const float baked_##i##_0 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 1) const float baked_##i##_1 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 2) const float baked_##i##_2 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 3) const float baked_##i##_3 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 4) const float baked_##i##_4 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 5) const float baked_##i##_5 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 6) const float baked_##i##_6 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 7) const float baked_##i##_7 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 8) const float baked_##i##_8 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 9) const float baked_##i##_9 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 10) const float baked_##i##_10 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 11) const float baked_##i##_11 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 12) const float baked_##i##_12 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 13) const float baked_##i##_13 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 14) const float baked_##i##_14 = 0.0; \
+    layout(constant_id = SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * i + 15) const float baked_##i##_15 = 0.0;
 
 // S(0) S(1) ... S(BAKED_MAX - 1): one step per baked light, unrolled by the preprocessor so
 // every index is a constant and the steps past BAKED_LIGHTS fold away.

@@ -6,6 +6,7 @@
 #define VKR_BRDF_GLSL
 
 #include "fresnel.glsl"
+#include "spec_ids.glsl"
 
 const float PI = 3.14159265358979323846;
 const float MIN_COS = 1e-5;
@@ -49,7 +50,7 @@ float pow_unit(float x, float s) {
 
 // A pass compiles in the Blinn-Phong exponent when every material it shades has the same
 // integer one (0: not known, each material's s is used).
-layout(constant_id = 18) const int CONST_SHININESS = 0;
+layout(constant_id = SPEC_CONST_SHININESS) const int CONST_SHININESS = 0;
 
 // b^e for b in [0,1] and a compile-time integer e >= 1 (after inlining), by binary
 // exponentiation: log2 e squarings instead of log2 and exp2. Bases below 2^(-126/e) give 0,

@@ -3,6 +3,8 @@
 #ifndef VKR_LIGHTS_GLSL
 #define VKR_LIGHTS_GLSL
 
+#include "spec_ids.glsl"
+
 #define LIGHT_POINT 0
 #define LIGHT_SPOT 1
 #define LIGHT_DIRECTIONAL 2
@@ -11,7 +13,7 @@
 // for a finite range). lavapipe evaluates both sides of a branch, so a scene of plain point
 // lights pays for spot cones and range windows unless its pass sets this to what it uses.
 #define LIGHT_FEATURE_RANGE 8u
-layout(constant_id = 17) const uint LIGHT_FEATURES = 0xFFFFFFFFu;
+layout(constant_id = SPEC_LIGHT_FEATURES) const uint LIGHT_FEATURES = 0xFFFFFFFFu;
 
 bool light_feature(uint bit) {
     return (LIGHT_FEATURES & bit) != 0u;

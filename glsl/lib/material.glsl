@@ -5,6 +5,7 @@
 #define VKR_MATERIAL_GLSL
 
 #include "brdf.glsl"
+#include "spec_ids.glsl"
 
 #define BRDF_BLINN_PHONG_NORMALIZED 0  // the lecture's model: the default (all-zero params)
 #define BRDF_LAMBERT 1
@@ -24,15 +25,15 @@ struct Material {
 // A pass whose scene's materials differ only in albedo (spheres-1080p's do) compiles the
 // shared rest in (SHARED_MATERIAL = 1): a pixel then reads its albedo alone, not the
 // 12 floats of an instance's material, which lavapipe gathers lane by lane.
-layout(constant_id = 20) const int SHARED_MATERIAL = 0;
-layout(constant_id = 21) const float shared_f0_r = 0.0;
-layout(constant_id = 22) const float shared_f0_g = 0.0;
-layout(constant_id = 23) const float shared_f0_b = 0.0;
-layout(constant_id = 24) const float shared_shininess = 0.0;
-layout(constant_id = 25) const float shared_roughness = 0.0;
-layout(constant_id = 26) const float shared_metallic = 0.0;
-layout(constant_id = 27) const float shared_model = 0.0;
-layout(constant_id = 28) const float shared_anisotropy = 0.0;
+layout(constant_id = SPEC_SHARED_MATERIAL) const int SHARED_MATERIAL = 0;
+layout(constant_id = SPEC_SHARED_F0_R) const float shared_f0_r = 0.0;
+layout(constant_id = SPEC_SHARED_F0_G) const float shared_f0_g = 0.0;
+layout(constant_id = SPEC_SHARED_F0_B) const float shared_f0_b = 0.0;
+layout(constant_id = SPEC_SHARED_SHININESS) const float shared_shininess = 0.0;
+layout(constant_id = SPEC_SHARED_ROUGHNESS) const float shared_roughness = 0.0;
+layout(constant_id = SPEC_SHARED_METALLIC) const float shared_metallic = 0.0;
+layout(constant_id = SPEC_SHARED_MODEL) const float shared_model = 0.0;
+layout(constant_id = SPEC_SHARED_ANISOTROPY) const float shared_anisotropy = 0.0;
 
 // The shared material (SHARED_MATERIAL = 1) with albedo k_d.
 Material shared_material(vec3 albedo) {
@@ -52,7 +53,7 @@ vec3 material_kd(Material m) {
 // branch a pixel could take (masked), so a pass sets this specialisation constant to the models
 // of its scene and the others compile out; a material whose bit is clear renders as the
 // default model. All bits by default.
-layout(constant_id = 16) const uint BRDF_MODEL_MASK = 0xFFFFFFFFu;
+layout(constant_id = SPEC_BRDF_MODEL_MASK) const uint BRDF_MODEL_MASK = 0xFFFFFFFFu;
 
 // Whether `model` can occur in this pipeline (folds to a constant at pipeline creation).
 bool brdf_model_enabled(int model) {

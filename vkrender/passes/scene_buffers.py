@@ -118,11 +118,16 @@ def baked_light_constants(packed: np.ndarray) -> dict[str, int | float]:
 
     lavapipe reads each float of a uniform buffer through a bounds-checked load; as constants
     the lights cost nothing to read (~2.6 ms a light in a 1080p lighting pass), at the price
-    of a pipeline compile per light set. Light k's 16 floats are ``baked_<k>_<field>``.
+    of a pipeline compile per light set. Float f of light k is ``baked_<k>_<f>``; a light
+    has as many floats as LIGHT_DTYPE, which pipelines check against GLSL's Light struct (the
+    one definition, lib/lights.glsl).
     """
     if len(packed) > max_baked_lights():
         raise ValueError(f"{len(packed)} lights; a pipeline bakes at most {max_baked_lights()}")
-    floats = np.ascontiguousarray(packed).view(np.float32).reshape(len(packed), 16)
+    if packed.dtype != LIGHT_DTYPE:
+        raise TypeError(f"baked lights are LIGHT_DTYPE records (pack_lights), got {packed.dtype}")
+    floats = np.ascontiguousarray(packed).view(np.float32).reshape(
+        len(packed), LIGHT_DTYPE.itemsize // 4)
     out: dict[str, int | float] = {"BAKED_LIGHTS": len(packed)}
     for k, row in enumerate(floats):
         out.update({f"baked_{k}_{f}": float(v) for f, v in enumerate(row)})

@@ -1,0 +1,36 @@
+// Every specialisation-constant id, in one place. Ids are global: no two constants share
+// one, in any stage, so a pipeline can never bind a value to the wrong constant; every
+// `layout(constant_id = ...)` in glsl/ names an id from here (tests/test_layouts.py checks
+// both). Python addresses constants by their GLSL names, reflected from the SPIR-V.
+#ifndef VKR_SPEC_IDS_GLSL
+#define VKR_SPEC_IDS_GLSL
+
+// Pass variants.
+#define SPEC_SHADING 0             // forward.vert/.frag: SHADING_* (flat, Gouraud, Phong)
+#define SPEC_ENCODE_SRGB 1         // forward.frag, deferred_light.comp: encode sRGB by hand
+#define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
+#define SPEC_TILED 3               // deferred_light.comp: cull lights per tile
+
+// What a scene uses (SceneBuffers.features).
+#define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl
+#define SPEC_LIGHT_FEATURES 17     // lib/lights.glsl
+#define SPEC_CONST_SHININESS 18    // lib/brdf.glsl
+#define SPEC_BAKED_LIGHTS 19       // lib/baked_lights.glsl
+#define SPEC_SHARED_MATERIAL 20    // lib/material.glsl, then the shared material's values:
+#define SPEC_SHARED_F0_R 21
+#define SPEC_SHARED_F0_G 22
+#define SPEC_SHARED_F0_B 23
+#define SPEC_SHARED_SHININESS 24
+#define SPEC_SHARED_ROUGHNESS 25
+#define SPEC_SHARED_METALLIC 26
+#define SPEC_SHARED_MODEL 27
+#define SPEC_SHARED_ANISOTROPY 28
+
+// Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
+// SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size
+// of lib/lights.glsl's Light in floats (a test compares it with the reflected struct); keep
+// it above every other id's range: 64 + 16 * BAKED_MAX ids are taken.
+#define SPEC_BAKED_LIGHT 64
+#define SPEC_BAKED_LIGHT_FLOATS 16
+
+#endif
