@@ -3,6 +3,7 @@ every output format against the linear result, and the lecture's F0 table (SPEC 
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Iterator
 
 import numpy as np
@@ -13,9 +14,10 @@ from vkrender import Camera, Material, PointLight, Scene, uv_sphere
 from vkrender.color import decode_srgb8, encode_srgb8, linear_to_srgb, srgb_to_linear
 from vkrender.errors import FormatError
 from vkrender.gpu._vk import ffi, vk
-from vkrender.gpu.commands import image_barrier, memory_barrier, one_shot
 from vkrender.gpu.device import Device
+from vkrender.gpu.graph import Use, run_once
 from vkrender.gpu.memory import Buffer, Image
+from vkrender.gpu.passes import ComputePass, FullscreenPass, LeavePass, UploadPass
 from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState
 from vkrender.gpu.readback import Readback
 from vkrender.gpu.renderpass import Attachment, Framebuffer, RenderPass, check_formats
@@ -25,6 +27,7 @@ from vkrender.scene.materials import F0_PRESETS
 from vkrender.scene.transforms import translate
 
 STORAGE = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+KERNELS = Path(__file__).resolve().parent / "glsl"  # test-only shaders
 
 
 @pytest.fixture(scope="module")
@@ -49,31 +52,24 @@ def test_numpy_curves_match_reference() -> None:
 
 
 def encode_on_gpu(device: Device, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Draw ``values`` (H×W linear) through glsl/srgb_encode.*: (manual, hardware) 8-bit codes
-    — linear_to_srgb in the shader into RGBA8_UNORM, and the RGBA8_SRGB attachment's encode."""
+    """Draw ``values`` (H×W linear) through tests/glsl/srgb_encode.*: (manual, hardware)
+    8-bit codes — linear_to_srgb in the shader into RGBA8_UNORM, and the RGBA8_SRGB
+    attachment's encode."""
     h, w = values.shape
     rp = RenderPass(device, colors=[Attachment("manual", vk.VK_FORMAT_R8G8B8A8_UNORM),
                                     Attachment("hardware", vk.VK_FORMAT_R8G8B8A8_SRGB)])
     fb = Framebuffer(rp, w, h)
-    pipe = GraphicsPipeline(device, ["srgb_encode.vert", "srgb_encode.frag"], rp.handle,
-                            GraphicsState(cull_back=False, depth_test=False, depth_write=False,
-                                          color_count=2))
-    data = Buffer.from_array(device, values.astype(np.float32), STORAGE)
+    pipe = GraphicsPipeline(device, [KERNELS / "srgb_encode.vert", KERNELS / "srgb_encode.frag"],
+                            rp.handle, GraphicsState(cull_back=False, depth_test=False,
+                                                     depth_write=False, color_count=2))
+    data = Buffer.from_array(device, values.astype(np.float32), STORAGE, name="values")
     ds = DescriptorSet(pipe.layout)
-    ds.write_buffer(0, data)
+    ds.write_buffer("Values", data)
     rb = Readback(device, [fb.images["manual"], fb.images["hardware"]])
     try:
-        with one_shot(device) as cmd:
-            fb.begin(cmd)
-            vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.handle)
-            vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipe.layout.handle,
-                                       0, 1, [ds.handle], 0, None)
-            push = np.uint32([w]).tobytes()
-            vk.vkCmdPushConstants(cmd, pipe.layout.handle, pipe.layout.push_stages, 0, len(push),
-                                  ffi.from_buffer(push))
-            vk.vkCmdDraw(cmd, 3, 1, 0, 0)
-            vk.vkCmdEndRenderPass(cmd)
-            rb.record(cmd)
+        draw = FullscreenPass("encode", fb, pipe, ds, [Use(data, "storage_read")],
+                              push=np.uint32([w]).tobytes())
+        run_once(device, [draw, *rb.passes()], inputs=[data])
         return rb.view("manual")[..., 0].copy(), rb.view("hardware")[..., 0].copy()
     finally:
         for obj in (rb, ds, data, pipe, fb, rp):
@@ -99,28 +95,13 @@ def test_manual_and_hardware_srgb_agree_on_all_256_levels(device: Device) -> Non
 
 
 def upload_row(device: Device, fmt: int, texels: np.ndarray) -> Image:
-    """A 1-row sampled image holding ``texels`` (W×4 uint8), in SHADER_READ_ONLY layout."""
+    """A 1-row sampled image holding ``texels`` (W×4 uint8), left ready to be sampled."""
     img = Image(device, texels.shape[0], 1, fmt,
                 vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT, name="row")
-    with Buffer.from_array(device, texels, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT) as staging:
-        with one_shot(device) as cmd:
-            image_barrier(cmd, img.image, img.subresource_range(), vk.VK_IMAGE_LAYOUT_UNDEFINED,
-                          vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                          vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0,
-                          vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_ACCESS_TRANSFER_WRITE_BIT)
-            region = vk.VkBufferImageCopy(
-                bufferOffset=0, imageSubresource=vk.VkImageSubresourceLayers(
-                    aspectMask=vk.VK_IMAGE_ASPECT_COLOR_BIT, mipLevel=0, baseArrayLayer=0,
-                    layerCount=1),
-                imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-                imageExtent=vk.VkExtent3D(width=texels.shape[0], height=1, depth=1))
-            vk.vkCmdCopyBufferToImage(cmd, staging.buffer, img.image,
-                                      vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, [region])
-            image_barrier(cmd, img.image, img.subresource_range(),
-                          vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                          vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                          vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_ACCESS_TRANSFER_WRITE_BIT,
-                          vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, vk.VK_ACCESS_SHADER_READ_BIT)
+    with Buffer.from_array(device, texels, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                           name="staging") as staging:
+        run_once(device, [UploadPass("upload", staging, img),
+                          LeavePass("to_shaders", [Use(img, "sampled")])], inputs=[staging])
     return img
 
 
@@ -134,22 +115,19 @@ def test_sampling_an_srgb_texture_decodes(device: Device) -> None:
     srgb_img = upload_row(device, vk.VK_FORMAT_R8G8B8A8_SRGB, texels)
     unorm_img = upload_row(device, vk.VK_FORMAT_R8G8B8A8_UNORM, texels)
     sampler = Sampler(device, "nearest")
-    pipe = ComputePipeline(device, "srgb_decode.comp")
-    out = Buffer(device, 256 * 8, STORAGE)
+    pipe = ComputePipeline(device, KERNELS / "srgb_decode.comp")
+    out = Buffer(device, 256 * 8, STORAGE, name="decoded")
     ds = DescriptorSet(pipe.layout)
     try:
         layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
         ds.write_image(0, srgb_img.view, layout, sampler.handle)
         ds.write_image(1, unorm_img.view, layout, sampler.handle)
         ds.write_buffer(2, out)
-        with one_shot(device) as cmd:
-            vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, pipe.handle)
-            vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, pipe.layout.handle,
-                                       0, 1, [ds.handle], 0, None)
-            vk.vkCmdDispatch(cmd, 4, 1, 1)
-            memory_barrier(cmd, vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                           vk.VK_ACCESS_SHADER_WRITE_BIT, vk.VK_PIPELINE_STAGE_HOST_BIT,
-                           vk.VK_ACCESS_HOST_READ_BIT)
+        decode = ComputePass("decode", pipe, ds, [Use(srgb_img, "sampled"),
+                                                  Use(unorm_img, "sampled"),
+                                                  Use(out, "storage_write")], groups=(4, 1, 1))
+        run_once(device, [decode, LeavePass("to_host", [Use(out, "host_read")])],
+                 inputs=[srgb_img, unorm_img])
         decoded = out.view(np.float32, (256, 2)).astype(np.float64)
     finally:
         for obj in (ds, out, pipe, sampler, unorm_img, srgb_img):

@@ -162,8 +162,9 @@ class FrameGraph:
 
     ``inputs``: resources that the host or an earlier submission wrote (uniform buffers,
     uploaded textures); they may be read without an earlier pass writing them, and an input
-    image is expected, and left, in the layout its ``layout`` attribute names (default
-    ``SHADER_READ_ONLY_OPTIMAL``). ``timer``: write a GPU timestamp after each label.
+    image is expected, and left, in the layout its ``layout`` attribute names (`run_once`
+    sets it; default ``SHADER_READ_ONLY_OPTIMAL``). ``timer``: write a GPU timestamp after
+    each label.
     """
 
     def __init__(self, device: Device, passes: Sequence[Pass],
@@ -173,7 +174,7 @@ class FrameGraph:
         self.inputs = list(inputs)
         self.timer = timer
         self._check()
-        self._barriers, self._restore, self._prime = self._plan()
+        self._barriers, self._restore, self._prime, self.final_layouts = self._plan()
         if self._prime:
             self._prime_layouts()
 
@@ -214,16 +215,17 @@ class FrameGraph:
             return
         img = u.resource
         assert isinstance(img, Image)
-        if u.format is not None and u.format != img.format:
+        if u.format is None:
+            return
+        seen = formats.get(id(img))
+        if seen is not None and seen[0] != u.format:
+            raise GraphError(f"passes '{seen[1]}' and '{p.name}' disagree on the format of "
+                             f"'{img.name}': {format_name(seen[0])} and "
+                             f"{format_name(u.format)}")
+        if u.format != img.format:
             raise GraphError(f"pass '{p.name}' expects '{img.name}' as {format_name(u.format)}, "
                              f"but it is {format_name(img.format)}")
-        seen = formats.get(id(img))
-        if u.format is not None:
-            if seen is not None and seen[0] != u.format:
-                raise GraphError(f"passes '{seen[1]}' and '{p.name}' disagree on the format of "
-                                 f"'{img.name}': {format_name(seen[0])} and "
-                                 f"{format_name(u.format)}")
-            formats[id(img)] = (u.format, p.name)
+        formats[id(img)] = (u.format, p.name)
 
     # -- planning -------------------------------------------------------------------------
     def _layout(self, u: Use) -> int | None:
@@ -287,7 +289,8 @@ class FrameGraph:
             s.read_stages |= stages
             s.visible[stages] = s.visible.get(stages, 0) | access
 
-    def _plan(self) -> tuple[list[_Barrier], _Barrier, list[tuple[Image, int]]]:
+    def _plan(self) -> tuple[list[_Barrier], _Barrier, list[tuple[Image, int]],
+                             dict[int, int]]:
         start: dict[int, _State] = {}
         for r in self.inputs:
             start[id(r)] = _State(layout=getattr(r, "layout",
@@ -320,7 +323,7 @@ class FrameGraph:
                 seen.add(id(r))
                 if isinstance(r, Image) and id(r) not in input_ids and not u.discard:
                     prime.append((r, end[id(r)].layout))
-        return barriers, restore, prime
+        return barriers, restore, prime, {k: v.layout for k, v in end.items()}
 
     def _prime_layouts(self) -> None:
         with one_shot(self.device) as cmd:
@@ -345,6 +348,19 @@ class FrameGraph:
                 timer.mark(cmd, p.label)
         if not self._restore.empty():
             _emit(cmd, self._restore)
+
+
+def run_once(device: Device, passes: Sequence[Pass], inputs: Sequence[Resource] = ()) -> None:
+    """Record ``passes`` as a frame, submit it once and wait (uploads, set-up work). Each
+    image is left in the layout of its last use, and its ``layout`` attribute says which,
+    so a later frame may take it as an input."""
+    graph = FrameGraph(device, passes, inputs)
+    with one_shot(device) as cmd:
+        graph.record(cmd)
+    for p in graph.passes:
+        for u in p.uses():
+            if isinstance(u.resource, Image) and id(u.resource) not in map(id, graph.inputs):
+                u.resource.layout = graph.final_layouts[id(u.resource)]
 
 
 def _emit(cmd: object, b: _Barrier) -> None:

@@ -1,14 +1,16 @@
-"""Generic frame-graph passes: a compute dispatch, a buffer fill, an image clear, a host
-read. Each states its uses and records one kind of command, never a barrier."""
+"""Generic frame-graph passes: a compute dispatch, a buffer fill, an image clear, an upload,
+and a hand-off to what follows the frame. Each states its uses and records one kind of
+command, never a barrier."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Sequence
 
-from ._vk import vk
+from ._vk import ffi, vk
 from .graph import Use, layout_of
 from .memory import Buffer, Image
-from .pipelines import ComputePipeline, DescriptorSet
+from .pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline
+from .renderpass import Framebuffer
 
 
 @dataclass
@@ -41,6 +43,46 @@ class ComputePass:
             vk.vkCmdDispatchIndirect(cmd, self.indirect.buffer, 0)
         else:
             vk.vkCmdDispatch(cmd, *self.groups)
+
+
+@dataclass
+class FullscreenPass:
+    """One render pass over ``framebuffer`` drawing a single full-screen triangle (three
+    vertices, no vertex buffer) with ``pipeline``: every attachment is cleared and written.
+    ``push``: push-constant bytes, ``clears``: attachment name → clear value."""
+
+    name: str
+    framebuffer: Framebuffer
+    pipeline: GraphicsPipeline
+    descriptors: DescriptorSet | None = None
+    use_list: Sequence[Use] = ()
+    push: bytes = b""
+    clears: dict[str, object] = field(default_factory=dict)
+    label: str = ""
+    queue: str = "graphics"
+
+    def __post_init__(self) -> None:
+        self.label = self.label or self.name
+        self._clear_values = self.framebuffer.render_pass.clear_values(self.clears)
+
+    def uses(self) -> Sequence[Use]:
+        images = self.framebuffer.images
+        return [*(Use(images[a.name], "depth" if a.is_depth else "color", format=a.format,
+                      discard=True) for a in self.framebuffer.render_pass.attachments),
+                *self.use_list]
+
+    def record(self, cmd: object) -> None:
+        layout = self.pipeline.layout
+        self.framebuffer.begin(cmd, self._clear_values)
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
+        if self.descriptors is not None:
+            vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, layout.handle,
+                                       0, 1, [self.descriptors.handle], 0, None)
+        if self.push:
+            vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0, len(self.push),
+                                  ffi.from_buffer(self.push))
+        vk.vkCmdDraw(cmd, 3, 1, 0, 0)
+        vk.vkCmdEndRenderPass(cmd)
 
 
 @dataclass
@@ -87,12 +129,12 @@ class ClearPass:
 
 
 @dataclass
-class HostReadPass:
-    """No commands: the host reads ``buffers`` after the frame (the graph makes the GPU's
-    writes visible to it)."""
+class UploadPass:
+    """Copy a host buffer of tightly packed texels into mip 0 of every layer of an image."""
 
     name: str
-    buffers: Sequence[Buffer] = field(default_factory=list)
+    staging: Buffer
+    image: Image
     label: str = ""
     queue: str = "compute"
 
@@ -100,7 +142,34 @@ class HostReadPass:
         self.label = self.label or self.name
 
     def uses(self) -> Sequence[Use]:
-        return [Use(b, "host_read") for b in self.buffers]
+        return [Use(self.staging, "transfer_src"), Use(self.image, "transfer_dst", discard=True)]
 
     def record(self, cmd: object) -> None:
-        """Nothing to record."""
+        img = self.image
+        region = vk.VkBufferImageCopy(
+            bufferOffset=0, imageSubresource=vk.VkImageSubresourceLayers(
+                aspectMask=img.aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers),
+            imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+            imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
+        vk.vkCmdCopyBufferToImage(cmd, self.staging.buffer, img.image,
+                                  layout_of("transfer_dst", img), 1, [region])
+
+
+@dataclass
+class LeavePass:
+    """No commands: leaves resources as what follows the frame needs them, e.g.
+    ``Use(buffer, "host_read")`` for the host, ``Use(image, "sampled")`` for later frames."""
+
+    name: str
+    use_list: Sequence[Use] = field(default_factory=list)
+    label: str = ""
+    queue: str = "compute"
+
+    def __post_init__(self) -> None:
+        self.label = self.label or self.name
+
+    def uses(self) -> Sequence[Use]:
+        return list(self.use_list)
+
+    def record(self, cmd: object) -> None:
+        """Nothing to record: the graph's barriers before it are the point."""

@@ -7,6 +7,7 @@ from __future__ import annotations
 import struct
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable, Generic, Hashable, Protocol, Sequence, TypeVar
 
 from ..errors import ShaderError
@@ -196,7 +197,8 @@ def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
 class ComputePipeline:
     """A compute pipeline and its reflected layout, from ``spirv/<name>.spv``."""
 
-    def __init__(self, device: Device, name: str, spec: SpecValues | None = None) -> None:
+    def __init__(self, device: Device, name: str | Path, spec: SpecValues | None = None
+                 ) -> None:
         self.device = device
         self.module = ShaderModule(device, name)
         spec = spec or {}
@@ -250,7 +252,7 @@ class GraphicsPipeline:
     Viewport and scissor are dynamic so one pipeline serves any framebuffer size.
     """
 
-    def __init__(self, device: Device, stages: Sequence[str], render_pass: object,
+    def __init__(self, device: Device, stages: Sequence[str | Path], render_pass: object,
                  state: GraphicsState, subpass: int = 0) -> None:
         self.device = device
         self.modules = [ShaderModule(device, s) for s in stages]

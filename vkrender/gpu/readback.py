@@ -15,7 +15,7 @@ from .device import Device
 from .formats import format_info
 from .graph import Pass, Use, layout_of
 from .memory import Buffer, Image
-from .passes import HostReadPass
+from .passes import LeavePass
 
 
 class Readback:
@@ -40,7 +40,8 @@ class Readback:
 
     def passes(self) -> list[Pass]:
         """The copies, then the host's read of the buffer."""
-        return [self, HostReadPass("readback_host", [self.buffer], label=self.label)]
+        return [self, LeavePass("readback_host", [Use(self.buffer, "host_read")],
+                                label=self.label)]
 
     def uses(self) -> list[Use]:
         return [*(Use(img, "transfer_src") for img in self.images),

@@ -429,10 +429,15 @@ def reflect(code: bytes) -> Reflection:
 
 
 class ShaderModule:
-    """A VkShaderModule made from ``spirv/<name>.spv`` and its reflection."""
+    """A VkShaderModule and its reflection: ``name`` is a stage the package ships
+    (``"forward.frag"``, its SPIR-V from `load_spirv`), or a `Path` to a GLSL file of one's
+    own, compiled now with the package's includes (test kernels, experiments)."""
 
-    def __init__(self, device: Device, name: str, code: bytes | None = None) -> None:
+    def __init__(self, device: Device, name: str | Path, code: bytes | None = None) -> None:
         self.device = device
+        if isinstance(name, Path):
+            code = compile_glsl(name) if code is None else code
+            name = name.name
         self.name = name
         self.code = load_spirv(name) if code is None else code
         self.reflection = reflect(self.code)

@@ -1,0 +1,131 @@
+"""The frame graph: passes state their uses; barriers and layouts are derived and checked.
+
+The Khronos validation layer with synchronisation validation is on: a missing or wrong
+barrier in what the graph derives fails these tests.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+import pytest
+
+from vkrender import Camera, Material, PointLight, Scene, uv_sphere
+from vkrender.color import encode_srgb8
+from vkrender.errors import GraphError
+from vkrender.gpu._vk import vk
+from vkrender.gpu.commands import CommandBuffer
+from vkrender.gpu.device import Device
+from vkrender.gpu.graph import FrameGraph, Use, layout_of
+from vkrender.gpu.memory import Image
+from vkrender.gpu.passes import ComputePass, FullscreenPass
+from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState
+from vkrender.gpu.readback import Readback
+from vkrender.gpu.renderpass import Attachment, Framebuffer, RenderPass
+from vkrender.gpu.samplers import Sampler
+
+KERNELS = Path(__file__).resolve().parent / "glsl"
+W, H = 37, 23  # not a multiple of the 8×8 workgroup
+R32F = vk.VK_FORMAT_R32_SFLOAT
+USAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+
+
+@pytest.fixture(scope="module")
+def device() -> Iterator[Device]:
+    with Device(validation=True) as dev:
+        yield dev
+
+
+def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device) -> None:
+    """Three passes no technique has: draw a depth ramp, sample it in a compute pass, copy
+    the result back; recorded once, submitted twice, against 1 - d² of the ramp in numpy."""
+    rp = RenderPass(device, [], depth=Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, 1.0, "sample"))
+    fb = Framebuffer(rp, W, H)
+    ramp = GraphicsPipeline(device, [KERNELS / "depth_ramp.vert"], rp.handle,
+                            GraphicsState(cull_back=False, depth_compare=vk.VK_COMPARE_OP_ALWAYS,
+                                          color_count=0))
+    square = ComputePipeline(device, KERNELS / "depth_square.comp")
+    result = Image(device, W, H, R32F, USAGE, name="result")
+    sampler = Sampler(device, "nearest")
+    ds = DescriptorSet(square.layout)
+    depth = fb.images["depth"]
+    ds.write_image("depth", depth.view, layout_of("sampled", depth), sampler.handle)
+    ds.write_image("result", result.view, layout_of("storage_write", result))
+    rb = Readback(device, [result])
+    passes = [FullscreenPass("ramp", fb, ramp),
+              ComputePass("square", square, ds, [Use(depth, "sampled"),
+                                                 Use(result, "storage_write", discard=True)],
+                          groups=(-(-W // 8), -(-H // 8), 1)),
+              *rb.passes()]
+    with CommandBuffer(device) as cb:
+        FrameGraph(device, passes).record(cb.begin())
+        cb.end()
+        for _ in range(2):
+            cb.run()
+            got = rb.view("result")[..., 0].astype(np.float64)
+            d = 0.3 + 0.2 * ((np.arange(W) + 0.5) * 2.0 / W - 1.0)
+            np.testing.assert_allclose(got, np.broadcast_to(1.0 - d * d, (H, W)), atol=1e-6)
+    for obj in (rb, ds, sampler, result, square, ramp, fb, rp):
+        obj.close()
+
+
+class _Touch:
+    """A pass that records nothing and states the given uses (for the graph's checks)."""
+
+    queue = "compute"
+
+    def __init__(self, name: str, *uses: Use) -> None:
+        self.name = self.label = name
+        self._uses = list(uses)
+
+    def uses(self) -> list[Use]:
+        return self._uses
+
+    def record(self, cmd: object) -> None:
+        raise AssertionError("a rejected frame must not be recorded")
+
+
+def test_read_of_what_no_earlier_pass_wrote_fails_naming_pass_and_resource(device) -> None:
+    with Image(device, 4, 4, R32F, USAGE, name="never_written") as img:
+        with pytest.raises(GraphError, match="pass 'reader' reads 'never_written'"):
+            FrameGraph(device, [_Touch("reader", Use(img, "storage_read")),
+                                _Touch("writer", Use(img, "storage_write"))])
+
+
+def test_passes_that_disagree_on_a_format_fail_naming_both(device) -> None:
+    with Image(device, 4, 4, R32F, USAGE, name="shared") as img:
+        with pytest.raises(GraphError, match="'first' and 'second' disagree on the format of "
+                                             "'shared'"):
+            FrameGraph(device, [_Touch("first", Use(img, "storage_write", format=R32F)),
+                                _Touch("second", Use(img, "storage_read",
+                                                     format=vk.VK_FORMAT_R16_SFLOAT))])
+        with pytest.raises(GraphError, match="pass 'one' expects 'shared' as"):
+            FrameGraph(device, [_Touch("one", Use(img, "storage_write",
+                                                  format=vk.VK_FORMAT_R8G8B8A8_UNORM))])
+
+
+def test_a_use_the_resource_cannot_have_fails(device) -> None:
+    with Image(device, 4, 4, R32F, USAGE, name="img") as img:
+        with pytest.raises(GraphError, match="'img' is an image, which cannot be used as "
+                                             "'indirect'"):
+            FrameGraph(device, [_Touch("p", Use(img, "indirect"))])
+        with pytest.raises(GraphError, match="unknown use 'sampeld'"):
+            FrameGraph(device, [_Touch("p", Use(img, "sampeld"))])
+
+
+def test_a_new_background_reuses_the_pass_and_is_cleared_per_frame(renderer) -> None:
+    """The clear colour is a value of the recorded frame: two backgrounds, one pass (no
+    new framebuffer), each frame's corner pixel is its own background, sRGB-encoded."""
+    r = renderer(64, 48)
+    camera = Camera(eye=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0))
+    for technique in ("forward", "deferred"):
+        before = dict(r._passes)
+        for bg in ((0.2, 0.4, 0.6), (0.9, 0.1, 0.05)):
+            scene = Scene(background=bg)
+            scene.add(uv_sphere(0.5), Material(albedo=(0.5, 0.5, 0.5)))
+            scene.add_light(PointLight((2.0, 2.0, 2.0), intensity=5.0))
+            frame = r.render(scene, camera, technique=technique)
+            assert tuple(frame.color[0, 0, :3]) == tuple(encode_srgb8(np.array(bg))), bg
+        grown = set(r._passes) - set(before)
+        assert len(grown) <= 1 and all(r._passes[k] is v for k, v in before.items())
