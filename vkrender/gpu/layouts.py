@@ -136,7 +136,7 @@ def _check_member(fd: np.dtype, t: Type, ctx: _Context, struct: str, member: str
             problems.append(f"{where} is struct {t.name} in GLSL; {ctx.label} has "
                             f"{_describe(fd)}: make it a record")
             return
-        _check_struct(fd, t, ctx, problems, f"{member}.")
+        _check_struct(fd, t, _Context(ctx.shader, f"{ctx.label}[{member!r}]"), problems)
         return
     record_elements = isinstance(t, Array) and (isinstance(t.element, Struct)
                                                 or fd.base.names is not None)
@@ -198,13 +198,13 @@ def _check_element(element: np.dtype, t: Array, ctx: _Context, struct: str, memb
             problems.append(f"struct {struct} member {member!r} holds struct {t.element.name} "
                             f"in GLSL; {ctx.label} has {_describe(element)}: make it a record")
             return
-        _check_struct(element, t.element, ctx, problems, f"{member}[].")
+        _check_struct(element, t.element,
+                      _Context(ctx.shader, f"{ctx.label}[{member!r}][k]"), problems)
     else:
         _check_member(element, t.element, ctx, struct, f"{member}[]", problems)
 
 
-def _check_struct(d: np.dtype, s: Struct, ctx: _Context, problems: list[str],
-                  prefix: str = "") -> None:
+def _check_struct(d: np.dtype, s: Struct, ctx: _Context, problems: list[str]) -> None:
     """Compare record dtype ``d`` with struct ``s``, appending each difference to
     ``problems``."""
     if d.names is None:
@@ -351,10 +351,16 @@ def declares(reflection: Reflection, name: str) -> bool:
 
 
 def check_registered(shader: str, reflection: Reflection) -> list[str]:
-    """Check every registered dtype whose struct ``shader`` declares; returns their names."""
-    checked = []
+    """Check every registered dtype whose struct ``shader`` declares; returns their names.
+    One ShaderError reports every mismatching dtype."""
+    checked, errors = [], []
     for name, (dtype, label) in list(_REGISTRY.items()):
         if declares(reflection, name):
-            check(shader, reflection, name, dtype, label)
+            try:
+                check(shader, reflection, name, dtype, label)
+            except ShaderError as exc:
+                errors.append(str(exc))
             checked.append(name)
+    if errors:
+        raise ShaderError("\n".join(errors))
     return checked
