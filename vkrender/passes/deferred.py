@@ -146,7 +146,10 @@ class DeferredBinding:
                          Use(depth, "sampled", format=DEPTH.format), *scene,
                          Use(self.constants, "uniform"),
                          Use(pass_.tile_list, "storage_read"),
-                         *(Use(img, "storage_write") for img in written)],
+                         # All three are bound (the unwritten ones compiled out, but
+                         # still declared, so in the storage layout).
+                         *(Use(img, "storage_write", discard=img not in written)
+                           for img in pass_.storage_outputs())],
                         indirect=pass_.tile_list),
         ]
 
