@@ -64,7 +64,7 @@ def encode_on_gpu(device: Device, values: np.ndarray) -> tuple[np.ndarray, np.nd
                                                      depth_write=False, color_count=2))
     data = Buffer.from_array(device, values.astype(np.float32), STORAGE, name="values")
     ds = DescriptorSet(pipe.layout)
-    ds.write_buffer("Values", data)
+    ds.write_buffer("values", data)
     rb = Readback(device, [fb.images["manual"], fb.images["hardware"]])
     try:
         draw = FullscreenPass("encode", fb, pipe, ds, [Use(data, "storage_read")],
@@ -120,9 +120,9 @@ def test_sampling_an_srgb_texture_decodes(device: Device) -> None:
     ds = DescriptorSet(pipe.layout)
     try:
         layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
-        ds.write_image(0, srgb_img.view, layout, sampler.handle)
-        ds.write_image(1, unorm_img.view, layout, sampler.handle)
-        ds.write_buffer(2, out)
+        ds.write_image("srgb_texture", srgb_img.view, layout, sampler.handle)
+        ds.write_image("unorm_texture", unorm_img.view, layout, sampler.handle)
+        ds.write_buffer("decoded", out)
         decode = ComputePass("decode", pipe, ds, [Use(srgb_img, "sampled"),
                                                   Use(unorm_img, "sampled"),
                                                   Use(out, "storage_write")], groups=(4, 1, 1))
