@@ -6,8 +6,8 @@
 // depth (tiled deferred shading, beyond the lecture), then shades its pixels with the
 // surviving lights only; TILED = 0 shades every pixel with every light (brute force).
 // Lights without a range reach everywhere and are never culled.
-#include "lib/color.glsl"
 #include "lib/deferred.glsl"
+#include "lib/display.glsl"
 #include "lib/normals.glsl"
 #include "lib/shading.glsl"
 #include "lib/spec_ids.glsl"
@@ -19,7 +19,6 @@ layout(constant_id = SPEC_TILED) const int TILED = 1;
 // Only lights with a range can be culled; without any, the culling pass would only add
 // the indirection through s_lights (slower on lavapipe), so it compiles out.
 const bool CULL = TILED == 1 && (LIGHT_FEATURES & LIGHT_FEATURE_RANGE) != 0u;
-layout(constant_id = SPEC_ENCODE_SRGB) const int ENCODE_SRGB = 1;
 // 1: also write the linear radiance and the per-pixel light count (when they are read back;
 // the two extra images cost ~60 ms a 1080p frame on lavapipe).
 layout(constant_id = SPEC_WRITE_EXTRAS) const int WRITE_EXTRAS = 1;
@@ -76,8 +75,7 @@ void write_pixel(ivec2 p, vec3 L, uint light_count) {
         imageStore(out_light_count, p, uvec4(light_count));
         imageStore(out_linear, p, vec4(L, 1.0));
     }
-    vec3 c = clamp(L, 0.0, 1.0);
-    imageStore(out_color, p, vec4(ENCODE_SRGB == 1 ? linear_to_srgb(c) : c, 1.0));
+    imageStore(out_color, p, display_color(L));
 }
 
 void main() {
