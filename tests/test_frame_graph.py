@@ -129,3 +129,18 @@ def test_a_new_background_reuses_the_pass_and_is_cleared_per_frame(renderer) -> 
             assert tuple(frame.color[0, 0, :3]) == tuple(encode_srgb8(np.array(bg))), bg
         grown = set(r._passes) - set(before)
         assert len(grown) <= 1 and all(r._passes[k] is v for k, v in before.items())
+
+
+def test_no_barrier_or_layout_transition_is_written_outside_the_graph() -> None:
+    """Synchronisation is derived in one place: no other module or test writes a pipeline
+    barrier, an image layout transition or a subpass dependency."""
+    root = Path(__file__).resolve().parents[1]
+    words = ("vkCmdPipelineBarrier", "VkImageMemoryBarrier", "VkMemoryBarrier",
+             "VkBufferMemoryBarrier", "VkSubpassDependency", "oldLayout", "vkCmdPipelineBarrier2")
+    graph = root / "vkrender" / "gpu" / "graph.py"
+    offenders = [f"{path.relative_to(root)}: {word}"
+                 for path in [*(root / "vkrender").rglob("*.py"), *(root / "tests").rglob("*.py")]
+                 if path != graph and path != Path(__file__).resolve()
+                 for word in words if word in path.read_text()]
+    assert not offenders, offenders
+    assert "vkCmdPipelineBarrier" in graph.read_text()

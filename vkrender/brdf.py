@@ -69,9 +69,10 @@ from numpy.typing import ArrayLike
 
 from .glsl_constants import glsl_ids
 from .gpu._vk import ffi, vk
-from .gpu.commands import memory_barrier, one_shot
 from .gpu.device import Device
+from .gpu.graph import Use, run_once
 from .gpu.memory import Buffer
+from .gpu.passes import LeavePass
 from .gpu.pipelines import ComputePipeline, DescriptorSet
 from .scene.materials import BRDF_MODELS
 
@@ -127,6 +128,36 @@ TERMS: dict[str, tuple[tuple[str, ...], tuple[str, ...], int]] = {
 }
 
 
+class _EvaluatePass:
+    """The kernel over ``count`` samples, in dispatches of at most _MAX_GROUPS groups (each
+    with its first sample in the push constants); they write disjoint parts of ``outputs``."""
+
+    name = label = "brdf_eval"
+    queue = "compute"
+
+    def __init__(self, pipeline: ComputePipeline, descriptors: DescriptorSet, inputs: Buffer,
+                 outputs: Buffer, push: np.ndarray, count: int) -> None:
+        self.pipeline, self.descriptors = pipeline, descriptors
+        self.inputs, self.outputs = inputs, outputs
+        self.push, self.count = push, count
+
+    def uses(self) -> list[Use]:
+        return [Use(self.inputs, "storage_read"), Use(self.outputs, "storage_write")]
+
+    def record(self, cmd: object) -> None:
+        layout, push = self.pipeline.layout, self.push
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.pipeline.handle)
+        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, layout.handle,
+                                   0, 1, [self.descriptors.handle], 0, None)
+        per_dispatch = _LOCAL_SIZE * _MAX_GROUPS
+        for base in range(0, self.count, per_dispatch):
+            push["base"] = base
+            vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0,
+                                  PUSH_DTYPE.itemsize, ffi.from_buffer(push.tobytes()))
+            groups = -(-min(per_dispatch, self.count - base) // _LOCAL_SIZE)
+            vk.vkCmdDispatch(cmd, groups, 1, 1)
+
+
 class BrdfEvaluator:
     """The ``brdf_eval.comp`` pipeline on one device, with buffers that grow as needed."""
 
@@ -150,12 +181,12 @@ class BrdfEvaluator:
         if self._inputs is None or self._inputs.size < in_bytes:
             if self._inputs is not None:
                 self._inputs.close()
-            self._inputs = Buffer(self.device, in_bytes, usage)
+            self._inputs = Buffer(self.device, in_bytes, usage, name="brdf_inputs")
             self.descriptors.write_buffer("data", self._inputs)
         if self._outputs is None or self._outputs.size < out_bytes:
             if self._outputs is not None:
                 self._outputs.close()
-            self._outputs = Buffer(self.device, out_bytes, usage)
+            self._outputs = Buffer(self.device, out_bytes, usage, name="brdf_outputs")
             self.descriptors.write_buffer("result", self._outputs)
         return self._inputs, self._outputs
 
@@ -181,21 +212,9 @@ class BrdfEvaluator:
         data = np.concatenate(chunks).astype(DATA_DTYPE, copy=False)
         inputs, outputs = self._buffers(data.nbytes, 12 * count)
         inputs.write(data)
-        layout = self.pipeline.layout
-        with one_shot(self.device) as cmd:
-            vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.pipeline.handle)
-            vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, layout.handle,
-                                       0, 1, [self.descriptors.handle], 0, None)
-            per_dispatch = _LOCAL_SIZE * _MAX_GROUPS
-            for base in range(0, count, per_dispatch):
-                push["base"] = base
-                vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0,
-                                      PUSH_DTYPE.itemsize, ffi.from_buffer(push.tobytes()))
-                groups = -(-min(per_dispatch, count - base) // _LOCAL_SIZE)
-                vk.vkCmdDispatch(cmd, groups, 1, 1)
-            memory_barrier(cmd, vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                           vk.VK_ACCESS_SHADER_WRITE_BIT, vk.VK_PIPELINE_STAGE_HOST_BIT,
-                           vk.VK_ACCESS_HOST_READ_BIT)
+        evaluate = _EvaluatePass(self.pipeline, self.descriptors, inputs, outputs, push, count)
+        run_once(self.device, [evaluate, LeavePass("to_host", [Use(outputs, "host_read")])],
+                 inputs=[inputs])
         return outputs.view(RESULT_DTYPE, (count, 3)).copy()
 
     def close(self) -> None:

@@ -1,4 +1,4 @@
-"""Command buffers, fences and barriers.
+"""Command buffers, fences and timestamp queries (barriers: `vkrender.gpu.graph`).
 
 A `CommandBuffer` is recorded once and may be submitted many times (``submit``); `one_shot`
 records, submits and waits in a ``with`` block for uploads and set-up work.
@@ -80,26 +80,6 @@ def one_shot(device: Device) -> Iterator[object]:
         yield cmd
         cb.end()
         cb.run()
-
-
-def image_barrier(cmd: object, image: object, subresource_range: object,
-                  old_layout: int, new_layout: int,
-                  src_stage: int, src_access: int, dst_stage: int, dst_access: int) -> None:
-    """One image memory barrier with a layout transition."""
-    barrier = vk.VkImageMemoryBarrier(
-        srcAccessMask=src_access, dstAccessMask=dst_access,
-        oldLayout=old_layout, newLayout=new_layout,
-        srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
-        dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
-        image=image, subresourceRange=subresource_range)
-    vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, None, 0, None, 1, [barrier])
-
-
-def memory_barrier(cmd: object, src_stage: int, src_access: int,
-                   dst_stage: int, dst_access: int) -> None:
-    """A global memory barrier (buffer writes made visible to later reads)."""
-    barrier = vk.VkMemoryBarrier(srcAccessMask=src_access, dstAccessMask=dst_access)
-    vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, [barrier], 0, None, 0, None)
 
 
 class TimestampQueries:
