@@ -49,7 +49,14 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert {r["variant"] for r in peer} == variants
     for r in peer:
         assert r["image_vs_vkrender"]["mean_abs_lsb"] < 0.5, r["image_vs_vkrender"]
+        # Its frames come from two processes of its own: one before ours, one after.
+        assert r["peer"]["process"] == "separate" and r["peer"]["runs"] == 2, r["peer"]
+        assert r["peer"]["frames_per_run"] == [1, 1] and r["frames"] == 2
+        assert not r["peer"]["vulkan_imported"] and not r["peer"]["libvulkan_mapped"]
+    for r in spheres:
+        assert r["vs_peer"]["process"] == "separate" and r["vs_peer"]["peer"] == "moderngl"
     assert "vs peer" in proc.stdout  # the human table
+    assert "moderngl peer run in a separate process" in proc.stdout
     assert sorted(p.name for p in (tmp_path / "png").iterdir()) == [
         "spheres-1080p.deferred.moderngl.png", "spheres-1080p.deferred.png",
         "spheres-1080p.forward.moderngl.png", "spheres-1080p.forward.png"]

@@ -1,13 +1,24 @@
-"""The moderngl peer draws spheres-1080p like the float64 reference, in both of its variants.
+"""The moderngl peer, run as the benchmark runs it (a process of its own), draws spheres-1080p
+as vkrender does and as the float64 reference does, in both of its variants.
 
 Rendered at 320×180 so the test stays fast; the peer is a benchmark baseline, so its images
 must be the same as vkrender's before its timings mean anything. Figures measured when this
-test was written (llvmpipe, Mesa 22.3.6): forward vs deferred mean |Δ| 0.11 LSB per channel,
-max 1 LSB (27% of pixels 1 LSB apart in some channel: the deferred albedo is 8-bit). Against
-the reference on every interior pixel (7,784 sphere, 24,020 ground), both variants: max 1 LSB;
-exact on 95% / 99.99% (forward) and 79% / 49% (deferred) of sphere / ground pixels.
+test was written (llvmpipe and lavapipe, Mesa 22.3.6, LLVM 15, AMD EPYC):
+
+* peer vs vkrender, same variant: max 1 LSB per channel; mean |Δ| 0.0000 LSB forward,
+  0.0009 deferred (at 1920×1080: 0.0000 and 0.0013). Tolerances: max 2 LSB, at most 0.1 %
+  of pixels more than 1 LSB apart, mean 0.01 LSB.
+* peer forward vs deferred: mean |Δ| 0.11 LSB, max 1 LSB (both G-buffers keep albedo 8-bit).
+* against the reference on sampled interior pixels: max 1 LSB; tolerance 99 % within 2 LSB,
+  none over 3.
 """
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 import pytest
@@ -17,25 +28,68 @@ from reference.raycast import camera_rays, ray_plane, ray_sphere
 from reference.shading import PointLight as RefPointLight
 from reference.shading import shade
 
-moderngl = pytest.importorskip("moderngl")
+pytest.importorskip("moderngl")
 
-from vkrender.peers.moderngl_peer import ModernGLPeer  # noqa: E402
+from vkrender.peers.process import run_peer  # noqa: E402
 from vkrender.scene.workloads import spheres_1080p  # noqa: E402
 
+ROOT = Path(__file__).resolve().parents[1]
 WIDTH, HEIGHT = 320, 180
+VARIANTS = ("forward", "deferred")
 SPHERE_SAMPLES, GROUND_SAMPLES = 256, 128
 
 
 @pytest.fixture(scope="module")
-def frames() -> dict[str, np.ndarray]:
-    """The forward and deferred frames of spheres-1080p at 320×180."""
+def runs() -> dict[str, tuple[dict[str, Any], np.ndarray]]:
+    """One frame of each variant of the peer, each from its own process: (result, image)."""
+    return {v: run_peer(v, WIDTH, HEIGHT, frames=1, warmup=0) for v in VARIANTS}
+
+
+@pytest.fixture(scope="module")
+def frames(runs: dict[str, tuple[dict[str, Any], np.ndarray]]) -> dict[str, np.ndarray]:
+    """The peer's forward and deferred frames of spheres-1080p at 320×180."""
+    return {v: image for v, (_, image) in runs.items()}
+
+
+def test_runs_in_its_own_process_without_vulkan(
+        runs: dict[str, tuple[dict[str, Any], np.ndarray]]) -> None:
+    for variant, (result, image) in runs.items():
+        peer = result["peer"]
+        assert peer["process"] == "separate" and peer["renderer"] == "moderngl"
+        assert peer["pid"] != os.getpid()
+        assert not peer["vulkan_imported"], f"{variant}: the peer process imported vulkan"
+        assert not peer["libvulkan_mapped"], f"{variant}: libvulkan is mapped in the peer"
+        assert result["variant"] == variant and result["frames"] == len(result["samples"]) == 1
+        assert result["ms_min"] <= result["ms_median"] <= result["ms_max"]
+        assert set(result["pass_ms"]) == set(result["pass_gl_timer_ms"]) == (
+            {"forward"} if variant == "forward" else {"gbuffer", "lighting"})
+        assert "llvmpipe" in result["device"]
+        assert image.shape == (HEIGHT, WIDTH, 4) and image.dtype == np.uint8
+
+
+def test_renderer_never_imports_the_peer() -> None:
+    code = ("import pkgutil, sys, importlib, vkrender.renderer, vkrender.passes as p\n"
+            "for m in pkgutil.iter_modules(p.__path__):\n"
+            "    importlib.import_module('vkrender.passes.' + m.name)\n"
+            "print(sorted(n for n in sys.modules if n.startswith('vkrender.peers') "
+            "or n.split('.')[0] == 'moderngl'))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, timeout=120, check=True).stdout
+    assert out.strip() == "[]", out
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_matches_vkrender(frames: dict[str, np.ndarray], renderer: Callable[..., Any],
+                          variant: str) -> None:
     scene, camera = spheres_1080p()
-    with ModernGLPeer(scene, camera, WIDTH, HEIGHT) as peer:
-        peer.forward()
-        forward = peer.read()
-        peer.deferred()
-        deferred = peer.read()
-    return {"forward": forward, "deferred": deferred}
+    ours = renderer(WIDTH, HEIGHT).render(scene, camera, technique=variant).color
+    peer = frames[variant]
+    diff = np.abs(peer[..., :3].astype(int) - ours[..., :3].astype(int))
+    over_1 = float((diff.max(axis=-1) > 1).mean())
+    assert diff.max() <= 2, f"{variant}: max |peer - vkrender| = {diff.max()} LSB"
+    assert over_1 <= 0.001, f"{variant}: {over_1:.2%} of pixels more than 1 LSB apart"
+    assert diff.mean() <= 0.01, f"{variant}: mean |peer - vkrender| = {diff.mean():.4f} LSB"
+    assert np.all(peer[..., 3] == 255)
 
 
 def reference_hits() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -74,7 +128,7 @@ def test_forward_and_deferred_agree(frames: dict[str, np.ndarray]) -> None:
     assert np.all(forward[..., 3] == 255) and np.all(deferred[..., 3] == 255)
 
 
-@pytest.mark.parametrize("variant", ["forward", "deferred"])
+@pytest.mark.parametrize("variant", VARIANTS)
 def test_matches_reference(frames: dict[str, np.ndarray], variant: str) -> None:
     scene, camera = spheres_1080p()
     image = frames[variant]

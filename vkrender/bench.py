@@ -6,13 +6,13 @@ lighting with 256 and 1024 ranged lights at ``--culling-size``; readback against
 numpy copy; BRDF evaluator throughput on 2^20 samples). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
-llvmpipe (OpenGL) and prints vkrender/peer ratios and how much the images differ; half of
-the peer's frames of a variant run just before ours and half just after.
+llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers.process`)
+and prints vkrender/peer ratios and how much the images differ; for each variant one peer
+process runs half of its frames just before ours and another the other half just after.
 """
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import statistics
 import sys
@@ -181,42 +181,37 @@ def run(args: argparse.Namespace) -> list[dict]:
         rows.append(row)
         print(json.dumps(row), flush=True)
 
-    with contextlib.ExitStack() as stack:
-        r = stack.enter_context(Renderer(width, height, device=args.device))
-        peer = None
-        if args.peer:
-            from .peers.moderngl_peer import ModernGLPeer
-
-            peer = stack.enter_context(ModernGLPeer(scene, camera, width, height))
+    with Renderer(width, height, device=args.device) as r:
         info = r.device.info
         base = {"workload": "spheres-1080p", "width": width, "height": height,
                 "triangles": scene.triangle_count, "lights": len(scene.lights),
                 "device": info.name, "driver": f"{info.driver_name} {info.driver_info}",
-                # Process-wide, so the peer (same process) runs with the same setting.
+                # Process-wide: the peer, in a process of its own, runs without it.
                 "host_heap_kept": r.device.host_heap_kept}
         for variant in args.variants:
             technique, _, rb = variant.partition("+")
-            # Half the peer's frames run before ours and half after, so a drift of the
-            # machine's speed during the run (10-15 % within a minute) weighs on both alike.
-            peer_samples: list[dict] = []
-            if peer is not None:
-                peer_frame = peer.frame_timer(technique, readback=bool(rb))
-                peer_samples += _peer_frames(peer_frame, args.warmup, args.frames // 2)
+            # One peer process runs half the peer's frames before ours and another the other
+            # half after, so a drift of the machine's speed during the run (10-15 % within a
+            # minute) weighs on both alike.
+            before = args.frames // 2
+            peer_runs: list[tuple[dict, np.ndarray]] = []
+            if args.peer and before:
+                peer_runs.append(_run_peer(args, variant, before))
             res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup,
                                       args.bake_lights)
-            if peer is not None:
-                peer_samples += _peer_frames(peer_frame, args.warmup,
-                                             args.frames - args.frames // 2)
+            if args.peer:
+                peer_runs.append(_run_peer(args, variant, args.frames - before))
             if technique not in frames_out:
                 frames_out[technique] = last or r.render(scene, camera, technique=technique,
                                                          bake_lights=args.bake_lights)
             ours = {**base, "variant": variant, **res}
-            if peer is None:
+            if not args.peer:
                 emit(ours)
                 continue
-            theirs = peer_result(peer, variant, args, peer_samples, frames_out[technique].color)
+            theirs = peer_result(variant, args, peer_runs, frames_out[technique].color)
             ours["vs_peer"] = {"median": round(ours["ms_median"] / theirs["ms_median"], 3),
-                               "min": round(ours["ms_min"] / theirs["ms_min"], 3)}
+                               "min": round(ours["ms_min"] / theirs["ms_min"], 3),
+                               "peer": args.peer, "process": theirs["peer"]["process"]}
             emit(ours)
             emit({**base, **theirs})
         if "readback-copy" in args.micro:
@@ -238,23 +233,28 @@ def run(args: argparse.Namespace) -> list[dict]:
     return rows
 
 
-def _peer_frames(frame: Callable[[], dict], warmup: int, frames: int) -> list[dict]:
-    """``warmup`` untimed then ``frames`` timed frames of the peer; their samples."""
-    for _ in range(warmup):
-        frame()
-    return [frame() for _ in range(frames)]
+def _run_peer(args: argparse.Namespace, variant: str, frames: int) -> tuple[dict, np.ndarray]:
+    """``args.warmup`` untimed and ``frames`` timed frames of the peer, in a new process."""
+    from .peers.process import run_peer
 
-
-def peer_result(peer: object, variant: str, args: argparse.Namespace,
-                samples: list[dict], ours: np.ndarray) -> dict:
-    """The peer's timed frames of one variant, and how far its last image is from ours."""
     technique, _, rb = variant.partition("+")
-    res = peer.summarise(technique, bool(rb), samples)
-    image = peer.read()
+    width, height = args.size
+    return run_peer(technique, width, height, frames, args.warmup, readback=bool(rb),
+                    peer=args.peer)
+
+
+def peer_result(variant: str, args: argparse.Namespace, runs: list[tuple[dict, np.ndarray]],
+                ours: np.ndarray) -> dict:
+    """The peer's timed frames of one variant over its runs, and how far its last image is
+    from ours."""
+    from .peers.process import combine
+
+    technique = variant.partition("+")[0]
+    res = combine([result for result, _ in runs])
+    image = runs[-1][1]
     if args.save:
-        save_png(image, Path(args.save) / f"spheres-1080p.{technique}.moderngl.png")
-    return {**res, "variant": variant, "renderer": "moderngl",
-            "peer_gl_renderer": res.get("renderer", "?"),
+        save_png(image, Path(args.save) / f"spheres-1080p.{technique}.{args.peer}.png")
+    return {**res, "variant": variant, "renderer": args.peer,
             "image_vs_vkrender": image_difference(image, ours)}
 
 
@@ -274,6 +274,10 @@ def table(rows: list[dict]) -> str:
         lines.append(f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
                      f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
                      f"{ratio:>8}  {passes}")
+    peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
+    for peer, process in sorted(peers):
+        lines.append(f"vs peer: vkrender median / {peer} median, the {peer} peer run in a "
+                     f"{process} process (half its frames just before ours, half just after)")
     return "\n".join(lines)
 
 
@@ -302,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="size of the light-culling micro-benchmark (default 960x540: brute "
                         "force with 1024 lights takes ~8 s a frame at 1080p)")
     p.add_argument("--peer", choices=("moderngl",), default=None,
-                   help="also render with this peer and print ratios")
+                   help="also render with this peer, in a separate process, and print ratios")
     p.add_argument("--save", type=Path, default=None, help="write each variant's last frame")
     p.add_argument("--json", type=Path, default=None, help="write the JSON lines to a file")
     p.add_argument("--no-bake-lights", dest="bake_lights", action="store_false",

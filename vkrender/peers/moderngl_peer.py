@@ -1,31 +1,35 @@
 """A moderngl (OpenGL 4.5 core, llvmpipe via EGL) peer that draws vkrender scenes identically.
 
 It exists to put vkrender's frame times next to another renderer's on the same CPU rasteriser
-(SPEC §9). Same maths as vkrender: Lambert + the lecture's energy-normalised Blinn-Phong with
-Schlick Fresnel at v·h, point lights falling off as 1/d², clamp, exact sRGB encode in the
-shader into an RGBA8 texture. Same conventions: right-handed world, counter-clockwise front
-faces culled at the back, depth test, and ``read()`` returns row 0 = top of the image.
+(SPEC §9), so it is meant to be the fastest *straightforward* OpenGL program of a workload:
+the designs it keeps are the ones that measured fastest (BENCHMARKS.md, "The peer"), and it
+uses none of vkrender's specialisations (lights and materials compiled into the shaders).
+Same maths as vkrender: Lambert + the lecture's energy-normalised Blinn-Phong with Schlick
+Fresnel at v·h, point lights falling off as 1/d², clamp, exact sRGB encode in the shader into
+an RGBA8 texture. Same conventions: right-handed world, counter-clockwise front faces culled
+at the back, depth test, and ``read()`` returns row 0 = top of the image. The benchmark runs
+it in a process of its own (`vkrender.peers.process`), never beside a Vulkan device.
 
 GL specifics: the projection is OpenGL's (NDC y up, depth −1..1) built from the camera's view,
 field of view, near and far, so the frame comes out bottom row first and is flipped on read.
-Instances sharing a mesh are one instanced draw; their model matrices, normal matrices and
-materials live in a std430 SSBO indexed by ``u_first + gl_InstanceID``. Lights are a std140
-UBO (position, radiance = colour × intensity).
+Instances sharing a mesh are one instanced draw; each instance's model matrix, normal matrix,
+albedo (with its material's index) and (F0, shininess) are per-instance vertex attributes
+(divisor 1) from a buffer of that mesh's instances, and reach the fragment stage as flat
+varyings. Lights are a std140 UBO (position, radiance = colour × intensity).
 
 Variants:
 
-* ``forward``: one pass, every light per fragment.
-* ``deferred``: a G-buffer pass (albedo RGBA8; normal RGBA16F with w = index into a small
-  std140 table of (F0, shininess); depth 24-bit) and a full-screen fragment lighting pass that
-  reconstructs the world position from depth with the inverse view-projection and writes the
-  sRGB-encoded result. A compute lighting pass (imageLoad, workgroups 8×8 to 64×1) measured
-  243–287 ms against the fragment pass's 200–213 ms at 1920×1080 on llvmpipe, so the
-  fragment pass is the one kept.
+* ``forward``: one pass, every light per fragment; varyings: world position, normal, flat
+  albedo, flat (F0, shininess).
+* ``deferred``: a G-buffer pass (albedo RGBA8 with a = material index / 255; octahedral
+  normal in RG16 unorm; depth 24-bit; varyings: normal and flat albedo + material index) and a
+  full-screen fragment lighting pass that reconstructs the world position from depth with
+  the inverse view-projection, reads (F0, shininess) from a std140 material table and writes
+  the sRGB-encoded result.
 """
 from __future__ import annotations
 
 import math
-import statistics
 import time
 from collections.abc import Callable
 from types import TracebackType
@@ -40,43 +44,57 @@ from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
 INSTALL_HINT = ("the moderngl peer needs moderngl (`pip install .[bench]`) and OpenGL through "
-                "EGL: on Debian install libegl1 libegl-mesa0 libgl1-mesa-dri")
+                "EGL from the versioned libGL.so.1 and libEGL.so.1: on Debian install libgl1 "
+                "libegl1 libegl-mesa0 libgl1-mesa-dri")
+LIBGL, LIBEGL = "libGL.so.1", "libEGL.so.1"  # a fresh Debian 12 has no unversioned libGL.so
 VARIANTS = ("forward", "deferred")
+PASSES = {"forward": ("forward",), "deferred": ("gbuffer", "lighting")}
 LECTURE_MODEL = "blinn_phong_normalized"  # Lambert + energy-normalised Blinn-Phong (SPEC §9)
-MAX_MATERIALS = 1024  # (F0, shininess) pairs: a std140 vec4 table within the 16 KiB UBO minimum
+MAX_MATERIALS = 256  # (F0, shininess) pairs: the index is stored in the albedo's 8-bit alpha
 
-INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16),
+# One row per instance, read as per-instance vertex attributes in this order.
+INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 9),
                            ("albedo_material", "<f4", 4), ("f0_shininess", "<f4", 4)])
+INSTANCE_FORMATS = {"forward": ("16f 9f 4f 4f/i", ("in_model", "in_normal_matrix",
+                                                   "in_albedo_material", "in_f0_shininess")),
+                    "gbuffer": ("16f 9f 4f 4x4/i", ("in_model", "in_normal_matrix",
+                                                    "in_albedo_material"))}
 
-VERTEX_SHADER = """
+VERTEX_INPUTS = """
 #version 450 core
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+layout(location = 2) in mat4 in_model;            // per instance: object -> world
+layout(location = 6) in mat3 in_normal_matrix;    // per instance: (M^T)^-1 of the upper 3x3
+layout(location = 9) in vec4 in_albedo_material;  // per instance: rgb k_d, w material index
+uniform mat4 u_view_proj;                         // OpenGL clip space: y up, depth -1..1
+"""
 
-struct Instance {
-    mat4 model;             // object -> world
-    mat4 normal_matrix;     // (M^T)^-1 of the model's upper 3x3
-    vec4 albedo_material;   // rgb k_d (linear), w = index into the deferred material table
-    vec4 f0_shininess;      // rgb F0, w = Blinn-Phong exponent s
-};
-layout(std430, binding = 0) readonly buffer Instances { Instance instances[]; };
-
-uniform mat4 u_view_proj;   // OpenGL clip space: y up, depth -1..1
-uniform int u_first;        // first instance of this draw in the SSBO
-
+FORWARD_VERTEX = VERTEX_INPUTS + """
+layout(location = 10) in vec4 in_f0_shininess;    // per instance: rgb F0, w shininess
 out vec3 v_world;
 out vec3 v_normal;
-flat out vec4 v_albedo_material;
+flat out vec3 v_albedo;
 flat out vec4 v_f0_shininess;
 
 void main() {
-    Instance inst = instances[u_first + gl_InstanceID];
-    vec4 world = inst.model * vec4(in_position, 1.0);
+    vec4 world = in_model * vec4(in_position, 1.0);
     v_world = world.xyz;
-    v_normal = mat3(inst.normal_matrix) * in_normal;
-    v_albedo_material = inst.albedo_material;
-    v_f0_shininess = inst.f0_shininess;
+    v_normal = in_normal_matrix * in_normal;
+    v_albedo = in_albedo_material.rgb;
+    v_f0_shininess = in_f0_shininess;
     gl_Position = u_view_proj * world;
+}
+"""
+
+GBUFFER_VERTEX = VERTEX_INPUTS + """
+out vec3 v_normal;
+flat out vec4 v_albedo_material;
+
+void main() {
+    v_normal = in_normal_matrix * in_normal;
+    v_albedo_material = in_albedo_material;
+    gl_Position = u_view_proj * (in_model * vec4(in_position, 1.0));
 }
 """
 
@@ -129,36 +147,53 @@ vec3 encode_srgb(vec3 radiance) {
 }
 """
 
+OCTAHEDRAL_GLSL = """
+vec2 sign_not_zero(vec2 p) {
+    return vec2(p.x >= 0.0 ? 1.0 : -1.0, p.y >= 0.0 ? 1.0 : -1.0);
+}
+
+// Any non-zero direction -> a point of [-1, 1]^2 (the octahedral map); no need to normalise.
+vec2 oct_encode(vec3 n) {
+    vec2 p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    return n.z >= 0.0 ? p : (1.0 - abs(p.yx)) * sign_not_zero(p);
+}
+
+vec3 oct_decode(vec2 e) {
+    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * sign_not_zero(n.xy);
+    return normalize(n);
+}
+"""
+
 FORWARD_FRAGMENT = """
 #version 450 core
 {defines}
 {shading}
 in vec3 v_world;
 in vec3 v_normal;
-flat in vec4 v_albedo_material;
+flat in vec3 v_albedo;
 flat in vec4 v_f0_shininess;
 layout(location = 0) out vec4 out_color;
 
 void main() {{
-    vec3 n = normalize(v_normal);
-    vec3 radiance = shade(v_world, n, v_albedo_material.rgb, v_f0_shininess.rgb, v_f0_shininess.w);
+    vec3 radiance = shade(v_world, normalize(v_normal), v_albedo, v_f0_shininess.rgb,
+                          v_f0_shininess.w);
     out_color = vec4(encode_srgb(radiance), 1.0);
 }}
 """
 
 GBUFFER_FRAGMENT = """
 #version 450 core
-in vec3 v_world;
+{octahedral}
 in vec3 v_normal;
 flat in vec4 v_albedo_material;
-flat in vec4 v_f0_shininess;
-layout(location = 0) out vec4 out_albedo;   // RGBA8: rgb k_d
-layout(location = 1) out vec4 out_normal;   // RGBA16F: xyz world normal, w material index
+layout(location = 0) out vec4 out_albedo;   // RGBA8: rgb k_d, a material index / 255
+layout(location = 1) out vec2 out_normal;   // RG16 (unorm): octahedral world normal
 
-void main() {
-    out_albedo = vec4(v_albedo_material.rgb, 1.0);
-    out_normal = vec4(normalize(v_normal), v_albedo_material.w);
-}
+void main() {{
+    out_albedo = vec4(v_albedo_material.rgb, v_albedo_material.w * (1.0 / 255.0));
+    out_normal = oct_encode(v_normal) * 0.5 + 0.5;
+}}
 """
 
 FULLSCREEN_VERTEX = """
@@ -173,6 +208,7 @@ LIGHTING_FRAGMENT = """
 #version 450 core
 {defines}
 {shading}
+{octahedral}
 layout(binding = 0) uniform sampler2D g_albedo;
 layout(binding = 1) uniform sampler2D g_normal;
 layout(binding = 2) uniform sampler2D g_depth;
@@ -193,11 +229,10 @@ void main() {{
     }}
     vec4 ndc = vec4(gl_FragCoord.xy * u_inv_size * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
     vec4 world = u_inv_view_proj * ndc;
-    vec3 x = world.xyz / world.w;
-    vec4 normal_material = texelFetch(g_normal, p, 0);
-    vec4 spec = material_f0_shininess[int(normal_material.w + 0.5)];
-    vec3 kd = texelFetch(g_albedo, p, 0).rgb;
-    vec3 radiance = shade(x, normalize(normal_material.xyz), kd, spec.rgb, spec.w);
+    vec4 albedo_material = texelFetch(g_albedo, p, 0);
+    vec4 spec = material_f0_shininess[int(albedo_material.a * 255.0 + 0.5)];
+    vec3 n = oct_decode(texelFetch(g_normal, p, 0).xy * 2.0 - 1.0);
+    vec3 radiance = shade(world.xyz / world.w, n, albedo_material.rgb, spec.rgb, spec.w);
     out_color = vec4(encode_srgb(radiance), 1.0);
 }}
 """
@@ -227,6 +262,20 @@ def _linear_to_srgb(c: float) -> float:
     return 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1.0 / 2.4) - 0.055
 
 
+def create_context() -> Any:
+    """A standalone OpenGL 4.5 core context on EGL, loading the versioned GL and EGL sonames."""
+    try:
+        import moderngl
+    except ImportError as exc:
+        raise RuntimeError(f"moderngl is not installed: {INSTALL_HINT}") from exc
+    try:
+        return moderngl.create_context(standalone=True, backend="egl", require=450,
+                                       libgl=LIBGL, libegl=LIBEGL)
+    except Exception as exc:  # moderngl raises bare Exception subclasses from glcontext
+        raise RuntimeError(f"could not create an OpenGL 4.5 context through EGL ({exc}): "
+                           f"{INSTALL_HINT}") from exc
+
+
 class ModernGLPeer:
     """The scene and camera on an OpenGL 4.5 llvmpipe context, renderable as forward or deferred.
 
@@ -238,19 +287,13 @@ class ModernGLPeer:
 
     def __init__(self, scene: Scene, camera: Camera, width: int, height: int, *,
                  front_to_back: bool = False) -> None:
-        try:
-            import moderngl
-        except ImportError as exc:
-            raise RuntimeError(f"moderngl is not installed: {INSTALL_HINT}") from exc
         if int(width) != width or int(height) != height or width < 1 or height < 1:
             raise ValueError(f"width and height must be positive integers, got {width}×{height}")
         self.width, self.height = int(width), int(height)
+        self.ctx = create_context()
+        import moderngl
+
         self._moderngl = moderngl
-        try:
-            self.ctx = moderngl.create_context(standalone=True, backend="egl", require=450)
-        except Exception as exc:  # moderngl raises bare Exception subclasses from glcontext
-            raise RuntimeError(f"could not create an OpenGL 4.5 context through EGL ({exc}): "
-                               f"{INSTALL_HINT}") from exc
         self._objects: list[Any] = []
         try:
             self._build(scene, camera, front_to_back)
@@ -263,12 +306,10 @@ class ModernGLPeer:
         self._objects.append(obj)
         return obj
 
-    def _build(self, scene: Scene, camera: Camera, front_to_back: bool) -> None:
-        """Upload meshes, instances, lights and materials; compile programs; make targets."""
-        mgl, ctx = self._moderngl, self.ctx
-        w, h = self.width, self.height
-        lights = list(scene.lights)
-        for light in lights:
+    @staticmethod
+    def _check(scene: Scene) -> None:
+        """Reject what this peer does not draw: other lights, other BRDFs, empty scenes."""
+        for light in scene.lights:
             if not isinstance(light, PointLight) or light.range is not None:
                 raise ValueError(f"the moderngl peer draws unbounded point lights only, "
                                  f"got {light!r}")
@@ -280,6 +321,12 @@ class ModernGLPeer:
                 raise ValueError(f"the moderngl peer draws the {LECTURE_MODEL!r} BRDF only; "
                                  f"material {inst.material.name!r} uses {model!r}")
 
+    def _build(self, scene: Scene, camera: Camera, front_to_back: bool) -> None:
+        """Upload meshes, instances, lights and materials; compile programs; make targets."""
+        self._check(scene)
+        mgl, ctx = self._moderngl, self.ctx
+        w, h = self.width, self.height
+        lights = list(scene.lights)
         view = camera.view()
         self._view_proj = _gl_projection(camera, w / h) @ view
         eye = np.asarray(camera.eye, dtype=np.float64)
@@ -295,39 +342,42 @@ class ModernGLPeer:
                 members.sort(key=distance)
             ordered.sort(key=lambda g: len(g[1]), reverse=True)
 
+        defines = self._defines(len(lights))
+        forward = self._keep(ctx.program(
+            vertex_shader=FORWARD_VERTEX,
+            fragment_shader=FORWARD_FRAGMENT.format(defines=defines, shading=SHADING_GLSL)))
+        gbuffer = self._keep(ctx.program(
+            vertex_shader=GBUFFER_VERTEX,
+            fragment_shader=GBUFFER_FRAGMENT.format(octahedral=OCTAHEDRAL_GLSL)))
+        self._programs = {"forward": forward, "gbuffer": gbuffer}
+
         materials: dict[tuple[float, ...], int] = {}
-        instances = np.zeros(len(scene.instances), dtype=INSTANCE_DTYPE)
-        self._draws: list[tuple[tuple[Any, Any], int, int]] = []
-        program = self._keep(ctx.program(vertex_shader=VERTEX_SHADER,
-                                         fragment_shader=self._forward_source(len(lights))))
-        gbuffer = self._keep(ctx.program(vertex_shader=VERTEX_SHADER,
-                                         fragment_shader=GBUFFER_FRAGMENT))
-        self._forward_program, self._gbuffer_program = program, gbuffer
-        row = 0
+        self._draws: list[tuple[dict[str, Any], int]] = []
         for mesh, members in ordered:
             vertices = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
             vbo = self._keep(ctx.buffer(vertices.tobytes()))
             ibo = self._keep(ctx.buffer(mesh.indices.astype(np.uint32).tobytes()))
-            vaos = tuple(self._keep(ctx.vertex_array(p, [(vbo, "3f 3f", "in_position",
-                                                          "in_normal")],
-                                                     index_buffer=ibo, index_element_size=4))
-                         for p in (program, gbuffer))
-            self._draws.append((vaos, row, len(members)))
-            for i in members:
+            rows = np.zeros(len(members), dtype=INSTANCE_DTYPE)
+            for row, i in zip(rows, members):
                 inst = scene.instances[i]
                 mat = inst.material
                 key = (*mat.f0, float(mat.shininess))
-                materials.setdefault(key, len(materials))
-                instances[row]["model"] = inst.transform.T.ravel()
-                instances[row]["normal_matrix"] = np.pad(normal_matrix(inst.transform),
-                                                         (0, 1)).T.ravel()
-                instances[row]["albedo_material"] = (*mat.albedo, materials[key])
-                instances[row]["f0_shininess"] = key
-                row += 1
+                row["model"] = inst.transform.T.ravel()
+                row["normal_matrix"] = normal_matrix(inst.transform).T.ravel()
+                row["albedo_material"] = (*mat.albedo, materials.setdefault(key, len(materials)))
+                row["f0_shininess"] = key
+            per_instance = self._keep(ctx.buffer(rows.tobytes()))
+            vaos = {}
+            for name, prog in self._programs.items():
+                fmt, attributes = INSTANCE_FORMATS[name]
+                vaos[name] = self._keep(ctx.vertex_array(
+                    prog, [(vbo, "3f 3f", "in_position", "in_normal"),
+                           (per_instance, fmt, *attributes)],
+                    index_buffer=ibo, index_element_size=4))
+            self._draws.append((vaos, len(members)))
         if len(materials) > MAX_MATERIALS:
             raise ValueError(f"the deferred G-buffer indexes at most {MAX_MATERIALS} distinct "
                              f"(F0, shininess) pairs, the scene has {len(materials)}")
-        self._instances = self._keep(ctx.buffer(instances.tobytes()))
 
         slots = max(1, len(lights))
         light_data = np.zeros((2, slots, 4), dtype=np.float32)
@@ -335,7 +385,7 @@ class ModernGLPeer:
             light_data[0, i, :3] = light.position
             light_data[1, i, :3] = light.radiance
         self._lights = self._keep(ctx.buffer(light_data.tobytes()))
-        table = np.zeros((max(1, len(materials)), 4), dtype=np.float32)
+        table = np.zeros((len(materials), 4), dtype=np.float32)
         for key, k in materials.items():
             table[k] = key
         self._materials = self._keep(ctx.buffer(table.tobytes()))
@@ -343,13 +393,13 @@ class ModernGLPeer:
         lighting = self._keep(ctx.program(
             vertex_shader=FULLSCREEN_VERTEX,
             fragment_shader=LIGHTING_FRAGMENT.format(
-                defines=self._defines(len(lights)) + f"#define NUM_MATERIALS {len(table)}\n",
-                shading=SHADING_GLSL)))
+                defines=defines + f"#define NUM_MATERIALS {len(table)}\n",
+                shading=SHADING_GLSL, octahedral=OCTAHEDRAL_GLSL)))
         self._fullscreen = self._keep(ctx.vertex_array(lighting, []))
 
-        for prog in (program, gbuffer):
+        for prog in (forward, gbuffer):
             prog["u_view_proj"].write(_mat_bytes(self._view_proj))
-        for prog in (program, lighting):
+        for prog in (forward, lighting):
             prog["u_eye"].value = tuple(float(c) for c in eye)
             prog["u_ambient"].value = tuple(float(c) for c in scene.ambient)
         lighting["u_inv_view_proj"].write(_mat_bytes(np.linalg.inv(self._view_proj)))
@@ -361,7 +411,8 @@ class ModernGLPeer:
         self._depth_rb = self._keep(ctx.depth_renderbuffer((w, h)))
         self._forward_fbo = self._keep(ctx.framebuffer([self._color], self._depth_rb))
         self._albedo = self._keep(ctx.texture((w, h), 4, dtype="f1"))
-        self._normal = self._keep(ctx.texture((w, h), 4, dtype="f2"))
+        # RG16 unorm: llvmpipe clamps what a shader writes to an SNORM target at 0.
+        self._normal = self._keep(ctx.texture((w, h), 2, dtype="nu2"))
         self._depth = self._keep(ctx.depth_texture((w, h)))
         self._depth.compare_func = ""
         for tex in (self._albedo, self._normal, self._depth):
@@ -381,18 +432,11 @@ class ModernGLPeer:
     def _defines(light_count: int) -> str:
         return f"#define NUM_LIGHTS {light_count}\n#define LIGHT_SLOTS {max(1, light_count)}\n"
 
-    def _forward_source(self, light_count: int) -> str:
-        return FORWARD_FRAGMENT.format(defines=self._defines(light_count), shading=SHADING_GLSL)
-
-    def _draw_scene(self, which: int) -> None:
-        """Every mesh group as one instanced draw with program ``which`` (0 forward, 1 G-buffer)."""
-        ctx = self.ctx
-        ctx.enable(self._moderngl.DEPTH_TEST | self._moderngl.CULL_FACE)
-        self._instances.bind_to_storage_buffer(0)
-        prog = self._forward_program if which == 0 else self._gbuffer_program
-        for vaos, first, count in self._draws:
-            prog["u_first"].value = first
-            vaos[which].render(self._moderngl.TRIANGLES, instances=count)
+    def _draw_scene(self, program: str) -> None:
+        """Every mesh group as one instanced draw with ``program`` ("forward" or "gbuffer")."""
+        self.ctx.enable(self._moderngl.DEPTH_TEST | self._moderngl.CULL_FACE)
+        for vaos, count in self._draws:
+            vaos[program].render(self._moderngl.TRIANGLES, instances=count)
 
     def _pass(self, name: str, draw: Callable[[], None], timed: bool) -> None:
         """Run one pass; when timed, inside a GL timer query and followed by ctx.finish().
@@ -412,13 +456,13 @@ class ModernGLPeer:
         self._forward_fbo.use()
         self._forward_fbo.clear(*self._background, 1.0, depth=1.0)
         self._lights.bind_to_uniform_block(0)
-        self._pass("forward", lambda: self._draw_scene(0), timed)
+        self._pass("forward", lambda: self._draw_scene("forward"), timed)
 
     def _deferred(self, timed: bool) -> None:
         mgl, ctx = self._moderngl, self.ctx
         self._gbuffer_fbo.use()
         self._gbuffer_fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        self._pass("gbuffer", lambda: self._draw_scene(1), timed)
+        self._pass("gbuffer", lambda: self._draw_scene("gbuffer"), timed)
         self._lighting_fbo.use()
         ctx.disable(mgl.DEPTH_TEST | mgl.CULL_FACE)
         self._lights.bind_to_uniform_block(0)
@@ -446,11 +490,6 @@ class ModernGLPeer:
         """The last frame as a new (H, W, 4) uint8 sRGB array, row 0 = top of the image."""
         return self._read_into().copy()
 
-    def _renderer(self, name: str) -> Callable[[bool], None]:
-        if name not in VARIANTS:
-            raise ValueError(f"unknown variant {name!r}; choose one of {', '.join(VARIANTS)}")
-        return self._forward if name == "forward" else self._deferred
-
     def frame_timer(self, name: str, readback: bool = False) -> Callable[[], dict[str, Any]]:
         """A function that renders one timed frame of variant ``name`` and returns its sample.
 
@@ -458,10 +497,11 @@ class ModernGLPeer:
         into a preallocated top-row-first numpy array when ``readback``. Per pass it records the
         host wall time (a finish closes each pass) and the GL timer query; llvmpipe takes those
         timestamps in its rasteriser threads, so they leave out vertex shading and binning,
-        which run on the calling thread. `summarise` turns samples into the result.
+        which run on the calling thread.
         """
-        render = self._renderer(name)
-        passes = ("forward",) if name == "forward" else ("gbuffer", "lighting")
+        if name not in VARIANTS:
+            raise ValueError(f"unknown variant {name!r}; choose one of {', '.join(VARIANTS)}")
+        render = self._forward if name == "forward" else self._deferred
 
         def frame() -> dict[str, Any]:
             self._marks.clear()
@@ -478,27 +518,8 @@ class ModernGLPeer:
                 previous = mark
             return {"wall": (end - start) * 1e3, "read": (end - rendered) * 1e3,
                     "pass_wall": pass_wall,
-                    "pass_gl": {p: self._queries[p].elapsed / 1e6 for p in passes}}
+                    "pass_gl": {p: self._queries[p].elapsed / 1e6 for p in PASSES[name]}}
         return frame
-
-    def summarise(self, name: str, readback: bool, samples: list[dict[str, Any]]
-                  ) -> dict[str, Any]:
-        """The result of timed frames of variant ``name``: medians, min and max in ms."""
-        wall = [s["wall"] for s in samples]
-        passes = samples[0]["pass_gl"]
-        result: dict[str, Any] = {
-            "variant": name, "readback": readback, "frames": len(samples),
-            "width": self.width, "height": self.height,
-            "ms_median": statistics.median(wall), "ms_min": min(wall), "ms_max": max(wall),
-            "pass_ms": {p: statistics.median(s["pass_wall"][p] for s in samples)
-                        for p in passes},
-            "pass_gl_timer_ms": {p: statistics.median(s["pass_gl"][p] for s in samples)
-                                 for p in passes},
-            "renderer": self.ctx.info.get("GL_RENDERER", "?"),
-        }
-        if readback:
-            result["readback_ms"] = statistics.median(s["read"] for s in samples)
-        return result
 
     def close(self) -> None:
         """Release every GL object and the context; safe to call twice."""
