@@ -208,7 +208,8 @@ def test_a_renamed_light_member_is_reported(glsl_copy: Path) -> None:
 def test_reordered_instance_members_are_reported(glsl_copy: Path) -> None:
     edit(glsl_copy / "lib" / "scene.glsl",
          "    mat4 model;          // object → world\n"
-         "    mat4 normal_matrix;  // (M^T)^-1 of the model's upper 3×3, in a mat4 for alignment\n",
+         "    mat4 normal_matrix;  // (M^T)^-1 of the model's upper 3×3, in a mat4 for "
+         "alignment\n",
          "    mat4 normal_matrix;\n    mat4 model;\n")
     text = registered_mismatch(glsl_copy, "deferred_light.comp")
     assert "INSTANCE_DTYPE" in text

@@ -354,7 +354,8 @@ def reflect(code: bytes) -> Reflection:
             return Matrix(column, t[2], member.get(_MATRIX_STRIDE, 0), _ROW_MAJOR in member)
         if t[0] in ("array", "runtime_array"):
             length = constants[t[2]] if t[0] == "array" else None
-            return Array(layout_type(t[1], member), length, decos.get(tid, {}).get(_ARRAY_STRIDE, 0))
+            stride = decos.get(tid, {}).get(_ARRAY_STRIDE, 0)
+            return Array(layout_type(t[1], member), length, stride)
         if t[0] == "struct":
             return struct_type(tid)
         raise ShaderError(f"SPIR-V type {t[0]} has no memory layout")
