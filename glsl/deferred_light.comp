@@ -52,10 +52,10 @@ bool sphere_in_tile(vec3 c, float r, vec3 planes[4], float z_near, float z_far) 
 
 // The inward normals of the tile's four side planes, from the projection's scale factors.
 void tile_planes(uvec2 tile, out vec3 planes[4]) {
-    vec2 lo = vec2(tile * TILE_EXTENT) / vec2(deferred.size.xy) * 2.0 - 1.0;
-    vec2 hi = vec2(min((tile + 1u) * TILE_EXTENT, deferred.size.xy)) / vec2(deferred.size.xy)
+    vec2 lo = vec2(tile * TILE_EXTENT) / vec2(view.size.xy) * 2.0 - 1.0;
+    vec2 hi = vec2(min((tile + 1u) * TILE_EXTENT, view.size.xy)) / vec2(view.size.xy)
         * 2.0 - 1.0;
-    float px = deferred.proj.x, py = deferred.proj.y;
+    float px = view.proj.x, py = view.proj.y;
     // A view-space direction (x, y, -1) lands at NDC (px x, py y); the tile edges are the
     // planes through the eye containing those directions.
     vec3 c00 = vec3(lo.x / px, lo.y / py, -1.0);
@@ -84,7 +84,7 @@ void main() {
     uvec2 tile = uvec2(tile_index % tiles.x, tile_index / tiles.x);
     uvec2 pixel = tile * TILE_EXTENT + gl_LocalInvocationID.xy;
     ivec2 p = ivec2(pixel);
-    bool in_image = all(lessThan(pixel, deferred.size.xy));
+    bool in_image = all(lessThan(pixel, view.size.xy));
     float depth = in_image ? texelFetch(g_depth, p, 0).r : 1.0;
     bool surface = depth < 1.0;
     uint n_lights = frame.counts.x;
@@ -111,7 +111,7 @@ void main() {
                 float range = light.radiance_range.w;
                 bool keep = int(light.position_type.w) == LIGHT_DIRECTIONAL || range <= 0.0;
                 if (!keep) {
-                    vec3 c = (deferred.view * vec4(light.position_type.xyz, 1.0)).xyz;
+                    vec3 c = (view.world_to_view * vec4(light.position_type.xyz, 1.0)).xyz;
                     keep = sphere_in_tile(c, range, planes, z_near, z_far);
                 }
                 if (keep) {
@@ -128,12 +128,12 @@ void main() {
         return;
     }
     if (!surface) {
-        write_pixel(p, deferred.background.rgb, 0u);
+        write_pixel(p, frame.background.rgb, 0u);
         return;
     }
     vec3 x = world_from_depth(p, depth);
     vec3 n = oct_decode(texelFetch(g_normal, p, 0).xy);
-    vec3 v = normalize(frame.eye.xyz - x);
+    vec3 v = normalize(view.eye.xyz - x);
     vec3 albedo = texelFetch(g_albedo, p, 0).rgb;
     Material m = shared_material(albedo);
     if (SHARED_MATERIAL == 0) {

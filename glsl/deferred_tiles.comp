@@ -15,7 +15,7 @@ void main() {
         return;
     }
     uvec2 origin = uvec2(t % tiles.x, t / tiles.x) * TILE_EXTENT;
-    uvec2 extent = min(TILE_EXTENT, deferred.size.xy - origin);
+    uvec2 extent = min(TILE_EXTENT, view.size.xy - origin);
     bool surface = false;
     // The loop ends for a group of tiles once each has found a surface (lavapipe leaves a
     // loop when all its lanes have), so only background tiles read all their depths.

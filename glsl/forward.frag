@@ -24,7 +24,7 @@ void main() {
         L = io_gouraud;
     } else {
         vec3 x = io_world;
-        L = shade(x, normalize(io_normal), normalize(frame.eye.xyz - x),
+        L = shade(x, normalize(io_normal), normalize(view.eye.xyz - x),
                   instance_material(io_instance));
     }
     out_linear = vec4(L, 1.0);

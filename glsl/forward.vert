@@ -21,8 +21,8 @@ void main() {
     io_instance = gl_InstanceIndex;
     io_flat = vec3(0.0);
     io_gouraud = SHADING == SHADING_GOURAUD
-        ? shade(world.xyz, n, normalize(frame.eye.xyz - world.xyz),
+        ? shade(world.xyz, n, normalize(view.eye.xyz - world.xyz),
                 instance_material(gl_InstanceIndex))
         : vec3(0.0);
-    gl_Position = frame.view_proj * world;
+    gl_Position = view.view_proj * world;
 }

@@ -24,7 +24,7 @@ void main() {
     vec3 n = normalize(cross(b - a, c - a));
     vec3 center = (a + b + c) / 3.0;
     uint id = io_instance[0];
-    vec3 color = shade(center, n, normalize(frame.eye.xyz - center), instance_material(id));
+    vec3 color = shade(center, n, normalize(view.eye.xyz - center), instance_material(id));
     for (int i = 0; i < 3; ++i) {
         gl_Position = gl_in[i].gl_Position;
         out_world = io_world[i];

@@ -16,5 +16,5 @@ void main() {
     io_normal = world_normal();
     io_instance = gl_InstanceIndex;
     io_albedo = in_albedo.rgb;
-    gl_Position = frame.view_proj * world_position();
+    gl_Position = view.view_proj * world_position();
 }

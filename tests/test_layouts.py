@@ -21,7 +21,7 @@ from vkrender.gpu.memory import Buffer
 from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, PipelineLayout
 from vkrender.gpu.shaders import Array, Matrix, Struct
 from vkrender.passes import scene_buffers
-from vkrender.passes.deferred import DEFERRED_DTYPE
+from vkrender.passes.view import VIEW_DTYPE
 from vkrender.passes.scene_buffers import FRAME_DTYPE, INSTANCE_DTYPE, LIGHT_DTYPE
 
 STAGES = sorted(p.name for p in shaders.GLSL_DIR.iterdir()
@@ -105,7 +105,7 @@ def test_generated_dtypes_have_the_reflected_layout(layout_test: shaders.Reflect
 
 def test_generated_dtypes_equal_the_hand_written_ones() -> None:
     r = shaders.reflect(shaders.load_spirv("deferred_light.comp"))
-    for name, hand in (("frame", FRAME_DTYPE), ("deferred", DEFERRED_DTYPE)):
+    for name, hand in (("frame", FRAME_DTYPE), ("view", VIEW_DTYPE)):
         gen = layouts.dtype_of(r.block(name).struct)
         assert gen.itemsize == hand.itemsize
         assert [gen.fields[n][1] for n in gen.names] == [hand.fields[n][1] for n in hand.names]
@@ -155,13 +155,13 @@ def test_every_registered_dtype_is_checked_by_some_stage() -> None:
     for stage in STAGES:
         checked |= set(layouts.check_registered(stage, shaders.reflect(shaders.load_spirv(stage))))
     assert checked == set(layouts.registered()) >= {"FrameBlock", "Instance", "Material",
-                                                     "Light"}
+                                                     "Light", "ViewBlock"}
 
 
 def test_the_passes_own_dtypes_match_their_shaders() -> None:
     for stage in ("deferred_light.comp", "deferred_tiles.comp"):
         r = shaders.reflect(shaders.load_spirv(stage))
-        assert layouts.check(stage, r, "deferred", DEFERRED_DTYPE, "DEFERRED_DTYPE") == 1
+        assert layouts.check(stage, r, "view", VIEW_DTYPE, "VIEW_DTYPE") == 1
         assert layouts.check(stage, r, "TileBlock.tiles", np.uint32) == 1
     r = shaders.reflect(shaders.load_spirv("brdf_eval.comp"))
     layouts.check("brdf_eval.comp", r, "pc", PUSH_DTYPE)
@@ -282,19 +282,19 @@ def binding_names(stage: str) -> dict[str, int]:
 
 
 def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
-    scene = {"frame": 0, "instances": 1, "lights": 2}
+    scene = {"frame": 0, "instances": 1, "lights": 2, "view": 3}
     assert binding_names("forward.frag") == scene
     assert binding_names("gbuffer.vert") == scene
     assert binding_names("deferred_light.comp") == {
-        **scene, "deferred": 3, "g_albedo": 4, "g_normal": 5, "g_instance": 6, "g_depth": 7,
+        **scene, "g_albedo": 4, "g_normal": 5, "g_instance": 6, "g_depth": 7,
         "out_color": 8, "out_linear": 9, "out_light_count": 10, "tile_list": 11}
-    assert binding_names("deferred_tiles.comp") == {"deferred": 3, "g_depth": 7,
+    assert binding_names("deferred_tiles.comp") == {"view": 3, "g_depth": 7,
                                                     "tile_list": 11}
     assert binding_names("brdf_eval.comp") == {"data": 0, "result": 1}
     aliases = {b.name: b.aliases for b in shaders.reflect(
         shaders.load_spirv("forward.frag")).bindings}
     assert aliases == {"frame": ("FrameBlock",), "instances": ("InstanceBlock",),
-                       "lights": ("LightBlock",)}
+                       "lights": ("LightBlock",), "view": ("ViewBlock",)}
 
 
 def test_descriptor_writes_by_name_and_number(device: Device) -> None:

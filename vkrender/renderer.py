@@ -24,6 +24,7 @@ from .gpu.readback import Readback
 from .passes.deferred import DeferredPass, culling_mode
 from .passes.forward import ForwardPass, shading_mode
 from .passes.scene_buffers import SceneBuffers
+from .passes.view import ViewBuffer
 from .scene.camera import Camera
 from .scene.scene import Scene
 
@@ -55,8 +56,10 @@ class PreparedFrame:
         self._closed = False
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
-            self.binding = (self.pass_.bind(self.buffers, shading) if technique == "forward"
-                            else self.pass_.bind(self.buffers, culling, extras=full))
+            self.view = ViewBuffer(device, renderer.width, renderer.height)
+            self.binding = (
+                self.pass_.bind(self.buffers, self.view, shading) if technique == "forward"
+                else self.pass_.bind(self.buffers, self.view, culling, extras=full))
             self.commands = CommandBuffer(device)
             self.set_camera(camera)
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
@@ -87,8 +90,7 @@ class PreparedFrame:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
         self.commands.wait()
-        self.buffers.set_camera(camera, self.aspect)
-        self.binding.set_camera(camera, self.aspect)
+        self.view.set_camera(camera)
 
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
@@ -132,7 +134,7 @@ class PreparedFrame:
             return
         self._closed = True
         self.renderer._prepared.pop(id(self), None)
-        for name in ("commands", "timer", "readback", "binding", "buffers"):
+        for name in ("commands", "timer", "readback", "binding", "view", "buffers"):
             part = getattr(self, name, None)
             if part is not None:
                 part.close()

@@ -1,15 +1,9 @@
-// Constants of the deferred lighting pass: how to get a pixel's world position back from
-// its depth, the view-space data tile culling needs, and the list of tiles to light.
+// The deferred lighting pass's view of the G-buffer: a pixel's world position back from its
+// depth (with the view's constants, lib/view.glsl), and the list of tiles to light.
 #ifndef VKR_DEFERRED_GLSL
 #define VKR_DEFERRED_GLSL
 
-layout(set = 0, binding = 3, std140) uniform DeferredBlock {
-    mat4 pixel_to_world; // (pixel x, y, depth, 1) → homogeneous world (see world_from_depth)
-    mat4 view;           // world → view (right-handed, looking down -Z)
-    vec4 proj;           // x = P[0][0], y = P[1][1] (signed), z = near, w = far
-    vec4 background;     // rgb background radiance (linear)
-    uvec4 size;          // x, y = image size in pixels
-} deferred;
+#include "view.glsl"
 
 // The G-buffer's depth (D32F), sampled with a nearest sampler.
 layout(set = 0, binding = 7) uniform sampler2D g_depth;
@@ -31,20 +25,20 @@ layout(set = 0, binding = 11, std430) buffer TileBlock {
 const uvec2 TILE_EXTENT = uvec2(TILE_WIDTH, TILE_HEIGHT);
 
 uvec2 tile_count() {
-    return (deferred.size.xy + TILE_EXTENT - 1u) / TILE_EXTENT;
+    return (view.size.xy + TILE_EXTENT - 1u) / TILE_EXTENT;
 }
 
 // World position of pixel p (integer coordinates) at depth d. The pixel centre is at NDC
 // ((p + 0.5) / size * 2 - 1), as the rasteriser samples it; pixel_to_world folds that map
 // into the inverse view-projection, which leaves one division a pixel instead of five.
 vec3 world_from_depth(ivec2 p, float d) {
-    vec4 w = deferred.pixel_to_world * vec4(vec2(p), d, 1.0);
+    vec4 w = view.pixel_to_world * vec4(vec2(p), d, 1.0);
     return w.xyz * (1.0 / w.w);
 }
 
 // View-space distance along -Z of Vulkan depth d (perspective, depth 0 at near, 1 at far).
 float view_distance(float d) {
-    float n = deferred.proj.z, f = deferred.proj.w;
+    float n = view.proj.z, f = view.proj.w;
     return n * f / (f - d * (f - n));
 }
 

@@ -5,6 +5,7 @@
 
 #include "lights.glsl"
 #include "material.glsl"
+#include "view.glsl"
 
 struct Instance {
     mat4 model;          // object → world
@@ -12,10 +13,10 @@ struct Instance {
     Material material;
 };
 
+// The scene's constants for the frame (the camera's are in lib/view.glsl).
 layout(set = 0, binding = 0, std140) uniform FrameBlock {
-    mat4 view_proj;
-    vec4 eye;            // xyz camera position (world)
     vec4 ambient;        // rgb ambient level: ambient term = k_d * ambient
+    vec4 background;     // rgb background radiance (linear)
     uvec4 counts;        // x = number of lights
 } frame;
 

@@ -34,10 +34,10 @@ from ..gpu.pipelines import (ComputePipeline, DescriptorSet, GraphicsPipeline, G
                              PipelineCache)
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
-from ..scene.camera import Camera
 from .display import background_clears, encodes_srgb
-from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers, gl_matrix
+from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers
 from .scene_pass import ScenePass, scene_inputs
+from .view import ViewBuffer
 
 _TILE = glsl_ids("lib/deferred.glsl", "TILE_")
 TILE_W, TILE_H = _TILE["width"], _TILE["height"]  # lighting tiles are TILE_W × TILE_H pixels
@@ -49,8 +49,6 @@ GBUFFER = (
     Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"),
 )
 DEPTH = Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample")
-DEFERRED_DTYPE = np.dtype([("pixel_to_world", "<f4", 16), ("view", "<f4", 16),
-                           ("proj", "<f4", 4), ("background", "<f4", 4), ("size", "<u4", 4)])
 MAX_INSTANCES = 65535  # R16_UINT instance ids
 
 
@@ -59,16 +57,17 @@ def culling_mode(name: str) -> int:
 
 
 class DeferredBinding:
-    """One scene in the deferred pass: descriptor sets, per-view constants, and the
+    """One scene seen from one view in the deferred pass: descriptor sets and the
     frame-graph passes (G-buffer, tile list, background, lighting)."""
 
-    def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, culling: str,
-                 extras: bool) -> None:
+    def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, view: ViewBuffer,
+                 culling: str, extras: bool) -> None:
         if buffers.instance_count > MAX_INSTANCES:
             raise ValueError(f"deferred shading stores instance ids in 16 bits: at most "
                              f"{MAX_INSTANCES} instances, the scene has {buffers.instance_count}")
         self.pass_ = pass_
         self.buffers = buffers
+        self.view = view
         self.culling = culling
         self.extras = extras
         self._pipelines = pass_.lighting
@@ -83,31 +82,30 @@ class DeferredBinding:
 
     def _bind(self) -> None:
         pass_, buffers = self.pass_, self.buffers
-        self.constants = Buffer(pass_.device, DEFERRED_DTYPE.itemsize,
-                                vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="deferred")
-        self._parts.append(self.constants)
-        self._view = self.constants.view(DEFERRED_DTYPE, (1,))
+        scene = {"frame": buffers.frame, "instances": buffers.instances,
+                 "lights": buffers.lights, "view": self.view.buffer}
         self.gbuffer_set = self._set(pass_.gbuffer_pipeline)
-        for binding, buf in ((0, buffers.frame), (1, buffers.instances), (2, buffers.lights)):
-            self.gbuffer_set.write_buffer(binding, buf)
+        for name in ("frame", "view"):
+            self.gbuffer_set.write_buffer(name, scene[name])
         self.lighting = self._pipelines.acquire(self._key)
         self._parts.append(self._key)
         self.light_set = self._set(self.lighting)
-        for binding, buf in ((0, buffers.frame), (1, buffers.instances), (2, buffers.lights),
-                             (3, self.constants), (11, pass_.tile_list)):
-            self.light_set.write_buffer(binding, buf)
+        for name, buf in {**scene, "tile_list": pass_.tile_list}.items():
+            self.light_set.write_buffer(name, buf)
         self.tiles_set = self._set(pass_.tiles_pipeline)
-        self.tiles_set.write_buffer(3, self.constants)
-        self.tiles_set.write_buffer(11, pass_.tile_list)
+        self.tiles_set.write_buffer("view", self.view.buffer)
+        self.tiles_set.write_buffer("tile_list", pass_.tile_list)
         images = pass_.framebuffer.images
         smp = pass_.sampler.handle
-        for binding, name in ((4, "albedo"), (5, "normal"), (6, "instance"), (7, "depth")):
-            self.light_set.write_image(binding, images[name].view,
+        for glsl_name, name in (("g_albedo", "albedo"), ("g_normal", "normal"),
+                                ("g_instance", "instance"), ("g_depth", "depth")):
+            self.light_set.write_image(glsl_name, images[name].view,
                                        layout_of("sampled", images[name]), smp)
-        self.tiles_set.write_image(7, images["depth"].view,
+        self.tiles_set.write_image("g_depth", images["depth"].view,
                                    layout_of("sampled", images["depth"]), smp)
-        for binding, img in ((8, pass_.color), (9, pass_.linear), (10, pass_.light_count)):
-            self.light_set.write_image(binding, img.view, layout_of("storage_write", img))
+        for img in pass_.storage_outputs():
+            self.light_set.write_image(f"out_{img.name}", img.view,
+                                       layout_of("storage_write", img))
         self._graph_passes = self._make_passes()
 
     def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
@@ -121,7 +119,7 @@ class DeferredBinding:
         gbuffer = [images[a.name] for a in GBUFFER]
         depth = images[DEPTH.name]
         scene = [Use(b.frame, "uniform"), Use(b.lights, "uniform"),
-                 Use(b.instances, "storage_read")]
+                 Use(b.instances, "storage_read"), Use(self.view.buffer, "uniform")]
         written = pass_.storage_outputs() if self.extras else pass_.storage_outputs()[:1]
         clears = background_clears(b.scene.background, pass_.output)
         clear_values = {
@@ -130,12 +128,12 @@ class DeferredBinding:
             "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0])}
         return [
             ScenePass("gbuffer", pass_.framebuffer, pass_.gbuffer_pipeline, self.gbuffer_set,
-                      b),
+                      b, self.view),
             # List the tiles that show a surface: the count is zeroed, then appended to.
             FillPass("tile_reset", pass_.tile_list, 0, 4, 0, label="tiles"),
             ComputePass("tile_list", pass_.tiles_pipeline, self.tiles_set,
                         [Use(depth, "sampled", format=DEPTH.format),
-                         Use(self.constants, "uniform"), Use(pass_.tile_list, "storage")],
+                         Use(self.view.buffer, "uniform"), Use(pass_.tile_list, "storage")],
                         groups=(-(-pass_.tile_count // TILE_GROUP), 1, 1), label="tiles"),
             # Background everywhere first; the lighting pass overwrites the listed tiles.
             ClearPass("background", [(img, clear_values[img.name]) for img in written],
@@ -144,7 +142,6 @@ class DeferredBinding:
                         [*(Use(img, "sampled", format=a.format)
                            for img, a in zip(gbuffer, GBUFFER)),
                          Use(depth, "sampled", format=DEPTH.format), *scene,
-                         Use(self.constants, "uniform"),
                          Use(pass_.tile_list, "storage_read"),
                          # All three are bound (the unwritten ones compiled out, but
                          # still declared, so in the storage layout).
@@ -158,27 +155,11 @@ class DeferredBinding:
         return list(self._graph_passes)
 
     def inputs(self) -> list[Buffer]:
-        """What the host writes for these passes: the scene and the per-view constants."""
-        return [*scene_inputs(self.buffers), self.constants]
-
-    def set_camera(self, camera: Camera, aspect: float) -> None:
-        proj = camera.projection(aspect)
-        c = self._view
-        w, h = self.pass_.width, self.pass_.height
-        # Pixel (x, y) with centre (x + 0.5, y + 0.5) → NDC, then the inverse view-projection.
-        pixel_to_ndc = np.array([[2.0 / w, 0.0, 0.0, 1.0 / w - 1.0],
-                                 [0.0, 2.0 / h, 0.0, 1.0 / h - 1.0],
-                                 [0.0, 0.0, 1.0, 0.0],
-                                 [0.0, 0.0, 0.0, 1.0]])
-        c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(proj @ camera.view()) @ pixel_to_ndc)
-        c["view"][0] = gl_matrix(camera.view())
-        c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
-        c["background"][0] = (*self.buffers.scene.background, 1.0)
-        c["size"][0] = (w, h, 0, 0)
+        """What the host writes for these passes: the scene's and the view's buffers."""
+        return [*scene_inputs(self.buffers), self.view.buffer]
 
     def close(self) -> None:
         """Free what was made, newest first (also after a failed construction)."""
-        self._view = None
         for part in reversed(self._parts):
             if isinstance(part, tuple):
                 self._pipelines.release(part)
@@ -234,10 +215,11 @@ class DeferredPass:
                                {"TILED": culling_mode(key[0]),
                                 "ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])})
 
-    def bind(self, buffers: SceneBuffers, culling: str = "tiled",
+    def bind(self, buffers: SceneBuffers, view: ViewBuffer, culling: str = "tiled",
              extras: bool = True) -> DeferredBinding:
-        """Descriptor sets for ``buffers``; ``extras`` writes linear radiance and light counts."""
-        return DeferredBinding(self, buffers, culling, extras)
+        """``buffers`` seen through ``view``; ``extras`` writes linear radiance and light
+        counts too."""
+        return DeferredBinding(self, buffers, view, culling, extras)
 
     def lit_tiles(self) -> int:
         """How many tiles (TILE_W × TILE_H) the last frame lit (the others are pure background)."""

@@ -15,10 +15,10 @@ from ..gpu.graph import Pass
 from ..gpu.memory import Buffer, Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
-from ..scene.camera import Camera
 from .display import background_clears, encodes_srgb
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
 from .scene_pass import ScenePass, scene_inputs
+from .view import ViewBuffer
 
 SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
@@ -59,8 +59,10 @@ class ForwardPass:
                                     "ENCODE_SRGB": int(self.encode_srgb), **features})
         return GraphicsPipeline(self.device, stages, self.render_pass.handle, state)
 
-    def bind(self, buffers: SceneBuffers, shading: str = "phong") -> "ForwardBinding":
-        return ForwardBinding(self, buffers, shading)
+    def bind(self, buffers: SceneBuffers, view: ViewBuffer,
+             shading: str = "phong") -> "ForwardBinding":
+        """``buffers`` seen through ``view``, shaded in mode ``shading``."""
+        return ForwardBinding(self, buffers, view, shading)
 
     def outputs(self) -> list[Image]:
         imgs = self.framebuffer.images
@@ -73,37 +75,36 @@ class ForwardPass:
 
 
 class ForwardBinding:
-    """One scene in the forward pass, for one shading mode: its descriptor set and the
-    frame-graph pass that draws it."""
+    """One scene seen from one view in the forward pass, for one shading mode: its
+    descriptor set and the frame-graph pass that draws it."""
 
-    def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, shading: str) -> None:
+    def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, view: ViewBuffer,
+                 shading: str) -> None:
         self.buffers = buffers
+        self.view = view
         self.shading = shading
         self._pipelines = pass_.pipelines
         self._key = PipelineCache.key(shading, buffers.features)
         self.pipeline = self._pipelines.acquire(self._key)
         try:
             self.descriptors = DescriptorSet(self.pipeline.layout)
-            self.descriptors.write_buffer(0, buffers.frame)
-            self.descriptors.write_buffer(1, buffers.instances)
-            self.descriptors.write_buffer(2, buffers.lights)
+            for name, buf in (("frame", buffers.frame), ("instances", buffers.instances),
+                              ("lights", buffers.lights), ("view", view.buffer)):
+                self.descriptors.write_buffer(name, buf)
         except BaseException:
             self._pipelines.release(self._key)
             raise
         self.draw = ScenePass("forward", pass_.framebuffer, self.pipeline, self.descriptors,
-                              buffers, background_clears(buffers.scene.background,
-                                                         pass_.output))
+                              buffers, view, background_clears(buffers.scene.background,
+                                                               pass_.output))
 
     def passes(self) -> list[Pass]:
         """The frame-graph passes of this technique, in order."""
         return [self.draw]
 
     def inputs(self) -> list[Buffer]:
-        """What the host writes for these passes: the scene's buffers."""
-        return scene_inputs(self.buffers)
-
-    def set_camera(self, camera: Camera, aspect: float) -> None:
-        """Nothing beyond the scene's frame constants depends on the camera here."""
+        """What the host writes for these passes: the scene's and the view's buffers."""
+        return [*scene_inputs(self.buffers), self.view.buffer]
 
     def close(self) -> None:
         self.descriptors.close()

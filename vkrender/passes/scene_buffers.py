@@ -1,4 +1,5 @@
-"""The scene as GPU buffers: vertices, indices, instances, lights and per-frame constants.
+"""The scene as GPU buffers: vertices, indices, instances, lights and the scene's constants
+(ambient, background, light count; the camera's are per view, `vkrender.passes.view`).
 
 Meshes shared by several instances are uploaded once and drawn with one instanced draw:
 instances are sorted by mesh, and ``gl_InstanceIndex`` (firstInstance + i) indexes the
@@ -18,9 +19,7 @@ from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.memory import Buffer
-from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, VertexLayout
-from ..gpu.renderpass import Framebuffer
-from ..scene.camera import Camera
+from ..gpu.pipelines import VertexLayout
 from ..scene.geometry import Mesh
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Material
@@ -62,9 +61,10 @@ LIGHT_DTYPE = layouts.register("Light", np.dtype(
     [("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
      ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)]),
     "LIGHT_DTYPE (vkrender.passes.scene_buffers)")
-# FrameBlock (glsl/lib/scene.glsl), the per-frame uniform buffer `frame`.
+# FrameBlock (glsl/lib/scene.glsl), the scene's uniform buffer `frame` (the camera's is
+# passes/view.py).
 FRAME_DTYPE = layouts.register("FrameBlock", np.dtype(
-    [("view_proj", "<f4", 16), ("eye", "<f4", 4), ("ambient", "<f4", 4), ("counts", "<u4", 4)]),
+    [("ambient", "<f4", 4), ("background", "<f4", 4), ("counts", "<u4", 4)]),
     "FRAME_DTYPE (vkrender.passes.scene_buffers)")
 _LIGHT_IDS = glsl_ids("lib/lights.glsl", "LIGHT_")
 LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (_LIGHT_IDS[k] for k in ("point", "spot",
@@ -161,7 +161,7 @@ class Draw:
 
 
 class SceneBuffers:
-    """Uploads a Scene; ``set_camera`` writes the per-frame constants for one view."""
+    """Uploads a Scene, once: no buffer here depends on the camera."""
 
     def __init__(self, device: Device, scene: Scene, bake_lights: bool = True) -> None:
         """``bake_lights``: compile the scene's lights into the pipelines (at most
@@ -234,23 +234,10 @@ class SceneBuffers:
                                         vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
-
-    def set_camera(self, camera: Camera, aspect: float) -> None:
         f = self.frame_constants
-        f["view_proj"][0] = gl_matrix(camera.view_projection(aspect))
-        f["eye"][0] = (*np.asarray(camera.eye, dtype=np.float64), 1.0)
-        f["ambient"][0] = (*self.scene.ambient, 0.0)
-        f["counts"][0] = (len(self.scene.lights), 0, 0, 0)
-
-    def record_pass(self, cmd: object, framebuffer: Framebuffer, pipeline: GraphicsPipeline,
-                    descriptors: DescriptorSet) -> None:
-        """One render pass that draws the whole scene with ``pipeline``."""
-        framebuffer.begin(cmd)
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-                                   pipeline.layout.handle, 0, 1, [descriptors.handle], 0, None)
-        self.record_draws(cmd)
-        vk.vkCmdEndRenderPass(cmd)
+        f["ambient"][0] = (*scene.ambient, 0.0)
+        f["background"][0] = (*scene.background, 1.0)
+        f["counts"][0] = (len(scene.lights), 0, 0, 0)
 
     def record_draws(self, cmd: object) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh."""

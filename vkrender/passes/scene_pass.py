@@ -1,8 +1,8 @@
 """A render pass that draws the whole scene: the forward pass and the G-buffer pass.
 
 `ScenePass` is a frame-graph pass (`vkrender.gpu.graph.Pass`): it writes every attachment
-of its framebuffer (cleared, so earlier contents are discarded) and reads the scene's
-buffers, and records one instanced draw per mesh with one pipeline.
+of its framebuffer (cleared, so earlier contents are discarded), reads the scene's buffers
+and one view's, and records one instanced draw per mesh with one pipeline.
 """
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from ..gpu.memory import Buffer
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline
 from ..gpu.renderpass import Framebuffer
 from .scene_buffers import SceneBuffers
+from .view import ViewBuffer
 
 
 def scene_inputs(buffers: SceneBuffers) -> list[Buffer]:
@@ -29,13 +30,14 @@ class ScenePass:
     queue = "graphics"
 
     def __init__(self, name: str, framebuffer: Framebuffer, pipeline: GraphicsPipeline,
-                 descriptors: DescriptorSet, buffers: SceneBuffers,
+                 descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuffer,
                  clears: dict[str, object] | None = None) -> None:
         self.name = self.label = name
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
         self.buffers = buffers
+        self.view = view
         self.clear_values = framebuffer.render_pass.clear_values(clears)
 
     def uses(self) -> Sequence[Use]:
@@ -45,7 +47,7 @@ class ScenePass:
         b = self.buffers
         out += [Use(b.frame, "uniform"), Use(b.lights, "uniform"),
                 Use(b.instances, "storage_read"), Use(b.vertices, "vertex"),
-                Use(b.indices, "vertex")]
+                Use(b.indices, "vertex"), Use(self.view.buffer, "uniform")]
         return out
 
     def record(self, cmd: object) -> None:
