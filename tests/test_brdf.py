@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from reference import brdf as ref
 from reference import raycast
 from reference import shading as ref_shading
-
 from vkrender import Camera, Material, PointLight, Scene, brdf, uv_sphere
 from vkrender.glsl_constants import glsl_ids
 from vkrender.scene.materials import BRDF_MODELS, DEFAULT_MODEL
@@ -301,7 +301,7 @@ ENERGY_CONSERVING = [  # specular lobes at F ≡ 1 (F0 = 1): the worst case
 def test_energy_conservation(model: str, params: dict) -> None:
     """∫ f_r (n·l) dω <= 1 at every view angle, within the quadrature's error."""
     albedo = directional_albedo(model, **params)
-    assert np.all(albedo <= 1.0 + QUADRATURE_TOL), dict(zip(VIEW_ANGLES, albedo.round(4)))
+    assert np.all(albedo <= 1.0 + QUADRATURE_TOL), dict(zip(VIEW_ANGLES, albedo.round(4), strict=True))
 
 
 def test_plain_phong_and_blinn_phong_are_not_energy_conserving() -> None:

@@ -3,17 +3,17 @@ every output format against the linear result, and the lecture's F0 table (SPEC 
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import pytest
-from reference import color as ref_color
 
+from reference import color as ref_color
 from vkrender import Camera, Material, PointLight, Scene, uv_sphere
 from vkrender.color import decode_srgb8, encode_srgb8, linear_to_srgb, srgb_to_linear
 from vkrender.errors import FormatError
-from vkrender.gpu._vk import ffi, vk
+from vkrender.gpu._vk import vk
 from vkrender.gpu.device import Device
 from vkrender.gpu.graph import Use, run_once
 from vkrender.gpu.memory import Buffer, Image
@@ -254,7 +254,7 @@ def test_lecture_srgb_column_against_the_exact_curve() -> None:
     disagree = set()
     for entry, (linear, slide) in LECTURE_F0_TABLE.items():
         exact = linear_to_srgb(np.array(linear))
-        for channel, e, s in zip("rgb", exact, slide):
+        for channel, e, s in zip("rgb", exact, slide, strict=True):
             if round(float(e), 2) != s:
                 disagree.add((entry, channel))
                 assert abs(e - s) > 0.005  # beyond the column's own rounding

@@ -3,16 +3,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from reference import color as ref_color
 from reference import raycast
-
 from vkrender import Camera, Material, PointLight, Scene, default_scene, uv_sphere
 from vkrender.errors import FormatError
 from vkrender.gpu._vk import vk
 from vkrender.gpu.renderpass import Attachment, RenderPass
 from vkrender.scene import plane
-from vkrender.scene.workloads import many_lights
 from vkrender.scene.transforms import translate
+from vkrender.scene.workloads import many_lights
 
 W, H = 320, 180
 

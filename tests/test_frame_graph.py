@@ -5,8 +5,8 @@ barrier in what the graph derives fails these tests.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import pytest

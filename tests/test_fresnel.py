@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reference import fresnel as ref
 
+from reference import fresnel as ref
 from vkrender import brdf
 
 N = 5000

@@ -7,8 +7,8 @@ from __future__ import annotations
 import re
 import shutil
 from collections import defaultdict
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import pytest
@@ -21,8 +21,8 @@ from vkrender.gpu.memory import Buffer
 from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, PipelineLayout
 from vkrender.gpu.shaders import Array, Matrix, Struct
 from vkrender.passes import scene_buffers
-from vkrender.passes.view import VIEW_DTYPE
 from vkrender.passes.scene_buffers import FRAME_DTYPE, INSTANCE_DTYPE, LIGHT_DTYPE
+from vkrender.passes.view import VIEW_DTYPE
 
 STAGES = sorted(p.name for p in shaders.GLSL_DIR.iterdir()
                 if p.suffix in (".vert", ".frag", ".geom", ".comp"))

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from reference import raycast
 from reference import shading as ref_shading
-
 from vkrender import Camera, DirectionalLight, Material, PointLight, Scene, SpotLight, uv_sphere
 from vkrender.scene import plane
 from vkrender.scene.transforms import translate

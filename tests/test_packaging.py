@@ -15,8 +15,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vkrender import ShaderError, default_scene
-from vkrender import package_data
+from vkrender import ShaderError, default_scene, package_data
 from vkrender.gpu import shaders
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -342,7 +342,7 @@ def test_render_modes_differ_on_curved_mesh() -> None:
     for res in (flat, gouraud, phong):
         assert np.all(np.isfinite(res.color[hit])) and np.all(res.color[hit] > 0.0)
     per_tri = {}
-    for tri_id, c in zip(flat.tri_index[hit], flat.color[hit]):
+    for tri_id, c in zip(flat.tri_index[hit], flat.color[hit], strict=True):
         per_tri.setdefault(int(tri_id), []).append(c)
     assert all(np.ptp(np.array(v), axis=0).max() == 0.0 for v in per_tri.values())
     with pytest.raises(ValueError):

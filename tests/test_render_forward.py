@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from reference import color as ref_color
 from reference import raycast
 from reference import shading as ref_shading
-
 from vkrender import Camera, Material, PointLight, Scene, uv_sphere
 from vkrender.scene import plane
 from vkrender.scene.transforms import rotate_y, scale, translate

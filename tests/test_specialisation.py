@@ -7,8 +7,12 @@ import numpy as np
 import pytest
 
 from vkrender import Material, PointLight, SpotLight
-from vkrender.passes.scene_buffers import (baked_light_constants, max_baked_lights,
-                                           pack_lights, shared_material_constants)
+from vkrender.passes.scene_buffers import (
+    baked_light_constants,
+    max_baked_lights,
+    pack_lights,
+    shared_material_constants,
+)
 
 
 def test_baked_lights_are_the_light_records_floats() -> None:

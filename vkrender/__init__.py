@@ -8,8 +8,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .color import linear_to_srgb, srgb_to_linear
-from .package_data import package_version
 from .errors import FormatError, NoDeviceError, ShaderError, ValidationError, VkRenderError
+from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material

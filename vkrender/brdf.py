@@ -61,8 +61,8 @@ lazily created module-level `Device` is used (closed at exit); with one, a tempo
 from __future__ import annotations
 
 import atexit
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -225,7 +225,7 @@ class BrdfEvaluator:
         self.descriptors.close()
         self.pipeline.close()
 
-    def __enter__(self) -> "BrdfEvaluator":
+    def __enter__(self) -> BrdfEvaluator:
         return self
 
     def __exit__(self, *exc: object) -> None:

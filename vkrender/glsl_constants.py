@@ -7,7 +7,7 @@ from the SPIR-V. Pure text parsing: no Vulkan, so the scene layer may use it.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
+from functools import cache
 
 from .package_data import glsl_dir
 
@@ -15,7 +15,7 @@ GLSL_DIR = glsl_dir()
 _DEFINE = re.compile(r"^\s*#define\s+([A-Z][A-Z0-9_]*)\s+(-?\d+)[uU]?\b", re.MULTILINE)
 
 
-@lru_cache(maxsize=None)
+@cache
 def glsl_ids(source: str, prefix: str) -> dict[str, int]:
     """``{name: value}`` of every ``#define <prefix><NAME> <int>`` (or ``<int>u``) in
     ``glsl/<source>``.

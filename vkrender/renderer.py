@@ -35,7 +35,7 @@ Technique = ForwardPass | DeferredPass
 class PreparedFrame:
     """A scene uploaded and a frame's commands recorded once; ``run`` resubmits them."""
 
-    def __init__(self, renderer: "Renderer", scene: Scene, camera: Camera, technique: str,
+    def __init__(self, renderer: Renderer, scene: Scene, camera: Camera, technique: str,
                  shading: str, culling: str, readback: bool | str,
                  bake_lights: bool = True) -> None:
         if technique not in TECHNIQUES:
@@ -139,7 +139,7 @@ class PreparedFrame:
             if part is not None:
                 part.close()
 
-    def __enter__(self) -> "PreparedFrame":
+    def __enter__(self) -> PreparedFrame:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -220,7 +220,7 @@ class Renderer:
         self._passes.clear()
         self.device.close()
 
-    def __enter__(self) -> "Renderer":
+    def __enter__(self) -> Renderer:
         return self
 
     def __exit__(self, *exc: object) -> None:

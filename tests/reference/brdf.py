@@ -9,7 +9,7 @@ alpha_t = alpha (1 + a), alpha_b = alpha (1 - a), each at least MIN_ALPHA.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray

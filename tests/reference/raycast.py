@@ -8,7 +8,8 @@ Stored depth: z_ndc = f (d - n) / (d (f - n)) with d the distance along forward.
 
 from __future__ import annotations
 
-from typing import Callable, Literal, Mapping, NamedTuple, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray

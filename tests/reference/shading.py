@@ -9,13 +9,13 @@ so the outgoing radiance is
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-Vec3 = Union[Sequence[float], NDArray[np.float64]]
+Vec3 = Sequence[float] | NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class DirectionalLight:
     radiance: Vec3
 
 
-Light = Union[PointLight, SpotLight, DirectionalLight]
+Light = PointLight | SpotLight | DirectionalLight
 
 
 def normalize(v: ArrayLike) -> NDArray[np.float64]:

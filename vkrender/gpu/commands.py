@@ -5,8 +5,8 @@ records, submits and waits in a ``with`` block for uploads and set-up work.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 from ._vk import vk
 from .device import Device
@@ -65,7 +65,7 @@ class CommandBuffer:
         vk.vkFreeCommandBuffers(dev, self.device.command_pool, 1, [self.handle])
         self.fence = None
 
-    def __enter__(self) -> "CommandBuffer":
+    def __enter__(self) -> CommandBuffer:
         return self
 
     def __exit__(self, *exc: object) -> None:

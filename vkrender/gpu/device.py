@@ -14,8 +14,8 @@ Environment:
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 from ..errors import NoDeviceError, ValidationError
 from . import host_heap
@@ -163,7 +163,7 @@ class Device:
         names = [p.deviceName for p in props]
         select = os.environ.get("VKRENDER_DEVICE") if select is None else select
         if select is None or str(select).strip() == "":
-            for dev, p in zip(devices, props):
+            for dev, p in zip(devices, props, strict=True):
                 if p.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU:
                     return dev
             return devices[0]
@@ -173,7 +173,7 @@ class Device:
             if index < len(devices):
                 return devices[index]
         else:
-            for dev, name in zip(devices, names):
+            for dev, name in zip(devices, names, strict=True):
                 if text.lower() in name.lower():
                     return dev
         raise NoDeviceError(f"VKRENDER_DEVICE={text!r} matches no Vulkan device; "
@@ -294,7 +294,7 @@ class Device:
             vk.vkDestroyInstance(self.instance, None)
             self.instance = None
 
-    def __enter__(self) -> "Device":
+    def __enter__(self) -> Device:
         return self
 
     def __exit__(self, *exc: object) -> None:

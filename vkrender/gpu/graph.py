@@ -21,8 +21,9 @@ the graph is made.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, Sequence, Union
+from typing import Protocol
 
 from ..errors import GraphError
 from ._vk import vk
@@ -31,7 +32,7 @@ from .device import Device
 from .formats import format_name
 from .memory import Buffer, Image
 
-Resource = Union[Image, Buffer]
+Resource = Image | Buffer
 
 _SHADER = {"graphics": (vk.VK_PIPELINE_STAGE_VERTEX_SHADER_BIT
                         | vk.VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT
@@ -168,7 +169,7 @@ class FrameGraph:
     """
 
     def __init__(self, device: Device, passes: Sequence[Pass],
-                 inputs: Sequence[Resource] = (), timer: "PassTimer | None" = None) -> None:
+                 inputs: Sequence[Resource] = (), timer: PassTimer | None = None) -> None:
         self.device = device
         self.passes = list(passes)
         self.inputs = list(inputs)
@@ -339,7 +340,7 @@ class FrameGraph:
         timer = self.timer
         if timer is not None:
             timer.start(cmd)
-        for i, (p, b) in enumerate(zip(self.passes, self._barriers)):
+        for i, (p, b) in enumerate(zip(self.passes, self._barriers, strict=True)):
             if not b.empty():
                 _emit(cmd, b)
             p.record(cmd)

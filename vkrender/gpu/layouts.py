@@ -25,8 +25,8 @@ No Vulkan here: this runs on the reflection of SPIR-V bytes.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Iterator
 
 import numpy as np
 

@@ -36,7 +36,7 @@ class Buffer:
 
     @classmethod
     def from_array(cls, device: Device, array: np.ndarray, usage: int,
-                   name: str = "buffer") -> "Buffer":
+                   name: str = "buffer") -> Buffer:
         """A buffer holding a copy of ``array``'s bytes."""
         data = np.ascontiguousarray(array)
         buf = cls(device, max(data.nbytes, 4), usage, name)
@@ -70,7 +70,7 @@ class Buffer:
         vk.vkFreeMemory(dev, self.memory, None)
         self.buffer = None
 
-    def __enter__(self) -> "Buffer":
+    def __enter__(self) -> Buffer:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -157,7 +157,7 @@ class Image:
         vk.vkFreeMemory(dev, self.memory, None)
         self.image = None
 
-    def __enter__(self) -> "Image":
+    def __enter__(self) -> Image:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -3,8 +3,8 @@ and a hand-off to what follows the frame. Each states its uses and records one k
 command, never a barrier."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 from ._vk import ffi, vk
 from .graph import Use, layout_of

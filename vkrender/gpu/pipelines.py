@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import struct
 from collections import OrderedDict
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Generic, Hashable, Protocol, Sequence, TypeVar
+from typing import Generic, Protocol, TypeVar
 
 from ..errors import ShaderError
 from . import layouts
@@ -261,7 +262,7 @@ class GraphicsPipeline:
         spec_infos = [_specialization(m, state.spec) for m in self.modules]
         stage_infos = [vk.VkPipelineShaderStageCreateInfo(
             stage=m.stage, module=m.handle, pName="main", pSpecializationInfo=si)
-            for m, si in zip(self.modules, spec_infos)]
+            for m, si in zip(self.modules, spec_infos, strict=True)]
         if state.vertex is not None:
             layout = state.vertex
             rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]

@@ -6,7 +6,7 @@ submission; the host sees the bytes through zero-copy numpy views.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

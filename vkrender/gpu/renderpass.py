@@ -8,14 +8,15 @@ object is created, that the device supports every format for its use (the lectur
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from ..errors import FormatError
 from ._vk import FORMAT_FEATURE_TRANSFER_SRC_BIT, vk
 from .device import Device
 from .formats import format_name
 from .memory import Image, aspect_of
+
 
 @dataclass(frozen=True)
 class Attachment:

@@ -165,7 +165,7 @@ class Matrix:
 class Array:
     """``length`` elements (None: a runtime-sized array) ``stride`` bytes apart (ArrayStride)."""
 
-    element: "Type"
+    element: Type
     length: int | None
     stride: int
 
@@ -183,7 +183,7 @@ class Member:
 
     name: str
     offset: int
-    type: "Type"
+    type: Type
 
 
 @dataclass(frozen=True)

@@ -30,8 +30,13 @@ from ..gpu.formats import FormatInfo, format_name
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Buffer, Image
 from ..gpu.passes import ClearPass, ComputePass, FillPass
-from ..gpu.pipelines import (ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState,
-                             PipelineCache)
+from ..gpu.pipelines import (
+    ComputePipeline,
+    DescriptorSet,
+    GraphicsPipeline,
+    GraphicsState,
+    PipelineCache,
+)
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
@@ -60,7 +65,7 @@ class DeferredBinding:
     """One scene seen from one view in the deferred pass: descriptor sets and the
     frame-graph passes (G-buffer, tile list, background, lighting)."""
 
-    def __init__(self, pass_: "DeferredPass", buffers: SceneBuffers, view: ViewBuffer,
+    def __init__(self, pass_: DeferredPass, buffers: SceneBuffers, view: ViewBuffer,
                  culling: str, extras: bool) -> None:
         if buffers.instance_count > MAX_INSTANCES:
             raise ValueError(f"deferred shading stores instance ids in 16 bits: at most "
@@ -140,7 +145,7 @@ class DeferredBinding:
                       label="tiles"),
             ComputePass("lighting", self.lighting, self.light_set,
                         [*(Use(img, "sampled", format=a.format)
-                           for img, a in zip(gbuffer, GBUFFER)),
+                           for img, a in zip(gbuffer, GBUFFER, strict=True)),
                          Use(depth, "sampled", format=DEPTH.format), *scene,
                          Use(pass_.tile_list, "storage_read"),
                          # All three are bound (the unwritten ones compiled out, but

@@ -60,7 +60,7 @@ class ForwardPass:
         return GraphicsPipeline(self.device, stages, self.render_pass.handle, state)
 
     def bind(self, buffers: SceneBuffers, view: ViewBuffer,
-             shading: str = "phong") -> "ForwardBinding":
+             shading: str = "phong") -> ForwardBinding:
         """``buffers`` seen through ``view``, shaded in mode ``shading``."""
         return ForwardBinding(self, buffers, view, shading)
 

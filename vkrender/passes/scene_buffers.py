@@ -89,7 +89,7 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
         raise ValueError(f"scene has {len(lights)} lights; vkrender shades at most {capacity} "
                          "(one 64 KiB uniform buffer)")
     out = np.zeros(capacity, dtype=LIGHT_DTYPE)
-    for rec, light in zip(out, lights):
+    for rec, light in zip(out, lights, strict=False):  # out: capacity >= len(lights)
         rng = 0.0
         if isinstance(light, DirectionalLight):
             rec["position_type"] = (0.0, 0.0, 0.0, LIGHT_DIRECTIONAL)
@@ -142,7 +142,7 @@ def shared_material_constants(materials: list[Material]) -> dict[str, int | floa
     if len(rest) != 1:
         return {}
     f0, shininess, roughness, metallic, model, anisotropy = rest.pop()
-    values = dict(zip(("shared_f0_r", "shared_f0_g", "shared_f0_b"), map(float, f0)))
+    values = dict(zip(("shared_f0_r", "shared_f0_g", "shared_f0_b"), map(float, f0), strict=True))
     values.update(shared_shininess=float(shininess), shared_roughness=float(roughness),
                   shared_metallic=float(metallic), shared_model=float(model),
                   shared_anisotropy=float(anisotropy))

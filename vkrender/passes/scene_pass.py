@@ -6,7 +6,7 @@ and one view's, and records one instanced draw per mesh with one pipeline.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from ..gpu._vk import vk
 from ..gpu.graph import Use

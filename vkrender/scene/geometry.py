@@ -367,7 +367,7 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
         raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
 
 
-def _obj_part(geometry: "trimesh.Trimesh", transform: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+def _obj_part(geometry: trimesh.Trimesh, transform: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Positions, normals, uvs and indices of one trimesh geometry, in world space.
 
     trimesh keeps normals read from the file in its cache and computes them

@@ -22,7 +22,7 @@ def _vec3(value: object, what: str) -> Vec3:
     return (float(arr[0]), float(arr[1]), float(arr[2]))
 
 
-def _check_common(light: "PointLight | SpotLight | DirectionalLight") -> None:
+def _check_common(light: PointLight | SpotLight | DirectionalLight) -> None:
     object.__setattr__(light, "color", _vec3(light.color, f"{type(light).__name__} color"))
     if min(light.color) < 0 or not (math.isfinite(light.intensity) and light.intensity >= 0):
         raise ValueError(f"{type(light).__name__}: color and intensity must be >= 0")

@@ -113,7 +113,7 @@ class Material:
 
     @classmethod
     def preset(cls, name: str, albedo: Color | None = None, shininess: float = 64.0,
-               model: str = DEFAULT_MODEL, roughness: float = 0.5) -> "Material":
+               model: str = DEFAULT_MODEL, roughness: float = 0.5) -> Material:
         """A material with F0 from the lecture's table; metals get a black diffuse albedo."""
         key = name.lower()
         if key not in F0_PRESETS:
@@ -126,7 +126,7 @@ class Material:
 
     @classmethod
     def metallic_roughness(cls, base_color: Color, metallic: float, roughness: float,
-                           name: str = "") -> "Material":
+                           name: str = "") -> Material:
         """glTF's parametrisation: k_d = base·(1−metallic), F0 = mix(0.04, base, metallic).
 
         ``f0`` is filled in for information; the shader derives both from base and metallic.
