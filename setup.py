@@ -6,6 +6,7 @@ to ``vkrender/data/glsl`` and compiles every stage with glslangValidator into
 ships GLSL only and vkrender compiles each stage on first use (`vkrender.package_data`).
 An editable install keeps using the checkout's ``glsl/`` and ``spirv/``.
 """
+
 from __future__ import annotations
 
 import re
@@ -42,20 +43,33 @@ class BuildWithShaders(build_py):
         shutil.copytree(HERE / "glsl", glsl)
         exe = shutil.which("glslangValidator")
         if exe is None:
-            self.warn("glslangValidator not found (Debian package glslang-tools): the wheel "
-                      "ships GLSL only and compiles it on first use")
+            self.warn(
+                "glslangValidator not found (Debian package glslang-tools): the wheel "
+                "ships GLSL only and compiles it on first use"
+            )
             return
         spirv.mkdir(parents=True)
         for stage in sorted(glsl.iterdir()):
             if stage.suffix not in STAGE_SUFFIXES:
                 continue
             proc = subprocess.run(
-                [exe, "-V", "--target-env", _target_env(), f"-I{glsl}",
-                 "-o", str(spirv / f"{stage.name}.spv"), str(stage)],
-                capture_output=True, text=True)
+                [
+                    exe,
+                    "-V",
+                    "--target-env",
+                    _target_env(),
+                    f"-I{glsl}",
+                    "-o",
+                    str(spirv / f"{stage.name}.spv"),
+                    str(stage),
+                ],
+                capture_output=True,
+                text=True,
+            )
             if proc.returncode != 0:
-                raise RuntimeError(f"glsl/{stage.name}: GLSL compile failed:\n"
-                                   f"{proc.stdout}{proc.stderr}")
+                raise RuntimeError(
+                    f"glsl/{stage.name}: GLSL compile failed:\n{proc.stdout}{proc.stderr}"
+                )
 
 
 setup(cmdclass={"build_py": BuildWithShaders})

@@ -3,6 +3,7 @@
 The Khronos validation layer (with synchronisation validation) is switched on before
 vkrender is imported; every message it prints during a test fails that test.
 """
+
 from __future__ import annotations
 
 import os

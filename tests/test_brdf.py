@@ -7,6 +7,7 @@ harmless). Grazing angles are excluded: every random configuration has n·l >= 0
 n·v >= 0.1 (θ <= 84.3°). Inputs are float32 unit vectors; the reference renormalises them in
 float64 (their deviation from unit length is float32 rounding, not part of the input).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -52,12 +53,19 @@ def random_configs(seed: int, count: int = N) -> dict[str, np.ndarray]:
     away = np.abs(np.sum(tangent * n, axis=1)) > 0.9  # keep tangents >= 25.8° from n
     tangent[away] = unit(np.cross(n[away], tangent[away]))
     cfg = dict(
-        n=n, l=hemisphere(rng, n, COS_MIN), v=hemisphere(rng, n, COS_MIN), kd=kd,
-        ks=rng.uniform(0.0, 1.0, (count, 3)), f0=rng.uniform(0.0, 1.0, (count, 3)),
-        base_color=rng.uniform(0.0, 1.0, (count, 3)), metallic=rng.uniform(0.0, 1.0, count),
+        n=n,
+        l=hemisphere(rng, n, COS_MIN),
+        v=hemisphere(rng, n, COS_MIN),
+        kd=kd,
+        ks=rng.uniform(0.0, 1.0, (count, 3)),
+        f0=rng.uniform(0.0, 1.0, (count, 3)),
+        base_color=rng.uniform(0.0, 1.0, (count, 3)),
+        metallic=rng.uniform(0.0, 1.0, count),
         shininess=np.exp(rng.uniform(*np.log(SHININESS), count)),
-        roughness=rng.uniform(*ROUGHNESS, count), anisotropy=rng.uniform(*ANISOTROPY, count),
-        tangent=tangent)
+        roughness=rng.uniform(*ROUGHNESS, count),
+        anisotropy=rng.uniform(*ANISOTROPY, count),
+        tangent=tangent,
+    )
     return {k: v.astype(np.float32) for k, v in cfg.items()}
 
 
@@ -109,15 +117,16 @@ def test_model_matches_reference(model: str) -> None:
 def test_scalar_parameters_broadcast() -> None:
     """Scalar and (3,) parameters mean one value for every sample."""
     cfg = random_configs(seed=12, count=500)
-    gpu = brdf.evaluate("ggx", cfg["n"], cfg["l"], cfg["v"], kd=0.25, f0=(0.9, 0.6, 0.3),
-                        roughness=0.4)
-    want = ref.ggx(**as_reference(cfg, ("n", "l", "v")), kd=0.25, f0=(0.9, 0.6, 0.3),
-                   roughness=0.4)
+    gpu = brdf.evaluate(
+        "ggx", cfg["n"], cfg["l"], cfg["v"], kd=0.25, f0=(0.9, 0.6, 0.3), roughness=0.4
+    )
+    want = ref.ggx(**as_reference(cfg, ("n", "l", "v")), kd=0.25, f0=(0.9, 0.6, 0.3), roughness=0.4)
     assert rel_error(gpu, want) < TOL
 
 
-@pytest.mark.parametrize("term", ["D_ggx", "G_smith_ggx", "D_ggx_anisotropic",
-                                  "G_smith_ggx_anisotropic"])
+@pytest.mark.parametrize(
+    "term", ["D_ggx", "G_smith_ggx", "D_ggx_anisotropic", "G_smith_ggx_anisotropic"]
+)
 def test_microfacet_term_matches_reference(term: str) -> None:
     """D and G (height-correlated Smith G2, from Λ) against the reference."""
     cfg = random_configs(seed=13)
@@ -142,15 +151,22 @@ def test_inverse_square_light_term_matches_reference() -> None:
     l[below] -= 2.0 * np.sum(l[below] * n[below], axis=1, keepdims=True) * n[below]
     distance = np.exp(rng.uniform(np.log(0.3), np.log(5.0), N))
     offset = (l * distance[:, None]).astype(np.float32)
-    gpu = brdf.evaluate_term("blinn_phong_inverse_square", n=cfg["n"], v=cfg["v"],
-                             offset=offset, kd=cfg["kd"], f0=cfg["f0"],
-                             shininess=cfg["shininess"])
+    gpu = brdf.evaluate_term(
+        "blinn_phong_inverse_square",
+        n=cfg["n"],
+        v=cfg["v"],
+        offset=offset,
+        kd=cfg["kd"],
+        f0=cfg["f0"],
+        shininess=cfg["shininess"],
+    )
     ref_in = as_reference(cfg, ("n", "v", "kd", "f0", "shininess"))
     d = offset.astype(np.float64)
     dist2 = np.sum(d * d, axis=1)
     l_unit = d / np.sqrt(dist2)[:, None]
-    f = ref.blinn_phong_normalized(ref_in["n"], l_unit, ref_in["v"], ref_in["kd"],
-                                   ref_in["f0"], ref_in["shininess"])
+    f = ref.blinn_phong_normalized(
+        ref_in["n"], l_unit, ref_in["v"], ref_in["kd"], ref_in["f0"], ref_in["shininess"]
+    )
     nl = np.maximum(np.sum(ref_in["n"] * l_unit, axis=1), 0.0)
     want = f * (nl / dist2)[:, None]
     assert gpu.shape == (N, 3)
@@ -161,9 +177,15 @@ def test_inverse_square_light_term_matches_reference() -> None:
 
 def test_inverse_square_term_rejects_a_zero_offset() -> None:
     with pytest.raises(ValueError, match="offset must be non-zero"):
-        brdf.evaluate_term("blinn_phong_inverse_square", n=[[0.0, 0.0, 1.0]],
-                           v=[[0.0, 0.0, 1.0]], offset=[[0.0, 0.0, 0.0]], kd=0.5, f0=0.04,
-                           shininess=64.0)
+        brdf.evaluate_term(
+            "blinn_phong_inverse_square",
+            n=[[0.0, 0.0, 1.0]],
+            v=[[0.0, 0.0, 1.0]],
+            offset=[[0.0, 0.0, 0.0]],
+            kd=0.5,
+            f0=0.04,
+            shininess=64.0,
+        )
 
 
 def test_default_tangent_is_the_renderers_rule() -> None:
@@ -177,9 +199,12 @@ def test_default_tangent_is_the_renderers_rule() -> None:
     v = hemisphere(rng, unit(n32.astype(np.float64)), COS_MIN).astype(np.float32)
     params = dict(kd=0.1, f0=0.8, roughness=cfg["roughness"], anisotropy=cfg["anisotropy"])
     gpu = brdf.evaluate("ggx_anisotropic", n32, l, v, **params)
-    want = ref.ggx_anisotropic(unit(n32.astype(np.float64)), unit(l.astype(np.float64)),
-                               unit(v.astype(np.float64)), **{
-                                   k: np.asarray(p, dtype=np.float64) for k, p in params.items()})
+    want = ref.ggx_anisotropic(
+        unit(n32.astype(np.float64)),
+        unit(l.astype(np.float64)),
+        unit(v.astype(np.float64)),
+        **{k: np.asarray(p, dtype=np.float64) for k, p in params.items()},
+    )
     assert rel_error(gpu, want) < TOL
 
 
@@ -187,8 +212,9 @@ def test_anisotropic_ggx_without_anisotropy_is_ggx() -> None:
     cfg = random_configs(seed=15, count=2000)
     p = dict(kd=cfg["kd"], f0=cfg["f0"], roughness=cfg["roughness"])
     iso = brdf.evaluate("ggx", cfg["n"], cfg["l"], cfg["v"], **p)
-    aniso = brdf.evaluate("ggx_anisotropic", cfg["n"], cfg["l"], cfg["v"], anisotropy=0.0,
-                          tangent=cfg["tangent"], **p)
+    aniso = brdf.evaluate(
+        "ggx_anisotropic", cfg["n"], cfg["l"], cfg["v"], anisotropy=0.0, tangent=cfg["tangent"], **p
+    )
     assert rel_error(aniso, iso.astype(np.float64)) < 1e-5
 
 
@@ -196,11 +222,24 @@ def test_metallic_roughness_is_ggx_with_derived_kd_and_f0() -> None:
     """glTF: k_d = base (1 - metallic), F0 = mix(0.04, base, metallic), then GGX."""
     cfg = random_configs(seed=16, count=2000)
     base, m = cfg["base_color"].astype(np.float64), cfg["metallic"].astype(np.float64)[:, None]
-    gpu = brdf.evaluate("metallic_roughness", cfg["n"], cfg["l"], cfg["v"],
-                        base_color=cfg["base_color"], metallic=cfg["metallic"],
-                        roughness=cfg["roughness"])
-    as_ggx = brdf.evaluate("ggx", cfg["n"], cfg["l"], cfg["v"], kd=base * (1 - m),
-                           f0=0.04 + (base - 0.04) * m, roughness=cfg["roughness"])
+    gpu = brdf.evaluate(
+        "metallic_roughness",
+        cfg["n"],
+        cfg["l"],
+        cfg["v"],
+        base_color=cfg["base_color"],
+        metallic=cfg["metallic"],
+        roughness=cfg["roughness"],
+    )
+    as_ggx = brdf.evaluate(
+        "ggx",
+        cfg["n"],
+        cfg["l"],
+        cfg["v"],
+        kd=base * (1 - m),
+        f0=0.04 + (base - 0.04) * m,
+        roughness=cfg["roughness"],
+    )
     assert rel_error(gpu, as_ggx.astype(np.float64)) < 1e-5
 
 
@@ -230,13 +269,15 @@ def test_isotropy(model: str, isotropic: bool) -> None:
     angle = 1.1
 
     def rotate(w: np.ndarray) -> np.ndarray:  # Rodrigues about n
-        return (w * np.cos(angle) + np.cross(n, w) * np.sin(angle)
-                + n * np.sum(n * w, axis=1, keepdims=True) * (1 - np.cos(angle)))
+        return (
+            w * np.cos(angle)
+            + np.cross(n, w) * np.sin(angle)
+            + n * np.sum(n * w, axis=1, keepdims=True) * (1 - np.cos(angle))
+        )
 
     f32 = np.float32
     a = brdf.evaluate(model, n.astype(f32), l.astype(f32), v.astype(f32), **params)
-    b = brdf.evaluate(model, n.astype(f32), rotate(l).astype(f32), rotate(v).astype(f32),
-                      **params)
+    b = brdf.evaluate(model, n.astype(f32), rotate(l).astype(f32), rotate(v).astype(f32), **params)
     err = rel_error(b, a.astype(np.float64))
     if isotropic:
         assert err < 1e-4, f"{model}: changed by {err:.2e} under rotation about n"
@@ -248,8 +289,9 @@ def hemisphere_grid(n_theta: int = 192, n_phi: int = 384) -> tuple[np.ndarray, n
     """Midpoint quadrature of ∫ g(l) (n·l) dω over the upper hemisphere of n = +z:
     directions l and weights cos θ sin θ Δθ Δφ."""
     d_theta, d_phi = np.pi / 2 / n_theta, 2 * np.pi / n_phi
-    theta, phi = np.meshgrid((np.arange(n_theta) + 0.5) * d_theta,
-                             (np.arange(n_phi) + 0.5) * d_phi, indexing="ij")
+    theta, phi = np.meshgrid(
+        (np.arange(n_theta) + 0.5) * d_theta, (np.arange(n_phi) + 0.5) * d_phi, indexing="ij"
+    )
     l = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], -1)
     return l.reshape(-1, 3), (np.cos(theta) * np.sin(theta) * d_theta * d_phi).reshape(-1)
 
@@ -264,8 +306,13 @@ def directional_albedo(model: str, **params: object) -> np.ndarray:
     views = np.radians(VIEW_ANGLES)
     v = np.repeat(np.stack([np.sin(views), 0 * views, np.cos(views)], -1), len(l), axis=0)
     n = np.broadcast_to([0.0, 0.0, 1.0], v.shape)
-    f = brdf.evaluate(model, n.astype(np.float32), np.tile(l, (len(views), 1)).astype(np.float32),
-                      v.astype(np.float32), **params)
+    f = brdf.evaluate(
+        model,
+        n.astype(np.float32),
+        np.tile(l, (len(views), 1)).astype(np.float32),
+        v.astype(np.float32),
+        **params,
+    )
     return f[:, 0].astype(np.float64).reshape(len(views), len(l)) @ w
 
 
@@ -285,10 +332,14 @@ ENERGY_CONSERVING = [  # specular lobes at F ≡ 1 (F0 = 1): the worst case
     *[("blinn_phong_normalized", dict(kd=0.0, f0=1.0, shininess=s)) for s in (1, 8, 64, 256)],
     *[("cook_torrance", dict(kd=0.0, f0=1.0, shininess=s)) for s in (1, 8, 64, 256)],
     *[("ggx", dict(kd=0.0, f0=1.0, roughness=r)) for r in (0.2, 0.5, 1.0)],
-    *[("ggx_anisotropic", dict(kd=0.0, f0=1.0, roughness=r, anisotropy=0.7))
-      for r in (0.3, 0.6, 1.0)],
-    *[("metallic_roughness", dict(base_color=1.0, metallic=1.0, roughness=r))
-      for r in (0.2, 0.5, 1.0)],
+    *[
+        ("ggx_anisotropic", dict(kd=0.0, f0=1.0, roughness=r, anisotropy=0.7))
+        for r in (0.3, 0.6, 1.0)
+    ],
+    *[
+        ("metallic_roughness", dict(base_color=1.0, metallic=1.0, roughness=r))
+        for r in (0.2, 0.5, 1.0)
+    ],
     # Diffuse + specular summed as the lecture does: conserving while k_d + A_spec <= 1.
     ("blinn_phong_normalized", dict(kd=0.5, f0=0.04, shininess=64)),
     ("ggx", dict(kd=0.5, f0=0.04, roughness=0.3)),
@@ -296,12 +347,17 @@ ENERGY_CONSERVING = [  # specular lobes at F ≡ 1 (F0 = 1): the worst case
 ]
 
 
-@pytest.mark.parametrize("model,params", ENERGY_CONSERVING,
-                         ids=[f"{m}-{i}" for i, (m, _) in enumerate(ENERGY_CONSERVING)])
+@pytest.mark.parametrize(
+    "model,params",
+    ENERGY_CONSERVING,
+    ids=[f"{m}-{i}" for i, (m, _) in enumerate(ENERGY_CONSERVING)],
+)
 def test_energy_conservation(model: str, params: dict) -> None:
     """∫ f_r (n·l) dω <= 1 at every view angle, within the quadrature's error."""
     albedo = directional_albedo(model, **params)
-    assert np.all(albedo <= 1.0 + QUADRATURE_TOL), dict(zip(VIEW_ANGLES, albedo.round(4), strict=True))
+    assert np.all(albedo <= 1.0 + QUADRATURE_TOL), dict(
+        zip(VIEW_ANGLES, albedo.round(4), strict=True)
+    )
 
 
 def test_plain_phong_and_blinn_phong_are_not_energy_conserving() -> None:
@@ -346,8 +402,9 @@ def test_bad_inputs_raise_value_error_naming_the_parameter() -> None:
     with pytest.raises(ValueError, match="F_fresnel"):
         brdf.evaluate_term("F_fresnel", cos_theta=0.5, eta=1.5)
     with pytest.raises(ValueError, match="tangent"):
-        brdf.evaluate("ggx_anisotropic", n, n, n, kd=0, f0=0, roughness=0.5, anisotropy=0.5,
-                      tangent=n)
+        brdf.evaluate(
+            "ggx_anisotropic", n, n, n, kd=0, f0=0, roughness=0.5, anisotropy=0.5, tangent=n
+        )
 
 
 def test_explicit_device() -> None:
@@ -373,8 +430,12 @@ def test_material_model_fields() -> None:
     mr = Material.metallic_roughness((1.0, 0.5, 0.0), metallic=0.25, roughness=0.6)
     assert mr.model == "metallic_roughness" and mr.albedo == (1.0, 0.5, 0.0)
     np.testing.assert_allclose(mr.f0, [0.28, 0.155, 0.03])
-    for kwargs, word in ((dict(model="velvet"), "model"), (dict(roughness=-0.1), "roughness"),
-                         (dict(metallic=2.0), "metallic"), (dict(anisotropy=1.5), "anisotropy")):
+    for kwargs, word in (
+        (dict(model="velvet"), "model"),
+        (dict(roughness=-0.1), "roughness"),
+        (dict(metallic=2.0), "metallic"),
+        (dict(anisotropy=1.5), "anisotropy"),
+    ):
         with pytest.raises(ValueError, match=word):
             Material(**kwargs)
 
@@ -400,10 +461,14 @@ SPHERE_PARAMS = {
 def sphere_material(model: str, p: dict) -> Material:
     if model == "metallic_roughness":
         return Material.metallic_roughness(p["base_color"], p["metallic"], p["roughness"])
-    return Material(albedo=p["kd"], f0=p.get("f0", p.get("ks", 0.04)),
-                    shininess=p.get("shininess", 64.0), roughness=p.get("roughness", 0.5),
-                    anisotropy=p.get("anisotropy", 0.0), model=model)
-
+    return Material(
+        albedo=p["kd"],
+        f0=p.get("f0", p.get("ks", 0.04)),
+        shininess=p.get("shininess", 64.0),
+        roughness=p.get("roughness", 0.5),
+        anisotropy=p.get("anisotropy", 0.0),
+        model=model,
+    )
 
 
 @pytest.mark.parametrize("model", list(SPHERE_PARAMS))
@@ -418,10 +483,20 @@ def test_rendered_sphere_matches_reference(renderer, model: str) -> None:
     scene.add_light(LIGHT)
     frame = renderer(SIZE, SIZE).render(scene, CAMERA)
     want = raycast.render_reference(
-        mesh.positions.astype(np.float64), mesh.normals.astype(np.float64), mesh.indices,
-        eye=CAMERA.eye, target=CAMERA.target, up=CAMERA.up, fov_y_deg=CAMERA.fov_y_deg,
-        width=SIZE, height=SIZE, lights=[ref_shading.PointLight(LIGHT.position, LIGHT.radiance)],
-        ambient=AMBIENT, model=model, params=SPHERE_PARAMS[model])
+        mesh.positions.astype(np.float64),
+        mesh.normals.astype(np.float64),
+        mesh.indices,
+        eye=CAMERA.eye,
+        target=CAMERA.target,
+        up=CAMERA.up,
+        fov_y_deg=CAMERA.fov_y_deg,
+        width=SIZE,
+        height=SIZE,
+        lights=[ref_shading.PointLight(LIGHT.position, LIGHT.radiance)],
+        ambient=AMBIENT,
+        model=model,
+        params=SPHERE_PARAMS[model],
+    )
     hit = want.tri_index >= 0
     assert np.array_equal(hit, frame.depth < 1.0)
     inside = raycast.interior(hit)
@@ -446,14 +521,16 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
     paths = gallery.write_gallery(tmp_path / "g", size=size)
     assert [p.name for p in paths] == ["brdf_models.png", "f0_presets.png"]
     sheet = np.asarray(Image.open(paths[0]).convert("RGB")).astype(int)
-    assert sheet.shape[:2] == (gallery.HEADER + len(gallery.ROWS) * size,
-                               gallery.LABEL_WIDTH + len(gallery.ROUGHNESS_COLUMNS) * size)
-    labels = sheet[gallery.HEADER:, :gallery.LABEL_WIDTH]
+    assert sheet.shape[:2] == (
+        gallery.HEADER + len(gallery.ROWS) * size,
+        gallery.LABEL_WIDTH + len(gallery.ROUGHNESS_COLUMNS) * size,
+    )
+    labels = sheet[gallery.HEADER :, : gallery.LABEL_WIDTH]
     assert np.any(labels.min(axis=-1) > 150)  # light label text on the dark background
     for i in range(len(gallery.ROWS)):
         for j in range(len(gallery.ROUGHNESS_COLUMNS)):
             y, x = gallery.HEADER + i * size, gallery.LABEL_WIDTH + j * size
-            cell = sheet[y:y + size, x:x + size]
+            cell = sheet[y : y + size, x : x + size]
             assert cell.std() > 5, (gallery.ROWS[i], j)  # a lit sphere, not an empty cell
     presets = Image.open(paths[1])
     assert presets.width == gallery.F0_PER_ROW * size

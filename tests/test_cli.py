@@ -1,4 +1,5 @@
 """The ``vkrender`` command renders a picture a person would recognise as lit spheres."""
+
 from __future__ import annotations
 
 import subprocess
@@ -15,9 +16,24 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_render_writes_png_of_lit_spheres(tmp_path):
     out = tmp_path / "render.png"
-    proc = subprocess.run([sys.executable, "-m", "vkrender", "render", "--out", str(out),
-                           "--width", "320", "--height", "180"],
-                          capture_output=True, text=True, timeout=120, cwd=ROOT)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vkrender",
+            "render",
+            "--out",
+            str(out),
+            "--width",
+            "320",
+            "--height",
+            "180",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr
     assert str(out.resolve()) in proc.stdout
     img = np.asarray(Image.open(out))
@@ -36,6 +52,11 @@ def test_render_writes_png_of_lit_spheres(tmp_path):
 
 
 def test_info_names_the_device():
-    proc = subprocess.run([sys.executable, "-m", "vkrender", "info"], capture_output=True,
-                          text=True, timeout=60, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-m", "vkrender", "info"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0 and "llvmpipe" in proc.stdout

@@ -1,6 +1,7 @@
 """Colour (SPEC §1): the sRGB curves, the hardware `_SRGB` path against the shader's encode,
 every output format against the linear result, and the lecture's F0 table (SPEC §2).
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterator
@@ -56,19 +57,28 @@ def encode_on_gpu(device: Device, values: np.ndarray) -> tuple[np.ndarray, np.nd
     8-bit codes — linear_to_srgb in the shader into RGBA8_UNORM, and the RGBA8_SRGB
     attachment's encode."""
     h, w = values.shape
-    rp = RenderPass(device, colors=[Attachment("manual", vk.VK_FORMAT_R8G8B8A8_UNORM),
-                                    Attachment("hardware", vk.VK_FORMAT_R8G8B8A8_SRGB)])
+    rp = RenderPass(
+        device,
+        colors=[
+            Attachment("manual", vk.VK_FORMAT_R8G8B8A8_UNORM),
+            Attachment("hardware", vk.VK_FORMAT_R8G8B8A8_SRGB),
+        ],
+    )
     fb = Framebuffer(rp, w, h)
-    pipe = GraphicsPipeline(device, [KERNELS / "srgb_encode.vert", KERNELS / "srgb_encode.frag"],
-                            rp.handle, GraphicsState(cull_back=False, depth_test=False,
-                                                     depth_write=False, color_count=2))
+    pipe = GraphicsPipeline(
+        device,
+        [KERNELS / "srgb_encode.vert", KERNELS / "srgb_encode.frag"],
+        rp.handle,
+        GraphicsState(cull_back=False, depth_test=False, depth_write=False, color_count=2),
+    )
     data = Buffer.from_array(device, values.astype(np.float32), STORAGE, name="values")
     ds = DescriptorSet(pipe.layout)
     ds.write_buffer("values", data)
     rb = Readback(device, [fb.images["manual"], fb.images["hardware"]])
     try:
-        draw = FullscreenPass("encode", fb, pipe, ds, [Use(data, "storage_read")],
-                              push=np.uint32([w]).tobytes())
+        draw = FullscreenPass(
+            "encode", fb, pipe, ds, [Use(data, "storage_read")], push=np.uint32([w]).tobytes()
+        )
         run_once(device, [draw, *rb.passes()], inputs=[data])
         return rb.view("manual")[..., 0].copy(), rb.view("hardware")[..., 0].copy()
     finally:
@@ -96,12 +106,22 @@ def test_manual_and_hardware_srgb_agree_on_all_256_levels(device: Device) -> Non
 
 def upload_row(device: Device, fmt: int, texels: np.ndarray) -> Image:
     """A 1-row sampled image holding ``texels`` (W×4 uint8), left ready to be sampled."""
-    img = Image(device, texels.shape[0], 1, fmt,
-                vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT, name="row")
-    with Buffer.from_array(device, texels, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                           name="staging") as staging:
-        run_once(device, [UploadPass("upload", staging, img),
-                          LeavePass("to_shaders", [Use(img, "sampled")])], inputs=[staging])
+    img = Image(
+        device,
+        texels.shape[0],
+        1,
+        fmt,
+        vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+        name="row",
+    )
+    with Buffer.from_array(
+        device, texels, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, name="staging"
+    ) as staging:
+        run_once(
+            device,
+            [UploadPass("upload", staging, img), LeavePass("to_shaders", [Use(img, "sampled")])],
+            inputs=[staging],
+        )
     return img
 
 
@@ -123,11 +143,18 @@ def test_sampling_an_srgb_texture_decodes(device: Device) -> None:
         ds.write_image("srgb_texture", srgb_img.view, layout, sampler.handle)
         ds.write_image("unorm_texture", unorm_img.view, layout, sampler.handle)
         ds.write_buffer("decoded", out)
-        decode = ComputePass("decode", pipe, ds, [Use(srgb_img, "sampled"),
-                                                  Use(unorm_img, "sampled"),
-                                                  Use(out, "storage_write")], groups=(4, 1, 1))
-        run_once(device, [decode, LeavePass("to_host", [Use(out, "host_read")])],
-                 inputs=[srgb_img, unorm_img])
+        decode = ComputePass(
+            "decode",
+            pipe,
+            ds,
+            [Use(srgb_img, "sampled"), Use(unorm_img, "sampled"), Use(out, "storage_write")],
+            groups=(4, 1, 1),
+        )
+        run_once(
+            device,
+            [decode, LeavePass("to_host", [Use(out, "host_read")])],
+            inputs=[srgb_img, unorm_img],
+        )
         decoded = out.view(np.float32, (256, 2)).astype(np.float64)
     finally:
         for obj in (ds, out, pipe, sampler, unorm_img, srgb_img):
@@ -148,8 +175,11 @@ CAMERA = Camera(eye=(0.0, 1.2, 3.0), target=(0.0, 0.4, 0.0), fov_y_deg=45.0)
 def format_scene() -> Scene:
     """A sphere and a floor, lit hard enough to span dark values and clipped highlights."""
     scene = Scene(ambient=(0.02, 0.02, 0.02), background=(0.2, 0.1, 0.05))
-    scene.add(uv_sphere(0.6, 32, 16), Material(albedo=(0.8, 0.4, 0.1), f0=0.04, shininess=32),
-              translate((0.0, 0.6, 0.0)))
+    scene.add(
+        uv_sphere(0.6, 32, 16),
+        Material(albedo=(0.8, 0.4, 0.1), f0=0.04, shininess=32),
+        translate((0.0, 0.6, 0.0)),
+    )
     scene.add(plane(4.0), Material(albedo=(0.3, 0.5, 0.7)))
     scene.add_light(PointLight((1.0, 2.0, 1.5), intensity=6.0))
     return scene
@@ -161,8 +191,7 @@ def unpack_565(v: np.ndarray) -> np.ndarray:
     return np.stack([(v >> 11) & 31, (v >> 5) & 63, v & 31], axis=-1)
 
 
-@pytest.mark.parametrize("fmt", ["rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f",
-                                 "rgba32f"])
+@pytest.mark.parametrize("fmt", ["rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"])
 def test_output_format_agrees_with_linear(renderer, fmt: str) -> None:
     """The display colour of each output format against clip(linear, 0, 1), encoded in numpy:
     8-bit sRGB (shader or hardware) within 1 LSB; 16-bit sRGB within 2 LSB (float32 pow);
@@ -230,10 +259,16 @@ LECTURE_F0_TABLE: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "Silver": ((0.95, 0.93, 0.88), (0.98, 0.97, 0.95)),
 }
 PRESET_KEYS = {
-    "Water": ("water",), "Plastic/Glass(Low)": ("plastic", "glass"),
-    "PlasticHigh": ("plastic_high",), "Glass(High)/Ruby": ("glass_high", "ruby"),
-    "Diamond": ("diamond",), "Iron": ("iron",), "Copper": ("copper",), "Gold": ("gold",),
-    "Aluminum": ("aluminium",), "Silver": ("silver",),
+    "Water": ("water",),
+    "Plastic/Glass(Low)": ("plastic", "glass"),
+    "PlasticHigh": ("plastic_high",),
+    "Glass(High)/Ruby": ("glass_high", "ruby"),
+    "Diamond": ("diamond",),
+    "Iron": ("iron",),
+    "Copper": ("copper",),
+    "Gold": ("gold",),
+    "Aluminum": ("aluminium",),
+    "Silver": ("silver",),
 }
 
 
@@ -259,7 +294,12 @@ def test_lecture_srgb_column_against_the_exact_curve() -> None:
                 disagree.add((entry, channel))
                 assert abs(e - s) > 0.005  # beyond the column's own rounding
     assert disagree == {
-        ("Plastic/Glass(Low)", "r"), ("Plastic/Glass(Low)", "g"), ("Plastic/Glass(Low)", "b"),
-        ("PlasticHigh", "r"), ("PlasticHigh", "g"), ("PlasticHigh", "b"),
-        ("Iron", "b"), ("Aluminum", "b"),
+        ("Plastic/Glass(Low)", "r"),
+        ("Plastic/Glass(Low)", "g"),
+        ("Plastic/Glass(Low)", "b"),
+        ("PlasticHigh", "r"),
+        ("PlasticHigh", "g"),
+        ("PlasticHigh", "b"),
+        ("Iron", "b"),
+        ("Aluminum", "b"),
     }

@@ -1,4 +1,5 @@
 """Deferred shading: G-buffer contents, agreement with forward, tiled light culling (SPEC §6)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -23,7 +24,7 @@ def silhouette_edges(depth: np.ndarray) -> np.ndarray:
     d = np.pad(depth, 1, mode="edge")
     jump = np.zeros_like(depth, dtype=bool)
     for dy, dx in ((0, 1), (1, 0), (2, 1), (1, 2)):
-        jump |= np.abs(d[dy:dy + depth.shape[0], dx:dx + depth.shape[1]] - depth) > 1e-3
+        jump |= np.abs(d[dy : dy + depth.shape[0], dx : dx + depth.shape[1]] - depth) > 1e-3
     return jump
 
 
@@ -105,8 +106,11 @@ def test_gbuffer_matches_reference(renderer):
     interior = ~silhouette_edges(frame.depth)
 
     # Normals: barycentric interpolation of the sphere's vertex normals, normalised.
-    n_ref = np.einsum("...k,...kc->...c", bary[on_sphere],
-                      sphere.normals.astype(np.float64)[sphere.indices[tri[on_sphere]]])
+    n_ref = np.einsum(
+        "...k,...kc->...c",
+        bary[on_sphere],
+        sphere.normals.astype(np.float64)[sphere.indices[tri[on_sphere]]],
+    )
     n_ref /= np.linalg.norm(n_ref, axis=-1, keepdims=True)
     err = np.degrees(np.arccos(np.clip(np.sum(g["normal"][on_sphere] * n_ref, -1), -1, 1)))
     assert np.percentile(err, 99) < 0.05 and err.max() < 0.5, (np.percentile(err, 99), err.max())
@@ -130,10 +134,10 @@ def test_only_tiles_showing_a_surface_are_lit(renderer):
     show a surface (counted from the depth in numpy); every other pixel holds the
     background in colour and linear radiance and counts no lights."""
     from vkrender.passes.deferred import TILE_H, TILE_W
+
     background = (0.05, 0.1, 0.2)
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=background)
-    scene.add(uv_sphere(0.3, 24, 12), Material(albedo=(0.8, 0.4, 0.1)),
-              translate((1.2, 0.5, 0.0)))
+    scene.add(uv_sphere(0.3, 24, 12), Material(albedo=(0.8, 0.4, 0.1)), translate((1.2, 0.5, 0.0)))
     scene.add_light(PointLight((0.0, 3.0, 2.0), intensity=5.0))
     camera = Camera(eye=(0.0, 0.5, 4.0), target=(0.0, 0.5, 0.0), fov_y_deg=50.0)
     r = renderer(W, H)
@@ -225,11 +229,33 @@ def test_debug_views_cli(tmp_path):
     import subprocess
     import sys
 
-    proc = subprocess.run([sys.executable, "-m", "vkrender", "render", "--technique", "deferred",
-                           "--debug-views", "--width", "96", "--height", "64",
-                           "--out", str(tmp_path / "r.png")], capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vkrender",
+            "render",
+            "--technique",
+            "deferred",
+            "--debug-views",
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--out",
+            str(tmp_path / "r.png"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["r.albedo.png", "r.depth.png", "r.instance.png", "r.light_count.png",
-                     "r.normal.png", "r.png"]
+    assert names == [
+        "r.albedo.png",
+        "r.depth.png",
+        "r.instance.png",
+        "r.light_count.png",
+        "r.normal.png",
+        "r.png",
+    ]

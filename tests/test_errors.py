@@ -1,4 +1,5 @@
 """Bad input fails with a clear error that names the input and the problem."""
+
 from __future__ import annotations
 
 import os
@@ -19,8 +20,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_glsl_compile_error_reports_file_and_line(tmp_path):
     src = tmp_path / "broken.frag"
-    src.write_text("#version 460\nlayout(location = 0) out vec4 o;\n"
-                   "void main() {\n    o = vec4(undeclared_thing);\n}\n")
+    src.write_text(
+        "#version 460\nlayout(location = 0) out vec4 o;\n"
+        "void main() {\n    o = vec4(undeclared_thing);\n}\n"
+    )
     with pytest.raises(ShaderError) as err:
         shaders.compile_glsl(src)
     msg = str(err.value)
@@ -31,8 +34,10 @@ def test_glsl_error_in_an_include_names_the_included_file(tmp_path):
     (tmp_path / "lib").mkdir()
     (tmp_path / "lib" / "bad.glsl").write_text("float f(float x) {\n    return y;\n}\n")
     src = tmp_path / "uses.comp"
-    src.write_text("#version 460\n#extension GL_GOOGLE_include_directive : require\n"
-                   '#include "lib/bad.glsl"\nlayout(local_size_x = 1) in;\nvoid main() {}\n')
+    src.write_text(
+        "#version 460\n#extension GL_GOOGLE_include_directive : require\n"
+        '#include "lib/bad.glsl"\nlayout(local_size_x = 1) in;\nvoid main() {}\n'
+    )
     with pytest.raises(ShaderError) as err:
         shaders.compile_glsl(src)
     assert "bad.glsl:2:" in str(err.value) and "'y'" in str(err.value)
@@ -44,11 +49,32 @@ def test_compile_glsl_builds_valid_spirv():
     assert code[:4] == b"\x03\x02\x23\x07"
     assert {(b.set, b.binding) for b in r.bindings} == {(0, 0), (0, 1), (0, 2), (0, 3)}
     baked = {f"baked_{k}_{f}" for k in range(32) for f in range(16)}
-    assert set(r.spec_ids) == {"SHADING", "ENCODE_SRGB", "BRDF_MODEL_MASK", "LIGHT_FEATURES",
-                               "CONST_SHININESS", "BAKED_LIGHTS", "SHARED_MATERIAL",
-                               *(f"shared_{k}" for k in ("f0_r", "f0_g", "f0_b", "shininess",
-                                                         "roughness", "metallic", "model",
-                                                         "anisotropy"))} | baked
+    assert (
+        set(r.spec_ids)
+        == {
+            "SHADING",
+            "ENCODE_SRGB",
+            "BRDF_MODEL_MASK",
+            "LIGHT_FEATURES",
+            "CONST_SHININESS",
+            "BAKED_LIGHTS",
+            "SHARED_MATERIAL",
+            *(
+                f"shared_{k}"
+                for k in (
+                    "f0_r",
+                    "f0_g",
+                    "f0_b",
+                    "shininess",
+                    "roughness",
+                    "metallic",
+                    "model",
+                    "anisotropy",
+                )
+            ),
+        }
+        | baked
+    )
     assert r.spec_ids["baked_3_5"] == 64 + 16 * 3 + 5
 
 
@@ -74,15 +100,22 @@ def test_stale_spirv_is_refused(monkeypatch, tmp_path):
 
 def _run_vkrender(args: list[str], **env: str) -> subprocess.CompletedProcess:
     full_env = {**os.environ, **env}
-    return subprocess.run([sys.executable, "-m", "vkrender", *args], capture_output=True,
-                          text=True, env=full_env, timeout=120, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", "vkrender", *args],
+        capture_output=True,
+        text=True,
+        env=full_env,
+        timeout=120,
+        cwd=ROOT,
+    )
 
 
 def test_no_vulkan_device_names_the_package(tmp_path):
     """With no ICD the loader finds no device: the CLI says which Debian package to install."""
     missing = str(tmp_path / "no_such_icd.json")
-    proc = _run_vkrender(["info"], VK_ICD_FILENAMES=missing, VK_DRIVER_FILES=missing,
-                         VKRENDER_VALIDATION="0")
+    proc = _run_vkrender(
+        ["info"], VK_ICD_FILENAMES=missing, VK_DRIVER_FILES=missing, VKRENDER_VALIDATION="0"
+    )
     assert proc.returncode == 2, proc.stderr
     assert "mesa-vulkan-drivers" in proc.stderr and "no Vulkan device" in proc.stderr
 
@@ -93,7 +126,10 @@ def test_no_device_error_from_python(monkeypatch, tmp_path):
     monkeypatch.setenv("VK_DRIVER_FILES", missing)
     proc = subprocess.run(
         [sys.executable, "-c", "from vkrender.gpu.device import Device\nDevice(validation=False)"],
-        capture_output=True, text=True, timeout=60)
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert "NoDeviceError" in proc.stderr and "mesa-vulkan-drivers" in proc.stderr
 
 
@@ -133,8 +169,19 @@ def test_bad_renderer_arguments():
 def test_cli_reports_a_broken_obj(tmp_path):
     bad = tmp_path / "broken.obj"
     bad.write_text("v 0 0 0\nf 1 2 3 4 5\nthis is not obj\n")
-    proc = _run_vkrender(["render", "--obj", str(bad), "--out", str(tmp_path / "x.png"),
-                          "--width", "32", "--height", "32"])
+    proc = _run_vkrender(
+        [
+            "render",
+            "--obj",
+            str(bad),
+            "--out",
+            str(tmp_path / "x.png"),
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ]
+    )
     assert proc.returncode == 2
     assert str(bad) in proc.stderr
     missing = tmp_path / "missing.obj"
@@ -146,6 +193,7 @@ def test_prepared_frame_outlives_its_renderer_safely():
     """Closing the Renderer first closes its open prepared frames; their own close() is then
     a no-op, and using them says so instead of touching freed Vulkan objects."""
     from vkrender import Renderer, default_scene
+
     scene, camera = default_scene()
     renderer = Renderer(32, 24)
     first = renderer.prepare(scene, camera)

@@ -3,6 +3,7 @@
 The Khronos validation layer with synchronisation validation is on: a missing or wrong
 barrier in what the graph derives fails these tests.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterator
@@ -42,9 +43,12 @@ def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device) -> 
     the result back; recorded once, submitted twice, against 1 - d² of the ramp in numpy."""
     rp = RenderPass(device, [], depth=Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, 1.0, "sample"))
     fb = Framebuffer(rp, W, H)
-    ramp = GraphicsPipeline(device, [KERNELS / "depth_ramp.vert"], rp.handle,
-                            GraphicsState(cull_back=False, depth_compare=vk.VK_COMPARE_OP_ALWAYS,
-                                          color_count=0))
+    ramp = GraphicsPipeline(
+        device,
+        [KERNELS / "depth_ramp.vert"],
+        rp.handle,
+        GraphicsState(cull_back=False, depth_compare=vk.VK_COMPARE_OP_ALWAYS, color_count=0),
+    )
     square = ComputePipeline(device, KERNELS / "depth_square.comp")
     result = Image(device, W, H, R32F, USAGE, name="result")
     sampler = Sampler(device, "nearest")
@@ -53,11 +57,17 @@ def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device) -> 
     ds.write_image("depth", depth.view, layout_of("sampled", depth), sampler.handle)
     ds.write_image("result", result.view, layout_of("storage_write", result))
     rb = Readback(device, [result])
-    passes = [FullscreenPass("ramp", fb, ramp),
-              ComputePass("square", square, ds, [Use(depth, "sampled"),
-                                                 Use(result, "storage_write", discard=True)],
-                          groups=(-(-W // 8), -(-H // 8), 1)),
-              *rb.passes()]
+    passes = [
+        FullscreenPass("ramp", fb, ramp),
+        ComputePass(
+            "square",
+            square,
+            ds,
+            [Use(depth, "sampled"), Use(result, "storage_write", discard=True)],
+            groups=(-(-W // 8), -(-H // 8), 1),
+        ),
+        *rb.passes(),
+    ]
     with CommandBuffer(device) as cb:
         FrameGraph(device, passes).record(cb.begin())
         cb.end()
@@ -89,26 +99,39 @@ class _Touch:
 def test_read_of_what_no_earlier_pass_wrote_fails_naming_pass_and_resource(device) -> None:
     with Image(device, 4, 4, R32F, USAGE, name="never_written") as img:
         with pytest.raises(GraphError, match="pass 'reader' reads 'never_written'"):
-            FrameGraph(device, [_Touch("reader", Use(img, "storage_read")),
-                                _Touch("writer", Use(img, "storage_write"))])
+            FrameGraph(
+                device,
+                [
+                    _Touch("reader", Use(img, "storage_read")),
+                    _Touch("writer", Use(img, "storage_write")),
+                ],
+            )
 
 
 def test_passes_that_disagree_on_a_format_fail_naming_both(device) -> None:
     with Image(device, 4, 4, R32F, USAGE, name="shared") as img:
-        with pytest.raises(GraphError, match="'first' and 'second' disagree on the format of "
-                                             "'shared'"):
-            FrameGraph(device, [_Touch("first", Use(img, "storage_write", format=R32F)),
-                                _Touch("second", Use(img, "storage_read",
-                                                     format=vk.VK_FORMAT_R16_SFLOAT))])
+        with pytest.raises(
+            GraphError, match="'first' and 'second' disagree on the format of 'shared'"
+        ):
+            FrameGraph(
+                device,
+                [
+                    _Touch("first", Use(img, "storage_write", format=R32F)),
+                    _Touch("second", Use(img, "storage_read", format=vk.VK_FORMAT_R16_SFLOAT)),
+                ],
+            )
         with pytest.raises(GraphError, match="pass 'one' expects 'shared' as"):
-            FrameGraph(device, [_Touch("one", Use(img, "storage_write",
-                                                  format=vk.VK_FORMAT_R8G8B8A8_UNORM))])
+            FrameGraph(
+                device,
+                [_Touch("one", Use(img, "storage_write", format=vk.VK_FORMAT_R8G8B8A8_UNORM))],
+            )
 
 
 def test_a_use_the_resource_cannot_have_fails(device) -> None:
     with Image(device, 4, 4, R32F, USAGE, name="img") as img:
-        with pytest.raises(GraphError, match="'img' is an image, which cannot be used as "
-                                             "'indirect'"):
+        with pytest.raises(
+            GraphError, match="'img' is an image, which cannot be used as 'indirect'"
+        ):
             FrameGraph(device, [_Touch("p", Use(img, "indirect"))])
         with pytest.raises(GraphError, match="unknown use 'sampeld'"):
             FrameGraph(device, [_Touch("p", Use(img, "sampeld"))])
@@ -135,12 +158,22 @@ def test_no_barrier_or_layout_transition_is_written_outside_the_graph() -> None:
     """Synchronisation is derived in one place: no other module or test writes a pipeline
     barrier, an image layout transition or a subpass dependency."""
     root = Path(__file__).resolve().parents[1]
-    words = ("vkCmdPipelineBarrier", "VkImageMemoryBarrier", "VkMemoryBarrier",
-             "VkBufferMemoryBarrier", "VkSubpassDependency", "oldLayout", "vkCmdPipelineBarrier2")
+    words = (
+        "vkCmdPipelineBarrier",
+        "VkImageMemoryBarrier",
+        "VkMemoryBarrier",
+        "VkBufferMemoryBarrier",
+        "VkSubpassDependency",
+        "oldLayout",
+        "vkCmdPipelineBarrier2",
+    )
     graph = root / "vkrender" / "gpu" / "graph.py"
-    offenders = [f"{path.relative_to(root)}: {word}"
-                 for path in [*(root / "vkrender").rglob("*.py"), *(root / "tests").rglob("*.py")]
-                 if path != graph and path != Path(__file__).resolve()
-                 for word in words if word in path.read_text()]
+    offenders = [
+        f"{path.relative_to(root)}: {word}"
+        for path in [*(root / "vkrender").rglob("*.py"), *(root / "tests").rglob("*.py")]
+        if path != graph and path != Path(__file__).resolve()
+        for word in words
+        if word in path.read_text()
+    ]
     assert not offenders, offenders
     assert "vkCmdPipelineBarrier" in graph.read_text()

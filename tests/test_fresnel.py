@@ -5,6 +5,7 @@ against the float64 reference (tests/reference/fresnel.py) and the physics it mu
 Error metric: |gpu - ref| / max(ref, 1e-3), i.e. relative, or absolute 1e-7 where R < 1e-3
 (R_p vanishes at Brewster's angle). Fresnel has no grazing singularity: cos θ spans [0, 1].
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,9 @@ GLASS, WATER, DIAMOND = 1.5, 1.33, 2.42
 
 
 def gpu(term: str, cos_theta: np.ndarray | float, eta: np.ndarray | float) -> np.ndarray:
-    return brdf.evaluate_term(term, cos_theta=np.float32(cos_theta), eta=np.float32(eta)
-                              ).astype(np.float64)
+    return brdf.evaluate_term(term, cos_theta=np.float32(cos_theta), eta=np.float32(eta)).astype(
+        np.float64
+    )
 
 
 def random_incidence(seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -114,8 +116,9 @@ def test_schlick_approximates_exact_fresnel_for_glass() -> None:
     cos_theta = np.linspace(0.0, 1.0, 2001)
     exact = gpu("F_dielectric", cos_theta, GLASS)
     r0 = ((GLASS - 1) / (GLASS + 1)) ** 2
-    schlick = brdf.evaluate_term("F_schlick", cos_theta=cos_theta.astype(np.float32),
-                                 f0=r0)[:, 0].astype(np.float64)
+    schlick = brdf.evaluate_term("F_schlick", cos_theta=cos_theta.astype(np.float32), f0=r0)[
+        :, 0
+    ].astype(np.float64)
     assert np.max(np.abs(schlick - exact)) < 0.04
     assert schlick[-1] == pytest.approx(exact[-1], rel=TOL) and schlick[0] == exact[0] == 1.0
 

@@ -1,4 +1,5 @@
 """Tests of vkrender.scene.geometry against analytic values."""
+
 from __future__ import annotations
 
 import math
@@ -21,7 +22,9 @@ def sphere_direction(i: np.ndarray, j: np.ndarray, segments: int, rings: int) ->
     """Unit direction of sphere vertex (i, j), written out from the documented formula."""
     theta = math.pi * i / rings
     phi = 2 * math.pi * j / segments
-    return np.stack([np.sin(theta) * np.cos(phi), np.cos(theta), -np.sin(theta) * np.sin(phi)], axis=-1)
+    return np.stack(
+        [np.sin(theta) * np.cos(phi), np.cos(theta), -np.sin(theta) * np.sin(phi)], axis=-1
+    )
 
 
 @pytest.fixture(scope="module")
@@ -45,8 +48,12 @@ def test_sphere_positions_normals_uvs_are_analytic(sphere: Mesh) -> None:
     expected = sphere_direction(i, j, 96, 48)
     np.testing.assert_allclose(sphere.normals, expected, atol=1e-6)
     np.testing.assert_allclose(sphere.positions, 2.5 * expected, atol=1e-5)
-    np.testing.assert_allclose(np.linalg.norm(sphere.positions.astype(np.float64), axis=1), 2.5, rtol=1e-6)
-    np.testing.assert_allclose(np.linalg.norm(sphere.normals.astype(np.float64), axis=1), 1.0, atol=1e-6)
+    np.testing.assert_allclose(
+        np.linalg.norm(sphere.positions.astype(np.float64), axis=1), 2.5, rtol=1e-6
+    )
+    np.testing.assert_allclose(
+        np.linalg.norm(sphere.normals.astype(np.float64), axis=1), 1.0, atol=1e-6
+    )
     np.testing.assert_allclose(sphere.uvs[:, 0], j / 96, atol=1e-7)
     np.testing.assert_allclose(sphere.uvs[:, 1], 1 - i / 48, atol=1e-7)
     np.testing.assert_allclose(sphere.positions[0], [0, 2.5, 0], atol=1e-6)
@@ -191,7 +198,9 @@ def test_plane_faces_up_with_documented_uvs() -> None:
     np.testing.assert_allclose(mesh.positions[:, 1], -1.5)
     assert set(np.abs(mesh.positions[:, [0, 2]]).ravel().tolist()) == {2.0}
     np.testing.assert_array_equal(mesh.normals, np.tile([0, 1, 0], (4, 1)))
-    np.testing.assert_allclose(face_normals(mesh.positions, mesh.indices), [[0, 1, 0], [0, 1, 0]], atol=1e-7)
+    np.testing.assert_allclose(
+        face_normals(mesh.positions, mesh.indices), [[0, 1, 0], [0, 1, 0]], atol=1e-7
+    )
     for (x, z), uv in {(-2, 2): (0, 0), (2, 2): (1, 0), (2, -2): (1, 1), (-2, -2): (0, 1)}.items():
         row = np.flatnonzero((mesh.positions[:, 0] == x) & (mesh.positions[:, 2] == z))
         assert row.size == 1
@@ -209,9 +218,16 @@ def triangle_arrays() -> dict[str, object]:
 
 def test_mesh_coerces_dtypes_and_layout() -> None:
     arrays = triangle_arrays()
-    arrays["positions"] = np.asfortranarray(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float64))
+    arrays["positions"] = np.asfortranarray(
+        np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float64)
+    )
     mesh = Mesh(**arrays, name="tri")
-    for array, dtype in ((mesh.positions, np.float32), (mesh.normals, np.float32), (mesh.uvs, np.float32), (mesh.indices, np.uint32)):
+    for array, dtype in (
+        (mesh.positions, np.float32),
+        (mesh.normals, np.float32),
+        (mesh.uvs, np.float32),
+        (mesh.indices, np.uint32),
+    ):
         assert array.dtype == dtype and array.flags.c_contiguous
     assert (mesh.vertex_count, mesh.triangle_count) == (3, 1)
     with pytest.raises(AttributeError):
@@ -231,7 +247,9 @@ def test_mesh_coerces_dtypes_and_layout() -> None:
         ("indices", np.zeros((0, 3), dtype=np.int64), "at least one triangle"),
     ],
 )
-def test_mesh_validation_names_mesh_and_problem(field: str, value: np.ndarray, problem: str) -> None:
+def test_mesh_validation_names_mesh_and_problem(
+    field: str, value: np.ndarray, problem: str
+) -> None:
     arrays = triangle_arrays()
     arrays[field] = value
     with pytest.raises(ValueError, match="bad_mesh") as info:
@@ -241,7 +259,13 @@ def test_mesh_validation_names_mesh_and_problem(field: str, value: np.ndarray, p
 
 def test_mesh_rejects_no_vertices() -> None:
     with pytest.raises(ValueError, match="'empty'.*at least one vertex"):
-        Mesh(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((1, 3), dtype=np.int64), name="empty")
+        Mesh(
+            np.zeros((0, 3)),
+            np.zeros((0, 3)),
+            np.zeros((0, 2)),
+            np.zeros((1, 3), dtype=np.int64),
+            name="empty",
+        )
 
 
 def write(path: Path, text: str) -> Path:
@@ -259,7 +283,11 @@ def test_load_obj_uses_file_normals_and_uvs(tmp_path: Path) -> None:
     )
     mesh = load_obj(obj)
     assert mesh.name == "tilted" and (mesh.vertex_count, mesh.triangle_count) == (3, 1)
-    expected = {(0, 0): ([0, 0, 1], [0.1, 0.2]), (2, 0): ([0.6, 0, 0.8], [0.9, 0.2]), (0, 2): ([0, 0.6, 0.8], [0.1, 0.8])}
+    expected = {
+        (0, 0): ([0, 0, 1], [0.1, 0.2]),
+        (2, 0): ([0.6, 0, 0.8], [0.9, 0.2]),
+        (0, 2): ([0, 0.6, 0.8], [0.1, 0.8]),
+    }
     for (x, y), (normal, uv) in expected.items():
         row = np.flatnonzero((mesh.positions[:, 0] == x) & (mesh.positions[:, 1] == y))[0]
         np.testing.assert_allclose(mesh.normals[row], normal, atol=1e-6)

@@ -4,6 +4,7 @@ What it buys (no page faults in the driver's per-draw vertex buffers) is measure
 `make bench`; here: that it takes effect, only where it should, and that the environment
 can turn it off.
 """
+
 from __future__ import annotations
 
 import os
@@ -20,12 +21,14 @@ from vkrender.scene.workloads import spheres_1080p
 
 ROOT = Path(__file__).resolve().parents[1]
 GLIBC = sys.platform.startswith("linux") and platform.libc_ver()[0] == "glibc"
-turned_off = pytest.mark.skipif(not host_heap.wanted(),
-                                reason=f"{host_heap.ENV}=0 in the environment")
+turned_off = pytest.mark.skipif(
+    not host_heap.wanted(), reason=f"{host_heap.ENV}=0 in the environment"
+)
 
 
-@pytest.mark.parametrize("value, wanted", [("1", True), ("", True), ("0", False),
-                                           ("off", False), ("no", False)])
+@pytest.mark.parametrize(
+    "value, wanted", [("1", True), ("", True), ("0", False), ("off", False), ("no", False)]
+)
 def test_environment_switch(monkeypatch: pytest.MonkeyPatch, value: str, wanted: bool) -> None:
     monkeypatch.setenv(host_heap.ENV, value)
     assert host_heap.wanted() is wanted
@@ -41,11 +44,17 @@ def test_cpu_device_keeps_freed_memory(renderer) -> None:
 
 
 def test_environment_turns_it_off() -> None:
-    code = ("from vkrender.gpu.device import Device\n"
-            "with Device() as d:\n"
-            "    print(d.host_heap_kept)\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120, cwd=ROOT, env={**os.environ, host_heap.ENV: "0"})
+    code = (
+        "from vkrender.gpu.device import Device\nwith Device() as d:\n    print(d.host_heap_kept)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+        env={**os.environ, host_heap.ENV: "0"},
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.split() == ["False"]
 

@@ -2,6 +2,7 @@
 numpy dtypes that mirror them are checked against the SPIR-V (a GLSL edit the Python side
 missed fails at pipeline build, naming struct and member), descriptors are written by GLSL
 name, and specialisation-constant ids come from one registry (glsl/lib/spec_ids.glsl)."""
+
 from __future__ import annotations
 
 import re
@@ -24,8 +25,9 @@ from vkrender.passes import scene_buffers
 from vkrender.passes.scene_buffers import FRAME_DTYPE, INSTANCE_DTYPE, LIGHT_DTYPE
 from vkrender.passes.view import VIEW_DTYPE
 
-STAGES = sorted(p.name for p in shaders.GLSL_DIR.iterdir()
-                if p.suffix in (".vert", ".frag", ".geom", ".comp"))
+STAGES = sorted(
+    p.name for p in shaders.GLSL_DIR.iterdir() if p.suffix in (".vert", ".frag", ".geom", ".comp")
+)
 
 # Every member kind whose placement differs between the rules, with the offsets and strides
 # the GLSL spec gives (std140: arrays and structs round their alignment up to 16 bytes;
@@ -44,10 +46,31 @@ layout(set = 0, binding = 1, std430) buffer B {
 layout(push_constant) uniform P { uint a; vec3 c; } pc;
 void main() { b.tail[0] = uint(u.f + b.f + pc.c.x); }
 """
-STD140 = {"f": 0, "v3": 16, "after_v3": 28, "v2": 32, "m3": 48, "fa": 96, "va": 144, "s": 176,
-          "rm": 208, "i": 256}
-STD430 = {"f": 0, "v3": 16, "after_v3": 28, "v2": 32, "m3": 48, "fa": 96, "va": 112, "s": 144,
-          "rm": 152, "i": 176, "tail": 180}
+STD140 = {
+    "f": 0,
+    "v3": 16,
+    "after_v3": 28,
+    "v2": 32,
+    "m3": 48,
+    "fa": 96,
+    "va": 144,
+    "s": 176,
+    "rm": 208,
+    "i": 256,
+}
+STD430 = {
+    "f": 0,
+    "v3": 16,
+    "after_v3": 28,
+    "v2": 32,
+    "m3": 48,
+    "fa": 96,
+    "va": 112,
+    "s": 144,
+    "rm": 152,
+    "i": 176,
+    "tail": 180,
+}
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +108,9 @@ def test_push_constants_are_std430(layout_test: shaders.Reflection) -> None:
     pc = layout_test.push_constants
     assert pc is not None and pc.name == "pc" and pc.struct.name == "P"
     assert [(m.name, m.offset, m.type.glsl()) for m in pc.struct.members] == [
-        ("a", 0, "uint"), ("c", 16, "vec3")]
+        ("a", 0, "uint"),
+        ("c", 16, "vec3"),
+    ]
     assert layout_test.push_constant_size == 28
 
 
@@ -93,8 +118,11 @@ def test_generated_dtypes_have_the_reflected_layout(layout_test: shaders.Reflect
     for name in ("u", "b", "pc"):
         block = layout_test.block(name)
         d = layouts.dtype_of(block.struct)
-        expected = {m.name: m.offset for m in block.struct.members
-                    if not (isinstance(m.type, Array) and m.type.length is None)}
+        expected = {
+            m.name: m.offset
+            for m in block.struct.members
+            if not (isinstance(m.type, Array) and m.type.length is None)
+        }
         assert {n: d.fields[n][1] for n in d.names} == expected
         assert layouts.check("layout_test.comp", layout_test, name, d) == 1
     u = layouts.dtype_of(layout_test.block("u").struct)
@@ -114,26 +142,57 @@ def test_generated_dtypes_equal_the_hand_written_ones() -> None:
     assert layouts.dtype_of(light.element).itemsize == LIGHT_DTYPE.itemsize == light.stride
 
 
-@pytest.mark.parametrize("dtype, words", [
-    (np.dtype([("f", "<f4"), ("v3", "<f4", 3)]), ["'after_v3'", "missing"]),
-    (np.dtype({"names": ["f", "v3", "after_v3", "v2", "extra"],
-               "formats": ["<f4", ("<f4", 3), "<f4", ("<f4", 2), "<f4"],
-               "offsets": [0, 16, 28, 32, 40]}), ["no member 'extra'"]),
-    (np.dtype({"names": ["f", "v3", "after_v3"], "formats": ["<f4", ("<f4", 3), "<f4"],
-               "offsets": [0, 12, 24]}), ["'v3'", "offset 16 in GLSL, 12"]),
-    (np.dtype({"names": ["v3"], "formats": [("<f4", 4)], "offsets": [16]}),
-     ["'v3' is vec3", "4 components"]),
-    (np.dtype({"names": ["v3"], "formats": [("<i4", 3)], "offsets": [16]}),
-     ["'v3' is vec3 (float"]),
-    (np.dtype({"names": ["fa"], "formats": [("<f4", 3)], "offsets": [96]}),
-     ["'fa' is float[3] with array stride 16"]),
-    (np.dtype({"names": ["m3"], "formats": [("<f4", 9)], "offsets": [48]}),
-     ["'m3' is mat3 with matrix stride 16"]),
-    (np.dtype({"names": ["s"], "formats": [(np.dtype([("x", "<f4")]), 2)], "offsets": [176]}),
-     ["'s' is One[2] with array stride 16", "elements are 4 bytes"]),
-])
-def test_mismatches_name_the_struct_and_member(layout_test: shaders.Reflection,
-                                               dtype: np.dtype, words: list[str]) -> None:
+@pytest.mark.parametrize(
+    "dtype, words",
+    [
+        (np.dtype([("f", "<f4"), ("v3", "<f4", 3)]), ["'after_v3'", "missing"]),
+        (
+            np.dtype(
+                {
+                    "names": ["f", "v3", "after_v3", "v2", "extra"],
+                    "formats": ["<f4", ("<f4", 3), "<f4", ("<f4", 2), "<f4"],
+                    "offsets": [0, 16, 28, 32, 40],
+                }
+            ),
+            ["no member 'extra'"],
+        ),
+        (
+            np.dtype(
+                {
+                    "names": ["f", "v3", "after_v3"],
+                    "formats": ["<f4", ("<f4", 3), "<f4"],
+                    "offsets": [0, 12, 24],
+                }
+            ),
+            ["'v3'", "offset 16 in GLSL, 12"],
+        ),
+        (
+            np.dtype({"names": ["v3"], "formats": [("<f4", 4)], "offsets": [16]}),
+            ["'v3' is vec3", "4 components"],
+        ),
+        (
+            np.dtype({"names": ["v3"], "formats": [("<i4", 3)], "offsets": [16]}),
+            ["'v3' is vec3 (float"],
+        ),
+        (
+            np.dtype({"names": ["fa"], "formats": [("<f4", 3)], "offsets": [96]}),
+            ["'fa' is float[3] with array stride 16"],
+        ),
+        (
+            np.dtype({"names": ["m3"], "formats": [("<f4", 9)], "offsets": [48]}),
+            ["'m3' is mat3 with matrix stride 16"],
+        ),
+        (
+            np.dtype(
+                {"names": ["s"], "formats": [(np.dtype([("x", "<f4")]), 2)], "offsets": [176]}
+            ),
+            ["'s' is One[2] with array stride 16", "elements are 4 bytes"],
+        ),
+    ],
+)
+def test_mismatches_name_the_struct_and_member(
+    layout_test: shaders.Reflection, dtype: np.dtype, words: list[str]
+) -> None:
     with pytest.raises(ShaderError) as err:
         layouts.check("layout_test.comp", layout_test, "U", dtype, "TEST_DTYPE")
     text = str(err.value)
@@ -154,8 +213,11 @@ def test_every_registered_dtype_is_checked_by_some_stage() -> None:
     checked: set[str] = set()
     for stage in STAGES:
         checked |= set(layouts.check_registered(stage, shaders.reflect(shaders.load_spirv(stage))))
-    assert checked == set(layouts.registered()) >= {"FrameBlock", "Instance", "Material",
-                                                     "Light", "ViewBlock"}
+    assert (
+        checked
+        == set(layouts.registered())
+        >= {"FrameBlock", "Instance", "Material", "Light", "ViewBlock"}
+    )
 
 
 def test_the_passes_own_dtypes_match_their_shaders() -> None:
@@ -206,11 +268,13 @@ def test_a_renamed_light_member_is_reported(glsl_copy: Path) -> None:
 
 
 def test_reordered_instance_members_are_reported(glsl_copy: Path) -> None:
-    edit(glsl_copy / "lib" / "scene.glsl",
-         "    mat4 model;          // object → world\n"
-         "    mat4 normal_matrix;  // (M^T)^-1 of the model's upper 3×3, in a mat4 for "
-         "alignment\n",
-         "    mat4 normal_matrix;\n    mat4 model;\n")
+    edit(
+        glsl_copy / "lib" / "scene.glsl",
+        "    mat4 model;          // object → world\n"
+        "    mat4 normal_matrix;  // (M^T)^-1 of the model's upper 3×3, in a mat4 for "
+        "alignment\n",
+        "    mat4 normal_matrix;\n    mat4 model;\n",
+    )
     text = registered_mismatch(glsl_copy, "deferred_light.comp")
     assert "INSTANCE_DTYPE" in text
     assert "struct Instance member 'model' (mat4) is at offset 64 in GLSL, 0" in text
@@ -227,8 +291,11 @@ def test_a_vec4_made_vec3_is_reported(glsl_copy: Path) -> None:
 def test_a_nested_material_member_is_reported(glsl_copy: Path) -> None:
     material = glsl_copy / "lib" / "material.glsl"
     edit(material, "    vec4 f0_shininess;", "    vec4 f0_shininess;\n    vec4 sheen;")
-    edit(material, "vec4(shared_f0_r, shared_f0_g, shared_f0_b, shared_shininess),",
-         "vec4(shared_f0_r, shared_f0_g, shared_f0_b, shared_shininess), vec4(0.0),")
+    edit(
+        material,
+        "vec4(shared_f0_r, shared_f0_g, shared_f0_b, shared_shininess),",
+        "vec4(shared_f0_r, shared_f0_g, shared_f0_b, shared_shininess), vec4(0.0),",
+    )
     text = registered_mismatch(glsl_copy, "deferred_light.comp")
     assert "struct Material member 'sheen' (vec4 at offset 32) is missing from" in text
     assert "struct Material member 'params' (vec4) is at offset 48 in GLSL, 32" in text
@@ -254,10 +321,12 @@ def device() -> Iterator[Device]:
 
 
 def test_a_pipeline_layout_refuses_a_mismatched_shader(glsl_copy: Path, device: Device) -> None:
-    edit(glsl_copy / "lib" / "lights.glsl",
-         "    vec4 position_type;        // xyz position (world), w = LIGHT_* type\n"
-         "    vec4 radiance_range;       // rgb radiance L_i, w = range (0: unbounded)\n",
-         "    vec4 radiance_range;\n    vec4 position_type;\n")
+    edit(
+        glsl_copy / "lib" / "lights.glsl",
+        "    vec4 position_type;        // xyz position (world), w = LIGHT_* type\n"
+        "    vec4 radiance_range;       // rgb radiance L_i, w = range (0: unbounded)\n",
+        "    vec4 radiance_range;\n    vec4 position_type;\n",
+    )
     code = shaders.compile_glsl(glsl_copy / "deferred_tiles.comp")
     module = shaders.ShaderModule(device, "deferred_tiles.comp", code)
     try:
@@ -271,7 +340,8 @@ def test_a_pipeline_layout_refuses_a_mismatched_shader(glsl_copy: Path, device: 
             PipelineLayout(device, [module])
         assert str(err.value).startswith("forward.frag: LIGHT_DTYPE")
         assert "struct Light member 'position_type' (vec4) is at offset 16 in GLSL, 0" in str(
-            err.value)
+            err.value
+        )
     finally:
         module.close()
 
@@ -286,15 +356,27 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
     assert binding_names("forward.frag") == scene
     assert binding_names("gbuffer.vert") == scene
     assert binding_names("deferred_light.comp") == {
-        **scene, "g_albedo": 4, "g_normal": 5, "g_instance": 6, "g_depth": 7,
-        "out_color": 8, "out_linear": 9, "out_light_count": 10, "tile_list": 11}
-    assert binding_names("deferred_tiles.comp") == {"view": 3, "g_depth": 7,
-                                                    "tile_list": 11}
+        **scene,
+        "g_albedo": 4,
+        "g_normal": 5,
+        "g_instance": 6,
+        "g_depth": 7,
+        "out_color": 8,
+        "out_linear": 9,
+        "out_light_count": 10,
+        "tile_list": 11,
+    }
+    assert binding_names("deferred_tiles.comp") == {"view": 3, "g_depth": 7, "tile_list": 11}
     assert binding_names("brdf_eval.comp") == {"data": 0, "result": 1}
-    aliases = {b.name: b.aliases for b in shaders.reflect(
-        shaders.load_spirv("forward.frag")).bindings}
-    assert aliases == {"frame": ("FrameBlock",), "instances": ("InstanceBlock",),
-                       "lights": ("LightBlock",), "view": ("ViewBlock",)}
+    aliases = {
+        b.name: b.aliases for b in shaders.reflect(shaders.load_spirv("forward.frag")).bindings
+    }
+    assert aliases == {
+        "frame": ("FrameBlock",),
+        "instances": ("InstanceBlock",),
+        "lights": ("LightBlock",),
+        "view": ("ViewBlock",),
+    }
 
 
 def test_descriptor_writes_by_name_and_number(device: Device) -> None:
@@ -302,14 +384,16 @@ def test_descriptor_writes_by_name_and_number(device: Device) -> None:
     ds = DescriptorSet(pipe.layout)
     buf = Buffer(device, 64, scene_buffers.vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT)
     try:
-        assert pipe.layout.binding_names() == {"Inputs": 0, "Outputs": 1, "data": 0,
-                                               "result": 1}
+        assert pipe.layout.binding_names() == {"Inputs": 0, "Outputs": 1, "data": 0, "result": 1}
         ds.write_buffer("data", buf)
         ds.write_buffer("Outputs", buf)
         ds.write_buffer(1, buf)
-        with pytest.raises(ShaderError, match=r"brdf_eval.comp: no binding named 'inputs' in "
-                                              r"set 0; known names: Inputs, Outputs, data, "
-                                              r"result"):
+        with pytest.raises(
+            ShaderError,
+            match=r"brdf_eval.comp: no binding named 'inputs' in "
+            r"set 0; known names: Inputs, Outputs, data, "
+            r"result",
+        ):
             ds.write_buffer("inputs", buf)
         with pytest.raises(ShaderError, match="no stage declares a block or struct 'Light'"):
             pipe.layout.check_block("Light", LIGHT_DTYPE)
@@ -331,15 +415,20 @@ def spec_registry() -> dict[str, int]:
 def test_every_constant_id_uses_the_registry() -> None:
     registry = spec_registry()
     sources = [p for p in shaders.GLSL_DIR.rglob("*") if p.is_file()]
-    uses = [(p, expr) for p in sources
-            for expr in CONSTANT_ID.findall(re.sub(r"//[^\n]*", "", p.read_text()))]
+    uses = [
+        (p, expr)
+        for p in sources
+        for expr in CONSTANT_ID.findall(re.sub(r"//[^\n]*", "", p.read_text()))
+    ]
     assert len(uses) > 20
     for path, expr in uses:
         names = re.findall(r"[A-Za-z_]\w*", expr)
         assert names and names[0].startswith("SPEC_"), (
-            f"{path.name}: constant_id = {expr}: name an id from lib/spec_ids.glsl")
+            f"{path.name}: constant_id = {expr}: name an id from lib/spec_ids.glsl"
+        )
         assert all(n in registry or n == "i" for n in names), (
-            f"{path.name}: constant_id = {expr} uses a name lib/spec_ids.glsl lacks")
+            f"{path.name}: constant_id = {expr} uses a name lib/spec_ids.glsl lacks"
+        )
         assert 'spec_ids.glsl"' in path.read_text(), f"{path.name} must include spec_ids.glsl"
 
 
@@ -353,10 +442,16 @@ def test_no_two_constants_share_an_id_across_all_stages() -> None:
     assert {i: n for i, n in by_id.items() if len(n) > 1} == {}
     assert {n: i for n, i in by_name.items() if len(i) > 1} == {}
     registry = spec_registry()
-    baked = set(range(registry["SPEC_BAKED_LIGHT"], registry["SPEC_BAKED_LIGHT"]
-                      + registry["SPEC_BAKED_LIGHT_FLOATS"] * scene_buffers.max_baked_lights()))
-    singles = [v for k, v in registry.items() if k not in ("SPEC_BAKED_LIGHT",
-                                                           "SPEC_BAKED_LIGHT_FLOATS")]
+    baked = set(
+        range(
+            registry["SPEC_BAKED_LIGHT"],
+            registry["SPEC_BAKED_LIGHT"]
+            + registry["SPEC_BAKED_LIGHT_FLOATS"] * scene_buffers.max_baked_lights(),
+        )
+    )
+    singles = [
+        v for k, v in registry.items() if k not in ("SPEC_BAKED_LIGHT", "SPEC_BAKED_LIGHT_FLOATS")
+    ]
     assert len(singles) == len(set(singles)) and not baked & set(singles)
 
 

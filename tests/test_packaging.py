@@ -3,6 +3,7 @@
 Also the first-use compile of a wheel built without glslangValidator (its shaders go to a
 per-user cache) and the error that names the missing Debian package.
 """
+
 from __future__ import annotations
 
 import os
@@ -19,9 +20,20 @@ from vkrender import ShaderError, default_scene, package_data
 from vkrender.gpu import shaders
 
 ROOT = Path(__file__).resolve().parents[1]
-_NOT_SOURCES = shutil.ignore_patterns(".git", ".venv", ".make", "out", "build", "dist",
-                                      "*.egg-info", "__pycache__", ".pytest_cache", "*.spv",
-                                      "*.d", "*.log")
+_NOT_SOURCES = shutil.ignore_patterns(
+    ".git",
+    ".venv",
+    ".make",
+    "out",
+    "build",
+    "dist",
+    "*.egg-info",
+    "__pycache__",
+    ".pytest_cache",
+    "*.spv",
+    "*.d",
+    "*.log",
+)
 _PROBE = """
 import sys
 import numpy as np
@@ -41,15 +53,19 @@ print(vkrender.__version__)
 
 
 def _clean_env() -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items()
-           if not k.startswith(("VKRENDER_GLSL", "VKRENDER_SPIRV", "PYTHON", "VIRTUAL_ENV"))}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if not k.startswith(("VKRENDER_GLSL", "VKRENDER_SPIRV", "PYTHON", "VIRTUAL_ENV"))
+    }
     env["VKRENDER_VALIDATION"] = "1"
     return env
 
 
 def _run(cmd: list[str], cwd: Path, timeout: int = 300) -> subprocess.CompletedProcess:
-    proc = subprocess.run(cmd, cwd=cwd, env=_clean_env(), capture_output=True, text=True,
-                          timeout=timeout)
+    proc = subprocess.run(
+        cmd, cwd=cwd, env=_clean_env(), capture_output=True, text=True, timeout=timeout
+    )
     assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{proc.stdout}\n{proc.stderr}"
     return proc
 
@@ -57,8 +73,20 @@ def _run(cmd: list[str], cwd: Path, timeout: int = 300) -> subprocess.CompletedP
 def test_wheel_installs_and_renders_outside_the_source_tree(tmp_path, renderer):
     src = tmp_path / "src"
     shutil.copytree(ROOT, src, ignore=_NOT_SOURCES)
-    _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path / "dist"),
-          str(src)], cwd=tmp_path)
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "-q",
+            "-w",
+            str(tmp_path / "dist"),
+            str(src),
+        ],
+        cwd=tmp_path,
+    )
     wheel = next((tmp_path / "dist").glob("vkrender-*.whl"))
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", str(venv)], cwd=tmp_path)
@@ -75,8 +103,19 @@ def test_wheel_installs_and_renders_outside_the_source_tree(tmp_path, renderer):
     expected = renderer(64, 48).render(scene, camera).color
     np.testing.assert_array_equal(np.load(work / "color.npy"), expected)
 
-    cli = _run([str(venv / "bin" / "vkrender"), "render", "--out", str(work / "cli.png"),
-                "--width", "64", "--height", "48"], cwd=work)
+    cli = _run(
+        [
+            str(venv / "bin" / "vkrender"),
+            "render",
+            "--out",
+            str(work / "cli.png"),
+            "--width",
+            "64",
+            "--height",
+            "48",
+        ],
+        cwd=work,
+    )
     assert str(work / "cli.png") in cli.stdout
     np.testing.assert_array_equal(np.asarray(Image.open(work / "cli.png")), expected)
 
@@ -90,8 +129,10 @@ def test_wheel_without_spirv_compiles_on_first_use(monkeypatch, tmp_path):
     code = shaders.load_spirv("forward.frag")
     cached = list((tmp_path / "cache" / "vkrender").glob("*/spirv/forward.frag.spv"))
     assert len(cached) == 1 and cached[0].read_bytes() == code
-    assert shaders.reflect(code).stage == shaders.reflect(
-        (ROOT / "spirv" / "forward.frag.spv").read_bytes()).stage
+    assert (
+        shaders.reflect(code).stage
+        == shaders.reflect((ROOT / "spirv" / "forward.frag.spv").read_bytes()).stage
+    )
     assert shaders.load_spirv("forward.frag") == code  # second use reads the cache
 
 

@@ -1,5 +1,6 @@
 """PipelineCache: shared pipelines by key; idle ones beyond the limit are closed, held ones
 never (a prepared frame's pipeline must outlive any number of other scenes' pipelines)."""
+
 from __future__ import annotations
 
 from vkrender.gpu.pipelines import PipelineCache

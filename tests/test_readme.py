@@ -1,4 +1,5 @@
 """The README's Python example runs as written and renders what it promises."""
+
 from __future__ import annotations
 
 import re
@@ -15,8 +16,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_readme_example_runs(tmp_path):
     text = (ROOT / "README.md").read_text()
     code = re.findall(r"```python\n(.*?)```", text, re.S)[0]
-    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     img = np.asarray(Image.open(tmp_path / "out" / "example.png"))
     assert img.shape == (360, 640, 4)

@@ -32,12 +32,16 @@ QUAD_POSITIONS = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0
 QUAD_INDICES = np.array([[0, 1, 2], [0, 2, 3]])
 
 
-def uv_sphere(n_lon: int, n_lat: int, radius: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def uv_sphere(
+    n_lon: int, n_lat: int, radius: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """UV sphere centred at the origin, CCW seen from outside: (positions, unit normals, indices)."""
     theta = np.linspace(0.0, np.pi, n_lat + 1)
     phi = np.linspace(0.0, 2.0 * np.pi, n_lon + 1)
     th, ph = np.meshgrid(theta, phi, indexing="ij")
-    normals = np.stack([np.sin(th) * np.cos(ph), np.cos(th), -np.sin(th) * np.sin(ph)], axis=-1).reshape(-1, 3)
+    normals = np.stack(
+        [np.sin(th) * np.cos(ph), np.cos(th), -np.sin(th) * np.sin(ph)], axis=-1
+    ).reshape(-1, 3)
     tris = []
     for i in range(n_lat):
         for j in range(n_lon):
@@ -124,7 +128,9 @@ def test_light_kinds_and_ambient() -> None:
     tilt = np.radians(60.0)
     sun = DirectionalLight(direction=(np.sin(tilt), 0.0, -np.cos(tilt)), radiance=(1.0, 1.0, 1.0))
     out = shade(x, n, v, kd, 0.0, 1e6, [sun], ambient=(0.1, 0.2, 0.3))
-    np.testing.assert_allclose(out, np.broadcast_to(kd * np.array([0.1, 0.2, 0.3]) + kd * 0.5, (4, 3)), atol=1e-12)
+    np.testing.assert_allclose(
+        out, np.broadcast_to(kd * np.array([0.1, 0.2, 0.3]) + kd * 0.5, (4, 3)), atol=1e-12
+    )
 
     pos = (0.0, 0.0, 2.0)
     point = shade(x, n, v, kd, 0.0, 1e6, [PointLight(pos, (1.0, 1.0, 1.0))])
@@ -161,7 +167,9 @@ def test_shininess_per_point_broadcast() -> None:
     sun = DirectionalLight(direction=(0.0, 0.0, -1.0), radiance=(1.0, 1.0, 1.0))
     both = shade(x, n, v, (0.5, 0.5, 0.5), 0.04, np.array([8.0, 64.0]), [sun])
     for i, s in enumerate((8.0, 64.0)):
-        np.testing.assert_allclose(both[i], shade(x[i], n[i], v[i], (0.5, 0.5, 0.5), 0.04, s, [sun]))
+        np.testing.assert_allclose(
+            both[i], shade(x[i], n[i], v[i], (0.5, 0.5, 0.5), 0.04, s, [sun])
+        )
 
 
 # ---------------------------------------------------------------- camera
@@ -213,7 +221,9 @@ def test_image_edges_span_fov() -> None:
 
 
 def test_ray_sphere_analytic() -> None:
-    o = np.array([[0.0, 0.0, 5.0], [0.6, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 0.0, -5.0]])
+    o = np.array(
+        [[0.0, 0.0, 5.0], [0.6, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 0.0, 0.0], [0.0, 0.0, -5.0]]
+    )
     d = np.tile([0.0, 0.0, -1.0], (5, 1))
     t = ray_sphere(o, d, (0.0, 0.0, 0.0), 1.0)
     np.testing.assert_allclose(t[:2], [4.0, 5.0 - math.sqrt(1.0 - 0.36)], rtol=1e-15)
@@ -246,14 +256,21 @@ def test_ray_mesh_quad_matches_plane() -> None:
     np.testing.assert_allclose(bary[inside].sum(axis=-1), 1.0, atol=1e-14)
     assert np.all(bary[inside] >= -1e-12)
     corners = QUAD_POSITIONS[QUAD_INDICES[tri[inside]]]
-    np.testing.assert_allclose(np.einsum("rk,rkc->rc", bary[inside], corners), aim[inside], atol=1e-12)
+    np.testing.assert_allclose(
+        np.einsum("rk,rkc->rc", bary[inside], corners), aim[inside], atol=1e-12
+    )
     off_diagonal = np.abs(aim[inside, 0] - aim[inside, 1]) > 1e-9
     expected_tri = np.where(aim[inside, 1] < aim[inside, 0], 0, 1)
     assert np.array_equal(tri[inside][off_diagonal], expected_tri[off_diagonal])
 
 
 def test_ray_mesh_vertex_barycentrics() -> None:
-    t, tri, bary = ray_mesh([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.0]], (0.0, 0.0, -1.0), QUAD_POSITIONS, QUAD_INDICES[:1])
+    t, tri, bary = ray_mesh(
+        [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.0]],
+        (0.0, 0.0, -1.0),
+        QUAD_POSITIONS,
+        QUAD_INDICES[:1],
+    )
     np.testing.assert_allclose(t, 1.0)
     np.testing.assert_allclose(bary, np.eye(3), atol=1e-15)
 
@@ -270,7 +287,9 @@ def test_ray_mesh_back_faces_culled() -> None:
 def test_ray_mesh_nearest_of_stacked_quads() -> None:
     positions = np.concatenate([QUAD_POSITIONS, QUAD_POSITIONS + [0.0, 0.0, 0.5]])
     indices = np.concatenate([QUAD_INDICES, QUAD_INDICES + 4])
-    t, tri, _ = ray_mesh([[0.7, 0.2, 3.0], [0.2, 0.7, 3.0]], (0.0, 0.0, -1.0), positions, indices, chunk=1)
+    t, tri, _ = ray_mesh(
+        [[0.7, 0.2, 3.0], [0.2, 0.7, 3.0]], (0.0, 0.0, -1.0), positions, indices, chunk=1
+    )
     np.testing.assert_allclose(t, [2.5, 2.5])
     assert tri.tolist() == [2, 3]
 
@@ -301,7 +320,9 @@ def test_depth_ndc_near_far() -> None:
     t = far / (oblique @ forward)
     assert float(depth_ndc(t, oblique, EYE, TARGET, near, far)) == pytest.approx(1.0, abs=1e-14)
     d = 2.0
-    assert float(depth_ndc(d, forward, EYE, TARGET, near, far)) == pytest.approx(far * (d - near) / (d * (far - near)))
+    assert float(depth_ndc(d, forward, EYE, TARGET, near, far)) == pytest.approx(
+        far * (d - near) / (d * (far - near))
+    )
 
 
 # ---------------------------------------------------------------- ray-cast rendering
@@ -314,16 +335,33 @@ def test_render_modes_agree_on_flat_diffuse_quad() -> None:
     sun = DirectionalLight(direction=l_dir, radiance=(1.0, 0.5, 2.0))
     n_dot_l = -l_dir[2] / np.linalg.norm(l_dir)
     expected = kd * np.array([0.05, 0.05, 0.05]) + kd * n_dot_l * np.array([1.0, 0.5, 2.0])
-    camera = dict(eye=(0.5, -2.0, 2.5), target=(0.5, 0.5, 0.0), up=(0.0, 0.0, 1.0), fov_y_deg=45.0, width=32, height=24)
+    camera = dict(
+        eye=(0.5, -2.0, 2.5),
+        target=(0.5, 0.5, 0.0),
+        up=(0.0, 0.0, 1.0),
+        fov_y_deg=45.0,
+        width=32,
+        height=24,
+    )
     results = {}
     for mode in ("flat", "gouraud", "phong"):
         res = render_reference(
-            QUAD_POSITIONS, normals, QUAD_INDICES, **camera, kd=kd, f0=0.0, shininess=1e6,
-            lights=[sun], ambient=(0.05, 0.05, 0.05), shading=mode,
+            QUAD_POSITIONS,
+            normals,
+            QUAD_INDICES,
+            **camera,
+            kd=kd,
+            f0=0.0,
+            shininess=1e6,
+            lights=[sun],
+            ambient=(0.05, 0.05, 0.05),
+            shading=mode,
         )
         hit = res.tri_index >= 0
         assert 0 < hit.sum() < hit.size
-        np.testing.assert_allclose(res.color[hit], np.broadcast_to(expected, (hit.sum(), 3)), rtol=1e-12)
+        np.testing.assert_allclose(
+            res.color[hit], np.broadcast_to(expected, (hit.sum(), 3)), rtol=1e-12
+        )
         assert np.all(np.isnan(res.color[~hit])) and np.all(np.isnan(res.barycentrics[~hit]))
         np.testing.assert_allclose(res.barycentrics[hit].sum(axis=-1), 1.0, atol=1e-14)
         results[mode] = res
@@ -333,9 +371,23 @@ def test_render_modes_agree_on_flat_diffuse_quad() -> None:
 def test_render_modes_differ_on_curved_mesh() -> None:
     positions, normals, indices = uv_sphere(12, 8)
     light = PointLight(position=(2.0, 3.0, 4.0), radiance=(20.0, 20.0, 20.0))
-    args = dict(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0), up=UP, fov_y_deg=40.0, width=48, height=48,
-                kd=(0.5, 0.5, 0.5), f0=0.04, shininess=32.0, lights=[light], ambient=(0.02, 0.02, 0.02))
-    flat, gouraud, phong = (render_reference(positions, normals, indices, shading=m, **args) for m in ("flat", "gouraud", "phong"))
+    args = dict(
+        eye=(0.0, 0.0, 4.0),
+        target=(0.0, 0.0, 0.0),
+        up=UP,
+        fov_y_deg=40.0,
+        width=48,
+        height=48,
+        kd=(0.5, 0.5, 0.5),
+        f0=0.04,
+        shininess=32.0,
+        lights=[light],
+        ambient=(0.02, 0.02, 0.02),
+    )
+    flat, gouraud, phong = (
+        render_reference(positions, normals, indices, shading=m, **args)
+        for m in ("flat", "gouraud", "phong")
+    )
     hit = flat.tri_index >= 0
     for a, b in ((flat, gouraud), (gouraud, phong), (flat, phong)):
         assert np.max(np.abs(a.color[hit] - b.color[hit])) > 1e-3
@@ -351,8 +403,19 @@ def test_render_modes_differ_on_curved_mesh() -> None:
 
 def test_sphere_reference_matches_fine_mesh_phong() -> None:
     light = PointLight(position=(2.0, 3.0, 4.0), radiance=(20.0, 20.0, 20.0))
-    args = dict(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0), up=UP, fov_y_deg=40.0, width=64, height=64,
-                kd=(0.5, 0.3, 0.2), f0=0.04, shininess=16.0, lights=[light], ambient=(0.02, 0.02, 0.02))
+    args = dict(
+        eye=(0.0, 0.0, 4.0),
+        target=(0.0, 0.0, 0.0),
+        up=UP,
+        fov_y_deg=40.0,
+        width=64,
+        height=64,
+        kd=(0.5, 0.3, 0.2),
+        f0=0.04,
+        shininess=16.0,
+        lights=[light],
+        ambient=(0.02, 0.02, 0.02),
+    )
     sphere = sphere_reference((0.0, 0.0, 0.0), 1.0, **args)
     hit = np.all(np.isfinite(sphere.color), axis=-1)
     assert np.all(hit[sphere.inside_mask]) and 0 < sphere.inside_mask.sum() < hit.sum()

@@ -3,6 +3,7 @@
 Geometry is compared exactly: the reference ray-casts the very triangles the GPU rasterises
 (world space, float64), and shades with the formulas in tests/reference/shading.py.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,11 +34,22 @@ def world_mesh(mesh, transform):
 def reference(mesh, transform, shading, material=MATERIAL, lights=(LIGHT,)):
     pos, nrm = world_mesh(mesh, transform)
     return raycast.render_reference(
-        pos, nrm, mesh.indices, eye=CAMERA.eye, target=CAMERA.target, up=CAMERA.up,
-        fov_y_deg=CAMERA.fov_y_deg, width=SIZE, height=SIZE, kd=material.albedo,
-        f0=material.f0, shininess=material.shininess,
+        pos,
+        nrm,
+        mesh.indices,
+        eye=CAMERA.eye,
+        target=CAMERA.target,
+        up=CAMERA.up,
+        fov_y_deg=CAMERA.fov_y_deg,
+        width=SIZE,
+        height=SIZE,
+        kd=material.albedo,
+        f0=material.f0,
+        shininess=material.shininess,
         lights=[ref_shading.PointLight(l.position, l.radiance, l.range) for l in lights],
-        ambient=AMBIENT, shading=shading)
+        ambient=AMBIENT,
+        shading=shading,
+    )
 
 
 def one_object_scene(mesh, transform, material=MATERIAL) -> Scene:
@@ -52,8 +64,9 @@ def corner_triangles(mesh, transform) -> np.ndarray:
     pos, _ = world_mesh(mesh, transform)
     out = []
     for corner in raycast.PIXEL_CORNERS:
-        o, d = raycast.camera_rays(CAMERA.eye, CAMERA.target, CAMERA.up, CAMERA.fov_y_deg,
-                                   SIZE, SIZE, corner)
+        o, d = raycast.camera_rays(
+            CAMERA.eye, CAMERA.target, CAMERA.up, CAMERA.fov_y_deg, SIZE, SIZE, corner
+        )
         out.append(raycast.ray_mesh(o, d, pos, mesh.indices)[1])
     return np.stack(out, axis=-1)
 
@@ -98,10 +111,20 @@ def test_phong_sphere_matches_analytic_sphere(renderer):
     r = renderer(SIZE, SIZE)
     frame = r.render(one_object_scene(uv_sphere(1.0, 96, 48), np.eye(4)), CAMERA, "phong")
     ref = raycast.sphere_reference(
-        (0.0, 0.0, 0.0), 1.0, eye=CAMERA.eye, target=CAMERA.target, up=CAMERA.up,
-        fov_y_deg=CAMERA.fov_y_deg, width=SIZE, height=SIZE, kd=MATERIAL.albedo,
-        f0=MATERIAL.f0, shininess=MATERIAL.shininess,
-        lights=[ref_shading.PointLight(LIGHT.position, LIGHT.radiance)], ambient=AMBIENT)
+        (0.0, 0.0, 0.0),
+        1.0,
+        eye=CAMERA.eye,
+        target=CAMERA.target,
+        up=CAMERA.up,
+        fov_y_deg=CAMERA.fov_y_deg,
+        width=SIZE,
+        height=SIZE,
+        kd=MATERIAL.albedo,
+        f0=MATERIAL.f0,
+        shininess=MATERIAL.shininess,
+        lights=[ref_shading.PointLight(LIGHT.position, LIGHT.radiance)],
+        ambient=AMBIENT,
+    )
     inside = ref.inside_mask
     err = np.abs(frame.linear[..., :3][inside] - ref.color[inside])
     peak = ref.color[inside].max()
@@ -133,7 +156,9 @@ def test_flat_is_constant_per_triangle(sphere_frames, sphere_refs, sphere_corner
     """Flat: lit once per triangle (centroid, face normal); pixels whose four corners lie in
     the same triangle must equal that triangle's colour."""
     frame, ref = sphere_frames["flat"], sphere_refs["flat"]
-    one_tri = np.all(sphere_corners == sphere_corners[..., :1], axis=-1) & (sphere_corners[..., 0] >= 0)
+    one_tri = np.all(sphere_corners == sphere_corners[..., :1], axis=-1) & (
+        sphere_corners[..., 0] >= 0
+    )
     assert one_tri.sum() > 0.2 * SIZE * SIZE
     got = frame.linear[..., :3][one_tri]
     err = np.abs(got - ref.color[one_tri])

@@ -1,6 +1,7 @@
 """What the passes compile into their pipelines (specialisation constants), decided on the
 host: baked lights and a shared material. The rendered results of both paths are checked
 against the references in test_lights, test_deferred and test_render_forward."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,9 +17,10 @@ from vkrender.passes.scene_buffers import (
 
 
 def test_baked_lights_are_the_light_records_floats() -> None:
-    lights = [PointLight((1.0, 2.0, 3.0), color=(1.0, 0.5, 0.25), intensity=2.0, range=4.0),
-              SpotLight((0.0, 5.0, 0.0), direction=(0.0, -1.0, 0.0), inner_deg=10.0,
-                        outer_deg=20.0)]
+    lights = [
+        PointLight((1.0, 2.0, 3.0), color=(1.0, 0.5, 0.25), intensity=2.0, range=4.0),
+        SpotLight((0.0, 5.0, 0.0), direction=(0.0, -1.0, 0.0), inner_deg=10.0, outer_deg=20.0),
+    ]
     packed = pack_lights(lights)[:2]
     c = baked_light_constants(packed)
     assert c["BAKED_LIGHTS"] == 2 and len(c) == 1 + 2 * 16
@@ -44,11 +46,14 @@ def test_materials_that_differ_in_albedo_only_are_shared() -> None:
     assert [c[f"shared_f0_{ch}"] for ch in "rgb"] == pytest.approx([0.04] * 3)
 
 
-@pytest.mark.parametrize("other", [
-    Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=32),
-    Material(albedo=(0.5, 0.5, 0.5), f0=0.5, shininess=64),
-    Material(albedo=(0.5, 0.5, 0.5), f0=0.04, roughness=0.3, model="ggx"),
-])
+@pytest.mark.parametrize(
+    "other",
+    [
+        Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=32),
+        Material(albedo=(0.5, 0.5, 0.5), f0=0.5, shininess=64),
+        Material(albedo=(0.5, 0.5, 0.5), f0=0.04, roughness=0.3, model="ggx"),
+    ],
+)
 def test_materials_that_differ_in_more_are_not_shared(other: Material) -> None:
     a = Material(albedo=(0.9, 0.1, 0.1), f0=0.04, shininess=64)
     assert shared_material_constants([a, other]) == {}
@@ -61,6 +66,14 @@ def test_light_ids_come_from_the_glsl() -> None:
     from vkrender.passes import scene_buffers
 
     assert glsl_ids("lib/lights.glsl", "LIGHT_") == {
-        "point": 0, "spot": 1, "directional": 2, "feature_range": 8}
-    assert (scene_buffers.LIGHT_POINT, scene_buffers.LIGHT_SPOT,
-            scene_buffers.LIGHT_DIRECTIONAL, scene_buffers.LIGHT_FEATURE_RANGE) == (0, 1, 2, 8)
+        "point": 0,
+        "spot": 1,
+        "directional": 2,
+        "feature_range": 8,
+    }
+    assert (
+        scene_buffers.LIGHT_POINT,
+        scene_buffers.LIGHT_SPOT,
+        scene_buffers.LIGHT_DIRECTIONAL,
+        scene_buffers.LIGHT_FEATURE_RANGE,
+    ) == (0, 1, 2, 8)

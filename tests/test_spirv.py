@@ -1,4 +1,5 @@
 """Every GLSL stage has SPIR-V that is newer than the stage and all its includes."""
+
 from __future__ import annotations
 
 from vkrender.gpu import shaders

@@ -1,4 +1,5 @@
 """Tests of vkrender.scene.transforms and vkrender.scene.camera against analytic values."""
+
 from __future__ import annotations
 
 import math
@@ -31,9 +32,15 @@ def test_translate_and_scale() -> None:
 
 def test_rotations_are_right_handed() -> None:
     quarter = math.pi / 2
-    np.testing.assert_allclose(transform_points(rotate_x(quarter), [0, 1, 0]), [0, 0, 1], atol=1e-12)
-    np.testing.assert_allclose(transform_points(rotate_y(quarter), [0, 0, 1]), [1, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(transform_points(rotate_z(quarter), [1, 0, 0]), [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(
+        transform_points(rotate_x(quarter), [0, 1, 0]), [0, 0, 1], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        transform_points(rotate_y(quarter), [0, 0, 1]), [1, 0, 0], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        transform_points(rotate_z(quarter), [1, 0, 0]), [0, 1, 0], atol=1e-12
+    )
     cyclic = rotate((2, 2, 2), 2 * math.pi / 3)
     np.testing.assert_allclose(cyclic[:3, :3], [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-12)
     r = rotate((0.3, -1.0, 2.0), 1.1)[:3, :3]
@@ -138,7 +145,9 @@ def test_perspective_is_vulkan_clip_space() -> None:
         ((1.0, 1.0, 0.1, math.inf), "far"),
     ],
 )
-def test_perspective_validation_names_argument(args: tuple[float, float, float, float], name: str) -> None:
+def test_perspective_validation_names_argument(
+    args: tuple[float, float, float, float], name: str
+) -> None:
     with pytest.raises(ValueError, match=name):
         perspective(*args)
 
@@ -146,7 +155,9 @@ def test_perspective_validation_names_argument(args: tuple[float, float, float, 
 def test_transform_points_shapes_and_w() -> None:
     m = np.eye(4)
     m[3] = [0, 0, 0, 2]
-    np.testing.assert_allclose(transform_points(m, [[2, 4, 6], [1, 1, 1]]), [[1, 2, 3], [0.5, 0.5, 0.5]])
+    np.testing.assert_allclose(
+        transform_points(m, [[2, 4, 6], [1, 1, 1]]), [[1, 2, 3], [0.5, 0.5, 0.5]]
+    )
     assert transform_points(m, [2, 4, 6]).shape == (3,)
     with pytest.raises(ValueError, match="w = 0"):
         transform_points(perspective(1.0, 1.0, 0.1, 10.0), [1, 1, 0])
@@ -158,7 +169,9 @@ def test_transform_points_shapes_and_w() -> None:
 def test_camera_matrices_and_depth_linearization() -> None:
     cam = Camera(eye=(0, 1, 6), target=(0, 1, 0), fov_y_deg=60.0, near=0.25, far=50.0)
     np.testing.assert_allclose(cam.view(), look_at((0, 1, 6), (0, 1, 0)))
-    np.testing.assert_allclose(cam.projection(1.5), perspective(math.radians(60.0), 1.5, 0.25, 50.0))
+    np.testing.assert_allclose(
+        cam.projection(1.5), perspective(math.radians(60.0), 1.5, 0.25, 50.0)
+    )
     np.testing.assert_allclose(cam.view_projection(1.5), cam.projection(1.5) @ cam.view())
     assert cam.linearize_depth(0.0) == pytest.approx(0.25)
     assert cam.linearize_depth(1.0) == pytest.approx(50.0)

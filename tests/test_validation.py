@@ -1,4 +1,5 @@
 """The validation layer is really on in tests, and a message would be caught."""
+
 from __future__ import annotations
 
 from vkrender.gpu._vk import vk
@@ -10,9 +11,15 @@ def test_validation_layer_reports_misuse():
         assert dev.validation
         # An invalid call on purpose: a buffer of size 0 (VUID-VkBufferCreateInfo-size-00912).
         try:
-            buf = vk.vkCreateBuffer(dev.device, vk.VkBufferCreateInfo(
-                size=0, usage=vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE), None)
+            buf = vk.vkCreateBuffer(
+                dev.device,
+                vk.VkBufferCreateInfo(
+                    size=0,
+                    usage=vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                    sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
+                ),
+                None,
+            )
             vk.vkDestroyBuffer(dev.device, buf, None)
         except vk.VkError:
             pass

@@ -3,6 +3,7 @@
 The scene side (`vkrender.scene`, `vkrender.color`) is pure numpy; `Renderer` (imported on
 first use, since it loads the Vulkan loader) renders to numpy arrays.
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -20,18 +21,41 @@ if TYPE_CHECKING:
     from .renderer import PreparedFrame, Renderer
 
 __version__ = package_version()
-__all__ = ["Camera", "DirectionalLight", "F0_PRESETS", "FormatError", "Frame", "Instance",
-           "Material", "Mesh", "NoDeviceError", "PointLight", "PreparedFrame", "Renderer",
-           "Scene", "ShaderError", "SpotLight", "ValidationError", "VkRenderError",
-           "cube", "default_scene", "linear_to_srgb", "load_obj", "plane", "srgb_to_linear",
-           "uv_sphere"]
+__all__ = [
+    "Camera",
+    "DirectionalLight",
+    "F0_PRESETS",
+    "FormatError",
+    "Frame",
+    "Instance",
+    "Material",
+    "Mesh",
+    "NoDeviceError",
+    "PointLight",
+    "PreparedFrame",
+    "Renderer",
+    "Scene",
+    "ShaderError",
+    "SpotLight",
+    "ValidationError",
+    "VkRenderError",
+    "cube",
+    "default_scene",
+    "linear_to_srgb",
+    "load_obj",
+    "plane",
+    "srgb_to_linear",
+    "uv_sphere",
+]
 
 
 def __getattr__(name: str) -> object:
     if name in ("Renderer", "PreparedFrame"):
         from . import renderer
+
         return getattr(renderer, name)
     if name == "Frame":
         from .frame import Frame
+
         return Frame
     raise AttributeError(f"module 'vkrender' has no attribute {name!r}")

@@ -58,6 +58,7 @@ Bad names, shapes or values raise ValueError naming the parameter. Without ``dev
 lazily created module-level `Device` is used (closed at exit); with one, a temporary
 `BrdfEvaluator` is made per call — hold a `BrdfEvaluator` for repeated calls on your device.
 """
+
 from __future__ import annotations
 
 import atexit
@@ -83,23 +84,47 @@ _LOCAL_SIZE = 64
 _MAX_GROUPS = 65535
 # The kernel's push constants (``Push pc``) and buffer elements (``data``, ``result``),
 # checked against its SPIR-V when a BrdfEvaluator builds the pipeline.
-PUSH_DTYPE = np.dtype([("base", "<u4"), ("count", "<u4"), ("model", "<i4"), ("term", "<i4"),
-                       ("broadcast", "<u4"), ("offset", "<u4", len(_FIELDS))])
+PUSH_DTYPE = np.dtype(
+    [
+        ("base", "<u4"),
+        ("count", "<u4"),
+        ("model", "<i4"),
+        ("term", "<i4"),
+        ("broadcast", "<u4"),
+        ("offset", "<u4", len(_FIELDS)),
+    ]
+)
 DATA_DTYPE = RESULT_DTYPE = np.dtype("<f4")
 
 # Parameter name → (kernel field, components). Models share fields as Material packs them:
 # ks and f0 are F0, base_color is the albedo.
 _PARAM_FIELDS: dict[str, tuple[str, int]] = {
-    "n": ("n", 3), "l": ("l", 3), "v": ("v", 3), "tangent": ("tangent", 3),
+    "n": ("n", 3),
+    "l": ("l", 3),
+    "v": ("v", 3),
+    "tangent": ("tangent", 3),
     "offset": ("l", 3),
-    "kd": ("kd", 3), "base_color": ("kd", 3), "ks": ("f0", 3), "f0": ("f0", 3),
-    "shininess": ("shininess", 1), "roughness": ("roughness", 1), "metallic": ("metallic", 1),
-    "anisotropy": ("anisotropy", 1), "cos_theta": ("cos_theta", 1), "eta": ("eta", 1),
+    "kd": ("kd", 3),
+    "base_color": ("kd", 3),
+    "ks": ("f0", 3),
+    "f0": ("f0", 3),
+    "shininess": ("shininess", 1),
+    "roughness": ("roughness", 1),
+    "metallic": ("metallic", 1),
+    "anisotropy": ("anisotropy", 1),
+    "cos_theta": ("cos_theta", 1),
+    "eta": ("eta", 1),
 }
 _RANGES: dict[str, tuple[float, float]] = {
-    "shininess": (0.0, np.inf), "roughness": (0.0, 1.0), "metallic": (0.0, 1.0),
-    "anisotropy": (-1.0, 1.0), "cos_theta": (0.0, 1.0), "kd": (0.0, np.inf),
-    "base_color": (0.0, np.inf), "ks": (0.0, np.inf), "f0": (0.0, np.inf),
+    "shininess": (0.0, np.inf),
+    "roughness": (0.0, 1.0),
+    "metallic": (0.0, 1.0),
+    "anisotropy": (-1.0, 1.0),
+    "cos_theta": (0.0, 1.0),
+    "kd": (0.0, np.inf),
+    "base_color": (0.0, np.inf),
+    "ks": (0.0, np.inf),
+    "f0": (0.0, np.inf),
 }
 _VECTORS = ("n", "l", "v")
 
@@ -135,8 +160,15 @@ class _EvaluatePass:
     name = label = "brdf_eval"
     queue = "compute"
 
-    def __init__(self, pipeline: ComputePipeline, descriptors: DescriptorSet, inputs: Buffer,
-                 outputs: Buffer, push: np.ndarray, count: int) -> None:
+    def __init__(
+        self,
+        pipeline: ComputePipeline,
+        descriptors: DescriptorSet,
+        inputs: Buffer,
+        outputs: Buffer,
+        push: np.ndarray,
+        count: int,
+    ) -> None:
         self.pipeline, self.descriptors = pipeline, descriptors
         self.inputs, self.outputs = inputs, outputs
         self.push, self.count = push, count
@@ -147,13 +179,27 @@ class _EvaluatePass:
     def record(self, cmd: object) -> None:
         layout, push = self.pipeline.layout, self.push
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, layout.handle,
-                                   0, 1, [self.descriptors.handle], 0, None)
+        vk.vkCmdBindDescriptorSets(
+            cmd,
+            vk.VK_PIPELINE_BIND_POINT_COMPUTE,
+            layout.handle,
+            0,
+            1,
+            [self.descriptors.handle],
+            0,
+            None,
+        )
         per_dispatch = _LOCAL_SIZE * _MAX_GROUPS
         for base in range(0, self.count, per_dispatch):
             push["base"] = base
-            vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0,
-                                  PUSH_DTYPE.itemsize, ffi.from_buffer(push.tobytes()))
+            vk.vkCmdPushConstants(
+                cmd,
+                layout.handle,
+                layout.push_stages,
+                0,
+                PUSH_DTYPE.itemsize,
+                ffi.from_buffer(push.tobytes()),
+            )
             groups = -(-min(per_dispatch, self.count - base) // _LOCAL_SIZE)
             vk.vkCmdDispatch(cmd, groups, 1, 1)
 
@@ -190,8 +236,9 @@ class BrdfEvaluator:
             self.descriptors.write_buffer("result", self._outputs)
         return self._inputs, self._outputs
 
-    def run(self, count: int, fields: dict[str, np.ndarray], model: int = -1,
-            term: int = -1) -> np.ndarray:
+    def run(
+        self, count: int, fields: dict[str, np.ndarray], model: int = -1, term: int = -1
+    ) -> np.ndarray:
         """Evaluate ``count`` samples; ``fields`` maps field name → flat float32 values
         (one value or vector for all samples, or one per sample). Returns (count, 3)."""
         push = np.zeros((), PUSH_DTYPE)
@@ -213,8 +260,11 @@ class BrdfEvaluator:
         inputs, outputs = self._buffers(data.nbytes, 12 * count)
         inputs.write(data)
         evaluate = _EvaluatePass(self.pipeline, self.descriptors, inputs, outputs, push, count)
-        run_once(self.device, [evaluate, LeavePass("to_host", [Use(outputs, "host_read")])],
-                 inputs=[inputs])
+        run_once(
+            self.device,
+            [evaluate, LeavePass("to_host", [Use(outputs, "host_read")])],
+            inputs=[inputs],
+        )
         return outputs.view(RESULT_DTYPE, (count, 3)).copy()
 
     def close(self) -> None:
@@ -270,13 +320,16 @@ def _sample_count(inputs: dict[str, object]) -> int:
         if name in inputs:
             arr = np.asarray(inputs[name])
             if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] == 0:
-                raise ValueError(f"{name} must be an (N, 3) array of unit vectors with N >= 1, "
-                                 f"got shape {arr.shape}")
+                raise ValueError(
+                    f"{name} must be an (N, 3) array of unit vectors with N >= 1, "
+                    f"got shape {arr.shape}"
+                )
             return int(arr.shape[0])
     for name, value in inputs.items():
         arr = np.asarray(value)
-        per_sample = arr.ndim == 2 or (arr.ndim == 1 and (_PARAM_FIELDS[name][1] == 1
-                                                           or arr.shape[0] != 3))
+        per_sample = arr.ndim == 2 or (
+            arr.ndim == 1 and (_PARAM_FIELDS[name][1] == 1 or arr.shape[0] != 3)
+        )
         if per_sample and arr.shape[0] > 1:
             return int(arr.shape[0])
     return 1
@@ -297,8 +350,10 @@ def _field_values(name: str, value: object, count: int) -> np.ndarray:
         length2 = np.einsum("ij,ij->i", arr, arr)  # squared lengths, cheaper than norm
         if np.any(np.abs(length2 - 1.0) > 2e-3):
             length = np.sqrt(length2)
-            raise ValueError(f"{name} must be unit vectors (|{name}| = 1 within 1e-3); "
-                             f"lengths range {length.min():.4g}..{length.max():.4g}")
+            raise ValueError(
+                f"{name} must be unit vectors (|{name}| = 1 within 1e-3); "
+                f"lengths range {length.min():.4g}..{length.max():.4g}"
+            )
     elif name == "offset":
         if arr.shape != (count, 3):
             raise ValueError(f"offset must have shape ({count}, 3), got {arr.shape}")
@@ -311,30 +366,41 @@ def _field_values(name: str, value: object, count: int) -> np.ndarray:
         if arr.shape in ((), (count,)) and not (arr.shape == (3,) and count == 3):
             arr = np.repeat(arr[..., None], 3, axis=-1)
         if arr.shape not in ((3,), (count, 3)):
-            raise ValueError(f"{name} must be a scalar, (3,), ({count},) or ({count}, 3), "
-                             f"got shape {arr.shape}")
+            raise ValueError(
+                f"{name} must be a scalar, (3,), ({count},) or ({count}, 3), got shape {arr.shape}"
+            )
     elif arr.shape not in ((), (count,), (1,)):
         raise ValueError(f"{name} must be a scalar or have shape ({count},), got {arr.shape}")
     if name in _RANGES:
         lo, hi = _RANGES[name]
         if np.any(arr < lo) or np.any(arr > hi):
-            raise ValueError(f"{name} must lie in [{lo}, {hi}], got values in "
-                             f"[{arr.min():.4g}, {arr.max():.4g}]")
+            raise ValueError(
+                f"{name} must lie in [{lo}, {hi}], got values in [{arr.min():.4g}, {arr.max():.4g}]"
+            )
     if name == "eta" and np.any(arr <= 0):
         raise ValueError("eta (relative index of refraction n_t/n_i) must be > 0")
     return arr.reshape(-1)
 
 
-def _fields(kind: str, name: str, required: tuple[str, ...], optional: tuple[str, ...],
-            given: dict[str, object]) -> tuple[int, dict[str, np.ndarray]]:
+def _fields(
+    kind: str,
+    name: str,
+    required: tuple[str, ...],
+    optional: tuple[str, ...],
+    given: dict[str, object],
+) -> tuple[int, dict[str, np.ndarray]]:
     unknown = sorted(set(given) - set(required) - set(optional))
     if unknown:
-        raise ValueError(f"{kind} {name!r} takes no parameter {unknown[0]!r}; it takes "
-                         f"{', '.join(required + optional)}")
+        raise ValueError(
+            f"{kind} {name!r} takes no parameter {unknown[0]!r}; it takes "
+            f"{', '.join(required + optional)}"
+        )
     missing = [p for p in required if p not in given]
     if missing:
-        raise ValueError(f"{kind} {name!r} needs parameter {missing[0]!r} "
-                         f"(it takes {', '.join(required + optional)})")
+        raise ValueError(
+            f"{kind} {name!r} needs parameter {missing[0]!r} "
+            f"(it takes {', '.join(required + optional)})"
+        )
     count = _sample_count(given)
     fields: dict[str, np.ndarray] = {}
     for param, value in given.items():
@@ -349,21 +415,27 @@ def _fields(kind: str, name: str, required: tuple[str, ...], optional: tuple[str
     return count, fields
 
 
-def evaluate(name: str, n: ArrayLike, l: ArrayLike, v: ArrayLike, *,
-             device: Device | None = None, **params: ArrayLike) -> np.ndarray:
+def evaluate(
+    name: str,
+    n: ArrayLike,
+    l: ArrayLike,
+    v: ArrayLike,
+    *,
+    device: Device | None = None,
+    **params: ArrayLike,
+) -> np.ndarray:
     """f_r(l, v) of BRDF model ``name`` for every sample: an (N, 3) float32 array."""
     if name not in MODELS:
-        raise ValueError(f"unknown BRDF model name {name!r}; choose one of "
-                         f"{', '.join(MODELS)}")
+        raise ValueError(f"unknown BRDF model name {name!r}; choose one of {', '.join(MODELS)}")
     required, optional = MODELS[name]
-    count, fields = _fields("model", name, ("n", "l", "v") + required, optional,
-                            {"n": n, "l": l, "v": v, **params})
+    count, fields = _fields(
+        "model", name, ("n", "l", "v") + required, optional, {"n": n, "l": l, "v": v, **params}
+    )
     with _evaluator(device) as ev:
         return ev.run(count, fields, model=BRDF_MODELS[name])
 
 
-def evaluate_term(name: str, *, device: Device | None = None, **inputs: ArrayLike
-                  ) -> np.ndarray:
+def evaluate_term(name: str, *, device: Device | None = None, **inputs: ArrayLike) -> np.ndarray:
     """One BRDF/Fresnel term for every sample: (N,) float32, or (N, 3) for ``F_schlick``."""
     if name not in TERMS:
         raise ValueError(f"unknown BRDF term name {name!r}; choose one of {', '.join(TERMS)}")

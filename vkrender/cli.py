@@ -1,4 +1,5 @@
 """The ``vkrender`` command: render scenes to PNG, and run the gallery and the benchmark."""
+
 from __future__ import annotations
 
 import argparse
@@ -28,8 +29,11 @@ def _load_scene(args: argparse.Namespace):
         size = float((hi - lo).max()) or 1.0
         fit = scale(2.0 / size) @ translate(-(lo + hi) / 2)
         scene.instances = scene.instances[:1]
-        scene.add(mesh, Material(albedo=(0.7, 0.7, 0.72), name=mesh.name),
-                  translate((0.0, 1.0, 0.0)) @ fit)
+        scene.add(
+            mesh,
+            Material(albedo=(0.7, 0.7, 0.72), name=mesh.name),
+            translate((0.0, 1.0, 0.0)) @ fit,
+        )
         return scene, camera
     return spheres_1080p() if args.scene == "spheres-1080p" else default_scene()
 
@@ -39,10 +43,12 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     scene, camera = _load_scene(args)
     t0 = time.perf_counter()
-    with Renderer(args.width, args.height, output_format=args.format,
-                  device=args.device) as renderer:
-        frame = renderer.render(scene, camera, shading=args.shading, technique=args.technique,
-                                culling=args.culling)
+    with Renderer(
+        args.width, args.height, output_format=args.format, device=args.device
+    ) as renderer:
+        frame = renderer.render(
+            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
+        )
         renderer.device.check_validation()
         path = frame.save_png(args.out)
         if args.debug_views:
@@ -50,15 +56,21 @@ def cmd_render(args: argparse.Namespace) -> int:
                 raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
             from .gbuffer_views import write_debug_views
 
-            views = write_debug_views(frame.gbuffer, camera.linearize_depth(
-                np.where(frame.depth < 1.0, frame.depth, np.nan)), path.parent, path.stem)
+            views = write_debug_views(
+                frame.gbuffer,
+                camera.linearize_depth(np.where(frame.depth < 1.0, frame.depth, np.nan)),
+                path.parent,
+                path.stem,
+            )
             print("debug views: " + ", ".join(str(v) for v in views))
         name = renderer.device.info.name
     elapsed = time.perf_counter() - t0
-    print(f"wrote {path.resolve()} ({args.width}x{args.height}, {args.technique}, "
-          f"{args.shading} shading, "
-          f"{scene.triangle_count} triangles, {len(scene.lights)} lights) "
-          f"in {elapsed:.2f} s on {name}")
+    print(
+        f"wrote {path.resolve()} ({args.width}x{args.height}, {args.technique}, "
+        f"{args.shading} shading, "
+        f"{scene.triangle_count} triangles, {len(scene.lights)} lights) "
+        f"in {elapsed:.2f} s on {name}"
+    )
     return 0
 
 
@@ -67,9 +79,10 @@ def cmd_info(args: argparse.Namespace) -> int:
 
     with Device(args.device) as dev:
         i = dev.info
-        print(f"device: {i.name} ({i.device_type})\ndriver: {i.driver_name} {i.driver_info}\n"
-              f"api: {i.api_version}\nfeatures: "
-              + ", ".join(k for k, v in dev.features.items() if v))
+        print(
+            f"device: {i.name} ({i.device_type})\ndriver: {i.driver_name} {i.driver_info}\n"
+            f"api: {i.api_version}\nfeatures: " + ", ".join(k for k, v in dev.features.items() if v)
+        )
     return 0
 
 
@@ -78,15 +91,15 @@ def cmd_gallery(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     paths = write_gallery(args.out, size=args.size, device=args.device)
-    print(f"wrote {', '.join(str(p.resolve()) for p in paths)} "
-          f"in {time.perf_counter() - t0:.2f} s")
+    print(f"wrote {', '.join(str(p.resolve()) for p in paths)} in {time.perf_counter() - t0:.2f} s")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vkrender", description=__doc__)
-    parser.add_argument("--device", default=None,
-                        help="Vulkan device index or name substring (default: lavapipe)")
+    parser.add_argument(
+        "--device", default=None, help="Vulkan device index or name substring (default: lavapipe)"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("render", help="render a scene to PNG")
@@ -96,17 +109,28 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--width", type=int, default=1280)
     r.add_argument("--height", type=int, default=720)
     r.add_argument("--shading", choices=("flat", "gouraud", "phong"), default="phong")
-    r.add_argument("--format", default="rgba8",
-                   choices=("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"))
+    r.add_argument(
+        "--format",
+        default="rgba8",
+        choices=("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"),
+    )
     r.add_argument("--technique", choices=("forward", "deferred"), default="forward")
-    r.add_argument("--culling", choices=("tiled", "none"), default="tiled",
-                   help="deferred light culling (default: tiled)")
-    r.add_argument("--debug-views", action="store_true",
-                   help="also write each G-buffer attachment as PNG (deferred)")
+    r.add_argument(
+        "--culling",
+        choices=("tiled", "none"),
+        default="tiled",
+        help="deferred light culling (default: tiled)",
+    )
+    r.add_argument(
+        "--debug-views",
+        action="store_true",
+        help="also write each G-buffer attachment as PNG (deferred)",
+    )
     r.set_defaults(func=cmd_render)
 
-    b = sub.add_parser("bench", help="run the benchmark (see: vkrender bench --help)",
-                       add_help=False)
+    b = sub.add_parser(
+        "bench", help="run the benchmark (see: vkrender bench --help)", add_help=False
+    )
     b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.bench
 
     i = sub.add_parser("info", help="print the Vulkan device vkrender would use")

@@ -3,6 +3,7 @@
 The same curves live in ``glsl/lib/color.glsl`` for the shaders; the hardware path is an
 ``_SRGB`` attachment or texture format.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,15 +13,17 @@ from numpy.typing import ArrayLike
 def linear_to_srgb(c: ArrayLike) -> np.ndarray:
     """Encode: 12.92 c for c <= 0.0031308, else 1.055 c^(1/2.4) - 0.055."""
     c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.0031308, 12.92 * c,
-                    1.055 * np.power(np.maximum(c, 0.0031308), 1.0 / 2.4) - 0.055)
+    return np.where(
+        c <= 0.0031308, 12.92 * c, 1.055 * np.power(np.maximum(c, 0.0031308), 1.0 / 2.4) - 0.055
+    )
 
 
 def srgb_to_linear(c: ArrayLike) -> np.ndarray:
     """Decode, the exact inverse: c/12.92 for c <= 0.04045, else ((c+0.055)/1.055)^2.4."""
     c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.04045, c / 12.92,
-                    np.power((np.maximum(c, 0.04045) + 0.055) / 1.055, 2.4))
+    return np.where(
+        c <= 0.04045, c / 12.92, np.power((np.maximum(c, 0.04045) + 0.055) / 1.055, 2.4)
+    )
 
 
 def encode_srgb8(linear: ArrayLike) -> np.ndarray:

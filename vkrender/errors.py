@@ -1,4 +1,5 @@
 """The errors vkrender raises: each names the input and the problem, so a user can act on it."""
+
 from __future__ import annotations
 
 
@@ -35,5 +36,6 @@ def choose(table: dict, name: object, what: str) -> object:
     try:
         return table[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown {what} {name!r}; choose one of "
-                         f"{', '.join(map(str, table))}") from None
+        raise ValueError(
+            f"unknown {what} {name!r}; choose one of {', '.join(map(str, table))}"
+        ) from None

@@ -1,4 +1,5 @@
 """A rendered frame as numpy arrays, and writing it to PNG."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -51,10 +52,10 @@ def to_rgba8(image: np.ndarray) -> np.ndarray:
     if img.dtype.kind == "f":
         rgb = np.clip(np.nan_to_num(img[:, :, :3].astype(np.float64)), 0, 1)
         out = np.dstack([rgb[:, :, min(i, rgb.shape[2] - 1)] for i in range(3)])
-        return np.dstack([np.floor(out * 255 + 0.5).astype(np.uint8),
-                          np.full(img.shape[:2], 255, np.uint8)])
-    raise ValueError(f"cannot convert an image of dtype {img.dtype} and shape {img.shape} "
-                     "to RGBA8")
+        return np.dstack(
+            [np.floor(out * 255 + 0.5).astype(np.uint8), np.full(img.shape[:2], 255, np.uint8)]
+        )
+    raise ValueError(f"cannot convert an image of dtype {img.dtype} and shape {img.shape} to RGBA8")
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:

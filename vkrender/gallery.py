@@ -9,6 +9,7 @@ preset's sRGB colour as a swatch, as the lecture's table shows it. Without an en
 reflect, metals show their colour only in highlights.
 Each cell is its own render with `vkrender.Renderer` (one sphere, two lights).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -24,8 +25,16 @@ from .scene.lights import PointLight
 from .scene.materials import F0_PRESETS, METALS, Material
 from .scene.scene import Scene
 
-ROWS = ("lambert", "phong", "blinn_phong", "blinn_phong_normalized", "cook_torrance", "ggx",
-        "ggx_anisotropic", "metallic_roughness")  # every BRDF model, pragmatic to physical
+ROWS = (
+    "lambert",
+    "phong",
+    "blinn_phong",
+    "blinn_phong_normalized",
+    "cook_torrance",
+    "ggx",
+    "ggx_anisotropic",
+    "metallic_roughness",
+)  # every BRDF model, pragmatic to physical
 ROUGHNESS_COLUMNS = (0.25, 0.35, 0.5, 0.7, 0.9)
 F0_PER_ROW = 6
 SHININESS_MODELS = ("phong", "blinn_phong", "blinn_phong_normalized", "cook_torrance")
@@ -37,8 +46,10 @@ LABEL_WIDTH = 190
 HEADER = 34
 CAMERA = Camera(eye=(0.0, 0.0, 3.2), target=(0.0, 0.0, 0.0), fov_y_deg=40.0, near=0.1, far=10.0)
 SPHERE = uv_sphere(1.0, 96, 48, name="gallery sphere")
-LIGHTS = (PointLight((2.0, 2.5, 3.0), color=(1.0, 0.96, 0.9), intensity=9.0),
-          PointLight((-3.0, -0.5, 1.5), color=(0.55, 0.65, 1.0), intensity=2.5))
+LIGHTS = (
+    PointLight((2.0, 2.5, 3.0), color=(1.0, 0.96, 0.9), intensity=9.0),
+    PointLight((-3.0, -0.5, 1.5), color=(0.55, 0.65, 1.0), intensity=2.5),
+)
 
 
 def shininess_for(roughness: float) -> float:
@@ -53,16 +64,27 @@ def model_material(model: str, roughness: float) -> Material:
         return Material(albedo=BASE, f0=0.3, shininess=s, model=model)
     if model == "metallic_roughness":
         return Material.metallic_roughness(GOLD, metallic=1.0, roughness=roughness)
-    return Material(albedo=BASE, f0=0.04, shininess=s, roughness=roughness,
-                    anisotropy=0.8 if model == "ggx_anisotropic" else 0.0, model=model)
+    return Material(
+        albedo=BASE,
+        f0=0.04,
+        shininess=s,
+        roughness=roughness,
+        anisotropy=0.8 if model == "ggx_anisotropic" else 0.0,
+        model=model,
+    )
 
 
 def model_label(model: str) -> str:
-    return {"phong": "Phong (k_s=0.3)", "blinn_phong": "Blinn-Phong (k_s=0.3)",
-            "blinn_phong_normalized": "lecture: norm. Blinn-Phong",
-            "cook_torrance": "Cook-Torrance", "ggx": "GGX", "lambert": "Lambert",
-            "ggx_anisotropic": "GGX anisotropic a=0.8",
-            "metallic_roughness": "metal/rough: gold, m=1"}[model]
+    return {
+        "phong": "Phong (k_s=0.3)",
+        "blinn_phong": "Blinn-Phong (k_s=0.3)",
+        "blinn_phong_normalized": "lecture: norm. Blinn-Phong",
+        "cook_torrance": "Cook-Torrance",
+        "ggx": "GGX",
+        "lambert": "Lambert",
+        "ggx_anisotropic": "GGX anisotropic a=0.8",
+        "metallic_roughness": "metal/rough: gold, m=1",
+    }[model]
 
 
 def _font(size: int) -> ImageFont.ImageFont:
@@ -94,14 +116,14 @@ def brdf_sheet(renderer: Renderer, size: int) -> Image.Image:
     for j, r in enumerate(ROUGHNESS_COLUMNS):
         x = LABEL_WIDTH + j * size + 6
         draw.text((x, 3), f"roughness {r:g}", fill=TEXT, font=font)
-        draw.text((x, 3 + HEADER // 2), f"shininess {shininess_for(r):.0f}", fill=TEXT,
-                  font=font)
+        draw.text((x, 3 + HEADER // 2), f"shininess {shininess_for(r):.0f}", fill=TEXT, font=font)
     for i, model in enumerate(models):
         y = HEADER + i * size
         draw.text((8, y + size // 2 - 8), model_label(model), fill=TEXT, font=font)
         for j, r in enumerate(ROUGHNESS_COLUMNS):
-            sheet.paste(_render_cell(renderer, model_material(model, r)),
-                        (LABEL_WIDTH + j * size, y))
+            sheet.paste(
+                _render_cell(renderer, model_material(model, r)), (LABEL_WIDTH + j * size, y)
+            )
     return sheet
 
 
@@ -122,15 +144,18 @@ def f0_sheet(renderer: Renderer, size: int) -> Image.Image:
         f0 = F0_PRESETS[name]
         rgb = tuple(int(c) for c in encode_srgb8(f0))
         draw.rectangle((x + 6, y + size + 2, x + 6 + swatch, y + size + 2 + swatch), fill=rgb)
-        draw.text((x + 12 + swatch, y + size + 4), name + (" (metal)" if name in METALS else ""),
-                  fill=TEXT, font=font)
+        draw.text(
+            (x + 12 + swatch, y + size + 4),
+            name + (" (metal)" if name in METALS else ""),
+            fill=TEXT,
+            font=font,
+        )
         values = ", ".join(f"{c:.2f}" for c in f0)
         draw.text((x + 6, y + size + 8 + swatch), f"F0 {values}", fill=TEXT, font=font)
     return sheet
 
 
-def write_gallery(out_dir: Path, size: int = 160, device: str | int | None = None
-                  ) -> list[Path]:
+def write_gallery(out_dir: Path, size: int = 160, device: str | int | None = None) -> list[Path]:
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
     PNG paths. ``device`` selects the Vulkan device as `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
@@ -139,8 +164,10 @@ def write_gallery(out_dir: Path, size: int = 160, device: str | int | None = Non
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     with Renderer(int(size), int(size), device=device) as renderer:
-        for name, sheet in (("brdf_models.png", brdf_sheet(renderer, size)),
-                            ("f0_presets.png", f0_sheet(renderer, size))):
+        for name, sheet in (
+            ("brdf_models.png", brdf_sheet(renderer, size)),
+            ("f0_presets.png", f0_sheet(renderer, size)),
+        ):
             path = out_dir / name
             sheet.save(path)
             paths.append(path)

@@ -1,4 +1,5 @@
 """The G-buffer as numpy arrays a user can read, and as images a person can look at."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -24,23 +25,39 @@ def decode_gbuffer(raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     normals), ``instance`` (H×W instance index), ``light_count`` (H×W lights evaluated)."""
     albedo = (raw["albedo"][..., :3] / np.float32(255.0)).astype(np.float32)
     normal = oct_decode(np.maximum(raw["normal"] / 32767.0, -1.0))
-    return {"albedo": albedo, "normal": normal, "instance": raw["instance"][..., 0].copy(),
-            "light_count": raw["light_count"][..., 0].copy()}
+    return {
+        "albedo": albedo,
+        "normal": normal,
+        "instance": raw["instance"][..., 0].copy(),
+        "light_count": raw["light_count"][..., 0].copy(),
+    }
 
 
-def write_debug_views(gbuffer: dict[str, np.ndarray], depth_linear: np.ndarray,
-                      out_dir: str | Path, stem: str = "render") -> list[Path]:
+def write_debug_views(
+    gbuffer: dict[str, np.ndarray],
+    depth_linear: np.ndarray,
+    out_dir: str | Path,
+    stem: str = "render",
+) -> list[Path]:
     """One PNG per attachment: albedo, normal (n·½+½), instance (hashed colours), depth
     (near = white), and lights evaluated per pixel (black = 0 … white = the maximum)."""
     out = Path(out_dir)
     covered = np.isfinite(depth_linear)
     paths = []
     albedo = linear_to_srgb(gbuffer["albedo"] * covered[..., None])  # shown as it would render
-    paths.append(save_png(np.dstack([albedo, np.ones(albedo.shape[:2])]).astype(np.float32),
-                          out / f"{stem}.albedo.png"))
+    paths.append(
+        save_png(
+            np.dstack([albedo, np.ones(albedo.shape[:2])]).astype(np.float32),
+            out / f"{stem}.albedo.png",
+        )
+    )
     normal = (gbuffer["normal"] * 0.5 + 0.5) * covered[..., None]
-    paths.append(save_png(np.dstack([normal, np.ones(normal.shape[:2])]).astype(np.float32),
-                          out / f"{stem}.normal.png"))
+    paths.append(
+        save_png(
+            np.dstack([normal, np.ones(normal.shape[:2])]).astype(np.float32),
+            out / f"{stem}.normal.png",
+        )
+    )
     ids = gbuffer["instance"].astype(np.uint64) + np.uint64(1)  # id 0 must not be black
     hashed = (ids * np.uint64(2654435761)) % np.uint64(1 << 24)
     rgb = np.dstack([(hashed >> np.uint64(s)) & np.uint64(255) for s in (16, 8, 0)])
@@ -49,11 +66,19 @@ def write_debug_views(gbuffer: dict[str, np.ndarray], depth_linear: np.ndarray,
     d = np.where(covered, depth_linear, np.nan)
     lo, hi = np.nanmin(d) if covered.any() else 0, np.nanmax(d) if covered.any() else 1
     shade = np.where(covered, 1.0 - (d - lo) / max(hi - lo, 1e-9), 0.0)
-    paths.append(save_png(np.dstack([shade] * 3 + [np.ones_like(shade)]).astype(np.float32),
-                          out / f"{stem}.depth.png"))
+    paths.append(
+        save_png(
+            np.dstack([shade] * 3 + [np.ones_like(shade)]).astype(np.float32),
+            out / f"{stem}.depth.png",
+        )
+    )
     if "light_count" in gbuffer:
         counts = gbuffer["light_count"].astype(np.float64)
         heat = counts / max(counts.max(), 1.0)
-        paths.append(save_png(np.dstack([heat] * 3 + [np.ones_like(heat)]).astype(np.float32),
-                              out / f"{stem}.light_count.png"))
+        paths.append(
+            save_png(
+                np.dstack([heat] * 3 + [np.ones_like(heat)]).astype(np.float32),
+                out / f"{stem}.light_count.png",
+            )
+        )
     return paths

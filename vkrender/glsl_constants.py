@@ -4,6 +4,7 @@ Ids such as the BRDF model numbers (``#define BRDF_GGX 5`` in ``glsl/lib/materia
 written once, in GLSL; Python reads them here, as `vkrender.gpu.shaders` reads binding numbers
 from the SPIR-V. Pure text parsing: no Vulkan, so the scene layer may use it.
 """
+
 from __future__ import annotations
 
 import re
@@ -27,8 +28,11 @@ def glsl_ids(source: str, prefix: str) -> dict[str, int]:
         text = path.read_text()
     except OSError as exc:
         raise FileNotFoundError(f"{path}: GLSL source with the {prefix}* ids not found") from exc
-    ids = {name[len(prefix):].lower(): int(value) for name, value in _DEFINE.findall(text)
-           if name.startswith(prefix)}
+    ids = {
+        name[len(prefix) :].lower(): int(value)
+        for name, value in _DEFINE.findall(text)
+        if name.startswith(prefix)
+    }
     if not ids:
         raise ValueError(f"{path} declares no '#define {prefix}<NAME> <int>' constants")
     return ids

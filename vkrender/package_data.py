@@ -10,6 +10,7 @@ per-user cache (``$XDG_CACHE_HOME/vkrender/<version>-<digest>/spirv``).
 ``VKRENDER_GLSL_DIR`` and ``VKRENDER_SPIRV_DIR`` override either folder. Pure path logic:
 no Vulkan; only the cache digest reads files.
 """
+
 from __future__ import annotations
 
 import hashlib

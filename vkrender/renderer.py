@@ -10,6 +10,7 @@ Two techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``)
 ``"deferred"`` (G-buffer + compute lighting, per-pixel shading, light culling
 ``tiled``/``none``).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -35,17 +36,28 @@ Technique = ForwardPass | DeferredPass
 class PreparedFrame:
     """A scene uploaded and a frame's commands recorded once; ``run`` resubmits them."""
 
-    def __init__(self, renderer: Renderer, scene: Scene, camera: Camera, technique: str,
-                 shading: str, culling: str, readback: bool | str,
-                 bake_lights: bool = True) -> None:
+    def __init__(
+        self,
+        renderer: Renderer,
+        scene: Scene,
+        camera: Camera,
+        technique: str,
+        shading: str,
+        culling: str,
+        readback: bool | str,
+        bake_lights: bool = True,
+    ) -> None:
         if technique not in TECHNIQUES:
-            raise ValueError(f"unknown technique {technique!r}; choose one of "
-                             f"{', '.join(TECHNIQUES)}")
+            raise ValueError(
+                f"unknown technique {technique!r}; choose one of {', '.join(TECHNIQUES)}"
+            )
         shading_mode(shading)
         culling_mode(culling)
         if technique == "deferred" and shading != "phong":
-            raise ValueError(f"deferred shading lights every pixel; shading={shading!r} "
-                             "exists only with technique='forward'")
+            raise ValueError(
+                f"deferred shading lights every pixel; shading={shading!r} "
+                "exists only with technique='forward'"
+            )
         self.renderer = renderer
         self.technique = technique
         device = renderer.device
@@ -58,8 +70,10 @@ class PreparedFrame:
             self.buffers = SceneBuffers(device, scene, bake_lights)
             self.view = ViewBuffer(device, renderer.width, renderer.height)
             self.binding = (
-                self.pass_.bind(self.buffers, self.view, shading) if technique == "forward"
-                else self.pass_.bind(self.buffers, self.view, culling, extras=full))
+                self.pass_.bind(self.buffers, self.view, shading)
+                if technique == "forward"
+                else self.pass_.bind(self.buffers, self.view, culling, extras=full)
+            )
             self.commands = CommandBuffer(device)
             self.set_camera(camera)
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
@@ -68,8 +82,7 @@ class PreparedFrame:
             passes: list[Pass] = self.binding.passes()
             if self.readback is not None:
                 passes += self.readback.passes()
-            self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(),
-                                    timer=self.timer)
+            self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(), timer=self.timer)
             self.graph.record(self.commands.begin())
             self.commands.end()
         except BaseException:
@@ -83,8 +96,9 @@ class PreparedFrame:
 
     def _check_open(self) -> None:
         if self._closed:
-            raise RuntimeError("this prepared frame is closed (or its Renderer is); "
-                               "prepare the scene again")
+            raise RuntimeError(
+                "this prepared frame is closed (or its Renderer is); prepare the scene again"
+            )
 
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
@@ -156,15 +170,28 @@ class Renderer:
 
     OUTPUT_FORMATS = ("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f")
 
-    def __init__(self, width: int, height: int, output_format: str = "rgba8",
-                 device: str | int | None = None, validation: bool | None = None) -> None:
-        if not (isinstance(width, (int, np.integer)) and isinstance(height, (int, np.integer))
-                and 0 < width <= 16384 and 0 < height <= 16384):
-            raise ValueError(f"render size must be two integers in 1..16384, got "
-                             f"{width!r}x{height!r}")
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        output_format: str = "rgba8",
+        device: str | int | None = None,
+        validation: bool | None = None,
+    ) -> None:
+        if not (
+            isinstance(width, (int, np.integer))
+            and isinstance(height, (int, np.integer))
+            and 0 < width <= 16384
+            and 0 < height <= 16384
+        ):
+            raise ValueError(
+                f"render size must be two integers in 1..16384, got {width!r}x{height!r}"
+            )
         if output_format not in self.OUTPUT_FORMATS:
-            raise ValueError(f"unsupported output format {output_format!r}; choose one of "
-                             f"{', '.join(self.OUTPUT_FORMATS)}")
+            raise ValueError(
+                f"unsupported output format {output_format!r}; choose one of "
+                f"{', '.join(self.OUTPUT_FORMATS)}"
+            )
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
         self.device = Device(device, validation)
@@ -179,9 +206,16 @@ class Renderer:
             self._passes[technique] = cls(self.device, self.width, self.height, self.output)
         return self._passes[technique]
 
-    def prepare(self, scene: Scene, camera: Camera, shading: str = "phong",
-                technique: str = "forward", culling: str = "tiled",
-                readback: bool | str = True, bake_lights: bool = True) -> PreparedFrame:
+    def prepare(
+        self,
+        scene: Scene,
+        camera: Camera,
+        shading: str = "phong",
+        technique: str = "forward",
+        culling: str = "tiled",
+        readback: bool | str = True,
+        bake_lights: bool = True,
+    ) -> PreparedFrame:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
         ``readback``: True copies every output (colour, linear, depth, G-buffer) to the
@@ -190,20 +224,26 @@ class Renderer:
         specialisation constants: much faster shading on lavapipe, one pipeline compile
         (~0.1–0.3 s) per distinct light set; False reads them from the light buffer.
         """
-        return PreparedFrame(self, scene, camera, technique, shading, culling, readback,
-                             bake_lights)
+        return PreparedFrame(
+            self, scene, camera, technique, shading, culling, readback, bake_lights
+        )
 
-    def render(self, scene: Scene, camera: Camera, shading: str = "phong",
-               technique: str = "forward", culling: str = "tiled",
-               bake_lights: bool = True) -> Frame:
+    def render(
+        self,
+        scene: Scene,
+        camera: Camera,
+        shading: str = "phong",
+        technique: str = "forward",
+        culling: str = "tiled",
+        bake_lights: bool = True,
+    ) -> Frame:
         """Render one frame.
 
         ``shading``: ``"flat"``, ``"gouraud"`` or ``"phong"`` (forward only; deferred is
         per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
         ``"tiled"`` or ``"none"``. ``bake_lights``: see `prepare`.
         """
-        prepared = self.prepare(scene, camera, shading, technique, culling,
-                                bake_lights=bake_lights)
+        prepared = self.prepare(scene, camera, shading, technique, culling, bake_lights=bake_lights)
         try:
             prepared.run()
             return prepared.frame()

@@ -58,7 +58,9 @@ def d_blinn_phong(n_dot_h: ArrayLike, s: ArrayLike) -> Array:
 
 def g_cook_torrance(n_dot_h: Array, n_dot_v: Array, n_dot_l: Array, v_dot_h: Array) -> Array:
     """Cook-Torrance G = min(1, 2 (n.h)(n.v) / (v.h), 2 (n.h)(n.l) / (v.h))."""
-    return np.minimum(1.0, np.minimum(2.0 * n_dot_h * n_dot_v / v_dot_h, 2.0 * n_dot_h * n_dot_l / v_dot_h))
+    return np.minimum(
+        1.0, np.minimum(2.0 * n_dot_h * n_dot_v / v_dot_h, 2.0 * n_dot_h * n_dot_l / v_dot_h)
+    )
 
 
 def ggx_alpha(roughness: ArrayLike) -> Array:
@@ -83,7 +85,9 @@ def g_smith_ggx(n: ArrayLike, l: ArrayLike, v: ArrayLike, roughness: ArrayLike) 
     """Height-correlated Smith G2 = 1 / (1 + Lambda(l) + Lambda(v)) (Heitz 2014)."""
     alpha = ggx_alpha(roughness)
     n = _vec(n)
-    return 1.0 / (1.0 + smith_lambda_ggx(_dot(n, _vec(l)), alpha) + smith_lambda_ggx(_dot(n, _vec(v)), alpha))
+    return 1.0 / (
+        1.0 + smith_lambda_ggx(_dot(n, _vec(l)), alpha) + smith_lambda_ggx(_dot(n, _vec(v)), alpha)
+    )
 
 
 def tangent_from_normal(n: ArrayLike) -> Array:
@@ -109,8 +113,14 @@ def anisotropic_alphas(roughness: ArrayLike, anisotropy: ArrayLike) -> tuple[Arr
     return np.maximum(alpha * (1.0 + a), MIN_ALPHA), np.maximum(alpha * (1.0 - a), MIN_ALPHA)
 
 
-def d_ggx_anisotropic(n: ArrayLike, l: ArrayLike, v: ArrayLike, roughness: ArrayLike, anisotropy: ArrayLike,
-                      tangent: ArrayLike | None = None) -> Array:
+def d_ggx_anisotropic(
+    n: ArrayLike,
+    l: ArrayLike,
+    v: ArrayLike,
+    roughness: ArrayLike,
+    anisotropy: ArrayLike,
+    tangent: ArrayLike | None = None,
+) -> Array:
     """Burley's D = 1 / (pi a_t a_b ((t.h / a_t)^2 + (b.h / a_b)^2 + (n.h)^2)^2)."""
     n = _vec(n)
     t, b = tangent_frame(n, tangent)
@@ -120,15 +130,24 @@ def d_ggx_anisotropic(n: ArrayLike, l: ArrayLike, v: ArrayLike, roughness: Array
     return 1.0 / (np.pi * at * ab * k**2)
 
 
-def g_smith_ggx_anisotropic(n: ArrayLike, l: ArrayLike, v: ArrayLike, roughness: ArrayLike, anisotropy: ArrayLike,
-                            tangent: ArrayLike | None = None) -> Array:
+def g_smith_ggx_anisotropic(
+    n: ArrayLike,
+    l: ArrayLike,
+    v: ArrayLike,
+    roughness: ArrayLike,
+    anisotropy: ArrayLike,
+    tangent: ArrayLike | None = None,
+) -> Array:
     """Height-correlated G2 = 1 / (1 + Lambda(l) + Lambda(v)), Lambda(w) = (-1 + sqrt(1 + (a_t^2 (t.w)^2 + a_b^2 (b.w)^2) / (n.w)^2)) / 2."""
     n = _vec(n)
     t, b = tangent_frame(n, tangent)
     at, ab = anisotropic_alphas(roughness, anisotropy)
 
     def lam(w: Array) -> Array:
-        return 0.5 * (-1.0 + np.sqrt(1.0 + (at**2 * _dot(t, w) ** 2 + ab**2 * _dot(b, w) ** 2) / _dot(n, w) ** 2))
+        return 0.5 * (
+            -1.0
+            + np.sqrt(1.0 + (at**2 * _dot(t, w) ** 2 + ab**2 * _dot(b, w) ** 2) / _dot(n, w) ** 2)
+        )
 
     return 1.0 / (1.0 + lam(_vec(l)) + lam(_vec(v)))
 
@@ -141,7 +160,9 @@ def lambert(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike) -> Array:
     return _rgb(kd, len(_vec(n))) / np.pi
 
 
-def phong(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, ks: ArrayLike, shininess: ArrayLike) -> Array:
+def phong(
+    n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, ks: ArrayLike, shininess: ArrayLike
+) -> Array:
     """f_r = k_d / pi + k_s max(r.v, 0)^s with r = 2 (n.l) n - l."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     r = 2.0 * _dot(n, l)[..., None] * n - l
@@ -149,7 +170,9 @@ def phong(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, ks: ArrayLike
     return lambert(n, l, v, kd) + _rgb(ks, len(n)) * lobe
 
 
-def blinn_phong(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, ks: ArrayLike, shininess: ArrayLike) -> Array:
+def blinn_phong(
+    n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, ks: ArrayLike, shininess: ArrayLike
+) -> Array:
     """f_r = k_d / pi + k_s (n.h)^s."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     nh = np.clip(_dot(n, half_vector(l, v)), 0.0, 1.0)
@@ -162,8 +185,9 @@ def kn_blinn_phong(s: ArrayLike) -> Array:
     return (s + 2.0) * (s + 4.0) / (8.0 * np.pi * (2.0 ** (-s / 2.0) + s))
 
 
-def blinn_phong_normalized(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike,
-                           shininess: ArrayLike) -> Array:
+def blinn_phong_normalized(
+    n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, shininess: ArrayLike
+) -> Array:
     """The lecture's model: f_r = k_d / pi + k_n F(v.h) (n.h)^s, F Schlick."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     h = half_vector(l, v)
@@ -173,26 +197,45 @@ def blinn_phong_normalized(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLi
     return lambert(n, l, v, kd) + kn_blinn_phong(s) * fresnel * nh**s
 
 
-def cook_torrance(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike,
-                  shininess: ArrayLike) -> Array:
+def cook_torrance(
+    n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, shininess: ArrayLike
+) -> Array:
     """f_r = k_d / pi + F G D / (4 (n.l)(n.v)), D normalised Blinn-Phong, G Cook-Torrance, F Schlick at v.h."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     h = half_vector(l, v)
     nl, nv, nh, vh = _dot(n, l), _dot(n, v), np.clip(_dot(n, h), 0.0, 1.0), _dot(v, h)
-    spec = d_blinn_phong(nh, np.atleast_1d(_vec(shininess))) * g_cook_torrance(nh, nv, nl, vh) / (4.0 * nl * nv)
+    spec = (
+        d_blinn_phong(nh, np.atleast_1d(_vec(shininess)))
+        * g_cook_torrance(nh, nv, nl, vh)
+        / (4.0 * nl * nv)
+    )
     return lambert(n, l, v, kd) + schlick(_rgb(f0, len(n)), vh[:, None]) * spec[:, None]
 
 
-def ggx(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, roughness: ArrayLike) -> Array:
+def ggx(
+    n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, roughness: ArrayLike
+) -> Array:
     """f_r = k_d / pi + F D G / (4 (n.l)(n.v)), D GGX, G height-correlated Smith, F Schlick at v.h."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     h = half_vector(l, v)
-    spec = d_ggx(n, l, v, roughness) * g_smith_ggx(n, l, v, roughness) / (4.0 * _dot(n, l) * _dot(n, v))
+    spec = (
+        d_ggx(n, l, v, roughness)
+        * g_smith_ggx(n, l, v, roughness)
+        / (4.0 * _dot(n, l) * _dot(n, v))
+    )
     return lambert(n, l, v, kd) + schlick(_rgb(f0, len(n)), _dot(v, h)[:, None]) * spec[:, None]
 
 
-def ggx_anisotropic(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, roughness: ArrayLike,
-                    anisotropy: ArrayLike, tangent: ArrayLike | None = None) -> Array:
+def ggx_anisotropic(
+    n: ArrayLike,
+    l: ArrayLike,
+    v: ArrayLike,
+    kd: ArrayLike,
+    f0: ArrayLike,
+    roughness: ArrayLike,
+    anisotropy: ArrayLike,
+    tangent: ArrayLike | None = None,
+) -> Array:
     """As ggx with Burley's anisotropic D and the anisotropic height-correlated Smith G."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     h = half_vector(l, v)
@@ -202,8 +245,14 @@ def ggx_anisotropic(n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0:
     return lambert(n, l, v, kd) + schlick(_rgb(f0, len(n)), _dot(v, h)[:, None]) * spec[:, None]
 
 
-def metallic_roughness(n: ArrayLike, l: ArrayLike, v: ArrayLike, base_color: ArrayLike, metallic: ArrayLike,
-                       roughness: ArrayLike) -> Array:
+def metallic_roughness(
+    n: ArrayLike,
+    l: ArrayLike,
+    v: ArrayLike,
+    base_color: ArrayLike,
+    metallic: ArrayLike,
+    roughness: ArrayLike,
+) -> Array:
     """glTF: ggx with k_d = base (1 - metallic), F0 = 0.04 (1 - metallic) + base metallic."""
     base = _rgb(base_color, len(_vec(n)))
     m = _scalar(metallic)

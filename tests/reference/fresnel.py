@@ -16,13 +16,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 
-def _cos_transmitted(cos_i: NDArray[np.float64], eta: NDArray[np.float64]) -> NDArray[np.complex128]:
+def _cos_transmitted(
+    cos_i: NDArray[np.float64], eta: NDArray[np.float64]
+) -> NDArray[np.complex128]:
     """Snell's law n_i sin t_i = n_t sin t_t, as a complex cosine (imaginary under TIR)."""
     sin2_t = (1.0 - cos_i**2) / eta**2
     return np.sqrt((1.0 - sin2_t).astype(np.complex128))
 
 
-def fresnel_s_p(cos_theta: ArrayLike, eta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def fresnel_s_p(
+    cos_theta: ArrayLike, eta: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(R_s, R_p) for incidence cosine cos_theta in [0, 1] and eta = n_t / n_i."""
     cos_i = np.asarray(cos_theta, dtype=np.float64)
     eta = np.asarray(eta, dtype=np.float64)
@@ -39,7 +43,9 @@ def fresnel_unpolarized(cos_theta: ArrayLike, eta: ArrayLike) -> NDArray[np.floa
     return 0.5 * (r_s + r_p)
 
 
-def fresnel_angles(theta_i: ArrayLike, eta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def fresnel_angles(
+    theta_i: ArrayLike, eta: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(R_s, R_p) by the angle forms sin^2(t_i - t_t)/sin^2(t_i + t_t), tan^2(t_i - t_t)/tan^2(t_i + t_t).
 
     Valid for 0 < theta_i < 90 deg below the critical angle; a cross-check of fresnel_s_p.

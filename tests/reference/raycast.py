@@ -38,8 +38,13 @@ class SphereRender(NamedTuple):
 
 
 def model_shader(
-    model: str, params: Mapping[str, ArrayLike] | None, kd: ArrayLike | None, f0: ArrayLike | None,
-    shininess: float | None, lights: Sequence[Light], ambient: ArrayLike,
+    model: str,
+    params: Mapping[str, ArrayLike] | None,
+    kd: ArrayLike | None,
+    f0: ArrayLike | None,
+    shininess: float | None,
+    lights: Sequence[Light],
+    ambient: ArrayLike,
 ) -> Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]:
     """shade(x, n, v) for one material: the lecture model from kd/f0/shininess, or ``model`` of
     reference.brdf with ``params`` (its keyword arguments; ambient factor k_a = its k_d)."""
@@ -50,7 +55,9 @@ def model_shader(
     p = dict(params or {})
     ka = ref_brdf.diffuse_albedo(model, **p)
 
-    def f_r(n: NDArray[np.float64], l: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    def f_r(
+        n: NDArray[np.float64], l: NDArray[np.float64], v: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
         return ref_brdf.MODELS[model](n, l, v, **p)
 
     return lambda x, n, v: shade(x, n, v, ka, 0.0, 0.0, lights, ambient, brdf=f_r)
@@ -93,7 +100,9 @@ def camera_rays(
     return origins, dirs
 
 
-def ray_sphere(o: ArrayLike, d: ArrayLike, centre: ArrayLike, radius: float, t_min: float = 1e-9) -> NDArray[np.float64]:
+def ray_sphere(
+    o: ArrayLike, d: ArrayLike, centre: ArrayLike, radius: float, t_min: float = 1e-9
+) -> NDArray[np.float64]:
     """Nearest root t > t_min of |o + t d - c|^2 = r^2 (stable quadratic formula); NaN where missed."""
     o = np.asarray(o, dtype=np.float64)
     d = np.asarray(d, dtype=np.float64)
@@ -113,7 +122,9 @@ def ray_sphere(o: ArrayLike, d: ArrayLike, centre: ArrayLike, radius: float, t_m
     return np.where(disc >= 0.0, t, np.nan)
 
 
-def ray_plane(o: ArrayLike, d: ArrayLike, point: ArrayLike, normal: ArrayLike, t_min: float = 1e-9) -> NDArray[np.float64]:
+def ray_plane(
+    o: ArrayLike, d: ArrayLike, point: ArrayLike, normal: ArrayLike, t_min: float = 1e-9
+) -> NDArray[np.float64]:
     """Two-sided plane hit t = (p - o).n / (d.n); NaN where parallel or t <= t_min."""
     o = np.asarray(o, dtype=np.float64)
     d = np.asarray(d, dtype=np.float64)
@@ -126,7 +137,11 @@ def ray_plane(o: ArrayLike, d: ArrayLike, point: ArrayLike, normal: ArrayLike, t
 
 
 def _moller_trumbore(
-    o: NDArray[np.float64], d: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
+    o: NDArray[np.float64],
+    d: NDArray[np.float64],
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    c: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Textbook Möller-Trumbore for paired rays/triangles: (det, t, u, v) with det = e1.(d x e2)."""
     e1 = b - a
@@ -183,27 +198,35 @@ def ray_mesh(
         a_dot_face = np.sum(a * face, axis=-1)
         rows = max(1, chunk // tris.shape[0])
         for start in range(0, n_rays, rows):
-            oc = o_flat[start:start + rows]
-            dc = d_flat[start:start + rows]
+            oc = o_flat[start : start + rows]
+            dc = d_flat[start : start + rows]
             o_x_d = np.cross(oc, dc)
             det = -(dc @ face_t)
             u_num = o_x_d @ e2_t - dc @ e2_x_a_t
             v_num = -(o_x_d @ e1_t) - dc @ a_x_e1_t
             t_num = oc @ face_t - a_dot_face
-            hit = (det > 0.0) & (u_num >= 0.0) & (v_num >= 0.0) & (u_num + v_num <= det) & (t_num > t_min * det)
+            hit = (
+                (det > 0.0)
+                & (u_num >= 0.0)
+                & (v_num >= 0.0)
+                & (u_num + v_num <= det)
+                & (t_num > t_min * det)
+            )
             with np.errstate(divide="ignore", invalid="ignore"):
                 t_all = np.where(hit, t_num / det, np.inf)
             nearest = np.argmin(t_all, axis=1)
             t_near = t_all[np.arange(t_all.shape[0]), nearest]
             found = np.isfinite(t_near)
-            best_t[start:start + rows] = t_near
-            best_tri[start:start + rows] = np.where(found, nearest, -1)
+            best_t[start : start + rows] = t_near
+            best_tri[start : start + rows] = np.where(found, nearest, -1)
     t_out = np.full(n_rays, np.nan)
     bary = np.full((n_rays, 3), np.nan)
     hit_rays = np.nonzero(best_tri >= 0)[0]
     if hit_rays.size:
         sel = tris[best_tri[hit_rays]]
-        _, t_mt, u, v = _moller_trumbore(o_flat[hit_rays], d_flat[hit_rays], pos[sel[:, 0]], pos[sel[:, 1]], pos[sel[:, 2]])
+        _, t_mt, u, v = _moller_trumbore(
+            o_flat[hit_rays], d_flat[hit_rays], pos[sel[:, 0]], pos[sel[:, 1]], pos[sel[:, 2]]
+        )
         t_out[hit_rays] = t_mt
         bary[hit_rays] = np.stack([1.0 - u - v, u, v], axis=-1)
     return t_out.reshape(shape), best_tri.reshape(shape), bary.reshape(shape + (3,))
@@ -214,7 +237,9 @@ def depth_ndc(
 ) -> NDArray[np.float64]:
     """Renderer depth z_ndc = f (d - n) / (d (f - n)) with d = t * dot(dir, forward); NaN where t is NaN."""
     forward = normalize(np.asarray(target, dtype=np.float64) - np.asarray(eye, dtype=np.float64))
-    dist = np.asarray(t, dtype=np.float64) * np.sum(np.asarray(dirs, dtype=np.float64) * forward, axis=-1)
+    dist = np.asarray(t, dtype=np.float64) * np.sum(
+        np.asarray(dirs, dtype=np.float64) * forward, axis=-1
+    )
     with np.errstate(divide="ignore", invalid="ignore"):
         return far * (dist - near) / (dist * (far - near))
 

@@ -89,7 +89,9 @@ def distance_attenuation(d: ArrayLike, light_range: float | None = None) -> NDAr
     return att
 
 
-def spot_factor(l: ArrayLike, direction: Vec3, cos_inner: float, cos_outer: float) -> NDArray[np.float64]:
+def spot_factor(
+    l: ArrayLike, direction: Vec3, cos_inner: float, cos_outer: float
+) -> NDArray[np.float64]:
     """spot = t^2 with t = clip((dot(-l, normalize(dir)) - cos_outer) / (cos_inner - cos_outer), 0, 1)."""
     axis = normalize(np.asarray(direction, dtype=np.float64))
     cos_angle = _dot(-np.asarray(l, dtype=np.float64), axis)
@@ -128,7 +130,10 @@ def shade(
     shininess: ArrayLike,
     lights: Sequence[Light],
     ambient: ArrayLike = (0.0, 0.0, 0.0),
-    brdf: Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]] | None = None,
+    brdf: Callable[
+        [NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]
+    ]
+    | None = None,
 ) -> NDArray[np.float64]:
     """Outgoing linear RGB radiance (..., 3) of the lecture model (see module docstring).
 

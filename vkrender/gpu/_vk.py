@@ -1,4 +1,5 @@
 """Imports the `vulkan` bindings and turns a missing loader into a clear NoDeviceError."""
+
 from __future__ import annotations
 
 from ..errors import NoDeviceError

@@ -3,6 +3,7 @@
 A `CommandBuffer` is recorded once and may be submitted many times (``submit``); `one_shot`
 records, submits and waits in a ``with`` block for uploads and set-up work.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterator
@@ -19,12 +20,16 @@ class CommandBuffer:
 
     def __init__(self, device: Device) -> None:
         self.device = device
-        self.handle = vk.vkAllocateCommandBuffers(device.device, vk.VkCommandBufferAllocateInfo(
-            commandPool=device.command_pool, level=vk.VK_COMMAND_BUFFER_LEVEL_PRIMARY,
-            commandBufferCount=1))[0]
+        self.handle = vk.vkAllocateCommandBuffers(
+            device.device,
+            vk.VkCommandBufferAllocateInfo(
+                commandPool=device.command_pool,
+                level=vk.VK_COMMAND_BUFFER_LEVEL_PRIMARY,
+                commandBufferCount=1,
+            ),
+        )[0]
         self.fence = vk.vkCreateFence(device.device, vk.VkFenceCreateInfo(), None)
-        self._submit_info = vk.VkSubmitInfo(commandBufferCount=1,
-                                            pCommandBuffers=[self.handle])
+        self._submit_info = vk.VkSubmitInfo(commandBufferCount=1, pCommandBuffers=[self.handle])
         self._pending = False
 
     def begin(self, one_time: bool = False) -> object:
@@ -47,8 +52,7 @@ class CommandBuffer:
 
     def wait(self) -> None:
         if self._pending:
-            vk.vkWaitForFences(self.device.device, 1, [self.fence], vk.VK_TRUE,
-                               _FENCE_TIMEOUT_NS)
+            vk.vkWaitForFences(self.device.device, 1, [self.fence], vk.VK_TRUE, _FENCE_TIMEOUT_NS)
             self._pending = False
 
     def run(self) -> None:
@@ -88,23 +92,35 @@ class TimestampQueries:
     def __init__(self, device: Device, count: int) -> None:
         self.device = device
         self.count = count
-        self.pool = vk.vkCreateQueryPool(device.device, vk.VkQueryPoolCreateInfo(
-            queryType=vk.VK_QUERY_TYPE_TIMESTAMP, queryCount=count), None)
+        self.pool = vk.vkCreateQueryPool(
+            device.device,
+            vk.VkQueryPoolCreateInfo(queryType=vk.VK_QUERY_TYPE_TIMESTAMP, queryCount=count),
+            None,
+        )
         self.period_ns = device.info.timestamp_period_ns
 
     def reset(self, cmd: object) -> None:
         vk.vkCmdResetQueryPool(cmd, self.pool, 0, self.count)
 
-    def write(self, cmd: object, index: int, stage: int = vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
-              ) -> None:
+    def write(
+        self, cmd: object, index: int, stage: int = vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
+    ) -> None:
         vk.vkCmdWriteTimestamp(cmd, stage, self.pool, index)
 
     def read_ms(self, count: int | None = None) -> list[float]:
         """The first ``count`` timestamps (all by default), in ms since the first one."""
         n = self.count if count is None else count
         data = vk.ffi.new(f"uint64_t[{n}]")
-        vk.vkGetQueryPoolResults(self.device.device, self.pool, 0, n, 8 * n, data, 8,
-                                 vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT)
+        vk.vkGetQueryPoolResults(
+            self.device.device,
+            self.pool,
+            0,
+            n,
+            8 * n,
+            data,
+            8,
+            vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT,
+        )
         t0 = data[0]
         return [(data[i] - t0) * self.period_ns * 1e-6 for i in range(n)]
 

@@ -11,6 +11,7 @@ Environment:
 - ``VKRENDER_KEEP_HOST_HEAP``: ``0`` leaves glibc's heap trimming as it is when a CPU device
   opens (default ``1``: keep freed memory, see `host_heap`).
 """
+
 from __future__ import annotations
 
 import os
@@ -117,13 +118,19 @@ class Device:
                 pEnabledValidationFeatures=[_SYNC_VALIDATION],
             )
         app = vk.VkApplicationInfo(
-            pApplicationName="vkrender", applicationVersion=1, pEngineName="vkrender",
-            engineVersion=1, apiVersion=API_VERSION,
+            pApplicationName="vkrender",
+            applicationVersion=1,
+            pEngineName="vkrender",
+            engineVersion=1,
+            apiVersion=API_VERSION,
         )
         info = vk.VkInstanceCreateInfo(
-            pNext=next_chain, pApplicationInfo=app,
-            enabledLayerCount=len(layers), ppEnabledLayerNames=layers or None,
-            enabledExtensionCount=len(extensions), ppEnabledExtensionNames=extensions or None,
+            pNext=next_chain,
+            pApplicationInfo=app,
+            enabledLayerCount=len(layers),
+            ppEnabledLayerNames=layers or None,
+            enabledExtensionCount=len(extensions),
+            ppEnabledExtensionNames=extensions or None,
         )
         try:
             instance = vk.vkCreateInstance(info, None)
@@ -134,7 +141,8 @@ class Device:
             _SINKS.append(self._sink)
             create = vk.vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT")
             self._destroy_messenger = vk.vkGetInstanceProcAddr(
-                instance, "vkDestroyDebugUtilsMessengerEXT")
+                instance, "vkDestroyDebugUtilsMessengerEXT"
+            )
             messenger_info = vk.VkDebugUtilsMessengerCreateInfoEXT(
                 messageSeverity=vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT
                 | vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
@@ -148,9 +156,11 @@ class Device:
 
     @staticmethod
     def _no_device_message() -> str:
-        return ("no Vulkan device found: install the Debian package mesa-vulkan-drivers "
-                "(lavapipe, the CPU Vulkan driver), or check VK_ICD_FILENAMES / "
-                "VK_DRIVER_FILES if they are set")
+        return (
+            "no Vulkan device found: install the Debian package mesa-vulkan-drivers "
+            "(lavapipe, the CPU Vulkan driver), or check VK_ICD_FILENAMES / "
+            "VK_DRIVER_FILES if they are set"
+        )
 
     def _choose(self, select: str | int | None) -> object:
         try:
@@ -176,8 +186,10 @@ class Device:
             for dev, name in zip(devices, names, strict=True):
                 if text.lower() in name.lower():
                     return dev
-        raise NoDeviceError(f"VKRENDER_DEVICE={text!r} matches no Vulkan device; "
-                            f"available: {', '.join(f'{i}: {n}' for i, n in enumerate(names))}")
+        raise NoDeviceError(
+            f"VKRENDER_DEVICE={text!r} matches no Vulkan device; "
+            f"available: {', '.join(f'{i}: {n}' for i, n in enumerate(names))}"
+        )
 
     def _create_device(self) -> None:
         pd = self.physical_device
@@ -202,16 +214,19 @@ class Device:
             "samplerFilterMinmax": bool(v12.samplerFilterMinmax),
             "hostQueryReset": bool(v12.hostQueryReset),
             "synchronization2": bool(v13.synchronization2),
-            "shaderStorageImageWriteWithoutFormat":
-                bool(base.shaderStorageImageWriteWithoutFormat),
+            "shaderStorageImageWriteWithoutFormat": bool(base.shaderStorageImageWriteWithoutFormat),
         }
         f = self.features
         en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
         en12 = vk.VkPhysicalDeviceVulkan12Features(
-            pNext=en11, shaderOutputLayer=f["shaderOutputLayer"],
-            samplerFilterMinmax=f["samplerFilterMinmax"], hostQueryReset=f["hostQueryReset"])
+            pNext=en11,
+            shaderOutputLayer=f["shaderOutputLayer"],
+            samplerFilterMinmax=f["samplerFilterMinmax"],
+            hostQueryReset=f["hostQueryReset"],
+        )
         en13 = vk.VkPhysicalDeviceVulkan13Features(
-            pNext=en12, synchronization2=f["synchronization2"])
+            pNext=en12, synchronization2=f["synchronization2"]
+        )
         base_en = vk.VkPhysicalDeviceFeatures(
             geometryShader=f["geometryShader"],
             samplerAnisotropy=bool(base.samplerAnisotropy),
@@ -222,14 +237,20 @@ class Device:
         )
         enable = vk.VkPhysicalDeviceFeatures2(pNext=en13, features=base_en)
         queue_info = vk.VkDeviceQueueCreateInfo(
-            queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0])
+            queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0]
+        )
         info = vk.VkDeviceCreateInfo(
-            pNext=enable, queueCreateInfoCount=1, pQueueCreateInfos=[queue_info])
+            pNext=enable, queueCreateInfoCount=1, pQueueCreateInfos=[queue_info]
+        )
         self.device = vk.vkCreateDevice(pd, info, None)
         self.queue = vk.vkGetDeviceQueue(self.device, family, 0)
-        self.command_pool = vk.vkCreateCommandPool(self.device, vk.VkCommandPoolCreateInfo(
-            flags=vk.VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
-            queueFamilyIndex=family), None)
+        self.command_pool = vk.vkCreateCommandPool(
+            self.device,
+            vk.VkCommandPoolCreateInfo(
+                flags=vk.VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, queueFamilyIndex=family
+            ),
+            None,
+        )
 
         props = vk.vkGetPhysicalDeviceProperties(pd)
         self.limits = props.limits
@@ -246,8 +267,11 @@ class Device:
         )
         self.memory_properties = vk.vkGetPhysicalDeviceMemoryProperties(pd)
         # A CPU driver's per-draw vertex buffers would page-fault afresh every frame.
-        self.host_heap_kept = (props.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU
-                               and host_heap.wanted() and host_heap.keep_freed_memory())
+        self.host_heap_kept = (
+            props.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU
+            and host_heap.wanted()
+            and host_heap.keep_freed_memory()
+        )
 
     # -- services -------------------------------------------------------------------------
     def _on_message(self, severity: int, text: str) -> None:
@@ -270,7 +294,8 @@ class Device:
     def format_features(self, fmt: int) -> int:
         """Optimal-tiling format feature bits of ``fmt`` on this device."""
         return vk.vkGetPhysicalDeviceFormatProperties(
-            self.physical_device, fmt).optimalTilingFeatures
+            self.physical_device, fmt
+        ).optimalTilingFeatures
 
     def wait_idle(self) -> None:
         if self.device is not None:

@@ -1,4 +1,5 @@
 """Image formats vkrender knows: how a texel looks to numpy, and their user-facing names."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,25 +29,28 @@ def _f(name: str, fmt: int, dtype: type, channels: int, srgb: bool = False) -> F
     return FormatInfo(name, fmt, np.dtype(dtype), channels, srgb)
 
 
-FORMATS: dict[str, FormatInfo] = {f.name: f for f in [
-    _f("rgba8", vk.VK_FORMAT_R8G8B8A8_UNORM, np.uint8, 4),
-    _f("rgba8_srgb", vk.VK_FORMAT_R8G8B8A8_SRGB, np.uint8, 4, srgb=True),
-    _f("rgba16", vk.VK_FORMAT_R16G16B16A16_UNORM, np.uint16, 4),
-    _f("rgb565", vk.VK_FORMAT_R5G6B5_UNORM_PACK16, np.uint16, 1),
-    _f("rgba16f", vk.VK_FORMAT_R16G16B16A16_SFLOAT, np.float16, 4),
-    _f("rgba32f", vk.VK_FORMAT_R32G32B32A32_SFLOAT, np.float32, 4),
-    _f("rg16f", vk.VK_FORMAT_R16G16_SFLOAT, np.float16, 2),
-    _f("rg32f", vk.VK_FORMAT_R32G32_SFLOAT, np.float32, 2),
-    _f("rg16_snorm", vk.VK_FORMAT_R16G16_SNORM, np.int16, 2),
-    _f("r16ui", vk.VK_FORMAT_R16_UINT, np.uint16, 1),
-    _f("r32ui", vk.VK_FORMAT_R32_UINT, np.uint32, 1),
-    _f("r32f", vk.VK_FORMAT_R32_SFLOAT, np.float32, 1),
-    _f("rgb10a2", vk.VK_FORMAT_A2B10G10R10_UNORM_PACK32, np.uint32, 1),
-    _f("rgb8", vk.VK_FORMAT_R8G8B8_UNORM, np.uint8, 3),
-    _f("rgb16", vk.VK_FORMAT_R16G16B16_UNORM, np.uint16, 3),
-    _f("d32f", vk.VK_FORMAT_D32_SFLOAT, np.float32, 1),
-    _f("d32f_s8", vk.VK_FORMAT_D32_SFLOAT_S8_UINT, np.float32, 1),
-]}
+FORMATS: dict[str, FormatInfo] = {
+    f.name: f
+    for f in [
+        _f("rgba8", vk.VK_FORMAT_R8G8B8A8_UNORM, np.uint8, 4),
+        _f("rgba8_srgb", vk.VK_FORMAT_R8G8B8A8_SRGB, np.uint8, 4, srgb=True),
+        _f("rgba16", vk.VK_FORMAT_R16G16B16A16_UNORM, np.uint16, 4),
+        _f("rgb565", vk.VK_FORMAT_R5G6B5_UNORM_PACK16, np.uint16, 1),
+        _f("rgba16f", vk.VK_FORMAT_R16G16B16A16_SFLOAT, np.float16, 4),
+        _f("rgba32f", vk.VK_FORMAT_R32G32B32A32_SFLOAT, np.float32, 4),
+        _f("rg16f", vk.VK_FORMAT_R16G16_SFLOAT, np.float16, 2),
+        _f("rg32f", vk.VK_FORMAT_R32G32_SFLOAT, np.float32, 2),
+        _f("rg16_snorm", vk.VK_FORMAT_R16G16_SNORM, np.int16, 2),
+        _f("r16ui", vk.VK_FORMAT_R16_UINT, np.uint16, 1),
+        _f("r32ui", vk.VK_FORMAT_R32_UINT, np.uint32, 1),
+        _f("r32f", vk.VK_FORMAT_R32_SFLOAT, np.float32, 1),
+        _f("rgb10a2", vk.VK_FORMAT_A2B10G10R10_UNORM_PACK32, np.uint32, 1),
+        _f("rgb8", vk.VK_FORMAT_R8G8B8_UNORM, np.uint8, 3),
+        _f("rgb16", vk.VK_FORMAT_R16G16B16_UNORM, np.uint16, 3),
+        _f("d32f", vk.VK_FORMAT_D32_SFLOAT, np.float32, 1),
+        _f("d32f_s8", vk.VK_FORMAT_D32_SFLOAT_S8_UINT, np.float32, 1),
+    ]
+}
 _BY_VK = {f.vk_format: f for f in FORMATS.values()}
 
 

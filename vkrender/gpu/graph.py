@@ -19,6 +19,7 @@ write) starts from ``UNDEFINED`` instead; a resource first read, then written la
 frame (history, such as last frame's depth) is put into its end-of-frame layout once, when
 the graph is made.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -34,60 +35,103 @@ from .memory import Buffer, Image
 
 Resource = Image | Buffer
 
-_SHADER = {"graphics": (vk.VK_PIPELINE_STAGE_VERTEX_SHADER_BIT
-                        | vk.VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT
-                        | vk.VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT),
-           "compute": vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT}
-_FRAGMENT_TESTS = (vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
-                   | vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT)
-_READ_ACCESS = (vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT | vk.VK_ACCESS_UNIFORM_READ_BIT
-                | vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_COLOR_ATTACHMENT_READ_BIT
-                | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
-                | vk.VK_ACCESS_TRANSFER_READ_BIT | vk.VK_ACCESS_HOST_READ_BIT
-                | vk.VK_ACCESS_INPUT_ATTACHMENT_READ_BIT)
+_SHADER = {
+    "graphics": (
+        vk.VK_PIPELINE_STAGE_VERTEX_SHADER_BIT
+        | vk.VK_PIPELINE_STAGE_GEOMETRY_SHADER_BIT
+        | vk.VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT
+    ),
+    "compute": vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+}
+_FRAGMENT_TESTS = (
+    vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT
+)
+_READ_ACCESS = (
+    vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT
+    | vk.VK_ACCESS_UNIFORM_READ_BIT
+    | vk.VK_ACCESS_SHADER_READ_BIT
+    | vk.VK_ACCESS_COLOR_ATTACHMENT_READ_BIT
+    | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
+    | vk.VK_ACCESS_TRANSFER_READ_BIT
+    | vk.VK_ACCESS_HOST_READ_BIT
+    | vk.VK_ACCESS_INPUT_ATTACHMENT_READ_BIT
+)
 
 
 @dataclass(frozen=True)
 class Usage:
     """What one way of using a resource means to Vulkan."""
 
-    stages: int                 # pipeline stages that touch it (0: the pass's shader stages)
-    access: int                 # access types
-    layout: int | None          # image layout it needs (None: buffers only)
+    stages: int  # pipeline stages that touch it (0: the pass's shader stages)
+    access: int  # access types
+    layout: int | None  # image layout it needs (None: buffers only)
     writes: bool
-    images: bool = True         # allowed on images
-    buffers: bool = False       # allowed on buffers
+    images: bool = True  # allowed on images
+    buffers: bool = False  # allowed on buffers
 
 
 _G = vk.VK_IMAGE_LAYOUT_GENERAL
 USAGES: dict[str, Usage] = {
-    "color": Usage(vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                   vk.VK_ACCESS_COLOR_ATTACHMENT_READ_BIT
-                   | vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                   vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, True),
-    "depth": Usage(_FRAGMENT_TESTS, vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
-                   | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                   vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, True),
-    "sampled": Usage(0, vk.VK_ACCESS_SHADER_READ_BIT,
-                     vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, False),
+    "color": Usage(
+        vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+        vk.VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+        vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+        True,
+    ),
+    "depth": Usage(
+        _FRAGMENT_TESTS,
+        vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
+        | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+        vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+        True,
+    ),
+    "sampled": Usage(
+        0, vk.VK_ACCESS_SHADER_READ_BIT, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, False
+    ),
     "storage_read": Usage(0, vk.VK_ACCESS_SHADER_READ_BIT, _G, False, buffers=True),
     "storage_write": Usage(0, vk.VK_ACCESS_SHADER_WRITE_BIT, _G, True, buffers=True),
-    "storage": Usage(0, vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT, _G, True,
-                     buffers=True),
-    "uniform": Usage(0, vk.VK_ACCESS_UNIFORM_READ_BIT, None, False, images=False,
-                     buffers=True),
-    "vertex": Usage(vk.VK_PIPELINE_STAGE_VERTEX_INPUT_BIT,
-                    vk.VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | vk.VK_ACCESS_INDEX_READ_BIT,
-                    None, False, images=False, buffers=True),
-    "indirect": Usage(vk.VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-                      vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT, None, False, images=False,
-                      buffers=True),
-    "transfer_src": Usage(vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_ACCESS_TRANSFER_READ_BIT,
-                          vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, False, buffers=True),
-    "transfer_dst": Usage(vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_ACCESS_TRANSFER_WRITE_BIT,
-                          vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, True, buffers=True),
-    "host_read": Usage(vk.VK_PIPELINE_STAGE_HOST_BIT, vk.VK_ACCESS_HOST_READ_BIT, None, False,
-                       images=False, buffers=True),
+    "storage": Usage(
+        0, vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT, _G, True, buffers=True
+    ),
+    "uniform": Usage(0, vk.VK_ACCESS_UNIFORM_READ_BIT, None, False, images=False, buffers=True),
+    "vertex": Usage(
+        vk.VK_PIPELINE_STAGE_VERTEX_INPUT_BIT,
+        vk.VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | vk.VK_ACCESS_INDEX_READ_BIT,
+        None,
+        False,
+        images=False,
+        buffers=True,
+    ),
+    "indirect": Usage(
+        vk.VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+        vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
+        None,
+        False,
+        images=False,
+        buffers=True,
+    ),
+    "transfer_src": Usage(
+        vk.VK_PIPELINE_STAGE_TRANSFER_BIT,
+        vk.VK_ACCESS_TRANSFER_READ_BIT,
+        vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+        False,
+        buffers=True,
+    ),
+    "transfer_dst": Usage(
+        vk.VK_PIPELINE_STAGE_TRANSFER_BIT,
+        vk.VK_ACCESS_TRANSFER_WRITE_BIT,
+        vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+        True,
+        buffers=True,
+    ),
+    "host_read": Usage(
+        vk.VK_PIPELINE_STAGE_HOST_BIT,
+        vk.VK_ACCESS_HOST_READ_BIT,
+        None,
+        False,
+        images=False,
+        buffers=True,
+    ),
 }
 # A depth image sampled by a shader stays in a depth layout.
 _DEPTH_SAMPLED = vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
@@ -111,9 +155,9 @@ class Use:
 class Pass(Protocol):
     """What the graph needs of a pass: a name, what it touches, and its commands."""
 
-    name: str     # in errors
-    label: str    # GPU-timer label; consecutive passes with one label share a timestamp
-    queue: str    # "graphics" or "compute": the shader stages of "sampled"/"storage" uses
+    name: str  # in errors
+    label: str  # GPU-timer label; consecutive passes with one label share a timestamp
+    queue: str  # "graphics" or "compute": the shader stages of "sampled"/"storage" uses
 
     def uses(self) -> Sequence[Use]: ...
 
@@ -142,7 +186,7 @@ class _State:
     layout: int = vk.VK_IMAGE_LAYOUT_UNDEFINED
     write_stages: int = 0
     write_access: int = 0
-    read_stages: int = 0          # reads since the last write (a later write waits for them)
+    read_stages: int = 0  # reads since the last write (a later write waits for them)
     visible: dict[int, int] = field(default_factory=dict)  # stage → accesses made visible
 
 
@@ -168,8 +212,13 @@ class FrameGraph:
     each label.
     """
 
-    def __init__(self, device: Device, passes: Sequence[Pass],
-                 inputs: Sequence[Resource] = (), timer: PassTimer | None = None) -> None:
+    def __init__(
+        self,
+        device: Device,
+        passes: Sequence[Pass],
+        inputs: Sequence[Resource] = (),
+        timer: PassTimer | None = None,
+    ) -> None:
         self.device = device
         self.passes = list(passes)
         self.inputs = list(inputs)
@@ -184,8 +233,12 @@ class FrameGraph:
         """Every read has an earlier writer (or is an input, or last frame's history), and
         every use fits its resource and agrees with the others on the format."""
         written: set[int] = {id(r) for r in self.inputs}
-        writers = {id(u.resource) for p in self.passes for u in p.uses()
-                   if u.how in USAGES and USAGES[u.how].writes}
+        writers = {
+            id(u.resource)
+            for p in self.passes
+            for u in p.uses()
+            if u.how in USAGES and USAGES[u.how].writes
+        }
         formats: dict[int, tuple[int, str]] = {}
         for p in self.passes:
             for u in p.uses():
@@ -198,20 +251,25 @@ class FrameGraph:
                 raise GraphError(
                     f"pass '{p.name}' reads '{_name(u.resource)}' ({u.how}), which no earlier "
                     "pass writes; write it in an earlier pass or give it to the frame as an "
-                    "input")
+                    "input"
+                )
             written |= {id(u.resource) for u in p.uses() if USAGES[u.how].writes}
 
     @staticmethod
     def _check_use(p: Pass, u: Use, formats: dict[int, tuple[int, str]]) -> None:
         if u.how not in USAGES:
-            raise GraphError(f"pass '{p.name}': unknown use {u.how!r} of '{_name(u.resource)}'; "
-                             f"choose one of {', '.join(USAGES)}")
+            raise GraphError(
+                f"pass '{p.name}': unknown use {u.how!r} of '{_name(u.resource)}'; "
+                f"choose one of {', '.join(USAGES)}"
+            )
         usage = USAGES[u.how]
         is_image = isinstance(u.resource, Image)
         if (is_image and not usage.images) or (not is_image and not usage.buffers):
             kind = "an image" if is_image else "a buffer"
-            raise GraphError(f"pass '{p.name}': '{_name(u.resource)}' is {kind}, which cannot "
-                             f"be used as {u.how!r}")
+            raise GraphError(
+                f"pass '{p.name}': '{_name(u.resource)}' is {kind}, which cannot "
+                f"be used as {u.how!r}"
+            )
         if not is_image:
             return
         img = u.resource
@@ -220,12 +278,16 @@ class FrameGraph:
             return
         seen = formats.get(id(img))
         if seen is not None and seen[0] != u.format:
-            raise GraphError(f"passes '{seen[1]}' and '{p.name}' disagree on the format of "
-                             f"'{img.name}': {format_name(seen[0])} and "
-                             f"{format_name(u.format)}")
+            raise GraphError(
+                f"passes '{seen[1]}' and '{p.name}' disagree on the format of "
+                f"'{img.name}': {format_name(seen[0])} and "
+                f"{format_name(u.format)}"
+            )
         if u.format != img.format:
-            raise GraphError(f"pass '{p.name}' expects '{img.name}' as {format_name(u.format)}, "
-                             f"but it is {format_name(img.format)}")
+            raise GraphError(
+                f"pass '{p.name}' expects '{img.name}' as {format_name(u.format)}, "
+                f"but it is {format_name(img.format)}"
+            )
         formats[id(img)] = (u.format, p.name)
 
     # -- planning -------------------------------------------------------------------------
@@ -239,15 +301,22 @@ class FrameGraph:
 
     def _walk(self, start: dict[int, _State]) -> tuple[list[_Barrier], dict[int, _State]]:
         """Barriers before each pass, given each resource's state at the frame's start."""
-        states = {k: _State(v.layout, v.write_stages, v.write_access, v.read_stages,
-                            dict(v.visible)) for k, v in start.items()}
+        states = {
+            k: _State(v.layout, v.write_stages, v.write_access, v.read_stages, dict(v.visible))
+            for k, v in start.items()
+        }
         first_use: set[int] = set()
         out = []
         for p in self.passes:
             b = _Barrier()
             for u in p.uses():
-                self._sync(b, p, u, states.setdefault(id(u.resource), _State()),
-                           first=id(u.resource) not in first_use)
+                self._sync(
+                    b,
+                    p,
+                    u,
+                    states.setdefault(id(u.resource), _State()),
+                    first=id(u.resource) not in first_use,
+                )
                 first_use.add(id(u.resource))
             out.append(b)
         return out, states
@@ -290,13 +359,14 @@ class FrameGraph:
             s.read_stages |= stages
             s.visible[stages] = s.visible.get(stages, 0) | access
 
-    def _plan(self) -> tuple[list[_Barrier], _Barrier, list[tuple[Image, int]],
-                             dict[int, int]]:
+    def _plan(self) -> tuple[list[_Barrier], _Barrier, list[tuple[Image, int]], dict[int, int]]:
         start: dict[int, _State] = {}
         for r in self.inputs:
-            start[id(r)] = _State(layout=getattr(r, "layout",
-                                                 vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
-                                  if isinstance(r, Image) else vk.VK_IMAGE_LAYOUT_UNDEFINED)
+            start[id(r)] = _State(
+                layout=getattr(r, "layout", vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+                if isinstance(r, Image)
+                else vk.VK_IMAGE_LAYOUT_UNDEFINED
+            )
         # Walk once to learn the end-of-frame state, then again from it (resubmission).
         _, end = self._walk(start)
         restore = _Barrier()
@@ -307,8 +377,9 @@ class FrameGraph:
                 restore.src_stages |= s.read_stages | s.write_stages
                 restore.dst_stages |= vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
                 restore.images.append((r, s.layout, start[id(r)].layout, s.write_access, 0))
-                end[id(r)] = _State(layout=start[id(r)].layout,
-                                    write_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT)
+                end[id(r)] = _State(
+                    layout=start[id(r)].layout, write_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
+                )
         cyclic = {k: v for k, v in end.items() if k not in input_ids}
         cyclic.update({k: v for k, v in start.items()})
         barriers, _ = self._walk(cyclic)
@@ -328,10 +399,13 @@ class FrameGraph:
 
     def _prime_layouts(self) -> None:
         with one_shot(self.device) as cmd:
-            b = _Barrier(dst_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT,
-                         src_stages=vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT)
-            b.images = [(img, vk.VK_IMAGE_LAYOUT_UNDEFINED, layout, 0, 0)
-                        for img, layout in self._prime]
+            b = _Barrier(
+                dst_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT,
+                src_stages=vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+            )
+            b.images = [
+                (img, vk.VK_IMAGE_LAYOUT_UNDEFINED, layout, 0, 0) for img, layout in self._prime
+            ]
             _emit(cmd, b)
 
     # -- recording ------------------------------------------------------------------------
@@ -366,17 +440,36 @@ def run_once(device: Device, passes: Sequence[Pass], inputs: Sequence[Resource] 
 
 def _emit(cmd: object, b: _Barrier) -> None:
     """One vkCmdPipelineBarrier: a global memory barrier and the image transitions."""
-    memory = ([vk.VkMemoryBarrier(srcAccessMask=b.src_access, dstAccessMask=b.dst_access)]
-              if b.src_access or b.dst_access else [])
-    images = [vk.VkImageMemoryBarrier(
-        srcAccessMask=src_access, dstAccessMask=dst_access, oldLayout=old, newLayout=new,
-        srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
-        dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
-        image=img.image, subresourceRange=img.subresource_range())
-        for img, old, new, src_access, dst_access in b.images]
-    vk.vkCmdPipelineBarrier(cmd, b.src_stages or vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
-                            b.dst_stages or vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0,
-                            len(memory), memory or None, 0, None, len(images), images or None)
+    memory = (
+        [vk.VkMemoryBarrier(srcAccessMask=b.src_access, dstAccessMask=b.dst_access)]
+        if b.src_access or b.dst_access
+        else []
+    )
+    images = [
+        vk.VkImageMemoryBarrier(
+            srcAccessMask=src_access,
+            dstAccessMask=dst_access,
+            oldLayout=old,
+            newLayout=new,
+            srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+            dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+            image=img.image,
+            subresourceRange=img.subresource_range(),
+        )
+        for img, old, new, src_access, dst_access in b.images
+    ]
+    vk.vkCmdPipelineBarrier(
+        cmd,
+        b.src_stages or vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+        b.dst_stages or vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT,
+        0,
+        len(memory),
+        memory or None,
+        0,
+        None,
+        len(images),
+        images or None,
+    )
 
 
 class PassTimer:

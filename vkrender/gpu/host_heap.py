@@ -16,6 +16,7 @@ that the process keeps its peak heap resident instead of returning it to the sys
 `Device` applies it when it opens a CPU device, unless ``VKRENDER_KEEP_HOST_HEAP=0``.
 Without glibc (musl, macOS) it does nothing and returns False.
 """
+
 from __future__ import annotations
 
 import ctypes

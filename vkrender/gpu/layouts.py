@@ -23,6 +23,7 @@ Naming a layout (for `check`, `register`, `PipelineLayout.check_block`):
 
 No Vulkan here: this runs on the reflection of SPIR-V bytes.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterator
@@ -62,24 +63,35 @@ def dtype_of(t: Type) -> np.dtype:
         return np.dtype((_scalar_dtype(t.column.component), (outer, t.stride // w)))
     if isinstance(t, Array):
         if t.length is None:
-            raise ShaderError(f"a runtime-sized array ({t.glsl()}) has no fixed dtype; "
-                              "use dtype_of() of its element")
+            raise ShaderError(
+                f"a runtime-sized array ({t.glsl()}) has no fixed dtype; "
+                "use dtype_of() of its element"
+            )
         element = dtype_of(t.element)
         if element.itemsize != t.stride:
             if isinstance(t.element, Struct):
-                element = np.dtype({"names": list(element.names),
-                                    "formats": [element.fields[n][0] for n in element.names],
-                                    "offsets": [element.fields[n][1] for n in element.names],
-                                    "itemsize": t.stride})
+                element = np.dtype(
+                    {
+                        "names": list(element.names),
+                        "formats": [element.fields[n][0] for n in element.names],
+                        "offsets": [element.fields[n][1] for n in element.names],
+                        "itemsize": t.stride,
+                    }
+                )
             else:
-                element = np.dtype({"names": ["value"], "formats": [element], "offsets": [0],
-                                    "itemsize": t.stride})
+                element = np.dtype(
+                    {"names": ["value"], "formats": [element], "offsets": [0], "itemsize": t.stride}
+                )
         return np.dtype((element, (t.length,)))
     members = [m for m in t.members if not (isinstance(m.type, Array) and m.type.length is None)]
-    return np.dtype({"names": [m.name for m in members],
-                     "formats": [dtype_of(m.type) for m in members],
-                     "offsets": [m.offset for m in members],
-                     "itemsize": max(t.size, 1)})
+    return np.dtype(
+        {
+            "names": [m.name for m in members],
+            "formats": [dtype_of(m.type) for m in members],
+            "offsets": [m.offset for m in members],
+            "itemsize": max(t.size, 1),
+        }
+    )
 
 
 # -- check --------------------------------------------------------------------------------
@@ -123,28 +135,35 @@ def _describe(d: np.dtype) -> str:
     return f"{d.base.name}{shape} ({d.itemsize} bytes)"
 
 
-def _check_member(fd: np.dtype, t: Type, ctx: _Context, struct: str, member: str,
-                  problems: list[str]) -> None:
+def _check_member(
+    fd: np.dtype, t: Type, ctx: _Context, struct: str, member: str, problems: list[str]
+) -> None:
     """Compare dtype ``fd`` of one field with GLSL member type ``t``."""
     where = f"struct {struct} member {member!r}"
     if fd.base.byteorder == ">":
-        problems.append(f"{where}: {ctx.label} stores it big-endian ({fd}); GPUs read "
-                        "little-endian")
+        problems.append(
+            f"{where}: {ctx.label} stores it big-endian ({fd}); GPUs read little-endian"
+        )
         return
     if isinstance(t, Struct):
         if fd.names is None:
-            problems.append(f"{where} is struct {t.name} in GLSL; {ctx.label} has "
-                            f"{_describe(fd)}: make it a record")
+            problems.append(
+                f"{where} is struct {t.name} in GLSL; {ctx.label} has "
+                f"{_describe(fd)}: make it a record"
+            )
             return
         _check_struct(fd, t, _Context(ctx.shader, f"{ctx.label}[{member!r}]"), problems)
         return
-    record_elements = isinstance(t, Array) and (isinstance(t.element, Struct)
-                                                or fd.base.names is not None)
+    record_elements = isinstance(t, Array) and (
+        isinstance(t.element, Struct) or fd.base.names is not None
+    )
     if record_elements:
         assert isinstance(t, Array)
         if not fd.shape or fd.shape[0] != t.length:
-            problems.append(f"{where} is {t.glsl()} in GLSL; {ctx.label} has shape "
-                            f"{fd.shape or '()'}: make it ({t.length},)")
+            problems.append(
+                f"{where} is {t.glsl()} in GLSL; {ctx.label} has shape "
+                f"{fd.shape or '()'}: make it ({t.length},)"
+            )
             return
         element = np.dtype((fd.base, fd.shape[1:])) if len(fd.shape) > 1 else fd.base
         _check_element(element, t, ctx, struct, member, problems)
@@ -155,9 +174,11 @@ def _check_member(fd: np.dtype, t: Type, ctx: _Context, struct: str, member: str
         return
     kinds = {(k, w) for _, k, w in expected}
     if {(k, w) for _, k, w in actual} != kinds:
-        (kind, width), = kinds
-        problems.append(f"{where} is {t.glsl()} ({kind}, {width} bytes a component) in GLSL; "
-                        f"{ctx.label} has {_describe(fd)}")
+        ((kind, width),) = kinds
+        problems.append(
+            f"{where} is {t.glsl()} ({kind}, {width} bytes a component) in GLSL; "
+            f"{ctx.label} has {_describe(fd)}"
+        )
         return
     offsets = [o for o, _, _ in expected]
     if isinstance(t, Matrix):  # dtype_of's padded columns (outer × stride / w) match too
@@ -167,39 +188,51 @@ def _check_member(fd: np.dtype, t: Type, ctx: _Context, struct: str, member: str
             offsets = [i * w for i in range(len(actual))]
     if len(actual) != len(offsets):
         size = t.size if not isinstance(t, Array) else len(offsets) * expected[0][2]
-        problems.append(f"{where} is {t.glsl()} ({len(offsets)} components, {size} bytes) in "
-                        f"GLSL; {ctx.label} has {_describe(fd)}: "
-                        f"{len(actual)} components")
+        problems.append(
+            f"{where} is {t.glsl()} ({len(offsets)} components, {size} bytes) in "
+            f"GLSL; {ctx.label} has {_describe(fd)}: "
+            f"{len(actual)} components"
+        )
         return
     if [o for o, _, _ in actual] != offsets:
         if isinstance(t, Array):
             packed = fd.itemsize // max(1, fd.shape[0]) if fd.shape else fd.itemsize
-            problems.append(f"{where} is {t.glsl()} with array stride {t.stride} in GLSL; "
-                            f"{ctx.label} packs its elements {packed} bytes apart")
+            problems.append(
+                f"{where} is {t.glsl()} with array stride {t.stride} in GLSL; "
+                f"{ctx.label} packs its elements {packed} bytes apart"
+            )
         elif isinstance(t, Matrix):
-            problems.append(f"{where} is {t.glsl()} with matrix stride {t.stride} in GLSL; "
-                            f"{ctx.label} packs it tightly ({_describe(fd)})")
+            problems.append(
+                f"{where} is {t.glsl()} with matrix stride {t.stride} in GLSL; "
+                f"{ctx.label} packs it tightly ({_describe(fd)})"
+            )
         else:
             problems.append(f"{where} is {t.glsl()} in GLSL; {ctx.label} has {_describe(fd)}")
 
 
-def _check_element(element: np.dtype, t: Array, ctx: _Context, struct: str, member: str,
-                   problems: list[str]) -> None:
+def _check_element(
+    element: np.dtype, t: Array, ctx: _Context, struct: str, member: str, problems: list[str]
+) -> None:
     """One element of array member ``t`` against ``element`` (whose itemsize is the stride)."""
     if element.itemsize != t.stride:
-        problems.append(f"struct {struct} member {member!r} is {t.glsl()} with array stride "
-                        f"{t.stride} in GLSL; {ctx.label} elements are {element.itemsize} "
-                        "bytes")
+        problems.append(
+            f"struct {struct} member {member!r} is {t.glsl()} with array stride "
+            f"{t.stride} in GLSL; {ctx.label} elements are {element.itemsize} "
+            "bytes"
+        )
         return
     if not isinstance(t.element, Struct) and element.names == ("value",):
         element = element.fields["value"][0]  # dtype_of's padded element
     if isinstance(t.element, Struct):
         if element.names is None:
-            problems.append(f"struct {struct} member {member!r} holds struct {t.element.name} "
-                            f"in GLSL; {ctx.label} has {_describe(element)}: make it a record")
+            problems.append(
+                f"struct {struct} member {member!r} holds struct {t.element.name} "
+                f"in GLSL; {ctx.label} has {_describe(element)}: make it a record"
+            )
             return
-        _check_struct(element, t.element,
-                      _Context(ctx.shader, f"{ctx.label}[{member!r}][k]"), problems)
+        _check_struct(
+            element, t.element, _Context(ctx.shader, f"{ctx.label}[{member!r}][k]"), problems
+        )
     else:
         _check_member(element, t.element, ctx, struct, f"{member}[]", problems)
 
@@ -208,42 +241,51 @@ def _check_struct(d: np.dtype, s: Struct, ctx: _Context, problems: list[str]) ->
     """Compare record dtype ``d`` with struct ``s``, appending each difference to
     ``problems``."""
     if d.names is None:
-        problems.append(f"struct {s.name} is a struct in GLSL; {ctx.label} is {_describe(d)}: "
-                        "make it a record with the struct's members")
+        problems.append(
+            f"struct {s.name} is a struct in GLSL; {ctx.label} is {_describe(d)}: "
+            "make it a record with the struct's members"
+        )
         return
     runtime = {m.name for m in s.members if isinstance(m.type, Array) and m.type.length is None}
     glsl = [m.name for m in s.members]
     for m in s.members:
         if m.name not in d.fields and m.name not in runtime:
-            problems.append(f"struct {s.name} member {m.name!r} ({m.type.glsl()} at offset "
-                            f"{m.offset}) is missing from {ctx.label}")
+            problems.append(
+                f"struct {s.name} member {m.name!r} ({m.type.glsl()} at offset "
+                f"{m.offset}) is missing from {ctx.label}"
+            )
     for name in d.names:
         if name in runtime:
-            problems.append(f"struct {s.name} member {name!r} is a runtime-sized array; "
-                            f"{ctx.label} cannot hold it: describe its elements with "
-                            f"'{s.name}.{name}'")
+            problems.append(
+                f"struct {s.name} member {name!r} is a runtime-sized array; "
+                f"{ctx.label} cannot hold it: describe its elements with "
+                f"'{s.name}.{name}'"
+            )
         elif name not in glsl:
-            problems.append(f"struct {s.name} has no member {name!r} that {ctx.label} has; "
-                            f"its members: {', '.join(glsl)}")
+            problems.append(
+                f"struct {s.name} has no member {name!r} that {ctx.label} has; "
+                f"its members: {', '.join(glsl)}"
+            )
     for m in s.members:
         if m.name not in d.fields or m.name in runtime:
             continue
         fd, offset = d.fields[m.name][:2]
         if offset != m.offset:
-            problems.append(f"struct {s.name} member {m.name!r} ({m.type.glsl()}) is at offset "
-                            f"{m.offset} in GLSL, {offset} in {ctx.label}")
+            problems.append(
+                f"struct {s.name} member {m.name!r} ({m.type.glsl()}) is at offset "
+                f"{m.offset} in GLSL, {offset} in {ctx.label}"
+            )
             continue
         _check_member(fd, m.type, ctx, s.name, m.name, problems)
     if d.itemsize < s.size:
-        problems.append(f"struct {s.name} is {s.size} bytes in GLSL; {ctx.label} is "
-                        f"{d.itemsize}")
+        problems.append(f"struct {s.name} is {s.size} bytes in GLSL; {ctx.label} is {d.itemsize}")
 
 
-def _targets(reflection: Reflection, name: str, dtype: np.dtype
-             ) -> Iterator[tuple[str, Type, int | None]]:
+def _targets(
+    reflection: Reflection, name: str, dtype: np.dtype
+) -> Iterator[tuple[str, Type, int | None]]:
     """(where, type, array stride or None) of every layout ``name`` denotes in a shader."""
-    blocks = reflection.blocks + ([reflection.push_constants] if reflection.push_constants
-                                  else [])
+    blocks = reflection.blocks + ([reflection.push_constants] if reflection.push_constants else [])
     head, _, rest = name.partition(".")
     if rest:
         for b in blocks:
@@ -251,15 +293,20 @@ def _targets(reflection: Reflection, name: str, dtype: np.dtype
                 try:
                     m = b.struct.member(rest)
                 except KeyError:
-                    raise ShaderError(f"block {head} has no member {rest!r}; its members: "
-                                      f"{', '.join(x.name for x in b.struct.members)}") from None
+                    raise ShaderError(
+                        f"block {head} has no member {rest!r}; its members: "
+                        f"{', '.join(x.name for x in b.struct.members)}"
+                    ) from None
                 yield from _element_or_type(f"{b.struct.name}.{m.name}", m.type)
         return
     named = [b for b in blocks if b.name == name]
     for b in named:
         only = b.struct.members[0] if len(b.struct.members) == 1 else None
-        if only is not None and isinstance(only.type, Array) and (
-                dtype.names is None or only.name not in dtype.names):
+        if (
+            only is not None
+            and isinstance(only.type, Array)
+            and (dtype.names is None or only.name not in dtype.names)
+        ):
             yield from _element_or_type(f"{b.struct.name}.{only.name}", only.type)
         else:
             yield b.struct.name, b.struct, None
@@ -288,8 +335,13 @@ def _element_or_type(where: str, t: Type) -> Iterator[tuple[str, Type, int | Non
         yield where, t, None
 
 
-def check(shader: str, reflection: Reflection, name: str, dtype: np.dtype | type | str,
-          label: str | None = None) -> int:
+def check(
+    shader: str,
+    reflection: Reflection,
+    name: str,
+    dtype: np.dtype | type | str,
+    label: str | None = None,
+) -> int:
     """Check ``dtype`` against the layout ``name`` (see the module doc) in ``shader``'s
     reflection; returns how many places were checked. ShaderError naming the shader, the
     struct and every differing member; also if ``shader`` declares no such layout."""
@@ -301,25 +353,36 @@ def check(shader: str, reflection: Reflection, name: str, dtype: np.dtype | type
     for where, t, stride in _targets(reflection, name, dtype):
         found += 1
         if stride is not None and dtype.itemsize != stride:
-            problems.append(f"{where}: array stride {stride} in GLSL, {label} itemsize "
-                            f"{dtype.itemsize}")
+            problems.append(
+                f"{where}: array stride {stride} in GLSL, {label} itemsize {dtype.itemsize}"
+            )
         if isinstance(t, Struct):
             _check_struct(dtype, t, ctx, problems)
         else:
-            _check_member(dtype, t, ctx, where.rsplit(".", 1)[0], where.rsplit(".", 1)[-1],
-                          problems)
+            _check_member(
+                dtype, t, ctx, where.rsplit(".", 1)[0], where.rsplit(".", 1)[-1], problems
+            )
     if not found:
-        known = sorted({b.name for b in reflection.blocks}
-                       | {b.struct.name for b in reflection.blocks}
-                       | ({reflection.push_constants.name, reflection.push_constants.struct.name}
-                          if reflection.push_constants else set()))
-        raise ShaderError(f"{shader}: declares no block or struct {name!r} to check "
-                          f"{label} against; its blocks: {', '.join(known) or 'none'}")
+        known = sorted(
+            {b.name for b in reflection.blocks}
+            | {b.struct.name for b in reflection.blocks}
+            | (
+                {reflection.push_constants.name, reflection.push_constants.struct.name}
+                if reflection.push_constants
+                else set()
+            )
+        )
+        raise ShaderError(
+            f"{shader}: declares no block or struct {name!r} to check "
+            f"{label} against; its blocks: {', '.join(known) or 'none'}"
+        )
     if problems:
         unique = list(dict.fromkeys(problems))
-        raise ShaderError(f"{shader}: {label} does not match the GLSL:\n  "
-                          + "\n  ".join(unique)
-                          + f"\nchange {label} (or the GLSL) so that both agree")
+        raise ShaderError(
+            f"{shader}: {label} does not match the GLSL:\n  "
+            + "\n  ".join(unique)
+            + f"\nchange {label} (or the GLSL) so that both agree"
+        )
     return found
 
 
@@ -334,8 +397,9 @@ def register(name: str, dtype: np.dtype, label: str) -> np.dtype:
     dtype = np.dtype(dtype)
     old = _REGISTRY.get(name)
     if old is not None and old[0] != dtype:
-        raise ShaderError(f"layout {name!r} is registered twice with different dtypes: "
-                          f"{old[1]} and {label}")
+        raise ShaderError(
+            f"layout {name!r} is registered twice with different dtypes: {old[1]} and {label}"
+        )
     _REGISTRY[name] = (dtype, label)
     return dtype
 

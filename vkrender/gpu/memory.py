@@ -4,6 +4,7 @@ lavapipe exposes one memory type that is device-local and host-visible, so every
 is persistently mapped and visible to numpy without a copy (``Buffer.view``). Images use
 optimal tiling and are read back by a GPU copy into a mapped buffer.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,27 +25,39 @@ class Buffer:
         self.name = name
         self.size = int(size)
         dev = device.device
-        self.buffer = vk.vkCreateBuffer(dev, vk.VkBufferCreateInfo(
-            size=self.size, usage=usage, sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE), None)
+        self.buffer = vk.vkCreateBuffer(
+            dev,
+            vk.VkBufferCreateInfo(
+                size=self.size, usage=usage, sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE
+            ),
+            None,
+        )
         req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
-        self.memory = vk.vkAllocateMemory(dev, vk.VkMemoryAllocateInfo(
-            allocationSize=req.size,
-            memoryTypeIndex=device.memory_type(req.memoryTypeBits, HOST_MEMORY)), None)
+        self.memory = vk.vkAllocateMemory(
+            dev,
+            vk.VkMemoryAllocateInfo(
+                allocationSize=req.size,
+                memoryTypeIndex=device.memory_type(req.memoryTypeBits, HOST_MEMORY),
+            ),
+            None,
+        )
         vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
         self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
         self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
 
     @classmethod
-    def from_array(cls, device: Device, array: np.ndarray, usage: int,
-                   name: str = "buffer") -> Buffer:
+    def from_array(
+        cls, device: Device, array: np.ndarray, usage: int, name: str = "buffer"
+    ) -> Buffer:
         """A buffer holding a copy of ``array``'s bytes."""
         data = np.ascontiguousarray(array)
         buf = cls(device, max(data.nbytes, 4), usage, name)
         buf.write(data)
         return buf
 
-    def view(self, dtype: np.dtype | type, shape: tuple[int, ...] | None = None,
-             offset: int = 0) -> np.ndarray:
+    def view(
+        self, dtype: np.dtype | type, shape: tuple[int, ...] | None = None, offset: int = 0
+    ) -> np.ndarray:
         """A numpy view of the mapped memory (no copy); valid until ``close()``."""
         dt = np.dtype(dtype)
         count = (self.size - offset) // dt.itemsize if shape is None else int(np.prod(shape))
@@ -55,9 +68,10 @@ class Buffer:
         """Copy ``array``'s bytes into the buffer at ``offset``."""
         data = np.ascontiguousarray(array).reshape(-1).view(np.uint8)
         if offset + data.nbytes > self.size:
-            raise ValueError(f"write of {data.nbytes} bytes at {offset} overflows a "
-                             f"{self.size}-byte buffer")
-        self.bytes[offset:offset + data.nbytes] = data
+            raise ValueError(
+                f"write of {data.nbytes} bytes at {offset} overflows a {self.size}-byte buffer"
+            )
+        self.bytes[offset : offset + data.nbytes] = data
 
     def close(self) -> None:
         if self.buffer is None:
@@ -81,8 +95,11 @@ def aspect_of(fmt: int) -> int:
     """The image aspect of a format: depth, depth+stencil, stencil or colour."""
     if fmt in (vk.VK_FORMAT_D32_SFLOAT, vk.VK_FORMAT_D16_UNORM, vk.VK_FORMAT_X8_D24_UNORM_PACK32):
         return vk.VK_IMAGE_ASPECT_DEPTH_BIT
-    if fmt in (vk.VK_FORMAT_D24_UNORM_S8_UINT, vk.VK_FORMAT_D32_SFLOAT_S8_UINT,
-               vk.VK_FORMAT_D16_UNORM_S8_UINT):
+    if fmt in (
+        vk.VK_FORMAT_D24_UNORM_S8_UINT,
+        vk.VK_FORMAT_D32_SFLOAT_S8_UINT,
+        vk.VK_FORMAT_D16_UNORM_S8_UINT,
+    ):
         return vk.VK_IMAGE_ASPECT_DEPTH_BIT | vk.VK_IMAGE_ASPECT_STENCIL_BIT
     if fmt == vk.VK_FORMAT_S8_UINT:
         return vk.VK_IMAGE_ASPECT_STENCIL_BIT
@@ -92,9 +109,18 @@ def aspect_of(fmt: int) -> int:
 class Image:
     """A 2-D (optionally layered, mipmapped) optimal-tiling image and a view of all of it."""
 
-    def __init__(self, device: Device, width: int, height: int, fmt: int, usage: int,
-                 layers: int = 1, mip_levels: int = 1, cube: bool = False,
-                 name: str = "image") -> None:
+    def __init__(
+        self,
+        device: Device,
+        width: int,
+        height: int,
+        fmt: int,
+        usage: int,
+        layers: int = 1,
+        mip_levels: int = 1,
+        cube: bool = False,
+        name: str = "image",
+    ) -> None:
         if width <= 0 or height <= 0:
             raise ValueError(f"{name}: image size must be positive, got {width}x{height}")
         self.device = device
@@ -105,19 +131,34 @@ class Image:
         self.layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
         self.aspect = aspect_of(fmt)
         dev = device.device
-        self.image = vk.vkCreateImage(dev, vk.VkImageCreateInfo(
-            flags=vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
-            imageType=vk.VK_IMAGE_TYPE_2D, format=fmt,
-            extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
-            mipLevels=mip_levels, arrayLayers=layers, samples=vk.VK_SAMPLE_COUNT_1_BIT,
-            tiling=vk.VK_IMAGE_TILING_OPTIMAL, usage=usage,
-            sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
-            initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED), None)
+        self.image = vk.vkCreateImage(
+            dev,
+            vk.VkImageCreateInfo(
+                flags=vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
+                imageType=vk.VK_IMAGE_TYPE_2D,
+                format=fmt,
+                extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
+                mipLevels=mip_levels,
+                arrayLayers=layers,
+                samples=vk.VK_SAMPLE_COUNT_1_BIT,
+                tiling=vk.VK_IMAGE_TILING_OPTIMAL,
+                usage=usage,
+                sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
+                initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED,
+            ),
+            None,
+        )
         req = vk.vkGetImageMemoryRequirements(dev, self.image)
-        self.memory = vk.vkAllocateMemory(dev, vk.VkMemoryAllocateInfo(
-            allocationSize=req.size,
-            memoryTypeIndex=device.memory_type(
-                req.memoryTypeBits, vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)), None)
+        self.memory = vk.vkAllocateMemory(
+            dev,
+            vk.VkMemoryAllocateInfo(
+                allocationSize=req.size,
+                memoryTypeIndex=device.memory_type(
+                    req.memoryTypeBits, vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT
+                ),
+            ),
+            None,
+        )
         vk.vkBindImageMemory(dev, self.image, self.memory, 0)
         if cube:
             view_type = vk.VK_IMAGE_VIEW_TYPE_CUBE
@@ -128,21 +169,42 @@ class Image:
         self._views: list[object] = []
         self.view = self.create_view(view_type)
 
-    def subresource_range(self, base_mip: int = 0, mip_count: int | None = None,
-                          base_layer: int = 0, layer_count: int | None = None) -> object:
+    def subresource_range(
+        self,
+        base_mip: int = 0,
+        mip_count: int | None = None,
+        base_layer: int = 0,
+        layer_count: int | None = None,
+    ) -> object:
         return vk.VkImageSubresourceRange(
-            aspectMask=self.aspect, baseMipLevel=base_mip,
+            aspectMask=self.aspect,
+            baseMipLevel=base_mip,
             levelCount=self.mip_levels - base_mip if mip_count is None else mip_count,
             baseArrayLayer=base_layer,
-            layerCount=self.layers - base_layer if layer_count is None else layer_count)
+            layerCount=self.layers - base_layer if layer_count is None else layer_count,
+        )
 
-    def create_view(self, view_type: int, base_mip: int = 0, mip_count: int | None = None,
-                    base_layer: int = 0, layer_count: int | None = None) -> object:
+    def create_view(
+        self,
+        view_type: int,
+        base_mip: int = 0,
+        mip_count: int | None = None,
+        base_layer: int = 0,
+        layer_count: int | None = None,
+    ) -> object:
         """An extra view (e.g. one mip level, or one layer); destroyed with the image."""
-        view = vk.vkCreateImageView(self.device.device, vk.VkImageViewCreateInfo(
-            image=self.image, viewType=view_type, format=self.format,
-            subresourceRange=self.subresource_range(base_mip, mip_count, base_layer,
-                                                    layer_count)), None)
+        view = vk.vkCreateImageView(
+            self.device.device,
+            vk.VkImageViewCreateInfo(
+                image=self.image,
+                viewType=view_type,
+                format=self.format,
+                subresourceRange=self.subresource_range(
+                    base_mip, mip_count, base_layer, layer_count
+                ),
+            ),
+            None,
+        )
         self._views.append(view)
         return view
 

@@ -1,6 +1,7 @@
 """Generic frame-graph passes: a compute dispatch, a buffer fill, an image clear, an upload,
 and a hand-off to what follows the frame. Each states its uses and records one kind of
 command, never a barrier."""
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -36,9 +37,16 @@ class ComputePass:
 
     def record(self, cmd: object) -> None:
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE,
-                                   self.pipeline.layout.handle, 0, 1,
-                                   [self.descriptors.handle], 0, None)
+        vk.vkCmdBindDescriptorSets(
+            cmd,
+            vk.VK_PIPELINE_BIND_POINT_COMPUTE,
+            self.pipeline.layout.handle,
+            0,
+            1,
+            [self.descriptors.handle],
+            0,
+            None,
+        )
         if self.indirect is not None:
             vk.vkCmdDispatchIndirect(cmd, self.indirect.buffer, 0)
         else:
@@ -67,20 +75,43 @@ class FullscreenPass:
 
     def uses(self) -> Sequence[Use]:
         images = self.framebuffer.images
-        return [*(Use(images[a.name], "depth" if a.is_depth else "color", format=a.format,
-                      discard=True) for a in self.framebuffer.render_pass.attachments),
-                *self.use_list]
+        return [
+            *(
+                Use(
+                    images[a.name],
+                    "depth" if a.is_depth else "color",
+                    format=a.format,
+                    discard=True,
+                )
+                for a in self.framebuffer.render_pass.attachments
+            ),
+            *self.use_list,
+        ]
 
     def record(self, cmd: object) -> None:
         layout = self.pipeline.layout
         self.framebuffer.begin(cmd, self._clear_values)
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
         if self.descriptors is not None:
-            vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, layout.handle,
-                                       0, 1, [self.descriptors.handle], 0, None)
+            vk.vkCmdBindDescriptorSets(
+                cmd,
+                vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                layout.handle,
+                0,
+                1,
+                [self.descriptors.handle],
+                0,
+                None,
+            )
         if self.push:
-            vk.vkCmdPushConstants(cmd, layout.handle, layout.push_stages, 0, len(self.push),
-                                  ffi.from_buffer(self.push))
+            vk.vkCmdPushConstants(
+                cmd,
+                layout.handle,
+                layout.push_stages,
+                0,
+                len(self.push),
+                ffi.from_buffer(self.push),
+            )
         vk.vkCmdDraw(cmd, 3, 1, 0, 0)
         vk.vkCmdEndRenderPass(cmd)
 
@@ -124,8 +155,9 @@ class ClearPass:
 
     def record(self, cmd: object) -> None:
         for img, value in self.clears:
-            vk.vkCmdClearColorImage(cmd, img.image, layout_of("transfer_dst", img),
-                                    value, 1, [img.subresource_range()])
+            vk.vkCmdClearColorImage(
+                cmd, img.image, layout_of("transfer_dst", img), value, 1, [img.subresource_range()]
+            )
 
 
 @dataclass
@@ -147,12 +179,16 @@ class UploadPass:
     def record(self, cmd: object) -> None:
         img = self.image
         region = vk.VkBufferImageCopy(
-            bufferOffset=0, imageSubresource=vk.VkImageSubresourceLayers(
-                aspectMask=img.aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers),
+            bufferOffset=0,
+            imageSubresource=vk.VkImageSubresourceLayers(
+                aspectMask=img.aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers
+            ),
             imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-            imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
-        vk.vkCmdCopyBufferToImage(cmd, self.staging.buffer, img.image,
-                                  layout_of("transfer_dst", img), 1, [region])
+            imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1),
+        )
+        vk.vkCmdCopyBufferToImage(
+            cmd, self.staging.buffer, img.image, layout_of("transfer_dst", img), 1, [region]
+        )
 
 
 @dataclass

@@ -2,6 +2,7 @@
 
 Binding numbers live in GLSL only: `PipelineLayout` merges what every stage declares.
 """
+
 from __future__ import annotations
 
 import struct
@@ -40,8 +41,10 @@ class PipelineLayout:
             for b in r.bindings:
                 key = (b.set, b.binding)
                 if key in merged and merged[key][:2] != [b.type, b.count]:
-                    raise ShaderError(f"{m.name}: set {b.set} binding {b.binding} ({b.name}) "
-                                      "disagrees with another stage's declaration")
+                    raise ShaderError(
+                        f"{m.name}: set {b.set} binding {b.binding} ({b.name}) "
+                        "disagrees with another stage's declaration"
+                    )
                 entry = merged.setdefault(key, [b.type, b.count, 0, b.name])
                 entry[2] |= r.stage
                 for n in (b.name, *b.aliases):
@@ -56,17 +59,37 @@ class PipelineLayout:
         n_sets = 1 + max((s for s, _ in merged), default=-1)
         self.set_layouts = []
         for s in range(n_sets):
-            entries = [vk.VkDescriptorSetLayoutBinding(
-                binding=b, descriptorType=t, descriptorCount=c, stageFlags=st)
-                for (ss, b), (t, c, st, _) in sorted(merged.items()) if ss == s]
-            self.set_layouts.append(vk.vkCreateDescriptorSetLayout(
-                device.device, vk.VkDescriptorSetLayoutCreateInfo(
-                    bindingCount=len(entries), pBindings=entries or None), None))
-        ranges = ([vk.VkPushConstantRange(stageFlags=push_stages, offset=0, size=push_size)]
-                  if push_size else [])
-        self.handle = vk.vkCreatePipelineLayout(device.device, vk.VkPipelineLayoutCreateInfo(
-            setLayoutCount=len(self.set_layouts), pSetLayouts=self.set_layouts or None,
-            pushConstantRangeCount=len(ranges), pPushConstantRanges=ranges or None), None)
+            entries = [
+                vk.VkDescriptorSetLayoutBinding(
+                    binding=b, descriptorType=t, descriptorCount=c, stageFlags=st
+                )
+                for (ss, b), (t, c, st, _) in sorted(merged.items())
+                if ss == s
+            ]
+            self.set_layouts.append(
+                vk.vkCreateDescriptorSetLayout(
+                    device.device,
+                    vk.VkDescriptorSetLayoutCreateInfo(
+                        bindingCount=len(entries), pBindings=entries or None
+                    ),
+                    None,
+                )
+            )
+        ranges = (
+            [vk.VkPushConstantRange(stageFlags=push_stages, offset=0, size=push_size)]
+            if push_size
+            else []
+        )
+        self.handle = vk.vkCreatePipelineLayout(
+            device.device,
+            vk.VkPipelineLayoutCreateInfo(
+                setLayoutCount=len(self.set_layouts),
+                pSetLayouts=self.set_layouts or None,
+                pushConstantRangeCount=len(ranges),
+                pPushConstantRanges=ranges or None,
+            ),
+            None,
+        )
 
     def _stage_names(self) -> str:
         return ", ".join(m.name for m in self.modules)
@@ -74,8 +97,13 @@ class PipelineLayout:
     def binding_names(self, set_index: int = 0) -> dict[str, int]:
         """``{name: binding}`` of set ``set_index``: each binding's GLSL name (``frame``,
         ``lights``, ``g_albedo``) and aliases (block type names such as ``FrameBlock``)."""
-        return {n: b for n, keys in sorted(self._names.items()) if len(keys) == 1
-                for s, b in keys if s == set_index}
+        return {
+            n: b
+            for n, keys in sorted(self._names.items())
+            if len(keys) == 1
+            for s, b in keys
+            if s == set_index
+        }
 
     def binding(self, name_or_number: str | int, set_index: int = 0) -> int:
         """The binding number of ``name_or_number`` in set ``set_index``: a number is
@@ -85,18 +113,24 @@ class PipelineLayout:
             return name_or_number
         keys = self._names.get(name_or_number, set())
         if len(keys) > 1:
-            raise ShaderError(f"{self._stage_names()}: binding name {name_or_number!r} names "
-                              f"several bindings {sorted(keys)}; use the GLSL instance name or "
-                              "the binding number")
+            raise ShaderError(
+                f"{self._stage_names()}: binding name {name_or_number!r} names "
+                f"several bindings {sorted(keys)}; use the GLSL instance name or "
+                "the binding number"
+            )
         if keys:
-            (s, b), = keys
+            ((s, b),) = keys
             if s == set_index:
                 return b
-            raise ShaderError(f"{self._stage_names()}: {name_or_number!r} is in set {s}, not "
-                              f"set {set_index}: write it through a DescriptorSet of set {s}")
+            raise ShaderError(
+                f"{self._stage_names()}: {name_or_number!r} is in set {s}, not "
+                f"set {set_index}: write it through a DescriptorSet of set {s}"
+            )
         known = ", ".join(self.binding_names(set_index)) or "none"
-        raise ShaderError(f"{self._stage_names()}: no binding named {name_or_number!r} in set "
-                          f"{set_index}; known names: {known}")
+        raise ShaderError(
+            f"{self._stage_names()}: no binding named {name_or_number!r} in set "
+            f"{set_index}; known names: {known}"
+        )
 
     def check_block(self, name: str, dtype: object, label: str | None = None) -> None:
         """Check numpy ``dtype`` against layout ``name`` (a block name such as ``pc`` or
@@ -105,8 +139,10 @@ class PipelineLayout:
         mismatch, or if no stage declares ``name``."""
         declaring = [m for m in self.modules if layouts.declares(m.reflection, name)]
         if not declaring:
-            raise ShaderError(f"{self._stage_names()}: no stage declares a block or struct "
-                              f"{name!r} to check {label or 'the dtype'} against")
+            raise ShaderError(
+                f"{self._stage_names()}: no stage declares a block or struct "
+                f"{name!r} to check {label or 'the dtype'} against"
+            )
         for m in declaring:
             layouts.check(m.name, m.reflection, name, dtype, label)
 
@@ -132,38 +168,85 @@ class DescriptorSet:
             if s == set_index:
                 counts[t] = counts.get(t, 0) + c
         sizes = [vk.VkDescriptorPoolSize(type=t, descriptorCount=c) for t, c in counts.items()]
-        self.pool = vk.vkCreateDescriptorPool(self.device.device, vk.VkDescriptorPoolCreateInfo(
-            maxSets=1, poolSizeCount=len(sizes), pPoolSizes=sizes or None), None)
-        self.handle = vk.vkAllocateDescriptorSets(self.device.device, vk.VkDescriptorSetAllocateInfo(
-            descriptorPool=self.pool, descriptorSetCount=1,
-            pSetLayouts=[layout.set_layouts[set_index]]))[0]
+        self.pool = vk.vkCreateDescriptorPool(
+            self.device.device,
+            vk.VkDescriptorPoolCreateInfo(
+                maxSets=1, poolSizeCount=len(sizes), pPoolSizes=sizes or None
+            ),
+            None,
+        )
+        self.handle = vk.vkAllocateDescriptorSets(
+            self.device.device,
+            vk.VkDescriptorSetAllocateInfo(
+                descriptorPool=self.pool,
+                descriptorSetCount=1,
+                pSetLayouts=[layout.set_layouts[set_index]],
+            ),
+        )[0]
 
     def _type(self, binding: int) -> int:
         try:
             return self.layout.bindings[(self.set_index, binding)][0]
         except KeyError:
-            raise ShaderError(f"no shader declares set {self.set_index} binding {binding}") from None
+            raise ShaderError(
+                f"no shader declares set {self.set_index} binding {binding}"
+            ) from None
 
-    def write_buffer(self, binding: str | int, buffer: Buffer, offset: int = 0,
-                     size: int | None = None) -> None:
+    def write_buffer(
+        self, binding: str | int, buffer: Buffer, offset: int = 0, size: int | None = None
+    ) -> None:
         """Bind ``buffer`` (from ``offset``, ``size`` bytes or the rest) to ``binding``: the
         GLSL block name (``"frame"``, ``"lights"``) or its number."""
         number = self.layout.binding(binding, self.set_index)
-        info = vk.VkDescriptorBufferInfo(buffer=buffer.buffer, offset=offset,
-                                         range=buffer.size - offset if size is None else size)
-        vk.vkUpdateDescriptorSets(self.device.device, 1, [vk.VkWriteDescriptorSet(
-            dstSet=self.handle, dstBinding=number, descriptorCount=1,
-            descriptorType=self._type(number), pBufferInfo=[info])], 0, None)
+        info = vk.VkDescriptorBufferInfo(
+            buffer=buffer.buffer,
+            offset=offset,
+            range=buffer.size - offset if size is None else size,
+        )
+        vk.vkUpdateDescriptorSets(
+            self.device.device,
+            1,
+            [
+                vk.VkWriteDescriptorSet(
+                    dstSet=self.handle,
+                    dstBinding=number,
+                    descriptorCount=1,
+                    descriptorType=self._type(number),
+                    pBufferInfo=[info],
+                )
+            ],
+            0,
+            None,
+        )
 
-    def write_image(self, binding: str | int, view: object, layout: int,
-                    sampler: object | None = None, element: int = 0) -> None:
+    def write_image(
+        self,
+        binding: str | int,
+        view: object,
+        layout: int,
+        sampler: object | None = None,
+        element: int = 0,
+    ) -> None:
         """Bind an image view (in ``layout``, with ``sampler`` for a combined image sampler)
         to ``binding``: the GLSL variable name (``"g_albedo"``) or its number."""
         number = self.layout.binding(binding, self.set_index)
         info = vk.VkDescriptorImageInfo(sampler=sampler, imageView=view, imageLayout=layout)
-        vk.vkUpdateDescriptorSets(self.device.device, 1, [vk.VkWriteDescriptorSet(
-            dstSet=self.handle, dstBinding=number, dstArrayElement=element, descriptorCount=1,
-            descriptorType=self._type(number), pImageInfo=[info])], 0, None)
+        vk.vkUpdateDescriptorSets(
+            self.device.device,
+            1,
+            [
+                vk.VkWriteDescriptorSet(
+                    dstSet=self.handle,
+                    dstBinding=number,
+                    dstArrayElement=element,
+                    descriptorCount=1,
+                    descriptorType=self._type(number),
+                    pImageInfo=[info],
+                )
+            ],
+            0,
+            None,
+        )
 
     def close(self) -> None:
         if self.pool is not None:
@@ -183,8 +266,12 @@ def _specialization(module: ShaderModule, values: SpecValues) -> object | None:
         else:
             data += struct.pack("<f", float(value))
         entries.append(vk.VkSpecializationMapEntry(constantID=spec_id, offset=4 * i, size=4))
-    return vk.VkSpecializationInfo(mapEntryCount=len(entries), pMapEntries=entries,
-                                   dataSize=len(data), pData=vk.ffi.from_buffer(data))
+    return vk.VkSpecializationInfo(
+        mapEntryCount=len(entries),
+        pMapEntries=entries,
+        dataSize=len(data),
+        pData=vk.ffi.from_buffer(data),
+    )
 
 
 def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
@@ -198,8 +285,7 @@ def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
 class ComputePipeline:
     """A compute pipeline and its reflected layout, from ``spirv/<name>.spv``."""
 
-    def __init__(self, device: Device, name: str | Path, spec: SpecValues | None = None
-                 ) -> None:
+    def __init__(self, device: Device, name: str | Path, spec: SpecValues | None = None) -> None:
         self.device = device
         self.module = ShaderModule(device, name)
         spec = spec or {}
@@ -207,8 +293,11 @@ class ComputePipeline:
         self.layout = PipelineLayout(device, [self.module])
         spec_info = _specialization(self.module, spec)
         stage = vk.VkPipelineShaderStageCreateInfo(
-            stage=vk.VK_SHADER_STAGE_COMPUTE_BIT, module=self.module.handle, pName="main",
-            pSpecializationInfo=spec_info)
+            stage=vk.VK_SHADER_STAGE_COMPUTE_BIT,
+            module=self.module.handle,
+            pName="main",
+            pSpecializationInfo=spec_info,
+        )
         info = vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout.handle)
         self.handle = vk.vkCreateComputePipelines(device.device, None, 1, [info], None)[0]
         del stage, spec_info
@@ -253,30 +342,53 @@ class GraphicsPipeline:
     Viewport and scissor are dynamic so one pipeline serves any framebuffer size.
     """
 
-    def __init__(self, device: Device, stages: Sequence[str | Path], render_pass: object,
-                 state: GraphicsState, subpass: int = 0) -> None:
+    def __init__(
+        self,
+        device: Device,
+        stages: Sequence[str | Path],
+        render_pass: object,
+        state: GraphicsState,
+        subpass: int = 0,
+    ) -> None:
         self.device = device
         self.modules = [ShaderModule(device, s) for s in stages]
         _check_spec(self.modules, state.spec)
         self.layout = PipelineLayout(device, self.modules)
         spec_infos = [_specialization(m, state.spec) for m in self.modules]
-        stage_infos = [vk.VkPipelineShaderStageCreateInfo(
-            stage=m.stage, module=m.handle, pName="main", pSpecializationInfo=si)
-            for m, si in zip(self.modules, spec_infos, strict=True)]
+        stage_infos = [
+            vk.VkPipelineShaderStageCreateInfo(
+                stage=m.stage, module=m.handle, pName="main", pSpecializationInfo=si
+            )
+            for m, si in zip(self.modules, spec_infos, strict=True)
+        ]
         if state.vertex is not None:
             layout = state.vertex
             rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]
             if layout.instance_attributes:
-                rates.append((layout.instance_stride, vk.VK_VERTEX_INPUT_RATE_INSTANCE,
-                              layout.instance_attributes))
-            vb = [vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
-                  for b, (stride, rate, _) in enumerate(rates)]
-            va = [vk.VkVertexInputAttributeDescription(location=loc, binding=b, format=fmt,
-                                                       offset=off)
-                  for b, (_, _, attrs) in enumerate(rates) for loc, fmt, off in attrs]
+                rates.append(
+                    (
+                        layout.instance_stride,
+                        vk.VK_VERTEX_INPUT_RATE_INSTANCE,
+                        layout.instance_attributes,
+                    )
+                )
+            vb = [
+                vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
+                for b, (stride, rate, _) in enumerate(rates)
+            ]
+            va = [
+                vk.VkVertexInputAttributeDescription(
+                    location=loc, binding=b, format=fmt, offset=off
+                )
+                for b, (_, _, attrs) in enumerate(rates)
+                for loc, fmt, off in attrs
+            ]
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
-                vertexBindingDescriptionCount=len(vb), pVertexBindingDescriptions=vb,
-                vertexAttributeDescriptionCount=len(va), pVertexAttributeDescriptions=va)
+                vertexBindingDescriptionCount=len(vb),
+                pVertexBindingDescriptions=vb,
+                vertexAttributeDescriptionCount=len(va),
+                pVertexAttributeDescriptions=va,
+            )
         else:
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo()
         assembly = vk.VkPipelineInputAssemblyStateCreateInfo(topology=state.topology)
@@ -284,27 +396,49 @@ class GraphicsPipeline:
         raster = vk.VkPipelineRasterizationStateCreateInfo(
             polygonMode=vk.VK_POLYGON_MODE_FILL,
             cullMode=vk.VK_CULL_MODE_BACK_BIT if state.cull_back else vk.VK_CULL_MODE_NONE,
-            frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE, lineWidth=1.0)
+            frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE,
+            lineWidth=1.0,
+        )
         multisample = vk.VkPipelineMultisampleStateCreateInfo(
-            rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT)
+            rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT
+        )
         depth = vk.VkPipelineDepthStencilStateCreateInfo(
-            depthTestEnable=state.depth_test, depthWriteEnable=state.depth_write,
-            depthCompareOp=state.depth_compare)
-        mask = (vk.VK_COLOR_COMPONENT_R_BIT | vk.VK_COLOR_COMPONENT_G_BIT
-                | vk.VK_COLOR_COMPONENT_B_BIT | vk.VK_COLOR_COMPONENT_A_BIT)
-        blends = [vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
-                  for _ in range(state.color_count)]
+            depthTestEnable=state.depth_test,
+            depthWriteEnable=state.depth_write,
+            depthCompareOp=state.depth_compare,
+        )
+        mask = (
+            vk.VK_COLOR_COMPONENT_R_BIT
+            | vk.VK_COLOR_COMPONENT_G_BIT
+            | vk.VK_COLOR_COMPONENT_B_BIT
+            | vk.VK_COLOR_COMPONENT_A_BIT
+        )
+        blends = [
+            vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
+            for _ in range(state.color_count)
+        ]
         blend = vk.VkPipelineColorBlendStateCreateInfo(
-            attachmentCount=len(blends), pAttachments=blends or None)
+            attachmentCount=len(blends), pAttachments=blends or None
+        )
         dynamic = vk.VkPipelineDynamicStateCreateInfo(
             dynamicStateCount=2,
-            pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR])
+            pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR],
+        )
         info = vk.VkGraphicsPipelineCreateInfo(
-            stageCount=len(stage_infos), pStages=stage_infos, pVertexInputState=vertex_input,
-            pInputAssemblyState=assembly, pViewportState=viewport, pRasterizationState=raster,
-            pMultisampleState=multisample, pDepthStencilState=depth, pColorBlendState=blend,
-            pDynamicState=dynamic, layout=self.layout.handle, renderPass=render_pass,
-            subpass=subpass)
+            stageCount=len(stage_infos),
+            pStages=stage_infos,
+            pVertexInputState=vertex_input,
+            pInputAssemblyState=assembly,
+            pViewportState=viewport,
+            pRasterizationState=raster,
+            pMultisampleState=multisample,
+            pDepthStencilState=depth,
+            pColorBlendState=blend,
+            pDynamicState=dynamic,
+            layout=self.layout.handle,
+            renderPass=render_pass,
+            subpass=subpass,
+        )
         self.handle = vk.vkCreateGraphicsPipelines(device.device, None, 1, [info], None)[0]
         del stage_infos, spec_infos
 
@@ -355,7 +489,7 @@ class PipelineCache(Generic[P]):
     def release(self, key: Hashable) -> None:
         self._entries[key][1] -= 1
         idle = [k for k, (_, users) in self._entries.items() if users == 0]
-        for k in idle[:max(0, len(idle) - self._idle)]:
+        for k in idle[: max(0, len(idle) - self._idle)]:
             self._entries.pop(k)[0].close()
 
     def __len__(self) -> int:

@@ -4,6 +4,7 @@ The copy is a pass of the frame (`Readback.passes`: the copies, then the host re
 frame graph makes them visible to), so a pre-recorded frame reads itself back with no extra
 submission; the host sees the bytes through zero-copy numpy views.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -35,17 +36,17 @@ class Readback:
             self.offsets[img.name] = offset
             size = img.width * img.height * img.layers * info.texel_bytes
             offset += (size + 255) // 256 * 256
-        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                             name="readback")
+        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="readback")
 
     def passes(self) -> list[Pass]:
         """The copies, then the host's read of the buffer."""
-        return [self, LeavePass("readback_host", [Use(self.buffer, "host_read")],
-                                label=self.label)]
+        return [self, LeavePass("readback_host", [Use(self.buffer, "host_read")], label=self.label)]
 
     def uses(self) -> list[Use]:
-        return [*(Use(img, "transfer_src") for img in self.images),
-                Use(self.buffer, "transfer_dst")]
+        return [
+            *(Use(img, "transfer_src") for img in self.images),
+            Use(self.buffer, "transfer_dst"),
+        ]
 
     def record(self, cmd: object) -> None:
         """Copy every image into the buffer."""
@@ -54,11 +55,14 @@ class Readback:
             region = vk.VkBufferImageCopy(
                 bufferOffset=self.offsets[img.name],
                 imageSubresource=vk.VkImageSubresourceLayers(
-                    aspectMask=aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers),
+                    aspectMask=aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers
+                ),
                 imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-                imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
-            vk.vkCmdCopyImageToBuffer(cmd, img.image, layout_of("transfer_src", img),
-                                      self.buffer.buffer, 1, [region])
+                imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1),
+            )
+            vk.vkCmdCopyImageToBuffer(
+                cmd, img.image, layout_of("transfer_src", img), self.buffer.buffer, 1, [region]
+            )
 
     def view(self, name: str) -> np.ndarray:
         """Zero-copy numpy view (layers×)H×W×C of image ``name``; valid until the next frame."""

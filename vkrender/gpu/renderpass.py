@@ -6,6 +6,7 @@ outputs (the lecture's ``glNamedFramebufferDrawBuffers`` list) and checks, befor
 object is created, that the device supports every format for its use (the lecture's
 ``glCheckNamedFramebufferStatus``). `Framebuffer` owns the images it renders into.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -39,23 +40,33 @@ class Attachment:
         return aspect_of(self.format) != vk.VK_IMAGE_ASPECT_COLOR_BIT
 
     def usage(self) -> int:
-        u = (vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT if self.is_depth
-             else vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT)
-        u |= {"copy": vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-              "sample": vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-              "storage": vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-              "none": 0}[self.then]
+        u = (
+            vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
+            if self.is_depth
+            else vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT
+        )
+        u |= {
+            "copy": vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+            "sample": vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+            "storage": vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+            "none": 0,
+        }[self.then]
         return u
 
     def layout(self) -> int:
         """The attachment layout, which the render pass keeps from start to end."""
-        return (vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL if self.is_depth
-                else vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+        return (
+            vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
+            if self.is_depth
+            else vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL
+        )
 
     def required_features(self) -> list[tuple[int, str]]:
-        need = [(vk.VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT, "depth/stencil attachment")
-                if self.is_depth else (vk.VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT,
-                                       "colour attachment")]
+        need = [
+            (vk.VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT, "depth/stencil attachment")
+            if self.is_depth
+            else (vk.VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT, "colour attachment")
+        ]
         if self.then in ("copy", "sample", "storage"):
             need.append((FORMAT_FEATURE_TRANSFER_SRC_BIT, "transfer source (readback)"))
         if self.then == "sample":
@@ -73,14 +84,16 @@ def check_formats(device: Device, attachments: Sequence[Attachment]) -> None:
             if not have & bit:
                 raise FormatError(
                     f"attachment '{a.name}': format {format_name(a.format)} cannot be used as "
-                    f"a {what} on {device.info.name}")
+                    f"a {what} on {device.info.name}"
+                )
 
 
 def _clear_value(a: Attachment, value: object) -> object:
     if a.is_depth:
         depth = value if isinstance(value, (int, float)) else value[0]  # type: ignore[index]
-        return vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=float(depth),
-                                                                        stencil=0))
+        return vk.VkClearValue(
+            depthStencil=vk.VkClearDepthStencilValue(depth=float(depth), stencil=0)
+        )
     return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(value)))  # type: ignore
 
 
@@ -92,8 +105,9 @@ class RenderPass:
     transitions and barriers around it (`vkrender.gpu.graph`).
     """
 
-    def __init__(self, device: Device, colors: Sequence[Attachment],
-                 depth: Attachment | None = None) -> None:
+    def __init__(
+        self, device: Device, colors: Sequence[Attachment], depth: Attachment | None = None
+    ) -> None:
         all_attachments = list(colors) + ([depth] if depth else [])
         check_formats(device, all_attachments)
         self.device = device
@@ -101,26 +115,46 @@ class RenderPass:
         self.attachments = all_attachments
         descs = []
         for a in all_attachments:
-            store = vk.VK_ATTACHMENT_STORE_OP_DONT_CARE if a.then == "none" else \
-                vk.VK_ATTACHMENT_STORE_OP_STORE
-            descs.append(vk.VkAttachmentDescription(
-                format=a.format, samples=vk.VK_SAMPLE_COUNT_1_BIT,
-                loadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR, storeOp=store,
-                stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
-                stencilStoreOp=store if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
-                else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
-                initialLayout=a.layout(), finalLayout=a.layout()))
-        color_refs = [vk.VkAttachmentReference(attachment=i, layout=a.layout())
-                      for i, a in enumerate(colors)]
-        depth_ref = (vk.VkAttachmentReference(attachment=len(colors), layout=depth.layout())
-                     if depth else None)
+            store = (
+                vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
+                if a.then == "none"
+                else vk.VK_ATTACHMENT_STORE_OP_STORE
+            )
+            descs.append(
+                vk.VkAttachmentDescription(
+                    format=a.format,
+                    samples=vk.VK_SAMPLE_COUNT_1_BIT,
+                    loadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                    storeOp=store,
+                    stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                    stencilStoreOp=store
+                    if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
+                    else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
+                    initialLayout=a.layout(),
+                    finalLayout=a.layout(),
+                )
+            )
+        color_refs = [
+            vk.VkAttachmentReference(attachment=i, layout=a.layout()) for i, a in enumerate(colors)
+        ]
+        depth_ref = (
+            vk.VkAttachmentReference(attachment=len(colors), layout=depth.layout())
+            if depth
+            else None
+        )
         subpass = vk.VkSubpassDescription(
             pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-            colorAttachmentCount=len(color_refs), pColorAttachments=color_refs or None,
-            pDepthStencilAttachment=depth_ref)
-        self.handle = vk.vkCreateRenderPass(device.device, vk.VkRenderPassCreateInfo(
-            attachmentCount=len(descs), pAttachments=descs, subpassCount=1,
-            pSubpasses=[subpass]), None)
+            colorAttachmentCount=len(color_refs),
+            pColorAttachments=color_refs or None,
+            pDepthStencilAttachment=depth_ref,
+        )
+        self.handle = vk.vkCreateRenderPass(
+            device.device,
+            vk.VkRenderPassCreateInfo(
+                attachmentCount=len(descs), pAttachments=descs, subpassCount=1, pSubpasses=[subpass]
+            ),
+            None,
+        )
 
     def clear_values(self, values: dict[str, object] | None = None) -> list[object]:
         """VkClearValues in attachment order: ``values[name]`` where given, else the
@@ -144,12 +178,22 @@ class Framebuffer:
         self.images: dict[str, Image] = {}
         try:
             for a in render_pass.attachments:
-                self.images[a.name] = Image(self.device, width, height, a.format, a.usage(),
-                                            name=a.name)
+                self.images[a.name] = Image(
+                    self.device, width, height, a.format, a.usage(), name=a.name
+                )
             views = [self.images[a.name].view for a in render_pass.attachments]
-            self.handle = vk.vkCreateFramebuffer(self.device.device, vk.VkFramebufferCreateInfo(
-                renderPass=render_pass.handle, attachmentCount=len(views), pAttachments=views,
-                width=width, height=height, layers=1), None)
+            self.handle = vk.vkCreateFramebuffer(
+                self.device.device,
+                vk.VkFramebufferCreateInfo(
+                    renderPass=render_pass.handle,
+                    attachmentCount=len(views),
+                    pAttachments=views,
+                    width=width,
+                    height=height,
+                    layers=1,
+                ),
+                None,
+            )
         except BaseException:
             for img in reversed(list(self.images.values())):
                 img.close()
@@ -158,16 +202,37 @@ class Framebuffer:
     def begin(self, cmd: object, clear_values: Sequence[object]) -> None:
         """vkCmdBeginRenderPass over the whole framebuffer, with viewport and scissor set;
         ``clear_values`` from `RenderPass.clear_values`."""
-        area = vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0),
-                           extent=vk.VkExtent2D(width=self.width, height=self.height))
+        area = vk.VkRect2D(
+            offset=vk.VkOffset2D(x=0, y=0),
+            extent=vk.VkExtent2D(width=self.width, height=self.height),
+        )
         rp = self.render_pass
-        vk.vkCmdBeginRenderPass(cmd, vk.VkRenderPassBeginInfo(
-            renderPass=rp.handle, framebuffer=self.handle, renderArea=area,
-            clearValueCount=len(clear_values), pClearValues=list(clear_values)),
-            vk.VK_SUBPASS_CONTENTS_INLINE)
-        vk.vkCmdSetViewport(cmd, 0, 1, [vk.VkViewport(
-            x=0.0, y=0.0, width=float(self.width), height=float(self.height),
-            minDepth=0.0, maxDepth=1.0)])
+        vk.vkCmdBeginRenderPass(
+            cmd,
+            vk.VkRenderPassBeginInfo(
+                renderPass=rp.handle,
+                framebuffer=self.handle,
+                renderArea=area,
+                clearValueCount=len(clear_values),
+                pClearValues=list(clear_values),
+            ),
+            vk.VK_SUBPASS_CONTENTS_INLINE,
+        )
+        vk.vkCmdSetViewport(
+            cmd,
+            0,
+            1,
+            [
+                vk.VkViewport(
+                    x=0.0,
+                    y=0.0,
+                    width=float(self.width),
+                    height=float(self.height),
+                    minDepth=0.0,
+                    maxDepth=1.0,
+                )
+            ],
+        )
         vk.vkCmdSetScissor(cmd, 0, 1, [area])
 
     def close(self) -> None:

@@ -5,6 +5,7 @@ In a source checkout the SPIR-V of every shader is built from ``glsl/`` into
 the package, or compiles it on first use (`vkrender.package_data`). Descriptor bindings and push-constant sizes are read from the SPIR-V
 itself (`reflect`), so binding numbers are written once, in GLSL.
 """
+
 from __future__ import annotations
 
 import os
@@ -35,11 +36,16 @@ def compile_glsl(source: Path | str, output: Path | str | None = None) -> bytes:
         raise ShaderError(f"{source}: GLSL source not found")
     out = Path(output) if output is not None else source.with_name(source.name + ".spv.tmp")
     proc = subprocess.run(
-        [exe, "-V", "--target-env", TARGET_ENV, "-I" + str(GLSL_DIR), "-o", str(out),
-         str(source)], capture_output=True, text=True)
+        [exe, "-V", "--target-env", TARGET_ENV, "-I" + str(GLSL_DIR), "-o", str(out), str(source)],
+        capture_output=True,
+        text=True,
+    )
     if proc.returncode != 0:
-        lines = [ln for ln in (proc.stdout + proc.stderr).splitlines()
-                 if ln.startswith("ERROR:") or "error" in ln.lower()]
+        lines = [
+            ln
+            for ln in (proc.stdout + proc.stderr).splitlines()
+            if ln.startswith("ERROR:") or "error" in ln.lower()
+        ]
         raise ShaderError(f"{source}: GLSL compile failed:\n" + "\n".join(lines or [proc.stdout]))
     code = out.read_bytes()
     if output is None:
@@ -81,8 +87,7 @@ def load_spirv(name: str) -> bytes:
         raise ShaderError(f"{spv}: SPIR-V not built; run 'make shaders'")
     stale = stale_sources(name)
     if stale:
-        raise ShaderError(f"{spv} is older than {', '.join(map(str, stale))}; "
-                          "run 'make shaders'")
+        raise ShaderError(f"{spv} is older than {', '.join(map(str, stale))}; run 'make shaders'")
     return spv.read_bytes()
 
 
@@ -92,9 +97,11 @@ def _cached_spirv(name: str) -> bytes:
     if cached.is_file():
         return cached.read_bytes()
     if shutil.which("glslangValidator") is None:
-        raise ShaderError(f"{SPIRV_DIR / (name + '.spv')}: this vkrender was installed without "
-                          "compiled shaders and glslangValidator is not on PATH to compile them; "
-                          "install the Debian package glslang-tools")
+        raise ShaderError(
+            f"{SPIRV_DIR / (name + '.spv')}: this vkrender was installed without "
+            "compiled shaders and glslangValidator is not on PATH to compile them; "
+            "install the Debian package glslang-tools"
+        )
     cached.parent.mkdir(parents=True, exist_ok=True)
     tmp = cached.with_name(f"{cached.name}.{os.getpid()}.tmp")
     code = compile_glsl(GLSL_DIR / name, tmp)
@@ -103,8 +110,12 @@ def _cached_spirv(name: str) -> bytes:
 
 
 # -- reflection ----------------------------------------------------------------------------
-_STAGES = {0: vk.VK_SHADER_STAGE_VERTEX_BIT, 3: vk.VK_SHADER_STAGE_GEOMETRY_BIT,
-           4: vk.VK_SHADER_STAGE_FRAGMENT_BIT, 5: vk.VK_SHADER_STAGE_COMPUTE_BIT}
+_STAGES = {
+    0: vk.VK_SHADER_STAGE_VERTEX_BIT,
+    3: vk.VK_SHADER_STAGE_GEOMETRY_BIT,
+    4: vk.VK_SHADER_STAGE_FRAGMENT_BIT,
+    5: vk.VK_SHADER_STAGE_COMPUTE_BIT,
+}
 # SPIR-V storage classes and decorations that reflection reads.
 _UNIFORM_CONSTANT, _UNIFORM, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 2, 9, 12
 _SPEC_ID, _BUFFER_BLOCK, _ROW_MAJOR, _ARRAY_STRIDE, _MATRIX_STRIDE = 1, 3, 4, 6, 7
@@ -294,7 +305,7 @@ def reflect(code: bytes) -> Reflection:
         count, op = words[i] >> 16, words[i] & 0xFFFF
         if count == 0:
             raise ShaderError(f"corrupt SPIR-V: zero-length instruction at word {i}")
-        args = words[i + 1:i + count]
+        args = words[i + 1 : i + count]
         if op == 15 and stage is None:  # OpEntryPoint
             stage = _STAGES.get(args[0])
         elif op == 5:  # OpName
@@ -305,7 +316,8 @@ def reflect(code: bytes) -> Reflection:
             decos.setdefault(args[0], {})[args[1]] = args[2] if len(args) > 2 else 1
         elif op == 72:  # OpMemberDecorate
             member_decos.setdefault(args[0], {}).setdefault(args[1], {})[args[2]] = (
-                args[3] if len(args) > 3 else 1)
+                args[3] if len(args) > 3 else 1
+            )
         elif op == 20:  # OpTypeBool
             types[args[0]] = ("scalar", "bool", 4)
         elif op == 21:  # OpTypeInt
@@ -366,10 +378,17 @@ def reflect(code: bytes) -> Reflection:
         if tid not in structs:
             mdecos = member_decos.get(tid, {})
             mnames = member_names.get(tid, {})
-            structs[tid] = Struct(names.get(tid, ""), tuple(
-                Member(mnames.get(k, f"member{k}"), mdecos.get(k, {}).get(_OFFSET, 0),
-                       layout_type(mt, mdecos.get(k, {})))
-                for k, mt in enumerate(types[tid][1])))
+            structs[tid] = Struct(
+                names.get(tid, ""),
+                tuple(
+                    Member(
+                        mnames.get(k, f"member{k}"),
+                        mdecos.get(k, {}).get(_OFFSET, 0),
+                        layout_type(mt, mdecos.get(k, {})),
+                    )
+                    for k, mt in enumerate(types[tid][1])
+                ),
+            )
         return structs[tid]
 
     out = Reflection(stage=stage)
@@ -383,8 +402,11 @@ def reflect(code: bytes) -> Reflection:
             out.push_constants = Block(names.get(var) or layout.name, layout, "push_constant")
             out.push_constant_size = layout.size
             continue
-        if storage not in (_UNIFORM_CONSTANT, _UNIFORM, _STORAGE_BUFFER) \
-                or _BINDING not in decos.get(var, {}):
+        if storage not in (
+            _UNIFORM_CONSTANT,
+            _UNIFORM,
+            _STORAGE_BUFFER,
+        ) or _BINDING not in decos.get(var, {}):
             continue
         count = 1
         t = types[pointee]
@@ -393,8 +415,9 @@ def reflect(code: bytes) -> Reflection:
             base = types[pointee][1]
         else:
             base = pointee
-        if storage == _STORAGE_BUFFER or (storage == _UNIFORM
-                                          and _BUFFER_BLOCK in decos.get(base, {})):
+        if storage == _STORAGE_BUFFER or (
+            storage == _UNIFORM and _BUFFER_BLOCK in decos.get(base, {})
+        ):
             dtype = vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
         elif storage == _UNIFORM:
             dtype = vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
@@ -405,11 +428,17 @@ def reflect(code: bytes) -> Reflection:
         elif t[0] == "image":
             buffer_dim = t[1] == 5
             if t[2] == 2:
-                dtype = (vk.VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER if buffer_dim
-                         else vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE)
+                dtype = (
+                    vk.VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
+                    if buffer_dim
+                    else vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
+                )
             else:
-                dtype = (vk.VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER if buffer_dim
-                         else vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE)
+                dtype = (
+                    vk.VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                    if buffer_dim
+                    else vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE
+                )
         else:
             continue
         d = decos[var]
@@ -421,11 +450,25 @@ def reflect(code: bytes) -> Reflection:
                 name = members[0] if len(members) == 1 else layout.name
                 aliases += [m for m in members if m != name]
             aliases += [layout.name] if layout.name != name else []
-            block = Block(name, layout, "storage" if dtype == vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                          else "uniform", d.get(_SET, 0), d[_BINDING])
+            block = Block(
+                name,
+                layout,
+                "storage" if dtype == vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER else "uniform",
+                d.get(_SET, 0),
+                d[_BINDING],
+            )
             out.blocks.append(block)
-        out.bindings.append(Binding(set=d.get(_SET, 0), binding=d[_BINDING], type=dtype,
-                                    count=count, name=name, aliases=tuple(aliases), block=block))
+        out.bindings.append(
+            Binding(
+                set=d.get(_SET, 0),
+                binding=d[_BINDING],
+                type=dtype,
+                count=count,
+                name=name,
+                aliases=tuple(aliases),
+                block=block,
+            )
+        )
     return out
 
 
@@ -442,8 +485,11 @@ class ShaderModule:
         self.name = name
         self.code = load_spirv(name) if code is None else code
         self.reflection = reflect(self.code)
-        self.handle = vk.vkCreateShaderModule(device.device, vk.VkShaderModuleCreateInfo(
-            codeSize=len(self.code), pCode=self.code), None)
+        self.handle = vk.vkCreateShaderModule(
+            device.device,
+            vk.VkShaderModuleCreateInfo(codeSize=len(self.code), pCode=self.code),
+            None,
+        )
 
     @property
     def stage(self) -> int:

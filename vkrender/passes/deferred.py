@@ -18,6 +18,7 @@ lights that reach a tile; ``culling="none"`` is the brute-force loop over every 
 number of lights evaluated per pixel is written too (``frame.gbuffer["light_count"]``, a
 debug heat map).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -65,11 +66,19 @@ class DeferredBinding:
     """One scene seen from one view in the deferred pass: descriptor sets and the
     frame-graph passes (G-buffer, tile list, background, lighting)."""
 
-    def __init__(self, pass_: DeferredPass, buffers: SceneBuffers, view: ViewBuffer,
-                 culling: str, extras: bool) -> None:
+    def __init__(
+        self,
+        pass_: DeferredPass,
+        buffers: SceneBuffers,
+        view: ViewBuffer,
+        culling: str,
+        extras: bool,
+    ) -> None:
         if buffers.instance_count > MAX_INSTANCES:
-            raise ValueError(f"deferred shading stores instance ids in 16 bits: at most "
-                             f"{MAX_INSTANCES} instances, the scene has {buffers.instance_count}")
+            raise ValueError(
+                f"deferred shading stores instance ids in 16 bits: at most "
+                f"{MAX_INSTANCES} instances, the scene has {buffers.instance_count}"
+            )
         self.pass_ = pass_
         self.buffers = buffers
         self.view = view
@@ -87,8 +96,12 @@ class DeferredBinding:
 
     def _bind(self) -> None:
         pass_, buffers = self.pass_, self.buffers
-        scene = {"frame": buffers.frame, "instances": buffers.instances,
-                 "lights": buffers.lights, "view": self.view.buffer}
+        scene = {
+            "frame": buffers.frame,
+            "instances": buffers.instances,
+            "lights": buffers.lights,
+            "view": self.view.buffer,
+        }
         self.gbuffer_set = self._set(pass_.gbuffer_pipeline)
         for name in ("frame", "view"):
             self.gbuffer_set.write_buffer(name, scene[name])
@@ -102,15 +115,20 @@ class DeferredBinding:
         self.tiles_set.write_buffer("tile_list", pass_.tile_list)
         images = pass_.framebuffer.images
         smp = pass_.sampler.handle
-        for glsl_name, name in (("g_albedo", "albedo"), ("g_normal", "normal"),
-                                ("g_instance", "instance"), ("g_depth", "depth")):
-            self.light_set.write_image(glsl_name, images[name].view,
-                                       layout_of("sampled", images[name]), smp)
-        self.tiles_set.write_image("g_depth", images["depth"].view,
-                                   layout_of("sampled", images["depth"]), smp)
+        for glsl_name, name in (
+            ("g_albedo", "albedo"),
+            ("g_normal", "normal"),
+            ("g_instance", "instance"),
+            ("g_depth", "depth"),
+        ):
+            self.light_set.write_image(
+                glsl_name, images[name].view, layout_of("sampled", images[name]), smp
+            )
+        self.tiles_set.write_image(
+            "g_depth", images["depth"].view, layout_of("sampled", images["depth"]), smp
+        )
         for img in pass_.storage_outputs():
-            self.light_set.write_image(f"out_{img.name}", img.view,
-                                       layout_of("storage_write", img))
+            self.light_set.write_image(f"out_{img.name}", img.view, layout_of("storage_write", img))
         self._graph_passes = self._make_passes()
 
     def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
@@ -123,36 +141,62 @@ class DeferredBinding:
         images = pass_.framebuffer.images
         gbuffer = [images[a.name] for a in GBUFFER]
         depth = images[DEPTH.name]
-        scene = [Use(b.frame, "uniform"), Use(b.lights, "uniform"),
-                 Use(b.instances, "storage_read"), Use(self.view.buffer, "uniform")]
+        scene = [
+            Use(b.frame, "uniform"),
+            Use(b.lights, "uniform"),
+            Use(b.instances, "storage_read"),
+            Use(self.view.buffer, "uniform"),
+        ]
         written = pass_.storage_outputs() if self.extras else pass_.storage_outputs()[:1]
         clears = background_clears(b.scene.background, pass_.output)
         clear_values = {
             "color": vk.VkClearColorValue(float32=list(clears["color"])),
             "linear": vk.VkClearColorValue(float32=list(clears["linear"])),
-            "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0])}
+            "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0]),
+        }
         return [
-            ScenePass("gbuffer", pass_.framebuffer, pass_.gbuffer_pipeline, self.gbuffer_set,
-                      b, self.view),
+            ScenePass(
+                "gbuffer", pass_.framebuffer, pass_.gbuffer_pipeline, self.gbuffer_set, b, self.view
+            ),
             # List the tiles that show a surface: the count is zeroed, then appended to.
             FillPass("tile_reset", pass_.tile_list, 0, 4, 0, label="tiles"),
-            ComputePass("tile_list", pass_.tiles_pipeline, self.tiles_set,
-                        [Use(depth, "sampled", format=DEPTH.format),
-                         Use(self.view.buffer, "uniform"), Use(pass_.tile_list, "storage")],
-                        groups=(-(-pass_.tile_count // TILE_GROUP), 1, 1), label="tiles"),
+            ComputePass(
+                "tile_list",
+                pass_.tiles_pipeline,
+                self.tiles_set,
+                [
+                    Use(depth, "sampled", format=DEPTH.format),
+                    Use(self.view.buffer, "uniform"),
+                    Use(pass_.tile_list, "storage"),
+                ],
+                groups=(-(-pass_.tile_count // TILE_GROUP), 1, 1),
+                label="tiles",
+            ),
             # Background everywhere first; the lighting pass overwrites the listed tiles.
-            ClearPass("background", [(img, clear_values[img.name]) for img in written],
-                      label="tiles"),
-            ComputePass("lighting", self.lighting, self.light_set,
-                        [*(Use(img, "sampled", format=a.format)
-                           for img, a in zip(gbuffer, GBUFFER, strict=True)),
-                         Use(depth, "sampled", format=DEPTH.format), *scene,
-                         Use(pass_.tile_list, "storage_read"),
-                         # All three are bound (the unwritten ones compiled out, but
-                         # still declared, so in the storage layout).
-                         *(Use(img, "storage_write", discard=img not in written)
-                           for img in pass_.storage_outputs())],
-                        indirect=pass_.tile_list),
+            ClearPass(
+                "background", [(img, clear_values[img.name]) for img in written], label="tiles"
+            ),
+            ComputePass(
+                "lighting",
+                self.lighting,
+                self.light_set,
+                [
+                    *(
+                        Use(img, "sampled", format=a.format)
+                        for img, a in zip(gbuffer, GBUFFER, strict=True)
+                    ),
+                    Use(depth, "sampled", format=DEPTH.format),
+                    *scene,
+                    Use(pass_.tile_list, "storage_read"),
+                    # All three are bound (the unwritten ones compiled out, but
+                    # still declared, so in the storage layout).
+                    *(
+                        Use(img, "storage_write", discard=img not in written)
+                        for img in pass_.storage_outputs()
+                    ),
+                ],
+                indirect=pass_.tile_list,
+            ),
         ]
 
     def passes(self) -> list[Pass]:
@@ -181,47 +225,66 @@ class DeferredPass:
     def __init__(self, device: Device, width: int, height: int, output: FormatInfo) -> None:
         storage = vk.VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT
         if not device.format_features(output.vk_format) & storage:
-            raise FormatError(f"attachment 'color': format {format_name(output.vk_format)} "
-                              f"cannot be written by the deferred lighting pass (no storage-"
-                              f"image support on {device.info.name}); use rgba8, rgba16, "
-                              "rgba16f or rgba32f")
+            raise FormatError(
+                f"attachment 'color': format {format_name(output.vk_format)} "
+                f"cannot be written by the deferred lighting pass (no storage-"
+                f"image support on {device.info.name}); use rgba8, rgba16, "
+                "rgba16f or rgba32f"
+            )
         if not device.features["shaderStorageImageWriteWithoutFormat"]:
-            raise FormatError(f"{device.info.name} lacks shaderStorageImageWriteWithoutFormat, "
-                              "which the deferred lighting pass needs to write its output")
+            raise FormatError(
+                f"{device.info.name} lacks shaderStorageImageWriteWithoutFormat, "
+                "which the deferred lighting pass needs to write its output"
+            )
         self.device = device
         self.width, self.height = width, height
         self.output = output
         self.encode_srgb = encodes_srgb(output)
         self.render_pass = RenderPass(device, colors=GBUFFER, depth=DEPTH)
         self.framebuffer = Framebuffer(self.render_pass, width, height)
-        usage = (vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
-                 | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT)
+        usage = (
+            vk.VK_IMAGE_USAGE_STORAGE_BIT
+            | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+            | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        )
         self.color = Image(device, width, height, output.vk_format, usage, name="color")
-        self.linear = Image(device, width, height, vk.VK_FORMAT_R32G32B32A32_SFLOAT, usage,
-                            name="linear")
-        self.light_count = Image(device, width, height, vk.VK_FORMAT_R16_UINT, usage,
-                                 name="light_count")
+        self.linear = Image(
+            device, width, height, vk.VK_FORMAT_R32G32B32A32_SFLOAT, usage, name="linear"
+        )
+        self.light_count = Image(
+            device, width, height, vk.VK_FORMAT_R16_UINT, usage, name="light_count"
+        )
         self.sampler = Sampler(device, "nearest")
         self.tile_count = (-(-width // TILE_W)) * (-(-height // TILE_H))
-        self.tile_list = Buffer(device, 16 + 4 * self.tile_count,
-                                vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-                                | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
-                                | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="tile_list")
+        self.tile_list = Buffer(
+            device,
+            16 + 4 * self.tile_count,
+            vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+            | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
+            | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+            name="tile_list",
+        )
         self._tile_header = self.tile_list.view(np.uint32, (4,))
         self._tile_header[:] = (0, 1, 1, 0)  # x: zeroed and counted each frame; y = z = 1
         self.tiles_pipeline = ComputePipeline(device, "deferred_tiles.comp")
         self.gbuffer_pipeline = GraphicsPipeline(
-            device, ["gbuffer.vert", "gbuffer.frag"], self.render_pass.handle,
-            GraphicsState(vertex=VERTEX_LAYOUT_WITH_ALBEDO, color_count=len(GBUFFER)))
+            device,
+            ["gbuffer.vert", "gbuffer.frag"],
+            self.render_pass.handle,
+            GraphicsState(vertex=VERTEX_LAYOUT_WITH_ALBEDO, color_count=len(GBUFFER)),
+        )
         self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
 
     def _build_lighting(self, key: tuple) -> ComputePipeline:
-        return ComputePipeline(self.device, "deferred_light.comp",
-                               {"TILED": culling_mode(key[0]),
-                                "ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])})
+        return ComputePipeline(
+            self.device,
+            "deferred_light.comp",
+            {"TILED": culling_mode(key[0]), "ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])},
+        )
 
-    def bind(self, buffers: SceneBuffers, view: ViewBuffer, culling: str = "tiled",
-             extras: bool = True) -> DeferredBinding:
+    def bind(
+        self, buffers: SceneBuffers, view: ViewBuffer, culling: str = "tiled", extras: bool = True
+    ) -> DeferredBinding:
         """``buffers`` seen through ``view``; ``extras`` writes linear radiance and light
         counts too."""
         return DeferredBinding(self, buffers, view, culling, extras)
@@ -232,8 +295,15 @@ class DeferredPass:
 
     def outputs(self) -> list[Image]:
         imgs = self.framebuffer.images
-        return [self.color, self.linear, imgs["depth"], imgs["albedo"], imgs["normal"],
-                imgs["instance"], self.light_count]
+        return [
+            self.color,
+            self.linear,
+            imgs["depth"],
+            imgs["albedo"],
+            imgs["normal"],
+            imgs["instance"],
+            self.light_count,
+        ]
 
     def storage_outputs(self) -> tuple[Image, Image, Image]:
         """What the lighting pass writes: display colour, linear radiance, lights per pixel."""

@@ -4,6 +4,7 @@ Display colour = clamp(L, 0, 1), sRGB-encoded by the shader when the target is a
 format (``ENCODE_SRGB``, lib/color.glsl), else stored linear (float targets, or an _SRGB
 format that the hardware encodes). The linear-radiance target holds L unclamped.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -17,8 +18,9 @@ def encodes_srgb(output: FormatInfo) -> bool:
     return not output.srgb and output.dtype.kind == "u"
 
 
-def background_clears(background: tuple[float, float, float], output: FormatInfo
-                      ) -> dict[str, tuple[float, float, float, float]]:
+def background_clears(
+    background: tuple[float, float, float], output: FormatInfo
+) -> dict[str, tuple[float, float, float, float]]:
     """RGBA clear values of the ``color`` (display) and ``linear`` targets for a background
     given as linear radiance: what a pixel that shows no surface holds."""
     bg = tuple(float(c) for c in background)

@@ -5,6 +5,7 @@ Attachments, in fragment-output order: ``color`` (location 0, the chosen output 
 ``linear`` (location 1, RGBA32F radiance before clamping), then ``depth`` (D32F). The pass
 is independent of the scene's background: each bound scene clears to its own.
 """
+
 from __future__ import annotations
 
 from ..errors import choose
@@ -38,10 +39,14 @@ class ForwardPass:
         self.device = device
         self.output = output
         self.encode_srgb = encodes_srgb(output)
-        self.render_pass = RenderPass(device, colors=[
-            Attachment("color", output.vk_format, then="copy"),
-            Attachment("linear", LINEAR_FORMAT, then="copy"),
-        ], depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"))
+        self.render_pass = RenderPass(
+            device,
+            colors=[
+                Attachment("color", output.vk_format, then="copy"),
+                Attachment("linear", LINEAR_FORMAT, then="copy"),
+            ],
+            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"),
+        )
         try:
             self.framebuffer = Framebuffer(self.render_pass, width, height)
         except BaseException:
@@ -54,13 +59,20 @@ class ForwardPass:
         stages = ["forward.vert", "forward.frag"]
         if shading == "flat":
             stages.insert(1, "forward_flat.geom")
-        state = GraphicsState(vertex=VERTEX_LAYOUT, color_count=2,
-                              spec={"SHADING": shading_mode(shading),
-                                    "ENCODE_SRGB": int(self.encode_srgb), **features})
+        state = GraphicsState(
+            vertex=VERTEX_LAYOUT,
+            color_count=2,
+            spec={
+                "SHADING": shading_mode(shading),
+                "ENCODE_SRGB": int(self.encode_srgb),
+                **features,
+            },
+        )
         return GraphicsPipeline(self.device, stages, self.render_pass.handle, state)
 
-    def bind(self, buffers: SceneBuffers, view: ViewBuffer,
-             shading: str = "phong") -> ForwardBinding:
+    def bind(
+        self, buffers: SceneBuffers, view: ViewBuffer, shading: str = "phong"
+    ) -> ForwardBinding:
         """``buffers`` seen through ``view``, shaded in mode ``shading``."""
         return ForwardBinding(self, buffers, view, shading)
 
@@ -78,8 +90,9 @@ class ForwardBinding:
     """One scene seen from one view in the forward pass, for one shading mode: its
     descriptor set and the frame-graph pass that draws it."""
 
-    def __init__(self, pass_: ForwardPass, buffers: SceneBuffers, view: ViewBuffer,
-                 shading: str) -> None:
+    def __init__(
+        self, pass_: ForwardPass, buffers: SceneBuffers, view: ViewBuffer, shading: str
+    ) -> None:
         self.buffers = buffers
         self.view = view
         self.shading = shading
@@ -88,15 +101,25 @@ class ForwardBinding:
         self.pipeline = self._pipelines.acquire(self._key)
         try:
             self.descriptors = DescriptorSet(self.pipeline.layout)
-            for name, buf in (("frame", buffers.frame), ("instances", buffers.instances),
-                              ("lights", buffers.lights), ("view", view.buffer)):
+            for name, buf in (
+                ("frame", buffers.frame),
+                ("instances", buffers.instances),
+                ("lights", buffers.lights),
+                ("view", view.buffer),
+            ):
                 self.descriptors.write_buffer(name, buf)
         except BaseException:
             self._pipelines.release(self._key)
             raise
-        self.draw = ScenePass("forward", pass_.framebuffer, self.pipeline, self.descriptors,
-                              buffers, view, background_clears(buffers.scene.background,
-                                                               pass_.output))
+        self.draw = ScenePass(
+            "forward",
+            pass_.framebuffer,
+            self.pipeline,
+            self.descriptors,
+            buffers,
+            view,
+            background_clears(buffers.scene.background, pass_.output),
+        )
 
     def passes(self) -> list[Pass]:
         """The frame-graph passes of this technique, in order."""

@@ -8,6 +8,7 @@ instance buffer. The numpy dtypes below mirror the std140/std430 structs of
 pipeline built from shaders that declare them checks them against the SPIR-V
 (`vkrender.gpu.layouts`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -31,44 +32,65 @@ VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<
 # declare one check it against their SPIR-V when built (names, offsets, types, strides).
 # Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
 # params x roughness, y metallic, z model id (BRDF_*), w anisotropy.
-MATERIAL_DTYPE = layouts.register("Material", np.dtype(
-    [("albedo", "<f4", 4), ("f0_shininess", "<f4", 4), ("params", "<f4", 4)]),
-    "MATERIAL_DTYPE (vkrender.passes.scene_buffers)")
+MATERIAL_DTYPE = layouts.register(
+    "Material",
+    np.dtype([("albedo", "<f4", 4), ("f0_shininess", "<f4", 4), ("params", "<f4", 4)]),
+    "MATERIAL_DTYPE (vkrender.passes.scene_buffers)",
+)
 # Instance (glsl/lib/scene.glsl), one element of the instance buffer: matrices column-major.
-INSTANCE_DTYPE = layouts.register("Instance", np.dtype(
-    [("model", "<f4", 16), ("normal_matrix", "<f4", 16), ("material", MATERIAL_DTYPE)]),
-    "INSTANCE_DTYPE (vkrender.passes.scene_buffers)")
+INSTANCE_DTYPE = layouts.register(
+    "Instance",
+    np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16), ("material", MATERIAL_DTYPE)]),
+    "INSTANCE_DTYPE (vkrender.passes.scene_buffers)",
+)
 _VEC4 = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 # The instance buffer is also vertex binding 1 (per instance): the vertex stage gets each
 # instance's matrices as attributes (locations 3-6 model, 7-9 normal matrix columns), which
 # lavapipe fetches once per instance instead of gathering them from the storage buffer per
 # vertex.
 VERTEX_LAYOUT = VertexLayout(
-    stride=VERTEX_DTYPE.itemsize, attributes=(
+    stride=VERTEX_DTYPE.itemsize,
+    attributes=(
         (0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
         (1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
-        (2, vk.VK_FORMAT_R32G32_SFLOAT, 24)),
-    instance_stride=INSTANCE_DTYPE.itemsize, instance_attributes=tuple(
+        (2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
+    ),
+    instance_stride=INSTANCE_DTYPE.itemsize,
+    instance_attributes=tuple(
         [(3 + c, _VEC4, 16 * c) for c in range(4)]
-        + [(7 + c, _VEC4, INSTANCE_DTYPE.fields["normal_matrix"][1] + 16 * c)
-           for c in range(3)]))
+        + [(7 + c, _VEC4, INSTANCE_DTYPE.fields["normal_matrix"][1] + 16 * c) for c in range(3)]
+    ),
+)
 # The G-buffer pass takes each instance's albedo as an attribute too (location 10).
 _ALBEDO_OFFSET = INSTANCE_DTYPE.fields["material"][1] + MATERIAL_DTYPE.fields["albedo"][1]
-VERTEX_LAYOUT_WITH_ALBEDO = replace(VERTEX_LAYOUT, instance_attributes=(
-    *VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)))
+VERTEX_LAYOUT_WITH_ALBEDO = replace(
+    VERTEX_LAYOUT,
+    instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
+)
 # Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
-LIGHT_DTYPE = layouts.register("Light", np.dtype(
-    [("position_type", "<f4", 4), ("radiance_range", "<f4", 4),
-     ("direction_cos_outer", "<f4", 4), ("cos_inner_pad", "<f4", 4)]),
-    "LIGHT_DTYPE (vkrender.passes.scene_buffers)")
+LIGHT_DTYPE = layouts.register(
+    "Light",
+    np.dtype(
+        [
+            ("position_type", "<f4", 4),
+            ("radiance_range", "<f4", 4),
+            ("direction_cos_outer", "<f4", 4),
+            ("cos_inner_pad", "<f4", 4),
+        ]
+    ),
+    "LIGHT_DTYPE (vkrender.passes.scene_buffers)",
+)
 # FrameBlock (glsl/lib/scene.glsl), the scene's uniform buffer `frame` (the camera's is
 # passes/view.py).
-FRAME_DTYPE = layouts.register("FrameBlock", np.dtype(
-    [("ambient", "<f4", 4), ("background", "<f4", 4), ("counts", "<u4", 4)]),
-    "FRAME_DTYPE (vkrender.passes.scene_buffers)")
+FRAME_DTYPE = layouts.register(
+    "FrameBlock",
+    np.dtype([("ambient", "<f4", 4), ("background", "<f4", 4), ("counts", "<u4", 4)]),
+    "FRAME_DTYPE (vkrender.passes.scene_buffers)",
+)
 _LIGHT_IDS = glsl_ids("lib/lights.glsl", "LIGHT_")
-LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (_LIGHT_IDS[k] for k in ("point", "spot",
-                                                                    "directional"))
+LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (
+    _LIGHT_IDS[k] for k in ("point", "spot", "directional")
+)
 LIGHT_FEATURE_RANGE = _LIGHT_IDS["feature_range"]
 
 
@@ -86,8 +108,10 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
     """Lights as LIGHT_DTYPE records, padded to the uniform buffer's full MAX_LIGHTS."""
     capacity = max_lights()
     if len(lights) > capacity:
-        raise ValueError(f"scene has {len(lights)} lights; vkrender shades at most {capacity} "
-                         "(one 64 KiB uniform buffer)")
+        raise ValueError(
+            f"scene has {len(lights)} lights; vkrender shades at most {capacity} "
+            "(one 64 KiB uniform buffer)"
+        )
     out = np.zeros(capacity, dtype=LIGHT_DTYPE)
     for rec, light in zip(out, lights, strict=False):  # out: capacity >= len(lights)
         rng = 0.0
@@ -126,8 +150,11 @@ def baked_light_constants(packed: np.ndarray) -> dict[str, int | float]:
         raise ValueError(f"{len(packed)} lights; a pipeline bakes at most {max_baked_lights()}")
     if packed.dtype != LIGHT_DTYPE:
         raise TypeError(f"baked lights are LIGHT_DTYPE records (pack_lights), got {packed.dtype}")
-    floats = np.ascontiguousarray(packed).view(np.float32).reshape(
-        len(packed), LIGHT_DTYPE.itemsize // 4)
+    floats = (
+        np.ascontiguousarray(packed)
+        .view(np.float32)
+        .reshape(len(packed), LIGHT_DTYPE.itemsize // 4)
+    )
     out: dict[str, int | float] = {"BAKED_LIGHTS": len(packed)}
     for k, row in enumerate(floats):
         out.update({f"baked_{k}_{f}": float(v) for f, v in enumerate(row)})
@@ -137,15 +164,21 @@ def baked_light_constants(packed: np.ndarray) -> dict[str, int | float]:
 def shared_material_constants(materials: list[Material]) -> dict[str, int | float]:
     """SHARED_MATERIAL and its values when ``materials`` differ in albedo at most (the
     passes then compile the rest in, glsl/lib/material.glsl), else {}."""
-    rest = {(tuple(m.f0), m.shininess, m.roughness, m.metallic, m.model_id, m.anisotropy)
-            for m in materials}
+    rest = {
+        (tuple(m.f0), m.shininess, m.roughness, m.metallic, m.model_id, m.anisotropy)
+        for m in materials
+    }
     if len(rest) != 1:
         return {}
     f0, shininess, roughness, metallic, model, anisotropy = rest.pop()
     values = dict(zip(("shared_f0_r", "shared_f0_g", "shared_f0_b"), map(float, f0), strict=True))
-    values.update(shared_shininess=float(shininess), shared_roughness=float(roughness),
-                  shared_metallic=float(metallic), shared_model=float(model),
-                  shared_anisotropy=float(anisotropy))
+    values.update(
+        shared_shininess=float(shininess),
+        shared_roughness=float(roughness),
+        shared_metallic=float(metallic),
+        shared_model=float(model),
+        shared_anisotropy=float(anisotropy),
+    )
     return {"SHARED_MATERIAL": 1, **values}
 
 
@@ -206,32 +239,38 @@ class SceneBuffers:
         light_features = 1 << LIGHT_POINT  # the (unused) padding record of a light-less scene
         for light in scene.lights:
             kind = {DirectionalLight: LIGHT_DIRECTIONAL, SpotLight: LIGHT_SPOT}.get(
-                type(light), LIGHT_POINT)
+                type(light), LIGHT_POINT
+            )
             light_features |= 1 << kind
             if getattr(light, "range", None):
                 light_features |= LIGHT_FEATURE_RANGE
         # Specialisation constants that compile out what this scene does not use (lavapipe
         # runs both sides of every divergent branch); passes key their pipelines on them.
-        shininess = {inst.material.shininess for inst in scene.instances
-                     if inst.material.model_id == 0}
+        shininess = {
+            inst.material.shininess for inst in scene.instances if inst.material.model_id == 0
+        }
         s = shininess.pop() if len(shininess) == 1 else 0.0
         const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
-        self.features = {"BRDF_MODEL_MASK": model_mask, "LIGHT_FEATURES": light_features,
-                         "CONST_SHININESS": const_shininess}
+        self.features = {
+            "BRDF_MODEL_MASK": model_mask,
+            "LIGHT_FEATURES": light_features,
+            "CONST_SHININESS": const_shininess,
+        }
         self.features.update(shared_material_constants([i.material for i in scene.instances]))
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
-            self.features.update(baked_light_constants(packed[:len(scene.lights)]))
+            self.features.update(baked_light_constants(packed[: len(scene.lights)]))
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        self.vertices = Buffer.from_array(device, np.concatenate(vertices),
-                                          vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
-        self.indices = Buffer.from_array(device, np.concatenate(indices).astype(np.uint32),
-                                         vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
+        self.vertices = Buffer.from_array(
+            device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        )
+        self.indices = Buffer.from_array(
+            device, np.concatenate(indices).astype(np.uint32), vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+        )
         self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
-        self.lights = Buffer.from_array(device, packed,
-                                        vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
         f = self.frame_constants
@@ -241,12 +280,17 @@ class SceneBuffers:
 
     def record_draws(self, cmd: object) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh."""
-        vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer],
-                                  [0, 0])
+        vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
         for d in self.draws:
-            vk.vkCmdDrawIndexed(cmd, d.index_count, d.instance_count, d.first_index,
-                                d.vertex_offset, d.first_instance)
+            vk.vkCmdDrawIndexed(
+                cmd,
+                d.index_count,
+                d.instance_count,
+                d.first_index,
+                d.vertex_offset,
+                d.first_instance,
+            )
 
     def close(self) -> None:
         del self.frame_constants

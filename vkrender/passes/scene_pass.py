@@ -4,6 +4,7 @@
 of its framebuffer (cleared, so earlier contents are discarded), reads the scene's buffers
 and one view's, and records one instanced draw per mesh with one pipeline.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -19,8 +20,7 @@ from .view import ViewBuffer
 
 def scene_inputs(buffers: SceneBuffers) -> list[Buffer]:
     """The scene's buffers, which the host writes: inputs of every frame that draws it."""
-    return [buffers.frame, buffers.lights, buffers.instances, buffers.vertices,
-            buffers.indices]
+    return [buffers.frame, buffers.lights, buffers.instances, buffers.vertices, buffers.indices]
 
 
 class ScenePass:
@@ -29,9 +29,16 @@ class ScenePass:
 
     queue = "graphics"
 
-    def __init__(self, name: str, framebuffer: Framebuffer, pipeline: GraphicsPipeline,
-                 descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuffer,
-                 clears: dict[str, object] | None = None) -> None:
+    def __init__(
+        self,
+        name: str,
+        framebuffer: Framebuffer,
+        pipeline: GraphicsPipeline,
+        descriptors: DescriptorSet,
+        buffers: SceneBuffers,
+        view: ViewBuffer,
+        clears: dict[str, object] | None = None,
+    ) -> None:
         self.name = self.label = name
         self.framebuffer = framebuffer
         self.pipeline = pipeline
@@ -42,19 +49,33 @@ class ScenePass:
 
     def uses(self) -> Sequence[Use]:
         images = self.framebuffer.images
-        out = [Use(images[a.name], "depth" if a.is_depth else "color", format=a.format,
-                   discard=True) for a in self.framebuffer.render_pass.attachments]
+        out = [
+            Use(images[a.name], "depth" if a.is_depth else "color", format=a.format, discard=True)
+            for a in self.framebuffer.render_pass.attachments
+        ]
         b = self.buffers
-        out += [Use(b.frame, "uniform"), Use(b.lights, "uniform"),
-                Use(b.instances, "storage_read"), Use(b.vertices, "vertex"),
-                Use(b.indices, "vertex"), Use(self.view.buffer, "uniform")]
+        out += [
+            Use(b.frame, "uniform"),
+            Use(b.lights, "uniform"),
+            Use(b.instances, "storage_read"),
+            Use(b.vertices, "vertex"),
+            Use(b.indices, "vertex"),
+            Use(self.view.buffer, "uniform"),
+        ]
         return out
 
     def record(self, cmd: object) -> None:
         self.framebuffer.begin(cmd, self.clear_values)
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-                                   self.pipeline.layout.handle, 0, 1,
-                                   [self.descriptors.handle], 0, None)
+        vk.vkCmdBindDescriptorSets(
+            cmd,
+            vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+            self.pipeline.layout.handle,
+            0,
+            1,
+            [self.descriptors.handle],
+            0,
+            None,
+        )
         self.buffers.record_draws(cmd)
         vk.vkCmdEndRenderPass(cmd)

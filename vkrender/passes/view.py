@@ -4,6 +4,7 @@
 It is apart from the scene's buffers, so moving the camera writes one small buffer and a
 frame may draw one uploaded scene from several views.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -15,10 +16,20 @@ from ..gpu.memory import Buffer
 from ..scene.camera import Camera
 from .scene_buffers import gl_matrix
 
-VIEW_DTYPE = layouts.register("ViewBlock", np.dtype(
-    [("view_proj", "<f4", 16), ("pixel_to_world", "<f4", 16), ("world_to_view", "<f4", 16),
-     ("eye", "<f4", 4), ("proj", "<f4", 4), ("size", "<u4", 4)]),
-    "VIEW_DTYPE (vkrender.passes.view)")
+VIEW_DTYPE = layouts.register(
+    "ViewBlock",
+    np.dtype(
+        [
+            ("view_proj", "<f4", 16),
+            ("pixel_to_world", "<f4", 16),
+            ("world_to_view", "<f4", 16),
+            ("eye", "<f4", 4),
+            ("proj", "<f4", 4),
+            ("size", "<u4", 4),
+        ]
+    ),
+    "VIEW_DTYPE (vkrender.passes.view)",
+)
 
 
 class ViewBuffer:
@@ -26,8 +37,9 @@ class ViewBuffer:
 
     def __init__(self, device: Device, width: int, height: int) -> None:
         self.width, self.height = width, height
-        self.buffer = Buffer(device, VIEW_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                             name="view")
+        self.buffer = Buffer(
+            device, VIEW_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="view"
+        )
         self._constants = self.buffer.view(VIEW_DTYPE, (1,))
 
     def set_camera(self, camera: Camera) -> None:
@@ -36,10 +48,14 @@ class ViewBuffer:
         proj = camera.projection(w / h)
         view = camera.view()
         # Pixel (x, y) with centre (x + 0.5, y + 0.5) → NDC, then the inverse view-projection.
-        pixel_to_ndc = np.array([[2.0 / w, 0.0, 0.0, 1.0 / w - 1.0],
-                                 [0.0, 2.0 / h, 0.0, 1.0 / h - 1.0],
-                                 [0.0, 0.0, 1.0, 0.0],
-                                 [0.0, 0.0, 0.0, 1.0]])
+        pixel_to_ndc = np.array(
+            [
+                [2.0 / w, 0.0, 0.0, 1.0 / w - 1.0],
+                [0.0, 2.0 / h, 0.0, 1.0 / h - 1.0],
+                [0.0, 0.0, 1.0, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
         c = self._constants
         c["view_proj"][0] = gl_matrix(camera.view_projection(w / h))
         c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(proj @ view) @ pixel_to_ndc)

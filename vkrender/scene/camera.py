@@ -3,6 +3,7 @@
 The matrices follow :mod:`vkrender.scene.transforms`: right-handed view space
 looking down -Z, Vulkan clip space with NDC y down and depth in [0, 1].
 """
+
 from __future__ import annotations
 
 import math
@@ -35,7 +36,9 @@ class Camera:
         self.target = _field_vector(self.target, "target")
         self.up = _field_vector(self.up, "up")
         if np.array_equal(self.eye, self.target):
-            raise ValueError(f"Camera.target must differ from Camera.eye, both are {self.eye.tolist()}")
+            raise ValueError(
+                f"Camera.target must differ from Camera.eye, both are {self.eye.tolist()}"
+            )
         if not np.any(self.up):
             raise ValueError("Camera.up must be a non-zero vector")
         forward = (self.target - self.eye) / np.linalg.norm(self.target - self.eye)
@@ -43,7 +46,9 @@ class Camera:
             raise ValueError(f"Camera.up {self.up.tolist()} is parallel to the view direction")
         for name in ("fov_y_deg", "near", "far"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            if isinstance(value, bool) or not isinstance(
+                value, (int, float, np.integer, np.floating)
+            ):
                 raise ValueError(f"Camera.{name} must be a number, got {value!r}")
             if not math.isfinite(value):
                 raise ValueError(f"Camera.{name} must be finite, got {value!r}")
@@ -53,7 +58,9 @@ class Camera:
         if self.near <= 0.0:
             raise ValueError(f"Camera.near must be positive, got {self.near!r}")
         if self.far <= self.near:
-            raise ValueError(f"Camera.far must be greater than near ({self.near!r}), got {self.far!r}")
+            raise ValueError(
+                f"Camera.far must be greater than near ({self.near!r}), got {self.far!r}"
+            )
 
     def view(self) -> NDArray[np.float64]:
         """World-to-view matrix (4, 4)."""

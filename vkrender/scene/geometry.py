@@ -9,6 +9,7 @@ Conventions (shared with :mod:`vkrender.scene.transforms`):
   the image and ``v`` grows upwards. Whoever samples an image stored top row first
   must flip ``v``.
 """
+
 from __future__ import annotations
 
 import os
@@ -100,7 +101,9 @@ def _float_array(values: ArrayLike, columns: int, field: str, fail: _Fail) -> ND
     finite = np.all(np.isfinite(result), axis=1)
     if not np.all(finite):
         row = int(np.flatnonzero(~finite)[0])
-        raise fail(f"{field} has a non-finite value or one too large for float32 (first at vertex {row})")
+        raise fail(
+            f"{field} has a non-finite value or one too large for float32 (first at vertex {row})"
+        )
     return result
 
 
@@ -139,7 +142,9 @@ def _triangle_corners(
     return p[idx[:, 0]], p[idx[:, 1]], p[idx[:, 2]], idx
 
 
-def face_normals(positions: ArrayLike, indices: ArrayLike, normalize: bool = True) -> NDArray[np.float64]:
+def face_normals(
+    positions: ArrayLike, indices: ArrayLike, normalize: bool = True
+) -> NDArray[np.float64]:
     """Per-triangle normals ``AB x AC`` (T, 3) float64, outward for counter-clockwise faces.
 
     Unnormalised, the length is twice the triangle's area, which is what makes
@@ -186,7 +191,9 @@ def vertex_normals(positions: ArrayLike, indices: ArrayLike) -> NDArray[np.float
     return result.astype(np.float32)
 
 
-def uv_sphere(radius: float = 1.0, segments: int = 96, rings: int = 48, name: str = "sphere") -> Mesh:
+def uv_sphere(
+    radius: float = 1.0, segments: int = 96, rings: int = 48, name: str = "sphere"
+) -> Mesh:
     """A latitude/longitude sphere centred on the origin with analytic normals.
 
     Vertex ``(i, j)`` for ring ``i = 0..rings`` (``i = 0`` is the north pole, +Y)
@@ -203,7 +210,9 @@ def uv_sphere(radius: float = 1.0, segments: int = 96, rings: int = 48, name: st
     counter-clockwise triangles (9024 for 96 x 48).
     """
     if not (np.isfinite(radius) and radius > 0):
-        raise ValueError(f"uv_sphere {name!r}: radius must be a positive finite number, got {radius!r}")
+        raise ValueError(
+            f"uv_sphere {name!r}: radius must be a positive finite number, got {radius!r}"
+        )
     if int(segments) != segments or segments < 3:
         raise ValueError(f"uv_sphere {name!r}: segments must be an integer >= 3, got {segments!r}")
     if int(rings) != rings or rings < 2:
@@ -331,7 +340,9 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     try:
         data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ValueError(f"OBJ file {str(file)!r} is not UTF-8 text (byte {exc.start} is invalid)") from exc
+        raise ValueError(
+            f"OBJ file {str(file)!r} is not UTF-8 text (byte {exc.start} is invalid)"
+        ) from exc
     if b"\0" in data:
         raise ValueError(f"OBJ file {str(file)!r} is not a text file (it contains NUL bytes)")
     try:
@@ -343,7 +354,9 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
             if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
                 parts.append(_obj_part(geometry, np.asarray(transform, dtype=np.float64)))
     except Exception as exc:
-        raise ValueError(f"could not parse OBJ file {str(file)!r}: {type(exc).__name__}: {exc}") from exc
+        raise ValueError(
+            f"could not parse OBJ file {str(file)!r}: {type(exc).__name__}: {exc}"
+        ) from exc
     if not parts:
         raise ValueError(f"OBJ file {str(file)!r} contains no triangle faces")
 
@@ -367,7 +380,9 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
         raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
 
 
-def _obj_part(geometry: trimesh.Trimesh, transform: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+def _obj_part(
+    geometry: trimesh.Trimesh, transform: NDArray[np.float64]
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Positions, normals, uvs and indices of one trimesh geometry, in world space.
 
     trimesh keeps normals read from the file in its cache and computes them

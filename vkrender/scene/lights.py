@@ -5,6 +5,7 @@ surface: facing a point light at distance 1 such a surface shows exactly L_i (L_
 so the π of the Lambert BRDF cancels). Point and spot lights fall off as 1/d², optionally
 windowed to zero at ``range``.
 """
+
 from __future__ import annotations
 
 import math
@@ -67,8 +68,10 @@ class SpotLight:
         if np.linalg.norm(self.direction) == 0:
             raise ValueError("SpotLight direction must be non-zero")
         if not 0 <= self.inner_deg < self.outer_deg <= 90:
-            raise ValueError(f"SpotLight needs 0 <= inner_deg < outer_deg <= 90, got "
-                             f"{self.inner_deg}, {self.outer_deg}")
+            raise ValueError(
+                f"SpotLight needs 0 <= inner_deg < outer_deg <= 90, got "
+                f"{self.inner_deg}, {self.outer_deg}"
+            )
         if self.range is not None and not self.range > 0:
             raise ValueError(f"SpotLight range must be > 0 or None, got {self.range!r}")
 

@@ -5,6 +5,7 @@ incidence (SPEC §2); `Material.preset` makes a material from one entry and
 `Material.metallic_roughness` one in glTF's parametrisation. The model names are those of
 `vkrender.brdf.evaluate`; their GPU ids are read from ``glsl/lib/material.glsl``.
 """
+
 from __future__ import annotations
 
 import math
@@ -41,8 +42,11 @@ DIELECTRIC_F0 = 0.04
 
 
 def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str) -> Color:
-    arr = np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)) if np.ndim(value) == 0 \
+    arr = (
+        np.broadcast_to(np.asarray(value, dtype=np.float64), (3,))
+        if np.ndim(value) == 0
         else np.asarray(value, dtype=np.float64)
+    )
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ValueError(f"{what} must be a finite RGB triple, got {value!r}")
     if np.any(arr < 0):
@@ -51,8 +55,11 @@ def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str)
 
 
 def _in_range(value: float, lo: float, hi: float, what: str) -> float:
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)
-            and lo <= value <= hi):
+    if not (
+        isinstance(value, (int, float, np.floating, np.integer))
+        and math.isfinite(value)
+        and lo <= value <= hi
+    ):
         raise ValueError(f"{what} must be a number in [{lo}, {hi}], got {value!r}")
     return float(value)
 
@@ -97,14 +104,16 @@ class Material:
         if not (np.isfinite(self.shininess) and self.shininess >= 0):
             raise ValueError(f"{what} shininess must be >= 0, got {self.shininess!r}")
         if self.model not in BRDF_MODELS:
-            raise ValueError(f"{what} model must be one of {', '.join(BRDF_MODELS)}, "
-                             f"got {self.model!r}")
-        object.__setattr__(self, "roughness", _in_range(self.roughness, 0.0, 1.0,
-                                                        f"{what} roughness"))
-        object.__setattr__(self, "metallic", _in_range(self.metallic, 0.0, 1.0,
-                                                       f"{what} metallic"))
-        object.__setattr__(self, "anisotropy", _in_range(self.anisotropy, -1.0, 1.0,
-                                                         f"{what} anisotropy"))
+            raise ValueError(
+                f"{what} model must be one of {', '.join(BRDF_MODELS)}, got {self.model!r}"
+            )
+        object.__setattr__(
+            self, "roughness", _in_range(self.roughness, 0.0, 1.0, f"{what} roughness")
+        )
+        object.__setattr__(self, "metallic", _in_range(self.metallic, 0.0, 1.0, f"{what} metallic"))
+        object.__setattr__(
+            self, "anisotropy", _in_range(self.anisotropy, -1.0, 1.0, f"{what} anisotropy")
+        )
 
     @property
     def model_id(self) -> int:
@@ -112,21 +121,33 @@ class Material:
         return BRDF_MODELS[self.model]
 
     @classmethod
-    def preset(cls, name: str, albedo: Color | None = None, shininess: float = 64.0,
-               model: str = DEFAULT_MODEL, roughness: float = 0.5) -> Material:
+    def preset(
+        cls,
+        name: str,
+        albedo: Color | None = None,
+        shininess: float = 64.0,
+        model: str = DEFAULT_MODEL,
+        roughness: float = 0.5,
+    ) -> Material:
         """A material with F0 from the lecture's table; metals get a black diffuse albedo."""
         key = name.lower()
         if key not in F0_PRESETS:
-            raise ValueError(f"unknown material preset {name!r}; known: "
-                             f"{', '.join(F0_PRESETS)}")
+            raise ValueError(f"unknown material preset {name!r}; known: {', '.join(F0_PRESETS)}")
         if albedo is None:
             albedo = (0.0, 0.0, 0.0) if key in METALS else (0.5, 0.5, 0.5)
-        return cls(albedo=albedo, f0=F0_PRESETS[key], shininess=shininess, name=key,
-                   model=model, roughness=roughness)
+        return cls(
+            albedo=albedo,
+            f0=F0_PRESETS[key],
+            shininess=shininess,
+            name=key,
+            model=model,
+            roughness=roughness,
+        )
 
     @classmethod
-    def metallic_roughness(cls, base_color: Color, metallic: float, roughness: float,
-                           name: str = "") -> Material:
+    def metallic_roughness(
+        cls, base_color: Color, metallic: float, roughness: float, name: str = ""
+    ) -> Material:
         """glTF's parametrisation: k_d = base·(1−metallic), F0 = mix(0.04, base, metallic).
 
         ``f0`` is filled in for information; the shader derives both from base and metallic.
@@ -134,5 +155,11 @@ class Material:
         base = _rgb(base_color, f"material {name!r} base_color")
         m = _in_range(metallic, 0.0, 1.0, f"material {name!r} metallic")
         f0 = tuple(DIELECTRIC_F0 + (c - DIELECTRIC_F0) * m for c in base)
-        return cls(albedo=base, f0=f0, name=name, model="metallic_roughness",
-                   roughness=roughness, metallic=m)
+        return cls(
+            albedo=base,
+            f0=f0,
+            name=name,
+            model="metallic_roughness",
+            roughness=roughness,
+            metallic=m,
+        )

@@ -2,6 +2,7 @@
 
 Pure data with validation at construction; passes turn it into GPU buffers.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -27,12 +28,15 @@ class Instance:
         if not isinstance(self.mesh, Mesh):
             raise TypeError(f"Instance mesh must be a Mesh, got {type(self.mesh).__name__}")
         if not isinstance(self.material, Material):
-            raise TypeError(f"Instance material must be a Material, got "
-                            f"{type(self.material).__name__}")
+            raise TypeError(
+                f"Instance material must be a Material, got {type(self.material).__name__}"
+            )
         m = np.asarray(self.transform, dtype=np.float64)
         if m.shape != (4, 4) or not np.all(np.isfinite(m)):
-            raise ValueError(f"instance of mesh {self.mesh.name!r}: transform must be a finite "
-                             f"4x4 matrix, got shape {m.shape}")
+            raise ValueError(
+                f"instance of mesh {self.mesh.name!r}: transform must be a finite "
+                f"4x4 matrix, got shape {m.shape}"
+            )
         if abs(np.linalg.det(m[:3, :3])) < 1e-12:
             raise ValueError(f"instance of mesh {self.mesh.name!r}: transform is singular")
         object.__setattr__(self, "transform", m)
@@ -54,10 +58,10 @@ class Scene:
         self.ambient = _rgb(self.ambient, "scene ambient")
         self.background = _rgb(self.background, "scene background")
 
-    def add(self, mesh: Mesh, material: Material | None = None,
-            transform: np.ndarray | None = None) -> Instance:
-        inst = Instance(mesh, material or Material(),
-                        np.eye(4) if transform is None else transform)
+    def add(
+        self, mesh: Mesh, material: Material | None = None, transform: np.ndarray | None = None
+    ) -> Instance:
+        inst = Instance(mesh, material or Material(), np.eye(4) if transform is None else transform)
         self.instances.append(inst)
         return inst
 

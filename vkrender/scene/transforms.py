@@ -17,6 +17,7 @@ Conventions:
 * Pixel ``(x, y)`` of a W x H image (``x`` the column, ``y`` the row from the top)
   has its centre at NDC ``((x + 0.5) / W * 2 - 1, (y + 0.5) / H * 2 - 1)``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -172,7 +173,9 @@ def normal_matrix(m: ArrayLike) -> NDArray[np.float64]:
     try:
         inverse = np.linalg.inv(upper)
     except np.linalg.LinAlgError as exc:
-        raise ValueError("m's upper-left 3x3 is singular, so normals cannot be transformed") from exc
+        raise ValueError(
+            "m's upper-left 3x3 is singular, so normals cannot be transformed"
+        ) from exc
     return inverse.T
 
 
@@ -190,7 +193,9 @@ def transform_points(m: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     result = flat @ a[:3, :3].T + a[:3, 3]
     w = flat @ a[3, :3] + a[3, 3]
     if np.any(w == 0.0):
-        raise ValueError(f"{int(np.count_nonzero(w == 0.0))} point(s) map to w = 0 and have no finite image")
+        raise ValueError(
+            f"{int(np.count_nonzero(w == 0.0))} point(s) map to w = 0 and have no finite image"
+        )
     divide = w != 1.0
     result[divide] /= w[divide, None]
     return result.reshape(points.shape)

@@ -2,6 +2,7 @@
 
 `spheres_1080p` is SPEC §9, every constant as written there.
 """
+
 from __future__ import annotations
 
 import colorsys
@@ -31,17 +32,24 @@ def spheres_1080p() -> tuple[Scene, Camera]:
         for ix in range(8):
             k = 8 * iz + ix
             albedo = colorsys.hsv_to_rgb(k / 64, 0.65, 0.85)
-            scene.add(sphere, Material(albedo=albedo, f0=0.04, shininess=64, name=f"sphere{k}"),
-                      translate((-5.25 + 1.5 * ix, 0.5, -5.25 + 1.5 * iz)))
-    scene.add(plane(20.0, name="ground"), Material(albedo=(0.5, 0.5, 0.5), f0=0.04,
-                                                   shininess=64, name="ground"))
+            scene.add(
+                sphere,
+                Material(albedo=albedo, f0=0.04, shininess=64, name=f"sphere{k}"),
+                translate((-5.25 + 1.5 * ix, 0.5, -5.25 + 1.5 * iz)),
+            )
+    scene.add(
+        plane(20.0, name="ground"),
+        Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=64, name="ground"),
+    )
     for i in range(32):
         a = 2 * math.pi * i / 32
         color = colorsys.hsv_to_rgb(i / 32, 0.5, 1.0)
-        scene.add_light(PointLight((6 * math.cos(a), 3.0, 6 * math.sin(a)), color=color,
-                                   intensity=4 / math.pi))
-    camera = Camera(eye=(0.0, 6.0, 14.0), target=(0.0, 0.0, 0.0), fov_y_deg=45.0,
-                    near=0.1, far=100.0)
+        scene.add_light(
+            PointLight((6 * math.cos(a), 3.0, 6 * math.sin(a)), color=color, intensity=4 / math.pi)
+        )
+    camera = Camera(
+        eye=(0.0, 6.0, 14.0), target=(0.0, 0.0, 0.0), fov_y_deg=45.0, near=0.1, far=100.0
+    )
     return scene, camera
 
 
@@ -54,10 +62,19 @@ def many_lights(count: int, seed: int = 7, light_range: float = 2.5) -> tuple[Sc
     ball = uv_sphere(0.6, 24, 12)
     for x in np.linspace(-8, 8, 7):
         for z in np.linspace(-8, 8, 7):
-            scene.add(ball, Material(albedo=tuple(rng.uniform(0.2, 0.9, 3)), shininess=64),
-                      translate((x, 0.6, z)))
+            scene.add(
+                ball,
+                Material(albedo=tuple(rng.uniform(0.2, 0.9, 3)), shininess=64),
+                translate((x, 0.6, z)),
+            )
     for _ in range(count):
         pos = (rng.uniform(-11, 11), rng.uniform(0.3, 2.0), rng.uniform(-11, 11))
-        scene.add_light(PointLight(pos, color=tuple(rng.uniform(0.3, 1.0, 3)),
-                                   intensity=float(rng.uniform(0.5, 2.0)), range=light_range))
+        scene.add_light(
+            PointLight(
+                pos,
+                color=tuple(rng.uniform(0.3, 1.0, 3)),
+                intensity=float(rng.uniform(0.5, 2.0)),
+                range=light_range,
+            )
+        )
     return scene, Camera(eye=(0.0, 9.0, 13.0), target=(0.0, 0.0, 0.0), fov_y_deg=50.0)
