@@ -35,7 +35,8 @@ QUAD_INDICES = np.array([[0, 1, 2], [0, 2, 3]])
 def uv_sphere(
     n_lon: int, n_lat: int, radius: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """UV sphere centred at the origin, CCW seen from outside: (positions, unit normals, indices)."""
+    """UV sphere centred at the origin, CCW seen from outside: (positions, unit normals,
+    indices)."""
     theta = np.linspace(0.0, np.pi, n_lat + 1)
     phi = np.linspace(0.0, 2.0 * np.pi, n_lon + 1)
     th, ph = np.meshgrid(theta, phi, indexing="ij")

@@ -107,7 +107,8 @@ def tangent_frame(n: Array, tangent: ArrayLike | None) -> tuple[Array, Array]:
 
 
 def anisotropic_alphas(roughness: ArrayLike, anisotropy: ArrayLike) -> tuple[Array, Array]:
-    """(alpha_t, alpha_b) = (alpha (1 + a), alpha (1 - a)), alpha = roughness^2, each >= MIN_ALPHA."""
+    """(alpha_t, alpha_b) = (alpha (1 + a), alpha (1 - a)), alpha = roughness^2, each
+    >= MIN_ALPHA."""
     alpha = _vec(roughness) ** 2
     a = _vec(anisotropy)
     return np.maximum(alpha * (1.0 + a), MIN_ALPHA), np.maximum(alpha * (1.0 - a), MIN_ALPHA)
@@ -138,7 +139,8 @@ def g_smith_ggx_anisotropic(
     anisotropy: ArrayLike,
     tangent: ArrayLike | None = None,
 ) -> Array:
-    """Height-correlated G2 = 1 / (1 + Lambda(l) + Lambda(v)), Lambda(w) = (-1 + sqrt(1 + (a_t^2 (t.w)^2 + a_b^2 (b.w)^2) / (n.w)^2)) / 2."""
+    """Height-correlated G2 = 1 / (1 + Lambda(l) + Lambda(v)),
+    Lambda(w) = (-1 + sqrt(1 + (a_t^2 (t.w)^2 + a_b^2 (b.w)^2) / (n.w)^2)) / 2."""
     n = _vec(n)
     t, b = tangent_frame(n, tangent)
     at, ab = anisotropic_alphas(roughness, anisotropy)
@@ -200,7 +202,8 @@ def blinn_phong_normalized(
 def cook_torrance(
     n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, shininess: ArrayLike
 ) -> Array:
-    """f_r = k_d / pi + F G D / (4 (n.l)(n.v)), D normalised Blinn-Phong, G Cook-Torrance, F Schlick at v.h."""
+    """f_r = k_d / pi + F G D / (4 (n.l)(n.v)), D normalised Blinn-Phong, G Cook-Torrance, F Schlick
+    at v.h."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     h = half_vector(l, v)
     nl, nv, nh, vh = _dot(n, l), _dot(n, v), np.clip(_dot(n, h), 0.0, 1.0), _dot(v, h)
@@ -215,7 +218,8 @@ def cook_torrance(
 def ggx(
     n: ArrayLike, l: ArrayLike, v: ArrayLike, kd: ArrayLike, f0: ArrayLike, roughness: ArrayLike
 ) -> Array:
-    """f_r = k_d / pi + F D G / (4 (n.l)(n.v)), D GGX, G height-correlated Smith, F Schlick at v.h."""
+    """f_r = k_d / pi + F D G / (4 (n.l)(n.v)), D GGX, G height-correlated Smith, F Schlick at
+    v.h."""
     n, l, v = _vec(n), _vec(l), _vec(v)
     h = half_vector(l, v)
     spec = (
@@ -272,7 +276,8 @@ MODELS: dict[str, Callable[..., Array]] = {
 
 
 def diffuse_albedo(model: str, **params: ArrayLike) -> Array:
-    """k_d of a model's parameters (the ambient factor k_a = k_d): base (1 - metallic) for metallic_roughness."""
+    """k_d of a model's parameters (the ambient factor k_a = k_d): base (1 - metallic) for
+    metallic_roughness."""
     if model == "metallic_roughness":
         return _vec(params["base_color"]) * (1.0 - _vec(params["metallic"]))
     return _vec(params["kd"])

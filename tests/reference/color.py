@@ -21,7 +21,8 @@ def srgb_to_linear(c: ArrayLike) -> NDArray[np.float64]:
 
 
 def encode_srgb8(linear: ArrayLike) -> NDArray[np.uint8]:
-    """8-bit sRGB: floor(clip(linear_to_srgb(clip(c, 0, 1)), 0, 1) * 255 + 0.5); inputs must not be NaN."""
+    """8-bit sRGB: floor(clip(linear_to_srgb(clip(c, 0, 1)), 0, 1) * 255 + 0.5); inputs must not be
+    NaN."""
     encoded = np.clip(
         linear_to_srgb(np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)), 0.0, 1.0
     )

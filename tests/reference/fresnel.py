@@ -46,7 +46,8 @@ def fresnel_unpolarized(cos_theta: ArrayLike, eta: ArrayLike) -> NDArray[np.floa
 def fresnel_angles(
     theta_i: ArrayLike, eta: ArrayLike
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(R_s, R_p) by the angle forms sin^2(t_i - t_t)/sin^2(t_i + t_t), tan^2(t_i - t_t)/tan^2(t_i + t_t).
+    """(R_s, R_p) by the angle forms sin^2(t_i - t_t)/sin^2(t_i + t_t),
+    tan^2(t_i - t_t)/tan^2(t_i + t_t).
 
     Valid for 0 < theta_i < 90 deg below the critical angle; a cross-check of fresnel_s_p.
     """

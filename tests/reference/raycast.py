@@ -1,8 +1,10 @@
-"""Reference ray generation, ray intersection and ray-cast rendering matching vkrender's conventions.
+"""Reference ray generation, ray intersection and ray-cast rendering matching vkrender's
+conventions.
 
 Conventions: right-handed world, +Y up; the camera looks along forward = normalize(target - eye)
 (view-space -Z); vertical field of view fov_y and aspect W/H; image row 0 is the top; the point at
-pixel offset (ox, oy) of pixel (x, y) has NDC ((x+ox)/W*2-1, (y+oy)/H*2-1), NDC y = -1 being the top.
+pixel offset (ox, oy) of pixel (x, y) has NDC ((x+ox)/W*2-1, (y+oy)/H*2-1), NDC y = -1 being the
+top.
 Stored depth: z_ndc = f (d - n) / (d (f - n)) with d the distance along forward.
 """
 
@@ -23,7 +25,8 @@ PIXEL_CORNERS: tuple[tuple[float, float], ...] = ((0.0, 0.0), (1.0, 0.0), (0.0, 
 
 
 class MeshRender(NamedTuple):
-    """Result of render_reference: linear RGB (H, W, 3) NaN outside, tri_index (H, W) -1 outside, barycentrics (H, W, 3) NaN outside."""
+    """Result of render_reference: linear RGB (H, W, 3) NaN outside, tri_index (H, W) -1 outside,
+    barycentrics (H, W, 3) NaN outside."""
 
     color: NDArray[np.float64]
     tri_index: NDArray[np.int64]
@@ -31,7 +34,8 @@ class MeshRender(NamedTuple):
 
 
 class SphereRender(NamedTuple):
-    """Result of sphere_reference: linear RGB (H, W, 3) NaN outside, inside_mask (H, W) True where all 4 pixel corners hit."""
+    """Result of sphere_reference: linear RGB (H, W, 3) NaN outside, inside_mask (H, W) True where
+    all 4 pixel corners hit."""
 
     color: NDArray[np.float64]
     inside_mask: NDArray[np.bool_]
@@ -66,7 +70,8 @@ def model_shader(
 def camera_basis(
     eye: ArrayLike, target: ArrayLike, up: ArrayLike
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(forward, right, true_up): forward = normalize(target-eye), right = normalize(forward x up), true_up = right x forward."""
+    """(forward, right, true_up): forward = normalize(target-eye), right = normalize(forward x up),
+    true_up = right x forward."""
     eye = np.asarray(eye, dtype=np.float64)
     forward = normalize(np.asarray(target, dtype=np.float64) - eye)
     right = normalize(np.cross(forward, np.asarray(up, dtype=np.float64)))
@@ -83,7 +88,8 @@ def camera_rays(
     height: int,
     offsets: tuple[float, float] = (0.5, 0.5),
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Pinhole rays: dir = normalize(forward + ndc_x tan(fov/2) aspect right - ndc_y tan(fov/2) true_up).
+    """Pinhole rays:
+    dir = normalize(forward + ndc_x tan(fov/2) aspect right - ndc_y tan(fov/2) true_up).
 
     Returns origins (H, W, 3) (all equal to eye) and unit directions (H, W, 3); ``offsets`` is the
     position inside each pixel, (0.5, 0.5) being the centre and (0, 0) the top-left corner.
@@ -103,7 +109,8 @@ def camera_rays(
 def ray_sphere(
     o: ArrayLike, d: ArrayLike, centre: ArrayLike, radius: float, t_min: float = 1e-9
 ) -> NDArray[np.float64]:
-    """Nearest root t > t_min of |o + t d - c|^2 = r^2 (stable quadratic formula); NaN where missed."""
+    """Nearest root t > t_min of |o + t d - c|^2 = r^2 (stable quadratic formula); NaN where
+    missed."""
     o = np.asarray(o, dtype=np.float64)
     d = np.asarray(d, dtype=np.float64)
     oc = o - np.asarray(centre, dtype=np.float64)
@@ -166,7 +173,8 @@ def ray_mesh(
     chunk: int = 1 << 16,
     t_min: float = 1e-9,
 ) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
-    """Nearest front-face hit by Möller-Trumbore with back faces culled (front: dot(d, AB x AC) < 0).
+    """Nearest front-face hit by Möller-Trumbore with back faces culled
+    (front: dot(d, AB x AC) < 0).
 
     o, d: (..., 3), broadcast together. positions (V, 3), indices (T, 3) or flat (3T,). Returns
     t (...) NaN on miss, tri_index (...) -1 on miss, barycentrics (..., 3) = (1-u-v, u, v) for
@@ -235,7 +243,8 @@ def ray_mesh(
 def depth_ndc(
     t: ArrayLike, dirs: ArrayLike, eye: ArrayLike, target: ArrayLike, near: float, far: float
 ) -> NDArray[np.float64]:
-    """Renderer depth z_ndc = f (d - n) / (d (f - n)) with d = t * dot(dir, forward); NaN where t is NaN."""
+    """Renderer depth z_ndc = f (d - n) / (d (f - n)) with d = t * dot(dir, forward); NaN where t is
+    NaN."""
     forward = normalize(np.asarray(target, dtype=np.float64) - np.asarray(eye, dtype=np.float64))
     dist = np.asarray(t, dtype=np.float64) * np.sum(
         np.asarray(dirs, dtype=np.float64) * forward, axis=-1
@@ -272,9 +281,11 @@ def render_reference(
     with keyword ``params`` (see model_shader).
 
     phong: n = normalize(sum b_k n_k), x = hit point, v = -dir, lit per pixel.
-    gouraud: lit at each vertex (vertex position, normalize(vertex normal), v = normalize(eye - vertex)),
+    gouraud: lit at each vertex (vertex position, normalize(vertex normal),
+    v = normalize(eye - vertex)),
     colours interpolated with the world-space barycentrics (= perspective-correct interpolation).
-    flat: lit once per triangle at its centroid with normal normalize(AB x AC), v = normalize(eye - centroid).
+    flat: lit once per triangle at its centroid with normal normalize(AB x AC),
+    v = normalize(eye - centroid).
     """
     pos = np.asarray(positions, dtype=np.float64)
     nrm = np.asarray(normals, dtype=np.float64)

@@ -1,10 +1,12 @@
-"""Reference implementation of the lecture's lighting model (Lambert + Schlick + normalised Blinn-Phong).
+"""Reference implementation of the lecture's lighting model (Lambert + Schlick + normalised
+Blinn-Phong).
 
-All functions work in float64 and broadcast over any leading shape ``(...)``; vectors are ``(..., 3)``.
-Light intensities follow the lecture convention L_i = pi * L_o of an ideal white diffuse surface,
-so the outgoing radiance is
+All functions work in float64 and broadcast over any leading shape ``(...)``; vectors are
+``(..., 3)``. Light intensities follow the lecture convention L_i = pi * L_o of an ideal white
+diffuse surface, so the outgoing radiance is
 
-    L = k_d * ambient + sum_i (k_d / pi + k_n F (n.h_i)^s) * max(n.l_i, 0) * pi * L_i * att_i * spot_i.
+    L = k_d * ambient + sum_i (k_d / pi + k_n F (n.h_i)^s) * max(n.l_i, 0) * pi * L_i *
+        att_i * spot_i.
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ Vec3 = Sequence[float] | NDArray[np.float64]
 
 @dataclass(frozen=True)
 class PointLight:
-    """Point light at ``position`` with RGB ``radiance``; att = 1/d^2, or clip(1-(d/r)^4, 0, 1)^2 / d^2 with a range r."""
+    """Point light at ``position`` with RGB ``radiance``; att = 1/d^2, or
+    clip(1-(d/r)^4, 0, 1)^2 / d^2 with a range r."""
 
     position: Vec3
     radiance: Vec3
@@ -29,7 +32,8 @@ class PointLight:
 
 @dataclass(frozen=True)
 class SpotLight:
-    """Spot light at ``position`` shining along ``direction``; spot = t^2, t = clip((cos - cos_outer)/(cos_inner - cos_outer), 0, 1)."""
+    """Spot light at ``position`` shining along ``direction``; spot = t^2,
+    t = clip((cos - cos_outer)/(cos_inner - cos_outer), 0, 1)."""
 
     position: Vec3
     direction: Vec3
@@ -41,7 +45,8 @@ class SpotLight:
 
 @dataclass(frozen=True)
 class DirectionalLight:
-    """Directional light whose light travels along ``direction``; l = -normalize(direction), att = spot = 1."""
+    """Directional light whose light travels along ``direction``; l = -normalize(direction),
+    att = spot = 1."""
 
     direction: Vec3
     radiance: Vec3
@@ -92,7 +97,8 @@ def distance_attenuation(d: ArrayLike, light_range: float | None = None) -> NDAr
 def spot_factor(
     l: ArrayLike, direction: Vec3, cos_inner: float, cos_outer: float
 ) -> NDArray[np.float64]:
-    """spot = t^2 with t = clip((dot(-l, normalize(dir)) - cos_outer) / (cos_inner - cos_outer), 0, 1)."""
+    """spot = t^2 with
+    t = clip((dot(-l, normalize(dir)) - cos_outer) / (cos_inner - cos_outer), 0, 1)."""
     axis = normalize(np.asarray(direction, dtype=np.float64))
     cos_angle = _dot(-np.asarray(l, dtype=np.float64), axis)
     t = np.clip((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0)
@@ -102,7 +108,8 @@ def spot_factor(
 def light_terms(
     light: Light, x: ArrayLike
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Return (l, att, spot) of ``light`` at points x: unit direction towards the light and the scalar factors."""
+    """Return (l, att, spot) of ``light`` at points x: unit direction towards the light and the
+    scalar factors."""
     x = np.asarray(x, dtype=np.float64)
     shape = x.shape[:-1]
     if isinstance(light, DirectionalLight):

@@ -2,8 +2,9 @@
 
 In a source checkout the SPIR-V of every shader is built from ``glsl/`` into
 ``spirv/<name>.spv`` by the Makefile (``make shaders``); an installed wheel carries it inside
-the package, or compiles it on first use (`vkrender.package_data`). Descriptor bindings and push-constant sizes are read from the SPIR-V
-itself (`reflect`), so binding numbers are written once, in GLSL.
+the package, or compiles it on first use (`vkrender.package_data`). Descriptor bindings and
+push-constant sizes are read from the SPIR-V itself (`reflect`), so binding numbers are written
+once, in GLSL.
 """
 
 from __future__ import annotations

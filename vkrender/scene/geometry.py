@@ -285,7 +285,8 @@ _CUBE_FACES = (
     ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
     ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
 )
-"""Per face: outward normal n, tangent t (u direction), bitangent b (v direction), with t x b = n."""
+"""Per face: outward normal n, tangent t (u direction), bitangent b (v direction),
+with t x b = n."""
 
 
 def cube(size: float = 1.0, name: str = "cube") -> Mesh:
