@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any, TypeVar
+
+V = TypeVar("V")
+
 
 class VkRenderError(Exception):
     """Base class of every error vkrender raises on purpose."""
@@ -31,7 +36,7 @@ class ValidationError(VkRenderError):
     """The Khronos validation layer reported a message while strict validation was on."""
 
 
-def choose(table: dict, name: object, what: str) -> object:
+def choose(table: Mapping[Any, V], name: object, what: str) -> V:
     """``table[name]``, or a ValueError that names the bad ``what`` and the valid choices."""
     try:
         return table[name]

@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..errors import NoDeviceError, ValidationError
 from . import host_heap
@@ -30,7 +31,7 @@ _SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_
 _SINKS: list[Callable[[int, str], None]] = []
 
 
-def _debug_callback(severity: int, types: int, data: object, user: object) -> int:
+def _debug_callback(severity: int, types: int, data: Any, user: Any) -> int:
     text = ffi.string(data.pMessage).decode("utf-8", errors="replace")
     PROCESS_LOG.messages.append(text)
     for sink in list(_SINKS):

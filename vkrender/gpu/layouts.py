@@ -26,8 +26,9 @@ No Vulkan here: this runs on the reflection of SPIR-V bytes.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -70,11 +71,13 @@ def dtype_of(t: Type) -> np.dtype:
         element = dtype_of(t.element)
         if element.itemsize != t.stride:
             if isinstance(t.element, Struct):
+                fields = _record_fields(element)
+                names = list(element.names or ())
                 element = np.dtype(
                     {
-                        "names": list(element.names),
-                        "formats": [element.fields[n][0] for n in element.names],
-                        "offsets": [element.fields[n][1] for n in element.names],
+                        "names": names,
+                        "formats": [fields[n][0] for n in names],
+                        "offsets": [fields[n][1] for n in names],
                         "itemsize": t.stride,
                     }
                 )
@@ -92,6 +95,18 @@ def dtype_of(t: Type) -> np.dtype:
             "itemsize": max(t.size, 1),
         }
     )
+
+
+def _record_fields(d: np.dtype) -> Mapping[str, tuple[Any, ...]]:
+    """The fields of record dtype ``d`` (one that `dtype_of` made of a struct), in order."""
+    fields = d.fields
+    assert fields is not None, f"{d} is not a record dtype"
+    return fields
+
+
+def field_offset(d: np.dtype, name: str) -> int:
+    """The byte offset of field ``name`` in record dtype ``d``."""
+    return int(_record_fields(d)[name][1])
 
 
 # -- check --------------------------------------------------------------------------------
@@ -222,7 +237,7 @@ def _check_element(
         )
         return
     if not isinstance(t.element, Struct) and element.names == ("value",):
-        element = element.fields["value"][0]  # dtype_of's padded element
+        element = _record_fields(element)["value"][0]  # dtype_of's padded element
     if isinstance(t.element, Struct):
         if element.names is None:
             problems.append(
@@ -240,7 +255,8 @@ def _check_element(
 def _check_struct(d: np.dtype, s: Struct, ctx: _Context, problems: list[str]) -> None:
     """Compare record dtype ``d`` with struct ``s``, appending each difference to
     ``problems``."""
-    if d.names is None:
+    fields = d.fields
+    if d.names is None or fields is None:
         problems.append(
             f"struct {s.name} is a struct in GLSL; {ctx.label} is {_describe(d)}: "
             "make it a record with the struct's members"
@@ -249,7 +265,7 @@ def _check_struct(d: np.dtype, s: Struct, ctx: _Context, problems: list[str]) ->
     runtime = {m.name for m in s.members if isinstance(m.type, Array) and m.type.length is None}
     glsl = [m.name for m in s.members]
     for m in s.members:
-        if m.name not in d.fields and m.name not in runtime:
+        if m.name not in fields and m.name not in runtime:
             problems.append(
                 f"struct {s.name} member {m.name!r} ({m.type.glsl()} at offset "
                 f"{m.offset}) is missing from {ctx.label}"
@@ -267,9 +283,9 @@ def _check_struct(d: np.dtype, s: Struct, ctx: _Context, problems: list[str]) ->
                 f"its members: {', '.join(glsl)}"
             )
     for m in s.members:
-        if m.name not in d.fields or m.name in runtime:
+        if m.name not in fields or m.name in runtime:
             continue
-        fd, offset = d.fields[m.name][:2]
+        fd, offset = fields[m.name][:2]
         if offset != m.offset:
             problems.append(
                 f"struct {s.name} member {m.name!r} ({m.type.glsl()}) is at offset "

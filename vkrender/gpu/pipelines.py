@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import struct
 from collections import OrderedDict
-from collections.abc import Callable, Hashable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Generic, Protocol, TypeVar
+
+import numpy as np
 
 from ..errors import ShaderError
 from . import layouts
@@ -132,7 +134,9 @@ class PipelineLayout:
             f"{set_index}; known names: {known}"
         )
 
-    def check_block(self, name: str, dtype: object, label: str | None = None) -> None:
+    def check_block(
+        self, name: str, dtype: np.dtype | type | str, label: str | None = None
+    ) -> None:
         """Check numpy ``dtype`` against layout ``name`` (a block name such as ``pc`` or
         ``data``, a struct name, or ``Block.member``; see `vkrender.gpu.layouts`) in every
         stage that declares it; ShaderError naming shader, struct and member on a
@@ -467,18 +471,18 @@ class PipelineCache(Generic[P]):
     no user holds, the ``idle`` most recently used are kept and older ones closed.
     """
 
-    def __init__(self, build: Callable[[Hashable], P], idle: int = 8) -> None:
+    def __init__(self, build: Callable[[tuple], P], idle: int = 8) -> None:
         self._build = build
         self._idle = idle
-        self._entries: OrderedDict[Hashable, list] = OrderedDict()  # key -> [pipeline, users]
+        self._entries: OrderedDict[tuple, list] = OrderedDict()  # key -> [pipeline, users]
 
     @staticmethod
-    def key(variant: str, spec: dict[str, int | float]) -> tuple:
+    def key(variant: str, spec: Mapping[str, int | float]) -> tuple:
         """A hashable key of a pass variant (shading or culling mode) and its
         specialisation constants; ``build`` gets it back as (variant, sorted spec items)."""
         return (variant, tuple(sorted(spec.items())))
 
-    def acquire(self, key: Hashable) -> P:
+    def acquire(self, key: tuple) -> P:
         entry = self._entries.get(key)
         if entry is None:
             entry = self._entries[key] = [self._build(key), 0]
@@ -486,7 +490,7 @@ class PipelineCache(Generic[P]):
         self._entries.move_to_end(key)
         return entry[0]
 
-    def release(self, key: Hashable) -> None:
+    def release(self, key: tuple) -> None:
         self._entries[key][1] -= 1
         idle = [k for k, (_, users) in self._entries.items() if users == 0]
         for k in idle[: max(0, len(idle) - self._idle)]:

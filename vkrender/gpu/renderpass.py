@@ -9,7 +9,7 @@ object is created, that the device supports every format for its use (the lectur
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from ..errors import FormatError
@@ -156,7 +156,7 @@ class RenderPass:
             None,
         )
 
-    def clear_values(self, values: dict[str, object] | None = None) -> list[object]:
+    def clear_values(self, values: Mapping[str, object] | None = None) -> list[object]:
         """VkClearValues in attachment order: ``values[name]`` where given, else the
         attachment's default. A frame passes its own (the scene's background)."""
         values = values or {}

@@ -7,7 +7,7 @@ and one view's, and records one instanced draw per mesh with one pipeline.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from ..gpu._vk import vk
 from ..gpu.graph import Use
@@ -37,7 +37,7 @@ class ScenePass:
         descriptors: DescriptorSet,
         buffers: SceneBuffers,
         view: ViewBuffer,
-        clears: dict[str, object] | None = None,
+        clears: Mapping[str, object] | None = None,
     ) -> None:
         self.name = self.label = name
         self.framebuffer = framebuffer
