@@ -23,8 +23,9 @@ def background_clears(
 ) -> dict[str, tuple[float, float, float, float]]:
     """RGBA clear values of the ``color`` (display) and ``linear`` targets for a background
     given as linear radiance: what a pixel that shows no surface holds."""
-    bg = tuple(float(c) for c in background)
-    shown = np.clip(bg, 0.0, 1.0)
+    r, g, b = (float(c) for c in background)
+    shown = np.clip((r, g, b), 0.0, 1.0)
     if encodes_srgb(output):
         shown = linear_to_srgb(shown)
-    return {"color": (*(float(c) for c in shown), 1.0), "linear": (*bg, 1.0)}
+    sr, sg, sb = (float(c) for c in shown)
+    return {"color": (sr, sg, sb, 1.0), "linear": (r, g, b, 1.0)}

@@ -12,6 +12,7 @@ pipeline built from shaders that declare them checks them against the SPIR-V
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 
@@ -23,7 +24,7 @@ from ..gpu.memory import Buffer
 from ..gpu.pipelines import VertexLayout
 from ..scene.geometry import Mesh
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
-from ..scene.materials import Material
+from ..scene.materials import Color, Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
@@ -58,11 +59,16 @@ VERTEX_LAYOUT = VertexLayout(
     instance_stride=INSTANCE_DTYPE.itemsize,
     instance_attributes=tuple(
         [(3 + c, _VEC4, 16 * c) for c in range(4)]
-        + [(7 + c, _VEC4, INSTANCE_DTYPE.fields["normal_matrix"][1] + 16 * c) for c in range(3)]
+        + [
+            (7 + c, _VEC4, layouts.field_offset(INSTANCE_DTYPE, "normal_matrix") + 16 * c)
+            for c in range(3)
+        ]
     ),
 )
 # The G-buffer pass takes each instance's albedo as an attribute too (location 10).
-_ALBEDO_OFFSET = INSTANCE_DTYPE.fields["material"][1] + MATERIAL_DTYPE.fields["albedo"][1]
+_ALBEDO_OFFSET = layouts.field_offset(INSTANCE_DTYPE, "material") + layouts.field_offset(
+    MATERIAL_DTYPE, "albedo"
+)
 VERTEX_LAYOUT_WITH_ALBEDO = replace(
     VERTEX_LAYOUT,
     instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
@@ -165,7 +171,8 @@ def shared_material_constants(materials: list[Material]) -> dict[str, int | floa
     """SHARED_MATERIAL and its values when ``materials`` differ in albedo at most (the
     passes then compile the rest in, glsl/lib/material.glsl), else {}."""
     rest = {
-        (tuple(m.f0), m.shininess, m.roughness, m.metallic, m.model_id, m.anisotropy)
+        # __post_init__ made f0 an RGB triple.
+        (cast(Color, m.f0), m.shininess, m.roughness, m.metallic, m.model_id, m.anisotropy)
         for m in materials
     }
     if len(rest) != 1:
@@ -251,7 +258,7 @@ class SceneBuffers:
         }
         s = shininess.pop() if len(shininess) == 1 else 0.0
         const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
-        self.features = {
+        self.features: dict[str, int | float] = {
             "BRDF_MODEL_MASK": model_mask,
             "LIGHT_FEATURES": light_features,
             "CONST_SHININESS": const_shininess,

@@ -16,7 +16,7 @@ import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -249,9 +249,9 @@ def uv_sphere(
     indices = np.concatenate([lower, upper])
 
     return Mesh(
-        positions=radius * direction,
-        normals=direction,
-        uvs=uvs,
+        positions=(radius * direction).astype(np.float32),
+        normals=direction.astype(np.float32),
+        uvs=uvs.astype(np.float32),
         indices=indices.astype(np.uint32),
         name=name,
     )
@@ -270,9 +270,9 @@ def plane(size: float = 20.0, y: float = 0.0, name: str = "plane") -> Mesh:
     if not np.isfinite(y):
         raise ValueError(f"plane {name!r}: y must be finite, got {y!r}")
     h = 0.5 * size
-    positions = [[-h, y, h], [h, y, h], [h, y, -h], [-h, y, -h]]
-    uvs = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-    normals = [[0.0, 1.0, 0.0]] * 4
+    positions = np.array([[-h, y, h], [h, y, h], [h, y, -h], [-h, y, -h]], dtype=np.float32)
+    uvs = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], dtype=np.float32)
+    normals = np.array([[0.0, 1.0, 0.0]] * 4, dtype=np.float32)
     indices = np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32)
     return Mesh(positions=positions, normals=normals, uvs=uvs, indices=indices, name=name)
 
@@ -301,9 +301,12 @@ def cube(size: float = 1.0, name: str = "cube") -> Mesh:
         raise ValueError(f"cube {name!r}: size must be a positive finite number, got {size!r}")
     h = 0.5 * size
     corners_uv = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    positions, normals, uvs, indices = [], [], [], []
-    for face, (n, t, b) in enumerate(_CUBE_FACES):
-        n, t, b = np.array(n, float), np.array(t, float), np.array(b, float)
+    positions: list[NDArray[np.float64]] = []
+    normals: list[NDArray[np.float64]] = []
+    uvs: list[NDArray[np.float64]] = []
+    indices: list[list[int]] = []
+    for face, axes in enumerate(_CUBE_FACES):
+        n, t, b = (np.array(axis, float) for axis in axes)
         for u, v in corners_uv:
             positions.append(h * (n + (2.0 * u - 1.0) * t + (2.0 * v - 1.0) * b))
             normals.append(n)
@@ -311,9 +314,9 @@ def cube(size: float = 1.0, name: str = "cube") -> Mesh:
         base = 4 * face
         indices.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]])
     return Mesh(
-        positions=np.array(positions),
-        normals=np.array(normals),
-        uvs=np.array(uvs),
+        positions=np.array(positions, dtype=np.float32),
+        normals=np.array(normals, dtype=np.float32),
+        uvs=np.array(uvs, dtype=np.float32),
         indices=np.array(indices, dtype=np.uint32),
         name=name,
     )
@@ -347,7 +350,11 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     if b"\0" in data:
         raise ValueError(f"OBJ file {str(file)!r} is not a text file (it contains NUL bytes)")
     try:
-        scene = trimesh.load(str(file), file_type="obj", force="scene", process=False)
+        # force="scene" makes load() return a Scene (its annotation is the base Geometry).
+        scene = cast(
+            "trimesh.Scene",
+            trimesh.load(str(file), file_type="obj", force="scene", process=False),
+        )
         parts = []
         for node in scene.graph.nodes_geometry:
             transform, geometry_name = scene.graph[node]

@@ -95,12 +95,14 @@ class Material:
 
     def __post_init__(self) -> None:
         what = f"material {self.name!r}"
-        object.__setattr__(self, "albedo", _rgb(self.albedo, f"{what} albedo"))
-        object.__setattr__(self, "f0", _rgb(self.f0, f"{what} f0"))
-        if max(self.albedo) > 1.0:
-            raise ValueError(f"{what} albedo must be <= 1 (energy), got {self.albedo}")
-        if max(self.f0) > 1.0:
-            raise ValueError(f"{what} f0 must be <= 1, got {self.f0}")
+        albedo = _rgb(self.albedo, f"{what} albedo")
+        f0 = _rgb(self.f0, f"{what} f0")
+        object.__setattr__(self, "albedo", albedo)
+        object.__setattr__(self, "f0", f0)
+        if max(albedo) > 1.0:
+            raise ValueError(f"{what} albedo must be <= 1 (energy), got {albedo}")
+        if max(f0) > 1.0:
+            raise ValueError(f"{what} f0 must be <= 1, got {f0}")
         if not (np.isfinite(self.shininess) and self.shininess >= 0):
             raise ValueError(f"{what} shininess must be >= 0, got {self.shininess!r}")
         if self.model not in BRDF_MODELS:
@@ -154,10 +156,10 @@ class Material:
         """
         base = _rgb(base_color, f"material {name!r} base_color")
         m = _in_range(metallic, 0.0, 1.0, f"material {name!r} metallic")
-        f0 = tuple(DIELECTRIC_F0 + (c - DIELECTRIC_F0) * m for c in base)
+        r, g, b = (DIELECTRIC_F0 + (c - DIELECTRIC_F0) * m for c in base)
         return cls(
             albedo=base,
-            f0=f0,
+            f0=(r, g, b),
             name=name,
             model="metallic_roughness",
             roughness=roughness,
