@@ -62,8 +62,9 @@ lazily created module-level `Device` is used (closed at exit); with one, a tempo
 from __future__ import annotations
 
 import atexit
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -282,7 +283,14 @@ class BrdfEvaluator:
         self.close()
 
 
-_default: dict[str, object] = {}
+class _Default(TypedDict, total=False):
+    """The evaluator (and its device) that calls without a ``device`` share."""
+
+    evaluator: BrdfEvaluator
+    device: Device
+
+
+_default: _Default = {}
 
 
 def _close_default() -> None:
@@ -309,10 +317,10 @@ def _evaluator(device: Device | None) -> Iterator[BrdfEvaluator]:
             raise
         _default["device"] = dev
         atexit.register(_close_default)
-    yield _default["evaluator"]  # type: ignore[misc]
+    yield _default["evaluator"]
 
 
-def _sample_count(inputs: dict[str, object]) -> int:
+def _sample_count(inputs: Mapping[str, object]) -> int:
     """N: the leading size of the vector inputs, else of any per-sample array; 1 if none.
 
     A (3,) colour is one colour for every sample."""
@@ -387,7 +395,7 @@ def _fields(
     name: str,
     required: tuple[str, ...],
     optional: tuple[str, ...],
-    given: dict[str, object],
+    given: Mapping[str, object],
 ) -> tuple[int, dict[str, np.ndarray]]:
     unknown = sorted(set(given) - set(required) - set(optional))
     if unknown:

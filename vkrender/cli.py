@@ -52,13 +52,14 @@ def cmd_render(args: argparse.Namespace) -> int:
         renderer.device.check_validation()
         path = frame.save_png(args.out)
         if args.debug_views:
-            if not frame.gbuffer:
+            depth = frame.depth
+            if not frame.gbuffer or depth is None:
                 raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
             from .gbuffer_views import write_debug_views
 
             views = write_debug_views(
                 frame.gbuffer,
-                camera.linearize_depth(np.where(frame.depth < 1.0, frame.depth, np.nan)),
+                camera.linearize_depth(np.where(depth < 1.0, depth, np.nan)),
                 path.parent,
                 path.stem,
             )

@@ -71,7 +71,7 @@ class PreparedFrame:
             self.view = ViewBuffer(device, renderer.width, renderer.height)
             self.binding = (
                 self.pass_.bind(self.buffers, self.view, shading)
-                if technique == "forward"
+                if isinstance(self.pass_, ForwardPass)
                 else self.pass_.bind(self.buffers, self.view, culling, extras=full)
             )
             self.commands = CommandBuffer(device)
@@ -137,6 +137,7 @@ class PreparedFrame:
                 np.copyto(getattr(into, name), view)
         if self.technique == "deferred" and len(rb.images) > 1:
             raw = {n: rb.view(n) for n in ("albedo", "normal", "instance", "light_count")}
+            assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
         into.gpu_ms = self.gpu_ms()
         return into

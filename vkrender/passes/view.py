@@ -40,7 +40,7 @@ class ViewBuffer:
         self.buffer = Buffer(
             device, VIEW_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="view"
         )
-        self._constants = self.buffer.view(VIEW_DTYPE, (1,))
+        self._constants: np.ndarray | None = self.buffer.view(VIEW_DTYPE, (1,))
 
     def set_camera(self, camera: Camera) -> None:
         """Write ``camera``'s constants (the GPU must not be reading them meanwhile)."""
@@ -57,6 +57,7 @@ class ViewBuffer:
             ]
         )
         c = self._constants
+        assert c is not None, "set_camera on a closed ViewBuffer"
         c["view_proj"][0] = gl_matrix(camera.view_projection(w / h))
         c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(proj @ view) @ pixel_to_ndc)
         c["world_to_view"][0] = gl_matrix(view)
