@@ -30,6 +30,8 @@ _NOT_SOURCES = shutil.ignore_patterns(
     "*.egg-info",
     "__pycache__",
     ".pytest_cache",
+    ".mypy_cache",
+    ".ruff_cache",
     "*.spv",
     "*.d",
     "*.log",
