@@ -17,8 +17,9 @@ import json
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
+from typing import Any
 
 import numpy as np
 
@@ -158,8 +159,10 @@ def bench_brdf(count: int, frames: int, warmup: int) -> list[dict]:
     rows = []
     for model, params in (("blinn_phong_normalized", {"kd": 0.5, "f0": 0.04, "shininess": 64.0}),
                           ("ggx", {"kd": 0.5, "f0": 0.04, "roughness": 0.5})):
-        res = time_frames(lambda: brdf.evaluate(model, n, l, v, **params), frames,
-                          max(warmup, 1))
+        def call(model: str = model, params: dict[str, Any] = params) -> None:
+            brdf.evaluate(model, n, l, v, **params)
+
+        res = time_frames(call, frames, max(warmup, 1))
         rows.append({"workload": "brdf-evaluate", "variant": model, "samples": count,
                      "msamples_per_s": round(count / res["ms_median"] / 1e3, 2), **res})
     return rows

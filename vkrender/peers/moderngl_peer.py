@@ -358,7 +358,7 @@ class ModernGLPeer:
             vbo = self._keep(ctx.buffer(vertices.tobytes()))
             ibo = self._keep(ctx.buffer(mesh.indices.astype(np.uint32).tobytes()))
             rows = np.zeros(len(members), dtype=INSTANCE_DTYPE)
-            for row, i in zip(rows, members):
+            for row, i in zip(rows, members, strict=True):
                 inst = scene.instances[i]
                 mat = inst.material
                 key = (*mat.f0, float(mat.shininess))
@@ -533,7 +533,7 @@ class ModernGLPeer:
             ctx.release()
             self.ctx = None
 
-    def __enter__(self) -> "ModernGLPeer":
+    def __enter__(self) -> ModernGLPeer:
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
