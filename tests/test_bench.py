@@ -2,6 +2,7 @@
 
 Speed is never asserted here; `make bench` measures it.
 """
+
 from __future__ import annotations
 
 import json
@@ -10,19 +11,52 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-FIELDS = {"workload", "variant", "width", "height", "triangles", "lights", "frames",
-          "ms_median", "ms_min", "ms_max", "gpu_ms", "python_cpu_ms", "device", "driver",
-          "host_heap_kept"}
+FIELDS = {
+    "workload",
+    "variant",
+    "width",
+    "height",
+    "triangles",
+    "lights",
+    "frames",
+    "ms_median",
+    "ms_min",
+    "ms_max",
+    "gpu_ms",
+    "python_cpu_ms",
+    "device",
+    "driver",
+    "host_heap_kept",
+}
 
 
 def test_bench_small_run_writes_complete_json(tmp_path):
     out = tmp_path / "bench.jsonl"
     proc = subprocess.run(
-        [sys.executable, "-m", "vkrender.bench", "--size", "160x90", "--culling-size", "160x90",
-         "--frames", "2",
-         "--warmup", "1", "--json", str(out), "--save", str(tmp_path / "png"),
-         "--peer", "moderngl"],
-        capture_output=True, text=True, timeout=600, cwd=ROOT)
+        [
+            sys.executable,
+            "-m",
+            "vkrender.bench",
+            "--size",
+            "160x90",
+            "--culling-size",
+            "160x90",
+            "--frames",
+            "2",
+            "--warmup",
+            "1",
+            "--json",
+            str(out),
+            "--save",
+            str(tmp_path / "png"),
+            "--peer",
+            "moderngl",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr
     rows = [json.loads(line) for line in out.read_text().splitlines()]
     ours = [r for r in rows if r.get("renderer", "vkrender") == "vkrender" and "ms_median" in r]
@@ -36,13 +70,15 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     deferred = next(r for r in spheres if r["variant"] == "deferred")
     assert {"gbuffer", "tiles", "lighting"} <= set(deferred["gpu_ms"])
     assert 0 < deferred["lit_tiles"] < 1  # the sky above the ground is skipped
-    assert all(r["specialised"] == {"baked_lights": 32, "shared_material": True}
-               for r in spheres)
+    assert all(r["specialised"] == {"baked_lights": 32, "shared_material": True} for r in spheres)
     culling = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("many")}
-    assert culling == {(f"many-lights-{n}", f"deferred-{c}") for n in (256, 1024)
-                       for c in ("tiled", "none")}
+    assert culling == {
+        (f"many-lights-{n}", f"deferred-{c}") for n in (256, 1024) for c in ("tiled", "none")
+    }
     assert {r["variant"] for r in ours if r["workload"] == "brdf-evaluate"} == {
-        "blinn_phong_normalized", "ggx"}
+        "blinn_phong_normalized",
+        "ggx",
+    }
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
     peer = [r for r in rows if r.get("renderer") == "moderngl"]
@@ -58,5 +94,8 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert "vs peer" in proc.stdout  # the human table
     assert "moderngl peer run in a separate process" in proc.stdout
     assert sorted(p.name for p in (tmp_path / "png").iterdir()) == [
-        "spheres-1080p.deferred.moderngl.png", "spheres-1080p.deferred.png",
-        "spheres-1080p.forward.moderngl.png", "spheres-1080p.forward.png"]
+        "spheres-1080p.deferred.moderngl.png",
+        "spheres-1080p.deferred.png",
+        "spheres-1080p.forward.moderngl.png",
+        "spheres-1080p.forward.png",
+    ]

@@ -12,6 +12,7 @@ test was written (llvmpipe and lavapipe, Mesa 22.3.6, LLVM 15, AMD EPYC):
 * against the reference on sampled interior pixels: max 1 LSB; tolerance 99 % within 2 LSB,
   none over 3.
 """
+
 from __future__ import annotations
 
 import os
@@ -53,7 +54,8 @@ def frames(runs: dict[str, tuple[dict[str, Any], np.ndarray]]) -> dict[str, np.n
 
 
 def test_runs_in_its_own_process_without_vulkan(
-        runs: dict[str, tuple[dict[str, Any], np.ndarray]]) -> None:
+    runs: dict[str, tuple[dict[str, Any], np.ndarray]],
+) -> None:
     for variant, (result, image) in runs.items():
         peer = result["peer"]
         assert peer["process"] == "separate" and peer["renderer"] == "moderngl"
@@ -62,26 +64,38 @@ def test_runs_in_its_own_process_without_vulkan(
         assert not peer["libvulkan_mapped"], f"{variant}: libvulkan is mapped in the peer"
         assert result["variant"] == variant and result["frames"] == len(result["samples"]) == 1
         assert result["ms_min"] <= result["ms_median"] <= result["ms_max"]
-        assert set(result["pass_ms"]) == set(result["pass_gl_timer_ms"]) == (
-            {"forward"} if variant == "forward" else {"gbuffer", "lighting"})
+        assert (
+            set(result["pass_ms"])
+            == set(result["pass_gl_timer_ms"])
+            == ({"forward"} if variant == "forward" else {"gbuffer", "lighting"})
+        )
         assert "llvmpipe" in result["device"]
         assert image.shape == (HEIGHT, WIDTH, 4) and image.dtype == np.uint8
 
 
 def test_renderer_never_imports_the_peer() -> None:
-    code = ("import pkgutil, sys, importlib, vkrender.renderer, vkrender.passes as p\n"
-            "for m in pkgutil.iter_modules(p.__path__):\n"
-            "    importlib.import_module('vkrender.passes.' + m.name)\n"
-            "print(sorted(n for n in sys.modules if n.startswith('vkrender.peers') "
-            "or n.split('.')[0] == 'moderngl'))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         cwd=ROOT, timeout=120, check=True).stdout
+    code = (
+        "import pkgutil, sys, importlib, vkrender.renderer, vkrender.passes as p\n"
+        "for m in pkgutil.iter_modules(p.__path__):\n"
+        "    importlib.import_module('vkrender.passes.' + m.name)\n"
+        "print(sorted(n for n in sys.modules if n.startswith('vkrender.peers') "
+        "or n.split('.')[0] == 'moderngl'))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+        check=True,
+    ).stdout
     assert out.strip() == "[]", out
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
-def test_matches_vkrender(frames: dict[str, np.ndarray], renderer: Callable[..., Any],
-                          variant: str) -> None:
+def test_matches_vkrender(
+    frames: dict[str, np.ndarray], renderer: Callable[..., Any], variant: str
+) -> None:
     scene, camera = spheres_1080p()
     ours = renderer(WIDTH, HEIGHT).render(scene, camera, technique=variant).color
     peer = frames[variant]
@@ -99,8 +113,9 @@ def reference_hits() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     Ids are scene instance indices, -1 where nothing is hit.
     """
     scene, camera = spheres_1080p()
-    origins, dirs = camera_rays(camera.eye, camera.target, camera.up, camera.fov_y_deg,
-                                WIDTH, HEIGHT)
+    origins, dirs = camera_rays(
+        camera.eye, camera.target, camera.up, camera.fov_y_deg, WIDTH, HEIGHT
+    )
     best_t = np.full((HEIGHT, WIDTH), np.inf)
     ids = np.full((HEIGHT, WIDTH), -1)
     for k, inst in enumerate(scene.instances):
@@ -140,13 +155,20 @@ def test_matches_reference(frames: dict[str, np.ndarray], variant: str) -> None:
 
     interior = np.zeros_like(ids, dtype=bool)
     centre = ids[1:-1, 1:-1]
-    interior[1:-1, 1:-1] = ((centre >= 0) & (ids[:-2, 1:-1] == centre) & (ids[2:, 1:-1] == centre)
-                            & (ids[1:-1, :-2] == centre) & (ids[1:-1, 2:] == centre))
+    interior[1:-1, 1:-1] = (
+        (centre >= 0)
+        & (ids[:-2, 1:-1] == centre)
+        & (ids[2:, 1:-1] == centre)
+        & (ids[1:-1, :-2] == centre)
+        & (ids[1:-1, 2:] == centre)
+    )
     ground = len(scene.instances) - 1
     rng = np.random.default_rng(1)
     rows, cols = [], []
-    for mask, count in ((interior & (ids != ground), SPHERE_SAMPLES),
-                        (interior & (ids == ground), GROUND_SAMPLES)):
+    for mask, count in (
+        (interior & (ids != ground), SPHERE_SAMPLES),
+        (interior & (ids == ground), GROUND_SAMPLES),
+    ):
         r, c = np.nonzero(mask)
         pick = rng.choice(r.size, size=count, replace=False)
         rows.append(r[pick])
@@ -167,6 +189,8 @@ def test_matches_reference(frames: dict[str, np.ndarray], variant: str) -> None:
 
     diff = np.abs(image[rows, cols, :3].astype(int) - expected.astype(int)).max(axis=1)
     within = float(np.mean(diff <= 2))
-    assert within >= 0.99, (f"{variant}: {within:.1%} of {diff.size} pixels within 2 LSB "
-                            f"(max {diff.max()} LSB, mean {diff.mean():.3f})")
+    assert within >= 0.99, (
+        f"{variant}: {within:.1%} of {diff.size} pixels within 2 LSB "
+        f"(max {diff.max()} LSB, mean {diff.mean():.3f})"
+    )
     assert diff.max() <= 3, f"{variant}: max difference {diff.max()} LSB"

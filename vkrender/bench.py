@@ -10,6 +10,7 @@ llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers
 and prints vkrender/peer ratios and how much the images differ; for each variant one peer
 process runs half of its frames just before ours and another the other half just after.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,12 +34,19 @@ VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
 
 
 def _stats(samples_ms: list[float]) -> dict[str, float]:
-    return {"ms_median": round(statistics.median(samples_ms), 3),
-            "ms_min": round(min(samples_ms), 3), "ms_max": round(max(samples_ms), 3)}
+    return {
+        "ms_median": round(statistics.median(samples_ms), 3),
+        "ms_min": round(min(samples_ms), 3),
+        "ms_max": round(max(samples_ms), 3),
+    }
 
 
-def time_frames(step: Callable[[], None], frames: int, warmup: int,
-                gpu: Callable[[], dict[str, float]] | None = None) -> dict:
+def time_frames(
+    step: Callable[[], None],
+    frames: int,
+    warmup: int,
+    gpu: Callable[[], dict[str, float]] | None = None,
+) -> dict:
     """Wall time, Python-thread CPU time and per-pass GPU time of ``frames`` calls."""
     for _ in range(warmup):
         step()
@@ -57,13 +65,23 @@ def time_frames(step: Callable[[], None], frames: int, warmup: int,
     return out
 
 
-def bench_variant(renderer: Renderer, scene: Scene, camera: Camera, variant: str,
-                  frames: int, warmup: int, bake_lights: bool = True
-                  ) -> tuple[dict, Frame | None]:
+def bench_variant(
+    renderer: Renderer,
+    scene: Scene,
+    camera: Camera,
+    variant: str,
+    frames: int,
+    warmup: int,
+    bake_lights: bool = True,
+) -> tuple[dict, Frame | None]:
     technique, _, rb = variant.partition("+")
-    prepared: PreparedFrame = renderer.prepare(scene, camera, technique=technique,
-                                               readback="color" if rb else False,
-                                               bake_lights=bake_lights)
+    prepared: PreparedFrame = renderer.prepare(
+        scene,
+        camera,
+        technique=technique,
+        readback="color" if rb else False,
+        bake_lights=bake_lights,
+    )
     try:
         last = None
         if rb:
@@ -79,18 +97,18 @@ def bench_variant(renderer: Renderer, scene: Scene, camera: Camera, variant: str
         if last is None:
             prepared.commands.wait()
         features = prepared.buffers.features
-        result["specialised"] = {"baked_lights": int(features.get("BAKED_LIGHTS", 0)),
-                                 "shared_material": bool(features.get("SHARED_MATERIAL", 0))}
+        result["specialised"] = {
+            "baked_lights": int(features.get("BAKED_LIGHTS", 0)),
+            "shared_material": bool(features.get("SHARED_MATERIAL", 0)),
+        }
         if technique == "deferred":
-            result["lit_tiles"] = round(prepared.pass_.lit_tiles() / prepared.pass_.tile_count,
-                                        3)
+            result["lit_tiles"] = round(prepared.pass_.lit_tiles() / prepared.pass_.tile_count, 3)
         return result, last
     finally:
         prepared.close()
 
 
-def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera,
-                        frames: int) -> dict:
+def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera, frames: int) -> dict:
     """Host side of readback: copying the mapped RGBA8 frame out vs a numpy-to-numpy copy.
 
     The two copies alternate, one of each a frame, so both see the same machine state (timed
@@ -114,13 +132,18 @@ def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera,
     finally:
         prepared.close()
     ms_map, ms_np = statistics.median(t_map), statistics.median(t_np)
-    return {"mapped_copy_ms": round(ms_map, 3), "numpy_copy_ms": round(ms_np, 3),
-            "ratio": round(ms_map / max(ms_np, 1e-9), 3), "bytes": int(dst.nbytes),
-            "frames": frames}
+    return {
+        "mapped_copy_ms": round(ms_map, 3),
+        "numpy_copy_ms": round(ms_np, 3),
+        "ratio": round(ms_map / max(ms_np, 1e-9), 3),
+        "bytes": int(dst.nbytes),
+        "frames": frames,
+    }
 
 
-def bench_culling(width: int, height: int, frames: int, warmup: int, device: str | None
-                  ) -> list[dict]:
+def bench_culling(
+    width: int, height: int, frames: int, warmup: int, device: str | None
+) -> list[dict]:
     """Deferred lighting with many ranged lights: tiled culling vs brute force."""
     from .scene.workloads import many_lights
 
@@ -129,15 +152,22 @@ def bench_culling(width: int, height: int, frames: int, warmup: int, device: str
         for count in (256, 1024):
             scene, camera = many_lights(count)
             for culling in ("tiled", "none"):
-                p = r.prepare(scene, camera, technique="deferred", culling=culling,
-                              readback=False)
+                p = r.prepare(scene, camera, technique="deferred", culling=culling, readback=False)
                 try:
                     res = time_frames(p.run, frames, warmup, p.gpu_ms)
                 finally:
                     p.close()
-                rows.append({"workload": f"many-lights-{count}", "variant": f"deferred-{culling}",
-                             "width": width, "height": height,
-                             "triangles": scene.triangle_count, "lights": count, **res})
+                rows.append(
+                    {
+                        "workload": f"many-lights-{count}",
+                        "variant": f"deferred-{culling}",
+                        "width": width,
+                        "height": height,
+                        "triangles": scene.triangle_count,
+                        "lights": count,
+                        **res,
+                    }
+                )
     return rows
 
 
@@ -157,21 +187,34 @@ def bench_brdf(count: int, frames: int, warmup: int) -> list[dict]:
     n = np.tile(np.float32([0, 0, 1]), (count, 1))
     l, v = unit(count), unit(count)
     rows = []
-    for model, params in (("blinn_phong_normalized", {"kd": 0.5, "f0": 0.04, "shininess": 64.0}),
-                          ("ggx", {"kd": 0.5, "f0": 0.04, "roughness": 0.5})):
+    for model, params in (
+        ("blinn_phong_normalized", {"kd": 0.5, "f0": 0.04, "shininess": 64.0}),
+        ("ggx", {"kd": 0.5, "f0": 0.04, "roughness": 0.5}),
+    ):
+
         def call(model: str = model, params: dict[str, Any] = params) -> None:
             brdf.evaluate(model, n, l, v, **params)
 
         res = time_frames(call, frames, max(warmup, 1))
-        rows.append({"workload": "brdf-evaluate", "variant": model, "samples": count,
-                     "msamples_per_s": round(count / res["ms_median"] / 1e3, 2), **res})
+        rows.append(
+            {
+                "workload": "brdf-evaluate",
+                "variant": model,
+                "samples": count,
+                "msamples_per_s": round(count / res["ms_median"] / 1e3, 2),
+                **res,
+            }
+        )
     return rows
 
 
 def image_difference(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
     d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int))
-    return {"mean_abs_lsb": round(float(d.mean()), 4), "max_abs_lsb": int(d.max()),
-            "pixels_over_2lsb": round(float((d.max(axis=-1) > 2).mean()), 5)}
+    return {
+        "mean_abs_lsb": round(float(d.mean()), 4),
+        "max_abs_lsb": int(d.max()),
+        "pixels_over_2lsb": round(float((d.max(axis=-1) > 2).mean()), 5),
+    }
 
 
 def run(args: argparse.Namespace) -> list[dict]:
@@ -186,11 +229,17 @@ def run(args: argparse.Namespace) -> list[dict]:
 
     with Renderer(width, height, device=args.device) as r:
         info = r.device.info
-        base = {"workload": "spheres-1080p", "width": width, "height": height,
-                "triangles": scene.triangle_count, "lights": len(scene.lights),
-                "device": info.name, "driver": f"{info.driver_name} {info.driver_info}",
-                # Process-wide: the peer, in a process of its own, runs without it.
-                "host_heap_kept": r.device.host_heap_kept}
+        base = {
+            "workload": "spheres-1080p",
+            "width": width,
+            "height": height,
+            "triangles": scene.triangle_count,
+            "lights": len(scene.lights),
+            "device": info.name,
+            "driver": f"{info.driver_name} {info.driver_info}",
+            # Process-wide: the peer, in a process of its own, runs without it.
+            "host_heap_kept": r.device.host_heap_kept,
+        }
         for variant in args.variants:
             technique, _, rb = variant.partition("+")
             # One peer process runs half the peer's frames before ours and another the other
@@ -200,36 +249,62 @@ def run(args: argparse.Namespace) -> list[dict]:
             peer_runs: list[tuple[dict, np.ndarray]] = []
             if args.peer and before:
                 peer_runs.append(_run_peer(args, variant, before))
-            res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup,
-                                      args.bake_lights)
+            res, last = bench_variant(
+                r, scene, camera, variant, args.frames, args.warmup, args.bake_lights
+            )
             if args.peer:
                 peer_runs.append(_run_peer(args, variant, args.frames - before))
             if technique not in frames_out:
-                frames_out[technique] = last or r.render(scene, camera, technique=technique,
-                                                         bake_lights=args.bake_lights)
+                frames_out[technique] = last or r.render(
+                    scene, camera, technique=technique, bake_lights=args.bake_lights
+                )
             ours = {**base, "variant": variant, **res}
             if not args.peer:
                 emit(ours)
                 continue
             theirs = peer_result(variant, args, peer_runs, frames_out[technique].color)
-            ours["vs_peer"] = {"median": round(ours["ms_median"] / theirs["ms_median"], 3),
-                               "min": round(ours["ms_min"] / theirs["ms_min"], 3),
-                               "peer": args.peer, "process": theirs["peer"]["process"]}
+            ours["vs_peer"] = {
+                "median": round(ours["ms_median"] / theirs["ms_median"], 3),
+                "min": round(ours["ms_min"] / theirs["ms_min"], 3),
+                "peer": args.peer,
+                "process": theirs["peer"]["process"],
+            }
             emit(ours)
             emit({**base, **theirs})
         if "readback-copy" in args.micro:
-            emit({**base, "workload": "readback-rgba8", "variant": "host-copy",
-                  **bench_readback_copy(r, scene, camera, args.frames)})
+            emit(
+                {
+                    **base,
+                    "workload": "readback-rgba8",
+                    "variant": "host-copy",
+                    **bench_readback_copy(r, scene, camera, args.frames),
+                }
+            )
     if "culling" in args.micro:
         cw, ch = args.culling_size
         for row in bench_culling(cw, ch, args.frames, args.warmup, args.device):
-            emit({**row, "device": base["device"], "driver": base["driver"],
-                  "host_heap_kept": base["host_heap_kept"]})
+            emit(
+                {
+                    **row,
+                    "device": base["device"],
+                    "driver": base["driver"],
+                    "host_heap_kept": base["host_heap_kept"],
+                }
+            )
     if "brdf" in args.micro:
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
-            emit({**row, "width": 0, "height": 0, "triangles": 0, "lights": 0,
-                  "device": base["device"], "driver": base["driver"],
-                  "host_heap_kept": base["host_heap_kept"]})
+            emit(
+                {
+                    **row,
+                    "width": 0,
+                    "height": 0,
+                    "triangles": 0,
+                    "lights": 0,
+                    "device": base["device"],
+                    "driver": base["driver"],
+                    "host_heap_kept": base["host_heap_kept"],
+                }
+            )
     if args.save:
         for name, frame in frames_out.items():
             save_png(frame.color, Path(args.save) / f"spheres-1080p.{name}.png")
@@ -242,12 +317,14 @@ def _run_peer(args: argparse.Namespace, variant: str, frames: int) -> tuple[dict
 
     technique, _, rb = variant.partition("+")
     width, height = args.size
-    return run_peer(technique, width, height, frames, args.warmup, readback=bool(rb),
-                    peer=args.peer)
+    return run_peer(
+        technique, width, height, frames, args.warmup, readback=bool(rb), peer=args.peer
+    )
 
 
-def peer_result(variant: str, args: argparse.Namespace, runs: list[tuple[dict, np.ndarray]],
-                ours: np.ndarray) -> dict:
+def peer_result(
+    variant: str, args: argparse.Namespace, runs: list[tuple[dict, np.ndarray]], ours: np.ndarray
+) -> dict:
     """The peer's timed frames of one variant over its runs, and how far its last image is
     from ours."""
     from .peers.process import combine
@@ -257,30 +334,42 @@ def peer_result(variant: str, args: argparse.Namespace, runs: list[tuple[dict, n
     image = runs[-1][1]
     if args.save:
         save_png(image, Path(args.save) / f"spheres-1080p.{technique}.{args.peer}.png")
-    return {**res, "variant": variant, "renderer": args.peer,
-            "image_vs_vkrender": image_difference(image, ours)}
+    return {
+        **res,
+        "variant": variant,
+        "renderer": args.peer,
+        "image_vs_vkrender": image_difference(image, ours),
+    }
 
 
 def table(rows: list[dict]) -> str:
     """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
-    lines = [f"{'workload':<20} {'variant':<20} {'renderer':<9} {'median ms':>10} "
-             f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"]
+    lines = [
+        f"{'workload':<20} {'variant':<20} {'renderer':<9} {'median ms':>10} "
+        f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"
+    ]
     for r in rows:
         if "ms_median" not in r:
-            lines.append(f"{r['workload']:<20} {r['variant']:<20} mapped copy "
-                         f"{r['mapped_copy_ms']:.2f} ms vs numpy copy {r['numpy_copy_ms']:.2f} "
-                         f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)")
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} mapped copy "
+                f"{r['mapped_copy_ms']:.2f} ms vs numpy copy {r['numpy_copy_ms']:.2f} "
+                f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)"
+            )
             continue
         who = r.get("renderer", "vkrender")
         ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
-        lines.append(f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
-                     f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
-                     f"{ratio:>8}  {passes}")
+        lines.append(
+            f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
+            f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
+            f"{ratio:>8}  {passes}"
+        )
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
     for peer, process in sorted(peers):
-        lines.append(f"vs peer: vkrender median / {peer} median, the {peer} peer run in a "
-                     f"{process} process (half its frames just before ours, half just after)")
+        lines.append(
+            f"vs peer: vkrender median / {peer} median, the {peer} peer run in a "
+            f"{process} process (half its frames just before ours, half just after)"
+        )
     return "\n".join(lines)
 
 
@@ -295,26 +384,49 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="vkrender bench", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--size", type=_size, default=SPHERES_1080P_SIZE,
-                   help="render size WxH (default 1920x1080, the workload's size)")
+    p = argparse.ArgumentParser(
+        prog="vkrender bench",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--size",
+        type=_size,
+        default=SPHERES_1080P_SIZE,
+        help="render size WxH (default 1920x1080, the workload's size)",
+    )
     p.add_argument("--frames", type=int, default=20, help="timed frames per result (>= 1)")
     p.add_argument("--warmup", type=int, default=2)
     p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
-    p.add_argument("--micro", nargs="*", choices=("readback-copy", "culling", "brdf"),
-                   default=["readback-copy", "culling", "brdf"],
-                   help="micro-benchmarks to run (none: --micro with no names)")
-    p.add_argument("--culling-size", type=_size, default=(960, 540),
-                   help="size of the light-culling micro-benchmark (default 960x540: brute "
-                        "force with 1024 lights takes ~8 s a frame at 1080p)")
-    p.add_argument("--peer", choices=("moderngl",), default=None,
-                   help="also render with this peer, in a separate process, and print ratios")
+    p.add_argument(
+        "--micro",
+        nargs="*",
+        choices=("readback-copy", "culling", "brdf"),
+        default=["readback-copy", "culling", "brdf"],
+        help="micro-benchmarks to run (none: --micro with no names)",
+    )
+    p.add_argument(
+        "--culling-size",
+        type=_size,
+        default=(960, 540),
+        help="size of the light-culling micro-benchmark (default 960x540: brute "
+        "force with 1024 lights takes ~8 s a frame at 1080p)",
+    )
+    p.add_argument(
+        "--peer",
+        choices=("moderngl",),
+        default=None,
+        help="also render with this peer, in a separate process, and print ratios",
+    )
     p.add_argument("--save", type=Path, default=None, help="write each variant's last frame")
     p.add_argument("--json", type=Path, default=None, help="write the JSON lines to a file")
-    p.add_argument("--no-bake-lights", dest="bake_lights", action="store_false",
-                   help="read the lights from the light buffer instead of compiling them "
-                        "into the pipelines (to measure what baking buys)")
+    p.add_argument(
+        "--no-bake-lights",
+        dest="bake_lights",
+        action="store_false",
+        help="read the lights from the light buffer instead of compiling them "
+        "into the pipelines (to measure what baking buys)",
+    )
     p.add_argument("--device", default=None)
     return p
 

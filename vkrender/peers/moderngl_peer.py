@@ -27,6 +27,7 @@ Variants:
   the inverse view-projection, reads (F0, shininess) from a std140 material table and writes
   the sRGB-encoded result.
 """
+
 from __future__ import annotations
 
 import math
@@ -43,9 +44,11 @@ from ..scene.lights import PointLight
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
-INSTALL_HINT = ("the moderngl peer needs moderngl (`pip install .[bench]`) and OpenGL through "
-                "EGL from the versioned libGL.so.1 and libEGL.so.1: on Debian install libgl1 "
-                "libegl1 libegl-mesa0 libgl1-mesa-dri")
+INSTALL_HINT = (
+    "the moderngl peer needs moderngl (`pip install .[bench]`) and OpenGL through "
+    "EGL from the versioned libGL.so.1 and libEGL.so.1: on Debian install libgl1 "
+    "libegl1 libegl-mesa0 libgl1-mesa-dri"
+)
 LIBGL, LIBEGL = "libGL.so.1", "libEGL.so.1"  # a fresh Debian 12 has no unversioned libGL.so
 VARIANTS = ("forward", "deferred")
 PASSES = {"forward": ("forward",), "deferred": ("gbuffer", "lighting")}
@@ -53,12 +56,21 @@ LECTURE_MODEL = "blinn_phong_normalized"  # Lambert + energy-normalised Blinn-Ph
 MAX_MATERIALS = 256  # (F0, shininess) pairs: the index is stored in the albedo's 8-bit alpha
 
 # One row per instance, read as per-instance vertex attributes in this order.
-INSTANCE_DTYPE = np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 9),
-                           ("albedo_material", "<f4", 4), ("f0_shininess", "<f4", 4)])
-INSTANCE_FORMATS = {"forward": ("16f 9f 4f 4f/i", ("in_model", "in_normal_matrix",
-                                                   "in_albedo_material", "in_f0_shininess")),
-                    "gbuffer": ("16f 9f 4f 4x4/i", ("in_model", "in_normal_matrix",
-                                                    "in_albedo_material"))}
+INSTANCE_DTYPE = np.dtype(
+    [
+        ("model", "<f4", 16),
+        ("normal_matrix", "<f4", 9),
+        ("albedo_material", "<f4", 4),
+        ("f0_shininess", "<f4", 4),
+    ]
+)
+INSTANCE_FORMATS = {
+    "forward": (
+        "16f 9f 4f 4f/i",
+        ("in_model", "in_normal_matrix", "in_albedo_material", "in_f0_shininess"),
+    ),
+    "gbuffer": ("16f 9f 4f 4x4/i", ("in_model", "in_normal_matrix", "in_albedo_material")),
+}
 
 VERTEX_INPUTS = """
 #version 450 core
@@ -70,7 +82,9 @@ layout(location = 9) in vec4 in_albedo_material;  // per instance: rgb k_d, w ma
 uniform mat4 u_view_proj;                         // OpenGL clip space: y up, depth -1..1
 """
 
-FORWARD_VERTEX = VERTEX_INPUTS + """
+FORWARD_VERTEX = (
+    VERTEX_INPUTS
+    + """
 layout(location = 10) in vec4 in_f0_shininess;    // per instance: rgb F0, w shininess
 out vec3 v_world;
 out vec3 v_normal;
@@ -86,8 +100,11 @@ void main() {
     gl_Position = u_view_proj * world;
 }
 """
+)
 
-GBUFFER_VERTEX = VERTEX_INPUTS + """
+GBUFFER_VERTEX = (
+    VERTEX_INPUTS
+    + """
 out vec3 v_normal;
 flat out vec4 v_albedo_material;
 
@@ -97,6 +114,7 @@ void main() {
     gl_Position = u_view_proj * (in_model * vec4(in_position, 1.0));
 }
 """
+)
 
 SHADING_GLSL = """
 const float PI = 3.14159265358979323846;
@@ -269,11 +287,13 @@ def create_context() -> Any:
     except ImportError as exc:
         raise RuntimeError(f"moderngl is not installed: {INSTALL_HINT}") from exc
     try:
-        return moderngl.create_context(standalone=True, backend="egl", require=450,
-                                       libgl=LIBGL, libegl=LIBEGL)
+        return moderngl.create_context(
+            standalone=True, backend="egl", require=450, libgl=LIBGL, libegl=LIBEGL
+        )
     except Exception as exc:  # moderngl raises bare Exception subclasses from glcontext
-        raise RuntimeError(f"could not create an OpenGL 4.5 context through EGL ({exc}): "
-                           f"{INSTALL_HINT}") from exc
+        raise RuntimeError(
+            f"could not create an OpenGL 4.5 context through EGL ({exc}): {INSTALL_HINT}"
+        ) from exc
 
 
 class ModernGLPeer:
@@ -285,8 +305,9 @@ class ModernGLPeer:
     scene's, grouped by mesh). Either order gives the same image.
     """
 
-    def __init__(self, scene: Scene, camera: Camera, width: int, height: int, *,
-                 front_to_back: bool = False) -> None:
+    def __init__(
+        self, scene: Scene, camera: Camera, width: int, height: int, *, front_to_back: bool = False
+    ) -> None:
         if int(width) != width or int(height) != height or width < 1 or height < 1:
             raise ValueError(f"width and height must be positive integers, got {width}×{height}")
         self.width, self.height = int(width), int(height)
@@ -311,15 +332,18 @@ class ModernGLPeer:
         """Reject what this peer does not draw: other lights, other BRDFs, empty scenes."""
         for light in scene.lights:
             if not isinstance(light, PointLight) or light.range is not None:
-                raise ValueError(f"the moderngl peer draws unbounded point lights only, "
-                                 f"got {light!r}")
+                raise ValueError(
+                    f"the moderngl peer draws unbounded point lights only, got {light!r}"
+                )
         if not scene.instances:
             raise ValueError("the scene has no instances to draw")
         for inst in scene.instances:
             model = getattr(inst.material, "model", LECTURE_MODEL)
             if model != LECTURE_MODEL:
-                raise ValueError(f"the moderngl peer draws the {LECTURE_MODEL!r} BRDF only; "
-                                 f"material {inst.material.name!r} uses {model!r}")
+                raise ValueError(
+                    f"the moderngl peer draws the {LECTURE_MODEL!r} BRDF only; "
+                    f"material {inst.material.name!r} uses {model!r}"
+                )
 
     def _build(self, scene: Scene, camera: Camera, front_to_back: bool) -> None:
         """Upload meshes, instances, lights and materials; compile programs; make targets."""
@@ -336,19 +360,27 @@ class ModernGLPeer:
             groups.setdefault(id(inst.mesh), (inst.mesh, []))[1].append(index)
         ordered = list(groups.values())
         if front_to_back:
+
             def distance(i: int) -> float:
                 return float(np.linalg.norm(scene.instances[i].transform[:3, 3] - eye))
+
             for _, members in ordered:
                 members.sort(key=distance)
             ordered.sort(key=lambda g: len(g[1]), reverse=True)
 
         defines = self._defines(len(lights))
-        forward = self._keep(ctx.program(
-            vertex_shader=FORWARD_VERTEX,
-            fragment_shader=FORWARD_FRAGMENT.format(defines=defines, shading=SHADING_GLSL)))
-        gbuffer = self._keep(ctx.program(
-            vertex_shader=GBUFFER_VERTEX,
-            fragment_shader=GBUFFER_FRAGMENT.format(octahedral=OCTAHEDRAL_GLSL)))
+        forward = self._keep(
+            ctx.program(
+                vertex_shader=FORWARD_VERTEX,
+                fragment_shader=FORWARD_FRAGMENT.format(defines=defines, shading=SHADING_GLSL),
+            )
+        )
+        gbuffer = self._keep(
+            ctx.program(
+                vertex_shader=GBUFFER_VERTEX,
+                fragment_shader=GBUFFER_FRAGMENT.format(octahedral=OCTAHEDRAL_GLSL),
+            )
+        )
         self._programs = {"forward": forward, "gbuffer": gbuffer}
 
         materials: dict[tuple[float, ...], int] = {}
@@ -370,14 +402,23 @@ class ModernGLPeer:
             vaos = {}
             for name, prog in self._programs.items():
                 fmt, attributes = INSTANCE_FORMATS[name]
-                vaos[name] = self._keep(ctx.vertex_array(
-                    prog, [(vbo, "3f 3f", "in_position", "in_normal"),
-                           (per_instance, fmt, *attributes)],
-                    index_buffer=ibo, index_element_size=4))
+                vaos[name] = self._keep(
+                    ctx.vertex_array(
+                        prog,
+                        [
+                            (vbo, "3f 3f", "in_position", "in_normal"),
+                            (per_instance, fmt, *attributes),
+                        ],
+                        index_buffer=ibo,
+                        index_element_size=4,
+                    )
+                )
             self._draws.append((vaos, len(members)))
         if len(materials) > MAX_MATERIALS:
-            raise ValueError(f"the deferred G-buffer indexes at most {MAX_MATERIALS} distinct "
-                             f"(F0, shininess) pairs, the scene has {len(materials)}")
+            raise ValueError(
+                f"the deferred G-buffer indexes at most {MAX_MATERIALS} distinct "
+                f"(F0, shininess) pairs, the scene has {len(materials)}"
+            )
 
         slots = max(1, len(lights))
         light_data = np.zeros((2, slots, 4), dtype=np.float32)
@@ -390,11 +431,16 @@ class ModernGLPeer:
             table[k] = key
         self._materials = self._keep(ctx.buffer(table.tobytes()))
 
-        lighting = self._keep(ctx.program(
-            vertex_shader=FULLSCREEN_VERTEX,
-            fragment_shader=LIGHTING_FRAGMENT.format(
-                defines=defines + f"#define NUM_MATERIALS {len(table)}\n",
-                shading=SHADING_GLSL, octahedral=OCTAHEDRAL_GLSL)))
+        lighting = self._keep(
+            ctx.program(
+                vertex_shader=FULLSCREEN_VERTEX,
+                fragment_shader=LIGHTING_FRAGMENT.format(
+                    defines=defines + f"#define NUM_MATERIALS {len(table)}\n",
+                    shading=SHADING_GLSL,
+                    octahedral=OCTAHEDRAL_GLSL,
+                ),
+            )
+        )
         self._fullscreen = self._keep(ctx.vertex_array(lighting, []))
 
         for prog in (forward, gbuffer):
@@ -422,8 +468,9 @@ class ModernGLPeer:
 
         self._raw = np.empty((h, w, 4), dtype=np.uint8)
         self._frame = np.empty((h, w, 4), dtype=np.uint8)
-        self._queries = {name: self._keep(ctx.query(time=True))
-                         for name in ("forward", "gbuffer", "lighting")}
+        self._queries = {
+            name: self._keep(ctx.query(time=True)) for name in ("forward", "gbuffer", "lighting")
+        }
         self._marks: list[tuple[str, float]] = []
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
@@ -516,9 +563,13 @@ class ModernGLPeer:
             for p, mark in self._marks:
                 pass_wall[p] = (mark - previous) * 1e3
                 previous = mark
-            return {"wall": (end - start) * 1e3, "read": (end - rendered) * 1e3,
-                    "pass_wall": pass_wall,
-                    "pass_gl": {p: self._queries[p].elapsed / 1e6 for p in PASSES[name]}}
+            return {
+                "wall": (end - start) * 1e3,
+                "read": (end - rendered) * 1e3,
+                "pass_wall": pass_wall,
+                "pass_gl": {p: self._queries[p].elapsed / 1e6 for p in PASSES[name]},
+            }
+
         return frame
 
     def close(self) -> None:
@@ -536,6 +587,10 @@ class ModernGLPeer:
     def __enter__(self) -> ModernGLPeer:
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         self.close()

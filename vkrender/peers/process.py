@@ -10,6 +10,7 @@ samples, their summary and its last image into a folder the parent names, with w
 Vulkan bindings were imported or a Vulkan loader is mapped into it (neither should be).
 `combine` merges the samples of several runs of one variant into one result.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,9 +33,18 @@ RESULT, IMAGE = "result.json", "image.npy"
 _PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the folder that holds vkrender/
 
 
-def run_peer(variant: str, width: int, height: int, frames: int, warmup: int, *,
-             readback: bool = False, workload: str = "spheres-1080p", peer: str = "moderngl",
-             timeout_s: float = 600.0) -> tuple[dict[str, Any], np.ndarray]:
+def run_peer(
+    variant: str,
+    width: int,
+    height: int,
+    frames: int,
+    warmup: int,
+    *,
+    readback: bool = False,
+    workload: str = "spheres-1080p",
+    peer: str = "moderngl",
+    timeout_s: float = 600.0,
+) -> tuple[dict[str, Any], np.ndarray]:
     """Run ``warmup`` + ``frames`` frames of the peer's ``variant`` in a new process.
 
     Returns the child's result (its per-frame samples, their summary and what it says about
@@ -45,19 +55,33 @@ def run_peer(variant: str, width: int, height: int, frames: int, warmup: int, *,
         raise ValueError(f"unknown peer {peer!r}; choose one of {', '.join(PEERS)}")
     env = dict(os.environ)
     # The child imports this same vkrender, wherever the parent found it.
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(_PACKAGE_ROOT),
-                                                    env.get("PYTHONPATH")) if p)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(_PACKAGE_ROOT), env.get("PYTHONPATH")) if p)
     with tempfile.TemporaryDirectory(prefix="vkrender-peer-") as out:
-        cmd = [sys.executable, "-m", "vkrender.peers.process", "--peer", peer,
-               "--workload", workload, "--variant", variant, "--size", f"{width}x{height}",
-               "--frames", str(frames), "--warmup", str(warmup), "--out", out]
+        cmd = [
+            sys.executable,
+            "-m",
+            "vkrender.peers.process",
+            "--peer",
+            peer,
+            "--workload",
+            workload,
+            "--variant",
+            variant,
+            "--size",
+            f"{width}x{height}",
+            "--frames",
+            str(frames),
+            "--warmup",
+            str(warmup),
+            "--out",
+            out,
+        ]
         if readback:
             cmd.append("--readback")
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
         if proc.returncode != 0:
             detail = (proc.stderr.strip() or proc.stdout.strip())[-4000:]
-            raise RuntimeError(f"the {peer} peer process failed (exit {proc.returncode}): "
-                               f"{detail}")
+            raise RuntimeError(f"the {peer} peer process failed (exit {proc.returncode}): {detail}")
         result = json.loads((Path(out) / RESULT).read_text())
         image = np.load(Path(out) / IMAGE)
     return result, image
@@ -68,12 +92,17 @@ def summarise(samples: list[dict[str, Any]], readback: bool) -> dict[str, Any]:
     wall = [s["wall"] for s in samples]
     passes = list(samples[0]["pass_gl"])
     out: dict[str, Any] = {
-        "frames": len(samples), "ms_median": round(statistics.median(wall), 3),
-        "ms_min": round(min(wall), 3), "ms_max": round(max(wall), 3),
-        "pass_ms": {p: round(statistics.median(s["pass_wall"][p] for s in samples), 3)
-                    for p in passes},
-        "pass_gl_timer_ms": {p: round(statistics.median(s["pass_gl"][p] for s in samples), 3)
-                             for p in passes}}
+        "frames": len(samples),
+        "ms_median": round(statistics.median(wall), 3),
+        "ms_min": round(min(wall), 3),
+        "ms_max": round(max(wall), 3),
+        "pass_ms": {
+            p: round(statistics.median(s["pass_wall"][p] for s in samples), 3) for p in passes
+        },
+        "pass_gl_timer_ms": {
+            p: round(statistics.median(s["pass_gl"][p] for s in samples), 3) for p in passes
+        },
+    }
     if readback:
         out["readback_ms"] = round(statistics.median(s["read"] for s in samples), 3)
     return out
@@ -83,14 +112,19 @@ def combine(results: list[dict[str, Any]]) -> dict[str, Any]:
     """One result from several runs of the same variant: the summary of all their samples."""
     first = results[0]
     samples = [s for r in results for s in r["samples"]]
-    process = {**first["peer"], "runs": len(results),
-               "pids": [r["peer"]["pid"] for r in results],
-               "frames_per_run": [len(r["samples"]) for r in results],
-               "vulkan_imported": any(r["peer"]["vulkan_imported"] for r in results),
-               "libvulkan_mapped": any(r["peer"]["libvulkan_mapped"] for r in results)}
+    process = {
+        **first["peer"],
+        "runs": len(results),
+        "pids": [r["peer"]["pid"] for r in results],
+        "frames_per_run": [len(r["samples"]) for r in results],
+        "vulkan_imported": any(r["peer"]["vulkan_imported"] for r in results),
+        "libvulkan_mapped": any(r["peer"]["libvulkan_mapped"] for r in results),
+    }
     process.pop("pid")
-    keep = {k: first[k] for k in ("variant", "readback", "width", "height", "device", "driver",
-                                  "host_heap_kept")}
+    keep = {
+        k: first[k]
+        for k in ("variant", "readback", "width", "height", "device", "driver", "host_heap_kept")
+    }
     return {**keep, **summarise(samples, first["readback"]), "peer": process}
 
 
@@ -109,8 +143,11 @@ def _size(text: str) -> tuple[int, int]:
 
 def main(argv: list[str] | None = None) -> int:
     """The child: render, time and report one variant of the peer (see the module docstring)."""
-    p = argparse.ArgumentParser(prog="python -m vkrender.peers.process", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m vkrender.peers.process",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--peer", choices=PEERS, default="moderngl")
     p.add_argument("--workload", choices=sorted(WORKLOADS), default="spheres-1080p")
     p.add_argument("--variant", choices=("forward", "deferred"), required=True)
@@ -139,15 +176,25 @@ def main(argv: list[str] | None = None) -> int:
         samples = [frame() for _ in range(args.frames)]
         image = peer.read()
         info = peer.ctx.info
-        result = {"variant": args.variant, "readback": args.readback, "width": width,
-                  "height": height, "workload": args.workload,
-                  "device": str(info.get("GL_RENDERER", "?")),
-                  "driver": f"OpenGL {info.get('GL_VERSION', '?')}",
-                  "host_heap_kept": False,  # this process never tunes glibc's heap
-                  **summarise(samples, args.readback), "samples": samples,
-                  "peer": {"renderer": args.peer, "process": "separate", "pid": os.getpid(),
-                           "vulkan_imported": "vulkan" in sys.modules,
-                           "libvulkan_mapped": _libvulkan_mapped()}}
+        result = {
+            "variant": args.variant,
+            "readback": args.readback,
+            "width": width,
+            "height": height,
+            "workload": args.workload,
+            "device": str(info.get("GL_RENDERER", "?")),
+            "driver": f"OpenGL {info.get('GL_VERSION', '?')}",
+            "host_heap_kept": False,  # this process never tunes glibc's heap
+            **summarise(samples, args.readback),
+            "samples": samples,
+            "peer": {
+                "renderer": args.peer,
+                "process": "separate",
+                "pid": os.getpid(),
+                "vulkan_imported": "vulkan" in sys.modules,
+                "libvulkan_mapped": _libvulkan_mapped(),
+            },
+        }
     args.out.mkdir(parents=True, exist_ok=True)
     np.save(args.out / IMAGE, image)
     (args.out / RESULT).write_text(json.dumps(result))
