@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from .frame import Frame, save_png
+from .passes.deferred import DeferredPass
 from .renderer import PreparedFrame, Renderer
 from .scene.camera import Camera
 from .scene.scene import Scene
@@ -42,15 +43,17 @@ def _stats(samples_ms: list[float]) -> dict[str, float]:
 
 
 def time_frames(
-    step: Callable[[], None],
+    step: Callable[[], object],
     frames: int,
     warmup: int,
     gpu: Callable[[], dict[str, float]] | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """Wall time, Python-thread CPU time and per-pass GPU time of ``frames`` calls."""
     for _ in range(warmup):
         step()
-    wall, cpu, passes = [], [], {}
+    wall: list[float] = []
+    cpu: list[float] = []
+    passes: dict[str, list[float]] = {}
     for _ in range(frames):
         c0, t0 = time.thread_time(), time.perf_counter()
         step()
@@ -58,7 +61,7 @@ def time_frames(
         cpu.append((time.thread_time() - c0) * 1e3)
         for name, ms in (gpu() if gpu else {}).items():
             passes.setdefault(name, []).append(ms)
-    out = _stats(wall)
+    out: dict[str, Any] = dict(_stats(wall))
     out["frames"] = frames
     out["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in passes.items()}
     out["python_cpu_ms"] = round(statistics.median(cpu), 3)
@@ -101,8 +104,9 @@ def bench_variant(
             "baked_lights": int(features.get("BAKED_LIGHTS", 0)),
             "shared_material": bool(features.get("SHARED_MATERIAL", 0)),
         }
-        if technique == "deferred":
-            result["lit_tiles"] = round(prepared.pass_.lit_tiles() / prepared.pass_.tile_count, 3)
+        pass_ = prepared.pass_
+        if isinstance(pass_, DeferredPass):
+            result["lit_tiles"] = round(pass_.lit_tiles() / pass_.tile_count, 3)
         return result, last
     finally:
         prepared.close()
@@ -116,7 +120,9 @@ def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera, frames
     prepared = renderer.prepare(scene, camera, readback="color")
     try:
         prepared.run()
-        mapped = prepared.readback.view("color")
+        readback = prepared.readback
+        assert readback is not None  # prepared with readback="color"
+        mapped = readback.view("color")
         dst = np.empty_like(mapped)
         src = mapped.copy()
         t_map, t_np = [], []
@@ -184,7 +190,7 @@ def bench_brdf(count: int, frames: int, warmup: int) -> list[dict]:
         v[:, 2] = np.abs(v[:, 2])
         return (v / np.linalg.norm(v, axis=1, keepdims=True)).astype(np.float32)
 
-    n = np.tile(np.float32([0, 0, 1]), (count, 1))
+    n = np.tile(np.array([0, 0, 1], dtype=np.float32), (count, 1))
     l, v = unit(count), unit(count)
     rows = []
     for model, params in (

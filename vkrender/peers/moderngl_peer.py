@@ -34,13 +34,14 @@ import math
 import time
 from collections.abc import Callable
 from types import TracebackType
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from ..scene.camera import Camera
 from ..scene.geometry import Mesh
 from ..scene.lights import PointLight
+from ..scene.materials import Color
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
 
@@ -287,9 +288,10 @@ def create_context() -> Any:
     except ImportError as exc:
         raise RuntimeError(f"moderngl is not installed: {INSTALL_HINT}") from exc
     try:
-        return moderngl.create_context(
-            standalone=True, backend="egl", require=450, libgl=LIBGL, libegl=LIBEGL
-        )
+        # moderngl's stub annotates each **settings value as dict[str, Any]; glcontext takes
+        # these as strings.
+        settings: dict[str, Any] = {"backend": "egl", "libgl": LIBGL, "libegl": LIBEGL}
+        return moderngl.create_context(standalone=True, require=450, **settings)
     except Exception as exc:  # moderngl raises bare Exception subclasses from glcontext
         raise RuntimeError(
             f"could not create an OpenGL 4.5 context through EGL ({exc}): {INSTALL_HINT}"
@@ -350,7 +352,7 @@ class ModernGLPeer:
         self._check(scene)
         mgl, ctx = self._moderngl, self.ctx
         w, h = self.width, self.height
-        lights = list(scene.lights)
+        lights = [light for light in scene.lights if isinstance(light, PointLight)]  # all (_check)
         view = camera.view()
         self._view_proj = _gl_projection(camera, w / h) @ view
         eye = np.asarray(camera.eye, dtype=np.float64)
@@ -383,7 +385,7 @@ class ModernGLPeer:
         )
         self._programs = {"forward": forward, "gbuffer": gbuffer}
 
-        materials: dict[tuple[float, ...], int] = {}
+        materials: dict[tuple[float, float, float, float], int] = {}  # (F0, shininess) -> index
         self._draws: list[tuple[dict[str, Any], int]] = []
         for mesh, members in ordered:
             vertices = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
@@ -393,7 +395,7 @@ class ModernGLPeer:
             for row, i in zip(rows, members, strict=True):
                 inst = scene.instances[i]
                 mat = inst.material
-                key = (*mat.f0, float(mat.shininess))
+                key = (*cast(Color, mat.f0), float(mat.shininess))  # f0: RGB after __post_init__
                 row["model"] = inst.transform.T.ravel()
                 row["normal_matrix"] = normal_matrix(inst.transform).T.ravel()
                 row["albedo_material"] = (*mat.albedo, materials.setdefault(key, len(materials)))
