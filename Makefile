@@ -12,7 +12,7 @@ GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 STAGES := $(wildcard glsl/*.vert glsl/*.frag glsl/*.geom glsl/*.comp)
 SPIRV := $(patsubst glsl/%,spirv/%.spv,$(STAGES))
 
-.PHONY: all render test bench gallery shaders system-deps venv clean
+.PHONY: all render test lint bench gallery shaders system-deps venv clean
 all: render
 
 system-deps: .make/system-deps
@@ -41,7 +41,14 @@ spirv/%.spv: glsl/% | .make/system-deps
 render: venv shaders
 	$(PY) -m vkrender render --out out/render.png
 
-test: venv shaders
+# ruff (lint + format check) and mypy, configured in pyproject.toml; `make test` runs them first.
+LINT_PATHS := vkrender tests setup.py
+lint: venv
+	$(PY) -m ruff check $(LINT_PATHS)
+	$(PY) -m ruff format --check $(LINT_PATHS)
+	$(PY) -m mypy vkrender
+
+test: venv lint shaders
 	@$(PY) -m pytest tests -q; rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
@@ -52,4 +59,4 @@ gallery: venv shaders
 	$(PY) -m vkrender gallery --out out/gallery
 
 clean:
-	rm -rf spirv/*.spv spirv/*.d out .make
+	rm -rf spirv/*.spv spirv/*.d out .make .mypy_cache .ruff_cache
