@@ -11,7 +11,7 @@ from ._vk import ffi, vk
 from .graph import Use, layout_of
 from .memory import Buffer, Image
 from .pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline
-from .renderpass import Framebuffer
+from .renderpass import ClearValue, Framebuffer
 
 
 @dataclass
@@ -65,7 +65,7 @@ class FullscreenPass:
     descriptors: DescriptorSet | None = None
     use_list: Sequence[Use] = ()
     push: bytes = b""
-    clears: dict[str, object] = field(default_factory=dict)
+    clears: dict[str, ClearValue] = field(default_factory=dict)
     label: str = ""
     queue: str = "graphics"
 

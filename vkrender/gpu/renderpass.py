@@ -18,6 +18,9 @@ from .device import Device
 from .formats import format_name
 from .memory import Image, aspect_of
 
+ClearValue = Sequence[float] | float
+"""An attachment's clear value: RGBA for a colour attachment, depth (or (depth, ...))."""
+
 
 @dataclass(frozen=True)
 class Attachment:
@@ -88,13 +91,15 @@ def check_formats(device: Device, attachments: Sequence[Attachment]) -> None:
                 )
 
 
-def _clear_value(a: Attachment, value: object) -> object:
+def _clear_value(a: Attachment, value: ClearValue) -> object:
     if a.is_depth:
-        depth = value if isinstance(value, (int, float)) else value[0]  # type: ignore[index]
+        depth = value if isinstance(value, (int, float)) else value[0]
         return vk.VkClearValue(
             depthStencil=vk.VkClearDepthStencilValue(depth=float(depth), stencil=0)
         )
-    return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(value)))  # type: ignore
+    if isinstance(value, (int, float)):
+        raise TypeError(f"attachment '{a.name}': a colour clear value is RGBA, got {value!r}")
+    return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(value)))
 
 
 class RenderPass:
@@ -156,7 +161,7 @@ class RenderPass:
             None,
         )
 
-    def clear_values(self, values: Mapping[str, object] | None = None) -> list[object]:
+    def clear_values(self, values: Mapping[str, ClearValue] | None = None) -> list[object]:
         """VkClearValues in attachment order: ``values[name]`` where given, else the
         attachment's default. A frame passes its own (the scene's background)."""
         values = values or {}

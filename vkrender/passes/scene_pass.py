@@ -13,7 +13,7 @@ from ..gpu._vk import vk
 from ..gpu.graph import Use
 from ..gpu.memory import Buffer
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline
-from ..gpu.renderpass import Framebuffer
+from ..gpu.renderpass import ClearValue, Framebuffer
 from .scene_buffers import SceneBuffers
 from .view import ViewBuffer
 
@@ -37,7 +37,7 @@ class ScenePass:
         descriptors: DescriptorSet,
         buffers: SceneBuffers,
         view: ViewBuffer,
-        clears: Mapping[str, object] | None = None,
+        clears: Mapping[str, ClearValue] | None = None,
     ) -> None:
         self.name = self.label = name
         self.framebuffer = framebuffer
