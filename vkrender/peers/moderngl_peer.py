@@ -127,14 +127,8 @@ layout(std140, binding = 0) uniform Lights {
 uniform vec3 u_eye;
 uniform vec3 u_ambient;
 
-// pow(x, s) for x in [0, 1], results below 2^-126 flushed to 0: llvmpipe does not flush
-// denormals in every stage, and denormal arithmetic is very slow there.
-float spec_power(float x, float s) {
-    float e = s * log2(max(x, 1e-30));
-    return e > -126.0 ? exp2(e) : 0.0;
-}
-
-// L = k_d ambient + sum_i (k_d/pi + F k_n (n.h)^s) max(n.l, 0) pi L_i / d^2.
+// L = k_d ambient + sum_i (k_d/pi + F k_n (n.h)^s) max(n.l, 0) pi L_i / d^2. Fragment
+// threads flush denormals, so pow's underflow below 2^-126 costs nothing here.
 vec3 shade(vec3 x, vec3 n, vec3 kd, vec3 f0, float s) {
     vec3 v = normalize(u_eye - x);
     float kn = (s + 2.0) * (s + 4.0) / (8.0 * PI * (exp2(-0.5 * s) + s));
@@ -152,7 +146,7 @@ vec3 shade(vec3 x, vec3 n, vec3 kd, vec3 f0, float s) {
         float m = 1.0 - clamp(dot(v, h), 0.0, 1.0);
         float m2 = m * m;
         vec3 fresnel = f0 + (1.0 - f0) * (m2 * m2 * m);
-        vec3 brdf = diffuse + kn * fresnel * spec_power(nh, s);
+        vec3 brdf = diffuse + kn * fresnel * pow(nh, s);
         radiance += brdf * (nl * PI / d2) * light_radiance[i].rgb;
     }
     return radiance;
