@@ -26,6 +26,7 @@ import numpy as np
 
 from .frame import Frame, save_png
 from .passes.deferred import DeferredPass
+from .peers.process import PeerProcessError, combine, run_peer
 from .renderer import PreparedFrame, Renderer
 from .scene.camera import Camera
 from .scene.scene import Scene
@@ -319,8 +320,6 @@ def run(args: argparse.Namespace) -> list[dict]:
 
 def _run_peer(args: argparse.Namespace, variant: str, frames: int) -> tuple[dict, np.ndarray]:
     """``args.warmup`` untimed and ``frames`` timed frames of the peer, in a new process."""
-    from .peers.process import run_peer
-
     technique, _, rb = variant.partition("+")
     width, height = args.size
     return run_peer(
@@ -333,8 +332,6 @@ def peer_result(
 ) -> dict:
     """The peer's timed frames of one variant over its runs, and how far its last image is
     from ours."""
-    from .peers.process import combine
-
     technique = variant.partition("+")[0]
     res = combine([result for result, _ in runs])
     image = runs[-1][1]
@@ -442,7 +439,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.frames < 1:
         print("vkrender bench: error: --frames must be >= 1", file=sys.stderr)
         return 2
-    rows = run(args)
+    try:
+        rows = run(args)
+    except PeerProcessError as exc:
+        print(f"vkrender bench: error: {exc}", file=sys.stderr)
+        return 1
     print()
     print(table(rows))
     if args.json:

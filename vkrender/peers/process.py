@@ -33,6 +33,10 @@ RESULT, IMAGE = "result.json", "image.npy"
 _PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the folder that holds vkrender/
 
 
+class PeerProcessError(RuntimeError):
+    """The peer's process failed; the message ends with what it printed on stderr."""
+
+
 def run_peer(
     variant: str,
     width: int,
@@ -48,8 +52,8 @@ def run_peer(
     """Run ``warmup`` + ``frames`` frames of the peer's ``variant`` in a new process.
 
     Returns the child's result (its per-frame samples, their summary and what it says about
-    its process) and its last frame, (H, W, 4) uint8 sRGB, row 0 = top. Raises RuntimeError
-    with the child's error output if it fails (e.g. moderngl or EGL missing).
+    its process) and its last frame, (H, W, 4) uint8 sRGB, row 0 = top. Raises
+    PeerProcessError with the child's error output if it fails (e.g. moderngl or EGL missing).
     """
     if peer not in PEERS:
         raise ValueError(f"unknown peer {peer!r}; choose one of {', '.join(PEERS)}")
@@ -57,31 +61,20 @@ def run_peer(
     # The child imports this same vkrender, wherever the parent found it.
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(_PACKAGE_ROOT), env.get("PYTHONPATH")) if p)
     with tempfile.TemporaryDirectory(prefix="vkrender-peer-") as out:
-        cmd = [
-            sys.executable,
-            "-m",
-            "vkrender.peers.process",
-            "--peer",
-            peer,
-            "--workload",
-            workload,
-            "--variant",
-            variant,
-            "--size",
-            f"{width}x{height}",
-            "--frames",
-            str(frames),
-            "--warmup",
-            str(warmup),
-            "--out",
-            out,
-        ]
+        cmd = [sys.executable, "-m", "vkrender.peers.process", "--peer", peer]
+        cmd += ["--workload", workload, "--variant", variant, "--size", f"{width}x{height}"]
+        cmd += ["--frames", str(frames), "--warmup", str(warmup), "--out", out]
         if readback:
             cmd.append("--readback")
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
+        except subprocess.TimeoutExpired as exc:
+            raise PeerProcessError(f"the {peer} peer process took over {timeout_s} s") from exc
         if proc.returncode != 0:
             detail = (proc.stderr.strip() or proc.stdout.strip())[-4000:]
-            raise RuntimeError(f"the {peer} peer process failed (exit {proc.returncode}): {detail}")
+            raise PeerProcessError(
+                f"the {peer} peer process failed (exit {proc.returncode}): {detail}"
+            )
         result = json.loads((Path(out) / RESULT).read_text())
         image = np.load(Path(out) / IMAGE)
     return result, image
