@@ -179,17 +179,7 @@ class _EvaluatePass:
 
     def record(self, cmd: object) -> None:
         layout, push = self.pipeline.layout, self.push
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(
-            cmd,
-            vk.VK_PIPELINE_BIND_POINT_COMPUTE,
-            layout.handle,
-            0,
-            1,
-            [self.descriptors.handle],
-            0,
-            None,
-        )
+        self.pipeline.bind(cmd, self.descriptors)
         per_dispatch = _LOCAL_SIZE * _MAX_GROUPS
         for base in range(0, self.count, per_dispatch):
             push["base"] = base

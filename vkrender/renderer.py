@@ -90,10 +90,6 @@ class PreparedFrame:
             raise
         renderer._prepared[id(self)] = self
 
-    @property
-    def aspect(self) -> float:
-        return self.renderer.width / self.renderer.height
-
     def _check_open(self) -> None:
         if self._closed:
             raise RuntimeError(

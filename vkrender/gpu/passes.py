@@ -36,17 +36,7 @@ class ComputePass:
         return [*self.use_list, *extra]
 
     def record(self, cmd: object) -> None:
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(
-            cmd,
-            vk.VK_PIPELINE_BIND_POINT_COMPUTE,
-            self.pipeline.layout.handle,
-            0,
-            1,
-            [self.descriptors.handle],
-            0,
-            None,
-        )
+        self.pipeline.bind(cmd, self.descriptors)
         if self.indirect is not None:
             vk.vkCmdDispatchIndirect(cmd, self.indirect.buffer, 0)
         else:
@@ -74,35 +64,12 @@ class FullscreenPass:
         self._clear_values = self.framebuffer.render_pass.clear_values(self.clears)
 
     def uses(self) -> Sequence[Use]:
-        images = self.framebuffer.images
-        return [
-            *(
-                Use(
-                    images[a.name],
-                    "depth" if a.is_depth else "color",
-                    format=a.format,
-                    discard=True,
-                )
-                for a in self.framebuffer.render_pass.attachments
-            ),
-            *self.use_list,
-        ]
+        return [*self.framebuffer.uses(), *self.use_list]
 
     def record(self, cmd: object) -> None:
         layout = self.pipeline.layout
         self.framebuffer.begin(cmd, self._clear_values)
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
-        if self.descriptors is not None:
-            vk.vkCmdBindDescriptorSets(
-                cmd,
-                vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-                layout.handle,
-                0,
-                1,
-                [self.descriptors.handle],
-                0,
-                None,
-            )
+        self.pipeline.bind(cmd, self.descriptors)
         if self.push:
             vk.vkCmdPushConstants(
                 cmd,

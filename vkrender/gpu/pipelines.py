@@ -286,8 +286,27 @@ def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
         raise ShaderError(f"specialisation constant(s) {sorted(unknown)} not declared in {names}")
 
 
-class ComputePipeline:
+class _Pipeline:
+    """What compute and graphics pipelines share: binding them for later commands."""
+
+    BIND_POINT: int
+    handle: object
+    layout: PipelineLayout
+
+    def bind(self, cmd: object, descriptors: DescriptorSet | None = None) -> None:
+        """Bind the pipeline and, if given, ``descriptors`` as set 0, for the commands that
+        follow in ``cmd``."""
+        vk.vkCmdBindPipeline(cmd, self.BIND_POINT, self.handle)
+        if descriptors is not None:
+            vk.vkCmdBindDescriptorSets(
+                cmd, self.BIND_POINT, self.layout.handle, 0, 1, [descriptors.handle], 0, None
+            )
+
+
+class ComputePipeline(_Pipeline):
     """A compute pipeline and its reflected layout, from ``spirv/<name>.spv``."""
+
+    BIND_POINT = vk.VK_PIPELINE_BIND_POINT_COMPUTE
 
     def __init__(self, device: Device, name: str | Path, spec: SpecValues | None = None) -> None:
         self.device = device
@@ -340,11 +359,13 @@ class GraphicsState:
     spec: SpecValues = field(default_factory=dict)
 
 
-class GraphicsPipeline:
+class GraphicsPipeline(_Pipeline):
     """A graphics pipeline from named stages (``forward.vert``, ``forward.frag``, ...).
 
     Viewport and scissor are dynamic so one pipeline serves any framebuffer size.
     """
+
+    BIND_POINT = vk.VK_PIPELINE_BIND_POINT_GRAPHICS
 
     def __init__(
         self,

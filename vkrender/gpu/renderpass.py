@@ -16,6 +16,7 @@ from ..errors import FormatError
 from ._vk import FORMAT_FEATURE_TRANSFER_SRC_BIT, vk
 from .device import Device
 from .formats import format_name
+from .graph import Use
 from .memory import Image, aspect_of
 
 ClearValue = Sequence[float] | float
@@ -203,6 +204,19 @@ class Framebuffer:
             for img in reversed(list(self.images.values())):
                 img.close()
             raise
+
+    def uses(self) -> list[Use]:
+        """A pass over the whole framebuffer writes every attachment, cleared first (so
+        nothing earlier is kept), in the format the render pass declares."""
+        return [
+            Use(
+                self.images[a.name],
+                "depth" if a.is_depth else "color",
+                format=a.format,
+                discard=True,
+            )
+            for a in self.render_pass.attachments
+        ]
 
     def begin(self, cmd: object, clear_values: Sequence[object]) -> None:
         """vkCmdBeginRenderPass over the whole framebuffer, with viewport and scissor set;

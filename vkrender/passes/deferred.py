@@ -42,7 +42,7 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
 from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers
-from .scene_pass import ScenePass, scene_inputs
+from .scene_pass import ScenePass, bind_scene, scene_inputs, scene_resources
 from .view import ViewBuffer
 
 _TILE = glsl_ids("lib/deferred.glsl", "TILE_")
@@ -87,7 +87,8 @@ class DeferredBinding:
         self._pipelines = pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
         self._key = PipelineCache.key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
-        self._parts: list = []
+        self._sets: list[DescriptorSet] = []
+        self.lighting: ComputePipeline | None = None
         try:
             self._bind()
         except BaseException:
@@ -96,20 +97,12 @@ class DeferredBinding:
 
     def _bind(self) -> None:
         pass_, buffers = self.pass_, self.buffers
-        scene = {
-            "frame": buffers.frame,
-            "instances": buffers.instances,
-            "lights": buffers.lights,
-            "view": self.view.buffer,
-        }
+        lighting = self.lighting = self._pipelines.acquire(self._key)
         self.gbuffer_set = self._set(pass_.gbuffer_pipeline)
-        for name in ("frame", "view"):
-            self.gbuffer_set.write_buffer(name, scene[name])
-        self.lighting = self._pipelines.acquire(self._key)
-        self._parts.append(self._key)
-        self.light_set = self._set(self.lighting)
-        for name, buf in {**scene, "tile_list": pass_.tile_list}.items():
-            self.light_set.write_buffer(name, buf)
+        bind_scene(self.gbuffer_set, buffers, self.view)
+        self.light_set = self._set(lighting)
+        bind_scene(self.light_set, buffers, self.view)
+        self.light_set.write_buffer("tile_list", pass_.tile_list)
         self.tiles_set = self._set(pass_.tiles_pipeline)
         self.tiles_set.write_buffer("view", self.view.buffer)
         self.tiles_set.write_buffer("tile_list", pass_.tile_list)
@@ -129,24 +122,18 @@ class DeferredBinding:
         )
         for img in pass_.storage_outputs():
             self.light_set.write_image(f"out_{img.name}", img.view, layout_of("storage_write", img))
-        self._graph_passes = self._make_passes()
+        self._graph_passes = self._make_passes(lighting)
 
     def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
         ds = DescriptorSet(pipeline.layout)
-        self._parts.append(ds)
+        self._sets.append(ds)
         return ds
 
-    def _make_passes(self) -> list[Pass]:
+    def _make_passes(self, lighting: ComputePipeline) -> list[Pass]:
         pass_, b = self.pass_, self.buffers
         images = pass_.framebuffer.images
         gbuffer = [images[a.name] for a in GBUFFER]
         depth = images[DEPTH.name]
-        scene = [
-            Use(b.frame, "uniform"),
-            Use(b.lights, "uniform"),
-            Use(b.instances, "storage_read"),
-            Use(self.view.buffer, "uniform"),
-        ]
         written = pass_.storage_outputs() if self.extras else pass_.storage_outputs()[:1]
         clears = background_clears(b.scene.background, pass_.output)
         clear_values = {
@@ -178,7 +165,7 @@ class DeferredBinding:
             ),
             ComputePass(
                 "lighting",
-                self.lighting,
+                lighting,
                 self.light_set,
                 [
                     *(
@@ -186,7 +173,7 @@ class DeferredBinding:
                         for img, a in zip(gbuffer, GBUFFER, strict=True)
                     ),
                     Use(depth, "sampled", format=DEPTH.format),
-                    *scene,
+                    *scene_resources(b, self.view).values(),
                     Use(pass_.tile_list, "storage_read"),
                     # All three are bound (the unwritten ones compiled out, but
                     # still declared, so in the storage layout).
@@ -205,16 +192,16 @@ class DeferredBinding:
 
     def inputs(self) -> list[Buffer]:
         """What the host writes for these passes: the scene's and the view's buffers."""
-        return [*scene_inputs(self.buffers), self.view.buffer]
+        return scene_inputs(self.buffers, self.view)
 
     def close(self) -> None:
         """Free what was made, newest first (also after a failed construction)."""
-        for part in reversed(self._parts):
-            if isinstance(part, tuple):
-                self._pipelines.release(part)
-            else:
-                part.close()
-        self._parts.clear()
+        for ds in reversed(self._sets):
+            ds.close()
+        self._sets.clear()
+        if self.lighting is not None:
+            self._pipelines.release(self._key)
+            self.lighting = None
 
 
 class DeferredPass:

@@ -18,7 +18,7 @@ from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, Pipe
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from .display import background_clears, encodes_srgb
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
-from .scene_pass import ScenePass, scene_inputs
+from .scene_pass import ScenePass, bind_scene, scene_inputs
 from .view import ViewBuffer
 
 SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
@@ -101,13 +101,7 @@ class ForwardBinding:
         self.pipeline = self._pipelines.acquire(self._key)
         try:
             self.descriptors = DescriptorSet(self.pipeline.layout)
-            for name, buf in (
-                ("frame", buffers.frame),
-                ("instances", buffers.instances),
-                ("lights", buffers.lights),
-                ("view", view.buffer),
-            ):
-                self.descriptors.write_buffer(name, buf)
+            bind_scene(self.descriptors, buffers, view)
         except BaseException:
             self._pipelines.release(self._key)
             raise
@@ -127,7 +121,7 @@ class ForwardBinding:
 
     def inputs(self) -> list[Buffer]:
         """What the host writes for these passes: the scene's and the view's buffers."""
-        return [*scene_inputs(self.buffers), self.view.buffer]
+        return scene_inputs(self.buffers, self.view)
 
     def close(self) -> None:
         self.descriptors.close()

@@ -18,9 +18,35 @@ from .scene_buffers import SceneBuffers
 from .view import ViewBuffer
 
 
-def scene_inputs(buffers: SceneBuffers) -> list[Buffer]:
-    """The scene's buffers, which the host writes: inputs of every frame that draws it."""
-    return [buffers.frame, buffers.lights, buffers.instances, buffers.vertices, buffers.indices]
+def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
+    """The scene's and the view's buffers that shaders bind, by GLSL binding name, with how
+    they read them: what a pass writes into its descriptors and declares to the graph."""
+    return {
+        "frame": Use(buffers.frame, "uniform"),
+        "instances": Use(buffers.instances, "storage_read"),
+        "lights": Use(buffers.lights, "uniform"),
+        "view": Use(view.buffer, "uniform"),
+    }
+
+
+def bind_scene(descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuffer) -> None:
+    """Write the scene's and the view's buffers into ``descriptors`` by binding name."""
+    for name, use in scene_resources(buffers, view).items():
+        assert isinstance(use.resource, Buffer)
+        descriptors.write_buffer(name, use.resource)
+
+
+def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
+    """The buffers the host writes, inputs of every frame that draws the scene from the
+    view: the bound ones, and the vertex and index buffers."""
+    return [
+        buffers.frame,
+        buffers.instances,
+        buffers.lights,
+        view.buffer,
+        buffers.vertices,
+        buffers.indices,
+    ]
 
 
 class ScenePass:
@@ -48,34 +74,17 @@ class ScenePass:
         self.clear_values = framebuffer.render_pass.clear_values(clears)
 
     def uses(self) -> Sequence[Use]:
-        images = self.framebuffer.images
-        out = [
-            Use(images[a.name], "depth" if a.is_depth else "color", format=a.format, discard=True)
-            for a in self.framebuffer.render_pass.attachments
-        ]
         b = self.buffers
-        out += [
-            Use(b.frame, "uniform"),
-            Use(b.lights, "uniform"),
-            Use(b.instances, "storage_read"),
+        return [
+            *self.framebuffer.uses(),
+            *scene_resources(b, self.view).values(),
+            Use(b.instances, "vertex"),
             Use(b.vertices, "vertex"),
             Use(b.indices, "vertex"),
-            Use(self.view.buffer, "uniform"),
         ]
-        return out
 
     def record(self, cmd: object) -> None:
         self.framebuffer.begin(cmd, self.clear_values)
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(
-            cmd,
-            vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-            self.pipeline.layout.handle,
-            0,
-            1,
-            [self.descriptors.handle],
-            0,
-            None,
-        )
+        self.pipeline.bind(cmd, self.descriptors)
         self.buffers.record_draws(cmd)
         vk.vkCmdEndRenderPass(cmd)
