@@ -18,9 +18,9 @@ from vkrender.errors import GraphError
 from vkrender.gpu._vk import vk
 from vkrender.gpu.commands import CommandBuffer
 from vkrender.gpu.device import Device
-from vkrender.gpu.graph import FrameGraph, Use, layout_of
-from vkrender.gpu.memory import Image
-from vkrender.gpu.passes import ComputePass, FullscreenPass
+from vkrender.gpu.graph import FrameGraph, Use, layout_of, run_once
+from vkrender.gpu.memory import Buffer, Image
+from vkrender.gpu.passes import ComputePass, FullscreenPass, LeavePass, UploadPass
 from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState
 from vkrender.gpu.readback import Readback
 from vkrender.gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -38,9 +38,12 @@ def device() -> Iterator[Device]:
         yield dev
 
 
-def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device) -> None:
+@pytest.mark.parametrize("discard", [True, False], ids=["discard", "keep"])
+def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device, discard) -> None:
     """Three passes no technique has: draw a depth ramp, sample it in a compute pass, copy
-    the result back; recorded once, submitted twice, against 1 - d² of the ramp in numpy."""
+    the result back; recorded once, submitted twice, against 1 - d² of the ramp in numpy.
+    With ``keep`` the compute pass's first use of its output keeps old contents, so the
+    graph puts it into its end-of-frame layout before the first submission."""
     rp = RenderPass(device, [], depth=Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, 1.0, "sample"))
     fb = Framebuffer(rp, W, H)
     ramp = GraphicsPipeline(
@@ -63,7 +66,7 @@ def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device) -> 
             "square",
             square,
             ds,
-            [Use(depth, "sampled"), Use(result, "storage_write", discard=True)],
+            [Use(depth, "sampled"), Use(result, "storage_write", discard=discard)],
             groups=(-(-W // 8), -(-H // 8), 1),
         ),
         *rb.passes(),
@@ -77,6 +80,49 @@ def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device) -> 
             d = 0.3 + 0.2 * ((np.arange(W) + 0.5) * 2.0 / W - 1.0)
             np.testing.assert_allclose(got, np.broadcast_to(1.0 - d * d, (H, W)), atol=1e-6)
     for obj in (rb, ds, sampler, result, square, ramp, fb, rp):
+        obj.close()
+
+
+def test_an_input_image_is_left_in_its_layout_for_the_next_frame(device: Device) -> None:
+    """An uploaded image (left sampled) is copied back by one frame, which moves it to a
+    transfer layout, then sampled by another: the first frame restores its layout at its
+    end, or validation rejects the second."""
+    values = np.linspace(0.0, 1.0, W * H, dtype=np.float32).reshape(H, W)
+    sampled = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT | USAGE
+    src = Image(device, W, H, R32F, sampled, name="uploaded")
+    staging = Buffer.from_array(device, values, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT)
+    run_once(
+        device,
+        [UploadPass("upload", staging, src), LeavePass("to_shaders", [Use(src, "sampled")])],
+        inputs=[staging],
+    )
+    assert src.layout == layout_of("sampled", src)
+    copy = Readback(device, [src])
+    run_once(device, copy.passes(), inputs=[src])
+    np.testing.assert_array_equal(copy.view("uploaded")[..., 0], values)
+    square = ComputePipeline(device, KERNELS / "depth_square.comp")
+    result = Image(device, W, H, R32F, USAGE, name="result")
+    sampler = Sampler(device, "nearest")
+    ds = DescriptorSet(square.layout)
+    ds.write_image("depth", src.view, layout_of("sampled", src), sampler.handle)
+    ds.write_image("result", result.view, layout_of("storage_write", result))
+    rb = Readback(device, [result])
+    run_once(
+        device,
+        [
+            ComputePass(
+                "square",
+                square,
+                ds,
+                [Use(src, "sampled"), Use(result, "storage_write")],
+                groups=(-(-W // 8), -(-H // 8), 1),
+            ),
+            *rb.passes(),
+        ],
+        inputs=[src],
+    )
+    np.testing.assert_allclose(rb.view("result")[..., 0], 1.0 - values * values, atol=1e-6)
+    for obj in (rb, ds, sampler, result, square, copy, staging, src):
         obj.close()
 
 

@@ -15,15 +15,14 @@ from ``initialLayout`` to ``finalLayout``, and the barriers the graph records be
 A recorded frame is submitted again and again, so the state at its start is the state at its
 end: each resource's first use waits for (and transitions from) its last use in the frame.
 A first use that overwrites the whole resource (``discard``: a cleared attachment, a full
-write) starts from ``UNDEFINED`` instead; a resource first read, then written later in the
-frame (history, such as last frame's depth) is put into its end-of-frame layout once, when
-the graph is made.
+write) starts from ``UNDEFINED`` instead; an image whose first use keeps its contents is
+put into its end-of-frame layout once, when the graph is made.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 from ..errors import GraphError
@@ -223,6 +222,9 @@ class FrameGraph:
         self.passes = list(passes)
         self.inputs = list(inputs)
         self.timer = timer
+        # Each pass's uses, asked once: every check and walk below reads the same list.
+        self._uses = [list(p.uses()) for p in self.passes]
+        self._input_ids = {id(r) for r in self.inputs}
         self._check()
         self._barriers, self._restore, self._prime, self.final_layouts = self._plan()
         if self._prime:
@@ -230,30 +232,21 @@ class FrameGraph:
 
     # -- checks ---------------------------------------------------------------------------
     def _check(self) -> None:
-        """Every read has an earlier writer (or is an input, or last frame's history), and
-        every use fits its resource and agrees with the others on the format."""
-        written: set[int] = {id(r) for r in self.inputs}
-        writers = {
-            id(u.resource)
-            for p in self.passes
-            for u in p.uses()
-            if u.how in USAGES and USAGES[u.how].writes
-        }
+        """Every read has an earlier writer (or is an input), and every use fits its
+        resource and agrees with the others on the format."""
+        written = set(self._input_ids)
         formats: dict[int, tuple[int, str]] = {}
-        for p in self.passes:
-            for u in p.uses():
+        for p, uses in zip(self.passes, self._uses, strict=True):
+            for u in uses:
                 self._check_use(p, u, formats)
-                rid = id(u.resource)
-                if USAGES[u.how].writes or rid in written:
+                if USAGES[u.how].writes or id(u.resource) in written:
                     continue
-                if getattr(u.resource, "history", False) and rid in writers:
-                    continue  # last frame's contents, written later in this frame
                 raise GraphError(
                     f"pass '{p.name}' reads '{_name(u.resource)}' ({u.how}), which no earlier "
                     "pass writes; write it in an earlier pass or give it to the frame as an "
                     "input"
                 )
-            written |= {id(u.resource) for u in p.uses() if USAGES[u.how].writes}
+            written |= {id(u.resource) for u in uses if USAGES[u.how].writes}
 
     @staticmethod
     def _check_use(p: Pass, u: Use, formats: dict[int, tuple[int, str]]) -> None:
@@ -301,15 +294,12 @@ class FrameGraph:
 
     def _walk(self, start: dict[int, _State]) -> tuple[list[_Barrier], dict[int, _State]]:
         """Barriers before each pass, given each resource's state at the frame's start."""
-        states = {
-            k: _State(v.layout, v.write_stages, v.write_access, v.read_stages, dict(v.visible))
-            for k, v in start.items()
-        }
+        states = {k: replace(v, visible=dict(v.visible)) for k, v in start.items()}
         first_use: set[int] = set()
         out = []
-        for p in self.passes:
+        for p, uses in zip(self.passes, self._uses, strict=True):
             b = _Barrier()
-            for u in p.uses():
+            for u in uses:
                 self._sync(
                     b,
                     p,
@@ -370,7 +360,6 @@ class FrameGraph:
         # Walk once to learn the end-of-frame state, then again from it (resubmission).
         _, end = self._walk(start)
         restore = _Barrier()
-        input_ids = {id(r) for r in self.inputs}
         for r in self.inputs:
             s = end.get(id(r))
             if isinstance(r, Image) and s is not None and s.layout != start[id(r)].layout:
@@ -380,21 +369,20 @@ class FrameGraph:
                 end[id(r)] = _State(
                     layout=start[id(r)].layout, write_stages=vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT
                 )
-        cyclic = {k: v for k, v in end.items() if k not in input_ids}
-        cyclic.update({k: v for k, v in start.items()})
+        cyclic = {k: v for k, v in end.items() if k not in self._input_ids}
+        cyclic.update(start)
         barriers, _ = self._walk(cyclic)
         # Resources whose first use keeps old contents must be in their end layout before
         # the first submission.
         prime: list[tuple[Image, int]] = []
         seen: set[int] = set()
-        for p in self.passes:
-            for u in p.uses():
-                r = u.resource
-                if id(r) in seen:
-                    continue
-                seen.add(id(r))
-                if isinstance(r, Image) and id(r) not in input_ids and not u.discard:
-                    prime.append((r, end[id(r)].layout))
+        for u in (u for uses in self._uses for u in uses):
+            r = u.resource
+            if id(r) in seen:
+                continue
+            seen.add(id(r))
+            if isinstance(r, Image) and id(r) not in self._input_ids and not u.discard:
+                prime.append((r, end[id(r)].layout))
         return barriers, restore, prime, {k: v.layout for k, v in end.items()}
 
     def _prime_layouts(self) -> None:
@@ -432,10 +420,9 @@ def run_once(device: Device, passes: Sequence[Pass], inputs: Sequence[Resource] 
     graph = FrameGraph(device, passes, inputs)
     with one_shot(device) as cmd:
         graph.record(cmd)
-    for p in graph.passes:
-        for u in p.uses():
-            if isinstance(u.resource, Image) and id(u.resource) not in map(id, graph.inputs):
-                u.resource.layout = graph.final_layouts[id(u.resource)]
+    for u in (u for uses in graph._uses for u in uses):
+        if isinstance(u.resource, Image) and id(u.resource) not in graph._input_ids:
+            u.resource.layout = graph.final_layouts[id(u.resource)]
 
 
 def _emit(cmd: object, b: _Barrier) -> None:
