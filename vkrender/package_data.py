@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from functools import cache
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -58,9 +59,16 @@ def spirv_cache_dir(glsl: Path) -> Path:
     Named by the package version and a digest of every source under ``glsl``, so a
     changed shader never meets SPIR-V compiled from an older one.
     """
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "vkrender" / f"{package_version()}-{_digest(glsl)}" / "spirv"
+
+
+@cache
+def _digest(glsl: Path) -> str:
+    """A digest of every file under ``glsl``, read once per process: an installed package's
+    sources do not change while it runs, and every pipeline build asks."""
     digest = hashlib.sha256()
     for path in sorted(glsl.rglob("*")):
         if path.is_file():
             digest.update(str(path.relative_to(glsl)).encode() + b"\0" + path.read_bytes())
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "vkrender" / f"{package_version()}-{digest.hexdigest()[:16]}" / "spirv"
+    return digest.hexdigest()[:16]

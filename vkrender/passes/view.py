@@ -58,8 +58,9 @@ class ViewBuffer:
         )
         c = self._constants
         assert c is not None, "set_camera on a closed ViewBuffer"
-        c["view_proj"][0] = gl_matrix(camera.view_projection(w / h))
-        c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(proj @ view) @ pixel_to_ndc)
+        view_proj = proj @ view  # Camera.view_projection, without computing both again
+        c["view_proj"][0] = gl_matrix(view_proj)
+        c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(view_proj) @ pixel_to_ndc)
         c["world_to_view"][0] = gl_matrix(view)
         c["eye"][0] = (*np.asarray(camera.eye, dtype=np.float64), 1.0)
         c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
