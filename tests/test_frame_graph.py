@@ -20,7 +20,7 @@ from vkrender.gpu.commands import CommandBuffer
 from vkrender.gpu.device import Device
 from vkrender.gpu.graph import FrameGraph, Use, layout_of, run_once
 from vkrender.gpu.memory import Buffer, Image
-from vkrender.gpu.passes import ComputePass, FullscreenPass, LeavePass, UploadPass
+from vkrender.gpu.passes import ComputePass, FillPass, FullscreenPass, LeavePass, UploadPass
 from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, GraphicsState
 from vkrender.gpu.readback import Readback
 from vkrender.gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -223,3 +223,62 @@ def test_no_barrier_or_layout_transition_is_written_outside_the_graph() -> None:
     ]
     assert not offenders, offenders
     assert "vkCmdPipelineBarrier" in graph.read_text()
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_prepare_records_passes_before_and_after_the_technique(renderer, technique) -> None:
+    """`Renderer.prepare(before=..., after=...)`: a fill before the technique and a compute
+    pass after it over the technique's own depth, recorded in one frame and resubmitted;
+    the compute result is 1 - d² of the frame's read-back depth."""
+    r = renderer(W, H)
+    scene = Scene(background=(0.1, 0.2, 0.3))
+    scene.add(uv_sphere(0.8), Material(albedo=(0.5, 0.5, 0.5)))
+    scene.add_light(PointLight((2.0, 2.0, 2.0), intensity=5.0))
+    camera = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0))
+    device = r.device
+    depth = r.targets(technique)["depth"]
+    square = ComputePipeline(device, KERNELS / "depth_square.comp")
+    result = Image(device, W, H, R32F, USAGE, name="result")
+    sampler = Sampler(device, "nearest")
+    ds = DescriptorSet(square.layout)
+    ds.write_image("depth", depth.view, layout_of("sampled", depth), sampler.handle)
+    ds.write_image("result", result.view, layout_of("storage_write", result))
+    marker = Buffer(device, 64, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="marker")
+    rb = Readback(device, [result])
+    before = [
+        FillPass("mark", marker, value=0x3F800000),
+        LeavePass("to_host", [Use(marker, "host_read")]),
+    ]
+    after = [
+        ComputePass(
+            "square",
+            square,
+            ds,
+            [Use(depth, "sampled"), Use(result, "storage_write", discard=True)],
+            groups=(-(-W // 8), -(-H // 8), 1),
+        ),
+        *rb.passes(),
+    ]
+    with r.prepare(scene, camera, technique=technique, before=before, after=after) as prepared:
+        for _ in range(2):
+            prepared.run()
+            frame = prepared.frame()
+            assert (
+                frame.depth is not None and (frame.depth < 1.0).any() and (frame.depth == 1.0).any()
+            )
+            expect = 1.0 - frame.depth.astype(np.float64) ** 2
+            np.testing.assert_allclose(rb.view("result")[..., 0], expect, atol=1e-6)
+            np.testing.assert_array_equal(marker.view(np.float32), np.ones(16, np.float32))
+        assert {"mark", "square"} <= set(frame.gpu_ms)
+    for obj in (rb, marker, ds, sampler, result, square):
+        obj.close()
+
+
+def test_an_after_pass_reading_what_nothing_wrote_fails_at_prepare(renderer) -> None:
+    r = renderer(W, H)
+    scene = Scene()
+    scene.add(uv_sphere(0.8), Material())
+    camera = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0))
+    with Image(r.device, W, H, R32F, USAGE, name="stray") as stray:
+        with pytest.raises(GraphError, match="pass 'late' reads 'stray'"):
+            r.prepare(scene, camera, after=[_Touch("late", Use(stray, "storage_read"))])

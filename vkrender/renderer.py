@@ -13,6 +13,8 @@ Two techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .frame import Frame
@@ -20,7 +22,8 @@ from .gbuffer_views import decode_gbuffer
 from .gpu.commands import CommandBuffer
 from .gpu.device import Device
 from .gpu.formats import format_info
-from .gpu.graph import FrameGraph, Pass, PassTimer
+from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
+from .gpu.memory import Image
 from .gpu.readback import Readback
 from .passes.deferred import DeferredPass, culling_mode
 from .passes.forward import ForwardPass, shading_mode
@@ -46,11 +49,11 @@ class PreparedFrame:
         culling: str,
         readback: bool | str,
         bake_lights: bool = True,
+        before: Sequence[Pass] = (),
+        after: Sequence[Pass] = (),
+        inputs: Sequence[Resource] = (),
     ) -> None:
-        if technique not in TECHNIQUES:
-            raise ValueError(
-                f"unknown technique {technique!r}; choose one of {', '.join(TECHNIQUES)}"
-            )
+        Renderer._check_technique(technique)
         shading_mode(shading)
         culling_mode(culling)
         if technique == "deferred" and shading != "phong":
@@ -79,10 +82,12 @@ class PreparedFrame:
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
-            passes: list[Pass] = self.binding.passes()
+            passes: list[Pass] = [*before, *self.binding.passes(), *after]
             if self.readback is not None:
                 passes += self.readback.passes()
-            self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(), timer=self.timer)
+            self.graph = FrameGraph(
+                device, passes, inputs=[*self.binding.inputs(), *inputs], timer=self.timer
+            )
             self.graph.record(self.commands.begin())
             self.commands.end()
         except BaseException:
@@ -203,6 +208,20 @@ class Renderer:
             self._passes[technique] = cls(self.device, self.width, self.height, self.output)
         return self._passes[technique]
 
+    def targets(self, technique: str = "forward") -> dict[str, Image]:
+        """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
+        deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
+        given to `prepare` as ``after`` may read. They belong to the renderer."""
+        self._check_technique(technique)
+        return {image.name: image for image in self._pass(technique).outputs()}
+
+    @staticmethod
+    def _check_technique(technique: str) -> None:
+        if technique not in TECHNIQUES:
+            raise ValueError(
+                f"unknown technique {technique!r}; choose one of {', '.join(TECHNIQUES)}"
+            )
+
     def prepare(
         self,
         scene: Scene,
@@ -212,6 +231,9 @@ class Renderer:
         culling: str = "tiled",
         readback: bool | str = True,
         bake_lights: bool = True,
+        before: Sequence[Pass] = (),
+        after: Sequence[Pass] = (),
+        inputs: Sequence[Resource] = (),
     ) -> PreparedFrame:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
@@ -220,9 +242,24 @@ class Renderer:
         ``bake_lights``: compile the scene's lights (up to 32) into the pipelines as
         specialisation constants: much faster shading on lavapipe, one pipeline compile
         (~0.1–0.3 s) per distinct light set; False reads them from the light buffer.
+        ``before`` / ``after``: frame-graph passes (`vkrender.gpu.graph.Pass`) recorded
+        before and after the technique's (a shadow map, a depth pyramid over
+        ``targets(technique)["depth"]``), ahead of the readback; ``inputs``: what the host
+        wrote for them. The graph derives their barriers like the technique's; they stay
+        the caller's to close, after the prepared frame.
         """
         return PreparedFrame(
-            self, scene, camera, technique, shading, culling, readback, bake_lights
+            self,
+            scene,
+            camera,
+            technique,
+            shading,
+            culling,
+            readback,
+            bake_lights,
+            before,
+            after,
+            inputs,
         )
 
     def render(

@@ -85,12 +85,13 @@ class FullscreenPass:
 
 @dataclass
 class FillPass:
-    """Fill ``size`` bytes of ``buffer`` from ``offset`` with the 32-bit word ``value``."""
+    """Fill ``size`` bytes of ``buffer`` from ``offset`` (default: to its end) with the
+    32-bit word ``value``."""
 
     name: str
     buffer: Buffer
     offset: int = 0
-    size: int = vk.VK_WHOLE_SIZE
+    size: int | None = None
     value: int = 0
     label: str = ""
     queue: str = "compute"
@@ -102,7 +103,8 @@ class FillPass:
         return [Use(self.buffer, "transfer_dst")]
 
     def record(self, cmd: object) -> None:
-        vk.vkCmdFillBuffer(cmd, self.buffer.buffer, self.offset, self.size, self.value)
+        size = self.buffer.size - self.offset if self.size is None else self.size
+        vk.vkCmdFillBuffer(cmd, self.buffer.buffer, self.offset, size, self.value)
 
 
 @dataclass

@@ -45,7 +45,7 @@ class ForwardPass:
                 Attachment("color", output.vk_format, then="copy"),
                 Attachment("linear", LINEAR_FORMAT, then="copy"),
             ],
-            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"),
+            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample"),
         )
         try:
             self.framebuffer = Framebuffer(self.render_pass, width, height)
