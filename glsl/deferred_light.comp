@@ -1,31 +1,23 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Deferred lighting (SPEC §6), one 32×8 tile per workgroup, over the tiles that
-// deferred_tiles.comp listed (the rest is background, cleared). With TILED = 1 the workgroup
-// first culls the scene's lights against the tile's frustum, bounded by the tile's min/max
-// depth (tiled deferred shading, beyond the lecture), then shades its pixels with the
-// surviving lights only; TILED = 0 shades every pixel with every light (brute force).
-// Lights without a range reach everywhere and are never culled.
-#include "lib/deferred.glsl"
+// Deferred lighting (SPEC §6) with tiled light culling (beyond the lecture), one 32×8 tile
+// per workgroup, over the tiles that deferred_tiles.comp listed (the rest is background,
+// cleared): the workgroup first culls the scene's lights against the tile's frustum,
+// bounded by the tile's min/max depth, into shared memory, then shades its pixels with the
+// surviving lights only. Lights without a range reach everywhere and are never culled.
+// Scenes whose lights have no range, and culling "none", take the full-screen fragment
+// pass instead (deferred_light.frag): with nothing to cull it is faster.
 #include "lib/display.glsl"
-#include "lib/normals.glsl"
-#include "lib/shading.glsl"
+#include "lib/gbuffer_read.glsl"
 #include "lib/spec_ids.glsl"
 
 #define MAX_TILE_LIGHTS 1024
 
 layout(local_size_x = TILE_WIDTH, local_size_y = TILE_HEIGHT) in;
-layout(constant_id = SPEC_TILED) const int TILED = 1;
-// Only lights with a range can be culled; without any, the culling pass would only add
-// the indirection through s_lights (slower on lavapipe), so it compiles out.
-const bool CULL = TILED == 1 && (LIGHT_FEATURES & LIGHT_FEATURE_RANGE) != 0u;
 // 1: also write the linear radiance and the per-pixel light count (when they are read back;
 // the two extra images cost ~60 ms a 1080p frame on lavapipe).
 layout(constant_id = SPEC_WRITE_EXTRAS) const int WRITE_EXTRAS = 1;
 
-layout(set = 0, binding = 4) uniform sampler2D g_albedo;
-layout(set = 0, binding = 5) uniform sampler2D g_normal;
-layout(set = 0, binding = 6) uniform usampler2D g_instance;
 layout(set = 0, binding = 8) uniform writeonly image2D out_color;  // the output format
 layout(set = 0, binding = 9, rgba32f) uniform writeonly image2D out_linear;
 layout(set = 0, binding = 10, r16ui) uniform writeonly uimage2D out_light_count;
@@ -89,41 +81,39 @@ void main() {
     bool surface = depth < 1.0;
     uint n_lights = frame.counts.x;
 
-    if (CULL) {
-        if (gl_LocalInvocationIndex == 0u) {
-            s_depth_min = floatBitsToUint(1.0);
-            s_depth_max = 0u;
-            s_count = 0u;
-        }
-        barrier();
-        if (surface) {
-            atomicMin(s_depth_min, floatBitsToUint(depth));
-            atomicMax(s_depth_max, floatBitsToUint(depth));
-        }
-        barrier();
-        if (s_depth_max > 0u) {
-            vec3 planes[4];
-            tile_planes(tile, planes);
-            float z_near = view_distance(uintBitsToFloat(s_depth_min));
-            float z_far = view_distance(uintBitsToFloat(s_depth_max));
-            for (uint i = gl_LocalInvocationIndex; i < n_lights; i += TILE_WIDTH * TILE_HEIGHT) {
-                Light light = lights[i];
-                float range = light.radiance_range.w;
-                bool keep = int(light.position_type.w) == LIGHT_DIRECTIONAL || range <= 0.0;
-                if (!keep) {
-                    vec3 c = (view.world_to_view * vec4(light.position_type.xyz, 1.0)).xyz;
-                    keep = sphere_in_tile(c, range, planes, z_near, z_far);
-                }
-                if (keep) {
-                    uint slot = atomicAdd(s_count, 1u);
-                    if (slot < MAX_TILE_LIGHTS) {
-                        s_lights[slot] = i;
-                    }
+    if (gl_LocalInvocationIndex == 0u) {
+        s_depth_min = floatBitsToUint(1.0);
+        s_depth_max = 0u;
+        s_count = 0u;
+    }
+    barrier();
+    if (surface) {
+        atomicMin(s_depth_min, floatBitsToUint(depth));
+        atomicMax(s_depth_max, floatBitsToUint(depth));
+    }
+    barrier();
+    if (s_depth_max > 0u) {
+        vec3 planes[4];
+        tile_planes(tile, planes);
+        float z_near = view_distance(uintBitsToFloat(s_depth_min));
+        float z_far = view_distance(uintBitsToFloat(s_depth_max));
+        for (uint i = gl_LocalInvocationIndex; i < n_lights; i += TILE_WIDTH * TILE_HEIGHT) {
+            Light light = lights[i];
+            float range = light.radiance_range.w;
+            bool keep = int(light.position_type.w) == LIGHT_DIRECTIONAL || range <= 0.0;
+            if (!keep) {
+                vec3 c = (view.world_to_view * vec4(light.position_type.xyz, 1.0)).xyz;
+                keep = sphere_in_tile(c, range, planes, z_near, z_far);
+            }
+            if (keep) {
+                uint slot = atomicAdd(s_count, 1u);
+                if (slot < MAX_TILE_LIGHTS) {
+                    s_lights[slot] = i;
                 }
             }
         }
-        barrier();
     }
+    barrier();
     if (!in_image) {
         return;
     }
@@ -131,36 +121,24 @@ void main() {
         write_pixel(p, frame.background.rgb, 0u);
         return;
     }
-    vec3 x = world_from_depth(p, depth);
-    vec3 n = oct_decode(texelFetch(g_normal, p, 0).xy);
-    vec3 v = normalize(view.eye.xyz - x);
-    vec3 albedo = texelFetch(g_albedo, p, 0).rgb;
-    Material m = shared_material(albedo);
-    if (SHARED_MATERIAL == 0) {
-        m = instances[texelFetch(g_instance, p, 0).r].material;
-        m.albedo.rgb = albedo;
-    }
+    Surface s = gbuffer_surface(p, depth);
+    Material m = s.m;
     vec3 L = shade_ambient(m);
-    if (CULL) {
-        // The model branch stays outside the light loops (see lib/shading.glsl).
-        bool indirect = s_count <= MAX_TILE_LIGHTS;
-        uint evaluated = indirect ? s_count : n_lights;
-        if (shade_as_lecture(m)) {
-            float nv = dot(n, v);
-            float kn = kn_blinn_phong(m.f0_shininess.w);
-            vec3 kd_pi = brdf_lambert(m.albedo.rgb);
-            for (uint j = 0u; j < evaluated; ++j) {
-                L += shade_light_lecture(lights[indirect ? s_lights[j] : j], x, n, v, nv, kn,
-                                         kd_pi, m);
-            }
-        } else {
-            for (uint j = 0u; j < evaluated; ++j) {
-                L += shade_light(lights[indirect ? s_lights[j] : j], x, n, v, m);
-            }
+    // The model branch stays outside the light loops (see lib/shading.glsl).
+    bool indirect = s_count <= MAX_TILE_LIGHTS;
+    uint evaluated = indirect ? s_count : n_lights;
+    if (shade_as_lecture(m)) {
+        float nv = dot(s.n, s.v);
+        float kn = kn_blinn_phong(m.f0_shininess.w);
+        vec3 kd_pi = brdf_lambert(m.albedo.rgb);
+        for (uint j = 0u; j < evaluated; ++j) {
+            L += shade_light_lecture(lights[indirect ? s_lights[j] : j], s.x, s.n, s.v, nv, kn,
+                                     kd_pi, m);
         }
-        write_pixel(p, L, evaluated);
     } else {
-        L += shade_as_lecture(m) ? shade_lights_lecture(x, n, v, m) : shade_lights_any(x, n, v, m);
-        write_pixel(p, L, BAKED_LIGHTS > 0 ? uint(BAKED_LIGHTS) : n_lights);
+        for (uint j = 0u; j < evaluated; ++j) {
+            L += shade_light(lights[indirect ? s_lights[j] : j], s.x, s.n, s.v, m);
+        }
     }
+    write_pixel(p, L, evaluated);
 }

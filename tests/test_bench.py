@@ -68,8 +68,10 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     spheres = [r for r in ours if r["workload"] == "spheres-1080p"]
     assert all(r["triangles"] == 577538 and r["lights"] == 32 for r in spheres)
     deferred = next(r for r in spheres if r["variant"] == "deferred")
-    assert {"gbuffer", "tiles", "lighting"} <= set(deferred["gpu_ms"])
-    assert 0 < deferred["lit_tiles"] < 1  # the sky above the ground is skipped
+    # No light has a range: the full-screen lighting pass, no tile list.
+    assert {"gbuffer", "lighting"} == set(deferred["gpu_ms"]) and "lit_tiles" not in deferred
+    tiled = [r for r in ours if r["variant"] == "deferred-tiled"]
+    assert tiled and all(0 < r["lit_tiles"] <= 1 and "tiles" in r["gpu_ms"] for r in tiled)
     assert all(r["specialised"] == {"baked_lights": 32, "shared_material": True} for r in spheres)
     culling = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("many")}
     assert culling == {

@@ -129,31 +129,36 @@ def test_gbuffer_matches_reference(renderer):
     assert np.all(g["depth"][~on_sphere & ~np.isfinite(t_p) & interior] == 1.0)
 
 
-def test_only_tiles_showing_a_surface_are_lit(renderer):
-    """A small ball off-centre: the lighting pass runs over exactly the tiles (32×8) that
-    show a surface (counted from the depth in numpy); every other pixel holds the
-    background in colour and linear radiance and counts no lights."""
+@pytest.mark.parametrize("light_range", [None, 20.0], ids=["full-screen", "tiled"])
+def test_only_pixels_showing_a_surface_are_lit(renderer, light_range):
+    """A small ball off-centre; every pixel that shows no surface holds the background in
+    colour and linear radiance and counts no lights. A light with a range takes the tiled
+    compute pass, which runs over exactly the tiles (32×8) that show a surface (counted from
+    the depth in numpy); without one, the full-screen fragment pass, whose depth test
+    against the G-buffer keeps the sky unshaded."""
     from vkrender.passes.deferred import TILE_H, TILE_W
 
     background = (0.05, 0.1, 0.2)
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=background)
     scene.add(uv_sphere(0.3, 24, 12), Material(albedo=(0.8, 0.4, 0.1)), translate((1.2, 0.5, 0.0)))
-    scene.add_light(PointLight((0.0, 3.0, 2.0), intensity=5.0))
+    scene.add_light(PointLight((0.0, 3.0, 2.0), intensity=5.0, range=light_range))
     camera = Camera(eye=(0.0, 0.5, 4.0), target=(0.0, 0.5, 0.0), fov_y_deg=50.0)
     r = renderer(W, H)
     prepared = r.prepare(scene, camera, technique="deferred")
     try:
+        assert prepared.binding.cull == (light_range is not None)
         prepared.run()
         frame = prepared.frame()
         lit = prepared.pass_.lit_tiles()
     finally:
         prepared.close()
     surface = frame.depth < 1.0
-    padded = np.zeros((-(-H // TILE_H) * TILE_H, -(-W // TILE_W) * TILE_W), bool)
-    padded[:H, :W] = surface
-    tiles = padded.reshape(padded.shape[0] // TILE_H, TILE_H, -1, TILE_W).any(axis=(1, 3))
-    assert 0 < tiles.sum() < 0.2 * tiles.size
-    assert lit == tiles.sum()
+    if light_range is not None:
+        padded = np.zeros((-(-H // TILE_H) * TILE_H, -(-W // TILE_W) * TILE_W), bool)
+        padded[:H, :W] = surface
+        tiles = padded.reshape(padded.shape[0] // TILE_H, TILE_H, -1, TILE_W).any(axis=(1, 3))
+        assert 0 < tiles.sum() < 0.2 * tiles.size
+        assert lit == tiles.sum()
     sky = ~surface
     sky_linear = np.tile(np.float32((*background, 1.0)), (sky.sum(), 1))
     assert np.array_equal(frame.linear[sky], sky_linear)

@@ -282,3 +282,46 @@ def test_an_after_pass_reading_what_nothing_wrote_fails_at_prepare(renderer) -> 
     with Image(r.device, W, H, R32F, USAGE, name="stray") as stray:
         with pytest.raises(GraphError, match="pass 'late' reads 'stray'"):
             r.prepare(scene, camera, after=[_Touch("late", Use(stray, "storage_read"))])
+
+
+def test_one_image_in_two_layouts_in_one_pass_fails(device) -> None:
+    usage = USAGE | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+    with Image(device, 4, 4, R32F, usage, name="both") as img:
+        with pytest.raises(GraphError, match="'p' uses 'both' as 'storage_write' and 'sampled'"):
+            FrameGraph(
+                device,
+                [
+                    _Touch("w", Use(img, "storage_write")),
+                    _Touch("p", Use(img, "storage_write"), Use(img, "sampled")),
+                ],
+            )
+
+
+def test_a_borrowed_attachment_must_fit_the_render_pass(device) -> None:
+    """A framebuffer over another pass's image checks format, size and usage first, and
+    never closes what it borrowed."""
+    d32 = vk.VK_FORMAT_D32_SFLOAT
+    tested = Attachment("depth", d32, then="sample", load="keep", read_only=True)
+    rp = RenderPass(device, [Attachment("out", R32F)], depth=tested)
+    depth_usage = vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+    with (
+        Image(device, W, H, d32, depth_usage, name="gdepth") as depth,
+        Image(device, W + 1, H, d32, depth_usage, name="wide") as wide,
+        Image(device, W, H, d32, vk.VK_IMAGE_USAGE_SAMPLED_BIT, name="plain") as plain,
+    ):
+        with pytest.raises(ValueError, match="'wide' cannot be attachment 'depth': it is 38x23"):
+            Framebuffer(rp, W, H, borrow={"depth": wide})
+        with pytest.raises(ValueError, match="'plain' cannot be attachment 'depth': it was not"):
+            Framebuffer(rp, W, H, borrow={"depth": plain})
+        with pytest.raises(ValueError, match="no attachment 'color'"):
+            Framebuffer(rp, W, H, borrow={"color": depth})
+        fb = Framebuffer(rp, W, H, borrow={"depth": depth})
+        assert [u.how for u in fb.uses()] == ["color", "depth_read"]
+        assert [u.discard for u in fb.uses()] == [True, False]
+        fb.close()
+        assert depth.image is not None  # still open: the framebuffer only borrowed it
+    rp.close()
+    with pytest.raises(ValueError, match="only a kept depth attachment can be read-only"):
+        Attachment("c", R32F, load="keep", read_only=True)
+    with pytest.raises(ValueError, match="load must be 'clear' or 'keep'"):
+        Attachment("c", R32F, load="load")

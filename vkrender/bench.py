@@ -105,9 +105,7 @@ def bench_variant(
             "baked_lights": int(features.get("BAKED_LIGHTS", 0)),
             "shared_material": bool(features.get("SHARED_MATERIAL", 0)),
         }
-        pass_ = prepared.pass_
-        if isinstance(pass_, DeferredPass):
-            result["lit_tiles"] = round(pass_.lit_tiles() / pass_.tile_count, 3)
+        result.update(_lit_tiles(prepared))
         return result, last
     finally:
         prepared.close()
@@ -148,6 +146,15 @@ def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera, frames
     }
 
 
+def _lit_tiles(prepared: PreparedFrame) -> dict[str, float]:
+    """The fraction of tiles a deferred frame lit, where it lights tiles (culled lights);
+    the full-screen lighting pass has no tile list."""
+    pass_ = prepared.pass_
+    if not isinstance(pass_, DeferredPass) or not getattr(prepared.binding, "cull", False):
+        return {}
+    return {"lit_tiles": round(pass_.lit_tiles() / pass_.tile_count, 3)}
+
+
 def bench_culling(
     width: int, height: int, frames: int, warmup: int, device: str | None
 ) -> list[dict]:
@@ -162,6 +169,7 @@ def bench_culling(
                 p = r.prepare(scene, camera, technique="deferred", culling=culling, readback=False)
                 try:
                     res = time_frames(p.run, frames, warmup, p.gpu_ms)
+                    res.update(_lit_tiles(p))
                 finally:
                     p.close()
                 rows.append(

@@ -7,8 +7,8 @@ frame-graph passes (the technique's, then the readback's) recorded with the barr
 graph derives (`vkrender.gpu.graph`).
 
 Two techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``) and
-``"deferred"`` (G-buffer + compute lighting, per-pixel shading, light culling
-``tiled``/``none``).
+``"deferred"`` (G-buffer + a full-screen lighting pass, or with ranged lights a compute pass
+that culls them per tile: light culling ``tiled``/``none``).
 """
 
 from __future__ import annotations

@@ -9,7 +9,6 @@
 #define SPEC_SHADING 0             // forward.vert/.frag: SHADING_* (flat, Gouraud, Phong)
 #define SPEC_ENCODE_SRGB 1         // lib/display.glsl: encode sRGB by hand
 #define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
-#define SPEC_TILED 3               // deferred_light.comp: cull lights per tile
 
 // What a scene uses (SceneBuffers.features).
 #define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl

@@ -84,6 +84,13 @@ USAGES: dict[str, Usage] = {
         vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
         True,
     ),
+    # A depth attachment tested against but not written: shaders may sample it meanwhile.
+    "depth_read": Usage(
+        _FRAGMENT_TESTS,
+        vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT,
+        vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+        False,
+    ),
     "sampled": Usage(
         0, vk.VK_ACCESS_SHADER_READ_BIT, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, False
     ),
@@ -187,6 +194,19 @@ class _State:
     write_access: int = 0
     read_stages: int = 0  # reads since the last write (a later write waits for them)
     visible: dict[int, int] = field(default_factory=dict)  # stage → accesses made visible
+
+
+@dataclass
+class _Access:
+    """Everything one pass does to one resource (its uses merged)."""
+
+    resource: Resource
+    layout: int | None
+    stages: int
+    access: int
+    writes: bool
+    discard: bool
+    how: str  # the first use's name, for errors
 
 
 @dataclass
@@ -299,26 +319,49 @@ class FrameGraph:
         out = []
         for p, uses in zip(self.passes, self._uses, strict=True):
             b = _Barrier()
-            for u in uses:
-                self._sync(
-                    b,
-                    p,
-                    u,
-                    states.setdefault(id(u.resource), _State()),
-                    first=id(u.resource) not in first_use,
-                )
-                first_use.add(id(u.resource))
+            for a in self._accesses(p, uses):
+                key = id(a.resource)
+                self._sync(b, a, states.setdefault(key, _State()), first=key not in first_use)
+                first_use.add(key)
             out.append(b)
         return out, states
 
-    def _sync(self, b: _Barrier, p: Pass, u: Use, s: _State, first: bool) -> None:
-        """Add to ``b`` what ``u`` needs after the uses ``s`` sums up; update ``s``."""
-        usage = USAGES[u.how]
-        stages, access = self._stages(p, u), usage.access
-        layout = self._layout(u)
+    def _accesses(self, p: Pass, uses: Sequence[Use]) -> list[_Access]:
+        """A pass's uses, one per resource: a depth image both tested and sampled is one
+        access of both stages and kinds, in the one layout both need."""
+        merged: dict[int, _Access] = {}
+        for u in uses:
+            usage = USAGES[u.how]
+            a = _Access(
+                u.resource,
+                self._layout(u),
+                self._stages(p, u),
+                usage.access,
+                usage.writes,
+                u.discard,
+                u.how,
+            )
+            seen = merged.get(id(u.resource))
+            if seen is None:
+                merged[id(u.resource)] = a
+                continue
+            if seen.layout != a.layout:
+                raise GraphError(
+                    f"pass '{p.name}' uses '{_name(u.resource)}' as {seen.how!r} and {u.how!r}, "
+                    "which need different layouts"
+                )
+            seen.stages |= a.stages
+            seen.access |= a.access
+            seen.writes |= a.writes
+            seen.discard &= a.discard
+        return list(merged.values())
+
+    def _sync(self, b: _Barrier, a: _Access, s: _State, first: bool) -> None:
+        """Add to ``b`` what access ``a`` needs after the uses ``s`` sums up; update ``s``."""
+        stages, access, layout = a.stages, a.access, a.layout
         # A first use that discards starts from UNDEFINED: true on the first submission too.
-        transition = layout is not None and (layout != s.layout or (first and u.discard))
-        if usage.writes or transition:
+        transition = layout is not None and (layout != s.layout or (first and a.discard))
+        if a.writes or transition:
             # Write after read: wait for the reads; after a write: make it available.
             src_stages, src_access = s.read_stages | s.write_stages, s.write_access
         elif s.write_stages and access & ~s.visible.get(stages, 0):
@@ -326,9 +369,9 @@ class FrameGraph:
         else:
             src_stages = src_access = 0
         if transition:
-            assert isinstance(u.resource, Image) and layout is not None
-            old = vk.VK_IMAGE_LAYOUT_UNDEFINED if first and u.discard else s.layout
-            b.images.append((u.resource, old, layout, src_access, access))
+            assert isinstance(a.resource, Image) and layout is not None
+            old = vk.VK_IMAGE_LAYOUT_UNDEFINED if first and a.discard else s.layout
+            b.images.append((a.resource, old, layout, src_access, access))
             b.src_stages |= src_stages
             b.dst_stages |= stages
         elif src_stages:
@@ -338,7 +381,7 @@ class FrameGraph:
             b.dst_access |= access
         if layout is not None:
             s.layout = layout
-        if usage.writes:
+        if a.writes:
             s.write_stages, s.write_access = stages, access & ~_READ_ACCESS
             s.read_stages, s.visible = 0, {}
         elif transition:

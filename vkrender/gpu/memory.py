@@ -126,6 +126,7 @@ class Image:
         self.device = device
         self.width, self.height, self.format = int(width), int(height), fmt
         self.layers, self.mip_levels, self.name = layers, mip_levels, name
+        self.usage = usage
         # The layout between frames, for frames that take the image as an input (set by
         # `vkrender.gpu.graph.run_once`).
         self.layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL

@@ -46,8 +46,9 @@ class ComputePass:
 @dataclass
 class FullscreenPass:
     """One render pass over ``framebuffer`` drawing a single full-screen triangle (three
-    vertices, no vertex buffer) with ``pipeline``: every attachment is cleared and written.
-    ``push``: push-constant bytes, ``clears``: attachment name → clear value."""
+    vertices, no vertex buffer) with ``pipeline``; each attachment is cleared, or kept and
+    tested against (its `Attachment`). ``push``: push-constant bytes, ``clears``:
+    attachment name → clear value."""
 
     name: str
     framebuffer: Framebuffer

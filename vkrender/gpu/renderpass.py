@@ -4,7 +4,8 @@
 `RenderPass` orders the colour attachments as the fragment shader's ``layout(location=i)``
 outputs (the lecture's ``glNamedFramebufferDrawBuffers`` list) and checks, before any Vulkan
 object is created, that the device supports every format for its use (the lecture's
-``glCheckNamedFramebufferStatus``). `Framebuffer` owns the images it renders into.
+``glCheckNamedFramebufferStatus``). `Framebuffer` owns the images it renders into, or
+borrows those of an earlier pass (a lighting pass over the G-buffer's depth).
 """
 
 from __future__ import annotations
@@ -31,13 +32,25 @@ class Attachment:
     the format features checked: ``"copy"`` (read back to the host), ``"sample"`` (read by
     a later pass through a sampler), ``"storage"`` (read or written by a compute pass), or
     ``"none"`` (discarded, e.g. a depth buffer nobody reads). ``clear`` is the default
-    clear value; a frame may pass its own.
+    clear value; a frame may pass its own. ``load``: ``"clear"`` (default) or ``"keep"``
+    (what an earlier pass wrote). ``read_only`` (depth only): the pass tests against the
+    depth but never writes it, so shaders may sample the same image meanwhile.
     """
 
     name: str
     format: int
     clear: tuple[float, float, float, float] | float = (0.0, 0.0, 0.0, 0.0)
     then: str = "copy"
+    load: str = "clear"
+    read_only: bool = False
+
+    def __post_init__(self) -> None:
+        if self.load not in ("clear", "keep"):
+            raise ValueError(f"attachment '{self.name}': load must be 'clear' or 'keep'")
+        if self.read_only and (not self.is_depth or self.load != "keep"):
+            raise ValueError(
+                f"attachment '{self.name}': only a kept depth attachment can be read-only"
+            )
 
     @property
     def is_depth(self) -> bool:
@@ -57,13 +70,20 @@ class Attachment:
         }[self.then]
         return u
 
+    @property
+    def how(self) -> str:
+        """The frame-graph use of this attachment (`vkrender.gpu.graph.USAGES`)."""
+        if not self.is_depth:
+            return "color"
+        return "depth_read" if self.read_only else "depth"
+
     def layout(self) -> int:
         """The attachment layout, which the render pass keeps from start to end."""
-        return (
-            vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
-            if self.is_depth
-            else vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL
-        )
+        return {
+            "color": vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+            "depth": vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            "depth_read": vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+        }[self.how]
 
     def required_features(self) -> list[tuple[int, str]]:
         need = [
@@ -121,18 +141,27 @@ class RenderPass:
         self.attachments = all_attachments
         descs = []
         for a in all_attachments:
+            # A read-only attachment stores nothing (STORE_OP_NONE, Vulkan 1.3): DONT_CARE
+            # would leave its contents undefined, STORE would count as a write.
             store = (
-                vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
+                vk.VK_ATTACHMENT_STORE_OP_NONE
+                if a.read_only
+                else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
                 if a.then == "none"
                 else vk.VK_ATTACHMENT_STORE_OP_STORE
+            )
+            load = (
+                vk.VK_ATTACHMENT_LOAD_OP_CLEAR
+                if a.load == "clear"
+                else vk.VK_ATTACHMENT_LOAD_OP_LOAD
             )
             descs.append(
                 vk.VkAttachmentDescription(
                     format=a.format,
                     samples=vk.VK_SAMPLE_COUNT_1_BIT,
-                    loadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                    loadOp=load,
                     storeOp=store,
-                    stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                    stencilLoadOp=load,
                     stencilStoreOp=store
                     if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
                     else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
@@ -175,18 +204,38 @@ class RenderPass:
 
 
 class Framebuffer:
-    """The images of a render pass at one size, and the VkFramebuffer that binds them."""
+    """The images of a render pass at one size, and the VkFramebuffer that binds them.
 
-    def __init__(self, render_pass: RenderPass, width: int, height: int) -> None:
+    ``borrow``: attachment name → an image some other object owns (the G-buffer's depth, a
+    storage output), bound as that attachment and never closed here; the rest are made and
+    owned by the framebuffer.
+    """
+
+    def __init__(
+        self,
+        render_pass: RenderPass,
+        width: int,
+        height: int,
+        borrow: Mapping[str, Image] | None = None,
+    ) -> None:
         self.device = render_pass.device
         self.render_pass = render_pass
         self.width, self.height = width, height
         self.images: dict[str, Image] = {}
+        self._owned: list[Image] = []
+        borrow = dict(borrow or {})
+        unknown = set(borrow) - {a.name for a in render_pass.attachments}
+        if unknown:
+            raise ValueError(f"the render pass has no attachment {sorted(unknown)[0]!r}")
         try:
             for a in render_pass.attachments:
+                if a.name in borrow:
+                    self.images[a.name] = _check_borrowed(a, borrow[a.name], width, height)
+                    continue
                 self.images[a.name] = Image(
                     self.device, width, height, a.format, a.usage(), name=a.name
                 )
+                self._owned.append(self.images[a.name])
             views = [self.images[a.name].view for a in render_pass.attachments]
             self.handle = vk.vkCreateFramebuffer(
                 self.device.device,
@@ -201,20 +250,15 @@ class Framebuffer:
                 None,
             )
         except BaseException:
-            for img in reversed(list(self.images.values())):
+            for img in reversed(self._owned):
                 img.close()
             raise
 
     def uses(self) -> list[Use]:
-        """A pass over the whole framebuffer writes every attachment, cleared first (so
-        nothing earlier is kept), in the format the render pass declares."""
+        """A pass over the whole framebuffer uses every attachment as the render pass
+        declares it, in its format; a cleared one keeps nothing earlier (``discard``)."""
         return [
-            Use(
-                self.images[a.name],
-                "depth" if a.is_depth else "color",
-                format=a.format,
-                discard=True,
-            )
+            Use(self.images[a.name], a.how, format=a.format, discard=a.load == "clear")
             for a in self.render_pass.attachments
         ]
 
@@ -258,6 +302,27 @@ class Framebuffer:
         if getattr(self, "handle", None) is None:
             return
         vk.vkDestroyFramebuffer(self.device.device, self.handle, None)
-        for img in reversed(list(self.images.values())):
+        for img in reversed(self._owned):
             img.close()
         self.handle = None
+
+
+def _check_borrowed(a: Attachment, image: Image, width: int, height: int) -> Image:
+    """``image`` if it can be attachment ``a`` at this size, else a ValueError naming both."""
+    need = (
+        vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
+        if a.is_depth
+        else vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT
+    )
+    problem = (
+        f"it is {format_name(image.format)}, the attachment {format_name(a.format)}"
+        if image.format != a.format
+        else f"it is {image.width}x{image.height}, the framebuffer {width}x{height}"
+        if (image.width, image.height) != (width, height)
+        else "it was not made with attachment usage"
+        if not image.usage & need
+        else ""
+    )
+    if problem:
+        raise ValueError(f"image '{image.name}' cannot be attachment '{a.name}': {problem}")
+    return image

@@ -1,4 +1,4 @@
-"""Deferred shading (SPEC §6): a G-buffer render pass, then a compute lighting pass.
+"""Deferred shading (SPEC §6): a G-buffer render pass, then a lighting pass over it.
 
 G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 
@@ -9,14 +9,23 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 | instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
 | depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
 
-Before lighting, ``glsl/deferred_tiles.comp`` lists the 32×8 tiles whose depth shows a
-surface; the outputs are cleared to the background and the lighting pass
-(``glsl/deferred_light.comp``) is dispatched indirectly over the listed tiles only. It
-shades each pixel with the same light terms as the forward pass. ``culling="tiled"`` culls
-lights per 32×8 tile against the tile's depth-bounded frustum so that cost follows the
-lights that reach a tile; ``culling="none"`` is the brute-force loop over every light. The
-number of lights evaluated per pixel is written too (``frame.gbuffer["light_count"]``, a
-debug heat map).
+Lighting shades each pixel with the same light terms as the forward pass, in one of two
+passes (both read the G-buffer through ``glsl/lib/gbuffer_read.glsl``):
+
+- every light for every pixel (``culling="none"``, or a scene whose lights have no range,
+  so nothing can be culled): a full-screen triangle (``glsl/deferred_light.frag``) drawn at
+  depth 1 and tested GREATER against the G-buffer's depth, bound read-only, so the sky is
+  never shaded and keeps the render pass's clear to the background. On spheres-1080p this
+  measured 24 ms without lights against 39 for the compute pass with its tile list, and
+  56 against 75 with 32 lights (BENCHMARKS.md);
+- ``culling="tiled"`` with ranged lights: ``glsl/deferred_tiles.comp`` lists the 32×8
+  tiles whose depth shows a surface, the outputs are cleared to the background, and
+  ``glsl/deferred_light.comp`` runs one workgroup per listed tile (indirect dispatch),
+  culling the lights against the tile's depth-bounded frustum into shared memory first, so
+  that cost follows the lights that reach a tile.
+
+The number of lights evaluated per pixel is written too (``frame.gbuffer["light_count"]``,
+a debug heat map).
 """
 
 from __future__ import annotations
@@ -30,7 +39,7 @@ from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Buffer, Image
-from ..gpu.passes import ClearPass, ComputePass, FillPass
+from ..gpu.passes import ClearPass, ComputePass, FillPass, FullscreenPass
 from ..gpu.pipelines import (
     ComputePipeline,
     DescriptorSet,
@@ -41,7 +50,7 @@ from ..gpu.pipelines import (
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
-from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers
+from .scene_buffers import LIGHT_FEATURE_RANGE, VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs, scene_resources
 from .view import ViewBuffer
 
@@ -55,6 +64,12 @@ GBUFFER = (
     Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"),
 )
 DEPTH = Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample")
+# The full-screen lighting pass tests against the G-buffer's depth without writing it.
+DEPTH_TESTED = Attachment(
+    "depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample", load="keep", read_only=True
+)
+LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
+LIGHT_COUNT_FORMAT = vk.VK_FORMAT_R16_UINT
 MAX_INSTANCES = 65535  # R16_UINT instance ids
 
 
@@ -84,11 +99,18 @@ class DeferredBinding:
         self.view = view
         self.culling = culling
         self.extras = extras
-        self._pipelines = pass_.lighting
+        # Culling per tile pays only when some light has a range (the others reach everywhere).
+        self.cull = culling == "tiled" and bool(
+            int(buffers.features["LIGHT_FEATURES"]) & LIGHT_FEATURE_RANGE
+        )
+        self._pipelines: PipelineCache = pass_.tiled_lighting if self.cull else pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
-        self._key = PipelineCache.key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
+        features = dict(buffers.features)
+        if self.cull:  # the fragment pass has a stage file of its own for the extras
+            features["WRITE_EXTRAS"] = int(extras)
+        self._key = PipelineCache.key("extras" if extras else "color", features)
         self._sets: list[DescriptorSet] = []
-        self.lighting: ComputePipeline | None = None
+        self.lighting: ComputePipeline | GraphicsPipeline | None = None
         try:
             self._bind()
         except BaseException:
@@ -102,10 +124,6 @@ class DeferredBinding:
         bind_scene(self.gbuffer_set, buffers, self.view)
         self.light_set = self._set(lighting)
         bind_scene(self.light_set, buffers, self.view)
-        self.light_set.write_buffer("tile_list", pass_.tile_list)
-        self.tiles_set = self._set(pass_.tiles_pipeline)
-        self.tiles_set.write_buffer("view", self.view.buffer)
-        self.tiles_set.write_buffer("tile_list", pass_.tile_list)
         images = pass_.framebuffer.images
         smp = pass_.sampler.handle
         for glsl_name, name in (
@@ -117,23 +135,55 @@ class DeferredBinding:
             self.light_set.write_image(
                 glsl_name, images[name].view, layout_of("sampled", images[name]), smp
             )
+        if not self.cull:
+            self._graph_passes: list[Pass] = [self._gbuffer_pass(), self._fullscreen_lighting()]
+            return
+        self.light_set.write_buffer("tile_list", pass_.tile_list)
+        self.tiles_set = self._set(pass_.tiles_pipeline)
+        self.tiles_set.write_buffer("view", self.view.buffer)
+        self.tiles_set.write_buffer("tile_list", pass_.tile_list)
         self.tiles_set.write_image(
             "g_depth", images["depth"].view, layout_of("sampled", images["depth"]), smp
         )
         for img in pass_.storage_outputs():
             self.light_set.write_image(f"out_{img.name}", img.view, layout_of("storage_write", img))
-        self._graph_passes = self._make_passes(lighting)
+        assert isinstance(lighting, ComputePipeline)
+        self._graph_passes = [self._gbuffer_pass(), *self._tiled_lighting(lighting)]
 
     def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
         ds = DescriptorSet(pipeline.layout)
         self._sets.append(ds)
         return ds
 
-    def _make_passes(self, lighting: ComputePipeline) -> list[Pass]:
+    def _gbuffer_pass(self) -> ScenePass:
+        p = self.pass_
+        return ScenePass(
+            "gbuffer", p.framebuffer, p.gbuffer_pipeline, self.gbuffer_set, self.buffers, self.view
+        )
+
+    def _gbuffer_reads(self) -> list[Use]:
+        """The lighting pass's reads: the G-buffer, its depth, the scene's and view's buffers."""
+        images = self.pass_.framebuffer.images
+        return [
+            *(Use(images[a.name], "sampled", format=a.format) for a in (*GBUFFER, DEPTH)),
+            *scene_resources(self.buffers, self.view).values(),
+        ]
+
+    def _fullscreen_lighting(self) -> FullscreenPass:
+        assert isinstance(self.lighting, GraphicsPipeline)
+        clears = background_clears(self.buffers.scene.background, self.pass_.output)
+        return FullscreenPass(
+            "lighting",
+            self.pass_.light_framebuffers[self.extras],
+            self.lighting,
+            self.light_set,
+            self._gbuffer_reads(),
+            clears={**clears, "light_count": (0.0, 0.0, 0.0, 0.0)},
+        )
+
+    def _tiled_lighting(self, lighting: ComputePipeline) -> list[Pass]:
         pass_, b = self.pass_, self.buffers
-        images = pass_.framebuffer.images
-        gbuffer = [images[a.name] for a in GBUFFER]
-        depth = images[DEPTH.name]
+        depth = pass_.framebuffer.images[DEPTH.name]
         written = pass_.storage_outputs() if self.extras else pass_.storage_outputs()[:1]
         clears = background_clears(b.scene.background, pass_.output)
         clear_values = {
@@ -142,9 +192,6 @@ class DeferredBinding:
             "light_count": vk.VkClearColorValue(uint32=[0, 0, 0, 0]),
         }
         return [
-            ScenePass(
-                "gbuffer", pass_.framebuffer, pass_.gbuffer_pipeline, self.gbuffer_set, b, self.view
-            ),
             # List the tiles that show a surface: the count is zeroed, then appended to.
             FillPass("tile_reset", pass_.tile_list, 0, 4, 0, label="tiles"),
             ComputePass(
@@ -168,12 +215,7 @@ class DeferredBinding:
                 lighting,
                 self.light_set,
                 [
-                    *(
-                        Use(img, "sampled", format=a.format)
-                        for img, a in zip(gbuffer, GBUFFER, strict=True)
-                    ),
-                    Use(depth, "sampled", format=DEPTH.format),
-                    *scene_resources(b, self.view).values(),
+                    *self._gbuffer_reads(),
                     Use(pass_.tile_list, "storage_read"),
                     # All three are bound (the unwritten ones compiled out, but
                     # still declared, so in the storage layout).
@@ -229,18 +271,40 @@ class DeferredPass:
         self.encode_srgb = encodes_srgb(output)
         self.render_pass = RenderPass(device, colors=GBUFFER, depth=DEPTH)
         self.framebuffer = Framebuffer(self.render_pass, width, height)
+        # Written by either lighting pass: a storage image or a colour attachment.
         usage = (
             vk.VK_IMAGE_USAGE_STORAGE_BIT
+            | vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT
             | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
             | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
         )
         self.color = Image(device, width, height, output.vk_format, usage, name="color")
-        self.linear = Image(
-            device, width, height, vk.VK_FORMAT_R32G32B32A32_SFLOAT, usage, name="linear"
-        )
+        self.linear = Image(device, width, height, LINEAR_FORMAT, usage, name="linear")
         self.light_count = Image(
-            device, width, height, vk.VK_FORMAT_R16_UINT, usage, name="light_count"
+            device, width, height, LIGHT_COUNT_FORMAT, usage, name="light_count"
         )
+        # The full-screen lighting pass: colour only, or with the extras (read back).
+        outputs = [
+            Attachment("color", output.vk_format),
+            Attachment("linear", LINEAR_FORMAT),
+            Attachment("light_count", LIGHT_COUNT_FORMAT),
+        ]
+        self.light_passes = {
+            extras: RenderPass(device, outputs if extras else outputs[:1], depth=DEPTH_TESTED)
+            for extras in (False, True)
+        }
+        self.light_framebuffers = {
+            extras: Framebuffer(
+                rp,
+                width,
+                height,
+                borrow={
+                    "depth": self.framebuffer.images["depth"],
+                    **{img.name: img for img in self.storage_outputs()[: len(rp.colors)]},
+                },
+            )
+            for extras, rp in self.light_passes.items()
+        }
         self.sampler = Sampler(device, "nearest")
         self.tile_count = (-(-width // TILE_W)) * (-(-height // TILE_H))
         self.tile_list = Buffer(
@@ -260,13 +324,33 @@ class DeferredPass:
             self.render_pass.handle,
             GraphicsState(vertex=VERTEX_LAYOUT_WITH_ALBEDO, color_count=len(GBUFFER)),
         )
-        self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
+        self.lighting: PipelineCache[GraphicsPipeline] = PipelineCache(self._build_lighting)
+        self.tiled_lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_tiled)
 
-    def _build_lighting(self, key: tuple) -> ComputePipeline:
+    def _build_lighting(self, key: tuple) -> GraphicsPipeline:
+        extras, spec = key[0] == "extras", {"ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])}
+        return GraphicsPipeline(
+            self.device,
+            [
+                "fullscreen_far.vert",
+                "deferred_light_extras.frag" if extras else "deferred_light.frag",
+            ],
+            self.light_passes[extras].handle,
+            GraphicsState(
+                cull_back=False,
+                depth_write=False,
+                depth_compare=vk.VK_COMPARE_OP_GREATER,
+                color_count=3 if extras else 1,
+                spec=spec,
+            ),
+        )
+
+    def _build_tiled(self, key: tuple) -> ComputePipeline:
+        # WRITE_EXTRAS is in the key's constants.
         return ComputePipeline(
             self.device,
             "deferred_light.comp",
-            {"TILED": culling_mode(key[0]), "ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])},
+            {"ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])},
         )
 
     def bind(
@@ -297,12 +381,17 @@ class DeferredPass:
         return self.color, self.linear, self.light_count
 
     def close(self) -> None:
+        self.tiled_lighting.close()
         self.lighting.close()
         self.tiles_pipeline.close()
         del self._tile_header
         self.tile_list.close()
         self.gbuffer_pipeline.close()
         self.sampler.close()
+        for fb in self.light_framebuffers.values():
+            fb.close()
+        for rp in self.light_passes.values():
+            rp.close()
         self.light_count.close()
         self.linear.close()
         self.color.close()
