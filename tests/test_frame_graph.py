@@ -38,6 +38,32 @@ def device() -> Iterator[Device]:
         yield dev
 
 
+class _Square:
+    """The test kernel depth_square.comp over ``depth``: 1 - d² into the R32F ``result``."""
+
+    def __init__(self, device: Device, depth: Image) -> None:
+        self.depth = depth
+        self.pipeline = ComputePipeline(device, KERNELS / "depth_square.comp")
+        self.result = Image(device, W, H, R32F, USAGE, name="result")
+        self.sampler = Sampler(device, "nearest")
+        self.ds = DescriptorSet(self.pipeline.layout)
+        self.ds.write_image("depth", depth.view, layout_of("sampled", depth), self.sampler.handle)
+        self.ds.write_image("result", self.result.view, layout_of("storage_write", self.result))
+
+    def pass_(self, discard: bool = True) -> ComputePass:
+        return ComputePass(
+            "square",
+            self.pipeline,
+            self.ds,
+            [Use(self.depth, "sampled"), Use(self.result, "storage_write", discard=discard)],
+            groups=(-(-W // 8), -(-H // 8), 1),
+        )
+
+    def close(self) -> None:
+        for obj in (self.ds, self.sampler, self.result, self.pipeline):
+            obj.close()
+
+
 @pytest.mark.parametrize("discard", [True, False], ids=["discard", "keep"])
 def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device, discard) -> None:
     """Three passes no technique has: draw a depth ramp, sample it in a compute pass, copy
@@ -52,25 +78,9 @@ def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device, dis
         rp.handle,
         GraphicsState(cull_back=False, depth_compare=vk.VK_COMPARE_OP_ALWAYS, color_count=0),
     )
-    square = ComputePipeline(device, KERNELS / "depth_square.comp")
-    result = Image(device, W, H, R32F, USAGE, name="result")
-    sampler = Sampler(device, "nearest")
-    ds = DescriptorSet(square.layout)
-    depth = fb.images["depth"]
-    ds.write_image("depth", depth.view, layout_of("sampled", depth), sampler.handle)
-    ds.write_image("result", result.view, layout_of("storage_write", result))
-    rb = Readback(device, [result])
-    passes = [
-        FullscreenPass("ramp", fb, ramp),
-        ComputePass(
-            "square",
-            square,
-            ds,
-            [Use(depth, "sampled"), Use(result, "storage_write", discard=discard)],
-            groups=(-(-W // 8), -(-H // 8), 1),
-        ),
-        *rb.passes(),
-    ]
+    square = _Square(device, fb.images["depth"])
+    rb = Readback(device, [square.result])
+    passes = [FullscreenPass("ramp", fb, ramp), square.pass_(discard), *rb.passes()]
     with CommandBuffer(device) as cb:
         FrameGraph(device, passes).record(cb.begin())
         cb.end()
@@ -79,7 +89,7 @@ def test_depth_then_sample_then_copy_built_from_the_protocol(device: Device, dis
             got = rb.view("result")[..., 0].astype(np.float64)
             d = 0.3 + 0.2 * ((np.arange(W) + 0.5) * 2.0 / W - 1.0)
             np.testing.assert_allclose(got, np.broadcast_to(1.0 - d * d, (H, W)), atol=1e-6)
-    for obj in (rb, ds, sampler, result, square, ramp, fb, rp):
+    for obj in (rb, square, ramp, fb, rp):
         obj.close()
 
 
@@ -100,29 +110,11 @@ def test_an_input_image_is_left_in_its_layout_for_the_next_frame(device: Device)
     copy = Readback(device, [src])
     run_once(device, copy.passes(), inputs=[src])
     np.testing.assert_array_equal(copy.view("uploaded")[..., 0], values)
-    square = ComputePipeline(device, KERNELS / "depth_square.comp")
-    result = Image(device, W, H, R32F, USAGE, name="result")
-    sampler = Sampler(device, "nearest")
-    ds = DescriptorSet(square.layout)
-    ds.write_image("depth", src.view, layout_of("sampled", src), sampler.handle)
-    ds.write_image("result", result.view, layout_of("storage_write", result))
-    rb = Readback(device, [result])
-    run_once(
-        device,
-        [
-            ComputePass(
-                "square",
-                square,
-                ds,
-                [Use(src, "sampled"), Use(result, "storage_write")],
-                groups=(-(-W // 8), -(-H // 8), 1),
-            ),
-            *rb.passes(),
-        ],
-        inputs=[src],
-    )
+    square = _Square(device, src)
+    rb = Readback(device, [square.result])
+    run_once(device, [square.pass_(discard=False), *rb.passes()], inputs=[src])
     np.testing.assert_allclose(rb.view("result")[..., 0], 1.0 - values * values, atol=1e-6)
-    for obj in (rb, ds, sampler, result, square, copy, staging, src):
+    for obj in (rb, square, copy, staging, src):
         obj.close()
 
 
@@ -236,29 +228,14 @@ def test_prepare_records_passes_before_and_after_the_technique(renderer, techniq
     scene.add_light(PointLight((2.0, 2.0, 2.0), intensity=5.0))
     camera = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0))
     device = r.device
-    depth = r.targets(technique)["depth"]
-    square = ComputePipeline(device, KERNELS / "depth_square.comp")
-    result = Image(device, W, H, R32F, USAGE, name="result")
-    sampler = Sampler(device, "nearest")
-    ds = DescriptorSet(square.layout)
-    ds.write_image("depth", depth.view, layout_of("sampled", depth), sampler.handle)
-    ds.write_image("result", result.view, layout_of("storage_write", result))
+    square = _Square(device, r.targets(technique)["depth"])
     marker = Buffer(device, 64, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="marker")
-    rb = Readback(device, [result])
+    rb = Readback(device, [square.result])
     before = [
         FillPass("mark", marker, value=0x3F800000),
         LeavePass("to_host", [Use(marker, "host_read")]),
     ]
-    after = [
-        ComputePass(
-            "square",
-            square,
-            ds,
-            [Use(depth, "sampled"), Use(result, "storage_write", discard=True)],
-            groups=(-(-W // 8), -(-H // 8), 1),
-        ),
-        *rb.passes(),
-    ]
+    after = [square.pass_(), *rb.passes()]
     with r.prepare(scene, camera, technique=technique, before=before, after=after) as prepared:
         for _ in range(2):
             prepared.run()
@@ -270,7 +247,7 @@ def test_prepare_records_passes_before_and_after_the_technique(renderer, techniq
             np.testing.assert_allclose(rb.view("result")[..., 0], expect, atol=1e-6)
             np.testing.assert_array_equal(marker.view(np.float32), np.ones(16, np.float32))
         assert {"mark", "square"} <= set(frame.gpu_ms)
-    for obj in (rb, marker, ds, sampler, result, square):
+    for obj in (rb, marker, square):
         obj.close()
 
 
