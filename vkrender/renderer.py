@@ -25,6 +25,7 @@ from .gpu.formats import format_info
 from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.readback import Readback
+from .passes.cubemap import CubemapPass, cube_method
 from .passes.deferred import DeferredPass, culling_mode
 from .passes.forward import ForwardPass, shading_mode
 from .passes.scene_buffers import SceneBuffers
@@ -162,6 +163,73 @@ class PreparedFrame:
         self.close()
 
 
+class PreparedCubemap:
+    """A scene uploaded and a cube map's frame (six faces from one point) recorded once."""
+
+    def __init__(
+        self,
+        renderer: Renderer,
+        scene: Scene,
+        position: Sequence[float] | np.ndarray,
+        size: int,
+        method: str,
+        near: float,
+        far: float,
+        bake_lights: bool,
+    ) -> None:
+        self.renderer = renderer
+        device = renderer.device
+        self._closed = False
+        try:
+            self.pass_ = renderer._cube_pass(size, method)
+            self.buffers = SceneBuffers(device, scene, bake_lights)
+            self.binding = self.pass_.bind(self.buffers, position, near, far)
+            self.readback = Readback(device, self.pass_.outputs()[:2])
+            self.timer = PassTimer(device)
+            self.commands = CommandBuffer(device)
+            passes = [*self.binding.passes(), *self.readback.passes()]
+            self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(), timer=self.timer)
+            self.graph.record(self.commands.begin())
+            self.commands.end()
+        except BaseException:
+            self.close()
+            raise
+        renderer._prepared[id(self)] = self
+
+    def run(self) -> None:
+        """Submit the recorded cube map frame and wait for it."""
+        if self._closed:
+            raise RuntimeError("this prepared cube map is closed; prepare it again")
+        self.commands.run()
+
+    def faces(self) -> np.ndarray:
+        """(6, size, size, 4): the display colour of the faces +X, −X, +Y, −Y, +Z, −Z."""
+        return self.readback.view("color").copy()
+
+    def linear(self) -> np.ndarray:
+        """(6, size, size, 4) float32: the faces' linear radiance."""
+        return self.readback.view("linear").copy()
+
+    def gpu_ms(self) -> dict[str, float]:
+        return self.timer.read_ms()
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self.renderer._prepared.pop(id(self), None)
+        for name in ("commands", "timer", "readback", "binding", "buffers"):
+            part = getattr(self, name, None)
+            if part is not None:
+                part.close()
+
+    def __enter__(self) -> PreparedCubemap:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
 class Renderer:
     """Owns the Vulkan device and the passes for one output size and format.
 
@@ -198,7 +266,9 @@ class Renderer:
         self.output = format_info(output_format)
         self.device = Device(device, validation)
         self._passes: dict[str, Technique] = {}
-        self._prepared: dict[int, PreparedFrame] = {}  # open prepared frames, oldest first
+        self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
+        # open prepared frames and cube maps, oldest first
+        self._prepared: dict[int, PreparedFrame | PreparedCubemap] = {}
 
     def _pass(self, technique: str) -> Technique:
         """The technique's pass at this size and format, made on first use and kept (its
@@ -207,6 +277,16 @@ class Renderer:
             cls = ForwardPass if technique == "forward" else DeferredPass
             self._passes[technique] = cls(self.device, self.width, self.height, self.output)
         return self._passes[technique]
+
+    def _cube_pass(self, size: int, method: str) -> CubemapPass:
+        """The cube map pass of one face size and method, made on first use and kept."""
+        cube_method(method)
+        if not (isinstance(size, (int, np.integer)) and 0 < size <= 8192):
+            raise ValueError(f"cube map face size must be an integer in 1..8192, got {size!r}")
+        key = (int(size), method)
+        if key not in self._cube_passes:
+            self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
+        return self._cube_passes[key]
 
     def targets(self, technique: str = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
@@ -284,6 +364,39 @@ class Renderer:
         finally:
             prepared.close()
 
+    def prepare_cubemap(
+        self,
+        scene: Scene,
+        position: Sequence[float] | np.ndarray,
+        size: int = 256,
+        method: str = "vertex",
+        near: float = 0.05,
+        far: float = 100.0,
+        bake_lights: bool = True,
+    ) -> PreparedCubemap:
+        """Upload ``scene`` and record the six faces of a cube map seen from ``position``
+        (Phong shading, the renderer's output format); the caller closes the result.
+        ``method``: ``"vertex"`` (default), ``"geometry"``, ``"multiview"`` or ``"six_passes"``
+        (`vkrender.passes.cubemap`)."""
+        return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
+
+    def render_cubemap(
+        self,
+        scene: Scene,
+        position: Sequence[float] | np.ndarray,
+        size: int = 256,
+        method: str = "vertex",
+        near: float = 0.05,
+        far: float = 100.0,
+        bake_lights: bool = True,
+    ) -> np.ndarray:
+        """(6, size, size, 4): the display colour of the cube map's faces +X, −X, +Y, −Y,
+        +Z, −Z seen from ``position``, in Vulkan's face convention
+        (`vkrender.scene.cubemap`); see `prepare_cubemap`."""
+        with self.prepare_cubemap(scene, position, size, method, near, far, bake_lights) as p:
+            p.run()
+            return p.faces()
+
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device."""
         self.device.wait_idle()
@@ -292,6 +405,9 @@ class Renderer:
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
+        for c in reversed(list(self._cube_passes.values())):
+            c.close()
+        self._cube_passes.clear()
         self.device.close()
 
     def __enter__(self) -> Renderer:

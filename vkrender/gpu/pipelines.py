@@ -354,6 +354,8 @@ class GraphicsState:
     depth_test: bool = True
     depth_write: bool = True
     depth_compare: int = vk.VK_COMPARE_OP_LESS
+    # Clockwise front faces: for views that mirror the world (cube faces, determinant -1).
+    front_face_cw: bool = False
     color_count: int = 1
     topology: int = vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST
     spec: SpecValues = field(default_factory=dict)
@@ -421,7 +423,9 @@ class GraphicsPipeline(_Pipeline):
         raster = vk.VkPipelineRasterizationStateCreateInfo(
             polygonMode=vk.VK_POLYGON_MODE_FILL,
             cullMode=vk.VK_CULL_MODE_BACK_BIT if state.cull_back else vk.VK_CULL_MODE_NONE,
-            frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE,
+            frontFace=vk.VK_FRONT_FACE_CLOCKWISE
+            if state.front_face_cw
+            else vk.VK_FRONT_FACE_COUNTER_CLOCKWISE,
             lineWidth=1.0,
         )
         multisample = vk.VkPipelineMultisampleStateCreateInfo(

@@ -132,8 +132,17 @@ class RenderPass:
     """
 
     def __init__(
-        self, device: Device, colors: Sequence[Attachment], depth: Attachment | None = None
+        self,
+        device: Device,
+        colors: Sequence[Attachment],
+        depth: Attachment | None = None,
+        view_mask: int = 0,
     ) -> None:
+        """``view_mask``: multiview (VK_KHR_multiview, core 1.1): each draw is broadcast to
+        the attachment layers whose bits are set, ``gl_ViewIndex`` telling them apart."""
+        if view_mask and not device.features["multiview"]:
+            raise FormatError(f"{device.info.name} lacks the 'multiview' feature")
+        self.view_mask = view_mask
         all_attachments = list(colors) + ([depth] if depth else [])
         check_formats(device, all_attachments)
         self.device = device
@@ -183,10 +192,19 @@ class RenderPass:
             pColorAttachments=color_refs or None,
             pDepthStencilAttachment=depth_ref,
         )
+        multiview = (
+            vk.VkRenderPassMultiviewCreateInfo(subpassCount=1, pViewMasks=[view_mask])
+            if view_mask
+            else None
+        )
         self.handle = vk.vkCreateRenderPass(
             device.device,
             vk.VkRenderPassCreateInfo(
-                attachmentCount=len(descs), pAttachments=descs, subpassCount=1, pSubpasses=[subpass]
+                pNext=multiview,
+                attachmentCount=len(descs),
+                pAttachments=descs,
+                subpassCount=1,
+                pSubpasses=[subpass],
             ),
             None,
         )
@@ -208,7 +226,9 @@ class Framebuffer:
 
     ``borrow``: attachment name → an image some other object owns (the G-buffer's depth, a
     storage output), bound as that attachment and never closed here; the rest are made and
-    owned by the framebuffer.
+    owned by the framebuffer. ``layers``: the images made have that many layers (6: cube
+    compatible) and all are bound, for layered rendering (``gl_Layer``) or, with a
+    multiview render pass, one view each; ``layer``: bind only that layer of each image.
     """
 
     def __init__(
@@ -217,10 +237,13 @@ class Framebuffer:
         width: int,
         height: int,
         borrow: Mapping[str, Image] | None = None,
+        layers: int = 1,
+        layer: int | None = None,
     ) -> None:
         self.device = render_pass.device
         self.render_pass = render_pass
         self.width, self.height = width, height
+        self.layers = layers
         self.images: dict[str, Image] = {}
         self._owned: list[Image] = []
         borrow = dict(borrow or {})
@@ -233,10 +256,19 @@ class Framebuffer:
                     self.images[a.name] = _check_borrowed(a, borrow[a.name], width, height)
                     continue
                 self.images[a.name] = Image(
-                    self.device, width, height, a.format, a.usage(), name=a.name
+                    self.device,
+                    width,
+                    height,
+                    a.format,
+                    a.usage(),
+                    layers=layers,
+                    cube=layers == 6 and not a.is_depth,
+                    name=a.name,
                 )
                 self._owned.append(self.images[a.name])
-            views = [self.images[a.name].view for a in render_pass.attachments]
+            views = [self._view(self.images[a.name], layer) for a in render_pass.attachments]
+            # Layered rendering binds every layer; multiview and a single layer bind one.
+            fb_layers = 1 if render_pass.view_mask or layer is not None else layers
             self.handle = vk.vkCreateFramebuffer(
                 self.device.device,
                 vk.VkFramebufferCreateInfo(
@@ -245,7 +277,7 @@ class Framebuffer:
                     pAttachments=views,
                     width=width,
                     height=height,
-                    layers=1,
+                    layers=fb_layers,
                 ),
                 None,
             )
@@ -254,11 +286,25 @@ class Framebuffer:
                 img.close()
             raise
 
-    def uses(self) -> list[Use]:
+    @staticmethod
+    def _view(image: Image, layer: int | None) -> object:
+        if layer is not None:
+            return image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_layer=layer, layer_count=1)
+        if image.layers == 1:
+            return image.view
+        return image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY)
+
+    def uses(self, keep_others: bool = False) -> list[Use]:
         """A pass over the whole framebuffer uses every attachment as the render pass
-        declares it, in its format; a cleared one keeps nothing earlier (``discard``)."""
+        declares it, in its format; a cleared one keeps nothing earlier (``discard``),
+        unless ``keep_others``: a pass over one layer keeps the image's other layers."""
         return [
-            Use(self.images[a.name], a.how, format=a.format, discard=a.load == "clear")
+            Use(
+                self.images[a.name],
+                a.how,
+                format=a.format,
+                discard=a.load == "clear" and not keep_others,
+            )
             for a in self.render_pass.attachments
         ]
 

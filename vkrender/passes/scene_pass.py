@@ -51,7 +51,10 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
 
 class ScenePass:
     """Draw ``buffers`` into ``framebuffer`` with ``pipeline``, clearing to ``clears``
-    (attachment name → clear value; the others take their attachment's default)."""
+    (attachment name → clear value; the others take their attachment's default).
+    ``keep_others``: the framebuffer is one layer of its images, whose other layers an
+    earlier pass wrote (a cube face); ``extra``: further uses of its shaders (a buffer of
+    view matrices)."""
 
     queue = "graphics"
 
@@ -64,8 +67,14 @@ class ScenePass:
         buffers: SceneBuffers,
         view: ViewBuffer,
         clears: Mapping[str, ClearValue] | None = None,
+        keep_others: bool = False,
+        extra: Sequence[Use] = (),
+        label: str | None = None,
     ) -> None:
-        self.name = self.label = name
+        self.name = name
+        self.label = label or name
+        self.keep_others = keep_others
+        self.extra = list(extra)
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
@@ -76,8 +85,9 @@ class ScenePass:
     def uses(self) -> Sequence[Use]:
         b = self.buffers
         return [
-            *self.framebuffer.uses(),
+            *self.framebuffer.uses(self.keep_others),
             *scene_resources(b, self.view).values(),
+            *self.extra,
             Use(b.instances, "vertex"),
             Use(b.vertices, "vertex"),
             Use(b.indices, "vertex"),
@@ -86,5 +96,9 @@ class ScenePass:
     def record(self, cmd: object) -> None:
         self.framebuffer.begin(cmd, self.clear_values)
         self.pipeline.bind(cmd, self.descriptors)
-        self.buffers.record_draws(cmd)
+        self.record_draws(cmd)
         vk.vkCmdEndRenderPass(cmd)
+
+    def record_draws(self, cmd: object) -> None:
+        """The draws inside the render pass: one instanced draw per mesh."""
+        self.buffers.record_draws(cmd)

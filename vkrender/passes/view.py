@@ -8,6 +8,7 @@ frame may draw one uploaded scene from several views.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..gpu import layouts
 from ..gpu._vk import vk
@@ -45,8 +46,16 @@ class ViewBuffer:
     def set_camera(self, camera: Camera) -> None:
         """Write ``camera``'s constants (the GPU must not be reading them meanwhile)."""
         w, h = self.width, self.height
-        proj = camera.projection(w / h)
-        view = camera.view()
+        self.set_matrices(
+            camera.view(), camera.projection(w / h), camera.eye, camera.near, camera.far
+        )
+
+    def set_matrices(
+        self, view: np.ndarray, proj: np.ndarray, eye: ArrayLike, near: float, far: float
+    ) -> None:
+        """Write a view given by its matrices (a cube face's, a light's): world → view,
+        view → clip, the eye in world space, and the projection's near and far planes."""
+        w, h = self.width, self.height
         # Pixel (x, y) with centre (x + 0.5, y + 0.5) → NDC, then the inverse view-projection.
         pixel_to_ndc = np.array(
             [
@@ -62,8 +71,8 @@ class ViewBuffer:
         c["view_proj"][0] = gl_matrix(view_proj)
         c["pixel_to_world"][0] = gl_matrix(np.linalg.inv(view_proj) @ pixel_to_ndc)
         c["world_to_view"][0] = gl_matrix(view)
-        c["eye"][0] = (*np.asarray(camera.eye, dtype=np.float64), 1.0)
-        c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
+        c["eye"][0] = (*np.asarray(eye, dtype=np.float64), 1.0)
+        c["proj"][0] = (proj[0, 0], proj[1, 1], near, far)
         c["size"][0] = (w, h, 0, 0)
 
     def close(self) -> None:
