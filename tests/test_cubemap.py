@@ -8,14 +8,18 @@ which object a direction sees.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from tests.reference.color import linear_to_srgb
 from vkrender import Material, PointLight, Scene, default_scene, uv_sphere
 from vkrender.errors import FormatError
+from vkrender.frame import CROSS_CELLS, cube_cross
 from vkrender.gpu._vk import vk
 from vkrender.gpu.graph import Use, layout_of, run_once
 from vkrender.gpu.memory import Buffer
@@ -224,3 +228,57 @@ def test_bad_cube_map_requests_are_refused(renderer) -> None:
         r.render_cubemap(scene, (0.0, 1.0, 3.0), 0)
     with pytest.raises(ValueError, match="cube map position must be 3 finite numbers"):
         r.render_cubemap(scene, (0.0, np.nan, 3.0), 16)
+
+
+def test_the_cross_layout_joins_the_edges_that_meet_on_the_cube() -> None:
+    """cube_cross puts face i at CROSS_CELLS[i], and across every seam of the cross the
+    pixel directions on either side (the spec's face table) are neighbours on the sphere:
+    the unfolded cross is continuous."""
+    size = 16
+    faces = np.random.default_rng(1).integers(0, 256, (6, size, size, 4), dtype=np.uint8)
+    sheet = cube_cross(faces, labels=False)
+    assert sheet.shape == (3 * size, 4 * size, 4)
+    for f, (row, col) in enumerate(CROSS_CELLS):
+        cell = sheet[row * size : (row + 1) * size, col * size : (col + 1) * size]
+        assert np.array_equal(cell, faces[f])
+    where = {cell: f for f, cell in enumerate(CROSS_CELLS)}
+    step = 2.5 * np.pi / 2 / size  # a little over the angle between neighbouring pixels
+    seams = 0
+    for (row, col), f in where.items():
+        for (_dr, dc), g in (
+            ((0, 1), where.get((row, col + 1))),
+            ((1, 0), where.get((row + 1, col))),
+        ):
+            if g is None:
+                continue
+            a, b = cubemap.face_directions(f, size), cubemap.face_directions(g, size)
+            edge_a, edge_b = (a[:, -1], b[:, 0]) if dc else (a[-1, :], b[0, :])
+            angle = np.arccos(np.clip(np.sum(edge_a * edge_b, axis=-1), -1, 1))
+            assert angle.max() < step, (cubemap.FACES[f], cubemap.FACES[g], angle.max())
+            seams += 1
+    assert seams == 5  # −X|+Z|+X|−Z across, +Y over +Z, +Z over −Y
+    labelled = cube_cross(faces)
+    assert not np.array_equal(labelled, sheet)  # the names are drawn on
+
+
+def test_the_cli_writes_a_cube_map_cross(tmp_path) -> None:
+    out = tmp_path / "cube.png"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vkrender",
+            "render",
+            "--cubemap",
+            "--cube-size",
+            "32",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=Path(__file__).resolve().parents[1],
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert Image.open(out).size == (4 * 32, 3 * 32)

@@ -146,6 +146,42 @@ def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera, frames
     }
 
 
+def bench_cubemap(size: int, frames: int, warmup: int, device: str | None) -> list[dict]:
+    """`cube_room` into six ``size``² faces by every cube-map method, each as a ratio to
+    ``six_passes``; a method the driver renders wrong is reported as refused."""
+    from .errors import FormatError
+    from .passes.cubemap import METHODS
+    from .scene.workloads import cube_room
+
+    scene, centre = cube_room()
+    rows: list[dict] = []
+    with Renderer(size, size, device=device) as r:
+        for method in METHODS:
+            row = {
+                "workload": "cube-room",
+                "variant": method,
+                "width": size,
+                "height": size,
+                "faces": 6,
+                "triangles": scene.triangle_count,
+                "lights": len(scene.lights),
+            }
+            try:
+                p = r.prepare_cubemap(scene, centre, size, method=method)
+            except FormatError as e:
+                rows.append({**row, "refused": str(e)})
+                continue
+            try:
+                rows.append({**row, **time_frames(p.run, frames, warmup, p.gpu_ms)})
+            finally:
+                p.close()
+    base = next(r for r in rows if r["variant"] == "six_passes")
+    for row in rows:
+        if "ms_median" in row:
+            row["vs_six_passes"] = round(row["ms_median"] / base["ms_median"], 3)
+    return rows
+
+
 def _lit_tiles(prepared: PreparedFrame) -> dict[str, float]:
     """The fraction of tiles a deferred frame lit, where it lights tiles (culled lights);
     the full-screen lighting pass has no tile list."""
@@ -306,6 +342,16 @@ def run(args: argparse.Namespace) -> list[dict]:
                     "host_heap_kept": base["host_heap_kept"],
                 }
             )
+    if "cubemap" in args.micro:
+        for row in bench_cubemap(512, args.frames, args.warmup, args.device):
+            emit(
+                {
+                    **row,
+                    "device": base["device"],
+                    "driver": base["driver"],
+                    "host_heap_kept": base["host_heap_kept"],
+                }
+            )
     if "brdf" in args.micro:
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
             emit(
@@ -360,6 +406,9 @@ def table(rows: list[dict]) -> str:
         f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"
     ]
     for r in rows:
+        if "refused" in r:
+            lines.append(f"{r['workload']:<20} {r['variant']:<20} refused: {r['refused']}")
+            continue
         if "ms_median" not in r:
             lines.append(
                 f"{r['workload']:<20} {r['variant']:<20} mapped copy "
@@ -369,12 +418,16 @@ def table(rows: list[dict]) -> str:
             continue
         who = r.get("renderer", "vkrender")
         ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
+        if "vs_six_passes" in r:
+            ratio = f"{r['vs_six_passes']:.2f}*"
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
             f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
             f"{ratio:>8}  {passes}"
         )
+    if any("vs_six_passes" in r for r in rows):
+        lines.append("*: cube-room, the method's median over six_passes' (one pass per face)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
     for peer, process in sorted(peers):
         lines.append(
@@ -412,8 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--micro",
         nargs="*",
-        choices=("readback-copy", "culling", "brdf"),
-        default=["readback-copy", "culling", "brdf"],
+        choices=("readback-copy", "culling", "cubemap", "brdf"),
+        default=["readback-copy", "culling", "cubemap", "brdf"],
         help="micro-benchmarks to run (none: --micro with no names)",
     )
     p.add_argument(

@@ -42,6 +42,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     from .renderer import Renderer
 
     scene, camera = _load_scene(args)
+    if args.cubemap:
+        return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
     with Renderer(
         args.width, args.height, output_format=args.format, device=args.device
@@ -71,6 +73,28 @@ def cmd_render(args: argparse.Namespace) -> int:
         f"{args.shading} shading, "
         f"{scene.triangle_count} triangles, {len(scene.lights)} lights) "
         f"in {elapsed:.2f} s on {name}"
+    )
+    return 0
+
+
+def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
+    """``render --cubemap``: the six faces seen from the camera's eye, as a labelled cross."""
+    from .frame import cube_cross, save_png
+    from .renderer import Renderer
+
+    t0 = time.perf_counter()
+    size = args.cube_size
+    with Renderer(size, size, output_format=args.format, device=args.device) as renderer:
+        faces = renderer.render_cubemap(
+            scene, camera.eye, size, method=args.cube_method, near=camera.near, far=camera.far
+        )
+        renderer.device.check_validation()
+        path = save_png(cube_cross(faces), args.out)
+        name = renderer.device.info.name
+    print(
+        f"wrote {path.resolve()} (cube map, 6 faces of {size}x{size} from "
+        f"{tuple(float(v) for v in camera.eye)}, method {args.cube_method}) in "
+        f"{time.perf_counter() - t0:.2f} s on {name}"
     )
     return 0
 
@@ -126,6 +150,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--debug-views",
         action="store_true",
         help="also write each G-buffer attachment as PNG (deferred)",
+    )
+    r.add_argument(
+        "--cubemap",
+        action="store_true",
+        help="render the six cube-map faces seen from the camera's eye, as a labelled cross",
+    )
+    r.add_argument("--cube-size", type=int, default=256, help="cube face size (default 256)")
+    r.add_argument(
+        "--cube-method",
+        choices=("vertex", "geometry", "multiview", "six_passes"),
+        default="vertex",
+        help="how the faces are layered (default: vertex)",
     )
     r.set_defaults(func=cmd_render)
 

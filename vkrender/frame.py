@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from PIL import Image as PILImage
+from PIL import ImageDraw, ImageFont
 
 
 @dataclass
@@ -59,9 +61,44 @@ def to_rgba8(image: np.ndarray) -> np.ndarray:
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
-    from PIL import Image as PILImage
-
+    """Write ``image`` (any output layout, see `to_rgba8`) as an 8-bit RGBA PNG."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     PILImage.fromarray(to_rgba8(image), "RGBA").save(path)
     return path
+
+
+def label_font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
+    """Pillow's default font at ``size`` pixels (its fixed bitmap font before Pillow 10.1)."""
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:
+        return ImageFont.load_default()
+
+
+# Where each face (FACES order: +X, −X, +Y, −Y, +Z, −Z) sits in the cross, (row, column):
+# −X +Z +X −Z across the middle, +Y above and −Y below +Z, so every seam joins the edges
+# that meet on the cube (in the face convention of vkrender.scene.cubemap).
+CROSS_CELLS = ((1, 2), (1, 0), (0, 1), (2, 1), (1, 1), (1, 3))
+
+
+def cube_cross(faces: np.ndarray, labels: bool = True) -> np.ndarray:
+    """(3S, 4S, 4) RGBA8: the six (6, S, S, …) faces of a cube map unfolded into a cross,
+    each labelled with its name unless ``labels`` is False; the rest transparent."""
+    from .scene.cubemap import FACES
+
+    faces = np.asarray(faces)
+    if faces.ndim < 3 or faces.shape[0] != 6 or faces.shape[1] != faces.shape[2]:
+        raise ValueError(f"cube_cross needs (6, S, S[, C]) faces, got shape {faces.shape}")
+    size = faces.shape[1]
+    sheet = np.zeros((3 * size, 4 * size, 4), np.uint8)
+    for face, (row, col) in zip(faces, CROSS_CELLS, strict=True):
+        sheet[row * size : (row + 1) * size, col * size : (col + 1) * size] = to_rgba8(face)
+    if not labels:
+        return sheet
+    img = PILImage.fromarray(sheet, "RGBA")
+    draw = ImageDraw.Draw(img)
+    font = label_font(max(10, size // 10))
+    for name, (row, col) in zip(FACES, CROSS_CELLS, strict=True):
+        draw.text((col * size + 4, row * size + 2), name, fill=(255, 255, 255, 255), font=font)
+    return np.asarray(img)

@@ -15,9 +15,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
+from PIL import Image, ImageDraw
 
 from .color import encode_srgb8
+from .frame import label_font
 from .renderer import Renderer
 from .scene.camera import Camera
 from .scene.geometry import uv_sphere
@@ -87,13 +88,6 @@ def model_label(model: str) -> str:
     }[model]
 
 
-def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1: the fixed bitmap font
-        return ImageFont.load_default()
-
-
 def _render_cell(renderer: Renderer, material: Material) -> Image.Image:
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=BACKGROUND)
     scene.add(SPHERE, material)
@@ -112,7 +106,7 @@ def brdf_sheet(renderer: Renderer, size: int) -> Image.Image:
     models = list(ROWS)
     sheet = _sheet(LABEL_WIDTH + len(ROUGHNESS_COLUMNS) * size, HEADER + len(models) * size)
     draw = ImageDraw.Draw(sheet)
-    font = _font(max(11, size // 11))
+    font = label_font(max(11, size // 11))
     for j, r in enumerate(ROUGHNESS_COLUMNS):
         x = LABEL_WIDTH + j * size + 6
         draw.text((x, 3), f"roughness {r:g}", fill=TEXT, font=font)
@@ -136,7 +130,7 @@ def f0_sheet(renderer: Renderer, size: int) -> Image.Image:
     rows = -(-len(names) // F0_PER_ROW)
     sheet = _sheet(F0_PER_ROW * size, rows * cell_h)
     draw = ImageDraw.Draw(sheet)
-    font = _font(text)
+    font = label_font(text)
     for k, name in enumerate(names):
         x, y = (k % F0_PER_ROW) * size, (k // F0_PER_ROW) * cell_h
         material = Material.preset(name, model="ggx", roughness=0.45)

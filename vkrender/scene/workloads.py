@@ -78,3 +78,27 @@ def many_lights(count: int, seed: int = 7, light_range: float = 2.5) -> tuple[Sc
             )
         )
     return scene, Camera(eye=(0.0, 9.0, 13.0), target=(0.0, 0.0, 0.0), fov_y_deg=50.0)
+
+
+def cube_room() -> tuple[Scene, tuple[float, float, float]]:
+    """The cube-map workload: 24 UV spheres (64×32, 4,032 triangles each: ~97k with the
+    floor, walls and ceiling) around a point, in every direction, under 4 point lights;
+    and that point, the cube map's centre."""
+    scene = Scene(ambient=(0.03, 0.03, 0.03), background=(0.1, 0.1, 0.12))
+    ball = uv_sphere(0.5, 64, 32, name="sphere64x32")
+    for k in range(24):
+        # A Fibonacci sphere of directions, at radius 4 around the centre (0, 2, 0).
+        y = 1.0 - 2.0 * (k + 0.5) / 24
+        a = k * math.pi * (3.0 - math.sqrt(5.0))
+        r = math.sqrt(1.0 - y * y)
+        albedo = colorsys.hsv_to_rgb(k / 24, 0.6, 0.85)
+        scene.add(
+            ball,
+            Material(albedo=albedo, f0=0.04, shininess=32, name=f"ball{k}"),
+            translate((4.0 * r * math.cos(a), 2.0 + 4.0 * y, 4.0 * r * math.sin(a))),
+        )
+    scene.add(plane(20.0, name="floor"), Material(albedo=(0.5, 0.5, 0.5), name="floor"))
+    for i in range(4):
+        a = 2 * math.pi * (i + 0.5) / 4
+        scene.add_light(PointLight((3 * math.cos(a), 5.0, 3 * math.sin(a)), intensity=6.0))
+    return scene, (0.0, 2.0, 0.0)
