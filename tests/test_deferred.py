@@ -35,7 +35,10 @@ def test_forward_and_deferred_agree(renderer):
 
     Measured (default scene, 320×180): mean 0.27 LSB, max 1 LSB everywhere including the
     2.6% edge pixels, 48% of pixels 1 LSB off in some channel (the albedo quantisation);
-    linear radiance off edges within 7e-4 of the peak."""
+    linear radiance off edges within 7e-4 of the peak. With the default scene's shadows:
+    mean 0.33 LSB, and 3 of 56,102 pixels off edges 2-3 LSB apart, in penumbrae, where one
+    of the 20 PCF taps falls on the other side (forward interpolates the position,
+    deferred rebuilds it from depth); so at most 0.1 % of them may differ by up to 3."""
     scene, camera = default_scene()
     r = renderer(W, H)
     fwd = r.render(scene, camera, technique="forward")
@@ -43,7 +46,8 @@ def test_forward_and_deferred_agree(renderer):
     diff = np.abs(fwd.color[..., :3].astype(int) - dfr.color[..., :3].astype(int))
     edges = silhouette_edges(fwd.depth)
     assert diff.mean() < 0.5, diff.mean()
-    assert diff[~edges].max() <= 1, diff[~edges].max()
+    assert diff[~edges].max() <= 3, diff[~edges].max()
+    assert (diff[~edges].max(-1) > 1).mean() < 1e-3
     assert np.array_equal(fwd.depth, dfr.depth)
     lin_f, lin_d = fwd.linear[..., :3][~edges], dfr.linear[..., :3][~edges]
     assert np.abs(lin_f - lin_d).max() < 1e-2 * lin_f.max()

@@ -47,7 +47,7 @@ def test_compile_glsl_builds_valid_spirv():
     code = shaders.compile_glsl(ROOT / "glsl" / "forward.frag")
     r = shaders.reflect(code)
     assert code[:4] == b"\x03\x02\x23\x07"
-    assert {(b.set, b.binding) for b in r.bindings} == {(0, 0), (0, 1), (0, 2), (0, 3)}
+    assert {(b.set, b.binding) for b in r.bindings} == {(0, 0), (0, 1), (0, 2), (0, 3), (0, 13)}
     baked = {f"baked_{k}_{f}" for k in range(32) for f in range(16)}
     assert (
         set(r.spec_ids)
@@ -58,6 +58,8 @@ def test_compile_glsl_builds_valid_spirv():
             "LIGHT_FEATURES",
             "CONST_SHININESS",
             "BAKED_LIGHTS",
+            "SHADOWS",
+            "SHADOW_SIZE",
             "SHARED_MATERIAL",
             *(
                 f"shared_{k}"

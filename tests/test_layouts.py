@@ -353,10 +353,11 @@ def binding_names(stage: str) -> dict[str, int]:
 
 def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
     scene = {"frame": 0, "instances": 1, "lights": 2, "view": 3}
-    assert binding_names("forward.frag") == scene
+    shading = {**scene, "shadow_maps": 13}  # stages that shade also sample the shadow cubes
+    assert binding_names("forward.frag") == shading
     assert binding_names("gbuffer.vert") == scene
     assert binding_names("deferred_light.comp") == {
-        **scene,
+        **shading,
         "g_albedo": 4,
         "g_normal": 5,
         "g_instance": 6,
@@ -376,6 +377,7 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "instances": ("InstanceBlock",),
         "lights": ("LightBlock",),
         "view": ("ViewBlock",),
+        "shadow_maps": (),
     }
 
 

@@ -83,7 +83,8 @@ class PreparedFrame:
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
-            passes: list[Pass] = [*before, *self.binding.passes(), *after]
+            shadows = self.buffers.shadows.passes()
+            passes: list[Pass] = [*before, *shadows, *self.binding.passes(), *after]
             if self.readback is not None:
                 passes += self.readback.passes()
             self.graph = FrameGraph(
@@ -187,7 +188,11 @@ class PreparedCubemap:
             self.readback = Readback(device, self.pass_.outputs()[:2])
             self.timer = PassTimer(device)
             self.commands = CommandBuffer(device)
-            passes = [*self.binding.passes(), *self.readback.passes()]
+            passes = [
+                *self.buffers.shadows.passes(),
+                *self.binding.passes(),
+                *self.readback.passes(),
+            ]
             self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(), timer=self.timer)
             self.graph.record(self.commands.begin())
             self.commands.end()

@@ -13,6 +13,7 @@
 #include "brdf.glsl"
 #include "material.glsl"
 #include "scene.glsl"
+#include "shadows.glsl"
 
 #define SHADING_FLAT 0
 #define SHADING_GOURAUD 1
@@ -34,7 +35,8 @@ vec3 shade_light(Light light, vec3 x, vec3 n, vec3 v, Material m) {
     int model = int(m.params.z);
     bool anisotropic = brdf_model_enabled(BRDF_GGX_ANISOTROPIC) && model == BRDF_GGX_ANISOTROPIC;
     vec3 t = anisotropic ? tangent_from_normal(n) : n;  // other models ignore t
-    return brdf_of_model(model, m, n, t, ls.l, v) * (nl * PI) * ls.radiance;
+    return brdf_of_model(model, m, n, t, ls.l, v) * (nl * PI * shadow_visibility(light, x, n))
+        * ls.radiance;
 }
 
 // Whether every light of the pass is a plain point light (no spot cone, no range window),
@@ -47,16 +49,17 @@ const bool POINT_LIGHTS_ONLY = (LIGHT_FEATURES & ~(1u << LIGHT_POINT)) == 0u;
 vec3 shade_light_lecture(Light light, vec3 x, vec3 n, vec3 v, float nv, float kn, vec3 kd_pi,
                          Material m) {
     if (POINT_LIGHTS_ONLY) {
-        return blinn_phong_normalized_inverse_square(
-                   kd_pi, m.f0_shininess.rgb, m.f0_shininess.w, kn,
-                   light.position_type.xyz - x, n, v, nv)
+        vec3 L = blinn_phong_normalized_inverse_square(
+                     kd_pi, m.f0_shininess.rgb, m.f0_shininess.w, kn,
+                     light.position_type.xyz - x, n, v, nv)
             * (PI * light.radiance_range.rgb);
+        return SHADOWS == 0 ? L : L * shadow_visibility(light, x, n);
     }
     LightSample ls = sample_light(light, x);
     float nl = dot(n, ls.l);
     vec3 f = brdf_blinn_phong_normalized_dots(m.albedo.rgb, m.f0_shininess.rgb, m.f0_shininess.w,
                                               kn, nl, nv, dot(ls.l, v));
-    return f * (max(nl, 0.0) * PI) * ls.radiance;
+    return f * (max(nl, 0.0) * PI * shadow_visibility(light, x, n)) * ls.radiance;
 }
 
 // Whether m takes the lecture model's loop; passes branch on it outside their light loops.

@@ -24,6 +24,8 @@
 #define SPEC_SHARED_METALLIC 26
 #define SPEC_SHARED_MODEL 27
 #define SPEC_SHARED_ANISOTROPY 28
+#define SPEC_SHADOWS 40            // lib/shadows.glsl: shadow cubes in the scene (0: none)
+#define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
 
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size

@@ -210,6 +210,7 @@ class Device:
         base = query.features
         self.features = {
             "geometryShader": bool(base.geometryShader),
+            "imageCubeArray": bool(base.imageCubeArray),
             "multiview": bool(v11.multiview),
             "shaderOutputLayer": bool(v12.shaderOutputLayer),
             "samplerFilterMinmax": bool(v12.samplerFilterMinmax),
@@ -231,6 +232,7 @@ class Device:
         base_en = vk.VkPhysicalDeviceFeatures(
             geometryShader=f["geometryShader"],
             samplerAnisotropy=bool(base.samplerAnisotropy),
+            imageCubeArray=f["imageCubeArray"],
             fillModeNonSolid=bool(base.fillModeNonSolid),
             vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
             fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),

@@ -162,7 +162,9 @@ class Image:
         )
         vk.vkBindImageMemory(dev, self.image, self.memory, 0)
         if cube:
-            view_type = vk.VK_IMAGE_VIEW_TYPE_CUBE
+            view_type = (
+                vk.VK_IMAGE_VIEW_TYPE_CUBE if layers == 6 else vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
+            )
         elif layers > 1:
             view_type = vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY
         else:

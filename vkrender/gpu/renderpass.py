@@ -226,8 +226,8 @@ class Framebuffer:
 
     ``borrow``: attachment name → an image some other object owns (the G-buffer's depth, a
     storage output), bound as that attachment and never closed here; the rest are made and
-    owned by the framebuffer. ``layers``: the images made have that many layers (6: cube
-    compatible) and all are bound, for layered rendering (``gl_Layer``) or, with a
+    owned by the framebuffer. ``layers``: the images made have that many layers (a multiple
+    of 6: cube compatible) and all are bound, for layered rendering (``gl_Layer``) or, with a
     multiview render pass, one view each; ``layer``: bind only that layer of each image.
     """
 
@@ -262,7 +262,7 @@ class Framebuffer:
                     a.format,
                     a.usage(),
                     layers=layers,
-                    cube=layers == 6 and not a.is_depth,
+                    cube=layers % 6 == 0 and not a.is_depth,
                     name=a.name,
                 )
                 self._owned.append(self.images[a.name])

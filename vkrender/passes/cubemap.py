@@ -37,7 +37,7 @@ from ..gpu._vk import ffi, vk
 from ..gpu.commands import CommandBuffer
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
-from ..gpu.graph import FrameGraph, Pass, Use
+from ..gpu.graph import FrameGraph, Pass, Resource, Use
 from ..gpu.memory import Buffer, Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.readback import Readback
@@ -107,7 +107,7 @@ def _render_probe(p: CubemapPass, scene: Scene) -> np.ndarray:
     readback = Readback(p.device, p.outputs()[:1])
     try:
         with CommandBuffer(p.device) as cb:
-            passes = [*binding.passes(), *readback.passes()]
+            passes = [*buffers.shadows.passes(), *binding.passes(), *readback.passes()]
             FrameGraph(p.device, passes, inputs=binding.inputs()).record(cb.begin())
             cb.end()
             cb.run()
@@ -299,7 +299,7 @@ class CubemapBinding:
     def passes(self) -> list[Pass]:
         return list(self._passes)
 
-    def inputs(self) -> Sequence[Buffer]:
+    def inputs(self) -> Sequence[Resource]:
         """What the host wrote: the scene's buffers, the views, the six matrices."""
         extra = [v.buffer for v in self._views[1:]] + ([self.cube] if self.cube else [])
         return [*scene_inputs(self.buffers, self._views[0]), *extra]

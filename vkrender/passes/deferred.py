@@ -37,7 +37,7 @@ from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
-from ..gpu.graph import Pass, Use, layout_of
+from ..gpu.graph import Pass, Resource, Use, layout_of
 from ..gpu.memory import Buffer, Image
 from ..gpu.passes import ClearPass, ComputePass, FillPass, FullscreenPass
 from ..gpu.pipelines import (
@@ -232,7 +232,7 @@ class DeferredBinding:
         """The frame-graph passes of this technique, in order."""
         return list(self._graph_passes)
 
-    def inputs(self) -> list[Buffer]:
+    def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
         return scene_inputs(self.buffers, self.view)
 

@@ -12,8 +12,8 @@ from ..errors import choose
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
-from ..gpu.graph import Pass
-from ..gpu.memory import Buffer, Image
+from ..gpu.graph import Pass, Resource
+from ..gpu.memory import Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from .display import background_clears, encodes_srgb
@@ -119,7 +119,7 @@ class ForwardBinding:
         """The frame-graph passes of this technique, in order."""
         return [self.draw]
 
-    def inputs(self) -> list[Buffer]:
+    def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
         return scene_inputs(self.buffers, self.view)
 

@@ -27,6 +27,7 @@ from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
+from .shadows import ShadowMaps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
 # The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
@@ -119,6 +120,7 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
             "(one 64 KiB uniform buffer)"
         )
     out = np.zeros(capacity, dtype=LIGHT_DTYPE)
+    casters = 0
     for rec, light in zip(out, lights, strict=False):  # out: capacity >= len(lights)
         rng = 0.0
         if isinstance(light, DirectionalLight):
@@ -132,6 +134,9 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
         elif isinstance(light, PointLight):
             rec["position_type"] = (*light.position, LIGHT_POINT)
             rng = light.range or 0.0
+            if light.shadows:  # 1 + its shadow cube's slot (lib/shadows.glsl)
+                casters += 1
+                rec["cos_inner_pad"][1] = casters
         else:
             raise TypeError(f"not a light: {light!r}")
         rec["radiance_range"] = (*light.radiance, rng)
@@ -268,6 +273,11 @@ class SceneBuffers:
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
             self.features.update(baked_light_constants(packed[: len(scene.lights)]))
+        casters = [
+            np.asarray(light.position, dtype=np.float64)
+            for light in scene.lights
+            if isinstance(light, PointLight) and light.shadows
+        ]
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
         self.vertices = Buffer.from_array(
@@ -284,6 +294,8 @@ class SceneBuffers:
         f["ambient"][0] = (*scene.ambient, 0.0)
         f["background"][0] = (*scene.background, 1.0)
         f["counts"][0] = (len(scene.lights), 0, 0, 0)
+        self.shadows = ShadowMaps(self, casters, VERTEX_LAYOUT)
+        self.features.update(self.shadows.features())
 
     def record_draws(self, cmd: object) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh."""
@@ -300,6 +312,7 @@ class SceneBuffers:
             )
 
     def close(self) -> None:
+        self.shadows.close()
         del self.frame_constants
         for b in (self.frame, self.lights, self.instances, self.indices, self.vertices):
             b.close()

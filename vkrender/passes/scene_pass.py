@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from ..gpu._vk import vk
-from ..gpu.graph import Use
+from ..gpu.graph import Resource, Use
 from ..gpu.memory import Buffer
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline
 from ..gpu.renderpass import ClearValue, Framebuffer
@@ -19,26 +19,29 @@ from .view import ViewBuffer
 
 
 def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
-    """The scene's and the view's buffers that shaders bind, by GLSL binding name, with how
-    they read them: what a pass writes into its descriptors and declares to the graph."""
+    """The scene's and the view's resources that shaders bind, by GLSL binding name, with
+    how they read them: what a pass writes into its descriptors and declares to the graph.
+    ``shadow_maps`` is written by the frame's shadow pass (`SceneBuffers.shadows`)."""
     return {
         "frame": Use(buffers.frame, "uniform"),
         "instances": Use(buffers.instances, "storage_read"),
         "lights": Use(buffers.lights, "uniform"),
         "view": Use(view.buffer, "uniform"),
+        "shadow_maps": buffers.shadows.use(),
     }
 
 
 def bind_scene(descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuffer) -> None:
-    """Write the scene's and the view's buffers into ``descriptors`` by binding name."""
+    """Write the scene's and the view's resources into ``descriptors`` by binding name."""
     for name, use in scene_resources(buffers, view).items():
-        assert isinstance(use.resource, Buffer)
-        descriptors.write_buffer(name, use.resource)
+        if isinstance(use.resource, Buffer):
+            descriptors.write_buffer(name, use.resource)
+    buffers.shadows.bind(descriptors)
 
 
-def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
-    """The buffers the host writes, inputs of every frame that draws the scene from the
-    view: the bound ones, and the vertex and index buffers."""
+def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
+    """What the host writes, inputs of every frame that draws the scene from the view:
+    the bound buffers, the vertex and index buffers (and a shadow placeholder)."""
     return [
         buffers.frame,
         buffers.instances,
@@ -46,6 +49,7 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
         view.buffer,
         buffers.vertices,
         buffers.indices,
+        *buffers.shadows.inputs(),
     ]
 
 

@@ -31,12 +31,15 @@ def _check_common(light: PointLight | SpotLight | DirectionalLight) -> None:
 
 @dataclass(frozen=True)
 class PointLight:
-    """An isotropic point light at ``position``; ``range`` (if set) bounds its reach."""
+    """An isotropic point light at ``position``; ``range`` (if set) bounds its reach;
+    ``shadows``: it casts omnidirectional shadows (a distance cube map, rendered each
+    frame, `vkrender.passes.shadows`)."""
 
     position: Vec3
     color: Vec3 = (1.0, 1.0, 1.0)
     intensity: float = 1.0
     range: float | None = None
+    shadows: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", _vec3(self.position, "PointLight position"))

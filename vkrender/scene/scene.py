@@ -91,8 +91,14 @@ def default_scene() -> tuple[Scene, Camera]:
     for k, mat in enumerate(materials):
         x = -4.0 + 2.0 * k
         scene.add(sphere, mat, translate((x, 0.8, 0.0)) @ scale(0.8))
-    scene.add_light(PointLight((-4.0, 4.0, 4.0), color=(1.0, 0.85, 0.7), intensity=14.0))
-    scene.add_light(PointLight((4.0, 3.0, 3.0), color=(0.6, 0.75, 1.0), intensity=10.0))
-    scene.add_light(PointLight((0.0, 5.0, -4.0), color=(1.0, 1.0, 1.0), intensity=12.0))
+    scene.add_light(
+        PointLight((-4.0, 4.0, 4.0), color=(1.0, 0.85, 0.7), intensity=14.0, shadows=True)
+    )
+    scene.add_light(
+        PointLight((4.0, 3.0, 3.0), color=(0.6, 0.75, 1.0), intensity=10.0, shadows=True)
+    )
+    scene.add_light(
+        PointLight((0.0, 5.0, -4.0), color=(1.0, 1.0, 1.0), intensity=12.0, shadows=True)
+    )
     camera = Camera(eye=(0.0, 3.5, 9.0), target=(0.0, 0.6, 0.0), fov_y_deg=40.0)
     return scene, camera
