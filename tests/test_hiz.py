@@ -1,0 +1,122 @@
+"""The depth pyramid on the host: levels against the footprint reference, conservativeness
+against the direct level-0 footprint, and the occlusion test against brute force."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from reference import hiz as ref
+from vkrender import hiz
+
+SIZES = [(1, 1), (1, 37), (29, 1), (5, 7), (7, 5), (11, 11), (480, 640), (1080, 1920)]
+
+
+def depth_image(h: int, w: int, seed: int, background: bool) -> np.ndarray:
+    """Random depths; with ``background``, about a third cleared to 1.0 in blobs."""
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(0.0, 1.0, (h, w)).astype(np.float32)
+    if background:
+        yy, xx = np.mgrid[0:h, 0:w]
+        d[np.sin(xx * 0.37 + seed) + np.cos(yy * 0.23) > 0.6] = 1.0
+    return d
+
+
+def test_level_sizes_halve_down_to_one() -> None:
+    assert hiz.level_shapes(7, 5) == [(7, 5), (3, 2), (1, 1)]
+    assert hiz.level_shapes(1, 4) == [(1, 4), (1, 2), (1, 1)]
+    assert hiz.level_shapes(1, 1) == [(1, 1)]
+    assert hiz.level_shapes(1080, 1920)[-2:] == [(2, 3), (1, 1)]
+    assert hiz.level_shapes(1080, 1920) == ref.level_shapes(1080, 1920)
+
+
+def test_odd_axes_have_three_wide_footprints() -> None:
+    """From the exact overlap: even axes 2 wide, odd ones 3, 1 → 1 one."""
+    assert ref.footprint_widths(8, 4) == {2}
+    assert ref.footprint_widths(7, 3) == {3}
+    assert ref.footprint_widths(3, 1) == {3}
+    assert ref.footprint_widths(1, 1) == {1}
+
+
+@pytest.mark.parametrize("background", [False, True], ids=["random", "cleared"])
+@pytest.mark.parametrize("size", SIZES, ids=[f"{h}x{w}" for h, w in SIZES])
+def test_build_equals_reference_bit_for_bit(size, background) -> None:
+    d = depth_image(*size, seed=size[0] * 31 + size[1], background=background)
+    got = hiz.build(d)
+    want = ref.build(d)
+    assert len(got) == len(want)
+    for k, (g, w) in enumerate(zip(got, want, strict=True)):
+        assert g.dtype == np.float32 and g.shape == w.shape, k
+        np.testing.assert_array_equal(g, w, err_msg=f"level {k}")
+
+
+@pytest.mark.parametrize("size", [(7, 5), (11, 23), (45, 13), (97, 61)])
+def test_every_texel_bounds_the_level0_texels_under_it(size) -> None:
+    """Conservative against the definition: each texel's (min, max) encloses the direct
+    level-0 footprint's; sizes with odd levels on the way down."""
+    d = depth_image(*size, seed=3, background=True)
+    for level in hiz.build(d)[1:]:
+        direct = ref.direct_bounds(d, level.shape[:2])
+        assert (level[..., 0] <= direct[..., 0]).all() and (level[..., 1] >= direct[..., 1]).all()
+
+
+def test_build_rejects_bad_depth() -> None:
+    with pytest.raises(ValueError, match=r"\(H, W\) float32"):
+        hiz.build(np.zeros((4, 4), np.float64))
+    with pytest.raises(ValueError, match="NaN"):
+        hiz.build(np.full((2, 2), np.nan, np.float32))
+
+
+def random_rects(rng: np.random.Generator, n: int, w: int, h: int) -> np.ndarray:
+    """Rectangles of every scale, some partly or wholly off screen, some pixel-aligned."""
+    size = np.exp(rng.uniform(np.log(0.2), np.log(max(w, h) * 1.2), (n, 2)))
+    x0 = rng.uniform(-0.2 * w, 1.1 * w, n)
+    y0 = rng.uniform(-0.2 * h, 1.1 * h, n)
+    rects = np.stack([x0, y0, x0 + size[:, 0], y0 + size[:, 1]], axis=1)
+    aligned = rng.random(n) < 0.2
+    rects[aligned] = np.round(rects[aligned])
+    return rects
+
+
+def rng_depths(h: int, w: int) -> np.ndarray:
+    return np.random.default_rng(4).uniform(0.1, 0.3, (h, w)).astype(np.float32)
+
+
+def test_is_occluded_is_never_wrong_on_the_unsafe_side() -> None:
+    """Thousands of random rectangles and depths on an odd-sized depth image with
+    background: never "occluded" where a covered texel is farther than the object."""
+    h, w = 61, 97
+    d = depth_image(h, w, seed=5, background=True)
+    d[5:50, 10:80] = rng_depths(45, 70)  # a near occluder, so "occluded" happens
+    pyramid = hiz.build(d)
+    rng = np.random.default_rng(11)
+    rects = random_rects(rng, 4000, w, h)
+    depths = rng.uniform(0.0, 1.0, len(rects))
+    culled = visible_culled = 0
+    for rect, z in zip(rects, depths, strict=True):
+        farthest = ref.covered_max(d, tuple(rect))
+        occluded = pyramid.is_occluded(tuple(rect), z)
+        if farthest is None:
+            assert occluded
+            continue
+        if occluded:
+            culled += 1
+            assert farthest < z, (rect, z, farthest)
+        elif farthest < z:
+            visible_culled += 1  # conservative: hidden but kept
+    assert culled > 200  # it does cull, not only answer "visible"
+    assert visible_culled < culled, (visible_culled, culled)
+
+
+def test_level_for_takes_at_most_two_by_two_texels() -> None:
+    pyramid = hiz.build(depth_image(61, 97, seed=1, background=False))
+    rng = np.random.default_rng(2)
+    for rect in random_rects(rng, 500, 97, 61):
+        k = pyramid.level_for(tuple(rect))
+        if k is None:
+            continue
+        x_lo, y_lo, x_hi, y_hi = pyramid.texel_range(k, tuple(rect))  # type: ignore[misc]
+        assert x_hi - x_lo <= 1 and y_hi - y_lo <= 1
+        if k > 0:  # the finest such level: one finer needs more than 2 texels
+            r = pyramid.texel_range(k - 1, tuple(rect))
+            assert r is not None and (r[2] - r[0] > 1 or r[3] - r[1] > 1)
