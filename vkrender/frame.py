@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .hiz import DepthPyramid
+
 
 @dataclass
 class Frame:
@@ -15,7 +17,8 @@ class Frame:
     ``color``: H×W×C display image in the output format's numpy type (uint8 sRGB for the
     default ``rgba8``); ``linear``: H×W×4 float32 linear radiance before clamping;
     ``depth``: H×W float32 depth in [0,1] (Vulkan convention, 1 = far plane / background);
-    ``gpu_ms``: GPU time per pass from timestamp queries.
+    ``gpu_ms``: GPU time per pass from timestamp queries; ``depth_pyramid``: the levels of
+    the hierarchical depth buffer (`vkrender.hiz.DepthPyramid`) when rendered with one.
     """
 
     color: np.ndarray
@@ -23,6 +26,7 @@ class Frame:
     depth: np.ndarray | None = None
     gbuffer: dict[str, np.ndarray] = field(default_factory=dict)
     gpu_ms: dict[str, float] = field(default_factory=dict)
+    depth_pyramid: DepthPyramid | None = None
 
     @property
     def width(self) -> int:

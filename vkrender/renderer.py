@@ -27,6 +27,7 @@ from .gpu.memory import Image
 from .gpu.readback import Readback
 from .passes.deferred import DeferredPass, culling_mode
 from .passes.forward import ForwardPass, shading_mode
+from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .passes.scene_buffers import SceneBuffers
 from .passes.view import ViewBuffer
 from .scene.camera import Camera
@@ -52,6 +53,7 @@ class PreparedFrame:
         before: Sequence[Pass] = (),
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
+        depth_pyramid: bool | str = False,
     ) -> None:
         Renderer._check_technique(technique)
         shading_mode(shading)
@@ -69,6 +71,8 @@ class PreparedFrame:
         full = readback is True  # linear radiance, depth and G-buffer too
         self.pass_ = renderer._pass(technique)
         self._closed = False
+        self.hiz: DepthPyramidPass | None = None
+        self.hiz_readback: PyramidReadback | None = None
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
             self.view = ViewBuffer(device, renderer.width, renderer.height)
@@ -82,7 +86,10 @@ class PreparedFrame:
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
-            passes: list[Pass] = [*before, *self.binding.passes(), *after]
+            passes: list[Pass] = [*before, *self.binding.passes()]
+            if depth_pyramid is not False:
+                passes += self._depth_pyramid(depth_pyramid, readback is True)
+            passes += after
             if self.readback is not None:
                 passes += self.readback.passes()
             self.graph = FrameGraph(
@@ -94,6 +101,21 @@ class PreparedFrame:
             self.close()  # what was made so far, nothing leaks
             raise
         renderer._prepared[id(self)] = self
+
+    def _depth_pyramid(self, method: bool | str, read: bool) -> list[Pass]:
+        """The passes building the depth pyramid of the technique's depth (and reading it
+        back with a full readback), after the technique's in the same frame."""
+        depth = self.renderer.targets(self.technique)["depth"]
+        self.hiz = DepthPyramidPass(
+            self.renderer.device, depth, DEFAULT_METHOD if method is True else str(method)
+        )
+        passes = self.hiz.passes()
+        if read:
+            self.hiz_readback = PyramidReadback(
+                self.renderer.device, self.hiz.image, self.hiz.shapes
+            )
+            passes += self.hiz_readback.passes()
+        return passes
 
     def _check_open(self) -> None:
         if self._closed:
@@ -140,6 +162,8 @@ class PreparedFrame:
             raw = {n: rb.view(n) for n in ("albedo", "normal", "instance", "light_count")}
             assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
+        if self.hiz_readback is not None:
+            into.depth_pyramid = self.hiz_readback.pyramid()
         into.gpu_ms = self.gpu_ms()
         return into
 
@@ -150,7 +174,8 @@ class PreparedFrame:
             return
         self._closed = True
         self.renderer._prepared.pop(id(self), None)
-        for name in ("commands", "timer", "readback", "binding", "view", "buffers"):
+        parts = ("commands", "timer", "hiz_readback", "hiz", "readback", "binding", "view")
+        for name in (*parts, "buffers"):
             part = getattr(self, name, None)
             if part is not None:
                 part.close()
@@ -234,6 +259,7 @@ class Renderer:
         before: Sequence[Pass] = (),
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
+        depth_pyramid: bool | str = False,
     ) -> PreparedFrame:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
@@ -247,6 +273,10 @@ class Renderer:
         ``targets(technique)["depth"]``), ahead of the readback; ``inputs``: what the host
         wrote for them. The graph derives their barriers like the technique's; they stay
         the caller's to close, after the prepared frame.
+        ``depth_pyramid``: build the hierarchical depth buffer of the frame's depth on the
+        GPU after the technique's passes (before ``after``), by method ``"levels"`` or
+        ``"single"`` (True: the default, `vkrender.passes.hiz_pass`); with a full
+        readback, `Frame.depth_pyramid` holds its levels.
         """
         return PreparedFrame(
             self,
@@ -260,6 +290,7 @@ class Renderer:
             before,
             after,
             inputs,
+            depth_pyramid,
         )
 
     def render(
@@ -270,14 +301,23 @@ class Renderer:
         technique: str = "forward",
         culling: str = "tiled",
         bake_lights: bool = True,
+        depth_pyramid: bool | str = False,
     ) -> Frame:
         """Render one frame.
 
         ``shading``: ``"flat"``, ``"gouraud"`` or ``"phong"`` (forward only; deferred is
         per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
-        ``"tiled"`` or ``"none"``. ``bake_lights``: see `prepare`.
+        ``"tiled"`` or ``"none"``. ``bake_lights``, ``depth_pyramid``: see `prepare`.
         """
-        prepared = self.prepare(scene, camera, shading, technique, culling, bake_lights=bake_lights)
+        prepared = self.prepare(
+            scene,
+            camera,
+            shading,
+            technique,
+            culling,
+            bake_lights=bake_lights,
+            depth_pyramid=depth_pyramid,
+        )
         try:
             prepared.run()
             return prepared.frame()

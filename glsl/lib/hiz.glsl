@@ -1,0 +1,53 @@
+// The hierarchical depth buffer (SPEC §7): the footprint of a reduction step, and the
+// conservative occlusion test over the pyramid (vkrender/hiz.py is the host twin).
+// Level k+1 of an axis of n texels has max(1, n / 2) texels; texel j takes texels 2j, 2j+1
+// of level k, and 2j+2 too when n is odd: every level-k texel whose area overlaps its own
+// in [0, 1], so each level bounds every level-0 depth under it.
+#ifndef VKR_HIZ_GLSL
+#define VKR_HIZ_GLSL
+
+// Texel ranges of the occlusion test are widened by 1 / HIZ_RANGE_EPS_INV texels, so
+// float rounding cannot drop a covered texel.
+#define HIZ_RANGE_EPS_INV 128
+
+// How many level-k texels per axis one level-(k+1) texel reduces: 1, 2 or 3.
+ivec2 hiz_taps(ivec2 src_size) {
+    return ivec2(src_size.x == 1 ? 1 : 2 + (src_size.x & 1),
+                 src_size.y == 1 ? 1 : 2 + (src_size.y & 1));
+}
+
+// (min, max) of two (min, max) pairs.
+vec2 hiz_merge(vec2 a, vec2 b) {
+    return vec2(min(a.x, b.x), max(a.y, b.y));
+}
+
+// Whether an object whose nearest depth is `depth` and whose screen footprint lies in the
+// pixel rectangle `rect` (x0, y0, x1, y1; level-0 pixels, row 0 at the top) is hidden:
+// true only if every level-0 depth under `rect` is nearer than `depth`. Takes the finest
+// level where `rect` covers at most 2×2 texels. An off-screen rectangle is hidden.
+bool hiz_is_occluded(sampler2D pyramid, vec4 rect, float depth) {
+    ivec2 base = textureSize(pyramid, 0);
+    rect.xy = max(rect.xy, vec2(0.0));
+    rect.zw = min(rect.zw, vec2(base));
+    if (!(rect.z > rect.x && rect.w > rect.y)) {
+        return true;
+    }
+    float eps = 1.0 / float(HIZ_RANGE_EPS_INV);
+    int levels = textureQueryLevels(pyramid);
+    for (int k = 0; k < levels; k++) {
+        ivec2 size = textureSize(pyramid, k);
+        vec2 s = vec2(size) / vec2(base);
+        ivec2 lo = max(ivec2(floor(rect.xy * s - eps)), ivec2(0));
+        ivec2 hi = min(ivec2(ceil(rect.zw * s + eps)) - 1, size - 1);
+        if (all(lessThanEqual(hi - lo, ivec2(1)))) {
+            float far = max(max(texelFetch(pyramid, lo, k).g,
+                                texelFetch(pyramid, ivec2(hi.x, lo.y), k).g),
+                            max(texelFetch(pyramid, ivec2(lo.x, hi.y), k).g,
+                                texelFetch(pyramid, hi, k).g));
+            return depth > far;
+        }
+    }
+    return false;  // not reached: the 1×1 level covers every rectangle
+}
+
+#endif

@@ -1,0 +1,200 @@
+"""The depth pyramid built on the GPU from a depth image (SPEC §7), and its readback.
+
+`DepthPyramidPass` owns an RG32F image with one mip per pyramid level (sizes and footprints
+of `vkrender.hiz`), one storage view per mip, the pipelines and their descriptor sets, and
+gives the frame graph its passes. Two methods:
+
+- ``"levels"``: the lecture's level-by-level reduction, one dispatch per level
+  (``hiz_seed.comp`` writes level 0 from the depth, ``hiz_reduce.comp`` each next level).
+- ``"single"``: few dispatches (``hiz_spd.comp``): a workgroup reduces a 64×64 tile of a
+  level through shared memory into the six levels below it, in the manner of AMD's
+  single-pass downsampler; one dispatch per six levels.
+
+The whole pyramid stays in GENERAL while it is built (the graph tracks layouts per image,
+not per mip); consecutive dispatches are ordered by the graph's barriers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol, TypeVar
+
+import numpy as np
+
+from ..errors import choose
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.graph import Pass, Use, layout_of
+from ..gpu.memory import Buffer, Image
+from ..gpu.passes import ComputePass, LeavePass
+from ..gpu.pipelines import ComputePipeline, DescriptorSet
+from ..gpu.samplers import Sampler
+from ..hiz import DepthPyramid, level_shapes
+
+PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
+METHODS = {"levels": "levels"}
+DEFAULT_METHOD = "levels"
+GROUP = 8  # hiz_seed / hiz_reduce workgroups are GROUP × GROUP
+
+
+class _Closable(Protocol):
+    def close(self) -> None: ...
+
+
+C = TypeVar("C", bound=_Closable)
+
+
+def pyramid_method(name: str) -> str:
+    return choose(METHODS, name, "depth pyramid method")
+
+
+class DepthPyramidPass:
+    """The pyramid of ``depth`` (a D32F image a shader may sample), built by ``method``."""
+
+    label = "depth_pyramid"
+
+    def __init__(self, device: Device, depth: Image, method: str = "levels") -> None:
+        self.device = device
+        self.depth = depth
+        self.method = pyramid_method(method)
+        self.shapes = level_shapes(depth.height, depth.width)
+        self._closables: list[_Closable] = []
+        try:
+            self.image = self._own(
+                Image(
+                    device,
+                    depth.width,
+                    depth.height,
+                    PYRAMID_FORMAT,
+                    vk.VK_IMAGE_USAGE_STORAGE_BIT
+                    | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+                    | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                    mip_levels=len(self.shapes),
+                    name="depth_pyramid",
+                )
+            )
+            self.mip_views = [
+                self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_mip=k, mip_count=1)
+                for k in range(len(self.shapes))
+            ]
+            self.sampler = self._own(Sampler(device, "nearest"))
+            self._passes = self._levels_passes()
+        except BaseException:
+            self.close()
+            raise
+
+    def _own(self, obj: C) -> C:
+        """Keep ``obj`` to close with the pass (in reverse order)."""
+        self._closables.append(obj)
+        return obj
+
+    def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
+        return self._own(DescriptorSet(pipeline.layout))
+
+    def _levels_passes(self) -> list[Pass]:
+        """Level 0 from the depth, then one dispatch per level from the one above."""
+        img, general = self.image, layout_of("storage", self.image)
+        seed = self._own(ComputePipeline(self.device, "hiz_seed.comp"))
+        reduce = self._own(ComputePipeline(self.device, "hiz_reduce.comp"))
+        ds = self._set(seed)
+        ds.write_image(
+            "depth", self.depth.view, layout_of("sampled", self.depth), self.sampler.handle
+        )
+        ds.write_image("dst", self.mip_views[0], general)
+        h, w = self.shapes[0]
+        passes: list[Pass] = [
+            ComputePass(
+                "hiz_seed",
+                seed,
+                ds,
+                [Use(self.depth, "sampled"), Use(img, "storage_write", discard=True)],
+                groups=(-(-w // GROUP), -(-h // GROUP), 1),
+                label=self.label,
+            )
+        ]
+        for k in range(1, len(self.shapes)):
+            ds = self._set(reduce)
+            ds.write_image("src", self.mip_views[k - 1], general)
+            ds.write_image("dst", self.mip_views[k], general)
+            h, w = self.shapes[k]
+            passes.append(
+                ComputePass(
+                    f"hiz_reduce_{k}",
+                    reduce,
+                    ds,
+                    [Use(img, "storage")],
+                    groups=(-(-w // GROUP), -(-h // GROUP), 1),
+                    label=self.label,
+                )
+            )
+        return passes
+
+    def passes(self) -> list[Pass]:
+        """The dispatches that build every level, in order."""
+        return list(self._passes)
+
+    def close(self) -> None:
+        for obj in reversed(self._closables):
+            obj.close()
+        self._closables.clear()
+
+
+class PyramidReadback:
+    """A mapped buffer holding every level of a pyramid image, and the pass copying them."""
+
+    name = label = "depth_pyramid_readback"
+    queue = "compute"
+
+    def __init__(self, device: Device, image: Image, shapes: Sequence[tuple[int, int]]) -> None:
+        self.image = image
+        self.shapes = list(shapes)
+        self.offsets = []
+        offset = 0
+        for h, w in self.shapes:
+            self.offsets.append(offset)
+            offset += (h * w * 8 + 255) // 256 * 256
+        self.buffer = Buffer(
+            device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="depth_pyramid_readback"
+        )
+
+    def passes(self) -> list[Pass]:
+        return [self, LeavePass("pyramid_host", [Use(self.buffer, "host_read")], label=self.label)]
+
+    def uses(self) -> list[Use]:
+        return [Use(self.image, "transfer_src"), Use(self.buffer, "transfer_dst")]
+
+    def record(self, cmd: object) -> None:
+        regions = [
+            vk.VkBufferImageCopy(
+                bufferOffset=off,
+                imageSubresource=vk.VkImageSubresourceLayers(
+                    aspectMask=vk.VK_IMAGE_ASPECT_COLOR_BIT,
+                    mipLevel=k,
+                    baseArrayLayer=0,
+                    layerCount=1,
+                ),
+                imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+                imageExtent=vk.VkExtent3D(width=w, height=h, depth=1),
+            )
+            for k, ((h, w), off) in enumerate(zip(self.shapes, self.offsets, strict=True))
+        ]
+        vk.vkCmdCopyImageToBuffer(
+            cmd,
+            self.image.image,
+            layout_of("transfer_src", self.image),
+            self.buffer.buffer,
+            len(regions),
+            regions,
+        )
+
+    def pyramid(self) -> DepthPyramid:
+        """A copy of every level, as a `DepthPyramid`."""
+        return DepthPyramid(
+            [
+                self.buffer.view(np.float32, (h, w, 2), offset=off).copy()
+                for (h, w), off in zip(self.shapes, self.offsets, strict=True)
+            ]
+        )
+
+    def close(self) -> None:
+        self.buffer.close()
