@@ -24,9 +24,11 @@ from typing import overload
 
 import numpy as np
 
+from .glsl_constants import glsl_ids
+
 # Texel ranges are widened by this many texels before rounding, so the float32 arithmetic
-# of the GLSL twin (glsl/lib/hiz.glsl) cannot round a covered texel away.
-RANGE_EPS = 1.0 / 128.0
+# of the GLSL twin cannot round a covered texel away (HIZ_RANGE_EPS_INV, glsl/lib/hiz.glsl).
+RANGE_EPS = 1.0 / glsl_ids("lib/hiz.glsl", "HIZ_")["range_eps_inv"]
 
 Rect = tuple[float, float, float, float]
 

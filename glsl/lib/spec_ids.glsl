@@ -10,6 +10,7 @@
 #define SPEC_ENCODE_SRGB 1         // lib/display.glsl: encode sRGB by hand
 #define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
 #define SPEC_TILED 3               // deferred_light.comp: cull lights per tile
+#define SPEC_SPD_LEVELS 4          // lib/hiz_spd.glsl: pyramid levels one dispatch writes
 
 // What a scene uses (SceneBuffers.features).
 #define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl

@@ -27,14 +27,16 @@ from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Buffer, Image
 from ..gpu.passes import ComputePass, LeavePass
-from ..gpu.pipelines import ComputePipeline, DescriptorSet
+from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
 from ..gpu.samplers import Sampler
 from ..hiz import DepthPyramid, level_shapes
 
 PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
-METHODS = {"levels": "levels"}
-DEFAULT_METHOD = "levels"
+METHODS = {"levels": "levels", "single": "single"}
+DEFAULT_METHOD = "single"
 GROUP = 8  # hiz_seed / hiz_reduce workgroups are GROUP × GROUP
+SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_spd.glsl)
+SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
 
 
 class _Closable(Protocol):
@@ -78,7 +80,9 @@ class DepthPyramidPass:
                 for k in range(len(self.shapes))
             ]
             self.sampler = self._own(Sampler(device, "nearest"))
-            self._passes = self._levels_passes()
+            self._passes = (
+                self._levels_passes() if self.method == "levels" else self._single_passes()
+            )
         except BaseException:
             self.close()
             raise
@@ -128,6 +132,55 @@ class DepthPyramidPass:
                 )
             )
         return passes
+
+    def _single_passes(self) -> list[Pass]:
+        """Level 0 and up to SPD_LEVELS levels from the depth in one dispatch, then up to
+        SPD_LEVELS levels per dispatch from the last level written."""
+        img, general = self.image, layout_of("storage", self.image)
+        passes: list[Pass] = []
+        pipelines: dict[tuple[bool, int], ComputePipeline] = {}
+        src, last = 0, len(self.shapes) - 1
+        while True:
+            count = min(SPD_LEVELS, last - src)
+            first = not passes
+            key = (first, count)
+            if key not in pipelines:
+                stage = "hiz_spd_depth.comp" if first else "hiz_spd.comp"
+                spec: SpecValues = {"SPD_LEVELS": count}
+                pipelines[key] = self._own(ComputePipeline(self.device, stage, spec))
+            ds = self._set(pipelines[key])
+            if first:
+                sampled = layout_of("sampled", self.depth)
+                ds.write_image("depth", self.depth.view, sampled, self.sampler.handle)
+                ds.write_image("dst0", self.mip_views[0], general)
+            else:
+                ds.write_image("src", self.mip_views[src], general)
+            for m in range(1, SPD_LEVELS + 1):  # unused ones alias the last level written
+                ds.write_image(f"dst{m}", self.mip_views[src + min(m, count)], general)
+            groups = [1, 1]
+            for m in range(count + 1):
+                size = self.shapes[src + m]
+                owned = SPD_TILE << (count - m)
+                for axis in (0, 1):
+                    groups[axis] = max(groups[axis], -(-size[1 - axis] // owned))
+            uses = (
+                [Use(self.depth, "sampled"), Use(img, "storage_write", discard=True)]
+                if first
+                else [Use(img, "storage")]
+            )
+            passes.append(
+                ComputePass(
+                    f"hiz_spd_{src}",
+                    pipelines[key],
+                    ds,
+                    uses,
+                    groups=(groups[0], groups[1], 1),
+                    label=self.label,
+                )
+            )
+            src += count
+            if src == last:
+                return passes
 
     def passes(self) -> list[Pass]:
         """The dispatches that build every level, in order."""
