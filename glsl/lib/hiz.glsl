@@ -33,9 +33,11 @@ bool hiz_is_occluded(sampler2D pyramid, vec4 rect, float depth) {
         return true;
     }
     float eps = 1.0 / float(HIZ_RANGE_EPS_INV);
-    int levels = textureQueryLevels(pyramid);
+    // Sizes from the base, by the mip rule: lavapipe's textureQueryLevels and textureSize
+    // at lod > 0 gave other values on this pyramid (measured).
+    int levels = findMSB(max(base.x, base.y)) + 1;
     for (int k = 0; k < levels; k++) {
-        ivec2 size = textureSize(pyramid, k);
+        ivec2 size = max(base >> k, ivec2(1));  // floor halving, as Vulkan sizes mips
         vec2 s = vec2(size) / vec2(base);
         ivec2 lo = max(ivec2(floor(rect.xy * s - eps)), ivec2(0));
         ivec2 hi = min(ivec2(ceil(rect.zw * s + eps)) - 1, size - 1);
