@@ -282,3 +282,47 @@ def test_an_after_pass_reading_what_nothing_wrote_fails_at_prepare(renderer) -> 
     with Image(r.device, W, H, R32F, USAGE, name="stray") as stray:
         with pytest.raises(GraphError, match="pass 'late' reads 'stray'"):
             r.prepare(scene, camera, after=[_Touch("late", Use(stray, "storage_read"))])
+
+
+class _CopyBuffer:
+    """A test pass: copy one buffer into another of the same size."""
+
+    queue = "compute"
+
+    def __init__(self, name: str, src: Buffer, dst: Buffer) -> None:
+        self.name = self.label = name
+        self.src, self.dst = src, dst
+
+    def uses(self) -> list[Use]:
+        return [Use(self.src, "transfer_src"), Use(self.dst, "transfer_dst")]
+
+    def record(self, cmd: object) -> None:
+        region = vk.VkBufferCopy(srcOffset=0, dstOffset=0, size=self.src.size)
+        vk.vkCmdCopyBuffer(cmd, self.src.buffer, self.dst.buffer, 1, [region])
+
+
+def test_a_carried_buffer_is_read_before_it_is_written_and_keeps_the_last_frame(device) -> None:
+    """A frame reads what its previous submission wrote (copy out, then fill): the first
+    run copies the host's contents, the second what the first run's fill wrote; without
+    ``carried`` the read of what nothing wrote earlier is refused."""
+    usage = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+    with (
+        Buffer.from_array(device, np.arange(16, dtype=np.uint32), usage, name="state") as state,
+        Buffer(device, 64, usage, name="snapshot") as snapshot,
+    ):
+        passes = [
+            _CopyBuffer("copy_out", state, snapshot),
+            FillPass("overwrite", state, value=7),
+            LeavePass("to_host", [Use(snapshot, "host_read")]),
+        ]
+        with pytest.raises(GraphError, match="pass 'copy_out' reads 'state'.*carried"):
+            FrameGraph(device, passes)
+        with pytest.raises(GraphError, match="both an input and carried"):
+            FrameGraph(device, passes, inputs=[state], carried=[state])
+        with CommandBuffer(device) as cb:
+            FrameGraph(device, passes, carried=[state]).record(cb.begin())
+            cb.end()
+            cb.run()
+            np.testing.assert_array_equal(snapshot.view(np.uint32), np.arange(16))
+            cb.run()
+            np.testing.assert_array_equal(snapshot.view(np.uint32), np.full(16, 7))

@@ -207,8 +207,11 @@ class FrameGraph:
     ``inputs``: resources that the host or an earlier submission wrote (uniform buffers,
     uploaded textures); they may be read without an earlier pass writing them, and an input
     image is expected, and left, in the layout its ``layout`` attribute names (`run_once`
-    sets it; default ``SHADER_READ_ONLY_OPTIMAL``). ``timer``: write a GPU timestamp after
-    each label.
+    sets it; default ``SHADER_READ_ONLY_OPTIMAL``). ``carried``: resources whose contents
+    carry over from the frame's previous submission (a GPU-written list a later frame
+    reads back, e.g. last frame's visible instances): they may be read before the frame
+    writes them, and that read waits for the previous submission's last use, like any
+    resource's first use. ``timer``: write a GPU timestamp after each label.
     """
 
     def __init__(
@@ -217,14 +220,19 @@ class FrameGraph:
         passes: Sequence[Pass],
         inputs: Sequence[Resource] = (),
         timer: PassTimer | None = None,
+        carried: Sequence[Resource] = (),
     ) -> None:
         self.device = device
         self.passes = list(passes)
         self.inputs = list(inputs)
+        self.carried = list(carried)
         self.timer = timer
         # Each pass's uses, asked once: every check and walk below reads the same list.
         self._uses = [list(p.uses()) for p in self.passes]
         self._input_ids = {id(r) for r in self.inputs}
+        overlap = [_name(r) for r in self.carried if id(r) in self._input_ids]
+        if overlap:
+            raise GraphError(f"{', '.join(overlap)}: both an input and carried; choose one")
         self._check()
         self._barriers, self._restore, self._prime, self.final_layouts = self._plan()
         if self._prime:
@@ -234,7 +242,7 @@ class FrameGraph:
     def _check(self) -> None:
         """Every read has an earlier writer (or is an input), and every use fits its
         resource and agrees with the others on the format."""
-        written = set(self._input_ids)
+        written = self._input_ids | {id(r) for r in self.carried}
         formats: dict[int, tuple[int, str]] = {}
         for p, uses in zip(self.passes, self._uses, strict=True):
             for u in uses:
@@ -244,7 +252,7 @@ class FrameGraph:
                 raise GraphError(
                     f"pass '{p.name}' reads '{_name(u.resource)}' ({u.how}), which no earlier "
                     "pass writes; write it in an earlier pass or give it to the frame as an "
-                    "input"
+                    "input (or as carried, written by the previous submission)"
                 )
             written |= {id(u.resource) for u in uses if USAGES[u.how].writes}
 
