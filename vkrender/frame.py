@@ -18,7 +18,8 @@ class Frame:
     default ``rgba8``); ``linear``: H×W×4 float32 linear radiance before clamping;
     ``depth``: H×W float32 depth in [0,1] (Vulkan convention, 1 = far plane / background);
     ``gpu_ms``: GPU time per pass from timestamp queries; ``depth_pyramid``: the levels of
-    the hierarchical depth buffer (`vkrender.hiz.DepthPyramid`) when rendered with one.
+    the hierarchical depth buffer (`vkrender.hiz.DepthPyramid`) when rendered with one;
+    ``culling``: instances drawn and culled by occlusion culling, when on.
     """
 
     color: np.ndarray
@@ -27,6 +28,7 @@ class Frame:
     gbuffer: dict[str, np.ndarray] = field(default_factory=dict)
     gpu_ms: dict[str, float] = field(default_factory=dict)
     depth_pyramid: DepthPyramid | None = None
+    culling: dict[str, int] = field(default_factory=dict)
 
     @property
     def width(self) -> int:

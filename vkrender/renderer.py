@@ -26,8 +26,9 @@ from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.readback import Readback
 from .passes.deferred import DeferredPass, culling_mode
-from .passes.forward import ForwardPass, shading_mode
+from .passes.forward import ForwardBinding, ForwardPass, shading_mode
 from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
+from .passes.occlusion import OcclusionCulling
 from .passes.scene_buffers import SceneBuffers
 from .passes.view import ViewBuffer
 from .scene.camera import Camera
@@ -54,8 +55,14 @@ class PreparedFrame:
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
         depth_pyramid: bool | str = False,
+        occlusion_culling: bool = False,
     ) -> None:
         Renderer._check_technique(technique)
+        if occlusion_culling and technique != "forward":
+            raise ValueError(
+                f"occlusion_culling draws the forward pass in two phases; technique "
+                f"{technique!r} has no culled variant (use technique='forward')"
+            )
         shading_mode(shading)
         culling_mode(culling)
         if technique == "deferred" and shading != "phong":
@@ -72,6 +79,7 @@ class PreparedFrame:
         self.pass_ = renderer._pass(technique)
         self._closed = False
         self.hiz: DepthPyramidPass | None = None
+        self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
@@ -86,14 +94,29 @@ class PreparedFrame:
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
-            passes: list[Pass] = [*before, *self.binding.passes()]
+            carried: list[Resource] = []
+            if occlusion_culling:
+                assert isinstance(self.pass_, ForwardPass) and isinstance(
+                    self.binding, ForwardBinding
+                )
+                self.culling = OcclusionCulling(device, self.pass_, self.binding)
+                technique_passes = self.culling.passes()
+                inputs = [*inputs, *self.culling.inputs()]
+                carried = self.culling.carried()
+            else:
+                technique_passes = self.binding.passes()
+            passes: list[Pass] = [*before, *technique_passes]
             if depth_pyramid is not False:
                 passes += self._depth_pyramid(depth_pyramid, readback is True)
             passes += after
             if self.readback is not None:
                 passes += self.readback.passes()
             self.graph = FrameGraph(
-                device, passes, inputs=[*self.binding.inputs(), *inputs], timer=self.timer
+                device,
+                passes,
+                inputs=[*self.binding.inputs(), *inputs],
+                timer=self.timer,
+                carried=carried,
             )
             self.graph.record(self.commands.begin())
             self.commands.end()
@@ -164,6 +187,8 @@ class PreparedFrame:
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
+        if self.culling is not None:
+            into.culling = self.culling.stats()
         into.gpu_ms = self.gpu_ms()
         return into
 
@@ -174,8 +199,8 @@ class PreparedFrame:
             return
         self._closed = True
         self.renderer._prepared.pop(id(self), None)
-        parts = ("commands", "timer", "hiz_readback", "hiz", "readback", "binding", "view")
-        for name in (*parts, "buffers"):
+        parts = ("commands", "timer", "hiz_readback", "hiz", "readback", "culling", "binding")
+        for name in (*parts, "view", "buffers"):
             part = getattr(self, name, None)
             if part is not None:
                 part.close()
@@ -260,6 +285,7 @@ class Renderer:
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
         depth_pyramid: bool | str = False,
+        occlusion_culling: bool = False,
     ) -> PreparedFrame:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
@@ -277,6 +303,9 @@ class Renderer:
         GPU after the technique's passes (before ``after``), by method ``"levels"`` or
         ``"single"`` (True: the default, `vkrender.passes.hiz_pass`); with a full
         readback, `Frame.depth_pyramid` holds its levels.
+        ``occlusion_culling`` (forward): draw in two phases, culling the instances hidden
+        behind what last frame's visible ones draw (`vkrender.passes.occlusion`); the
+        image is the unculled one, `Frame.culling` counts drawn and culled instances.
         """
         return PreparedFrame(
             self,
@@ -291,6 +320,7 @@ class Renderer:
             after,
             inputs,
             depth_pyramid,
+            occlusion_culling,
         )
 
     def render(

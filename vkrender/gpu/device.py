@@ -216,6 +216,8 @@ class Device:
             "hostQueryReset": bool(v12.hostQueryReset),
             "synchronization2": bool(v13.synchronization2),
             "shaderStorageImageWriteWithoutFormat": bool(base.shaderStorageImageWriteWithoutFormat),
+            "multiDrawIndirect": bool(base.multiDrawIndirect),
+            "drawIndirectFirstInstance": bool(base.drawIndirectFirstInstance),
         }
         f = self.features
         en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
@@ -235,6 +237,8 @@ class Device:
             vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
             fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),
             shaderStorageImageWriteWithoutFormat=f["shaderStorageImageWriteWithoutFormat"],
+            multiDrawIndirect=f["multiDrawIndirect"],
+            drawIndirectFirstInstance=f["drawIndirectFirstInstance"],
         )
         enable = vk.VkPhysicalDeviceFeatures2(pNext=en13, features=base_en)
         queue_info = vk.VkDeviceQueueCreateInfo(

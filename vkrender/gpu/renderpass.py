@@ -112,11 +112,20 @@ class RenderPass:
     """
 
     def __init__(
-        self, device: Device, colors: Sequence[Attachment], depth: Attachment | None = None
+        self,
+        device: Device,
+        colors: Sequence[Attachment],
+        depth: Attachment | None = None,
+        load: bool = False,
     ) -> None:
+        """``load``: keep the attachments' contents (LOAD) instead of clearing them, to
+        draw more into what an earlier pass drew; compatible with the clearing pass of the
+        same attachments, so its pipelines serve both."""
         all_attachments = list(colors) + ([depth] if depth else [])
         check_formats(device, all_attachments)
         self.device = device
+        self.load = load
+        load_op = vk.VK_ATTACHMENT_LOAD_OP_LOAD if load else vk.VK_ATTACHMENT_LOAD_OP_CLEAR
         self.colors, self.depth = list(colors), depth
         self.attachments = all_attachments
         descs = []
@@ -130,9 +139,9 @@ class RenderPass:
                 vk.VkAttachmentDescription(
                     format=a.format,
                     samples=vk.VK_SAMPLE_COUNT_1_BIT,
-                    loadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                    loadOp=load_op,
                     storeOp=store,
-                    stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+                    stencilLoadOp=load_op,
                     stencilStoreOp=store
                     if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
                     else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
@@ -175,18 +184,32 @@ class RenderPass:
 
 
 class Framebuffer:
-    """The images of a render pass at one size, and the VkFramebuffer that binds them."""
+    """The images of a render pass at one size, and the VkFramebuffer that binds them.
 
-    def __init__(self, render_pass: RenderPass, width: int, height: int) -> None:
+    ``images``: render into these (another framebuffer's, by attachment name) instead of
+    images of its own; they stay their owner's to close."""
+
+    def __init__(
+        self,
+        render_pass: RenderPass,
+        width: int,
+        height: int,
+        images: Mapping[str, Image] | None = None,
+    ) -> None:
         self.device = render_pass.device
         self.render_pass = render_pass
         self.width, self.height = width, height
         self.images: dict[str, Image] = {}
+        self._owned: list[Image] = []
         try:
             for a in render_pass.attachments:
+                if images is not None:
+                    self.images[a.name] = images[a.name]
+                    continue
                 self.images[a.name] = Image(
                     self.device, width, height, a.format, a.usage(), name=a.name
                 )
+                self._owned.append(self.images[a.name])
             views = [self.images[a.name].view for a in render_pass.attachments]
             self.handle = vk.vkCreateFramebuffer(
                 self.device.device,
@@ -201,19 +224,20 @@ class Framebuffer:
                 None,
             )
         except BaseException:
-            for img in reversed(list(self.images.values())):
+            for img in reversed(self._owned):
                 img.close()
             raise
 
     def uses(self) -> list[Use]:
         """A pass over the whole framebuffer writes every attachment, cleared first (so
-        nothing earlier is kept), in the format the render pass declares."""
+        nothing earlier is kept) unless its render pass loads them, in the format the
+        render pass declares."""
         return [
             Use(
                 self.images[a.name],
                 "depth" if a.is_depth else "color",
                 format=a.format,
-                discard=True,
+                discard=not self.render_pass.load,
             )
             for a in self.render_pass.attachments
         ]
@@ -258,6 +282,6 @@ class Framebuffer:
         if getattr(self, "handle", None) is None:
             return
         vk.vkDestroyFramebuffer(self.device.device, self.handle, None)
-        for img in reversed(list(self.images.values())):
+        for img in reversed(self._owned):
             img.close()
         self.handle = None

@@ -1,13 +1,17 @@
 """A render pass that draws the whole scene: the forward pass and the G-buffer pass.
 
 `ScenePass` is a frame-graph pass (`vkrender.gpu.graph.Pass`): it writes every attachment
-of its framebuffer (cleared, so earlier contents are discarded), reads the scene's buffers
-and one view's, and records one instanced draw per mesh with one pipeline.
+of its framebuffer (cleared, so earlier contents are discarded, unless its render pass
+loads them), reads the scene's buffers and one view's, and records one instanced draw per
+mesh with one pipeline, or one indirect draw per instance from a GPU-written list
+(`vkrender.passes.occlusion`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+
+import numpy as np
 
 from ..gpu._vk import vk
 from ..gpu.graph import Use
@@ -16,6 +20,17 @@ from ..gpu.pipelines import DescriptorSet, GraphicsPipeline
 from ..gpu.renderpass import ClearValue, Framebuffer
 from .scene_buffers import SceneBuffers
 from .view import ViewBuffer
+
+# VkDrawIndexedIndirectCommand, one element of an indirect draw list.
+DRAW_COMMAND_DTYPE = np.dtype(
+    [
+        ("index_count", "<u4"),
+        ("instance_count", "<u4"),
+        ("first_index", "<u4"),
+        ("vertex_offset", "<i4"),
+        ("first_instance", "<u4"),
+    ]
+)
 
 
 def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
@@ -51,7 +66,10 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
 
 class ScenePass:
     """Draw ``buffers`` into ``framebuffer`` with ``pipeline``, clearing to ``clears``
-    (attachment name → clear value; the others take their attachment's default)."""
+    (attachment name → clear value; the others take their attachment's default).
+
+    ``indirect``: draw ``draw_count`` VkDrawIndexedIndirectCommands from this buffer
+    instead of the scene's per-mesh draws."""
 
     queue = "graphics"
 
@@ -64,8 +82,11 @@ class ScenePass:
         buffers: SceneBuffers,
         view: ViewBuffer,
         clears: Mapping[str, ClearValue] | None = None,
+        indirect: Buffer | None = None,
+        draw_count: int = 0,
     ) -> None:
         self.name = self.label = name
+        self.indirect, self.draw_count = indirect, draw_count
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
@@ -81,10 +102,18 @@ class ScenePass:
             Use(b.instances, "vertex"),
             Use(b.vertices, "vertex"),
             Use(b.indices, "vertex"),
+            *([Use(self.indirect, "indirect")] if self.indirect is not None else []),
         ]
 
     def record(self, cmd: object) -> None:
         self.framebuffer.begin(cmd, self.clear_values)
         self.pipeline.bind(cmd, self.descriptors)
-        self.buffers.record_draws(cmd)
+        if self.indirect is None:
+            self.buffers.record_draws(cmd)
+        else:
+            b = self.buffers
+            vk.vkCmdBindVertexBuffers(cmd, 0, 2, [b.vertices.buffer, b.instances.buffer], [0, 0])
+            vk.vkCmdBindIndexBuffer(cmd, b.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
+            stride = DRAW_COMMAND_DTYPE.itemsize
+            vk.vkCmdDrawIndexedIndirect(cmd, self.indirect.buffer, 0, self.draw_count, stride)
         vk.vkCmdEndRenderPass(cmd)

@@ -1,6 +1,7 @@
 """Standard workloads: scenes every renderer (this one or a peer) can draw identically.
 
-`spheres_1080p` is SPEC §9, every constant as written there.
+`spheres_1080p` is SPEC §9, every constant as written there. `occluded_city` is the
+occlusion-culling workload: three walls in front of the camera hide most of a city.
 """
 
 from __future__ import annotations
@@ -11,11 +12,11 @@ import math
 import numpy as np
 
 from .camera import Camera
-from .geometry import plane, uv_sphere
-from .lights import PointLight
+from .geometry import cube, plane, uv_sphere
+from .lights import DirectionalLight, PointLight
 from .materials import Material
 from .scene import Scene
-from .transforms import translate
+from .transforms import scale, translate
 
 SPHERES_1080P_SIZE = (1920, 1080)
 
@@ -78,3 +79,45 @@ def many_lights(count: int, seed: int = 7, light_range: float = 2.5) -> tuple[Sc
             )
         )
     return scene, Camera(eye=(0.0, 9.0, 13.0), target=(0.0, 0.0, 0.0), fov_y_deg=50.0)
+
+
+OCCLUDED_CITY_SIZE = (1280, 720)
+
+
+def occluded_city(count: int = 2000, seed: int = 3) -> tuple[Scene, Camera]:
+    """``count`` domed towers (ellipsoids of 528 triangles) on a 2-unit grid behind three
+    8-unit-high walls that fill the view but for two narrow gaps; one directional light.
+
+    Most towers are hidden behind the walls from `occluded_city_camera` (any ``t``), a few
+    show through the gaps. No two surfaces are coplanar, so the image does not depend on
+    the order instances are drawn in.
+    """
+    rng = np.random.default_rng(seed)
+    scene = Scene(ambient=(0.08, 0.08, 0.08), background=(0.55, 0.7, 0.9))
+    scene.add(plane(400.0, name="ground"), Material(albedo=(0.35, 0.35, 0.33), name="ground"))
+    wall = cube(1.0, name="wall")
+    for x, width in ((-9.0, 8.0), (0.0, 9.0), (9.0, 8.0)):  # gaps at |x| in [4.5, 5]
+        scene.add(
+            wall,
+            Material(albedo=(0.6, 0.55, 0.5), name="wall"),
+            translate((x, 4.0, 6.0)) @ scale((width, 8.0, 0.6)),
+        )
+    tower = uv_sphere(0.8, 24, 12, name="tower")
+    columns = 40
+    for k in range(count):
+        ix, iz = k % columns, k // columns
+        height = float(rng.uniform(1.0, 3.0))
+        scene.add(
+            tower,
+            Material(albedo=tuple(rng.uniform(0.2, 0.9, 3)), name=f"tower{k}"),
+            translate((-39.0 + 2.0 * ix, 0.8 * height + 0.02, -2.0 * iz))
+            @ scale((1.0, height, 1.0)),
+        )
+    scene.add_light(DirectionalLight((-0.4, -1.0, -0.6), intensity=1.5))
+    return scene, occluded_city_camera(0.0)
+
+
+def occluded_city_camera(t: float) -> Camera:
+    """The camera of `occluded_city` at time ``t`` (a slow sideways sway and bob)."""
+    x, y = 1.5 * math.sin(t), 2.0 + 0.3 * math.sin(2.0 * t)
+    return Camera(eye=(x, y, 16.0), target=(0.5 * x, 2.5, 0.0), fov_y_deg=50.0, far=200.0)

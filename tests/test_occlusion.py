@@ -1,0 +1,73 @@
+"""Two-phase GPU occlusion culling: the culled render equals the unculled one pixel for
+pixel while drawing fewer instances, over frames of a moving camera (so the early phase
+draws last frame's visible set from a new view)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vkrender.passes.occlusion import instance_spheres
+from vkrender.scene.workloads import occluded_city, occluded_city_camera
+
+W, H = 160, 90
+
+
+def test_culled_frames_equal_unculled_frames_and_draw_fewer(renderer) -> None:
+    r = renderer(W, H)
+    scene, camera = occluded_city(count=400)
+    n = len(scene.instances)
+    with (
+        r.prepare(scene, camera) as plain,
+        r.prepare(scene, camera, occlusion_culling=True) as culled,
+    ):
+        for f, t in enumerate((0.0, 0.35, 0.7, 1.05, 1.4)):
+            cam = occluded_city_camera(t)
+            got, want = [], []
+            for prepared, out in ((culled, got), (plain, want)):
+                prepared.set_camera(cam)
+                prepared.run()
+                out.append(prepared.frame())
+            a, b = got[0], want[0]
+            np.testing.assert_array_equal(a.color, b.color, err_msg=f"frame {f}")
+            np.testing.assert_array_equal(a.linear, b.linear, err_msg=f"frame {f}")
+            np.testing.assert_array_equal(a.depth, b.depth, err_msg=f"frame {f}")
+            stats = a.culling
+            assert stats["instances"] == n
+            assert stats["drawn"] + stats["culled"] == n
+            assert stats["drawn"] == stats["early"] + stats["late"]
+            if f == 0:
+                assert stats["early"] == 0  # nothing was visible before the first frame
+            elif f >= 2:
+                # the early phase draws last frame's visible set; most towers are culled
+                assert stats["early"] > 0 and stats["culled"] > n // 2, stats
+            # the towers seen through the gaps are drawn: the walls and ground at least
+            assert stats["drawn"] >= 4
+
+
+def test_culling_is_forward_only(renderer) -> None:
+    r = renderer(W, H)
+    scene, camera = occluded_city(count=8)
+    with pytest.raises(ValueError, match="occlusion_culling.*forward"):
+        r.prepare(scene, camera, technique="deferred", occlusion_culling=True)
+
+
+def test_instance_spheres_bound_every_transformed_vertex(renderer) -> None:
+    """Each instance's world-space sphere contains its mesh's vertices after its matrix
+    (checked in float64 from the scene, independently of the uploaded buffers)."""
+    from vkrender.passes.scene_buffers import SceneBuffers
+
+    scene, _ = occluded_city(count=30)
+    r = renderer(W, H)
+    buffers = SceneBuffers(r.device, scene)
+    try:
+        spheres = instance_spheres(buffers).astype(np.float64)
+    finally:
+        buffers.close()
+    by_mesh: dict[int, list] = {}
+    for inst in scene.instances:  # the upload order: instances grouped by mesh
+        by_mesh.setdefault(id(inst.mesh), []).append(inst)
+    ordered = [inst for group in by_mesh.values() for inst in group]
+    for inst, sphere in zip(ordered, spheres, strict=True):
+        p = np.c_[inst.mesh.positions, np.ones(len(inst.mesh.positions))] @ inst.transform.T
+        assert (np.linalg.norm(p[:, :3] - sphere[:3], axis=1) <= sphere[3]).all()
