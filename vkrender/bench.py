@@ -3,7 +3,9 @@
 Runs the standard workload ``spheres-1080p`` (SPEC §9) in the variants forward, deferred,
 forward+readback, deferred+readback, then micro-benchmarks (tiled vs brute-force deferred
 lighting with 256 and 1024 ranged lights at ``--culling-size``; readback against a plain
-numpy copy; BRDF evaluator throughput on 2^20 samples). Each result is a
+numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built both
+ways at ``--hiz-sizes`` against a GPU copy of the same depth; ``occluded-city`` with and
+without occlusion culling at ``--occlusion-size``). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
 llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers.process`)
@@ -33,6 +35,7 @@ from .scene.scene import Scene
 from .scene.workloads import SPHERES_1080P_SIZE, spheres_1080p
 
 VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
+MICRO = ("readback-copy", "culling", "brdf", "hiz", "occlusion")
 
 
 def _stats(samples_ms: list[float]) -> dict[str, float]:
@@ -215,6 +218,120 @@ def bench_brdf(count: int, frames: int, warmup: int) -> list[dict]:
     return rows
 
 
+def bench_depth_pyramid(
+    sizes: list[tuple[int, int]], frames: int, warmup: int, device: str | None
+) -> list[dict]:
+    """The pyramid of a random D32F depth image, both methods, and a GPU copy of the same
+    depth image (vkCmdCopyImage, D32F to D32F) as the yardstick; GPU ms from timestamps."""
+    from .gpu._vk import vk
+    from .gpu.commands import CommandBuffer
+    from .gpu.device import Device
+    from .gpu.graph import FrameGraph, Pass, PassTimer, Use, run_once
+    from .gpu.memory import Buffer, Image
+    from .gpu.passes import CopyImagePass, LeavePass, UploadPass
+    from .passes.hiz_pass import METHODS, DepthPyramidPass
+
+    rows = []
+    usage = (
+        vk.VK_IMAGE_USAGE_SAMPLED_BIT
+        | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        | vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
+    )
+    with Device(device) as dev:
+        for w, h in sizes:
+            depth = np.random.default_rng(1).uniform(0.0, 1.0, (h, w)).astype(np.float32)
+            src = Image(dev, w, h, vk.VK_FORMAT_D32_SFLOAT, usage, name="depth")
+            copy = Image(dev, w, h, vk.VK_FORMAT_D32_SFLOAT, usage, name="depth_copy")
+            with Buffer.from_array(dev, depth, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT) as staging:
+                run_once(
+                    dev,
+                    [UploadPass("upload", staging, src), LeavePass("keep", [Use(src, "sampled")])],
+                    inputs=[staging],
+                )
+            try:
+                results: dict[str, dict[str, Any]] = {}
+                for variant in ("copy", *METHODS):
+                    hiz = DepthPyramidPass(dev, src, variant) if variant != "copy" else None
+                    passes: list[Pass] = (
+                        hiz.passes() if hiz else [CopyImagePass("depth_pyramid", src, copy)]
+                    )
+                    timer = PassTimer(dev)
+                    cb = CommandBuffer(dev)
+                    try:
+                        FrameGraph(dev, passes, inputs=[src], timer=timer).record(cb.begin())
+                        cb.end()
+                        results[variant] = time_frames(cb.run, frames, warmup, timer.read_ms)
+                        results[variant]["dispatches"] = len(passes) if hiz else 0
+                    finally:
+                        cb.close()
+                        timer.close()
+                        if hiz:
+                            hiz.close()
+            finally:
+                copy.close()
+                src.close()
+            copy_gpu = results["copy"]["gpu_ms"]["depth_pyramid"]
+            for variant, res in results.items():
+                gpu = res["gpu_ms"]["depth_pyramid"]
+                rows.append(
+                    {
+                        "workload": f"depth-pyramid-{w}x{h}",
+                        "variant": "gpu-copy" if variant == "copy" else variant,
+                        "width": w,
+                        "height": h,
+                        "triangles": 0,
+                        "lights": 0,
+                        "vs_copy_gpu": round(gpu / max(copy_gpu, 1e-9), 3),
+                        **res,
+                    }
+                )
+    return rows
+
+
+def bench_occlusion(
+    width: int, height: int, frames: int, warmup: int, device: str | None
+) -> list[dict]:
+    """``occluded-city`` (2000 towers) forward, with and without occlusion culling, the
+    camera moving every frame, the colour read back: end to end per frame."""
+    from .scene.workloads import occluded_city, occluded_city_camera
+
+    scene, camera = occluded_city()
+    rows = []
+    with Renderer(width, height, device=device) as r:
+        for culled in (False, True):
+            p = r.prepare(scene, camera, readback="color", occlusion_culling=culled)
+            try:
+                p.run()
+                tick, last = [0], p.frame()
+
+                def step(p: PreparedFrame = p, tick: list[int] = tick, last: Frame = last) -> None:
+                    tick[0] += 1
+                    p.set_camera(occluded_city_camera(0.05 * tick[0]))
+                    p.run()
+                    p.frame(into=last)
+
+                res = time_frames(step, frames, warmup, p.gpu_ms)
+                stats = p.frame().culling
+            finally:
+                p.close()
+            rows.append(
+                {
+                    "workload": "occluded-city",
+                    "variant": "forward-culled" if culled else "forward",
+                    "width": width,
+                    "height": height,
+                    "triangles": scene.triangle_count,
+                    "lights": len(scene.lights),
+                    "instances": len(scene.instances),
+                    "drawn": stats.get("drawn", len(scene.instances)),
+                    **res,
+                }
+            )
+    rows[1]["speedup"] = round(rows[0]["ms_median"] / rows[1]["ms_median"], 3)
+    return rows
+
+
 def image_difference(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
     d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int))
     return {
@@ -298,6 +415,14 @@ def run(args: argparse.Namespace) -> list[dict]:
                     "host_heap_kept": base["host_heap_kept"],
                 }
             )
+    extra = {k: base[k] for k in ("device", "driver", "host_heap_kept")}
+    if "hiz" in args.micro:
+        for row in bench_depth_pyramid(args.hiz_sizes, args.frames, args.warmup, args.device):
+            emit({**row, **extra})
+    if "occlusion" in args.micro:
+        ow, oh = args.occlusion_size
+        for row in bench_occlusion(ow, oh, args.frames, args.warmup, args.device):
+            emit({**row, **extra})
     if "brdf" in args.micro:
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
             emit(
@@ -404,8 +529,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--micro",
         nargs="*",
-        choices=("readback-copy", "culling", "brdf"),
-        default=["readback-copy", "culling", "brdf"],
+        choices=MICRO,
+        default=list(MICRO),
         help="micro-benchmarks to run (none: --micro with no names)",
     )
     p.add_argument(
@@ -414,6 +539,19 @@ def build_parser() -> argparse.ArgumentParser:
         default=(960, 540),
         help="size of the light-culling micro-benchmark (default 960x540: brute "
         "force with 1024 lights takes ~8 s a frame at 1080p)",
+    )
+    p.add_argument(
+        "--hiz-sizes",
+        type=_size,
+        nargs="+",
+        default=[(1920, 1080), (4096, 4096)],
+        help="depth sizes of the depth-pyramid micro-benchmark",
+    )
+    p.add_argument(
+        "--occlusion-size",
+        type=_size,
+        default=(1280, 720),
+        help="size of the occlusion-culling micro-benchmark (occluded-city)",
     )
     p.add_argument(
         "--peer",

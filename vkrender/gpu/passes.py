@@ -1,6 +1,6 @@
 """Generic frame-graph passes: a compute dispatch, a buffer fill, an image clear, an upload,
-and a hand-off to what follows the frame. Each states its uses and records one kind of
-command, never a barrier."""
+an image copy, and a hand-off to what follows the frame. Each states its uses and records
+one kind of command, never a barrier."""
 
 from __future__ import annotations
 
@@ -157,6 +157,48 @@ class UploadPass:
         )
         vk.vkCmdCopyBufferToImage(
             cmd, self.staging.buffer, img.image, layout_of("transfer_dst", img), 1, [region]
+        )
+
+
+@dataclass
+class CopyImagePass:
+    """Copy mip 0 of every layer of ``src`` into ``dst`` (same size and format)."""
+
+    name: str
+    src: Image
+    dst: Image
+    label: str = ""
+    queue: str = "compute"
+
+    def __post_init__(self) -> None:
+        self.label = self.label or self.name
+
+    def uses(self) -> Sequence[Use]:
+        return [
+            Use(self.src, "transfer_src", format=self.src.format),
+            Use(self.dst, "transfer_dst", format=self.src.format, discard=True),
+        ]
+
+    def record(self, cmd: object) -> None:
+        src, dst = self.src, self.dst
+        layers = vk.VkImageSubresourceLayers(
+            aspectMask=src.aspect, mipLevel=0, baseArrayLayer=0, layerCount=src.layers
+        )
+        region = vk.VkImageCopy(
+            srcSubresource=layers,
+            srcOffset=vk.VkOffset3D(x=0, y=0, z=0),
+            dstSubresource=layers,
+            dstOffset=vk.VkOffset3D(x=0, y=0, z=0),
+            extent=vk.VkExtent3D(width=src.width, height=src.height, depth=1),
+        )
+        vk.vkCmdCopyImage(
+            cmd,
+            src.image,
+            layout_of("transfer_src", src),
+            dst.image,
+            layout_of("transfer_dst", dst),
+            1,
+            [region],
         )
 
 

@@ -6,9 +6,10 @@ gives the frame graph its passes. Two methods:
 
 - ``"levels"``: the lecture's level-by-level reduction, one dispatch per level
   (``hiz_seed.comp`` writes level 0 from the depth, ``hiz_reduce.comp`` each next level).
-- ``"single"``: few dispatches (``hiz_spd.comp``): a workgroup reduces a 64×64 tile of a
-  level through shared memory into the six levels below it, in the manner of AMD's
-  single-pass downsampler; one dispatch per six levels.
+- ``"single"``: few dispatches (``hiz_spd_depth.comp``, then ``hiz_spd.comp``): an 8×8
+  workgroup reduces a 64×64 tile of a level into the four levels below it through shared
+  memory, in the manner of AMD's single-pass downsampler; one dispatch per four levels
+  (3 for 1080p and for 4096²).
 
 The whole pyramid stays in GENERAL while it is built (the graph tracks layouts per image,
 not per mip); consecutive dispatches are ordered by the graph's barriers.
@@ -33,7 +34,9 @@ from ..hiz import DepthPyramid, level_shapes
 
 PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
 METHODS = {"levels": "levels", "single": "single"}
-DEFAULT_METHOD = "single"
+# On lavapipe one dispatch per level is the faster (BENCHMARKS.md: its threads pay for
+# shared memory and barriers); a GPU favours "single".
+DEFAULT_METHOD = "levels"
 GROUP = 8  # hiz_seed / hiz_reduce workgroups are GROUP × GROUP
 SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_spd.glsl)
 SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
