@@ -41,6 +41,11 @@ def test_bench_small_run_writes_complete_json(tmp_path):
             "160x90",
             "--culling-size",
             "160x90",
+            "--hiz-sizes",
+            "64x48",
+            "33x17",
+            "--occlusion-size",
+            "160x90",
             "--frames",
             "2",
             "--warmup",
@@ -79,6 +84,17 @@ def test_bench_small_run_writes_complete_json(tmp_path):
         "blinn_phong_normalized",
         "ggx",
     }
+    pyramid = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("depth")}
+    assert pyramid == {
+        (f"depth-pyramid-{size}", v)
+        for size in ("64x48", "33x17")
+        for v in ("gpu-copy", "levels", "single")
+    }
+    assert all(r["vs_copy_gpu"] > 0 for r in ours if r["workload"].startswith("depth"))
+    city = {r["variant"]: r for r in ours if r["workload"] == "occluded-city"}
+    assert set(city) == {"forward", "forward-culled"}
+    assert city["forward-culled"]["drawn"] < city["forward"]["drawn"] == 2004
+    assert city["forward-culled"]["speedup"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
     peer = [r for r in rows if r.get("renderer") == "moderngl"]
