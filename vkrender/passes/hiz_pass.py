@@ -4,8 +4,9 @@
 of `vkrender.hiz`), one storage view per mip, the pipelines and their descriptor sets, and
 gives the frame graph its passes. Two methods:
 
-- ``"levels"``: the lecture's level-by-level reduction, one dispatch per level
-  (``hiz_seed.comp`` writes level 0 from the depth, ``hiz_reduce.comp`` each next level).
+- ``"levels"``: the lecture's level-by-level reduction, one dispatch per level:
+  ``hiz_reduce_depth.comp`` level 1 from the depth (storing level 0 as it reads it),
+  ``hiz_reduce.comp`` each next level (``hiz_seed.comp`` copies a 1×1 depth).
 - ``"single"``: few dispatches (``hiz_spd_depth.comp``, then ``hiz_spd.comp``): an 8×8
   workgroup reduces a 64×64 tile of a level into the four levels below it through shared
   memory, in the manner of AMD's single-pass downsampler; one dispatch per four levels
@@ -99,19 +100,22 @@ class DepthPyramidPass:
         return self._own(DescriptorSet(pipeline.layout))
 
     def _levels_passes(self) -> list[Pass]:
-        """Level 0 from the depth, then one dispatch per level from the one above."""
+        """Level 1 (and level 0) from the depth, then one dispatch per level from the one
+        above; a 1×1 depth is only copied."""
         img, general = self.image, layout_of("storage", self.image)
-        seed = self._own(ComputePipeline(self.device, "hiz_seed.comp"))
-        reduce = self._own(ComputePipeline(self.device, "hiz_reduce.comp"))
+        first = "hiz_reduce_depth.comp" if len(self.shapes) > 1 else "hiz_seed.comp"
+        seed = self._own(ComputePipeline(self.device, first))
         ds = self._set(seed)
         ds.write_image(
             "depth", self.depth.view, layout_of("sampled", self.depth), self.sampler.handle
         )
-        ds.write_image("dst", self.mip_views[0], general)
-        h, w = self.shapes[0]
+        ds.write_image("dst0" if len(self.shapes) > 1 else "dst", self.mip_views[0], general)
+        if len(self.shapes) > 1:
+            ds.write_image("dst1", self.mip_views[1], general)
+        h, w = self.shapes[min(1, len(self.shapes) - 1)]
         passes: list[Pass] = [
             ComputePass(
-                "hiz_seed",
+                "hiz_level_1",
                 seed,
                 ds,
                 [Use(self.depth, "sampled"), Use(img, "storage_write", discard=True)],
@@ -119,14 +123,15 @@ class DepthPyramidPass:
                 label=self.label,
             )
         ]
-        for k in range(1, len(self.shapes)):
+        reduce = self._own(ComputePipeline(self.device, "hiz_reduce.comp"))
+        for k in range(2, len(self.shapes)):
             ds = self._set(reduce)
             ds.write_image("src", self.mip_views[k - 1], general)
             ds.write_image("dst", self.mip_views[k], general)
             h, w = self.shapes[k]
             passes.append(
                 ComputePass(
-                    f"hiz_reduce_{k}",
+                    f"hiz_level_{k}",
                     reduce,
                     ds,
                     [Use(img, "storage")],
