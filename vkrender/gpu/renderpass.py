@@ -4,7 +4,8 @@
 `RenderPass` orders the colour attachments as the fragment shader's ``layout(location=i)``
 outputs (the lecture's ``glNamedFramebufferDrawBuffers`` list) and checks, before any Vulkan
 object is created, that the device supports every format for its use (the lecture's
-``glCheckNamedFramebufferStatus``). `Framebuffer` owns the images it renders into.
+``glCheckNamedFramebufferStatus``). `Framebuffer` owns the images it renders into, or
+borrows those of an earlier pass (a lighting pass over the G-buffer's depth).
 """
 
 from __future__ import annotations
@@ -31,13 +32,25 @@ class Attachment:
     the format features checked: ``"copy"`` (read back to the host), ``"sample"`` (read by
     a later pass through a sampler), ``"storage"`` (read or written by a compute pass), or
     ``"none"`` (discarded, e.g. a depth buffer nobody reads). ``clear`` is the default
-    clear value; a frame may pass its own.
+    clear value; a frame may pass its own. ``load``: ``"clear"`` (default) or ``"keep"``
+    (what an earlier pass wrote). ``read_only`` (depth only): the pass tests against the
+    depth but never writes it, so shaders may sample the same image meanwhile.
     """
 
     name: str
     format: int
     clear: tuple[float, float, float, float] | float = (0.0, 0.0, 0.0, 0.0)
     then: str = "copy"
+    load: str = "clear"
+    read_only: bool = False
+
+    def __post_init__(self) -> None:
+        if self.load not in ("clear", "keep"):
+            raise ValueError(f"attachment '{self.name}': load must be 'clear' or 'keep'")
+        if self.read_only and (not self.is_depth or self.load != "keep"):
+            raise ValueError(
+                f"attachment '{self.name}': only a kept depth attachment can be read-only"
+            )
 
     @property
     def is_depth(self) -> bool:
@@ -57,13 +70,20 @@ class Attachment:
         }[self.then]
         return u
 
+    @property
+    def how(self) -> str:
+        """The frame-graph use of this attachment (`vkrender.gpu.graph.USAGES`)."""
+        if not self.is_depth:
+            return "color"
+        return "depth_read" if self.read_only else "depth"
+
     def layout(self) -> int:
         """The attachment layout, which the render pass keeps from start to end."""
-        return (
-            vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
-            if self.is_depth
-            else vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL
-        )
+        return {
+            "color": vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+            "depth": vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            "depth_read": vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+        }[self.how]
 
     def required_features(self) -> list[tuple[int, str]]:
         need = [
@@ -116,32 +136,41 @@ class RenderPass:
         device: Device,
         colors: Sequence[Attachment],
         depth: Attachment | None = None,
-        load: bool = False,
+        view_mask: int = 0,
     ) -> None:
-        """``load``: keep the attachments' contents (LOAD) instead of clearing them, to
-        draw more into what an earlier pass drew; compatible with the clearing pass of the
-        same attachments, so its pipelines serve both."""
+        """``view_mask``: multiview (VK_KHR_multiview, core 1.1): each draw is broadcast to
+        the attachment layers whose bits are set, ``gl_ViewIndex`` telling them apart."""
+        if view_mask and not device.features["multiview"]:
+            raise FormatError(f"{device.info.name} lacks the 'multiview' feature")
+        self.view_mask = view_mask
         all_attachments = list(colors) + ([depth] if depth else [])
         check_formats(device, all_attachments)
         self.device = device
-        self.load = load
-        load_op = vk.VK_ATTACHMENT_LOAD_OP_LOAD if load else vk.VK_ATTACHMENT_LOAD_OP_CLEAR
         self.colors, self.depth = list(colors), depth
         self.attachments = all_attachments
         descs = []
         for a in all_attachments:
+            # A read-only attachment stores nothing (STORE_OP_NONE, Vulkan 1.3): DONT_CARE
+            # would leave its contents undefined, STORE would count as a write.
             store = (
-                vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
+                vk.VK_ATTACHMENT_STORE_OP_NONE
+                if a.read_only
+                else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
                 if a.then == "none"
                 else vk.VK_ATTACHMENT_STORE_OP_STORE
+            )
+            load = (
+                vk.VK_ATTACHMENT_LOAD_OP_CLEAR
+                if a.load == "clear"
+                else vk.VK_ATTACHMENT_LOAD_OP_LOAD
             )
             descs.append(
                 vk.VkAttachmentDescription(
                     format=a.format,
                     samples=vk.VK_SAMPLE_COUNT_1_BIT,
-                    loadOp=load_op,
+                    loadOp=load,
                     storeOp=store,
-                    stencilLoadOp=load_op,
+                    stencilLoadOp=load,
                     stencilStoreOp=store
                     if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
                     else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
@@ -163,10 +192,19 @@ class RenderPass:
             pColorAttachments=color_refs or None,
             pDepthStencilAttachment=depth_ref,
         )
+        multiview = (
+            vk.VkRenderPassMultiviewCreateInfo(subpassCount=1, pViewMasks=[view_mask])
+            if view_mask
+            else None
+        )
         self.handle = vk.vkCreateRenderPass(
             device.device,
             vk.VkRenderPassCreateInfo(
-                attachmentCount=len(descs), pAttachments=descs, subpassCount=1, pSubpasses=[subpass]
+                pNext=multiview,
+                attachmentCount=len(descs),
+                pAttachments=descs,
+                subpassCount=1,
+                pSubpasses=[subpass],
             ),
             None,
         )
@@ -186,31 +224,51 @@ class RenderPass:
 class Framebuffer:
     """The images of a render pass at one size, and the VkFramebuffer that binds them.
 
-    ``images``: render into these (another framebuffer's, by attachment name) instead of
-    images of its own; they stay their owner's to close."""
+    ``borrow``: attachment name → an image some other object owns (the G-buffer's depth, a
+    storage output), bound as that attachment and never closed here; the rest are made and
+    owned by the framebuffer. ``layers``: the images made have that many layers (6: cube
+    compatible) and all are bound, for layered rendering (``gl_Layer``) or, with a
+    multiview render pass, one view each; ``layer``: bind only that layer of each image.
+    """
 
     def __init__(
         self,
         render_pass: RenderPass,
         width: int,
         height: int,
-        images: Mapping[str, Image] | None = None,
+        borrow: Mapping[str, Image] | None = None,
+        layers: int = 1,
+        layer: int | None = None,
     ) -> None:
         self.device = render_pass.device
         self.render_pass = render_pass
         self.width, self.height = width, height
+        self.layers = layers
         self.images: dict[str, Image] = {}
         self._owned: list[Image] = []
+        borrow = dict(borrow or {})
+        unknown = set(borrow) - {a.name for a in render_pass.attachments}
+        if unknown:
+            raise ValueError(f"the render pass has no attachment {sorted(unknown)[0]!r}")
         try:
             for a in render_pass.attachments:
-                if images is not None:
-                    self.images[a.name] = images[a.name]
+                if a.name in borrow:
+                    self.images[a.name] = _check_borrowed(a, borrow[a.name], width, height)
                     continue
                 self.images[a.name] = Image(
-                    self.device, width, height, a.format, a.usage(), name=a.name
+                    self.device,
+                    width,
+                    height,
+                    a.format,
+                    a.usage(),
+                    layers=layers,
+                    cube=layers == 6 and not a.is_depth,
+                    name=a.name,
                 )
                 self._owned.append(self.images[a.name])
-            views = [self.images[a.name].view for a in render_pass.attachments]
+            views = [self._view(self.images[a.name], layer) for a in render_pass.attachments]
+            # Layered rendering binds every layer; multiview and a single layer bind one.
+            fb_layers = 1 if render_pass.view_mask or layer is not None else layers
             self.handle = vk.vkCreateFramebuffer(
                 self.device.device,
                 vk.VkFramebufferCreateInfo(
@@ -219,7 +277,7 @@ class Framebuffer:
                     pAttachments=views,
                     width=width,
                     height=height,
-                    layers=1,
+                    layers=fb_layers,
                 ),
                 None,
             )
@@ -228,16 +286,24 @@ class Framebuffer:
                 img.close()
             raise
 
-    def uses(self) -> list[Use]:
-        """A pass over the whole framebuffer writes every attachment, cleared first (so
-        nothing earlier is kept) unless its render pass loads them, in the format the
-        render pass declares."""
+    @staticmethod
+    def _view(image: Image, layer: int | None) -> object:
+        if layer is not None:
+            return image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_layer=layer, layer_count=1)
+        if image.layers == 1:
+            return image.view
+        return image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY)
+
+    def uses(self, keep_others: bool = False) -> list[Use]:
+        """A pass over the whole framebuffer uses every attachment as the render pass
+        declares it, in its format; a cleared one keeps nothing earlier (``discard``),
+        unless ``keep_others``: a pass over one layer keeps the image's other layers."""
         return [
             Use(
                 self.images[a.name],
-                "depth" if a.is_depth else "color",
+                a.how,
                 format=a.format,
-                discard=not self.render_pass.load,
+                discard=a.load == "clear" and not keep_others,
             )
             for a in self.render_pass.attachments
         ]
@@ -285,3 +351,24 @@ class Framebuffer:
         for img in reversed(self._owned):
             img.close()
         self.handle = None
+
+
+def _check_borrowed(a: Attachment, image: Image, width: int, height: int) -> Image:
+    """``image`` if it can be attachment ``a`` at this size, else a ValueError naming both."""
+    need = (
+        vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
+        if a.is_depth
+        else vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT
+    )
+    problem = (
+        f"it is {format_name(image.format)}, the attachment {format_name(a.format)}"
+        if image.format != a.format
+        else f"it is {image.width}x{image.height}, the framebuffer {width}x{height}"
+        if (image.width, image.height) != (width, height)
+        else "it was not made with attachment usage"
+        if not image.usage & need
+        else ""
+    )
+    if problem:
+        raise ValueError(f"image '{image.name}' cannot be attachment '{a.name}': {problem}")
+    return image

@@ -14,6 +14,7 @@ index, so shaders see the same gl_InstanceIndex), drawn in the scene's order.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Protocol, TypeVar
 
 import numpy as np
@@ -29,7 +30,7 @@ from .display import background_clears
 from .forward import ForwardBinding, ForwardPass
 from .hiz_pass import DepthPyramidPass
 from .scene_buffers import INSTANCE_DTYPE, VERTEX_DTYPE, SceneBuffers
-from .scene_pass import DRAW_COMMAND_DTYPE, ScenePass
+from .scene_pass import DRAW_COMMAND_DTYPE, IndirectScenePass
 
 CULL_GROUP = 64  # hiz_cull.comp's local_size_x
 
@@ -93,10 +94,12 @@ class OcclusionCulling:
                 Buffer(device, 16, storage | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="counts")
             )
             rp = forward.render_pass
-            self.load_pass = self._own(RenderPass(device, rp.colors, rp.depth, load=True))
+            keep = [replace(a, load="keep") for a in rp.colors]
+            depth = replace(rp.depth, load="keep") if rp.depth is not None else None
+            self.load_pass = self._own(RenderPass(device, keep, depth))
             fb = forward.framebuffer
             self.load_fb = self._own(
-                Framebuffer(self.load_pass, fb.width, fb.height, images=fb.images)
+                Framebuffer(self.load_pass, fb.width, fb.height, borrow=fb.images)
             )
             self.hiz = self._own(DepthPyramidPass(device, fb.images["depth"]))
             self.pipeline = self._own(ComputePipeline(device, "hiz_cull.comp"))
@@ -113,7 +116,9 @@ class OcclusionCulling:
             clears = background_clears(buffers.scene.background, forward.output)
             draw = (binding.pipeline, binding.descriptors, buffers, view)
             self._passes: list[Pass] = [
-                ScenePass("forward_early", fb, *draw, clears, self.early, self.count),
+                IndirectScenePass(
+                    "forward_early", fb, *draw, clears, indirect=self.early, draw_count=self.count
+                ),
                 *self.hiz.passes(),
                 FillPass("cull_reset", self.counts, label="cull"),
                 ComputePass(
@@ -130,7 +135,9 @@ class OcclusionCulling:
                     ],
                     groups=(-(-self.count // CULL_GROUP), 1, 1),
                 ),
-                ScenePass("forward_late", self.load_fb, *draw, None, self.late, self.count),
+                IndirectScenePass(
+                    "forward_late", self.load_fb, *draw, indirect=self.late, draw_count=self.count
+                ),
                 LeavePass("cull_counts", [Use(self.counts, "host_read")], label="forward_late"),
             ]
         except BaseException:

@@ -1,15 +1,16 @@
 """A render pass that draws the whole scene: the forward pass and the G-buffer pass.
 
 `ScenePass` is a frame-graph pass (`vkrender.gpu.graph.Pass`): it writes every attachment
-of its framebuffer (cleared, so earlier contents are discarded, unless its render pass
-loads them), reads the scene's buffers and one view's, and records one instanced draw per
-mesh with one pipeline, or one indirect draw per instance from a GPU-written list
+of its framebuffer (cleared, so earlier contents are discarded), reads the scene's buffers
+and one view's, and records one instanced draw per mesh with one pipeline.
+`IndirectScenePass` draws a GPU-written list instead: one indirect draw per instance
 (`vkrender.passes.occlusion`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -67,9 +68,9 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
 class ScenePass:
     """Draw ``buffers`` into ``framebuffer`` with ``pipeline``, clearing to ``clears``
     (attachment name → clear value; the others take their attachment's default).
-
-    ``indirect``: draw ``draw_count`` VkDrawIndexedIndirectCommands from this buffer
-    instead of the scene's per-mesh draws."""
+    ``keep_others``: the framebuffer is one layer of its images, whose other layers an
+    earlier pass wrote (a cube face); ``extra``: further uses of its shaders (a buffer of
+    view matrices)."""
 
     queue = "graphics"
 
@@ -82,11 +83,14 @@ class ScenePass:
         buffers: SceneBuffers,
         view: ViewBuffer,
         clears: Mapping[str, ClearValue] | None = None,
-        indirect: Buffer | None = None,
-        draw_count: int = 0,
+        keep_others: bool = False,
+        extra: Sequence[Use] = (),
+        label: str | None = None,
     ) -> None:
-        self.name = self.label = name
-        self.indirect, self.draw_count = indirect, draw_count
+        self.name = name
+        self.label = label or name
+        self.keep_others = keep_others
+        self.extra = list(extra)
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
@@ -97,23 +101,39 @@ class ScenePass:
     def uses(self) -> Sequence[Use]:
         b = self.buffers
         return [
-            *self.framebuffer.uses(),
+            *self.framebuffer.uses(self.keep_others),
             *scene_resources(b, self.view).values(),
+            *self.extra,
             Use(b.instances, "vertex"),
             Use(b.vertices, "vertex"),
             Use(b.indices, "vertex"),
-            *([Use(self.indirect, "indirect")] if self.indirect is not None else []),
         ]
 
     def record(self, cmd: object) -> None:
         self.framebuffer.begin(cmd, self.clear_values)
         self.pipeline.bind(cmd, self.descriptors)
-        if self.indirect is None:
-            self.buffers.record_draws(cmd)
-        else:
-            b = self.buffers
-            vk.vkCmdBindVertexBuffers(cmd, 0, 2, [b.vertices.buffer, b.instances.buffer], [0, 0])
-            vk.vkCmdBindIndexBuffer(cmd, b.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
-            stride = DRAW_COMMAND_DTYPE.itemsize
-            vk.vkCmdDrawIndexedIndirect(cmd, self.indirect.buffer, 0, self.draw_count, stride)
+        self.record_draws(cmd)
         vk.vkCmdEndRenderPass(cmd)
+
+    def record_draws(self, cmd: object) -> None:
+        """The draws inside the render pass: one instanced draw per mesh."""
+        self.buffers.record_draws(cmd)
+
+
+class IndirectScenePass(ScenePass):
+    """A `ScenePass` whose draws are ``draw_count`` VkDrawIndexedIndirectCommands
+    (`DRAW_COMMAND_DTYPE`) that an earlier pass wrote into ``indirect``."""
+
+    def __init__(self, *args: Any, indirect: Buffer, draw_count: int, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.indirect, self.draw_count = indirect, draw_count
+
+    def uses(self) -> Sequence[Use]:
+        return [*super().uses(), Use(self.indirect, "indirect")]
+
+    def record_draws(self, cmd: object) -> None:
+        b = self.buffers
+        vk.vkCmdBindVertexBuffers(cmd, 0, 2, [b.vertices.buffer, b.instances.buffer], [0, 0])
+        vk.vkCmdBindIndexBuffer(cmd, b.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
+        stride = DRAW_COMMAND_DTYPE.itemsize
+        vk.vkCmdDrawIndexedIndirect(cmd, self.indirect.buffer, 0, self.draw_count, stride)
