@@ -120,3 +120,10 @@ def test_level_for_takes_at_most_two_by_two_texels() -> None:
         if k > 0:  # the finest such level: one finer needs more than 2 texels
             r = pyramid.texel_range(k - 1, tuple(rect))
             assert r is not None and (r[2] - r[0] > 1 or r[3] - r[1] > 1)
+
+
+def test_ndc_rectangles_map_to_pixels_with_row_0_at_the_top() -> None:
+    """Vulkan NDC (-1, -1) is the top-left corner of pixel (0, 0), (1, 1) the bottom-right
+    corner of the last pixel."""
+    assert hiz.ndc_rect_to_pixels((-1.0, -1.0, 1.0, 1.0), 640, 480) == (0.0, 0.0, 640.0, 480.0)
+    assert hiz.ndc_rect_to_pixels((0.0, -0.5, 0.5, 0.0), 640, 480) == (320.0, 120.0, 480.0, 240.0)

@@ -99,6 +99,8 @@ def test_render_builds_the_pyramid_of_its_depth_attachment(renderer, technique) 
         for k, (g, w) in enumerate(zip(frame.depth_pyramid, want, strict=True)):
             np.testing.assert_array_equal(g, w, err_msg=f"level {k} ({method})")
         assert "depth_pyramid" in frame.gpu_ms
+    with pytest.raises(ValueError, match="unknown depth pyramid method 'fast'"):
+        r.render(scene, camera, technique=technique, depth_pyramid="fast")
 
 
 def test_glsl_is_occluded_is_conservative_and_agrees_with_the_host(device) -> None:

@@ -15,7 +15,7 @@ W, H = 160, 90
 
 def test_culled_frames_equal_unculled_frames_and_draw_fewer(renderer) -> None:
     r = renderer(W, H)
-    scene, camera = occluded_city(count=400)
+    scene, camera = occluded_city()
     n = len(scene.instances)
     with (
         r.prepare(scene, camera) as plain,
