@@ -71,3 +71,33 @@ def test_instance_spheres_bound_every_transformed_vertex(renderer) -> None:
     for inst, sphere in zip(ordered, spheres, strict=True):
         p = np.c_[inst.mesh.positions, np.ones(len(inst.mesh.positions))] @ inst.transform.T
         assert (np.linalg.norm(p[:, :3] - sphere[:3], axis=1) <= sphere[3]).all()
+
+
+def test_a_camera_among_the_instances_culls_nothing_it_sees(renderer) -> None:
+    """spheres-1080p seen from among the spheres, moving: the eye is inside the bounding box
+    of sphere (1, 1) (centre (-3.75, 0.5, -3.75), not inside the sphere), whose box reaches
+    behind the near plane, and spheres near and far hide others; the same images, and the
+    hidden spheres are culled."""
+    from vkrender import Camera
+    from vkrender.scene.workloads import spheres_1080p
+
+    r = renderer(W, H)
+    scene, _ = spheres_1080p()
+    cams = [
+        Camera(eye=(-4.15 + 0.02 * k, 0.9, -4.15), target=(-3.4, 0.2 + 0.1 * k, -3.0), near=0.05)
+        for k in range(4)
+    ]
+    with (
+        r.prepare(scene, cams[0]) as plain,
+        r.prepare(scene, cams[0], occlusion_culling=True) as culled,
+    ):
+        for k, cam in enumerate(cams):
+            frames = []
+            for prepared in (culled, plain):
+                prepared.set_camera(cam)
+                prepared.run()
+                frames.append(prepared.frame())
+            np.testing.assert_array_equal(frames[0].color, frames[1].color, err_msg=f"{k}")
+            np.testing.assert_array_equal(frames[0].depth, frames[1].depth, err_msg=f"{k}")
+            if k:
+                assert 0 < frames[0].culling["culled"], frames[0].culling
