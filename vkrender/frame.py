@@ -9,6 +9,8 @@ import numpy as np
 from PIL import Image as PILImage
 from PIL import ImageDraw, ImageFont
 
+from .hiz import DepthPyramid
+
 
 @dataclass
 class Frame:
@@ -17,7 +19,9 @@ class Frame:
     ``color``: H×W×C display image in the output format's numpy type (uint8 sRGB for the
     default ``rgba8``); ``linear``: H×W×4 float32 linear radiance before clamping;
     ``depth``: H×W float32 depth in [0,1] (Vulkan convention, 1 = far plane / background);
-    ``gpu_ms``: GPU time per pass from timestamp queries.
+    ``gpu_ms``: GPU time per pass from timestamp queries; ``depth_pyramid``: the levels of
+    the hierarchical depth buffer (`vkrender.hiz.DepthPyramid`) when rendered with one;
+    ``culling``: instances drawn and culled by occlusion culling, when on.
     """
 
     color: np.ndarray
@@ -25,6 +29,8 @@ class Frame:
     depth: np.ndarray | None = None
     gbuffer: dict[str, np.ndarray] = field(default_factory=dict)
     gpu_ms: dict[str, float] = field(default_factory=dict)
+    depth_pyramid: DepthPyramid | None = None
+    culling: dict[str, int] = field(default_factory=dict)
 
     @property
     def width(self) -> int:

@@ -27,7 +27,9 @@ from .gpu.memory import Image
 from .gpu.readback import Readback
 from .passes.cubemap import CubemapPass, cube_method
 from .passes.deferred import DeferredPass, culling_mode
-from .passes.forward import ForwardPass, shading_mode
+from .passes.forward import ForwardBinding, ForwardPass, shading_mode
+from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
+from .passes.occlusion import OcclusionCulling
 from .passes.scene_buffers import SceneBuffers
 from .passes.view import ViewBuffer
 from .scene.camera import Camera
@@ -53,8 +55,15 @@ class PreparedFrame:
         before: Sequence[Pass] = (),
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
+        depth_pyramid: bool | str = False,
+        occlusion_culling: bool = False,
     ) -> None:
         Renderer._check_technique(technique)
+        if occlusion_culling and technique != "forward":
+            raise ValueError(
+                f"occlusion_culling draws the forward pass in two phases; technique "
+                f"{technique!r} has no culled variant (use technique='forward')"
+            )
         shading_mode(shading)
         culling_mode(culling)
         if technique == "deferred" and shading != "phong":
@@ -70,6 +79,9 @@ class PreparedFrame:
         full = readback is True  # linear radiance, depth and G-buffer too
         self.pass_ = renderer._pass(technique)
         self._closed = False
+        self.hiz: DepthPyramidPass | None = None
+        self.culling: OcclusionCulling | None = None
+        self.hiz_readback: PyramidReadback | None = None
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
             self.view = ViewBuffer(device, renderer.width, renderer.height)
@@ -83,12 +95,30 @@ class PreparedFrame:
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
+            carried: list[Resource] = []
+            if occlusion_culling:
+                assert isinstance(self.pass_, ForwardPass) and isinstance(
+                    self.binding, ForwardBinding
+                )
+                self.culling = OcclusionCulling(device, self.pass_, self.binding)
+                technique_passes = self.culling.passes()
+                inputs = [*inputs, *self.culling.inputs()]
+                carried = self.culling.carried()
+            else:
+                technique_passes = self.binding.passes()
             shadows = self.buffers.shadows.passes()
-            passes: list[Pass] = [*before, *shadows, *self.binding.passes(), *after]
+            passes: list[Pass] = [*before, *shadows, *technique_passes]
+            if depth_pyramid is not False:
+                passes += self._depth_pyramid(depth_pyramid, readback is True)
+            passes += after
             if self.readback is not None:
                 passes += self.readback.passes()
             self.graph = FrameGraph(
-                device, passes, inputs=[*self.binding.inputs(), *inputs], timer=self.timer
+                device,
+                passes,
+                inputs=[*self.binding.inputs(), *inputs],
+                timer=self.timer,
+                carried=carried,
             )
             self.graph.record(self.commands.begin())
             self.commands.end()
@@ -96,6 +126,21 @@ class PreparedFrame:
             self.close()  # what was made so far, nothing leaks
             raise
         renderer._prepared[id(self)] = self
+
+    def _depth_pyramid(self, method: bool | str, read: bool) -> list[Pass]:
+        """The passes building the depth pyramid of the technique's depth (and reading it
+        back with a full readback), after the technique's in the same frame."""
+        depth = self.renderer.targets(self.technique)["depth"]
+        self.hiz = DepthPyramidPass(
+            self.renderer.device, depth, DEFAULT_METHOD if method is True else str(method)
+        )
+        passes = self.hiz.passes()
+        if read:
+            self.hiz_readback = PyramidReadback(
+                self.renderer.device, self.hiz.image, self.hiz.shapes
+            )
+            passes += self.hiz_readback.passes()
+        return passes
 
     def _check_open(self) -> None:
         if self._closed:
@@ -142,6 +187,10 @@ class PreparedFrame:
             raw = {n: rb.view(n) for n in ("albedo", "normal", "instance", "light_count")}
             assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
+        if self.hiz_readback is not None:
+            into.depth_pyramid = self.hiz_readback.pyramid()
+        if self.culling is not None:
+            into.culling = self.culling.stats()
         into.gpu_ms = self.gpu_ms()
         return into
 
@@ -152,7 +201,8 @@ class PreparedFrame:
             return
         self._closed = True
         self.renderer._prepared.pop(id(self), None)
-        for name in ("commands", "timer", "readback", "binding", "view", "buffers"):
+        parts = ("commands", "timer", "hiz_readback", "hiz", "readback", "culling", "binding")
+        for name in (*parts, "view", "buffers"):
             part = getattr(self, name, None)
             if part is not None:
                 part.close()
@@ -319,6 +369,8 @@ class Renderer:
         before: Sequence[Pass] = (),
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
+        depth_pyramid: bool | str = False,
+        occlusion_culling: bool = False,
     ) -> PreparedFrame:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
@@ -332,6 +384,13 @@ class Renderer:
         ``targets(technique)["depth"]``), ahead of the readback; ``inputs``: what the host
         wrote for them. The graph derives their barriers like the technique's; they stay
         the caller's to close, after the prepared frame.
+        ``depth_pyramid``: build the hierarchical depth buffer of the frame's depth on the
+        GPU after the technique's passes (before ``after``), by method ``"levels"`` or
+        ``"single"`` (True: the default, `vkrender.passes.hiz_pass`); with a full
+        readback, `Frame.depth_pyramid` holds its levels.
+        ``occlusion_culling`` (forward): draw in two phases, culling the instances hidden
+        behind what last frame's visible ones draw (`vkrender.passes.occlusion`); the
+        image is the unculled one, `Frame.culling` counts drawn and culled instances.
         """
         return PreparedFrame(
             self,
@@ -345,6 +404,8 @@ class Renderer:
             before,
             after,
             inputs,
+            depth_pyramid,
+            occlusion_culling,
         )
 
     def render(
@@ -355,14 +416,23 @@ class Renderer:
         technique: str = "forward",
         culling: str = "tiled",
         bake_lights: bool = True,
+        depth_pyramid: bool | str = False,
     ) -> Frame:
         """Render one frame.
 
         ``shading``: ``"flat"``, ``"gouraud"`` or ``"phong"`` (forward only; deferred is
         per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
-        ``"tiled"`` or ``"none"``. ``bake_lights``: see `prepare`.
+        ``"tiled"`` or ``"none"``. ``bake_lights``, ``depth_pyramid``: see `prepare`.
         """
-        prepared = self.prepare(scene, camera, shading, technique, culling, bake_lights=bake_lights)
+        prepared = self.prepare(
+            scene,
+            camera,
+            shading,
+            technique,
+            culling,
+            bake_lights=bake_lights,
+            depth_pyramid=depth_pyramid,
+        )
         try:
             prepared.run()
             return prepared.frame()

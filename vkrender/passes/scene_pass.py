@@ -3,11 +3,16 @@
 `ScenePass` is a frame-graph pass (`vkrender.gpu.graph.Pass`): it writes every attachment
 of its framebuffer (cleared, so earlier contents are discarded), reads the scene's buffers
 and one view's, and records one instanced draw per mesh with one pipeline.
+`IndirectScenePass` draws a GPU-written list instead: one indirect draw per instance
+(`vkrender.passes.occlusion`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
 
 from ..gpu._vk import vk
 from ..gpu.graph import Resource, Use
@@ -16,6 +21,17 @@ from ..gpu.pipelines import DescriptorSet, GraphicsPipeline
 from ..gpu.renderpass import ClearValue, Framebuffer
 from .scene_buffers import SceneBuffers
 from .view import ViewBuffer
+
+# VkDrawIndexedIndirectCommand, one element of an indirect draw list.
+DRAW_COMMAND_DTYPE = np.dtype(
+    [
+        ("index_count", "<u4"),
+        ("instance_count", "<u4"),
+        ("first_index", "<u4"),
+        ("vertex_offset", "<i4"),
+        ("first_instance", "<u4"),
+    ]
+)
 
 
 def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
@@ -106,3 +122,22 @@ class ScenePass:
     def record_draws(self, cmd: object) -> None:
         """The draws inside the render pass: one instanced draw per mesh."""
         self.buffers.record_draws(cmd)
+
+
+class IndirectScenePass(ScenePass):
+    """A `ScenePass` whose draws are ``draw_count`` VkDrawIndexedIndirectCommands
+    (`DRAW_COMMAND_DTYPE`) that an earlier pass wrote into ``indirect``."""
+
+    def __init__(self, *args: Any, indirect: Buffer, draw_count: int, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.indirect, self.draw_count = indirect, draw_count
+
+    def uses(self) -> Sequence[Use]:
+        return [*super().uses(), Use(self.indirect, "indirect")]
+
+    def record_draws(self, cmd: object) -> None:
+        b = self.buffers
+        vk.vkCmdBindVertexBuffers(cmd, 0, 2, [b.vertices.buffer, b.instances.buffer], [0, 0])
+        vk.vkCmdBindIndexBuffer(cmd, b.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
+        stride = DRAW_COMMAND_DTYPE.itemsize
+        vk.vkCmdDrawIndexedIndirect(cmd, self.indirect.buffer, 0, self.draw_count, stride)
