@@ -25,6 +25,7 @@ from ._vk import API_VERSION, ffi, vk
 
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
 _SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT
+_CUSTOM_BORDER = "VK_EXT_custom_border_color"  # textures: any RGBA border colour
 
 # The bindings hold one process-wide debug callback; it forwards to every live Device
 # and to PROCESS_LOG, which the test-suite checks after every test.
@@ -216,11 +217,31 @@ class Device:
             "hostQueryReset": bool(v12.hostQueryReset),
             "synchronization2": bool(v13.synchronization2),
             "shaderStorageImageWriteWithoutFormat": bool(base.shaderStorageImageWriteWithoutFormat),
+            # Textures (vkrender.gpu.samplers): anisotropic filtering, mirror-clamp wrapping,
+            # border colours beyond Vulkan's three (VK_EXT_custom_border_color).
+            "samplerAnisotropy": bool(base.samplerAnisotropy),
+            "samplerMirrorClampToEdge": bool(v12.samplerMirrorClampToEdge),
+            "customBorderColor": False,
         }
+        extensions = {e.extensionName for e in vk.vkEnumerateDeviceExtensionProperties(pd, None)}
+        border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
+        if _CUSTOM_BORDER in extensions:
+            vk.vkGetPhysicalDeviceFeatures2(pd, vk.VkPhysicalDeviceFeatures2(pNext=border))
+            self.features["customBorderColor"] = bool(
+                border.customBorderColors and border.customBorderColorWithoutFormat
+            )
         f = self.features
         en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
+        en_border = (
+            vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT(
+                pNext=en11, customBorderColors=True, customBorderColorWithoutFormat=True
+            )
+            if f["customBorderColor"]
+            else en11
+        )
         en12 = vk.VkPhysicalDeviceVulkan12Features(
-            pNext=en11,
+            pNext=en_border,
+            samplerMirrorClampToEdge=f["samplerMirrorClampToEdge"],
             shaderOutputLayer=f["shaderOutputLayer"],
             samplerFilterMinmax=f["samplerFilterMinmax"],
             hostQueryReset=f["hostQueryReset"],
@@ -230,7 +251,7 @@ class Device:
         )
         base_en = vk.VkPhysicalDeviceFeatures(
             geometryShader=f["geometryShader"],
-            samplerAnisotropy=bool(base.samplerAnisotropy),
+            samplerAnisotropy=f["samplerAnisotropy"],
             fillModeNonSolid=bool(base.fillModeNonSolid),
             vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
             fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),
@@ -240,8 +261,13 @@ class Device:
         queue_info = vk.VkDeviceQueueCreateInfo(
             queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0]
         )
+        device_extensions = [_CUSTOM_BORDER] if f["customBorderColor"] else []
         info = vk.VkDeviceCreateInfo(
-            pNext=enable, queueCreateInfoCount=1, pQueueCreateInfos=[queue_info]
+            pNext=enable,
+            queueCreateInfoCount=1,
+            pQueueCreateInfos=[queue_info],
+            enabledExtensionCount=len(device_extensions),
+            ppEnabledExtensionNames=device_extensions or None,
         )
         self.device = vk.vkCreateDevice(pd, info, None)
         self.queue = vk.vkGetDeviceQueue(self.device, family, 0)

@@ -120,6 +120,8 @@ class Image:
         mip_levels: int = 1,
         cube: bool = False,
         name: str = "image",
+        flags: int = 0,
+        view_usage: int = 0,
     ) -> None:
         if width <= 0 or height <= 0:
             raise ValueError(f"{name}: image size must be positive, got {width}x{height}")
@@ -134,7 +136,7 @@ class Image:
         self.image = vk.vkCreateImage(
             dev,
             vk.VkImageCreateInfo(
-                flags=vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
+                flags=flags | (vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0),
                 imageType=vk.VK_IMAGE_TYPE_2D,
                 format=fmt,
                 extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
@@ -167,7 +169,7 @@ class Image:
         else:
             view_type = vk.VK_IMAGE_VIEW_TYPE_2D
         self._views: list[object] = []
-        self.view = self.create_view(view_type)
+        self.view = self.create_view(view_type, usage=view_usage or None)
 
     def subresource_range(
         self,
@@ -191,14 +193,20 @@ class Image:
         mip_count: int | None = None,
         base_layer: int = 0,
         layer_count: int | None = None,
+        fmt: int | None = None,
+        usage: int | None = None,
     ) -> object:
-        """An extra view (e.g. one mip level, or one layer); destroyed with the image."""
+        """An extra view (e.g. one mip level, or one layer; ``fmt``: another format of the
+        same class, for an image made with MUTABLE_FORMAT; ``usage``: a subset of the image's
+        usage for this view); destroyed with the image."""
+        view_usage = None if usage is None else vk.VkImageViewUsageCreateInfo(usage=usage)
         view = vk.vkCreateImageView(
             self.device.device,
             vk.VkImageViewCreateInfo(
+                pNext=view_usage,
                 image=self.image,
                 viewType=view_type,
-                format=self.format,
+                format=self.format if fmt is None else fmt,
                 subresourceRange=self.subresource_range(
                     base_mip, mip_count, base_layer, layer_count
                 ),

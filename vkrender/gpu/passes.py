@@ -17,7 +17,8 @@ from .renderpass import ClearValue, Framebuffer
 @dataclass
 class ComputePass:
     """Bind ``pipeline`` with ``descriptors`` and dispatch ``groups`` workgroups, or as
-    many as ``indirect`` (a buffer whose first 12 bytes are the group counts) says."""
+    many as ``indirect`` (a buffer whose first 12 bytes are the group counts) says;
+    ``push``: push-constant bytes."""
 
     name: str
     pipeline: ComputePipeline
@@ -27,6 +28,7 @@ class ComputePass:
     indirect: Buffer | None = None
     label: str = ""
     queue: str = "compute"
+    push: bytes = b""
 
     def __post_init__(self) -> None:
         self.label = self.label or self.name
@@ -37,6 +39,16 @@ class ComputePass:
 
     def record(self, cmd: object) -> None:
         self.pipeline.bind(cmd, self.descriptors)
+        if self.push:
+            layout = self.pipeline.layout
+            vk.vkCmdPushConstants(
+                cmd,
+                layout.handle,
+                layout.push_stages,
+                0,
+                len(self.push),
+                ffi.from_buffer(self.push),
+            )
         if self.indirect is not None:
             vk.vkCmdDispatchIndirect(cmd, self.indirect.buffer, 0)
         else:

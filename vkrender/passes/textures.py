@@ -1,0 +1,291 @@
+"""Textures on the GPU (SPEC §5): upload with the host layout converted on the GPU, mip
+generation on the GPU, and the frame-graph passes that do both.
+
+Upload: the host array's bytes go into a staging buffer. Where they already are the device
+format's texels (RGBA of the format's own type, no sRGB conversion) one
+``vkCmdCopyBufferToImage`` writes mip 0 (`UploadPass`); otherwise ``texture_convert.comp``
+reads the staging buffer and writes mip 0 (unsigned normalised integers, float16/32, 1-4
+channels, sRGB decode or encode). Mips: ``texture_mip.comp`` once per level, each level the
+area-weighted mean of the level above (`vkrender.scene.texture` for the rule); sRGB levels are
+averaged in linear space. An ``rgba8_srgb`` image is made ``MUTABLE_FORMAT`` with
+``EXTENDED_USAGE`` so that the conversion and the mip passes read and write it through
+``rgba8`` (UNORM) views: sRGB formats have no storage support.
+
+Layouts: every pass declares its uses and the frame graph derives the barriers. While the
+levels are generated the whole image stays in ``GENERAL`` (each mip pass uses it as
+``storage``: it reads level k and writes level k+1, and the graph's per-image layout needs
+no per-level state); a final `LeavePass` makes it ``sampled``.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.formats import format_info
+from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.memory import Buffer, Image
+from ..gpu.passes import ComputePass, LeavePass, UploadPass
+from ..gpu.pipelines import ComputePipeline, DescriptorSet
+from ..gpu.samplers import Sampler
+from ..scene.texture import Texture, mip_size
+
+_HOST_TYPES = {"uint8": 0, "uint16": 1, "float16": 2, "float32": 3}
+_GROUP = 8  # texture_convert.comp and texture_mip.comp: 8×8 invocations a workgroup
+_UNORM_VIEW = {vk.VK_FORMAT_R8G8B8A8_SRGB: vk.VK_FORMAT_R8G8B8A8_UNORM}
+_MUTABLE = vk.VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT | 0x100  # | EXTENDED_USAGE (Vulkan 1.1)
+TRANSFER_NONE, TRANSFER_DECODE_SRGB, TRANSFER_ENCODE_SRGB = 0, 1, 2
+
+
+def _groups(width: int, height: int) -> tuple[int, int, int]:
+    return -(-width // _GROUP), -(-height // _GROUP), 1
+
+
+class TextureKernels:
+    """The compute pipelines textures need (conversion, mip levels), built once per device
+    and shared by every texture uploaded with it."""
+
+    def __init__(self, device: Device) -> None:
+        self.device = device
+        self.convert = ComputePipeline(device, "texture_convert.comp")
+        try:
+            self.mip = ComputePipeline(device, "texture_mip.comp")
+            self.fetch = Sampler(device, "nearest")  # texelFetch in texture_mip.comp
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        for name in ("fetch", "mip", "convert"):
+            part = getattr(self, name, None)
+            if part is not None:
+                part.close()
+
+
+def transfer_of(texture: Texture) -> int:
+    """How colour is converted on upload: sRGB-encoded data into a linear format is decoded,
+    linear data into ``rgba8_srgb`` encoded."""
+    srgb_format = format_info(texture.format).srgb
+    if texture.srgb and not srgb_format:
+        return TRANSFER_DECODE_SRGB
+    if srgb_format and not texture.srgb:
+        return TRANSFER_ENCODE_SRGB
+    return TRANSFER_NONE
+
+
+class GpuTexture:
+    """A `Texture` as a sampled, mipmapped device image: ``image`` (its ``view`` covers every
+    level) and ``level_views`` (one per level, UNORM for an sRGB image).
+
+    `upload_passes` gives the frame-graph passes that fill it (with `inputs` for the frame);
+    `upload` runs them once. Made empty: nothing is on the GPU until they run.
+    """
+
+    def __init__(self, device: Device, texture: Texture, kernels: TextureKernels) -> None:
+        self.device = device
+        self.texture = texture
+        self.kernels = kernels
+        info = format_info(texture.format)
+        self.levels = texture.levels
+        self._sets: list[DescriptorSet] = []
+        self.staging: Buffer | None = None
+        self.image: Image | None = None
+        usage = (
+            vk.VK_IMAGE_USAGE_SAMPLED_BIT
+            | vk.VK_IMAGE_USAGE_STORAGE_BIT
+            | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+            | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        )
+        storage_format = _UNORM_VIEW.get(info.vk_format, info.vk_format)
+        try:
+            self.image = Image(
+                device,
+                texture.width,
+                texture.height,
+                info.vk_format,
+                usage,
+                mip_levels=self.levels,
+                name=texture.name or "texture",
+                flags=_MUTABLE if storage_format != info.vk_format else 0,
+                # The view of every level samples; only the UNORM level views are storage.
+                view_usage=vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+            )
+            self.level_views = [
+                self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, k, 1, fmt=storage_format)
+                for k in range(self.levels)
+            ]
+            host = np.ascontiguousarray(texture.pixels)
+            self.staging = Buffer(
+                device,
+                (host.nbytes + 3) // 4 * 4,
+                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                name=f"{self.image.name} staging",
+            )
+            self.staging.write(host)
+        except BaseException:
+            self.close()
+            raise
+
+    @property
+    def direct(self) -> bool:
+        """Whether the host bytes are the device texels (one copy, no conversion pass)."""
+        t = self.texture
+        return (
+            t.channels == 4
+            and t.pixels.dtype == format_info(t.format).dtype
+            and transfer_of(t) == TRANSFER_NONE
+        )
+
+    def upload_passes(self) -> list[Pass]:
+        """Fill mip 0 (copy or conversion), generate the other levels, leave it sampled."""
+        img, k = self.image, self.kernels
+        assert img is not None and self.staging is not None
+        name = img.name
+        passes: list[Pass] = []
+        if self.direct:
+            passes.append(UploadPass(f"{name}: upload", self.staging, img, label="upload"))
+        else:
+            ds = self._set(k.convert)
+            ds.write_buffer("host_words", self.staging)
+            ds.write_image("level0", self.level_views[0], layout_of("storage_write", img))
+            t = self.texture
+            push = struct.pack(
+                "<4i", _HOST_TYPES[t.pixels.dtype.name], t.channels, transfer_of(t), 0
+            )
+            passes.append(
+                ComputePass(
+                    f"{name}: convert",
+                    k.convert,
+                    ds,
+                    [Use(self.staging, "storage_read"), Use(img, "storage_write", discard=True)],
+                    groups=_groups(t.width, t.height),
+                    label="upload",
+                    push=push,
+                )
+            )
+        srgb = struct.pack("<i", int(format_info(self.texture.format).srgb))
+        for level in range(1, self.levels):
+            ds = self._set(k.mip)
+            general = layout_of("storage", img)
+            ds.write_image("src", self.level_views[level - 1], general, k.fetch.handle)
+            ds.write_image("dst", self.level_views[level], general)
+            w, h = mip_size(img.width, img.height, level)
+            passes.append(
+                ComputePass(
+                    f"{name}: mip {level}",
+                    k.mip,
+                    ds,
+                    [Use(img, "storage")],
+                    groups=_groups(w, h),
+                    label="mipmaps",
+                    push=srgb,
+                )
+            )
+        passes.append(LeavePass(f"{name}: to shaders", [Use(img, "sampled")], label="mipmaps"))
+        return passes
+
+    def inputs(self) -> list[Buffer]:
+        """What the host wrote for the upload: the staging buffer."""
+        assert self.staging is not None
+        return [self.staging]
+
+    def upload(self) -> None:
+        """Run the upload passes once and free the staging buffer."""
+        run_once(self.device, self.upload_passes(), self.inputs())
+        self.release_staging()
+
+    def release_staging(self) -> None:
+        """Free the staging buffer and the upload's descriptor sets (after the upload ran)."""
+        for ds in reversed(self._sets):
+            ds.close()
+        self._sets.clear()
+        if self.staging is not None:
+            self.staging.close()
+            self.staging = None
+
+    def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
+        ds = DescriptorSet(pipeline.layout)
+        self._sets.append(ds)
+        return ds
+
+    def close(self) -> None:
+        self.release_staging()
+        if self.image is not None:
+            self.image.close()
+            self.image = None
+
+
+def upload(device: Device, texture: Texture, kernels: TextureKernels) -> GpuTexture:
+    """``texture`` uploaded and mipmapped now (one submission)."""
+    gpu = GpuTexture(device, texture, kernels)
+    try:
+        gpu.upload()
+    except BaseException:
+        gpu.close()
+        raise
+    return gpu
+
+
+class LevelReadback:
+    """Copies every mip level of an image into one mapped buffer (for tests and users who
+    want the generated levels as numpy arrays)."""
+
+    name = label = "level_readback"
+    queue = "compute"
+
+    def __init__(self, device: Device, image: Image) -> None:
+        self.image = image
+        self.info = format_info(image.format)
+        self.offsets: list[int] = []
+        offset = 0
+        for level in range(image.mip_levels):
+            w, h = mip_size(image.width, image.height, level)
+            self.offsets.append(offset)
+            offset += (w * h * self.info.texel_bytes + 255) // 256 * 256
+        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="levels")
+
+    def uses(self) -> Sequence[Use]:
+        return [Use(self.image, "transfer_src"), Use(self.buffer, "transfer_dst")]
+
+    def record(self, cmd: object) -> None:
+        img = self.image
+        regions = []
+        for level, offset in enumerate(self.offsets):
+            w, h = mip_size(img.width, img.height, level)
+            regions.append(
+                vk.VkBufferImageCopy(
+                    bufferOffset=offset,
+                    imageSubresource=vk.VkImageSubresourceLayers(
+                        aspectMask=img.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
+                    ),
+                    imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+                    imageExtent=vk.VkExtent3D(width=w, height=h, depth=1),
+                )
+            )
+        vk.vkCmdCopyImageToBuffer(
+            cmd,
+            img.image,
+            layout_of("transfer_src", img),
+            self.buffer.buffer,
+            len(regions),
+            regions,
+        )
+
+    def read(self, device: Device) -> list[np.ndarray]:
+        """Run the copy once (the image is an input, left as it was) and return each level
+        as an (H, W, 4) array of the format's texel type (copies)."""
+        passes: list[Pass] = [self, LeavePass("levels_host", [Use(self.buffer, "host_read")])]
+        run_once(device, passes, inputs=[self.image])
+        out = []
+        for level, offset in enumerate(self.offsets):
+            w, h = mip_size(self.image.width, self.image.height, level)
+            shape = (h, w, self.info.channels)
+            out.append(self.buffer.view(self.info.dtype, shape, offset=offset).copy())
+        return out
+
+    def close(self) -> None:
+        self.buffer.close()
