@@ -28,7 +28,7 @@ from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
-from ..gpu.graph import Pass, Use, layout_of
+from ..gpu.graph import Pass, Resource, Use, layout_of
 from ..gpu.memory import Buffer, Image
 from ..gpu.passes import ClearPass, ComputePass, FillPass
 from ..gpu.pipelines import (
@@ -41,7 +41,12 @@ from ..gpu.pipelines import (
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
-from .scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers
+from .material_maps import DEFERRED_MAPS
+from .scene_buffers import (
+    VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
+    VERTEX_LAYOUT_WITH_ALBEDO,
+    SceneBuffers,
+)
 from .scene_pass import ScenePass, bind_scene, scene_inputs, scene_resources
 from .view import ViewBuffer
 
@@ -86,9 +91,24 @@ class DeferredBinding:
         self.extras = extras
         self._pipelines = pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
-        self._key = PipelineCache.key(culling, {**buffers.features, "WRITE_EXTRAS": int(extras)})
+        # (The lighting pass reads maps only through the G-buffer: MATERIAL_MAPS is not its.)
+        features = {k: v for k, v in buffers.features.items() if k != "MATERIAL_MAPS"}
+        self._key = PipelineCache.key(culling, {**features, "WRITE_EXTRAS": int(extras)})
         self._sets: list[DescriptorSet] = []
         self.lighting: ComputePipeline | None = None
+        # Texture maps: the textured G-buffer pipeline of the scene's maps (albedo, normal).
+        self.gbuffer_pipeline = pass_.gbuffer_pipeline
+        self._gbuffer_key: tuple | None = None
+        if buffers.maps is not None:
+            unsupported = buffers.maps.mask & ~DEFERRED_MAPS
+            if unsupported:
+                raise ValueError(
+                    "deferred shading takes albedo and normal maps (the G-buffer has no "
+                    "channels for the others); roughness_metallic_texture and "
+                    "emissive_texture need technique='forward'"
+                )
+            self._gbuffer_key = PipelineCache.key("textured", {"MATERIAL_MAPS": buffers.maps.mask})
+            self.gbuffer_pipeline = pass_.gbuffer_textured.acquire(self._gbuffer_key)
         try:
             self._bind()
         except BaseException:
@@ -98,8 +118,14 @@ class DeferredBinding:
     def _bind(self) -> None:
         pass_, buffers = self.pass_, self.buffers
         lighting = self.lighting = self._pipelines.acquire(self._key)
-        self.gbuffer_set = self._set(pass_.gbuffer_pipeline)
+        self.gbuffer_set = self._set(self.gbuffer_pipeline)
         bind_scene(self.gbuffer_set, buffers, self.view)
+        self.map_sets = (
+            buffers.maps.descriptor_sets(self.gbuffer_pipeline.layout)
+            if buffers.maps is not None
+            else []
+        )
+        self._sets += self.map_sets
         self.light_set = self._set(lighting)
         bind_scene(self.light_set, buffers, self.view)
         self.light_set.write_buffer("tile_list", pass_.tile_list)
@@ -143,7 +169,13 @@ class DeferredBinding:
         }
         return [
             ScenePass(
-                "gbuffer", pass_.framebuffer, pass_.gbuffer_pipeline, self.gbuffer_set, b, self.view
+                "gbuffer",
+                pass_.framebuffer,
+                self.gbuffer_pipeline,
+                self.gbuffer_set,
+                b,
+                self.view,
+                map_sets=self.map_sets,
             ),
             # List the tiles that show a surface: the count is zeroed, then appended to.
             FillPass("tile_reset", pass_.tile_list, 0, 4, 0, label="tiles"),
@@ -190,7 +222,7 @@ class DeferredBinding:
         """The frame-graph passes of this technique, in order."""
         return list(self._graph_passes)
 
-    def inputs(self) -> list[Buffer]:
+    def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
         return scene_inputs(self.buffers, self.view)
 
@@ -202,6 +234,9 @@ class DeferredBinding:
         if self.lighting is not None:
             self._pipelines.release(self._key)
             self.lighting = None
+        if self._gbuffer_key is not None:
+            self.pass_.gbuffer_textured.release(self._gbuffer_key)
+            self._gbuffer_key = None
 
 
 class DeferredPass:
@@ -261,6 +296,22 @@ class DeferredPass:
             GraphicsState(vertex=VERTEX_LAYOUT_WITH_ALBEDO, color_count=len(GBUFFER)),
         )
         self.lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_lighting)
+        # Scenes with texture maps: their G-buffer pipelines, by the maps in use.
+        self.gbuffer_textured: PipelineCache[GraphicsPipeline] = PipelineCache(
+            self._build_gbuffer_textured
+        )
+
+    def _build_gbuffer_textured(self, key: tuple) -> GraphicsPipeline:
+        return GraphicsPipeline(
+            self.device,
+            ["gbuffer_textured.vert", "gbuffer_textured.frag"],
+            self.render_pass.handle,
+            GraphicsState(
+                vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
+                color_count=len(GBUFFER),
+                spec=dict(key[1]),
+            ),
+        )
 
     def _build_lighting(self, key: tuple) -> ComputePipeline:
         return ComputePipeline(
@@ -297,6 +348,7 @@ class DeferredPass:
         return self.color, self.linear, self.light_count
 
     def close(self) -> None:
+        self.gbuffer_textured.close()
         self.lighting.close()
         self.tiles_pipeline.close()
         del self._tile_header

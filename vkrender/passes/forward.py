@@ -12,12 +12,12 @@ from ..errors import choose
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
-from ..gpu.graph import Pass
-from ..gpu.memory import Buffer, Image
+from ..gpu.graph import Pass, Resource
+from ..gpu.memory import Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from .display import background_clears, encodes_srgb
-from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
+from .scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 from .view import ViewBuffer
 
@@ -59,11 +59,14 @@ class ForwardPass:
         stages = ["forward.vert", "forward.frag"]
         if shading == "flat":
             stages.insert(1, "forward_flat.geom")
+        textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
+        if textured:
+            stages = ["forward_textured.vert", "forward_textured.frag"]
         state = GraphicsState(
-            vertex=VERTEX_LAYOUT,
+            vertex=VERTEX_LAYOUT_TEXTURED if textured else VERTEX_LAYOUT,
             color_count=2,
             spec={
-                "SHADING": shading_mode(shading),
+                **({} if textured else {"SHADING": shading_mode(shading)}),
                 "ENCODE_SRGB": int(self.encode_srgb),
                 **features,
             },
@@ -93,15 +96,23 @@ class ForwardBinding:
     def __init__(
         self, pass_: ForwardPass, buffers: SceneBuffers, view: ViewBuffer, shading: str
     ) -> None:
+        if buffers.maps is not None and shading != "phong":
+            raise ValueError(
+                f"materials with texture maps are shaded per fragment; shading={shading!r} "
+                "is for untextured scenes (use 'phong')"
+            )
         self.buffers = buffers
         self.view = view
         self.shading = shading
+        self.map_sets: list[DescriptorSet] = []
         self._pipelines = pass_.pipelines
         self._key = PipelineCache.key(shading, buffers.features)
         self.pipeline = self._pipelines.acquire(self._key)
         try:
             self.descriptors = DescriptorSet(self.pipeline.layout)
             bind_scene(self.descriptors, buffers, view)
+            if buffers.maps is not None:
+                self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
         except BaseException:
             self._pipelines.release(self._key)
             raise
@@ -113,16 +124,19 @@ class ForwardBinding:
             buffers,
             view,
             background_clears(buffers.scene.background, pass_.output),
+            self.map_sets,
         )
 
     def passes(self) -> list[Pass]:
         """The frame-graph passes of this technique, in order."""
         return [self.draw]
 
-    def inputs(self) -> list[Buffer]:
+    def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
         return scene_inputs(self.buffers, self.view)
 
     def close(self) -> None:
+        for ds in reversed(self.map_sets):
+            ds.close()
         self.descriptors.close()
         self._pipelines.release(self._key)

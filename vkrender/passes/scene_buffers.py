@@ -11,6 +11,7 @@ pipeline built from shaders that declare them checks them against the SPIR-V
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import cast
 
@@ -18,17 +19,20 @@ import numpy as np
 
 from ..glsl_constants import glsl_ids
 from ..gpu import layouts
-from ..gpu._vk import vk
+from ..gpu._vk import ffi, vk
 from ..gpu.device import Device
 from ..gpu.memory import Buffer
-from ..gpu.pipelines import VertexLayout
-from ..scene.geometry import Mesh
+from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
+from ..scene.geometry import vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
+from .material_maps import MAP_SET, MaterialMaps, scene_has_maps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
+# Scenes with texture maps: the tangent too (glsl/lib/vertex_tangent.glsl, location 11).
+VERTEX_DTYPE_TEXTURED = np.dtype(VERTEX_DTYPE.descr + [("tangent", "<f4", 4)])
 # The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
 # declare one check it against their SPIR-V when built (names, offsets, types, strides).
 # Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
@@ -72,6 +76,18 @@ _ALBEDO_OFFSET = layouts.field_offset(INSTANCE_DTYPE, "material") + layouts.fiel
 VERTEX_LAYOUT_WITH_ALBEDO = replace(
     VERTEX_LAYOUT,
     instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
+)
+# Textured scenes (forward_textured.vert, gbuffer_textured.vert): + the tangent per vertex.
+_TANGENT = (11, _VEC4, VERTEX_DTYPE.itemsize)
+VERTEX_LAYOUT_TEXTURED = replace(
+    VERTEX_LAYOUT,
+    stride=VERTEX_DTYPE_TEXTURED.itemsize,
+    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
+)
+VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO = replace(
+    VERTEX_LAYOUT_WITH_ALBEDO,
+    stride=VERTEX_DTYPE_TEXTURED.itemsize,
+    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
 )
 # Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
 LIGHT_DTYPE = layouts.register(
@@ -198,6 +214,7 @@ class Draw:
     first_index: int
     vertex_offset: int
     first_instance: int
+    maps: int = -1  # the draw's group of texture maps (MaterialMaps), -1: an untextured scene
 
 
 class SceneBuffers:
@@ -210,20 +227,52 @@ class SceneBuffers:
             raise ValueError("scene has no instances to render")
         self.device = device
         self.scene = scene
-        by_mesh: dict[int, list] = {}
-        meshes: dict[int, Mesh] = {}
+        # Texture maps (passes/material_maps.py): uploaded now; instances are drawn in groups
+        # of one mesh and one set of maps. A scene without maps has no groups (None).
+        materials = [inst.material for inst in scene.instances]
+        self.maps = MaterialMaps(device, materials) if scene_has_maps(materials) else None
+        try:
+            self._upload(device, scene, bake_lights)
+        except BaseException:
+            if self.maps is not None:
+                self.maps.close()
+            raise
+
+    def _upload(self, device: Device, scene: Scene, bake_lights: bool) -> None:
+        maps = self.maps
+        by_mesh: dict[tuple[int, int | None], list] = {}
         for inst in scene.instances:
-            by_mesh.setdefault(id(inst.mesh), []).append(inst)
-            meshes[id(inst.mesh)] = inst.mesh
+            group = maps.group(inst.material) if maps is not None else None
+            by_mesh.setdefault((id(inst.mesh), group), []).append(inst)
+        vertex_dtype = VERTEX_DTYPE if maps is None else VERTEX_DTYPE_TEXTURED
         vertices, indices, records, draws = [], [], [], []
+        bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
-        for key, insts in by_mesh.items():
-            mesh = meshes[key]
-            v = np.zeros(mesh.vertex_count, dtype=VERTEX_DTYPE)
-            v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
-            vertices.append(v)
-            indices.append(mesh.indices.reshape(-1))
-            draws.append(Draw(mesh.indices.size, len(insts), i_base, v_base, n_inst))
+        for (key, group), insts in by_mesh.items():
+            mesh = insts[0].mesh
+            if key not in bases:
+                v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
+                v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+                if maps is not None:
+                    v["tangent"] = vertex_tangents(
+                        mesh.positions, mesh.normals, mesh.uvs, mesh.indices
+                    )
+                vertices.append(v)
+                indices.append(mesh.indices.reshape(-1))
+                bases[key] = (v_base, i_base)
+                v_base += mesh.vertex_count
+                i_base += mesh.indices.size
+            first_vertex, first_index = bases[key]
+            draws.append(
+                Draw(
+                    mesh.indices.size,
+                    len(insts),
+                    first_index,
+                    first_vertex,
+                    n_inst,
+                    -1 if group is None else group,
+                )
+            )
             for inst in insts:
                 rec = np.zeros((), dtype=INSTANCE_DTYPE)
                 rec["model"] = gl_matrix(inst.transform)
@@ -235,8 +284,6 @@ class SceneBuffers:
                 out["f0_shininess"] = (*mat.f0, mat.shininess)
                 out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
                 records.append(rec)
-            v_base += mesh.vertex_count
-            i_base += mesh.indices.size
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
@@ -264,6 +311,8 @@ class SceneBuffers:
             "CONST_SHININESS": const_shininess,
         }
         self.features.update(shared_material_constants([i.material for i in scene.instances]))
+        if maps is not None:
+            self.features["MATERIAL_MAPS"] = maps.mask
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
@@ -285,11 +334,34 @@ class SceneBuffers:
         f["background"][0] = (*scene.background, 1.0)
         f["counts"][0] = (len(scene.lights), 0, 0, 0)
 
-    def record_draws(self, cmd: object) -> None:
-        """Bind vertex and index buffers and issue one instanced draw per mesh."""
+    def record_draws(
+        self,
+        cmd: object,
+        layout: PipelineLayout | None = None,
+        map_sets: Sequence[DescriptorSet] = (),
+    ) -> None:
+        """Bind vertex and index buffers and issue one instanced draw per mesh (per mesh
+        and group of maps in a textured scene, binding the group's ``map_sets`` entry as
+        set 1 of ``layout`` and pushing which maps it has)."""
         vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
         for d in self.draws:
+            if d.maps >= 0:
+                assert layout is not None and self.maps is not None
+                vk.vkCmdBindDescriptorSets(
+                    cmd,
+                    vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                    layout.handle,
+                    MAP_SET,
+                    1,
+                    [map_sets[d.maps].handle],
+                    0,
+                    None,
+                )
+                bits = self.maps.group_bits(d.maps)
+                vk.vkCmdPushConstants(
+                    cmd, layout.handle, layout.push_stages, 0, len(bits), ffi.from_buffer(bits)
+                )
             vk.vkCmdDrawIndexed(
                 cmd,
                 d.index_count,
@@ -303,3 +375,5 @@ class SceneBuffers:
         del self.frame_constants
         for b in (self.frame, self.lights, self.instances, self.indices, self.vertices):
             b.close()
+        if self.maps is not None:
+            self.maps.close()

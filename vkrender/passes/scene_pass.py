@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from ..gpu._vk import vk
-from ..gpu.graph import Use
+from ..gpu.graph import Resource, Use
 from ..gpu.memory import Buffer
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline
 from ..gpu.renderpass import ClearValue, Framebuffer
@@ -36,9 +36,10 @@ def bind_scene(descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuff
         descriptors.write_buffer(name, use.resource)
 
 
-def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
+def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
     """The buffers the host writes, inputs of every frame that draws the scene from the
-    view: the bound ones, and the vertex and index buffers."""
+    view: the bound ones, and the vertex and index buffers; and the uploaded texture maps."""
+    maps = buffers.maps.images() if buffers.maps is not None else []
     return [
         buffers.frame,
         buffers.instances,
@@ -46,12 +47,15 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Buffer]:
         view.buffer,
         buffers.vertices,
         buffers.indices,
+        *maps,
     ]
 
 
 class ScenePass:
     """Draw ``buffers`` into ``framebuffer`` with ``pipeline``, clearing to ``clears``
-    (attachment name → clear value; the others take their attachment's default)."""
+    (attachment name → clear value; the others take their attachment's default). A scene
+    with texture maps draws each group of maps with its set of ``pipeline``'s layout: the
+    binding makes them (`MaterialMaps.descriptor_sets`) and closes them."""
 
     queue = "graphics"
 
@@ -64,8 +68,10 @@ class ScenePass:
         buffers: SceneBuffers,
         view: ViewBuffer,
         clears: Mapping[str, ClearValue] | None = None,
+        map_sets: Sequence[DescriptorSet] = (),
     ) -> None:
         self.name = self.label = name
+        self.map_sets = list(map_sets)
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
@@ -81,10 +87,11 @@ class ScenePass:
             Use(b.instances, "vertex"),
             Use(b.vertices, "vertex"),
             Use(b.indices, "vertex"),
+            *(b.maps.uses() if b.maps is not None else []),
         ]
 
     def record(self, cmd: object) -> None:
         self.framebuffer.begin(cmd, self.clear_values)
         self.pipeline.bind(cmd, self.descriptors)
-        self.buffers.record_draws(cmd)
+        self.buffers.record_draws(cmd, self.pipeline.layout, self.map_sets)
         vk.vkCmdEndRenderPass(cmd)

@@ -191,6 +191,50 @@ def vertex_normals(positions: ArrayLike, indices: ArrayLike) -> NDArray[np.float
     return result.astype(np.float32)
 
 
+def vertex_tangents(
+    positions: ArrayLike, normals: ArrayLike, uvs: ArrayLike, indices: ArrayLike
+) -> NDArray[np.float32]:
+    """Per-vertex tangents (V, 4) float32 for tangent-space normal mapping: xyz a unit
+    tangent along +u, orthogonal to the normal, w = ±1 the handedness, so that the bitangent
+    (along +v) is ``w * cross(normal, tangent)``.
+
+    The standard per-triangle derivation (Lengyel, "Computing Tangent Space Basis Vectors
+    for an Arbitrary Mesh", 2001): with edges e1 = B - A, e2 = C - A and their UV deltas
+    (du1, dv1), (du2, dv2), T = (dv2 e1 - dv1 e2) / det and Bt = (du1 e2 - du2 e1) / det,
+    det = du1 dv2 - du2 dv1. Each triangle's T and Bt are summed into its three corners (as
+    in Lengyel's code), then T is made orthogonal to the normal (Gram-Schmidt) and
+    w = sign((N x T) . Bt). Triangles with degenerate UVs (det = 0) add nothing; a
+    vertex left without a tangent gets any unit vector orthogonal to its normal (w = 1).
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    n = np.asarray(normals, dtype=np.float64)
+    uv = np.asarray(uvs, dtype=np.float64)
+    a, b, c, idx = _triangle_corners(p, indices)
+    e1, e2 = b - a, c - a
+    d1 = uv[idx[:, 1]] - uv[idx[:, 0]]
+    d2 = uv[idx[:, 2]] - uv[idx[:, 0]]
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    usable = np.abs(det) > 1e-14
+    inv = np.where(usable, 1.0 / np.where(usable, det, 1.0), 0.0)[:, None]
+    t = (d2[:, 1:2] * e1 - d1[:, 1:2] * e2) * inv
+    bt = (d1[:, 0:1] * e2 - d2[:, 0:1] * e1) * inv
+    t_sum = np.zeros_like(p)
+    b_sum = np.zeros_like(p)
+    for corner in range(3):
+        np.add.at(t_sum, idx[:, corner], t)
+        np.add.at(b_sum, idx[:, corner], bt)
+    t_orth = t_sum - n * np.sum(n * t_sum, axis=1, keepdims=True)
+    length = np.linalg.norm(t_orth, axis=1)
+    ok = length > 1e-12
+    # Fallback: the axis least aligned with the normal, made orthogonal.
+    axis = np.eye(3)[np.argmin(np.abs(n), axis=1)]
+    fallback = axis - n * np.sum(n * axis, axis=1, keepdims=True)
+    fallback /= np.linalg.norm(fallback, axis=1, keepdims=True)
+    tangent = np.where(ok[:, None], t_orth / np.where(ok, length, 1.0)[:, None], fallback)
+    w = np.where(np.sum(np.cross(n, tangent) * b_sum, axis=1) < 0.0, -1.0, 1.0)
+    return np.concatenate([tangent, w[:, None]], axis=1).astype(np.float32)
+
+
 def uv_sphere(
     radius: float = 1.0, segments: int = 96, rings: int = 48, name: str = "sphere"
 ) -> Mesh:

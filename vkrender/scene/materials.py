@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..glsl_constants import glsl_ids
+from .texture import Sampler, Texture
 
 Color = tuple[float, float, float]
 
@@ -39,6 +40,13 @@ F0_PRESETS: dict[str, Color] = {
 }
 METALS = frozenset({"iron", "copper", "gold", "aluminium", "silver"})
 DIELECTRIC_F0 = 0.04
+# A material's texture maps, in the order of their bindings (glsl/lib/material_maps.glsl).
+TEXTURE_SLOTS = (
+    "albedo_texture",
+    "normal_texture",
+    "roughness_metallic_texture",
+    "emissive_texture",
+)
 
 
 def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str) -> Color:
@@ -82,6 +90,14 @@ class Material:
     ==========================  ==========================================================
 
     ``f0`` is the Fresnel reflectance at normal incidence (0.04 for insulators).
+
+    Texture maps (`vkrender.Texture`, read through ``sampler``, default `vkrender.Sampler()`:
+    trilinear, repeat), as glTF defines them, each optional: ``albedo_texture`` multiplies
+    ``albedo`` (sRGB colour, decoded); ``normal_texture`` a tangent-space normal map
+    (linear, OpenGL's +Y-up convention, unpacked as 2 c - 1); ``roughness_metallic_texture``
+    multiplies roughness by its G and metallic by its B channel; ``emissive_texture`` adds
+    its colour to the outgoing radiance. ``opacity`` < 1 is a transparent material, blended
+    over what is behind it in linear space (forward technique).
     """
 
     albedo: Color = (0.8, 0.8, 0.8)
@@ -92,9 +108,26 @@ class Material:
     roughness: float = 0.5
     metallic: float = 0.0
     anisotropy: float = 0.0
+    albedo_texture: Texture | None = None
+    normal_texture: Texture | None = None
+    roughness_metallic_texture: Texture | None = None
+    emissive_texture: Texture | None = None
+    sampler: Sampler | None = None
+    opacity: float = 1.0
 
     def __post_init__(self) -> None:
         what = f"material {self.name!r}"
+        for slot in TEXTURE_SLOTS:
+            tex = getattr(self, slot)
+            if tex is not None and not isinstance(tex, Texture):
+                raise TypeError(
+                    f"{what} {slot} must be a vkrender.Texture, got {type(tex).__name__}"
+                )
+        if self.sampler is not None and not isinstance(self.sampler, Sampler):
+            raise TypeError(
+                f"{what} sampler must be a vkrender.Sampler, got {type(self.sampler).__name__}"
+            )
+        object.__setattr__(self, "opacity", _in_range(self.opacity, 0.0, 1.0, f"{what} opacity"))
         albedo = _rgb(self.albedo, f"{what} albedo")
         f0 = _rgb(self.f0, f"{what} f0")
         object.__setattr__(self, "albedo", albedo)
@@ -116,6 +149,15 @@ class Material:
         object.__setattr__(
             self, "anisotropy", _in_range(self.anisotropy, -1.0, 1.0, f"{what} anisotropy")
         )
+
+    @property
+    def textures(self) -> tuple[Texture | None, ...]:
+        """The four maps in `TEXTURE_SLOTS` order (None where absent)."""
+        return tuple(getattr(self, slot) for slot in TEXTURE_SLOTS)
+
+    @property
+    def textured(self) -> bool:
+        return any(t is not None for t in self.textures)
 
     @property
     def model_id(self) -> int:

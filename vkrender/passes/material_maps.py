@@ -1,0 +1,142 @@
+"""A scene's material texture maps on the GPU: uploaded once with the scene, bound per
+group of draws (glsl/lib/material_maps.glsl).
+
+lavapipe offers no descriptor indexing (``descriptorIndexing``, ``runtimeDescriptorArray``
+and even ``shaderSampledImageArrayDynamicIndexing`` are absent), so a texture cannot be
+picked per instance from an array. Instead instances are drawn in groups that share one set
+of maps (`SceneBuffers` sorts them by mesh, then by group), and each group binds its own
+descriptor set (set 1: albedo, normal, roughness-metallic, emissive, each with the
+material's sampler) and pushes which maps it has. An atlas (`vkrender.atlas`) puts many
+materials' images into one texture, so they share one group. Absent maps are bound to a
+1×1 placeholder that the shader does not read.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..gpu.device import Device
+from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.memory import Image
+from ..gpu.pipelines import DescriptorSet, PipelineLayout
+from ..gpu.samplers import Sampler as VkSampler
+from ..scene.materials import TEXTURE_SLOTS, Material
+from ..scene.texture import Sampler, Texture
+from .textures import GpuTexture, TextureKernels
+
+MAP_BINDINGS = ("albedo_map", "normal_map", "roughness_metallic_map", "emissive_map")
+assert len(MAP_BINDINGS) == len(TEXTURE_SLOTS)
+MAP_SET = 1  # the descriptor set of a group's maps
+# The maps the deferred technique takes (its G-buffer stores the sampled albedo and the
+# mapped normal): albedo and normal.
+DEFERRED_MAPS = 0b0011
+
+
+def scene_has_maps(materials: Sequence[Material]) -> bool:
+    return any(m.textured for m in materials)
+
+
+class MaterialMaps:
+    """Every texture of ``materials`` uploaded (converted and mipmapped on the GPU, in one
+    submission), one VkSampler per distinct `Sampler`, and the groups of materials that
+    share maps and sampler. ``mask``: bit i set when some material has map i."""
+
+    def __init__(self, device: Device, materials: Sequence[Material]) -> None:
+        self.device = device
+        self.textures: dict[int, GpuTexture] = {}
+        self.samplers: dict[Sampler, VkSampler] = {}
+        self.groups: list[tuple[tuple[Texture | None, ...], Sampler]] = []
+        self._group_of: dict[tuple, int] = {}
+        self.mask = 0
+        kernels = TextureKernels(device)
+        try:
+            self.placeholder = GpuTexture(
+                device,
+                Texture(np.full((1, 1, 4), 255, np.uint8), mipmaps=False, name="no map"),
+                kernels,
+            )
+            passes: list[Pass] = list(self.placeholder.upload_passes())
+            inputs = list(self.placeholder.inputs())
+            for m in materials:
+                for slot, tex in enumerate(m.textures):
+                    if tex is None:
+                        continue
+                    self.mask |= 1 << slot
+                    if id(tex) not in self.textures:
+                        gpu = GpuTexture(device, tex, kernels)
+                        self.textures[id(tex)] = gpu
+                        passes += gpu.upload_passes()
+                        inputs += gpu.inputs()
+                self.group(m)
+            run_once(device, passes, inputs)
+            for gpu in self._all():
+                gpu.release_staging()
+        except BaseException:
+            kernels.close()
+            self.close()
+            raise
+        kernels.close()
+
+    def _all(self) -> list[GpuTexture]:
+        return [self.placeholder, *self.textures.values()]
+
+    def group(self, material: Material) -> int:
+        """The index of ``material``'s group (made on first sight)."""
+        sampler = material.sampler or Sampler()
+        key = (tuple(id(t) if t is not None else None for t in material.textures), sampler)
+        if key not in self._group_of:
+            if sampler not in self.samplers:
+                self.samplers[sampler] = VkSampler(self.device, sampler)
+            self._group_of[key] = len(self.groups)
+            self.groups.append((material.textures, sampler))
+        return self._group_of[key]
+
+    def group_bits(self, group: int) -> bytes:
+        """The push constant of a group's draws: bit i = it has map i."""
+        textures, _ = self.groups[group]
+        bits = sum(1 << i for i, t in enumerate(textures) if t is not None)
+        return struct.pack("<I", bits)
+
+    def images(self) -> list[Image]:
+        """Every map's image (inputs of the frames that sample them)."""
+        out = []
+        for gpu in self._all():
+            assert gpu.image is not None
+            out.append(gpu.image)
+        return out
+
+    def uses(self) -> list[Use]:
+        return [Use(img, "sampled") for img in self.images()]
+
+    def descriptor_sets(self, layout: PipelineLayout) -> list[DescriptorSet]:
+        """One set (``MAP_SET`` of ``layout``) per group, written; the caller closes them."""
+        sets: list[DescriptorSet] = []
+        try:
+            for textures, sampler in self.groups:
+                ds = DescriptorSet(layout, MAP_SET)
+                sets.append(ds)
+                handle = self.samplers[sampler].handle
+                for binding, tex in zip(MAP_BINDINGS, textures, strict=True):
+                    gpu = self.placeholder if tex is None else self.textures[id(tex)]
+                    img = gpu.image
+                    assert img is not None
+                    ds.write_image(binding, img.view, layout_of("sampled", img), handle)
+        except BaseException:
+            for ds in reversed(sets):
+                ds.close()
+            raise
+        return sets
+
+    def close(self) -> None:
+        for s in reversed(list(self.samplers.values())):
+            s.close()
+        self.samplers.clear()
+        for gpu in reversed(list(self.textures.values())):
+            gpu.close()
+        self.textures.clear()
+        placeholder = getattr(self, "placeholder", None)
+        if placeholder is not None:
+            placeholder.close()
