@@ -5,14 +5,16 @@ Pure data with validation at construction; passes turn it into GPU buffers.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import procedural
 from .camera import Camera
 from .geometry import Mesh, plane, uv_sphere
 from .lights import DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
+from .texture import Sampler, Texture
 from .transforms import scale, translate
 
 
@@ -76,11 +78,29 @@ class Scene:
         return sum(i.mesh.triangle_count for i in self.instances)
 
 
-def default_scene() -> tuple[Scene, Camera]:
-    """Spheres of several materials on a grey plane under three coloured point lights."""
+def default_scene(textures: bool = True) -> tuple[Scene, Camera]:
+    """Spheres of several materials on a plane under three coloured point lights.
+
+    ``textures`` (default): the floor is a checkerboard, and a back row holds a sphere with
+    a hue-band albedo map, one with a brick normal map and one with both (SPEC §5), all
+    procedural (`vkrender.scene.procedural`); the five front spheres are untextured. False:
+    the untextured scene (grey floor, no back row) the renderer started with.
+    """
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=(0.01, 0.012, 0.02))
     sphere = uv_sphere(1.0, 64, 32)
-    scene.add(plane(16.0), Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=16, name="floor"))
+    floor = Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=16, name="floor")
+    if textures:
+        floor = replace(
+            floor,
+            albedo=(1.0, 1.0, 1.0),
+            albedo_texture=Texture.from_array(
+                procedural.checker(256, 16, (0.55, 0.55, 0.52), (0.22, 0.23, 0.25)),
+                srgb=True,
+                name="floor checker",
+            ),
+            sampler=Sampler(anisotropy=8.0),
+        )
+    scene.add(plane(16.0), floor)
     materials = [
         Material(albedo=(0.70, 0.08, 0.06), f0=0.04, shininess=64, name="red plastic"),
         Material.preset("gold", shininess=128),
@@ -91,6 +111,24 @@ def default_scene() -> tuple[Scene, Camera]:
     for k, mat in enumerate(materials):
         x = -4.0 + 2.0 * k
         scene.add(sphere, mat, translate((x, 0.8, 0.0)) @ scale(0.8))
+    if textures:
+        bands = Texture.from_array(procedural.hue_bands(256), srgb=True, name="hue bands")
+        bricks = Texture.from_array(
+            procedural.normal_map(procedural.brick_heights(256, 8, 4)), name="brick normals"
+        )
+        back = [
+            Material(albedo=(1.0, 1.0, 1.0), shininess=32, albedo_texture=bands, name="bands"),
+            Material(albedo=(0.6, 0.6, 0.6), shininess=32, normal_texture=bricks, name="bricks"),
+            Material(
+                albedo=(1.0, 1.0, 1.0),
+                shininess=32,
+                albedo_texture=bands,
+                normal_texture=bricks,
+                name="banded bricks",
+            ),
+        ]
+        for k, mat in enumerate(back):
+            scene.add(sphere, mat, translate((-3.0 + 3.0 * k, 1.0, -3.5)))
     scene.add_light(PointLight((-4.0, 4.0, 4.0), color=(1.0, 0.85, 0.7), intensity=14.0))
     scene.add_light(PointLight((4.0, 3.0, 3.0), color=(0.6, 0.75, 1.0), intensity=10.0))
     scene.add_light(PointLight((0.0, 5.0, -4.0), color=(1.0, 1.0, 1.0), intensity=12.0))

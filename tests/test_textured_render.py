@@ -1,0 +1,201 @@
+"""Texture maps in the renderer (SPEC §5): the UV convention, albedo / normal / emissive maps
+against ray-cast references sampled with tests/reference/sampler.py, forward vs deferred, and
+untextured scenes left as they were."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image as PILImage
+
+from reference import raycast
+from reference import sampler as ref
+from vkrender import Camera, DirectionalLight, Material, Scene, cube, default_scene, plane
+from vkrender.scene.texture import Sampler, Texture
+
+W, H = 96, 80
+NEAREST = Sampler(mag="nearest", min="nearest", mipmap="none")
+BILINEAR = Sampler(mag="linear", min="linear", mipmap="none", wrap_u="repeat")
+TOP = Camera(eye=(0.0, 4.0, 0.0), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, -1.0), fov_y_deg=40.0)
+
+
+def marked(size: int = 8) -> np.ndarray:
+    """Grey, with the top-left texel of the image (row 0, column 0) red."""
+    pixels = np.full((size, size, 3), 0.2, np.float32)
+    pixels[0, 0] = (1.0, 0.0, 0.0)
+    return pixels
+
+
+def flat_scene(mesh, material: Material, ambient: float = 1.0) -> Scene:
+    scene = Scene(ambient=(ambient,) * 3, background=(0.0, 0.0, 0.0))
+    scene.add(mesh, material)
+    return scene
+
+
+def red_centroid(frame) -> tuple[float, float]:
+    lin = frame.linear[..., :3]
+    red = (lin[..., 0] > 0.5) & (lin[..., 1] < 0.1)
+    assert red.sum() > 4
+    ys, xs = np.nonzero(red)
+    return float(xs.mean()), float(ys.mean())
+
+
+def footprint(frame) -> tuple[float, float, float, float]:
+    ys, xs = np.nonzero(frame.depth < 1.0)
+    return xs.min(), xs.max(), ys.min(), ys.max()
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+@pytest.mark.parametrize("source", ["array", "png"])
+def test_a_marked_corner_shows_where_the_image_has_it(renderer, tmp_path, technique, source):
+    """The image's top-left texel (as an array's row 0 or a PNG file's first row) shows at
+    the top-left of a plane seen from above with -Z up the screen (the plane's documented
+    UV layout: u along +X, v along -Z) and of the cube's +Z face seen from the front."""
+    pixels = marked()
+    if source == "png":
+        path = tmp_path / "marked.png"
+        PILImage.fromarray(np.round(pixels * 255).astype(np.uint8)).save(path)
+        tex = Texture.from_file(path, srgb=False, mipmaps=False)
+    else:
+        tex = Texture.from_array(pixels, mipmaps=False)
+    mat = Material(albedo=(1.0, 1.0, 1.0), model="lambert", albedo_texture=tex, sampler=NEAREST)
+    r = renderer(W, H)
+    front = Camera(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0), fov_y_deg=40.0)
+    for mesh, camera in ((plane(2.0), TOP), (cube(1.5), front)):
+        frame = r.render(flat_scene(mesh, mat), camera, technique=technique)
+        x, y = red_centroid(frame)
+        x0, x1, y0, y1 = footprint(frame)
+        assert x < x0 + 0.25 * (x1 - x0) and y < y0 + 0.25 * (y1 - y0), (mesh.name, x, y)
+
+
+def plane_reference(
+    tex_levels: list[np.ndarray], sampler: ref.SamplerState, size: float = 2.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ray-cast the plane from TOP: the Vulkan texture coordinate of each pixel centre
+    (u along +X from the -X edge, v = 1 - v_mesh with v_mesh along -Z) and the bilinear
+    sample there; NaN where the plane is missed."""
+    o, d = raycast.camera_rays(TOP.eye, TOP.target, TOP.up, TOP.fov_y_deg, W, H)
+    t = raycast.ray_plane(o, d, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    p = o + t[..., None] * d
+    h = size / 2
+    inside = (np.abs(p[..., 0]) < h) & (np.abs(p[..., 2]) < h)
+    u = (p[..., 0] + h) / size
+    v_mesh = (h - p[..., 2]) / size
+    st = np.stack([u, 1.0 - v_mesh], -1).reshape(-1, 2)
+    st = np.nan_to_num(st)
+    got = ref.sample(tex_levels, st, np.zeros(len(st)), sampler).reshape(H, W, 4)
+    return np.where(inside[..., None], got, np.nan), inside
+
+
+def interior(inside: np.ndarray) -> np.ndarray:
+    """Pixels whose 8 neighbours are inside too (the plane's edge pixels are partial)."""
+    m = inside.copy()
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            m &= np.roll(np.roll(inside, dy, 0), dx, 1)
+    return m
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_albedo_map_matches_a_ray_cast_reference(renderer, technique) -> None:
+    """L = k_d × texture × ambient, bilinear at level 0 (mipmap none) of an RGBA32F map;
+    deferred stores k_d in its RGBA8 G-buffer (±0.5/255)."""
+    rng = np.random.default_rng(3)
+    pixels = rng.random((16, 16, 4)).astype(np.float32)
+    pixels[..., 3] = 1.0
+    tex = Texture.from_array(pixels, mipmaps=False)
+    mat = Material(albedo=(1.0, 1.0, 1.0), model="lambert", albedo_texture=tex, sampler=BILINEAR)
+    frame = renderer(W, H).render(flat_scene(plane(2.0), mat, 0.5), TOP, technique=technique)
+    want, inside = plane_reference([pixels.astype(np.float64)], ref.SamplerState(mipmap="none"))
+    m = interior(inside)
+    err = np.abs(frame.linear[..., :3] - 0.5 * want[..., :3])[m]
+    tol = 0.5 * (0.5 / 255 + 1e-3) if technique == "deferred" else 0.5 * 1e-3
+    # (deferred: the RGBA8 rounding is uniform, its mean half its bound)
+    assert err.max() < tol and err.mean() < tol / 2, (err.max(), err.mean())
+    # The test can fail: without the v flip the image shows upside down.
+    flipped = want[::-1]
+    assert np.nanmax(np.abs(frame.linear[..., :3] - 0.5 * flipped[..., :3])[m]) > 0.05
+
+
+def test_emissive_and_roughness_metallic_maps_forward(renderer) -> None:
+    """An emissive map adds its colour (black albedo, no lights: L = emission); a
+    roughness-metallic map scales metallic by its B channel (metallic 1 with B = 0: k_d
+    is the base colour again)."""
+    rng = np.random.default_rng(4)
+    pixels = rng.random((8, 8, 4)).astype(np.float32)
+    pixels[..., 3] = 1.0
+    tex = Texture.from_array(pixels, mipmaps=False)
+    mat = Material(albedo=(0.0, 0.0, 0.0), emissive_texture=tex, sampler=BILINEAR)
+    frame = renderer(W, H).render(flat_scene(plane(2.0), mat, 0.0), TOP)
+    want, inside = plane_reference([pixels.astype(np.float64)], ref.SamplerState(mipmap="none"))
+    m = interior(inside)
+    assert np.abs(frame.linear[..., :3] - want[..., :3])[m].max() < 1e-3
+    rm = np.zeros((4, 4, 4), np.float32)
+    rm[..., 1] = 1.0  # roughness × 1, metallic × 0
+    base = Material.metallic_roughness((0.6, 0.3, 0.1), metallic=1.0, roughness=0.5)
+    textured = Material(**{**base.__dict__, "roughness_metallic_texture": Texture(rm)})
+    dielectric = Material.metallic_roughness((0.6, 0.3, 0.1), metallic=0.0, roughness=0.5)
+    a = renderer(W, H).render(flat_scene(plane(2.0), textured, 1.0), TOP).linear
+    b = renderer(W, H).render(flat_scene(plane(2.0), dielectric, 1.0), TOP).linear
+    np.testing.assert_allclose(a[m], b[m], atol=1e-5)
+    metal = renderer(W, H).render(flat_scene(plane(2.0), base, 1.0), TOP).linear
+    assert np.abs(metal[m] - b[m]).max() > 0.1
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_normal_map_tilts_the_normal_in_the_tangent_frame(renderer, technique) -> None:
+    """A constant tangent-space normal n_t on the plane (tangent +X along u, bitangent -Z
+    along v, normal +Y) lit by a directional light with a Lambert BRDF: L = k_d L_i
+    max(n·l, 0) with n = n_t.x X + n_t.y (-Z) + n_t.z Y. Its mirror image (n_t.y negated,
+    the other handedness) is far off."""
+    n_t = np.array([0.3, 0.45, 0.84])
+    n_t /= np.linalg.norm(n_t)
+    pixels = np.broadcast_to(np.r_[n_t * 0.5 + 0.5, 1.0], (4, 4, 4)).astype(np.float32)
+    mat = Material(
+        albedo=(0.8, 0.8, 0.8), model="lambert", normal_texture=Texture(pixels), sampler=NEAREST
+    )
+    scene = flat_scene(plane(2.0), mat, 0.0)
+    l_dir = np.array([0.2, 0.6, 0.5])
+    l_dir /= np.linalg.norm(l_dir)
+    scene.add_light(DirectionalLight(tuple(-l_dir), color=(1.0, 1.0, 1.0), intensity=1.0))
+    frame = renderer(W, H).render(scene, TOP, technique=technique)
+    tangent, bitangent, normal = np.eye(3)[0], -np.eye(3)[2], np.eye(3)[1]
+    n = n_t[0] * tangent + n_t[1] * bitangent + n_t[2] * normal
+    want = 0.8 * max(float(n @ l_dir), 0.0)
+    _, inside = plane_reference([pixels.astype(np.float64)], ref.SamplerState())
+    got = frame.linear[..., 0][interior(inside)]
+    np.testing.assert_allclose(got, want, atol=2e-3)
+    mirrored = n_t[0] * tangent - n_t[1] * bitangent + n_t[2] * normal
+    assert abs(0.8 * float(mirrored @ l_dir) - want) > 0.05
+
+
+def test_textured_default_scene_forward_and_deferred_agree(renderer) -> None:
+    """The default scene (checker floor, albedo-mapped, normal-mapped and both spheres):
+    forward and deferred within 0.5 LSB mean; and its untextured spheres are
+    byte-identical to the untextured scene's (the maps do not change untextured shading)."""
+    r = renderer(320, 180)
+    scene, camera = default_scene()
+    fwd = r.render(scene, camera)
+    dfr = r.render(scene, camera, technique="deferred")
+    diff = np.abs(fwd.color.astype(np.int16) - dfr.color)[..., :3]
+    assert diff.mean() < 0.5, diff.mean()
+    plain, _ = default_scene(textures=False)
+    old = r.render(plain, camera, technique="deferred")
+    old_fwd = r.render(plain, camera)
+    spheres = np.isin(old.gbuffer["instance"], np.arange(1, 6)) & (old.depth == fwd.depth)
+    assert spheres.sum() > 1000
+    np.testing.assert_array_equal(fwd.color[spheres], old_fwd.color[spheres])
+    # the floor did change
+    floor = old.gbuffer["instance"] == 0
+    assert np.abs(fwd.color[floor].astype(int) - old_fwd.color[floor]).mean() > 5
+
+
+def test_texture_paths_reject_what_they_cannot_do(renderer) -> None:
+    tex = Texture(np.ones((2, 2, 4), np.float32))
+    r = renderer(W, H)
+    with pytest.raises(ValueError, match="emissive_texture need technique='forward'"):
+        r.render(flat_scene(plane(2.0), Material(emissive_texture=tex)), TOP, technique="deferred")
+    with pytest.raises(ValueError, match="shading='flat'"):
+        r.render(flat_scene(plane(2.0), Material(albedo_texture=tex)), TOP, shading="flat")
+    with pytest.raises(TypeError, match="albedo_texture must be a vkrender.Texture"):
+        Material(albedo_texture="brick.png")  # type: ignore[arg-type]
