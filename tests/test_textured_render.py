@@ -4,6 +4,8 @@ untextured scenes left as they were."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from PIL import Image as PILImage
@@ -11,7 +13,10 @@ from PIL import Image as PILImage
 from reference import raycast
 from reference import sampler as ref
 from vkrender import Camera, DirectionalLight, Material, Scene, cube, default_scene, plane
+from vkrender.color import encode_srgb8
 from vkrender.scene.texture import Sampler, Texture
+from vkrender.scene.transforms import translate
+from vkrender.textures import Atlas
 
 W, H = 96, 80
 NEAREST = Sampler(mag="nearest", min="nearest", mipmap="none")
@@ -199,3 +204,63 @@ def test_texture_paths_reject_what_they_cannot_do(renderer) -> None:
         r.render(flat_scene(plane(2.0), Material(albedo_texture=tex)), TOP, shading="flat")
     with pytest.raises(TypeError, match="albedo_texture must be a vkrender.Texture"):
         Material(albedo_texture="brick.png")  # type: ignore[arg-type]
+
+
+def test_atlas_sub_image_renders_as_its_own_texture(renderer) -> None:
+    """A plane mapped to one image of a three-image atlas (gutters of 8 texels, so 4 mip
+    levels; slots aligned to 8) and the same plane with that image as its own texture
+    (clamp_to_edge, trilinear, mipmapped), seen obliquely (magnified in front, minified
+    over several levels towards the back):
+    the same pixels within 1 LSB away from the image's edges; and one binding for both
+    atlas materials (one group of maps)."""
+    rng = np.random.default_rng(8)
+    images = [encode_srgb8(rng.random((h, w, 3)) ** 2) for h, w in ((32, 48), (64, 64), (16, 40))]
+    atlas = Atlas.pack(images, padding=8)
+    assert atlas.texture.levels == 4
+    for x, y, _, _ in atlas.texel_rects:
+        assert x % 8 == 0 and y % 8 == 0
+    np.testing.assert_array_equal(
+        atlas.texture.pixels[
+            atlas.texel_rects[1][1] : atlas.texel_rects[1][1] + 64,
+            atlas.texel_rects[1][0] : atlas.texel_rects[1][0] + 64,
+            :3,
+        ],
+        images[1],
+    )
+    trilinear = Sampler(wrap_u="clamp_to_edge")
+    own = Material(
+        albedo=(1.0, 1.0, 1.0),
+        model="lambert",
+        albedo_texture=Texture.from_array(images[1], srgb=True),
+        sampler=trilinear,
+    )
+    shared = Material(
+        albedo=(1.0, 1.0, 1.0), model="lambert", albedo_texture=atlas.texture, sampler=trilinear
+    )
+    camera = Camera(eye=(0.0, 0.9, 2.2), target=(0.0, 0.0, -0.4), fov_y_deg=50.0)
+    r = renderer(160, 120)
+    base = plane(2.0)
+    a = r.render(flat_scene(base, own), camera)
+    scene = flat_scene(atlas.remap(base, 1), shared)
+    scene.add(
+        atlas.remap(cube(0.3), 0), replace(shared, albedo=(0.5, 0.5, 0.5)), translate((5, 0, 0))
+    )
+    b = r.render(scene, camera)
+    inside = a.depth < 1.0
+    # away from the image's edges: pixels more than one texel of level 3 (8 of level 0,
+    # 0.25 on the plane) inside: nearer, bilinear filtering of level 3 reads the gutter
+    o, d = raycast.camera_rays(camera.eye, camera.target, camera.up, camera.fov_y_deg, 160, 120)
+    t = raycast.ray_plane(o, d, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    p = o + t[..., None] * d
+    margin = 1.0 - 0.3
+    away = inside & (np.abs(p[..., 0]) < margin) & (np.abs(p[..., 2]) < margin)
+    assert away.sum() > 1500
+    diff = np.abs(a.color.astype(int) - b.color)[away][:, :3]
+    assert diff.max() <= 1, diff.max()
+    from vkrender.passes.material_maps import MaterialMaps
+
+    maps = MaterialMaps(r.device, [shared, replace(shared, albedo=(0.5, 0.5, 0.5))])
+    try:
+        assert len(maps.groups) == 1 and len(maps.textures) == 1
+    finally:
+        maps.close()

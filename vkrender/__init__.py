@@ -15,6 +15,7 @@ from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
 from .scene.scene import Instance, Scene, default_scene
+from .scene.texture import Sampler, Texture
 
 if TYPE_CHECKING:
     from .frame import Frame
@@ -34,9 +35,11 @@ __all__ = [
     "PointLight",
     "PreparedFrame",
     "Renderer",
+    "Sampler",
     "Scene",
     "ShaderError",
     "SpotLight",
+    "Texture",
     "ValidationError",
     "VkRenderError",
     "cube",

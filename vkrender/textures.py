@@ -1,5 +1,5 @@
-"""Textures, the user-facing side (SPEC §5): probing a sampler on the GPU, and (with
-`vkrender.atlas`) packing several images into one texture.
+"""Textures, the user-facing side (SPEC §5): probing a sampler on the GPU, and `Atlas`
+(`vkrender.scene.atlas`) packing several images into one texture.
 
 `sample(texture, uv, sampler, lod)` uploads ``texture`` (converted and mipmapped on the GPU,
 `vkrender.passes.textures`) and returns what ``textureLod`` reads at each coordinate: the
@@ -13,9 +13,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .scene.atlas import Atlas
 from .scene.texture import Sampler, Texture
 
-__all__ = ["Sampler", "Texture", "TextureProbe", "sample"]
+__all__ = ["Atlas", "Sampler", "Texture", "TextureProbe", "sample"]
 
 
 class TextureProbe:
