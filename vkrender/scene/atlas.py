@@ -118,5 +118,7 @@ class Atlas:
         outside [0, 1] would read the gutter and the neighbours: an atlas does not repeat)."""
         u0, v0, u1, v1 = self.uv_rects[index]
         uv = mesh.uvs.astype(np.float64)
-        uvs = np.stack([u0 + uv[:, 0] * (u1 - u0), v0 + uv[:, 1] * (v1 - v0)], axis=1)
+        uvs = np.stack([u0 + uv[:, 0] * (u1 - u0), v0 + uv[:, 1] * (v1 - v0)], axis=1).astype(
+            np.float32
+        )
         return Mesh(mesh.positions, mesh.normals, uvs, mesh.indices, f"{mesh.name} (atlas {index})")
