@@ -26,6 +26,7 @@
 #define SPEC_SHARED_MODEL 27
 #define SPEC_SHARED_ANISOTROPY 28
 #define SPEC_MATERIAL_MAPS 29      // lib/material_maps.glsl: the texture maps a scene uses
+#define SPEC_TRANSPARENT 30        // forward_textured.frag: the transparent draws' pipeline
 
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size

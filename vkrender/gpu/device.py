@@ -222,6 +222,8 @@ class Device:
             "samplerAnisotropy": bool(base.samplerAnisotropy),
             "samplerMirrorClampToEdge": bool(v12.samplerMirrorClampToEdge),
             "customBorderColor": False,
+            # Transparency: blend the linear target, leave the display colour unwritten.
+            "independentBlend": bool(base.independentBlend),
         }
         extensions = {e.extensionName for e in vk.vkEnumerateDeviceExtensionProperties(pd, None)}
         border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
@@ -252,6 +254,7 @@ class Device:
         base_en = vk.VkPhysicalDeviceFeatures(
             geometryShader=f["geometryShader"],
             samplerAnisotropy=f["samplerAnisotropy"],
+            independentBlend=f["independentBlend"],
             fillModeNonSolid=bool(base.fillModeNonSolid),
             vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
             fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),

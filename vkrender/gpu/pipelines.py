@@ -357,6 +357,10 @@ class GraphicsState:
     color_count: int = 1
     topology: int = vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST
     spec: SpecValues = field(default_factory=dict)
+    # Colour attachments (by index) blended "over": src α + dst (1 - α) (transparency), and
+    # colour attachments this pipeline does not write.
+    blend: tuple[int, ...] = ()
+    masked: tuple[int, ...] = ()
 
 
 class GraphicsPipeline(_Pipeline):
@@ -439,8 +443,19 @@ class GraphicsPipeline(_Pipeline):
             | vk.VK_COLOR_COMPONENT_A_BIT
         )
         blends = [
-            vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
-            for _ in range(state.color_count)
+            vk.VkPipelineColorBlendAttachmentState(
+                colorWriteMask=0 if i in state.masked else mask,
+                blendEnable=i in state.blend,
+                srcColorBlendFactor=vk.VK_BLEND_FACTOR_SRC_ALPHA,
+                dstColorBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+                colorBlendOp=vk.VK_BLEND_OP_ADD,
+                srcAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE,
+                dstAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+                alphaBlendOp=vk.VK_BLEND_OP_ADD,
+            )
+            if i in state.blend or i in state.masked
+            else vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
+            for i in range(state.color_count)
         ]
         blend = vk.VkPipelineColorBlendStateCreateInfo(
             attachmentCount=len(blends), pAttachments=blends or None

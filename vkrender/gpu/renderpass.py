@@ -177,14 +177,23 @@ class RenderPass:
 class Framebuffer:
     """The images of a render pass at one size, and the VkFramebuffer that binds them."""
 
-    def __init__(self, render_pass: RenderPass, width: int, height: int) -> None:
+    def __init__(
+        self,
+        render_pass: RenderPass,
+        width: int,
+        height: int,
+        shared: Mapping[str, Image] | None = None,
+    ) -> None:
+        """``shared``: attachments that are another framebuffer's images (by name), drawn
+        into again by this pass; they stay their owner's to close."""
         self.device = render_pass.device
         self.render_pass = render_pass
         self.width, self.height = width, height
         self.images: dict[str, Image] = {}
+        self._shared = dict(shared or {})
         try:
             for a in render_pass.attachments:
-                self.images[a.name] = Image(
+                self.images[a.name] = self._shared.get(a.name) or Image(
                     self.device, width, height, a.format, a.usage(), name=a.name
                 )
             views = [self.images[a.name].view for a in render_pass.attachments]
@@ -201,8 +210,9 @@ class Framebuffer:
                 None,
             )
         except BaseException:
-            for img in reversed(list(self.images.values())):
-                img.close()
+            for name, img in reversed(list(self.images.items())):
+                if name not in self._shared:
+                    img.close()
             raise
 
     def uses(self) -> list[Use]:
@@ -258,6 +268,7 @@ class Framebuffer:
         if getattr(self, "handle", None) is None:
             return
         vk.vkDestroyFramebuffer(self.device.device, self.handle, None)
-        for img in reversed(list(self.images.values())):
-            img.close()
+        for name, img in reversed(list(self.images.items())):
+            if name not in self._shared:
+                img.close()
         self.handle = None

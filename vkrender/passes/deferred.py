@@ -99,6 +99,11 @@ class DeferredBinding:
         # Texture maps: the textured G-buffer pipeline of the scene's maps (albedo, normal).
         self.gbuffer_pipeline = pass_.gbuffer_pipeline
         self._gbuffer_key: tuple | None = None
+        if buffers.transparent:
+            raise ValueError(
+                "deferred shading lights the nearest surface only; transparent materials "
+                "(opacity < 1) need technique='forward'"
+            )
         if buffers.maps is not None:
             unsupported = buffers.maps.mask & ~DEFERRED_MAPS
             if unsupported:

@@ -8,14 +8,16 @@ is independent of the scene's background: each bound scene clears to its own.
 
 from __future__ import annotations
 
-from ..errors import choose
+from ..errors import FormatError, choose
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
-from ..gpu.graph import Pass, Resource
+from ..gpu.graph import Pass, Resource, Use, layout_of
 from ..gpu.memory import Image
+from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
+from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
 from .scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
@@ -43,7 +45,8 @@ class ForwardPass:
             device,
             colors=[
                 Attachment("color", output.vk_format, then="copy"),
-                Attachment("linear", LINEAR_FORMAT, then="copy"),
+                # "sample": read by the display encode of frames with transparency too.
+                Attachment("linear", LINEAR_FORMAT, then="sample"),
             ],
             depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample"),
         )
@@ -53,6 +56,44 @@ class ForwardPass:
             self.render_pass.close()
             raise
         self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
+        self._encode: tuple[RenderPass, Framebuffer, GraphicsPipeline, Sampler] | None = None
+
+    def encode_pass(self) -> tuple[Framebuffer, GraphicsPipeline, Sampler]:
+        """What frames with transparent materials add (made on first use): a render pass
+        over this pass's ``color`` image that writes the display colour from ``linear``."""
+        if self._encode is None:
+            rp = RenderPass(self.device, colors=[Attachment("color", self.output.vk_format)])
+            made: list = [rp]
+            try:
+                images = self.framebuffer.images
+                made.append(
+                    Framebuffer(
+                        rp,
+                        images["color"].width,
+                        images["color"].height,
+                        shared={"color": images["color"]},
+                    )
+                )
+                made.append(
+                    GraphicsPipeline(
+                        self.device,
+                        ["fullscreen.vert", "forward_encode.frag"],
+                        rp.handle,
+                        GraphicsState(
+                            cull_back=False,
+                            depth_test=False,
+                            depth_write=False,
+                            spec={"ENCODE_SRGB": int(self.encode_srgb)},
+                        ),
+                    )
+                )
+                made.append(Sampler(self.device, "nearest"))
+            except BaseException:
+                for obj in reversed(made):
+                    obj.close()
+                raise
+            self._encode = (made[0], made[1], made[2], made[3])
+        return self._encode[1:]
 
     def _build(self, key: tuple) -> GraphicsPipeline:
         shading, features = key[0], dict(key[1])
@@ -62,11 +103,16 @@ class ForwardPass:
         textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
         if textured:
             stages = ["forward_textured.vert", "forward_textured.frag"]
+        if shading == "transparent":  # transparent draws: blended into `linear`, over
+            features["TRANSPARENT"] = 1
         state = GraphicsState(
+            blend=(1,) if shading == "transparent" else (),
+            masked=(0,) if shading == "transparent" else (),
+            depth_write=shading != "transparent",
             vertex=VERTEX_LAYOUT_TEXTURED if textured else VERTEX_LAYOUT,
             color_count=2,
             spec={
-                **({} if textured else {"SHADING": shading_mode(shading)}),
+                **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
                 "ENCODE_SRGB": int(self.encode_srgb),
                 **features,
             },
@@ -84,6 +130,10 @@ class ForwardPass:
         return [imgs["color"], imgs["linear"], imgs["depth"]]
 
     def close(self) -> None:
+        if self._encode is not None:
+            for obj in reversed(self._encode):
+                obj.close()
+            self._encode = None
         self.pipelines.close()
         self.framebuffer.close()
         self.render_pass.close()
@@ -105,6 +155,8 @@ class ForwardBinding:
         self.view = view
         self.shading = shading
         self.map_sets: list[DescriptorSet] = []
+        self._sets: list[DescriptorSet] = []  # the transparent draws' and the encode's
+        self._transparent_key: tuple | None = None
         self._pipelines = pass_.pipelines
         self._key = PipelineCache.key(shading, buffers.features)
         self.pipeline = self._pipelines.acquire(self._key)
@@ -116,6 +168,14 @@ class ForwardBinding:
         except BaseException:
             self._pipelines.release(self._key)
             raise
+        transparent = None
+        self.encode: FullscreenPass | None = None
+        if buffers.transparent:
+            try:
+                transparent = self._transparent(pass_)
+            except BaseException:
+                self.close()
+                raise
         self.draw = ScenePass(
             "forward",
             pass_.framebuffer,
@@ -125,18 +185,61 @@ class ForwardBinding:
             view,
             background_clears(buffers.scene.background, pass_.output),
             self.map_sets,
+            transparent,
         )
 
+    def _transparent(
+        self, pass_: ForwardPass
+    ) -> tuple[GraphicsPipeline, DescriptorSet, list[DescriptorSet]]:
+        """The transparent draws' pipeline and sets, and the display encode after them."""
+        assert self.buffers.maps is not None
+        if not pass_.device.features["independentBlend"]:
+            raise FormatError(
+                f"transparent materials need the feature independentBlend (blend the linear "
+                f"target, leave the display colour), which {pass_.device.info.name} lacks"
+            )
+        self._transparent_key = PipelineCache.key("transparent", self.buffers.features)
+        pipeline = self._pipelines.acquire(self._transparent_key)
+        scene_set = DescriptorSet(pipeline.layout)
+        self._sets.append(scene_set)
+        bind_scene(scene_set, self.buffers, self.view)
+        map_sets = self.buffers.maps.descriptor_sets(pipeline.layout)
+        self._sets += map_sets
+        framebuffer, encode, sampler = pass_.encode_pass()
+        encode_set = DescriptorSet(encode.layout)
+        self._sets.append(encode_set)
+        linear = pass_.framebuffer.images["linear"]
+        encode_set.write_image(
+            "linear_radiance", linear.view, layout_of("sampled", linear), sampler.handle
+        )
+        self.encode = FullscreenPass(
+            "display_encode",
+            framebuffer,
+            encode,
+            encode_set,
+            [Use(linear, "sampled")],
+            label="forward",
+        )
+        return pipeline, scene_set, map_sets
+
     def passes(self) -> list[Pass]:
-        """The frame-graph passes of this technique, in order."""
-        return [self.draw]
+        """The frame-graph passes of this technique, in order (with transparency: the
+        display colour encoded once, from the blended linear radiance, at the end)."""
+        return [self.draw] if self.encode is None else [self.draw, self.encode]
 
     def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
         return scene_inputs(self.buffers, self.view)
 
     def close(self) -> None:
+        for ds in reversed(self._sets):
+            ds.close()
+        self._sets.clear()
+        if self._transparent_key is not None:
+            self._pipelines.release(self._transparent_key)
+            self._transparent_key = None
         for ds in reversed(self.map_sets):
             ds.close()
+        self.map_sets = []
         self.descriptors.close()
         self._pipelines.release(self._key)

@@ -116,6 +116,11 @@ LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (
 LIGHT_FEATURE_RANGE = _LIGHT_IDS["feature_range"]
 
 
+def _origin(transform: np.ndarray) -> tuple[float, float, float]:
+    x, y, z = (float(c) for c in transform[:3, 3])
+    return (x, y, z)
+
+
 def gl_matrix(m: np.ndarray) -> np.ndarray:
     """A 4×4 numpy matrix (column-vector convention) as GLSL's column-major floats."""
     return np.asarray(m, dtype=np.float32).T.reshape(16)
@@ -215,6 +220,8 @@ class Draw:
     vertex_offset: int
     first_instance: int
     maps: int = -1  # the draw's group of texture maps (MaterialMaps), -1: an untextured scene
+    transparent: bool = False  # one transparent instance, drawn after the opaque ones
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its world position (for sorting)
 
 
 class SceneBuffers:
@@ -230,7 +237,10 @@ class SceneBuffers:
         # Texture maps (passes/material_maps.py): uploaded now; instances are drawn in groups
         # of one mesh and one set of maps. A scene without maps has no groups (None).
         materials = [inst.material for inst in scene.instances]
-        self.maps = MaterialMaps(device, materials) if scene_has_maps(materials) else None
+        # Transparent materials take the textured stages too (their blending pipeline).
+        self.transparent = any(m.opacity < 1.0 for m in materials)
+        needs_maps = self.transparent or scene_has_maps(materials)
+        self.maps = MaterialMaps(device, materials) if needs_maps else None
         try:
             self._upload(device, scene, bake_lights)
         except BaseException:
@@ -240,15 +250,19 @@ class SceneBuffers:
 
     def _upload(self, device: Device, scene: Scene, bake_lights: bool) -> None:
         maps = self.maps
-        by_mesh: dict[tuple[int, int | None], list] = {}
-        for inst in scene.instances:
+        by_mesh: dict[tuple[int, int | None, int], list] = {}
+        for k, inst in enumerate(scene.instances):
             group = maps.group(inst.material) if maps is not None else None
-            by_mesh.setdefault((id(inst.mesh), group), []).append(inst)
+            # Opaque instances share draws; each transparent one is a draw of its own, last.
+            alone = k + 1 if inst.material.opacity < 1.0 else 0
+            by_mesh.setdefault((id(inst.mesh), group, alone), []).append(inst)
+        if self.transparent:
+            by_mesh = dict(sorted(by_mesh.items(), key=lambda item: item[0][2] > 0))
         vertex_dtype = VERTEX_DTYPE if maps is None else VERTEX_DTYPE_TEXTURED
         vertices, indices, records, draws = [], [], [], []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
-        for (key, group), insts in by_mesh.items():
+        for (key, group, alone), insts in by_mesh.items():
             mesh = insts[0].mesh
             if key not in bases:
                 v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
@@ -271,6 +285,8 @@ class SceneBuffers:
                     first_vertex,
                     n_inst,
                     -1 if group is None else group,
+                    alone > 0,
+                    _origin(insts[0].transform),
                 )
             )
             for inst in insts:
@@ -280,7 +296,7 @@ class SceneBuffers:
                 nm[:3, :3] = normal_matrix(inst.transform)
                 rec["normal_matrix"] = gl_matrix(nm)
                 mat, out = inst.material, rec["material"]
-                out["albedo"] = (*mat.albedo, 1.0)
+                out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
                 out["f0_shininess"] = (*mat.f0, mat.shininess)
                 out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
                 records.append(rec)
@@ -339,13 +355,20 @@ class SceneBuffers:
         cmd: object,
         layout: PipelineLayout | None = None,
         map_sets: Sequence[DescriptorSet] = (),
+        transparent: bool = False,
+        eye: Sequence[float] = (0.0, 0.0, 0.0),
     ) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh (per mesh
         and group of maps in a textured scene, binding the group's ``map_sets`` entry as
-        set 1 of ``layout`` and pushing which maps it has)."""
+        set 1 of ``layout`` and pushing which maps it has). ``transparent``: the
+        transparent instances instead of the opaque ones, back to front from ``eye``."""
         vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
-        for d in self.draws:
+        draws = [d for d in self.draws if d.transparent == transparent]
+        if transparent:
+            e = np.asarray(eye, dtype=np.float64)
+            draws.sort(key=lambda d: -float(np.linalg.norm(np.asarray(d.origin) - e)))
+        for d in draws:
             if d.maps >= 0:
                 assert layout is not None and self.maps is not None
                 vk.vkCmdBindDescriptorSets(

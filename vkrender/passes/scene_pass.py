@@ -69,9 +69,14 @@ class ScenePass:
         view: ViewBuffer,
         clears: Mapping[str, ClearValue] | None = None,
         map_sets: Sequence[DescriptorSet] = (),
+        transparent: tuple[GraphicsPipeline, DescriptorSet, Sequence[DescriptorSet]] | None = None,
     ) -> None:
+        """``transparent``: the pipeline, scene descriptors and map sets that draw the
+        transparent instances after the opaque ones, back to front from the view's eye as
+        it is when the pass is recorded (`PreparedFrame.set_camera` does not re-sort)."""
         self.name = self.label = name
         self.map_sets = list(map_sets)
+        self.transparent = transparent
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
@@ -94,4 +99,9 @@ class ScenePass:
         self.framebuffer.begin(cmd, self.clear_values)
         self.pipeline.bind(cmd, self.descriptors)
         self.buffers.record_draws(cmd, self.pipeline.layout, self.map_sets)
+        if self.transparent is not None:
+            pipeline, descriptors, map_sets = self.transparent
+            pipeline.bind(cmd, descriptors)
+            eye = self.view.eye()
+            self.buffers.record_draws(cmd, pipeline.layout, map_sets, transparent=True, eye=eye)
         vk.vkCmdEndRenderPass(cmd)

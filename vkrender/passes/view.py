@@ -66,6 +66,13 @@ class ViewBuffer:
         c["proj"][0] = (proj[0, 0], proj[1, 1], camera.near, camera.far)
         c["size"][0] = (w, h, 0, 0)
 
+    def eye(self) -> tuple[float, float, float]:
+        """The camera position last set (world)."""
+        c = self._constants
+        assert c is not None, "eye of a closed ViewBuffer"
+        x, y, z, _ = (float(v) for v in c["eye"][0])
+        return (x, y, z)
+
     def close(self) -> None:
         self._constants = None
         self.buffer.close()
