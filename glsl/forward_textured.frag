@@ -9,6 +9,7 @@
 #include "lib/display.glsl"
 #include "lib/material_maps.glsl"
 #include "lib/shading.glsl"
+#include "lib/spec_ids.glsl"
 
 layout(constant_id = SPEC_TRANSPARENT) const int TRANSPARENT = 0;
 

@@ -37,18 +37,32 @@ void main() {
     if (any(greaterThanEqual(p, m))) {
         return;
     }
-    int fx, cx, fy, cy;
-    float wx[3], wy[3];
-    footprint(p.x, n.x, m.x, fx, cx, wx);
-    footprint(p.y, n.y, m.y, fy, cy, wy);
     vec4 sum = vec4(0.0);
-    for (int j = 0; j < cy; ++j) {
-        for (int i = 0; i < cx; ++i) {
-            vec4 t = texelFetch(src, ivec2(fx + i, fy + j), 0);
+    if (n == 2 * m) {
+        // Both axes even (every level of a power-of-two texture): the 2×2 mean, the same
+        // weights as the general footprint below, without its loops (~4× faster on lavapipe).
+        ivec2 q = 2 * p;
+        vec4 t[4] = vec4[4](texelFetch(src, q, 0), texelFetch(src, q + ivec2(1, 0), 0),
+                            texelFetch(src, q + ivec2(0, 1), 0), texelFetch(src, q + ivec2(1), 0));
+        for (int i = 0; i < 4; ++i) {
             if (mip.srgb == 1) {
-                t.rgb = srgb_to_linear(t.rgb);
+                t[i].rgb = srgb_to_linear(t[i].rgb);
             }
-            sum += (wx[i] * wy[j]) * t;
+            sum += 0.25 * t[i];
+        }
+    } else {
+        int fx, cx, fy, cy;
+        float wx[3], wy[3];
+        footprint(p.x, n.x, m.x, fx, cx, wx);
+        footprint(p.y, n.y, m.y, fy, cy, wy);
+        for (int j = 0; j < cy; ++j) {
+            for (int i = 0; i < cx; ++i) {
+                vec4 t = texelFetch(src, ivec2(fx + i, fy + j), 0);
+                if (mip.srgb == 1) {
+                    t.rgb = srgb_to_linear(t.rgb);
+                }
+                sum += (wx[i] * wy[j]) * t;
+            }
         }
     }
     if (mip.srgb == 1) {

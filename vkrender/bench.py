@@ -3,7 +3,9 @@
 Runs the standard workload ``spheres-1080p`` (SPEC §9) in the variants forward, deferred,
 forward+readback, deferred+readback, then micro-benchmarks (tiled vs brute-force deferred
 lighting with 256 and 1024 ranged lights at ``--culling-size``; readback against a plain
-numpy copy; BRDF evaluator throughput on 2^20 samples). Each result is a
+numpy copy; BRDF evaluator throughput on 2^20 samples; upload + mips of a 4096² RGBA8
+texture against a numpy copy, and ``spheres-1080p-textured`` against the untextured
+workload). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
 llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers.process`)
@@ -148,6 +150,58 @@ def bench_readback_copy(renderer: Renderer, scene: Scene, camera: Camera, frames
     }
 
 
+def bench_texture_upload(renderer: Renderer, frames: int, size: int = 4096) -> dict:
+    """Upload + GPU mip generation of a ``size``² RGBA8 sRGB texture (staging write, copy,
+    every mip level, back to sampled; the compute kernels built once beforehand) against a
+    numpy copy of the same bytes. Alternated, one of each a round, as the readback copy."""
+    from .passes.textures import TextureKernels, upload
+    from .scene.texture import Texture
+
+    rng = np.random.default_rng(1)
+    pixels = rng.integers(0, 256, (size, size, 4), dtype=np.uint8)
+    texture = Texture(pixels, srgb=True, name="bench texture")
+    dst = np.empty_like(pixels)
+    t_up, t_np = [], []
+    with TextureKernels(renderer.device) as kernels:
+        for i in range(frames + 1):  # one warm-up round
+            t0 = time.perf_counter()
+            gpu = upload(renderer.device, texture, kernels)
+            t1 = time.perf_counter()
+            gpu.close()
+            t2 = time.perf_counter()
+            np.copyto(dst, pixels)
+            t3 = time.perf_counter()
+            if i >= 1:
+                t_up.append((t1 - t0) * 1e3)
+                t_np.append((t3 - t2) * 1e3)
+    ms_up, ms_np = statistics.median(t_up), statistics.median(t_np)
+    return {
+        "upload_mips_ms": round(ms_up, 3),
+        "numpy_copy_ms": round(ms_np, 3),
+        "ratio": round(ms_up / max(ms_np, 1e-9), 3),
+        "bytes": int(pixels.nbytes),
+        "levels": texture.levels,
+        "frames": frames,
+    }
+
+
+def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
+    """``spheres-1080p-textured`` forward and deferred, each as a ratio to the untextured
+    variant's median (measured just before it, alternating the two, textured and not)."""
+    from .scene.workloads import spheres_1080p_textured
+
+    scene, camera = spheres_1080p()
+    textured, _ = spheres_1080p_textured()
+    rows = []
+    for technique in ("forward", "deferred"):
+        plain, _ = bench_variant(renderer, scene, camera, technique, frames, warmup)
+        res, _ = bench_variant(renderer, textured, camera, technique, frames, warmup)
+        res["vs_untextured"] = round(res["ms_median"] / plain["ms_median"], 3)
+        res["untextured_ms_median"] = plain["ms_median"]
+        rows.append({"variant": technique, **res})
+    return rows
+
+
 def bench_culling(
     width: int, height: int, frames: int, warmup: int, device: str | None
 ) -> list[dict]:
@@ -278,6 +332,17 @@ def run(args: argparse.Namespace) -> list[dict]:
             }
             emit(ours)
             emit({**base, **theirs})
+        if "textures" in args.micro:
+            emit(
+                {
+                    **base,
+                    "workload": "texture-4096-rgba8",
+                    "variant": "upload+mips",
+                    **bench_texture_upload(r, max(3, args.frames // 4)),
+                }
+            )
+            for row in bench_textured(r, args.frames, args.warmup):
+                emit({**base, "workload": "spheres-1080p-textured", **row})
         if "readback-copy" in args.micro:
             emit(
                 {
@@ -352,6 +417,13 @@ def table(rows: list[dict]) -> str:
         f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"
     ]
     for r in rows:
+        if "upload_mips_ms" in r:
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
+                f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
+                f"{r['bytes']} bytes, {r['levels']} levels)"
+            )
+            continue
         if "ms_median" not in r:
             lines.append(
                 f"{r['workload']:<20} {r['variant']:<20} mapped copy "
@@ -361,12 +433,16 @@ def table(rows: list[dict]) -> str:
             continue
         who = r.get("renderer", "vkrender")
         ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
+        if "vs_untextured" in r:
+            ratio = f"{r['vs_untextured']:.2f}u"  # textured / untextured
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
             f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
             f"{ratio:>8}  {passes}"
         )
+    if any("vs_untextured" in r for r in rows):
+        lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
     for peer, process in sorted(peers):
         lines.append(
@@ -404,8 +480,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--micro",
         nargs="*",
-        choices=("readback-copy", "culling", "brdf"),
-        default=["readback-copy", "culling", "brdf"],
+        choices=("readback-copy", "culling", "brdf", "textures"),
+        default=["readback-copy", "culling", "brdf", "textures"],
         help="micro-benchmarks to run (none: --micro with no names)",
     )
     p.add_argument(

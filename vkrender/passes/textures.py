@@ -65,6 +65,12 @@ class TextureKernels:
             if part is not None:
                 part.close()
 
+    def __enter__(self) -> TextureKernels:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
 
 def transfer_of(texture: Texture) -> int:
     """How colour is converted on upload: sRGB-encoded data into a linear format is decoded,

@@ -7,14 +7,17 @@ from __future__ import annotations
 
 import colorsys
 import math
+from dataclasses import replace
 
 import numpy as np
 
+from . import procedural
 from .camera import Camera
 from .geometry import plane, uv_sphere
 from .lights import PointLight
 from .materials import Material
 from .scene import Scene
+from .texture import Sampler, Texture
 from .transforms import translate
 
 SPHERES_1080P_SIZE = (1920, 1080)
@@ -50,6 +53,21 @@ def spheres_1080p() -> tuple[Scene, Camera]:
     camera = Camera(
         eye=(0.0, 6.0, 14.0), target=(0.0, 0.0, 0.0), fov_y_deg=45.0, near=0.1, far=100.0
     )
+    return scene, camera
+
+
+def spheres_1080p_textured(size: int = 512) -> tuple[Scene, Camera]:
+    """`spheres_1080p` with an albedo map on every sphere: 64 distinct ``size``² sRGB
+    checkerboards (mipmapped, sampled trilinear with repeat), each multiplying the sphere's
+    k_d; the ground stays untextured. The benchmark's textured variant."""
+    scene, camera = spheres_1080p()
+    for k, inst in enumerate(scene.instances[:64]):
+        light = 0.55 + 0.45 * (k % 8) / 7
+        pixels = procedural.checker(size, 8 + 2 * (k // 8), (1.0, 1.0, 1.0), (light,) * 3)
+        tex = Texture.from_array(pixels, srgb=True, name=f"sphere{k} checker")
+        scene.instances[k] = replace(
+            inst, material=replace(inst.material, albedo_texture=tex, sampler=Sampler())
+        )
     return scene, camera
 
 
