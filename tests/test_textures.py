@@ -253,15 +253,17 @@ def test_upload_round_trips(probe, dtype, fmt) -> None:
 
 
 # -- GPU mipmaps ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("blit", [True, False], ids=["blit", "kernel"])
 @pytest.mark.parametrize("fmt", ["rgba8", "rgba8_srgb", "rgba16f", "rgba32f"])
-def test_mip_levels_are_box_filters_of_the_level_above(probe, device, fmt) -> None:
+def test_mip_levels_are_box_filters_of_the_level_above(probe, device, fmt, blit) -> None:
     """Power-of-two sizes (square and not): each level is the 2×2 mean of the level above,
-    in linear space for sRGB (decode, average, encode): within 1 LSB in 8 bits."""
+    in linear space for sRGB (decode, average, encode): within 1 LSB in 8 bits. Both ways of
+    making a level: the linear blit (the default for exact halvings) and the kernel."""
     rng = np.random.default_rng(7)
     for shape in ((32, 32), (8, 64)):
         dtype = np.float32 if fmt.endswith("f") else np.uint8
         tex = Texture.from_array(random_pixels(rng, (*shape, 4), dtype), format=fmt)
-        gpu = probe.upload(tex)
+        gpu = probe.upload(tex, blit=blit)
         try:
             levels = gpu_levels(device, gpu)
         finally:

@@ -36,11 +36,12 @@ class TextureProbe:
             self.kernels.close()
             raise
 
-    def upload(self, texture: Texture) -> object:
-        """``texture`` as a `GpuTexture` (the caller closes it)."""
+    def upload(self, texture: Texture, blit: bool = True) -> object:
+        """``texture`` as a `GpuTexture` (the caller closes it); ``blit=False`` makes every
+        mip level with the compute kernel."""
         from .passes.textures import upload
 
-        return upload(self.device, texture, self.kernels)
+        return upload(self.device, texture, self.kernels, blit)
 
     def sample(
         self,

@@ -234,4 +234,37 @@ class Image:
         self.close()
 
 
-__all__ = ["Buffer", "Image", "aspect_of"]
+class ImageLevel(Image):
+    """One mip level of an `Image` as a frame-graph resource of its own: the graph keeps a
+    layout per resource, so passes that use the levels of one image differently (a blit
+    reading level k - 1 and writing level k) name the levels, and each barrier covers its
+    level only. The level belongs to its image (``close`` does nothing)."""
+
+    def __init__(self, image: Image, level: int) -> None:  # shares the image's handles
+        if not 0 <= level < image.mip_levels:
+            raise ValueError(f"{image.name}: no mip level {level} (it has {image.mip_levels})")
+        self.parent, self.level = image, level
+        self.device, self.image, self.memory = image.device, image.image, image.memory
+        self.format, self.aspect, self.layers = image.format, image.aspect, image.layers
+        self.width, self.height = max(1, image.width >> level), max(1, image.height >> level)
+        self.mip_levels = 1
+        self.name = f"{image.name} level {level}"
+        self.layout = image.layout
+        self._views = []
+
+    def subresource_range(
+        self,
+        base_mip: int = 0,
+        mip_count: int | None = None,
+        base_layer: int = 0,
+        layer_count: int | None = None,
+    ) -> object:
+        return self.parent.subresource_range(
+            self.level + base_mip, 1 if mip_count is None else mip_count, base_layer, layer_count
+        )
+
+    def close(self) -> None:
+        """Nothing: the image owns the level."""
+
+
+__all__ = ["Buffer", "Image", "ImageLevel", "aspect_of"]

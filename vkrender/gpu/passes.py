@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 from ._vk import ffi, vk
 from .graph import Use, layout_of
-from .memory import Buffer, Image
+from .memory import Buffer, Image, ImageLevel
 from .pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline
 from .renderpass import ClearValue, Framebuffer
 
@@ -169,6 +169,52 @@ class UploadPass:
         )
         vk.vkCmdCopyBufferToImage(
             cmd, self.staging.buffer, img.image, layout_of("transfer_dst", img), 1, [region]
+        )
+
+
+@dataclass
+class MipBlitPass:
+    """Blit the whole of mip level ``src`` into level ``dst`` of the same image (two
+    `ImageLevel` resources, so each is in its own transfer layout) with a linear filter;
+    for sRGB formats the blit filters in linear space."""
+
+    name: str
+    src: ImageLevel
+    dst: ImageLevel
+    label: str = ""
+    queue: str = "compute"
+
+    def __post_init__(self) -> None:
+        self.label = self.label or self.name
+
+    def uses(self) -> Sequence[Use]:
+        return [Use(self.src, "transfer_src"), Use(self.dst, "transfer_dst", discard=True)]
+
+    def record(self, cmd: object) -> None:
+        def layers(level: ImageLevel) -> object:
+            return vk.VkImageSubresourceLayers(
+                aspectMask=level.aspect,
+                mipLevel=level.level,
+                baseArrayLayer=0,
+                layerCount=level.layers,
+            )
+
+        origin = vk.VkOffset3D(x=0, y=0, z=0)
+        region = vk.VkImageBlit(
+            srcSubresource=layers(self.src),
+            srcOffsets=[origin, vk.VkOffset3D(x=self.src.width, y=self.src.height, z=1)],
+            dstSubresource=layers(self.dst),
+            dstOffsets=[origin, vk.VkOffset3D(x=self.dst.width, y=self.dst.height, z=1)],
+        )
+        vk.vkCmdBlitImage(
+            cmd,
+            self.src.image,
+            layout_of("transfer_src", self.src),
+            self.dst.image,
+            layout_of("transfer_dst", self.dst),
+            1,
+            [region],
+            vk.VK_FILTER_LINEAR,
         )
 
 

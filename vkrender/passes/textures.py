@@ -11,10 +11,14 @@ averaged in linear space. An ``rgba8_srgb`` image is made ``MUTABLE_FORMAT`` wit
 ``EXTENDED_USAGE`` so that the conversion and the mip passes read and write it through
 ``rgba8`` (UNORM) views: sRGB formats have no storage support.
 
-Layouts: every pass declares its uses and the frame graph derives the barriers. While the
-levels are generated the whole image stays in ``GENERAL`` (each mip pass uses it as
-``storage``: it reads level k and writes level k+1, and the graph's per-image layout needs
-no per-level state); a final `LeavePass` makes it ``sampled``.
+Mips where both axes halve exactly (every level of a power-of-two texture) are linear
+``vkCmdBlitImage`` calls instead of the kernel (the 2×2 mean, in linear space for sRGB;
+~10× faster on lavapipe), where the format can be blitted and filtered.
+
+Layouts: every pass declares its uses and the frame graph derives the barriers. Each mip
+level is a resource of its own (`vkrender.gpu.memory.ImageLevel`): level k - 1 is read
+(transfer source, or sampled by the kernel) while level k is written (transfer destination,
+or storage), each in its own layout; a final `LeavePass` makes every level ``sampled``.
 """
 
 from __future__ import annotations
@@ -28,8 +32,8 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import format_info
 from ..gpu.graph import Pass, Use, layout_of, run_once
-from ..gpu.memory import Buffer, Image
-from ..gpu.passes import ComputePass, LeavePass, UploadPass
+from ..gpu.memory import Buffer, Image, ImageLevel
+from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
 from ..scene.texture import Texture, mip_size
@@ -91,11 +95,18 @@ class GpuTexture:
     `upload` runs them once. Made empty: nothing is on the GPU until they run.
     """
 
-    def __init__(self, device: Device, texture: Texture, kernels: TextureKernels) -> None:
+    def __init__(
+        self, device: Device, texture: Texture, kernels: TextureKernels, blit: bool = True
+    ) -> None:
+        """``blit``: halve levels by a linear blit where both axes halve exactly (where the
+        format allows it), the compute kernel otherwise (False: the kernel always)."""
         self.device = device
         self.texture = texture
         self.kernels = kernels
         info = format_info(texture.format)
+        need = vk.VK_FORMAT_FEATURE_BLIT_SRC_BIT | vk.VK_FORMAT_FEATURE_BLIT_DST_BIT
+        need |= vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT
+        self.blit = blit and device.format_features(info.vk_format) & need == need
         self.levels = texture.levels
         self._sets: list[DescriptorSet] = []
         self.staging: Buffer | None = None
@@ -147,13 +158,18 @@ class GpuTexture:
         )
 
     def upload_passes(self) -> list[Pass]:
-        """Fill mip 0 (copy or conversion), generate the other levels, leave it sampled."""
+        """Fill mip 0 (copy or conversion), generate the other levels, leave it sampled.
+
+        Each level is a graph resource of its own (`ImageLevel`), so a level being written
+        (transfer or storage) and the level above being read (transfer source or sampled)
+        are each in their own layout, and every barrier covers one level."""
         img, k = self.image, self.kernels
         assert img is not None and self.staging is not None
+        levels = [ImageLevel(img, level) for level in range(self.levels)]
         name = img.name
         passes: list[Pass] = []
         if self.direct:
-            passes.append(UploadPass(f"{name}: upload", self.staging, img, label="upload"))
+            passes.append(UploadPass(f"{name}: upload", self.staging, levels[0], label="upload"))
         else:
             ds = self._set(k.convert)
             ds.write_buffer("host_words", self.staging)
@@ -167,7 +183,10 @@ class GpuTexture:
                     f"{name}: convert",
                     k.convert,
                     ds,
-                    [Use(self.staging, "storage_read"), Use(img, "storage_write", discard=True)],
+                    [
+                        Use(self.staging, "storage_read"),
+                        Use(levels[0], "storage_write", discard=True),
+                    ],
                     groups=_groups(t.width, t.height),
                     label="upload",
                     push=push,
@@ -175,23 +194,31 @@ class GpuTexture:
             )
         srgb = struct.pack("<i", int(format_info(self.texture.format).srgb))
         for level in range(1, self.levels):
+            above, this = levels[level - 1], levels[level]
+            if (above.width, above.height) == (2 * this.width, 2 * this.height) and self.blit:
+                # An exact halving: a linear blit samples at the corner of each 2×2 block,
+                # the 2×2 mean (in linear space for sRGB), ~10× faster than the kernel.
+                passes.append(MipBlitPass(f"{name}: mip {level}", above, this, label="mipmaps"))
+                continue
             ds = self._set(k.mip)
-            general = layout_of("storage", img)
-            ds.write_image("src", self.level_views[level - 1], general, k.fetch.handle)
-            ds.write_image("dst", self.level_views[level], general)
-            w, h = mip_size(img.width, img.height, level)
+            ds.write_image(
+                "src", self.level_views[level - 1], layout_of("sampled", above), k.fetch.handle
+            )
+            ds.write_image("dst", self.level_views[level], layout_of("storage_write", this))
             passes.append(
                 ComputePass(
                     f"{name}: mip {level}",
                     k.mip,
                     ds,
-                    [Use(img, "storage")],
-                    groups=_groups(w, h),
+                    [Use(above, "sampled"), Use(this, "storage_write", discard=True)],
+                    groups=_groups(this.width, this.height),
                     label="mipmaps",
                     push=srgb,
                 )
             )
-        passes.append(LeavePass(f"{name}: to shaders", [Use(img, "sampled")], label="mipmaps"))
+        passes.append(
+            LeavePass(f"{name}: to shaders", [Use(lv, "sampled") for lv in levels], label="mipmaps")
+        )
         return passes
 
     def inputs(self) -> list[Buffer]:
@@ -225,9 +252,11 @@ class GpuTexture:
             self.image = None
 
 
-def upload(device: Device, texture: Texture, kernels: TextureKernels) -> GpuTexture:
-    """``texture`` uploaded and mipmapped now (one submission)."""
-    gpu = GpuTexture(device, texture, kernels)
+def upload(
+    device: Device, texture: Texture, kernels: TextureKernels, blit: bool = True
+) -> GpuTexture:
+    """``texture`` uploaded and mipmapped now (one submission); ``blit`` as `GpuTexture`."""
+    gpu = GpuTexture(device, texture, kernels, blit)
     try:
         gpu.upload()
     except BaseException:
