@@ -79,6 +79,11 @@ def test_bench_small_run_writes_complete_json(tmp_path):
         "blinn_phong_normalized",
         "ggx",
     }
+    textured = [r for r in ours if r["workload"] == "spheres-1080p-textured"]
+    assert {r["variant"] for r in textured} == {"forward", "deferred"}
+    assert all(r["vs_untextured"] > 0 and r["untextured_ms_median"] > 0 for r in textured)
+    upload = next(r for r in rows if r["workload"] == "texture-4096-rgba8")
+    assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
     peer = [r for r in rows if r.get("renderer") == "moderngl"]

@@ -264,3 +264,28 @@ def test_atlas_sub_image_renders_as_its_own_texture(renderer) -> None:
         assert len(maps.groups) == 1 and len(maps.textures) == 1
     finally:
         maps.close()
+
+
+def test_sphere_tangents_follow_u_and_the_bitangent_v() -> None:
+    """vertex_tangents on a UV sphere against the analytic frame: T ∥ ∂P/∂u =
+    (-sin φ, 0, -cos φ) and B = w N × T ∥ ∂P/∂v (towards the north pole), away from the
+    poles (where u is degenerate) and the seam (whose duplicated vertices see triangles on
+    one side only, as in any per-vertex method: tilted by half a segment)."""
+    from vkrender.scene.geometry import uv_sphere, vertex_tangents
+
+    segments, rings = 32, 16
+    mesh = uv_sphere(1.0, segments, rings)
+    t = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.indices).astype(np.float64)
+    i, j = np.divmod(np.arange(mesh.vertex_count), segments + 1)
+    theta, phi = np.pi * i / rings, 2 * np.pi * j / segments
+    keep = (i > 0) & (i < rings) & (j > 0) & (j < segments)
+    want_t = np.stack([-np.sin(phi), np.zeros_like(phi), -np.cos(phi)], -1)
+    want_b = -np.stack(
+        [np.cos(theta) * np.cos(phi), -np.sin(theta), -np.cos(theta) * np.sin(phi)], -1
+    )
+    # within 0.6° (measured 0.3°: the corner angles of a sphere's triangles are not quite
+    # symmetric about a vertex; unweighted sums were off by 2°)
+    np.testing.assert_allclose(t[keep, :3], want_t[keep], atol=1e-2)
+    b = t[:, 3:4] * np.cross(mesh.normals, t[:, :3])
+    np.testing.assert_allclose(b[keep], want_b[keep], atol=1e-2)
+    assert np.all(t[:, 3] == 1.0)  # the sphere's texture is not mirrored

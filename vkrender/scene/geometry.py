@@ -201,8 +201,10 @@ def vertex_tangents(
     The standard per-triangle derivation (Lengyel, "Computing Tangent Space Basis Vectors
     for an Arbitrary Mesh", 2001): with edges e1 = B - A, e2 = C - A and their UV deltas
     (du1, dv1), (du2, dv2), T = (dv2 e1 - dv1 e2) / det and Bt = (du1 e2 - du2 e1) / det,
-    det = du1 dv2 - du2 dv1. Each triangle's T and Bt are summed into its three corners (as
-    in Lengyel's code), then T is made orthogonal to the normal (Gram-Schmidt) and
+    det = du1 dv2 - du2 dv1. Each triangle's T and Bt are summed into its three corners,
+    weighted by the corner's angle (MikkTSpace's weighting; Lengyel sums them unweighted,
+    which tilts a vertex's tangent towards the side with more triangles), then T is made
+    orthogonal to the normal (Gram-Schmidt) and
     w = sign((N x T) . Bt). Triangles with degenerate UVs (det = 0) add nothing; a
     vertex left without a tangent gets any unit vector orthogonal to its normal (w = 1).
     """
@@ -220,9 +222,18 @@ def vertex_tangents(
     bt = (d1[:, 0:1] * e2 - d2[:, 0:1] * e1) * inv
     t_sum = np.zeros_like(p)
     b_sum = np.zeros_like(p)
+    corners = (a, b, c)
     for corner in range(3):
-        np.add.at(t_sum, idx[:, corner], t)
-        np.add.at(b_sum, idx[:, corner], bt)
+        # The corner's angle weights the triangle (as MikkTSpace weighs it): a vertex's
+        # tangent does not lean towards the side that happens to have more triangles.
+        e_next = corners[(corner + 1) % 3] - corners[corner]
+        e_prev = corners[(corner + 2) % 3] - corners[corner]
+        cos = np.sum(e_next * e_prev, axis=1) / np.maximum(
+            np.linalg.norm(e_next, axis=1) * np.linalg.norm(e_prev, axis=1), 1e-30
+        )
+        angle = np.arccos(np.clip(cos, -1.0, 1.0))[:, None]
+        np.add.at(t_sum, idx[:, corner], t * angle)
+        np.add.at(b_sum, idx[:, corner], bt * angle)
     t_orth = t_sum - n * np.sum(n * t_sum, axis=1, keepdims=True)
     length = np.linalg.norm(t_orth, axis=1)
     ok = length > 1e-12
