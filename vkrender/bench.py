@@ -187,18 +187,46 @@ def bench_texture_upload(renderer: Renderer, frames: int, size: int = 4096) -> d
 
 def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
     """``spheres-1080p-textured`` forward and deferred, each as a ratio to the untextured
-    variant's median (measured just before it, alternating the two, textured and not)."""
+    workload's median. Both are prepared and their frames alternate (one of each a round),
+    so a drift of the shared machine's speed weighs on both alike."""
     from .scene.workloads import spheres_1080p_textured
 
     scene, camera = spheres_1080p()
     textured, _ = spheres_1080p_textured()
     rows = []
     for technique in ("forward", "deferred"):
-        plain, _ = bench_variant(renderer, scene, camera, technique, frames, warmup)
-        res, _ = bench_variant(renderer, textured, camera, technique, frames, warmup)
-        res["vs_untextured"] = round(res["ms_median"] / plain["ms_median"], 3)
-        res["untextured_ms_median"] = plain["ms_median"]
-        rows.append({"variant": technique, **res})
+        plain = renderer.prepare(scene, camera, technique=technique, readback=False)
+        try:
+            tex = renderer.prepare(textured, camera, technique=technique, readback=False)
+            try:
+                t_plain: list[float] = []
+                t_tex: list[float] = []
+                cpu: list[float] = []
+                gpu: dict[str, list[float]] = {}
+                for i in range(warmup + frames):
+                    t0 = time.perf_counter()
+                    plain.run()
+                    t1, c1 = time.perf_counter(), time.thread_time()
+                    tex.run()
+                    t2, c2 = time.perf_counter(), time.thread_time()
+                    if i >= warmup:
+                        t_plain.append((t1 - t0) * 1e3)
+                        t_tex.append((t2 - t1) * 1e3)
+                        cpu.append((c2 - c1) * 1e3)
+                        for name, ms in tex.gpu_ms().items():
+                            gpu.setdefault(name, []).append(ms)
+                res: dict[str, Any] = dict(_stats(t_tex))
+                res["frames"] = frames
+                res["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in gpu.items()}
+                res["python_cpu_ms"] = round(statistics.median(cpu), 3)
+                res["untextured_ms_median"] = round(statistics.median(t_plain), 3)
+                res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
+                res["textures"] = 64
+                rows.append({"variant": technique, **res})
+            finally:
+                tex.close()
+        finally:
+            plain.close()
     return rows
 
 
