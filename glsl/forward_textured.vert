@@ -1,22 +1,5 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Forward pass for scenes with texture maps, vertex stage (Phong shading): world position,
-// normal and tangent, and the texture coordinate in Vulkan's convention. Scenes without
-// maps use forward.vert.
-#include "lib/material_maps.glsl"
-#include "lib/scene.glsl"
-#include "lib/vertex_input.glsl"
-#include "lib/vertex_tangent.glsl"
-
-#define VKR_IO out
-#include "forward_textured_io.glsl"
-
-void main() {
-    vec4 world = world_position();
-    io_world = world.xyz;
-    io_normal = world_normal();
-    io_uv = texture_uv(in_uv);
-    io_instance = gl_InstanceIndex;
-    io_tangent = world_tangent(in_model);
-    gl_Position = view.view_proj * world;
-}
+// Forward pass for scenes with texture maps but no normal map, vertex stage (the body:
+// forward_textured_vert.glsl; forward_normal_mapped.vert adds the tangent).
+#include "forward_textured_vert.glsl"

@@ -1,24 +1,5 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// G-buffer pass for scenes with texture maps: the G-buffer takes the sampled albedo
-// (k_d × albedo map) and the mapped normal; the layout is gbuffer.frag's. Roughness /
-// metallic and emissive maps need G-buffer channels it does not have: deferred rejects them.
-#include "lib/material_maps.glsl"
-#include "lib/normals.glsl"
-
-#define VKR_IO in
-#include "gbuffer_textured_io.glsl"
-
-layout(location = 0) out vec4 out_albedo;
-layout(location = 1) out vec2 out_normal;
-layout(location = 2) out uint out_instance;
-
-void main() {
-    vec3 albedo = io_albedo;
-    if (has_map(MAP_ALBEDO)) {
-        albedo *= texture(albedo_map, io_uv).rgb;
-    }
-    out_albedo = vec4(albedo, 1.0);
-    out_normal = oct_encode(mapped_normal(io_normal, io_tangent, io_uv));
-    out_instance = io_instance;
-}
+// G-buffer pass for scenes with texture maps but no normal map, fragment stage (the body:
+// gbuffer_textured_frag.glsl; gbuffer_normal_mapped.frag adds normal mapping).
+#include "gbuffer_textured_frag.glsl"

@@ -1,22 +1,5 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// G-buffer pass for scenes with texture maps, vertex stage: gbuffer.vert's outputs plus the
-// texture coordinate (Vulkan's convention) and the world tangent.
-#include "lib/material_maps.glsl"
-#include "lib/scene.glsl"
-#include "lib/vertex_input.glsl"
-#include "lib/vertex_tangent.glsl"
-
-layout(location = 10) in vec4 in_albedo;  // Instance.material.albedo
-
-#define VKR_IO out
-#include "gbuffer_textured_io.glsl"
-
-void main() {
-    io_normal = world_normal();
-    io_instance = gl_InstanceIndex;
-    io_albedo = in_albedo.rgb;
-    io_uv = texture_uv(in_uv);
-    io_tangent = world_tangent(in_model);
-    gl_Position = view.view_proj * world_position();
-}
+// G-buffer pass for scenes with texture maps but no normal map, vertex stage (the body:
+// gbuffer_textured_vert.glsl; gbuffer_normal_mapped.vert adds the tangent).
+#include "gbuffer_textured_vert.glsl"

@@ -41,7 +41,7 @@ from ..gpu.pipelines import (
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
-from .material_maps import DEFERRED_MAPS
+from .material_maps import DEFERRED_MAPS, NORMAL_MAP, textured_stages
 from .scene_buffers import (
     VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
     VERTEX_LAYOUT_WITH_ALBEDO,
@@ -307,12 +307,15 @@ class DeferredPass:
         )
 
     def _build_gbuffer_textured(self, key: tuple) -> GraphicsPipeline:
+        mask = int(dict(key[1])["MATERIAL_MAPS"])
         return GraphicsPipeline(
             self.device,
-            ["gbuffer_textured.vert", "gbuffer_textured.frag"],
+            textured_stages("gbuffer", mask),
             self.render_pass.handle,
             GraphicsState(
-                vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
+                vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO
+                if mask & NORMAL_MAP
+                else VERTEX_LAYOUT_WITH_ALBEDO,
                 color_count=len(GBUFFER),
                 spec=dict(key[1]),
             ),

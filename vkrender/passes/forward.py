@@ -19,6 +19,7 @@ from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, Pipe
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
+from .material_maps import NORMAL_MAP, textured_stages
 from .scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 from .view import ViewBuffer
@@ -102,14 +103,15 @@ class ForwardPass:
             stages.insert(1, "forward_flat.geom")
         textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
         if textured:
-            stages = ["forward_textured.vert", "forward_textured.frag"]
+            stages = textured_stages("forward", int(features["MATERIAL_MAPS"]))
+        tangents = textured and int(features["MATERIAL_MAPS"]) & NORMAL_MAP
         if shading == "transparent":  # transparent draws: blended into `linear`, over
             features["TRANSPARENT"] = 1
         state = GraphicsState(
             blend=(1,) if shading == "transparent" else (),
             masked=(0,) if shading == "transparent" else (),
             depth_write=shading != "transparent",
-            vertex=VERTEX_LAYOUT_TEXTURED if textured else VERTEX_LAYOUT,
+            vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
             color_count=2,
             spec={
                 **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong

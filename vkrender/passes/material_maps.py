@@ -33,6 +33,15 @@ MAP_SET = 1  # the descriptor set of a group's maps
 # The maps the deferred technique takes (its G-buffer stores the sampled albedo and the
 # mapped normal): albedo and normal.
 DEFERRED_MAPS = 0b0011
+NORMAL_MAP = 0b0010  # scenes with it take the *_normal_mapped stages and tangents
+
+
+def textured_stages(pass_name: str, mask: int) -> list[str]:
+    """The stage files of ``pass_name`` (forward, gbuffer) for a scene using maps ``mask``:
+    with a normal map the variant that carries tangents, else the one without (one varying
+    and one attribute fewer: ~5 % of a textured G-buffer pass on lavapipe)."""
+    kind = "normal_mapped" if mask & NORMAL_MAP else "textured"
+    return [f"{pass_name}_{kind}.vert", f"{pass_name}_{kind}.frag"]
 
 
 def scene_has_maps(materials: Sequence[Material]) -> bool:

@@ -28,7 +28,7 @@ from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
-from .material_maps import MAP_SET, MaterialMaps, scene_has_maps
+from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
 # Scenes with texture maps: the tangent too (glsl/lib/vertex_tangent.glsl, location 11).
@@ -258,7 +258,10 @@ class SceneBuffers:
             by_mesh.setdefault((id(inst.mesh), group, alone), []).append(inst)
         if self.transparent:
             by_mesh = dict(sorted(by_mesh.items(), key=lambda item: item[0][2] > 0))
-        vertex_dtype = VERTEX_DTYPE if maps is None else VERTEX_DTYPE_TEXTURED
+        # Tangents only where a normal map needs them (the *_normal_mapped stages).
+        tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
+        self.tangents = tangents
+        vertex_dtype = VERTEX_DTYPE_TEXTURED if tangents else VERTEX_DTYPE
         vertices, indices, records, draws = [], [], [], []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
@@ -267,7 +270,7 @@ class SceneBuffers:
             if key not in bases:
                 v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
                 v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
-                if maps is not None:
+                if tangents:
                     v["tangent"] = vertex_tangents(
                         mesh.positions, mesh.normals, mesh.uvs, mesh.indices
                     )

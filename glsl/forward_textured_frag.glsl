@@ -1,0 +1,38 @@
+// Forward pass for scenes with texture maps, fragment stage: the instance's material with
+// its maps applied, the mapped normal, every light (as forward.frag's Phong path), plus
+// emission. Writes the display colour (location 0) and the linear radiance (location 1).
+// TRANSPARENT = 1: the pipeline of transparent draws, whose linear radiance carries the
+// opacity (the instance's, × the albedo map's alpha) as alpha and is blended "over" into the
+// linear target (forward_encode.frag encodes the display colour once, at the end).
+#include "lib/display.glsl"
+#include "lib/material_maps.glsl"
+#include "lib/shading.glsl"
+#include "lib/spec_ids.glsl"
+
+layout(constant_id = SPEC_TRANSPARENT) const int TRANSPARENT = 0;
+
+#define VKR_IO in
+#include "forward_textured_io.glsl"
+
+layout(location = 0) out vec4 out_color;
+layout(location = 1) out vec4 out_linear;
+
+void main() {
+    vec3 x = io_world;
+    Material m = apply_material_maps(instance_material(io_instance), io_uv);
+#ifdef VKR_NORMAL_MAPS
+    vec3 n = mapped_normal(io_normal, io_tangent, io_uv);
+#else
+    vec3 n = normalize(io_normal);
+#endif
+    vec3 L = shade(x, n, normalize(view.eye.xyz - x), m) + material_emission(io_uv);
+    float alpha = 1.0;
+    if (TRANSPARENT == 1) {
+        alpha = instances[io_instance].material.albedo.a;
+        if (has_map(MAP_ALBEDO)) {
+            alpha *= texture(albedo_map, io_uv).a;
+        }
+    }
+    out_linear = vec4(L, alpha);
+    out_color = display_color(L);
+}
