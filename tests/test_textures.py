@@ -398,3 +398,55 @@ def test_texture_arguments_are_checked() -> None:
         Texture(np.zeros((2, 2), np.uint8), format="rgb8")
     with pytest.raises(ValueError, match="non-finite"):
         Texture(np.full((2, 2), np.nan, np.float32))
+
+
+_FLOAT_PATH_PROBE = r"""
+import itertools, sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from reference import sampler as ref
+from vkrender.gpu.device import Device
+from vkrender.passes.textures import LevelReadback
+from vkrender.scene.texture import Sampler, Texture
+from vkrender.textures import TextureProbe
+
+rng = np.random.default_rng(2)
+worst = 0.0
+with Device() as device, TextureProbe(device) as probe:
+    tex = Texture(rng.integers(0, 256, (16, 16, 4), dtype=np.uint8), format="rgba8")
+    gpu = probe.upload(tex)
+    rb = LevelReadback(device, gpu.image)
+    levels = [ref.decode(lv, "rgba8") for lv in rb.read(device)]
+    rb.close()
+    for mip, wrap in itertools.product(("none", "linear"), ("repeat", "clamp_to_edge")):
+        st = rng.uniform(-1.5, 2.5, (500, 2))
+        lod = rng.integers(-16, 80, 500) / 16.0
+        got = probe.sample(gpu, st, Sampler(mipmap=mip, wrap_u=wrap), lod)
+        want = ref.sample(levels, st, lod, ref.SamplerState(mipmap=mip, wrap_u=wrap, wrap_v=wrap))
+        worst = max(worst, float(np.abs(got - want).max()) * 255)
+    gpu.close()
+print(worst)
+"""
+
+
+def test_rgba8_linear_filtering_is_within_1_lsb_on_lavapipes_float_path() -> None:
+    """The 1.5 LSB above is lavapipe's 8-bit fixed-point filtering (its "AoS" path, for
+    repeat / clamp_to_edge), not the reference: with that path off (GALLIVM_PERF=
+    no_aos_sampling, in a process of its own) bilinear and trilinear RGBA8 filtering match
+    the specification within 1 LSB (measured: 0.0004 LSB, against 1.24 with the path on)."""
+    import os
+    import subprocess
+    import sys
+
+    tests = Path(__file__).resolve().parent
+    env = {**os.environ, "GALLIVM_PERF": "no_aos_sampling"}
+    env.pop("VKRENDER_VALIDATION", None)
+    proc = subprocess.run(
+        [sys.executable, "-c", _FLOAT_PATH_PROBE, str(tests)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**env, "PYTHONPATH": str(tests.parent)},
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert float(proc.stdout.strip()) <= 1.0, proc.stdout
