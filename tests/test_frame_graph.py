@@ -282,3 +282,52 @@ def test_an_after_pass_reading_what_nothing_wrote_fails_at_prepare(renderer) -> 
     with Image(r.device, W, H, R32F, USAGE, name="stray") as stray:
         with pytest.raises(GraphError, match="pass 'late' reads 'stray'"):
             r.prepare(scene, camera, after=[_Touch("late", Use(stray, "storage_read"))])
+
+
+def test_image_levels_are_resources_with_a_layout_each(device: Device) -> None:
+    """Mip levels as `ImageLevel` resources (the texture upload's mip passes): the graph keeps
+    one layout per level, and each barrier names its level only, so level 0 can be read as
+    a transfer source while level 1 is written as a transfer destination (a blit), then both
+    be sampled. The validation layer checks every layout against the recorded commands."""
+    from vkrender.gpu.memory import ImageLevel
+    from vkrender.gpu.passes import MipBlitPass
+
+    usage = (
+        vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+    )
+    img = Image(device, 8, 4, vk.VK_FORMAT_R32G32B32A32_SFLOAT, usage, mip_levels=2, name="mips")
+    levels = [ImageLevel(img, 0), ImageLevel(img, 1)]
+    texels = np.arange(8 * 4 * 4, dtype=np.float32).reshape(4, 8, 4)
+    staging = Buffer.from_array(device, texels, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT)
+    passes = [
+        UploadPass("upload", staging, levels[0]),
+        MipBlitPass("blit", levels[0], levels[1]),
+        LeavePass("sampled", [Use(lv, "sampled") for lv in levels]),
+    ]
+    graph = FrameGraph(device, passes, inputs=[staging])
+    blit_barrier = graph._barriers[1]
+    ranges = {
+        (id(b[0]), b[2]): (
+            b[0].subresource_range().baseMipLevel,
+            b[0].subresource_range().levelCount,
+        )
+        for b in blit_barrier.images
+    }
+    assert ranges == {
+        (id(levels[0]), vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL): (0, 1),
+        (id(levels[1]), vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL): (1, 1),
+    }
+    run_once(device, passes, inputs=[staging])
+    rb = Readback(device, [img])  # level 0, as uploaded
+    run_once(device, rb.passes(), inputs=[img])
+    np.testing.assert_array_equal(rb.view("mips"), texels)
+    from vkrender.passes.textures import LevelReadback
+
+    both = LevelReadback(device, img)
+    level1 = both.read(device)[1]
+    want = texels.reshape(2, 2, 4, 2, 4).mean(axis=(1, 3))  # the blit: 2x2 means
+    np.testing.assert_allclose(level1, want, rtol=1e-6)
+    for obj in (both, rb, staging, img):
+        obj.close()
