@@ -384,6 +384,19 @@ def test_bad_files_fail_naming_file_and_reason(tmp_path) -> None:
     (tmp_path / "cut.png").write_bytes(good.read_bytes()[:60])
     with pytest.raises(TextureFileError, match="cut.png.*(damaged|truncated)"):
         Texture.from_file(tmp_path / "cut.png")
+    locked = tmp_path / "locked.png"
+    write_png(locked, np.zeros((4, 4, 3), np.uint8), 8)
+    real_open = Path.open
+
+    def refuse(self, *args, **kwargs):  # what a file without read permission does
+        if self == locked:
+            raise PermissionError(13, "Permission denied", str(self))
+        return real_open(self, *args, **kwargs)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Path, "open", refuse)
+        with pytest.raises(TextureFileError, match="locked.png' cannot be read: Permission"):
+            Texture.from_file(locked)
     PILImage.fromarray(np.zeros((4, 4, 3), np.uint8)).save(tmp_path / "t.bmp")
     with pytest.raises(TextureFileError, match="t.bmp.*BMP, not PNG or JPEG"):
         Texture.from_file(tmp_path / "t.bmp")

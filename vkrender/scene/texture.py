@@ -179,7 +179,8 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
     if not file.is_file():
         raise TextureFileError(f"texture file {str(file)!r} is not a regular file")
     try:
-        head = file.open("rb").read(32)
+        with file.open("rb") as f:
+            head = f.read(32)
     except OSError as exc:
         raise TextureFileError(
             f"texture file {str(file)!r} cannot be read: {exc.strerror}"
