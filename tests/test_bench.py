@@ -97,6 +97,11 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(city) == {"forward", "forward-culled"}
     assert city["forward-culled"]["drawn"] < city["forward"]["drawn"] == 2004
     assert city["forward-culled"]["speedup"] > 0
+    textured = [r for r in ours if r["workload"] == "spheres-1080p-textured"]
+    assert {r["variant"] for r in textured} == {"forward", "deferred"}
+    assert all(r["vs_untextured"] > 0 and r["untextured_ms_median"] > 0 for r in textured)
+    upload = next(r for r in rows if r["workload"] == "texture-4096-rgba8")
+    assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
     peer = [r for r in rows if r.get("renderer") == "moderngl"]

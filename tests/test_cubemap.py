@@ -166,7 +166,7 @@ def test_the_gpu_cube_sampler_sees_the_expected_object(renderer) -> None:
 def _faces(r, method: str, probe: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Colour and linear faces of the default scene, lit, seen from among its spheres;
     ``probe=False`` renders with a refused method anyway (to measure it)."""
-    scene, _ = default_scene()
+    scene, _ = default_scene(textures=False)
     if probe:
         with r.prepare_cubemap(scene, (0.0, 1.0, 3.0), 48, method=method) as prepared:
             prepared.run()
@@ -202,7 +202,7 @@ def test_a_method_the_driver_gets_wrong_is_refused_with_its_mismatch(renderer, c
     the device and the measured mismatch; rendered anyway, its faces do differ from the
     baseline's (measured here on a larger view and printed with -s)."""
     r = renderer(32, 32)
-    scene, _ = default_scene()
+    scene, _ = default_scene(textures=False)
     base = _faces(r, "six_passes", probe=False)[0]
     for method in ("geometry", "vertex", "multiview"):
         mismatch = probe_method(r.device, r.output, method)
@@ -221,7 +221,7 @@ def test_a_method_the_driver_gets_wrong_is_refused_with_its_mismatch(renderer, c
 
 def test_bad_cube_map_requests_are_refused(renderer) -> None:
     r = renderer(32, 32)
-    scene, _ = default_scene()
+    scene, _ = default_scene(textures=False)
     with pytest.raises(ValueError, match="unknown cube map method 'layers'"):
         r.render_cubemap(scene, (0.0, 1.0, 3.0), 16, method="layers")
     with pytest.raises(ValueError, match="cube map face size must be an integer in 1..8192"):

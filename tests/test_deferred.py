@@ -39,7 +39,7 @@ def test_forward_and_deferred_agree(renderer):
     mean 0.33 LSB, and 3 of 56,102 pixels off edges 2-3 LSB apart, in penumbrae, where one
     of the 20 PCF taps falls on the other side (forward interpolates the position,
     deferred rebuilds it from depth); so at most 0.1 % of them may differ by up to 3."""
-    scene, camera = default_scene()
+    scene, camera = default_scene(textures=False)
     r = renderer(W, H)
     fwd = r.render(scene, camera, technique="forward")
     dfr = r.render(scene, camera, technique="deferred")

@@ -5,7 +5,9 @@ forward+readback, deferred+readback, then micro-benchmarks (tiled vs brute-force
 lighting with 256 and 1024 ranged lights at ``--culling-size``; readback against a plain
 numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built both
 ways at ``--hiz-sizes`` against a GPU copy of the same depth; ``occluded-city`` with and
-without occlusion culling at ``--occlusion-size``). Each result is a
+without occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``;
+upload + mips of a 4096² RGBA8 texture against a numpy copy, and
+``spheres-1080p-textured`` against the untextured workload). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
 llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers.process`)
@@ -35,7 +37,7 @@ from .scene.scene import Scene
 from .scene.workloads import SPHERES_1080P_SIZE, spheres_1080p
 
 VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
-MICRO = ("readback-copy", "culling", "cubemap", "brdf", "hiz", "occlusion")
+MICRO = ("readback-copy", "culling", "cubemap", "brdf", "hiz", "occlusion", "textures")
 
 
 def _stats(samples_ms: list[float]) -> dict[str, float]:
@@ -192,6 +194,86 @@ def _lit_tiles(prepared: PreparedFrame) -> dict[str, float]:
     if not isinstance(pass_, DeferredPass) or not getattr(prepared.binding, "cull", False):
         return {}
     return {"lit_tiles": round(pass_.lit_tiles() / pass_.tile_count, 3)}
+
+
+def bench_texture_upload(renderer: Renderer, frames: int, size: int = 4096) -> dict:
+    """Upload + GPU mip generation of a ``size``² RGBA8 sRGB texture (staging write, copy,
+    every mip level, back to sampled; the compute kernels built once beforehand) against a
+    numpy copy of the same bytes. Alternated, one of each a round, as the readback copy."""
+    from .passes.textures import TextureKernels, upload
+    from .scene.texture import Texture
+
+    rng = np.random.default_rng(1)
+    pixels = rng.integers(0, 256, (size, size, 4), dtype=np.uint8)
+    texture = Texture(pixels, srgb=True, name="bench texture")
+    dst = np.empty_like(pixels)
+    t_up, t_np = [], []
+    with TextureKernels(renderer.device) as kernels:
+        for i in range(frames + 1):  # one warm-up round
+            t0 = time.perf_counter()
+            gpu = upload(renderer.device, texture, kernels)
+            t1 = time.perf_counter()
+            gpu.close()
+            t2 = time.perf_counter()
+            np.copyto(dst, pixels)
+            t3 = time.perf_counter()
+            if i >= 1:
+                t_up.append((t1 - t0) * 1e3)
+                t_np.append((t3 - t2) * 1e3)
+    ms_up, ms_np = statistics.median(t_up), statistics.median(t_np)
+    return {
+        "upload_mips_ms": round(ms_up, 3),
+        "numpy_copy_ms": round(ms_np, 3),
+        "ratio": round(ms_up / max(ms_np, 1e-9), 3),
+        "bytes": int(pixels.nbytes),
+        "levels": texture.levels,
+        "frames": frames,
+    }
+
+
+def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
+    """``spheres-1080p-textured`` forward and deferred, each as a ratio to the untextured
+    workload's median. Both are prepared and their frames alternate (one of each a round),
+    so a drift of the shared machine's speed weighs on both alike."""
+    from .scene.workloads import spheres_1080p_textured
+
+    scene, camera = spheres_1080p()
+    textured, _ = spheres_1080p_textured()
+    rows = []
+    for technique in ("forward", "deferred"):
+        plain = renderer.prepare(scene, camera, technique=technique, readback=False)
+        try:
+            tex = renderer.prepare(textured, camera, technique=technique, readback=False)
+            try:
+                t_plain: list[float] = []
+                t_tex: list[float] = []
+                cpu: list[float] = []
+                gpu: dict[str, list[float]] = {}
+                for i in range(warmup + frames):
+                    t0 = time.perf_counter()
+                    plain.run()
+                    t1, c1 = time.perf_counter(), time.thread_time()
+                    tex.run()
+                    t2, c2 = time.perf_counter(), time.thread_time()
+                    if i >= warmup:
+                        t_plain.append((t1 - t0) * 1e3)
+                        t_tex.append((t2 - t1) * 1e3)
+                        cpu.append((c2 - c1) * 1e3)
+                        for name, ms in tex.gpu_ms().items():
+                            gpu.setdefault(name, []).append(ms)
+                res: dict[str, Any] = dict(_stats(t_tex))
+                res["frames"] = frames
+                res["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in gpu.items()}
+                res["python_cpu_ms"] = round(statistics.median(cpu), 3)
+                res["untextured_ms_median"] = round(statistics.median(t_plain), 3)
+                res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
+                res["textures"] = 64
+                rows.append({"variant": technique, **res})
+            finally:
+                tex.close()
+        finally:
+            plain.close()
+    return rows
 
 
 def bench_culling(
@@ -439,6 +521,17 @@ def run(args: argparse.Namespace) -> list[dict]:
             }
             emit(ours)
             emit({**base, **theirs})
+        if "textures" in args.micro:
+            emit(
+                {
+                    **base,
+                    "workload": "texture-4096-rgba8",
+                    "variant": "upload+mips",
+                    **bench_texture_upload(r, max(3, args.frames // 4)),
+                }
+            )
+            for row in bench_textured(r, args.frames, args.warmup):
+                emit({**base, "workload": "spheres-1080p-textured", **row})
         if "readback-copy" in args.micro:
             emit(
                 {
@@ -527,6 +620,13 @@ def table(rows: list[dict]) -> str:
         if "refused" in r:
             lines.append(f"{r['workload']:<20} {r['variant']:<20} refused: {r['refused']}")
             continue
+        if "upload_mips_ms" in r:
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
+                f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
+                f"{r['bytes']} bytes, {r['levels']} levels)"
+            )
+            continue
         if "ms_median" not in r:
             lines.append(
                 f"{r['workload']:<20} {r['variant']:<20} mapped copy "
@@ -538,6 +638,8 @@ def table(rows: list[dict]) -> str:
         ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
         if "vs_six_passes" in r:
             ratio = f"{r['vs_six_passes']:.2f}*"
+        if "vs_untextured" in r:
+            ratio = f"{r['vs_untextured']:.2f}u"  # textured / untextured
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -546,6 +648,8 @@ def table(rows: list[dict]) -> str:
         )
     if any("vs_six_passes" in r for r in rows):
         lines.append("*: cube-room, the method's median over six_passes' (one pass per face)")
+    if any("vs_untextured" in r for r in rows):
+        lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
     for peer, process in sorted(peers):
         lines.append(

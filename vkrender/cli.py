@@ -82,6 +82,10 @@ def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
     from .frame import cube_cross, save_png
     from .renderer import Renderer
 
+    if args.scene == "default" and not args.obj:
+        from .scene.scene import default_scene
+
+        scene = default_scene(textures=False)[0]  # cube maps draw no texture maps yet
     t0 = time.perf_counter()
     size = args.cube_size
     with Renderer(size, size, output_format=args.format, device=args.device) as renderer:

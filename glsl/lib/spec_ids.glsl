@@ -25,6 +25,8 @@
 #define SPEC_SHARED_METALLIC 26
 #define SPEC_SHARED_MODEL 27
 #define SPEC_SHARED_ANISOTROPY 28
+#define SPEC_MATERIAL_MAPS 29      // lib/material_maps.glsl: the texture maps a scene uses
+#define SPEC_TRANSPARENT 30        // forward_textured.frag: the transparent draws' pipeline
 #define SPEC_SHADOWS 40            // lib/shadows.glsl: shadow cubes in the scene (0: none)
 #define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
 

@@ -120,6 +120,8 @@ class Image:
         mip_levels: int = 1,
         cube: bool = False,
         name: str = "image",
+        flags: int = 0,
+        view_usage: int = 0,
     ) -> None:
         if width <= 0 or height <= 0:
             raise ValueError(f"{name}: image size must be positive, got {width}x{height}")
@@ -135,7 +137,7 @@ class Image:
         self.image = vk.vkCreateImage(
             dev,
             vk.VkImageCreateInfo(
-                flags=vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
+                flags=flags | (vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0),
                 imageType=vk.VK_IMAGE_TYPE_2D,
                 format=fmt,
                 extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
@@ -170,7 +172,7 @@ class Image:
         else:
             view_type = vk.VK_IMAGE_VIEW_TYPE_2D
         self._views: list[object] = []
-        self.view = self.create_view(view_type)
+        self.view = self.create_view(view_type, usage=view_usage or None)
 
     def subresource_range(
         self,
@@ -194,14 +196,20 @@ class Image:
         mip_count: int | None = None,
         base_layer: int = 0,
         layer_count: int | None = None,
+        fmt: int | None = None,
+        usage: int | None = None,
     ) -> object:
-        """An extra view (e.g. one mip level, or one layer); destroyed with the image."""
+        """An extra view (e.g. one mip level, or one layer; ``fmt``: another format of the
+        same class, for an image made with MUTABLE_FORMAT; ``usage``: a subset of the image's
+        usage for this view); destroyed with the image."""
+        view_usage = None if usage is None else vk.VkImageViewUsageCreateInfo(usage=usage)
         view = vk.vkCreateImageView(
             self.device.device,
             vk.VkImageViewCreateInfo(
+                pNext=view_usage,
                 image=self.image,
                 viewType=view_type,
-                format=self.format,
+                format=self.format if fmt is None else fmt,
                 subresourceRange=self.subresource_range(
                     base_mip, mip_count, base_layer, layer_count
                 ),
@@ -229,4 +237,37 @@ class Image:
         self.close()
 
 
-__all__ = ["Buffer", "Image", "aspect_of"]
+class ImageLevel(Image):
+    """One mip level of an `Image` as a frame-graph resource of its own: the graph keeps a
+    layout per resource, so passes that use the levels of one image differently (a blit
+    reading level k - 1 and writing level k) name the levels, and each barrier covers its
+    level only. The level belongs to its image (``close`` does nothing)."""
+
+    def __init__(self, image: Image, level: int) -> None:  # shares the image's handles
+        if not 0 <= level < image.mip_levels:
+            raise ValueError(f"{image.name}: no mip level {level} (it has {image.mip_levels})")
+        self.parent, self.level = image, level
+        self.device, self.image, self.memory = image.device, image.image, image.memory
+        self.format, self.aspect, self.layers = image.format, image.aspect, image.layers
+        self.width, self.height = max(1, image.width >> level), max(1, image.height >> level)
+        self.mip_levels = 1
+        self.name = f"{image.name} level {level}"
+        self.layout = image.layout
+        self._views = []
+
+    def subresource_range(
+        self,
+        base_mip: int = 0,
+        mip_count: int | None = None,
+        base_layer: int = 0,
+        layer_count: int | None = None,
+    ) -> object:
+        return self.parent.subresource_range(
+            self.level + base_mip, 1 if mip_count is None else mip_count, base_layer, layer_count
+        )
+
+    def close(self) -> None:
+        """Nothing: the image owns the level."""
+
+
+__all__ = ["Buffer", "Image", "ImageLevel", "aspect_of"]

@@ -82,7 +82,7 @@ def probe_method(device: Device, output: FormatInfo, method: str) -> str | None:
     else what differed. Measured once per device, driver and method in a process."""
     key = (device.info.name, device.info.driver_info, method)
     if key not in _PROBES:
-        scene, _ = default_scene()
+        scene, _ = default_scene(textures=False)
         faces = {}
         for m in (method, "six_passes"):
             p = CubemapPass(device, PROBE_SIZE, output, m, probe=False)
@@ -214,7 +214,7 @@ class _LayerPass(ScenePass):
             vk.vkCmdPushConstants(
                 cmd, layout.handle, layout.push_stages, 0, len(data), ffi.from_buffer(data)
             )
-            self.buffers.record_draws(cmd)
+            super().record_draws(cmd)
 
 
 class CubemapBinding:
@@ -229,6 +229,11 @@ class CubemapBinding:
         near: float,
         far: float,
     ) -> None:
+        if buffers.maps is not None or buffers.transparent:
+            raise ValueError(
+                "cube maps are rendered with untextured, opaque shading: this scene has "
+                "texture maps or transparent materials, which render_cubemap does not draw yet"
+            )
         self.pass_ = pass_
         self.buffers = buffers
         self._views: list[ViewBuffer] = []

@@ -50,7 +50,13 @@ from ..gpu.pipelines import (
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
-from .scene_buffers import LIGHT_FEATURE_RANGE, VERTEX_LAYOUT_WITH_ALBEDO, SceneBuffers
+from .material_maps import DEFERRED_MAPS, NORMAL_MAP, textured_stages
+from .scene_buffers import (
+    LIGHT_FEATURE_RANGE,
+    VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
+    VERTEX_LAYOUT_WITH_ALBEDO,
+    SceneBuffers,
+)
 from .scene_pass import ScenePass, bind_scene, scene_inputs, scene_resources
 from .view import ViewBuffer
 
@@ -105,12 +111,31 @@ class DeferredBinding:
         )
         self._pipelines: PipelineCache = pass_.tiled_lighting if self.cull else pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
-        features = dict(buffers.features)
+        # (The lighting pass reads maps only through the G-buffer: MATERIAL_MAPS is not its.)
+        features = {k: v for k, v in buffers.features.items() if k != "MATERIAL_MAPS"}
         if self.cull:  # the fragment pass has a stage file of its own for the extras
             features["WRITE_EXTRAS"] = int(extras)
         self._key = PipelineCache.key("extras" if extras else "color", features)
         self._sets: list[DescriptorSet] = []
         self.lighting: ComputePipeline | GraphicsPipeline | None = None
+        # Texture maps: the textured G-buffer pipeline of the scene's maps (albedo, normal).
+        self.gbuffer_pipeline = pass_.gbuffer_pipeline
+        self._gbuffer_key: tuple | None = None
+        if buffers.transparent:
+            raise ValueError(
+                "deferred shading lights the nearest surface only; transparent materials "
+                "(opacity < 1) need technique='forward'"
+            )
+        if buffers.maps is not None:
+            unsupported = buffers.maps.mask & ~DEFERRED_MAPS
+            if unsupported:
+                raise ValueError(
+                    "deferred shading takes albedo and normal maps (the G-buffer has no "
+                    "channels for the others); roughness_metallic_texture and "
+                    "emissive_texture need technique='forward'"
+                )
+            self._gbuffer_key = PipelineCache.key("textured", {"MATERIAL_MAPS": buffers.maps.mask})
+            self.gbuffer_pipeline = pass_.gbuffer_textured.acquire(self._gbuffer_key)
         try:
             self._bind()
         except BaseException:
@@ -120,8 +145,14 @@ class DeferredBinding:
     def _bind(self) -> None:
         pass_, buffers = self.pass_, self.buffers
         lighting = self.lighting = self._pipelines.acquire(self._key)
-        self.gbuffer_set = self._set(pass_.gbuffer_pipeline)
+        self.gbuffer_set = self._set(self.gbuffer_pipeline)
         bind_scene(self.gbuffer_set, buffers, self.view)
+        self.map_sets = (
+            buffers.maps.descriptor_sets(self.gbuffer_pipeline.layout)
+            if buffers.maps is not None
+            else []
+        )
+        self._sets += self.map_sets
         self.light_set = self._set(lighting)
         bind_scene(self.light_set, buffers, self.view)
         images = pass_.framebuffer.images
@@ -158,7 +189,13 @@ class DeferredBinding:
     def _gbuffer_pass(self) -> ScenePass:
         p = self.pass_
         return ScenePass(
-            "gbuffer", p.framebuffer, p.gbuffer_pipeline, self.gbuffer_set, self.buffers, self.view
+            "gbuffer",
+            p.framebuffer,
+            self.gbuffer_pipeline,
+            self.gbuffer_set,
+            self.buffers,
+            self.view,
+            map_sets=self.map_sets,
         )
 
     def _gbuffer_reads(self) -> list[Use]:
@@ -244,6 +281,9 @@ class DeferredBinding:
         if self.lighting is not None:
             self._pipelines.release(self._key)
             self.lighting = None
+        if self._gbuffer_key is not None:
+            self.pass_.gbuffer_textured.release(self._gbuffer_key)
+            self._gbuffer_key = None
 
 
 class DeferredPass:
@@ -326,6 +366,25 @@ class DeferredPass:
         )
         self.lighting: PipelineCache[GraphicsPipeline] = PipelineCache(self._build_lighting)
         self.tiled_lighting: PipelineCache[ComputePipeline] = PipelineCache(self._build_tiled)
+        # Scenes with texture maps: their G-buffer pipelines, by the maps in use.
+        self.gbuffer_textured: PipelineCache[GraphicsPipeline] = PipelineCache(
+            self._build_gbuffer_textured
+        )
+
+    def _build_gbuffer_textured(self, key: tuple) -> GraphicsPipeline:
+        mask = int(dict(key[1])["MATERIAL_MAPS"])
+        return GraphicsPipeline(
+            self.device,
+            textured_stages("gbuffer", mask),
+            self.render_pass.handle,
+            GraphicsState(
+                vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO
+                if mask & NORMAL_MAP
+                else VERTEX_LAYOUT_WITH_ALBEDO,
+                color_count=len(GBUFFER),
+                spec=dict(key[1]),
+            ),
+        )
 
     def _build_lighting(self, key: tuple) -> GraphicsPipeline:
         extras, spec = key[0] == "extras", {"ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])}
@@ -381,6 +440,7 @@ class DeferredPass:
         return self.color, self.linear, self.light_count
 
     def close(self) -> None:
+        self.gbuffer_textured.close()
         self.tiled_lighting.close()
         self.lighting.close()
         self.tiles_pipeline.close()

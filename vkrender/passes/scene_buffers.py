@@ -11,6 +11,7 @@ pipeline built from shaders that declare them checks them against the SPIR-V
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import cast
 
@@ -18,18 +19,21 @@ import numpy as np
 
 from ..glsl_constants import glsl_ids
 from ..gpu import layouts
-from ..gpu._vk import vk
+from ..gpu._vk import ffi, vk
 from ..gpu.device import Device
 from ..gpu.memory import Buffer
-from ..gpu.pipelines import VertexLayout
-from ..scene.geometry import Mesh
+from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
+from ..scene.geometry import vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
+from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 from .shadows import ShadowMaps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
+# Scenes with texture maps: the tangent too (glsl/lib/vertex_tangent.glsl, location 11).
+VERTEX_DTYPE_TEXTURED = np.dtype(VERTEX_DTYPE.descr + [("tangent", "<f4", 4)])
 # The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
 # declare one check it against their SPIR-V when built (names, offsets, types, strides).
 # Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
@@ -74,6 +78,18 @@ VERTEX_LAYOUT_WITH_ALBEDO = replace(
     VERTEX_LAYOUT,
     instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
 )
+# Textured scenes (forward_textured.vert, gbuffer_textured.vert): + the tangent per vertex.
+_TANGENT = (11, _VEC4, VERTEX_DTYPE.itemsize)
+VERTEX_LAYOUT_TEXTURED = replace(
+    VERTEX_LAYOUT,
+    stride=VERTEX_DTYPE_TEXTURED.itemsize,
+    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
+)
+VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO = replace(
+    VERTEX_LAYOUT_WITH_ALBEDO,
+    stride=VERTEX_DTYPE_TEXTURED.itemsize,
+    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
+)
 # Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
 LIGHT_DTYPE = layouts.register(
     "Light",
@@ -99,6 +115,11 @@ LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (
     _LIGHT_IDS[k] for k in ("point", "spot", "directional")
 )
 LIGHT_FEATURE_RANGE = _LIGHT_IDS["feature_range"]
+
+
+def _origin(transform: np.ndarray) -> tuple[float, float, float]:
+    x, y, z = (float(c) for c in transform[:3, 3])
+    return (x, y, z)
 
 
 def gl_matrix(m: np.ndarray) -> np.ndarray:
@@ -203,6 +224,9 @@ class Draw:
     first_index: int
     vertex_offset: int
     first_instance: int
+    maps: int = -1  # the draw's group of texture maps (MaterialMaps), -1: an untextured scene
+    transparent: bool = False  # one transparent instance, drawn after the opaque ones
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its world position (for sorting)
 
 
 class SceneBuffers:
@@ -215,20 +239,64 @@ class SceneBuffers:
             raise ValueError("scene has no instances to render")
         self.device = device
         self.scene = scene
-        by_mesh: dict[int, list] = {}
-        meshes: dict[int, Mesh] = {}
-        for inst in scene.instances:
-            by_mesh.setdefault(id(inst.mesh), []).append(inst)
-            meshes[id(inst.mesh)] = inst.mesh
+        # Texture maps (passes/material_maps.py): uploaded now; instances are drawn in groups
+        # of one mesh and one set of maps. A scene without maps has no groups (None).
+        materials = [inst.material for inst in scene.instances]
+        # Transparent materials take the textured stages too (their blending pipeline).
+        self.transparent = any(m.opacity < 1.0 for m in materials)
+        needs_maps = self.transparent or scene_has_maps(materials)
+        self.maps = MaterialMaps(device, materials) if needs_maps else None
+        try:
+            self._upload(device, scene, bake_lights)
+        except BaseException:
+            if self.maps is not None:
+                self.maps.close()
+            raise
+
+    def _upload(self, device: Device, scene: Scene, bake_lights: bool) -> None:
+        maps = self.maps
+        by_mesh: dict[tuple[int, int | None, int], list] = {}
+        for k, inst in enumerate(scene.instances):
+            group = maps.group(inst.material) if maps is not None else None
+            # Opaque instances share draws; each transparent one is a draw of its own, last.
+            alone = k + 1 if inst.material.opacity < 1.0 else 0
+            by_mesh.setdefault((id(inst.mesh), group, alone), []).append(inst)
+        if self.transparent:
+            by_mesh = dict(sorted(by_mesh.items(), key=lambda item: item[0][2] > 0))
+        # Tangents only where a normal map needs them (the *_normal_mapped stages).
+        tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
+        self.tangents = tangents
+        vertex_dtype = VERTEX_DTYPE_TEXTURED if tangents else VERTEX_DTYPE
         vertices, indices, records, draws = [], [], [], []
+        bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
-        for key, insts in by_mesh.items():
-            mesh = meshes[key]
-            v = np.zeros(mesh.vertex_count, dtype=VERTEX_DTYPE)
-            v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
-            vertices.append(v)
-            indices.append(mesh.indices.reshape(-1))
-            draws.append(Draw(mesh.indices.size, len(insts), i_base, v_base, n_inst))
+        for (key, group, alone), insts in by_mesh.items():
+            mesh = insts[0].mesh
+            if key not in bases:
+                v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
+                v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+                if tangents:
+                    v["tangent"] = vertex_tangents(
+                        mesh.positions, mesh.normals, mesh.uvs, mesh.indices
+                    )
+                vertices.append(v)
+                indices.append(mesh.indices.reshape(-1))
+                bases[key] = (v_base, i_base)
+                v_base += mesh.vertex_count
+                i_base += mesh.indices.size
+            first_vertex, first_index = bases[key]
+            draws.append(
+                Draw(
+                    mesh.indices.size,
+                    len(insts),
+                    first_index,
+                    first_vertex,
+                    n_inst,
+                    -1 if group is None else group,
+                    alone > 0,
+                    _origin(insts[0].transform),
+                )
+            )
             for inst in insts:
                 rec = np.zeros((), dtype=INSTANCE_DTYPE)
                 rec["model"] = gl_matrix(inst.transform)
@@ -236,12 +304,10 @@ class SceneBuffers:
                 nm[:3, :3] = normal_matrix(inst.transform)
                 rec["normal_matrix"] = gl_matrix(nm)
                 mat, out = inst.material, rec["material"]
-                out["albedo"] = (*mat.albedo, 1.0)
+                out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
                 out["f0_shininess"] = (*mat.f0, mat.shininess)
                 out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
                 records.append(rec)
-            v_base += mesh.vertex_count
-            i_base += mesh.indices.size
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
@@ -269,6 +335,8 @@ class SceneBuffers:
             "CONST_SHININESS": const_shininess,
         }
         self.features.update(shared_material_constants([i.material for i in scene.instances]))
+        if maps is not None:
+            self.features["MATERIAL_MAPS"] = maps.mask
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
@@ -294,14 +362,47 @@ class SceneBuffers:
         f["ambient"][0] = (*scene.ambient, 0.0)
         f["background"][0] = (*scene.background, 1.0)
         f["counts"][0] = (len(scene.lights), 0, 0, 0)
-        self.shadows = ShadowMaps(self, casters, VERTEX_LAYOUT)
+        # The shadow cubes read positions only, at the stride of this scene's vertices.
+        stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
+        self.shadows = ShadowMaps(self, casters, replace(VERTEX_LAYOUT, stride=stride))
         self.features.update(self.shadows.features())
 
-    def record_draws(self, cmd: object) -> None:
-        """Bind vertex and index buffers and issue one instanced draw per mesh."""
+    def record_draws(
+        self,
+        cmd: object,
+        layout: PipelineLayout | None = None,
+        map_sets: Sequence[DescriptorSet] = (),
+        transparent: bool = False,
+        eye: Sequence[float] = (0.0, 0.0, 0.0),
+    ) -> None:
+        """Bind vertex and index buffers and issue one instanced draw per mesh (per mesh
+        and group of maps in a textured scene, binding the group's ``map_sets`` entry as
+        set 1 of ``layout`` and pushing which maps it has; without ``layout``, geometry
+        only, as the shadow cubes draw it). ``transparent``: the transparent instances
+        instead of the opaque ones, back to front from ``eye``."""
         vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
-        for d in self.draws:
+        draws = [d for d in self.draws if d.transparent == transparent]
+        if transparent:
+            e = np.asarray(eye, dtype=np.float64)
+            draws.sort(key=lambda d: -float(np.linalg.norm(np.asarray(d.origin) - e)))
+        for d in draws:
+            if d.maps >= 0 and layout is not None:
+                assert self.maps is not None
+                vk.vkCmdBindDescriptorSets(
+                    cmd,
+                    vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                    layout.handle,
+                    MAP_SET,
+                    1,
+                    [map_sets[d.maps].handle],
+                    0,
+                    None,
+                )
+                bits = self.maps.group_bits(d.maps)
+                vk.vkCmdPushConstants(
+                    cmd, layout.handle, layout.push_stages, 0, len(bits), ffi.from_buffer(bits)
+                )
             vk.vkCmdDrawIndexed(
                 cmd,
                 d.index_count,
@@ -316,3 +417,5 @@ class SceneBuffers:
         del self.frame_constants
         for b in (self.frame, self.lights, self.instances, self.indices, self.vertices):
             b.close()
+        if self.maps is not None:
+            self.maps.close()

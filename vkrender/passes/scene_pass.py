@@ -57,7 +57,9 @@ def bind_scene(descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuff
 
 def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
     """What the host writes, inputs of every frame that draws the scene from the view:
-    the bound buffers, the vertex and index buffers (and a shadow placeholder)."""
+    the bound buffers, the vertex and index buffers, the uploaded texture maps (and a
+    shadow placeholder)."""
+    maps = buffers.maps.images() if buffers.maps is not None else []
     return [
         buffers.frame,
         buffers.instances,
@@ -65,6 +67,7 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
         view.buffer,
         buffers.vertices,
         buffers.indices,
+        *maps,
         *buffers.shadows.inputs(),
     ]
 
@@ -74,7 +77,9 @@ class ScenePass:
     (attachment name → clear value; the others take their attachment's default).
     ``keep_others``: the framebuffer is one layer of its images, whose other layers an
     earlier pass wrote (a cube face); ``extra``: further uses of its shaders (a buffer of
-    view matrices)."""
+    view matrices). A scene with texture maps draws each group of maps with its set of
+    ``pipeline``'s layout: the binding makes them (`MaterialMaps.descriptor_sets`) and
+    closes them."""
 
     queue = "graphics"
 
@@ -90,11 +95,18 @@ class ScenePass:
         keep_others: bool = False,
         extra: Sequence[Use] = (),
         label: str | None = None,
+        map_sets: Sequence[DescriptorSet] = (),
+        transparent: tuple[GraphicsPipeline, DescriptorSet, Sequence[DescriptorSet]] | None = None,
     ) -> None:
+        """``transparent``: the pipeline, scene descriptors and map sets that draw the
+        transparent instances after the opaque ones, back to front from the view's eye as
+        it is when the pass is recorded (`PreparedFrame.set_camera` does not re-sort)."""
         self.name = name
         self.label = label or name
         self.keep_others = keep_others
         self.extra = list(extra)
+        self.map_sets = list(map_sets)
+        self.transparent = transparent
         self.framebuffer = framebuffer
         self.pipeline = pipeline
         self.descriptors = descriptors
@@ -111,6 +123,7 @@ class ScenePass:
             Use(b.instances, "vertex"),
             Use(b.vertices, "vertex"),
             Use(b.indices, "vertex"),
+            *(b.maps.uses() if b.maps is not None else []),
         ]
 
     def record(self, cmd: object) -> None:
@@ -120,8 +133,14 @@ class ScenePass:
         vk.vkCmdEndRenderPass(cmd)
 
     def record_draws(self, cmd: object) -> None:
-        """The draws inside the render pass: one instanced draw per mesh."""
-        self.buffers.record_draws(cmd)
+        """The draws inside the render pass: one instanced draw per mesh (per group of
+        texture maps), then the transparent instances back to front."""
+        self.buffers.record_draws(cmd, self.pipeline.layout, self.map_sets)
+        if self.transparent is not None:
+            pipeline, descriptors, map_sets = self.transparent
+            pipeline.bind(cmd, descriptors)
+            eye = self.view.eye()
+            self.buffers.record_draws(cmd, pipeline.layout, map_sets, transparent=True, eye=eye)
 
 
 class IndirectScenePass(ScenePass):
