@@ -14,6 +14,7 @@ that culls them per tile: light culling ``tiled``/``none``).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TypeVar
 
 import numpy as np
 
@@ -39,8 +40,50 @@ TECHNIQUES = ("forward", "deferred")
 Technique = ForwardPass | DeferredPass
 
 
-class PreparedFrame:
+_P = TypeVar("_P", bound="_Prepared")
+
+
+class _Prepared:
+    """What prepared frames share: closing their parts newest first, once, and leaving the
+    renderer's list of open ones; a ``with`` block."""
+
+    _PARTS: tuple[str, ...] = ()  # attribute names, in the order close() frees them
+    renderer: Renderer
+    _closed: bool
+
+    def close(self) -> None:
+        """Free the frame's commands and buffers (reverse order of creation). Safe to call
+        again, and after `Renderer.close`, which closes its prepared frames first."""
+        if self._closed:
+            return
+        self._closed = True
+        self.renderer._prepared.pop(id(self), None)
+        for name in self._PARTS:
+            part = getattr(self, name, None)
+            if part is not None:
+                part.close()
+
+    def __enter__(self: _P) -> _P:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class PreparedFrame(_Prepared):
     """A scene uploaded and a frame's commands recorded once; ``run`` resubmits them."""
+
+    _PARTS = (
+        "commands",
+        "timer",
+        "hiz_readback",
+        "hiz",
+        "readback",
+        "culling",
+        "binding",
+        "view",
+        "buffers",
+    )
 
     def __init__(
         self,
@@ -194,28 +237,11 @@ class PreparedFrame:
         into.gpu_ms = self.gpu_ms()
         return into
 
-    def close(self) -> None:
-        """Free the frame's commands and buffers (reverse order of creation). Safe to call
-        again, and after `Renderer.close`, which closes its prepared frames first."""
-        if self._closed:
-            return
-        self._closed = True
-        self.renderer._prepared.pop(id(self), None)
-        parts = ("commands", "timer", "hiz_readback", "hiz", "readback", "culling", "binding")
-        for name in (*parts, "view", "buffers"):
-            part = getattr(self, name, None)
-            if part is not None:
-                part.close()
 
-    def __enter__(self) -> PreparedFrame:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-class PreparedCubemap:
+class PreparedCubemap(_Prepared):
     """A scene uploaded and a cube map's frame (six faces from one point) recorded once."""
+
+    _PARTS = ("commands", "timer", "readback", "binding", "buffers")
 
     def __init__(
         self,
@@ -267,22 +293,6 @@ class PreparedCubemap:
 
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()
-
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        self.renderer._prepared.pop(id(self), None)
-        for name in ("commands", "timer", "readback", "binding", "buffers"):
-            part = getattr(self, name, None)
-            if part is not None:
-                part.close()
-
-    def __enter__(self) -> PreparedCubemap:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 class Renderer:
