@@ -100,6 +100,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     textured = [r for r in ours if r["workload"] == "spheres-1080p-textured"]
     assert {r["variant"] for r in textured} == {"forward", "deferred"}
     assert all(r["vs_untextured"] > 0 and r["untextured_ms_median"] > 0 for r in textured)
+    shadowed = [r for r in ours if r["workload"] == "spheres-1080p-shadows"]
+    assert {r["variant"] for r in shadowed} == {"forward", "deferred"}
+    assert all(r["vs_unshadowed"] > 0 and r["shadow_casters"] == 4 for r in shadowed)
     upload = next(r for r in rows if r["workload"] == "texture-4096-rgba8")
     assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")

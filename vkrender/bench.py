@@ -37,7 +37,16 @@ from .scene.scene import Scene
 from .scene.workloads import SPHERES_1080P_SIZE, spheres_1080p
 
 VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
-MICRO = ("readback-copy", "culling", "cubemap", "brdf", "hiz", "occlusion", "textures")
+MICRO = (
+    "readback-copy",
+    "culling",
+    "cubemap",
+    "brdf",
+    "hiz",
+    "occlusion",
+    "textures",
+    "shadows",
+)
 
 
 def _stats(samples_ms: list[float]) -> dict[str, float]:
@@ -231,48 +240,89 @@ def bench_texture_upload(renderer: Renderer, frames: int, size: int = 4096) -> d
     }
 
 
+def _alternated(
+    renderer: Renderer,
+    base: Scene,
+    other: Scene,
+    camera: Camera,
+    technique: str,
+    frames: int,
+    warmup: int,
+) -> dict[str, Any]:
+    """``other``'s frames timed against ``base``'s, both prepared and alternating (one of
+    each a round), so a drift of the shared machine's speed weighs on both alike:
+    ``other``'s statistics, and ``base_ms_median``."""
+    plain = renderer.prepare(base, camera, technique=technique, readback=False)
+    try:
+        variant = renderer.prepare(other, camera, technique=technique, readback=False)
+        try:
+            t_plain: list[float] = []
+            t_other: list[float] = []
+            cpu: list[float] = []
+            gpu: dict[str, list[float]] = {}
+            for i in range(warmup + frames):
+                t0 = time.perf_counter()
+                plain.run()
+                t1, c1 = time.perf_counter(), time.thread_time()
+                variant.run()
+                t2, c2 = time.perf_counter(), time.thread_time()
+                if i >= warmup:
+                    t_plain.append((t1 - t0) * 1e3)
+                    t_other.append((t2 - t1) * 1e3)
+                    cpu.append((c2 - c1) * 1e3)
+                    for name, ms in variant.gpu_ms().items():
+                        gpu.setdefault(name, []).append(ms)
+        finally:
+            variant.close()
+    finally:
+        plain.close()
+    res: dict[str, Any] = dict(_stats(t_other))
+    res["frames"] = frames
+    res["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in gpu.items()}
+    res["python_cpu_ms"] = round(statistics.median(cpu), 3)
+    res["base_ms_median"] = round(statistics.median(t_plain), 3)
+    return res
+
+
 def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
     """``spheres-1080p-textured`` forward and deferred, each as a ratio to the untextured
-    workload's median. Both are prepared and their frames alternate (one of each a round),
-    so a drift of the shared machine's speed weighs on both alike."""
+    workload's median (frames alternating, `_alternated`)."""
     from .scene.workloads import spheres_1080p_textured
 
     scene, camera = spheres_1080p()
     textured, _ = spheres_1080p_textured()
     rows = []
     for technique in ("forward", "deferred"):
-        plain = renderer.prepare(scene, camera, technique=technique, readback=False)
-        try:
-            tex = renderer.prepare(textured, camera, technique=technique, readback=False)
-            try:
-                t_plain: list[float] = []
-                t_tex: list[float] = []
-                cpu: list[float] = []
-                gpu: dict[str, list[float]] = {}
-                for i in range(warmup + frames):
-                    t0 = time.perf_counter()
-                    plain.run()
-                    t1, c1 = time.perf_counter(), time.thread_time()
-                    tex.run()
-                    t2, c2 = time.perf_counter(), time.thread_time()
-                    if i >= warmup:
-                        t_plain.append((t1 - t0) * 1e3)
-                        t_tex.append((t2 - t1) * 1e3)
-                        cpu.append((c2 - c1) * 1e3)
-                        for name, ms in tex.gpu_ms().items():
-                            gpu.setdefault(name, []).append(ms)
-                res: dict[str, Any] = dict(_stats(t_tex))
-                res["frames"] = frames
-                res["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in gpu.items()}
-                res["python_cpu_ms"] = round(statistics.median(cpu), 3)
-                res["untextured_ms_median"] = round(statistics.median(t_plain), 3)
-                res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
-                res["textures"] = 64
-                rows.append({"variant": technique, **res})
-            finally:
-                tex.close()
-        finally:
-            plain.close()
+        res = _alternated(renderer, scene, textured, camera, technique, frames, warmup)
+        res["untextured_ms_median"] = res.pop("base_ms_median")
+        res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
+        res["textures"] = 64
+        rows.append({"variant": technique, **res})
+    return rows
+
+
+def bench_shadows(renderer: Renderer, frames: int, warmup: int, casters: int = 4) -> list[dict]:
+    """``spheres-1080p`` with shadows from its first ``casters`` lights, forward and
+    deferred, each as a ratio to the workload without shadows (frames alternating)."""
+    import dataclasses
+
+    from .scene.lights import PointLight
+
+    scene, camera = spheres_1080p()
+    shadowed, _ = spheres_1080p()
+    shadowed.lights = [
+        dataclasses.replace(light, shadows=True)
+        if k < casters and isinstance(light, PointLight)
+        else light
+        for k, light in enumerate(shadowed.lights)
+    ]
+    rows = []
+    for technique in ("forward", "deferred"):
+        res = _alternated(renderer, scene, shadowed, camera, technique, frames, warmup)
+        res["unshadowed_ms_median"] = res.pop("base_ms_median")
+        res["vs_unshadowed"] = round(res["ms_median"] / res["unshadowed_ms_median"], 3)
+        res["shadow_casters"] = casters
+        rows.append({"variant": technique, **res})
     return rows
 
 
@@ -532,6 +582,9 @@ def run(args: argparse.Namespace) -> list[dict]:
             )
             for row in bench_textured(r, args.frames, args.warmup):
                 emit({**base, "workload": "spheres-1080p-textured", **row})
+        if "shadows" in args.micro:
+            for row in bench_shadows(r, args.frames, args.warmup):
+                emit({**base, "workload": "spheres-1080p-shadows", **row})
         if "readback-copy" in args.micro:
             emit(
                 {
@@ -640,6 +693,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_six_passes']:.2f}*"
         if "vs_untextured" in r:
             ratio = f"{r['vs_untextured']:.2f}u"  # textured / untextured
+        if "vs_unshadowed" in r:
+            ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -648,6 +703,8 @@ def table(rows: list[dict]) -> str:
         )
     if any("vs_six_passes" in r for r in rows):
         lines.append("*: cube-room, the method's median over six_passes' (one pass per face)")
+    if any("vs_unshadowed" in r for r in rows):
+        lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
     if any("vs_untextured" in r for r in rows):
         lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
