@@ -44,3 +44,24 @@ def choose(table: Mapping[Any, V], name: object, what: str) -> V:
         raise ValueError(
             f"unknown {what} {name!r}; choose one of {', '.join(map(str, table))}"
         ) from None
+
+
+class ClosedError(VkRenderError, RuntimeError):
+    """A call on an object after its ``close()`` (or its owner's): refused before it could
+    reach Vulkan with a destroyed handle."""
+
+
+class LimitError(VkRenderError):
+    """A request beyond what the device or the host can hold: an image larger than the
+    device's dimension limit, or a render needing more memory than the heap (or the host)
+    has. Raised before anything is allocated; the message names the size, the need and
+    the limit."""
+
+
+class AllocationError(VkRenderError):
+    """Vulkan refused to allocate or bind memory that the checks before allocation allowed;
+    the message names what was being allocated and how many bytes."""
+
+
+class InputTypeError(VkRenderError, TypeError):
+    """An argument of the wrong type (``render(None, camera)``); also a ``TypeError``."""

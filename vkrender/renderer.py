@@ -17,6 +17,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import limits
+from .errors import ClosedError, InputTypeError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import decode_gbuffer
 from .gpu.commands import CommandBuffer
@@ -36,6 +38,15 @@ TECHNIQUES = ("forward", "deferred")
 Technique = ForwardPass | DeferredPass
 
 
+def _check_inputs(scene: object, camera: object) -> None:
+    """InputTypeError unless ``scene`` is a Scene and ``camera`` a Camera."""
+    for what, value, cls in (("scene", scene, Scene), ("camera", camera, Camera)):
+        if not isinstance(value, cls):
+            raise InputTypeError(
+                f"{what} must be a vkrender {cls.__name__}, got {type(value).__name__}"
+            )
+
+
 class PreparedFrame:
     """A scene uploaded and a frame's commands recorded once; ``run`` resubmits them."""
 
@@ -53,7 +64,9 @@ class PreparedFrame:
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
     ) -> None:
+        renderer._check_open()
         Renderer._check_technique(technique)
+        _check_inputs(scene, camera)
         shading_mode(shading)
         culling_mode(culling)
         if technique == "deferred" and shading != "phong":
@@ -67,8 +80,9 @@ class PreparedFrame:
         if readback not in (True, False, "color"):
             raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
         full = readback is True  # linear radiance, depth and G-buffer too
-        self.pass_ = renderer._pass(technique)
         self._closed = False
+        self._ran = False
+        self.pass_ = renderer._pass(technique)
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
             self.view = ViewBuffer(device, renderer.width, renderer.height)
@@ -96,10 +110,15 @@ class PreparedFrame:
         renderer._prepared[id(self)] = self
 
     def _check_open(self) -> None:
-        if self._closed:
-            raise RuntimeError(
+        if self._closed or self.renderer.device.closed:
+            raise ClosedError(
                 "this prepared frame is closed (or its Renderer is); prepare the scene again"
             )
+
+    def _check_ran(self, what: str) -> None:
+        self._check_open()
+        if not self._ran:
+            raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
@@ -111,9 +130,11 @@ class PreparedFrame:
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
+        self._ran = True
 
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
+        self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
     def frame(self, into: Frame | None = None) -> Frame:
@@ -122,7 +143,7 @@ class PreparedFrame:
         With ``into`` (a Frame from an earlier call) the bytes are copied into its arrays,
         so a loop of frames allocates nothing.
         """
-        self._check_open()
+        self._check_ran("frame()")
         if self.readback is None:
             raise RuntimeError("this frame was prepared with readback=False")
         rb = self.readback
@@ -196,14 +217,31 @@ class Renderer:
             )
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
-        self.device = Device(device, validation)
+        self._closed = False
         self._passes: dict[str, Technique] = {}
         self._prepared: dict[int, PreparedFrame] = {}  # open prepared frames, oldest first
+        self.device = Device(device, validation)
+        try:
+            limits.check_size(self.device, self.width, self.height)
+            limits.check_memory(self.device, self.width, self.height, self.output, "forward")
+        except BaseException:
+            self.device.close()
+            raise
+
+    def _check_open(self) -> None:
+        if self._closed or self.device.closed:
+            raise ClosedError("this Renderer is closed; create a new one")
 
     def _pass(self, technique: str) -> Technique:
         """The technique's pass at this size and format, made on first use and kept (its
         framebuffer does not depend on the scene: each frame clears to its background)."""
+        self._check_open()
         if technique not in self._passes:
+            held = sum(
+                limits.attachment_bytes(self.width, self.height, self.output, name)
+                for name in self._passes
+            )
+            limits.check_memory(self.device, self.width, self.height, self.output, technique, held)
             cls = ForwardPass if technique == "forward" else DeferredPass
             self._passes[technique] = cls(self.device, self.width, self.height, self.output)
         return self._passes[technique]
@@ -212,6 +250,7 @@ class Renderer:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
         given to `prepare` as ``after`` may read. They belong to the renderer."""
+        self._check_open()
         self._check_technique(technique)
         return {image.name: image for image in self._pass(technique).outputs()}
 
@@ -277,6 +316,8 @@ class Renderer:
         per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
         ``"tiled"`` or ``"none"``. ``bake_lights``: see `prepare`.
         """
+        self._check_open()
+        _check_inputs(scene, camera)
         prepared = self.prepare(scene, camera, shading, technique, culling, bake_lights=bake_lights)
         try:
             prepared.run()
@@ -285,7 +326,17 @@ class Renderer:
             prepared.close()
 
     def close(self) -> None:
-        """Close open prepared frames, the passes, then the device."""
+        """Close open prepared frames, the passes, then the device. Safe to call again;
+        any other call after it raises ClosedError."""
+        if self._closed:
+            return
+        self._closed = True
+        if self.device.closed:  # closed under us: its objects went with it
+            for prepared in list(self._prepared.values()):
+                prepared._closed = True
+            self._prepared.clear()
+            self._passes.clear()
+            return
         self.device.wait_idle()
         for prepared in reversed(list(self._prepared.values())):
             prepared.close()

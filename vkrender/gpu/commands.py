@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+from ..errors import ClosedError
 from ._vk import vk
 from .device import Device
 
@@ -19,6 +20,7 @@ class CommandBuffer:
     """A primary command buffer with its own fence; record with ``begin``/``end``."""
 
     def __init__(self, device: Device) -> None:
+        device.check_open()
         self.device = device
         self.handle = vk.vkAllocateCommandBuffers(
             device.device,
@@ -32,8 +34,13 @@ class CommandBuffer:
         self._submit_info = vk.VkSubmitInfo(commandBufferCount=1, pCommandBuffers=[self.handle])
         self._pending = False
 
+    def _check_open(self) -> None:
+        if self.fence is None or self.device.closed:
+            raise ClosedError("this command buffer is closed (or its device is)")
+
     def begin(self, one_time: bool = False) -> object:
         """Start recording (resets the buffer); returns the raw handle for vkCmd* calls."""
+        self._check_open()
         self.wait()
         vk.vkResetCommandBuffer(self.handle, 0)
         flags = vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT if one_time else 0
@@ -45,13 +52,14 @@ class CommandBuffer:
 
     def submit(self) -> None:
         """Queue the recorded commands; call ``wait`` before reading results."""
+        self._check_open()
         self.wait()
         vk.vkResetFences(self.device.device, 1, [self.fence])
         vk.vkQueueSubmit(self.device.queue, 1, [self._submit_info], self.fence)
         self._pending = True
 
     def wait(self) -> None:
-        if self._pending:
+        if self._pending and not self.device.closed:
             vk.vkWaitForFences(self.device.device, 1, [self.fence], vk.VK_TRUE, _FENCE_TIMEOUT_NS)
             self._pending = False
 
@@ -62,6 +70,9 @@ class CommandBuffer:
 
     def close(self) -> None:
         if self.fence is None:
+            return
+        if self.device.closed:  # the device took its objects with it
+            self.fence = None
             return
         self.wait()
         dev = self.device.device
@@ -90,6 +101,7 @@ class TimestampQueries:
     """A pool of GPU timestamps, for the time each pass of a frame takes."""
 
     def __init__(self, device: Device, count: int) -> None:
+        device.check_open()
         self.device = device
         self.count = count
         self.pool = vk.vkCreateQueryPool(
@@ -109,6 +121,8 @@ class TimestampQueries:
 
     def read_ms(self, count: int | None = None) -> list[float]:
         """The first ``count`` timestamps (all by default), in ms since the first one."""
+        if self.pool is None or self.device.closed:
+            raise ClosedError("these timestamp queries are closed (or their device is)")
         n = self.count if count is None else count
         data = vk.ffi.new(f"uint64_t[{n}]")
         vk.vkGetQueryPoolResults(
@@ -125,6 +139,8 @@ class TimestampQueries:
         return [(data[i] - t0) * self.period_ns * 1e-6 for i in range(n)]
 
     def close(self) -> None:
+        if self.pool is not None and self.device.closed:
+            self.pool = None
         if self.pool is not None:
             vk.vkDestroyQueryPool(self.device.device, self.pool, None)
             self.pool = None

@@ -19,7 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import NoDeviceError, ValidationError
+from ..errors import ClosedError, NoDeviceError, ValidationError
 from . import host_heap
 from ._vk import API_VERSION, ffi, vk
 
@@ -267,6 +267,12 @@ class Device:
             timestamp_period_ns=float(props.limits.timestampPeriod),
         )
         self.memory_properties = vk.vkGetPhysicalDeviceMemoryProperties(pd)
+        mp = self.memory_properties
+        # What one render may allocate (vkrender.limits checks against these first).
+        self.heap_bytes = max(int(mp.memoryHeaps[i].size) for i in range(mp.memoryHeapCount))
+        maintenance3 = vk.VkPhysicalDeviceMaintenance3Properties()
+        vk.vkGetPhysicalDeviceProperties2(pd, vk.VkPhysicalDeviceProperties2(pNext=maintenance3))
+        self.max_allocation_bytes = int(maintenance3.maxMemoryAllocationSize)
         # A CPU driver's per-draw vertex buffers would page-fault afresh every frame.
         self.host_heap_kept = (
             props.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU
@@ -275,6 +281,20 @@ class Device:
         )
 
     # -- services -------------------------------------------------------------------------
+    @property
+    def closed(self) -> bool:
+        """Whether `close` ran (or the constructor failed): no Vulkan call may follow."""
+        return self.device is None
+
+    def check_open(self) -> None:
+        """Raise ClosedError once the device is closed: every wrapper calls this before its
+        first Vulkan call, since a destroyed handle would crash the process, not raise."""
+        if self.device is None:
+            raise ClosedError(
+                "the Vulkan device is closed (Device.close() or its Renderer's close() ran); "
+                "create a new Renderer or Device"
+            )
+
     def _on_message(self, severity: int, text: str) -> None:
         self.log.messages.append(text)
 
@@ -286,6 +306,7 @@ class Device:
 
     def memory_type(self, type_bits: int, flags: int) -> int:
         """Index of the first memory type allowed by ``type_bits`` that has all of ``flags``."""
+        self.check_open()
         mp = self.memory_properties
         for i in range(mp.memoryTypeCount):
             if type_bits & (1 << i) and mp.memoryTypes[i].propertyFlags & flags == flags:
@@ -294,6 +315,7 @@ class Device:
 
     def format_features(self, fmt: int) -> int:
         """Optimal-tiling format feature bits of ``fmt`` on this device."""
+        self.check_open()
         return vk.vkGetPhysicalDeviceFormatProperties(
             self.physical_device, fmt
         ).optimalTilingFeatures

@@ -7,12 +7,42 @@ optimal tiling and are read back by a GPU copy into a mapped buffer.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from ..errors import AllocationError, ClosedError
 from ._vk import vk
 from .device import Device
 
 HOST_MEMORY = vk.VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | vk.VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+
+
+def allocate(device: Device, req: object, flags: int, what: str) -> object:
+    """vkAllocateMemory for ``req`` (memory requirements), a refusal as AllocationError
+    naming ``what`` and the bytes (the driver's own exception carries no message)."""
+    size = int(req.size)  # type: ignore[attr-defined]
+    try:
+        return vk.vkAllocateMemory(
+            device.device,
+            vk.VkMemoryAllocateInfo(
+                allocationSize=size,
+                memoryTypeIndex=device.memory_type(req.memoryTypeBits, flags),  # type: ignore[attr-defined]
+            ),
+            None,
+        )
+    except (vk.VkError, MemoryError) as exc:
+        raise AllocationError(
+            f"could not allocate {size} bytes ({size / 2**20:.1f} MiB) of device memory for "
+            f"{what}: {type(exc).__name__}; the device heap holds {device.heap_bytes} bytes"
+        ) from None
+
+
+def _bind_failed(what: str, size: int, exc: Exception) -> AllocationError:
+    return AllocationError(
+        f"could not bind {size} bytes ({size / 2**20:.1f} MiB) of device memory to {what}: "
+        f"{type(exc).__name__}"
+    )
 
 
 class Buffer:
@@ -21,29 +51,33 @@ class Buffer:
     def __init__(self, device: Device, size: int, usage: int, name: str = "buffer") -> None:
         if size <= 0:
             raise ValueError(f"{name}: buffer size must be positive, got {size}")
+        device.check_open()
         self.device = device
         self.name = name
         self.size = int(size)
         dev = device.device
-        self.buffer = vk.vkCreateBuffer(
-            dev,
-            vk.VkBufferCreateInfo(
-                size=self.size, usage=usage, sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE
-            ),
-            None,
-        )
-        req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
-        self.memory = vk.vkAllocateMemory(
-            dev,
-            vk.VkMemoryAllocateInfo(
-                allocationSize=req.size,
-                memoryTypeIndex=device.memory_type(req.memoryTypeBits, HOST_MEMORY),
-            ),
-            None,
-        )
-        vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
-        self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
-        self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
+        self.buffer = None
+        self.memory = None
+        self._mapped: Any = None
+        try:
+            self.buffer = vk.vkCreateBuffer(
+                dev,
+                vk.VkBufferCreateInfo(
+                    size=self.size, usage=usage, sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE
+                ),
+                None,
+            )
+            req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
+            self.memory = allocate(device, req, HOST_MEMORY, f"buffer {name!r}")
+            try:
+                vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
+                self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
+            except vk.VkError as exc:
+                raise _bind_failed(f"buffer {name!r}", self.size, exc) from None
+            self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
+        except BaseException:
+            self.close()
+            raise
 
     @classmethod
     def from_array(
@@ -59,6 +93,7 @@ class Buffer:
         self, dtype: np.dtype | type, shape: tuple[int, ...] | None = None, offset: int = 0
     ) -> np.ndarray:
         """A numpy view of the mapped memory (no copy); valid until ``close()``."""
+        self._check_open()
         dt = np.dtype(dtype)
         count = (self.size - offset) // dt.itemsize if shape is None else int(np.prod(shape))
         arr = np.frombuffer(self._mapped, dtype=dt, count=count, offset=offset)
@@ -66,6 +101,7 @@ class Buffer:
 
     def write(self, array: np.ndarray, offset: int = 0) -> None:
         """Copy ``array``'s bytes into the buffer at ``offset``."""
+        self._check_open()
         data = np.ascontiguousarray(array).reshape(-1).view(np.uint8)
         if offset + data.nbytes > self.size:
             raise ValueError(
@@ -73,16 +109,26 @@ class Buffer:
             )
         self.bytes[offset : offset + data.nbytes] = data
 
-    def close(self) -> None:
+    def _check_open(self) -> None:
         if self.buffer is None:
-            return
+            raise ClosedError(f"buffer {self.name!r} is closed")
+
+    def close(self) -> None:
+        """Unmap, destroy and free (what the constructor got to). Safe to call again."""
+        if self.device.closed:  # the device took its objects with it
+            self.buffer = self.memory = self._mapped = None
         dev = self.device.device
-        del self.bytes
-        vk.vkUnmapMemory(dev, self.memory)
-        self._mapped = None
-        vk.vkDestroyBuffer(dev, self.buffer, None)
-        vk.vkFreeMemory(dev, self.memory, None)
-        self.buffer = None
+        if hasattr(self, "bytes"):
+            del self.bytes
+        if self._mapped is not None:
+            vk.vkUnmapMemory(dev, self.memory)
+            self._mapped = None
+        if self.buffer is not None:
+            vk.vkDestroyBuffer(dev, self.buffer, None)
+            self.buffer = None
+        if self.memory is not None:
+            vk.vkFreeMemory(dev, self.memory, None)
+            self.memory = None
 
     def __enter__(self) -> Buffer:
         return self
@@ -123,6 +169,7 @@ class Image:
     ) -> None:
         if width <= 0 or height <= 0:
             raise ValueError(f"{name}: image size must be positive, got {width}x{height}")
+        device.check_open()
         self.device = device
         self.width, self.height, self.format = int(width), int(height), fmt
         self.layers, self.mip_levels, self.name = layers, mip_levels, name
@@ -130,44 +177,45 @@ class Image:
         # `vkrender.gpu.graph.run_once`).
         self.layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
         self.aspect = aspect_of(fmt)
-        dev = device.device
-        self.image = vk.vkCreateImage(
-            dev,
-            vk.VkImageCreateInfo(
-                flags=vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
-                imageType=vk.VK_IMAGE_TYPE_2D,
-                format=fmt,
-                extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
-                mipLevels=mip_levels,
-                arrayLayers=layers,
-                samples=vk.VK_SAMPLE_COUNT_1_BIT,
-                tiling=vk.VK_IMAGE_TILING_OPTIMAL,
-                usage=usage,
-                sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
-                initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED,
-            ),
-            None,
-        )
-        req = vk.vkGetImageMemoryRequirements(dev, self.image)
-        self.memory = vk.vkAllocateMemory(
-            dev,
-            vk.VkMemoryAllocateInfo(
-                allocationSize=req.size,
-                memoryTypeIndex=device.memory_type(
-                    req.memoryTypeBits, vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT
-                ),
-            ),
-            None,
-        )
-        vk.vkBindImageMemory(dev, self.image, self.memory, 0)
-        if cube:
-            view_type = vk.VK_IMAGE_VIEW_TYPE_CUBE
-        elif layers > 1:
-            view_type = vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY
-        else:
-            view_type = vk.VK_IMAGE_VIEW_TYPE_2D
         self._views: list[object] = []
-        self.view = self.create_view(view_type)
+        self.image = None
+        self.memory = None
+        dev = device.device
+        try:
+            self.image = vk.vkCreateImage(
+                dev,
+                vk.VkImageCreateInfo(
+                    flags=vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
+                    imageType=vk.VK_IMAGE_TYPE_2D,
+                    format=fmt,
+                    extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
+                    mipLevels=mip_levels,
+                    arrayLayers=layers,
+                    samples=vk.VK_SAMPLE_COUNT_1_BIT,
+                    tiling=vk.VK_IMAGE_TILING_OPTIMAL,
+                    usage=usage,
+                    sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
+                    initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED,
+                ),
+                None,
+            )
+            req = vk.vkGetImageMemoryRequirements(dev, self.image)
+            what = f"image {name!r} ({self.width}x{self.height})"
+            self.memory = allocate(device, req, vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, what)
+            try:
+                vk.vkBindImageMemory(dev, self.image, self.memory, 0)
+            except vk.VkError as exc:
+                raise _bind_failed(what, int(req.size), exc) from None
+            if cube:
+                view_type = vk.VK_IMAGE_VIEW_TYPE_CUBE
+            elif layers > 1:
+                view_type = vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY
+            else:
+                view_type = vk.VK_IMAGE_VIEW_TYPE_2D
+            self.view = self.create_view(view_type)
+        except BaseException:
+            self.close()
+            raise
 
     def subresource_range(
         self,
@@ -193,6 +241,8 @@ class Image:
         layer_count: int | None = None,
     ) -> object:
         """An extra view (e.g. one mip level, or one layer); destroyed with the image."""
+        if self.image is None:
+            raise ClosedError(f"image {self.name!r} is closed")
         view = vk.vkCreateImageView(
             self.device.device,
             vk.VkImageViewCreateInfo(
@@ -209,15 +259,20 @@ class Image:
         return view
 
     def close(self) -> None:
-        if self.image is None:
-            return
+        """Destroy the views, the image and its memory (what the constructor got to)."""
+        if self.device.closed:  # the device took its objects with it
+            self._views.clear()
+            self.image = self.memory = None
         dev = self.device.device
         for view in reversed(self._views):
             vk.vkDestroyImageView(dev, view, None)
         self._views.clear()
-        vk.vkDestroyImage(dev, self.image, None)
-        vk.vkFreeMemory(dev, self.memory, None)
-        self.image = None
+        if self.image is not None:
+            vk.vkDestroyImage(dev, self.image, None)
+            self.image = None
+        if self.memory is not None:
+            vk.vkFreeMemory(dev, self.memory, None)
+            self.memory = None
 
     def __enter__(self) -> Image:
         return self

@@ -32,6 +32,7 @@ class PipelineLayout:
     """
 
     def __init__(self, device: Device, modules: Sequence[ShaderModule]) -> None:
+        device.check_open()
         self.device = device
         self.modules = list(modules)
         merged: dict[tuple[int, int], list] = {}

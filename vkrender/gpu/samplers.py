@@ -26,6 +26,7 @@ class Sampler:
         mipmaps: bool = False,
         max_lod: float = 0.0,
     ) -> None:
+        device.check_open()
         for what, value, table in (
             ("filter", filter, FILTERS),
             ("wrap_u", wrap_u, WRAPS),

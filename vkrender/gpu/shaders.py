@@ -479,6 +479,7 @@ class ShaderModule:
     own, compiled now with the package's includes (test kernels, experiments)."""
 
     def __init__(self, device: Device, name: str | Path, code: bytes | None = None) -> None:
+        device.check_open()
         self.device = device
         if isinstance(name, Path):
             code = compile_glsl(name) if code is None else code

@@ -1,0 +1,95 @@
+"""What one render may ask of the device and of the host, checked before anything is
+allocated, so that a size the device cannot hold is refused with its numbers instead of
+failing inside Vulkan (or paging the machine to death).
+
+The estimate counts every image a technique renders into and the mapped buffer its
+readback copies them to (SPEC §6: forward colour + linear + depth; deferred also the
+G-buffer's albedo, normal, instance and the lights-per-pixel count), plus the host copy
+`PreparedFrame.frame` makes. Scene buffers are not counted: they grow with the scene, not
+the size, and their allocations are checked (and named) as they are made.
+"""
+
+from __future__ import annotations
+
+import os
+
+from .errors import LimitError
+from .gpu.device import Device
+from .gpu.formats import FormatInfo
+
+# Bytes per pixel of the images each technique owns besides the display colour.
+_LINEAR, _DEPTH = 16, 4  # RGBA32F linear radiance, D32F depth
+_GBUFFER = 4 + 4 + 2  # albedo RGBA8, normal RG16_SNORM, instance R16_UINT
+_LIGHT_COUNT = 2  # R16_UINT
+HOST_FRACTION = 0.75
+"""A render may take at most this share of the machine's physical memory."""
+
+
+def attachment_bytes(width: int, height: int, output: FormatInfo, technique: str) -> int:
+    """Device memory of the images ``technique`` renders into at ``width``×``height``."""
+    per_pixel = output.texel_bytes + _LINEAR + _DEPTH
+    if technique == "deferred":
+        per_pixel += _GBUFFER + _LIGHT_COUNT
+    return width * height * per_pixel
+
+
+def render_bytes(width: int, height: int, output: FormatInfo, technique: str) -> int:
+    """Device memory one prepared frame with a full readback needs: the images, and the
+    readback buffer that holds a copy of each."""
+    return 2 * attachment_bytes(width, height, output, technique)
+
+
+def host_limit() -> int | None:
+    """HOST_FRACTION of the machine's physical memory, or None where it cannot be read."""
+    try:
+        return int(HOST_FRACTION * os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_size(device: Device, width: int, height: int) -> None:
+    """Refuse a size beyond the device's 2-D image and framebuffer limits."""
+    limits = device.limits
+    max_w = min(int(limits.maxImageDimension2D), int(limits.maxFramebufferWidth))
+    max_h = min(int(limits.maxImageDimension2D), int(limits.maxFramebufferHeight))
+    if width > max_w or height > max_h:
+        raise LimitError(
+            f"render size {width}x{height} exceeds {device.info.name}'s limit of "
+            f"{max_w}x{max_h} (maxImageDimension2D / maxFramebufferWidth, Height)"
+        )
+
+
+def check_memory(
+    device: Device, width: int, height: int, output: FormatInfo, technique: str, held: int = 0
+) -> int:
+    """Refuse a render of ``technique`` whose images and readback (plus ``held`` bytes the
+    renderer already holds) exceed the device heap, its largest allocation or the host
+    limit; returns the bytes it needs."""
+    need = render_bytes(width, height, output, technique)
+    size = f"{technique} render of {width}x{height} {output.name}"
+    total = need + held
+    if total > device.heap_bytes:
+        raise LimitError(
+            f"{size} needs {_mib(total)} of device memory (images and readback"
+            f"{', with what the renderer holds' if held else ''}); "
+            f"{device.info.name}'s heap holds {_mib(device.heap_bytes)}"
+        )
+    largest = width * height * _LINEAR  # the linear radiance image, and its readback
+    if largest > device.max_allocation_bytes:
+        raise LimitError(
+            f"{size} needs one allocation of {_mib(largest)} (the linear image); "
+            f"{device.info.name} allows at most {_mib(device.max_allocation_bytes)}"
+        )
+    host = host_limit()
+    # On a CPU device the images live in host memory too; the frame's copy comes on top.
+    host_need = total + need // 2 if device.info.device_type == "cpu" else need // 2
+    if host is not None and host_need > host:
+        raise LimitError(
+            f"{size} needs {_mib(host_need)} of host memory (images, readback and the "
+            f"frame's copy); the limit is {_mib(host)} ({HOST_FRACTION:.0%} of this machine's)"
+        )
+    return need
+
+
+def _mib(n: int) -> str:
+    return f"{n / 2**20:.1f} MiB"
