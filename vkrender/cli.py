@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
-from .errors import VkRenderError
+from .frame import image_type
 
 BUILTIN_SCENES = ("default", "spheres-1080p")
 
@@ -38,9 +40,23 @@ def _load_scene(args: argparse.Namespace):
     return spheres_1080p() if args.scene == "spheres-1080p" else default_scene()
 
 
+def _check_writable(path: Path) -> None:
+    """Refuse, before rendering, an output the renderer could not write: a folder, an
+    unknown extension, or a place under a folder this user may not write to."""
+    image_type(path)
+    folder = path.resolve().parent
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise PermissionError(f"cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     from .renderer import Renderer
 
+    _check_writable(args.out)
+    if args.debug_views and args.technique != "deferred":
+        raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     scene, camera = _load_scene(args)
     t0 = time.perf_counter()
     with Renderer(
@@ -50,7 +66,7 @@ def cmd_render(args: argparse.Namespace) -> int:
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
         )
         renderer.device.check_validation()
-        path = frame.save_png(args.out)
+        path = frame.save(args.out, args.format)
         if args.debug_views:
             depth = frame.depth
             if not frame.gbuffer or depth is None:
@@ -96,17 +112,32 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="vkrender", description=__doc__)
-    parser.add_argument(
-        "--device", default=None, help="Vulkan device index or name substring (default: lavapipe)"
-    )
-    sub = parser.add_subparsers(dest="command", required=True)
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (``vkrender: error: ...``, exit status 2)."""
 
-    r = sub.add_parser("render", help="render a scene to PNG")
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="vkrender", description=__doc__)
+    device_help = "Vulkan device index or name substring (default: lavapipe)"
+    parser.add_argument("--device", default=None, help=device_help)
+    # Every subcommand takes --device too (after its name); SUPPRESS keeps the global one.
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--device", default=argparse.SUPPRESS, help=device_help)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    add = sub.add_parser
+
+    def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
+        return add(name, parents=[common], **kwargs)  # type: ignore[arg-type]
+
+    r = sub_parser("render", help="render a scene to PNG or JPEG (by --out's extension)")
     r.add_argument("--scene", choices=BUILTIN_SCENES, default="default")
     r.add_argument("--obj", type=Path, default=None, help="render this OBJ mesh instead")
-    r.add_argument("--out", type=Path, default=Path("out/render.png"))
+    r.add_argument(
+        "--out", type=Path, default=Path("out/render.png"), help=".png, or .jpg/.jpeg (no alpha)"
+    )
     r.add_argument("--width", type=int, default=1280)
     r.add_argument("--height", type=int, default=720)
     r.add_argument("--shading", choices=("flat", "gouraud", "phong"), default="phong")
@@ -129,32 +160,56 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.set_defaults(func=cmd_render)
 
-    b = sub.add_parser(
-        "bench", help="run the benchmark (see: vkrender bench --help)", add_help=False
-    )
+    b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
     b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.bench
 
-    i = sub.add_parser("info", help="print the Vulkan device vkrender would use")
+    i = sub_parser("info", help="print the Vulkan device vkrender would use")
     i.set_defaults(func=cmd_info)
 
-    g = sub.add_parser("gallery", help="write PNG sheets of the BRDF models and F0 presets")
+    g = sub_parser("gallery", help="write PNG sheets of the BRDF models and F0 presets")
     g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
     g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
     g.set_defaults(func=cmd_gallery)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["bench"]:
-        from .bench import main as bench_main
+def _split_bench(argv: list[str]) -> list[str] | None:
+    """The benchmark's arguments when ``argv`` runs ``bench`` (its own parser), with a
+    global ``--device`` before it passed on; else None."""
+    device: list[str] = []
+    i = 0
+    while i < len(argv) and argv[i].startswith("--device"):
+        device = argv[i : i + 2] if argv[i] == "--device" else [argv[i]]
+        i += len(device)
+    if argv[i : i + 1] != ["bench"]:
+        return None
+    return device + argv[i + 1 :]
 
-        return bench_main(argv[1:])
-    args = build_parser().parse_args(argv)
+
+def _one_line(exc: BaseException) -> str:
+    """The error as one line: an OSError names the file, a long message is joined."""
+    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
+        return f"cannot write or read {str(exc.filename)!r}: {exc.strerror}"
+    text = " | ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+    return text or type(exc).__name__
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command; any error is one line on stderr and exit status 2 (130 on ^C)."""
+    argv = sys.argv[1:] if argv is None else argv
     try:
-        return args.func(args)
-    except (VkRenderError, ValueError, FileNotFoundError) as exc:
-        print(f"vkrender: error: {exc}", file=sys.stderr)
+        bench_args = _split_bench(argv)
+        if bench_args is not None:
+            from .bench import main as bench_main
+
+            return bench_main(bench_args)
+        args = build_parser().parse_args(argv)
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        print("vkrender: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # the command line's contract: one line, no traceback
+        print(f"vkrender: error: {_one_line(exc)}", file=sys.stderr)
         return 2
 
 

@@ -1,11 +1,24 @@
-"""A rendered frame as numpy arrays, and writing it to PNG."""
+"""A rendered frame as numpy arrays, and writing it to PNG or JPEG.
+
+Files are written to a temporary file beside the target and renamed over it once complete,
+so a failed write (a full disk, a permission error) leaves no truncated image behind.
+"""
 
 from __future__ import annotations
 
+import os
+import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import IO
 
 import numpy as np
+
+from .color import encode_srgb8
+
+IMAGE_TYPES = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG"}
+"""File extensions `save_image` writes, and their Pillow format (JPEG has no alpha)."""
 
 
 @dataclass
@@ -36,6 +49,11 @@ class Frame:
         """Write ``color`` as an 8-bit RGBA PNG (creating parent folders)."""
         return save_png(self.color, path)
 
+    def save(self, path: str | Path, output_format: str = "rgba8") -> Path:
+        """Write ``color`` (rendered in ``output_format``) as PNG or JPEG by the path's
+        extension, sRGB-encoded for display (see `display_rgba8`)."""
+        return save_image(display_rgba8(self.color, output_format), path)
+
 
 def to_rgba8(image: np.ndarray) -> np.ndarray:
     """An image of any supported output layout as 8-bit RGBA, for PNG and viewing."""
@@ -58,10 +76,87 @@ def to_rgba8(image: np.ndarray) -> np.ndarray:
     raise ValueError(f"cannot convert an image of dtype {img.dtype} and shape {img.shape} to RGBA8")
 
 
-def save_png(image: np.ndarray, path: str | Path) -> Path:
+def display_rgba8(image: np.ndarray, output_format: str) -> np.ndarray:
+    """The display image of a render in ``output_format`` as 8-bit sRGB RGBA: rgb565 texels
+    unpacked (R in bits 15-11, G 10-5, B 4-0, each scaled to 0..255 rounded), float formats
+    (which hold the clamped linear radiance) encoded with the exact sRGB curve."""
+    img = np.asarray(image)
+    if output_format == "rgb565":
+        texel = (img[:, :, 0] if img.ndim == 3 else img).astype(np.uint32)
+        channels = [(texel >> 11) & 31, (texel >> 5) & 63, texel & 31]
+        rgb = [(c * 255 + m // 2) // m for c, m in zip(channels, (31, 63, 31), strict=True)]
+        return np.dstack([*(c.astype(np.uint8) for c in rgb), np.full(texel.shape, 255, np.uint8)])
+    if img.dtype.kind == "f":
+        alpha = np.full(img.shape[:2], 255, np.uint8)
+        return np.dstack([encode_srgb8(np.nan_to_num(img[:, :, :3].astype(np.float64))), alpha])
+    return to_rgba8(img)
+
+
+def image_type(path: str | Path) -> str:
+    """The Pillow format `save_image` writes ``path`` as, or a ValueError naming the path:
+    a folder, or an extension other than IMAGE_TYPES'."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(
+            f"output path {str(path)!r} is a folder; name a file such as "
+            f"{str(path / 'render.png')!r}"
+        )
+    kind = IMAGE_TYPES.get(path.suffix.lower())
+    if kind is None:
+        raise ValueError(
+            f"output file {str(path)!r}: unsupported extension {path.suffix or '(none)'!r}; "
+            f"use one of {', '.join(IMAGE_TYPES)}"
+        )
+    return kind
+
+
+def save_image(rgba8: np.ndarray, path: str | Path) -> Path:
+    """Write an 8-bit RGBA image as PNG, or JPEG without alpha (quality 95), by extension."""
     from PIL import Image as PILImage
 
+    kind = image_type(path)
+    image = PILImage.fromarray(to_rgba8(rgba8), "RGBA")
+    if kind == "JPEG":
+        image = image.convert("RGB")
+        return write_atomic(path, lambda f: image.save(f, format=kind, quality=95))
+    return write_atomic(path, lambda f: image.save(f, format=kind))
+
+
+def save_png(image: np.ndarray, path: str | Path) -> Path:
+    """Write ``image`` (any output layout, see `to_rgba8`) as an 8-bit RGBA PNG."""
+    from PIL import Image as PILImage
+
+    rgba = PILImage.fromarray(to_rgba8(image), "RGBA")
+    return write_atomic(path, lambda f: rgba.save(f, format="PNG"))
+
+
+def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> Path:
+    """Create ``path``'s folders, ``write`` a temporary file beside it, flush it to disk and
+    rename it over ``path``; on any error the temporary file is removed and ``path`` is
+    left as it was."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    PILImage.fromarray(to_rgba8(image), "RGBA").save(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would outlive the rename
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     return path
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask

@@ -15,13 +15,20 @@ from numpy.typing import ArrayLike, NDArray
 from . import transforms
 
 
+MAX_COORDINATE = 1e6
+"""Largest absolute coordinate of ``eye`` and ``target``."""
+MAX_DEPTH_RATIO = 1e7
+"""Largest ``far / near``."""
+
+
 @dataclass
 class Camera:
     """A pinhole camera at ``eye`` looking at ``target`` with vertical field of view ``fov_y_deg``.
 
     ``eye``, ``target`` and ``up`` are stored as float64 3-vectors. ``near`` and
     ``far`` are view-space distances along the view direction, ``0 < near < far``.
-    Invalid fields raise ``ValueError`` naming the field.
+    Invalid fields raise ``ValueError`` naming the field; accepted: coordinates of ``eye``
+    and ``target`` within ±MAX_COORDINATE (1e6), ``far / near`` <= MAX_DEPTH_RATIO (1e7).
     """
 
     eye: ArrayLike
@@ -61,6 +68,17 @@ class Camera:
             raise ValueError(
                 f"Camera.far must be greater than near ({self.near!r}), got {self.far!r}"
             )
+        if self.far / self.near > MAX_DEPTH_RATIO:
+            raise ValueError(
+                f"Camera.far / near is {self.far / self.near:.6g}; at most {MAX_DEPTH_RATIO:g} "
+                "(the float32 depth buffer resolves nothing finer)"
+            )
+        for name in ("eye", "target"):
+            if np.max(np.abs(getattr(self, name))) > MAX_COORDINATE:
+                raise ValueError(
+                    f"Camera.{name} {getattr(self, name).tolist()} is beyond "
+                    f"±{MAX_COORDINATE:g} (float32 view matrices)"
+                )
 
     def view(self) -> NDArray[np.float64]:
         """World-to-view matrix (4, 4)."""

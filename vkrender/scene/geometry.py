@@ -12,6 +12,7 @@ Conventions (shared with :mod:`vkrender.scene.transforms`):
 
 from __future__ import annotations
 
+import io
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -29,6 +30,8 @@ if TYPE_CHECKING:
 _Fail = Callable[[str], ValueError]
 _UNIT_TOLERANCE = 1e-3
 _DEGENERATE_RELATIVE = 1e-12
+MAX_SPHERE_VERTICES = 2**22
+"""Most vertices `uv_sphere` builds (its float64 temporaries take ~200 bytes a vertex)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,7 +208,7 @@ def uv_sphere(
     so increasing ``phi`` turns right-handedly about +Y (+X towards -Z) and, seen
     from outside with +Y up, ``u = j/segments`` grows to the right (the texture is
     not mirrored); ``v = 1 - i/rings`` is 1 at the north pole. There are
-    ``(rings+1)(segments+1)`` vertices. The quads touching a pole would have one
+    ``(rings+1)(segments+1)`` vertices, at most MAX_SPHERE_VERTICES. The quads touching a pole would have one
     zero-area triangle each; those are dropped, leaving ``2*segments*(rings-1)``
     counter-clockwise triangles (9024 for 96 x 48).
     """
@@ -219,6 +222,13 @@ def uv_sphere(
         raise ValueError(f"uv_sphere {name!r}: rings must be an integer >= 2, got {rings!r}")
     segments = int(segments)
     rings = int(rings)
+    vertices = (rings + 1) * (segments + 1)
+    if vertices > MAX_SPHERE_VERTICES:
+        raise ValueError(
+            f"uv_sphere {name!r}: {segments} segments x {rings} rings make {vertices} "
+            f"vertices (~{vertices * 200 / 2**30:.1f} GiB to build); at most "
+            f"{MAX_SPHERE_VERTICES} (e.g. 2047 x 2047)"
+        )
 
     theta = np.pi * np.arange(rings + 1) / rings
     phi = 2.0 * np.pi * np.arange(segments + 1) / segments
@@ -331,7 +341,10 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     :func:`vertex_normals`. UVs come from the file where present, else zeros.
 
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the
-    path for a file that is not UTF-8 text, cannot be parsed or holds no triangles.
+    path for a file that is not UTF-8 text, cannot be parsed or holds no triangles; a face
+    index that is not an integer, is 0 or points past the file's vertices (texture
+    coordinates, normals) is reported with its line number and the 1-based index as
+    written. A leading UTF-8 byte-order mark is ignored.
     """
     import trimesh
 
@@ -342,18 +355,30 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
         raise ValueError(f"OBJ path {str(file)!r} is not a regular file")
     data = file.read_bytes()
     try:
-        data.decode("utf-8")
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ValueError(
             f"OBJ file {str(file)!r} is not UTF-8 text (byte {exc.start} is invalid)"
         ) from exc
     if b"\0" in data:
         raise ValueError(f"OBJ file {str(file)!r} is not a text file (it contains NUL bytes)")
+    bom = text.startswith("\ufeff")
+    _check_obj_indices(text.removeprefix("\ufeff"), str(file))
     try:
         # force="scene" makes load() return a Scene (its annotation is the base Geometry).
+        # A byte-order mark would glue itself to the first keyword (and lose that line):
+        # such a file is handed over without it, its material files found beside it.
+        source = (
+            dict(
+                file_obj=io.BytesIO(data[len("\ufeff".encode()) :]),
+                resolver=trimesh.resolvers.FilePathResolver(str(file)),
+            )
+            if bom
+            else dict(file_obj=str(file))
+        )
         scene = cast(
             "trimesh.Scene",
-            trimesh.load(str(file), file_type="obj", force="scene", process=False),
+            trimesh.load(**source, file_type="obj", force="scene", process=False),
         )
         parts = []
         for node in scene.graph.nodes_geometry:
@@ -386,6 +411,50 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
         )
     except ValueError as exc:
         raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
+
+
+_OBJ_ELEMENTS = {"v": "vertices", "vt": "texture coordinates", "vn": "normals"}
+
+
+def _check_obj_indices(text: str, name: str) -> None:
+    """Every face (``f``), line (``l``) and point (``p``) index of an OBJ text refers to an
+    element the file has (OBJ indices are 1-based; negative ones count back from the last
+    element read so far), or a ValueError names the line, the index and the count."""
+    counts = dict.fromkeys(_OBJ_ELEMENTS, 0)
+    faces: list[tuple[int, str, list[str]]] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        words = line.split("#", 1)[0].split()
+        if not words:
+            continue
+        key = words[0]
+        if key in counts:
+            counts[key] += 1
+        elif key in ("f", "l", "p"):
+            faces.append((number, line.strip(), words[1:]))
+            for word in words[1:]:  # relative indices resolve against what came before
+                for kind, token in zip(("v", "vt", "vn"), word.split("/"), strict=False):
+                    if token.startswith("-"):
+                        _obj_index(token, kind, counts[kind], number, name, line)
+    for number, line, words in faces:
+        for word in words:
+            for kind, token in zip(("v", "vt", "vn"), word.split("/"), strict=False):
+                if token and not token.startswith("-"):
+                    _obj_index(token, kind, counts[kind], number, name, line)
+
+
+def _obj_index(token: str, kind: str, count: int, number: int, name: str, line: str) -> None:
+    where = f"OBJ file {name!r} line {number} ({line.strip()[:60]!r})"
+    try:
+        index = int(token)
+    except ValueError:
+        raise ValueError(f"{where}: index {token!r} is not an integer") from None
+    if index == 0:
+        raise ValueError(f"{where}: index 0; OBJ indices start at 1")
+    if index > count or -index > count:
+        raise ValueError(
+            f"{where}: index {index} refers past the file's {count} {_OBJ_ELEMENTS[kind]} "
+            "(OBJ indices are 1-based)"
+        )
 
 
 def _obj_part(

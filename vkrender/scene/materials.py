@@ -39,6 +39,9 @@ F0_PRESETS: dict[str, Color] = {
 }
 METALS = frozenset({"iron", "copper", "gold", "aluminium", "silver"})
 DIELECTRIC_F0 = 0.04
+MAX_SHININESS = 1e6
+"""Largest Blinn-Phong exponent: beyond it the lobe's normalisation (s+2)(s+4)/8π and the
+power (n·h)^s leave what float32 evaluates alike on every shading path."""
 
 
 def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str) -> Color:
@@ -82,6 +85,8 @@ class Material:
     ==========================  ==========================================================
 
     ``f0`` is the Fresnel reflectance at normal incidence (0.04 for insulators).
+    Accepted ranges: albedo and f0 in [0, 1] per channel, shininess in [0, MAX_SHININESS]
+    (1e6), roughness and metallic in [0, 1], anisotropy in [-1, 1]; else ``ValueError``.
     """
 
     albedo: Color = (0.8, 0.8, 0.8)
@@ -103,8 +108,9 @@ class Material:
             raise ValueError(f"{what} albedo must be <= 1 (energy), got {albedo}")
         if max(f0) > 1.0:
             raise ValueError(f"{what} f0 must be <= 1, got {f0}")
-        if not (np.isfinite(self.shininess) and self.shininess >= 0):
-            raise ValueError(f"{what} shininess must be >= 0, got {self.shininess!r}")
+        object.__setattr__(
+            self, "shininess", _in_range(self.shininess, 0.0, MAX_SHININESS, f"{what} shininess")
+        )
         if self.model not in BRDF_MODELS:
             raise ValueError(
                 f"{what} model must be one of {', '.join(BRDF_MODELS)}, got {self.model!r}"

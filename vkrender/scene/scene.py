@@ -11,7 +11,7 @@ import numpy as np
 
 from .camera import Camera
 from .geometry import Mesh, plane, uv_sphere
-from .lights import DirectionalLight, Light, PointLight, SpotLight
+from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
 from .transforms import scale, translate
 
@@ -46,7 +46,8 @@ class Instance:
 class Scene:
     """Everything a render needs besides the camera. Colours are linear RGB.
 
-    ``ambient`` is the lecture's ambient level: each surface adds k_d × ambient.
+    ``ambient`` is the lecture's ambient level: each surface adds k_d × ambient. Ambient and
+    background are in [0, MAX_RADIANCE] (1e6) per channel.
     """
 
     instances: list[Instance] = field(default_factory=list)
@@ -57,6 +58,11 @@ class Scene:
     def __post_init__(self) -> None:
         self.ambient = _rgb(self.ambient, "scene ambient")
         self.background = _rgb(self.background, "scene background")
+        for name in ("ambient", "background"):
+            if max(getattr(self, name)) > MAX_RADIANCE:
+                raise ValueError(
+                    f"scene {name} {getattr(self, name)} exceeds {MAX_RADIANCE:g} per channel"
+                )
 
     def add(
         self, mesh: Mesh, material: Material | None = None, transform: np.ndarray | None = None
