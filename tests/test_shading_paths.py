@@ -108,7 +108,11 @@ def camera(draw: st.DrawFn) -> Camera:
     elevation = draw(st.floats(0.1, 1.4))
     distance = draw(st.floats(3.0, 14.0))
     eye = distance * np.array(
-        [np.cos(elevation) * np.cos(azimuth), np.sin(elevation), np.cos(elevation) * np.sin(azimuth)]
+        [
+            np.cos(elevation) * np.cos(azimuth),
+            np.sin(elevation),
+            np.cos(elevation) * np.sin(azimuth),
+        ]
     )
     target = draw(st.tuples(*[st.floats(-1.0, 1.0)] * 3))
     near = draw(st.floats(0.01, 1.0))

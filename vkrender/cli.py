@@ -116,7 +116,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (``vkrender: error: ...``, exit status 2)."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"vkrender: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -205,6 +205,8 @@ def main(argv: list[str] | None = None) -> int:
             return bench_main(bench_args)
         args = build_parser().parse_args(argv)
         return int(args.func(args))
+    except SystemExit as exc:  # argparse's --help (0) and usage errors (2)
+        return exc.code if isinstance(exc.code, int) else 2
     except KeyboardInterrupt:
         print("vkrender: interrupted", file=sys.stderr)
         return 130

@@ -19,24 +19,34 @@ from .gpu.formats import FormatInfo
 
 # Bytes per pixel of the images each technique owns besides the display colour.
 _LINEAR, _DEPTH = 16, 4  # RGBA32F linear radiance, D32F depth
-_GBUFFER = 4 + 4 + 2  # albedo RGBA8, normal RG16_SNORM, instance R16_UINT
+_GBUFFER = (4, 4, 2)  # albedo RGBA8, normal RG16_SNORM, instance R16_UINT
 _LIGHT_COUNT = 2  # R16_UINT
+_READBACK_ALIGN = 256  # each image's copy starts at a multiple (vkrender.gpu.readback)
 HOST_FRACTION = 0.75
 """A render may take at most this share of the machine's physical memory."""
 
 
+def _texel_bytes(output: FormatInfo, technique: str) -> list[int]:
+    """Bytes per pixel of each image ``technique`` renders into."""
+    sizes = [output.texel_bytes, _LINEAR, _DEPTH]
+    if technique == "deferred":
+        sizes += [*_GBUFFER, _LIGHT_COUNT]
+    return sizes
+
+
 def attachment_bytes(width: int, height: int, output: FormatInfo, technique: str) -> int:
     """Device memory of the images ``technique`` renders into at ``width``×``height``."""
-    per_pixel = output.texel_bytes + _LINEAR + _DEPTH
-    if technique == "deferred":
-        per_pixel += _GBUFFER + _LIGHT_COUNT
-    return width * height * per_pixel
+    return sum(width * height * b for b in _texel_bytes(output, technique))
 
 
 def render_bytes(width: int, height: int, output: FormatInfo, technique: str) -> int:
     """Device memory one prepared frame with a full readback needs: the images, and the
-    readback buffer that holds a copy of each."""
-    return 2 * attachment_bytes(width, height, output, technique)
+    readback buffer that holds a copy of each (each copy aligned to 256 bytes)."""
+    align = _READBACK_ALIGN
+    readback = sum(
+        (width * height * b + align - 1) // align * align for b in _texel_bytes(output, technique)
+    )
+    return attachment_bytes(width, height, output, technique) + readback
 
 
 def host_limit() -> int | None:
@@ -82,7 +92,8 @@ def check_memory(
         )
     host = host_limit()
     # On a CPU device the images live in host memory too; the frame's copy comes on top.
-    host_need = total + need // 2 if device.info.device_type == "cpu" else need // 2
+    copy = attachment_bytes(width, height, output, technique)
+    host_need = total + copy if device.info.device_type == "cpu" else copy
     if host is not None and host_need > host:
         raise LimitError(
             f"{size} needs {_mib(host_need)} of host memory (images, readback and the "

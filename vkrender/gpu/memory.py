@@ -11,9 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import AllocationError, ClosedError
+from ..errors import AllocationError, ClosedError, LimitError, VkRenderError
 from ._vk import vk
 from .device import Device
+from .formats import format_info
 
 HOST_MEMORY = vk.VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | vk.VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
 
@@ -22,6 +23,12 @@ def allocate(device: Device, req: object, flags: int, what: str) -> object:
     """vkAllocateMemory for ``req`` (memory requirements), a refusal as AllocationError
     naming ``what`` and the bytes (the driver's own exception carries no message)."""
     size = int(req.size)  # type: ignore[attr-defined]
+    limit = min(device.heap_bytes, device.max_allocation_bytes)
+    if size > limit:
+        raise LimitError(
+            f"{what} needs {size} bytes ({size / 2**20:.1f} MiB) of device memory in one "
+            f"allocation; {device.info.name} allows {limit} bytes (heap / maxMemoryAllocationSize)"
+        )
     try:
         return vk.vkAllocateMemory(
             device.device,
@@ -36,6 +43,46 @@ def allocate(device: Device, req: object, flags: int, what: str) -> object:
             f"could not allocate {size} bytes ({size / 2**20:.1f} MiB) of device memory for "
             f"{what}: {type(exc).__name__}; the device heap holds {device.heap_bytes} bytes"
         ) from None
+
+
+def _check_image_limits(device: Device, image: Image, usage: int, cube: bool) -> None:
+    """LimitError unless the device can make ``image`` (extent, layers, mip levels and
+    bytes within vkGetPhysicalDeviceImageFormatProperties' limits for its format and use),
+    checked before vkCreateImage."""
+    what = f"image {image.name!r} ({image.width}x{image.height}, VkFormat {image.format})"
+    try:
+        props = vk.vkGetPhysicalDeviceImageFormatProperties(
+            device.physical_device,
+            image.format,
+            vk.VK_IMAGE_TYPE_2D,
+            vk.VK_IMAGE_TILING_OPTIMAL,
+            usage,
+            vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0,
+        )
+    except vk.VkErrorFormatNotSupported:
+        return  # the format checks of the caller (renderpass.check_formats) name the use
+    extent = props.maxExtent
+    if image.width > extent.width or image.height > extent.height:
+        raise LimitError(
+            f"{what} exceeds {device.info.name}'s largest image of this format and use, "
+            f"{extent.width}x{extent.height}"
+        )
+    if image.layers > props.maxArrayLayers or image.mip_levels > props.maxMipLevels:
+        raise LimitError(
+            f"{what}: {image.layers} layers / {image.mip_levels} mip levels; the device allows "
+            f"{props.maxArrayLayers} / {props.maxMipLevels}"
+        )
+    try:
+        texel = format_info(image.format).texel_bytes
+    except VkRenderError:
+        return
+    size = image.width * image.height * image.layers * texel
+    limit = min(int(props.maxResourceSize), device.heap_bytes, device.max_allocation_bytes)
+    if size > limit:
+        raise LimitError(
+            f"{what} needs at least {size} bytes ({size / 2**20:.1f} MiB); "
+            f"{device.info.name} allows {limit} bytes for one image"
+        )
 
 
 def _bind_failed(what: str, size: int, exc: Exception) -> AllocationError:
@@ -181,6 +228,7 @@ class Image:
         self.image = None
         self.memory = None
         dev = device.device
+        _check_image_limits(device, self, usage, cube)
         try:
             self.image = vk.vkCreateImage(
                 dev,

@@ -14,7 +14,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import transforms
 
-
 MAX_COORDINATE = 1e6
 """Largest absolute coordinate of ``eye`` and ``target``."""
 MAX_DEPTH_RATIO = 1e7

@@ -208,8 +208,8 @@ def uv_sphere(
     so increasing ``phi`` turns right-handedly about +Y (+X towards -Z) and, seen
     from outside with +Y up, ``u = j/segments`` grows to the right (the texture is
     not mirrored); ``v = 1 - i/rings`` is 1 at the north pole. There are
-    ``(rings+1)(segments+1)`` vertices, at most MAX_SPHERE_VERTICES. The quads touching a pole would have one
-    zero-area triangle each; those are dropped, leaving ``2*segments*(rings-1)``
+    ``(rings+1)(segments+1)`` vertices, at most MAX_SPHERE_VERTICES. The quads touching a
+    pole would have one zero-area triangle each; those are dropped, leaving ``2*segments*(rings-1)``
     counter-clockwise triangles (9024 for 96 x 48).
     """
     if not (np.isfinite(radius) and radius > 0):
