@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     add = sub.add_parser
 
     def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
-        return add(name, parents=[common], **kwargs)  # type: ignore[arg-type]
+        return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
     r = sub_parser("render", help="render a scene to PNG or JPEG (by --out's extension)")
     r.add_argument("--scene", choices=BUILTIN_SCENES, default="default")
