@@ -316,8 +316,8 @@ def test_load_obj_missing_file_names_path(tmp_path: Path) -> None:
         (b"this is not an OBJ file\n", "no triangle faces"),
         (b"", "no triangle faces"),
         (b"v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangle faces"),
-        (b"v a b c\nf x y z\n", "could not parse"),
-        (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "could not parse"),
+        (b"v a b c\nf x y z\n", "line 2 ('f x y z'): index 'x' is not an integer"),
+        (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "line 4 ('f 1 2 9'): index 9 refers past"),
         (b"\x00\x01\xff\xfe garbage", "not UTF-8 text"),
     ],
 )

@@ -13,6 +13,7 @@ Conventions (shared with :mod:`vkrender.scene.transforms`):
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -216,12 +217,8 @@ def uv_sphere(
         raise ValueError(
             f"uv_sphere {name!r}: radius must be a positive finite number, got {radius!r}"
         )
-    if int(segments) != segments or segments < 3:
-        raise ValueError(f"uv_sphere {name!r}: segments must be an integer >= 3, got {segments!r}")
-    if int(rings) != rings or rings < 2:
-        raise ValueError(f"uv_sphere {name!r}: rings must be an integer >= 2, got {rings!r}")
-    segments = int(segments)
-    rings = int(rings)
+    segments = _count(segments, 3, f"uv_sphere {name!r}: segments")
+    rings = _count(rings, 2, f"uv_sphere {name!r}: rings")
     vertices = (rings + 1) * (segments + 1)
     if vertices > MAX_SPHERE_VERTICES:
         raise ValueError(
@@ -265,6 +262,15 @@ def uv_sphere(
         indices=indices.astype(np.uint32),
         name=name,
     )
+
+
+def _count(value: object, minimum: int, what: str) -> int:
+    """``value`` as an int >= ``minimum`` (an integral float counts), else a ValueError."""
+    if isinstance(value, (float, np.floating)) and math.isfinite(value) and value == int(value):
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{what} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
 
 
 def plane(size: float = 20.0, y: float = 0.0, name: str = "plane") -> Mesh:
