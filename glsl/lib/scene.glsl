@@ -13,8 +13,11 @@ struct Instance {
     Material material;
 };
 
-// The scene's constants for the frame (the camera's are in lib/view.glsl).
-layout(set = 0, binding = 0, std140) uniform FrameBlock {
+// The scene's constants for the frame (the camera's are in lib/view.glsl). A storage
+// buffer, not a uniform buffer: lavapipe (Mesa 22.3) "inlines" a uniform-buffer value that
+// bounds a loop (counts.x, the light loop) into a new shader variant at every draw and
+// dispatch, and never frees it: ~0.5 MB of host memory a frame, and slower frames.
+layout(set = 0, binding = 0, std430) readonly buffer FrameBlock {
     vec4 ambient;        // rgb ambient level: ambient term = k_d * ambient
     vec4 background;     // rgb background radiance (linear)
     uvec4 counts;        // x = number of lights

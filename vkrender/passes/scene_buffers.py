@@ -86,7 +86,7 @@ LIGHT_DTYPE = layouts.register(
     ),
     "LIGHT_DTYPE (vkrender.passes.scene_buffers)",
 )
-# FrameBlock (glsl/lib/scene.glsl), the scene's uniform buffer `frame` (the camera's is
+# FrameBlock (glsl/lib/scene.glsl), the scene's storage buffer `frame` (the camera's is
 # passes/view.py).
 FRAME_DTYPE = layouts.register(
     "FrameBlock",
@@ -278,7 +278,7 @@ class SceneBuffers:
         )
         self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
         self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.frame = Buffer(device, FRAME_DTYPE.itemsize, usage_storage)
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
         f = self.frame_constants
         f["ambient"][0] = (*scene.ambient, 0.0)

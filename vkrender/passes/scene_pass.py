@@ -22,7 +22,7 @@ def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
     """The scene's and the view's buffers that shaders bind, by GLSL binding name, with how
     they read them: what a pass writes into its descriptors and declares to the graph."""
     return {
-        "frame": Use(buffers.frame, "uniform"),
+        "frame": Use(buffers.frame, "storage_read"),
         "instances": Use(buffers.instances, "storage_read"),
         "lights": Use(buffers.lights, "uniform"),
         "view": Use(view.buffer, "uniform"),
