@@ -431,11 +431,29 @@ def build_parser() -> argparse.ArgumentParser:
         "into the pipelines (to measure what baking buys)",
     )
     p.add_argument("--device", default=None)
+    p.add_argument(
+        "--stress",
+        type=float,
+        default=None,
+        metavar="MINUTES",
+        help="instead of the benchmark: random scenes, sizes and techniques for MINUTES, "
+        "reporting frames, errors and RSS at the start and the end (vkrender.stress)",
+    )
+    p.add_argument("--seed", type=int, default=16, help="the stress run's random seed")
+    p.add_argument(
+        "--stress-warmup",
+        type=float,
+        default=60.0,
+        metavar="SECONDS",
+        help="random work before the stress run's RSS at the start is taken (default 60)",
+    )
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.stress is not None:
+        return stress_main(args)
     if args.frames < 1:
         print("vkrender bench: error: --frames must be >= 1", file=sys.stderr)
         return 2
@@ -450,6 +468,24 @@ def main(argv: list[str] | None = None) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text("".join(json.dumps(r) + "\n" for r in rows))
     return 0
+
+
+def stress_main(args: argparse.Namespace) -> int:
+    """``--stress MINUTES``: one JSON line (also to ``--json``); exit 1 on any error."""
+    from .stress import run_stress
+
+    if not args.stress > 0:
+        print("vkrender bench: error: --stress needs a positive number of minutes", file=sys.stderr)
+        return 2
+    report = run_stress(
+        args.stress, args.device, args.seed, log=print, warmup_s=args.stress_warmup
+    ).as_dict()
+    line = json.dumps(report)
+    print(line)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(line + "\n")
+    return 1 if report["errors"] or report["warmup"]["errors"] else 0
 
 
 if __name__ == "__main__":

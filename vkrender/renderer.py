@@ -189,6 +189,9 @@ class Renderer:
     ``output_format`` is one of ``rgba8`` (default: sRGB encoded exactly in the shader),
     ``rgba8_srgb`` (encoded by the hardware), ``rgba16``, ``rgb565``, ``rgba16f``,
     ``rgba32f``. ``device`` selects the Vulkan device (see `vkrender.gpu.device`).
+    A size beyond the device's image limits, or whose images and readback would not fit
+    its heap or the host, is refused with `LimitError` before anything is allocated
+    (`vkrender.limits`); after `close` every method raises `ClosedError`.
     """
 
     OUTPUT_FORMATS = ("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f")
