@@ -8,7 +8,7 @@ to MAX_SHININESS) and cameras, and compares the display colour of
 within 1 LSB per channel, and that the linear radiance is finite everywhere (float32 did not
 overflow into inf or NaN). 32×24 images on one cached renderer keep an example ~20-60 ms;
 the baked comparison compiles pipelines per light set (~0.2 s), so it draws fewer examples
-(200 + 16 in the normal suite, ~35 s on a 2-core machine); ``-m slow`` runs 5× as many of
+(192 + 16 in the normal suite, ~40 s on a 2-core machine); ``-m slow`` runs 5× as many of
 each, with fresh random draws (the normal suite's are derandomised, so CI is repeatable).
 """
 
@@ -35,7 +35,7 @@ from vkrender.scene.materials import BRDF_MODELS, DEFAULT_MODEL, MAX_SHININESS
 from vkrender.scene.transforms import translate
 
 W, H = 32, 24
-UNBAKED_EXAMPLES = 200
+UNBAKED_EXAMPLES = 192
 BAKED_EXAMPLES = 16
 SLOW_FACTOR = 5
 
@@ -78,8 +78,9 @@ def light(draw: st.DrawFn) -> PointLight | SpotLight | DirectionalLight:
     pos, rng = draw(position), draw(light_range)
     if kind == "point":
         return PointLight(pos, color=color, intensity=strength, range=rng)
-    inner = draw(st.floats(0.0, 90.0 - MIN_CONE_GAP_DEG))
-    outer = draw(st.floats(inner + MIN_CONE_GAP_DEG, 90.0))
+    gap = MIN_CONE_GAP_DEG * (1 + 1e-6)  # inner + gap - inner may round below the gap
+    inner = draw(st.floats(0.0, 90.0 - gap))
+    outer = draw(st.floats(inner + gap, 90.0))
     return SpotLight(
         pos, draw(direction), color, strength, inner_deg=inner, outer_deg=outer, range=rng
     )

@@ -133,7 +133,7 @@ def random_scene(rng: np.random.Generator) -> tuple[Scene, Camera]:
             scene.add_light(PointLight(position, color, intensity, rng_range))
         elif kind == 1:
             inner = float(rng.uniform(0, 80))
-            outer = float(rng.uniform(inner + MIN_CONE_GAP_DEG, 90))
+            outer = float(rng.uniform(inner + 1.01 * MIN_CONE_GAP_DEG, 90))
             scene.add_light(
                 SpotLight(position, direction, color, intensity, inner, outer, rng_range)
             )
@@ -244,12 +244,12 @@ def _work(deadline, device, rng, report, error, log, t0) -> None:
 
 
 def _one_scene(renderer: Renderer, rng: np.random.Generator, report: StressReport, error) -> None:
-    scene, camera = random_scene(rng)
     options = _technique(rng, renderer.output.name)
     name = "/".join(str(v) for v in options.values())
     report.techniques[name] = report.techniques.get(name, 0) + 1
     report.scenes += 1
     try:
+        scene, camera = random_scene(rng)
         with renderer.prepare(scene, camera, **options) as prepared:
             first = None
             for k in range(RUNS_PER_SCENE):
