@@ -311,6 +311,10 @@ def test_jpeg_is_written_without_alpha(tmp_path, capsys):
         (["render", "--out", "{tmp}/x.png", "--width", "20000"], ["20000"]),
         (["render", "--out", "{tmp}/x.png", "--debug-views"], ["--technique deferred"]),
         (["render", "--format", "rgb999"], ["rgb999"]),
+        (
+            ["render", "--out", "{tmp}/x.png", "--technique", "deferred", "--format", "rgb565"],
+            ["rgb565", "deferred lighting pass"],
+        ),
         (["--device", "99", "bench", "--frames", "1"], ["'99'", "matches no Vulkan device"]),
         (["bench", "--device", "99", "--frames", "1"], ["'99'"]),
         (["info", "--device", "99"], ["'99'"]),
