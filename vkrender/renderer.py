@@ -18,6 +18,8 @@ from typing import TypeVar
 
 import numpy as np
 
+from . import limits
+from .errors import ClosedError, InputTypeError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import decode_gbuffer
 from .gpu.commands import CommandBuffer
@@ -38,6 +40,15 @@ from .scene.scene import Scene
 
 TECHNIQUES = ("forward", "deferred")
 Technique = ForwardPass | DeferredPass
+
+
+def _check_inputs(scene: object, camera: object) -> None:
+    """InputTypeError unless ``scene`` is a Scene and ``camera`` a Camera."""
+    for what, value, cls in (("scene", scene, Scene), ("camera", camera, Camera)):
+        if not isinstance(value, cls):
+            raise InputTypeError(
+                f"{what} must be a vkrender {cls.__name__}, got {type(value).__name__}"
+            )
 
 
 _P = TypeVar("_P", bound="_Prepared")
@@ -101,12 +112,14 @@ class PreparedFrame(_Prepared):
         depth_pyramid: bool | str = False,
         occlusion_culling: bool = False,
     ) -> None:
+        renderer._check_open()
         Renderer._check_technique(technique)
         if occlusion_culling and technique != "forward":
             raise ValueError(
                 f"occlusion_culling draws the forward pass in two phases; technique "
                 f"{technique!r} has no culled variant (use technique='forward')"
             )
+        _check_inputs(scene, camera)
         shading_mode(shading)
         culling_mode(culling)
         if technique == "deferred" and shading != "phong":
@@ -120,11 +133,12 @@ class PreparedFrame(_Prepared):
         if readback not in (True, False, "color"):
             raise ValueError(f"readback must be True, False or 'color', got {readback!r}")
         full = readback is True  # linear radiance, depth and G-buffer too
-        self.pass_ = renderer._pass(technique)
         self._closed = False
         self.hiz: DepthPyramidPass | None = None
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
+        self._ran = False
+        self.pass_ = renderer._pass(technique)
         try:
             self.buffers = SceneBuffers(device, scene, bake_lights)
             self.view = ViewBuffer(device, renderer.width, renderer.height)
@@ -186,10 +200,15 @@ class PreparedFrame(_Prepared):
         return passes
 
     def _check_open(self) -> None:
-        if self._closed:
-            raise RuntimeError(
+        if self._closed or self.renderer.device.closed:
+            raise ClosedError(
                 "this prepared frame is closed (or its Renderer is); prepare the scene again"
             )
+
+    def _check_ran(self, what: str) -> None:
+        self._check_open()
+        if not self._ran:
+            raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
@@ -201,9 +220,11 @@ class PreparedFrame(_Prepared):
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
+        self._ran = True
 
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
+        self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
     def frame(self, into: Frame | None = None) -> Frame:
@@ -212,7 +233,7 @@ class PreparedFrame(_Prepared):
         With ``into`` (a Frame from an earlier call) the bytes are copied into its arrays,
         so a loop of frames allocates nothing.
         """
-        self._check_open()
+        self._check_ran("frame()")
         if self.readback is None:
             raise RuntimeError("this frame was prepared with readback=False")
         rb = self.readback
@@ -279,8 +300,10 @@ class PreparedCubemap(_Prepared):
 
     def run(self) -> None:
         """Submit the recorded cube map frame and wait for it."""
-        if self._closed:
-            raise RuntimeError("this prepared cube map is closed; prepare it again")
+        if self._closed or self.renderer.device.closed:
+            raise ClosedError(
+                "this prepared cube map is closed (or its Renderer is); prepare it again"
+            )
         self.commands.run()
 
     def faces(self) -> np.ndarray:
@@ -301,6 +324,9 @@ class Renderer:
     ``output_format`` is one of ``rgba8`` (default: sRGB encoded exactly in the shader),
     ``rgba8_srgb`` (encoded by the hardware), ``rgba16``, ``rgb565``, ``rgba16f``,
     ``rgba32f``. ``device`` selects the Vulkan device (see `vkrender.gpu.device`).
+    A size beyond the device's image limits, or whose images and readback would not fit
+    its heap or the host, is refused with `LimitError` before anything is allocated
+    (`vkrender.limits`); after `close` every method raises `ClosedError`.
     """
 
     OUTPUT_FORMATS = ("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f")
@@ -329,22 +355,40 @@ class Renderer:
             )
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
-        self.device = Device(device, validation)
+        self._closed = False
         self._passes: dict[str, Technique] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
         self._prepared: dict[int, PreparedFrame | PreparedCubemap] = {}
+        self.device = Device(device, validation)
+        try:
+            limits.check_size(self.device, self.width, self.height)
+            limits.check_memory(self.device, self.width, self.height, self.output, "forward")
+        except BaseException:
+            self.device.close()
+            raise
+
+    def _check_open(self) -> None:
+        if self._closed or self.device.closed:
+            raise ClosedError("this Renderer is closed; create a new one")
 
     def _pass(self, technique: str) -> Technique:
         """The technique's pass at this size and format, made on first use and kept (its
         framebuffer does not depend on the scene: each frame clears to its background)."""
+        self._check_open()
         if technique not in self._passes:
+            held = sum(
+                limits.attachment_bytes(self.width, self.height, self.output, name)
+                for name in self._passes
+            )
+            limits.check_memory(self.device, self.width, self.height, self.output, technique, held)
             cls = ForwardPass if technique == "forward" else DeferredPass
             self._passes[technique] = cls(self.device, self.width, self.height, self.output)
         return self._passes[technique]
 
     def _cube_pass(self, size: int, method: str) -> CubemapPass:
         """The cube map pass of one face size and method, made on first use and kept."""
+        self._check_open()
         cube_method(method)
         if not (isinstance(size, (int, np.integer)) and 0 < size <= 8192):
             raise ValueError(f"cube map face size must be an integer in 1..8192, got {size!r}")
@@ -357,6 +401,7 @@ class Renderer:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
         given to `prepare` as ``after`` may read. They belong to the renderer."""
+        self._check_open()
         self._check_technique(technique)
         return {image.name: image for image in self._pass(technique).outputs()}
 
@@ -434,6 +479,8 @@ class Renderer:
         per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
         ``"tiled"`` or ``"none"``. ``bake_lights``, ``depth_pyramid``: see `prepare`.
         """
+        self._check_open()
+        _check_inputs(scene, camera)
         prepared = self.prepare(
             scene,
             camera,
@@ -483,7 +530,18 @@ class Renderer:
             return p.faces()
 
     def close(self) -> None:
-        """Close open prepared frames, the passes, then the device."""
+        """Close open prepared frames, the passes, then the device. Safe to call again;
+        any other call after it raises ClosedError."""
+        if self._closed:
+            return
+        self._closed = True
+        if self.device.closed:  # closed under us: its objects went with it
+            for prepared in list(self._prepared.values()):
+                prepared._closed = True
+            self._prepared.clear()
+            self._passes.clear()
+            self._cube_passes.clear()
+            return
         self.device.wait_idle()
         for prepared in reversed(list(self._prepared.values())):
             prepared.close()

@@ -42,6 +42,7 @@ class Sampler:
     that filter, no mipmaps and ``clamp_to_edge`` (what the passes' G-buffer reads use)."""
 
     def __init__(self, device: Device, settings: SamplerSettings | str = "nearest") -> None:
+        device.check_open()
         if isinstance(settings, str):
             settings = SamplerSettings(
                 mag=settings, min=settings, mipmap="none", wrap_u="clamp_to_edge"

@@ -39,7 +39,7 @@ def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
     how they read them: what a pass writes into its descriptors and declares to the graph.
     ``shadow_maps`` is written by the frame's shadow pass (`SceneBuffers.shadows`)."""
     return {
-        "frame": Use(buffers.frame, "uniform"),
+        "frame": Use(buffers.frame, "storage_read"),
         "instances": Use(buffers.instances, "storage_read"),
         "lights": Use(buffers.lights, "uniform"),
         "view": Use(view.buffer, "uniform"),

@@ -48,6 +48,10 @@ TEXTURE_SLOTS = (
     "emissive_texture",
 )
 
+MAX_SHININESS = 1e6
+"""Largest Blinn-Phong exponent: beyond it the lobe's normalisation (s+2)(s+4)/8π and the
+power (n·h)^s leave what float32 evaluates alike on every shading path."""
+
 
 def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str) -> Color:
     arr = (
@@ -98,6 +102,9 @@ class Material:
     multiplies roughness by its G and metallic by its B channel; ``emissive_texture`` adds
     its colour to the outgoing radiance. ``opacity`` < 1 is a transparent material, blended
     over what is behind it in linear space (forward technique).
+
+    Accepted ranges: albedo and f0 in [0, 1] per channel, shininess in [0, MAX_SHININESS]
+    (1e6), roughness and metallic in [0, 1], anisotropy in [-1, 1]; else ``ValueError``.
     """
 
     albedo: Color = (0.8, 0.8, 0.8)
@@ -136,8 +143,9 @@ class Material:
             raise ValueError(f"{what} albedo must be <= 1 (energy), got {albedo}")
         if max(f0) > 1.0:
             raise ValueError(f"{what} f0 must be <= 1, got {f0}")
-        if not (np.isfinite(self.shininess) and self.shininess >= 0):
-            raise ValueError(f"{what} shininess must be >= 0, got {self.shininess!r}")
+        object.__setattr__(
+            self, "shininess", _in_range(self.shininess, 0.0, MAX_SHININESS, f"{what} shininess")
+        )
         if self.model not in BRDF_MODELS:
             raise ValueError(
                 f"{what} model must be one of {', '.join(BRDF_MODELS)}, got {self.model!r}"
