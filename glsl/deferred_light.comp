@@ -79,7 +79,7 @@ void main() {
     bool in_image = all(lessThan(pixel, view.size.xy));
     float depth = in_image ? texelFetch(g_depth, p, 0).r : 1.0;
     bool surface = depth < 1.0;
-    uint n_lights = frame.counts.x;
+    uint n_lights = light_count;
 
     if (gl_LocalInvocationIndex == 0u) {
         s_depth_min = floatBitsToUint(1.0);

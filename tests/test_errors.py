@@ -47,7 +47,14 @@ def test_compile_glsl_builds_valid_spirv():
     code = shaders.compile_glsl(ROOT / "glsl" / "forward.frag")
     r = shaders.reflect(code)
     assert code[:4] == b"\x03\x02\x23\x07"
-    assert {(b.set, b.binding) for b in r.bindings} == {(0, 0), (0, 1), (0, 2), (0, 3), (0, 13)}
+    assert {(b.set, b.binding) for b in r.bindings} == {
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (0, 13),
+        (0, 14),
+    }
     baked = {f"baked_{k}_{f}" for k in range(32) for f in range(16)}
     assert (
         set(r.spec_ids)

@@ -352,7 +352,7 @@ def binding_names(stage: str) -> dict[str, int]:
 
 
 def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
-    scene = {"frame": 0, "instances": 1, "lights": 2, "view": 3}
+    scene = {"frame": 0, "instances": 1, "lights": 2, "view": 3, "light_count": 14}
     shading = {**scene, "shadow_maps": 13}  # stages that shade also sample the shadow cubes
     assert binding_names("forward.frag") == shading
     assert binding_names("gbuffer.vert") == scene
@@ -378,6 +378,7 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "lights": ("LightBlock",),
         "view": ("ViewBlock",),
         "shadow_maps": (),
+        "light_count": ("LightCountBlock",),
     }
 
 

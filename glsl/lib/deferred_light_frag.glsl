@@ -27,7 +27,7 @@ void main() {
     out_color = display_color(L);
 #ifdef VKR_WRITE_EXTRAS
     out_linear = vec4(L, 1.0);
-    out_light_count = BAKED_LIGHTS > 0 ? uint(BAKED_LIGHTS) : frame.counts.x;
+    out_light_count = BAKED_LIGHTS > 0 ? uint(BAKED_LIGHTS) : light_count;
 #endif
 }
 

@@ -13,15 +13,21 @@ struct Instance {
     Material material;
 };
 
-// The scene's constants for the frame (the camera's are in lib/view.glsl). A storage
-// buffer, not a uniform buffer: lavapipe (Mesa 22.3) "inlines" a uniform-buffer value that
-// bounds a loop (counts.x, the light loop) into a new shader variant at every draw and
-// dispatch, and never frees it: ~0.5 MB of host memory a frame, and slower frames.
-layout(set = 0, binding = 0, std430) readonly buffer FrameBlock {
+// The scene's constants for the frame (the camera's are in lib/view.glsl).
+layout(set = 0, binding = 0, std140) uniform FrameBlock {
     vec4 ambient;        // rgb ambient level: ambient term = k_d * ambient
     vec4 background;     // rgb background radiance (linear)
-    uvec4 counts;        // x = number of lights
 } frame;
+
+// How many lights the light buffer holds: the bound of every light loop that reads it. A
+// storage buffer of its own: lavapipe (Mesa 22.3) "inlines" a uniform-buffer value that
+// bounds a loop into a new shader variant at every draw and dispatch and never frees it
+// (~0.5 MB of host memory a frame). The frame's other constants stay in a uniform buffer,
+// which lavapipe reads faster per pixel (spheres-1080p deferred lighting: 60 ms with them
+// there, 75 with the whole block in a storage buffer).
+layout(set = 0, binding = 14, std430) readonly buffer LightCountBlock {
+    uint light_count;
+};
 
 layout(set = 0, binding = 1, std430) readonly buffer InstanceBlock {
     Instance instances[];

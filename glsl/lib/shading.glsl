@@ -80,7 +80,7 @@ vec3 shade_lights_lecture(vec3 x, vec3 n, vec3 v, Material m) {
         VKR_BAKED_UNROLL(VKR_STEP)
 #undef VKR_STEP
     } else {
-        for (uint i = 0u; i < frame.counts.x; ++i) {
+        for (uint i = 0u; i < light_count; ++i) {
             L += shade_light_lecture(lights[i], x, n, v, nv, kn, kd_pi, m);
         }
     }
@@ -92,7 +92,7 @@ vec3 shade_lights_lecture(vec3 x, vec3 n, vec3 v, Material m) {
 // compile several times slower).
 vec3 shade_lights_any(vec3 x, vec3 n, vec3 v, Material m) {
     vec3 L = vec3(0.0);
-    for (uint i = 0u; i < frame.counts.x; ++i) {
+    for (uint i = 0u; i < light_count; ++i) {
         L += shade_light(lights[i], x, n, v, m);
     }
     return L;

@@ -103,12 +103,17 @@ LIGHT_DTYPE = layouts.register(
     ),
     "LIGHT_DTYPE (vkrender.passes.scene_buffers)",
 )
-# FrameBlock (glsl/lib/scene.glsl), the scene's storage buffer `frame` (the camera's is
-# passes/view.py).
+# FrameBlock (glsl/lib/scene.glsl), the scene's uniform buffer `frame` (the camera's is
+# passes/view.py), and the light count, a storage buffer of its own (see scene.glsl).
 FRAME_DTYPE = layouts.register(
     "FrameBlock",
-    np.dtype([("ambient", "<f4", 4), ("background", "<f4", 4), ("counts", "<u4", 4)]),
+    np.dtype([("ambient", "<f4", 4), ("background", "<f4", 4)]),
     "FRAME_DTYPE (vkrender.passes.scene_buffers)",
+)
+LIGHT_COUNT_DTYPE = layouts.register(
+    "LightCountBlock",
+    np.dtype([("light_count", "<u4")]),
+    "LIGHT_COUNT_DTYPE (vkrender.passes.scene_buffers)",
 )
 _LIGHT_IDS = glsl_ids("lib/lights.glsl", "LIGHT_")
 LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (
@@ -356,12 +361,14 @@ class SceneBuffers:
         )
         self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
         self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-        self.frame = Buffer(device, FRAME_DTYPE.itemsize, usage_storage)
+        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
         f = self.frame_constants
         f["ambient"][0] = (*scene.ambient, 0.0)
         f["background"][0] = (*scene.background, 1.0)
-        f["counts"][0] = (len(scene.lights), 0, 0, 0)
+        count = np.zeros(1, LIGHT_COUNT_DTYPE)
+        count["light_count"] = len(scene.lights)
+        self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
         # The shadow cubes read positions only, at the stride of this scene's vertices.
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.shadows = ShadowMaps(self, casters, replace(VERTEX_LAYOUT, stride=stride))
@@ -415,7 +422,14 @@ class SceneBuffers:
     def close(self) -> None:
         self.shadows.close()
         del self.frame_constants
-        for b in (self.frame, self.lights, self.instances, self.indices, self.vertices):
+        for b in (
+            self.light_count,
+            self.frame,
+            self.lights,
+            self.instances,
+            self.indices,
+            self.vertices,
+        ):
             b.close()
         if self.maps is not None:
             self.maps.close()

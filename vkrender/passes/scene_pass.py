@@ -39,7 +39,8 @@ def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
     how they read them: what a pass writes into its descriptors and declares to the graph.
     ``shadow_maps`` is written by the frame's shadow pass (`SceneBuffers.shadows`)."""
     return {
-        "frame": Use(buffers.frame, "storage_read"),
+        "frame": Use(buffers.frame, "uniform"),
+        "light_count": Use(buffers.light_count, "storage_read"),
         "instances": Use(buffers.instances, "storage_read"),
         "lights": Use(buffers.lights, "uniform"),
         "view": Use(view.buffer, "uniform"),
@@ -62,6 +63,7 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
     maps = buffers.maps.images() if buffers.maps is not None else []
     return [
         buffers.frame,
+        buffers.light_count,
         buffers.instances,
         buffers.lights,
         view.buffer,
