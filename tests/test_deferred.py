@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -28,26 +30,33 @@ def silhouette_edges(depth: np.ndarray) -> np.ndarray:
     return jump
 
 
-def test_forward_and_deferred_agree(renderer):
+@pytest.mark.parametrize("shadows", [False, True], ids=["unshadowed", "shadowed"])
+def test_forward_and_deferred_agree(renderer, shadows):
     """Several materials and lights: mean |Δ| < 0.5/255 over the image; the largest
     differences are explained as 1-LSB rounding (8-bit albedo in the G-buffer, position
     from depth) or object edges.
 
-    Measured (default scene, 320×180): mean 0.27 LSB, max 1 LSB everywhere including the
-    2.6% edge pixels, 48% of pixels 1 LSB off in some channel (the albedo quantisation);
-    linear radiance off edges within 7e-4 of the peak. With the default scene's shadows:
-    mean 0.33 LSB, and 3 of 56,102 pixels off edges 2-3 LSB apart, in penumbrae, where one
-    of the 20 PCF taps falls on the other side (forward interpolates the position,
-    deferred rebuilds it from depth); so at most 0.1 % of them may differ by up to 3."""
+    Measured (untextured default scene without shadows, 320×180): mean 0.27 LSB, max 1 LSB
+    everywhere including the 2.6% edge pixels, 48% of pixels 1 LSB off in some channel (the
+    albedo quantisation); linear radiance off edges within 7e-4 of the peak. With the
+    default scene's shadows: mean 0.33 LSB, and 3 of 56,102 pixels off edges 2-3 LSB apart,
+    in penumbrae, where one of the 20 PCF taps falls on the other side (forward interpolates
+    the position, deferred rebuilds it from depth); so there at most 0.1 % of them may
+    differ by up to 3."""
     scene, camera = default_scene(textures=False)
+    if not shadows:
+        scene.lights = [dataclasses.replace(light, shadows=False) for light in scene.lights]
     r = renderer(W, H)
     fwd = r.render(scene, camera, technique="forward")
     dfr = r.render(scene, camera, technique="deferred")
     diff = np.abs(fwd.color[..., :3].astype(int) - dfr.color[..., :3].astype(int))
     edges = silhouette_edges(fwd.depth)
     assert diff.mean() < 0.5, diff.mean()
-    assert diff[~edges].max() <= 3, diff[~edges].max()
-    assert (diff[~edges].max(-1) > 1).mean() < 1e-3
+    if shadows:
+        assert diff[~edges].max() <= 3, diff[~edges].max()
+        assert (diff[~edges].max(-1) > 1).mean() < 1e-3
+    else:
+        assert diff[~edges].max() <= 1, diff[~edges].max()
     assert np.array_equal(fwd.depth, dfr.depth)
     lin_f, lin_d = fwd.linear[..., :3][~edges], dfr.linear[..., :3][~edges]
     assert np.abs(lin_f - lin_d).max() < 1e-2 * lin_f.max()
