@@ -1,6 +1,6 @@
 // Deferred lighting (SPEC §6) as one full-screen triangle over the G-buffer, every light
 // for every pixel that shows a surface: the pass used unless lights are culled per tile
-// (deferred_light.comp). The triangle (fullscreen_far.vert) lies at depth 1 and is tested
+// (deferred_light.comp). The triangle (fullscreen.vert) lies at depth 1 and is tested
 // GREATER against the G-buffer's own depth, a read-only attachment, so sky fragments are
 // dropped before the shader runs (lavapipe skips the 4×4 blocks no fragment passes) and
 // keep the render pass's clear to the background; the depth already marks the sky with

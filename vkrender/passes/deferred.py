@@ -391,7 +391,7 @@ class DeferredPass:
         return GraphicsPipeline(
             self.device,
             [
-                "fullscreen_far.vert",
+                "fullscreen.vert",
                 "deferred_light_extras.frag" if extras else "deferred_light.frag",
             ],
             self.light_passes[extras].handle,
