@@ -39,6 +39,11 @@ _KINDS = {"f": "float", "u": "uint", "i": "int", "b": "bool"}
 
 
 # -- generate -----------------------------------------------------------------------------
+def gl_matrix(m: np.ndarray) -> np.ndarray:
+    """A 4×4 numpy matrix (column-vector convention) as GLSL's column-major floats."""
+    return np.asarray(m, dtype=np.float32).T.reshape(16)
+
+
 def _scalar_dtype(s: Scalar) -> np.dtype:
     code = {"float": "f", "int": "i", "uint": "u", "bool": "u"}[s.kind]
     return np.dtype(f"<{code}{s.width}")

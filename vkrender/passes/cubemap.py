@@ -38,6 +38,7 @@ from ..gpu.commands import CommandBuffer
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
 from ..gpu.graph import FrameGraph, Pass, Resource, Use
+from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer, Image
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.readback import Readback
@@ -46,7 +47,7 @@ from ..scene import cubemap
 from ..scene.scene import Scene, default_scene
 from .display import background_clears, encodes_srgb
 from .forward import DEPTH_FORMAT, LINEAR_FORMAT, shading_mode
-from .scene_buffers import VERTEX_LAYOUT, SceneBuffers, gl_matrix
+from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 from .view import ViewBuffer
 

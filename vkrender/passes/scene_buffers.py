@@ -21,6 +21,7 @@ from ..glsl_constants import glsl_ids
 from ..gpu import layouts
 from ..gpu._vk import ffi, vk
 from ..gpu.device import Device
+from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer
 from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
 from ..scene.geometry import vertex_tangents
@@ -125,11 +126,6 @@ LIGHT_FEATURE_RANGE = _LIGHT_IDS["feature_range"]
 def _origin(transform: np.ndarray) -> tuple[float, float, float]:
     x, y, z = (float(c) for c in transform[:3, 3])
     return (x, y, z)
-
-
-def gl_matrix(m: np.ndarray) -> np.ndarray:
-    """A 4×4 numpy matrix (column-vector convention) as GLSL's column-major floats."""
-    return np.asarray(m, dtype=np.float32).T.reshape(16)
 
 
 def max_lights() -> int:

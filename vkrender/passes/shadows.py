@@ -20,6 +20,7 @@ import numpy as np
 from ..gpu._vk import ffi, vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Image
 from ..gpu.passes import ClearPass, LeavePass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, VertexLayout
@@ -91,7 +92,7 @@ class ShadowMaps:
             for face in range(6):
                 view_proj = proj @ cubemap.face_view(position, face)
                 block = np.zeros(20, np.float32)
-                block[:16] = np.asarray(view_proj, np.float32).T.reshape(16)
+                block[:16] = gl_matrix(view_proj)
                 block[16:] = (*position, 6 * slot + face)
                 self._push.append(block.tobytes())
 

@@ -13,9 +13,9 @@ from numpy.typing import ArrayLike
 from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
+from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer
 from ..scene.camera import Camera
-from .scene_buffers import gl_matrix
 
 VIEW_DTYPE = layouts.register(
     "ViewBlock",
