@@ -289,6 +289,9 @@ class Device:
         )
 
         props = vk.vkGetPhysicalDeviceProperties(pd)
+        # cffi's nested struct points into `props` without keeping it alive: hold both, or
+        # self.limits reads freed memory once `props` is collected.
+        self._properties = props
         self.limits = props.limits
         drv = vk.VkPhysicalDeviceDriverProperties()
         vk.vkGetPhysicalDeviceProperties2(pd, vk.VkPhysicalDeviceProperties2(pNext=drv))

@@ -61,9 +61,7 @@ class Sampler:
                 f"sampler anisotropy {s.anisotropy} needs the feature samplerAnisotropy, "
                 f"which {device.info.name} lacks; use anisotropy=1"
             )
-        max_aniso = float(
-            vk.vkGetPhysicalDeviceProperties(device.physical_device).limits.maxSamplerAnisotropy
-        )
+        max_aniso = float(device.limits.maxSamplerAnisotropy)
         if s.anisotropy > max_aniso:
             raise ValueError(
                 f"sampler anisotropy {s.anisotropy} exceeds {device.info.name}'s "
