@@ -18,7 +18,7 @@ from PIL import Image
 
 from tests.reference.color import linear_to_srgb
 from vkrender import Material, PointLight, Scene, default_scene, uv_sphere
-from vkrender.errors import FormatError
+from vkrender.errors import FormatError, LimitError
 from vkrender.frame import CROSS_CELLS, cube_cross
 from vkrender.gpu._vk import vk
 from vkrender.gpu.graph import Use, layout_of, run_once
@@ -228,6 +228,10 @@ def test_bad_cube_map_requests_are_refused(renderer) -> None:
         r.render_cubemap(scene, (0.0, 1.0, 3.0), 0)
     with pytest.raises(ValueError, match="cube map position must be 3 finite numbers"):
         r.render_cubemap(scene, (0.0, np.nan, 3.0), 16)
+    # Six 8192² faces of colour, linear and depth (~9 GiB) exceed lavapipe's 2 GiB heap:
+    # refused with the numbers before anything is allocated, like a render size.
+    with pytest.raises(LimitError, match=r"cube map of 6 faces of 8192x8192 .* heap holds"):
+        r.render_cubemap(scene, (0.0, 1.0, 3.0), 8192)
 
 
 def test_the_cross_layout_joins_the_edges_that_meet_on_the_cube() -> None:

@@ -70,13 +70,20 @@ def check_size(device: Device, width: int, height: int) -> None:
 
 
 def check_memory(
-    device: Device, width: int, height: int, output: FormatInfo, technique: str, held: int = 0
+    device: Device,
+    width: int,
+    height: int,
+    output: FormatInfo,
+    technique: str,
+    held: int = 0,
+    what: str | None = None,
 ) -> int:
     """Refuse a render of ``technique`` whose images and readback (plus ``held`` bytes the
     renderer already holds) exceed the device heap, its largest allocation or the host
-    limit; returns the bytes it needs."""
+    limit; returns the bytes it needs. ``what`` names the render in the error (default:
+    the technique and size)."""
     need = render_bytes(width, height, output, technique)
-    size = f"{technique} render of {width}x{height} {output.name}"
+    size = what or f"{technique} render of {width}x{height} {output.name}"
     total = need + held
     if total > device.heap_bytes:
         raise LimitError(

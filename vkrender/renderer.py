@@ -394,6 +394,20 @@ class Renderer:
             raise ValueError(f"cube map face size must be an integer in 1..8192, got {size!r}")
         key = (int(size), method)
         if key not in self._cube_passes:
+            # Six layers of forward's colour, linear and depth images, checked as one forward
+            # render six faces tall (its estimate also counts a depth readback: conservative).
+            limits.check_size(self.device, int(size), int(size))
+            held = sum(
+                limits.attachment_bytes(self.width, self.height, self.output, name)
+                for name in self._passes
+            ) + sum(
+                limits.attachment_bytes(s, 6 * s, self.output, "forward")
+                for s, _ in self._cube_passes
+            )
+            what = f"cube map of 6 faces of {size}x{size} {self.output.name}"
+            limits.check_memory(
+                self.device, int(size), 6 * int(size), self.output, "forward", held, what
+            )
             self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
         return self._cube_passes[key]
 
