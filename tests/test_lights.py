@@ -70,12 +70,7 @@ def render_and_compare(
     for k, (mesh, mat, transform) in enumerate(objects):
         pos = mesh.positions.astype(np.float64) + transform[:3, 3]
         common = dict(
-            eye=CAMERA.eye,
-            target=CAMERA.target,
-            up=CAMERA.up,
-            fov_y_deg=CAMERA.fov_y_deg,
-            width=SIZE,
-            height=SIZE,
+            **raycast.camera_view(CAMERA, SIZE, SIZE),
             lights=ref_lights,
             ambient=AMBIENT,
         )

@@ -11,7 +11,7 @@ Stored depth: z_ndc = f (d - n) / (d (f - n)) with d the distance along forward.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,6 +39,19 @@ class SphereRender(NamedTuple):
 
     color: NDArray[np.float64]
     inside_mask: NDArray[np.bool_]
+
+
+def camera_view(camera: Any, width: int, height: int) -> dict[str, Any]:
+    """The view keywords of render_reference / sphere_reference (eye, target, up, fov_y_deg,
+    width, height) read from a camera-like object, so a test passes its Camera once."""
+    return {
+        "eye": camera.eye,
+        "target": camera.target,
+        "up": camera.up,
+        "fov_y_deg": camera.fov_y_deg,
+        "width": width,
+        "height": height,
+    }
 
 
 def model_shader(
