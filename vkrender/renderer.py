@@ -377,14 +377,22 @@ class Renderer:
         framebuffer does not depend on the scene: each frame clears to its background)."""
         self._check_open()
         if technique not in self._passes:
-            held = sum(
-                limits.attachment_bytes(self.width, self.height, self.output, name)
-                for name in self._passes
-            )
+            held = self._held_bytes()
             limits.check_memory(self.device, self.width, self.height, self.output, technique, held)
             cls = ForwardPass if technique == "forward" else DeferredPass
             self._passes[technique] = cls(self.device, self.width, self.height, self.output)
         return self._passes[technique]
+
+    def _held_bytes(self) -> int:
+        """Device memory of the passes made so far (technique passes and cube maps)."""
+        techniques = sum(
+            limits.attachment_bytes(self.width, self.height, self.output, name)
+            for name in self._passes
+        )
+        cubes = sum(
+            limits.attachment_bytes(s, 6 * s, self.output, "forward") for s, _ in self._cube_passes
+        )
+        return techniques + cubes
 
     def _cube_pass(self, size: int, method: str) -> CubemapPass:
         """The cube map pass of one face size and method, made on first use and kept."""
@@ -397,13 +405,7 @@ class Renderer:
             # Six layers of forward's colour, linear and depth images, checked as one forward
             # render six faces tall (its estimate also counts a depth readback: conservative).
             limits.check_size(self.device, int(size), int(size))
-            held = sum(
-                limits.attachment_bytes(self.width, self.height, self.output, name)
-                for name in self._passes
-            ) + sum(
-                limits.attachment_bytes(s, 6 * s, self.output, "forward")
-                for s, _ in self._cube_passes
-            )
+            held = self._held_bytes()
             what = f"cube map of 6 faces of {size}x{size} {self.output.name}"
             limits.check_memory(
                 self.device, int(size), 6 * int(size), self.output, "forward", held, what
