@@ -9,7 +9,10 @@ tested on its own.
 from __future__ import annotations
 
 import itertools
+import os
 import struct
+import subprocess
+import sys
 import zlib
 from collections.abc import Iterator
 from pathlib import Path
@@ -21,7 +24,7 @@ from PIL import Image as PILImage
 from reference import sampler as ref
 from reference.color import linear_to_srgb, srgb_to_linear
 from vkrender.errors import FormatError
-from vkrender.gpu._vk import vk
+from vkrender.gpu import filter_precision
 from vkrender.gpu.device import Device
 from vkrender.gpu.samplers import Sampler as VkSampler
 from vkrender.passes.textures import LevelReadback
@@ -70,23 +73,12 @@ SAMPLED = {
 }
 
 
-def tolerance(device: Device, fmt: str, filt: str) -> float:
-    """Absolute tolerance on values in [0, 1].
-
-    8-bit formats: 1 LSB for nearest filtering. Linear filtering may quantise the bilinear
-    weights to the device's subTexelPrecisionBits (8 on lavapipe, as the spec allows), an
-    error of up to 2^-(bits+1) per axis of a texel difference of at most 1, and round the
-    result to the format: 0.5 LSB + 2^-bits, 1.5 LSB at 8 bits. lavapipe's RGBA8 fast path
-    for repeat / clamp_to_edge does both (measured: up to 1.42 LSB); its float path and every
-    other wrap mode stay within 0.6 LSB. Other formats: 1e-5 relative to the texel range
-    [0, 1] (float32 texture coordinates alone give ~2e-6).
-    """
-    if fmt in ("rgba8", "rgba8_srgb"):
-        if filt == "nearest":
-            return 1.0 / 255.0
-        bits = vk.vkGetPhysicalDeviceProperties(device.physical_device).limits
-        return 0.5 / 255.0 + 2.0 ** -int(bits.subTexelPrecisionBits)
-    return 1e-5
+def tolerance(fmt: str) -> float:
+    """Absolute tolerance on values in [0, 1]: 1 LSB for 8-bit formats (the device filters in
+    float, `vkrender.gpu.filter_precision`; measured: 0.3 LSB, the sRGB decode's rounding),
+    else 1e-5 relative to the texel range [0, 1] (float32 texture coordinates alone give
+    ~2e-6)."""
+    return 1.0 / 255.0 if fmt in ("rgba8", "rgba8_srgb") else 1e-5
 
 
 @pytest.mark.parametrize("fmt", list(SAMPLED))
@@ -120,7 +112,7 @@ def test_sampler_matches_the_specification(probe, device, fmt, shape) -> None:
                 levels, st, lod, ref.SamplerState(filt, filt, mip, wrap_u, wrap_v, border)
             )
             err = np.abs(got - want).max()
-            assert err <= tolerance(device, fmt, filt), (fmt, filt, mip, wrap_u, wrap_v, err * 255)
+            assert err <= tolerance(fmt), (fmt, filt, mip, wrap_u, wrap_v, err * 255)
         # The test can fail: a wrong wrap (repeat read as clamp) is far off.
         wrong = ref.sample(
             levels, st, lod, ref.SamplerState(filt, filt, mip, "clamp_to_edge", wrap_v, border)
@@ -413,7 +405,7 @@ def test_texture_arguments_are_checked() -> None:
         Texture(np.full((2, 2), np.nan, np.float32))
 
 
-_FLOAT_PATH_PROBE = r"""
+_FIXED_POINT_PROBE = r"""
 import itertools, sys
 import numpy as np
 sys.path.insert(0, sys.argv[1])
@@ -438,28 +430,41 @@ with Device() as device, TextureProbe(device) as probe:
         want = ref.sample(levels, st, lod, ref.SamplerState(mipmap=mip, wrap_u=wrap, wrap_v=wrap))
         worst = max(worst, float(np.abs(got - want).max()) * 255)
     gpu.close()
-print(worst)
+print(device.info.name, worst)
 """
 
 
-def test_rgba8_linear_filtering_is_within_1_lsb_on_lavapipes_float_path() -> None:
-    """The 1.5 LSB above is lavapipe's 8-bit fixed-point filtering (its "AoS" path, for
-    repeat / clamp_to_edge), not the reference: with that path off (GALLIVM_PERF=
-    no_aos_sampling, in a process of its own) bilinear and trilinear RGBA8 filtering match
-    the specification within 1 LSB (measured: 0.0004 LSB, against 1.24 with the path on)."""
-    import os
-    import subprocess
-    import sys
+def test_float_filtering_is_asked_for_unless_the_user_chose(monkeypatch) -> None:
+    """`Device` asks lavapipe for its float filtering path, and leaves a ``GALLIVM_PERF``
+    the user set, or ``VKRENDER_FLOAT_FILTERING=0``, alone."""
+    monkeypatch.delenv("GALLIVM_PERF", raising=False)
+    monkeypatch.delenv("VKRENDER_FLOAT_FILTERING", raising=False)
+    assert filter_precision.prefer_float_filtering()
+    assert os.environ["GALLIVM_PERF"] == "no_aos_sampling"
+    monkeypatch.setenv("GALLIVM_PERF", "nopt")
+    assert not filter_precision.prefer_float_filtering()
+    assert os.environ["GALLIVM_PERF"] == "nopt"
+    monkeypatch.delenv("GALLIVM_PERF")
+    monkeypatch.setenv("VKRENDER_FLOAT_FILTERING", "0")
+    assert not filter_precision.prefer_float_filtering()
+    assert "GALLIVM_PERF" not in os.environ
 
+
+def test_lavapipes_fixed_point_filtering_is_why_the_switch_exists() -> None:
+    """With the switch off (``VKRENDER_FLOAT_FILTERING=0``, in a process of its own),
+    lavapipe's 8-bit fixed-point path for repeat / clamp_to_edge filters RGBA8 more than
+    1 LSB off the specification (measured: 1.24 LSB), so the 1 LSB of the sampler test
+    above holds because of the switch. Other drivers: only that the probe runs."""
     tests = Path(__file__).resolve().parent
-    env = {**os.environ, "GALLIVM_PERF": "no_aos_sampling"}
-    env.pop("VKRENDER_VALIDATION", None)
+    env = {k: v for k, v in os.environ.items() if k not in ("GALLIVM_PERF", "VKRENDER_VALIDATION")}
     proc = subprocess.run(
-        [sys.executable, "-c", _FLOAT_PATH_PROBE, str(tests)],
+        [sys.executable, "-c", _FIXED_POINT_PROBE, str(tests)],
         capture_output=True,
         text=True,
         timeout=120,
-        env={**env, "PYTHONPATH": str(tests.parent)},
+        env={**env, "VKRENDER_FLOAT_FILTERING": "0", "PYTHONPATH": str(tests.parent)},
     )
     assert proc.returncode == 0, proc.stderr
-    assert float(proc.stdout.strip()) <= 1.0, proc.stdout
+    name, worst = proc.stdout.strip().rsplit(" ", 1)
+    if "llvmpipe" in name:
+        assert float(worst) > 1.0, proc.stdout

@@ -539,6 +539,7 @@ def run(args: argparse.Namespace) -> list[dict]:
             "driver": f"{info.driver_name} {info.driver_info}",
             # Process-wide: the peer, in a process of its own, runs without it.
             "host_heap_kept": r.device.host_heap_kept,
+            "float_filtering": r.device.float_filtering,
         }
         for variant in args.variants:
             technique, _, rb = variant.partition("+")
@@ -603,9 +604,10 @@ def run(args: argparse.Namespace) -> list[dict]:
                     "device": base["device"],
                     "driver": base["driver"],
                     "host_heap_kept": base["host_heap_kept"],
+                    "float_filtering": base["float_filtering"],
                 }
             )
-    extra = {k: base[k] for k in ("device", "driver", "host_heap_kept")}
+    extra = {k: base[k] for k in ("device", "driver", "host_heap_kept", "float_filtering")}
     if "hiz" in args.micro:
         for row in bench_depth_pyramid(args.hiz_sizes, args.frames, args.warmup, args.device):
             emit({**row, **extra})
@@ -628,6 +630,7 @@ def run(args: argparse.Namespace) -> list[dict]:
                     "device": base["device"],
                     "driver": base["driver"],
                     "host_heap_kept": base["host_heap_kept"],
+                    "float_filtering": base["float_filtering"],
                 }
             )
     if args.save:

@@ -10,6 +10,9 @@ Environment:
   validation; ``0`` (default) leaves it off.
 - ``VKRENDER_KEEP_HOST_HEAP``: ``0`` leaves glibc's heap trimming as it is when a CPU device
   opens (default ``1``: keep freed memory, see `host_heap`).
+- ``VKRENDER_FLOAT_FILTERING``: ``0`` leaves lavapipe's 8-bit fixed-point texture filtering
+  on (default ``1``: its float path, which filters as the specification does, see
+  `filter_precision`).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import ClosedError, NoDeviceError, ValidationError
-from . import host_heap
+from . import filter_precision, host_heap
 from ._vk import API_VERSION, ffi, vk
 
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
@@ -93,6 +96,7 @@ class Device:
         self._destroy_messenger = None
         self.device = None
         self.command_pool = None
+        self.float_filtering = filter_precision.prefer_float_filtering()
         self.instance = self._create_instance()
         try:
             self.physical_device = self._choose(select)
