@@ -202,3 +202,29 @@ def test_camera_matrices_and_depth_linearization() -> None:
 def test_camera_validation_names_field(kwargs: dict[str, object], field: str) -> None:
     with pytest.raises(ValueError, match=f"Camera.{field}"):
         Camera(**kwargs)
+
+
+def test_orthographic_maps_the_view_box_to_vulkan_clip_space():
+    """View-space (x, y, −z) of the box height h × h·aspect, near..far lands at NDC
+    (2x / (h·aspect), −2y / h, (z − near) / (far − near)), w = 1, whatever the depth."""
+    from vkrender.scene.camera import Camera
+    from vkrender.scene.transforms import orthographic
+
+    h, aspect, near, far = 3.0, 1.5, 0.5, 20.0
+    m = orthographic(h, aspect, near, far)
+    rng = np.random.default_rng(7)
+    pts = np.c_[rng.uniform(-3, 3, (50, 2)), -rng.uniform(near, far, 50), np.ones(50)]
+    clip = pts @ m.T
+    assert np.allclose(clip[:, 3], 1.0)
+    want = np.c_[
+        2 * pts[:, 0] / (h * aspect), -2 * pts[:, 1] / h, (-pts[:, 2] - near) / (far - near)
+    ]
+    assert np.allclose(clip[:, :3], want, atol=1e-12)
+    cam = Camera(eye=(0, 0, 5), target=(0, 0, 0), near=near, far=far, ortho_height=h)
+    assert np.array_equal(cam.projection(aspect), m)
+    assert np.allclose(
+        cam.linearize_depth([0.0, 0.25, 1.0]), [near, near + 0.25 * (far - near), far]
+    )
+    for bad in (0.0, -1.0, float("inf"), "2"):
+        with pytest.raises(ValueError, match="ortho_height"):
+            Camera(eye=(0, 0, 5), target=(0, 0, 0), ortho_height=bad)

@@ -5,6 +5,7 @@ from .geometry import Mesh, cube, face_normals, load_obj, plane, uv_sphere, vert
 from .transforms import (
     look_at,
     normal_matrix,
+    orthographic,
     perspective,
     rotate,
     rotate_x,
@@ -27,6 +28,7 @@ __all__ = [
     "vertex_normals",
     "look_at",
     "normal_matrix",
+    "orthographic",
     "perspective",
     "rotate",
     "rotate_x",

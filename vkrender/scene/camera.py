@@ -1,4 +1,5 @@
-"""A perspective camera: where it is, what it looks at, and its Vulkan projection.
+"""A camera: where it is, what it looks at, and its Vulkan projection (perspective or
+orthographic).
 
 The matrices follow :mod:`vkrender.scene.transforms`: right-handed view space
 looking down -Z, Vulkan clip space with NDC y down and depth in [0, 1].
@@ -24,6 +25,13 @@ MAX_DEPTH_RATIO = 1e7
 class Camera:
     """A pinhole camera at ``eye`` looking at ``target`` with vertical field of view ``fov_y_deg``.
 
+    ``ortho_height`` set (a positive number) makes it orthographic instead: the view is that
+    many world units tall and as wide as the image's aspect allows (``fov_y_deg`` unused);
+    glTF's orthographic cameras load as these (``ortho_height = 2 ymag``). The shaders
+    take the view direction from ``eye`` as for a pinhole, so specular highlights of an
+    orthographic view are those seen from ``eye``; deferred's tiled light culling assumes
+    a perspective frustum (use the forward technique or ``culling="none"``).
+
     ``eye``, ``target`` and ``up`` are stored as float64 3-vectors. ``near`` and
     ``far`` are view-space distances along the view direction, ``0 < near < far``.
     Invalid fields raise ``ValueError`` naming the field; accepted: coordinates of ``eye``
@@ -36,6 +44,7 @@ class Camera:
     fov_y_deg: float = 45.0
     near: float = 0.1
     far: float = 100.0
+    ortho_height: float | None = None
 
     def __post_init__(self) -> None:
         self.eye = _field_vector(self.eye, "eye")
@@ -72,6 +81,15 @@ class Camera:
                 f"Camera.far / near is {self.far / self.near:.6g}; at most {MAX_DEPTH_RATIO:g} "
                 "(the float32 depth buffer resolves nothing finer)"
             )
+        if self.ortho_height is not None:
+            h = self.ortho_height
+            if isinstance(h, bool) or not isinstance(h, (int, float, np.integer, np.floating)):
+                raise ValueError(f"Camera.ortho_height must be None or a number, got {h!r}")
+            if not (math.isfinite(h) and 0.0 < h <= 2.0 * MAX_COORDINATE):
+                raise ValueError(
+                    f"Camera.ortho_height must be in (0, {2.0 * MAX_COORDINATE:g}], got {h!r}"
+                )
+            self.ortho_height = float(h)
         for name in ("eye", "target"):
             if np.max(np.abs(getattr(self, name))) > MAX_COORDINATE:
                 raise ValueError(
@@ -85,6 +103,8 @@ class Camera:
 
     def projection(self, aspect: float) -> NDArray[np.float64]:
         """View-to-clip matrix (4, 4) for an image of ``aspect`` = width / height."""
+        if self.ortho_height is not None:
+            return transforms.orthographic(self.ortho_height, aspect, self.near, self.far)
         return transforms.perspective(math.radians(self.fov_y_deg), aspect, self.near, self.far)
 
     def view_projection(self, aspect: float) -> NDArray[np.float64]:
@@ -94,10 +114,13 @@ class Camera:
     def linearize_depth(self, depth_ndc: ArrayLike) -> NDArray[np.float64]:
         """View-space distance along -Z for depth-buffer values ``depth_ndc`` in [0, 1].
 
-        Inverts the projection's depth mapping: 0 gives ``near``, 1 gives ``far``.
-        Works elementwise on arrays (e.g. a whole depth image).
+        Inverts the projection's depth mapping: 0 gives ``near``, 1 gives ``far`` (linear
+        in between for an orthographic camera). Works elementwise on arrays (e.g. a whole
+        depth image).
         """
         d = np.asarray(depth_ndc, dtype=np.float64)
+        if self.ortho_height is not None:
+            return self.near + d * (self.far - self.near)
         return self.near * self.far / (self.far - d * (self.far - self.near))
 
 

@@ -9,11 +9,11 @@ Conventions:
   when looking down the axis towards the origin.
 * View space (from :func:`look_at`): camera at the origin looking down -Z, +Y up,
   +X right.
-* Clip space (from :func:`perspective`) is Vulkan's: NDC ``x`` in [-1, 1] grows to
-  the right, NDC ``y`` in [-1, 1] grows DOWNWARDS, so world +Y appears at the top of
-  the image and row 0 is the top row; depth ``z_ndc`` is in [0, 1], 0 at the near
+* Clip space (from :func:`perspective` and :func:`orthographic`) is Vulkan's: NDC ``x``
+  in [-1, 1] grows to the right, NDC ``y`` in [-1, 1] grows DOWNWARDS, so world +Y appears
+  at the top of the image and row 0 is the top row; depth ``z_ndc`` is in [0, 1], 0 at the near
   plane and 1 at the far plane. The flip of ``y`` and the 0..1 depth remap are done
-  in the projection matrix only, never in shaders or viewports.
+  in the projection matrices only, never in shaders or viewports.
 * Pixel ``(x, y)`` of a W x H image (``x`` the column, ``y`` the row from the top)
   has its centre at NDC ``((x + 0.5) / W * 2 - 1, (y + 0.5) / H * 2 - 1)``.
 """
@@ -153,6 +153,30 @@ def perspective(fov_y_rad: float, aspect: float, near: float, far: float) -> Mat
     m[2, 2] = far / (near - far)
     m[2, 3] = near * far / (near - far)
     m[3, 2] = -1.0
+    return m
+
+
+def orthographic(height: float, aspect: float, near: float, far: float) -> Matrix:
+    """Orthographic projection from view space (looking down -Z) to Vulkan clip space.
+
+    The view is ``height`` tall and ``height × aspect`` wide, centred on the view axis; as
+    in `perspective`, NDC y points down and ``z_ndc`` runs from 0 at ``-near`` to 1 at
+    ``-far`` (here linearly).
+    """
+    if not (np.isfinite(height) and height > 0.0):
+        raise ValueError(f"height must be a positive finite number, got {height!r}")
+    if not (np.isfinite(aspect) and aspect > 0.0):
+        raise ValueError(f"aspect must be a positive finite number, got {aspect!r}")
+    if not (np.isfinite(near) and near > 0.0):
+        raise ValueError(f"near must be a positive finite number, got {near!r}")
+    if not (np.isfinite(far) and far > near):
+        raise ValueError(f"far must be finite and greater than near ({near!r}), got {far!r}")
+    m = np.zeros((4, 4))
+    m[0, 0] = 2.0 / (height * aspect)
+    m[1, 1] = -2.0 / height
+    m[2, 2] = 1.0 / (near - far)
+    m[2, 3] = near / (near - far)
+    m[3, 3] = 1.0
     return m
 
 
