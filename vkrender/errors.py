@@ -65,3 +65,14 @@ class AllocationError(VkRenderError):
 
 class InputTypeError(VkRenderError, TypeError):
     """An argument of the wrong type (``render(None, camera)``); also a ``TypeError``."""
+
+
+class SceneFileError(VkRenderError, ValueError):
+    """A scene file (glTF, glb) that cannot be loaded: missing, truncated, or referring to
+    what is not there (a buffer, an image, an accessor), or holding no geometry. The message
+    starts with the file and names the problem; ``path`` and ``problem`` hold them apart."""
+
+    def __init__(self, path: object, problem: str) -> None:
+        super().__init__(f"{path}: {problem}")
+        self.path = path
+        self.problem = problem
