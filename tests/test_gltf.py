@@ -530,3 +530,151 @@ def test_not_a_file_or_not_json(tmp_path):
     (tmp_path / "bad.glb").write_bytes(b"GLTF" + bytes(30))
     with pytest.raises(SceneFileError, match="not a binary glTF"):
         load(tmp_path / "bad.glb")
+
+
+def test_material_maps_factors_sampler_and_texture_transform(tmp_path):
+    """Each map lands in its slot with glTF's meaning: metallicRoughness as it is (G
+    roughness, B metallic, the renderer's convention), the normal map with its scale baked
+    in (normalize((2c − 1)(s, s, 1))), emission × emissiveFactor in linear light; the
+    sampler's GL enums; KHR_texture_transform (offset, rotation, scale: glTF's T·R·S) on
+    the UVs; BLEND's alpha as opacity."""
+    rng = np.random.default_rng(3)
+    img = rng.integers(0, 256, (8, 8, 3), dtype=np.uint8)
+    w = assets.GltfWriter()
+    image = w.image_png(img)
+    sampler = {"magFilter": 9728, "minFilter": 9986, "wrapS": 33648, "wrapT": 33071}
+    tex = w.texture(image, sampler)
+    xf = {"offset": [0.25, -0.5], "rotation": 0.3, "scale": [2.0, 0.5]}
+
+    def info(cls=None, **extra):
+        cls = cls or w.lib.TextureInfo
+        return cls(index=tex, extensions={"KHR_texture_transform": xf}, **extra)
+
+    mat = w.material(
+        name="maps",
+        pbrMetallicRoughness=w.lib.PbrMetallicRoughness(
+            baseColorFactor=[0.5, 0.6, 0.7, 0.4],
+            baseColorTexture=info(),
+            metallicFactor=0.3,
+            roughnessFactor=0.7,
+            metallicRoughnessTexture=info(),
+        ),
+        normalTexture=info(w.lib.NormalMaterialTexture, scale=0.5),
+        emissiveTexture=info(),
+        emissiveFactor=[0.5, 1.0, 0.25],
+        alphaMode="BLEND",
+    )
+    from vkrender.scene.geometry import plane
+
+    quad = plane(2.0)
+    w.node(mesh=w.mesh(quad, mat))
+    loaded = load(w.save(tmp_path / "maps.glb"))
+    m = loaded.scene.instances[0].material
+    assert (m.albedo, m.metallic, m.roughness, m.opacity) == ((0.5, 0.6, 0.7), 0.3, 0.7, 0.4)
+    assert m.model == "metallic_roughness"
+    assert m.albedo_texture.srgb and np.array_equal(m.albedo_texture.pixels, img)
+    assert not m.roughness_metallic_texture.srgb
+    assert np.array_equal(m.roughness_metallic_texture.pixels, img)
+    n = img / 255.0 * 2 - 1
+    n[..., :2] *= 0.5
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    assert np.abs(m.normal_texture.pixels[..., :3] - (n * 0.5 + 0.5) * 255).max() <= 0.5
+    emission = color.srgb_to_linear(img / 255.0) * (0.5, 1.0, 0.25)
+    assert np.allclose(m.emissive_texture.pixels[..., :3], emission, atol=1e-6)
+    s = m.sampler
+    assert (s.mag, s.min, s.mipmap, s.wrap_u, s.wrap_v) == (
+        "nearest", "nearest", "linear", "mirrored_repeat", "clamp_to_edge",
+    )  # fmt: skip
+    # UVs: glTF (u, 1 − v_gl) → T(offset) R(rotation) S(scale) → back to v up.
+    c, s_ = math.cos(0.3), math.sin(0.3)
+    t = np.array([[1, 0, 0.25], [0, 1, -0.5], [0, 0, 1]])
+    r = np.array([[c, s_, 0], [-s_, c, 0], [0, 0, 1]])
+    uv = (
+        np.c_[quad.uvs[:, 0], 1 - quad.uvs[:, 1], np.ones(len(quad.uvs))]
+        @ (t @ r @ np.diag([2, 0.5, 1])).T
+    )
+    got = loaded.scene.instances[0].mesh.uvs
+    assert np.allclose(got, np.c_[uv[:, 0], 1 - uv[:, 1]], atol=1e-6)
+
+
+def test_alpha_mask_occlusion_noted_and_blend_with_map_alpha(tmp_path):
+    w = assets.GltfWriter()
+    rgba = np.zeros((4, 4, 4), dtype=np.uint8)
+    rgba[..., 3] = 128
+    tex = w.texture(w.image_png(rgba))
+    blend = w.material(
+        name="glass",
+        alphaMode="BLEND",
+        pbrMetallicRoughness=w.lib.PbrMetallicRoughness(
+            baseColorTexture=w.lib.TextureInfo(index=tex)
+        ),
+    )
+    mask = w.material(
+        name="leaf", alphaMode="MASK", occlusionTexture=w.lib.OcclusionTextureInfo(index=tex)
+    )
+    from vkrender.scene.geometry import cube
+
+    w.node(mesh=w.mesh(cube(), blend))
+    w.node(mesh=w.mesh(cube(), mask), translation=[2, 0, 0])
+    loaded = load(w.save(tmp_path / "alpha.gltf"))
+    glass, leaf = (i.material for i in loaded.scene.instances)
+    assert glass.opacity == pytest.approx(0.999)
+    assert leaf.opacity == 1.0
+    assert any("MASK drawn opaque" in n for n in loaded.notes)
+    assert any("occlusionTexture not applied" in n for n in loaded.notes)
+
+
+@pytest.mark.parametrize(
+    "mode, flat, want",
+    [
+        (5, [0, 1, 2, 3, 4], [[0, 1, 2], [2, 1, 3], [2, 3, 4]]),  # strip: glTF §3.7.2.1
+        (6, [0, 1, 2, 3], [[1, 2, 0], [2, 3, 0]]),  # fan
+    ],
+)
+def test_strips_and_fans(tmp_path, mode, flat, want):
+    pos = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0, 2, 0]], dtype=np.float32)
+    idx = np.array(flat, dtype=np.uint16)
+    data = pos.tobytes() + idx.tobytes() + b"\0" * (-idx.nbytes % 4)
+
+    def edit(doc):
+        doc["meshes"][0]["primitives"][0]["mode"] = mode
+        doc["accessors"][0]["count"] = 5
+        doc["accessors"][1]["count"] = len(flat)
+        doc["bufferViews"] = [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 60},
+            {"buffer": 0, "byteOffset": 60, "byteLength": idx.nbytes},
+        ]
+        doc["buffers"][0] = {
+            "byteLength": len(data),
+            "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode(),
+        }
+
+    mesh = load(minimal(tmp_path, edit)).scene.instances[0].mesh
+    assert {tuple(np.roll(t, -int(np.argmin(t)))) for t in mesh.indices.tolist()} == {
+        tuple(np.roll(t, -int(np.argmin(t)))) for t in want
+    }
+
+
+def test_normalised_signed_normals(tmp_path):
+    """int8 normalised: c / 127, with −128 clamped to −1 (glTF §3.11)."""
+    # Each VEC3 of bytes padded to 4 (byteStride 4).
+    normals = np.array([[0, 0, 127, 0], [0, 0, 127, 0], [0, -128, 0, 0]], dtype=np.int8)
+    pos = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32).tobytes()
+    idx = np.array([0, 1, 2, 0], dtype=np.uint16).tobytes()
+    data = pos + idx + normals.tobytes()
+
+    def edit(doc):
+        doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 2
+        doc["accessors"].append(
+            {"bufferView": 2, "componentType": 5120, "normalized": True, "count": 3, "type": "VEC3"}
+        )
+        doc["bufferViews"].append(
+            {"buffer": 0, "byteOffset": 44, "byteLength": 12, "byteStride": 4}
+        )
+        doc["buffers"][0] = {
+            "byteLength": len(data),
+            "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode(),
+        }
+
+    mesh = load(minimal(tmp_path, edit)).scene.instances[0].mesh
+    assert np.array_equal(mesh.normals, [[0, 0, 1], [0, 0, 1], [0, -1, 0]])
