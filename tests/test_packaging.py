@@ -45,9 +45,13 @@ from vkrender.gpu.device import PROCESS_LOG
 assert package_data.installed(), "the installed package does not carry its shaders"
 for folder in (package_data.glsl_dir(), package_data.spirv_dir(), vkrender.__file__):
     assert "site-packages" in str(folder), folder
+from pathlib import Path
+from vkrender import scene_file
 scene, camera = vkrender.default_scene()
+shipped = scene_file.load(Path(vkrender.__file__).parent / "scenes" / "default.toml")
 with vkrender.Renderer(64, 48, validation=True) as r:
     frame = r.render(scene, camera)
+    assert np.array_equal(r.render(shipped.scene, shipped.camera).color, frame.color)
 assert not PROCESS_LOG.messages, PROCESS_LOG.messages
 np.save(sys.argv[1], frame.color)
 print(vkrender.__version__)
