@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from vkrender import default_scene
@@ -60,3 +62,128 @@ def test_info_names_the_device():
         cwd=ROOT,
     )
     assert proc.returncode == 0 and "llvmpipe" in proc.stdout
+
+
+def vkrender_cli(*args: str, timeout: int = 120) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "vkrender", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=ROOT,
+    )
+
+
+@pytest.fixture(scope="module")
+def spot_glb(tmp_path_factory):
+    from vkrender import gltf_assets
+
+    return gltf_assets.textured_spot(tmp_path_factory.mktemp("cli") / "spot.glb")
+
+
+@pytest.mark.parametrize("camera", [None, 1])
+def test_render_gltf_scene_as_the_library_does(tmp_path, renderer, spot_glb, camera):
+    """`vkrender render FILE.glb -o out.png [--camera N]` writes the frame the library
+    renders from the same file and camera, byte for byte."""
+    from vkrender import gltf
+
+    out = tmp_path / "spot.png"
+    extra = [] if camera is None else ["--camera", str(camera)]
+    proc = vkrender_cli("render", str(spot_glb), "-o", str(out), "--width", "96",
+                        "--height", "64", *extra)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert str(out.resolve()) in proc.stdout and proc.stderr == ""
+    loaded = gltf.load(spot_glb)
+    want = renderer(96, 64).render(loaded.scene, loaded.camera(camera)).color
+    assert np.array_equal(np.asarray(Image.open(out)), want)
+
+
+@pytest.mark.parametrize("technique, shading", [("deferred", "phong"), ("forward", "gouraud")])
+def test_render_toml_scene_takes_its_technique(tmp_path, renderer, technique, shading):
+    """A .toml SCENE renders with the technique and shading it names: the PNG equals the
+    library's frame of that scene with them."""
+    from vkrender import scene_file
+
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        f'technique = "{technique}"\nshading = "{shading}"\n'
+        "[camera]\neye = [0.0, 2.0, 5.0]\ntarget = [0.0, 0.5, 0.0]\n"
+        '[[objects]]\nshape = "sphere"\nsegments = 16\nrings = 8\n'
+        '[[objects]]\nshape = "plane"\nsize = 6.0\n'
+        '[[lights]]\ntype = "point"\nposition = [1.0, 3.0, 2.0]\nintensity = 6.0\n'
+    )
+    out = tmp_path / "s.png"
+    proc = vkrender_cli("render", str(scene), "--out", str(out), "--width", "96", "--height", "64")
+    assert proc.returncode == 0, proc.stderr
+    assert f"{technique}, {shading} shading" in proc.stdout
+    sf = scene_file.load(scene)
+    want = renderer(96, 64).render(sf.scene, sf.camera, technique=technique, shading=shading)
+    assert np.array_equal(np.asarray(Image.open(out)), want.color)
+    other = renderer(96, 64).render(sf.scene, sf.camera, technique="forward", shading="flat")
+    assert not np.array_equal(want.color, other.color)  # the choice shows in the image
+
+
+def test_render_builtin_name_is_the_shipped_default_file(tmp_path, renderer):
+    out = tmp_path / "d.png"
+    proc = vkrender_cli("render", "default", "-o", str(out), "--width", "96", "--height", "64")
+    assert proc.returncode == 0, proc.stderr
+    scene, camera = default_scene()
+    assert np.array_equal(np.asarray(Image.open(out)), renderer(96, 64).render(scene, camera).color)
+
+
+def _broken_inputs(folder: Path, spot: Path) -> list[tuple[list[str], str]]:
+    data = spot.read_bytes()
+    (folder / "cut.glb").write_bytes(data[: len(data) // 2])
+    doc = {
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"byteLength": 36, "uri": "missing.bin"}],
+    }
+    (folder / "nobuf.gltf").write_text(json.dumps(doc))
+    doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + "A" * 48
+    doc["images"] = [{"uri": "missing.png"}]
+    doc["textures"] = [{"source": 0}]
+    doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+    doc["meshes"][0]["primitives"][0]["material"] = 0
+    (folder / "notex.gltf").write_text(json.dumps(doc))
+    (folder / "typo.toml").write_text('[[objects]]\nshape = "cube"\nsclae = 2.0\n')
+    (folder / "type.toml").write_text('[[objects]]\nshape = "cube"\nscale = "big"\n')
+    (folder / "empty.toml").write_text("ambient = [0.1, 0.1, 0.1]\n")
+    doc = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{}]}
+    (folder / "empty.gltf").write_text(json.dumps(doc))
+    return [
+        (["cut.glb"], "cut.glb: truncated .glb"),
+        (["nobuf.gltf"], "nobuf.gltf: buffer 0: file 'missing.bin' not found"),
+        (["notex.gltf"], "notex.gltf: image 0: file 'missing.png' not found"),
+        (["typo.toml"], "typo.toml: objects[0].sclae: unknown key; expected one of shape"),
+        (["type.toml"], "type.toml: objects[0].scale: expected a number or an array of 3"),
+        (["empty.toml"], "empty.toml: no geometry"),
+        (["empty.gltf"], "empty.gltf: no geometry"),
+        ([str(spot), "--camera", "7"], "camera 7 asked for, the file has cameras 0..1"),
+        (["scene.stl"], "neither a .gltf, .glb, .obj or .toml file nor a built-in scene"),
+    ]
+
+
+def test_broken_scenes_one_line_exit_2_no_traceback(tmp_path, spot_glb):
+    """Each broken input: exit status 2, one stderr line naming the file and the problem,
+    no traceback, no image written."""
+    for argv, problem in _broken_inputs(tmp_path, spot_glb):
+        path = argv[0] if "/" in argv[0] else str(tmp_path / argv[0])
+        out = tmp_path / "never.png"
+        proc = vkrender_cli("render", path, *argv[1:], "-o", str(out), timeout=60)
+        assert proc.returncode == 2, (argv, proc.stderr)
+        lines = proc.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("vkrender: error: "), proc.stderr
+        assert problem in lines[0], (problem, lines[0])
+        assert "Traceback" not in proc.stderr and not out.exists()
+
+
+def test_render_help_names_scene_and_camera():
+    proc = vkrender_cli("render", "--help")
+    assert proc.returncode == 0
+    for word in ("SCENE", ".gltf, .glb, .obj or .toml", "--camera N", "-o OUT, --out OUT"):
+        assert word in proc.stdout, word

@@ -109,6 +109,19 @@ def test_camera_reached_the_renderer(spot_frame):
     assert np.array_equal(covered[~edge], inside[~edge])
 
 
+def test_orthographic_camera_of_the_asset(files, renderer):
+    """Camera 1 (orthographic, ymag = xmag = 1.25 × the floor's half size): the floor covers
+    the middle 80% of rows and columns exactly, 16 .. 143 of 160."""
+    loaded = load(files["spot_glb"])
+    cam = loaded.camera(1)
+    assert cam.ortho_height == 2 * assets.ORTHO_YMAG
+    covered = renderer(W, H).render(loaded.scene, cam).depth < 1.0
+    lo, hi = int(W * 0.1), int(W * 0.9)
+    want = np.zeros((H, W), dtype=bool)
+    want[lo:hi, lo:hi] = True
+    assert np.array_equal(covered, want)
+
+
 def test_spot_cone_edge_where_numpy_puts_it(spot_frame):
     """Red channel (the same texel value everywhere): the light's share, divided by the
     Lambert term cos/d² a spotless light gives, follows the glTF cone t² with t =

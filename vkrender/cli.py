@@ -14,12 +14,46 @@ import numpy as np
 from .frame import image_type
 
 BUILTIN_SCENES = ("default", "spheres-1080p")
+SCENE_SUFFIXES = (".gltf", ".glb", ".obj", ".toml")
+DEFAULT_SCENE_FILE = Path(__file__).parent / "scenes" / "default.toml"
 
 
 def _load_scene(args: argparse.Namespace):
+    """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
+    --obj; a scene file's technique and shading fill in what the command line left out."""
     from .scene.scene import default_scene
     from .scene.workloads import spheres_1080p
 
+    source = args.scene_path
+    args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
+    if source is not None:
+        if args.obj or args.scene_flag:
+            raise ValueError("give SCENE or --scene / --obj, not both")
+        suffix = Path(source).suffix.lower()
+        if suffix not in SCENE_SUFFIXES and source not in BUILTIN_SCENES:
+            raise ValueError(
+                f"scene {source!r} is neither a .gltf, .glb, .obj or .toml file nor a "
+                f"built-in scene ({', '.join(BUILTIN_SCENES)})"
+            )
+        if args.camera is not None and suffix not in (".gltf", ".glb"):
+            raise ValueError(f"--camera picks a glTF camera; scene {source!r} is not .gltf/.glb")
+        if suffix in (".gltf", ".glb"):
+            from . import gltf
+
+            loaded = gltf.load(source)
+            for note in loaded.notes:
+                print(f"vkrender: note: {Path(source).name}: {note}", file=sys.stderr)
+            return _defaults(args), loaded.scene, loaded.camera(args.camera)
+        if suffix == ".toml":
+            from . import scene_file
+
+            sf = scene_file.load(source)
+            return _defaults(args, sf.technique, sf.shading), sf.scene, sf.camera
+        if suffix == ".obj":
+            args.obj = Path(source)
+    elif args.camera is not None:
+        raise ValueError("--camera picks a glTF camera: give a .gltf or .glb SCENE")
+    _defaults(args)
     if args.obj:
         from .scene.geometry import load_obj
         from .scene.materials import Material
@@ -36,8 +70,22 @@ def _load_scene(args: argparse.Namespace):
             Material(albedo=(0.7, 0.7, 0.72), name=mesh.name),
             translate((0.0, 1.0, 0.0)) @ fit,
         )
-        return scene, camera
-    return spheres_1080p() if args.scene == "spheres-1080p" else default_scene()
+        return args, scene, camera
+    if args.scene == "spheres-1080p":
+        return (args, *spheres_1080p())
+    from . import scene_file
+
+    shipped = scene_file.load(DEFAULT_SCENE_FILE)  # default_scene(), as a file
+    return args, shipped.scene, shipped.camera
+
+
+def _defaults(
+    args: argparse.Namespace, technique: str = "forward", shading: str = "phong"
+) -> argparse.Namespace:
+    """Fill --technique / --shading the command line left out."""
+    args.technique = args.technique or technique
+    args.shading = args.shading or shading
+    return args
 
 
 def _check_writable(path: Path) -> None:
@@ -55,9 +103,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     from .renderer import Renderer
 
     _check_writable(args.out)
+    args, scene, camera = _load_scene(args)
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
-    scene, camera = _load_scene(args)
     if args.cubemap:
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
@@ -98,7 +146,7 @@ def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
     from .frame import cube_cross, save_png
     from .renderer import Renderer
 
-    if args.scene == "default" and not args.obj:
+    if args.scene_path in (None, "default") and args.scene == "default" and not args.obj:
         from .scene.scene import default_scene
 
         scene = default_scene(textures=False)[0]  # cube maps draw no texture maps yet
@@ -161,20 +209,56 @@ def build_parser() -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
     r = sub_parser("render", help="render a scene to PNG or JPEG (by --out's extension)")
-    r.add_argument("--scene", choices=BUILTIN_SCENES, default="default")
+    r.add_argument(
+        "scene_path",
+        nargs="?",
+        default=None,
+        metavar="SCENE",
+        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: "
+        + ", ".join(BUILTIN_SCENES)
+        + " (default: default)",
+    )
+    r.add_argument(
+        "--scene",
+        dest="scene_flag",
+        choices=BUILTIN_SCENES,
+        default=None,
+        help="a built-in scene (as SCENE)",
+    )
     r.add_argument("--obj", type=Path, default=None, help="render this OBJ mesh instead")
     r.add_argument(
-        "--out", type=Path, default=Path("out/render.png"), help=".png, or .jpg/.jpeg (no alpha)"
+        "-o",
+        "--out",
+        type=Path,
+        default=Path("out/render.png"),
+        help=".png, or .jpg/.jpeg (no alpha)",
     )
     r.add_argument("--width", type=int, default=1280)
     r.add_argument("--height", type=int, default=720)
-    r.add_argument("--shading", choices=("flat", "gouraud", "phong"), default="phong")
+    r.add_argument(
+        "--camera",
+        type=int,
+        default=None,
+        metavar="N",
+        help="glTF camera N (default: camera 0, or a rig framing the scene)",
+    )
+    r.add_argument(
+        "--shading",
+        choices=("flat", "gouraud", "phong"),
+        default=None,
+        help="default: the scene file's, else phong",
+    )
     r.add_argument(
         "--format",
         default="rgba8",
         choices=("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"),
     )
-    r.add_argument("--technique", choices=("forward", "deferred"), default="forward")
+    r.add_argument(
+        "--technique",
+        choices=("forward", "deferred"),
+        default=None,
+        help="default: the scene file's, else forward",
+    )
     r.add_argument(
         "--culling",
         choices=("tiled", "none"),

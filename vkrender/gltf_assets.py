@@ -3,7 +3,7 @@ tests and the gallery use.
 
 * `textured_spot`: a 4 × 4 floor quad with a base-colour texture whose top-left quadrant
   (image rows and columns 0 .. n/2) is marked red, under a KHR spot light pointing straight
-  down, seen by a perspective camera from above.
+  down, seen from above by a perspective camera (0) and an orthographic one (1).
 * `nested_hierarchy`: meshes under a node hierarchy with a translation, a rotation
   quaternion, a non-uniform scale and a matrix node, lit by a directional light.
 
@@ -32,6 +32,7 @@ TEXEL_MARKED = (230, 60, 60)
 BASE_COLOR_FACTOR = (1.0, 0.8, 0.6, 1.0)
 METALLIC, ROUGHNESS = 0.0, 1.0
 CAMERA_HEIGHT, CAMERA_YFOV = 6.0, math.radians(50.0)
+ORTHO_YMAG = 1.25 * FLOOR_HALF  # camera 1: orthographic, the floor spans the middle 80%
 SPOT_HEIGHT = 3.0
 SPOT_INNER, SPOT_OUTER = math.radians(12.0), math.radians(24.0)
 SPOT_CANDELA = 40.0
@@ -209,6 +210,13 @@ def textured_spot(path: str | Path, embed: bool = False, external_image: bool = 
         )
     )
     w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="orthographic",
+            orthographic=w.lib.Orthographic(xmag=ORTHO_YMAG, ymag=ORTHO_YMAG, znear=0.5, zfar=20.0),
+        )
+    )
+    w.node(camera=1, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="ortho")
     w.lights(
         {
             "type": "spot",
