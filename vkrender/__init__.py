@@ -9,7 +9,14 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .color import linear_to_srgb, srgb_to_linear
-from .errors import FormatError, NoDeviceError, ShaderError, ValidationError, VkRenderError
+from .errors import (
+    FormatError,
+    NoDeviceError,
+    SceneFileError,
+    ShaderError,
+    ValidationError,
+    VkRenderError,
+)
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, PointLight, SpotLight
@@ -37,6 +44,7 @@ __all__ = [
     "Renderer",
     "Sampler",
     "Scene",
+    "SceneFileError",
     "ShaderError",
     "SpotLight",
     "Texture",

@@ -47,7 +47,8 @@ How glTF maps onto the renderer:
   bounds from +Z and above (direction (0, 0.5, 1)), far enough that the bounding sphere
   fits the view with 10% to spare. Without lights: a white key light travelling along
   (0.4, −0.8, −0.45) with L_i = 0.8 and a fill along (−0.5, −0.3, 0.8) with L_i = 0.25
-  (directional, so they light any size of scene alike), plus the scene's ambient.
+  (directional, so they light any size of scene alike). Every loaded scene has vkrender's
+  default ambient level, 0.03 (glTF has none).
 
 Not read: skins, morph targets, animations, KHR_materials_* other than emissive_strength
 (noted when present). A file whose ``extensionsRequired`` names an extension not read here
