@@ -691,3 +691,25 @@ def test_normalised_signed_normals(tmp_path):
 
     mesh = load(minimal(tmp_path, edit)).scene.instances[0].mesh
     assert np.array_equal(mesh.normals, [[0, 0, 1], [0, 0, 1], [0, -1, 0]])
+
+
+def test_orthographic_deferred_needs_untiled_culling(renderer):
+    """Deferred + orthographic: brute-force lighting matches forward (float32 rounding);
+    tiled culling, whose tile frusta are perspective ones, is refused rather than wrong."""
+    from vkrender import Camera, Material, Scene, plane
+
+    scene = Scene()
+    scene.add(plane(10.0), Material(albedo=(0.8, 0.8, 0.8)))
+    for x in (-3.0, 0.0, 3.0):
+        scene.add_light(PointLight((x, 1.0, 0.0), intensity=2.0, range=3.0))
+    cam = Camera(eye=(0, 8, 0.01), target=(0, 0, 0), ortho_height=10.0, near=1, far=20)
+    r = renderer(64, 64)
+    forward = r.render(scene, cam).linear
+    deferred = r.render(scene, cam, technique="deferred", culling="none").linear
+    assert np.abs(forward - deferred).max() < 1e-4
+    with pytest.raises(ValueError, match="orthographic camera needs culling='none'"):
+        r.render(scene, cam, technique="deferred")
+    perspective = Camera(eye=(0, 8, 0.01), target=(0, 0, 0), near=1, far=20)
+    with r.prepare(scene, perspective, technique="deferred") as prepared:
+        with pytest.raises(ValueError, match="orthographic camera needs culling='none'"):
+            prepared.set_camera(cam)

@@ -51,6 +51,16 @@ def _check_inputs(scene: object, camera: object) -> None:
             )
 
 
+def _check_perspective(camera: Camera) -> None:
+    """ValueError for an orthographic camera where tiled light culling will run: its tile
+    frusta are built for a perspective projection (they would cull lights wrongly)."""
+    if camera.ortho_height is not None:
+        raise ValueError(
+            "an orthographic camera needs culling='none' for deferred shading of ranged "
+            "lights (tiled light culling builds perspective tile frusta)"
+        )
+
+
 _P = TypeVar("_P", bound="_Prepared")
 
 
@@ -127,6 +137,9 @@ class PreparedFrame(_Prepared):
                 f"deferred shading lights every pixel; shading={shading!r} "
                 "exists only with technique='forward'"
             )
+        if technique == "deferred" and culling == "tiled":
+            if any(getattr(light, "range", None) for light in scene.lights):
+                _check_perspective(camera)
         self.renderer = renderer
         self.technique = technique
         device = renderer.device
@@ -213,6 +226,8 @@ class PreparedFrame(_Prepared):
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
+        if getattr(self.binding, "cull", False):
+            _check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
 

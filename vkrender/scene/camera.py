@@ -30,7 +30,8 @@ class Camera:
     glTF's orthographic cameras load as these (``ortho_height = 2 ymag``). The shaders
     take the view direction from ``eye`` as for a pinhole, so specular highlights of an
     orthographic view are those seen from ``eye``; deferred's tiled light culling assumes
-    a perspective frustum (use the forward technique or ``culling="none"``).
+    a perspective frustum, so the renderer refuses it with ranged lights (use the forward
+    technique or ``culling="none"``).
 
     ``eye``, ``target`` and ``up`` are stored as float64 3-vectors. ``near`` and
     ``far`` are view-space distances along the view direction, ``0 < near < far``.
