@@ -713,3 +713,22 @@ def test_orthographic_deferred_needs_untiled_culling(renderer):
     with r.prepare(scene, perspective, technique="deferred") as prepared:
         with pytest.raises(ValueError, match="orthographic camera needs culling='none'"):
             prepared.set_camera(cam)
+
+
+@pytest.mark.parametrize(
+    "edit, problem",
+    [
+        (lambda d: d["nodes"][0].update(translation=[1, 2]), "node 0: translation must be 3"),
+        (lambda d: d["nodes"][0].update(rotation=[0, 0, 0, 0]), "non-zero quaternion"),
+        (lambda d: d["nodes"][0].update(matrix=[1] * 15), "node 0: matrix must be 16 numbers"),
+        (lambda d: d["bufferViews"][0].update(byteOffset=-4), "byteOffset must be an integer >= 0"),
+        (lambda d: d["bufferViews"][0].pop("buffer"), "bufferView 0 names no buffer"),
+        (lambda d: d["accessors"].__setitem__(0, 5), "malformed glTF document|not a valid glTF"),
+    ],
+)
+def test_malformed_fields(tmp_path, edit, problem):
+    """Fields of the wrong shape or type: still SceneFileError, naming file and field."""
+    file = minimal(tmp_path, edit)
+    with pytest.raises(SceneFileError, match=problem) as err:
+        load(file)
+    assert str(err.value).startswith(f"{file}: ")

@@ -182,21 +182,49 @@ def load(
     """Load the glTF 2.0 file ``path`` (``.gltf`` or ``.glb``); ``scene``: which of its
     scenes (default: the file's ``scene``, else 0); ``light_scale`` multiplies every
     light's L_i (see the module docstring for the units). Raises `SceneFileError`."""
-    return _Loader(Path(path), light_scale).load(scene)
+    file = Path(path)
+    loader = _Loader(file, light_scale)
+    try:
+        with np.errstate(all="ignore"):  # non-finite results are checked where they matter
+            return loader.load(scene)
+    except SceneFileError:
+        raise
+    except (TypeError, ValueError, AttributeError, KeyError, IndexError, OverflowError) as exc:
+        # A value of the wrong JSON type where no check above looked: still the one
+        # documented error, naming the file.
+        raise SceneFileError(
+            file, f"malformed glTF document ({type(exc).__name__}: {exc})"
+        ) from None
+
+
+def _numbers(value: Any, count: int, what: str) -> NDArray[np.float64]:
+    """``count`` finite numbers, or a ValueError naming ``what``."""
+    if not isinstance(value, list) or len(value) != count:
+        raise ValueError(f"{what} must be {count} numbers, got {value!r}")
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        raise ValueError(f"{what} must be {count} numbers, got {value!r}")
+    a = np.asarray(value, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return a
 
 
 def _matrix_of(node: Any) -> NDArray[np.float64]:
-    """A node's local matrix: ``matrix`` (column-major), else T × R × S."""
+    """A node's local matrix: ``matrix`` (column-major), else T × R × S; a ValueError
+    names a malformed field."""
     if node.matrix is not None:
-        return np.asarray(node.matrix, dtype=np.float64).reshape(4, 4).T
+        return _numbers(node.matrix, 16, "matrix").reshape(4, 4).T
     m = np.eye(4)
     if node.scale is not None:
-        m = np.diag([*map(float, node.scale), 1.0])
+        m = np.diag([*_numbers(node.scale, 3, "scale"), 1.0])
     if node.rotation is not None:
-        m = quaternion_matrix(node.rotation) @ m
+        q = _numbers(node.rotation, 4, "rotation")
+        if not np.linalg.norm(q) > 0:
+            raise ValueError(f"rotation must be a non-zero quaternion, got {node.rotation!r}")
+        m = quaternion_matrix(q) @ m
     if node.translation is not None:
         t = np.eye(4)
-        t[:3, 3] = node.translation
+        t[:3, 3] = _numbers(node.translation, 3, "translation")
         m = t @ m
     return m
 
@@ -318,6 +346,12 @@ class _Loader:
             raise self.fail(".glb has no JSON chunk")
         return text, blob
 
+    def _size(self, value: Any, what: str) -> int:
+        """A byte offset, length or stride: an integer >= 0."""
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise self.fail(f"{what} must be an integer >= 0, got {value!r}")
+        return value
+
     def buffer(self, index: int) -> bytes:
         if index in self._buffers:
             return self._buffers[index]
@@ -424,16 +458,19 @@ class _Loader:
         if not isinstance(view_index, int) or not 0 <= view_index < len(views):
             raise self.fail(f"{what}: bufferView {view_index} does not exist")
         view = views[view_index]
-        data = self.buffer(view.buffer if view.buffer is not None else -1)
-        start = view.byteOffset or 0
-        length = view.byteLength or 0
+        if view is None or view.buffer is None:
+            raise self.fail(f"{what}: bufferView {view_index} names no buffer")
+        data = self.buffer(view.buffer)
+        start = self._size(view.byteOffset or 0, f"bufferView {view_index} byteOffset")
+        length = self._size(view.byteLength or 0, f"bufferView {view_index} byteLength")
+        offset = self._size(offset, f"{what} byteOffset")
         if start + length > len(data):
             raise self.fail(
                 f"{what}: bufferView {view_index} ends at byte {start + length}, "
                 f"beyond its buffer's {len(data)}"
             )
         element = dtype.itemsize * width
-        stride = view.byteStride or element
+        stride = self._size(view.byteStride or element, f"bufferView {view_index} byteStride")
         if stride < element:
             raise self.fail(f"{what}: byteStride {stride} is smaller than an element ({element})")
         need = offset + stride * (count - 1) + element
@@ -809,9 +846,12 @@ class _Loader:
                 raise self.fail(f"node {i} does not exist ({len(nodes)} nodes)")
             if i in path:
                 raise self.fail(f"node {i} is its own ancestor (a cycle in the hierarchy)")
-            local = _matrix_of(nodes[i])
-            if local.shape != (4, 4) or not np.all(np.isfinite(local)):
-                raise self.fail(f"node {i}: its transform is not a finite 4×4 matrix")
+            if nodes[i] is None:
+                raise self.fail(f"node {i} is not an object")
+            try:
+                local = _matrix_of(nodes[i])
+            except ValueError as exc:
+                raise self.fail(f"node {i}: {exc}") from None
             world = parent @ local
             placed.append((i, world))
             for c in reversed(nodes[i].children or []):
