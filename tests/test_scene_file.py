@@ -199,5 +199,11 @@ def test_other_errors(tmp_path):
         scene_file.load(write(tmp_path, '[[objects]]\nshape = "obj"\npath = "gone.obj"'))
     with pytest.raises(SceneFileError, match="gone.glb: file not found"):
         scene_file.load(write(tmp_path, '[[objects]]\nshape = "gltf"\npath = "gone.glb"'))
+    with pytest.raises(
+        SceneFileError, match=r"textures\.t\.checker\.cells: expected an integer in 1"
+    ):
+        scene_file.load(write(tmp_path, "[textures.t]\nchecker = { cells = 0 }\n" + BASE))
+    with pytest.raises(SceneFileError, match=r"textures\.t: expected exactly one of file, checker"):
+        scene_file.load(write(tmp_path, "[textures.t]\nsrgb = true\n" + BASE))
     with pytest.raises(SceneFileError, match="technique: expected one of forward, deferred"):
         scene_file.load(write(tmp_path, 'technique = "raytraced"\n' + BASE))

@@ -417,6 +417,14 @@ class _Builder:
                 f"{', '.join(given) or 'none'}"
             )
         source = given[0]
+        table = getattr(t, source)
+        for key in ("size", "cells", "bands", "rows", "columns"):
+            value = getattr(table, key, None)
+            top = 16384 if key == "size" else 4096
+            if value is not None and not 1 <= value <= top:
+                raise self.fail(
+                    f"{where}.{source}.{key}: expected an integer in 1..{top}, got {value}"
+                )
         srgb = t.srgb if t.srgb is not None else source != "brick_normals"
         name = where.split(".", 1)[1]
         try:
