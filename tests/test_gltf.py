@@ -732,3 +732,60 @@ def test_malformed_fields(tmp_path, edit, problem):
     with pytest.raises(SceneFileError, match=problem) as err:
         load(file)
     assert str(err.value).startswith(f"{file}: ")
+
+
+def _quad_file(tmp_path, name, double_sided=False, scale=None, mesh=None):
+    from vkrender.scene.geometry import plane
+
+    w = assets.GltfWriter()
+    mat = w.material(
+        doubleSided=double_sided,
+        pbrMetallicRoughness=w.lib.PbrMetallicRoughness(
+            baseColorFactor=[0.6, 0.5, 0.4, 1.0], metallicFactor=0.0, roughnessFactor=0.6
+        ),
+    )
+    w.node(mesh=w.mesh(mesh or plane(2.0), mat), **({"scale": scale} if scale else {}))
+    return w.save(tmp_path / name)
+
+
+def _view(r, loaded, above: bool):
+    from vkrender import Camera
+
+    loaded.scene.lights = [DirectionalLight((0.0, -1.0 if above else 1.0, 0.0), intensity=2.0)]
+    y = 3.0 if above else -3.0
+    cam = Camera(eye=(0, y, 0), target=(0, 0, 0), up=(0, 0, -1 if above else 1), fov_y_deg=60)
+    return r.render(loaded.scene, cam)
+
+
+def test_double_sided_lights_the_back_as_the_front(tmp_path, renderer):
+    """A y-up quad seen from below, lit from below: single-sided it is culled (all sky);
+    doubleSided it shows what the front shows seen and lit from above, mirrored top to
+    bottom (the two views are each other's reflection in y = 0)."""
+    r = renderer(64, 64)
+    single = load(_quad_file(tmp_path, "one.glb"))
+    double = load(_quad_file(tmp_path, "two.glb", double_sided=True))
+    front = _view(r, single, above=True)
+    assert (front.depth < 1).sum() > 500
+    assert np.all(_view(r, single, above=False).depth == 1.0)
+    back = _view(r, double, above=False)
+    assert np.array_equal(back.depth < 1, np.flipud(front.depth < 1))
+    assert np.abs(back.linear - np.flipud(front.linear)).max() < 1e-5
+    assert np.abs(_view(r, double, above=True).linear - front.linear).max() < 1e-5
+
+
+def test_mirrored_node_keeps_its_front_faces(tmp_path, renderer):
+    """scale (−1, 1, 1) turns glTF's front faces clockwise (§3.7.4): the loader reverses the
+    winding, so a mirrored cube (the same solid) renders as the unmirrored one."""
+    from vkrender import Camera
+    from vkrender.scene.geometry import cube
+
+    r = renderer(64, 64)
+    cam = Camera(eye=(1.5, 2.0, 3.0), target=(0, 0, 0))
+    frames = []
+    for name, s in (("plain.glb", None), ("mirror.glb", [-1.0, 1.0, 1.0])):
+        loaded = load(_quad_file(tmp_path, name, scale=s, mesh=cube(1.0)))
+        loaded.scene.lights = [DirectionalLight((-0.3, -1.0, -0.5), intensity=2.0)]
+        frames.append(r.render(loaded.scene, cam))
+    assert (frames[0].depth < 1).sum() > 300
+    assert np.array_equal(frames[0].depth < 1, frames[1].depth < 1)
+    assert np.abs(frames[0].linear - frames[1].linear).max() < 1e-4

@@ -28,8 +28,10 @@ How glTF maps onto the renderer:
 * **Alpha.** OPAQUE: opacity 1. BLEND: opacity = the base colour's alpha (a map with alpha
   under a factor of 1 gets opacity 0.999 so the renderer's transparent path, which multiplies
   by the map's alpha, is taken). MASK: the renderer has no alpha test; drawn opaque (noted).
-  doubleSided: the renderer draws every triangle from both sides (it culls none) and lights
-  a back face with its front normal, whichever the flag says.
+  doubleSided: the renderer culls back faces (counter-clockwise fronts, as glTF's), so a
+  double-sided primitive's mesh gets a back copy with reversed winding and normals (twice
+  the triangles); a node mirrored by its world matrix (negative determinant) has its
+  winding reversed, as glTF §3.7.4 says.
 * **Cameras**, placed by the first node that uses each: perspective (yfov, znear, zfar; an
   infinite zfar becomes one past the scene's bounds; aspectRatio is the image's) and
   orthographic (``ortho_height = 2 ymag``; the width is the image's aspect, xmag unused).
@@ -253,11 +255,11 @@ class _Loader:
         self.light_scale = float(light_scale)
         self.notes: list[str] = []
         self._buffers: dict[int, bytes] = {}
-        self._meshes: dict[tuple[int, int, int, str], Mesh] = {}
+        self._meshes: dict[tuple[Any, ...], Mesh] = {}
         self.gltf: Any = None
         self.blob: bytes | None = None
         self._images: dict[int, np.ndarray] = {}
-        self._materials: dict[int, tuple[Material, tuple[int, Any]]] = {}
+        self._materials: dict[int, tuple[Material, tuple[int, Any, bool]]] = {}
 
     def fail(self, problem: str) -> SceneFileError:
         return SceneFileError(self.path, problem)
@@ -486,9 +488,19 @@ class _Loader:
 
     # -- meshes --------------------------------------------------------------------------
 
-    def mesh(self, mesh_index: int, prim_index: int, uv_set: int, uv_transform: Any) -> Mesh | None:
+    def mesh(
+        self,
+        mesh_index: int,
+        prim_index: int,
+        uv_set: int,
+        uv_transform: Any,
+        two_sided: bool = False,
+        mirrored: bool = False,
+    ) -> Mesh | None:
         """The Mesh of one primitive with UV set ``uv_set`` (KHR_texture_transform applied),
-        made once and shared by every node that draws it."""
+        made once and shared by every node that draws it; ``two_sided``: with a back copy
+        (reversed winding, reversed normals); ``mirrored``: for a node whose world matrix
+        has a negative determinant, where glTF's front faces turn clockwise (§3.7.4)."""
         key = (mesh_index, prim_index, uv_set, json.dumps(uv_transform, sort_keys=True))
         if key not in self._meshes:
             made = self._make_mesh(mesh_index, prim_index, uv_set)
@@ -497,7 +509,17 @@ class _Loader:
             self._meshes[key] = (
                 made if uv_transform is None else _transformed_uvs(made, uv_transform)
             )
-        return self._meshes[key]
+        mesh = self._meshes[key]
+        variant = (*key, str(two_sided), str(mirrored))
+        if variant not in self._meshes:
+            if two_sided:
+                mesh = _two_sided(mesh)
+            if mirrored:
+                mesh = Mesh(
+                    mesh.positions, mesh.normals, mesh.uvs, mesh.indices[:, ::-1], mesh.name
+                )
+            self._meshes[variant] = mesh
+        return self._meshes[variant]
 
     def _make_mesh(self, mesh_index: int, prim_index: int, uv_set: int) -> Mesh | None:
         gmesh = self.gltf.meshes[mesh_index]
@@ -566,10 +588,12 @@ class _Loader:
 
     # -- materials -----------------------------------------------------------------------
 
-    def material(self, index: int | None) -> tuple[Material, tuple[int, Any]]:
-        """The material and the UV handling it needs: (UV set, texture transform or None)."""
+    def material(self, index: int | None) -> tuple[Material, tuple[int, Any, bool]]:
+        """The material and what its meshes need: (UV set, texture transform or None,
+        double-sided)."""
         if index is None:
-            return Material.metallic_roughness((1.0, 1.0, 1.0), 1.0, 1.0, "glTF default"), (0, None)
+            default = Material.metallic_roughness((1.0, 1.0, 1.0), 1.0, 1.0, "glTF default")
+            return default, (0, None, False)
         if index not in self._materials:
             materials = self.gltf.materials or []
             if not isinstance(index, int) or not 0 <= index < len(materials):
@@ -577,7 +601,7 @@ class _Loader:
             self._materials[index] = self._make_material(index, materials[index])
         return self._materials[index]
 
-    def _make_material(self, index: int, gm: Any) -> tuple[Material, tuple[int, Any]]:
+    def _make_material(self, index: int, gm: Any) -> tuple[Material, tuple[int, Any, bool]]:
         name = gm.name or f"material {index}"
         what = f"material {index} ({name!r})"
         pbr = gm.pbrMetallicRoughness
@@ -664,7 +688,7 @@ class _Loader:
         if maps and sampler is None:
             sampler = Sampler()
         mat = replace(mat, opacity=opacity, sampler=sampler if maps else None, **maps)
-        return mat, (uv_sets.pop() if uv_sets else 0, uv_transform)
+        return mat, (uv_sets.pop() if uv_sets else 0, uv_transform, bool(gm.doubleSided))
 
     def _emission(self, gm: Any) -> NDArray[np.float64]:
         e = np.asarray(gm.emissiveFactor or (0.0, 0.0, 0.0), dtype=np.float64)
@@ -872,8 +896,9 @@ class _Loader:
                 self.note(f"node {i}: a singular (zero-scale) transform, not drawn")
                 continue
             for k, prim in enumerate(meshes[node.mesh].primitives):
-                material, (uv_set, uv_transform) = self.material(prim.material)
-                mesh = self.mesh(node.mesh, k, uv_set, uv_transform)
+                material, (uv_set, uv_transform, two_sided) = self.material(prim.material)
+                mirrored = bool(np.linalg.det(world[:3, :3]) < 0)
+                mesh = self.mesh(node.mesh, k, uv_set, uv_transform, two_sided, mirrored)
                 if mesh is None:
                     continue
                 scene.add(mesh, material, world)
@@ -923,6 +948,20 @@ def _triangles(flat: NDArray[np.int64], mode: int) -> NDArray[np.int64]:
     a = np.where(even, flat[k], flat[k + 1])
     b = np.where(even, flat[k + 1], flat[k])
     return np.stack([a, b, flat[k + 2]], axis=1)
+
+
+def _two_sided(mesh: Mesh) -> Mesh:
+    """``mesh`` and a back copy of it (reversed winding and normals): the renderer culls
+    back faces, so from either side exactly one copy is drawn, lit with the normal facing
+    the viewer (glTF's doubleSided)."""
+    v = mesh.vertex_count
+    return Mesh(
+        np.concatenate([mesh.positions, mesh.positions]),
+        np.concatenate([mesh.normals, -mesh.normals]),
+        np.concatenate([mesh.uvs, mesh.uvs]),
+        np.concatenate([mesh.indices, mesh.indices[:, ::-1] + v]),
+        mesh.name,
+    )
 
 
 def _rgba(pixels: np.ndarray) -> np.ndarray:
