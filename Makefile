@@ -12,7 +12,7 @@ GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 STAGES := $(wildcard glsl/*.vert glsl/*.frag glsl/*.geom glsl/*.comp)
 SPIRV := $(patsubst glsl/%,spirv/%.spv,$(STAGES))
 
-.PHONY: all render test lint bench gallery shaders system-deps venv clean
+.PHONY: all render test lint bench gallery assets shaders system-deps venv clean
 all: render
 
 system-deps: .make/system-deps
@@ -57,6 +57,10 @@ bench: venv shaders
 
 gallery: venv shaders
 	$(PY) -m vkrender gallery --out out/gallery
+
+# The project's glTF assets (vkrender/gltf_assets.py), written with pygltflib.
+assets: venv
+	$(PY) -m vkrender.gltf_assets out/assets
 
 clean:
 	rm -rf spirv/*.spv spirv/*.d out .make .mypy_cache .ruff_cache
