@@ -289,8 +289,9 @@ def test_normals_under_nonuniform_scale(nested_frame):
     def angle(a, b):
         return np.degrees(np.arccos(np.clip(np.sum(a * b, axis=1), -1, 1)))
 
-    # 48 × 24 facets: interpolated vertex normals are within a few degrees of the surface's.
-    assert np.percentile(angle(got, right), 95) < 3.0
+    # 48 × 24 facets: interpolated vertex normals stay within a degree of the surface's
+    # (measured: 0.39° at the 95th percentile, 0.74° at most; the wrong matrix: 51°).
+    assert np.percentile(angle(got, right), 95) < 1.0 and angle(got, right).max() < 2.0
     assert np.percentile(angle(got, wrong), 95) > 10.0
 
 
