@@ -803,6 +803,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="SECONDS",
         help="random work before the stress run's RSS at the start is taken (default 60)",
     )
+    p.add_argument(
+        "--stress-warmup-renderers",
+        type=int,
+        default=40,
+        metavar="N",
+        help="and at least this many renderers of it (default 40)",
+    )
     return p
 
 
@@ -834,7 +841,12 @@ def stress_main(args: argparse.Namespace) -> int:
         print("vkrender bench: error: --stress needs a positive number of minutes", file=sys.stderr)
         return 2
     report = run_stress(
-        args.stress, args.device, args.seed, log=print, warmup_s=args.stress_warmup
+        args.stress,
+        args.device,
+        args.seed,
+        log=print,
+        warmup_s=args.stress_warmup,
+        warmup_renderers=args.stress_warmup_renderers,
     ).as_dict()
     line = json.dumps(report)
     print(line)

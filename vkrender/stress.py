@@ -6,17 +6,23 @@ documented limits) at random sizes and output formats through random techniques 
 flat/Gouraud/Phong with baked or buffered lights, deferred tiled or brute force), with a new
 Renderer every few scenes and each prepared frame run several times from moved cameras.
 It counts frames, errors (any exception, a non-finite linear radiance, a validation
-message when ``VKRENDER_VALIDATION=1``) and repeat renders that were not byte-identical,
-and samples the resident set size (RSS): after the first frames (the largest size through
-both techniques), at the start (after WARMUP_S seconds of the same random work, not
-counted in MINUTES) and at the end. Under a CPU driver the process keeps its peak heap
-(`vkrender.gpu.host_heap`), which random scenes push up for a while before it levels off
-(measured: ~+40% over the first 45 renderers, then flat); the warm-up lets it reach that
-working size so that growth during the run is what a leak would add.
+message when ``VKRENDER_VALIDATION=1``) and repeat renders that were not byte-identical.
+
+Memory is sampled after the first frames (the largest size through both techniques), at
+the start (after a warm-up of the same random work, not counted in MINUTES: at least
+WARMUP_S seconds and WARMUP_RENDERERS renderers) and at the end, each time twice: the raw
+resident set size (RSS), and the RSS *in use*, taken after the heap has handed its free
+pages back (`host_heap.return_free_pages`). Under a CPU driver the process deliberately
+keeps freed heap memory (`vkrender.gpu.host_heap`), so the raw RSS is a high-water mark of
+whatever sizes were drawn last: measured over 6 minutes it swung between 275 and 370 MB
+while the RSS in use stayed at 167-173 MB after its first ~30 renderers (lazily loaded
+code and driver state fill in until then; hence the warm-up). The growth the run reports
+is that of the RSS in use, which is what a leak raises; the raw figures are reported too.
 """
 
 from __future__ import annotations
 
+import gc
 import os
 import time
 from dataclasses import dataclass, field
@@ -24,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from .gpu import host_heap
 from .renderer import Renderer
 from .scene.camera import Camera
 from .scene.geometry import cube, plane, uv_sphere
@@ -45,7 +52,17 @@ DEFERRED_FORMATS = ("rgba8", "rgba16", "rgba16f", "rgba32f")  # storage-image fo
 SCENES_PER_RENDERER = 6
 RUNS_PER_SCENE = 3
 WARMUP_S = 60.0
-"""Seconds of random work before the RSS at the start is taken (see the module doc)."""
+WARMUP_RENDERERS = 40
+"""The warm-up before the RSS at the start is taken: at least this long and this many
+renderers (see the module doc)."""
+
+
+def rss_in_use() -> int:
+    """The RSS once garbage is collected and the heap has returned its free pages: the
+    memory the process uses."""
+    gc.collect()
+    host_heap.return_free_pages()
+    return rss_bytes()
 
 
 def rss_bytes() -> int:
@@ -72,7 +89,10 @@ class StressReport:
     rss_first: int = 0
     rss_start: int = 0
     rss_end: int = 0
-    rss_max: int = 0
+    raw_max: int = 0
+    raw_first: int = 0
+    raw_start: int = 0
+    raw_end: int = 0
     techniques: dict[str, int] = field(default_factory=dict)
     warmup: dict[str, float] = field(default_factory=dict)
 
@@ -88,11 +108,14 @@ class StressReport:
             "repeats_checked": self.repeats_checked,
             "nondeterministic": self.nondeterministic,
             "warmup": self.warmup,
-            "rss_first_mb": round(self.rss_first / 2**20, 1),
-            "rss_start_mb": round(self.rss_start / 2**20, 1),
-            "rss_end_mb": round(self.rss_end / 2**20, 1),
-            "rss_max_mb": round(self.rss_max / 2**20, 1),
+            "rss_in_use_first_mb": round(self.rss_first / 2**20, 1),
+            "rss_in_use_start_mb": round(self.rss_start / 2**20, 1),
+            "rss_in_use_end_mb": round(self.rss_end / 2**20, 1),
             "rss_growth_pct": round(100 * growth, 2),
+            "rss_raw_first_mb": round(self.raw_first / 2**20, 1),
+            "rss_raw_start_mb": round(self.raw_start / 2**20, 1),
+            "rss_raw_end_mb": round(self.raw_end / 2**20, 1),
+            "rss_raw_max_mb": round(self.raw_max / 2**20, 1),
             "techniques": self.techniques,
         }
 
@@ -176,9 +199,11 @@ def run_stress(
     seed: int = 16,
     log: Any = None,
     warmup_s: float = WARMUP_S,
+    warmup_renderers: int = WARMUP_RENDERERS,
 ) -> StressReport:
-    """Render random work for ``minutes`` after a warm-up of ``warmup_s`` seconds of the
-    same work; see the module doc for what is counted."""
+    """Render random work for ``minutes`` after a warm-up of at least ``warmup_s`` seconds
+    and ``warmup_renderers`` renderers of the same work; see the module doc for what is
+    counted."""
     rng = np.random.default_rng(seed)
     report = StressReport()
     t0 = time.perf_counter()
@@ -198,27 +223,30 @@ def run_stress(
         for technique in ("forward", "deferred"):
             r.render(scene, camera, technique=technique)
             report.frames += 1
-    report.rss_first = rss_bytes()
-    _work(t0 + warmup_s, device, rng, report, error, log, t0)
+    report.raw_first = rss_bytes()
+    report.rss_first = rss_in_use()
+    _work(t0 + warmup_s, device, rng, report, error, log, t0, warmup_renderers)
     counted = ("frames", "renderers", "scenes", "errors", "repeats_checked", "nondeterministic")
     report.warmup = {k: getattr(report, k) for k in counted}
     report.warmup["seconds"] = round(time.perf_counter() - t0, 1)
     for k in counted:
         setattr(report, k, 0)
     report.techniques.clear()
-    report.rss_start = report.rss_max = rss_bytes()
+    report.raw_start = report.raw_max = rss_bytes()
+    report.rss_start = rss_in_use()
     t1 = time.perf_counter()
     _work(t1 + 60.0 * minutes, device, rng, report, error, log, t0)
-    report.rss_end = rss_bytes()
-    report.rss_max = max(report.rss_max, report.rss_end)
+    report.raw_end = rss_bytes()
+    report.raw_max = max(report.raw_max, report.raw_end)
+    report.rss_end = rss_in_use()
     report.seconds = time.perf_counter() - t1
     return report
 
 
-def _work(deadline, device, rng, report, error, log, t0) -> None:
+def _work(deadline, device, rng, report, error, log, t0, min_renderers: int = 0) -> None:
     """New renderers of random sizes and formats, each drawing SCENES_PER_RENDERER random
-    scenes, until ``deadline``."""
-    while time.perf_counter() < deadline:
+    scenes, until ``deadline`` and until ``report`` counts ``min_renderers``."""
+    while time.perf_counter() < deadline or report.renderers < min_renderers:
         size = SIZES[int(rng.integers(len(SIZES)))]
         fmt = str(rng.choice(FORMATS))
         try:
@@ -229,12 +257,12 @@ def _work(deadline, device, rng, report, error, log, t0) -> None:
         report.renderers += 1
         try:
             for _ in range(SCENES_PER_RENDERER):
-                if time.perf_counter() >= deadline:
+                if time.perf_counter() >= deadline and report.renderers >= min_renderers:
                     break
                 _one_scene(renderer, rng, report, error)
         finally:
             renderer.close()
-        report.rss_max = max(report.rss_max, rss_bytes())
+        report.raw_max = max(report.raw_max, rss_bytes())
         if log is not None:
             log(
                 f"{time.perf_counter() - t0:6.0f} s: {report.frames} frames, "

@@ -46,6 +46,22 @@ def keep_freed_memory() -> bool:
     return _applied
 
 
+def return_free_pages() -> bool:
+    """Hand the heap's free pages back to the system now (glibc ``malloc_trim(0)``), so that
+    the resident set size shows the memory in use rather than the free memory
+    `keep_freed_memory` keeps; the next draws fault those pages in again. True if glibc
+    released any. A measurement tool (the stress run), not something a frame needs."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        trim = ctypes.CDLL(None).malloc_trim
+    except (OSError, AttributeError):  # not glibc
+        return False
+    trim.argtypes = (ctypes.c_size_t,)
+    trim.restype = ctypes.c_int
+    return trim(0) == 1
+
+
 def _mallopt(param: int, value: int) -> bool:
     if not sys.platform.startswith("linux"):
         return False
