@@ -18,7 +18,7 @@ layout(push_constant) uniform Convert {
     int host_type;     // HOST_*
     int channels;      // 1..4
     int transfer;      // 0 none, 1 sRGB → linear, 2 linear → sRGB
-    int pad;
+    int first_word;    // where the texels start in host_words (an imported array's offset)
 } convert;
 
 layout(set = 0, binding = 0, std430) readonly buffer HostTexels {
@@ -28,17 +28,18 @@ layout(set = 0, binding = 1) uniform writeonly image2D level0;
 
 // Host element e (texel · channels + channel) as a float.
 float host_element(uint e) {
+    uint first = uint(convert.first_word);
     if (convert.host_type == HOST_UINT8) {
-        return float((host_words[e >> 2u] >> (8u * (e & 3u))) & 0xFFu) / 255.0;
+        return float((host_words[first + (e >> 2u)] >> (8u * (e & 3u))) & 0xFFu) / 255.0;
     }
-    uint half_word = (host_words[e >> 1u] >> (16u * (e & 1u))) & 0xFFFFu;
+    uint half_word = (host_words[first + (e >> 1u)] >> (16u * (e & 1u))) & 0xFFFFu;
     if (convert.host_type == HOST_UINT16) {
         return float(half_word) / 65535.0;
     }
     if (convert.host_type == HOST_FLOAT16) {
         return unpackHalf2x16(half_word).x;
     }
-    return uintBitsToFloat(host_words[e]);
+    return uintBitsToFloat(host_words[first + e]);
 }
 
 void main() {

@@ -252,6 +252,46 @@ def test_upload_round_trips(probe, dtype, fmt) -> None:
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-7)  # lossless: exact
 
 
+@pytest.mark.parametrize("import_host", [True, False], ids=["import", "copy"])
+@pytest.mark.parametrize(
+    "channels, dtype, start",
+    [(4, "uint8", 20), (4, "uint8", 1), (3, "uint8", 4100), (1, "float32", 8), (2, "uint16", 6)],
+)
+def test_upload_reads_the_host_array_in_place(device, import_host, channels, dtype, start) -> None:
+    """Where the device imports host memory (VK_EXT_external_memory_host) and the array is
+    4-byte aligned, the upload reads the texture's own pages: a change made to the array
+    after the GpuTexture was made still reaches the image, which a staging copy would not
+    see. Arrays start ``start`` bytes into a larger one (not page-aligned, so the copy and
+    the conversion read from the import's offset); unaligned ones take the copy. Either
+    way mip 0 holds the array's texels exactly."""
+    from vkrender.gpu.host_memory import HostBuffer
+    from vkrender.passes.textures import GpuTexture, TextureKernels
+
+    rng = np.random.default_rng(start)
+    h, w = 6, 9
+    item = np.dtype(dtype).itemsize
+    raw = np.zeros(start + h * w * channels * item, np.uint8)
+    pixels = raw[start:].view(dtype).reshape(h, w, channels)
+    pixels[...] = random_pixels(rng, (h, w, channels), dtype)
+    tex = Texture.from_array(pixels, mipmaps=False)
+    assert np.shares_memory(tex.pixels, raw)
+    with TextureKernels(device) as kernels:
+        gpu = GpuTexture(device, tex, kernels, import_host=import_host)
+        try:
+            imported = isinstance(gpu.staging, HostBuffer)
+            assert imported == (import_host and device.host_import_alignment > 0 and start % 4 == 0)
+            before = pixels.copy()
+            pixels[0, 0] = pixels[1, 1]  # after the GpuTexture took the pixels
+            gpu.upload()
+            (level0,) = gpu_levels(device, gpu)
+        finally:
+            gpu.close()
+    want = _host_value(pixels if imported else before)  # RGBA, unsigned normalised
+    if np.dtype(dtype).kind == "u":  # rgba8 / rgba16: the integers themselves
+        want = np.round(want * np.iinfo(dtype).max)
+    np.testing.assert_array_equal(level0, want.astype(level0.dtype))
+
+
 # -- GPU mipmaps ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("blit", [True, False], ids=["blit", "kernel"])
 @pytest.mark.parametrize("fmt", ["rgba8", "rgba8_srgb", "rgba16f", "rgba32f"])

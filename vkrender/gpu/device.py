@@ -26,6 +26,8 @@ from ._vk import API_VERSION, ffi, vk
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
 _SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT
 _CUSTOM_BORDER = "VK_EXT_custom_border_color"  # textures: any RGBA border colour
+# Texture uploads: the GPU reads a numpy array's own pages (vkrender.gpu.host_memory).
+_HOST_MEMORY = "VK_EXT_external_memory_host"
 
 # The bindings hold one process-wide debug callback; it forwards to every live Device
 # and to PROCESS_LOG, which the test-suite checks after every test.
@@ -235,6 +237,13 @@ class Device:
             self.features["customBorderColor"] = bool(
                 border.customBorderColors and border.customBorderColorWithoutFormat
             )
+        # VK_EXT_external_memory_host has no feature struct; its one limit is the alignment
+        # of an imported pointer and size (0: not available).
+        self.host_import_alignment = 0
+        if _HOST_MEMORY in extensions:
+            host = vk.VkPhysicalDeviceExternalMemoryHostPropertiesEXT()
+            vk.vkGetPhysicalDeviceProperties2(pd, vk.VkPhysicalDeviceProperties2(pNext=host))
+            self.host_import_alignment = int(host.minImportedHostPointerAlignment)
         f = self.features
         en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
         en_border = (
@@ -271,6 +280,8 @@ class Device:
             queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0]
         )
         device_extensions = [_CUSTOM_BORDER] if f["customBorderColor"] else []
+        if self.host_import_alignment:
+            device_extensions.append(_HOST_MEMORY)
         info = vk.VkDeviceCreateInfo(
             pNext=enable,
             queueCreateInfoCount=1,
@@ -280,6 +291,11 @@ class Device:
         )
         self.device = vk.vkCreateDevice(pd, info, None)
         self.queue = vk.vkGetDeviceQueue(self.device, family, 0)
+        self.host_pointer_properties: Any = (
+            vk.vkGetDeviceProcAddr(self.device, "vkGetMemoryHostPointerPropertiesEXT")
+            if self.host_import_alignment
+            else None
+        )
         self.command_pool = vk.vkCreateCommandPool(
             self.device,
             vk.VkCommandPoolCreateInfo(

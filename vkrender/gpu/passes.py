@@ -144,13 +144,15 @@ class ClearPass:
 
 @dataclass
 class UploadPass:
-    """Copy a host buffer of tightly packed texels into mip 0 of every layer of an image."""
+    """Copy a host buffer of tightly packed texels (from byte ``offset``, a multiple of the
+    texel size) into mip 0 of every layer of an image."""
 
     name: str
     staging: Buffer
     image: Image
     label: str = ""
     queue: str = "compute"
+    offset: int = 0
 
     def __post_init__(self) -> None:
         self.label = self.label or self.name
@@ -161,7 +163,7 @@ class UploadPass:
     def record(self, cmd: object) -> None:
         img = self.image
         region = vk.VkBufferImageCopy(
-            bufferOffset=0,
+            bufferOffset=self.offset,
             imageSubresource=vk.VkImageSubresourceLayers(
                 aspectMask=img.aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers
             ),

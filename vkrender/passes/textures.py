@@ -32,6 +32,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import format_info
 from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
 from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
@@ -96,11 +97,20 @@ class GpuTexture:
     """
 
     def __init__(
-        self, device: Device, texture: Texture, kernels: TextureKernels, blit: bool = True
+        self,
+        device: Device,
+        texture: Texture,
+        kernels: TextureKernels,
+        blit: bool = True,
+        import_host: bool = True,
     ) -> None:
         """``blit``: halve levels by a linear blit where both axes halve exactly (where the
-        format allows it), the compute kernel otherwise (False: the kernel always)."""
+        format allows it), the compute kernel otherwise (False: the kernel always).
+        ``import_host``: read the texture's pixels in place where the device can import
+        host memory (`HostBuffer`; the pixels must not change until the upload has run),
+        else through a staging copy (False: always the copy)."""
         self.device = device
+        self.import_host = import_host
         self.texture = texture
         self.kernels = kernels
         info = format_info(texture.format)
@@ -135,17 +145,36 @@ class GpuTexture:
                 self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, k, 1, fmt=storage_format)
                 for k in range(self.levels)
             ]
-            host = np.ascontiguousarray(texture.pixels)
-            self.staging = Buffer(
-                device,
-                (host.nbytes + 3) // 4 * 4,
-                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                name=f"{self.image.name} staging",
-            )
-            self.staging.write(host)
+            # The image's pages are new: huge pages make their first write (the copy or
+            # conversion, then each level) cheap under a CPU driver (host_memory).
+            req = vk.vkGetImageMemoryRequirements(device.device, self.image.image)
+            advise_device_memory(device, self.image.memory, int(req.size), req.memoryTypeBits)
+            self.staging = self._staging(np.ascontiguousarray(texture.pixels))
         except BaseException:
             self.close()
             raise
+
+    def _staging(self, host: np.ndarray) -> Buffer:
+        """The host texels as a buffer the upload reads: the array's own pages where the
+        device can import them (no copy), else a new buffer holding a copy."""
+        assert self.image is not None
+        usage = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        name = f"{self.image.name} staging"
+        if self.import_host and HostBuffer.importable(self.device, host):
+            return HostBuffer(self.device, host, usage, name=name)
+        staging = Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
+        try:
+            advise_huge_pages(staging.bytes.ctypes.data, staging.size)
+            staging.write(host)
+        except BaseException:
+            staging.close()
+            raise
+        return staging
+
+    @property
+    def staging_offset(self) -> int:
+        """Where the texels start in the staging buffer (bytes)."""
+        return self.staging.offset if isinstance(self.staging, HostBuffer) else 0
 
     @property
     def direct(self) -> bool:
@@ -169,14 +198,26 @@ class GpuTexture:
         name = img.name
         passes: list[Pass] = []
         if self.direct:
-            passes.append(UploadPass(f"{name}: upload", self.staging, levels[0], label="upload"))
+            passes.append(
+                UploadPass(
+                    f"{name}: upload",
+                    self.staging,
+                    levels[0],
+                    label="upload",
+                    offset=self.staging_offset,
+                )
+            )
         else:
             ds = self._set(k.convert)
             ds.write_buffer("host_words", self.staging)
             ds.write_image("level0", self.level_views[0], layout_of("storage_write", img))
             t = self.texture
             push = struct.pack(
-                "<4i", _HOST_TYPES[t.pixels.dtype.name], t.channels, transfer_of(t), 0
+                "<4i",
+                _HOST_TYPES[t.pixels.dtype.name],
+                t.channels,
+                transfer_of(t),
+                self.staging_offset // 4,
             )
             passes.append(
                 ComputePass(
