@@ -206,34 +206,70 @@ def _lit_tiles(prepared: PreparedFrame) -> dict[str, float]:
 
 
 def bench_texture_upload(renderer: Renderer, frames: int, size: int = 4096) -> dict:
-    """Upload + GPU mip generation of a ``size``² RGBA8 sRGB texture (staging write, copy,
-    every mip level, back to sampled; the compute kernels built once beforehand) against a
-    numpy copy of the same bytes. Alternated, one of each a round, as the readback copy."""
-    from .passes.textures import TextureKernels, upload
+    """Upload + GPU mip generation of a ``size``² RGBA8 sRGB texture against a numpy copy of
+    the same bytes, alternated (one of each a round, after a warm-up round), medians.
+
+    Timed per upload, as `vkrender.passes.textures.upload` does it: a new `GpuTexture`
+    (image and level views; its staging buffer: the pixels' own pages imported, or a copy
+    where the device cannot import them) and its frame recorded, submitted and waited for
+    (fence) with every level made and left sampled. The compute kernels are built once
+    beforehand, as a renderer holds them. Where the time goes: ``create_ms`` (the
+    `GpuTexture`), ``run_ms`` (record, submit, wait, free the staging), ``gpu_ms`` (GPU
+    timestamps: ``upload`` the copy into mip 0, ``mipmaps`` every other level) and
+    ``host_ms`` (the total less the GPU's part). ``import``: whether the pixels were read
+    in place."""
+    from .gpu.graph import PassTimer
+    from .gpu.host_memory import HostBuffer
+    from .passes.textures import GpuTexture, TextureKernels
     from .scene.texture import Texture
 
+    device = renderer.device
     rng = np.random.default_rng(1)
     pixels = rng.integers(0, 256, (size, size, 4), dtype=np.uint8)
     texture = Texture(pixels, srgb=True, name="bench texture")
     dst = np.empty_like(pixels)
-    t_up, t_np = [], []
-    with TextureKernels(renderer.device) as kernels:
-        for i in range(frames + 1):  # one warm-up round
-            t0 = time.perf_counter()
-            gpu = upload(renderer.device, texture, kernels)
-            t1 = time.perf_counter()
-            gpu.close()
-            t2 = time.perf_counter()
-            np.copyto(dst, pixels)
-            t3 = time.perf_counter()
-            if i >= 1:
-                t_up.append((t1 - t0) * 1e3)
-                t_np.append((t3 - t2) * 1e3)
-    ms_up, ms_np = statistics.median(t_up), statistics.median(t_np)
+    rounds: dict[str, list[float]] = {}
+    imported = False
+    timer = PassTimer(device)
+    try:
+        with TextureKernels(device) as kernels:
+            for i in range(frames + 1):  # one warm-up round
+                t0 = time.perf_counter()
+                gpu = GpuTexture(device, texture, kernels)
+                try:
+                    t1 = time.perf_counter()
+                    imported = isinstance(gpu.staging, HostBuffer)
+                    gpu.upload(timer)
+                    t2 = time.perf_counter()
+                finally:
+                    gpu.close()
+                t3 = time.perf_counter()
+                np.copyto(dst, pixels)
+                t4 = time.perf_counter()
+                if i >= 1:
+                    gpu_ms = timer.read_ms()
+                    sample = {
+                        "upload_mips": (t2 - t0) * 1e3,
+                        "numpy_copy": (t4 - t3) * 1e3,
+                        "create": (t1 - t0) * 1e3,
+                        "run": (t2 - t1) * 1e3,
+                        "host": (t2 - t0) * 1e3 - sum(gpu_ms.values()),
+                        **{f"gpu_{k}": v for k, v in gpu_ms.items()},
+                    }
+                    for key, ms in sample.items():
+                        rounds.setdefault(key, []).append(ms)
+    finally:
+        timer.close()
+    med = {key: round(statistics.median(v), 3) for key, v in rounds.items()}
     return {
-        "upload_mips_ms": round(ms_up, 3),
-        "numpy_copy_ms": round(ms_np, 3),
-        "ratio": round(ms_up / max(ms_np, 1e-9), 3),
+        "upload_mips_ms": med["upload_mips"],
+        "numpy_copy_ms": med["numpy_copy"],
+        "ratio": round(med["upload_mips"] / max(med["numpy_copy"], 1e-9), 3),
+        "create_ms": med["create"],
+        "run_ms": med["run"],
+        "host_ms": med["host"],
+        "gpu_ms": {k[4:]: v for k, v in med.items() if k.startswith("gpu_")},
+        "import": imported,
         "bytes": int(pixels.nbytes),
         "levels": texture.levels,
         "frames": frames,
@@ -677,7 +713,9 @@ def table(rows: list[dict]) -> str:
             lines.append(
                 f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
                 f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
-                f"{r['bytes']} bytes, {r['levels']} levels)"
+                f"{r['bytes']} bytes, {r['levels']} levels; GPU "
+                + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
+                + f", host {r['host_ms']:.1f})"
             )
             continue
         if "ms_median" not in r:

@@ -464,11 +464,17 @@ class FrameGraph:
             _emit(cmd, self._restore)
 
 
-def run_once(device: Device, passes: Sequence[Pass], inputs: Sequence[Resource] = ()) -> None:
+def run_once(
+    device: Device,
+    passes: Sequence[Pass],
+    inputs: Sequence[Resource] = (),
+    timer: PassTimer | None = None,
+) -> None:
     """Record ``passes`` as a frame, submit it once and wait (uploads, set-up work). Each
     image is left in the layout of its last use, and its ``layout`` attribute says which,
-    so a later frame may take it as an input."""
-    graph = FrameGraph(device, passes, inputs)
+    so a later frame may take it as an input. ``timer``: GPU timestamps per label, read
+    with ``timer.read_ms()`` afterwards."""
+    graph = FrameGraph(device, passes, inputs, timer=timer)
     with one_shot(device) as cmd:
         graph.record(cmd)
     for u in (u for uses in graph._uses for u in uses):

@@ -31,7 +31,7 @@ import numpy as np
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import format_info
-from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.graph import Pass, PassTimer, Use, layout_of, run_once
 from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
 from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
@@ -267,9 +267,10 @@ class GpuTexture:
         assert self.staging is not None
         return [self.staging]
 
-    def upload(self) -> None:
-        """Run the upload passes once and free the staging buffer."""
-        run_once(self.device, self.upload_passes(), self.inputs())
+    def upload(self, timer: PassTimer | None = None) -> None:
+        """Run the upload passes once and free the staging buffer (``timer``: GPU
+        timestamps of the labels ``upload`` and ``mipmaps``)."""
+        run_once(self.device, self.upload_passes(), self.inputs(), timer)
         self.release_staging()
 
     def release_staging(self) -> None:
