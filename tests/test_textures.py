@@ -292,6 +292,29 @@ def test_upload_reads_the_host_array_in_place(device, import_host, channels, dty
     np.testing.assert_array_equal(level0, want.astype(level0.dtype))
 
 
+def test_texture_kernels_are_built_once_per_device() -> None:
+    """Every TextureKernels of a device holds the same pipelines (built on first use, so a
+    scene's maps or an upload never compile them again); another device builds its own,
+    and closing a device destroys them with it, the validation layer reporting nothing."""
+    from vkrender.passes.textures import TextureKernels
+
+    with Device(validation=True) as dev, Device(validation=True) as other:
+        first = TextureKernels(dev)
+        first.close()
+        with TextureKernels(dev) as again:
+            assert (again.convert, again.mip, again.fetch) == (
+                first.convert,
+                first.mip,
+                first.fetch,
+            )
+            assert again.mip.handle is not None  # closing the first handle kept them
+        assert TextureKernels(other).mip is not first.mip
+        tex = Texture.from_array(np.zeros((4, 4, 3), np.uint8))  # conversion + mip kernels
+        with TextureProbe(dev) as probe:
+            probe.upload(tex, blit=False).close()
+    assert first.mip.handle is None  # destroyed when the device closed
+
+
 # -- GPU mipmaps ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("blit", [True, False], ids=["blit", "kernel"])
 @pytest.mark.parametrize("fmt", ["rgba8", "rgba8_srgb", "rgba16f", "rgba32f"])

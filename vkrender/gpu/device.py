@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 from ..errors import ClosedError, NoDeviceError, ValidationError
 from . import host_heap
@@ -28,6 +28,13 @@ _SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_
 _CUSTOM_BORDER = "VK_EXT_custom_border_color"  # textures: any RGBA border colour
 # Texture uploads: the GPU reads a numpy array's own pages (vkrender.gpu.host_memory).
 _HOST_MEMORY = "VK_EXT_external_memory_host"
+
+
+class Closable(Protocol):
+    def close(self) -> None: ...
+
+
+C = TypeVar("C", bound=Closable)
 
 # The bindings hold one process-wide debug callback; it forwards to every live Device
 # and to PROCESS_LOG, which the test-suite checks after every test.
@@ -95,6 +102,7 @@ class Device:
         self._destroy_messenger = None
         self.device = None
         self.command_pool = None
+        self._shared: dict[str, Closable] = {}
         self.instance = self._create_instance()
         try:
             self.physical_device = self._choose(select)
@@ -374,6 +382,15 @@ class Device:
             self.physical_device, fmt
         ).optimalTilingFeatures
 
+    def shared(self, key: str, build: Callable[[], C]) -> C:
+        """The one object of ``key`` that every user of this device shares (e.g. compute
+        pipelines that each texture upload needs): made by ``build`` on first use and
+        closed, last made first, when the device closes."""
+        self.check_open()
+        if key not in self._shared:
+            self._shared[key] = build()
+        return self._shared[key]  # type: ignore[return-value]
+
     def wait_idle(self) -> None:
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
@@ -382,6 +399,9 @@ class Device:
         """Destroy pool, device, messenger and instance, in that order."""
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
+            for obj in reversed(list(self._shared.values())):
+                obj.close()
+            self._shared.clear()
             if self.command_pool is not None:
                 vk.vkDestroyCommandPool(self.device, self.command_pool, None)
                 self.command_pool = None

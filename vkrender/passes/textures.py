@@ -51,11 +51,31 @@ def _groups(width: int, height: int) -> tuple[int, int, int]:
 
 
 class TextureKernels:
-    """The compute pipelines textures need (conversion, mip levels), built once per device
-    and shared by every texture uploaded with it."""
+    """The compute pipelines textures need (conversion, mip levels) and the sampler the mip
+    kernel fetches with. They are built once per device, on first use, and shared by every
+    `TextureKernels` of that device until the device closes (`Device.shared`): an upload
+    or a scene's maps never compile them again (~30 ms on lavapipe). ``close`` lets go of
+    this handle only."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
+        shared = device.shared("texture_kernels", lambda: _Kernels(device))
+        self.convert, self.mip, self.fetch = shared.convert, shared.mip, shared.fetch
+
+    def close(self) -> None:
+        """Nothing to free: the device owns the shared pipelines."""
+
+    def __enter__(self) -> TextureKernels:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _Kernels:
+    """What `TextureKernels` shares: built once per device, closed by it."""
+
+    def __init__(self, device: Device) -> None:
         self.convert = ComputePipeline(device, "texture_convert.comp")
         try:
             self.mip = ComputePipeline(device, "texture_mip.comp")
@@ -69,12 +89,6 @@ class TextureKernels:
             part = getattr(self, name, None)
             if part is not None:
                 part.close()
-
-    def __enter__(self) -> TextureKernels:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def transfer_of(texture: Texture) -> int:
