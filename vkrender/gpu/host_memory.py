@@ -84,7 +84,11 @@ class HostBuffer(Buffer):
 
     def __init__(self, device: Device, array: np.ndarray, usage: int, name: str = "buffer") -> None:
         if not self.importable(device, array):
-            raise ValueError(f"{name}: this array cannot be imported as device memory")
+            raise ValueError(
+                f"buffer {name!r}: this array cannot be imported as device memory (it must "
+                "be non-empty, C-contiguous and 4-byte aligned, on a device with "
+                "VK_EXT_external_memory_host)"
+            )
         device.check_open()
         self.device = device
         self.name = name
