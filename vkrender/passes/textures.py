@@ -1,7 +1,9 @@
 """Textures on the GPU (SPEC §5): upload with the host layout converted on the GPU, mip
 generation on the GPU, and the frame-graph passes that do both.
 
-Upload: the host array's bytes go into a staging buffer. Where they already are the device
+Upload: the GPU reads the host array's bytes from its own pages, imported as a buffer
+(`vkrender.gpu.host_memory.HostBuffer`, VK_EXT_external_memory_host), or where the device or
+the array does not allow that from a staging copy. Where they already are the device
 format's texels (RGBA of the format's own type, no sRGB conversion) one
 ``vkCmdCopyBufferToImage`` writes mip 0 (`UploadPass`); otherwise ``texture_convert.comp``
 reads the staging buffer and writes mip 0 (unsigned normalised integers, float16/32, 1-4
@@ -178,7 +180,8 @@ class GpuTexture:
             return HostBuffer(self.device, host, usage, name=name)
         staging = Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
         try:
-            advise_huge_pages(staging.bytes.ctypes.data, staging.size)
+            if self.device.info.device_type == "cpu":  # malloc'd pages (host_memory)
+                advise_huge_pages(staging.bytes.ctypes.data, staging.size)
             staging.write(host)
         except BaseException:
             staging.close()
