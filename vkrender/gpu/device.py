@@ -20,7 +20,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 from ..errors import ClosedError, NoDeviceError, ValidationError
 from . import filter_precision, host_heap
@@ -29,6 +29,15 @@ from ._vk import API_VERSION, ffi, vk
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
 _SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT
 _CUSTOM_BORDER = "VK_EXT_custom_border_color"  # textures: any RGBA border colour
+# Texture uploads: the GPU reads a numpy array's own pages (vkrender.gpu.host_memory).
+_HOST_MEMORY = "VK_EXT_external_memory_host"
+
+
+class Closable(Protocol):
+    def close(self) -> None: ...
+
+
+C = TypeVar("C", bound=Closable)
 
 # The bindings hold one process-wide debug callback; it forwards to every live Device
 # and to PROCESS_LOG, which the test-suite checks after every test.
@@ -97,6 +106,7 @@ class Device:
         self.device = None
         self.command_pool = None
         self.float_filtering = filter_precision.prefer_float_filtering()
+        self._shared: dict[str, Closable] = {}
         self.instance = self._create_instance()
         try:
             self.physical_device = self._choose(select)
@@ -239,6 +249,13 @@ class Device:
             self.features["customBorderColor"] = bool(
                 border.customBorderColors and border.customBorderColorWithoutFormat
             )
+        # VK_EXT_external_memory_host has no feature struct; its one limit is the alignment
+        # of an imported pointer and size (0: not available).
+        self.host_import_alignment = 0
+        if _HOST_MEMORY in extensions:
+            host = vk.VkPhysicalDeviceExternalMemoryHostPropertiesEXT()
+            vk.vkGetPhysicalDeviceProperties2(pd, vk.VkPhysicalDeviceProperties2(pNext=host))
+            self.host_import_alignment = int(host.minImportedHostPointerAlignment)
         f = self.features
         en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
         en_border = (
@@ -275,6 +292,8 @@ class Device:
             queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0]
         )
         device_extensions = [_CUSTOM_BORDER] if f["customBorderColor"] else []
+        if self.host_import_alignment:
+            device_extensions.append(_HOST_MEMORY)
         info = vk.VkDeviceCreateInfo(
             pNext=enable,
             queueCreateInfoCount=1,
@@ -284,6 +303,11 @@ class Device:
         )
         self.device = vk.vkCreateDevice(pd, info, None)
         self.queue = vk.vkGetDeviceQueue(self.device, family, 0)
+        self.host_pointer_properties: Any = (
+            vk.vkGetDeviceProcAddr(self.device, "vkGetMemoryHostPointerPropertiesEXT")
+            if self.host_import_alignment
+            else None
+        )
         self.command_pool = vk.vkCreateCommandPool(
             self.device,
             vk.VkCommandPoolCreateInfo(
@@ -362,6 +386,15 @@ class Device:
             self.physical_device, fmt
         ).optimalTilingFeatures
 
+    def shared(self, key: str, build: Callable[[], C]) -> C:
+        """The one object of ``key`` that every user of this device shares (e.g. compute
+        pipelines that each texture upload needs): made by ``build`` on first use and
+        closed, last made first, when the device closes."""
+        self.check_open()
+        if key not in self._shared:
+            self._shared[key] = build()
+        return self._shared[key]  # type: ignore[return-value]
+
     def wait_idle(self) -> None:
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
@@ -370,6 +403,9 @@ class Device:
         """Destroy pool, device, messenger and instance, in that order."""
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
+            for obj in reversed(list(self._shared.values())):
+                obj.close()
+            self._shared.clear()
             if self.command_pool is not None:
                 vk.vkDestroyCommandPool(self.device, self.command_pool, None)
                 self.command_pool = None

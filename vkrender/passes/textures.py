@@ -1,7 +1,9 @@
 """Textures on the GPU (SPEC §5): upload with the host layout converted on the GPU, mip
 generation on the GPU, and the frame-graph passes that do both.
 
-Upload: the host array's bytes go into a staging buffer. Where they already are the device
+Upload: the GPU reads the host array's bytes from its own pages, imported as a buffer
+(`vkrender.gpu.host_memory.HostBuffer`, VK_EXT_external_memory_host), or where the device or
+the array does not allow that from a staging copy. Where they already are the device
 format's texels (RGBA of the format's own type, no sRGB conversion) one
 ``vkCmdCopyBufferToImage`` writes mip 0 (`UploadPass`); otherwise ``texture_convert.comp``
 reads the staging buffer and writes mip 0 (unsigned normalised integers, float16/32, 1-4
@@ -31,7 +33,8 @@ import numpy as np
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import format_info
-from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.graph import Pass, PassTimer, Use, layout_of, run_once
+from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
 from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
@@ -50,11 +53,31 @@ def _groups(width: int, height: int) -> tuple[int, int, int]:
 
 
 class TextureKernels:
-    """The compute pipelines textures need (conversion, mip levels), built once per device
-    and shared by every texture uploaded with it."""
+    """The compute pipelines textures need (conversion, mip levels) and the sampler the mip
+    kernel fetches with. They are built once per device, on first use, and shared by every
+    `TextureKernels` of that device until the device closes (`Device.shared`): an upload
+    or a scene's maps never compile them again (~30 ms on lavapipe). ``close`` lets go of
+    this handle only."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
+        shared = device.shared("texture_kernels", lambda: _Kernels(device))
+        self.convert, self.mip, self.fetch = shared.convert, shared.mip, shared.fetch
+
+    def close(self) -> None:
+        """Nothing to free: the device owns the shared pipelines."""
+
+    def __enter__(self) -> TextureKernels:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _Kernels:
+    """What `TextureKernels` shares: built once per device, closed by it."""
+
+    def __init__(self, device: Device) -> None:
         self.convert = ComputePipeline(device, "texture_convert.comp")
         try:
             self.mip = ComputePipeline(device, "texture_mip.comp")
@@ -68,12 +91,6 @@ class TextureKernels:
             part = getattr(self, name, None)
             if part is not None:
                 part.close()
-
-    def __enter__(self) -> TextureKernels:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def transfer_of(texture: Texture) -> int:
@@ -96,11 +113,20 @@ class GpuTexture:
     """
 
     def __init__(
-        self, device: Device, texture: Texture, kernels: TextureKernels, blit: bool = True
+        self,
+        device: Device,
+        texture: Texture,
+        kernels: TextureKernels,
+        blit: bool = True,
+        import_host: bool = True,
     ) -> None:
         """``blit``: halve levels by a linear blit where both axes halve exactly (where the
-        format allows it), the compute kernel otherwise (False: the kernel always)."""
+        format allows it), the compute kernel otherwise (False: the kernel always).
+        ``import_host``: read the texture's pixels in place where the device can import
+        host memory (`HostBuffer`; the pixels must not change until the upload has run),
+        else through a staging copy (False: always the copy)."""
         self.device = device
+        self.import_host = import_host
         self.texture = texture
         self.kernels = kernels
         info = format_info(texture.format)
@@ -135,17 +161,37 @@ class GpuTexture:
                 self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, k, 1, fmt=storage_format)
                 for k in range(self.levels)
             ]
-            host = np.ascontiguousarray(texture.pixels)
-            self.staging = Buffer(
-                device,
-                (host.nbytes + 3) // 4 * 4,
-                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
-                name=f"{self.image.name} staging",
-            )
-            self.staging.write(host)
+            # The image's pages are new: huge pages make their first write (the copy or
+            # conversion, then each level) cheap under a CPU driver (host_memory).
+            req = vk.vkGetImageMemoryRequirements(device.device, self.image.image)
+            advise_device_memory(device, self.image.memory, int(req.size), req.memoryTypeBits)
+            self.staging = self._staging(np.ascontiguousarray(texture.pixels))
         except BaseException:
             self.close()
             raise
+
+    def _staging(self, host: np.ndarray) -> Buffer:
+        """The host texels as a buffer the upload reads: the array's own pages where the
+        device can import them (no copy), else a new buffer holding a copy."""
+        assert self.image is not None
+        usage = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        name = f"{self.image.name} staging"
+        if self.import_host and HostBuffer.importable(self.device, host):
+            return HostBuffer(self.device, host, usage, name=name)
+        staging = Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
+        try:
+            if self.device.info.device_type == "cpu":  # malloc'd pages (host_memory)
+                advise_huge_pages(staging.bytes.ctypes.data, staging.size)
+            staging.write(host)
+        except BaseException:
+            staging.close()
+            raise
+        return staging
+
+    @property
+    def staging_offset(self) -> int:
+        """Where the texels start in the staging buffer (bytes)."""
+        return self.staging.offset if isinstance(self.staging, HostBuffer) else 0
 
     @property
     def direct(self) -> bool:
@@ -169,14 +215,26 @@ class GpuTexture:
         name = img.name
         passes: list[Pass] = []
         if self.direct:
-            passes.append(UploadPass(f"{name}: upload", self.staging, levels[0], label="upload"))
+            passes.append(
+                UploadPass(
+                    f"{name}: upload",
+                    self.staging,
+                    levels[0],
+                    label="upload",
+                    offset=self.staging_offset,
+                )
+            )
         else:
             ds = self._set(k.convert)
             ds.write_buffer("host_words", self.staging)
             ds.write_image("level0", self.level_views[0], layout_of("storage_write", img))
             t = self.texture
             push = struct.pack(
-                "<4i", _HOST_TYPES[t.pixels.dtype.name], t.channels, transfer_of(t), 0
+                "<4i",
+                _HOST_TYPES[t.pixels.dtype.name],
+                t.channels,
+                transfer_of(t),
+                self.staging_offset // 4,
             )
             passes.append(
                 ComputePass(
@@ -226,9 +284,10 @@ class GpuTexture:
         assert self.staging is not None
         return [self.staging]
 
-    def upload(self) -> None:
-        """Run the upload passes once and free the staging buffer."""
-        run_once(self.device, self.upload_passes(), self.inputs())
+    def upload(self, timer: PassTimer | None = None) -> None:
+        """Run the upload passes once and free the staging buffer (``timer``: GPU
+        timestamps of the labels ``upload`` and ``mipmaps``)."""
+        run_once(self.device, self.upload_passes(), self.inputs(), timer)
         self.release_staging()
 
     def release_staging(self) -> None:
