@@ -140,5 +140,8 @@ void main() {
             L += shade_light(lights[indirect ? s_lights[j] : j], s.x, s.n, s.v, m);
         }
     }
+    if (IBL != 0) {  // the environment last, as lib/shading.glsl's shade() adds it
+        L += ibl_radiance(s.n, s.v, m);
+    }
     write_pixel(p, L, evaluated);
 }

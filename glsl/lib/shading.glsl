@@ -11,6 +11,7 @@
 
 #include "baked_lights.glsl"
 #include "brdf.glsl"
+#include "ibl.glsl"
 #include "material.glsl"
 #include "scene.glsl"
 #include "shadows.glsl"
@@ -98,10 +99,14 @@ vec3 shade_lights_any(vec3 x, vec3 n, vec3 v, Material m) {
     return L;
 }
 
-// Outgoing radiance at x (normal n, toward the eye v) under every light, by m's model.
+// Outgoing radiance at x (normal n, toward the eye v) under every light, by m's model, and
+// under the environment (lib/ibl.glsl; nothing without one).
+// The environment's term is added last and only where there is one, so that a scene
+// without it compiles to the same arithmetic as before IBL existed.
 vec3 shade(vec3 x, vec3 n, vec3 v, Material m) {
-    return shade_ambient(m)
+    vec3 L = shade_ambient(m)
         + (shade_as_lecture(m) ? shade_lights_lecture(x, n, v, m) : shade_lights_any(x, n, v, m));
+    return IBL == 0 ? L : L + ibl_radiance(n, v, m);
 }
 
 #endif

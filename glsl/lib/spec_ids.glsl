@@ -29,6 +29,8 @@
 #define SPEC_TRANSPARENT 30        // forward_textured.frag: the transparent draws' pipeline
 #define SPEC_SHADOWS 40            // lib/shadows.glsl: shadow cubes in the scene (0: none)
 #define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
+#define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
+#define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size

@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 from ..errors import ClosedError, NoDeviceError, ValidationError
 from . import host_heap
@@ -30,6 +30,7 @@ _CUSTOM_BORDER = "VK_EXT_custom_border_color"  # textures: any RGBA border colou
 # The bindings hold one process-wide debug callback; it forwards to every live Device
 # and to PROCESS_LOG, which the test-suite checks after every test.
 _SINKS: list[Callable[[int, str], None]] = []
+_T = TypeVar("_T")
 
 
 def _debug_callback(severity: int, types: int, data: Any, user: Any) -> int:
@@ -89,6 +90,7 @@ class Device:
     def __init__(self, select: str | int | None = None, validation: bool | None = None) -> None:
         self.validation = _env_validation() if validation is None else validation
         self.log = ValidationLog()
+        self._shared: dict[str, Any] = {}
         self._messenger = None
         self._destroy_messenger = None
         self.device = None
@@ -358,6 +360,15 @@ class Device:
             self.physical_device, fmt
         ).optimalTilingFeatures
 
+    def shared(self, key: str, make: Callable[[Device], _T]) -> _T:
+        """The object ``make(self)`` made on the first call with ``key`` and shared by
+        everything on this device since (compute kernels, constant tables); each has a
+        ``close()``, called newest first when the device closes."""
+        self.check_open()
+        if key not in self._shared:
+            self._shared[key] = make(self)
+        return self._shared[key]
+
     def wait_idle(self) -> None:
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
@@ -366,6 +377,9 @@ class Device:
         """Destroy pool, device, messenger and instance, in that order."""
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
+            for obj in reversed(list(self._shared.values())):
+                obj.close()
+            self._shared.clear()
             if self.command_pool is not None:
                 vk.vkDestroyCommandPool(self.device, self.command_pool, None)
                 self.command_pool = None

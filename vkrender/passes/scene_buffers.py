@@ -29,6 +29,7 @@ from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Scene
 from ..scene.transforms import normal_matrix
+from .environment import EnvironmentMaps
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 from .shadows import ShadowMaps
 
@@ -369,6 +370,8 @@ class SceneBuffers:
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.shadows = ShadowMaps(self, casters, replace(VERTEX_LAYOUT, stride=stride))
         self.features.update(self.shadows.features())
+        self.environment = EnvironmentMaps(device, scene.environment)
+        self.features.update(self.environment.features())
 
     def record_draws(
         self,
@@ -416,6 +419,7 @@ class SceneBuffers:
             )
 
     def close(self) -> None:
+        self.environment.close()
         self.shadows.close()
         del self.frame_constants
         for b in (

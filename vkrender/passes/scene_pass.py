@@ -45,15 +45,18 @@ def scene_resources(buffers: SceneBuffers, view: ViewBuffer) -> dict[str, Use]:
         "lights": Use(buffers.lights, "uniform"),
         "view": Use(view.buffer, "uniform"),
         "shadow_maps": buffers.shadows.use(),
+        **buffers.environment.resources(),
     }
 
 
 def bind_scene(descriptors: DescriptorSet, buffers: SceneBuffers, view: ViewBuffer) -> None:
     """Write the scene's and the view's resources into ``descriptors`` by binding name."""
+    environment = buffers.environment.resources()
     for name, use in scene_resources(buffers, view).items():
-        if isinstance(use.resource, Buffer):
+        if isinstance(use.resource, Buffer) and name not in environment:
             descriptors.write_buffer(name, use.resource)
     buffers.shadows.bind(descriptors)
+    buffers.environment.bind(descriptors)
 
 
 def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
@@ -71,6 +74,7 @@ def scene_inputs(buffers: SceneBuffers, view: ViewBuffer) -> list[Resource]:
         buffers.indices,
         *maps,
         *buffers.shadows.inputs(),
+        *buffers.environment.inputs(),
     ]
 
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from . import procedural
 from .camera import Camera
+from .environment import Environment
 from .geometry import Mesh, plane, uv_sphere
 from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
@@ -49,15 +50,23 @@ class Scene:
     """Everything a render needs besides the camera. Colours are linear RGB.
 
     ``ambient`` is the lecture's ambient level: each surface adds k_d × ambient. Ambient and
-    background are in [0, MAX_RADIANCE] (1e6) per channel.
+    background are in [0, MAX_RADIANCE] (1e6) per channel. ``environment``: image-based
+    lighting from an `Environment` (sky, image or constant), which is also the background
+    where it says so; None (default): none.
     """
 
     instances: list[Instance] = field(default_factory=list)
     lights: list[Light] = field(default_factory=list)
     ambient: Color = (0.03, 0.03, 0.03)
     background: Color = (0.0, 0.0, 0.0)
+    environment: Environment | None = None
 
     def __post_init__(self) -> None:
+        if self.environment is not None and not isinstance(self.environment, Environment):
+            raise TypeError(
+                f"scene environment must be a vkrender Environment or None, "
+                f"got {type(self.environment).__name__}"
+            )
         self.ambient = _rgb(self.ambient, "scene ambient")
         self.background = _rgb(self.background, "scene background")
         for name in ("ambient", "background"):

@@ -1,0 +1,398 @@
+"""Image-based lighting on the GPU: a scene's environment as a cube map, prefiltered once
+per prepared scene, and the split-sum BRDF table once per device (Karis 2013, as
+glTF-Sample-Viewer does).
+
+`EnvironmentMaps` runs, as one frame-graph submission when a scene is prepared:
+
+1. ``environment_source.comp``: the environment (`vkrender.scene.environment`) into level 0
+   of a cube map (RGBA16F): a constant, the analytic sky, or an equirectangular float image
+   (uploaded by `UploadPass`) sampled along each texel's direction: the conversion happens
+   on the GPU. Linear blits (`MipBlitPass`) make its mip chain.
+2. ``environment_specular.comp`` once per level of the prefiltered specular cube: level k
+   is roughness k / (levels − 1), GGX importance sampling with Hammersley points and
+   filtered importance sampling (each sample reads the mip that matches its solid angle).
+3. ``environment_irradiance.comp``: diffuse irradiance as nine spherical-harmonic
+   coefficients (Ramamoorthi & Hanrahan 2001) in a uniform buffer.
+
+Every pass declares its uses (each mip level an `ImageLevel` of its own); the frame graph
+derives the barriers. The source cube is freed afterwards: level 0 of the prefiltered cube
+is the mirror's, the environment itself. ``environment_brdf_lut.comp`` fills the RG16F
+table of (A, B) over (n·v, roughness) once per device (`EnvironmentKernels`, with the
+pipelines). Shading reads all three through glsl/lib/ibl.glsl; a scene without an
+environment binds 1-texel placeholders (shared per device) and compiles IBL out
+(``IBL`` = 0), so its images are byte-identical to a renderer without IBL.
+"""
+
+from __future__ import annotations
+
+import struct
+import time
+
+import numpy as np
+
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.graph import Pass, Resource, Use, layout_of, run_once
+from ..gpu.memory import Buffer, Image, ImageLevel
+from ..gpu.passes import ClearPass, ComputePass, LeavePass, MipBlitPass, UploadPass
+from ..gpu.pipelines import ComputePipeline, DescriptorSet
+from ..gpu.samplers import Sampler
+from ..scene.environment import Environment
+from ..scene.texture import Sampler as SamplerSettings
+
+CUBE_FORMAT = vk.VK_FORMAT_R16G16B16A16_SFLOAT
+LUT_FORMAT = vk.VK_FORMAT_R16G16_SFLOAT
+EQUIRECT_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
+LUT_SIZE = 128  # the BRDF table is LUT_SIZE² texels: n·v along x, roughness along y
+LUT_SAMPLES = 1024  # GGX samples per table texel
+SPECULAR_SAMPLES = 128  # GGX samples per prefiltered texel (roughness > 0)
+IRRADIANCE_SIZE = 32  # the spherical harmonics read the first mip level this small
+SH_DTYPE = np.dtype([("coefficients", "<f4", (9, 4))])  # lib/ibl.glsl IblIrradianceBlock
+_KINDS = {"constant": 0, "sky": 1, "equirect": 2}
+_GROUP = 8  # 8×8 invocations a workgroup (source, specular, table)
+_SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT
+_STORAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT
+_TRANSFER = vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+
+
+def _groups(size: int, layers: int = 1) -> tuple[int, int, int]:
+    return -(-size // _GROUP), -(-size // _GROUP), layers
+
+
+def _trilinear(device: Device) -> Sampler:
+    return Sampler(
+        device,
+        SamplerSettings(
+            mag="linear",
+            min="linear",
+            mipmap="linear",
+            wrap_u="clamp_to_edge",
+            wrap_v="clamp_to_edge",
+        ),
+    )
+
+
+class EnvironmentPlaceholders:
+    """What scenes without an environment bind on one device: a black 1-texel cube and
+    table and zero irradiance coefficients (IBL = 0 never reads them)."""
+
+    def __init__(self, device: Device) -> None:
+        self.device = device
+        self.sampler = _trilinear(device)
+        self.cube: Image | None = None
+        self.lut: Image | None = None
+        self.sh: Buffer | None = None
+        try:
+            usage = _SAMPLED | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+            self.cube = Image(
+                device, 1, 1, CUBE_FORMAT, usage, layers=6, cube=True, name="ibl placeholder"
+            )
+            self.lut = Image(device, 1, 1, LUT_FORMAT, usage, name="ibl table placeholder")
+            self.sh = Buffer.from_array(
+                device,
+                np.zeros(1, SH_DTYPE),
+                vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                name="ibl irradiance placeholder",
+            )
+            black = vk.VkClearColorValue(float32=[0.0] * 4)
+            run_once(
+                device,
+                [
+                    ClearPass("ibl_placeholders", [(self.cube, black), (self.lut, black)]),
+                    LeavePass("to_shaders", [Use(self.cube, "sampled"), Use(self.lut, "sampled")]),
+                ],
+            )
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        for name in ("sh", "lut", "cube", "sampler"):
+            part = getattr(self, name)
+            if part is not None:
+                part.close()
+                setattr(self, name, None)
+
+
+class EnvironmentKernels:
+    """The prefilter pipelines and the split-sum BRDF table of one device (made the first
+    time a scene with an environment is prepared on it, `Device.shared`)."""
+
+    def __init__(self, device: Device) -> None:
+        self.device = device
+        self.parts: list = []
+        try:
+            self.sampler = self._keep(_trilinear(device))
+            self.source = self._keep(ComputePipeline(device, "environment_source.comp"))
+            self.specular = self._keep(ComputePipeline(device, "environment_specular.comp"))
+            self.irradiance = self._keep(ComputePipeline(device, "environment_irradiance.comp"))
+            table = self._keep(ComputePipeline(device, "environment_brdf_lut.comp"))
+            self.lut = self._keep(
+                Image(device, LUT_SIZE, LUT_SIZE, LUT_FORMAT, _SAMPLED | _STORAGE, name="ibl table")
+            )
+            ds = DescriptorSet(table.layout)
+            try:
+                ds.write_image("lut", self.lut.view, layout_of("storage_write", self.lut))
+                fill = ComputePass(
+                    "ibl_brdf_table",
+                    table,
+                    ds,
+                    [Use(self.lut, "storage_write", discard=True)],
+                    groups=_groups(LUT_SIZE),
+                    push=struct.pack("<2i", LUT_SIZE, LUT_SAMPLES),
+                )
+                run_once(device, [fill, LeavePass("to_shaders", [Use(self.lut, "sampled")])])
+            finally:
+                ds.close()
+        except BaseException:
+            self.close()
+            raise
+
+    def _keep(self, part):
+        self.parts.append(part)
+        return part
+
+    def close(self) -> None:
+        for part in reversed(self.parts):
+            part.close()
+        self.parts.clear()
+
+
+class EnvironmentMaps:
+    """A scene's environment on the GPU (``environment`` None: the device's placeholders):
+    the prefiltered specular cube ``specular`` (``levels`` mip levels), the irradiance
+    coefficients ``sh`` and the device's BRDF table ``lut``. ``prefilter_s``: the wall
+    time the prefiltering took (0 without an environment)."""
+
+    def __init__(self, device: Device, environment: Environment | None) -> None:
+        self.device = device
+        self.environment = environment
+        self.levels = 1
+        self.prefilter_s = 0.0
+        self._own: list[Image | Buffer] = []
+        placeholders = device.shared("environment placeholders", EnvironmentPlaceholders)
+        self.sampler = placeholders.sampler
+        if environment is None:
+            assert placeholders.cube and placeholders.lut and placeholders.sh
+            self.specular, self.lut, self.sh = placeholders.cube, placeholders.lut, placeholders.sh
+            return
+        kernels = device.shared("environment kernels", EnvironmentKernels)
+        self.lut = kernels.lut
+        try:
+            start = time.perf_counter()
+            self._prefilter(kernels, environment)
+            self.prefilter_s = time.perf_counter() - start
+        except BaseException:
+            self.close()
+            raise
+
+    def _prefilter(self, k: EnvironmentKernels, env: Environment) -> None:
+        device, size = self.device, env.size
+        self.levels = env.levels
+        self.specular = self._owned(
+            Image(
+                device,
+                size,
+                size,
+                CUBE_FORMAT,
+                _SAMPLED | _STORAGE,
+                layers=6,
+                mip_levels=self.levels,
+                cube=True,
+                name="environment specular",
+            )
+        )
+        usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT
+        self.sh = self._owned(
+            Buffer(device, SH_DTYPE.itemsize, usage, name="environment irradiance")
+        )
+        temporary: list[Image | Buffer | DescriptorSet] = []
+        try:
+            passes, inputs = self._passes(k, env, temporary)
+            run_once(device, passes, inputs)
+        finally:
+            for obj in reversed(temporary):
+                obj.close()
+
+    def _passes(
+        self, k: EnvironmentKernels, env: Environment, temporary: list
+    ) -> tuple[list[Pass], list[Resource]]:
+        device, size = self.device, env.size
+        source_levels = int(np.log2(size)) + 1
+        source = Image(
+            device,
+            size,
+            size,
+            CUBE_FORMAT,
+            _SAMPLED | _STORAGE | _TRANSFER,
+            layers=6,
+            mip_levels=source_levels,
+            cube=True,
+            name="environment",
+        )
+        temporary.append(source)
+        src = [ImageLevel(source, level) for level in range(source_levels)]
+        dst = [ImageLevel(self.specular, level) for level in range(self.levels)]
+        passes: list[Pass] = []
+        inputs: list[Resource] = []
+
+        def descriptors(pipeline: ComputePipeline) -> DescriptorSet:
+            ds = DescriptorSet(pipeline.layout)
+            temporary.append(ds)
+            return ds
+
+        # 1. The environment into level 0, then its mip chain.
+        ds = descriptors(k.source)
+        level0 = source.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0, 1)
+        ds.write_image("cube", level0, layout_of("storage_write", source))
+        source_uses = [Use(src[0], "storage_write", discard=True)]
+        if env.kind == "equirect":
+            assert env.image is not None
+            h, w = env.image.shape[:2]
+            staging = Buffer.from_array(
+                device, env.image, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, name="equirect staging"
+            )
+            temporary.append(staging)
+            usage = _SAMPLED | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+            equirect = Image(device, w, h, EQUIRECT_FORMAT, usage, name="equirect")
+            temporary.append(equirect)
+            wrap = Sampler(
+                device,
+                SamplerSettings(
+                    mag="linear",
+                    min="linear",
+                    mipmap="none",
+                    wrap_u="repeat",
+                    wrap_v="clamp_to_edge",
+                ),
+            )
+            temporary.append(wrap)
+            passes.append(UploadPass("equirect upload", staging, equirect, label="environment"))
+            inputs.append(staging)
+            source_uses.append(Use(equirect, "sampled"))
+            ds.write_image("equirect", equirect.view, layout_of("sampled", equirect), wrap.handle)
+        else:  # never read: any sampled image will do
+            ds.write_image(
+                "equirect", self.lut.view, layout_of("sampled", self.lut), k.sampler.handle
+            )
+            source_uses.append(Use(self.lut, "sampled"))
+            inputs.append(self.lut)
+        s = env
+        push = struct.pack(
+            "<4i24f",
+            _KINDS[env.kind],
+            size,
+            0,
+            0,
+            *s.radiance,
+            0.0,
+            *s.zenith,
+            0.0,
+            *s.horizon,
+            0.0,
+            *s.ground,
+            0.0,
+            *s.sun,
+            0.0,
+            *s.sun_direction,
+            float(np.cos(np.radians(s.sun_radius_deg))) if s.sun_radius_deg > 0 else 2.0,
+        )
+        passes.append(
+            ComputePass(
+                "environment source",
+                k.source,
+                ds,
+                source_uses,
+                groups=_groups(size, 6),
+                label="environment",
+                push=push,
+            )
+        )
+        for level in range(1, source_levels):
+            passes.append(
+                MipBlitPass(
+                    f"environment mip {level}", src[level - 1], src[level], label="environment"
+                )
+            )
+        every_source_level = [Use(lv, "sampled") for lv in src]
+        # 2. The prefiltered specular levels.
+        for level in range(self.levels):
+            ds = descriptors(k.specular)
+            ds.write_image(
+                "environment", source.view, layout_of("sampled", source), k.sampler.handle
+            )
+            view = self.specular.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, level, 1)
+            ds.write_image("level", view, layout_of("storage_write", self.specular))
+            roughness = level / (self.levels - 1)
+            samples = 1 if level == 0 else SPECULAR_SAMPLES
+            level_size = max(1, size >> level)
+            passes.append(
+                ComputePass(
+                    f"environment specular {level}",
+                    k.specular,
+                    ds,
+                    [*every_source_level, Use(dst[level], "storage_write", discard=True)],
+                    groups=_groups(level_size, 6),
+                    label="environment",
+                    push=struct.pack("<f3i", roughness, level_size, samples, size),
+                )
+            )
+        # 3. The irradiance coefficients, from the first level of at most IRRADIANCE_SIZE.
+        lod = max(0, int(np.log2(size)) - int(np.log2(IRRADIANCE_SIZE)))
+        ds = descriptors(k.irradiance)
+        ds.write_image("environment", source.view, layout_of("sampled", source), k.sampler.handle)
+        ds.write_buffer("IrradianceSH", self.sh)
+        passes.append(
+            ComputePass(
+                "environment irradiance",
+                k.irradiance,
+                ds,
+                [*every_source_level, Use(self.sh, "storage_write")],
+                label="environment",
+                push=struct.pack("<if", size >> lod, float(lod)),
+            )
+        )
+        passes.append(
+            LeavePass(
+                "environment to shaders",
+                [*(Use(lv, "sampled") for lv in dst), Use(self.sh, "uniform")],
+                label="environment",
+            )
+        )
+        return passes, inputs
+
+    def _owned(self, obj):
+        self._own.append(obj)
+        return obj
+
+    def features(self) -> dict[str, int]:
+        """The specialisation constants of lib/ibl.glsl (none without an environment)."""
+        return {"IBL": 1, "IBL_LEVELS": self.levels} if self.environment is not None else {}
+
+    def resources(self) -> dict[str, Use]:
+        """What the shading passes bind, by GLSL name, and how they read it."""
+        return {
+            "ibl_specular": Use(self.specular, "sampled", format=CUBE_FORMAT),
+            "ibl_brdf": Use(self.lut, "sampled", format=LUT_FORMAT),
+            "ibl_irradiance": Use(self.sh, "uniform"),
+        }
+
+    def inputs(self) -> list[Resource]:
+        """All of them: written before any frame (prefiltering, placeholders)."""
+        return [self.specular, self.lut, self.sh]
+
+    def bind(self, descriptors: DescriptorSet) -> None:
+        """Write them into ``descriptors``' bindings of those names, where it has them."""
+        names = descriptors.layout.binding_names()
+        for image, name in ((self.specular, "ibl_specular"), (self.lut, "ibl_brdf")):
+            if name in names:
+                descriptors.write_image(
+                    name, image.view, layout_of("sampled", image), self.sampler.handle
+                )
+        if "ibl_irradiance" in names:
+            descriptors.write_buffer("ibl_irradiance", self.sh)
+
+    def close(self) -> None:
+        for obj in reversed(self._own):
+            obj.close()
+        self._own.clear()
