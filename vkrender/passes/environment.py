@@ -44,7 +44,7 @@ CUBE_FORMAT = vk.VK_FORMAT_R16G16B16A16_SFLOAT
 LUT_FORMAT = vk.VK_FORMAT_R16G16_SFLOAT
 EQUIRECT_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 LUT_SIZE = 128  # the BRDF table is LUT_SIZE² texels: n·v along x, roughness along y
-LUT_SAMPLES = 1024  # GGX samples per table texel
+LUT_SAMPLES = 4096  # GGX samples per table texel (fewer leave ~0.03 errors at grazing n·v)
 SPECULAR_SAMPLES = 128  # GGX samples per prefiltered texel (roughness > 0)
 IRRADIANCE_SIZE = 32  # the spherical harmonics read the first mip level this small
 SH_DTYPE = np.dtype([("coefficients", "<f4", (9, 4))])  # lib/ibl.glsl IblIrradianceBlock
@@ -128,7 +128,14 @@ class EnvironmentKernels:
             self.irradiance = self._keep(ComputePipeline(device, "environment_irradiance.comp"))
             table = self._keep(ComputePipeline(device, "environment_brdf_lut.comp"))
             self.lut = self._keep(
-                Image(device, LUT_SIZE, LUT_SIZE, LUT_FORMAT, _SAMPLED | _STORAGE, name="ibl table")
+                Image(
+                    device,
+                    LUT_SIZE,
+                    LUT_SIZE,
+                    LUT_FORMAT,
+                    _SAMPLED | _STORAGE | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                    name="ibl table",
+                )
             )
             ds = DescriptorSet(table.layout)
             try:

@@ -1,0 +1,235 @@
+"""Image-based lighting: environments prefiltered on the GPU, shaded by every pass.
+
+Every reference is numpy written from the formulas: the split-sum integrals of the GGX
+model by quadrature over the half vector (reference.brdf's D and height-correlated Smith G
+from Λ, not the shaders' V form), the prefiltered cube as a brute-force GGX-weighted sum
+over a dense grid of directions of the analytic sky, the irradiance as the analytic
+cosine integral of a linear environment, and reflection vectors of an analytic sphere
+(ray-cast per pixel centre) looked up in the equirectangular image by the documented
+mapping.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from reference import brdf as ref_brdf
+from reference.raycast import camera_rays, interior, ray_sphere
+
+from vkrender import Camera, Material, PointLight, Scene, uv_sphere
+from vkrender.gpu._vk import vk
+from vkrender.gpu.graph import Use, layout_of, run_once
+from vkrender.gpu.memory import Buffer
+from vkrender.gpu.passes import ComputePass, LeavePass
+from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet
+from vkrender.passes.environment import LUT_SIZE, EnvironmentKernels, EnvironmentMaps
+from vkrender.scene.environment import Environment
+from vkrender.scene.transforms import translate
+
+KERNELS = Path(__file__).parent / "glsl"
+W = H = 96
+CAMERA = Camera(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0), fov_y_deg=36.0)
+SPHERE = uv_sphere(1.0, 128, 64)
+ROUGHNESS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+# -- numpy references ---------------------------------------------------------------------
+
+
+def split_sum(nv: np.ndarray, roughness: float, nodes: int = 160) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) with ∫ f_spec(l, v) (n·l) dω = F0 A + B for reference.brdf's GGX at each n·v,
+    by quadrature over the half vector: u = the GGX measure's CDF in cos²θ_h (Gauss-
+    Legendre), φ uniform; dω_l = 4 (v·h) dω_h and dω_h = du dφ / (2π D (n·h))."""
+    alpha = float(np.ravel(ref_brdf.ggx_alpha(roughness))[0])
+    x, wx = np.polynomial.legendre.leggauss(nodes)
+    u, wu = 0.5 * (x + 1.0), 0.5 * wx
+    phi = (np.arange(2 * nodes) + 0.5) / (2 * nodes) * 2.0 * np.pi
+    cos_h = np.sqrt((1.0 - u) / (1.0 + (alpha * alpha - 1.0) * u))
+    sin_h = np.sqrt(np.maximum(1.0 - cos_h**2, 0.0))
+    h = np.stack(
+        [
+            sin_h[:, None] * np.cos(phi)[None, :],
+            sin_h[:, None] * np.sin(phi)[None, :],
+            np.broadcast_to(cos_h[:, None], (nodes, 2 * nodes)),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    weights = np.broadcast_to(wu[:, None] / (2 * nodes), (nodes, 2 * nodes)).reshape(-1)
+    a_out, b_out = [], []
+    n = np.array([0.0, 0.0, 1.0])
+    for c in np.atleast_1d(nv):
+        v = np.array([np.sqrt(1.0 - c * c), 0.0, c])
+        vh = h @ v
+        l_dir = 2.0 * vh[:, None] * h - v
+        ok = (l_dir[:, 2] > 0.0) & (vh > 0.0)
+        hh, ll, vv = h[ok], l_dir[ok], vh[ok]
+        nn = np.broadcast_to(n, hh.shape)
+        d = ref_brdf.d_ggx(nn, ll, np.broadcast_to(v, hh.shape), roughness)
+        g = ref_brdf.g_smith_ggx(nn, ll, np.broadcast_to(v, hh.shape), roughness)
+        nl = ll[:, 2]
+        spec = d * g / (4.0 * nl * c)  # F = 1
+        jacobian = 4.0 * vv / (d * hh[:, 2])  # dω_l per unit of the (u, φ/2π) measure
+        fc = (1.0 - vv) ** 5
+        integrand = spec * nl * jacobian * weights[ok]
+        a_out.append(np.sum((1.0 - fc) * integrand))
+        b_out.append(np.sum(fc * integrand))
+    return np.array(a_out), np.array(b_out)
+
+
+def sky_radiance(env: Environment, d: np.ndarray) -> np.ndarray:
+    """The analytic sky of vkrender.scene.environment's docstring at unit directions d."""
+    y = d[:, 1:2]
+    zen, hor, gnd = (np.array(c) for c in (env.zenith, env.horizon, env.ground))
+    up = hor + (zen - hor) * np.sqrt(np.maximum(y, 0.0))
+    down = hor + (gnd - hor) * np.sqrt(np.maximum(-y, 0.0))
+    L = np.where(y >= 0.0, up, down)
+    sun = d @ np.array(env.sun_direction) >= np.cos(np.radians(env.sun_radius_deg))
+    return L + sun[:, None] * np.array(env.sun)
+
+
+def sphere_directions(size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions through the texel centres of a cube of face size ``size`` and their
+    solid angles (exact: the difference of arctan terms over the texel's corners)."""
+    edges = np.linspace(-1.0, 1.0, size + 1)
+    c = 0.5 * (edges[1:] + edges[:-1])
+    sc, tc = np.meshgrid(c, c)
+
+    def corner(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.arctan2(x * y, np.sqrt(x * x + y * y + 1.0))
+
+    x0, y0 = np.meshgrid(edges[:-1], edges[:-1])
+    x1, y1 = np.meshgrid(edges[1:], edges[1:])
+    omega = corner(x1, y1) - corner(x0, y1) - corner(x1, y0) + corner(x0, y0)
+    dirs, weights = [], []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            d = np.zeros((size, size, 3))
+            d[..., axis] = sign
+            d[..., (axis + 1) % 3] = sc
+            d[..., (axis + 2) % 3] = tc
+            dirs.append(d.reshape(-1, 3))
+            weights.append(omega.reshape(-1))
+    d = np.concatenate(dirs)
+    return d / np.linalg.norm(d, axis=1, keepdims=True), np.concatenate(weights)
+
+
+def ggx_prefiltered(
+    radiance: np.ndarray, dirs: np.ndarray, omega: np.ndarray, n: np.ndarray, roughness: float
+) -> np.ndarray:
+    """∫ L(l) D(h) (n·l) dω / ∫ D(h) (n·l) dω with v = n, h = normalize(n + l): the
+    prefiltered radiance along n (Karis 2013's estimator's limit), by a sum over texels."""
+    nl = dirs @ n
+    ok = nl > 0.0
+    nn = np.broadcast_to(n, (int(ok.sum()), 3))
+    w = ref_brdf.d_ggx(nn, dirs[ok], nn, roughness) * nl[ok] * omega[ok]
+    return (radiance[ok] * w[:, None]).sum(axis=0) / w.sum()
+
+
+def sphere_hits(centre: np.ndarray, radius: float = 1.0) -> tuple[np.ndarray, ...]:
+    """(mask, n, v) of the analytic sphere at each pixel centre: interior pixels only."""
+    origins, dirs = camera_rays(CAMERA.eye, CAMERA.target, CAMERA.up, CAMERA.fov_y_deg, W, H)
+    t = ray_sphere(origins, dirs, centre, radius)
+    hit = np.isfinite(t)
+    mask = interior(hit)
+    x = origins + np.nan_to_num(t)[..., None] * dirs
+    n = (x - centre) / radius
+    return mask, n, -dirs
+
+
+def equirect_uv(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The documented equirectangular coordinates: φ = atan2(x, −z), u = (φ + π)/2π,
+    v = acos(y)/π."""
+    return (
+        (np.arctan2(d[..., 0], -d[..., 2]) + np.pi) / (2 * np.pi),
+        np.arccos(np.clip(d[..., 1], -1, 1)) / np.pi,
+    )
+
+
+def equirect_directions(h: int, w: int) -> np.ndarray:
+    """(h, w, 3): the directions of an equirectangular image's texel centres."""
+    theta = (np.arange(h) + 0.5) / h * np.pi
+    phi = (np.arange(w) + 0.5) / w * 2 * np.pi - np.pi
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    return np.stack([np.sin(t) * np.sin(p), np.cos(t), -np.sin(t) * np.cos(p)], axis=-1)
+
+
+def _render(renderer, scene: Scene, technique: str = "forward", **kw) -> np.ndarray:
+    return renderer(W, H).render(scene, CAMERA, technique=technique, **kw).linear[..., :3]
+
+
+def _probe(renderer, maps: EnvironmentMaps, points: np.ndarray) -> np.ndarray:
+    """textureLod of the prefiltered cube at (N, 4) points (direction, lod), on the GPU."""
+    device = renderer(W, H).device
+    usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+    dirs = Buffer.from_array(device, points.astype(np.float32), usage, name="directions")
+    samples = Buffer(device, points.size * 4, usage, name="samples")
+    kernel = ComputePipeline(device, KERNELS / "cube_sample_lod.comp")
+    ds = DescriptorSet(kernel.layout)
+    try:
+        cube = maps.specular
+        ds.write_image("cube_map", cube.view, layout_of("sampled", cube), maps.sampler.handle)
+        ds.write_buffer("directions", dirs)
+        ds.write_buffer("samples", samples)
+        sample = ComputePass(
+            "probe",
+            kernel,
+            ds,
+            [Use(cube, "sampled"), Use(dirs, "storage_read"), Use(samples, "storage_write")],
+            groups=(-(-len(points) // 64), 1, 1),
+        )
+        run_once(device, [sample, LeavePass("to_host", [Use(samples, "host_read")])], [cube, dirs])
+        return samples.view(np.float32, (len(points), 4))[:, :3].astype(np.float64)
+    finally:
+        for obj in (ds, kernel, samples, dirs):
+            obj.close()
+
+
+# -- tests ---------------------------------------------------------------------------------
+
+
+def test_split_sum_table_matches_numpy_quadrature(renderer) -> None:
+    """The device's BRDF table (A, B) at every 8th texel matches the numpy quadrature of
+    reference.brdf's GGX: within 0.005 where n·v >= 0.1, within 0.02 at grazing n·v < 0.1
+    (where the integrand's cut at n·l = 0 makes 4096 Hammersley points converge slowly)."""
+    from vkrender.passes.textures import LevelReadback
+
+    device = renderer(W, H).device
+    kernels = device.shared("environment kernels", EnvironmentKernels)
+    readback = LevelReadback(device, kernels.lut)
+    try:
+        (table,) = readback.read(device)
+    finally:
+        readback.close()
+    table = table.astype(np.float64)
+    cols = np.arange(2, LUT_SIZE, 8)
+    nv = (cols + 0.5) / LUT_SIZE
+    grazing = nv < 0.1
+    worst = np.zeros(2)
+    for row in range(1, LUT_SIZE, 8):
+        a, b = split_sum(nv, (row + 0.5) / LUT_SIZE)
+        error = np.maximum(np.abs(table[row, cols, 0] - a), np.abs(table[row, cols, 1] - b))
+        worst = np.maximum(worst, [error[grazing].max(), error[~grazing].max()])
+    assert worst[0] < 0.02 and worst[1] < 0.005, worst
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_white_furnace(renderer, technique: str) -> None:
+    """Acceptance: in a white environment of radiance 1, spheres of F0 = 1 (no diffuse)
+    and roughness 0, 0.25, 0.5, 0.75, 1 reflect, at every interior pixel, within 2 % of the
+    numpy directional albedo ∫ f_spec (n·l) dω = A + B at that pixel's n·v."""
+    worst = 0.0
+    for roughness in ROUGHNESS:
+        scene = Scene(ambient=(0.0, 0.0, 0.0), environment=Environment.constant(1.0))
+        material = Material(albedo=(0, 0, 0), f0=(1, 1, 1), model="ggx", roughness=roughness)
+        scene.add(SPHERE, material)
+        got = _render(renderer, scene, technique)
+        mask, n, v = sphere_hits(np.zeros(3))
+        nv = np.clip(np.sum(n[mask] * v[mask], axis=1), 1e-4, 1.0)
+        grid = np.linspace(nv.min(), 1.0, 48)
+        a, b = split_sum(grid, roughness)
+        expected = np.interp(nv, grid, a + b)
+        error = np.abs(got[mask] / expected[:, None] - 1.0)
+        worst = max(worst, float(error.max()))
+    assert worst < 0.02, worst
