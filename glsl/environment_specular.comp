@@ -5,7 +5,8 @@
 // alike), the GGX-weighted mean of the environment, estimated from `samples` GGX half
 // vectors (Hammersley points) as Σ L(l) (n·l) / Σ (n·l). Filtered importance sampling
 // (Colbert & Křivánek 2007): each sample reads the environment's mip level whose texel
-// covers the sample's share of the lobe's solid angle, 1 / (samples · pdf), pdf = D / 4.
+// covers the sample's share of the lobe's solid angle, 1 / (samples · pdf), pdf = D / 4
+// (without their +1 level bias, which blurred a 12° sun 15 % too bright at roughness 1).
 // One sample at roughness 0: the mirror reads the environment itself.
 #include "lib/brdf.glsl"
 #include "lib/cube_texel.glsl"
@@ -45,7 +46,7 @@ void main() {
         if (nl > 0.0) {
             float pdf = D_ggx(n, h, alpha) * 0.25;
             float sample_solid_angle = 1.0 / (float(count) * pdf);
-            float lod = max(0.5 * log2(sample_solid_angle / texel_solid_angle) + 1.0, 0.0);
+            float lod = max(0.5 * log2(sample_solid_angle / texel_solid_angle), 0.0);
             sum += textureLod(environment, l, lod).rgb * nl;
             weight += nl;
         }

@@ -233,3 +233,71 @@ def test_white_furnace(renderer, technique: str) -> None:
         error = np.abs(got[mask] / expected[:, None] - 1.0)
         worst = max(worst, float(error.max()))
     assert worst < 0.02, worst
+
+
+def _patch_image(h: int = 128, w: int = 256, rows: int = 4, cols: int = 8) -> np.ndarray:
+    """An equirectangular image of rows × cols patches, each its own colour (RGB levels
+    0.15..0.95, no two alike)."""
+    levels = np.linspace(0.15, 0.95, 4)
+    colours = np.array([(r, g, b) for r in levels for g in levels for b in levels[:2]])
+    rng = np.random.default_rng(14)
+    colours = colours[rng.permutation(len(colours))[: rows * cols]]
+    ids = (np.arange(h)[:, None] * rows // h) * cols + np.arange(w)[None, :] * cols // w
+    return colours[ids].astype(np.float32), colours
+
+
+def test_mirror_sphere_reflects_the_texel_of_the_numpy_reflection_vector(renderer) -> None:
+    """Acceptance: a mirror sphere (roughness 0, F0 = 1) in an equirectangular environment
+    of coloured patches shows, at every interior pixel whose numpy reflection vector
+    r = 2(n·v)n − v lies more than 2.5° from a patch border, that patch's radiance within
+    1 % (A + B = 1 at roughness 0, F0 = 1); the patch is picked from r by the documented
+    equirectangular mapping. Nearer a border the cube's texels (0.7° at 128²) and the
+    tessellated normals blur it; the pixels tested are most (> 60 %) of the interior."""
+    rows, cols = 4, 8
+    image, colours = _patch_image(rows=rows, cols=cols)
+    scene = Scene(ambient=(0.0, 0.0, 0.0), environment=Environment.equirect(image, size=128))
+    scene.add(SPHERE, Material(albedo=(0, 0, 0), f0=(1, 1, 1), model="ggx", roughness=0.0))
+    got = _render(renderer, scene)
+    mask, n, v = sphere_hits(np.zeros(3))
+    n, v = n[mask], v[mask]
+    r = 2.0 * np.sum(n * v, axis=1, keepdims=True) * n - v
+    u, t = equirect_uv(r)
+    patch = np.minimum((t * rows).astype(int), rows - 1) * cols + (u * cols).astype(int) % cols
+    theta, phi = t * np.pi, u * 2 * np.pi
+    # Angular distance to the nearest border: of latitude directly, of longitude × sin θ.
+    to_lat = np.abs(theta - np.round(theta / (np.pi / rows)) * (np.pi / rows))
+    to_lon = np.abs(phi - np.round(phi / (2 * np.pi / cols)) * (2 * np.pi / cols))
+    clear = np.minimum(to_lat, to_lon * np.sin(theta)) > np.radians(2.5)
+    assert clear.mean() > 0.6, clear.mean()
+    error = np.abs(got[mask][clear] - colours[patch[clear]]) / colours[patch[clear]]
+    assert error.max() < 0.01, error.max()
+
+
+SKY = Environment.sky(sun=(3.0, 2.8, 2.4), sun_radius_deg=12.0, size=64)
+PROBES = np.array(
+    [(0.0, 1.0, 0.0), (1.0, 0.05, 0.0), SKY.sun_direction, (0.3, -0.8, 0.5), (-0.6, 0.3, -0.7)]
+)
+
+
+def test_prefiltered_levels_match_a_numpy_ggx_weighted_integral(renderer) -> None:
+    """Each level k of the prefiltered cube of the analytic sky (sun disc of 12°), read on
+    the GPU at five directions, matches ∫ L D (n·l) dω / ∫ D (n·l) dω of the sky at
+    roughness k / (levels − 1), summed in numpy over a 6 × 192² grid of directions,
+    within 3 % + 0.01 (the GPU's: 128 · 2^(k−1) samples, filtered importance sampling,
+    RGBA16F, bilinear between texels prefiltered at their centres; measured: 3.8 % of 0.24
+    at worst)."""
+    device = renderer(W, H).device
+    maps = EnvironmentMaps(device, SKY)
+    try:
+        points = np.array(
+            [(*p / np.linalg.norm(p), level) for level in range(maps.levels) for p in PROBES]
+        )
+        got = _probe(renderer, maps, points)
+    finally:
+        maps.close()
+    dirs, omega = sphere_directions(192)
+    radiance = sky_radiance(SKY, dirs)
+    for (x, y, z, level), g in zip(points, got, strict=True):
+        roughness = level / (SKY.levels - 1)
+        expected = ggx_prefiltered(radiance, dirs, omega, np.array([x, y, z]), roughness)
+        assert np.all(np.abs(g - expected) <= 0.03 * expected + 0.01), (level, g, expected)

@@ -45,7 +45,9 @@ LUT_FORMAT = vk.VK_FORMAT_R16G16_SFLOAT
 EQUIRECT_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 LUT_SIZE = 128  # the BRDF table is LUT_SIZE² texels: n·v along x, roughness along y
 LUT_SAMPLES = 4096  # GGX samples per table texel (fewer leave ~0.03 errors at grazing n·v)
-SPECULAR_SAMPLES = 128  # GGX samples per prefiltered texel (roughness > 0)
+# GGX samples per prefiltered texel at level 1, doubled each level: rougher lobes are wider
+# and their levels have a quarter of the texels (128 at roughness 1 left 15 % errors).
+SPECULAR_SAMPLES = 128
 IRRADIANCE_SIZE = 32  # the spherical harmonics read the first mip level this small
 SH_DTYPE = np.dtype([("coefficients", "<f4", (9, 4))])  # lib/ibl.glsl IblIrradianceBlock
 _KINDS = {"constant": 0, "sky": 1, "equirect": 2}
@@ -331,7 +333,7 @@ class EnvironmentMaps:
             view = self.specular.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, level, 1)
             ds.write_image("level", view, layout_of("storage_write", self.specular))
             roughness = level / (self.levels - 1)
-            samples = 1 if level == 0 else SPECULAR_SAMPLES
+            samples = 1 if level == 0 else SPECULAR_SAMPLES << (level - 1)
             level_size = max(1, size >> level)
             passes.append(
                 ComputePass(
