@@ -11,13 +11,14 @@ mapping.
 
 from __future__ import annotations
 
+from dataclasses import replace as dataclasses_replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+
 from reference import brdf as ref_brdf
 from reference.raycast import camera_rays, interior, ray_sphere
-
 from vkrender import Camera, Material, PointLight, Scene, uv_sphere
 from vkrender.gpu._vk import vk
 from vkrender.gpu.graph import Use, layout_of, run_once
@@ -301,3 +302,162 @@ def test_prefiltered_levels_match_a_numpy_ggx_weighted_integral(renderer) -> Non
         roughness = level / (SKY.levels - 1)
         expected = ggx_prefiltered(radiance, dirs, omega, np.array([x, y, z]), roughness)
         assert np.all(np.abs(g - expected) <= 0.03 * expected + 0.01), (level, g, expected)
+
+
+LINEAR_A = np.array([0.6, 0.5, 0.4])
+LINEAR_B = np.array([[0.3, 0.1, -0.1], [0.0, 0.4, 0.0], [-0.2, 0.1, 0.2]])  # row per channel
+
+
+def test_irradiance_of_a_linear_environment_is_analytic(renderer) -> None:
+    """A white Lambert sphere in the environment L(d) = a + B d (an equirectangular image
+    of it) shows k_d E(n)/π = a + (2/3) B n at every interior pixel (∫ (a + B l) max(n·l,
+    0) dω = π a + (2π/3) B n), within 1 %: nine spherical harmonics hold bands 0 and 1
+    exactly."""
+    d = equirect_directions(128, 256)
+    image = (LINEAR_A + d @ LINEAR_B.T).astype(np.float32)
+    scene = Scene(ambient=(0.0, 0.0, 0.0), environment=Environment.equirect(image, size=64))
+    scene.add(SPHERE, Material(albedo=(1, 1, 1), model="lambert"))
+    got = _render(renderer, scene)
+    mask, n, _ = sphere_hits(np.zeros(3))
+    expected = LINEAR_A + (2.0 / 3.0) * n[mask] @ LINEAR_B.T
+    error = np.abs(got[mask] / expected - 1.0)
+    assert error.max() < 0.01, error.max()
+
+
+def test_irradiance_of_the_sky_matches_the_cosine_integral(renderer) -> None:
+    """A white Lambert sphere under the analytic sky (12° sun) shows, at 300 interior
+    pixels, the numpy cosine-weighted integral (1/π) ∫ L max(n·l, 0) dω over a 6 × 96²
+    grid, within 4 % + 0.005: the error of nine spherical harmonics (bands above 2 of
+    the sky's sun and horizon kink are dropped; measured 3.0 % at worst)."""
+    scene = Scene(ambient=(0.0, 0.0, 0.0), environment=SKY)
+    scene.add(SPHERE, Material(albedo=(1, 1, 1), model="lambert"))
+    got = _render(renderer, scene)
+    mask, n, _ = sphere_hits(np.zeros(3))
+    pick = np.random.default_rng(3).choice(int(mask.sum()), 300, replace=False)
+    normals, values = n[mask][pick], got[mask][pick]
+    dirs, omega = sphere_directions(96)
+    radiance = sky_radiance(SKY, dirs)
+    cosines = np.maximum(normals @ dirs.T, 0.0) * omega
+    expected = cosines @ radiance / np.pi
+    error = np.abs(values - expected) - 0.04 * expected
+    assert error.max() < 0.005, np.abs(values / expected - 1).max()
+
+
+def _edges(depth: np.ndarray) -> np.ndarray:
+    """Pixels next to a depth discontinuity, where two passes may cover different surfaces."""
+    d = np.pad(depth, 1, mode="edge")
+    jump = np.zeros_like(depth, dtype=bool)
+    for dy, dx in ((0, 1), (1, 0), (2, 1), (1, 2)):
+        jump |= np.abs(d[dy : dy + depth.shape[0], dx : dx + depth.shape[1]] - depth) > 1e-3
+    return jump
+
+
+@pytest.mark.parametrize("culling", ["none", "tiled"])
+def test_forward_and_both_deferred_paths_add_the_same_environment_light(renderer, culling):
+    """The untextured default scene under the sky: the environment adds light (≥ 0.02 on
+    average over the surfaces, the metals most), and deferred lighting (the full-screen
+    pass, or with a ranged light the tiled compute pass) shows forward's image within
+    1 LSB off object edges (the G-buffer's 8-bit albedo), mean < 0.5 LSB. The tiled case
+    allows 2 LSB on 0.2 % of them: without an environment 7 of its 8,536 pixels are 2 LSB
+    apart already (the ranged light's falloff at a position rebuilt from depth)."""
+    import dataclasses
+
+    from vkrender import default_scene
+
+    scene, camera = default_scene(textures=False)
+    scene.lights = [dataclasses.replace(light, shadows=False) for light in scene.lights]
+    if culling == "tiled":
+        scene.add_light(PointLight((0.0, 2.0, 2.0), intensity=4.0, range=5.0))
+    plain = dataclasses.replace(scene)
+    scene.environment = Environment.sky(size=64)
+    r = renderer(160, 90)
+    fwd = r.render(scene, camera)
+    dfr = r.render(scene, camera, technique="deferred", culling=culling)
+    without = r.render(plain, camera)
+    surface = (fwd.depth < 1.0) & ~_edges(fwd.depth)
+    added = (fwd.linear - without.linear)[..., :3][surface]
+    assert added.mean() > 0.02 and added.min() >= 0.0, (added.mean(), added.min())
+    diff = np.abs(fwd.color[..., :3].astype(int) - dfr.color[..., :3].astype(int))[surface]
+    assert diff.mean() < 0.5, diff.mean()
+    if culling == "tiled":
+        assert diff.max() <= 2 and (diff.max(-1) > 1).mean() < 2e-3, diff.max()
+    else:
+        assert diff.max() <= 1, diff.max()
+
+
+def test_textured_forward_adds_the_same_environment_light(renderer) -> None:
+    """A white albedo map (× 1) and the textured pipeline give the untextured image of a
+    metallic-roughness sphere under the sky: linear radiance within 1e-5 (relative)."""
+    from vkrender import Texture
+
+    white = Texture.from_array(np.full((4, 4, 4), 255, np.uint8), name="white")
+    base = Material.metallic_roughness((0.9, 0.6, 0.3), 0.7, 0.4)
+    images = []
+    for material in (base, dataclasses_replace(base, albedo_texture=white)):
+        scene = Scene(ambient=(0.0, 0.0, 0.0), environment=Environment.sky(size=64))
+        scene.add(SPHERE, material)
+        images.append(_render(renderer, scene))
+    mask, _, _ = sphere_hits(np.zeros(3))
+    plain, textured = images[0][mask], images[1][mask]
+    assert plain.min() > 0.01
+    assert np.abs(textured - plain).max() <= 1e-5 * plain.max()
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_the_environment_is_the_background(renderer, technique: str) -> None:
+    """Where no surface is, each pixel shows the analytic sky along its camera ray (numpy
+    rays through the pixel centres): within 2 % + 0.002 away from the horizon (|y| > 0.05,
+    where √|y| is steep across a texel) and the sun's rim (1° either side); a sky without
+    ``background`` keeps the flat background colour."""
+    import dataclasses
+
+    camera = Camera(eye=(0.0, 0.5, 0.0), target=(-0.45, 0.55, 0.7), fov_y_deg=70.0)
+    sky = Environment.sky(sun_radius_deg=8.0, size=128)
+    scene = Scene(ambient=(0.0, 0.0, 0.0), background=(0.3, 0.0, 0.0), environment=sky)
+    scene.add(uv_sphere(0.2), Material(), translate((0.0, 0.5, -3.0)))  # behind the camera
+    r = renderer(W, H)
+    got = r.render(scene, camera, technique=technique)
+    assert np.all(got.depth == 1.0)
+    _, dirs = camera_rays(camera.eye, camera.target, camera.up, camera.fov_y_deg, W, H)
+    d = dirs.reshape(-1, 3)
+    expected = sky_radiance(sky, d)
+    rim = np.abs(np.degrees(np.arccos(np.clip(d @ np.array(sky.sun_direction), -1, 1))) - 8.0)
+    keep = (np.abs(d[:, 1]) > 0.05) & (rim > 1.0)
+    assert (rim < 1.0).any() and keep.mean() > 0.8  # the view holds sun and horizon
+    linear = got.linear[..., :3].reshape(-1, 3)
+    assert np.all(np.abs(linear[keep] - expected[keep]) <= 0.02 * expected[keep] + 0.002)
+    flat = dataclasses.replace(scene, environment=dataclasses.replace(sky, background=False))
+    plain = r.render(flat, camera, technique=technique).linear[..., :3]
+    assert np.allclose(plain, (0.3, 0.0, 0.0))
+
+
+def test_transparent_scenes_keep_the_flat_background(renderer) -> None:
+    """Transparent surfaces write no depth, so the sky pass would paint over them: such a
+    frame keeps its background colour (documented), and still gets the lighting."""
+    scene = Scene(ambient=(0.0, 0.0, 0.0), background=(0.0, 0.2, 0.0))
+    scene.environment = Environment.constant(1.0)
+    scene.add(SPHERE, Material(albedo=(0.5, 0.5, 0.5), model="lambert", opacity=0.5))
+    frame = renderer(W, H).render(scene, CAMERA)
+    mask, _, _ = sphere_hits(np.zeros(3))
+    assert np.allclose(frame.linear[0, 0, :3], (0.0, 0.2, 0.0))
+    # Over: 0.5 × (k_d E/π = 0.5) + 0.5 × background.
+    expected = 0.5 * 0.5 + 0.5 * np.array([0.0, 0.2, 0.0])
+    assert np.allclose(frame.linear[mask][:, :3], expected, atol=2e-3)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: Environment.sky(size=100), "power of two"),
+        (lambda: Environment.constant(-1.0), "non-negative"),
+        (lambda: Environment.equirect(np.zeros((4, 8), np.float32)), "shape"),
+        (lambda: Environment.equirect(np.zeros((4, 8, 3), np.uint8)), "float"),
+        (lambda: Environment.equirect([[0.0]]), "numpy array"),
+        (lambda: Environment.sky(sun_direction=(0, 0, 0)), "sun_direction"),
+        (lambda: Environment("sun"), "kind"),
+        (lambda: Scene(environment="sky"), "Environment"),
+    ],
+)
+def test_bad_environments_are_refused_with_a_clear_error(make, message: str) -> None:
+    with pytest.raises((ValueError, TypeError), match=message):
+        make()

@@ -34,6 +34,7 @@ from .passes.forward import ForwardBinding, ForwardPass, shading_mode
 from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .passes.occlusion import OcclusionCulling
 from .passes.scene_buffers import SceneBuffers
+from .passes.sky import SkyPass
 from .passes.view import ViewBuffer
 from .scene.camera import Camera
 from .scene.scene import Scene
@@ -87,6 +88,7 @@ class PreparedFrame(_Prepared):
     _PARTS = (
         "commands",
         "timer",
+        "sky",
         "hiz_readback",
         "hiz",
         "readback",
@@ -137,6 +139,7 @@ class PreparedFrame(_Prepared):
         self.hiz: DepthPyramidPass | None = None
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
+        self.sky: SkyPass | None = None
         self._ran = False
         self.pass_ = renderer._pass(technique)
         try:
@@ -165,6 +168,16 @@ class PreparedFrame(_Prepared):
                 technique_passes = self.binding.passes()
             shadows = self.buffers.shadows.passes()
             passes: list[Pass] = [*before, *shadows, *technique_passes]
+            environment = scene.environment
+            if environment is not None and environment.background and not self.buffers.transparent:
+                self.sky = SkyPass(
+                    device,
+                    renderer.targets(technique),
+                    renderer.output,
+                    self.buffers.environment,
+                    self.view,
+                )
+                passes.append(self.sky)
             if depth_pyramid is not False:
                 passes += self._depth_pyramid(depth_pyramid, readback is True)
             passes += after
