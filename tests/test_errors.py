@@ -54,6 +54,9 @@ def test_compile_glsl_builds_valid_spirv():
         (0, 3),
         (0, 13),
         (0, 14),
+        (0, 20),
+        (0, 21),
+        (0, 22),
     }
     baked = {f"baked_{k}_{f}" for k in range(32) for f in range(16)}
     assert (
@@ -67,6 +70,8 @@ def test_compile_glsl_builds_valid_spirv():
             "BAKED_LIGHTS",
             "SHADOWS",
             "SHADOW_SIZE",
+            "IBL",
+            "IBL_LEVELS",
             "SHARED_MATERIAL",
             *(
                 f"shared_{k}"

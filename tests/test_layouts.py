@@ -353,7 +353,9 @@ def binding_names(stage: str) -> dict[str, int]:
 
 def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
     scene = {"frame": 0, "instances": 1, "lights": 2, "view": 3, "light_count": 14}
-    shading = {**scene, "shadow_maps": 13}  # stages that shade also sample the shadow cubes
+    # Stages that shade also sample the shadow cubes and the environment (lib/ibl.glsl).
+    ibl = {"ibl_specular": 20, "ibl_brdf": 21, "ibl_irradiance": 22}
+    shading = {**scene, "shadow_maps": 13, **ibl}
     assert binding_names("forward.frag") == shading
     assert binding_names("gbuffer.vert") == scene
     assert binding_names("deferred_light.comp") == {
@@ -379,6 +381,9 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "view": ("ViewBlock",),
         "shadow_maps": (),
         "light_count": ("LightCountBlock",),
+        "ibl_specular": (),
+        "ibl_brdf": (),
+        "ibl_irradiance": ("IblIrradianceBlock",),
     }
 
 

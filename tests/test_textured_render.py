@@ -176,8 +176,9 @@ def test_normal_map_tilts_the_normal_in_the_tangent_frame(renderer, technique) -
 
 
 def test_textured_default_scene_forward_and_deferred_agree(renderer) -> None:
-    """The default scene (checker floor, albedo-mapped, normal-mapped and both spheres):
-    forward and deferred within 0.5 LSB mean; and, with its lights' shadows off, its
+    """The default scene (checker floor, albedo-mapped, normal-mapped and both spheres,
+    the sky): forward and deferred within 0.5 LSB mean; and, with its lights' shadows and
+    its sky off, its
     untextured spheres are byte-identical to the untextured scene's (the maps do not change
     untextured shading)."""
     r = renderer(320, 180)
@@ -186,11 +187,13 @@ def test_textured_default_scene_forward_and_deferred_agree(renderer) -> None:
     dfr = r.render(scene, camera, technique="deferred")
     diff = np.abs(fwd.color.astype(np.int16) - dfr.color)[..., :3]
     assert diff.mean() < 0.5, diff.mean()
-    # Without shadows (the back row would shade the front spheres): maps alone change nothing.
+    # Without shadows (the back row would shade the front spheres) and without the sky (the
+    # untextured scene has none; it would light the spheres): maps alone change nothing.
     unshadowed = [dataclasses.replace(light, shadows=False) for light in scene.lights]
     scene.lights = unshadowed
-    fwd = r.render(scene, camera)
     plain, _ = default_scene(textures=False)
+    scene.environment, scene.ambient = None, plain.ambient
+    fwd = r.render(scene, camera)
     plain.lights = unshadowed
     old = r.render(plain, camera, technique="deferred")
     old_fwd = r.render(plain, camera)

@@ -98,10 +98,19 @@ def default_scene(textures: bool = True) -> tuple[Scene, Camera]:
 
     ``textures`` (default): the floor is a checkerboard, and a back row holds a sphere with
     a hue-band albedo map, one with a brick normal map and one with both (SPEC §5), all
-    procedural (`vkrender.scene.procedural`); the five front spheres are untextured. False:
-    the untextured scene (grey floor, no back row) the renderer started with.
+    procedural (`vkrender.scene.procedural`); the five front spheres are untextured; the
+    scene is lit by the analytic sky too (`Environment.sky`: image-based lighting, so the
+    gold and copper spheres reflect it, and it is the background), whose irradiance
+    replaces the ambient term it stood in for. False: the untextured scene (grey floor, no
+    back row, no sky) the renderer started with.
     """
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=(0.01, 0.012, 0.02))
+    if textures:
+        scene.ambient = (0.0, 0.0, 0.0)
+        # A dimmer sky than Environment.sky's default, so the lights' shading still shows.
+        scene.environment = Environment.sky(
+            zenith=(0.04, 0.08, 0.2), horizon=(0.25, 0.27, 0.31), ground=(0.06, 0.055, 0.05)
+        )
     sphere = uv_sphere(1.0, 64, 32)
     floor = Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=16, name="floor")
     if textures:
