@@ -46,6 +46,7 @@ MICRO = (
     "occlusion",
     "textures",
     "shadows",
+    "ibl",
 )
 
 
@@ -326,6 +327,56 @@ def bench_shadows(renderer: Renderer, frames: int, warmup: int, casters: int = 4
     return rows
 
 
+def bench_ibl(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
+    """Image-based lighting on ``spheres-1080p``: the prefilter of `Environment.sky` (once
+    per prepared scene, ``frames`` times, wall time; the device's BRDF table once before
+    it, timed apart), then forward
+    and deferred frames with the sky as a ratio to the workload without an environment
+    (frames alternating), with the sky as the background and without it (``-no-sky``:
+    the shading cost of IBL alone)."""
+    import dataclasses
+
+    from .passes.environment import EnvironmentKernels, EnvironmentMaps
+    from .scene.environment import Environment
+
+    device = renderer.device
+    start = time.perf_counter()
+    device.shared("environment kernels", EnvironmentKernels)
+    table_ms = (time.perf_counter() - start) * 1e3
+    sky = Environment.sky()
+    prefilter: list[float] = []
+    cpu: list[float] = []
+    for _ in range(frames):
+        c0 = time.thread_time()
+        maps = EnvironmentMaps(device, sky)
+        cpu.append((time.thread_time() - c0) * 1e3)
+        prefilter.append(maps.prefilter_s * 1e3)
+        maps.close()
+    scene, camera = spheres_1080p()
+    rows: list[dict] = [
+        {
+            "variant": f"prefilter-{sky.size}",
+            **_stats(prefilter),
+            "frames": frames,
+            "gpu_ms": {},
+            "python_cpu_ms": round(statistics.median(cpu), 3),
+            "brdf_table_ms": round(table_ms, 3),
+            "levels": sky.levels,
+        }
+    ]
+    for background in (True, False):
+        lit = dataclasses.replace(
+            scene, environment=dataclasses.replace(sky, background=background)
+        )
+        for technique in ("forward", "deferred"):
+            res = _alternated(renderer, scene, lit, camera, technique, frames, warmup)
+            res["no_environment_ms_median"] = res.pop("base_ms_median")
+            res["vs_no_environment"] = round(res["ms_median"] / res["no_environment_ms_median"], 3)
+            suffix = "" if background else "-no-sky"
+            rows.append({"variant": technique + suffix, **res})
+    return rows
+
+
 def bench_culling(
     width: int, height: int, frames: int, warmup: int, device: str | None
 ) -> list[dict]:
@@ -585,6 +636,9 @@ def run(args: argparse.Namespace) -> list[dict]:
         if "shadows" in args.micro:
             for row in bench_shadows(r, args.frames, args.warmup):
                 emit({**base, "workload": "spheres-1080p-shadows", **row})
+        if "ibl" in args.micro:
+            for row in bench_ibl(r, args.frames, args.warmup):
+                emit({**base, "workload": "spheres-1080p-ibl", **row})
         if "readback-copy" in args.micro:
             emit(
                 {
@@ -695,6 +749,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_untextured']:.2f}u"  # textured / untextured
         if "vs_unshadowed" in r:
             ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
+        if "vs_no_environment" in r:
+            ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -705,6 +761,8 @@ def table(rows: list[dict]) -> str:
         lines.append("*: cube-room, the method's median over six_passes' (one pass per face)")
     if any("vs_unshadowed" in r for r in rows):
         lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
+    if any("vs_no_environment" in r for r in rows):
+        lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
     if any("vs_untextured" in r for r in rows):
         lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
