@@ -1,7 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // Image-based lighting: the split-sum BRDF table (Karis 2013), computed once per device.
-// Texel (x, y) holds, for n·v = (x + ½) / size and roughness (y + ½) / size, the scale A
+// Texel (x, y) holds, for n·v = (x + ½) / size and roughness y / (size − 1) (rows at both
+// ends of 0..1, so the roughest and smoothest need no extrapolation), the scale A
 // and bias B of F0 in ∫ f_spec(l, v) (n·l) dω = F0·A + B for lib/brdf.glsl's GGX model
 // (D GGX, V height-correlated Smith, F Schlick, α = roughness²): with GGX-distributed half
 // vectors (pdf D (n·h) / (4 v·h)) each sample weighs G_vis = 4 V (n·l)(v·h) / (n·h), and
@@ -23,7 +24,7 @@ void main() {
         return;
     }
     float nv = (float(texel.x) + 0.5) / float(pc.size);
-    float alpha = ggx_alpha((float(texel.y) + 0.5) / float(pc.size));
+    float alpha = ggx_alpha(float(texel.y) / float(pc.size - 1));
     vec3 n = vec3(0.0, 0.0, 1.0);
     vec3 v = vec3(sqrt(1.0 - nv * nv), 0.0, nv);
     float a = 0.0;

@@ -191,7 +191,8 @@ def _probe(renderer, maps: EnvironmentMaps, points: np.ndarray) -> np.ndarray:
 
 
 def test_split_sum_table_matches_numpy_quadrature(renderer) -> None:
-    """The device's BRDF table (A, B) at every 8th texel matches the numpy quadrature of
+    """The device's BRDF table (A, B) at every 8th texel (n·v = (x + ½) / 128, roughness
+    y / 127) matches the numpy quadrature of
     reference.brdf's GGX: within 0.005 where n·v >= 0.1, within 0.02 at grazing n·v < 0.1
     (where the integrand's cut at n·l = 0 makes 4096 Hammersley points converge slowly)."""
     from vkrender.passes.textures import LevelReadback
@@ -209,7 +210,7 @@ def test_split_sum_table_matches_numpy_quadrature(renderer) -> None:
     grazing = nv < 0.1
     worst = np.zeros(2)
     for row in range(1, LUT_SIZE, 8):
-        a, b = split_sum(nv, (row + 0.5) / LUT_SIZE)
+        a, b = split_sum(nv, row / (LUT_SIZE - 1))
         error = np.maximum(np.abs(table[row, cols, 0] - a), np.abs(table[row, cols, 1] - b))
         worst = np.maximum(worst, [error[grazing].max(), error[~grazing].max()])
     assert worst[0] < 0.02 and worst[1] < 0.005, worst
