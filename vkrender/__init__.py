@@ -12,6 +12,7 @@ from .color import linear_to_srgb, srgb_to_linear
 from .errors import FormatError, NoDeviceError, ShaderError, ValidationError, VkRenderError
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
+from .scene.environment import Environment
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
 from .scene.scene import Instance, Scene, default_scene
@@ -25,6 +26,7 @@ __version__ = package_version()
 __all__ = [
     "Camera",
     "DirectionalLight",
+    "Environment",
     "F0_PRESETS",
     "FormatError",
     "Frame",

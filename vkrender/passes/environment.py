@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import struct
 import time
+from typing import TypeVar
 
 import numpy as np
 
@@ -39,6 +40,8 @@ from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
 from ..scene.environment import Environment
 from ..scene.texture import Sampler as SamplerSettings
+
+_Part = TypeVar("_Part", Image, Buffer, Sampler, ComputePipeline)
 
 CUBE_FORMAT = vk.VK_FORMAT_R16G16B16A16_SFLOAT
 LUT_FORMAT = vk.VK_FORMAT_R16G16_SFLOAT
@@ -122,7 +125,7 @@ class EnvironmentKernels:
 
     def __init__(self, device: Device) -> None:
         self.device = device
-        self.parts: list = []
+        self.parts: list[Image | Buffer | Sampler | ComputePipeline] = []
         try:
             self.sampler = self._keep(_trilinear(device))
             self.source = self._keep(ComputePipeline(device, "environment_source.comp"))
@@ -157,7 +160,7 @@ class EnvironmentKernels:
             self.close()
             raise
 
-    def _keep(self, part):
+    def _keep(self, part: _Part) -> _Part:
         self.parts.append(part)
         return part
 
@@ -370,8 +373,8 @@ class EnvironmentMaps:
         )
         return passes, inputs
 
-    def _owned(self, obj):
-        self._own.append(obj)
+    def _owned(self, obj: _Part) -> _Part:
+        self._own.append(obj)  # type: ignore[arg-type]
         return obj
 
     def features(self) -> dict[str, int]:

@@ -370,7 +370,16 @@ class SceneBuffers:
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.shadows = ShadowMaps(self, casters, replace(VERTEX_LAYOUT, stride=stride))
         self.features.update(self.shadows.features())
-        self.environment = EnvironmentMaps(device, scene.environment)
+        try:
+            self.environment = EnvironmentMaps(device, scene.environment)
+        except BaseException:  # undo what _upload made (the caller closes the maps)
+            self.shadows.close()
+            del self.frame_constants
+            for b in (self.light_count, self.frame, self.lights, self.instances):
+                b.close()
+            self.indices.close()
+            self.vertices.close()
+            raise
         self.features.update(self.environment.features())
 
     def record_draws(
