@@ -456,9 +456,43 @@ def test_transparent_scenes_keep_the_flat_background(renderer) -> None:
         (lambda: Environment.equirect([[0.0]]), "numpy array"),
         (lambda: Environment.sky(sun_direction=(0, 0, 0)), "sun_direction"),
         (lambda: Environment("sun"), "kind"),
+        (lambda: Environment.cube(np.zeros((6, 8, 16, 3), np.float32)), "shape"),
+        (lambda: Environment.cube(np.zeros((6, 12, 12, 3), np.float32)), "power of two"),
+        (lambda: Environment.cube(np.full((6, 8, 8, 3), 1e5, np.float32)), "RGBA16F"),
+        (lambda: Environment.constant(1e5), "RGBA16F"),
         (lambda: Scene(environment="sky"), "Environment"),
     ],
 )
 def test_bad_environments_are_refused_with_a_clear_error(make, message: str) -> None:
     with pytest.raises((ValueError, TypeError), match=message):
         make()
+
+
+def test_mirror_sphere_in_cube_faces_reflects_the_texel_the_face_table_picks(renderer):
+    """Acceptance, with the environment given as six cube faces (as the layered pass
+    renders them): each face split into 2 × 2 quadrants of their own colour; at every
+    interior pixel whose numpy reflection vector r is more than 2.5° (in s, t: 0.02) from
+    a quadrant or face border, the mirror shows the quadrant that the specification's face
+    selection (vkrender.scene.cubemap.select_face, written from the spec's table) picks
+    for r, within 1 %."""
+    from vkrender.scene.cubemap import select_face
+
+    size = 64
+    levels = np.linspace(0.1, 0.9, 3)
+    colours = np.array([(r, g, b) for r in levels for g in levels for b in levels])[:24]
+    colours = colours[np.random.default_rng(8).permutation(24)]
+    half = np.arange(size) * 2 // size
+    quadrant = half[:, None] * 2 + half[None, :]  # row t, column s
+    faces = colours[np.arange(6)[:, None, None] * 4 + quadrant[None]].astype(np.float32)
+    scene = Scene(ambient=(0.0, 0.0, 0.0), environment=Environment.cube(faces))
+    scene.add(SPHERE, Material(albedo=(0, 0, 0), f0=(1, 1, 1), model="ggx", roughness=0.0))
+    got = _render(renderer, scene)
+    mask, n, v = sphere_hits(np.zeros(3))
+    n, v = n[mask], v[mask]
+    r = 2.0 * np.sum(n * v, axis=1, keepdims=True) * n - v
+    face, st = select_face(r)
+    which = face * 4 + (st[:, 1] >= 0.5) * 2 + (st[:, 0] >= 0.5)
+    clear = np.all(np.abs(st - 0.5) > 0.02, axis=1) & np.all(np.minimum(st, 1 - st) > 0.02, axis=1)
+    assert clear.mean() > 0.6 and len(set(which[clear])) >= 20  # (behind the ball: hidden)
+    error = np.abs(got[mask][clear] - colours[which[clear]]) / colours[which[clear]]
+    assert error.max() < 0.01, error.max()

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import struct
 import time
+from collections.abc import Callable
 from typing import TypeVar
 
 import numpy as np
@@ -53,7 +54,7 @@ LUT_SAMPLES = 4096  # GGX samples per table texel (fewer leave ~0.03 errors at g
 SPECULAR_SAMPLES = 128
 IRRADIANCE_SIZE = 32  # the spherical harmonics read the first mip level this small
 SH_DTYPE = np.dtype([("coefficients", "<f4", (9, 4))])  # lib/ibl.glsl IblIrradianceBlock
-_KINDS = {"constant": 0, "sky": 1, "equirect": 2}
+_KINDS = {"constant": 0, "sky": 1, "equirect": 2}  # environment_source.comp (not "cube")
 _GROUP = 8  # 8×8 invocations a workgroup (source, specular, table)
 _SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT
 _STORAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT
@@ -253,11 +254,92 @@ class EnvironmentMaps:
             temporary.append(ds)
             return ds
 
-        # 1. The environment into level 0, then its mip chain.
+        # 1. The environment into level 0 (cube faces: uploaded), then its mip chain.
+        if env.kind == "cube":
+            assert env.image is not None
+            staging = Buffer.from_array(
+                device,
+                env.image.astype(np.float16),
+                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                name="cube faces staging",
+            )
+            temporary.append(staging)
+            passes.append(UploadPass("cube faces upload", staging, src[0], label="environment"))
+            inputs.append(staging)
+        else:
+            passes += self._source_passes(k, env, src[0], source, descriptors, temporary, inputs)
+        for level in range(1, source_levels):
+            passes.append(
+                MipBlitPass(
+                    f"environment mip {level}", src[level - 1], src[level], label="environment"
+                )
+            )
+        every_source_level = [Use(lv, "sampled") for lv in src]
+        # 2. The prefiltered specular levels.
+        for level in range(self.levels):
+            ds = descriptors(k.specular)
+            ds.write_image(
+                "environment", source.view, layout_of("sampled", source), k.sampler.handle
+            )
+            view = self.specular.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, level, 1)
+            ds.write_image("level", view, layout_of("storage_write", self.specular))
+            roughness = level / (self.levels - 1)
+            samples = 1 if level == 0 else SPECULAR_SAMPLES << (level - 1)
+            level_size = max(1, size >> level)
+            passes.append(
+                ComputePass(
+                    f"environment specular {level}",
+                    k.specular,
+                    ds,
+                    [*every_source_level, Use(dst[level], "storage_write", discard=True)],
+                    groups=_groups(level_size, 6),
+                    label="environment",
+                    push=struct.pack("<f3i", roughness, level_size, samples, size),
+                )
+            )
+        # 3. The irradiance coefficients, from the first level of at most IRRADIANCE_SIZE.
+        lod = max(0, int(np.log2(size)) - int(np.log2(IRRADIANCE_SIZE)))
+        ds = descriptors(k.irradiance)
+        ds.write_image("environment", source.view, layout_of("sampled", source), k.sampler.handle)
+        ds.write_buffer("IrradianceSH", self.sh)
+        passes.append(
+            ComputePass(
+                "environment irradiance",
+                k.irradiance,
+                ds,
+                [*every_source_level, Use(self.sh, "storage_write")],
+                label="environment",
+                push=struct.pack("<if", size >> lod, float(lod)),
+            )
+        )
+        passes.append(
+            LeavePass(
+                "environment to shaders",
+                [*(Use(lv, "sampled") for lv in dst), Use(self.sh, "uniform")],
+                label="environment",
+            )
+        )
+        return passes, inputs
+
+    def _source_passes(
+        self,
+        k: EnvironmentKernels,
+        env: Environment,
+        level0_resource: ImageLevel,
+        source: Image,
+        descriptors: Callable[[ComputePipeline], DescriptorSet],
+        temporary: list,
+        inputs: list[Resource],
+    ) -> list[Pass]:
+        """environment_source.comp writing ``env`` into level 0, after the upload of an
+        equirectangular image (what it makes goes into ``temporary``, what the host wrote
+        into ``inputs``)."""
+        device, size = self.device, env.size
+        passes: list[Pass] = []
         ds = descriptors(k.source)
         level0 = source.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0, 1)
         ds.write_image("cube", level0, layout_of("storage_write", source))
-        source_uses = [Use(src[0], "storage_write", discard=True)]
+        source_uses = [Use(level0_resource, "storage_write", discard=True)]
         if env.kind == "equirect":
             assert env.image is not None
             h, w = env.image.shape[:2]
@@ -320,58 +402,7 @@ class EnvironmentMaps:
                 push=push,
             )
         )
-        for level in range(1, source_levels):
-            passes.append(
-                MipBlitPass(
-                    f"environment mip {level}", src[level - 1], src[level], label="environment"
-                )
-            )
-        every_source_level = [Use(lv, "sampled") for lv in src]
-        # 2. The prefiltered specular levels.
-        for level in range(self.levels):
-            ds = descriptors(k.specular)
-            ds.write_image(
-                "environment", source.view, layout_of("sampled", source), k.sampler.handle
-            )
-            view = self.specular.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, level, 1)
-            ds.write_image("level", view, layout_of("storage_write", self.specular))
-            roughness = level / (self.levels - 1)
-            samples = 1 if level == 0 else SPECULAR_SAMPLES << (level - 1)
-            level_size = max(1, size >> level)
-            passes.append(
-                ComputePass(
-                    f"environment specular {level}",
-                    k.specular,
-                    ds,
-                    [*every_source_level, Use(dst[level], "storage_write", discard=True)],
-                    groups=_groups(level_size, 6),
-                    label="environment",
-                    push=struct.pack("<f3i", roughness, level_size, samples, size),
-                )
-            )
-        # 3. The irradiance coefficients, from the first level of at most IRRADIANCE_SIZE.
-        lod = max(0, int(np.log2(size)) - int(np.log2(IRRADIANCE_SIZE)))
-        ds = descriptors(k.irradiance)
-        ds.write_image("environment", source.view, layout_of("sampled", source), k.sampler.handle)
-        ds.write_buffer("IrradianceSH", self.sh)
-        passes.append(
-            ComputePass(
-                "environment irradiance",
-                k.irradiance,
-                ds,
-                [*every_source_level, Use(self.sh, "storage_write")],
-                label="environment",
-                push=struct.pack("<if", size >> lod, float(lod)),
-            )
-        )
-        passes.append(
-            LeavePass(
-                "environment to shaders",
-                [*(Use(lv, "sampled") for lv in dst), Use(self.sh, "uniform")],
-                label="environment",
-            )
-        )
-        return passes, inputs
+        return passes
 
     def _owned(self, obj: _Part) -> _Part:
         self._own.append(obj)  # type: ignore[arg-type]

@@ -14,6 +14,10 @@ Three sources:
   above the horizon (y ≥ 0) ``L = horizon + (zenith − horizon) √y``; below it
   ``L = horizon + (ground − horizon) √(−y)``; plus ``sun`` inside the disc of angular radius
   ``sun_radius_deg`` around ``sun_direction`` (``d · s ≥ cos radius``).
+- `Environment.cube(faces)`: six square float faces, (6, S, S, 3 or 4), in the order
+  +X, −X, +Y, −Y, +Z, −Z and Vulkan's face orientation (`vkrender.scene.cubemap`), e.g. the
+  linear radiance of `Renderer.prepare_cubemap` (the scene rendered from a point with the
+  layered pass): uploaded as they are.
 - `Environment.equirect(image)`: an equirectangular (latitude-longitude) float image,
   (H, W, 3 or 4), converted to a cube on the GPU. Row 0 is straight up (+Y), the last row
   straight down; column u ∈ [0, 1) looks along azimuth φ = 2π u − π measured from −Z toward
@@ -27,11 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .lights import MAX_RADIANCE
 from .materials import Color, _rgb
 
-KINDS = ("constant", "sky", "equirect")
+KINDS = ("constant", "sky", "equirect", "cube")
 MAX_SIZE = 1024  # cube face size
+MAX_ENV_RADIANCE = 65504.0  # the largest RGBA16F value: the cube maps' format
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,8 +72,11 @@ class Environment:
         object.__setattr__(self, "size", int(size))
         for name in ("radiance", "zenith", "horizon", "ground", "sun"):
             rgb = _rgb(getattr(self, name), f"environment {name}")
-            if max(rgb) > MAX_RADIANCE:
-                raise ValueError(f"environment {name} {rgb} exceeds {MAX_RADIANCE:g} per channel")
+            if max(rgb) > MAX_ENV_RADIANCE:
+                raise ValueError(
+                    f"environment {name} {rgb} exceeds {MAX_ENV_RADIANCE:g} per channel "
+                    "(the largest value of its RGBA16F cube)"
+                )
             object.__setattr__(self, name, rgb)
         d = np.asarray(self.sun_direction, dtype=np.float64)
         if d.shape != (3,) or not np.all(np.isfinite(d)) or np.linalg.norm(d) < 1e-12:
@@ -85,6 +92,14 @@ class Environment:
         object.__setattr__(self, "sun_radius_deg", r)
         if self.kind == "equirect":
             object.__setattr__(self, "image", _check_image(self.image))
+        elif self.kind == "cube":
+            faces = _check_faces(self.image)
+            if faces.shape[1] != self.size:
+                raise ValueError(
+                    f"environment cube faces are {faces.shape[1]}² texels but size is "
+                    f"{self.size}; leave size out"
+                )
+            object.__setattr__(self, "image", faces)
         elif self.image is not None:
             raise ValueError(f"environment kind {self.kind!r} takes no image")
 
@@ -122,11 +137,37 @@ class Environment:
         docstring for its orientation."""
         return cls("equirect", size=size, image=image)
 
+    @classmethod
+    def cube(cls, faces: np.ndarray) -> Environment:
+        """Six float faces (6, S, S, 3 or 4; linear radiance), +X, −X, +Y, −Y, +Z, −Z in
+        Vulkan's orientation; S, a power of two in 8..1024, is the size."""
+        if not isinstance(faces, np.ndarray):
+            raise TypeError(
+                f"environment cube faces must be a numpy array, got {type(faces).__name__}"
+            )
+        size = faces.shape[1] if faces.ndim == 4 else 0
+        return cls("cube", size=size if size >= 8 else 8, image=faces)
+
     @property
     def levels(self) -> int:
         """Mip levels of the prefiltered specular cube, one per roughness level: roughness
         k / (levels − 1) at level k (at least 4 texels on the last level's face)."""
         return min(6, int(np.log2(self.size)) - 1)
+
+
+def _check_faces(faces: object) -> np.ndarray:
+    if not isinstance(faces, np.ndarray):
+        raise TypeError(f"environment cube faces must be a numpy array, got {type(faces).__name__}")
+    if (
+        faces.ndim != 4
+        or faces.shape[0] != 6
+        or faces.shape[1] != faces.shape[2]
+        or faces.shape[3] not in (3, 4)
+    ):
+        raise ValueError(
+            f"environment cube faces must be (6, S, S, 3 or 4), got shape {faces.shape}"
+        )
+    return _radiance_rgba(faces, "cube faces")
 
 
 def _check_image(image: object) -> np.ndarray:
@@ -136,13 +177,20 @@ def _check_image(image: object) -> np.ndarray:
         raise ValueError(
             f"environment image must be (H, W, 3 or 4) with H, W >= 2, got shape {image.shape}"
         )
-    if image.dtype.kind != "f":
-        raise ValueError(f"environment image must be float (linear radiance), got {image.dtype}")
     if image.shape[0] > 8192 or image.shape[1] > 16384:
         raise ValueError(f"environment image of {image.shape[1]}x{image.shape[0]} is too large")
-    px = image[..., :3]
-    if not np.all(np.isfinite(px)) or np.any(px < 0) or np.any(px > MAX_RADIANCE):
-        raise ValueError(f"environment image radiance must be finite and in [0, {MAX_RADIANCE:g}]")
-    rgba = np.ones((*image.shape[:2], 4), np.float32)
+    return _radiance_rgba(image, "image")
+
+
+def _radiance_rgba(array: np.ndarray, what: str) -> np.ndarray:
+    """``array``'s RGB as float32 RGBA (alpha 1), checked: float, finite, in range."""
+    if array.dtype.kind != "f":
+        raise ValueError(f"environment {what} must be float (linear radiance), got {array.dtype}")
+    px = array[..., :3]
+    if not np.all(np.isfinite(px)) or np.any(px < 0) or np.any(px > MAX_ENV_RADIANCE):
+        raise ValueError(
+            f"environment {what} radiance must be finite and in [0, {MAX_ENV_RADIANCE:g}] (RGBA16F)"
+        )
+    rgba = np.ones((*array.shape[:-1], 4), np.float32)
     rgba[..., :3] = px
     return rgba
