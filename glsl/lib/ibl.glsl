@@ -61,7 +61,7 @@ vec3 ibl_radiance(vec3 n, vec3 v, Material m) {
     float nv = clamp(dot(n, v), MIN_COS, 1.0);
     float roughness = ibl_roughness(m);
     float rows = float(textureSize(ibl_brdf, 0).y);  // row j: roughness j / (rows − 1)
-    vec2 ab = texture(ibl_brdf, vec2(nv, (roughness * (rows - 1.0) + 0.5) / rows)).rg;
+    vec2 ab = textureLod(ibl_brdf, vec2(nv, (roughness * (rows - 1.0) + 0.5) / rows), 0.0).rg;
     vec3 prefiltered = textureLod(ibl_specular, reflect(-v, n),
                                   roughness * float(IBL_LEVELS - 1)).rgb;
     return diffuse + prefiltered * (ibl_f0(m) * ab.x + ab.y);
