@@ -378,6 +378,8 @@ def test_forward_and_both_deferred_paths_add_the_same_environment_light(renderer
     surface = (fwd.depth < 1.0) & ~_edges(fwd.depth)
     added = (fwd.linear - without.linear)[..., :3][surface]
     assert added.mean() > 0.02 and added.min() >= 0.0, (added.mean(), added.min())
+    sky = (fwd.depth == 1.0) & ~_edges(fwd.depth)  # both show the sky pass's background
+    assert sky.any() and np.array_equal(fwd.color[sky], dfr.color[sky])
     diff = np.abs(fwd.color[..., :3].astype(int) - dfr.color[..., :3].astype(int))[surface]
     assert diff.mean() < 0.5, diff.mean()
     if culling == "tiled":
@@ -496,3 +498,16 @@ def test_mirror_sphere_in_cube_faces_reflects_the_texel_the_face_table_picks(ren
     assert clear.mean() > 0.6 and len(set(which[clear])) >= 20  # (behind the ball: hidden)
     error = np.abs(got[mask][clear] - colours[which[clear]]) / colours[which[clear]]
     assert error.max() < 0.01, error.max()
+
+
+def test_the_environment_is_prefiltered_once_per_prepared_scene(renderer) -> None:
+    """A prepared frame's recorded passes hold no prefiltering (its GPU timers show the
+    technique's and the sky's passes only), and running it again gives the same image."""
+    scene = Scene(ambient=(0.0, 0.0, 0.0), environment=Environment.sky(size=32))
+    scene.add(SPHERE, Material.preset("gold"))
+    with renderer(W, H).prepare(scene, CAMERA) as prepared:
+        prepared.run()
+        first = prepared.frame().linear.copy()
+        assert set(prepared.gpu_ms()) == {"forward", "sky", "readback"}, prepared.gpu_ms()
+        prepared.run()
+        assert np.array_equal(prepared.frame().linear, first)
