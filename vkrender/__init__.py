@@ -19,6 +19,7 @@ from .errors import (
 )
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
+from .scene.environment import Environment
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
 from .scene.scene import Instance, Scene, default_scene
@@ -32,6 +33,7 @@ __version__ = package_version()
 __all__ = [
     "Camera",
     "DirectionalLight",
+    "Environment",
     "F0_PRESETS",
     "FormatError",
     "Frame",
