@@ -4,6 +4,7 @@ that name the file, the key path and what was expected."""
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +38,11 @@ def test_default_file_is_the_default_scene():
     assert [ids.index(i) for i in ids] == [want_ids.index(i) for i in want_ids]
     assert got.scene.lights == want.lights
     assert (got.scene.ambient, got.scene.background) == (want.ambient, want.background)
+    ge, we = got.scene.environment, want.environment
+    assert ge is not None and we is not None
+    for name in ("kind", "size", "zenith", "horizon", "ground", "sun", "sun_direction"):
+        assert getattr(ge, name) == getattr(we, name), name
+    assert ge.background == we.background
     assert np.array_equal(got.camera.view(), camera.view())
     assert got.camera.fov_y_deg == camera.fov_y_deg
 
@@ -207,3 +213,55 @@ def test_other_errors(tmp_path):
         scene_file.load(write(tmp_path, "[textures.t]\nsrgb = true\n" + BASE))
     with pytest.raises(SceneFileError, match="technique: expected one of forward, deferred"):
         scene_file.load(write(tmp_path, 'technique = "raytraced"\n' + BASE))
+
+
+ONE_CUBE = '[[objects]]\nshape = "cube"\n'
+
+
+def test_environment_table(tmp_path):
+    """[environment]: each type reaches the scene's Environment with its values."""
+    f = tmp_path / "e.toml"
+    f.write_text(
+        '[environment]\ntype = "constant"\nradiance = [0.5, 1.0, 2.0]\nsize = 16\n' + ONE_CUBE
+    )
+    env = scene_file.load(f).scene.environment
+    assert (env.kind, env.radiance, env.size, env.background) == (
+        "constant",
+        (0.5, 1.0, 2.0),
+        16,
+        True,
+    )
+    f.write_text(
+        '[environment]\ntype = "sky"\nsun = [1.0, 2.0, 3.0]\nbackground = false\n' + ONE_CUBE
+    )
+    env = scene_file.load(f).scene.environment
+    assert env.kind == "sky" and env.sun == (1.0, 2.0, 3.0) and env.background is False
+    assert env.zenith == vkrender.Environment.sky().zenith  # the others keep their defaults
+    image = np.linspace(0, 1, 8 * 16 * 3, dtype=np.float32).reshape(8, 16, 3)
+    np.save(tmp_path / "studio.npy", image)
+    f.write_text('[environment]\ntype = "equirect"\nfile = "studio.npy"\n' + ONE_CUBE)
+    env = scene_file.load(f).scene.environment
+    assert env.kind == "equirect" and np.array_equal(env.image[..., :3], image)
+
+
+@pytest.mark.parametrize(
+    "table, expected",
+    [
+        ('type = "studio"', "environment.type: expected one of sky, constant, equirect"),
+        ('type = "constant"\nsun = [1.0, 1.0, 1.0]', "environment.sun: not a key of a constant"),
+        ('type = "sky"\nsize = 100', "environment: environment size must be a power of two"),
+        ('type = "equirect"', "environment.file: missing"),
+        (
+            'type = "equirect"\nfile = "nothere.npy"',
+            "environment.file: 'nothere.npy' cannot be read",
+        ),
+        ('type = "equirect"\nfile = "e.toml"', "environment.file: 'e.toml' is not a .npy"),
+        ('type = "sky"\nzenit = [0.0, 0.0, 1.0]', "environment.zenit: unknown key"),
+    ],
+)
+def test_environment_errors_name_the_key(tmp_path, table, expected):
+    f = tmp_path / "e.toml"
+    f.write_text(f"[environment]\n{table}\n" + ONE_CUBE)
+    with pytest.raises(SceneFileError, match=re.escape(expected)) as info:
+        scene_file.load(f)
+    assert str(f) in str(info.value)

@@ -13,6 +13,15 @@ marked:
     technique = "forward"                # or "deferred"
     shading = "phong"                    # or "gouraud", "flat"
 
+    [environment]                        # image-based lighting and the sky (vkrender.Environment)
+    type = "sky"                         # required: sky, constant, equirect
+    zenith = [0.08, 0.16, 0.40]          # sky: also horizon, ground, sun, sun_direction,
+                                         #   sun_radius_deg (each defaults to Environment.sky's)
+    radiance = 1.0                       # constant: a number or an RGB triple
+    file = "studio.npy"                  # equirect: a float image (H × W × 3 or 4), .npy
+    size = 128                           # cube face size, a power of two in 8..1024
+    background = true                    # false: keep the flat background colour
+
     [camera]                             # default: the included glTF's, else framing the scene
     eye = [0.0, 3.5, 9.0]                # required in a [camera] table
     target = [0.0, 0.6, 0.0]             # required
@@ -76,7 +85,7 @@ from __future__ import annotations
 import math
 import os
 import sys
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -84,6 +93,7 @@ import numpy as np
 
 from .errors import SceneFileError
 from .scene.camera import Camera
+from .scene.environment import Environment
 from .scene.geometry import Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from .scene.materials import DIELECTRIC_F0, Material
@@ -211,12 +221,28 @@ class LightTable:
 
 
 @dataclass
+class EnvironmentTable:
+    type: str
+    size: int | None = None
+    background: bool = True
+    radiance: float | Vec3 | None = None
+    zenith: Vec3 | None = None
+    horizon: Vec3 | None = None
+    ground: Vec3 | None = None
+    sun: Vec3 | None = None
+    sun_direction: Vec3 | None = None
+    sun_radius_deg: float | None = None
+    file: str | None = None
+
+
+@dataclass
 class SceneTable:
     ambient: Vec3 = (0.03, 0.03, 0.03)
     background: Vec3 = (0.0, 0.0, 0.0)
     technique: str = "forward"
     shading: str = "phong"
     camera: CameraTable | None = None
+    environment: EnvironmentTable | None = None
     textures: dict[str, TextureTable] = field(default_factory=dict)
     materials: dict[str, MaterialTable] = field(default_factory=dict)
     objects: list[ObjectTable] = field(default_factory=list)
@@ -386,6 +412,8 @@ class _Builder:
             scene = Scene(ambient=spec.ambient, background=spec.background)
         except ValueError as exc:
             raise self.fail(f"ambient / background: {exc}") from None
+        if spec.environment is not None:
+            scene.environment = self.environment(spec.environment, "environment")
         textures = {name: self.texture(t, f"textures.{name}") for name, t in spec.textures.items()}
         materials = {
             name: self.material(m, f"materials.{name}", textures)
@@ -403,6 +431,51 @@ class _Builder:
             raise self.fail("no geometry: add an [[objects]] table")
         camera = self.camera(spec.camera, scene, gltf_scenes)
         return SceneFile(self.path, scene, camera, spec.technique, spec.shading)
+
+    def environment(self, e: EnvironmentTable, where: str) -> Environment:
+        """The [environment] table: ``type`` sky (its colours and sun, each optional),
+        constant (``radiance``) or equirect (``file``: a .npy float image, H × W × 3 or 4)."""
+        allowed = {
+            "sky": ("zenith", "horizon", "ground", "sun", "sun_direction", "sun_radius_deg"),
+            "constant": ("radiance",),
+            "equirect": ("file",),
+        }
+        if e.type not in allowed:
+            raise self.fail(f"{where}.type: expected one of {', '.join(allowed)}, got {e.type!r}")
+        given = {k: getattr(e, k) for k in {n for v in allowed.values() for n in v}}
+        for key, value in given.items():
+            if value is not None and key not in allowed[e.type]:
+                raise self.fail(
+                    f"{where}.{key}: not a key of a {e.type} environment; expected "
+                    f"{', '.join(allowed[e.type]) or 'none'}"
+                )
+        size = {} if e.size is None else {"size": e.size}
+        try:
+            if e.type == "sky":
+                env = Environment.sky(**{k: v for k, v in given.items() if v is not None}, **size)
+            elif e.type == "constant":
+                env = Environment.constant(1.0 if e.radiance is None else e.radiance, **size)
+            else:
+                if e.file is None:
+                    raise self.fail(f"{where}.file: missing; an equirect environment needs one")
+                env = Environment.equirect(self.float_image(e.file, f"{where}.file"), **size)
+        except (TypeError, ValueError) as exc:
+            raise self.fail(f"{where}: {exc}") from None
+        if not e.background:
+            env = replace(env, background=False)
+        return env
+
+    def float_image(self, relative: str, where: str) -> np.ndarray:
+        path = self.file(relative)
+        if path.suffix.lower() != ".npy":
+            raise self.fail(f"{where}: {relative!r} is not a .npy float image")
+        try:
+            image = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise self.fail(f"{where}: {relative!r} cannot be read: {exc}") from None
+        if not isinstance(image, np.ndarray) or image.dtype.kind != "f":
+            raise self.fail(f"{where}: {relative!r} does not hold a float image")
+        return image
 
     def file(self, relative: str) -> Path:
         return (self.path.parent / relative).resolve()
