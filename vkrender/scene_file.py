@@ -449,10 +449,11 @@ class _Builder:
                     f"{where}.{key}: not a key of a {e.type} environment; expected "
                     f"{', '.join(allowed[e.type]) or 'none'}"
                 )
-        size = {} if e.size is None else {"size": e.size}
+        size: dict[str, Any] = {} if e.size is None else {"size": e.size}
         try:
             if e.type == "sky":
-                env = Environment.sky(**{k: v for k, v in given.items() if v is not None}, **size)
+                sky: dict[str, Any] = {k: v for k, v in given.items() if v is not None}
+                env = Environment.sky(**sky, **size)
             elif e.type == "constant":
                 env = Environment.constant(1.0 if e.radiance is None else e.radiance, **size)
             else:
