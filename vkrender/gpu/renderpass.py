@@ -134,16 +134,19 @@ class RenderPass:
     def __init__(
         self,
         device: Device,
-        colors: Sequence[Attachment],
+        colors: Sequence[Attachment | None],
         depth: Attachment | None = None,
         view_mask: int = 0,
     ) -> None:
-        """``view_mask``: multiview (VK_KHR_multiview, core 1.1): each draw is broadcast to
+        """``colors``: one entry per fragment-shader output location; ``None`` leaves that
+        location without an attachment (VK_ATTACHMENT_UNUSED: its writes are discarded).
+        ``view_mask``: multiview (VK_KHR_multiview, core 1.1): each draw is broadcast to
         the attachment layers whose bits are set, ``gl_ViewIndex`` telling them apart."""
         if view_mask and not device.features["multiview"]:
             raise FormatError(f"{device.info.name} lacks the 'multiview' feature")
         self.view_mask = view_mask
-        all_attachments = list(colors) + ([depth] if depth else [])
+        used = [a for a in colors if a is not None]
+        all_attachments = used + ([depth] if depth else [])
         check_formats(device, all_attachments)
         self.device = device
         self.colors, self.depth = list(colors), depth
@@ -178,13 +181,13 @@ class RenderPass:
                     finalLayout=a.layout(),
                 )
             )
-        color_refs = [
-            vk.VkAttachmentReference(attachment=i, layout=a.layout()) for i, a in enumerate(colors)
-        ]
+        color_refs = []
+        for slot in colors:
+            index = vk.VK_ATTACHMENT_UNUSED if slot is None else used.index(slot)
+            layout = vk.VK_IMAGE_LAYOUT_UNDEFINED if slot is None else slot.layout()
+            color_refs.append(vk.VkAttachmentReference(attachment=index, layout=layout))
         depth_ref = (
-            vk.VkAttachmentReference(attachment=len(colors), layout=depth.layout())
-            if depth
-            else None
+            vk.VkAttachmentReference(attachment=len(used), layout=depth.layout()) if depth else None
         )
         subpass = vk.VkSubpassDescription(
             pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,

@@ -94,7 +94,7 @@ class OcclusionCulling:
                 Buffer(device, 16, storage | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="counts")
             )
             rp = forward.render_pass
-            keep = [replace(a, load="keep") for a in rp.colors]
+            keep = [None if a is None else replace(a, load="keep") for a in rp.colors]
             depth = replace(rp.depth, load="keep") if rp.depth is not None else None
             self.load_pass = self._own(RenderPass(device, keep, depth))
             fb = forward.framebuffer
