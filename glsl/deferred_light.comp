@@ -123,7 +123,7 @@ void main() {
     }
     Surface s = gbuffer_surface(p, depth);
     Material m = s.m;
-    vec3 L = shade_ambient(m);
+    vec3 L = shade_ambient(m) + s.e;
     // The model branch stays outside the light loops (see lib/shading.glsl).
     bool indirect = s_count <= MAX_TILE_LIGHTS;
     uint evaluated = indirect ? s_count : n_lights;

@@ -22,6 +22,7 @@ from vkrender.gpu.memory import Buffer
 from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet, PipelineLayout
 from vkrender.gpu.shaders import Array, Matrix, Struct
 from vkrender.passes import scene_buffers
+from vkrender.passes.deferred import GBUFFER_TARGETS
 from vkrender.passes.scene_buffers import FRAME_DTYPE, INSTANCE_DTYPE, LIGHT_DTYPE
 from vkrender.passes.view import VIEW_DTYPE
 
@@ -362,6 +363,8 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "g_normal": 5,
         "g_instance": 6,
         "g_depth": 7,
+        "g_roughness_metallic": 15,
+        "g_emissive": 16,
         "out_color": 8,
         "out_linear": 9,
         "out_light_count": 10,
@@ -474,3 +477,11 @@ def test_baked_lights_are_the_floats_of_the_light_struct() -> None:
         assert spec_id == registry["SPEC_BAKED_LIGHT"] + floats * k + f
     packed = scene_buffers.pack_lights([])[:2]
     assert len(scene_buffers.baked_light_constants(packed)) == 1 + 2 * floats
+
+
+def test_both_lighting_passes_read_every_gbuffer_target() -> None:
+    """The G-buffer is declared once (deferred.GBUFFER_TARGETS): each target's sampler is
+    bound by the fragment and compute lighting passes alike (lib/gbuffer_read.glsl)."""
+    for stage in ("deferred_light.comp", "deferred_light.frag", "deferred_light_extras.frag"):
+        names = binding_names(stage)
+        assert {t.sampler for t in GBUFFER_TARGETS} <= set(names), stage

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image as PILImage
 
+from reference import brdf as ref_brdf
 from reference import raycast
 from reference import sampler as ref
 from vkrender import Camera, DirectionalLight, Material, Scene, cube, default_scene, plane
@@ -123,16 +124,19 @@ def test_albedo_map_matches_a_ray_cast_reference(renderer, technique) -> None:
     assert np.nanmax(np.abs(frame.linear[..., :3] - 0.5 * flipped[..., :3])[m]) > 0.05
 
 
-def test_emissive_and_roughness_metallic_maps_forward(renderer) -> None:
-    """An emissive map adds its colour (black albedo, no lights: L = emission); a
-    roughness-metallic map scales metallic by its B channel (metallic 1 with B = 0: k_d
-    is the base colour again)."""
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_emissive_and_roughness_metallic_maps_alone(renderer, technique) -> None:
+    """Each map alone (in deferred: a G-buffer with that material target only). An emissive
+    map adds its colour (black albedo, no lights: L = emission; deferred stores it in
+    half floats, 2^-11 relative); a roughness-metallic map scales metallic by its B channel
+    (metallic 1 with B = 0: k_d is the base colour again)."""
     rng = np.random.default_rng(4)
     pixels = rng.random((8, 8, 4)).astype(np.float32)
     pixels[..., 3] = 1.0
     tex = Texture.from_array(pixels, mipmaps=False)
     mat = Material(albedo=(0.0, 0.0, 0.0), emissive_texture=tex, sampler=BILINEAR)
-    frame = renderer(W, H).render(flat_scene(plane(2.0), mat, 0.0), TOP)
+    r = renderer(W, H)
+    frame = r.render(flat_scene(plane(2.0), mat, 0.0), TOP, technique=technique)
     want, inside = plane_reference([pixels.astype(np.float64)], ref.SamplerState(mipmap="none"))
     m = interior(inside)
     assert np.abs(frame.linear[..., :3] - want[..., :3])[m].max() < 1e-3
@@ -141,11 +145,102 @@ def test_emissive_and_roughness_metallic_maps_forward(renderer) -> None:
     base = Material.metallic_roughness((0.6, 0.3, 0.1), metallic=1.0, roughness=0.5)
     textured = Material(**{**base.__dict__, "roughness_metallic_texture": Texture(rm)})
     dielectric = Material.metallic_roughness((0.6, 0.3, 0.1), metallic=0.0, roughness=0.5)
-    a = renderer(W, H).render(flat_scene(plane(2.0), textured, 1.0), TOP).linear
-    b = renderer(W, H).render(flat_scene(plane(2.0), dielectric, 1.0), TOP).linear
+    a = r.render(flat_scene(plane(2.0), textured, 1.0), TOP, technique=technique).linear
+    b = r.render(flat_scene(plane(2.0), dielectric, 1.0), TOP, technique=technique).linear
     np.testing.assert_allclose(a[m], b[m], atol=1e-5)
-    metal = renderer(W, H).render(flat_scene(plane(2.0), base, 1.0), TOP).linear
+    metal = r.render(flat_scene(plane(2.0), base, 1.0), TOP, technique=technique).linear
     assert np.abs(metal[m] - b[m]).max() > 0.1
+
+
+def smooth_map(rng: np.random.Generator, lo: float, hi: float) -> np.ndarray:
+    """A 4×4 RGBA32F map of values in [lo, hi] (alpha 1): few texels, so that bilinear
+    filtering changes the value slowly across the plane."""
+    pixels = (lo + (hi - lo) * rng.random((4, 4, 4))).astype(np.float32)
+    pixels[..., 3] = 1.0
+    return pixels
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_roughness_metallic_and_emissive_maps_match_a_ray_cast_reference(
+    renderer, technique
+) -> None:
+    """A metallic-roughness plane (glTF: roughness × G, metallic × B of its map) with an
+    emissive map, under a directional light, against a ray-cast reference:
+    L = k_d ambient + f_r(l, v) (n·l) π L_i + emission, with k_d = base (1 - metallic) and
+    f_r reference.brdf.metallic_roughness at the bilinearly sampled roughness and metallic
+    of each pixel. The same plane shaded with the unmapped factors is far off (the maps
+    reached the shading)."""
+    rng = np.random.default_rng(7)
+    rm_pixels, emissive_pixels = smooth_map(rng, 0.25, 1.0), smooth_map(rng, 0.0, 0.3)
+    base_color = np.array([0.8, 0.6, 0.4])  # exact in the RGBA8 G-buffer
+    mat = replace(
+        Material.metallic_roughness(tuple(base_color), metallic=1.0, roughness=1.0),
+        roughness_metallic_texture=Texture.from_array(rm_pixels, mipmaps=False),
+        emissive_texture=Texture.from_array(emissive_pixels, mipmaps=False),
+        sampler=BILINEAR,
+    )
+    scene = flat_scene(plane(2.0), mat, 0.2)
+    l_dir = np.array([0.3, 0.8, 0.4])
+    l_dir /= np.linalg.norm(l_dir)
+    scene.add_light(DirectionalLight(tuple(-l_dir), color=(1.0, 0.9, 0.8), intensity=2.0))
+    frame = renderer(W, H).render(scene, TOP, technique=technique)
+
+    state = ref.SamplerState(mipmap="none")
+    rm, inside = plane_reference([rm_pixels.astype(np.float64)], state)
+    emission, _ = plane_reference([emissive_pixels.astype(np.float64)], state)
+    m = interior(inside)
+    o, d = raycast.camera_rays(TOP.eye, TOP.target, TOP.up, TOP.fov_y_deg, W, H)
+    x = (o + raycast.ray_plane(o, d, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))[..., None] * d)[m]
+    n = np.broadcast_to([0.0, 1.0, 0.0], x.shape)
+    v = (np.asarray(TOP.eye) - x) / np.linalg.norm(np.asarray(TOP.eye) - x, axis=1)[:, None]
+    l = np.broadcast_to(l_dir, x.shape)
+    radiance = np.array([1.0, 0.9, 0.8]) * 2.0
+
+    def reference(roughness: np.ndarray, metallic: np.ndarray, e: np.ndarray) -> np.ndarray:
+        f_r = ref_brdf.metallic_roughness(n, l, v, base_color, metallic, roughness)
+        k_d = base_color * (1.0 - metallic)[:, None]
+        return k_d * 0.2 + f_r * (float(l_dir[1]) * np.pi) * radiance + e
+
+    want = reference(rm[..., 1][m], rm[..., 2][m], emission[..., :3][m])
+    err = np.abs(frame.linear[..., :3][m] - want)
+    # Deferred (measured max 2.5e-4): the emission in half floats (2^-12 relative), roughness
+    # and metallic in RG16 (1/131070), the normal octahedral in RG16 (~3e-5); its RGBA8
+    # albedo is exact for this base colour. Forward measured 1.6e-6.
+    tol = 1e-3 if technique == "deferred" else 2e-5
+    assert err.max() < tol and err.mean() < tol / 5, (err.max(), err.mean())
+    unmapped = reference(np.ones(len(x)), np.ones(len(x)), np.zeros((len(x), 3)))
+    assert np.abs(frame.linear[..., :3][m] - unmapped).mean() > 0.05
+
+
+def test_all_four_maps_forward_and_deferred_agree(renderer) -> None:
+    """The textured default scene with roughness-metallic and emissive maps added to its
+    back row (metallic-roughness and GGX models, so that the maps matter) and to the floor:
+    forward and deferred within 0.5 LSB mean."""
+    rng = np.random.default_rng(9)
+    rm = Texture.from_array(smooth_map(rng, 0.2, 1.0), name="roughness metallic")
+    glow = Texture.from_array(smooth_map(rng, 0.0, 0.4), srgb=True, name="glow")
+    scene, camera = default_scene()
+    for i, inst in enumerate(scene.instances):
+        mat = inst.material
+        if mat.textured:
+            model = "ggx" if mat.name == "bricks" else "metallic_roughness"
+            mapped = replace(
+                mat,
+                model=model,
+                roughness=0.8,
+                metallic=0.9,
+                roughness_metallic_texture=rm,
+                emissive_texture=glow,
+            )
+            scene.instances[i] = replace(inst, material=mapped)
+    r = renderer(320, 180)
+    fwd = r.render(scene, camera)
+    dfr = r.render(scene, camera, technique="deferred")
+    diff = np.abs(fwd.color.astype(np.int16) - dfr.color)[..., :3]
+    assert diff.mean() < 0.5, diff.mean()
+    # the maps changed the picture (in both)
+    plain = r.render(default_scene()[0], camera, technique="deferred")
+    assert np.abs(plain.color.astype(np.int16) - dfr.color)[..., :3].mean() > 1.0
 
 
 @pytest.mark.parametrize("technique", ["forward", "deferred"])
@@ -205,8 +300,6 @@ def test_textured_default_scene_forward_and_deferred_agree(renderer) -> None:
 def test_texture_paths_reject_what_they_cannot_do(renderer) -> None:
     tex = Texture(np.ones((2, 2, 4), np.float32))
     r = renderer(W, H)
-    with pytest.raises(ValueError, match="emissive_texture need technique='forward'"):
-        r.render(flat_scene(plane(2.0), Material(emissive_texture=tex)), TOP, technique="deferred")
     with pytest.raises(ValueError, match="shading='flat'"):
         r.render(flat_scene(plane(2.0), Material(albedo_texture=tex)), TOP, shading="flat")
     with pytest.raises(TypeError, match="albedo_texture must be a vkrender.Texture"):

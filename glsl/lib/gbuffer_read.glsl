@@ -1,21 +1,34 @@
 // What the deferred lighting passes read back of the G-buffer that gbuffer.frag wrote: the
-// surface a pixel shows (position from depth, decoded normal, material with its albedo).
+// surface a pixel shows (position from depth, decoded normal, material with its albedo, and
+// in scenes with such maps its mapped roughness / metallic and its emission).
 #ifndef VKR_GBUFFER_READ_GLSL
 #define VKR_GBUFFER_READ_GLSL
 
 #include "deferred.glsl"
 #include "normals.glsl"
 #include "shading.glsl"
+#include "spec_ids.glsl"
 
 layout(set = 0, binding = 4) uniform sampler2D g_albedo;
 layout(set = 0, binding = 5) uniform sampler2D g_normal;
 layout(set = 0, binding = 6) uniform usampler2D g_instance;
+
+// The G-buffer's material targets, present when the scene has the material maps that need
+// them (bits as lib/material_maps.glsl numbers the maps): roughness × G, metallic × B of the
+// roughness-metallic map (RG16_UNORM), the emissive map's radiance (RGBA16F). Without them
+// the bindings hold a stand-in that is never read.
+#define GBUFFER_ROUGHNESS_METALLIC 4u
+#define GBUFFER_EMISSIVE 8u
+layout(constant_id = SPEC_GBUFFER_MAPS) const uint GBUFFER_MAPS = 0u;
+layout(set = 0, binding = 15) uniform sampler2D g_roughness_metallic;
+layout(set = 0, binding = 16) uniform sampler2D g_emissive;
 
 struct Surface {
     vec3 x;  // world position
     vec3 n;  // unit normal
     vec3 v;  // unit vector toward the eye
     Material m;
+    vec3 e;  // emitted radiance (added to the lit radiance)
 };
 
 // The surface at pixel p of depth d (< 1: the sky is never shaded).
@@ -30,6 +43,10 @@ Surface gbuffer_surface(ivec2 p, float d) {
         s.m = instances[texelFetch(g_instance, p, 0).r].material;
         s.m.albedo.rgb = albedo;
     }
+    if ((GBUFFER_MAPS & GBUFFER_ROUGHNESS_METALLIC) != 0u) {
+        s.m.params.xy = texelFetch(g_roughness_metallic, p, 0).rg;
+    }
+    s.e = (GBUFFER_MAPS & GBUFFER_EMISSIVE) != 0u ? texelFetch(g_emissive, p, 0).rgb : vec3(0.0);
     return s;
 }
 

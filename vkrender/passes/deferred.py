@@ -9,6 +9,16 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 | instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
 | depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
 
+Scenes with roughness-metallic or emissive maps add material targets, only those their maps
+need (`GBUFFER_TARGETS`; the output locations of the others are left without attachment):
+
+| attachment         | format        | holds                                                  |
+|--------------------|---------------|--------------------------------------------------------|
+| roughness_metallic | RG16_UNORM    | roughness, metallic × the map's G, B (±1/131070)        |
+| emissive           | RGBA16F       | the emissive map's radiance (half float, 2⁻¹¹ relative) |
+
+Scenes without them keep the three targets above, their pipelines and their cost.
+
 Lighting shades each pixel with the same light terms as the forward pass, in one of two
 passes (both read the G-buffer through ``glsl/lib/gbuffer_read.glsl``):
 
@@ -26,9 +36,17 @@ passes (both read the G-buffer through ``glsl/lib/gbuffer_read.glsl``):
 
 The number of lights evaluated per pixel is written too (``frame.gbuffer["light_count"]``,
 a debug heat map).
+
+Transparent materials (opacity < 1) are left out of the G-buffer and drawn after the
+lighting, the usual way: forward's transparent pipeline (`forward.TransparentDraws`) draws
+them back to front, blended "over" in linear space into the lit linear target and
+depth-tested read-only against the G-buffer's depth, then the display colour is encoded
+from the linear target once (forward_encode.frag).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -50,25 +68,64 @@ from ..gpu.pipelines import (
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import background_clears, encodes_srgb
-from .material_maps import DEFERRED_MAPS, NORMAL_MAP, textured_stages
+from .forward import DisplayEncode, TransparentDraws, forward_pipeline
+from .material_maps import EMISSIVE_MAP, NORMAL_MAP, ROUGHNESS_METALLIC_MAP, textured_stages
 from .scene_buffers import (
     LIGHT_FEATURE_RANGE,
     VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
     VERTEX_LAYOUT_WITH_ALBEDO,
     SceneBuffers,
 )
-from .scene_pass import ScenePass, bind_scene, scene_inputs, scene_resources
+from .scene_pass import ScenePass, TransparentPass, bind_scene, scene_inputs, scene_resources
 from .view import ViewBuffer
 
 _TILE = glsl_ids("lib/deferred.glsl", "TILE_")
 TILE_W, TILE_H = _TILE["width"], _TILE["height"]  # lighting tiles are TILE_W × TILE_H pixels
 TILE_GROUP = glsl_ids("lib/deferred.glsl", "TILES_")["per_group"]  # tiles a listing group
 CULLING = {"tiled": 1, "none": 0}
-GBUFFER = (
-    Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_UNORM, then="sample"),
-    Attachment("normal", vk.VK_FORMAT_R16G16_SNORM, then="sample"),
-    Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"),
+
+
+@dataclass(frozen=True)
+class GBufferTarget:
+    """One colour target of the G-buffer: its attachment (the G-buffer fragment shaders'
+    output location is its place in `GBUFFER_TARGETS`), the sampler through which the
+    lighting passes read it (glsl/lib/gbuffer_read.glsl) and the material maps that need
+    it (0: every scene has it)."""
+
+    attachment: Attachment
+    sampler: str
+    maps: int = 0
+
+
+GBUFFER_TARGETS = (
+    GBufferTarget(Attachment("albedo", vk.VK_FORMAT_R8G8B8A8_UNORM, then="sample"), "g_albedo"),
+    GBufferTarget(Attachment("normal", vk.VK_FORMAT_R16G16_SNORM, then="sample"), "g_normal"),
+    GBufferTarget(Attachment("instance", vk.VK_FORMAT_R16_UINT, then="sample"), "g_instance"),
+    GBufferTarget(
+        Attachment("roughness_metallic", vk.VK_FORMAT_R16G16_UNORM, then="sample"),
+        "g_roughness_metallic",
+        ROUGHNESS_METALLIC_MAP,
+    ),
+    GBufferTarget(
+        Attachment("emissive", vk.VK_FORMAT_R16G16B16A16_SFLOAT, then="sample"),
+        "g_emissive",
+        EMISSIVE_MAP,
+    ),
 )
+GBUFFER = tuple(t.attachment for t in GBUFFER_TARGETS if not t.maps)  # every scene's
+MATERIAL_TARGET_MAPS = ROUGHNESS_METALLIC_MAP | EMISSIVE_MAP  # maps with targets of their own
+
+
+def gbuffer_colors(mask: int) -> list[Attachment | None]:
+    """The G-buffer's colour attachments, in output-location order, for a scene using the
+    material maps ``mask``: the three of every scene, and with roughness-metallic or
+    emissive maps one location per target of `GBUFFER_TARGETS`, ``None`` (no attachment)
+    where the scene lacks the maps."""
+    if not mask & MATERIAL_TARGET_MAPS:
+        return list(GBUFFER)
+    return [t.attachment if not t.maps or mask & t.maps else None for t in GBUFFER_TARGETS]
+
+
 DEPTH = Attachment("depth", vk.VK_FORMAT_D32_SFLOAT, clear=1.0, then="sample")
 # The full-screen lighting pass tests against the G-buffer's depth without writing it.
 DEPTH_TESTED = Attachment(
@@ -104,37 +161,33 @@ class DeferredBinding:
         self.buffers = buffers
         self.view = view
         self.culling = culling
-        self.extras = extras
+        # Transparent draws blend into the lit linear target: the lighting writes it.
+        self.extras = extras or buffers.transparent
         # Culling per tile pays only when some light has a range (the others reach everywhere).
         self.cull = culling == "tiled" and bool(
             int(buffers.features["LIGHT_FEATURES"]) & LIGHT_FEATURE_RANGE
         )
         self._pipelines: PipelineCache = pass_.tiled_lighting if self.cull else pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
-        # (The lighting pass reads maps only through the G-buffer: MATERIAL_MAPS is not its.)
+        # The lighting pass reads maps only through the G-buffer: MATERIAL_MAPS is not its,
+        # GBUFFER_MAPS (which material targets the G-buffer has) is.
+        mask = buffers.maps.mask if buffers.maps is not None else 0
         features = {k: v for k, v in buffers.features.items() if k != "MATERIAL_MAPS"}
+        if mask & MATERIAL_TARGET_MAPS:
+            features["GBUFFER_MAPS"] = mask & MATERIAL_TARGET_MAPS
         if self.cull:  # the fragment pass has a stage file of its own for the extras
-            features["WRITE_EXTRAS"] = int(extras)
-        self._key = PipelineCache.key("extras" if extras else "color", features)
+            features["WRITE_EXTRAS"] = int(self.extras)
+        self._key = PipelineCache.key("extras" if self.extras else "color", features)
         self._sets: list[DescriptorSet] = []
         self.lighting: ComputePipeline | GraphicsPipeline | None = None
-        # Texture maps: the textured G-buffer pipeline of the scene's maps (albedo, normal).
+        self.transparent: TransparentDraws | None = None
+        # Texture maps: the textured G-buffer pipeline of the scene's maps, and the G-buffer
+        # with the material targets those maps need.
         self.gbuffer_pipeline = pass_.gbuffer_pipeline
+        self.framebuffer = pass_.gbuffer(mask)
         self._gbuffer_key: tuple | None = None
-        if buffers.transparent:
-            raise ValueError(
-                "deferred shading lights the nearest surface only; transparent materials "
-                "(opacity < 1) need technique='forward'"
-            )
         if buffers.maps is not None:
-            unsupported = buffers.maps.mask & ~DEFERRED_MAPS
-            if unsupported:
-                raise ValueError(
-                    "deferred shading takes albedo and normal maps (the G-buffer has no "
-                    "channels for the others); roughness_metallic_texture and "
-                    "emissive_texture need technique='forward'"
-                )
-            self._gbuffer_key = PipelineCache.key("textured", {"MATERIAL_MAPS": buffers.maps.mask})
+            self._gbuffer_key = PipelineCache.key("textured", {"MATERIAL_MAPS": mask})
             self.gbuffer_pipeline = pass_.gbuffer_textured.acquire(self._gbuffer_key)
         try:
             self._bind()
@@ -155,19 +208,19 @@ class DeferredBinding:
         self._sets += self.map_sets
         self.light_set = self._set(lighting)
         bind_scene(self.light_set, buffers, self.view)
-        images = pass_.framebuffer.images
+        images = self.framebuffer.images
         smp = pass_.sampler.handle
-        for glsl_name, name in (
-            ("g_albedo", "albedo"),
-            ("g_normal", "normal"),
-            ("g_instance", "instance"),
-            ("g_depth", "depth"),
-        ):
-            self.light_set.write_image(
-                glsl_name, images[name].view, layout_of("sampled", images[name]), smp
-            )
+        for target in (*GBUFFER_TARGETS, GBufferTarget(DEPTH, "g_depth")):
+            # A target the scene lacks: its binding holds the albedo, never read.
+            img = images.get(target.attachment.name, images["albedo"])
+            self.light_set.write_image(target.sampler, img.view, layout_of("sampled", img), smp)
+        after = self._transparent_passes() if buffers.transparent else []
         if not self.cull:
-            self._graph_passes: list[Pass] = [self._gbuffer_pass(), self._fullscreen_lighting()]
+            self._graph_passes: list[Pass] = [
+                self._gbuffer_pass(),
+                self._fullscreen_lighting(),
+                *after,
+            ]
             return
         self.light_set.write_buffer("tile_list", pass_.tile_list)
         self.tiles_set = self._set(pass_.tiles_pipeline)
@@ -179,7 +232,32 @@ class DeferredBinding:
         for img in pass_.storage_outputs():
             self.light_set.write_image(f"out_{img.name}", img.view, layout_of("storage_write", img))
         assert isinstance(lighting, ComputePipeline)
-        self._graph_passes = [self._gbuffer_pass(), *self._tiled_lighting(lighting)]
+        self._graph_passes = [self._gbuffer_pass(), *self._tiled_lighting(lighting), *after]
+
+    def _transparent_passes(self) -> list[Pass]:
+        """After the lighting: the transparent instances drawn over the lit linear target
+        (depth-tested read-only against the G-buffer's), then the display encode."""
+        p = self.pass_
+        self.transparent = TransparentDraws(
+            p.device,
+            p.transparent_pipelines,
+            self.buffers,
+            self.view,
+            p.encode_pass(),
+            p.linear,
+            label="transparent",
+        )
+        pipeline, scene_set, map_sets = self.transparent.draws()
+        draw = TransparentPass(
+            "transparent",
+            p.transparent_framebuffer(self.framebuffer),
+            pipeline,
+            scene_set,
+            self.buffers,
+            self.view,
+            map_sets=map_sets,
+        )
+        return [draw, self.transparent.encode]
 
     def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
         ds = DescriptorSet(pipeline.layout)
@@ -187,10 +265,9 @@ class DeferredBinding:
         return ds
 
     def _gbuffer_pass(self) -> ScenePass:
-        p = self.pass_
         return ScenePass(
             "gbuffer",
-            p.framebuffer,
+            self.framebuffer,
             self.gbuffer_pipeline,
             self.gbuffer_set,
             self.buffers,
@@ -200,9 +277,12 @@ class DeferredBinding:
 
     def _gbuffer_reads(self) -> list[Use]:
         """The lighting pass's reads: the G-buffer, its depth, the scene's and view's buffers."""
-        images = self.pass_.framebuffer.images
+        fb = self.framebuffer
         return [
-            *(Use(images[a.name], "sampled", format=a.format) for a in (*GBUFFER, DEPTH)),
+            *(
+                Use(fb.images[a.name], "sampled", format=a.format)
+                for a in fb.render_pass.attachments
+            ),
             *scene_resources(self.buffers, self.view).values(),
         ]
 
@@ -275,6 +355,9 @@ class DeferredBinding:
 
     def close(self) -> None:
         """Free what was made, newest first (also after a failed construction)."""
+        if self.transparent is not None:
+            self.transparent.close()
+            self.transparent = None
         for ds in reversed(self._sets):
             ds.close()
         self._sets.clear()
@@ -319,7 +402,9 @@ class DeferredPass:
             | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
         )
         self.color = Image(device, width, height, output.vk_format, usage, name="color")
-        self.linear = Image(device, width, height, LINEAR_FORMAT, usage, name="linear")
+        # linear: sampled too, by the display encode of frames with transparent materials.
+        sampled = vk.VK_IMAGE_USAGE_SAMPLED_BIT
+        self.linear = Image(device, width, height, LINEAR_FORMAT, usage | sampled, name="linear")
         self.light_count = Image(
             device, width, height, LIGHT_COUNT_FORMAT, usage, name="light_count"
         )
@@ -370,21 +455,98 @@ class DeferredPass:
         self.gbuffer_textured: PipelineCache[GraphicsPipeline] = PipelineCache(
             self._build_gbuffer_textured
         )
+        # Scenes with roughness-metallic or emissive maps: G-buffers with their material
+        # targets (by the maps with targets), made on first use.
+        self._material_gbuffers: dict[int, tuple[RenderPass, Framebuffer]] = {}
+        # Scenes with transparent materials: forward's transparent pipelines for a render
+        # pass over the lit colour and linear targets and the G-buffer's depth (read-only),
+        # and the display encode after them; made on first use.
+        self.transparent_pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(
+            self._build_transparent
+        )
+        self._transparent: tuple[RenderPass, Framebuffer] | None = None
+        self._encode: DisplayEncode | None = None
+
+    def gbuffer(self, mask: int) -> Framebuffer:
+        """The G-buffer of a scene using the material maps ``mask``: the three targets of
+        every scene (and depth), plus the material targets of its maps (`gbuffer_colors`);
+        all variants share the three and the depth."""
+        targets = mask & MATERIAL_TARGET_MAPS
+        if not targets:
+            return self.framebuffer
+        if targets not in self._material_gbuffers:
+            rp = RenderPass(self.device, colors=gbuffer_colors(targets), depth=DEPTH)
+            try:
+                fb = Framebuffer(rp, self.width, self.height, borrow=self.framebuffer.images)
+            except BaseException:
+                rp.close()
+                raise
+            self._material_gbuffers[targets] = (rp, fb)
+        return self._material_gbuffers[targets][1]
 
     def _build_gbuffer_textured(self, key: tuple) -> GraphicsPipeline:
         mask = int(dict(key[1])["MATERIAL_MAPS"])
+        stages = textured_stages("gbuffer", mask)
+        if mask & MATERIAL_TARGET_MAPS:  # the fragment stage that writes material targets
+            stages[1] = stages[1].replace(".frag", "_material.frag")
+        render_pass = self.gbuffer(mask).render_pass
         return GraphicsPipeline(
             self.device,
-            textured_stages("gbuffer", mask),
-            self.render_pass.handle,
+            stages,
+            render_pass.handle,
             GraphicsState(
                 vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO
                 if mask & NORMAL_MAP
                 else VERTEX_LAYOUT_WITH_ALBEDO,
-                color_count=len(GBUFFER),
+                color_count=len(render_pass.colors),
                 spec=dict(key[1]),
             ),
         )
+
+    def transparent_framebuffer(self, gbuffer: Framebuffer) -> Framebuffer:
+        """The framebuffer of the transparent draws: the lit ``color`` (not written: the
+        encode writes it) and ``linear`` (blended into), both kept, and ``gbuffer``'s depth
+        tested read-only (every G-buffer variant shares the one depth image)."""
+        if self._transparent is None:
+            rp = self._transparent_render_pass()
+            try:
+                fb = Framebuffer(
+                    rp,
+                    self.width,
+                    self.height,
+                    borrow={
+                        "color": self.color,
+                        "linear": self.linear,
+                        "depth": gbuffer.images[DEPTH.name],
+                    },
+                )
+            except BaseException:
+                rp.close()
+                raise
+            self._transparent = (rp, fb)
+        return self._transparent[1]
+
+    def _transparent_render_pass(self) -> RenderPass:
+        return RenderPass(
+            self.device,
+            colors=[
+                Attachment("color", self.output.vk_format, load="keep"),
+                Attachment("linear", LINEAR_FORMAT, load="keep", then="sample"),
+            ],
+            depth=DEPTH_TESTED,
+        )
+
+    def _build_transparent(self, key: tuple) -> GraphicsPipeline:
+        # Forward's render pass has the same formats in the same order: a compatible one.
+        self.transparent_framebuffer(self.framebuffer)
+        assert self._transparent is not None
+        return forward_pipeline(self.device, self._transparent[0], key, self.encode_srgb)
+
+    def encode_pass(self) -> DisplayEncode:
+        """The display encode of frames with transparent materials (made on first use)."""
+        if self._encode is None:
+            self._encode = DisplayEncode(self.device, self.color, self.encode_srgb)
+        return self._encode
 
     def _build_lighting(self, key: tuple) -> GraphicsPipeline:
         extras, spec = key[0] == "extras", {"ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])}
@@ -440,7 +602,19 @@ class DeferredPass:
         return self.color, self.linear, self.light_count
 
     def close(self) -> None:
+        if self._encode is not None:
+            self._encode.close()
+            self._encode = None
+        self.transparent_pipelines.close()
+        if self._transparent is not None:
+            for obj in reversed(self._transparent):
+                obj.close()
+            self._transparent = None
         self.gbuffer_textured.close()
+        for rp, fb in reversed(list(self._material_gbuffers.values())):
+            fb.close()
+            rp.close()
+        self._material_gbuffers.clear()
         self.tiled_lighting.close()
         self.lighting.close()
         self.tiles_pipeline.close()

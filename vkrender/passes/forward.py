@@ -33,6 +33,144 @@ def shading_mode(name: str) -> int:
     return choose(SHADING_MODES, name, "shading mode")
 
 
+def forward_pipeline(
+    device: Device, render_pass: RenderPass, key: tuple, encode_srgb: bool
+) -> GraphicsPipeline:
+    """The forward pipeline of ``key`` (shading mode, the scene's features) for a render
+    pass with the forward pass's attachments (colour, linear, depth): the forward pass's
+    own, and with shading ``"transparent"`` the transparent draws, which deferred shading
+    also draws after its lighting (`TransparentDraws`)."""
+    shading, features = key[0], dict(key[1])
+    stages = ["forward.vert", "forward.frag"]
+    if shading == "flat":
+        stages.insert(1, "forward_flat.geom")
+    textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
+    if textured:
+        stages = textured_stages("forward", int(features["MATERIAL_MAPS"]))
+    tangents = textured and int(features["MATERIAL_MAPS"]) & NORMAL_MAP
+    if shading == "transparent":  # transparent draws: blended into `linear`, over
+        features["TRANSPARENT"] = 1
+    state = GraphicsState(
+        blend=(1,) if shading == "transparent" else (),
+        masked=(0,) if shading == "transparent" else (),
+        depth_write=shading != "transparent",
+        vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
+        color_count=2,
+        spec={
+            **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
+            "ENCODE_SRGB": int(encode_srgb),
+            **features,
+        },
+    )
+    return GraphicsPipeline(device, stages, render_pass.handle, state)
+
+
+class DisplayEncode:
+    """The display encode of frames with transparent materials (forward_encode.frag): a
+    render pass over a technique's ``color`` image that writes the display colour from its
+    blended linear radiance, once, at the end."""
+
+    def __init__(self, device: Device, color: Image, encode_srgb: bool) -> None:
+        self.render_pass = RenderPass(device, colors=[Attachment("color", color.format)])
+        made: list = [self.render_pass]
+        try:
+            self.framebuffer = Framebuffer(
+                self.render_pass, color.width, color.height, borrow={"color": color}
+            )
+            made.append(self.framebuffer)
+            self.pipeline = GraphicsPipeline(
+                device,
+                ["fullscreen.vert", "forward_encode.frag"],
+                self.render_pass.handle,
+                GraphicsState(
+                    cull_back=False,
+                    depth_test=False,
+                    depth_write=False,
+                    spec={"ENCODE_SRGB": int(encode_srgb)},
+                ),
+            )
+            made.append(self.pipeline)
+            self.sampler = Sampler(device, "nearest")
+        except BaseException:
+            for obj in reversed(made):
+                obj.close()
+            raise
+
+    def bind(self, linear: Image, label: str) -> tuple[FullscreenPass, DescriptorSet]:
+        """The encode pass reading ``linear``, and its descriptor set (the caller closes it)."""
+        encode_set = DescriptorSet(self.pipeline.layout)
+        encode_set.write_image(
+            "linear_radiance", linear.view, layout_of("sampled", linear), self.sampler.handle
+        )
+        encode = FullscreenPass(
+            "display_encode",
+            self.framebuffer,
+            self.pipeline,
+            encode_set,
+            [Use(linear, "sampled")],
+            label=label,
+        )
+        return encode, encode_set
+
+    def close(self) -> None:
+        self.sampler.close()
+        self.pipeline.close()
+        self.framebuffer.close()
+        self.render_pass.close()
+
+
+class TransparentDraws:
+    """A scene's transparent instances as a technique draws them (``buffers.transparent``):
+    the transparent pipeline (`forward_pipeline`, shading ``"transparent"``) from
+    ``pipelines``, its scene and map descriptor sets, and the display encode of ``linear``
+    after them. The technique places the draws: forward after its opaque ones, deferred in
+    a pass of their own after the lighting."""
+
+    def __init__(
+        self,
+        device: Device,
+        pipelines: PipelineCache[GraphicsPipeline],
+        buffers: SceneBuffers,
+        view: ViewBuffer,
+        encode: DisplayEncode,
+        linear: Image,
+        label: str,
+    ) -> None:
+        assert buffers.maps is not None
+        if not device.features["independentBlend"]:
+            raise FormatError(
+                f"transparent materials need the feature independentBlend (blend the linear "
+                f"target, leave the display colour), which {device.info.name} lacks"
+            )
+        self._pipelines = pipelines
+        self._key: tuple | None = PipelineCache.key("transparent", buffers.features)
+        self.pipeline = pipelines.acquire(self._key)
+        self._sets: list[DescriptorSet] = []
+        try:
+            self.scene_set = DescriptorSet(self.pipeline.layout)
+            self._sets.append(self.scene_set)
+            bind_scene(self.scene_set, buffers, view)
+            self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
+            self._sets += self.map_sets
+            self.encode, encode_set = encode.bind(linear, label)
+            self._sets.append(encode_set)
+        except BaseException:
+            self.close()
+            raise
+
+    def draws(self) -> tuple[GraphicsPipeline, DescriptorSet, list[DescriptorSet]]:
+        """What `ScenePass` takes as its ``transparent`` draws."""
+        return self.pipeline, self.scene_set, self.map_sets
+
+    def close(self) -> None:
+        for ds in reversed(self._sets):
+            ds.close()
+        self._sets.clear()
+        if self._key is not None:
+            self._pipelines.release(self._key)
+            self._key = None
+
+
 class ForwardPass:
     """Render pass, framebuffer and one pipeline per shading mode, at one size and format."""
 
@@ -57,69 +195,19 @@ class ForwardPass:
             self.render_pass.close()
             raise
         self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
-        self._encode: tuple[RenderPass, Framebuffer, GraphicsPipeline, Sampler] | None = None
+        self._encode: DisplayEncode | None = None
 
-    def encode_pass(self) -> tuple[Framebuffer, GraphicsPipeline, Sampler]:
+    def encode_pass(self) -> DisplayEncode:
         """What frames with transparent materials add (made on first use): a render pass
         over this pass's ``color`` image that writes the display colour from ``linear``."""
         if self._encode is None:
-            rp = RenderPass(self.device, colors=[Attachment("color", self.output.vk_format)])
-            made: list = [rp]
-            try:
-                images = self.framebuffer.images
-                made.append(
-                    Framebuffer(
-                        rp,
-                        images["color"].width,
-                        images["color"].height,
-                        borrow={"color": images["color"]},
-                    )
-                )
-                made.append(
-                    GraphicsPipeline(
-                        self.device,
-                        ["fullscreen.vert", "forward_encode.frag"],
-                        rp.handle,
-                        GraphicsState(
-                            cull_back=False,
-                            depth_test=False,
-                            depth_write=False,
-                            spec={"ENCODE_SRGB": int(self.encode_srgb)},
-                        ),
-                    )
-                )
-                made.append(Sampler(self.device, "nearest"))
-            except BaseException:
-                for obj in reversed(made):
-                    obj.close()
-                raise
-            self._encode = (made[0], made[1], made[2], made[3])
-        return self._encode[1:]
+            self._encode = DisplayEncode(
+                self.device, self.framebuffer.images["color"], self.encode_srgb
+            )
+        return self._encode
 
     def _build(self, key: tuple) -> GraphicsPipeline:
-        shading, features = key[0], dict(key[1])
-        stages = ["forward.vert", "forward.frag"]
-        if shading == "flat":
-            stages.insert(1, "forward_flat.geom")
-        textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
-        if textured:
-            stages = textured_stages("forward", int(features["MATERIAL_MAPS"]))
-        tangents = textured and int(features["MATERIAL_MAPS"]) & NORMAL_MAP
-        if shading == "transparent":  # transparent draws: blended into `linear`, over
-            features["TRANSPARENT"] = 1
-        state = GraphicsState(
-            blend=(1,) if shading == "transparent" else (),
-            masked=(0,) if shading == "transparent" else (),
-            depth_write=shading != "transparent",
-            vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
-            color_count=2,
-            spec={
-                **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
-                "ENCODE_SRGB": int(self.encode_srgb),
-                **features,
-            },
-        )
-        return GraphicsPipeline(self.device, stages, self.render_pass.handle, state)
+        return forward_pipeline(self.device, self.render_pass, key, self.encode_srgb)
 
     def bind(
         self, buffers: SceneBuffers, view: ViewBuffer, shading: str = "phong"
@@ -133,8 +221,7 @@ class ForwardPass:
 
     def close(self) -> None:
         if self._encode is not None:
-            for obj in reversed(self._encode):
-                obj.close()
+            self._encode.close()
             self._encode = None
         self.pipelines.close()
         self.framebuffer.close()
@@ -157,8 +244,6 @@ class ForwardBinding:
         self.view = view
         self.shading = shading
         self.map_sets: list[DescriptorSet] = []
-        self._sets: list[DescriptorSet] = []  # the transparent draws' and the encode's
-        self._transparent_key: tuple | None = None
         self._pipelines = pass_.pipelines
         self._key = PipelineCache.key(shading, buffers.features)
         self.pipeline = self._pipelines.acquire(self._key)
@@ -170,14 +255,23 @@ class ForwardBinding:
         except BaseException:
             self._pipelines.release(self._key)
             raise
-        transparent = None
+        self.transparent: TransparentDraws | None = None
         self.encode: FullscreenPass | None = None
         if buffers.transparent:
             try:
-                transparent = self._transparent(pass_)
+                self.transparent = TransparentDraws(
+                    pass_.device,
+                    pass_.pipelines,
+                    buffers,
+                    view,
+                    pass_.encode_pass(),
+                    pass_.framebuffer.images["linear"],
+                    label="forward",
+                )
             except BaseException:
                 self.close()
                 raise
+            self.encode = self.transparent.encode
         self.draw = ScenePass(
             "forward",
             pass_.framebuffer,
@@ -187,42 +281,8 @@ class ForwardBinding:
             view,
             background_clears(buffers.scene.background, pass_.output),
             map_sets=self.map_sets,
-            transparent=transparent,
+            transparent=self.transparent.draws() if self.transparent is not None else None,
         )
-
-    def _transparent(
-        self, pass_: ForwardPass
-    ) -> tuple[GraphicsPipeline, DescriptorSet, list[DescriptorSet]]:
-        """The transparent draws' pipeline and sets, and the display encode after them."""
-        assert self.buffers.maps is not None
-        if not pass_.device.features["independentBlend"]:
-            raise FormatError(
-                f"transparent materials need the feature independentBlend (blend the linear "
-                f"target, leave the display colour), which {pass_.device.info.name} lacks"
-            )
-        self._transparent_key = PipelineCache.key("transparent", self.buffers.features)
-        pipeline = self._pipelines.acquire(self._transparent_key)
-        scene_set = DescriptorSet(pipeline.layout)
-        self._sets.append(scene_set)
-        bind_scene(scene_set, self.buffers, self.view)
-        map_sets = self.buffers.maps.descriptor_sets(pipeline.layout)
-        self._sets += map_sets
-        framebuffer, encode, sampler = pass_.encode_pass()
-        encode_set = DescriptorSet(encode.layout)
-        self._sets.append(encode_set)
-        linear = pass_.framebuffer.images["linear"]
-        encode_set.write_image(
-            "linear_radiance", linear.view, layout_of("sampled", linear), sampler.handle
-        )
-        self.encode = FullscreenPass(
-            "display_encode",
-            framebuffer,
-            encode,
-            encode_set,
-            [Use(linear, "sampled")],
-            label="forward",
-        )
-        return pipeline, scene_set, map_sets
 
     def passes(self) -> list[Pass]:
         """The frame-graph passes of this technique, in order (with transparency: the
@@ -234,12 +294,9 @@ class ForwardBinding:
         return scene_inputs(self.buffers, self.view)
 
     def close(self) -> None:
-        for ds in reversed(self._sets):
-            ds.close()
-        self._sets.clear()
-        if self._transparent_key is not None:
-            self._pipelines.release(self._transparent_key)
-            self._transparent_key = None
+        if self.transparent is not None:
+            self.transparent.close()
+            self.transparent = None
         for ds in reversed(self.map_sets):
             ds.close()
         self.map_sets = []

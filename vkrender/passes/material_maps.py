@@ -30,10 +30,11 @@ from .textures import GpuTexture, TextureKernels
 MAP_BINDINGS = ("albedo_map", "normal_map", "roughness_metallic_map", "emissive_map")
 assert len(MAP_BINDINGS) == len(TEXTURE_SLOTS)
 MAP_SET = 1  # the descriptor set of a group's maps
-# The maps the deferred technique takes (its G-buffer stores the sampled albedo and the
-# mapped normal): albedo and normal.
-DEFERRED_MAPS = 0b0011
 NORMAL_MAP = 0b0010  # scenes with it take the *_normal_mapped stages and tangents
+# Maps with G-buffer targets of their own (deferred.GBUFFER_TARGETS; the G-buffer stores the
+# sampled albedo and the mapped normal in the targets every scene has).
+ROUGHNESS_METALLIC_MAP = 0b0100
+EMISSIVE_MAP = 0b1000
 
 
 def textured_stages(pass_name: str, mask: int) -> list[str]:

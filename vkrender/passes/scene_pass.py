@@ -4,7 +4,7 @@
 of its framebuffer (cleared, so earlier contents are discarded), reads the scene's buffers
 and one view's, and records one instanced draw per mesh with one pipeline.
 `IndirectScenePass` draws a GPU-written list instead: one indirect draw per instance
-(`vkrender.passes.occlusion`).
+(`vkrender.passes.occlusion`); `TransparentPass` only the transparent instances (deferred).
 """
 
 from __future__ import annotations
@@ -143,6 +143,18 @@ class ScenePass:
             pipeline.bind(cmd, descriptors)
             eye = self.view.eye()
             self.buffers.record_draws(cmd, pipeline.layout, map_sets, transparent=True, eye=eye)
+
+
+class TransparentPass(ScenePass):
+    """A `ScenePass` drawing only the scene's transparent instances, back to front from the
+    view's eye as it is when recorded, into a framebuffer that earlier passes filled (its
+    attachments kept, the depth tested read-only): deferred shading's forward pass after
+    the lighting. ``pipeline``, ``descriptors`` and ``map_sets`` are the transparent draws'."""
+
+    def record_draws(self, cmd: object) -> None:
+        self.buffers.record_draws(
+            cmd, self.pipeline.layout, self.map_sets, transparent=True, eye=self.view.eye()
+        )
 
 
 class IndirectScenePass(ScenePass):
