@@ -12,6 +12,7 @@ import pytest
 from PIL import Image as PILImage
 
 from reference import brdf as ref_brdf
+from reference import color as ref_color
 from reference import raycast
 from reference import sampler as ref
 from vkrender import Camera, DirectionalLight, Material, Scene, cube, default_scene, plane
@@ -150,6 +151,30 @@ def test_emissive_and_roughness_metallic_maps_alone(renderer, technique) -> None
     np.testing.assert_allclose(a[m], b[m], atol=1e-5)
     metal = r.render(flat_scene(plane(2.0), base, 1.0), TOP, technique=technique).linear
     assert np.abs(metal[m] - b[m]).max() > 0.1
+
+
+def test_srgb_albedo_map_is_decoded_exactly(renderer) -> None:
+    """An 8-bit sRGB albedo map (which the renderer keeps as 16-bit linear texels): nearest
+    sampling gives the IEC 61966-2-1 decode of each byte, within 16-bit precision."""
+    rng = np.random.default_rng(5)
+    pixels = rng.integers(0, 256, (8, 8, 4), dtype=np.uint8)
+    pixels[..., 3] = 255
+    tex = Texture.from_array(pixels, srgb=True, mipmaps=False)
+    assert tex.format == "rgba8_srgb"
+    mat = Material(albedo=(1.0, 1.0, 1.0), model="lambert", albedo_texture=tex, sampler=NEAREST)
+    frame = renderer(W, H).render(flat_scene(plane(2.0), mat, 1.0), TOP)
+    decoded = ref_color.srgb_to_linear(pixels[..., :3] / 255.0)
+    want, inside = plane_reference(
+        [np.dstack([decoded, np.ones((8, 8))])],
+        ref.SamplerState(mag="nearest", min="nearest", mipmap="none"),
+    )
+    m = interior(inside)
+    for axis in (0, 1):  # away from texel edges, where nearest may pick either texel
+        for step in (-1, 1):
+            m &= np.all(np.roll(want, step, axis) == want, axis=-1)
+    assert m.sum() > 500
+    err = np.abs(frame.linear[..., :3] - want[..., :3])[m]
+    assert err.max() < 2e-5, err.max()
 
 
 def smooth_map(rng: np.random.Generator, lo: float, hi: float) -> np.ndarray:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -43,6 +44,16 @@ def textured_stages(pass_name: str, mask: int) -> list[str]:
     and one attribute fewer: ~5 % of a textured G-buffer pass on lavapipe)."""
     kind = "normal_mapped" if mask & NORMAL_MAP else "textured"
     return [f"{pass_name}_{kind}.vert", f"{pass_name}_{kind}.frag"]
+
+
+def device_texture(texture: Texture) -> Texture:
+    """The texture as a scene's maps hold it on the device: 8-bit sRGB maps as 16-bit
+    linear texels (``rgba16``, decoded once on upload, mips averaged in linear space as
+    before), the others as they are. lavapipe filters an sRGB image in floating point after
+    decoding each texel it reads (eight a trilinear sample), where 16-bit linear texels need
+    no decode: ~20 % of the extra cost of a textured G-buffer pass on spheres-1080p, for
+    twice the memory. The samples stay within 1/131070 of the decoded bytes."""
+    return replace(texture, format="rgba16") if texture.format == "rgba8_srgb" else texture
 
 
 def scene_has_maps(materials: Sequence[Material]) -> bool:
@@ -76,7 +87,7 @@ class MaterialMaps:
                         continue
                     self.mask |= 1 << slot
                     if id(tex) not in self.textures:
-                        gpu = GpuTexture(device, tex, kernels)
+                        gpu = GpuTexture(device, device_texture(tex), kernels)
                         self.textures[id(tex)] = gpu
                         passes += gpu.upload_passes()
                         inputs += gpu.inputs()
