@@ -479,6 +479,25 @@ def test_baked_lights_are_the_floats_of_the_light_struct() -> None:
     assert len(scene_buffers.baked_light_constants(packed)) == 1 + 2 * floats
 
 
+@pytest.mark.parametrize(
+    "stage",
+    [
+        "gbuffer.frag",
+        "gbuffer_textured.frag",
+        "gbuffer_normal_mapped.frag",
+        "gbuffer_textured_material.frag",
+        "gbuffer_normal_mapped_material.frag",
+    ],
+)
+def test_gbuffer_stages_write_the_targets_at_their_table_locations(stage) -> None:
+    """The G-buffer is declared once (deferred.GBUFFER_TARGETS): each fragment stage writes
+    ``out_<target>`` at the target's place in the table, the three every scene has and, in
+    the *_material stages, the material targets too."""
+    outputs = shaders.reflect(shaders.load_spirv(stage)).outputs
+    targets = GBUFFER_TARGETS if stage.endswith("_material.frag") else GBUFFER_TARGETS[:3]
+    assert outputs == {f"out_{t.attachment.name}": k for k, t in enumerate(targets)}
+
+
 def test_both_lighting_passes_read_every_gbuffer_target() -> None:
     """The G-buffer is declared once (deferred.GBUFFER_TARGETS): each target's sampler is
     bound by the fragment and compute lighting passes alike (lib/gbuffer_read.glsl)."""

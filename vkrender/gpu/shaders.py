@@ -118,9 +118,9 @@ _STAGES = {
     5: vk.VK_SHADER_STAGE_COMPUTE_BIT,
 }
 # SPIR-V storage classes and decorations that reflection reads.
-_UNIFORM_CONSTANT, _UNIFORM, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 2, 9, 12
+_UNIFORM_CONSTANT, _UNIFORM, _OUTPUT, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 2, 3, 9, 12
 _SPEC_ID, _BUFFER_BLOCK, _ROW_MAJOR, _ARRAY_STRIDE, _MATRIX_STRIDE = 1, 3, 4, 6, 7
-_BINDING, _SET, _OFFSET = 33, 34, 35
+_LOCATION, _BINDING, _SET, _OFFSET = 30, 33, 34, 35
 
 
 @dataclass(frozen=True)
@@ -269,6 +269,7 @@ class Reflection:
     spec_ids: dict[str, int] = field(default_factory=dict)
     blocks: list[Block] = field(default_factory=list)
     push_constants: Block | None = None
+    outputs: dict[str, int] = field(default_factory=dict)  # stage output name → location
 
     def block(self, name: str) -> Block:
         """The uniform/storage/push-constant block ``name`` (a binding name or alias, or the
@@ -286,8 +287,8 @@ def _string(args: tuple[int, ...]) -> str:
 
 
 def reflect(code: bytes) -> Reflection:
-    """Read entry-point stage, descriptor bindings, block layouts, push constants and spec
-    ids from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
+    """Read entry-point stage, descriptor bindings, block layouts, push constants, spec
+    ids and located outputs from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
     if len(code) < 20 or len(code) % 4:
         raise ShaderError("not a SPIR-V module (size is not a whole number of words)")
     words = struct.unpack(f"<{len(code) // 4}I", code)
@@ -398,6 +399,9 @@ def reflect(code: bytes) -> Reflection:
             out.spec_ids[names[id_]] = deco[_SPEC_ID]
     for ptr_type, var, storage in variables:
         pointee = types[ptr_type][2]
+        if storage == _OUTPUT and _LOCATION in decos.get(var, {}) and var in names:
+            out.outputs[names[var]] = decos[var][_LOCATION]
+            continue
         if storage == _PUSH_CONSTANT:
             layout = struct_type(pointee)
             out.push_constants = Block(names.get(var) or layout.name, layout, "push_constant")
