@@ -142,7 +142,8 @@ def culling_mode(name: str) -> int:
 
 class DeferredBinding:
     """One scene seen from one view in the deferred pass: descriptor sets and the
-    frame-graph passes (G-buffer, tile list, background, lighting)."""
+    frame-graph passes (G-buffer, tile list, background, lighting; with transparent
+    materials their draws and the display encode after)."""
 
     def __init__(
         self,
