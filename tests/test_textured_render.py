@@ -15,7 +15,16 @@ from reference import brdf as ref_brdf
 from reference import color as ref_color
 from reference import raycast
 from reference import sampler as ref
-from vkrender import Camera, DirectionalLight, Material, Scene, cube, default_scene, plane
+from vkrender import (
+    Camera,
+    DirectionalLight,
+    Material,
+    PointLight,
+    Scene,
+    cube,
+    default_scene,
+    plane,
+)
 from vkrender.color import encode_srgb8
 from vkrender.scene.texture import Sampler, Texture
 from vkrender.scene.transforms import translate
@@ -237,14 +246,20 @@ def test_roughness_metallic_and_emissive_maps_match_a_ray_cast_reference(
     assert np.abs(frame.linear[..., :3][m] - unmapped).mean() > 0.05
 
 
-def test_all_four_maps_forward_and_deferred_agree(renderer) -> None:
+@pytest.mark.parametrize("lighting", ["fullscreen", "tiled"])
+def test_all_four_maps_forward_and_deferred_agree(renderer, lighting) -> None:
     """The textured default scene with roughness-metallic and emissive maps added to its
     back row (metallic-roughness and GGX models, so that the maps matter) and to the floor:
-    forward and deferred within 0.5 LSB mean."""
+    forward and deferred within 0.5 LSB mean, through either lighting pass (a light with a
+    range takes the tiled compute one)."""
     rng = np.random.default_rng(9)
     rm = Texture.from_array(smooth_map(rng, 0.2, 1.0), name="roughness metallic")
     glow = Texture.from_array(smooth_map(rng, 0.0, 0.4), srgb=True, name="glow")
     scene, camera = default_scene()
+    if lighting == "tiled":
+        scene.add_light(
+            PointLight((0.0, 2.5, -1.5), color=(1.0, 0.6, 0.3), intensity=5.0, range=5.0)
+        )
     for i, inst in enumerate(scene.instances):
         mat = inst.material
         if mat.textured:
@@ -261,11 +276,14 @@ def test_all_four_maps_forward_and_deferred_agree(renderer) -> None:
     r = renderer(320, 180)
     fwd = r.render(scene, camera)
     dfr = r.render(scene, camera, technique="deferred")
+    assert ("tiles" in dfr.gpu_ms) == (lighting == "tiled")
     diff = np.abs(fwd.color.astype(np.int16) - dfr.color)[..., :3]
     assert diff.mean() < 0.5, diff.mean()
     # the maps changed the picture (in both)
-    plain = r.render(default_scene()[0], camera, technique="deferred")
-    assert np.abs(plain.color.astype(np.int16) - dfr.color)[..., :3].mean() > 1.0
+    plain, _ = default_scene()
+    plain.lights = scene.lights
+    before = r.render(plain, camera, technique="deferred")
+    assert np.abs(before.color.astype(np.int16) - dfr.color)[..., :3].mean() > 1.0
 
 
 @pytest.mark.parametrize("technique", ["forward", "deferred"])
