@@ -16,8 +16,26 @@ def test_a_short_stress_run_has_no_errors():
     assert report.repeats_checked > 0 and report.nondeterministic == 0
     d = report.as_dict()
     assert report.warmup["renderers"] >= 2
+    assert d["rss_in_use_samples"] >= 2  # the start and the end, and one per renderer
     for when in ("first", "start", "end"):
-        assert 0 < d[f"rss_in_use_{when}_mb"] <= d[f"rss_raw_{when}_mb"], (when, d)
+        assert 0 < d[f"rss_in_use_{when}_mb"] <= d["rss_raw_max_mb"], (when, d)
+
+
+def test_in_use_trend_is_medians_of_the_first_and_last_minute_and_a_slope():
+    """Samples every 10 s for 10 minutes of 100 MB + 1 MB/min with one outlier in each end
+    window: the medians ignore the outliers, the slope is 1 MB/min."""
+    from vkrender.stress import StressReport
+
+    mb = 2**20
+    report = StressReport()
+    report.samples = [(t, int(100 * mb + t / 60 * mb)) for t in range(0, 601, 10)]
+    report.samples[1] = (10, 300 * mb)
+    report.samples[-2] = (590, 10 * mb)
+    start, end, slope = report.in_use_trend()
+    # first minute: 100, 100 1/6, ..., 101 with 300 in place of 100 1/6; last: 109 ... 110
+    assert abs(start / mb - (100 + 4 / 6)) < 0.01 and abs(end / mb - (109 + 2 / 6)) < 0.01
+    assert abs(slope * 60 / mb - 1.0) < 0.2
+    assert report.as_dict()["rss_growth_pct"] == round(100 * (end - start) / start, 2)
 
 
 def test_returning_free_pages_lowers_the_rss_a_kept_heap_holds():

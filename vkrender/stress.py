@@ -8,16 +8,18 @@ Renderer every few scenes and each prepared frame run several times from moved c
 It counts frames, errors (any exception, a non-finite linear radiance, a validation
 message when ``VKRENDER_VALIDATION=1``) and repeat renders that were not byte-identical.
 
-Memory is sampled after the first frames (the largest size through both techniques), at
-the start (after a warm-up of the same random work, not counted in MINUTES: at least
-WARMUP_S seconds and WARMUP_RENDERERS renderers) and at the end, each time twice: the raw
-resident set size (RSS), and the RSS *in use*, taken after the heap has handed its free
-pages back (`host_heap.return_free_pages`). Under a CPU driver the process deliberately
-keeps freed heap memory (`vkrender.gpu.host_heap`), so the raw RSS is a high-water mark of
-whatever sizes were drawn last: measured over 6 minutes it swung between 275 and 370 MB
-while the RSS in use stayed at 167-173 MB after its first ~30 renderers (lazily loaded
-code and driver state fill in until then; hence the warm-up). The growth the run reports
-is that of the RSS in use, which is what a leak raises; the raw figures are reported too.
+Memory: the raw resident set size (RSS) is read after the first frames (the largest size
+through both techniques), at the start (after a warm-up of the same random work, not
+counted in MINUTES: at least WARMUP_S seconds and WARMUP_RENDERERS renderers) and at the
+end. Under a CPU driver the process deliberately keeps freed heap memory
+(`vkrender.gpu.host_heap`), so the raw RSS is a high-water mark of whatever sizes were
+drawn last (measured: it swung between 275 and 370 MB over 6 minutes). What a leak raises
+is the RSS *in use*: taken after garbage collection and after the heap has handed its free
+pages back (`host_heap.return_free_pages`). That is sampled after every renderer of the
+timed run; single samples still scatter by ±10 % with the heap's fragmentation, so the
+start and end figures are the medians of the samples of the run's first and last minute
+(its first and last quarter when shorter), and the trend is the Theil-Sen slope (median of
+the pairwise slopes) over all samples. The growth the run reports is that of the RSS in use.
 """
 
 from __future__ import annotations
@@ -87,8 +89,7 @@ class StressReport:
     nondeterministic: int = 0
     repeats_checked: int = 0
     rss_first: int = 0
-    rss_start: int = 0
-    rss_end: int = 0
+    samples: list[tuple[float, int]] = field(default_factory=list)  # (s, RSS in use)
     raw_max: int = 0
     raw_first: int = 0
     raw_start: int = 0
@@ -96,8 +97,26 @@ class StressReport:
     techniques: dict[str, int] = field(default_factory=dict)
     warmup: dict[str, float] = field(default_factory=dict)
 
+    def in_use_trend(self) -> tuple[float, float, float]:
+        """Median RSS in use over the first and the last minute of the samples (quarter,
+        when the run is shorter than four minutes), and the Theil-Sen slope (bytes/s: the median
+        of the pairwise slopes, which a few scattered samples do not move)."""
+        if not self.samples:
+            return 0.0, 0.0, 0.0
+        t = np.array([s[0] for s in self.samples])
+        rss = np.array([s[1] for s in self.samples], dtype=np.float64)
+        window = min(60.0, (t[-1] - t[0]) / 4)
+        first = rss[t <= t[0] + window]
+        last = rss[t >= t[-1] - window]
+        i, j = np.triu_indices(len(t), 1)
+        apart = t[j] > t[i]
+        pairwise = (rss[j] - rss[i])[apart] / (t[j] - t[i])[apart]
+        slope = float(np.median(pairwise)) if pairwise.size else 0.0
+        return float(np.median(first)), float(np.median(last)), slope
+
     def as_dict(self) -> dict[str, Any]:
-        growth = (self.rss_end - self.rss_start) / self.rss_start if self.rss_start else 0.0
+        start, end, slope = self.in_use_trend()
+        growth = (end - start) / start if start else 0.0
         return {
             "stress_seconds": round(self.seconds, 1),
             "frames": self.frames,
@@ -109,8 +128,10 @@ class StressReport:
             "nondeterministic": self.nondeterministic,
             "warmup": self.warmup,
             "rss_in_use_first_mb": round(self.rss_first / 2**20, 1),
-            "rss_in_use_start_mb": round(self.rss_start / 2**20, 1),
-            "rss_in_use_end_mb": round(self.rss_end / 2**20, 1),
+            "rss_in_use_start_mb": round(start / 2**20, 1),
+            "rss_in_use_end_mb": round(end / 2**20, 1),
+            "rss_in_use_samples": len(self.samples),
+            "rss_in_use_slope_mb_per_min": round(slope * 60 / 2**20, 2),
             "rss_growth_pct": round(100 * growth, 2),
             "rss_raw_first_mb": round(self.raw_first / 2**20, 1),
             "rss_raw_start_mb": round(self.raw_start / 2**20, 1),
@@ -233,19 +254,22 @@ def run_stress(
         setattr(report, k, 0)
     report.techniques.clear()
     report.raw_start = report.raw_max = rss_bytes()
-    report.rss_start = rss_in_use()
     t1 = time.perf_counter()
-    _work(t1 + 60.0 * minutes, device, rng, report, error, log, t0)
+    report.samples.append((0.0, rss_in_use()))
+    _work(t1 + 60.0 * minutes, device, rng, report, error, log, t0, sample_from=t1)
     report.raw_end = rss_bytes()
     report.raw_max = max(report.raw_max, report.raw_end)
-    report.rss_end = rss_in_use()
+    report.samples.append((time.perf_counter() - t1, rss_in_use()))
     report.seconds = time.perf_counter() - t1
     return report
 
 
-def _work(deadline, device, rng, report, error, log, t0, min_renderers: int = 0) -> None:
+def _work(
+    deadline, device, rng, report, error, log, t0, min_renderers: int = 0, sample_from=None
+) -> None:
     """New renderers of random sizes and formats, each drawing SCENES_PER_RENDERER random
-    scenes, until ``deadline`` and until ``report`` counts ``min_renderers``."""
+    scenes, until ``deadline`` and until ``report`` counts ``min_renderers``; with
+    ``sample_from`` (a perf_counter time) the RSS in use is sampled after each renderer."""
     while time.perf_counter() < deadline or report.renderers < min_renderers:
         size = SIZES[int(rng.integers(len(SIZES)))]
         fmt = str(rng.choice(FORMATS))
@@ -263,6 +287,8 @@ def _work(deadline, device, rng, report, error, log, t0, min_renderers: int = 0)
         finally:
             renderer.close()
         report.raw_max = max(report.raw_max, rss_bytes())
+        if sample_from is not None:
+            report.samples.append((time.perf_counter() - sample_from, rss_in_use()))
         if log is not None:
             log(
                 f"{time.perf_counter() - t0:6.0f} s: {report.frames} frames, "
