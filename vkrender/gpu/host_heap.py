@@ -22,6 +22,7 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+from typing import Any
 
 ENV = "VKRENDER_KEEP_HOST_HEAP"
 # mallopt parameters (malloc.h): M_TRIM_THRESHOLD, M_TOP_PAD.
@@ -51,24 +52,23 @@ def return_free_pages() -> bool:
     the resident set size shows the memory in use rather than the free memory
     `keep_freed_memory` keeps; the next draws fault those pages in again. True if glibc
     released any. A measurement tool (the stress run), not something a frame needs."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        trim = ctypes.CDLL(None).malloc_trim
-    except (OSError, AttributeError):  # not glibc
-        return False
-    trim.argtypes = (ctypes.c_size_t,)
-    trim.restype = ctypes.c_int
-    return trim(0) == 1
+    trim = _glibc("malloc_trim", ctypes.c_size_t)
+    return trim is not None and trim(0) == 1
 
 
 def _mallopt(param: int, value: int) -> bool:
+    mallopt = _glibc("mallopt", ctypes.c_int, ctypes.c_int)
+    return mallopt is not None and mallopt(param, value) == 1
+
+
+def _glibc(name: str, *argtypes: type) -> Any:
+    """glibc's function ``name`` returning int, or None where there is no glibc."""
     if not sys.platform.startswith("linux"):
-        return False
+        return None
     try:
-        mallopt = ctypes.CDLL(None).mallopt
+        function = getattr(ctypes.CDLL(None), name)
     except (OSError, AttributeError):  # not glibc
-        return False
-    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
-    mallopt.restype = ctypes.c_int
-    return mallopt(param, value) == 1
+        return None
+    function.argtypes = argtypes
+    function.restype = ctypes.c_int
+    return function
