@@ -64,6 +64,8 @@ def test_compile_glsl_builds_valid_spirv():
         == {
             "SHADING",
             "ENCODE_SRGB",
+            "TONEMAP",
+            "EXPOSURE_SCALE",
             "BRDF_MODEL_MASK",
             "LIGHT_FEATURES",
             "CONST_SHININESS",

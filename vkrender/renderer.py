@@ -30,6 +30,7 @@ from .gpu.memory import Image
 from .gpu.readback import Readback
 from .passes.cubemap import CubemapPass, cube_method
 from .passes.deferred import DeferredPass, culling_mode
+from .passes.display import Display
 from .passes.forward import ForwardBinding, ForwardPass, shading_mode
 from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .passes.occlusion import OcclusionCulling
@@ -189,6 +190,7 @@ class PreparedFrame(_Prepared):
                     renderer.output,
                     self.buffers.environment,
                     self.view,
+                    renderer.display,
                 )
                 passes.append(self.sky)
             if depth_pyramid is not False:
@@ -351,7 +353,11 @@ class Renderer:
 
     ``output_format`` is one of ``rgba8`` (default: sRGB encoded exactly in the shader),
     ``rgba8_srgb`` (encoded by the hardware), ``rgba16``, ``rgb565``, ``rgba16f``,
-    ``rgba32f``. ``device`` selects the Vulkan device (see `vkrender.gpu.device`).
+    ``rgba32f``. ``tonemap`` (``clamp``, the default, ``reinhard`` or ``aces``) and
+    ``exposure`` (EV: radiance × 2^EV) map radiance to the display colour
+    (`vkrender.tonemap`); the frame's ``linear`` image keeps the radiance as shaded. Cube
+    maps keep the default clamp. ``device`` selects the Vulkan device (see
+    `vkrender.gpu.device`).
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -366,6 +372,8 @@ class Renderer:
         output_format: str = "rgba8",
         device: str | int | None = None,
         validation: bool | None = None,
+        tonemap: str = "clamp",
+        exposure: float = 0.0,
     ) -> None:
         if not (
             isinstance(width, (int, np.integer))
@@ -383,6 +391,7 @@ class Renderer:
             )
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
+        self.display = Display.of(self.output, tonemap, exposure)
         self._closed = False
         self._passes: dict[str, Technique] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
@@ -408,7 +417,9 @@ class Renderer:
             held = self._held_bytes()
             limits.check_memory(self.device, self.width, self.height, self.output, technique, held)
             cls = ForwardPass if technique == "forward" else DeferredPass
-            self._passes[technique] = cls(self.device, self.width, self.height, self.output)
+            self._passes[technique] = cls(
+                self.device, self.width, self.height, self.output, self.display
+            )
         return self._passes[technique]
 
     def _held_bytes(self) -> int:

@@ -8,6 +8,8 @@
 // Pass variants.
 #define SPEC_SHADING 0             // forward.vert/.frag: SHADING_* (flat, Gouraud, Phong)
 #define SPEC_ENCODE_SRGB 1         // lib/display.glsl: encode sRGB by hand
+#define SPEC_TONEMAP 3             // lib/display.glsl: TONEMAP_* (lib/tonemap.glsl)
+#define SPEC_EXPOSURE_SCALE 5      // lib/display.glsl: 2^EV, the exposure's factor
 #define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
 #define SPEC_SPD_LEVELS 4          // lib/hiz_spd.glsl: pyramid levels one dispatch writes
 

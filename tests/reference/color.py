@@ -27,3 +27,18 @@ def encode_srgb8(linear: ArrayLike) -> NDArray[np.uint8]:
         linear_to_srgb(np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)), 0.0, 1.0
     )
     return np.floor(encoded * 255.0 + 0.5).astype(np.uint8)
+
+
+def tone_reinhard(x: ArrayLike) -> NDArray[np.float64]:
+    """Reinhard et al. 2002, "Photographic Tone Reproduction for Digital Images", eq. 3:
+    L_d = L / (1 + L), per channel here."""
+    x = np.asarray(x, dtype=np.float64)
+    return x / (1.0 + x)
+
+
+def tone_aces(x: ArrayLike) -> NDArray[np.float64]:
+    """Narkowicz 2015, "ACES Filmic Tone Mapping Curve": (x(ax + b)) / (x(cx + d) + e) with
+    a = 2.51, b = 0.03, c = 2.43, d = 0.59, e = 0.14, saturated to [0, 1]."""
+    x = np.asarray(x, dtype=np.float64)
+    a, b, c, d, e = 2.51, 0.03, 2.43, 0.59, 0.14
+    return np.clip((x * (a * x + b)) / (x * (c * x + d) + e), 0.0, 1.0)

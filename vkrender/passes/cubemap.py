@@ -45,7 +45,7 @@ from ..gpu.readback import Readback
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..scene import cubemap
 from ..scene.scene import Scene, default_scene
-from .display import background_clears, encodes_srgb
+from .display import Display
 from .forward import DEPTH_FORMAT, LINEAR_FORMAT, shading_mode
 from .scene_buffers import VERTEX_LAYOUT, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
@@ -145,7 +145,7 @@ class CubemapPass:
         self.size = size
         self.method = method
         self.output = output
-        self.encode_srgb = encodes_srgb(output)
+        self.display = Display.of(output)  # cube faces: the default clamp, no exposure
         self.render_pass = RenderPass(
             device,
             colors=[
@@ -178,7 +178,7 @@ class CubemapPass:
             front_face_cw=True,
             spec={
                 "SHADING": shading_mode("phong"),
-                "ENCODE_SRGB": int(self.encode_srgb),
+                **self.display.spec(),
                 **dict(key[1]),
             },
         )
@@ -271,7 +271,7 @@ class CubemapBinding:
             del block
             self._sets[0].write_buffer("cube", self.cube)
             extra.append(Use(self.cube, "uniform"))
-        clears = background_clears(self.buffers.scene.background, p.output)
+        clears = p.display.clears(self.buffers.scene.background)
         if p.method == "six_passes":
             self._passes: list[Pass] = [
                 ScenePass(

@@ -67,7 +67,7 @@ from ..gpu.pipelines import (
 )
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
-from .display import background_clears, encodes_srgb
+from .display import Display
 from .forward import DisplayEncode, TransparentDraws, forward_pipeline
 from .material_maps import EMISSIVE_MAP, NORMAL_MAP, ROUGHNESS_METALLIC_MAP, textured_stages
 from .scene_buffers import (
@@ -289,7 +289,7 @@ class DeferredBinding:
 
     def _fullscreen_lighting(self) -> FullscreenPass:
         assert isinstance(self.lighting, GraphicsPipeline)
-        clears = background_clears(self.buffers.scene.background, self.pass_.output)
+        clears = self.pass_.display.clears(self.buffers.scene.background)
         return FullscreenPass(
             "lighting",
             self.pass_.light_framebuffers[self.extras],
@@ -303,7 +303,7 @@ class DeferredBinding:
         pass_, b = self.pass_, self.buffers
         depth = pass_.framebuffer.images[DEPTH.name]
         written = pass_.storage_outputs() if self.extras else pass_.storage_outputs()[:1]
-        clears = background_clears(b.scene.background, pass_.output)
+        clears = pass_.display.clears(b.scene.background)
         clear_values = {
             "color": vk.VkClearColorValue(float32=list(clears["color"])),
             "linear": vk.VkClearColorValue(float32=list(clears["linear"])),
@@ -375,7 +375,14 @@ class DeferredPass:
 
     technique = "deferred"
 
-    def __init__(self, device: Device, width: int, height: int, output: FormatInfo) -> None:
+    def __init__(
+        self,
+        device: Device,
+        width: int,
+        height: int,
+        output: FormatInfo,
+        display: Display | None = None,
+    ) -> None:
         storage = vk.VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT
         if not device.format_features(output.vk_format) & storage:
             raise FormatError(
@@ -392,7 +399,7 @@ class DeferredPass:
         self.device = device
         self.width, self.height = width, height
         self.output = output
-        self.encode_srgb = encodes_srgb(output)
+        self.display = display or Display.of(output)
         self.render_pass = RenderPass(device, colors=GBUFFER, depth=DEPTH)
         self.framebuffer = Framebuffer(self.render_pass, width, height)
         # Written by either lighting pass: a storage image or a colour attachment.
@@ -541,16 +548,16 @@ class DeferredPass:
         # Forward's render pass has the same formats in the same order: a compatible one.
         self.transparent_framebuffer(self.framebuffer)
         assert self._transparent is not None
-        return forward_pipeline(self.device, self._transparent[0], key, self.encode_srgb)
+        return forward_pipeline(self.device, self._transparent[0], key, self.display)
 
     def encode_pass(self) -> DisplayEncode:
         """The display encode of frames with transparent materials (made on first use)."""
         if self._encode is None:
-            self._encode = DisplayEncode(self.device, self.color, self.encode_srgb)
+            self._encode = DisplayEncode(self.device, self.color, self.display)
         return self._encode
 
     def _build_lighting(self, key: tuple) -> GraphicsPipeline:
-        extras, spec = key[0] == "extras", {"ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])}
+        extras, spec = key[0] == "extras", {**self.display.spec(), **dict(key[1])}
         return GraphicsPipeline(
             self.device,
             [
@@ -572,7 +579,7 @@ class DeferredPass:
         return ComputePipeline(
             self.device,
             "deferred_light.comp",
-            {"ENCODE_SRGB": int(self.encode_srgb), **dict(key[1])},
+            {**self.display.spec(), **dict(key[1])},
         )
 
     def bind(

@@ -18,7 +18,7 @@ from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
-from .display import background_clears, encodes_srgb
+from .display import Display
 from .material_maps import NORMAL_MAP, textured_stages
 from .scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
@@ -34,7 +34,7 @@ def shading_mode(name: str) -> int:
 
 
 def forward_pipeline(
-    device: Device, render_pass: RenderPass, key: tuple, encode_srgb: bool
+    device: Device, render_pass: RenderPass, key: tuple, display: Display
 ) -> GraphicsPipeline:
     """The forward pipeline of ``key`` (shading mode, the scene's features) for a render
     pass with the forward pass's attachments (colour, linear, depth): the forward pass's
@@ -58,7 +58,7 @@ def forward_pipeline(
         color_count=2,
         spec={
             **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
-            "ENCODE_SRGB": int(encode_srgb),
+            **display.spec(),
             **features,
         },
     )
@@ -70,7 +70,7 @@ class DisplayEncode:
     render pass over a technique's ``color`` image that writes the display colour from its
     blended linear radiance, once, at the end."""
 
-    def __init__(self, device: Device, color: Image, encode_srgb: bool) -> None:
+    def __init__(self, device: Device, color: Image, display: Display) -> None:
         self.render_pass = RenderPass(device, colors=[Attachment("color", color.format)])
         made: list = [self.render_pass]
         try:
@@ -86,7 +86,7 @@ class DisplayEncode:
                     cull_back=False,
                     depth_test=False,
                     depth_write=False,
-                    spec={"ENCODE_SRGB": int(encode_srgb)},
+                    spec=display.spec(),
                 ),
             )
             made.append(self.pipeline)
@@ -176,10 +176,17 @@ class ForwardPass:
 
     technique = "forward"
 
-    def __init__(self, device: Device, width: int, height: int, output: FormatInfo) -> None:
+    def __init__(
+        self,
+        device: Device,
+        width: int,
+        height: int,
+        output: FormatInfo,
+        display: Display | None = None,
+    ) -> None:
         self.device = device
         self.output = output
-        self.encode_srgb = encodes_srgb(output)
+        self.display = display or Display.of(output)
         self.render_pass = RenderPass(
             device,
             colors=[
@@ -202,12 +209,12 @@ class ForwardPass:
         over this pass's ``color`` image that writes the display colour from ``linear``."""
         if self._encode is None:
             self._encode = DisplayEncode(
-                self.device, self.framebuffer.images["color"], self.encode_srgb
+                self.device, self.framebuffer.images["color"], self.display
             )
         return self._encode
 
     def _build(self, key: tuple) -> GraphicsPipeline:
-        return forward_pipeline(self.device, self.render_pass, key, self.encode_srgb)
+        return forward_pipeline(self.device, self.render_pass, key, self.display)
 
     def bind(
         self, buffers: SceneBuffers, view: ViewBuffer, shading: str = "phong"
@@ -279,7 +286,7 @@ class ForwardBinding:
             self.descriptors,
             buffers,
             view,
-            background_clears(buffers.scene.background, pass_.output),
+            pass_.display.clears(buffers.scene.background),
             map_sets=self.map_sets,
             transparent=self.transparent.draws() if self.transparent is not None else None,
         )

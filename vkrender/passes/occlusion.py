@@ -26,7 +26,6 @@ from ..gpu.memory import Buffer
 from ..gpu.passes import ComputePass, FillPass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.renderpass import Framebuffer, RenderPass
-from .display import background_clears
 from .forward import ForwardBinding, ForwardPass
 from .hiz_pass import DepthPyramidPass
 from .scene_buffers import INSTANCE_DTYPE, VERTEX_DTYPE, SceneBuffers
@@ -113,7 +112,7 @@ class OcclusionCulling:
             ds.write_buffer("LateDraws", self.late)
             ds.write_buffer("Counts", self.counts)
             ds.write_buffer("view", view.buffer)
-            clears = background_clears(buffers.scene.background, forward.output)
+            clears = forward.display.clears(buffers.scene.background)
             draw = (binding.pipeline, binding.descriptors, buffers, view)
             self._passes: list[Pass] = [
                 IndirectScenePass(

@@ -21,7 +21,7 @@ from ..gpu.memory import Image
 from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
-from .display import encodes_srgb
+from .display import Display
 from .environment import EnvironmentMaps
 from .view import ViewBuffer
 
@@ -43,7 +43,9 @@ class SkyPass:
         output: FormatInfo,
         environment: EnvironmentMaps,
         view: ViewBuffer,
+        display: Display | None = None,
     ) -> None:
+        display = display or Display.of(output)
         self.render_pass: RenderPass | None = None
         self.framebuffer: Framebuffer | None = None
         self.pipeline: GraphicsPipeline | None = None
@@ -73,7 +75,7 @@ class SkyPass:
                     depth_write=False,
                     depth_compare=vk.VK_COMPARE_OP_LESS_OR_EQUAL,
                     color_count=2,
-                    spec={"ENCODE_SRGB": int(encodes_srgb(output)), **environment.features()},
+                    spec={**display.spec(), **environment.features()},
                 ),
             )
             self.descriptors = DescriptorSet(self.pipeline.layout)
