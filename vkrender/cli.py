@@ -1,4 +1,5 @@
-"""The ``vkrender`` command: render scenes to PNG, and run the gallery and the benchmark."""
+"""The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
+describe the device, and run the gallery and the benchmark."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from .frame import image_type
+from .frame import LINEAR_TYPES, output_type
 
 BUILTIN_SCENES = ("default", "spheres-1080p")
 SCENE_SUFFIXES = (".gltf", ".glb", ".obj", ".toml")
@@ -91,7 +92,7 @@ def _defaults(
 def _check_writable(path: Path) -> None:
     """Refuse, before rendering, an output the renderer could not write: a folder, an
     unknown extension, or a place under a folder this user may not write to."""
-    image_type(path)
+    output_type(path)
     folder = path.resolve().parent
     while not folder.exists():
         folder = folder.parent
@@ -107,6 +108,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap:
+        if args.out.suffix.lower() in LINEAR_TYPES:
+            raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
     with Renderer(
@@ -116,7 +119,7 @@ def cmd_render(args: argparse.Namespace) -> int:
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
         )
         renderer.device.check_validation()
-        path = frame.save(args.out, args.format)
+        path = frame.save(args.out, args.format, args.exr_type)
         if args.debug_views:
             depth = frame.depth
             if not frame.gbuffer or depth is None:
@@ -208,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
-    r = sub_parser("render", help="render a scene to PNG or JPEG (by --out's extension)")
+    r = sub_parser("render", help="render a scene to PNG, JPEG, EXR or NPY (by --out's extension)")
     r.add_argument(
         "scene_path",
         nargs="?",
@@ -231,7 +234,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         default=Path("out/render.png"),
-        help=".png, or .jpg/.jpeg (no alpha)",
+        help=".png or .jpg/.jpeg (the display image; JPEG without alpha), .exr or .npy "
+        "(the linear RGBA radiance before clamping: EXR half or float, NPY float32)",
+    )
+    r.add_argument(
+        "--exr-type",
+        choices=("half", "float"),
+        default="half",
+        help="pixel type of an .exr output (default: half)",
     )
     r.add_argument("--width", type=int, default=1280)
     r.add_argument("--height", type=int, default=720)

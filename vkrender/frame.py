@@ -1,4 +1,5 @@
-"""A rendered frame as numpy arrays, and writing it to PNG or JPEG.
+"""A rendered frame as numpy arrays, and writing it to PNG or JPEG (the display image) or
+to OpenEXR or NumPy ``.npy`` (the linear radiance, `vkrender.linear_files`).
 
 Files are written to a temporary file beside the target and renamed over it once complete,
 so a failed write (a full disk, a permission error) leaves no truncated image behind.
@@ -22,6 +23,10 @@ from .hiz import DepthPyramid
 
 IMAGE_TYPES = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG"}
 """File extensions `save_image` writes, and their Pillow format (JPEG has no alpha)."""
+LINEAR_TYPES = {".exr": "EXR", ".npy": "NPY"}
+"""File extensions that hold the frame's linear radiance (`vkrender.linear_files`)."""
+OUTPUT_TYPES = {**IMAGE_TYPES, **LINEAR_TYPES}
+"""Every extension `Frame.save` writes."""
 
 
 @dataclass
@@ -56,9 +61,17 @@ class Frame:
         """Write ``color`` as an 8-bit RGBA PNG (creating parent folders)."""
         return save_png(self.color, path)
 
-    def save(self, path: str | Path, output_format: str = "rgba8") -> Path:
-        """Write ``color`` (rendered in ``output_format``) as PNG or JPEG by the path's
-        extension, sRGB-encoded for display (see `display_rgba8`)."""
+    def save(self, path: str | Path, output_format: str = "rgba8", exr_type: str = "half") -> Path:
+        """Write the frame by the path's extension: ``.png`` / ``.jpg`` the display image
+        ``color`` (rendered in ``output_format``) sRGB-encoded (see `display_rgba8`);
+        ``.exr`` (``exr_type`` ``half`` or ``float``) and ``.npy`` (float32) the linear
+        radiance ``linear``, RGBA as rendered, before clamping and encoding."""
+        if output_type(path) in LINEAR_TYPES.values():
+            from . import linear_files
+
+            if self.linear is None:
+                raise ValueError(f"output file {str(path)!r}: this frame has no linear image")
+            return linear_files.save(self.linear, path, exr_type)
         return save_image(display_rgba8(self.color, output_format), path)
 
 
@@ -102,17 +115,23 @@ def display_rgba8(image: np.ndarray, output_format: str) -> np.ndarray:
 def image_type(path: str | Path) -> str:
     """The Pillow format `save_image` writes ``path`` as, or a ValueError naming the path:
     a folder, or an extension other than IMAGE_TYPES'."""
+    return output_type(path, IMAGE_TYPES)
+
+
+def output_type(path: str | Path, types: dict[str, str] = OUTPUT_TYPES) -> str:
+    """The kind of file ``path`` names among ``types`` (default: every one `Frame.save`
+    writes), or a ValueError naming the path: a folder, or another extension."""
     path = Path(path)
     if path.is_dir():
         raise ValueError(
             f"output path {str(path)!r} is a folder; name a file such as "
             f"{str(path / 'render.png')!r}"
         )
-    kind = IMAGE_TYPES.get(path.suffix.lower())
+    kind = types.get(path.suffix.lower())
     if kind is None:
         raise ValueError(
             f"output file {str(path)!r}: unsupported extension {path.suffix or '(none)'!r}; "
-            f"use one of {', '.join(IMAGE_TYPES)}"
+            f"use one of {', '.join(types)}"
         )
     return kind
 
@@ -141,7 +160,33 @@ def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> Path
     """Create ``path``'s folders, ``write`` a temporary file beside it, flush it to disk and
     rename it over ``path``; on any error the temporary file is removed and ``path`` is
     left as it was."""
-    path = Path(path)
+
+    def fill(fd: int, tmp: str) -> None:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+
+    return _replace_atomically(Path(path), fill)
+
+
+def write_atomic_named(path: str | Path, write: Callable[[str], object]) -> Path:
+    """`write_atomic` for writers that take a file name rather than a file object (the
+    OpenEXR library's): ``write(name)`` fills the temporary file, which is then flushed to
+    disk and renamed over ``path``."""
+
+    def fill(fd: int, tmp: str) -> None:
+        os.close(fd)
+        write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+
+    return _replace_atomically(Path(path), fill)
+
+
+def _replace_atomically(path: Path, fill: Callable[[int, str], None]) -> Path:
+    """Make a temporary file beside ``path`` (its folders created), ``fill(fd, name)`` it
+    and rename it over ``path``; on any error remove it and name ``path`` in the OSError."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -149,10 +194,7 @@ def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> Path
         raise OSError(exc.errno, exc.strerror, str(path)) from exc
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would outlive the rename
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
+        fill(fd, tmp)
         os.replace(tmp, path)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
