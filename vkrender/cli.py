@@ -170,6 +170,127 @@ def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
     return 0
 
 
+def _check_folder(folder: Path) -> None:
+    """Refuse, before rendering, an output folder that is a file or lies under a folder
+    this user may not write to."""
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"output folder {str(folder)!r} is a file; name a folder")
+    above = folder.resolve()
+    while not above.exists():
+        above = above.parent
+    if not above.is_dir() or not os.access(above, os.W_OK | os.X_OK):
+        raise PermissionError(
+            f"cannot write {str(folder)!r}: folder {str(above)!r} is not writable"
+        )
+
+
+def _check_movie(path: Path | None, suffix: str, option: str) -> None:
+    if path is None:
+        return
+    if path.suffix.lower() != suffix or path.is_dir():
+        raise ValueError(f"{option} {str(path)!r}: expected a {suffix} file")
+    _check_folder(path.parent)
+
+
+def cmd_turntable(args: argparse.Namespace) -> int:
+    """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
+    import shutil
+
+    from tqdm import tqdm
+
+    from . import turntable
+    from .frame import display_rgba8, save_image, write_atomic
+    from .renderer import Renderer
+
+    if args.frames < 1:
+        raise ValueError(f"--frames: expected at least 1, got {args.frames}")
+    if args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
+    _check_folder(args.out)
+    _check_movie(args.gif, ".gif", "--gif")
+    _check_movie(args.mp4, ".mp4", "--mp4")
+    ffmpeg = shutil.which("ffmpeg") if args.mp4 is not None else None
+    if args.mp4 is not None and ffmpeg is None:
+        raise ValueError(
+            "--mp4 needs the ffmpeg program on PATH, and none was found: install it "
+            "(Debian: apt-get install ffmpeg) or leave out --mp4 (--gif needs nothing more)"
+        )
+    args.scene_flag, args.obj, args.camera = None, None, None
+    args, scene, _ = _load_scene(args)
+    bounds = turntable.scene_bounds(scene)
+    digits = max(4, len(str(args.frames - 1)))
+    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
+    gif = []
+    t0 = time.perf_counter()
+    with Renderer(args.width, args.height, device=args.device) as renderer:
+        frames = turntable.render(
+            renderer, scene, bounds, args.frames, args.shading, args.technique
+        )
+        progress = tqdm(
+            frames,
+            total=args.frames,
+            desc="turntable",
+            unit=" frames",
+            file=sys.stderr,
+            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
+            "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
+        )
+        with progress:
+            for name, color in zip(names, progress, strict=True):
+                rgba = display_rgba8(color, "rgba8")
+                save_image(rgba, name)
+                if args.gif is not None:
+                    gif.append(rgba[:, :, :3].copy())
+        renderer.device.check_validation()
+        device_name = renderer.device.info.name
+    elapsed = time.perf_counter() - t0
+    written = [str(args.out.resolve())]
+    if args.gif is not None:
+        from PIL import Image as PILImage
+
+        images = [PILImage.fromarray(f, "RGB") for f in gif]
+        duration = max(1, round(1000.0 / args.fps))
+        write_atomic(
+            args.gif,
+            lambda f: images[0].save(
+                f, format="GIF", save_all=True, append_images=images[1:], duration=duration,
+                loop=0,
+            ),
+        )  # fmt: skip
+        written.append(str(args.gif.resolve()))
+    if args.mp4 is not None:
+        assert ffmpeg is not None
+        _encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
+        written.append(str(args.mp4.resolve()))
+    print(
+        f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
+        f"{args.technique}, {args.shading} shading, {scene.triangle_count} triangles) in "
+        f"{elapsed:.2f} s ({args.frames / elapsed:.2f} frames/s) on {device_name}"
+    )
+    return 0
+
+
+def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
+    """H.264 (yuv420p, even sizes padded) of the numbered PNGs by the ffmpeg program,
+    written beside ``out`` and renamed over it."""
+    import subprocess
+
+    from .frame import write_atomic_named
+
+    def encode(name: str) -> None:
+        proc = subprocess.run(
+            [ffmpeg, "-loglevel", "error", "-y", "-framerate", str(fps), "-i", str(pattern),
+             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+             "-f", "mp4", name],
+            capture_output=True,
+            text=True,
+        )  # fmt: skip
+        if proc.returncode != 0:
+            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
+
+    write_atomic_named(out, encode)
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     from .gpu.device import Device
 
@@ -293,6 +414,42 @@ def build_parser() -> argparse.ArgumentParser:
         help="how the faces are layered (default: vertex)",
     )
     r.set_defaults(func=cmd_render)
+
+    t = sub_parser(
+        "turntable",
+        help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
+    )
+    t.add_argument(
+        "scene_path",
+        metavar="SCENE",
+        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: " + ", ".join(BUILTIN_SCENES),
+    )
+    t.add_argument(
+        "-o", "--out", type=Path, required=True, metavar="DIR",
+        help="folder for frame_0000.png, frame_0001.png, ... (created)",
+    )  # fmt: skip
+    t.add_argument("--frames", type=int, default=36, metavar="N", help="frames (default 36)")
+    t.add_argument("--width", type=int, default=640)
+    t.add_argument("--height", type=int, default=360)
+    t.add_argument(
+        "--technique",
+        choices=("forward", "deferred"),
+        default=None,
+        help="default: the scene file's, else forward",
+    )
+    t.add_argument(
+        "--shading",
+        choices=("flat", "gouraud", "phong"),
+        default=None,
+        help="default: the scene file's, else phong",
+    )
+    t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
+    t.add_argument(
+        "--mp4", type=Path, default=None,
+        help="also write them as this H.264 MP4 (needs the ffmpeg program on PATH)",
+    )  # fmt: skip
+    t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
+    t.set_defaults(func=cmd_turntable)
 
     b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
     b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.bench
