@@ -292,14 +292,14 @@ def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    import json
+
+    from . import device_report
     from .gpu.device import Device
 
     with Device(args.device) as dev:
-        i = dev.info
-        print(
-            f"device: {i.name} ({i.device_type})\ndriver: {i.driver_name} {i.driver_info}\n"
-            f"api: {i.api_version}\nfeatures: " + ", ".join(k for k, v in dev.features.items() if v)
-        )
+        report = device_report.report(dev)
+    print(json.dumps(report, indent=2) if args.json else device_report.text(report))
     return 0
 
 
@@ -454,7 +454,11 @@ def build_parser() -> argparse.ArgumentParser:
     b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
     b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.bench
 
-    i = sub_parser("info", help="print the Vulkan device vkrender would use")
+    i = sub_parser(
+        "info",
+        help="print the Vulkan device vkrender would use: driver, limits, formats, features",
+    )
+    i.add_argument("--json", action="store_true", help="print it as one JSON object")
     i.set_defaults(func=cmd_info)
 
     g = sub_parser("gallery", help="write PNG sheets of the BRDF models and F0 presets")
