@@ -207,3 +207,19 @@ def test_other_errors(tmp_path):
         scene_file.load(write(tmp_path, "[textures.t]\nsrgb = true\n" + BASE))
     with pytest.raises(SceneFileError, match="technique: expected one of forward, deferred"):
         scene_file.load(write(tmp_path, 'technique = "raytraced"\n' + BASE))
+
+
+@pytest.mark.parametrize(
+    "table, where, expected",
+    [
+        # Found by fuzzing: a zero mortar divided by zero (NaN heights, a broken normal map).
+        ("brick_normals = { mortar = 0.0 }", "brick_normals.mortar", r"in \(0.0, 1.0\], got 0.0"),
+        ("brick_normals = { depth = 1e300 }", "brick_normals.depth", r"in \[0.0, 1.0\]"),
+        ("hue_bands = { saturation = 2.0 }", "hue_bands.saturation", r"in \[0.0, 1.0\]"),
+        ("checker = { a = [255.0, 0.0, 0.0] }", "checker.a", r"linear RGB colour in \[0, 1\]"),
+    ],
+)
+def test_procedural_texture_values_are_checked(tmp_path, table, where, expected):
+    file = write(tmp_path, f"[textures.t]\n{table}\n" + BASE)
+    with pytest.raises(SceneFileError, match=rf"textures\.t\.{where}: expected .*{expected}"):
+        scene_file.load(file)

@@ -425,6 +425,28 @@ class _Builder:
                 raise self.fail(
                     f"{where}.{source}.{key}: expected an integer in 1..{top}, got {value}"
                 )
+        # The procedural textures' real-valued parameters: a zero mortar divided by zero
+        # (found by fuzzing), an enormous depth overflowed the normals to NaN.
+        for key, low, high, open_low in (
+            ("saturation", 0.0, 1.0, False),
+            ("mortar", 0.0, 1.0, True),
+            ("depth", 0.0, 1.0, False),
+        ):
+            value = getattr(table, key, None)
+            if value is not None and not (
+                low < value <= high if open_low else low <= value <= high
+            ):
+                bounds = f"({low}, {high}]" if open_low else f"[{low}, {high}]"
+                raise self.fail(
+                    f"{where}.{source}.{key}: expected a number in {bounds}, got {value}"
+                )
+        for key in ("a", "b"):
+            value = getattr(table, key, None)
+            if value is not None and not all(0.0 <= c <= 1.0 for c in value):
+                raise self.fail(
+                    f"{where}.{source}.{key}: expected a linear RGB colour in [0, 1], got "
+                    f"{list(value)}"
+                )
         srgb = t.srgb if t.srgb is not None else source != "brick_normals"
         name = where.split(".", 1)[1]
         try:
