@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -130,6 +131,34 @@ def test_turntable_keeps_an_off_origin_sphere_centred(tmp_path):
         assert abs(rows.mean() - (H - 1) / 2) < 0.5 and abs(cols.mean() - (W - 1) / 2) < 0.5
         areas.append(mask.sum())
     assert max(areas) - min(areas) <= 0.02 * max(areas) and areas[0] > 0.1 * W * H
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="needs the ffmpeg program")
+def test_mp4_holds_the_frames(tmp_path, spot_glb):
+    """With ffmpeg on PATH, --mp4 writes an H.264 movie of the frames (an odd size padded to
+    even): decoded again by ffmpeg, each frame is close to its PNG."""
+    out, movie = tmp_path / "frames", tmp_path / "spin.mp4"
+    w, h = 65, 37
+    proc = cli("turntable", str(spot_glb), "-o", str(out), "--frames", "3", "--width", str(w),
+               "--height", str(h), "--mp4", str(movie))  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert str(movie.resolve()) in proc.stdout
+    raw = subprocess.run(
+        ["ffmpeg", "-loglevel", "error", "-i", str(movie), "-f", "rawvideo", "-pix_fmt",
+         "rgb24", "-"],
+        capture_output=True,
+        check=True,
+    ).stdout  # fmt: skip
+    decoded = np.frombuffer(raw, np.uint8).reshape(-1, h + 1, w + 1, 3)[:, :h, :w].astype(int)
+    assert len(decoded) == 3
+    pngs = [np.asarray(Image.open(out / f"frame_{k:04d}.png"))[..., :3] for k in range(3)]
+    for k in range(3):
+        error = np.abs(decoded[k] - pngs[k]).mean()
+        # 4:2:0 chroma and H.264 quantisation: measured 1.06-1.35 levels, against 2.9-3.3
+        # from the next frame's PNG.
+        assert error < 2.0, (k, error)
+        assert error < 0.6 * np.abs(decoded[k] - pngs[(k + 1) % 3]).mean()
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
 def test_mp4_without_ffmpeg_says_what_to_install(tmp_path, spot_glb):
