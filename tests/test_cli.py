@@ -187,3 +187,32 @@ def test_render_help_names_scene_and_camera():
     assert proc.returncode == 0
     for word in ("SCENE", ".gltf, .glb, .obj or .toml", "--camera N", "-o OUT, --out OUT"):
         assert word in proc.stdout, word
+
+
+def test_gallery_renders_the_gltf_assets(tmp_path, renderer):
+    """`vkrender gallery --sheet assets` writes the assets script's files and a sheet of
+    them (the whole gallery's other sheets: tests/test_brdf.py): each cell is the library's
+    render of that file from its own camera, byte for byte."""
+    from vkrender import gallery, gltf
+
+    out, size = tmp_path / "g", 40
+    proc = vkrender_cli("gallery", "--out", str(out), "--size", str(size), "--sheet", "assets")
+    assert proc.returncode == 0, proc.stderr
+    assert str((out / "assets.png").resolve()) in proc.stdout
+    assert sorted(p.name for p in out.glob("*.png")) == ["assets.png"]  # only that sheet
+    assets = sorted((out / "assets").glob("*.glb"))
+    assert [p.name for p in assets] == ["nested_hierarchy.glb", "textured_spot.glb"]
+    assert sorted(p.name for p in (out / "assets").glob("*.gltf")) == [
+        "nested_hierarchy.gltf",
+        "textured_spot.gltf",
+    ]
+    cell = gallery.ASSET_SCALE * size
+    sheet = np.asarray(Image.open(out / "assets.png").convert("RGB"))
+    assert sheet.shape == (cell + gallery.ASSET_LABEL, 2 * cell, 3)
+    order = ["textured_spot.glb", "nested_hierarchy.glb"]  # write_all's order
+    for k, name in enumerate(order):
+        loaded = gltf.load(out / "assets" / name)
+        want = renderer(cell, cell).render(loaded.scene, loaded.camera()).color[..., :3]
+        assert np.array_equal(sheet[:cell, k * cell : (k + 1) * cell], want), name
+        label = sheet[cell:, k * cell : (k + 1) * cell]
+        assert label.max() > 150  # the file name, light on dark

@@ -307,7 +307,7 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     from .gallery import write_gallery
 
     t0 = time.perf_counter()
-    paths = write_gallery(args.out, size=args.size, device=args.device)
+    paths = write_gallery(args.out, size=args.size, device=args.device, sheets=args.sheet)
     print(f"wrote {', '.join(str(p.resolve()) for p in paths)} in {time.perf_counter() - t0:.2f} s")
     return 0
 
@@ -461,9 +461,18 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--json", action="store_true", help="print it as one JSON object")
     i.set_defaults(func=cmd_info)
 
-    g = sub_parser("gallery", help="write PNG sheets of the BRDF models and F0 presets")
+    g = sub_parser(
+        "gallery", help="write PNG sheets of the BRDF models, the F0 presets and the glTF assets"
+    )
     g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
     g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
+    g.add_argument(
+        "--sheet",
+        action="append",
+        choices=("brdf_models", "f0_presets", "assets"),
+        default=None,
+        help="write only this sheet (repeatable; default: all three)",
+    )
     g.set_defaults(func=cmd_gallery)
     return parser
 

@@ -8,10 +8,14 @@ Blinn-Phong ↔ Beckmann/GGX correspondence), so a column compares like with lik
 preset's sRGB colour as a swatch, as the lecture's table shows it. Without an environment to
 reflect, metals show their colour only in highlights.
 Each cell is its own render with `vkrender.Renderer` (one sphere, two lights).
+``assets.png``: the project's glTF assets (`vkrender.gltf_assets`, written beside it into
+``assets/`` by the same script as ``make assets``), each rendered from its own first camera at
+``ASSET_SCALE`` × the cell size, its file name under it.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -149,20 +153,63 @@ def f0_sheet(renderer: Renderer, size: int) -> Image.Image:
     return sheet
 
 
-def write_gallery(out_dir: Path, size: int = 160, device: str | int | None = None) -> list[Path]:
+ASSET_SCALE = 2
+ASSET_LABEL = 22
+
+
+def assets_sheet(renderer: Renderer, assets: list[Path]) -> Image.Image:
+    """One cell per glTF file in ``assets``: its render from its first camera (or the default
+    rig), the file name in a strip under it."""
+    from . import gltf
+
+    size = renderer.width
+    sheet = _sheet(len(assets) * size, size + ASSET_LABEL)
+    draw = ImageDraw.Draw(sheet)
+    font = label_font(14)
+    for k, path in enumerate(assets):
+        loaded = gltf.load(path)
+        frame = renderer.render(loaded.scene, loaded.camera())
+        sheet.paste(Image.fromarray(frame.color[..., :3].copy(), "RGB"), (k * size, 0))
+        draw.text((k * size + 6, size + 3), path.name, fill=TEXT, font=font)
+    return sheet
+
+
+SHEETS = ("brdf_models", "f0_presets", "assets")
+
+
+def write_gallery(
+    out_dir: Path,
+    size: int = 160,
+    device: str | int | None = None,
+    sheets: Sequence[str] | None = None,
+) -> list[Path]:
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
-    PNG paths. ``device`` selects the Vulkan device as `Renderer` does."""
+    PNG paths. ``sheets``: which of SHEETS (default all: the BRDF models, the F0 presets,
+    the glTF assets). ``device`` selects the Vulkan device as `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
         raise ValueError(f"gallery cell size must be an integer in 32..1024, got {size!r}")
+    chosen = list(SHEETS if sheets is None else sheets)
+    unknown = [s for s in chosen if s not in SHEETS]
+    if unknown or not chosen:
+        raise ValueError(f"gallery sheets {unknown or chosen!r}: choose from {', '.join(SHEETS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
-    with Renderer(int(size), int(size), device=device) as renderer:
-        for name, sheet in (
-            ("brdf_models.png", brdf_sheet(renderer, size)),
-            ("f0_presets.png", f0_sheet(renderer, size)),
-        ):
-            path = out_dir / name
-            sheet.save(path)
+    spheres = {"brdf_models": brdf_sheet, "f0_presets": f0_sheet}
+    if any(name in spheres for name in chosen):
+        with Renderer(int(size), int(size), device=device) as renderer:
+            for name, make in spheres.items():
+                if name in chosen:
+                    path = out_dir / f"{name}.png"
+                    make(renderer, size).save(path)
+                    paths.append(path)
+    if "assets" in chosen:
+        from . import gltf_assets
+
+        assets = [p for p in gltf_assets.write_all(out_dir / "assets") if p.suffix == ".glb"]
+        big = ASSET_SCALE * int(size)
+        with Renderer(big, big, device=device) as renderer:
+            path = out_dir / "assets.png"
+            assets_sheet(renderer, assets).save(path)
             paths.append(path)
     return paths
