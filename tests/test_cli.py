@@ -216,3 +216,46 @@ def test_gallery_renders_the_gltf_assets(tmp_path, renderer):
         assert np.array_equal(sheet[:cell, k * cell : (k + 1) * cell], want), name
         label = sheet[cell:, k * cell : (k + 1) * cell]
         assert label.max() > 150  # the file name, light on dark
+
+
+def test_toml_camera_option_takes_the_included_gltfs_camera(tmp_path, renderer, spot_glb):
+    """`render scene.toml --camera N`: camera N of the scene file's first glTF object, moved
+    with the object. The file moves the glTF (its geometry, lights and so its cameras) by 5
+    along x, so the image equals the glTF's own through that camera, within 1 LSB for the
+    rounding of the moved coordinates; the file's [camera] is overridden."""
+    from vkrender import gltf, scene_file
+
+    scene = tmp_path / "moved.toml"
+    scene.write_text(
+        "[camera]\neye = [0.0, 9.0, 9.0]\ntarget = [0.0, 0.0, 0.0]\n"
+        f'[[objects]]\nshape = "gltf"\npath = "{spot_glb}"\ntranslate = [5.0, 0.0, 0.0]\n'
+    )
+    size = ["--width", "96", "--height", "64"]
+    for camera in ("0", "1"):
+        out, direct = tmp_path / f"moved{camera}.png", tmp_path / f"direct{camera}.png"
+        proc = vkrender_cli("render", str(scene), "-o", str(out), "--camera", camera, *size)
+        assert proc.returncode == 0, proc.stderr
+        proc = vkrender_cli("render", str(spot_glb), "-o", str(direct), "--camera", camera, *size)
+        assert proc.returncode == 0, proc.stderr
+        moved = np.asarray(Image.open(out)).astype(int)
+        sf = scene_file.load(scene, gltf_camera=int(camera))
+        want = renderer(96, 64).render(sf.scene, sf.camera).color
+        assert np.array_equal(moved, want)
+        own = gltf.load(spot_glb).camera(int(camera))
+        assert np.allclose(sf.camera.eye, np.asarray(own.eye) + (5.0, 0.0, 0.0))
+        diff = np.abs(moved - np.asarray(Image.open(direct)).astype(int))
+        assert diff.max() <= 1, (camera, diff.max())  # measured: byte-identical
+    file_camera = scene_file.load(scene).camera  # without --camera: the file's [camera]
+    assert np.allclose(file_camera.eye, (0.0, 9.0, 9.0))
+
+
+def test_toml_camera_option_without_a_gltf_is_one_line(tmp_path):
+    scene = tmp_path / "plain.toml"
+    scene.write_text('[[objects]]\nshape = "cube"\n')
+    proc = vkrender_cli("render", str(scene), "-o", str(tmp_path / "x.png"), "--camera", "0")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    lines = proc.stderr.splitlines()
+    assert (
+        len(lines) == 1 and "plain.toml: gltf_camera = 0: no [[objects]] of shape gltf" in lines[0]
+    )
+    assert not (tmp_path / "x.png").exists()

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 import vkrender
-from vkrender import gltf_assets, scene_file
+from vkrender import gltf, gltf_assets, scene_file
 from vkrender.errors import SceneFileError
 from vkrender.scene.lights import SpotLight
+from vkrender.scene.transforms import rotate_y, scale, translate
 
 DEFAULT = Path(vkrender.__file__).parent / "scenes" / "default.toml"
 
@@ -102,8 +103,8 @@ def test_primitives_transform_and_lights(tmp_path):
 
 
 def test_gltf_and_obj_includes(tmp_path):
-    """A glTF object brings its instances (under the object's transform), its lights and,
-    without [camera], its first camera; an OBJ object its mesh."""
+    """A glTF object brings its instances, its lights and, without [camera], its first camera
+    (all under the object's transform); an OBJ object its mesh."""
     gltf_assets.textured_spot(tmp_path / "spot.glb")
     (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     text = """
@@ -123,7 +124,9 @@ path = "tri.obj"
     assert tri.mesh.triangle_count == 1
     (spot,) = loaded.scene.lights
     assert np.allclose(spot.position, (10, gltf_assets.SPOT_HEIGHT, 0))
-    assert np.allclose(loaded.camera.eye, (0, gltf_assets.CAMERA_HEIGHT, 0))  # the file's own
+    # The file's own camera, moved with its geometry and lights (it used to stay at the
+    # origin, looking down beside the moved floor).
+    assert np.allclose(loaded.camera.eye, (10, gltf_assets.CAMERA_HEIGHT, 0))
 
 
 @pytest.mark.parametrize(
@@ -223,3 +226,46 @@ def test_procedural_texture_values_are_checked(tmp_path, table, where, expected)
     file = write(tmp_path, f"[textures.t]\n{table}\n" + BASE)
     with pytest.raises(SceneFileError, match=rf"textures\.t\.{where}: expected .*{expected}"):
         scene_file.load(file)
+
+
+def test_gltf_camera_moves_with_its_object(tmp_path):
+    """`[camera] gltf_camera = n` (and `load(..., gltf_camera=n)`) is the glTF's camera n
+    under the object's transform: eye and target moved, up turned, near / far scaled."""
+    glb = gltf_assets.textured_spot(tmp_path / "spot.glb")
+    own = gltf.load(glb).camera(0)
+    text = (
+        "[camera]\ngltf_camera = 0\n"
+        '[[objects]]\nshape = "gltf"\npath = "spot.glb"\n'
+        "translate = [1.0, 2.0, 3.0]\nrotate_deg = [0.0, 90.0, 0.0]\nscale = 2.0\n"
+    )
+    m = translate((1.0, 2.0, 3.0)) @ rotate_y(np.pi / 2) @ scale(2.0)
+    for loaded in (
+        scene_file.load(write(tmp_path, text)),
+        scene_file.load(
+            write(
+                tmp_path,
+                text.replace("gltf_camera = 0", "eye = [9.0, 9.0, 9.0]\ntarget = [0.0, 0.0, 0.0]"),
+            ),
+            gltf_camera=0,
+        ),
+    ):
+        cam = loaded.camera
+        assert np.allclose(cam.eye, (m @ np.r_[own.eye, 1.0])[:3])
+        assert np.allclose(cam.target, (m @ np.r_[own.target, 1.0])[:3])
+        assert np.allclose(cam.up, m[:3, :3] @ own.up / np.linalg.norm(m[:3, :3] @ own.up))
+        assert np.isclose(cam.near, 2.0 * own.near) and np.isclose(cam.far, 2.0 * own.far)
+        assert cam.fov_y_deg == own.fov_y_deg
+    with pytest.raises(SceneFileError, match=r"camera\.gltf_camera: .*camera 5 asked for"):
+        scene_file.load(write(tmp_path, text.replace("gltf_camera = 0", "gltf_camera = 5")))
+
+
+def test_a_broken_gltf_include_names_the_scene_file_and_key(tmp_path):
+    """Found by fuzzing: a missing or broken glTF include named only the glTF file; the
+    error now starts with the scene file and the key path, then the glTF's own problem."""
+    (tmp_path / "cut.glb").write_bytes(b"glTF\x02\x00\x00\x00")
+    for name, problem in (("gone.glb", "gone.glb: file not found"), ("cut.glb", "cut.glb: ")):
+        file = write(tmp_path, f'[[objects]]\nshape = "gltf"\npath = "{name}"\n')
+        with pytest.raises(SceneFileError) as err:
+            scene_file.load(file)
+        assert str(err.value).startswith(f"{file}: objects[0].path: "), str(err.value)
+        assert problem in str(err.value)

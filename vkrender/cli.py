@@ -36,8 +36,10 @@ def _load_scene(args: argparse.Namespace):
                 f"scene {source!r} is neither a .gltf, .glb, .obj or .toml file nor a "
                 f"built-in scene ({', '.join(BUILTIN_SCENES)})"
             )
-        if args.camera is not None and suffix not in (".gltf", ".glb"):
-            raise ValueError(f"--camera picks a glTF camera; scene {source!r} is not .gltf/.glb")
+        if args.camera is not None and suffix not in (".gltf", ".glb", ".toml"):
+            raise ValueError(
+                f"--camera picks a glTF camera; scene {source!r} is not .gltf/.glb/.toml"
+            )
         if suffix in (".gltf", ".glb"):
             from . import gltf
 
@@ -48,12 +50,12 @@ def _load_scene(args: argparse.Namespace):
         if suffix == ".toml":
             from . import scene_file
 
-            sf = scene_file.load(source)
+            sf = scene_file.load(source, gltf_camera=args.camera)
             return _defaults(args, sf.technique, sf.shading), sf.scene, sf.camera
         if suffix == ".obj":
             args.obj = Path(source)
     elif args.camera is not None:
-        raise ValueError("--camera picks a glTF camera: give a .gltf or .glb SCENE")
+        raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
     _defaults(args)
     if args.obj:
         from .scene.geometry import load_obj
@@ -371,7 +373,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=None,
         metavar="N",
-        help="glTF camera N (default: camera 0, or a rig framing the scene)",
+        help="glTF camera N (default: camera 0, or a rig framing the scene); for a .toml "
+        "scene, camera N of its first glTF object",
     )
     r.add_argument(
         "--shading",

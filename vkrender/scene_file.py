@@ -65,8 +65,10 @@ marked:
     inner_deg = 20.0                     # spot
     outer_deg = 30.0                     # spot
 
-A ``gltf`` object adds the file's instances (under the object's transform) and its lights;
-without [camera] its first camera is used. Without any light the scene has none (only
+A ``gltf`` object adds the file's instances and its lights, and lends its cameras, all under
+the object's transform (a camera's eye and target moved, its up turned, near / far scaled
+by the transform's mean scale); without [camera] its first camera is used. A broken glTF
+is named after the key path (``objects[2].path: model.glb: truncated .glb ...``). Without any light the scene has none (only
 ambient); without a camera and without a glTF camera, the glTF default rig's camera frames
 the scene's bounds (`vkrender.gltf.default_camera`).
 """
@@ -234,14 +236,18 @@ class SceneFile:
     shading: str = "phong"
 
 
-def load(path: str | os.PathLike[str]) -> SceneFile:
-    """Read, check and build the scene file ``path``; raises `SceneFileError`."""
-    return _Builder(Path(path)).build()
+def load(path: str | os.PathLike[str], gltf_camera: int | None = None) -> SceneFile:
+    """Read, check and build the scene file ``path``; raises `SceneFileError`.
+    ``gltf_camera`` n: view the scene from camera n of its first glTF object instead of
+    the file's [camera] (as ``[camera] gltf_camera = n`` would; `vkrender render --camera`)."""
+    return _Builder(Path(path), gltf_camera=gltf_camera).build()
 
 
-def loads(text: str, path: str | os.PathLike[str] = "<string>") -> SceneFile:
+def loads(
+    text: str, path: str | os.PathLike[str] = "<string>", gltf_camera: int | None = None
+) -> SceneFile:
     """`load` of TOML ``text``; ``path`` names it in errors and anchors relative paths."""
-    return _Builder(Path(path), text).build()
+    return _Builder(Path(path), text, gltf_camera).build()
 
 
 # -- checking a parsed TOML document against the schema -----------------------------------
@@ -352,9 +358,10 @@ def _hints(cls: Any) -> dict[str, Any]:
 
 
 class _Builder:
-    def __init__(self, path: Path, text: str | None = None) -> None:
+    def __init__(self, path: Path, text: str | None = None, gltf_camera: int | None = None) -> None:
         self.path = path
         self.text = text
+        self.gltf_camera = gltf_camera
         self.meshes: dict[tuple[Any, ...], Mesh] = {}
 
     def fail(self, problem: str) -> SceneFileError:
@@ -396,12 +403,17 @@ class _Builder:
             where = f"objects[{k}]"
             loaded = self.add_object(scene, obj, where, materials)
             if loaded is not None:
-                gltf_scenes.append((where, loaded))
+                gltf_scenes.append((self.transform(obj), loaded))
         for k, light in enumerate(spec.lights):
             scene.add_light(self.light(light, f"lights[{k}]"))
         if not scene.instances:
             raise self.fail("no geometry: add an [[objects]] table")
-        camera = self.camera(spec.camera, scene, gltf_scenes)
+        if self.gltf_camera is not None:
+            camera = self.camera(
+                CameraTable(gltf_camera=self.gltf_camera), scene, gltf_scenes, "gltf_camera"
+            )
+        else:
+            camera = self.camera(spec.camera, scene, gltf_scenes)
         return SceneFile(self.path, scene, camera, spec.technique, spec.shading)
 
     def file(self, relative: str) -> Path:
@@ -556,7 +568,10 @@ class _Builder:
             if obj.material is not None:
                 raise self.fail(f"{where}.material: a glTF brings its own materials")
             assert obj.path is not None
-            loaded = gltf.load(self.file(obj.path))
+            try:
+                loaded = gltf.load(self.file(obj.path))
+            except SceneFileError as exc:  # names the glTF; the key path names the include
+                raise self.fail(f"{where}.path: {exc}") from None
             for inst in loaded.scene.instances:
                 scene.add(inst.mesh, inst.material, transform @ inst.transform)
             if not loaded.default_lights:
@@ -637,22 +652,42 @@ class _Builder:
         except ValueError as exc:
             raise self.fail(f"{where}: {exc}") from None
 
-    def camera(self, c: CameraTable | None, scene: Scene, gltf_scenes: list[Any]) -> Camera:
+    def camera(
+        self,
+        c: CameraTable | None,
+        scene: Scene,
+        gltf_scenes: list[Any],
+        label: str = "camera.gltf_camera",
+    ) -> Camera:
+        """The scene's camera: ``c``'s (its glTF camera, moved with its object), else the
+        first glTF's camera 0, else the default rig framing the scene."""
         from . import gltf
 
         if c is not None and c.gltf_camera is not None:
             if c.eye is not None or c.target is not None:
-                raise self.fail("camera.gltf_camera: give it or eye/target, not both")
+                raise self.fail(f"{label}: give it or eye/target, not both")
             if not gltf_scenes:
-                raise self.fail("camera.gltf_camera: no [[objects]] of shape gltf")
+                raise self.fail(
+                    f"{label} = {c.gltf_camera}: no [[objects]] of shape gltf to take it from"
+                )
+            transform, loaded = gltf_scenes[0]
             try:
-                return gltf_scenes[0][1].camera(c.gltf_camera)
+                return _moved_camera(loaded.camera(c.gltf_camera), transform)
             except SceneFileError as exc:
-                raise self.fail(f"camera.gltf_camera: {exc}") from None
+                raise self.fail(f"{label}: {exc}") from None
+            except ValueError as exc:
+                raise self.fail(
+                    f"{label} = {c.gltf_camera} under its object's transform: {exc}"
+                ) from None
         if c is None:
-            for _, loaded in gltf_scenes:
+            for transform, loaded in gltf_scenes:
                 if loaded.cameras and loaded.cameras[0] is not None:
-                    return loaded.camera(0)
+                    try:
+                        return _moved_camera(loaded.camera(0), transform)
+                    except ValueError as exc:
+                        raise self.fail(
+                            f"the glTF's camera 0 under its object transform: {exc}"
+                        ) from None
             points = np.concatenate(
                 [transform_points(i.transform, i.mesh.positions) for i in scene.instances]
             )
@@ -674,6 +709,28 @@ def _replace(material: Material, **changes: Any) -> Material:
     from dataclasses import replace
 
     return replace(material, **{k: v for k, v in changes.items() if v is not None})
+
+
+def _moved_camera(camera: Camera, m: np.ndarray) -> Camera:
+    """``camera`` (a glTF's, in the file's own frame) under the object transform ``m`` that
+    placed the file's geometry: eye and target moved, up turned, and near, far and the
+    orthographic height scaled by m's mean scale (the cube root of |det|), so the view of
+    the moved geometry is the view of the file's."""
+    from dataclasses import replace
+
+    if np.allclose(m, np.eye(4)):
+        return camera
+    k = float(abs(np.linalg.det(m[:3, :3]))) ** (1.0 / 3.0)
+    up = m[:3, :3] @ np.asarray(camera.up, dtype=np.float64)
+    return replace(
+        camera,
+        eye=transform_points(m, camera.eye),
+        target=transform_points(m, camera.target),
+        up=up / np.linalg.norm(up),
+        near=camera.near * k,
+        far=camera.far * k,
+        ortho_height=None if camera.ortho_height is None else camera.ortho_height * k,
+    )
 
 
 def _moved(light: Light, m: np.ndarray) -> Light:
