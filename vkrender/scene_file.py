@@ -68,9 +68,9 @@ marked:
 A ``gltf`` object adds the file's instances and its lights, and lends its cameras, all under
 the object's transform (a camera's eye and target moved, its up turned, near / far scaled
 by the transform's mean scale); without [camera] its first camera is used. A broken glTF
-is named after the key path (``objects[2].path: model.glb: truncated .glb ...``). Without any light the scene has none (only
-ambient); without a camera and without a glTF camera, the glTF default rig's camera frames
-the scene's bounds (`vkrender.gltf.default_camera`).
+is named after the key path (``objects[2].path: model.glb: truncated .glb ...``). Without
+any light the scene has none (only ambient); without a camera and without a glTF camera,
+the glTF default rig's camera frames the scene's bounds (`vkrender.gltf.default_camera`).
 """
 
 from __future__ import annotations
