@@ -297,10 +297,9 @@ def _toml_ok(doc: Any) -> bool:
 
 @st.composite
 def mutated_toml(draw: st.DrawFn, folder: Path) -> tuple[str, Path]:
-    import tomllib
-
     text, where = draw(st.sampled_from(toml_sources(folder)))
-    doc = draw(mutated(tomllib.loads(text), json_safe=False))
+    # The TOML reader scene_file uses (tomllib, or tomli on Python 3.10).
+    doc = draw(mutated(scene_file.tomllib.loads(text), json_safe=False))
     if not isinstance(doc, dict) or not _toml_ok(doc):
         doc = {"objects": doc} if _toml_ok(doc) else {}
     return toml_text(doc), where
