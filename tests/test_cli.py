@@ -259,3 +259,28 @@ def test_toml_camera_option_without_a_gltf_is_one_line(tmp_path):
         len(lines) == 1 and "plain.toml: gltf_camera = 0: no [[objects]] of shape gltf" in lines[0]
     )
     assert not (tmp_path / "x.png").exists()
+
+
+def test_render_tone_options(tmp_path, spot_glb):
+    """--tonemap / --exposure reach the renderer (the PNG is the library's render with
+    them, and differs from the default clamp); a bad curve or EV is one error line."""
+    from vkrender import gltf
+    from vkrender.renderer import Renderer
+
+    out = tmp_path / "t.png"
+    proc = vkrender_cli("render", str(spot_glb), "-o", str(out), "--width", "64", "--height",
+                        "48", "--tonemap", "reinhard", "--exposure", "2")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    loaded = gltf.load(spot_glb)
+    with Renderer(64, 48, tonemap="reinhard", exposure=2.0) as r:
+        want = r.render(loaded.scene, loaded.camera(0)).color
+    with Renderer(64, 48) as r:
+        clamped = r.render(loaded.scene, loaded.camera(0)).color
+    got = np.asarray(Image.open(out))
+    assert np.array_equal(got, want) and not np.array_equal(got, clamped)
+    for extra, words in ((["--tonemap", "filmic"], "invalid choice: 'filmic'"),
+                         (["--exposure", "nan"], "exposure must be a finite EV")):  # fmt: skip
+        proc = vkrender_cli("render", str(spot_glb), "-o", str(tmp_path / "x.png"), *extra)
+        assert proc.returncode == 2 and words in proc.stderr, proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+        assert not (tmp_path / "x.png").exists()

@@ -195,3 +195,19 @@ def test_turntable_refuses_a_file_as_its_folder(tmp_path, spot_glb):
     target.write_text("not a folder")
     line = one_line_error(cli("turntable", str(spot_glb), "-o", str(target), "--frames", "1"))
     assert "is a file" in line and str(target) in line
+
+
+def test_turntable_tone_options_reach_every_frame(tmp_path, spot_glb):
+    """--tonemap / --exposure: each frame equals the library's render with that tone."""
+    from vkrender.renderer import Renderer
+
+    out = tmp_path / "frames"
+    proc = cli("turntable", str(spot_glb), "-o", str(out), "--frames", "2", "--width", str(W),
+               "--height", str(H), "--tonemap", "aces", "--exposure", "1.5")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    loaded = gltf.load(spot_glb)
+    with Renderer(W, H, tonemap="aces", exposure=1.5) as r:
+        for k in range(2):
+            want = r.render(loaded.scene, turntable.orbit_camera(loaded.bounds, k, 2, W / H))
+            got = np.asarray(Image.open(out / f"frame_{k:04d}.png"))
+            assert np.array_equal(got, want.color), k

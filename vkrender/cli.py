@@ -102,6 +102,24 @@ def _check_writable(path: Path) -> None:
         raise PermissionError(f"cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
 
 
+def _tone_arguments(p: argparse.ArgumentParser) -> None:
+    from .tonemap import TONEMAPS
+
+    p.add_argument(
+        "--tonemap",
+        choices=tuple(TONEMAPS),
+        default="clamp",
+        help="tone curve before the sRGB encode (default: clamp; see vkrender.tonemap)",
+    )
+    p.add_argument(
+        "--exposure",
+        type=float,
+        default=0.0,
+        metavar="EV",
+        help="exposure in stops: radiance × 2^EV before the tone curve (default 0)",
+    )
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     from .renderer import Renderer
 
@@ -115,7 +133,12 @@ def cmd_render(args: argparse.Namespace) -> int:
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
     with Renderer(
-        args.width, args.height, output_format=args.format, device=args.device
+        args.width,
+        args.height,
+        output_format=args.format,
+        device=args.device,
+        tonemap=args.tonemap,
+        exposure=args.exposure,
     ) as renderer:
         frame = renderer.render(
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
@@ -224,7 +247,9 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
     gif = []
     t0 = time.perf_counter()
-    with Renderer(args.width, args.height, device=args.device) as renderer:
+    with Renderer(
+        args.width, args.height, device=args.device, tonemap=args.tonemap, exposure=args.exposure
+    ) as renderer:
         frames = turntable.render(
             renderer, scene, bounds, args.frames, args.shading, args.technique
         )
@@ -399,6 +424,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="tiled",
         help="deferred light culling (default: tiled)",
     )
+    _tone_arguments(r)
     r.add_argument(
         "--debug-views",
         action="store_true",
@@ -446,6 +472,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="default: the scene file's, else phong",
     )
+    _tone_arguments(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,
