@@ -78,3 +78,60 @@ def test_frames_stop_page_faulting(renderer) -> None:
     finally:
         prepared.close()
     assert per_frame < 3000, per_frame
+
+
+_ARENAS = r"""
+import ctypes, sys, tempfile, threading
+from vkrender.gpu import host_heap
+
+if sys.argv[1] == "kept":
+    assert host_heap.keep_freed_memory()
+libc = ctypes.CDLL(None)
+libc.malloc.restype = ctypes.c_void_p
+libc.malloc.argtypes = (ctypes.c_size_t,)
+libc.free.argtypes = (ctypes.c_void_p,)
+barrier = threading.Barrier(4)
+
+def work():
+    barrier.wait()  # all four threads allocate at once: each would get an arena
+    blocks = [libc.malloc(4096) for _ in range(64)]
+    barrier.wait()
+    for b in blocks:
+        libc.free(b)
+
+threads = [threading.Thread(target=work) for _ in range(4)]
+for t in threads:
+    t.start()
+for t in threads:
+    t.join()
+libc.fopen.restype = ctypes.c_void_p
+libc.fopen.argtypes = (ctypes.c_char_p, ctypes.c_char_p)
+libc.malloc_info.argtypes = (ctypes.c_int, ctypes.c_void_p)
+libc.fclose.argtypes = (ctypes.c_void_p,)
+with tempfile.NamedTemporaryFile(suffix=".xml") as f:
+    fp = libc.fopen(f.name.encode(), b"w")
+    libc.malloc_info(0, fp)
+    libc.fclose(fp)
+    print(open(f.name).read().count("<heap nr="))
+"""
+
+
+@pytest.mark.skipif(not GLIBC, reason="the arena cap is glibc's")
+def test_threads_share_one_arena() -> None:
+    """With the tuning, threads allocating at once share glibc's one arena (malloc_info
+    lists one heap); without it they get arenas of their own."""
+
+    def heaps(mode: str) -> int:
+        proc = subprocess.run(
+            [sys.executable, "-c", _ARENAS, mode],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            cwd=ROOT,
+            env={k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")},
+        )
+        assert proc.returncode == 0, proc.stderr
+        return int(proc.stdout)
+
+    assert heaps("kept") == 1
+    assert heaps("default") > 1

@@ -10,7 +10,14 @@ tuning), and the G-buffer pass at 192×108, where geometry is all it does, took 
 instead of 40–52.
 
 `keep_freed_memory` raises glibc's trim threshold and top pad (``mallopt``) so the arena
-keeps its pages and the next draw reuses them. The settings are process-wide and glibc
+keeps its pages and the next draw reuses them. It also caps glibc at one arena
+(``M_ARENA_MAX``): otherwise glibc gives the driver's threads arenas of their own, up to
+8 per core, and each new one keeps its own pages. Measured in 10-minute stress runs
+(`vkrender.stress`, RSS in use): with per-thread arenas memory held at 129-132 MB for 65
+renderers, then stepped once to 173-180 MB (+45 MB) and stayed; with one arena
+(MALLOC_ARENA_MAX=1) it went 125.8 → 131.7 MB over 238 renderers, with no step.
+spheres-1080p took the same time either way (alternated: forward 182-196 against 189-196
+ms, deferred 125 against 116-126 ms). The settings are process-wide and glibc
 offers no way back to its adaptive defaults, so it runs at most once; what it costs is
 that the process keeps its peak heap resident instead of returning it to the system.
 `Device` applies it when it opens a CPU device, unless ``VKRENDER_KEEP_HOST_HEAP=0``.
@@ -25,11 +32,13 @@ import sys
 from typing import Any
 
 ENV = "VKRENDER_KEEP_HOST_HEAP"
-# mallopt parameters (malloc.h): M_TRIM_THRESHOLD, M_TOP_PAD.
+# mallopt parameters (malloc.h): M_TRIM_THRESHOLD, M_TOP_PAD, M_ARENA_MAX.
 _M_TRIM_THRESHOLD = -1
 _M_TOP_PAD = -2
+_M_ARENA_MAX = -8
 TRIM_THRESHOLD = 1 << 30  # never trim a heap's top below 1 GiB of free space
 TOP_PAD = 64 << 20  # grow a heap by 64 MB at a time: one glibc thread-arena heap
+ARENA_MAX = 1  # every thread allocates from the main arena (see the module doc)
 
 _applied: bool | None = None  # None: not tried yet
 
@@ -43,7 +52,11 @@ def keep_freed_memory() -> bool:
     """Set glibc to keep freed heap memory (once per process); True if it is in effect."""
     global _applied
     if _applied is None:
-        _applied = _mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD) and _mallopt(_M_TOP_PAD, TOP_PAD)
+        _applied = (
+            _mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD)
+            and _mallopt(_M_TOP_PAD, TOP_PAD)
+            and _mallopt(_M_ARENA_MAX, ARENA_MAX)
+        )
     return _applied
 
 
