@@ -8,8 +8,8 @@ Environment:
   (default: the first CPU device, i.e. lavapipe, else the first device).
 - ``VKRENDER_VALIDATION``: ``1`` turns on the Khronos validation layer with synchronisation
   validation; ``0`` (default) leaves it off.
-- ``VKRENDER_KEEP_HOST_HEAP``: ``0`` leaves glibc's heap trimming as it is when a CPU device
-  opens (default ``1``: keep freed memory, see `host_heap`).
+- ``VKRENDER_KEEP_HOST_HEAP``: ``0`` leaves glibc's heap trimming and arenas as they are
+  when a CPU device opens (default ``1``: keep freed memory in one arena, see `host_heap`).
 - ``VKRENDER_FLOAT_FILTERING``: ``0`` leaves lavapipe's 8-bit fixed-point texture filtering
   on (default ``1``: its float path, which filters as the specification does, see
   `filter_precision`).
