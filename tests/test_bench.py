@@ -107,6 +107,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(ibl) == {"prefilter-128", "forward", "deferred", "forward-no-sky", "deferred-no-sky"}
     assert ibl["prefilter-128"]["brdf_table_ms"] > 0 and ibl["prefilter-128"]["levels"] == 6
     assert all(r["vs_no_environment"] > 0 for k, r in ibl.items() if k != "prefilter-128")
+    msaa = [r for r in ours if r["workload"] == "spheres-1080p-msaa"]
+    assert {r["variant"] for r in msaa} == {"forward-msaa4"}  # lavapipe offers 1 and 4
+    assert all(r["vs_one_sample"] > 0 and r["one_sample_ms_median"] > 0 for r in msaa)
     upload = next(r for r in rows if r["workload"] == "texture-4096-rgba8")
     assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")

@@ -284,3 +284,33 @@ def test_render_tone_options(tmp_path, spot_glb):
         assert proc.returncode == 2 and words in proc.stderr, proc.stderr
         assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
         assert not (tmp_path / "x.png").exists()
+
+
+def test_render_msaa_option(tmp_path, spot_glb):
+    """--msaa N reaches the renderer (the PNG is the library's multisampled render, and
+    differs from the one-sample one); an unknown count, deferred or --cubemap with it is
+    one error line, before anything is written."""
+    from vkrender import gltf
+    from vkrender.renderer import Renderer
+
+    out = tmp_path / "aa.png"
+    proc = vkrender_cli("render", str(spot_glb), "-o", str(out), "--width", "64", "--height",
+                        "48", "--msaa", "4")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    loaded = gltf.load(spot_glb)
+    with Renderer(64, 48, msaa=4) as r:
+        want = r.render(loaded.scene, loaded.camera(0)).color
+    with Renderer(64, 48) as r:
+        single = r.render(loaded.scene, loaded.camera(0)).color
+    got = np.asarray(Image.open(out))
+    assert np.array_equal(got, want) and not np.array_equal(got, single)
+    refused = (
+        (["--msaa", "3"], "invalid choice: 3"),
+        (["--msaa", "4", "--technique", "deferred"], "anti-aliases the forward technique only"),
+        (["--msaa", "4", "--cubemap"], "cube maps (--cubemap) are not"),
+    )
+    for extra, words in refused:
+        proc = vkrender_cli("render", str(spot_glb), "-o", str(tmp_path / "x.png"), *extra)
+        assert proc.returncode == 2 and words in proc.stderr, proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+        assert not (tmp_path / "x.png").exists()

@@ -74,7 +74,10 @@ def direct():
                 "maxColorAttachments": lim.maxColorAttachments,
                 "maxSamplerAnisotropy": lim.maxSamplerAnisotropy,
                 "msaaSampleCounts": samples(
-                    lim.framebufferColorSampleCounts & lim.framebufferDepthSampleCounts
+                    lim.framebufferColorSampleCounts
+                    & lim.framebufferDepthSampleCounts
+                    & lim.sampledImageColorSampleCounts
+                    & lim.sampledImageDepthSampleCounts
                 ),
                 "maxComputeWorkGroupSize": [lim.maxComputeWorkGroupSize[i] for i in range(3)],
                 "largestHeapBytes": max(

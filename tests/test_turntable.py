@@ -211,3 +211,22 @@ def test_turntable_tone_options_reach_every_frame(tmp_path, spot_glb):
             want = r.render(loaded.scene, turntable.orbit_camera(loaded.bounds, k, 2, W / H))
             got = np.asarray(Image.open(out / f"frame_{k:04d}.png"))
             assert np.array_equal(got, want.color), k
+
+
+def test_turntable_msaa_reaches_every_frame(tmp_path, spot_glb):
+    """--msaa 4: each frame equals the library's multisampled render of that orbit step."""
+    from vkrender.renderer import Renderer
+
+    out = tmp_path / "frames"
+    proc = cli("turntable", str(spot_glb), "-o", str(out), "--frames", "2", "--width", str(W),
+               "--height", str(H), "--msaa", "4")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    loaded = gltf.load(spot_glb)
+    with Renderer(W, H, msaa=4) as r:
+        for k in range(2):
+            want = r.render(loaded.scene, turntable.orbit_camera(loaded.bounds, k, 2, W / H))
+            got = np.asarray(Image.open(out / f"frame_{k:04d}.png"))
+            assert np.array_equal(got, want.color), k
+    line = one_line_error(cli("turntable", str(spot_glb), "-o", str(tmp_path / "d"),
+                              "--msaa", "4", "--technique", "deferred"))  # fmt: skip
+    assert "anti-aliases the forward technique only" in line

@@ -7,7 +7,8 @@ numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built b
 ways at ``--hiz-sizes`` against a GPU copy of the same depth; ``occluded-city`` with and
 without occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``;
 upload + mips of a 4096² RGBA8 texture against a numpy copy, and
-``spheres-1080p-textured`` against the untextured workload). Each result is a
+``spheres-1080p-textured`` against the untextured workload; forward with each MSAA
+count the device offers against one sample a pixel). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
 llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers.process`)
@@ -47,6 +48,7 @@ MICRO = (
     "textures",
     "shadows",
     "ibl",
+    "msaa",
 )
 
 
@@ -285,13 +287,17 @@ def _alternated(
     technique: str,
     frames: int,
     warmup: int,
+    other_renderer: Renderer | None = None,
 ) -> dict[str, Any]:
     """``other``'s frames timed against ``base``'s, both prepared and alternating (one of
     each a round), so a drift of the shared machine's speed weighs on both alike:
-    ``other``'s statistics, and ``base_ms_median``."""
+    ``other``'s statistics, and ``base_ms_median``. ``other_renderer``: render ``other``
+    with that renderer (another setting of the same size) instead."""
     plain = renderer.prepare(base, camera, technique=technique, readback=False)
     try:
-        variant = renderer.prepare(other, camera, technique=technique, readback=False)
+        variant = (other_renderer or renderer).prepare(
+            other, camera, technique=technique, readback=False
+        )
         try:
             t_plain: list[float] = []
             t_other: list[float] = []
@@ -335,6 +341,28 @@ def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
         res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
         res["textures"] = 64
         rows.append({"variant": technique, **res})
+    return rows
+
+
+def bench_msaa(
+    renderer: Renderer, frames: int, warmup: int, device: str | None = None
+) -> list[dict]:
+    """``spheres-1080p`` forward with each multisample count the device offers, as a ratio
+    to one sample a pixel (frames alternating between two renderers of the same size)."""
+    from .passes.msaa import device_sample_counts
+
+    scene, camera = spheres_1080p()
+    rows = []
+    for n in device_sample_counts(renderer.device):
+        if n == 1:
+            continue
+        with Renderer(renderer.width, renderer.height, device=device, msaa=n) as multisampled:
+            res = _alternated(
+                renderer, scene, scene, camera, "forward", frames, warmup, multisampled
+            )
+        res["one_sample_ms_median"] = res.pop("base_ms_median")
+        res["vs_one_sample"] = round(res["ms_median"] / res["one_sample_ms_median"], 3)
+        rows.append({"variant": f"forward-msaa{n}", "samples": n, **res})
     return rows
 
 
@@ -670,6 +698,9 @@ def run(args: argparse.Namespace) -> list[dict]:
             )
             for row in bench_textured(r, args.frames, args.warmup):
                 emit({**base, "workload": "spheres-1080p-textured", **row})
+        if "msaa" in args.micro:
+            for row in bench_msaa(r, args.frames, args.warmup, args.device):
+                emit({**base, "workload": "spheres-1080p-msaa", **row})
         if "shadows" in args.micro:
             for row in bench_shadows(r, args.frames, args.warmup):
                 emit({**base, "workload": "spheres-1080p-shadows", **row})

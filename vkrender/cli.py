@@ -120,13 +120,31 @@ def _tone_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _msaa_argument(p: argparse.ArgumentParser) -> None:
+    from .passes.msaa import SAMPLE_COUNTS
+
+    p.add_argument(
+        "--msaa",
+        type=int,
+        choices=SAMPLE_COUNTS,
+        default=1,
+        metavar="N",
+        help="multisample anti-aliasing, N samples per pixel (forward; default 1: none; "
+        "`vkrender info` lists the counts the device offers)",
+    )
+
+
 def cmd_render(args: argparse.Namespace) -> int:
+    from .passes.msaa import check_technique
     from .renderer import Renderer
 
     _check_writable(args.out)
     args, scene, camera = _load_scene(args)
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
+    if args.cubemap and args.msaa > 1:
+        raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    check_technique(args.technique, args.msaa)
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
@@ -139,6 +157,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         device=args.device,
         tonemap=args.tonemap,
         exposure=args.exposure,
+        msaa=args.msaa,
     ) as renderer:
         frame = renderer.render(
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
@@ -225,6 +244,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
 
     from . import turntable
     from .frame import display_rgba8, save_image, write_atomic
+    from .passes.msaa import check_technique
     from .renderer import Renderer
 
     if args.frames < 1:
@@ -247,8 +267,14 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
     gif = []
     t0 = time.perf_counter()
+    check_technique(args.technique, args.msaa)
     with Renderer(
-        args.width, args.height, device=args.device, tonemap=args.tonemap, exposure=args.exposure
+        args.width,
+        args.height,
+        device=args.device,
+        tonemap=args.tonemap,
+        exposure=args.exposure,
+        msaa=args.msaa,
     ) as renderer:
         frames = turntable.render(
             renderer, scene, bounds, args.frames, args.shading, args.technique
@@ -425,6 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="deferred light culling (default: tiled)",
     )
     _tone_arguments(r)
+    _msaa_argument(r)
     r.add_argument(
         "--debug-views",
         action="store_true",
@@ -473,6 +500,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="default: the scene file's, else phong",
     )
     _tone_arguments(t)
+    _msaa_argument(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,

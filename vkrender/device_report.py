@@ -3,7 +3,8 @@
 `report(device)` gathers, from the open `Device`: the device and driver (name, type, driver
 name and info, Vulkan API and driver versions, vendor and device ids); the limits that
 bound a render (largest 2D and cube image, framebuffer size, image array layers, colour
-attachments, the MSAA sample counts a colour + depth framebuffer allows, storage and
+attachments, the MSAA sample counts ``Renderer(msaa=...)`` can use (a colour + depth
+framebuffer whose samples the resolve reads: `vkrender.passes.msaa`), storage and
 uniform buffer ranges, push constants, anisotropy, compute work-group limits, the
 timestamp period, the largest memory heap and allocation); the renderer's output formats
 and what the device can do with each (render to, blend into, write as a storage image, as
@@ -19,6 +20,7 @@ from typing import Any
 from .gpu._vk import vk
 from .gpu.device import Device
 from .gpu.formats import FORMATS
+from .passes.msaa import device_sample_counts
 
 SAMPLE_BITS = (1, 2, 4, 8, 16, 32, 64)
 
@@ -40,7 +42,6 @@ def report(device: Device) -> dict[str, Any]:
     info = device.info
     props = vk.vkGetPhysicalDeviceProperties(device.physical_device)
     lim = props.limits
-    msaa = lim.framebufferColorSampleCounts & lim.framebufferDepthSampleCounts
     limits = {
         "maxImageDimension2D": int(lim.maxImageDimension2D),
         "maxImageDimensionCube": int(lim.maxImageDimensionCube),
@@ -48,7 +49,7 @@ def report(device: Device) -> dict[str, Any]:
         "maxFramebufferWidth": int(lim.maxFramebufferWidth),
         "maxFramebufferHeight": int(lim.maxFramebufferHeight),
         "maxColorAttachments": int(lim.maxColorAttachments),
-        "msaaSampleCounts": sample_counts(int(msaa)),
+        "msaaSampleCounts": list(device_sample_counts(device)),
         "framebufferColorSampleCounts": sample_counts(int(lim.framebufferColorSampleCounts)),
         "framebufferDepthSampleCounts": sample_counts(int(lim.framebufferDepthSampleCounts)),
         "maxStorageBufferRange": int(lim.maxStorageBufferRange),

@@ -27,26 +27,34 @@ HOST_FRACTION = 0.75
 
 
 def _texel_bytes(output: FormatInfo, technique: str) -> list[int]:
-    """Bytes per pixel of each image ``technique`` renders into."""
+    """Bytes per pixel of each image ``technique`` renders into (and reads back)."""
     sizes = [output.texel_bytes, _LINEAR, _DEPTH]
     if technique == "deferred":
         sizes += [*_GBUFFER, _LIGHT_COUNT]
     return sizes
 
 
-def attachment_bytes(width: int, height: int, output: FormatInfo, technique: str) -> int:
-    """Device memory of the images ``technique`` renders into at ``width``×``height``."""
-    return sum(width * height * b for b in _texel_bytes(output, technique))
+def attachment_bytes(
+    width: int, height: int, output: FormatInfo, technique: str, samples: int = 1
+) -> int:
+    """Device memory of the images ``technique`` renders into at ``width``×``height``;
+    with ``samples`` > 1 (forward MSAA) also the multisampled linear and depth images."""
+    multisampled = (_LINEAR + _DEPTH) * samples if samples > 1 and technique == "forward" else 0
+    return sum(width * height * b for b in _texel_bytes(output, technique)) + (
+        width * height * multisampled
+    )
 
 
-def render_bytes(width: int, height: int, output: FormatInfo, technique: str) -> int:
+def render_bytes(
+    width: int, height: int, output: FormatInfo, technique: str, samples: int = 1
+) -> int:
     """Device memory one prepared frame with a full readback needs: the images, and the
-    readback buffer that holds a copy of each (each copy aligned to 256 bytes)."""
+    readback buffer that holds a copy of each output (each copy aligned to 256 bytes)."""
     align = _READBACK_ALIGN
     readback = sum(
         (width * height * b + align - 1) // align * align for b in _texel_bytes(output, technique)
     )
-    return attachment_bytes(width, height, output, technique) + readback
+    return attachment_bytes(width, height, output, technique, samples) + readback
 
 
 def host_limit() -> int | None:
@@ -77,12 +85,13 @@ def check_memory(
     technique: str,
     held: int = 0,
     what: str | None = None,
+    samples: int = 1,
 ) -> int:
     """Refuse a render of ``technique`` whose images and readback (plus ``held`` bytes the
     renderer already holds) exceed the device heap, its largest allocation or the host
     limit; returns the bytes it needs. ``what`` names the render in the error (default:
     the technique and size)."""
-    need = render_bytes(width, height, output, technique)
+    need = render_bytes(width, height, output, technique, samples)
     size = what or f"{technique} render of {width}x{height} {output.name}"
     total = need + held
     if total > device.heap_bytes:
@@ -91,7 +100,8 @@ def check_memory(
             f"{', with what the renderer holds' if held else ''}); "
             f"{device.info.name}'s heap holds {_mib(device.heap_bytes)}"
         )
-    largest = width * height * _LINEAR  # the linear radiance image, and its readback
+    # The linear radiance image (multisampled with MSAA), and its readback.
+    largest = width * height * _LINEAR * (samples if technique == "forward" else 1)
     if largest > device.max_allocation_bytes:
         raise LimitError(
             f"{size} needs one allocation of {_mib(largest)} (the linear image); "
@@ -99,7 +109,7 @@ def check_memory(
         )
     host = host_limit()
     # On a CPU device the images live in host memory too; the frame's copy comes on top.
-    copy = attachment_bytes(width, height, output, technique)
+    copy = sum(width * height * b for b in _texel_bytes(output, technique))
     host_need = total + copy if device.info.device_type == "cpu" else copy
     if host is not None and host_need > host:
         raise LimitError(

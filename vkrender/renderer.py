@@ -33,6 +33,7 @@ from .passes.deferred import DeferredPass, culling_mode
 from .passes.display import Display
 from .passes.forward import ForwardBinding, ForwardPass, shading_mode
 from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
+from .passes.msaa import check_samples, check_technique
 from .passes.occlusion import OcclusionCulling
 from .passes.scene_buffers import SceneBuffers
 from .passes.sky import SkyPass
@@ -132,6 +133,12 @@ class PreparedFrame(_Prepared):
                 f"occlusion_culling draws the forward pass in two phases; technique "
                 f"{technique!r} has no culled variant (use technique='forward')"
             )
+        check_technique(technique, renderer.msaa)
+        if occlusion_culling and renderer.msaa > 1:
+            raise ValueError(
+                f"occlusion_culling draws a single-sample forward pass; this Renderer has "
+                f"msaa={renderer.msaa} (use a Renderer with msaa=1)"
+            )
         _check_inputs(scene, camera)
         shading_mode(shading)
         culling_mode(culling)
@@ -175,24 +182,26 @@ class PreparedFrame(_Prepared):
                     self.binding, ForwardBinding
                 )
                 self.culling = OcclusionCulling(device, self.pass_, self.binding)
-                technique_passes = self.culling.passes()
                 inputs = [*inputs, *self.culling.inputs()]
                 carried = self.culling.carried()
-            else:
-                technique_passes = self.binding.passes()
-            shadows = self.buffers.shadows.passes()
-            passes: list[Pass] = [*before, *shadows, *technique_passes]
             environment = scene.environment
             if environment is not None and environment.background and not self.buffers.transparent:
                 self.sky = SkyPass(
                     device,
-                    renderer.targets(technique),
+                    self.pass_.backdrop_targets(),
                     renderer.output,
                     self.buffers.environment,
                     self.view,
                     renderer.display,
                 )
-                passes.append(self.sky)
+            backdrop = [self.sky] if self.sky is not None else []
+            technique_passes = (
+                [*self.culling.passes(), *backdrop]
+                if self.culling is not None
+                else self.binding.passes(backdrop)
+            )
+            shadows = self.buffers.shadows.passes()
+            passes: list[Pass] = [*before, *shadows, *technique_passes]
             if depth_pyramid is not False:
                 passes += self._depth_pyramid(depth_pyramid, readback is True)
             passes += after
@@ -356,8 +365,11 @@ class Renderer:
     ``rgba32f``. ``tonemap`` (``clamp``, the default, ``reinhard`` or ``aces``) and
     ``exposure`` (EV: radiance × 2^EV) map radiance to the display colour
     (`vkrender.tonemap`); the frame's ``linear`` image keeps the radiance as shaded. Cube
-    maps keep the default clamp. ``device`` selects the Vulkan device (see
-    `vkrender.gpu.device`).
+    maps keep the default clamp. ``msaa``: samples per pixel of the forward technique
+    (1, the default, or a count the device offers: `vkrender.passes.msaa`), resolved in
+    linear space before the display encode; deferred frames and cube maps are not
+    multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
+    Vulkan device (see `vkrender.gpu.device`).
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -374,6 +386,7 @@ class Renderer:
         validation: bool | None = None,
         tonemap: str = "clamp",
         exposure: float = 0.0,
+        msaa: int = 1,
     ) -> None:
         if not (
             isinstance(width, (int, np.integer))
@@ -399,8 +412,11 @@ class Renderer:
         self._prepared: dict[int, PreparedFrame | PreparedCubemap] = {}
         self.device = Device(device, validation)
         try:
+            self.msaa = check_samples(self.device, msaa)
             limits.check_size(self.device, self.width, self.height)
-            limits.check_memory(self.device, self.width, self.height, self.output, "forward")
+            limits.check_memory(
+                self.device, self.width, self.height, self.output, "forward", samples=self.msaa
+            )
         except BaseException:
             self.device.close()
             raise
@@ -415,17 +431,29 @@ class Renderer:
         self._check_open()
         if technique not in self._passes:
             held = self._held_bytes()
-            limits.check_memory(self.device, self.width, self.height, self.output, technique, held)
-            cls = ForwardPass if technique == "forward" else DeferredPass
-            self._passes[technique] = cls(
-                self.device, self.width, self.height, self.output, self.display
+            limits.check_memory(
+                self.device,
+                self.width,
+                self.height,
+                self.output,
+                technique,
+                held,
+                samples=self.msaa,
             )
+            if technique == "forward":
+                self._passes[technique] = ForwardPass(
+                    self.device, self.width, self.height, self.output, self.display, self.msaa
+                )
+            else:
+                self._passes[technique] = DeferredPass(
+                    self.device, self.width, self.height, self.output, self.display
+                )
         return self._passes[technique]
 
     def _held_bytes(self) -> int:
         """Device memory of the passes made so far (technique passes and cube maps)."""
         techniques = sum(
-            limits.attachment_bytes(self.width, self.height, self.output, name)
+            limits.attachment_bytes(self.width, self.height, self.output, name, self.msaa)
             for name in self._passes
         )
         cubes = sum(

@@ -12,6 +12,7 @@
 #define SPEC_EXPOSURE_SCALE 5      // lib/display.glsl: 2^EV, the exposure's factor
 #define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
 #define SPEC_SPD_LEVELS 4          // lib/hiz_spd.glsl: pyramid levels one dispatch writes
+#define SPEC_MSAA_SAMPLES 6        // msaa_resolve.frag: samples per pixel it averages
 
 // What a scene uses (SceneBuffers.features).
 #define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl

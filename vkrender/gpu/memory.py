@@ -67,6 +67,11 @@ def _check_image_limits(device: Device, image: Image, usage: int, cube: bool) ->
             f"{what} exceeds {device.info.name}'s largest image of this format and use, "
             f"{extent.width}x{extent.height}"
         )
+    if not int(props.sampleCounts) & image.samples:
+        raise LimitError(
+            f"{what}: {device.info.name} cannot make it with {image.samples} samples per "
+            "pixel for this format and use"
+        )
     if image.layers > props.maxArrayLayers or image.mip_levels > props.maxMipLevels:
         raise LimitError(
             f"{what}: {image.layers} layers / {image.mip_levels} mip levels; the device allows "
@@ -76,7 +81,7 @@ def _check_image_limits(device: Device, image: Image, usage: int, cube: bool) ->
         texel = format_info(image.format).texel_bytes
     except VkRenderError:
         return
-    size = image.width * image.height * image.layers * texel
+    size = image.width * image.height * image.layers * image.samples * texel
     limit = min(int(props.maxResourceSize), device.heap_bytes, device.max_allocation_bytes)
     if size > limit:
         raise LimitError(
@@ -215,7 +220,10 @@ class Image:
         name: str = "image",
         flags: int = 0,
         view_usage: int = 0,
+        samples: int = 1,
     ) -> None:
+        """``samples`` > 1: a multisampled image (one mip level, a render target that a
+        resolve pass reads through ``sampler2DMS``)."""
         if width <= 0 or height <= 0:
             raise ValueError(f"{name}: image size must be positive, got {width}x{height}")
         device.check_open()
@@ -223,6 +231,7 @@ class Image:
         self.width, self.height, self.format = int(width), int(height), fmt
         self.layers, self.mip_levels, self.name = layers, mip_levels, name
         self.usage = usage
+        self.samples = int(samples)
         # The layout between frames, for frames that take the image as an input (set by
         # `vkrender.gpu.graph.run_once`).
         self.layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
@@ -242,7 +251,7 @@ class Image:
                     extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
                     mipLevels=mip_levels,
                     arrayLayers=layers,
-                    samples=vk.VK_SAMPLE_COUNT_1_BIT,
+                    samples=self.samples,  # VK_SAMPLE_COUNT_n_BIT == n
                     tiling=vk.VK_IMAGE_TILING_OPTIMAL,
                     usage=usage,
                     sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
@@ -354,6 +363,7 @@ class ImageLevel(Image):
         self.format, self.aspect, self.layers = image.format, image.aspect, image.layers
         self.width, self.height = max(1, image.width >> level), max(1, image.height >> level)
         self.mip_levels = 1
+        self.samples = image.samples
         self.name = f"{image.name} level {level}"
         self.layout = image.layout
         self._views = []

@@ -364,6 +364,9 @@ class GraphicsState:
     # colour attachments this pipeline does not write.
     blend: tuple[int, ...] = ()
     masked: tuple[int, ...] = ()
+    # Samples per pixel of the render pass it draws into (MSAA); the fragment shader runs
+    # once per pixel, its outputs stored to the covered samples.
+    samples: int = 1
 
 
 class GraphicsPipeline(_Pipeline):
@@ -434,7 +437,7 @@ class GraphicsPipeline(_Pipeline):
             lineWidth=1.0,
         )
         multisample = vk.VkPipelineMultisampleStateCreateInfo(
-            rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT
+            rasterizationSamples=state.samples  # VK_SAMPLE_COUNT_n_BIT == n
         )
         depth = vk.VkPipelineDepthStencilStateCreateInfo(
             depthTestEnable=state.depth_test,

@@ -34,7 +34,8 @@ class Attachment:
     ``"none"`` (discarded, e.g. a depth buffer nobody reads). ``clear`` is the default
     clear value; a frame may pass its own. ``load``: ``"clear"`` (default) or ``"keep"``
     (what an earlier pass wrote). ``read_only`` (depth only): the pass tests against the
-    depth but never writes it, so shaders may sample the same image meanwhile.
+    depth but never writes it, so shaders may sample the same image meanwhile. ``samples``:
+    samples per pixel (MSAA); every attachment of a render pass has the same count.
     """
 
     name: str
@@ -43,6 +44,7 @@ class Attachment:
     then: str = "copy"
     load: str = "clear"
     read_only: bool = False
+    samples: int = 1
 
     def __post_init__(self) -> None:
         if self.load not in ("clear", "keep"):
@@ -147,6 +149,13 @@ class RenderPass:
         self.view_mask = view_mask
         used = [a for a in colors if a is not None]
         all_attachments = used + ([depth] if depth else [])
+        counts = {a.samples for a in all_attachments}
+        if len(counts) > 1:
+            raise ValueError(
+                "a render pass's attachments must have one sample count, got "
+                + ", ".join(f"{a.name}: {a.samples}" for a in all_attachments)
+            )
+        self.samples = counts.pop() if counts else 1
         check_formats(device, all_attachments)
         self.device = device
         self.colors, self.depth = list(colors), depth
@@ -170,7 +179,7 @@ class RenderPass:
             descs.append(
                 vk.VkAttachmentDescription(
                     format=a.format,
-                    samples=vk.VK_SAMPLE_COUNT_1_BIT,
+                    samples=a.samples,  # VK_SAMPLE_COUNT_n_BIT == n
                     loadOp=load,
                     storeOp=store,
                     stencilLoadOp=load,
@@ -266,7 +275,8 @@ class Framebuffer:
                     a.usage(),
                     layers=layers,
                     cube=layers % 6 == 0 and not a.is_depth,
-                    name=a.name,
+                    name=a.name if a.samples == 1 else f"{a.name} ({a.samples} samples)",
+                    samples=a.samples,
                 )
                 self._owned.append(self.images[a.name])
             views = [self._view(self.images[a.name], layer) for a in render_pass.attachments]
@@ -368,6 +378,8 @@ def _check_borrowed(a: Attachment, image: Image, width: int, height: int) -> Ima
         if image.format != a.format
         else f"it is {image.width}x{image.height}, the framebuffer {width}x{height}"
         if (image.width, image.height) != (width, height)
+        else f"it has {image.samples} samples per pixel, the attachment {a.samples}"
+        if image.samples != a.samples
         else "it was not made with attachment usage"
         if not image.usage & need
         else ""

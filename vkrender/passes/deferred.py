@@ -46,6 +46,7 @@ from the linear target once (forward_encode.frag).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -258,6 +259,7 @@ class DeferredBinding:
             self.view,
             map_sets=map_sets,
         )
+        assert self.transparent.encode is not None  # deferred is never multisampled
         return [draw, self.transparent.encode]
 
     def _set(self, pipeline: GraphicsPipeline | ComputePipeline) -> DescriptorSet:
@@ -346,9 +348,10 @@ class DeferredBinding:
             ),
         ]
 
-    def passes(self) -> list[Pass]:
-        """The frame-graph passes of this technique, in order."""
-        return list(self._graph_passes)
+    def passes(self, backdrop: Sequence[Pass] = ()) -> list[Pass]:
+        """The frame-graph passes of this technique, in order, then the ``backdrop``
+        passes (the sky; frames with transparency have none)."""
+        return [*self._graph_passes, *backdrop]
 
     def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
@@ -592,6 +595,10 @@ class DeferredPass:
     def lit_tiles(self) -> int:
         """How many tiles (TILE_W × TILE_H) the last frame lit (the others are pure background)."""
         return int(self._tile_header[0])
+
+    def backdrop_targets(self) -> dict[str, Image]:
+        """What a pass drawing behind the surfaces (the sky) draws into, by name."""
+        return {image.name: image for image in self.outputs()[:3]}
 
     def outputs(self) -> list[Image]:
         imgs = self.framebuffer.images

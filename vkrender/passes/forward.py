@@ -3,10 +3,14 @@ per triangle), writing the display colour, the linear radiance and depth (SPEC Â
 
 Attachments, in fragment-output order: ``color`` (location 0, the chosen output format),
 ``linear`` (location 1, RGBA32F radiance before clamping), then ``depth`` (D32F). The pass
-is independent of the scene's background: each bound scene clears to its own.
+is independent of the scene's background: each bound scene clears to its own. With
+``samples`` > 1 (MSAA) the pass renders ``linear`` and ``depth`` multisampled and
+`vkrender.passes.msaa.MsaaResolve` makes the three outputs from them.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 from ..errors import FormatError, choose
 from ..gpu._vk import vk
@@ -20,6 +24,7 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import Display
 from .material_maps import NORMAL_MAP, textured_stages
+from .msaa import MsaaResolve, multisampled_attachments
 from .scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 from .view import ViewBuffer
@@ -56,6 +61,7 @@ def forward_pipeline(
         depth_write=shading != "transparent",
         vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
         color_count=2,
+        samples=render_pass.samples,
         spec={
             **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
             **display.spec(),
@@ -132,10 +138,11 @@ class TransparentDraws:
         pipelines: PipelineCache[GraphicsPipeline],
         buffers: SceneBuffers,
         view: ViewBuffer,
-        encode: DisplayEncode,
+        encode: DisplayEncode | None,
         linear: Image,
         label: str,
     ) -> None:
+        """``encode`` None: a multisampled frame, whose resolve encodes (no encode pass)."""
         assert buffers.maps is not None
         if not device.features["independentBlend"]:
             raise FormatError(
@@ -152,8 +159,10 @@ class TransparentDraws:
             bind_scene(self.scene_set, buffers, view)
             self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
             self._sets += self.map_sets
-            self.encode, encode_set = encode.bind(linear, label)
-            self._sets.append(encode_set)
+            self.encode: FullscreenPass | None = None
+            if encode is not None:
+                self.encode, encode_set = encode.bind(linear, label)
+                self._sets.append(encode_set)
         except BaseException:
             self.close()
             raise
@@ -172,7 +181,8 @@ class TransparentDraws:
 
 
 class ForwardPass:
-    """Render pass, framebuffer and one pipeline per shading mode, at one size and format."""
+    """Render pass, framebuffer and one pipeline per shading mode, at one size and format;
+    with ``samples`` > 1 multisampled, and the resolve that makes its outputs."""
 
     technique = "forward"
 
@@ -183,22 +193,30 @@ class ForwardPass:
         height: int,
         output: FormatInfo,
         display: Display | None = None,
+        samples: int = 1,
     ) -> None:
         self.device = device
         self.output = output
         self.display = display or Display.of(output)
-        self.render_pass = RenderPass(
-            device,
-            colors=[
+        self.samples = samples
+        self.resolve: MsaaResolve | None = None
+        if samples > 1:
+            colors, depth = multisampled_attachments(samples)
+        else:
+            colors = [
                 Attachment("color", output.vk_format, then="copy"),
                 # "sample": read by the display encode of frames with transparency too.
                 Attachment("linear", LINEAR_FORMAT, then="sample"),
-            ],
-            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample"),
-        )
+            ]
+            depth = Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample")
+        self.render_pass = RenderPass(device, colors=colors, depth=depth)
         try:
             self.framebuffer = Framebuffer(self.render_pass, width, height)
+            if samples > 1:
+                self.resolve = MsaaResolve(device, self.framebuffer.images, output, self.display)
         except BaseException:
+            if getattr(self, "framebuffer", None) is not None:
+                self.framebuffer.close()
             self.render_pass.close()
             raise
         self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
@@ -223,14 +241,28 @@ class ForwardPass:
         return ForwardBinding(self, buffers, view, shading)
 
     def outputs(self) -> list[Image]:
+        """The frame's images: color, linear, depth (resolved, with MSAA)."""
+        if self.resolve is not None:
+            return self.resolve.outputs()
         imgs = self.framebuffer.images
         return [imgs["color"], imgs["linear"], imgs["depth"]]
+
+    def backdrop_targets(self) -> dict[str, Image]:
+        """What a pass drawing behind the surfaces (the sky) draws into, by name: the
+        outputs, or with MSAA the multisampled ``linear`` and ``depth``, before the
+        resolve."""
+        if self.resolve is not None:
+            return dict(self.framebuffer.images)
+        return {image.name: image for image in self.outputs()}
 
     def close(self) -> None:
         if self._encode is not None:
             self._encode.close()
             self._encode = None
         self.pipelines.close()
+        if self.resolve is not None:
+            self.resolve.close()
+            self.resolve = None
         self.framebuffer.close()
         self.render_pass.close()
 
@@ -264,6 +296,7 @@ class ForwardBinding:
             raise
         self.transparent: TransparentDraws | None = None
         self.encode: FullscreenPass | None = None
+        self.resolve = pass_.resolve.pass_ if pass_.resolve is not None else None
         if buffers.transparent:
             try:
                 self.transparent = TransparentDraws(
@@ -271,7 +304,7 @@ class ForwardBinding:
                     pass_.pipelines,
                     buffers,
                     view,
-                    pass_.encode_pass(),
+                    pass_.encode_pass() if pass_.resolve is None else None,
                     pass_.framebuffer.images["linear"],
                     label="forward",
                 )
@@ -291,10 +324,13 @@ class ForwardBinding:
             transparent=self.transparent.draws() if self.transparent is not None else None,
         )
 
-    def passes(self) -> list[Pass]:
-        """The frame-graph passes of this technique, in order (with transparency: the
-        display colour encoded once, from the blended linear radiance, at the end)."""
-        return [self.draw] if self.encode is None else [self.draw, self.encode]
+    def passes(self, backdrop: Sequence[Pass] = ()) -> list[Pass]:
+        """The frame-graph passes of this technique, in order: the draws, the ``backdrop``
+        passes (the sky, into `ForwardPass.backdrop_targets`), then with MSAA the resolve,
+        or with transparency the display colour encoded once, from the blended linear
+        radiance."""
+        finish = self.resolve or self.encode
+        return [self.draw, *backdrop, *([finish] if finish is not None else [])]
 
     def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""

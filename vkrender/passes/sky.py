@@ -31,7 +31,9 @@ DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 
 class SkyPass:
     """Draws ``environment`` where ``targets`` (the technique's ``color``, ``linear`` and
-    ``depth`` images, display format ``output``) show no surface, seen through ``view``."""
+    ``depth`` images, display format ``output``) show no surface, seen through ``view``.
+    Multisampled targets (MSAA, before the resolve) have no ``color``: the sky is drawn
+    into their ``linear`` radiance, at their sample count."""
 
     queue = "graphics"
     name = label = "sky"
@@ -50,21 +52,26 @@ class SkyPass:
         self.framebuffer: Framebuffer | None = None
         self.pipeline: GraphicsPipeline | None = None
         self.descriptors: DescriptorSet | None = None
+        linear = targets["linear"]
+        n = linear.samples
         try:
             self.render_pass = RenderPass(
                 device,
                 colors=[
-                    Attachment("color", output.vk_format, load="keep"),
-                    Attachment("linear", LINEAR_FORMAT, then="sample", load="keep"),
+                    Attachment("color", output.vk_format, load="keep")
+                    if "color" in targets
+                    else None,
+                    Attachment("linear", LINEAR_FORMAT, then="sample", load="keep", samples=n),
                 ],
-                depth=Attachment("depth", DEPTH_FORMAT, then="sample", load="keep", read_only=True),
+                depth=Attachment(
+                    "depth", DEPTH_FORMAT, then="sample", load="keep", read_only=True, samples=n
+                ),
             )
-            color = targets["color"]
             self.framebuffer = Framebuffer(
                 self.render_pass,
-                color.width,
-                color.height,
-                borrow={name: targets[name] for name in ("color", "linear", "depth")},
+                linear.width,
+                linear.height,
+                borrow={a.name: targets[a.name] for a in self.render_pass.attachments},
             )
             self.pipeline = GraphicsPipeline(
                 device,
@@ -75,6 +82,7 @@ class SkyPass:
                     depth_write=False,
                     depth_compare=vk.VK_COMPARE_OP_LESS_OR_EQUAL,
                     color_count=2,
+                    samples=n,
                     spec={**display.spec(), **environment.features()},
                 ),
             )

@@ -1,0 +1,158 @@
+"""Multisample anti-aliasing of the forward technique: the sample counts a device offers,
+and the resolve pass.
+
+With N samples per pixel the forward pass rasterises coverage, depth and blending at N
+sample positions (Vulkan's standard locations) but runs the fragment shader once per
+pixel, so a fully covered pixel holds N copies of the one-sample value. `MsaaResolve` then
+writes the frame's single-sample ``color``, ``linear`` and ``depth`` from the multisampled
+``linear`` and ``depth`` (glsl/msaa_resolve.frag): the mean of the samples' radiance, in
+linear space, tone mapped and encoded for display only after that; and the nearest of the
+samples' depths. The display colour is never multisampled: it is made once, from the
+resolved radiance.
+
+Deferred shading does not multisample: its G-buffer holds one surface per pixel, and
+averaging normals or depths before lighting does not give the lit average. A deferred
+frame with ``msaa`` > 1 is refused (`check_technique`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from ..errors import FormatError
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.formats import FormatInfo
+from ..gpu.graph import Use, layout_of
+from ..gpu.memory import Image
+from ..gpu.passes import FullscreenPass
+from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
+from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
+from ..gpu.samplers import Sampler
+from .display import Display
+
+LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
+DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
+SAMPLE_COUNTS = (1, 2, 4, 8, 16)
+"""The sample counts Vulkan defines (VK_SAMPLE_COUNT_n_BIT = n); a device offers a subset."""
+
+
+def device_sample_counts(device: Device) -> tuple[int, ...]:
+    """The sample counts this device can multisample the forward pass with: those its
+    framebuffers allow for colour and depth, and that its sampled colour and depth images
+    allow (the resolve reads both through ``sampler2DMS``)."""
+    lim = device.limits
+    mask = (
+        int(lim.framebufferColorSampleCounts)
+        & int(lim.framebufferDepthSampleCounts)
+        & int(lim.sampledImageColorSampleCounts)
+        & int(lim.sampledImageDepthSampleCounts)
+    )
+    return tuple(n for n in SAMPLE_COUNTS if mask & n)
+
+
+def check_samples(device: Device, msaa: object) -> int:
+    """``msaa`` as an int, or an error naming the value and what this device offers."""
+    if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa not in SAMPLE_COUNTS:
+        raise ValueError(
+            f"msaa must be one of {', '.join(map(str, SAMPLE_COUNTS))} samples per pixel, "
+            f"got {msaa!r}"
+        )
+    offered = device_sample_counts(device)
+    if msaa not in offered:
+        raise FormatError(
+            f"msaa={msaa}: {device.info.name} offers {', '.join(map(str, offered))} samples "
+            "per pixel for a colour + depth framebuffer that is resolved by sampling"
+        )
+    return msaa
+
+
+def check_technique(technique: str, msaa: int) -> None:
+    """Refuse a multisampled technique other than forward, saying why and what to use."""
+    if msaa > 1 and technique != "forward":
+        raise ValueError(
+            f"msaa={msaa} anti-aliases the forward technique only; {technique!r} shades a "
+            "G-buffer of one surface per pixel, which cannot be averaged before lighting "
+            "(use technique='forward', or msaa=1)"
+        )
+
+
+def multisampled_attachments(samples: int) -> tuple[list[Attachment | None], Attachment]:
+    """The forward pass's attachments at ``samples`` per pixel: no display colour
+    (location 0 unused: its writes are discarded), the linear radiance, and depth; both
+    sampled by the resolve."""
+    colors: list[Attachment | None] = [
+        None,
+        Attachment("linear", LINEAR_FORMAT, then="sample", samples=samples),
+    ]
+    depth = Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample", samples=samples)
+    return colors, depth
+
+
+class MsaaResolve:
+    """The resolve of a multisampled forward frame: owns the single-sample ``color``,
+    ``linear`` and ``depth`` images (the frame's outputs) and the pass writing them from
+    ``samples`` (the multisampled ``linear`` and ``depth`` images)."""
+
+    def __init__(
+        self,
+        device: Device,
+        samples: Mapping[str, Image],
+        output: FormatInfo,
+        display: Display,
+    ) -> None:
+        linear, depth = samples["linear"], samples["depth"]
+        self.render_pass = RenderPass(
+            device,
+            colors=[
+                Attachment("color", output.vk_format, then="copy"),
+                Attachment("linear", LINEAR_FORMAT, then="sample"),
+            ],
+            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample"),
+        )
+        made: list = [self.render_pass]
+        try:
+            self.framebuffer = Framebuffer(self.render_pass, linear.width, linear.height)
+            made.append(self.framebuffer)
+            self.pipeline = GraphicsPipeline(
+                device,
+                ["fullscreen.vert", "msaa_resolve.frag"],
+                self.render_pass.handle,
+                GraphicsState(
+                    cull_back=False,
+                    depth_compare=vk.VK_COMPARE_OP_ALWAYS,  # writes gl_FragDepth everywhere
+                    color_count=2,
+                    spec={**display.spec(), "MSAA_SAMPLES": linear.samples},
+                ),
+            )
+            made.append(self.pipeline)
+            self.sampler = Sampler(device, "nearest")
+            made.append(self.sampler)
+            self.descriptors = DescriptorSet(self.pipeline.layout)
+            made.append(self.descriptors)
+            for binding, image in (("linear_samples", linear), ("depth_samples", depth)):
+                self.descriptors.write_image(
+                    binding, image.view, layout_of("sampled", image), self.sampler.handle
+                )
+            self.pass_ = FullscreenPass(
+                "msaa_resolve",
+                self.framebuffer,
+                self.pipeline,
+                self.descriptors,
+                [Use(linear, "sampled"), Use(depth, "sampled")],
+            )
+        except BaseException:
+            for obj in reversed(made):
+                obj.close()
+            raise
+        self._made = made
+
+    def outputs(self) -> list[Image]:
+        """The resolved images, as the forward pass's outputs: color, linear, depth."""
+        imgs = self.framebuffer.images
+        return [imgs["color"], imgs["linear"], imgs["depth"]]
+
+    def close(self) -> None:
+        for obj in reversed(self._made):
+            obj.close()
+        self._made = []
