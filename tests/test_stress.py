@@ -75,3 +75,24 @@ def test_random_scenes_are_reproducible_from_the_seed():
 def test_stress_needs_positive_minutes(capsys):
     assert cli_main(["bench", "--stress", "0"]) == 2
     assert "positive number of minutes" in capsys.readouterr().err
+
+
+def test_stress_scenes_on_a_multisampled_renderer():
+    """A multisampled renderer of the stress run draws random scenes forward only, with
+    repeats byte-identical and no error (validation on)."""
+    import numpy as np
+
+    from vkrender.renderer import Renderer
+    from vkrender.stress import StressReport, _one_scene
+
+    report = StressReport()
+    problems: list[str] = []
+    rng = np.random.default_rng(5)
+    with Renderer(64, 48, msaa=4) as renderer:
+        for _ in range(4):
+            _one_scene(renderer, rng, report, lambda where, exc: problems.append(f"{where}: {exc}"))
+    assert not problems and report.scenes == 4
+    assert all(
+        name.startswith("forward/") and name.endswith("/msaa4") for name in report.techniques
+    )
+    assert report.repeats_checked == 4 and report.nondeterministic == 0

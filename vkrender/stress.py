@@ -3,8 +3,9 @@
 For that long it renders random scenes (1-6 meshes among spheres, cubes and planes, every
 BRDF model, 0-40 point/spot/directional lights with and without ranges, values up to the
 documented limits) at random sizes and output formats through random techniques (forward
-flat/Gouraud/Phong with baked or buffered lights, deferred tiled or brute force), with a new
-Renderer every few scenes and each prepared frame run several times from moved cameras.
+flat/Gouraud/Phong with baked or buffered lights, deferred tiled or brute force; a third
+of the renderers multisampled, at a count the device offers, and those forward only), with
+a new Renderer every few scenes and each prepared frame run several times from moved cameras.
 It counts frames, errors (any exception, a non-finite linear radiance, a validation
 message when ``VKRENDER_VALIDATION=1``) and repeat renders that were not byte-identical.
 
@@ -33,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from .gpu import host_heap
+from .passes.msaa import device_sample_counts
 from .renderer import Renderer
 from .scene.camera import Camera
 from .scene.geometry import cube, plane, uv_sphere
@@ -198,10 +200,10 @@ def random_camera(rng: np.random.Generator) -> Camera:
     return Camera(eye, tuple(rng.uniform(-1, 1, 3)), fov_y_deg=float(rng.uniform(20, 100)))
 
 
-def _technique(rng: np.random.Generator, output_format: str) -> dict[str, Any]:
+def _technique(rng: np.random.Generator, output_format: str, msaa: int = 1) -> dict[str, Any]:
     """Random technique options; deferred only for the formats its lighting pass can store
-    (it refuses the others with a FormatError, which is not what a stress run counts)."""
-    if rng.random() < 0.5 or output_format not in DEFERRED_FORMATS:
+    and without MSAA (it refuses the others, which is not what a stress run counts)."""
+    if rng.random() < 0.5 or output_format not in DEFERRED_FORMATS or msaa > 1:
         return dict(
             technique="forward",
             shading=str(rng.choice(["flat", "gouraud", "phong"])),
@@ -240,13 +242,14 @@ def run_stress(
     largest = max(SIZES, key=lambda s: s[0] * s[1])
     with Renderer(*largest, output_format="rgba32f", device=device) as r:
         report.renderers += 1
+        multisampled = [n for n in device_sample_counts(r.device) if n > 1]
         scene, camera = random_scene(rng)
         for technique in ("forward", "deferred"):
             r.render(scene, camera, technique=technique)
             report.frames += 1
     report.raw_first = rss_bytes()
     report.rss_first = rss_in_use()
-    _work(t0 + warmup_s, device, rng, report, error, log, t0, warmup_renderers)
+    _work(t0 + warmup_s, device, rng, report, error, log, t0, multisampled, warmup_renderers)
     counted = ("frames", "renderers", "scenes", "errors", "repeats_checked", "nondeterministic")
     report.warmup = {k: getattr(report, k) for k in counted}
     report.warmup["seconds"] = round(time.perf_counter() - t0, 1)
@@ -256,7 +259,7 @@ def run_stress(
     report.raw_start = report.raw_max = rss_bytes()
     t1 = time.perf_counter()
     report.samples.append((0.0, rss_in_use()))
-    _work(t1 + 60.0 * minutes, device, rng, report, error, log, t0, sample_from=t1)
+    _work(t1 + 60.0 * minutes, device, rng, report, error, log, t0, multisampled, sample_from=t1)
     report.raw_end = rss_bytes()
     report.raw_max = max(report.raw_max, report.raw_end)
     report.samples.append((time.perf_counter() - t1, rss_in_use()))
@@ -265,18 +268,29 @@ def run_stress(
 
 
 def _work(
-    deadline, device, rng, report, error, log, t0, min_renderers: int = 0, sample_from=None
+    deadline,
+    device,
+    rng,
+    report,
+    error,
+    log,
+    t0,
+    multisampled: list[int],
+    min_renderers: int = 0,
+    sample_from=None,
 ) -> None:
-    """New renderers of random sizes and formats, each drawing SCENES_PER_RENDERER random
-    scenes, until ``deadline`` and until ``report`` counts ``min_renderers``; with
-    ``sample_from`` (a perf_counter time) the RSS in use is sampled after each renderer."""
+    """New renderers of random sizes, formats and MSAA (one in three multisampled, at a
+    count among ``multisampled``), each drawing SCENES_PER_RENDERER random scenes, until
+    ``deadline`` and until ``report`` counts ``min_renderers``; with ``sample_from`` (a
+    perf_counter time) the RSS in use is sampled after each renderer."""
     while time.perf_counter() < deadline or report.renderers < min_renderers:
         size = SIZES[int(rng.integers(len(SIZES)))]
         fmt = str(rng.choice(FORMATS))
+        msaa = int(rng.choice(multisampled)) if multisampled and rng.random() < 1 / 3 else 1
         try:
-            renderer = Renderer(*size, output_format=fmt, device=device)
+            renderer = Renderer(*size, output_format=fmt, device=device, msaa=msaa)
         except Exception as exc:  # noqa: BLE001  (counted, the run goes on)
-            error(f"Renderer{size} {fmt}", exc)
+            error(f"Renderer{size} {fmt} msaa={msaa}", exc)
             continue
         report.renderers += 1
         try:
@@ -298,8 +312,10 @@ def _work(
 
 
 def _one_scene(renderer: Renderer, rng: np.random.Generator, report: StressReport, error) -> None:
-    options = _technique(rng, renderer.output.name)
+    options = _technique(rng, renderer.output.name, renderer.msaa)
     name = "/".join(str(v) for v in options.values())
+    if renderer.msaa > 1:
+        name += f"/msaa{renderer.msaa}"
     report.techniques[name] = report.techniques.get(name, 0) + 1
     report.scenes += 1
     try:
