@@ -127,3 +127,24 @@ def test_ndc_rectangles_map_to_pixels_with_row_0_at_the_top() -> None:
     corner of the last pixel."""
     assert hiz.ndc_rect_to_pixels((-1.0, -1.0, 1.0, 1.0), 640, 480) == (0.0, 0.0, 640.0, 480.0)
     assert hiz.ndc_rect_to_pixels((0.0, -0.5, 0.5, 0.0), 640, 480) == (320.0, 120.0, 480.0, 240.0)
+
+
+def test_levels_below_odd_levels_come_from_level_0() -> None:
+    """Reducing a reduction of an odd level covers more than the footprint: at 1920×1080
+    the plain level-by-level pyramid equals the reference down to the first level the plan
+    makes from level 0, and is wider at every such level (both stay conservative)."""
+    plan = hiz.level_plan(1080, 1920)
+    assert plan == ["base", "reduce", "reduce", "reduce", "direct", "direct", "direct",
+                    "reduce", "direct", "direct", "reduce"]  # fmt: skip
+    assert set(hiz.level_plan(2048, 2048)[1:]) == {"reduce"}
+    d = depth_image(1080, 1920, seed=11, background=False)
+    exact, plain = ref.build(d), ref.reduced_bounds(d)
+    first_direct = plan.index("direct")
+    for k, how in enumerate(plan):
+        same = np.array_equal(exact[k], plain[k])
+        if k < first_direct:
+            assert same, k
+        if how == "direct":
+            assert not same, k
+        assert (plain[k][..., 0] <= exact[k][..., 0]).all()  # both conservative
+        assert (plain[k][..., 1] >= exact[k][..., 1]).all()

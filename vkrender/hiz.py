@@ -2,12 +2,20 @@
 conservative occlusion test it answers.
 
 Sizes: level 0 is the depth image (h, w); level k+1 is max(1, floor(h_k / 2)) ×
-max(1, floor(w_k / 2)), down to 1×1. Footprints: a level-(k+1) texel holds the min and max
-of every level-k texel whose area overlaps its own when both levels are mapped onto
-[0, 1]². Along an axis of n texels halved to floor(n / 2) that is texels 2j and 2j+1, and
-also 2j+2 when n is odd (3 wide: an odd level's last texel straddles two halves), or texel 0
-alone when n = 1. So no level loses a sliver of the one below, as rounding the base down to
-a power of two does, and by induction every texel bounds every level-0 texel under it.
+max(1, floor(w_k / 2)), down to 1×1 (Vulkan's mip sizes, so the pyramid is one mipmapped
+image). Footprints: a texel of level k holds the min and max of exactly the level-0 texels
+whose area overlaps its own when both are mapped onto [0, 1]²: along an axis of n_0 texels
+at n_k, texel j covers texels floor(j n_0 / n_k) .. ceil((j+1) n_0 / n_k) - 1. No level
+loses a sliver (as rounding the base down to a power of two does), and none holds more than
+its own footprint.
+
+How a level is made (`level_plan`): from the level above, each texel reducing texels 2j and
+2j+1 of it, also 2j+2 when that level is odd (3 wide), or texel 0 alone when it is 1 wide,
+wherever those texels' level-0 footprints add up to exactly the level's ("reduce": every
+level of a power-of-two size, level 1 of any size); else ("direct") from level 0 itself,
+each texel reducing its rectangle of depths. Reducing a reduction of odd levels would cover
+up to a level-(k-1) texel too much on each side (at 1920×1080, levels 4-6, 8 and 9), which
+stays conservative but is not the level's footprint.
 
 `build` is the host implementation; the GPU builds the same levels from a depth attachment
 (`vkrender.passes.hiz_pass`) bit for bit: min and max are exact, whatever the order.
@@ -42,6 +50,46 @@ def level_shapes(height: int, width: int) -> list[tuple[int, int]]:
         h, w = shapes[-1]
         shapes.append((max(1, h // 2), max(1, w // 2)))
     return shapes
+
+
+def axis_footprints(n0: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """First and last level-0 texel (inclusive) under each of the n texels of an axis of
+    n0 at level 0: those overlapping it with positive length in [0, 1]."""
+    j = np.arange(n, dtype=np.int64)
+    return (j * n0) // n, ((j + 1) * n0 + n - 1) // n - 1
+
+
+def _reduced_footprints(n0: int, n_src: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The level-0 texels a reduction of the level above (n_src texels, 2 or 3 taps, 1 when
+    n_src is 1) puts under each of the n texels of an axis."""
+    lo, hi = axis_footprints(n0, n_src)
+    taps = 1 if n_src == 1 else 2 + n_src % 2
+    j = np.arange(n, dtype=np.int64)
+    return lo[np.minimum(2 * j, n_src - 1)], hi[np.minimum(2 * j + taps - 1, n_src - 1)]
+
+
+def level_plan(height: int, width: int) -> list[str]:
+    """How each level is made: ``"base"`` (level 0, the depth), ``"reduce"`` (from the
+    level above, where that gives its exact footprint) or ``"direct"`` (from level 0)."""
+    shapes = level_shapes(height, width)
+    plan = ["base"]
+    for (h_src, w_src), (h, w) in zip(shapes, shapes[1:], strict=False):
+        exact = all(
+            all(np.array_equal(a, b) for a, b in zip(
+                _reduced_footprints(n0, n_src, n), axis_footprints(n0, n), strict=True
+            ))
+            for n0, n_src, n in ((height, h_src, h), (width, w_src, w))
+        )  # fmt: skip
+        plan.append("reduce" if exact else "direct")
+    return plan
+
+
+def _direct_axis(a: np.ndarray, n: int, axis: int, op: np.ufunc) -> np.ndarray:
+    """``op`` over each texel's level-0 footprint along ``axis`` (a holds level-0 texels
+    there). Footprints are contiguous and the next starts at this one's last texel or just
+    after it, so a reduceat over the starts plus the last texel is each footprint."""
+    lo, hi = axis_footprints(a.shape[axis], n)
+    return op(op.reduceat(a, lo, axis=axis), np.take(a, hi, axis=axis))
 
 
 def _halve(a: np.ndarray, axis: int, op: np.ufunc) -> np.ndarray:
@@ -145,9 +193,14 @@ def build(depth: np.ndarray) -> DepthPyramid:
         raise ValueError("depth pyramid: depth has NaN or infinite values")
     lo = hi = d
     levels = [np.stack([d, d], axis=-1)]
-    for _ in level_shapes(*d.shape)[1:]:
-        lo = _halve(_halve(lo, 1, np.minimum), 0, np.minimum)
-        hi = _halve(_halve(hi, 1, np.maximum), 0, np.maximum)
+    shapes = level_shapes(*d.shape)
+    for (h, w), how in zip(shapes[1:], level_plan(*d.shape)[1:], strict=True):
+        if how == "reduce":
+            lo = _halve(_halve(lo, 1, np.minimum), 0, np.minimum)
+            hi = _halve(_halve(hi, 1, np.maximum), 0, np.maximum)
+        else:
+            lo = _direct_axis(_direct_axis(d, w, 1, np.minimum), h, 0, np.minimum)
+            hi = _direct_axis(_direct_axis(d, w, 1, np.maximum), h, 0, np.maximum)
         levels.append(np.stack([lo, hi], axis=-1))
     return DepthPyramid(levels)
 
@@ -163,4 +216,12 @@ def ndc_rect_to_pixels(rect: Rect, width: int, height: int) -> Rect:
     )
 
 
-__all__ = ["RANGE_EPS", "DepthPyramid", "build", "level_shapes", "ndc_rect_to_pixels"]
+__all__ = [
+    "RANGE_EPS",
+    "DepthPyramid",
+    "axis_footprints",
+    "build",
+    "level_plan",
+    "level_shapes",
+    "ndc_rect_to_pixels",
+]

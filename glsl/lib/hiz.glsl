@@ -1,8 +1,9 @@
 // The hierarchical depth buffer (SPEC §7): the footprint of a reduction step, and the
 // conservative occlusion test over the pyramid (vkrender/hiz.py is the host twin).
-// Level k+1 of an axis of n texels has max(1, n / 2) texels; texel j takes texels 2j, 2j+1
-// of level k, and 2j+2 too when n is odd: every level-k texel whose area overlaps its own
-// in [0, 1], so each level bounds every level-0 depth under it.
+// Level k+1 of an axis of n texels has max(1, n / 2) texels. A texel holds the (min, max)
+// of exactly the level-0 texels whose area overlaps its own in [0, 1]² (hiz_footprint);
+// where the level above gives that (vkrender.hiz.level_plan), texel j reduces its texels
+// 2j, 2j+1, and 2j+2 too when n is odd (hiz_taps), else it reduces level 0 directly.
 #ifndef VKR_HIZ_GLSL
 #define VKR_HIZ_GLSL
 
@@ -14,6 +15,14 @@
 ivec2 hiz_taps(ivec2 src_size) {
     return ivec2(src_size.x == 1 ? 1 : 2 + (src_size.x & 1),
                  src_size.y == 1 ? 1 : 2 + (src_size.y & 1));
+}
+
+// The level-0 texels under texel p of a level of `size` texels, base level `size0`:
+// floor(p n0 / n) .. ceil((p+1) n0 / n) - 1 per axis, inclusive (exact in integers: sizes
+// are at most 16384, so p n0 < 2^31).
+void hiz_footprint(ivec2 p, ivec2 size0, ivec2 size, out ivec2 lo, out ivec2 hi) {
+    lo = (p * size0) / size;
+    hi = ((p + 1) * size0 + size - 1) / size - 1;
 }
 
 // (min, max) of two (min, max) pairs.

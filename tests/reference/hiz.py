@@ -6,8 +6,8 @@ Footprint: texel j of an axis of n_dst texels covers [j / n_dst, (j+1) / n_dst] 
 source texel i of n_src covers [i / n_src, (i+1) / n_src]. They overlap (with positive
 length) iff i·n_dst < (j+1)·n_src and (i+1)·n_dst > j·n_src, exact in integers. A 2-D texel
 overlaps with positive area iff both axes do, so its footprint is the product of the axes'.
-Level k+1 texel = (min, max) over its footprint in level k. Each level then bounds every
-level-0 texel under it (`direct_bounds` checks that against the direct level-0 footprint).
+A texel of level k = (min, max) over its footprint in level 0: the level-0 texels whose
+area overlaps its own (`direct_bounds`), the definition itself, with no intermediate level.
 """
 
 from __future__ import annotations
@@ -49,6 +49,16 @@ def footprint_widths(n_src: int, n_dst: int) -> set[int]:
 def build(depth: np.ndarray) -> list[np.ndarray]:
     """Every level as (h, w, 2) float32 (min, max); level 0 is the depth itself."""
     d = np.asarray(depth, dtype=np.float32)
+    levels = [np.stack([d, d], axis=-1)]
+    for shape in level_shapes(*d.shape)[1:]:
+        levels.append(direct_bounds(d, shape))
+    return levels
+
+
+def reduced_bounds(depth: np.ndarray) -> list[np.ndarray]:
+    """The levels a plain level-by-level reduction gives (each level over the level above's
+    overlapping texels): conservative, but wider than the footprint after odd levels."""
+    d = np.asarray(depth, dtype=np.float32)
     lo, hi = d, d
     levels = [np.stack([lo, hi], axis=-1)]
     for h, w in level_shapes(*d.shape)[1:]:
@@ -79,4 +89,12 @@ def covered_max(depth: np.ndarray, rect: tuple[float, float, float, float]) -> f
     return float(depth[ys[0] : ys[-1] + 1, xs[0] : xs[-1] + 1].max())
 
 
-__all__ = ["build", "covered_max", "direct_bounds", "footprint_widths", "level_shapes", "overlap"]
+__all__ = [
+    "build",
+    "covered_max",
+    "direct_bounds",
+    "footprint_widths",
+    "level_shapes",
+    "overlap",
+    "reduced_bounds",
+]

@@ -10,7 +10,12 @@ gives the frame graph its passes. Two methods:
 - ``"single"``: few dispatches (``hiz_spd_depth.comp``, then ``hiz_spd.comp``): an 8×8
   workgroup reduces a 64×64 tile of a level into the four levels below it through shared
   memory, in the manner of AMD's single-pass downsampler; one dispatch per four levels
-  (3 for 1080p and for 4096²).
+  (3 for 4096²).
+
+Both make the levels that a reduction of the level above cannot give exactly (those
+below an odd level: `vkrender.hiz.level_plan`) straight from level 0, in two dispatches
+per such level (``hiz_direct_rows.comp`` along x into a scratch image of level-0 rows,
+``hiz_direct_cols.comp`` along y); a run of "single" levels stops before each.
 
 The whole pyramid stays in GENERAL while it is built (the graph tracks layouts per image,
 not per mip); consecutive dispatches are ordered by the graph's barriers.
@@ -18,6 +23,7 @@ not per mip); consecutive dispatches are ordered by the graph's barriers.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 from typing import Protocol, TypeVar
 
@@ -31,7 +37,7 @@ from ..gpu.memory import Buffer, Image
 from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
 from ..gpu.samplers import Sampler
-from ..hiz import DepthPyramid, level_shapes
+from ..hiz import DepthPyramid, level_plan, level_shapes
 
 PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
 METHODS = {"levels": "levels", "single": "single"}
@@ -64,7 +70,10 @@ class DepthPyramidPass:
         self.depth = depth
         self.method = pyramid_method(method)
         self.shapes = level_shapes(depth.height, depth.width)
+        self.plan = level_plan(depth.height, depth.width)
         self._closables: list[_Closable] = []
+        self._direct: tuple[ComputePipeline, ComputePipeline] | None = None
+        self._rows: Image | None = None
         try:
             self.image = self._own(
                 Image(
@@ -99,6 +108,54 @@ class DepthPyramidPass:
     def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
         return self._own(DescriptorSet(pipeline.layout))
 
+    def _direct_passes(self, k: int) -> list[Pass]:
+        """Level ``k`` straight from level 0: along x into the rows image, then along y."""
+        if self._direct is None or self._rows is None:
+            widest = max(w for (_, w), how in zip(self.shapes, self.plan, strict=True)
+                         if how == "direct")  # fmt: skip
+            self._rows = self._own(
+                Image(
+                    self.device,
+                    widest,
+                    self.depth.height,
+                    PYRAMID_FORMAT,
+                    vk.VK_IMAGE_USAGE_STORAGE_BIT,
+                    name="depth_pyramid_rows",
+                )
+            )
+            self._direct = (
+                self._own(ComputePipeline(self.device, "hiz_direct_rows.comp")),
+                self._own(ComputePipeline(self.device, "hiz_direct_cols.comp")),
+            )
+        rows_pipeline, cols_pipeline = self._direct
+        rows, general = self._rows, layout_of("storage", self.image)
+        h, w = self.shapes[k]
+        rows_set = self._set(rows_pipeline)
+        rows_set.write_image("base", self.mip_views[0], general)
+        rows_set.write_image("rows", rows.view, layout_of("storage", rows))
+        cols_set = self._set(cols_pipeline)
+        cols_set.write_image("rows", rows.view, layout_of("storage", rows))
+        cols_set.write_image("dst", self.mip_views[k], general)
+        return [
+            ComputePass(
+                f"hiz_direct_rows_{k}",
+                rows_pipeline,
+                rows_set,
+                [Use(self.image, "storage"), Use(rows, "storage_write", discard=True)],
+                groups=(-(-w // GROUP), -(-self.depth.height // GROUP), 1),
+                label=self.label,
+                push=struct.pack("<2i", w, h),
+            ),
+            ComputePass(
+                f"hiz_direct_cols_{k}",
+                cols_pipeline,
+                cols_set,
+                [Use(rows, "storage"), Use(self.image, "storage")],
+                groups=(-(-w // GROUP), -(-h // GROUP), 1),
+                label=self.label,
+            ),
+        ]
+
     def _levels_passes(self) -> list[Pass]:
         """Level 1 (and level 0) from the depth, then one dispatch per level from the one
         above; a 1×1 depth is only copied."""
@@ -125,6 +182,9 @@ class DepthPyramidPass:
         ]
         reduce = self._own(ComputePipeline(self.device, "hiz_reduce.comp"))
         for k in range(2, len(self.shapes)):
+            if self.plan[k] == "direct":
+                passes += self._direct_passes(k)
+                continue
             ds = self._set(reduce)
             ds.write_image("src", self.mip_views[k - 1], general)
             ds.write_image("dst", self.mip_views[k], general)
@@ -149,7 +209,15 @@ class DepthPyramidPass:
         pipelines: dict[tuple[bool, int], ComputePipeline] = {}
         src, last = 0, len(self.shapes) - 1
         while True:
-            count = min(SPD_LEVELS, last - src)
+            count = 0
+            while count < min(SPD_LEVELS, last - src) and self.plan[src + count + 1] == "reduce":
+                count += 1
+            if count == 0 and passes:  # the next level from level 0 (level 1 never is)
+                passes += self._direct_passes(src + 1)
+                src += 1
+                if src == last:
+                    return passes
+                continue
             first = not passes
             key = (first, count)
             if key not in pipelines:
