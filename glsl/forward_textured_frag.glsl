@@ -1,6 +1,8 @@
 // Forward pass for scenes with texture maps, fragment stage: the instance's material with
 // its maps applied, the mapped normal, every light (as forward.frag's Phong path), plus
-// emission. Writes the display colour (location 0) and the linear radiance (location 1).
+// emission; with occlusion maps in the scene the indirect light scaled by the occlusion
+// factor (lib/shading.glsl's shade_occluded), with an alpha cutoff the alpha test.
+// Writes the display colour (location 0) and the linear radiance (location 1).
 // TRANSPARENT = 1: the pipeline of transparent draws, whose linear radiance carries the
 // opacity (the instance's, × the albedo map's alpha) as alpha and is blended "over" into the
 // linear target (forward_encode.frag encodes the display colour once, at the end).
@@ -25,13 +27,19 @@ void main() {
 #else
     vec3 n = normalize(io_normal);
 #endif
-    vec3 L = shade(x, n, normalize(view.eye.xyz - x), m) + material_emission(io_uv);
+    vec3 v = normalize(view.eye.xyz - x);
+    vec3 L = (scene_has_occlusion() ? shade_occluded(x, n, v, m, material_occlusion(io_uv))
+                                    : shade(x, n, v, m))
+        + material_emission(io_uv);
     float alpha = 1.0;
     if (TRANSPARENT == 1) {
         alpha = instances[io_instance].material.albedo.a;
         if (has_map(MAP_ALBEDO)) {
             alpha *= texture(albedo_map, io_uv).a;
         }
+    }
+    if (alpha_cut(io_uv)) {
+        discard;
     }
     out_linear = vec4(L, alpha);
     out_color = display_color(L);

@@ -1,9 +1,10 @@
 // G-buffer pass for scenes with texture maps: the G-buffer takes the sampled albedo
 // (k_d × albedo map) and the mapped normal; the layout is gbuffer.frag's. With
-// VKR_MATERIAL_TARGETS (scenes with roughness-metallic or emissive maps) it also writes the
-// material targets that lib/gbuffer_read.glsl reads: the instance's roughness and metallic
-// × the map's G and B, and the emissive map's radiance (locations whose target the scene
-// does not use have no attachment: those writes are discarded).
+// VKR_MATERIAL_TARGETS (scenes with roughness-metallic, emissive or occlusion maps) it also
+// writes the material targets that lib/gbuffer_read.glsl reads: the instance's roughness
+// and metallic × the map's G and B, the emissive map's radiance and the occlusion factor
+// 1 + s (ao - 1) (locations whose target the scene does not use have no attachment: those
+// writes are discarded). With an alpha cutoff the alpha test drops cut-out fragments.
 #include "lib/material_maps.glsl"
 #include "lib/normals.glsl"
 #ifdef VKR_MATERIAL_TARGETS
@@ -19,6 +20,7 @@ layout(location = 2) out uint out_instance;
 #ifdef VKR_MATERIAL_TARGETS
 layout(location = 3) out vec2 out_roughness_metallic;
 layout(location = 4) out vec4 out_emissive;
+layout(location = 5) out float out_occlusion;
 #endif
 
 void main() {
@@ -42,5 +44,11 @@ void main() {
         out_roughness_metallic = rm;
     }
     out_emissive = vec4(material_emission(io_uv), 1.0);
+    if (scene_has_occlusion()) {
+        out_occlusion = material_occlusion(io_uv);
+    }
 #endif
+    if (alpha_cut(io_uv)) {
+        discard;
+    }
 }

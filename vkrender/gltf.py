@@ -21,13 +21,19 @@ How glTF maps onto the renderer:
   renderer's ``roughness_metallic_texture`` convention as they are; normalTexture (its
   ``scale`` baked into the map's texels: n = normalize((2c − 1) · (s, s, 1))); emissiveFactor
   × emissiveTexture (× KHR_materials_emissive_strength) as ``emissive_texture`` (a 1×1
-  texture where there is a factor and no map). occlusionTexture is not applied: the renderer
-  has no ambient-occlusion slot (noted). One sampler per material (the renderer binds one):
-  the base colour's, else the first map's. KHR_texture_transform is applied to the mesh's
-  UVs when every map of the material shares one transform and one UV set.
+  texture where there is a factor and no map); occlusionTexture as ``occlusion_texture``
+  (its R channel, linear, scales the ambient and environment light by 1 + strength (R − 1);
+  its ``strength`` is ``occlusion_strength``; an image that also serves as the
+  metallicRoughnessTexture, as glTF often packs them, is one Texture for both). One sampler
+  per material (the renderer binds one): the base colour's, else the first map's.
+  KHR_texture_transform is applied to the mesh's UVs when every map of the material shares
+  one transform and one UV set.
 * **Alpha.** OPAQUE: opacity 1. BLEND: opacity = the base colour's alpha (a map with alpha
   under a factor of 1 gets opacity 0.999 so the renderer's transparent path, which multiplies
-  by the map's alpha, is taken). MASK: the renderer has no alpha test; drawn opaque (noted).
+  by the map's alpha, is taken). MASK: ``alpha_cutoff`` = alphaCutoff (0.5 when absent; in
+  [0, 1]); a base colour alpha factor below 1 is multiplied into the map's alpha (rounded to
+  the map's 8 or 16 bits), or without a map, where it is below the cutoff, becomes a 1×1
+  white map of that alpha, so the renderer tests factor × map alpha as glTF does.
   doubleSided: the renderer culls back faces (counter-clockwise fronts, as glTF's), so a
   double-sided primitive's mesh gets a back copy with reversed winding and normals (twice
   the triangles); a node mirrored by its world matrix (negative determinant) has its
@@ -626,7 +632,7 @@ class _Loader:
         if gm.emissiveTexture is not None:
             infos.append(("emissive", gm.emissiveTexture))
         if gm.occlusionTexture is not None:
-            self.note(f"{what}: occlusionTexture not applied (the renderer has no AO slot)")
+            infos.append(("occlusion", gm.occlusionTexture))
         uv_sets = {info.texCoord or 0 for _, info in infos}
         transforms = {
             json.dumps((info.extensions or {}).get("KHR_texture_transform"), sort_keys=True)
@@ -644,7 +650,10 @@ class _Loader:
             uv_sets = {int(uv_transform["texCoord"])}
         sampler = None
         maps: dict[str, Any] = {}
+        linear: dict[Any, Texture] = {}  # image → its linear Texture (metallicRoughness, occlusion)
         base_alpha = False
+        occlusion_strength = 1.0
+        mode = gm.alphaMode or "OPAQUE"
         for role, info in infos:
             tex_index = info.index
             textures = self.gltf.textures or []
@@ -659,9 +668,21 @@ class _Loader:
                 base_alpha = pixels.shape[2] in (2, 4) and int(pixels[..., -1].min()) < (
                     255 if pixels.dtype == np.uint8 else 65535
                 )
+                if mode == "MASK" and float(factor[3]) < 1.0:
+                    pixels = _alpha_scaled(pixels, float(factor[3]))
                 maps["albedo_texture"] = Texture.from_array(pixels, srgb=True, name=label)
-            elif role == "mr":
-                maps["roughness_metallic_texture"] = Texture.from_array(pixels, name=label)
+            elif role in ("mr", "occlusion"):
+                if gtex.source not in linear:
+                    linear[gtex.source] = Texture.from_array(pixels, name=label)
+                slot = "roughness_metallic_texture" if role == "mr" else "occlusion_texture"
+                maps[slot] = linear[gtex.source]
+                if role == "occlusion":
+                    occlusion_strength = 1.0 if info.strength is None else float(info.strength)
+                    if not 0.0 <= occlusion_strength <= 1.0:
+                        raise self.fail(
+                            f"{what}: occlusionTexture strength must be in [0, 1], "
+                            f"got {info.strength}"
+                        )
             elif role == "normal":
                 scale = 1.0 if info.scale is None else float(info.scale)
                 maps["normal_texture"] = Texture.from_array(
@@ -676,18 +697,33 @@ class _Loader:
                     np.array([[[*emission, 1.0]]], dtype=np.float32), name=f"{name} emissive"
                 )
         opacity = 1.0
-        mode = gm.alphaMode or "OPAQUE"
+        cutoff = None
         if mode == "BLEND":
             opacity = float(factor[3])
             if opacity >= 1.0 and base_alpha:
                 opacity = BLEND_MAP_OPACITY
         elif mode == "MASK":
-            self.note(f"{what}: alphaMode MASK drawn opaque (the renderer has no alpha test)")
+            cutoff = 0.5 if gm.alphaCutoff is None else gm.alphaCutoff
+            if not isinstance(cutoff, (int, float)) or not 0.0 <= cutoff <= 1.0:
+                raise self.fail(f"{what}: alphaCutoff must be a number in [0, 1], got {cutoff}")
+            cutoff = float(cutoff)
+            if "albedo_texture" not in maps and float(factor[3]) < cutoff:
+                maps["albedo_texture"] = Texture.from_array(
+                    np.array([[[1.0, 1.0, 1.0, float(factor[3])]]], dtype=np.float32),
+                    name=f"{name} alpha",
+                )
         elif mode != "OPAQUE":
             raise self.fail(f"{what}: alphaMode {mode!r} is not OPAQUE, MASK or BLEND")
         if maps and sampler is None:
             sampler = Sampler()
-        mat = replace(mat, opacity=opacity, sampler=sampler if maps else None, **maps)
+        mat = replace(
+            mat,
+            opacity=opacity,
+            alpha_cutoff=cutoff,
+            occlusion_strength=occlusion_strength,
+            sampler=sampler if maps else None,
+            **maps,
+        )
         return mat, (uv_sets.pop() if uv_sets else 0, uv_transform, bool(gm.doubleSided))
 
     def _emission(self, gm: Any) -> NDArray[np.float64]:
@@ -975,6 +1011,13 @@ def _rgba(pixels: np.ndarray) -> np.ndarray:
     grey = np.repeat(pixels[..., :1], 3, axis=2)
     alpha = pixels[..., 1:2] if c == 2 else np.full(pixels.shape[:2] + (1,), full, pixels.dtype)
     return np.concatenate([grey, alpha], axis=2)
+
+
+def _alpha_scaled(pixels: np.ndarray, factor: float) -> np.ndarray:
+    """RGBA ``pixels`` with alpha × ``factor`` (rounded to the array's integer steps)."""
+    rgba = _rgba(pixels).copy()
+    rgba[..., 3] = np.round(rgba[..., 3].astype(np.float64) * factor).astype(rgba.dtype)
+    return rgba
 
 
 def _scaled_normals(pixels: np.ndarray, scale: float) -> np.ndarray:

@@ -49,8 +49,11 @@ marked:
     metallic = 0.0
     anisotropy = 0.0
     opacity = 1.0
+    alpha_cutoff = 0.5                   # alpha test: albedo-map alpha below it is cut out
     albedo_texture = "NAME"              # also normal_texture, roughness_metallic_texture,
-                                         #   emissive_texture: names in [textures]
+                                         #   emissive_texture, occlusion_texture: names in
+                                         #   [textures] (occlusion: R, linear, srgb = false)
+    occlusion_strength = 1.0             # indirect light × 1 + strength (R - 1)
     sampler = { anisotropy = 8.0 }       # mag, min, mipmap, wrap_u, wrap_v, anisotropy, lod_bias
 
     [[objects]]
@@ -98,7 +101,7 @@ from .scene.camera import Camera
 from .scene.environment import Environment
 from .scene.geometry import Mesh, cube, load_obj, plane, uv_sphere
 from .scene.lights import DirectionalLight, Light, PointLight, SpotLight
-from .scene.materials import DIELECTRIC_F0, Material
+from .scene.materials import DIELECTRIC_F0, TEXTURE_SLOTS, Material
 from .scene.scene import Scene
 from .scene.texture import Sampler, Texture, TextureFileError
 from .scene.transforms import rotate_x, rotate_y, rotate_z, scale, transform_points, translate
@@ -188,10 +191,13 @@ class MaterialTable:
     metallic: float = 0.0
     anisotropy: float = 0.0
     opacity: float = 1.0
+    alpha_cutoff: float | None = None
     albedo_texture: str | None = None
     normal_texture: str | None = None
     roughness_metallic_texture: str | None = None
     emissive_texture: str | None = None
+    occlusion_texture: str | None = None
+    occlusion_strength: float = 1.0
     sampler: SamplerTable | None = None
 
 
@@ -555,12 +561,7 @@ class _Builder:
 
     def material(self, m: MaterialTable, where: str, textures: dict[str, Texture]) -> Material:
         maps: dict[str, Any] = {}
-        for slot in (
-            "albedo_texture",
-            "normal_texture",
-            "roughness_metallic_texture",
-            "emissive_texture",
-        ):
+        for slot in TEXTURE_SLOTS:
             ref = getattr(m, slot)
             if ref is not None:
                 if ref not in textures:
@@ -570,6 +571,11 @@ class _Builder:
                     )
                 maps[slot] = textures[ref]
         name = where.split(".", 1)[1]
+        alpha: dict[str, Any] = {
+            "opacity": m.opacity,
+            "alpha_cutoff": m.alpha_cutoff,
+            "occlusion_strength": m.occlusion_strength,
+        }
         try:
             sampler = None
             if m.sampler is not None:
@@ -586,12 +592,12 @@ class _Builder:
                     model=m.model or "blinn_phong_normalized",
                     roughness=m.roughness,
                 )
-                return _replace(base, sampler=sampler, opacity=m.opacity, **maps)
+                return _replace(base, sampler=sampler, **alpha, **maps)
             if m.model == "metallic_roughness" and m.f0 is None:
                 base = Material.metallic_roughness(
                     m.albedo or (0.8, 0.8, 0.8), m.metallic, m.roughness, name
                 )
-                return _replace(base, sampler=sampler, opacity=m.opacity, **maps)
+                return _replace(base, sampler=sampler, **alpha, **maps)
             return Material(
                 albedo=m.albedo or (0.8, 0.8, 0.8),
                 f0=DIELECTRIC_F0 if m.f0 is None else m.f0,
@@ -602,7 +608,7 @@ class _Builder:
                 metallic=m.metallic,
                 anisotropy=m.anisotropy,
                 sampler=sampler,
-                opacity=m.opacity,
+                **alpha,
                 **maps,
             )
         except (ValueError, TypeError) as exc:

@@ -15,13 +15,22 @@ layout(set = 0, binding = 6) uniform usampler2D g_instance;
 
 // The G-buffer's material targets, present when the scene has the material maps that need
 // them (bits as lib/material_maps.glsl numbers the maps): roughness × G, metallic × B of the
-// roughness-metallic map (RG16_UNORM), the emissive map's radiance (RGBA16F). Without them
-// the bindings hold a stand-in that is never read.
+// roughness-metallic map (RG16_UNORM), the emissive map's radiance (RGBA16F), the occlusion
+// factor of the indirect light 1 + s (ao - 1) (R8_UNORM). Without them the bindings hold a
+// stand-in that is never read.
 #define GBUFFER_ROUGHNESS_METALLIC 4u
 #define GBUFFER_EMISSIVE 8u
+#define GBUFFER_OCCLUSION 16u
 layout(constant_id = SPEC_GBUFFER_MAPS) const uint GBUFFER_MAPS = 0u;
 layout(set = 0, binding = 15) uniform sampler2D g_roughness_metallic;
 layout(set = 0, binding = 16) uniform sampler2D g_emissive;
+layout(set = 0, binding = 17) uniform sampler2D g_occlusion;
+
+// Whether the G-buffer has the occlusion target (a constant): then the lighting scales the
+// indirect light by Surface.ao (lib/shading.glsl's shade_occluded).
+bool gbuffer_occlusion() {
+    return (GBUFFER_MAPS & GBUFFER_OCCLUSION) != 0u;
+}
 
 struct Surface {
     vec3 x;  // world position
@@ -29,6 +38,7 @@ struct Surface {
     vec3 v;  // unit vector toward the eye
     Material m;
     vec3 e;  // emitted radiance (added to the lit radiance)
+    float ao;  // occlusion factor of the indirect light (1 without the occlusion target)
 };
 
 // The surface at pixel p of depth d (< 1: the sky is never shaded).
@@ -47,6 +57,7 @@ Surface gbuffer_surface(ivec2 p, float d) {
         s.m.params.xy = texelFetch(g_roughness_metallic, p, 0).rg;
     }
     s.e = (GBUFFER_MAPS & GBUFFER_EMISSIVE) != 0u ? texelFetch(g_emissive, p, 0).rgb : vec3(0.0);
+    s.ao = gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0;
     return s;
 }
 

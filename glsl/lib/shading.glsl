@@ -99,14 +99,27 @@ vec3 shade_lights_any(vec3 x, vec3 n, vec3 v, Material m) {
     return L;
 }
 
+// Σ over the scene's lights, by m's model (no ambient): the lecture loop or the dispatching one.
+vec3 shade_lights(vec3 x, vec3 n, vec3 v, Material m) {
+    return shade_as_lecture(m) ? shade_lights_lecture(x, n, v, m) : shade_lights_any(x, n, v, m);
+}
+
 // Outgoing radiance at x (normal n, toward the eye v) under every light, by m's model, and
 // under the environment (lib/ibl.glsl; nothing without one).
 // The environment's term is added last and only where there is one, so that a scene
 // without it compiles to the same arithmetic as before IBL existed.
 vec3 shade(vec3 x, vec3 n, vec3 v, Material m) {
-    vec3 L = shade_ambient(m)
-        + (shade_as_lecture(m) ? shade_lights_lecture(x, n, v, m) : shade_lights_any(x, n, v, m));
+    vec3 L = shade_ambient(m) + shade_lights(x, n, v, m);
     return IBL == 0 ? L : L + ibl_radiance(n, v, m);
+}
+
+// `shade` with ambient occlusion (glTF's occlusionTexture): the indirect light, the ambient
+// term and the environment's, scaled by the occlusion factor ao = 1 + strength (map - 1);
+// the direct light as it is. Passes call it only in scenes with occlusion maps, so the
+// others keep `shade`'s arithmetic.
+vec3 shade_occluded(vec3 x, vec3 n, vec3 v, Material m, float ao) {
+    vec3 L = shade_ambient(m) * ao + shade_lights(x, n, v, m);
+    return IBL == 0 ? L : L + ibl_radiance(n, v, m) * ao;
 }
 
 #endif

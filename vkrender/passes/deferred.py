@@ -9,13 +9,20 @@ G-buffer layout (chosen for precision per byte, 10 bytes a pixel with depth):
 | instance   | R16_UINT    | instance index: the exact material comes from the instance SSBO |
 | depth      | D32_SFLOAT  | depth; position = inverse view-projection of (pixel, depth)   |
 
-Scenes with roughness-metallic or emissive maps add material targets, only those their maps
-need (`GBUFFER_TARGETS`; the output locations of the others are left without attachment):
+Scenes with roughness-metallic, emissive or occlusion maps add material targets, only those
+their maps need (`GBUFFER_TARGETS`; the output locations of the others are left without
+attachment):
 
 | attachment         | format        | holds                                                  |
 |--------------------|---------------|--------------------------------------------------------|
 | roughness_metallic | RG16_UNORM    | roughness, metallic × the map's G, B (±1/131070)        |
 | emissive           | RGBA16F       | the emissive map's radiance (half float, 2⁻¹¹ relative) |
+| occlusion          | R8_UNORM      | the indirect light's factor 1 + s (ao − 1) (±1/510)     |
+
+The occlusion factor is stored as it is applied (strength included), in 8 bits like the
+albedo the ambient term multiplies it with: one byte a pixel, in scenes with occlusion maps
+only. Cut-out fragments (``Material.alpha_cutoff``) are discarded by the G-buffer pass, so
+the lighting sees what is behind them.
 
 Scenes without them keep the three targets above, their pipelines and their cost.
 
@@ -69,7 +76,14 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import Display
 from .forward import DisplayEncode, TransparentDraws, forward_pipeline
-from .material_maps import EMISSIVE_MAP, NORMAL_MAP, ROUGHNESS_METALLIC_MAP, textured_stages
+from .material_maps import (
+    EMISSIVE_MAP,
+    MAP_FEATURES,
+    NORMAL_MAP,
+    OCCLUSION_MAP,
+    ROUGHNESS_METALLIC_MAP,
+    textured_stages,
+)
 from .scene_buffers import (
     LIGHT_FEATURE_RANGE,
     VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
@@ -111,16 +125,22 @@ GBUFFER_TARGETS = (
         "g_emissive",
         EMISSIVE_MAP,
     ),
+    GBufferTarget(
+        Attachment("occlusion", vk.VK_FORMAT_R8_UNORM, then="sample"),
+        "g_occlusion",
+        OCCLUSION_MAP,
+    ),
 )
 GBUFFER = tuple(t.attachment for t in GBUFFER_TARGETS if not t.maps)  # every scene's
-MATERIAL_TARGET_MAPS = ROUGHNESS_METALLIC_MAP | EMISSIVE_MAP  # maps with targets of their own
+# Maps with targets of their own.
+MATERIAL_TARGET_MAPS = ROUGHNESS_METALLIC_MAP | EMISSIVE_MAP | OCCLUSION_MAP
 
 
 def gbuffer_colors(mask: int) -> list[Attachment | None]:
     """The G-buffer's colour attachments, in output-location order, for a scene using the
-    material maps ``mask``: the three of every scene, and with roughness-metallic or
-    emissive maps one location per target of `GBUFFER_TARGETS`, ``None`` (no attachment)
-    where the scene lacks the maps."""
+    material maps ``mask``: the three of every scene, and with roughness-metallic, emissive
+    or occlusion maps one location per target of `GBUFFER_TARGETS`, ``None`` (no
+    attachment) where the scene lacks the maps."""
     if not mask & MATERIAL_TARGET_MAPS:
         return list(GBUFFER)
     return [t.attachment if not t.maps or mask & t.maps else None for t in GBUFFER_TARGETS]
@@ -170,10 +190,10 @@ class DeferredBinding:
         )
         self._pipelines: PipelineCache = pass_.tiled_lighting if self.cull else pass_.lighting
         # WRITE_EXTRAS: also write linear radiance and light counts (when they are read back).
-        # The lighting pass reads maps only through the G-buffer: MATERIAL_MAPS is not its,
-        # GBUFFER_MAPS (which material targets the G-buffer has) is.
+        # The lighting pass reads maps only through the G-buffer: MATERIAL_MAPS and
+        # ALPHA_MASK are not its, GBUFFER_MAPS (which material targets the G-buffer has) is.
         mask = buffers.maps.mask if buffers.maps is not None else 0
-        features = {k: v for k, v in buffers.features.items() if k != "MATERIAL_MAPS"}
+        features = {k: v for k, v in buffers.features.items() if k not in MAP_FEATURES}
         if mask & MATERIAL_TARGET_MAPS:
             features["GBUFFER_MAPS"] = mask & MATERIAL_TARGET_MAPS
         if self.cull:  # the fragment pass has a stage file of its own for the extras
@@ -188,7 +208,8 @@ class DeferredBinding:
         self.framebuffer = pass_.gbuffer(mask)
         self._gbuffer_key: tuple | None = None
         if buffers.maps is not None:
-            self._gbuffer_key = PipelineCache.key("textured", {"MATERIAL_MAPS": mask})
+            map_features = {k: v for k, v in buffers.features.items() if k in MAP_FEATURES}
+            self._gbuffer_key = PipelineCache.key("textured", map_features)
             self.gbuffer_pipeline = pass_.gbuffer_textured.acquire(self._gbuffer_key)
         try:
             self._bind()
@@ -463,8 +484,8 @@ class DeferredPass:
         self.gbuffer_textured: PipelineCache[GraphicsPipeline] = PipelineCache(
             self._build_gbuffer_textured
         )
-        # Scenes with roughness-metallic or emissive maps: G-buffers with their material
-        # targets (by the maps with targets), made on first use.
+        # Scenes with roughness-metallic, emissive or occlusion maps: G-buffers with their
+        # material targets (by the maps with targets), made on first use.
         self._material_gbuffers: dict[int, tuple[RenderPass, Framebuffer]] = {}
         # Scenes with transparent materials: forward's transparent pipelines for a render
         # pass over the lit colour and linear targets and the G-buffer's depth (read-only),

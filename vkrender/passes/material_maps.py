@@ -5,10 +5,11 @@ lavapipe offers no descriptor indexing (``descriptorIndexing``, ``runtimeDescrip
 and even ``shaderSampledImageArrayDynamicIndexing`` are absent), so a texture cannot be
 picked per instance from an array. Instead instances are drawn in groups that share one set
 of maps (`SceneBuffers` sorts them by mesh, then by group), and each group binds its own
-descriptor set (set 1: albedo, normal, roughness-metallic, emissive, each with the
-material's sampler) and pushes which maps it has. An atlas (`vkrender.atlas`) puts many
-materials' images into one texture, so they share one group. Absent maps are bound to a
-1×1 placeholder that the shader does not read.
+descriptor set (set 1: albedo, normal, roughness-metallic, emissive, occlusion, each with
+the material's sampler) and pushes which maps it has, its alpha cutoff and its occlusion
+strength (a group is one set of maps, one sampler and those two values). An atlas
+(`vkrender.atlas`) puts many materials' images into one texture, so they share one group.
+Absent maps are bound to a 1×1 placeholder that the shader does not read.
 """
 
 from __future__ import annotations
@@ -28,14 +29,27 @@ from ..scene.materials import TEXTURE_SLOTS, Material
 from ..scene.texture import Sampler, Texture
 from .textures import GpuTexture, TextureKernels
 
-MAP_BINDINGS = ("albedo_map", "normal_map", "roughness_metallic_map", "emissive_map")
+MAP_BINDINGS = (
+    "albedo_map",
+    "normal_map",
+    "roughness_metallic_map",
+    "emissive_map",
+    "occlusion_map",
+)
 assert len(MAP_BINDINGS) == len(TEXTURE_SLOTS)
 MAP_SET = 1  # the descriptor set of a group's maps
-NORMAL_MAP = 0b0010  # scenes with it take the *_normal_mapped stages and tangents
+NORMAL_MAP = 0b00010  # scenes with it take the *_normal_mapped stages and tangents
 # Maps with G-buffer targets of their own (deferred.GBUFFER_TARGETS; the G-buffer stores the
 # sampled albedo and the mapped normal in the targets every scene has).
-ROUGHNESS_METALLIC_MAP = 0b0100
-EMISSIVE_MAP = 0b1000
+ROUGHNESS_METALLIC_MAP = 0b00100
+EMISSIVE_MAP = 0b01000
+OCCLUSION_MAP = 0b10000
+# The specialisation constants of the stages that read maps (lib/material_maps.glsl), among
+# a scene's features: passes that read the maps only through the G-buffer leave them out.
+MAP_FEATURES = ("MATERIAL_MAPS", "ALPHA_MASK")
+# DrawMaps (lib/material_maps.glsl), a draw's push constants: which maps it has, its alpha
+# cutoff (0: no test) and its occlusion strength.
+DRAW_MAPS = struct.Struct("<Iff")
 
 
 def textured_stages(pass_name: str, mask: int) -> list[str]:
@@ -56,6 +70,16 @@ def device_texture(texture: Texture) -> Texture:
     return replace(texture, format="rgba16") if texture.format == "rgba8_srgb" else texture
 
 
+def draw_constants(material: Material) -> bytes:
+    """``material``'s DrawMaps push constants: bit i = it has map i; its alpha cutoff where
+    it can cut out (else 0, which tests nothing); its occlusion strength where it has an
+    occlusion map (else 0, unread). Materials that differ only in unread values share them."""
+    bits = sum(1 << i for i, t in enumerate(material.textures) if t is not None)
+    cutoff = float(material.alpha_cutoff or 0.0) if material.cuts_out else 0.0
+    strength = material.occlusion_strength if material.occlusion_texture is not None else 0.0
+    return DRAW_MAPS.pack(bits, cutoff, strength)
+
+
 def scene_has_maps(materials: Sequence[Material]) -> bool:
     return any(m.textured for m in materials)
 
@@ -63,15 +87,17 @@ def scene_has_maps(materials: Sequence[Material]) -> bool:
 class MaterialMaps:
     """Every texture of ``materials`` uploaded (converted and mipmapped on the GPU, in one
     submission), one VkSampler per distinct `Sampler`, and the groups of materials that
-    share maps and sampler. ``mask``: bit i set when some material has map i."""
+    share maps, sampler, alpha cutoff and occlusion strength. ``mask``: bit i set when some
+    material has map i; ``alpha_mask``: some material can be cut out (`Material.cuts_out`)."""
 
     def __init__(self, device: Device, materials: Sequence[Material]) -> None:
         self.device = device
         self.textures: dict[int, GpuTexture] = {}
         self.samplers: dict[Sampler, VkSampler] = {}
-        self.groups: list[tuple[tuple[Texture | None, ...], Sampler]] = []
+        self.groups: list[tuple[tuple[Texture | None, ...], Sampler, bytes]] = []
         self._group_of: dict[tuple, int] = {}
         self.mask = 0
+        self.alpha_mask = any(m.cuts_out for m in materials)
         kernels = TextureKernels(device)
         try:
             self.placeholder = GpuTexture(
@@ -107,19 +133,18 @@ class MaterialMaps:
     def group(self, material: Material) -> int:
         """The index of ``material``'s group (made on first sight)."""
         sampler = material.sampler or Sampler()
-        key = (tuple(id(t) if t is not None else None for t in material.textures), sampler)
+        push = draw_constants(material)
+        key = (tuple(id(t) if t is not None else None for t in material.textures), sampler, push)
         if key not in self._group_of:
             if sampler not in self.samplers:
                 self.samplers[sampler] = VkSampler(self.device, sampler)
             self._group_of[key] = len(self.groups)
-            self.groups.append((material.textures, sampler))
+            self.groups.append((material.textures, sampler, push))
         return self._group_of[key]
 
-    def group_bits(self, group: int) -> bytes:
-        """The push constant of a group's draws: bit i = it has map i."""
-        textures, _ = self.groups[group]
-        bits = sum(1 << i for i, t in enumerate(textures) if t is not None)
-        return struct.pack("<I", bits)
+    def group_constants(self, group: int) -> bytes:
+        """The push constants of a group's draws (`DRAW_MAPS`)."""
+        return self.groups[group][2]
 
     def images(self) -> list[Image]:
         """Every map's image (inputs of the frames that sample them)."""
@@ -136,7 +161,7 @@ class MaterialMaps:
         """One set (``MAP_SET`` of ``layout``) per group, written; the caller closes them."""
         sets: list[DescriptorSet] = []
         try:
-            for textures, sampler in self.groups:
+            for textures, sampler, _ in self.groups:
                 ds = DescriptorSet(layout, MAP_SET)
                 sets.append(ds)
                 handle = self.samplers[sampler].handle

@@ -339,6 +339,8 @@ class SceneBuffers:
         self.features.update(shared_material_constants([i.material for i in scene.instances]))
         if maps is not None:
             self.features["MATERIAL_MAPS"] = maps.mask
+            if maps.alpha_mask:  # the alpha test (lib/material_maps.glsl)
+                self.features["ALPHA_MASK"] = 1
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
@@ -366,7 +368,8 @@ class SceneBuffers:
         count = np.zeros(1, LIGHT_COUNT_DTYPE)
         count["light_count"] = len(scene.lights)
         self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
-        # The shadow cubes read positions only, at the stride of this scene's vertices.
+        # The shadow cubes read positions (and UVs where materials cut out), at the stride of
+        # this scene's vertices.
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.shadows = ShadowMaps(self, casters, replace(VERTEX_LAYOUT, stride=stride))
         self.features.update(self.shadows.features())
@@ -392,7 +395,7 @@ class SceneBuffers:
     ) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh (per mesh
         and group of maps in a textured scene, binding the group's ``map_sets`` entry as
-        set 1 of ``layout`` and pushing which maps it has; without ``layout``, geometry
+        set 1 of ``layout`` and pushing its DrawMaps constants; without ``layout``, geometry
         only, as the shadow cubes draw it). ``transparent``: the transparent instances
         instead of the opaque ones, back to front from ``eye``."""
         vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
@@ -414,9 +417,9 @@ class SceneBuffers:
                     0,
                     None,
                 )
-                bits = self.maps.group_bits(d.maps)
+                push = self.maps.group_constants(d.maps)
                 vk.vkCmdPushConstants(
-                    cmd, layout.handle, layout.push_stages, 0, len(bits), ffi.from_buffer(bits)
+                    cmd, layout.handle, layout.push_stages, 0, len(push), ffi.from_buffer(push)
                 )
             vk.vkCmdDrawIndexed(
                 cmd,

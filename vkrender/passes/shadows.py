@@ -8,6 +8,11 @@ faces follow `vkrender.scene.cubemap`, whose face selection the shaders' cube sa
 applies). Lighting reads it through glsl/lib/shadows.glsl (bias, PCF). A scene without a
 shadow-casting light gets a 1-texel placeholder that the shaders bind but never read, so
 every pipeline has the same bindings and shadows compile out (``SHADOWS`` = 0).
+
+Cut-out materials (``Material.alpha_cutoff``) cast the shadow of what they draw: a scene
+with one fills its cubes with glsl/shadow_cutout.vert/.frag, which binds each group's maps
+as the scene's passes do and discards the texels the alpha test cuts out; other scenes keep
+the geometry-only pipeline. Transparent instances cast no shadow.
 """
 
 from __future__ import annotations
@@ -59,7 +64,11 @@ class ShadowMaps:
         self.render_pass: RenderPass | None = None
         self.framebuffer: Framebuffer | None = None
         self.pipeline: GraphicsPipeline | None = None
+        self.map_sets: list[DescriptorSet] = []
         self._placeholder: Image | None = None
+        # Cut-out materials: the alpha-tested pipeline, drawing with the scene's maps.
+        maps = buffers.maps
+        self.cutout = maps is not None and maps.alpha_mask
         try:
             if self.count:
                 self._build(vertex_layout)
@@ -80,12 +89,25 @@ class ShadowMaps:
         )
         self.image = self.framebuffer.images["shadow_maps"]
         self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
+        maps = self.buffers.maps
+        spec: dict[str, int | float] = {}
+        stages = ["shadow.vert", "shadow.frag"]
+        if self.cutout:
+            assert maps is not None
+            spec = {"MATERIAL_MAPS": maps.mask, "ALPHA_MASK": 1}
+            stages = ["shadow_cutout.vert", "shadow_cutout.frag"]
         self.pipeline = GraphicsPipeline(
             self.device,
-            ["shadow.vert", "shadow.frag"],
+            stages,
             self.render_pass.handle,
-            GraphicsState(vertex=vertex_layout, cull_back=False, color_count=1),
+            GraphicsState(vertex=vertex_layout, cull_back=False, color_count=1, spec=spec),
         )
+        # Where the face's constants start: after DrawMaps in the cut-out stages (their SPIR-V).
+        face_block = self.pipeline.layout.modules[0].reflection.block("pc")
+        self.face_offset = face_block.struct.member("view_proj").offset
+        if self.cutout:
+            assert maps is not None
+            self.map_sets = maps.descriptor_sets(self.pipeline.layout)
         proj = cubemap.face_projection(NEAR, FAR)
         self._push: list[bytes] = []
         for slot, position in enumerate(self.lights):
@@ -134,6 +156,9 @@ class ShadowMaps:
             )
 
     def close(self) -> None:
+        for ds in reversed(self.map_sets):
+            ds.close()
+        self.map_sets = []
         if self.pipeline is not None:
             self.pipeline.close()
             self.pipeline = None
@@ -167,6 +192,7 @@ class _ShadowPass:
         return [
             *self.maps.framebuffer.uses(),
             *(Use(buf, "vertex") for buf in (b.vertices, b.indices, b.instances)),
+            *(b.maps.uses() if self.maps.cutout and b.maps is not None else []),
         ]
 
     def record(self, cmd: object) -> None:
@@ -177,7 +203,15 @@ class _ShadowPass:
         maps.pipeline.bind(cmd)
         for block in maps._push:
             vk.vkCmdPushConstants(
-                cmd, layout.handle, layout.push_stages, 0, len(block), ffi.from_buffer(block)
+                cmd,
+                layout.handle,
+                layout.push_stages,
+                maps.face_offset,
+                len(block),
+                ffi.from_buffer(block),
             )
-            maps.buffers.record_draws(cmd)
+            if maps.cutout:  # each group's maps and DrawMaps, as the scene's passes draw
+                maps.buffers.record_draws(cmd, layout, maps.map_sets)
+            else:
+                maps.buffers.record_draws(cmd)
         vk.vkCmdEndRenderPass(cmd)

@@ -46,6 +46,7 @@ TEXTURE_SLOTS = (
     "normal_texture",
     "roughness_metallic_texture",
     "emissive_texture",
+    "occlusion_texture",
 )
 
 MAX_SHININESS = 1e6
@@ -100,11 +101,18 @@ class Material:
     ``albedo`` (sRGB colour, decoded); ``normal_texture`` a tangent-space normal map
     (linear, OpenGL's +Y-up convention, unpacked as 2 c - 1); ``roughness_metallic_texture``
     multiplies roughness by its G and metallic by its B channel; ``emissive_texture`` adds
-    its colour to the outgoing radiance. ``opacity`` < 1 is a transparent material, blended
-    over what is behind it in linear space (forward technique).
+    its colour to the outgoing radiance; ``occlusion_texture`` (linear) scales the indirect
+    light only, the ambient term and the environment's (image-based) light, by
+    1 + ``occlusion_strength`` (R − 1), R its red channel; direct lights are unaffected.
+    ``opacity`` < 1 is a transparent material, blended over what is behind it in linear
+    space. ``alpha_cutoff`` (glTF's alphaMode MASK): a fragment whose albedo-map alpha is
+    below it is discarded (not drawn, and it casts no shadow); None (default) tests nothing,
+    nor does a material without an albedo map (its alpha is 1). The two are glTF's
+    exclusive alpha modes: a transparent material has no cutoff.
 
     Accepted ranges: albedo and f0 in [0, 1] per channel, shininess in [0, MAX_SHININESS]
-    (1e6), roughness and metallic in [0, 1], anisotropy in [-1, 1]; else ``ValueError``.
+    (1e6), roughness and metallic in [0, 1], anisotropy in [-1, 1], opacity,
+    occlusion_strength and alpha_cutoff (None or a number) in [0, 1]; else ``ValueError``.
     """
 
     albedo: Color = (0.8, 0.8, 0.8)
@@ -121,6 +129,9 @@ class Material:
     emissive_texture: Texture | None = None
     sampler: Sampler | None = None
     opacity: float = 1.0
+    occlusion_texture: Texture | None = None
+    occlusion_strength: float = 1.0
+    alpha_cutoff: float | None = None
 
     def __post_init__(self) -> None:
         what = f"material {self.name!r}"
@@ -135,6 +146,20 @@ class Material:
                 f"{what} sampler must be a vkrender.Sampler, got {type(self.sampler).__name__}"
             )
         object.__setattr__(self, "opacity", _in_range(self.opacity, 0.0, 1.0, f"{what} opacity"))
+        object.__setattr__(
+            self,
+            "occlusion_strength",
+            _in_range(self.occlusion_strength, 0.0, 1.0, f"{what} occlusion_strength"),
+        )
+        if self.alpha_cutoff is not None:
+            cutoff = _in_range(self.alpha_cutoff, 0.0, 1.0, f"{what} alpha_cutoff")
+            object.__setattr__(self, "alpha_cutoff", cutoff)
+            if self.opacity < 1.0:
+                raise ValueError(
+                    f"{what} has alpha_cutoff {cutoff} and opacity {self.opacity}: a material "
+                    "is either cut out (alpha_cutoff, glTF's MASK) or transparent (opacity < 1, "
+                    "BLEND), not both"
+                )
         albedo = _rgb(self.albedo, f"{what} albedo")
         f0 = _rgb(self.f0, f"{what} f0")
         object.__setattr__(self, "albedo", albedo)
@@ -160,12 +185,17 @@ class Material:
 
     @property
     def textures(self) -> tuple[Texture | None, ...]:
-        """The four maps in `TEXTURE_SLOTS` order (None where absent)."""
+        """The maps in `TEXTURE_SLOTS` order (None where absent)."""
         return tuple(getattr(self, slot) for slot in TEXTURE_SLOTS)
 
     @property
     def textured(self) -> bool:
         return any(t is not None for t in self.textures)
+
+    @property
+    def cuts_out(self) -> bool:
+        """Whether the alpha test can discard: a cutoff above 0 and an albedo map."""
+        return bool(self.alpha_cutoff) and self.albedo_texture is not None
 
     @property
     def model_id(self) -> int:
