@@ -611,7 +611,10 @@ def test_material_maps_factors_sampler_and_texture_transform(tmp_path):
     assert np.allclose(got, np.c_[uv[:, 0], 1 - uv[:, 1]], atol=1e-6)
 
 
-def test_alpha_mask_occlusion_noted_and_blend_with_map_alpha(tmp_path):
+def test_alpha_mask_occlusion_applied_and_blend_with_map_alpha(tmp_path):
+    """BLEND with alpha in the map only: opacity 0.999 (the transparent path); MASK: the
+    default cutoff 0.5, opaque; its occlusionTexture applied (strength 1): nothing noted
+    (tests/test_alpha_mask.py and tests/test_occlusion_maps.py render them)."""
     w = assets.GltfWriter()
     rgba = np.zeros((4, 4, 4), dtype=np.uint8)
     rgba[..., 3] = 128
@@ -632,10 +635,11 @@ def test_alpha_mask_occlusion_noted_and_blend_with_map_alpha(tmp_path):
     w.node(mesh=w.mesh(cube(), mask), translation=[2, 0, 0])
     loaded = load(w.save(tmp_path / "alpha.gltf"))
     glass, leaf = (i.material for i in loaded.scene.instances)
-    assert glass.opacity == pytest.approx(0.999)
-    assert leaf.opacity == 1.0
-    assert any("MASK drawn opaque" in n for n in loaded.notes)
-    assert any("occlusionTexture not applied" in n for n in loaded.notes)
+    assert glass.opacity == pytest.approx(0.999) and glass.alpha_cutoff is None
+    assert (leaf.opacity, leaf.alpha_cutoff) == (1.0, 0.5)
+    assert leaf.occlusion_texture is not None and leaf.occlusion_strength == 1.0
+    assert np.array_equal(leaf.occlusion_texture.pixels, rgba)
+    assert not any("MASK" in n or "occlusion" in n for n in loaded.notes)
 
 
 @pytest.mark.parametrize(
