@@ -367,6 +367,7 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "g_depth": 7,
         "g_roughness_metallic": 15,
         "g_emissive": 16,
+        "g_occlusion": 17,
         "out_color": 8,
         "out_linear": 9,
         "out_light_count": 10,
