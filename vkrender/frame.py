@@ -36,9 +36,13 @@ class Frame:
     ``color``: H×W×C display image in the output format's numpy type (uint8 sRGB for the
     default ``rgba8``); ``linear``: H×W×4 float32 linear radiance before clamping;
     ``depth``: H×W float32 depth in [0,1] (Vulkan convention, 1 = far plane / background);
-    ``gpu_ms``: GPU time per pass from timestamp queries; ``depth_pyramid``: the levels of
-    the hierarchical depth buffer (`vkrender.hiz.DepthPyramid`) when rendered with one;
-    ``culling``: instances drawn and culled by occlusion culling, when on.
+    ``gbuffer`` (deferred, full readback): its targets decoded
+    (`vkrender.gbuffer_views.decode_gbuffer`: albedo, normal, instance, light_count, depth,
+    and roughness, metallic, emissive, occlusion where the scene's maps give the G-buffer
+    those targets); ``gpu_ms``: GPU time per pass from timestamp queries;
+    ``depth_pyramid``: the levels of the hierarchical depth buffer
+    (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
+    culled by occlusion culling, when on.
     """
 
     color: np.ndarray

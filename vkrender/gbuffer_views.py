@@ -20,17 +20,32 @@ def oct_decode(e: np.ndarray) -> np.ndarray:
     return (n / np.linalg.norm(n, axis=-1, keepdims=True)).astype(np.float32)
 
 
+MATERIAL_TARGETS = ("roughness_metallic", "emissive", "occlusion")
+"""The G-buffer targets only scenes with roughness-metallic, emissive or occlusion maps have."""
+
+
 def decode_gbuffer(raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Raw attachment views → ``albedo`` (H×W×3 linear k_d), ``normal`` (H×W×3 unit world
-    normals), ``instance`` (H×W instance index), ``light_count`` (H×W lights evaluated)."""
+    normals), ``instance`` (H×W instance index), ``light_count`` (H×W lights evaluated),
+    and where the scene's maps gave the G-buffer those targets: ``roughness`` and
+    ``metallic`` (H×W, the instance's values × the map's G and B), ``emissive`` (H×W×3
+    radiance) and ``occlusion`` (H×W, the indirect light's factor 1 + s (ao - 1))."""
     albedo = (raw["albedo"][..., :3] / np.float32(255.0)).astype(np.float32)
     normal = oct_decode(np.maximum(raw["normal"] / 32767.0, -1.0))
-    return {
+    out = {
         "albedo": albedo,
         "normal": normal,
         "instance": raw["instance"][..., 0].copy(),
         "light_count": raw["light_count"][..., 0].copy(),
     }
+    if "roughness_metallic" in raw:
+        rm = (raw["roughness_metallic"] / np.float32(65535.0)).astype(np.float32)
+        out["roughness"], out["metallic"] = rm[..., 0].copy(), rm[..., 1].copy()
+    if "emissive" in raw:
+        out["emissive"] = raw["emissive"][..., :3].astype(np.float32)
+    if "occlusion" in raw:
+        out["occlusion"] = (raw["occlusion"][..., 0] / np.float32(255.0)).astype(np.float32)
+    return out
 
 
 def write_debug_views(
@@ -40,7 +55,9 @@ def write_debug_views(
     stem: str = "render",
 ) -> list[Path]:
     """One PNG per attachment: albedo, normal (n·½+½), instance (hashed colours), depth
-    (near = white), and lights evaluated per pixel (black = 0 … white = the maximum)."""
+    (near = white), lights evaluated per pixel (black = 0 … white = the maximum), and the
+    material targets the scene has: roughness, metallic and occlusion (grey, 0 … 1) and
+    emissive (clamped, sRGB-encoded)."""
     out = Path(out_dir)
     covered = np.isfinite(depth_linear)
     paths = []
@@ -79,6 +96,23 @@ def write_debug_views(
             save_png(
                 np.dstack([heat] * 3 + [np.ones_like(heat)]).astype(np.float32),
                 out / f"{stem}.light_count.png",
+            )
+        )
+    for name in ("roughness", "metallic", "occlusion"):  # material targets: values in [0, 1]
+        if name in gbuffer:
+            grey = np.clip(gbuffer[name], 0.0, 1.0) * covered
+            paths.append(
+                save_png(
+                    np.dstack([grey] * 3 + [np.ones_like(grey)]).astype(np.float32),
+                    out / f"{stem}.{name}.png",
+                )
+            )
+    if "emissive" in gbuffer:
+        glow = linear_to_srgb(np.clip(gbuffer["emissive"], 0.0, 1.0) * covered[..., None])
+        paths.append(
+            save_png(
+                np.dstack([glow, np.ones(glow.shape[:2])]).astype(np.float32),
+                out / f"{stem}.emissive.png",
             )
         )
     return paths

@@ -21,7 +21,7 @@ import numpy as np
 from . import limits
 from .errors import ClosedError, InputTypeError, VkRenderError
 from .frame import Frame
-from .gbuffer_views import decode_gbuffer
+from .gbuffer_views import MATERIAL_TARGETS, decode_gbuffer
 from .gpu.commands import CommandBuffer
 from .gpu.device import Device
 from .gpu.formats import format_info
@@ -29,7 +29,7 @@ from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.readback import Readback
 from .passes.cubemap import CubemapPass, cube_method
-from .passes.deferred import DeferredPass, culling_mode
+from .passes.deferred import DeferredBinding, DeferredPass, culling_mode
 from .passes.display import Display
 from .passes.forward import ForwardBinding, ForwardPass, shading_mode
 from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
@@ -174,6 +174,8 @@ class PreparedFrame(_Prepared):
             self.commands = CommandBuffer(device)
             self.set_camera(camera)
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
+            if full and isinstance(self.binding, DeferredBinding):
+                outputs += self.binding.material_outputs()
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
             carried: list[Resource] = []
@@ -287,7 +289,8 @@ class PreparedFrame(_Prepared):
             for name, view in views.items():
                 np.copyto(getattr(into, name), view)
         if self.technique == "deferred" and len(rb.images) > 1:
-            raw = {n: rb.view(n) for n in ("albedo", "normal", "instance", "light_count")}
+            names = ("albedo", "normal", "instance", "light_count", *MATERIAL_TARGETS)
+            raw = {n: rb.view(n) for n in names if rb.has(n)}
             assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
         if self.hiz_readback is not None:

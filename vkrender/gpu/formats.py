@@ -41,6 +41,8 @@ FORMATS: dict[str, FormatInfo] = {
         _f("rg16f", vk.VK_FORMAT_R16G16_SFLOAT, np.float16, 2),
         _f("rg32f", vk.VK_FORMAT_R32G32_SFLOAT, np.float32, 2),
         _f("rg16_snorm", vk.VK_FORMAT_R16G16_SNORM, np.int16, 2),
+        _f("rg16", vk.VK_FORMAT_R16G16_UNORM, np.uint16, 2),
+        _f("r8", vk.VK_FORMAT_R8_UNORM, np.uint8, 1),
         _f("r16ui", vk.VK_FORMAT_R16_UINT, np.uint16, 1),
         _f("r32ui", vk.VK_FORMAT_R32_UINT, np.uint32, 1),
         _f("r32f", vk.VK_FORMAT_R32_SFLOAT, np.float32, 1),

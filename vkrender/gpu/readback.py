@@ -64,6 +64,10 @@ class Readback:
                 cmd, img.image, layout_of("transfer_src", img), self.buffer.buffer, 1, [region]
             )
 
+    def has(self, name: str) -> bool:
+        """Whether image ``name`` is among those read back."""
+        return any(i.name == name for i in self.images)
+
     def view(self, name: str) -> np.ndarray:
         """Zero-copy numpy view (layers×)H×W×C of image ``name``; valid until the next frame."""
         img = next(i for i in self.images if i.name == name)

@@ -218,6 +218,16 @@ class DeferredBinding:
             self.close()
             raise
 
+    def material_outputs(self) -> list[Image]:
+        """The material targets this scene's G-buffer has (roughness_metallic, emissive,
+        occlusion: those its maps need), for a full readback."""
+        images = self.framebuffer.images
+        return [
+            images[t.attachment.name]
+            for t in GBUFFER_TARGETS
+            if t.maps and t.attachment.name in images
+        ]
+
     def _bind(self) -> None:
         pass_, buffers = self.pass_, self.buffers
         lighting = self.lighting = self._pipelines.acquire(self._key)
