@@ -7,6 +7,9 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0, rg32f) uniform readonly image2D rows;
 layout(set = 0, binding = 1, rg32f) uniform writeonly image2D dst;
+layout(push_constant) uniform Level {
+    int column;  // the level's first column in `rows`
+} level;
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
@@ -16,9 +19,10 @@ void main() {
     }
     ivec2 lo, hi;
     hiz_footprint(ivec2(0, p.y), ivec2(1, imageSize(rows).y), ivec2(1, size.y), lo, hi);
-    vec2 mm = imageLoad(rows, ivec2(p.x, lo.y)).rg;
+    int x = level.column + p.x;
+    vec2 mm = imageLoad(rows, ivec2(x, lo.y)).rg;
     for (int y = lo.y + 1; y <= hi.y; y++) {
-        mm = hiz_merge(mm, imageLoad(rows, ivec2(p.x, y)).rg);
+        mm = hiz_merge(mm, imageLoad(rows, ivec2(x, y)).rg);
     }
     imageStore(dst, p, vec4(mm, 0.0, 0.0));
 }

@@ -148,3 +148,18 @@ def test_levels_below_odd_levels_come_from_level_0() -> None:
             assert not same, k
         assert (plain[k][..., 0] <= exact[k][..., 0]).all()  # both conservative
         assert (plain[k][..., 1] >= exact[k][..., 1]).all()
+
+
+def test_direct_levels_read_the_coarsest_rows_that_tile_them() -> None:
+    """Each direct level's reduction along x is read from level 0 or from an earlier direct
+    level whose footprints start and end where all of its own do (so a union of them is
+    exact); at 1920×1080 levels 5, 6 and 9 reuse levels 4, 5 and 6, level 8 (7 wide: 274
+    2/7 depths a texel) tiles with none."""
+    assert hiz.rows_sources(1080, 1920) == {4: 0, 5: 4, 6: 5, 8: 0, 9: 6}
+    for h, w in [(1080, 1920), (720, 1280), (540, 960), (1, 77), (97, 61)]:
+        shapes = hiz.level_shapes(h, w)
+        for k, m in hiz.rows_sources(h, w).items():
+            lo, hi = hiz.axis_footprints(w, shapes[k][1])
+            m_lo, m_hi = hiz.axis_footprints(w, shapes[m][1])
+            assert np.isin(lo, m_lo).all() and np.isin(hi, m_hi).all(), (h, w, k, m)
+            assert m < k and (m == 0 or hiz.level_plan(h, w)[m] == "direct")

@@ -23,7 +23,17 @@ from vkrender.gpu.pipelines import ComputePipeline, DescriptorSet
 from vkrender.passes.hiz_pass import METHODS, DepthPyramidPass, PyramidReadback
 
 KERNELS = Path(__file__).resolve().parent / "glsl"
-SIZES = [(1, 1), (1, 77), (53, 1), (7, 5), (5, 7), (480, 640), (1080, 1920), (2048, 2048)]
+SIZES = [
+    (1, 1),
+    (1, 77),
+    (53, 1),
+    (7, 5),
+    (5, 7),
+    (480, 640),
+    (720, 1280),
+    (1080, 1920),
+    (2048, 2048),
+]
 
 
 @pytest.fixture(scope="module")

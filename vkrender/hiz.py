@@ -84,6 +84,26 @@ def level_plan(height: int, width: int) -> list[str]:
     return plan
 
 
+def rows_sources(height: int, width: int) -> dict[int, int]:
+    """For each level `level_plan` makes from level 0, where the GPU reads its reduction
+    along x of every level-0 row: 0 (level 0 itself) or an earlier such level whose
+    footprints along x start and end where all of this level's do, so that each texel
+    is an exact union of that level's; the one with the fewest texels (least to read)."""
+    shapes = level_shapes(height, width)
+    direct = [k for k, how in enumerate(level_plan(height, width)) if how == "direct"]
+    sources: dict[int, int] = {}
+    for i, k in enumerate(direct):
+        lo, hi = axis_footprints(width, shapes[k][1])
+        best = 0
+        for m in direct[:i]:
+            m_lo, m_hi = axis_footprints(width, shapes[m][1])
+            if np.isin(lo, m_lo).all() and np.isin(hi, m_hi).all():
+                if best == 0 or shapes[m][1] < shapes[best][1]:
+                    best = m
+        sources[k] = best
+    return sources
+
+
 def _direct_axis(a: np.ndarray, n: int, axis: int, op: np.ufunc) -> np.ndarray:
     """``op`` over each texel's level-0 footprint along ``axis`` (a holds level-0 texels
     there). Footprints are contiguous and the next starts at this one's last texel or just
@@ -224,4 +244,5 @@ __all__ = [
     "level_plan",
     "level_shapes",
     "ndc_rect_to_pixels",
+    "rows_sources",
 ]

@@ -14,7 +14,8 @@ gives the frame graph its passes. Two methods:
 
 Both make the levels that a reduction of the level above cannot give exactly (those
 below an odd level: `vkrender.hiz.level_plan`) straight from level 0, in two dispatches
-per such level (``hiz_direct_rows.comp`` along x into a scratch image of level-0 rows,
+per such level (``hiz_direct_rows.comp`` along x into a scratch image of level-0 rows, from
+level 0 or from an earlier such level's columns where those tile it exactly;
 ``hiz_direct_cols.comp`` along y); a run of "single" levels stops before each.
 
 The whole pyramid stays in GENERAL while it is built (the graph tracks layouts per image,
@@ -37,7 +38,7 @@ from ..gpu.memory import Buffer, Image
 from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
 from ..gpu.samplers import Sampler
-from ..hiz import DepthPyramid, level_plan, level_shapes
+from ..hiz import DepthPyramid, level_plan, level_shapes, rows_sources
 
 PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
 METHODS = {"levels": "levels", "single": "single"}
@@ -71,6 +72,7 @@ class DepthPyramidPass:
         self.method = pyramid_method(method)
         self.shapes = level_shapes(depth.height, depth.width)
         self.plan = level_plan(depth.height, depth.width)
+        self._sources = rows_sources(depth.height, depth.width)  # direct level → its source
         self._closables: list[_Closable] = []
         self._direct: tuple[ComputePipeline, ComputePipeline] | None = None
         self._rows: Image | None = None
@@ -109,14 +111,14 @@ class DepthPyramidPass:
         return self._own(DescriptorSet(pipeline.layout))
 
     def _direct_passes(self, k: int) -> list[Pass]:
-        """Level ``k`` straight from level 0: along x into the rows image, then along y."""
+        """Level ``k`` straight from level 0: its columns of the rows image along x (from
+        level 0 or an earlier direct level's columns, `vkrender.hiz.rows_sources`), then
+        the level along y."""
         if self._direct is None or self._rows is None:
-            widest = max(w for (_, w), how in zip(self.shapes, self.plan, strict=True)
-                         if how == "direct")  # fmt: skip
             self._rows = self._own(
                 Image(
                     self.device,
-                    widest,
+                    sum(self.shapes[m][1] for m in self._sources),
                     self.depth.height,
                     PYRAMID_FORMAT,
                     vk.VK_IMAGE_USAGE_STORAGE_BIT,
@@ -129,22 +131,33 @@ class DepthPyramidPass:
             )
         rows_pipeline, cols_pipeline = self._direct
         rows, general = self._rows, layout_of("storage", self.image)
+        columns, column = {}, 0
+        for m in self._sources:  # the direct levels side by side, in order
+            columns[m] = column
+            column += self.shapes[m][1]
         h, w = self.shapes[k]
+        source = self._sources[k]
+        src_width = self.shapes[source][1]
+        src_column = columns[source] if source else -1
         rows_set = self._set(rows_pipeline)
         rows_set.write_image("base", self.mip_views[0], general)
         rows_set.write_image("rows", rows.view, layout_of("storage", rows))
         cols_set = self._set(cols_pipeline)
         cols_set.write_image("rows", rows.view, layout_of("storage", rows))
         cols_set.write_image("dst", self.mip_views[k], general)
+        first = k == next(iter(self._sources))  # nothing in the rows image to keep yet
         return [
             ComputePass(
                 f"hiz_direct_rows_{k}",
                 rows_pipeline,
                 rows_set,
-                [Use(self.image, "storage"), Use(rows, "storage_write", discard=True)],
+                [
+                    Use(self.image, "storage"),
+                    Use(rows, "storage_write", discard=True) if first else Use(rows, "storage"),
+                ],
                 groups=(-(-w // GROUP), -(-self.depth.height // GROUP), 1),
                 label=self.label,
-                push=struct.pack("<2i", w, h),
+                push=struct.pack("<4i", w, src_width, src_column, columns[k]),
             ),
             ComputePass(
                 f"hiz_direct_cols_{k}",
@@ -153,6 +166,7 @@ class DepthPyramidPass:
                 [Use(rows, "storage"), Use(self.image, "storage")],
                 groups=(-(-w // GROUP), -(-h // GROUP), 1),
                 label=self.label,
+                push=struct.pack("<i", columns[k]),
             ),
         ]
 
