@@ -24,7 +24,7 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import Display
 from .material_maps import NORMAL_MAP, textured_stages
-from .msaa import MsaaResolve, multisampled_attachments
+from .msaa import Attachments, MsaaResolve, multisampled_attachments
 from .scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED, SceneBuffers
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 from .view import ViewBuffer
@@ -32,6 +32,18 @@ from .view import ViewBuffer
 SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
+
+
+def output_attachments(output: FormatInfo) -> Attachments:
+    """The frame's images as one-sample attachments, in fragment-output order: the display
+    colour (read back), the linear radiance and depth (also sampled: the linear radiance by
+    the display encode of frames with transparency; both, at N samples, by the MSAA
+    resolve, `multisampled_attachments`)."""
+    colors: list[Attachment | None] = [
+        Attachment("color", output.vk_format, then="copy"),
+        Attachment("linear", LINEAR_FORMAT, then="sample"),
+    ]
+    return colors, Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample")
 
 
 def shading_mode(name: str) -> int:
@@ -200,20 +212,13 @@ class ForwardPass:
         self.display = display or Display.of(output)
         self.samples = samples
         self.resolve: MsaaResolve | None = None
-        if samples > 1:
-            colors, depth = multisampled_attachments(samples)
-        else:
-            colors = [
-                Attachment("color", output.vk_format, then="copy"),
-                # "sample": read by the display encode of frames with transparency too.
-                Attachment("linear", LINEAR_FORMAT, then="sample"),
-            ]
-            depth = Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample")
+        outputs = output_attachments(output)
+        colors, depth = multisampled_attachments(outputs, samples) if samples > 1 else outputs
         self.render_pass = RenderPass(device, colors=colors, depth=depth)
         try:
             self.framebuffer = Framebuffer(self.render_pass, width, height)
             if samples > 1:
-                self.resolve = MsaaResolve(device, self.framebuffer.images, output, self.display)
+                self.resolve = MsaaResolve(device, self.framebuffer.images, outputs, self.display)
         except BaseException:
             if getattr(self, "framebuffer", None) is not None:
                 self.framebuffer.close()

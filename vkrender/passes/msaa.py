@@ -18,11 +18,11 @@ frame with ``msaa`` > 1 is refused (`check_technique`).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 
 from ..errors import FormatError
 from ..gpu._vk import vk
 from ..gpu.device import Device
-from ..gpu.formats import FormatInfo
 from ..gpu.graph import Use, layout_of
 from ..gpu.memory import Image
 from ..gpu.passes import FullscreenPass
@@ -31,8 +31,8 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from .display import Display
 
-LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
-DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
+Attachments = tuple[list[Attachment | None], Attachment]
+"""A render pass's colour attachments (in output-location order) and depth attachment."""
 SAMPLE_COUNTS = (1, 2, 4, 8, 16)
 """The sample counts Vulkan defines (VK_SAMPLE_COUNT_n_BIT = n); a device offers a subset."""
 
@@ -77,39 +77,32 @@ def check_technique(technique: str, msaa: int) -> None:
         )
 
 
-def multisampled_attachments(samples: int) -> tuple[list[Attachment | None], Attachment]:
-    """The forward pass's attachments at ``samples`` per pixel: no display colour
-    (location 0 unused: its writes are discarded), the linear radiance, and depth; both
-    sampled by the resolve."""
-    colors: list[Attachment | None] = [
-        None,
-        Attachment("linear", LINEAR_FORMAT, then="sample", samples=samples),
-    ]
-    depth = Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample", samples=samples)
-    return colors, depth
+def multisampled_attachments(outputs: Attachments, samples: int) -> Attachments:
+    """The forward pass's attachments at ``samples`` per pixel, from its one-sample
+    ``outputs`` (display colour, linear radiance, depth): no display colour (location 0
+    unused: its writes are discarded), the linear radiance and depth, both sampled by the
+    resolve."""
+    (_, linear), depth = outputs
+    assert linear is not None and linear.then == depth.then == "sample"
+    return [None, replace(linear, samples=samples)], replace(depth, samples=samples)
 
 
 class MsaaResolve:
     """The resolve of a multisampled forward frame: owns the single-sample ``color``,
-    ``linear`` and ``depth`` images (the frame's outputs) and the pass writing them from
-    ``samples`` (the multisampled ``linear`` and ``depth`` images)."""
+    ``linear`` and ``depth`` images (the frame's outputs, as the forward pass's one-sample
+    attachments ``outputs`` declare them) and the pass writing them from ``samples`` (the
+    multisampled ``linear`` and ``depth`` images)."""
 
     def __init__(
         self,
         device: Device,
         samples: Mapping[str, Image],
-        output: FormatInfo,
+        outputs: Attachments,
         display: Display,
     ) -> None:
         linear, depth = samples["linear"], samples["depth"]
-        self.render_pass = RenderPass(
-            device,
-            colors=[
-                Attachment("color", output.vk_format, then="copy"),
-                Attachment("linear", LINEAR_FORMAT, then="sample"),
-            ],
-            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample"),
-        )
+        colors, depth_attachment = outputs
+        self.render_pass = RenderPass(device, colors=colors, depth=depth_attachment)
         made: list = [self.render_pass]
         try:
             self.framebuffer = Framebuffer(self.render_pass, linear.width, linear.height)
