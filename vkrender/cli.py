@@ -8,11 +8,14 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
 from .frame import LINEAR_TYPES, output_type
+
+if TYPE_CHECKING:
+    from .renderer import Renderer
 
 BUILTIN_SCENES = ("default", "spheres-1080p")
 SCENE_SUFFIXES = (".gltf", ".glb", ".obj", ".toml")
@@ -134,31 +137,38 @@ def _msaa_argument(p: argparse.ArgumentParser) -> None:
     )
 
 
-def cmd_render(args: argparse.Namespace) -> int:
+def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
+    """The Renderer the command's size, device, tone, exposure and --msaa options ask for
+    (``options``: others, such as the output format); a technique --msaa cannot apply to
+    is refused before the device opens."""
     from .passes.msaa import check_technique
     from .renderer import Renderer
 
+    check_technique(args.technique, args.msaa)
+    return Renderer(
+        args.width,
+        args.height,
+        device=args.device,
+        tonemap=args.tonemap,
+        exposure=args.exposure,
+        msaa=args.msaa,
+        **options,
+    )
+
+
+def cmd_render(args: argparse.Namespace) -> int:
     _check_writable(args.out)
     args, scene, camera = _load_scene(args)
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
-    check_technique(args.technique, args.msaa)
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
-    with Renderer(
-        args.width,
-        args.height,
-        output_format=args.format,
-        device=args.device,
-        tonemap=args.tonemap,
-        exposure=args.exposure,
-        msaa=args.msaa,
-    ) as renderer:
+    with _renderer(args, output_format=args.format) as renderer:
         frame = renderer.render(
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
         )
@@ -244,8 +254,6 @@ def cmd_turntable(args: argparse.Namespace) -> int:
 
     from . import turntable
     from .frame import display_rgba8, save_image, write_atomic
-    from .passes.msaa import check_technique
-    from .renderer import Renderer
 
     if args.frames < 1:
         raise ValueError(f"--frames: expected at least 1, got {args.frames}")
@@ -267,15 +275,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
     gif = []
     t0 = time.perf_counter()
-    check_technique(args.technique, args.msaa)
-    with Renderer(
-        args.width,
-        args.height,
-        device=args.device,
-        tonemap=args.tonemap,
-        exposure=args.exposure,
-        msaa=args.msaa,
-    ) as renderer:
+    with _renderer(args) as renderer:
         frames = turntable.render(
             renderer, scene, bounds, args.frames, args.shading, args.technique
         )
