@@ -109,7 +109,7 @@ def check_memory(
         )
     host = host_limit()
     # On a CPU device the images live in host memory too; the frame's copy comes on top.
-    copy = sum(width * height * b for b in _texel_bytes(output, technique))
+    copy = attachment_bytes(width, height, output, technique)  # the one-sample outputs
     host_need = total + copy if device.info.device_type == "cpu" else copy
     if host is not None and host_need > host:
         raise LimitError(
