@@ -73,6 +73,10 @@ class DepthPyramidPass:
         self.shapes = level_shapes(depth.height, depth.width)
         self.plan = level_plan(depth.height, depth.width)
         self._sources = rows_sources(depth.height, depth.width)  # direct level → its source
+        # Each direct level's first column in the rows image: the levels side by side.
+        self._columns: dict[int, int] = {}
+        for k in self._sources:
+            self._columns[k] = sum(self.shapes[m][1] for m in self._columns)
         self._closables: list[_Closable] = []
         self._direct: tuple[ComputePipeline, ComputePipeline] | None = None
         self._rows: Image | None = None
@@ -131,14 +135,10 @@ class DepthPyramidPass:
             )
         rows_pipeline, cols_pipeline = self._direct
         rows, general = self._rows, layout_of("storage", self.image)
-        columns, column = {}, 0
-        for m in self._sources:  # the direct levels side by side, in order
-            columns[m] = column
-            column += self.shapes[m][1]
         h, w = self.shapes[k]
         source = self._sources[k]
         src_width = self.shapes[source][1]
-        src_column = columns[source] if source else -1
+        src_column = self._columns[source] if source else -1
         rows_set = self._set(rows_pipeline)
         rows_set.write_image("base", self.mip_views[0], general)
         rows_set.write_image("rows", rows.view, layout_of("storage", rows))
@@ -157,7 +157,7 @@ class DepthPyramidPass:
                 ],
                 groups=(-(-w // GROUP), -(-self.depth.height // GROUP), 1),
                 label=self.label,
-                push=struct.pack("<4i", w, src_width, src_column, columns[k]),
+                push=struct.pack("<4i", w, src_width, src_column, self._columns[k]),
             ),
             ComputePass(
                 f"hiz_direct_cols_{k}",
@@ -166,7 +166,7 @@ class DepthPyramidPass:
                 [Use(rows, "storage"), Use(self.image, "storage")],
                 groups=(-(-w // GROUP), -(-h // GROUP), 1),
                 label=self.label,
-                push=struct.pack("<i", columns[k]),
+                push=struct.pack("<i", self._columns[k]),
             ),
         ]
 
