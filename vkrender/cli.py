@@ -13,76 +13,37 @@ from typing import TYPE_CHECKING, Any, NoReturn
 import numpy as np
 
 from .frame import LINEAR_TYPES, output_type
+from .scene_sources import BUILTIN_SCENES
 
 if TYPE_CHECKING:
     from .renderer import Renderer
-
-BUILTIN_SCENES = ("default", "spheres-1080p")
-SCENE_SUFFIXES = (".gltf", ".glb", ".obj", ".toml")
-DEFAULT_SCENE_FILE = Path(__file__).parent / "scenes" / "default.toml"
 
 
 def _load_scene(args: argparse.Namespace):
     """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
     --obj; a scene file's technique and shading fill in what the command line left out."""
-    from .scene.scene import default_scene
-    from .scene.workloads import spheres_1080p
+    from . import scene_sources
 
     source = args.scene_path
     args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
     if source is not None:
         if args.obj or args.scene_flag:
             raise ValueError("give SCENE or --scene / --obj, not both")
-        suffix = Path(source).suffix.lower()
-        if suffix not in SCENE_SUFFIXES and source not in BUILTIN_SCENES:
-            raise ValueError(
-                f"scene {source!r} is neither a .gltf, .glb, .obj or .toml file nor a "
-                f"built-in scene ({', '.join(BUILTIN_SCENES)})"
-            )
-        if args.camera is not None and suffix not in (".gltf", ".glb", ".toml"):
-            raise ValueError(
-                f"--camera picks a glTF camera; scene {source!r} is not .gltf/.glb/.toml"
-            )
-        if suffix in (".gltf", ".glb"):
-            from . import gltf
-
-            loaded = gltf.load(source)
-            for note in loaded.notes:
-                print(f"vkrender: note: {Path(source).name}: {note}", file=sys.stderr)
-            return _defaults(args), loaded.scene, loaded.camera(args.camera)
-        if suffix == ".toml":
-            from . import scene_file
-
-            sf = scene_file.load(source, gltf_camera=args.camera)
-            return _defaults(args, sf.technique, sf.shading), sf.scene, sf.camera
-        if suffix == ".obj":
+        if Path(source).suffix.lower() == ".obj":
             args.obj = Path(source)
     elif args.camera is not None:
         raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
-    _defaults(args)
     if args.obj:
-        from .scene.geometry import load_obj
-        from .scene.materials import Material
-        from .scene.transforms import scale, translate
-
-        scene, camera = default_scene()
-        mesh = load_obj(args.obj)
-        lo, hi = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
-        size = float((hi - lo).max()) or 1.0
-        fit = scale(2.0 / size) @ translate(-(lo + hi) / 2)
-        scene.instances = scene.instances[:1]
-        scene.add(
-            mesh,
-            Material(albedo=(0.7, 0.7, 0.72), name=mesh.name),
-            translate((0.0, 1.0, 0.0)) @ fit,
-        )
-        return args, scene, camera
-    if args.scene == "spheres-1080p":
-        return (args, *spheres_1080p())
-    from . import scene_file
-
-    shipped = scene_file.load(DEFAULT_SCENE_FILE)  # default_scene(), as a file
-    return args, shipped.scene, shipped.camera
+        scene_sources.check(str(args.obj), args.camera)
+        return (_defaults(args), *scene_sources.obj_scene(args.obj))
+    loaded = scene_sources.load(source or args.scene, args.camera)
+    for note in loaded.notes:
+        print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
+    return (
+        _defaults(args, loaded.technique or "forward", loaded.shading or "phong"),
+        loaded.scene,
+        loaded.camera,
+    )
 
 
 def _defaults(
