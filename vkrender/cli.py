@@ -305,6 +305,46 @@ def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
     write_atomic_named(out, encode)
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    """``batch JOBS -o DIR``: every frame of the job files, once, resumable."""
+    from .batch import BatchError, render_many
+    from .batch.manifest import Manifest
+
+    _check_folder(args.out)
+    try:
+        result = render_many(
+            args.jobs,
+            args.out,
+            workers=args.workers,
+            address=args.address,
+            cpus_per_worker=args.cpus_per_worker,
+            device=args.device,
+            progress=not args.quiet,
+        )
+    except BatchError as exc:
+        print(f"vkrender: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        done = len(Manifest(args.out).entries)
+        print(
+            f"vkrender: interrupted; {args.out / 'manifest.jsonl'} keeps the {done} files "
+            "written: run the same command again to render the rest",
+            file=sys.stderr,
+        )
+        return 130
+    if not result.rendered:
+        print(
+            f"nothing to render: all {result.skipped} frames are in {args.out / 'manifest.jsonl'}"
+        )
+        return 0
+    print(
+        f"rendered {result.rendered} frames to {args.out.resolve()} in {result.elapsed:.2f} s"
+        f" ({result.frames_per_second:.2f} frames/s) on {result.workers} worker(s), "
+        f"{result.setup:.2f} s to start; {result.skipped} already done"
+    )
+    return 0
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     import json
 
@@ -469,6 +509,35 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
     t.set_defaults(func=cmd_turntable)
+
+    j = sub_parser(
+        "batch",
+        help="render every scene x view x size of TOML job files, on Ray workers or in-process",
+    )
+    j.add_argument(
+        "jobs", nargs="+", type=Path, metavar="JOBS",
+        help="job files (TOML; see vkrender.batch.jobs for their keys)",
+    )  # fmt: skip
+    j.add_argument(
+        "-o", "--out", type=Path, required=True, metavar="DIR",
+        help="output folder: JOB/SCENE/WxH-TECHNIQUE/VIEW.FORMAT and manifest.jsonl",
+    )  # fmt: skip
+    j.add_argument(
+        "--workers", type=int, default=None, metavar="N",
+        help="renderers at once (default: one per CPU of the Ray cluster or this machine); "
+        "1 without --address renders in this process, without Ray",
+    )  # fmt: skip
+    j.add_argument(
+        "--address", default=None, metavar="HOST:PORT",
+        help="a running Ray cluster's head (default: RAY_ADDRESS, else a local Ray started "
+        "for the command)",
+    )  # fmt: skip
+    j.add_argument(
+        "--cpus-per-worker", type=int, default=1, metavar="C",
+        help="Ray CPUs (and lavapipe threads) per worker (default 1)",
+    )  # fmt: skip
+    j.add_argument("--quiet", action="store_true", help="no progress bar")
+    j.set_defaults(func=cmd_batch)
 
     b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
     b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.bench

@@ -295,8 +295,11 @@ def _describe(tp: Any) -> str:
     origin = getattr(tp, "__origin__", None)
     if origin is dict:
         return "a table of named tables"
-    if origin is list:
-        return "an array of tables ([[...]])"
+    if origin is list and args:
+        element = args[0]
+        if isinstance(element, type) and hasattr(element, "__dataclass_fields__"):
+            return "an array of tables ([[...]])"
+        return f"an array, each element {_describe(element)}"
     if args and type(None) in args:
         return " or ".join(_describe(a) for a in args if a is not type(None))
     if args:
@@ -310,8 +313,10 @@ def _is_number(value: object) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-class _Checker:
-    """Turns TOML values into schema dataclasses; every failure names the key path."""
+class Checker:
+    """Turns TOML values into schema dataclasses; every failure names the key path.
+    ``fail(problem)`` makes the error to raise (one naming the file). Scene files and batch
+    job files (`vkrender.batch.jobs`) are read with it."""
 
     def __init__(self, fail: Any) -> None:
         self.fail = fail
@@ -333,7 +338,7 @@ class _Checker:
             return {k: self.value(args[1], v, f"{where}.{k}") for k, v in value.items()}
         if origin is list:
             if not isinstance(value, list):
-                raise self.fail(f"{where}: expected an array of tables ([[{where}]])")
+                raise self.fail(f"{where}: expected {_describe(tp)}, got {value!r}")
             return [self.value(args[0], v, f"{where}[{i}]") for i, v in enumerate(value)]
         if args:  # a union (X | None, float | Vec3)
             options = [a for a in args if a is not type(None)]
@@ -383,7 +388,8 @@ def _join(where: str, key: str) -> str:
 def _hints(cls: Any) -> dict[str, Any]:
     import typing
 
-    return typing.get_type_hints(cls, globalns={**globals(), "Vec3": Vec3})
+    module = vars(sys.modules[cls.__module__])  # a schema may live in another module
+    return typing.get_type_hints(cls, globalns={**module, "Vec3": Vec3})
 
 
 # -- building the scene ---------------------------------------------------------------------
@@ -414,7 +420,7 @@ class _Builder:
             raise self.fail(f"not valid TOML: {exc}") from None
 
     def build(self) -> SceneFile:
-        spec = _Checker(self.fail).table(SceneTable, self._document(), "")
+        spec = Checker(self.fail).table(SceneTable, self._document(), "")
         for what, value, choices in (
             ("technique", spec.technique, TECHNIQUES),
             ("shading", spec.shading, SHADINGS),

@@ -1,0 +1,345 @@
+"""Batch job files: which frames `vkrender batch` renders, each under a stable name.
+
+A job file is TOML, checked key by key like a scene file (`vkrender.scene_file.Checker`)::
+
+    name = "assets"              # default: the job file's name without .toml
+    scenes = ["default", "models/helmet.glb", { path = "room.toml", name = "room" }]
+    size = [320, 240]            # or a list of sizes: [[320, 240], [1280, 720]]
+    technique = "forward"        # or ["forward", "deferred"]
+    format = "png"               # png, jpg, exr, npy, or a list of them
+    shading = "phong"            # and output_format, tonemap, exposure, msaa as the CLI's
+    [views]
+    orbit = 8                    # 8 views on the turntable orbit (`vkrender.turntable`)
+    [[views.camera]]             # and / or explicit cameras
+    name = "front"
+    eye = [0.0, 1.5, 6.0]
+    target = [0.0, 1.0, 0.0]
+
+A scene is any SCENE the CLI takes (`vkrender.scene_sources`); a relative path is relative
+to the job file. Without ``[views]`` each scene is seen from its own camera (view
+``camera``). Every scene × view × size × technique is one `Shot`, rendered once, written in
+each format as ``{job}/{scene}/{W}x{H}-{technique}/{view}.{format}`` under the output
+folder: a name that depends only on the job file, never on the order of rendering, so a
+rerun finds what an earlier run wrote. The technique and shading are the job's (default
+forward, phong), not a scene file's own, so that a frame's name says how it was rendered.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import SceneFileError
+from ..scene.camera import Camera
+from ..scene_file import Checker
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - the project's Python 3.10 installs tomli (pyproject.toml)
+    import tomli as tomllib
+
+Vec3 = tuple[float, float, float]
+
+FORMATS = ("png", "jpg", "exr", "npy")
+"""The file formats a job can ask for: display images (png, jpg) or linear radiance."""
+LINEAR_FORMATS = ("exr", "npy")
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+class JobFileError(SceneFileError):
+    """A batch job file that cannot be used: missing, not TOML, a wrong key or value, or a
+    scene that is not there. The message starts with the job file."""
+
+
+# -- the schema: one dataclass per table -----------------------------------------------------
+
+
+@dataclass
+class SceneEntry:
+    path: str
+    name: str | None = None
+
+
+@dataclass
+class CameraEntry:
+    eye: Vec3
+    target: Vec3
+    name: str | None = None
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov_y_deg: float = 45.0
+    near: float = 0.1
+    far: float = 100.0
+    ortho_height: float | None = None
+
+
+@dataclass
+class ViewsTable:
+    orbit: int | None = None
+    camera: list[CameraEntry] = field(default_factory=list)
+
+
+@dataclass
+class JobTable:
+    scenes: list[str | SceneEntry]
+    name: str | None = None
+    views: ViewsTable | None = None
+    size: list[int | list[int]] = field(default_factory=lambda: [320, 240])
+    technique: str | list[str] = "forward"
+    format: str | list[str] = "png"
+    shading: str = "phong"
+    output_format: str = "rgba8"
+    tonemap: str = "clamp"
+    exposure: float = 0.0
+    msaa: int = 1
+
+
+# -- what a job expands to ------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What one `Renderer` is made with: shots with equal settings share a renderer."""
+
+    width: int
+    height: int
+    output_format: str = "rgba8"
+    tonemap: str = "clamp"
+    exposure: float = 0.0
+    msaa: int = 1
+
+
+@dataclass(frozen=True)
+class SceneRef:
+    """A scene of a job: ``source`` as `vkrender.scene_sources.load` takes it, ``name`` as
+    its frames' folder."""
+
+    source: str
+    name: str
+
+
+@dataclass(frozen=True)
+class View:
+    """Where a shot is seen from: view ``orbit[0]`` of an ``orbit[1]``-view orbit around
+    the scene's bounds, an explicit ``camera``, or (neither) the scene's own camera."""
+
+    name: str
+    orbit: tuple[int, int] | None = None
+    camera: Camera | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Shot:
+    """One frame to render and the files it is written to (relative to the output folder,
+    one per format)."""
+
+    job: str
+    scene: SceneRef
+    view: View
+    settings: Settings
+    technique: str
+    shading: str
+    files: tuple[str, ...]
+
+    @property
+    def readback(self) -> bool | str:
+        """The readback the shot needs: the linear image too when a format stores it."""
+        linear = any(f.rsplit(".", 1)[1] in LINEAR_FORMATS for f in self.files)
+        return True if linear else "color"
+
+
+@dataclass
+class Job:
+    """A parsed job file: its name, where it lives, and its shots in a stable order."""
+
+    name: str
+    path: Path
+    shots: list[Shot]
+
+
+def load(path: str | os.PathLike[str]) -> Job:
+    """Read and check the job file ``path`` (every scene must exist); raises
+    `JobFileError` naming the file, the key and the problem."""
+    path = Path(path)
+
+    def fail(problem: str) -> JobFileError:
+        return JobFileError(path, problem)
+
+    if not path.is_file():
+        raise fail("file not found" if not path.exists() else "not a file")
+    try:
+        document = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise fail(f"cannot be read as UTF-8 text: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise fail(f"not valid TOML: {exc}") from None
+    spec: JobTable = Checker(fail).table(JobTable, document, "")
+    return _expand(spec, path, fail)
+
+
+def _expand(spec: JobTable, path: Path, fail) -> Job:
+    from .. import scene_sources
+
+    name = spec.name if spec.name is not None else path.stem
+    _check_name(name, "name", fail)
+    if not spec.scenes:
+        raise fail("scenes: empty; list at least one scene")
+    scenes: list[SceneRef] = []
+    for i, entry in enumerate(spec.scenes):
+        source, given = (entry, None) if isinstance(entry, str) else (entry.path, entry.name)
+        if source not in scene_sources.BUILTIN_SCENES and not Path(source).is_absolute():
+            source = str(path.parent / source)
+        where = f"scenes[{i}] {(entry if isinstance(entry, str) else entry.path)!r}"
+        try:
+            scene_sources.check(source)
+        except SceneFileError as exc:
+            raise fail(f"{where}: {exc.problem}") from None
+        except ValueError as exc:
+            raise fail(f"{where}: {exc}") from None
+        scene_name = given if given is not None else Path(source).stem
+        _check_name(scene_name, f"scenes[{i}].name", fail)
+        clash = next((s for s in scenes if s.name == scene_name), None)
+        if clash is not None:
+            raise fail(
+                f"{where}: its frames' folder {scene_name!r} is also {clash.source!r}'s; "
+                f"give one of them a name ({{ path = ..., name = ... }})"
+            )
+        scenes.append(SceneRef(source, scene_name))
+    views = _views(spec.views, fail)
+    sizes = _sizes(spec.size, fail)
+    techniques = _choices(spec.technique, "technique", ("forward", "deferred"), fail)
+    formats = _choices(spec.format, "format", FORMATS, fail)
+    settings = [_settings(spec, w, h, fail) for w, h in sizes]
+    _check_rendering(spec, techniques, fail)
+    shots = [
+        Shot(
+            name,
+            scene,
+            view,
+            s,
+            technique,
+            spec.shading,
+            tuple(
+                f"{name}/{scene.name}/{s.width}x{s.height}-{technique}/{view.name}.{fmt}"
+                for fmt in formats
+            ),
+        )
+        for scene in scenes
+        for s in settings
+        for technique in techniques
+        for view in views
+    ]
+    return Job(name, path, shots)
+
+
+def _check_name(name: str, where: str, fail) -> None:
+    if not _NAME.fullmatch(name):
+        raise fail(
+            f"{where}: {name!r} is not a usable folder name; use letters, digits, '.', '_' "
+            "and '-', starting with a letter or digit"
+        )
+
+
+def _views(spec: ViewsTable | None, fail) -> list[View]:
+    if spec is None:
+        return [View("camera")]
+    views: list[View] = []
+    if spec.orbit is not None:
+        if spec.orbit < 1:
+            raise fail(f"views.orbit: expected at least 1 view, got {spec.orbit}")
+        digits = max(3, len(str(spec.orbit - 1)))
+        views += [View(f"view_{k:0{digits}d}", orbit=(k, spec.orbit)) for k in range(spec.orbit)]
+    for i, c in enumerate(spec.camera):
+        where = f"views.camera[{i}]"
+        view_name = c.name if c.name is not None else f"camera_{i:03d}"
+        _check_name(view_name, f"{where}.name", fail)
+        if any(v.name == view_name for v in views):
+            raise fail(f"{where}.name: {view_name!r} names another view too")
+        try:
+            camera = Camera(c.eye, c.target, c.up, c.fov_y_deg, c.near, c.far, c.ortho_height)
+        except ValueError as exc:
+            raise fail(f"{where}: {exc}") from None
+        views.append(View(view_name, camera=camera))
+    if not views:
+        raise fail("views: give orbit = V or [[views.camera]] tables, or leave out [views]")
+    return views
+
+
+def _sizes(value: list[int | list[int]], fail) -> list[tuple[int, int]]:
+    pairs: list[object] = [value] if all(isinstance(v, int) for v in value) else list(value)
+    sizes: list[tuple[int, int]] = []
+    for pair in pairs:
+        if not (
+            isinstance(pair, list)
+            and len(pair) == 2
+            and all(isinstance(v, int) and 0 < v <= 16384 for v in pair)
+        ):
+            raise fail(
+                f"size: expected [width, height] or a list of them, each in 1..16384, got {value!r}"
+            )
+        width, height = pair
+        sizes.append((int(width), int(height)))
+    return list(dict.fromkeys(sizes))
+
+
+def _choices(value: str | list[str], key: str, valid: tuple[str, ...], fail) -> list[str]:
+    chosen = [value] if isinstance(value, str) else value
+    for v in chosen:
+        if v not in valid:
+            raise fail(f"{key}: expected one of {', '.join(valid)} (or a list), got {v!r}")
+    if not chosen:
+        raise fail(f"{key}: empty list")
+    return list(dict.fromkeys(chosen))
+
+
+def _settings(spec: JobTable, width: int, height: int, fail) -> Settings:
+    from ..passes.msaa import SAMPLE_COUNTS
+    from ..renderer import Renderer
+    from ..tonemap import TONEMAPS
+
+    for key, value, valid in (
+        ("output_format", spec.output_format, Renderer.OUTPUT_FORMATS),
+        ("tonemap", spec.tonemap, tuple(TONEMAPS)),
+        ("msaa", spec.msaa, SAMPLE_COUNTS),
+    ):
+        if value not in valid:
+            raise fail(f"{key}: expected one of {', '.join(map(str, valid))}, got {value!r}")
+    if not math.isfinite(spec.exposure):
+        raise fail(f"exposure: expected a finite number, got {spec.exposure!r}")
+    return Settings(width, height, spec.output_format, spec.tonemap, spec.exposure, spec.msaa)
+
+
+def _check_rendering(spec: JobTable, techniques: list[str], fail) -> None:
+    from ..passes.msaa import check_technique
+    from ..scene_file import SHADINGS
+
+    if spec.shading not in SHADINGS:
+        raise fail(f"shading: expected one of {', '.join(SHADINGS)}, got {spec.shading!r}")
+    for technique in techniques:
+        if technique == "deferred" and spec.shading != "phong":
+            raise fail(
+                f"shading = {spec.shading!r} exists only with technique 'forward' (deferred "
+                "shading lights every pixel)"
+            )
+        try:
+            check_technique(technique, spec.msaa)
+        except ValueError as exc:
+            raise fail(f"msaa: {exc}") from None
+
+
+def load_all(paths: list[str | os.PathLike[str]] | list[Job]) -> list[Job]:
+    """Every job file read and checked, and their names distinct (their frames' folders
+    would collide), before anything renders."""
+    jobs = [p if isinstance(p, Job) else load(p) for p in paths]
+    seen: dict[str, Path] = {}
+    for job in jobs:
+        if job.name in seen:
+            raise JobFileError(
+                job.path,
+                f"job name {job.name!r} is also {str(seen[job.name])!r}'s; set name = ... in one",
+            )
+        seen[job.name] = job.path
+    return jobs

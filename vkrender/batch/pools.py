@@ -1,0 +1,315 @@
+"""Where a batch's shots render: in the driver's process, or on a pool of Ray actors.
+
+Both pools take the shots grouped by scene and yield an `Outcome` per chunk of shots as it
+finishes (in any order); the driver (`vkrender.batch.driver`) writes the files. A scene is
+loaded once, by the driver, when its first chunk is handed out.
+
+`RayPool`: one actor per worker, each holding a `FrameWorker` (one lavapipe device) with
+``LP_NUM_THREADS`` set to the CPUs Ray assigned it. The loaded scene goes into Ray's object
+store once (``ray.put``); a chunk carries only its reference, wrapped in a list so that Ray
+does not fetch it for every task, and an actor fetches it only when the scene differs from
+the one it holds. Chunks are a few shots of one scene (so that a dead worker loses little
+and the scene's views spread over the workers), handed to a worker that already holds their
+scene when one is free; each worker has two chunks in flight, so it never waits on the
+driver. A worker process that dies is restarted by Ray (``max_restarts``) and its chunk
+retried (``max_task_retries``); a chunk whose worker died beyond those is handed to another
+worker, up to `ATTEMPTS` times. Frames come back as encoded bytes through the object store:
+only the driver writes files and the manifest.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import VkRenderError
+from ..scene_sources import Loaded
+from .jobs import SceneRef, Shot
+from .worker import FrameWorker, Rendered
+
+CHUNK = 4
+"""Most shots in one task: small enough to spread a scene's views over the workers and to
+lose little when a worker dies, large enough that Ray's per-task cost stays small."""
+IN_FLIGHT = 2
+"""Chunks queued at each worker: while it renders one, the next is already there."""
+ATTEMPTS = 3
+"""Times a chunk is handed out before the batch gives up on it (beyond Ray's own retries)."""
+RESTARTS = 4
+"""Ray actor restarts (and task retries) per worker."""
+CONNECT_TIMEOUT_S = 10.0
+"""How long the driver tries to reach a cluster's address before it says it cannot."""
+INSTALL_HINT = "pip install 'vkrender[cluster]'"
+
+
+class BatchError(VkRenderError):
+    """A batch that cannot run or did not finish: no Ray, an unreachable cluster, shots
+    that failed. The message says which and what to do."""
+
+
+@dataclass
+class Outcome:
+    """What became of a chunk of shots: rendered, or failed with ``error``."""
+
+    shots: list[Shot]
+    rendered: list[Rendered] | None = None
+    error: str | None = None
+
+
+SceneLoader = Callable[[SceneRef], Loaded]
+
+
+def chunks(groups: list[tuple[SceneRef, list[Shot]]], workers: int) -> list[list[Shot]]:
+    """Each scene's shots cut into chunks of at most `CHUNK`, fewer when the scene's shots
+    would not otherwise reach every worker, in scene order."""
+    out = []
+    for _, shots in groups:
+        size = max(1, min(CHUNK, math.ceil(len(shots) / workers)))
+        out += [shots[i : i + size] for i in range(0, len(shots), size)]
+    return out
+
+
+class InProcessPool:
+    """``--workers 1`` without Ray: one `FrameWorker` in the driver's process."""
+
+    workers = 1
+
+    def __init__(self, load: SceneLoader, device: str | int | None = None) -> None:
+        self.load = load
+        self.worker = FrameWorker(device)
+
+    def run(self, groups: list[tuple[SceneRef, list[Shot]]]) -> Iterator[Outcome]:
+        for ref, shots in groups:
+            try:
+                loaded = self.load(ref)
+            except (VkRenderError, ValueError, OSError) as exc:
+                yield Outcome(shots, error=str(exc))
+                continue
+            for chunk in chunks([(ref, shots)], 1):
+                yield Outcome(chunk, self.worker.render(ref.name, loaded, chunk))
+
+    def status(self) -> str:
+        return "1 in-process"
+
+    def close(self) -> None:
+        self.worker.close()
+
+
+def _import_ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise BatchError(
+            f"more than one worker, or --address, runs on Ray, which is not installed: "
+            f"{INSTALL_HINT} (or use --workers 1 to render in this process)"
+        ) from None
+    return ray
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """Refuse, within ``timeout`` seconds, a cluster address (``host:port`` of its head's
+    GCS, or ``ray://host:port``) that no server answers."""
+    target = address.removeprefix("ray://")
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise BatchError(
+            f"--address {address!r}: expected HOST:PORT of the cluster's head (as printed by "
+            "`ray start --head`), or ray://HOST:PORT"
+        )
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise BatchError(
+            f"cannot reach the Ray cluster at {address!r}: {reason}; is `ray start --head` "
+            "running there, and is the port open? (leave out --address to render on a local "
+            "Ray started for the command)"
+        ) from None
+
+
+class _Actor:
+    """The body of each Ray actor: a `FrameWorker` and the scene it holds."""
+
+    def __init__(self, env: dict[str, str], device: str | int | None) -> None:
+        import ray
+
+        os.environ.update(env)
+        cpus = ray.get_runtime_context().get_assigned_resources().get("CPU", 1.0)
+        os.environ["LP_NUM_THREADS"] = str(max(1, round(cpus)))  # before the device opens
+        self.worker = FrameWorker(device)
+        self.scene_key: str | None = None
+        self.loaded: Loaded | None = None
+
+    def pid(self) -> int:
+        return os.getpid()
+
+    def render(self, scene_key: str, scene: list[Any], shots: list[Shot]) -> list[Rendered]:
+        import ray
+
+        fetch = 0.0
+        if scene_key != self.scene_key or self.loaded is None:
+            t0 = time.perf_counter()
+            self.loaded, self.scene_key = ray.get(scene[0]), scene_key
+            fetch = time.perf_counter() - t0
+        rendered = self.worker.render(scene_key, self.loaded, shots)
+        rendered[0].seconds["scene"] = fetch
+        return rendered
+
+
+class RayPool:
+    """``workers`` Ray actors of ``cpus`` CPUs each, on the cluster at ``address`` or on a
+    local Ray started for the pool (and stopped by `close`)."""
+
+    def __init__(
+        self,
+        load: SceneLoader,
+        workers: int | None,
+        address: str | None,
+        cpus: int = 1,
+        device: str | int | None = None,
+    ) -> None:
+        self.ray = ray = _import_ray()
+        self.load = load
+        self.owns_ray = False
+        self.actors: list[Any] = []
+        address = address or os.environ.get("RAY_ADDRESS") or None
+        options: dict[str, Any] = dict(
+            configure_logging=False, log_to_driver=False, include_dashboard=False
+        )
+        if ray.is_initialized():
+            pass  # the caller's Ray session: use it, leave it running
+        elif address is not None and address != "local":
+            check_reachable(address)
+            ray.init(address=address, **options)
+            self.owns_ray = True
+        else:
+            local = workers if workers is not None else os.cpu_count() or 1
+            ray.init(num_cpus=local * cpus, _node_ip_address="127.0.0.1", **options)
+            self.owns_ray = True
+        try:
+            total = int(ray.cluster_resources().get("CPU", 0))
+            self.workers = workers if workers is not None else max(1, total // cpus)
+            if self.workers * cpus > total:
+                raise BatchError(
+                    f"{self.workers} workers of {cpus} CPU(s) need {self.workers * cpus} CPUs; "
+                    f"the Ray cluster has {total}"
+                )
+            env = {k: v for k, v in os.environ.items() if k.startswith("VKRENDER_")}
+            actor = ray.remote(_Actor).options(
+                num_cpus=cpus,
+                max_restarts=RESTARTS,
+                max_task_retries=RESTARTS,
+                scheduling_strategy="SPREAD",
+            )
+            self.actors = [actor.remote(env, device) for _ in range(self.workers)]
+            self.pids = ray.get([a.pid.remote() for a in self.actors])
+            self.restarts = 0
+            self.dead: set[int] = set()
+        except BaseException:
+            self.close()
+            raise
+
+    def status(self) -> str:
+        alive = self.workers - len(self.dead)
+        restarted = f", {self.restarts} restarted" if self.restarts else ""
+        return f"{alive}/{self.workers} alive{restarted}"
+
+    def run(self, groups: list[tuple[SceneRef, list[Shot]]]) -> Iterator[Outcome]:
+        ray = self.ray
+        scene_of = {shot: ref for ref, shots in groups for shot in shots}
+        queue = deque((chunk, 0) for chunk in chunks(groups, self.workers))
+        left = {ref.name: sum(1 for c, _ in queue if scene_of[c[0]] is ref) for ref, _ in groups}
+        objects: dict[str, Any] = {}
+        failed: set[str] = set()
+        holds: list[str | None] = [None] * self.workers
+        inflight: dict[Any, tuple[int, list[Shot], int]] = {}
+
+        def scene_object(ref: SceneRef) -> Any:
+            if ref.name not in objects:
+                objects[ref.name] = ray.put(self.load(ref))
+            return objects[ref.name]
+
+        def take(worker: int) -> tuple[list[Shot], int] | None:
+            """The next chunk for ``worker``: one of the scene it holds, else the first."""
+            for i, (chunk, attempt) in enumerate(queue):
+                if scene_of[chunk[0]].name == holds[worker]:
+                    del queue[i]
+                    return chunk, attempt
+            return queue.popleft() if queue else None
+
+        def busy(worker: int) -> int:
+            return sum(1 for w, _, _ in inflight.values() if w == worker)
+
+        def finish(chunk: list[Shot]) -> None:
+            name = scene_of[chunk[0]].name
+            left[name] -= 1
+            if left[name] == 0:
+                objects.pop(name, None)  # the object store may free the scene
+
+        while queue or inflight:
+            if len(self.dead) == self.workers:
+                while queue:
+                    chunk, _ = queue.popleft()
+                    finish(chunk)
+                    yield Outcome(chunk, error="every worker died beyond Ray's restarts")
+            for worker in range(self.workers):
+                while worker not in self.dead and queue and busy(worker) < IN_FLIGHT:
+                    chunk, attempt = take(worker)  # type: ignore[misc]
+                    ref = scene_of[chunk[0]]
+                    if ref.name in failed:
+                        finish(chunk)
+                        continue
+                    try:
+                        obj = scene_object(ref)
+                    except (VkRenderError, ValueError, OSError) as exc:
+                        failed.add(ref.name)
+                        finish(chunk)
+                        yield Outcome(chunk, error=str(exc))
+                        continue
+                    task = self.actors[worker].render.remote(ref.name, [obj], chunk)
+                    inflight[task] = (worker, chunk, attempt)
+                    holds[worker] = ref.name
+            if not inflight:
+                continue
+            ready, _ = ray.wait(list(inflight), num_returns=1, timeout=1.0)
+            for task in ready:
+                worker, chunk, attempt = inflight.pop(task)
+                try:
+                    rendered = ray.get(task)
+                except (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError) as exc:
+                    self.dead.add(worker)  # past its restarts: Ray retried the chunk already
+                    if attempt + 1 < ATTEMPTS:
+                        queue.appendleft((chunk, attempt + 1))
+                        continue
+                    finish(chunk)
+                    yield Outcome(chunk, error=f"its worker died {ATTEMPTS} times: {exc}")
+                    continue
+                except ray.exceptions.RayTaskError as exc:
+                    finish(chunk)
+                    yield Outcome(chunk, error=str(exc.cause if exc.cause else exc))
+                    continue
+                pid = rendered[0].worker
+                if pid != self.pids[worker]:
+                    self.pids[worker] = pid
+                    self.restarts += 1
+                finish(chunk)
+                yield Outcome(chunk, rendered)
+
+    def close(self) -> None:
+        """Stop the actors, then the local Ray this pool started (if it did)."""
+        ray = self.ray
+        for actor in self.actors:
+            try:
+                ray.kill(actor, no_restart=True)
+            except Exception:  # noqa: BLE001 - an actor already gone
+                pass
+        self.actors = []
+        if self.owns_ray:
+            ray.shutdown()
+            self.owns_ray = False

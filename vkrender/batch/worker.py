@@ -1,0 +1,192 @@
+"""Rendering a batch's shots in one process: one `Renderer` per settings, one prepared
+scene at a time, each frame encoded to the bytes of its files.
+
+A `FrameWorker` is what each Ray actor of `vkrender.batch.cluster` holds, and what
+``--workers 1`` runs in the driver's own process, so both paths render the same way. It
+keeps the scene it last prepared and moves only the camera between that scene's views
+(`PreparedFrame.set_camera`); a scene with transparent instances is prepared again for
+each view, since the renderer sorts them back to front for the camera it was prepared
+with, and a frame must not depend on which view a worker happened to render before it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+from ..frame import IMAGE_TYPES, Frame, display_rgba8, to_rgba8
+from ..renderer import PreparedFrame, Renderer
+from ..scene.camera import Camera
+from ..scene_sources import Loaded
+from .jobs import Settings, Shot, View
+
+KEPT_RENDERERS = 2
+"""Renderers a worker keeps open (one per size and output settings): a job with two sizes
+interleaved by scene does not reopen a device per scene."""
+
+
+@dataclass
+class Encoded:
+    """One file of a rendered shot: its name under the output folder, bytes and SHA-256."""
+
+    file: str
+    data: bytes
+    sha256: str
+
+    def write(self, f: IO[bytes]) -> None:
+        f.write(self.data)
+
+
+@dataclass
+class Rendered:
+    """A rendered shot: its files and where the time went (seconds): ``prepare`` (upload
+    and recording, only on the shot that prepared its scene), ``render`` (submit and
+    wait), ``readback`` (copy out of mapped memory) and ``encode``."""
+
+    shot: Shot
+    files: list[Encoded]
+    seconds: dict[str, float] = field(default_factory=dict)
+    worker: int = 0
+
+
+def encode(frame: Frame, file: str, output_format: str) -> bytes:
+    """The bytes ``Frame.save`` would write for ``file``: PNG / JPEG of the display image,
+    OpenEXR (half) or NumPy of the linear radiance."""
+    from PIL import Image as PILImage
+
+    suffix = Path(file).suffix.lower()
+    if suffix in IMAGE_TYPES:
+        kind = IMAGE_TYPES[suffix]
+        image = PILImage.fromarray(to_rgba8(display_rgba8(frame.color, output_format)), "RGBA")
+        out = io.BytesIO()
+        if kind == "JPEG":
+            image.convert("RGB").save(out, format=kind, quality=95)
+        else:
+            image.save(out, format=kind)
+        return out.getvalue()
+    if frame.linear is None:
+        raise ValueError(f"{file}: the frame was read back without its linear image")
+    if suffix == ".npy":
+        out = io.BytesIO()
+        np.save(out, frame.linear, allow_pickle=False)
+        return out.getvalue()
+    from .. import linear_files
+
+    with tempfile.TemporaryDirectory(prefix="vkrender-exr-") as folder:
+        path = Path(folder) / "frame.exr"
+        linear_files.save_exr(frame.linear, path)  # the OpenEXR library writes to a path
+        return path.read_bytes()
+
+
+def camera_of(view: View, loaded: Loaded, settings: Settings) -> Camera:
+    """The camera of ``view`` for ``loaded`` rendered at ``settings``' aspect."""
+    from .. import turntable
+
+    if view.camera is not None:
+        return view.camera
+    if view.orbit is not None:
+        k, count = view.orbit
+        bounds = turntable.scene_bounds(loaded.scene)
+        return turntable.orbit_camera(bounds, k, count, settings.width / settings.height)
+    return loaded.camera
+
+
+class FrameWorker:
+    """Renders shots; owns its renderers and the prepared scene (``close`` frees them)."""
+
+    def __init__(self, device: str | int | None = None, validation: bool | None = None) -> None:
+        self.device = device
+        self.validation = validation
+        self.renderers: dict[Settings, Renderer] = {}
+        self.prepared: PreparedFrame | None = None
+        self.prepared_key: tuple[object, ...] | None = None
+        self.frame: Frame | None = None
+
+    def renderer(self, settings: Settings) -> Renderer:
+        """The open renderer of ``settings``, made (and the oldest closed) as needed."""
+        if settings in self.renderers:
+            return self.renderers[settings]
+        while len(self.renderers) >= KEPT_RENDERERS:
+            oldest = next(iter(self.renderers))
+            if self.prepared is not None and self.prepared.renderer is self.renderers[oldest]:
+                self._drop_prepared()
+            self.renderers.pop(oldest).close()
+        self.renderers[settings] = Renderer(
+            settings.width,
+            settings.height,
+            output_format=settings.output_format,
+            device=self.device,
+            validation=self.validation,
+            tonemap=settings.tonemap,
+            exposure=settings.exposure,
+            msaa=settings.msaa,
+        )
+        return self.renderers[settings]
+
+    def _drop_prepared(self) -> None:
+        if self.prepared is not None:
+            self.prepared.close()
+        self.prepared, self.prepared_key, self.frame = None, None, None
+
+    def render(self, scene_key: str, loaded: Loaded, shots: list[Shot]) -> list[Rendered]:
+        """Render ``shots`` (all of the scene ``loaded``, known as ``scene_key``) and
+        encode their files; a validation message of the layer raises."""
+        results = []
+        for shot in shots:
+            renderer = self.renderer(shot.settings)
+            camera = camera_of(shot.view, loaded, shot.settings)
+            key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
+            seconds = {"prepare": 0.0}
+            t0 = time.perf_counter()
+            if (
+                self.prepared is None
+                or self.prepared_key != key
+                or self.prepared.buffers.transparent
+            ):
+                self._drop_prepared()
+                self.prepared = renderer.prepare(
+                    loaded.scene,
+                    camera,
+                    shading=shot.shading,
+                    technique=shot.technique,
+                    readback=shot.readback,
+                )
+                self.prepared_key = key
+                seconds["prepare"] = time.perf_counter() - t0
+            else:
+                self.prepared.set_camera(camera)
+            t1 = time.perf_counter()
+            self.prepared.run()
+            t2 = time.perf_counter()
+            self.frame = self.prepared.frame(self.frame)
+            t3 = time.perf_counter()
+            files = []
+            for file in shot.files:
+                data = encode(self.frame, file, shot.settings.output_format)
+                files.append(Encoded(file, data, hashlib.sha256(data).hexdigest()))
+            t4 = time.perf_counter()
+            seconds.update(render=t2 - t1, readback=t3 - t2, encode=t4 - t3)
+            results.append(Rendered(shot, files, seconds, os.getpid()))
+        for renderer in self.renderers.values():
+            renderer.device.check_validation()
+        return results
+
+    def close(self) -> None:
+        """Close the prepared scene, then the renderers (the reverse of making them)."""
+        self._drop_prepared()
+        while self.renderers:
+            self.renderers.popitem()[1].close()
+
+    def __enter__(self) -> FrameWorker:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
