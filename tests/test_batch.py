@@ -13,60 +13,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vkrender import scene_sources, turntable
+from reference.batch import TRANSPARENT_SCENE, reference_bytes
+from vkrender import scene_sources
 from vkrender.batch import BatchError, JobFileError, jobs, render_many
 from vkrender.batch import driver as batch_driver
 from vkrender.batch.manifest import Manifest
 from vkrender.renderer import Renderer
-
-TRANSPARENT_SCENE = """
-[materials.glass]
-albedo = [0.2, 0.4, 0.9]
-opacity = 0.5
-[materials.red]
-albedo = [0.8, 0.1, 0.1]
-[[objects]]
-shape = "plane"
-size = 6.0
-[[objects]]
-shape = "sphere"
-material = "red"
-translate = [0.0, 1.0, -1.0]
-[[objects]]
-shape = "sphere"
-radius = 0.8
-material = "glass"
-translate = [0.4, 1.0, 0.6]
-[[lights]]
-type = "point"
-position = [2.0, 4.0, 3.0]
-intensity = 20.0
-"""
 
 
 def write_job(folder: Path, text: str, name: str = "job.toml") -> Path:
     path = folder / name
     path.write_text(text)
     return path
-
-
-def reference_bytes(source: str, view: jobs.View, size: tuple[int, int], folder: Path) -> bytes:
-    """The file `vkrender render` would write for this view: a fresh Renderer.render of the
-    scene, saved by Frame.save."""
-    loaded = scene_sources.load(source)
-    if view.orbit is not None:
-        k, count = view.orbit
-        camera = turntable.orbit_camera(
-            turntable.scene_bounds(loaded.scene), k, count, size[0] / size[1]
-        )
-    else:
-        camera = view.camera or loaded.camera
-    with Renderer(*size) as renderer:
-        frame = renderer.render(loaded.scene, camera)
-        renderer.device.check_validation()
-    path = folder / "reference.png"
-    frame.save(path)
-    return path.read_bytes()
 
 
 # -- job files ------------------------------------------------------------------------------
@@ -209,7 +167,9 @@ def test_rerun_renders_only_missing_or_changed_files(tmp_path: Path) -> None:
 
 
 def test_linear_formats_hold_the_frames_radiance(tmp_path: Path) -> None:
-    path = write_job(tmp_path, 'scenes = ["spheres-1080p"]\nsize = [48, 32]\nformat = ["npy", "exr"]')
+    path = write_job(
+        tmp_path, 'scenes = ["spheres-1080p"]\nsize = [48, 32]\nformat = ["npy", "exr"]'
+    )
     out = tmp_path / "out"
     render_many([path], out, workers=1, progress=False)
     loaded = scene_sources.load("spheres-1080p")

@@ -341,6 +341,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
         f"rendered {result.rendered} frames to {args.out.resolve()} in {result.elapsed:.2f} s"
         f" ({result.frames_per_second:.2f} frames/s) on {result.workers} worker(s), "
         f"{result.setup:.2f} s to start; {result.skipped} already done"
+        + (f"; {result.restarted} worker(s) restarted" if result.restarted else "")
     )
     return 0
 

@@ -34,14 +34,16 @@ worker, preparing it, rendering, reading back, encoding, and the driver's write.
 @dataclass
 class BatchResult:
     """What a batch did: shots ``rendered`` now, ``skipped`` (already done), ``failed``
-    (shot → reason), ``workers``, wall ``elapsed`` seconds from the first worker ready to
-    the last file written (``setup``: reading jobs and starting the pool), and the seconds
-    summed over rendered shots per phase (`PHASES`) plus the driver's scene loading."""
+    (shot → reason), ``workers`` (and worker processes ``restarted`` after dying), wall
+    ``elapsed`` seconds from the first worker ready to the last file written (``setup``:
+    reading jobs and starting the pool), and the seconds summed over rendered shots per
+    phase (`PHASES`) plus the driver's scene loading."""
 
     rendered: int = 0
     skipped: int = 0
     failed: dict[str, str] = field(default_factory=dict)
     workers: int = 0
+    restarted: int = 0
     setup: float = 0.0
     elapsed: float = 0.0
     seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
@@ -128,6 +130,7 @@ def render_many(
                 if pool is None:
                     run.close()
             result.elapsed = time.perf_counter() - t0
+            result.restarted = run.restarts
         finally:
             if pool is not None:
                 pool.close()

@@ -78,6 +78,7 @@ class InProcessPool:
     """``--workers 1`` without Ray: one `FrameWorker` in the driver's process."""
 
     workers = 1
+    restarts = 0
 
     def __init__(self, load: SceneLoader, device: str | int | None = None) -> None:
         self.load = load
