@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools vulkan-validationlayers \
-                libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri
+                libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri iproute2 procps
 GLSLANG := glslangValidator
 GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 
