@@ -204,6 +204,25 @@ def test_cli_batch_in_process_and_rerun(tmp_path: Path) -> None:
     assert again.returncode == 0 and "nothing to render: all 2 frames" in again.stdout
 
 
+def test_cli_report_says_where_the_time_went(tmp_path: Path) -> None:
+    path = write_job(tmp_path, 'scenes = ["spheres-1080p"]\nsize = [64, 48]\n[views]\norbit = 3')
+    report = tmp_path / "report.json"
+    proc = run_cli(str(path), "-o", str(tmp_path / "out"), "--workers", "1", "--quiet",
+                   "--report", str(report))  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(report.read_text())
+    assert data["rendered"] == 3 and data["skipped"] == 0 and data["failed"] == {}
+    assert data["workers"] == 1 and data["restarted"] == 0
+    assert set(data["seconds"]) == set(batch_driver.PHASES)
+    seconds = data["seconds"]
+    # One renderer opened and one scene prepared for the three views; every frame rendered,
+    # encoded and written; the phases fit in the batch's wall time.
+    assert seconds["open"] > 0 and seconds["prepare"] > 0 and seconds["render"] > 0
+    assert seconds["encode"] > 0 and seconds["write"] > 0
+    assert sum(seconds.values()) <= data["elapsed"]
+    assert data["frames_per_second"] == pytest.approx(3 / data["elapsed"])
+
+
 def test_unreachable_address_fails_fast(tmp_path: Path) -> None:
     path = write_job(tmp_path, 'scenes = ["spheres-1080p"]')
     t0 = time.monotonic()

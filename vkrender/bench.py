@@ -8,7 +8,9 @@ ways at ``--hiz-sizes`` against a GPU copy of the same depth; ``occluded-city`` 
 without occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``;
 upload + mips of a 4096² RGBA8 texture against a numpy copy, and
 ``spheres-1080p-textured`` against the untextured workload; forward with each MSAA
-count the device offers against one sample a pixel). Each result is a
+count the device offers against one sample a pixel; ``--batch-frames`` frames of
+``--batch-size`` rendered sequentially against ``vkrender batch`` on two one-CPU Ray
+workers, each a whole command in its own process, `vkrender.batch.benchmark`). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
 JSON line; a table follows. ``--peer moderngl`` renders the same workload with moderngl on
 llvmpipe (OpenGL) in a separate process that never loads Vulkan (`vkrender.peers.process`)
@@ -49,6 +51,7 @@ MICRO = (
     "shadows",
     "ibl",
     "msaa",
+    "batch",
 )
 
 
@@ -754,6 +757,11 @@ def run(args: argparse.Namespace) -> list[dict]:
                     "float_filtering": base["float_filtering"],
                 }
             )
+    if "batch" in args.micro:
+        from .batch.benchmark import bench_batch
+
+        for row in bench_batch(args.batch_frames, args.batch_size, device=args.device):
+            emit({**row, "cpu": _cpu_name(), **extra})
     if args.save:
         for name, frame in frames_out.items():
             save_png(frame.color, Path(args.save) / f"spheres-1080p.{name}.png")
@@ -806,6 +814,19 @@ def table(rows: list[dict]) -> str:
                 + f", host {r['host_ms']:.1f})"
             )
             continue
+        if "frames_per_s" in r:
+            speedup = r["speedup_vs_sequential"]
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.1f} frames/s "
+                f"rendering ({speedup['rendering']:.2f}x sequential), "
+                f"{r['command_frames_per_s']:.1f} over the command ({speedup['command']:.2f}x)"
+                + (
+                    f"; overhead {r['overhead_ms_per_frame']:.1f} ms a frame"
+                    if "overhead_ms_per_frame" in r
+                    else ""
+                )
+            )
+            continue
         if "ms_median" not in r:
             lines.append(
                 f"{r['workload']:<20} {r['variant']:<20} mapped copy "
@@ -844,6 +865,17 @@ def table(rows: list[dict]) -> str:
             f"{process} process (half its frames just before ours, half just after)"
         )
     return "\n".join(lines)
+
+
+def _cpu_name() -> str:
+    """The CPU's model name (``/proc/cpuinfo``), since a batch's speed depends on it."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown"
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -897,6 +929,18 @@ def build_parser() -> argparse.ArgumentParser:
         type=_size,
         default=(1280, 720),
         help="size of the occlusion-culling micro-benchmark (occluded-city)",
+    )
+    p.add_argument(
+        "--batch-size",
+        type=_size,
+        default=(320, 240),
+        help="frame size of the batch micro-benchmark (default 320x240)",
+    )
+    p.add_argument(
+        "--batch-frames",
+        type=int,
+        default=64,
+        help="frames of the batch micro-benchmark: one orbit of the default scene (default 64)",
     )
     p.add_argument(
         "--peer",

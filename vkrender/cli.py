@@ -332,6 +332,13 @@ def cmd_batch(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    if args.report is not None:
+        import json
+
+        from .frame import write_atomic
+
+        text = json.dumps(result.as_dict(), indent=2) + "\n"
+        write_atomic(args.report, lambda f: f.write(text.encode()))
     if not result.rendered:
         print(
             f"nothing to render: all {result.skipped} frames are in {args.out / 'manifest.jsonl'}"
@@ -538,6 +545,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="Ray CPUs (and lavapipe threads) per worker (default 1)",
     )  # fmt: skip
     j.add_argument("--quiet", action="store_true", help="no progress bar")
+    j.add_argument(
+        "--report", type=Path, default=None, metavar="FILE",
+        help="also write what the batch did as JSON: frames, workers, seconds per phase",
+    )  # fmt: skip
     j.set_defaults(func=cmd_batch)
 
     b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)

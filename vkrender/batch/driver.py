@@ -26,9 +26,10 @@ from .jobs import Job, SceneRef, Shot
 from .manifest import Manifest
 from .pools import BatchError, InProcessPool, Outcome, RayPool
 
-PHASES = ("scene", "prepare", "render", "readback", "encode", "write")
+PHASES = ("scene", "open", "prepare", "render", "readback", "encode", "write")
 """Where a batch's time goes, per shot (`BatchResult.seconds`): the scene's transfer to a
-worker, preparing it, rendering, reading back, encoding, and the driver's write."""
+worker, opening a renderer (a device and its pipelines, once a worker and size), preparing
+the scene, rendering, reading back, encoding, and the driver's write."""
 
 
 @dataclass
@@ -52,6 +53,21 @@ class BatchResult:
     @property
     def frames_per_second(self) -> float:
         return self.rendered / self.elapsed if self.elapsed > 0 else 0.0
+
+    def as_dict(self) -> dict:
+        """The result as JSON-ready data (``vkrender batch --report``)."""
+        return {
+            "rendered": self.rendered,
+            "skipped": self.skipped,
+            "failed": dict(self.failed),
+            "workers": self.workers,
+            "restarted": self.restarted,
+            "setup": self.setup,
+            "elapsed": self.elapsed,
+            "frames_per_second": self.frames_per_second,
+            "seconds": dict(self.seconds),
+            "load_seconds": self.load_seconds,
+        }
 
 
 def _load_scene(result: BatchResult):

@@ -1,7 +1,7 @@
 """Rendering a batch's shots in one process: one `Renderer` per settings, one prepared
 scene at a time, each frame encoded to the bytes of its files.
 
-A `FrameWorker` is what each Ray actor of `vkrender.batch.cluster` holds, and what
+A `FrameWorker` is what each Ray actor of `vkrender.batch.pools` holds, and what
 ``--workers 1`` runs in the driver's own process, so both paths render the same way. It
 keeps the scene it last prepared and moves only the camera between that scene's views
 (`PreparedFrame.set_camera`); a scene with transparent instances is prepared again for
@@ -47,9 +47,10 @@ class Encoded:
 
 @dataclass
 class Rendered:
-    """A rendered shot: its files and where the time went (seconds): ``prepare`` (upload
-    and recording, only on the shot that prepared its scene), ``render`` (submit and
-    wait), ``readback`` (copy out of mapped memory) and ``encode``."""
+    """A rendered shot: its files and where the time went (seconds): ``open`` (the
+    renderer's device and pipelines, on the shot that opened it), ``prepare`` (upload and
+    recording, only on the shot that prepared its scene), ``render`` (submit and wait),
+    ``readback`` (copy out of mapped memory) and ``encode``."""
 
     shot: Shot
     files: list[Encoded]
@@ -141,10 +142,11 @@ class FrameWorker:
         encode their files; a validation message of the layer raises."""
         results = []
         for shot in shots:
+            t0 = time.perf_counter()
             renderer = self.renderer(shot.settings)
             camera = camera_of(shot.view, loaded, shot.settings)
             key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
-            seconds = {"prepare": 0.0}
+            seconds = {"open": time.perf_counter() - t0, "prepare": 0.0}
             t0 = time.perf_counter()
             if (
                 self.prepared is None

@@ -1,0 +1,153 @@
+"""The batch benchmark (``make bench``, micro-benchmark ``batch``): one batch of small
+frames rendered sequentially in one process against ``vkrender batch --workers N`` on Ray.
+
+A small frame leaves lavapipe's rasteriser threads idle for much of its time (recording,
+submitting, reading back and PNG-encoding run on one thread), so ``N`` one-CPU workers
+beat one ``N``-thread process. Each side is a whole ``vkrender`` command in a process of
+its own, as a user runs it, on the same orbit of the default scene:
+
+- ``turntable``: ``vkrender turntable`` with ``LP_NUM_THREADS`` = the machine's CPUs, the
+  straightforward sequential program (one renderer, the scene prepared once, a PNG a frame);
+- ``sequential``: ``vkrender batch --workers 1`` (in-process, no Ray), same threads, which
+  also writes each file atomically and its manifest line;
+- ``workers-N``: ``vkrender batch --workers N --cpus-per-worker 1`` on a local Ray started
+  for the command (each actor's lavapipe runs one thread).
+
+Each row gives frames/s over the whole command (process start, Ray start, everything) and
+over the rendering itself (from the first frame's start to the last file written: the
+batch report's ``elapsed``; the turntable's own timing), the report's seconds per phase,
+and for Ray the per-frame overhead: worker time a frame takes beyond its own phases. The
+sides alternate over ``rounds`` so that the machine's drift weighs on all alike.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+JOB = """name = "bench"
+scenes = ["default"]
+size = [{width}, {height}]
+[views]
+orbit = {frames}
+"""
+_TURNTABLE_TIME = re.compile(r" in ([0-9.]+) s \(")
+
+
+def _run(command: list[str], env: dict[str, str]) -> tuple[float, str]:
+    """Run a ``vkrender`` command in a new process; its wall seconds and its stdout.
+    Raises with its stderr if it fails."""
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-m", "vkrender", *command], env=env, capture_output=True, text=True
+    )
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"vkrender {' '.join(command)} failed:\n{proc.stderr.strip()}")
+    return wall, proc.stdout
+
+
+def _digests(folder: Path) -> list[str]:
+    """SHA-256 of the PNG files under ``folder`` in the order of their names."""
+    return [hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.rglob("*.png"))]
+
+
+def bench_batch(
+    frames: int = 64,
+    size: tuple[int, int] = (320, 240),
+    workers: int = 2,
+    rounds: int = 2,
+    device: str | None = None,
+) -> list[dict]:
+    """The three sides of the module docstring, ``rounds`` times each, alternating; one
+    row per side with its medians and the speedup of each side over ``sequential``."""
+    cpus = os.cpu_count() or 1
+    env = {k: v for k, v in os.environ.items() if k not in ("RAY_ADDRESS", "LP_NUM_THREADS")}
+    if device is not None:
+        env["VKRENDER_DEVICE"] = str(device)
+    threads = {**env, "LP_NUM_THREADS": str(cpus)}
+    width, height = size
+    samples: dict[str, list[dict]] = {"turntable": [], "sequential": [], f"workers-{workers}": []}
+    digests: dict[str, list[str]] = {}
+    with tempfile.TemporaryDirectory(prefix="vkrender-bench-batch-") as tmp:
+        folder = Path(tmp)
+        job = folder / "bench.toml"
+        job.write_text(JOB.format(width=width, height=height, frames=frames))
+        for k in range(rounds):
+            out = folder / f"turntable-{k}"
+            wall, stdout = _run(
+                ["turntable", "default", "-o", str(out), "--frames", str(frames),
+                 "--width", str(width), "--height", str(height)],
+                threads,
+            )  # fmt: skip
+            match = _TURNTABLE_TIME.search(stdout)
+            render = float(match.group(1)) if match else wall
+            samples["turntable"].append({"wall": wall, "elapsed": render})
+            digests["turntable"] = _digests(out)
+            for side, options, side_env in (
+                ("sequential", ["--workers", "1"], threads),
+                (f"workers-{workers}", ["--workers", str(workers), "--cpus-per-worker", "1"], env),
+            ):
+                out, report = folder / f"{side}-{k}", folder / f"{side}-{k}.json"
+                wall, _ = _run(
+                    ["batch", str(job), "-o", str(out), "--quiet", "--report", str(report),
+                     *options],
+                    side_env,
+                )  # fmt: skip
+                samples[side].append({"wall": wall, **json.loads(report.read_text())})
+                digests[side] = _digests(out)
+    same = digests["turntable"] == digests["sequential"] == digests[f"workers-{workers}"]
+    rows = [_row(side, runs, frames, same) for side, runs in samples.items()]
+    base = next(r for r in rows if r["variant"] == "sequential")
+    for row in rows:
+        row["speedup_vs_sequential"] = {
+            "rendering": round(row["frames_per_s"] / base["frames_per_s"], 3),
+            "command": round(row["command_frames_per_s"] / base["command_frames_per_s"], 3),
+        }
+        row.update(width=width, height=height, rounds=rounds, cpus=cpus)
+    return rows
+
+
+def _row(side: str, runs: list[dict], frames: int, same: bool) -> dict:
+    """Medians over the runs of one side, with the batch report's phases per frame."""
+    wall = statistics.median(r["wall"] for r in runs)
+    elapsed = statistics.median(r["elapsed"] for r in runs)
+    row: dict = {
+        "workload": "batch-default",
+        "variant": side,
+        "frames": frames,
+        "frames_per_s": round(frames / elapsed, 2),
+        "command_frames_per_s": round(frames / wall, 2),
+        "command_s": [round(r["wall"], 2) for r in runs],
+        "rendering_s": [round(r["elapsed"], 2) for r in runs],
+        "identical_frames": same,
+    }
+    if side == "turntable":
+        row["lp_num_threads"] = os.cpu_count() or 1
+        return row
+    workers = runs[0]["workers"]
+    row["workers"] = workers
+    row["lp_num_threads"] = 1 if side.startswith("workers") else os.cpu_count() or 1
+    row["setup_s"] = round(statistics.median(r["setup"] for r in runs), 2)
+    phases = runs[0]["seconds"]
+    per_frame = {
+        phase: round(statistics.median(r["seconds"][phase] for r in runs) / frames * 1e3, 2)
+        for phase in phases
+    }
+    row["ms_per_frame"] = per_frame
+    # A worker's time a frame beyond its own phases: for Ray, its dispatch, the result's
+    # transfer and waiting for work (the write is the driver's, in another process); in
+    # process, the loop and the manifest (the write is the worker's own).
+    slot_ms = elapsed * workers / frames * 1e3
+    ray = side.startswith("workers")
+    own_ms = sum(v for k, v in per_frame.items() if not (ray and k == "write"))
+    row["overhead_ms_per_frame"] = round(slot_ms - own_ms, 2)
+    return row
