@@ -5,6 +5,7 @@ before anything renders (the Ray cluster tests are in test_batch_cluster.py)."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -258,3 +259,4 @@ def test_manifest_lines_are_json_with_checksums(tmp_path: Path) -> None:
     data = (tmp_path / "out" / entry["file"]).read_bytes()
     assert entry["sha256"] == hashlib.sha256(data).hexdigest() and entry["bytes"] == len(data)
     assert (entry["job"], entry["scene"], entry["view"]) == ("job", "spheres-1080p", "camera")
+    assert entry["worker"] == os.getpid()  # the process that rendered it: in-process here

@@ -2,10 +2,11 @@
 killed mid-batch, Ctrl-C on a local Ray, each compared with frames rendered sequentially
 in this process.
 
-Every cluster runs inside private PID and network namespaces (``unshare --net --pid
---fork --mount-proc``) whose only interface is loopback: Ray then names its nodes
-127.0.0.1, no traffic can leave the machine, and every process Ray starts dies with the
-namespace's first process when the script ends, also when a test fails or times out.
+Every cluster runs inside private PID, mount and network namespaces (``unshare --net
+--pid --fork --mount``, with a /proc of its own) whose only interface is loopback: Ray
+then names its nodes 127.0.0.1, no traffic can leave the machine, and every process Ray
+starts dies with the namespace's first process when the script ends, also when a test
+fails or times out.
 """
 
 from __future__ import annotations
@@ -41,6 +42,15 @@ trap stop EXIT
 batch() {{ "$PY" -m vkrender batch "$JOB" -o "$OUT" --quiet "$@"; }}
 """
 
+# The namespace's own /proc, so that pgrep and `ray stop` see only its processes. What
+# `unshare --mount-proc` does, except where / is not a mount point (a chroot), in which
+# case it cannot make / private and fails: then /proc alone is made private before the
+# new proc is mounted over it, so the mount never propagates out of the namespace.
+OWN_PROC = """
+mount --make-rprivate / 2> /dev/null || mount --make-private /proc || exit 92
+mount -t proc proc /proc || exit 93
+"""
+
 
 def in_private_namespace(script: str, tmp: Path, timeout: float = 240, **env: str):
     """Run bash ``script`` as the first process of new PID and network namespaces with
@@ -56,7 +66,18 @@ def in_private_namespace(script: str, tmp: Path, timeout: float = 240, **env: st
     )
     try:
         return subprocess.run(
-            ["unshare", "--net", "--pid", "--fork", "--mount-proc", "bash", "-c", script],
+            [
+                "unshare",
+                "--net",
+                "--pid",
+                "--fork",
+                "--mount",
+                "--propagation",
+                "unchanged",
+                "bash",
+                "-c",
+                OWN_PROC + script,
+            ],  # fmt: skip
             env=variables,
             capture_output=True,
             text=True,
@@ -110,6 +131,8 @@ def test_two_node_cluster_renders_each_frame_once(three_scenes, tmp_path: Path) 
     active = status.split("Active:")[1].split("Pending:")[0]
     assert active.count("node_") == 2, status  # the head and the second node
     check_batch(out, job, expected)
+    workers = [e["worker"] for e in Manifest(out).entries.values()]
+    assert len(set(workers)) == 2, "both nodes' workers rendered frames"
 
 
 def test_killed_worker_is_replaced_and_nothing_is_lost(three_scenes, tmp_path: Path) -> None:

@@ -760,7 +760,9 @@ def run(args: argparse.Namespace) -> list[dict]:
     if "batch" in args.micro:
         from .batch.benchmark import bench_batch
 
-        for row in bench_batch(args.batch_frames, args.batch_size, device=args.device):
+        for row in bench_batch(
+            args.batch_frames, args.batch_size, rounds=args.batch_rounds, device=args.device
+        ):
             emit({**row, "cpu": _cpu_name(), **extra})
     if args.save:
         for name, frame in frames_out.items():
@@ -812,6 +814,13 @@ def table(rows: list[dict]) -> str:
                 f"{r['bytes']} bytes, {r['levels']} levels; GPU "
                 + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
                 + f", host {r['host_ms']:.1f})"
+            )
+            continue
+        if "write_ms_per_frame" in r:
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.0f} frames/s of "
+                f"{r['frame_bytes']} bytes through Ray and written ({r['write_ms_per_frame']:.2f}"
+                " ms a write)"
             )
             continue
         if "frames_per_s" in r:
@@ -941,6 +950,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=64,
         help="frames of the batch micro-benchmark: one orbit of the default scene (default 64)",
+    )
+    p.add_argument(
+        "--batch-rounds",
+        type=int,
+        default=2,
+        help="runs of each side of the batch micro-benchmark, alternating (default 2)",
     )
     p.add_argument(
         "--peer",

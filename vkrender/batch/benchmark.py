@@ -17,7 +17,9 @@ Each row gives frames/s over the whole command (process start, Ray start, everyt
 over the rendering itself (from the first frame's start to the last file written: the
 batch report's ``elapsed``; the turntable's own timing), the report's seconds per phase,
 and for Ray the per-frame overhead: worker time a frame takes beyond its own phases. The
-sides alternate over ``rounds`` so that the machine's drift weighs on all alike.
+sides alternate over ``rounds`` so that the machine's drift weighs on all alike. Then
+`driver_ceiling`: how many frames a second the driver takes in when workers render
+nothing, at this size's PNG bytes and at 1080p's.
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
+
+from .jobs import SceneRef
 
 JOB = """name = "bench"
 scenes = ["default"]
@@ -104,6 +109,7 @@ def bench_batch(
                 )  # fmt: skip
                 samples[side].append({"wall": wall, **json.loads(report.read_text())})
                 digests[side] = _digests(out)
+                sizes = [p.stat().st_size for p in out.rglob("*.png")]
     same = digests["turntable"] == digests["sequential"] == digests[f"workers-{workers}"]
     rows = [_row(side, runs, frames, same) for side, runs in samples.items()]
     base = next(r for r in rows if r["variant"] == "sequential")
@@ -113,6 +119,11 @@ def bench_batch(
             "command": round(row["command_frames_per_s"] / base["command_frames_per_s"], 3),
         }
         row.update(width=width, height=height, rounds=rounds, cpus=cpus)
+    # What the driver alone carries: frames of this size, and of 1080p (bytes scaled by
+    # the pixel count), from workers that render nothing.
+    png = round(statistics.mean(sizes))
+    sizes = [png, round(png * 1920 * 1080 / (width * height))]
+    rows += [{**row, "cpus": cpus} for row in driver_ceiling(max(4 * frames, 256), sizes, workers)]
     return rows
 
 
@@ -151,3 +162,87 @@ def _row(side: str, runs: list[dict], frames: int, same: bool) -> dict:
     own_ms = sum(v for k, v in per_frame.items() if not (ray and k == "write"))
     row["overhead_ms_per_frame"] = round(slot_ms - own_ms, 2)
     return row
+
+
+class _EchoActor:
+    """A worker that renders nothing: every shot comes back as ``VKRENDER_BENCH_BYTES``
+    fixed bytes, so a batch of it measures what the driver and Ray alone can carry."""
+
+    def __init__(self, env: dict[str, str], device: str | int | None) -> None:
+        from .worker import Encoded
+
+        data = os.urandom(int(env["VKRENDER_BENCH_BYTES"]))  # incompressible, as a PNG
+        self.encoded = Encoded, data, hashlib.sha256(data).hexdigest()
+
+    def pid(self) -> int:
+        return os.getpid()
+
+    def render(self, scene_key: str, scene: list, shots: list) -> list:
+        from .worker import Rendered
+
+        kind, data, digest = self.encoded
+        return [
+            Rendered(shot, [kind(file, data, digest) for file in shot.files], {}, os.getpid())
+            for shot in shots
+        ]
+
+
+def driver_ceiling(frames: int, sizes: list[int], workers: int = 2) -> list[dict]:
+    """Frames/s that the driver takes in from ``workers`` Ray workers that render nothing
+    and return frames of each of ``sizes`` bytes: each result through the object store,
+    its file written atomically (fsync) and its manifest line, as in a real batch. This is
+    the ceiling one driver puts on a cluster of any size (SCALING.md). One local Ray for
+    all sizes."""
+    import ray
+
+    from .driver import BatchResult, write_outcome
+    from .jobs import load
+    from .manifest import Manifest
+    from .pools import RayPool
+
+    rows = []
+    ray.init(
+        num_cpus=workers,
+        _node_ip_address="127.0.0.1",
+        configure_logging=False,
+        log_to_driver=False,
+        include_dashboard=False,
+    )
+    try:
+        for frame_bytes in sizes:
+            os.environ["VKRENDER_BENCH_BYTES"] = str(frame_bytes)
+            with tempfile.TemporaryDirectory(prefix="vkrender-bench-driver-") as tmp:
+                folder = Path(tmp)
+                job_path = folder / "bench.toml"
+                job_path.write_text(JOB.format(width=320, height=240, frames=frames))
+                shots = load(job_path).shots
+                result = BatchResult()
+                pool = RayPool(_no_scene, workers, None, 1, actor=_EchoActor)
+                try:
+                    with Manifest(folder / "out") as manifest:
+                        t0 = time.perf_counter()
+                        for outcome in pool.run([(shots[0].scene, shots)]):
+                            write_outcome(outcome, folder / "out", manifest, result)
+                        elapsed = time.perf_counter() - t0
+                finally:
+                    pool.close()
+            rows.append(
+                {
+                    "workload": "batch-driver",
+                    "variant": f"echo-workers-{workers}",
+                    "frames": result.rendered,
+                    "frame_bytes": frame_bytes,
+                    "frames_per_s": round(result.rendered / elapsed, 1),
+                    "ms_per_frame": round(elapsed / result.rendered * 1e3, 3),
+                    "write_ms_per_frame": round(result.seconds["write"] / result.rendered * 1e3, 3),
+                }
+            )
+    finally:
+        os.environ.pop("VKRENDER_BENCH_BYTES", None)
+        ray.shutdown()
+    return rows
+
+
+def _no_scene(ref: SceneRef) -> Any:
+    """The echo workers' scene: none."""
+    return None

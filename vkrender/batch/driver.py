@@ -138,7 +138,7 @@ def render_many(
             try:
                 bar.set_postfix_str(f"workers {run.status()}")
                 for outcome in run.run(_groups(pending)):
-                    _write(outcome, out, manifest, result)
+                    write_outcome(outcome, out, manifest, result)
                     bar.update(len(outcome.shots))
                     bar.set_postfix_str(f"workers {run.status()}")
             finally:
@@ -162,7 +162,7 @@ def render_many(
     return result
 
 
-def _write(outcome: Outcome, out: Path, manifest: Manifest, result: BatchResult) -> None:
+def write_outcome(outcome: Outcome, out: Path, manifest: Manifest, result: BatchResult) -> None:
     """Write an outcome's files atomically and record them, or note why it failed."""
     if outcome.rendered is None:
         for shot in outcome.shots:
@@ -181,6 +181,7 @@ def _write(outcome: Outcome, out: Path, manifest: Manifest, result: BatchResult)
                     "job": rendered.shot.job,
                     "scene": rendered.shot.scene.name,
                     "view": rendered.shot.view.name,
+                    "worker": rendered.worker,
                 }
                 for e in rendered.files
             ]

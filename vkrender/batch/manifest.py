@@ -1,5 +1,7 @@
 """The batch manifest: ``manifest.jsonl`` in the output folder, one JSON object per line
-for each file a batch finished writing.
+for each file a batch finished writing: ``file`` (relative to the folder), ``sha256``,
+``bytes``, and the ``job``, ``scene``, ``view`` and ``worker`` (the rendering process's
+pid) it came from.
 
 A line is appended only after its file has been renamed into place, and the manifest is
 flushed and synced to disk before the next shot's files are written, so every line names a

@@ -165,7 +165,8 @@ class _Actor:
 
 class RayPool:
     """``workers`` Ray actors of ``cpus`` CPUs each, on the cluster at ``address`` or on a
-    local Ray started for the pool (and stopped by `close`)."""
+    local Ray started for the pool (and stopped by `close`). ``actor``: the actors' class,
+    `_Actor`'s interface (the batch benchmark swaps in one that renders nothing)."""
 
     def __init__(
         self,
@@ -174,6 +175,7 @@ class RayPool:
         address: str | None,
         cpus: int = 1,
         device: str | int | None = None,
+        actor: type = _Actor,
     ) -> None:
         self.ray = ray = _import_ray()
         self.load = load
@@ -202,13 +204,13 @@ class RayPool:
                     f"the Ray cluster has {total}"
                 )
             env = {k: v for k, v in os.environ.items() if k.startswith("VKRENDER_")}
-            actor = ray.remote(_Actor).options(
+            remote = ray.remote(actor).options(
                 num_cpus=cpus,
                 max_restarts=RESTARTS,
                 max_task_retries=RESTARTS,
                 scheduling_strategy="SPREAD",
             )
-            self.actors = [actor.remote(env, device) for _ in range(self.workers)]
+            self.actors = [remote.remote(env, device) for _ in range(self.workers)]
             self.pids = ray.get([a.pid.remote() for a in self.actors])
             self.restarts = 0
             self.dead: set[int] = set()
@@ -259,8 +261,9 @@ class RayPool:
                     chunk, _ = queue.popleft()
                     finish(chunk)
                     yield Outcome(chunk, error="every worker died beyond Ray's restarts")
-            for worker in range(self.workers):
-                while worker not in self.dead and queue and busy(worker) < IN_FLIGHT:
+            # Round by round, so that every worker has a chunk before any has two.
+            for depth, worker in [(d, w) for d in range(IN_FLIGHT) for w in range(self.workers)]:
+                if worker not in self.dead and queue and busy(worker) <= depth:
                     chunk, attempt = take(worker)  # type: ignore[misc]
                     ref = scene_of[chunk[0]]
                     if ref.name in failed:
