@@ -120,14 +120,15 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
-    batch = {r["variant"]: r for r in rows if r["workload"] == "batch-default"}
-    assert set(batch) == {"turntable", "sequential", "workers-2"}
-    assert all(r["frames"] == 4 and r["identical_frames"] for r in batch.values())
-    assert batch["sequential"]["speedup_vs_sequential"]["rendering"] == 1.0
-    assert batch["workers-2"]["workers"] == 2 and batch["workers-2"]["lp_num_threads"] == 1
-    assert batch["sequential"]["lp_num_threads"] == batch["sequential"]["cpus"]
-    assert batch["workers-2"]["setup_s"] > batch["sequential"]["setup_s"]  # Ray's start
-    assert all(r["ms_per_frame"]["render"] > 0 for k, r in batch.items() if k != "turntable")
+    for scene in ("spheres-1080p", "default"):
+        batch = {r["variant"]: r for r in rows if r["workload"] == f"batch-{scene}"}
+        assert set(batch) == {"turntable", "sequential", "workers-2"}
+        assert all(r["frames"] == 4 and r["identical_frames"] for r in batch.values())
+        assert batch["sequential"]["speedup_vs_sequential"]["rendering"] == 1.0
+        assert batch["workers-2"]["workers"] == 2 and batch["workers-2"]["lp_num_threads"] == 1
+        assert batch["sequential"]["lp_num_threads"] == batch["sequential"]["cpus"]
+        assert batch["workers-2"]["setup_s"] > batch["sequential"]["setup_s"]  # Ray's start
+        assert all(r["ms_per_frame"]["render"] > 0 for k, r in batch.items() if k != "turntable")
     ceiling = [r for r in rows if r["workload"] == "batch-driver"]
     assert len(ceiling) == 2 and all(r["frames"] == 256 and r["frames_per_s"] > 0 for r in ceiling)
     assert ceiling[1]["frame_bytes"] > ceiling[0]["frame_bytes"]  # 1080p's PNG bytes

@@ -4,7 +4,7 @@ frames rendered sequentially in one process against ``vkrender batch --workers N
 A small frame leaves lavapipe's rasteriser threads idle for much of its time (recording,
 submitting, reading back and PNG-encoding run on one thread), so ``N`` one-CPU workers
 beat one ``N``-thread process. Each side is a whole ``vkrender`` command in a process of
-its own, as a user runs it, on the same orbit of the default scene:
+its own, as a user runs it, on the same orbit of each scene of `SCENES`:
 
 - ``turntable``: ``vkrender turntable`` with ``LP_NUM_THREADS`` = the machine's CPUs, the
   straightforward sequential program (one renderer, the scene prepared once, a PNG a frame);
@@ -39,7 +39,7 @@ from typing import Any
 from .jobs import SceneRef
 
 JOB = """name = "bench"
-scenes = ["default"]
+scenes = ["{scene}"]
 size = [{width}, {height}]
 [views]
 orbit = {frames}
@@ -65,74 +65,87 @@ def _digests(folder: Path) -> list[str]:
     return [hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.rglob("*.png"))]
 
 
+SCENES = ("spheres-1080p", "default")
+"""The benchmark's scenes: the standard workload (577,538 triangles, 32 lights; vertex work
+dominates a small frame) and the default scene (textures, shadows, sky light: preparing it
+costs more, once per worker)."""
+
+
 def bench_batch(
     frames: int = 64,
     size: tuple[int, int] = (320, 240),
     workers: int = 2,
     rounds: int = 2,
     device: str | None = None,
+    scenes: tuple[str, ...] = SCENES,
 ) -> list[dict]:
-    """The three sides of the module docstring, ``rounds`` times each, alternating; one
-    row per side with its medians and the speedup of each side over ``sequential``."""
+    """The three sides of the module docstring for each of ``scenes``, ``rounds`` times
+    each, alternating; one row per scene and side with its medians and its speedup over
+    ``sequential``; then `driver_ceiling` at the first scene's PNG size and at 1080p's."""
     cpus = os.cpu_count() or 1
     env = {k: v for k, v in os.environ.items() if k not in ("RAY_ADDRESS", "LP_NUM_THREADS")}
     if device is not None:
         env["VKRENDER_DEVICE"] = str(device)
     threads = {**env, "LP_NUM_THREADS": str(cpus)}
     width, height = size
-    samples: dict[str, list[dict]] = {"turntable": [], "sequential": [], f"workers-{workers}": []}
-    digests: dict[str, list[str]] = {}
+    rows: list[dict] = []
+    png_sizes: dict[str, list[int]] = {scene: [] for scene in scenes}
     with tempfile.TemporaryDirectory(prefix="vkrender-bench-batch-") as tmp:
-        folder = Path(tmp)
-        job = folder / "bench.toml"
-        job.write_text(JOB.format(width=width, height=height, frames=frames))
-        for k in range(rounds):
-            out = folder / f"turntable-{k}"
-            wall, stdout = _run(
-                ["turntable", "default", "-o", str(out), "--frames", str(frames),
-                 "--width", str(width), "--height", str(height)],
-                threads,
-            )  # fmt: skip
-            match = _TURNTABLE_TIME.search(stdout)
-            render = float(match.group(1)) if match else wall
-            samples["turntable"].append({"wall": wall, "elapsed": render})
-            digests["turntable"] = _digests(out)
-            for side, options, side_env in (
-                ("sequential", ["--workers", "1"], threads),
-                (f"workers-{workers}", ["--workers", str(workers), "--cpus-per-worker", "1"], env),
-            ):
-                out, report = folder / f"{side}-{k}", folder / f"{side}-{k}.json"
-                wall, _ = _run(
-                    ["batch", str(job), "-o", str(out), "--quiet", "--report", str(report),
-                     *options],
-                    side_env,
-                )  # fmt: skip
-                samples[side].append({"wall": wall, **json.loads(report.read_text())})
-                digests[side] = _digests(out)
-                sizes = [p.stat().st_size for p in out.rglob("*.png")]
-    same = digests["turntable"] == digests["sequential"] == digests[f"workers-{workers}"]
-    rows = [_row(side, runs, frames, same) for side, runs in samples.items()]
-    base = next(r for r in rows if r["variant"] == "sequential")
-    for row in rows:
-        row["speedup_vs_sequential"] = {
-            "rendering": round(row["frames_per_s"] / base["frames_per_s"], 3),
-            "command": round(row["command_frames_per_s"] / base["command_frames_per_s"], 3),
-        }
-        row.update(width=width, height=height, rounds=rounds, cpus=cpus)
+        for scene in scenes:
+            folder = Path(tmp) / scene
+            folder.mkdir()
+            job = folder / "bench.toml"
+            job.write_text(JOB.format(scene=scene, width=width, height=height, frames=frames))
+            sides = {
+                "turntable": ["turntable", scene, "-o", "{out}", "--frames", str(frames),
+                              "--width", str(width), "--height", str(height)],
+                "sequential": ["batch", str(job), "-o", "{out}", "--quiet", "--report",
+                               "{out}.json", "--workers", "1"],
+                f"workers-{workers}": ["batch", str(job), "-o", "{out}", "--quiet", "--report",
+                                       "{out}.json", "--workers", str(workers),
+                                       "--cpus-per-worker", "1"],
+            }  # fmt: skip
+            samples: dict[str, list[dict]] = {side: [] for side in sides}
+            digests: dict[str, list[str]] = {}
+            for k in range(rounds):
+                for side, command in sides.items():
+                    out = folder / f"{side}-{k}"
+                    wall, stdout = _run(
+                        [part.format(out=out) for part in command],
+                        env if side.startswith("workers") else threads,
+                    )
+                    if side == "turntable":
+                        match = _TURNTABLE_TIME.search(stdout)
+                        sample = {"elapsed": float(match.group(1)) if match else wall}
+                    else:
+                        sample = json.loads(Path(f"{out}.json").read_text())
+                    samples[side].append({"wall": wall, **sample})
+                    digests[side] = _digests(out)
+                    png_sizes[scene] += [p.stat().st_size for p in out.rglob("*.png")]
+            same = len({tuple(d) for d in digests.values()}) == 1
+            scene_rows = [_row(scene, side, runs, frames, same) for side, runs in samples.items()]
+            base = scene_rows[1]
+            for row in scene_rows:
+                row["speedup_vs_sequential"] = {
+                    "rendering": round(row["frames_per_s"] / base["frames_per_s"], 3),
+                    "command": round(row["command_frames_per_s"] / base["command_frames_per_s"], 3),
+                }
+                row.update(width=width, height=height, rounds=rounds, cpus=cpus)
+            rows += scene_rows
     # What the driver alone carries: frames of this size, and of 1080p (bytes scaled by
     # the pixel count), from workers that render nothing.
-    png = round(statistics.mean(sizes))
+    png = round(statistics.mean(png_sizes[scenes[0]]))
     sizes = [png, round(png * 1920 * 1080 / (width * height))]
     rows += [{**row, "cpus": cpus} for row in driver_ceiling(max(4 * frames, 256), sizes, workers)]
     return rows
 
 
-def _row(side: str, runs: list[dict], frames: int, same: bool) -> dict:
+def _row(scene: str, side: str, runs: list[dict], frames: int, same: bool) -> dict:
     """Medians over the runs of one side, with the batch report's phases per frame."""
     wall = statistics.median(r["wall"] for r in runs)
     elapsed = statistics.median(r["elapsed"] for r in runs)
     row: dict = {
-        "workload": "batch-default",
+        "workload": f"batch-{scene}",
         "variant": side,
         "frames": frames,
         "frames_per_s": round(frames / elapsed, 2),
@@ -214,7 +227,9 @@ def driver_ceiling(frames: int, sizes: list[int], workers: int = 2) -> list[dict
             with tempfile.TemporaryDirectory(prefix="vkrender-bench-driver-") as tmp:
                 folder = Path(tmp)
                 job_path = folder / "bench.toml"
-                job_path.write_text(JOB.format(width=320, height=240, frames=frames))
+                job_path.write_text(
+                    JOB.format(scene="default", width=320, height=240, frames=frames)
+                )
                 shots = load(job_path).shots
                 result = BatchResult()
                 pool = RayPool(_no_scene, workers, None, 1, actor=_EchoActor)

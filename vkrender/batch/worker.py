@@ -22,6 +22,7 @@ from typing import IO
 
 import numpy as np
 
+from .. import turntable
 from ..frame import IMAGE_TYPES, Frame, display_rgba8, to_rgba8
 from ..renderer import PreparedFrame, Renderer
 from ..scene.camera import Camera
@@ -87,15 +88,18 @@ def encode(frame: Frame, file: str, output_format: str) -> bytes:
         return path.read_bytes()
 
 
-def camera_of(view: View, loaded: Loaded, settings: Settings) -> Camera:
-    """The camera of ``view`` for ``loaded`` rendered at ``settings``' aspect."""
-    from .. import turntable
-
+def camera_of(
+    view: View, loaded: Loaded, settings: Settings, bounds: turntable.Bounds | None = None
+) -> Camera:
+    """The camera of ``view`` for ``loaded`` rendered at ``settings``' aspect; ``bounds``:
+    the scene's `turntable.scene_bounds`, if known (a pass over every vertex: 40 ms for
+    spheres-1080p's 577,538 triangles, so a worker computes it once a scene)."""
     if view.camera is not None:
         return view.camera
     if view.orbit is not None:
         k, count = view.orbit
-        bounds = turntable.scene_bounds(loaded.scene)
+        if bounds is None:
+            bounds = turntable.scene_bounds(loaded.scene)
         return turntable.orbit_camera(bounds, k, count, settings.width / settings.height)
     return loaded.camera
 
@@ -110,6 +114,7 @@ class FrameWorker:
         self.prepared: PreparedFrame | None = None
         self.prepared_key: tuple[object, ...] | None = None
         self.frame: Frame | None = None
+        self.bounds: tuple[str | None, turntable.Bounds | None] = (None, None)
 
     def renderer(self, settings: Settings) -> Renderer:
         """The open renderer of ``settings``, made (and the oldest closed) as needed."""
@@ -144,10 +149,12 @@ class FrameWorker:
         for shot in shots:
             t0 = time.perf_counter()
             renderer = self.renderer(shot.settings)
-            camera = camera_of(shot.view, loaded, shot.settings)
-            key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
             seconds = {"open": time.perf_counter() - t0, "prepare": 0.0}
             t0 = time.perf_counter()
+            if shot.view.orbit is not None and self.bounds[0] != scene_key:
+                self.bounds = (scene_key, turntable.scene_bounds(loaded.scene))
+            camera = camera_of(shot.view, loaded, shot.settings, self.bounds[1])
+            key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
             if (
                 self.prepared is None
                 or self.prepared_key != key
