@@ -249,6 +249,29 @@ def test_without_ray_batch_says_what_to_install(tmp_path: Path, monkeypatch) -> 
     assert result.rendered == 1  # --workers 1 needs no Ray
 
 
+def test_workers_spread_over_scenes_then_help_finish_them() -> None:
+    from collections import deque
+
+    from vkrender.batch.pools import take_chunk
+
+    queue = deque([("A1", 0), ("A2", 0), ("A3", 0), ("B1", 0), ("C1", 0), ("C2", 1)])
+    holds: list[str | None] = [None, None, None]
+
+    def take(worker: int) -> str | None:
+        got = take_chunk(queue, worker, holds, lambda chunk: chunk[0])
+        if got is None:
+            return None
+        holds[worker] = got[0][0]
+        return got[0]
+
+    # Each worker starts on a scene no other holds, so each scene is prepared once ...
+    assert [take(0), take(1), take(2)] == ["A1", "B1", "C1"]
+    # ... and keeps to it while it has chunks (a retried chunk keeps its attempt).
+    assert queue[-1] == ("C2", 1) and take(2) == "C2"
+    # With its scene done and every other scene held, a worker helps finish the first.
+    assert [take(1), take(0), take(2), take(0)] == ["A2", "A3", None, None]
+
+
 def test_manifest_lines_are_json_with_checksums(tmp_path: Path) -> None:
     path = write_job(tmp_path, 'scenes = ["spheres-1080p"]\nsize = [32, 32]')
     render_many([path], tmp_path / "out", workers=1, progress=False)

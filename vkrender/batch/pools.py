@@ -9,12 +9,13 @@ loaded once, by the driver, when its first chunk is handed out.
 store once (``ray.put``); a chunk carries only its reference, wrapped in a list so that Ray
 does not fetch it for every task, and an actor fetches it only when the scene differs from
 the one it holds. Chunks are a few shots of one scene (so that a dead worker loses little
-and the scene's views spread over the workers), handed to a worker that already holds their
-scene when one is free; each worker has two chunks in flight, so it never waits on the
-driver. A worker process that dies is restarted by Ray (``max_restarts``) and its chunk
-retried (``max_task_retries``); a chunk whose worker died beyond those is handed to another
-worker, up to `ATTEMPTS` times. Frames come back as encoded bytes through the object store:
-only the driver writes files and the manifest.
+and the scene's views spread over the workers); a free worker takes a chunk of the scene it
+holds, else one of a scene no worker holds (so that each scene is prepared by as few
+workers as keep all of them busy), else the first. Each worker has two chunks in flight,
+so it never waits on the driver. A worker process that dies is restarted by Ray
+(``max_restarts``) and its chunk retried (``max_task_retries``); a chunk whose worker died
+beyond those is handed to another worker, up to `ATTEMPTS` times. Frames come back as
+encoded bytes through the object store: only the driver writes files and the manifest.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from ..errors import VkRenderError
 from ..scene_sources import Loaded
@@ -72,6 +73,28 @@ def chunks(groups: list[tuple[SceneRef, list[Shot]]], workers: int) -> list[list
         size = max(1, min(CHUNK, math.ceil(len(shots) / workers)))
         out += [shots[i : i + size] for i in range(0, len(shots), size)]
     return out
+
+
+Chunk = TypeVar("Chunk")
+
+
+def take_chunk(
+    queue: deque[tuple[Chunk, int]],
+    worker: int,
+    holds: list[str | None],
+    scene: Callable[[Chunk], str],
+) -> tuple[Chunk, int] | None:
+    """Remove and return the next (chunk, attempt) of ``queue`` for ``worker``, given the
+    scene each worker ``holds``: a chunk of the scene it holds, else one of a scene no
+    worker holds (so that each scene is prepared by as few workers as keep them all busy),
+    else the first (helping to finish a scene another worker holds); None if empty."""
+    held = set(holds)
+    for wanted in (lambda name: name == holds[worker], lambda name: name not in held):
+        for i, (chunk, attempt) in enumerate(queue):
+            if wanted(scene(chunk)):
+                del queue[i]
+                return chunk, attempt
+    return queue.popleft() if queue else None
 
 
 class InProcessPool:
@@ -239,12 +262,7 @@ class RayPool:
             return objects[ref.name]
 
         def take(worker: int) -> tuple[list[Shot], int] | None:
-            """The next chunk for ``worker``: one of the scene it holds, else the first."""
-            for i, (chunk, attempt) in enumerate(queue):
-                if scene_of[chunk[0]].name == holds[worker]:
-                    del queue[i]
-                    return chunk, attempt
-            return queue.popleft() if queue else None
+            return take_chunk(queue, worker, holds, lambda chunk: scene_of[chunk[0]].name)
 
         def busy(worker: int) -> int:
             return sum(1 for w, _, _ in inflight.values() if w == worker)
