@@ -25,6 +25,7 @@ from reference.batch import TRANSPARENT_SCENE, reference_bytes
 from vkrender.batch import jobs
 from vkrender.batch.manifest import Manifest
 from vkrender.gltf_assets import nested_hierarchy
+from vkrender.renderer import Renderer
 
 PORT = 6390
 SIZE = (160, 120)
@@ -100,10 +101,11 @@ def three_scenes(tmp_path_factory) -> tuple[Path, jobs.Job, dict[str, bytes]]:
         f"size = [{SIZE[0]}, {SIZE[1]}]\n[views]\norbit = 8\n"
     )
     job = jobs.load(path)
-    expected = {
-        shot.files[0]: reference_bytes(shot.scene.source, shot.view, SIZE, folder)
-        for shot in job.shots
-    }
+    with Renderer(*SIZE) as renderer:
+        expected = {
+            shot.files[0]: reference_bytes(shot.scene.source, shot.view, SIZE, folder, renderer)
+            for shot in job.shots
+        }
     return path, job, expected
 
 

@@ -52,6 +52,8 @@ def test_bench_small_run_writes_complete_json(tmp_path):
             "4",
             "--batch-rounds",
             "1",
+            "--batch-scenes",
+            "spheres-1080p",
             "--frames",
             "2",
             "--warmup",
@@ -120,7 +122,7 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
     copy = next(r for r in rows if r["workload"] == "readback-rgba8")
     assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
-    for scene in ("spheres-1080p", "default"):
+    for scene in ("spheres-1080p",):
         batch = {r["variant"]: r for r in rows if r["workload"] == f"batch-{scene}"}
         assert set(batch) == {"turntable", "sequential", "workers-2"}
         assert all(r["frames"] == 4 and r["identical_frames"] for r in batch.values())

@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from .batch.benchmark import SCENES as BATCH_SCENES
+from .batch.benchmark import bench_batch
 from .frame import Frame, save_png
 from .passes.deferred import DeferredPass
 from .peers.process import PeerProcessError, combine, run_peer
@@ -758,10 +760,12 @@ def run(args: argparse.Namespace) -> list[dict]:
                 }
             )
     if "batch" in args.micro:
-        from .batch.benchmark import bench_batch
-
         for row in bench_batch(
-            args.batch_frames, args.batch_size, rounds=args.batch_rounds, device=args.device
+            args.batch_frames,
+            args.batch_size,
+            rounds=args.batch_rounds,
+            device=args.device,
+            scenes=tuple(args.batch_scenes),
         ):
             emit({**row, "cpu": _cpu_name(), **extra})
     if args.save:
@@ -950,6 +954,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=64,
         help="frames of the batch micro-benchmark: one orbit of the default scene (default 64)",
+    )
+    p.add_argument(
+        "--batch-scenes",
+        nargs="+",
+        default=list(BATCH_SCENES),
+        metavar="SCENE",
+        help="scenes of the batch micro-benchmark (default: spheres-1080p default)",
     )
     p.add_argument(
         "--batch-rounds",

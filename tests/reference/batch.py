@@ -1,5 +1,5 @@
-"""The frames a batch must reproduce, made the plain way: each a fresh `Renderer.render`
-of the scene from the view's camera, saved by `Frame.save`, in this one process; and a
+"""The frames a batch must reproduce, made the plain way: each a `Renderer.render` of the
+scene from the view's camera, saved by `Frame.save`, in this one process; and a
 scene with a transparent sphere, whose back-to-front order depends on the camera."""
 
 from __future__ import annotations
@@ -35,9 +35,16 @@ intensity = 20.0
 """
 
 
-def reference_bytes(source: str, view: jobs.View, size: tuple[int, int], folder: Path) -> bytes:
-    """The file `vkrender render` would write for this view: a fresh Renderer.render of the
-    scene, saved by Frame.save."""
+def reference_bytes(
+    source: str,
+    view: jobs.View,
+    size: tuple[int, int],
+    folder: Path,
+    renderer: Renderer | None = None,
+) -> bytes:
+    """The file `vkrender render` would write for this view: a `Renderer.render` of the
+    scene (which prepares it anew: no camera moved on a prepared frame), saved by
+    Frame.save; on ``renderer`` if given (of ``size``), else on a fresh one."""
     loaded = scene_sources.load(source)
     if view.orbit is not None:
         k, count = view.orbit
@@ -46,9 +53,11 @@ def reference_bytes(source: str, view: jobs.View, size: tuple[int, int], folder:
         )
     else:
         camera = view.camera or loaded.camera
-    with Renderer(*size) as renderer:
-        frame = renderer.render(loaded.scene, camera)
-        renderer.device.check_validation()
+    if renderer is None:
+        with Renderer(*size) as own:
+            return reference_bytes(source, view, size, folder, own)
+    frame = renderer.render(loaded.scene, camera)
+    renderer.device.check_validation()
     path = folder / "reference.png"
     frame.save(path)
     return path.read_bytes()
