@@ -15,6 +15,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -83,9 +84,17 @@ def in_private_namespace(script: str, tmp: Path, timeout: float = 240, **env: st
             capture_output=True,
             text=True,
             timeout=timeout,
+            preexec_fn=_default_sigint,
         )
     finally:
         shutil.rmtree(raytmp, ignore_errors=True)
+
+
+def _default_sigint() -> None:
+    """SIGINT back to its default in the namespace's processes: a test-suite started in
+    the background by a non-interactive shell (a CI runner, `make test &`) inherits it
+    ignored, which no shell can undo, and the Ctrl-C test would then interrupt nothing."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.fixture(scope="module")
