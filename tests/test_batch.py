@@ -234,6 +234,67 @@ def test_unreachable_address_fails_fast(tmp_path: Path) -> None:
     assert "Traceback" not in proc.stderr and not (tmp_path / "out" / "job").exists()
 
 
+@pytest.fixture
+def listener():
+    """A TCP server on a free loopback port that answers each connection with ``reply``
+    (None: accepts and says nothing); yields a function setting the reply, and the port."""
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(8)
+    state = {"reply": None}
+    opened: list[socket.socket] = []
+
+    def serve() -> None:
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            opened.append(conn)
+            if state["reply"] is not None:
+                conn.sendall(state["reply"])
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    yield lambda reply: state.update(reply=reply), server.getsockname()[1]
+    server.close()
+    for conn in opened:
+        conn.close()
+
+
+@pytest.mark.parametrize(
+    ("reply", "problem"),
+    [
+        (None, "no answer within 1 s"),  # a port that accepts and stays silent
+        (b"HTTP/1.1 400 Bad Request\r\n\r\n", "an answer that is not gRPC"),  # a web server
+    ],
+)
+def test_address_that_is_not_a_ray_head_is_refused(listener, reply, problem) -> None:
+    from vkrender.batch.pools import check_reachable
+
+    set_reply, port = listener
+    set_reply(reply)
+    t0 = time.monotonic()
+    with pytest.raises(BatchError) as err:
+        check_reachable(f"127.0.0.1:{port}", timeout=1.0)
+    assert time.monotonic() - t0 < 3
+    assert f"'127.0.0.1:{port}' accepts connections but is not a Ray cluster's head" in str(
+        err.value
+    )
+    assert problem in str(err.value) and "6379 by default" in str(err.value)
+
+
+def test_a_grpc_server_passes_the_address_check(listener) -> None:
+    from vkrender.batch.pools import check_reachable
+
+    set_reply, port = listener
+    set_reply(bytes([0, 0, 0, 4, 0, 0, 0, 0, 0]))  # an HTTP/2 SETTINGS frame, as gRPC sends
+    check_reachable(f"127.0.0.1:{port}", timeout=1.0)
+
+
 def test_address_that_is_not_host_port_is_refused(tmp_path: Path) -> None:
     path = write_job(tmp_path, 'scenes = ["spheres-1080p"]')
     with pytest.raises(BatchError, match="expected HOST:PORT"):

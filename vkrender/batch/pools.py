@@ -47,6 +47,13 @@ CONNECT_TIMEOUT_S = 10.0
 """How long the driver tries to reach a cluster's address before it says it cannot."""
 INSTALL_HINT = "pip install 'vkrender[cluster]'"
 
+HTTP2_SETTINGS = 4
+"""The frame type a gRPC (HTTP/2) server sends first, as its connection preface."""
+HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes(
+    [0, 0, 0, HTTP2_SETTINGS, 0, 0, 0, 0, 0]
+)
+"""The HTTP/2 client preface and an empty SETTINGS frame: what a gRPC client sends first."""
+
 
 class BatchError(VkRenderError):
     """A batch that cannot run or did not finish: no Ray, an unreachable cluster, shots
@@ -137,7 +144,9 @@ def _import_ray() -> Any:
 
 def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
     """Refuse, within ``timeout`` seconds, a cluster address (``host:port`` of its head's
-    GCS, or ``ray://host:port``) that no server answers."""
+    GCS, or ``ray://host:port``) that no server answers, or whose server does not answer
+    a gRPC client's first bytes as gRPC does (a wrong port would make ``ray.init`` wait
+    for minutes)."""
     target = address.removeprefix("ray://")
     host, sep, port = target.rpartition(":")
     if not sep or not port.isdigit() or not host:
@@ -145,9 +154,9 @@ def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
             f"--address {address!r}: expected HOST:PORT of the cluster's head (as printed by "
             "`ray start --head`), or ray://HOST:PORT"
         )
+    deadline = time.monotonic() + timeout
     try:
-        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
-            pass
+        conn = socket.create_connection((host.strip("[]"), int(port)), timeout=timeout)
     except OSError as exc:
         reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
         raise BatchError(
@@ -155,6 +164,40 @@ def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
             "running there, and is the port open? (leave out --address to render on a local "
             "Ray started for the command)"
         ) from None
+    with conn:
+        if _tls():
+            return  # a TLS handshake comes first: the cleartext check below cannot tell
+        header = _first_frame_header(conn, deadline)
+    if len(header) < 9 or header[3] != HTTP2_SETTINGS:
+        answer = "no answer" if not header else f"an answer that is not gRPC ({header[:9]!r})"
+        raise BatchError(
+            f"--address {address!r} accepts connections but is not a Ray cluster's head: "
+            f"{answer} within {timeout:g} s, where Ray's GCS speaks gRPC (HTTP/2); give the "
+            "address `ray start --head` printed (its port, 6379 by default; the dashboard's "
+            "8265 is not it)"
+        )
+
+
+def _first_frame_header(conn: socket.socket, deadline: float) -> bytes:
+    """Send the HTTP/2 preface on ``conn``; the first 9 bytes the server answers before
+    ``deadline`` (fewer if it closes, stays silent or fails)."""
+    header = b""
+    try:
+        conn.settimeout(max(0.1, deadline - time.monotonic()))
+        conn.sendall(HTTP2_PREFACE)
+        while len(header) < 9:
+            got = conn.recv(9 - len(header))
+            if not got:
+                break
+            header += got
+    except OSError:
+        pass  # a silence past the deadline or a reset: not a gRPC server either way
+    return header
+
+
+def _tls() -> bool:
+    """Whether Ray is set to talk TLS (``RAY_USE_TLS``), which the check cannot speak."""
+    return os.environ.get("RAY_USE_TLS", "0").lower() in ("1", "true")
 
 
 class _Actor:
