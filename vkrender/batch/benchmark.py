@@ -211,16 +211,10 @@ def driver_ceiling(frames: int, sizes: list[int], workers: int = 2) -> list[dict
     from .driver import BatchResult, write_outcome
     from .jobs import load
     from .manifest import Manifest
-    from .pools import RayPool
+    from .pools import RayPool, start_local_ray
 
     rows = []
-    ray.init(
-        num_cpus=workers,
-        _node_ip_address="127.0.0.1",
-        configure_logging=False,
-        log_to_driver=False,
-        include_dashboard=False,
-    )
+    start_local_ray(workers)
     try:
         for frame_bytes in sizes:
             os.environ["VKRENDER_BENCH_BYTES"] = str(frame_bytes)

@@ -131,6 +131,18 @@ class InProcessPool:
         self.worker.close()
 
 
+RAY_OPTIONS: dict[str, Any] = dict(
+    configure_logging=False, log_to_driver=False, include_dashboard=False
+)
+"""How the driver joins Ray: its logging and the workers' output left alone, no dashboard."""
+
+
+def start_local_ray(cpus: int) -> None:
+    """Start a Ray of ``cpus`` CPUs on this machine for this process (stopped by
+    ``ray.shutdown``), on 127.0.0.1 whatever the machine's interfaces."""
+    _import_ray().init(num_cpus=cpus, _node_ip_address="127.0.0.1", **RAY_OPTIONS)
+
+
 def _import_ray() -> Any:
     try:
         import ray
@@ -248,18 +260,14 @@ class RayPool:
         self.owns_ray = False
         self.actors: list[Any] = []
         address = address or os.environ.get("RAY_ADDRESS") or None
-        options: dict[str, Any] = dict(
-            configure_logging=False, log_to_driver=False, include_dashboard=False
-        )
         if ray.is_initialized():
             pass  # the caller's Ray session: use it, leave it running
         elif address is not None and address != "local":
             check_reachable(address)
-            ray.init(address=address, **options)
+            ray.init(address=address, **RAY_OPTIONS)
             self.owns_ray = True
         else:
-            local = workers if workers is not None else os.cpu_count() or 1
-            ray.init(num_cpus=local * cpus, _node_ip_address="127.0.0.1", **options)
+            start_local_ray((workers if workers is not None else os.cpu_count() or 1) * cpus)
             self.owns_ray = True
         try:
             total = int(ray.cluster_resources().get("CPU", 0))
