@@ -27,7 +27,7 @@ from ..frame import IMAGE_TYPES, Frame, display_rgba8, to_rgba8
 from ..renderer import PreparedFrame, Renderer
 from ..scene.camera import Camera
 from ..scene_sources import Loaded
-from .jobs import Settings, Shot, View
+from .jobs import Settings, Shot
 
 KEPT_RENDERERS = 2
 """Renderers a worker keeps open (one per size and output settings): a job with two sizes
@@ -88,22 +88,6 @@ def encode(frame: Frame, file: str, output_format: str) -> bytes:
         return path.read_bytes()
 
 
-def camera_of(
-    view: View, loaded: Loaded, settings: Settings, bounds: turntable.Bounds | None = None
-) -> Camera:
-    """The camera of ``view`` for ``loaded`` rendered at ``settings``' aspect; ``bounds``:
-    the scene's `turntable.scene_bounds`, if known (a pass over every vertex: 40 ms for
-    spheres-1080p's 577,538 triangles, so a worker computes it once a scene)."""
-    if view.camera is not None:
-        return view.camera
-    if view.orbit is not None:
-        k, count = view.orbit
-        if bounds is None:
-            bounds = turntable.scene_bounds(loaded.scene)
-        return turntable.orbit_camera(bounds, k, count, settings.width / settings.height)
-    return loaded.camera
-
-
 class FrameWorker:
     """Renders shots; owns its renderers and the prepared scene (``close`` frees them)."""
 
@@ -114,7 +98,7 @@ class FrameWorker:
         self.prepared: PreparedFrame | None = None
         self.prepared_key: tuple[object, ...] | None = None
         self.frame: Frame | None = None
-        self.bounds: tuple[str | None, turntable.Bounds | None] = (None, None)
+        self.bounds: tuple[str, turntable.Bounds] | None = None
 
     def renderer(self, settings: Settings) -> Renderer:
         """The open renderer of ``settings``, made (and the oldest closed) as needed."""
@@ -137,6 +121,21 @@ class FrameWorker:
         )
         return self.renderers[settings]
 
+    def camera(self, shot: Shot, scene_key: str, loaded: Loaded) -> Camera:
+        """The camera of ``shot``'s view of ``loaded`` at its settings' aspect. An orbit
+        needs the scene's bounds, a pass over every vertex (40 ms for spheres-1080p's
+        577,538 triangles), so they are kept for the scene ``scene_key``."""
+        view = shot.view
+        if view.camera is not None:
+            return view.camera
+        if view.orbit is None:
+            return loaded.camera
+        if self.bounds is None or self.bounds[0] != scene_key:
+            self.bounds = (scene_key, turntable.scene_bounds(loaded.scene))
+        k, count = view.orbit
+        aspect = shot.settings.width / shot.settings.height
+        return turntable.orbit_camera(self.bounds[1], k, count, aspect)
+
     def _drop_prepared(self) -> None:
         if self.prepared is not None:
             self.prepared.close()
@@ -151,9 +150,7 @@ class FrameWorker:
             renderer = self.renderer(shot.settings)
             seconds = {"open": time.perf_counter() - t0, "prepare": 0.0}
             t0 = time.perf_counter()
-            if shot.view.orbit is not None and self.bounds[0] != scene_key:
-                self.bounds = (scene_key, turntable.scene_bounds(loaded.scene))
-            camera = camera_of(shot.view, loaded, shot.settings, self.bounds[1])
+            camera = self.camera(shot, scene_key, loaded)
             key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
             if (
                 self.prepared is None
