@@ -96,14 +96,12 @@ def bench_batch(
             folder.mkdir()
             job = folder / "bench.toml"
             job.write_text(JOB.format(scene=scene, width=width, height=height, frames=frames))
+            batch = ["batch", str(job), "-o", "{out}", "--quiet", "--report", "{out}.json"]
             sides = {
                 "turntable": ["turntable", scene, "-o", "{out}", "--frames", str(frames),
                               "--width", str(width), "--height", str(height)],
-                "sequential": ["batch", str(job), "-o", "{out}", "--quiet", "--report",
-                               "{out}.json", "--workers", "1"],
-                f"workers-{workers}": ["batch", str(job), "-o", "{out}", "--quiet", "--report",
-                                       "{out}.json", "--workers", str(workers),
-                                       "--cpus-per-worker", "1"],
+                "sequential": [*batch, "--workers", "1"],
+                f"workers-{workers}": [*batch, "--workers", str(workers), "--cpus-per-worker", "1"],
             }  # fmt: skip
             samples: dict[str, list[dict]] = {side: [] for side in sides}
             digests: dict[str, list[str]] = {}

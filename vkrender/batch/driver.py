@@ -12,6 +12,7 @@ shot has been written.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -55,19 +56,9 @@ class BatchResult:
         return self.rendered / self.elapsed if self.elapsed > 0 else 0.0
 
     def as_dict(self) -> dict:
-        """The result as JSON-ready data (``vkrender batch --report``)."""
-        return {
-            "rendered": self.rendered,
-            "skipped": self.skipped,
-            "failed": dict(self.failed),
-            "workers": self.workers,
-            "restarted": self.restarted,
-            "setup": self.setup,
-            "elapsed": self.elapsed,
-            "frames_per_second": self.frames_per_second,
-            "seconds": dict(self.seconds),
-            "load_seconds": self.load_seconds,
-        }
+        """The result as JSON-ready data (``vkrender batch --report``): every field and
+        ``frames_per_second``."""
+        return {**dataclasses.asdict(self), "frames_per_second": self.frames_per_second}
 
 
 def _load_scene(result: BatchResult):
