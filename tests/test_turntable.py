@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -133,10 +132,14 @@ def test_turntable_keeps_an_off_origin_sphere_centred(tmp_path):
     assert max(areas) - min(areas) <= 0.02 * max(areas) and areas[0] > 0.1 * W * H
 
 
-@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="needs the ffmpeg program")
+FFMPEG = turntable.ffmpeg_program()
+
+
+@pytest.mark.skipif(FFMPEG is None, reason="needs ffmpeg: the test extra installs imageio-ffmpeg")
 def test_mp4_holds_the_frames(tmp_path, spot_glb):
-    """With ffmpeg on PATH, --mp4 writes an H.264 movie of the frames (an odd size padded to
-    even): decoded again by ffmpeg, each frame is close to its PNG."""
+    """With an ffmpeg (on PATH, or imageio-ffmpeg's, which `make test` installs), --mp4
+    writes an H.264 movie of the frames (an odd size padded to even): decoded again by
+    ffmpeg, each frame is close to its PNG."""
     out, movie = tmp_path / "frames", tmp_path / "spin.mp4"
     w, h = 65, 37
     proc = cli("turntable", str(spot_glb), "-o", str(out), "--frames", "3", "--width", str(w),
@@ -144,7 +147,7 @@ def test_mp4_holds_the_frames(tmp_path, spot_glb):
     assert proc.returncode == 0, proc.stderr
     assert str(movie.resolve()) in proc.stdout
     raw = subprocess.run(
-        ["ffmpeg", "-loglevel", "error", "-i", str(movie), "-f", "rawvideo", "-pix_fmt",
+        [str(FFMPEG), "-loglevel", "error", "-i", str(movie), "-f", "rawvideo", "-pix_fmt",
          "rgb24", "-"],
         capture_output=True,
         check=True,
@@ -162,14 +165,19 @@ def test_mp4_holds_the_frames(tmp_path, spot_glb):
 
 
 def test_mp4_without_ffmpeg_says_what_to_install(tmp_path, spot_glb):
+    """No ffmpeg on PATH and no imageio-ffmpeg (shadowed by a package that fails to import):
+    one line naming both ways to install one, before anything is rendered."""
     empty = tmp_path / "bin"
     empty.mkdir()
-    env = {**os.environ, "PATH": str(empty)}
+    shadow = tmp_path / "site" / "imageio_ffmpeg"
+    shadow.mkdir(parents=True)
+    (shadow / "__init__.py").write_text("raise ImportError('hidden by the test')\n")
+    env = {**os.environ, "PATH": str(empty), "PYTHONPATH": str(shadow.parent)}
     out = tmp_path / "frames"
     proc = cli("turntable", str(spot_glb), "-o", str(out), "--frames", "2",
                "--mp4", str(tmp_path / "spin.mp4"), env=env)  # fmt: skip
     line = one_line_error(proc)
-    assert "ffmpeg" in line and "apt-get install ffmpeg" in line
+    assert "apt-get install ffmpeg" in line and "vkrender[video]" in line
     assert not out.exists() and not (tmp_path / "spin.mp4").exists()
 
 

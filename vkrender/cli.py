@@ -209,8 +209,6 @@ def _check_movie(path: Path | None, suffix: str, option: str) -> None:
 
 def cmd_turntable(args: argparse.Namespace) -> int:
     """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
-    import shutil
-
     from tqdm import tqdm
 
     from . import turntable
@@ -223,11 +221,12 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     _check_folder(args.out)
     _check_movie(args.gif, ".gif", "--gif")
     _check_movie(args.mp4, ".mp4", "--mp4")
-    ffmpeg = shutil.which("ffmpeg") if args.mp4 is not None else None
+    ffmpeg = turntable.ffmpeg_program() if args.mp4 is not None else None
     if args.mp4 is not None and ffmpeg is None:
         raise ValueError(
-            "--mp4 needs the ffmpeg program on PATH, and none was found: install it "
-            "(Debian: apt-get install ffmpeg) or leave out --mp4 (--gif needs nothing more)"
+            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
+            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
+            "--mp4 (--gif needs nothing more)"
         )
     args.scene_flag, args.obj, args.camera = None, None, None
     args, scene, _ = _load_scene(args)
@@ -513,7 +512,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,
-        help="also write them as this H.264 MP4 (needs the ffmpeg program on PATH)",
+        help="also write them as this H.264 MP4 (needs ffmpeg: on PATH, or pip install "
+        "'vkrender[video]')",
     )  # fmt: skip
     t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
     t.set_defaults(func=cmd_turntable)

@@ -20,6 +20,7 @@ of frame 0's camera (the renderer sorts them when the frame is prepared).
 from __future__ import annotations
 
 import math
+import shutil
 from collections.abc import Iterator
 
 import numpy as np
@@ -31,6 +32,22 @@ from .scene.scene import Scene
 from .scene.transforms import transform_points
 
 Bounds = tuple[NDArray[np.float64], NDArray[np.float64]]
+
+
+def ffmpeg_program() -> str | None:
+    """The ffmpeg program for ``--mp4``: the one on PATH, else the build that the optional
+    ``imageio-ffmpeg`` package ships (``pip install 'vkrender[video]'``), else None."""
+    found = shutil.which("ffmpeg")
+    if found is not None:
+        return found
+    try:
+        import imageio_ffmpeg  # type: ignore[import-untyped]
+    except ImportError:
+        return None
+    try:
+        return str(imageio_ffmpeg.get_ffmpeg_exe())
+    except RuntimeError:
+        return None
 
 
 def scene_bounds(scene: Scene) -> Bounds:
