@@ -48,8 +48,12 @@ lint: venv
 	$(PY) -m ruff format --check $(LINT_PATHS)
 	$(PY) -m mypy vkrender
 
+# Tests run in parallel processes (pytest-xdist), one per core up to 4: much of a test's time
+# is single-threaded (validation layer, pipeline compiles, Python), so two processes on two
+# cores took the suite from 11 to 6 minutes; worksteal evens out the few long tests.
+TEST_WORKERS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); echo $$(( n < 4 ? n : 4 )))
 test: venv lint shaders
-	@$(PY) -m pytest tests -q; rc=$$?; \
+	@$(PY) -m pytest tests -q -n $(TEST_WORKERS) --dist worksteal; rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
 bench: venv shaders
