@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import AllocationError
 from ._vk import ffi, vk
 from .device import Device
-from .memory import Buffer, _bind_failed
+from .memory import Buffer
 
 HOST_ALLOCATION = 0x80  # VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT
 HUGE_PAGE = 2 << 20  # x86-64 and arm64 (4 KiB base pages): a PMD-sized transparent huge page
@@ -136,12 +136,7 @@ class HostBuffer(Buffer):
                     f"could not import {self.size} bytes of host memory for buffer {name!r}: "
                     f"{type(exc).__name__}"
                 ) from None
-            try:
-                vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
-                self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
-            except vk.VkError as exc:
-                raise _bind_failed(f"buffer {name!r}", self.size, exc) from None
-            self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
+            self._bind_and_map()
         except BaseException:
             self.close()
             raise

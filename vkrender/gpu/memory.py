@@ -121,15 +121,21 @@ class Buffer:
             )
             req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
             self.memory = allocate(device, req, HOST_MEMORY, f"buffer {name!r}")
-            try:
-                vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
-                self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
-            except vk.VkError as exc:
-                raise _bind_failed(f"buffer {name!r}", self.size, exc) from None
-            self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
+            self._bind_and_map()
         except BaseException:
             self.close()
             raise
+
+    def _bind_and_map(self) -> None:
+        """Bind the memory to the buffer and map all of it as ``bytes`` (the last step of a
+        constructor, which undoes what it made if this fails)."""
+        dev = self.device.device
+        try:
+            vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
+            self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
+        except vk.VkError as exc:
+            raise _bind_failed(f"buffer {self.name!r}", self.size, exc) from None
+        self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
 
     @classmethod
     def from_array(
