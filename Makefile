@@ -25,7 +25,7 @@ $(VENV)/.installed: pyproject.toml setup.py | .make/system-deps
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV) || { \
 	  echo "error: '$(PYTHON) -m venv' failed; install the Debian package python3-venv" >&2; exit 1; }
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,cluster]'
+	$(PY) -m pip install --quiet -e '.[test,cluster,video]'
 	@touch $@
 
 shaders: $(SPIRV)

@@ -135,7 +135,7 @@ def test_turntable_keeps_an_off_origin_sphere_centred(tmp_path):
 FFMPEG = turntable.ffmpeg_program()
 
 
-@pytest.mark.skipif(FFMPEG is None, reason="needs ffmpeg: the test extra installs imageio-ffmpeg")
+@pytest.mark.skipif(FFMPEG is None, reason="needs ffmpeg: make installs imageio-ffmpeg")
 def test_mp4_holds_the_frames(tmp_path, spot_glb):
     """With an ffmpeg (on PATH, or imageio-ffmpeg's, which `make test` installs), --mp4
     writes an H.264 movie of the frames (an odd size padded to even): decoded again by
