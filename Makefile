@@ -4,15 +4,18 @@ SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools vulkan-validationlayers \
-                libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri iproute2 procps
+# Rendering needs the driver, its loader and the shader compiler; the tests add the
+# validation layer, EGL/GL for the moderngl peer, and ip/pgrep for the cluster tests.
+APT_PACKAGES := mesa-vulkan-drivers libvulkan1 glslang-tools
+TEST_APT_PACKAGES := vulkan-validationlayers libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri \
+                     iproute2 procps
 GLSLANG := glslangValidator
 GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 
 STAGES := $(wildcard glsl/*.vert glsl/*.frag glsl/*.geom glsl/*.comp)
 SPIRV := $(patsubst glsl/%,spirv/%.spv,$(STAGES))
 
-.PHONY: all render test lint bench gallery assets shaders system-deps venv clean
+.PHONY: all render test test-fast lint bench gallery assets shaders system-deps venv venv-test clean
 all: render
 
 system-deps: .make/system-deps
@@ -20,11 +23,22 @@ system-deps: .make/system-deps
 	@bash tools/install-system-deps.sh $(APT_PACKAGES)
 	@mkdir -p .make && touch $@
 
+.make/test-deps: | .make/system-deps
+	@bash tools/install-system-deps.sh $(TEST_APT_PACKAGES)
+	@mkdir -p .make && touch $@
+
+# Two stamps: rendering needs vkrender and its own dependencies only; the tests add the
+# test, cluster and video extras (pytest, Ray, a static ffmpeg: most of the venv's size).
 venv: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml setup.py | .make/system-deps
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV) || { \
 	  echo "error: '$(PYTHON) -m venv' failed; install the Debian package python3-venv" >&2; exit 1; }
 	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e .
+	@touch $@
+
+venv-test: $(VENV)/.installed-test
+$(VENV)/.installed-test: $(VENV)/.installed | .make/test-deps
 	$(PY) -m pip install --quiet -e '.[test,cluster,video]'
 	@touch $@
 
@@ -43,7 +57,7 @@ render: venv shaders
 
 # ruff (lint + format check) and mypy, configured in pyproject.toml; `make test` runs them first.
 LINT_PATHS := vkrender tests setup.py
-lint: venv
+lint: venv-test
 	$(PY) -m ruff check $(LINT_PATHS)
 	$(PY) -m ruff format --check $(LINT_PATHS)
 	$(PY) -m mypy vkrender
@@ -52,19 +66,26 @@ lint: venv
 # is single-threaded (validation layer, pipeline compiles, Python), so two processes on two
 # cores took the suite from 11 to 6 minutes; worksteal evens out the few long tests.
 TEST_WORKERS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); echo $$(( n < 4 ? n : 4 )))
-test: venv lint shaders
+test: venv-test lint shaders
 	@$(PY) -m pytest tests -q -n $(TEST_WORKERS) --dist worksteal; rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
-bench: venv shaders
-	$(PY) -m vkrender.bench --peer moderngl --json out/bench.jsonl
+# The inner loop: everything but the cluster, packaging and benchmark areas (tests/conftest.py
+# marks them by folder), no lint.
+FAST_MARKERS := not slow and not cluster and not packaging and not benchmark
+test-fast: venv-test shaders
+	@$(PY) -m pytest tests -q -n $(TEST_WORKERS) --dist worksteal -m "$(FAST_MARKERS)"; rc=$$?; \
+	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
+
+bench: venv-test shaders
+	$(PY) -m vkrender.benchmarks.bench --peer moderngl --json out/bench.jsonl
 
 gallery: venv shaders
 	$(PY) -m vkrender gallery --out out/gallery
 
-# The project's glTF assets (vkrender/gltf_assets.py), written with pygltflib.
+# The project's glTF assets (vkrender/io/gltf_assets.py), written with pygltflib.
 assets: venv
-	$(PY) -m vkrender.gltf_assets out/assets
+	$(PY) -m vkrender.io.gltf_assets out/assets
 
 clean:
 	rm -rf spirv/*.spv spirv/*.d out .make .mypy_cache .ruff_cache

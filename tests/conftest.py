@@ -20,6 +20,24 @@ if _TESTS_DIR not in sys.path:
 
 from vkrender.gpu.device import PROCESS_LOG  # noqa: E402  (needs the env var above)
 
+# Markers by where a test lives, so `make test-fast` can leave out the slow areas: the
+# two-node Ray cluster tests, the wheel built and installed into a new venv, and the
+# benchmark's own end-to-end runs (markers are registered in pyproject.toml).
+_AREA_MARKERS = {
+    "batch/test_batch_cluster.py": "cluster",
+    "packaging/": "packaging",
+    "benchmarks/": "benchmark",
+}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark each test with the marker of the area its file lives in (above)."""
+    for item in items:
+        where = Path(str(item.fspath)).resolve().relative_to(_TESTS_DIR).as_posix()
+        for prefix, marker in _AREA_MARKERS.items():
+            if where.startswith(prefix):
+                item.add_marker(marker)
+
 
 @pytest.fixture(autouse=True)
 def no_validation_messages() -> Iterator[None]:

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .color import linear_to_srgb
-from .frame import save_png
+from .io.images import save_png
 
 
 def oct_decode(e: np.ndarray) -> np.ndarray:

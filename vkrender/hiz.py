@@ -18,7 +18,7 @@ up to a level-(k-1) texel too much on each side (at 1920×1080, levels 4-6, 8 an
 stays conservative but is not the level's footprint.
 
 `build` is the host implementation; the GPU builds the same levels from a depth attachment
-(`vkrender.passes.hiz_pass`) bit for bit: min and max are exact, whatever the order.
+(`vkrender.techniques.depth_pyramid`) bit for bit: min and max are exact, whatever the order.
 Rectangles are in level-0 pixels, continuous: (x0, y0, x1, y1) with pixel (x, y) covering
 [x, x+1] × [y, y+1], row 0 at the top (as `Frame.depth`); `ndc_rect_to_pixels` converts from
 Vulkan NDC (y down).

@@ -28,18 +28,18 @@ from .gpu.formats import format_info
 from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.readback import Readback
-from .passes.cubemap import CubemapPass, cube_method
-from .passes.deferred import DeferredBinding, DeferredPass, culling_mode
-from .passes.display import Display
-from .passes.forward import ForwardBinding, ForwardPass, shading_mode
-from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
-from .passes.msaa import check_samples, check_technique
-from .passes.occlusion import OcclusionCulling
-from .passes.scene_buffers import SceneBuffers
-from .passes.sky import SkyPass
-from .passes.view import ViewBuffer
+from .gpu_scene.prepared import PreparedScene
+from .gpu_scene.view import ViewBuffer
 from .scene.camera import Camera
 from .scene.scene import Scene
+from .techniques.cubemap import CubemapPass, cube_method
+from .techniques.deferred import DeferredBinding, DeferredPass, culling_mode
+from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
+from .techniques.display import Display
+from .techniques.forward import ForwardBinding, ForwardPass, shading_mode
+from .techniques.msaa import check_samples, check_technique
+from .techniques.occlusion import OcclusionCulling
+from .techniques.sky import SkyPass
 
 TECHNIQUES = ("forward", "deferred")
 Technique = ForwardPass | DeferredPass
@@ -164,7 +164,7 @@ class PreparedFrame(_Prepared):
         self._ran = False
         self.pass_ = renderer._pass(technique)
         try:
-            self.buffers = SceneBuffers(device, scene, bake_lights)
+            self.buffers = PreparedScene(device, scene, bake_lights)
             self.view = ViewBuffer(device, renderer.width, renderer.height)
             self.binding = (
                 self.pass_.bind(self.buffers, self.view, shading)
@@ -322,7 +322,7 @@ class PreparedCubemap(_Prepared):
         self._closed = False
         try:
             self.pass_ = renderer._cube_pass(size, method)
-            self.buffers = SceneBuffers(device, scene, bake_lights)
+            self.buffers = PreparedScene(device, scene, bake_lights)
             self.binding = self.pass_.bind(self.buffers, position, near, far)
             self.readback = Readback(device, self.pass_.outputs()[:2])
             self.timer = PassTimer(device)
@@ -369,7 +369,7 @@ class Renderer:
     ``exposure`` (EV: radiance × 2^EV) map radiance to the display colour
     (`vkrender.tonemap`); the frame's ``linear`` image keeps the radiance as shaded. Cube
     maps keep the default clamp. ``msaa``: samples per pixel of the forward technique
-    (1, the default, or a count the device offers: `vkrender.passes.msaa`), resolved in
+    (1, the default, or a count the device offers: `vkrender.techniques.msaa`), resolved in
     linear space before the display encode; deferred frames and cube maps are not
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
     Vulkan device (see `vkrender.gpu.device`).
@@ -527,10 +527,10 @@ class Renderer:
         the caller's to close, after the prepared frame.
         ``depth_pyramid``: build the hierarchical depth buffer of the frame's depth on the
         GPU after the technique's passes (before ``after``), by method ``"levels"`` or
-        ``"single"`` (True: the default, `vkrender.passes.hiz_pass`); with a full
+        ``"single"`` (True: the default, `vkrender.techniques.depth_pyramid`); with a full
         readback, `Frame.depth_pyramid` holds its levels.
         ``occlusion_culling`` (forward): draw in two phases, culling the instances hidden
-        behind what last frame's visible ones draw (`vkrender.passes.occlusion`); the
+        behind what last frame's visible ones draw (`vkrender.techniques.occlusion`); the
         image is the unculled one, `Frame.culling` counts drawn and culled instances.
         """
         return PreparedFrame(
@@ -595,7 +595,7 @@ class Renderer:
         """Upload ``scene`` and record the six faces of a cube map seen from ``position``
         (Phong shading, the renderer's output format); the caller closes the result.
         ``method``: ``"vertex"`` (default), ``"geometry"``, ``"multiview"`` or ``"six_passes"``
-        (`vkrender.passes.cubemap`)."""
+        (`vkrender.techniques.cubemap`)."""
         return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
 
     def render_cubemap(

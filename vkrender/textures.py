@@ -2,7 +2,7 @@
 (`vkrender.scene.atlas`) packing several images into one texture.
 
 `sample(texture, uv, sampler, lod)` uploads ``texture`` (converted and mipmapped on the GPU,
-`vkrender.passes.textures`) and returns what ``textureLod`` reads at each coordinate: the
+`vkrender.gpu_scene.textures`) and returns what ``textureLod`` reads at each coordinate: the
 same sampler hardware the passes use, for tests and for anyone who wants to see what a
 filter or wrap mode does. Coordinates are Vulkan's: ``(0, 0)`` is the corner of the first
 texel of the first row of the array (`vkrender.scene.texture` for the conventions).
@@ -25,7 +25,7 @@ class TextureProbe:
     def __init__(self, device: object) -> None:
         from .gpu.device import Device
         from .gpu.pipelines import ComputePipeline
-        from .passes.textures import TextureKernels
+        from .gpu_scene.textures import TextureKernels
 
         assert isinstance(device, Device)
         self.device = device
@@ -39,7 +39,7 @@ class TextureProbe:
     def upload(self, texture: Texture, blit: bool = True) -> object:
         """``texture`` as a `GpuTexture` (the caller closes it); ``blit=False`` makes every
         mip level with the compute kernel."""
-        from .passes.textures import upload
+        from .gpu_scene.textures import upload
 
         return upload(self.device, texture, self.kernels, blit)
 
@@ -57,7 +57,7 @@ class TextureProbe:
         from .gpu.passes import ComputePass, LeavePass
         from .gpu.pipelines import DescriptorSet
         from .gpu.samplers import Sampler as VkSampler
-        from .passes.textures import GpuTexture
+        from .gpu_scene.textures import GpuTexture
 
         coords = _coords(uv, lod)
         n = coords.shape[0]

@@ -2,7 +2,7 @@
 
 The shaders apply it in ``glsl/lib/tonemap.glsl`` just before the sRGB encode of the display
 colour; this module gives the same curves on the host, for the background clear values
-(`vkrender.passes.display`) and for users who post-process a frame's linear radiance.
+(`vkrender.techniques.display`) and for users who post-process a frame's linear radiance.
 The frame's ``linear`` image is the radiance before exposure and tone mapping.
 
 x = 2^EV · L, then per channel:

@@ -1,6 +1,6 @@
 """A turntable: the scene seen from a camera orbiting its bounds, one prepared frame for all.
 
-The orbit is the glTF default rig's framing (`vkrender.gltf.default_camera`) turned about
+The orbit is the glTF default rig's framing (`vkrender.io.gltf.default_camera`) turned about
 the vertical axis through the centre of the bounds: a 45° perspective camera looking at
 the centre c of the bounds from the direction (sin θ, 0.5, cos θ) (an elevation of
 atan(0.5) ≈ 26.6° above the horizontal), at the distance d = 1.1 r / sin(φ/2) where r is the
@@ -26,7 +26,7 @@ from collections.abc import Iterator
 import numpy as np
 from numpy.typing import NDArray
 
-from .gltf import DEFAULT_FOV_DEG, DEFAULT_VIEW_DIRECTION
+from .io.gltf import DEFAULT_FOV_DEG, DEFAULT_VIEW_DIRECTION
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .scene.transforms import transform_points

@@ -1,6 +1,6 @@
 // Every specialisation-constant id, in one place. Ids are global: no two constants share
 // one, in any stage, so a pipeline can never bind a value to the wrong constant; every
-// `layout(constant_id = ...)` in glsl/ names an id from here (tests/test_layouts.py checks
+// `layout(constant_id = ...)` in glsl/ names an id from here (tests/gpu/test_layouts.py checks
 // both). Python addresses constants by their GLSL names, reflected from the SPIR-V.
 #ifndef VKR_SPEC_IDS_GLSL
 #define VKR_SPEC_IDS_GLSL

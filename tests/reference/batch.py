@@ -6,8 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vkrender import scene_sources, turntable
+from vkrender import turntable
 from vkrender.batch import jobs
+from vkrender.io import scene_sources
 from vkrender.renderer import Renderer
 
 TRANSPARENT_SCENE = """

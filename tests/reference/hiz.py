@@ -98,3 +98,24 @@ __all__ = [
     "overlap",
     "reduced_bounds",
 ]
+
+
+def depth_image(h: int, w: int, seed: int, background: bool) -> np.ndarray:
+    """Random depths; with ``background``, about a third cleared to 1.0 in blobs."""
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(0.0, 1.0, (h, w)).astype(np.float32)
+    if background:
+        yy, xx = np.mgrid[0:h, 0:w]
+        d[np.sin(xx * 0.37 + seed) + np.cos(yy * 0.23) > 0.6] = 1.0
+    return d
+
+
+def random_rects(rng: np.random.Generator, n: int, w: int, h: int) -> np.ndarray:
+    """Rectangles of every scale, some partly or wholly off screen, some pixel-aligned."""
+    size = np.exp(rng.uniform(np.log(0.2), np.log(max(w, h) * 1.2), (n, 2)))
+    x0 = rng.uniform(-0.2 * w, 1.1 * w, n)
+    y0 = rng.uniform(-0.2 * h, 1.1 * h, n)
+    rects = np.stack([x0, y0, x0 + size[:, 0], y0 + size[:, 1]], axis=1)
+    aligned = rng.random(n) < 0.2
+    rects[aligned] = np.round(rects[aligned])
+    return rects

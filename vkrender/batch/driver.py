@@ -3,7 +3,7 @@
 The driver reads every job file and checks every scene before any worker starts, skips
 the shots whose files the manifest already holds unchanged, hands the rest to a pool
 (`vkrender.batch.pools`) and writes what comes back: each file to a temporary name beside
-its target, renamed into place (`vkrender.frame.write_atomic`), then its manifest line
+its target, renamed into place (`vkrender.io.files.write_atomic`), then its manifest line
 (`vkrender.batch.manifest`). A crash or Ctrl-C at any point leaves complete files and a
 manifest naming only complete files, so the same command run again renders just what is
 missing. A scene that fails to load or render is reported at the end, after every other
@@ -20,8 +20,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..frame import write_atomic
-from ..scene_sources import Loaded
+from ..io.files import write_atomic
+from ..io.scene_sources import Loaded
 from . import jobs as jobs_module
 from .jobs import Job, SceneRef, Shot
 from .manifest import Manifest
@@ -62,7 +62,7 @@ class BatchResult:
 
 
 def _load_scene(result: BatchResult):
-    from .. import scene_sources
+    from ..io import scene_sources
 
     def load(ref: SceneRef) -> Loaded:
         t0 = time.perf_counter()

@@ -1,6 +1,6 @@
 """Batch job files: which frames `vkrender batch` renders, each under a stable name.
 
-A job file is TOML, checked key by key like a scene file (`vkrender.scene_file.Checker`)::
+A job file is TOML, checked key by key like a scene file (`vkrender.io.scene_file.Checker`)::
 
     name = "assets"              # default: the job file's name without .toml
     scenes = ["default", "models/helmet.glb", { path = "room.toml", name = "room" }]
@@ -15,7 +15,7 @@ A job file is TOML, checked key by key like a scene file (`vkrender.scene_file.C
     eye = [0.0, 1.5, 6.0]
     target = [0.0, 1.0, 0.0]
 
-A scene is any SCENE the CLI takes (`vkrender.scene_sources`); a relative path is relative
+A scene is any SCENE the CLI takes (`vkrender.io.scene_sources`); a relative path is relative
 to the job file. Without ``[views]`` each scene is seen from its own camera (view
 ``camera``). Every scene × view × size × technique is one `Shot`, rendered once, written in
 each format as ``{job}/{scene}/{W}x{H}-{technique}/{view}.{format}`` under the output
@@ -34,8 +34,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import SceneFileError
+from ..io.scene_file import Checker
 from ..scene.camera import Camera
-from ..scene_file import Checker
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -114,7 +114,7 @@ class Settings:
 
 @dataclass(frozen=True)
 class SceneRef:
-    """A scene of a job: ``source`` as `vkrender.scene_sources.load` takes it, ``name`` as
+    """A scene of a job: ``source`` as `vkrender.io.scene_sources.load` takes it, ``name`` as
     its frames' folder."""
 
     source: str
@@ -181,7 +181,7 @@ def load(path: str | os.PathLike[str]) -> Job:
 
 
 def _expand(spec: JobTable, path: Path, fail) -> Job:
-    from .. import scene_sources
+    from ..io import scene_sources
 
     name = spec.name if spec.name is not None else path.stem
     _check_name(name, "name", fail)
@@ -296,8 +296,8 @@ def _choices(value: str | list[str], key: str, valid: tuple[str, ...], fail) -> 
 
 
 def _settings(spec: JobTable, width: int, height: int, fail) -> Settings:
-    from ..passes.msaa import SAMPLE_COUNTS
     from ..renderer import Renderer
+    from ..techniques.msaa import SAMPLE_COUNTS
     from ..tonemap import TONEMAPS
 
     for key, value, valid in (
@@ -313,8 +313,8 @@ def _settings(spec: JobTable, width: int, height: int, fail) -> Settings:
 
 
 def _check_rendering(spec: JobTable, techniques: list[str], fail) -> None:
-    from ..passes.msaa import check_technique
-    from ..scene_file import SHADINGS
+    from ..io.scene_file import SHADINGS
+    from ..techniques.msaa import check_technique
 
     if spec.shading not in SHADINGS:
         raise fail(f"shading: expected one of {', '.join(SHADINGS)}, got {spec.shading!r}")

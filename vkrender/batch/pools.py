@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from ..errors import VkRenderError
-from ..scene_sources import Loaded
+from ..io.scene_sources import Loaded
 from .jobs import SceneRef, Shot
 from .worker import FrameWorker, Rendered
 

@@ -23,10 +23,12 @@ from typing import IO
 import numpy as np
 
 from .. import turntable
-from ..frame import IMAGE_TYPES, Frame, display_rgba8, to_rgba8
+from ..frame import Frame
+from ..io.files import IMAGE_TYPES
+from ..io.images import display_rgba8, to_rgba8
+from ..io.scene_sources import Loaded
 from ..renderer import PreparedFrame, Renderer
 from ..scene.camera import Camera
-from ..scene_sources import Loaded
 from .jobs import Settings, Shot
 
 KEPT_RENDERERS = 2
@@ -80,7 +82,7 @@ def encode(frame: Frame, file: str, output_format: str) -> bytes:
         out = io.BytesIO()
         np.save(out, frame.linear, allow_pickle=False)
         return out.getvalue()
-    from .. import linear_files
+    from ..io import linear_files
 
     with tempfile.TemporaryDirectory(prefix="vkrender-exr-") as folder:
         path = Path(folder) / "frame.exr"

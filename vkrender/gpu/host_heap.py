@@ -13,7 +13,7 @@ instead of 40–52.
 keeps its pages and the next draw reuses them. It also caps glibc at one arena
 (``M_ARENA_MAX``): otherwise glibc gives the driver's threads arenas of their own, up to
 8 per core, and each new one keeps its own pages. Measured in 10-minute stress runs
-(`vkrender.stress`, RSS in use): with per-thread arenas memory held at 129-132 MB for 65
+(`vkrender.benchmarks.stress`, RSS in use): with per-thread arenas memory held at 129-132 MB for 65
 renderers, then stepped once to 173-180 MB (+45 MB) and stayed; with one arena
 (MALLOC_ARENA_MAX=1) it went 125.8 → 131.7 MB over 238 renderers, with no step.
 spheres-1080p took the same time either way (alternated: forward 182-196 against 189-196

@@ -414,7 +414,7 @@ _REGISTRY: dict[str, tuple[np.dtype, str]] = {}
 def register(name: str, dtype: np.dtype, label: str) -> np.dtype:
     """Have every pipeline whose shaders declare layout ``name`` (a struct type name, see
     the module doc) check ``dtype`` against it when built; returns ``dtype``. ``label``
-    names the dtype in errors, e.g. ``"LIGHT_DTYPE (vkrender.passes.scene_buffers)"``."""
+    names the dtype in errors, e.g. ``"LIGHT_DTYPE (vkrender.gpu_scene.scene_buffers)"``."""
     dtype = np.dtype(dtype)
     old = _REGISTRY.get(name)
     if old is not None and old[0] != dtype:

@@ -1,5 +1,5 @@
 """A texture atlas (SPEC §5): several images in one texture, so many materials share one
-binding (one group of draws, `vkrender.passes.material_maps`) instead of switching.
+binding (one group of draws, `vkrender.gpu_scene.material_maps`) instead of switching.
 
 Packing is shelf packing (next-fit, decreasing height: Coffman et al. 1980, the "shelf"
 family surveyed in Jylänki, "A Thousand Ways to Pack the Bin", 2010): images sorted by

@@ -1,6 +1,6 @@
 """An environment: the radiance arriving from every direction, for image-based lighting.
 
-Pure data, checked at construction; `vkrender.passes.environment` turns it into a cube map
+Pure data, checked at construction; `vkrender.gpu_scene.environment` turns it into a cube map
 on the GPU and prefilters it there (specular per roughness level, diffuse irradiance as
 nine spherical-harmonic coefficients, the split-sum BRDF table). Radiance is linear RGB in
 the units of `Scene.background`: a white diffuse surface (k_d = 1) under an environment of

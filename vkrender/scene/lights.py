@@ -97,7 +97,7 @@ def _check_common(light: PointLight | SpotLight | DirectionalLight) -> None:
 class PointLight:
     """An isotropic point light at ``position``; ``range`` (if set) bounds its reach;
     ``shadows``: it casts omnidirectional shadows (a distance cube map, rendered each
-    frame, `vkrender.passes.shadows`)."""
+    frame, `vkrender.gpu_scene.shadows`)."""
 
     position: Vec3
     color: Vec3 = (1.0, 1.0, 1.0)

@@ -22,7 +22,7 @@ Color = tuple[float, float, float]
 BRDF_MODELS: dict[str, int] = glsl_ids("lib/material.glsl", "BRDF_")
 DEFAULT_MODEL = "blinn_phong_normalized"
 
-# The lecture's F0 table (linear), checked entry by entry in tests/test_color.py.
+# The lecture's F0 table (linear), checked entry by entry in tests/techniques/test_color.py.
 # Dielectrics are grey; metals are coloured.
 F0_PRESETS: dict[str, Color] = {
     "water": (0.02, 0.02, 0.02),

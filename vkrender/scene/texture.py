@@ -2,7 +2,7 @@
 
 Pure numpy (and Pillow for files): a `Texture` is a host array, the device format it is
 stored in and how its values are encoded; a `Sampler` is the filtering and wrapping state.
-`vkrender.passes.textures` uploads them (the host layout converted on the GPU) and
+`vkrender.gpu_scene.textures` uploads them (the host layout converted on the GPU) and
 `vkrender.textures.sample` probes them; every problem with a file is raised here, before any
 GPU work.
 

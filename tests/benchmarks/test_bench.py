@@ -1,0 +1,154 @@
+"""The benchmark runs end to end at a small size and its JSON has every field.
+
+Speed is never asserted here; `make bench` measures it.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+FIELDS = {
+    "workload",
+    "variant",
+    "width",
+    "height",
+    "triangles",
+    "lights",
+    "frames",
+    "ms_median",
+    "ms_min",
+    "ms_max",
+    "gpu_ms",
+    "python_cpu_ms",
+    "device",
+    "driver",
+    "host_heap_kept",
+}
+
+
+def test_bench_small_run_writes_complete_json(tmp_path):
+    out = tmp_path / "bench.jsonl"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vkrender.benchmarks.bench",
+            "--size",
+            "160x90",
+            "--culling-size",
+            "160x90",
+            "--hiz-sizes",
+            "64x48",
+            "33x17",
+            "--occlusion-size",
+            "160x90",
+            "--batch-size",
+            "64x48",
+            "--batch-frames",
+            "4",
+            "--batch-rounds",
+            "1",
+            "--batch-scenes",
+            "spheres-1080p",
+            "--frames",
+            "2",
+            "--warmup",
+            "1",
+            "--json",
+            str(out),
+            "--save",
+            str(tmp_path / "png"),
+            "--peer",
+            "moderngl",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    ours = [r for r in rows if r.get("renderer", "vkrender") == "vkrender" and "ms_median" in r]
+    variants = {r["variant"] for r in ours if r["workload"] == "spheres-1080p"}
+    assert variants == {"forward", "deferred", "forward+readback", "deferred+readback"}
+    for r in ours:
+        assert FIELDS <= set(r), FIELDS - set(r)
+        assert r["frames"] == 2 and r["ms_min"] <= r["ms_median"] <= r["ms_max"]
+    spheres = [r for r in ours if r["workload"] == "spheres-1080p"]
+    assert all(r["triangles"] == 577538 and r["lights"] == 32 for r in spheres)
+    deferred = next(r for r in spheres if r["variant"] == "deferred")
+    # No light has a range: the full-screen lighting pass, no tile list.
+    assert {"gbuffer", "lighting"} == set(deferred["gpu_ms"]) and "lit_tiles" not in deferred
+    tiled = [r for r in ours if r["variant"] == "deferred-tiled"]
+    assert tiled and all(0 < r["lit_tiles"] <= 1 and "tiles" in r["gpu_ms"] for r in tiled)
+    assert all(r["specialised"] == {"baked_lights": 32, "shared_material": True} for r in spheres)
+    culling = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("many")}
+    assert culling == {
+        (f"many-lights-{n}", f"deferred-{c}") for n in (256, 1024) for c in ("tiled", "none")
+    }
+    assert {r["variant"] for r in ours if r["workload"] == "brdf-evaluate"} == {
+        "blinn_phong_normalized",
+        "ggx",
+    }
+    pyramid = {(r["workload"], r["variant"]) for r in ours if r["workload"].startswith("depth")}
+    assert pyramid == {
+        (f"depth-pyramid-{size}", v)
+        for size in ("64x48", "33x17")
+        for v in ("gpu-copy", "levels", "single")
+    }
+    assert all(r["vs_copy_gpu"] > 0 for r in ours if r["workload"].startswith("depth"))
+    city = {r["variant"]: r for r in ours if r["workload"] == "occluded-city"}
+    assert set(city) == {"forward", "forward-culled"}
+    assert city["forward-culled"]["drawn"] < city["forward"]["drawn"] == 2004
+    assert city["forward-culled"]["speedup"] > 0
+    textured = [r for r in ours if r["workload"] == "spheres-1080p-textured"]
+    assert {r["variant"] for r in textured} == {"forward", "deferred"}
+    assert all(r["vs_untextured"] > 0 and r["untextured_ms_median"] > 0 for r in textured)
+    shadowed = [r for r in ours if r["workload"] == "spheres-1080p-shadows"]
+    assert {r["variant"] for r in shadowed} == {"forward", "deferred"}
+    assert all(r["vs_unshadowed"] > 0 and r["shadow_casters"] == 4 for r in shadowed)
+    ibl = {r["variant"]: r for r in ours if r["workload"] == "spheres-1080p-ibl"}
+    assert set(ibl) == {"prefilter-128", "forward", "deferred", "forward-no-sky", "deferred-no-sky"}
+    assert ibl["prefilter-128"]["brdf_table_ms"] > 0 and ibl["prefilter-128"]["levels"] == 6
+    assert all(r["vs_no_environment"] > 0 for k, r in ibl.items() if k != "prefilter-128")
+    msaa = [r for r in ours if r["workload"] == "spheres-1080p-msaa"]
+    assert {r["variant"] for r in msaa} == {"forward-msaa4"}  # lavapipe offers 1 and 4
+    assert all(r["vs_one_sample"] > 0 and r["one_sample_ms_median"] > 0 for r in msaa)
+    upload = next(r for r in rows if r["workload"] == "texture-4096-rgba8")
+    assert upload["bytes"] == 4096 * 4096 * 4 and upload["levels"] == 13 and upload["ratio"] > 0
+    copy = next(r for r in rows if r["workload"] == "readback-rgba8")
+    assert copy["bytes"] == 160 * 90 * 4 and copy["ratio"] > 0
+    for scene in ("spheres-1080p",):
+        batch = {r["variant"]: r for r in rows if r["workload"] == f"batch-{scene}"}
+        assert set(batch) == {"turntable", "sequential", "workers-2"}
+        assert all(r["frames"] == 4 and r["identical_frames"] for r in batch.values())
+        assert batch["sequential"]["speedup_vs_sequential"]["rendering"] == 1.0
+        assert batch["workers-2"]["workers"] == 2 and batch["workers-2"]["lp_num_threads"] == 1
+        assert batch["sequential"]["lp_num_threads"] == batch["sequential"]["cpus"]
+        assert batch["workers-2"]["setup_s"] > batch["sequential"]["setup_s"]  # Ray's start
+        assert all(r["ms_per_frame"]["render"] > 0 for k, r in batch.items() if k != "turntable")
+    ceiling = [r for r in rows if r["workload"] == "batch-driver"]
+    assert len(ceiling) == 2 and all(r["frames"] == 256 and r["frames_per_s"] > 0 for r in ceiling)
+    assert ceiling[1]["frame_bytes"] > ceiling[0]["frame_bytes"]  # 1080p's PNG bytes
+    peer = [r for r in rows if r.get("renderer") == "moderngl"]
+    assert {r["variant"] for r in peer} == variants
+    for r in peer:
+        assert r["image_vs_vkrender"]["mean_abs_lsb"] < 0.5, r["image_vs_vkrender"]
+        # Its frames come from two processes of its own: one before ours, one after.
+        assert r["peer"]["process"] == "separate" and r["peer"]["runs"] == 2, r["peer"]
+        assert r["peer"]["frames_per_run"] == [1, 1] and r["frames"] == 2
+        assert not r["peer"]["vulkan_imported"] and not r["peer"]["libvulkan_mapped"]
+    for r in spheres:
+        assert r["vs_peer"]["process"] == "separate" and r["vs_peer"]["peer"] == "moderngl"
+    assert "vs peer" in proc.stdout  # the human table
+    assert "moderngl peer run in a separate process" in proc.stdout
+    assert sorted(p.name for p in (tmp_path / "png").iterdir()) == [
+        "spheres-1080p.deferred.moderngl.png",
+        "spheres-1080p.deferred.png",
+        "spheres-1080p.forward.moderngl.png",
+        "spheres-1080p.forward.png",
+    ]

@@ -1,0 +1,1 @@
+"""The programs people run: the ``vkrender`` command line, the gallery, the device report."""

@@ -1,0 +1,624 @@
+"""The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
+describe the device, and run the gallery and the benchmark."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+import numpy as np
+
+from ..io.files import LINEAR_TYPES, output_type
+from ..io.scene_sources import BUILTIN_SCENES
+
+if TYPE_CHECKING:
+    from ..renderer import Renderer
+
+
+def _load_scene(args: argparse.Namespace):
+    """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
+    --obj; a scene file's technique and shading fill in what the command line left out."""
+    from ..io import scene_sources
+
+    source = args.scene_path
+    args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
+    if source is not None:
+        if args.obj or args.scene_flag:
+            raise ValueError("give SCENE or --scene / --obj, not both")
+        if Path(source).suffix.lower() == ".obj":
+            args.obj = Path(source)
+    elif args.camera is not None:
+        raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
+    if args.obj:
+        scene_sources.check(str(args.obj), args.camera)
+        return (_defaults(args), *scene_sources.obj_scene(args.obj))
+    loaded = scene_sources.load(source or args.scene, args.camera)
+    for note in loaded.notes:
+        print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
+    return (
+        _defaults(args, loaded.technique or "forward", loaded.shading or "phong"),
+        loaded.scene,
+        loaded.camera,
+    )
+
+
+def _defaults(
+    args: argparse.Namespace, technique: str = "forward", shading: str = "phong"
+) -> argparse.Namespace:
+    """Fill --technique / --shading the command line left out."""
+    args.technique = args.technique or technique
+    args.shading = args.shading or shading
+    return args
+
+
+def _check_writable(path: Path) -> None:
+    """Refuse, before rendering, an output the renderer could not write: a folder, an
+    unknown extension, or a place under a folder this user may not write to."""
+    output_type(path)
+    folder = path.resolve().parent
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise PermissionError(f"cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
+
+
+def _tone_arguments(p: argparse.ArgumentParser) -> None:
+    from ..tonemap import TONEMAPS
+
+    p.add_argument(
+        "--tonemap",
+        choices=tuple(TONEMAPS),
+        default="clamp",
+        help="tone curve before the sRGB encode (default: clamp; see vkrender.tonemap)",
+    )
+    p.add_argument(
+        "--exposure",
+        type=float,
+        default=0.0,
+        metavar="EV",
+        help="exposure in stops: radiance × 2^EV before the tone curve (default 0)",
+    )
+
+
+def _msaa_argument(p: argparse.ArgumentParser) -> None:
+    from ..techniques.msaa import SAMPLE_COUNTS
+
+    p.add_argument(
+        "--msaa",
+        type=int,
+        choices=SAMPLE_COUNTS,
+        default=1,
+        metavar="N",
+        help="multisample anti-aliasing, N samples per pixel (forward; default 1: none; "
+        "`vkrender info` lists the counts the device offers)",
+    )
+
+
+def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
+    """The Renderer the command's size, device, tone, exposure and --msaa options ask for
+    (``options``: others, such as the output format); a technique --msaa cannot apply to
+    is refused before the device opens."""
+    from ..renderer import Renderer
+    from ..techniques.msaa import check_technique
+
+    check_technique(args.technique, args.msaa)
+    return Renderer(
+        args.width,
+        args.height,
+        device=args.device,
+        tonemap=args.tonemap,
+        exposure=args.exposure,
+        msaa=args.msaa,
+        **options,
+    )
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    _check_writable(args.out)
+    args, scene, camera = _load_scene(args)
+    if args.debug_views and args.technique != "deferred":
+        raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
+    if args.cubemap and args.msaa > 1:
+        raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    if args.cubemap:
+        if args.out.suffix.lower() in LINEAR_TYPES:
+            raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
+        return _render_cubemap(args, scene, camera)
+    t0 = time.perf_counter()
+    with _renderer(args, output_format=args.format) as renderer:
+        frame = renderer.render(
+            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
+        )
+        renderer.device.check_validation()
+        path = frame.save(args.out, args.format, args.exr_type)
+        if args.debug_views:
+            depth = frame.depth
+            if not frame.gbuffer or depth is None:
+                raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
+            from ..gbuffer_views import write_debug_views
+
+            views = write_debug_views(
+                frame.gbuffer,
+                camera.linearize_depth(np.where(depth < 1.0, depth, np.nan)),
+                path.parent,
+                path.stem,
+            )
+            print("debug views: " + ", ".join(str(v) for v in views))
+        name = renderer.device.info.name
+    elapsed = time.perf_counter() - t0
+    print(
+        f"wrote {path.resolve()} ({args.width}x{args.height}, {args.technique}, "
+        f"{args.shading} shading, "
+        f"{scene.triangle_count} triangles, {len(scene.lights)} lights) "
+        f"in {elapsed:.2f} s on {name}"
+    )
+    return 0
+
+
+def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
+    """``render --cubemap``: the six faces seen from the camera's eye, as a labelled cross."""
+    from ..io.images import cube_cross, save_png
+    from ..renderer import Renderer
+
+    if args.scene_path in (None, "default") and args.scene == "default" and not args.obj:
+        from ..scene.scene import default_scene
+
+        scene = default_scene(textures=False)[0]  # cube maps draw no texture maps yet
+    t0 = time.perf_counter()
+    size = args.cube_size
+    with Renderer(size, size, output_format=args.format, device=args.device) as renderer:
+        faces = renderer.render_cubemap(
+            scene, camera.eye, size, method=args.cube_method, near=camera.near, far=camera.far
+        )
+        renderer.device.check_validation()
+        path = save_png(cube_cross(faces), args.out)
+        name = renderer.device.info.name
+    print(
+        f"wrote {path.resolve()} (cube map, 6 faces of {size}x{size} from "
+        f"{tuple(float(v) for v in camera.eye)}, method {args.cube_method}) in "
+        f"{time.perf_counter() - t0:.2f} s on {name}"
+    )
+    return 0
+
+
+def _check_folder(folder: Path) -> None:
+    """Refuse, before rendering, an output folder that is a file or lies under a folder
+    this user may not write to."""
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"output folder {str(folder)!r} is a file; name a folder")
+    above = folder.resolve()
+    while not above.exists():
+        above = above.parent
+    if not above.is_dir() or not os.access(above, os.W_OK | os.X_OK):
+        raise PermissionError(
+            f"cannot write {str(folder)!r}: folder {str(above)!r} is not writable"
+        )
+
+
+def _check_movie(path: Path | None, suffix: str, option: str) -> None:
+    if path is None:
+        return
+    if path.suffix.lower() != suffix or path.is_dir():
+        raise ValueError(f"{option} {str(path)!r}: expected a {suffix} file")
+    _check_folder(path.parent)
+
+
+def cmd_turntable(args: argparse.Namespace) -> int:
+    """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
+    from tqdm import tqdm
+
+    from .. import turntable
+    from ..io.files import write_atomic
+    from ..io.images import display_rgba8, save_image
+
+    if args.frames < 1:
+        raise ValueError(f"--frames: expected at least 1, got {args.frames}")
+    if args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
+    _check_folder(args.out)
+    _check_movie(args.gif, ".gif", "--gif")
+    _check_movie(args.mp4, ".mp4", "--mp4")
+    ffmpeg = turntable.ffmpeg_program() if args.mp4 is not None else None
+    if args.mp4 is not None and ffmpeg is None:
+        raise ValueError(
+            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
+            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
+            "--mp4 (--gif needs nothing more)"
+        )
+    args.scene_flag, args.obj, args.camera = None, None, None
+    args, scene, _ = _load_scene(args)
+    bounds = turntable.scene_bounds(scene)
+    digits = max(4, len(str(args.frames - 1)))
+    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
+    gif = []
+    t0 = time.perf_counter()
+    with _renderer(args) as renderer:
+        frames = turntable.render(
+            renderer, scene, bounds, args.frames, args.shading, args.technique
+        )
+        progress = tqdm(
+            frames,
+            total=args.frames,
+            desc="turntable",
+            unit=" frames",
+            file=sys.stderr,
+            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
+            "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
+        )
+        with progress:
+            for name, color in zip(names, progress, strict=True):
+                rgba = display_rgba8(color, "rgba8")
+                save_image(rgba, name)
+                if args.gif is not None:
+                    gif.append(rgba[:, :, :3].copy())
+        renderer.device.check_validation()
+        device_name = renderer.device.info.name
+    elapsed = time.perf_counter() - t0
+    written = [str(args.out.resolve())]
+    if args.gif is not None:
+        from PIL import Image as PILImage
+
+        images = [PILImage.fromarray(f, "RGB") for f in gif]
+        duration = max(1, round(1000.0 / args.fps))
+        write_atomic(
+            args.gif,
+            lambda f: images[0].save(
+                f, format="GIF", save_all=True, append_images=images[1:], duration=duration,
+                loop=0,
+            ),
+        )  # fmt: skip
+        written.append(str(args.gif.resolve()))
+    if args.mp4 is not None:
+        assert ffmpeg is not None
+        _encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
+        written.append(str(args.mp4.resolve()))
+    print(
+        f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
+        f"{args.technique}, {args.shading} shading, {scene.triangle_count} triangles) in "
+        f"{elapsed:.2f} s ({args.frames / elapsed:.2f} frames/s) on {device_name}"
+    )
+    return 0
+
+
+def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
+    """H.264 (yuv420p, even sizes padded) of the numbered PNGs by the ffmpeg program,
+    written beside ``out`` and renamed over it."""
+    import subprocess
+
+    from ..io.files import write_atomic_named
+
+    def encode(name: str) -> None:
+        proc = subprocess.run(
+            [ffmpeg, "-loglevel", "error", "-y", "-framerate", str(fps), "-i", str(pattern),
+             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+             "-f", "mp4", name],
+            capture_output=True,
+            text=True,
+        )  # fmt: skip
+        if proc.returncode != 0:
+            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
+
+    write_atomic_named(out, encode)
+
+
+def cmd_batch(args: argparse.Namespace) -> int:
+    """``batch JOBS -o DIR``: every frame of the job files, once, resumable."""
+    from ..batch import BatchError, render_many
+    from ..batch.manifest import Manifest
+
+    _check_folder(args.out)
+    try:
+        result = render_many(
+            args.jobs,
+            args.out,
+            workers=args.workers,
+            address=args.address,
+            cpus_per_worker=args.cpus_per_worker,
+            device=args.device,
+            progress=not args.quiet,
+        )
+    except BatchError as exc:
+        print(f"vkrender: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        done = len(Manifest(args.out).entries)
+        print(
+            f"vkrender: interrupted; {args.out / 'manifest.jsonl'} keeps the {done} files "
+            "written: run the same command again to render the rest",
+            file=sys.stderr,
+        )
+        return 130
+    if args.report is not None:
+        import json
+
+        from ..io.files import write_atomic
+
+        text = json.dumps(result.as_dict(), indent=2) + "\n"
+        write_atomic(args.report, lambda f: f.write(text.encode()))
+    if not result.rendered:
+        print(
+            f"nothing to render: all {result.skipped} frames are in {args.out / 'manifest.jsonl'}"
+        )
+        return 0
+    print(
+        f"rendered {result.rendered} frames to {args.out.resolve()} in {result.elapsed:.2f} s"
+        f" ({result.frames_per_second:.2f} frames/s) on {result.workers} worker(s), "
+        f"{result.setup:.2f} s to start; {result.skipped} already done"
+        + (f"; {result.restarted} worker(s) restarted" if result.restarted else "")
+    )
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    import json
+
+    from ..gpu.device import Device
+    from . import device_report
+
+    with Device(args.device) as dev:
+        report = device_report.report(dev)
+    print(json.dumps(report, indent=2) if args.json else device_report.text(report))
+    return 0
+
+
+def cmd_gallery(args: argparse.Namespace) -> int:
+    from .gallery import write_gallery
+
+    t0 = time.perf_counter()
+    paths = write_gallery(args.out, size=args.size, device=args.device, sheets=args.sheet)
+    print(f"wrote {', '.join(str(p.resolve()) for p in paths)} in {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (``vkrender: error: ...``, exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"vkrender: error: {message} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="vkrender", description=__doc__)
+    device_help = "Vulkan device index or name substring (default: lavapipe)"
+    parser.add_argument("--device", default=None, help=device_help)
+    # Every subcommand takes --device too (after its name); SUPPRESS keeps the global one.
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--device", default=argparse.SUPPRESS, help=device_help)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    add = sub.add_parser
+
+    def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
+        return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
+
+    r = sub_parser("render", help="render a scene to PNG, JPEG, EXR or NPY (by --out's extension)")
+    r.add_argument(
+        "scene_path",
+        nargs="?",
+        default=None,
+        metavar="SCENE",
+        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: "
+        + ", ".join(BUILTIN_SCENES)
+        + " (default: default)",
+    )
+    r.add_argument(
+        "--scene",
+        dest="scene_flag",
+        choices=BUILTIN_SCENES,
+        default=None,
+        help="a built-in scene (as SCENE)",
+    )
+    r.add_argument("--obj", type=Path, default=None, help="render this OBJ mesh instead")
+    r.add_argument(
+        "-o",
+        "--out",
+        type=Path,
+        default=Path("out/render.png"),
+        help=".png or .jpg/.jpeg (the display image; JPEG without alpha), .exr or .npy "
+        "(the linear RGBA radiance before clamping: EXR half or float, NPY float32)",
+    )
+    r.add_argument(
+        "--exr-type",
+        choices=("half", "float"),
+        default="half",
+        help="pixel type of an .exr output (default: half)",
+    )
+    r.add_argument("--width", type=int, default=1280)
+    r.add_argument("--height", type=int, default=720)
+    r.add_argument(
+        "--camera",
+        type=int,
+        default=None,
+        metavar="N",
+        help="glTF camera N (default: camera 0, or a rig framing the scene); for a .toml "
+        "scene, camera N of its first glTF object",
+    )
+    r.add_argument(
+        "--shading",
+        choices=("flat", "gouraud", "phong"),
+        default=None,
+        help="default: the scene file's, else phong",
+    )
+    r.add_argument(
+        "--format",
+        default="rgba8",
+        choices=("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"),
+    )
+    r.add_argument(
+        "--technique",
+        choices=("forward", "deferred"),
+        default=None,
+        help="default: the scene file's, else forward",
+    )
+    r.add_argument(
+        "--culling",
+        choices=("tiled", "none"),
+        default="tiled",
+        help="deferred light culling (default: tiled)",
+    )
+    _tone_arguments(r)
+    _msaa_argument(r)
+    r.add_argument(
+        "--debug-views",
+        action="store_true",
+        help="also write each G-buffer attachment as PNG (deferred)",
+    )
+    r.add_argument(
+        "--cubemap",
+        action="store_true",
+        help="render the six cube-map faces seen from the camera's eye, as a labelled cross",
+    )
+    r.add_argument("--cube-size", type=int, default=256, help="cube face size (default 256)")
+    r.add_argument(
+        "--cube-method",
+        choices=("vertex", "geometry", "multiview", "six_passes"),
+        default="vertex",
+        help="how the faces are layered (default: vertex)",
+    )
+    r.set_defaults(func=cmd_render)
+
+    t = sub_parser(
+        "turntable",
+        help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
+    )
+    t.add_argument(
+        "scene_path",
+        metavar="SCENE",
+        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: " + ", ".join(BUILTIN_SCENES),
+    )
+    t.add_argument(
+        "-o", "--out", type=Path, required=True, metavar="DIR",
+        help="folder for frame_0000.png, frame_0001.png, ... (created)",
+    )  # fmt: skip
+    t.add_argument("--frames", type=int, default=36, metavar="N", help="frames (default 36)")
+    t.add_argument("--width", type=int, default=640)
+    t.add_argument("--height", type=int, default=360)
+    t.add_argument(
+        "--technique",
+        choices=("forward", "deferred"),
+        default=None,
+        help="default: the scene file's, else forward",
+    )
+    t.add_argument(
+        "--shading",
+        choices=("flat", "gouraud", "phong"),
+        default=None,
+        help="default: the scene file's, else phong",
+    )
+    _tone_arguments(t)
+    _msaa_argument(t)
+    t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
+    t.add_argument(
+        "--mp4", type=Path, default=None,
+        help="also write them as this H.264 MP4 (needs ffmpeg: on PATH, or pip install "
+        "'vkrender[video]')",
+    )  # fmt: skip
+    t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
+    t.set_defaults(func=cmd_turntable)
+
+    j = sub_parser(
+        "batch",
+        help="render every scene x view x size of TOML job files, on Ray workers or in-process",
+    )
+    j.add_argument(
+        "jobs", nargs="+", type=Path, metavar="JOBS",
+        help="job files (TOML; see vkrender.batch.jobs for their keys)",
+    )  # fmt: skip
+    j.add_argument(
+        "-o", "--out", type=Path, required=True, metavar="DIR",
+        help="output folder: JOB/SCENE/WxH-TECHNIQUE/VIEW.FORMAT and manifest.jsonl",
+    )  # fmt: skip
+    j.add_argument(
+        "--workers", type=int, default=None, metavar="N",
+        help="renderers at once (default: one per CPU of the Ray cluster or this machine); "
+        "1 without --address renders in this process, without Ray",
+    )  # fmt: skip
+    j.add_argument(
+        "--address", default=None, metavar="HOST:PORT",
+        help="a running Ray cluster's head (default: RAY_ADDRESS, else a local Ray started "
+        "for the command)",
+    )  # fmt: skip
+    j.add_argument(
+        "--cpus-per-worker", type=int, default=1, metavar="C",
+        help="Ray CPUs (and lavapipe threads) per worker (default 1)",
+    )  # fmt: skip
+    j.add_argument("--quiet", action="store_true", help="no progress bar")
+    j.add_argument(
+        "--report", type=Path, default=None, metavar="FILE",
+        help="also write what the batch did as JSON: frames, workers, seconds per phase",
+    )  # fmt: skip
+    j.set_defaults(func=cmd_batch)
+
+    b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
+    b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.benchmarks.bench
+
+    i = sub_parser(
+        "info",
+        help="print the Vulkan device vkrender would use: driver, limits, formats, features",
+    )
+    i.add_argument("--json", action="store_true", help="print it as one JSON object")
+    i.set_defaults(func=cmd_info)
+
+    g = sub_parser(
+        "gallery", help="write PNG sheets of the BRDF models, the F0 presets and the glTF assets"
+    )
+    g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
+    g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
+    g.add_argument(
+        "--sheet",
+        action="append",
+        choices=("brdf_models", "f0_presets", "assets"),
+        default=None,
+        help="write only this sheet (repeatable; default: all three)",
+    )
+    g.set_defaults(func=cmd_gallery)
+    return parser
+
+
+def _split_bench(argv: list[str]) -> list[str] | None:
+    """The benchmark's arguments when ``argv`` runs ``bench`` (its own parser), with a
+    global ``--device`` before it passed on; else None."""
+    device: list[str] = []
+    i = 0
+    while i < len(argv) and argv[i].startswith("--device"):
+        device = argv[i : i + 2] if argv[i] == "--device" else [argv[i]]
+        i += len(device)
+    if argv[i : i + 1] != ["bench"]:
+        return None
+    return device + argv[i + 1 :]
+
+
+def _one_line(exc: BaseException) -> str:
+    """The error as one line: an OSError names the file, a long message is joined."""
+    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
+        return f"cannot write or read {str(exc.filename)!r}: {exc.strerror}"
+    text = " | ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+    return text or type(exc).__name__
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command; any error is one line on stderr and exit status 2 (130 on ^C)."""
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        bench_args = _split_bench(argv)
+        if bench_args is not None:
+            from ..benchmarks.bench import main as bench_main
+
+            return bench_main(bench_args)
+        args = build_parser().parse_args(argv)
+        return int(args.func(args))
+    except SystemExit as exc:  # argparse's --help (0) and usage errors (2)
+        return exc.code if isinstance(exc.code, int) else 2
+    except KeyboardInterrupt:
+        print("vkrender: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # the command line's contract: one line, no traceback
+        print(f"vkrender: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,425 @@
+"""The scene as GPU buffers: vertices, indices, instances, lights and the scene's constants
+(ambient, background, light count; the camera's are per view, `vkrender.gpu_scene.view`).
+
+Meshes shared by several instances are uploaded once and drawn with one instanced draw:
+instances are sorted by mesh, and ``gl_InstanceIndex`` (firstInstance + i) indexes the
+instance buffer. The numpy dtypes below mirror the std140/std430 structs of
+``glsl/lib/scene.glsl``, ``glsl/lib/material.glsl`` and ``glsl/lib/lights.glsl``; every
+pipeline built from shaders that declare them checks them against the SPIR-V
+(`vkrender.gpu.layouts`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import cast
+
+import numpy as np
+
+from ..glsl_constants import glsl_ids
+from ..gpu import layouts
+from ..gpu._vk import ffi, vk
+from ..gpu.device import Device
+from ..gpu.layouts import gl_matrix
+from ..gpu.memory import Buffer
+from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
+from ..scene.geometry import vertex_tangents
+from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
+from ..scene.materials import Color, Material
+from ..scene.scene import Scene
+from ..scene.transforms import normal_matrix
+from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
+
+VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
+# Scenes with texture maps: the tangent too (glsl/lib/vertex_tangent.glsl, location 11).
+VERTEX_DTYPE_TEXTURED = np.dtype(VERTEX_DTYPE.descr + [("tangent", "<f4", 4)])
+# The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
+# declare one check it against their SPIR-V when built (names, offsets, types, strides).
+# Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
+# params x roughness, y metallic, z model id (BRDF_*), w anisotropy.
+MATERIAL_DTYPE = layouts.register(
+    "Material",
+    np.dtype([("albedo", "<f4", 4), ("f0_shininess", "<f4", 4), ("params", "<f4", 4)]),
+    "MATERIAL_DTYPE (vkrender.gpu_scene.scene_buffers)",
+)
+# Instance (glsl/lib/scene.glsl), one element of the instance buffer: matrices column-major.
+INSTANCE_DTYPE = layouts.register(
+    "Instance",
+    np.dtype([("model", "<f4", 16), ("normal_matrix", "<f4", 16), ("material", MATERIAL_DTYPE)]),
+    "INSTANCE_DTYPE (vkrender.gpu_scene.scene_buffers)",
+)
+_VEC4 = vk.VK_FORMAT_R32G32B32A32_SFLOAT
+# The instance buffer is also vertex binding 1 (per instance): the vertex stage gets each
+# instance's matrices as attributes (locations 3-6 model, 7-9 normal matrix columns), which
+# lavapipe fetches once per instance instead of gathering them from the storage buffer per
+# vertex.
+VERTEX_LAYOUT = VertexLayout(
+    stride=VERTEX_DTYPE.itemsize,
+    attributes=(
+        (0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
+        (1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
+        (2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
+    ),
+    instance_stride=INSTANCE_DTYPE.itemsize,
+    instance_attributes=tuple(
+        [(3 + c, _VEC4, 16 * c) for c in range(4)]
+        + [
+            (7 + c, _VEC4, layouts.field_offset(INSTANCE_DTYPE, "normal_matrix") + 16 * c)
+            for c in range(3)
+        ]
+    ),
+)
+# The G-buffer pass takes each instance's albedo as an attribute too (location 10).
+_ALBEDO_OFFSET = layouts.field_offset(INSTANCE_DTYPE, "material") + layouts.field_offset(
+    MATERIAL_DTYPE, "albedo"
+)
+VERTEX_LAYOUT_WITH_ALBEDO = replace(
+    VERTEX_LAYOUT,
+    instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
+)
+# Textured scenes (forward_textured.vert, gbuffer_textured.vert): + the tangent per vertex.
+_TANGENT = (11, _VEC4, VERTEX_DTYPE.itemsize)
+VERTEX_LAYOUT_TEXTURED = replace(
+    VERTEX_LAYOUT,
+    stride=VERTEX_DTYPE_TEXTURED.itemsize,
+    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
+)
+VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO = replace(
+    VERTEX_LAYOUT_WITH_ALBEDO,
+    stride=VERTEX_DTYPE_TEXTURED.itemsize,
+    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
+)
+# Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
+LIGHT_DTYPE = layouts.register(
+    "Light",
+    np.dtype(
+        [
+            ("position_type", "<f4", 4),
+            ("radiance_range", "<f4", 4),
+            ("direction_cos_outer", "<f4", 4),
+            ("cos_inner_pad", "<f4", 4),
+        ]
+    ),
+    "LIGHT_DTYPE (vkrender.gpu_scene.scene_buffers)",
+)
+# FrameBlock (glsl/lib/scene.glsl), the scene's uniform buffer `frame` (the camera's is
+# passes/view.py), and the light count, a storage buffer of its own (see scene.glsl).
+FRAME_DTYPE = layouts.register(
+    "FrameBlock",
+    np.dtype([("ambient", "<f4", 4), ("background", "<f4", 4)]),
+    "FRAME_DTYPE (vkrender.gpu_scene.scene_buffers)",
+)
+LIGHT_COUNT_DTYPE = layouts.register(
+    "LightCountBlock",
+    np.dtype([("light_count", "<u4")]),
+    "LIGHT_COUNT_DTYPE (vkrender.gpu_scene.scene_buffers)",
+)
+_LIGHT_IDS = glsl_ids("lib/lights.glsl", "LIGHT_")
+LIGHT_POINT, LIGHT_SPOT, LIGHT_DIRECTIONAL = (
+    _LIGHT_IDS[k] for k in ("point", "spot", "directional")
+)
+LIGHT_FEATURE_RANGE = _LIGHT_IDS["feature_range"]
+
+
+def _origin(transform: np.ndarray) -> tuple[float, float, float]:
+    x, y, z = (float(c) for c in transform[:3, 3])
+    return (x, y, z)
+
+
+def max_lights() -> int:
+    """How many lights the light uniform buffer holds (MAX_LIGHTS in glsl/lib/scene.glsl)."""
+    return glsl_ids("lib/scene.glsl", "MAX_")["lights"]
+
+
+def pack_lights(lights: list[Light]) -> np.ndarray:
+    """Lights as LIGHT_DTYPE records, padded to the uniform buffer's full MAX_LIGHTS."""
+    capacity = max_lights()
+    if len(lights) > capacity:
+        raise ValueError(
+            f"scene has {len(lights)} lights; vkrender shades at most {capacity} "
+            "(one 64 KiB uniform buffer)"
+        )
+    out = np.zeros(capacity, dtype=LIGHT_DTYPE)
+    casters = 0
+    for rec, light in zip(out, lights, strict=False):  # out: capacity >= len(lights)
+        rng = 0.0
+        if isinstance(light, DirectionalLight):
+            rec["position_type"] = (0.0, 0.0, 0.0, LIGHT_DIRECTIONAL)
+            rec["direction_cos_outer"][:3] = light.direction
+        elif isinstance(light, SpotLight):
+            rec["position_type"] = (*light.position, LIGHT_SPOT)
+            rec["direction_cos_outer"] = (*light.direction, np.cos(np.radians(light.outer_deg)))
+            rec["cos_inner_pad"][0] = np.cos(np.radians(light.inner_deg))
+            rng = light.range or 0.0
+        elif isinstance(light, PointLight):
+            rec["position_type"] = (*light.position, LIGHT_POINT)
+            rng = light.range or 0.0
+            if light.shadows:  # 1 + its shadow cube's slot (lib/shadows.glsl)
+                casters += 1
+                rec["cos_inner_pad"][1] = casters
+        else:
+            raise TypeError(f"not a light: {light!r}")
+        rec["radiance_range"] = (*light.radiance, rng)
+    return out
+
+
+def max_baked_lights() -> int:
+    """How many lights a pipeline can compile in (BAKED_MAX in glsl/lib/baked_lights.glsl)."""
+    return glsl_ids("lib/baked_lights.glsl", "BAKED_")["max"]
+
+
+def baked_light_constants(packed: np.ndarray) -> dict[str, int | float]:
+    """Specialisation constants that compile LIGHT_DTYPE records into a pipeline.
+
+    lavapipe reads each float of a uniform buffer through a bounds-checked load; as constants
+    the lights cost nothing to read (~2.6 ms a light in a 1080p lighting pass), at the price
+    of a pipeline compile per light set. Float f of light k is ``baked_<k>_<f>``; a light
+    has as many floats as LIGHT_DTYPE, which pipelines check against GLSL's Light struct (the
+    one definition, lib/lights.glsl).
+    """
+    if len(packed) > max_baked_lights():
+        raise ValueError(f"{len(packed)} lights; a pipeline bakes at most {max_baked_lights()}")
+    if packed.dtype != LIGHT_DTYPE:
+        raise TypeError(f"baked lights are LIGHT_DTYPE records (pack_lights), got {packed.dtype}")
+    floats = (
+        np.ascontiguousarray(packed)
+        .view(np.float32)
+        .reshape(len(packed), LIGHT_DTYPE.itemsize // 4)
+    )
+    out: dict[str, int | float] = {"BAKED_LIGHTS": len(packed)}
+    for k, row in enumerate(floats):
+        out.update({f"baked_{k}_{f}": float(v) for f, v in enumerate(row)})
+    return out
+
+
+def shared_material_constants(materials: list[Material]) -> dict[str, int | float]:
+    """SHARED_MATERIAL and its values when ``materials`` differ in albedo at most (the
+    passes then compile the rest in, glsl/lib/material.glsl), else {}."""
+    rest = {
+        # __post_init__ made f0 an RGB triple.
+        (cast(Color, m.f0), m.shininess, m.roughness, m.metallic, m.model_id, m.anisotropy)
+        for m in materials
+    }
+    if len(rest) != 1:
+        return {}
+    f0, shininess, roughness, metallic, model, anisotropy = rest.pop()
+    values = dict(zip(("shared_f0_r", "shared_f0_g", "shared_f0_b"), map(float, f0), strict=True))
+    values.update(
+        shared_shininess=float(shininess),
+        shared_roughness=float(roughness),
+        shared_metallic=float(metallic),
+        shared_model=float(model),
+        shared_anisotropy=float(anisotropy),
+    )
+    return {"SHARED_MATERIAL": 1, **values}
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One instanced indexed draw: a mesh and the consecutive instances that use it."""
+
+    index_count: int
+    instance_count: int
+    first_index: int
+    vertex_offset: int
+    first_instance: int
+    maps: int = -1  # the draw's group of texture maps (MaterialMaps), -1: an untextured scene
+    transparent: bool = False  # one transparent instance, drawn after the opaque ones
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its world position (for sorting)
+
+
+class SceneBuffers:
+    """Uploads a Scene, once: no buffer here depends on the camera."""
+
+    def __init__(self, device: Device, scene: Scene, bake_lights: bool = True) -> None:
+        """``bake_lights``: compile the scene's lights into the pipelines (at most
+        `max_baked_lights`; more are read from the light buffer), see `baked_light_constants`."""
+        if not scene.instances:
+            raise ValueError("scene has no instances to render")
+        self.device = device
+        self.scene = scene
+        # Texture maps (passes/material_maps.py): uploaded now; instances are drawn in groups
+        # of one mesh and one set of maps. A scene without maps has no groups (None).
+        materials = [inst.material for inst in scene.instances]
+        # Transparent materials take the textured stages too (their blending pipeline).
+        self.transparent = any(m.opacity < 1.0 for m in materials)
+        needs_maps = self.transparent or scene_has_maps(materials)
+        self.maps = MaterialMaps(device, materials) if needs_maps else None
+        try:
+            self._upload(device, scene, bake_lights)
+        except BaseException:
+            if self.maps is not None:
+                self.maps.close()
+            raise
+
+    def _upload(self, device: Device, scene: Scene, bake_lights: bool) -> None:
+        maps = self.maps
+        by_mesh: dict[tuple[int, int | None, int], list] = {}
+        for k, inst in enumerate(scene.instances):
+            group = maps.group(inst.material) if maps is not None else None
+            # Opaque instances share draws; each transparent one is a draw of its own, last.
+            alone = k + 1 if inst.material.opacity < 1.0 else 0
+            by_mesh.setdefault((id(inst.mesh), group, alone), []).append(inst)
+        if self.transparent:
+            by_mesh = dict(sorted(by_mesh.items(), key=lambda item: item[0][2] > 0))
+        # Tangents only where a normal map needs them (the *_normal_mapped stages).
+        tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
+        self.tangents = tangents
+        vertex_dtype = VERTEX_DTYPE_TEXTURED if tangents else VERTEX_DTYPE
+        vertices, indices, records, draws = [], [], [], []
+        bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
+        v_base = i_base = n_inst = 0
+        for (key, group, alone), insts in by_mesh.items():
+            mesh = insts[0].mesh
+            if key not in bases:
+                v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
+                v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+                if tangents:
+                    v["tangent"] = vertex_tangents(
+                        mesh.positions, mesh.normals, mesh.uvs, mesh.indices
+                    )
+                vertices.append(v)
+                indices.append(mesh.indices.reshape(-1))
+                bases[key] = (v_base, i_base)
+                v_base += mesh.vertex_count
+                i_base += mesh.indices.size
+            first_vertex, first_index = bases[key]
+            draws.append(
+                Draw(
+                    mesh.indices.size,
+                    len(insts),
+                    first_index,
+                    first_vertex,
+                    n_inst,
+                    -1 if group is None else group,
+                    alone > 0,
+                    _origin(insts[0].transform),
+                )
+            )
+            for inst in insts:
+                rec = np.zeros((), dtype=INSTANCE_DTYPE)
+                rec["model"] = gl_matrix(inst.transform)
+                nm = np.eye(4)
+                nm[:3, :3] = normal_matrix(inst.transform)
+                rec["normal_matrix"] = gl_matrix(nm)
+                mat, out = inst.material, rec["material"]
+                out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
+                out["f0_shininess"] = (*mat.f0, mat.shininess)
+                out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
+                records.append(rec)
+            n_inst += len(insts)
+        self.draws = draws
+        self.instance_count = n_inst
+        model_mask = 0
+        for inst in scene.instances:
+            model_mask |= 1 << inst.material.model_id
+        light_features = 1 << LIGHT_POINT  # the (unused) padding record of a light-less scene
+        for light in scene.lights:
+            kind = {DirectionalLight: LIGHT_DIRECTIONAL, SpotLight: LIGHT_SPOT}.get(
+                type(light), LIGHT_POINT
+            )
+            light_features |= 1 << kind
+            if getattr(light, "range", None):
+                light_features |= LIGHT_FEATURE_RANGE
+        # Specialisation constants that compile out what this scene does not use (lavapipe
+        # runs both sides of every divergent branch); passes key their pipelines on them.
+        shininess = {
+            inst.material.shininess for inst in scene.instances if inst.material.model_id == 0
+        }
+        s = shininess.pop() if len(shininess) == 1 else 0.0
+        const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
+        self.features: dict[str, int | float] = {
+            "BRDF_MODEL_MASK": model_mask,
+            "LIGHT_FEATURES": light_features,
+            "CONST_SHININESS": const_shininess,
+        }
+        self.features.update(shared_material_constants([i.material for i in scene.instances]))
+        if maps is not None:
+            self.features["MATERIAL_MAPS"] = maps.mask
+            if maps.alpha_mask:  # the alpha test (lib/material_maps.glsl)
+                self.features["ALPHA_MASK"] = 1
+        packed = pack_lights(scene.lights)
+        self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
+        if self.baked_lights:
+            self.features.update(baked_light_constants(packed[: len(scene.lights)]))
+        usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        self.vertices = Buffer.from_array(
+            device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        )
+        self.indices = Buffer.from_array(
+            device, np.concatenate(indices).astype(np.uint32), vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+        )
+        self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
+        self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
+        f = self.frame_constants
+        f["ambient"][0] = (*scene.ambient, 0.0)
+        f["background"][0] = (*scene.background, 1.0)
+        count = np.zeros(1, LIGHT_COUNT_DTYPE)
+        count["light_count"] = len(scene.lights)
+        self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
+        # Passes that draw positions alone (the shadow cubes) read them at this stride.
+        stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
+        self.vertex_layout = replace(VERTEX_LAYOUT, stride=stride)
+
+    def record_draws(
+        self,
+        cmd: object,
+        layout: PipelineLayout | None = None,
+        map_sets: Sequence[DescriptorSet] = (),
+        transparent: bool = False,
+        eye: Sequence[float] = (0.0, 0.0, 0.0),
+    ) -> None:
+        """Bind vertex and index buffers and issue one instanced draw per mesh (per mesh
+        and group of maps in a textured scene, binding the group's ``map_sets`` entry as
+        set 1 of ``layout`` and pushing its DrawMaps constants; without ``layout``, geometry
+        only, as the shadow cubes draw it). ``transparent``: the transparent instances
+        instead of the opaque ones, back to front from ``eye``."""
+        vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
+        vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
+        draws = [d for d in self.draws if d.transparent == transparent]
+        if transparent:
+            e = np.asarray(eye, dtype=np.float64)
+            draws.sort(key=lambda d: -float(np.linalg.norm(np.asarray(d.origin) - e)))
+        for d in draws:
+            if d.maps >= 0 and layout is not None:
+                assert self.maps is not None
+                vk.vkCmdBindDescriptorSets(
+                    cmd,
+                    vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                    layout.handle,
+                    MAP_SET,
+                    1,
+                    [map_sets[d.maps].handle],
+                    0,
+                    None,
+                )
+                push = self.maps.group_constants(d.maps)
+                vk.vkCmdPushConstants(
+                    cmd, layout.handle, layout.push_stages, 0, len(push), ffi.from_buffer(push)
+                )
+            vk.vkCmdDrawIndexed(
+                cmd,
+                d.index_count,
+                d.instance_count,
+                d.first_index,
+                d.vertex_offset,
+                d.first_instance,
+            )
+
+    def close(self) -> None:
+        del self.frame_constants
+        for b in (
+            self.light_count,
+            self.frame,
+            self.lights,
+            self.instances,
+            self.indices,
+            self.vertices,
+        ):
+            b.close()
+        if self.maps is not None:
+            self.maps.close()

@@ -1,0 +1,214 @@
+"""Omnidirectional shadows (SPEC §8): a distance cube map per shadow-casting point light.
+
+`ShadowMaps` holds one cube-map array, six R32F layers per light that casts shadows (in the
+order of `Scene.lights`), with its depth buffer, and the frame-graph pass that fills all of
+them in one render pass: the scene drawn once per face of each light, the face's matrix and
+layer in push constants, the vertex shader writing ``gl_Layer`` (glsl/shadow.vert; the
+faces follow `vkrender.scene.cubemap`, whose face selection the shaders' cube sampling
+applies). Lighting reads it through glsl/lib/shadows.glsl (bias, PCF). A scene without a
+shadow-casting light gets a 1-texel placeholder that the shaders bind but never read, so
+every pipeline has the same bindings and shadows compile out (``SHADOWS`` = 0).
+
+Cut-out materials (``Material.alpha_cutoff``) cast the shadow of what they draw: a scene
+with one fills its cubes with glsl/shadow_cutout.vert/.frag, which binds each group's maps
+as the scene's passes do and discards the texels the alpha test cuts out; other scenes keep
+the geometry-only pipeline. Transparent instances cast no shadow.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..gpu._vk import ffi, vk
+from ..gpu.device import Device
+from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.layouts import gl_matrix
+from ..gpu.memory import Image
+from ..gpu.passes import ClearPass, LeavePass
+from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, VertexLayout
+from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
+from ..gpu.samplers import Sampler
+from ..scene import cubemap
+from .scene_buffers import SceneBuffers
+
+DISTANCE_FORMAT = vk.VK_FORMAT_R32_SFLOAT
+DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
+SHADOW_SIZE = 512  # texels along a face's edge
+NEAR, FAR = 0.02, 200.0  # the shadow faces' depth range (the stored value is the distance)
+FAR_AWAY = 3.0e38  # cleared distance: nothing in that direction casts a shadow
+
+
+class ShadowMaps:
+    """The shadow cubes of ``buffers``' scene, for ``lights`` (the positions of its
+    shadow-casting point lights, in slot order), and the pass that renders them each frame
+    with ``buffers``' draws (vertex layout ``vertex_layout``)."""
+
+    def __init__(
+        self,
+        buffers: SceneBuffers,
+        lights: Sequence[np.ndarray],
+        vertex_layout: VertexLayout,
+        size: int = SHADOW_SIZE,
+    ) -> None:
+        self.device: Device = buffers.device
+        self.buffers = buffers
+        self.lights = [np.asarray(p, dtype=np.float64) for p in lights]
+        self.count = len(self.lights)
+        self.size = size if self.count else 1
+        self.sampler = Sampler(self.device, "nearest")
+        self.render_pass: RenderPass | None = None
+        self.framebuffer: Framebuffer | None = None
+        self.pipeline: GraphicsPipeline | None = None
+        self.map_sets: list[DescriptorSet] = []
+        self._placeholder: Image | None = None
+        # Cut-out materials: the alpha-tested pipeline, drawing with the scene's maps.
+        maps = buffers.maps
+        self.cutout = maps is not None and maps.alpha_mask
+        try:
+            if self.count:
+                self._build(vertex_layout)
+            else:
+                self._build_placeholder()
+        except BaseException:
+            self.close()
+            raise
+
+    def _build(self, vertex_layout: VertexLayout) -> None:
+        self.render_pass = RenderPass(
+            self.device,
+            [Attachment("shadow_maps", DISTANCE_FORMAT, clear=(FAR_AWAY,) * 4, then="sample")],
+            depth=Attachment("shadow_depth", DEPTH_FORMAT, clear=1.0, then="none"),
+        )
+        self.framebuffer = Framebuffer(
+            self.render_pass, self.size, self.size, layers=6 * self.count
+        )
+        self.image = self.framebuffer.images["shadow_maps"]
+        self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
+        maps = self.buffers.maps
+        spec: dict[str, int | float] = {}
+        stages = ["shadow.vert", "shadow.frag"]
+        if self.cutout:
+            assert maps is not None
+            spec = {"MATERIAL_MAPS": maps.mask, "ALPHA_MASK": 1}
+            stages = ["shadow_cutout.vert", "shadow_cutout.frag"]
+        self.pipeline = GraphicsPipeline(
+            self.device,
+            stages,
+            self.render_pass.handle,
+            GraphicsState(vertex=vertex_layout, cull_back=False, color_count=1, spec=spec),
+        )
+        # Where the face's constants start: after DrawMaps in the cut-out stages (their SPIR-V).
+        face_block = self.pipeline.layout.modules[0].reflection.block("pc")
+        self.face_offset = face_block.struct.member("view_proj").offset
+        if self.cutout:
+            assert maps is not None
+            self.map_sets = maps.descriptor_sets(self.pipeline.layout)
+        proj = cubemap.face_projection(NEAR, FAR)
+        self._push: list[bytes] = []
+        for slot, position in enumerate(self.lights):
+            for face in range(6):
+                view_proj = proj @ cubemap.face_view(position, face)
+                block = np.zeros(20, np.float32)
+                block[:16] = gl_matrix(view_proj)
+                block[16:] = (*position, 6 * slot + face)
+                self._push.append(block.tobytes())
+
+    def _build_placeholder(self) -> None:
+        usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        self._placeholder = self.image = Image(
+            self.device, 1, 1, DISTANCE_FORMAT, usage, layers=6, cube=True, name="shadow_maps"
+        )
+        self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
+        far = vk.VkClearColorValue(float32=[FAR_AWAY] * 4)
+        run_once(
+            self.device,
+            [
+                ClearPass("shadow_placeholder", [(self.image, far)]),
+                LeavePass("to_shaders", [Use(self.image, "sampled")]),
+            ],
+        )
+
+    def features(self) -> dict[str, int]:
+        """The specialisation constants of lib/shadows.glsl (none without shadows)."""
+        return {"SHADOWS": self.count, "SHADOW_SIZE": self.size} if self.count else {}
+
+    def passes(self) -> list[Pass]:
+        """What a frame that shades the scene runs first: the shadow cubes (none without)."""
+        return [_ShadowPass(self)] if self.count else []
+
+    def inputs(self) -> list[Image]:
+        """The placeholder, which no pass writes (none with real shadow cubes)."""
+        return [self.image] if not self.count else []
+
+    def use(self) -> Use:
+        return Use(self.image, "sampled", format=DISTANCE_FORMAT)
+
+    def bind(self, descriptors: DescriptorSet) -> None:
+        """Write the cubes into ``descriptors``' ``shadow_maps`` binding, where it has one."""
+        if "shadow_maps" in descriptors.layout.binding_names():
+            descriptors.write_image(
+                "shadow_maps", self.view, layout_of("sampled", self.image), self.sampler.handle
+            )
+
+    def close(self) -> None:
+        for ds in reversed(self.map_sets):
+            ds.close()
+        self.map_sets = []
+        if self.pipeline is not None:
+            self.pipeline.close()
+            self.pipeline = None
+        if self.framebuffer is not None:
+            self.framebuffer.close()
+            self.framebuffer = None
+        if self.render_pass is not None:
+            self.render_pass.close()
+            self.render_pass = None
+        if self._placeholder is not None:
+            self._placeholder.close()
+            self._placeholder = None
+        self.sampler.close()
+
+
+class _ShadowPass:
+    """Every shadow cube's faces in one render pass: per face, push its matrix and layer
+    and draw the scene."""
+
+    queue = "graphics"
+    name = label = "shadows"
+
+    def __init__(self, maps: ShadowMaps) -> None:
+        self.maps = maps
+        assert maps.framebuffer is not None and maps.render_pass is not None
+        self.clear_values = maps.render_pass.clear_values()
+
+    def uses(self) -> list[Use]:
+        assert self.maps.framebuffer is not None
+        b = self.maps.buffers
+        return [
+            *self.maps.framebuffer.uses(),
+            *(Use(buf, "vertex") for buf in (b.vertices, b.indices, b.instances)),
+            *(b.maps.uses() if self.maps.cutout and b.maps is not None else []),
+        ]
+
+    def record(self, cmd: object) -> None:
+        maps = self.maps
+        assert maps.framebuffer is not None and maps.pipeline is not None
+        layout = maps.pipeline.layout
+        maps.framebuffer.begin(cmd, self.clear_values)
+        maps.pipeline.bind(cmd)
+        for block in maps._push:
+            vk.vkCmdPushConstants(
+                cmd,
+                layout.handle,
+                layout.push_stages,
+                maps.face_offset,
+                len(block),
+                ffi.from_buffer(block),
+            )
+            if maps.cutout:  # each group's maps and DrawMaps, as the scene's passes draw
+                maps.buffers.record_draws(cmd, layout, maps.map_sets)
+            else:
+                maps.buffers.record_draws(cmd)
+        vk.vkCmdEndRenderPass(cmd)

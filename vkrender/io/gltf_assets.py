@@ -1,0 +1,290 @@
+"""glTF assets made here, with pygltflib, never downloaded: `GltfWriter` and the scenes the
+tests and the gallery use.
+
+* `textured_spot`: a 4 × 4 floor quad with a base-colour texture whose top-left quadrant
+  (image rows and columns 0 .. n/2) is marked red, under a KHR spot light pointing straight
+  down, seen from above by a perspective camera (0) and an orthographic one (1).
+* `nested_hierarchy`: meshes under a node hierarchy with a translation, a rotation
+  quaternion, a non-uniform scale and a matrix node, lit by a directional light.
+
+``python -m vkrender.io.gltf_assets DIR`` writes both (``.gltf`` + ``.bin`` + ``.png``, and
+``.glb``) into DIR. The node parameters are module constants, so a test can compose them
+with its own numpy.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..scene.geometry import Mesh, cube, uv_sphere
+
+FLOOR_HALF = 2.0
+TEXTURE_SIZE = 64
+TEXEL_PLAIN = (230, 230, 230)
+TEXEL_MARKED = (230, 60, 60)
+BASE_COLOR_FACTOR = (1.0, 0.8, 0.6, 1.0)
+METALLIC, ROUGHNESS = 0.0, 1.0
+CAMERA_HEIGHT, CAMERA_YFOV = 6.0, math.radians(50.0)
+ORTHO_YMAG = 1.25 * FLOOR_HALF  # camera 1: orthographic, the floor spans the middle 80%
+SPOT_HEIGHT = 3.0
+SPOT_INNER, SPOT_OUTER = math.radians(12.0), math.radians(24.0)
+SPOT_CANDELA = 40.0
+DOWN = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # quaternion: −90° about X, −Z → −Y
+
+# nested_hierarchy: root (T, R) → arm (S non-uniform, T) → hand (matrix); root → side (R, T).
+ROOT_TRANSLATION = (0.5, 0.0, -1.0)
+ROOT_ROTATION = (0.0, math.sin(math.radians(15.0)), 0.0, math.cos(math.radians(15.0)))
+ARM_TRANSLATION = (-1.2, 0.8, 0.0)
+ARM_SCALE = (1.6, 0.5, 1.0)
+HAND_MATRIX = (  # column-major, as glTF stores it: a 30° turn about Z and a translation
+    math.cos(math.radians(30.0)), math.sin(math.radians(30.0)), 0.0, 0.0,
+    -math.sin(math.radians(30.0)), math.cos(math.radians(30.0)), 0.0, 0.0,
+    0.0, 0.0, 1.0, 0.0,
+    1.0, 2.2, 0.3, 1.0,
+)  # fmt: skip
+SIDE_TRANSLATION = (1.6, 0.6, 0.8)
+SIDE_ROTATION = (math.sin(math.radians(20.0)), 0.0, 0.0, math.cos(math.radians(20.0)))
+SUN_DIRECTION_NODE_ROTATION = (
+    -math.sin(math.radians(30.0)),
+    0.0,
+    0.0,
+    math.cos(math.radians(30.0)),
+)
+NESTED_CAMERA_TRANSLATION, NESTED_CAMERA_YFOV = (0.6, 1.2, 5.5), math.radians(45.0)
+
+
+class GltfWriter:
+    """Builds a glTF document with pygltflib: arrays into one buffer, meshes, materials,
+    images, nodes; `save` writes ``.gltf`` (buffer beside it or embedded) or ``.glb``."""
+
+    def __init__(self) -> None:
+        import pygltflib
+
+        self.lib = pygltflib
+        self.gltf = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0"), scene=0)
+        self.gltf.scenes.append(pygltflib.Scene(nodes=[]))
+        self.data = bytearray()
+
+    def view(self, raw: bytes, target: int | None = None) -> int:
+        """A bufferView of ``raw`` (4-byte aligned in the buffer)."""
+        self.data.extend(b"\0" * (-len(self.data) % 4))
+        self.gltf.bufferViews.append(
+            self.lib.BufferView(
+                buffer=0, byteOffset=len(self.data), byteLength=len(raw), target=target
+            )
+        )
+        self.data.extend(raw)
+        return len(self.gltf.bufferViews) - 1
+
+    def accessor(self, array: np.ndarray, kind: str, target: int | None = None) -> int:
+        a = np.ascontiguousarray(array)
+        component = {"float32": 5126, "uint32": 5125, "uint16": 5123, "uint8": 5121}[a.dtype.name]
+        view = self.view(a.tobytes(), target)
+        rows = a.reshape(a.shape[0], -1)
+        acc = self.lib.Accessor(
+            bufferView=view, componentType=component, count=int(a.shape[0]), type=kind
+        )
+        if kind == "VEC3" and a.dtype == np.float32:
+            acc.min = [float(v) for v in rows.min(axis=0)]
+            acc.max = [float(v) for v in rows.max(axis=0)]
+        self.gltf.accessors.append(acc)
+        return len(self.gltf.accessors) - 1
+
+    def mesh(self, mesh: Mesh, material: int | None = None, name: str = "") -> int:
+        """A one-primitive glTF mesh of ``mesh`` (its UVs turned to glTF's v-down)."""
+        uv = np.stack([mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]], axis=1).astype(np.float32)
+        attrs = self.lib.Attributes(
+            POSITION=self.accessor(mesh.positions, "VEC3", 34962),
+            NORMAL=self.accessor(mesh.normals, "VEC3", 34962),
+            TEXCOORD_0=self.accessor(uv, "VEC2", 34962),
+        )
+        indices = self.accessor(mesh.indices.reshape(-1), "SCALAR", 34963)
+        prim = self.lib.Primitive(attributes=attrs, indices=indices, material=material)
+        self.gltf.meshes.append(self.lib.Mesh(primitives=[prim], name=name or mesh.name))
+        return len(self.gltf.meshes) - 1
+
+    def image_png(self, pixels: np.ndarray, uri: str | None = None) -> int:
+        """A PNG image: in the buffer (``uri`` None), or a file of that name beside the
+        document (written by `save`)."""
+        from PIL import Image
+
+        out = io.BytesIO()
+        Image.fromarray(pixels).save(out, format="PNG")
+        if uri is None:
+            image = self.lib.Image(bufferView=self.view(out.getvalue()), mimeType="image/png")
+        else:
+            image = self.lib.Image(uri=uri)
+            self.files = {**getattr(self, "files", {}), uri: out.getvalue()}
+        self.gltf.images.append(image)
+        return len(self.gltf.images) - 1
+
+    def texture(self, image: int, sampler: dict[str, int] | None = None) -> int:
+        s = None
+        if sampler is not None:
+            self.gltf.samplers.append(self.lib.Sampler(**sampler))
+            s = len(self.gltf.samplers) - 1
+        self.gltf.textures.append(self.lib.Texture(source=image, sampler=s))
+        return len(self.gltf.textures) - 1
+
+    def material(self, **fields: Any) -> int:
+        self.gltf.materials.append(self.lib.Material(**fields))
+        return len(self.gltf.materials) - 1
+
+    def node(self, root: bool = True, **fields: Any) -> int:
+        self.gltf.nodes.append(self.lib.Node(**fields))
+        index = len(self.gltf.nodes) - 1
+        if root:
+            self.gltf.scenes[0].nodes.append(index)
+        return index
+
+    def lights(self, *lights: dict[str, Any]) -> None:
+        """KHR_lights_punctual's light list (nodes refer to them by index)."""
+        self.gltf.extensions = {**(self.gltf.extensions or {}), "KHR_lights_punctual": {}}
+        self.gltf.extensions["KHR_lights_punctual"]["lights"] = list(lights)
+        self.gltf.extensionsUsed = sorted({*self.gltf.extensionsUsed, "KHR_lights_punctual"})
+
+    def save(self, path: str | Path, embed: bool = False) -> Path:
+        """Write ``path``: ``.glb`` (one file), ``.gltf`` with ``NAME.bin`` beside it, or with
+        ``embed`` the buffer as a base64 data URI."""
+        file = Path(path)
+        data = bytes(self.data) + b"\0" * (-len(self.data) % 4)
+        buffer = self.lib.Buffer(byteLength=len(data))
+        self.gltf.buffers = [buffer]
+        for uri, raw in getattr(self, "files", {}).items():
+            (file.parent / uri).write_bytes(raw)
+        if file.suffix.lower() == ".glb":
+            self.gltf.set_binary_blob(data)
+            self.gltf.save_binary(str(file))
+            return file
+        if embed:
+            buffer.uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode()
+        else:
+            buffer.uri = file.with_suffix(".bin").name
+            file.with_suffix(".bin").write_bytes(data)
+        file.write_text(self.gltf.gltf_to_json())
+        return file
+
+
+def floor_quad() -> Mesh:
+    """The textured floor: y = 0, ±FLOOR_HALF, its glTF UV (0, 0) at world (−h, 0, −h)."""
+    h = FLOOR_HALF
+    positions = np.array([[-h, 0, -h], [h, 0, -h], [h, 0, h], [-h, 0, h]], dtype=np.float32)
+    uvs_gl = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], dtype=np.float32)  # v up, as Mesh has
+    normals = np.tile(np.array([0, 1, 0], dtype=np.float32), (4, 1))
+    return Mesh(positions, normals, uvs_gl, np.array([[0, 2, 1], [0, 3, 2]]), name="floor")
+
+
+def floor_texture() -> np.ndarray:
+    """TEXTURE_SIZE² RGB: TEXEL_PLAIN, the top-left quadrant TEXEL_MARKED."""
+    n = TEXTURE_SIZE
+    img = np.empty((n, n, 3), dtype=np.uint8)
+    img[:] = TEXEL_PLAIN
+    img[: n // 2, : n // 2] = TEXEL_MARKED
+    return img
+
+
+def textured_spot(path: str | Path, embed: bool = False, external_image: bool = False) -> Path:
+    """The textured floor under a spot light, with a camera (see the module docstring)."""
+    w = GltfWriter()
+    image = w.image_png(floor_texture(), "floor.png" if external_image else None)
+    tex = w.texture(image, {"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071})
+    pbr = w.lib.PbrMetallicRoughness(
+        baseColorFactor=list(BASE_COLOR_FACTOR),
+        baseColorTexture=w.lib.TextureInfo(index=tex),
+        metallicFactor=METALLIC,
+        roughnessFactor=ROUGHNESS,
+    )
+    mat = w.material(name="floor", pbrMetallicRoughness=pbr)
+    w.node(mesh=w.mesh(floor_quad(), mat), name="floor")
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="perspective",
+            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
+        )
+    )
+    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="orthographic",
+            orthographic=w.lib.Orthographic(xmag=ORTHO_YMAG, ymag=ORTHO_YMAG, znear=0.5, zfar=20.0),
+        )
+    )
+    w.node(camera=1, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="ortho")
+    w.lights(
+        {
+            "type": "spot",
+            "name": "spot",
+            "intensity": SPOT_CANDELA,
+            "spot": {"innerConeAngle": SPOT_INNER, "outerConeAngle": SPOT_OUTER},
+        }
+    )
+    w.node(
+        translation=[0.0, SPOT_HEIGHT, 0.0],
+        rotation=list(DOWN),
+        extensions={"KHR_lights_punctual": {"light": 0}},
+        name="spot",
+    )
+    return w.save(path, embed)
+
+
+def nested_hierarchy(path: str | Path, embed: bool = False) -> Path:
+    """Meshes under nested transforms (see the module constants), a camera and a sun."""
+    w = GltfWriter()
+    grey = w.material(
+        name="grey",
+        pbrMetallicRoughness=w.lib.PbrMetallicRoughness(
+            baseColorFactor=[0.7, 0.7, 0.7, 1.0], metallicFactor=0.0, roughnessFactor=1.0
+        ),
+    )
+    sphere = w.mesh(uv_sphere(0.5, 48, 24), grey, "ball")
+    box = w.mesh(cube(0.6), grey, "box")
+    root = w.node(translation=list(ROOT_TRANSLATION), rotation=list(ROOT_ROTATION), name="root")
+    arm = w.node(
+        root=False, translation=list(ARM_TRANSLATION), scale=list(ARM_SCALE), mesh=sphere,
+        name="arm",
+    )  # fmt: skip
+    hand = w.node(root=False, matrix=list(HAND_MATRIX), mesh=box, name="hand")
+    side = w.node(
+        root=False, translation=list(SIDE_TRANSLATION), rotation=list(SIDE_ROTATION), mesh=box,
+        name="side",
+    )  # fmt: skip
+    w.gltf.nodes[root].children = [arm, side]
+    w.gltf.nodes[arm].children = [hand]
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="perspective",
+            perspective=w.lib.Perspective(yfov=NESTED_CAMERA_YFOV, znear=0.5, zfar=30.0),
+        )
+    )
+    w.node(camera=0, translation=list(NESTED_CAMERA_TRANSLATION), name="camera")
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(
+        rotation=list(SUN_DIRECTION_NODE_ROTATION),
+        extensions={"KHR_lights_punctual": {"light": 0}},
+        name="sun",
+    )
+    return w.save(path, embed)
+
+
+def write_all(folder: str | Path) -> list[Path]:
+    """Every asset into ``folder`` (made if missing): .gltf with .bin and .png, and .glb."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        textured_spot(out / "textured_spot.gltf", external_image=True),
+        textured_spot(out / "textured_spot.glb"),
+        nested_hierarchy(out / "nested_hierarchy.gltf"),
+        nested_hierarchy(out / "nested_hierarchy.glb"),
+    ]
+
+
+if __name__ == "__main__":
+    for written in write_all(sys.argv[1] if len(sys.argv) > 1 else "out/assets"):
+        print(written)

@@ -1,1 +1,0 @@
-"""Render passes: one module per technique of the lecture."""

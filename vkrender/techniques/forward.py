@@ -1,0 +1,353 @@
+"""Forward shading: one render pass, every light evaluated per fragment (or per vertex /
+per triangle), writing the display colour, the linear radiance and depth (SPEC §4, §6).
+
+Attachments, in fragment-output order: ``color`` (location 0, the chosen output format),
+``linear`` (location 1, RGBA32F radiance before clamping), then ``depth`` (D32F). The pass
+is independent of the scene's background: each bound scene clears to its own. With
+``samples`` > 1 (MSAA) the pass renders ``linear`` and ``depth`` multisampled and
+`vkrender.techniques.msaa.MsaaResolve` makes the three outputs from them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..errors import FormatError, choose
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.formats import FormatInfo
+from ..gpu.graph import Pass, Resource, Use, layout_of
+from ..gpu.memory import Image
+from ..gpu.passes import FullscreenPass
+from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
+from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
+from ..gpu.samplers import Sampler
+from ..gpu_scene.material_maps import NORMAL_MAP, textured_stages
+from ..gpu_scene.prepared import PreparedScene
+from ..gpu_scene.scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED
+from ..gpu_scene.view import ViewBuffer
+from .display import Display
+from .msaa import Attachments, MsaaResolve, multisampled_attachments
+from .scene_pass import ScenePass, bind_scene, scene_inputs
+
+SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
+LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
+DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
+
+
+def output_attachments(output: FormatInfo) -> Attachments:
+    """The frame's images as one-sample attachments, in fragment-output order: the display
+    colour (read back), the linear radiance and depth (also sampled: the linear radiance by
+    the display encode of frames with transparency; both, at N samples, by the MSAA
+    resolve, `multisampled_attachments`)."""
+    colors: list[Attachment | None] = [
+        Attachment("color", output.vk_format, then="copy"),
+        Attachment("linear", LINEAR_FORMAT, then="sample"),
+    ]
+    return colors, Attachment("depth", DEPTH_FORMAT, clear=1.0, then="sample")
+
+
+def shading_mode(name: str) -> int:
+    return choose(SHADING_MODES, name, "shading mode")
+
+
+def forward_pipeline(
+    device: Device, render_pass: RenderPass, key: tuple, display: Display
+) -> GraphicsPipeline:
+    """The forward pipeline of ``key`` (shading mode, the scene's features) for a render
+    pass with the forward pass's attachments (colour, linear, depth): the forward pass's
+    own, and with shading ``"transparent"`` the transparent draws, which deferred shading
+    also draws after its lighting (`TransparentDraws`)."""
+    shading, features = key[0], dict(key[1])
+    stages = ["forward.vert", "forward.frag"]
+    if shading == "flat":
+        stages.insert(1, "forward_flat.geom")
+    textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
+    if textured:
+        stages = textured_stages("forward", int(features["MATERIAL_MAPS"]))
+    tangents = textured and int(features["MATERIAL_MAPS"]) & NORMAL_MAP
+    if shading == "transparent":  # transparent draws: blended into `linear`, over
+        features["TRANSPARENT"] = 1
+    state = GraphicsState(
+        blend=(1,) if shading == "transparent" else (),
+        masked=(0,) if shading == "transparent" else (),
+        depth_write=shading != "transparent",
+        vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
+        color_count=2,
+        samples=render_pass.samples,
+        spec={
+            **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
+            **display.spec(),
+            **features,
+        },
+    )
+    return GraphicsPipeline(device, stages, render_pass.handle, state)
+
+
+class DisplayEncode:
+    """The display encode of frames with transparent materials (forward_encode.frag): a
+    render pass over a technique's ``color`` image that writes the display colour from its
+    blended linear radiance, once, at the end."""
+
+    def __init__(self, device: Device, color: Image, display: Display) -> None:
+        self.render_pass = RenderPass(device, colors=[Attachment("color", color.format)])
+        made: list = [self.render_pass]
+        try:
+            self.framebuffer = Framebuffer(
+                self.render_pass, color.width, color.height, borrow={"color": color}
+            )
+            made.append(self.framebuffer)
+            self.pipeline = GraphicsPipeline(
+                device,
+                ["fullscreen.vert", "forward_encode.frag"],
+                self.render_pass.handle,
+                GraphicsState(
+                    cull_back=False,
+                    depth_test=False,
+                    depth_write=False,
+                    spec=display.spec(),
+                ),
+            )
+            made.append(self.pipeline)
+            self.sampler = Sampler(device, "nearest")
+        except BaseException:
+            for obj in reversed(made):
+                obj.close()
+            raise
+
+    def bind(self, linear: Image, label: str) -> tuple[FullscreenPass, DescriptorSet]:
+        """The encode pass reading ``linear``, and its descriptor set (the caller closes it)."""
+        encode_set = DescriptorSet(self.pipeline.layout)
+        encode_set.write_image(
+            "linear_radiance", linear.view, layout_of("sampled", linear), self.sampler.handle
+        )
+        encode = FullscreenPass(
+            "display_encode",
+            self.framebuffer,
+            self.pipeline,
+            encode_set,
+            [Use(linear, "sampled")],
+            label=label,
+        )
+        return encode, encode_set
+
+    def close(self) -> None:
+        self.sampler.close()
+        self.pipeline.close()
+        self.framebuffer.close()
+        self.render_pass.close()
+
+
+class TransparentDraws:
+    """A scene's transparent instances as a technique draws them (``buffers.transparent``):
+    the transparent pipeline (`forward_pipeline`, shading ``"transparent"``) from
+    ``pipelines``, its scene and map descriptor sets, and the display encode of ``linear``
+    after them. The technique places the draws: forward after its opaque ones, deferred in
+    a pass of their own after the lighting."""
+
+    def __init__(
+        self,
+        device: Device,
+        pipelines: PipelineCache[GraphicsPipeline],
+        buffers: PreparedScene,
+        view: ViewBuffer,
+        encode: DisplayEncode | None,
+        linear: Image,
+        label: str,
+    ) -> None:
+        """``encode`` None: a multisampled frame, whose resolve encodes (no encode pass)."""
+        assert buffers.maps is not None
+        if not device.features["independentBlend"]:
+            raise FormatError(
+                f"transparent materials need the feature independentBlend (blend the linear "
+                f"target, leave the display colour), which {device.info.name} lacks"
+            )
+        self._pipelines = pipelines
+        self._key: tuple | None = PipelineCache.key("transparent", buffers.features)
+        self.pipeline = pipelines.acquire(self._key)
+        self._sets: list[DescriptorSet] = []
+        try:
+            self.scene_set = DescriptorSet(self.pipeline.layout)
+            self._sets.append(self.scene_set)
+            bind_scene(self.scene_set, buffers, view)
+            self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
+            self._sets += self.map_sets
+            self.encode: FullscreenPass | None = None
+            if encode is not None:
+                self.encode, encode_set = encode.bind(linear, label)
+                self._sets.append(encode_set)
+        except BaseException:
+            self.close()
+            raise
+
+    def draws(self) -> tuple[GraphicsPipeline, DescriptorSet, list[DescriptorSet]]:
+        """What `ScenePass` takes as its ``transparent`` draws."""
+        return self.pipeline, self.scene_set, self.map_sets
+
+    def close(self) -> None:
+        for ds in reversed(self._sets):
+            ds.close()
+        self._sets.clear()
+        if self._key is not None:
+            self._pipelines.release(self._key)
+            self._key = None
+
+
+class ForwardPass:
+    """Render pass, framebuffer and one pipeline per shading mode, at one size and format;
+    with ``samples`` > 1 multisampled, and the resolve that makes its outputs."""
+
+    technique = "forward"
+
+    def __init__(
+        self,
+        device: Device,
+        width: int,
+        height: int,
+        output: FormatInfo,
+        display: Display | None = None,
+        samples: int = 1,
+    ) -> None:
+        self.device = device
+        self.output = output
+        self.display = display or Display.of(output)
+        self.samples = samples
+        self.resolve: MsaaResolve | None = None
+        outputs = output_attachments(output)
+        colors, depth = multisampled_attachments(outputs, samples) if samples > 1 else outputs
+        self.render_pass = RenderPass(device, colors=colors, depth=depth)
+        try:
+            self.framebuffer = Framebuffer(self.render_pass, width, height)
+            if samples > 1:
+                self.resolve = MsaaResolve(device, self.framebuffer.images, outputs, self.display)
+        except BaseException:
+            if getattr(self, "framebuffer", None) is not None:
+                self.framebuffer.close()
+            self.render_pass.close()
+            raise
+        self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
+        self._encode: DisplayEncode | None = None
+
+    def encode_pass(self) -> DisplayEncode:
+        """What frames with transparent materials add (made on first use): a render pass
+        over this pass's ``color`` image that writes the display colour from ``linear``."""
+        if self._encode is None:
+            self._encode = DisplayEncode(
+                self.device, self.framebuffer.images["color"], self.display
+            )
+        return self._encode
+
+    def _build(self, key: tuple) -> GraphicsPipeline:
+        return forward_pipeline(self.device, self.render_pass, key, self.display)
+
+    def bind(
+        self, buffers: PreparedScene, view: ViewBuffer, shading: str = "phong"
+    ) -> ForwardBinding:
+        """``buffers`` seen through ``view``, shaded in mode ``shading``."""
+        return ForwardBinding(self, buffers, view, shading)
+
+    def outputs(self) -> list[Image]:
+        """The frame's images: color, linear, depth (resolved, with MSAA)."""
+        if self.resolve is not None:
+            return self.resolve.outputs()
+        imgs = self.framebuffer.images
+        return [imgs["color"], imgs["linear"], imgs["depth"]]
+
+    def backdrop_targets(self) -> dict[str, Image]:
+        """What a pass drawing behind the surfaces (the sky) draws into, by name: the
+        outputs, or with MSAA the multisampled ``linear`` and ``depth``, before the
+        resolve."""
+        if self.resolve is not None:
+            return dict(self.framebuffer.images)
+        return {image.name: image for image in self.outputs()}
+
+    def close(self) -> None:
+        if self._encode is not None:
+            self._encode.close()
+            self._encode = None
+        self.pipelines.close()
+        if self.resolve is not None:
+            self.resolve.close()
+            self.resolve = None
+        self.framebuffer.close()
+        self.render_pass.close()
+
+
+class ForwardBinding:
+    """One scene seen from one view in the forward pass, for one shading mode: its
+    descriptor set and the frame-graph pass that draws it."""
+
+    def __init__(
+        self, pass_: ForwardPass, buffers: PreparedScene, view: ViewBuffer, shading: str
+    ) -> None:
+        if buffers.maps is not None and shading != "phong":
+            raise ValueError(
+                f"materials with texture maps are shaded per fragment; shading={shading!r} "
+                "is for untextured scenes (use 'phong')"
+            )
+        self.buffers = buffers
+        self.view = view
+        self.shading = shading
+        self.map_sets: list[DescriptorSet] = []
+        self._pipelines = pass_.pipelines
+        self._key = PipelineCache.key(shading, buffers.features)
+        self.pipeline = self._pipelines.acquire(self._key)
+        try:
+            self.descriptors = DescriptorSet(self.pipeline.layout)
+            bind_scene(self.descriptors, buffers, view)
+            if buffers.maps is not None:
+                self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
+        except BaseException:
+            self._pipelines.release(self._key)
+            raise
+        self.transparent: TransparentDraws | None = None
+        self.encode: FullscreenPass | None = None
+        self.resolve = pass_.resolve.pass_ if pass_.resolve is not None else None
+        if buffers.transparent:
+            try:
+                self.transparent = TransparentDraws(
+                    pass_.device,
+                    pass_.pipelines,
+                    buffers,
+                    view,
+                    pass_.encode_pass() if pass_.resolve is None else None,
+                    pass_.framebuffer.images["linear"],
+                    label="forward",
+                )
+            except BaseException:
+                self.close()
+                raise
+            self.encode = self.transparent.encode
+        self.draw = ScenePass(
+            "forward",
+            pass_.framebuffer,
+            self.pipeline,
+            self.descriptors,
+            buffers,
+            view,
+            pass_.display.clears(buffers.scene.background),
+            map_sets=self.map_sets,
+            transparent=self.transparent.draws() if self.transparent is not None else None,
+        )
+
+    def passes(self, backdrop: Sequence[Pass] = ()) -> list[Pass]:
+        """The frame-graph passes of this technique, in order: the draws, the ``backdrop``
+        passes (the sky, into `ForwardPass.backdrop_targets`), then with MSAA the resolve,
+        or with transparency the display colour encoded once, from the blended linear
+        radiance."""
+        finish = self.resolve or self.encode
+        return [self.draw, *backdrop, *([finish] if finish is not None else [])]
+
+    def inputs(self) -> list[Resource]:
+        """What the host writes for these passes: the scene's and the view's buffers."""
+        return scene_inputs(self.buffers, self.view)
+
+    def close(self) -> None:
+        if self.transparent is not None:
+            self.transparent.close()
+            self.transparent = None
+        for ds in reversed(self.map_sets):
+            ds.close()
+        self.map_sets = []
+        self.descriptors.close()
+        self._pipelines.release(self._key)
