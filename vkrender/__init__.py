@@ -17,6 +17,7 @@ from .errors import (
     ValidationError,
     VkRenderError,
 )
+from .options import RenderOptions
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.environment import Environment
@@ -27,7 +28,8 @@ from .scene.texture import Sampler, Texture
 
 if TYPE_CHECKING:
     from .frame import Frame
-    from .renderer import PreparedFrame, Renderer
+    from .prepared import PreparedFrame
+    from .renderer import Renderer
 
 __version__ = package_version()
 __all__ = [
@@ -43,6 +45,7 @@ __all__ = [
     "NoDeviceError",
     "PointLight",
     "PreparedFrame",
+    "RenderOptions",
     "Renderer",
     "Sampler",
     "Scene",

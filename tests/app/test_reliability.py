@@ -27,7 +27,6 @@ from vkrender import (
     limits,
     uv_sphere,
 )
-from vkrender import frame as frame_module
 from vkrender.app.cli import main as cli_main
 from vkrender.errors import (
     AllocationError,
@@ -40,6 +39,8 @@ from vkrender.gpu._vk import vk
 from vkrender.gpu.device import Device
 from vkrender.gpu.formats import format_info
 from vkrender.gpu.memory import Buffer, Image
+from vkrender.io import files as files_module
+from vkrender.io import images as images_module
 from vkrender.scene import plane
 from vkrender.scene.geometry import MAX_SPHERE_VERTICES, load_obj
 from vkrender.scene.lights import MAX_RADIANCE, MIN_RANGE
@@ -283,13 +284,13 @@ def test_every_format_saves_a_displayable_png(tmp_path, capsys, fmt):
 def test_rgb565_unpacks_each_field():
     """R in bits 15-11, G 10-5, B 4-0 (VK_FORMAT_R5G6B5_UNORM_PACK16), scaled to 0..255."""
     texels = np.array([[[0xF800], [0x07E0], [0x001F], [0x8410]]], dtype=np.uint16)
-    rgba = frame_module.display_rgba8(texels, "rgb565")
+    rgba = images_module.display_rgba8(texels, "rgb565")
     assert rgba[0, :, :3].tolist() == [[255, 0, 0], [0, 255, 0], [0, 0, 255], [132, 130, 132]]
 
 
 def test_float_formats_are_srgb_encoded_for_display():
     linear = np.array([[[0.0, 0.5, 1.0, 1.0]]], dtype=np.float32)
-    rgba = frame_module.display_rgba8(linear, "rgba32f")
+    rgba = images_module.display_rgba8(linear, "rgba32f")
     assert rgba[0, 0, :3].tolist() == ref_color.encode_srgb8([0.0, 0.5, 1.0]).tolist()
 
 
@@ -352,7 +353,7 @@ def test_a_failed_write_leaves_no_file_and_keeps_the_old_one(tmp_path, monkeypat
         raise OSError(errno.ENOSPC, "No space left on device")
 
     with pytest.raises(OSError, match="No space left") as info:
-        frame_module.write_atomic(target, full_disk)
+        files_module.write_atomic(target, full_disk)
     assert info.value.filename == str(target)
     assert target.read_bytes() == b"previous image"
     assert [p.name for p in tmp_path.iterdir()] == ["render.png"]
@@ -362,7 +363,7 @@ def test_a_full_disk_in_the_cli_is_one_line(tmp_path, capsys, monkeypatch):
     def no_space(path, write):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
 
-    monkeypatch.setattr(frame_module, "write_atomic", no_space)
+    monkeypatch.setattr(images_module, "write_atomic", no_space)
     out = tmp_path / "x.png"
     rc, _, err = _cli(["render", "--out", str(out), *SMALL], capsys)
     _one_line_error(rc, err)

@@ -27,7 +27,8 @@ from ..frame import Frame
 from ..io.files import IMAGE_TYPES
 from ..io.images import display_rgba8, to_rgba8
 from ..io.scene_sources import Loaded
-from ..renderer import PreparedFrame, Renderer
+from ..prepared import PreparedFrame
+from ..renderer import Renderer
 from ..scene.camera import Camera
 from .jobs import Settings, Shot
 

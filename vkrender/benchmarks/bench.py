@@ -34,7 +34,8 @@ import numpy as np
 
 from ..frame import Frame
 from ..io.images import save_png
-from ..renderer import PreparedFrame, Renderer
+from ..prepared import PreparedFrame
+from ..renderer import Renderer
 from ..scene.camera import Camera
 from ..scene.scene import Scene
 from ..scene.workloads import SPHERES_1080P_SIZE, spheres_1080p

@@ -1,14 +1,53 @@
 """Samplers: filtering, mipmapping and wrapping, the Vulkan side of OpenGL's texture
-parameters. The settings are a `vkrender.scene.texture.Sampler` (pure data); this module
+parameters. The settings are any `SamplerSettings` (such as the scene's pure-data
+`vkrender.scene.texture.Sampler`, which this layer does not import); this module
 makes the VkSampler and checks what the device must support."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Protocol
+
 from ..errors import FormatError
-from ..scene.texture import FILTERS, MIPMAP_MODES, WRAP_MODES
-from ..scene.texture import Sampler as SamplerSettings
+from ..options import FILTERS, MIPMAP_MODES, WRAP_MODES
 from ._vk import vk
 from .device import Device
+
+
+class SamplerSettings(Protocol):
+    """What a VkSampler is made from (`vkrender.scene.texture.Sampler` is one)."""
+
+    @property
+    def mag(self) -> str: ...
+    @property
+    def min(self) -> str: ...
+    @property
+    def mipmap(self) -> str: ...
+    @property
+    def wrap_u(self) -> str: ...
+    @property
+    def wrap_v(self) -> str: ...
+    @property
+    def anisotropy(self) -> float: ...
+    @property
+    def lod_bias(self) -> float: ...
+    @property
+    def border(self) -> tuple[float, float, float, float]: ...
+
+
+@dataclass(frozen=True)
+class _Shorthand:
+    """A filter name's sampler: that filter, no mipmaps, clamped to the edge."""
+
+    mag: str
+    min: str
+    mipmap: str = "none"
+    wrap_u: str = "clamp_to_edge"
+    wrap_v: str = "clamp_to_edge"
+    anisotropy: float = 1.0
+    lod_bias: float = 0.0
+    border: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+
 
 VK_FILTERS = {"nearest": vk.VK_FILTER_NEAREST, "linear": vk.VK_FILTER_LINEAR}
 VK_MIPMAP = {
@@ -44,9 +83,7 @@ class Sampler:
     def __init__(self, device: Device, settings: SamplerSettings | str = "nearest") -> None:
         device.check_open()
         if isinstance(settings, str):
-            settings = SamplerSettings(
-                mag=settings, min=settings, mipmap="none", wrap_u="clamp_to_edge"
-            )
+            settings = _Shorthand(mag=settings, min=settings)
         s = self.settings = settings
         self.device = device
         self.handle = None

@@ -33,20 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..options import FILTERS, MIPMAP_MODES, WRAP_MODES
+
 DEVICE_FORMATS = ("rgba8", "rgba8_srgb", "rgba16", "rgba16f", "rgba32f")
 HOST_DTYPES = (np.uint8, np.uint16, np.float16, np.float32)
 # The device format a host dtype is stored in when none is named (sRGB bytes: rgba8_srgb).
 _DEFAULT_FORMAT = {"uint8": "rgba8", "uint16": "rgba16", "float16": "rgba16f", "float32": "rgba32f"}
-
-FILTERS = ("nearest", "linear")
-MIPMAP_MODES = ("none", "nearest", "linear")
-WRAP_MODES = (
-    "repeat",
-    "mirrored_repeat",
-    "clamp_to_edge",
-    "clamp_to_border",
-    "mirror_clamp_to_edge",
-)
 
 
 class TextureFileError(ValueError):

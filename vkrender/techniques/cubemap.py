@@ -31,7 +31,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import FormatError, choose
+from ..errors import FormatError
 from ..gpu import layouts
 from ..gpu._vk import ffi, vk
 from ..gpu.commands import CommandBuffer
@@ -46,13 +46,14 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import VERTEX_LAYOUT
 from ..gpu_scene.view import ViewBuffer
+from ..options import CUBE_METHODS, check_choice
 from ..scene import cubemap
 from ..scene.scene import Scene, default_scene
 from .display import Display
 from .forward import DEPTH_FORMAT, LINEAR_FORMAT, shading_mode
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 
-METHODS = {"geometry": 0, "vertex": 1, "multiview": 2, "six_passes": 3}
+METHODS: dict[str, int] = {name: k for k, name in enumerate(CUBE_METHODS)}
 _STAGES = {
     "geometry": ["forward.vert", "cube_layers.geom", "forward.frag"],
     "vertex": ["cube_layer.vert", "forward.frag"],
@@ -71,7 +72,8 @@ CUBE_VIEW_DTYPE = layouts.register(
 
 
 def cube_method(name: str) -> int:
-    return choose(METHODS, name, "cube map method")
+    check_choice(name, CUBE_METHODS, "cube map method")
+    return METHODS[name]
 
 
 _PROBES: dict[tuple[str, str, str], str | None] = {}  # (device, driver, method) → mismatch

@@ -58,7 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import FormatError, choose
+from ..errors import FormatError
 from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
@@ -90,6 +90,7 @@ from ..gpu_scene.scene_buffers import (
     VERTEX_LAYOUT_WITH_ALBEDO,
 )
 from ..gpu_scene.view import ViewBuffer
+from ..options import CULLING_MODES, check_choice
 from .display import Display
 from .forward import DisplayEncode, TransparentDraws, forward_pipeline
 from .scene_pass import ScenePass, TransparentPass, bind_scene, scene_inputs, scene_resources
@@ -97,7 +98,6 @@ from .scene_pass import ScenePass, TransparentPass, bind_scene, scene_inputs, sc
 _TILE = glsl_ids("lib/deferred.glsl", "TILE_")
 TILE_W, TILE_H = _TILE["width"], _TILE["height"]  # lighting tiles are TILE_W × TILE_H pixels
 TILE_GROUP = glsl_ids("lib/deferred.glsl", "TILES_")["per_group"]  # tiles a listing group
-CULLING = {"tiled": 1, "none": 0}
 
 
 @dataclass(frozen=True)
@@ -158,7 +158,9 @@ MAX_INSTANCES = 65535  # R16_UINT instance ids
 
 
 def culling_mode(name: str) -> int:
-    return choose(CULLING, name, "light culling")
+    """1 for tiled light culling, 0 for none; a ValueError for another name."""
+    check_choice(name, CULLING_MODES, "light culling")
+    return int(name == "tiled")
 
 
 class DeferredBinding:

@@ -30,7 +30,6 @@ from typing import Protocol, TypeVar
 
 import numpy as np
 
-from ..errors import choose
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
@@ -39,12 +38,13 @@ from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
 from ..gpu.samplers import Sampler
 from ..hiz import DepthPyramid, level_plan, level_shapes, rows_sources
+from ..options import PYRAMID_METHODS, PyramidMethod, check_choice
 
 PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
-METHODS = {"levels": "levels", "single": "single"}
+METHODS = PYRAMID_METHODS
 # On lavapipe one dispatch per level is the faster (BENCHMARKS.md: its threads pay for
 # shared memory and barriers); a GPU favours "single".
-DEFAULT_METHOD = "levels"
+DEFAULT_METHOD: PyramidMethod = "levels"
 GROUP = 8  # hiz_seed / hiz_reduce workgroups are GROUP × GROUP
 SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_spd.glsl)
 SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
@@ -58,7 +58,8 @@ C = TypeVar("C", bound=_Closable)
 
 
 def pyramid_method(name: str) -> str:
-    return choose(METHODS, name, "depth pyramid method")
+    check_choice(name, METHODS, "depth pyramid method")
+    return name
 
 
 class DepthPyramidPass:

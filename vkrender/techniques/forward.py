@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ..errors import FormatError, choose
+from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
@@ -26,11 +27,14 @@ from ..gpu_scene.material_maps import NORMAL_MAP, textured_stages
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED
 from ..gpu_scene.view import ViewBuffer
+from ..options import SHADING_MODES as SHADING_NAMES
 from .display import Display
 from .msaa import Attachments, MsaaResolve, multisampled_attachments
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 
-SHADING_MODES = {"flat": 0, "gouraud": 1, "phong": 2}
+# The shading modes' ids, declared in lib/shading.glsl; their names are the options'.
+SHADING_MODES = glsl_ids("lib/shading.glsl", "SHADING_")
+assert tuple(sorted(SHADING_MODES)) == tuple(sorted(SHADING_NAMES)), SHADING_MODES
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 
