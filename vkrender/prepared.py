@@ -11,7 +11,7 @@ closing it waits for its last submission, then frees its parts newest first.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -19,7 +19,10 @@ from .errors import ClosedError, InputTypeError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import MATERIAL_TARGETS, decode_gbuffer
 from .gpu.commands import CommandBuffer
+from .gpu.device import Device
+from .gpu.formats import FormatInfo
 from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
+from .gpu.memory import Image
 from .gpu.ownership import Owner
 from .gpu.readback import Readback
 from .gpu_scene.prepared import PreparedScene
@@ -27,15 +30,33 @@ from .gpu_scene.view import ViewBuffer
 from .options import RenderOptions
 from .scene.camera import Camera
 from .scene.scene import Scene
-from .techniques.deferred import DeferredBinding
+from .techniques.cubemap import CubemapPass
+from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
+from .techniques.display import Display
 from .techniques.forward import ForwardBinding, ForwardPass
 from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
 from .techniques.sky import SkyPass
 
-if TYPE_CHECKING:
-    from .renderer import Renderer
+
+class Renderer(Protocol):
+    """What a prepared frame uses of the `vkrender.renderer.Renderer` that made it: its
+    device, size, output and display, its technique and cube map passes (which it
+    borrows), and its list of open prepared frames."""
+
+    device: Device
+    width: int
+    height: int
+    msaa: int
+    output: FormatInfo
+    display: Display
+    _prepared: dict[int, Prepared]
+
+    def _check_open(self) -> None: ...
+    def _pass(self, technique: str) -> ForwardPass | DeferredPass: ...
+    def _cube_pass(self, size: int, method: str) -> CubemapPass: ...
+    def targets(self, technique: str = "forward") -> dict[str, Image]: ...
 
 
 def check_inputs(scene: object, camera: object) -> None:

@@ -7,6 +7,7 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -381,6 +382,14 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"vkrender: error: {message} (see {self.prog} --help)\n")
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``vkrender bench ...``: the benchmark's own command line, ``--device`` passed on."""
+    from ..benchmarks.bench import main as bench_main
+
+    device = [] if args.device is None else ["--device", str(args.device)]
+    return bench_main([*device, *args.rest])
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="vkrender", description=__doc__)
     device_help = "Vulkan device index or name substring (default: lavapipe)"
@@ -394,6 +403,18 @@ def build_parser() -> argparse.ArgumentParser:
     def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
+    _render_command(sub_parser)
+    _turntable_command(sub_parser)
+    _batch_command(sub_parser)
+    _bench_command(sub_parser)
+    _info_command(sub_parser)
+    _gallery_command(sub_parser)
+    return parser
+
+
+# Long on purpose: one declaration per option of `vkrender render`, in --help's order.
+def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender render``'s options."""
     r = sub_parser("render", help="render a scene to PNG, JPEG, EXR or NPY (by --out's extension)")
     r.add_argument(
         "scene_path",
@@ -480,6 +501,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.set_defaults(func=cmd_render)
 
+
+def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender turntable``'s options."""
     t = sub_parser(
         "turntable",
         help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
@@ -519,6 +543,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
     t.set_defaults(func=cmd_turntable)
 
+
+def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender batch``'s options."""
     j = sub_parser(
         "batch",
         help="render every scene x view x size of TOML job files, on Ray workers or in-process",
@@ -552,9 +579,17 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     j.set_defaults(func=cmd_batch)
 
-    b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
-    b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.benchmarks.bench
 
+def _bench_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender bench``'s options."""
+    # The benchmark parses its own options (vkrender.benchmarks.arguments), imported only
+    # when it runs: the rest of the command line never loads the benchmarks.
+    b = sub_parser("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
+    b.set_defaults(func=cmd_bench, bench_args=True)
+
+
+def _info_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender info``'s options."""
     i = sub_parser(
         "info",
         help="print the Vulkan device vkrender would use: driver, limits, formats, features",
@@ -562,6 +597,9 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--json", action="store_true", help="print it as one JSON object")
     i.set_defaults(func=cmd_info)
 
+
+def _gallery_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender gallery``'s options."""
     g = sub_parser(
         "gallery", help="write PNG sheets of the BRDF models, the F0 presets and the glTF assets"
     )
@@ -575,20 +613,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="write only this sheet (repeatable; default: all three)",
     )
     g.set_defaults(func=cmd_gallery)
-    return parser
-
-
-def _split_bench(argv: list[str]) -> list[str] | None:
-    """The benchmark's arguments when ``argv`` runs ``bench`` (its own parser), with a
-    global ``--device`` before it passed on; else None."""
-    device: list[str] = []
-    i = 0
-    while i < len(argv) and argv[i].startswith("--device"):
-        device = argv[i : i + 2] if argv[i] == "--device" else [argv[i]]
-        i += len(device)
-    if argv[i : i + 1] != ["bench"]:
-        return None
-    return device + argv[i + 1 :]
 
 
 def _one_line(exc: BaseException) -> str:
@@ -603,12 +627,11 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command; any error is one line on stderr and exit status 2 (130 on ^C)."""
     argv = sys.argv[1:] if argv is None else argv
     try:
-        bench_args = _split_bench(argv)
-        if bench_args is not None:
-            from ..benchmarks.bench import main as bench_main
-
-            return bench_main(bench_args)
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args, rest = parser.parse_known_args(argv)
+        if rest and not getattr(args, "bench_args", False):
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        args.rest = rest
         return int(args.func(args))
     except SystemExit as exc:  # argparse's --help (0) and usage errors (2)
         return exc.code if isinstance(exc.code, int) else 2
