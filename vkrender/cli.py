@@ -1,5 +1,6 @@
 """The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
-describe the device, and run the gallery and the benchmark."""
+describe the device, write the lecture's colour figures, and run the gallery and the
+benchmark."""
 
 from __future__ import annotations
 
@@ -373,6 +374,16 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_figure(args: argparse.Namespace) -> int:
+    from .figures import save_figure
+
+    t0 = time.perf_counter()
+    out = args.out or Path("out") / f"figure_{args.name}.png"
+    path = save_figure(args.name, out, args.width, args.height, device=args.device)
+    print(f"wrote {path.resolve()} in {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (``vkrender: error: ...``, exit status 2)."""
 
@@ -562,18 +573,33 @@ def build_parser() -> argparse.ArgumentParser:
     i.set_defaults(func=cmd_info)
 
     g = sub_parser(
-        "gallery", help="write PNG sheets of the BRDF models, the F0 presets and the glTF assets"
+        "gallery",
+        help="write PNG sheets of the BRDF models, the F0 presets, the glTF assets and the "
+        "colour figures",
     )
     g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
     g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
     g.add_argument(
         "--sheet",
         action="append",
-        choices=("brdf_models", "f0_presets", "assets"),
+        choices=("brdf_models", "f0_presets", "assets", "colour"),
         default=None,
-        help="write only this sheet (repeatable; default: all three)",
+        help="write only this sheet (repeatable; default: all four)",
     )
     g.set_defaults(func=cmd_gallery)
+
+    f = sub_parser(
+        "figure",
+        help="write one of the lecture's colour slides as PNG: the visible spectrum, the CIE "
+        "1931 chromaticity diagram, the eye's response beside sRGB",
+    )
+    f.add_argument("name", choices=("spectrum", "chromaticity", "response"), metavar="NAME",
+                   help="spectrum, chromaticity or response")  # fmt: skip
+    f.add_argument("-o", "--out", type=Path, default=None,
+                   help="output PNG (default: out/figure_NAME.png)")  # fmt: skip
+    f.add_argument("--width", type=int, default=None, help="pixels (default: the figure's own)")
+    f.add_argument("--height", type=int, default=None, help="pixels (default: the figure's own)")
+    f.set_defaults(func=cmd_figure)
     return parser
 
 

@@ -1,4 +1,5 @@
-"""sRGB transfer functions (IEC 61966-2-1), exact, in numpy (SPEC §1).
+"""sRGB transfer functions (IEC 61966-2-1), exact, in numpy (SPEC §1); the colorimetry
+of `vkrender.colorimetry` (CIE observers, XYZ ↔ linear sRGB, xy) re-exported.
 
 The same curves live in ``glsl/lib/color.glsl`` for the shaders; the hardware path is an
 ``_SRGB`` attachment or texture format.
@@ -8,6 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+# Colorimetry (CIE observers, XYZ ↔ linear sRGB, chromaticity) lives in its own module.
+from .colorimetry import (
+    cmf_table,
+    linear_srgb_to_xyz,
+    wavelength_to_xyz,
+    xy,
+    xyz_to_linear_srgb,
+)
 
 
 def linear_to_srgb(c: ArrayLike) -> np.ndarray:
@@ -35,3 +45,16 @@ def encode_srgb8(linear: ArrayLike) -> np.ndarray:
 def decode_srgb8(codes: ArrayLike) -> np.ndarray:
     """8-bit sRGB codes → linear floats."""
     return srgb_to_linear(np.asarray(codes, dtype=np.float64) / 255.0)
+
+
+__all__ = [
+    "cmf_table",
+    "decode_srgb8",
+    "encode_srgb8",
+    "linear_srgb_to_xyz",
+    "linear_to_srgb",
+    "srgb_to_linear",
+    "wavelength_to_xyz",
+    "xy",
+    "xyz_to_linear_srgb",
+]

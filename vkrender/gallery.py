@@ -11,6 +11,9 @@ Each cell is its own render with `vkrender.Renderer` (one sphere, two lights).
 ``assets.png``: the project's glTF assets (`vkrender.gltf_assets`, written beside it into
 ``assets/`` by the same script as ``make assets``), each rendered from its own first camera at
 ``ASSET_SCALE`` × the cell size, its file name under it.
+``colour.png``: the lecture's colour slides (`vkrender.figures`): the visible spectrum, the
+CIE 1931 chromaticity diagram and the eye's response beside sRGB, one under the other,
+COLOUR_SCALE × the cell size wide (at least 400 pixels).
 """
 
 from __future__ import annotations
@@ -174,7 +177,28 @@ def assets_sheet(renderer: Renderer, assets: list[Path]) -> Image.Image:
     return sheet
 
 
-SHEETS = ("brdf_models", "f0_presets", "assets")
+COLOUR_SCALE = 5
+
+
+def colour_sheet(device: object, size: int) -> Image.Image:
+    """The three colour figures rendered on ``device``, stacked at one width."""
+    from .figures import DEFAULT_SIZES, FIGURES, MIN_SIZE, render_figure
+
+    width = max(400, COLOUR_SCALE * int(size))
+    figures = []
+    for name in FIGURES:
+        w, h = DEFAULT_SIZES[name]
+        height = max(MIN_SIZE[1], round(width * h / w))
+        figures.append(render_figure(name, width, height, device=device))  # type: ignore[arg-type]
+    sheet = _sheet(width, sum(f.shape[0] for f in figures))
+    y = 0
+    for f in figures:
+        sheet.paste(Image.fromarray(f[..., :3].copy(), "RGB"), (0, y))
+        y += f.shape[0]
+    return sheet
+
+
+SHEETS = ("brdf_models", "f0_presets", "assets", "colour")
 
 
 def write_gallery(
@@ -185,7 +209,8 @@ def write_gallery(
 ) -> list[Path]:
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
     PNG paths. ``sheets``: which of SHEETS (default all: the BRDF models, the F0 presets,
-    the glTF assets). ``device`` selects the Vulkan device as `Renderer` does."""
+    the glTF assets, the colour figures). ``device`` selects the Vulkan device as
+    `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
         raise ValueError(f"gallery cell size must be an integer in 32..1024, got {size!r}")
     chosen = list(SHEETS if sheets is None else sheets)
@@ -211,5 +236,12 @@ def write_gallery(
         with Renderer(big, big, device=device) as renderer:
             path = out_dir / "assets.png"
             assets_sheet(renderer, assets).save(path)
+            paths.append(path)
+    if "colour" in chosen:
+        from .gpu.device import Device
+
+        with Device(device) as dev:
+            path = out_dir / "colour.png"
+            colour_sheet(dev, int(size)).save(path)
             paths.append(path)
     return paths
