@@ -20,14 +20,14 @@ PACKAGE = Path(__file__).resolve().parents[1] / "vkrender"
 # renderer that made it).
 FLOORS: list[tuple[str, ...]] = [
     ("vkrender.errors", "vkrender.package_data"),
-    ("vkrender.glsl_constants", "vkrender.options", "vkrender.color"),
+    ("vkrender.glsl_constants", "vkrender.options", "vkrender.colorimetry", "vkrender.color"),
     ("vkrender.tonemap", "vkrender.hiz"),
     ("vkrender.scene", "vkrender.gpu"),
     ("vkrender.io",),
     ("vkrender.gpu_scene",),
     ("vkrender.techniques",),
     ("vkrender.frame", "vkrender.gbuffer_views", "vkrender.limits"),
-    ("vkrender.brdf", "vkrender.textures"),
+    ("vkrender.brdf", "vkrender.textures", "vkrender.figures"),
     ("vkrender.prepared",),
     ("vkrender.renderer",),
     ("vkrender.turntable",),
