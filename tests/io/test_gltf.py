@@ -488,19 +488,21 @@ def test_truncated_glb(files, tmp_path):
 
 
 def test_missing_buffer_and_texture_files(files, tmp_path):
+    """Files the glTF names that are not there (the other files it names sit in a folder
+    the load allows)."""
     spot = Path(files["spot"])
     doc = json.loads(spot.read_text())
     doc["buffers"][0]["uri"] = "gone.bin"
     doc["images"][0]["uri"] = str(spot.parent / "floor.png")
     (tmp_path / "nobuf.gltf").write_text(json.dumps(doc))
     with pytest.raises(SceneFileError, match=r"nobuf\.gltf: buffer 0: file 'gone\.bin' not found"):
-        load(tmp_path / "nobuf.gltf")
+        load(tmp_path / "nobuf.gltf", allowed=[spot.parent])
     doc = json.loads(spot.read_text())
     doc["images"][0]["uri"] = "gone.png"
     doc["buffers"][0]["uri"] = str(spot.with_suffix(".bin"))
     (tmp_path / "noimg.gltf").write_text(json.dumps(doc))
     with pytest.raises(SceneFileError, match=r"noimg\.gltf: image 0: file 'gone\.png' not found"):
-        load(tmp_path / "noimg.gltf")
+        load(tmp_path / "noimg.gltf", allowed=[spot.parent])
 
 
 @pytest.mark.parametrize(

@@ -206,7 +206,7 @@ def test_other_errors(tmp_path):
         scene_file.load(write(tmp_path, "ambient = [0.1, 0.1, 0.1]"))
     with pytest.raises(SceneFileError, match=r"objects\[0\]\.path: .*not found"):
         scene_file.load(write(tmp_path, '[[objects]]\nshape = "obj"\npath = "gone.obj"'))
-    with pytest.raises(SceneFileError, match="gone.glb: file not found"):
+    with pytest.raises(SceneFileError, match="objects\\[0\\].path: file 'gone.glb' not found"):
         scene_file.load(write(tmp_path, '[[objects]]\nshape = "gltf"\npath = "gone.glb"'))
     with pytest.raises(
         SceneFileError, match=r"textures\.t\.checker\.cells: expected an integer in 1"
@@ -256,7 +256,7 @@ def test_environment_table(tmp_path):
         ('type = "equirect"', "environment.file: missing"),
         (
             'type = "equirect"\nfile = "nothere.npy"',
-            "environment.file: 'nothere.npy' cannot be read",
+            "environment.file: file 'nothere.npy' not found",
         ),
         ('type = "equirect"\nfile = "e.toml"', "environment.file: 'e.toml' is not a .npy"),
         ('type = "sky"\nzenit = [0.0, 0.0, 1.0]', "environment.zenit: unknown key"),
@@ -321,7 +321,7 @@ def test_a_broken_gltf_include_names_the_scene_file_and_key(tmp_path):
     """Found by fuzzing: a missing or broken glTF include named only the glTF file; the
     error now starts with the scene file and the key path, then the glTF's own problem."""
     (tmp_path / "cut.glb").write_bytes(b"glTF\x02\x00\x00\x00")
-    for name, problem in (("gone.glb", "gone.glb: file not found"), ("cut.glb", "cut.glb: ")):
+    for name, problem in (("gone.glb", "file 'gone.glb' not found"), ("cut.glb", "cut.glb: ")):
         file = write(tmp_path, f'[[objects]]\nshape = "gltf"\npath = "{name}"\n')
         with pytest.raises(SceneFileError) as err:
             scene_file.load(file)

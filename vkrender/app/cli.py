@@ -38,7 +38,7 @@ def _load_scene(args: argparse.Namespace):
     if args.obj:
         scene_sources.check(str(args.obj), args.camera)
         return (_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(source or args.scene, args.camera)
+    loaded = scene_sources.load(source or args.scene, args.camera, args.allow_path or ())
     for note in loaded.notes:
         print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
     return (
@@ -83,6 +83,18 @@ def _tone_arguments(p: argparse.ArgumentParser) -> None:
         default=0.0,
         metavar="EV",
         help="exposure in stops: radiance × 2^EV before the tone curve (default 0)",
+    )
+
+
+def _allow_path_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="a folder the scene file may also read from (repeatable); by default a scene "
+        "file reads only files in its own folder tree",
     )
 
 
@@ -494,6 +506,7 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    _allow_path_argument(r)
     r.add_argument(
         "--debug-views",
         action="store_true",
@@ -546,6 +559,7 @@ def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> No
     )
     _tone_arguments(t)
     _msaa_argument(t)
+    _allow_path_argument(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,

@@ -72,8 +72,8 @@ import math
 import os
 import struct
 import tempfile
-import urllib.parse
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -97,6 +97,7 @@ from ..scene.materials import Material
 from ..scene.scene import Scene
 from ..scene.texture import Sampler, Texture, TextureFileError, read_image
 from ..scene.transforms import transform_points
+from .resources import MAX_FILE_BYTES, ResourcePolicy, read_json, read_regular
 
 GLB_MAGIC = b"glTF"
 GLB_JSON, GLB_BIN = 0x4E4F534A, 0x004E4942
@@ -185,13 +186,21 @@ def default_camera(bounds: tuple[NDArray[np.float64], NDArray[np.float64]]) -> C
 
 
 def load(
-    path: str | os.PathLike[str], *, scene: int | None = None, light_scale: float = 1.0
+    path: str | os.PathLike[str],
+    *,
+    scene: int | None = None,
+    light_scale: float = 1.0,
+    allowed: Sequence[str | os.PathLike[str]] = (),
+    policy: ResourcePolicy | None = None,
 ) -> GltfScene:
     """Load the glTF 2.0 file ``path`` (``.gltf`` or ``.glb``); ``scene``: which of its
     scenes (default: the file's ``scene``, else 0); ``light_scale`` multiplies every
-    light's L_i (see the module docstring for the units). Raises `SceneFileError`."""
+    light's L_i (see the module docstring for the units). The file reads only files in
+    its own folder tree and the folders ``allowed`` (`vkrender.io.resources`; ``policy``:
+    an includer's, widened by this file's folder). Raises `SceneFileError`."""
     file = Path(path)
-    loader = _Loader(file, light_scale)
+    rules = policy.widened(file) if policy is not None else ResourcePolicy.for_file(file, allowed)
+    loader = _Loader(file, light_scale, rules)
     try:
         with np.errstate(all="ignore"):  # non-finite results are checked where they matter
             return loader.load(scene)
@@ -249,11 +258,45 @@ def quaternion_matrix(q: Any) -> NDArray[np.float64]:
     return m
 
 
+# Limits on what a file's numbers make the loader allocate, checked before it does: a
+# 400-byte file may declare a 24 GiB accessor or a hierarchy of 2^40 paths.
+MAX_ACCESSOR_BYTES = 1 << 30  # one accessor's decoded elements: 1 GiB
+MAX_NODE_PLACEMENTS = 1 << 17  # nodes placed while walking the hierarchy: 131072 instances
+
+
+def _placements(nodes: list[Any], roots: list[Any]) -> int:
+    """How many nodes walking the hierarchy from ``roots`` places (a node reached along
+    several paths counts once per path), counted per node from its children's counts
+    without walking the paths, and capped just past `MAX_NODE_PLACEMENTS`. Malformed
+    children and cycles count 1 here: the walk reports them."""
+    cap = MAX_NODE_PLACEMENTS + 1
+    counts: dict[int, int] = {}
+    for root in roots:
+        stack: list[tuple[Any, bool]] = [(root, False)]
+        visiting: set[int] = set()
+        while stack:
+            i, done = stack.pop()
+            if not isinstance(i, int) or not 0 <= i < len(nodes) or nodes[i] is None:
+                continue
+            if done:
+                visiting.discard(i)
+                kids = [c for c in (nodes[i].children or []) if isinstance(c, int)]
+                counts[i] = min(cap, 1 + sum(counts.get(c, 1) for c in kids))
+                continue
+            if i in counts or i in visiting:
+                continue
+            visiting.add(i)
+            stack.append((i, True))
+            stack.extend((c, False) for c in nodes[i].children or [])
+    return min(cap, sum(counts.get(r, 1) if isinstance(r, int) else 1 for r in roots))
+
+
 class _Loader:
     """One load: the parsed file, its buffers and the objects made from it, shared."""
 
-    def __init__(self, path: Path, light_scale: float) -> None:
+    def __init__(self, path: Path, light_scale: float, policy: ResourcePolicy) -> None:
         self.path = path
+        self.policy = policy
         if not (isinstance(light_scale, (int, float)) and math.isfinite(light_scale)) or (
             light_scale < 0
         ):
@@ -281,12 +324,7 @@ class _Loader:
 
         if not self.path.exists():
             raise self.fail("file not found")
-        if not self.path.is_file():
-            raise self.fail("not a regular file")
-        try:
-            data = self.path.read_bytes()
-        except OSError as exc:
-            raise self.fail(f"cannot be read: {exc.strerror}") from None
+        data = read_regular(self.path, self.path, "the file", self.path.name, MAX_FILE_BYTES)
         if data[:4] == GLB_MAGIC:
             text, self.blob = self._glb_chunks(data)
         elif self.path.suffix.lower() == ".glb":
@@ -296,10 +334,7 @@ class _Loader:
                 text = data.decode("utf-8-sig")
             except UnicodeDecodeError as exc:
                 raise self.fail(f"not UTF-8 JSON (byte {exc.start} is invalid)") from None
-        try:
-            raw = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise self.fail(f"not valid JSON: {exc.msg} at line {exc.lineno}") from None
+        raw = read_json(self.path, text)
         if not isinstance(raw, dict):
             raise self.fail("the JSON is not an object")
         version = str((raw.get("asset") or {}).get("version", ""))
@@ -388,13 +423,7 @@ class _Loader:
                 return base64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError):
                 raise self.fail(f"{what}: data URI is not valid base64") from None
-        file = self.path.parent / urllib.parse.unquote(uri)
-        try:
-            return file.read_bytes()
-        except FileNotFoundError:
-            raise self.fail(f"{what}: file {uri!r} not found (looked in {file.parent})") from None
-        except OSError as exc:
-            raise self.fail(f"{what}: file {uri!r} cannot be read: {exc.strerror}") from None
+        return self.policy.read(self.path, uri, what, self.path.parent)
 
     # -- accessors -----------------------------------------------------------------------
 
@@ -415,6 +444,11 @@ class _Loader:
         count = acc.count
         if not isinstance(count, int) or count < 1:
             raise self.fail(f"{what}: count must be a positive integer, got {count!r}")
+        if count * width * dtype.itemsize > MAX_ACCESSOR_BYTES:
+            raise self.fail(
+                f"{what}: count {count} of {acc.type} {dtype.name} is "
+                f"{count * width * dtype.itemsize} bytes, over the limit of {MAX_ACCESSOR_BYTES}"
+            )
         if acc.bufferView is None:
             out = np.zeros((count, width), dtype=dtype)
         else:
@@ -775,11 +809,7 @@ class _Loader:
             img = images[index]
             label = f"image {index}"
             if img.uri is not None and not img.uri.startswith("data:"):
-                file = self.path.parent / urllib.parse.unquote(img.uri)
-                if not file.is_file():
-                    raise self.fail(
-                        f"{label}: file {img.uri!r} not found (looked in {file.parent})"
-                    )
+                file = self.policy.check_file(self.path, img.uri, label, self.path.parent, True)
                 try:
                     pixels = read_image(file)
                 except TextureFileError as exc:
@@ -896,6 +926,11 @@ class _Loader:
         for attr in ("skins", "animations"):
             if getattr(g, attr):
                 self.note(f"{attr} are not read")
+        if _placements(nodes, roots) > MAX_NODE_PLACEMENTS:
+            raise self.fail(
+                f"the node hierarchy places more than {MAX_NODE_PLACEMENTS} nodes (a node "
+                "listed as the child of several parents repeats its whole subtree)"
+            )
         placed: list[tuple[int, NDArray[np.float64]]] = []
         stack: list[tuple[Any, NDArray[np.float64], tuple[int, ...]]] = [
             (r, np.eye(4), ()) for r in reversed(roots)

@@ -90,6 +90,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+from collections.abc import Sequence
 from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -105,11 +106,14 @@ from ..scene.materials import DIELECTRIC_F0, TEXTURE_SLOTS, Material
 from ..scene.scene import Scene
 from ..scene.texture import Sampler, Texture, TextureFileError
 from ..scene.transforms import rotate_x, rotate_y, rotate_z, scale, transform_points, translate
+from .resources import ResourcePolicy, read_npy, read_regular
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - the project's Python 3.10 installs tomli (pyproject.toml)
     import tomli as tomllib
+
+MAX_TOML_BYTES = 16 << 20  # a scene file is text: 16 MiB is far beyond any hand-written one
 
 TECHNIQUES = ("forward", "deferred")
 SHADINGS = ("phong", "gouraud", "flat")
@@ -268,18 +272,27 @@ class SceneFile:
     shading: str = "phong"
 
 
-def load(path: str | os.PathLike[str], gltf_camera: int | None = None) -> SceneFile:
+def load(
+    path: str | os.PathLike[str],
+    gltf_camera: int | None = None,
+    allowed: Sequence[str | os.PathLike[str]] = (),
+) -> SceneFile:
     """Read, check and build the scene file ``path``; raises `SceneFileError`.
     ``gltf_camera`` n: view the scene from camera n of its first glTF object instead of
-    the file's [camera] (as ``[camera] gltf_camera = n`` would; `vkrender render --camera`)."""
-    return _Builder(Path(path), gltf_camera=gltf_camera).build()
+    the file's [camera] (as ``[camera] gltf_camera = n`` would; `vkrender render --camera`).
+    The file reads only files in its own folder tree and the folders ``allowed``
+    (`vkrender.io.resources`), and so do the glTF files it includes."""
+    return _Builder(Path(path), gltf_camera=gltf_camera, allowed=allowed).build()
 
 
 def loads(
-    text: str, path: str | os.PathLike[str] = "<string>", gltf_camera: int | None = None
+    text: str,
+    path: str | os.PathLike[str] = "<string>",
+    gltf_camera: int | None = None,
+    allowed: Sequence[str | os.PathLike[str]] = (),
 ) -> SceneFile:
     """`load` of TOML ``text``; ``path`` names it in errors and anchors relative paths."""
-    return _Builder(Path(path), text, gltf_camera).build()
+    return _Builder(Path(path), text, gltf_camera, allowed).build()
 
 
 # -- checking a parsed TOML document against the schema -----------------------------------
@@ -396,8 +409,15 @@ def _hints(cls: Any) -> dict[str, Any]:
 
 
 class _Builder:
-    def __init__(self, path: Path, text: str | None = None, gltf_camera: int | None = None) -> None:
+    def __init__(
+        self,
+        path: Path,
+        text: str | None = None,
+        gltf_camera: int | None = None,
+        allowed: Sequence[str | os.PathLike[str]] = (),
+    ) -> None:
         self.path = path
+        self.policy = ResourcePolicy.for_file(path, allowed)
         self.text = text
         self.gltf_camera = gltf_camera
         self.meshes: dict[tuple[Any, ...], Mesh] = {}
@@ -408,15 +428,22 @@ class _Builder:
     def _document(self) -> dict[str, Any]:
         text = self.text
         if text is None:
-            if not self.path.is_file():
-                raise self.fail("file not found" if not self.path.exists() else "not a file")
+            if not self.path.exists():
+                raise self.fail("file not found")
+            data = read_regular(self.path, self.path, "the file", self.path.name, MAX_TOML_BYTES)
             try:
-                text = self.path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as exc:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError as exc:
                 raise self.fail(f"cannot be read as UTF-8 text: {exc}") from None
         try:
             return tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
+            raise self.fail(f"not valid TOML: {exc}") from None
+        except RecursionError:  # arrays or inline tables nested thousands deep
+            raise self.fail(
+                "not valid TOML: nested deeper than the parser's recursion limit"
+            ) from None
+        except ValueError as exc:  # an integer of more digits than Python converts
             raise self.fail(f"not valid TOML: {exc}") from None
 
     def build(self) -> SceneFile:
@@ -484,6 +511,8 @@ class _Builder:
                 if e.file is None:
                     raise self.fail(f"{where}.file: missing; an equirect environment needs one")
                 env = Environment.equirect(self.float_image(e.file, f"{where}.file"), **size)
+        except SceneFileError:
+            raise
         except (TypeError, ValueError) as exc:
             raise self.fail(f"{where}: {exc}") from None
         if not e.background:
@@ -491,19 +520,18 @@ class _Builder:
         return env
 
     def float_image(self, relative: str, where: str) -> np.ndarray:
-        path = self.file(relative)
+        path = self.file(relative, where)
         if path.suffix.lower() != ".npy":
             raise self.fail(f"{where}: {relative!r} is not a .npy float image")
-        try:
-            image = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise self.fail(f"{where}: {relative!r} cannot be read: {exc}") from None
+        image = read_npy(self.path, path, where, relative)
         if not isinstance(image, np.ndarray) or image.dtype.kind != "f":
             raise self.fail(f"{where}: {relative!r} does not hold a float image")
         return image
 
-    def file(self, relative: str) -> Path:
-        return (self.path.parent / relative).resolve()
+    def file(self, relative: str, where: str) -> Path:
+        """The file ``relative`` names, under the resource policy (a SceneFileError names
+        ``where`` and the rule it breaks)."""
+        return self.policy.check_file(self.path, relative, where, self.path.parent, False)
 
     def texture(self, t: TextureTable, where: str) -> Texture:
         from ..scene import procedural
@@ -549,7 +577,8 @@ class _Builder:
         name = where.split(".", 1)[1]
         try:
             if t.file is not None:
-                return Texture.from_file(self.file(t.file), srgb=srgb, mipmaps=t.mipmaps)
+                file = self.file(t.file, f"{where}.file")
+                return Texture.from_file(file, srgb=srgb, mipmaps=t.mipmaps)
             if t.checker is not None:
                 c = t.checker
                 pixels = procedural.checker(c.size, c.cells, c.a, c.b)
@@ -654,8 +683,9 @@ class _Builder:
             if obj.material is not None:
                 raise self.fail(f"{where}.material: a glTF brings its own materials")
             assert obj.path is not None
+            file = self.file(obj.path, f"{where}.path")
             try:
-                loaded = gltf.load(self.file(obj.path))
+                loaded = gltf.load(file, policy=self.policy)
             except SceneFileError as exc:  # names the glTF; the key path names the include
                 raise self.fail(f"{where}.path: {exc}") from None
             for inst in loaded.scene.instances:
@@ -674,15 +704,17 @@ class _Builder:
                 )
             material = materials[obj.material]
         try:
-            mesh = self.mesh(obj)
+            mesh = self.mesh(obj, f"{where}.path")
             scene.add(mesh, material, transform)
+        except SceneFileError:
+            raise
         except FileNotFoundError as exc:
             raise self.fail(f"{where}.path: {exc}") from None
         except ValueError as exc:
             raise self.fail(f"{where}: {exc}") from None
         return None
 
-    def mesh(self, obj: ObjectTable) -> Mesh:
+    def mesh(self, obj: ObjectTable, where: str) -> Mesh:
         """One Mesh per distinct shape, shared by the objects that use it (one instanced
         draw, as the built-in scenes do)."""
         if obj.shape == "sphere":
@@ -690,7 +722,7 @@ class _Builder:
         elif obj.shape in ("plane", "cube"):
             key = (obj.shape, 20.0 if obj.size is None and obj.shape == "plane" else obj.size)
         else:
-            key = ("obj", str(self.file(obj.path or "")))
+            key = ("obj", str(self.file(obj.path or "", where)))
         if key not in self.meshes:
             if obj.shape == "sphere":
                 made = uv_sphere(obj.radius, obj.segments, obj.rings)
@@ -699,7 +731,7 @@ class _Builder:
             elif obj.shape == "cube":
                 made = cube(1.0 if obj.size is None else obj.size)
             else:
-                made = load_obj(self.file(obj.path or ""))
+                made = load_obj(self.file(obj.path or "", where))
             self.meshes[key] = made
         return self.meshes[key]
 

@@ -10,6 +10,8 @@ file asks for.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,9 +63,12 @@ def check(source: str, camera: int | None = None) -> None:
         raise SceneFileError(source, "not a file" if path.exists() else "file not found")
 
 
-def load(source: str, camera: int | None = None) -> Loaded:
+def load(
+    source: str, camera: int | None = None, allowed: Sequence[str | os.PathLike[str]] = ()
+) -> Loaded:
     """Load SCENE ``source`` (see the module docstring); ``camera``: the index of a camera
-    the glTF or scene file holds (default: its first, or the default rig)."""
+    the glTF or scene file holds (default: its first, or the default rig). A scene file
+    reads only files in its own folder tree and the folders ``allowed``."""
     check(source, camera)
     if source == "spheres-1080p":
         from ..scene.workloads import spheres_1080p
@@ -75,12 +80,12 @@ def load(source: str, camera: int | None = None) -> Loaded:
     if suffix in (".gltf", ".glb"):
         from . import gltf
 
-        loaded = gltf.load(source)
+        loaded = gltf.load(source, allowed=allowed)
         return Loaded(loaded.scene, loaded.camera(camera), notes=list(loaded.notes))
     if suffix == ".toml":
         from . import scene_file
 
-        sf = scene_file.load(source, gltf_camera=camera)
+        sf = scene_file.load(source, gltf_camera=camera, allowed=allowed)
         return Loaded(sf.scene, sf.camera, sf.technique, sf.shading)
     return Loaded(*obj_scene(Path(source)))
 

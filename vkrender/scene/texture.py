@@ -178,6 +178,7 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
             f"texture file {str(file)!r} cannot be read: {exc.strerror}"
         ) from exc
     if head.startswith(_PNG_SIGNATURE) and len(head) >= 26:
+        _check_side(file, *struct.unpack(">II", head[16:24]))  # IHDR, before decoding
         depth, color_type = struct.unpack(">BB", head[24:26])
         if depth == 16 and color_type in (2, 4, 6):
             return _read_png16(file)
@@ -187,6 +188,7 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
                 raise TextureFileError(
                     f"texture file {str(file)!r} is {im.format}, not PNG or JPEG"
                 )
+            _check_side(file, *im.size)  # the header's size, before decoding
             im.load()
             mode = im.mode
             if mode in ("I;16", "I;16B", "I;16L", "I"):
@@ -202,6 +204,8 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
                 raise TextureFileError(f"texture file {str(file)!r}: unsupported image mode {mode}")
     except TextureFileError:
         raise
+    except Image.DecompressionBombError as exc:
+        raise TextureFileError(f"texture file {str(file)!r}: {exc}") from None
     except UnidentifiedImageError:
         raise TextureFileError(
             f"texture file {str(file)!r} is not an image Pillow can read (PNG or JPEG expected)"
@@ -211,6 +215,20 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
             f"texture file {str(file)!r} is damaged or truncated: {exc}"
         ) from exc
     return a if a.ndim == 3 else a[:, :, None]
+
+
+MAX_TEXTURE_SIDE = 16384  # pixels along an image file's side (lavapipe's image limit)
+
+
+def _check_side(file: Path, width: int, height: int) -> None:
+    """A TextureFileError for an image file whose header declares a side beyond
+    `MAX_TEXTURE_SIDE`: refused before its pixels are decoded (a small file may declare
+    100000² pixels)."""
+    if not (0 < width <= MAX_TEXTURE_SIDE and 0 < height <= MAX_TEXTURE_SIDE):
+        raise TextureFileError(
+            f"texture file {str(file)!r} declares {width}x{height} pixels; vkrender reads "
+            f"images up to {MAX_TEXTURE_SIDE} pixels a side"
+        )
 
 
 def _read_png16(file: Path) -> np.ndarray:
