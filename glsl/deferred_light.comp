@@ -145,5 +145,5 @@ void main() {
     if (IBL != 0) {  // the environment last, as lib/shading.glsl's shade() adds it
         L += gbuffer_occlusion() ? ibl_radiance(s.n, s.v, m) * s.ao : ibl_radiance(s.n, s.v, m);
     }
-    write_pixel(p, L, evaluated);
+    write_pixel(p, fog_apply(L, s.x), evaluated);
 }

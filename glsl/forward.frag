@@ -27,6 +27,7 @@ void main() {
         L = shade(x, normalize(io_normal), normalize(view.eye.xyz - x),
                   instance_material(io_instance));
     }
+    L = fog_apply(L, io_world);
     out_linear = vec4(L, 1.0);
     out_color = display_color(L);
 }

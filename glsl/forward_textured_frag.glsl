@@ -41,6 +41,7 @@ void main() {
     if (alpha_cut(io_uv)) {
         discard;
     }
+    L = fog_apply(L, x);
     out_linear = vec4(L, alpha);
     out_color = display_color(L);
 }

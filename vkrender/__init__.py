@@ -21,6 +21,7 @@ from .options import RenderOptions
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.environment import Environment
+from .scene.fog import Fog
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
 from .scene.scene import Instance, Scene, default_scene
@@ -37,6 +38,7 @@ __all__ = [
     "DirectionalLight",
     "Environment",
     "F0_PRESETS",
+    "Fog",
     "FormatError",
     "Frame",
     "Instance",

@@ -26,6 +26,7 @@ void main() {
     vec3 L = (gbuffer_occlusion() ? shade_occluded(s.x, s.n, s.v, s.m, s.ao)
                                   : shade(s.x, s.n, s.v, s.m))
         + s.e;
+    L = fog_apply(L, s.x);
     out_color = display_color(L);
 #ifdef VKR_WRITE_EXTRAS
     out_linear = vec4(L, 1.0);

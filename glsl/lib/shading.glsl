@@ -11,6 +11,7 @@
 
 #include "baked_lights.glsl"
 #include "brdf.glsl"
+#include "fog.glsl"
 #include "ibl.glsl"
 #include "material.glsl"
 #include "scene.glsl"

@@ -37,6 +37,22 @@
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 
+// Fog (lib/fog.glsl): on or off, then the medium and its sun (vkrender/scene/fog.py).
+#define SPEC_FOG 50
+#define SPEC_FOG_DENSITY 51
+#define SPEC_FOG_FALLOFF 52
+#define SPEC_FOG_HEIGHT 53
+#define SPEC_FOG_G 54
+#define SPEC_FOG_ALBEDO_R 55
+#define SPEC_FOG_ALBEDO_G 56
+#define SPEC_FOG_ALBEDO_B 57
+#define SPEC_FOG_SUN_X 58
+#define SPEC_FOG_SUN_Y 59
+#define SPEC_FOG_SUN_Z 60
+#define SPEC_FOG_SUN_E_R 61
+#define SPEC_FOG_SUN_E_G 62
+#define SPEC_FOG_SUN_E_B 63
+
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size
 // of lib/lights.glsl's Light in floats (a test compares it with the reflected struct); keep

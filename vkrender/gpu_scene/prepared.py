@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..gpu.device import Device
+from ..scene.fog import fog_constants
 from ..scene.lights import PointLight
 from ..scene.scene import Scene
 from .environment import EnvironmentMaps
@@ -44,6 +45,7 @@ class PreparedScene(SceneBuffers):
             raise
         self.features.update(self.shadows.features())
         self.features.update(self.environment.features())
+        self.features.update(fog_constants(scene.fog, scene.lights))
 
     def close(self) -> None:
         self.environment.close()

@@ -12,6 +12,7 @@ import numpy as np
 from . import procedural
 from .camera import Camera
 from .environment import Environment
+from .fog import Fog
 from .geometry import Mesh, plane, uv_sphere
 from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
@@ -52,7 +53,8 @@ class Scene:
     ``ambient`` is the lecture's ambient level: each surface adds k_d × ambient. Ambient and
     background are in [0, MAX_RADIANCE] (1e6) per channel. ``environment``: image-based
     lighting from an `Environment` (sky, image or constant), which is also the background
-    where it says so; None (default): none.
+    where it says so; None (default): none. ``fog``: an exponential height `Fog` lit by
+    the first directional light (vkrender/scene/fog.py), or None (default).
     """
 
     instances: list[Instance] = field(default_factory=list)
@@ -60,8 +62,13 @@ class Scene:
     ambient: Color = (0.03, 0.03, 0.03)
     background: Color = (0.0, 0.0, 0.0)
     environment: Environment | None = None
+    fog: Fog | None = None
 
     def __post_init__(self) -> None:
+        if self.fog is not None and not isinstance(self.fog, Fog):
+            raise TypeError(
+                f"scene fog must be a vkrender Fog or None, got {type(self.fog).__name__}"
+            )
         if self.environment is not None and not isinstance(self.environment, Environment):
             raise TypeError(
                 f"scene environment must be a vkrender Environment or None, "
