@@ -28,7 +28,9 @@ class Frame:
     those targets); ``gpu_ms``: GPU time per pass from timestamp queries;
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
-    culled by occlusion culling, when on.
+    culled by occlusion culling, when on; ``stencil``: H×W uint8 stencil of the frame's
+    depth-stencil attachment, for techniques that have one (planar mirrors: the mirror's
+    visible pixels are marked).
     """
 
     color: np.ndarray
@@ -38,6 +40,7 @@ class Frame:
     gpu_ms: dict[str, float] = field(default_factory=dict)
     depth_pyramid: DepthPyramid | None = None
     culling: dict[str, int] = field(default_factory=dict)
+    stencil: np.ndarray | None = None
 
     @property
     def width(self) -> int:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,6 +52,8 @@ FORMATS: dict[str, FormatInfo] = {
         _f("rgb16", vk.VK_FORMAT_R16G16B16_UNORM, np.uint16, 3),
         _f("d32f", vk.VK_FORMAT_D32_SFLOAT, np.float32, 1),
         _f("d32f_s8", vk.VK_FORMAT_D32_SFLOAT_S8_UINT, np.float32, 1),
+        _f("d24_s8", vk.VK_FORMAT_D24_UNORM_S8_UINT, np.uint32, 1),
+        _f("s8", vk.VK_FORMAT_S8_UINT, np.uint8, 1),
     ]
 }
 _BY_VK = {f.vk_format: f for f in FORMATS.values()}
@@ -72,3 +75,39 @@ def format_info(fmt: int | str) -> FormatInfo:
 def format_name(fmt: int) -> str:
     info = _BY_VK.get(fmt)
     return f"{info.name} (VkFormat {fmt})" if info else f"VkFormat {fmt}"
+
+
+STENCIL_FORMATS: tuple[str, ...] = ("d32f_s8", "d24_s8")
+"""Depth-stencil formats a pass may ask for, in the order vkrender prefers them."""
+STENCIL_TEXEL = np.dtype(np.uint8)
+"""What a stencil aspect copies out as: one byte a texel, whatever the depth format."""
+
+
+def has_stencil(fmt: int) -> bool:
+    """Whether a Vulkan format has a stencil aspect."""
+    return fmt in (
+        vk.VK_FORMAT_D32_SFLOAT_S8_UINT,
+        vk.VK_FORMAT_D24_UNORM_S8_UINT,
+        vk.VK_FORMAT_D16_UNORM_S8_UINT,
+        vk.VK_FORMAT_S8_UINT,
+    )
+
+
+def depth_stencil_format(
+    supports: Callable[[int], bool], device_name: str, prefer: str | None = None
+) -> int:
+    """The depth-stencil format for an attachment: ``prefer`` (a name in STENCIL_FORMATS)
+    or else the first of them that ``supports`` (VkFormat → can be a depth-stencil
+    attachment) accepts. FormatError, before any image exists, where there is none."""
+    if prefer is not None and prefer not in STENCIL_FORMATS:
+        raise FormatError(
+            f"stencil format {prefer!r} is not a depth-stencil format; known: "
+            + ", ".join(STENCIL_FORMATS)
+        )
+    for name in (prefer,) if prefer is not None else STENCIL_FORMATS:
+        assert name is not None
+        fmt = FORMATS[name].vk_format
+        if supports(fmt):
+            return fmt
+    asked = f"stencil format {prefer!r}" if prefer else "any of " + ", ".join(STENCIL_FORMATS)
+    raise FormatError(f"{device_name} cannot use {asked} as a depth-stencil attachment")

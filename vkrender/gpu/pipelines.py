@@ -367,6 +367,42 @@ class GraphicsState:
     # Samples per pixel of the render pass it draws into (MSAA); the fragment shader runs
     # once per pixel, its outputs stored to the covered samples.
     samples: int = 1
+    # The stencil test (both faces alike), for a depth-stencil attachment: None disables it.
+    stencil: StencilState | None = None
+
+
+@dataclass(frozen=True)
+class StencilState:
+    """The stencil test and update of a pipeline, the lecture's glStencilFunc / glStencilOp:
+    a fragment passes where ``(reference & compare_mask) <compare> (stored & compare_mask)``;
+    ``pass_op`` (both tests passed), ``fail_op`` (stencil failed), ``depth_fail_op`` (stencil
+    passed, depth failed) update the stored value through ``write_mask``."""
+
+    compare: int = vk.VK_COMPARE_OP_ALWAYS
+    pass_op: int = vk.VK_STENCIL_OP_KEEP
+    fail_op: int = vk.VK_STENCIL_OP_KEEP
+    depth_fail_op: int = vk.VK_STENCIL_OP_KEEP
+    reference: int = 0
+    compare_mask: int = 0xFF
+    write_mask: int = 0xFF
+
+    def __post_init__(self) -> None:
+        for name in ("reference", "compare_mask", "write_mask"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or not 0 <= value <= 0xFF:
+                raise ValueError(f"stencil {name} must be an integer in [0, 255], got {value!r}")
+
+    def vk_state(self) -> object:
+        """The VkStencilOpState of both faces."""
+        return vk.VkStencilOpState(
+            failOp=self.fail_op,
+            passOp=self.pass_op,
+            depthFailOp=self.depth_fail_op,
+            compareOp=self.compare,
+            compareMask=self.compare_mask,
+            writeMask=self.write_mask,
+            reference=self.reference,
+        )
 
 
 class GraphicsPipeline(_Pipeline):
@@ -439,10 +475,14 @@ class GraphicsPipeline(_Pipeline):
         multisample = vk.VkPipelineMultisampleStateCreateInfo(
             rasterizationSamples=state.samples  # VK_SAMPLE_COUNT_n_BIT == n
         )
+        stencil = (state.stencil or StencilState()).vk_state()  # kept until the call
         depth = vk.VkPipelineDepthStencilStateCreateInfo(
             depthTestEnable=state.depth_test,
             depthWriteEnable=state.depth_write,
             depthCompareOp=state.depth_compare,
+            stencilTestEnable=state.stencil is not None,
+            front=stencil,
+            back=stencil,
         )
         mask = (
             vk.VK_COLOR_COMPONENT_R_BIT

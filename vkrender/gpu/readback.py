@@ -13,7 +13,7 @@ import numpy as np
 
 from ._vk import vk
 from .device import Device
-from .formats import format_info
+from .formats import STENCIL_TEXEL, format_info, has_stencil
 from .graph import Pass, Use, layout_of
 from .memory import Buffer, Image
 from .passes import LeavePass
@@ -26,15 +26,28 @@ class Readback:
     name = label = "readback"
     queue = "compute"
 
-    def __init__(self, device: Device, images: Sequence[Image]) -> None:
+    def __init__(
+        self, device: Device, images: Sequence[Image], stencil: Sequence[Image] = ()
+    ) -> None:
+        """``images``: colour images, and the depth aspect of depth images; ``stencil``:
+        depth-stencil images whose stencil aspect is copied too, one byte a texel, viewed
+        as ``stencil_of(name)``."""
         self.device = device
         self.images = list(images)
+        self.stencil = list(stencil)
+        for img in self.stencil:
+            if not has_stencil(img.format):
+                raise ValueError(f"image '{img.name}' has no stencil aspect to read back")
         self.offsets: dict[str, int] = {}
         offset = 0
         for img in self.images:
             info = format_info(img.format)
             self.offsets[img.name] = offset
             size = img.width * img.height * img.layers * info.texel_bytes
+            offset += (size + 255) // 256 * 256
+        for img in self.stencil:
+            self.offsets[_stencil_key(img.name)] = offset
+            size = img.width * img.height * img.layers * STENCIL_TEXEL.itemsize
             offset += (size + 255) // 256 * 256
         self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="readback")
 
@@ -45,15 +58,20 @@ class Readback:
     def uses(self) -> list[Use]:
         return [
             *(Use(img, "transfer_src") for img in self.images),
+            *(Use(img, "transfer_src") for img in self.stencil if img not in self.images),
             Use(self.buffer, "transfer_dst"),
         ]
 
     def record(self, cmd: object) -> None:
         """Copy every image into the buffer."""
-        for img in self.images:
-            aspect = img.aspect & vk.VK_IMAGE_ASPECT_DEPTH_BIT or img.aspect
+        copies = [(img, img.name, img.aspect & vk.VK_IMAGE_ASPECT_DEPTH_BIT) for img in self.images]
+        copies += [
+            (img, _stencil_key(img.name), vk.VK_IMAGE_ASPECT_STENCIL_BIT) for img in self.stencil
+        ]
+        for img, key, depth_or_stencil in copies:
+            aspect = depth_or_stencil or img.aspect
             region = vk.VkBufferImageCopy(
-                bufferOffset=self.offsets[img.name],
+                bufferOffset=self.offsets[key],
                 imageSubresource=vk.VkImageSubresourceLayers(
                     aspectMask=aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers
                 ),
@@ -77,5 +95,15 @@ class Readback:
             shape = (img.layers,) + shape
         return self.buffer.view(info.dtype, shape, offset=self.offsets[name])
 
+    def stencil_of(self, name: str) -> np.ndarray:
+        """Zero-copy uint8 view H×W of the stencil of depth-stencil image ``name``."""
+        img = next(i for i in self.stencil if i.name == name)
+        shape = (img.height, img.width) if img.layers == 1 else (img.layers, img.height, img.width)
+        return self.buffer.view(STENCIL_TEXEL, shape, offset=self.offsets[_stencil_key(name)])
+
     def close(self) -> None:
         self.buffer.close()
+
+
+def _stencil_key(name: str) -> str:
+    return f"{name} (stencil)"

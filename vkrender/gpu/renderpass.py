@@ -58,6 +58,11 @@ class Attachment:
     def is_depth(self) -> bool:
         return aspect_of(self.format) != vk.VK_IMAGE_ASPECT_COLOR_BIT
 
+    @property
+    def has_stencil(self) -> bool:
+        """A depth-stencil attachment: the stencil is cleared, kept and stored with it."""
+        return bool(aspect_of(self.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT)
+
     def usage(self) -> int:
         u = (
             vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
@@ -116,9 +121,11 @@ def check_formats(device: Device, attachments: Sequence[Attachment]) -> None:
 
 def _clear_value(a: Attachment, value: ClearValue) -> object:
     if a.is_depth:
+        # A depth-stencil attachment clears to (depth, stencil); a bare depth clears stencil 0.
         depth = value if isinstance(value, (int, float)) else value[0]
+        stencil = 0 if isinstance(value, (int, float)) or len(value) < 2 else int(value[1])
         return vk.VkClearValue(
-            depthStencil=vk.VkClearDepthStencilValue(depth=float(depth), stencil=0)
+            depthStencil=vk.VkClearDepthStencilValue(depth=float(depth), stencil=stencil)
         )
     if isinstance(value, (int, float)):
         raise TypeError(f"attachment '{a.name}': a colour clear value is RGBA, got {value!r}")
