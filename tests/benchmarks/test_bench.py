@@ -115,6 +115,10 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(ibl) == {"prefilter-128", "forward", "deferred", "forward-no-sky", "deferred-no-sky"}
     assert ibl["prefilter-128"]["brdf_table_ms"] > 0 and ibl["prefilter-128"]["levels"] == 6
     assert all(r["vs_no_environment"] > 0 for k, r in ibl.items() if k != "prefilter-128")
+    fog = {r["variant"]: r for r in ours if r["workload"] == "spheres-1080p-fog"}
+    assert set(fog) == {"forward", "deferred"}
+    assert all(r["vs_no_fog"] > 0 and r["no_fog_ms_median"] > 0 for r in fog.values())
+    assert all(r["lights"] == 32 for r in fog.values())
     msaa = [r for r in ours if r["workload"] == "spheres-1080p-msaa"]
     assert {r["variant"] for r in msaa} == {"forward-msaa4"}  # lavapipe offers 1 and 4
     assert all(r["vs_one_sample"] > 0 and r["one_sample_ms_median"] > 0 for r in msaa)

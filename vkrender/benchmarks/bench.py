@@ -26,6 +26,7 @@ from ..scene.scene import Scene
 from ..scene.workloads import spheres_1080p
 from .arguments import build_parser
 from .batch_benchmark import bench_batch
+from .media import bench_fog
 from .micro import (
     bench_brdf,
     bench_cubemap,
@@ -185,6 +186,9 @@ def _renderer_micro_rows(
     if "ibl" in args.micro:
         for row in bench_ibl(r, args.frames, args.warmup):
             emit({**base, "workload": "spheres-1080p-ibl", **row})
+    if "fog" in args.micro:
+        for row in bench_fog(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-fog", **row})
     if "readback-copy" in args.micro:
         copy = bench_readback_copy(r, scene, camera, args.frames)
         emit({**base, "workload": "readback-rgba8", "variant": "host-copy", **copy})
@@ -305,6 +309,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
         if "vs_no_environment" in r:
             ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
+        if "vs_no_fog" in r:
+            ratio = f"{r['vs_no_fog']:.2f}f"  # with fog / without
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -317,6 +323,8 @@ def table(rows: list[dict]) -> str:
         lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
     if any("vs_no_environment" in r for r in rows):
         lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
+    if any("vs_no_fog" in r for r in rows):
+        lines.append("NNf: spheres-1080p and a sun under height fog / without fog")
     if any("vs_untextured" in r for r in rows):
         lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
