@@ -130,3 +130,15 @@ def test_bad_fresnel_inputs_name_the_parameter() -> None:
         brdf.evaluate_term("F_dielectric_s", cos_theta=1.5, eta=1.5)
     with pytest.raises(ValueError, match="parameter 'eta'"):
         brdf.evaluate_term("F_dielectric_p", cos_theta=0.5)
+
+
+def test_water_at_the_issue_angles() -> None:
+    """Air into water (η = 1.33) at 0°, 45° and 80°: the GPU's exact unpolarised R (float32
+    inputs) equals the float64 impedance form within 1e-5 absolute; F0 = 0.02 as in the
+    lecture's table (0.0201 from the ior)."""
+    theta = np.radians([0.0, 45.0, 80.0])
+    want = ref.fresnel_unpolarized(np.cos(theta), WATER)
+    got = gpu("F_dielectric", np.cos(theta), WATER)
+    assert np.max(np.abs(got - want)) < 1e-5, (got, want)
+    assert want[0] == pytest.approx(0.02, abs=5e-4)
+    assert want[1] == pytest.approx(0.0275, abs=1e-4) and want[2] == pytest.approx(0.3469, abs=1e-4)
