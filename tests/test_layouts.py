@@ -368,12 +368,16 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "g_roughness_metallic": 15,
         "g_emissive": 16,
         "g_occlusion": 17,
+        "g_ao": 18,
         "out_color": 8,
         "out_linear": 9,
         "out_light_count": 10,
         "tile_list": 11,
     }
     assert binding_names("deferred_tiles.comp") == {"view": 3, "g_depth": 7, "tile_list": 11}
+    ao = {"view": 3, "g_normal": 5, "g_depth": 7, "tile_list": 11, "ao_out": 23}
+    assert binding_names("ao_gtao.comp") == binding_names("ao_ssao.comp") == ao
+    assert binding_names("ao_blur.comp") == {**ao, "ao_raw": 24}
     assert binding_names("brdf_eval.comp") == {"data": 0, "result": 1}
     aliases = {
         b.name: b.aliases for b in shaders.reflect(shaders.load_spirv("forward.frag")).bindings

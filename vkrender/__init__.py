@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .ao import AO
 from .color import linear_to_srgb, srgb_to_linear
 from .errors import (
     FormatError,
@@ -31,6 +32,7 @@ if TYPE_CHECKING:
 
 __version__ = package_version()
 __all__ = [
+    "AO",
     "Camera",
     "DirectionalLight",
     "Environment",

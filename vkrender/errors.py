@@ -76,3 +76,8 @@ class SceneFileError(VkRenderError, ValueError):
         super().__init__(f"{path}: {problem}")
         self.path = path
         self.problem = problem
+
+
+class OptionError(VkRenderError, ValueError):
+    """An option out of the range its pass supports, or one the chosen technique cannot
+    honour (ambient occlusion without a normal target); raised before any GPU work."""

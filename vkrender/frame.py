@@ -42,7 +42,8 @@ class Frame:
     those targets); ``gpu_ms``: GPU time per pass from timestamp queries;
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
-    culled by occlusion culling, when on.
+    culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
+    readback): H×W float32 visibility of the indirect light, 1 = unoccluded.
     """
 
     color: np.ndarray
@@ -52,6 +53,7 @@ class Frame:
     gpu_ms: dict[str, float] = field(default_factory=dict)
     depth_pyramid: DepthPyramid | None = None
     culling: dict[str, int] = field(default_factory=dict)
+    ao: np.ndarray | None = None
 
     @property
     def width(self) -> int:

@@ -19,7 +19,8 @@ from typing import TypeVar
 import numpy as np
 
 from . import limits
-from .errors import ClosedError, InputTypeError, VkRenderError
+from .ao import AO, check_options
+from .errors import ClosedError, InputTypeError, OptionError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import MATERIAL_TARGETS, decode_gbuffer
 from .gpu.commands import CommandBuffer
@@ -28,6 +29,7 @@ from .gpu.formats import format_info
 from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.readback import Readback
+from .passes.ambient_occlusion import AmbientOcclusionPass
 from .passes.cubemap import CubemapPass, cube_method
 from .passes.deferred import DeferredBinding, DeferredPass, culling_mode
 from .passes.display import Display
@@ -150,6 +152,11 @@ class PreparedFrame(_Prepared):
         if technique == "deferred" and culling == "tiled":
             if any(getattr(light, "range", None) for light in scene.lights):
                 _check_perspective(camera)
+        if renderer.ambient_occlusion is not None and technique != "deferred":
+            raise OptionError(
+                f"AO needs normals: use technique='deferred' (technique {technique!r} "
+                "writes no normal target for ambient occlusion)"
+            )
         self.renderer = renderer
         self.technique = technique
         device = renderer.device
@@ -169,13 +176,17 @@ class PreparedFrame(_Prepared):
             self.binding = (
                 self.pass_.bind(self.buffers, self.view, shading)
                 if isinstance(self.pass_, ForwardPass)
-                else self.pass_.bind(self.buffers, self.view, culling, extras=full)
+                else self.pass_.bind(
+                    self.buffers, self.view, culling, extras=full, ao=renderer._ao_pass()
+                )
             )
             self.commands = CommandBuffer(device)
             self.set_camera(camera)
             outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
             if full and isinstance(self.binding, DeferredBinding):
                 outputs += self.binding.material_outputs()
+                if self.binding.ao is not None:
+                    outputs.append(self.binding.ao.image)
             self.readback = Readback(device, outputs) if readback else None
             self.timer = PassTimer(device)
             carried: list[Resource] = []
@@ -293,6 +304,8 @@ class PreparedFrame(_Prepared):
             raw = {n: rb.view(n) for n in names if rb.has(n)}
             assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
+            if rb.has("ao"):
+                into.ao = rb.view("ao")[:, :, 0].copy()
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
@@ -372,7 +385,8 @@ class Renderer:
     (1, the default, or a count the device offers: `vkrender.passes.msaa`), resolved in
     linear space before the display encode; deferred frames and cube maps are not
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
-    Vulkan device (see `vkrender.gpu.device`).
+    Vulkan device (see `vkrender.gpu.device`). ``ambient_occlusion``: an `AO` (screen-space
+    ambient occlusion of the indirect light, deferred frames; `vkrender.ao`) or None (off).
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -390,7 +404,9 @@ class Renderer:
         tonemap: str = "clamp",
         exposure: float = 0.0,
         msaa: int = 1,
+        ambient_occlusion: AO | None = None,
     ) -> None:
+        self.ambient_occlusion = check_options(ambient_occlusion)
         if not (
             isinstance(width, (int, np.integer))
             and isinstance(height, (int, np.integer))
@@ -410,6 +426,7 @@ class Renderer:
         self.display = Display.of(self.output, tonemap, exposure)
         self._closed = False
         self._passes: dict[str, Technique] = {}
+        self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
         self._prepared: dict[int, PreparedFrame | PreparedCubemap] = {}
@@ -452,6 +469,16 @@ class Renderer:
                     self.device, self.width, self.height, self.output, self.display
                 )
         return self._passes[technique]
+
+    def _ao_pass(self) -> AmbientOcclusionPass | None:
+        """The AO pass at this size (made on first use), or None without AO."""
+        if self.ambient_occlusion is None:
+            return None
+        if self._ao is None:
+            self._ao = AmbientOcclusionPass(
+                self.device, self.width, self.height, self.ambient_occlusion
+            )
+        return self._ao
 
     def _held_bytes(self) -> int:
         """Device memory of the passes made so far (technique passes and cube maps)."""
@@ -627,6 +654,7 @@ class Renderer:
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
+            self._ao = None
             return
         self.device.wait_idle()
         for prepared in reversed(list(self._prepared.values())):
@@ -634,6 +662,9 @@ class Renderer:
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
+        if self._ao is not None:
+            self._ao.close()
+            self._ao = None
         for c in reversed(list(self._cube_passes.values())):
             c.close()
         self._cube_passes.clear()

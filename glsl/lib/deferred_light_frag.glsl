@@ -23,7 +23,7 @@ layout(location = 2) out uint out_light_count;
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
     Surface s = gbuffer_surface(p, texelFetch(g_depth, p, 0).r);
-    vec3 L = (gbuffer_occlusion() ? shade_occluded(s.x, s.n, s.v, s.m, s.ao)
+    vec3 L = (indirect_occluded() ? shade_occluded(s.x, s.n, s.v, s.m, s.ao)
                                   : shade(s.x, s.n, s.v, s.m))
         + s.e;
     out_color = display_color(L);

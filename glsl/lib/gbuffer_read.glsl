@@ -4,6 +4,7 @@
 #ifndef VKR_GBUFFER_READ_GLSL
 #define VKR_GBUFFER_READ_GLSL
 
+#include "ao_bounce.glsl"
 #include "deferred.glsl"
 #include "normals.glsl"
 #include "shading.glsl"
@@ -32,13 +33,27 @@ bool gbuffer_occlusion() {
     return (GBUFFER_MAPS & GBUFFER_OCCLUSION) != 0u;
 }
 
+// Screen-space ambient occlusion (vkrender.passes.ambient_occlusion): AO_NONE compiles it
+// out (the binding then holds a stand-in never read); AO_IMAGE scales the indirect light by
+// the AO image; AO_MULTI_BOUNCE by the multi-bounce fit of it (lib/ao_bounce.glsl).
+#define AO_NONE 0
+#define AO_IMAGE 1
+#define AO_MULTI_BOUNCE 2
+layout(constant_id = SPEC_AO) const int AO = AO_NONE;
+layout(set = 0, binding = 18) uniform sampler2D g_ao;
+
+// Whether the indirect light is scaled by Surface.ao (a constant): an occlusion target, AO.
+bool indirect_occluded() {
+    return gbuffer_occlusion() || AO != AO_NONE;
+}
+
 struct Surface {
     vec3 x;  // world position
     vec3 n;  // unit normal
     vec3 v;  // unit vector toward the eye
     Material m;
     vec3 e;  // emitted radiance (added to the lit radiance)
-    float ao;  // occlusion factor of the indirect light (1 without the occlusion target)
+    vec3 ao;  // occlusion factor of the indirect light (1 without occlusion target and AO)
 };
 
 // The surface at pixel p of depth d (< 1: the sky is never shaded).
@@ -57,7 +72,11 @@ Surface gbuffer_surface(ivec2 p, float d) {
         s.m.params.xy = texelFetch(g_roughness_metallic, p, 0).rg;
     }
     s.e = (GBUFFER_MAPS & GBUFFER_EMISSIVE) != 0u ? texelFetch(g_emissive, p, 0).rgb : vec3(0.0);
-    s.ao = gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0;
+    s.ao = vec3(gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0);
+    if (AO != AO_NONE) {
+        float visibility = texelFetch(g_ao, p, 0).r;
+        s.ao *= AO == AO_MULTI_BOUNCE ? ao_multi_bounce(visibility, albedo) : vec3(visibility);
+    }
     return s;
 }
 

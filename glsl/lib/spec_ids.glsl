@@ -36,6 +36,7 @@
 #define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
+#define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
 
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size

@@ -75,6 +75,7 @@ from ..gpu.pipelines import (
 )
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
+from .ambient_occlusion import AmbientOcclusionBinding, AmbientOcclusionPass
 from .display import Display
 from .forward import DisplayEncode, TransparentDraws, forward_pipeline
 from .material_maps import (
@@ -173,6 +174,7 @@ class DeferredBinding:
         view: ViewBuffer,
         culling: str,
         extras: bool,
+        ao: AmbientOcclusionPass | None = None,
     ) -> None:
         if buffers.instance_count > MAX_INSTANCES:
             raise ValueError(
@@ -199,6 +201,11 @@ class DeferredBinding:
             features["GBUFFER_MAPS"] = mask & MATERIAL_TARGET_MAPS
         if self.cull:  # the fragment pass has a stage file of its own for the extras
             features["WRITE_EXTRAS"] = int(self.extras)
+        # Screen-space AO between the G-buffer and the lighting (passes/ambient_occlusion.py).
+        self._ao_pass = ao
+        self.ao: AmbientOcclusionBinding | None = None
+        if ao is not None:
+            features["AO"] = ao.options.lighting_mode
         self._key = PipelineCache.key("extras" if self.extras else "color", features)
         self._sets: list[DescriptorSet] = []
         self.lighting: ComputePipeline | GraphicsPipeline | None = None
@@ -243,14 +250,21 @@ class DeferredBinding:
         bind_scene(self.light_set, buffers, self.view)
         images = self.framebuffer.images
         smp = pass_.sampler.handle
+        if self._ao_pass is not None:
+            self.ao = self._ao_pass.bind(self.view, images["depth"], images["normal"])
+        # Without AO the AO binding holds the albedo too, never read (AO compiled out).
+        ao_image = self.ao.image if self.ao is not None else images["albedo"]
+        self.light_set.write_image("g_ao", ao_image.view, layout_of("sampled", ao_image), smp)
         for target in (*GBUFFER_TARGETS, GBufferTarget(DEPTH, "g_depth")):
             # A target the scene lacks: its binding holds the albedo, never read.
             img = images.get(target.attachment.name, images["albedo"])
             self.light_set.write_image(target.sampler, img.view, layout_of("sampled", img), smp)
         after = self._transparent_passes() if buffers.transparent else []
+        ao_passes = self.ao.passes() if self.ao is not None else []
         if not self.cull:
             self._graph_passes: list[Pass] = [
                 self._gbuffer_pass(),
+                *ao_passes,
                 self._fullscreen_lighting(),
                 *after,
             ]
@@ -265,7 +279,12 @@ class DeferredBinding:
         for img in pass_.storage_outputs():
             self.light_set.write_image(f"out_{img.name}", img.view, layout_of("storage_write", img))
         assert isinstance(lighting, ComputePipeline)
-        self._graph_passes = [self._gbuffer_pass(), *self._tiled_lighting(lighting), *after]
+        self._graph_passes = [
+            self._gbuffer_pass(),
+            *ao_passes,
+            *self._tiled_lighting(lighting),
+            *after,
+        ]
 
     def _transparent_passes(self) -> list[Pass]:
         """After the lighting: the transparent instances drawn over the lit linear target
@@ -310,13 +329,15 @@ class DeferredBinding:
         )
 
     def _gbuffer_reads(self) -> list[Use]:
-        """The lighting pass's reads: the G-buffer, its depth, the scene's and view's buffers."""
+        """The lighting pass's reads: the G-buffer, its depth, the AO image when on, the
+        scene's and view's buffers."""
         fb = self.framebuffer
         return [
             *(
                 Use(fb.images[a.name], "sampled", format=a.format)
                 for a in fb.render_pass.attachments
             ),
+            *([Use(self.ao.image, "sampled")] if self.ao is not None else []),
             *scene_resources(self.buffers, self.view).values(),
         ]
 
@@ -396,6 +417,9 @@ class DeferredBinding:
         for ds in reversed(self._sets):
             ds.close()
         self._sets.clear()
+        if self.ao is not None:
+            self.ao.close()
+            self.ao = None
         if self.lighting is not None:
             self._pipelines.release(self._key)
             self.lighting = None
@@ -617,11 +641,16 @@ class DeferredPass:
         )
 
     def bind(
-        self, buffers: SceneBuffers, view: ViewBuffer, culling: str = "tiled", extras: bool = True
+        self,
+        buffers: SceneBuffers,
+        view: ViewBuffer,
+        culling: str = "tiled",
+        extras: bool = True,
+        ao: AmbientOcclusionPass | None = None,
     ) -> DeferredBinding:
         """``buffers`` seen through ``view``; ``extras`` writes linear radiance and light
-        counts too."""
-        return DeferredBinding(self, buffers, view, culling, extras)
+        counts too; ``ao``: screen-space AO of the indirect light."""
+        return DeferredBinding(self, buffers, view, culling, extras, ao)
 
     def lit_tiles(self) -> int:
         """How many tiles (TILE_W × TILE_H) the last frame lit (the others are pure background)."""

@@ -1,0 +1,261 @@
+"""Screen-space ambient occlusion (GTAO, SSAO) against ray-cast AO on the host.
+
+The reference (tests/reference/ambient_occlusion.py) casts cosine-distributed rays from
+each pixel's surface point, found by its own primary ray cast, against the scenes'
+primitives (analytic spheres, the planes' triangles); the GPU's ``frame.ao`` is compared
+with it on the pixels both see the same surface at (edges excluded).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from reference import ambient_occlusion as ref_ao
+from vkrender import AO, Camera, Material, PointLight, Renderer, Scene, uv_sphere
+from vkrender.errors import InputTypeError, OptionError
+from vkrender.scene import plane
+from vkrender.scene.transforms import rotate_x, rotate_z, translate
+from vkrender.scene.workloads import spheres_1080p
+
+W, H = 160, 90
+RADIUS = 0.5
+RAYS = 128  # a pixel: the estimate's standard error is at most 0.5/√128 ≈ 0.044
+# Acceptance (issue 29): GTAO within these of the reference on every test scene.
+MAX_MAE, MIN_CORRELATION = 0.05, 0.9
+
+
+def sphere_on_plane() -> tuple[Scene, Camera, list, np.ndarray]:
+    """A unit-diameter sphere resting on a plane: the scene, camera, its spheres and
+    triangles for the reference."""
+    scene = Scene(ambient=(0.4, 0.4, 0.4))
+    scene.add(plane(8.0), Material(albedo=(0.5, 0.5, 0.5)))
+    scene.add(uv_sphere(0.5, 64, 32), Material(albedo=(0.7, 0.7, 0.7)), translate((0, 0.5, 0)))
+    scene.add_light(PointLight((2.0, 4.0, 3.0), intensity=6.0))
+    camera = Camera(eye=(0.0, 1.6, 2.8), target=(0.0, 0.35, 0.0), fov_y_deg=45.0)
+    return scene, camera, [((0.0, 0.5, 0.0), 0.5)], ref_ao.scene_triangles(scene, skip=[1])
+
+
+def box_room() -> tuple[Scene, Camera, list, np.ndarray]:
+    """The inside of a 4 m cube (floor, ceiling, four walls facing in), seen toward one of
+    its lower corners, with a cube on the floor near it."""
+    scene = Scene(ambient=(0.4, 0.4, 0.4))
+    grey = Material(albedo=(0.6, 0.6, 0.6))
+    h = math.pi / 2
+    for transform in (
+        np.eye(4),  # floor, facing +y
+        translate((0, 4, 0)) @ rotate_x(math.pi),  # ceiling
+        translate((0, 2, -2)) @ rotate_x(h),  # back wall, facing +z
+        translate((0, 2, 2)) @ rotate_x(-h),  # front wall
+        translate((-2, 2, 0)) @ rotate_z(-h),  # left wall, facing +x
+        translate((2, 2, 0)) @ rotate_z(h),  # right wall
+    ):
+        scene.add(plane(4.0), grey, transform)
+    scene.add_light(PointLight((0.5, 3.0, 0.5), intensity=4.0))
+    camera = Camera(eye=(1.0, 2.4, 1.2), target=(-2.0, 0.8, -2.0), fov_y_deg=60.0)
+    return scene, camera, [], ref_ao.scene_triangles(scene)
+
+
+def spheres_scene() -> tuple[Scene, Camera, list, np.ndarray]:
+    """spheres-1080p (SPEC §9): its 64 spheres analytic for the reference."""
+    scene, camera = spheres_1080p()
+    spheres = [(tuple(inst.transform[:3, 3]), 0.5) for inst in scene.instances[:64]]
+    return scene, camera, spheres, ref_ao.scene_triangles(scene, skip=range(64))
+
+
+_RENDERERS: dict[tuple, Renderer] = {}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _close_renderers() -> Iterator[None]:
+    yield
+    for r in _RENDERERS.values():
+        r.close()
+    _RENDERERS.clear()
+
+
+def renderer(options: AO | None, size: tuple[int, int] = (W, H)) -> Renderer:
+    """One Renderer per AO option and size for the module (pipelines compiled once)."""
+    key = (options, size)
+    if key not in _RENDERERS:
+        _RENDERERS[key] = Renderer(*size, ambient_occlusion=options)
+    return _RENDERERS[key]
+
+
+def render_ao(scene: Scene, camera: Camera, options: AO, size: tuple[int, int]) -> np.ndarray:
+    frame = renderer(options, size).render(scene, camera, technique="deferred")
+    assert frame.ao is not None and frame.ao.dtype == np.float32
+    assert frame.ao.shape == (size[1], size[0])
+    return frame.ao
+
+
+def compared_pixels(surface: ref_ao.Surface) -> np.ndarray:
+    """Pixels whose 3×3 neighbourhood shows one primitive (no silhouette or crease edge,
+    where the rasterised and the ray-cast surface may differ)."""
+    prim = np.pad(surface.primitive, 1, mode="edge")
+    h, w = surface.primitive.shape
+    same = surface.primitive >= 0
+    for dy in range(3):
+        for dx in range(3):
+            same &= prim[dy : dy + h, dx : dx + w] == surface.primitive
+    return same
+
+
+def reference_ao(scene_fn, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[no-untyped-def]
+    """The reference AO on every second pixel of each axis that `compared_pixels` keeps
+    (NaN elsewhere), and that mask."""
+    _, camera, spheres, tris = scene_fn()
+    surface = ref_ao.primary_surface(camera, *size, spheres, tris)
+    mask = compared_pixels(surface)
+    mask[1::2, :] = False
+    mask[:, 1::2] = False
+    ao = np.full(mask.shape, np.nan)
+    ao[mask] = ref_ao.ambient_occlusion(
+        surface.position[mask], surface.normal[mask], spheres, tris, RADIUS, RAYS
+    )
+    return ao, mask
+
+
+def metrics(gpu: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> tuple[float, float]:
+    a, b = gpu[mask].astype(np.float64), ref[mask]
+    return float(np.mean(np.abs(a - b))), float(np.corrcoef(a, b)[0, 1])
+
+
+SCENES = {
+    "sphere_on_plane": (sphere_on_plane, (W, H)),
+    "box_room": (box_room, (W, H)),
+    "spheres_1080p": (spheres_scene, (320, 180)),
+}
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_gtao_and_ssao_match_ray_cast_reference(name: str) -> None:
+    """Acceptance: GTAO within MAE 0.05 and correlation 0.9 of the ray-cast AO; SSAO,
+    the cruder estimate, within MAE 0.05 and correlation 0.85 (measured 0.88-0.91)."""
+    scene_fn, size = SCENES[name]
+    ref, mask = reference_ao(scene_fn, size)
+    scene, camera, _, _ = scene_fn()
+    assert mask.sum() > 1000
+    assert np.nanstd(ref) > 0.05  # the scene has occlusion to find
+    for method, min_corr in (("gtao", MIN_CORRELATION), ("ssao", 0.85)):
+        ao = render_ao(scene, camera, AO(method, radius=RADIUS, samples=16), size)
+        mae, corr = metrics(ao, ref, mask)
+        print(f"{name} {method}: MAE {mae:.4f}, correlation {corr:.4f}")
+        assert mae <= MAX_MAE, (method, mae)
+        assert corr >= min_corr, (method, corr)
+
+
+@pytest.mark.parametrize("method", ["gtao", "ssao"])
+def test_open_plane_under_empty_sky_is_unoccluded(method: str) -> None:
+    """No false self-occlusion: a plane alone, seen at grazing and steep angles, has AO 1
+    within 0.02 everywhere; the sky's pixels hold exactly 1."""
+    scene = Scene(ambient=(0.3, 0.3, 0.3))
+    scene.add(plane(60.0), Material(albedo=(0.5, 0.5, 0.5)))
+    camera = Camera(eye=(0.0, 1.2, 3.0), target=(0.0, 0.4, 0.0), fov_y_deg=50.0)
+    frame = renderer(AO(method, radius=1.0, samples=32)).render(scene, camera, technique="deferred")
+    assert frame.ao is not None and frame.depth is not None
+    surface = frame.depth < 1.0
+    assert 0.3 < surface.mean() < 0.9  # both plane and sky in view
+    assert np.max(np.abs(frame.ao[surface] - 1.0)) <= 0.02
+    assert np.all(frame.ao[~surface] == 1.0)
+
+
+def lit_room() -> Scene:
+    """The sphere on its plane under a ranged point light (the tiled compute lighting) and
+    a light without range (the full-screen pass with culling='none')."""
+    scene, _, _, _ = sphere_on_plane()
+    scene.add_light(PointLight((-1.5, 2.0, 1.0), intensity=3.0, range=6.0))
+    return scene
+
+
+@pytest.mark.parametrize("culling", ["tiled", "none"])
+def test_ao_never_touches_direct_light(culling: str) -> None:
+    """With ambient 0 (and no environment) only direct light reaches the image: frames
+    with and without AO are identical, bit for bit, in both lighting passes."""
+    scene = dataclasses.replace(lit_room(), ambient=(0.0, 0.0, 0.0))
+    _, camera, _, _ = sphere_on_plane()
+    frames = []
+    for options in (None, AO("gtao", radius=RADIUS, samples=16)):
+        frames.append(
+            renderer(options).render(scene, camera, technique="deferred", culling=culling)
+        )
+    assert frames[1].ao is not None and frames[1].ao.min() < 0.7  # AO was there
+    np.testing.assert_array_equal(frames[0].linear, frames[1].linear)
+    np.testing.assert_array_equal(frames[0].color, frames[1].color)
+
+
+@pytest.mark.parametrize("multi_bounce", [False, True])
+def test_ambient_term_scaled_by_ao(multi_bounce: bool) -> None:
+    """Without lights the radiance is the ambient term k_d L_a, scaled by frame.ao, or by
+    GTAO's multi-bounce fit of it with the albedo (Jimenez et al. 2016, eq. 10)."""
+    scene, camera, _, _ = sphere_on_plane()
+    scene = dataclasses.replace(scene, lights=[])
+    plain = renderer(None).render(scene, camera, technique="deferred")
+    options = AO("gtao", radius=RADIUS, samples=16, multi_bounce=multi_bounce)
+    occluded = renderer(options).render(scene, camera, technique="deferred")
+    assert occluded.ao is not None and plain.linear is not None
+    assert occluded.linear is not None and occluded.depth is not None
+    surface = occluded.depth < 1.0
+    ao = occluded.ao[surface].astype(np.float64)[:, None]
+    albedo = occluded.gbuffer["albedo"][surface][:, :3].astype(np.float64)
+    if multi_bounce:
+        a, b, c = 2.0404 * albedo - 0.3324, -4.7951 * albedo + 0.6417, 2.7552 * albedo + 0.6903
+        factor = np.maximum(ao, ((a * ao + b) * ao + c) * ao)
+    else:
+        factor = np.repeat(ao, 3, axis=1)
+    expected = plain.linear[surface][:, :3] * factor
+    np.testing.assert_allclose(occluded.linear[surface][:, :3], expected, rtol=1e-5, atol=1e-6)
+    assert np.mean(factor < 0.9) > 0.02  # some of it occluded
+
+
+def test_frame_ao_readback() -> None:
+    """frame.ao: float32 H×W in [0, 1] with a full readback, absent with readback='color'
+    and without AO."""
+    scene, camera, _, _ = sphere_on_plane()
+    r = renderer(AO("ssao", radius=RADIUS, samples=16))
+    full = r.render(scene, camera, technique="deferred")
+    with r.prepare(scene, camera, technique="deferred", readback="color") as p:
+        p.run()
+        assert p.frame().ao is None
+    assert full.ao is not None and full.ao.dtype == np.float32 and full.ao.shape == (H, W)
+    assert 0.0 <= full.ao.min() < 0.8 and full.ao.max() == 1.0
+    assert "ao" in full.gpu_ms
+    assert renderer(None).render(scene, camera, technique="deferred").ao is None
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"radius": 0.0}, OptionError, "radius must be a finite number > 0"),
+        ({"radius": -1.0}, OptionError, "radius"),
+        ({"radius": float("nan")}, OptionError, "radius"),
+        ({"intensity": 0.0}, OptionError, "intensity"),
+        ({"samples": 2}, OptionError, "outside the range the shaders support (4..64)"),
+        ({"samples": 65}, OptionError, "(4..64)"),
+        ({"samples": 18}, OptionError, "GTAO takes a multiple of 4"),
+        ({"samples": 16.0}, InputTypeError, "samples must be an integer"),
+        ({"method": "hbao"}, OptionError, "method 'hbao' is unknown"),
+        ({"radius": "big"}, InputTypeError, "radius must be a number"),
+    ],
+)
+def test_bad_options_fail_when_made(kwargs: dict, error: type, message: str) -> None:
+    with pytest.raises(error, match=re.escape(message)):
+        AO(**kwargs)
+
+
+def test_ao_without_normals_fails_before_gpu_work() -> None:
+    """Forward writes no normal target: prepare refuses AO before uploading anything; a
+    Renderer refuses an AO option of the wrong type before making its device."""
+    with pytest.raises(InputTypeError, match="ambient_occlusion must be a vkrender.AO"):
+        Renderer(W, H, ambient_occlusion="gtao")  # type: ignore[arg-type]
+    scene, camera, _, _ = sphere_on_plane()
+    r = renderer(AO("gtao", radius=RADIUS, samples=16))
+    with pytest.raises(OptionError, match=re.escape("AO needs normals: use technique='deferred'")):
+        r.prepare(scene, camera, technique="forward")
+    assert not r._prepared  # nothing was made
+    assert r.render(scene, camera, technique="deferred").ao is not None
