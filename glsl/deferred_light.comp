@@ -124,8 +124,8 @@ void main() {
     Surface s = gbuffer_surface(p, depth);
     Material m = s.m;
     // The indirect light (ambient, environment) × the occlusion factor where the G-buffer
-    // has it (lib/shading.glsl's shade_occluded).
-    vec3 L = (indirect_occluded() ? shade_ambient(m) * s.ao : shade_ambient(m)) + s.e;
+    // has it and the screen-space AO (lib/gbuffer_read.glsl's shade_surface_occluded).
+    vec3 L = (indirect_occluded() ? shade_ambient(m) * (s.ssao * s.ao) : shade_ambient(m)) + s.e;
     // The model branch stays outside the light loops (see lib/shading.glsl).
     bool indirect = s_count <= MAX_TILE_LIGHTS;
     uint evaluated = indirect ? s_count : n_lights;
@@ -143,7 +143,7 @@ void main() {
         }
     }
     if (IBL != 0) {  // the environment last, as lib/shading.glsl's shade() adds it
-        L += indirect_occluded() ? ibl_radiance(s.n, s.v, m) * s.ao : ibl_radiance(s.n, s.v, m);
+        L += indirect_occluded() ? surface_ibl(s) : ibl_radiance(s.n, s.v, m);
     }
     write_pixel(p, L, evaluated);
 }

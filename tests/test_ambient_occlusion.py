@@ -11,13 +11,15 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from reference import ambient_occlusion as ref_ao
-from vkrender import AO, Camera, Material, PointLight, Renderer, Scene, uv_sphere
+from vkrender import AO, Camera, Environment, Material, PointLight, Renderer, Scene, uv_sphere
 from vkrender.errors import InputTypeError, OptionError
 from vkrender.scene import plane
 from vkrender.scene.transforms import rotate_x, rotate_z, translate
@@ -106,14 +108,19 @@ def compared_pixels(surface: ref_ao.Surface) -> np.ndarray:
     return same
 
 
-def reference_ao(scene_fn, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[no-untyped-def]
-    """The reference AO on every second pixel of each axis that `compared_pixels` keeps
-    (NaN elsewhere), and that mask."""
+def reference_ao(
+    scene_fn: Callable[[], tuple[Scene, Camera, list, np.ndarray]],
+    size: tuple[int, int],
+    stride: int = 2,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The reference AO on every ``stride``-th pixel of each axis that `compared_pixels`
+    keeps (NaN elsewhere), and that mask."""
     _, camera, spheres, tris = scene_fn()
     surface = ref_ao.primary_surface(camera, *size, spheres, tris)
     mask = compared_pixels(surface)
-    mask[1::2, :] = False
-    mask[:, 1::2] = False
+    keep = np.zeros_like(mask)
+    keep[::stride, ::stride] = True
+    mask &= keep
     ao = np.full(mask.shape, np.nan)
     ao[mask] = ref_ao.ambient_occlusion(
         surface.position[mask], surface.normal[mask], spheres, tris, RADIUS, RAYS
@@ -213,6 +220,30 @@ def test_ambient_term_scaled_by_ao(multi_bounce: bool) -> None:
     assert np.mean(factor < 0.9) > 0.02  # some of it occluded
 
 
+def test_ao_scales_the_environments_diffuse_light_only() -> None:
+    """Under a constant environment L_env (no lights, ambient 0) a surface reflects
+    k_d L_env diffusely (E/π = L_env) plus a specular part; AO removes (1 − ao) of the
+    diffuse part alone: L_ao = L − k_d L_env (1 − ao)."""
+    env = 0.2
+    scene, camera, _, _ = sphere_on_plane()
+    scene = dataclasses.replace(
+        scene, lights=[], ambient=(0.0, 0.0, 0.0), environment=Environment.constant(env)
+    )
+    plain = renderer(None).render(scene, camera, technique="deferred")
+    options = AO("gtao", radius=RADIUS, samples=16, multi_bounce=False)
+    occluded = renderer(options).render(scene, camera, technique="deferred")
+    assert occluded.ao is not None and occluded.depth is not None
+    assert plain.linear is not None and occluded.linear is not None
+    surface = occluded.depth < 1.0
+    ao = occluded.ao[surface].astype(np.float64)[:, None]
+    kd = occluded.gbuffer["albedo"][surface][:, :3].astype(np.float64)
+    expected = plain.linear[surface][:, :3] - kd * env * (1.0 - ao)
+    np.testing.assert_allclose(occluded.linear[surface][:, :3], expected, atol=2e-3)
+    specular = plain.linear[surface][:, :3] - kd * env
+    assert specular.max() > 0.005  # the glossy part that AO leaves
+    assert np.mean(ao < 0.8) > 0.02
+
+
 def test_frame_ao_readback() -> None:
     """frame.ao: float32 H×W in [0, 1] with a full readback, absent with readback='color'
     and without AO."""
@@ -259,3 +290,32 @@ def test_ao_without_normals_fails_before_gpu_work() -> None:
         r.prepare(scene, camera, technique="forward")
     assert not r._prepared  # nothing was made
     assert r.render(scene, camera, technique="deferred").ao is not None
+
+
+def test_cli_render_with_ao(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`vkrender render --ao gtao --technique deferred` darkens only what the ambient and
+    sky light reach (never brightens a pixel); --ao with forward is one clear error."""
+    from vkrender.cli import main
+
+    scene = tmp_path / "ball.toml"
+    scene.write_text(
+        "ambient = [0.3, 0.3, 0.3]\n"
+        "[camera]\neye = [0.0, 1.6, 2.8]\ntarget = [0.0, 0.35, 0.0]\n"
+        "[materials.grey]\nalbedo = [0.6, 0.6, 0.6]\n"
+        '[[objects]]\nshape = "plane"\nsize = 8.0\nmaterial = "grey"\n'
+        '[[objects]]\nshape = "sphere"\nmaterial = "grey"\ntranslate = [0.0, 0.5, 0.0]\n'
+        "scale = 0.5\n"
+        '[[lights]]\ntype = "point"\nposition = [2.0, 4.0, 3.0]\nintensity = 6.0\n'
+    )
+    size = [str(scene), "--width", "160", "--height", "90", "--technique", "deferred"]
+    plain, occluded = tmp_path / "plain.png", tmp_path / "ao.png"
+    assert main(["render", "--out", str(plain), *size]) == 0
+    assert main(["render", "--out", str(occluded), *size, "--ao", "gtao"]) == 0
+    a = np.asarray(Image.open(plain), dtype=np.int16)[..., :3]
+    b = np.asarray(Image.open(occluded), dtype=np.int16)[..., :3]
+    assert np.all(b <= a + 1)  # ±1 LSB of the sRGB encode
+    assert np.mean(b < a - 2) > 0.01
+    capsys.readouterr()
+    bad = ["render", str(scene), "--out", str(tmp_path / "x.png"), "--ao", "ssao"]
+    assert main(bad) != 0
+    assert "AO needs normals: use technique='deferred'" in capsys.readouterr().err

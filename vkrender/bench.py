@@ -8,7 +8,8 @@ ways at ``--hiz-sizes`` against a GPU copy of the same depth; ``occluded-city`` 
 without occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``;
 upload + mips of a 4096² RGBA8 texture against a numpy copy, and
 ``spheres-1080p-textured`` against the untextured workload; forward with each MSAA
-count the device offers against one sample a pixel; ``--batch-frames`` frames of
+count the device offers against one sample a pixel; deferred with each screen-space AO
+method against none; ``--batch-frames`` frames of
 ``--batch-size`` rendered sequentially against ``vkrender batch`` on two one-CPU Ray
 workers, each a whole command in its own process, `vkrender.batch.benchmark`). Each result is a
 warm-up, then ``--frames`` timed frames of a command buffer recorded once, reported as one
@@ -53,6 +54,7 @@ MICRO = (
     "shadows",
     "ibl",
     "msaa",
+    "ao",
     "batch",
 )
 
@@ -368,6 +370,29 @@ def bench_msaa(
         res["one_sample_ms_median"] = res.pop("base_ms_median")
         res["vs_one_sample"] = round(res["ms_median"] / res["one_sample_ms_median"], 3)
         rows.append({"variant": f"forward-msaa{n}", "samples": n, **res})
+    return rows
+
+
+def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = None) -> list[dict]:
+    """``spheres-1080p`` deferred with each screen-space AO method (`vkrender.AO`, its
+    default radius and samples) as a ratio to the frame without, frames alternating between
+    two renderers of the same size; ``ao_share``: the AO passes' GPU time over the frame's."""
+    from .ao import AO, METHODS
+
+    scene, camera = spheres_1080p()
+    rows = []
+    for method in METHODS:
+        options = AO(method)  # type: ignore[arg-type]
+        with Renderer(
+            renderer.width, renderer.height, device=device, ambient_occlusion=options
+        ) as occluded:
+            res = _alternated(renderer, scene, scene, camera, "deferred", frames, warmup, occluded)
+        res["no_ao_ms_median"] = res.pop("base_ms_median")
+        res["vs_no_ao"] = round(res["ms_median"] / res["no_ao_ms_median"], 3)
+        gpu = res["gpu_ms"]
+        res["ao_share"] = round(gpu.get("ao", 0.0) / max(sum(gpu.values()), 1e-9), 3)
+        res["ao"] = {"radius": options.radius, "samples": options.samples}
+        rows.append({"variant": f"deferred-{method}", **res})
     return rows
 
 
@@ -706,6 +731,9 @@ def run(args: argparse.Namespace) -> list[dict]:
         if "msaa" in args.micro:
             for row in bench_msaa(r, args.frames, args.warmup, args.device):
                 emit({**base, "workload": "spheres-1080p-msaa", **row})
+        if "ao" in args.micro:
+            for row in bench_ao(r, args.frames, args.warmup, args.device):
+                emit({**base, "workload": "spheres-1080p-ao", **row})
         if "shadows" in args.micro:
             for row in bench_shadows(r, args.frames, args.warmup):
                 emit({**base, "workload": "spheres-1080p-shadows", **row})
@@ -857,6 +885,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
         if "vs_no_environment" in r:
             ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
+        if "vs_no_ao" in r:
+            ratio = f"{r['vs_no_ao']:.2f}a"  # with AO / without
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -869,6 +899,8 @@ def table(rows: list[dict]) -> str:
         lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
     if any("vs_no_environment" in r for r in rows):
         lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
+    if any("vs_no_ao" in r for r in rows):
+        lines.append("NNa: spheres-1080p deferred with screen-space AO / without")
     if any("vs_untextured" in r for r in rows):
         lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}

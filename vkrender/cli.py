@@ -117,6 +117,23 @@ def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
     )
 
 
+def _ao_option(args: argparse.Namespace) -> Any:
+    """The AO of --ao / --ao-radius (None without --ao), checked before the device opens."""
+    if args.ao is None:
+        return None
+    from .ao import AO
+    from .errors import OptionError
+
+    if args.cubemap:
+        raise OptionError("--ao darkens frames; cube maps (--cubemap) are rendered without it")
+    if args.technique != "deferred":
+        raise OptionError(
+            f"AO needs normals: use technique='deferred' (add --technique deferred; "
+            f"{args.technique!r} writes no normal target)"
+        )
+    return AO(method=args.ao, radius=args.ao_radius)
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     _check_writable(args.out)
     args, scene, camera = _load_scene(args)
@@ -124,12 +141,13 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    ao = _ao_option(args)
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
-    with _renderer(args, output_format=args.format) as renderer:
+    with _renderer(args, output_format=args.format, ambient_occlusion=ao) as renderer:
         frame = renderer.render(
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
         )
@@ -460,6 +478,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    r.add_argument(
+        "--ao",
+        choices=("ssao", "gtao"),
+        default=None,
+        help="screen-space ambient occlusion of the indirect light (deferred; default: none)",
+    )
+    r.add_argument(
+        "--ao-radius",
+        type=float,
+        default=0.5,
+        metavar="R",
+        help="world units within which geometry occludes (default 0.5)",
+    )
     r.add_argument(
         "--debug-views",
         action="store_true",

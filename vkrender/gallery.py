@@ -174,6 +174,42 @@ def assets_sheet(renderer: Renderer, assets: list[Path]) -> Image.Image:
     return sheet
 
 
+AO_COLUMNS = ("reference", "GTAO", "SSAO", "GTAO - reference", "SSAO - reference")
+
+
+def ao_difference(diff: np.ndarray, scale: float = 4.0) -> np.ndarray:
+    """A signed difference as RGB bytes: red where brighter (less occluded) than the
+    reference, blue where darker, ``scale`` × |difference| (so 0.25 saturates); black 0."""
+    d = np.nan_to_num(np.asarray(diff, dtype=np.float64)) * scale
+    rgb = np.stack([np.clip(d, 0, 1), np.zeros_like(d), np.clip(-d, 0, 1)], axis=-1)
+    return np.round(rgb * 255).astype(np.uint8)
+
+
+def ao_sheet(rows: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> Image.Image:
+    """Screen-space AO against its ray-cast reference (docs/ambient_occlusion.md): one row
+    per scene (its name, then the reference, GTAO and SSAO visibilities, H×W in [0, 1], NaN
+    where the reference was not cast), columns AO_COLUMNS; the differences by
+    `ao_difference`. Visibility is shown as linear grey (white = open)."""
+    h, w = rows[0][1].shape
+    sheet = _sheet(LABEL_WIDTH + len(AO_COLUMNS) * w, HEADER + len(rows) * h)
+    draw = ImageDraw.Draw(sheet)
+    font = label_font(14)
+    for k, title in enumerate(AO_COLUMNS):
+        draw.text((LABEL_WIDTH + k * w + 6, 10), title, fill=TEXT, font=font)
+    for i, (name, ref, gtao, ssao) in enumerate(rows):
+        y = HEADER + i * h
+        draw.text((8, y + h // 2 - 7), name, fill=TEXT, font=font)
+        grey = [np.nan_to_num(a, nan=1.0) for a in (ref, gtao, ssao)]
+        cells = [
+            np.repeat(np.round(np.clip(g, 0, 1) * 255).astype(np.uint8)[..., None], 3, 2)
+            for g in grey
+        ]
+        cells += [ao_difference(gtao - ref), ao_difference(ssao - ref)]
+        for k, cell in enumerate(cells):
+            sheet.paste(Image.fromarray(cell, "RGB"), (LABEL_WIDTH + k * w, y))
+    return sheet
+
+
 SHEETS = ("brdf_models", "f0_presets", "assets")
 
 

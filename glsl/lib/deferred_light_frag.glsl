@@ -23,9 +23,7 @@ layout(location = 2) out uint out_light_count;
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
     Surface s = gbuffer_surface(p, texelFetch(g_depth, p, 0).r);
-    vec3 L = (indirect_occluded() ? shade_occluded(s.x, s.n, s.v, s.m, s.ao)
-                                  : shade(s.x, s.n, s.v, s.m))
-        + s.e;
+    vec3 L = (indirect_occluded() ? shade_surface_occluded(s) : shade(s.x, s.n, s.v, s.m)) + s.e;
     out_color = display_color(L);
 #ifdef VKR_WRITE_EXTRAS
     out_linear = vec4(L, 1.0);

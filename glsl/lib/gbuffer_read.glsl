@@ -42,7 +42,7 @@ bool gbuffer_occlusion() {
 layout(constant_id = SPEC_AO) const int AO = AO_NONE;
 layout(set = 0, binding = 18) uniform sampler2D g_ao;
 
-// Whether the indirect light is scaled by Surface.ao (a constant): an occlusion target, AO.
+// Whether the indirect light is occluded (a constant): by an occlusion target, or by AO.
 bool indirect_occluded() {
     return gbuffer_occlusion() || AO != AO_NONE;
 }
@@ -53,7 +53,8 @@ struct Surface {
     vec3 v;  // unit vector toward the eye
     Material m;
     vec3 e;  // emitted radiance (added to the lit radiance)
-    vec3 ao;  // occlusion factor of the indirect light (1 without occlusion target and AO)
+    float ao;  // occlusion factor of the indirect light (1 without the occlusion target)
+    vec3 ssao;  // screen-space AO of the ambient and diffuse environment light (1 without)
 };
 
 // The surface at pixel p of depth d (< 1: the sky is never shaded).
@@ -72,12 +73,30 @@ Surface gbuffer_surface(ivec2 p, float d) {
         s.m.params.xy = texelFetch(g_roughness_metallic, p, 0).rg;
     }
     s.e = (GBUFFER_MAPS & GBUFFER_EMISSIVE) != 0u ? texelFetch(g_emissive, p, 0).rgb : vec3(0.0);
-    s.ao = vec3(gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0);
+    s.ao = gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0;
+    s.ssao = vec3(1.0);
     if (AO != AO_NONE) {
         float visibility = texelFetch(g_ao, p, 0).r;
-        s.ao *= AO == AO_MULTI_BOUNCE ? ao_multi_bounce(visibility, albedo) : vec3(visibility);
+        s.ssao = AO == AO_MULTI_BOUNCE ? ao_multi_bounce(visibility, albedo) : vec3(visibility);
     }
     return s;
+}
+
+// The environment's light at s (lib/ibl.glsl) × the occlusion factor, its diffuse part
+// (k_d E(n)/π) also × the screen-space AO, which leaves the specular part as it is.
+vec3 surface_ibl(Surface s) {
+    vec3 L = ibl_radiance(s.n, s.v, s.m);
+    if (AO != AO_NONE) {
+        L += material_kd(s.m) * ibl_diffuse(s.n) * (s.ssao - 1.0);
+    }
+    return L * s.ao;
+}
+
+// lib/shading.glsl's shade() with the indirect light occluded: the ambient term × the
+// occlusion factor and the AO, the environment by surface_ibl, the direct light as it is.
+vec3 shade_surface_occluded(Surface s) {
+    vec3 L = shade_ambient(s.m) * (s.ssao * s.ao) + shade_lights(s.x, s.n, s.v, s.m);
+    return IBL == 0 ? L : L + surface_ibl(s);
 }
 
 #endif

@@ -122,10 +122,4 @@ vec3 shade_occluded(vec3 x, vec3 n, vec3 v, Material m, float ao) {
     return IBL == 0 ? L : L + ibl_radiance(n, v, m) * ao;
 }
 
-// `shade_occluded` with a factor per channel (screen-space AO's multi-bounce fit).
-vec3 shade_occluded(vec3 x, vec3 n, vec3 v, Material m, vec3 ao) {
-    vec3 L = shade_ambient(m) * ao + shade_lights(x, n, v, m);
-    return IBL == 0 ? L : L + ibl_radiance(n, v, m) * ao;
-}
-
 #endif
