@@ -115,6 +115,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(ibl) == {"prefilter-128", "forward", "deferred", "forward-no-sky", "deferred-no-sky"}
     assert ibl["prefilter-128"]["brdf_table_ms"] > 0 and ibl["prefilter-128"]["levels"] == 6
     assert all(r["vs_no_environment"] > 0 for k, r in ibl.items() if k != "prefilter-128")
+    ao = {r["variant"]: r for r in ours if r["workload"] == "spheres-1080p-ao"}
+    assert set(ao) == {"deferred-gtao", "deferred-ssao"}
+    assert all(r["vs_no_ao"] > 0 and 0 < r["ao_share"] < 1 for r in ao.values())
     msaa = [r for r in ours if r["workload"] == "spheres-1080p-msaa"]
     assert {r["variant"] for r in msaa} == {"forward-msaa4"}  # lavapipe offers 1 and 4
     assert all(r["vs_one_sample"] > 0 and r["one_sample_ms_median"] > 0 for r in msaa)
