@@ -81,7 +81,7 @@ void main() {
     }
     float d = texelFetch(g_depth, p, 0).r;
     if (d >= 1.0) {
-        imageStore(ao_out, p, vec4(1.0));
+        imageStore(ao_out, p, vec4(0.0, 0.0, 0.0, -1.0));
         return;
     }
     // In world space (a rotation of view space): the surface x, its normal N, toward the
@@ -123,5 +123,5 @@ void main() {
     }
     // Unclamped: one pixel's few slices may sum above 1 where the blur's mean over all the
     // pattern's slices is 1 (clamping here would bias open surfaces dark).
-    imageStore(ao_out, p, vec4(max(visibility / float(AO_GTAO_SLICES), 0.0)));
+    imageStore(ao_out, p, vec4(x, max(visibility / float(AO_GTAO_SLICES), 0.0)));
 }

@@ -23,7 +23,7 @@ void main() {
     }
     float d = texelFetch(g_depth, p, 0).r;
     if (d >= 1.0) {
-        imageStore(ao_out, p, vec4(1.0));
+        imageStore(ao_out, p, vec4(0.0, 0.0, 0.0, -1.0));
         return;
     }
     vec3 x = world_from_depth(p, d);
@@ -64,5 +64,5 @@ void main() {
             occlusion += smoothstep(0.0, 1.0, radius / abs(z_p - surface.z));
         }
     }
-    imageStore(ao_out, p, vec4(1.0 - occlusion / float(count)));
+    imageStore(ao_out, p, vec4(x, 1.0 - occlusion / float(count)));
 }

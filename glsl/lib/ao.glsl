@@ -18,7 +18,13 @@
 #define AO_PI 3.14159265358979
 
 layout(set = 0, binding = 5) uniform sampler2D g_normal;
+// The raw pass writes, for the blur, each pixel's world position (xyz) and raw visibility
+// (w; −1 on the sky), so a blur tap is one fetch; the blur writes the visibility (R32F).
+#ifdef VKR_AO_BLUR
 layout(set = 0, binding = 23, r32f) uniform writeonly image2D ao_out;
+#else
+layout(set = 0, binding = 23, rgba32f) uniform writeonly image2D ao_out;
+#endif
 
 layout(push_constant) uniform AoParams {
     float radius;     // world units: geometry farther than this does not occlude

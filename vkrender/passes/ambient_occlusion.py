@@ -2,9 +2,11 @@
 
 Two compute passes after the G-buffer, before the lighting: the method's
 (``glsl/ao_gtao.comp`` or ``glsl/ao_ssao.comp``) writes the raw visibility of each pixel from
-the depth and octahedral normal targets into ``ao_raw`` (R32F), each pixel's samples rotated
-by its place in a 4×4 pattern; ``glsl/ao_blur.comp`` averages that over the 4×4 window
-that holds every rotation once, weighted by depth and normal (a bilateral blur), and raises
+the depth and octahedral normal targets into ``ao_raw`` (RGBA32F: beside it the pixel's
+world position, so the blur reads one texel a tap), each pixel's samples rotated by its
+place in a 4×4 pattern; ``glsl/ao_blur.comp`` averages that over the 4×4 window
+that holds every rotation once, weighted by the distance from the pixel's tangent plane (a
+bilateral blur), and raises
 it to the intensity into ``ao`` (R32F, the image ``frame.ao`` reads back). The lighting
 passes read ``ao`` (binding ``g_ao``) and scale only the indirect light by it
 (lib/gbuffer_read.glsl, SPEC_AO); without AO that constant compiles it out.
@@ -29,6 +31,7 @@ from ..gpu.samplers import Sampler
 from .view import ViewBuffer
 
 AO_FORMAT = vk.VK_FORMAT_R32_SFLOAT
+RAW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT  # world position, raw AO (−1: the sky)
 GROUP = 8  # the AO shaders' workgroups are GROUP × GROUP pixels
 _C = TypeVar("_C", Image, Sampler, ComputePipeline)
 
@@ -43,7 +46,7 @@ class AmbientOcclusionPass:
         self._closables: list[Image | Sampler | ComputePipeline] = []
         try:
             usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-            self.raw = self._keep(Image(device, width, height, AO_FORMAT, usage, name="ao_raw"))
+            self.raw = self._keep(Image(device, width, height, RAW_FORMAT, usage, name="ao_raw"))
             self.image = self._keep(
                 Image(
                     device,
