@@ -21,6 +21,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "vkrender"
 FLOORS: list[tuple[str, ...]] = [
     ("vkrender.errors", "vkrender.package_data"),
     ("vkrender.glsl_constants", "vkrender.options", "vkrender.colorimetry", "vkrender.color"),
+    ("vkrender.ao",),
     ("vkrender.tonemap", "vkrender.hiz"),
     ("vkrender.scene", "vkrender.gpu"),
     ("vkrender.io",),

@@ -28,9 +28,10 @@ class Frame:
     those targets); ``gpu_ms``: GPU time per pass from timestamp queries;
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
-    culled by occlusion culling, when on; ``stencil``: H×W uint8 stencil of the frame's
-    depth-stencil attachment, for techniques that have one (planar mirrors: the mirror's
-    visible pixels are marked).
+    culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
+    readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``stencil``:
+    H×W uint8 stencil of the frame's depth-stencil attachment, for a technique that has
+    one (None otherwise: no built-in technique has one yet).
     """
 
     color: np.ndarray
@@ -40,6 +41,7 @@ class Frame:
     gpu_ms: dict[str, float] = field(default_factory=dict)
     depth_pyramid: DepthPyramid | None = None
     culling: dict[str, int] = field(default_factory=dict)
+    ao: np.ndarray | None = None
     stencil: np.ndarray | None = None
 
     @property

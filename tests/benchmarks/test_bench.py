@@ -119,6 +119,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(fog) == {"forward", "deferred"}
     assert all(r["vs_no_fog"] > 0 and r["no_fog_ms_median"] > 0 for r in fog.values())
     assert all(r["lights"] == 32 for r in fog.values())
+    ao = {r["variant"]: r for r in ours if r["workload"] == "spheres-1080p-ao"}
+    assert set(ao) == {"deferred-gtao", "deferred-ssao"}
+    assert all(r["vs_no_ao"] > 0 and 0 < r["ao_share"] < 1 for r in ao.values())
     msaa = [r for r in ours if r["workload"] == "spheres-1080p-msaa"]
     assert {r["variant"] for r in msaa} == {"forward-msaa4"}  # lavapipe offers 1 and 4
     assert all(r["vs_one_sample"] > 0 and r["one_sample_ms_median"] > 0 for r in msaa)

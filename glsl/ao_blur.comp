@@ -1,0 +1,44 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// The depth-aware (bilateral) blur of the raw AO: the mean over the 4×4 window that holds
+// each rotation of the interleaved pattern once (offsets −2..1, moved inside the image at
+// its borders so the window still holds all sixteen), each neighbour weighted by how close
+// it lies to the pixel's tangent plane (relative to the radius), so occlusion does not
+// bleed across depth edges or creases; then raised to the intensity. The raw pass stored
+// each pixel's position beside its AO: a tap is one fetch. The sky stays 1.
+#define VKR_AO_BLUR
+#include "lib/ao.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 24) uniform sampler2D ao_raw;  // xyz world position, w raw AO
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (!ao_inside(p)) {
+        return;
+    }
+    vec4 centre = texelFetch(ao_raw, p, 0);
+    if (centre.w < 0.0) {  // the sky
+        imageStore(ao_out, p, vec4(1.0));
+        return;
+    }
+    vec3 n = ao_normal(p);
+    float scale = 1.0 / (0.05 * ao_params.radius);
+    float sum = 0.0;
+    float weights = 0.0;
+    ivec2 first = clamp(p - 2, ivec2(0), max(ivec2(view.size.xy) - 4, ivec2(0)));
+    for (int dy = 0; dy < 4; ++dy) {
+        for (int dx = 0; dx < 4; ++dx) {
+            vec4 tap = texelFetch(ao_raw, first + ivec2(dx, dy), 0);
+            if (tap.w < 0.0) {
+                continue;
+            }
+            float plane = abs(dot(tap.xyz - centre.xyz, n)) * scale;
+            float weight = 1.0 / (1.0 + plane * plane);
+            sum += weight * tap.w;
+            weights += weight;
+        }
+    }
+    float ao = weights > 0.0 ? sum / weights : centre.w;
+    imageStore(ao_out, p, vec4(pow(clamp(ao, 0.0, 1.0), ao_params.intensity)));
+}
