@@ -30,6 +30,7 @@ from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
 from .options import RenderOptions
 from .scene.camera import Camera
+from .scene.mirror import mirror_plane
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
 from .techniques.cubemap import CubemapPass
@@ -37,6 +38,7 @@ from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .techniques.display import Display
 from .techniques.forward import ForwardBinding, ForwardPass
+from .techniques.mirror import MirrorPasses, check_mirror_frame
 from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
 from .techniques.sky import SkyPass
@@ -139,7 +141,11 @@ class PreparedFrame(Prepared):
     ) -> None:
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
+        mirror = mirror_plane(scene)
+        if mirror is not None:
+            check_mirror_frame(scene, options.technique, renderer.msaa, options.occlusion_culling)
         self.renderer = renderer
+        self.mirror: MirrorPasses | None = None
         self.options = options
         self.technique = options.technique
         self.hiz: DepthPyramidPass | None = None
@@ -159,6 +165,12 @@ class PreparedFrame(Prepared):
                 self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
             )
         )
+        if mirror is not None:
+            assert isinstance(self.pass_, ForwardPass)
+            self.mirror = self.own(
+                MirrorPasses(device, self.pass_, self.buffers, self.view, mirror)
+            )
+            inputs = [*inputs, *self.mirror.inputs()]
         self.commands = self.own(CommandBuffer(device))
         self.set_camera(camera)
         outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
@@ -166,7 +178,8 @@ class PreparedFrame(Prepared):
             outputs += self.binding.material_outputs()
             if self.binding.ao is not None:
                 outputs.append(self.binding.ao.image)
-        self.readback = self.own(Readback(device, outputs)) if options.readback else None
+        stencil = [self.mirror.stencil] if self.mirror is not None and full else []
+        self.readback = self.own(Readback(device, outputs, stencil)) if options.readback else None
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
         self.graph = FrameGraph(
@@ -217,7 +230,13 @@ class PreparedFrame(Prepared):
             if self.culling is not None
             else self.binding.passes(backdrop)
         )
-        passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
+        mirror = self.mirror.passes() if self.mirror is not None else []
+        passes: list[Pass] = [
+            *before,
+            *self.buffers.shadows.passes(),
+            *technique_passes,
+            *mirror,
+        ]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
         passes += after
@@ -254,6 +273,8 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
+        if self.mirror is not None:
+            self.mirror.set_camera(camera)
 
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
@@ -293,6 +314,8 @@ class PreparedFrame(Prepared):
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
             if rb.has("ao"):
                 into.ao = rb.view("ao")[:, :, 0].copy()
+        if self.mirror is not None and rb.stencil:
+            into.stencil = rb.stencil_of(self.mirror.stencil.name).copy()
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
@@ -315,6 +338,8 @@ class PreparedCubemap(Prepared):
         far: float,
         bake_lights: bool,
     ) -> None:
+        if mirror_plane(scene) is not None:
+            raise ValueError("cube maps do not draw planar mirrors: render the mirror's scene")
         self.renderer = renderer
         device = renderer.device
         self.pass_ = renderer._cube_pass(size, method)

@@ -13,6 +13,13 @@
 #define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
 #define SPEC_SPD_LEVELS 4          // lib/hiz_spd.glsl: pyramid levels one dispatch writes
 #define SPEC_MSAA_SAMPLES 6        // msaa_resolve.frag: samples per pixel it averages
+#define SPEC_CLIP_PLANE_X 7        // forward_clipped.vert: the plane (n, d), n·x + d >= 0 kept
+#define SPEC_CLIP_PLANE_Y 8
+#define SPEC_CLIP_PLANE_Z 9
+#define SPEC_CLIP_PLANE_W 10
+#define SPEC_MIRROR_TINT_R 11      // mirror_composite.frag: the mirror's tint (linear RGB)
+#define SPEC_MIRROR_TINT_G 12
+#define SPEC_MIRROR_TINT_B 13
 
 // What a scene uses (SceneBuffers.features).
 #define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl

@@ -241,6 +241,8 @@ class Device:
             "customBorderColor": False,
             # Transparency: blend the linear target, leave the display colour unwritten.
             "independentBlend": bool(base.independentBlend),
+            # Planar mirrors: the reflected view clipped to the mirror's front.
+            "shaderClipDistance": bool(base.shaderClipDistance),
         }
         extensions = {e.extensionName for e in vk.vkEnumerateDeviceExtensionProperties(pd, None)}
         border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
@@ -280,6 +282,7 @@ class Device:
             imageCubeArray=f["imageCubeArray"],
             samplerAnisotropy=f["samplerAnisotropy"],
             independentBlend=f["independentBlend"],
+            shaderClipDistance=f["shaderClipDistance"],
             fillModeNonSolid=bool(base.fillModeNonSolid),
             vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
             fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),

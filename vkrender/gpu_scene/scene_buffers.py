@@ -268,6 +268,7 @@ class SceneBuffers:
         self.tangents = tangents
         vertex_dtype = VERTEX_DTYPE_TEXTURED if tangents else VERTEX_DTYPE
         vertices, indices, records, draws = [], [], [], []
+        self._instance_draws: list[tuple[object, Draw]] = []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
         for (key, group, alone), insts in by_mesh.items():
@@ -297,7 +298,9 @@ class SceneBuffers:
                     _origin(insts[0].transform),
                 )
             )
-            for inst in insts:
+            for j, inst in enumerate(insts):
+                alone_draw = Draw(mesh.indices.size, 1, first_index, first_vertex, n_inst + j)
+                self._instance_draws.append((inst, alone_draw))
                 rec = np.zeros((), dtype=INSTANCE_DTYPE)
                 rec["model"] = gl_matrix(inst.transform)
                 nm = np.eye(4)
@@ -364,6 +367,11 @@ class SceneBuffers:
         # Passes that draw positions alone (the shadow cubes) read them at this stride.
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.vertex_layout = replace(VERTEX_LAYOUT, stride=stride)
+
+    def instance_draw(self, k: int) -> Draw:
+        """The draw of scene instance ``k`` alone (one instance of its mesh's draw)."""
+        inst = self.scene.instances[k]
+        return next(d for i, d in self._instance_draws if i is inst)
 
     def record_draws(
         self,

@@ -132,9 +132,17 @@ class Material:
     occlusion_texture: Texture | None = None
     occlusion_strength: float = 1.0
     alpha_cutoff: float | None = None
+    mirror_tint: Color | None = None
 
     def __post_init__(self) -> None:
         what = f"material {self.name!r}"
+        if self.mirror_tint is not None:
+            tint = _rgb(self.mirror_tint, f"{what} mirror_tint")
+            if max(tint) > 1.0:
+                raise ValueError(f"{what} mirror_tint must be in [0, 1] per channel, got {tint}")
+            if self.textured or self.opacity < 1.0:
+                raise ValueError(f"{what} is a mirror: it takes no texture maps and no opacity")
+            object.__setattr__(self, "mirror_tint", tint)
         for slot in TEXTURE_SLOTS:
             tex = getattr(self, slot)
             if tex is not None and not isinstance(tex, Texture):
@@ -201,6 +209,16 @@ class Material:
     def model_id(self) -> int:
         """The GPU id of ``model`` (``BRDF_*`` in glsl/lib/material.glsl)."""
         return BRDF_MODELS[self.model]
+
+    @classmethod
+    def mirror(cls, tint: Color = (1.0, 1.0, 1.0), name: str = "mirror") -> Material:
+        """A planar mirror (`vkrender.scene.mirror`): its pixels show the scene reflected
+        about its plane, times ``tint`` (linear RGB in [0, 1]); the mesh must be planar."""
+        return cls(albedo=(0.0, 0.0, 0.0), f0=(0.0, 0.0, 0.0), name=name, mirror_tint=tint)
+
+    @property
+    def is_mirror(self) -> bool:
+        return self.mirror_tint is not None
 
     @classmethod
     def preset(

@@ -56,14 +56,24 @@ def shading_mode(name: str) -> int:
 
 
 def forward_pipeline(
-    device: Device, render_pass: RenderPass, key: tuple, display: Display
+    device: Device,
+    render_pass: RenderPass,
+    key: tuple,
+    display: Display,
+    clip: tuple[float, ...] | None = None,
 ) -> GraphicsPipeline:
     """The forward pipeline of ``key`` (shading mode, the scene's features) for a render
     pass with the forward pass's attachments (colour, linear, depth): the forward pass's
     own, and with shading ``"transparent"`` the transparent draws, which deferred shading
-    also draws after its lighting (`TransparentDraws`)."""
+    also draws after its lighting (`TransparentDraws`). ``clip``: the plane (n, d) of a
+    mirror's reflected view (`vkrender.techniques.mirror`), Phong shading only: clipped
+    to n·x + d >= 0, front faces clockwise."""
     shading, features = key[0], dict(key[1])
     stages = ["forward.vert", "forward.frag"]
+    if clip is not None:
+        stages[0] = "forward_clipped.vert"
+        names = ("CLIP_PLANE_X", "CLIP_PLANE_Y", "CLIP_PLANE_Z", "CLIP_PLANE_W")
+        features.update(zip(names, clip, strict=True))
     if shading == "flat":
         stages.insert(1, "forward_flat.geom")
     textured = "MATERIAL_MAPS" in features  # a scene with texture maps (Phong only)
@@ -76,6 +86,7 @@ def forward_pipeline(
         blend=(1,) if shading == "transparent" else (),
         masked=(0,) if shading == "transparent" else (),
         depth_write=shading != "transparent",
+        front_face_cw=clip is not None,
         vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
         color_count=2,
         samples=render_pass.samples,
