@@ -29,9 +29,9 @@ class Frame:
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
     culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
-    readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``stencil``:
-    H×W uint8 stencil of the frame's depth-stencil attachment, for a technique that has
-    one (None otherwise: no built-in technique has one yet).
+    readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``stencil``
+    (a forward frame with a planar mirror, full readback): H×W uint8, 1 on the mirror's
+    visible pixels, 0 elsewhere.
     """
 
     color: np.ndarray

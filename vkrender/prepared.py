@@ -143,7 +143,9 @@ class PreparedFrame(Prepared):
         check_frame(renderer, scene, camera, options)
         mirror = mirror_plane(scene)
         if mirror is not None:
-            check_mirror_frame(scene, options.technique, renderer.msaa, options.occlusion_culling)
+            check_mirror_frame(
+                renderer.device, scene, options.technique, renderer.msaa, options.occlusion_culling
+            )
         self.renderer = renderer
         self.mirror: MirrorPasses | None = None
         self.options = options

@@ -119,6 +119,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(fog) == {"forward", "deferred"}
     assert all(r["vs_no_fog"] > 0 and r["no_fog_ms_median"] > 0 for r in fog.values())
     assert all(r["lights"] == 32 for r in fog.values())
+    mirror = [r for r in ours if r["workload"] == "spheres-1080p-mirror"]
+    assert [r["variant"] for r in mirror] == ["forward"]
+    assert all(r["vs_no_mirror"] > 0 and set(r["gpu_ms"]) == {"forward", "mirror"} for r in mirror)
     ao = {r["variant"]: r for r in ours if r["workload"] == "spheres-1080p-ao"}
     assert set(ao) == {"deferred-gtao", "deferred-ssao"}
     assert all(r["vs_no_ao"] > 0 and 0 < r["ao_share"] < 1 for r in ao.values())

@@ -19,6 +19,7 @@ import pytest
 
 from vkrender import Camera, Material, PointLight, Scene
 from vkrender.color import encode_srgb8
+from vkrender.errors import FormatError
 from vkrender.scene import plane, uv_sphere
 from vkrender.scene.geometry import Mesh
 from vkrender.scene.mirror import mirror_plane
@@ -124,7 +125,7 @@ def test_outside_the_stencil_the_frame_is_the_scene_without_the_mirror(renderer)
     np.testing.assert_allclose(frame.linear[outside], plain.linear[outside], rtol=1e-5, atol=1e-6)
 
 
-def test_bad_mirrors_are_refused_before_any_gpu_work(renderer):
+def test_bad_mirrors_are_refused_before_any_gpu_work(renderer, monkeypatch):
     with pytest.raises(ValueError, match="not planar"):
         bent = Scene()
         bent.add(uv_sphere(1.0, 8, 4), Material.mirror())
@@ -135,6 +136,12 @@ def test_bad_mirrors_are_refused_before_any_gpu_work(renderer):
         renderer(W, H).render(two, CAMERA)
     with pytest.raises(ValueError, match="forward technique"):
         renderer(W, H).render(mirror_scene(), CAMERA, technique="deferred")
+    r = renderer(W, H)
+    offered = r.device.format_features
+    monkeypatch.setattr(r.device, "format_features", lambda fmt: 0)
+    with pytest.raises(FormatError, match="d32f_s8, d24_s8"):
+        r.prepare(mirror_scene(), CAMERA)
+    monkeypatch.setattr(r.device, "format_features", offered)
     with pytest.raises(ValueError, match="mirror_tint"):
         Material.mirror((1.2, 0.5, 0.5))
     with pytest.raises(ValueError, match="mirror_tint"):

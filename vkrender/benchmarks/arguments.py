@@ -11,7 +11,7 @@ mips of a 4096² RGBA8 texture against a numpy copy, and ``spheres-1080p-texture
 the untextured workload; forward with each MSAA count the device offers against one sample a
 pixel; deferred with each screen-space AO method against none; ``spheres-1080p`` and a sun
 under an exponential height fog against the same frames without fog
-(`vkrender.benchmarks.media`); ``--batch-frames`` frames of
+(`vkrender.benchmarks.media`), and with a planar mirror against none; ``--batch-frames`` frames of
 ``--batch-size`` rendered sequentially against ``vkrender batch`` on two one-CPU Ray
 workers, each a whole command in its own process, `vkrender.benchmarks.batch_benchmark`).
 Each result is a warm-up, then ``--frames`` timed frames of a command buffer recorded once,
@@ -42,6 +42,7 @@ MICRO = (
     "shadows",
     "ibl",
     "fog",
+    "mirror",
     "msaa",
     "ao",
     "batch",

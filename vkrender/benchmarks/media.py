@@ -1,14 +1,20 @@
-"""What the media cost (the lecture's light and matter): ``spheres-1080p`` under an
-exponential height fog lit by a sun, forward and deferred, as a ratio to the same frames
-without fog (frames alternating, `alternated`). The goal: fog at most 1.1× its frame."""
+"""What the media and the mirror cost (the lecture's light and matter, and its stencil):
+``spheres-1080p`` under an exponential height fog lit by a sun, forward and deferred, and
+``spheres-1080p`` with a planar mirror along the back of its ground (forward), each as a
+ratio to the same frames without (frames alternating, `alternated`). The goal: fog at
+most 1.1× its frame."""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from ..renderer import Renderer
 from ..scene.fog import Fog
+from ..scene.geometry import plane
 from ..scene.lights import DirectionalLight
+from ..scene.materials import Material
+from ..scene.transforms import rotate_x, scale, translate
 from ..scene.workloads import spheres_1080p
 from .timing import alternated
 
@@ -30,3 +36,19 @@ def bench_fog(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
         res["vs_no_fog"] = round(res["ms_median"] / res["no_fog_ms_median"], 3)
         rows.append({"variant": technique, **res})
     return rows
+
+
+BENCH_MIRROR = translate((0.0, 2.0, -10.0)) @ rotate_x(math.pi / 2) @ scale((1.0, 1.0, 0.2))
+"""The benchmark's mirror: a 20 × 4 wall on the ground's back edge, facing the camera."""
+
+
+def bench_mirror(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
+    """A planar mirror on / off on ``spheres-1080p`` (forward: the reflected view, the
+    stencil and the composite against the plain frame)."""
+    scene, camera = spheres_1080p()
+    mirrored = dataclasses.replace(scene, instances=list(scene.instances))
+    mirrored.add(plane(20.0, name="mirror"), Material.mirror((0.9, 0.9, 0.9)), BENCH_MIRROR)
+    res = alternated(renderer, scene, mirrored, camera, "forward", frames, warmup)
+    res["no_mirror_ms_median"] = res.pop("base_ms_median")
+    res["vs_no_mirror"] = round(res["ms_median"] / res["no_mirror_ms_median"], 3)
+    return [{"variant": "forward", **res}]

@@ -18,6 +18,8 @@ refuses the others before any GPU work.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..errors import FormatError
 from ..gpu._vk import vk
 from ..gpu.device import Device
@@ -47,8 +49,14 @@ CLIP_EPSILON = 1e-5
 """How far in front of its plane the reflected view starts (the mirror's own mesh is cut)."""
 
 
-def check_mirror_frame(scene: Scene, technique: str, samples: int, culling: bool) -> None:
-    """ValueError for a frame a mirror cannot be drawn in, naming what to change."""
+def check_mirror_frame(
+    device: Device, scene: Scene, technique: str, samples: int, culling: bool
+) -> None:
+    """ValueError for a frame a mirror cannot be drawn in, naming what to change;
+    FormatError for a device without a depth-stencil format or clip distances."""
+    if not device.features["shaderClipDistance"]:
+        raise FormatError(f"planar mirrors need shaderClipDistance, which {device.info.name} lacks")
+    _stencil_format(device)
     if technique != "forward":
         raise ValueError(f"planar mirrors are drawn by the forward technique, not {technique!r}")
     if samples > 1:
@@ -179,7 +187,7 @@ class MirrorPasses(Owner):
         """The reflected view of ``camera``: view V R from the reflected eye."""
         w, h = self.view.width, self.view.height
         r = self.mirror.reflection()
-        eye = (r @ [*camera.eye, 1.0])[:3]
+        eye = (r @ np.append(np.asarray(camera.eye, dtype=np.float64), 1.0))[:3]
         self.reflected_view.set_matrices(
             camera.view() @ r, camera.projection(w / h), eye, camera.near, camera.far
         )
@@ -212,7 +220,7 @@ class _StencilPass(Owner):
         self.depth = forward.framebuffer.images["depth"]
         fmt = _stencil_format(device)
         self.render_pass = self.own(
-            RenderPass(device, [], depth=Attachment("mirror_stencil", fmt, (1.0, 0.0), "copy"))
+            RenderPass(device, [], depth=Attachment("mirror_stencil", fmt, 1.0, "copy"))
         )
         self.framebuffer = self.own(Framebuffer(self.render_pass, view.width, view.height))
         self.image: Image = self.framebuffer.images["mirror_stencil"]
