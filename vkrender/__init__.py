@@ -27,6 +27,7 @@ from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
 from .scene.scene import Instance, Scene, default_scene
 from .scene.texture import Sampler, Texture
+from .scene.water import Water
 
 if TYPE_CHECKING:
     from .frame import Frame
@@ -59,6 +60,7 @@ __all__ = [
     "Texture",
     "ValidationError",
     "VkRenderError",
+    "Water",
     "cube",
     "default_scene",
     "linear_to_srgb",

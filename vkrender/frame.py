@@ -31,7 +31,9 @@ class Frame:
     culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
     readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``stencil``
     (a forward frame with a planar mirror, full readback): H×W uint8, 1 on the mirror's
-    visible pixels, 0 elsewhere.
+    visible pixels, 0 elsewhere; ``water`` (a forward frame with water, full readback):
+    ``{"reflection": ..., "refraction": ...}``, the two H×W×4 float32 linear radiance
+    textures the surface mixes.
     """
 
     color: np.ndarray
@@ -43,6 +45,7 @@ class Frame:
     culling: dict[str, int] = field(default_factory=dict)
     ao: np.ndarray | None = None
     stencil: np.ndarray | None = None
+    water: dict[str, np.ndarray] | None = None
 
     @property
     def width(self) -> int:

@@ -42,6 +42,8 @@ from .techniques.mirror import MirrorPasses, check_mirror_frame
 from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
 from .techniques.sky import SkyPass
+from .techniques.water import READ_BACK as WATER_IMAGES
+from .techniques.water import WaterPasses
 
 
 class Renderer(Protocol):
@@ -104,6 +106,19 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             check_perspective(camera)
 
 
+def check_media(renderer: Renderer, scene: Scene, options: RenderOptions, mirror: bool) -> bool:
+    """Whether the frame has a mirror or water (a reflected view); the errors of one that
+    cannot be drawn, before any GPU work."""
+    if mirror and scene.water is not None:
+        raise ValueError("a scene holds a mirror or water, not both (one reflected view)")
+    if not mirror and scene.water is None:
+        return False
+    what = "planar mirrors" if mirror else "water surfaces"
+    device, culling = renderer.device, options.occlusion_culling
+    check_mirror_frame(device, scene, options.technique, renderer.msaa, culling, what)
+    return True
+
+
 class Prepared(Owner):
     """What prepared frames share: a place in the renderer's list of open ones (left when
     closed) and the wait for the last submission before anything is freed."""
@@ -142,12 +157,10 @@ class PreparedFrame(Prepared):
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
         mirror = mirror_plane(scene)
-        if mirror is not None:
-            check_mirror_frame(
-                renderer.device, scene, options.technique, renderer.msaa, options.occlusion_culling
-            )
+        media = check_media(renderer, scene, options, mirror is not None)
         self.renderer = renderer
         self.mirror: MirrorPasses | None = None
+        self.water: WaterPasses | None = None
         self.options = options
         self.technique = options.technique
         self.hiz: DepthPyramidPass | None = None
@@ -167,12 +180,14 @@ class PreparedFrame(Prepared):
                 self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
             )
         )
-        if mirror is not None:
+        if media:
             assert isinstance(self.pass_, ForwardPass)
-            self.mirror = self.own(
-                MirrorPasses(device, self.pass_, self.buffers, self.view, mirror)
-            )
-            inputs = [*inputs, *self.mirror.inputs()]
+            pass_, buffers, view = self.pass_, self.buffers, self.view
+            if mirror is not None:
+                self.mirror = self.own(MirrorPasses(device, pass_, buffers, view, mirror))
+            if scene.water is not None:
+                self.water = self.own(WaterPasses(device, pass_, buffers, view, scene.water, full))
+            inputs = [*inputs, *(i for m in self._media() for i in m.inputs())]
         self.commands = self.own(CommandBuffer(device))
         self.set_camera(camera)
         outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
@@ -181,6 +196,8 @@ class PreparedFrame(Prepared):
             if self.binding.ao is not None:
                 outputs.append(self.binding.ao.image)
         stencil = [self.mirror.stencil] if self.mirror is not None and full else []
+        if self.water is not None and full:
+            outputs += self.water.exposed
         self.readback = self.own(Readback(device, outputs, stencil)) if options.readback else None
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
@@ -232,12 +249,12 @@ class PreparedFrame(Prepared):
             if self.culling is not None
             else self.binding.passes(backdrop)
         )
-        mirror = self.mirror.passes() if self.mirror is not None else []
+        media = [p for m in self._media() for p in m.passes()]
         passes: list[Pass] = [
             *before,
             *self.buffers.shadows.passes(),
             *technique_passes,
-            *mirror,
+            *media,
         ]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
@@ -245,6 +262,9 @@ class PreparedFrame(Prepared):
         if self.readback is not None:
             passes += self.readback.passes()
         return passes, inputs, carried
+
+    def _media(self) -> list[MirrorPasses | WaterPasses]:
+        return [m for m in (self.mirror, self.water) if m is not None]
 
     def _depth_pyramid(self, method: bool | str, read: bool) -> list[Pass]:
         """The passes building the depth pyramid of the technique's depth (and reading it
@@ -275,8 +295,8 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
-        if self.mirror is not None:
-            self.mirror.set_camera(camera)
+        for m in self._media():
+            m.set_camera(camera)
 
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
@@ -318,6 +338,8 @@ class PreparedFrame(Prepared):
                 into.ao = rb.view("ao")[:, :, 0].copy()
         if self.mirror is not None and rb.stencil:
             into.stencil = rb.stencil_of(self.mirror.stencil.name).copy()
+        if self.water is not None and rb.has(WATER_IMAGES[0]):
+            into.water = {n.removeprefix("water_"): rb.view(n).copy() for n in WATER_IMAGES}
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
@@ -340,8 +362,8 @@ class PreparedCubemap(Prepared):
         far: float,
         bake_lights: bool,
     ) -> None:
-        if mirror_plane(scene) is not None:
-            raise ValueError("cube maps do not draw planar mirrors: render the mirror's scene")
+        if mirror_plane(scene) is not None or scene.water is not None:
+            raise ValueError("cube maps draw no mirrors or water: render those scenes' frames")
         self.renderer = renderer
         device = renderer.device
         self.pass_ = renderer._cube_pass(size, method)

@@ -20,6 +20,18 @@
 #define SPEC_MIRROR_TINT_R 11      // mirror_composite.frag: the mirror's tint (linear RGB)
 #define SPEC_MIRROR_TINT_G 12
 #define SPEC_MIRROR_TINT_B 13
+#define SPEC_WATER_HEIGHT 33        // water.vert/.frag: the surface (vkrender/scene/water.py)
+#define SPEC_WATER_SIZE 34
+#define SPEC_WATER_CENTRE_X 35
+#define SPEC_WATER_CENTRE_Z 36
+#define SPEC_WATER_IOR 37
+#define SPEC_WATER_SCHLICK 38         // 1: Schlick with F0 from the ior, 0: exact Fresnel
+#define SPEC_WATER_SIGMA_R 47         // absorption per unit length
+#define SPEC_WATER_SIGMA_G 48
+#define SPEC_WATER_SIGMA_B 49
+#define SPEC_WATER_SCATTER_R 14       // in-scattered radiance
+#define SPEC_WATER_SCATTER_G 15
+#define SPEC_WATER_SCATTER_B 39
 
 // What a scene uses (SceneBuffers.features).
 #define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl

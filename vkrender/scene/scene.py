@@ -18,6 +18,7 @@ from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
 from .texture import Sampler, Texture
 from .transforms import scale, translate
+from .water import Water
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,8 @@ class Scene:
     background are in [0, MAX_RADIANCE] (1e6) per channel. ``environment``: image-based
     lighting from an `Environment` (sky, image or constant), which is also the background
     where it says so; None (default): none. ``fog``: an exponential height `Fog` lit by
-    the first directional light (vkrender/scene/fog.py), or None (default).
+    the first directional light (vkrender/scene/fog.py), or None (default). ``water``: a
+    `Water` surface (vkrender/scene/water.py, `add_water`), or None (default).
     """
 
     instances: list[Instance] = field(default_factory=list)
@@ -63,8 +65,13 @@ class Scene:
     background: Color = (0.0, 0.0, 0.0)
     environment: Environment | None = None
     fog: Fog | None = None
+    water: Water | None = None
 
     def __post_init__(self) -> None:
+        if self.water is not None and not isinstance(self.water, Water):
+            raise TypeError(
+                f"scene water must be a vkrender Water or None, got {type(self.water).__name__}"
+            )
         if self.fog is not None and not isinstance(self.fog, Fog):
             raise TypeError(
                 f"scene fog must be a vkrender Fog or None, got {type(self.fog).__name__}"
@@ -88,6 +95,13 @@ class Scene:
         inst = Instance(mesh, material or Material(), np.eye(4) if transform is None else transform)
         self.instances.append(inst)
         return inst
+
+    def add_water(self, water: Water) -> Water:
+        """Give the scene its water surface (one; a second replaces it)."""
+        if not isinstance(water, Water):
+            raise TypeError(f"not a Water: {water!r}")
+        self.water = water
+        return water
 
     def add_light(self, light: Light) -> Light:
         if not isinstance(light, (PointLight, SpotLight, DirectionalLight)):

@@ -50,31 +50,36 @@ CLIP_EPSILON = 1e-5
 
 
 def check_mirror_frame(
-    device: Device, scene: Scene, technique: str, samples: int, culling: bool
+    device: Device,
+    scene: Scene,
+    technique: str,
+    samples: int,
+    culling: bool,
+    what: str = "planar mirrors",
 ) -> None:
-    """ValueError for a frame a mirror cannot be drawn in, naming what to change;
-    FormatError for a device without a depth-stencil format or clip distances."""
+    """ValueError for a frame ``what`` (a mirror, water: a reflected view) cannot be drawn
+    in, naming what to change; FormatError for a device without clip distances (or, for a
+    mirror, a depth-stencil format)."""
     if not device.features["shaderClipDistance"]:
-        raise FormatError(f"planar mirrors need shaderClipDistance, which {device.info.name} lacks")
-    _stencil_format(device)
+        raise FormatError(f"{what} need shaderClipDistance, which {device.info.name} lacks")
+    if what == "planar mirrors":
+        _stencil_format(device)
     if technique != "forward":
-        raise ValueError(f"planar mirrors are drawn by the forward technique, not {technique!r}")
+        raise ValueError(f"{what} are drawn by the forward technique, not {technique!r}")
     if samples > 1:
-        raise ValueError(
-            f"planar mirrors are drawn single-sample; this Renderer has msaa={samples}"
-        )
+        raise ValueError(f"{what} are drawn single-sample; this Renderer has msaa={samples}")
     if culling:
-        raise ValueError("planar mirrors and occlusion_culling do not combine: turn one off")
+        raise ValueError(f"{what} and occlusion_culling do not combine: turn one off")
     if scene.environment is not None and scene.environment.background:
         raise ValueError(
-            "a scene with a mirror keeps its flat background: use an Environment with "
+            f"a scene with {what} keeps its flat background: use an Environment with "
             "background=False"
         )
     for inst in scene.instances:
         if inst.material.textured or inst.material.opacity < 1.0:
             raise ValueError(
-                f"material {inst.material.name!r}: a scene with a mirror is untextured and "
-                "opaque (texture maps and transparency are not drawn in its reflection)"
+                f"material {inst.material.name!r}: a scene with {what} is untextured and "
+                "opaque (texture maps and transparency are not drawn in a reflected view)"
             )
 
 
