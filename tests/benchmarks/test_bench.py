@@ -119,6 +119,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(fog) == {"forward", "deferred"}
     assert all(r["vs_no_fog"] > 0 and r["no_fog_ms_median"] > 0 for r in fog.values())
     assert all(r["lights"] == 32 for r in fog.values())
+    water = [r for r in ours if r["workload"] == "spheres-1080p-water"]
+    assert [r["variant"] for r in water] == ["forward"]
+    assert all(r["vs_no_water"] > 0 and set(r["gpu_ms"]) == {"forward", "water"} for r in water)
     mirror = [r for r in ours if r["workload"] == "spheres-1080p-mirror"]
     assert [r["variant"] for r in mirror] == ["forward"]
     assert all(r["vs_no_mirror"] > 0 and set(r["gpu_ms"]) == {"forward", "mirror"} for r in mirror)

@@ -11,15 +11,15 @@ mips of a 4096² RGBA8 texture against a numpy copy, and ``spheres-1080p-texture
 the untextured workload; forward with each MSAA count the device offers against one sample a
 pixel; deferred with each screen-space AO method against none; ``spheres-1080p`` and a sun
 under an exponential height fog against the same frames without fog
-(`vkrender.benchmarks.media`), and with a planar mirror against none; ``--batch-frames`` frames of
-``--batch-size`` rendered sequentially against ``vkrender batch`` on two one-CPU Ray
-workers, each a whole command in its own process, `vkrender.benchmarks.batch_benchmark`).
-Each result is a warm-up, then ``--frames`` timed frames of a command buffer recorded once,
-reported as one JSON line; a table follows. ``--peer moderngl`` renders the same workload
-with moderngl on llvmpipe (OpenGL) in a separate process that never loads Vulkan
-(`vkrender.benchmarks.peers.process`) and prints vkrender/peer ratios and how much the
-images differ; for each variant one peer process runs half of its frames just before ours
-and another the other half just after.
+(`vkrender.benchmarks.media`), and with a planar mirror and with water against neither;
+``--batch-frames`` frames of ``--batch-size`` rendered sequentially against ``vkrender
+batch`` on two one-CPU Ray workers, each a whole command in its own process,
+`vkrender.benchmarks.batch_benchmark`). Each result is a warm-up, then ``--frames`` timed
+frames of a command buffer recorded once, reported as one JSON line; a table follows.
+``--peer moderngl`` renders the same workload with moderngl on llvmpipe (OpenGL) in a
+separate process that never loads Vulkan (`vkrender.benchmarks.peers.process`) and prints
+vkrender/peer ratios and how much the images differ; for each variant one peer process runs
+half of its frames just before ours and another the other half just after.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ MICRO = (
     "ibl",
     "fog",
     "mirror",
+    "water",
     "msaa",
     "ao",
     "batch",

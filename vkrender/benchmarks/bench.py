@@ -26,7 +26,7 @@ from ..scene.scene import Scene
 from ..scene.workloads import spheres_1080p
 from .arguments import build_parser
 from .batch_benchmark import bench_batch
-from .media import bench_fog, bench_mirror
+from .media import bench_fog, bench_mirror, bench_water
 from .micro import (
     bench_ao,
     bench_brdf,
@@ -196,6 +196,9 @@ def _renderer_micro_rows(
     if "mirror" in args.micro:
         for row in bench_mirror(r, args.frames, args.warmup):
             emit({**base, "workload": "spheres-1080p-mirror", **row})
+    if "water" in args.micro:
+        for row in bench_water(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-water", **row})
     if "readback-copy" in args.micro:
         copy = bench_readback_copy(r, scene, camera, args.frames)
         emit({**base, "workload": "readback-rgba8", "variant": "host-copy", **copy})
@@ -320,6 +323,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_no_fog']:.2f}f"  # with fog / without
         if "vs_no_mirror" in r:
             ratio = f"{r['vs_no_mirror']:.2f}m"  # with the mirror / without
+        if "vs_no_water" in r:
+            ratio = f"{r['vs_no_water']:.2f}w"  # with water / without
         if "vs_no_ao" in r:
             ratio = f"{r['vs_no_ao']:.2f}a"  # with AO / without
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
@@ -338,6 +343,8 @@ def table(rows: list[dict]) -> str:
         lines.append("NNf: spheres-1080p and a sun under height fog / without fog")
     if any("vs_no_mirror" in r for r in rows):
         lines.append("NNm: spheres-1080p with a planar mirror wall / without (forward)")
+    if any("vs_no_water" in r for r in rows):
+        lines.append("NNw: spheres-1080p with water over its ground / without (forward)")
     if any("vs_no_ao" in r for r in rows):
         lines.append("NNa: spheres-1080p deferred with screen-space AO / without")
     if any("vs_untextured" in r for r in rows):

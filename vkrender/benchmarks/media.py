@@ -1,8 +1,8 @@
 """What the media and the mirror cost (the lecture's light and matter, and its stencil):
 ``spheres-1080p`` under an exponential height fog lit by a sun, forward and deferred, and
-``spheres-1080p`` with a planar mirror along the back of its ground (forward), each as a
-ratio to the same frames without (frames alternating, `alternated`). The goal: fog at
-most 1.1× its frame."""
+``spheres-1080p`` with a planar mirror along the back of its ground and with a water
+surface over its ground (forward), each as a ratio to the same frames without (frames
+alternating, `alternated`). The goals: fog at most 1.1× its frame, water at most 2.5×."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from ..scene.geometry import plane
 from ..scene.lights import DirectionalLight
 from ..scene.materials import Material
 from ..scene.transforms import rotate_x, scale, translate
+from ..scene.water import Water
 from ..scene.workloads import spheres_1080p
 from .timing import alternated
 
@@ -51,4 +52,19 @@ def bench_mirror(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
     res = alternated(renderer, scene, mirrored, camera, "forward", frames, warmup)
     res["no_mirror_ms_median"] = res.pop("base_ms_median")
     res["vs_no_mirror"] = round(res["ms_median"] / res["no_mirror_ms_median"], 3)
+    return [{"variant": "forward", **res}]
+
+
+BENCH_WATER = Water(height=0.25, size=20.0)
+"""The benchmark's water: over the whole ground, half a sphere's radius deep."""
+
+
+def bench_water(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
+    """Water on / off on ``spheres-1080p`` (forward: the reflected view, the refraction
+    copy and the surface against the plain frame)."""
+    scene, camera = spheres_1080p()
+    wet = dataclasses.replace(scene, water=BENCH_WATER)
+    res = alternated(renderer, scene, wet, camera, "forward", frames, warmup)
+    res["no_water_ms_median"] = res.pop("base_ms_median")
+    res["vs_no_water"] = round(res["ms_median"] / res["no_water_ms_median"], 3)
     return [{"variant": "forward", **res}]
