@@ -536,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
         "1 without --address renders in this process, without Ray",
     )  # fmt: skip
     j.add_argument(
-        "--address", default=None, metavar="HOST:PORT",
+        "--address", default=None, metavar="HOST:PORT", type=_cluster_address,
         help="a running Ray cluster's head (default: RAY_ADDRESS, else a local Ray started "
         "for the command)",
     )  # fmt: skip
@@ -575,6 +575,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.set_defaults(func=cmd_gallery)
     return parser
+
+
+def _cluster_address(text: str) -> str:
+    """``--address``: HOST:PORT (or ray://HOST:PORT) with a port in 1..65535, checked as
+    the command line is read."""
+    from .batch.pools import BatchError, parse_address
+
+    try:
+        parse_address(text)
+    except BatchError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--address {text!r}: ")) from None
+    return text
 
 
 def _split_bench(argv: list[str]) -> list[str] | None:

@@ -212,7 +212,7 @@ def driver_ceiling(frames: int, sizes: list[int], workers: int = 2) -> list[dict
     from .pools import RayPool, start_local_ray
 
     rows = []
-    start_local_ray(workers)
+    watch = start_local_ray(workers)
     try:
         for frame_bytes in sizes:
             os.environ["VKRENDER_BENCH_BYTES"] = str(frame_bytes)
@@ -247,6 +247,8 @@ def driver_ceiling(frames: int, sizes: list[int], workers: int = 2) -> list[dict
     finally:
         os.environ.pop("VKRENDER_BENCH_BYTES", None)
         ray.shutdown()
+        if watch is not None:
+            watch.stop()
     return rows
 
 

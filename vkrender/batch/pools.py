@@ -31,6 +31,8 @@ from typing import Any, TypeVar
 
 from ..errors import VkRenderError
 from ..scene_sources import Loaded
+from . import guard
+from .guard import Guard
 from .jobs import SceneRef, Shot
 from .worker import FrameWorker, Rendered
 
@@ -47,6 +49,8 @@ CONNECT_TIMEOUT_S = 10.0
 """How long the driver tries to reach a cluster's address before it says it cannot."""
 INSTALL_HINT = "pip install 'vkrender[cluster]'"
 
+MAX_PORT = 65535
+"""The largest TCP port: a larger one is refused, not wrapped around."""
 HTTP2_SETTINGS = 4
 """The frame type a gRPC (HTTP/2) server sends first, as its connection preface."""
 HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes(
@@ -137,10 +141,40 @@ RAY_OPTIONS: dict[str, Any] = dict(
 """How the driver joins Ray: its logging and the workers' output left alone, no dashboard."""
 
 
-def start_local_ray(cpus: int) -> None:
+LOOPBACK_ENV = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
+"""What keeps every process of a local Ray on 127.0.0.1: without it Ray turns the node
+address 127.0.0.1 into the machine's outward address (its "remotely reachable" IP), and the
+GCS, raylets, object manager, workers and runtime-env agent listen on every interface."""
+
+
+def start_local_ray(cpus: int) -> Guard | None:
     """Start a Ray of ``cpus`` CPUs on this machine for this process (stopped by
-    ``ray.shutdown``), on 127.0.0.1 whatever the machine's interfaces."""
-    _import_ray().init(num_cpus=cpus, _node_ip_address="127.0.0.1", **RAY_OPTIONS)
+    ``ray.shutdown``), every component listening on 127.0.0.1 only, whatever the machine's
+    interfaces, and no dashboard. Returns the `guard` that stops Ray's processes with this
+    one even if it is killed (None where the guard cannot run): `Guard.stop` it after
+    ``ray.shutdown``."""
+    ray = _import_ray()
+    from ray._private import ray_constants
+
+    saved = {k: os.environ.get(k) for k in LOOPBACK_ENV}
+    saved_cluster = ray_constants.ENABLE_RAY_CLUSTER
+    os.environ.update(LOOPBACK_ENV)  # inherited by every process Ray starts
+    ray_constants.ENABLE_RAY_CLUSTER = False  # the same for this process, imported already
+    watch = guard.start(os.path.dirname(ray.__file__))
+    try:
+        ray.init(num_cpus=cpus, _node_ip_address="127.0.0.1", **RAY_OPTIONS)
+    except BaseException:
+        if watch is not None:
+            watch.stop()
+        raise
+    finally:
+        ray_constants.ENABLE_RAY_CLUSTER = saved_cluster
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+    return watch
 
 
 def _import_ray() -> Any:
@@ -159,16 +193,10 @@ def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
     GCS, or ``ray://host:port``) that no server answers, or whose server does not answer
     a gRPC client's first bytes as gRPC does (a wrong port would make ``ray.init`` wait
     for minutes)."""
-    target = address.removeprefix("ray://")
-    host, sep, port = target.rpartition(":")
-    if not sep or not port.isdigit() or not host:
-        raise BatchError(
-            f"--address {address!r}: expected HOST:PORT of the cluster's head (as printed by "
-            "`ray start --head`), or ray://HOST:PORT"
-        )
+    host, port = parse_address(address)
     deadline = time.monotonic() + timeout
     try:
-        conn = socket.create_connection((host.strip("[]"), int(port)), timeout=timeout)
+        conn = socket.create_connection((host, port), timeout=timeout)
     except OSError as exc:
         reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
         raise BatchError(
@@ -187,6 +215,72 @@ def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
             f"{answer} within {timeout:g} s, where Ray's GCS speaks gRPC (HTTP/2); give the "
             "address `ray start --head` printed (its port, 6379 by default; the dashboard's "
             "8265 is not it)"
+        )
+
+
+def parse_address(address: str) -> tuple[str, int]:
+    """(host, port) of a cluster address ``HOST:PORT`` or ``ray://HOST:PORT``, or a
+    BatchError saying what is wrong with it (a port outside 1..65535 included)."""
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit() or not host.strip("[]"):
+        raise BatchError(
+            f"--address {address!r}: expected HOST:PORT of the cluster's head (as printed by "
+            "`ray start --head`), or ray://HOST:PORT"
+        )
+    if not 1 <= int(port) <= MAX_PORT:
+        raise BatchError(f"--address {address!r}: port {int(port)} is outside 1..{MAX_PORT}")
+    return host.strip("[]"), int(port)
+
+
+def check_address(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """Refuse, within about ``timeout`` seconds in all, a cluster address that is not a
+    Ray head's: `check_reachable` (a server that answers as gRPC does), then `check_gcs`
+    (a server that answers as Ray's GCS does; for ``HOST:PORT``, since ``ray://`` names a
+    Ray Client server instead)."""
+    deadline = time.monotonic() + timeout
+    check_reachable(address, timeout)
+    if not address.startswith("ray://"):
+        check_gcs(address, max(1.0, deadline - time.monotonic()))
+
+
+GCS_PROBE = """
+import sys
+from ray._raylet import GcsClient
+from ray.exceptions import AuthenticationError
+try:
+    GcsClient(address=sys.argv[1], cluster_id=None).cluster_id
+except AuthenticationError:
+    sys.exit(3)  # a GCS that wants a token: ray.init says which
+"""
+"""What `check_gcs` runs in a process of its own: ask the server for Ray's cluster id, as
+every Ray client does first (exit 0: it answered; 3: it is a GCS that refused the token)."""
+
+
+def check_gcs(address: str, timeout: float) -> None:
+    """Refuse, within ``timeout`` seconds, an address whose server does not answer Ray's
+    first request (its cluster id): an HTTP/2 or gRPC server that is not Ray's GCS, which
+    ``ray.init`` would wait on for minutes. The request runs in a child process, so that
+    one that hangs is killed at the deadline."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "RAY_py_gcs_connect_timeout_s": str(max(1, int(timeout) - 2))}
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-c", GCS_PROBE, address],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
+        answered = proc.returncode in (0, 3)
+    except subprocess.TimeoutExpired:
+        answered = False
+    if not answered:
+        raise BatchError(
+            f"--address {address!r} speaks gRPC (HTTP/2) but did not answer as a Ray "
+            f"cluster's GCS within {timeout:.0f} s (no cluster id); give the address "
+            "`ray start --head` printed (its port, 6379 by default)"
         )
 
 
@@ -258,16 +352,19 @@ class RayPool:
         self.ray = ray = _import_ray()
         self.load = load
         self.owns_ray = False
+        self.guard: Guard | None = None
         self.actors: list[Any] = []
         address = address or os.environ.get("RAY_ADDRESS") or None
         if ray.is_initialized():
             pass  # the caller's Ray session: use it, leave it running
         elif address is not None and address != "local":
-            check_reachable(address)
+            check_address(address)
             ray.init(address=address, **RAY_OPTIONS)
             self.owns_ray = True
         else:
-            start_local_ray((workers if workers is not None else os.cpu_count() or 1) * cpus)
+            self.guard = start_local_ray(
+                (workers if workers is not None else os.cpu_count() or 1) * cpus
+            )
             self.owns_ray = True
         try:
             total = int(ray.cluster_resources().get("CPU", 0))
@@ -386,3 +483,6 @@ class RayPool:
         if self.owns_ray:
             ray.shutdown()
             self.owns_ray = False
+        if self.guard is not None:
+            self.guard.stop()  # and with it what Ray left running (its agents)
+            self.guard = None
