@@ -4,6 +4,7 @@ describe the device, and run the gallery and the benchmark."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -207,6 +208,16 @@ def _check_movie(path: Path | None, suffix: str, option: str) -> None:
     _check_folder(path.parent)
 
 
+def _check_file(path: Path | None, option: str) -> None:
+    """Refuse, before any work, an ``option`` file that names a folder or lies under a
+    folder this user may not write to."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise ValueError(f"{option} {str(path)!r} is a folder; name a file")
+    _check_folder(path.parent)
+
+
 def cmd_turntable(args: argparse.Namespace) -> int:
     """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
     from tqdm import tqdm
@@ -216,8 +227,8 @@ def cmd_turntable(args: argparse.Namespace) -> int:
 
     if args.frames < 1:
         raise ValueError(f"--frames: expected at least 1, got {args.frames}")
-    if args.fps <= 0:
-        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
+    if not math.isfinite(args.fps) or args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive finite number, got {args.fps}")
     _check_folder(args.out)
     _check_movie(args.gif, ".gif", "--gif")
     _check_movie(args.mp4, ".mp4", "--mp4")
@@ -273,7 +284,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         written.append(str(args.gif.resolve()))
     if args.mp4 is not None:
         assert ffmpeg is not None
-        _encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
+        _encode_mp4(ffmpeg, names, args.fps, args.mp4)
         written.append(str(args.mp4.resolve()))
     print(
         f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
@@ -283,23 +294,41 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     return 0
 
 
-def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
-    """H.264 (yuv420p, even sizes padded) of the numbered PNGs by the ffmpeg program,
-    written beside ``out`` and renamed over it."""
+def _encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
+    """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
+    order: never a pattern, which would take in an older, longer run's frames too) by the
+    ffmpeg program, fed to it through a pipe, written beside ``out`` and renamed over it."""
+    import signal
     import subprocess
+    import tempfile
 
     from .frame import write_atomic_named
 
     def encode(name: str) -> None:
-        proc = subprocess.run(
-            [ffmpeg, "-loglevel", "error", "-y", "-framerate", str(fps), "-i", str(pattern),
-             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-             "-f", "mp4", name],
-            capture_output=True,
-            text=True,
-        )  # fmt: skip
-        if proc.returncode != 0:
-            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
+        with tempfile.TemporaryFile() as errors:
+            proc = subprocess.Popen(
+                [ffmpeg, "-loglevel", "error", "-y", "-f", "image2pipe", "-c:v", "png",
+                 "-framerate", str(fps), "-i", "pipe:0",
+                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
+                 "yuv420p", "-f", "mp4", name],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.DEVNULL,
+                stderr=errors,
+            )  # fmt: skip
+            assert proc.stdin is not None
+            try:
+                for frame in frames:
+                    proc.stdin.write(frame.read_bytes())
+                proc.stdin.close()
+            except BrokenPipeError:
+                pass  # ffmpeg stopped early: its status and message say why
+            code = proc.wait()
+            errors.seek(0)
+            message = errors.read().decode(errors="replace").strip()
+        if code < 0:  # a signal: SIGXFSZ past a file-size limit, say
+            message = f"killed by {signal.Signals(-code).name} ({signal.strsignal(-code)})"
+        if code != 0:
+            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
 
     write_atomic_named(out, encode)
 
@@ -310,6 +339,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
     from .batch.manifest import Manifest
 
     _check_folder(args.out)
+    _check_file(args.report, "--report")
     try:
         result = render_many(
             args.jobs,

@@ -43,6 +43,7 @@ class Manifest:
         self.path = self.folder / FILE_NAME
         self.entries: dict[str, dict[str, Any]] = {}
         self.ignored = 0
+        check_regular(self.path)
         if self.path.is_file():
             for line in self.path.read_text(encoding="utf-8", errors="replace").splitlines():
                 entry = _entry(line)
@@ -61,7 +62,13 @@ class Manifest:
         """Append ``entries`` (each with ``file`` and ``sha256``) and sync them to disk."""
         if self._handle is None:
             self.folder.mkdir(parents=True, exist_ok=True)
-            self._handle = self.path.open("a", encoding="utf-8")
+            flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+            try:
+                fd = os.open(self.path, flags, 0o666)
+            except OSError as exc:
+                check_regular(self.path)  # a link made since the manifest was read
+                raise OSError(exc.errno, exc.strerror, str(self.path)) from exc
+            self._handle = os.fdopen(fd, "a", encoding="utf-8")
             if self._handle.tell() and not self._ends_with_newline():
                 self._handle.write("\n")  # after a line a crash cut short
         for entry in entries:
@@ -86,6 +93,18 @@ class Manifest:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def check_regular(path: Path) -> None:
+    """Refuse a manifest path that is a symbolic link (the batch's lines would go to
+    wherever it points) or another non-regular file (a FIFO would block the batch)."""
+    if path.is_symlink():
+        raise ValueError(
+            f"manifest {str(path)!r} is a symbolic link; the batch appends only to a "
+            "regular file there: remove the link or choose another output folder"
+        )
+    if path.exists() and not path.is_file():
+        raise ValueError(f"manifest {str(path)!r} is not a regular file; remove it")
 
 
 def _entry(line: str) -> dict[str, Any] | None:
