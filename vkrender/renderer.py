@@ -13,12 +13,14 @@ that culls them per tile: light culling ``tiled``/``none``).
 
 from __future__ import annotations
 
+import itertools
+import weakref
 from collections.abc import Sequence
 from typing import TypeVar
 
 import numpy as np
 
-from . import limits
+from . import lifetime, limits
 from .errors import ClosedError, InputTypeError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import MATERIAL_TARGETS, decode_gbuffer
@@ -65,6 +67,8 @@ def _check_perspective(camera: Camera) -> None:
 
 
 _P = TypeVar("_P", bound="_Prepared")
+_KEYS = itertools.count()
+"""Keys of open prepared frames in their Renderer (never reused, unlike ``id``)."""
 
 
 class _Prepared:
@@ -75,13 +79,24 @@ class _Prepared:
     renderer: Renderer
     _closed: bool
 
+    def _track(self) -> None:
+        """Register the prepared frame with its renderer, and to be closed (with a
+        ResourceWarning) if it is garbage-collected unclosed (`vkrender.lifetime`)."""
+        self._key = next(_KEYS)
+        self._finalizer = lifetime.track(self, type(self).__name__)
+        self.renderer._prepared[self._key] = self._finalizer
+
+    @lifetime.synchronized
     def close(self) -> None:
         """Free the frame's commands and buffers (reverse order of creation). Safe to call
         again, and after `Renderer.close`, which closes its prepared frames first."""
         if self._closed:
             return
         self._closed = True
-        self.renderer._prepared.pop(id(self), None)
+        finalizer = getattr(self, "_finalizer", None)
+        if finalizer is not None:
+            finalizer.detach()
+            self.renderer._prepared.pop(self._key, None)
         for name in self._PARTS:
             part = getattr(self, name, None)
             if part is not None:
@@ -151,6 +166,7 @@ class PreparedFrame(_Prepared):
             if any(getattr(light, "range", None) for light in scene.lights):
                 _check_perspective(camera)
         self.renderer = renderer
+        self._lock = renderer._lock
         self.technique = technique
         device = renderer.device
         if readback not in (True, False, "color"):
@@ -221,7 +237,7 @@ class PreparedFrame(_Prepared):
         except BaseException:
             self.close()  # what was made so far, nothing leaks
             raise
-        renderer._prepared[id(self)] = self
+        self._track()
 
     def _depth_pyramid(self, method: bool | str, read: bool) -> list[Pass]:
         """The passes building the depth pyramid of the technique's depth (and reading it
@@ -249,6 +265,7 @@ class PreparedFrame(_Prepared):
         if not self._ran:
             raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
+    @lifetime.synchronized
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
@@ -257,17 +274,20 @@ class PreparedFrame(_Prepared):
         self.commands.wait()
         self.view.set_camera(camera)
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
         self._ran = True
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
         self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
+    @lifetime.synchronized
     def frame(self, into: Frame | None = None) -> Frame:
         """The read-back images as a Frame: one copy out of mapped memory per image.
 
@@ -318,6 +338,7 @@ class PreparedCubemap(_Prepared):
         bake_lights: bool,
     ) -> None:
         self.renderer = renderer
+        self._lock = renderer._lock
         device = renderer.device
         self._closed = False
         try:
@@ -338,8 +359,9 @@ class PreparedCubemap(_Prepared):
         except BaseException:
             self.close()
             raise
-        renderer._prepared[id(self)] = self
+        self._track()
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded cube map frame and wait for it."""
         if self._closed or self.renderer.device.closed:
@@ -348,14 +370,17 @@ class PreparedCubemap(_Prepared):
             )
         self.commands.run()
 
+    @lifetime.synchronized
     def faces(self) -> np.ndarray:
         """(6, size, size, 4): the display colour of the faces +X, −X, +Y, −Y, +Z, −Z."""
         return self.readback.view("color").copy()
 
+    @lifetime.synchronized
     def linear(self) -> np.ndarray:
         """(6, size, size, 4) float32: the faces' linear radiance."""
         return self.readback.view("linear").copy()
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()
 
@@ -409,10 +434,11 @@ class Renderer:
         self.output = format_info(output_format)
         self.display = Display.of(self.output, tonemap, exposure)
         self._closed = False
+        self._lock = lifetime.new_lock()
         self._passes: dict[str, Technique] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
-        # open prepared frames and cube maps, oldest first
-        self._prepared: dict[int, PreparedFrame | PreparedCubemap] = {}
+        # the finalizers of open prepared frames and cube maps, oldest first
+        self._prepared: dict[int, weakref.finalize] = {}
         self.device = Device(device, validation)
         try:
             self.msaa = check_samples(self.device, msaa)
@@ -423,6 +449,7 @@ class Renderer:
         except BaseException:
             self.device.close()
             raise
+        self._finalizer = lifetime.track(self, "Renderer")
 
     def _check_open(self) -> None:
         if self._closed or self.device.closed:
@@ -483,6 +510,7 @@ class Renderer:
             self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
         return self._cube_passes[key]
 
+    @lifetime.synchronized
     def targets(self, technique: str = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
@@ -498,6 +526,7 @@ class Renderer:
                 f"unknown technique {technique!r}; choose one of {', '.join(TECHNIQUES)}"
             )
 
+    @lifetime.synchronized
     def prepare(
         self,
         scene: Scene,
@@ -549,6 +578,7 @@ class Renderer:
             occlusion_culling,
         )
 
+    @lifetime.synchronized
     def render(
         self,
         scene: Scene,
@@ -582,6 +612,7 @@ class Renderer:
         finally:
             prepared.close()
 
+    @lifetime.synchronized
     def prepare_cubemap(
         self,
         scene: Scene,
@@ -598,6 +629,7 @@ class Renderer:
         (`vkrender.passes.cubemap`)."""
         return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
 
+    @lifetime.synchronized
     def render_cubemap(
         self,
         scene: Scene,
@@ -615,22 +647,26 @@ class Renderer:
             p.run()
             return p.faces()
 
+    @lifetime.synchronized
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
         any other call after it raises ClosedError."""
         if self._closed:
             return
         self._closed = True
+        self._finalizer.detach()
         if self.device.closed:  # closed under us: its objects went with it
-            for prepared in list(self._prepared.values()):
-                prepared._closed = True
+            for finalizer in list(self._prepared.values()):
+                live = finalizer.peek()
+                if live is not None:
+                    live[0]._closed = True
+                finalizer.detach()
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
             return
         self.device.wait_idle()
-        for prepared in reversed(list(self._prepared.values())):
-            prepared.close()
+        lifetime.close_tracked(list(self._prepared.values()))
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
