@@ -34,6 +34,13 @@ SIZE = ["--width", "32", "--height", "24"]
 OLD = b"old file\n"
 
 
+@pytest.fixture(autouse=True)
+def no_validation(monkeypatch) -> None:
+    """These tests are about files: the commands they run open their devices without the
+    validation layer (which the rest of the suite runs every render under), for speed."""
+    monkeypatch.setenv("VKRENDER_VALIDATION", "0")
+
+
 @contextlib.contextmanager
 def file_size_limit(limit: int) -> Iterator[None]:
     """Files of this process (and the processes it starts) stop growing at ``limit``
