@@ -2,7 +2,7 @@
 
 Pure numpy (and Pillow for files): a `Texture` is a host array, the device format it is
 stored in and how its values are encoded; a `Sampler` is the filtering and wrapping state.
-`vkrender.passes.textures` uploads them (the host layout converted on the GPU) and
+`vkrender.gpu_scene.textures` uploads them (the host layout converted on the GPU) and
 `vkrender.textures.sample` probes them; every problem with a file is raised here, before any
 GPU work.
 
@@ -33,20 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..options import FILTERS, MIPMAP_MODES, WRAP_MODES
+
 DEVICE_FORMATS = ("rgba8", "rgba8_srgb", "rgba16", "rgba16f", "rgba32f")
 HOST_DTYPES = (np.uint8, np.uint16, np.float16, np.float32)
 # The device format a host dtype is stored in when none is named (sRGB bytes: rgba8_srgb).
 _DEFAULT_FORMAT = {"uint8": "rgba8", "uint16": "rgba16", "float16": "rgba16f", "float32": "rgba32f"}
-
-FILTERS = ("nearest", "linear")
-MIPMAP_MODES = ("none", "nearest", "linear")
-WRAP_MODES = (
-    "repeat",
-    "mirrored_repeat",
-    "clamp_to_edge",
-    "clamp_to_border",
-    "mirror_clamp_to_edge",
-)
 
 
 class TextureFileError(ValueError):
@@ -186,6 +178,7 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
             f"texture file {str(file)!r} cannot be read: {exc.strerror}"
         ) from exc
     if head.startswith(_PNG_SIGNATURE) and len(head) >= 26:
+        _check_side(file, *struct.unpack(">II", head[16:24]))  # IHDR, before decoding
         depth, color_type = struct.unpack(">BB", head[24:26])
         if depth == 16 and color_type in (2, 4, 6):
             return _read_png16(file)
@@ -195,6 +188,7 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
                 raise TextureFileError(
                     f"texture file {str(file)!r} is {im.format}, not PNG or JPEG"
                 )
+            _check_side(file, *im.size)  # the header's size, before decoding
             im.load()
             mode = im.mode
             if mode in ("I;16", "I;16B", "I;16L", "I"):
@@ -210,6 +204,8 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
                 raise TextureFileError(f"texture file {str(file)!r}: unsupported image mode {mode}")
     except TextureFileError:
         raise
+    except Image.DecompressionBombError as exc:
+        raise TextureFileError(f"texture file {str(file)!r}: {exc}") from None
     except UnidentifiedImageError:
         raise TextureFileError(
             f"texture file {str(file)!r} is not an image Pillow can read (PNG or JPEG expected)"
@@ -219,6 +215,20 @@ def read_image(path: str | os.PathLike[str]) -> np.ndarray:
             f"texture file {str(file)!r} is damaged or truncated: {exc}"
         ) from exc
     return a if a.ndim == 3 else a[:, :, None]
+
+
+MAX_TEXTURE_SIDE = 16384  # pixels along an image file's side (lavapipe's image limit)
+
+
+def _check_side(file: Path, width: int, height: int) -> None:
+    """A TextureFileError for an image file whose header declares a side beyond
+    `MAX_TEXTURE_SIDE`: refused before its pixels are decoded (a small file may declare
+    100000² pixels)."""
+    if not (0 < width <= MAX_TEXTURE_SIDE and 0 < height <= MAX_TEXTURE_SIDE):
+        raise TextureFileError(
+            f"texture file {str(file)!r} declares {width}x{height} pixels; vkrender reads "
+            f"images up to {MAX_TEXTURE_SIDE} pixels a side"
+        )
 
 
 def _read_png16(file: Path) -> np.ndarray:
