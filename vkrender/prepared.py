@@ -10,11 +10,15 @@ closing it waits for its last submission, then frees its parts newest first.
 
 from __future__ import annotations
 
+import itertools
+import threading
+import weakref
 from collections.abc import Sequence
 from typing import Protocol
 
 import numpy as np
 
+from . import lifetime
 from .ao import AO
 from .errors import ClosedError, InputTypeError, OptionError, VkRenderError
 from .frame import Frame
@@ -53,7 +57,8 @@ class Renderer(Protocol):
     msaa: int
     output: FormatInfo
     display: Display
-    _prepared: dict[int, Prepared]
+    _prepared: dict[int, weakref.finalize]
+    _lock: threading.RLock
     ambient_occlusion: AO | None
 
     def _check_open(self) -> None: ...
@@ -102,6 +107,10 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             check_perspective(camera)
 
 
+_KEYS = itertools.count()
+"""Keys of open prepared frames in their Renderer (never reused, unlike ``id``)."""
+
+
 class Prepared(Owner):
     """What prepared frames share: a place in the renderer's list of open ones (left when
     closed) and the wait for the last submission before anything is freed."""
@@ -111,11 +120,23 @@ class Prepared(Owner):
 
     def _opened(self) -> None:
         """Called last in a constructor: listed by the renderer (which closes what is still
-        open before it closes), and, on close, the last submission waited for first."""
-        renderer = self.renderer
-        renderer._prepared[id(self)] = self
-        self.defer(lambda: renderer._prepared.pop(id(self), None))
+        open before it closes) by its finalizer, which closes it, with a ResourceWarning,
+        if it is garbage-collected unclosed (`vkrender.lifetime`: nothing it owns may
+        refer back to it, or it would never be collected); on close, the last submission
+        is waited for first."""
+        renderer, key = self.renderer, next(_KEYS)
+        self._finalizer = lifetime.track(self, type(self).__name__)
+        renderer._prepared[key] = self._finalizer
+        self.defer(lambda: renderer._prepared.pop(key, None))
         self.defer(self.commands.wait)
+
+    @lifetime.synchronized
+    def close(self) -> None:
+        """Free what the frame made, newest first; a second call does nothing."""
+        finalizer = getattr(self, "_finalizer", None)
+        if finalizer is not None:
+            finalizer.detach()
+        super().close()
 
     def _check_open(self) -> None:
         if self.closed or self.renderer.device.closed:
@@ -137,6 +158,7 @@ class PreparedFrame(Prepared):
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
     ) -> None:
+        self._lock = renderer._lock
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
         self.renderer = renderer
@@ -247,6 +269,7 @@ class PreparedFrame(Prepared):
         if not self._ran:
             raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
+    @lifetime.synchronized
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
@@ -255,17 +278,20 @@ class PreparedFrame(Prepared):
         self.commands.wait()
         self.view.set_camera(camera)
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
         self._ran = True
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
         self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
+    @lifetime.synchronized
     def frame(self, into: Frame | None = None) -> Frame:
         """The read-back images as a Frame: one copy out of mapped memory per image.
 
@@ -315,6 +341,7 @@ class PreparedCubemap(Prepared):
         far: float,
         bake_lights: bool,
     ) -> None:
+        self._lock = renderer._lock
         self.renderer = renderer
         device = renderer.device
         self.pass_ = renderer._cube_pass(size, method)
@@ -333,18 +360,22 @@ class PreparedCubemap(Prepared):
         self.commands.end()
         self._opened()
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded cube map frame and wait for it."""
         self._check_open()
         self.commands.run()
 
+    @lifetime.synchronized
     def faces(self) -> np.ndarray:
         """(6, size, size, 4): the display colour of the faces +X, −X, +Y, −Y, +Z, −Z."""
         return self.readback.view("color").copy()
 
+    @lifetime.synchronized
     def linear(self) -> np.ndarray:
         """(6, size, size, 4) float32: the faces' linear radiance."""
         return self.readback.view("linear").copy()
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()

@@ -13,12 +13,13 @@ that culls them per tile: light culling ``tiled``/``none``).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from . import limits
+from . import lifetime, limits
 from .ao import AO, check_options
 from .errors import ClosedError
 from .frame import Frame
@@ -28,7 +29,7 @@ from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
 from .options import OUTPUT_FORMATS, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
+from .prepared import PreparedCubemap, PreparedFrame, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
@@ -93,11 +94,12 @@ class Renderer:
         self.output = format_info(output_format)
         self.display = Display.of(self.output, tonemap, exposure)
         self._closed = False
+        self._lock = lifetime.new_lock()
         self._passes: dict[str, TechniquePass] = {}
         self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
-        # open prepared frames and cube maps, oldest first
-        self._prepared: dict[int, Prepared] = {}
+        # the finalizers of open prepared frames and cube maps, oldest first
+        self._prepared: dict[int, weakref.finalize] = {}
         self.device = Device(device, validation)
         try:
             self.msaa = check_samples(self.device, msaa)
@@ -108,6 +110,7 @@ class Renderer:
         except BaseException:
             self.device.close()
             raise
+        self._finalizer = lifetime.track(self, "Renderer")
 
     def _check_open(self) -> None:
         if self._closed or self.device.closed:
@@ -178,6 +181,7 @@ class Renderer:
             self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
         return self._cube_passes[key]
 
+    @lifetime.synchronized
     def targets(self, technique: str = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
@@ -190,6 +194,7 @@ class Renderer:
     def _check_technique(technique: str) -> None:
         check_choice(technique, OPTION_TECHNIQUES, "technique")
 
+    @lifetime.synchronized
     def prepare(
         self,
         scene: Scene,
@@ -228,6 +233,7 @@ class Renderer:
         chosen = (options or RenderOptions()).with_(**option)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
+    @lifetime.synchronized
     def render(
         self,
         scene: Scene,
@@ -245,6 +251,7 @@ class Renderer:
         finally:
             prepared.close()
 
+    @lifetime.synchronized
     def prepare_cubemap(
         self,
         scene: Scene,
@@ -261,6 +268,7 @@ class Renderer:
         (`vkrender.techniques.cubemap`)."""
         return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
 
+    @lifetime.synchronized
     def render_cubemap(
         self,
         scene: Scene,
@@ -278,23 +286,27 @@ class Renderer:
             p.run()
             return p.faces()
 
+    @lifetime.synchronized
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
         any other call after it raises ClosedError."""
         if self._closed:
             return
         self._closed = True
+        self._finalizer.detach()
         if self.device.closed:  # closed under us: its objects went with it
-            for prepared in list(self._prepared.values()):
-                prepared._closed = True  # nothing left to free: the device took it all
+            for finalizer in list(self._prepared.values()):
+                live = finalizer.peek()
+                if live is not None:
+                    live[0]._closed = True  # nothing left to free: the device took it all
+                finalizer.detach()
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
             self._ao = None
             return
         self.device.wait_idle()
-        for prepared in reversed(list(self._prepared.values())):
-            prepared.close()
+        lifetime.close_tracked(list(self._prepared.values()))
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
