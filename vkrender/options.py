@@ -24,6 +24,7 @@ SampleCount = Literal[1, 2, 4, 8, 16, 32, 64]
 ReadbackMode = Literal[True, False, "color"]
 Filter = Literal["nearest", "linear"]
 MipmapMode = Literal["none", "nearest", "linear"]
+PoseConvention = Literal["opencv", "opengl"]
 WrapMode = Literal[
     "repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border", "mirror_clamp_to_edge"
 ]
@@ -39,6 +40,7 @@ SAMPLE_COUNTS: tuple[SampleCount, ...] = get_args(SampleCount)
 FILTERS: tuple[Filter, ...] = get_args(Filter)
 MIPMAP_MODES: tuple[MipmapMode, ...] = get_args(MipmapMode)
 WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
+POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
 
 
 def check_choice(value: object, choices: tuple[object, ...], what: str) -> None:

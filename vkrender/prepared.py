@@ -48,12 +48,19 @@ def check_inputs(scene: object, camera: object) -> None:
 
 
 def check_perspective(camera: Camera) -> None:
-    """ValueError for an orthographic camera where tiled light culling will run: its tile
-    frusta are built for a perspective projection (they would cull lights wrongly)."""
+    """ValueError for an orthographic or off-centre camera where tiled light culling will
+    run: its tile frusta are built for a centred perspective projection (they would cull
+    lights wrongly)."""
     if camera.ortho_height is not None:
         raise ValueError(
             "an orthographic camera needs culling='none' for deferred shading of ranged "
             "lights (tiled light culling builds perspective tile frusta)"
+        )
+    if not camera.centred:
+        raise ValueError(
+            f"a camera with an off-centre principal point {camera.principal} needs "
+            "culling='none' for deferred shading of ranged lights (tiled light culling "
+            "builds centred tile frusta)"
         )
 
 

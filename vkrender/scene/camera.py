@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..options import POSE_CONVENTIONS, PoseConvention, check_choice
+from . import intrinsics as intr
 from . import transforms
 
 MAX_COORDINATE = 1e6
@@ -33,6 +35,10 @@ class Camera:
     a perspective frustum, so the renderer refuses it with ranged lights (use the forward
     technique or ``culling="none"``).
 
+    ``pixel_aspect`` (fx / fy) and ``principal`` (where the view axis meets the image, in
+    NDC: x right, y down, ±1 the edges) give a perspective camera a pinhole's full
+    intrinsics: `from_intrinsics` sets them from a K, `intrinsics` reads K back.
+
     ``eye``, ``target`` and ``up`` are stored as float64 3-vectors. ``near`` and
     ``far`` are view-space distances along the view direction, ``0 < near < far``.
     Invalid fields raise ``ValueError`` naming the field; accepted: coordinates of ``eye``
@@ -46,8 +52,11 @@ class Camera:
     near: float = 0.1
     far: float = 100.0
     ortho_height: float | None = None
+    pixel_aspect: float = 1.0
+    principal: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
+        self._check_intrinsic_fields()
         self.eye = _field_vector(self.eye, "eye")
         self.target = _field_vector(self.target, "target")
         self.up = _field_vector(self.up, "up")
@@ -98,6 +107,88 @@ class Camera:
                     f"±{MAX_COORDINATE:g} (float32 view matrices)"
                 )
 
+    def _check_intrinsic_fields(self) -> None:
+        """ValueError for a ``pixel_aspect`` or ``principal`` that is no finite positive
+        number / NDC pair, or that is set on an orthographic camera."""
+        a = self.pixel_aspect
+        if isinstance(a, bool) or not isinstance(a, (int, float, np.integer, np.floating)):
+            raise ValueError(f"Camera.pixel_aspect must be a number, got {a!r}")
+        if not (math.isfinite(a) and a > 0.0):
+            raise ValueError(f"Camera.pixel_aspect must be positive and finite, got {a!r}")
+        self.pixel_aspect = float(a)
+        try:
+            p = np.array(self.principal, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"Camera.principal must be two numbers, got {self.principal!r}"
+            ) from exc
+        if p.shape != (2,) or not np.all(np.isfinite(p)) or np.max(np.abs(p)) > MAX_COORDINATE:
+            raise ValueError(
+                f"Camera.principal must be two finite NDC numbers, got {self.principal!r}"
+            )
+        self.principal = (float(p[0]), float(p[1]))
+        if self.ortho_height is not None and (self.pixel_aspect != 1.0 or any(self.principal)):
+            raise ValueError(
+                "Camera.pixel_aspect and Camera.principal describe a pinhole; an orthographic "
+                "camera (ortho_height set) takes neither"
+            )
+
+    @property
+    def centred(self) -> bool:
+        """The view axis meets the image's centre (no principal-point offset)."""
+        return not any(self.principal)
+
+    @classmethod
+    def from_intrinsics(
+        cls,
+        k: ArrayLike,
+        width: int,
+        height: int,
+        pose: ArrayLike,
+        convention: PoseConvention = "opencv",
+        near: float = 0.1,
+        far: float = 100.0,
+    ) -> Camera:
+        """The camera of pinhole intrinsics ``k`` (3×3, pixels of a ``width`` × ``height``
+        image, OpenCV's pixel convention) at ``pose`` (4×4 camera-to-world, axes of
+        ``convention``: ``"opencv"`` or ``"opengl"``; `vkrender.scene.intrinsics`).
+        A K that is not 3×3 or is singular, or a pose that is not rigid, raise ValueError."""
+        m = intr.check_intrinsics(k)
+        w, h = intr.check_size(width, height)
+        gl_pose = intr.check_pose(pose, convention)
+        fx, fy, cx, cy = m[0, 0], m[1, 1], m[0, 2], m[1, 2]
+        eye = gl_pose[:3, 3]
+        return cls(
+            eye=eye,
+            target=eye - gl_pose[:3, 2],
+            up=gl_pose[:3, 1],
+            fov_y_deg=math.degrees(2.0 * math.atan(0.5 * h / fy)),
+            near=near,
+            far=far,
+            pixel_aspect=float(fx / fy),
+            principal=intr.principal_ndc(cx, cy, w, h),
+        )
+
+    def intrinsics(self, width: int, height: int) -> NDArray[np.float64]:
+        """K (3×3) of this camera for a ``width`` × ``height`` image, OpenCV's pixel
+        convention (`vkrender.scene.intrinsics`); an orthographic camera has none."""
+        if self.ortho_height is not None:
+            raise ValueError("an orthographic camera has no pinhole intrinsics K")
+        w, h = intr.check_size(width, height)
+        fy = 0.5 * h / math.tan(0.5 * math.radians(self.fov_y_deg))
+        cx, cy = intr.principal_pixels(self.principal, w, h)
+        return np.array([[self.pixel_aspect * fy, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
+
+    def pose(self, convention: PoseConvention = "opencv") -> NDArray[np.float64]:
+        """Camera-to-world (4×4, rigid) in the axes of ``convention`` (``"opencv"``: x
+        right, y down, looking down +z; ``"opengl"``: x right, y up, looking down −z)."""
+        check_choice(convention, POSE_CONVENTIONS, "pose convention")
+        view = self.view()
+        gl = np.eye(4)
+        gl[:3, :3] = view[:3, :3].T
+        gl[:3, 3] = self.eye
+        return gl @ intr.OPENCV_FROM_OPENGL if convention == "opencv" else gl
+
     def view(self) -> NDArray[np.float64]:
         """World-to-view matrix (4, 4)."""
         return transforms.look_at(self.eye, self.target, self.up)
@@ -106,7 +197,14 @@ class Camera:
         """View-to-clip matrix (4, 4) for an image of ``aspect`` = width / height."""
         if self.ortho_height is not None:
             return transforms.orthographic(self.ortho_height, aspect, self.near, self.far)
-        return transforms.perspective(math.radians(self.fov_y_deg), aspect, self.near, self.far)
+        return transforms.perspective(
+            math.radians(self.fov_y_deg),
+            aspect,
+            self.near,
+            self.far,
+            pixel_aspect=self.pixel_aspect,
+            principal=self.principal,
+        )
 
     def view_projection(self, aspect: float) -> NDArray[np.float64]:
         """World-to-clip matrix ``projection(aspect) @ view()``."""

@@ -130,13 +130,26 @@ def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0)) 
     return m
 
 
-def perspective(fov_y_rad: float, aspect: float, near: float, far: float) -> Matrix:
+def perspective(
+    fov_y_rad: float,
+    aspect: float,
+    near: float,
+    far: float,
+    *,
+    pixel_aspect: float = 1.0,
+    principal: tuple[float, float] = (0.0, 0.0),
+) -> Matrix:
     """Perspective projection from view space (looking down -Z) to Vulkan clip space.
 
     It is the OpenGL matrix with row 1 negated (NDC y points down, so world +Y is
     at the top of the image) and z remapped so that ``z_ndc = 0`` at ``-near`` and
     1 at ``-far``. ``fov_y_rad`` is the full vertical field of view, ``aspect`` is
     width / height.
+
+    Off-centre and anisotropic projections (a camera from intrinsics, fx ≠ fy and a
+    principal point off the image centre): ``pixel_aspect`` = fx / fy scales x, and
+    ``principal`` is where the view axis meets the image, in NDC (x right, y down, ±1 the
+    image's edges): a view-space point on the axis lands there.
     """
     if not (np.isfinite(fov_y_rad) and 0.0 < fov_y_rad < np.pi):
         raise ValueError(f"fov_y_rad must be in (0, pi), got {fov_y_rad!r}")
@@ -146,14 +159,28 @@ def perspective(fov_y_rad: float, aspect: float, near: float, far: float) -> Mat
         raise ValueError(f"near must be a positive finite number, got {near!r}")
     if not (np.isfinite(far) and far > near):
         raise ValueError(f"far must be finite and greater than near ({near!r}), got {far!r}")
+    if not (np.isfinite(pixel_aspect) and pixel_aspect > 0.0):
+        raise ValueError(f"pixel_aspect must be a positive finite number, got {pixel_aspect!r}")
+    px, py = _principal(principal)
     f = 1.0 / np.tan(0.5 * fov_y_rad)
     m = np.zeros((4, 4))
-    m[0, 0] = f / aspect
+    m[0, 0] = pixel_aspect * f / aspect
     m[1, 1] = -f
+    # x_ndc = m00 x / -z + px: the column multiplies z, whose w is -z.
+    m[0, 2] = -px
+    m[1, 2] = -py
     m[2, 2] = far / (near - far)
     m[2, 3] = near * far / (near - far)
     m[3, 2] = -1.0
     return m
+
+
+def _principal(principal: ArrayLike) -> tuple[float, float]:
+    """A finite NDC point (x, y) as two floats, or a ValueError."""
+    p = np.asarray(principal, dtype=np.float64)
+    if p.shape != (2,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"principal must be two finite NDC coordinates, got {principal!r}")
+    return float(p[0]), float(p[1])
 
 
 def orthographic(height: float, aspect: float, near: float, far: float) -> Matrix:
