@@ -10,5 +10,11 @@ layout(set = 0, binding = 0) uniform sampler2D linear_radiance;
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    out_color = display_color(texelFetch(linear_radiance, ivec2(gl_FragCoord.xy), 0).rgb);
+    // Blended "over" a transparent background (all 0) the radiance is premultiplied by
+    // alpha; the display colour is straight (an opaque frame has alpha 1 exactly).
+    vec4 L = texelFetch(linear_radiance, ivec2(gl_FragCoord.xy), 0);
+    if (L.a > 0.0 && L.a < 1.0) {
+        L.rgb /= L.a;
+    }
+    out_color = vec4(display_color(L.rgb).rgb, L.a);
 }

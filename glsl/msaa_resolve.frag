@@ -35,7 +35,12 @@ void main() {
         }
     }
     vec4 L = s[0] / float(MSAA_SAMPLES);
+    // A transparent background's samples are all 0: the mean is premultiplied by the
+    // coverage L.a; the outputs hold straight alpha (an opaque frame has L.a = 1 exactly).
+    if (L.a > 0.0 && L.a < 1.0) {
+        L.rgb /= L.a;
+    }
     out_linear = L;
-    out_color = display_color(L.rgb);
+    out_color = vec4(display_color(L.rgb).rgb, L.a);
     gl_FragDepth = depth;
 }

@@ -12,7 +12,8 @@ import numpy as np
 
 from .hiz import DepthPyramid
 from .io.files import LINEAR_TYPES, output_type
-from .io.images import display_rgba8, save_image, save_png
+from .io.images import display_rgba8, save_image, save_png, to_rgba8
+from .scene.camera import Camera
 
 
 @dataclass
@@ -29,6 +30,12 @@ class Frame:
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
     culled by occlusion culling, when on.
+
+    The AOVs a frame was rendered with (`vkrender.techniques.aovs`), else None:
+    ``z_depth`` (H×W float32 view-axis depth in scene units, 0 where no surface),
+    ``normals`` (H×W×3 float32 world-space unit normals, 0 where no surface),
+    ``instance_ids`` (H×W int32 place in ``scene.instances``, −1 where no surface; their
+    names in ``instance_names``, for `mask`), ``alpha`` (H×W float32 coverage).
     """
 
     color: np.ndarray
@@ -38,6 +45,11 @@ class Frame:
     gpu_ms: dict[str, float] = field(default_factory=dict)
     depth_pyramid: DepthPyramid | None = None
     culling: dict[str, int] = field(default_factory=dict)
+    z_depth: np.ndarray | None = None
+    normals: np.ndarray | None = None
+    instance_ids: np.ndarray | None = None
+    alpha: np.ndarray | None = None
+    instance_names: tuple[str, ...] = ()
 
     @property
     def width(self) -> int:
@@ -63,3 +75,46 @@ class Frame:
                 raise ValueError(f"output file {str(path)!r}: this frame has no linear image")
             return linear_files.save(self.linear, path, exr_type)
         return save_image(display_rgba8(self.color, output_format), path)
+
+    def mask(self, name: str) -> np.ndarray:
+        """H×W bool: the pixels showing an instance called ``name`` (every instance of that
+        name: a glTF node of several primitives is several instances)."""
+        if self.instance_ids is None:
+            raise ValueError(
+                "mask() needs the instance_ids AOV: render with aovs=('instance_ids',)"
+            )
+        places = [k for k, n in enumerate(self.instance_names) if n == name]
+        if not places:
+            known = sorted({n for n in self.instance_names if n})
+            raise KeyError(
+                f"no instance named {name!r}; named: {', '.join(map(repr, known)) or 'none'}"
+            )
+        return np.isin(self.instance_ids, places)
+
+    def point_cloud(
+        self, camera: Camera, output_format: str = "rgba8"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 3) float64 world points and (N, 4) uint8 sRGB RGBA colours of every pixel
+        that shows a surface, row by row, from ``z_depth`` (or the depth buffer) and
+        ``camera`` (the one rendered: each pixel centre back-projected to its depth)."""
+        from .io.point_clouds import back_project
+
+        if self.z_depth is not None:
+            z = self.z_depth
+        elif self.depth is not None:
+            z = np.where(self.depth < 1.0, camera.linearize_depth(self.depth), 0.0)
+        else:
+            raise ValueError("point_cloud() needs the z_depth AOV or a full readback's depth")
+        points, covered = back_project(z, camera)
+        colours = display_rgba8(self.color, output_format)[covered]
+        return points, colours
+
+    def _repr_png_(self) -> bytes:
+        """The display colour as PNG bytes (what a Jupyter cell shows)."""
+        import io
+
+        from PIL import Image as PILImage
+
+        out = io.BytesIO()
+        PILImage.fromarray(to_rgba8(self.color), "RGBA").save(out, format="PNG")
+        return out.getvalue()

@@ -25,6 +25,8 @@ ReadbackMode = Literal[True, False, "color"]
 Filter = Literal["nearest", "linear"]
 MipmapMode = Literal["none", "nearest", "linear"]
 PoseConvention = Literal["opencv", "opengl"]
+AOV = Literal["z_depth", "normals", "instance_ids", "alpha"]
+Background = Literal["scene", "transparent"]
 WrapMode = Literal[
     "repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border", "mirror_clamp_to_edge"
 ]
@@ -41,6 +43,8 @@ FILTERS: tuple[Filter, ...] = get_args(Filter)
 MIPMAP_MODES: tuple[MipmapMode, ...] = get_args(MipmapMode)
 WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
 POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
+AOVS: tuple[AOV, ...] = get_args(AOV)
+BACKGROUNDS: tuple[Background, ...] = get_args(Background)
 
 
 def check_choice(value: object, choices: tuple[object, ...], what: str) -> None:
@@ -67,7 +71,9 @@ class RenderOptions:
     True copies every output to the host, ``"color"`` only the display colour, False
     nothing; ``bake_lights``: compile up to 32 lights into the pipelines;
     ``depth_pyramid``: False, True (the default method) or a method name;
-    ``occlusion_culling``: two-phase culling of the forward pass.
+    ``occlusion_culling``: two-phase culling of the forward pass; ``aovs``: the per-pixel
+    outputs beside the colour (`vkrender.techniques.aovs`: ``z_depth``, ``normals``,
+    ``instance_ids``, ``alpha``), each read back only when named.
     """
 
     technique: Technique = "forward"
@@ -77,8 +83,20 @@ class RenderOptions:
     bake_lights: bool = True
     depth_pyramid: bool | PyramidMethod = False
     occlusion_culling: bool = False
+    aovs: tuple[AOV, ...] = ()
 
     def __post_init__(self) -> None:
+        if isinstance(self.aovs, str) or not isinstance(self.aovs, (tuple, list)):
+            raise ValueError(f"aovs must be a sequence of AOV names, got {self.aovs!r}")
+        for aov in self.aovs:
+            check_choice(aov, AOVS, "AOV")
+        # One order, no repeats: the same outputs give the same prepared frame.
+        object.__setattr__(self, "aovs", tuple(a for a in AOVS if a in self.aovs))
+        if self.aovs and self.readback is False:
+            raise ValueError(
+                f"aovs {', '.join(self.aovs)} are read back to the host; readback=False reads "
+                "nothing back (use readback=True or 'color')"
+            )
         check_choice(self.technique, TECHNIQUES, "technique")
         check_choice(self.shading, SHADING_MODES, "shading mode")
         check_choice(self.culling, CULLING_MODES, "light culling")

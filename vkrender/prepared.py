@@ -27,6 +27,7 @@ from .gpu_scene.view import ViewBuffer
 from .options import RenderOptions
 from .scene.camera import Camera
 from .scene.scene import Scene
+from .techniques.aovs import AovOutputs, check_aovs
 from .techniques.deferred import DeferredBinding
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .techniques.forward import ForwardBinding, ForwardPass
@@ -74,6 +75,7 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             f"msaa={renderer.msaa} (use a Renderer with msaa=1)"
         )
     check_inputs(scene, camera)
+    check_aovs(renderer, options, len(scene.instances))
     if options.technique == "deferred" and options.culling == "tiled":
         if any(getattr(light, "range", None) for light in scene.lights):
             check_perspective(camera)
@@ -123,6 +125,7 @@ class PreparedFrame(Prepared):
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
         self.sky: SkyPass | None = None
+        self.aov: AovOutputs | None = None
         self._ran = False
         device = renderer.device
         full = options.full_readback  # linear radiance, depth and G-buffer too
@@ -140,6 +143,16 @@ class PreparedFrame(Prepared):
         if full and isinstance(self.binding, DeferredBinding):
             outputs += self.binding.material_outputs()
         self.readback = self.own(Readback(device, outputs)) if options.readback else None
+        if options.aovs:
+            gbuffer = (
+                self.binding.framebuffer.images
+                if isinstance(self.binding, DeferredBinding)
+                else None
+            )
+            depth = renderer.targets(options.technique)["depth"]
+            self.aov = self.own(
+                AovOutputs(renderer, options, self.buffers, self.view, depth, gbuffer)
+            )
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
         self.graph = FrameGraph(
@@ -173,7 +186,12 @@ class PreparedFrame(Prepared):
             inputs += self.culling.inputs()
             carried = self.culling.carried()
         environment = scene.environment
-        if environment is not None and environment.background and not self.buffers.transparent:
+        if (
+            environment is not None
+            and environment.background
+            and not self.buffers.transparent
+            and not renderer.display.transparent
+        ):
             self.sky = self.own(
                 SkyPass(
                     device,
@@ -193,6 +211,8 @@ class PreparedFrame(Prepared):
         passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
+        if self.aov is not None:
+            passes += self.aov.passes()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()
@@ -227,6 +247,7 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
+        self.camera = camera
 
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
@@ -268,6 +289,10 @@ class PreparedFrame(Prepared):
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
             into.culling = self.culling.stats()
+        if self.aov is not None:
+            for name, value in self.aov.decode(self.camera, into.color).items():
+                setattr(into, name, value)
+            into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()
         return into
 

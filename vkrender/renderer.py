@@ -25,7 +25,7 @@ from .gpu.device import Device
 from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
-from .options import OUTPUT_FORMATS, RenderOptions, check_choice
+from .options import BACKGROUNDS, OUTPUT_FORMATS, Background, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
 from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
 from .scene.camera import Camera
@@ -51,7 +51,9 @@ class Renderer:
     (1, the default, or a count the device offers: `vkrender.techniques.msaa`), resolved in
     linear space before the display encode; deferred frames and cube maps are not
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
-    Vulkan device (see `vkrender.gpu.device`).
+    Vulkan device (see `vkrender.gpu.device`). ``background``: ``"scene"`` (its colour or
+    sky) or ``"transparent"``: alpha 0 where no surface is, straight alpha (the coverage
+    on multisampled edges), and no sky drawn.
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -69,6 +71,7 @@ class Renderer:
         tonemap: str = "clamp",
         exposure: float = 0.0,
         msaa: int = 1,
+        background: Background = "scene",
     ) -> None:
         if not (
             isinstance(width, (int, np.integer))
@@ -84,9 +87,13 @@ class Renderer:
                 f"unsupported output format {output_format!r}; choose one of "
                 f"{', '.join(self.OUTPUT_FORMATS)}"
             )
+        check_choice(background, BACKGROUNDS, "background")
+        if background == "transparent" and output_format == "rgb565":
+            raise ValueError("background='transparent' needs an alpha channel; rgb565 has none")
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
-        self.display = Display.of(self.output, tonemap, exposure)
+        self.background = background
+        self.display = Display.of(self.output, tonemap, exposure, background == "transparent")
         self._closed = False
         self._passes: dict[str, TechniquePass] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}

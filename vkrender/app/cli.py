@@ -14,6 +14,7 @@ import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
+from ..options import AOVS, BACKGROUNDS
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -55,10 +56,11 @@ def _defaults(
     return args
 
 
-def _check_writable(path: Path) -> None:
+def _check_writable(path: Path, types: dict[str, str] | None = None) -> None:
     """Refuse, before rendering, an output the renderer could not write: a folder, an
-    unknown extension, or a place under a folder this user may not write to."""
-    output_type(path)
+    unknown extension (of ``types``, default every image type), or a place under a folder
+    this user may not write to."""
+    output_type(path) if types is None else output_type(path, types)
     folder = path.resolve().parent
     while not folder.exists():
         folder = folder.parent
@@ -124,17 +126,33 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
+        raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
+    aovs = tuple(args.aov or ())
+    if args.camera_json is not None:
+        _check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
-    with _renderer(args, output_format=args.format) as renderer:
+    with _renderer(args, output_format=args.format, background=args.background) as renderer:
         frame = renderer.render(
-            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
+            scene,
+            camera,
+            shading=args.shading,
+            technique=args.technique,
+            culling=args.culling,
+            aovs=aovs,
         )
         renderer.device.check_validation()
-        path = frame.save(args.out, args.format, args.exr_type)
+        from ..io.aov_files import save_camera_json, save_with_aovs
+
+        path, *extra = save_with_aovs(frame, args.out, aovs, args.format, args.exr_type)
+        if args.camera_json is not None:
+            extra.append(save_camera_json(camera, args.width, args.height, args.camera_json))
+        if extra:
+            print("also wrote: " + ", ".join(str(p) for p in extra))
         if args.debug_views:
             depth = frame.depth
             if not frame.gbuffer or depth is None:
@@ -461,6 +479,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    r.add_argument(
+        "--aov",
+        action="append",
+        choices=AOVS,
+        default=None,
+        help="also write this per-pixel output (repeatable): OUT.<aov>.npy beside the "
+        "image, or layers of the same file when --out is .exr",
+    )
+    r.add_argument(
+        "--background",
+        choices=BACKGROUNDS,
+        default="scene",
+        help="transparent: alpha 0 where no surface (straight alpha; default: scene)",
+    )
+    r.add_argument(
+        "--camera-json",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also write the camera: K, pose (camera-to-world, OpenCV and OpenGL axes), "
+        "size, near and far",
+    )
     r.add_argument(
         "--debug-views",
         action="store_true",

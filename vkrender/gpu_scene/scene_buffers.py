@@ -27,7 +27,7 @@ from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
 from ..scene.geometry import vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
-from ..scene.scene import Scene
+from ..scene.scene import Instance, Scene
 from ..scene.transforms import normal_matrix
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
@@ -311,6 +311,7 @@ class SceneBuffers:
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
+        self.scene_index = _scene_index(scene, [i for insts in by_mesh.values() for i in insts])
         model_mask = 0
         for inst in scene.instances:
             model_mask |= 1 << inst.material.model_id
@@ -423,3 +424,12 @@ class SceneBuffers:
             b.close()
         if self.maps is not None:
             self.maps.close()
+
+
+def _scene_index(scene: Scene, drawn: list[Instance]) -> np.ndarray:
+    """int32 array: for each instance record (``gl_InstanceIndex``, sorted by mesh), its
+    place in ``scene.instances`` (what instance masks report)."""
+    places: dict[int, list[int]] = {}
+    for k, inst in enumerate(scene.instances):
+        places.setdefault(id(inst), []).append(k)
+    return np.array([places[id(inst)].pop(0) for inst in drawn], dtype=np.int32)

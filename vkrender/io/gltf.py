@@ -937,7 +937,7 @@ class _Loader:
                 mesh = self.mesh(node.mesh, k, uv_set, uv_transform, two_sided, mirrored)
                 if mesh is None:
                     continue
-                scene.add(mesh, material, world)
+                scene.add(mesh, material, world, name=node.name or "")
         if not scene.instances:
             raise self.fail("no geometry: no node of the scene draws a triangle")
         corners = np.concatenate(

@@ -27,9 +27,7 @@ def to_rgba8(image: np.ndarray) -> np.ndarray:
     if img.dtype.kind == "f":
         rgb = np.clip(np.nan_to_num(img[:, :, :3].astype(np.float64)), 0, 1)
         out = np.dstack([rgb[:, :, min(i, rgb.shape[2] - 1)] for i in range(3)])
-        return np.dstack(
-            [np.floor(out * 255 + 0.5).astype(np.uint8), np.full(img.shape[:2], 255, np.uint8)]
-        )
+        return np.dstack([np.floor(out * 255 + 0.5).astype(np.uint8), _alpha8(img)])
     raise ValueError(f"cannot convert an image of dtype {img.dtype} and shape {img.shape} to RGBA8")
 
 
@@ -44,9 +42,18 @@ def display_rgba8(image: np.ndarray, output_format: str) -> np.ndarray:
         rgb = [(c * 255 + m // 2) // m for c, m in zip(channels, (31, 63, 31), strict=True)]
         return np.dstack([*(c.astype(np.uint8) for c in rgb), np.full(texel.shape, 255, np.uint8)])
     if img.dtype.kind == "f":
-        alpha = np.full(img.shape[:2], 255, np.uint8)
-        return np.dstack([encode_srgb8(np.nan_to_num(img[:, :, :3].astype(np.float64))), alpha])
+        return np.dstack(
+            [encode_srgb8(np.nan_to_num(img[:, :, :3].astype(np.float64))), _alpha8(img)]
+        )
     return to_rgba8(img)
+
+
+def _alpha8(img: np.ndarray) -> np.ndarray:
+    """The alpha of a float RGBA image in 8 bits (coverage, 0..1 rounded), or 255 for RGB."""
+    if img.shape[2] < 4:
+        return np.full(img.shape[:2], 255, np.uint8)
+    a = np.clip(np.nan_to_num(img[:, :, 3].astype(np.float64)), 0, 1)
+    return np.floor(a * 255 + 0.5).astype(np.uint8)
 
 
 def save_image(rgba8: np.ndarray, path: str | Path) -> Path:

@@ -659,7 +659,7 @@ class _Builder:
             except SceneFileError as exc:  # names the glTF; the key path names the include
                 raise self.fail(f"{where}.path: {exc}") from None
             for inst in loaded.scene.instances:
-                scene.add(inst.mesh, inst.material, transform @ inst.transform)
+                scene.add(inst.mesh, inst.material, transform @ inst.transform, inst.name)
             if not loaded.default_lights:
                 for light in loaded.scene.lights:
                     scene.add_light(_moved(light, transform))

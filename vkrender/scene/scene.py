@@ -21,11 +21,13 @@ from .transforms import scale, translate
 
 @dataclass(frozen=True)
 class Instance:
-    """One placement of a mesh: ``transform`` (4×4, object → world) and a material."""
+    """One placement of a mesh: ``transform`` (4×4, object → world) and a material;
+    ``name`` (a glTF node's name, or the caller's) finds it in `Scene.index` and masks."""
 
     mesh: Mesh
     material: Material = Material()
     transform: np.ndarray = field(default_factory=lambda: np.eye(4))
+    name: str = ""
 
     def __post_init__(self) -> None:
         if not isinstance(self.mesh, Mesh):
@@ -43,6 +45,8 @@ class Instance:
         if abs(np.linalg.det(m[:3, :3])) < 1e-12:
             raise ValueError(f"instance of mesh {self.mesh.name!r}: transform is singular")
         object.__setattr__(self, "transform", m)
+        if not isinstance(self.name, str):
+            raise TypeError(f"Instance name must be a string, got {type(self.name).__name__}")
 
 
 @dataclass
@@ -76,11 +80,33 @@ class Scene:
                 )
 
     def add(
-        self, mesh: Mesh, material: Material | None = None, transform: np.ndarray | None = None
+        self,
+        mesh: Mesh,
+        material: Material | None = None,
+        transform: np.ndarray | None = None,
+        name: str = "",
     ) -> Instance:
-        inst = Instance(mesh, material or Material(), np.eye(4) if transform is None else transform)
+        inst = Instance(
+            mesh, material or Material(), np.eye(4) if transform is None else transform, name
+        )
         self.instances.append(inst)
         return inst
+
+    def indices(self, name: str) -> list[int]:
+        """The places in ``instances`` of every instance called ``name`` (a glTF node of
+        several primitives is several instances of one name)."""
+        return [k for k, inst in enumerate(self.instances) if inst.name == name]
+
+    def index(self, name: str) -> int:
+        """The place in ``instances`` of the one instance called ``name``: what
+        ``frame.instance_ids`` holds where it shows; a KeyError if none or several are."""
+        found = self.indices(name)
+        if len(found) != 1:
+            known = sorted({inst.name for inst in self.instances if inst.name})
+            what = "no instance" if not found else f"{len(found)} instances (use indices())"
+            named = ", ".join(map(repr, known)) or "none"
+            raise KeyError(f"{what} named {name!r} in the scene; named: {named}")
+        return found[0]
 
     def add_light(self, light: Light) -> Light:
         if not isinstance(light, (PointLight, SpotLight, DirectionalLight)):

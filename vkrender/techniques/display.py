@@ -25,18 +25,27 @@ def encodes_srgb(output: FormatInfo) -> bool:
 @dataclass(frozen=True)
 class Display:
     """How radiance becomes the display colour of one output: encoded by the shader or
-    not, the tone curve and the exposure (EV)."""
+    not, the tone curve and the exposure (EV); ``transparent``: the background is alpha 0
+    (straight alpha: where no surface is, every channel clears to 0, and surfaces write
+    alpha 1, so a multisampled pixel's mean alpha is its coverage)."""
 
     encode_srgb: bool
     tonemap: str = "clamp"
     exposure: float = 0.0
+    transparent: bool = False
 
     def __post_init__(self) -> None:
         tone.check(self.tonemap, self.exposure)
 
     @classmethod
-    def of(cls, output: FormatInfo, tonemap: str = "clamp", exposure: float = 0.0) -> Display:
-        return cls(encodes_srgb(output), tonemap, float(exposure))
+    def of(
+        cls,
+        output: FormatInfo,
+        tonemap: str = "clamp",
+        exposure: float = 0.0,
+        transparent: bool = False,
+    ) -> Display:
+        return cls(encodes_srgb(output), tonemap, float(exposure), transparent)
 
     def spec(self) -> dict[str, int | float]:
         """The specialisation constants of lib/display.glsl."""
@@ -50,7 +59,10 @@ class Display:
         self, background: tuple[float, float, float]
     ) -> dict[str, tuple[float, float, float, float]]:
         """RGBA clear values of the ``color`` (display) and ``linear`` targets for a
-        background given as linear radiance: what a pixel that shows no surface holds."""
+        background given as linear radiance: what a pixel that shows no surface holds
+        (all zero with a transparent background)."""
+        if self.transparent:
+            return {"color": (0.0, 0.0, 0.0, 0.0), "linear": (0.0, 0.0, 0.0, 0.0)}
         r, g, b = (float(c) for c in background)
         shown = tone.apply((r, g, b), self.tonemap, self.exposure)
         if self.encode_srgb:

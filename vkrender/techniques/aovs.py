@@ -1,0 +1,186 @@
+"""Per-pixel outputs beside the colour (AOVs) for vision and data generation, each made
+only when a frame names it (`RenderOptions.aovs`), so a frame without them records exactly
+the work it did before.
+
+- ``z_depth``: camera-space depth along the view axis in scene units, 0 where no surface
+  (the OpenCV / pyrender depth map). Derived on the host from the depth buffer the frame
+  has anyway and the projection, exactly: perspective ``z = n f / (f − d (f − n))``,
+  orthographic ``z = n + d (f − n)`` (`Camera.linearize_depth`), at the pixel centre (with
+  MSAA or beside normals / ids, from the G-buffer pass below, not the nearest sample).
+  Cost alone, one sample: one D32F copy into the readback (8 MB at 1080p), a numpy pass.
+- ``normals`` (world-space unit shading normals, after normal maps, 0 where no surface) and
+  ``instance_ids`` (the place in ``scene.instances``, −1 where no surface): deferred frames
+  decode their G-buffer (octahedral RG16 normals, R16 instance records mapped back to the
+  scene's order by `SceneBuffers.scene_index`; the background is told apart by the
+  G-buffer's depth, which every surface writes). Forward frames (MSAA or not) draw the
+  deferred technique's G-buffer pass after their own, one sample a pixel, so both come from
+  the surface at the pixel centre; that costs one more geometry pass without lighting.
+  Transparent instances are not in the G-buffer: these outputs show what is behind them.
+  Flat shading's face normals are not what the G-buffer holds (it interpolates).
+- ``alpha``: the display colour's alpha as float32 coverage, with a transparent background
+  (`Renderer(background="transparent")`): 0 exactly on background pixels, 1 on covered
+  ones, the fraction of samples covered on multisampled edges. It costs nothing: the
+  clear values change, not the work.
+
+Each AOV a technique or renderer cannot give is refused by `check_aovs` before GPU work.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..gbuffer_views import oct_decode
+from ..gpu.graph import Pass
+from ..gpu.memory import Image
+from ..gpu.ownership import Owner
+from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, PipelineCache
+from ..gpu.readback import Readback
+from ..gpu_scene.material_maps import MAP_FEATURES
+from ..gpu_scene.prepared import PreparedScene
+from ..gpu_scene.view import ViewBuffer
+from ..options import RenderOptions
+from ..scene.camera import Camera
+from .deferred import MAX_INSTANCES, DeferredPass
+from .scene_pass import ScenePass, bind_scene
+
+if TYPE_CHECKING:
+    from ..renderer import Renderer
+
+SURFACE_AOVS = ("normals", "instance_ids")
+"""The AOVs read from a G-buffer (forward frames draw one for them)."""
+
+
+def check_aovs(renderer: Renderer, options: RenderOptions, instance_count: int) -> None:
+    """ValueError for an AOV this renderer or technique cannot give, before GPU work."""
+    if "alpha" in options.aovs and not renderer.display.transparent:
+        raise ValueError(
+            "the alpha AOV is the coverage over a transparent background; this Renderer "
+            "draws the scene's background (use Renderer(..., background='transparent'))"
+        )
+    if "instance_ids" in options.aovs and instance_count > MAX_INSTANCES:
+        raise ValueError(
+            f"instance_ids are stored in 16 bits: at most {MAX_INSTANCES} instances, the "
+            f"scene has {instance_count}"
+        )
+
+
+class SurfacePass(Owner):
+    """A forward frame's G-buffer for its surface AOVs: the deferred technique's G-buffer
+    pass (``deferred``'s pipelines and targets) drawn after the forward draws."""
+
+    def __init__(self, deferred: DeferredPass, buffers: PreparedScene, view: ViewBuffer) -> None:
+        mask = buffers.maps.mask if buffers.maps is not None else 0
+        self.framebuffer = deferred.gbuffer(mask)
+        pipeline: GraphicsPipeline = deferred.gbuffer_pipeline
+        if buffers.maps is not None:
+            cache = deferred.gbuffer_textured
+            features = {k: v for k, v in buffers.features.items() if k in MAP_FEATURES}
+            key = PipelineCache.key("textured", features)
+            pipeline = cache.acquire(key)
+            self.defer(lambda: cache.release(key))
+        self.descriptors = self.own(DescriptorSet(pipeline.layout))
+        bind_scene(self.descriptors, buffers, view)
+        map_sets = buffers.maps.descriptor_sets(pipeline.layout) if buffers.maps else []
+        for ds in map_sets:
+            self.own(ds)
+        self.pass_ = ScenePass(
+            "aov_surfaces",
+            self.framebuffer,
+            pipeline,
+            self.descriptors,
+            buffers,
+            view,
+            map_sets=map_sets,
+        )
+
+    def images(self) -> list[Image]:
+        """What the surface AOVs are decoded from: normal, instance and depth."""
+        imgs = self.framebuffer.images
+        return [imgs["normal"], imgs["instance"], imgs["depth"]]
+
+
+class AovOutputs(Owner):
+    """The passes and readbacks of one prepared frame's AOVs, and their decoding."""
+
+    def __init__(
+        self,
+        renderer: Renderer,
+        options: RenderOptions,
+        buffers: PreparedScene,
+        view: ViewBuffer,
+        depth: Image,
+        gbuffer: dict[str, Image] | None,
+    ) -> None:
+        """``depth``: the technique's frame depth (resolved with MSAA); ``gbuffer``: the
+        deferred technique's targets by name, None for a forward frame."""
+        self.aovs = options.aovs
+        self.scene_index = buffers.scene_index
+        self.names = tuple(inst.name for inst in buffers.scene.instances)
+        self.surface: SurfacePass | None = None
+        self.depth_readback: Readback | None = None
+        self.surface_readback: Readback | None = None
+        device = renderer.device
+        # Multisampled depth is the nearest sample's: z_depth takes the pixel centre's,
+        # from the one-sample G-buffer pass, like the normals and ids.
+        surfaces = any(a in SURFACE_AOVS for a in self.aovs) or (
+            "z_depth" in self.aovs and renderer.msaa > 1
+        )
+        if "z_depth" in self.aovs and not surfaces:
+            self.depth_readback = self.own(Readback(device, [depth]))
+        if surfaces:
+            if gbuffer is None:
+                deferred = renderer._pass("deferred")
+                assert isinstance(deferred, DeferredPass)
+                self.surface = self.own(SurfacePass(deferred, buffers, view))
+                images = self.surface.images()
+            else:
+                images = [gbuffer["normal"], gbuffer["instance"], gbuffer["depth"]]
+            self.surface_readback = self.own(Readback(device, images))
+
+    def passes(self) -> list[Pass]:
+        """After the technique's passes: the forward frame's G-buffer pass, the copies."""
+        passes: list[Pass] = [self.surface.pass_] if self.surface is not None else []
+        for rb in (self.depth_readback, self.surface_readback):
+            if rb is not None:
+                passes += rb.passes()
+        return passes
+
+    def decode(self, camera: Camera, color: np.ndarray) -> dict[str, np.ndarray]:
+        """The AOVs of the last run as new arrays, by Frame field name."""
+        out: dict[str, np.ndarray] = {}
+        if self.depth_readback is not None:
+            out["z_depth"] = z_depth(self.depth_readback.view("depth")[:, :, 0], camera)
+        if self.surface_readback is not None:
+            rb = self.surface_readback
+            depth = rb.view("depth")[:, :, 0]
+            covered = depth < 1.0
+            if "z_depth" in self.aovs:
+                out["z_depth"] = z_depth(depth, camera)
+            if "normals" in self.aovs:
+                n = oct_decode(np.maximum(rb.view("normal") / 32767.0, -1.0))
+                out["normals"] = np.where(covered[..., None], n, np.float32(0.0))
+            if "instance_ids" in self.aovs:
+                records = rb.view("instance")[:, :, 0].astype(np.intp)
+                records = np.minimum(records, len(self.scene_index) - 1)  # background: masked
+                out["instance_ids"] = np.where(covered, self.scene_index[records], np.int32(-1))
+        if "alpha" in self.aovs:
+            out["alpha"] = coverage(color)
+        return out
+
+
+def z_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
+    """float32 (h, w) view-axis depth in scene units from Vulkan depth, 0 where it is 1
+    (no surface): the projection's depth mapping inverted (`Camera.linearize_depth`)."""
+    d = np.asarray(depth)
+    z = camera.linearize_depth(d).astype(np.float32)
+    return np.where(d < 1.0, z, np.float32(0.0))
+
+
+def coverage(color: np.ndarray) -> np.ndarray:
+    """float32 (h, w) alpha of a display image in [0, 1] (its integer range normalised)."""
+    a = np.asarray(color)[:, :, 3]
+    if a.dtype.kind == "u":
+        return (a / np.float32(np.iinfo(a.dtype).max)).astype(np.float32)
+    return a.astype(np.float32)
