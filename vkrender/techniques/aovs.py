@@ -46,7 +46,7 @@ from .deferred import MAX_INSTANCES, DeferredPass
 from .scene_pass import ScenePass, bind_scene
 
 if TYPE_CHECKING:
-    from ..renderer import Renderer
+    from ..prepared import Renderer
 
 SURFACE_AOVS = ("normals", "instance_ids")
 """The AOVs read from a G-buffer (forward frames draw one for them)."""
