@@ -166,7 +166,7 @@ def test_plane_depth_and_point_cloud(renderers, ortho) -> None:
     assert np.ptp(points[:, 0]) > 1.0  # spread over the image, not one point
 
 
-def test_sphere_point_cloud_lies_on_it(renderers) -> None:
+def test_sphere_point_cloud_lies_on_it(renderers, tmp_path) -> None:
     """Every back-projected pixel of a sphere lies on it within 1e-3 (the tessellation's
     sagitta at 192×96 segments is 1.3e-4 of the radius)."""
     scene = Scene()
@@ -175,10 +175,18 @@ def test_sphere_point_cloud_lies_on_it(renderers) -> None:
     scene.add_light(LIGHT)
     camera = Camera(eye=(0, 0, 0), target=(0, 0, -1), fov_y_deg=50.0)
     frame = renderers[4].render(scene, camera, aovs=("z_depth",))
-    points, _ = frame.point_cloud(camera)
+    points, colours = frame.point_cloud(camera)
     assert len(points) > 300
     dist = np.abs(np.linalg.norm(points - centre, axis=1) - radius)
     assert dist.max() < 1e-3, dist.max()
+    import trimesh
+
+    from vkrender.io.point_clouds import save_ply
+
+    path = save_ply(points, colours, tmp_path / "sphere.ply")
+    cloud = trimesh.load(path)
+    np.testing.assert_allclose(cloud.vertices, points, atol=1e-12)
+    np.testing.assert_array_equal(cloud.colors, colours)
 
 
 K = np.array([[60.0, 0.0, 36.5], [0.0, 52.0, 19.0], [0.0, 0.0, 1.0]])  # fx ≠ fy, off centre

@@ -8,6 +8,9 @@ A job file is TOML, checked key by key like a scene file (`vkrender.io.scene_fil
     technique = "forward"        # or ["forward", "deferred"]
     format = "png"               # png, jpg, exr, npy, or a list of them
     shading = "phong"            # and output_format, tonemap, exposure, msaa as the CLI's
+    aovs = ["z_depth", "instance_ids"]  # per-pixel outputs (the CLI's --aov), default none
+    background = "transparent"   # or "scene" (default), as the CLI's --background
+    camera_json = true           # also write each view's camera (the CLI's --camera-json)
     [views]
     orbit = 8                    # 8 views on the turntable orbit (`vkrender.turntable`)
     [[views.camera]]             # and / or explicit cameras
@@ -20,7 +23,9 @@ to the job file. Without ``[views]`` each scene is seen from its own camera (vie
 ``camera``). Every scene × view × size × technique is one `Shot`, rendered once, written in
 each format as ``{job}/{scene}/{W}x{H}-{technique}/{view}.{format}`` under the output
 folder: a name that depends only on the job file, never on the order of rendering, so a
-rerun finds what an earlier run wrote. The technique and shading are the job's (default
+rerun finds what an earlier run wrote. Each AOV is ``{view}.{aov}.npy`` beside them (inside
+the ``.exr`` as named layers when the format is exr), the camera ``{view}.camera.json``;
+the manifest lists and checksums every one. The technique and shading are the job's (default
 forward, phong), not a scene file's own, so that a frame's name says how it was rendered.
 """
 
@@ -95,6 +100,9 @@ class JobTable:
     tonemap: str = "clamp"
     exposure: float = 0.0
     msaa: int = 1
+    aovs: list[str] = field(default_factory=list)
+    background: str = "scene"
+    camera_json: bool = False
 
 
 # -- what a job expands to ------------------------------------------------------------------
@@ -110,6 +118,7 @@ class Settings:
     tonemap: str = "clamp"
     exposure: float = 0.0
     msaa: int = 1
+    background: str = "scene"
 
 
 @dataclass(frozen=True)
@@ -143,6 +152,7 @@ class Shot:
     technique: str
     shading: str
     files: tuple[str, ...]
+    aovs: tuple[str, ...] = ()
 
     @property
     def readback(self) -> bool | str:
@@ -212,6 +222,7 @@ def _expand(spec: JobTable, path: Path, fail) -> Job:
     sizes = _sizes(spec.size, fail)
     techniques = _choices(spec.technique, "technique", ("forward", "deferred"), fail)
     formats = _choices(spec.format, "format", FORMATS, fail)
+    aovs = _aovs(spec, fail)
     settings = [_settings(spec, w, h, fail) for w, h in sizes]
     _check_rendering(spec, techniques, fail)
     shots = [
@@ -222,17 +233,47 @@ def _expand(spec: JobTable, path: Path, fail) -> Job:
             s,
             technique,
             spec.shading,
-            tuple(
-                f"{name}/{scene.name}/{s.width}x{s.height}-{technique}/{view.name}.{fmt}"
-                for fmt in formats
+            _files(
+                f"{name}/{scene.name}/{s.width}x{s.height}-{technique}/{view.name}",
+                formats,
+                aovs,
+                spec.camera_json,
             ),
-        )
+            aovs,
+        )  # fmt: skip
         for scene in scenes
         for s in settings
         for technique in techniques
         for view in views
     ]
     return Job(name, path, shots)
+
+
+def _files(stem: str, formats: list[str], aovs: tuple[str, ...], camera: bool) -> tuple[str, ...]:
+    """A shot's files: one per format, then each AOV's ``.npy`` (unless an exr holds them
+    all) and the camera's ``.json``."""
+    files = [f"{stem}.{fmt}" for fmt in formats]
+    if aovs and formats != ["exr"]:
+        files += [f"{stem}.{a}.npy" for a in aovs]
+    if camera:
+        files.append(f"{stem}.camera.json")
+    return tuple(files)
+
+
+def _aovs(spec: JobTable, fail) -> tuple[str, ...]:
+    """The job's AOVs in their canonical order, checked as a frame's options check them."""
+    from ..options import AOVS, BACKGROUNDS
+
+    for a in spec.aovs:
+        if a not in AOVS:
+            raise fail(f"aovs: expected names from {', '.join(AOVS)}, got {a!r}")
+    if spec.background not in BACKGROUNDS:
+        raise fail(f"background: expected one of {', '.join(BACKGROUNDS)}, got {spec.background!r}")
+    if "alpha" in spec.aovs and spec.background != "transparent":
+        raise fail('aovs: "alpha" is the coverage over background = "transparent"')
+    if spec.background == "transparent" and spec.output_format == "rgb565":
+        raise fail('background = "transparent" needs an alpha channel; rgb565 has none')
+    return tuple(a for a in AOVS if a in spec.aovs)
 
 
 def _check_name(name: str, where: str, fail) -> None:
@@ -309,7 +350,9 @@ def _settings(spec: JobTable, width: int, height: int, fail) -> Settings:
             raise fail(f"{key}: expected one of {', '.join(map(str, valid))}, got {value!r}")
     if not math.isfinite(spec.exposure):
         raise fail(f"exposure: expected a finite number, got {spec.exposure!r}")
-    return Settings(width, height, spec.output_format, spec.tonemap, spec.exposure, spec.msaa)
+    return Settings(
+        width, height, spec.output_format, spec.tonemap, spec.exposure, spec.msaa, spec.background
+    )
 
 
 def _check_rendering(spec: JobTable, techniques: list[str], fail) -> None:

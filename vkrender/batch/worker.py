@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
 import os
 import tempfile
 import time
@@ -62,12 +63,37 @@ class Rendered:
     worker: int = 0
 
 
-def encode(frame: Frame, file: str, output_format: str) -> bytes:
+def encode(
+    frame: Frame,
+    file: str,
+    output_format: str,
+    aovs: tuple[str, ...] = (),
+    camera: Camera | None = None,
+) -> bytes:
     """The bytes ``Frame.save`` would write for ``file``: PNG / JPEG of the display image,
-    OpenEXR (half) or NumPy of the linear radiance."""
+    OpenEXR (half) or NumPy of the linear radiance; an ``.exr`` with ``aovs`` holds their
+    layers too, ``<view>.<aov>.npy`` one AOV and ``<view>.camera.json`` ``camera``
+    (`vkrender.io.aov_files`)."""
     from PIL import Image as PILImage
 
+    from ..io import aov_files
+
     suffix = Path(file).suffix.lower()
+    parts = Path(file).name.split(".")
+    if suffix == ".json":
+        if camera is None:
+            raise ValueError(f"{file}: no camera to write")
+        record = aov_files.camera_record(camera, frame.width, frame.height)
+        return (json.dumps(record, indent=1) + "\n").encode()
+    if suffix == ".npy" and len(parts) > 2 and parts[-2] in aov_files.EXR_CHANNELS:
+        out = io.BytesIO()
+        np.save(out, aov_files.aov_arrays(frame, (parts[-2],))[parts[-2]], allow_pickle=False)
+        return out.getvalue()
+    if suffix == ".exr" and aovs:
+        with tempfile.TemporaryDirectory(prefix="vkrender-exr-") as folder:
+            path = Path(folder) / "frame.exr"
+            aov_files.save_layered_exr(frame, aov_files.aov_arrays(frame, aovs), path)
+            return path.read_bytes()
     if suffix in IMAGE_TYPES:
         kind = IMAGE_TYPES[suffix]
         image = PILImage.fromarray(to_rgba8(display_rgba8(frame.color, output_format)), "RGBA")
@@ -121,6 +147,7 @@ class FrameWorker:
             tonemap=settings.tonemap,
             exposure=settings.exposure,
             msaa=settings.msaa,
+            background=settings.background,  # type: ignore[arg-type]  # checked by the job
         )
         return self.renderers[settings]
 
@@ -154,7 +181,14 @@ class FrameWorker:
             seconds = {"open": time.perf_counter() - t0, "prepare": 0.0}
             t0 = time.perf_counter()
             camera = self.camera(shot, scene_key, loaded)
-            key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
+            key = (
+                scene_key,
+                shot.settings,
+                shot.technique,
+                shot.shading,
+                shot.readback,
+                shot.aovs,
+            )
             if (
                 self.prepared is None
                 or self.prepared_key != key
@@ -167,6 +201,7 @@ class FrameWorker:
                     shading=shot.shading,
                     technique=shot.technique,
                     readback=shot.readback,
+                    aovs=shot.aovs,
                 )
                 self.prepared_key = key
                 seconds["prepare"] = time.perf_counter() - t0
@@ -179,7 +214,7 @@ class FrameWorker:
             t3 = time.perf_counter()
             files = []
             for file in shot.files:
-                data = encode(self.frame, file, shot.settings.output_format)
+                data = encode(self.frame, file, shot.settings.output_format, shot.aovs, camera)
                 files.append(Encoded(file, data, hashlib.sha256(data).hexdigest()))
             t4 = time.perf_counter()
             seconds.update(render=t2 - t1, readback=t3 - t2, encode=t4 - t3)
