@@ -115,6 +115,14 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert set(ibl) == {"prefilter-128", "forward", "deferred", "forward-no-sky", "deferred-no-sky"}
     assert ibl["prefilter-128"]["brdf_table_ms"] > 0 and ibl["prefilter-128"]["levels"] == 6
     assert all(r["vs_no_environment"] > 0 for k, r in ibl.items() if k != "prefilter-128")
+    aovs = {r["variant"]: r for r in ours if r["workload"] == "spheres-1080p-aovs"}
+    assert set(aovs) == {
+        f"{t}+{a}"
+        for t in ("forward", "deferred")
+        for a in ("z_depth", "normals", "instance_ids", "alpha", "all")
+    }
+    assert all(r["vs_colour"] > 0 and r["colour_ms_median"] > 0 for r in aovs.values())
+    assert "aov_surfaces" in aovs["forward+all"]["gpu_ms"]
     msaa = [r for r in ours if r["workload"] == "spheres-1080p-msaa"]
     assert {r["variant"] for r in msaa} == {"forward-msaa4"}  # lavapipe offers 1 and 4
     assert all(r["vs_one_sample"] > 0 and r["one_sample_ms_median"] > 0 for r in msaa)

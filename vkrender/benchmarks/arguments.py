@@ -9,7 +9,9 @@ numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built b
 occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``; upload +
 mips of a 4096² RGBA8 texture against a numpy copy, and ``spheres-1080p-textured`` against
 the untextured workload; forward with each MSAA count the device offers against one sample a
-pixel; ``--batch-frames`` frames of ``--batch-size`` rendered sequentially against
+pixel; each AOV alone and all four against the colour-only frame, forward and deferred
+(`vkrender.benchmarks.aov_bench`); ``--batch-frames`` frames of ``--batch-size``
+rendered sequentially against
 ``vkrender batch`` on two one-CPU Ray workers, each a whole command in its own process,
 `vkrender.benchmarks.batch_benchmark`). Each result is a warm-up, then ``--frames`` timed
 frames of a command buffer recorded once, reported as one JSON line; a table follows.
@@ -40,6 +42,7 @@ MICRO = (
     "ibl",
     "msaa",
     "batch",
+    "aovs",
 )
 
 

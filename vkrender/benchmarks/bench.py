@@ -24,6 +24,7 @@ from ..renderer import Renderer
 from ..scene.camera import Camera
 from ..scene.scene import Scene
 from ..scene.workloads import spheres_1080p
+from .aov_bench import bench_aovs
 from .arguments import build_parser
 from .batch_benchmark import bench_batch
 from .micro import (
@@ -207,6 +208,10 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
     if "cubemap" in args.micro:
         for row in bench_cubemap(512, args.frames, args.warmup, args.device):
             emit({**row, **extra})
+    if "aovs" in args.micro:
+        aw, ah = args.size
+        for row in bench_aovs(aw, ah, args.frames, args.warmup, args.device):
+            emit({**row, "cpu": cpu_name(), **extra})
     if "brdf" in args.micro:
         empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
@@ -305,6 +310,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
         if "vs_no_environment" in r:
             ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
+        if "vs_colour" in r:
+            ratio = f"{r['vs_colour']:.2f}a"  # with the AOVs / colour only
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -317,6 +324,8 @@ def table(rows: list[dict]) -> str:
         lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
     if any("vs_no_environment" in r for r in rows):
         lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
+    if any("vs_colour" in r for r in rows):
+        lines.append("NNa: spheres-1080p with the AOVs / the colour-only frame (same technique)")
     if any("vs_untextured" in r for r in rows):
         lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
