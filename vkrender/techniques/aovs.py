@@ -31,7 +31,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..gbuffer_views import oct_decode
 from ..gpu.graph import Pass
 from ..gpu.memory import Image
 from ..gpu.ownership import Owner
@@ -159,8 +158,7 @@ class AovOutputs(Owner):
             if "z_depth" in self.aovs:
                 out["z_depth"] = z_depth(depth, camera)
             if "normals" in self.aovs:
-                n = oct_decode(np.maximum(rb.view("normal") / 32767.0, -1.0))
-                out["normals"] = np.where(covered[..., None], n, np.float32(0.0))
+                out["normals"] = decode_normals(rb.view("normal"), covered)
             if "instance_ids" in self.aovs:
                 records = rb.view("instance")[:, :, 0].astype(np.intp)
                 records = np.minimum(records, len(self.scene_index) - 1)  # background: masked
@@ -168,6 +166,27 @@ class AovOutputs(Owner):
         if "alpha" in self.aovs:
             out["alpha"] = coverage(color)
         return out
+
+
+def decode_normals(raw: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """float32 (h, w, 3) unit normals of RG16_SNORM octahedral texels (glsl/lib/normals.glsl
+    oct_encode's inverse, as `gbuffer_views.oct_decode` in float64), 0 where not
+    ``covered``. In float32 and in place: 1080p in ~0.1 s rather than ~1.7 s."""
+    e = raw.astype(np.float32)
+    e *= np.float32(1.0 / 32767.0)
+    np.maximum(e, np.float32(-1.0), out=e)
+    n = np.empty(raw.shape[:2] + (3,), np.float32)
+    x, y, z = n[..., 0], n[..., 1], n[..., 2]
+    x[...], y[...] = e[..., 0], e[..., 1]
+    np.subtract(np.float32(1.0), np.abs(x), out=z)
+    z -= np.abs(y)
+    t = np.maximum(-z, np.float32(0.0))
+    x -= np.copysign(t, x)  # x >= 0: x − t, else x + t (texels give +0.0, never −0.0)
+    y -= np.copysign(t, y)
+    length = np.sqrt(np.einsum("...i,...i->...", n, n))
+    length[~covered] = np.inf  # 0 where no surface
+    n /= length[..., None]
+    return n
 
 
 def z_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
