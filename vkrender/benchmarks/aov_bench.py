@@ -80,7 +80,7 @@ def _alternated(
                     t_plain.append((t1 - t0) * 1e3)
                     t_aovs.append((t2 - t1) * 1e3)
                     cpu.append((c2 - c1) * 1e3)
-            gpu = with_aovs.gpu_ms()
+            gpu, colour_gpu = with_aovs.gpu_ms(), plain.gpu_ms()
         finally:
             with_aovs.close()
     finally:
@@ -90,5 +90,8 @@ def _alternated(
     res["vs_colour"] = round(res["ms_median"] / res["colour_ms_median"], 3)
     res["python_cpu_ms"] = round(sorted(cpu)[len(cpu) // 2], 3)  # host: submit, wait, decode
     res["gpu_ms"] = {k: round(v, 3) for k, v in gpu.items()}
+    # The device's share alone (the last frame's passes): the host's decode is the rest.
+    res["colour_gpu_ms"] = {k: round(v, 3) for k, v in colour_gpu.items()}
+    res["vs_colour_gpu"] = round(sum(gpu.values()) / sum(colour_gpu.values()), 3)
     res["frames"] = frames
     return res

@@ -160,9 +160,10 @@ class AovOutputs(Owner):
             if "normals" in self.aovs:
                 out["normals"] = decode_normals(rb.view("normal"), covered)
             if "instance_ids" in self.aovs:
-                records = rb.view("instance")[:, :, 0].astype(np.intp)
-                records = np.minimum(records, len(self.scene_index) - 1)  # background: masked
-                out["instance_ids"] = np.where(covered, self.scene_index[records], np.int32(-1))
+                records = rb.view("instance")[:, :, 0]  # the background's 0 is masked below
+                ids = self.scene_index.take(records, mode="clip")
+                ids[~covered] = -1
+                out["instance_ids"] = ids
         if "alpha" in self.aovs:
             out["alpha"] = coverage(color)
         return out
@@ -191,10 +192,20 @@ def decode_normals(raw: np.ndarray, covered: np.ndarray) -> np.ndarray:
 
 def z_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
     """float32 (h, w) view-axis depth in scene units from Vulkan depth, 0 where it is 1
-    (no surface): the projection's depth mapping inverted (`Camera.linearize_depth`)."""
-    d = np.asarray(depth)
-    z = camera.linearize_depth(d).astype(np.float32)
-    return np.where(d < 1.0, z, np.float32(0.0))
+    (no surface): the projection's depth mapping inverted (`Camera.linearize_depth`'s
+    formulas, in place)."""
+    n, f = camera.near, camera.far
+    z = np.asarray(depth, dtype=np.float64)  # float64: far from the camera f − d (f − n) cancels
+    z = z * -(f - n)
+    if camera.ortho_height is None:
+        z += f
+        np.divide(n * f, z, out=z)
+    else:
+        z -= n  # −(n + d (f − n))
+        np.negative(z, out=z)
+    out = z.astype(np.float32)
+    out[np.asarray(depth) >= 1.0] = 0.0
+    return out
 
 
 def coverage(color: np.ndarray) -> np.ndarray:
