@@ -15,6 +15,9 @@ the work it did before.
   G-buffer's depth, which every surface writes). Forward frames (MSAA or not) draw the
   deferred technique's G-buffer pass after their own, one sample a pixel, so both come from
   the surface at the pixel centre; that costs one more geometry pass without lighting.
+  The normals are decoded on the device (`NormalsDecode`, one compute pass into RGBA32F,
+  32 MB to copy at 1080p): the host's float64 decode took 1.7 s a 1080p frame. The ids are
+  one ``take`` on the host (~50 ms at 1080p).
   Transparent instances are not in the G-buffer: these outputs show what is behind them.
   Flat shading's face normals are not what the G-buffer holds (it interpolates).
 - ``alpha``: the display colour's alpha as float32 coverage, with a transparent background
@@ -31,11 +34,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..gpu.graph import Pass
+from ..gpu._vk import vk
+from ..gpu.device import Device
+from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Image
 from ..gpu.ownership import Owner
-from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, PipelineCache
+from ..gpu.passes import ComputePass
+from ..gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, PipelineCache
 from ..gpu.readback import Readback
+from ..gpu.samplers import Sampler
 from ..gpu_scene.material_maps import MAP_FEATURES
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.view import ViewBuffer
@@ -100,6 +107,50 @@ class SurfacePass(Owner):
         return [imgs["normal"], imgs["instance"], imgs["depth"]]
 
 
+NORMALS_GROUP = 8  # aov_normals.comp's workgroup is NORMALS_GROUP × NORMALS_GROUP
+
+
+class NormalsDecode(Owner):
+    """The normals AOV decoded on the device (glsl/aov_normals.comp): the G-buffer's
+    ``depth`` and octahedral ``normal`` into an RGBA32F image of unit normals (0 where no
+    surface) that the readback copies; decoding on the host cost ~0.5-1.7 s at 1080p."""
+
+    def __init__(self, device: Device, depth: Image, normal: Image) -> None:
+        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        self.image = self.own(
+            Image(
+                device,
+                normal.width,
+                normal.height,
+                vk.VK_FORMAT_R32G32B32A32_SFLOAT,
+                usage,
+                name="normals",
+            )
+        )
+        self.sampler = self.own(Sampler(device, "nearest"))
+        self.pipeline = self.own(ComputePipeline(device, "aov_normals.comp"))
+        self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
+        for binding, img in (("g_depth", depth), ("g_normal", normal)):
+            self.descriptors.write_image(
+                binding, img.view, layout_of("sampled", img), self.sampler.handle
+            )
+        self.descriptors.write_image(
+            "out_normals", self.image.view, layout_of("storage_write", self.image)
+        )
+        groups = (-(-normal.width // NORMALS_GROUP), -(-normal.height // NORMALS_GROUP), 1)
+        self.pass_ = ComputePass(
+            "aov_normals",
+            self.pipeline,
+            self.descriptors,
+            [
+                Use(depth, "sampled"),
+                Use(normal, "sampled"),
+                Use(self.image, "storage_write", discard=True),
+            ],
+            groups=groups,
+        )
+
+
 class AovOutputs(Owner):
     """The passes and readbacks of one prepared frame's AOVs, and their decoding."""
 
@@ -118,6 +169,7 @@ class AovOutputs(Owner):
         self.scene_index = buffers.scene_index
         self.names = tuple(inst.name for inst in buffers.scene.instances)
         self.surface: SurfacePass | None = None
+        self.normals: NormalsDecode | None = None
         self.depth_readback: Readback | None = None
         self.surface_readback: Readback | None = None
         device = renderer.device
@@ -136,11 +188,17 @@ class AovOutputs(Owner):
                 images = self.surface.images()
             else:
                 images = [gbuffer["normal"], gbuffer["instance"], gbuffer["depth"]]
-            self.surface_readback = self.own(Readback(device, images))
+            normal, instance, gdepth = images
+            if "normals" in self.aovs:
+                self.normals = self.own(NormalsDecode(device, gdepth, normal))
+            read = [instance, gdepth] + ([self.normals.image] if self.normals else [])
+            self.surface_readback = self.own(Readback(device, read))
 
     def passes(self) -> list[Pass]:
         """After the technique's passes: the forward frame's G-buffer pass, the copies."""
         passes: list[Pass] = [self.surface.pass_] if self.surface is not None else []
+        if self.normals is not None:
+            passes.append(self.normals.pass_)
         for rb in (self.depth_readback, self.surface_readback):
             if rb is not None:
                 passes += rb.passes()
@@ -158,7 +216,7 @@ class AovOutputs(Owner):
             if "z_depth" in self.aovs:
                 out["z_depth"] = z_depth(depth, camera)
             if "normals" in self.aovs:
-                out["normals"] = decode_normals(rb.view("normal"), covered)
+                out["normals"] = np.ascontiguousarray(rb.view("normals")[:, :, :3])
             if "instance_ids" in self.aovs:
                 records = rb.view("instance")[:, :, 0]  # the background's 0 is masked below
                 ids = self.scene_index.take(records, mode="clip")
@@ -167,27 +225,6 @@ class AovOutputs(Owner):
         if "alpha" in self.aovs:
             out["alpha"] = coverage(color)
         return out
-
-
-def decode_normals(raw: np.ndarray, covered: np.ndarray) -> np.ndarray:
-    """float32 (h, w, 3) unit normals of RG16_SNORM octahedral texels (glsl/lib/normals.glsl
-    oct_encode's inverse, as `gbuffer_views.oct_decode` in float64), 0 where not
-    ``covered``. In float32 and in place: 1080p in ~0.1 s rather than ~1.7 s."""
-    e = raw.astype(np.float32)
-    e *= np.float32(1.0 / 32767.0)
-    np.maximum(e, np.float32(-1.0), out=e)
-    n = np.empty(raw.shape[:2] + (3,), np.float32)
-    x, y, z = n[..., 0], n[..., 1], n[..., 2]
-    x[...], y[...] = e[..., 0], e[..., 1]
-    np.subtract(np.float32(1.0), np.abs(x), out=z)
-    z -= np.abs(y)
-    t = np.maximum(-z, np.float32(0.0))
-    x -= np.copysign(t, x)  # x >= 0: x − t, else x + t (texels give +0.0, never −0.0)
-    y -= np.copysign(t, y)
-    length = np.sqrt(np.einsum("...i,...i->...", n, n))
-    length[~covered] = np.inf  # 0 where no surface
-    n /= length[..., None]
-    return n
 
 
 def z_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
