@@ -36,6 +36,7 @@ from .options import RenderOptions
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
+from .techniques.aovs import AovOutputs, check_aovs
 from .techniques.cubemap import CubemapPass
 from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
@@ -78,12 +79,19 @@ def check_inputs(scene: object, camera: object) -> None:
 
 
 def check_perspective(camera: Camera) -> None:
-    """ValueError for an orthographic camera where tiled light culling will run: its tile
-    frusta are built for a perspective projection (they would cull lights wrongly)."""
+    """ValueError for an orthographic or off-centre camera where tiled light culling will
+    run: its tile frusta are built for a centred perspective projection (they would cull
+    lights wrongly)."""
     if camera.ortho_height is not None:
         raise ValueError(
             "an orthographic camera needs culling='none' for deferred shading of ranged "
             "lights (tiled light culling builds perspective tile frusta)"
+        )
+    if not camera.centred:
+        raise ValueError(
+            f"a camera with an off-centre principal point {camera.principal} needs "
+            "culling='none' for deferred shading of ranged lights (tiled light culling "
+            "builds centred tile frusta)"
         )
 
 
@@ -102,6 +110,7 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             f"AO needs normals: use technique='deferred' (technique {options.technique!r} "
             "writes no normal target for ambient occlusion)"
         )
+    check_aovs(renderer, options, len(scene.instances))
     if options.technique == "deferred" and options.culling == "tiled":
         if any(getattr(light, "range", None) for light in scene.lights):
             check_perspective(camera)
@@ -168,6 +177,7 @@ class PreparedFrame(Prepared):
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
         self.sky: SkyPass | None = None
+        self.aov: AovOutputs | None = None
         self._ran = False
         device = renderer.device
         full = options.full_readback  # linear radiance, depth and G-buffer too
@@ -189,6 +199,16 @@ class PreparedFrame(Prepared):
             if self.binding.ao is not None:
                 outputs.append(self.binding.ao.image)
         self.readback = self.own(Readback(device, outputs)) if options.readback else None
+        if options.aovs:
+            gbuffer = (
+                self.binding.framebuffer.images
+                if isinstance(self.binding, DeferredBinding)
+                else None
+            )
+            depth = renderer.targets(options.technique)["depth"]
+            self.aov = self.own(
+                AovOutputs(renderer, options, self.buffers, self.view, depth, gbuffer)
+            )
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
         self.graph = FrameGraph(
@@ -222,7 +242,12 @@ class PreparedFrame(Prepared):
             inputs += self.culling.inputs()
             carried = self.culling.carried()
         environment = scene.environment
-        if environment is not None and environment.background and not self.buffers.transparent:
+        if (
+            environment is not None
+            and environment.background
+            and not self.buffers.transparent
+            and not renderer.display.transparent
+        ):
             self.sky = self.own(
                 SkyPass(
                     device,
@@ -242,6 +267,8 @@ class PreparedFrame(Prepared):
         passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
+        if self.aov is not None:
+            passes += self.aov.passes()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()
@@ -277,6 +304,7 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
+        self.camera = camera
 
     @lifetime.synchronized
     def run(self) -> None:
@@ -323,6 +351,10 @@ class PreparedFrame(Prepared):
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
             into.culling = self.culling.stats()
+        if self.aov is not None:
+            for name, value in self.aov.decode(self.camera, into.color).items():
+                setattr(into, name, value)
+            into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()
         return into
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
+from ..options import AOVS, BACKGROUNDS
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -58,10 +59,11 @@ def _defaults(
     return args
 
 
-def _check_writable(path: Path) -> None:
+def _check_writable(path: Path, types: dict[str, str] | None = None) -> None:
     """Refuse, before rendering, an output the renderer could not write: a folder, an
-    unknown extension, or a place under a folder this user may not write to."""
-    output_type(path)
+    unknown extension (of ``types``, default every image type), or a place under a folder
+    this user may not write to."""
+    output_type(path) if types is None else output_type(path, types)
     folder = path.resolve().parent
     while not folder.exists():
         folder = folder.parent
@@ -157,17 +159,35 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
     ao = _ao_option(args)
+    if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
+        raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
+    aovs = tuple(args.aov or ())
+    if args.camera_json is not None:
+        _check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
-    with _renderer(args, output_format=args.format, ambient_occlusion=ao) as renderer:
+    with _renderer(
+        args, output_format=args.format, ambient_occlusion=ao, background=args.background
+    ) as renderer:
         frame = renderer.render(
-            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
+            scene,
+            camera,
+            shading=args.shading,
+            technique=args.technique,
+            culling=args.culling,
+            aovs=aovs,
         )
         renderer.device.check_validation()
-        path = frame.save(args.out, args.format, args.exr_type)
+        from ..io.aov_files import save_camera_json, save_with_aovs
+
+        path, *extra = save_with_aovs(frame, args.out, aovs, args.format, args.exr_type)
+        if args.camera_json is not None:
+            extra.append(save_camera_json(camera, args.width, args.height, args.camera_json))
+        if extra:
+            print("also wrote: " + ", ".join(str(p) for p in extra))
         if args.debug_views:
             depth = frame.depth
             if not frame.gbuffer or depth is None:
@@ -567,6 +587,28 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         default=0.5,
         metavar="R",
         help="world units within which geometry occludes (default 0.5)",
+    )
+    r.add_argument(
+        "--aov",
+        action="append",
+        choices=AOVS,
+        default=None,
+        help="also write this per-pixel output (repeatable): OUT.<aov>.npy beside the "
+        "image, or layers of the same file when --out is .exr",
+    )
+    r.add_argument(
+        "--background",
+        choices=BACKGROUNDS,
+        default="scene",
+        help="transparent: alpha 0 where no surface (straight alpha; default: scene)",
+    )
+    r.add_argument(
+        "--camera-json",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also write the camera: K, pose (camera-to-world, OpenCV and OpenGL axes), "
+        "size, near and far",
     )
     r.add_argument(
         "--debug-views",
