@@ -7,10 +7,9 @@ single thread renders.
 
 Garbage: a dropped Renderer would keep its device, the driver's threads (one per lavapipe
 worker) and their memory for the life of the process; its finalizer closes them, warning
-with the line that created it. `DROPPED` Renderers (rather than the issue's 1,000: each
-costs a device, 0.1-0.3 s on 2 busy cores; a leak of the driver's threads and ~8 MB per
-device would still be hundreds of threads and hundreds of MB here) must leave the
-process's threads and resident memory within 5 % of where they started.
+with the line that created it. 1,000 Renderers dropped unclosed (a device each, ~15 ms
+without the validation layer on the 2-core machine) must leave the process's threads and
+resident memory within 5 % of where they started.
 """
 
 from __future__ import annotations
@@ -27,7 +26,7 @@ import pytest
 from vkrender import default_scene
 from vkrender.renderer import Renderer
 
-DROPPED = 40
+DROPPED = 1000
 SIZE = (40, 30)
 THREADS, RUNS = 3, 8
 """Enough to be caught: without the lock, the layer reports the command pool used by two
