@@ -19,7 +19,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "vkrender"
 # the top-level library floor the modules are ordered too (a frame knows nothing of the
 # renderer that made it).
 FLOORS: list[tuple[str, ...]] = [
-    ("vkrender.errors", "vkrender.package_data"),
+    ("vkrender.errors", "vkrender.package_data", "vkrender.lifetime"),
     ("vkrender.glsl_constants", "vkrender.options", "vkrender.colorimetry", "vkrender.color"),
     ("vkrender.ao",),
     ("vkrender.tonemap", "vkrender.hiz"),

@@ -10,11 +10,15 @@ closing it waits for its last submission, then frees its parts newest first.
 
 from __future__ import annotations
 
+import itertools
+import threading
+import weakref
 from collections.abc import Sequence
 from typing import Protocol
 
 import numpy as np
 
+from . import lifetime
 from .ao import AO
 from .errors import ClosedError, InputTypeError, OptionError, VkRenderError
 from .frame import Frame
@@ -33,6 +37,7 @@ from .scene.camera import Camera
 from .scene.mirror import mirror_plane
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
+from .techniques.aovs import AovOutputs, check_aovs
 from .techniques.cubemap import CubemapPass
 from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
@@ -57,7 +62,8 @@ class Renderer(Protocol):
     msaa: int
     output: FormatInfo
     display: Display
-    _prepared: dict[int, Prepared]
+    _prepared: dict[int, weakref.finalize]
+    _lock: threading.RLock
     ambient_occlusion: AO | None
 
     def _check_open(self) -> None: ...
@@ -77,12 +83,19 @@ def check_inputs(scene: object, camera: object) -> None:
 
 
 def check_perspective(camera: Camera) -> None:
-    """ValueError for an orthographic camera where tiled light culling will run: its tile
-    frusta are built for a perspective projection (they would cull lights wrongly)."""
+    """ValueError for an orthographic or off-centre camera where tiled light culling will
+    run: its tile frusta are built for a centred perspective projection (they would cull
+    lights wrongly)."""
     if camera.ortho_height is not None:
         raise ValueError(
             "an orthographic camera needs culling='none' for deferred shading of ranged "
             "lights (tiled light culling builds perspective tile frusta)"
+        )
+    if not camera.centred:
+        raise ValueError(
+            f"a camera with an off-centre principal point {camera.principal} needs "
+            "culling='none' for deferred shading of ranged lights (tiled light culling "
+            "builds centred tile frusta)"
         )
 
 
@@ -101,6 +114,7 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             f"AO needs normals: use technique='deferred' (technique {options.technique!r} "
             "writes no normal target for ambient occlusion)"
         )
+    check_aovs(renderer, options, len(scene.instances))
     if options.technique == "deferred" and options.culling == "tiled":
         if any(getattr(light, "range", None) for light in scene.lights):
             check_perspective(camera)
@@ -119,6 +133,10 @@ def check_media(renderer: Renderer, scene: Scene, options: RenderOptions, mirror
     return True
 
 
+_KEYS = itertools.count()
+"""Keys of open prepared frames in their Renderer (never reused, unlike ``id``)."""
+
+
 class Prepared(Owner):
     """What prepared frames share: a place in the renderer's list of open ones (left when
     closed) and the wait for the last submission before anything is freed."""
@@ -128,11 +146,23 @@ class Prepared(Owner):
 
     def _opened(self) -> None:
         """Called last in a constructor: listed by the renderer (which closes what is still
-        open before it closes), and, on close, the last submission waited for first."""
-        renderer = self.renderer
-        renderer._prepared[id(self)] = self
-        self.defer(lambda: renderer._prepared.pop(id(self), None))
+        open before it closes) by its finalizer, which closes it, with a ResourceWarning,
+        if it is garbage-collected unclosed (`vkrender.lifetime`: nothing it owns may
+        refer back to it, or it would never be collected); on close, the last submission
+        is waited for first."""
+        renderer, key = self.renderer, next(_KEYS)
+        self._finalizer = lifetime.track(self, type(self).__name__)
+        renderer._prepared[key] = self._finalizer
+        self.defer(lambda: renderer._prepared.pop(key, None))
         self.defer(self.commands.wait)
+
+    @lifetime.synchronized
+    def close(self) -> None:
+        """Free what the frame made, newest first; a second call does nothing."""
+        finalizer = getattr(self, "_finalizer", None)
+        if finalizer is not None:
+            finalizer.detach()
+        super().close()
 
     def _check_open(self) -> None:
         if self.closed or self.renderer.device.closed:
@@ -154,6 +184,7 @@ class PreparedFrame(Prepared):
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
     ) -> None:
+        self._lock = renderer._lock
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
         mirror = mirror_plane(scene)
@@ -167,6 +198,7 @@ class PreparedFrame(Prepared):
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
         self.sky: SkyPass | None = None
+        self.aov: AovOutputs | None = None
         self._ran = False
         device = renderer.device
         full = options.full_readback  # linear radiance, depth and G-buffer too
@@ -199,6 +231,16 @@ class PreparedFrame(Prepared):
         if self.water is not None and full:
             outputs += self.water.exposed
         self.readback = self.own(Readback(device, outputs, stencil)) if options.readback else None
+        if options.aovs:
+            gbuffer = (
+                self.binding.framebuffer.images
+                if isinstance(self.binding, DeferredBinding)
+                else None
+            )
+            depth = renderer.targets(options.technique)["depth"]
+            self.aov = self.own(
+                AovOutputs(renderer, options, self.buffers, self.view, depth, gbuffer)
+            )
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
         self.graph = FrameGraph(
@@ -232,7 +274,12 @@ class PreparedFrame(Prepared):
             inputs += self.culling.inputs()
             carried = self.culling.carried()
         environment = scene.environment
-        if environment is not None and environment.background and not self.buffers.transparent:
+        if (
+            environment is not None
+            and environment.background
+            and not self.buffers.transparent
+            and not renderer.display.transparent
+        ):
             self.sky = self.own(
                 SkyPass(
                     device,
@@ -258,6 +305,8 @@ class PreparedFrame(Prepared):
         ]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
+        if self.aov is not None:
+            passes += self.aov.passes()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()
@@ -288,6 +337,7 @@ class PreparedFrame(Prepared):
         if not self._ran:
             raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
+    @lifetime.synchronized
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
@@ -295,20 +345,24 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
+        self.camera = camera
         for m in self._media():
             m.set_camera(camera)
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
         self._ran = True
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
         self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
+    @lifetime.synchronized
     def frame(self, into: Frame | None = None) -> Frame:
         """The read-back images as a Frame: one copy out of mapped memory per image.
 
@@ -344,6 +398,10 @@ class PreparedFrame(Prepared):
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
             into.culling = self.culling.stats()
+        if self.aov is not None:
+            for name, value in self.aov.decode(self.camera, into.color).items():
+                setattr(into, name, value)
+            into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()
         return into
 
@@ -364,6 +422,7 @@ class PreparedCubemap(Prepared):
     ) -> None:
         if mirror_plane(scene) is not None or scene.water is not None:
             raise ValueError("cube maps draw no mirrors or water: render those scenes' frames")
+        self._lock = renderer._lock
         self.renderer = renderer
         device = renderer.device
         self.pass_ = renderer._cube_pass(size, method)
@@ -382,18 +441,22 @@ class PreparedCubemap(Prepared):
         self.commands.end()
         self._opened()
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded cube map frame and wait for it."""
         self._check_open()
         self.commands.run()
 
+    @lifetime.synchronized
     def faces(self) -> np.ndarray:
         """(6, size, size, 4): the display colour of the faces +X, −X, +Y, −Y, +Z, −Z."""
         return self.readback.view("color").copy()
 
+    @lifetime.synchronized
     def linear(self) -> np.ndarray:
         """(6, size, size, 4) float32: the faces' linear radiance."""
         return self.readback.view("linear").copy()
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()

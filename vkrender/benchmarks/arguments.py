@@ -9,9 +9,10 @@ numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built b
 occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``; upload +
 mips of a 4096² RGBA8 texture against a numpy copy, and ``spheres-1080p-textured`` against
 the untextured workload; forward with each MSAA count the device offers against one sample a
-pixel; deferred with each screen-space AO method against none; ``spheres-1080p`` and a sun
-under an exponential height fog against the same frames without fog
-(`vkrender.benchmarks.media`), and with a planar mirror and with water against neither;
+pixel; deferred with each screen-space AO method against none; each AOV alone and all four
+against the colour-only frame, forward and deferred (`vkrender.benchmarks.aov_bench`);
+``spheres-1080p`` and a sun under an exponential height fog against the same frames without
+fog (`vkrender.benchmarks.media`), and with a planar mirror and with water against neither;
 ``--batch-frames`` frames of ``--batch-size`` rendered sequentially against ``vkrender
 batch`` on two one-CPU Ray workers, each a whole command in its own process,
 `vkrender.benchmarks.batch_benchmark`). Each result is a warm-up, then ``--frames`` timed
@@ -47,6 +48,7 @@ MICRO = (
     "msaa",
     "ao",
     "batch",
+    "aovs",
 )
 
 
