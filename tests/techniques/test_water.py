@@ -37,27 +37,38 @@ def pool(water: Water | None, above: bool = True) -> Scene:
     return scene
 
 
-def rays() -> tuple[np.ndarray, np.ndarray]:
-    o, d = raycast.camera_rays(CAMERA.eye, CAMERA.target, CAMERA.up, CAMERA.fov_y_deg, W, H)
-    return o, d
-
-
-def on_surface(water: Water, depth: np.ndarray, margin: float = 0.02) -> tuple:
+def on_surface(
+    water: Water, depth: np.ndarray, margin: float = 0.02, camera: Camera = CAMERA
+) -> tuple:
     """Pixels whose ray meets the water's square (inside it by ``margin``) before the
     frame's surface: mask, the surface points x and the depth buffer's points b."""
-    o, d = rays()
+    h, w = depth.shape
+    o, d = raycast.camera_rays(camera.eye, camera.target, camera.up, camera.fov_y_deg, w, h)
     t = (water.height - o[..., 1]) / d[..., 1]
     x = o + t[..., None] * d
     half = water.size / 2 - margin
-    inside = (d[..., 1] < 0) & (np.abs(x[..., 0]) < half) & (np.abs(x[..., 2]) < half)
-    vp = CAMERA.view_projection(W / H)
-    i, j = np.meshgrid(np.arange(W), np.arange(H))
-    ndc = np.stack([(2 * i + 1) / W - 1, (2 * j + 1) / H - 1, depth, np.ones_like(depth)], -1)
+    cx, cz = water.centre
+    inside = (d[..., 1] < 0) & (np.abs(x[..., 0] - cx) < half) & (np.abs(x[..., 2] - cz) < half)
+    vp = camera.view_projection(w / h)
+    i, j = np.meshgrid(np.arange(w), np.arange(h))
+    ndc = np.stack([(2 * i + 1) / w - 1, (2 * j + 1) / h - 1, depth, np.ones_like(depth)], -1)
     hb = ndc @ np.linalg.inv(vp).T
     b = hb[..., :3] / hb[..., 3:]
     dist_b = np.linalg.norm(b - o, axis=-1)
     visible = inside & ((depth >= 1.0) | (t < dist_b * (1 - 1e-3)))
     return visible, x, b, d
+
+
+def fresnel_mix(frame, water: Water, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """The surface's pixels and their colour composed in numpy from the frame's textures."""
+    refl, refr = (frame.water[k][..., :3].astype(np.float64) for k in ("reflection", "refraction"))
+    mask, x, b, d = on_surface(water, frame.depth.astype(np.float64), camera=camera)
+    f = fresnel.fresnel_unpolarized(np.clip(-d[..., 1], 0, 1), water.ior)[..., None]
+    path = np.linalg.norm(b - x, axis=-1)[..., None]
+    sigma = np.asarray(water.absorption)
+    t = np.where(frame.depth[..., None] < 1.0, np.exp(-sigma * path), 0.0)
+    refracted = refr * t + np.asarray(water.scattering) * (1 - t)
+    return mask, f * refl + (1 - f) * refracted
 
 
 def test_flat_surface_is_the_fresnel_mix_of_its_textures(renderer):
@@ -141,3 +152,15 @@ def test_water_frames_that_cannot_be_drawn_are_refused(renderer):
     both.add(plane(1.0), Material.mirror(), translate((0.0, 2.0, -2.0)))
     with pytest.raises(ValueError, match="not both"):
         renderer(W, H).render(both, CAMERA)
+
+
+def test_builtin_water_scene(renderer):
+    """``vkrender render water``: the pool scene, forward; its surface is the same mix."""
+    from vkrender.io.scene_sources import load
+
+    loaded = load("water")
+    assert loaded.technique == "forward" and loaded.scene.water is not None
+    frame = renderer(W, H).render(loaded.scene, loaded.camera)
+    mask, want = fresnel_mix(frame, loaded.scene.water, loaded.camera)
+    assert mask.mean() > 0.1
+    assert np.abs(frame.linear[..., :3] - want)[mask].max() < 1e-3

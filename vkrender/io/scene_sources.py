@@ -2,10 +2,10 @@
 
 One place for the rule shared by ``vkrender render``, ``turntable`` and ``batch``: SCENE is
 ``default`` (the shipped `scenes/default.toml`), ``spheres-1080p`` (the benchmark
-workload), or a ``.gltf``, ``.glb``, ``.obj`` or ``.toml`` file. `check` says whether a
-source is usable without loading it (so a batch can refuse a missing scene before any
-worker starts); `load` returns the scene, its camera and the technique and shading a scene
-file asks for.
+workload), ``water`` (a pool, `vkrender.scene.pool`), or a ``.gltf``, ``.glb``, ``.obj``
+or ``.toml`` file. `check` says whether a source is usable without loading it (so a batch
+can refuse a missing scene before any worker starts); `load` returns the scene, its camera
+and the technique and shading a scene file asks for.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from ..package_data import PACKAGE_DIR
 from ..scene.camera import Camera
 from ..scene.scene import Scene
 
-BUILTIN_SCENES = ("default", "spheres-1080p")
+BUILTIN_SCENES = ("default", "spheres-1080p", "water")
 SCENE_SUFFIXES = (".gltf", ".glb", ".obj", ".toml")
 CAMERA_SUFFIXES = (".gltf", ".glb", ".toml")
 """Scene files that can hold cameras (picked by index)."""
@@ -74,6 +74,10 @@ def load(
         from ..scene.workloads import spheres_1080p
 
         return Loaded(*spheres_1080p())
+    if source == "water":
+        from ..scene.pool import pool_scene
+
+        return Loaded(*pool_scene(), technique="forward")
     if source == "default":
         source = str(DEFAULT_SCENE_FILE)  # default_scene(), as a file
     suffix = Path(source).suffix.lower()
