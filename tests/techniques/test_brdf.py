@@ -515,7 +515,7 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
     size = 40
     paths = gallery.write_gallery(tmp_path / "g", size=size)
     assert [p.name for p in paths] == [
-        "brdf_models.png", "f0_presets.png", "assets.png", "colour.png"
+        "brdf_models.png", "f0_presets.png", "assets.png", "media.png", "colour.png"
     ]  # fmt: skip
     sheet = np.asarray(Image.open(paths[0]).convert("RGB")).astype(int)
     assert sheet.shape[:2] == (

@@ -739,9 +739,9 @@ def _gallery_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None
     g.add_argument(
         "--sheet",
         action="append",
-        choices=("brdf_models", "f0_presets", "assets", "colour"),
+        choices=("brdf_models", "f0_presets", "assets", "colour", "media"),
         default=None,
-        help="write only this sheet (repeatable; default: all four)",
+        help="write only this sheet (repeatable; default: all five)",
     )
     g.set_defaults(func=cmd_gallery)
 

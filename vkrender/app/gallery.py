@@ -234,7 +234,31 @@ def ao_sheet(rows: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> 
     return sheet
 
 
-SHEETS = ("brdf_models", "f0_presets", "assets", "colour")
+MEDIA_CELLS = (
+    ("water", {"water": True}),
+    ("mirror", {"water": False, "mirror": True}),
+    ("fog", {"water": False, "fog": True}),
+)
+"""The media sheet's cells: the built-in pool with water, with a mirror wall, under fog."""
+
+
+def media_sheet(renderer: Renderer) -> Image.Image:
+    """The built-in ``water`` scene and its variants (`vkrender.scene.pool`), side by side,
+    each named in a strip under it."""
+    from ..scene.pool import pool_scene
+
+    w, h = renderer.width, renderer.height
+    sheet = _sheet(len(MEDIA_CELLS) * w, h + ASSET_LABEL)
+    draw = ImageDraw.Draw(sheet)
+    font = label_font(14)
+    for k, (name, variant) in enumerate(MEDIA_CELLS):
+        frame = renderer.render(*pool_scene(**variant))
+        sheet.paste(Image.fromarray(frame.color[..., :3].copy(), "RGB"), (k * w, 0))
+        draw.text((k * w + 6, h + 3), name, fill=TEXT, font=font)
+    return sheet
+
+
+SHEETS = ("brdf_models", "f0_presets", "assets", "colour", "media")
 
 
 def write_gallery(
@@ -245,8 +269,8 @@ def write_gallery(
 ) -> list[Path]:
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
     PNG paths. ``sheets``: which of SHEETS (default all: the BRDF models, the F0 presets,
-    the glTF assets, the colour figures). ``device`` selects the Vulkan device as
-    `Renderer` does."""
+    the glTF assets, the media: water, a mirror, fog; the colour figures). ``device``
+    selects the Vulkan device as `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
         raise ValueError(f"gallery cell size must be an integer in 32..1024, got {size!r}")
     chosen = list(SHEETS if sheets is None else sheets)
@@ -272,6 +296,12 @@ def write_gallery(
         with Renderer(big, big, device=device) as renderer:
             path = out_dir / "assets.png"
             assets_sheet(renderer, assets).save(path)
+            paths.append(path)
+    if "media" in chosen:
+        big = ASSET_SCALE * int(size)
+        with Renderer(big * 8 // 5, big, device=device) as renderer:
+            path = out_dir / "media.png"
+            media_sheet(renderer).save(path)
             paths.append(path)
     if "colour" in chosen:
         from ..gpu.device import Device

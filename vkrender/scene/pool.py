@@ -11,11 +11,12 @@ from __future__ import annotations
 import math
 
 from .camera import Camera
+from .fog import Fog
 from .geometry import cube, plane, uv_sphere
 from .lights import DirectionalLight, PointLight
 from .materials import Material
 from .scene import Scene
-from .transforms import rotate_y, scale, translate
+from .transforms import rotate_x, rotate_y, scale, translate
 from .water import Water
 
 POOL = 6.0
@@ -31,8 +32,10 @@ def pool_camera(angle_rad: float = 0.0) -> Camera:
     return Camera(eye=eye, target=(0.0, -0.2, 0.0), fov_y_deg=45.0, near=0.1, far=100.0)
 
 
-def pool_scene() -> tuple[Scene, Camera]:
-    """The ``water`` scene (module docstring) and its camera."""
+def pool_scene(water: bool = True, mirror: bool = False, fog: bool = False) -> tuple[Scene, Camera]:
+    """The ``water`` scene (module docstring) and its camera; the gallery's variants: the
+    pool dry (``water=False``), with a mirror wall behind it (``mirror``), under a height
+    fog lit by its sun (``fog``)."""
     scene = Scene(ambient=(0.05, 0.06, 0.08), background=(0.35, 0.5, 0.7))
     half = POOL / 2
     scene.add(
@@ -73,7 +76,12 @@ def pool_scene() -> tuple[Scene, Camera]:
         DirectionalLight(direction=(-0.4, -0.8, -0.45), color=(1.0, 0.95, 0.85), intensity=0.9)
     )
     scene.add_light(PointLight((3.0, 4.0, 4.0), color=(0.7, 0.8, 1.0), intensity=6.0))
-    scene.add_water(
-        Water(height=0.0, size=POOL, absorption=(0.35, 0.08, 0.05), scattering=(0.01, 0.04, 0.05))
-    )
+    if water:
+        absorption, scattering = (0.35, 0.08, 0.05), (0.01, 0.04, 0.05)
+        scene.add_water(Water(height=0.0, size=POOL, absorption=absorption, scattering=scattering))
+    if mirror:
+        wall = translate((0.0, 1.5, -half - 2.6)) @ rotate_x(math.pi / 2) @ scale((0.7, 1.0, 0.3))
+        scene.add(plane(POOL + 4.0, name="mirror"), Material.mirror((0.9, 0.92, 0.95)), wall)
+    if fog:
+        scene.fog = Fog(density=0.12, height_falloff=0.6, albedo=(0.85, 0.88, 0.92), anisotropy=0.5)
     return scene, pool_camera()
