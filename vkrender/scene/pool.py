@@ -80,8 +80,8 @@ def pool_scene(water: bool = True, mirror: bool = False, fog: bool = False) -> t
         absorption, scattering = (0.35, 0.08, 0.05), (0.01, 0.04, 0.05)
         scene.add_water(Water(height=0.0, size=POOL, absorption=absorption, scattering=scattering))
     if mirror:
-        wall = translate((0.0, 1.5, -half - 2.6)) @ rotate_x(math.pi / 2) @ scale((0.7, 1.0, 0.3))
-        scene.add(plane(POOL + 4.0, name="mirror"), Material.mirror((0.9, 0.92, 0.95)), wall)
+        glass = translate((0.0, 1.5, -half - 2.6)) @ rotate_x(math.pi / 2) @ scale((0.7, 1.0, 0.3))
+        scene.add(plane(POOL + 4.0, name="mirror"), Material.mirror((0.9, 0.92, 0.95)), glass)
     if fog:
         scene.fog = Fog(density=0.12, height_falloff=0.6, albedo=(0.85, 0.88, 0.92), anisotropy=0.5)
     return scene, pool_camera()
