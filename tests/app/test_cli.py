@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -227,9 +228,10 @@ def test_toml_camera_option_takes_the_included_gltfs_camera(tmp_path, renderer, 
     from vkrender.io import gltf, scene_file
 
     scene = tmp_path / "moved.toml"
+    shutil.copy(spot_glb, tmp_path / "spot.glb")  # a scene file reads inside its own folder
     scene.write_text(
         "[camera]\neye = [0.0, 9.0, 9.0]\ntarget = [0.0, 0.0, 0.0]\n"
-        f'[[objects]]\nshape = "gltf"\npath = "{spot_glb}"\ntranslate = [5.0, 0.0, 0.0]\n'
+        '[[objects]]\nshape = "gltf"\npath = "spot.glb"\ntranslate = [5.0, 0.0, 0.0]\n'
     )
     size = ["--width", "96", "--height", "64"]
     for camera in ("0", "1"):

@@ -46,7 +46,8 @@ assert package_data.installed(), "the installed package does not carry its shade
 for folder in (package_data.glsl_dir(), package_data.spirv_dir(), vkrender.__file__):
     assert "site-packages" in str(folder), folder
 from pathlib import Path
-from vkrender import colorimetry, scene_file
+from vkrender import colorimetry
+from vkrender.io import scene_file
 assert colorimetry.cmf_table("1964")[1].shape == (471, 3)  # the CIE tables are package data
 scene, camera = vkrender.default_scene()
 shipped = scene_file.load(Path(vkrender.__file__).parent / "scenes" / "default.toml")

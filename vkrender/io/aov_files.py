@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
-from ..frame import Frame
 from ..scene.camera import Camera
 from .files import output_type, write_atomic, write_atomic_named
 from .linear_files import EXR_TYPES, HALF_MAX
@@ -29,6 +29,14 @@ EXR_CHANNELS = {
     "alpha": ("A",),
 }
 """Each AOV's channel names in a multi-layer EXR (``<aov>.<channel>``)."""
+
+
+class Frame(Protocol):
+    """What these writers need of a `vkrender.Frame` (a protocol: files sit below frames)."""
+
+    linear: np.ndarray | None
+
+    def save(self, path: str | Path, output_format: str = ..., exr_type: str = ...) -> Path: ...
 
 
 def aov_paths(out: str | Path, aovs: tuple[str, ...]) -> dict[str, Path]:

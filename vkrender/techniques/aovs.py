@@ -30,7 +30,7 @@ Each AOV a technique or renderer cannot give is refused by `check_aovs` before G
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -49,10 +49,20 @@ from ..gpu_scene.view import ViewBuffer
 from ..options import RenderOptions
 from ..scene.camera import Camera
 from .deferred import MAX_INSTANCES, DeferredPass
+from .display import Display
 from .scene_pass import ScenePass, bind_scene
 
-if TYPE_CHECKING:
-    from ..prepared import Renderer
+
+class Renderer(Protocol):
+    """What the AOVs need of the `vkrender.Renderer` making the frame (a protocol, so this
+    floor does not import the renderer's)."""
+
+    device: Device
+    msaa: int
+    display: Display
+
+    def _pass(self, technique: str) -> object: ...
+
 
 SURFACE_AOVS = ("normals", "instance_ids")
 """The AOVs read from a G-buffer (forward frames draw one for them)."""
