@@ -42,7 +42,8 @@ class Frame:
     those targets); ``gpu_ms``: GPU time per pass from timestamp queries;
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
-    culled by occlusion culling, when on.
+    culled by occlusion culling, when on; ``samples`` (path tracing): samples a pixel in
+    ``linear``, the running mean, and ``variance`` (H×W×3) that mean's variance per channel.
     """
 
     color: np.ndarray
@@ -52,6 +53,8 @@ class Frame:
     gpu_ms: dict[str, float] = field(default_factory=dict)
     depth_pyramid: DepthPyramid | None = None
     culling: dict[str, int] = field(default_factory=dict)
+    samples: int = 0
+    variance: np.ndarray | None = None
 
     @property
     def width(self) -> int:

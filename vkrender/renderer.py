@@ -14,7 +14,7 @@ that culls them per tile: light culling ``tiled``/``none``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TypeVar
+from typing import Literal, TypeVar, overload
 
 import numpy as np
 
@@ -35,13 +35,14 @@ from .passes.forward import ForwardBinding, ForwardPass, shading_mode
 from .passes.hiz_pass import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .passes.msaa import check_samples, check_technique
 from .passes.occlusion import OcclusionCulling
+from .passes.path_tracing import PathOptions, PreparedPath
 from .passes.scene_buffers import SceneBuffers
 from .passes.sky import SkyPass
 from .passes.view import ViewBuffer
 from .scene.camera import Camera
 from .scene.scene import Scene
 
-TECHNIQUES = ("forward", "deferred")
+TECHNIQUES = ("forward", "deferred", "path")
 Technique = ForwardPass | DeferredPass
 
 
@@ -412,7 +413,7 @@ class Renderer:
         self._passes: dict[str, Technique] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
-        self._prepared: dict[int, PreparedFrame | PreparedCubemap] = {}
+        self._prepared: dict[int, PreparedFrame | PreparedCubemap | PreparedPath] = {}
         self.device = Device(device, validation)
         try:
             self.msaa = check_samples(self.device, msaa)
@@ -498,6 +499,39 @@ class Renderer:
                 f"unknown technique {technique!r}; choose one of {', '.join(TECHNIQUES)}"
             )
 
+    @overload
+    def prepare(  # type: ignore[overload-overlap]
+        self,
+        scene: Scene,
+        camera: Camera,
+        shading: str = ...,
+        *,
+        technique: Literal["path"],
+        samples: int = ...,
+        bounces: int = ...,
+        seed: int = ...,
+    ) -> PreparedPath: ...
+
+    @overload
+    def prepare(
+        self,
+        scene: Scene,
+        camera: Camera,
+        shading: str = ...,
+        technique: str = ...,
+        culling: str = ...,
+        readback: bool | str = ...,
+        bake_lights: bool = ...,
+        before: Sequence[Pass] = ...,
+        after: Sequence[Pass] = ...,
+        inputs: Sequence[Resource] = ...,
+        depth_pyramid: bool | str = ...,
+        occlusion_culling: bool = ...,
+        samples: int = ...,
+        bounces: int = ...,
+        seed: int = ...,
+    ) -> PreparedFrame: ...
+
     def prepare(
         self,
         scene: Scene,
@@ -512,8 +546,15 @@ class Renderer:
         inputs: Sequence[Resource] = (),
         depth_pyramid: bool | str = False,
         occlusion_culling: bool = False,
-    ) -> PreparedFrame:
+        samples: int = 16,
+        bounces: int = 8,
+        seed: int = 0,
+    ) -> PreparedFrame | PreparedPath:
         """Upload ``scene`` and record its frame once; the caller closes the result.
+
+        ``technique="path"`` path-traces the scene (`vkrender.passes.path_tracing`):
+        each run adds ``samples`` samples a pixel with paths of up to ``bounces``
+        bounces (1: direct light only) from random streams keyed by ``seed``.
 
         ``readback``: True copies every output (colour, linear, depth, G-buffer) to the
         host each run, ``"color"`` only the display colour, False nothing.
@@ -533,6 +574,10 @@ class Renderer:
         behind what last frame's visible ones draw (`vkrender.passes.occlusion`); the
         image is the unculled one, `Frame.culling` counts drawn and culled instances.
         """
+        if technique == "path":
+            self._check_open()
+            _check_inputs(scene, camera)
+            return PreparedPath(self, scene, camera, PathOptions(samples, bounces, seed))
         return PreparedFrame(
             self,
             scene,
@@ -558,16 +603,20 @@ class Renderer:
         culling: str = "tiled",
         bake_lights: bool = True,
         depth_pyramid: bool | str = False,
+        samples: int = 16,
+        bounces: int = 8,
+        seed: int = 0,
     ) -> Frame:
         """Render one frame.
 
         ``shading``: ``"flat"``, ``"gouraud"`` or ``"phong"`` (forward only; deferred is
-        per-pixel). ``technique``: ``"forward"`` or ``"deferred"``. ``culling`` (deferred):
+        per-pixel). ``technique``: ``"forward"``, ``"deferred"`` or ``"path"`` (``samples``,
+        ``bounces``, ``seed``: see `prepare`). ``culling`` (deferred):
         ``"tiled"`` or ``"none"``. ``bake_lights``, ``depth_pyramid``: see `prepare`.
         """
         self._check_open()
         _check_inputs(scene, camera)
-        prepared = self.prepare(
+        prepared: PreparedFrame | PreparedPath = self.prepare(
             scene,
             camera,
             shading,
@@ -575,6 +624,9 @@ class Renderer:
             culling,
             bake_lights=bake_lights,
             depth_pyramid=depth_pyramid,
+            samples=samples,
+            bounces=bounces,
+            seed=seed,
         )
         try:
             prepared.run()

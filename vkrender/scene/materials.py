@@ -54,6 +54,10 @@ MAX_SHININESS = 1e6
 power (n·h)^s leave what float32 evaluates alike on every shading path."""
 
 
+MAX_EMISSION = 1e6
+"""Largest emitted radiance per channel (the lights' MAX_RADIANCE)."""
+
+
 def _rgb(value: float | tuple[float, ...] | list[float] | np.ndarray, what: str) -> Color:
     arr = (
         np.broadcast_to(np.asarray(value, dtype=np.float64), (3,))
@@ -104,6 +108,9 @@ class Material:
     its colour to the outgoing radiance; ``occlusion_texture`` (linear) scales the indirect
     light only, the ambient term and the environment's (image-based) light, by
     1 + ``occlusion_strength`` (R − 1), R its red channel; direct lights are unaffected.
+    ``emission``: the radiance L_e its front faces give off (linear RGB, each channel finite
+    and in [0, MAX_EMISSION]); the path tracer (``technique="path"``) makes such surfaces
+    area lights, the rasterising techniques do not show it (only ``emissive_texture``).
     ``opacity`` < 1 is a transparent material, blended over what is behind it in linear
     space. ``alpha_cutoff`` (glTF's alphaMode MASK): a fragment whose albedo-map alpha is
     below it is discarded (not drawn, and it casts no shadow); None (default) tests nothing,
@@ -132,6 +139,7 @@ class Material:
     occlusion_texture: Texture | None = None
     occlusion_strength: float = 1.0
     alpha_cutoff: float | None = None
+    emission: Color = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         what = f"material {self.name!r}"
@@ -160,6 +168,10 @@ class Material:
                     "is either cut out (alpha_cutoff, glTF's MASK) or transparent (opacity < 1, "
                     "BLEND), not both"
                 )
+        emission = _rgb(self.emission, f"{what} emission")
+        if max(emission) > MAX_EMISSION:
+            raise ValueError(f"{what} emission {emission} exceeds {MAX_EMISSION:g} per channel")
+        object.__setattr__(self, "emission", emission)
         albedo = _rgb(self.albedo, f"{what} albedo")
         f0 = _rgb(self.f0, f"{what} f0")
         object.__setattr__(self, "albedo", albedo)
@@ -196,6 +208,11 @@ class Material:
     def cuts_out(self) -> bool:
         """Whether the alpha test can discard: a cutoff above 0 and an albedo map."""
         return bool(self.alpha_cutoff) and self.albedo_texture is not None
+
+    @property
+    def emissive(self) -> bool:
+        """Whether the material gives off light (``emission`` not black)."""
+        return max(self.emission) > 0.0
 
     @property
     def model_id(self) -> int:
