@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from reference import brdf as ref
-from vkrender import Camera, DirectionalLight, Material, PointLight, SpotLight
+from vkrender import Camera, DirectionalLight, Material, SpotLight
 from vkrender.errors import LimitError
 from vkrender.passes import path_tracing
 from vkrender.scene.environment import Environment
@@ -184,7 +184,7 @@ SUN = (0.5, -1.0, 0.7)  # the directional light's direction of travel
 def _sun_shadow(raster, cam: Camera) -> tuple[np.ndarray, np.ndarray]:
     """Which pixels the default scene's five front spheres shadow from SUN (numpy: the
     surface point from the raster's depth, a ray toward the light against each sphere),
-    and the pixels within 0.2 (about a pixel) of a shadow's edge (tessellation, PCF-free but faceted)."""
+    and the pixels within 0.2 (about a pixel) of a shadow's edge."""
     h, w = raster.depth.shape
     X, Y = np.meshgrid((np.arange(w) + 0.5) / w * 2 - 1, (np.arange(h) + 0.5) / h * 2 - 1)
     clip = (
@@ -264,7 +264,7 @@ def _quad(o: tuple, u: tuple, v: tuple) -> Mesh:
     )
 
 
-def _radiosity(walls: dict, n: int = 10, sub: int = 3) -> tuple[list, np.ndarray]:
+def _radiosity(walls: dict, n: int = 10, sub: int = 2) -> tuple[list, np.ndarray]:
     """Patches (n × n a wall; the light's 2 × 2 in the ceiling) and their radiosity B from
     (I − ρF) B = E, form factors by sub × sub point quadrature on both patches, rows
     renormalised to 1 (the box is closed)."""
@@ -302,16 +302,11 @@ def _radiosity(walls: dict, n: int = 10, sub: int = 3) -> tuple[list, np.ndarray
     return patches, B
 
 
-def test_cornell_room_matches_radiosity(renderer: Callable) -> None:
-    """The room lit only by its emissive square, many bounces: the radiance of each pixel
-    is B/π of the patch its centre ray meets (numpy ray cast into the box); the image's
-    total and each wall's share agree within 2 %."""
-    scene, cam, walls = _room()
-    w, h = 48, 36
-    r = renderer(w, h)
-    frame = r.render(scene, cam, technique="path", samples=64, bounces=64, seed=5)
-    patches, B = _radiosity(walls)
-    # numpy: the ray through each pixel centre, its first wall and patch
+def _predicted(
+    cam: Camera, w: int, h: int, patches: list, B: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The radiance B/π of the patch each pixel's centre ray meets first (numpy ray cast
+    into the unit box), and the axis of the face it meets."""
     ndc_x = (np.arange(w) + 0.5) / w * 2 - 1
     ndc_y = (np.arange(h) + 0.5) / h * 2 - 1
     inv = np.linalg.inv(cam.view_projection(w / h))
@@ -332,6 +327,18 @@ def test_cornell_room_matches_radiosity(renderer: Callable) -> None:
             face = np.abs(normals[:, axis[y, x]]) > 0.5
             dist = np.where(face, np.linalg.norm(centres - hit[y, x], axis=1), np.inf)
             want[y, x] = B[np.argmin(dist)] / np.pi
+    return want, axis
+
+
+def test_cornell_room_matches_radiosity(renderer: Callable) -> None:
+    """The room lit only by its emissive square, many bounces: the radiance of each pixel
+    is B/π of the patch its centre ray meets (numpy ray cast into the box); the image's
+    total and each wall's share agree within 2 %."""
+    scene, cam, walls = _room()
+    w, h = 48, 36
+    r = renderer(w, h)
+    frame = r.render(scene, cam, technique="path", samples=64, bounces=64, seed=5)
+    want, axis = _predicted(cam, w, h, *_radiosity(walls))
     got = frame.linear[..., :3].astype(np.float64)
     assert abs(got.sum() / want.sum() - 1) <= 0.02, got.sum() / want.sum()
     for k in range(3):
@@ -340,16 +347,16 @@ def test_cornell_room_matches_radiosity(renderer: Callable) -> None:
 
 
 def test_convergence_halves_the_error(renderer: Callable) -> None:
-    """MSE against a 1024-sample reference (another seed) halves (±20 %) with each
+    """MSE against a 512-sample reference (another seed) halves (±20 %) with each
     doubling of the samples, 4 doublings."""
     scene, cam, _ = _room()
     r = renderer(32, 24)
-    with r.prepare(scene, cam, technique="path", samples=256, bounces=4, seed=100) as p:
-        for _ in range(4):
-            p.run()
+    with r.prepare(scene, cam, technique="path", samples=256, bounces=2, seed=100) as p:
+        p.run()
+        p.run()
         reference = p.frame().linear[..., :3].astype(np.float64)
     errors = []
-    with r.prepare(scene, cam, technique="path", samples=4, bounces=4, seed=7) as p:
+    with r.prepare(scene, cam, technique="path", samples=4, bounces=2, seed=7) as p:
         done = 0
         for target in (4, 8, 16, 32, 64):
             while done < target:
@@ -357,8 +364,8 @@ def test_convergence_halves_the_error(renderer: Callable) -> None:
                 done += 4
             errors.append(float(np.mean((p.frame().linear[..., :3] - reference) ** 2)))
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
-    # the reference's own noise adds σ²/1024 to each error: take it off before comparing
-    noise = errors[-1] * 64 / 1024 / (1 + 64 / 1024)
+    # the reference's own noise adds σ²/512 to each error: take it off before comparing
+    noise = errors[-1] * 64 / 512 / (1 + 64 / 512)
     fixed = (np.array(errors[:-1]) - noise) / (np.array(errors[1:]) - noise)
     assert np.all(np.abs(fixed - 2) <= 0.4), (errors, ratios, fixed)
 

@@ -124,15 +124,29 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    if args.technique == "path":  # checked before the device opens
+        from .passes.path_tracing import PathOptions, check_output
+
+        PathOptions(args.samples, args.bounces, args.seed)
+        check_output(args.format)
+        if args.cubemap or args.debug_views:
+            raise ValueError("--technique path renders frames: no --cubemap or --debug-views")
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
     with _renderer(args, output_format=args.format) as renderer:
-        frame = renderer.render(
-            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
-        )
+        if args.technique == "path":
+            from . import path_progress
+
+            frame = path_progress.render(
+                renderer, scene, camera, args.samples, args.bounces, args.seed, args.quiet
+            )
+        else:
+            frame = renderer.render(
+                scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
+            )
         renderer.device.check_validation()
         path = frame.save(args.out, args.format, args.exr_type)
         if args.debug_views:
@@ -448,10 +462,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument(
         "--technique",
-        choices=("forward", "deferred"),
+        choices=("forward", "deferred", "path"),
         default=None,
-        help="default: the scene file's, else forward",
+        help="default: the scene file's, else forward; path: Monte Carlo path tracing",
     )
+    r.add_argument("--samples", type=int, default=64, help="path: samples a pixel (default 64)")
+    r.add_argument(
+        "--bounces", type=int, default=8, help="path: bounces a path, 1 = direct light (default 8)"
+    )
+    r.add_argument("--seed", type=int, default=0, help="path: random seed (default 0)")
+    r.add_argument("--quiet", action="store_true", help="path: no progress bar")
     r.add_argument(
         "--culling",
         choices=("tiled", "none"),

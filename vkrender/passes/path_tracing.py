@@ -370,6 +370,11 @@ class PreparedPath:
 
     def __init__(self, renderer: Any, scene: Scene, camera: Camera, options: PathOptions) -> None:
         check_output(renderer.output.name)
+        if renderer.msaa > 1:
+            raise ValueError(
+                f"technique 'path' anti-aliases by sampling each pixel's area; this Renderer "
+                f"has msaa={renderer.msaa} (use msaa=1)"
+            )
         self.renderer = renderer
         self.options = options
         self.width, self.height = renderer.width, renderer.height
