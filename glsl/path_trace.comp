@@ -81,6 +81,13 @@ layout(set = 0, binding = 7, std430) buffer Accumulation {
     Accum accum[];
 };
 
+// Rays traced by the run so far (the host zeroes it before each run): rays/s.
+layout(set = 0, binding = 8, std430) buffer RayCount {
+    uint rays_traced;
+};
+
+uint rays = 0u;  // this invocation's rays
+
 layout(push_constant) uniform Push {
     uint sample_index;  // this dispatch's sample within the run
     uint row0;          // first image row of this dispatch
@@ -173,6 +180,7 @@ vec3 sample_material(Material m, mat3 frame, vec3 v, float p_spec, inout uint rn
 // Whether anything lies between x and x + l·dist.
 bool occluded(vec3 x, vec3 l, float dist) {
     uint tri;
+    rays++;
     return trace_bvh(make_ray(x, l), dist, true, tri).w > 0.0;
 }
 
@@ -260,6 +268,7 @@ vec3 trace_path(vec3 o, vec3 d, inout uint rng) {
     uint bounces = params.counts.x;
     for (uint depth = 0u; depth <= bounces; ++depth) {
         uint tri;
+        rays++;
         vec4 hit = trace_bvh(make_ray(o, d), BVH_FAR, false, tri);
         if (hit.w < 0.0) {
             if (depth == 0u) {
@@ -352,4 +361,5 @@ void main() {
     a.mean += delta / k;
     a.m2 += delta * (x - a.mean);
     accum[pixel] = a;
+    atomicAdd(rays_traced, rays);
 }

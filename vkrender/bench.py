@@ -54,6 +54,7 @@ MICRO = (
     "ibl",
     "msaa",
     "batch",
+    "path",
 )
 
 
@@ -759,6 +760,11 @@ def run(args: argparse.Namespace) -> list[dict]:
                     "float_filtering": base["float_filtering"],
                 }
             )
+    if "path" in args.micro:
+        from .path_bench import bench_path
+
+        for row in bench_path(device=args.device):
+            emit({**row, **extra})
     if "batch" in args.micro:
         for row in bench_batch(
             args.batch_frames,
@@ -838,6 +844,12 @@ def table(rows: list[dict]) -> str:
                     if "overhead_ms_per_frame" in r
                     else ""
                 )
+            )
+            continue
+        if "rays_per_s" in r:
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} {r['rays_per_s'] / 1e6:.2f} Mrays/s, "
+                f"{r['ms_per_spp']:.1f} ms a sample a pixel at {r['width']}x{r['height']}"
             )
             continue
         if "ms_median" not in r:

@@ -283,14 +283,14 @@ def trace_passes(
     pipeline: ComputePipeline,
     descriptors: DescriptorSet,
     reads: list[Buffer],
-    accum: Buffer,
+    updates: list[Buffer],
     width: int,
     height: int,
     samples: int,
 ) -> list[ComputePass]:
     """One compute pass per sample and band of rows: each reads the scene and updates the
     running mean the one before it wrote (the graph orders them)."""
-    uses = [*(Use(b, "storage_read") for b in reads), Use(accum, "storage")]
+    uses = [*(Use(b, "storage_read") for b in reads), *(Use(b, "storage") for b in updates)]
     gx = -(-width // LOCAL)
     passes = []
     push = np.zeros((), PUSH_DTYPE)
@@ -400,7 +400,9 @@ class PreparedPath:
             self.buffers = list(self.scene_buffers.values())
             self.params = Buffer(device, PARAMS_DTYPE.itemsize, storage, name="path_params")
             self.accum = Buffer(device, pixels * ACCUM_DTYPE.itemsize, storage, name="path_accum")
-            self.buffers += [self.params, self.accum]
+            self.ray_count = Buffer(device, 4, storage, name="path_rays")
+            self.buffers += [self.params, self.accum, self.ray_count]
+            self._rays = self.ray_count.view(np.uint32, (1,))
             self._params = self.params.view(PARAMS_DTYPE, (1,))
             self._accum = self.accum.view(ACCUM_DTYPE, (self.height, self.width))
             self.descriptors = DescriptorSet(self.tracer.pipeline.layout)
@@ -408,6 +410,7 @@ class PreparedPath:
                 self.descriptors.write_buffer(name, buf)
             self.descriptors.write_buffer("params", self.params)
             self.descriptors.write_buffer("Accumulation", self.accum)
+            self.descriptors.write_buffer("RayCount", self.ray_count)
             self.set_camera(camera)
             self.timer = PassTimer(device)
             self.commands = CommandBuffer(device)
@@ -415,12 +418,14 @@ class PreparedPath:
                 self.tracer.pipeline,
                 self.descriptors,
                 [*self.scene_buffers.values(), self.params],
-                self.accum,
+                [self.accum, self.ray_count],
                 self.width,
                 self.height,
                 options.samples,
             )
-            done = LeavePass("to_host", [Use(self.accum, "host_read")])
+            done = LeavePass(
+                "to_host", [Use(self.accum, "host_read"), Use(self.ray_count, "host_read")]
+            )
             self.graph = FrameGraph(device, [*passes, done], inputs=self.buffers, timer=self.timer)
             self.graph.record(self.commands.begin())
             self.commands.end()
@@ -471,9 +476,15 @@ class PreparedPath:
         """Trace ``options.samples`` more samples a pixel and wait for them."""
         self._check_open()
         self._params["size_seed"][0, 3] = self.samples
+        self._rays[0] = 0
         self.commands.run()
         self.samples += self.options.samples
         self._ran = True
+
+    def rays(self) -> int:
+        """Rays the last run traced (camera, bounce and shadow rays): for rays/s."""
+        self._check_ran("rays()")
+        return int(self._rays[0])
 
     def gpu_ms(self) -> dict[str, float]:
         self._check_ran("gpu_ms()")
@@ -515,7 +526,7 @@ class PreparedPath:
             part = getattr(self, name, None)
             if part is not None:
                 part.close()
-        self._params = self._accum = None  # type: ignore[assignment]
+        self._params = self._accum = self._rays = None  # type: ignore[assignment]
         for b in reversed(self.buffers):
             b.close()
         self.buffers = []
