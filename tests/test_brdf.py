@@ -514,7 +514,8 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
     assert sorted(gallery.ROWS) == sorted(BRDF_MODELS)
     size = 40
     paths = gallery.write_gallery(tmp_path / "g", size=size)
-    assert [p.name for p in paths] == ["brdf_models.png", "f0_presets.png", "assets.png"]
+    names = ["brdf_models.png", "f0_presets.png", "assets.png", "path_tracing.png"]
+    assert [p.name for p in paths] == names
     sheet = np.asarray(Image.open(paths[0]).convert("RGB")).astype(int)
     assert sheet.shape[:2] == (
         gallery.HEADER + len(gallery.ROWS) * size,
@@ -529,3 +530,7 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
             assert cell.std() > 5, (gallery.ROWS[i], j)  # a lit sphere, not an empty cell
     presets = Image.open(paths[1])
     assert presets.width == gallery.F0_PER_ROW * size
+    panels = np.asarray(Image.open(paths[3]).convert("RGB")).astype(float)
+    w = panels.shape[1] // 3
+    raster, direct, bounced = (panels[:-22, k * w : (k + 1) * w].mean() for k in range(3))
+    assert bounced > direct  # the indirect light the ambient term stands for

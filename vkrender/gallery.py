@@ -174,7 +174,7 @@ def assets_sheet(renderer: Renderer, assets: list[Path]) -> Image.Image:
     return sheet
 
 
-SHEETS = ("brdf_models", "f0_presets", "assets")
+SHEETS = ("brdf_models", "f0_presets", "assets", "path_tracing")
 
 
 def write_gallery(
@@ -185,7 +185,9 @@ def write_gallery(
 ) -> list[Path]:
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
     PNG paths. ``sheets``: which of SHEETS (default all: the BRDF models, the F0 presets,
-    the glTF assets). ``device`` selects the Vulkan device as `Renderer` does."""
+    the glTF assets, the default scene rasterised and path-traced: `vkrender.path_gallery`,
+    128 samples a pixel, 16 for cells under 96 pixels). ``device`` selects the Vulkan
+    device as `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
         raise ValueError(f"gallery cell size must be an integer in 32..1024, got {size!r}")
     chosen = list(SHEETS if sheets is None else sheets)
@@ -212,4 +214,10 @@ def write_gallery(
             path = out_dir / "assets.png"
             assets_sheet(renderer, assets).save(path)
             paths.append(path)
+    if "path_tracing" in chosen:
+        from .path_gallery import path_sheet
+
+        path = out_dir / "path_tracing.png"
+        path_sheet(2 * int(size), int(size) * 9 // 8, 128 if size >= 96 else 16, device).save(path)
+        paths.append(path)
     return paths
