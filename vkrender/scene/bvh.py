@@ -24,7 +24,8 @@ from .scene import Instance
 BINS = 16
 """Centroid bins per node along its widest axis."""
 MAX_LEAF = 4
-"""A node of at most this many triangles may be a leaf (the SAH decides whether it is)."""
+"""Nodes of at most this many triangles are leaves; larger ones split unless the SAH
+finds a leaf cheaper (it never does for more than MAX_LEAF: they always split)."""
 TRAVERSAL_COST = 1.0
 """SAH cost of visiting a node, relative to one triangle test."""
 
@@ -82,16 +83,11 @@ def build(triangles: np.ndarray, bins: int = BINS, max_leaf: int = MAX_LEAF) -> 
     while ids.size:
         depth += 1
         level_bins = int(min(bins, max(2, 2 ** np.ceil(np.log2(max(w.shape[0] / ids.size, 1.0))))))
-        split, left, w = _split_level(w, counts, level_bins, max_leaf, nodes, ids)
-        # Leaves take their triangles out of the working set, into their place in `order`.
-        leaf_of = np.repeat(~split, counts)
-        offsets, _ = _segments(counts[~split])
-        leaf_starts = starts[~split]
-        k = np.repeat(leaf_starts - offsets, counts[~split]) + np.arange(int(counts[~split].sum()))
-        order[k] = w[leaf_of, _TRI].view(np.int32)
-        nodes.first[ids[~split]] = leaf_starts
+        split, left, boxes, w = _split_level(
+            w, counts, starts, level_bins, max_leaf, nodes, ids, order
+        )
+        nodes.first[ids[~split]] = starts[~split]
         nodes.count[ids[~split]] = counts[~split]
-        w = w[~leaf_of]
         m = int(split.sum())
         children = nodes.size + 2 * np.arange(m, dtype=np.int64)
         nodes.size += 2 * m
@@ -100,6 +96,13 @@ def build(triangles: np.ndarray, bins: int = BINS, max_leaf: int = MAX_LEAF) -> 
         ids = np.stack([children, children + 1], axis=1).reshape(-1)
         starts = np.stack([s_start, s_start + s_left], axis=1).reshape(-1)
         counts = np.stack([s_left, s_count - s_left], axis=1).reshape(-1)
+        # Children of at most max_leaf triangles are leaves at once, their bounds the sweep's.
+        small = counts <= max_leaf
+        box = boxes[split].reshape(-1, 6)[small]
+        nodes.lo[ids[small]], nodes.hi[ids[small]] = box[:, :3], -box[:, 3:]
+        nodes.first[ids[small]], nodes.count[ids[small]] = starts[small], counts[small]
+        ids, starts, counts = ids[~small], starts[~small], counts[~small]
+        depth += int(small.any() and not ids.size)
     size = nodes.size
     return Bvh(
         nodes.lo[:size].copy(),
@@ -164,9 +167,12 @@ def _bin(
     """Each working-set triangle's centroid bin along its node's widest centroid axis; a
     node whose centroids coincide splits in half by position (bins 0 and bins - 1)."""
     m = counts.size
-    cen = np.concatenate([w[:, _CEN], -w[:, _CEN]], axis=1)
-    cb = _scatter_min(owner, cen, m) if m > 1 else cen.min(axis=0)[None]
-    cmin, cmax = cb[:, :3], -cb[:, 3:]
+    cen = w[:, _CEN]
+    if m > 1:  # each node's triangles are contiguous: a reduction per segment
+        cmin = np.stack([np.minimum.reduceat(cen[:, j], offsets) for j in range(3)], axis=1)
+        cmax = np.stack([np.maximum.reduceat(cen[:, j], offsets) for j in range(3)], axis=1)
+    else:
+        cmin, cmax = cen.min(axis=0)[None], cen.max(axis=0)[None]
     extent = cmax - cmin
     axis = np.argmax(extent, axis=1)
     width = extent[np.arange(m), axis]
@@ -176,8 +182,8 @@ def _bin(
         v = (w[:, 6 + axis[0]] - cmin[0, axis[0]]) * scale[0]
     else:
         a = axis[owner]
-        ca = np.where(a == 0, w[:, 6], np.where(a == 1, w[:, 7], w[:, 8]))
-        v = (ca - cmin[owner, a]) * scale[owner]
+        ca = cen[np.arange(owner.size), a]
+        v = (ca - cmin.ravel()[3 * owner + a]) * scale[owner]
     b = np.minimum(v.astype(np.int64), bins - 1)
     if degenerate.any():
         half = 2 * (np.arange(owner.size) - offsets[owner]) >= counts[owner]
@@ -188,14 +194,18 @@ def _bin(
 def _split_level(
     w: np.ndarray,
     counts: np.ndarray,
+    starts: np.ndarray,
     bins: int,
     max_leaf: int,
     nodes: _Nodes,
     ids: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Bin, sweep and split every node of a level: stores the nodes' bounds and returns
-    which nodes split, how many triangles go left and the working set reordered so that
-    each node's left triangles come first."""
+    order: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Bin, sweep and split every node of a level: stores the nodes' bounds, writes into
+    ``order`` the triangles of the nodes that stay leaves and of the children that become
+    leaves (at most ``max_leaf`` triangles), and returns which nodes split, how many
+    triangles go left, the children's bounds (m, 2, 6) and the next working set (the other
+    children's triangles, each node's left child first)."""
     m = counts.size
     offsets, owner = _segments(counts)
     b = _bin(w, counts, owner, offsets, bins)
@@ -216,16 +226,23 @@ def _split_level(
     split = (counts > max_leaf) | (TRAVERSAL_COST * parent + cost[best, col] < parent * counts)
     split &= counts > 1
     left = nl[best, col]
+    children = np.stack([left_box[best, col], right_box[best + 1, col]], axis=1)
     # A stable partition of each node: left triangles (bin <= best) first.
     goes_left = b <= best[owner]
     lc = np.cumsum(goes_left)
     before = np.r_[0, lc][offsets]  # left triangles before each node
+    pos = np.arange(owner.size) - offsets[owner]
     rank_left = lc - 1 - before[owner]
-    rank_right = np.arange(owner.size) - offsets[owner] - (lc - before[owner])
+    rank_right = pos - (lc - before[owner])
     dest = offsets[owner] + np.where(goes_left, rank_left, left[owner] + rank_right)
     gather = np.empty_like(dest)
     gather[dest] = np.arange(dest.size)
-    return split, left, np.take(w, gather, axis=0)
+    # Destinations keep their node: position p of a node is its left child's when p < left.
+    child_count = np.where(pos < left[owner], left[owner], counts[owner] - left[owner])
+    stays = split[owner] & (child_count > max_leaf)
+    out = ~stays
+    order[starts[owner[out]] + pos[out]] = w[gather[out], _TRI].view(np.int32)
+    return split, left, children, np.take(w, gather[stays], axis=0)
 
 
 def world_triangles(instances: Sequence[Instance]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
