@@ -54,6 +54,8 @@ def test_bench_small_run_writes_complete_json(tmp_path):
             "1",
             "--batch-scenes",
             "spheres-1080p",
+            "--path-size",
+            "32x18",
             "--frames",
             "2",
             "--warmup",
@@ -134,6 +136,14 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     ceiling = [r for r in rows if r["workload"] == "batch-driver"]
     assert len(ceiling) == 2 and all(r["frames"] == 256 and r["frames_per_s"] > 0 for r in ceiling)
     assert ceiling[1]["frame_bytes"] > ceiling[0]["frame_bytes"]  # 1080p's PNG bytes
+    path = {(r["workload"], r["variant"]): r for r in rows if r["variant"].startswith("path")}
+    assert set(path) == {
+        ("spheres-1080p", "path-bvh-build"),
+        ("cornell-room", "path-8-bounces"),
+        ("spheres-1080p", "path-8-bounces"),
+    }
+    assert path["spheres-1080p", "path-bvh-build"]["triangles"] == 577538
+    assert all(r["rays_per_s"] > 0 for r in path.values() if "rays_per_s" in r)
     peer = [r for r in rows if r.get("renderer") == "moderngl"]
     assert {r["variant"] for r in peer} == variants
     for r in peer:

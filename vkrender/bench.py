@@ -763,7 +763,7 @@ def run(args: argparse.Namespace) -> list[dict]:
     if "path" in args.micro:
         from .path_bench import bench_path
 
-        for row in bench_path(device=args.device):
+        for row in bench_path(max(1, args.frames // 4), args.device, args.path_size):
             emit({**row, **extra})
     if "batch" in args.micro:
         for row in bench_batch(
@@ -844,6 +844,12 @@ def table(rows: list[dict]) -> str:
                     if "overhead_ms_per_frame" in r
                     else ""
                 )
+            )
+            continue
+        if "build_ms_median" in r:
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} {r['build_ms_median']:.0f} ms for "
+                f"{r['triangles']} triangles ({r['nodes']} nodes, depth {r['depth']})"
             )
             continue
         if "rays_per_s" in r:
@@ -928,6 +934,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=20, help="timed frames per result (>= 1)")
     p.add_argument("--warmup", type=int, default=2)
     p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    p.add_argument(
+        "--path-size",
+        type=_size,
+        default=(640, 360),
+        help="path micro-benchmark size, WxH (default 640x360)",
+    )
     p.add_argument(
         "--micro",
         nargs="*",

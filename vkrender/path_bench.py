@@ -67,9 +67,9 @@ def bench_bvh(repeats: int = 3) -> dict:
         "triangles": int(tri.shape[0]),
         "nodes": tree.node_count,
         "depth": tree.depth,
-        "ms_median": round(statistics.median(times), 1),
-        "ms_min": round(min(times), 1),
-        "ms_max": round(max(times), 1),
+        "build_ms_median": round(statistics.median(times), 1),
+        "build_ms_min": round(min(times), 1),
+        "repeats": repeats,
         "goal_ms": 2000,
     }
 
@@ -111,13 +111,16 @@ def bench_rays(
     }
 
 
-def bench_path(runs: int = 3, device: str | None = None) -> list[dict]:
-    """Every row: BVH build, the room, spheres-1080p at 640×360 (8 bounces and 1 spp)."""
-    rows = [bench_bvh()]
+def bench_path(
+    runs: int = 3, device: str | None = None, size: tuple[int, int] = (640, 360)
+) -> list[dict]:
+    """Every row: BVH build, the room, spheres-1080p at ``size`` (8 bounces, 1 spp a run)."""
+    rows = [bench_bvh(max(1, min(3, runs)))]
     room, room_cam = cornell_room()
-    rows.append(bench_rays("cornell-room", room, room_cam, (640, 360), 4, 8, runs, device))
+    rows.append(bench_rays("cornell-room", room, room_cam, size, 4, 8, runs, device))
     spheres, cam = spheres_1080p()
-    row = bench_rays("spheres-1080p", spheres, cam, (640, 360), 1, 8, runs, device)
-    row["goal_ms_per_spp"] = 1000
+    row = bench_rays("spheres-1080p", spheres, cam, size, 1, 8, runs, device)
+    if size == (640, 360):
+        row["goal_ms_per_spp"] = 1000
     rows.append(row)
     return rows
