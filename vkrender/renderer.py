@@ -490,6 +490,8 @@ class Renderer:
         given to `prepare` as ``after`` may read. They belong to the renderer."""
         self._check_open()
         self._check_technique(technique)
+        if technique == "path":
+            raise ValueError("technique 'path' accumulates in a buffer: it has no target images")
         return {image.name: image for image in self._pass(technique).outputs()}
 
     @staticmethod
