@@ -111,8 +111,11 @@ float enter_box(Ray r, vec3 lo, vec3 hi, float t_max) {
 
 // The nearest hit within (0, t_max): xyz barycentrics, w its distance, and the triangle
 // (in leaf order) in `tri`; w = -1 for none. `any_hit`: stop at the first hit (shadows).
+// A node's box is read once, by its parent's test; the stack keeps each deferred child's
+// entry distance, so a pop tests it against the shrunken t_max without reading it again.
 vec4 trace_bvh(Ray r, float t_max, bool any_hit, out uint tri) {
     int stack[BVH_STACK];
+    float stack_t[BVH_STACK];
     int top = 0;
     int node = 0;
     vec4 best = vec4(0.0, 0.0, 0.0, -1.0);
@@ -121,10 +124,11 @@ vec4 trace_bvh(Ray r, float t_max, bool any_hit, out uint tri) {
         return best;
     }
     while (true) {
-        BvhNode nd = bvh_nodes[node];
-        if (nd.count > 0) {
-            for (int j = 0; j < nd.count; ++j) {
-                uint i = uint(nd.first + j);
+        int first = bvh_nodes[node].first;
+        int count = bvh_nodes[node].count;
+        if (count > 0) {
+            for (int j = 0; j < count; ++j) {
+                uint i = uint(first + j);
                 vec4 h = intersect_triangle(r, i, t_max);
                 if (h.x > 0.0) {
                     t_max = h.x;
@@ -136,28 +140,29 @@ vec4 trace_bvh(Ray r, float t_max, bool any_hit, out uint tri) {
                 }
             }
         } else {
-            int left = nd.first;
-            float tl = enter_box(r, bvh_nodes[left].lo, bvh_nodes[left].hi, t_max);
-            float tr = enter_box(r, bvh_nodes[left + 1].lo, bvh_nodes[left + 1].hi, t_max);
+            float tl = enter_box(r, bvh_nodes[first].lo, bvh_nodes[first].hi, t_max);
+            float tr = enter_box(r, bvh_nodes[first + 1].lo, bvh_nodes[first + 1].hi, t_max);
             bool hit_l = tl <= t_max;
             bool hit_r = tr <= t_max;
             if (hit_l && hit_r) {
-                int near = tl <= tr ? left : left + 1;
-                stack[top++] = tl <= tr ? left + 1 : left;
-                node = near;
+                bool left_first = tl <= tr;
+                stack[top] = left_first ? first + 1 : first;
+                stack_t[top] = left_first ? tr : tl;
+                top++;
+                node = left_first ? first : first + 1;
                 continue;
             }
             if (hit_l || hit_r) {
-                node = hit_l ? left : left + 1;
+                node = hit_l ? first : first + 1;
                 continue;
             }
         }
         // Pop until a node the ray still reaches within the current t_max.
         bool found = false;
         while (top > 0) {
-            int cand = stack[--top];
-            if (enter_box(r, bvh_nodes[cand].lo, bvh_nodes[cand].hi, t_max) <= t_max) {
-                node = cand;
+            --top;
+            if (stack_t[top] <= t_max) {
+                node = stack[top];
                 found = true;
                 break;
             }
