@@ -136,7 +136,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     ceiling = [r for r in rows if r["workload"] == "batch-driver"]
     assert len(ceiling) == 2 and all(r["frames"] == 256 and r["frames_per_s"] > 0 for r in ceiling)
     assert ceiling[1]["frame_bytes"] > ceiling[0]["frame_bytes"]  # 1080p's PNG bytes
-    path = {(r["workload"], r["variant"]): r for r in rows if r["variant"].startswith("path")}
+    path = {
+        (r["workload"], r["variant"]): r for r in rows if r.get("variant", "").startswith("path")
+    }
     assert set(path) == {
         ("spheres-1080p", "path-bvh-build"),
         ("cornell-room", "path-8-bounces"),
