@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Monte Carlo path tracing of a Scene (vkrender.passes.path_tracing): one sample a pixel a
+// Monte Carlo path tracing of a Scene (vkrender.techniques.path_tracing): one sample a pixel a
 // dispatch, accumulated into a running mean and second moment (Welford) per pixel.
 //
 // Radiance follows the lecture: a punctual light's radiance L_i gives a surface

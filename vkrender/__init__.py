@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .ao import AO
 from .color import linear_to_srgb, srgb_to_linear
 from .errors import (
     FormatError,
@@ -17,6 +18,7 @@ from .errors import (
     ValidationError,
     VkRenderError,
 )
+from .options import RenderOptions
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.environment import Environment
@@ -27,10 +29,12 @@ from .scene.texture import Sampler, Texture
 
 if TYPE_CHECKING:
     from .frame import Frame
-    from .renderer import PreparedFrame, Renderer
+    from .prepared import PreparedFrame, PreparedPath
+    from .renderer import Renderer
 
 __version__ = package_version()
 __all__ = [
+    "AO",
     "Camera",
     "DirectionalLight",
     "Environment",
@@ -43,6 +47,8 @@ __all__ = [
     "NoDeviceError",
     "PointLight",
     "PreparedFrame",
+    "PreparedPath",
+    "RenderOptions",
     "Renderer",
     "Sampler",
     "Scene",
@@ -63,7 +69,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> object:
-    if name in ("Renderer", "PreparedFrame"):
+    if name in ("Renderer", "PreparedFrame", "PreparedPath"):
         from . import renderer
 
         return getattr(renderer, name)

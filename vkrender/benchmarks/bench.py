@@ -1,0 +1,396 @@
+"""The benchmark: ``vkrender bench`` / ``make bench`` / ``python -m
+vkrender.benchmarks.bench``.
+
+The standard workload's variants (SPEC §9) against the moderngl peer, then the
+micro-benchmarks (`vkrender.benchmarks.micro`); every result one JSON line, then a table.
+The options are in `vkrender.benchmarks.arguments` (its docstring says what each row
+measures).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ..frame import Frame
+from ..io.images import save_png
+from ..prepared import PreparedFrame
+from ..renderer import Renderer
+from ..scene.camera import Camera
+from ..scene.scene import Scene
+from ..scene.workloads import spheres_1080p
+from .arguments import build_parser
+from .batch_benchmark import bench_batch
+from .micro import (
+    bench_ao,
+    bench_brdf,
+    bench_cubemap,
+    bench_culling,
+    bench_depth_pyramid,
+    bench_ibl,
+    bench_msaa,
+    bench_occlusion,
+    bench_readback_copy,
+    bench_shadows,
+    bench_texture_upload,
+    bench_textured,
+    lit_tiles,
+)
+from .path_bench import bench_path, path_line
+from .peers.process import PeerProcessError, combine, run_peer
+from .timing import cpu_name, image_difference, time_frames
+
+
+def bench_variant(
+    renderer: Renderer,
+    scene: Scene,
+    camera: Camera,
+    variant: str,
+    frames: int,
+    warmup: int,
+    bake_lights: bool = True,
+) -> tuple[dict, Frame | None]:
+    technique, _, rb = variant.partition("+")
+    prepared: PreparedFrame = renderer.prepare(
+        scene,
+        camera,
+        technique=technique,
+        readback="color" if rb else False,
+        bake_lights=bake_lights,
+    )
+    try:
+        last = None
+        if rb:
+            prepared.run()
+            last = prepared.frame()
+
+            def step() -> None:
+                prepared.run()
+                prepared.frame(into=last)
+        else:
+            step = prepared.run
+        result = time_frames(step, frames, warmup, prepared.gpu_ms)
+        if last is None:
+            prepared.commands.wait()
+        features = prepared.buffers.features
+        result["specialised"] = {
+            "baked_lights": int(features.get("BAKED_LIGHTS", 0)),
+            "shared_material": bool(features.get("SHARED_MATERIAL", 0)),
+        }
+        result.update(lit_tiles(prepared))
+        return result, last
+    finally:
+        prepared.close()
+
+
+def run(args: argparse.Namespace) -> list[dict]:
+    """Every row ``args`` asks for, each printed as a JSON line as soon as it is measured."""
+    width, height = args.size
+    scene, camera = spheres_1080p()
+    rows: list[dict] = []
+    frames_out: dict[str, Frame] = {}
+
+    def emit(row: dict) -> None:
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+
+    with Renderer(width, height, device=args.device) as r:
+        info = r.device.info
+        base = {
+            "workload": "spheres-1080p",
+            "width": width,
+            "height": height,
+            "triangles": scene.triangle_count,
+            "lights": len(scene.lights),
+            "device": info.name,
+            "driver": f"{info.driver_name} {info.driver_info}",
+            # Process-wide: the peer, in a process of its own, runs without it.
+            "host_heap_kept": r.device.host_heap_kept,
+            "float_filtering": r.device.float_filtering,
+        }
+        for variant in args.variants:
+            _variant_rows(r, args, scene, camera, variant, base, frames_out, emit)
+        _renderer_micro_rows(r, args, scene, camera, base, emit)
+    _device_micro_rows(args, base, emit)
+    if args.save:
+        for name, frame in frames_out.items():
+            save_png(frame.color, Path(args.save) / f"spheres-1080p.{name}.png")
+    return rows
+
+
+def _variant_rows(
+    r: Renderer,
+    args: argparse.Namespace,
+    scene: Scene,
+    camera: Camera,
+    variant: str,
+    base: dict,
+    frames_out: dict[str, Frame],
+    emit: Callable[[dict], None],
+) -> None:
+    """One variant of the standard workload, and the peer's rows beside it."""
+    technique, _, rb = variant.partition("+")
+    # One peer process runs half the peer's frames before ours and another the other
+    # half after, so a drift of the machine's speed during the run (10-15 % within a
+    # minute) weighs on both alike.
+    before = args.frames // 2
+    peer_runs: list[tuple[dict, np.ndarray]] = []
+    if args.peer and before:
+        peer_runs.append(_run_peer(args, variant, before))
+    res, last = bench_variant(r, scene, camera, variant, args.frames, args.warmup, args.bake_lights)
+    if args.peer:
+        peer_runs.append(_run_peer(args, variant, args.frames - before))
+    if technique not in frames_out:
+        frames_out[technique] = last or r.render(
+            scene, camera, technique=technique, bake_lights=args.bake_lights
+        )
+    ours = {**base, "variant": variant, **res}
+    if not args.peer:
+        emit(ours)
+        return
+    theirs = peer_result(variant, args, peer_runs, frames_out[technique].color)
+    ours["vs_peer"] = {
+        "median": round(ours["ms_median"] / theirs["ms_median"], 3),
+        "min": round(ours["ms_min"] / theirs["ms_min"], 3),
+        "peer": args.peer,
+        "process": theirs["peer"]["process"],
+    }
+    emit(ours)
+    emit({**base, **theirs})
+
+
+def _renderer_micro_rows(
+    r: Renderer,
+    args: argparse.Namespace,
+    scene: Scene,
+    camera: Camera,
+    base: dict,
+    emit: Callable[[dict], None],
+) -> None:
+    """The micro-benchmarks that run on the workload's renderer."""
+    if "textures" in args.micro:
+        upload = bench_texture_upload(r, max(3, args.frames // 4))
+        emit({**base, "workload": "texture-4096-rgba8", "variant": "upload+mips", **upload})
+        for row in bench_textured(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-textured", **row})
+    if "msaa" in args.micro:
+        for row in bench_msaa(r, args.frames, args.warmup, args.device):
+            emit({**base, "workload": "spheres-1080p-msaa", **row})
+    if "ao" in args.micro:
+        for row in bench_ao(r, args.frames, args.warmup, args.device):
+            emit({**base, "workload": "spheres-1080p-ao", **row})
+    if "shadows" in args.micro:
+        for row in bench_shadows(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-shadows", **row})
+    if "ibl" in args.micro:
+        for row in bench_ibl(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-ibl", **row})
+    if "readback-copy" in args.micro:
+        copy = bench_readback_copy(r, scene, camera, args.frames)
+        emit({**base, "workload": "readback-rgba8", "variant": "host-copy", **copy})
+
+
+def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dict], None]) -> None:
+    """The micro-benchmarks that make their own renderers or devices."""
+    extra = {k: base[k] for k in ("device", "driver", "host_heap_kept", "float_filtering")}
+    if "culling" in args.micro:
+        cw, ch = args.culling_size
+        for row in bench_culling(cw, ch, args.frames, args.warmup, args.device):
+            emit({**row, **extra})
+    if "hiz" in args.micro:
+        for row in bench_depth_pyramid(args.hiz_sizes, args.frames, args.warmup, args.device):
+            emit({**row, **extra})
+    if "occlusion" in args.micro:
+        ow, oh = args.occlusion_size
+        for row in bench_occlusion(ow, oh, args.frames, args.warmup, args.device):
+            emit({**row, **extra})
+    if "cubemap" in args.micro:
+        for row in bench_cubemap(512, args.frames, args.warmup, args.device):
+            emit({**row, **extra})
+    if "brdf" in args.micro:
+        empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
+        for row in bench_brdf(1 << 20, args.frames, args.warmup):
+            emit({**row, **empty, **extra})
+    if "path" in args.micro:
+        for row in bench_path(max(1, args.frames // 4), args.device, args.path_size):
+            emit({**row, **extra})
+    if "batch" in args.micro:
+        for row in bench_batch(
+            args.batch_frames,
+            args.batch_size,
+            rounds=args.batch_rounds,
+            device=args.device,
+            scenes=tuple(args.batch_scenes),
+        ):
+            emit({**row, "cpu": cpu_name(), **extra})
+
+
+def _run_peer(args: argparse.Namespace, variant: str, frames: int) -> tuple[dict, np.ndarray]:
+    """``args.warmup`` untimed and ``frames`` timed frames of the peer, in a new process."""
+    technique, _, rb = variant.partition("+")
+    width, height = args.size
+    return run_peer(
+        technique, width, height, frames, args.warmup, readback=bool(rb), peer=args.peer
+    )
+
+
+def peer_result(
+    variant: str, args: argparse.Namespace, runs: list[tuple[dict, np.ndarray]], ours: np.ndarray
+) -> dict:
+    """The peer's timed frames of one variant over its runs, and how far its last image is
+    from ours."""
+    technique = variant.partition("+")[0]
+    res = combine([result for result, _ in runs])
+    image = runs[-1][1]
+    if args.save:
+        save_png(image, Path(args.save) / f"spheres-1080p.{technique}.{args.peer}.png")
+    return {
+        **res,
+        "variant": variant,
+        "renderer": args.peer,
+        "image_vs_vkrender": image_difference(image, ours),
+    }
+
+
+def _special_line(r: dict) -> str | None:
+    """The table line of a row that is not a timed frame (texture upload, batch, path),
+    or None."""
+    if "upload_mips_ms" in r:
+        return (
+            f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
+            f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
+            f"{r['bytes']} bytes, {r['levels']} levels; GPU "
+            + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
+            + f", host {r['host_ms']:.1f})"
+        )
+    if "write_ms_per_frame" in r:
+        return (
+            f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.0f} frames/s of "
+            f"{r['frame_bytes']} bytes through Ray and written ({r['write_ms_per_frame']:.2f}"
+            " ms a write)"
+        )
+    if "frames_per_s" in r:
+        speedup = r["speedup_vs_sequential"]
+        return (
+            f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.1f} frames/s "
+            f"rendering ({speedup['rendering']:.2f}x sequential), "
+            f"{r['command_frames_per_s']:.1f} over the command ({speedup['command']:.2f}x)"
+            + (
+                f"; overhead {r['overhead_ms_per_frame']:.1f} ms a frame"
+                if "overhead_ms_per_frame" in r
+                else ""
+            )
+        )
+    if "build_ms_median" in r or "rays_per_s" in r:
+        return path_line(r)
+    return None
+
+
+def table(rows: list[dict]) -> str:
+    """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
+    lines = [
+        f"{'workload':<20} {'variant':<20} {'renderer':<9} {'median ms':>10} "
+        f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"
+    ]
+    for r in rows:
+        if "refused" in r:
+            lines.append(f"{r['workload']:<20} {r['variant']:<20} refused: {r['refused']}")
+            continue
+        special = _special_line(r)
+        if special is not None:
+            lines.append(special)
+            continue
+        if "ms_median" not in r:
+            lines.append(
+                f"{r['workload']:<20} {r['variant']:<20} mapped copy "
+                f"{r['mapped_copy_ms']:.2f} ms vs numpy copy {r['numpy_copy_ms']:.2f} "
+                f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)"
+            )
+            continue
+        who = r.get("renderer", "vkrender")
+        ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
+        if "vs_six_passes" in r:
+            ratio = f"{r['vs_six_passes']:.2f}*"
+        if "vs_untextured" in r:
+            ratio = f"{r['vs_untextured']:.2f}u"  # textured / untextured
+        if "vs_unshadowed" in r:
+            ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
+        if "vs_no_environment" in r:
+            ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
+        if "vs_no_ao" in r:
+            ratio = f"{r['vs_no_ao']:.2f}a"  # with AO / without
+        passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
+        lines.append(
+            f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
+            f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
+            f"{ratio:>8}  {passes}"
+        )
+    if any("vs_six_passes" in r for r in rows):
+        lines.append("*: cube-room, the method's median over six_passes' (one pass per face)")
+    if any("vs_unshadowed" in r for r in rows):
+        lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
+    if any("vs_no_environment" in r for r in rows):
+        lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
+    if any("vs_no_ao" in r for r in rows):
+        lines.append("NNa: spheres-1080p deferred with screen-space AO / without")
+    if any("vs_untextured" in r for r in rows):
+        lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
+    peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
+    for peer, process in sorted(peers):
+        lines.append(
+            f"vs peer: vkrender median / {peer} median, the {peer} peer run in a "
+            f"{process} process (half its frames just before ours, half just after)"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.stress is not None:
+        return stress_main(args)
+    if args.frames < 1:
+        print("vkrender bench: error: --frames must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        rows = run(args)
+    except PeerProcessError as exc:
+        print(f"vkrender bench: error: {exc}", file=sys.stderr)
+        return 1
+    print()
+    print(table(rows))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return 0
+
+
+def stress_main(args: argparse.Namespace) -> int:
+    """``--stress MINUTES``: one JSON line (also to ``--json``); exit 1 on any error."""
+    from .stress import run_stress
+
+    if not args.stress > 0:
+        print("vkrender bench: error: --stress needs a positive number of minutes", file=sys.stderr)
+        return 2
+    report = run_stress(
+        args.stress,
+        args.device,
+        args.seed,
+        log=print,
+        warmup_s=args.stress_warmup,
+        warmup_renderers=args.stress_warmup_renderers,
+    ).as_dict()
+    line = json.dumps(report)
+    print(line)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(line + "\n")
+    return 1 if report["errors"] or report["warmup"]["errors"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
