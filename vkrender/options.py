@@ -25,6 +25,9 @@ SampleCount = Literal[1, 2, 4, 8, 16, 32, 64]
 ReadbackMode = Literal[True, False, "color"]
 Filter = Literal["nearest", "linear"]
 MipmapMode = Literal["none", "nearest", "linear"]
+PoseConvention = Literal["opencv", "opengl"]
+AOV = Literal["z_depth", "normals", "instance_ids", "alpha"]
+Background = Literal["scene", "transparent"]
 WrapMode = Literal[
     "repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border", "mirror_clamp_to_edge"
 ]
@@ -40,6 +43,9 @@ SAMPLE_COUNTS: tuple[SampleCount, ...] = get_args(SampleCount)
 FILTERS: tuple[Filter, ...] = get_args(Filter)
 MIPMAP_MODES: tuple[MipmapMode, ...] = get_args(MipmapMode)
 WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
+POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
+AOVS: tuple[AOV, ...] = get_args(AOV)
+BACKGROUNDS: tuple[Background, ...] = get_args(Background)
 
 
 MAX_SAMPLES_PER_RUN = 4096
@@ -77,7 +83,9 @@ class RenderOptions:
     True copies every output to the host, ``"color"`` only the display colour, False
     nothing; ``bake_lights``: compile up to 32 lights into the pipelines;
     ``depth_pyramid``: False, True (the default method) or a method name;
-    ``occlusion_culling``: two-phase culling of the forward pass. ``technique="path"``
+    ``occlusion_culling``: two-phase culling of the forward pass; ``aovs``: the per-pixel
+    outputs beside the colour (`vkrender.techniques.aovs`: ``z_depth``, ``normals``,
+    ``instance_ids``, ``alpha``), each read back only when named. ``technique="path"``
     path-traces the scene (`vkrender.techniques.path_tracing`): each run adds ``samples``
     samples a pixel (1..MAX_SAMPLES_PER_RUN) with paths of up to ``bounces`` bounces (1:
     direct light only) from random streams keyed by ``seed`` (0..2³²−1); the other
@@ -91,11 +99,23 @@ class RenderOptions:
     bake_lights: bool = True
     depth_pyramid: bool | PyramidMethod = False
     occlusion_culling: bool = False
+    aovs: tuple[AOV, ...] = ()
     samples: int = 16
     bounces: int = 8
     seed: int = 0
 
     def __post_init__(self) -> None:
+        if isinstance(self.aovs, str) or not isinstance(self.aovs, (tuple, list)):
+            raise ValueError(f"aovs must be a sequence of AOV names, got {self.aovs!r}")
+        for aov in self.aovs:
+            check_choice(aov, AOVS, "AOV")
+        # One order, no repeats: the same outputs give the same prepared frame.
+        object.__setattr__(self, "aovs", tuple(a for a in AOVS if a in self.aovs))
+        if self.aovs and self.readback is False:
+            raise ValueError(
+                f"aovs {', '.join(self.aovs)} are read back to the host; readback=False reads "
+                "nothing back (use readback=True or 'color')"
+            )
         check_choice(self.technique, TECHNIQUES, "technique")
         check_choice(self.shading, SHADING_MODES, "shading mode")
         check_choice(self.culling, CULLING_MODES, "light culling")
@@ -130,6 +150,11 @@ class RenderOptions:
             if not lo <= int(value) <= hi:
                 raise ValueError(f"path tracing {name} must be in {lo}..{hi}, got {value!r}")
             object.__setattr__(self, name, int(value))
+        if self.technique == "path" and self.aovs:
+            raise ValueError(
+                f"technique 'path' writes colour and linear radiance only; aovs "
+                f"{', '.join(self.aovs)} exist with technique='forward' or 'deferred'"
+            )
         if self.technique == "path" and self.depth_pyramid is not False:
             raise ValueError(
                 "technique 'path' writes no depth image: depth_pyramid exists only with "

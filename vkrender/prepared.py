@@ -11,11 +11,15 @@ submission, then frees its parts newest first.
 
 from __future__ import annotations
 
+import itertools
+import threading
+import weakref
 from collections.abc import Sequence
 from typing import Protocol
 
 import numpy as np
 
+from . import lifetime
 from .ao import AO
 from .errors import ClosedError, InputTypeError, OptionError, VkRenderError
 from .frame import Frame
@@ -30,10 +34,11 @@ from .gpu.readback import Readback
 from .gpu_scene.path_scene import PathScene, PathSceneBuffers, check_limits
 from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
-from .options import RenderOptions
+from .options import Background, RenderOptions
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
+from .techniques.aovs import AovOutputs, check_aovs
 from .techniques.cubemap import CubemapPass
 from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
@@ -56,8 +61,10 @@ class Renderer(Protocol):
     msaa: int
     output: FormatInfo
     display: Display
-    _prepared: dict[int, Prepared]
+    _prepared: dict[int, weakref.finalize]
+    _lock: threading.RLock
     ambient_occlusion: AO | None
+    background: Background
 
     def _check_open(self) -> None: ...
     def _pass(self, technique: str) -> ForwardPass | DeferredPass: ...
@@ -76,12 +83,19 @@ def check_inputs(scene: object, camera: object) -> None:
 
 
 def check_perspective(camera: Camera) -> None:
-    """ValueError for an orthographic camera where tiled light culling will run: its tile
-    frusta are built for a perspective projection (they would cull lights wrongly)."""
+    """ValueError for an orthographic or off-centre camera where tiled light culling will
+    run: its tile frusta are built for a centred perspective projection (they would cull
+    lights wrongly)."""
     if camera.ortho_height is not None:
         raise ValueError(
             "an orthographic camera needs culling='none' for deferred shading of ranged "
             "lights (tiled light culling builds perspective tile frusta)"
+        )
+    if not camera.centred:
+        raise ValueError(
+            f"a camera with an off-centre principal point {camera.principal} needs "
+            "culling='none' for deferred shading of ranged lights (tiled light culling "
+            "builds centred tile frusta)"
         )
 
 
@@ -100,9 +114,14 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             f"AO needs normals: use technique='deferred' (technique {options.technique!r} "
             "writes no normal target for ambient occlusion)"
         )
+    check_aovs(renderer, options, len(scene.instances))
     if options.technique == "deferred" and options.culling == "tiled":
         if any(getattr(light, "range", None) for light in scene.lights):
             check_perspective(camera)
+
+
+_KEYS = itertools.count()
+"""Keys of open prepared frames in their Renderer (never reused, unlike ``id``)."""
 
 
 class Prepared(Owner):
@@ -114,11 +133,23 @@ class Prepared(Owner):
 
     def _opened(self) -> None:
         """Called last in a constructor: listed by the renderer (which closes what is still
-        open before it closes), and, on close, the last submission waited for first."""
-        renderer = self.renderer
-        renderer._prepared[id(self)] = self
-        self.defer(lambda: renderer._prepared.pop(id(self), None))
+        open before it closes) by its finalizer, which closes it, with a ResourceWarning,
+        if it is garbage-collected unclosed (`vkrender.lifetime`: nothing it owns may
+        refer back to it, or it would never be collected); on close, the last submission
+        is waited for first."""
+        renderer, key = self.renderer, next(_KEYS)
+        self._finalizer = lifetime.track(self, type(self).__name__)
+        renderer._prepared[key] = self._finalizer
+        self.defer(lambda: renderer._prepared.pop(key, None))
         self.defer(self.commands.wait)
+
+    @lifetime.synchronized
+    def close(self) -> None:
+        """Free what the frame made, newest first; a second call does nothing."""
+        finalizer = getattr(self, "_finalizer", None)
+        if finalizer is not None:
+            finalizer.detach()
+        super().close()
 
     def _check_open(self) -> None:
         if self.closed or self.renderer.device.closed:
@@ -140,6 +171,7 @@ class PreparedFrame(Prepared):
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
     ) -> None:
+        self._lock = renderer._lock
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
         self.renderer = renderer
@@ -149,6 +181,7 @@ class PreparedFrame(Prepared):
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
         self.sky: SkyPass | None = None
+        self.aov: AovOutputs | None = None
         self._ran = False
         device = renderer.device
         full = options.full_readback  # linear radiance, depth and G-buffer too
@@ -170,6 +203,16 @@ class PreparedFrame(Prepared):
             if self.binding.ao is not None:
                 outputs.append(self.binding.ao.image)
         self.readback = self.own(Readback(device, outputs)) if options.readback else None
+        if options.aovs:
+            gbuffer = (
+                self.binding.framebuffer.images
+                if isinstance(self.binding, DeferredBinding)
+                else None
+            )
+            depth = renderer.targets(options.technique)["depth"]
+            self.aov = self.own(
+                AovOutputs(renderer, options, self.buffers, self.view, depth, gbuffer)
+            )
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
         self.graph = FrameGraph(
@@ -203,7 +246,12 @@ class PreparedFrame(Prepared):
             inputs += self.culling.inputs()
             carried = self.culling.carried()
         environment = scene.environment
-        if environment is not None and environment.background and not self.buffers.transparent:
+        if (
+            environment is not None
+            and environment.background
+            and not self.buffers.transparent
+            and not renderer.display.transparent
+        ):
             self.sky = self.own(
                 SkyPass(
                     device,
@@ -223,6 +271,8 @@ class PreparedFrame(Prepared):
         passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
+        if self.aov is not None:
+            passes += self.aov.passes()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()
@@ -250,6 +300,7 @@ class PreparedFrame(Prepared):
         if not self._ran:
             raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
+    @lifetime.synchronized
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
@@ -257,18 +308,22 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
+        self.camera = camera
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
         self._ran = True
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
         self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
+    @lifetime.synchronized
     def frame(self, into: Frame | None = None) -> Frame:
         """The read-back images as a Frame: one copy out of mapped memory per image.
 
@@ -300,6 +355,10 @@ class PreparedFrame(Prepared):
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
             into.culling = self.culling.stats()
+        if self.aov is not None:
+            for name, value in self.aov.decode(self.camera, into.color).items():
+                setattr(into, name, value)
+            into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()
         return into
 
@@ -318,6 +377,7 @@ class PreparedCubemap(Prepared):
         far: float,
         bake_lights: bool,
     ) -> None:
+        self._lock = renderer._lock
         self.renderer = renderer
         device = renderer.device
         self.pass_ = renderer._cube_pass(size, method)
@@ -336,26 +396,31 @@ class PreparedCubemap(Prepared):
         self.commands.end()
         self._opened()
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded cube map frame and wait for it."""
         self._check_open()
         self.commands.run()
 
+    @lifetime.synchronized
     def faces(self) -> np.ndarray:
         """(6, size, size, 4): the display colour of the faces +X, −X, +Y, −Y, +Z, −Z."""
         return self.readback.view("color").copy()
 
+    @lifetime.synchronized
     def linear(self) -> np.ndarray:
         """(6, size, size, 4) float32: the faces' linear radiance."""
         return self.readback.view("linear").copy()
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()
 
 
 def check_path(renderer: Renderer, scene: Scene, camera: Camera) -> None:
     """Every check a path frame needs against this renderer, before any GPU work: the
-    inputs, the output format, no MSAA and no AO, the buffers against the device's limits."""
+    inputs, the output format, no MSAA, AO or transparent background, the buffers against
+    the device's limits."""
     check_inputs(scene, camera)
     check_output(renderer.output.name)
     if renderer.msaa > 1:
@@ -368,6 +433,11 @@ def check_path(renderer: Renderer, scene: Scene, camera: Camera) -> None:
             "AO approximates occluded indirect light; technique 'path' traces it: use a "
             "Renderer without ambient_occlusion"
         )
+    if renderer.background == "transparent":
+        raise OptionError(
+            "technique 'path' writes opaque pixels (alpha 1): use a Renderer with "
+            "background='scene'"
+        )
     check_limits(renderer.device, scene, renderer.width, renderer.height)
 
 
@@ -379,6 +449,7 @@ class PreparedPath(Prepared):
     def __init__(
         self, renderer: Renderer, scene: Scene, camera: Camera, options: RenderOptions
     ) -> None:
+        self._lock = renderer._lock
         renderer._check_open()
         check_path(renderer, scene, camera)
         self.renderer = renderer
@@ -402,6 +473,7 @@ class PreparedPath(Prepared):
         self.commands.end()
         self._opened()
 
+    @lifetime.synchronized
     def set_camera(self, camera: Camera) -> None:
         """Move the camera; the accumulated samples are discarded."""
         self._check_open()
@@ -413,6 +485,7 @@ class PreparedPath(Prepared):
         )
         self.reset()
 
+    @lifetime.synchronized
     def reset(self) -> None:
         """Discard the samples accumulated so far."""
         self._check_open()
@@ -420,6 +493,7 @@ class PreparedPath(Prepared):
         self.binding.reset()
         self.samples = 0
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Trace ``options.samples`` more samples a pixel and wait for them."""
         self._check_open()
@@ -428,11 +502,13 @@ class PreparedPath(Prepared):
         self.samples += self.options.samples
         self._ran = True
 
+    @lifetime.synchronized
     def rays(self) -> int:
         """Rays the last run traced (camera, bounce and shadow rays): for rays/s."""
         self._check_ran("rays()")
         return int(self.binding.rays[0])
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
         self._check_ran("gpu_ms()")
@@ -443,6 +519,7 @@ class PreparedPath(Prepared):
         if not self._ran:
             raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
+    @lifetime.synchronized
     def frame(self) -> Frame:
         """The estimate so far: ``linear`` the mean radiance (alpha 1), ``variance`` (H, W, 3)
         the variance of that mean per channel, ``samples`` the count, ``color`` the display

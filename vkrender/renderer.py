@@ -14,12 +14,13 @@ tracing in a compute shader, refined by each run: `vkrender.prepared.PreparedPat
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any, Literal, overload
 
 import numpy as np
 
-from . import limits
+from . import lifetime, limits
 from .ao import AO, check_options
 from .errors import ClosedError
 from .frame import Frame
@@ -27,9 +28,9 @@ from .gpu.device import Device
 from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
-from .options import OUTPUT_FORMATS, RenderOptions, check_choice
+from .options import BACKGROUNDS, OUTPUT_FORMATS, Background, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import Prepared, PreparedCubemap, PreparedFrame, PreparedPath, check_inputs
+from .prepared import PreparedCubemap, PreparedFrame, PreparedPath, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
@@ -56,6 +57,9 @@ class Renderer:
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
     Vulkan device (see `vkrender.gpu.device`). ``ambient_occlusion``: an `AO` (screen-space
     ambient occlusion of the indirect light, deferred frames; `vkrender.ao`) or None (off).
+    ``background``: ``"scene"`` (its colour or
+    sky) or ``"transparent"``: alpha 0 where no surface is, straight alpha (the coverage
+    on multisampled edges), and no sky drawn.
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -74,6 +78,7 @@ class Renderer:
         exposure: float = 0.0,
         msaa: int = 1,
         ambient_occlusion: AO | None = None,
+        background: Background = "scene",
     ) -> None:
         self.ambient_occlusion = check_options(ambient_occlusion)
         if not (
@@ -90,15 +95,20 @@ class Renderer:
                 f"unsupported output format {output_format!r}; choose one of "
                 f"{', '.join(self.OUTPUT_FORMATS)}"
             )
+        check_choice(background, BACKGROUNDS, "background")
+        if background == "transparent" and output_format == "rgb565":
+            raise ValueError("background='transparent' needs an alpha channel; rgb565 has none")
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
-        self.display = Display.of(self.output, tonemap, exposure)
+        self.background = background
+        self.display = Display.of(self.output, tonemap, exposure, background == "transparent")
         self._closed = False
+        self._lock = lifetime.new_lock()
         self._passes: dict[str, TechniquePass] = {}
         self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
-        # open prepared frames and cube maps, oldest first
-        self._prepared: dict[int, Prepared] = {}
+        # the finalizers of open prepared frames and cube maps, oldest first
+        self._prepared: dict[int, weakref.finalize] = {}
         self.device = Device(device, validation)
         try:
             self.msaa = check_samples(self.device, msaa)
@@ -109,6 +119,7 @@ class Renderer:
         except BaseException:
             self.device.close()
             raise
+        self._finalizer = lifetime.track(self, "Renderer")
 
     def _check_open(self) -> None:
         if self._closed or self.device.closed:
@@ -179,6 +190,7 @@ class Renderer:
             self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
         return self._cube_passes[key]
 
+    @lifetime.synchronized
     def targets(self, technique: str = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
@@ -217,6 +229,7 @@ class Renderer:
         **option: Any,
     ) -> PreparedFrame: ...
 
+    @lifetime.synchronized
     def prepare(
         self,
         scene: Scene,
@@ -264,6 +277,7 @@ class Renderer:
             return PreparedPath(self, scene, camera, chosen)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
+    @lifetime.synchronized
     def render(
         self,
         scene: Scene,
@@ -281,6 +295,7 @@ class Renderer:
         finally:
             prepared.close()
 
+    @lifetime.synchronized
     def prepare_cubemap(
         self,
         scene: Scene,
@@ -297,6 +312,7 @@ class Renderer:
         (`vkrender.techniques.cubemap`)."""
         return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
 
+    @lifetime.synchronized
     def render_cubemap(
         self,
         scene: Scene,
@@ -314,23 +330,27 @@ class Renderer:
             p.run()
             return p.faces()
 
+    @lifetime.synchronized
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
         any other call after it raises ClosedError."""
         if self._closed:
             return
         self._closed = True
+        self._finalizer.detach()
         if self.device.closed:  # closed under us: its objects went with it
-            for prepared in list(self._prepared.values()):
-                prepared._closed = True  # nothing left to free: the device took it all
+            for finalizer in list(self._prepared.values()):
+                live = finalizer.peek()
+                if live is not None:
+                    live[0]._closed = True  # nothing left to free: the device took it all
+                finalizer.detach()
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
             self._ao = None
             return
         self.device.wait_idle()
-        for prepared in reversed(list(self._prepared.values())):
-            prepared.close()
+        lifetime.close_tracked(list(self._prepared.values()))
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()

@@ -444,3 +444,27 @@ def test_progressive_runs_add_samples(renderer: Callable) -> None:
         p.set_camera(cam)
         p.run()
         assert p.frame().samples == 8
+
+
+def test_a_dropped_path_frame_is_released_and_close_frees_open_ones() -> None:
+    """A PreparedPath is an Owner tracked by its Renderer like the other prepared frames:
+    dropped unclosed, it is closed with a ResourceWarning naming it; an open one is closed
+    by `Renderer.close`, leaving nothing when the device is destroyed."""
+    import gc
+
+    from vkrender.renderer import Renderer
+
+    scene, cam, _ = _room()
+    renderer = Renderer(16, 12, validation=True)
+    device = renderer.device
+    with pytest.warns(ResourceWarning, match=r"PreparedPath created at .*test_path_tracing"):
+        prepared = renderer.prepare(scene, cam, technique="path", samples=2, bounces=2)
+        prepared.run()
+        del prepared
+        gc.collect()
+    assert renderer._prepared == {}
+    still_open = renderer.prepare(scene, cam, technique="path", samples=2, bounces=2)
+    still_open.run()
+    renderer.close()
+    assert still_open.closed and device.closed
+    assert device.log.take() == [], "nothing left when the device was destroyed"

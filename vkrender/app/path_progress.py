@@ -43,10 +43,18 @@ def check_args(args: argparse.Namespace) -> None:
     from ..options import RenderOptions
     from ..techniques.path_tracing import check_output
 
-    RenderOptions(technique="path", samples=args.samples, bounces=args.bounces, seed=args.seed)
+    RenderOptions(
+        technique="path",
+        samples=args.samples,
+        bounces=args.bounces,
+        seed=args.seed,
+        aovs=tuple(args.aov or ()),
+    )
     check_output(args.format)
     if args.cubemap or args.debug_views:
         raise ValueError("--technique path renders frames: no --cubemap or --debug-views")
+    if args.background == "transparent":
+        raise ValueError("--technique path writes opaque pixels: no --background transparent")
 
 
 def render_args(
