@@ -47,6 +47,8 @@ def test_cli_path_render(tmp_path, renderer: Callable) -> None:
         (["--samples", "0"], "samples"),
         (["--bounces", "0"], "bounces"),
         (["--format", "rgb565"], "output formats"),
+        (["--aov", "z_depth"], "aovs z_depth"),
+        (["--background", "transparent"], "opaque"),
     ):
         bad = subprocess.run([*args, *extra, "-o", str(out)], capture_output=True, text=True)
         assert bad.returncode == 2 and message in bad.stderr and "Traceback" not in bad.stderr

@@ -415,6 +415,8 @@ def test_bad_input_refused_before_gpu_work(renderer: Callable, monkeypatch) -> N
         ({"bounces": 0}, "bounces"),
         ({"seed": -1}, "seed"),
         ({"samples": 2.5}, "samples"),
+        ({"aovs": ("z_depth",)}, "aovs"),
+        ({"depth_pyramid": True}, "depth"),
     ):
         with pytest.raises(ValueError, match=match):
             r.render(scene, cam, technique="path", **kwargs)
