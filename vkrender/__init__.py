@@ -29,7 +29,7 @@ from .scene.texture import Sampler, Texture
 
 if TYPE_CHECKING:
     from .frame import Frame
-    from .prepared import PreparedFrame
+    from .prepared import PreparedFrame, PreparedPath
     from .renderer import Renderer
 
 __version__ = package_version()
@@ -47,6 +47,7 @@ __all__ = [
     "NoDeviceError",
     "PointLight",
     "PreparedFrame",
+    "PreparedPath",
     "RenderOptions",
     "Renderer",
     "Sampler",
@@ -68,7 +69,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> object:
-    if name in ("Renderer", "PreparedFrame"):
+    if name in ("Renderer", "PreparedFrame", "PreparedPath"):
         from . import renderer
 
         return getattr(renderer, name)

@@ -43,6 +43,7 @@ MICRO = (
     "msaa",
     "ao",
     "batch",
+    "path",
     "aovs",
 )
 
@@ -112,6 +113,12 @@ def _workload_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _micro_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--path-size",
+        type=_size,
+        default=(640, 360),
+        help="path micro-benchmark size, WxH (default 640x360)",
+    )
     p.add_argument(
         "--culling-size",
         type=_size,

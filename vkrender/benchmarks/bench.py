@@ -42,6 +42,7 @@ from .micro import (
     bench_textured,
     lit_tiles,
 )
+from .path_bench import bench_path, path_line
 from .peers.process import PeerProcessError, combine, run_peer
 from .timing import cpu_name, image_difference, time_frames
 
@@ -220,6 +221,9 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
         empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
             emit({**row, **empty, **extra})
+    if "path" in args.micro:
+        for row in bench_path(max(1, args.frames // 4), args.device, args.path_size):
+            emit({**row, **extra})
     if "batch" in args.micro:
         for row in bench_batch(
             args.batch_frames,
@@ -258,6 +262,40 @@ def peer_result(
     }
 
 
+def _special_line(r: dict) -> str | None:
+    """The table line of a row that is not a timed frame (texture upload, batch, path),
+    or None."""
+    if "upload_mips_ms" in r:
+        return (
+            f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
+            f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
+            f"{r['bytes']} bytes, {r['levels']} levels; GPU "
+            + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
+            + f", host {r['host_ms']:.1f})"
+        )
+    if "write_ms_per_frame" in r:
+        return (
+            f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.0f} frames/s of "
+            f"{r['frame_bytes']} bytes through Ray and written ({r['write_ms_per_frame']:.2f}"
+            " ms a write)"
+        )
+    if "frames_per_s" in r:
+        speedup = r["speedup_vs_sequential"]
+        return (
+            f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.1f} frames/s "
+            f"rendering ({speedup['rendering']:.2f}x sequential), "
+            f"{r['command_frames_per_s']:.1f} over the command ({speedup['command']:.2f}x)"
+            + (
+                f"; overhead {r['overhead_ms_per_frame']:.1f} ms a frame"
+                if "overhead_ms_per_frame" in r
+                else ""
+            )
+        )
+    if "build_ms_median" in r or "rays_per_s" in r:
+        return path_line(r)
+    return None
+
+
 def table(rows: list[dict]) -> str:
     """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
     lines = [
@@ -268,34 +306,9 @@ def table(rows: list[dict]) -> str:
         if "refused" in r:
             lines.append(f"{r['workload']:<20} {r['variant']:<20} refused: {r['refused']}")
             continue
-        if "upload_mips_ms" in r:
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
-                f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
-                f"{r['bytes']} bytes, {r['levels']} levels; GPU "
-                + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
-                + f", host {r['host_ms']:.1f})"
-            )
-            continue
-        if "write_ms_per_frame" in r:
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.0f} frames/s of "
-                f"{r['frame_bytes']} bytes through Ray and written ({r['write_ms_per_frame']:.2f}"
-                " ms a write)"
-            )
-            continue
-        if "frames_per_s" in r:
-            speedup = r["speedup_vs_sequential"]
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.1f} frames/s "
-                f"rendering ({speedup['rendering']:.2f}x sequential), "
-                f"{r['command_frames_per_s']:.1f} over the command ({speedup['command']:.2f}x)"
-                + (
-                    f"; overhead {r['overhead_ms_per_frame']:.1f} ms a frame"
-                    if "overhead_ms_per_frame" in r
-                    else ""
-                )
-            )
+        special = _special_line(r)
+        if special is not None:
+            lines.append(special)
             continue
         if "ms_median" not in r:
             lines.append(
