@@ -45,7 +45,17 @@ FORBIDDEN = {
 }
 MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 80
-REASON = "Long on purpose:"  # a comment right above a longer function's def says why
+REASON = "Long on purpose:"  # the comment block right above a longer function's def says why
+
+
+def _comment_above(lines: list[str], first: int) -> str:
+    """The block of comment lines that ends right above line ``first`` (1-based)."""
+    block: list[str] = []
+    k = first - 2
+    while k >= 0 and lines[k].lstrip().startswith("#"):
+        block.insert(0, lines[k])
+        k -= 1
+    return "\n".join(block)
 
 
 def _module_name(path: Path) -> str:
@@ -191,7 +201,7 @@ def test_module_and_function_sizes(name: str) -> None:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             length = node.end_lineno - node.lineno + 1  # type: ignore[operator]
             first = min([node.lineno, *(d.lineno for d in node.decorator_list)])
-            above = lines[first - 2] if first >= 2 else ""
+            above = _comment_above(lines, first)
             if length > MAX_FUNCTION_LINES and REASON not in above:
                 long.append(f"{path}:{node.lineno} {node.name} ({length} lines)")
     assert not long, "functions over 80 lines without a '# Long on purpose:' reason:\n" + (
