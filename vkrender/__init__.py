@@ -31,7 +31,7 @@ from .scene.water import Water
 
 if TYPE_CHECKING:
     from .frame import Frame
-    from .prepared import PreparedFrame
+    from .prepared import PreparedFrame, PreparedPath
     from .renderer import Renderer
 
 __version__ = package_version()
@@ -50,6 +50,7 @@ __all__ = [
     "NoDeviceError",
     "PointLight",
     "PreparedFrame",
+    "PreparedPath",
     "RenderOptions",
     "Renderer",
     "Sampler",
@@ -72,7 +73,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> object:
-    if name in ("Renderer", "PreparedFrame"):
+    if name in ("Renderer", "PreparedFrame", "PreparedPath"):
         from . import renderer
 
         return getattr(renderer, name)

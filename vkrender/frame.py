@@ -30,11 +30,12 @@ class Frame:
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
     culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
-    readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``stencil``
-    (a forward frame with a planar mirror, full readback): H×W uint8, 1 on the mirror's
-    visible pixels, 0 elsewhere; ``water`` (a forward frame with water, full readback):
-    ``{"reflection": ..., "refraction": ...}``, the two H×W×4 float32 linear radiance
-    textures the surface mixes.
+    readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``samples``
+    (path tracing): samples a pixel in ``linear``, the running mean, and ``variance``
+    (H×W×3) that mean's variance per channel; ``stencil`` (a forward frame with a planar
+    mirror, full readback): H×W uint8, 1 on the mirror's visible pixels, 0 elsewhere;
+    ``water`` (a forward frame with water, full readback): ``{"reflection": ...,
+    "refraction": ...}``, the two H×W×4 float32 linear radiance textures the surface mixes.
 
     The AOVs a frame was rendered with (`vkrender.techniques.aovs`), else None:
     ``z_depth`` (H×W float32 view-axis depth in scene units, 0 where no surface),
@@ -58,6 +59,8 @@ class Frame:
     instance_ids: np.ndarray | None = None
     alpha: np.ndarray | None = None
     instance_names: tuple[str, ...] = ()
+    samples: int = 0
+    variance: np.ndarray | None = None
 
     @property
     def width(self) -> int:

@@ -3,9 +3,10 @@ number of times.
 
 `PreparedFrame` is one camera's frame of a technique (forward or deferred, with the sky,
 shadows, occlusion culling and a depth pyramid as the options ask), `PreparedCubemap` the
-six faces of a cube map from one point. Each is a list of frame-graph passes recorded with
-the barriers the graph derives (`vkrender.gpu.graph`), and owns what it made (`Owner`):
-closing it waits for its last submission, then frees its parts newest first.
+six faces of a cube map from one point, `PreparedPath` a path-traced frame that each run
+refines. Each is a list of frame-graph passes recorded with the barriers the graph derives
+(`vkrender.gpu.graph`), and owns what it made (`Owner`): closing it waits for its last
+submission, then frees its parts newest first.
 """
 
 from __future__ import annotations
@@ -30,9 +31,10 @@ from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.ownership import Owner
 from .gpu.readback import Readback
+from .gpu_scene.path_scene import PathScene, PathSceneBuffers, check_limits
 from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
-from .options import RenderOptions
+from .options import Background, RenderOptions
 from .scene.camera import Camera
 from .scene.mirror import mirror_plane
 from .scene.scene import Scene
@@ -46,6 +48,7 @@ from .techniques.forward import ForwardBinding, ForwardPass
 from .techniques.mirror import MirrorPasses, check_mirror_frame
 from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
+from .techniques.path_tracing import PathBinding, check_output, display_colour, tracer
 from .techniques.sky import SkyPass
 from .techniques.water import READ_BACK as WATER_IMAGES
 from .techniques.water import WaterPasses
@@ -65,6 +68,7 @@ class Renderer(Protocol):
     _prepared: dict[int, weakref.finalize]
     _lock: threading.RLock
     ambient_occlusion: AO | None
+    background: Background
 
     def _check_open(self) -> None: ...
     def _pass(self, technique: str) -> ForwardPass | DeferredPass: ...
@@ -460,3 +464,121 @@ class PreparedCubemap(Prepared):
     @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()
+
+
+def check_path(renderer: Renderer, scene: Scene, camera: Camera) -> None:
+    """Every check a path frame needs against this renderer, before any GPU work: the
+    inputs, the output format, no MSAA, AO or transparent background, the buffers against
+    the device's limits."""
+    check_inputs(scene, camera)
+    check_output(renderer.output.name)
+    if renderer.msaa > 1:
+        raise ValueError(
+            f"technique 'path' anti-aliases by sampling each pixel's area; this Renderer "
+            f"has msaa={renderer.msaa} (use msaa=1)"
+        )
+    if renderer.ambient_occlusion is not None:
+        raise OptionError(
+            "AO approximates occluded indirect light; technique 'path' traces it: use a "
+            "Renderer without ambient_occlusion"
+        )
+    if renderer.background == "transparent":
+        raise OptionError(
+            "technique 'path' writes opaque pixels (alpha 1): use a Renderer with "
+            "background='scene'"
+        )
+    check_limits(renderer.device, scene, renderer.width, renderer.height)
+
+
+class PreparedPath(Prepared):
+    """A scene uploaded for path tracing (`vkrender.techniques.path_tracing`) and its run
+    recorded once: each `run` adds ``options.samples`` samples a pixel; `frame` reads the
+    estimate so far."""
+
+    def __init__(
+        self, renderer: Renderer, scene: Scene, camera: Camera, options: RenderOptions
+    ) -> None:
+        self._lock = renderer._lock
+        renderer._check_open()
+        check_path(renderer, scene, camera)
+        check_media(renderer, scene, options, mirror_plane(scene) is not None)  # forward only
+        self.renderer = renderer
+        self.options = options
+        self.scene = scene
+        self.samples = 0
+        self._ran = False
+        device = renderer.device
+        self.width, self.height = renderer.width, renderer.height
+        self.host = PathScene.of(scene)
+        self.buffers = self.own(PathSceneBuffers(device, self.host))
+        self.binding = self.own(
+            PathBinding(device, self.buffers, tracer(device, scene), self.width, self.height)
+        )
+        self.commands = self.own(CommandBuffer(device))
+        self.set_camera(camera)
+        self.timer = self.own(PassTimer(device))
+        passes = self.binding.passes(options.samples)
+        self.graph = FrameGraph(device, passes, inputs=self.binding.inputs(), timer=self.timer)
+        self.graph.record(self.commands.begin())
+        self.commands.end()
+        self._opened()
+
+    @lifetime.synchronized
+    def set_camera(self, camera: Camera) -> None:
+        """Move the camera; the accumulated samples are discarded."""
+        self._check_open()
+        check_inputs(self.scene, camera)
+        self.commands.wait()
+        opt = self.options
+        self.binding.write_params(
+            self.scene, camera, self.width, self.height, opt.bounces, opt.seed
+        )
+        self.reset()
+
+    @lifetime.synchronized
+    def reset(self) -> None:
+        """Discard the samples accumulated so far."""
+        self._check_open()
+        self.commands.wait()
+        self.binding.reset()
+        self.samples = 0
+
+    @lifetime.synchronized
+    def run(self) -> None:
+        """Trace ``options.samples`` more samples a pixel and wait for them."""
+        self._check_open()
+        self.binding.start_run(self.samples)
+        self.commands.run()
+        self.samples += self.options.samples
+        self._ran = True
+
+    @lifetime.synchronized
+    def rays(self) -> int:
+        """Rays the last run traced (camera, bounce and shadow rays): for rays/s."""
+        self._check_ran("rays()")
+        return int(self.binding.rays[0])
+
+    @lifetime.synchronized
+    def gpu_ms(self) -> dict[str, float]:
+        """GPU time of each pass of the last run, from timestamp queries."""
+        self._check_ran("gpu_ms()")
+        return self.timer.read_ms()
+
+    def _check_ran(self, what: str) -> None:
+        self._check_open()
+        if not self._ran:
+            raise VkRenderError(f"{what} reads the results of a run: call run() first")
+
+    @lifetime.synchronized
+    def frame(self) -> Frame:
+        """The estimate so far: ``linear`` the mean radiance (alpha 1), ``variance`` (H, W, 3)
+        the variance of that mean per channel, ``samples`` the count, ``color`` the display
+        colour of the mean in the renderer's output format and tone curve."""
+        self._check_ran("frame()")
+        accum = self.binding.accumulation
+        mean = accum["mean"].copy()
+        n = self.samples
+        variance = accum["m2"][..., :3] / (n * max(n - 1, 1))
+        display = self.renderer.display
+        color = display_colour(mean, self.renderer.output.name, display.tonemap, display.exposure)
+        return Frame(color=color, linear=mean, samples=n, variance=variance, gpu_ms=self.gpu_ms())

@@ -515,7 +515,8 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
     size = 40
     paths = gallery.write_gallery(tmp_path / "g", size=size)
     assert [p.name for p in paths] == [
-        "brdf_models.png", "f0_presets.png", "assets.png", "media.png", "colour.png"
+        "brdf_models.png", "f0_presets.png", "assets.png", "media.png", "colour.png",
+        "path_tracing.png",
     ]  # fmt: skip
     sheet = np.asarray(Image.open(paths[0]).convert("RGB")).astype(int)
     assert sheet.shape[:2] == (
@@ -531,3 +532,7 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
             assert cell.std() > 5, (gallery.ROWS[i], j)  # a lit sphere, not an empty cell
     presets = Image.open(paths[1])
     assert presets.width == gallery.F0_PER_ROW * size
+    panels = np.asarray(Image.open(paths[4]).convert("RGB")).astype(float)
+    w = panels.shape[1] // 3
+    raster, direct, bounced = (panels[:-22, k * w : (k + 1) * w].mean() for k in range(3))
+    assert bounced > direct  # the indirect light the ambient term stands for

@@ -146,8 +146,9 @@ def test_bad_water_is_refused(kwargs, message):
 def test_water_frames_that_cannot_be_drawn_are_refused(renderer):
     with pytest.raises(TypeError, match="water"):
         Scene(water=1.0)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="forward technique"):
-        renderer(W, H).render(pool(Water()), CAMERA, technique="deferred")
+    for technique in ("deferred", "path"):
+        with pytest.raises(ValueError, match="forward technique"):
+            renderer(W, H).render(pool(Water()), CAMERA, technique=technique)
     both = pool(Water())
     both.add(plane(1.0), Material.mirror(), translate((0.0, 2.0, -2.0)))
     with pytest.raises(ValueError, match="not both"):

@@ -17,7 +17,8 @@ import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
-from ..options import AOVS, BACKGROUNDS
+from ..options import AOVS, BACKGROUNDS, TECHNIQUES
+from . import path_progress
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -161,6 +162,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     ao = _ao_option(args)
     if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
         raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
+    if args.technique == "path":  # checked before the device opens
+        path_progress.check_args(args)
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
@@ -172,14 +175,17 @@ def cmd_render(args: argparse.Namespace) -> int:
     with _renderer(
         args, output_format=args.format, ambient_occlusion=ao, background=args.background
     ) as renderer:
-        frame = renderer.render(
-            scene,
-            camera,
-            shading=args.shading,
-            technique=args.technique,
-            culling=args.culling,
-            aovs=aovs,
-        )
+        if args.technique == "path":
+            frame = path_progress.render_args(renderer, scene, camera, args)
+        else:
+            frame = renderer.render(
+                scene,
+                camera,
+                shading=args.shading,
+                technique=args.technique,
+                culling=args.culling,
+                aovs=aovs,
+            )
         renderer.device.check_validation()
         from ..io.aov_files import save_camera_json, save_with_aovs
 
@@ -562,10 +568,11 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
     )
     r.add_argument(
         "--technique",
-        choices=("forward", "deferred"),
+        choices=TECHNIQUES,
         default=None,
-        help="default: the scene file's, else forward",
+        help="default: the scene file's, else forward; path: Monte Carlo path tracing",
     )
+    path_progress.add_arguments(r)
     r.add_argument(
         "--culling",
         choices=("tiled", "none"),
@@ -739,9 +746,9 @@ def _gallery_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None
     g.add_argument(
         "--sheet",
         action="append",
-        choices=("brdf_models", "f0_presets", "assets", "colour", "media"),
+        choices=("brdf_models", "f0_presets", "assets", "colour", "path_tracing", "media"),
         default=None,
-        help="write only this sheet (repeatable; default: all five)",
+        help="write only this sheet (repeatable; default: all six)",
     )
     g.set_defaults(func=cmd_gallery)
 

@@ -48,6 +48,7 @@ MICRO = (
     "msaa",
     "ao",
     "batch",
+    "path",
     "aovs",
 )
 
@@ -117,6 +118,12 @@ def _workload_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _micro_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--path-size",
+        type=_size,
+        default=(640, 360),
+        help="path micro-benchmark size, WxH (default 640x360)",
+    )
     p.add_argument(
         "--culling-size",
         type=_size,
