@@ -532,7 +532,10 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
             assert cell.std() > 5, (gallery.ROWS[i], j)  # a lit sphere, not an empty cell
     presets = Image.open(paths[1])
     assert presets.width == gallery.F0_PER_ROW * size
-    panels = np.asarray(Image.open(paths[4]).convert("RGB")).astype(float)
+    by_name = {p.name: p for p in paths}
+    media = np.asarray(Image.open(by_name["media.png"]).convert("RGB")).astype(float)
+    assert all(media[:-22, k * media.shape[1] // 3 :][:, :10].std() > 5 for k in range(3))
+    panels = np.asarray(Image.open(by_name["path_tracing.png"]).convert("RGB")).astype(float)
     w = panels.shape[1] // 3
     raster, direct, bounced = (panels[:-22, k * w : (k + 1) * w].mean() for k in range(3))
     assert bounced > direct  # the indirect light the ambient term stands for
