@@ -12,30 +12,35 @@ from contextlib import contextmanager
 from ..errors import ClosedError
 from ._vk import vk
 from .device import Device
+from .ownership import Owner
 
 _FENCE_TIMEOUT_NS = 120 * 10**9
 
 
-class CommandBuffer:
+class CommandBuffer(Owner):
     """A primary command buffer with its own fence; record with ``begin``/``end``."""
 
     def __init__(self, device: Device) -> None:
         device.check_open()
         self.device = device
-        self.handle = vk.vkAllocateCommandBuffers(
-            device.device,
+        dev, pool = device.device, device.command_pool
+        handle = self.handle = vk.vkAllocateCommandBuffers(
+            dev,
             vk.VkCommandBufferAllocateInfo(
-                commandPool=device.command_pool,
+                commandPool=pool,
                 level=vk.VK_COMMAND_BUFFER_LEVEL_PRIMARY,
                 commandBufferCount=1,
             ),
         )[0]
-        self.fence = vk.vkCreateFence(device.device, vk.VkFenceCreateInfo(), None)
-        self._submit_info = vk.VkSubmitInfo(commandBufferCount=1, pCommandBuffers=[self.handle])
+        self.defer(device.while_open(lambda: vk.vkFreeCommandBuffers(dev, pool, 1, [handle])))
+        self.fence = vk.vkCreateFence(dev, vk.VkFenceCreateInfo(), None)
+        self.defer(device.undo(vk.vkDestroyFence, self.fence))
         self._pending = False
+        self.defer(self.wait)  # the last submission finishes before anything is freed
+        self._submit_info = vk.VkSubmitInfo(commandBufferCount=1, pCommandBuffers=[self.handle])
 
     def _check_open(self) -> None:
-        if self.fence is None or self.device.closed:
+        if self.closed or self.device.closed:
             raise ClosedError("this command buffer is closed (or its device is)")
 
     def begin(self, one_time: bool = False) -> object:
@@ -68,24 +73,6 @@ class CommandBuffer:
         self.submit()
         self.wait()
 
-    def close(self) -> None:
-        if self.fence is None:
-            return
-        if self.device.closed:  # the device took its objects with it
-            self.fence = None
-            return
-        self.wait()
-        dev = self.device.device
-        vk.vkDestroyFence(dev, self.fence, None)
-        vk.vkFreeCommandBuffers(dev, self.device.command_pool, 1, [self.handle])
-        self.fence = None
-
-    def __enter__(self) -> CommandBuffer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
 
 @contextmanager
 def one_shot(device: Device) -> Iterator[object]:
@@ -97,7 +84,7 @@ def one_shot(device: Device) -> Iterator[object]:
         cb.run()
 
 
-class TimestampQueries:
+class TimestampQueries(Owner):
     """A pool of GPU timestamps, for the time each pass of a frame takes."""
 
     def __init__(self, device: Device, count: int) -> None:
@@ -109,6 +96,7 @@ class TimestampQueries:
             vk.VkQueryPoolCreateInfo(queryType=vk.VK_QUERY_TYPE_TIMESTAMP, queryCount=count),
             None,
         )
+        self.defer(device.undo(vk.vkDestroyQueryPool, self.pool))
         self.period_ns = device.info.timestamp_period_ns
 
     def reset(self, cmd: object) -> None:
@@ -121,7 +109,7 @@ class TimestampQueries:
 
     def read_ms(self, count: int | None = None) -> list[float]:
         """The first ``count`` timestamps (all by default), in ms since the first one."""
-        if self.pool is None or self.device.closed:
+        if self.closed or self.device.closed:
             raise ClosedError("these timestamp queries are closed (or their device is)")
         n = self.count if count is None else count
         data = vk.ffi.new(f"uint64_t[{n}]")
@@ -137,10 +125,3 @@ class TimestampQueries:
         )
         t0 = data[0]
         return [(data[i] - t0) * self.period_ns * 1e-6 for i in range(n)]
-
-    def close(self) -> None:
-        if self.pool is not None and self.device.closed:
-            self.pool = None
-        if self.pool is not None:
-            vk.vkDestroyQueryPool(self.device.device, self.pool, None)
-            self.pool = None

@@ -25,6 +25,7 @@ from typing import Any, Protocol, TypeVar
 from ..errors import ClosedError, NoDeviceError, ValidationError
 from . import filter_precision, host_heap
 from ._vk import API_VERSION, ffi, vk
+from .ownership import Owner
 
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
 _SYNC_VALIDATION = 4  # VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT
@@ -91,100 +92,174 @@ _DEVICE_TYPES = {
 }
 
 
-class Device:
+def _no_device_message() -> str:
+    return (
+        "no Vulkan device found: install the Debian package mesa-vulkan-drivers "
+        "(lavapipe, the CPU Vulkan driver), or check VK_ICD_FILENAMES / "
+        "VK_DRIVER_FILES if they are set"
+    )
+
+
+def _create_instance(validation: bool) -> object:
+    """The Vulkan instance, with the validation layer (synchronisation validation on) and
+    debug utils when ``validation``."""
+    layers: list[str] = []
+    extensions: list[str] = []
+    next_chain = None
+    if validation:
+        available = {p.layerName for p in vk.vkEnumerateInstanceLayerProperties()}
+        if VALIDATION_LAYER not in available:
+            raise NoDeviceError(
+                f"validation was requested but {VALIDATION_LAYER} is not installed: "
+                "install the Debian package vulkan-validationlayers"
+            )
+        layers.append(VALIDATION_LAYER)
+        extensions.append(vk.VK_EXT_DEBUG_UTILS_EXTENSION_NAME)
+        next_chain = vk.VkValidationFeaturesEXT(
+            enabledValidationFeatureCount=1,
+            pEnabledValidationFeatures=[_SYNC_VALIDATION],
+        )
+    app = vk.VkApplicationInfo(
+        pApplicationName="vkrender",
+        applicationVersion=1,
+        pEngineName="vkrender",
+        engineVersion=1,
+        apiVersion=API_VERSION,
+    )
+    info = vk.VkInstanceCreateInfo(
+        pNext=next_chain,
+        pApplicationInfo=app,
+        enabledLayerCount=len(layers),
+        ppEnabledLayerNames=layers or None,
+        enabledExtensionCount=len(extensions),
+        ppEnabledExtensionNames=extensions or None,
+    )
+    try:
+        return vk.vkCreateInstance(info, None)
+    except vk.VkErrorIncompatibleDriver as exc:
+        raise NoDeviceError(_no_device_message()) from exc
+
+
+def _query_features(pd: object, extensions: set[str]) -> tuple[dict[str, bool], Any]:
+    """The optional features this project uses, whether each is present, and the core
+    1.0 features (some enabled as they are)."""
+    v11 = vk.VkPhysicalDeviceVulkan11Features()
+    v12 = vk.VkPhysicalDeviceVulkan12Features(pNext=v11)
+    v13 = vk.VkPhysicalDeviceVulkan13Features(pNext=v12)
+    query = vk.VkPhysicalDeviceFeatures2(pNext=v13)
+    vk.vkGetPhysicalDeviceFeatures2(pd, query)
+    base = query.features
+    features = {
+        "geometryShader": bool(base.geometryShader),
+        "imageCubeArray": bool(base.imageCubeArray),
+        "multiview": bool(v11.multiview),
+        "shaderOutputLayer": bool(v12.shaderOutputLayer),
+        "samplerFilterMinmax": bool(v12.samplerFilterMinmax),
+        "hostQueryReset": bool(v12.hostQueryReset),
+        "synchronization2": bool(v13.synchronization2),
+        "shaderStorageImageWriteWithoutFormat": bool(base.shaderStorageImageWriteWithoutFormat),
+        "multiDrawIndirect": bool(base.multiDrawIndirect),
+        "drawIndirectFirstInstance": bool(base.drawIndirectFirstInstance),
+        # Textures (vkrender.gpu.samplers): anisotropic filtering, mirror-clamp wrapping,
+        # border colours beyond Vulkan's three (VK_EXT_custom_border_color).
+        "samplerAnisotropy": bool(base.samplerAnisotropy),
+        "samplerMirrorClampToEdge": bool(v12.samplerMirrorClampToEdge),
+        "customBorderColor": False,
+        # Transparency: blend the linear target, leave the display colour unwritten.
+        "independentBlend": bool(base.independentBlend),
+    }
+    if _CUSTOM_BORDER in extensions:
+        border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
+        vk.vkGetPhysicalDeviceFeatures2(pd, vk.VkPhysicalDeviceFeatures2(pNext=border))
+        features["customBorderColor"] = bool(
+            border.customBorderColors and border.customBorderColorWithoutFormat
+        )
+    return features, base
+
+
+def _enabled_features(f: dict[str, bool], base: Any) -> object:
+    """The VkPhysicalDeviceFeatures2 chain enabling the features ``f`` says are present."""
+    en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
+    en_border = (
+        vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT(
+            pNext=en11, customBorderColors=True, customBorderColorWithoutFormat=True
+        )
+        if f["customBorderColor"]
+        else en11
+    )
+    en12 = vk.VkPhysicalDeviceVulkan12Features(
+        pNext=en_border,
+        samplerMirrorClampToEdge=f["samplerMirrorClampToEdge"],
+        shaderOutputLayer=f["shaderOutputLayer"],
+        samplerFilterMinmax=f["samplerFilterMinmax"],
+        hostQueryReset=f["hostQueryReset"],
+    )
+    en13 = vk.VkPhysicalDeviceVulkan13Features(pNext=en12, synchronization2=f["synchronization2"])
+    base_en = vk.VkPhysicalDeviceFeatures(
+        geometryShader=f["geometryShader"],
+        imageCubeArray=f["imageCubeArray"],
+        samplerAnisotropy=f["samplerAnisotropy"],
+        independentBlend=f["independentBlend"],
+        fillModeNonSolid=bool(base.fillModeNonSolid),
+        vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
+        fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),
+        shaderStorageImageWriteWithoutFormat=f["shaderStorageImageWriteWithoutFormat"],
+        multiDrawIndirect=f["multiDrawIndirect"],
+        drawIndirectFirstInstance=f["drawIndirectFirstInstance"],
+    )
+    return vk.VkPhysicalDeviceFeatures2(pNext=en13, features=base_en)
+
+
+class Device(Owner):
     """Instance + logical device + graphics/compute queue, closed in reverse order.
 
     ``select`` picks the physical device (see module doc); ``validation`` overrides
-    ``VKRENDER_VALIDATION``.
+    ``VKRENDER_VALIDATION``. It owns (`Owner`) the instance, the messenger, the logical
+    device, its command pool and the objects it `shared`, released newest first.
     """
 
     def __init__(self, select: str | int | None = None, validation: bool | None = None) -> None:
         self.validation = _env_validation() if validation is None else validation
         self.log = ValidationLog()
-        self._messenger = None
-        self._destroy_messenger = None
-        self.device = None
-        self.command_pool = None
-        self.float_filtering = filter_precision.prefer_float_filtering()
+        self.device: Any = None
         self._shared: dict[str, Closable] = {}
-        self.instance = self._create_instance()
-        try:
-            self.physical_device = self._choose(select)
-            self._create_device()
-        except BaseException:
-            self.close()
-            raise
+        self.float_filtering = filter_precision.prefer_float_filtering()
+        self.instance = _create_instance(self.validation)
+        instance = self.instance
+        self.defer(lambda: vk.vkDestroyInstance(instance, None))
+        if self.validation:
+            self._watch_messages()
+        self.physical_device = self._choose(select)
+        self._create_device()
+        self._read_properties()
 
     # -- creation -------------------------------------------------------------------------
-    def _create_instance(self) -> object:
-        layers: list[str] = []
-        extensions: list[str] = []
-        next_chain = None
-        if self.validation:
-            available = {p.layerName for p in vk.vkEnumerateInstanceLayerProperties()}
-            if VALIDATION_LAYER not in available:
-                raise NoDeviceError(
-                    f"validation was requested but {VALIDATION_LAYER} is not installed: "
-                    "install the Debian package vulkan-validationlayers"
-                )
-            layers.append(VALIDATION_LAYER)
-            extensions.append(vk.VK_EXT_DEBUG_UTILS_EXTENSION_NAME)
-            next_chain = vk.VkValidationFeaturesEXT(
-                enabledValidationFeatureCount=1,
-                pEnabledValidationFeatures=[_SYNC_VALIDATION],
-            )
-        app = vk.VkApplicationInfo(
-            pApplicationName="vkrender",
-            applicationVersion=1,
-            pEngineName="vkrender",
-            engineVersion=1,
-            apiVersion=API_VERSION,
+    def _watch_messages(self) -> None:
+        """Forward the validation layer's messages to this device's log, through a debug
+        messenger of the instance (destroyed before it)."""
+        instance, sink = self.instance, self._on_message
+        _SINKS.append(sink)
+        self.defer(lambda: _SINKS.remove(sink))
+        create = vk.vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT")
+        destroy = vk.vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT")
+        info = vk.VkDebugUtilsMessengerCreateInfoEXT(
+            messageSeverity=vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT
+            | vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
+            messageType=vk.VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT
+            | vk.VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT
+            | vk.VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
+            pfnUserCallback=_debug_callback,
         )
-        info = vk.VkInstanceCreateInfo(
-            pNext=next_chain,
-            pApplicationInfo=app,
-            enabledLayerCount=len(layers),
-            ppEnabledLayerNames=layers or None,
-            enabledExtensionCount=len(extensions),
-            ppEnabledExtensionNames=extensions or None,
-        )
-        try:
-            instance = vk.vkCreateInstance(info, None)
-        except vk.VkErrorIncompatibleDriver as exc:
-            raise NoDeviceError(self._no_device_message()) from exc
-        if self.validation:
-            self._sink = self._on_message
-            _SINKS.append(self._sink)
-            create = vk.vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT")
-            self._destroy_messenger = vk.vkGetInstanceProcAddr(
-                instance, "vkDestroyDebugUtilsMessengerEXT"
-            )
-            messenger_info = vk.VkDebugUtilsMessengerCreateInfoEXT(
-                messageSeverity=vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT
-                | vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
-                messageType=vk.VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT
-                | vk.VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT
-                | vk.VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
-                pfnUserCallback=_debug_callback,
-            )
-            self._messenger = create(instance, messenger_info, None)
-        return instance
-
-    @staticmethod
-    def _no_device_message() -> str:
-        return (
-            "no Vulkan device found: install the Debian package mesa-vulkan-drivers "
-            "(lavapipe, the CPU Vulkan driver), or check VK_ICD_FILENAMES / "
-            "VK_DRIVER_FILES if they are set"
-        )
+        messenger = create(instance, info, None)
+        self.defer(lambda: destroy(instance, messenger, None))
 
     def _choose(self, select: str | int | None) -> object:
         try:
             devices = list(vk.vkEnumeratePhysicalDevices(self.instance))
         except vk.VkErrorInitializationFailed as exc:
-            raise NoDeviceError(self._no_device_message()) from exc
+            raise NoDeviceError(_no_device_message()) from exc
         if not devices:
-            raise NoDeviceError(self._no_device_message())
+            raise NoDeviceError(_no_device_message())
         props = [vk.vkGetPhysicalDeviceProperties(d) for d in devices]
         names = [p.deviceName for p in props]
         select = os.environ.get("VKRENDER_DEVICE") if select is None else select
@@ -208,6 +283,8 @@ class Device:
         )
 
     def _create_device(self) -> None:
+        """The logical device with the features and extensions present, its queue and
+        command pool (each destroyed before what it was made from)."""
         pd = self.physical_device
         families = vk.vkGetPhysicalDeviceQueueFamilyProperties(pd)
         want = vk.VK_QUEUE_GRAPHICS_BIT | vk.VK_QUEUE_COMPUTE_BIT
@@ -215,40 +292,8 @@ class Device:
         if family is None:
             raise NoDeviceError("the chosen Vulkan device has no graphics+compute queue")
         self.queue_family = family
-
-        # Query the optional features this project uses, enable the ones present.
-        v11 = vk.VkPhysicalDeviceVulkan11Features()
-        v12 = vk.VkPhysicalDeviceVulkan12Features(pNext=v11)
-        v13 = vk.VkPhysicalDeviceVulkan13Features(pNext=v12)
-        query = vk.VkPhysicalDeviceFeatures2(pNext=v13)
-        vk.vkGetPhysicalDeviceFeatures2(pd, query)
-        base = query.features
-        self.features = {
-            "geometryShader": bool(base.geometryShader),
-            "imageCubeArray": bool(base.imageCubeArray),
-            "multiview": bool(v11.multiview),
-            "shaderOutputLayer": bool(v12.shaderOutputLayer),
-            "samplerFilterMinmax": bool(v12.samplerFilterMinmax),
-            "hostQueryReset": bool(v12.hostQueryReset),
-            "synchronization2": bool(v13.synchronization2),
-            "shaderStorageImageWriteWithoutFormat": bool(base.shaderStorageImageWriteWithoutFormat),
-            "multiDrawIndirect": bool(base.multiDrawIndirect),
-            "drawIndirectFirstInstance": bool(base.drawIndirectFirstInstance),
-            # Textures (vkrender.gpu.samplers): anisotropic filtering, mirror-clamp wrapping,
-            # border colours beyond Vulkan's three (VK_EXT_custom_border_color).
-            "samplerAnisotropy": bool(base.samplerAnisotropy),
-            "samplerMirrorClampToEdge": bool(v12.samplerMirrorClampToEdge),
-            "customBorderColor": False,
-            # Transparency: blend the linear target, leave the display colour unwritten.
-            "independentBlend": bool(base.independentBlend),
-        }
         extensions = {e.extensionName for e in vk.vkEnumerateDeviceExtensionProperties(pd, None)}
-        border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
-        if _CUSTOM_BORDER in extensions:
-            vk.vkGetPhysicalDeviceFeatures2(pd, vk.VkPhysicalDeviceFeatures2(pNext=border))
-            self.features["customBorderColor"] = bool(
-                border.customBorderColors and border.customBorderColorWithoutFormat
-            )
+        self.features, base = _query_features(pd, extensions)
         # VK_EXT_external_memory_host has no feature struct; its one limit is the alignment
         # of an imported pointer and size (0: not available).
         self.host_import_alignment = 0
@@ -256,66 +301,44 @@ class Device:
             host = vk.VkPhysicalDeviceExternalMemoryHostPropertiesEXT()
             vk.vkGetPhysicalDeviceProperties2(pd, vk.VkPhysicalDeviceProperties2(pNext=host))
             self.host_import_alignment = int(host.minImportedHostPointerAlignment)
-        f = self.features
-        en11 = vk.VkPhysicalDeviceVulkan11Features(multiview=f["multiview"])
-        en_border = (
-            vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT(
-                pNext=en11, customBorderColors=True, customBorderColorWithoutFormat=True
-            )
-            if f["customBorderColor"]
-            else en11
-        )
-        en12 = vk.VkPhysicalDeviceVulkan12Features(
-            pNext=en_border,
-            samplerMirrorClampToEdge=f["samplerMirrorClampToEdge"],
-            shaderOutputLayer=f["shaderOutputLayer"],
-            samplerFilterMinmax=f["samplerFilterMinmax"],
-            hostQueryReset=f["hostQueryReset"],
-        )
-        en13 = vk.VkPhysicalDeviceVulkan13Features(
-            pNext=en12, synchronization2=f["synchronization2"]
-        )
-        base_en = vk.VkPhysicalDeviceFeatures(
-            geometryShader=f["geometryShader"],
-            imageCubeArray=f["imageCubeArray"],
-            samplerAnisotropy=f["samplerAnisotropy"],
-            independentBlend=f["independentBlend"],
-            fillModeNonSolid=bool(base.fillModeNonSolid),
-            vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
-            fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),
-            shaderStorageImageWriteWithoutFormat=f["shaderStorageImageWriteWithoutFormat"],
-            multiDrawIndirect=f["multiDrawIndirect"],
-            drawIndirectFirstInstance=f["drawIndirectFirstInstance"],
-        )
-        enable = vk.VkPhysicalDeviceFeatures2(pNext=en13, features=base_en)
         queue_info = vk.VkDeviceQueueCreateInfo(
             queueFamilyIndex=family, queueCount=1, pQueuePriorities=[1.0]
         )
-        device_extensions = [_CUSTOM_BORDER] if f["customBorderColor"] else []
+        device_extensions = [_CUSTOM_BORDER] if self.features["customBorderColor"] else []
         if self.host_import_alignment:
             device_extensions.append(_HOST_MEMORY)
         info = vk.VkDeviceCreateInfo(
-            pNext=enable,
+            pNext=_enabled_features(self.features, base),
             queueCreateInfoCount=1,
             pQueueCreateInfos=[queue_info],
             enabledExtensionCount=len(device_extensions),
             ppEnabledExtensionNames=device_extensions or None,
         )
-        self.device = vk.vkCreateDevice(pd, info, None)
-        self.queue = vk.vkGetDeviceQueue(self.device, family, 0)
+        device = self.device = vk.vkCreateDevice(pd, info, None)
+        self.defer(self._destroy_device)
+        self.queue = vk.vkGetDeviceQueue(device, family, 0)
         self.host_pointer_properties: Any = (
-            vk.vkGetDeviceProcAddr(self.device, "vkGetMemoryHostPointerPropertiesEXT")
+            vk.vkGetDeviceProcAddr(device, "vkGetMemoryHostPointerPropertiesEXT")
             if self.host_import_alignment
             else None
         )
-        self.command_pool = vk.vkCreateCommandPool(
-            self.device,
+        pool = self.command_pool = vk.vkCreateCommandPool(
+            device,
             vk.VkCommandPoolCreateInfo(
                 flags=vk.VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, queueFamilyIndex=family
             ),
             None,
         )
+        self.defer(lambda: vk.vkDestroyCommandPool(device, pool, None))
 
+    def _destroy_device(self) -> None:
+        """vkDestroyDevice; from here on `closed` is true and no wrapper calls Vulkan."""
+        device, self.device = self.device, None
+        vk.vkDestroyDevice(device, None)
+
+    def _read_properties(self) -> None:
+        """What reports, limits checks and the host-heap policy read of the device."""
+        pd = self.physical_device
         props = vk.vkGetPhysicalDeviceProperties(pd)
         # cffi's nested struct points into `props` without keeping it alive: hold both, or
         # self.limits reads freed memory once `props` is collected.
@@ -349,7 +372,9 @@ class Device:
     # -- services -------------------------------------------------------------------------
     @property
     def closed(self) -> bool:
-        """Whether `close` ran (or the constructor failed): no Vulkan call may follow."""
+        """Whether the logical device is gone (`close` ran, or the constructor failed): no
+        Vulkan call may follow. While `close` releases the shared objects and the pool it
+        is still open, so they destroy their handles."""
         return self.device is None
 
     def check_open(self) -> None:
@@ -360,6 +385,24 @@ class Device:
                 "the Vulkan device is closed (Device.close() or its Renderer's close() ran); "
                 "create a new Renderer or Device"
             )
+
+    def undo(
+        self, destroy: Callable[[Any, Any, Any], object], handle: object
+    ) -> Callable[[], None]:
+        """The undo step of ``handle``, for `Owner.defer` right after it is made:
+        ``destroy(device, handle, None)`` (``vk.vkDestroyBuffer`` and the like)."""
+        device = self.device
+        return self.while_open(lambda: destroy(device, handle, None))
+
+    def while_open(self, step: Callable[[], object]) -> Callable[[], None]:
+        """``step`` as an undo step that does nothing once this device is closed: the device
+        took its objects with it, and a call on a destroyed device would crash the process."""
+
+        def run() -> None:
+            if self.device is not None:
+                step()
+
+        return run
 
     def _on_message(self, severity: int, text: str) -> None:
         self.log.messages.append(text)
@@ -392,7 +435,7 @@ class Device:
         closed, last made first, when the device closes."""
         self.check_open()
         if key not in self._shared:
-            self._shared[key] = build()
+            self._shared[key] = self.own(build())
         return self._shared[key]  # type: ignore[return-value]
 
     def wait_idle(self) -> None:
@@ -400,28 +443,9 @@ class Device:
             vk.vkDeviceWaitIdle(self.device)
 
     def close(self) -> None:
-        """Destroy pool, device, messenger and instance, in that order."""
-        if self.device is not None:
-            vk.vkDeviceWaitIdle(self.device)
-            for obj in reversed(list(self._shared.values())):
-                obj.close()
-            self._shared.clear()
-            if self.command_pool is not None:
-                vk.vkDestroyCommandPool(self.device, self.command_pool, None)
-                self.command_pool = None
-            vk.vkDestroyDevice(self.device, None)
-            self.device = None
-        if self._messenger is not None:
-            self._destroy_messenger(self.instance, self._messenger, None)
-            self._messenger = None
-        if getattr(self, "_sink", None) in _SINKS:
-            _SINKS.remove(self._sink)
-        if self.instance is not None:
-            vk.vkDestroyInstance(self.instance, None)
-            self.instance = None
-
-    def __enter__(self) -> Device:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+        """Wait for the queue to drain, then release the shared objects, the pool, the
+        device, the messenger and the instance, in that order: waiting is not a release,
+        and it must come before the first of them."""
+        if not self._closed:
+            self.wait_idle()
+        super().close()

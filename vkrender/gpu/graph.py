@@ -31,6 +31,7 @@ from .commands import TimestampQueries, one_shot
 from .device import Device
 from .formats import format_name
 from .memory import Buffer, Image
+from .ownership import Owner
 
 Resource = Image | Buffer
 
@@ -516,13 +517,13 @@ def _emit(cmd: object, b: _Barrier) -> None:
     )
 
 
-class PassTimer:
+class PassTimer(Owner):
     """GPU timestamps after each label of a recorded frame, reported in ms per label."""
 
     MAX_MARKS = 16
 
     def __init__(self, device: Device) -> None:
-        self.queries = TimestampQueries(device, self.MAX_MARKS)
+        self.queries = self.own(TimestampQueries(device, self.MAX_MARKS))
         self.labels: list[str] = []
 
     def start(self, cmd: object) -> None:
@@ -540,6 +541,3 @@ class PassTimer:
     def read_ms(self) -> dict[str, float]:
         t = self.queries.read_ms(len(self.labels) + 1)
         return {label: t[i + 1] - t[i] for i, label in enumerate(self.labels)}
-
-    def close(self) -> None:
-        self.queries.close()

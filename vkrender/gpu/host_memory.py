@@ -93,53 +93,55 @@ class HostBuffer(Buffer):
         self.device = device
         self.name = name
         self.array: np.ndarray | None = array
+        self.defer(self._release_array)  # last: the memory lives in the array's pages
         align = device.host_import_alignment
         start = int(array.ctypes.data)
         base = start // align * align
         self.offset = start - base
         self.size = -(-(self.offset + array.nbytes) // align) * align
         dev = device.device
-        self.buffer = None
-        self.memory = None
-        self._mapped: Any = None
+        self.buffer = vk.vkCreateBuffer(
+            dev,
+            vk.VkBufferCreateInfo(
+                pNext=vk.VkExternalMemoryBufferCreateInfo(handleTypes=HOST_ALLOCATION),
+                size=self.size,
+                usage=usage,
+                sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
+            ),
+            None,
+        )
+        self.defer(device.undo(vk.vkDestroyBuffer, self.buffer))
+        self.memory = self._import(dev, self.buffer, ffi.cast("void *", base))
+        self.defer(device.undo(vk.vkFreeMemory, self.memory))
+        self._bind_and_map()
+
+    def _import(self, dev: object, buffer: object, pointer: object) -> object:
+        """Memory of ``buffer``'s size imported from the host pages at ``pointer``."""
+        req = vk.vkGetBufferMemoryRequirements(dev, buffer)
+        props = vk.VkMemoryHostPointerPropertiesEXT()  # with its sType, as validation asks
+        self.device.host_pointer_properties(dev, HOST_ALLOCATION, pointer, props)
+        bits = int(req.memoryTypeBits) & int(props.memoryTypeBits)
+        index = self.device.memory_type(bits, _HOST_VISIBLE)
         try:
-            self.buffer = vk.vkCreateBuffer(
+            return vk.vkAllocateMemory(
                 dev,
-                vk.VkBufferCreateInfo(
-                    pNext=vk.VkExternalMemoryBufferCreateInfo(handleTypes=HOST_ALLOCATION),
-                    size=self.size,
-                    usage=usage,
-                    sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
+                vk.VkMemoryAllocateInfo(
+                    pNext=vk.VkImportMemoryHostPointerInfoEXT(
+                        handleType=HOST_ALLOCATION, pHostPointer=pointer
+                    ),
+                    allocationSize=self.size,
+                    memoryTypeIndex=index,
                 ),
                 None,
             )
-            req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
-            pointer = ffi.cast("void *", base)
-            props = vk.VkMemoryHostPointerPropertiesEXT()  # with its sType, as validation asks
-            device.host_pointer_properties(dev, HOST_ALLOCATION, pointer, props)
-            bits = int(req.memoryTypeBits) & int(props.memoryTypeBits)
-            index = device.memory_type(bits, _HOST_VISIBLE)
-            try:
-                self.memory = vk.vkAllocateMemory(
-                    dev,
-                    vk.VkMemoryAllocateInfo(
-                        pNext=vk.VkImportMemoryHostPointerInfoEXT(
-                            handleType=HOST_ALLOCATION, pHostPointer=pointer
-                        ),
-                        allocationSize=self.size,
-                        memoryTypeIndex=index,
-                    ),
-                    None,
-                )
-            except (vk.VkError, MemoryError) as exc:
-                raise AllocationError(
-                    f"could not import {self.size} bytes of host memory for buffer {name!r}: "
-                    f"{type(exc).__name__}"
-                ) from None
-            self._bind_and_map()
-        except BaseException:
-            self.close()
-            raise
+        except (vk.VkError, MemoryError) as exc:
+            raise AllocationError(
+                f"could not import {self.size} bytes of host memory for buffer {self.name!r}: "
+                f"{type(exc).__name__}"
+            ) from None
+
+    def _release_array(self) -> None:
+        self.array = None
 
     @staticmethod
     def importable(device: Device, array: np.ndarray) -> bool:
@@ -150,7 +152,3 @@ class HostBuffer(Buffer):
             and array.nbytes > 0
             and int(array.ctypes.data) % 4 == 0
         )
-
-    def close(self) -> None:
-        super().close()
-        self.array = None

@@ -15,6 +15,7 @@ from ..errors import AllocationError, ClosedError, LimitError, VkRenderError
 from ._vk import vk
 from .device import Device
 from .formats import format_info
+from .ownership import Owner
 
 HOST_MEMORY = vk.VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | vk.VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
 
@@ -97,7 +98,7 @@ def _bind_failed(what: str, size: int, exc: Exception) -> AllocationError:
     )
 
 
-class Buffer:
+class Buffer(Owner):
     """A VkBuffer with its own host-visible, coherent memory, mapped for its whole life."""
 
     def __init__(self, device: Device, size: int, usage: int, name: str = "buffer") -> None:
@@ -108,34 +109,35 @@ class Buffer:
         self.name = name
         self.size = int(size)
         dev = device.device
-        self.buffer = None
-        self.memory = None
-        self._mapped: Any = None
-        try:
-            self.buffer = vk.vkCreateBuffer(
-                dev,
-                vk.VkBufferCreateInfo(
-                    size=self.size, usage=usage, sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE
-                ),
-                None,
-            )
-            req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
-            self.memory = allocate(device, req, HOST_MEMORY, f"buffer {name!r}")
-            self._bind_and_map()
-        except BaseException:
-            self.close()
-            raise
+        self.buffer = vk.vkCreateBuffer(
+            dev,
+            vk.VkBufferCreateInfo(
+                size=self.size, usage=usage, sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE
+            ),
+            None,
+        )
+        self.defer(device.undo(vk.vkDestroyBuffer, self.buffer))
+        req = vk.vkGetBufferMemoryRequirements(dev, self.buffer)
+        self.memory = allocate(device, req, HOST_MEMORY, f"buffer {name!r}")
+        self.defer(device.undo(vk.vkFreeMemory, self.memory))
+        self._bind_and_map()
 
     def _bind_and_map(self) -> None:
-        """Bind the memory to the buffer and map all of it as ``bytes`` (the last step of a
-        constructor, which undoes what it made if this fails)."""
-        dev = self.device.device
+        """Bind the memory to the buffer and map all of it as ``bytes`` (unmapped, and
+        ``bytes`` dropped so no view outlives the mapping, first when it closes)."""
+        dev, memory = self.device.device, self.memory
         try:
-            vk.vkBindBufferMemory(dev, self.buffer, self.memory, 0)
-            self._mapped = vk.vkMapMemory(dev, self.memory, 0, self.size, 0)
+            vk.vkBindBufferMemory(dev, self.buffer, memory, 0)
+            self._mapped: Any = vk.vkMapMemory(dev, memory, 0, self.size, 0)
         except vk.VkError as exc:
             raise _bind_failed(f"buffer {self.name!r}", self.size, exc) from None
+        self.defer(self.device.while_open(lambda: vk.vkUnmapMemory(dev, memory)))
         self.bytes = np.frombuffer(self._mapped, dtype=np.uint8)
+        self.defer(self._forget_mapping)
+
+    def _forget_mapping(self) -> None:
+        del self.bytes
+        self._mapped = None
 
     @classmethod
     def from_array(
@@ -168,31 +170,8 @@ class Buffer:
         self.bytes[offset : offset + data.nbytes] = data
 
     def _check_open(self) -> None:
-        if self.buffer is None:
+        if self.closed:
             raise ClosedError(f"buffer {self.name!r} is closed")
-
-    def close(self) -> None:
-        """Unmap, destroy and free (what the constructor got to). Safe to call again."""
-        if self.device.closed:  # the device took its objects with it
-            self.buffer = self.memory = self._mapped = None
-        dev = self.device.device
-        if hasattr(self, "bytes"):
-            del self.bytes
-        if self._mapped is not None:
-            vk.vkUnmapMemory(dev, self.memory)
-            self._mapped = None
-        if self.buffer is not None:
-            vk.vkDestroyBuffer(dev, self.buffer, None)
-            self.buffer = None
-        if self.memory is not None:
-            vk.vkFreeMemory(dev, self.memory, None)
-            self.memory = None
-
-    def __enter__(self) -> Buffer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def aspect_of(fmt: int) -> int:
@@ -210,7 +189,7 @@ def aspect_of(fmt: int) -> int:
     return vk.VK_IMAGE_ASPECT_COLOR_BIT
 
 
-class Image:
+class Image(Owner):
     """A 2-D (optionally layered, mipmapped) optimal-tiling image and a view of all of it."""
 
     def __init__(
@@ -242,48 +221,43 @@ class Image:
         # `vkrender.gpu.graph.run_once`).
         self.layout = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
         self.aspect = aspect_of(fmt)
-        self._views: list[object] = []
-        self.image = None
-        self.memory = None
         dev = device.device
         _check_image_limits(device, self, usage, cube)
+        self.image = vk.vkCreateImage(
+            dev,
+            vk.VkImageCreateInfo(
+                flags=flags | (vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0),
+                imageType=vk.VK_IMAGE_TYPE_2D,
+                format=fmt,
+                extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
+                mipLevels=mip_levels,
+                arrayLayers=layers,
+                samples=self.samples,  # VK_SAMPLE_COUNT_n_BIT == n
+                tiling=vk.VK_IMAGE_TILING_OPTIMAL,
+                usage=usage,
+                sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
+                initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED,
+            ),
+            None,
+        )
+        self.defer(device.undo(vk.vkDestroyImage, self.image))
+        req = vk.vkGetImageMemoryRequirements(dev, self.image)
+        what = f"image {name!r} ({self.width}x{self.height})"
+        self.memory = allocate(device, req, vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, what)
+        self.defer(device.undo(vk.vkFreeMemory, self.memory))
         try:
-            self.image = vk.vkCreateImage(
-                dev,
-                vk.VkImageCreateInfo(
-                    flags=flags | (vk.VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT if cube else 0),
-                    imageType=vk.VK_IMAGE_TYPE_2D,
-                    format=fmt,
-                    extent=vk.VkExtent3D(width=self.width, height=self.height, depth=1),
-                    mipLevels=mip_levels,
-                    arrayLayers=layers,
-                    samples=self.samples,  # VK_SAMPLE_COUNT_n_BIT == n
-                    tiling=vk.VK_IMAGE_TILING_OPTIMAL,
-                    usage=usage,
-                    sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE,
-                    initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED,
-                ),
-                None,
+            vk.vkBindImageMemory(dev, self.image, self.memory, 0)
+        except vk.VkError as exc:
+            raise _bind_failed(what, int(req.size), exc) from None
+        if cube:
+            view_type = (
+                vk.VK_IMAGE_VIEW_TYPE_CUBE if layers == 6 else vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
             )
-            req = vk.vkGetImageMemoryRequirements(dev, self.image)
-            what = f"image {name!r} ({self.width}x{self.height})"
-            self.memory = allocate(device, req, vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, what)
-            try:
-                vk.vkBindImageMemory(dev, self.image, self.memory, 0)
-            except vk.VkError as exc:
-                raise _bind_failed(what, int(req.size), exc) from None
-            if cube:
-                view_type = (
-                    vk.VK_IMAGE_VIEW_TYPE_CUBE if layers == 6 else vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
-                )
-            elif layers > 1:
-                view_type = vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY
-            else:
-                view_type = vk.VK_IMAGE_VIEW_TYPE_2D
-            self.view = self.create_view(view_type, usage=view_usage or None)
-        except BaseException:
-            self.close()
-            raise
+        elif layers > 1:
+            view_type = vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY
+        else:
+            view_type = vk.VK_IMAGE_VIEW_TYPE_2D
+        self.view = self.create_view(view_type, usage=view_usage or None)
 
     def subresource_range(
         self,
@@ -313,7 +287,7 @@ class Image:
         """An extra view (e.g. one mip level, or one layer; ``fmt``: another format of the
         same class, for an image made with MUTABLE_FORMAT; ``usage``: a subset of the image's
         usage for this view); destroyed with the image."""
-        if self.image is None:
+        if self.closed:
             raise ClosedError(f"image {self.name!r} is closed")
         view_usage = None if usage is None else vk.VkImageViewUsageCreateInfo(usage=usage)
         view = vk.vkCreateImageView(
@@ -329,37 +303,15 @@ class Image:
             ),
             None,
         )
-        self._views.append(view)
+        self.defer(self.device.undo(vk.vkDestroyImageView, view))
         return view
-
-    def close(self) -> None:
-        """Destroy the views, the image and its memory (what the constructor got to)."""
-        if self.device.closed:  # the device took its objects with it
-            self._views.clear()
-            self.image = self.memory = None
-        dev = self.device.device
-        for view in reversed(self._views):
-            vk.vkDestroyImageView(dev, view, None)
-        self._views.clear()
-        if self.image is not None:
-            vk.vkDestroyImage(dev, self.image, None)
-            self.image = None
-        if self.memory is not None:
-            vk.vkFreeMemory(dev, self.memory, None)
-            self.memory = None
-
-    def __enter__(self) -> Image:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 class ImageLevel(Image):
     """One mip level of an `Image` as a frame-graph resource of its own: the graph keeps a
     layout per resource, so passes that use the levels of one image differently (a blit
     reading level k - 1 and writing level k) name the levels, and each barrier covers its
-    level only. The level belongs to its image (``close`` does nothing)."""
+    level only. The level belongs to its image (it owns nothing, ``close`` releases nothing)."""
 
     def __init__(self, image: Image, level: int) -> None:  # shares the image's handles
         if not 0 <= level < image.mip_levels:
@@ -372,7 +324,6 @@ class ImageLevel(Image):
         self.samples = image.samples
         self.name = f"{image.name} level {level}"
         self.layout = image.layout
-        self._views = []
 
     def subresource_range(
         self,
@@ -384,9 +335,6 @@ class ImageLevel(Image):
         return self.parent.subresource_range(
             self.level + base_mip, 1 if mip_count is None else mip_count, base_layer, layer_count
         )
-
-    def close(self) -> None:
-        """Nothing: the image owns the level."""
 
 
 __all__ = ["Buffer", "Image", "ImageLevel", "aspect_of"]

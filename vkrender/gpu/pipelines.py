@@ -19,12 +19,13 @@ from . import layouts
 from ._vk import vk
 from .device import Device
 from .memory import Buffer
+from .ownership import Owner
 from .shaders import ShaderModule
 
 SpecValues = dict[str, "int | float | bool"]
 
 
-class PipelineLayout:
+class PipelineLayout(Owner):
     """Descriptor-set layouts and push-constant range of a set of shader stages.
 
     Before any Vulkan object is made, every numpy dtype registered in `layouts` for a
@@ -69,15 +70,15 @@ class PipelineLayout:
                 for (ss, b), (t, c, st, _) in sorted(merged.items())
                 if ss == s
             ]
-            self.set_layouts.append(
-                vk.vkCreateDescriptorSetLayout(
-                    device.device,
-                    vk.VkDescriptorSetLayoutCreateInfo(
-                        bindingCount=len(entries), pBindings=entries or None
-                    ),
-                    None,
-                )
+            set_layout = vk.vkCreateDescriptorSetLayout(
+                device.device,
+                vk.VkDescriptorSetLayoutCreateInfo(
+                    bindingCount=len(entries), pBindings=entries or None
+                ),
+                None,
             )
+            self.defer(device.undo(vk.vkDestroyDescriptorSetLayout, set_layout))
+            self.set_layouts.append(set_layout)
         ranges = (
             [vk.VkPushConstantRange(stageFlags=push_stages, offset=0, size=push_size)]
             if push_size
@@ -93,6 +94,7 @@ class PipelineLayout:
             ),
             None,
         )
+        self.defer(device.undo(vk.vkDestroyPipelineLayout, self.handle))
 
     def _stage_names(self) -> str:
         return ", ".join(m.name for m in self.modules)
@@ -151,17 +153,8 @@ class PipelineLayout:
         for m in declaring:
             layouts.check(m.name, m.reflection, name, dtype, label)
 
-    def close(self) -> None:
-        if self.handle is None:
-            return
-        dev = self.device.device
-        vk.vkDestroyPipelineLayout(dev, self.handle, None)
-        for sl in reversed(self.set_layouts):
-            vk.vkDestroyDescriptorSetLayout(dev, sl, None)
-        self.handle = None
 
-
-class DescriptorSet:
+class DescriptorSet(Owner):
     """One descriptor set of a layout, with its own pool; ``write_*`` binds resources."""
 
     def __init__(self, layout: PipelineLayout, set_index: int = 0) -> None:
@@ -180,6 +173,7 @@ class DescriptorSet:
             ),
             None,
         )
+        self.defer(self.device.undo(vk.vkDestroyDescriptorPool, self.pool))  # frees the set
         self.handle = vk.vkAllocateDescriptorSets(
             self.device.device,
             vk.VkDescriptorSetAllocateInfo(
@@ -253,11 +247,6 @@ class DescriptorSet:
             None,
         )
 
-    def close(self) -> None:
-        if self.pool is not None:
-            vk.vkDestroyDescriptorPool(self.device.device, self.pool, None)
-            self.pool = None
-
 
 def _specialization(module: ShaderModule, values: SpecValues) -> object | None:
     ids = module.reflection.spec_ids
@@ -287,7 +276,7 @@ def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
         raise ShaderError(f"specialisation constant(s) {sorted(unknown)} not declared in {names}")
 
 
-class _Pipeline:
+class _Pipeline(Owner):
     """What compute and graphics pipelines share: binding them for later commands."""
 
     BIND_POINT: int
@@ -311,10 +300,10 @@ class ComputePipeline(_Pipeline):
 
     def __init__(self, device: Device, name: str | Path, spec: SpecValues | None = None) -> None:
         self.device = device
-        self.module = ShaderModule(device, name)
+        self.module = self.own(ShaderModule(device, name))
         spec = spec or {}
         _check_spec([self.module], spec)
-        self.layout = PipelineLayout(device, [self.module])
+        self.layout = self.own(PipelineLayout(device, [self.module]))
         spec_info = _specialization(self.module, spec)
         stage = vk.VkPipelineShaderStageCreateInfo(
             stage=vk.VK_SHADER_STAGE_COMPUTE_BIT,
@@ -324,15 +313,8 @@ class ComputePipeline(_Pipeline):
         )
         info = vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout.handle)
         self.handle = vk.vkCreateComputePipelines(device.device, None, 1, [info], None)[0]
+        self.defer(device.undo(vk.vkDestroyPipeline, self.handle))
         del stage, spec_info
-
-    def close(self) -> None:
-        if self.handle is None:
-            return
-        vk.vkDestroyPipeline(self.device.device, self.handle, None)
-        self.layout.close()
-        self.module.close()
-        self.handle = None
 
 
 @dataclass(frozen=True)
@@ -386,9 +368,9 @@ class GraphicsPipeline(_Pipeline):
         subpass: int = 0,
     ) -> None:
         self.device = device
-        self.modules = [ShaderModule(device, s) for s in stages]
+        self.modules = [self.own(ShaderModule(device, s)) for s in stages]
         _check_spec(self.modules, state.spec)
-        self.layout = PipelineLayout(device, self.modules)
+        self.layout = self.own(PipelineLayout(device, self.modules))
         spec_infos = [_specialization(m, state.spec) for m in self.modules]
         stage_infos = [
             vk.VkPipelineShaderStageCreateInfo(
@@ -488,16 +470,8 @@ class GraphicsPipeline(_Pipeline):
             subpass=subpass,
         )
         self.handle = vk.vkCreateGraphicsPipelines(device.device, None, 1, [info], None)[0]
+        self.defer(device.undo(vk.vkDestroyPipeline, self.handle))
         del stage_infos, spec_infos
-
-    def close(self) -> None:
-        if self.handle is None:
-            return
-        vk.vkDestroyPipeline(self.device.device, self.handle, None)
-        self.layout.close()
-        for m in reversed(self.modules):
-            m.close()
-        self.handle = None
 
 
 class _Closable(Protocol):

@@ -16,10 +16,11 @@ from .device import Device
 from .formats import format_info
 from .graph import Pass, Use, layout_of
 from .memory import Buffer, Image
+from .ownership import Owner
 from .passes import LeavePass
 
 
-class Readback:
+class Readback(Owner):
     """A host buffer laid out to hold a copy of each given image (mip 0, layer 0..n), and
     the pass that copies them into it."""
 
@@ -36,7 +37,9 @@ class Readback:
             self.offsets[img.name] = offset
             size = img.width * img.height * img.layers * info.texel_bytes
             offset += (size + 255) // 256 * 256
-        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="readback")
+        self.buffer = self.own(
+            Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="readback")
+        )
 
     def passes(self) -> list[Pass]:
         """The copies, then the host's read of the buffer."""
@@ -76,6 +79,3 @@ class Readback:
         if img.layers > 1:
             shape = (img.layers,) + shape
         return self.buffer.view(info.dtype, shape, offset=self.offsets[name])
-
-    def close(self) -> None:
-        self.buffer.close()

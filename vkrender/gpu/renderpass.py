@@ -19,6 +19,7 @@ from .device import Device
 from .formats import format_name
 from .graph import Use
 from .memory import Image, aspect_of
+from .ownership import Owner
 
 ClearValue = Sequence[float] | float
 """An attachment's clear value: RGBA for a colour attachment, depth (or (depth, ...))."""
@@ -125,7 +126,7 @@ def _clear_value(a: Attachment, value: ClearValue) -> object:
     return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(value)))
 
 
-class RenderPass:
+class RenderPass(Owner):
     """A single-subpass render pass: colour attachments in shader-location order + depth.
 
     Attachments stay in their attachment layout throughout (initial = subpass = final
@@ -220,6 +221,7 @@ class RenderPass:
             ),
             None,
         )
+        self.defer(device.undo(vk.vkDestroyRenderPass, self.handle))
 
     def clear_values(self, values: Mapping[str, ClearValue] | None = None) -> list[object]:
         """VkClearValues in attachment order: ``values[name]`` where given, else the
@@ -227,13 +229,8 @@ class RenderPass:
         values = values or {}
         return [_clear_value(a, values.get(a.name, a.clear)) for a in self.attachments]
 
-    def close(self) -> None:
-        if self.handle is not None:
-            vk.vkDestroyRenderPass(self.device.device, self.handle, None)
-            self.handle = None
 
-
-class Framebuffer:
+class Framebuffer(Owner):
     """The images of a render pass at one size, and the VkFramebuffer that binds them.
 
     ``borrow``: attachment name → an image some other object owns (the G-buffer's depth, a
@@ -257,17 +254,16 @@ class Framebuffer:
         self.width, self.height = width, height
         self.layers = layers
         self.images: dict[str, Image] = {}
-        self._owned: list[Image] = []
         borrow = dict(borrow or {})
         unknown = set(borrow) - {a.name for a in render_pass.attachments}
         if unknown:
             raise ValueError(f"the render pass has no attachment {sorted(unknown)[0]!r}")
-        try:
-            for a in render_pass.attachments:
-                if a.name in borrow:
-                    self.images[a.name] = _check_borrowed(a, borrow[a.name], width, height)
-                    continue
-                self.images[a.name] = Image(
+        for a in render_pass.attachments:
+            if a.name in borrow:
+                self.images[a.name] = _check_borrowed(a, borrow[a.name], width, height)
+                continue
+            self.images[a.name] = self.own(
+                Image(
                     self.device,
                     width,
                     height,
@@ -278,26 +274,23 @@ class Framebuffer:
                     name=a.name if a.samples == 1 else f"{a.name} ({a.samples} samples)",
                     samples=a.samples,
                 )
-                self._owned.append(self.images[a.name])
-            views = [self._view(self.images[a.name], layer) for a in render_pass.attachments]
-            # Layered rendering binds every layer; multiview and a single layer bind one.
-            fb_layers = 1 if render_pass.view_mask or layer is not None else layers
-            self.handle = vk.vkCreateFramebuffer(
-                self.device.device,
-                vk.VkFramebufferCreateInfo(
-                    renderPass=render_pass.handle,
-                    attachmentCount=len(views),
-                    pAttachments=views,
-                    width=width,
-                    height=height,
-                    layers=fb_layers,
-                ),
-                None,
             )
-        except BaseException:
-            for img in reversed(self._owned):
-                img.close()
-            raise
+        views = [self._view(self.images[a.name], layer) for a in render_pass.attachments]
+        # Layered rendering binds every layer; multiview and a single layer bind one.
+        fb_layers = 1 if render_pass.view_mask or layer is not None else layers
+        self.handle = vk.vkCreateFramebuffer(
+            self.device.device,
+            vk.VkFramebufferCreateInfo(
+                renderPass=render_pass.handle,
+                attachmentCount=len(views),
+                pAttachments=views,
+                width=width,
+                height=height,
+                layers=fb_layers,
+            ),
+            None,
+        )
+        self.defer(self.device.undo(vk.vkDestroyFramebuffer, self.handle))
 
     @staticmethod
     def _view(image: Image, layer: int | None) -> object:
@@ -356,14 +349,6 @@ class Framebuffer:
             ],
         )
         vk.vkCmdSetScissor(cmd, 0, 1, [area])
-
-    def close(self) -> None:
-        if getattr(self, "handle", None) is None:
-            return
-        vk.vkDestroyFramebuffer(self.device.device, self.handle, None)
-        for img in reversed(self._owned):
-            img.close()
-        self.handle = None
 
 
 def _check_borrowed(a: Attachment, image: Image, width: int, height: int) -> Image:

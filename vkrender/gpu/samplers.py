@@ -12,6 +12,7 @@ from ..errors import FormatError
 from ..options import FILTERS, MIPMAP_MODES, WRAP_MODES
 from ._vk import vk
 from .device import Device
+from .ownership import Owner
 
 
 class SamplerSettings(Protocol):
@@ -76,7 +77,7 @@ _LEVEL_ZERO_MAX_LOD = 0.25
 _ALL_LEVELS = 1000.0  # VK_LOD_CLAMP_NONE
 
 
-class Sampler:
+class Sampler(Owner):
     """A VkSampler. ``settings``: a `vkrender.Sampler`, or a filter name as shorthand for
     that filter, no mipmaps and ``clamp_to_edge`` (what the passes' G-buffer reads use)."""
 
@@ -86,7 +87,6 @@ class Sampler:
             settings = _Shorthand(mag=settings, min=settings)
         s = self.settings = settings
         self.device = device
-        self.handle = None
         wraps = (s.wrap_u, s.wrap_v)
         if "mirror_clamp_to_edge" in wraps and not device.features["samplerMirrorClampToEdge"]:
             raise FormatError(
@@ -133,15 +133,5 @@ class Sampler:
             borderColor=vk.VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK if border is None else border,
         )
         self.handle = vk.vkCreateSampler(device.device, info, None)
+        self.defer(device.undo(vk.vkDestroySampler, self.handle))
         del info, custom
-
-    def close(self) -> None:
-        if self.handle is not None:
-            vk.vkDestroySampler(self.device.device, self.handle, None)
-            self.handle = None
-
-    def __enter__(self) -> Sampler:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

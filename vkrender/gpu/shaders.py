@@ -20,6 +20,7 @@ from .. import package_data
 from ..errors import ShaderError
 from ._vk import vk
 from .device import Device
+from .ownership import Owner
 
 ROOT = package_data.CHECKOUT
 GLSL_DIR = package_data.glsl_dir()
@@ -477,7 +478,7 @@ def reflect(code: bytes) -> Reflection:
     return out
 
 
-class ShaderModule:
+class ShaderModule(Owner):
     """A VkShaderModule and its reflection: ``name`` is a stage the package ships
     (``"forward.frag"``, its SPIR-V from `load_spirv`), or a `Path` to a GLSL file of one's
     own, compiled now with the package's includes (test kernels, experiments)."""
@@ -496,12 +497,8 @@ class ShaderModule:
             vk.VkShaderModuleCreateInfo(codeSize=len(self.code), pCode=self.code),
             None,
         )
+        self.defer(device.undo(vk.vkDestroyShaderModule, self.handle))
 
     @property
     def stage(self) -> int:
         return self.reflection.stage
-
-    def close(self) -> None:
-        if self.handle is not None:
-            vk.vkDestroyShaderModule(self.device.device, self.handle, None)
-            self.handle = None
