@@ -304,7 +304,7 @@ def test_texture_kernels_are_built_once_per_device() -> None:
         tex = Texture.from_array(np.zeros((4, 4, 3), np.uint8))  # conversion + mip kernels
         with TextureProbe(dev) as probe:
             probe.upload(tex, blit=False).close()
-    assert first.mip.handle is None  # destroyed when the device closed
+    assert first.mip.closed  # destroyed when the device closed
 
 
 # -- GPU mipmaps ---------------------------------------------------------------------------------

@@ -28,7 +28,6 @@ from __future__ import annotations
 import struct
 import time
 from collections.abc import Callable
-from typing import TypeVar
 
 import numpy as np
 
@@ -36,13 +35,12 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Resource, Use, layout_of, run_once
 from ..gpu.memory import Buffer, Image, ImageLevel
+from ..gpu.ownership import Owner
 from ..gpu.passes import ClearPass, ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
 from ..scene.environment import Environment
 from ..scene.texture import Sampler as SamplerSettings
-
-_Part = TypeVar("_Part", Image, Buffer, Sampler, ComputePipeline)
 
 CUBE_FORMAT = vk.VK_FORMAT_R16G16B16A16_SFLOAT
 LUT_FORMAT = vk.VK_FORMAT_R16G16_SFLOAT
@@ -78,100 +76,71 @@ def _trilinear(device: Device) -> Sampler:
     )
 
 
-class EnvironmentPlaceholders:
+class EnvironmentPlaceholders(Owner):
     """What scenes without an environment bind on one device: a black 1-texel cube and
     table and zero irradiance coefficients (IBL = 0 never reads them)."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
-        self.sampler = _trilinear(device)
-        self.cube: Image | None = None
-        self.lut: Image | None = None
-        self.sh: Buffer | None = None
-        try:
-            usage = _SAMPLED | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-            self.cube = Image(
-                device, 1, 1, CUBE_FORMAT, usage, layers=6, cube=True, name="ibl placeholder"
-            )
-            self.lut = Image(device, 1, 1, LUT_FORMAT, usage, name="ibl table placeholder")
-            self.sh = Buffer.from_array(
+        self.sampler = self.own(_trilinear(device))
+        usage = _SAMPLED | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        self.cube = self.own(
+            Image(device, 1, 1, CUBE_FORMAT, usage, layers=6, cube=True, name="ibl placeholder")
+        )
+        self.lut = self.own(Image(device, 1, 1, LUT_FORMAT, usage, name="ibl table placeholder"))
+        self.sh = self.own(
+            Buffer.from_array(
                 device,
                 np.zeros(1, SH_DTYPE),
                 vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                 name="ibl irradiance placeholder",
             )
-            black = vk.VkClearColorValue(float32=[0.0] * 4)
-            run_once(
-                device,
-                [
-                    ClearPass("ibl_placeholders", [(self.cube, black), (self.lut, black)]),
-                    LeavePass("to_shaders", [Use(self.cube, "sampled"), Use(self.lut, "sampled")]),
-                ],
-            )
-        except BaseException:
-            self.close()
-            raise
-
-    def close(self) -> None:
-        for name in ("sh", "lut", "cube", "sampler"):
-            part = getattr(self, name)
-            if part is not None:
-                part.close()
-                setattr(self, name, None)
+        )
+        black = vk.VkClearColorValue(float32=[0.0] * 4)
+        run_once(
+            device,
+            [
+                ClearPass("ibl_placeholders", [(self.cube, black), (self.lut, black)]),
+                LeavePass("to_shaders", [Use(self.cube, "sampled"), Use(self.lut, "sampled")]),
+            ],
+        )
 
 
-class EnvironmentKernels:
+class EnvironmentKernels(Owner):
     """The prefilter pipelines and the split-sum BRDF table of one device (made the first
     time a scene with an environment is prepared on it, `Device.shared`)."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
-        self.parts: list[Image | Buffer | Sampler | ComputePipeline] = []
-        try:
-            self.sampler = self._keep(_trilinear(device))
-            self.source = self._keep(ComputePipeline(device, "environment_source.comp"))
-            self.specular = self._keep(ComputePipeline(device, "environment_specular.comp"))
-            self.irradiance = self._keep(ComputePipeline(device, "environment_irradiance.comp"))
-            table = self._keep(ComputePipeline(device, "environment_brdf_lut.comp"))
-            self.lut = self._keep(
-                Image(
-                    device,
-                    LUT_SIZE,
-                    LUT_SIZE,
-                    LUT_FORMAT,
-                    _SAMPLED | _STORAGE | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                    name="ibl table",
-                )
+        self.sampler = self.own(_trilinear(device))
+        self.source = self.own(ComputePipeline(device, "environment_source.comp"))
+        self.specular = self.own(ComputePipeline(device, "environment_specular.comp"))
+        self.irradiance = self.own(ComputePipeline(device, "environment_irradiance.comp"))
+        table = self.own(ComputePipeline(device, "environment_brdf_lut.comp"))
+        self.lut = self.own(
+            Image(
+                device,
+                LUT_SIZE,
+                LUT_SIZE,
+                LUT_FORMAT,
+                _SAMPLED | _STORAGE | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                name="ibl table",
             )
-            ds = DescriptorSet(table.layout)
-            try:
-                ds.write_image("lut", self.lut.view, layout_of("storage_write", self.lut))
-                fill = ComputePass(
-                    "ibl_brdf_table",
-                    table,
-                    ds,
-                    [Use(self.lut, "storage_write", discard=True)],
-                    groups=_groups(LUT_SIZE),
-                    push=struct.pack("<2i", LUT_SIZE, LUT_SAMPLES),
-                )
-                run_once(device, [fill, LeavePass("to_shaders", [Use(self.lut, "sampled")])])
-            finally:
-                ds.close()
-        except BaseException:
-            self.close()
-            raise
-
-    def _keep(self, part: _Part) -> _Part:
-        self.parts.append(part)
-        return part
-
-    def close(self) -> None:
-        for part in reversed(self.parts):
-            part.close()
-        self.parts.clear()
+        )
+        with DescriptorSet(table.layout) as ds:
+            ds.write_image("lut", self.lut.view, layout_of("storage_write", self.lut))
+            fill = ComputePass(
+                "ibl_brdf_table",
+                table,
+                ds,
+                [Use(self.lut, "storage_write", discard=True)],
+                groups=_groups(LUT_SIZE),
+                push=struct.pack("<2i", LUT_SIZE, LUT_SAMPLES),
+            )
+            run_once(device, [fill, LeavePass("to_shaders", [Use(self.lut, "sampled")])])
 
 
-class EnvironmentMaps:
+class EnvironmentMaps(Owner):
     """A scene's environment on the GPU (``environment`` None: the device's placeholders):
     the prefiltered specular cube ``specular`` (``levels`` mip levels), the irradiance
     coefficients ``sh`` and the device's BRDF table ``lut``. ``prefilter_s``: the wall
@@ -182,29 +151,23 @@ class EnvironmentMaps:
         self.environment = environment
         self.levels = 1
         self.prefilter_s = 0.0
-        self._own: list[Image | Buffer] = []
         placeholders = device.shared(
             "environment placeholders", lambda: EnvironmentPlaceholders(device)
         )
         self.sampler = placeholders.sampler
         if environment is None:
-            assert placeholders.cube and placeholders.lut and placeholders.sh
             self.specular, self.lut, self.sh = placeholders.cube, placeholders.lut, placeholders.sh
             return
         kernels = device.shared("environment kernels", lambda: EnvironmentKernels(device))
         self.lut = kernels.lut
-        try:
-            start = time.perf_counter()
-            self._prefilter(kernels, environment)
-            self.prefilter_s = time.perf_counter() - start
-        except BaseException:
-            self.close()
-            raise
+        start = time.perf_counter()
+        self._prefilter(kernels, environment)
+        self.prefilter_s = time.perf_counter() - start
 
     def _prefilter(self, k: EnvironmentKernels, env: Environment) -> None:
         device, size = self.device, env.size
         self.levels = env.levels
-        self.specular = self._owned(
+        self.specular = self.own(
             Image(
                 device,
                 size,
@@ -218,9 +181,7 @@ class EnvironmentMaps:
             )
         )
         usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT
-        self.sh = self._owned(
-            Buffer(device, SH_DTYPE.itemsize, usage, name="environment irradiance")
-        )
+        self.sh = self.own(Buffer(device, SH_DTYPE.itemsize, usage, name="environment irradiance"))
         temporary: list[Image | Buffer | DescriptorSet] = []
         try:
             passes, inputs = self._passes(k, env, temporary)
@@ -406,10 +367,6 @@ class EnvironmentMaps:
         )
         return passes
 
-    def _owned(self, obj: _Part) -> _Part:
-        self._own.append(obj)  # type: ignore[arg-type]
-        return obj
-
     def features(self) -> dict[str, int]:
         """The specialisation constants of lib/ibl.glsl (none without an environment)."""
         return {"IBL": 1, "IBL_LEVELS": self.levels} if self.environment is not None else {}
@@ -436,8 +393,3 @@ class EnvironmentMaps:
                 )
         if "ibl_irradiance" in names:
             descriptors.write_buffer("ibl_irradiance", self.sh)
-
-    def close(self) -> None:
-        for obj in reversed(self._own):
-            obj.close()
-        self._own.clear()

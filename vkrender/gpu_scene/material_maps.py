@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
+from contextlib import ExitStack
 from dataclasses import replace
 
 import numpy as np
@@ -23,6 +24,7 @@ import numpy as np
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of, run_once
 from ..gpu.memory import Image
+from ..gpu.ownership import Owner
 from ..gpu.pipelines import DescriptorSet, PipelineLayout
 from ..gpu.samplers import Sampler as VkSampler
 from ..scene.materials import TEXTURE_SLOTS, Material
@@ -84,7 +86,7 @@ def scene_has_maps(materials: Sequence[Material]) -> bool:
     return any(m.textured for m in materials)
 
 
-class MaterialMaps:
+class MaterialMaps(Owner):
     """Every texture of ``materials`` uploaded (converted and mipmapped on the GPU, in one
     submission), one VkSampler per distinct `Sampler`, and the groups of materials that
     share maps, sampler, alpha cutoff and occlusion strength. ``mask``: bit i set when some
@@ -98,12 +100,13 @@ class MaterialMaps:
         self._group_of: dict[tuple, int] = {}
         self.mask = 0
         self.alpha_mask = any(m.cuts_out for m in materials)
-        kernels = TextureKernels(device)
-        try:
-            self.placeholder = GpuTexture(
-                device,
-                Texture(np.full((1, 1, 4), 255, np.uint8), mipmaps=False, name="no map"),
-                kernels,
+        with TextureKernels(device) as kernels:
+            self.placeholder = self.own(
+                GpuTexture(
+                    device,
+                    Texture(np.full((1, 1, 4), 255, np.uint8), mipmaps=False, name="no map"),
+                    kernels,
+                )
             )
             passes: list[Pass] = list(self.placeholder.upload_passes())
             inputs = list(self.placeholder.inputs())
@@ -113,7 +116,7 @@ class MaterialMaps:
                         continue
                     self.mask |= 1 << slot
                     if id(tex) not in self.textures:
-                        gpu = GpuTexture(device, device_texture(tex), kernels)
+                        gpu = self.own(GpuTexture(device, device_texture(tex), kernels))
                         self.textures[id(tex)] = gpu
                         passes += gpu.upload_passes()
                         inputs += gpu.inputs()
@@ -121,11 +124,6 @@ class MaterialMaps:
             run_once(device, passes, inputs)
             for gpu in self._all():
                 gpu.release_staging()
-        except BaseException:
-            kernels.close()
-            self.close()
-            raise
-        kernels.close()
 
     def _all(self) -> list[GpuTexture]:
         return [self.placeholder, *self.textures.values()]
@@ -137,7 +135,7 @@ class MaterialMaps:
         key = (tuple(id(t) if t is not None else None for t in material.textures), sampler, push)
         if key not in self._group_of:
             if sampler not in self.samplers:
-                self.samplers[sampler] = VkSampler(self.device, sampler)
+                self.samplers[sampler] = self.own(VkSampler(self.device, sampler))
             self._group_of[key] = len(self.groups)
             self.groups.append((material.textures, sampler, push))
         return self._group_of[key]
@@ -160,9 +158,10 @@ class MaterialMaps:
     def descriptor_sets(self, layout: PipelineLayout) -> list[DescriptorSet]:
         """One set (``MAP_SET`` of ``layout``) per group, written; the caller closes them."""
         sets: list[DescriptorSet] = []
-        try:
+        with ExitStack() as undo:  # closes the sets made so far if one fails
             for textures, sampler, _ in self.groups:
                 ds = DescriptorSet(layout, MAP_SET)
+                undo.callback(ds.close)
                 sets.append(ds)
                 handle = self.samplers[sampler].handle
                 for binding, tex in zip(MAP_BINDINGS, textures, strict=True):
@@ -170,19 +169,5 @@ class MaterialMaps:
                     img = gpu.image
                     assert img is not None
                     ds.write_image(binding, img.view, layout_of("sampled", img), handle)
-        except BaseException:
-            for ds in reversed(sets):
-                ds.close()
-            raise
+            undo.pop_all()
         return sets
-
-    def close(self) -> None:
-        for s in reversed(list(self.samplers.values())):
-            s.close()
-        self.samplers.clear()
-        for gpu in reversed(list(self.textures.values())):
-            gpu.close()
-        self.textures.clear()
-        placeholder = getattr(self, "placeholder", None)
-        if placeholder is not None:
-            placeholder.close()

@@ -27,25 +27,12 @@ class PreparedScene(SceneBuffers):
 
     def __init__(self, device: Device, scene: Scene, bake_lights: bool = True) -> None:
         super().__init__(device, scene, bake_lights)
-        try:
-            casters = [
-                np.asarray(light.position, dtype=np.float64)
-                for light in scene.lights
-                if isinstance(light, PointLight) and light.shadows
-            ]
-            self.shadows = ShadowMaps(self, casters, self.vertex_layout)
-            try:
-                self.environment = EnvironmentMaps(device, scene.environment)
-            except BaseException:
-                self.shadows.close()
-                raise
-        except BaseException:
-            super().close()
-            raise
+        casters = [
+            np.asarray(light.position, dtype=np.float64)
+            for light in scene.lights
+            if isinstance(light, PointLight) and light.shadows
+        ]
+        self.shadows = self.own(ShadowMaps(self, casters, self.vertex_layout))
+        self.environment = self.own(EnvironmentMaps(device, scene.environment))
         self.features.update(self.shadows.features())
         self.features.update(self.environment.features())
-
-    def close(self) -> None:
-        self.environment.close()
-        self.shadows.close()
-        super().close()

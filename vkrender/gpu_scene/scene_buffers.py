@@ -23,6 +23,7 @@ from ..gpu._vk import ffi, vk
 from ..gpu.device import Device
 from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer
+from ..gpu.ownership import Owner
 from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
 from ..scene.geometry import vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
@@ -229,7 +230,7 @@ class Draw:
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its world position (for sorting)
 
 
-class SceneBuffers:
+class SceneBuffers(Owner):
     """Uploads a Scene, once: no buffer here depends on the camera."""
 
     def __init__(self, device: Device, scene: Scene, bake_lights: bool = True) -> None:
@@ -245,13 +246,8 @@ class SceneBuffers:
         # Transparent materials take the textured stages too (their blending pipeline).
         self.transparent = any(m.opacity < 1.0 for m in materials)
         needs_maps = self.transparent or scene_has_maps(materials)
-        self.maps = MaterialMaps(device, materials) if needs_maps else None
-        try:
-            self._upload(device, scene, bake_lights)
-        except BaseException:
-            if self.maps is not None:
-                self.maps.close()
-            raise
+        self.maps = self.own(MaterialMaps(device, materials)) if needs_maps else None
+        self._upload(device, scene, bake_lights)
 
     def _upload(self, device: Device, scene: Scene, bake_lights: bool) -> None:
         maps = self.maps
@@ -345,22 +341,35 @@ class SceneBuffers:
             self.features.update(baked_light_constants(packed[: len(scene.lights)]))
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        self.vertices = Buffer.from_array(
-            device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        self.vertices = self.own(
+            Buffer.from_array(
+                device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+            )
         )
-        self.indices = Buffer.from_array(
-            device, np.concatenate(indices).astype(np.uint32), vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+        self.indices = self.own(
+            Buffer.from_array(
+                device,
+                np.concatenate(indices).astype(np.uint32),
+                vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+            )
         )
-        self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
-        self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.instances = self.own(Buffer.from_array(device, np.stack(records), usage_instances))
+        self.lights = self.own(
+            Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        )
+        self.frame = self.own(
+            Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        )
         self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
+        self.defer(lambda: delattr(self, "frame_constants"))  # no view outlives the buffer
         f = self.frame_constants
         f["ambient"][0] = (*scene.ambient, 0.0)
         f["background"][0] = (*scene.background, 1.0)
         count = np.zeros(1, LIGHT_COUNT_DTYPE)
         count["light_count"] = len(scene.lights)
-        self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
+        self.light_count = self.own(
+            Buffer.from_array(device, count, usage_storage, name="light_count")
+        )
         # Passes that draw positions alone (the shadow cubes) read them at this stride.
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.vertex_layout = replace(VERTEX_LAYOUT, stride=stride)
@@ -409,17 +418,3 @@ class SceneBuffers:
                 d.vertex_offset,
                 d.first_instance,
             )
-
-    def close(self) -> None:
-        del self.frame_constants
-        for b in (
-            self.light_count,
-            self.frame,
-            self.lights,
-            self.instances,
-            self.indices,
-            self.vertices,
-        ):
-            b.close()
-        if self.maps is not None:
-            self.maps.close()

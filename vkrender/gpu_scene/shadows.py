@@ -26,6 +26,7 @@ from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of, run_once
 from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Image
+from ..gpu.ownership import Owner
 from ..gpu.passes import ClearPass, LeavePass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, VertexLayout
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -40,7 +41,7 @@ NEAR, FAR = 0.02, 200.0  # the shadow faces' depth range (the stored value is th
 FAR_AWAY = 3.0e38  # cleared distance: nothing in that direction casts a shadow
 
 
-class ShadowMaps:
+class ShadowMaps(Owner):
     """The shadow cubes of ``buffers``' scene, for ``lights`` (the positions of its
     shadow-casting point lights, in slot order), and the pass that renders them each frame
     with ``buffers``' draws (vertex layout ``vertex_layout``)."""
@@ -57,32 +58,29 @@ class ShadowMaps:
         self.lights = [np.asarray(p, dtype=np.float64) for p in lights]
         self.count = len(self.lights)
         self.size = size if self.count else 1
-        self.sampler = Sampler(self.device, "nearest")
+        self.sampler = self.own(Sampler(self.device, "nearest"))
         self.render_pass: RenderPass | None = None
         self.framebuffer: Framebuffer | None = None
         self.pipeline: GraphicsPipeline | None = None
         self.map_sets: list[DescriptorSet] = []
-        self._placeholder: Image | None = None
         # Cut-out materials: the alpha-tested pipeline, drawing with the scene's maps.
         maps = buffers.maps
         self.cutout = maps is not None and maps.alpha_mask
-        try:
-            if self.count:
-                self._build(vertex_layout)
-            else:
-                self._build_placeholder()
-        except BaseException:
-            self.close()
-            raise
+        if self.count:
+            self._build(vertex_layout)
+        else:
+            self._build_placeholder()
 
     def _build(self, vertex_layout: VertexLayout) -> None:
-        self.render_pass = RenderPass(
-            self.device,
-            [Attachment("shadow_maps", DISTANCE_FORMAT, clear=(FAR_AWAY,) * 4, then="sample")],
-            depth=Attachment("shadow_depth", DEPTH_FORMAT, clear=1.0, then="none"),
+        self.render_pass = self.own(
+            RenderPass(
+                self.device,
+                [Attachment("shadow_maps", DISTANCE_FORMAT, clear=(FAR_AWAY,) * 4, then="sample")],
+                depth=Attachment("shadow_depth", DEPTH_FORMAT, clear=1.0, then="none"),
+            )
         )
-        self.framebuffer = Framebuffer(
-            self.render_pass, self.size, self.size, layers=6 * self.count
+        self.framebuffer = self.own(
+            Framebuffer(self.render_pass, self.size, self.size, layers=6 * self.count)
         )
         self.image = self.framebuffer.images["shadow_maps"]
         self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
@@ -93,18 +91,20 @@ class ShadowMaps:
             assert maps is not None
             spec = {"MATERIAL_MAPS": maps.mask, "ALPHA_MASK": 1}
             stages = ["shadow_cutout.vert", "shadow_cutout.frag"]
-        self.pipeline = GraphicsPipeline(
-            self.device,
-            stages,
-            self.render_pass.handle,
-            GraphicsState(vertex=vertex_layout, cull_back=False, color_count=1, spec=spec),
+        self.pipeline = self.own(
+            GraphicsPipeline(
+                self.device,
+                stages,
+                self.render_pass.handle,
+                GraphicsState(vertex=vertex_layout, cull_back=False, color_count=1, spec=spec),
+            )
         )
         # Where the face's constants start: after DrawMaps in the cut-out stages (their SPIR-V).
         face_block = self.pipeline.layout.modules[0].reflection.block("pc")
         self.face_offset = face_block.struct.member("view_proj").offset
         if self.cutout:
             assert maps is not None
-            self.map_sets = maps.descriptor_sets(self.pipeline.layout)
+            self.map_sets = [self.own(ds) for ds in maps.descriptor_sets(self.pipeline.layout)]
         proj = cubemap.face_projection(NEAR, FAR)
         self._push: list[bytes] = []
         for slot, position in enumerate(self.lights):
@@ -117,8 +117,10 @@ class ShadowMaps:
 
     def _build_placeholder(self) -> None:
         usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-        self._placeholder = self.image = Image(
-            self.device, 1, 1, DISTANCE_FORMAT, usage, layers=6, cube=True, name="shadow_maps"
+        self.image = self.own(
+            Image(
+                self.device, 1, 1, DISTANCE_FORMAT, usage, layers=6, cube=True, name="shadow_maps"
+            )
         )
         self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
         far = vk.VkClearColorValue(float32=[FAR_AWAY] * 4)
@@ -151,24 +153,6 @@ class ShadowMaps:
             descriptors.write_image(
                 "shadow_maps", self.view, layout_of("sampled", self.image), self.sampler.handle
             )
-
-    def close(self) -> None:
-        for ds in reversed(self.map_sets):
-            ds.close()
-        self.map_sets = []
-        if self.pipeline is not None:
-            self.pipeline.close()
-            self.pipeline = None
-        if self.framebuffer is not None:
-            self.framebuffer.close()
-            self.framebuffer = None
-        if self.render_pass is not None:
-            self.render_pass.close()
-            self.render_pass = None
-        if self._placeholder is not None:
-            self._placeholder.close()
-            self._placeholder = None
-        self.sampler.close()
 
 
 class _ShadowPass:

@@ -36,6 +36,7 @@ from ..gpu.formats import format_info
 from ..gpu.graph import Pass, PassTimer, Use, layout_of, run_once
 from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
 from ..gpu.memory import Buffer, Image, ImageLevel
+from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
@@ -52,45 +53,26 @@ def _groups(width: int, height: int) -> tuple[int, int, int]:
     return -(-width // _GROUP), -(-height // _GROUP), 1
 
 
-class TextureKernels:
+class TextureKernels(Owner):
     """The compute pipelines textures need (conversion, mip levels) and the sampler the mip
     kernel fetches with. They are built once per device, on first use, and shared by every
     `TextureKernels` of that device until the device closes (`Device.shared`): an upload
-    or a scene's maps never compile them again (~30 ms on lavapipe). ``close`` lets go of
-    this handle only."""
+    or a scene's maps never compile them again (~30 ms on lavapipe). This handle borrows
+    them and owns nothing: ``close`` frees nothing."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
         shared = device.shared("texture_kernels", lambda: _Kernels(device))
         self.convert, self.mip, self.fetch = shared.convert, shared.mip, shared.fetch
 
-    def close(self) -> None:
-        """Nothing to free: the device owns the shared pipelines."""
 
-    def __enter__(self) -> TextureKernels:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-class _Kernels:
+class _Kernels(Owner):
     """What `TextureKernels` shares: built once per device, closed by it."""
 
     def __init__(self, device: Device) -> None:
-        self.convert = ComputePipeline(device, "texture_convert.comp")
-        try:
-            self.mip = ComputePipeline(device, "texture_mip.comp")
-            self.fetch = Sampler(device, "nearest")  # texelFetch in texture_mip.comp
-        except BaseException:
-            self.close()
-            raise
-
-    def close(self) -> None:
-        for name in ("fetch", "mip", "convert"):
-            part = getattr(self, name, None)
-            if part is not None:
-                part.close()
+        self.convert = self.own(ComputePipeline(device, "texture_convert.comp"))
+        self.mip = self.own(ComputePipeline(device, "texture_mip.comp"))
+        self.fetch = self.own(Sampler(device, "nearest"))  # texelFetch in texture_mip.comp
 
 
 def transfer_of(texture: Texture) -> int:
@@ -104,7 +86,7 @@ def transfer_of(texture: Texture) -> int:
     return TRANSFER_NONE
 
 
-class GpuTexture:
+class GpuTexture(Owner):
     """A `Texture` as a sampled, mipmapped device image: ``image`` (its ``view`` covers every
     level) and ``level_views`` (one per level, UNORM for an sRGB image).
 
@@ -136,7 +118,6 @@ class GpuTexture:
         self.levels = texture.levels
         self._sets: list[DescriptorSet] = []
         self.staging: Buffer | None = None
-        self.image: Image | None = None
         usage = (
             vk.VK_IMAGE_USAGE_SAMPLED_BIT
             | vk.VK_IMAGE_USAGE_STORAGE_BIT
@@ -144,8 +125,8 @@ class GpuTexture:
             | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
         )
         storage_format = _UNORM_VIEW.get(info.vk_format, info.vk_format)
-        try:
-            self.image = Image(
+        self.image: Image | None = self.own(
+            Image(
                 device,
                 texture.width,
                 texture.height,
@@ -157,36 +138,31 @@ class GpuTexture:
                 # The view of every level samples; only the UNORM level views are storage.
                 view_usage=vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
             )
-            self.level_views = [
-                self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, k, 1, fmt=storage_format)
-                for k in range(self.levels)
-            ]
-            # The image's pages are new: huge pages make their first write (the copy or
-            # conversion, then each level) cheap under a CPU driver (host_memory).
-            req = vk.vkGetImageMemoryRequirements(device.device, self.image.image)
-            advise_device_memory(device, self.image.memory, int(req.size), req.memoryTypeBits)
-            self.staging = self._staging(np.ascontiguousarray(texture.pixels))
-        except BaseException:
-            self.close()
-            raise
+        )
+        # The staging buffer and the upload's sets go early (`release_staging`), else first.
+        self.defer(self.release_staging)
+        image = self.image
+        self.level_views = [
+            image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, k, 1, fmt=storage_format)
+            for k in range(self.levels)
+        ]
+        # The image's pages are new: huge pages make their first write (the copy or
+        # conversion, then each level) cheap under a CPU driver (host_memory).
+        req = vk.vkGetImageMemoryRequirements(device.device, image.image)
+        advise_device_memory(device, image.memory, int(req.size), req.memoryTypeBits)
+        self._stage(np.ascontiguousarray(texture.pixels), f"{image.name} staging")
 
-    def _staging(self, host: np.ndarray) -> Buffer:
-        """The host texels as a buffer the upload reads: the array's own pages where the
-        device can import them (no copy), else a new buffer holding a copy."""
-        assert self.image is not None
+    def _stage(self, host: np.ndarray, name: str) -> None:
+        """``staging``: the host texels as a buffer the upload reads, the array's own pages
+        where the device can import them (no copy), else a new buffer holding a copy."""
         usage = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-        name = f"{self.image.name} staging"
         if self.import_host and HostBuffer.importable(self.device, host):
-            return HostBuffer(self.device, host, usage, name=name)
-        staging = Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
-        try:
-            if self.device.info.device_type == "cpu":  # malloc'd pages (host_memory)
-                advise_huge_pages(staging.bytes.ctypes.data, staging.size)
-            staging.write(host)
-        except BaseException:
-            staging.close()
-            raise
-        return staging
+            self.staging = HostBuffer(self.device, host, usage, name=name)
+            return
+        staging = self.staging = Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
+        if self.device.info.device_type == "cpu":  # malloc'd pages (host_memory)
+            advise_huge_pages(staging.bytes.ctypes.data, staging.size)
+        staging.write(host)
 
     @property
     def staging_offset(self) -> int:
@@ -304,12 +280,6 @@ class GpuTexture:
         self._sets.append(ds)
         return ds
 
-    def close(self) -> None:
-        self.release_staging()
-        if self.image is not None:
-            self.image.close()
-            self.image = None
-
 
 def upload(
     device: Device, texture: Texture, kernels: TextureKernels, blit: bool = True
@@ -324,7 +294,7 @@ def upload(
     return gpu
 
 
-class LevelReadback:
+class LevelReadback(Owner):
     """Copies every mip level of an image into one mapped buffer (for tests and users who
     want the generated levels as numpy arrays)."""
 
@@ -340,7 +310,9 @@ class LevelReadback:
             w, h = mip_size(image.width, image.height, level)
             self.offsets.append(offset)
             offset += (w * h * self.info.texel_bytes + 255) // 256 * 256
-        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="levels")
+        self.buffer = self.own(
+            Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="levels")
+        )
 
     def uses(self) -> Sequence[Use]:
         return [Use(self.image, "transfer_src"), Use(self.buffer, "transfer_dst")]
@@ -380,6 +352,3 @@ class LevelReadback:
             shape = (h, w, self.info.channels)
             out.append(self.buffer.view(self.info.dtype, shape, offset=offset).copy())
         return out
-
-    def close(self) -> None:
-        self.buffer.close()

@@ -15,6 +15,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer
+from ..gpu.ownership import Owner
 from ..scene.camera import Camera
 
 VIEW_DTYPE = layouts.register(
@@ -33,15 +34,16 @@ VIEW_DTYPE = layouts.register(
 )
 
 
-class ViewBuffer:
+class ViewBuffer(Owner):
     """The ``view`` uniform buffer of one camera over a ``width`` × ``height`` viewport."""
 
     def __init__(self, device: Device, width: int, height: int) -> None:
         self.width, self.height = width, height
-        self.buffer = Buffer(
-            device, VIEW_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="view"
+        self.buffer = self.own(
+            Buffer(device, VIEW_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="view")
         )
         self._constants: np.ndarray | None = self.buffer.view(VIEW_DTYPE, (1,))
+        self.defer(lambda: setattr(self, "_constants", None))  # no view outlives the buffer
 
     def set_camera(self, camera: Camera) -> None:
         """Write ``camera``'s constants (the GPU must not be reading them meanwhile)."""
@@ -81,7 +83,3 @@ class ViewBuffer:
         assert c is not None, "eye of a closed ViewBuffer"
         x, y, z, _ = (float(v) for v in c["eye"][0])
         return (x, y, z)
-
-    def close(self) -> None:
-        self._constants = None
-        self.buffer.close()
