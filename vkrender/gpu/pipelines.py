@@ -481,18 +481,21 @@ class _Closable(Protocol):
 P = TypeVar("P", bound=_Closable)
 
 
-class PipelineCache(Generic[P]):
+class PipelineCache(Owner, Generic[P]):
     """Pipelines by key (a pass's specialisation constants), built on first use and shared.
 
-    Users ``acquire`` a pipeline and ``release`` it when done. A scene with baked lights
-    specialises its own pipeline, so keys keep coming while lights change: of the pipelines
-    no user holds, the ``idle`` most recently used are kept and older ones closed.
+    Users ``acquire`` a pipeline and ``release`` it when done (or `borrow` it for an
+    `Owner`, released when that closes). A scene with baked lights specialises its own
+    pipeline, so keys keep coming while lights change: of the pipelines no user holds, the
+    ``idle`` most recently used are kept and older ones closed. Closing the cache closes
+    every pipeline, held or not (the owner of the cache closes last).
     """
 
     def __init__(self, build: Callable[[tuple], P], idle: int = 8) -> None:
         self._build = build
         self._idle = idle
         self._entries: OrderedDict[tuple, list] = OrderedDict()  # key -> [pipeline, users]
+        self.defer(self._close_entries)
 
     @staticmethod
     def key(variant: str, spec: Mapping[str, int | float]) -> tuple:
@@ -508,7 +511,15 @@ class PipelineCache(Generic[P]):
         self._entries.move_to_end(key)
         return entry[0]
 
+    def borrow(self, owner: Owner, key: tuple) -> P:
+        """`acquire` ``key`` for ``owner``: released when ``owner`` closes."""
+        pipeline = self.acquire(key)
+        owner.defer(lambda: self.release(key))
+        return pipeline
+
     def release(self, key: tuple) -> None:
+        if self.closed:  # its pipelines went with it
+            return
         self._entries[key][1] -= 1
         idle = [k for k, (_, users) in self._entries.items() if users == 0]
         for k in idle[: max(0, len(idle) - self._idle)]:
@@ -517,8 +528,7 @@ class PipelineCache(Generic[P]):
     def __len__(self) -> int:
         return len(self._entries)
 
-    def close(self) -> None:
-        """Close every pipeline, held or not (the owner closes last)."""
+    def _close_entries(self) -> None:
         for pipeline, _ in reversed(list(self._entries.values())):
             pipeline.close()
         self._entries.clear()
