@@ -24,7 +24,7 @@ from vkrender.gpu.shaders import Array, Matrix, Struct
 from vkrender.gpu_scene import scene_buffers
 from vkrender.gpu_scene.scene_buffers import FRAME_DTYPE, INSTANCE_DTYPE, LIGHT_DTYPE
 from vkrender.gpu_scene.view import VIEW_DTYPE
-from vkrender.techniques.deferred import GBUFFER_TARGETS
+from vkrender.techniques.gbuffer import GBUFFER_TARGETS
 
 STAGES = sorted(
     p.name for p in shaders.GLSL_DIR.iterdir() if p.suffix in (".vert", ".frag", ".geom", ".comp")

@@ -40,6 +40,7 @@ from ..gpu.formats import FormatInfo
 from ..gpu.graph import FrameGraph, Pass, Resource, Use
 from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer, Image
+from ..gpu.ownership import Owner
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.readback import Readback
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -106,23 +107,20 @@ def probe_method(device: Device, output: FormatInfo, method: str) -> str | None:
 
 
 def _render_probe(p: CubemapPass, scene: Scene) -> np.ndarray:
-    buffers = PreparedScene(p.device, scene, bake_lights=True)
-    binding = p.bind(buffers, (0.0, 1.0, 3.0), 0.05, 100.0)
-    readback = Readback(p.device, p.outputs()[:1])
-    try:
-        with CommandBuffer(p.device) as cb:
-            passes = [*buffers.shadows.passes(), *binding.passes(), *readback.passes()]
-            FrameGraph(p.device, passes, inputs=binding.inputs()).record(cb.begin())
-            cb.end()
-            cb.run()
+    with (
+        PreparedScene(p.device, scene, bake_lights=True) as buffers,
+        p.bind(buffers, (0.0, 1.0, 3.0), 0.05, 100.0) as binding,
+        Readback(p.device, p.outputs()[:1]) as readback,
+        CommandBuffer(p.device) as cb,
+    ):
+        passes = [*buffers.shadows.passes(), *binding.passes(), *readback.passes()]
+        FrameGraph(p.device, passes, inputs=binding.inputs()).record(cb.begin())
+        cb.end()
+        cb.run()
         return readback.view("color").copy()
-    finally:
-        readback.close()
-        binding.close()
-        buffers.close()
 
 
-class CubemapPass:
+class CubemapPass(Owner):
     """Render pass, 6-layer images and pipelines of one method at one face size."""
 
     def __init__(
@@ -149,30 +147,29 @@ class CubemapPass:
         self.method = method
         self.output = output
         self.display = Display.of(output)  # cube faces: the default clamp, no exposure
-        self.render_pass = RenderPass(
-            device,
-            colors=[
-                Attachment("color", output.vk_format, then="sample"),
-                Attachment("linear", LINEAR_FORMAT, then="copy"),
-            ],
-            depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"),
-            view_mask=ALL_FACES if method == "multiview" else 0,
+        self.render_pass = self.own(
+            RenderPass(
+                device,
+                colors=[
+                    Attachment("color", output.vk_format, then="sample"),
+                    Attachment("linear", LINEAR_FORMAT, then="copy"),
+                ],
+                depth=Attachment("depth", DEPTH_FORMAT, clear=1.0, then="copy"),
+                view_mask=ALL_FACES if method == "multiview" else 0,
+            )
         )
-        self.framebuffers: list[Framebuffer] = []
-        try:
-            self.framebuffer = Framebuffer(self.render_pass, size, size, layers=6)
-            self.framebuffers.append(self.framebuffer)
-            if method == "six_passes":
-                for face in range(6):
-                    self.framebuffers.append(
+        self.framebuffer = self.own(Framebuffer(self.render_pass, size, size, layers=6))
+        self.framebuffers: list[Framebuffer] = [self.framebuffer]
+        if method == "six_passes":
+            for face in range(6):
+                self.framebuffers.append(
+                    self.own(
                         Framebuffer(
                             self.render_pass, size, size, borrow=self.framebuffer.images, layer=face
                         )
                     )
-        except BaseException:
-            self.close()
-            raise
-        self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
+                )
+        self.pipelines: PipelineCache[GraphicsPipeline] = self.own(PipelineCache(self._build))
 
     def _build(self, key: tuple) -> GraphicsPipeline:
         state = GraphicsState(
@@ -198,14 +195,6 @@ class CubemapPass:
         imgs = self.framebuffer.images
         return [imgs["color"], imgs["linear"], imgs["depth"]]
 
-    def close(self) -> None:
-        if hasattr(self, "pipelines"):
-            self.pipelines.close()
-        for fb in reversed(self.framebuffers):
-            fb.close()
-        self.framebuffers.clear()
-        self.render_pass.close()
-
 
 class _LayerPass(ScenePass):
     """Method "vertex": the scene drawn once per face inside one render pass, the face
@@ -221,7 +210,7 @@ class _LayerPass(ScenePass):
             super().record_draws(cmd)
 
 
-class CubemapBinding:
+class CubemapBinding(Owner):
     """One scene seen from one point into a `CubemapPass`: view buffers (one per face for
     ``six_passes``, else one plus the six matrices), descriptor sets and the passes."""
 
@@ -243,30 +232,31 @@ class CubemapBinding:
         self._views: list[ViewBuffer] = []
         self._sets: list[DescriptorSet] = []
         self.cube: Buffer | None = None
-        self._key = PipelineCache.key(pass_.method, buffers.features)
-        self.pipeline: GraphicsPipeline | None = None
-        try:
-            self._bind(position, near, far)
-        except BaseException:
-            self.close()
-            raise
+        self.pipeline = pass_.pipelines.borrow(
+            self, PipelineCache.key(pass_.method, buffers.features)
+        )
+        self._bind(position, near, far)
 
     def _bind(self, position: ArrayLike, near: float, far: float) -> None:
         p, device, size = self.pass_, self.pass_.device, self.pass_.size
-        self.pipeline = p.pipelines.acquire(self._key)
         proj = cubemap.face_projection(near, far)
         faces = range(6) if p.method == "six_passes" else range(1)
         for face in faces:
-            view = ViewBuffer(device, size, size)
+            view = self.own(ViewBuffer(device, size, size))
             self._views.append(view)
             view.set_matrices(cubemap.face_view(position, face), proj, position, near, far)
-            ds = DescriptorSet(self.pipeline.layout)
+            ds = self.own(DescriptorSet(self.pipeline.layout))
             self._sets.append(ds)
             bind_scene(ds, self.buffers, view)
         extra: list[Use] = []
         if p.method != "six_passes":
-            self.cube = Buffer(
-                device, CUBE_VIEW_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, name="cube"
+            self.cube = self.own(
+                Buffer(
+                    device,
+                    CUBE_VIEW_DTYPE.itemsize,
+                    vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                    name="cube",
+                )
             )
             block = self.cube.view(CUBE_VIEW_DTYPE, (1,))
             matrices = cubemap.face_view_projections(position, near, far)
@@ -312,17 +302,3 @@ class CubemapBinding:
         """What the host wrote: the scene's buffers, the views, the six matrices."""
         extra = [v.buffer for v in self._views[1:]] + ([self.cube] if self.cube else [])
         return [*scene_inputs(self.buffers, self._views[0]), *extra]
-
-    def close(self) -> None:
-        for ds in reversed(self._sets):
-            ds.close()
-        self._sets.clear()
-        if self.cube is not None:
-            self.cube.close()
-            self.cube = None
-        for view in reversed(self._views):
-            view.close()
-        self._views.clear()
-        if self.pipeline is not None:
-            self.pass_.pipelines.release(self._key)
-            self.pipeline = None

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
-from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -34,6 +33,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Buffer, Image
+from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
 from ..gpu.samplers import Sampler
@@ -50,19 +50,12 @@ SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_sp
 SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
 
 
-class _Closable(Protocol):
-    def close(self) -> None: ...
-
-
-C = TypeVar("C", bound=_Closable)
-
-
 def pyramid_method(name: str) -> str:
     check_choice(name, METHODS, "depth pyramid method")
     return name
 
 
-class DepthPyramidPass:
+class DepthPyramidPass(Owner):
     """The pyramid of ``depth`` (a D32F image a shader may sample), built by ``method``."""
 
     label = "depth_pyramid"
@@ -78,49 +71,37 @@ class DepthPyramidPass:
         self._columns: dict[int, int] = {}
         for k in self._sources:
             self._columns[k] = sum(self.shapes[m][1] for m in self._columns)
-        self._closables: list[_Closable] = []
         self._direct: tuple[ComputePipeline, ComputePipeline] | None = None
         self._rows: Image | None = None
-        try:
-            self.image = self._own(
-                Image(
-                    device,
-                    depth.width,
-                    depth.height,
-                    PYRAMID_FORMAT,
-                    vk.VK_IMAGE_USAGE_STORAGE_BIT
-                    | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-                    | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                    mip_levels=len(self.shapes),
-                    name="depth_pyramid",
-                )
+        self.image = self.own(
+            Image(
+                device,
+                depth.width,
+                depth.height,
+                PYRAMID_FORMAT,
+                vk.VK_IMAGE_USAGE_STORAGE_BIT
+                | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+                | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                mip_levels=len(self.shapes),
+                name="depth_pyramid",
             )
-            self.mip_views = [
-                self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_mip=k, mip_count=1)
-                for k in range(len(self.shapes))
-            ]
-            self.sampler = self._own(Sampler(device, "nearest"))
-            self._passes = (
-                self._levels_passes() if self.method == "levels" else self._single_passes()
-            )
-        except BaseException:
-            self.close()
-            raise
-
-    def _own(self, obj: C) -> C:
-        """Keep ``obj`` to close with the pass (in reverse order)."""
-        self._closables.append(obj)
-        return obj
+        )
+        self.mip_views = [
+            self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_mip=k, mip_count=1)
+            for k in range(len(self.shapes))
+        ]
+        self.sampler = self.own(Sampler(device, "nearest"))
+        self._passes = self._levels_passes() if self.method == "levels" else self._single_passes()
 
     def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
-        return self._own(DescriptorSet(pipeline.layout))
+        return self.own(DescriptorSet(pipeline.layout))
 
     def _direct_passes(self, k: int) -> list[Pass]:
         """Level ``k`` straight from level 0: its columns of the rows image along x (from
         level 0 or an earlier direct level's columns, `vkrender.hiz.rows_sources`), then
         the level along y."""
         if self._direct is None or self._rows is None:
-            self._rows = self._own(
+            self._rows = self.own(
                 Image(
                     self.device,
                     sum(self.shapes[m][1] for m in self._sources),
@@ -131,8 +112,8 @@ class DepthPyramidPass:
                 )
             )
             self._direct = (
-                self._own(ComputePipeline(self.device, "hiz_direct_rows.comp")),
-                self._own(ComputePipeline(self.device, "hiz_direct_cols.comp")),
+                self.own(ComputePipeline(self.device, "hiz_direct_rows.comp")),
+                self.own(ComputePipeline(self.device, "hiz_direct_cols.comp")),
             )
         rows_pipeline, cols_pipeline = self._direct
         rows, general = self._rows, layout_of("storage", self.image)
@@ -176,7 +157,7 @@ class DepthPyramidPass:
         above; a 1×1 depth is only copied."""
         img, general = self.image, layout_of("storage", self.image)
         first = "hiz_reduce_depth.comp" if len(self.shapes) > 1 else "hiz_seed.comp"
-        seed = self._own(ComputePipeline(self.device, first))
+        seed = self.own(ComputePipeline(self.device, first))
         ds = self._set(seed)
         ds.write_image(
             "depth", self.depth.view, layout_of("sampled", self.depth), self.sampler.handle
@@ -195,7 +176,7 @@ class DepthPyramidPass:
                 label=self.label,
             )
         ]
-        reduce = self._own(ComputePipeline(self.device, "hiz_reduce.comp"))
+        reduce = self.own(ComputePipeline(self.device, "hiz_reduce.comp"))
         for k in range(2, len(self.shapes)):
             if self.plan[k] == "direct":
                 passes += self._direct_passes(k)
@@ -238,7 +219,7 @@ class DepthPyramidPass:
             if key not in pipelines:
                 stage = "hiz_spd_depth.comp" if first else "hiz_spd.comp"
                 spec: SpecValues = {"SPD_LEVELS": count}
-                pipelines[key] = self._own(ComputePipeline(self.device, stage, spec))
+                pipelines[key] = self.own(ComputePipeline(self.device, stage, spec))
             ds = self._set(pipelines[key])
             if first:
                 sampled = layout_of("sampled", self.depth)
@@ -277,13 +258,8 @@ class DepthPyramidPass:
         """The dispatches that build every level, in order."""
         return list(self._passes)
 
-    def close(self) -> None:
-        for obj in reversed(self._closables):
-            obj.close()
-        self._closables.clear()
 
-
-class PyramidReadback:
+class PyramidReadback(Owner):
     """A mapped buffer holding every level of a pyramid image, and the pass copying them."""
 
     name = label = "depth_pyramid_readback"
@@ -297,8 +273,10 @@ class PyramidReadback:
         for h, w in self.shapes:
             self.offsets.append(offset)
             offset += (h * w * 8 + 255) // 256 * 256
-        self.buffer = Buffer(
-            device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="depth_pyramid_readback"
+        self.buffer = self.own(
+            Buffer(
+                device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="depth_pyramid_readback"
+            )
         )
 
     def passes(self) -> list[Pass]:
@@ -339,6 +317,3 @@ class PyramidReadback:
                 for (h, w), off in zip(self.shapes, self.offsets, strict=True)
             ]
         )
-
-    def close(self) -> None:
-        self.buffer.close()

@@ -19,6 +19,7 @@ from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
 from ..gpu.graph import Pass, Resource, Use, layout_of
 from ..gpu.memory import Image
+from ..gpu.ownership import Owner
 from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, PipelineCache
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -88,20 +89,18 @@ def forward_pipeline(
     return GraphicsPipeline(device, stages, render_pass.handle, state)
 
 
-class DisplayEncode:
+class DisplayEncode(Owner):
     """The display encode of frames with transparent materials (forward_encode.frag): a
     render pass over a technique's ``color`` image that writes the display colour from its
     blended linear radiance, once, at the end."""
 
     def __init__(self, device: Device, color: Image, display: Display) -> None:
-        self.render_pass = RenderPass(device, colors=[Attachment("color", color.format)])
-        made: list = [self.render_pass]
-        try:
-            self.framebuffer = Framebuffer(
-                self.render_pass, color.width, color.height, borrow={"color": color}
-            )
-            made.append(self.framebuffer)
-            self.pipeline = GraphicsPipeline(
+        self.render_pass = self.own(RenderPass(device, colors=[Attachment("color", color.format)]))
+        self.framebuffer = self.own(
+            Framebuffer(self.render_pass, color.width, color.height, borrow={"color": color})
+        )
+        self.pipeline = self.own(
+            GraphicsPipeline(
                 device,
                 ["fullscreen.vert", "forward_encode.frag"],
                 self.render_pass.handle,
@@ -112,12 +111,8 @@ class DisplayEncode:
                     spec=display.spec(),
                 ),
             )
-            made.append(self.pipeline)
-            self.sampler = Sampler(device, "nearest")
-        except BaseException:
-            for obj in reversed(made):
-                obj.close()
-            raise
+        )
+        self.sampler = self.own(Sampler(device, "nearest"))
 
     def bind(self, linear: Image, label: str) -> tuple[FullscreenPass, DescriptorSet]:
         """The encode pass reading ``linear``, and its descriptor set (the caller closes it)."""
@@ -135,14 +130,8 @@ class DisplayEncode:
         )
         return encode, encode_set
 
-    def close(self) -> None:
-        self.sampler.close()
-        self.pipeline.close()
-        self.framebuffer.close()
-        self.render_pass.close()
 
-
-class TransparentDraws:
+class TransparentDraws(Owner):
     """A scene's transparent instances as a technique draws them (``buffers.transparent``):
     the transparent pipeline (`forward_pipeline`, shading ``"transparent"``) from
     ``pipelines``, its scene and map descriptor sets, and the display encode of ``linear``
@@ -166,38 +155,21 @@ class TransparentDraws:
                 f"transparent materials need the feature independentBlend (blend the linear "
                 f"target, leave the display colour), which {device.info.name} lacks"
             )
-        self._pipelines = pipelines
-        self._key: tuple | None = PipelineCache.key("transparent", buffers.features)
-        self.pipeline = pipelines.acquire(self._key)
-        self._sets: list[DescriptorSet] = []
-        try:
-            self.scene_set = DescriptorSet(self.pipeline.layout)
-            self._sets.append(self.scene_set)
-            bind_scene(self.scene_set, buffers, view)
-            self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
-            self._sets += self.map_sets
-            self.encode: FullscreenPass | None = None
-            if encode is not None:
-                self.encode, encode_set = encode.bind(linear, label)
-                self._sets.append(encode_set)
-        except BaseException:
-            self.close()
-            raise
+        self.pipeline = pipelines.borrow(self, PipelineCache.key("transparent", buffers.features))
+        self.scene_set = self.own(DescriptorSet(self.pipeline.layout))
+        bind_scene(self.scene_set, buffers, view)
+        self.map_sets = [self.own(ds) for ds in buffers.maps.descriptor_sets(self.pipeline.layout)]
+        self.encode: FullscreenPass | None = None
+        if encode is not None:
+            self.encode, encode_set = encode.bind(linear, label)
+            self.own(encode_set)
 
     def draws(self) -> tuple[GraphicsPipeline, DescriptorSet, list[DescriptorSet]]:
         """What `ScenePass` takes as its ``transparent`` draws."""
         return self.pipeline, self.scene_set, self.map_sets
 
-    def close(self) -> None:
-        for ds in reversed(self._sets):
-            ds.close()
-        self._sets.clear()
-        if self._key is not None:
-            self._pipelines.release(self._key)
-            self._key = None
 
-
-class ForwardPass:
+class ForwardPass(Owner):
     """Render pass, framebuffer and one pipeline per shading mode, at one size and format;
     with ``samples`` > 1 multisampled, and the resolve that makes its outputs."""
 
@@ -219,25 +191,21 @@ class ForwardPass:
         self.resolve: MsaaResolve | None = None
         outputs = output_attachments(output)
         colors, depth = multisampled_attachments(outputs, samples) if samples > 1 else outputs
-        self.render_pass = RenderPass(device, colors=colors, depth=depth)
-        try:
-            self.framebuffer = Framebuffer(self.render_pass, width, height)
-            if samples > 1:
-                self.resolve = MsaaResolve(device, self.framebuffer.images, outputs, self.display)
-        except BaseException:
-            if getattr(self, "framebuffer", None) is not None:
-                self.framebuffer.close()
-            self.render_pass.close()
-            raise
-        self.pipelines: PipelineCache[GraphicsPipeline] = PipelineCache(self._build)
+        self.render_pass = self.own(RenderPass(device, colors=colors, depth=depth))
+        self.framebuffer = self.own(Framebuffer(self.render_pass, width, height))
+        if samples > 1:
+            self.resolve = self.own(
+                MsaaResolve(device, self.framebuffer.images, outputs, self.display)
+            )
+        self.pipelines: PipelineCache[GraphicsPipeline] = self.own(PipelineCache(self._build))
         self._encode: DisplayEncode | None = None
 
     def encode_pass(self) -> DisplayEncode:
         """What frames with transparent materials add (made on first use): a render pass
         over this pass's ``color`` image that writes the display colour from ``linear``."""
         if self._encode is None:
-            self._encode = DisplayEncode(
-                self.device, self.framebuffer.images["color"], self.display
+            self._encode = self.own(
+                DisplayEncode(self.device, self.framebuffer.images["color"], self.display)
             )
         return self._encode
 
@@ -265,19 +233,8 @@ class ForwardPass:
             return dict(self.framebuffer.images)
         return {image.name: image for image in self.outputs()}
 
-    def close(self) -> None:
-        if self._encode is not None:
-            self._encode.close()
-            self._encode = None
-        self.pipelines.close()
-        if self.resolve is not None:
-            self.resolve.close()
-            self.resolve = None
-        self.framebuffer.close()
-        self.render_pass.close()
 
-
-class ForwardBinding:
+class ForwardBinding(Owner):
     """One scene seen from one view in the forward pass, for one shading mode: its
     descriptor set and the frame-graph pass that draws it."""
 
@@ -293,23 +250,19 @@ class ForwardBinding:
         self.view = view
         self.shading = shading
         self.map_sets: list[DescriptorSet] = []
-        self._pipelines = pass_.pipelines
-        self._key = PipelineCache.key(shading, buffers.features)
-        self.pipeline = self._pipelines.acquire(self._key)
-        try:
-            self.descriptors = DescriptorSet(self.pipeline.layout)
-            bind_scene(self.descriptors, buffers, view)
-            if buffers.maps is not None:
-                self.map_sets = buffers.maps.descriptor_sets(self.pipeline.layout)
-        except BaseException:
-            self._pipelines.release(self._key)
-            raise
+        self.pipeline = pass_.pipelines.borrow(self, PipelineCache.key(shading, buffers.features))
+        self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
+        bind_scene(self.descriptors, buffers, view)
+        if buffers.maps is not None:
+            self.map_sets = [
+                self.own(ds) for ds in buffers.maps.descriptor_sets(self.pipeline.layout)
+            ]
         self.transparent: TransparentDraws | None = None
         self.encode: FullscreenPass | None = None
         self.resolve = pass_.resolve.pass_ if pass_.resolve is not None else None
         if buffers.transparent:
-            try:
-                self.transparent = TransparentDraws(
+            self.transparent = self.own(
+                TransparentDraws(
                     pass_.device,
                     pass_.pipelines,
                     buffers,
@@ -318,9 +271,7 @@ class ForwardBinding:
                     pass_.framebuffer.images["linear"],
                     label="forward",
                 )
-            except BaseException:
-                self.close()
-                raise
+            )
             self.encode = self.transparent.encode
         self.draw = ScenePass(
             "forward",
@@ -345,13 +296,3 @@ class ForwardBinding:
     def inputs(self) -> list[Resource]:
         """What the host writes for these passes: the scene's and the view's buffers."""
         return scene_inputs(self.buffers, self.view)
-
-    def close(self) -> None:
-        if self.transparent is not None:
-            self.transparent.close()
-            self.transparent = None
-        for ds in reversed(self.map_sets):
-            ds.close()
-        self.map_sets = []
-        self.descriptors.close()
-        self._pipelines.release(self._key)

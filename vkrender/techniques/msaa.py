@@ -25,6 +25,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Use, layout_of
 from ..gpu.memory import Image
+from ..gpu.ownership import Owner
 from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -87,7 +88,7 @@ def multisampled_attachments(outputs: Attachments, samples: int) -> Attachments:
     return [None, replace(linear, samples=samples)], replace(depth, samples=samples)
 
 
-class MsaaResolve:
+class MsaaResolve(Owner):
     """The resolve of a multisampled forward frame: owns the single-sample ``color``,
     ``linear`` and ``depth`` images (the frame's outputs, as the forward pass's one-sample
     attachments ``outputs`` declare them) and the pass writing them from ``samples`` (the
@@ -102,12 +103,10 @@ class MsaaResolve:
     ) -> None:
         linear, depth = samples["linear"], samples["depth"]
         colors, depth_attachment = outputs
-        self.render_pass = RenderPass(device, colors=colors, depth=depth_attachment)
-        made: list = [self.render_pass]
-        try:
-            self.framebuffer = Framebuffer(self.render_pass, linear.width, linear.height)
-            made.append(self.framebuffer)
-            self.pipeline = GraphicsPipeline(
+        self.render_pass = self.own(RenderPass(device, colors=colors, depth=depth_attachment))
+        self.framebuffer = self.own(Framebuffer(self.render_pass, linear.width, linear.height))
+        self.pipeline = self.own(
+            GraphicsPipeline(
                 device,
                 ["fullscreen.vert", "msaa_resolve.frag"],
                 self.render_pass.handle,
@@ -118,34 +117,22 @@ class MsaaResolve:
                     spec={**display.spec(), "MSAA_SAMPLES": linear.samples},
                 ),
             )
-            made.append(self.pipeline)
-            self.sampler = Sampler(device, "nearest")
-            made.append(self.sampler)
-            self.descriptors = DescriptorSet(self.pipeline.layout)
-            made.append(self.descriptors)
-            for binding, image in (("linear_samples", linear), ("depth_samples", depth)):
-                self.descriptors.write_image(
-                    binding, image.view, layout_of("sampled", image), self.sampler.handle
-                )
-            self.pass_ = FullscreenPass(
-                "msaa_resolve",
-                self.framebuffer,
-                self.pipeline,
-                self.descriptors,
-                [Use(linear, "sampled"), Use(depth, "sampled")],
+        )
+        self.sampler = self.own(Sampler(device, "nearest"))
+        self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
+        for binding, image in (("linear_samples", linear), ("depth_samples", depth)):
+            self.descriptors.write_image(
+                binding, image.view, layout_of("sampled", image), self.sampler.handle
             )
-        except BaseException:
-            for obj in reversed(made):
-                obj.close()
-            raise
-        self._made = made
+        self.pass_ = FullscreenPass(
+            "msaa_resolve",
+            self.framebuffer,
+            self.pipeline,
+            self.descriptors,
+            [Use(linear, "sampled"), Use(depth, "sampled")],
+        )
 
     def outputs(self) -> list[Image]:
         """The resolved images, as the forward pass's outputs: color, linear, depth."""
         imgs = self.framebuffer.images
         return [imgs["color"], imgs["linear"], imgs["depth"]]
-
-    def close(self) -> None:
-        for obj in reversed(self._made):
-            obj.close()
-        self._made = []

@@ -15,7 +15,6 @@ index, so shaders see the same gl_InstanceIndex), drawn in the scene's order.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -23,6 +22,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Resource, Use, layout_of
 from ..gpu.memory import Buffer
+from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, FillPass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.renderpass import Framebuffer, RenderPass
@@ -33,13 +33,6 @@ from .forward import ForwardBinding, ForwardPass
 from .scene_pass import DRAW_COMMAND_DTYPE, IndirectScenePass
 
 CULL_GROUP = 64  # hiz_cull.comp's local_size_x
-
-
-class _Closable(Protocol):
-    def close(self) -> None: ...
-
-
-C = TypeVar("C", bound=_Closable)
 
 
 def draw_commands(buffers: PreparedScene) -> np.ndarray:
@@ -73,7 +66,7 @@ def instance_spheres(buffers: PreparedScene) -> np.ndarray:
     return out.astype(np.float32)
 
 
-class OcclusionCulling:
+class OcclusionCulling(Owner):
     """The two-phase culled passes of one forward binding; close after the frame."""
 
     def __init__(self, device: Device, forward: ForwardPass, binding: ForwardBinding) -> None:
@@ -82,72 +75,60 @@ class OcclusionCulling:
         self.count = buffers.instance_count
         indirect = vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-        self._closables: list[_Closable] = []
-        try:
-            cmds = draw_commands(buffers)
-            self.early = self._own(Buffer.from_array(device, cmds, indirect, name="early_draws"))
-            self.late = self._own(Buffer.from_array(device, cmds, indirect, name="late_draws"))
-            self.spheres = self._own(
-                Buffer.from_array(device, instance_spheres(buffers), storage, name="spheres")
-            )
-            self.counts = self._own(
-                Buffer(device, 16, storage | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="counts")
-            )
-            rp = forward.render_pass
-            keep = [None if a is None else replace(a, load="keep") for a in rp.colors]
-            depth = replace(rp.depth, load="keep") if rp.depth is not None else None
-            self.load_pass = self._own(RenderPass(device, keep, depth))
-            fb = forward.framebuffer
-            self.load_fb = self._own(
-                Framebuffer(self.load_pass, fb.width, fb.height, borrow=fb.images)
-            )
-            self.hiz = self._own(DepthPyramidPass(device, fb.images["depth"]))
-            self.pipeline = self._own(ComputePipeline(device, "hiz_cull.comp"))
-            ds = self.descriptors = self._own(DescriptorSet(self.pipeline.layout))
-            pyramid = self.hiz.image
-            ds.write_image(
-                "pyramid", pyramid.view, layout_of("sampled", pyramid), self.hiz.sampler.handle
-            )
-            ds.write_buffer("Bounds", self.spheres)
-            ds.write_buffer("EarlyDraws", self.early)
-            ds.write_buffer("LateDraws", self.late)
-            ds.write_buffer("Counts", self.counts)
-            ds.write_buffer("view", view.buffer)
-            clears = forward.display.clears(buffers.scene.background)
-            draw = (binding.pipeline, binding.descriptors, buffers, view)
-            self._passes: list[Pass] = [
-                IndirectScenePass(
-                    "forward_early", fb, *draw, clears, indirect=self.early, draw_count=self.count
-                ),
-                *self.hiz.passes(),
-                FillPass("cull_reset", self.counts, label="cull"),
-                ComputePass(
-                    "cull",
-                    self.pipeline,
-                    ds,
-                    [
-                        Use(pyramid, "sampled"),
-                        Use(self.spheres, "storage_read"),
-                        Use(self.early, "storage"),
-                        Use(self.late, "storage_write"),
-                        Use(self.counts, "storage"),
-                        Use(view.buffer, "uniform"),
-                    ],
-                    groups=(-(-self.count // CULL_GROUP), 1, 1),
-                ),
-                IndirectScenePass(
-                    "forward_late", self.load_fb, *draw, indirect=self.late, draw_count=self.count
-                ),
-                LeavePass("cull_counts", [Use(self.counts, "host_read")], label="forward_late"),
-            ]
-        except BaseException:
-            self.close()
-            raise
-
-    def _own(self, obj: C) -> C:
-        """Keep ``obj`` to close with the culling (in reverse order)."""
-        self._closables.append(obj)
-        return obj
+        cmds = draw_commands(buffers)
+        self.early = self.own(Buffer.from_array(device, cmds, indirect, name="early_draws"))
+        self.late = self.own(Buffer.from_array(device, cmds, indirect, name="late_draws"))
+        self.spheres = self.own(
+            Buffer.from_array(device, instance_spheres(buffers), storage, name="spheres")
+        )
+        self.counts = self.own(
+            Buffer(device, 16, storage | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="counts")
+        )
+        rp = forward.render_pass
+        keep = [None if a is None else replace(a, load="keep") for a in rp.colors]
+        depth = replace(rp.depth, load="keep") if rp.depth is not None else None
+        self.load_pass = self.own(RenderPass(device, keep, depth))
+        fb = forward.framebuffer
+        self.load_fb = self.own(Framebuffer(self.load_pass, fb.width, fb.height, borrow=fb.images))
+        self.hiz = self.own(DepthPyramidPass(device, fb.images["depth"]))
+        self.pipeline = self.own(ComputePipeline(device, "hiz_cull.comp"))
+        ds = self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
+        pyramid = self.hiz.image
+        ds.write_image(
+            "pyramid", pyramid.view, layout_of("sampled", pyramid), self.hiz.sampler.handle
+        )
+        ds.write_buffer("Bounds", self.spheres)
+        ds.write_buffer("EarlyDraws", self.early)
+        ds.write_buffer("LateDraws", self.late)
+        ds.write_buffer("Counts", self.counts)
+        ds.write_buffer("view", view.buffer)
+        clears = forward.display.clears(buffers.scene.background)
+        draw = (binding.pipeline, binding.descriptors, buffers, view)
+        self._passes: list[Pass] = [
+            IndirectScenePass(
+                "forward_early", fb, *draw, clears, indirect=self.early, draw_count=self.count
+            ),
+            *self.hiz.passes(),
+            FillPass("cull_reset", self.counts, label="cull"),
+            ComputePass(
+                "cull",
+                self.pipeline,
+                ds,
+                [
+                    Use(pyramid, "sampled"),
+                    Use(self.spheres, "storage_read"),
+                    Use(self.early, "storage"),
+                    Use(self.late, "storage_write"),
+                    Use(self.counts, "storage"),
+                    Use(view.buffer, "uniform"),
+                ],
+                groups=(-(-self.count // CULL_GROUP), 1, 1),
+            ),
+            IndirectScenePass(
+                "forward_late", self.load_fb, *draw, indirect=self.late, draw_count=self.count
+            ),
+            LeavePass("cull_counts", [Use(self.counts, "host_read")], label="forward_late"),
+        ]
 
     def passes(self) -> list[Pass]:
         """Early draw, pyramid, cull, late draw: in place of the binding's one draw."""
@@ -171,8 +152,3 @@ class OcclusionCulling:
             "early": early,
             "late": late,
         }
-
-    def close(self) -> None:
-        for obj in reversed(self._closables):
-            obj.close()
-        self._closables.clear()

@@ -18,6 +18,7 @@ from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
 from ..gpu.graph import Use
 from ..gpu.memory import Image
+from ..gpu.ownership import Owner
 from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
@@ -29,7 +30,7 @@ LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 
 
-class SkyPass:
+class SkyPass(Owner):
     """Draws ``environment`` where ``targets`` (the technique's ``color``, ``linear`` and
     ``depth`` images, display format ``output``) show no surface, seen through ``view``.
     Multisampled targets (MSAA, before the resolve) have no ``color``: the sky is drawn
@@ -48,14 +49,10 @@ class SkyPass:
         display: Display | None = None,
     ) -> None:
         display = display or Display.of(output)
-        self.render_pass: RenderPass | None = None
-        self.framebuffer: Framebuffer | None = None
-        self.pipeline: GraphicsPipeline | None = None
-        self.descriptors: DescriptorSet | None = None
         linear = targets["linear"]
         n = linear.samples
-        try:
-            self.render_pass = RenderPass(
+        self.render_pass = self.own(
+            RenderPass(
                 device,
                 colors=[
                     Attachment("color", output.vk_format, load="keep")
@@ -67,13 +64,17 @@ class SkyPass:
                     "depth", DEPTH_FORMAT, then="sample", load="keep", read_only=True, samples=n
                 ),
             )
-            self.framebuffer = Framebuffer(
+        )
+        self.framebuffer = self.own(
+            Framebuffer(
                 self.render_pass,
                 linear.width,
                 linear.height,
                 borrow={a.name: targets[a.name] for a in self.render_pass.attachments},
             )
-            self.pipeline = GraphicsPipeline(
+        )
+        self.pipeline = self.own(
+            GraphicsPipeline(
                 device,
                 ["fullscreen.vert", "sky.frag"],
                 self.render_pass.handle,
@@ -86,32 +87,23 @@ class SkyPass:
                     spec={**display.spec(), **environment.features()},
                 ),
             )
-            self.descriptors = DescriptorSet(self.pipeline.layout)
-            self.descriptors.write_buffer("view", view.buffer)
-            environment.bind(self.descriptors)
-            self._pass = FullscreenPass(
-                "sky",
-                self.framebuffer,
-                self.pipeline,
-                self.descriptors,
-                use_list=[
-                    Use(view.buffer, "uniform"),
-                    environment.resources()["ibl_specular"],
-                ],
-            )
-        except BaseException:
-            self.close()
-            raise
+        )
+        self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
+        self.descriptors.write_buffer("view", view.buffer)
+        environment.bind(self.descriptors)
+        self._pass = FullscreenPass(
+            "sky",
+            self.framebuffer,
+            self.pipeline,
+            self.descriptors,
+            use_list=[
+                Use(view.buffer, "uniform"),
+                environment.resources()["ibl_specular"],
+            ],
+        )
 
     def uses(self) -> Sequence[Use]:
         return self._pass.uses()
 
     def record(self, cmd: object) -> None:
         self._pass.record(cmd)
-
-    def close(self) -> None:
-        for name in ("descriptors", "pipeline", "framebuffer", "render_pass"):
-            part = getattr(self, name)
-            if part is not None:
-                part.close()
-                setattr(self, name, None)
