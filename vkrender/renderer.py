@@ -25,6 +25,7 @@ from .gpu.device import Device
 from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
+from .gpu.ownership import Owner
 from .options import OUTPUT_FORMATS, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
 from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
@@ -39,7 +40,7 @@ from .techniques.msaa import check_samples
 TechniquePass = ForwardPass | DeferredPass
 
 
-class Renderer:
+class Renderer(Owner):
     """Owns the Vulkan device and the passes for one output size and format.
 
     ``output_format`` is one of ``rgba8`` (default: sRGB encoded exactly in the shader),
@@ -87,21 +88,16 @@ class Renderer:
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
         self.display = Display.of(self.output, tonemap, exposure)
-        self._closed = False
         self._passes: dict[str, TechniquePass] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
         self._prepared: dict[int, Prepared] = {}
-        self.device = Device(device, validation)
-        try:
-            self.msaa = check_samples(self.device, msaa)
-            limits.check_size(self.device, self.width, self.height)
-            limits.check_memory(
-                self.device, self.width, self.height, self.output, "forward", samples=self.msaa
-            )
-        except BaseException:
-            self.device.close()
-            raise
+        self.device = self.own(Device(device, validation))
+        self.msaa = check_samples(self.device, msaa)
+        limits.check_size(self.device, self.width, self.height)
+        limits.check_memory(
+            self.device, self.width, self.height, self.output, "forward", samples=self.msaa
+        )
 
     def _check_open(self) -> None:
         if self._closed or self.device.closed:
@@ -123,12 +119,14 @@ class Renderer:
                 samples=self.msaa,
             )
             if technique == "forward":
-                self._passes[technique] = ForwardPass(
-                    self.device, self.width, self.height, self.output, self.display, self.msaa
+                self._passes[technique] = self.own(
+                    ForwardPass(
+                        self.device, self.width, self.height, self.output, self.display, self.msaa
+                    )
                 )
             else:
-                self._passes[technique] = DeferredPass(
-                    self.device, self.width, self.height, self.output, self.display
+                self._passes[technique] = self.own(
+                    DeferredPass(self.device, self.width, self.height, self.output, self.display)
                 )
         return self._passes[technique]
 
@@ -159,7 +157,9 @@ class Renderer:
             limits.check_memory(
                 self.device, int(size), 6 * int(size), self.output, "forward", held, what
             )
-            self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
+            self._cube_passes[key] = self.own(
+                CubemapPass(self.device, int(size), self.output, method)
+            )
         return self._cube_passes[key]
 
     def targets(self, technique: str = "forward") -> dict[str, Image]:
@@ -259,27 +259,17 @@ class Renderer:
 
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
-        any other call after it raises ClosedError."""
-        if self._closed:
-            return
-        self._closed = True
-        if self.device.closed:  # closed under us: its objects went with it
-            for prepared in list(self._prepared.values()):
-                prepared._closed = True  # nothing left to free: the device took it all
-            self._prepared.clear()
+        any other call after it raises ClosedError. The prepared frames are listed, not
+        owned (each may close first): they are closed here before what the renderer owns,
+        after the queue drained. A device closed under the renderer took its objects with
+        it: nothing calls Vulkan then (`Device.while_open`)."""
+        if not self._closed and hasattr(self, "device"):  # else nothing was made yet
+            self.device.wait_idle()
+            for prepared in reversed(list(self._prepared.values())):
+                prepared.close()
             self._passes.clear()
             self._cube_passes.clear()
-            return
-        self.device.wait_idle()
-        for prepared in reversed(list(self._prepared.values())):
-            prepared.close()
-        for p in reversed(list(self._passes.values())):
-            p.close()
-        self._passes.clear()
-        for c in reversed(list(self._cube_passes.values())):
-            c.close()
-        self._cube_passes.clear()
-        self.device.close()
+        super().close()
 
     def __enter__(self) -> Renderer:
         return self

@@ -13,13 +13,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .gpu.ownership import Owner
 from .scene.atlas import Atlas
 from .scene.texture import Sampler, Texture
 
 __all__ = ["Atlas", "Sampler", "Texture", "TextureProbe", "sample"]
 
 
-class TextureProbe:
+class TextureProbe(Owner):
     """The sampling kernel (``texture_sample.comp``) and the upload kernels on one device."""
 
     def __init__(self, device: object) -> None:
@@ -29,12 +30,8 @@ class TextureProbe:
 
         assert isinstance(device, Device)
         self.device = device
-        self.kernels = TextureKernels(device)
-        try:
-            self.pipeline = ComputePipeline(device, "texture_sample.comp")
-        except BaseException:
-            self.kernels.close()
-            raise
+        self.kernels = self.own(TextureKernels(device))
+        self.pipeline = self.own(ComputePipeline(device, "texture_sample.comp"))
 
     def upload(self, texture: Texture, blit: bool = True) -> object:
         """``texture`` as a `GpuTexture` (the caller closes it); ``blit=False`` makes every
@@ -61,20 +58,17 @@ class TextureProbe:
 
         coords = _coords(uv, lod)
         n = coords.shape[0]
-        own = not isinstance(texture, GpuTexture)
-        gpu = self.upload(texture) if own else texture  # type: ignore[arg-type]
-        assert isinstance(gpu, GpuTexture) and gpu.image is not None
         storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-        made: list = []
-        try:
-            smp = VkSampler(self.device, sampler or Sampler())
-            made.append(smp)
-            cbuf = Buffer.from_array(self.device, coords, storage, name="coords")
-            made.append(cbuf)
-            out = Buffer(self.device, 16 * n, storage, name="samples")
-            made.append(out)
-            ds = DescriptorSet(self.pipeline.layout)
-            made.append(ds)
+        with Owner() as made:  # what the call makes, closed newest first when it returns
+            if isinstance(texture, GpuTexture):
+                gpu = texture
+            else:
+                gpu = made.own(self.upload(texture))  # type: ignore[arg-type]
+            assert isinstance(gpu, GpuTexture) and gpu.image is not None
+            smp = made.own(VkSampler(self.device, sampler or Sampler()))
+            cbuf = made.own(Buffer.from_array(self.device, coords, storage, name="coords"))
+            out = made.own(Buffer(self.device, 16 * n, storage, name="samples"))
+            ds = made.own(DescriptorSet(self.pipeline.layout))
             img = gpu.image
             ds.write_image("probed", img.view, layout_of("sampled", img), smp.handle)
             ds.write_buffer("coords", cbuf)
@@ -98,21 +92,6 @@ class TextureProbe:
                 inputs=[img, cbuf],
             )
             return out.view(np.float32, (n, 4)).copy()
-        finally:
-            for obj in reversed(made):
-                obj.close()
-            if own:
-                gpu.close()
-
-    def close(self) -> None:
-        self.pipeline.close()
-        self.kernels.close()
-
-    def __enter__(self) -> TextureProbe:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def _coords(uv: ArrayLike, lod: ArrayLike) -> np.ndarray:
