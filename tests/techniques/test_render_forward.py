@@ -104,7 +104,7 @@ def test_phong_sphere_matches_raycast(sphere_frames, sphere_refs, sphere_corners
 def test_phong_sphere_matches_analytic_sphere(renderer):
     """A fine UV sphere (96×48) against the exact analytic sphere: only tessellation differs."""
     r = renderer(SIZE, SIZE)
-    frame = r.render(one_object_scene(uv_sphere(1.0, 96, 48), np.eye(4)), CAMERA, "phong")
+    frame = r.render(one_object_scene(uv_sphere(1.0, 96, 48), np.eye(4)), CAMERA, shading="phong")
     ref = raycast.sphere_reference(
         (0.0, 0.0, 0.0),
         1.0,
