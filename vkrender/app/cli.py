@@ -1,5 +1,6 @@
 """The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
-describe the device, and run the gallery and the benchmark."""
+describe the device, write the lecture's colour figures, and run the gallery and the
+benchmark."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -36,7 +38,7 @@ def _load_scene(args: argparse.Namespace):
     if args.obj:
         scene_sources.check(str(args.obj), args.camera)
         return (_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(source or args.scene, args.camera)
+    loaded = scene_sources.load(source or args.scene, args.camera, args.allow_path or ())
     for note in loaded.notes:
         print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
     return (
@@ -81,6 +83,18 @@ def _tone_arguments(p: argparse.ArgumentParser) -> None:
         default=0.0,
         metavar="EV",
         help="exposure in stops: radiance × 2^EV before the tone curve (default 0)",
+    )
+
+
+def _allow_path_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="a folder the scene file may also read from (repeatable); by default a scene "
+        "file reads only files in its own folder tree",
     )
 
 
@@ -374,11 +388,29 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_figure(args: argparse.Namespace) -> int:
+    from ..figures import save_figure
+
+    t0 = time.perf_counter()
+    out = args.out or Path("out") / f"figure_{args.name}.png"
+    path = save_figure(args.name, out, args.width, args.height, device=args.device)
+    print(f"wrote {path.resolve()} in {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (``vkrender: error: ...``, exit status 2)."""
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"vkrender: error: {message} (see {self.prog} --help)\n")
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``vkrender bench ...``: the benchmark's own command line, ``--device`` passed on."""
+    from ..benchmarks.bench import main as bench_main
+
+    device = [] if args.device is None else ["--device", str(args.device)]
+    return bench_main([*device, *args.rest])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -394,6 +426,19 @@ def build_parser() -> argparse.ArgumentParser:
     def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
+    _render_command(sub_parser)
+    _turntable_command(sub_parser)
+    _batch_command(sub_parser)
+    _bench_command(sub_parser)
+    _info_command(sub_parser)
+    _gallery_command(sub_parser)
+    _figure_command(sub_parser)
+    return parser
+
+
+# Long on purpose: one declaration per option of `vkrender render`, in --help's order.
+def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender render``'s options."""
     r = sub_parser("render", help="render a scene to PNG, JPEG, EXR or NPY (by --out's extension)")
     r.add_argument(
         "scene_path",
@@ -461,6 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    _allow_path_argument(r)
     r.add_argument(
         "--debug-views",
         action="store_true",
@@ -480,6 +526,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.set_defaults(func=cmd_render)
 
+
+def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender turntable``'s options."""
     t = sub_parser(
         "turntable",
         help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
@@ -510,6 +559,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _tone_arguments(t)
     _msaa_argument(t)
+    _allow_path_argument(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,
@@ -519,6 +569,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
     t.set_defaults(func=cmd_turntable)
 
+
+def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender batch``'s options."""
     j = sub_parser(
         "batch",
         help="render every scene x view x size of TOML job files, on Ray workers or in-process",
@@ -552,9 +605,17 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     j.set_defaults(func=cmd_batch)
 
-    b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
-    b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.benchmarks.bench
 
+def _bench_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender bench``'s options."""
+    # The benchmark parses its own options (vkrender.benchmarks.arguments), imported only
+    # when it runs: the rest of the command line never loads the benchmarks.
+    b = sub_parser("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
+    b.set_defaults(func=cmd_bench, bench_args=True)
+
+
+def _info_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender info``'s options."""
     i = sub_parser(
         "info",
         help="print the Vulkan device vkrender would use: driver, limits, formats, features",
@@ -562,33 +623,40 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--json", action="store_true", help="print it as one JSON object")
     i.set_defaults(func=cmd_info)
 
+
+def _gallery_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender gallery``'s options."""
     g = sub_parser(
-        "gallery", help="write PNG sheets of the BRDF models, the F0 presets and the glTF assets"
+        "gallery",
+        help="write PNG sheets of the BRDF models, the F0 presets, the glTF assets and the "
+        "colour figures",
     )
     g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
     g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
     g.add_argument(
         "--sheet",
         action="append",
-        choices=("brdf_models", "f0_presets", "assets"),
+        choices=("brdf_models", "f0_presets", "assets", "colour"),
         default=None,
-        help="write only this sheet (repeatable; default: all three)",
+        help="write only this sheet (repeatable; default: all four)",
     )
     g.set_defaults(func=cmd_gallery)
-    return parser
 
 
-def _split_bench(argv: list[str]) -> list[str] | None:
-    """The benchmark's arguments when ``argv`` runs ``bench`` (its own parser), with a
-    global ``--device`` before it passed on; else None."""
-    device: list[str] = []
-    i = 0
-    while i < len(argv) and argv[i].startswith("--device"):
-        device = argv[i : i + 2] if argv[i] == "--device" else [argv[i]]
-        i += len(device)
-    if argv[i : i + 1] != ["bench"]:
-        return None
-    return device + argv[i + 1 :]
+def _figure_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender figure``'s options."""
+    f = sub_parser(
+        "figure",
+        help="write one of the lecture's colour slides as PNG: the visible spectrum, the CIE "
+        "1931 chromaticity diagram, the eye's response beside sRGB",
+    )
+    f.add_argument("name", choices=("spectrum", "chromaticity", "response"), metavar="NAME",
+                   help="spectrum, chromaticity or response")  # fmt: skip
+    f.add_argument("-o", "--out", type=Path, default=None,
+                   help="output PNG (default: out/figure_NAME.png)")  # fmt: skip
+    f.add_argument("--width", type=int, default=None, help="pixels (default: the figure's own)")
+    f.add_argument("--height", type=int, default=None, help="pixels (default: the figure's own)")
+    f.set_defaults(func=cmd_figure)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -603,12 +671,11 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command; any error is one line on stderr and exit status 2 (130 on ^C)."""
     argv = sys.argv[1:] if argv is None else argv
     try:
-        bench_args = _split_bench(argv)
-        if bench_args is not None:
-            from ..benchmarks.bench import main as bench_main
-
-            return bench_main(bench_args)
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args, rest = parser.parse_known_args(argv)
+        if rest and not getattr(args, "bench_args", False):
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        args.rest = rest
         return int(args.func(args))
     except SystemExit as exc:  # argparse's --help (0) and usage errors (2)
         return exc.code if isinstance(exc.code, int) else 2
