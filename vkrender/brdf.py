@@ -74,6 +74,7 @@ from .gpu._vk import ffi, vk
 from .gpu.device import Device
 from .gpu.graph import Use, run_once
 from .gpu.memory import Buffer
+from .gpu.ownership import Owner
 from .gpu.passes import LeavePass
 from .gpu.pipelines import ComputePipeline, DescriptorSet
 from .scene.materials import BRDF_MODELS
@@ -195,23 +196,21 @@ class _EvaluatePass:
             vk.vkCmdDispatch(cmd, groups, 1, 1)
 
 
-class BrdfEvaluator:
-    """The ``brdf_eval.comp`` pipeline on one device, with buffers that grow as needed."""
+class BrdfEvaluator(Owner):
+    """The ``brdf_eval.comp`` pipeline on one device, with buffers that grow as needed
+    (a buffer outgrown is closed then; the current ones when the evaluator closes)."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
-        self.pipeline = ComputePipeline(device, KERNEL)
-        try:
-            layout = self.pipeline.layout
-            layout.check_block("pc", PUSH_DTYPE, "PUSH_DTYPE (vkrender.brdf)")
-            layout.check_block("data", DATA_DTYPE, "DATA_DTYPE (vkrender.brdf)")
-            layout.check_block("result", RESULT_DTYPE, "RESULT_DTYPE (vkrender.brdf)")
-        except BaseException:
-            self.pipeline.close()
-            raise
-        self.descriptors = DescriptorSet(self.pipeline.layout)
+        self.pipeline = self.own(ComputePipeline(device, KERNEL))
+        layout = self.pipeline.layout
+        layout.check_block("pc", PUSH_DTYPE, "PUSH_DTYPE (vkrender.brdf)")
+        layout.check_block("data", DATA_DTYPE, "DATA_DTYPE (vkrender.brdf)")
+        layout.check_block("result", RESULT_DTYPE, "RESULT_DTYPE (vkrender.brdf)")
+        self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
         self._inputs: Buffer | None = None
         self._outputs: Buffer | None = None
+        self.defer(self._close_buffers)
 
     def _buffers(self, in_bytes: int, out_bytes: int) -> tuple[Buffer, Buffer]:
         usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
@@ -258,19 +257,11 @@ class BrdfEvaluator:
         )
         return outputs.view(RESULT_DTYPE, (count, 3)).copy()
 
-    def close(self) -> None:
+    def _close_buffers(self) -> None:
         for b in (self._outputs, self._inputs):
             if b is not None:
                 b.close()
         self._inputs = self._outputs = None
-        self.descriptors.close()
-        self.pipeline.close()
-
-    def __enter__(self) -> BrdfEvaluator:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 class _Default(TypedDict, total=False):
