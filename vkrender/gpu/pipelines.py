@@ -351,6 +351,66 @@ class GraphicsState:
     samples: int = 1
 
 
+def _vertex_input(layout: VertexLayout | None) -> object:
+    """The vertex input state of ``layout`` (per vertex, and per instance where it has
+    instance attributes); none without a layout (positions from gl_VertexIndex)."""
+    if layout is None:
+        return vk.VkPipelineVertexInputStateCreateInfo()
+    rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]
+    if layout.instance_attributes:
+        rates.append(
+            (
+                layout.instance_stride,
+                vk.VK_VERTEX_INPUT_RATE_INSTANCE,
+                layout.instance_attributes,
+            )
+        )
+    vb = [
+        vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
+        for b, (stride, rate, _) in enumerate(rates)
+    ]
+    va = [
+        vk.VkVertexInputAttributeDescription(location=loc, binding=b, format=fmt, offset=off)
+        for b, (_, _, attrs) in enumerate(rates)
+        for loc, fmt, off in attrs
+    ]
+    return vk.VkPipelineVertexInputStateCreateInfo(
+        vertexBindingDescriptionCount=len(vb),
+        pVertexBindingDescriptions=vb,
+        vertexAttributeDescriptionCount=len(va),
+        pVertexAttributeDescriptions=va,
+    )
+
+
+def _blend_state(state: GraphicsState) -> object:
+    """Colour blending: attachments in ``state.blend`` blended "over", those in
+    ``state.masked`` not written, the others written as they are."""
+    mask = (
+        vk.VK_COLOR_COMPONENT_R_BIT
+        | vk.VK_COLOR_COMPONENT_G_BIT
+        | vk.VK_COLOR_COMPONENT_B_BIT
+        | vk.VK_COLOR_COMPONENT_A_BIT
+    )
+    blends = [
+        vk.VkPipelineColorBlendAttachmentState(
+            colorWriteMask=0 if i in state.masked else mask,
+            blendEnable=i in state.blend,
+            srcColorBlendFactor=vk.VK_BLEND_FACTOR_SRC_ALPHA,
+            dstColorBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+            colorBlendOp=vk.VK_BLEND_OP_ADD,
+            srcAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE,
+            dstAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+            alphaBlendOp=vk.VK_BLEND_OP_ADD,
+        )
+        if i in state.blend or i in state.masked
+        else vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
+        for i in range(state.color_count)
+    ]
+    return vk.VkPipelineColorBlendStateCreateInfo(
+        attachmentCount=len(blends), pAttachments=blends or None
+    )
+
+
 class GraphicsPipeline(_Pipeline):
     """A graphics pipeline from named stages (``forward.vert``, ``forward.frag``, ...).
 
@@ -378,36 +438,7 @@ class GraphicsPipeline(_Pipeline):
             )
             for m, si in zip(self.modules, spec_infos, strict=True)
         ]
-        if state.vertex is not None:
-            layout = state.vertex
-            rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]
-            if layout.instance_attributes:
-                rates.append(
-                    (
-                        layout.instance_stride,
-                        vk.VK_VERTEX_INPUT_RATE_INSTANCE,
-                        layout.instance_attributes,
-                    )
-                )
-            vb = [
-                vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
-                for b, (stride, rate, _) in enumerate(rates)
-            ]
-            va = [
-                vk.VkVertexInputAttributeDescription(
-                    location=loc, binding=b, format=fmt, offset=off
-                )
-                for b, (_, _, attrs) in enumerate(rates)
-                for loc, fmt, off in attrs
-            ]
-            vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
-                vertexBindingDescriptionCount=len(vb),
-                pVertexBindingDescriptions=vb,
-                vertexAttributeDescriptionCount=len(va),
-                pVertexAttributeDescriptions=va,
-            )
-        else:
-            vertex_input = vk.VkPipelineVertexInputStateCreateInfo()
+        vertex_input = _vertex_input(state.vertex)
         assembly = vk.VkPipelineInputAssemblyStateCreateInfo(topology=state.topology)
         viewport = vk.VkPipelineViewportStateCreateInfo(viewportCount=1, scissorCount=1)
         raster = vk.VkPipelineRasterizationStateCreateInfo(
@@ -426,30 +457,7 @@ class GraphicsPipeline(_Pipeline):
             depthWriteEnable=state.depth_write,
             depthCompareOp=state.depth_compare,
         )
-        mask = (
-            vk.VK_COLOR_COMPONENT_R_BIT
-            | vk.VK_COLOR_COMPONENT_G_BIT
-            | vk.VK_COLOR_COMPONENT_B_BIT
-            | vk.VK_COLOR_COMPONENT_A_BIT
-        )
-        blends = [
-            vk.VkPipelineColorBlendAttachmentState(
-                colorWriteMask=0 if i in state.masked else mask,
-                blendEnable=i in state.blend,
-                srcColorBlendFactor=vk.VK_BLEND_FACTOR_SRC_ALPHA,
-                dstColorBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
-                colorBlendOp=vk.VK_BLEND_OP_ADD,
-                srcAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE,
-                dstAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
-                alphaBlendOp=vk.VK_BLEND_OP_ADD,
-            )
-            if i in state.blend or i in state.masked
-            else vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
-            for i in range(state.color_count)
-        ]
-        blend = vk.VkPipelineColorBlendStateCreateInfo(
-            attachmentCount=len(blends), pAttachments=blends or None
-        )
+        blend = _blend_state(state)
         dynamic = vk.VkPipelineDynamicStateCreateInfo(
             dynamicStateCount=2,
             pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR],

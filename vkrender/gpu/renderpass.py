@@ -126,6 +126,33 @@ def _clear_value(a: Attachment, value: ClearValue) -> object:
     return vk.VkClearValue(color=vk.VkClearColorValue(float32=list(value)))
 
 
+def _description(a: Attachment) -> object:
+    """The VkAttachmentDescription of ``a``: loaded or cleared, stored unless nothing
+    reads it after, in its one layout before, during and after the pass."""
+    # A read-only attachment stores nothing (STORE_OP_NONE, Vulkan 1.3): DONT_CARE
+    # would leave its contents undefined, STORE would count as a write.
+    store = (
+        vk.VK_ATTACHMENT_STORE_OP_NONE
+        if a.read_only
+        else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
+        if a.then == "none"
+        else vk.VK_ATTACHMENT_STORE_OP_STORE
+    )
+    load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if a.load == "clear" else vk.VK_ATTACHMENT_LOAD_OP_LOAD
+    return vk.VkAttachmentDescription(
+        format=a.format,
+        samples=a.samples,  # VK_SAMPLE_COUNT_n_BIT == n
+        loadOp=load,
+        storeOp=store,
+        stencilLoadOp=load,
+        stencilStoreOp=store
+        if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
+        else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
+        initialLayout=a.layout(),
+        finalLayout=a.layout(),
+    )
+
+
 class RenderPass(Owner):
     """A single-subpass render pass: colour attachments in shader-location order + depth.
 
@@ -161,36 +188,7 @@ class RenderPass(Owner):
         self.device = device
         self.colors, self.depth = list(colors), depth
         self.attachments = all_attachments
-        descs = []
-        for a in all_attachments:
-            # A read-only attachment stores nothing (STORE_OP_NONE, Vulkan 1.3): DONT_CARE
-            # would leave its contents undefined, STORE would count as a write.
-            store = (
-                vk.VK_ATTACHMENT_STORE_OP_NONE
-                if a.read_only
-                else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE
-                if a.then == "none"
-                else vk.VK_ATTACHMENT_STORE_OP_STORE
-            )
-            load = (
-                vk.VK_ATTACHMENT_LOAD_OP_CLEAR
-                if a.load == "clear"
-                else vk.VK_ATTACHMENT_LOAD_OP_LOAD
-            )
-            descs.append(
-                vk.VkAttachmentDescription(
-                    format=a.format,
-                    samples=a.samples,  # VK_SAMPLE_COUNT_n_BIT == n
-                    loadOp=load,
-                    storeOp=store,
-                    stencilLoadOp=load,
-                    stencilStoreOp=store
-                    if aspect_of(a.format) & vk.VK_IMAGE_ASPECT_STENCIL_BIT
-                    else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
-                    initialLayout=a.layout(),
-                    finalLayout=a.layout(),
-                )
-            )
+        descs = [_description(a) for a in all_attachments]
         color_refs = []
         for slot in colors:
             index = vk.VK_ATTACHMENT_UNUSED if slot is None else used.index(slot)
