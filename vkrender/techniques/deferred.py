@@ -55,6 +55,7 @@ from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import LIGHT_FEATURE_RANGE
 from ..gpu_scene.view import ViewBuffer
 from ..options import CULLING_MODES, check_choice
+from .ambient_occlusion import AmbientOcclusionBinding, AmbientOcclusionPass
 from .display import Display
 from .forward import DisplayEncode, TransparentDraws, forward_pipeline
 from .gbuffer import (
@@ -93,6 +94,7 @@ class DeferredBinding(Owner):
         view: ViewBuffer,
         culling: str,
         extras: bool,
+        ao: AmbientOcclusionPass | None = None,
     ) -> None:
         self.pass_ = pass_
         self.buffers = buffers
@@ -116,31 +118,42 @@ class DeferredBinding(Owner):
             features["GBUFFER_MAPS"] = mask & MATERIAL_TARGET_MAPS
         if self.cull:  # the fragment pass has a stage file of its own for the extras
             features["WRITE_EXTRAS"] = int(self.extras)
+        # Screen-space AO between the G-buffer and the lighting (ambient_occlusion.py).
+        self.ao: AmbientOcclusionBinding | None = None
+        if ao is not None:
+            features["AO"] = ao.options.lighting_mode
         key = PipelineCache.key("extras" if self.extras else "color", features)
         self.lighting: ComputePipeline | GraphicsPipeline = pipelines.borrow(self, key)
         self.transparent: TransparentDraws | None = None
-        self._bind()
+        self._bind(ao)
 
     def material_outputs(self) -> list[Image]:
         """The material targets this scene's G-buffer has (roughness_metallic, emissive,
         occlusion: those its maps need), for a full readback."""
         return self.gbuffer.material_outputs()
 
-    def _bind(self) -> None:
+    def _bind(self, ao: AmbientOcclusionPass | None) -> None:
         pass_, buffers = self.pass_, self.buffers
         lighting = self.lighting
         self.light_set = self.own(DescriptorSet(lighting.layout))
         bind_scene(self.light_set, buffers, self.view)
         images = self.framebuffer.images
         smp = pass_.sampler.handle
+        if ao is not None:
+            self.ao = self.own(ao.bind(self.view, images["depth"], images["normal"]))
+        # Without AO the AO binding holds the albedo too, never read (AO compiled out).
+        ao_image = self.ao.image if self.ao is not None else images["albedo"]
+        self.light_set.write_image("g_ao", ao_image.view, layout_of("sampled", ao_image), smp)
         for target in (*GBUFFER_TARGETS, GBufferTarget(DEPTH, "g_depth")):
             # A target the scene lacks: its binding holds the albedo, never read.
             img = images.get(target.attachment.name, images["albedo"])
             self.light_set.write_image(target.sampler, img.view, layout_of("sampled", img), smp)
         after = self._transparent_passes() if buffers.transparent else []
+        ao_passes = self.ao.passes() if self.ao is not None else []
         if not self.cull:
             self._graph_passes: list[Pass] = [
                 self.gbuffer.pass_(),
+                *ao_passes,
                 self._fullscreen_lighting(),
                 *after,
             ]
@@ -155,7 +168,12 @@ class DeferredBinding(Owner):
         for img in pass_.storage_outputs():
             self.light_set.write_image(f"out_{img.name}", img.view, layout_of("storage_write", img))
         assert isinstance(lighting, ComputePipeline)
-        self._graph_passes = [self.gbuffer.pass_(), *self._tiled_lighting(lighting), *after]
+        self._graph_passes = [
+            self.gbuffer.pass_(),
+            *ao_passes,
+            *self._tiled_lighting(lighting),
+            *after,
+        ]
 
     def _transparent_passes(self) -> list[Pass]:
         """After the lighting: the transparent instances drawn over the lit linear target
@@ -185,6 +203,12 @@ class DeferredBinding(Owner):
         assert self.transparent.encode is not None  # deferred is never multisampled
         return [draw, self.transparent.encode]
 
+    def _lighting_reads(self) -> list[Use]:
+        """The lighting pass's reads: the G-buffer's (`GBufferDraws.reads`) and the AO
+        image when on."""
+        ao = [Use(self.ao.image, "sampled")] if self.ao is not None else []
+        return [*self.gbuffer.reads(), *ao]
+
     def _fullscreen_lighting(self) -> FullscreenPass:
         assert isinstance(self.lighting, GraphicsPipeline)
         clears = self.pass_.display.clears(self.buffers.scene.background)
@@ -193,7 +217,7 @@ class DeferredBinding(Owner):
             self.pass_.light_framebuffers[self.extras],
             self.lighting,
             self.light_set,
-            self.gbuffer.reads(),
+            self._lighting_reads(),
             clears={**clears, "light_count": (0.0, 0.0, 0.0, 0.0)},
         )
 
@@ -231,7 +255,7 @@ class DeferredBinding(Owner):
                 lighting,
                 self.light_set,
                 [
-                    *self.gbuffer.reads(),
+                    *self._lighting_reads(),
                     Use(pass_.tile_list, "storage_read"),
                     # All three are bound (the unwritten ones compiled out, but
                     # still declared, so in the storage layout).
@@ -422,11 +446,16 @@ class DeferredPass(Owner):
         )
 
     def bind(
-        self, buffers: PreparedScene, view: ViewBuffer, culling: str = "tiled", extras: bool = True
+        self,
+        buffers: PreparedScene,
+        view: ViewBuffer,
+        culling: str = "tiled",
+        extras: bool = True,
+        ao: AmbientOcclusionPass | None = None,
     ) -> DeferredBinding:
         """``buffers`` seen through ``view``; ``extras`` writes linear radiance and light
-        counts too."""
-        return DeferredBinding(self, buffers, view, culling, extras)
+        counts too; ``ao``: screen-space AO of the indirect light."""
+        return DeferredBinding(self, buffers, view, culling, extras, ao)
 
     def lit_tiles(self) -> int:
         """How many tiles (TILE_W × TILE_H) the last frame lit (the others are pure background)."""
