@@ -62,9 +62,9 @@ lazily created module-level `Device` is used (closed at exit); with one, a tempo
 from __future__ import annotations
 
 import atexit
+import functools
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from typing import TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -264,41 +264,29 @@ class BrdfEvaluator(Owner):
         self._inputs = self._outputs = None
 
 
-class _Default(TypedDict, total=False):
-    """The evaluator (and its device) that calls without a ``device`` share."""
+class _SharedEvaluator(Owner):
+    """The evaluator, on a device of its own, that calls without a ``device`` share."""
 
-    evaluator: BrdfEvaluator
-    device: Device
-
-
-_default: _Default = {}
+    def __init__(self) -> None:
+        self.device = self.own(Device())
+        self.evaluator = self.own(BrdfEvaluator(self.device))
 
 
-def _close_default() -> None:
-    evaluator = _default.pop("evaluator", None)
-    device = _default.pop("device", None)
-    if evaluator is not None:
-        evaluator.close()
-    if device is not None:
-        device.close()
+@functools.cache
+def _shared_evaluator() -> BrdfEvaluator:
+    """The one `_SharedEvaluator`'s evaluator, made on first use and closed at exit."""
+    shared = _SharedEvaluator()
+    atexit.register(shared.close)
+    return shared.evaluator
 
 
 @contextmanager
 def _evaluator(device: Device | None) -> Iterator[BrdfEvaluator]:
-    if device is not None:
-        with BrdfEvaluator(device) as ev:
-            yield ev
+    if device is None:
+        yield _shared_evaluator()
         return
-    if "evaluator" not in _default:
-        dev = Device()
-        try:
-            _default["evaluator"] = BrdfEvaluator(dev)
-        except BaseException:
-            dev.close()
-            raise
-        _default["device"] = dev
-        atexit.register(_close_default)
-    yield _default["evaluator"]
+    with BrdfEvaluator(device) as ev:
+        yield ev
 
 
 def _sample_count(inputs: Mapping[str, object]) -> int:

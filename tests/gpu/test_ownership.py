@@ -15,7 +15,7 @@ from vkrender.errors import ClosedError, LimitError
 from vkrender.gpu._vk import vk
 from vkrender.gpu.device import PROCESS_LOG, Device
 from vkrender.gpu.memory import Buffer, Image
-from vkrender.gpu.ownership import Owner
+from vkrender.gpu.ownership import Owner, closed_on_error
 from vkrender.gpu.renderpass import Attachment, Framebuffer, RenderPass
 
 
@@ -193,24 +193,24 @@ def test_a_renderer_refused_before_its_device_raises_the_refusal() -> None:
 
 
 # -- the idiom stays one -------------------------------------------------------------------
-_OWNING_FOLDERS = ("gpu", "gpu_scene", "techniques")
+PACKAGE = Path(vkrender.__file__).parent
+# ownership.py is the base, the one undo block; io/ may not import the GPU wrappers (its
+# atomic writes remove a temporary file, not a resource an object holds).
+_EXEMPT = (PACKAGE / "gpu" / "ownership.py", PACKAGE / "io")
 
 
-def _classes(folder: str) -> list[tuple[Path, ast.ClassDef]]:
-    root = Path(vkrender.__file__).parent / folder
-    found = []
-    for path in sorted(root.rglob("*.py")):
-        if path.name == "ownership.py":  # the base: the one undo block
-            continue
-        tree = ast.parse(path.read_text(), str(path))
-        found += [(path, node) for node in ast.walk(tree) if isinstance(node, ast.ClassDef)]
-    return found
+def _modules() -> list[tuple[Path, ast.Module]]:
+    return [
+        (path, ast.parse(path.read_text(), str(path)))
+        for path in sorted(PACKAGE.rglob("*.py"))
+        if not any(path == e or e in path.parents for e in _EXEMPT)
+    ]
 
 
-def _undo_blocks(cls: ast.ClassDef) -> list[str]:
-    """``except BaseException`` handlers and ``_PARTS`` attributes in ``cls``."""
+def _undo_blocks(tree: ast.AST) -> list[str]:
+    """``except BaseException`` handlers and ``_PARTS`` attributes in ``tree``."""
     out = []
-    for node in ast.walk(cls):
+    for node in ast.walk(tree):
         if isinstance(node, ast.ExceptHandler) and node.type is not None:
             names = node.type.elts if isinstance(node.type, ast.Tuple) else [node.type]
             if any(isinstance(n, ast.Name) and n.id == "BaseException" for n in names):
@@ -229,15 +229,26 @@ def _undo_blocks(cls: ast.ClassDef) -> list[str]:
     return out
 
 
-def test_no_class_writes_its_own_undo() -> None:
-    """Every class under gpu/, gpu_scene/ and techniques/ leaves undoing to `Owner`."""
+def test_no_module_writes_its_own_undo() -> None:
+    """Every class and function of the package (but the base and io/) leaves undoing to
+    `Owner` (or to `closed_on_error`, for an object made and worked with before it is
+    returned)."""
     found = [
-        f"{path.relative_to(Path(vkrender.__file__).parent)} {cls.name} {what}"
-        for folder in _OWNING_FOLDERS
-        for path, cls in _classes(folder)
-        for what in _undo_blocks(cls)
+        f"{path.relative_to(PACKAGE)} {what}"
+        for path, tree in _modules()
+        for what in _undo_blocks(tree)
     ]
     assert not found, "hand-written undo (use Owner.own / Owner.defer):\n" + "\n".join(found)
+
+
+def test_closed_on_error_closes_only_on_error() -> None:
+    log: list[str] = []
+    with closed_on_error(Fake("kept", log)) as kept:
+        pass
+    assert log == [] and kept.name == "kept"
+    with pytest.raises(RuntimeError), closed_on_error(Fake("dropped", log)):
+        raise RuntimeError("the work failed")
+    assert log == ["dropped"]
 
 
 def test_the_check_finds_an_undo_block() -> None:
@@ -251,5 +262,4 @@ def test_the_check_finds_an_undo_block() -> None:
         "        except BaseException:\n"
         "            raise\n"
     )
-    (cls,) = [n for n in ast.walk(ast.parse(source)) if isinstance(n, ast.ClassDef)]
-    assert _undo_blocks(cls) == ["line 2: _PARTS", "line 6: except BaseException"]
+    assert _undo_blocks(ast.parse(source)) == ["line 2: _PARTS", "line 6: except BaseException"]

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from ..errors import VkRenderError
+from ..gpu.ownership import Owner
 from ..io.scene_sources import Loaded
 from .jobs import SceneRef, Shot
 from .worker import FrameWorker, Rendered
@@ -104,7 +105,7 @@ def take_chunk(
     return queue.popleft() if queue else None
 
 
-class InProcessPool:
+class InProcessPool(Owner):
     """``--workers 1`` without Ray: one `FrameWorker` in the driver's process."""
 
     workers = 1
@@ -112,7 +113,7 @@ class InProcessPool:
 
     def __init__(self, load: SceneLoader, device: str | int | None = None) -> None:
         self.load = load
-        self.worker = FrameWorker(device)
+        self.worker = self.own(FrameWorker(device))
 
     def run(self, groups: list[tuple[SceneRef, list[Shot]]]) -> Iterator[Outcome]:
         for ref, shots in groups:
@@ -126,9 +127,6 @@ class InProcessPool:
 
     def status(self) -> str:
         return "1 in-process"
-
-    def close(self) -> None:
-        self.worker.close()
 
 
 RAY_OPTIONS: dict[str, Any] = dict(
@@ -241,7 +239,7 @@ class _Actor:
         return rendered
 
 
-class RayPool:
+class RayPool(Owner):
     """``workers`` Ray actors of ``cpus`` CPUs each, on the cluster at ``address`` or on a
     local Ray started for the pool (and stopped by `close`). ``actor``: the actors' class,
     `_Actor`'s interface (the batch benchmark swaps in one that renders nothing)."""
@@ -269,28 +267,27 @@ class RayPool:
         else:
             start_local_ray((workers if workers is not None else os.cpu_count() or 1) * cpus)
             self.owns_ray = True
-        try:
-            total = int(ray.cluster_resources().get("CPU", 0))
-            self.workers = workers if workers is not None else max(1, total // cpus)
-            if self.workers * cpus > total:
-                raise BatchError(
-                    f"{self.workers} workers of {cpus} CPU(s) need {self.workers * cpus} CPUs; "
-                    f"the Ray cluster has {total}"
-                )
-            env = {k: v for k, v in os.environ.items() if k.startswith("VKRENDER_")}
-            remote = ray.remote(actor).options(
-                num_cpus=cpus,
-                max_restarts=RESTARTS,
-                max_task_retries=RESTARTS,
-                scheduling_strategy="SPREAD",
+        if self.owns_ray:
+            self.defer(ray.shutdown)  # after the actors stopped
+        self.defer(self._kill_actors)
+        total = int(ray.cluster_resources().get("CPU", 0))
+        self.workers = workers if workers is not None else max(1, total // cpus)
+        if self.workers * cpus > total:
+            raise BatchError(
+                f"{self.workers} workers of {cpus} CPU(s) need {self.workers * cpus} CPUs; "
+                f"the Ray cluster has {total}"
             )
-            self.actors = [remote.remote(env, device) for _ in range(self.workers)]
-            self.pids = ray.get([a.pid.remote() for a in self.actors])
-            self.restarts = 0
-            self.dead: set[int] = set()
-        except BaseException:
-            self.close()
-            raise
+        env = {k: v for k, v in os.environ.items() if k.startswith("VKRENDER_")}
+        remote = ray.remote(actor).options(
+            num_cpus=cpus,
+            max_restarts=RESTARTS,
+            max_task_retries=RESTARTS,
+            scheduling_strategy="SPREAD",
+        )
+        self.actors = [remote.remote(env, device) for _ in range(self.workers)]
+        self.pids = ray.get([a.pid.remote() for a in self.actors])
+        self.restarts = 0
+        self.dead: set[int] = set()
 
     def status(self) -> str:
         alive = self.workers - len(self.dead)
@@ -374,15 +371,11 @@ class RayPool:
                 finish(chunk)
                 yield Outcome(chunk, rendered)
 
-    def close(self) -> None:
-        """Stop the actors, then the local Ray this pool started (if it did)."""
-        ray = self.ray
+    def _kill_actors(self) -> None:
+        """Stop the actors (on close; the local Ray this pool started stops after them)."""
         for actor in self.actors:
             try:
-                ray.kill(actor, no_restart=True)
+                self.ray.kill(actor, no_restart=True)
             except Exception:  # noqa: BLE001 - an actor already gone
                 pass
         self.actors = []
-        if self.owns_ray:
-            ray.shutdown()
-            self.owns_ray = False

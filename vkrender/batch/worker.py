@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import turntable
 from ..frame import Frame
+from ..gpu.ownership import Owner
 from ..io.files import IMAGE_TYPES
 from ..io.images import display_rgba8, to_rgba8
 from ..io.scene_sources import Loaded
@@ -91,8 +92,11 @@ def encode(frame: Frame, file: str, output_format: str) -> bytes:
         return path.read_bytes()
 
 
-class FrameWorker:
-    """Renders shots; owns its renderers and the prepared scene (``close`` frees them)."""
+class FrameWorker(Owner):
+    """Renders shots; owns its renderers and the prepared scene (``close`` frees them).
+
+    Both come and go while it works (the oldest renderer closed for a new one, the
+    prepared scene for the next): what is open at close is released by one undo step."""
 
     def __init__(self, device: str | int | None = None, validation: bool | None = None) -> None:
         self.device = device
@@ -102,6 +106,7 @@ class FrameWorker:
         self.prepared_key: tuple[object, ...] | None = None
         self.frame: Frame | None = None
         self.bounds: tuple[str, turntable.Bounds] | None = None
+        self.defer(self._close_open)
 
     def renderer(self, settings: Settings) -> Renderer:
         """The open renderer of ``settings``, made (and the oldest closed) as needed."""
@@ -188,14 +193,8 @@ class FrameWorker:
             renderer.device.check_validation()
         return results
 
-    def close(self) -> None:
+    def _close_open(self) -> None:
         """Close the prepared scene, then the renderers (the reverse of making them)."""
         self._drop_prepared()
         while self.renderers:
             self.renderers.popitem()[1].close()
-
-    def __enter__(self) -> FrameWorker:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

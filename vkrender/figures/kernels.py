@@ -14,6 +14,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Use, run_once
 from ..gpu.memory import Buffer
+from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from . import fields as fg
@@ -72,27 +73,18 @@ PUSH_DTYPES: dict[str, np.dtype] = {
 _COLOURS = {"plot": fg.PLOT_SRGB8, "lightness": fg.LIGHTNESS_SRGB8, "srgb": fg.SRGB_CURVE_SRGB8}
 
 
-class FigureKernels:
+class FigureKernels(Owner):
     """The three figure pipelines on one device (checked against PUSH_DTYPES)."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
         self.pipelines: dict[str, ComputePipeline] = {}
-        try:
-            for name in fg.FIGURES:
-                pipeline = ComputePipeline(device, f"figure_{name}.comp")
-                self.pipelines[name] = pipeline
-                pipeline.layout.check_block(
-                    "pc", PUSH_DTYPES[name], f"PUSH_DTYPES[{name!r}] (vkrender.figures.kernels)"
-                )
-        except BaseException:
-            self.close()
-            raise
-
-    def close(self) -> None:
-        for pipeline in reversed(list(self.pipelines.values())):
-            pipeline.close()
-        self.pipelines.clear()
+        for name in fg.FIGURES:
+            pipeline = self.own(ComputePipeline(device, f"figure_{name}.comp"))
+            self.pipelines[name] = pipeline
+            pipeline.layout.check_block(
+                "pc", PUSH_DTYPES[name], f"PUSH_DTYPES[{name!r}] (vkrender.figures.kernels)"
+            )
 
 
 def _push(name: str, lay: object) -> tuple[np.ndarray, np.ndarray | None]:

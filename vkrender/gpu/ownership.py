@@ -5,14 +5,15 @@ onto a stack, ``self.defer(fn)`` any other undo step (destroying a Vulkan handle
 `close` runs the stack once, newest first, so a thing is released before what it was made
 from. A constructor that raises is undone by the base, once, in the same order: a subclass
 never writes its own ``except BaseException`` block, and a half-built object releases
-exactly what it had made.
+exactly what it had made. A function that makes an object and works with it before
+returning it writes ``with closed_on_error(thing):`` around that work.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
-from contextlib import ExitStack
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
 from typing import Any, Protocol, TypeVar
 
 
@@ -77,3 +78,14 @@ class Owner:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+@contextmanager
+def closed_on_error(thing: T) -> Iterator[T]:
+    """``thing``, closed if the ``with`` block raises and left open otherwise: for a
+    function that makes an object, then works with it before handing it to its caller."""
+    try:
+        yield thing
+    except BaseException:
+        thing.close()
+        raise

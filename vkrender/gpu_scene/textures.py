@@ -36,7 +36,7 @@ from ..gpu.formats import format_info
 from ..gpu.graph import Pass, PassTimer, Use, layout_of, run_once
 from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
 from ..gpu.memory import Buffer, Image, ImageLevel
-from ..gpu.ownership import Owner
+from ..gpu.ownership import Owner, closed_on_error
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
@@ -285,12 +285,8 @@ def upload(
     device: Device, texture: Texture, kernels: TextureKernels, blit: bool = True
 ) -> GpuTexture:
     """``texture`` uploaded and mipmapped now (one submission); ``blit`` as `GpuTexture`."""
-    gpu = GpuTexture(device, texture, kernels, blit)
-    try:
+    with closed_on_error(GpuTexture(device, texture, kernels, blit)) as gpu:
         gpu.upload()
-    except BaseException:
-        gpu.close()
-        raise
     return gpu
 
 

@@ -33,11 +33,11 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from types import TracebackType
 from typing import Any, cast
 
 import numpy as np
 
+from ...gpu.ownership import Owner
 from ...scene.camera import Camera
 from ...scene.geometry import Mesh
 from ...scene.lights import PointLight
@@ -275,6 +275,26 @@ def _linear_to_srgb(c: float) -> float:
     return 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1.0 / 2.4) - 0.055
 
 
+def _mesh_groups(
+    scene: Scene, eye: np.ndarray, front_to_back: bool
+) -> list[tuple[Mesh, list[int]]]:
+    """The instances' indices grouped by mesh, in the scene's order; ``front_to_back``:
+    each group's nearest first, and the groups with the most instances first."""
+    groups: dict[int, tuple[Mesh, list[int]]] = {}
+    for index, inst in enumerate(scene.instances):
+        groups.setdefault(id(inst.mesh), (inst.mesh, []))[1].append(index)
+    ordered = list(groups.values())
+    if front_to_back:
+
+        def distance(i: int) -> float:
+            return float(np.linalg.norm(scene.instances[i].transform[:3, 3] - eye))
+
+        for _, members in ordered:
+            members.sort(key=distance)
+        ordered.sort(key=lambda g: len(g[1]), reverse=True)
+    return ordered
+
+
 def create_context() -> Any:
     """A standalone OpenGL 4.5 core context on EGL, loading the versioned GL and EGL sonames."""
     try:
@@ -292,7 +312,7 @@ def create_context() -> Any:
         ) from exc
 
 
-class ModernGLPeer:
+class ModernGLPeer(Owner):
     """The scene and camera on an OpenGL 4.5 llvmpipe context, renderable as forward or deferred.
 
     ``front_to_back`` sorts the instances of each mesh nearest first and draws the mesh groups
@@ -308,19 +328,15 @@ class ModernGLPeer:
             raise ValueError(f"width and height must be positive integers, got {width}×{height}")
         self.width, self.height = int(width), int(height)
         self.ctx = create_context()
+        self.defer(self.ctx.release)  # released last, after every object made in it
         import moderngl
 
         self._moderngl = moderngl
-        self._objects: list[Any] = []
-        try:
-            self._build(scene, camera, front_to_back)
-        except BaseException:
-            self.close()
-            raise
+        self._build(scene, camera, front_to_back)
 
     def _keep(self, obj: Any) -> Any:
-        """Remember a GL object so that close() releases it."""
-        self._objects.append(obj)
+        """Take a GL object to be released when this peer closes (before the context)."""
+        self.defer(obj.release)
         return obj
 
     @staticmethod
@@ -341,31 +357,13 @@ class ModernGLPeer:
                     f"material {inst.material.name!r} uses {model!r}"
                 )
 
-    # Long on purpose: the straightforward OpenGL program a user would write, set-up read top
-    # to bottom as one piece (the benchmark's peer must not be cleverer than that).
     def _build(self, scene: Scene, camera: Camera, front_to_back: bool) -> None:
         """Upload meshes, instances, lights and materials; compile programs; make targets."""
         self._check(scene)
-        mgl, ctx = self._moderngl, self.ctx
-        w, h = self.width, self.height
+        ctx = self.ctx
         lights = [light for light in scene.lights if isinstance(light, PointLight)]  # all (_check)
-        view = camera.view()
-        self._view_proj = _gl_projection(camera, w / h) @ view
+        self._view_proj = _gl_projection(camera, self.width / self.height) @ camera.view()
         eye = np.asarray(camera.eye, dtype=np.float64)
-
-        groups: dict[int, tuple[Mesh, list[int]]] = {}
-        for index, inst in enumerate(scene.instances):
-            groups.setdefault(id(inst.mesh), (inst.mesh, []))[1].append(index)
-        ordered = list(groups.values())
-        if front_to_back:
-
-            def distance(i: int) -> float:
-                return float(np.linalg.norm(scene.instances[i].transform[:3, 3] - eye))
-
-            for _, members in ordered:
-                members.sort(key=distance)
-            ordered.sort(key=lambda g: len(g[1]), reverse=True)
-
         defines = self._defines(len(lights))
         forward = self._keep(
             ctx.program(
@@ -380,7 +378,28 @@ class ModernGLPeer:
             )
         )
         self._programs = {"forward": forward, "gbuffer": gbuffer}
+        materials = self._upload_instances(scene, _mesh_groups(scene, eye, front_to_back))
+        table = self._upload_lights_and_materials(lights, materials)
+        lighting = self._keep(
+            ctx.program(
+                vertex_shader=FULLSCREEN_VERTEX,
+                fragment_shader=LIGHTING_FRAGMENT.format(
+                    defines=defines + f"#define NUM_MATERIALS {len(table)}\n",
+                    shading=SHADING_GLSL,
+                    octahedral=OCTAHEDRAL_GLSL,
+                ),
+            )
+        )
+        self._fullscreen = self._keep(ctx.vertex_array(lighting, []))
+        self._set_uniforms(scene, eye, lighting)
+        self._make_targets()
 
+    def _upload_instances(
+        self, scene: Scene, ordered: list[tuple[Mesh, list[int]]]
+    ) -> dict[tuple[float, float, float, float], int]:
+        """One vertex, index and per-instance buffer per mesh, and its vertex array per
+        program (``_draws``); returns the distinct (F0, shininess) pairs, each's index."""
+        ctx = self.ctx
         materials: dict[tuple[float, float, float, float], int] = {}  # (F0, shininess) -> index
         self._draws: list[tuple[dict[str, Any], int]] = []
         for mesh, members in ordered:
@@ -417,40 +436,42 @@ class ModernGLPeer:
                 f"the deferred G-buffer indexes at most {MAX_MATERIALS} distinct "
                 f"(F0, shininess) pairs, the scene has {len(materials)}"
             )
+        return materials
 
-        slots = max(1, len(lights))
-        light_data = np.zeros((2, slots, 4), dtype=np.float32)
+    def _upload_lights_and_materials(
+        self, lights: list[PointLight], materials: dict[tuple[float, float, float, float], int]
+    ) -> np.ndarray:
+        """The lights' UBO (positions, then radiances) and the material table's; returns
+        the table ((F0, shininess) by material index)."""
+        light_data = np.zeros((2, max(1, len(lights)), 4), dtype=np.float32)
         for i, light in enumerate(lights):
             light_data[0, i, :3] = light.position
             light_data[1, i, :3] = light.radiance
-        self._lights = self._keep(ctx.buffer(light_data.tobytes()))
+        self._lights = self._keep(self.ctx.buffer(light_data.tobytes()))
         table = np.zeros((len(materials), 4), dtype=np.float32)
         for key, k in materials.items():
             table[k] = key
-        self._materials = self._keep(ctx.buffer(table.tobytes()))
+        self._materials = self._keep(self.ctx.buffer(table.tobytes()))
+        return table
 
-        lighting = self._keep(
-            ctx.program(
-                vertex_shader=FULLSCREEN_VERTEX,
-                fragment_shader=LIGHTING_FRAGMENT.format(
-                    defines=defines + f"#define NUM_MATERIALS {len(table)}\n",
-                    shading=SHADING_GLSL,
-                    octahedral=OCTAHEDRAL_GLSL,
-                ),
-            )
-        )
-        self._fullscreen = self._keep(ctx.vertex_array(lighting, []))
-
+    def _set_uniforms(self, scene: Scene, eye: np.ndarray, lighting: Any) -> None:
+        """The programs' uniforms: the camera's matrices and eye, ambient, background."""
+        forward, gbuffer = self._programs["forward"], self._programs["gbuffer"]
         for prog in (forward, gbuffer):
             prog["u_view_proj"].write(_mat_bytes(self._view_proj))
         for prog in (forward, lighting):
             prog["u_eye"].value = tuple(float(c) for c in eye)
             prog["u_ambient"].value = tuple(float(c) for c in scene.ambient)
         lighting["u_inv_view_proj"].write(_mat_bytes(np.linalg.inv(self._view_proj)))
-        lighting["u_inv_size"].value = (1.0 / w, 1.0 / h)
+        lighting["u_inv_size"].value = (1.0 / self.width, 1.0 / self.height)
         self._background = tuple(_linear_to_srgb(c) for c in scene.background)
         lighting["u_background"].value = self._background
 
+    def _make_targets(self) -> None:
+        """The colour target, the forward and G-buffer framebuffers, the host arrays read
+        into, the timer queries; the context's face culling."""
+        mgl, ctx = self._moderngl, self.ctx
+        w, h = self.width, self.height
         self._color = self._keep(ctx.texture((w, h), 4, dtype="f1"))
         self._depth_rb = self._keep(ctx.depth_renderbuffer((w, h)))
         self._forward_fbo = self._keep(ctx.framebuffer([self._color], self._depth_rb))
@@ -466,9 +487,8 @@ class ModernGLPeer:
 
         self._raw = np.empty((h, w, 4), dtype=np.uint8)
         self._frame = np.empty((h, w, 4), dtype=np.uint8)
-        self._queries = {
-            name: self._keep(ctx.query(time=True)) for name in ("forward", "gbuffer", "lighting")
-        }
+        # A query has no release of its own: it goes with the context.
+        self._queries = {name: ctx.query(time=True) for name in ("forward", "gbuffer", "lighting")}
         self._marks: list[tuple[str, float]] = []
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
@@ -569,26 +589,3 @@ class ModernGLPeer:
             }
 
         return frame
-
-    def close(self) -> None:
-        """Release every GL object and the context; safe to call twice."""
-        for obj in reversed(self._objects):
-            release = getattr(obj, "release", None)
-            if release is not None:
-                release()
-        self._objects.clear()
-        ctx = getattr(self, "ctx", None)
-        if ctx is not None:
-            ctx.release()
-            self.ctx = None
-
-    def __enter__(self) -> ModernGLPeer:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
