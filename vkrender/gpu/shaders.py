@@ -13,6 +13,7 @@ import os
 import shutil
 import struct
 import subprocess
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -287,194 +288,203 @@ def _string(args: tuple[int, ...]) -> str:
     return struct.pack(f"<{len(args)}I", *args).split(b"\0")[0].decode()
 
 
-def reflect(code: bytes) -> Reflection:
-    """Read entry-point stage, descriptor bindings, block layouts, push constants, spec
-    ids and located outputs from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
-    if len(code) < 20 or len(code) % 4:
-        raise ShaderError("not a SPIR-V module (size is not a whole number of words)")
-    words = struct.unpack(f"<{len(code) // 4}I", code)
-    if words[0] != 0x07230203:
-        raise ShaderError("not a SPIR-V module (bad magic number)")
-    names: dict[int, str] = {}
-    member_names: dict[int, dict[int, str]] = {}
-    decos: dict[int, dict[int, int]] = {}
-    member_decos: dict[int, dict[int, dict[int, int]]] = {}
-    types: dict[int, tuple] = {}
-    constants: dict[int, int] = {}
-    variables: list[tuple[int, int, int]] = []
-    stage = None
-    i = 5
-    while i < len(words):
-        count, op = words[i] >> 16, words[i] & 0xFFFF
-        if count == 0:
-            raise ShaderError(f"corrupt SPIR-V: zero-length instruction at word {i}")
-        args = words[i + 1 : i + count]
-        if op == 15 and stage is None:  # OpEntryPoint
-            stage = _STAGES.get(args[0])
+# The type instructions reflection reads: opcode → the type tuple of its operands.
+_TYPE_OPS: dict[int, Callable[[tuple[int, ...]], tuple]] = {
+    20: lambda a: ("scalar", "bool", 4),  # OpTypeBool
+    21: lambda a: ("scalar", "int" if a[2] else "uint", a[1] // 8),  # OpTypeInt
+    22: lambda a: ("scalar", "float", a[1] // 8),  # OpTypeFloat
+    23: lambda a: ("vector", a[1], a[2]),  # OpTypeVector
+    24: lambda a: ("matrix", a[1], a[2]),  # OpTypeMatrix
+    25: lambda a: ("image", a[2], a[6]),  # OpTypeImage: dim, sampled (2: storage)
+    26: lambda a: ("sampler",),  # OpTypeSampler
+    27: lambda a: ("sampled_image",),  # OpTypeSampledImage
+    28: lambda a: ("array", a[1], a[2]),  # OpTypeArray: element, length id
+    29: lambda a: ("runtime_array", a[1]),  # OpTypeRuntimeArray
+    30: lambda a: ("struct", tuple(a[1:])),  # OpTypeStruct
+    32: lambda a: ("pointer", a[1], a[2]),  # OpTypePointer: storage class, pointee
+}
+
+
+@dataclass
+class _Module:
+    """The instructions of a SPIR-V module that reflection reads, by result id."""
+
+    stage: int | None = None
+    names: dict[int, str] = field(default_factory=dict)
+    member_names: dict[int, dict[int, str]] = field(default_factory=dict)
+    decos: dict[int, dict[int, int]] = field(default_factory=dict)
+    member_decos: dict[int, dict[int, dict[int, int]]] = field(default_factory=dict)
+    types: dict[int, tuple] = field(default_factory=dict)
+    constants: dict[int, int] = field(default_factory=dict)
+    variables: list[tuple[int, int, int]] = field(default_factory=list)  # type, id, storage
+    structs: dict[int, Struct] = field(default_factory=dict)  # made on first use
+
+    def read(self, op: int, args: tuple[int, ...]) -> None:
+        """Note one instruction (opcode ``op``, operands ``args``) if reflection reads it."""
+        if op == 15 and self.stage is None:  # OpEntryPoint
+            self.stage = _STAGES.get(args[0])
         elif op == 5:  # OpName
-            names[args[0]] = _string(args[1:])
+            self.names[args[0]] = _string(args[1:])
         elif op == 6:  # OpMemberName
-            member_names.setdefault(args[0], {})[args[1]] = _string(args[2:])
+            self.member_names.setdefault(args[0], {})[args[1]] = _string(args[2:])
         elif op == 71:  # OpDecorate
-            decos.setdefault(args[0], {})[args[1]] = args[2] if len(args) > 2 else 1
+            self.decos.setdefault(args[0], {})[args[1]] = args[2] if len(args) > 2 else 1
         elif op == 72:  # OpMemberDecorate
-            member_decos.setdefault(args[0], {}).setdefault(args[1], {})[args[2]] = (
+            self.member_decos.setdefault(args[0], {}).setdefault(args[1], {})[args[2]] = (
                 args[3] if len(args) > 3 else 1
             )
-        elif op == 20:  # OpTypeBool
-            types[args[0]] = ("scalar", "bool", 4)
-        elif op == 21:  # OpTypeInt
-            types[args[0]] = ("scalar", "int" if args[2] else "uint", args[1] // 8)
-        elif op == 22:  # OpTypeFloat
-            types[args[0]] = ("scalar", "float", args[1] // 8)
-        elif op == 23:  # OpTypeVector
-            types[args[0]] = ("vector", args[1], args[2])
-        elif op == 24:  # OpTypeMatrix
-            types[args[0]] = ("matrix", args[1], args[2])
-        elif op == 25:  # OpTypeImage
-            types[args[0]] = ("image", args[2], args[6])
-        elif op == 26:
-            types[args[0]] = ("sampler",)
-        elif op == 27:
-            types[args[0]] = ("sampled_image",)
-        elif op == 28:  # OpTypeArray
-            types[args[0]] = ("array", args[1], args[2])
-        elif op == 29:
-            types[args[0]] = ("runtime_array", args[1])
-        elif op == 30:
-            types[args[0]] = ("struct", tuple(args[1:]))
-        elif op == 32:  # OpTypePointer
-            types[args[0]] = ("pointer", args[1], args[2])
+        elif op in _TYPE_OPS:
+            self.types[args[0]] = _TYPE_OPS[op](args)
         elif op in (43, 50):  # OpConstant, OpSpecConstant (an array length's default)
-            constants[args[1]] = args[2]
+            self.constants[args[1]] = args[2]
         elif op == 59:  # OpVariable
-            variables.append((args[0], args[1], args[2]))
-        i += count
-    if stage is None:
-        raise ShaderError("SPIR-V module has no supported entry point")
+            self.variables.append((args[0], args[1], args[2]))
 
-    def layout_type(tid: int, member: dict[int, int]) -> Type:
+    def layout_type(self, tid: int, member: dict[int, int]) -> Type:
         """The explicit-layout type ``tid``; ``member``: the decorations of the struct member
         of this type (MatrixStride and RowMajor are member decorations)."""
-        t = types[tid]
+        t = self.types[tid]
         if t[0] == "scalar":
             return Scalar(t[1], t[2])
         if t[0] == "vector":
-            component = layout_type(t[1], member)
+            component = self.layout_type(t[1], member)
             assert isinstance(component, Scalar)
             return Vector(component, t[2])
         if t[0] == "matrix":
-            column = layout_type(t[1], member)
+            column = self.layout_type(t[1], member)
             assert isinstance(column, Vector)
             return Matrix(column, t[2], member.get(_MATRIX_STRIDE, 0), _ROW_MAJOR in member)
         if t[0] in ("array", "runtime_array"):
-            length = constants[t[2]] if t[0] == "array" else None
-            stride = decos.get(tid, {}).get(_ARRAY_STRIDE, 0)
-            return Array(layout_type(t[1], member), length, stride)
+            length = self.constants[t[2]] if t[0] == "array" else None
+            stride = self.decos.get(tid, {}).get(_ARRAY_STRIDE, 0)
+            return Array(self.layout_type(t[1], member), length, stride)
         if t[0] == "struct":
-            return struct_type(tid)
+            return self.struct_type(tid)
         raise ShaderError(f"SPIR-V type {t[0]} has no memory layout")
 
-    structs: dict[int, Struct] = {}
-
-    def struct_type(tid: int) -> Struct:
-        if tid not in structs:
-            mdecos = member_decos.get(tid, {})
-            mnames = member_names.get(tid, {})
-            structs[tid] = Struct(
-                names.get(tid, ""),
+    def struct_type(self, tid: int) -> Struct:
+        if tid not in self.structs:
+            mdecos = self.member_decos.get(tid, {})
+            mnames = self.member_names.get(tid, {})
+            self.structs[tid] = Struct(
+                self.names.get(tid, ""),
                 tuple(
                     Member(
                         mnames.get(k, f"member{k}"),
                         mdecos.get(k, {}).get(_OFFSET, 0),
-                        layout_type(mt, mdecos.get(k, {})),
+                        self.layout_type(mt, mdecos.get(k, {})),
                     )
-                    for k, mt in enumerate(types[tid][1])
+                    for k, mt in enumerate(self.types[tid][1])
                 ),
             )
-        return structs[tid]
+        return self.structs[tid]
 
-    out = Reflection(stage=stage)
-    for id_, deco in decos.items():
-        if _SPEC_ID in deco and id_ in names:
-            out.spec_ids[names[id_]] = deco[_SPEC_ID]
-    for ptr_type, var, storage in variables:
-        pointee = types[ptr_type][2]
-        if storage == _OUTPUT and _LOCATION in decos.get(var, {}) and var in names:
-            out.outputs[names[var]] = decos[var][_LOCATION]
-            continue
-        if storage == _PUSH_CONSTANT:
-            layout = struct_type(pointee)
-            out.push_constants = Block(names.get(var) or layout.name, layout, "push_constant")
-            out.push_constant_size = layout.size
-            continue
-        if storage not in (
-            _UNIFORM_CONSTANT,
-            _UNIFORM,
-            _STORAGE_BUFFER,
-        ) or _BINDING not in decos.get(var, {}):
-            continue
-        count = 1
-        t = types[pointee]
-        if t[0] == "array":
-            count, t = constants[t[2]], types[t[1]]
-            base = types[pointee][1]
-        else:
-            base = pointee
+    def descriptor_type(self, storage: int, base: int) -> int | None:
+        """The descriptor type of a variable of ``storage`` class whose (element) type is
+        ``base``; None for one that is no descriptor."""
+        t = self.types[base]
         if storage == _STORAGE_BUFFER or (
-            storage == _UNIFORM and _BUFFER_BLOCK in decos.get(base, {})
+            storage == _UNIFORM and _BUFFER_BLOCK in self.decos.get(base, {})
         ):
-            dtype = vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-        elif storage == _UNIFORM:
-            dtype = vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
-        elif t[0] == "sampled_image":
-            dtype = vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
-        elif t[0] == "sampler":
-            dtype = vk.VK_DESCRIPTOR_TYPE_SAMPLER
-        elif t[0] == "image":
-            buffer_dim = t[1] == 5
-            if t[2] == 2:
-                dtype = (
-                    vk.VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
-                    if buffer_dim
-                    else vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
-                )
-            else:
-                dtype = (
-                    vk.VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
-                    if buffer_dim
-                    else vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE
-                )
-        else:
-            continue
-        d = decos[var]
-        name, aliases, block = names.get(var, ""), [], None
-        if t[0] == "struct":
-            layout = struct_type(base)
+            return vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+        if storage == _UNIFORM:
+            return vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+        if t[0] == "sampled_image":
+            return vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
+        if t[0] == "sampler":
+            return vk.VK_DESCRIPTOR_TYPE_SAMPLER
+        if t[0] != "image":
+            return None
+        buffer_dim, storage_image = t[1] == 5, t[2] == 2
+        if storage_image:
+            return (
+                vk.VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER
+                if buffer_dim
+                else vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
+            )
+        return (
+            vk.VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+            if buffer_dim
+            else vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE
+        )
+
+    def binding(self, var: int, storage: int, pointee: int) -> Binding | None:
+        """The descriptor binding of variable ``var`` (``pointee``: its type; an array's is
+        the binding's count), with its block's layout; None for a variable that is none."""
+        decos = self.decos.get(var, {})
+        if storage not in (_UNIFORM_CONSTANT, _UNIFORM, _STORAGE_BUFFER) or _BINDING not in decos:
+            return None
+        count, base = 1, pointee
+        if self.types[pointee][0] == "array":
+            count, base = self.constants[self.types[pointee][2]], self.types[pointee][1]
+        dtype = self.descriptor_type(storage, base)
+        if dtype is None:
+            return None
+        name, aliases, block = self.names.get(var, ""), [], None
+        if self.types[base][0] == "struct":
+            layout = self.struct_type(base)
             members = [m.name for m in layout.members]
             if not name:  # an anonymous block: GLSL reads its members by their own names
                 name = members[0] if len(members) == 1 else layout.name
                 aliases += [m for m in members if m != name]
             aliases += [layout.name] if layout.name != name else []
-            block = Block(
-                name,
-                layout,
-                "storage" if dtype == vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER else "uniform",
-                d.get(_SET, 0),
-                d[_BINDING],
-            )
-            out.blocks.append(block)
-        out.bindings.append(
-            Binding(
-                set=d.get(_SET, 0),
-                binding=d[_BINDING],
-                type=dtype,
-                count=count,
-                name=name,
-                aliases=tuple(aliases),
-                block=block,
-            )
+            kind = "storage" if dtype == vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER else "uniform"
+            block = Block(name, layout, kind, decos.get(_SET, 0), decos[_BINDING])
+        return Binding(
+            set=decos.get(_SET, 0),
+            binding=decos[_BINDING],
+            type=dtype,
+            count=count,
+            name=name,
+            aliases=tuple(aliases),
+            block=block,
         )
+
+
+def _parse(code: bytes) -> _Module:
+    """The instructions of SPIR-V ``code`` that reflection reads; ShaderError if it is no
+    SPIR-V module or has no supported entry point."""
+    if len(code) < 20 or len(code) % 4:
+        raise ShaderError("not a SPIR-V module (size is not a whole number of words)")
+    words = struct.unpack(f"<{len(code) // 4}I", code)
+    if words[0] != 0x07230203:
+        raise ShaderError("not a SPIR-V module (bad magic number)")
+    module = _Module()
+    i = 5  # after the header
+    while i < len(words):
+        count, op = words[i] >> 16, words[i] & 0xFFFF
+        if count == 0:
+            raise ShaderError(f"corrupt SPIR-V: zero-length instruction at word {i}")
+        module.read(op, words[i + 1 : i + count])
+        i += count
+    if module.stage is None:
+        raise ShaderError("SPIR-V module has no supported entry point")
+    return module
+
+
+def reflect(code: bytes) -> Reflection:
+    """Read entry-point stage, descriptor bindings, block layouts, push constants, spec
+    ids and located outputs from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
+    module = _parse(code)
+    assert module.stage is not None
+    out = Reflection(stage=module.stage)
+    for id_, deco in module.decos.items():
+        if _SPEC_ID in deco and id_ in module.names:
+            out.spec_ids[module.names[id_]] = deco[_SPEC_ID]
+    for ptr_type, var, storage in module.variables:
+        pointee = module.types[ptr_type][2]
+        located = _LOCATION in module.decos.get(var, {}) and var in module.names
+        if storage == _OUTPUT and located:
+            out.outputs[module.names[var]] = module.decos[var][_LOCATION]
+        elif storage == _PUSH_CONSTANT:
+            layout = module.struct_type(pointee)
+            name = module.names.get(var) or layout.name
+            out.push_constants = Block(name, layout, "push_constant")
+            out.push_constant_size = layout.size
+        elif (binding := module.binding(var, storage, pointee)) is not None:
+            if binding.block is not None:
+                out.blocks.append(binding.block)
+            out.bindings.append(binding)
     return out
 
 
