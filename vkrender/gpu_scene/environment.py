@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import struct
 import time
-from collections.abc import Callable
 
 import numpy as np
 
@@ -73,6 +72,30 @@ def _trilinear(device: Device) -> Sampler:
             wrap_u="clamp_to_edge",
             wrap_v="clamp_to_edge",
         ),
+    )
+
+
+def _source_push(s: Environment) -> bytes:
+    """environment_source.comp's push constants: kind and size, then the colours and the
+    sun (the cosine of its radius; 2: no sun disc)."""
+    return struct.pack(
+        "<4i24f",
+        _KINDS[s.kind],
+        s.size,
+        0,
+        0,
+        *s.radiance,
+        0.0,
+        *s.zenith,
+        0.0,
+        *s.horizon,
+        0.0,
+        *s.ground,
+        0.0,
+        *s.sun,
+        0.0,
+        *s.sun_direction,
+        float(np.cos(np.radians(s.sun_radius_deg))) if s.sun_radius_deg > 0 else 2.0,
     )
 
 
@@ -182,99 +205,44 @@ class EnvironmentMaps(Owner):
         )
         usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT
         self.sh = self.own(Buffer(device, SH_DTYPE.itemsize, usage, name="environment irradiance"))
-        temporary: list[Image | Buffer | DescriptorSet] = []
-        try:
+        with Owner() as temporary:  # what only the prefilter reads, closed once it ran
             passes, inputs = self._passes(k, env, temporary)
             run_once(device, passes, inputs)
-        finally:
-            for obj in reversed(temporary):
-                obj.close()
 
     def _passes(
-        self, k: EnvironmentKernels, env: Environment, temporary: list
+        self, k: EnvironmentKernels, env: Environment, temporary: Owner
     ) -> tuple[list[Pass], list[Resource]]:
-        device, size = self.device, env.size
+        """The passes that fill the specular levels and the irradiance coefficients from
+        ``env``, and what the host wrote for them (what they make, ``temporary`` owns)."""
+        size = env.size
         source_levels = int(np.log2(size)) + 1
-        source = Image(
-            device,
-            size,
-            size,
-            CUBE_FORMAT,
-            _SAMPLED | _STORAGE | _TRANSFER,
-            layers=6,
-            mip_levels=source_levels,
-            cube=True,
-            name="environment",
+        source = temporary.own(
+            Image(
+                self.device,
+                size,
+                size,
+                CUBE_FORMAT,
+                _SAMPLED | _STORAGE | _TRANSFER,
+                layers=6,
+                mip_levels=source_levels,
+                cube=True,
+                name="environment",
+            )
         )
-        temporary.append(source)
         src = [ImageLevel(source, level) for level in range(source_levels)]
-        dst = [ImageLevel(self.specular, level) for level in range(self.levels)]
-        passes: list[Pass] = []
         inputs: list[Resource] = []
-
-        def descriptors(pipeline: ComputePipeline) -> DescriptorSet:
-            ds = DescriptorSet(pipeline.layout)
-            temporary.append(ds)
-            return ds
-
-        # 1. The environment into level 0 (cube faces: uploaded), then its mip chain.
-        if env.kind == "cube":
-            assert env.image is not None
-            staging = Buffer.from_array(
-                device,
-                env.image.astype(np.float16),
-                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                name="cube faces staging",
-            )
-            temporary.append(staging)
-            passes.append(UploadPass("cube faces upload", staging, src[0], label="environment"))
-            inputs.append(staging)
-        else:
-            passes += self._source_passes(k, env, src[0], source, descriptors, temporary, inputs)
-        for level in range(1, source_levels):
-            passes.append(
-                MipBlitPass(
-                    f"environment mip {level}", src[level - 1], src[level], label="environment"
-                )
-            )
+        # 1. The environment into level 0, then its mip chain.
+        passes = self._level0_passes(k, env, src[0], source, temporary, inputs)
+        passes += [
+            MipBlitPass(f"environment mip {level}", src[level - 1], src[level], label="environment")
+            for level in range(1, source_levels)
+        ]
         every_source_level = [Use(lv, "sampled") for lv in src]
-        # 2. The prefiltered specular levels.
-        for level in range(self.levels):
-            ds = descriptors(k.specular)
-            ds.write_image(
-                "environment", source.view, layout_of("sampled", source), k.sampler.handle
-            )
-            view = self.specular.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, level, 1)
-            ds.write_image("level", view, layout_of("storage_write", self.specular))
-            roughness = level / (self.levels - 1)
-            samples = 1 if level == 0 else SPECULAR_SAMPLES << (level - 1)
-            level_size = max(1, size >> level)
-            passes.append(
-                ComputePass(
-                    f"environment specular {level}",
-                    k.specular,
-                    ds,
-                    [*every_source_level, Use(dst[level], "storage_write", discard=True)],
-                    groups=_groups(level_size, 6),
-                    label="environment",
-                    push=struct.pack("<f3i", roughness, level_size, samples, size),
-                )
-            )
+        # 2. The prefiltered specular levels (one resource per level, as the graph tracks).
+        dst = [ImageLevel(self.specular, level) for level in range(self.levels)]
+        passes += self._specular_passes(k, source, every_source_level, dst, size, temporary)
         # 3. The irradiance coefficients, from the first level of at most IRRADIANCE_SIZE.
-        lod = max(0, int(np.log2(size)) - int(np.log2(IRRADIANCE_SIZE)))
-        ds = descriptors(k.irradiance)
-        ds.write_image("environment", source.view, layout_of("sampled", source), k.sampler.handle)
-        ds.write_buffer("IrradianceSH", self.sh)
-        passes.append(
-            ComputePass(
-                "environment irradiance",
-                k.irradiance,
-                ds,
-                [*every_source_level, Use(self.sh, "storage_write")],
-                label="environment",
-                push=struct.pack("<if", size >> lod, float(lod)),
-            )
-        )
+        passes.append(self._irradiance_pass(k, source, every_source_level, size, temporary))
         passes.append(
             LeavePass(
                 "environment to shaders",
@@ -284,48 +252,110 @@ class EnvironmentMaps(Owner):
         )
         return passes, inputs
 
+    def _level0_passes(
+        self,
+        k: EnvironmentKernels,
+        env: Environment,
+        level0: ImageLevel,
+        source: Image,
+        temporary: Owner,
+        inputs: list[Resource],
+    ) -> list[Pass]:
+        """``env`` into the source's level 0: cube faces uploaded, any other kind made by
+        environment_source.comp."""
+        if env.kind != "cube":
+            return self._source_passes(k, env, level0, source, temporary, inputs)
+        assert env.image is not None
+        staging = temporary.own(
+            Buffer.from_array(
+                self.device,
+                env.image.astype(np.float16),
+                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                name="cube faces staging",
+            )
+        )
+        inputs.append(staging)
+        return [UploadPass("cube faces upload", staging, level0, label="environment")]
+
+    def _specular_passes(
+        self,
+        k: EnvironmentKernels,
+        source: Image,
+        every_source_level: list[Use],
+        dst: list[ImageLevel],
+        size: int,
+        temporary: Owner,
+    ) -> list[Pass]:
+        """One pass per specular level (``dst``): roughness level / (levels − 1), the source
+        importance-sampled with more samples the rougher the level."""
+        passes: list[Pass] = []
+        for level in range(self.levels):
+            ds = temporary.own(DescriptorSet(k.specular.layout))
+            ds.write_image(
+                "environment", source.view, layout_of("sampled", source), k.sampler.handle
+            )
+            view = self.specular.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, level, 1)
+            ds.write_image("level", view, layout_of("storage_write", self.specular))
+            roughness = level / (self.levels - 1)
+            samples = 1 if level == 0 else SPECULAR_SAMPLES << (level - 1)
+            level_size = max(1, size >> level)
+            written = Use(dst[level], "storage_write", discard=True)
+            passes.append(
+                ComputePass(
+                    f"environment specular {level}",
+                    k.specular,
+                    ds,
+                    [*every_source_level, written],
+                    groups=_groups(level_size, 6),
+                    label="environment",
+                    push=struct.pack("<f3i", roughness, level_size, samples, size),
+                )
+            )
+        return passes
+
+    def _irradiance_pass(
+        self,
+        k: EnvironmentKernels,
+        source: Image,
+        every_source_level: list[Use],
+        size: int,
+        temporary: Owner,
+    ) -> Pass:
+        """The irradiance SH coefficients, from the first source level of at most
+        IRRADIANCE_SIZE."""
+        lod = max(0, int(np.log2(size)) - int(np.log2(IRRADIANCE_SIZE)))
+        ds = temporary.own(DescriptorSet(k.irradiance.layout))
+        ds.write_image("environment", source.view, layout_of("sampled", source), k.sampler.handle)
+        ds.write_buffer("IrradianceSH", self.sh)
+        return ComputePass(
+            "environment irradiance",
+            k.irradiance,
+            ds,
+            [*every_source_level, Use(self.sh, "storage_write")],
+            label="environment",
+            push=struct.pack("<if", size >> lod, float(lod)),
+        )
+
     def _source_passes(
         self,
         k: EnvironmentKernels,
         env: Environment,
         level0_resource: ImageLevel,
         source: Image,
-        descriptors: Callable[[ComputePipeline], DescriptorSet],
-        temporary: list,
+        temporary: Owner,
         inputs: list[Resource],
     ) -> list[Pass]:
         """environment_source.comp writing ``env`` into level 0, after the upload of an
-        equirectangular image (what it makes goes into ``temporary``, what the host wrote
+        equirectangular image (what it makes, ``temporary`` owns; what the host wrote goes
         into ``inputs``)."""
-        device, size = self.device, env.size
         passes: list[Pass] = []
-        ds = descriptors(k.source)
+        ds = temporary.own(DescriptorSet(k.source.layout))
         level0 = source.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0, 1)
         ds.write_image("cube", level0, layout_of("storage_write", source))
         source_uses = [Use(level0_resource, "storage_write", discard=True)]
         if env.kind == "equirect":
-            assert env.image is not None
-            h, w = env.image.shape[:2]
-            staging = Buffer.from_array(
-                device, env.image, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, name="equirect staging"
-            )
-            temporary.append(staging)
-            usage = _SAMPLED | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-            equirect = Image(device, w, h, EQUIRECT_FORMAT, usage, name="equirect")
-            temporary.append(equirect)
-            wrap = Sampler(
-                device,
-                SamplerSettings(
-                    mag="linear",
-                    min="linear",
-                    mipmap="none",
-                    wrap_u="repeat",
-                    wrap_v="clamp_to_edge",
-                ),
-            )
-            temporary.append(wrap)
-            passes.append(UploadPass("equirect upload", staging, equirect, label="environment"))
-            inputs.append(staging)
+            equirect, wrap, upload = self._equirect(env, temporary, inputs)
+            passes.append(upload)
             source_uses.append(Use(equirect, "sampled"))
             ds.write_image("equirect", equirect.view, layout_of("sampled", equirect), wrap.handle)
         else:  # never read: any sampled image will do
@@ -334,38 +364,40 @@ class EnvironmentMaps(Owner):
             )
             source_uses.append(Use(self.lut, "sampled"))
             inputs.append(self.lut)
-        s = env
-        push = struct.pack(
-            "<4i24f",
-            _KINDS[env.kind],
-            size,
-            0,
-            0,
-            *s.radiance,
-            0.0,
-            *s.zenith,
-            0.0,
-            *s.horizon,
-            0.0,
-            *s.ground,
-            0.0,
-            *s.sun,
-            0.0,
-            *s.sun_direction,
-            float(np.cos(np.radians(s.sun_radius_deg))) if s.sun_radius_deg > 0 else 2.0,
-        )
         passes.append(
             ComputePass(
                 "environment source",
                 k.source,
                 ds,
                 source_uses,
-                groups=_groups(size, 6),
+                groups=_groups(env.size, 6),
                 label="environment",
-                push=push,
+                push=_source_push(env),
             )
         )
         return passes
+
+    def _equirect(
+        self, env: Environment, temporary: Owner, inputs: list[Resource]
+    ) -> tuple[Image, Sampler, Pass]:
+        """An equirectangular ``env`` as a sampled image (wrapping around in u), and the
+        pass that uploads it."""
+        device = self.device
+        assert env.image is not None
+        h, w = env.image.shape[:2]
+        staging = temporary.own(
+            Buffer.from_array(
+                device, env.image, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, name="equirect staging"
+            )
+        )
+        usage = _SAMPLED | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        equirect = temporary.own(Image(device, w, h, EQUIRECT_FORMAT, usage, name="equirect"))
+        settings = SamplerSettings(
+            mag="linear", min="linear", mipmap="none", wrap_u="repeat", wrap_v="clamp_to_edge"
+        )
+        wrap = temporary.own(Sampler(device, settings))
+        inputs.append(staging)
+        return equirect, wrap, UploadPass("equirect upload", staging, equirect, label="environment")
 
     def features(self) -> dict[str, int]:
         """The specialisation constants of lib/ibl.glsl (none without an environment)."""
