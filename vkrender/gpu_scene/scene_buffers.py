@@ -25,10 +25,10 @@ from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer
 from ..gpu.ownership import Owner
 from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
-from ..scene.geometry import vertex_tangents
+from ..scene.geometry import Mesh, vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
-from ..scene.scene import Scene
+from ..scene.scene import Instance, Scene
 from ..scene.transforms import normal_matrix
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
@@ -216,6 +216,75 @@ def shared_material_constants(materials: list[Material]) -> dict[str, int | floa
     return {"SHARED_MATERIAL": 1, **values}
 
 
+def _draw_groups(
+    scene: Scene, maps: MaterialMaps | None, transparent: bool
+) -> dict[tuple[int, int | None, int], list[Instance]]:
+    """The scene's instances by draw: (mesh, group of maps, 0 or a transparent instance's
+    number) → its instances. Opaque instances share draws; each transparent one is a draw
+    of its own, after them."""
+    groups: dict[tuple[int, int | None, int], list[Instance]] = {}
+    for k, inst in enumerate(scene.instances):
+        group = maps.group(inst.material) if maps is not None else None
+        alone = k + 1 if inst.material.opacity < 1.0 else 0
+        groups.setdefault((id(inst.mesh), group, alone), []).append(inst)
+    if transparent:
+        groups = dict(sorted(groups.items(), key=lambda item: item[0][2] > 0))
+    return groups
+
+
+def _mesh_vertices(mesh: Mesh, dtype: np.dtype, tangents: bool) -> np.ndarray:
+    """``mesh``'s vertex records (with tangents where ``tangents``)."""
+    v = np.zeros(mesh.vertex_count, dtype=dtype)
+    v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+    if tangents:
+        v["tangent"] = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.indices)
+    return v
+
+
+def _instance_record(inst: Instance) -> np.ndarray:
+    """One INSTANCE_DTYPE record: model and normal matrices, the material's parameters."""
+    rec = np.zeros((), dtype=INSTANCE_DTYPE)
+    rec["model"] = gl_matrix(inst.transform)
+    nm = np.eye(4)
+    nm[:3, :3] = normal_matrix(inst.transform)
+    rec["normal_matrix"] = gl_matrix(nm)
+    mat, out = inst.material, rec["material"]
+    out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
+    out["f0_shininess"] = (*mat.f0, mat.shininess)
+    out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
+    return rec
+
+
+def _scene_features(scene: Scene, maps: MaterialMaps | None) -> dict[str, int | float]:
+    """Specialisation constants that compile out what ``scene`` does not use (lavapipe
+    runs both sides of every divergent branch); passes key their pipelines on them."""
+    model_mask = 0
+    for inst in scene.instances:
+        model_mask |= 1 << inst.material.model_id
+    light_features = 1 << LIGHT_POINT  # the (unused) padding record of a light-less scene
+    for light in scene.lights:
+        kind = {DirectionalLight: LIGHT_DIRECTIONAL, SpotLight: LIGHT_SPOT}.get(
+            type(light), LIGHT_POINT
+        )
+        light_features |= 1 << kind
+        if getattr(light, "range", None):
+            light_features |= LIGHT_FEATURE_RANGE
+    shininess = {inst.material.shininess for inst in scene.instances if inst.material.model_id == 0}
+    s = shininess.pop() if len(shininess) == 1 else 0.0
+    const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
+    features: dict[str, int | float] = {
+        "BRDF_MODEL_MASK": model_mask,
+        "LIGHT_FEATURES": light_features,
+        "CONST_SHININESS": const_shininess,
+    }
+    features.update(shared_material_constants([i.material for i in scene.instances]))
+    if maps is not None:
+        features["MATERIAL_MAPS"] = maps.mask
+        if maps.alpha_mask:  # the alpha test (lib/material_maps.glsl)
+            features["ALPHA_MASK"] = 1
+    return features
+
+
 @dataclass(frozen=True)
 class Draw:
     """One instanced indexed draw: a mesh and the consecutive instances that use it."""
@@ -250,91 +319,13 @@ class SceneBuffers(Owner):
         self._upload(device, scene, bake_lights)
 
     def _upload(self, device: Device, scene: Scene, bake_lights: bool) -> None:
+        """Pack the scene's meshes and instances into draws, specialise on what it uses,
+        and upload vertices, indices, instances, lights and the frame constants."""
         maps = self.maps
-        by_mesh: dict[tuple[int, int | None, int], list] = {}
-        for k, inst in enumerate(scene.instances):
-            group = maps.group(inst.material) if maps is not None else None
-            # Opaque instances share draws; each transparent one is a draw of its own, last.
-            alone = k + 1 if inst.material.opacity < 1.0 else 0
-            by_mesh.setdefault((id(inst.mesh), group, alone), []).append(inst)
-        if self.transparent:
-            by_mesh = dict(sorted(by_mesh.items(), key=lambda item: item[0][2] > 0))
         # Tangents only where a normal map needs them (the *_normal_mapped stages).
-        tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
-        self.tangents = tangents
-        vertex_dtype = VERTEX_DTYPE_TEXTURED if tangents else VERTEX_DTYPE
-        vertices, indices, records, draws = [], [], [], []
-        bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
-        v_base = i_base = n_inst = 0
-        for (key, group, alone), insts in by_mesh.items():
-            mesh = insts[0].mesh
-            if key not in bases:
-                v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
-                v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
-                if tangents:
-                    v["tangent"] = vertex_tangents(
-                        mesh.positions, mesh.normals, mesh.uvs, mesh.indices
-                    )
-                vertices.append(v)
-                indices.append(mesh.indices.reshape(-1))
-                bases[key] = (v_base, i_base)
-                v_base += mesh.vertex_count
-                i_base += mesh.indices.size
-            first_vertex, first_index = bases[key]
-            draws.append(
-                Draw(
-                    mesh.indices.size,
-                    len(insts),
-                    first_index,
-                    first_vertex,
-                    n_inst,
-                    -1 if group is None else group,
-                    alone > 0,
-                    _origin(insts[0].transform),
-                )
-            )
-            for inst in insts:
-                rec = np.zeros((), dtype=INSTANCE_DTYPE)
-                rec["model"] = gl_matrix(inst.transform)
-                nm = np.eye(4)
-                nm[:3, :3] = normal_matrix(inst.transform)
-                rec["normal_matrix"] = gl_matrix(nm)
-                mat, out = inst.material, rec["material"]
-                out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
-                out["f0_shininess"] = (*mat.f0, mat.shininess)
-                out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
-                records.append(rec)
-            n_inst += len(insts)
-        self.draws = draws
-        self.instance_count = n_inst
-        model_mask = 0
-        for inst in scene.instances:
-            model_mask |= 1 << inst.material.model_id
-        light_features = 1 << LIGHT_POINT  # the (unused) padding record of a light-less scene
-        for light in scene.lights:
-            kind = {DirectionalLight: LIGHT_DIRECTIONAL, SpotLight: LIGHT_SPOT}.get(
-                type(light), LIGHT_POINT
-            )
-            light_features |= 1 << kind
-            if getattr(light, "range", None):
-                light_features |= LIGHT_FEATURE_RANGE
-        # Specialisation constants that compile out what this scene does not use (lavapipe
-        # runs both sides of every divergent branch); passes key their pipelines on them.
-        shininess = {
-            inst.material.shininess for inst in scene.instances if inst.material.model_id == 0
-        }
-        s = shininess.pop() if len(shininess) == 1 else 0.0
-        const_shininess = int(s) if s == int(s) and 1 <= s <= 4096 else 0
-        self.features: dict[str, int | float] = {
-            "BRDF_MODEL_MASK": model_mask,
-            "LIGHT_FEATURES": light_features,
-            "CONST_SHININESS": const_shininess,
-        }
-        self.features.update(shared_material_constants([i.material for i in scene.instances]))
-        if maps is not None:
-            self.features["MATERIAL_MAPS"] = maps.mask
-            if maps.alpha_mask:  # the alpha test (lib/material_maps.glsl)
-                self.features["ALPHA_MASK"] = 1
+        self.tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
+        vertices, indices, records = self._pack(_draw_groups(scene, maps, self.transparent))
+        self.features: dict[str, int | float] = _scene_features(scene, maps)
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
@@ -342,18 +333,12 @@ class SceneBuffers(Owner):
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
         self.vertices = self.own(
-            Buffer.from_array(
-                device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-            )
+            Buffer.from_array(device, vertices, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
         )
         self.indices = self.own(
-            Buffer.from_array(
-                device,
-                np.concatenate(indices).astype(np.uint32),
-                vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-            )
+            Buffer.from_array(device, indices, vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
         )
-        self.instances = self.own(Buffer.from_array(device, np.stack(records), usage_instances))
+        self.instances = self.own(Buffer.from_array(device, records, usage_instances))
         self.lights = self.own(
             Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
         )
@@ -373,6 +358,46 @@ class SceneBuffers(Owner):
         # Passes that draw positions alone (the shadow cubes) read them at this stride.
         stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
         self.vertex_layout = replace(VERTEX_LAYOUT, stride=stride)
+
+    def _pack(
+        self, groups: dict[tuple[int, int | None, int], list[Instance]]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One `Draw` per group (``draws``), each mesh's vertices and indices once: the
+        vertex, index (uint32) and instance arrays, in draw order."""
+        vertex_dtype = VERTEX_DTYPE_TEXTURED if self.tangents else VERTEX_DTYPE
+        vertices, indices, records, draws = [], [], [], []
+        bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
+        v_base = i_base = n_inst = 0
+        for (key, group, alone), insts in groups.items():
+            mesh = insts[0].mesh
+            if key not in bases:
+                vertices.append(_mesh_vertices(mesh, vertex_dtype, self.tangents))
+                indices.append(mesh.indices.reshape(-1))
+                bases[key] = (v_base, i_base)
+                v_base += mesh.vertex_count
+                i_base += mesh.indices.size
+            first_vertex, first_index = bases[key]
+            draws.append(
+                Draw(
+                    mesh.indices.size,
+                    len(insts),
+                    first_index,
+                    first_vertex,
+                    n_inst,
+                    -1 if group is None else group,
+                    alone > 0,
+                    _origin(insts[0].transform),
+                )
+            )
+            records += [_instance_record(inst) for inst in insts]
+            n_inst += len(insts)
+        self.draws = draws
+        self.instance_count = n_inst
+        return (
+            np.concatenate(vertices),
+            np.concatenate(indices).astype(np.uint32),
+            np.stack(records),
+        )
 
     def record_draws(
         self,
