@@ -253,6 +253,81 @@ def peer_result(
     }
 
 
+# A row's ratio column: vkrender / peer, or (the last of these it has) one of its own.
+_RATIO_MARKS = (
+    ("vs_six_passes", "*"),  # the method / six passes
+    ("vs_untextured", "u"),  # textured / untextured
+    ("vs_unshadowed", "s"),  # with shadows / without
+    ("vs_no_environment", "e"),  # with the sky / without
+    ("vs_no_ao", "a"),  # with AO / without
+)
+# What a mark means, printed under the table when a row has one (in this order).
+_FOOTNOTES = (
+    ("vs_six_passes", "*: cube-room, the method's median over six_passes' (one pass per face)"),
+    ("vs_unshadowed", "NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)"),
+    ("vs_no_environment", "NNe: spheres-1080p lit by the sky (IBL) / without an environment"),
+    ("vs_no_ao", "NNa: spheres-1080p deferred with screen-space AO / without"),
+    ("vs_untextured", "NNu: spheres-1080p-textured median / spheres-1080p median (same technique)"),
+)
+
+
+def _other_row(r: dict) -> str | None:
+    """The line of a row that is no timed frame (a refusal, an upload, a batch run, a
+    mapped copy); None for a timed one."""
+    head = f"{r['workload']:<20} {r['variant']:<20}"
+    if "refused" in r:
+        return f"{head} refused: {r['refused']}"
+    if "upload_mips_ms" in r:
+        return (
+            f"{head} {r['upload_mips_ms']:.1f} ms vs "
+            f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
+            f"{r['bytes']} bytes, {r['levels']} levels; GPU "
+            + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
+            + f", host {r['host_ms']:.1f})"
+        )
+    if "write_ms_per_frame" in r:
+        return (
+            f"{head} {r['frames_per_s']:.0f} frames/s of "
+            f"{r['frame_bytes']} bytes through Ray and written ({r['write_ms_per_frame']:.2f}"
+            " ms a write)"
+        )
+    if "frames_per_s" in r:
+        speedup = r["speedup_vs_sequential"]
+        overhead = (
+            f"; overhead {r['overhead_ms_per_frame']:.1f} ms a frame"
+            if "overhead_ms_per_frame" in r
+            else ""
+        )
+        return (
+            f"{head} {r['frames_per_s']:.1f} frames/s "
+            f"rendering ({speedup['rendering']:.2f}x sequential), "
+            f"{r['command_frames_per_s']:.1f} over the command ({speedup['command']:.2f}x)"
+            + overhead
+        )
+    if "ms_median" not in r:
+        return (
+            f"{head} mapped copy "
+            f"{r['mapped_copy_ms']:.2f} ms vs numpy copy {r['numpy_copy_ms']:.2f} "
+            f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)"
+        )
+    return None
+
+
+def _timed_row(r: dict) -> str:
+    """The line of a row of timed frames: median, range, Python CPU, ratio, GPU passes."""
+    who = r.get("renderer", "vkrender")
+    ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
+    for key, mark in _RATIO_MARKS:
+        if key in r:
+            ratio = f"{r[key]:.2f}{mark}"
+    passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
+    return (
+        f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
+        f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
+        f"{ratio:>8}  {passes}"
+    )
+
+
 def table(rows: list[dict]) -> str:
     """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
     lines = [
@@ -260,73 +335,9 @@ def table(rows: list[dict]) -> str:
         f"{'min':>9} {'max':>9} {'py cpu ms':>9} {'vs peer':>8}  gpu ms per pass"
     ]
     for r in rows:
-        if "refused" in r:
-            lines.append(f"{r['workload']:<20} {r['variant']:<20} refused: {r['refused']}")
-            continue
-        if "upload_mips_ms" in r:
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} {r['upload_mips_ms']:.1f} ms vs "
-                f"numpy copy {r['numpy_copy_ms']:.2f} ms (ratio {r['ratio']:.2f}, "
-                f"{r['bytes']} bytes, {r['levels']} levels; GPU "
-                + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
-                + f", host {r['host_ms']:.1f})"
-            )
-            continue
-        if "write_ms_per_frame" in r:
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.0f} frames/s of "
-                f"{r['frame_bytes']} bytes through Ray and written ({r['write_ms_per_frame']:.2f}"
-                " ms a write)"
-            )
-            continue
-        if "frames_per_s" in r:
-            speedup = r["speedup_vs_sequential"]
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} {r['frames_per_s']:.1f} frames/s "
-                f"rendering ({speedup['rendering']:.2f}x sequential), "
-                f"{r['command_frames_per_s']:.1f} over the command ({speedup['command']:.2f}x)"
-                + (
-                    f"; overhead {r['overhead_ms_per_frame']:.1f} ms a frame"
-                    if "overhead_ms_per_frame" in r
-                    else ""
-                )
-            )
-            continue
-        if "ms_median" not in r:
-            lines.append(
-                f"{r['workload']:<20} {r['variant']:<20} mapped copy "
-                f"{r['mapped_copy_ms']:.2f} ms vs numpy copy {r['numpy_copy_ms']:.2f} "
-                f"ms (ratio {r['ratio']:.2f}, {r['bytes']} bytes)"
-            )
-            continue
-        who = r.get("renderer", "vkrender")
-        ratio = f"{r['vs_peer']['median']:.2f}" if "vs_peer" in r else ""
-        if "vs_six_passes" in r:
-            ratio = f"{r['vs_six_passes']:.2f}*"
-        if "vs_untextured" in r:
-            ratio = f"{r['vs_untextured']:.2f}u"  # textured / untextured
-        if "vs_unshadowed" in r:
-            ratio = f"{r['vs_unshadowed']:.2f}s"  # with shadows / without
-        if "vs_no_environment" in r:
-            ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
-        if "vs_no_ao" in r:
-            ratio = f"{r['vs_no_ao']:.2f}a"  # with AO / without
-        passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
-        lines.append(
-            f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
-            f"{r['ms_min']:>9.1f} {r['ms_max']:>9.1f} {r.get('python_cpu_ms', 0):>9.3f} "
-            f"{ratio:>8}  {passes}"
-        )
-    if any("vs_six_passes" in r for r in rows):
-        lines.append("*: cube-room, the method's median over six_passes' (one pass per face)")
-    if any("vs_unshadowed" in r for r in rows):
-        lines.append("NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)")
-    if any("vs_no_environment" in r for r in rows):
-        lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
-    if any("vs_no_ao" in r for r in rows):
-        lines.append("NNa: spheres-1080p deferred with screen-space AO / without")
-    if any("vs_untextured" in r for r in rows):
-        lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
+        other = _other_row(r)
+        lines.append(other if other is not None else _timed_row(r))
+    lines += [note for key, note in _FOOTNOTES if any(key in r for r in rows)]
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}
     for peer, process in sorted(peers):
         lines.append(
