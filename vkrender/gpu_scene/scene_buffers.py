@@ -250,7 +250,7 @@ def _instance_record(inst: Instance) -> np.ndarray:
     rec["normal_matrix"] = gl_matrix(nm)
     mat, out = inst.material, rec["material"]
     out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
-    out["f0_shininess"] = (*mat.f0, mat.shininess)
+    out["f0_shininess"] = (*cast(Color, mat.f0), mat.shininess)  # RGB after __post_init__
     out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
     return rec
 
