@@ -13,12 +13,13 @@ that culls them per tile: light culling ``tiled``/``none``).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from . import limits
+from . import lifetime, limits
 from .ao import AO, check_options
 from .errors import ClosedError
 from .frame import Frame
@@ -27,9 +28,9 @@ from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
 from .gpu.ownership import Owner
-from .options import OUTPUT_FORMATS, RenderOptions, check_choice
+from .options import BACKGROUNDS, OUTPUT_FORMATS, Background, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
+from .prepared import PreparedCubemap, PreparedFrame, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
@@ -56,6 +57,9 @@ class Renderer(Owner):
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
     Vulkan device (see `vkrender.gpu.device`). ``ambient_occlusion``: an `AO` (screen-space
     ambient occlusion of the indirect light, deferred frames; `vkrender.ao`) or None (off).
+    ``background``: ``"scene"`` (its colour or
+    sky) or ``"transparent"``: alpha 0 where no surface is, straight alpha (the coverage
+    on multisampled edges), and no sky drawn.
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -74,7 +78,9 @@ class Renderer(Owner):
         exposure: float = 0.0,
         msaa: int = 1,
         ambient_occlusion: AO | None = None,
+        background: Background = "scene",
     ) -> None:
+        self._lock = lifetime.new_lock()  # first: close(), run if this raises, takes it
         self.ambient_occlusion = check_options(ambient_occlusion)
         if not (
             isinstance(width, (int, np.integer))
@@ -90,20 +96,25 @@ class Renderer(Owner):
                 f"unsupported output format {output_format!r}; choose one of "
                 f"{', '.join(self.OUTPUT_FORMATS)}"
             )
+        check_choice(background, BACKGROUNDS, "background")
+        if background == "transparent" and output_format == "rgb565":
+            raise ValueError("background='transparent' needs an alpha channel; rgb565 has none")
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
-        self.display = Display.of(self.output, tonemap, exposure)
+        self.background = background
+        self.display = Display.of(self.output, tonemap, exposure, background == "transparent")
         self._passes: dict[str, TechniquePass] = {}
         self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
-        # open prepared frames and cube maps, oldest first
-        self._prepared: dict[int, Prepared] = {}
+        # the finalizers of open prepared frames and cube maps, oldest first
+        self._prepared: dict[int, weakref.finalize] = {}
         self.device = self.own(Device(device, validation))
         self.msaa = check_samples(self.device, msaa)
         limits.check_size(self.device, self.width, self.height)
         limits.check_memory(
             self.device, self.width, self.height, self.output, "forward", samples=self.msaa
         )
+        self._finalizer = lifetime.track(self, "Renderer")
 
     def _check_open(self) -> None:
         if self._closed or self.device.closed:
@@ -178,6 +189,7 @@ class Renderer(Owner):
             )
         return self._cube_passes[key]
 
+    @lifetime.synchronized
     def targets(self, technique: str = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
@@ -190,6 +202,7 @@ class Renderer(Owner):
     def _check_technique(technique: str) -> None:
         check_choice(technique, OPTION_TECHNIQUES, "technique")
 
+    @lifetime.synchronized
     def prepare(
         self,
         scene: Scene,
@@ -228,6 +241,7 @@ class Renderer(Owner):
         chosen = (options or RenderOptions()).with_(**option)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
+    @lifetime.synchronized
     def render(
         self,
         scene: Scene,
@@ -245,6 +259,7 @@ class Renderer(Owner):
         finally:
             prepared.close()
 
+    @lifetime.synchronized
     def prepare_cubemap(
         self,
         scene: Scene,
@@ -261,6 +276,7 @@ class Renderer(Owner):
         (`vkrender.techniques.cubemap`)."""
         return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
 
+    @lifetime.synchronized
     def render_cubemap(
         self,
         scene: Scene,
@@ -278,16 +294,23 @@ class Renderer(Owner):
             p.run()
             return p.faces()
 
+    @lifetime.synchronized
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
-        any other call after it raises ClosedError. The prepared frames are listed, not
-        owned (each may close first): they are closed here before what the renderer owns,
-        after the queue drained. A device closed under the renderer took its objects with
-        it: nothing calls Vulkan then (`Device.while_open`)."""
-        if not self._closed and hasattr(self, "device"):  # else nothing was made yet
+        any other call after it raises ClosedError. The prepared frames are listed (by their
+        finalizers, `vkrender.lifetime`), not owned (each may close first): they are closed
+        here before what the renderer owns, after the queue drained. A device closed under
+        the renderer took its objects with it: nothing calls Vulkan then
+        (`Device.while_open`)."""
+        if self._closed:
+            return
+        finalizer = getattr(self, "_finalizer", None)  # absent: the constructor failed
+        if finalizer is not None:
+            finalizer.detach()
+        if hasattr(self, "device"):  # else nothing was made yet
             self.device.wait_idle()
-            for prepared in reversed(list(self._prepared.values())):
-                prepared.close()
+            lifetime.close_tracked(list(self._prepared.values()))
+            self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
             self._ao = None

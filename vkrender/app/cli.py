@@ -5,6 +5,7 @@ benchmark."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -16,6 +17,7 @@ import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
+from ..options import AOVS, BACKGROUNDS
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -57,10 +59,11 @@ def _defaults(
     return args
 
 
-def _check_writable(path: Path) -> None:
+def _check_writable(path: Path, types: dict[str, str] | None = None) -> None:
     """Refuse, before rendering, an output the renderer could not write: a folder, an
-    unknown extension, or a place under a folder this user may not write to."""
-    output_type(path)
+    unknown extension (of ``types``, default every image type), or a place under a folder
+    this user may not write to."""
+    output_type(path) if types is None else output_type(path, types)
     folder = path.resolve().parent
     while not folder.exists():
         folder = folder.parent
@@ -156,17 +159,35 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
     ao = _ao_option(args)
+    if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
+        raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
+    aovs = tuple(args.aov or ())
+    if args.camera_json is not None:
+        _check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
-    with _renderer(args, output_format=args.format, ambient_occlusion=ao) as renderer:
+    with _renderer(
+        args, output_format=args.format, ambient_occlusion=ao, background=args.background
+    ) as renderer:
         frame = renderer.render(
-            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
+            scene,
+            camera,
+            shading=args.shading,
+            technique=args.technique,
+            culling=args.culling,
+            aovs=aovs,
         )
         renderer.device.check_validation()
-        path = frame.save(args.out, args.format, args.exr_type)
+        from ..io.aov_files import save_camera_json, save_with_aovs
+
+        path, *extra = save_with_aovs(frame, args.out, aovs, args.format, args.exr_type)
+        if args.camera_json is not None:
+            extra.append(save_camera_json(camera, args.width, args.height, args.camera_json))
+        if extra:
+            print("also wrote: " + ", ".join(str(p) for p in extra))
         if args.debug_views:
             depth = frame.depth
             if not frame.gbuffer or depth is None:
@@ -239,6 +260,16 @@ def _check_movie(path: Path | None, suffix: str, option: str) -> None:
     _check_folder(path.parent)
 
 
+def _check_file(path: Path | None, option: str) -> None:
+    """Refuse, before any work, an ``option`` file that names a folder or lies under a
+    folder this user may not write to."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise ValueError(f"{option} {str(path)!r} is a folder; name a file")
+    _check_folder(path.parent)
+
+
 def cmd_turntable(args: argparse.Namespace) -> int:
     """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
     from tqdm import tqdm
@@ -249,8 +280,8 @@ def cmd_turntable(args: argparse.Namespace) -> int:
 
     if args.frames < 1:
         raise ValueError(f"--frames: expected at least 1, got {args.frames}")
-    if args.fps <= 0:
-        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
+    if not math.isfinite(args.fps) or args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive finite number, got {args.fps}")
     _check_folder(args.out)
     _check_movie(args.gif, ".gif", "--gif")
     _check_movie(args.mp4, ".mp4", "--mp4")
@@ -306,7 +337,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         written.append(str(args.gif.resolve()))
     if args.mp4 is not None:
         assert ffmpeg is not None
-        _encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
+        _encode_mp4(ffmpeg, names, args.fps, args.mp4)
         written.append(str(args.mp4.resolve()))
     print(
         f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
@@ -316,23 +347,41 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     return 0
 
 
-def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
-    """H.264 (yuv420p, even sizes padded) of the numbered PNGs by the ffmpeg program,
-    written beside ``out`` and renamed over it."""
+def _encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
+    """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
+    order: never a pattern, which would take in an older, longer run's frames too) by the
+    ffmpeg program, fed to it through a pipe, written beside ``out`` and renamed over it."""
+    import signal
     import subprocess
+    import tempfile
 
     from ..io.files import write_atomic_named
 
     def encode(name: str) -> None:
-        proc = subprocess.run(
-            [ffmpeg, "-loglevel", "error", "-y", "-framerate", str(fps), "-i", str(pattern),
-             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-             "-f", "mp4", name],
-            capture_output=True,
-            text=True,
-        )  # fmt: skip
-        if proc.returncode != 0:
-            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
+        with tempfile.TemporaryFile() as errors:
+            proc = subprocess.Popen(
+                [ffmpeg, "-loglevel", "error", "-y", "-f", "image2pipe", "-c:v", "png",
+                 "-framerate", str(fps), "-i", "pipe:0",
+                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
+                 "yuv420p", "-f", "mp4", name],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.DEVNULL,
+                stderr=errors,
+            )  # fmt: skip
+            assert proc.stdin is not None
+            try:
+                for frame in frames:
+                    proc.stdin.write(frame.read_bytes())
+                proc.stdin.close()
+            except BrokenPipeError:
+                pass  # ffmpeg stopped early: its status and message say why
+            code = proc.wait()
+            errors.seek(0)
+            message = errors.read().decode(errors="replace").strip()
+        if code < 0:  # a signal: SIGXFSZ past a file-size limit, say
+            message = f"killed by {signal.Signals(-code).name} ({signal.strsignal(-code)})"
+        if code != 0:
+            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
 
     write_atomic_named(out, encode)
 
@@ -343,6 +392,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
     from ..batch.manifest import Manifest
 
     _check_folder(args.out)
+    _check_file(args.report, "--report")
     try:
         result = render_many(
             args.jobs,
@@ -539,6 +589,28 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         help="world units within which geometry occludes (default 0.5)",
     )
     r.add_argument(
+        "--aov",
+        action="append",
+        choices=AOVS,
+        default=None,
+        help="also write this per-pixel output (repeatable): OUT.<aov>.npy beside the "
+        "image, or layers of the same file when --out is .exr",
+    )
+    r.add_argument(
+        "--background",
+        choices=BACKGROUNDS,
+        default="scene",
+        help="transparent: alpha 0 where no surface (straight alpha; default: scene)",
+    )
+    r.add_argument(
+        "--camera-json",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also write the camera: K, pose (camera-to-world, OpenCV and OpenGL axes), "
+        "size, near and far",
+    )
+    r.add_argument(
         "--debug-views",
         action="store_true",
         help="also write each G-buffer attachment as PNG (deferred)",
@@ -621,7 +693,7 @@ def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         "1 without --address renders in this process, without Ray",
     )  # fmt: skip
     j.add_argument(
-        "--address", default=None, metavar="HOST:PORT",
+        "--address", default=None, metavar="HOST:PORT", type=_cluster_address,
         help="a running Ray cluster's head (default: RAY_ADDRESS, else a local Ray started "
         "for the command)",
     )  # fmt: skip
@@ -672,6 +744,18 @@ def _gallery_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None
         help="write only this sheet (repeatable; default: all four)",
     )
     g.set_defaults(func=cmd_gallery)
+
+
+def _cluster_address(text: str) -> str:
+    """``--address``: HOST:PORT (or ray://HOST:PORT) with a port in 1..65535, checked as
+    the command line is read."""
+    from ..batch.pools import BatchError, parse_address
+
+    try:
+        parse_address(text)
+    except BatchError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--address {text!r}: ")) from None
+    return text
 
 
 def _figure_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:

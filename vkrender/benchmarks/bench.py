@@ -24,6 +24,7 @@ from ..renderer import Renderer
 from ..scene.camera import Camera
 from ..scene.scene import Scene
 from ..scene.workloads import spheres_1080p
+from .aov_bench import bench_aovs
 from .arguments import build_parser
 from .batch_benchmark import bench_batch
 from .micro import (
@@ -211,6 +212,10 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
     if "cubemap" in args.micro:
         for row in bench_cubemap(512, args.frames, args.warmup, args.device):
             emit({**row, **extra})
+    if "aovs" in args.micro:
+        aw, ah = args.size
+        for row in bench_aovs(aw, ah, args.frames, args.warmup, args.device):
+            emit({**row, "cpu": cpu_name(), **extra})
     if "brdf" in args.micro:
         empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
@@ -259,6 +264,7 @@ _RATIO_MARKS = (
     ("vs_untextured", "u"),  # textured / untextured
     ("vs_unshadowed", "s"),  # with shadows / without
     ("vs_no_environment", "e"),  # with the sky / without
+    ("vs_colour", "v"),  # with the AOVs / colour only
     ("vs_no_ao", "a"),  # with AO / without
 )
 # What a mark means, printed under the table when a row has one (in this order).
@@ -267,6 +273,7 @@ _FOOTNOTES = (
     ("vs_unshadowed", "NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)"),
     ("vs_no_environment", "NNe: spheres-1080p lit by the sky (IBL) / without an environment"),
     ("vs_no_ao", "NNa: spheres-1080p deferred with screen-space AO / without"),
+    ("vs_colour", "NNv: spheres-1080p with the AOVs / the colour-only frame (same technique)"),
     ("vs_untextured", "NNu: spheres-1080p-textured median / spheres-1080p median (same technique)"),
 )
 

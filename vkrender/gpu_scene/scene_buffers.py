@@ -324,7 +324,9 @@ class SceneBuffers(Owner):
         maps = self.maps
         # Tangents only where a normal map needs them (the *_normal_mapped stages).
         self.tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
-        vertices, indices, records = self._pack(_draw_groups(scene, maps, self.transparent))
+        groups = _draw_groups(scene, maps, self.transparent)
+        vertices, indices, records = self._pack(groups)
+        self.scene_index = _scene_index(scene, [i for insts in groups.values() for i in insts])
         self.features: dict[str, int | float] = _scene_features(scene, maps)
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
@@ -443,3 +445,12 @@ class SceneBuffers(Owner):
                 d.vertex_offset,
                 d.first_instance,
             )
+
+
+def _scene_index(scene: Scene, drawn: list[Instance]) -> np.ndarray:
+    """int32 array: for each instance record (``gl_InstanceIndex``, sorted by mesh), its
+    place in ``scene.instances`` (what instance masks report)."""
+    places: dict[int, list[int]] = {}
+    for k, inst in enumerate(scene.instances):
+        places.setdefault(id(inst), []).append(k)
+    return np.array([places[id(inst)].pop(0) for inst in drawn], dtype=np.int32)
