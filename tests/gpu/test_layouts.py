@@ -500,7 +500,7 @@ def test_baked_lights_are_the_floats_of_the_light_struct() -> None:
     ],
 )
 def test_gbuffer_stages_write_the_targets_at_their_table_locations(stage) -> None:
-    """The G-buffer is declared once (deferred.GBUFFER_TARGETS): each fragment stage writes
+    """The G-buffer is declared once (gbuffer.GBUFFER_TARGETS): each fragment stage writes
     ``out_<target>`` at the target's place in the table, the three every scene has and, in
     the *_material stages, the material targets too."""
     outputs = shaders.reflect(shaders.load_spirv(stage)).outputs
@@ -509,7 +509,7 @@ def test_gbuffer_stages_write_the_targets_at_their_table_locations(stage) -> Non
 
 
 def test_both_lighting_passes_read_every_gbuffer_target() -> None:
-    """The G-buffer is declared once (deferred.GBUFFER_TARGETS): each target's sampler is
+    """The G-buffer is declared once (gbuffer.GBUFFER_TARGETS): each target's sampler is
     bound by the fragment and compute lighting passes alike (lib/gbuffer_read.glsl)."""
     for stage in ("deferred_light.comp", "deferred_light.frag", "deferred_light_extras.frag"):
         names = binding_names(stage)

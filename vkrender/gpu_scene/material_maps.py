@@ -41,7 +41,7 @@ MAP_BINDINGS = (
 assert len(MAP_BINDINGS) == len(TEXTURE_SLOTS)
 MAP_SET = 1  # the descriptor set of a group's maps
 NORMAL_MAP = 0b00010  # scenes with it take the *_normal_mapped stages and tangents
-# Maps with G-buffer targets of their own (deferred.GBUFFER_TARGETS; the G-buffer stores the
+# Maps with G-buffer targets of their own (gbuffer.GBUFFER_TARGETS; the G-buffer stores the
 # sampled albedo and the mapped normal in the targets every scene has).
 ROUGHNESS_METALLIC_MAP = 0b00100
 EMISSIVE_MAP = 0b01000
