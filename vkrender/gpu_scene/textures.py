@@ -116,7 +116,8 @@ class GpuTexture(Owner):
         need |= vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT
         self.blit = blit and device.format_features(info.vk_format) & need == need
         self.levels = texture.levels
-        self._sets: list[DescriptorSet] = []
+        # What only the upload reads (the staging buffer, the upload's descriptor sets).
+        self._upload_only = Owner()
         self.staging: Buffer | None = None
         usage = (
             vk.VK_IMAGE_USAGE_SAMPLED_BIT
@@ -157,9 +158,11 @@ class GpuTexture(Owner):
         where the device can import them (no copy), else a new buffer holding a copy."""
         usage = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         if self.import_host and HostBuffer.importable(self.device, host):
-            self.staging = HostBuffer(self.device, host, usage, name=name)
+            self.staging = self._upload_only.own(HostBuffer(self.device, host, usage, name=name))
             return
-        staging = self.staging = Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
+        staging = self.staging = self._upload_only.own(
+            Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
+        )
         if self.device.info.device_type == "cpu":  # malloc'd pages (host_memory)
             advise_huge_pages(staging.bytes.ctypes.data, staging.size)
         staging.write(host)
@@ -268,17 +271,11 @@ class GpuTexture(Owner):
 
     def release_staging(self) -> None:
         """Free the staging buffer and the upload's descriptor sets (after the upload ran)."""
-        for ds in reversed(self._sets):
-            ds.close()
-        self._sets.clear()
-        if self.staging is not None:
-            self.staging.close()
-            self.staging = None
+        self._upload_only.close()
+        self.staging = None
 
     def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
-        ds = DescriptorSet(pipeline.layout)
-        self._sets.append(ds)
-        return ds
+        return self._upload_only.own(DescriptorSet(pipeline.layout))
 
 
 def upload(
