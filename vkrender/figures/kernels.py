@@ -124,18 +124,14 @@ def render_field(device: object, name: str, lay: object) -> np.ndarray:
     width, height = lay.width, lay.height  # type: ignore[attr-defined]
     push, data = _push(name, lay)
     storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-    made: list = []
-    try:
-        pixels = Buffer(device, 4 * width * height, storage, name=f"figure_{name}")
-        made.append(pixels)
-        ds = DescriptorSet(pipeline.layout)
-        made.append(ds)
+    with Owner() as made:  # what the call makes, closed newest first when it returns
+        pixels = made.own(Buffer(device, 4 * width * height, storage, name=f"figure_{name}"))
+        ds = made.own(DescriptorSet(pipeline.layout))
         ds.write_buffer("pixels", pixels)
         uses = [Use(pixels, "storage_write")]
         inputs: list[Buffer] = []
         if data is not None:
-            table = Buffer.from_array(device, data, storage, name=f"figure_{name}_input")
-            made.append(table)
+            table = made.own(Buffer.from_array(device, data, storage, name=f"figure_{name}_input"))
             ds.write_buffer("cmf" if name == "spectrum" else "locus", table)
             uses.append(Use(table, "storage_read"))
             inputs.append(table)
@@ -149,7 +145,4 @@ def render_field(device: object, name: str, lay: object) -> np.ndarray:
             inputs=inputs,
         )
         packed = pixels.view(np.uint32, (height, width)).copy()
-    finally:
-        for obj in reversed(made):
-            obj.close()
     return packed.view(np.uint8).reshape(height, width, 4)
