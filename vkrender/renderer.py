@@ -28,6 +28,7 @@ from .gpu.device import Device
 from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
+from .gpu.ownership import Owner
 from .options import BACKGROUNDS, OUTPUT_FORMATS, Background, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
 from .prepared import PreparedCubemap, PreparedFrame, PreparedPath, check_inputs
@@ -43,7 +44,7 @@ from .techniques.msaa import check_samples
 TechniquePass = ForwardPass | DeferredPass
 
 
-class Renderer:
+class Renderer(Owner):
     """Owns the Vulkan device and the passes for one output size and format.
 
     ``output_format`` is one of ``rgba8`` (default: sRGB encoded exactly in the shader),
@@ -80,6 +81,7 @@ class Renderer:
         ambient_occlusion: AO | None = None,
         background: Background = "scene",
     ) -> None:
+        self._lock = lifetime.new_lock()  # first: close(), run if this raises, takes it
         self.ambient_occlusion = check_options(ambient_occlusion)
         if not (
             isinstance(width, (int, np.integer))
@@ -102,23 +104,17 @@ class Renderer:
         self.output = format_info(output_format)
         self.background = background
         self.display = Display.of(self.output, tonemap, exposure, background == "transparent")
-        self._closed = False
-        self._lock = lifetime.new_lock()
         self._passes: dict[str, TechniquePass] = {}
         self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # the finalizers of open prepared frames and cube maps, oldest first
         self._prepared: dict[int, weakref.finalize] = {}
-        self.device = Device(device, validation)
-        try:
-            self.msaa = check_samples(self.device, msaa)
-            limits.check_size(self.device, self.width, self.height)
-            limits.check_memory(
-                self.device, self.width, self.height, self.output, "forward", samples=self.msaa
-            )
-        except BaseException:
-            self.device.close()
-            raise
+        self.device = self.own(Device(device, validation))
+        self.msaa = check_samples(self.device, msaa)
+        limits.check_size(self.device, self.width, self.height)
+        limits.check_memory(
+            self.device, self.width, self.height, self.output, "forward", samples=self.msaa
+        )
         self._finalizer = lifetime.track(self, "Renderer")
 
     def _check_open(self) -> None:
@@ -141,12 +137,14 @@ class Renderer:
                 samples=self.msaa,
             )
             if technique == "forward":
-                self._passes[technique] = ForwardPass(
-                    self.device, self.width, self.height, self.output, self.display, self.msaa
+                self._passes[technique] = self.own(
+                    ForwardPass(
+                        self.device, self.width, self.height, self.output, self.display, self.msaa
+                    )
                 )
             else:
-                self._passes[technique] = DeferredPass(
-                    self.device, self.width, self.height, self.output, self.display
+                self._passes[technique] = self.own(
+                    DeferredPass(self.device, self.width, self.height, self.output, self.display)
                 )
         return self._passes[technique]
 
@@ -155,8 +153,8 @@ class Renderer:
         if self.ambient_occlusion is None:
             return None
         if self._ao is None:
-            self._ao = AmbientOcclusionPass(
-                self.device, self.width, self.height, self.ambient_occlusion
+            self._ao = self.own(
+                AmbientOcclusionPass(self.device, self.width, self.height, self.ambient_occlusion)
             )
         return self._ao
 
@@ -187,7 +185,9 @@ class Renderer:
             limits.check_memory(
                 self.device, int(size), 6 * int(size), self.output, "forward", held, what
             )
-            self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
+            self._cube_passes[key] = self.own(
+                CubemapPass(self.device, int(size), self.output, method)
+            )
         return self._cube_passes[key]
 
     @lifetime.synchronized
@@ -333,34 +333,24 @@ class Renderer:
     @lifetime.synchronized
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
-        any other call after it raises ClosedError."""
+        any other call after it raises ClosedError. The prepared frames are listed (by their
+        finalizers, `vkrender.lifetime`), not owned (each may close first): they are closed
+        here before what the renderer owns, after the queue drained. A device closed under
+        the renderer took its objects with it: nothing calls Vulkan then
+        (`Device.while_open`)."""
         if self._closed:
             return
-        self._closed = True
-        self._finalizer.detach()
-        if self.device.closed:  # closed under us: its objects went with it
-            for finalizer in list(self._prepared.values()):
-                live = finalizer.peek()
-                if live is not None:
-                    live[0]._closed = True  # nothing left to free: the device took it all
-                finalizer.detach()
+        finalizer = getattr(self, "_finalizer", None)  # absent: the constructor failed
+        if finalizer is not None:
+            finalizer.detach()
+        if hasattr(self, "device"):  # else nothing was made yet
+            self.device.wait_idle()
+            lifetime.close_tracked(list(self._prepared.values()))
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
             self._ao = None
-            return
-        self.device.wait_idle()
-        lifetime.close_tracked(list(self._prepared.values()))
-        for p in reversed(list(self._passes.values())):
-            p.close()
-        self._passes.clear()
-        if self._ao is not None:
-            self._ao.close()
-            self._ao = None
-        for c in reversed(list(self._cube_passes.values())):
-            c.close()
-        self._cube_passes.clear()
-        self.device.close()
+        super().close()
 
     def __enter__(self) -> Renderer:
         return self

@@ -19,12 +19,13 @@ from . import layouts
 from ._vk import vk
 from .device import Device
 from .memory import Buffer
+from .ownership import Owner
 from .shaders import ShaderModule
 
 SpecValues = dict[str, "int | float | bool"]
 
 
-class PipelineLayout:
+class PipelineLayout(Owner):
     """Descriptor-set layouts and push-constant range of a set of shader stages.
 
     Before any Vulkan object is made, every numpy dtype registered in `layouts` for a
@@ -69,15 +70,15 @@ class PipelineLayout:
                 for (ss, b), (t, c, st, _) in sorted(merged.items())
                 if ss == s
             ]
-            self.set_layouts.append(
-                vk.vkCreateDescriptorSetLayout(
-                    device.device,
-                    vk.VkDescriptorSetLayoutCreateInfo(
-                        bindingCount=len(entries), pBindings=entries or None
-                    ),
-                    None,
-                )
+            set_layout = vk.vkCreateDescriptorSetLayout(
+                device.device,
+                vk.VkDescriptorSetLayoutCreateInfo(
+                    bindingCount=len(entries), pBindings=entries or None
+                ),
+                None,
             )
+            self.defer(device.undo(vk.vkDestroyDescriptorSetLayout, set_layout))
+            self.set_layouts.append(set_layout)
         ranges = (
             [vk.VkPushConstantRange(stageFlags=push_stages, offset=0, size=push_size)]
             if push_size
@@ -93,6 +94,7 @@ class PipelineLayout:
             ),
             None,
         )
+        self.defer(device.undo(vk.vkDestroyPipelineLayout, self.handle))
 
     def _stage_names(self) -> str:
         return ", ".join(m.name for m in self.modules)
@@ -151,17 +153,8 @@ class PipelineLayout:
         for m in declaring:
             layouts.check(m.name, m.reflection, name, dtype, label)
 
-    def close(self) -> None:
-        if self.handle is None:
-            return
-        dev = self.device.device
-        vk.vkDestroyPipelineLayout(dev, self.handle, None)
-        for sl in reversed(self.set_layouts):
-            vk.vkDestroyDescriptorSetLayout(dev, sl, None)
-        self.handle = None
 
-
-class DescriptorSet:
+class DescriptorSet(Owner):
     """One descriptor set of a layout, with its own pool; ``write_*`` binds resources."""
 
     def __init__(self, layout: PipelineLayout, set_index: int = 0) -> None:
@@ -180,6 +173,7 @@ class DescriptorSet:
             ),
             None,
         )
+        self.defer(self.device.undo(vk.vkDestroyDescriptorPool, self.pool))  # frees the set
         self.handle = vk.vkAllocateDescriptorSets(
             self.device.device,
             vk.VkDescriptorSetAllocateInfo(
@@ -253,11 +247,6 @@ class DescriptorSet:
             None,
         )
 
-    def close(self) -> None:
-        if self.pool is not None:
-            vk.vkDestroyDescriptorPool(self.device.device, self.pool, None)
-            self.pool = None
-
 
 def _specialization(module: ShaderModule, values: SpecValues) -> object | None:
     ids = module.reflection.spec_ids
@@ -287,7 +276,7 @@ def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
         raise ShaderError(f"specialisation constant(s) {sorted(unknown)} not declared in {names}")
 
 
-class _Pipeline:
+class _Pipeline(Owner):
     """What compute and graphics pipelines share: binding them for later commands."""
 
     BIND_POINT: int
@@ -311,10 +300,10 @@ class ComputePipeline(_Pipeline):
 
     def __init__(self, device: Device, name: str | Path, spec: SpecValues | None = None) -> None:
         self.device = device
-        self.module = ShaderModule(device, name)
+        self.module = self.own(ShaderModule(device, name))
         spec = spec or {}
         _check_spec([self.module], spec)
-        self.layout = PipelineLayout(device, [self.module])
+        self.layout = self.own(PipelineLayout(device, [self.module]))
         spec_info = _specialization(self.module, spec)
         stage = vk.VkPipelineShaderStageCreateInfo(
             stage=vk.VK_SHADER_STAGE_COMPUTE_BIT,
@@ -324,15 +313,8 @@ class ComputePipeline(_Pipeline):
         )
         info = vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout.handle)
         self.handle = vk.vkCreateComputePipelines(device.device, None, 1, [info], None)[0]
+        self.defer(device.undo(vk.vkDestroyPipeline, self.handle))
         del stage, spec_info
-
-    def close(self) -> None:
-        if self.handle is None:
-            return
-        vk.vkDestroyPipeline(self.device.device, self.handle, None)
-        self.layout.close()
-        self.module.close()
-        self.handle = None
 
 
 @dataclass(frozen=True)
@@ -369,6 +351,66 @@ class GraphicsState:
     samples: int = 1
 
 
+def _vertex_input(layout: VertexLayout | None) -> object:
+    """The vertex input state of ``layout`` (per vertex, and per instance where it has
+    instance attributes); none without a layout (positions from gl_VertexIndex)."""
+    if layout is None:
+        return vk.VkPipelineVertexInputStateCreateInfo()
+    rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]
+    if layout.instance_attributes:
+        rates.append(
+            (
+                layout.instance_stride,
+                vk.VK_VERTEX_INPUT_RATE_INSTANCE,
+                layout.instance_attributes,
+            )
+        )
+    vb = [
+        vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
+        for b, (stride, rate, _) in enumerate(rates)
+    ]
+    va = [
+        vk.VkVertexInputAttributeDescription(location=loc, binding=b, format=fmt, offset=off)
+        for b, (_, _, attrs) in enumerate(rates)
+        for loc, fmt, off in attrs
+    ]
+    return vk.VkPipelineVertexInputStateCreateInfo(
+        vertexBindingDescriptionCount=len(vb),
+        pVertexBindingDescriptions=vb,
+        vertexAttributeDescriptionCount=len(va),
+        pVertexAttributeDescriptions=va,
+    )
+
+
+def _blend_state(state: GraphicsState) -> object:
+    """Colour blending: attachments in ``state.blend`` blended "over", those in
+    ``state.masked`` not written, the others written as they are."""
+    mask = (
+        vk.VK_COLOR_COMPONENT_R_BIT
+        | vk.VK_COLOR_COMPONENT_G_BIT
+        | vk.VK_COLOR_COMPONENT_B_BIT
+        | vk.VK_COLOR_COMPONENT_A_BIT
+    )
+    blends = [
+        vk.VkPipelineColorBlendAttachmentState(
+            colorWriteMask=0 if i in state.masked else mask,
+            blendEnable=i in state.blend,
+            srcColorBlendFactor=vk.VK_BLEND_FACTOR_SRC_ALPHA,
+            dstColorBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+            colorBlendOp=vk.VK_BLEND_OP_ADD,
+            srcAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE,
+            dstAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+            alphaBlendOp=vk.VK_BLEND_OP_ADD,
+        )
+        if i in state.blend or i in state.masked
+        else vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
+        for i in range(state.color_count)
+    ]
+    return vk.VkPipelineColorBlendStateCreateInfo(
+        attachmentCount=len(blends), pAttachments=blends or None
+    )
+
+
 class GraphicsPipeline(_Pipeline):
     """A graphics pipeline from named stages (``forward.vert``, ``forward.frag``, ...).
 
@@ -386,9 +428,9 @@ class GraphicsPipeline(_Pipeline):
         subpass: int = 0,
     ) -> None:
         self.device = device
-        self.modules = [ShaderModule(device, s) for s in stages]
+        self.modules = [self.own(ShaderModule(device, s)) for s in stages]
         _check_spec(self.modules, state.spec)
-        self.layout = PipelineLayout(device, self.modules)
+        self.layout = self.own(PipelineLayout(device, self.modules))
         spec_infos = [_specialization(m, state.spec) for m in self.modules]
         stage_infos = [
             vk.VkPipelineShaderStageCreateInfo(
@@ -396,36 +438,7 @@ class GraphicsPipeline(_Pipeline):
             )
             for m, si in zip(self.modules, spec_infos, strict=True)
         ]
-        if state.vertex is not None:
-            layout = state.vertex
-            rates = [(layout.stride, vk.VK_VERTEX_INPUT_RATE_VERTEX, layout.attributes)]
-            if layout.instance_attributes:
-                rates.append(
-                    (
-                        layout.instance_stride,
-                        vk.VK_VERTEX_INPUT_RATE_INSTANCE,
-                        layout.instance_attributes,
-                    )
-                )
-            vb = [
-                vk.VkVertexInputBindingDescription(binding=b, stride=stride, inputRate=rate)
-                for b, (stride, rate, _) in enumerate(rates)
-            ]
-            va = [
-                vk.VkVertexInputAttributeDescription(
-                    location=loc, binding=b, format=fmt, offset=off
-                )
-                for b, (_, _, attrs) in enumerate(rates)
-                for loc, fmt, off in attrs
-            ]
-            vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
-                vertexBindingDescriptionCount=len(vb),
-                pVertexBindingDescriptions=vb,
-                vertexAttributeDescriptionCount=len(va),
-                pVertexAttributeDescriptions=va,
-            )
-        else:
-            vertex_input = vk.VkPipelineVertexInputStateCreateInfo()
+        vertex_input = _vertex_input(state.vertex)
         assembly = vk.VkPipelineInputAssemblyStateCreateInfo(topology=state.topology)
         viewport = vk.VkPipelineViewportStateCreateInfo(viewportCount=1, scissorCount=1)
         raster = vk.VkPipelineRasterizationStateCreateInfo(
@@ -444,30 +457,7 @@ class GraphicsPipeline(_Pipeline):
             depthWriteEnable=state.depth_write,
             depthCompareOp=state.depth_compare,
         )
-        mask = (
-            vk.VK_COLOR_COMPONENT_R_BIT
-            | vk.VK_COLOR_COMPONENT_G_BIT
-            | vk.VK_COLOR_COMPONENT_B_BIT
-            | vk.VK_COLOR_COMPONENT_A_BIT
-        )
-        blends = [
-            vk.VkPipelineColorBlendAttachmentState(
-                colorWriteMask=0 if i in state.masked else mask,
-                blendEnable=i in state.blend,
-                srcColorBlendFactor=vk.VK_BLEND_FACTOR_SRC_ALPHA,
-                dstColorBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
-                colorBlendOp=vk.VK_BLEND_OP_ADD,
-                srcAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE,
-                dstAlphaBlendFactor=vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
-                alphaBlendOp=vk.VK_BLEND_OP_ADD,
-            )
-            if i in state.blend or i in state.masked
-            else vk.VkPipelineColorBlendAttachmentState(colorWriteMask=mask)
-            for i in range(state.color_count)
-        ]
-        blend = vk.VkPipelineColorBlendStateCreateInfo(
-            attachmentCount=len(blends), pAttachments=blends or None
-        )
+        blend = _blend_state(state)
         dynamic = vk.VkPipelineDynamicStateCreateInfo(
             dynamicStateCount=2,
             pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR],
@@ -488,16 +478,8 @@ class GraphicsPipeline(_Pipeline):
             subpass=subpass,
         )
         self.handle = vk.vkCreateGraphicsPipelines(device.device, None, 1, [info], None)[0]
+        self.defer(device.undo(vk.vkDestroyPipeline, self.handle))
         del stage_infos, spec_infos
-
-    def close(self) -> None:
-        if self.handle is None:
-            return
-        vk.vkDestroyPipeline(self.device.device, self.handle, None)
-        self.layout.close()
-        for m in reversed(self.modules):
-            m.close()
-        self.handle = None
 
 
 class _Closable(Protocol):
@@ -507,18 +489,21 @@ class _Closable(Protocol):
 P = TypeVar("P", bound=_Closable)
 
 
-class PipelineCache(Generic[P]):
+class PipelineCache(Owner, Generic[P]):
     """Pipelines by key (a pass's specialisation constants), built on first use and shared.
 
-    Users ``acquire`` a pipeline and ``release`` it when done. A scene with baked lights
-    specialises its own pipeline, so keys keep coming while lights change: of the pipelines
-    no user holds, the ``idle`` most recently used are kept and older ones closed.
+    Users ``acquire`` a pipeline and ``release`` it when done (or `borrow` it for an
+    `Owner`, released when that closes). A scene with baked lights specialises its own
+    pipeline, so keys keep coming while lights change: of the pipelines no user holds, the
+    ``idle`` most recently used are kept and older ones closed. Closing the cache closes
+    every pipeline, held or not (the owner of the cache closes last).
     """
 
     def __init__(self, build: Callable[[tuple], P], idle: int = 8) -> None:
         self._build = build
         self._idle = idle
         self._entries: OrderedDict[tuple, list] = OrderedDict()  # key -> [pipeline, users]
+        self.defer(self._close_entries)
 
     @staticmethod
     def key(variant: str, spec: Mapping[str, int | float]) -> tuple:
@@ -534,7 +519,15 @@ class PipelineCache(Generic[P]):
         self._entries.move_to_end(key)
         return entry[0]
 
+    def borrow(self, owner: Owner, key: tuple) -> P:
+        """`acquire` ``key`` for ``owner``: released when ``owner`` closes."""
+        pipeline = self.acquire(key)
+        owner.defer(lambda: self.release(key))
+        return pipeline
+
     def release(self, key: tuple) -> None:
+        if self.closed:  # its pipelines went with it
+            return
         self._entries[key][1] -= 1
         idle = [k for k, (_, users) in self._entries.items() if users == 0]
         for k in idle[: max(0, len(idle) - self._idle)]:
@@ -543,8 +536,7 @@ class PipelineCache(Generic[P]):
     def __len__(self) -> int:
         return len(self._entries)
 
-    def close(self) -> None:
-        """Close every pipeline, held or not (the owner closes last)."""
+    def _close_entries(self) -> None:
         for pipeline, _ in reversed(list(self._entries.values())):
             pipeline.close()
         self._entries.clear()

@@ -18,13 +18,13 @@ passes read ``ao`` (binding ``g_ao``) and scale only the indirect light by it
 from __future__ import annotations
 
 import struct
-from typing import TypeVar
 
 from ..ao import AO
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Image
+from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
@@ -33,55 +33,40 @@ from ..gpu_scene.view import ViewBuffer
 AO_FORMAT = vk.VK_FORMAT_R32_SFLOAT
 RAW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT  # world position, raw AO (−1: the sky)
 GROUP = 8  # the AO shaders' workgroups are GROUP × GROUP pixels
-_C = TypeVar("_C", Image, Sampler, ComputePipeline)
 
 
-class AmbientOcclusionPass:
+class AmbientOcclusionPass(Owner):
     """The AO images (raw and blurred) and the method's and the blur's pipelines for
     ``width`` × ``height`` frames."""
 
     def __init__(self, device: Device, width: int, height: int, options: AO) -> None:
         self.device, self.options = device, options
         self.width, self.height = width, height
-        self._closables: list[Image | Sampler | ComputePipeline] = []
-        try:
-            usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-            self.raw = self._keep(Image(device, width, height, RAW_FORMAT, usage, name="ao_raw"))
-            self.image = self._keep(
-                Image(
-                    device,
-                    width,
-                    height,
-                    AO_FORMAT,
-                    usage | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                    name="ao",
-                )
+        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+        self.raw = self.own(Image(device, width, height, RAW_FORMAT, usage, name="ao_raw"))
+        self.image = self.own(
+            Image(
+                device,
+                width,
+                height,
+                AO_FORMAT,
+                usage | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                name="ao",
             )
-            self.sampler = self._keep(Sampler(device, "nearest"))
-            self.method = self._keep(ComputePipeline(device, f"ao_{options.method}.comp"))
-            self.blur = self._keep(ComputePipeline(device, "ao_blur.comp"))
-        except BaseException:
-            self.close()
-            raise
+        )
+        self.sampler = self.own(Sampler(device, "nearest"))
+        self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
+        self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
         # lib/ao.glsl's AoParams: radius, samples, intensity.
         self.push = struct.pack("<fif", options.radius, options.samples, options.intensity)
         self.groups = (-(-width // GROUP), -(-height // GROUP), 1)
-
-    def _keep(self, obj: _C) -> _C:
-        self._closables.append(obj)
-        return obj
 
     def bind(self, view: ViewBuffer, depth: Image, normal: Image) -> AmbientOcclusionBinding:
         """The passes of one view over a G-buffer's ``depth`` and ``normal`` targets."""
         return AmbientOcclusionBinding(self, view, depth, normal)
 
-    def close(self) -> None:
-        for obj in reversed(self._closables):
-            obj.close()
-        self._closables.clear()
 
-
-class AmbientOcclusionBinding:
+class AmbientOcclusionBinding(Owner):
     """One view's AO: the method's and the blur's descriptor sets and their passes."""
 
     def __init__(
@@ -90,23 +75,14 @@ class AmbientOcclusionBinding:
         self.pass_, self.view = pass_, view
         self.depth, self.normal = depth, normal
         self.image = pass_.image
-        self._sets: list[DescriptorSet] = []
-        try:
-            self.method_set = self._set(pass_.method, pass_.raw)
-            self.blur_set = self._set(pass_.blur, pass_.image)
-            self.blur_set.write_image(
-                "ao_raw",
-                pass_.raw.view,
-                layout_of("sampled", pass_.raw),
-                pass_.sampler.handle,
-            )
-        except BaseException:
-            self.close()
-            raise
+        self.method_set = self._set(pass_.method, pass_.raw)
+        self.blur_set = self._set(pass_.blur, pass_.image)
+        self.blur_set.write_image(
+            "ao_raw", pass_.raw.view, layout_of("sampled", pass_.raw), pass_.sampler.handle
+        )
 
     def _set(self, pipeline: ComputePipeline, out: Image) -> DescriptorSet:
-        ds = DescriptorSet(pipeline.layout)
-        self._sets.append(ds)
+        ds = self.own(DescriptorSet(pipeline.layout))
         smp = self.pass_.sampler.handle
         ds.write_buffer("view", self.view.buffer)
         for name, img in (("g_depth", self.depth), ("g_normal", self.normal)):
@@ -142,8 +118,3 @@ class AmbientOcclusionBinding:
                 push=p.push,
             ),
         ]
-
-    def close(self) -> None:
-        for ds in reversed(self._sets):
-            ds.close()
-        self._sets.clear()

@@ -48,14 +48,15 @@ from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.view import ViewBuffer
 from ..options import RenderOptions
 from ..scene.camera import Camera
-from .deferred import MAX_INSTANCES, DeferredPass
+from .deferred import DeferredPass
 from .display import Display
+from .gbuffer import MAX_INSTANCES
 from .scene_pass import ScenePass, bind_scene
 
 
 class Renderer(Protocol):
-    """What the AOVs need of the `vkrender.Renderer` making the frame (a protocol, so this
-    floor does not import the renderer's)."""
+    """What the AOVs read of the `vkrender.Renderer` whose frame they belong to (a
+    protocol: the techniques sit below the renderer)."""
 
     device: Device
     msaa: int
@@ -87,15 +88,13 @@ class SurfacePass(Owner):
     pass (``deferred``'s pipelines and targets) drawn after the forward draws."""
 
     def __init__(self, deferred: DeferredPass, buffers: PreparedScene, view: ViewBuffer) -> None:
+        gbuffer = deferred.gbuffer
         mask = buffers.maps.mask if buffers.maps is not None else 0
-        self.framebuffer = deferred.gbuffer(mask)
-        pipeline: GraphicsPipeline = deferred.gbuffer_pipeline
+        self.framebuffer = gbuffer.framebuffer_for(mask)
+        pipeline: GraphicsPipeline = gbuffer.pipeline
         if buffers.maps is not None:
-            cache = deferred.gbuffer_textured
             features = {k: v for k, v in buffers.features.items() if k in MAP_FEATURES}
-            key = PipelineCache.key("textured", features)
-            pipeline = cache.acquire(key)
-            self.defer(lambda: cache.release(key))
+            pipeline = gbuffer.textured.borrow(self, PipelineCache.key("textured", features))
         self.descriptors = self.own(DescriptorSet(pipeline.layout))
         bind_scene(self.descriptors, buffers, view)
         map_sets = buffers.maps.descriptor_sets(pipeline.layout) if buffers.maps else []
