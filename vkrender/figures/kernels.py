@@ -14,6 +14,7 @@ from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Use, run_once
 from ..gpu.memory import Buffer
+from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from . import fields as fg
@@ -72,27 +73,18 @@ PUSH_DTYPES: dict[str, np.dtype] = {
 _COLOURS = {"plot": fg.PLOT_SRGB8, "lightness": fg.LIGHTNESS_SRGB8, "srgb": fg.SRGB_CURVE_SRGB8}
 
 
-class FigureKernels:
+class FigureKernels(Owner):
     """The three figure pipelines on one device (checked against PUSH_DTYPES)."""
 
     def __init__(self, device: Device) -> None:
         self.device = device
         self.pipelines: dict[str, ComputePipeline] = {}
-        try:
-            for name in fg.FIGURES:
-                pipeline = ComputePipeline(device, f"figure_{name}.comp")
-                self.pipelines[name] = pipeline
-                pipeline.layout.check_block(
-                    "pc", PUSH_DTYPES[name], f"PUSH_DTYPES[{name!r}] (vkrender.figures.kernels)"
-                )
-        except BaseException:
-            self.close()
-            raise
-
-    def close(self) -> None:
-        for pipeline in reversed(list(self.pipelines.values())):
-            pipeline.close()
-        self.pipelines.clear()
+        for name in fg.FIGURES:
+            pipeline = self.own(ComputePipeline(device, f"figure_{name}.comp"))
+            self.pipelines[name] = pipeline
+            pipeline.layout.check_block(
+                "pc", PUSH_DTYPES[name], f"PUSH_DTYPES[{name!r}] (vkrender.figures.kernels)"
+            )
 
 
 def _push(name: str, lay: object) -> tuple[np.ndarray, np.ndarray | None]:
@@ -132,18 +124,14 @@ def render_field(device: object, name: str, lay: object) -> np.ndarray:
     width, height = lay.width, lay.height  # type: ignore[attr-defined]
     push, data = _push(name, lay)
     storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-    made: list = []
-    try:
-        pixels = Buffer(device, 4 * width * height, storage, name=f"figure_{name}")
-        made.append(pixels)
-        ds = DescriptorSet(pipeline.layout)
-        made.append(ds)
+    with Owner() as made:  # what the call makes, closed newest first when it returns
+        pixels = made.own(Buffer(device, 4 * width * height, storage, name=f"figure_{name}"))
+        ds = made.own(DescriptorSet(pipeline.layout))
         ds.write_buffer("pixels", pixels)
         uses = [Use(pixels, "storage_write")]
         inputs: list[Buffer] = []
         if data is not None:
-            table = Buffer.from_array(device, data, storage, name=f"figure_{name}_input")
-            made.append(table)
+            table = made.own(Buffer.from_array(device, data, storage, name=f"figure_{name}_input"))
             ds.write_buffer("cmf" if name == "spectrum" else "locus", table)
             uses.append(Use(table, "storage_read"))
             inputs.append(table)
@@ -157,7 +145,4 @@ def render_field(device: object, name: str, lay: object) -> np.ndarray:
             inputs=inputs,
         )
         packed = pixels.view(np.uint32, (height, width)).copy()
-    finally:
-        for obj in reversed(made):
-            obj.close()
     return packed.view(np.uint8).reshape(height, width, 4)

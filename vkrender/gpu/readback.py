@@ -16,10 +16,11 @@ from .device import Device
 from .formats import STENCIL_TEXEL, format_info, has_stencil
 from .graph import Pass, Use, layout_of
 from .memory import Buffer, Image
+from .ownership import Owner
 from .passes import LeavePass
 
 
-class Readback:
+class Readback(Owner):
     """A host buffer laid out to hold a copy of each given image (mip 0, layer 0..n), and
     the pass that copies them into it."""
 
@@ -49,7 +50,9 @@ class Readback:
             self.offsets[_stencil_key(img.name)] = offset
             size = img.width * img.height * img.layers * STENCIL_TEXEL.itemsize
             offset += (size + 255) // 256 * 256
-        self.buffer = Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="readback")
+        self.buffer = self.own(
+            Buffer(device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="readback")
+        )
 
     def passes(self) -> list[Pass]:
         """The copies, then the host's read of the buffer."""
@@ -100,9 +103,6 @@ class Readback:
         img = next(i for i in self.stencil if i.name == name)
         shape = (img.height, img.width) if img.layers == 1 else (img.layers, img.height, img.width)
         return self.buffer.view(STENCIL_TEXEL, shape, offset=self.offsets[_stencil_key(name)])
-
-    def close(self) -> None:
-        self.buffer.close()
 
 
 def _stencil_key(name: str) -> str:
