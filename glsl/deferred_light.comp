@@ -145,5 +145,5 @@ void main() {
     if (IBL != 0) {  // the environment last, as lib/shading.glsl's shade() adds it
         L += indirect_occluded() ? surface_ibl(s) : ibl_radiance(s.n, s.v, m);
     }
-    write_pixel(p, L, evaluated);
+    write_pixel(p, fog_apply(L, s.x), evaluated);
 }

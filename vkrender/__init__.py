@@ -22,10 +22,12 @@ from .options import RenderOptions
 from .package_data import package_version
 from .scene import Camera, Mesh, cube, load_obj, plane, uv_sphere
 from .scene.environment import Environment
+from .scene.fog import Fog
 from .scene.lights import DirectionalLight, PointLight, SpotLight
 from .scene.materials import F0_PRESETS, Material
 from .scene.scene import Instance, Scene, default_scene
 from .scene.texture import Sampler, Texture
+from .scene.water import Water
 
 if TYPE_CHECKING:
     from .frame import Frame
@@ -39,6 +41,7 @@ __all__ = [
     "DirectionalLight",
     "Environment",
     "F0_PRESETS",
+    "Fog",
     "FormatError",
     "Frame",
     "Instance",
@@ -58,6 +61,7 @@ __all__ = [
     "Texture",
     "ValidationError",
     "VkRenderError",
+    "Water",
     "cube",
     "default_scene",
     "linear_to_srgb",

@@ -32,7 +32,10 @@ class Frame:
     culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
     readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``samples``
     (path tracing): samples a pixel in ``linear``, the running mean, and ``variance``
-    (H×W×3) that mean's variance per channel.
+    (H×W×3) that mean's variance per channel; ``stencil`` (a forward frame with a planar
+    mirror, full readback): H×W uint8, 1 on the mirror's visible pixels, 0 elsewhere;
+    ``water`` (a forward frame with water, full readback): ``{"reflection": ...,
+    "refraction": ...}``, the two H×W×4 float32 linear radiance textures the surface mixes.
 
     The AOVs a frame was rendered with (`vkrender.techniques.aovs`), else None:
     ``z_depth`` (H×W float32 view-axis depth in scene units, 0 where no surface),
@@ -49,6 +52,8 @@ class Frame:
     depth_pyramid: DepthPyramid | None = None
     culling: dict[str, int] = field(default_factory=dict)
     ao: np.ndarray | None = None
+    stencil: np.ndarray | None = None
+    water: dict[str, np.ndarray] | None = None
     z_depth: np.ndarray | None = None
     normals: np.ndarray | None = None
     instance_ids: np.ndarray | None = None

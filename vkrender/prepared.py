@@ -36,6 +36,7 @@ from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
 from .options import Background, RenderOptions
 from .scene.camera import Camera
+from .scene.mirror import mirror_plane
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
 from .techniques.aovs import AovOutputs, check_aovs
@@ -44,10 +45,13 @@ from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
 from .techniques.display import Display
 from .techniques.forward import ForwardBinding, ForwardPass
+from .techniques.mirror import MirrorPasses, check_mirror_frame
 from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
 from .techniques.path_tracing import PathBinding, check_output, display_colour, tracer
 from .techniques.sky import SkyPass
+from .techniques.water import READ_BACK as WATER_IMAGES
+from .techniques.water import WaterPasses
 
 
 class Renderer(Protocol):
@@ -120,6 +124,19 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             check_perspective(camera)
 
 
+def check_media(renderer: Renderer, scene: Scene, options: RenderOptions, mirror: bool) -> bool:
+    """Whether the frame has a mirror or water (a reflected view); the errors of one that
+    cannot be drawn, before any GPU work."""
+    if mirror and scene.water is not None:
+        raise ValueError("a scene holds a mirror or water, not both (one reflected view)")
+    if not mirror and scene.water is None:
+        return False
+    what = "planar mirrors" if mirror else "water surfaces"
+    device, culling = renderer.device, options.occlusion_culling
+    check_mirror_frame(device, scene, options.technique, renderer.msaa, culling, what)
+    return True
+
+
 _KEYS = itertools.count()
 """Keys of open prepared frames in their Renderer (never reused, unlike ``id``)."""
 
@@ -174,7 +191,11 @@ class PreparedFrame(Prepared):
         self._lock = renderer._lock
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
+        mirror = mirror_plane(scene)
+        media = check_media(renderer, scene, options, mirror is not None)
         self.renderer = renderer
+        self.mirror: MirrorPasses | None = None
+        self.water: WaterPasses | None = None
         self.options = options
         self.technique = options.technique
         self.hiz: DepthPyramidPass | None = None
@@ -195,6 +216,14 @@ class PreparedFrame(Prepared):
                 self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
             )
         )
+        if media:
+            assert isinstance(self.pass_, ForwardPass)
+            pass_, buffers, view = self.pass_, self.buffers, self.view
+            if mirror is not None:
+                self.mirror = self.own(MirrorPasses(device, pass_, buffers, view, mirror))
+            if scene.water is not None:
+                self.water = self.own(WaterPasses(device, pass_, buffers, view, scene.water, full))
+            inputs = [*inputs, *(i for m in self._media() for i in m.inputs())]
         self.commands = self.own(CommandBuffer(device))
         self.set_camera(camera)
         outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
@@ -202,7 +231,10 @@ class PreparedFrame(Prepared):
             outputs += self.binding.material_outputs()
             if self.binding.ao is not None:
                 outputs.append(self.binding.ao.image)
-        self.readback = self.own(Readback(device, outputs)) if options.readback else None
+        stencil = [self.mirror.stencil] if self.mirror is not None and full else []
+        if self.water is not None and full:
+            outputs += self.water.exposed
+        self.readback = self.own(Readback(device, outputs, stencil)) if options.readback else None
         if options.aovs:
             gbuffer = (
                 self.binding.framebuffer.images
@@ -268,7 +300,13 @@ class PreparedFrame(Prepared):
             if self.culling is not None
             else self.binding.passes(backdrop)
         )
-        passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
+        media = [p for m in self._media() for p in m.passes()]
+        passes: list[Pass] = [
+            *before,
+            *self.buffers.shadows.passes(),
+            *technique_passes,
+            *media,
+        ]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
         if self.aov is not None:
@@ -277,6 +315,9 @@ class PreparedFrame(Prepared):
         if self.readback is not None:
             passes += self.readback.passes()
         return passes, inputs, carried
+
+    def _media(self) -> list[MirrorPasses | WaterPasses]:
+        return [m for m in (self.mirror, self.water) if m is not None]
 
     def _depth_pyramid(self, method: bool | str, read: bool) -> list[Pass]:
         """The passes building the depth pyramid of the technique's depth (and reading it
@@ -309,6 +350,8 @@ class PreparedFrame(Prepared):
         self.commands.wait()
         self.view.set_camera(camera)
         self.camera = camera
+        for m in self._media():
+            m.set_camera(camera)
 
     @lifetime.synchronized
     def run(self) -> None:
@@ -351,6 +394,10 @@ class PreparedFrame(Prepared):
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
             if rb.has("ao"):
                 into.ao = rb.view("ao")[:, :, 0].copy()
+        if self.mirror is not None and rb.stencil:
+            into.stencil = rb.stencil_of(self.mirror.stencil.name).copy()
+        if self.water is not None and rb.has(WATER_IMAGES[0]):
+            into.water = {n.removeprefix("water_"): rb.view(n).copy() for n in WATER_IMAGES}
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
@@ -377,6 +424,8 @@ class PreparedCubemap(Prepared):
         far: float,
         bake_lights: bool,
     ) -> None:
+        if mirror_plane(scene) is not None or scene.water is not None:
+            raise ValueError("cube maps draw no mirrors or water: render those scenes' frames")
         self._lock = renderer._lock
         self.renderer = renderer
         device = renderer.device
@@ -452,6 +501,7 @@ class PreparedPath(Prepared):
         self._lock = renderer._lock
         renderer._check_open()
         check_path(renderer, scene, camera)
+        check_media(renderer, scene, options, mirror_plane(scene) is not None)  # forward only
         self.renderer = renderer
         self.options = options
         self.scene = scene

@@ -13,6 +13,25 @@
 #define SPEC_WRITE_EXTRAS 2        // deferred_light.comp: also write linear radiance, counts
 #define SPEC_SPD_LEVELS 4          // lib/hiz_spd.glsl: pyramid levels one dispatch writes
 #define SPEC_MSAA_SAMPLES 6        // msaa_resolve.frag: samples per pixel it averages
+#define SPEC_CLIP_PLANE_X 7        // forward_clipped.vert: the plane (n, d), n·x + d >= 0 kept
+#define SPEC_CLIP_PLANE_Y 8
+#define SPEC_CLIP_PLANE_Z 9
+#define SPEC_CLIP_PLANE_W 10
+#define SPEC_MIRROR_TINT_R 11      // mirror_composite.frag: the mirror's tint (linear RGB)
+#define SPEC_MIRROR_TINT_G 12
+#define SPEC_MIRROR_TINT_B 13
+#define SPEC_WATER_HEIGHT 33        // water.vert/.frag: the surface (vkrender/scene/water.py)
+#define SPEC_WATER_SIZE 34
+#define SPEC_WATER_CENTRE_X 35
+#define SPEC_WATER_CENTRE_Z 36
+#define SPEC_WATER_IOR 37
+#define SPEC_WATER_SCHLICK 38         // 1: Schlick with F0 from the ior, 0: exact Fresnel
+#define SPEC_WATER_SIGMA_R 47         // absorption per unit length
+#define SPEC_WATER_SIGMA_G 48
+#define SPEC_WATER_SIGMA_B 49
+#define SPEC_WATER_SCATTER_R 14       // in-scattered radiance
+#define SPEC_WATER_SCATTER_G 15
+#define SPEC_WATER_SCATTER_B 39
 
 // What a scene uses (SceneBuffers.features).
 #define SPEC_BRDF_MODEL_MASK 16    // lib/material.glsl
@@ -37,6 +56,22 @@
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
+
+// Fog (lib/fog.glsl): on or off, then the medium and its sun (vkrender/scene/fog.py).
+#define SPEC_FOG 50
+#define SPEC_FOG_DENSITY 51
+#define SPEC_FOG_FALLOFF 52
+#define SPEC_FOG_HEIGHT 53
+#define SPEC_FOG_G 54
+#define SPEC_FOG_ALBEDO_R 55
+#define SPEC_FOG_ALBEDO_G 56
+#define SPEC_FOG_ALBEDO_B 57
+#define SPEC_FOG_SUN_X 58
+#define SPEC_FOG_SUN_Y 59
+#define SPEC_FOG_SUN_Z 60
+#define SPEC_FOG_SUN_E_R 61
+#define SPEC_FOG_SUN_E_G 62
+#define SPEC_FOG_SUN_E_B 63
 
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size

@@ -236,6 +236,30 @@ def ao_sheet(rows: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> 
     return sheet
 
 
+MEDIA_CELLS = (
+    ("water", {"water": True}),
+    ("mirror", {"water": False, "mirror": True}),
+    ("fog", {"water": False, "fog": True}),
+)
+"""The media sheet's cells: the built-in pool with water, with a mirror wall, under fog."""
+
+
+def media_sheet(renderer: Renderer) -> Image.Image:
+    """The built-in ``water`` scene and its variants (`vkrender.scene.pool`), side by side,
+    each named in a strip under it."""
+    from ..scene.pool import pool_scene
+
+    w, h = renderer.width, renderer.height
+    sheet = _sheet(len(MEDIA_CELLS) * w, h + ASSET_LABEL)
+    draw = ImageDraw.Draw(sheet)
+    font = label_font(14)
+    for k, (name, variant) in enumerate(MEDIA_CELLS):
+        frame = renderer.render(*pool_scene(**variant))
+        sheet.paste(Image.fromarray(frame.color[..., :3].copy(), "RGB"), (k * w, 0))
+        draw.text((k * w + 6, h + 3), name, fill=TEXT, font=font)
+    return sheet
+
+
 PATH_LABEL = 22
 PATH_PANELS = (
     ("raster, ambient 0.03", None),
@@ -266,7 +290,7 @@ def path_sheet(
     return sheet
 
 
-SHEETS = ("brdf_models", "f0_presets", "assets", "colour", "path_tracing")
+SHEETS = ("brdf_models", "f0_presets", "assets", "colour", "path_tracing", "media")
 
 
 def write_gallery(
@@ -278,8 +302,8 @@ def write_gallery(
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
     PNG paths. ``sheets``: which of SHEETS (default all: the BRDF models, the F0 presets,
     the glTF assets, the colour figures, the default scene rasterised and path-traced:
-    `path_sheet`, 128 samples a pixel, 16 for cells under 96 pixels). ``device`` selects
-    the Vulkan device as `Renderer` does."""
+    `path_sheet`, 128 samples a pixel, 16 for cells under 96 pixels; the media: water, a
+    mirror, fog). ``device`` selects the Vulkan device as `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
         raise ValueError(f"gallery cell size must be an integer in 32..1024, got {size!r}")
     chosen = list(SHEETS if sheets is None else sheets)
@@ -305,6 +329,12 @@ def write_gallery(
         with Renderer(big, big, device=device) as renderer:
             path = out_dir / "assets.png"
             assets_sheet(renderer, assets).save(path)
+            paths.append(path)
+    if "media" in chosen:
+        big = ASSET_SCALE * int(size)
+        with Renderer(big * 8 // 5, big, device=device) as renderer:
+            path = out_dir / "media.png"
+            media_sheet(renderer).save(path)
             paths.append(path)
     if "colour" in chosen:
         from ..gpu.device import Device

@@ -27,6 +27,7 @@ from ..scene.workloads import spheres_1080p
 from .aov_bench import bench_aovs
 from .arguments import build_parser
 from .batch_benchmark import bench_batch
+from .media import bench_fog, bench_mirror, bench_water
 from .micro import (
     bench_ao,
     bench_brdf,
@@ -191,6 +192,15 @@ def _renderer_micro_rows(
     if "ibl" in args.micro:
         for row in bench_ibl(r, args.frames, args.warmup):
             emit({**base, "workload": "spheres-1080p-ibl", **row})
+    if "fog" in args.micro:
+        for row in bench_fog(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-fog", **row})
+    if "mirror" in args.micro:
+        for row in bench_mirror(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-mirror", **row})
+    if "water" in args.micro:
+        for row in bench_water(r, args.frames, args.warmup):
+            emit({**base, "workload": "spheres-1080p-water", **row})
     if "readback-copy" in args.micro:
         copy = bench_readback_copy(r, scene, camera, args.frames)
         emit({**base, "workload": "readback-rgba8", "variant": "host-copy", **copy})
@@ -268,6 +278,9 @@ _RATIO_MARKS = (
     ("vs_untextured", "u"),  # textured / untextured
     ("vs_unshadowed", "s"),  # with shadows / without
     ("vs_no_environment", "e"),  # with the sky / without
+    ("vs_no_fog", "f"),  # with fog / without
+    ("vs_no_mirror", "m"),  # with the mirror / without
+    ("vs_no_water", "w"),  # with water / without
     ("vs_colour", "v"),  # with the AOVs / colour only
     ("vs_no_ao", "a"),  # with AO / without
 )
@@ -276,6 +289,9 @@ _FOOTNOTES = (
     ("vs_six_passes", "*: cube-room, the method's median over six_passes' (one pass per face)"),
     ("vs_unshadowed", "NNs: spheres-1080p with 4 shadow-casting lights / without (same technique)"),
     ("vs_no_environment", "NNe: spheres-1080p lit by the sky (IBL) / without an environment"),
+    ("vs_no_fog", "NNf: spheres-1080p and a sun under height fog / without fog"),
+    ("vs_no_mirror", "NNm: spheres-1080p with a planar mirror wall / without (forward)"),
+    ("vs_no_water", "NNw: spheres-1080p with water over its ground / without (forward)"),
     ("vs_no_ao", "NNa: spheres-1080p deferred with screen-space AO / without"),
     ("vs_colour", "NNv: spheres-1080p with the AOVs / the colour-only frame (same technique)"),
     ("vs_untextured", "NNu: spheres-1080p-textured median / spheres-1080p median (same technique)"),

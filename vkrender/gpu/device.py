@@ -167,6 +167,8 @@ def _query_features(pd: object, extensions: set[str]) -> tuple[dict[str, bool], 
         "customBorderColor": False,
         # Transparency: blend the linear target, leave the display colour unwritten.
         "independentBlend": bool(base.independentBlend),
+        # Planar mirrors and water: the reflected view clipped to one side of the plane.
+        "shaderClipDistance": bool(base.shaderClipDistance),
     }
     if _CUSTOM_BORDER in extensions:
         border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
@@ -200,6 +202,7 @@ def _enabled_features(f: dict[str, bool], base: Any) -> object:
         imageCubeArray=f["imageCubeArray"],
         samplerAnisotropy=f["samplerAnisotropy"],
         independentBlend=f["independentBlend"],
+        shaderClipDistance=f["shaderClipDistance"],
         fillModeNonSolid=bool(base.fillModeNonSolid),
         vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
         fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),

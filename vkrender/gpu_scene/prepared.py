@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..gpu.device import Device
+from ..scene.fog import fog_constants
 from ..scene.lights import PointLight
 from ..scene.scene import Scene
 from .environment import EnvironmentMaps
@@ -36,3 +37,4 @@ class PreparedScene(SceneBuffers):
         self.environment = self.own(EnvironmentMaps(device, scene.environment))
         self.features.update(self.shadows.features())
         self.features.update(self.environment.features())
+        self.features.update(fog_constants(scene.fog, scene.lights))

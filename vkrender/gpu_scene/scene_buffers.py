@@ -368,6 +368,7 @@ class SceneBuffers(Owner):
         vertex, index (uint32) and instance arrays, in draw order."""
         vertex_dtype = VERTEX_DTYPE_TEXTURED if self.tangents else VERTEX_DTYPE
         vertices, indices, records, draws = [], [], [], []
+        self._instance_draws: list[tuple[object, Draw]] = []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
         for (key, group, alone), insts in groups.items():
@@ -391,6 +392,9 @@ class SceneBuffers(Owner):
                     _origin(insts[0].transform),
                 )
             )
+            for j, inst in enumerate(insts):
+                alone_draw = Draw(mesh.indices.size, 1, first_index, first_vertex, n_inst + j)
+                self._instance_draws.append((inst, alone_draw))
             records += [_instance_record(inst) for inst in insts]
             n_inst += len(insts)
         self.draws = draws
@@ -400,6 +404,11 @@ class SceneBuffers(Owner):
             np.concatenate(indices).astype(np.uint32),
             np.stack(records),
         )
+
+    def instance_draw(self, k: int) -> Draw:
+        """The draw of scene instance ``k`` alone (one instance of its mesh's draw)."""
+        inst = self.scene.instances[k]
+        return next(d for i, d in self._instance_draws if i is inst)
 
     def record_draws(
         self,

@@ -12,11 +12,13 @@ import numpy as np
 from . import procedural
 from .camera import Camera
 from .environment import Environment
+from .fog import Fog
 from .geometry import Mesh, plane, uv_sphere
 from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
 from .texture import Sampler, Texture
 from .transforms import scale, translate
+from .water import Water
 
 
 @dataclass(frozen=True)
@@ -56,7 +58,9 @@ class Scene:
     ``ambient`` is the lecture's ambient level: each surface adds k_d × ambient. Ambient and
     background are in [0, MAX_RADIANCE] (1e6) per channel. ``environment``: image-based
     lighting from an `Environment` (sky, image or constant), which is also the background
-    where it says so; None (default): none.
+    where it says so; None (default): none. ``fog``: an exponential height `Fog` lit by
+    the first directional light (vkrender/scene/fog.py), or None (default). ``water``: a
+    `Water` surface (vkrender/scene/water.py, `add_water`), or None (default).
     """
 
     instances: list[Instance] = field(default_factory=list)
@@ -64,8 +68,18 @@ class Scene:
     ambient: Color = (0.03, 0.03, 0.03)
     background: Color = (0.0, 0.0, 0.0)
     environment: Environment | None = None
+    fog: Fog | None = None
+    water: Water | None = None
 
     def __post_init__(self) -> None:
+        if self.water is not None and not isinstance(self.water, Water):
+            raise TypeError(
+                f"scene water must be a vkrender Water or None, got {type(self.water).__name__}"
+            )
+        if self.fog is not None and not isinstance(self.fog, Fog):
+            raise TypeError(
+                f"scene fog must be a vkrender Fog or None, got {type(self.fog).__name__}"
+            )
         if self.environment is not None and not isinstance(self.environment, Environment):
             raise TypeError(
                 f"scene environment must be a vkrender Environment or None, "
@@ -91,6 +105,13 @@ class Scene:
         )
         self.instances.append(inst)
         return inst
+
+    def add_water(self, water: Water) -> Water:
+        """Give the scene its water surface (one; a second replaces it)."""
+        if not isinstance(water, Water):
+            raise TypeError(f"not a Water: {water!r}")
+        self.water = water
+        return water
 
     def indices(self, name: str) -> list[int]:
         """The places in ``instances`` of every instance called ``name`` (a glTF node of
