@@ -9,10 +9,15 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0) uniform writeonly image2DArray cube;  // level 0, six layers
-layout(set = 0, binding = 1) uniform sampler2D equirect;           // kind 2 only
+layout(set = 0, binding = 1) uniform sampler2D equirect;           // SOURCE_EQUIRECT only
+
+// What the source is (kind_size.x; vkrender.gpu_scene.environment reads these ids).
+#define SOURCE_CONSTANT 0
+#define SOURCE_SKY 1
+#define SOURCE_EQUIRECT 2
 
 layout(push_constant) uniform Source {
-    ivec4 kind_size;   // x: 0 constant, 1 sky, 2 equirect; y: face size
+    ivec4 kind_size;   // x: SOURCE_*; y: face size
     vec4 radiance;     // constant radiance
     vec4 zenith;
     vec4 horizon;
@@ -44,9 +49,9 @@ void main() {
     }
     vec3 d = cube_texel_direction(texel, face, size);
     vec3 L = pc.radiance.rgb;
-    if (pc.kind_size.x == 1) {
+    if (pc.kind_size.x == SOURCE_SKY) {
         L = sky(d);
-    } else if (pc.kind_size.x == 2) {
+    } else if (pc.kind_size.x == SOURCE_EQUIRECT) {
         L = textureLod(equirect, equirect_uv(d), 0.0).rgb;
     }
     imageStore(cube, ivec3(texel, face), vec4(L, 1.0));

@@ -3,8 +3,9 @@
 // Texture upload (SPEC §5): converts the host's texels, as they were copied into a staging
 // buffer (uint8 / uint16 / float16 / float32, 1-4 channels, rows top first), into mip 0 of
 // the device image. Integers are unsigned normalised; 1 channel is grey (l, l, l, 1), 2 grey
-// and alpha, 3 RGB (alpha 1). `transfer`: 1 decodes sRGB colour to linear, 2 encodes linear
-// colour to sRGB (written through a UNORM view of an _SRGB image); alpha is never encoded.
+// and alpha, 3 RGB (alpha 1). `transfer`: TRANSFER_DECODE_SRGB decodes sRGB colour to linear,
+// TRANSFER_ENCODE_SRGB encodes linear colour to sRGB (written through a UNORM view of an
+// _SRGB image); alpha is never encoded. vkrender.gpu_scene.textures reads the ids below.
 #include "lib/color.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -14,10 +15,14 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #define HOST_FLOAT16 2
 #define HOST_FLOAT32 3
 
+#define TRANSFER_NONE 0
+#define TRANSFER_DECODE_SRGB 1
+#define TRANSFER_ENCODE_SRGB 2
+
 layout(push_constant) uniform Convert {
     int host_type;     // HOST_*
     int channels;      // 1..4
-    int transfer;      // 0 none, 1 sRGB → linear, 2 linear → sRGB
+    int transfer;      // TRANSFER_*
     int first_word;    // where the texels start in host_words (an imported array's offset)
 } convert;
 
@@ -56,9 +61,9 @@ void main() {
     if (convert.channels <= 2) {
         c = vec4(c.rrr, convert.channels == 2 ? c.g : 1.0);
     }
-    if (convert.transfer == 1) {
+    if (convert.transfer == TRANSFER_DECODE_SRGB) {
         c.rgb = srgb_to_linear(c.rgb);
-    } else if (convert.transfer == 2) {
+    } else if (convert.transfer == TRANSFER_ENCODE_SRGB) {
         c.rgb = linear_to_srgb(clamp(c.rgb, 0.0, 1.0));
     }
     imageStore(level0, p, c);

@@ -214,11 +214,10 @@ def test_every_registered_dtype_is_checked_by_some_stage() -> None:
     checked: set[str] = set()
     for stage in STAGES:
         checked |= set(layouts.check_registered(stage, shaders.reflect(shaders.load_spirv(stage))))
-    assert (
-        checked
-        == set(layouts.registered())
-        >= {"FrameBlock", "Instance", "Material", "Light", "ViewBlock"}
-    )
+    assert checked == set(layouts.registered()) | {
+        f"{s} push constants" for s in layouts.registered_push()
+    }
+    assert checked >= {"FrameBlock", "Instance", "Material", "Light", "ViewBlock", "DrawMaps"}
 
 
 def test_the_passes_own_dtypes_match_their_shaders() -> None:

@@ -9,7 +9,8 @@ member names, offsets, types, array and matrix strides and sizes. A mismatch rai
 Hand-written dtypes that mirror structs shared by many pipelines are `register`-ed by the
 module that owns them; `PipelineLayout` checks every registered name a shader declares when
 it is created (`check_registered`), so a GLSL edit that the Python side missed fails at
-pipeline build, not as a wrong image.
+pipeline build, not as a wrong image. Push constants are `register_push`-ed by stage
+(the kernel or shader file) and filled with `push_bytes`, which wants every field.
 
 Naming a layout (for `check`, `register`, `PipelineLayout.check_block`):
 
@@ -409,6 +410,7 @@ def check(
 
 # -- registry -----------------------------------------------------------------------------
 _REGISTRY: dict[str, tuple[np.dtype, str]] = {}
+_PUSH: dict[str, tuple[np.dtype, str]] = {}
 
 
 def register(name: str, dtype: np.dtype, label: str) -> np.dtype:
@@ -435,10 +437,70 @@ def declares(reflection: Reflection, name: str) -> bool:
     return any(True for _ in _targets(reflection, name, np.dtype("u1")))
 
 
+def register_push(shader: str, dtype: np.dtype | list[Any], label: str) -> np.dtype:
+    """Have every pipeline with stage ``shader`` (``"texture_mip.comp"``) check ``dtype``
+    against that stage's push-constant block when built; returns ``dtype``. Push blocks are
+    keyed by stage, not by struct name: small blocks (``Level``) are named alike in
+    different kernels."""
+    dtype = np.dtype(dtype)
+    old = _PUSH.get(shader)
+    if old is not None and old[0] != dtype:
+        raise ShaderError(
+            f"push constants of {shader} are registered twice with different dtypes: "
+            f"{old[1]} and {label}"
+        )
+    _PUSH[shader] = (dtype, label)
+    return dtype
+
+
+def registered_push() -> dict[str, tuple[np.dtype, str]]:
+    """``{shader: (dtype, label)}`` of every registered push-constant layout."""
+    return dict(_PUSH)
+
+
+def check_push(shader: str, reflection: Reflection, dtype: np.dtype, label: str) -> None:
+    """Check ``dtype`` against ``shader``'s push-constant block: every GLSL member present
+    at its offset with its type, nothing extra, and no byte beyond the block. ShaderError
+    naming the shader and each differing member."""
+    block = reflection.push_constants
+    if block is None:
+        raise ShaderError(f"{shader}: declares no push-constant block, but {label} describes one")
+    check(shader, reflection, block.name, dtype, label)
+    if dtype.itemsize > block.size:
+        raise ShaderError(
+            f"{shader}: {label} is {dtype.itemsize} bytes; the push-constant block "
+            f"{block.struct.name} is {block.size}: it would push past its end"
+        )
+
+
+def push_bytes(dtype: np.dtype, **values: Any) -> bytes:
+    """The push constants of record ``dtype`` with every field set from ``values``, as the
+    bytes to push. TypeError naming any field not given or not in ``dtype``: a member
+    added to the GLSL (and so to the checked dtype) cannot be left at zero unnoticed."""
+    names = tuple(dtype.names or ())
+    missing = [n for n in names if n not in values]
+    unknown = [n for n in values if n not in names]
+    if missing or unknown:
+        parts = [f"missing {', '.join(missing)}"] if missing else []
+        parts += [f"unknown {', '.join(unknown)}"] if unknown else []
+        raise TypeError(f"push constants ({', '.join(names)}): {'; '.join(parts)} field(s)")
+    block = np.zeros((), dtype)
+    for name, value in values.items():
+        block[name] = value
+    return block.tobytes()
+
+
 def check_registered(shader: str, reflection: Reflection) -> list[str]:
-    """Check every registered dtype whose struct ``shader`` declares; returns their names.
-    One ShaderError reports every mismatching dtype."""
+    """Check every registered dtype whose struct ``shader`` declares, and its registered
+    push constants; returns the names checked. One ShaderError reports every mismatch."""
     checked, errors = [], []
+    push = _PUSH.get(shader)
+    if push is not None:
+        try:
+            check_push(shader, reflection, *push)
+        except ShaderError as exc:
+            errors.append(str(exc))
+        checked.append(f"{shader} push constants")
     for name, (dtype, label) in list(_REGISTRY.items()):
         if declares(reflection, name):
             try:

@@ -20,6 +20,7 @@ from ._vk import vk
 from .device import Device
 from .memory import Buffer
 from .shaders import ShaderModule
+from .vertex_input import check_vertex_input
 
 SpecValues = dict[str, "int | float | bool"]
 
@@ -287,6 +288,15 @@ def _check_spec(modules: Sequence[ShaderModule], values: SpecValues) -> None:
         raise ShaderError(f"specialisation constant(s) {sorted(unknown)} not declared in {names}")
 
 
+def _check_vertex(modules: Sequence[ShaderModule], layout: VertexLayout | None) -> None:
+    """The vertex stage's reflected inputs against ``layout`` (`vkrender.gpu.vertex_input`);
+    without a layout the stage must read no attributes."""
+    for m in modules:
+        if m.stage == vk.VK_SHADER_STAGE_VERTEX_BIT:
+            attributes = () if layout is None else layout.attributes + layout.instance_attributes
+            check_vertex_input(m.name, m.reflection, attributes)
+
+
 class _Pipeline:
     """What compute and graphics pipelines share: binding them for later commands."""
 
@@ -388,6 +398,7 @@ class GraphicsPipeline(_Pipeline):
         self.device = device
         self.modules = [ShaderModule(device, s) for s in stages]
         _check_spec(self.modules, state.spec)
+        _check_vertex(self.modules, state.vertex)
         self.layout = PipelineLayout(device, self.modules)
         spec_infos = [_specialization(m, state.spec) for m in self.modules]
         stage_infos = [

@@ -118,7 +118,7 @@ _STAGES = {
     5: vk.VK_SHADER_STAGE_COMPUTE_BIT,
 }
 # SPIR-V storage classes and decorations that reflection reads.
-_UNIFORM_CONSTANT, _UNIFORM, _OUTPUT, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 2, 3, 9, 12
+_UNIFORM_CONSTANT, _INPUT, _UNIFORM, _OUTPUT, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 1, 2, 3, 9, 12
 _SPEC_ID, _BUFFER_BLOCK, _ROW_MAJOR, _ARRAY_STRIDE, _MATRIX_STRIDE = 1, 3, 4, 6, 7
 _LOCATION, _BINDING, _SET, _OFFSET = 30, 33, 34, 35
 
@@ -270,6 +270,8 @@ class Reflection:
     blocks: list[Block] = field(default_factory=list)
     push_constants: Block | None = None
     outputs: dict[str, int] = field(default_factory=dict)  # stage output name → location
+    # located stage inputs: name → (location, type); a vertex shader's are its attributes
+    inputs: dict[str, tuple[int, Type]] = field(default_factory=dict)
 
     def block(self, name: str) -> Block:
         """The uniform/storage/push-constant block ``name`` (a binding name or alias, or the
@@ -288,7 +290,8 @@ def _string(args: tuple[int, ...]) -> str:
 
 def reflect(code: bytes) -> Reflection:
     """Read entry-point stage, descriptor bindings, block layouts, push constants, spec
-    ids and located outputs from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
+    ids and located inputs and outputs from SPIR-V bytes (pure Python: no Vulkan call, no
+    device)."""
     if len(code) < 20 or len(code) % 4:
         raise ShaderError("not a SPIR-V module (size is not a whole number of words)")
     words = struct.unpack(f"<{len(code) // 4}I", code)
@@ -401,6 +404,13 @@ def reflect(code: bytes) -> Reflection:
         pointee = types[ptr_type][2]
         if storage == _OUTPUT and _LOCATION in decos.get(var, {}) and var in names:
             out.outputs[names[var]] = decos[var][_LOCATION]
+            continue
+        if storage == _INPUT and _LOCATION in decos.get(var, {}):
+            try:
+                located = layout_type(pointee, {})
+            except (KeyError, ShaderError):  # an interface block: not a vertex attribute
+                continue
+            out.inputs[names.get(var, f"input{var}")] = (decos[var][_LOCATION], located)
             continue
         if storage == _PUSH_CONSTANT:
             layout = struct_type(pointee)

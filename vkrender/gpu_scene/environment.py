@@ -25,13 +25,14 @@ environment binds 1-texel placeholders (shared per device) and compiles IBL out
 
 from __future__ import annotations
 
-import struct
 import time
 from collections.abc import Callable
 from typing import TypeVar
 
 import numpy as np
 
+from ..glsl_constants import checked_ids
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Resource, Use, layout_of, run_once
@@ -39,7 +40,7 @@ from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.passes import ClearPass, ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
-from ..scene.environment import Environment
+from ..scene.environment import KINDS, Environment
 from ..scene.texture import Sampler as SamplerSettings
 
 _Part = TypeVar("_Part", Image, Buffer, Sampler, ComputePipeline)
@@ -54,7 +55,35 @@ LUT_SAMPLES = 4096  # GGX samples per table texel (fewer leave ~0.03 errors at g
 SPECULAR_SAMPLES = 128
 IRRADIANCE_SIZE = 32  # the spherical harmonics read the first mip level this small
 SH_DTYPE = np.dtype([("coefficients", "<f4", (9, 4))])  # lib/ibl.glsl IblIrradianceBlock
-_KINDS = {"constant": 0, "sky": 1, "equirect": 2}  # environment_source.comp (not "cube")
+# What environment_source.comp makes level 0 from (a "cube" environment is uploaded as is).
+_KINDS = checked_ids(
+    "environment_source.comp",
+    "SOURCE_",
+    [k for k in KINDS if k != "cube"],
+    "environment kinds made by a kernel (vkrender.scene.environment.KINDS)",
+)
+# The kernels' push constants, checked against their SPIR-V when each pipeline is built.
+_SOURCE_PUSH = layouts.register_push(
+    "environment_source.comp",
+    [("kind_size", "<i4", 4)]
+    + [(n, "<f4", 4) for n in ("radiance", "zenith", "horizon", "ground", "sun", "sun_dir_cos")],
+    "_SOURCE_PUSH (vkrender.gpu_scene.environment)",
+)
+_PREFILTER_PUSH = layouts.register_push(
+    "environment_specular.comp",
+    [("roughness", "<f4"), ("size", "<i4"), ("samples", "<i4"), ("source_size", "<i4")],
+    "_PREFILTER_PUSH (vkrender.gpu_scene.environment)",
+)
+_PROJECTION_PUSH = layouts.register_push(
+    "environment_irradiance.comp",
+    [("size", "<i4"), ("lod", "<f4")],
+    "_PROJECTION_PUSH (vkrender.gpu_scene.environment)",
+)
+_TABLE_PUSH = layouts.register_push(
+    "environment_brdf_lut.comp",
+    [("size", "<i4"), ("samples", "<i4")],
+    "_TABLE_PUSH (vkrender.gpu_scene.environment)",
+)
 _GROUP = 8  # 8×8 invocations a workgroup (source, specular, table)
 _SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT
 _STORAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT
@@ -152,7 +181,7 @@ class EnvironmentKernels:
                     ds,
                     [Use(self.lut, "storage_write", discard=True)],
                     groups=_groups(LUT_SIZE),
-                    push=struct.pack("<2i", LUT_SIZE, LUT_SAMPLES),
+                    push=layouts.push_bytes(_TABLE_PUSH, size=LUT_SIZE, samples=LUT_SAMPLES),
                 )
                 run_once(device, [fill, LeavePass("to_shaders", [Use(self.lut, "sampled")])])
             finally:
@@ -296,7 +325,13 @@ class EnvironmentMaps:
                     [*every_source_level, Use(dst[level], "storage_write", discard=True)],
                     groups=_groups(level_size, 6),
                     label="environment",
-                    push=struct.pack("<f3i", roughness, level_size, samples, size),
+                    push=layouts.push_bytes(
+                        _PREFILTER_PUSH,
+                        roughness=roughness,
+                        size=level_size,
+                        samples=samples,
+                        source_size=size,
+                    ),
                 )
             )
         # 3. The irradiance coefficients, from the first level of at most IRRADIANCE_SIZE.
@@ -311,7 +346,7 @@ class EnvironmentMaps:
                 ds,
                 [*every_source_level, Use(self.sh, "storage_write")],
                 label="environment",
-                push=struct.pack("<if", size >> lod, float(lod)),
+                push=layouts.push_bytes(_PROJECTION_PUSH, size=size >> lod, lod=float(lod)),
             )
         )
         passes.append(
@@ -374,24 +409,16 @@ class EnvironmentMaps:
             source_uses.append(Use(self.lut, "sampled"))
             inputs.append(self.lut)
         s = env
-        push = struct.pack(
-            "<4i24f",
-            _KINDS[env.kind],
-            size,
-            0,
-            0,
-            *s.radiance,
-            0.0,
-            *s.zenith,
-            0.0,
-            *s.horizon,
-            0.0,
-            *s.ground,
-            0.0,
-            *s.sun,
-            0.0,
-            *s.sun_direction,
-            float(np.cos(np.radians(s.sun_radius_deg))) if s.sun_radius_deg > 0 else 2.0,
+        cos_radius = float(np.cos(np.radians(s.sun_radius_deg))) if s.sun_radius_deg > 0 else 2.0
+        push = layouts.push_bytes(
+            _SOURCE_PUSH,
+            kind_size=(_KINDS[env.kind], size, 0, 0),
+            radiance=(*s.radiance, 0.0),
+            zenith=(*s.zenith, 0.0),
+            horizon=(*s.horizon, 0.0),
+            ground=(*s.ground, 0.0),
+            sun=(*s.sun, 0.0),
+            sun_dir_cos=(*s.sun_direction, cos_radius),
         )
         passes.append(
             ComputePass(

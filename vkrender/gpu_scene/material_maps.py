@@ -14,12 +14,13 @@ Absent maps are bound to a 1×1 placeholder that the shader does not read.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
 
+from ..glsl_constants import checked_ids
+from ..gpu import layouts
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of, run_once
 from ..gpu.memory import Image
@@ -29,27 +30,34 @@ from ..scene.materials import TEXTURE_SLOTS, Material
 from ..scene.texture import Sampler, Texture
 from .textures import GpuTexture, TextureKernels
 
-MAP_BINDINGS = (
-    "albedo_map",
-    "normal_map",
-    "roughness_metallic_map",
-    "emissive_map",
-    "occlusion_map",
+# The map slots (bit i of DrawMaps.maps), as lib/material_maps.glsl numbers them: slot i is
+# Material.textures[i] (TEXTURE_SLOTS[i]) and the sampler MAP_BINDINGS[i].
+MAP_SLOTS = checked_ids(
+    "lib/material_maps.glsl",
+    "MAP_",
+    [slot.removesuffix("_texture") for slot in TEXTURE_SLOTS],
+    "material texture slots (vkrender.scene.materials.TEXTURE_SLOTS)",
+    ordered=True,
 )
-assert len(MAP_BINDINGS) == len(TEXTURE_SLOTS)
+MAP_BINDINGS = tuple(f"{name}_map" for name in MAP_SLOTS)
 MAP_SET = 1  # the descriptor set of a group's maps
-NORMAL_MAP = 0b00010  # scenes with it take the *_normal_mapped stages and tangents
+NORMAL_MAP = 1 << MAP_SLOTS["normal"]  # scenes with it take the *_normal_mapped stages
 # Maps with G-buffer targets of their own (deferred.GBUFFER_TARGETS; the G-buffer stores the
 # sampled albedo and the mapped normal in the targets every scene has).
-ROUGHNESS_METALLIC_MAP = 0b00100
-EMISSIVE_MAP = 0b01000
-OCCLUSION_MAP = 0b10000
+ROUGHNESS_METALLIC_MAP = 1 << MAP_SLOTS["roughness_metallic"]
+EMISSIVE_MAP = 1 << MAP_SLOTS["emissive"]
+OCCLUSION_MAP = 1 << MAP_SLOTS["occlusion"]
 # The specialisation constants of the stages that read maps (lib/material_maps.glsl), among
 # a scene's features: passes that read the maps only through the G-buffer leave them out.
 MAP_FEATURES = ("MATERIAL_MAPS", "ALPHA_MASK")
 # DrawMaps (lib/material_maps.glsl), a draw's push constants: which maps it has, its alpha
 # cutoff (0: no test) and its occlusion strength.
-DRAW_MAPS = struct.Struct("<Iff")
+# Checked against every stage that includes the file when its pipeline is built.
+DRAW_MAPS = layouts.register(
+    "DrawMaps",
+    np.dtype([("maps", "<u4"), ("alpha_cutoff", "<f4"), ("occlusion_strength", "<f4")]),
+    "DRAW_MAPS (vkrender.gpu_scene.material_maps)",
+)
 
 
 def textured_stages(pass_name: str, mask: int) -> list[str]:
@@ -77,7 +85,9 @@ def draw_constants(material: Material) -> bytes:
     bits = sum(1 << i for i, t in enumerate(material.textures) if t is not None)
     cutoff = float(material.alpha_cutoff or 0.0) if material.cuts_out else 0.0
     strength = material.occlusion_strength if material.occlusion_texture is not None else 0.0
-    return DRAW_MAPS.pack(bits, cutoff, strength)
+    return layouts.push_bytes(
+        DRAW_MAPS, maps=bits, alpha_cutoff=cutoff, occlusion_strength=strength
+    )
 
 
 def scene_has_maps(materials: Sequence[Material]) -> bool:

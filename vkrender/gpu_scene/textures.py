@@ -25,11 +25,12 @@ or storage), each in its own layout; a final `LeavePass` makes every level ``sam
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Sequence
 
 import numpy as np
 
+from ..glsl_constants import checked_ids, glsl_ids
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import format_info
@@ -39,13 +40,27 @@ from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
-from ..scene.texture import Texture, mip_size
+from ..scene.texture import HOST_DTYPES, Texture, mip_size
 
-_HOST_TYPES = {"uint8": 0, "uint16": 1, "float16": 2, "float32": 3}
+_HOST_TYPES = checked_ids(
+    "texture_convert.comp", "HOST_", [np.dtype(t).name for t in HOST_DTYPES], "host dtypes"
+)
+_TRANSFERS = glsl_ids("texture_convert.comp", "TRANSFER_")
+# The kernels' push constants, checked against their SPIR-V when each pipeline is built.
+_CONVERT_PUSH = layouts.register_push(
+    "texture_convert.comp",
+    [("host_type", "<i4"), ("channels", "<i4"), ("transfer", "<i4"), ("first_word", "<i4")],
+    "_CONVERT_PUSH (vkrender.gpu_scene.textures)",
+)
+_MIP_PUSH = layouts.register_push(
+    "texture_mip.comp", [("srgb", "<i4")], "_MIP_PUSH (vkrender.gpu_scene.textures)"
+)
 _GROUP = 8  # texture_convert.comp and texture_mip.comp: 8×8 invocations a workgroup
 _UNORM_VIEW = {vk.VK_FORMAT_R8G8B8A8_SRGB: vk.VK_FORMAT_R8G8B8A8_UNORM}
 _MUTABLE = vk.VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT | 0x100  # | EXTENDED_USAGE (Vulkan 1.1)
-TRANSFER_NONE, TRANSFER_DECODE_SRGB, TRANSFER_ENCODE_SRGB = 0, 1, 2
+TRANSFER_NONE = _TRANSFERS["none"]
+TRANSFER_DECODE_SRGB = _TRANSFERS["decode_srgb"]
+TRANSFER_ENCODE_SRGB = _TRANSFERS["encode_srgb"]
 
 
 def _groups(width: int, height: int) -> tuple[int, int, int]:
@@ -229,12 +244,12 @@ class GpuTexture:
             ds.write_buffer("host_words", self.staging)
             ds.write_image("level0", self.level_views[0], layout_of("storage_write", img))
             t = self.texture
-            push = struct.pack(
-                "<4i",
-                _HOST_TYPES[t.pixels.dtype.name],
-                t.channels,
-                transfer_of(t),
-                self.staging_offset // 4,
+            push = layouts.push_bytes(
+                _CONVERT_PUSH,
+                host_type=_HOST_TYPES[t.pixels.dtype.name],
+                channels=t.channels,
+                transfer=transfer_of(t),
+                first_word=self.staging_offset // 4,
             )
             passes.append(
                 ComputePass(
@@ -250,7 +265,7 @@ class GpuTexture:
                     push=push,
                 )
             )
-        srgb = struct.pack("<i", int(format_info(self.texture.format).srgb))
+        srgb = layouts.push_bytes(_MIP_PUSH, srgb=int(format_info(self.texture.format).srgb))
         for level in range(1, self.levels):
             above, this = levels[level - 1], levels[level]
             if (above.width, above.height) == (2 * this.width, 2 * this.height) and self.blit:

@@ -70,6 +70,11 @@ CUBE_VIEW_DTYPE = layouts.register(
     "CUBE_VIEW_DTYPE (vkrender.techniques.cubemap)",
 )
 
+# CubeFace (glsl/cube_layer.vert): the face a round of draws of method "vertex" renders.
+_CUBE_FACE_PUSH = layouts.register_push(
+    "cube_layer.vert", [("face", "<u4")], "_CUBE_FACE_PUSH (vkrender.techniques.cubemap)"
+)
+
 
 def cube_method(name: str) -> int:
     check_choice(name, CUBE_METHODS, "cube map method")
@@ -214,7 +219,7 @@ class _LayerPass(ScenePass):
     def record_draws(self, cmd: object) -> None:
         layout = self.pipeline.layout
         for face in range(6):
-            data = np.uint32(face).tobytes()
+            data = layouts.push_bytes(_CUBE_FACE_PUSH, face=face)
             vk.vkCmdPushConstants(
                 cmd, layout.handle, layout.push_stages, 0, len(data), ffi.from_buffer(data)
             )

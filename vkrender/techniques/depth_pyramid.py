@@ -24,12 +24,12 @@ not per mip); consecutive dispatches are ordered by the graph's barriers.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Sequence
 from typing import Protocol, TypeVar
 
 import numpy as np
 
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
@@ -48,6 +48,15 @@ DEFAULT_METHOD: PyramidMethod = "levels"
 GROUP = 8  # hiz_seed / hiz_reduce workgroups are GROUP × GROUP
 SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_spd.glsl)
 SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
+# The direct levels' push constants (``Level``), checked against each kernel's SPIR-V.
+_ROWS_PUSH = layouts.register_push(
+    "hiz_direct_rows.comp",
+    [("width", "<i4"), ("src_width", "<i4"), ("src_column", "<i4"), ("column", "<i4")],
+    "_ROWS_PUSH (vkrender.techniques.depth_pyramid)",
+)
+_COLS_PUSH = layouts.register_push(
+    "hiz_direct_cols.comp", [("column", "<i4")], "_COLS_PUSH (vkrender.techniques.depth_pyramid)"
+)
 
 
 class _Closable(Protocol):
@@ -57,9 +66,9 @@ class _Closable(Protocol):
 C = TypeVar("C", bound=_Closable)
 
 
-def pyramid_method(name: str) -> str:
+def pyramid_method(name: str) -> PyramidMethod:
     check_choice(name, METHODS, "depth pyramid method")
-    return name
+    return name  # type: ignore[return-value]  # one of METHODS, checked above
 
 
 class DepthPyramidPass:
@@ -158,7 +167,13 @@ class DepthPyramidPass:
                 ],
                 groups=(-(-w // GROUP), -(-self.depth.height // GROUP), 1),
                 label=self.label,
-                push=struct.pack("<4i", w, src_width, src_column, self._columns[k]),
+                push=layouts.push_bytes(
+                    _ROWS_PUSH,
+                    width=w,
+                    src_width=src_width,
+                    src_column=src_column,
+                    column=self._columns[k],
+                ),
             ),
             ComputePass(
                 f"hiz_direct_cols_{k}",
@@ -167,7 +182,7 @@ class DepthPyramidPass:
                 [Use(rows, "storage"), Use(self.image, "storage")],
                 groups=(-(-w // GROUP), -(-h // GROUP), 1),
                 label=self.label,
-                push=struct.pack("<i", self._columns[k]),
+                push=layouts.push_bytes(_COLS_PUSH, column=self._columns[k]),
             ),
         ]
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ..errors import FormatError, choose
-from ..glsl_constants import glsl_ids
+from ..glsl_constants import checked_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo
@@ -33,8 +33,9 @@ from .msaa import Attachments, MsaaResolve, multisampled_attachments
 from .scene_pass import ScenePass, bind_scene, scene_inputs
 
 # The shading modes' ids, declared in lib/shading.glsl; their names are the options'.
-SHADING_MODES = glsl_ids("lib/shading.glsl", "SHADING_")
-assert tuple(sorted(SHADING_MODES)) == tuple(sorted(SHADING_NAMES)), SHADING_MODES
+SHADING_MODES = checked_ids(
+    "lib/shading.glsl", "SHADING_", SHADING_NAMES, "shading modes (vkrender.options.Shading)"
+)
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 
