@@ -13,6 +13,7 @@ import numpy as np
 from .hiz import DepthPyramid
 from .io.files import LINEAR_TYPES, output_type
 from .io.images import display_rgba8, save_image, save_png
+from .options import OutputFormat
 
 
 @dataclass
@@ -51,7 +52,9 @@ class Frame:
         """Write ``color`` as an 8-bit RGBA PNG (creating parent folders)."""
         return save_png(self.color, path)
 
-    def save(self, path: str | Path, output_format: str = "rgba8", exr_type: str = "half") -> Path:
+    def save(
+        self, path: str | Path, output_format: OutputFormat = "rgba8", exr_type: str = "half"
+    ) -> Path:
         """Write the frame by the path's extension: ``.png`` / ``.jpg`` the display image
         ``color`` (rendered in ``output_format``) sRGB-encoded (see `display_rgba8`);
         ``.exr`` (``exr_type`` ``half`` or ``float``) and ``.npy`` (float32) the linear

@@ -16,6 +16,7 @@ import os
 from .errors import LimitError
 from .gpu.device import Device
 from .gpu.formats import FormatInfo
+from .options import Technique
 
 # Bytes per pixel of the images each technique owns besides the display colour.
 _LINEAR, _DEPTH = 16, 4  # RGBA32F linear radiance, D32F depth
@@ -26,7 +27,7 @@ HOST_FRACTION = 0.75
 """A render may take at most this share of the machine's physical memory."""
 
 
-def _texel_bytes(output: FormatInfo, technique: str) -> list[int]:
+def _texel_bytes(output: FormatInfo, technique: Technique) -> list[int]:
     """Bytes per pixel of each image ``technique`` renders into (and reads back)."""
     sizes = [output.texel_bytes, _LINEAR, _DEPTH]
     if technique == "deferred":
@@ -35,7 +36,7 @@ def _texel_bytes(output: FormatInfo, technique: str) -> list[int]:
 
 
 def attachment_bytes(
-    width: int, height: int, output: FormatInfo, technique: str, samples: int = 1
+    width: int, height: int, output: FormatInfo, technique: Technique, samples: int = 1
 ) -> int:
     """Device memory of the images ``technique`` renders into at ``width``×``height``;
     with ``samples`` > 1 (forward MSAA) also the multisampled linear and depth images."""
@@ -46,7 +47,7 @@ def attachment_bytes(
 
 
 def render_bytes(
-    width: int, height: int, output: FormatInfo, technique: str, samples: int = 1
+    width: int, height: int, output: FormatInfo, technique: Technique, samples: int = 1
 ) -> int:
     """Device memory one prepared frame with a full readback needs: the images, and the
     readback buffer that holds a copy of each output (each copy aligned to 256 bytes)."""
@@ -82,7 +83,7 @@ def check_memory(
     width: int,
     height: int,
     output: FormatInfo,
-    technique: str,
+    technique: Technique,
     held: int = 0,
     what: str | None = None,
     samples: int = 1,

@@ -1,5 +1,5 @@
-"""Every option's vocabulary, declared once, and `RenderOptions`: what a frame is rendered
-with.
+"""Every option's vocabulary, declared once; `RenderOptions`, what a frame is rendered
+with, and `RendererSettings`, what the `Renderer` that renders it is made with.
 
 The `Literal` types are the choices a user may name; the tuples beside them are the same
 choices as values (for argparse, scene files, job files and error messages), derived with
@@ -10,6 +10,7 @@ used. Pure data: no Vulkan.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from typing import Literal, get_args
 
@@ -39,6 +40,10 @@ SAMPLE_COUNTS: tuple[SampleCount, ...] = get_args(SampleCount)
 FILTERS: tuple[Filter, ...] = get_args(Filter)
 MIPMAP_MODES: tuple[MipmapMode, ...] = get_args(MipmapMode)
 WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
+
+MAX_EXPOSURE_EV = 32.0
+"""The largest exposure, in stops either way: 2^±32 stays a normal float32 factor for any
+accepted radiance."""
 
 
 def check_choice(value: object, choices: tuple[object, ...], what: str) -> None:
@@ -111,4 +116,43 @@ class RenderOptions:
         unknown = sorted(set(changes) - names)
         if unknown:
             raise TypeError(f"unknown render option(s) {', '.join(unknown)}")
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class RendererSettings:
+    """What one `Renderer` is made with: the frame size, ``output_format``, ``tonemap``,
+    ``exposure`` (EV) and ``msaa`` samples per pixel (documented on `Renderer`). Frames of
+    equal settings can share a renderer (a batch worker keeps one per settings)."""
+
+    width: int = 1280
+    height: int = 720
+    output_format: OutputFormat = "rgba8"
+    tonemap: Tonemap = "clamp"
+    exposure: float = 0.0
+    msaa: SampleCount = 1
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 < value <= 16384:
+                raise ValueError(f"{name} must be an integer in 1..16384, got {value!r}")
+        check_choice(self.output_format, OUTPUT_FORMATS, "output format")
+        check_choice(self.tonemap, TONEMAPS, "tonemap")
+        check_choice(self.msaa, SAMPLE_COUNTS, "msaa sample count")
+        exposure = self.exposure
+        if isinstance(exposure, bool) or not isinstance(exposure, (int, float)):
+            raise ValueError(f"exposure must be a number of stops, got {exposure!r}")
+        if not (math.isfinite(exposure) and abs(exposure) <= MAX_EXPOSURE_EV):
+            raise ValueError(
+                f"exposure must be a finite EV in ±{MAX_EXPOSURE_EV:g}, got {exposure!r}"
+            )
+        object.__setattr__(self, "exposure", float(exposure))
+
+    def with_(self, **changes: object) -> RendererSettings:
+        """A copy with ``changes`` applied (and checked)."""
+        names = {f.name for f in fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise TypeError(f"unknown renderer setting(s) {', '.join(unknown)}")
         return replace(self, **changes)  # type: ignore[arg-type]

@@ -25,7 +25,16 @@ from .gpu.device import Device
 from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
-from .options import OUTPUT_FORMATS, RenderOptions, check_choice
+from .options import (
+    OUTPUT_FORMATS,
+    CubeMethod,
+    OutputFormat,
+    RenderOptions,
+    SampleCount,
+    Technique,
+    Tonemap,
+    check_choice,
+)
 from .options import TECHNIQUES as OPTION_TECHNIQUES
 from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
 from .scene.camera import Camera
@@ -63,12 +72,12 @@ class Renderer:
         self,
         width: int,
         height: int,
-        output_format: str = "rgba8",
+        output_format: OutputFormat = "rgba8",
         device: str | int | None = None,
         validation: bool | None = None,
-        tonemap: str = "clamp",
+        tonemap: Tonemap = "clamp",
         exposure: float = 0.0,
-        msaa: int = 1,
+        msaa: SampleCount | int = 1,
     ) -> None:
         if not (
             isinstance(width, (int, np.integer))
@@ -88,7 +97,7 @@ class Renderer:
         self.output = format_info(output_format)
         self.display = Display.of(self.output, tonemap, exposure)
         self._closed = False
-        self._passes: dict[str, TechniquePass] = {}
+        self._passes: dict[Technique, TechniquePass] = {}
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
         self._prepared: dict[int, Prepared] = {}
@@ -107,7 +116,7 @@ class Renderer:
         if self._closed or self.device.closed:
             raise ClosedError("this Renderer is closed; create a new one")
 
-    def _pass(self, technique: str) -> TechniquePass:
+    def _pass(self, technique: Technique) -> TechniquePass:
         """The technique's pass at this size and format, made on first use and kept (its
         framebuffer does not depend on the scene: each frame clears to its background)."""
         self._check_open()
@@ -162,7 +171,7 @@ class Renderer:
             self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
         return self._cube_passes[key]
 
-    def targets(self, technique: str = "forward") -> dict[str, Image]:
+    def targets(self, technique: Technique = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
         given to `prepare` as ``after`` may read. They belong to the renderer."""
@@ -229,7 +238,7 @@ class Renderer:
         scene: Scene,
         position: Sequence[float] | np.ndarray,
         size: int = 256,
-        method: str = "vertex",
+        method: CubeMethod = "vertex",
         near: float = 0.05,
         far: float = 100.0,
         bake_lights: bool = True,
@@ -245,7 +254,7 @@ class Renderer:
         scene: Scene,
         position: Sequence[float] | np.ndarray,
         size: int = 256,
-        method: str = "vertex",
+        method: CubeMethod = "vertex",
         near: float = 0.05,
         far: float = 100.0,
         bake_lights: bool = True,

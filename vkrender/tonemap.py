@@ -21,23 +21,26 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .glsl_constants import glsl_ids
+from .glsl_constants import checked_ids
+from .options import MAX_EXPOSURE_EV, Tonemap
+from .options import TONEMAPS as TONEMAP_NAMES
 
-TONEMAPS: dict[str, int] = glsl_ids("lib/tonemap.glsl", "TONEMAP_")
-MAX_EXPOSURE_EV = 32.0  # 2^±32 stays a normal float32 factor for any accepted radiance
+TONEMAPS: dict[str, int] = checked_ids(
+    "lib/tonemap.glsl", "TONEMAP_", TONEMAP_NAMES, "tone maps (vkrender.options.Tonemap)"
+)
 
 
-def check(tonemap: str, exposure: float) -> tuple[str, float]:
+def check(tonemap: str, exposure: float) -> tuple[Tonemap, float]:
     """``(tonemap, exposure)`` validated: a curve name of `TONEMAPS` and a finite EV."""
     if tonemap not in TONEMAPS:
         raise ValueError(f"tonemap must be one of {', '.join(TONEMAPS)}, got {tonemap!r}")
     ev = float(exposure)
     if not (math.isfinite(ev) and abs(ev) <= MAX_EXPOSURE_EV):
         raise ValueError(f"exposure must be a finite EV in ±{MAX_EXPOSURE_EV:g}, got {exposure!r}")
-    return tonemap, ev
+    return tonemap, ev  # type: ignore[return-value]  # one of TONEMAPS, checked above
 
 
-def apply(radiance: ArrayLike, tonemap: str = "clamp", exposure: float = 0.0) -> np.ndarray:
+def apply(radiance: ArrayLike, tonemap: Tonemap = "clamp", exposure: float = 0.0) -> np.ndarray:
     """Display values in [0, 1] of linear ``radiance`` (any shape) exposed by ``exposure``
     EV and mapped by ``tonemap``."""
     tonemap, ev = check(tonemap, exposure)

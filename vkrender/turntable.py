@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .io.gltf import DEFAULT_FOV_DEG, DEFAULT_VIEW_DIRECTION
+from .options import Shading, Technique
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .scene.transforms import transform_points
@@ -89,8 +90,8 @@ def render(
     scene: Scene,
     bounds: Bounds,
     frames: int,
-    shading: str = "phong",
-    technique: str = "forward",
+    shading: Shading = "phong",
+    technique: Technique = "forward",
 ) -> Iterator[np.ndarray]:
     """Each frame's display image (the renderer's output format), in orbit order: the scene
     prepared once, the camera moved per frame. A generator: frames come as they render."""

@@ -20,9 +20,10 @@ from typing import Any
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FORMATS
+from ..options import SAMPLE_COUNTS
 from ..techniques.msaa import device_sample_counts
 
-SAMPLE_BITS = (1, 2, 4, 8, 16, 32, 64)
+SAMPLE_BITS = SAMPLE_COUNTS  # VK_SAMPLE_COUNT_n_BIT == n
 
 
 def sample_counts(bits: int) -> list[int]:

@@ -34,6 +34,7 @@ import numpy as np
 
 from ..frame import Frame
 from ..io.images import save_png
+from ..options import CULLING_MODES, TECHNIQUES
 from ..prepared import PreparedFrame
 from ..renderer import Renderer
 from ..scene.camera import Camera
@@ -44,7 +45,7 @@ from .batch_benchmark import SCENES as BATCH_SCENES
 from .batch_benchmark import bench_batch
 from .peers.process import PeerProcessError, combine, run_peer
 
-VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
+VARIANTS = (*TECHNIQUES, *(f"{t}+readback" for t in TECHNIQUES))
 MICRO = (
     "readback-copy",
     "culling",
@@ -175,13 +176,13 @@ def bench_cubemap(size: int, frames: int, warmup: int, device: str | None) -> li
     """`cube_room` into six ``size``² faces by every cube-map method, each as a ratio to
     ``six_passes``; a method the driver renders wrong is reported as refused."""
     from ..errors import FormatError
+    from ..options import CUBE_METHODS
     from ..scene.workloads import cube_room
-    from ..techniques.cubemap import METHODS
 
     scene, centre = cube_room()
     rows: list[dict] = []
     with Renderer(size, size, device=device) as r:
-        for method in METHODS:
+        for method in CUBE_METHODS:
             row = {
                 "workload": "cube-room",
                 "variant": method,
@@ -343,7 +344,7 @@ def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
     scene, camera = spheres_1080p()
     textured, _ = spheres_1080p_textured()
     rows = []
-    for technique in ("forward", "deferred"):
+    for technique in TECHNIQUES:
         res = _alternated(renderer, scene, textured, camera, technique, frames, warmup)
         res["untextured_ms_median"] = res.pop("base_ms_median")
         res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
@@ -390,7 +391,7 @@ def bench_shadows(renderer: Renderer, frames: int, warmup: int, casters: int = 4
         for k, light in enumerate(shadowed.lights)
     ]
     rows = []
-    for technique in ("forward", "deferred"):
+    for technique in TECHNIQUES:
         res = _alternated(renderer, scene, shadowed, camera, technique, frames, warmup)
         res["unshadowed_ms_median"] = res.pop("base_ms_median")
         res["vs_unshadowed"] = round(res["ms_median"] / res["unshadowed_ms_median"], 3)
@@ -440,7 +441,7 @@ def bench_ibl(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
         lit = dataclasses.replace(
             scene, environment=dataclasses.replace(sky, background=background)
         )
-        for technique in ("forward", "deferred"):
+        for technique in TECHNIQUES:
             res = _alternated(renderer, scene, lit, camera, technique, frames, warmup)
             res["no_environment_ms_median"] = res.pop("base_ms_median")
             res["vs_no_environment"] = round(res["ms_median"] / res["no_environment_ms_median"], 3)
@@ -459,7 +460,7 @@ def bench_culling(
     with Renderer(width, height, device=device) as r:
         for count in (256, 1024):
             scene, camera = many_lights(count)
-            for culling in ("tiled", "none"):
+            for culling in CULLING_MODES:
                 p = r.prepare(scene, camera, technique="deferred", culling=culling, readback=False)
                 try:
                     res = time_frames(p.run, frames, warmup, p.gpu_ms)

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from ..gpu import host_heap
+from ..options import OUTPUT_FORMATS, TECHNIQUES
 from ..renderer import Renderer
 from ..scene.camera import Camera
 from ..scene.geometry import cube, plane, uv_sphere
@@ -51,7 +52,7 @@ from ..scene.transforms import translate
 from ..techniques.msaa import device_sample_counts
 
 SIZES = ((32, 24), (64, 48), (160, 90), (320, 180), (333, 197), (640, 360))
-FORMATS = Renderer.OUTPUT_FORMATS
+FORMATS = OUTPUT_FORMATS
 DEFERRED_FORMATS = ("rgba8", "rgba16", "rgba16f", "rgba32f")  # storage-image formats
 SCENES_PER_RENDERER = 6
 RUNS_PER_SCENE = 3
@@ -244,7 +245,7 @@ def run_stress(
         report.renderers += 1
         multisampled = [n for n in device_sample_counts(r.device) if n > 1]
         scene, camera = random_scene(rng)
-        for technique in ("forward", "deferred"):
+        for technique in TECHNIQUES:
             r.render(scene, camera, technique=technique)
             report.frames += 1
     report.raw_first = rss_bytes()
@@ -285,7 +286,7 @@ def _work(
     perf_counter time) the RSS in use is sampled after each renderer."""
     while time.perf_counter() < deadline or report.renderers < min_renderers:
         size = SIZES[int(rng.integers(len(SIZES)))]
-        fmt = str(rng.choice(FORMATS))
+        fmt = FORMATS[int(rng.integers(len(FORMATS)))]
         msaa = int(rng.choice(multisampled)) if multisampled and rng.random() < 1 / 3 else 1
         try:
             renderer = Renderer(*size, output_format=fmt, device=device, msaa=msaa)

@@ -82,6 +82,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import SceneFileError
+from ..options import Filter, MipmapMode, WrapMode
 from ..scene.camera import MAX_DEPTH_RATIO, Camera
 from ..scene.geometry import Mesh, vertex_normals
 from ..scene.lights import (
@@ -113,8 +114,8 @@ TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6
 
 # glTF sampler enums (OpenGL's) → vkrender.Sampler fields.
-MAG_FILTERS = {9728: "nearest", 9729: "linear"}
-MIN_FILTERS = {
+MAG_FILTERS: dict[int, Filter] = {9728: "nearest", 9729: "linear"}
+MIN_FILTERS: dict[int, tuple[Filter, MipmapMode]] = {
     9728: ("nearest", "none"),
     9729: ("linear", "none"),
     9984: ("nearest", "nearest"),
@@ -122,7 +123,7 @@ MIN_FILTERS = {
     9986: ("nearest", "linear"),
     9987: ("linear", "linear"),
 }
-WRAPS = {33071: "clamp_to_edge", 33648: "mirrored_repeat", 10497: "repeat"}
+WRAPS: dict[int, WrapMode] = {33071: "clamp_to_edge", 33648: "mirrored_repeat", 10497: "repeat"}
 
 SUPPORTED_EXTENSIONS = frozenset(
     {"KHR_lights_punctual", "KHR_texture_transform", "KHR_materials_emissive_strength"}
@@ -757,7 +758,7 @@ class _Loader:
             raise self.fail(f"sampler {index} does not exist ({len(samplers)} samplers)")
         s = samplers[index]
         try:
-            mag = MAG_FILTERS[s.magFilter] if s.magFilter is not None else "linear"
+            mag: Filter = MAG_FILTERS[s.magFilter] if s.magFilter is not None else "linear"
             min_, mip = (
                 MIN_FILTERS[s.minFilter] if s.minFilter is not None else ("linear", "linear")
             )

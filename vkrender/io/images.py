@@ -9,6 +9,7 @@ from PIL import Image as PILImage
 from PIL import ImageDraw, ImageFont
 
 from ..color import encode_srgb8
+from ..options import OutputFormat
 from .files import image_type, write_atomic
 
 
@@ -33,7 +34,7 @@ def to_rgba8(image: np.ndarray) -> np.ndarray:
     raise ValueError(f"cannot convert an image of dtype {img.dtype} and shape {img.shape} to RGBA8")
 
 
-def display_rgba8(image: np.ndarray, output_format: str) -> np.ndarray:
+def display_rgba8(image: np.ndarray, output_format: OutputFormat) -> np.ndarray:
     """The display image of a render in ``output_format`` as 8-bit sRGB RGBA: rgb565 texels
     unpacked (R in bits 15-11, G 10-5, B 4-0, each scaled to 0..255 rounded), float formats
     (which hold the clamped linear radiance) encoded with the exact sRGB curve."""

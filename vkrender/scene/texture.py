@@ -30,10 +30,11 @@ import os
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
-from ..options import FILTERS, MIPMAP_MODES, WRAP_MODES
+from ..options import FILTERS, MIPMAP_MODES, WRAP_MODES, Filter, MipmapMode, WrapMode
 
 DEVICE_FORMATS = ("rgba8", "rgba8_srgb", "rgba16", "rgba16f", "rgba32f")
 HOST_DTYPES = (np.uint8, np.uint16, np.float16, np.float32)
@@ -238,11 +239,11 @@ class Sampler:
     needs ``samplerAnisotropy``; ``lod_bias`` is added to every level of detail.
     """
 
-    mag: str = "linear"
-    min: str = "linear"
-    mipmap: str = "linear"
-    wrap_u: str = "repeat"
-    wrap_v: str = ""  # "": as wrap_u
+    mag: Filter = "linear"
+    min: Filter = "linear"
+    mipmap: MipmapMode = "linear"
+    wrap_u: WrapMode = "repeat"
+    wrap_v: WrapMode | Literal[""] = ""  # "": as wrap_u
     border: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     anisotropy: float = 1.0
     lod_bias: float = 0.0

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from .. import tonemap as tone
 from ..color import linear_to_srgb
 from ..gpu.formats import FormatInfo
+from ..options import Tonemap
 
 
 def encodes_srgb(output: FormatInfo) -> bool:
@@ -28,14 +29,14 @@ class Display:
     not, the tone curve and the exposure (EV)."""
 
     encode_srgb: bool
-    tonemap: str = "clamp"
+    tonemap: Tonemap = "clamp"
     exposure: float = 0.0
 
     def __post_init__(self) -> None:
         tone.check(self.tonemap, self.exposure)
 
     @classmethod
-    def of(cls, output: FormatInfo, tonemap: str = "clamp", exposure: float = 0.0) -> Display:
+    def of(cls, output: FormatInfo, tonemap: Tonemap = "clamp", exposure: float = 0.0) -> Display:
         return cls(encodes_srgb(output), tonemap, float(exposure))
 
     def spec(self) -> dict[str, int | float]:

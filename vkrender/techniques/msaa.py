@@ -29,11 +29,13 @@ from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
 from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
+from ..options import SAMPLE_COUNTS as OPTION_SAMPLE_COUNTS
+from ..options import SampleCount, Technique
 from .display import Display
 
 Attachments = tuple[list[Attachment | None], Attachment]
 """A render pass's colour attachments (in output-location order) and depth attachment."""
-SAMPLE_COUNTS = (1, 2, 4, 8, 16)
+SAMPLE_COUNTS = OPTION_SAMPLE_COUNTS
 """The sample counts Vulkan defines (VK_SAMPLE_COUNT_n_BIT = n); a device offers a subset."""
 
 
@@ -51,7 +53,7 @@ def device_sample_counts(device: Device) -> tuple[int, ...]:
     return tuple(n for n in SAMPLE_COUNTS if mask & n)
 
 
-def check_samples(device: Device, msaa: object) -> int:
+def check_samples(device: Device, msaa: object) -> SampleCount:
     """``msaa`` as an int, or an error naming the value and what this device offers."""
     if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa not in SAMPLE_COUNTS:
         raise ValueError(
@@ -67,7 +69,7 @@ def check_samples(device: Device, msaa: object) -> int:
     return msaa
 
 
-def check_technique(technique: str, msaa: int) -> None:
+def check_technique(technique: Technique, msaa: int) -> None:
     """Refuse a multisampled technique other than forward, saying why and what to use."""
     if msaa > 1 and technique != "forward":
         raise ValueError(

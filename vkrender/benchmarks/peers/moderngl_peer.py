@@ -38,6 +38,7 @@ from typing import Any, cast
 
 import numpy as np
 
+from ...options import TECHNIQUES
 from ...scene.camera import Camera
 from ...scene.geometry import Mesh
 from ...scene.lights import PointLight
@@ -51,7 +52,7 @@ INSTALL_HINT = (
     "libegl1 libegl-mesa0 libgl1-mesa-dri"
 )
 LIBGL, LIBEGL = "libGL.so.1", "libEGL.so.1"  # a fresh Debian 12 has no unversioned libGL.so
-VARIANTS = ("forward", "deferred")
+VARIANTS = TECHNIQUES
 PASSES = {"forward": ("forward",), "deferred": ("gbuffer", "lighting")}
 LECTURE_MODEL = "blinn_phong_normalized"  # Lambert + energy-normalised Blinn-Phong (SPEC §9)
 MAX_MATERIALS = 256  # (F0, shininess) pairs: the index is stored in the albedo's 8-bit alpha

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ...options import TECHNIQUES
 from ...scene.workloads import spheres_1080p
 
 WORKLOADS = {"spheres-1080p": spheres_1080p}
@@ -143,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--peer", choices=PEERS, default="moderngl")
     p.add_argument("--workload", choices=sorted(WORKLOADS), default="spheres-1080p")
-    p.add_argument("--variant", choices=("forward", "deferred"), required=True)
+    p.add_argument("--variant", choices=TECHNIQUES, required=True)
     p.add_argument("--readback", action="store_true", help="read each frame into numpy")
     p.add_argument("--size", type=_size, required=True, help="WxH")
     p.add_argument("--frames", type=int, required=True)
