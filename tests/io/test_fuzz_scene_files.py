@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vkrender.errors import SceneFileError
-from vkrender.io import gltf, gltf_assets, scene_file
+from vkrender.io import gltf, gltf_assets, scene_file, toml_schema
 
 DEFAULT_TOML = Path(scene_file.__file__).parents[1] / "scenes" / "default.toml"
 NORMAL, SLOW = 300, 2400
@@ -46,7 +46,7 @@ RICH_TOML = """
 ambient = [0.05, 0.05, 0.05]
 background = [0.1, 0.1, 0.2]
 technique = "deferred"
-shading = "gouraud"
+shading = "phong"
 
 [camera]
 eye = [0.0, 3.0, 6.0]
@@ -307,8 +307,8 @@ def _toml_ok(doc: Any) -> bool:
 @st.composite
 def mutated_toml(draw: st.DrawFn, folder: Path) -> tuple[str, Path]:
     text, where = draw(st.sampled_from(toml_sources(folder)))
-    # The TOML reader scene_file uses (tomllib, or tomli on Python 3.10).
-    doc = draw(mutated(scene_file.tomllib.loads(text), json_safe=False))
+    # The TOML reader scene files are read with (tomllib, or tomli on Python 3.10).
+    doc = draw(mutated(toml_schema.tomllib.loads(text), json_safe=False))
     if not isinstance(doc, dict) or not _toml_ok(doc):
         doc = {"objects": doc} if _toml_ok(doc) else {}
     return toml_text(doc), where

@@ -1,13 +1,13 @@
 """Batch job files: which frames `vkrender batch` renders, each under a stable name.
 
-A job file is TOML, checked key by key like a scene file (`vkrender.io.scene_file.Checker`)::
+A job file is TOML, checked key by key like a scene file (`vkrender.io.toml_schema`)::
 
     name = "assets"              # default: the job file's name without .toml
     scenes = ["default", "models/helmet.glb", { path = "room.toml", name = "room" }]
     size = [320, 240]            # or a list of sizes: [[320, 240], [1280, 720]]
     technique = "forward"        # or ["forward", "deferred"]
     format = "png"               # png, jpg, exr, npy, or a list of them
-    shading = "phong"            # and output_format, tonemap, exposure, msaa as the CLI's
+    shading = "phong"            # and culling, output_format, tonemap, exposure, msaa
     [views]
     orbit = 8                    # 8 views on the turntable orbit (`vkrender.turntable`)
     [[views.camera]]             # and / or explicit cameras
@@ -22,32 +22,41 @@ each format as ``{job}/{scene}/{W}x{H}-{technique}/{view}.{format}`` under the o
 folder: a name that depends only on the job file, never on the order of rendering, so a
 rerun finds what an earlier run wrote. The technique and shading are the job's (default
 forward, phong), not a scene file's own, so that a frame's name says how it was rendered.
+A shot carries the `RenderOptions` it is prepared with and the `RendererSettings` of the
+renderer that renders it (`vkrender.options`).
 """
 
 from __future__ import annotations
 
-import math
 import os
 import re
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal, TypeVar, get_args
 
 from ..errors import SceneFileError
-from ..io.scene_file import Checker
+from ..io.files import LINEAR_TYPES, OUTPUT_TYPES
+from ..io.toml_schema import Checker, Vec3, read_toml
+from ..options import (
+    Culling,
+    OutputFormat,
+    ReadbackMode,
+    RendererSettings,
+    RenderOptions,
+    SampleCount,
+    Shading,
+    Technique,
+    Tonemap,
+)
 from ..scene.camera import Camera
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - the project's Python 3.10 installs tomli (pyproject.toml)
-    import tomli as tomllib
-
-Vec3 = tuple[float, float, float]
-
-FORMATS = ("png", "jpg", "exr", "npy")
+FileFormat = Literal["png", "jpg", "exr", "npy"]
+FORMATS: tuple[FileFormat, ...] = get_args(FileFormat)
 """The file formats a job can ask for: display images (png, jpg) or linear radiance."""
-LINEAR_FORMATS = ("exr", "npy")
+LINEAR_FORMATS = tuple(f for f in FORMATS if f".{f}" in LINEAR_TYPES)
+assert all(f".{f}" in OUTPUT_TYPES for f in FORMATS), "a job format vkrender cannot write"
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+C = TypeVar("C", bound=str)
 
 
 class JobFileError(SceneFileError):
@@ -88,28 +97,21 @@ class JobTable:
     name: str | None = None
     views: ViewsTable | None = None
     size: list[int | list[int]] = field(default_factory=lambda: [320, 240])
-    technique: str | list[str] = "forward"
-    format: str | list[str] = "png"
-    shading: str = "phong"
-    output_format: str = "rgba8"
-    tonemap: str = "clamp"
+    technique: Technique | list[Technique] = "forward"
+    format: FileFormat | list[FileFormat] = "png"
+    shading: Shading = "phong"
+    culling: Culling = "tiled"
+    output_format: OutputFormat = "rgba8"
+    tonemap: Tonemap = "clamp"
     exposure: float = 0.0
-    msaa: int = 1
+    msaa: SampleCount = 1
 
 
 # -- what a job expands to ------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class Settings:
-    """What one `Renderer` is made with: shots with equal settings share a renderer."""
-
-    width: int
-    height: int
-    output_format: str = "rgba8"
-    tonemap: str = "clamp"
-    exposure: float = 0.0
-    msaa: int = 1
+Settings = RendererSettings
+"""What one `Renderer` is made with: shots with equal settings share a renderer."""
 
 
 @dataclass(frozen=True)
@@ -139,16 +141,28 @@ class Shot:
     job: str
     scene: SceneRef
     view: View
-    settings: Settings
-    technique: str
-    shading: str
+    settings: RendererSettings
+    options: RenderOptions
     files: tuple[str, ...]
 
     @property
-    def readback(self) -> bool | str:
-        """The readback the shot needs: the linear image too when a format stores it."""
-        linear = any(f.rsplit(".", 1)[1] in LINEAR_FORMATS for f in self.files)
-        return True if linear else "color"
+    def technique(self) -> Technique:
+        return self.options.technique
+
+    @property
+    def shading(self) -> Shading:
+        return self.options.shading
+
+    @property
+    def readback(self) -> ReadbackMode:
+        return self.options.readback
+
+
+def readback_of(files: tuple[str, ...]) -> ReadbackMode:
+    """The readback frames written as ``files`` need: the linear image too when a format
+    stores it, else only the display colour."""
+    linear = any(f.rsplit(".", 1)[1] in LINEAR_FORMATS for f in files)
+    return True if linear else "color"
 
 
 @dataclass
@@ -168,15 +182,7 @@ def load(path: str | os.PathLike[str]) -> Job:
     def fail(problem: str) -> JobFileError:
         return JobFileError(path, problem)
 
-    if not path.is_file():
-        raise fail("file not found" if not path.exists() else "not a file")
-    try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise fail(f"cannot be read as UTF-8 text: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise fail(f"not valid TOML: {exc}") from None
-    spec: JobTable = Checker(fail).table(JobTable, document, "")
+    spec: JobTable = Checker(fail).table(JobTable, read_toml(path, fail), "")
     return _expand(spec, path, fail)
 
 
@@ -210,28 +216,24 @@ def _expand(spec: JobTable, path: Path, fail) -> Job:
         scenes.append(SceneRef(source, scene_name))
     views = _views(spec.views, fail)
     sizes = _sizes(spec.size, fail)
-    techniques = _choices(spec.technique, "technique", ("forward", "deferred"), fail)
-    formats = _choices(spec.format, "format", FORMATS, fail)
+    techniques = _choices(spec.technique, "technique", fail)
+    formats = _choices(spec.format, "format", fail)
     settings = [_settings(spec, w, h, fail) for w, h in sizes]
     _check_rendering(spec, techniques, fail)
-    shots = [
-        Shot(
-            name,
-            scene,
-            view,
-            s,
-            technique,
-            spec.shading,
-            tuple(
-                f"{name}/{scene.name}/{s.width}x{s.height}-{technique}/{view.name}.{fmt}"
-                for fmt in formats
-            ),
-        )
-        for scene in scenes
-        for s in settings
-        for technique in techniques
-        for view in views
-    ]
+    shots = []
+    for scene in scenes:
+        for s in settings:
+            for technique in techniques:
+                folder = f"{name}/{scene.name}/{s.width}x{s.height}-{technique}"
+                for view in views:
+                    files = tuple(f"{folder}/{view.name}.{fmt}" for fmt in formats)
+                    options = RenderOptions(
+                        technique=technique,
+                        shading=spec.shading,
+                        culling=spec.culling,
+                        readback=readback_of(files),
+                    )
+                    shots.append(Shot(name, scene, view, s, options, files))
     return Job(name, path, shots)
 
 
@@ -285,39 +287,26 @@ def _sizes(value: list[int | list[int]], fail) -> list[tuple[int, int]]:
     return list(dict.fromkeys(sizes))
 
 
-def _choices(value: str | list[str], key: str, valid: tuple[str, ...], fail) -> list[str]:
-    chosen = [value] if isinstance(value, str) else value
-    for v in chosen:
-        if v not in valid:
-            raise fail(f"{key}: expected one of {', '.join(valid)} (or a list), got {v!r}")
+def _choices(value: C | list[C], key: str, fail) -> list[C]:
+    """One choice or a list of them (checked by the schema's Literal), without repeats."""
+    chosen = value if isinstance(value, list) else [value]
     if not chosen:
         raise fail(f"{key}: empty list")
     return list(dict.fromkeys(chosen))
 
 
-def _settings(spec: JobTable, width: int, height: int, fail) -> Settings:
-    from ..renderer import Renderer
-    from ..techniques.msaa import SAMPLE_COUNTS
-    from ..tonemap import TONEMAPS
-
-    for key, value, valid in (
-        ("output_format", spec.output_format, Renderer.OUTPUT_FORMATS),
-        ("tonemap", spec.tonemap, tuple(TONEMAPS)),
-        ("msaa", spec.msaa, SAMPLE_COUNTS),
-    ):
-        if value not in valid:
-            raise fail(f"{key}: expected one of {', '.join(map(str, valid))}, got {value!r}")
-    if not math.isfinite(spec.exposure):
-        raise fail(f"exposure: expected a finite number, got {spec.exposure!r}")
-    return Settings(width, height, spec.output_format, spec.tonemap, spec.exposure, spec.msaa)
+def _settings(spec: JobTable, width: int, height: int, fail) -> RendererSettings:
+    try:
+        return RendererSettings(
+            width, height, spec.output_format, spec.tonemap, spec.exposure, spec.msaa
+        )
+    except ValueError as exc:
+        raise fail(str(exc)) from None
 
 
-def _check_rendering(spec: JobTable, techniques: list[str], fail) -> None:
-    from ..io.scene_file import SHADINGS
+def _check_rendering(spec: JobTable, techniques: list[Technique], fail) -> None:
     from ..techniques.msaa import check_technique
 
-    if spec.shading not in SHADINGS:
-        raise fail(f"shading: expected one of {', '.join(SHADINGS)}, got {spec.shading!r}")
     for technique in techniques:
         if technique == "deferred" and spec.shading != "phong":
             raise fail(

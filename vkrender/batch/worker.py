@@ -27,6 +27,7 @@ from ..frame import Frame
 from ..io.files import IMAGE_TYPES
 from ..io.images import display_rgba8, to_rgba8
 from ..io.scene_sources import Loaded
+from ..options import OutputFormat
 from ..prepared import PreparedFrame
 from ..renderer import Renderer
 from ..scene.camera import Camera
@@ -62,7 +63,7 @@ class Rendered:
     worker: int = 0
 
 
-def encode(frame: Frame, file: str, output_format: str) -> bytes:
+def encode(frame: Frame, file: str, output_format: OutputFormat) -> bytes:
     """The bytes ``Frame.save`` would write for ``file``: PNG / JPEG of the display image,
     OpenEXR (half) or NumPy of the linear radiance."""
     from PIL import Image as PILImage
@@ -154,20 +155,14 @@ class FrameWorker:
             seconds = {"open": time.perf_counter() - t0, "prepare": 0.0}
             t0 = time.perf_counter()
             camera = self.camera(shot, scene_key, loaded)
-            key = (scene_key, shot.settings, shot.technique, shot.shading, shot.readback)
+            key = (scene_key, shot.settings, shot.options)
             if (
                 self.prepared is None
                 or self.prepared_key != key
                 or self.prepared.buffers.transparent
             ):
                 self._drop_prepared()
-                self.prepared = renderer.prepare(
-                    loaded.scene,
-                    camera,
-                    shading=shot.shading,
-                    technique=shot.technique,
-                    readback=shot.readback,
-                )
+                self.prepared = renderer.prepare(loaded.scene, camera, shot.options)
                 self.prepared_key = key
                 seconds["prepare"] = time.perf_counter() - t0
             else:

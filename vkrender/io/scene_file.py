@@ -1,8 +1,9 @@
 """vkrender's own scene file: TOML, checked against dataclasses before anything is built.
 
-`load(path)` returns a `SceneFile` (the `Scene`, its `Camera`, and the ``technique`` and
-``shading`` it asks for). Every key is known: a typo, a wrong type, a value out of range or
-a name that refers to nothing raises `SceneFileError` naming the file, the key path
+`load(path)` returns a `SceneFile`: the `Scene`, its `Camera`, and how to render it (the
+`RenderOptions` and `RendererSettings` its [render] table asks for). Every key is known
+(`vkrender.io.toml_schema`): a typo, a wrong type, a value out of range or a name that
+refers to nothing raises `SceneFileError` naming the file, the key path
 (``objects[2].material``) and what was expected. The format, every key optional unless
 marked:
 
@@ -10,8 +11,21 @@ marked:
 
     ambient = [0.03, 0.03, 0.03]         # linear RGB; the lecture's ambient level
     background = [0.0, 0.0, 0.0]
-    technique = "forward"                # or "deferred"
+    technique = "forward"                # or "deferred" (or in [render]; not both)
     shading = "phong"                    # or "gouraud", "flat"
+
+    [render]                             # vkrender.options: RenderOptions, RendererSettings
+    technique = "forward"
+    shading = "phong"
+    culling = "tiled"                    # deferred light culling: tiled, none
+    bake_lights = true
+    depth_pyramid = false                # or true, "levels", "single"
+    occlusion_culling = false            # forward only
+    size = [1280, 720]                   # the Renderer's: width, height
+    output_format = "rgba8"              # rgba8, rgba8_srgb, rgba16, rgb565, rgba16f, rgba32f
+    tonemap = "clamp"                    # clamp, reinhard, aces
+    exposure = 0.0                       # EV
+    msaa = 1                             # samples per pixel (forward)
 
     [environment]                        # image-based lighting and the sky (vkrender.Environment)
     type = "sky"                         # required: sky, constant, equirect
@@ -89,35 +103,36 @@ from __future__ import annotations
 
 import math
 import os
-import sys
-from dataclasses import MISSING, dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import SceneFileError
+from ..options import (
+    Culling,
+    OutputFormat,
+    PyramidMethod,
+    RendererSettings,
+    RenderOptions,
+    SampleCount,
+    Shading,
+    Technique,
+    Tonemap,
+)
 from ..scene.camera import Camera
 from ..scene.environment import Environment
 from ..scene.geometry import Mesh, cube, load_obj, plane, uv_sphere
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
-from ..scene.materials import DIELECTRIC_F0, TEXTURE_SLOTS, Material
+from ..scene.materials import Material
 from ..scene.scene import Scene
-from ..scene.texture import Sampler, Texture, TextureFileError
 from ..scene.transforms import rotate_x, rotate_y, rotate_z, scale, transform_points, translate
+from .scene_materials import MaterialTable, MaterialTables, TextureTable
+from .toml_schema import Checker, Vec3, read_toml
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - the project's Python 3.10 installs tomli (pyproject.toml)
-    import tomli as tomllib
-
-TECHNIQUES = ("forward", "deferred")
-SHADINGS = ("phong", "gouraud", "flat")
 SHAPES = ("sphere", "plane", "cube", "obj", "gltf")
 LIGHT_TYPES = ("point", "spot", "directional")
-TEXTURE_SOURCES = ("file", "checker", "hue_bands", "brick_normals")
-
-Vec3 = tuple[float, float, float]
 
 
 # -- the schema: one dataclass per table, its fields' types are what the file must hold ----
@@ -133,72 +148,6 @@ class CameraTable:
     far: float = 100.0
     ortho_height: float | None = None
     gltf_camera: int | None = None
-
-
-@dataclass
-class CheckerTable:
-    size: int = 256
-    cells: int = 8
-    a: Vec3 = (0.80, 0.78, 0.72)
-    b: Vec3 = (0.10, 0.12, 0.16)
-
-
-@dataclass
-class HueBandsTable:
-    size: int = 256
-    bands: int = 6
-    saturation: float = 0.6
-
-
-@dataclass
-class BrickNormalsTable:
-    size: int = 256
-    rows: int = 8
-    columns: int = 4
-    mortar: float = 0.1
-    depth: float = 0.004
-
-
-@dataclass
-class TextureTable:
-    file: str | None = None
-    checker: CheckerTable | None = None
-    hue_bands: HueBandsTable | None = None
-    brick_normals: BrickNormalsTable | None = None
-    srgb: bool | None = None
-    mipmaps: bool = True
-
-
-@dataclass
-class SamplerTable:
-    mag: str = "linear"
-    min: str = "linear"
-    mipmap: str = "linear"
-    wrap_u: str = "repeat"
-    wrap_v: str = ""
-    anisotropy: float = 1.0
-    lod_bias: float = 0.0
-
-
-@dataclass
-class MaterialTable:
-    preset: str | None = None
-    albedo: Vec3 | None = None
-    f0: float | Vec3 | None = None
-    shininess: float = 64.0
-    model: str | None = None
-    roughness: float = 0.5
-    metallic: float = 0.0
-    anisotropy: float = 0.0
-    opacity: float = 1.0
-    alpha_cutoff: float | None = None
-    albedo_texture: str | None = None
-    normal_texture: str | None = None
-    roughness_metallic_texture: str | None = None
-    emissive_texture: str | None = None
-    occlusion_texture: str | None = None
-    occlusion_strength: float = 1.0
-    sampler: SamplerTable | None = None
 
 
 @dataclass
@@ -244,11 +193,30 @@ class EnvironmentTable:
 
 
 @dataclass
+class RenderTable:
+    """How the scene is rendered: the `RenderOptions` (but ``readback``, the caller's)
+    and the `RendererSettings` (``size`` = [width, height])."""
+
+    technique: Technique | None = None
+    shading: Shading | None = None
+    culling: Culling = "tiled"
+    bake_lights: bool = True
+    depth_pyramid: bool | PyramidMethod = False
+    occlusion_culling: bool = False
+    size: list[int] | None = None
+    output_format: OutputFormat = "rgba8"
+    tonemap: Tonemap = "clamp"
+    exposure: float = 0.0
+    msaa: SampleCount = 1
+
+
+@dataclass
 class SceneTable:
     ambient: Vec3 = (0.03, 0.03, 0.03)
     background: Vec3 = (0.0, 0.0, 0.0)
-    technique: str = "forward"
-    shading: str = "phong"
+    technique: Technique | None = None
+    shading: Shading | None = None
+    render: RenderTable | None = None
     camera: CameraTable | None = None
     environment: EnvironmentTable | None = None
     textures: dict[str, TextureTable] = field(default_factory=dict)
@@ -259,13 +227,23 @@ class SceneTable:
 
 @dataclass
 class SceneFile:
-    """A loaded scene file: what to render, from where, and how."""
+    """A loaded scene file: what to render, from where, and how: ``options`` for
+    `Renderer.prepare` / `render` and ``settings`` for the `Renderer` (each the file's
+    values over the defaults)."""
 
     path: Path
     scene: Scene
     camera: Camera
-    technique: str = "forward"
-    shading: str = "phong"
+    options: RenderOptions = field(default_factory=RenderOptions)
+    settings: RendererSettings = field(default_factory=RendererSettings)
+
+    @property
+    def technique(self) -> Technique:
+        return self.options.technique
+
+    @property
+    def shading(self) -> Shading:
+        return self.options.shading
 
 
 def load(path: str | os.PathLike[str], gltf_camera: int | None = None) -> SceneFile:
@@ -282,120 +260,10 @@ def loads(
     return _Builder(Path(path), text, gltf_camera).build()
 
 
-# -- checking a parsed TOML document against the schema -----------------------------------
-
-_TYPE_NAMES = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
-
-
-def _describe(tp: Any) -> str:
-    """What a value of schema type ``tp`` looks like, for an error."""
-    if tp == Vec3:
-        return "an array of 3 numbers"
-    args = getattr(tp, "__args__", None)
-    origin = getattr(tp, "__origin__", None)
-    if origin is dict:
-        return "a table of named tables"
-    if origin is list and args:
-        element = args[0]
-        if isinstance(element, type) and hasattr(element, "__dataclass_fields__"):
-            return "an array of tables ([[...]])"
-        return f"an array, each element {_describe(element)}"
-    if args and type(None) in args:
-        return " or ".join(_describe(a) for a in args if a is not type(None))
-    if args:
-        return " or ".join(_describe(a) for a in args)
-    if isinstance(tp, type) and hasattr(tp, "__dataclass_fields__"):
-        return "a table"
-    return _TYPE_NAMES.get(tp, str(tp))
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-class Checker:
-    """Turns TOML values into schema dataclasses; every failure names the key path.
-    ``fail(problem)`` makes the error to raise (one naming the file). Scene files and batch
-    job files (`vkrender.batch.jobs`) are read with it."""
-
-    def __init__(self, fail: Any) -> None:
-        self.fail = fail
-
-    def value(self, tp: Any, value: Any, where: str) -> Any:
-        if tp == Vec3:
-            if (
-                isinstance(value, list)
-                and len(value) == 3
-                and all(_is_number(v) and math.isfinite(v) for v in value)
-            ):
-                return tuple(float(v) for v in value)
-            raise self.fail(f"{where}: expected an array of 3 finite numbers, got {value!r}")
-        origin = getattr(tp, "__origin__", None)
-        args: tuple[Any, ...] = getattr(tp, "__args__", ())
-        if origin is dict:
-            if not isinstance(value, dict):
-                raise self.fail(f"{where}: expected a table of named tables, got {value!r}")
-            return {k: self.value(args[1], v, f"{where}.{k}") for k, v in value.items()}
-        if origin is list:
-            if not isinstance(value, list):
-                raise self.fail(f"{where}: expected {_describe(tp)}, got {value!r}")
-            return [self.value(args[0], v, f"{where}[{i}]") for i, v in enumerate(value)]
-        if args:  # a union (X | None, float | Vec3)
-            options = [a for a in args if a is not type(None)]
-            if len(options) == 1:  # X | None: X's own error, which says more
-                return self.value(options[0], value, where)
-            for option in options:
-                try:
-                    return self.value(option, value, where)
-                except SceneFileError:
-                    continue
-            raise self.fail(f"{where}: expected {_describe(tp)}, got {value!r}")
-        if isinstance(tp, type) and hasattr(tp, "__dataclass_fields__"):
-            return self.table(tp, value, where)
-        if tp is float:
-            if _is_number(value) and math.isfinite(value):
-                return float(value)
-        elif tp is int:
-            if isinstance(value, int) and not isinstance(value, bool):
-                return value
-        elif isinstance(value, tp):
-            return value
-        raise self.fail(f"{where}: expected {_describe(tp)}, got {value!r}")
-
-    def table(self, cls: Any, value: Any, where: str) -> Any:
-        if not isinstance(value, dict):
-            raise self.fail(f"{where}: expected a table, got {value!r}")
-        known = {f.name: f for f in fields(cls)}
-        for key in value:
-            if key not in known:
-                raise self.fail(
-                    f"{_join(where, key)}: unknown key; expected one of {', '.join(known)}"
-                )
-        hints = _hints(cls)
-        out = {}
-        for name, f in known.items():
-            if name in value:
-                out[name] = self.value(hints[name], value[name], _join(where, name))
-            elif f.default is MISSING and f.default_factory is MISSING:
-                raise self.fail(f"{_join(where, name)}: missing; expected {_describe(hints[name])}")
-        return cls(**out)
-
-
-def _join(where: str, key: str) -> str:
-    return f"{where}.{key}" if where else key
-
-
-def _hints(cls: Any) -> dict[str, Any]:
-    import typing
-
-    module = vars(sys.modules[cls.__module__])  # a schema may live in another module
-    return typing.get_type_hints(cls, globalns={**module, "Vec3": Vec3})
-
-
 # -- building the scene ---------------------------------------------------------------------
 
 
-class _Builder:
+class _Builder(MaterialTables):
     def __init__(self, path: Path, text: str | None = None, gltf_camera: int | None = None) -> None:
         self.path = path
         self.text = text
@@ -405,28 +273,9 @@ class _Builder:
     def fail(self, problem: str) -> SceneFileError:
         return SceneFileError(self.path, problem)
 
-    def _document(self) -> dict[str, Any]:
-        text = self.text
-        if text is None:
-            if not self.path.is_file():
-                raise self.fail("file not found" if not self.path.exists() else "not a file")
-            try:
-                text = self.path.read_text(encoding="utf-8")
-            except (OSError, UnicodeDecodeError) as exc:
-                raise self.fail(f"cannot be read as UTF-8 text: {exc}") from None
-        try:
-            return tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise self.fail(f"not valid TOML: {exc}") from None
-
     def build(self) -> SceneFile:
-        spec = Checker(self.fail).table(SceneTable, self._document(), "")
-        for what, value, choices in (
-            ("technique", spec.technique, TECHNIQUES),
-            ("shading", spec.shading, SHADINGS),
-        ):
-            if value not in choices:
-                raise self.fail(f"{what}: expected one of {', '.join(choices)}, got {value!r}")
+        spec = Checker(self.fail).table(SceneTable, read_toml(self.path, self.fail, self.text), "")
+        options, settings = self.render(spec)
         try:
             scene = Scene(ambient=spec.ambient, background=spec.background)
         except ValueError as exc:
@@ -454,7 +303,45 @@ class _Builder:
             )
         else:
             camera = self.camera(spec.camera, scene, gltf_scenes)
-        return SceneFile(self.path, scene, camera, spec.technique, spec.shading)
+        return SceneFile(self.path, scene, camera, options, settings)
+
+    def render(self, spec: SceneTable) -> tuple[RenderOptions, RendererSettings]:
+        """The [render] table (and the top-level ``technique`` and ``shading`` it may
+        leave out) as options and renderer settings, checked together."""
+        r = spec.render or RenderTable()
+        for key in ("technique", "shading"):
+            if getattr(spec, key) is not None and getattr(r, key) is not None:
+                raise self.fail(f"{key}: given at the top level and in [render]; keep one")
+        chosen = {
+            key: getattr(spec, key) if getattr(spec, key) is not None else getattr(r, key)
+            for key in ("technique", "shading")
+        }
+        if r.size is not None and len(r.size) != 2:
+            raise self.fail(f"render.size: expected [width, height], got {r.size!r}")
+        size = {} if r.size is None else {"width": r.size[0], "height": r.size[1]}
+        try:
+            options = RenderOptions(
+                **{k: v for k, v in chosen.items() if v is not None},
+                culling=r.culling,
+                bake_lights=r.bake_lights,
+                depth_pyramid=r.depth_pyramid,
+                occlusion_culling=r.occlusion_culling,
+            )
+            settings = RendererSettings(
+                **size,
+                output_format=r.output_format,
+                tonemap=r.tonemap,
+                exposure=r.exposure,
+                msaa=r.msaa,
+            )
+        except ValueError as exc:
+            raise self.fail(f"render: {exc}") from None
+        if settings.msaa > 1 and options.technique != "forward":
+            raise self.fail(
+                f"render.msaa = {settings.msaa} anti-aliases the forward technique only; "
+                f"technique {options.technique!r} cannot be multisampled"
+            )
+        return options, settings
 
     def environment(self, e: EnvironmentTable, where: str) -> Environment:
         """The [environment] table: ``type`` sky (its colours and sun, each optional),
@@ -504,121 +391,6 @@ class _Builder:
 
     def file(self, relative: str) -> Path:
         return (self.path.parent / relative).resolve()
-
-    def texture(self, t: TextureTable, where: str) -> Texture:
-        from ..scene import procedural
-
-        given = [s for s in TEXTURE_SOURCES if getattr(t, s) is not None]
-        if len(given) != 1:
-            raise self.fail(
-                f"{where}: expected exactly one of {', '.join(TEXTURE_SOURCES)}, got "
-                f"{', '.join(given) or 'none'}"
-            )
-        source = given[0]
-        table = getattr(t, source)
-        for key in ("size", "cells", "bands", "rows", "columns"):
-            value = getattr(table, key, None)
-            top = 16384 if key == "size" else 4096
-            if value is not None and not 1 <= value <= top:
-                raise self.fail(
-                    f"{where}.{source}.{key}: expected an integer in 1..{top}, got {value}"
-                )
-        # The procedural textures' real-valued parameters: a zero mortar divided by zero
-        # (found by fuzzing), an enormous depth overflowed the normals to NaN.
-        for key, low, high, open_low in (
-            ("saturation", 0.0, 1.0, False),
-            ("mortar", 0.0, 1.0, True),
-            ("depth", 0.0, 1.0, False),
-        ):
-            value = getattr(table, key, None)
-            if value is not None and not (
-                low < value <= high if open_low else low <= value <= high
-            ):
-                bounds = f"({low}, {high}]" if open_low else f"[{low}, {high}]"
-                raise self.fail(
-                    f"{where}.{source}.{key}: expected a number in {bounds}, got {value}"
-                )
-        for key in ("a", "b"):
-            value = getattr(table, key, None)
-            if value is not None and not all(0.0 <= c <= 1.0 for c in value):
-                raise self.fail(
-                    f"{where}.{source}.{key}: expected a linear RGB colour in [0, 1], got "
-                    f"{list(value)}"
-                )
-        srgb = t.srgb if t.srgb is not None else source != "brick_normals"
-        name = where.split(".", 1)[1]
-        try:
-            if t.file is not None:
-                return Texture.from_file(self.file(t.file), srgb=srgb, mipmaps=t.mipmaps)
-            if t.checker is not None:
-                c = t.checker
-                pixels = procedural.checker(c.size, c.cells, c.a, c.b)
-            elif t.hue_bands is not None:
-                h = t.hue_bands
-                pixels = procedural.hue_bands(h.size, h.bands, h.saturation)
-            else:
-                b = t.brick_normals
-                assert b is not None
-                heights = procedural.brick_heights(b.size, b.rows, b.columns, b.mortar)
-                pixels = procedural.normal_map(heights, b.depth)
-            return Texture.from_array(pixels, srgb=srgb, mipmaps=t.mipmaps, name=name)
-        except (TextureFileError, ValueError) as exc:
-            raise self.fail(f"{where}.{source}: {exc}") from None
-
-    def material(self, m: MaterialTable, where: str, textures: dict[str, Texture]) -> Material:
-        maps: dict[str, Any] = {}
-        for slot in TEXTURE_SLOTS:
-            ref = getattr(m, slot)
-            if ref is not None:
-                if ref not in textures:
-                    known = ", ".join(textures) or "none defined"
-                    raise self.fail(
-                        f"{where}.{slot}: no texture {ref!r} in [textures] (known: {known})"
-                    )
-                maps[slot] = textures[ref]
-        name = where.split(".", 1)[1]
-        alpha: dict[str, Any] = {
-            "opacity": m.opacity,
-            "alpha_cutoff": m.alpha_cutoff,
-            "occlusion_strength": m.occlusion_strength,
-        }
-        try:
-            sampler = None
-            if m.sampler is not None:
-                s = m.sampler
-                sampler = Sampler(
-                    s.mag, s.min, s.mipmap, s.wrap_u, s.wrap_v,
-                    anisotropy=s.anisotropy, lod_bias=s.lod_bias,
-                )  # fmt: skip
-            if m.preset is not None:
-                base = Material.preset(
-                    m.preset,
-                    albedo=m.albedo,
-                    shininess=m.shininess,
-                    model=m.model or "blinn_phong_normalized",
-                    roughness=m.roughness,
-                )
-                return _replace(base, sampler=sampler, **alpha, **maps)
-            if m.model == "metallic_roughness" and m.f0 is None:
-                base = Material.metallic_roughness(
-                    m.albedo or (0.8, 0.8, 0.8), m.metallic, m.roughness, name
-                )
-                return _replace(base, sampler=sampler, **alpha, **maps)
-            return Material(
-                albedo=m.albedo or (0.8, 0.8, 0.8),
-                f0=DIELECTRIC_F0 if m.f0 is None else m.f0,
-                shininess=m.shininess,
-                name=name,
-                model=m.model or "blinn_phong_normalized",
-                roughness=m.roughness,
-                metallic=m.metallic,
-                anisotropy=m.anisotropy,
-                sampler=sampler,
-                **alpha,
-                **maps,
-            )
-        except (ValueError, TypeError) as exc:
-            raise self.fail(f"{where}: {exc}") from None
 
     def transform(self, obj: ObjectTable) -> np.ndarray:
         rx, ry, rz = (math.radians(a) for a in obj.rotate_deg)
@@ -789,12 +561,6 @@ class _Builder:
             )  # fmt: skip
         except ValueError as exc:
             raise self.fail(f"camera: {exc}") from None
-
-
-def _replace(material: Material, **changes: Any) -> Material:
-    from dataclasses import replace
-
-    return replace(material, **{k: v for k, v in changes.items() if v is not None})
 
 
 def _moved_camera(camera: Camera, m: np.ndarray) -> Camera:

@@ -4,8 +4,8 @@ One place for the rule shared by ``vkrender render``, ``turntable`` and ``batch`
 ``default`` (the shipped `scenes/default.toml`), ``spheres-1080p`` (the benchmark
 workload), or a ``.gltf``, ``.glb``, ``.obj`` or ``.toml`` file. `check` says whether a
 source is usable without loading it (so a batch can refuse a missing scene before any
-worker starts); `load` returns the scene, its camera and the technique and shading a scene
-file asks for.
+worker starts); `load` returns the scene, its camera and the render options and renderer
+settings a scene file asks for.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import SceneFileError
+from ..options import RendererSettings, RenderOptions, Shading, Technique
 from ..package_data import PACKAGE_DIR
 from ..scene.camera import Camera
 from ..scene.scene import Scene
@@ -27,14 +28,23 @@ DEFAULT_SCENE_FILE = PACKAGE_DIR / "scenes" / "default.toml"
 
 @dataclass
 class Loaded:
-    """A loaded SCENE: the scene, its camera, and the technique / shading its file asks
-    for (None: the file says nothing); ``notes``: what a glTF loader left out."""
+    """A loaded SCENE: the scene, its camera, and the `RenderOptions` and
+    `RendererSettings` its file asks for (None: not a scene file, which says nothing);
+    ``notes``: what a glTF loader left out."""
 
     scene: Scene
     camera: Camera
-    technique: str | None = None
-    shading: str | None = None
+    options: RenderOptions | None = None
+    settings: RendererSettings | None = None
     notes: list[str] = field(default_factory=list)
+
+    @property
+    def technique(self) -> Technique | None:
+        return None if self.options is None else self.options.technique
+
+    @property
+    def shading(self) -> Shading | None:
+        return None if self.options is None else self.options.shading
 
 
 def check(source: str, camera: int | None = None) -> None:
@@ -81,7 +91,7 @@ def load(source: str, camera: int | None = None) -> Loaded:
         from . import scene_file
 
         sf = scene_file.load(source, gltf_camera=camera)
-        return Loaded(sf.scene, sf.camera, sf.technique, sf.shading)
+        return Loaded(sf.scene, sf.camera, sf.options, sf.settings)
     return Loaded(*obj_scene(Path(source)))
 
 
