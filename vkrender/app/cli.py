@@ -14,6 +14,17 @@ import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
+from ..options import (
+    CUBE_METHODS,
+    CULLING_MODES,
+    OUTPUT_FORMATS,
+    SAMPLE_COUNTS,
+    SHADING_MODES,
+    TECHNIQUES,
+    TONEMAPS,
+    RendererSettings,
+    RenderOptions,
+)
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -21,7 +32,7 @@ if TYPE_CHECKING:
 
 def _load_scene(args: argparse.Namespace):
     """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
-    --obj; a scene file's technique and shading fill in what the command line left out."""
+    --obj; a scene file's [render] table fills in what the command line left out."""
     from ..io import scene_sources
 
     source = args.scene_path
@@ -39,20 +50,49 @@ def _load_scene(args: argparse.Namespace):
     loaded = scene_sources.load(source or args.scene, args.camera)
     for note in loaded.notes:
         print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
-    return (
-        _defaults(args, loaded.technique or "forward", loaded.shading or "phong"),
-        loaded.scene,
-        loaded.camera,
-    )
+    return (_defaults(args, loaded.options, loaded.settings), loaded.scene, loaded.camera)
+
+
+_SETTING_ARGS = {
+    "width": "width",
+    "height": "height",
+    "format": "output_format",
+    "tonemap": "tonemap",
+    "exposure": "exposure",
+    "msaa": "msaa",
+}
 
 
 def _defaults(
-    args: argparse.Namespace, technique: str = "forward", shading: str = "phong"
+    args: argparse.Namespace,
+    options: RenderOptions | None = None,
+    settings: RendererSettings | None = None,
 ) -> argparse.Namespace:
-    """Fill --technique / --shading the command line left out."""
-    args.technique = args.technique or technique
-    args.shading = args.shading or shading
+    """Fill the render options (--technique, --shading, --culling) and renderer settings
+    (--width, --height, --format, --tonemap, --exposure, --msaa) the command line left out
+    (None) from a scene file's, else from the defaults."""
+    options, settings = options or RenderOptions(), settings or RendererSettings()
+    for name in ("technique", "shading", "culling"):
+        if getattr(args, name, 0) is None:
+            setattr(args, name, getattr(options, name))
+    for name, field in _SETTING_ARGS.items():
+        if getattr(args, name, 0) is None:
+            setattr(args, name, getattr(settings, field))
     return args
+
+
+def _options(args: argparse.Namespace) -> RenderOptions:
+    """The `RenderOptions` of the command's (filled-in) arguments."""
+    return RenderOptions(
+        technique=args.technique, shading=args.shading, culling=getattr(args, "culling", "tiled")
+    )
+
+
+def _settings(args: argparse.Namespace, **changes: Any) -> RendererSettings:
+    """The `RendererSettings` of the command's (filled-in) arguments, with ``changes``
+    (the output format of a command that has no --format)."""
+    given = {f: getattr(args, a) for a, f in _SETTING_ARGS.items() if hasattr(args, a)}
+    return RendererSettings(**{**given, **changes})
 
 
 def _check_writable(path: Path) -> None:
@@ -67,53 +107,51 @@ def _check_writable(path: Path) -> None:
 
 
 def _tone_arguments(p: argparse.ArgumentParser) -> None:
-    from ..tonemap import TONEMAPS
-
     p.add_argument(
         "--tonemap",
-        choices=tuple(TONEMAPS),
-        default="clamp",
-        help="tone curve before the sRGB encode (default: clamp; see vkrender.tonemap)",
+        choices=TONEMAPS,
+        default=None,
+        help="tone curve before the sRGB encode (default: the scene file's, else clamp; "
+        "see vkrender.tonemap)",
     )
     p.add_argument(
         "--exposure",
         type=float,
-        default=0.0,
+        default=None,
         metavar="EV",
-        help="exposure in stops: radiance × 2^EV before the tone curve (default 0)",
+        help="exposure in stops: radiance × 2^EV before the tone curve (default: the "
+        "scene file's, else 0)",
     )
 
 
 def _msaa_argument(p: argparse.ArgumentParser) -> None:
-    from ..techniques.msaa import SAMPLE_COUNTS
-
     p.add_argument(
         "--msaa",
         type=int,
         choices=SAMPLE_COUNTS,
-        default=1,
+        default=None,
         metavar="N",
-        help="multisample anti-aliasing, N samples per pixel (forward; default 1: none; "
-        "`vkrender info` lists the counts the device offers)",
+        help="multisample anti-aliasing, N samples per pixel (forward; default: the scene "
+        "file's, else 1: none; `vkrender info` lists the counts the device offers)",
     )
 
 
-def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
-    """The Renderer the command's size, device, tone, exposure and --msaa options ask for
-    (``options``: others, such as the output format); a technique --msaa cannot apply to
-    is refused before the device opens."""
+def _renderer(args: argparse.Namespace) -> Renderer:
+    """The Renderer of the command's settings (`_settings`) on its --device; a technique
+    --msaa cannot apply to is refused before the device opens."""
     from ..renderer import Renderer
     from ..techniques.msaa import check_technique
 
-    check_technique(args.technique, args.msaa)
+    settings = _settings(args)
+    check_technique(args.technique, settings.msaa)
     return Renderer(
-        args.width,
-        args.height,
+        settings.width,
+        settings.height,
+        output_format=settings.output_format,
         device=args.device,
-        tonemap=args.tonemap,
-        exposure=args.exposure,
-        msaa=args.msaa,
-        **options,
+        tonemap=settings.tonemap,
+        exposure=settings.exposure,
+        msaa=settings.msaa,
     )
 
 
@@ -129,10 +167,8 @@ def cmd_render(args: argparse.Namespace) -> int:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
-    with _renderer(args, output_format=args.format) as renderer:
-        frame = renderer.render(
-            scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
-        )
+    with _renderer(args) as renderer:
+        frame = renderer.render(scene, camera, _options(args))
         renderer.device.check_validation()
         path = frame.save(args.out, args.format, args.exr_type)
         if args.debug_views:
@@ -426,8 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
         default="half",
         help="pixel type of an .exr output (default: half)",
     )
-    r.add_argument("--width", type=int, default=1280)
-    r.add_argument("--height", type=int, default=720)
+    r.add_argument("--width", type=int, default=None, help="default: the scene file's, else 1280")
+    r.add_argument("--height", type=int, default=None, help="default: the scene file's, else 720")
     r.add_argument(
         "--camera",
         type=int,
@@ -438,26 +474,27 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument(
         "--shading",
-        choices=("flat", "gouraud", "phong"),
+        choices=SHADING_MODES,
         default=None,
         help="default: the scene file's, else phong",
     )
     r.add_argument(
         "--format",
-        default="rgba8",
-        choices=("rgba8", "rgba8_srgb", "rgba16", "rgb565", "rgba16f", "rgba32f"),
+        default=None,
+        choices=OUTPUT_FORMATS,
+        help="default: the scene file's, else rgba8",
     )
     r.add_argument(
         "--technique",
-        choices=("forward", "deferred"),
+        choices=TECHNIQUES,
         default=None,
         help="default: the scene file's, else forward",
     )
     r.add_argument(
         "--culling",
-        choices=("tiled", "none"),
-        default="tiled",
-        help="deferred light culling (default: tiled)",
+        choices=CULLING_MODES,
+        default=None,
+        help="deferred light culling (default: the scene file's, else tiled)",
     )
     _tone_arguments(r)
     _msaa_argument(r)
@@ -474,7 +511,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--cube-size", type=int, default=256, help="cube face size (default 256)")
     r.add_argument(
         "--cube-method",
-        choices=("vertex", "geometry", "multiview", "six_passes"),
+        choices=CUBE_METHODS,
         default="vertex",
         help="how the faces are layered (default: vertex)",
     )
@@ -498,13 +535,13 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--height", type=int, default=360)
     t.add_argument(
         "--technique",
-        choices=("forward", "deferred"),
+        choices=TECHNIQUES,
         default=None,
         help="default: the scene file's, else forward",
     )
     t.add_argument(
         "--shading",
-        choices=("flat", "gouraud", "phong"),
+        choices=SHADING_MODES,
         default=None,
         help="default: the scene file's, else phong",
     )
