@@ -10,6 +10,10 @@ from numpy.typing import NDArray
 from ..color import encode_srgb8
 from .materials import Color
 
+_ROWS = 256
+"""Rows computed at once where a texel needs float temporaries: a large texture's peak
+memory is then its own bytes and a few of its row blocks, not several float copies."""
+
 
 def checker(
     size: int = 256,
@@ -19,9 +23,10 @@ def checker(
 ) -> NDArray[np.uint8]:
     """A ``size``² checkerboard of ``cells``² squares in linear colours ``a`` and ``b``; the
     top-left square (row 0, column 0 of the array) is ``a``."""
-    y, x = np.indices((size, size)) * cells // size
-    pick = ((x + y) % 2 == 0)[..., None]
-    return encode_srgb8(np.where(pick, np.asarray(a), np.asarray(b)))
+    parity = (np.arange(size) * cells // size % 2).astype(np.uint8)  # of each row's cell
+    odd = parity[:, None] ^ parity[None, :]
+    # Two colours encoded once and looked up: one byte per texel channel, no float image.
+    return encode_srgb8(np.stack([np.asarray(a), np.asarray(b)]))[odd]
 
 
 def hue_bands(size: int = 256, bands: int = 6, saturation: float = 0.6) -> NDArray[np.uint8]:
@@ -33,7 +38,12 @@ def hue_bands(size: int = 256, bands: int = 6, saturation: float = 0.6) -> NDArr
     k = (5.0 + h * 6.0) % 6.0, (3.0 + h * 6.0) % 6.0, (1.0 + h * 6.0) % 6.0
     rgb = np.stack([1.0 - saturation * np.clip(np.minimum(c, 4.0 - c), 0, 1) for c in k], -1)
     shade = 0.35 + 0.65 * np.sin(np.pi * v)[:, None, None]
-    return encode_srgb8(rgb[None, :, :] * shade * 0.85)
+    out = np.empty((size, size, 3), np.uint8)
+    for start in range(0, size, _ROWS):  # encoded a block of rows at a time
+        out[start : start + _ROWS] = encode_srgb8(
+            rgb[None, :, :] * shade[start : start + _ROWS] * 0.85
+        )
+    return out
 
 
 def brick_heights(
@@ -41,14 +51,17 @@ def brick_heights(
 ) -> NDArray[np.float64]:
     """A brick wall's height field in [0, 1]: bricks 1, mortar joints 0, with bevels as wide
     as the joints (``mortar``, in brick heights); every other row offset by half a brick."""
-    y, x = (np.indices((size, size)) + 0.5) / size
-    ry = y * rows
-    row = np.floor(ry)
-    rx = x * columns + 0.5 * (row % 2)
-    fy, fx = ry - row, rx - np.floor(rx)
-    # Distance to the nearest joint, in uv units.
-    edge = np.minimum(np.minimum(fy, 1.0 - fy) / rows, np.minimum(fx, 1.0 - fx) / columns)
-    return np.clip(edge * rows / mortar - 0.5, 0.0, 1.0)
+    centres = (np.arange(size) + 0.5) / size
+    heights = np.empty((size, size))
+    for start in range(0, size, _ROWS):  # a block of rows at a time
+        ry = centres[start : start + _ROWS, None] * rows
+        row = np.floor(ry)
+        rx = centres[None, :] * columns + 0.5 * (row % 2)
+        fy, fx = ry - row, rx - np.floor(rx)
+        # Distance to the nearest joint, in uv units.
+        edge = np.minimum(np.minimum(fy, 1.0 - fy) / rows, np.minimum(fx, 1.0 - fx) / columns)
+        heights[start : start + _ROWS] = np.clip(edge * rows / mortar - 0.5, 0.0, 1.0)
+    return heights
 
 
 def normal_map(heights: NDArray[np.float64], depth: float = 0.004) -> NDArray[np.uint8]:
@@ -56,9 +69,15 @@ def normal_map(heights: NDArray[np.float64], depth: float = 0.004) -> NDArray[np
     ``depth`` (in uv units per unit of height): n ∝ (-depth ∂h/∂u,
     -depth ∂h/∂v, 1), central differences that wrap; stored as 8-bit (n + 1) / 2."""
     size_v, size_u = heights.shape
-    dh_du = (np.roll(heights, -1, axis=1) - np.roll(heights, 1, axis=1)) * size_u / 2.0
-    # Row index grows downwards, v upwards: ∂h/∂v = -∂h/∂row.
-    dh_dv = -(np.roll(heights, -1, axis=0) - np.roll(heights, 1, axis=0)) * size_v / 2.0
-    n = np.stack([-depth * dh_du, -depth * dh_dv, np.ones_like(heights)], -1)
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    return np.round((n * 0.5 + 0.5) * 255.0).astype(np.uint8)
+    out = np.empty((size_v, size_u, 3), np.uint8)
+    for start in range(0, size_v, _ROWS):  # a block of rows at a time
+        index = np.arange(start, min(start + _ROWS, size_v))
+        h = heights[index]
+        dh_du = (np.roll(h, -1, axis=1) - np.roll(h, 1, axis=1)) * size_u / 2.0
+        # Row index grows downwards, v upwards: ∂h/∂v = -∂h/∂row.
+        below, above = heights[(index + 1) % size_v], heights[(index - 1) % size_v]
+        dh_dv = -(below - above) * size_v / 2.0
+        n = np.stack([-depth * dh_du, -depth * dh_dv, np.ones_like(h)], -1)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        out[index] = np.round((n * 0.5 + 0.5) * 255.0)
+    return out
