@@ -25,6 +25,9 @@ SampleCount = Literal[1, 2, 4, 8, 16, 32, 64]
 ReadbackMode = Literal[True, False, "color"]
 Filter = Literal["nearest", "linear"]
 MipmapMode = Literal["none", "nearest", "linear"]
+PoseConvention = Literal["opencv", "opengl"]
+AOV = Literal["z_depth", "normals", "instance_ids", "alpha"]
+Background = Literal["scene", "transparent"]
 WrapMode = Literal[
     "repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border", "mirror_clamp_to_edge"
 ]
@@ -40,6 +43,9 @@ SAMPLE_COUNTS: tuple[SampleCount, ...] = get_args(SampleCount)
 FILTERS: tuple[Filter, ...] = get_args(Filter)
 MIPMAP_MODES: tuple[MipmapMode, ...] = get_args(MipmapMode)
 WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
+POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
+AOVS: tuple[AOV, ...] = get_args(AOV)
+BACKGROUNDS: tuple[Background, ...] = get_args(Background)
 
 MAX_EXPOSURE_EV = 32.0
 """The largest exposure, in stops either way: 2^±32 stays a normal float32 factor for any
@@ -70,7 +76,9 @@ class RenderOptions:
     True copies every output to the host, ``"color"`` only the display colour, False
     nothing; ``bake_lights``: compile up to 32 lights into the pipelines;
     ``depth_pyramid``: False, True (the default method) or a method name;
-    ``occlusion_culling``: two-phase culling of the forward pass.
+    ``occlusion_culling``: two-phase culling of the forward pass; ``aovs``: the per-pixel
+    outputs beside the colour (`vkrender.techniques.aovs`: ``z_depth``, ``normals``,
+    ``instance_ids``, ``alpha``), each read back only when named.
     """
 
     technique: Technique = "forward"
@@ -80,8 +88,20 @@ class RenderOptions:
     bake_lights: bool = True
     depth_pyramid: bool | PyramidMethod = False
     occlusion_culling: bool = False
+    aovs: tuple[AOV, ...] = ()
 
     def __post_init__(self) -> None:
+        if isinstance(self.aovs, str) or not isinstance(self.aovs, (tuple, list)):
+            raise ValueError(f"aovs must be a sequence of AOV names, got {self.aovs!r}")
+        for aov in self.aovs:
+            check_choice(aov, AOVS, "AOV")
+        # One order, no repeats: the same outputs give the same prepared frame.
+        object.__setattr__(self, "aovs", tuple(a for a in AOVS if a in self.aovs))
+        if self.aovs and self.readback is False:
+            raise ValueError(
+                f"aovs {', '.join(self.aovs)} are read back to the host; readback=False reads "
+                "nothing back (use readback=True or 'color')"
+            )
         check_choice(self.technique, TECHNIQUES, "technique")
         check_choice(self.shading, SHADING_MODES, "shading mode")
         check_choice(self.culling, CULLING_MODES, "light culling")
@@ -122,8 +142,9 @@ class RenderOptions:
 @dataclass(frozen=True)
 class RendererSettings:
     """What one `Renderer` is made with: the frame size, ``output_format``, ``tonemap``,
-    ``exposure`` (EV) and ``msaa`` samples per pixel (documented on `Renderer`). Frames of
-    equal settings can share a renderer (a batch worker keeps one per settings)."""
+    ``exposure`` (EV), ``msaa`` samples per pixel and ``background`` (documented on
+    `Renderer`). Frames of equal settings can share a renderer (a batch worker keeps one
+    per settings)."""
 
     width: int = 1280
     height: int = 720
@@ -131,6 +152,7 @@ class RendererSettings:
     tonemap: Tonemap = "clamp"
     exposure: float = 0.0
     msaa: SampleCount = 1
+    background: Background = "scene"
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -140,6 +162,9 @@ class RendererSettings:
         check_choice(self.output_format, OUTPUT_FORMATS, "output format")
         check_choice(self.tonemap, TONEMAPS, "tonemap")
         check_choice(self.msaa, SAMPLE_COUNTS, "msaa sample count")
+        check_choice(self.background, BACKGROUNDS, "background")
+        if self.background == "transparent" and self.output_format == "rgb565":
+            raise ValueError('background = "transparent" needs an alpha channel; rgb565 has none')
         exposure = self.exposure
         if isinstance(exposure, bool) or not isinstance(exposure, (int, float)):
             raise ValueError(f"exposure must be a number of stops, got {exposure!r}")

@@ -10,32 +10,63 @@ closing it waits for its last submission, then frees its parts newest first.
 
 from __future__ import annotations
 
+import itertools
+import threading
+import weakref
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-from .errors import ClosedError, InputTypeError, VkRenderError
+from . import lifetime
+from .ao import AO
+from .errors import ClosedError, InputTypeError, OptionError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import MATERIAL_TARGETS, decode_gbuffer
 from .gpu.commands import CommandBuffer
+from .gpu.device import Device
+from .gpu.formats import FormatInfo
 from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
+from .gpu.memory import Image
 from .gpu.ownership import Owner
 from .gpu.readback import Readback
 from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
-from .options import RenderOptions
+from .options import RenderOptions, SampleCount, Technique
 from .scene.camera import Camera
 from .scene.scene import Scene
-from .techniques.deferred import DeferredBinding
+from .techniques.ambient_occlusion import AmbientOcclusionPass
+from .techniques.aovs import AovOutputs, check_aovs
+from .techniques.cubemap import CubemapPass
+from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
+from .techniques.display import Display
 from .techniques.forward import ForwardBinding, ForwardPass
 from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
 from .techniques.sky import SkyPass
 
-if TYPE_CHECKING:
-    from .renderer import Renderer
+
+class Renderer(Protocol):
+    """What a prepared frame uses of the `vkrender.renderer.Renderer` that made it: its
+    device, size, output and display, its technique and cube map passes (which it
+    borrows), and its list of open prepared frames."""
+
+    device: Device
+    width: int
+    height: int
+    msaa: SampleCount
+    output: FormatInfo
+    display: Display
+    _prepared: dict[int, weakref.finalize]
+    _lock: threading.RLock
+    ambient_occlusion: AO | None
+
+    def _check_open(self) -> None: ...
+    def _pass(self, technique: Technique) -> ForwardPass | DeferredPass: ...
+    def _cube_pass(self, size: int, method: str) -> CubemapPass: ...
+    def _ao_pass(self) -> AmbientOcclusionPass | None: ...
+    def targets(self, technique: Technique = "forward") -> dict[str, Image]: ...
 
 
 def check_inputs(scene: object, camera: object) -> None:
@@ -48,12 +79,19 @@ def check_inputs(scene: object, camera: object) -> None:
 
 
 def check_perspective(camera: Camera) -> None:
-    """ValueError for an orthographic camera where tiled light culling will run: its tile
-    frusta are built for a perspective projection (they would cull lights wrongly)."""
+    """ValueError for an orthographic or off-centre camera where tiled light culling will
+    run: its tile frusta are built for a centred perspective projection (they would cull
+    lights wrongly)."""
     if camera.ortho_height is not None:
         raise ValueError(
             "an orthographic camera needs culling='none' for deferred shading of ranged "
             "lights (tiled light culling builds perspective tile frusta)"
+        )
+    if not camera.centred:
+        raise ValueError(
+            f"a camera with an off-centre principal point {camera.principal} needs "
+            "culling='none' for deferred shading of ranged lights (tiled light culling "
+            "builds centred tile frusta)"
         )
 
 
@@ -67,9 +105,19 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             f"msaa={renderer.msaa} (use a Renderer with msaa=1)"
         )
     check_inputs(scene, camera)
+    if renderer.ambient_occlusion is not None and options.technique != "deferred":
+        raise OptionError(
+            f"AO needs normals: use technique='deferred' (technique {options.technique!r} "
+            "writes no normal target for ambient occlusion)"
+        )
+    check_aovs(renderer, options, len(scene.instances))
     if options.technique == "deferred" and options.culling == "tiled":
         if any(getattr(light, "range", None) for light in scene.lights):
             check_perspective(camera)
+
+
+_KEYS = itertools.count()
+"""Keys of open prepared frames in their Renderer (never reused, unlike ``id``)."""
 
 
 class Prepared(Owner):
@@ -81,11 +129,23 @@ class Prepared(Owner):
 
     def _opened(self) -> None:
         """Called last in a constructor: listed by the renderer (which closes what is still
-        open before it closes), and, on close, the last submission waited for first."""
-        renderer = self.renderer
-        renderer._prepared[id(self)] = self
-        self.defer(lambda: renderer._prepared.pop(id(self), None))
+        open before it closes) by its finalizer, which closes it, with a ResourceWarning,
+        if it is garbage-collected unclosed (`vkrender.lifetime`: nothing it owns may
+        refer back to it, or it would never be collected); on close, the last submission
+        is waited for first."""
+        renderer, key = self.renderer, next(_KEYS)
+        self._finalizer = lifetime.track(self, type(self).__name__)
+        renderer._prepared[key] = self._finalizer
+        self.defer(lambda: renderer._prepared.pop(key, None))
         self.defer(self.commands.wait)
+
+    @lifetime.synchronized
+    def close(self) -> None:
+        """Free what the frame made, newest first; a second call does nothing."""
+        finalizer = getattr(self, "_finalizer", None)
+        if finalizer is not None:
+            finalizer.detach()
+        super().close()
 
     def _check_open(self) -> None:
         if self.closed or self.renderer.device.closed:
@@ -107,6 +167,7 @@ class PreparedFrame(Prepared):
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
     ) -> None:
+        self._lock = renderer._lock
         renderer._check_open()
         check_frame(renderer, scene, camera, options)
         self.renderer = renderer
@@ -116,6 +177,7 @@ class PreparedFrame(Prepared):
         self.culling: OcclusionCulling | None = None
         self.hiz_readback: PyramidReadback | None = None
         self.sky: SkyPass | None = None
+        self.aov: AovOutputs | None = None
         self._ran = False
         device = renderer.device
         full = options.full_readback  # linear radiance, depth and G-buffer too
@@ -125,14 +187,28 @@ class PreparedFrame(Prepared):
         self.binding = self.own(
             self.pass_.bind(self.buffers, self.view, options.shading)
             if isinstance(self.pass_, ForwardPass)
-            else self.pass_.bind(self.buffers, self.view, options.culling, extras=full)
+            else self.pass_.bind(
+                self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
+            )
         )
         self.commands = self.own(CommandBuffer(device))
         self.set_camera(camera)
         outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
         if full and isinstance(self.binding, DeferredBinding):
             outputs += self.binding.material_outputs()
+            if self.binding.ao is not None:
+                outputs.append(self.binding.ao.image)
         self.readback = self.own(Readback(device, outputs)) if options.readback else None
+        if options.aovs:
+            gbuffer = (
+                self.binding.framebuffer.images
+                if isinstance(self.binding, DeferredBinding)
+                else None
+            )
+            depth = renderer.targets(options.technique)["depth"]
+            self.aov = self.own(
+                AovOutputs(renderer, options, self.buffers, self.view, depth, gbuffer)
+            )
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
         self.graph = FrameGraph(
@@ -166,7 +242,12 @@ class PreparedFrame(Prepared):
             inputs += self.culling.inputs()
             carried = self.culling.carried()
         environment = scene.environment
-        if environment is not None and environment.background and not self.buffers.transparent:
+        if (
+            environment is not None
+            and environment.background
+            and not self.buffers.transparent
+            and not renderer.display.transparent
+        ):
             self.sky = self.own(
                 SkyPass(
                     device,
@@ -186,6 +267,8 @@ class PreparedFrame(Prepared):
         passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
+        if self.aov is not None:
+            passes += self.aov.passes()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()
@@ -213,6 +296,7 @@ class PreparedFrame(Prepared):
         if not self._ran:
             raise VkRenderError(f"{what} reads the results of a run: call run() first")
 
+    @lifetime.synchronized
     def set_camera(self, camera: Camera) -> None:
         """Move the camera without re-recording (the constants live in mapped buffers)."""
         self._check_open()
@@ -220,18 +304,22 @@ class PreparedFrame(Prepared):
             check_perspective(camera)
         self.commands.wait()
         self.view.set_camera(camera)
+        self.camera = camera
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded frame and wait for it."""
         self._check_open()
         self.commands.run()
         self._ran = True
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         """GPU time of each pass of the last run, from timestamp queries."""
         self._check_ran("gpu_ms()")
         return self.timer.read_ms()
 
+    @lifetime.synchronized
     def frame(self, into: Frame | None = None) -> Frame:
         """The read-back images as a Frame: one copy out of mapped memory per image.
 
@@ -257,10 +345,16 @@ class PreparedFrame(Prepared):
             raw = {n: rb.view(n) for n in names if rb.has(n)}
             assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
+            if rb.has("ao"):
+                into.ao = rb.view("ao")[:, :, 0].copy()
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:
             into.culling = self.culling.stats()
+        if self.aov is not None:
+            for name, value in self.aov.decode(self.camera, into.color).items():
+                setattr(into, name, value)
+            into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()
         return into
 
@@ -279,6 +373,7 @@ class PreparedCubemap(Prepared):
         far: float,
         bake_lights: bool,
     ) -> None:
+        self._lock = renderer._lock
         self.renderer = renderer
         device = renderer.device
         self.pass_ = renderer._cube_pass(size, method)
@@ -297,18 +392,22 @@ class PreparedCubemap(Prepared):
         self.commands.end()
         self._opened()
 
+    @lifetime.synchronized
     def run(self) -> None:
         """Submit the recorded cube map frame and wait for it."""
         self._check_open()
         self.commands.run()
 
+    @lifetime.synchronized
     def faces(self) -> np.ndarray:
         """(6, size, size, 4): the display colour of the faces +X, −X, +Y, −Y, +Z, −Z."""
         return self.readback.view("color").copy()
 
+    @lifetime.synchronized
     def linear(self) -> np.ndarray:
         """(6, size, size, 4) float32: the faces' linear radiance."""
         return self.readback.view("linear").copy()
 
+    @lifetime.synchronized
     def gpu_ms(self) -> dict[str, float]:
         return self.timer.read_ms()

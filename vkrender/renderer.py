@@ -13,12 +13,14 @@ that culls them per tile: light culling ``tiled``/``none``).
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from . import limits
+from . import lifetime, limits
+from .ao import AO, check_options
 from .errors import ClosedError
 from .frame import Frame
 from .gpu.device import Device
@@ -26,7 +28,9 @@ from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
 from .options import (
+    BACKGROUNDS,
     OUTPUT_FORMATS,
+    Background,
     CubeMethod,
     OutputFormat,
     RenderOptions,
@@ -36,9 +40,10 @@ from .options import (
     check_choice,
 )
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
+from .prepared import PreparedCubemap, PreparedFrame, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
+from .techniques.ambient_occlusion import AmbientOcclusionPass
 from .techniques.cubemap import CubemapPass, cube_method
 from .techniques.deferred import DeferredPass
 from .techniques.display import Display
@@ -60,7 +65,11 @@ class Renderer:
     (1, the default, or a count the device offers: `vkrender.techniques.msaa`), resolved in
     linear space before the display encode; deferred frames and cube maps are not
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
-    Vulkan device (see `vkrender.gpu.device`).
+    Vulkan device (see `vkrender.gpu.device`). ``ambient_occlusion``: an `AO` (screen-space
+    ambient occlusion of the indirect light, deferred frames; `vkrender.ao`) or None (off).
+    ``background``: ``"scene"`` (its colour or
+    sky) or ``"transparent"``: alpha 0 where no surface is, straight alpha (the coverage
+    on multisampled edges), and no sky drawn.
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -78,7 +87,10 @@ class Renderer:
         tonemap: Tonemap = "clamp",
         exposure: float = 0.0,
         msaa: SampleCount | int = 1,
+        ambient_occlusion: AO | None = None,
+        background: Background = "scene",
     ) -> None:
+        self.ambient_occlusion = check_options(ambient_occlusion)
         if not (
             isinstance(width, (int, np.integer))
             and isinstance(height, (int, np.integer))
@@ -93,14 +105,20 @@ class Renderer:
                 f"unsupported output format {output_format!r}; choose one of "
                 f"{', '.join(self.OUTPUT_FORMATS)}"
             )
+        check_choice(background, BACKGROUNDS, "background")
+        if background == "transparent" and output_format == "rgb565":
+            raise ValueError("background='transparent' needs an alpha channel; rgb565 has none")
         self.width, self.height = int(width), int(height)
         self.output = format_info(output_format)
-        self.display = Display.of(self.output, tonemap, exposure)
+        self.background = background
+        self.display = Display.of(self.output, tonemap, exposure, background == "transparent")
         self._closed = False
+        self._lock = lifetime.new_lock()
         self._passes: dict[Technique, TechniquePass] = {}
+        self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
-        # open prepared frames and cube maps, oldest first
-        self._prepared: dict[int, Prepared] = {}
+        # the finalizers of open prepared frames and cube maps, oldest first
+        self._prepared: dict[int, weakref.finalize] = {}
         self.device = Device(device, validation)
         try:
             self.msaa = check_samples(self.device, msaa)
@@ -111,6 +129,7 @@ class Renderer:
         except BaseException:
             self.device.close()
             raise
+        self._finalizer = lifetime.track(self, "Renderer")
 
     def _check_open(self) -> None:
         if self._closed or self.device.closed:
@@ -140,6 +159,16 @@ class Renderer:
                     self.device, self.width, self.height, self.output, self.display
                 )
         return self._passes[technique]
+
+    def _ao_pass(self) -> AmbientOcclusionPass | None:
+        """The AO pass at this size (made on first use), or None without AO."""
+        if self.ambient_occlusion is None:
+            return None
+        if self._ao is None:
+            self._ao = AmbientOcclusionPass(
+                self.device, self.width, self.height, self.ambient_occlusion
+            )
+        return self._ao
 
     def _held_bytes(self) -> int:
         """Device memory of the passes made so far (technique passes and cube maps)."""
@@ -171,6 +200,7 @@ class Renderer:
             self._cube_passes[key] = CubemapPass(self.device, int(size), self.output, method)
         return self._cube_passes[key]
 
+    @lifetime.synchronized
     def targets(self, technique: Technique = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
@@ -183,6 +213,7 @@ class Renderer:
     def _check_technique(technique: str) -> None:
         check_choice(technique, OPTION_TECHNIQUES, "technique")
 
+    @lifetime.synchronized
     def prepare(
         self,
         scene: Scene,
@@ -213,9 +244,15 @@ class Renderer:
         wrote for them. The graph derives their barriers like the technique's; they stay
         the caller's to close, after the prepared frame.
         """
+        if options is not None and not isinstance(options, RenderOptions):
+            raise TypeError(
+                f"Renderer.prepare: options must be a vkrender.RenderOptions, got {options!r}; "
+                "pass single options by keyword, e.g. shading='phong'"
+            )
         chosen = (options or RenderOptions()).with_(**option)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
+    @lifetime.synchronized
     def render(
         self,
         scene: Scene,
@@ -233,6 +270,7 @@ class Renderer:
         finally:
             prepared.close()
 
+    @lifetime.synchronized
     def prepare_cubemap(
         self,
         scene: Scene,
@@ -249,6 +287,7 @@ class Renderer:
         (`vkrender.techniques.cubemap`)."""
         return PreparedCubemap(self, scene, position, size, method, near, far, bake_lights)
 
+    @lifetime.synchronized
     def render_cubemap(
         self,
         scene: Scene,
@@ -266,25 +305,33 @@ class Renderer:
             p.run()
             return p.faces()
 
+    @lifetime.synchronized
     def close(self) -> None:
         """Close open prepared frames, the passes, then the device. Safe to call again;
         any other call after it raises ClosedError."""
         if self._closed:
             return
         self._closed = True
+        self._finalizer.detach()
         if self.device.closed:  # closed under us: its objects went with it
-            for prepared in list(self._prepared.values()):
-                prepared._closed = True  # nothing left to free: the device took it all
+            for finalizer in list(self._prepared.values()):
+                live = finalizer.peek()
+                if live is not None:
+                    live[0]._closed = True  # nothing left to free: the device took it all
+                finalizer.detach()
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
+            self._ao = None
             return
         self.device.wait_idle()
-        for prepared in reversed(list(self._prepared.values())):
-            prepared.close()
+        lifetime.close_tracked(list(self._prepared.values()))
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
+        if self._ao is not None:
+            self._ao.close()
+            self._ao = None
         for c in reversed(list(self._cube_passes.values())):
             c.close()
         self._cube_passes.clear()

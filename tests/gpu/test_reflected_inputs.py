@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import vkrender.figures.kernels
 import vkrender.gpu_scene.environment
+import vkrender.techniques.ambient_occlusion
 import vkrender.techniques.cubemap
 import vkrender.techniques.depth_pyramid  # noqa: F401  (their push constants register)
 from vkrender.errors import ShaderError
@@ -57,6 +59,10 @@ def test_every_stage_with_push_constants_has_a_checked_dtype() -> None:
         "hiz_direct_rows.comp",
         "hiz_direct_cols.comp",
         "cube_layer.vert",
+        "ao_ssao.comp",
+        "ao_gtao.comp",
+        "ao_blur.comp",
+        "figure_spectrum.comp",
     }
 
 

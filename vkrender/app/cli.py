@@ -1,12 +1,15 @@
 """The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
-describe the device, and run the gallery and the benchmark."""
+describe the device, write the lecture's colour figures, and run the gallery and the
+benchmark."""
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -15,6 +18,8 @@ import numpy as np
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
 from ..options import (
+    AOVS,
+    BACKGROUNDS,
     CUBE_METHODS,
     CULLING_MODES,
     OUTPUT_FORMATS,
@@ -47,7 +52,7 @@ def _load_scene(args: argparse.Namespace):
     if args.obj:
         scene_sources.check(str(args.obj), args.camera)
         return (_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(source or args.scene, args.camera)
+    loaded = scene_sources.load(source or args.scene, args.camera, args.allow_path or ())
     for note in loaded.notes:
         print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
     return (_defaults(args, loaded.options, loaded.settings), loaded.scene, loaded.camera)
@@ -60,6 +65,7 @@ _SETTING_ARGS = {
     "tonemap": "tonemap",
     "exposure": "exposure",
     "msaa": "msaa",
+    "background": "background",
 }
 
 
@@ -69,8 +75,8 @@ def _defaults(
     settings: RendererSettings | None = None,
 ) -> argparse.Namespace:
     """Fill the render options (--technique, --shading, --culling) and renderer settings
-    (--width, --height, --format, --tonemap, --exposure, --msaa) the command line left out
-    (None) from a scene file's, else from the defaults."""
+    (--width, --height, --format, --tonemap, --exposure, --msaa, --background) the command
+    line left out (None) from a scene file's, else from the defaults."""
     options, settings = options or RenderOptions(), settings or RendererSettings()
     for name in ("technique", "shading", "culling"):
         if getattr(args, name, 0) is None:
@@ -84,7 +90,10 @@ def _defaults(
 def _options(args: argparse.Namespace) -> RenderOptions:
     """The `RenderOptions` of the command's (filled-in) arguments."""
     return RenderOptions(
-        technique=args.technique, shading=args.shading, culling=getattr(args, "culling", "tiled")
+        technique=args.technique,
+        shading=args.shading,
+        culling=getattr(args, "culling", "tiled"),
+        aovs=tuple(getattr(args, "aov", None) or ()),
     )
 
 
@@ -95,10 +104,11 @@ def _settings(args: argparse.Namespace, **changes: Any) -> RendererSettings:
     return RendererSettings(**{**given, **changes})
 
 
-def _check_writable(path: Path) -> None:
+def _check_writable(path: Path, types: dict[str, str] | None = None) -> None:
     """Refuse, before rendering, an output the renderer could not write: a folder, an
-    unknown extension, or a place under a folder this user may not write to."""
-    output_type(path)
+    unknown extension (of ``types``, default every image type), or a place under a folder
+    this user may not write to."""
+    output_type(path) if types is None else output_type(path, types)
     folder = path.resolve().parent
     while not folder.exists():
         folder = folder.parent
@@ -124,6 +134,18 @@ def _tone_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _allow_path_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="a folder the scene file may also read from (repeatable); by default a scene "
+        "file reads only files in its own folder tree",
+    )
+
+
 def _msaa_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--msaa",
@@ -136,9 +158,10 @@ def _msaa_argument(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _renderer(args: argparse.Namespace) -> Renderer:
-    """The Renderer of the command's settings (`_settings`) on its --device; a technique
-    --msaa cannot apply to is refused before the device opens."""
+def _renderer(args: argparse.Namespace, ambient_occlusion: Any = None) -> Renderer:
+    """The Renderer of the command's settings (`_settings`) on its --device, with
+    ``ambient_occlusion`` (an `AO` or None); a technique --msaa cannot apply to is refused
+    before the device opens."""
     from ..renderer import Renderer
     from ..techniques.msaa import check_technique
 
@@ -152,7 +175,26 @@ def _renderer(args: argparse.Namespace) -> Renderer:
         tonemap=settings.tonemap,
         exposure=settings.exposure,
         msaa=settings.msaa,
+        ambient_occlusion=ambient_occlusion,
+        background=settings.background,
     )
+
+
+def _ao_option(args: argparse.Namespace) -> Any:
+    """The AO of --ao / --ao-radius (None without --ao), checked before the device opens."""
+    if args.ao is None:
+        return None
+    from ..ao import AO
+    from ..errors import OptionError
+
+    if args.cubemap:
+        raise OptionError("--ao darkens frames; cube maps (--cubemap) are rendered without it")
+    if args.technique != "deferred":
+        raise OptionError(
+            f"AO needs normals: use technique='deferred' (add --technique deferred; "
+            f"{args.technique!r} writes no normal target)"
+        )
+    return AO(method=args.ao, radius=args.ao_radius)
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -162,15 +204,27 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    ao = _ao_option(args)
+    if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
+        raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
+    aovs = tuple(args.aov or ())
+    if args.camera_json is not None:
+        _check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
-    with _renderer(args) as renderer:
+    with _renderer(args, ambient_occlusion=ao) as renderer:
         frame = renderer.render(scene, camera, _options(args))
         renderer.device.check_validation()
-        path = frame.save(args.out, args.format, args.exr_type)
+        from ..io.aov_files import save_camera_json, save_with_aovs
+
+        path, *extra = save_with_aovs(frame, args.out, aovs, args.format, args.exr_type)
+        if args.camera_json is not None:
+            extra.append(save_camera_json(camera, args.width, args.height, args.camera_json))
+        if extra:
+            print("also wrote: " + ", ".join(str(p) for p in extra))
         if args.debug_views:
             depth = frame.depth
             if not frame.gbuffer or depth is None:
@@ -243,6 +297,16 @@ def _check_movie(path: Path | None, suffix: str, option: str) -> None:
     _check_folder(path.parent)
 
 
+def _check_file(path: Path | None, option: str) -> None:
+    """Refuse, before any work, an ``option`` file that names a folder or lies under a
+    folder this user may not write to."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise ValueError(f"{option} {str(path)!r} is a folder; name a file")
+    _check_folder(path.parent)
+
+
 def cmd_turntable(args: argparse.Namespace) -> int:
     """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
     from tqdm import tqdm
@@ -253,8 +317,8 @@ def cmd_turntable(args: argparse.Namespace) -> int:
 
     if args.frames < 1:
         raise ValueError(f"--frames: expected at least 1, got {args.frames}")
-    if args.fps <= 0:
-        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
+    if not math.isfinite(args.fps) or args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive finite number, got {args.fps}")
     _check_folder(args.out)
     _check_movie(args.gif, ".gif", "--gif")
     _check_movie(args.mp4, ".mp4", "--mp4")
@@ -310,7 +374,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         written.append(str(args.gif.resolve()))
     if args.mp4 is not None:
         assert ffmpeg is not None
-        _encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
+        _encode_mp4(ffmpeg, names, args.fps, args.mp4)
         written.append(str(args.mp4.resolve()))
     print(
         f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
@@ -320,23 +384,41 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     return 0
 
 
-def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
-    """H.264 (yuv420p, even sizes padded) of the numbered PNGs by the ffmpeg program,
-    written beside ``out`` and renamed over it."""
+def _encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
+    """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
+    order: never a pattern, which would take in an older, longer run's frames too) by the
+    ffmpeg program, fed to it through a pipe, written beside ``out`` and renamed over it."""
+    import signal
     import subprocess
+    import tempfile
 
     from ..io.files import write_atomic_named
 
     def encode(name: str) -> None:
-        proc = subprocess.run(
-            [ffmpeg, "-loglevel", "error", "-y", "-framerate", str(fps), "-i", str(pattern),
-             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-             "-f", "mp4", name],
-            capture_output=True,
-            text=True,
-        )  # fmt: skip
-        if proc.returncode != 0:
-            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
+        with tempfile.TemporaryFile() as errors:
+            proc = subprocess.Popen(
+                [ffmpeg, "-loglevel", "error", "-y", "-f", "image2pipe", "-c:v", "png",
+                 "-framerate", str(fps), "-i", "pipe:0",
+                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
+                 "yuv420p", "-f", "mp4", name],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.DEVNULL,
+                stderr=errors,
+            )  # fmt: skip
+            assert proc.stdin is not None
+            try:
+                for frame in frames:
+                    proc.stdin.write(frame.read_bytes())
+                proc.stdin.close()
+            except BrokenPipeError:
+                pass  # ffmpeg stopped early: its status and message say why
+            code = proc.wait()
+            errors.seek(0)
+            message = errors.read().decode(errors="replace").strip()
+        if code < 0:  # a signal: SIGXFSZ past a file-size limit, say
+            message = f"killed by {signal.Signals(-code).name} ({signal.strsignal(-code)})"
+        if code != 0:
+            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
 
     write_atomic_named(out, encode)
 
@@ -347,6 +429,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
     from ..batch.manifest import Manifest
 
     _check_folder(args.out)
+    _check_file(args.report, "--report")
     try:
         result = render_many(
             args.jobs,
@@ -410,11 +493,29 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_figure(args: argparse.Namespace) -> int:
+    from ..figures import save_figure
+
+    t0 = time.perf_counter()
+    out = args.out or Path("out") / f"figure_{args.name}.png"
+    path = save_figure(args.name, out, args.width, args.height, device=args.device)
+    print(f"wrote {path.resolve()} in {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (``vkrender: error: ...``, exit status 2)."""
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"vkrender: error: {message} (see {self.prog} --help)\n")
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``vkrender bench ...``: the benchmark's own command line, ``--device`` passed on."""
+    from ..benchmarks.bench import main as bench_main
+
+    device = [] if args.device is None else ["--device", str(args.device)]
+    return bench_main([*device, *args.rest])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -430,6 +531,19 @@ def build_parser() -> argparse.ArgumentParser:
     def sub_parser(name: str, **kwargs: object) -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
+    _render_command(sub_parser)
+    _turntable_command(sub_parser)
+    _batch_command(sub_parser)
+    _bench_command(sub_parser)
+    _info_command(sub_parser)
+    _gallery_command(sub_parser)
+    _figure_command(sub_parser)
+    return parser
+
+
+# Long on purpose: one declaration per option of `vkrender render`, in --help's order.
+def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender render``'s options."""
     r = sub_parser("render", help="render a scene to PNG, JPEG, EXR or NPY (by --out's extension)")
     r.add_argument(
         "scene_path",
@@ -498,6 +612,43 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    _allow_path_argument(r)
+    r.add_argument(
+        "--ao",
+        choices=("ssao", "gtao"),
+        default=None,
+        help="screen-space ambient occlusion of the indirect light (deferred; default: none)",
+    )
+    r.add_argument(
+        "--ao-radius",
+        type=float,
+        default=0.5,
+        metavar="R",
+        help="world units within which geometry occludes (default 0.5)",
+    )
+    r.add_argument(
+        "--aov",
+        action="append",
+        choices=AOVS,
+        default=None,
+        help="also write this per-pixel output (repeatable): OUT.<aov>.npy beside the "
+        "image, or layers of the same file when --out is .exr",
+    )
+    r.add_argument(
+        "--background",
+        choices=BACKGROUNDS,
+        default=None,
+        help="transparent: alpha 0 where no surface (straight alpha; default: the scene "
+        "file's, else scene)",
+    )
+    r.add_argument(
+        "--camera-json",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also write the camera: K, pose (camera-to-world, OpenCV and OpenGL axes), "
+        "size, near and far",
+    )
     r.add_argument(
         "--debug-views",
         action="store_true",
@@ -517,6 +668,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.set_defaults(func=cmd_render)
 
+
+def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender turntable``'s options."""
     t = sub_parser(
         "turntable",
         help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
@@ -547,6 +701,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _tone_arguments(t)
     _msaa_argument(t)
+    _allow_path_argument(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,
@@ -556,6 +711,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
     t.set_defaults(func=cmd_turntable)
 
+
+def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender batch``'s options."""
     j = sub_parser(
         "batch",
         help="render every scene x view x size of TOML job files, on Ray workers or in-process",
@@ -574,7 +732,7 @@ def build_parser() -> argparse.ArgumentParser:
         "1 without --address renders in this process, without Ray",
     )  # fmt: skip
     j.add_argument(
-        "--address", default=None, metavar="HOST:PORT",
+        "--address", default=None, metavar="HOST:PORT", type=_cluster_address,
         help="a running Ray cluster's head (default: RAY_ADDRESS, else a local Ray started "
         "for the command)",
     )  # fmt: skip
@@ -589,9 +747,17 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     j.set_defaults(func=cmd_batch)
 
-    b = add("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
-    b.set_defaults(func=lambda a: 0)  # main() hands "bench ..." to vkrender.benchmarks.bench
 
+def _bench_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender bench``'s options."""
+    # The benchmark parses its own options (vkrender.benchmarks.arguments), imported only
+    # when it runs: the rest of the command line never loads the benchmarks.
+    b = sub_parser("bench", help="run the benchmark (see: vkrender bench --help)", add_help=False)
+    b.set_defaults(func=cmd_bench, bench_args=True)
+
+
+def _info_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender info``'s options."""
     i = sub_parser(
         "info",
         help="print the Vulkan device vkrender would use: driver, limits, formats, features",
@@ -599,33 +765,52 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--json", action="store_true", help="print it as one JSON object")
     i.set_defaults(func=cmd_info)
 
+
+def _gallery_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender gallery``'s options."""
     g = sub_parser(
-        "gallery", help="write PNG sheets of the BRDF models, the F0 presets and the glTF assets"
+        "gallery",
+        help="write PNG sheets of the BRDF models, the F0 presets, the glTF assets and the "
+        "colour figures",
     )
     g.add_argument("--out", type=Path, default=Path("out/gallery"), help="output folder")
     g.add_argument("--size", type=int, default=160, help="pixels per sphere (default: 160)")
     g.add_argument(
         "--sheet",
         action="append",
-        choices=("brdf_models", "f0_presets", "assets"),
+        choices=("brdf_models", "f0_presets", "assets", "colour"),
         default=None,
-        help="write only this sheet (repeatable; default: all three)",
+        help="write only this sheet (repeatable; default: all four)",
     )
     g.set_defaults(func=cmd_gallery)
-    return parser
 
 
-def _split_bench(argv: list[str]) -> list[str] | None:
-    """The benchmark's arguments when ``argv`` runs ``bench`` (its own parser), with a
-    global ``--device`` before it passed on; else None."""
-    device: list[str] = []
-    i = 0
-    while i < len(argv) and argv[i].startswith("--device"):
-        device = argv[i : i + 2] if argv[i] == "--device" else [argv[i]]
-        i += len(device)
-    if argv[i : i + 1] != ["bench"]:
-        return None
-    return device + argv[i + 1 :]
+def _cluster_address(text: str) -> str:
+    """``--address``: HOST:PORT (or ray://HOST:PORT) with a port in 1..65535, checked as
+    the command line is read."""
+    from ..batch.pools import BatchError, parse_address
+
+    try:
+        parse_address(text)
+    except BatchError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--address {text!r}: ")) from None
+    return text
+
+
+def _figure_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender figure``'s options."""
+    f = sub_parser(
+        "figure",
+        help="write one of the lecture's colour slides as PNG: the visible spectrum, the CIE "
+        "1931 chromaticity diagram, the eye's response beside sRGB",
+    )
+    f.add_argument("name", choices=("spectrum", "chromaticity", "response"), metavar="NAME",
+                   help="spectrum, chromaticity or response")  # fmt: skip
+    f.add_argument("-o", "--out", type=Path, default=None,
+                   help="output PNG (default: out/figure_NAME.png)")  # fmt: skip
+    f.add_argument("--width", type=int, default=None, help="pixels (default: the figure's own)")
+    f.add_argument("--height", type=int, default=None, help="pixels (default: the figure's own)")
+    f.set_defaults(func=cmd_figure)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -640,12 +825,11 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command; any error is one line on stderr and exit status 2 (130 on ^C)."""
     argv = sys.argv[1:] if argv is None else argv
     try:
-        bench_args = _split_bench(argv)
-        if bench_args is not None:
-            from ..benchmarks.bench import main as bench_main
-
-            return bench_main(bench_args)
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args, rest = parser.parse_known_args(argv)
+        if rest and not getattr(args, "bench_args", False):
+            parser.error(f"unrecognized arguments: {' '.join(rest)}")
+        args.rest = rest
         return int(args.func(args))
     except SystemExit as exc:  # argparse's --help (0) and usage errors (2)
         return exc.code if isinstance(exc.code, int) else 2

@@ -8,6 +8,9 @@ A job file is TOML, checked key by key like a scene file (`vkrender.io.toml_sche
     technique = "forward"        # or ["forward", "deferred"]
     format = "png"               # png, jpg, exr, npy, or a list of them
     shading = "phong"            # and culling, output_format, tonemap, exposure, msaa
+    aovs = ["z_depth", "instance_ids"]  # per-pixel outputs (the CLI's --aov), default none
+    background = "transparent"   # or "scene" (default), as the CLI's --background
+    camera_json = true           # also write each view's camera (the CLI's --camera-json)
     [views]
     orbit = 8                    # 8 views on the turntable orbit (`vkrender.turntable`)
     [[views.camera]]             # and / or explicit cameras
@@ -20,7 +23,9 @@ to the job file. Without ``[views]`` each scene is seen from its own camera (vie
 ``camera``). Every scene × view × size × technique is one `Shot`, rendered once, written in
 each format as ``{job}/{scene}/{W}x{H}-{technique}/{view}.{format}`` under the output
 folder: a name that depends only on the job file, never on the order of rendering, so a
-rerun finds what an earlier run wrote. The technique and shading are the job's (default
+rerun finds what an earlier run wrote. Each AOV is ``{view}.{aov}.npy`` beside them (inside
+the ``.exr`` as named layers when the format is exr), the camera ``{view}.camera.json``;
+the manifest lists and checksums every one. The technique and shading are the job's (default
 forward, phong), not a scene file's own, so that a frame's name says how it was rendered.
 A shot carries the `RenderOptions` it is prepared with and the `RendererSettings` of the
 renderer that renders it (`vkrender.options`).
@@ -38,6 +43,8 @@ from ..errors import SceneFileError
 from ..io.files import LINEAR_TYPES, OUTPUT_TYPES
 from ..io.toml_schema import Checker, Vec3, read_toml
 from ..options import (
+    AOV,
+    Background,
     Culling,
     OutputFormat,
     ReadbackMode,
@@ -105,6 +112,9 @@ class JobTable:
     tonemap: Tonemap = "clamp"
     exposure: float = 0.0
     msaa: SampleCount = 1
+    aovs: list[AOV] = field(default_factory=list)
+    background: Background = "scene"
+    camera_json: bool = False
 
 
 # -- what a job expands to ------------------------------------------------------------------
@@ -156,6 +166,10 @@ class Shot:
     @property
     def readback(self) -> ReadbackMode:
         return self.options.readback
+
+    @property
+    def aovs(self) -> tuple[AOV, ...]:
+        return self.options.aovs
 
 
 def readback_of(files: tuple[str, ...]) -> ReadbackMode:
@@ -219,6 +233,7 @@ def _expand(spec: JobTable, path: Path, fail) -> Job:
     techniques = _choices(spec.technique, "technique", fail)
     formats = _choices(spec.format, "format", fail)
     settings = [_settings(spec, w, h, fail) for w, h in sizes]
+    aovs = _aovs(spec, fail)
     _check_rendering(spec, techniques, fail)
     shots = []
     for scene in scenes:
@@ -226,15 +241,38 @@ def _expand(spec: JobTable, path: Path, fail) -> Job:
             for technique in techniques:
                 folder = f"{name}/{scene.name}/{s.width}x{s.height}-{technique}"
                 for view in views:
-                    files = tuple(f"{folder}/{view.name}.{fmt}" for fmt in formats)
+                    files = _files(f"{folder}/{view.name}", formats, aovs, spec.camera_json)
                     options = RenderOptions(
                         technique=technique,
                         shading=spec.shading,
                         culling=spec.culling,
                         readback=readback_of(files),
+                        aovs=aovs,
                     )
                     shots.append(Shot(name, scene, view, s, options, files))
     return Job(name, path, shots)
+
+
+def _files(
+    stem: str, formats: list[FileFormat], aovs: tuple[AOV, ...], camera: bool
+) -> tuple[str, ...]:
+    """A shot's files: one per format, then each AOV's ``.npy`` (unless an exr holds them
+    all) and the camera's ``.json``."""
+    files = [f"{stem}.{fmt}" for fmt in formats]
+    if aovs and formats != ["exr"]:
+        files += [f"{stem}.{a}.npy" for a in aovs]
+    if camera:
+        files.append(f"{stem}.camera.json")
+    return tuple(files)
+
+
+def _aovs(spec: JobTable, fail) -> tuple[AOV, ...]:
+    """The job's AOVs (names checked by the schema) in their canonical order."""
+    from ..options import AOVS
+
+    if "alpha" in spec.aovs and spec.background != "transparent":
+        raise fail('aovs: "alpha" is the coverage over background = "transparent"')
+    return tuple(a for a in AOVS if a in spec.aovs)
 
 
 def _check_name(name: str, where: str, fail) -> None:
@@ -298,7 +336,13 @@ def _choices(value: C | list[C], key: str, fail) -> list[C]:
 def _settings(spec: JobTable, width: int, height: int, fail) -> RendererSettings:
     try:
         return RendererSettings(
-            width, height, spec.output_format, spec.tonemap, spec.exposure, spec.msaa
+            width,
+            height,
+            spec.output_format,
+            spec.tonemap,
+            spec.exposure,
+            spec.msaa,
+            spec.background,
         )
     except ValueError as exc:
         raise fail(str(exc)) from None

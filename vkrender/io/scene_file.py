@@ -26,6 +26,7 @@ marked:
     tonemap = "clamp"                    # clamp, reinhard, aces
     exposure = 0.0                       # EV
     msaa = 1                             # samples per pixel (forward)
+    background = "scene"                 # or "transparent": alpha 0 where no surface
 
     [environment]                        # image-based lighting and the sky (vkrender.Environment)
     type = "sky"                         # required: sky, constant, equirect
@@ -103,6 +104,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -110,17 +112,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SceneFileError
-from ..options import (
-    Culling,
-    OutputFormat,
-    PyramidMethod,
-    RendererSettings,
-    RenderOptions,
-    SampleCount,
-    Shading,
-    Technique,
-    Tonemap,
-)
+from ..options import RendererSettings, RenderOptions, Shading, Technique
 from ..scene.camera import Camera
 from ..scene.environment import Environment
 from ..scene.geometry import Mesh, cube, load_obj, plane, uv_sphere
@@ -128,7 +120,9 @@ from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Material
 from ..scene.scene import Scene
 from ..scene.transforms import rotate_x, rotate_y, rotate_z, scale, transform_points, translate
+from .resources import ResourcePolicy, read_npy
 from .scene_materials import MaterialTable, MaterialTables, TextureTable
+from .scene_render import RenderTable, render_table
 from .toml_schema import Checker, Vec3, read_toml
 
 SHAPES = ("sphere", "plane", "cube", "obj", "gltf")
@@ -193,24 +187,6 @@ class EnvironmentTable:
 
 
 @dataclass
-class RenderTable:
-    """How the scene is rendered: the `RenderOptions` (but ``readback``, the caller's)
-    and the `RendererSettings` (``size`` = [width, height])."""
-
-    technique: Technique | None = None
-    shading: Shading | None = None
-    culling: Culling = "tiled"
-    bake_lights: bool = True
-    depth_pyramid: bool | PyramidMethod = False
-    occlusion_culling: bool = False
-    size: list[int] | None = None
-    output_format: OutputFormat = "rgba8"
-    tonemap: Tonemap = "clamp"
-    exposure: float = 0.0
-    msaa: SampleCount = 1
-
-
-@dataclass
 class SceneTable:
     ambient: Vec3 = (0.03, 0.03, 0.03)
     background: Vec3 = (0.0, 0.0, 0.0)
@@ -246,26 +222,42 @@ class SceneFile:
         return self.options.shading
 
 
-def load(path: str | os.PathLike[str], gltf_camera: int | None = None) -> SceneFile:
+def load(
+    path: str | os.PathLike[str],
+    gltf_camera: int | None = None,
+    allowed: Sequence[str | os.PathLike[str]] = (),
+) -> SceneFile:
     """Read, check and build the scene file ``path``; raises `SceneFileError`.
     ``gltf_camera`` n: view the scene from camera n of its first glTF object instead of
-    the file's [camera] (as ``[camera] gltf_camera = n`` would; `vkrender render --camera`)."""
-    return _Builder(Path(path), gltf_camera=gltf_camera).build()
+    the file's [camera] (as ``[camera] gltf_camera = n`` would; `vkrender render --camera`).
+    The file reads only files in its own folder tree and the folders ``allowed``
+    (`vkrender.io.resources`), and so do the glTF files it includes."""
+    return _Builder(Path(path), gltf_camera=gltf_camera, allowed=allowed).build()
 
 
 def loads(
-    text: str, path: str | os.PathLike[str] = "<string>", gltf_camera: int | None = None
+    text: str,
+    path: str | os.PathLike[str] = "<string>",
+    gltf_camera: int | None = None,
+    allowed: Sequence[str | os.PathLike[str]] = (),
 ) -> SceneFile:
     """`load` of TOML ``text``; ``path`` names it in errors and anchors relative paths."""
-    return _Builder(Path(path), text, gltf_camera).build()
+    return _Builder(Path(path), text, gltf_camera, allowed).build()
 
 
 # -- building the scene ---------------------------------------------------------------------
 
 
 class _Builder(MaterialTables):
-    def __init__(self, path: Path, text: str | None = None, gltf_camera: int | None = None) -> None:
+    def __init__(
+        self,
+        path: Path,
+        text: str | None = None,
+        gltf_camera: int | None = None,
+        allowed: Sequence[str | os.PathLike[str]] = (),
+    ) -> None:
         self.path = path
+        self.policy = ResourcePolicy.for_file(path, allowed)
         self.text = text
         self.gltf_camera = gltf_camera
         self.meshes: dict[tuple[Any, ...], Mesh] = {}
@@ -275,7 +267,7 @@ class _Builder(MaterialTables):
 
     def build(self) -> SceneFile:
         spec = Checker(self.fail).table(SceneTable, read_toml(self.path, self.fail, self.text), "")
-        options, settings = self.render(spec)
+        options, settings = render_table(spec.render, spec.technique, spec.shading, self.fail)
         try:
             scene = Scene(ambient=spec.ambient, background=spec.background)
         except ValueError as exc:
@@ -305,44 +297,6 @@ class _Builder(MaterialTables):
             camera = self.camera(spec.camera, scene, gltf_scenes)
         return SceneFile(self.path, scene, camera, options, settings)
 
-    def render(self, spec: SceneTable) -> tuple[RenderOptions, RendererSettings]:
-        """The [render] table (and the top-level ``technique`` and ``shading`` it may
-        leave out) as options and renderer settings, checked together."""
-        r = spec.render or RenderTable()
-        for key in ("technique", "shading"):
-            if getattr(spec, key) is not None and getattr(r, key) is not None:
-                raise self.fail(f"{key}: given at the top level and in [render]; keep one")
-        chosen = {
-            key: getattr(spec, key) if getattr(spec, key) is not None else getattr(r, key)
-            for key in ("technique", "shading")
-        }
-        if r.size is not None and len(r.size) != 2:
-            raise self.fail(f"render.size: expected [width, height], got {r.size!r}")
-        size = {} if r.size is None else {"width": r.size[0], "height": r.size[1]}
-        try:
-            options = RenderOptions(
-                **{k: v for k, v in chosen.items() if v is not None},
-                culling=r.culling,
-                bake_lights=r.bake_lights,
-                depth_pyramid=r.depth_pyramid,
-                occlusion_culling=r.occlusion_culling,
-            )
-            settings = RendererSettings(
-                **size,
-                output_format=r.output_format,
-                tonemap=r.tonemap,
-                exposure=r.exposure,
-                msaa=r.msaa,
-            )
-        except ValueError as exc:
-            raise self.fail(f"render: {exc}") from None
-        if settings.msaa > 1 and options.technique != "forward":
-            raise self.fail(
-                f"render.msaa = {settings.msaa} anti-aliases the forward technique only; "
-                f"technique {options.technique!r} cannot be multisampled"
-            )
-        return options, settings
-
     def environment(self, e: EnvironmentTable, where: str) -> Environment:
         """The [environment] table: ``type`` sky (its colours and sun, each optional),
         constant (``radiance``) or equirect (``file``: a .npy float image, H × W × 3 or 4)."""
@@ -371,6 +325,8 @@ class _Builder(MaterialTables):
                 if e.file is None:
                     raise self.fail(f"{where}.file: missing; an equirect environment needs one")
                 env = Environment.equirect(self.float_image(e.file, f"{where}.file"), **size)
+        except SceneFileError:
+            raise
         except (TypeError, ValueError) as exc:
             raise self.fail(f"{where}: {exc}") from None
         if not e.background:
@@ -378,19 +334,18 @@ class _Builder(MaterialTables):
         return env
 
     def float_image(self, relative: str, where: str) -> np.ndarray:
-        path = self.file(relative)
+        path = self.file(relative, where)
         if path.suffix.lower() != ".npy":
             raise self.fail(f"{where}: {relative!r} is not a .npy float image")
-        try:
-            image = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise self.fail(f"{where}: {relative!r} cannot be read: {exc}") from None
+        image = read_npy(self.path, path, where, relative)
         if not isinstance(image, np.ndarray) or image.dtype.kind != "f":
             raise self.fail(f"{where}: {relative!r} does not hold a float image")
         return image
 
-    def file(self, relative: str) -> Path:
-        return (self.path.parent / relative).resolve()
+    def file(self, relative: str, where: str) -> Path:
+        """The file ``relative`` names, under the resource policy (a SceneFileError names
+        ``where`` and the rule it breaks)."""
+        return self.policy.check_file(self.path, relative, where, self.path.parent, False)
 
     def transform(self, obj: ObjectTable) -> np.ndarray:
         rx, ry, rz = (math.radians(a) for a in obj.rotate_deg)
@@ -426,12 +381,13 @@ class _Builder(MaterialTables):
             if obj.material is not None:
                 raise self.fail(f"{where}.material: a glTF brings its own materials")
             assert obj.path is not None
+            file = self.file(obj.path, f"{where}.path")
             try:
-                loaded = gltf.load(self.file(obj.path))
+                loaded = gltf.load(file, policy=self.policy)
             except SceneFileError as exc:  # names the glTF; the key path names the include
                 raise self.fail(f"{where}.path: {exc}") from None
             for inst in loaded.scene.instances:
-                scene.add(inst.mesh, inst.material, transform @ inst.transform)
+                scene.add(inst.mesh, inst.material, transform @ inst.transform, inst.name)
             if not loaded.default_lights:
                 for light in loaded.scene.lights:
                     scene.add_light(_moved(light, transform))
@@ -446,15 +402,17 @@ class _Builder(MaterialTables):
                 )
             material = materials[obj.material]
         try:
-            mesh = self.mesh(obj)
+            mesh = self.mesh(obj, f"{where}.path")
             scene.add(mesh, material, transform)
+        except SceneFileError:
+            raise
         except FileNotFoundError as exc:
             raise self.fail(f"{where}.path: {exc}") from None
         except ValueError as exc:
             raise self.fail(f"{where}: {exc}") from None
         return None
 
-    def mesh(self, obj: ObjectTable) -> Mesh:
+    def mesh(self, obj: ObjectTable, where: str) -> Mesh:
         """One Mesh per distinct shape, shared by the objects that use it (one instanced
         draw, as the built-in scenes do)."""
         if obj.shape == "sphere":
@@ -462,7 +420,7 @@ class _Builder(MaterialTables):
         elif obj.shape in ("plane", "cube"):
             key = (obj.shape, 20.0 if obj.size is None and obj.shape == "plane" else obj.size)
         else:
-            key = ("obj", str(self.file(obj.path or "")))
+            key = ("obj", str(self.file(obj.path or "", where)))
         if key not in self.meshes:
             if obj.shape == "sphere":
                 made = uv_sphere(obj.radius, obj.segments, obj.rings)
@@ -471,7 +429,7 @@ class _Builder(MaterialTables):
             elif obj.shape == "cube":
                 made = cube(1.0 if obj.size is None else obj.size)
             else:
-                made = load_obj(self.file(obj.path or ""))
+                made = load_obj(self.file(obj.path or "", where))
             self.meshes[key] = made
         return self.meshes[key]
 

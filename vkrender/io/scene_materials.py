@@ -94,7 +94,7 @@ class MaterialTables:
     def fail(self, problem: str) -> SceneFileError:
         raise NotImplementedError
 
-    def file(self, relative: str) -> Path:
+    def file(self, relative: str, where: str) -> Path:
         raise NotImplementedError
 
     def texture(self, t: TextureTable, where: str) -> Texture:
@@ -139,9 +139,10 @@ class MaterialTables:
                 )
         srgb = t.srgb if t.srgb is not None else source != "brick_normals"
         name = where.split(".", 1)[1]
+        file = None if t.file is None else self.file(t.file, f"{where}.file")
         try:
-            if t.file is not None:
-                return Texture.from_file(self.file(t.file), srgb=srgb, mipmaps=t.mipmaps)
+            if file is not None:
+                return Texture.from_file(file, srgb=srgb, mipmaps=t.mipmaps)
             if t.checker is not None:
                 c = t.checker
                 pixels = procedural.checker(c.size, c.cells, c.a, c.b)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..errors import SceneFileError
+from .resources import read_regular
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -25,21 +26,31 @@ else:  # pragma: no cover - the project's Python 3.10 installs tomli (pyproject.
     import tomli as tomllib
 
 Vec3 = tuple[float, float, float]
+MAX_TOML_BYTES = 16 << 20  # a scene or job file is text: 16 MiB is far beyond a hand-written one
 
 
 def read_toml(path: Path, fail: Any, text: str | None = None) -> dict[str, Any]:
     """The TOML document of ``path`` (or of ``text``, named ``path``); ``fail(problem)``
-    makes the error to raise, naming the file."""
+    makes the error to raise, naming the file. The file is read as an untrusted one
+    (`vkrender.io.resources.read_regular`: a regular file of at most `MAX_TOML_BYTES`)."""
     if text is None:
-        if not path.is_file():
-            raise fail("file not found" if not path.exists() else "not a file")
+        if not path.exists():
+            raise fail("file not found")
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
+            data = read_regular(path, path, "the file", path.name, MAX_TOML_BYTES)
+        except SceneFileError as exc:  # as the caller's error (a job file's, say)
+            raise fail(exc.problem) from None
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
             raise fail(f"cannot be read as UTF-8 text: {exc}") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
+        raise fail(f"not valid TOML: {exc}") from None
+    except RecursionError:  # arrays or inline tables nested thousands deep
+        raise fail("not valid TOML: nested deeper than the parser's recursion limit") from None
+    except ValueError as exc:  # an integer of more digits than Python converts
         raise fail(f"not valid TOML: {exc}") from None
 
 
