@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal, get_args
 
 from .errors import InputTypeError, OptionError
 from .glsl_constants import glsl_ids
+from .options import AO_METHODS, AoMethod
 
-Method = Literal["ssao", "gtao"]
-METHODS: tuple[str, ...] = get_args(Method)
+Method = AoMethod
+METHODS: tuple[AoMethod, ...] = AO_METHODS
 _LIMITS = glsl_ids("lib/ao.glsl", "AO_")
 MIN_SAMPLES, MAX_SAMPLES = _LIMITS["min_samples"], _LIMITS["max_samples"]
 GTAO_SLICES = _LIMITS["gtao_slices"]  # GTAO's slices a pixel, each marched both ways

@@ -28,6 +28,7 @@ MipmapMode = Literal["none", "nearest", "linear"]
 PoseConvention = Literal["opencv", "opengl"]
 AOV = Literal["z_depth", "normals", "instance_ids", "alpha"]
 Background = Literal["scene", "transparent"]
+AoMethod = Literal["ssao", "gtao"]
 WrapMode = Literal[
     "repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border", "mirror_clamp_to_edge"
 ]
@@ -46,6 +47,7 @@ WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
 POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
 AOVS: tuple[AOV, ...] = get_args(AOV)
 BACKGROUNDS: tuple[Background, ...] = get_args(Background)
+AO_METHODS: tuple[AoMethod, ...] = get_args(AoMethod)
 
 MAX_EXPOSURE_EV = 32.0
 """The largest exposure, in stops either way: 2^±32 stays a normal float32 factor for any

@@ -146,6 +146,10 @@ def test_every_literal_has_its_tuple() -> None:
         opts.Filter: opts.FILTERS,
         opts.MipmapMode: opts.MIPMAP_MODES,
         opts.WrapMode: opts.WRAP_MODES,
+        opts.PoseConvention: opts.POSE_CONVENTIONS,
+        opts.AOV: opts.AOVS,
+        opts.Background: opts.BACKGROUNDS,
+        opts.AoMethod: opts.AO_METHODS,
     }
     for literal, values in pairs.items():
         assert get_args(literal) == values

@@ -18,6 +18,7 @@ import numpy as np
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
 from ..options import (
+    AO_METHODS,
     AOVS,
     BACKGROUNDS,
     CUBE_METHODS,
@@ -615,7 +616,7 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
     _allow_path_argument(r)
     r.add_argument(
         "--ao",
-        choices=("ssao", "gtao"),
+        choices=AO_METHODS,
         default=None,
         help="screen-space ambient occlusion of the indirect light (deferred; default: none)",
     )

@@ -219,7 +219,7 @@ def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = 
     scene, camera = spheres_1080p()
     rows = []
     for method in METHODS:
-        options = AO(method)  # type: ignore[arg-type]
+        options = AO(method)
         with Renderer(
             renderer.width, renderer.height, device=device, ambient_occlusion=options
         ) as occluded:
