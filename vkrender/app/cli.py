@@ -5,17 +5,15 @@ benchmark."""
 from __future__ import annotations
 
 import argparse
-import math
-import os
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import NoReturn
 
 import numpy as np
 
-from ..io.files import LINEAR_TYPES, output_type
+from ..io.files import LINEAR_TYPES
 from ..io.scene_sources import BUILTIN_SCENES
 from ..options import (
     AO_METHODS,
@@ -24,188 +22,32 @@ from ..options import (
     CUBE_METHODS,
     CULLING_MODES,
     OUTPUT_FORMATS,
-    SAMPLE_COUNTS,
     SHADING_MODES,
     TECHNIQUES,
-    TONEMAPS,
-    RendererSettings,
-    RenderOptions,
 )
-
-if TYPE_CHECKING:
-    from ..renderer import Renderer
-
-
-def _load_scene(args: argparse.Namespace):
-    """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
-    --obj; a scene file's [render] table fills in what the command line left out."""
-    from ..io import scene_sources
-
-    source = args.scene_path
-    args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
-    if source is not None:
-        if args.obj or args.scene_flag:
-            raise ValueError("give SCENE or --scene / --obj, not both")
-        if Path(source).suffix.lower() == ".obj":
-            args.obj = Path(source)
-    elif args.camera is not None:
-        raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
-    if args.obj:
-        scene_sources.check(str(args.obj), args.camera)
-        return (_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(source or args.scene, args.camera, args.allow_path or ())
-    for note in loaded.notes:
-        print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
-    return (_defaults(args, loaded.options, loaded.settings), loaded.scene, loaded.camera)
-
-
-_SETTING_ARGS = {
-    "width": "width",
-    "height": "height",
-    "format": "output_format",
-    "tonemap": "tonemap",
-    "exposure": "exposure",
-    "msaa": "msaa",
-    "background": "background",
-}
-
-
-def _defaults(
-    args: argparse.Namespace,
-    options: RenderOptions | None = None,
-    settings: RendererSettings | None = None,
-) -> argparse.Namespace:
-    """Fill the render options (--technique, --shading, --culling) and renderer settings
-    (--width, --height, --format, --tonemap, --exposure, --msaa, --background) the command
-    line left out (None) from a scene file's, else from the defaults."""
-    options, settings = options or RenderOptions(), settings or RendererSettings()
-    for name in ("technique", "shading", "culling"):
-        if getattr(args, name, 0) is None:
-            setattr(args, name, getattr(options, name))
-    for name, field in _SETTING_ARGS.items():
-        if getattr(args, name, 0) is None:
-            setattr(args, name, getattr(settings, field))
-    return args
-
-
-def _options(args: argparse.Namespace) -> RenderOptions:
-    """The `RenderOptions` of the command's (filled-in) arguments."""
-    return RenderOptions(
-        technique=args.technique,
-        shading=args.shading,
-        culling=getattr(args, "culling", "tiled"),
-        aovs=tuple(getattr(args, "aov", None) or ()),
-    )
-
-
-def _settings(args: argparse.Namespace, **changes: Any) -> RendererSettings:
-    """The `RendererSettings` of the command's (filled-in) arguments, with ``changes``
-    (the output format of a command that has no --format)."""
-    given = {f: getattr(args, a) for a, f in _SETTING_ARGS.items() if hasattr(args, a)}
-    return RendererSettings(**{**given, **changes})
-
-
-def _check_writable(path: Path, types: dict[str, str] | None = None) -> None:
-    """Refuse, before rendering, an output the renderer could not write: a folder, an
-    unknown extension (of ``types``, default every image type), or a place under a folder
-    this user may not write to."""
-    output_type(path) if types is None else output_type(path, types)
-    folder = path.resolve().parent
-    while not folder.exists():
-        folder = folder.parent
-    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
-        raise PermissionError(f"cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
-
-
-def _tone_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--tonemap",
-        choices=TONEMAPS,
-        default=None,
-        help="tone curve before the sRGB encode (default: the scene file's, else clamp; "
-        "see vkrender.tonemap)",
-    )
-    p.add_argument(
-        "--exposure",
-        type=float,
-        default=None,
-        metavar="EV",
-        help="exposure in stops: radiance × 2^EV before the tone curve (default: the "
-        "scene file's, else 0)",
-    )
-
-
-def _allow_path_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--allow-path",
-        action="append",
-        type=Path,
-        default=None,
-        metavar="DIR",
-        help="a folder the scene file may also read from (repeatable); by default a scene "
-        "file reads only files in its own folder tree",
-    )
-
-
-def _msaa_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--msaa",
-        type=int,
-        choices=SAMPLE_COUNTS,
-        default=None,
-        metavar="N",
-        help="multisample anti-aliasing, N samples per pixel (forward; default: the scene "
-        "file's, else 1: none; `vkrender info` lists the counts the device offers)",
-    )
-
-
-def _renderer(args: argparse.Namespace, ambient_occlusion: Any = None) -> Renderer:
-    """The Renderer of the command's settings (`_settings`) on its --device, with
-    ``ambient_occlusion`` (an `AO` or None); a technique --msaa cannot apply to is refused
-    before the device opens."""
-    from ..renderer import Renderer
-    from ..techniques.msaa import check_technique
-
-    settings = _settings(args)
-    check_technique(args.technique, settings.msaa)
-    return Renderer(
-        settings.width,
-        settings.height,
-        output_format=settings.output_format,
-        device=args.device,
-        tonemap=settings.tonemap,
-        exposure=settings.exposure,
-        msaa=settings.msaa,
-        ambient_occlusion=ambient_occlusion,
-        background=settings.background,
-    )
-
-
-def _ao_option(args: argparse.Namespace) -> Any:
-    """The AO of --ao / --ao-radius (None without --ao), checked before the device opens."""
-    if args.ao is None:
-        return None
-    from ..ao import AO
-    from ..errors import OptionError
-
-    if args.cubemap:
-        raise OptionError("--ao darkens frames; cube maps (--cubemap) are rendered without it")
-    if args.technique != "deferred":
-        raise OptionError(
-            f"AO needs normals: use technique='deferred' (add --technique deferred; "
-            f"{args.technique!r} writes no normal target)"
-        )
-    return AO(method=args.ao, radius=args.ao_radius)
+from .cli_common import (
+    allow_path_argument,
+    ao_option,
+    check_file,
+    check_folder,
+    check_writable,
+    load_scene,
+    make_renderer,
+    msaa_argument,
+    render_options,
+    tone_arguments,
+)
+from .turntable_command import cmd_turntable
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    _check_writable(args.out)
-    args, scene, camera = _load_scene(args)
+    check_writable(args.out)
+    args, scene, camera = load_scene(args)
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
-    ao = _ao_option(args)
+    ao = ao_option(args)
     if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
         raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
     if args.cubemap:
@@ -214,10 +56,10 @@ def cmd_render(args: argparse.Namespace) -> int:
         return _render_cubemap(args, scene, camera)
     aovs = tuple(args.aov or ())
     if args.camera_json is not None:
-        _check_writable(args.camera_json, {".json": "JSON"})
+        check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
-    with _renderer(args, ambient_occlusion=ao) as renderer:
-        frame = renderer.render(scene, camera, _options(args))
+    with make_renderer(args, ambient_occlusion=ao) as renderer:
+        frame = renderer.render(scene, camera, render_options(args))
         renderer.device.check_validation()
         from ..io.aov_files import save_camera_json, save_with_aovs
 
@@ -276,161 +118,13 @@ def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
     return 0
 
 
-def _check_folder(folder: Path) -> None:
-    """Refuse, before rendering, an output folder that is a file or lies under a folder
-    this user may not write to."""
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"output folder {str(folder)!r} is a file; name a folder")
-    above = folder.resolve()
-    while not above.exists():
-        above = above.parent
-    if not above.is_dir() or not os.access(above, os.W_OK | os.X_OK):
-        raise PermissionError(
-            f"cannot write {str(folder)!r}: folder {str(above)!r} is not writable"
-        )
-
-
-def _check_movie(path: Path | None, suffix: str, option: str) -> None:
-    if path is None:
-        return
-    if path.suffix.lower() != suffix or path.is_dir():
-        raise ValueError(f"{option} {str(path)!r}: expected a {suffix} file")
-    _check_folder(path.parent)
-
-
-def _check_file(path: Path | None, option: str) -> None:
-    """Refuse, before any work, an ``option`` file that names a folder or lies under a
-    folder this user may not write to."""
-    if path is None:
-        return
-    if path.is_dir():
-        raise ValueError(f"{option} {str(path)!r} is a folder; name a file")
-    _check_folder(path.parent)
-
-
-def cmd_turntable(args: argparse.Namespace) -> int:
-    """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
-    from tqdm import tqdm
-
-    from .. import turntable
-    from ..io.files import write_atomic
-    from ..io.images import display_rgba8, save_image
-
-    if args.frames < 1:
-        raise ValueError(f"--frames: expected at least 1, got {args.frames}")
-    if not math.isfinite(args.fps) or args.fps <= 0:
-        raise ValueError(f"--fps: expected a positive finite number, got {args.fps}")
-    _check_folder(args.out)
-    _check_movie(args.gif, ".gif", "--gif")
-    _check_movie(args.mp4, ".mp4", "--mp4")
-    ffmpeg = turntable.ffmpeg_program() if args.mp4 is not None else None
-    if args.mp4 is not None and ffmpeg is None:
-        raise ValueError(
-            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
-            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
-            "--mp4 (--gif needs nothing more)"
-        )
-    args.scene_flag, args.obj, args.camera = None, None, None
-    args, scene, _ = _load_scene(args)
-    bounds = turntable.scene_bounds(scene)
-    digits = max(4, len(str(args.frames - 1)))
-    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
-    gif = []
-    t0 = time.perf_counter()
-    with _renderer(args) as renderer:
-        frames = turntable.render(
-            renderer, scene, bounds, args.frames, args.shading, args.technique
-        )
-        progress = tqdm(
-            frames,
-            total=args.frames,
-            desc="turntable",
-            unit=" frames",
-            file=sys.stderr,
-            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
-            "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
-        )
-        with progress:
-            for name, color in zip(names, progress, strict=True):
-                rgba = display_rgba8(color, "rgba8")
-                save_image(rgba, name)
-                if args.gif is not None:
-                    gif.append(rgba[:, :, :3].copy())
-        renderer.device.check_validation()
-        device_name = renderer.device.info.name
-    elapsed = time.perf_counter() - t0
-    written = [str(args.out.resolve())]
-    if args.gif is not None:
-        from PIL import Image as PILImage
-
-        images = [PILImage.fromarray(f, "RGB") for f in gif]
-        duration = max(1, round(1000.0 / args.fps))
-        write_atomic(
-            args.gif,
-            lambda f: images[0].save(
-                f, format="GIF", save_all=True, append_images=images[1:], duration=duration,
-                loop=0,
-            ),
-        )  # fmt: skip
-        written.append(str(args.gif.resolve()))
-    if args.mp4 is not None:
-        assert ffmpeg is not None
-        _encode_mp4(ffmpeg, names, args.fps, args.mp4)
-        written.append(str(args.mp4.resolve()))
-    print(
-        f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
-        f"{args.technique}, {args.shading} shading, {scene.triangle_count} triangles) in "
-        f"{elapsed:.2f} s ({args.frames / elapsed:.2f} frames/s) on {device_name}"
-    )
-    return 0
-
-
-def _encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
-    """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
-    order: never a pattern, which would take in an older, longer run's frames too) by the
-    ffmpeg program, fed to it through a pipe, written beside ``out`` and renamed over it."""
-    import signal
-    import subprocess
-    import tempfile
-
-    from ..io.files import write_atomic_named
-
-    def encode(name: str) -> None:
-        with tempfile.TemporaryFile() as errors:
-            proc = subprocess.Popen(
-                [ffmpeg, "-loglevel", "error", "-y", "-f", "image2pipe", "-c:v", "png",
-                 "-framerate", str(fps), "-i", "pipe:0",
-                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
-                 "yuv420p", "-f", "mp4", name],
-                stdin=subprocess.PIPE,
-                stdout=subprocess.DEVNULL,
-                stderr=errors,
-            )  # fmt: skip
-            assert proc.stdin is not None
-            try:
-                for frame in frames:
-                    proc.stdin.write(frame.read_bytes())
-                proc.stdin.close()
-            except BrokenPipeError:
-                pass  # ffmpeg stopped early: its status and message say why
-            code = proc.wait()
-            errors.seek(0)
-            message = errors.read().decode(errors="replace").strip()
-        if code < 0:  # a signal: SIGXFSZ past a file-size limit, say
-            message = f"killed by {signal.Signals(-code).name} ({signal.strsignal(-code)})"
-        if code != 0:
-            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
-
-    write_atomic_named(out, encode)
-
-
 def cmd_batch(args: argparse.Namespace) -> int:
     """``batch JOBS -o DIR``: every frame of the job files, once, resumable."""
     from ..batch import BatchError, render_many
     from ..batch.manifest import Manifest
 
-    _check_folder(args.out)
-    _check_file(args.report, "--report")
+    check_folder(args.out)
+    check_file(args.report, "--report")
     try:
         result = render_many(
             args.jobs,
@@ -611,9 +305,9 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         default=None,
         help="deferred light culling (default: the scene file's, else tiled)",
     )
-    _tone_arguments(r)
-    _msaa_argument(r)
-    _allow_path_argument(r)
+    tone_arguments(r)
+    msaa_argument(r)
+    allow_path_argument(r)
     r.add_argument(
         "--ao",
         choices=AO_METHODS,
@@ -700,9 +394,9 @@ def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> No
         default=None,
         help="default: the scene file's, else phong",
     )
-    _tone_arguments(t)
-    _msaa_argument(t)
-    _allow_path_argument(t)
+    tone_arguments(t)
+    msaa_argument(t)
+    allow_path_argument(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,

@@ -1,0 +1,212 @@
+"""What the ``vkrender`` commands share: a scene's [render] table under the flags (the
+`RenderOptions` and `RendererSettings` a command renders with), the renderer they make,
+the argument groups several commands take, and the checks of outputs before any work."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..io.files import output_type
+from ..io.scene_sources import BUILTIN_SCENES
+from ..options import SAMPLE_COUNTS, TONEMAPS, RendererSettings, RenderOptions
+
+if TYPE_CHECKING:
+    from ..renderer import Renderer
+
+
+def load_scene(args: argparse.Namespace):
+    """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
+    --obj; a scene file's [render] table fills in what the command line left out."""
+    from ..io import scene_sources
+
+    source = args.scene_path
+    args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
+    if source is not None:
+        if args.obj or args.scene_flag:
+            raise ValueError("give SCENE or --scene / --obj, not both")
+        if Path(source).suffix.lower() == ".obj":
+            args.obj = Path(source)
+    elif args.camera is not None:
+        raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
+    if args.obj:
+        scene_sources.check(str(args.obj), args.camera)
+        return (fill_defaults(args), *scene_sources.obj_scene(args.obj))
+    loaded = scene_sources.load(source or args.scene, args.camera, args.allow_path or ())
+    for note in loaded.notes:
+        print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
+    return (fill_defaults(args, loaded.options, loaded.settings), loaded.scene, loaded.camera)
+
+
+SETTING_ARGS = {
+    "width": "width",
+    "height": "height",
+    "format": "output_format",
+    "tonemap": "tonemap",
+    "exposure": "exposure",
+    "msaa": "msaa",
+    "background": "background",
+}
+
+
+def fill_defaults(
+    args: argparse.Namespace,
+    options: RenderOptions | None = None,
+    settings: RendererSettings | None = None,
+) -> argparse.Namespace:
+    """Fill the render options (--technique, --shading, --culling) and renderer settings
+    (--width, --height, --format, --tonemap, --exposure, --msaa, --background) the command
+    line left out (None) from a scene file's, else from the defaults."""
+    options, settings = options or RenderOptions(), settings or RendererSettings()
+    for name in ("technique", "shading", "culling"):
+        if getattr(args, name, 0) is None:
+            setattr(args, name, getattr(options, name))
+    for name, field in SETTING_ARGS.items():
+        if getattr(args, name, 0) is None:
+            setattr(args, name, getattr(settings, field))
+    return args
+
+
+def render_options(args: argparse.Namespace) -> RenderOptions:
+    """The `RenderOptions` of the command's (filled-in) arguments."""
+    return RenderOptions(
+        technique=args.technique,
+        shading=args.shading,
+        culling=getattr(args, "culling", "tiled"),
+        aovs=tuple(getattr(args, "aov", None) or ()),
+    )
+
+
+def renderer_settings(args: argparse.Namespace, **changes: Any) -> RendererSettings:
+    """The `RendererSettings` of the command's (filled-in) arguments, with ``changes``
+    (the output format of a command that has no --format)."""
+    given = {f: getattr(args, a) for a, f in SETTING_ARGS.items() if hasattr(args, a)}
+    return RendererSettings(**{**given, **changes})
+
+
+def check_writable(path: Path, types: dict[str, str] | None = None) -> None:
+    """Refuse, before rendering, an output the renderer could not write: a folder, an
+    unknown extension (of ``types``, default every image type), or a place under a folder
+    this user may not write to."""
+    output_type(path) if types is None else output_type(path, types)
+    folder = path.resolve().parent
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise PermissionError(f"cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
+
+
+def tone_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--tonemap",
+        choices=TONEMAPS,
+        default=None,
+        help="tone curve before the sRGB encode (default: the scene file's, else clamp; "
+        "see vkrender.tonemap)",
+    )
+    p.add_argument(
+        "--exposure",
+        type=float,
+        default=None,
+        metavar="EV",
+        help="exposure in stops: radiance × 2^EV before the tone curve (default: the "
+        "scene file's, else 0)",
+    )
+
+
+def allow_path_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="a folder the scene file may also read from (repeatable); by default a scene "
+        "file reads only files in its own folder tree",
+    )
+
+
+def msaa_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--msaa",
+        type=int,
+        choices=SAMPLE_COUNTS,
+        default=None,
+        metavar="N",
+        help="multisample anti-aliasing, N samples per pixel (forward; default: the scene "
+        "file's, else 1: none; `vkrender info` lists the counts the device offers)",
+    )
+
+
+def make_renderer(args: argparse.Namespace, ambient_occlusion: Any = None) -> Renderer:
+    """The Renderer of the command's settings (`renderer_settings`) on its --device, with
+    ``ambient_occlusion`` (an `AO` or None); a technique --msaa cannot apply to is refused
+    before the device opens."""
+    from ..renderer import Renderer
+    from ..techniques.msaa import check_technique
+
+    settings = renderer_settings(args)
+    check_technique(args.technique, settings.msaa)
+    return Renderer(
+        settings.width,
+        settings.height,
+        output_format=settings.output_format,
+        device=args.device,
+        tonemap=settings.tonemap,
+        exposure=settings.exposure,
+        msaa=settings.msaa,
+        ambient_occlusion=ambient_occlusion,
+        background=settings.background,
+    )
+
+
+def ao_option(args: argparse.Namespace) -> Any:
+    """The AO of --ao / --ao-radius (None without --ao), checked before the device opens."""
+    if args.ao is None:
+        return None
+    from ..ao import AO
+    from ..errors import OptionError
+
+    if args.cubemap:
+        raise OptionError("--ao darkens frames; cube maps (--cubemap) are rendered without it")
+    if args.technique != "deferred":
+        raise OptionError(
+            f"AO needs normals: use technique='deferred' (add --technique deferred; "
+            f"{args.technique!r} writes no normal target)"
+        )
+    return AO(method=args.ao, radius=args.ao_radius)
+
+
+def check_folder(folder: Path) -> None:
+    """Refuse, before rendering, an output folder that is a file or lies under a folder
+    this user may not write to."""
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"output folder {str(folder)!r} is a file; name a folder")
+    above = folder.resolve()
+    while not above.exists():
+        above = above.parent
+    if not above.is_dir() or not os.access(above, os.W_OK | os.X_OK):
+        raise PermissionError(
+            f"cannot write {str(folder)!r}: folder {str(above)!r} is not writable"
+        )
+
+
+def check_movie(path: Path | None, suffix: str, option: str) -> None:
+    if path is None:
+        return
+    if path.suffix.lower() != suffix or path.is_dir():
+        raise ValueError(f"{option} {str(path)!r}: expected a {suffix} file")
+    check_folder(path.parent)
+
+
+def check_file(path: Path | None, option: str) -> None:
+    """Refuse, before any work, an ``option`` file that names a folder or lies under a
+    folder this user may not write to."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise ValueError(f"{option} {str(path)!r} is a folder; name a file")
+    check_folder(path.parent)
