@@ -31,7 +31,9 @@ class Frame:
     ``depth_pyramid``: the levels of the hierarchical depth buffer
     (`vkrender.hiz.DepthPyramid`) when rendered with one; ``culling``: instances drawn and
     culled by occlusion culling, when on; ``ao`` (deferred with ambient occlusion, full
-    readback): H×W float32 visibility of the indirect light, 1 = unoccluded.
+    readback): H×W float32 visibility of the indirect light, 1 = unoccluded; ``samples``
+    (path tracing): samples a pixel in ``linear``, the running mean, and ``variance``
+    (H×W×3) that mean's variance per channel.
 
     The AOVs a frame was rendered with (`vkrender.techniques.aovs`), else None:
     ``z_depth`` (H×W float32 view-axis depth in scene units, 0 where no surface),
@@ -53,6 +55,8 @@ class Frame:
     instance_ids: np.ndarray | None = None
     alpha: np.ndarray | None = None
     instance_names: tuple[str, ...] = ()
+    samples: int = 0
+    variance: np.ndarray | None = None
 
     @property
     def width(self) -> int:

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from numbers import Integral
 from typing import Literal, get_args
 
-Technique = Literal["forward", "deferred"]
+Technique = Literal["forward", "deferred", "path"]
+RasterTechnique = Literal["forward", "deferred"]  # the techniques that rasterise
 Shading = Literal["flat", "gouraud", "phong"]
 Culling = Literal["tiled", "none"]
 PyramidMethod = Literal["levels", "single"]
@@ -34,6 +36,7 @@ WrapMode = Literal[
 ]
 
 TECHNIQUES: tuple[Technique, ...] = get_args(Technique)
+RASTER_TECHNIQUES: tuple[RasterTechnique, ...] = get_args(RasterTechnique)
 SHADING_MODES: tuple[Shading, ...] = get_args(Shading)
 CULLING_MODES: tuple[Culling, ...] = get_args(Culling)
 PYRAMID_METHODS: tuple[PyramidMethod, ...] = get_args(PyramidMethod)
@@ -52,6 +55,17 @@ AO_METHODS: tuple[AoMethod, ...] = get_args(AoMethod)
 MAX_EXPOSURE_EV = 32.0
 """The largest exposure, in stops either way: 2^±32 stays a normal float32 factor for any
 accepted radiance."""
+
+
+MAX_SAMPLES_PER_RUN = 4096
+"""Most path-tracing samples a pixel one run of a prepared path frame adds."""
+MAX_BOUNCES = 1024
+PATH_RANGES = {
+    "samples": (1, MAX_SAMPLES_PER_RUN),
+    "bounces": (1, MAX_BOUNCES),
+    "seed": (0, 2**32 - 1),
+}
+"""The path-tracing options' ranges, inclusive."""
 
 
 def check_choice(value: object, choices: tuple[object, ...], what: str) -> None:
@@ -80,7 +94,11 @@ class RenderOptions:
     ``depth_pyramid``: False, True (the default method) or a method name;
     ``occlusion_culling``: two-phase culling of the forward pass; ``aovs``: the per-pixel
     outputs beside the colour (`vkrender.techniques.aovs`: ``z_depth``, ``normals``,
-    ``instance_ids``, ``alpha``), each read back only when named.
+    ``instance_ids``, ``alpha``), each read back only when named. ``technique="path"``
+    path-traces the scene (`vkrender.techniques.path_tracing`): each run adds ``samples``
+    samples a pixel (1..MAX_SAMPLES_PER_RUN) with paths of up to ``bounces`` bounces (1:
+    direct light only) from random streams keyed by ``seed`` (0..2³²−1); the other
+    techniques ignore these three.
     """
 
     technique: Technique = "forward"
@@ -91,6 +109,9 @@ class RenderOptions:
     depth_pyramid: bool | PyramidMethod = False
     occlusion_culling: bool = False
     aovs: tuple[AOV, ...] = ()
+    samples: int = 16
+    bounces: int = 8
+    seed: int = 0
 
     def __post_init__(self) -> None:
         if isinstance(self.aovs, str) or not isinstance(self.aovs, (tuple, list)):
@@ -125,6 +146,28 @@ class RenderOptions:
             raise ValueError(
                 f"occlusion_culling draws the forward pass in two phases; technique "
                 f"{self.technique!r} has no culled variant (use technique='forward')"
+            )
+        self._check_path()
+
+    def _check_path(self) -> None:
+        """The path-tracing options: integers in their PATH_RANGES, and no depth pyramid of
+        a path frame."""
+        for name, (lo, hi) in PATH_RANGES.items():
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, Integral):
+                raise ValueError(f"path tracing {name} must be an integer, got {value!r}")
+            if not lo <= int(value) <= hi:
+                raise ValueError(f"path tracing {name} must be in {lo}..{hi}, got {value!r}")
+            object.__setattr__(self, name, int(value))
+        if self.technique == "path" and self.aovs:
+            raise ValueError(
+                f"technique 'path' writes colour and linear radiance only; aovs "
+                f"{', '.join(self.aovs)} exist with technique='forward' or 'deferred'"
+            )
+        if self.technique == "path" and self.depth_pyramid is not False:
+            raise ValueError(
+                "technique 'path' writes no depth image: depth_pyramid exists only with "
+                "technique='forward' or 'deferred'"
             )
 
     @property

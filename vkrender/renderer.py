@@ -6,16 +6,17 @@ number of times: `Renderer.prepare` returns a `PreparedFrame` for that, and
 frame-graph passes (the technique's, then the readback's) recorded with the barriers the
 graph derives (`vkrender.gpu.graph`).
 
-Two techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``) and
+Three techniques: ``"forward"`` (one pass, shading ``flat``/``gouraud``/``phong``),
 ``"deferred"`` (G-buffer + a full-screen lighting pass, or with ranged lights a compute pass
-that culls them per tile: light culling ``tiled``/``none``).
+that culls them per tile: light culling ``tiled``/``none``) and ``"path"`` (Monte Carlo path
+tracing in a compute shader, refined by each run: `vkrender.prepared.PreparedPath`).
 """
 
 from __future__ import annotations
 
 import weakref
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -40,7 +41,7 @@ from .options import (
     check_choice,
 )
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import PreparedCubemap, PreparedFrame, check_inputs
+from .prepared import PreparedCubemap, PreparedFrame, PreparedPath, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
@@ -207,11 +208,37 @@ class Renderer:
         given to `prepare` as ``after`` may read. They belong to the renderer."""
         self._check_open()
         self._check_technique(technique)
+        if technique == "path":
+            raise ValueError("technique 'path' accumulates in a buffer: it has no target images")
         return {image.name: image for image in self._pass(technique).outputs()}
 
     @staticmethod
     def _check_technique(technique: str) -> None:
         check_choice(technique, OPTION_TECHNIQUES, "technique")
+
+    @overload
+    def prepare(
+        self,
+        scene: Scene,
+        camera: Camera,
+        options: None = None,
+        *,
+        technique: Literal["path"],
+        **option: Any,
+    ) -> PreparedPath: ...
+
+    @overload
+    def prepare(
+        self,
+        scene: Scene,
+        camera: Camera,
+        options: RenderOptions | None = None,
+        *,
+        before: Sequence[Pass] = (),
+        after: Sequence[Pass] = (),
+        inputs: Sequence[Resource] = (),
+        **option: Any,
+    ) -> PreparedFrame: ...
 
     @lifetime.synchronized
     def prepare(
@@ -224,7 +251,7 @@ class Renderer:
         after: Sequence[Pass] = (),
         inputs: Sequence[Resource] = (),
         **option: Any,
-    ) -> PreparedFrame:
+    ) -> PreparedFrame | PreparedPath:
         """Upload ``scene`` and record its frame once; the caller closes the result.
 
         The frame is rendered with ``options`` (a `vkrender.options.RenderOptions`, default
@@ -242,7 +269,9 @@ class Renderer:
         before and after the technique's (a shadow map, a depth pyramid over
         ``targets(technique)["depth"]``), ahead of the readback; ``inputs``: what the host
         wrote for them. The graph derives their barriers like the technique's; they stay
-        the caller's to close, after the prepared frame.
+        the caller's to close, after the prepared frame. ``technique="path"`` returns a
+        `PreparedPath` instead (``samples``, ``bounces``, ``seed``; no ``before``, ``after``
+        or ``inputs``).
         """
         if options is not None and not isinstance(options, RenderOptions):
             raise TypeError(
@@ -250,6 +279,13 @@ class Renderer:
                 "pass single options by keyword, e.g. shading='phong'"
             )
         chosen = (options or RenderOptions()).with_(**option)
+        if chosen.technique == "path":
+            if before or after or inputs:
+                raise ValueError(
+                    "technique 'path' records its own dispatches: no before, after or inputs"
+                )
+            self._check_open()
+            return PreparedPath(self, scene, camera, chosen)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
     @lifetime.synchronized
@@ -263,7 +299,7 @@ class Renderer:
         """Render one frame: `prepare` (same options), run, read back, close."""
         self._check_open()
         check_inputs(scene, camera)
-        prepared = self.prepare(scene, camera, options, **option)
+        prepared: PreparedFrame | PreparedPath = self.prepare(scene, camera, options, **option)
         try:
             prepared.run()
             return prepared.frame()

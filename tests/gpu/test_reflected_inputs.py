@@ -16,7 +16,8 @@ import vkrender.figures.kernels
 import vkrender.gpu_scene.environment
 import vkrender.techniques.ambient_occlusion
 import vkrender.techniques.cubemap
-import vkrender.techniques.depth_pyramid  # noqa: F401  (their push constants register)
+import vkrender.techniques.depth_pyramid
+import vkrender.techniques.path_tracing  # noqa: F401  (their push constants register)
 from vkrender.errors import ShaderError
 from vkrender.gpu import layouts, pipelines, shaders
 from vkrender.gpu._vk import vk
@@ -63,6 +64,7 @@ def test_every_stage_with_push_constants_has_a_checked_dtype() -> None:
         "ao_gtao.comp",
         "ao_blur.comp",
         "figure_spectrum.comp",
+        "path_trace.comp",
     }
 
 

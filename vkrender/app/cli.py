@@ -22,9 +22,11 @@ from ..options import (
     CUBE_METHODS,
     CULLING_MODES,
     OUTPUT_FORMATS,
+    RASTER_TECHNIQUES,
     SHADING_MODES,
     TECHNIQUES,
 )
+from . import path_progress
 from .cli_common import (
     allow_path_argument,
     ao_option,
@@ -50,6 +52,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     ao = ao_option(args)
     if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
         raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
+    if args.technique == "path":  # checked before the device opens
+        path_progress.check_args(args)
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
@@ -59,7 +63,10 @@ def cmd_render(args: argparse.Namespace) -> int:
         check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
     with make_renderer(args, ambient_occlusion=ao) as renderer:
-        frame = renderer.render(scene, camera, render_options(args))
+        if args.technique == "path":
+            frame = path_progress.render_args(renderer, scene, camera, args)
+        else:
+            frame = renderer.render(scene, camera, render_options(args))
         renderer.device.check_validation()
         from ..io.aov_files import save_camera_json, save_with_aovs
 
@@ -297,8 +304,9 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         "--technique",
         choices=TECHNIQUES,
         default=None,
-        help="default: the scene file's, else forward",
+        help="default: the scene file's, else forward; path: Monte Carlo path tracing",
     )
+    path_progress.add_arguments(r)
     r.add_argument(
         "--culling",
         choices=CULLING_MODES,
@@ -384,7 +392,7 @@ def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> No
     t.add_argument("--height", type=int, default=360)
     t.add_argument(
         "--technique",
-        choices=TECHNIQUES,
+        choices=RASTER_TECHNIQUES,
         default=None,
         help="default: the scene file's, else forward",
     )

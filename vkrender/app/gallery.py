@@ -14,6 +14,8 @@ Each cell is its own render with `vkrender.Renderer` (one sphere, two lights).
 ``colour.png``: the lecture's colour slides (`vkrender.figures`): the visible spectrum, the
 CIE 1931 chromaticity diagram and the eye's response beside sRGB, one under the other,
 COLOUR_SCALE × the cell size wide (at least 400 pixels).
+``path_tracing.png``: the untextured default scene rasterised with ambient, path-traced with
+direct light only and with 8 bounces, side by side (`path_sheet`).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from ..scene.camera import Camera
 from ..scene.geometry import uv_sphere
 from ..scene.lights import PointLight
 from ..scene.materials import F0_PRESETS, METALS, Material
-from ..scene.scene import Scene
+from ..scene.scene import Scene, default_scene
 
 ROWS = (
     "lambert",
@@ -234,7 +236,37 @@ def ao_sheet(rows: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]) -> 
     return sheet
 
 
-SHEETS = ("brdf_models", "f0_presets", "assets", "colour")
+PATH_LABEL = 22
+PATH_PANELS = (
+    ("raster, ambient 0.03", None),
+    ("path, direct only", 1),
+    ("path, 8 bounces", 8),
+)
+
+
+def path_sheet(
+    width: int, height: int, samples: int, device: str | int | None = None
+) -> Image.Image:
+    """Three ``width`` × ``height`` panels of the untextured default scene, labelled:
+    rasterised with the lecture's ambient term, path-traced with direct light only
+    (``bounces=1``: the lecture's model with exact shadows) and with 8 bounces (the light
+    the ambient term stands for, computed)."""
+    scene, camera = default_scene(textures=False)
+    sheet = _sheet(3 * width, height + PATH_LABEL)
+    draw = ImageDraw.Draw(sheet)
+    font = label_font(max(11, PATH_LABEL - 8))
+    with Renderer(width, height, device=device) as r:
+        for k, (label, bounces) in enumerate(PATH_PANELS):
+            if bounces is None:
+                frame = r.render(scene, camera)
+            else:
+                frame = r.render(scene, camera, technique="path", samples=samples, bounces=bounces)
+            sheet.paste(Image.fromarray(frame.color[..., :3].copy(), "RGB"), (k * width, 0))
+            draw.text((k * width + 6, height + 3), label, fill=TEXT, font=font)
+    return sheet
+
+
+SHEETS = ("brdf_models", "f0_presets", "assets", "colour", "path_tracing")
 
 
 def write_gallery(
@@ -245,8 +277,9 @@ def write_gallery(
 ) -> list[Path]:
     """Render the gallery into ``out_dir`` (created) with ``size``-pixel cells; returns the
     PNG paths. ``sheets``: which of SHEETS (default all: the BRDF models, the F0 presets,
-    the glTF assets, the colour figures). ``device`` selects the Vulkan device as
-    `Renderer` does."""
+    the glTF assets, the colour figures, the default scene rasterised and path-traced:
+    `path_sheet`, 128 samples a pixel, 16 for cells under 96 pixels). ``device`` selects
+    the Vulkan device as `Renderer` does."""
     if not (isinstance(size, (int, np.integer)) and 32 <= size <= 1024):
         raise ValueError(f"gallery cell size must be an integer in 32..1024, got {size!r}")
     chosen = list(SHEETS if sheets is None else sheets)
@@ -280,4 +313,8 @@ def write_gallery(
             path = out_dir / "colour.png"
             colour_sheet(dev, int(size)).save(path)
             paths.append(path)
+    if "path_tracing" in chosen:
+        path = out_dir / "path_tracing.png"
+        path_sheet(2 * int(size), int(size) * 9 // 8, 128 if size >= 96 else 16, device).save(path)
+        paths.append(path)
     return paths

@@ -47,6 +47,7 @@ from ..options import (
     Background,
     Culling,
     OutputFormat,
+    RasterTechnique,
     ReadbackMode,
     RendererSettings,
     RenderOptions,
@@ -104,7 +105,7 @@ class JobTable:
     name: str | None = None
     views: ViewsTable | None = None
     size: list[int | list[int]] = field(default_factory=lambda: [320, 240])
-    technique: Technique | list[Technique] = "forward"
+    technique: RasterTechnique | list[RasterTechnique] = "forward"
     format: FileFormat | list[FileFormat] = "png"
     shading: Shading = "phong"
     culling: Culling = "tiled"
@@ -348,7 +349,7 @@ def _settings(spec: JobTable, width: int, height: int, fail) -> RendererSettings
         raise fail(str(exc)) from None
 
 
-def _check_rendering(spec: JobTable, techniques: list[Technique], fail) -> None:
+def _check_rendering(spec: JobTable, techniques: list[RasterTechnique], fail) -> None:
     from ..techniques.msaa import check_technique
 
     for technique in techniques:

@@ -26,11 +26,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..options import TECHNIQUES
+from ..options import RASTER_TECHNIQUES
 from ..scene.workloads import SPHERES_1080P_SIZE
 from .batch_benchmark import SCENES as BATCH_SCENES
 
-VARIANTS = (*TECHNIQUES, *(f"{t}+readback" for t in TECHNIQUES))
+VARIANTS = (*RASTER_TECHNIQUES, *(f"{t}+readback" for t in RASTER_TECHNIQUES))
 MICRO = (
     "readback-copy",
     "culling",
@@ -44,6 +44,7 @@ MICRO = (
     "msaa",
     "ao",
     "batch",
+    "path",
     "aovs",
 )
 
@@ -113,6 +114,12 @@ def _workload_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _micro_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--path-size",
+        type=_size,
+        default=(640, 360),
+        help="path micro-benchmark size, WxH (default 640x360)",
+    )
     p.add_argument(
         "--culling-size",
         type=_size,

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..frame import Frame
-from ..options import CUBE_METHODS, CULLING_MODES, TECHNIQUES
+from ..options import CUBE_METHODS, CULLING_MODES, RASTER_TECHNIQUES
 from ..prepared import PreparedFrame
 from ..renderer import Renderer
 from ..scene.camera import Camera
@@ -179,7 +179,7 @@ def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
     scene, camera = spheres_1080p()
     textured, _ = spheres_1080p_textured()
     rows = []
-    for technique in TECHNIQUES:
+    for technique in RASTER_TECHNIQUES:
         res = alternated(renderer, scene, textured, camera, technique, frames, warmup)
         res["untextured_ms_median"] = res.pop("base_ms_median")
         res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
@@ -249,7 +249,7 @@ def bench_shadows(renderer: Renderer, frames: int, warmup: int, casters: int = 4
         for k, light in enumerate(shadowed.lights)
     ]
     rows = []
-    for technique in TECHNIQUES:
+    for technique in RASTER_TECHNIQUES:
         res = alternated(renderer, scene, shadowed, camera, technique, frames, warmup)
         res["unshadowed_ms_median"] = res.pop("base_ms_median")
         res["vs_unshadowed"] = round(res["ms_median"] / res["unshadowed_ms_median"], 3)
@@ -299,7 +299,7 @@ def bench_ibl(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
         lit = dataclasses.replace(
             scene, environment=dataclasses.replace(sky, background=background)
         )
-        for technique in TECHNIQUES:
+        for technique in RASTER_TECHNIQUES:
             res = alternated(renderer, scene, lit, camera, technique, frames, warmup)
             res["no_environment_ms_median"] = res.pop("base_ms_median")
             res["vs_no_environment"] = round(res["ms_median"] / res["no_environment_ms_median"], 3)

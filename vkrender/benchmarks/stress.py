@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from ..gpu import host_heap
-from ..options import OUTPUT_FORMATS, TECHNIQUES
+from ..options import OUTPUT_FORMATS, RASTER_TECHNIQUES
 from ..renderer import Renderer
 from ..scene.camera import Camera
 from ..scene.geometry import cube, plane, uv_sphere
@@ -245,7 +245,7 @@ def run_stress(
         report.renderers += 1
         multisampled = [n for n in device_sample_counts(r.device) if n > 1]
         scene, camera = random_scene(rng)
-        for technique in TECHNIQUES:
+        for technique in RASTER_TECHNIQUES:
             r.render(scene, camera, technique=technique)
             report.frames += 1
     report.raw_first = rss_bytes()

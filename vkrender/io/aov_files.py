@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
-from ..frame import Frame
 from ..options import OutputFormat
 from ..scene.camera import Camera
 from .files import output_type, write_atomic, write_atomic_named
@@ -30,6 +30,16 @@ EXR_CHANNELS = {
     "alpha": ("A",),
 }
 """Each AOV's channel names in a multi-layer EXR (``<aov>.<channel>``)."""
+
+
+class Frame(Protocol):
+    """What these writers need of a `vkrender.Frame` (a protocol: files sit below frames)."""
+
+    linear: np.ndarray | None
+
+    def save(
+        self, path: str | Path, output_format: OutputFormat = ..., exr_type: str = ...
+    ) -> Path: ...
 
 
 def aov_paths(out: str | Path, aovs: tuple[str, ...]) -> dict[str, Path]:

@@ -30,7 +30,7 @@ Each AOV a technique or renderer cannot give is refused by `check_aovs` before G
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -46,13 +46,23 @@ from ..gpu.samplers import Sampler
 from ..gpu_scene.material_maps import MAP_FEATURES
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.view import ViewBuffer
-from ..options import RenderOptions
+from ..options import RenderOptions, SampleCount, Technique
 from ..scene.camera import Camera
 from .deferred import MAX_INSTANCES, DeferredPass
+from .display import Display
 from .scene_pass import ScenePass, bind_scene
 
-if TYPE_CHECKING:
-    from ..prepared import Renderer
+
+class Renderer(Protocol):
+    """What the AOVs need of the `vkrender.Renderer` making the frame (a protocol, so this
+    floor does not import the renderer's)."""
+
+    device: Device
+    msaa: SampleCount
+    display: Display
+
+    def _pass(self, technique: Technique) -> object: ...
+
 
 SURFACE_AOVS = ("normals", "instance_ids")
 """The AOVs read from a G-buffer (forward frames draw one for them)."""
