@@ -1,5 +1,5 @@
-"""Every option's vocabulary, declared once, and `RenderOptions`: what a frame is rendered
-with.
+"""Every option's vocabulary, declared once; `RenderOptions`, what a frame is rendered
+with, and `RendererSettings`, what the `Renderer` that renders it is made with.
 
 The `Literal` types are the choices a user may name; the tuples beside them are the same
 choices as values (for argparse, scene files, job files and error messages), derived with
@@ -10,11 +10,13 @@ used. Pure data: no Vulkan.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from numbers import Integral
 from typing import Literal, get_args
 
 Technique = Literal["forward", "deferred", "path"]
+RasterTechnique = Literal["forward", "deferred"]  # the techniques that rasterise
 Shading = Literal["flat", "gouraud", "phong"]
 Culling = Literal["tiled", "none"]
 PyramidMethod = Literal["levels", "single"]
@@ -28,11 +30,13 @@ MipmapMode = Literal["none", "nearest", "linear"]
 PoseConvention = Literal["opencv", "opengl"]
 AOV = Literal["z_depth", "normals", "instance_ids", "alpha"]
 Background = Literal["scene", "transparent"]
+AoMethod = Literal["ssao", "gtao"]
 WrapMode = Literal[
     "repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border", "mirror_clamp_to_edge"
 ]
 
 TECHNIQUES: tuple[Technique, ...] = get_args(Technique)
+RASTER_TECHNIQUES: tuple[RasterTechnique, ...] = get_args(RasterTechnique)
 SHADING_MODES: tuple[Shading, ...] = get_args(Shading)
 CULLING_MODES: tuple[Culling, ...] = get_args(Culling)
 PYRAMID_METHODS: tuple[PyramidMethod, ...] = get_args(PyramidMethod)
@@ -46,6 +50,11 @@ WRAP_MODES: tuple[WrapMode, ...] = get_args(WrapMode)
 POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
 AOVS: tuple[AOV, ...] = get_args(AOV)
 BACKGROUNDS: tuple[Background, ...] = get_args(Background)
+AO_METHODS: tuple[AoMethod, ...] = get_args(AoMethod)
+
+MAX_EXPOSURE_EV = 32.0
+"""The largest exposure, in stops either way: 2^±32 stays a normal float32 factor for any
+accepted radiance."""
 
 
 MAX_SAMPLES_PER_RUN = 4096
@@ -172,4 +181,48 @@ class RenderOptions:
         unknown = sorted(set(changes) - names)
         if unknown:
             raise TypeError(f"unknown render option(s) {', '.join(unknown)}")
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class RendererSettings:
+    """What one `Renderer` is made with: the frame size, ``output_format``, ``tonemap``,
+    ``exposure`` (EV), ``msaa`` samples per pixel and ``background`` (documented on
+    `Renderer`). Frames of equal settings can share a renderer (a batch worker keeps one
+    per settings)."""
+
+    width: int = 1280
+    height: int = 720
+    output_format: OutputFormat = "rgba8"
+    tonemap: Tonemap = "clamp"
+    exposure: float = 0.0
+    msaa: SampleCount = 1
+    background: Background = "scene"
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 < value <= 16384:
+                raise ValueError(f"{name} must be an integer in 1..16384, got {value!r}")
+        check_choice(self.output_format, OUTPUT_FORMATS, "output format")
+        check_choice(self.tonemap, TONEMAPS, "tonemap")
+        check_choice(self.msaa, SAMPLE_COUNTS, "msaa sample count")
+        check_choice(self.background, BACKGROUNDS, "background")
+        if self.background == "transparent" and self.output_format == "rgb565":
+            raise ValueError('background = "transparent" needs an alpha channel; rgb565 has none')
+        exposure = self.exposure
+        if isinstance(exposure, bool) or not isinstance(exposure, (int, float)):
+            raise ValueError(f"exposure must be a number of stops, got {exposure!r}")
+        if not (math.isfinite(exposure) and abs(exposure) <= MAX_EXPOSURE_EV):
+            raise ValueError(
+                f"exposure must be a finite EV in ±{MAX_EXPOSURE_EV:g}, got {exposure!r}"
+            )
+        object.__setattr__(self, "exposure", float(exposure))
+
+    def with_(self, **changes: object) -> RendererSettings:
+        """A copy with ``changes`` applied (and checked)."""
+        names = {f.name for f in fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise TypeError(f"unknown renderer setting(s) {', '.join(unknown)}")
         return replace(self, **changes)  # type: ignore[arg-type]

@@ -34,7 +34,7 @@ from .gpu.readback import Readback
 from .gpu_scene.path_scene import PathScene, PathSceneBuffers, check_limits
 from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
-from .options import Background, RenderOptions
+from .options import Background, RenderOptions, SampleCount, Technique
 from .scene.camera import Camera
 from .scene.mirror import mirror_plane
 from .scene.scene import Scene
@@ -62,7 +62,7 @@ class Renderer(Protocol):
     device: Device
     width: int
     height: int
-    msaa: int
+    msaa: SampleCount
     output: FormatInfo
     display: Display
     _prepared: dict[int, weakref.finalize]
@@ -71,10 +71,10 @@ class Renderer(Protocol):
     background: Background
 
     def _check_open(self) -> None: ...
-    def _pass(self, technique: str) -> ForwardPass | DeferredPass: ...
+    def _pass(self, technique: Technique) -> ForwardPass | DeferredPass: ...
     def _cube_pass(self, size: int, method: str) -> CubemapPass: ...
     def _ao_pass(self) -> AmbientOcclusionPass | None: ...
-    def targets(self, technique: str = "forward") -> dict[str, Image]: ...
+    def targets(self, technique: Technique = "forward") -> dict[str, Image]: ...
 
 
 def check_inputs(scene: object, camera: object) -> None:

@@ -29,7 +29,18 @@ from .gpu.formats import format_info
 from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
 from .gpu.ownership import Owner
-from .options import BACKGROUNDS, OUTPUT_FORMATS, Background, RenderOptions, check_choice
+from .options import (
+    BACKGROUNDS,
+    OUTPUT_FORMATS,
+    Background,
+    CubeMethod,
+    OutputFormat,
+    RenderOptions,
+    SampleCount,
+    Technique,
+    Tonemap,
+    check_choice,
+)
 from .options import TECHNIQUES as OPTION_TECHNIQUES
 from .prepared import PreparedCubemap, PreparedFrame, PreparedPath, check_inputs
 from .scene.camera import Camera
@@ -72,12 +83,12 @@ class Renderer(Owner):
         self,
         width: int,
         height: int,
-        output_format: str = "rgba8",
+        output_format: OutputFormat = "rgba8",
         device: str | int | None = None,
         validation: bool | None = None,
-        tonemap: str = "clamp",
+        tonemap: Tonemap = "clamp",
         exposure: float = 0.0,
-        msaa: int = 1,
+        msaa: SampleCount | int = 1,
         ambient_occlusion: AO | None = None,
         background: Background = "scene",
     ) -> None:
@@ -104,7 +115,7 @@ class Renderer(Owner):
         self.output = format_info(output_format)
         self.background = background
         self.display = Display.of(self.output, tonemap, exposure, background == "transparent")
-        self._passes: dict[str, TechniquePass] = {}
+        self._passes: dict[Technique, TechniquePass] = {}
         self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # the finalizers of open prepared frames and cube maps, oldest first
@@ -121,7 +132,7 @@ class Renderer(Owner):
         if self._closed or self.device.closed:
             raise ClosedError("this Renderer is closed; create a new one")
 
-    def _pass(self, technique: str) -> TechniquePass:
+    def _pass(self, technique: Technique) -> TechniquePass:
         """The technique's pass at this size and format, made on first use and kept (its
         framebuffer does not depend on the scene: each frame clears to its background)."""
         self._check_open()
@@ -191,7 +202,7 @@ class Renderer(Owner):
         return self._cube_passes[key]
 
     @lifetime.synchronized
-    def targets(self, technique: str = "forward") -> dict[str, Image]:
+    def targets(self, technique: Technique = "forward") -> dict[str, Image]:
         """The images a technique renders into, by name (``color``, ``linear``, ``depth``;
         deferred also ``albedo``, ``normal``, ``instance``, ``light_count``): what a pass
         given to `prepare` as ``after`` may read. They belong to the renderer."""
@@ -301,7 +312,7 @@ class Renderer(Owner):
         scene: Scene,
         position: Sequence[float] | np.ndarray,
         size: int = 256,
-        method: str = "vertex",
+        method: CubeMethod = "vertex",
         near: float = 0.05,
         far: float = 100.0,
         bake_lights: bool = True,
@@ -318,7 +329,7 @@ class Renderer(Owner):
         scene: Scene,
         position: Sequence[float] | np.ndarray,
         size: int = 256,
-        method: str = "vertex",
+        method: CubeMethod = "vertex",
         near: float = 0.05,
         far: float = 100.0,
         bake_lights: bool = True,

@@ -234,21 +234,25 @@ def test_toml_camera_option_takes_the_included_gltfs_camera(tmp_path, renderer, 
         '[[objects]]\nshape = "gltf"\npath = "spot.glb"\ntranslate = [5.0, 0.0, 0.0]\n'
     )
     size = ["--width", "96", "--height", "64"]
+    allowed = [spot_glb.parent]  # the shared asset lies outside the scene file's folder
     for camera in ("0", "1"):
         out, direct = tmp_path / f"moved{camera}.png", tmp_path / f"direct{camera}.png"
-        proc = vkrender_cli("render", str(scene), "-o", str(out), "--camera", camera, *size)
+        proc = vkrender_cli(
+            "render", str(scene), "-o", str(out), "--camera", camera, *size,
+            "--allow-path", str(spot_glb.parent),
+        )  # fmt: skip
         assert proc.returncode == 0, proc.stderr
         proc = vkrender_cli("render", str(spot_glb), "-o", str(direct), "--camera", camera, *size)
         assert proc.returncode == 0, proc.stderr
         moved = np.asarray(Image.open(out)).astype(int)
-        sf = scene_file.load(scene, gltf_camera=int(camera))
+        sf = scene_file.load(scene, gltf_camera=int(camera), allowed=allowed)
         want = renderer(96, 64).render(sf.scene, sf.camera).color
         assert np.array_equal(moved, want)
         own = gltf.load(spot_glb).camera(int(camera))
         assert np.allclose(sf.camera.eye, np.asarray(own.eye) + (5.0, 0.0, 0.0))
         diff = np.abs(moved - np.asarray(Image.open(direct)).astype(int))
         assert diff.max() <= 1, (camera, diff.max())  # measured: byte-identical
-    file_camera = scene_file.load(scene).camera  # without --camera: the file's [camera]
+    file_camera = scene_file.load(scene, allowed=allowed).camera  # the file's [camera]
     assert np.allclose(file_camera.eye, (0.0, 9.0, 9.0))
 
 

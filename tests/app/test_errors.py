@@ -75,6 +75,11 @@ def test_compile_glsl_builds_valid_spirv():
             "IBL",
             "IBL_LEVELS",
             "SHARED_MATERIAL",
+            "FOG",
+            *(f"FOG_{k}" for k in ("DENSITY", "FALLOFF", "HEIGHT", "G")),
+            *(f"FOG_ALBEDO_{c}" for c in "RGB"),
+            *(f"FOG_SUN_E_{c}" for c in "RGB"),
+            *(f"FOG_SUN_{c}" for c in "XYZ"),
             *(
                 f"shared_{k}"
                 for k in (

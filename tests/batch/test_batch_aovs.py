@@ -64,7 +64,7 @@ def test_job_writes_and_checksums_every_aov(tmp_path: Path, fmt: str) -> None:
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ('aovs = ["depth"]', "aovs: expected names"),
+        ('aovs = ["depth"]', "aovs\\[0\\]: expected one of z_depth"),
         ('aovs = ["alpha"]\nbackground = "scene"', "alpha"),
         ('background = "white"', "background"),
     ],

@@ -284,3 +284,19 @@ def test_a_gltf_included_from_toml_reads_under_the_toml_files_rule(tree) -> None
     write_gltf(sub, triangle_doc("../../outside/pipe.bin"), "m.gltf")
     text = '[[objects]]\nshape = "gltf"\npath = "models/m.gltf"\n'
     refused("toml", write_toml(tree["dir"], text), "objects[0].path", "outside")
+
+
+def test_procedural_textures_are_capped_and_the_largest_fits_the_bound(tree) -> None:
+    """A 16384² checker asked for 12 GiB of numpy temporaries (found by the fuzzer); the
+    cap is 4096 texels, and the costliest texture of that size, a brick normal map, loads
+    within the memory bound."""
+    text = "[textures.t]\nchecker = { size = 16384 }\n" + SPHERE
+    refused("toml", write_toml(tree["dir"], text), "textures.t.checker.size", "1..4096")
+    text = (
+        "[textures.b]\nbrick_normals = { size = 4096 }\n"
+        '[materials.m]\nnormal_texture = "b"\n'
+        '[[objects]]\nshape = "sphere"\nmaterial = "m"\n'
+    )
+    out = load_in_process("toml", write_toml(tree["dir"], text))
+    assert out["error"] is None, out
+    assert out["peak_kb"] < PEAK_RSS_LIMIT_KB, out

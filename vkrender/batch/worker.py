@@ -29,6 +29,7 @@ from ..gpu.ownership import Owner
 from ..io.files import IMAGE_TYPES
 from ..io.images import display_rgba8, to_rgba8
 from ..io.scene_sources import Loaded
+from ..options import OutputFormat
 from ..prepared import PreparedFrame
 from ..renderer import Renderer
 from ..scene.camera import Camera
@@ -67,7 +68,7 @@ class Rendered:
 def encode(
     frame: Frame,
     file: str,
-    output_format: str,
+    output_format: OutputFormat,
     aovs: tuple[str, ...] = (),
     camera: Camera | None = None,
 ) -> bytes:
@@ -152,7 +153,7 @@ class FrameWorker(Owner):
             tonemap=settings.tonemap,
             exposure=settings.exposure,
             msaa=settings.msaa,
-            background=settings.background,  # type: ignore[arg-type]  # checked by the job
+            background=settings.background,
         )
         return self.renderers[settings]
 
@@ -186,28 +187,14 @@ class FrameWorker(Owner):
             seconds = {"open": time.perf_counter() - t0, "prepare": 0.0}
             t0 = time.perf_counter()
             camera = self.camera(shot, scene_key, loaded)
-            key = (
-                scene_key,
-                shot.settings,
-                shot.technique,
-                shot.shading,
-                shot.readback,
-                shot.aovs,
-            )
+            key = (scene_key, shot.settings, shot.options)
             if (
                 self.prepared is None
                 or self.prepared_key != key
                 or self.prepared.buffers.transparent
             ):
                 self._drop_prepared()
-                self.prepared = renderer.prepare(
-                    loaded.scene,
-                    camera,
-                    shading=shot.shading,
-                    technique=shot.technique,
-                    readback=shot.readback,
-                    aovs=shot.aovs,
-                )
+                self.prepared = renderer.prepare(loaded.scene, camera, shot.options)
                 self.prepared_key = key
                 seconds["prepare"] = time.perf_counter() - t0
             else:

@@ -28,10 +28,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..options import RASTER_TECHNIQUES
 from ..scene.workloads import SPHERES_1080P_SIZE
 from .batch_benchmark import SCENES as BATCH_SCENES
 
-VARIANTS = ("forward", "deferred", "forward+readback", "deferred+readback")
+VARIANTS = (*RASTER_TECHNIQUES, *(f"{t}+readback" for t in RASTER_TECHNIQUES))
 MICRO = (
     "readback-copy",
     "culling",

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..frame import Frame
+from ..options import CUBE_METHODS, CULLING_MODES, RASTER_TECHNIQUES
 from ..prepared import PreparedFrame
 from ..renderer import Renderer
 from ..scene.camera import Camera
@@ -60,12 +61,11 @@ def bench_cubemap(size: int, frames: int, warmup: int, device: str | None) -> li
     ``six_passes``; a method the driver renders wrong is reported as refused."""
     from ..errors import FormatError
     from ..scene.workloads import cube_room
-    from ..techniques.cubemap import METHODS
 
     scene, centre = cube_room()
     rows: list[dict] = []
     with Renderer(size, size, device=device) as r:
-        for method in METHODS:
+        for method in CUBE_METHODS:
             row = {
                 "workload": "cube-room",
                 "variant": method,
@@ -179,7 +179,7 @@ def bench_textured(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
     scene, camera = spheres_1080p()
     textured, _ = spheres_1080p_textured()
     rows = []
-    for technique in ("forward", "deferred"):
+    for technique in RASTER_TECHNIQUES:
         res = alternated(renderer, scene, textured, camera, technique, frames, warmup)
         res["untextured_ms_median"] = res.pop("base_ms_median")
         res["vs_untextured"] = round(res["ms_median"] / res["untextured_ms_median"], 3)
@@ -219,7 +219,7 @@ def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = 
     scene, camera = spheres_1080p()
     rows = []
     for method in METHODS:
-        options = AO(method)  # type: ignore[arg-type]
+        options = AO(method)
         with Renderer(
             renderer.width, renderer.height, device=device, ambient_occlusion=options
         ) as occluded:
@@ -249,7 +249,7 @@ def bench_shadows(renderer: Renderer, frames: int, warmup: int, casters: int = 4
         for k, light in enumerate(shadowed.lights)
     ]
     rows = []
-    for technique in ("forward", "deferred"):
+    for technique in RASTER_TECHNIQUES:
         res = alternated(renderer, scene, shadowed, camera, technique, frames, warmup)
         res["unshadowed_ms_median"] = res.pop("base_ms_median")
         res["vs_unshadowed"] = round(res["ms_median"] / res["unshadowed_ms_median"], 3)
@@ -299,7 +299,7 @@ def bench_ibl(renderer: Renderer, frames: int, warmup: int) -> list[dict]:
         lit = dataclasses.replace(
             scene, environment=dataclasses.replace(sky, background=background)
         )
-        for technique in ("forward", "deferred"):
+        for technique in RASTER_TECHNIQUES:
             res = alternated(renderer, scene, lit, camera, technique, frames, warmup)
             res["no_environment_ms_median"] = res.pop("base_ms_median")
             res["vs_no_environment"] = round(res["ms_median"] / res["no_environment_ms_median"], 3)
@@ -318,7 +318,7 @@ def bench_culling(
     with Renderer(width, height, device=device) as r:
         for count in (256, 1024):
             scene, camera = many_lights(count)
-            for culling in ("tiled", "none"):
+            for culling in CULLING_MODES:
                 p = r.prepare(scene, camera, technique="deferred", culling=culling, readback=False)
                 try:
                     res = time_frames(p.run, frames, warmup, p.gpu_ms)

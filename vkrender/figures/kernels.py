@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import colorimetry as cm
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Use, run_once
@@ -70,6 +71,10 @@ PUSH_DTYPES: dict[str, np.dtype] = {
         + [(f"{c}_{k}", "<f4") for c in ("plot", "lightness", "srgb") for k in "rgb"]
     ),
 }
+for _name, _dtype in PUSH_DTYPES.items():  # checked against each kernel's SPIR-V at build
+    layouts.register_push(
+        f"figure_{_name}.comp", _dtype, f"PUSH_DTYPES[{_name!r}] (vkrender.figures.kernels)"
+    )
 _COLOURS = {"plot": fg.PLOT_SRGB8, "lightness": fg.LIGHTNESS_SRGB8, "srgb": fg.SRGB_CURVE_SRGB8}
 
 
@@ -80,11 +85,7 @@ class FigureKernels(Owner):
         self.device = device
         self.pipelines: dict[str, ComputePipeline] = {}
         for name in fg.FIGURES:
-            pipeline = self.own(ComputePipeline(device, f"figure_{name}.comp"))
-            self.pipelines[name] = pipeline
-            pipeline.layout.check_block(
-                "pc", PUSH_DTYPES[name], f"PUSH_DTYPES[{name!r}] (vkrender.figures.kernels)"
-            )
+            self.pipelines[name] = self.own(ComputePipeline(device, f"figure_{name}.comp"))
 
 
 def _push(name: str, lay: object) -> tuple[np.ndarray, np.ndarray | None]:

@@ -120,7 +120,7 @@ _STAGES = {
     5: vk.VK_SHADER_STAGE_COMPUTE_BIT,
 }
 # SPIR-V storage classes and decorations that reflection reads.
-_UNIFORM_CONSTANT, _UNIFORM, _OUTPUT, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 2, 3, 9, 12
+_UNIFORM_CONSTANT, _INPUT, _UNIFORM, _OUTPUT, _PUSH_CONSTANT, _STORAGE_BUFFER = 0, 1, 2, 3, 9, 12
 _SPEC_ID, _BUFFER_BLOCK, _ROW_MAJOR, _ARRAY_STRIDE, _MATRIX_STRIDE = 1, 3, 4, 6, 7
 _LOCATION, _BINDING, _SET, _OFFSET = 30, 33, 34, 35
 
@@ -272,6 +272,8 @@ class Reflection:
     blocks: list[Block] = field(default_factory=list)
     push_constants: Block | None = None
     outputs: dict[str, int] = field(default_factory=dict)  # stage output name → location
+    # located stage inputs: name → (location, type); a vertex shader's are its attributes
+    inputs: dict[str, tuple[int, Type]] = field(default_factory=dict)
 
     def block(self, name: str) -> Block:
         """The uniform/storage/push-constant block ``name`` (a binding name or alias, or the
@@ -464,7 +466,8 @@ def _parse(code: bytes) -> _Module:
 
 def reflect(code: bytes) -> Reflection:
     """Read entry-point stage, descriptor bindings, block layouts, push constants, spec
-    ids and located outputs from SPIR-V bytes (pure Python: no Vulkan call, no device)."""
+    ids and located inputs and outputs from SPIR-V bytes (pure Python: no Vulkan call, no
+    device)."""
     module = _parse(code)
     assert module.stage is not None
     out = Reflection(stage=module.stage)
@@ -476,6 +479,13 @@ def reflect(code: bytes) -> Reflection:
         located = _LOCATION in module.decos.get(var, {}) and var in module.names
         if storage == _OUTPUT and located:
             out.outputs[module.names[var]] = module.decos[var][_LOCATION]
+        elif storage == _INPUT and _LOCATION in module.decos.get(var, {}):
+            try:
+                typed = module.layout_type(pointee, {})
+            except (KeyError, ShaderError):  # an interface block: not a vertex attribute
+                continue
+            location = module.decos[var][_LOCATION]
+            out.inputs[module.names.get(var, f"input{var}")] = (location, typed)
         elif storage == _PUSH_CONSTANT:
             layout = module.struct_type(pointee)
             name = module.names.get(var) or layout.name

@@ -18,6 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
+from ..options import OutputFormat
 from ..scene.camera import Camera
 from .files import output_type, write_atomic, write_atomic_named
 from .linear_files import EXR_TYPES, HALF_MAX
@@ -36,7 +37,9 @@ class Frame(Protocol):
 
     linear: np.ndarray | None
 
-    def save(self, path: str | Path, output_format: str = ..., exr_type: str = ...) -> Path: ...
+    def save(
+        self, path: str | Path, output_format: OutputFormat = ..., exr_type: str = ...
+    ) -> Path: ...
 
 
 def aov_paths(out: str | Path, aovs: tuple[str, ...]) -> dict[str, Path]:
@@ -60,7 +63,7 @@ def save_with_aovs(
     frame: Frame,
     out: str | Path,
     aovs: tuple[str, ...],
-    output_format: str = "rgba8",
+    output_format: OutputFormat = "rgba8",
     exr_type: str = "half",
 ) -> list[Path]:
     """Write the frame to ``out`` (by extension, `Frame.save`) and its ``aovs``: into the

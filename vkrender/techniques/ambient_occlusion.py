@@ -17,9 +17,8 @@ passes read ``ao`` (binding ``g_ao``) and scale only the indirect light by it
 
 from __future__ import annotations
 
-import struct
-
 from ..ao import AO
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
@@ -33,6 +32,14 @@ from ..gpu_scene.view import ViewBuffer
 AO_FORMAT = vk.VK_FORMAT_R32_SFLOAT
 RAW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT  # world position, raw AO (−1: the sky)
 GROUP = 8  # the AO shaders' workgroups are GROUP × GROUP pixels
+# lib/ao.glsl's AoParams, pushed to each AO kernel and checked against its SPIR-V.
+_AO_PARAMS = [("radius", "<f4"), ("samples", "<i4"), ("intensity", "<f4")]
+_PUSH = {
+    name: layouts.register_push(
+        name, _AO_PARAMS, "_AO_PARAMS (vkrender.techniques.ambient_occlusion)"
+    )
+    for name in ("ao_ssao.comp", "ao_gtao.comp", "ao_blur.comp")
+}
 
 
 class AmbientOcclusionPass(Owner):
@@ -57,8 +64,12 @@ class AmbientOcclusionPass(Owner):
         self.sampler = self.own(Sampler(device, "nearest"))
         self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
         self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
-        # lib/ao.glsl's AoParams: radius, samples, intensity.
-        self.push = struct.pack("<fif", options.radius, options.samples, options.intensity)
+        self.push = layouts.push_bytes(
+            _PUSH["ao_blur.comp"],
+            radius=options.radius,
+            samples=options.samples,
+            intensity=options.intensity,
+        )
         self.groups = (-(-width // GROUP), -(-height // GROUP), 1)
 
     def bind(self, view: ViewBuffer, depth: Image, normal: Image) -> AmbientOcclusionBinding:

@@ -46,7 +46,7 @@ from ..gpu.samplers import Sampler
 from ..gpu_scene.material_maps import MAP_FEATURES
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.view import ViewBuffer
-from ..options import RenderOptions
+from ..options import RenderOptions, SampleCount, Technique
 from ..scene.camera import Camera
 from .deferred import DeferredPass
 from .display import Display
@@ -59,10 +59,10 @@ class Renderer(Protocol):
     protocol: the techniques sit below the renderer)."""
 
     device: Device
-    msaa: int
+    msaa: SampleCount
     display: Display
 
-    def _pass(self, technique: str) -> object: ...
+    def _pass(self, technique: Technique) -> object: ...
 
 
 SURFACE_AOVS = ("normals", "instance_ids")

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from .. import tonemap as tone
 from ..color import linear_to_srgb
 from ..gpu.formats import FormatInfo
+from ..options import Tonemap
 
 
 def encodes_srgb(output: FormatInfo) -> bool:
@@ -30,7 +31,7 @@ class Display:
     alpha 1, so a multisampled pixel's mean alpha is its coverage)."""
 
     encode_srgb: bool
-    tonemap: str = "clamp"
+    tonemap: Tonemap = "clamp"
     exposure: float = 0.0
     transparent: bool = False
 
@@ -41,7 +42,7 @@ class Display:
     def of(
         cls,
         output: FormatInfo,
-        tonemap: str = "clamp",
+        tonemap: Tonemap = "clamp",
         exposure: float = 0.0,
         transparent: bool = False,
     ) -> Display:

@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import tonemap as tone
 from ..color import encode_srgb8
+from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Use
@@ -37,6 +38,7 @@ from ..gpu_scene.scene_buffers import (
     LIGHT_POINT,
     LIGHT_SPOT,
 )
+from ..options import Tonemap
 from ..scene.camera import Camera
 from ..scene.lights import DirectionalLight, SpotLight
 from ..scene.scene import Scene
@@ -70,7 +72,12 @@ PARAMS_DTYPE = np.dtype(
 )
 ACCUM_DTYPE = np.dtype([("mean", "<f4", 4), ("m2", "<f4", 4)])
 assert ACCUM_DTYPE.itemsize == ACCUM_BYTES
-PUSH_DTYPE = np.dtype([("sample_index", "<u4"), ("row0", "<u4")])
+# The kernel's push constants, checked against its SPIR-V when the pipeline is built.
+PUSH_DTYPE = layouts.register_push(
+    KERNEL,
+    [("sample_index", "<u4"), ("row0", "<u4")],
+    "PUSH_DTYPE (vkrender.techniques.path_tracing)",
+)
 
 
 def check_output(output_format: str) -> None:
@@ -141,7 +148,6 @@ class PathTracer(Owner):
         layout.check_block(
             "params", PARAMS_DTYPE, "PARAMS_DTYPE (vkrender.techniques.path_tracing)"
         )
-        layout.check_block("pc", PUSH_DTYPE, "PUSH_DTYPE (vkrender.techniques.path_tracing)")
 
 
 def tracer(device: Device, scene: Scene) -> PathTracer:
@@ -243,7 +249,7 @@ class PathBinding(Owner):
 
 
 def display_colour(
-    mean: np.ndarray, output_format: str, tonemap: str, exposure: float
+    mean: np.ndarray, output_format: str, tonemap: Tonemap, exposure: float
 ) -> np.ndarray:
     """The display colour of linear radiance in ``output_format``, as the raster writes it:
     exposure and tone curve, then the exact sRGB encode (8-bit) or the float value."""
