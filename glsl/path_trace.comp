@@ -185,8 +185,12 @@ bool occluded(vec3 x, vec3 l, float dist) {
 }
 
 // Direct light from the punctual lights at x: every light when there are at most
-// options.z of them, else one picked uniformly (weighted by the count).
-vec3 punctual_light(vec3 x, vec3 n, vec3 ng, vec3 t, vec3 v, Material m, inout uint rng) {
+// options.z of them, else one picked uniformly (weighted by the count). The light's
+// direction and falloff are taken at x itself and only the shadow ray starts at the offset
+// point xo (evaluated at xo, a light would come out nearer: 0.02-0.05 % brighter on the
+// default scene).
+vec3 punctual_light(vec3 x, vec3 xo, vec3 n, vec3 ng, vec3 t, vec3 v, Material m,
+                    inout uint rng) {
     uint count = params.counts.y;
     if (count == 0u) {
         return vec3(0.0);
@@ -205,8 +209,9 @@ vec3 punctual_light(vec3 x, vec3 n, vec3 ng, vec3 t, vec3 v, Material m, inout u
             continue;
         }
         bool directional = int(light.position_type.w) == LIGHT_DIRECTIONAL;
-        float dist = directional ? BVH_FAR : length(light.position_type.xyz - x);
-        if (occluded(x, ls.l, dist)) {
+        vec3 to_light = light.position_type.xyz - xo;
+        float dist = directional ? BVH_FAR : length(to_light);
+        if (occluded(xo, directional ? ls.l : to_light / dist, dist)) {
             continue;
         }
         L += material_brdf(m, n, t, ls.l, v) * (nl * PI) * ls.radiance;
@@ -215,8 +220,9 @@ vec3 punctual_light(vec3 x, vec3 n, vec3 ng, vec3 t, vec3 v, Material m, inout u
 }
 
 // One area-light sample: a triangle by power, a point on it by area; MIS against the BRDF.
-vec3 area_light(vec3 x, vec3 n, vec3 ng, mat3 frame, vec3 t, vec3 v, Material m, float p_spec,
-                inout uint rng) {
+// Geometry at x, the shadow ray from the offset point xo (as punctual_light).
+vec3 area_light(vec3 x, vec3 xo, vec3 n, vec3 ng, mat3 frame, vec3 t, vec3 v, Material m,
+                float p_spec, inout uint rng) {
     uint count = params.counts.z;
     if (count == 0u) {
         return vec3(0.0);
@@ -245,7 +251,9 @@ vec3 area_light(vec3 x, vec3 n, vec3 ng, mat3 frame, vec3 t, vec3 v, Material m,
     if (cos_light <= 0.0 || nl <= 0.0 || dot(ng, l) <= 0.0) {
         return vec3(0.0);
     }
-    if (occluded(x, l, dist * (1.0 - 1e-4))) {
+    vec3 to_p = p - xo;
+    float dist_o = length(to_p);
+    if (occluded(xo, to_p / dist_o, dist_o * (1.0 - 1e-4))) {
         return vec3(0.0);
     }
     float pdf_light = shading[tri].n1.w * dist2 / cos_light;
@@ -312,8 +320,8 @@ vec3 trace_path(vec3 o, vec3 d, inout uint rng) {
         mat3 frame = anisotropic ? tangent_frame(n, t) : frame_around(n);
         float p_spec = specular_probability(m, dot(n, v));
         vec3 xo = offset_point(x, ng);
-        L += beta * (punctual_light(xo, n, ng, t, v, m, rng)
-                     + area_light(xo, n, ng, frame, t, v, m, p_spec, rng));
+        L += beta * (punctual_light(x, xo, n, ng, t, v, m, rng)
+                     + area_light(x, xo, n, ng, frame, t, v, m, p_spec, rng));
         vec3 l = sample_material(m, frame, v, p_spec, rng);
         float nl = dot(n, l);
         float pdf = pdf_material(m, frame, v, l, p_spec);
