@@ -181,15 +181,17 @@ def _direct_scenes() -> list[tuple[str, Scene, Camera]]:
 SUN = (0.5, -1.0, 0.7)  # the directional light's direction of travel
 
 
-def _sun_shadow(raster, cam: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """Which pixels the default scene's five front spheres shadow from SUN (numpy: the
-    surface point from the raster's depth, a ray toward the light against each sphere),
-    and the pixels within 0.2 (about a pixel) of a shadow's edge."""
-    h, w = raster.depth.shape
+def _sun_shadow(depth: np.ndarray, cam: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """Which pixels of a depth image the default scene's five front spheres shadow from
+    SUN (numpy: the surface point from the depth, a ray toward the light against each
+    sphere), and which lie within 0.2 of a shadow's edge or on a sphere's lit side within
+    cos 0.3 of its terminator: there the traced shadow rays meet the tessellated sphere's
+    own facets while its interpolated normal still faces the light (the shadow
+    terminator), which a rasteriser without directional shadows does not show."""
+    h, w = depth.shape
     X, Y = np.meshgrid((np.arange(w) + 0.5) / w * 2 - 1, (np.arange(h) + 0.5) / h * 2 - 1)
     clip = (
-        np.stack([X, Y, raster.depth, np.ones_like(X)], -1)
-        @ np.linalg.inv(cam.view_projection(w / h)).T
+        np.stack([X, Y, depth, np.ones_like(X)], -1) @ np.linalg.inv(cam.view_projection(w / h)).T
     )
     x = clip[..., :3] / clip[..., 3:]
     l = -np.asarray(SUN) / np.linalg.norm(SUN)
@@ -203,33 +205,77 @@ def _sun_shadow(raster, cam: Camera) -> tuple[np.ndarray, np.ndarray]:
         ahead = t > 0.0  # the light is beyond the sphere (its own dark side included)
         shadow |= ahead & (miss < 0.8)
         edge |= ahead & (np.abs(miss - 0.8) < 0.2)
+        on_sphere = np.abs(np.linalg.norm(oc, axis=-1) - 0.8) < 0.05
+        edge |= on_sphere & (np.einsum("hwk,k->hw", -oc, l) < 0.3 * 0.8)
     return shadow, edge
+
+
+def _blocks(image: np.ndarray, w: int, h: int) -> np.ndarray:
+    """An image SUPERSAMPLE times w × h as (h, w, SUPERSAMPLE², ...): each pixel's block."""
+    k = SUPERSAMPLE
+    blocks = image.reshape(h, k, w, k, *image.shape[2:]).swapaxes(1, 2)
+    return blocks.reshape(h, w, k * k, *image.shape[2:])
+
+
+def _sun_pixels(depth: np.ndarray, cam: Camera, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
+    """_sun_shadow over each pixel's footprint, from a SUPERSAMPLE times finer depth: the
+    pixels shadowed all over, and those only partly shadowed or with a point near an edge
+    or a terminator."""
+    shadow, edge = (_blocks(m, w, h) for m in _sun_shadow(depth, cam))
+    return shadow.all(axis=2), edge.any(axis=2) | (shadow.any(axis=2) & ~shadow.all(axis=2))
+
+
+SUPERSAMPLE = 8
+"""The raster reference of a path pixel: the mean of SUPERSAMPLE × SUPERSAMPLE raster
+pixels over its footprint."""
+DIRECT_SAMPLES = 1024
+"""Samples a pixel of the direct-light comparison: the few pixels holding a highlight
+carry most of the variance, and fewer samples leave their variance estimates too
+skewed for a 3 standard error bound to mean what it says."""
 
 
 @pytest.mark.parametrize("case", range(3), ids=["point", "spot", "directional"])
 def test_direct_light_equals_the_rasteriser(renderer: Callable, case: int) -> None:
-    """bounces=1 (direct light, exact shadows) against forward Phong shading with ambient
-    0: mean difference within 3 standard errors plus 1 %, p99 within 0.05 away from
-    silhouettes (PCF shadow edges and the rasteriser's one sample a pixel differ there)."""
+    """bounces=1 (direct light, exact shadows) against forward Phong shading with ambient 0,
+    both integrated over the same pixel: the path tracer box-filters each pixel, the
+    rasteriser shades one point at its centre, so the raster reference is the mean of the
+    SUPERSAMPLE² raster pixels over a path pixel. Mean difference within 3 standard errors
+    on the pixels away from silhouettes (where a grid of points does not integrate a
+    step), p99 within 0.01 there.
+
+    Measured at 64 × 36, 1024 samples, seed 0 (the mean in brackets), path − 8 × 8 raster:
+    point −7.5e-5 against 3 SE 9.7e-5 (0.186), spot +2.3e-5 against 9.1e-5 (0.029),
+    directional +4.5e-7 against 9.9e-7 (0.43); seeds 0-5 gave −2.3..+1.2, −0.5..+1.3 and
+    −2.6..+1.4 standard errors (the few highlight pixels skew each run's mean). Against the
+    raster's centre sample the point and spot differences are the pixel footprint's, not
+    noise: +2.0e-4 and +2.7e-4, 6 and 9 SE (what 32 samples and a bound of 3 SE + 1 % of
+    the mean had let through). The rasteriser's PCF shadow edges leave no measurable
+    difference in the mean (point, 8192 samples: −1e-5 ± 1.2e-5). Directional: the pixels
+    the sun's shadows or a sphere's terminator touch anywhere in their footprint are left
+    out (exact visibility there shows the tessellated spheres' own facets; a 0.2 margin at
+    the centre point alone kept some: −2e-6 against 3 SE 2e-6), and 3 SE is 2.3e-6 of
+    the mean there."""
     label, scene, cam = _direct_scenes()[case]
-    r = renderer(64, 36)
+    w, h = 64, 36
+    r = renderer(w, h)
     raster = r.render(scene, cam)
-    with r.prepare(scene, cam, technique="path", samples=16, bounces=1) as p:
-        p.run()
-        p.run()
+    fine = renderer(w * SUPERSAMPLE, h * SUPERSAMPLE).render(scene, cam)
+    reference = _blocks(fine.linear[..., :3].astype(np.float64), w, h).mean(axis=2)
+    with r.prepare(scene, cam, technique="path", samples=DIRECT_SAMPLES // 4, bounces=1) as p:
+        for _ in range(4):
+            p.run()
         frame = p.frame()
-    assert frame.samples == 32
+    assert frame.samples == DIRECT_SAMPLES
     keep = ~_edges(raster.depth)
     if label == "directional":  # the rasteriser casts no directional shadows: leave them out
-        shadow, edge = _sun_shadow(raster, cam)
+        shadow, edge = _sun_pixels(fine.depth, cam, w, h)
         in_shadow = shadow & ~edge & keep
         assert in_shadow.sum() > 20 and np.percentile(frame.linear[in_shadow, :3], 95) <= 1e-6
         keep &= ~shadow & ~edge
-    diff = (frame.linear[..., :3] - raster.linear[..., :3])[keep]
+    diff = (frame.linear[..., :3] - reference)[keep]
     se = np.sqrt(frame.variance[keep].sum()) / diff.size
-    mean_ref = raster.linear[..., :3][keep].mean()
-    assert abs(diff.mean()) <= 3 * se + 0.01 * mean_ref, (label, diff.mean(), se)
-    assert np.percentile(np.abs(diff), 99) <= 0.05 + 0.1 * mean_ref, label
+    assert abs(diff.mean()) <= 3 * se, (label, diff.mean(), se)
+    assert np.percentile(np.abs(diff), 99) <= 0.01, label
 
 
 def _room() -> tuple[Scene, Camera, dict]:
