@@ -40,7 +40,9 @@ class Mesh:
     """An indexed triangle mesh in the layout the GPU vertex and index buffers use.
 
     ``positions`` (V, 3) float32, ``normals`` (V, 3) float32 of unit length,
-    ``uvs`` (V, 2) float32 and ``indices`` (T, 3) uint32. The constructor coerces
+    ``uvs`` (V, 2) float32 and ``indices`` (T, 3) uint32; optional ``colors``, per-vertex
+    linear RGBA in [0, 1] (V, 4) float32 (V × 3 gets alpha 1), which multiply the
+    material's albedo and opacity (glTF's COLOR_0). The constructor coerces
     the arrays to those dtypes (C-contiguous, ready to copy into a buffer) and
     rejects anything a draw call would choke on, with a ``ValueError`` naming the
     mesh. The arrays are not copied when they already have the right layout.
@@ -51,6 +53,7 @@ class Mesh:
     uvs: NDArray[np.float32]
     indices: NDArray[np.uint32]
     name: str = ""
+    colors: NDArray[np.float32] | None = None
 
     def __post_init__(self) -> None:
         label = f"mesh {self.name!r}" if self.name else "unnamed mesh"
@@ -75,6 +78,8 @@ class Mesh:
                 f"(first: vertex {bad[0]}, length {lengths[bad[0]]:.6g})"
             )
         indices = _index_array(self.indices, vertex_count, fail)
+        if self.colors is not None:
+            object.__setattr__(self, "colors", _color_array(self.colors, vertex_count, fail))
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "normals", normals)
         object.__setattr__(self, "uvs", uvs)
@@ -109,6 +114,19 @@ def _float_array(values: ArrayLike, columns: int, field: str, fail: _Fail) -> ND
             f"{field} has a non-finite value or one too large for float32 (first at vertex {row})"
         )
     return result
+
+
+def _color_array(values: ArrayLike, vertex_count: int, fail: _Fail) -> NDArray[np.float32]:
+    """Coerce per-vertex colours to (V, 4) float32 in [0, 1] (RGB gets alpha 1)."""
+    array = np.asarray(values)
+    if array.ndim == 2 and array.shape[1] == 3:
+        array = np.concatenate([array, np.ones((array.shape[0], 1), array.dtype)], axis=1)
+    colors = _float_array(array, 4, "colors", fail)
+    if colors.shape[0] != vertex_count:
+        raise fail(f"colors has {colors.shape[0]} rows but positions has {vertex_count}")
+    if colors.size and (colors.min() < 0.0 or colors.max() > 1.0):
+        raise fail("colors must lie in [0, 1] (linear RGBA)")
+    return colors
 
 
 def _index_array(values: ArrayLike, vertex_count: int, fail: _Fail) -> NDArray[np.uint32]:
@@ -454,9 +472,13 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     if not parts:
         raise ValueError(f"OBJ file {str(file)!r} contains no triangle faces")
 
-    positions, normals, uvs, indices = [], [], [], []
+    positions, normals, uvs, indices, colors = [], [], [], [], []
     offset = 0
-    for part_positions, part_normals, part_uvs, part_indices in parts:
+    colored = any(part[4] is not None for part in parts)
+    for part_positions, part_normals, part_uvs, part_indices, part_colors in parts:
+        if colored:
+            white = np.ones((part_positions.shape[0], 4))
+            colors.append(white if part_colors is None else part_colors)
         positions.append(part_positions)
         normals.append(part_normals)
         uvs.append(part_uvs)
@@ -469,6 +491,7 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
             uvs=np.concatenate(uvs),
             indices=np.concatenate(indices),
             name=file.stem,
+            colors=np.concatenate(colors) if colored else None,
         )
     except ValueError as exc:
         raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
@@ -520,8 +543,9 @@ def _obj_index(token: str, kind: str, count: int, number: int, name: str, line: 
 
 def _obj_part(
     geometry: trimesh.Trimesh, transform: NDArray[np.float64]
-) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """Positions, normals, uvs and indices of one trimesh geometry, in world space.
+) -> tuple[NDArray, NDArray, NDArray, NDArray, NDArray | None]:
+    """Positions, normals, uvs, indices and vertex colours (None: the file has none) of one
+    trimesh geometry, in world space.
 
     trimesh keeps normals read from the file in its cache and computes them
     otherwise; its own OBJ exporter tells the two apart the same way as here.
@@ -550,4 +574,18 @@ def _obj_part(
         uvs = np.asarray(uv, dtype=np.float64)
     else:
         uvs = np.zeros((positions.shape[0], 2))
-    return positions, normals, uvs, indices
+    return positions, normals, uvs, indices, _file_vertex_colors(geometry)
+
+
+def _file_vertex_colors(geometry: trimesh.Trimesh) -> NDArray[np.float64] | None:
+    """The vertex colours a file gave trimesh (``v x y z r g b``), sRGB bytes decoded to
+    linear RGBA; None when it gave none (trimesh then reports a uniform default)."""
+    from ..color import srgb_to_linear
+
+    visual = geometry.visual
+    if getattr(visual, "kind", None) != "vertex":
+        return None
+    rgba = np.asarray(getattr(visual, "vertex_colors", ()), dtype=np.float64) / 255.0
+    if rgba.shape != (len(geometry.vertices), 4):
+        return None
+    return np.concatenate([srgb_to_linear(rgba[:, :3]), rgba[:, 3:]], axis=1)

@@ -1,0 +1,175 @@
+"""glTF mesh primitives as vkrender `Mesh`es: attributes, index lists of every triangle
+mode, vertex colours, the double-sided and mirrored variants (see `vkrender.io.gltf`)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..scene.geometry import Mesh, vertex_normals
+from .gltf_accessors import GltfDocument
+from .gltf_materials import MeshNeeds, transformed_uvs
+
+TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6
+
+
+class MeshReader:
+    """The primitives of one document as Meshes, each made once per variant and shared."""
+
+    def __init__(self, doc: GltfDocument) -> None:
+        self.doc = doc
+        self._meshes: dict[tuple[Any, ...], Mesh] = {}
+
+    def mesh(
+        self, mesh_index: int, prim_index: int, needs: MeshNeeds, mirrored: bool = False
+    ) -> Mesh | None:
+        """The Mesh of one primitive with the UV set and texture transform ``needs`` asks
+        for; ``needs.two_sided``: with a back copy (reversed winding, reversed normals);
+        ``mirrored``: for a node whose world matrix has a negative determinant, where
+        glTF's front faces turn clockwise (§3.7.4). None: nothing to draw (noted)."""
+        transform = json.dumps(needs.uv_transform, sort_keys=True)
+        key = (mesh_index, prim_index, needs.uv_set, transform)
+        if key not in self._meshes:
+            made = self._make(mesh_index, prim_index, needs.uv_set)
+            if made is None:
+                return None
+            if needs.uv_transform is not None:
+                made = transformed_uvs(made, needs.uv_transform)
+            self._meshes[key] = made
+        mesh = self._meshes[key]
+        variant = (*key, needs.two_sided, mirrored)
+        if variant not in self._meshes:
+            if needs.two_sided:
+                mesh = _two_sided(mesh)
+            if mirrored:
+                mesh = replace(mesh, indices=mesh.indices[:, ::-1])
+            self._meshes[variant] = mesh
+        return self._meshes[variant]
+
+    def _make(self, mesh_index: int, prim_index: int, uv_set: int) -> Mesh | None:
+        gmesh = self.doc.gltf.meshes[mesh_index]
+        prim = gmesh.primitives[prim_index]
+        name = gmesh.name or f"mesh {mesh_index}"
+        what = f"mesh {mesh_index} ({name!r}) primitive {prim_index}"
+        mode = TRIANGLES if prim.mode is None else prim.mode
+        if mode not in (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN):
+            self.doc.note(f"{what}: mode {mode} (points or lines) is not drawn")
+            return None
+        attrs = prim.attributes
+        if getattr(attrs, "POSITION", None) is None:
+            raise self.doc.fail(f"{what} has no POSITION attribute")
+        positions = self.doc.accessor(attrs.POSITION)
+        if positions.shape[1] != 3:
+            raise self.doc.fail(f"{what}: POSITION must be VEC3")
+        count = positions.shape[0]
+        tris = _triangles(self.indices(prim, count, what), mode)
+        if tris.shape[0] == 0:
+            self.doc.note(f"{what} has no triangles")
+            return None
+        normals = self.attribute(attrs, "NORMAL", (3,), count, what)
+        self.attribute(attrs, "TANGENT", (4,), count, what)
+        uvs = self.attribute(attrs, f"TEXCOORD_{uv_set}", (2,), count, what)
+        colors = self.colors(attrs, count, what)
+        computed = vertex_normals(positions, tris)
+        if normals is None:
+            unit: Any = computed
+        else:
+            length = np.linalg.norm(normals, axis=1)
+            good = length > 1e-6
+            unit = np.where(good[:, None], normals / np.where(good, length, 1.0)[:, None], computed)
+        flipped: Any = (
+            np.zeros((count, 2)) if uvs is None else np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1)
+        )
+        rgba: Any = colors
+        try:
+            return Mesh(positions, unit, flipped, tris.astype(np.uint32), name=name, colors=rgba)
+        except ValueError as exc:
+            raise self.doc.fail(f"{what} is not a valid mesh: {exc}") from None
+
+    def indices(self, prim: Any, count: int, what: str) -> NDArray[np.int64]:
+        """The primitive's index list (its vertices in order without one), checked."""
+        if prim.indices is None:
+            flat = np.arange(count, dtype=np.int64)
+        else:
+            raw = self.doc.accessor(prim.indices, normalize_ints=False)
+            if raw.shape[1] != 1 or raw.dtype.kind != "u":
+                raise self.doc.fail(f"{what}: indices accessor must be unsigned SCALAR")
+            flat = raw[:, 0].astype(np.int64)
+            if flat.size and flat.max() >= count:
+                raise self.doc.fail(f"{what}: index {int(flat.max())} beyond its {count} vertices")
+        mode = TRIANGLES if prim.mode is None else prim.mode
+        if mode == TRIANGLES and flat.size % 3:
+            raise self.doc.fail(f"{what}: {flat.size} indices, not a multiple of 3 (TRIANGLES)")
+        return flat
+
+    def attribute(
+        self, attrs: Any, name: str, widths: tuple[int, ...], count: int, what: str
+    ) -> NDArray[np.float64] | None:
+        """Float (or normalised) attribute ``name`` of one of ``widths`` components for
+        ``count`` vertices; None where the primitive has none."""
+        index = getattr(attrs, name, None)
+        if index is None:
+            return None
+        values = self.doc.accessor(index)
+        if values.shape[0] != count or values.shape[1] not in widths or values.dtype.kind != "f":
+            kinds = " or ".join(f"VEC{w}" for w in widths)
+            raise self.doc.fail(
+                f"{what}: {name} must be {count} float or normalised {kinds}, "
+                f"got {values.shape[0]} × {values.shape[1]} {values.dtype}"
+            )
+        return values
+
+    def colors(self, attrs: Any, count: int, what: str) -> NDArray[np.float64] | None:
+        """COLOR_0 as linear RGBA in [0, 1] (RGB gets alpha 1; float, unorm8 or unorm16),
+        which glTF multiplies into the base colour. COLOR_1 and beyond are noted."""
+        index = getattr(attrs, "COLOR_0", None)
+        if index is None:
+            return None
+        acc = (self.doc.gltf.accessors or [])[index] if isinstance(index, int) else None
+        if acc is not None and acc.componentType in (5121, 5123) and not acc.normalized:
+            raise self.doc.fail(
+                f"{what}: COLOR_0 of unsigned byte or short components must be normalized"
+            )
+        values = self.attribute(attrs, "COLOR_0", (3, 4), count, what)
+        assert values is not None
+        if values.size and (values.min() < 0.0 or values.max() > 1.0):
+            raise self.doc.fail(f"{what}: COLOR_0 must lie in [0, 1]")
+        if values.shape[1] == 3:
+            values = np.concatenate([values, np.ones((count, 1))], axis=1)
+        return values
+
+
+def _triangles(flat: NDArray[np.int64], mode: int) -> NDArray[np.int64]:
+    """Triangle corner indices (T, 3) of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN list."""
+    if mode == TRIANGLES:
+        n = flat.size // 3
+        return flat[: 3 * n].reshape(n, 3)
+    if flat.size < 3:
+        return np.zeros((0, 3), dtype=np.int64)
+    k = np.arange(flat.size - 2)
+    if mode == TRIANGLE_FAN:
+        return np.stack([flat[k + 1], flat[k + 2], np.full_like(k, flat[0])], axis=1)
+    even = k % 2 == 0  # strips alternate their winding (glTF 2.0 §3.7.2.1)
+    a = np.where(even, flat[k], flat[k + 1])
+    b = np.where(even, flat[k + 1], flat[k])
+    return np.stack([a, b, flat[k + 2]], axis=1)
+
+
+def _two_sided(mesh: Mesh) -> Mesh:
+    """``mesh`` and a back copy of it (reversed winding and normals): the renderer culls
+    back faces, so from either side exactly one copy is drawn, lit with the normal facing
+    the viewer (glTF's doubleSided)."""
+    v = mesh.vertex_count
+    colors = None if mesh.colors is None else np.concatenate([mesh.colors, mesh.colors])
+    return Mesh(
+        np.concatenate([mesh.positions, mesh.positions]),
+        np.concatenate([mesh.normals, -mesh.normals]),
+        np.concatenate([mesh.uvs, mesh.uvs]),
+        np.concatenate([mesh.indices, mesh.indices[:, ::-1] + v]),
+        mesh.name,
+        colors,
+    )
