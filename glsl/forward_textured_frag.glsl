@@ -1,5 +1,5 @@
 // Forward pass for scenes with texture maps, fragment stage: the instance's material with
-// its maps applied, the mapped normal, every light (as forward.frag's Phong path), plus
+// its maps applied and its albedo × the vertex colour, the mapped normal, every light (as forward.frag's Phong path), plus
 // emission; with occlusion maps in the scene the indirect light scaled by the occlusion
 // factor (lib/shading.glsl's shade_occluded), with an alpha cutoff the alpha test.
 // Writes the display colour (location 0) and the linear radiance (location 1).
@@ -22,6 +22,7 @@ layout(location = 1) out vec4 out_linear;
 void main() {
     vec3 x = io_world;
     Material m = apply_material_maps(instance_material(io_instance), io_uv);
+    m.albedo.rgb *= io_color.rgb;
 #ifdef VKR_NORMAL_MAPS
     vec3 n = mapped_normal(io_normal, io_tangent, io_uv);
 #else
@@ -33,7 +34,7 @@ void main() {
         + material_emission(io_uv);
     float alpha = 1.0;
     if (TRANSPARENT == 1) {
-        alpha = instances[io_instance].material.albedo.a;
+        alpha = instances[io_instance].material.albedo.a * io_color.a;
         if (has_map(MAP_ALBEDO)) {
             alpha *= texture(albedo_map, io_uv).a;
         }

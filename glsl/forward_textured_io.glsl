@@ -7,3 +7,4 @@ layout(location = 3) flat VKR_IO uint io_instance;  // instance index
 #ifdef VKR_NORMAL_MAPS
 layout(location = 4) VKR_IO vec4 io_tangent;        // world tangent, w = handedness
 #endif
+layout(location = 5) VKR_IO vec4 io_color;          // vertex colour (white without)

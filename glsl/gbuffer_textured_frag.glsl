@@ -1,5 +1,5 @@
 // G-buffer pass for scenes with texture maps: the G-buffer takes the sampled albedo
-// (k_d × albedo map) and the mapped normal; the layout is gbuffer.frag's. With
+// (k_d × albedo map × vertex colour) and the mapped normal; the layout is gbuffer.frag's. With
 // VKR_MATERIAL_TARGETS (scenes with roughness-metallic, emissive or occlusion maps) it also
 // writes the material targets that lib/gbuffer_read.glsl reads: the instance's roughness
 // and metallic × the map's G and B, the emissive map's radiance and the occlusion factor
@@ -24,7 +24,7 @@ layout(location = 5) out float out_occlusion;
 #endif
 
 void main() {
-    vec3 albedo = io_albedo;
+    vec3 albedo = io_albedo * io_color;
     if (has_map(MAP_ALBEDO)) {
         albedo *= texture(albedo_map, io_uv).rgb;
     }

@@ -6,3 +6,4 @@ layout(location = 3) VKR_IO vec2 io_uv;              // texture coordinate (Vulk
 #ifdef VKR_NORMAL_MAPS
 layout(location = 4) VKR_IO vec4 io_tangent;         // world tangent, w = handedness
 #endif
+layout(location = 5) VKR_IO vec3 io_color;           // vertex colour (white without)

@@ -1,7 +1,8 @@
 // G-buffer pass for scenes with texture maps, vertex stage: gbuffer.vert's outputs plus the
-// texture coordinate (Vulkan's convention) and the world tangent.
+// texture coordinate (Vulkan's convention), the world tangent and the vertex colour.
 #include "lib/material_maps.glsl"
 #include "lib/scene.glsl"
+#include "lib/vertex_color.glsl"
 #include "lib/vertex_input.glsl"
 #ifdef VKR_NORMAL_MAPS
 #include "lib/vertex_tangent.glsl"
@@ -17,6 +18,7 @@ void main() {
     io_instance = gl_InstanceIndex;
     io_albedo = in_albedo.rgb;
     io_uv = texture_uv(in_uv);
+    io_color = vertex_color().rgb;
 #ifdef VKR_NORMAL_MAPS
     io_tangent = world_tangent(in_model);
 #endif

@@ -32,6 +32,7 @@
 #define SPEC_TRANSPARENT 30        // forward_textured.frag: the transparent draws' pipeline
 #define SPEC_GBUFFER_MAPS 31       // lib/gbuffer_read.glsl: the G-buffer's material targets
 #define SPEC_ALPHA_MASK 32         // lib/material_maps.glsl: some material has an alpha cutoff
+#define SPEC_VERTEX_COLORS 33      // lib/vertex_color.glsl: some mesh has vertex colours
 #define SPEC_SHADOWS 40            // lib/shadows.glsl: shadow cubes in the scene (0: none)
 #define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)

@@ -46,7 +46,7 @@ EMISSIVE_MAP = 0b01000
 OCCLUSION_MAP = 0b10000
 # The specialisation constants of the stages that read maps (lib/material_maps.glsl), among
 # a scene's features: passes that read the maps only through the G-buffer leave them out.
-MAP_FEATURES = ("MATERIAL_MAPS", "ALPHA_MASK")
+MAP_FEATURES = ("MATERIAL_MAPS", "ALPHA_MASK", "VERTEX_COLORS")
 # DrawMaps (lib/material_maps.glsl), a draw's push constants: which maps it has, its alpha
 # cutoff (0: no test) and its occlusion strength.
 DRAW_MAPS = struct.Struct("<Iff")

@@ -32,8 +32,6 @@ from ..scene.transforms import normal_matrix
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
-# Scenes with texture maps: the tangent too (glsl/lib/vertex_tangent.glsl, location 11).
-VERTEX_DTYPE_TEXTURED = np.dtype(VERTEX_DTYPE.descr + [("tangent", "<f4", 4)])
 # The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
 # declare one check it against their SPIR-V when built (names, offsets, types, strides).
 # Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
@@ -78,18 +76,47 @@ VERTEX_LAYOUT_WITH_ALBEDO = replace(
     VERTEX_LAYOUT,
     instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
 )
-# Textured scenes (forward_textured.vert, gbuffer_textured.vert): + the tangent per vertex.
+# Scenes with normal maps: + the tangent per vertex (glsl/lib/vertex_tangent.glsl), after
+# position, normal and uv; see `textured_vertex_layout`.
 _TANGENT = (11, _VEC4, VERTEX_DTYPE.itemsize)
-VERTEX_LAYOUT_TEXTURED = replace(
-    VERTEX_LAYOUT,
-    stride=VERTEX_DTYPE_TEXTURED.itemsize,
-    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
-)
-VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO = replace(
-    VERTEX_LAYOUT_WITH_ALBEDO,
-    stride=VERTEX_DTYPE_TEXTURED.itemsize,
-    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
-)
+_COLOR_LOCATION = 12  # glsl/lib/vertex_color.glsl
+
+
+def vertex_dtype(tangents: bool, colors: bool) -> np.dtype:
+    """A scene's vertex record: position, normal, uv, then the tangent where a normal map
+    needs it and the colour where some mesh has vertex colours (`Mesh.colors`)."""
+    fields = list(VERTEX_DTYPE.descr)
+    if tangents:
+        fields.append(("tangent", "<f4", (4,)))
+    if colors:
+        fields.append(("color", "<f4", (4,)))
+    return np.dtype(fields)
+
+
+def textured_vertex_layout(tangents: bool, colors: bool, albedo: bool = False) -> VertexLayout:
+    """The vertex layout of the textured stages (forward_textured_vert.glsl,
+    gbuffer_textured_vert.glsl; ``albedo``: the G-buffer's, with the instance albedo): the
+    tangent where ``tangents``, and the colour attribute (location 12) from the vertex
+    buffer where ``colors``, else from the instance buffer, a stand-in the stages do not
+    read (VERTEX_COLORS = 0), so that scenes without colours keep their vertex stride."""
+    base = VERTEX_LAYOUT_WITH_ALBEDO if albedo else VERTEX_LAYOUT
+    dtype = vertex_dtype(tangents, colors)
+    attributes = list(base.attributes)
+    if tangents:
+        attributes.append(_TANGENT)
+    instance_attributes = list(base.instance_attributes)
+    if colors:
+        attributes.append((_COLOR_LOCATION, _VEC4, layouts.field_offset(dtype, "color")))
+    else:
+        instance_attributes.append((_COLOR_LOCATION, _VEC4, _ALBEDO_OFFSET))
+    return replace(
+        base,
+        stride=dtype.itemsize,
+        attributes=tuple(attributes),
+        instance_attributes=tuple(instance_attributes),
+    )
+
+
 # Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
 LIGHT_DTYPE = layouts.register(
     "Light",
@@ -244,7 +271,9 @@ class SceneBuffers:
         materials = [inst.material for inst in scene.instances]
         # Transparent materials take the textured stages too (their blending pipeline).
         self.transparent = any(m.opacity < 1.0 for m in materials)
-        needs_maps = self.transparent or scene_has_maps(materials)
+        # Vertex colours take the textured stages too (lib/vertex_color.glsl).
+        self.colors = any(inst.mesh.colors is not None for inst in scene.instances)
+        needs_maps = self.transparent or self.colors or scene_has_maps(materials)
         self.maps = MaterialMaps(device, materials) if needs_maps else None
         try:
             self._upload(device, scene, bake_lights)
@@ -266,15 +295,17 @@ class SceneBuffers:
         # Tangents only where a normal map needs them (the *_normal_mapped stages).
         tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
         self.tangents = tangents
-        vertex_dtype = VERTEX_DTYPE_TEXTURED if tangents else VERTEX_DTYPE
+        record = vertex_dtype(tangents, self.colors)
         vertices, indices, records, draws = [], [], [], []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
         for (key, group, alone), insts in by_mesh.items():
             mesh = insts[0].mesh
             if key not in bases:
-                v = np.zeros(mesh.vertex_count, dtype=vertex_dtype)
+                v = np.zeros(mesh.vertex_count, dtype=record)
                 v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+                if self.colors:
+                    v["color"] = 1.0 if mesh.colors is None else mesh.colors
                 if tangents:
                     v["tangent"] = vertex_tangents(
                         mesh.positions, mesh.normals, mesh.uvs, mesh.indices
@@ -339,6 +370,8 @@ class SceneBuffers:
             self.features["MATERIAL_MAPS"] = maps.mask
             if maps.alpha_mask:  # the alpha test (lib/material_maps.glsl)
                 self.features["ALPHA_MASK"] = 1
+            if self.colors:  # lib/vertex_color.glsl
+                self.features["VERTEX_COLORS"] = 1
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
@@ -362,8 +395,7 @@ class SceneBuffers:
         count["light_count"] = len(scene.lights)
         self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
         # Passes that draw positions alone (the shadow cubes) read them at this stride.
-        stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
-        self.vertex_layout = replace(VERTEX_LAYOUT, stride=stride)
+        self.vertex_layout = replace(VERTEX_LAYOUT, stride=record.itemsize)
 
     def record_draws(
         self,

@@ -6,6 +6,7 @@ tests and the gallery use.
   down, seen from above by a perspective camera (0) and an orthographic one (1).
 * `nested_hierarchy`: meshes under a node hierarchy with a translation, a rotation
   quaternion, a non-uniform scale and a matrix node, lit by a directional light.
+* `vertex_colored`: the floor quad with a colour per corner (COLOR_0, unorm16 RGBA).
 
 ``python -m vkrender.io.gltf_assets DIR`` writes both (``.gltf`` + ``.bin`` + ``.png``, and
 ``.glb``) into DIR. The node parameters are module constants, so a test can compose them
@@ -83,7 +84,9 @@ class GltfWriter:
         self.data.extend(raw)
         return len(self.gltf.bufferViews) - 1
 
-    def accessor(self, array: np.ndarray, kind: str, target: int | None = None) -> int:
+    def accessor(
+        self, array: np.ndarray, kind: str, target: int | None = None, normalized: bool = False
+    ) -> int:
         a = np.ascontiguousarray(array)
         component = {"float32": 5126, "uint32": 5125, "uint16": 5123, "uint8": 5121}[a.dtype.name]
         view = self.view(a.tobytes(), target)
@@ -91,20 +94,32 @@ class GltfWriter:
         acc = self.lib.Accessor(
             bufferView=view, componentType=component, count=int(a.shape[0]), type=kind
         )
+        if normalized:
+            acc.normalized = True
         if kind == "VEC3" and a.dtype == np.float32:
             acc.min = [float(v) for v in rows.min(axis=0)]
             acc.max = [float(v) for v in rows.max(axis=0)]
         self.gltf.accessors.append(acc)
         return len(self.gltf.accessors) - 1
 
-    def mesh(self, mesh: Mesh, material: int | None = None, name: str = "") -> int:
-        """A one-primitive glTF mesh of ``mesh`` (its UVs turned to glTF's v-down)."""
+    def mesh(
+        self,
+        mesh: Mesh,
+        material: int | None = None,
+        name: str = "",
+        colors: np.ndarray | None = None,
+    ) -> int:
+        """A one-primitive glTF mesh of ``mesh`` (its UVs turned to glTF's v-down);
+        ``colors``: its COLOR_0 as given (float32, or uint8 / uint16 written normalised)."""
         uv = np.stack([mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]], axis=1).astype(np.float32)
         attrs = self.lib.Attributes(
             POSITION=self.accessor(mesh.positions, "VEC3", 34962),
             NORMAL=self.accessor(mesh.normals, "VEC3", 34962),
             TEXCOORD_0=self.accessor(uv, "VEC2", 34962),
         )
+        if colors is not None:
+            kind = f"VEC{colors.shape[1]}"
+            attrs.COLOR_0 = self.accessor(colors, kind, 34962, colors.dtype.kind == "u")
         indices = self.accessor(mesh.indices.reshape(-1), "SCALAR", 34963)
         prim = self.lib.Primitive(attributes=attrs, indices=indices, material=material)
         self.gltf.meshes.append(self.lib.Mesh(primitives=[prim], name=name or mesh.name))
@@ -273,6 +288,40 @@ def nested_hierarchy(path: str | Path, embed: bool = False) -> Path:
     return w.save(path, embed)
 
 
+# vertex_colored: the floor quad's corners (floor_quad's order) in COLOR_0, unorm16 RGBA.
+CORNER_COLORS = np.array(
+    [
+        [65535, 0, 0, 65535],
+        [0, 65535, 0, 65535],
+        [0, 0, 65535, 65535],
+        [65535, 65535, 65535, 65535],
+    ],
+    dtype=np.uint16,
+)
+VERTEX_COLOR_SUN = (0.0, -1.0, 0.0)
+
+
+def vertex_colored(path: str | Path, embed: bool = False) -> Path:
+    """The floor quad with CORNER_COLORS as COLOR_0 (white base colour, rough dielectric),
+    under a sun straight down (KHR_lights_punctual), seen by the textured floor's camera."""
+    w = GltfWriter()
+    pbr = w.lib.PbrMetallicRoughness(
+        baseColorFactor=[1.0, 1.0, 1.0, 1.0], metallicFactor=0.0, roughnessFactor=1.0
+    )
+    mat = w.material(name="painted", pbrMetallicRoughness=pbr)
+    w.node(mesh=w.mesh(floor_quad(), mat, colors=CORNER_COLORS), name="floor")
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="perspective",
+            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
+        )
+    )
+    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    return w.save(path, embed)
+
+
 def write_all(folder: str | Path) -> list[Path]:
     """Every asset into ``folder`` (made if missing): .gltf with .bin and .png, and .glb."""
     out = Path(folder)
@@ -282,6 +331,7 @@ def write_all(folder: str | Path) -> list[Path]:
         textured_spot(out / "textured_spot.glb"),
         nested_hierarchy(out / "nested_hierarchy.gltf"),
         nested_hierarchy(out / "nested_hierarchy.glb"),
+        vertex_colored(out / "vertex_colored.glb"),
     ]
 
 

@@ -417,7 +417,9 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     Every triangle mesh in the file is merged (with its scene transform applied).
     Normals come from the file where it has a normal for every vertex (renormalised;
     any zero ones are replaced by computed ones), otherwise they are computed with
-    :func:`vertex_normals`. UVs come from the file where present, else zeros.
+    :func:`vertex_normals`. UVs come from the file where present, else zeros. Vertex
+    colours (``v x y z r g b``) become ``Mesh.colors``, decoded from sRGB to linear (white
+    for the vertices of parts without them); None when the file has none.
 
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the
     path for a file that is not UTF-8 text, cannot be parsed or holds no triangles; a face

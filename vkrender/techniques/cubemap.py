@@ -234,7 +234,8 @@ class CubemapBinding:
         if buffers.maps is not None or buffers.transparent:
             raise ValueError(
                 "cube maps are rendered with untextured, opaque shading: this scene has "
-                "texture maps or transparent materials, which render_cubemap does not draw yet"
+                "texture maps, vertex colours or transparent materials, which render_cubemap "
+                "does not draw yet"
             )
         self.pass_ = pass_
         self.buffers = buffers

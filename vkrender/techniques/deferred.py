@@ -86,8 +86,8 @@ from ..gpu_scene.material_maps import (
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import (
     LIGHT_FEATURE_RANGE,
-    VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
     VERTEX_LAYOUT_WITH_ALBEDO,
+    textured_vertex_layout,
 )
 from ..gpu_scene.view import ViewBuffer
 from .display import Display
@@ -537,9 +537,9 @@ class DeferredPass:
             stages,
             render_pass.handle,
             GraphicsState(
-                vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO
-                if mask & NORMAL_MAP
-                else VERTEX_LAYOUT_WITH_ALBEDO,
+                vertex=textured_vertex_layout(
+                    bool(mask & NORMAL_MAP), "VERTEX_COLORS" in dict(key[1]), albedo=True
+                ),
                 color_count=len(render_pass.colors),
                 spec=dict(key[1]),
             ),

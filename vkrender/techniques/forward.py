@@ -24,7 +24,7 @@ from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu.samplers import Sampler
 from ..gpu_scene.material_maps import NORMAL_MAP, textured_stages
 from ..gpu_scene.prepared import PreparedScene
-from ..gpu_scene.scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED
+from ..gpu_scene.scene_buffers import VERTEX_LAYOUT, textured_vertex_layout
 from ..gpu_scene.view import ViewBuffer
 from .display import Display
 from .msaa import Attachments, MsaaResolve, multisampled_attachments
@@ -72,7 +72,9 @@ def forward_pipeline(
         blend=(1,) if shading == "transparent" else (),
         masked=(0,) if shading == "transparent" else (),
         depth_write=shading != "transparent",
-        vertex=VERTEX_LAYOUT_TEXTURED if tangents else VERTEX_LAYOUT,
+        vertex=textured_vertex_layout(bool(tangents), "VERTEX_COLORS" in features)
+        if textured
+        else VERTEX_LAYOUT,
         color_count=2,
         samples=render_pass.samples,
         spec={
