@@ -25,6 +25,7 @@ from .gpu.graph import FrameGraph, Pass, PassTimer, Resource
 from .gpu.memory import Image
 from .gpu.ownership import Owner
 from .gpu.readback import Readback
+from .gpu_scene.posing import sync_instances
 from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
 from .options import RenderOptions
@@ -243,8 +244,11 @@ class PreparedFrame(Prepared):
         self.view.set_camera(camera)
 
     def run(self) -> None:
-        """Submit the recorded frame and wait for it."""
+        """Submit the recorded frame and wait for it. Instances the scene replaced since
+        the last run at new transforms (`vkrender.io.gltf.GltfScene.pose`) are drawn
+        there (`vkrender.gpu_scene.posing`)."""
         self._check_open()
+        sync_instances(self.buffers)
         self.commands.run()
         self._ran = True
 

@@ -191,6 +191,13 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
     return out
 
 
+def instance_matrices(transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """An Instance record's model and normal matrices (column-major, 4×4) of a transform."""
+    nm = np.eye(4)
+    nm[:3, :3] = normal_matrix(transform)
+    return gl_matrix(transform), gl_matrix(nm)
+
+
 def max_baked_lights() -> int:
     """How many lights a pipeline can compile in (BAKED_MAX in glsl/lib/baked_lights.glsl)."""
     return glsl_ids("lib/baked_lights.glsl", "BAKED_")["max"]
@@ -289,7 +296,7 @@ class SceneBuffers:
             group = maps.group(inst.material) if maps is not None else None
             # Opaque instances share draws; each transparent one is a draw of its own, last.
             alone = k + 1 if inst.material.opacity < 1.0 else 0
-            by_mesh.setdefault((id(inst.mesh), group, alone), []).append(inst)
+            by_mesh.setdefault((id(inst.mesh), group, alone), []).append((k, inst))
         if self.transparent:
             by_mesh = dict(sorted(by_mesh.items(), key=lambda item: item[0][2] > 0))
         # Tangents only where a normal map needs them (the *_normal_mapped stages).
@@ -299,7 +306,13 @@ class SceneBuffers:
         vertices, indices, records, draws = [], [], [], []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
-        for (key, group, alone), insts in by_mesh.items():
+        # Which instance record each scene instance is (gpu_scene/posing.py re-poses them).
+        self.record_of = [0] * len(scene.instances)
+        self.recorded = list(scene.instances)
+        for (key, group, alone), pairs in by_mesh.items():
+            insts = [inst for _, inst in pairs]
+            for j, (k, _) in enumerate(pairs):
+                self.record_of[k] = n_inst + j
             mesh = insts[0].mesh
             if key not in bases:
                 v = np.zeros(mesh.vertex_count, dtype=record)
@@ -330,10 +343,7 @@ class SceneBuffers:
             )
             for inst in insts:
                 rec = np.zeros((), dtype=INSTANCE_DTYPE)
-                rec["model"] = gl_matrix(inst.transform)
-                nm = np.eye(4)
-                nm[:3, :3] = normal_matrix(inst.transform)
-                rec["normal_matrix"] = gl_matrix(nm)
+                rec["model"], rec["normal_matrix"] = instance_matrices(inst.transform)
                 mat, out = inst.material, rec["material"]
                 out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
                 out["f0_shininess"] = (*mat.f0, mat.shininess)
@@ -342,6 +352,32 @@ class SceneBuffers:
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
+        packed = self._features(scene, bake_lights)
+        usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        self.vertices = Buffer.from_array(
+            device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        )
+        self.indices = Buffer.from_array(
+            device, np.concatenate(indices).astype(np.uint32), vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT
+        )
+        self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
+        self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+        self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
+        f = self.frame_constants
+        f["ambient"][0] = (*scene.ambient, 0.0)
+        f["background"][0] = (*scene.background, 1.0)
+        count = np.zeros(1, LIGHT_COUNT_DTYPE)
+        count["light_count"] = len(scene.lights)
+        self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
+        # Passes that draw positions alone (the shadow cubes) read them at this stride.
+        self.vertex_layout = replace(VERTEX_LAYOUT, stride=record.itemsize)
+
+    def _features(self, scene: Scene, bake_lights: bool) -> np.ndarray:
+        """Set ``features`` (the specialisation constants that compile out what the scene
+        does not use) and ``baked_lights``; the scene's packed lights."""
+        maps = self.maps
         model_mask = 0
         for inst in scene.instances:
             model_mask |= 1 << inst.material.model_id
@@ -376,26 +412,7 @@ class SceneBuffers:
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
             self.features.update(baked_light_constants(packed[: len(scene.lights)]))
-        usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-        usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        self.vertices = Buffer.from_array(
-            device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        )
-        self.indices = Buffer.from_array(
-            device, np.concatenate(indices).astype(np.uint32), vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT
-        )
-        self.instances = Buffer.from_array(device, np.stack(records), usage_instances)
-        self.lights = Buffer.from_array(device, packed, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-        self.frame = Buffer(device, FRAME_DTYPE.itemsize, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-        self.frame_constants = self.frame.view(FRAME_DTYPE, (1,))
-        f = self.frame_constants
-        f["ambient"][0] = (*scene.ambient, 0.0)
-        f["background"][0] = (*scene.background, 1.0)
-        count = np.zeros(1, LIGHT_COUNT_DTYPE)
-        count["light_count"] = len(scene.lights)
-        self.light_count = Buffer.from_array(device, count, usage_storage, name="light_count")
-        # Passes that draw positions alone (the shadow cubes) read them at this stride.
-        self.vertex_layout = replace(VERTEX_LAYOUT, stride=record.itemsize)
+        return packed
 
     def record_draws(
         self,

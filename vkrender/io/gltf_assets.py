@@ -7,6 +7,8 @@ tests and the gallery use.
 * `nested_hierarchy`: meshes under a node hierarchy with a translation, a rotation
   quaternion, a non-uniform scale and a matrix node, lit by a directional light.
 * `vertex_colored`: the floor quad with a colour per corner (COLOR_0, unorm16 RGBA).
+* `animated_boxes`: a box and its child under two animations (every interpolation, every
+  TRS path).
 
 ``python -m vkrender.io.gltf_assets DIR`` writes both (``.gltf`` + ``.bin`` + ``.png``, and
 ``.glb``) into DIR. The node parameters are module constants, so a test can compose them
@@ -322,6 +324,88 @@ def vertex_colored(path: str | Path, embed: bool = False) -> Path:
     return w.save(path, embed)
 
 
+# animated_boxes: keyframe times and values of its two animations (see the function).
+SPIN_TIMES = np.array([0.0, 1.0, 2.5], dtype=np.float32)
+SPIN_ROTATIONS = np.array(  # about +Y by 0°, 120°, 330° (q · q < 0 on the last leg)
+    [
+        [0.0, math.sin(math.radians(a) / 2), 0.0, math.cos(math.radians(a) / 2)]
+        for a in (0, 120, 330)
+    ],
+    dtype=np.float32,
+)
+HOP_TIMES = np.array([0.0, 0.5, 2.0], dtype=np.float32)
+HOP_TRANSLATIONS = np.array([[0.0, 0.0, 0.0], [0.5, 0.2, 0.0], [-0.4, 0.1, 0.3]], dtype=np.float32)
+BOB_TIMES = np.array([0.0, 1.0, 3.0], dtype=np.float32)
+BOB_CUBIC = np.array(  # per keyframe: in-tangent, value, out-tangent (child translation)
+    [
+        [[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 2.0, 0.0]],
+        [[0.0, -1.0, 0.5], [1.0, 2.0, 0.5], [0.5, 0.0, 0.0]],
+        [[1.0, 0.0, 0.0], [1.2, 1.0, -0.5], [0.0, 0.0, 0.0]],
+    ],
+    dtype=np.float32,
+)
+GROW_TIMES = np.array([0.5, 2.0], dtype=np.float32)
+GROW_SCALES = np.array([[1.0, 1.0, 1.0], [0.5, 1.5, 1.0]], dtype=np.float32)
+SHUFFLE_TIMES = np.array([0.0, 1.0], dtype=np.float32)
+SHUFFLE_TRANSLATIONS = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]], dtype=np.float32)
+
+
+def animated_boxes(path: str | Path) -> Path:
+    """A box ("spinner", node 0) with a child box ("bob", node 1). Animation 0 ("dance"):
+    the spinner's rotation LINEAR (slerp) over SPIN_*, its translation STEP over HOP_*, the
+    child's translation CUBICSPLINE over BOB_*, its scale LINEAR over GROW_*. Animation 1
+    ("shuffle"): the spinner's translation LINEAR over SHUFFLE_*. A sun from above."""
+    w = GltfWriter()
+    grey = w.material(
+        name="grey",
+        pbrMetallicRoughness=w.lib.PbrMetallicRoughness(
+            baseColorFactor=[0.7, 0.7, 0.7, 1.0], metallicFactor=0.0, roughnessFactor=1.0
+        ),
+    )
+    box = w.mesh(cube(0.6), grey, "box")
+    spinner = w.node(mesh=box, name="spinner")
+    bob = w.node(root=False, mesh=box, translation=[1.0, 1.0, 0.0], name="bob")
+    w.gltf.nodes[spinner].children = [bob]
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+
+    def sampler(times: np.ndarray, values: np.ndarray, kind: str, interpolation: str) -> Any:
+        flat = values.reshape(-1, values.shape[-1])
+        return w.lib.AnimationSampler(
+            input=w.accessor(times, "SCALAR"),
+            output=w.accessor(flat, kind),
+            interpolation=interpolation,
+        )
+
+    def channel(sampler: int, node: int, path: str) -> Any:
+        return w.lib.AnimationChannel(
+            sampler=sampler, target=w.lib.AnimationChannelTarget(node=node, path=path)
+        )
+
+    dance = [
+        sampler(SPIN_TIMES, SPIN_ROTATIONS, "VEC4", "LINEAR"),
+        sampler(HOP_TIMES, HOP_TRANSLATIONS, "VEC3", "STEP"),
+        sampler(BOB_TIMES, BOB_CUBIC, "VEC3", "CUBICSPLINE"),
+        sampler(GROW_TIMES, GROW_SCALES, "VEC3", "LINEAR"),
+    ]
+    paths = [(spinner, "rotation"), (spinner, "translation"), (bob, "translation"), (bob, "scale")]
+    w.gltf.animations.append(
+        w.lib.Animation(
+            name="dance",
+            samplers=dance,
+            channels=[channel(i, node, p) for i, (node, p) in enumerate(paths)],
+        )
+    )
+    w.gltf.animations.append(
+        w.lib.Animation(
+            name="shuffle",
+            samplers=[sampler(SHUFFLE_TIMES, SHUFFLE_TRANSLATIONS, "VEC3", "LINEAR")],
+            channels=[channel(0, spinner, "translation")],
+        )
+    )
+    return w.save(path)
+
+
 def write_all(folder: str | Path) -> list[Path]:
     """Every asset into ``folder`` (made if missing): .gltf with .bin and .png, and .glb."""
     out = Path(folder)
@@ -332,6 +416,7 @@ def write_all(folder: str | Path) -> list[Path]:
         nested_hierarchy(out / "nested_hierarchy.gltf"),
         nested_hierarchy(out / "nested_hierarchy.glb"),
         vertex_colored(out / "vertex_colored.glb"),
+        animated_boxes(out / "animated_boxes.glb"),
     ]
 
 

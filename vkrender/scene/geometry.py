@@ -474,6 +474,17 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     if not parts:
         raise ValueError(f"OBJ file {str(file)!r} contains no triangle faces")
 
+    try:
+        return _merged(parts, file.stem)
+    except ValueError as exc:
+        raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
+
+
+def _merged(
+    parts: list[tuple[NDArray, NDArray, NDArray, NDArray, NDArray | None]], name: str
+) -> Mesh:
+    """One Mesh of the OBJ parts (`_obj_part`), indices offset; colours where any part
+    has them (white for the others)."""
     positions, normals, uvs, indices, colors = [], [], [], [], []
     offset = 0
     colored = any(part[4] is not None for part in parts)
@@ -486,17 +497,14 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
         uvs.append(part_uvs)
         indices.append(part_indices + offset)
         offset += part_positions.shape[0]
-    try:
-        return Mesh(
-            positions=np.concatenate(positions),
-            normals=np.concatenate(normals),
-            uvs=np.concatenate(uvs),
-            indices=np.concatenate(indices),
-            name=file.stem,
-            colors=np.concatenate(colors) if colored else None,
-        )
-    except ValueError as exc:
-        raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
+    return Mesh(
+        positions=np.concatenate(positions),
+        normals=np.concatenate(normals),
+        uvs=np.concatenate(uvs),
+        indices=np.concatenate(indices),
+        name=name,
+        colors=np.concatenate(colors) if colored else None,
+    )
 
 
 _OBJ_ELEMENTS = {"v": "vertices", "vt": "texture coordinates", "vn": "normals"}
