@@ -205,7 +205,12 @@ class PreparedFrame(Prepared):
             if self.culling is not None
             else self.binding.passes(backdrop)
         )
-        passes: list[Pass] = [*before, *self.buffers.shadows.passes(), *technique_passes]
+        passes: list[Pass] = [
+            *self.buffers.deformers.passes(),
+            *before,
+            *self.buffers.shadows.passes(),
+            *technique_passes,
+        ]
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
         passes += after
@@ -249,6 +254,7 @@ class PreparedFrame(Prepared):
         there (`vkrender.gpu_scene.posing`)."""
         self._check_open()
         sync_instances(self.buffers)
+        self.buffers.deformers.sync()
         self.commands.run()
         self._ran = True
 
@@ -313,6 +319,7 @@ class PreparedCubemap(Prepared):
         self.timer = self.own(PassTimer(device))
         self.commands = self.own(CommandBuffer(device))
         passes = [
+            *self.buffers.deformers.passes(),
             *self.buffers.shadows.passes(),
             *self.binding.passes(),
             *self.readback.passes(),
@@ -323,8 +330,10 @@ class PreparedCubemap(Prepared):
         self._opened()
 
     def run(self) -> None:
-        """Submit the recorded cube map frame and wait for it."""
+        """Submit the recorded cube map frame and wait for it (the scene's current pose)."""
         self._check_open()
+        sync_instances(self.buffers)
+        self.buffers.deformers.sync()
         self.commands.run()
 
     def faces(self) -> np.ndarray:

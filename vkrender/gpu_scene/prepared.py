@@ -3,10 +3,11 @@ shadow-casting point lights and its prefiltered environment, with the specialisa
 constants of all three.
 
 `PreparedScene` is what a technique draws. It extends `SceneBuffers` (the geometry,
-instances, lights and maps a technique binds) with the two parts that are rendered or
-computed from them: `ShadowMaps` draws the buffers' meshes, `EnvironmentMaps` prefilters
-the scene's environment. Built here rather than inside `SceneBuffers`, so each of those
-modules depends on the buffers and never the other way round.
+instances, lights and maps a technique binds) with the parts that are rendered or computed
+from them: `Deformers` blend the meshes with morph targets or skins (the frame's first
+passes), `ShadowMaps` draws the buffers' meshes, `EnvironmentMaps` prefilters the scene's
+environment. Built here rather than inside `SceneBuffers`, so each of those modules
+depends on the buffers and never the other way round.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from ..gpu.device import Device
 from ..scene.lights import PointLight
 from ..scene.scene import Scene
+from .deform import Deformers
 from .environment import EnvironmentMaps
 from .scene_buffers import SceneBuffers
 from .shadows import ShadowMaps
@@ -33,11 +35,17 @@ class PreparedScene(SceneBuffers):
                 for light in scene.lights
                 if isinstance(light, PointLight) and light.shadows
             ]
-            self.shadows = ShadowMaps(self, casters, self.vertex_layout)
+            self.deformers = Deformers(device, self.vertices, self.vertex_record, self.deformed)
+            try:
+                self.shadows = ShadowMaps(self, casters, self.vertex_layout)
+            except BaseException:
+                self.deformers.close()
+                raise
             try:
                 self.environment = EnvironmentMaps(device, scene.environment)
             except BaseException:
                 self.shadows.close()
+                self.deformers.close()
                 raise
         except BaseException:
             super().close()
@@ -48,4 +56,5 @@ class PreparedScene(SceneBuffers):
     def close(self) -> None:
         self.environment.close()
         self.shadows.close()
+        self.deformers.close()
         super().close()

@@ -24,7 +24,7 @@ from ..gpu.device import Device
 from ..gpu.layouts import gl_matrix
 from ..gpu.memory import Buffer
 from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
-from ..scene.geometry import vertex_tangents
+from ..scene.geometry import Mesh, vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Scene
@@ -303,6 +303,8 @@ class SceneBuffers:
         tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
         self.tangents = tangents
         record = vertex_dtype(tangents, self.colors)
+        self.vertex_record = record
+        self.deformed: list[tuple[Mesh, int]] = []  # (mesh, first vertex): gpu_scene/deform
         vertices, indices, records, draws = [], [], [], []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
@@ -326,6 +328,8 @@ class SceneBuffers:
                 vertices.append(v)
                 indices.append(mesh.indices.reshape(-1))
                 bases[key] = (v_base, i_base)
+                if mesh.deformation is not None:
+                    self.deformed.append((mesh, v_base))
                 v_base += mesh.vertex_count
                 i_base += mesh.indices.size
             first_vertex, first_index = bases[key]
@@ -355,9 +359,10 @@ class SceneBuffers:
         packed = self._features(scene, bake_lights)
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        self.vertices = Buffer.from_array(
-            device, np.concatenate(vertices), vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        )
+        vertex_usage = vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        if self.deformed:  # written by the deform pre-pass
+            vertex_usage |= vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        self.vertices = Buffer.from_array(device, np.concatenate(vertices), vertex_usage)
         self.indices = Buffer.from_array(
             device, np.concatenate(indices).astype(np.uint32), vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT
         )

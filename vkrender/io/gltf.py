@@ -63,15 +63,22 @@ How glTF maps onto the renderer:
   default ambient level, 0.03 (glTF has none).
 
 * **Animations** (`vkrender.io.gltf_animation`, samplers in `vkrender.scene.animation`):
-  translation / rotation / scale channels with STEP, LINEAR (slerp for rotations) and
+  translation / rotation / scale / weights channels with STEP, LINEAR (slerp for rotations) and
   CUBICSPLINE interpolation. ``load(path, animation=N, time=T)`` poses the scene at T
   seconds (lights and cameras at their nodes' posed places); ``GltfScene.pose(T)``
   re-poses the loaded scene's instances in place, and a frame prepared from it picks the
   new transforms up on its next ``run()`` without re-recording. A node scaled to zero is
   drawn at a sub-pixel scale (an instance needs an invertible transform).
 
-Not read: skins, morph targets (both noted; meshes are drawn in their rest shape),
-KHR_materials_* other than emissive_strength (noted when present). A file whose
+* **Morph targets and skins** (`vkrender.scene.deformation`, blended on the GPU by the
+  deform pre-pass, `vkrender.gpu_scene.deform`): POSITION and NORMAL deltas with the
+  node's ``weights``, else the mesh's, else zeros, or a ``weights`` channel's (TANGENT
+  deltas are noted: tangents are derived); JOINTS_0/WEIGHTS_0 and _1 with the skin's
+  inverse bind matrices, skinned normals and tangents. A skinned mesh ignores its node's
+  transform (glTF §3.7.3). Every deformed node gets a Mesh of its own. Weights of the
+  wrong count and joints beyond the skin raise `SceneFileError`.
+
+Not read: KHR_materials_* other than emissive_strength (noted when present). A file whose
 ``extensionsRequired`` names an extension not read here is refused.
 """
 
@@ -91,31 +98,29 @@ from numpy.typing import NDArray
 
 from ..errors import SceneFileError
 from ..scene.animation import Animation
-from ..scene.camera import MAX_DEPTH_RATIO, Camera
+from ..scene.camera import Camera
 from ..scene.geometry import Mesh
 from ..scene.lights import (
-    MAX_RANGE,
-    MIN_CONE_GAP_DEG,
-    MIN_RANGE,
     DirectionalLight,
-    Light,
-    PointLight,
-    SpotLight,
 )
 from ..scene.materials import Material
 from ..scene.scene import Instance, Scene
 from ..scene.transforms import transform_points
 from .gltf_accessors import COMPONENT_DTYPES, TYPE_SIZES, GltfDocument
 from .gltf_animation import (
+    Placement,
     Rig,
     RigNode,
+    Skin,
     check_time,
-    drawable,
+    posed_instances,
     quaternion_matrix,
     read_animations,
+    read_skins,
 )
 from .gltf_materials import BLEND_MAP_OPACITY, MaterialReader
 from .gltf_meshes import TRIANGLE_FAN, TRIANGLE_STRIP, TRIANGLES, MeshReader
+from .gltf_punctual import read_camera, read_light
 
 __all__ = [
     "BLEND_MAP_OPACITY",
@@ -146,15 +151,6 @@ DEFAULT_LIGHTS = (
 )
 
 
-@dataclass(frozen=True)
-class Placement:
-    """One instance the file draws: the rig placement of its node, its mesh and material."""
-
-    rig_index: int
-    mesh: Mesh
-    material: Material
-
-
 @dataclass
 class GltfScene:
     """A loaded glTF file: the scene, its cameras by glTF index (None where no node of the
@@ -172,6 +168,7 @@ class GltfScene:
     placements: list[Placement] = field(default_factory=list)
     animation: int | None = None
     time: float | None = None
+    skins: list[Skin] = field(default_factory=list)
 
     def camera(self, index: int | None = None) -> Camera:
         """glTF camera ``index``; None: camera 0 if the file has a placed one, else the
@@ -198,9 +195,8 @@ class GltfScene:
         t = check_time(self.path, time)
         assert self.rig is not None
         values = self.animations[index].evaluate(t) if index is not None else {}
-        worlds = self.rig.worlds(values)
-        for k, p in enumerate(self.placements):
-            self.scene.instances[k] = Instance(p.mesh, p.material, drawable(worlds[p.rig_index]))
+        posed = posed_instances(self.rig, self.placements, self.skins, values)
+        self.scene.instances[: len(posed)] = posed
         self.animation, self.time = index, t
 
     def _animation_index(self, index: Any) -> int | None:
@@ -307,6 +303,7 @@ class _Loader:
         self.notes: list[str] = []
         self.gltf: Any = None
         self.blob: bytes | None = None
+        self.raw: dict[str, Any] = {}
 
     def fail(self, problem: str) -> SceneFileError:
         return SceneFileError(self.path, problem)
@@ -343,6 +340,7 @@ class _Loader:
             raise self.fail(f"not valid JSON: {exc.msg} at line {exc.lineno}") from None
         if not isinstance(raw, dict):
             raise self.fail("the JSON is not an object")
+        self.raw = raw  # what pygltflib does not keep (a node's morph weights)
         version = str((raw.get("asset") or {}).get("version", ""))
         if not version.startswith("2."):
             raise self.fail(f"asset.version is {version!r}; only glTF 2.x is read")
@@ -395,66 +393,6 @@ class _Loader:
             raise self.fail(".glb has no JSON chunk")
         return text, blob
 
-    # -- lights and cameras --------------------------------------------------------------
-
-    def light(self, index: Any, world: NDArray[np.float64]) -> Light:
-        lights = ((self.gltf.extensions or {}).get("KHR_lights_punctual") or {}).get("lights")
-        lights = lights or []
-        if not isinstance(index, int) or not 0 <= index < len(lights):
-            raise self.fail(f"KHR_lights_punctual light {index} does not exist")
-        spec = lights[index]
-        what = f"light {index} ({spec.get('name', '')!r})"
-        try:
-            color = _vec3(spec.get("color", (1.0, 1.0, 1.0)))
-            intensity = float(spec.get("intensity", 1.0)) / math.pi * self.light_scale
-            position = _vec3(world[:3, 3])
-            axis = world[:3, :3] @ np.array([0.0, 0.0, -1.0])
-            direction = _vec3(axis / np.linalg.norm(axis))
-            kind = spec.get("type")
-            bound = spec.get("range")
-            reach = None if bound is None else min(max(float(bound), MIN_RANGE), MAX_RANGE)
-            if kind == "directional":
-                return DirectionalLight(direction, color, intensity)
-            if kind == "point":
-                return PointLight(position, color, intensity, range=reach)
-            if kind == "spot":
-                cone = spec.get("spot") or {}
-                outer = math.degrees(float(cone.get("outerConeAngle", math.pi / 4)))
-                inner = math.degrees(float(cone.get("innerConeAngle", 0.0)))
-                outer = min(max(outer, MIN_CONE_GAP_DEG), 90.0)
-                inner = min(max(inner, 0.0), outer - MIN_CONE_GAP_DEG)
-                return SpotLight(position, direction, color, intensity, inner, outer, range=reach)
-        except (TypeError, ValueError) as exc:
-            raise self.fail(f"{what}: {exc}") from None
-        raise self.fail(f"{what}: type {kind!r} is not point, spot or directional")
-
-    def camera(self, index: Any, world: NDArray[np.float64], far_hint: float) -> Camera:
-        cams = self.gltf.cameras or []
-        if not isinstance(index, int) or not 0 <= index < len(cams):
-            raise self.fail(f"camera {index} does not exist ({len(cams)} cameras)")
-        cam = cams[index]
-        what = f"camera {index} ({cam.name or ''!r})"
-        eye = world[:3, 3]
-        forward = world[:3, :3] @ np.array([0.0, 0.0, -1.0])
-        up = world[:3, :3] @ np.array([0.0, 1.0, 0.0])
-        target = eye + forward / np.linalg.norm(forward)
-        try:
-            if cam.type == "orthographic" and cam.orthographic is not None:
-                o = cam.orthographic
-                return Camera(
-                    eye, target, up, near=float(o.znear), far=float(o.zfar),
-                    ortho_height=2.0 * float(o.ymag),
-                )  # fmt: skip
-            if cam.type == "perspective" and cam.perspective is not None:
-                p = cam.perspective
-                near = float(p.znear)
-                far = float(p.zfar) if p.zfar is not None else max(far_hint, 2.0 * near)
-                far = min(far, near * MAX_DEPTH_RATIO)
-                return Camera(eye, target, up, math.degrees(float(p.yfov)), near, far)
-        except (TypeError, ValueError) as exc:
-            raise self.fail(f"{what}: {exc}") from None
-        raise self.fail(f"{what}: type {cam.type!r} without its perspective/orthographic block")
-
     # -- the scene -----------------------------------------------------------------------
 
     def load(self, scene_index: int | None, animation: int | None, time: float | None) -> GltfScene:
@@ -462,10 +400,8 @@ class _Loader:
         self.doc = GltfDocument(self.path, self.gltf, self.blob, self.notes)
         self.materials = MaterialReader(self.doc)
         self.meshes = MeshReader(self.doc)
-        g = self.gltf
-        if g.skins:
-            self.note("skins are not read: skinned meshes are drawn in their rest pose")
         animations = read_animations(self.doc)
+        skins = read_skins(self.doc)
         if time is not None and animation is None:
             animation = 0
         if animation is not None:
@@ -474,12 +410,12 @@ class _Loader:
         values = animations[animation].evaluate(float(time or 0.0)) if animation is not None else {}
         worlds = rig.worlds(values)
         scene = Scene(ambient=(0.03, 0.03, 0.03))
-        placements = self._instances(rig, worlds, scene, collapse=bool(animations))
-        if not scene.instances:
+        placements = self._placements(rig, worlds, skins, collapse=bool(animations))
+        if not placements:
             raise self.fail("no geometry: no node of the scene draws a triangle")
-        corners = np.concatenate(
-            [transform_points(inst.transform, inst.mesh.positions) for inst in scene.instances]
-        )
+        _check_weight_channels(self.doc, animations, placements)
+        scene.instances = posed_instances(rig, placements, skins, values)
+        corners = np.concatenate([_world_points(inst) for inst in scene.instances])
         bounds = (corners.min(axis=0), corners.max(axis=0))
         cameras = self._cameras_and_lights(rig, worlds, scene, bounds)
         default_lights = not scene.lights
@@ -488,7 +424,7 @@ class _Loader:
                 scene.add_light(light)
         return GltfScene(
             self.path, scene, cameras, bounds, self.notes, default_lights, animations, rig,
-            placements, animation, None if animation is None else float(time or 0.0),
+            placements, animation, None if animation is None else float(time or 0.0), skins,
         )  # fmt: skip
 
     def _roots(self, scene_index: int | None) -> list[Any]:
@@ -526,14 +462,15 @@ class _Loader:
                 stack.append((c, here, (*path, i)))
         return placed
 
-    def _instances(
-        self, rig: Rig, worlds: list[NDArray[np.float64]], scene: Scene, collapse: bool
+    def _placements(
+        self, rig: Rig, worlds: list[NDArray[np.float64]], skins: list[Skin], collapse: bool
     ) -> list[Placement]:
-        """The scene's instances, one per triangle primitive of every mesh node; a node
-        with a singular world matrix is skipped (noted), or in an animated file drawn
-        collapsed (`gltf_animation.drawable`) so that a later pose can show it."""
+        """What the scene draws, one placement per triangle primitive of every mesh node;
+        a node with a singular world matrix is skipped (noted), or in an animated file
+        drawn collapsed (`gltf_animation.drawable`) so that a later pose can show it."""
         nodes = self.gltf.nodes or []
         meshes = self.gltf.meshes or []
+        placed = {rn.node for rn in rig.nodes}
         placements: list[Placement] = []
         for r, (rn, world) in enumerate(zip(rig.nodes, worlds, strict=True)):
             i, node = rn.node, nodes[rn.node]
@@ -542,21 +479,60 @@ class _Loader:
             if not isinstance(node.mesh, int) or not 0 <= node.mesh < len(meshes):
                 raise self.fail(f"node {i}: mesh {node.mesh} does not exist")
             gmesh = meshes[node.mesh]
-            if getattr(gmesh, "weights", None) or any(p.targets for p in gmesh.primitives):
-                self.note("morph targets are not read: meshes are drawn in their base shape")
-            if abs(np.linalg.det(world[:3, :3])) < 1e-12 and not collapse:
+            skin = self._skin_of(i, node, skins, placed)
+            weights = self._rest_weights(i, node, gmesh)
+            if abs(np.linalg.det(world[:3, :3])) < 1e-12 and not collapse and skin is None:
                 self.note(f"node {i}: a singular (zero-scale) transform, not drawn")
                 continue
-            mirrored = bool(np.linalg.det(world[:3, :3]) < 0)
+            mirrored = skin is None and bool(np.linalg.det(world[:3, :3]) < 0)
+            deformed = skin is not None or weights is not None
+            joints = 0 if skin is None else len(skins[skin].joints)
             for k, prim in enumerate(gmesh.primitives):
                 material, needs = self.materials.material(prim.material)
-                mesh = self.meshes.mesh(node.mesh, k, needs, mirrored)
+                owner = i if deformed else None
+                mesh = self.meshes.mesh(node.mesh, k, needs, mirrored, owner, joints)
                 if mesh is None:
                     continue
                 material = self._vertex_alpha(material, mesh, needs.blend)
-                scene.add(mesh, material, drawable(world))
-                placements.append(Placement(r, mesh, material))
+                placements.append(Placement(r, mesh, material, i, skin, weights))
         return placements
+
+    def _skin_of(self, i: int, node: Any, skins: list[Skin], placed: set[int]) -> int | None:
+        """Node ``i``'s skin index (its joints all placed in the scene), or None."""
+        if node.skin is None:
+            return None
+        if not isinstance(node.skin, int) or not 0 <= node.skin < len(skins):
+            raise self.fail(f"node {i}: skin {node.skin} does not exist ({len(skins)} skins)")
+        missing = [j for j in skins[node.skin].joints if j not in placed]
+        if missing:
+            raise self.fail(f"skin {node.skin}: joint node {missing[0]} is not in the scene")
+        return int(node.skin)
+
+    def _rest_weights(self, i: int, node: Any, gmesh: Any) -> NDArray[np.float64] | None:
+        """The morph weights of node ``i`` when no animation sets them: the node's, else
+        the mesh's, else zeros; None for a mesh without morph targets. Their count must be
+        the targets' (every primitive of a mesh has as many)."""
+        counts = {len(p.targets or []) for p in gmesh.primitives}
+        if counts == {0}:
+            return None
+        if len(counts) != 1:
+            raise self.fail(f"node {i}: its mesh's primitives have {sorted(counts)} targets")
+        n = counts.pop()
+        raw_nodes = self.raw.get("nodes")
+        raw_node = raw_nodes[i] if isinstance(raw_nodes, list) and i < len(raw_nodes) else {}
+        node_weights = raw_node.get("weights") if isinstance(raw_node, dict) else None
+        for what, weights in (("node", node_weights), ("mesh", gmesh.weights)):
+            if weights is not None:
+                if not isinstance(weights, list):
+                    raise self.fail(f"node {i}: its {what} weights are not a list of numbers")
+                w = np.asarray(weights, dtype=np.float64)
+                if w.shape != (n,) or not np.all(np.isfinite(w)):
+                    raise self.fail(
+                        f"node {i}: its {what} weights are {len(weights)} numbers for {n} "
+                        "morph targets"
+                    )
+                return w
+        return np.zeros(n)
 
     def _vertex_alpha(self, material: Material, mesh: Mesh, blend: bool) -> Material:
         """A BLEND material drawn transparent where its vertex colours' alpha is below 1
@@ -581,14 +557,13 @@ class _Loader:
         for rn, world in zip(rig.nodes, worlds, strict=True):
             node = nodes[rn.node]
             if node.camera is not None:
-                cam = self.camera(
-                    node.camera, world, far_hint + float(np.linalg.norm(world[:3, 3]))
-                )
+                far = far_hint + float(np.linalg.norm(world[:3, 3]))
+                cam = read_camera(self.doc, node.camera, world, far)
                 if cameras[node.camera] is None:
                     cameras[node.camera] = cam
             ext = (node.extensions or {}).get("KHR_lights_punctual")
             if ext is not None:
-                scene.add_light(self.light(ext.get("light"), world))
+                scene.add_light(read_light(self.doc, ext.get("light"), world, self.light_scale))
         return cameras
 
 
@@ -596,3 +571,33 @@ def _vec3(values: Any) -> tuple[float, float, float]:
     """Three floats (a TypeError / ValueError for anything else)."""
     x, y, z = (float(c) for c in values)
     return (x, y, z)
+
+
+def _world_points(inst: Instance) -> NDArray[np.float64]:
+    """An instance's vertices in world space, in the pose its deformation holds."""
+    mesh = inst.mesh
+    if mesh.deformation is None:
+        return transform_points(inst.transform, mesh.positions)
+    positions, _ = mesh.deformation.posed(mesh.positions, mesh.normals)
+    return transform_points(inst.transform, positions)
+
+
+def _check_weight_channels(
+    doc: GltfDocument, animations: list[Animation], placements: list[Placement]
+) -> None:
+    """Every ``weights`` channel has as many values a keyframe as its node's mesh has
+    morph targets."""
+    targets = {p.node: len(p.rest_weights) for p in placements if p.rest_weights is not None}
+    for a, anim in enumerate(animations):
+        for c in anim.channels:
+            if c.path != "weights":
+                continue
+            want = targets.get(c.node)
+            have = c.sampler.values.shape[-1]
+            if want is None:
+                doc.note(f"animation {a}: weights of node {c.node}, which has no morph targets")
+            elif have != want:
+                raise doc.fail(
+                    f"animation {a} ({anim.name!r}): the weights channel of node {c.node} has "
+                    f"{have} values a keyframe, its mesh {want} morph targets"
+                )

@@ -15,6 +15,9 @@ from numpy.typing import NDArray
 
 from ..errors import SceneFileError
 from ..scene.animation import INTERPOLATIONS, PATHS, Animation, Channel, Sampler
+from ..scene.geometry import Mesh
+from ..scene.materials import Material
+from ..scene.scene import Instance
 from .gltf_accessors import GltfDocument
 
 COLLAPSED_SCALE = 1e-4
@@ -159,3 +162,80 @@ def check_time(path: Path, time: Any) -> float:
             path, f"animation time must be a finite number of seconds, got {time!r}"
         )
     return float(time)
+
+
+@dataclass(frozen=True)
+class Skin:
+    """A glTF skin: its joints (node indices) and their inverse bind matrices (J, 4, 4)."""
+
+    joints: tuple[int, ...]
+    inverse_binds: NDArray[np.float64]
+
+
+def read_skins(doc: GltfDocument) -> list[Skin]:
+    """Every skin of the document, its joints and inverse bind matrices checked."""
+    nodes = doc.gltf.nodes or []
+    out = []
+    for i, gs in enumerate(doc.gltf.skins or []):
+        what = f"skin {i} ({gs.name or ''!r})"
+        joints = list(gs.joints or [])
+        if not joints:
+            raise doc.fail(f"{what} has no joints")
+        for j in joints:
+            if not isinstance(j, int) or not 0 <= j < len(nodes):
+                raise doc.fail(f"{what}: joint node {j} does not exist")
+        if gs.inverseBindMatrices is None:
+            binds = np.tile(np.eye(4), (len(joints), 1, 1))
+        else:
+            m = doc.accessor(gs.inverseBindMatrices)
+            if m.shape != (len(joints), 16) or m.dtype.kind != "f":
+                raise doc.fail(
+                    f"{what}: inverseBindMatrices must be {len(joints)} float MAT4, "
+                    f"got {m.shape[0]} × {m.shape[1]}"
+                )
+            binds = m.reshape(-1, 4, 4).transpose(0, 2, 1)  # column-major
+        out.append(Skin(tuple(joints), binds))
+    return out
+
+
+@dataclass(frozen=True)
+class Placement:
+    """One instance the file draws: the rig placement of its node (glTF index ``node``),
+    its mesh and material; ``skin``: the node's skin; ``rest_weights``: its morph weights
+    when no animation sets them (the node's ``weights``, else the mesh's, else zeros)."""
+
+    rig_index: int
+    mesh: Mesh
+    material: Material
+    node: int = -1
+    skin: int | None = None
+    rest_weights: NDArray[np.float64] | None = None
+
+
+def posed_instances(
+    rig: Rig,
+    placements: list[Placement],
+    skins: list[Skin],
+    values: dict[tuple[int, str], NDArray[np.float64]],
+) -> list[Instance]:
+    """The instances of ``placements`` under an animation's ``values``: node transforms,
+    and in each deformed mesh's `Deformation` the morph weights and joint matrices (a
+    skinned instance's transform is the identity: its joints place it)."""
+    worlds = rig.worlds(values)
+    world_of: dict[int, NDArray[np.float64]] = {}
+    for rn, world in zip(rig.nodes, worlds, strict=True):
+        world_of.setdefault(rn.node, world)
+    out = []
+    for p in placements:
+        d = p.mesh.deformation
+        if d is not None and d.target_count and p.rest_weights is not None:
+            d.set_weights(values.get((p.node, "weights"), p.rest_weights))
+        transform = drawable(worlds[p.rig_index])
+        if p.skin is not None and d is not None:
+            skin = skins[p.skin]
+            d.joint_matrices = np.stack(
+                [world_of[j] @ ibm for j, ibm in zip(skin.joints, skin.inverse_binds, strict=True)]
+            )
+            transform = np.eye(4)
+        out.append(Instance(p.mesh, p.material, transform))
+    return out

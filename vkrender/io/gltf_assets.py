@@ -9,6 +9,8 @@ tests and the gallery use.
 * `vertex_colored`: the floor quad with a colour per corner (COLOR_0, unorm16 RGBA).
 * `animated_boxes`: a box and its child under two animations (every interpolation, every
   TRS path).
+* `morphing_plane`: a plane with two morph targets, mesh weights and a weights animation.
+* `skinned_column`: a column on a two-joint skin, bent by its animation.
 
 ``python -m vkrender.io.gltf_assets DIR`` writes both (``.gltf`` + ``.bin`` + ``.png``, and
 ``.glb``) into DIR. The node parameters are module constants, so a test can compose them
@@ -90,7 +92,8 @@ class GltfWriter:
         self, array: np.ndarray, kind: str, target: int | None = None, normalized: bool = False
     ) -> int:
         a = np.ascontiguousarray(array)
-        component = {"float32": 5126, "uint32": 5125, "uint16": 5123, "uint8": 5121}[a.dtype.name]
+        names = {"float32": 5126, "uint32": 5125, "uint16": 5123, "uint8": 5121}
+        component = names[a.dtype.name]
         view = self.view(a.tobytes(), target)
         rows = a.reshape(a.shape[0], -1)
         acc = self.lib.Accessor(
@@ -406,6 +409,147 @@ def animated_boxes(path: str | Path) -> Path:
     return w.save(path)
 
 
+# morphing_plane: a 2 × 2 plane, 5 × 5 vertices; target 0 lifts by MORPH_LIFT · (1 − r²),
+# target 1 shears x by MORPH_SHEAR · z and tilts its normals; mesh weights MORPH_WEIGHTS;
+# animation 0 ("breathe") keys the weights LINEAR.
+MORPH_LIFT, MORPH_SHEAR = 0.6, 0.4
+MORPH_WEIGHTS = (0.25, 0.5)
+MORPH_TIMES = np.array([0.0, 1.0, 2.0], dtype=np.float32)
+MORPH_KEYS = np.array([[0.0, 0.0], [1.0, 0.5], [0.2, 1.0]], dtype=np.float32)
+
+
+def morph_base() -> Mesh:
+    """The morphing plane's base mesh: 5 × 5 vertices over x, z in [−1, 1], y = 0, +Y."""
+    n = 5
+    x, z = np.meshgrid(np.linspace(-1.0, 1.0, n), np.linspace(-1.0, 1.0, n))
+    positions = np.stack([x.ravel(), np.zeros(n * n), z.ravel()], axis=1)
+    uvs = np.stack([(x.ravel() + 1) / 2, (1 - z.ravel()) / 2], axis=1)
+    quads = [(r * n + c, (r + 1) * n + c, (r + 1) * n + c + 1, r * n + c + 1)
+             for r in range(n - 1) for c in range(n - 1)]  # fmt: skip
+    tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
+    normals = np.tile([0.0, 1.0, 0.0], (n * n, 1))
+    return Mesh(positions, normals, uvs, np.array(tris), "sheet")
+
+
+def morph_deltas(base: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Target 0's POSITION deltas, target 1's POSITION and NORMAL deltas (float32)."""
+    x, z = base.positions[:, 0], base.positions[:, 2]
+    lift = np.zeros_like(base.positions)
+    lift[:, 1] = MORPH_LIFT * (1.0 - (x * x + z * z) / 2.0)
+    shear = np.zeros_like(base.positions)
+    shear[:, 0] = MORPH_SHEAR * z
+    tilt = np.zeros_like(base.positions)
+    tilt[:, 0] = -0.3
+    return lift.astype(np.float32), shear.astype(np.float32), tilt.astype(np.float32)
+
+
+def morphing_plane(path: str | Path) -> Path:
+    """The morphing plane (see the constants), with a sun from above."""
+    w = GltfWriter()
+    grey = w.material(
+        name="grey",
+        pbrMetallicRoughness=w.lib.PbrMetallicRoughness(
+            baseColorFactor=[0.7, 0.7, 0.7, 1.0], metallicFactor=0.0, roughnessFactor=1.0
+        ),
+    )
+    base = morph_base()
+    mesh = w.mesh(base, grey, "sheet")
+    lift, shear, tilt = morph_deltas(base)
+    w.gltf.meshes[mesh].primitives[0].targets = [
+        {"POSITION": w.accessor(lift, "VEC3")},
+        {"POSITION": w.accessor(shear, "VEC3"), "NORMAL": w.accessor(tilt, "VEC3")},
+    ]
+    w.gltf.meshes[mesh].weights = list(MORPH_WEIGHTS)
+    node = w.node(mesh=mesh, name="sheet")
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    sampler = w.lib.AnimationSampler(
+        input=w.accessor(MORPH_TIMES, "SCALAR"), output=w.accessor(MORPH_KEYS.reshape(-1), "SCALAR")
+    )
+    target = w.lib.AnimationChannelTarget(node=node, path="weights")
+    w.gltf.animations.append(
+        w.lib.Animation(
+            name="breathe",
+            samplers=[sampler],
+            channels=[w.lib.AnimationChannel(sampler=0, target=target)],
+        )
+    )
+    return w.save(path)
+
+
+# skinned_column: an ellipsoid column (y 0..2) on two joints, the root at the origin and
+# the elbow (its child) at y = 1; a vertex's elbow weight is clamp(y − 0.5, 0, 1).
+# Animation 0 ("bend"): the elbow turns about Z, LINEAR over BEND_TIMES by BEND_DEGREES.
+BEND_TIMES = np.array([0.0, 1.0, 2.0], dtype=np.float32)
+BEND_DEGREES = (0.0, 60.0, -30.0)
+SKINNED_NODE_TRANSLATION = (5.0, 0.0, 0.0)  # the mesh node's own: glTF ignores it
+
+
+def column_mesh() -> Mesh:
+    """The skinned column in its bind pose."""
+    sphere = uv_sphere(1.0, 12, 16)
+    positions = sphere.positions * np.array([0.3, 1.0, 0.3], np.float32) + np.array(
+        [0.0, 1.0, 0.0], np.float32
+    )
+    from ..scene.geometry import vertex_normals
+
+    normals = vertex_normals(positions, sphere.indices)
+    return Mesh(positions, normals, sphere.uvs, sphere.indices, "column")
+
+
+def column_weights(mesh: Mesh) -> np.ndarray:
+    """Each vertex's elbow weight (the root's is 1 minus it)."""
+    return np.clip(mesh.positions[:, 1].astype(np.float64) - 0.5, 0.0, 1.0)
+
+
+def skinned_column(path: str | Path) -> Path:
+    """The skinned column (see the constants), JOINTS_0 as bytes and a JOINTS_1 / WEIGHTS_1
+    set of zero weight."""
+    w = GltfWriter()
+    grey = w.material(name="grey")
+    column = column_mesh()
+    mesh = w.mesh(column, grey, "column")
+    elbow_w = column_weights(column).astype(np.float32)
+    v = column.vertex_count
+    weights = np.zeros((v, 4), np.float32)
+    weights[:, 0], weights[:, 1] = 1.0 - elbow_w, elbow_w
+    joints = np.tile(np.array([0, 1, 0, 0], np.uint8), (v, 1))
+    attrs = w.gltf.meshes[mesh].primitives[0].attributes
+    attrs.JOINTS_0 = w.accessor(joints, "VEC4")
+    attrs.WEIGHTS_0 = w.accessor(weights, "VEC4")
+    attrs.JOINTS_1 = w.accessor(np.ones((v, 4), np.uint16), "VEC4")
+    attrs.WEIGHTS_1 = w.accessor(np.zeros((v, 4), np.float32), "VEC4")
+    root = w.node(name="root")
+    elbow = w.node(root=False, translation=[0.0, 1.0, 0.0], name="elbow")
+    w.gltf.nodes[root].children = [elbow]
+    binds = np.stack([np.eye(4), np.eye(4)]).astype(np.float32)
+    binds[1, 1, 3] = -1.0  # the elbow's inverse bind: translate(0, -1, 0)
+    ibm = w.accessor(binds.transpose(0, 2, 1).reshape(2, 16), "MAT4")
+    w.gltf.skins.append(w.lib.Skin(joints=[root, elbow], inverseBindMatrices=ibm))
+    w.node(mesh=mesh, skin=0, translation=list(SKINNED_NODE_TRANSLATION), name="skinned")
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    quats = np.array(
+        [
+            [0.0, 0.0, math.sin(math.radians(a) / 2), math.cos(math.radians(a) / 2)]
+            for a in BEND_DEGREES
+        ],
+        dtype=np.float32,
+    )
+    sampler = w.lib.AnimationSampler(
+        input=w.accessor(BEND_TIMES, "SCALAR"), output=w.accessor(quats, "VEC4")
+    )
+    target = w.lib.AnimationChannelTarget(node=elbow, path="rotation")
+    w.gltf.animations.append(
+        w.lib.Animation(
+            name="bend",
+            samplers=[sampler],
+            channels=[w.lib.AnimationChannel(sampler=0, target=target)],
+        )
+    )
+    return w.save(path)
+
+
 def write_all(folder: str | Path) -> list[Path]:
     """Every asset into ``folder`` (made if missing): .gltf with .bin and .png, and .glb."""
     out = Path(folder)
@@ -417,6 +561,8 @@ def write_all(folder: str | Path) -> list[Path]:
         nested_hierarchy(out / "nested_hierarchy.glb"),
         vertex_colored(out / "vertex_colored.glb"),
         animated_boxes(out / "animated_boxes.glb"),
+        morphing_plane(out / "morphing_plane.glb"),
+        skinned_column(out / "skinned_column.glb"),
     ]
 
 

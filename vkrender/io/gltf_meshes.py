@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..scene.deformation import Deformation
 from ..scene.geometry import Mesh, vertex_normals
 from .gltf_accessors import GltfDocument
 from .gltf_materials import MeshNeeds, transformed_uvs
@@ -25,16 +26,24 @@ class MeshReader:
         self._meshes: dict[tuple[Any, ...], Mesh] = {}
 
     def mesh(
-        self, mesh_index: int, prim_index: int, needs: MeshNeeds, mirrored: bool = False
+        self,
+        mesh_index: int,
+        prim_index: int,
+        needs: MeshNeeds,
+        mirrored: bool = False,
+        owner: int | None = None,
+        joint_count: int = 0,
     ) -> Mesh | None:
         """The Mesh of one primitive with the UV set and texture transform ``needs`` asks
         for; ``needs.two_sided``: with a back copy (reversed winding, reversed normals);
         ``mirrored``: for a node whose world matrix has a negative determinant, where
-        glTF's front faces turn clockwise (§3.7.4). None: nothing to draw (noted)."""
+        glTF's front faces turn clockwise (§3.7.4). ``owner``: the node of a deformed
+        mesh (morph targets, or a skin of ``joint_count`` joints), which gets a Mesh of its
+        own, its pose being the node's. None: nothing to draw (noted)."""
         transform = json.dumps(needs.uv_transform, sort_keys=True)
-        key = (mesh_index, prim_index, needs.uv_set, transform)
+        key = (mesh_index, prim_index, needs.uv_set, transform, owner)
         if key not in self._meshes:
-            made = self._make(mesh_index, prim_index, needs.uv_set)
+            made = self._make(mesh_index, prim_index, needs.uv_set, joint_count)
             if made is None:
                 return None
             if needs.uv_transform is not None:
@@ -50,7 +59,7 @@ class MeshReader:
             self._meshes[variant] = mesh
         return self._meshes[variant]
 
-    def _make(self, mesh_index: int, prim_index: int, uv_set: int) -> Mesh | None:
+    def _make(self, mesh_index: int, prim_index: int, uv_set: int, joint_count: int) -> Mesh | None:
         gmesh = self.doc.gltf.meshes[mesh_index]
         prim = gmesh.primitives[prim_index]
         name = gmesh.name or f"mesh {mesh_index}"
@@ -85,8 +94,11 @@ class MeshReader:
             np.zeros((count, 2)) if uvs is None else np.stack([uvs[:, 0], 1.0 - uvs[:, 1]], axis=1)
         )
         rgba: Any = colors
+        deformation = None
+        if prim.targets or joint_count:
+            deformation = self._deformation(prim, count, joint_count, what)
         try:
-            return Mesh(positions, unit, flipped, tris.astype(np.uint32), name=name, colors=rgba)
+            return Mesh(positions, unit, flipped, tris.astype(np.uint32), name, rgba, deformation)
         except ValueError as exc:
             raise self.doc.fail(f"{what} is not a valid mesh: {exc}") from None
 
@@ -142,6 +154,58 @@ class MeshReader:
             values = np.concatenate([values, np.ones((count, 1))], axis=1)
         return values
 
+    def _deformation(self, prim: Any, count: int, joint_count: int, what: str) -> Deformation:
+        """The primitive's morph targets (POSITION / NORMAL deltas; TANGENT deltas are
+        noted: tangents are derived) and, under a skin of ``joint_count`` joints, its
+        JOINTS_n / WEIGHTS_n (n = 0, 1), each joint checked against the skin."""
+        targets = list(prim.targets or [])
+        dp = np.zeros((len(targets), count, 3))
+        dn = np.zeros((len(targets), count, 3))
+        for t, target in enumerate(targets):
+            if not isinstance(target, dict):
+                raise self.doc.fail(f"{what}: morph target {t} is not an object")
+            for name, out in (("POSITION", dp), ("NORMAL", dn)):
+                if target.get(name) is not None:
+                    values = self.doc.accessor(target[name])
+                    if values.shape != (count, 3) or values.dtype.kind != "f":
+                        raise self.doc.fail(
+                            f"{what}: morph target {t} {name} must be {count} VEC3 deltas"
+                        )
+                    out[t] = values
+            if target.get("TANGENT") is not None:
+                self.doc.note(
+                    f"{what}: morph TANGENT deltas are not applied (tangents are derived)"
+                )
+        if not joint_count:
+            return Deformation(dp.astype(np.float32), dn.astype(np.float32))
+        joints = np.zeros((count, 8), np.uint32)
+        weights = np.zeros((count, 8), np.float32)
+        attrs = prim.attributes
+        for n in (0, 1):
+            j_index = getattr(attrs, f"JOINTS_{n}", None)
+            w_index = getattr(attrs, f"WEIGHTS_{n}", None)
+            if j_index is None and w_index is None:
+                continue
+            if j_index is None or w_index is None:
+                raise self.doc.fail(f"{what}: JOINTS_{n} and WEIGHTS_{n} come together")
+            ids = self.doc.accessor(j_index, normalize_ints=False)
+            if ids.shape != (count, 4) or ids.dtype.kind != "u":
+                raise self.doc.fail(f"{what}: JOINTS_{n} must be {count} unsigned VEC4")
+            if ids.size and int(ids.max()) >= joint_count:
+                raise self.doc.fail(
+                    f"{what}: JOINTS_{n} names joint {int(ids.max())}, beyond the skin's "
+                    f"{joint_count} joints"
+                )
+            ws = self.attribute(attrs, f"WEIGHTS_{n}", (4,), count, what)
+            assert ws is not None
+            joints[:, 4 * n : 4 * n + 4] = ids
+            weights[:, 4 * n : 4 * n + 4] = ws
+        if not np.any(weights):
+            raise self.doc.fail(f"{what}: skinned, but has no JOINTS_0 / WEIGHTS_0")
+        return Deformation(
+            dp.astype(np.float32), dn.astype(np.float32), joints, weights, joint_count
+        )
+
 
 def _triangles(flat: NDArray[np.int64], mode: int) -> NDArray[np.int64]:
     """Triangle corner indices (T, 3) of a TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN list."""
@@ -165,6 +229,15 @@ def _two_sided(mesh: Mesh) -> Mesh:
     the viewer (glTF's doubleSided)."""
     v = mesh.vertex_count
     colors = None if mesh.colors is None else np.concatenate([mesh.colors, mesh.colors])
+    d = mesh.deformation
+    if d is not None:  # the back copy's normal deltas reversed with its normals
+        d = Deformation(
+            np.concatenate([d.position_deltas, d.position_deltas], axis=1),
+            np.concatenate([d.normal_deltas, -d.normal_deltas], axis=1),
+            None if d.joints is None else np.concatenate([d.joints, d.joints]),
+            None if d.weights is None else np.concatenate([d.weights, d.weights]),
+            d.joint_count,
+        )
     return Mesh(
         np.concatenate([mesh.positions, mesh.positions]),
         np.concatenate([mesh.normals, -mesh.normals]),
@@ -172,4 +245,5 @@ def _two_sided(mesh: Mesh) -> Mesh:
         np.concatenate([mesh.indices, mesh.indices[:, ::-1] + v]),
         mesh.name,
         colors,
+        d,
     )

@@ -28,6 +28,8 @@ from . import transforms
 if TYPE_CHECKING:
     import trimesh
 
+    from .deformation import Deformation
+
 _Fail = Callable[[str], ValueError]
 _UNIT_TOLERANCE = 1e-3
 _DEGENERATE_RELATIVE = 1e-12
@@ -42,7 +44,9 @@ class Mesh:
     ``positions`` (V, 3) float32, ``normals`` (V, 3) float32 of unit length,
     ``uvs`` (V, 2) float32 and ``indices`` (T, 3) uint32; optional ``colors``, per-vertex
     linear RGBA in [0, 1] (V, 4) float32 (V × 3 gets alpha 1), which multiply the
-    material's albedo and opacity (glTF's COLOR_0). The constructor coerces
+    material's albedo and opacity (glTF's COLOR_0); optional ``deformation``, its morph
+    targets and skin, which the GPU applies before each frame (`Deformation`). The
+    constructor coerces
     the arrays to those dtypes (C-contiguous, ready to copy into a buffer) and
     rejects anything a draw call would choke on, with a ``ValueError`` naming the
     mesh. The arrays are not copied when they already have the right layout.
@@ -54,6 +58,7 @@ class Mesh:
     indices: NDArray[np.uint32]
     name: str = ""
     colors: NDArray[np.float32] | None = None
+    deformation: Deformation | None = None
 
     def __post_init__(self) -> None:
         label = f"mesh {self.name!r}" if self.name else "unnamed mesh"
@@ -80,6 +85,9 @@ class Mesh:
         indices = _index_array(self.indices, vertex_count, fail)
         if self.colors is not None:
             object.__setattr__(self, "colors", _color_array(self.colors, vertex_count, fail))
+        d = self.deformation
+        if d is not None and d.position_deltas.shape[1:] != (vertex_count, 3):
+            raise fail(f"its deformation is for {d.position_deltas.shape[1]} vertices")
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "normals", normals)
         object.__setattr__(self, "uvs", uvs)
