@@ -427,8 +427,9 @@ def morph_base() -> Mesh:
     quads = [(r * n + c, (r + 1) * n + c, (r + 1) * n + c + 1, r * n + c + 1)
              for r in range(n - 1) for c in range(n - 1)]  # fmt: skip
     tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
-    normals = np.tile([0.0, 1.0, 0.0], (n * n, 1))
-    return Mesh(positions, normals, uvs, np.array(tris), "sheet")
+    normals = np.tile(np.array([0.0, 1.0, 0.0], np.float32), (n * n, 1))
+    f32 = np.float32
+    return Mesh(positions.astype(f32), normals, uvs.astype(f32), np.array(tris), "sheet")
 
 
 def morph_deltas(base: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
