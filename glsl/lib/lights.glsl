@@ -23,7 +23,8 @@ struct Light {
     vec4 position_type;        // xyz position (world), w = LIGHT_* type
     vec4 radiance_range;       // rgb radiance L_i, w = range (0: unbounded)
     vec4 direction_cos_outer;  // xyz direction the light travels, w = cos of the outer cone
-    vec4 cos_inner_pad;        // x = cos of the inner cone, y = 1 + shadow cube (0: none)
+    vec4 cos_inner_pad;        // x = cos of the inner cone, y = 1 + shadow cube (0: none),
+                               // z = 1 + shadow plane (directional; 0: none)
 };
 
 // Incoming direction l (unit, from x toward the light) and the radiance arriving at x.

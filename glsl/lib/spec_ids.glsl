@@ -35,6 +35,11 @@
 #define SPEC_VERTEX_COLORS 33      // lib/vertex_color.glsl: some mesh has vertex colours
 #define SPEC_SHADOWS 40            // lib/shadows.glsl: shadow cubes in the scene (0: none)
 #define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
+#define SPEC_SHADOW_PLANES 34      // lib/shadows.glsl: directional shadow planes (0: none)
+#define SPEC_SHADOW_CENTER_X 35    // lib/shadows.glsl: the sphere the planes cover
+#define SPEC_SHADOW_CENTER_Y 36
+#define SPEC_SHADOW_CENTER_Z 37
+#define SPEC_SHADOW_RADIUS 38
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 

@@ -15,12 +15,26 @@ from __future__ import annotations
 import numpy as np
 
 from ..gpu.device import Device
-from ..scene.lights import PointLight
+from ..scene.lights import DirectionalLight, PointLight, SpotLight
 from ..scene.scene import Scene
 from .deform import Deformers
 from .environment import EnvironmentMaps
 from .scene_buffers import SceneBuffers
-from .shadows import ShadowMaps
+from .shadows import ShadowMaps, bounding_sphere
+
+
+def scene_points(scene: Scene) -> np.ndarray:
+    """Every instance's vertices in world space (deformed meshes in their current pose)."""
+    from ..scene.transforms import transform_points
+
+    out = []
+    for inst in scene.instances:
+        mesh = inst.mesh
+        positions: np.ndarray = mesh.positions
+        if mesh.deformation is not None:
+            positions = mesh.deformation.posed(mesh.positions, mesh.normals)[0]
+        out.append(transform_points(inst.transform, positions))
+    return np.concatenate(out)
 
 
 class PreparedScene(SceneBuffers):
@@ -33,11 +47,19 @@ class PreparedScene(SceneBuffers):
             casters = [
                 np.asarray(light.position, dtype=np.float64)
                 for light in scene.lights
-                if isinstance(light, PointLight) and light.shadows
+                if isinstance(light, (PointLight, SpotLight)) and light.shadows
             ]
+            planes = [
+                np.asarray(light.direction, dtype=np.float64)
+                for light in scene.lights
+                if isinstance(light, DirectionalLight) and light.shadows
+            ]
+            sphere = bounding_sphere(scene_points(scene)) if planes else (np.zeros(3), 1.0)
             self.deformers = Deformers(device, self.vertices, self.vertex_record, self.deformed)
             try:
-                self.shadows = ShadowMaps(self, casters, self.vertex_layout)
+                self.shadows = ShadowMaps(
+                    self, casters, self.vertex_layout, planes=planes, sphere=sphere
+                )
             except BaseException:
                 self.deformers.close()
                 raise

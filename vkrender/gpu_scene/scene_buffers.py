@@ -168,12 +168,15 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
             "(one 64 KiB uniform buffer)"
         )
     out = np.zeros(capacity, dtype=LIGHT_DTYPE)
-    casters = 0
+    casters = planes = 0
     for rec, light in zip(out, lights, strict=False):  # out: capacity >= len(lights)
         rng = 0.0
         if isinstance(light, DirectionalLight):
             rec["position_type"] = (0.0, 0.0, 0.0, LIGHT_DIRECTIONAL)
             rec["direction_cos_outer"][:3] = light.direction
+            if light.shadows:  # 1 + its shadow plane (lib/shadows.glsl)
+                planes += 1
+                rec["cos_inner_pad"][2] = planes
         elif isinstance(light, SpotLight):
             rec["position_type"] = (*light.position, LIGHT_SPOT)
             rec["direction_cos_outer"] = (*light.direction, np.cos(np.radians(light.outer_deg)))
@@ -182,11 +185,11 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
         elif isinstance(light, PointLight):
             rec["position_type"] = (*light.position, LIGHT_POINT)
             rng = light.range or 0.0
-            if light.shadows:  # 1 + its shadow cube's slot (lib/shadows.glsl)
-                casters += 1
-                rec["cos_inner_pad"][1] = casters
         else:
             raise TypeError(f"not a light: {light!r}")
+        if not isinstance(light, DirectionalLight) and light.shadows:
+            casters += 1  # 1 + its shadow cube's slot (lib/shadows.glsl)
+            rec["cos_inner_pad"][1] = casters
         rec["radiance_range"] = (*light.radiance, rng)
     return out
 

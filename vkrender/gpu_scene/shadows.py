@@ -1,7 +1,10 @@
-"""Omnidirectional shadows (SPEC §8): a distance cube map per shadow-casting point light.
+"""Shadows (SPEC §8): a distance cube map per shadow-casting point or spot light, and a
+distance plane per shadow-casting directional light.
 
-`ShadowMaps` holds one cube-map array, six R32F layers per light that casts shadows (in the
-order of `Scene.lights`), with its depth buffer, and the frame-graph pass that fills all of
+`ShadowMaps` holds one cube-map array, six R32F layers per point or spot light that casts
+shadows (in the order of `Scene.lights`), then one layer per directional light (an
+orthographic view along it over the bounding sphere of the scene, `plane_view_proj`, read
+through a 2D-array view), with its depth buffer, and the frame-graph pass that fills all of
 them in one render pass: the scene drawn once per face of each light, the face's matrix and
 layer in push constants, the vertex shader writing ``gl_Layer`` (glsl/shadow.vert; the
 faces follow `vkrender.scene.cubemap`, whose face selection the shaders' cube sampling
@@ -38,6 +41,42 @@ DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 SHADOW_SIZE = 512  # texels along a face's edge
 NEAR, FAR = 0.02, 200.0  # the shadow faces' depth range (the stored value is the distance)
 FAR_AWAY = 3.0e38  # cleared distance: nothing in that direction casts a shadow
+SHADOW_FAR_RADII = 20.0  # lib/shadows.glsl: a plane stores distances from this far back
+
+
+def plane_basis(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(right, up, f) of a directional light travelling along ``direction``, as
+    lib/shadows.glsl's shadow_plane_basis builds them."""
+    f = np.asarray(direction, dtype=np.float64)
+    f = f / np.linalg.norm(f)
+    helper = np.array([0.0, 1.0, 0.0]) if abs(f[1]) < 0.99 else np.array([1.0, 0.0, 0.0])
+    r = np.cross(f, helper)
+    r /= np.linalg.norm(r)
+    return r, np.cross(r, f), f
+
+
+def plane_view_proj(
+    direction: np.ndarray, centre: np.ndarray, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """A directional light's plane: the orthographic world → clip matrix over the sphere
+    (``centre``, ``radius``), depth 0..1 along the light, and the point SHADOW_FAR_RADII
+    radii back along it from which the plane stores distances."""
+    r, u, f = plane_basis(direction)
+    c = np.asarray(centre, dtype=np.float64)
+    far = SHADOW_FAR_RADII * radius
+    source = c - f * far
+    m = np.zeros((4, 4))
+    m[0, :3], m[0, 3] = r / radius, -float(r @ c) / radius
+    m[1, :3], m[1, 3] = u / radius, -float(u @ c) / radius
+    m[2, :3], m[2, 3] = f / (2 * radius), (-float(f @ source) - (far - radius)) / (2 * radius)
+    m[3, 3] = 1.0
+    return m, source
+
+
+def bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """The sphere about the bounding box of ``points`` (N, 3), a little larger."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    return 0.5 * (lo + hi), max(0.5 * float(np.linalg.norm(hi - lo)) * 1.02, 1e-3)
 
 
 class ShadowMaps:
@@ -51,12 +90,21 @@ class ShadowMaps:
         lights: Sequence[np.ndarray],
         vertex_layout: VertexLayout,
         size: int = SHADOW_SIZE,
+        planes: Sequence[np.ndarray] = (),
+        sphere: tuple[np.ndarray, float] = (np.zeros(3), 1.0),
     ) -> None:
+        """``planes``: the directions of the shadow-casting directional lights (in slot
+        order), over ``sphere`` (centre, radius)."""
         self.device: Device = buffers.device
         self.buffers = buffers
         self.lights = [np.asarray(p, dtype=np.float64) for p in lights]
         self.count = len(self.lights)
-        self.size = size if self.count else 1
+        self.planes = [np.asarray(d, dtype=np.float64) for d in planes]
+        self.sphere = sphere
+        # Cube slots: at least one (never drawn by a light) where only planes cast shadows,
+        # the cube-array view needing six layers.
+        self.cubes = self.count or (1 if self.planes else 0)
+        self.size = size if self.cubes else 1
         self.sampler = Sampler(self.device, "nearest")
         self.render_pass: RenderPass | None = None
         self.framebuffer: Framebuffer | None = None
@@ -67,7 +115,7 @@ class ShadowMaps:
         maps = buffers.maps
         self.cutout = maps is not None and maps.alpha_mask
         try:
-            if self.count:
+            if self.cubes:
                 self._build(vertex_layout)
             else:
                 self._build_placeholder()
@@ -81,11 +129,20 @@ class ShadowMaps:
             [Attachment("shadow_maps", DISTANCE_FORMAT, clear=(FAR_AWAY,) * 4, then="sample")],
             depth=Attachment("shadow_depth", DEPTH_FORMAT, clear=1.0, then="none"),
         )
+        cube_layers = 6 * self.cubes
+        layers = cube_layers + len(self.planes)
         self.framebuffer = Framebuffer(
-            self.render_pass, self.size, self.size, layers=6 * self.count
+            self.render_pass, self.size, self.size, layers=layers + (-layers) % 6
         )
         self.image = self.framebuffer.images["shadow_maps"]
-        self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
+        self.view = self.image.create_view(
+            vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY, layer_count=cube_layers
+        )
+        self.plane_view = self.image.create_view(
+            vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY,
+            base_layer=cube_layers if self.planes else 0,
+            layer_count=max(len(self.planes), 1),
+        )
         maps = self.buffers.maps
         spec: dict[str, int | float] = {}
         stages = ["shadow.vert", "shadow.frag"]
@@ -114,6 +171,13 @@ class ShadowMaps:
                 block[:16] = gl_matrix(view_proj)
                 block[16:] = (*position, 6 * slot + face)
                 self._push.append(block.tobytes())
+        centre, radius = self.sphere
+        for k, direction in enumerate(self.planes):
+            view_proj, source = plane_view_proj(direction, centre, radius)
+            block = np.zeros(20, np.float32)
+            block[:16] = gl_matrix(view_proj)
+            block[16:] = (*source, cube_layers + k)
+            self._push.append(block.tobytes())
 
     def _build_placeholder(self) -> None:
         usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
@@ -121,6 +185,7 @@ class ShadowMaps:
             self.device, 1, 1, DISTANCE_FORMAT, usage, layers=6, cube=True, name="shadow_maps"
         )
         self.view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_CUBE_ARRAY)
+        self.plane_view = self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY, layer_count=1)
         far = vk.VkClearColorValue(float32=[FAR_AWAY] * 4)
         run_once(
             self.device,
@@ -130,27 +195,41 @@ class ShadowMaps:
             ],
         )
 
-    def features(self) -> dict[str, int]:
+    def features(self) -> dict[str, int | float]:
         """The specialisation constants of lib/shadows.glsl (none without shadows)."""
-        return {"SHADOWS": self.count, "SHADOW_SIZE": self.size} if self.count else {}
+        if not self.cubes:
+            return {}
+        out: dict[str, int | float] = {"SHADOWS": self.count, "SHADOW_SIZE": self.size}
+        if self.planes:
+            centre, radius = self.sphere
+            out.update(
+                SHADOW_PLANES=len(self.planes),
+                SHADOW_CENTER_X=float(centre[0]),
+                SHADOW_CENTER_Y=float(centre[1]),
+                SHADOW_CENTER_Z=float(centre[2]),
+                SHADOW_RADIUS=float(radius),
+            )
+        return out
 
     def passes(self) -> list[Pass]:
-        """What a frame that shades the scene runs first: the shadow cubes (none without)."""
-        return [_ShadowPass(self)] if self.count else []
+        """What a frame that shades the scene runs first: the shadow maps (none without)."""
+        return [_ShadowPass(self)] if self.cubes else []
 
     def inputs(self) -> list[Image]:
-        """The placeholder, which no pass writes (none with real shadow cubes)."""
-        return [self.image] if not self.count else []
+        """The placeholder, which no pass writes (none with real shadow maps)."""
+        return [self.image] if not self.cubes else []
 
     def use(self) -> Use:
         return Use(self.image, "sampled", format=DISTANCE_FORMAT)
 
     def bind(self, descriptors: DescriptorSet) -> None:
         """Write the cubes into ``descriptors``' ``shadow_maps`` binding, where it has one."""
-        if "shadow_maps" in descriptors.layout.binding_names():
-            descriptors.write_image(
-                "shadow_maps", self.view, layout_of("sampled", self.image), self.sampler.handle
-            )
+        names = descriptors.layout.binding_names()
+        for name, view in (("shadow_maps", self.view), ("shadow_planes", self.plane_view)):
+            if name in names:
+                descriptors.write_image(
+                    name, view, layout_of("sampled", self.image), self.sampler.handle
+                )
 
     def close(self) -> None:
         for ds in reversed(self.map_sets):

@@ -61,6 +61,10 @@ How glTF maps onto the renderer:
   (0.4, −0.8, −0.45) with L_i = 0.8 and a fill along (−0.5, −0.3, 0.8) with L_i = 0.25
   (directional, so they light any size of scene alike). Every loaded scene has vkrender's
   default ambient level, 0.03 (glTF has none).
+* **Shadows.** The default rig's lights and every KHR_lights_punctual light cast shadows
+  (``shadows=True``: point and spot lights a distance cube, directional lights a plane
+  fitted to the scene's bounds; `vkrender.gpu_scene.shadows`); ``load(..., shadows=False)``
+  turns them off.
 
 * **Animations** (`vkrender.io.gltf_animation`, samplers in `vkrender.scene.animation`):
   translation / rotation / scale / weights channels with STEP, LINEAR (slerp for rotations) and
@@ -146,8 +150,8 @@ SUPPORTED_EXTENSIONS = frozenset(
 DEFAULT_FOV_DEG = 45.0
 DEFAULT_VIEW_DIRECTION = (0.0, 0.5, 1.0)
 DEFAULT_LIGHTS = (
-    DirectionalLight((0.4, -0.8, -0.45), intensity=0.8),
-    DirectionalLight((-0.5, -0.3, 0.8), intensity=0.25),
+    DirectionalLight((0.4, -0.8, -0.45), intensity=0.8, shadows=True),
+    DirectionalLight((-0.5, -0.3, 0.8), intensity=0.25, shadows=True),
 )
 
 
@@ -239,16 +243,18 @@ def load(
     light_scale: float = 1.0,
     animation: int | None = None,
     time: float | None = None,
+    shadows: bool = True,
 ) -> GltfScene:
     """Load the glTF 2.0 file ``path`` (``.gltf`` or ``.glb``); ``scene``: which of its
     scenes (default: the file's ``scene``, else 0); ``light_scale`` multiplies every
     light's L_i (see the module docstring for the units); ``animation`` / ``time``: pose
     the scene at ``time`` seconds of that animation (``time`` alone: animation 0;
-    ``animation`` alone: time 0). Raises `SceneFileError`."""
+    ``animation`` alone: time 0); ``shadows``: whether the file's lights and the default
+    rig cast shadows. Raises `SceneFileError`."""
     file = Path(path)
     if time is not None:
         check_time(file, time)
-    loader = _Loader(file, light_scale)
+    loader = _Loader(file, light_scale, shadows)
     try:
         with np.errstate(all="ignore"):  # non-finite results are checked where they matter
             return loader.load(scene, animation, time)
@@ -293,8 +299,9 @@ def _rig_node(index: int, parent: int, node: Any) -> RigNode:
 class _Loader:
     """One load: the parsed file, its buffers and the objects made from it, shared."""
 
-    def __init__(self, path: Path, light_scale: float) -> None:
+    def __init__(self, path: Path, light_scale: float, shadows: bool = True) -> None:
         self.path = path
+        self.shadows = bool(shadows)
         if not (isinstance(light_scale, (int, float)) and math.isfinite(light_scale)) or (
             light_scale < 0
         ):
@@ -421,7 +428,7 @@ class _Loader:
         default_lights = not scene.lights
         if default_lights:
             for light in DEFAULT_LIGHTS:
-                scene.add_light(light)
+                scene.add_light(replace(light, shadows=self.shadows))
         return GltfScene(
             self.path, scene, cameras, bounds, self.notes, default_lights, animations, rig,
             placements, animation, None if animation is None else float(time or 0.0), skins,
@@ -563,7 +570,8 @@ class _Loader:
                     cameras[node.camera] = cam
             ext = (node.extensions or {}).get("KHR_lights_punctual")
             if ext is not None:
-                scene.add_light(read_light(self.doc, ext.get("light"), world, self.light_scale))
+                light = read_light(self.doc, ext.get("light"), world, self.light_scale)
+                scene.add_light(replace(light, shadows=self.shadows))
         return cameras
 
 

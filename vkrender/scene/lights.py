@@ -117,7 +117,8 @@ class PointLight:
 
 @dataclass(frozen=True)
 class SpotLight:
-    """A point light limited to a cone around ``direction`` (inner/outer half-angles, deg)."""
+    """A point light limited to a cone around ``direction`` (inner/outer half-angles, deg);
+    ``shadows``: it casts shadows (the point lights' distance cube, bias and filtering)."""
 
     position: Vec3
     direction: Vec3
@@ -126,6 +127,7 @@ class SpotLight:
     inner_deg: float = 20.0
     outer_deg: float = 30.0
     range: float | None = None
+    shadows: bool = False
 
     def __post_init__(self) -> None:
         _check_position(self)
@@ -154,11 +156,14 @@ class SpotLight:
 
 @dataclass(frozen=True)
 class DirectionalLight:
-    """A light infinitely far away, travelling along ``direction``; no falloff."""
+    """A light infinitely far away, travelling along ``direction``; no falloff;
+    ``shadows``: it casts shadows (an orthographic distance map fitted to the scene's
+    bounds, with the point lights' slope-scaled bias and filtering)."""
 
     direction: Vec3
     color: Vec3 = (1.0, 1.0, 1.0)
     intensity: float = 1.0
+    shadows: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "direction", _vec3(self.direction, "DirectionalLight direction"))
