@@ -258,7 +258,10 @@ def test_environment_table(tmp_path):
             'type = "equirect"\nfile = "nothere.npy"',
             "environment.file: 'nothere.npy' cannot be read",
         ),
-        ('type = "equirect"\nfile = "e.toml"', "environment.file: 'e.toml' is not a .npy"),
+        (
+            'type = "equirect"\nfile = "e.toml"',
+            "environment.file: 'e.toml' is not a .npy, .exr or .hdr",
+        ),
         ('type = "sky"\nzenit = [0.0, 0.0, 1.0]', "environment.zenit: unknown key"),
     ],
 )

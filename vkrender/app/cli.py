@@ -16,6 +16,7 @@ import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
+from .view_options import add_view_arguments, apply_view
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -38,7 +39,12 @@ def _load_scene(args: argparse.Namespace):
     if args.obj:
         scene_sources.check(str(args.obj), args.camera)
         return (_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(source or args.scene, args.camera)
+    loaded = scene_sources.load(
+        source or args.scene,
+        args.camera,
+        animation=getattr(args, "animation", None),
+        time=getattr(args, "time", None),
+    )
     for note in loaded.notes:
         print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
     return (
@@ -122,6 +128,7 @@ def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
 def cmd_render(args: argparse.Namespace) -> int:
     _check_writable(args.out)
     args, scene, camera = _load_scene(args)
+    scene, camera = apply_view(args, scene, camera)
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
@@ -494,6 +501,7 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    add_view_arguments(r)
     r.add_argument(
         "--debug-views",
         action="store_true",

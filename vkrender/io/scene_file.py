@@ -458,7 +458,8 @@ class _Builder:
 
     def environment(self, e: EnvironmentTable, where: str) -> Environment:
         """The [environment] table: ``type`` sky (its colours and sun, each optional),
-        constant (``radiance``) or equirect (``file``: a .npy float image, H × W × 3 or 4)."""
+        constant (``radiance``) or equirect (``file``: a .npy float image, H × W × 3 or 4, or
+        an .exr or .hdr file, `vkrender.io.environment_files`)."""
         allowed = {
             "sky": ("zenith", "horizon", "ground", "sun", "sun_direction", "sun_radius_deg"),
             "constant": ("radiance",),
@@ -492,8 +493,15 @@ class _Builder:
 
     def float_image(self, relative: str, where: str) -> np.ndarray:
         path = self.file(relative)
+        if path.suffix.lower() in (".exr", ".hdr"):  # vkrender.io.environment_files
+            from .environment_files import read_environment_image
+
+            try:
+                return read_environment_image(path)
+            except SceneFileError as exc:
+                raise self.fail(f"{where}: {relative!r}: {exc.problem}") from None
         if path.suffix.lower() != ".npy":
-            raise self.fail(f"{where}: {relative!r} is not a .npy float image")
+            raise self.fail(f"{where}: {relative!r} is not a .npy, .exr or .hdr float image")
         try:
             image = np.load(path, allow_pickle=False)
         except (OSError, ValueError) as exc:

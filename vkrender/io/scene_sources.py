@@ -61,10 +61,19 @@ def check(source: str, camera: int | None = None) -> None:
         raise SceneFileError(source, "not a file" if path.exists() else "file not found")
 
 
-def load(source: str, camera: int | None = None) -> Loaded:
+def load(
+    source: str,
+    camera: int | None = None,
+    animation: int | None = None,
+    time: float | None = None,
+) -> Loaded:
     """Load SCENE ``source`` (see the module docstring); ``camera``: the index of a camera
-    the glTF or scene file holds (default: its first, or the default rig)."""
+    the glTF or scene file holds (default: its first, or the default rig); ``animation``
+    / ``time``: the pose of an animated glTF (`vkrender.io.gltf.load`)."""
     check(source, camera)
+    suffix = Path(source).suffix.lower()
+    if (animation is not None or time is not None) and suffix not in (".gltf", ".glb"):
+        raise ValueError(f"--animation / --time pose a glTF file; scene {source!r} is not one")
     if source == "spheres-1080p":
         from ..scene.workloads import spheres_1080p
 
@@ -75,7 +84,7 @@ def load(source: str, camera: int | None = None) -> Loaded:
     if suffix in (".gltf", ".glb"):
         from . import gltf
 
-        loaded = gltf.load(source)
+        loaded = gltf.load(source, animation=animation, time=time)
         return Loaded(loaded.scene, loaded.camera(camera), notes=list(loaded.notes))
     if suffix == ".toml":
         from . import scene_file
