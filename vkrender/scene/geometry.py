@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import transforms
+from . import mesh_colors, transforms
 
 if TYPE_CHECKING:
     import trimesh
@@ -84,7 +84,9 @@ class Mesh:
             )
         indices = _index_array(self.indices, vertex_count, fail)
         if self.colors is not None:
-            object.__setattr__(self, "colors", _color_array(self.colors, vertex_count, fail))
+            colors = _float_array(mesh_colors.rgba(self.colors), 4, "colors", fail)
+            mesh_colors.check(colors, vertex_count, fail)
+            object.__setattr__(self, "colors", colors)
         d = self.deformation
         if d is not None and d.position_deltas.shape[1:] != (vertex_count, 3):
             raise fail(f"its deformation is for {d.position_deltas.shape[1]} vertices")
@@ -122,19 +124,6 @@ def _float_array(values: ArrayLike, columns: int, field: str, fail: _Fail) -> ND
             f"{field} has a non-finite value or one too large for float32 (first at vertex {row})"
         )
     return result
-
-
-def _color_array(values: ArrayLike, vertex_count: int, fail: _Fail) -> NDArray[np.float32]:
-    """Coerce per-vertex colours to (V, 4) float32 in [0, 1] (RGB gets alpha 1)."""
-    array = np.asarray(values)
-    if array.ndim == 2 and array.shape[1] == 3:
-        array = np.concatenate([array, np.ones((array.shape[0], 1), array.dtype)], axis=1)
-    colors = _float_array(array, 4, "colors", fail)
-    if colors.shape[0] != vertex_count:
-        raise fail(f"colors has {colors.shape[0]} rows but positions has {vertex_count}")
-    if colors.size and (colors.min() < 0.0 or colors.max() > 1.0):
-        raise fail("colors must lie in [0, 1] (linear RGBA)")
-    return colors
 
 
 def _index_array(values: ArrayLike, vertex_count: int, fail: _Fail) -> NDArray[np.uint32]:
@@ -592,18 +581,4 @@ def _obj_part(
         uvs = np.asarray(uv, dtype=np.float64)
     else:
         uvs = np.zeros((positions.shape[0], 2))
-    return positions, normals, uvs, indices, _file_vertex_colors(geometry)
-
-
-def _file_vertex_colors(geometry: trimesh.Trimesh) -> NDArray[np.float64] | None:
-    """The vertex colours a file gave trimesh (``v x y z r g b``), sRGB bytes decoded to
-    linear RGBA; None when it gave none (trimesh then reports a uniform default)."""
-    from ..color import srgb_to_linear
-
-    visual = geometry.visual
-    if getattr(visual, "kind", None) != "vertex":
-        return None
-    rgba = np.asarray(getattr(visual, "vertex_colors", ()), dtype=np.float64) / 255.0
-    if rgba.shape != (len(geometry.vertices), 4):
-        return None
-    return np.concatenate([srgb_to_linear(rgba[:, :3]), rgba[:, 3:]], axis=1)
+    return positions, normals, uvs, indices, mesh_colors.from_trimesh(geometry)
