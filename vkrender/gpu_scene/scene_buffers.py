@@ -27,7 +27,7 @@ from ..gpu.pipelines import DescriptorSet, PipelineLayout, VertexLayout
 from ..scene.geometry import Mesh, vertex_tangents
 from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
-from ..scene.scene import Scene
+from ..scene.scene import Instance, Scene
 from ..scene.transforms import normal_matrix
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
@@ -201,6 +201,30 @@ def instance_matrices(transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return gl_matrix(transform), gl_matrix(nm)
 
 
+def vertex_rows(mesh: Mesh, record: np.dtype) -> np.ndarray:
+    """A mesh's vertex records of dtype ``record`` (`vertex_dtype`): its attributes, the
+    tangents derived from its UVs and white where the record has colours it lacks."""
+    v = np.zeros(mesh.vertex_count, dtype=record)
+    v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+    names = record.names or ()
+    if "color" in names:
+        v["color"] = 1.0 if mesh.colors is None else mesh.colors
+    if "tangent" in names:
+        v["tangent"] = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.indices)
+    return v
+
+
+def instance_record(inst: Instance) -> np.ndarray:
+    """An instance's INSTANCE_DTYPE record: its matrices and material."""
+    rec = np.zeros((), dtype=INSTANCE_DTYPE)
+    rec["model"], rec["normal_matrix"] = instance_matrices(inst.transform)
+    mat, out = inst.material, rec["material"]
+    out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
+    out["f0_shininess"] = (*cast(Color, mat.f0), mat.shininess)
+    out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
+    return rec
+
+
 def max_baked_lights() -> int:
     """How many lights a pipeline can compile in (BAKED_MAX in glsl/lib/baked_lights.glsl)."""
     return glsl_ids("lib/baked_lights.glsl", "BAKED_")["max"]
@@ -320,14 +344,7 @@ class SceneBuffers:
                 self.record_of[k] = n_inst + j
             mesh = insts[0].mesh
             if key not in bases:
-                v = np.zeros(mesh.vertex_count, dtype=record)
-                v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
-                if self.colors:
-                    v["color"] = 1.0 if mesh.colors is None else mesh.colors
-                if tangents:
-                    v["tangent"] = vertex_tangents(
-                        mesh.positions, mesh.normals, mesh.uvs, mesh.indices
-                    )
+                v = vertex_rows(mesh, record)
                 vertices.append(v)
                 indices.append(mesh.indices.reshape(-1))
                 bases[key] = (v_base, i_base)
@@ -348,14 +365,7 @@ class SceneBuffers:
                     _origin(insts[0].transform),
                 )
             )
-            for inst in insts:
-                rec = np.zeros((), dtype=INSTANCE_DTYPE)
-                rec["model"], rec["normal_matrix"] = instance_matrices(inst.transform)
-                mat, out = inst.material, rec["material"]
-                out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
-                out["f0_shininess"] = (*mat.f0, mat.shininess)
-                out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
-                records.append(rec)
+            records += [instance_record(inst) for inst in insts]
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst
