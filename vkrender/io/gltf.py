@@ -104,9 +104,7 @@ from ..errors import SceneFileError
 from ..scene.animation import Animation
 from ..scene.camera import Camera
 from ..scene.geometry import Mesh
-from ..scene.lights import (
-    DirectionalLight,
-)
+from ..scene.lights import DirectionalLight
 from ..scene.materials import Material
 from ..scene.scene import Instance, Scene
 from ..scene.transforms import transform_points
@@ -117,6 +115,7 @@ from .gltf_animation import (
     RigNode,
     Skin,
     check_time,
+    check_weight_channels,
     posed_instances,
     quaternion_matrix,
     read_animations,
@@ -420,7 +419,7 @@ class _Loader:
         placements = self._placements(rig, worlds, skins, collapse=bool(animations))
         if not placements:
             raise self.fail("no geometry: no node of the scene draws a triangle")
-        _check_weight_channels(self.doc, animations, placements)
+        check_weight_channels(self.doc, animations, placements)
         scene.instances = posed_instances(rig, placements, skins, values)
         corners = np.concatenate([_world_points(inst) for inst in scene.instances])
         bounds = (corners.min(axis=0), corners.max(axis=0))
@@ -575,12 +574,6 @@ class _Loader:
         return cameras
 
 
-def _vec3(values: Any) -> tuple[float, float, float]:
-    """Three floats (a TypeError / ValueError for anything else)."""
-    x, y, z = (float(c) for c in values)
-    return (x, y, z)
-
-
 def _world_points(inst: Instance) -> NDArray[np.float64]:
     """An instance's vertices in world space, in the pose its deformation holds."""
     mesh = inst.mesh
@@ -588,24 +581,3 @@ def _world_points(inst: Instance) -> NDArray[np.float64]:
         return transform_points(inst.transform, mesh.positions)
     positions, _ = mesh.deformation.posed(mesh.positions, mesh.normals)
     return transform_points(inst.transform, positions)
-
-
-def _check_weight_channels(
-    doc: GltfDocument, animations: list[Animation], placements: list[Placement]
-) -> None:
-    """Every ``weights`` channel has as many values a keyframe as its node's mesh has
-    morph targets."""
-    targets = {p.node: len(p.rest_weights) for p in placements if p.rest_weights is not None}
-    for a, anim in enumerate(animations):
-        for c in anim.channels:
-            if c.path != "weights":
-                continue
-            want = targets.get(c.node)
-            have = c.sampler.values.shape[-1]
-            if want is None:
-                doc.note(f"animation {a}: weights of node {c.node}, which has no morph targets")
-            elif have != want:
-                raise doc.fail(
-                    f"animation {a} ({anim.name!r}): the weights channel of node {c.node} has "
-                    f"{have} values a keyframe, its mesh {want} morph targets"
-                )

@@ -239,3 +239,24 @@ def posed_instances(
             transform = np.eye(4)
         out.append(Instance(p.mesh, p.material, transform))
     return out
+
+
+def check_weight_channels(
+    doc: GltfDocument, animations: list[Animation], placements: list[Placement]
+) -> None:
+    """Every ``weights`` channel has as many values a keyframe as its node's mesh has
+    morph targets."""
+    targets = {p.node: len(p.rest_weights) for p in placements if p.rest_weights is not None}
+    for a, anim in enumerate(animations):
+        for c in anim.channels:
+            if c.path != "weights":
+                continue
+            want = targets.get(c.node)
+            have = c.sampler.values.shape[-1]
+            if want is None:
+                doc.note(f"animation {a}: weights of node {c.node}, which has no morph targets")
+            elif have != want:
+                raise doc.fail(
+                    f"animation {a} ({anim.name!r}): the weights channel of node {c.node} has "
+                    f"{have} values a keyframe, its mesh {want} morph targets"
+                )
