@@ -15,7 +15,8 @@ from typing import Protocol
 
 import numpy as np
 
-from .errors import ClosedError, InputTypeError, VkRenderError
+from .ao import AO
+from .errors import ClosedError, InputTypeError, OptionError, VkRenderError
 from .frame import Frame
 from .gbuffer_views import MATERIAL_TARGETS, decode_gbuffer
 from .gpu.commands import CommandBuffer
@@ -31,6 +32,7 @@ from .gpu_scene.view import ViewBuffer
 from .options import RenderOptions
 from .scene.camera import Camera
 from .scene.scene import Scene
+from .techniques.ambient_occlusion import AmbientOcclusionPass
 from .techniques.cubemap import CubemapPass
 from .techniques.deferred import DeferredBinding, DeferredPass
 from .techniques.depth_pyramid import DEFAULT_METHOD, DepthPyramidPass, PyramidReadback
@@ -53,10 +55,12 @@ class Renderer(Protocol):
     output: FormatInfo
     display: Display
     _prepared: dict[int, Prepared]
+    ambient_occlusion: AO | None
 
     def _check_open(self) -> None: ...
     def _pass(self, technique: str) -> ForwardPass | DeferredPass: ...
     def _cube_pass(self, size: int, method: str) -> CubemapPass: ...
+    def _ao_pass(self) -> AmbientOcclusionPass | None: ...
     def targets(self, technique: str = "forward") -> dict[str, Image]: ...
 
 
@@ -89,6 +93,11 @@ def check_frame(renderer: Renderer, scene: Scene, camera: Camera, options: Rende
             f"msaa={renderer.msaa} (use a Renderer with msaa=1)"
         )
     check_inputs(scene, camera)
+    if renderer.ambient_occlusion is not None and options.technique != "deferred":
+        raise OptionError(
+            f"AO needs normals: use technique='deferred' (technique {options.technique!r} "
+            "writes no normal target for ambient occlusion)"
+        )
     if options.technique == "deferred" and options.culling == "tiled":
         if any(getattr(light, "range", None) for light in scene.lights):
             check_perspective(camera)
@@ -147,13 +156,17 @@ class PreparedFrame(Prepared):
         self.binding = self.own(
             self.pass_.bind(self.buffers, self.view, options.shading)
             if isinstance(self.pass_, ForwardPass)
-            else self.pass_.bind(self.buffers, self.view, options.culling, extras=full)
+            else self.pass_.bind(
+                self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
+            )
         )
         self.commands = self.own(CommandBuffer(device))
         self.set_camera(camera)
         outputs = self.pass_.outputs() if full else self.pass_.outputs()[:1]
         if full and isinstance(self.binding, DeferredBinding):
             outputs += self.binding.material_outputs()
+            if self.binding.ao is not None:
+                outputs.append(self.binding.ao.image)
         self.readback = self.own(Readback(device, outputs)) if options.readback else None
         self.timer = self.own(PassTimer(device))
         passes, inputs, carried = self._passes(scene, before, after, inputs)
@@ -288,6 +301,8 @@ class PreparedFrame(Prepared):
             raw = {n: rb.view(n) for n in names if rb.has(n)}
             assert into.depth is not None  # read back with the G-buffer above
             into.gbuffer = dict(decode_gbuffer(raw), depth=into.depth)
+            if rb.has("ao"):
+                into.ao = rb.view("ao")[:, :, 0].copy()
         if self.hiz_readback is not None:
             into.depth_pyramid = self.hiz_readback.pyramid()
         if self.culling is not None:

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import limits
+from .ao import AO, check_options
 from .errors import ClosedError
 from .frame import Frame
 from .gpu.device import Device
@@ -30,6 +31,7 @@ from .options import TECHNIQUES as OPTION_TECHNIQUES
 from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
+from .techniques.ambient_occlusion import AmbientOcclusionPass
 from .techniques.cubemap import CubemapPass, cube_method
 from .techniques.deferred import DeferredPass
 from .techniques.display import Display
@@ -51,7 +53,8 @@ class Renderer:
     (1, the default, or a count the device offers: `vkrender.techniques.msaa`), resolved in
     linear space before the display encode; deferred frames and cube maps are not
     multisampled (a deferred frame with ``msaa`` > 1 is refused). ``device`` selects the
-    Vulkan device (see `vkrender.gpu.device`).
+    Vulkan device (see `vkrender.gpu.device`). ``ambient_occlusion``: an `AO` (screen-space
+    ambient occlusion of the indirect light, deferred frames; `vkrender.ao`) or None (off).
     A size beyond the device's image limits, or whose images and readback would not fit
     its heap or the host, is refused with `LimitError` before anything is allocated
     (`vkrender.limits`); after `close` every method raises `ClosedError`.
@@ -69,7 +72,9 @@ class Renderer:
         tonemap: str = "clamp",
         exposure: float = 0.0,
         msaa: int = 1,
+        ambient_occlusion: AO | None = None,
     ) -> None:
+        self.ambient_occlusion = check_options(ambient_occlusion)
         if not (
             isinstance(width, (int, np.integer))
             and isinstance(height, (int, np.integer))
@@ -89,6 +94,7 @@ class Renderer:
         self.display = Display.of(self.output, tonemap, exposure)
         self._closed = False
         self._passes: dict[str, TechniquePass] = {}
+        self._ao: AmbientOcclusionPass | None = None
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
         self._prepared: dict[int, Prepared] = {}
@@ -131,6 +137,16 @@ class Renderer:
                     self.device, self.width, self.height, self.output, self.display
                 )
         return self._passes[technique]
+
+    def _ao_pass(self) -> AmbientOcclusionPass | None:
+        """The AO pass at this size (made on first use), or None without AO."""
+        if self.ambient_occlusion is None:
+            return None
+        if self._ao is None:
+            self._ao = AmbientOcclusionPass(
+                self.device, self.width, self.height, self.ambient_occlusion
+            )
+        return self._ao
 
     def _held_bytes(self) -> int:
         """Device memory of the passes made so far (technique passes and cube maps)."""
@@ -204,6 +220,11 @@ class Renderer:
         wrote for them. The graph derives their barriers like the technique's; they stay
         the caller's to close, after the prepared frame.
         """
+        if options is not None and not isinstance(options, RenderOptions):
+            raise TypeError(
+                f"Renderer.prepare: options must be a vkrender.RenderOptions, got {options!r}; "
+                "pass single options by keyword, e.g. shading='phong'"
+            )
         chosen = (options or RenderOptions()).with_(**option)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
@@ -269,6 +290,7 @@ class Renderer:
             self._prepared.clear()
             self._passes.clear()
             self._cube_passes.clear()
+            self._ao = None
             return
         self.device.wait_idle()
         for prepared in reversed(list(self._prepared.values())):
@@ -276,6 +298,9 @@ class Renderer:
         for p in reversed(list(self._passes.values())):
             p.close()
         self._passes.clear()
+        if self._ao is not None:
+            self._ao.close()
+            self._ao = None
         for c in reversed(list(self._cube_passes.values())):
             c.close()
         self._cube_passes.clear()

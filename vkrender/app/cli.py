@@ -42,6 +42,7 @@ def _load_scene(args: argparse.Namespace):
     loaded = scene_sources.load(
         source or args.scene,
         args.camera,
+        args.allow_path or (),
         animation=getattr(args, "animation", None),
         time=getattr(args, "time", None),
     )
@@ -92,6 +93,18 @@ def _tone_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _allow_path_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--allow-path",
+        action="append",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="a folder the scene file may also read from (repeatable); by default a scene "
+        "file reads only files in its own folder tree",
+    )
+
+
 def _msaa_argument(p: argparse.ArgumentParser) -> None:
     from ..techniques.msaa import SAMPLE_COUNTS
 
@@ -125,6 +138,23 @@ def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
     )
 
 
+def _ao_option(args: argparse.Namespace) -> Any:
+    """The AO of --ao / --ao-radius (None without --ao), checked before the device opens."""
+    if args.ao is None:
+        return None
+    from ..ao import AO
+    from ..errors import OptionError
+
+    if args.cubemap:
+        raise OptionError("--ao darkens frames; cube maps (--cubemap) are rendered without it")
+    if args.technique != "deferred":
+        raise OptionError(
+            f"AO needs normals: use technique='deferred' (add --technique deferred; "
+            f"{args.technique!r} writes no normal target)"
+        )
+    return AO(method=args.ao, radius=args.ao_radius)
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     _check_writable(args.out)
     args, scene, camera = _load_scene(args)
@@ -133,12 +163,13 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
+    ao = _ao_option(args)
     if args.cubemap:
         if args.out.suffix.lower() in LINEAR_TYPES:
             raise ValueError(f"--cubemap writes a PNG cross; {str(args.out)!r} is not .png")
         return _render_cubemap(args, scene, camera)
     t0 = time.perf_counter()
-    with _renderer(args, output_format=args.format) as renderer:
+    with _renderer(args, output_format=args.format, ambient_occlusion=ao) as renderer:
         frame = renderer.render(
             scene, camera, shading=args.shading, technique=args.technique, culling=args.culling
         )
@@ -501,6 +532,20 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
     )
     _tone_arguments(r)
     _msaa_argument(r)
+    _allow_path_argument(r)
+    r.add_argument(
+        "--ao",
+        choices=("ssao", "gtao"),
+        default=None,
+        help="screen-space ambient occlusion of the indirect light (deferred; default: none)",
+    )
+    r.add_argument(
+        "--ao-radius",
+        type=float,
+        default=0.5,
+        metavar="R",
+        help="world units within which geometry occludes (default 0.5)",
+    )
     add_view_arguments(r)
     r.add_argument(
         "--debug-views",
@@ -554,6 +599,7 @@ def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> No
     )
     _tone_arguments(t)
     _msaa_argument(t)
+    _allow_path_argument(t)
     t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
     t.add_argument(
         "--mp4", type=Path, default=None,

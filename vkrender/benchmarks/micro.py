@@ -210,6 +210,29 @@ def bench_msaa(
     return rows
 
 
+def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = None) -> list[dict]:
+    """``spheres-1080p`` deferred with each screen-space AO method (`vkrender.AO`, its
+    default radius and samples) as a ratio to the frame without, frames alternating between
+    two renderers of the same size; ``ao_share``: the AO passes' GPU time over the frame's."""
+    from ..ao import AO, METHODS
+
+    scene, camera = spheres_1080p()
+    rows = []
+    for method in METHODS:
+        options = AO(method)  # type: ignore[arg-type]
+        with Renderer(
+            renderer.width, renderer.height, device=device, ambient_occlusion=options
+        ) as occluded:
+            res = alternated(renderer, scene, scene, camera, "deferred", frames, warmup, occluded)
+        res["no_ao_ms_median"] = res.pop("base_ms_median")
+        res["vs_no_ao"] = round(res["ms_median"] / res["no_ao_ms_median"], 3)
+        gpu = res["gpu_ms"]
+        res["ao_share"] = round(gpu.get("ao", 0.0) / max(sum(gpu.values()), 1e-9), 3)
+        res["ao"] = {"radius": options.radius, "samples": options.samples}
+        rows.append({"variant": f"deferred-{method}", **res})
+    return rows
+
+
 def bench_shadows(renderer: Renderer, frames: int, warmup: int, casters: int = 4) -> list[dict]:
     """``spheres-1080p`` with shadows from its first ``casters`` lights, forward and
     deferred, each as a ratio to the workload without shadows (frames alternating)."""

@@ -88,11 +88,11 @@ Not read: KHR_materials_* other than emissive_strength (noted when present). A f
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import struct
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -108,14 +108,16 @@ from ..scene.lights import DirectionalLight
 from ..scene.materials import Material
 from ..scene.scene import Instance, Scene
 from ..scene.transforms import transform_points
-from .gltf_accessors import COMPONENT_DTYPES, TYPE_SIZES, GltfDocument
+from .gltf_accessors import COMPONENT_DTYPES, MAX_ACCESSOR_BYTES, TYPE_SIZES, GltfDocument
 from .gltf_animation import (
+    MAX_NODE_PLACEMENTS,
     Placement,
     Rig,
     RigNode,
     Skin,
     check_time,
     check_weight_channels,
+    placement_count,
     posed_instances,
     quaternion_matrix,
     read_animations,
@@ -124,11 +126,14 @@ from .gltf_animation import (
 from .gltf_materials import BLEND_MAP_OPACITY, MaterialReader
 from .gltf_meshes import TRIANGLE_FAN, TRIANGLE_STRIP, TRIANGLES, MeshReader
 from .gltf_punctual import read_camera, read_light
+from .resources import MAX_FILE_BYTES, ResourcePolicy, read_json, read_regular
 
 __all__ = [
     "BLEND_MAP_OPACITY",
     "COMPONENT_DTYPES",
     "DEFAULT_LIGHTS",
+    "MAX_ACCESSOR_BYTES",
+    "MAX_NODE_PLACEMENTS",
     "TRIANGLES",
     "TRIANGLE_FAN",
     "TRIANGLE_STRIP",
@@ -240,20 +245,25 @@ def load(
     *,
     scene: int | None = None,
     light_scale: float = 1.0,
+    allowed: Sequence[str | os.PathLike[str]] = (),
+    policy: ResourcePolicy | None = None,
     animation: int | None = None,
     time: float | None = None,
     shadows: bool = True,
 ) -> GltfScene:
     """Load the glTF 2.0 file ``path`` (``.gltf`` or ``.glb``); ``scene``: which of its
     scenes (default: the file's ``scene``, else 0); ``light_scale`` multiplies every
-    light's L_i (see the module docstring for the units); ``animation`` / ``time``: pose
-    the scene at ``time`` seconds of that animation (``time`` alone: animation 0;
+    light's L_i (see the module docstring for the units). The file reads only files in
+    its own folder tree and the folders ``allowed`` (`vkrender.io.resources`; ``policy``:
+    an includer's, widened by this file's folder). ``animation`` / ``time``: pose the
+    scene at ``time`` seconds of that animation (``time`` alone: animation 0;
     ``animation`` alone: time 0); ``shadows``: whether the file's lights and the default
     rig cast shadows. Raises `SceneFileError`."""
     file = Path(path)
     if time is not None:
         check_time(file, time)
-    loader = _Loader(file, light_scale, shadows)
+    rules = policy.widened(file) if policy is not None else ResourcePolicy.for_file(file, allowed)
+    loader = _Loader(file, light_scale, rules, shadows)
     try:
         with np.errstate(all="ignore"):  # non-finite results are checked where they matter
             return loader.load(scene, animation, time)
@@ -298,8 +308,11 @@ def _rig_node(index: int, parent: int, node: Any) -> RigNode:
 class _Loader:
     """One load: the parsed file, its buffers and the objects made from it, shared."""
 
-    def __init__(self, path: Path, light_scale: float, shadows: bool = True) -> None:
+    def __init__(
+        self, path: Path, light_scale: float, policy: ResourcePolicy, shadows: bool = True
+    ) -> None:
         self.path = path
+        self.policy = policy
         self.shadows = bool(shadows)
         if not (isinstance(light_scale, (int, float)) and math.isfinite(light_scale)) or (
             light_scale < 0
@@ -325,12 +338,7 @@ class _Loader:
 
         if not self.path.exists():
             raise self.fail("file not found")
-        if not self.path.is_file():
-            raise self.fail("not a regular file")
-        try:
-            data = self.path.read_bytes()
-        except OSError as exc:
-            raise self.fail(f"cannot be read: {exc.strerror}") from None
+        data = read_regular(self.path, self.path, "the file", self.path.name, MAX_FILE_BYTES)
         if data[:4] == GLB_MAGIC:
             text, self.blob = self._glb_chunks(data)
         elif self.path.suffix.lower() == ".glb":
@@ -340,10 +348,7 @@ class _Loader:
                 text = data.decode("utf-8-sig")
             except UnicodeDecodeError as exc:
                 raise self.fail(f"not UTF-8 JSON (byte {exc.start} is invalid)") from None
-        try:
-            raw = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise self.fail(f"not valid JSON: {exc.msg} at line {exc.lineno}") from None
+        raw = read_json(self.path, text)
         if not isinstance(raw, dict):
             raise self.fail("the JSON is not an object")
         self.raw = raw  # what pygltflib does not keep (a node's morph weights)
@@ -403,7 +408,7 @@ class _Loader:
 
     def load(self, scene_index: int | None, animation: int | None, time: float | None) -> GltfScene:
         self.gltf = self._parse()
-        self.doc = GltfDocument(self.path, self.gltf, self.blob, self.notes)
+        self.doc = GltfDocument(self.path, self.gltf, self.blob, self.notes, self.policy)
         self.materials = MaterialReader(self.doc)
         self.meshes = MeshReader(self.doc)
         animations = read_animations(self.doc)
@@ -412,7 +417,13 @@ class _Loader:
             animation = 0
         if animation is not None:
             check_animation(self.path, animation, len(animations))
-        rig = Rig(self._placed(self._roots(scene_index)))
+        roots = self._roots(scene_index)
+        if placement_count(self.gltf.nodes or [], roots) > MAX_NODE_PLACEMENTS:
+            raise self.fail(
+                f"the node hierarchy places more than {MAX_NODE_PLACEMENTS} nodes (a node "
+                "listed as the child of several parents repeats its whole subtree)"
+            )
+        rig = Rig(self._placed(roots))
         values = animations[animation].evaluate(float(time or 0.0)) if animation is not None else {}
         worlds = rig.worlds(values)
         scene = Scene(ambient=(0.03, 0.03, 0.03))

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import base64
 import binascii
-import urllib.parse
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import SceneFileError
+from .resources import ResourcePolicy
 
 COMPONENT_DTYPES: dict[int, np.dtype[Any]] = {
     5120: np.dtype("i1"),
@@ -29,13 +29,24 @@ COMPONENT_DTYPES: dict[int, np.dtype[Any]] = {
     5126: np.dtype("<f4"),
 }
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+MAX_ACCESSOR_BYTES = 1 << 30  # one accessor's decoded elements: 1 GiB (checked before reading)
 
 
 class GltfDocument:
     """One glTF file's document and data: errors and notes name ``path``."""
 
-    def __init__(self, path: Path, gltf: Any, blob: bytes | None, notes: list[str]) -> None:
+    def __init__(
+        self,
+        path: Path,
+        gltf: Any,
+        blob: bytes | None,
+        notes: list[str],
+        policy: ResourcePolicy | None = None,
+    ) -> None:
+        """``policy``: which files the document's URIs may name (default: its own folder
+        tree, `vkrender.io.resources`)."""
         self.path = path
+        self.policy = policy if policy is not None else ResourcePolicy.for_file(path, ())
         self.gltf = gltf
         self.blob = blob
         self.notes = notes
@@ -75,9 +86,9 @@ class GltfDocument:
         self._buffers[index] = data
         return data
 
-    def uri_file(self, uri: str) -> Path:
-        """The file a relative (percent-encoded) URI names, beside the document."""
-        return self.path.parent / urllib.parse.unquote(uri)
+    def uri_file(self, uri: str, what: str, image: bool = False) -> Path:
+        """The file a relative (percent-encoded) URI names, checked by the policy."""
+        return self.policy.check_file(self.path, uri, what, self.path.parent, image)
 
     def uri_bytes(self, uri: str, what: str) -> bytes:
         """The bytes of a ``data:`` URI or of the file a URI names (``what``: for errors)."""
@@ -89,13 +100,7 @@ class GltfDocument:
                 return base64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError):
                 raise self.fail(f"{what}: data URI is not valid base64") from None
-        file = self.uri_file(uri)
-        try:
-            return file.read_bytes()
-        except FileNotFoundError:
-            raise self.fail(f"{what}: file {uri!r} not found (looked in {file.parent})") from None
-        except OSError as exc:
-            raise self.fail(f"{what}: file {uri!r} cannot be read: {exc.strerror}") from None
+        return self.policy.read(self.path, uri, what, self.path.parent)
 
     def view_bytes(self, view_index: Any, what: str) -> bytes:
         """The bytes of a whole buffer view (an embedded image)."""
@@ -128,6 +133,11 @@ class GltfDocument:
         count = acc.count
         if not isinstance(count, int) or count < 1:
             raise self.fail(f"{what}: count must be a positive integer, got {count!r}")
+        if count * width * dtype.itemsize > MAX_ACCESSOR_BYTES:
+            raise self.fail(
+                f"{what}: count {count} of {acc.type} {dtype.name} is "
+                f"{count * width * dtype.itemsize} bytes, over the limit of {MAX_ACCESSOR_BYTES}"
+            )
         if acc.bufferView is None:
             out = np.zeros((count, width), dtype=dtype)
         else:

@@ -241,6 +241,38 @@ def posed_instances(
     return out
 
 
+# Limits on what a file's numbers make the loader allocate, checked before it does: a
+# 400-byte file may declare a 24 GiB accessor (gltf_accessors) or a hierarchy of 2^40 paths.
+MAX_NODE_PLACEMENTS = 1 << 17  # nodes placed while walking the hierarchy: 131072 instances
+
+
+def placement_count(nodes: list[Any], roots: list[Any]) -> int:
+    """How many nodes walking the hierarchy from ``roots`` places (a node reached along
+    several paths counts once per path), counted per node from its children's counts
+    without walking the paths, and capped just past `MAX_NODE_PLACEMENTS`. Malformed
+    children and cycles count 1 here: the walk reports them."""
+    cap = MAX_NODE_PLACEMENTS + 1
+    counts: dict[int, int] = {}
+    for root in roots:
+        stack: list[tuple[Any, bool]] = [(root, False)]
+        visiting: set[int] = set()
+        while stack:
+            i, done = stack.pop()
+            if not isinstance(i, int) or not 0 <= i < len(nodes) or nodes[i] is None:
+                continue
+            if done:
+                visiting.discard(i)
+                kids = [c for c in (nodes[i].children or []) if isinstance(c, int)]
+                counts[i] = min(cap, 1 + sum(counts.get(c, 1) for c in kids))
+                continue
+            if i in counts or i in visiting:
+                continue
+            visiting.add(i)
+            stack.append((i, True))
+            stack.extend((c, False) for c in nodes[i].children or [])
+    return min(cap, sum(counts.get(r, 1) if isinstance(r, int) else 1 for r in roots))
+
+
 def check_weight_channels(
     doc: GltfDocument, animations: list[Animation], placements: list[Placement]
 ) -> None:

@@ -282,11 +282,7 @@ class MaterialReader:
 
     def _read_image(self, img: Any, label: str) -> np.ndarray:
         if img.uri is not None and not img.uri.startswith("data:"):
-            file = self.doc.uri_file(img.uri)
-            if not file.is_file():
-                raise self.doc.fail(
-                    f"{label}: file {img.uri!r} not found (looked in {file.parent})"
-                )
+            file = self.doc.uri_file(img.uri, label, image=True)
             try:
                 return read_image(file)
             except TextureFileError as exc:

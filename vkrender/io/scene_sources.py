@@ -10,6 +10,8 @@ file asks for.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,12 +66,14 @@ def check(source: str, camera: int | None = None) -> None:
 def load(
     source: str,
     camera: int | None = None,
+    allowed: Sequence[str | os.PathLike[str]] = (),
     animation: int | None = None,
     time: float | None = None,
 ) -> Loaded:
     """Load SCENE ``source`` (see the module docstring); ``camera``: the index of a camera
-    the glTF or scene file holds (default: its first, or the default rig); ``animation``
-    / ``time``: the pose of an animated glTF (`vkrender.io.gltf.load`)."""
+    the glTF or scene file holds (default: its first, or the default rig). A scene file
+    reads only files in its own folder tree and the folders ``allowed``. ``animation`` /
+    ``time``: the pose of an animated glTF (`vkrender.io.gltf.load`)."""
     check(source, camera)
     suffix = Path(source).suffix.lower()
     if (animation is not None or time is not None) and suffix not in (".gltf", ".glb"):
@@ -84,12 +88,12 @@ def load(
     if suffix in (".gltf", ".glb"):
         from . import gltf
 
-        loaded = gltf.load(source, animation=animation, time=time)
+        loaded = gltf.load(source, allowed=allowed, animation=animation, time=time)
         return Loaded(loaded.scene, loaded.camera(camera), notes=list(loaded.notes))
     if suffix == ".toml":
         from . import scene_file
 
-        sf = scene_file.load(source, gltf_camera=camera)
+        sf = scene_file.load(source, gltf_camera=camera, allowed=allowed)
         return Loaded(sf.scene, sf.camera, sf.technique, sf.shading)
     return Loaded(*obj_scene(Path(source)))
 
