@@ -31,7 +31,7 @@ TIMEOUT_S = 10
 
 _RUNNER = textwrap.dedent(
     """
-    import json, resource, sys
+    import json, sys
     from vkrender.errors import SceneFileError
     kind, path, allowed = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
     try:
@@ -46,7 +46,9 @@ _RUNNER = textwrap.dedent(
         outcome = {"error": str(exc), "type": "SceneFileError"}
     except BaseException as exc:
         outcome = {"error": str(exc), "type": type(exc).__name__}
-    outcome["peak_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    # VmHWM: this process's own peak (ru_maxrss keeps the forking parent's across exec)
+    status = open("/proc/self/status").read().split("VmHWM:")[1].split()[0]
+    outcome["peak_kb"] = int(status)
     print(json.dumps(outcome))
     """
 )
