@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vkrender.errors import SceneFileError
+
 ROOT = Path(__file__).resolve().parents[2]
 SECRET = "vkrender-test-secret-7f3a"
 PEAK_RSS_LIMIT_KB = 500 * 1024
@@ -284,3 +286,27 @@ def test_a_gltf_included_from_toml_reads_under_the_toml_files_rule(tree) -> None
     write_gltf(sub, triangle_doc("../../outside/pipe.bin"), "m.gltf")
     text = '[[objects]]\nshape = "gltf"\npath = "models/m.gltf"\n'
     refused("toml", write_toml(tree["dir"], text), "objects[0].path", "outside")
+
+
+def test_many_empty_morph_targets_are_refused_before_their_deltas(tree) -> None:
+    """100,000 targets ``{}`` on 30,000 vertices: 65 GB of zero deltas declared by 300 KB."""
+    doc = triangle_doc()
+    doc["accessors"][0] = {"componentType": 5126, "count": 30_000, "type": "VEC3"}
+    doc["meshes"][0]["primitives"][0]["targets"] = [{}] * 100_000
+    refused("gltf", write_gltf(tree["dir"], doc), "morph targets", "over the limit")
+
+
+def test_a_deformed_mesh_on_many_nodes_counts_each_copy(tree, monkeypatch) -> None:
+    """A morphed mesh is read once per node that draws it (each has its own pose), so one
+    mesh on many nodes counts against the load's total each time (the limit lowered here
+    to what a few copies take)."""
+    from vkrender.io import gltf, gltf_accessors
+
+    doc = triangle_doc()
+    doc["meshes"][0]["primitives"][0]["targets"] = [{"POSITION": 0}]
+    doc["nodes"] = [{"children": list(range(1, 201))}] + [{"mesh": 0}] * 200
+    path = write_gltf(tree["dir"], doc)
+    assert len(gltf.load(path).scene.instances) == 200
+    monkeypatch.setattr(gltf_accessors, "MAX_DECODED_BYTES", 20_000)
+    with pytest.raises(SceneFileError, match=r"scene\.gltf: .*over the limit of 20000"):
+        gltf.load(path)

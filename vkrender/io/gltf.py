@@ -124,7 +124,7 @@ from .gltf_animation import (
     read_skins,
 )
 from .gltf_materials import BLEND_MAP_OPACITY, MaterialReader
-from .gltf_meshes import TRIANGLE_FAN, TRIANGLE_STRIP, TRIANGLES, MeshReader
+from .gltf_meshes import TRIANGLE_FAN, TRIANGLE_STRIP, TRIANGLES, MeshReader, raw_weights
 from .gltf_punctual import read_camera, read_light
 from .resources import MAX_FILE_BYTES, ResourcePolicy, read_json, read_regular
 
@@ -504,6 +504,7 @@ class _Loader:
             mirrored = skin is None and bool(np.linalg.det(world[:3, :3]) < 0)
             deformed = skin is not None or weights is not None
             joints = 0 if skin is None else len(skins[skin].joints)
+            self.doc.charge(joints * 16 * 8, f"node {i}: its skin's joint matrices")
             for k, prim in enumerate(gmesh.primitives):
                 material, needs = self.materials.material(prim.material)
                 owner = i if deformed else None
@@ -535,10 +536,9 @@ class _Loader:
         if len(counts) != 1:
             raise self.fail(f"node {i}: its mesh's primitives have {sorted(counts)} targets")
         n = counts.pop()
-        raw_nodes = self.raw.get("nodes")
-        raw_node = raw_nodes[i] if isinstance(raw_nodes, list) and i < len(raw_nodes) else {}
-        node_weights = raw_node.get("weights") if isinstance(raw_node, dict) else None
-        for what, weights in (("node", node_weights), ("mesh", gmesh.weights)):
+        node_weights = raw_weights(self.raw, "nodes", i)  # pygltflib: [] when absent
+        mesh_weights = raw_weights(self.raw, "meshes", node.mesh)
+        for what, weights in (("node", node_weights), ("mesh", mesh_weights)):
             if weights is not None:
                 if not isinstance(weights, list):
                     raise self.fail(f"node {i}: its {what} weights are not a list of numbers")

@@ -30,6 +30,11 @@ COMPONENT_DTYPES: dict[int, np.dtype[Any]] = {
 }
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 MAX_ACCESSOR_BYTES = 1 << 30  # one accessor's decoded elements: 1 GiB (checked before reading)
+MAX_DECODED_BYTES = 1 << 31
+"""What one load may decode in all, 2 GiB: accessors (counted each time a mesh of its own
+reads one again, at 8 bytes a component), buffers, images, and the arrays derived from
+them per vertex (morph deltas, skin joints and weights, joint matrices), each counted
+before it is allocated where its size is known beforehand (`GltfDocument.charge`)."""
 
 
 class GltfDocument:
@@ -51,6 +56,18 @@ class GltfDocument:
         self.blob = blob
         self.notes = notes
         self._buffers: dict[int, bytes] = {}
+        self.decoded = 0  # bytes charged so far against MAX_DECODED_BYTES
+
+    def charge(self, nbytes: int, what: str) -> None:
+        """Count ``nbytes`` that ``what`` is about to allocate against `MAX_DECODED_BYTES`:
+        a SceneFileError naming ``what`` once the load's total would pass it."""
+        self.decoded += int(nbytes)
+        if self.decoded > MAX_DECODED_BYTES:
+            raise self.fail(
+                f"{what}: decoding it brings the file's data to {self.decoded} bytes, over the "
+                f"limit of {MAX_DECODED_BYTES} (data repeated by reference, such as many "
+                "morph targets or one deformed mesh on many nodes, counts each time)"
+            )
 
     def fail(self, problem: str) -> SceneFileError:
         return SceneFileError(self.path, problem)
@@ -81,6 +98,7 @@ class GltfDocument:
             data = self.blob
         else:
             data = self.uri_bytes(buf.uri, what)
+            self.charge(len(data), what)
         if buf.byteLength is None or len(data) < buf.byteLength:
             raise self.fail(f"{what} holds {len(data)} bytes, byteLength says {buf.byteLength}")
         self._buffers[index] = data
@@ -138,6 +156,7 @@ class GltfDocument:
                 f"{what}: count {count} of {acc.type} {dtype.name} is "
                 f"{count * width * dtype.itemsize} bytes, over the limit of {MAX_ACCESSOR_BYTES}"
             )
+        self.charge(count * width * 8, what)
         if acc.bufferView is None:
             out = np.zeros((count, width), dtype=dtype)
         else:

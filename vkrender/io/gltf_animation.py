@@ -184,6 +184,7 @@ def read_skins(doc: GltfDocument) -> list[Skin]:
         for j in joints:
             if not isinstance(j, int) or not 0 <= j < len(nodes):
                 raise doc.fail(f"{what}: joint node {j} does not exist")
+        doc.charge(len(joints) * 16 * 8, what)
         if gs.inverseBindMatrices is None:
             binds = np.tile(np.eye(4), (len(joints), 1, 1))
         else:

@@ -277,7 +277,9 @@ class MaterialReader:
         if not isinstance(index, int) or not 0 <= index < len(images):
             raise self.doc.fail(f"{what}: image {index} does not exist ({len(images)} images)")
         if index not in self._images:
-            self._images[index] = self._read_image(images[index], f"image {index}")
+            pixels = self._read_image(images[index], f"image {index}")
+            self.doc.charge(pixels.nbytes, f"image {index}")  # its side was checked before
+            self._images[index] = pixels
         return self._images[index]
 
     def _read_image(self, img: Any, label: str) -> np.ndarray:

@@ -159,6 +159,11 @@ class MeshReader:
         noted: tangents are derived) and, under a skin of ``joint_count`` joints, its
         JOINTS_n / WEIGHTS_n (n = 0, 1), each joint checked against the skin."""
         targets = list(prim.targets or [])
+        # float64 deltas for positions and normals, then their float32 copies; the skin's
+        # joints and weights (V, 8) each
+        self.doc.charge(len(targets) * count * 3 * (8 + 8 + 4 + 4), f"{what}: morph targets")
+        if joint_count:
+            self.doc.charge(count * 8 * (4 + 4), f"{what}: skin joints and weights")
         dp = np.zeros((len(targets), count, 3))
         dn = np.zeros((len(targets), count, 3))
         for t, target in enumerate(targets):
@@ -205,6 +210,13 @@ class MeshReader:
         return Deformation(
             dp.astype(np.float32), dn.astype(np.float32), joints, weights, joint_count
         )
+
+
+def raw_weights(raw: dict[str, Any], kind: str, index: int) -> Any:
+    """The ``weights`` the JSON gives ``raw[kind][index]``, None where it gives none."""
+    items = raw.get(kind)
+    item = items[index] if isinstance(items, list) and index < len(items) else None
+    return item.get("weights") if isinstance(item, dict) else None
 
 
 def _triangles(flat: NDArray[np.int64], mode: int) -> NDArray[np.int64]:

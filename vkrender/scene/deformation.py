@@ -75,7 +75,11 @@ class Deformation:
         n = normals + np.einsum("t,tvc->vc", w, self.normal_deltas)
         if self.skinned:
             assert self.joints is not None and self.weights is not None
-            blend = np.einsum("vk,vkij->vij", self.weights, self.joint_matrices[self.joints])
+            blend = np.zeros((p.shape[0], 4, 4))
+            for k in range(self.joints.shape[1]):  # (V, 4, 4) at a time, not (V, 8, 4, 4)
+                if np.any(self.weights[:, k]):
+                    w = self.weights[:, k, None, None]
+                    blend += w * self.joint_matrices[self.joints[:, k]]
             p = np.einsum("vij,vj->vi", blend[:, :3, :3], p) + blend[:, :3, 3]
             n = np.einsum("vji,vj->vi", np.linalg.inv(blend[:, :3, :3]), n)
         length = np.linalg.norm(n, axis=1, keepdims=True)
