@@ -310,3 +310,14 @@ def test_a_deformed_mesh_on_many_nodes_counts_each_copy(tree, monkeypatch) -> No
     monkeypatch.setattr(gltf_accessors, "MAX_DECODED_BYTES", 20_000)
     with pytest.raises(SceneFileError, match=r"scene\.gltf: .*over the limit of 20000"):
         gltf.load(path)
+
+
+def test_an_hdr_environment_declaring_ten_billion_pixels_is_refused(tree) -> None:
+    """A Radiance header of 100000 × 100000 and a few run-length rows: the side is checked
+    before the pixels are allocated."""
+    row = b"\x02\x02\x01\x00" + (b"\xff\x00\xff\x00\x01\x00" + b"\xff\x80" * 3) * 4
+    (tree["dir"] / "big.hdr").write_bytes(
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n" + row * 4
+    )
+    path = write_toml(tree["dir"], '[environment]\ntype = "equirect"\nfile = "big.hdr"\n')
+    refused("toml", path, "environment.file", "100000x100000", "16384 pixels a side")

@@ -1,7 +1,10 @@
 """Environment images from files: equirectangular radiance as ``.npy`` (a float array,
 H × W × 3 or 4), ``.exr`` (OpenEXR: its RGB or RGBA channels, half or float, as vkrender
 itself writes them) or ``.hdr`` (Radiance RGBE, flat or run-length encoded scanlines),
-row 0 at the top. Every problem raises `SceneFileError` naming the file."""
+row 0 at the top. Every problem raises `SceneFileError` naming the file. The file is read
+as `vkrender.io.resources` reads untrusted files (regular files only, never blocking on a
+FIFO), and the size its header declares is checked before pixels are allocated: at most
+`MAX_ENVIRONMENT_SIDE` a side (an RLE .hdr of a few MB may declare 10^10 pixels)."""
 
 from __future__ import annotations
 
@@ -11,8 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SceneFileError
+from ..scene.texture import MAX_TEXTURE_SIDE
+from .resources import MAX_FILE_BYTES, read_npy, read_regular
 
 ENVIRONMENT_SUFFIXES = (".npy", ".exr", ".hdr")
+MAX_ENVIRONMENT_SIDE = MAX_TEXTURE_SIDE  # pixels along a side (lavapipe's image limit)
 
 
 def read_environment_image(path: str | Path) -> np.ndarray:
@@ -27,11 +33,11 @@ def read_environment_image(path: str | Path) -> np.ndarray:
         raise SceneFileError(file, "file not found" if not file.exists() else "not a file")
     try:
         if suffix == ".npy":
-            image = np.load(file, allow_pickle=False)
+            image = read_npy(file, file, "the file", file.name)
         elif suffix == ".exr":
             image = _read_exr(file)
         else:
-            image = _read_hdr(file.read_bytes())
+            image = _read_hdr(read_regular(file, file, "the file", file.name, MAX_FILE_BYTES))
     except SceneFileError:
         raise
     except (OSError, ValueError, KeyError, RuntimeError) as exc:
@@ -49,6 +55,9 @@ def read_environment_image(path: str | Path) -> np.ndarray:
 def _read_exr(file: Path) -> np.ndarray:
     import OpenEXR
 
+    with OpenEXR.File(str(file), header_only=True) as head:
+        low, high = head.header()["dataWindow"]
+        _check_side(int(high[1]) - int(low[1]) + 1, int(high[0]) - int(low[0]) + 1)
     with OpenEXR.File(str(file)) as exr:
         channels = exr.channels()
         for name in ("RGBA", "RGB"):
@@ -57,6 +66,15 @@ def _read_exr(file: Path) -> np.ndarray:
         if all(c in channels for c in "RGB"):
             return np.stack([np.array(channels[c].pixels, np.float32) for c in "RGB"], axis=2)
     raise ValueError(f"no R, G, B channels (has {', '.join(channels)})")
+
+
+def _check_side(height: int, width: int) -> None:
+    """A ValueError for a declared size beyond `MAX_ENVIRONMENT_SIDE` (before allocating)."""
+    if not (0 < height <= MAX_ENVIRONMENT_SIDE and 0 < width <= MAX_ENVIRONMENT_SIDE):
+        raise ValueError(
+            f"it declares {width}x{height} pixels; environment images are read up to "
+            f"{MAX_ENVIRONMENT_SIDE} pixels a side"
+        )
 
 
 def _read_hdr(data: bytes) -> np.ndarray:
@@ -73,6 +91,7 @@ def _read_hdr(data: bytes) -> np.ndarray:
     if size is None:
         raise ValueError("only -Y H +X W (top-down) images are read")
     h, w = int(size.group(1)), int(size.group(2))
+    _check_side(h, w)
     body = memoryview(data)[line_end + 1 :]
     out = np.empty((h, w, 4), np.uint8)
     pos = 0
