@@ -344,3 +344,18 @@ def test_manifest_lines_are_json_with_checksums(tmp_path: Path) -> None:
     assert entry["sha256"] == hashlib.sha256(data).hexdigest() and entry["bytes"] == len(data)
     assert (entry["job"], entry["scene"], entry["view"]) == ("job", "spheres-1080p", "camera")
     assert entry["worker"] == os.getpid()  # the process that rendered it: in-process here
+
+
+def test_scene_notes_reach_the_batch_result(tmp_path: Path) -> None:
+    """What a glTF's loader left out is kept per scene in the result (and its report)."""
+    from vkrender.io import gltf_assets
+
+    path = gltf_assets.vertex_colored(tmp_path / "colors.gltf")
+    doc = json.loads(path.read_text())
+    doc["extensionsUsed"] = ["KHR_materials_sheen"]
+    path.write_text(json.dumps(doc))
+    result = batch_driver.BatchResult()
+    loaded = batch_driver._load_scene(result)(jobs.SceneRef(str(path), "colors"))
+    assert "extension KHR_materials_sheen is not read" in loaded.notes
+    assert result.notes == {str(path): loaded.notes}
+    assert result.as_dict()["notes"] == result.notes

@@ -3,6 +3,7 @@ that name the file, the key path and what was expected."""
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from pathlib import Path
@@ -330,3 +331,36 @@ def test_a_broken_gltf_include_names_the_scene_file_and_key(tmp_path):
             scene_file.load(file)
         assert str(err.value).startswith(f"{file}: objects[0].path: "), str(err.value)
         assert problem in str(err.value)
+
+
+def test_a_gltf_include_brings_its_notes_and_default_lights(tmp_path):
+    """What a glTF's loader left out reaches the scene file's notes (and `vkrender render`
+    through `scene_sources`), named by the glTF file; a glTF with no lights of its own,
+    in a scene file with none, is lit by its default rig turned by the object's transform,
+    as it is when rendered alone."""
+    from vkrender.io import scene_sources
+
+    gltf_assets.vertex_colored(tmp_path / "colors.gltf")
+    doc = json.loads((tmp_path / "colors.gltf").read_text())
+    doc.pop("extensions", None)  # no lights of its own: the default rig lights it
+    for node in doc["nodes"]:
+        node.pop("extensions", None)
+    doc["extensionsUsed"] = ["KHR_materials_sheen"]
+    (tmp_path / "colors.gltf").write_text(json.dumps(doc))
+    alone = gltf.load(tmp_path / "colors.gltf")
+    assert alone.default_lights and "extension KHR_materials_sheen is not read" in alone.notes
+    text = '[[objects]]\nshape = "gltf"\npath = "colors.gltf"\nrotate_deg = [0.0, 90.0, 0.0]\n'
+    loaded = scene_file.load(write(tmp_path, text))
+    assert "colors.gltf: extension KHR_materials_sheen is not read" in loaded.notes
+    assert len(loaded.scene.lights) == len(alone.scene.lights) == 2
+    turn = rotate_y(math.radians(90.0))[:3, :3]
+    for light, own in zip(loaded.scene.lights, alone.scene.lights, strict=True):
+        want = turn @ np.asarray(own.direction)
+        assert np.allclose(light.direction, want / np.linalg.norm(want), atol=1e-6)
+        assert light.shadows
+    source = scene_sources.load(str(write(tmp_path, text)))
+    assert source.notes == loaded.notes
+    lit = write(
+        tmp_path, text + '[[lights]]\ntype = "point"\nposition = [0.0, 2.0, 0.0]\n', "l.toml"
+    )
+    assert len(scene_file.load(lit).scene.lights) == 1

@@ -372,6 +372,10 @@ def cmd_batch(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    for source, notes in result.notes.items():
+        print(
+            "\n".join(f"vkrender: note: {Path(source).name}: {n}" for n in notes), file=sys.stderr
+        )
     if args.report is not None:
         import json
 

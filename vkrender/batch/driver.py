@@ -39,7 +39,8 @@ class BatchResult:
     (shot → reason), ``workers`` (and worker processes ``restarted`` after dying), wall
     ``elapsed`` seconds from the first worker ready to the last file written (``setup``:
     reading jobs and starting the pool), and the seconds summed over rendered shots per
-    phase (`PHASES`) plus the driver's scene loading."""
+    phase (`PHASES`) plus the driver's scene loading; ``notes``: per scene, what its loader
+    approximated or left out (a glTF's notes, also through a scene file)."""
 
     rendered: int = 0
     skipped: int = 0
@@ -50,6 +51,7 @@ class BatchResult:
     elapsed: float = 0.0
     seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
     load_seconds: float = 0.0
+    notes: dict[str, list[str]] = field(default_factory=dict)  # scene → what its loader left out
 
     @property
     def frames_per_second(self) -> float:
@@ -67,7 +69,10 @@ def _load_scene(result: BatchResult):
     def load(ref: SceneRef) -> Loaded:
         t0 = time.perf_counter()
         try:
-            return scene_sources.load(ref.source)
+            loaded = scene_sources.load(ref.source)
+            if loaded.notes:
+                result.notes[ref.source] = list(loaded.notes)
+            return loaded
         finally:
             result.load_seconds += time.perf_counter() - t0
 

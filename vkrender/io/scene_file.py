@@ -270,6 +270,7 @@ class SceneFile:
     camera: Camera
     technique: str = "forward"
     shading: str = "phong"
+    notes: list[str] = field(default_factory=list)  # what included glTF files left out
 
 
 def load(
@@ -466,13 +467,20 @@ class _Builder:
             for name, m in spec.materials.items()
         }
         gltf_scenes = []
+        gltf_objects: list[ObjectTable] = []
         for k, obj in enumerate(spec.objects):
             where = f"objects[{k}]"
             loaded = self.add_object(scene, obj, where, materials)
             if loaded is not None:
                 gltf_scenes.append((self.transform(obj), loaded))
+                gltf_objects.append(obj)
         for k, light in enumerate(spec.lights):
             scene.add_light(self.light(light, f"lights[{k}]"))
+        lit_by_default = [(t, g) for t, g in gltf_scenes if g.default_lights]
+        if not scene.lights and lit_by_default:  # the glTF's default rig, as it lights alone
+            transform, first = lit_by_default[0]
+            for light in first.scene.lights:
+                scene.add_light(_moved(light, transform))
         if not scene.instances:
             raise self.fail("no geometry: add an [[objects]] table")
         if self.gltf_camera is not None:
@@ -481,7 +489,12 @@ class _Builder:
             )
         else:
             camera = self.camera(spec.camera, scene, gltf_scenes)
-        return SceneFile(self.path, scene, camera, spec.technique, spec.shading)
+        notes = [
+            f"{Path(str(o.path)).name}: {n}"
+            for o, (_, g) in zip(gltf_objects, gltf_scenes, strict=True)
+            for n in g.notes
+        ]
+        return SceneFile(self.path, scene, camera, spec.technique, spec.shading, notes)
 
     def environment(self, e: EnvironmentTable, where: str) -> Environment:
         """The [environment] table: ``type`` sky (its colours and sun, each optional),

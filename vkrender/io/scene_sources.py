@@ -94,7 +94,7 @@ def load(
         from . import scene_file
 
         sf = scene_file.load(source, gltf_camera=camera, allowed=allowed)
-        return Loaded(sf.scene, sf.camera, sf.technique, sf.shading)
+        return Loaded(sf.scene, sf.camera, sf.technique, sf.shading, notes=list(sf.notes))
     return Loaded(*obj_scene(Path(source)))
 
 
