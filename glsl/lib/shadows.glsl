@@ -29,7 +29,7 @@ layout(constant_id = SPEC_SHADOW_RADIUS) const float SHADOW_RADIUS = 1.0;
 // Distance cubes, one per shadow-casting light (a 1-texel placeholder when there is none),
 // and the directional lights' planes.
 layout(set = 0, binding = 13) uniform samplerCubeArray shadow_maps;
-layout(set = 0, binding = 18) uniform sampler2DArray shadow_planes;
+layout(set = 0, binding = 19) uniform sampler2DArray shadow_planes;
 
 #define SHADOW_TAPS 20
 // Offsets of the PCF taps: the 20 directions to a cube's vertices and edge midpoints

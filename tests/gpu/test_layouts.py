@@ -354,9 +354,10 @@ def binding_names(stage: str) -> dict[str, int]:
 
 def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
     scene = {"frame": 0, "instances": 1, "lights": 2, "view": 3, "light_count": 14}
-    # Stages that shade also sample the shadow cubes and the environment (lib/ibl.glsl).
+    # Stages that shade also sample the shadow cubes and planes and the environment
+    # (lib/shadows.glsl, lib/ibl.glsl); no two names share a binding.
     ibl = {"ibl_specular": 20, "ibl_brdf": 21, "ibl_irradiance": 22}
-    shading = {**scene, "shadow_maps": 13, **ibl}
+    shading = {**scene, "shadow_maps": 13, "shadow_planes": 19, **ibl}
     assert binding_names("forward.frag") == shading
     assert binding_names("gbuffer.vert") == scene
     assert binding_names("deferred_light.comp") == {
@@ -388,6 +389,7 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
         "lights": ("LightBlock",),
         "view": ("ViewBlock",),
         "shadow_maps": (),
+        "shadow_planes": (),
         "light_count": ("LightCountBlock",),
         "ibl_specular": (),
         "ibl_brdf": (),
