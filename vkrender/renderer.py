@@ -28,7 +28,7 @@ from .gpu.graph import Pass, Resource
 from .gpu.memory import Image
 from .options import OUTPUT_FORMATS, RenderOptions, check_choice
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_inputs
+from .prepared import Prepared, PreparedCubemap, PreparedFrame, check_frame, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
@@ -39,6 +39,33 @@ from .techniques.forward import ForwardPass
 from .techniques.msaa import check_samples
 
 TechniquePass = ForwardPass | DeferredPass
+
+
+class SceneState:
+    """What `Renderer.render` compares to tell a scene unchanged since its last call: the
+    scene object, its instances' mesh and material objects and transforms, its lights,
+    ambient, background and environment (objects by identity, held so that no new object
+    takes a freed one's id)."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.objects = [(i.mesh, i.material) for i in scene.instances]
+        self.transforms = [np.asarray(i.transform).tobytes() for i in scene.instances]
+        self.values = (repr(scene.lights), repr(scene.ambient), repr(scene.background))
+        self.environment = scene.environment
+
+    def same(self, other: SceneState) -> bool:
+        return (
+            self.scene is other.scene
+            and self.environment is other.environment
+            and self.values == other.values
+            and self.transforms == other.transforms
+            and len(self.objects) == len(other.objects)
+            and all(
+                a is c and b is d
+                for (a, b), (c, d) in zip(self.objects, other.objects, strict=True)
+            )
+        )
 
 
 class Renderer:
@@ -98,6 +125,8 @@ class Renderer:
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # open prepared frames and cube maps, oldest first
         self._prepared: dict[int, Prepared] = {}
+        # what render() kept for the next call: its options, the scene's state, the frame
+        self._kept: tuple[RenderOptions, SceneState, PreparedFrame] | None = None
         self.device = Device(device, validation)
         try:
             self.msaa = check_samples(self.device, msaa)
@@ -220,13 +249,18 @@ class Renderer:
         wrote for them. The graph derives their barriers like the technique's; they stay
         the caller's to close, after the prepared frame.
         """
+        chosen = self._chosen(options, option)
+        return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
+
+    @staticmethod
+    def _chosen(options: RenderOptions | None, option: dict[str, Any]) -> RenderOptions:
+        """``options`` (default: the defaults) with the keyword ``option``s replaced."""
         if options is not None and not isinstance(options, RenderOptions):
             raise TypeError(
                 f"Renderer.prepare: options must be a vkrender.RenderOptions, got {options!r}; "
                 "pass single options by keyword, e.g. shading='phong'"
             )
-        chosen = (options or RenderOptions()).with_(**option)
-        return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
+        return (options or RenderOptions()).with_(**option)
 
     def render(
         self,
@@ -235,15 +269,44 @@ class Renderer:
         options: RenderOptions | None = None,
         **option: Any,
     ) -> Frame:
-        """Render one frame: `prepare` (same options), run, read back, close."""
+        """Render one frame: `prepare` (same options), run, read back. The upload and the
+        recorded frame are kept for the next ``render`` of the same scene, unchanged, with
+        the same options, which then only moves the camera and runs: nothing is uploaded
+        again. Unchanged: the same instance, mesh, material and environment objects, equal
+        transforms, lights, ambient and background (a pose's morph weights and joints are
+        synced on every run); numbers changed in place inside a Mesh or Texture are not
+        seen: give the scene new ones. Another scene or options, `forget` or `close`
+        free what was kept. Frames with occlusion culling are never kept (each call must
+        start without a last frame's depth)."""
         self._check_open()
         check_inputs(scene, camera)
-        prepared = self.prepare(scene, camera, options, **option)
+        chosen = self._chosen(options, option)
+        state = SceneState(scene)
+        kept = self._kept
+        if kept is not None and kept[0] == chosen and kept[1].same(state) and not kept[2].closed:
+            prepared = kept[2]
+            check_frame(self, scene, camera, chosen)
+            prepared.set_camera(camera)
+        else:
+            self.forget()
+            prepared = self.prepare(scene, camera, chosen)
+            if not chosen.occlusion_culling:
+                self._kept = (chosen, state, prepared)
         try:
             prepared.run()
             return prepared.frame()
+        except BaseException:
+            self.forget()
+            raise
         finally:
-            prepared.close()
+            if self._kept is None or self._kept[2] is not prepared:
+                prepared.close()
+
+    def forget(self) -> None:
+        """Free the scene upload and frame that `render` kept, if any."""
+        kept, self._kept = self._kept, None
+        if kept is not None:
+            kept[2].close()
 
     def prepare_cubemap(
         self,
@@ -284,6 +347,7 @@ class Renderer:
         if self._closed:
             return
         self._closed = True
+        self._kept = None  # closed below with the other prepared frames
         if self.device.closed:  # closed under us: its objects went with it
             for prepared in list(self._prepared.values()):
                 prepared._closed = True  # nothing left to free: the device took it all

@@ -108,6 +108,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     textured = [r for r in ours if r["workload"] == "spheres-1080p-textured"]
     assert {r["variant"] for r in textured} == {"forward", "deferred"}
     assert all(r["vs_untextured"] > 0 and r["untextured_ms_median"] > 0 for r in textured)
+    again = [r for r in ours if r["variant"] == "render-again"]
+    assert len(again) == 1 and (again[0]["width"], again[0]["height"]) == (480, 360)
+    assert again[0]["vs_run_frame"] > 0 and again[0]["first_ms"] > again[0]["ms_median"]
     shadowed = [r for r in ours if r["workload"] == "spheres-1080p-shadows"]
     assert {r["variant"] for r in shadowed} == {"forward", "deferred"}
     assert all(r["vs_unshadowed"] > 0 and r["shadow_casters"] == 4 for r in shadowed)

@@ -286,9 +286,10 @@ def test_ao_without_normals_fails_before_gpu_work() -> None:
         Renderer(W, H, ambient_occlusion="gtao")  # type: ignore[arg-type]
     scene, camera, _, _ = sphere_on_plane()
     r = renderer(AO("gtao", radius=RADIUS, samples=16))
+    before = dict(r._prepared)  # what an earlier render() kept
     with pytest.raises(OptionError, match=re.escape("AO needs normals: use technique='deferred'")):
         r.prepare(scene, camera, technique="forward")
-    assert not r._prepared  # nothing was made
+    assert r._prepared == before  # nothing was made
     assert r.render(scene, camera, technique="deferred").ao is not None
 
 

@@ -36,6 +36,7 @@ from .micro import (
     bench_msaa,
     bench_occlusion,
     bench_readback_copy,
+    bench_render_again,
     bench_shadows,
     bench_texture_upload,
     bench_textured,
@@ -211,6 +212,8 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
     if "cubemap" in args.micro:
         for row in bench_cubemap(512, args.frames, args.warmup, args.device):
             emit({**row, **extra})
+    if "textures" in args.micro:
+        emit({**bench_render_again(args.frames, args.warmup, args.device), **extra})
     if "brdf" in args.micro:
         empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
@@ -311,6 +314,8 @@ def table(rows: list[dict]) -> str:
             ratio = f"{r['vs_no_environment']:.2f}e"  # with the sky / without
         if "vs_no_ao" in r:
             ratio = f"{r['vs_no_ao']:.2f}a"  # with AO / without
+        if "vs_run_frame" in r:
+            ratio = f"{r['vs_run_frame']:.2f}r"  # render() again / run() + frame()
         passes = ", ".join(f"{k} {v:.1f}" for k, v in r.get("gpu_ms", r.get("pass_ms", {})).items())
         lines.append(
             f"{r['workload']:<20} {r['variant']:<20} {who:<9} {r['ms_median']:>10.1f} "
@@ -325,6 +330,8 @@ def table(rows: list[dict]) -> str:
         lines.append("NNe: spheres-1080p lit by the sky (IBL) / without an environment")
     if any("vs_no_ao" in r for r in rows):
         lines.append("NNa: spheres-1080p deferred with screen-space AO / without")
+    if any("vs_run_frame" in r for r in rows):
+        lines.append("NNr: a second render() of the unchanged scene / prepared.run() + frame()")
     if any("vs_untextured" in r for r in rows):
         lines.append("NNu: spheres-1080p-textured median / spheres-1080p median (same technique)")
     peers = {(r["vs_peer"]["peer"], r["vs_peer"]["process"]) for r in rows if "vs_peer" in r}

@@ -488,3 +488,42 @@ def bench_occlusion(
             )
     rows[1]["speedup"] = round(rows[0]["ms_median"] / rows[1]["ms_median"], 3)
     return rows
+
+
+def bench_render_again(
+    frames: int, warmup: int, device: str | None = None, size: tuple[int, int] = (480, 360)
+) -> dict:
+    """A second `Renderer.render` of an unchanged ``spheres-1080p-textured`` scene (64
+    textures) at ``size``, against ``prepared.run()`` + ``frame()`` of it, alternating one
+    of each a round; ``first_ms``: the first render, which uploads the scene."""
+    from ..scene.workloads import spheres_1080p_textured
+
+    scene, camera = spheres_1080p_textured()
+    with Renderer(*size, device=device) as r:
+        t0 = time.perf_counter()
+        r.render(scene, camera)
+        first_ms = (time.perf_counter() - t0) * 1e3
+        again, direct = [], []
+        with r.prepare(scene, camera) as p:
+            for i in range(warmup + frames):
+                t0 = time.perf_counter()
+                r.render(scene, camera)
+                t1 = time.perf_counter()
+                p.run()
+                p.frame()
+                t2 = time.perf_counter()
+                if i >= warmup:
+                    again.append((t1 - t0) * 1e3)
+                    direct.append((t2 - t1) * 1e3)
+    res = stats(again)
+    res["run_frame_ms_median"] = round(statistics.median(direct), 3)
+    res["vs_run_frame"] = round(res["ms_median"] / max(res["run_frame_ms_median"], 1e-9), 3)
+    return {
+        "workload": "textured-480x360",  # spheres-1080p-textured's scene at 480x360
+        "variant": "render-again",
+        "width": size[0],
+        "height": size[1],
+        "first_ms": round(first_ms, 3),
+        "frames": frames,
+        **res,
+    }
