@@ -10,16 +10,22 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
 from ..io.files import LINEAR_TYPES, output_type
 from ..io.scene_sources import BUILTIN_SCENES
+from .animate import add_animate_command
+from .common import allow_path_argument as _allow_path_argument
+from .common import check_folder as _check_folder
+from .common import check_movie as _check_movie
+from .common import defaults as _defaults
+from .common import encode_mp4 as _encode_mp4
+from .common import msaa_argument as _msaa_argument
+from .common import renderer as _renderer
+from .common import tone_arguments as _tone_arguments
 from .view_options import add_view_arguments, apply_view
-
-if TYPE_CHECKING:
-    from ..renderer import Renderer
 
 
 def _load_scene(args: argparse.Namespace):
@@ -55,15 +61,6 @@ def _load_scene(args: argparse.Namespace):
     )
 
 
-def _defaults(
-    args: argparse.Namespace, technique: str = "forward", shading: str = "phong"
-) -> argparse.Namespace:
-    """Fill --technique / --shading the command line left out."""
-    args.technique = args.technique or technique
-    args.shading = args.shading or shading
-    return args
-
-
 def _check_writable(path: Path) -> None:
     """Refuse, before rendering, an output the renderer could not write: a folder, an
     unknown extension, or a place under a folder this user may not write to."""
@@ -73,69 +70,6 @@ def _check_writable(path: Path) -> None:
         folder = folder.parent
     if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
         raise PermissionError(f"cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
-
-
-def _tone_arguments(p: argparse.ArgumentParser) -> None:
-    from ..tonemap import TONEMAPS
-
-    p.add_argument(
-        "--tonemap",
-        choices=tuple(TONEMAPS),
-        default="clamp",
-        help="tone curve before the sRGB encode (default: clamp; see vkrender.tonemap)",
-    )
-    p.add_argument(
-        "--exposure",
-        type=float,
-        default=0.0,
-        metavar="EV",
-        help="exposure in stops: radiance × 2^EV before the tone curve (default 0)",
-    )
-
-
-def _allow_path_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--allow-path",
-        action="append",
-        type=Path,
-        default=None,
-        metavar="DIR",
-        help="a folder the scene file may also read from (repeatable); by default a scene "
-        "file reads only files in its own folder tree",
-    )
-
-
-def _msaa_argument(p: argparse.ArgumentParser) -> None:
-    from ..techniques.msaa import SAMPLE_COUNTS
-
-    p.add_argument(
-        "--msaa",
-        type=int,
-        choices=SAMPLE_COUNTS,
-        default=1,
-        metavar="N",
-        help="multisample anti-aliasing, N samples per pixel (forward; default 1: none; "
-        "`vkrender info` lists the counts the device offers)",
-    )
-
-
-def _renderer(args: argparse.Namespace, **options: Any) -> Renderer:
-    """The Renderer the command's size, device, tone, exposure and --msaa options ask for
-    (``options``: others, such as the output format); a technique --msaa cannot apply to
-    is refused before the device opens."""
-    from ..renderer import Renderer
-    from ..techniques.msaa import check_technique
-
-    check_technique(args.technique, args.msaa)
-    return Renderer(
-        args.width,
-        args.height,
-        device=args.device,
-        tonemap=args.tonemap,
-        exposure=args.exposure,
-        msaa=args.msaa,
-        **options,
-    )
 
 
 def _ao_option(args: argparse.Namespace) -> Any:
@@ -225,28 +159,6 @@ def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
     return 0
 
 
-def _check_folder(folder: Path) -> None:
-    """Refuse, before rendering, an output folder that is a file or lies under a folder
-    this user may not write to."""
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"output folder {str(folder)!r} is a file; name a folder")
-    above = folder.resolve()
-    while not above.exists():
-        above = above.parent
-    if not above.is_dir() or not os.access(above, os.W_OK | os.X_OK):
-        raise PermissionError(
-            f"cannot write {str(folder)!r}: folder {str(above)!r} is not writable"
-        )
-
-
-def _check_movie(path: Path | None, suffix: str, option: str) -> None:
-    if path is None:
-        return
-    if path.suffix.lower() != suffix or path.is_dir():
-        raise ValueError(f"{option} {str(path)!r}: expected a {suffix} file")
-    _check_folder(path.parent)
-
-
 def cmd_turntable(args: argparse.Namespace) -> int:
     """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
     from tqdm import tqdm
@@ -322,27 +234,6 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         f"{elapsed:.2f} s ({args.frames / elapsed:.2f} frames/s) on {device_name}"
     )
     return 0
-
-
-def _encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
-    """H.264 (yuv420p, even sizes padded) of the numbered PNGs by the ffmpeg program,
-    written beside ``out`` and renamed over it."""
-    import subprocess
-
-    from ..io.files import write_atomic_named
-
-    def encode(name: str) -> None:
-        proc = subprocess.run(
-            [ffmpeg, "-loglevel", "error", "-y", "-framerate", str(fps), "-i", str(pattern),
-             "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-             "-f", "mp4", name],
-            capture_output=True,
-            text=True,
-        )  # fmt: skip
-        if proc.returncode != 0:
-            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
-
-    write_atomic_named(out, encode)
 
 
 def cmd_batch(args: argparse.Namespace) -> int:
@@ -458,6 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     _render_command(sub_parser)
     _turntable_command(sub_parser)
+    add_animate_command(sub_parser)
     _batch_command(sub_parser)
     _bench_command(sub_parser)
     _info_command(sub_parser)
