@@ -202,15 +202,18 @@ def test_gallery_renders_the_gltf_assets(tmp_path, renderer):
     assert str((out / "assets.png").resolve()) in proc.stdout
     assert sorted(p.name for p in out.glob("*.png")) == ["assets.png"]  # only that sheet
     assets = sorted((out / "assets").glob("*.glb"))
-    assert [p.name for p in assets] == ["nested_hierarchy.glb", "textured_spot.glb"]
+    order = [  # write_all's order
+        "textured_spot.glb", "nested_hierarchy.glb", "vertex_colored.glb", "animated_boxes.glb",
+        "morphing_plane.glb", "skinned_column.glb",
+    ]  # fmt: skip
+    assert [p.name for p in assets] == sorted(order)
     assert sorted(p.name for p in (out / "assets").glob("*.gltf")) == [
         "nested_hierarchy.gltf",
         "textured_spot.gltf",
     ]
     cell = gallery.ASSET_SCALE * size
     sheet = np.asarray(Image.open(out / "assets.png").convert("RGB"))
-    assert sheet.shape == (cell + gallery.ASSET_LABEL, 2 * cell, 3)
-    order = ["textured_spot.glb", "nested_hierarchy.glb"]  # write_all's order
+    assert sheet.shape == (cell + gallery.ASSET_LABEL, len(order) * cell, 3)
     for k, name in enumerate(order):
         loaded = gltf.load(out / "assets" / name)
         want = renderer(cell, cell).render(loaded.scene, loaded.camera()).color[..., :3]
@@ -226,7 +229,7 @@ def test_toml_camera_option_takes_the_included_gltfs_camera(tmp_path, renderer, 
     rounding of the moved coordinates; the file's [camera] is overridden."""
     from vkrender.io import gltf, scene_file
 
-    scene = tmp_path / "moved.toml"
+    scene = spot_glb.parent / "moved.toml"  # beside the glTF: a scene file reads its own tree
     scene.write_text(
         "[camera]\neye = [0.0, 9.0, 9.0]\ntarget = [0.0, 0.0, 0.0]\n"
         f'[[objects]]\nshape = "gltf"\npath = "{spot_glb}"\ntranslate = [5.0, 0.0, 0.0]\n'

@@ -1,6 +1,6 @@
 """The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
-describe the device, write the lecture's colour figures, and run the gallery and the
-benchmark."""
+play glTF animations (``animate``), describe the device, write the lecture's colour figures,
+and run the gallery and the benchmark."""
 
 from __future__ import annotations
 
@@ -19,46 +19,12 @@ from ..io.scene_sources import BUILTIN_SCENES
 from .animate import add_animate_command
 from .common import allow_path_argument as _allow_path_argument
 from .common import check_folder as _check_folder
-from .common import check_movie as _check_movie
-from .common import defaults as _defaults
-from .common import encode_mp4 as _encode_mp4
+from .common import load_scene as _load_scene
 from .common import msaa_argument as _msaa_argument
 from .common import renderer as _renderer
 from .common import tone_arguments as _tone_arguments
+from .turntable_command import add_turntable_command
 from .view_options import add_view_arguments, apply_view
-
-
-def _load_scene(args: argparse.Namespace):
-    """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
-    --obj; a scene file's technique and shading fill in what the command line left out."""
-    from ..io import scene_sources
-
-    source = args.scene_path
-    args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
-    if source is not None:
-        if args.obj or args.scene_flag:
-            raise ValueError("give SCENE or --scene / --obj, not both")
-        if Path(source).suffix.lower() == ".obj":
-            args.obj = Path(source)
-    elif args.camera is not None:
-        raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
-    if args.obj:
-        scene_sources.check(str(args.obj), args.camera)
-        return (_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(
-        source or args.scene,
-        args.camera,
-        args.allow_path or (),
-        animation=getattr(args, "animation", None),
-        time=getattr(args, "time", None),
-    )
-    for note in loaded.notes:
-        print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
-    return (
-        _defaults(args, loaded.technique or "forward", loaded.shading or "phong"),
-        loaded.scene,
-        loaded.camera,
-    )
 
 
 def _check_writable(path: Path) -> None:
@@ -155,83 +121,6 @@ def _render_cubemap(args: argparse.Namespace, scene, camera) -> int:
         f"wrote {path.resolve()} (cube map, 6 faces of {size}x{size} from "
         f"{tuple(float(v) for v in camera.eye)}, method {args.cube_method}) in "
         f"{time.perf_counter() - t0:.2f} s on {name}"
-    )
-    return 0
-
-
-def cmd_turntable(args: argparse.Namespace) -> int:
-    """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
-    from tqdm import tqdm
-
-    from .. import turntable
-    from ..io.files import write_atomic
-    from ..io.images import display_rgba8, save_image
-
-    if args.frames < 1:
-        raise ValueError(f"--frames: expected at least 1, got {args.frames}")
-    if args.fps <= 0:
-        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
-    _check_folder(args.out)
-    _check_movie(args.gif, ".gif", "--gif")
-    _check_movie(args.mp4, ".mp4", "--mp4")
-    ffmpeg = turntable.ffmpeg_program() if args.mp4 is not None else None
-    if args.mp4 is not None and ffmpeg is None:
-        raise ValueError(
-            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
-            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
-            "--mp4 (--gif needs nothing more)"
-        )
-    args.scene_flag, args.obj, args.camera = None, None, None
-    args, scene, _ = _load_scene(args)
-    bounds = turntable.scene_bounds(scene)
-    digits = max(4, len(str(args.frames - 1)))
-    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
-    gif = []
-    t0 = time.perf_counter()
-    with _renderer(args) as renderer:
-        frames = turntable.render(
-            renderer, scene, bounds, args.frames, args.shading, args.technique
-        )
-        progress = tqdm(
-            frames,
-            total=args.frames,
-            desc="turntable",
-            unit=" frames",
-            file=sys.stderr,
-            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
-            "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
-        )
-        with progress:
-            for name, color in zip(names, progress, strict=True):
-                rgba = display_rgba8(color, "rgba8")
-                save_image(rgba, name)
-                if args.gif is not None:
-                    gif.append(rgba[:, :, :3].copy())
-        renderer.device.check_validation()
-        device_name = renderer.device.info.name
-    elapsed = time.perf_counter() - t0
-    written = [str(args.out.resolve())]
-    if args.gif is not None:
-        from PIL import Image as PILImage
-
-        images = [PILImage.fromarray(f, "RGB") for f in gif]
-        duration = max(1, round(1000.0 / args.fps))
-        write_atomic(
-            args.gif,
-            lambda f: images[0].save(
-                f, format="GIF", save_all=True, append_images=images[1:], duration=duration,
-                loop=0,
-            ),
-        )  # fmt: skip
-        written.append(str(args.gif.resolve()))
-    if args.mp4 is not None:
-        assert ffmpeg is not None
-        _encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
-        written.append(str(args.mp4.resolve()))
-    print(
-        f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
-        f"{args.technique}, {args.shading} shading, {scene.triangle_count} triangles) in "
-        f"{elapsed:.2f} s ({args.frames / elapsed:.2f} frames/s) on {device_name}"
     )
     return 0
 
@@ -348,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
     _render_command(sub_parser)
-    _turntable_command(sub_parser)
+    add_turntable_command(sub_parser)
     add_animate_command(sub_parser)
     _batch_command(sub_parser)
     _bench_command(sub_parser)
@@ -461,49 +350,6 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         help="how the faces are layered (default: vertex)",
     )
     r.set_defaults(func=cmd_render)
-
-
-def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
-    """``vkrender turntable``'s options."""
-    t = sub_parser(
-        "turntable",
-        help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
-    )
-    t.add_argument(
-        "scene_path",
-        metavar="SCENE",
-        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: " + ", ".join(BUILTIN_SCENES),
-    )
-    t.add_argument(
-        "-o", "--out", type=Path, required=True, metavar="DIR",
-        help="folder for frame_0000.png, frame_0001.png, ... (created)",
-    )  # fmt: skip
-    t.add_argument("--frames", type=int, default=36, metavar="N", help="frames (default 36)")
-    t.add_argument("--width", type=int, default=640)
-    t.add_argument("--height", type=int, default=360)
-    t.add_argument(
-        "--technique",
-        choices=("forward", "deferred"),
-        default=None,
-        help="default: the scene file's, else forward",
-    )
-    t.add_argument(
-        "--shading",
-        choices=("flat", "gouraud", "phong"),
-        default=None,
-        help="default: the scene file's, else phong",
-    )
-    _tone_arguments(t)
-    _msaa_argument(t)
-    _allow_path_argument(t)
-    t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
-    t.add_argument(
-        "--mp4", type=Path, default=None,
-        help="also write them as this H.264 MP4 (needs ffmpeg: on PATH, or pip install "
-        "'vkrender[video]')",
-    )  # fmt: skip
-    t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
-    t.set_defaults(func=cmd_turntable)
 
 
 def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:

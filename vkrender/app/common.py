@@ -1,13 +1,16 @@
 """What the ``vkrender`` commands share: the options of the renderer they open (size,
 device, tone curve, exposure, MSAA), a scene file's allowed folders, and the checks and
-encoders of their outputs (folders, GIF / MP4 movies)."""
+encoders of their outputs (folders, GIF / MP4 movies), and the scene a SCENE argument names."""
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from ..io.scene_sources import BUILTIN_SCENES
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -126,3 +129,36 @@ def encode_mp4(ffmpeg: str, pattern: Path, fps: float, out: Path) -> None:
             raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {proc.stderr.strip()}")
 
     write_atomic_named(out, encode)
+
+
+def load_scene(args: argparse.Namespace):
+    """The scene and camera to render: SCENE (a file or a built-in name) or --scene /
+    --obj; a scene file's technique and shading fill in what the command line left out."""
+    from ..io import scene_sources
+
+    source = args.scene_path
+    args.scene = args.scene_flag or (source if source in BUILTIN_SCENES else "default")
+    if source is not None:
+        if args.obj or args.scene_flag:
+            raise ValueError("give SCENE or --scene / --obj, not both")
+        if Path(source).suffix.lower() == ".obj":
+            args.obj = Path(source)
+    elif args.camera is not None:
+        raise ValueError("--camera picks a glTF camera: give a .gltf, .glb or .toml SCENE")
+    if args.obj:
+        scene_sources.check(str(args.obj), args.camera)
+        return (defaults(args), *scene_sources.obj_scene(args.obj))
+    loaded = scene_sources.load(
+        source or args.scene,
+        args.camera,
+        args.allow_path or (),
+        animation=getattr(args, "animation", None),
+        time=getattr(args, "time", None),
+    )
+    for note in loaded.notes:
+        print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
+    return (
+        defaults(args, loaded.technique or "forward", loaded.shading or "phong"),
+        loaded.scene,
+        loaded.camera,
+    )

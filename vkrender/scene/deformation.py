@@ -78,8 +78,8 @@ class Deformation:
             blend = np.zeros((p.shape[0], 4, 4))
             for k in range(self.joints.shape[1]):  # (V, 4, 4) at a time, not (V, 8, 4, 4)
                 if np.any(self.weights[:, k]):
-                    w = self.weights[:, k, None, None]
-                    blend += w * self.joint_matrices[self.joints[:, k]]
+                    share = self.weights[:, k, None, None]
+                    blend += share * self.joint_matrices[self.joints[:, k]]
             p = np.einsum("vij,vj->vi", blend[:, :3, :3], p) + blend[:, :3, 3]
             n = np.einsum("vji,vj->vi", np.linalg.inv(blend[:, :3, :3]), n)
         length = np.linalg.norm(n, axis=1, keepdims=True)

@@ -341,8 +341,8 @@ class ModernGLPeer:
                     f"material {inst.material.name!r} uses {model!r}"
                 )
 
-    # Long on purpose: the straightforward OpenGL program a user would write, set-up read top
-    # to bottom as one piece (the benchmark's peer must not be cleverer than that).
+    # The benchmark's peer must not be cleverer than the OpenGL program a user would write.
+    # Long on purpose: that program's set-up, read top to bottom as one piece.
     def _build(self, scene: Scene, camera: Camera, front_to_back: bool) -> None:
         """Upload meshes, instances, lights and materials; compile programs; make targets."""
         self._check(scene)

@@ -1,0 +1,140 @@
+"""``vkrender turntable SCENE -o DIR --frames N``: PNG frames of a camera orbiting the
+scene (`vkrender.turntable`), with a progress bar, and optionally a GIF or an MP4 of them."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ..io.scene_sources import BUILTIN_SCENES
+from .common import (
+    allow_path_argument,
+    check_folder,
+    check_movie,
+    encode_mp4,
+    load_scene,
+    msaa_argument,
+    renderer,
+    tone_arguments,
+)
+
+
+def cmd_turntable(args: argparse.Namespace) -> int:
+    """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
+    from tqdm import tqdm
+
+    from .. import turntable
+    from ..io.files import write_atomic
+    from ..io.images import display_rgba8, save_image
+
+    if args.frames < 1:
+        raise ValueError(f"--frames: expected at least 1, got {args.frames}")
+    if args.fps <= 0:
+        raise ValueError(f"--fps: expected a positive number, got {args.fps}")
+    check_folder(args.out)
+    check_movie(args.gif, ".gif", "--gif")
+    check_movie(args.mp4, ".mp4", "--mp4")
+    ffmpeg = turntable.ffmpeg_program() if args.mp4 is not None else None
+    if args.mp4 is not None and ffmpeg is None:
+        raise ValueError(
+            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
+            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
+            "--mp4 (--gif needs nothing more)"
+        )
+    args.scene_flag, args.obj, args.camera = None, None, None
+    args, scene, _ = load_scene(args)
+    bounds = turntable.scene_bounds(scene)
+    digits = max(4, len(str(args.frames - 1)))
+    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
+    gif = []
+    t0 = time.perf_counter()
+    with renderer(args) as r:
+        frames = turntable.render(r, scene, bounds, args.frames, args.shading, args.technique)
+        progress = tqdm(
+            frames,
+            total=args.frames,
+            desc="turntable",
+            unit=" frames",
+            file=sys.stderr,
+            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
+            "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
+        )
+        with progress:
+            for name, color in zip(names, progress, strict=True):
+                rgba = display_rgba8(color, "rgba8")
+                save_image(rgba, name)
+                if args.gif is not None:
+                    gif.append(rgba[:, :, :3].copy())
+        r.device.check_validation()
+        device_name = r.device.info.name
+    elapsed = time.perf_counter() - t0
+    written = [str(args.out.resolve())]
+    if args.gif is not None:
+        from PIL import Image as PILImage
+
+        images = [PILImage.fromarray(f, "RGB") for f in gif]
+        duration = max(1, round(1000.0 / args.fps))
+        write_atomic(
+            args.gif,
+            lambda f: images[0].save(
+                f, format="GIF", save_all=True, append_images=images[1:], duration=duration,
+                loop=0,
+            ),
+        )  # fmt: skip
+        written.append(str(args.gif.resolve()))
+    if args.mp4 is not None:
+        assert ffmpeg is not None
+        encode_mp4(ffmpeg, args.out / f"frame_%0{digits}d.png", args.fps, args.mp4)
+        written.append(str(args.mp4.resolve()))
+    print(
+        f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
+        f"{args.technique}, {args.shading} shading, {scene.triangle_count} triangles) in "
+        f"{elapsed:.2f} s ({args.frames / elapsed:.2f} frames/s) on {device_name}"
+    )
+    return 0
+
+
+def add_turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender turntable``'s options."""
+    t = sub_parser(
+        "turntable",
+        help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
+    )
+    t.add_argument(
+        "scene_path",
+        metavar="SCENE",
+        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: " + ", ".join(BUILTIN_SCENES),
+    )
+    t.add_argument(
+        "-o", "--out", type=Path, required=True, metavar="DIR",
+        help="folder for frame_0000.png, frame_0001.png, ... (created)",
+    )  # fmt: skip
+    t.add_argument("--frames", type=int, default=36, metavar="N", help="frames (default 36)")
+    t.add_argument("--width", type=int, default=640)
+    t.add_argument("--height", type=int, default=360)
+    t.add_argument(
+        "--technique",
+        choices=("forward", "deferred"),
+        default=None,
+        help="default: the scene file's, else forward",
+    )
+    t.add_argument(
+        "--shading",
+        choices=("flat", "gouraud", "phong"),
+        default=None,
+        help="default: the scene file's, else phong",
+    )
+    tone_arguments(t)
+    msaa_argument(t)
+    allow_path_argument(t)
+    t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
+    t.add_argument(
+        "--mp4", type=Path, default=None,
+        help="also write them as this H.264 MP4 (needs ffmpeg: on PATH, or pip install "
+        "'vkrender[video]')",
+    )  # fmt: skip
+    t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
+    t.set_defaults(func=cmd_turntable)
