@@ -256,6 +256,7 @@ def peer_result(
     }
 
 
+# Long on purpose: one line format per kind of row, in the order the kinds are tested.
 def table(rows: list[dict]) -> str:
     """The results as a fixed-width table, with vkrender/peer ratios where both ran."""
     lines = [

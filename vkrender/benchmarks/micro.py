@@ -503,19 +503,23 @@ def bench_render_again(
         t0 = time.perf_counter()
         r.render(scene, camera)
         first_ms = (time.perf_counter() - t0) * 1e3
-        again, direct = [], []
+        again, direct, cpu = [], [], []
         with r.prepare(scene, camera) as p:
             for i in range(warmup + frames):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.thread_time()
                 r.render(scene, camera)
-                t1 = time.perf_counter()
+                t1, c1 = time.perf_counter(), time.thread_time()
                 p.run()
                 p.frame()
                 t2 = time.perf_counter()
                 if i >= warmup:
                     again.append((t1 - t0) * 1e3)
                     direct.append((t2 - t1) * 1e3)
+                    cpu.append((c1 - c0) * 1e3)
+            gpu_ms = p.gpu_ms()  # the same recorded passes render() runs
     res = stats(again)
+    res["python_cpu_ms"] = round(statistics.median(cpu), 3)
+    res["gpu_ms"] = {k: round(v, 3) for k, v in gpu_ms.items()}
     res["run_frame_ms_median"] = round(statistics.median(direct), 3)
     res["vs_run_frame"] = round(res["ms_median"] / max(res["run_frame_ms_median"], 1e-9), 3)
     return {
@@ -523,6 +527,8 @@ def bench_render_again(
         "variant": "render-again",
         "width": size[0],
         "height": size[1],
+        "triangles": scene.triangle_count,
+        "lights": len(scene.lights),
         "first_ms": round(first_ms, 3),
         "frames": frames,
         **res,
