@@ -517,8 +517,7 @@ def bench_render_again(
                     direct.append((t2 - t1) * 1e3)
                     cpu.append((c1 - c0) * 1e3)
             gpu_ms = p.gpu_ms()  # the same recorded passes render() runs
-    res = stats(again)
-    res["python_cpu_ms"] = round(statistics.median(cpu), 3)
+    res: dict[str, Any] = {**stats(again), "python_cpu_ms": round(statistics.median(cpu), 3)}
     res["gpu_ms"] = {k: round(v, 3) for k, v in gpu_ms.items()}
     res["run_frame_ms_median"] = round(statistics.median(direct), 3)
     res["vs_run_frame"] = round(res["ms_median"] / max(res["run_frame_ms_median"], 1e-9), 3)
