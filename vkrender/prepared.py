@@ -32,6 +32,7 @@ from .gpu.memory import Image
 from .gpu.ownership import Owner
 from .gpu.readback import Readback
 from .gpu_scene.path_scene import PathScene, PathSceneBuffers, check_limits
+from .gpu_scene.posing import sync_instances
 from .gpu_scene.prepared import PreparedScene
 from .gpu_scene.view import ViewBuffer
 from .options import Background, RenderOptions, SampleCount, Technique
@@ -154,10 +155,10 @@ class Prepared(Owner):
         if it is garbage-collected unclosed (`vkrender.lifetime`: nothing it owns may
         refer back to it, or it would never be collected); on close, the last submission
         is waited for first."""
-        renderer, key = self.renderer, next(_KEYS)
+        listing, key = self.renderer._prepared, next(_KEYS)
         self._finalizer = lifetime.track(self, type(self).__name__)
-        renderer._prepared[key] = self._finalizer
-        self.defer(lambda: renderer._prepared.pop(key, None))
+        listing[key] = self._finalizer
+        self.defer(lambda: listing.pop(key, None))  # the list, not its renderer
         self.defer(self.commands.wait)
 
     @lifetime.synchronized
@@ -302,6 +303,7 @@ class PreparedFrame(Prepared):
         )
         media = [p for m in self._media() for p in m.passes()]
         passes: list[Pass] = [
+            *self.buffers.deformers.passes(),
             *before,
             *self.buffers.shadows.passes(),
             *technique_passes,
@@ -355,8 +357,12 @@ class PreparedFrame(Prepared):
 
     @lifetime.synchronized
     def run(self) -> None:
-        """Submit the recorded frame and wait for it."""
+        """Submit the recorded frame and wait for it. Instances the scene replaced since
+        the last run at new transforms (`vkrender.io.gltf.GltfScene.pose`) are drawn
+        there (`vkrender.gpu_scene.posing`)."""
         self._check_open()
+        sync_instances(self.buffers)
+        self.buffers.deformers.sync()
         self.commands.run()
         self._ran = True
 
@@ -436,6 +442,7 @@ class PreparedCubemap(Prepared):
         self.timer = self.own(PassTimer(device))
         self.commands = self.own(CommandBuffer(device))
         passes = [
+            *self.buffers.deformers.passes(),
             *self.buffers.shadows.passes(),
             *self.binding.passes(),
             *self.readback.passes(),
@@ -447,8 +454,10 @@ class PreparedCubemap(Prepared):
 
     @lifetime.synchronized
     def run(self) -> None:
-        """Submit the recorded cube map frame and wait for it."""
+        """Submit the recorded cube map frame and wait for it (the scene's current pose)."""
         self._check_open()
+        sync_instances(self.buffers)
+        self.buffers.deformers.sync()
         self.commands.run()
 
     @lifetime.synchronized

@@ -42,7 +42,7 @@ from .options import (
     check_choice,
 )
 from .options import TECHNIQUES as OPTION_TECHNIQUES
-from .prepared import PreparedCubemap, PreparedFrame, PreparedPath, check_inputs
+from .prepared import PreparedCubemap, PreparedFrame, PreparedPath, check_frame, check_inputs
 from .scene.camera import Camera
 from .scene.scene import Scene
 from .techniques.ambient_occlusion import AmbientOcclusionPass
@@ -53,6 +53,33 @@ from .techniques.forward import ForwardPass
 from .techniques.msaa import check_samples
 
 TechniquePass = ForwardPass | DeferredPass
+
+
+class SceneState:
+    """What `Renderer.render` compares to tell a scene unchanged since its last call: the
+    scene object, its instances' mesh and material objects and transforms, its lights,
+    ambient, background and environment (objects by identity, held so that no new object
+    takes a freed one's id)."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.objects = [(i.mesh, i.material) for i in scene.instances]
+        self.transforms = [np.asarray(i.transform).tobytes() for i in scene.instances]
+        self.values = (repr(scene.lights), repr(scene.ambient), repr(scene.background))
+        self.environment = scene.environment
+
+    def same(self, other: SceneState) -> bool:
+        return (
+            self.scene is other.scene
+            and self.environment is other.environment
+            and self.values == other.values
+            and self.transforms == other.transforms
+            and len(self.objects) == len(other.objects)
+            and all(
+                a is c and b is d
+                for (a, b), (c, d) in zip(self.objects, other.objects, strict=True)
+            )
+        )
 
 
 class Renderer(Owner):
@@ -120,6 +147,8 @@ class Renderer(Owner):
         self._cube_passes: dict[tuple[int, str], CubemapPass] = {}
         # the finalizers of open prepared frames and cube maps, oldest first
         self._prepared: dict[int, weakref.finalize] = {}
+        # what render() kept for the next call: its options, the scene's state, the frame
+        self._kept: tuple[RenderOptions, SceneState, PreparedFrame] | None = None
         self.device = self.own(Device(device, validation))
         self.msaa = check_samples(self.device, msaa)
         limits.check_size(self.device, self.width, self.height)
@@ -273,12 +302,7 @@ class Renderer(Owner):
         `PreparedPath` instead (``samples``, ``bounces``, ``seed``; no ``before``, ``after``
         or ``inputs``).
         """
-        if options is not None and not isinstance(options, RenderOptions):
-            raise TypeError(
-                f"Renderer.prepare: options must be a vkrender.RenderOptions, got {options!r}; "
-                "pass single options by keyword, e.g. shading='phong'"
-            )
-        chosen = (options or RenderOptions()).with_(**option)
+        chosen = self._chosen(options, option)
         if chosen.technique == "path":
             if before or after or inputs:
                 raise ValueError(
@@ -288,6 +312,16 @@ class Renderer(Owner):
             return PreparedPath(self, scene, camera, chosen)
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
+    @staticmethod
+    def _chosen(options: RenderOptions | None, option: dict[str, Any]) -> RenderOptions:
+        """``options`` (default: the defaults) with the keyword ``option``s replaced."""
+        if options is not None and not isinstance(options, RenderOptions):
+            raise TypeError(
+                f"Renderer.prepare: options must be a vkrender.RenderOptions, got {options!r}; "
+                "pass single options by keyword, e.g. shading='phong'"
+            )
+        return (options or RenderOptions()).with_(**option)
+
     @lifetime.synchronized
     def render(
         self,
@@ -296,15 +330,55 @@ class Renderer(Owner):
         options: RenderOptions | None = None,
         **option: Any,
     ) -> Frame:
-        """Render one frame: `prepare` (same options), run, read back, close."""
+        """Render one frame: `prepare` (same options), run, read back. The upload and the
+        recorded frame are kept for the next ``render`` of the same scene, unchanged, with
+        the same options, which then only moves the camera and runs: nothing is uploaded
+        again. Unchanged: the same instance, mesh, material and environment objects, equal
+        transforms, lights, ambient and background (a pose's morph weights and joints are
+        synced on every run); numbers changed in place inside a Mesh or Texture are not
+        seen: give the scene new ones. Another scene or options, `forget` or `close`
+        free what was kept. Frames with occlusion culling are never kept (each call must
+        start without a last frame's depth)."""
         self._check_open()
         check_inputs(scene, camera)
-        prepared: PreparedFrame | PreparedPath = self.prepare(scene, camera, options, **option)
+        chosen = self._chosen(options, option)
+        state = SceneState(scene)
+        kept = self._kept
+        prepared: PreparedFrame | PreparedPath
+        if kept is not None and kept[0] == chosen and kept[1].same(state) and not kept[2].closed:
+            prepared = kept[2]
+            check_frame(self, scene, camera, chosen)
+            prepared.set_camera(camera)
+        else:
+            self.forget()
+            # Kept: raster frames without occlusion culling (each of those must start
+            # without a last frame's depth); a path frame accumulates, so it starts anew.
+            # A kept frame sees its renderer through a weak proxy: the renderer holds it,
+            # and a strong reference back would keep a dropped renderer alive through the
+            # frame's finalizer (`vkrender.lifetime`).
+            if chosen.technique != "path" and not chosen.occlusion_culling:
+                check_inputs(scene, camera)
+                prepared = PreparedFrame(weakref.proxy(self), scene, camera, chosen, (), (), ())
+                self._kept = (chosen, state, prepared)
+            else:
+                prepared = self.prepare(scene, camera, chosen)
+        done = False
         try:
             prepared.run()
-            return prepared.frame()
+            frame = prepared.frame()
+            done = True
+            return frame
         finally:
-            prepared.close()
+            if not done:  # a frame that failed is not kept for the next call
+                self.forget()
+            if self._kept is None or self._kept[2] is not prepared:
+                prepared.close()
+
+    def forget(self) -> None:
+        """Free the scene upload and frame that `render` kept, if any."""
+        kept, self._kept = self._kept, None
+        if kept is not None:
+            kept[2].close()
 
     @lifetime.synchronized
     def prepare_cubemap(
@@ -356,6 +430,7 @@ class Renderer(Owner):
             finalizer.detach()
         if hasattr(self, "device"):  # else nothing was made yet
             self.device.wait_idle()
+            self.forget()  # closed, not dropped: a dropped frame would warn as unclosed
             lifetime.close_tracked(list(self._prepared.values()))
             self._prepared.clear()
             self._passes.clear()

@@ -51,8 +51,15 @@
 #define SPEC_TRANSPARENT 30        // forward_textured.frag: the transparent draws' pipeline
 #define SPEC_GBUFFER_MAPS 31       // lib/gbuffer_read.glsl: the G-buffer's material targets
 #define SPEC_ALPHA_MASK 32         // lib/material_maps.glsl: some material has an alpha cutoff
+// (576 and up: past the baked lights' ids, see below.)
+#define SPEC_VERTEX_COLORS 576    // lib/vertex_color.glsl: some mesh has vertex colours
 #define SPEC_SHADOWS 40            // lib/shadows.glsl: shadow cubes in the scene (0: none)
 #define SPEC_SHADOW_SIZE 41        // lib/shadows.glsl: their face size
+#define SPEC_SHADOW_PLANES 577    // lib/shadows.glsl: directional shadow planes (0: none)
+#define SPEC_SHADOW_CENTER_X 578  // lib/shadows.glsl: the sphere the planes cover
+#define SPEC_SHADOW_CENTER_Y 579
+#define SPEC_SHADOW_CENTER_Z 580
+#define SPEC_SHADOW_RADIUS 581
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
@@ -75,8 +82,8 @@
 
 // Baked lights (lib/baked_lights.glsl): float f of baked light k's Light struct has id
 // SPEC_BAKED_LIGHT + SPEC_BAKED_LIGHT_FLOATS * k + f. SPEC_BAKED_LIGHT_FLOATS is the size
-// of lib/lights.glsl's Light in floats (a test compares it with the reflected struct); keep
-// it above every other id's range: 64 + 16 * BAKED_MAX ids are taken.
+// of lib/lights.glsl's Light in floats (a test compares it with the reflected struct): ids
+// 64 to 64 + 16 * BAKED_MAX - 1 = 575 are theirs, 576 and up free again.
 #define SPEC_BAKED_LIGHT 64
 #define SPEC_BAKED_LIGHT_FLOATS 16
 

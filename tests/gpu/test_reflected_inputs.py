@@ -25,7 +25,7 @@ from vkrender.gpu.device import Device
 from vkrender.gpu.pipelines import ComputePipeline, VertexLayout
 from vkrender.gpu.vertex_input import attribute_format, check_vertex_input, shader_locations
 from vkrender.gpu_scene import material_maps, scene_buffers
-from vkrender.gpu_scene.scene_buffers import VERTEX_LAYOUT, VERTEX_LAYOUT_TEXTURED
+from vkrender.gpu_scene.scene_buffers import VERTEX_LAYOUT, textured_vertex_layout
 
 STAGES = sorted(
     p.name for p in shaders.GLSL_DIR.iterdir() if p.suffix in (".vert", ".frag", ".geom", ".comp")
@@ -149,7 +149,7 @@ def test_a_pipeline_refuses_a_kernel_whose_push_constants_grew(
 def test_reflected_vertex_inputs_take_the_locations_glsl_gives() -> None:
     """lib/vertex_input.glsl: vec3 position 0, vec3 normal 1, vec2 uv 2, mat4 model 3..6
     (a column each), vec4 normal_matrix[3] 7..9; the normal-mapped stages add a vec4
-    tangent."""
+    tangent (11) and the vertex colour (12, lib/vertex_color.glsl)."""
     locs = shader_locations(reflection("forward.vert"))
     assert {k: (kind, n) for k, (_, kind, n) in locs.items()} == {
         0: ("float", 3),
@@ -159,7 +159,7 @@ def test_reflected_vertex_inputs_take_the_locations_glsl_gives() -> None:
     }
     assert locs[4][0] == "mat4 in_model column 1"
     assert locs[8][0] == "vec4 in_normal_matrix[1]"
-    assert set(shader_locations(reflection("forward_normal_mapped.vert"))) == {*range(10), 11}
+    assert set(shader_locations(reflection("forward_normal_mapped.vert"))) == {*range(10), 11, 12}
     assert shader_locations(reflection("fullscreen.vert")) == {}
 
 
@@ -174,9 +174,12 @@ def test_the_scene_layouts_feed_every_vertex_stage_that_uses_them() -> None:
     pairs = [
         ("forward.vert", VERTEX_LAYOUT),
         ("cube_layer.vert", VERTEX_LAYOUT),
-        ("forward_normal_mapped.vert", VERTEX_LAYOUT_TEXTURED),
+        ("forward_textured.vert", textured_vertex_layout(False, False)),
+        ("forward_normal_mapped.vert", textured_vertex_layout(True, False)),
+        ("forward_normal_mapped.vert", textured_vertex_layout(True, True)),
         ("gbuffer.vert", scene_buffers.VERTEX_LAYOUT_WITH_ALBEDO),
-        ("gbuffer_normal_mapped.vert", scene_buffers.VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO),
+        ("gbuffer_textured.vert", textured_vertex_layout(False, True, albedo=True)),
+        ("gbuffer_normal_mapped.vert", textured_vertex_layout(True, False, albedo=True)),
     ]
     for stage, layout in pairs:
         check_vertex_input(stage, reflection(stage), layout.attributes + layout.instance_attributes)

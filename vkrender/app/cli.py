@@ -1,6 +1,6 @@
 """The ``vkrender`` command: render scenes to PNG, JPEG, EXR or NPY, orbit them in turntables,
-describe the device, write the lecture's colour figures, and run the gallery and the
-benchmark."""
+play glTF animations (``animate``), describe the device, write the lecture's colour figures,
+and run the gallery and the benchmark."""
 
 from __future__ import annotations
 
@@ -22,11 +22,11 @@ from ..options import (
     CUBE_METHODS,
     CULLING_MODES,
     OUTPUT_FORMATS,
-    RASTER_TECHNIQUES,
     SHADING_MODES,
     TECHNIQUES,
 )
 from . import path_progress
+from .animate import add_animate_command
 from .cli_common import (
     allow_path_argument,
     ao_option,
@@ -39,12 +39,14 @@ from .cli_common import (
     render_options,
     tone_arguments,
 )
-from .turntable_command import cmd_turntable
+from .turntable_command import add_turntable_command
+from .view_options import add_view_arguments, apply_view
 
 
 def cmd_render(args: argparse.Namespace) -> int:
     check_writable(args.out)
     args, scene, camera = load_scene(args)
+    scene, camera = apply_view(args, scene, camera)
     if args.debug_views and args.technique != "deferred":
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
@@ -153,6 +155,10 @@ def cmd_batch(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    for source, notes in result.notes.items():
+        print(
+            "\n".join(f"vkrender: note: {Path(source).name}: {n}" for n in notes), file=sys.stderr
+        )
     if args.report is not None:
         import json
 
@@ -234,7 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
         return add(name, parents=[common], **kwargs)  # type: ignore[arg-type, list-item]
 
     _render_command(sub_parser)
-    _turntable_command(sub_parser)
+    add_turntable_command(sub_parser)
+    add_animate_command(sub_parser)
     _batch_command(sub_parser)
     _bench_command(sub_parser)
     _info_command(sub_parser)
@@ -329,6 +336,7 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         metavar="R",
         help="world units within which geometry occludes (default 0.5)",
     )
+    add_view_arguments(r)
     r.add_argument(
         "--aov",
         action="append",
@@ -370,49 +378,6 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         help="how the faces are layered (default: vertex)",
     )
     r.set_defaults(func=cmd_render)
-
-
-def _turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
-    """``vkrender turntable``'s options."""
-    t = sub_parser(
-        "turntable",
-        help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
-    )
-    t.add_argument(
-        "scene_path",
-        metavar="SCENE",
-        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: " + ", ".join(BUILTIN_SCENES),
-    )
-    t.add_argument(
-        "-o", "--out", type=Path, required=True, metavar="DIR",
-        help="folder for frame_0000.png, frame_0001.png, ... (created)",
-    )  # fmt: skip
-    t.add_argument("--frames", type=int, default=36, metavar="N", help="frames (default 36)")
-    t.add_argument("--width", type=int, default=640)
-    t.add_argument("--height", type=int, default=360)
-    t.add_argument(
-        "--technique",
-        choices=RASTER_TECHNIQUES,
-        default=None,
-        help="default: the scene file's, else forward",
-    )
-    t.add_argument(
-        "--shading",
-        choices=SHADING_MODES,
-        default=None,
-        help="default: the scene file's, else phong",
-    )
-    tone_arguments(t)
-    msaa_argument(t)
-    allow_path_argument(t)
-    t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
-    t.add_argument(
-        "--mp4", type=Path, default=None,
-        help="also write them as this H.264 MP4 (needs ffmpeg: on PATH, or pip install "
-        "'vkrender[video]')",
-    )  # fmt: skip
-    t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
-    t.set_defaults(func=cmd_turntable)
 
 
 def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:

@@ -35,7 +35,13 @@ def load_scene(args: argparse.Namespace):
     if args.obj:
         scene_sources.check(str(args.obj), args.camera)
         return (fill_defaults(args), *scene_sources.obj_scene(args.obj))
-    loaded = scene_sources.load(source or args.scene, args.camera, args.allow_path or ())
+    loaded = scene_sources.load(
+        source or args.scene,
+        args.camera,
+        args.allow_path or (),
+        animation=getattr(args, "animation", None),
+        time=getattr(args, "time", None),
+    )
     for note in loaded.notes:
         print(f"vkrender: note: {Path(str(source)).name}: {note}", file=sys.stderr)
     return (fill_defaults(args, loaded.options, loaded.settings), loaded.scene, loaded.camera)
@@ -210,3 +216,42 @@ def check_file(path: Path | None, option: str) -> None:
     if path.is_dir():
         raise ValueError(f"{option} {str(path)!r} is a folder; name a file")
     check_folder(path.parent)
+
+
+def encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
+    """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
+    order: never a pattern, which would take in an older, longer run's frames too) by the
+    ffmpeg program, fed to it through a pipe, written beside ``out`` and renamed over it."""
+    import signal
+    import subprocess
+    import tempfile
+
+    from ..io.files import write_atomic_named
+
+    def encode(name: str) -> None:
+        with tempfile.TemporaryFile() as errors:
+            proc = subprocess.Popen(
+                [ffmpeg, "-loglevel", "error", "-y", "-f", "image2pipe", "-c:v", "png",
+                 "-framerate", str(fps), "-i", "pipe:0",
+                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
+                 "yuv420p", "-f", "mp4", name],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.DEVNULL,
+                stderr=errors,
+            )  # fmt: skip
+            assert proc.stdin is not None
+            try:
+                for frame in frames:
+                    proc.stdin.write(frame.read_bytes())
+                proc.stdin.close()
+            except BrokenPipeError:
+                pass  # ffmpeg stopped early: its status and message say why
+            code = proc.wait()
+            errors.seek(0)
+            message = errors.read().decode(errors="replace").strip()
+        if code < 0:  # a signal: SIGXFSZ past a file-size limit, say
+            message = f"killed by {signal.Signals(-code).name} ({signal.strsignal(-code)})"
+        if code != 0:
+            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
+
+    write_atomic_named(out, encode)

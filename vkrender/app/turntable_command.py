@@ -7,9 +7,21 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
-from .cli_common import check_folder, check_movie, load_scene, make_renderer
+from ..io.scene_sources import BUILTIN_SCENES
+from ..options import RASTER_TECHNIQUES, SHADING_MODES
+from .cli_common import (
+    allow_path_argument,
+    check_folder,
+    check_movie,
+    encode_mp4,
+    load_scene,
+    make_renderer,
+    msaa_argument,
+    tone_arguments,
+)
 
 
 def cmd_turntable(args: argparse.Namespace) -> int:
@@ -79,7 +91,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         written.append(str(args.gif.resolve()))
     if args.mp4 is not None:
         assert ffmpeg is not None
-        _encode_mp4(ffmpeg, names, args.fps, args.mp4)
+        encode_mp4(ffmpeg, names, args.fps, args.mp4)
         written.append(str(args.mp4.resolve()))
     print(
         f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
@@ -89,40 +101,44 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     return 0
 
 
-def _encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
-    """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
-    order: never a pattern, which would take in an older, longer run's frames too) by the
-    ffmpeg program, fed to it through a pipe, written beside ``out`` and renamed over it."""
-    import signal
-    import subprocess
-    import tempfile
-
-    from ..io.files import write_atomic_named
-
-    def encode(name: str) -> None:
-        with tempfile.TemporaryFile() as errors:
-            proc = subprocess.Popen(
-                [ffmpeg, "-loglevel", "error", "-y", "-f", "image2pipe", "-c:v", "png",
-                 "-framerate", str(fps), "-i", "pipe:0",
-                 "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
-                 "yuv420p", "-f", "mp4", name],
-                stdin=subprocess.PIPE,
-                stdout=subprocess.DEVNULL,
-                stderr=errors,
-            )  # fmt: skip
-            assert proc.stdin is not None
-            try:
-                for frame in frames:
-                    proc.stdin.write(frame.read_bytes())
-                proc.stdin.close()
-            except BrokenPipeError:
-                pass  # ffmpeg stopped early: its status and message say why
-            code = proc.wait()
-            errors.seek(0)
-            message = errors.read().decode(errors="replace").strip()
-        if code < 0:  # a signal: SIGXFSZ past a file-size limit, say
-            message = f"killed by {signal.Signals(-code).name} ({signal.strsignal(-code)})"
-        if code != 0:
-            raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
-
-    write_atomic_named(out, encode)
+def add_turntable_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
+    """``vkrender turntable``'s options."""
+    t = sub_parser(
+        "turntable",
+        help="render PNG frames of a camera orbiting the scene (and a GIF or MP4 of them)",
+    )
+    t.add_argument(
+        "scene_path",
+        metavar="SCENE",
+        help="a .gltf, .glb, .obj or .toml file, or a built-in scene: " + ", ".join(BUILTIN_SCENES),
+    )
+    t.add_argument(
+        "-o", "--out", type=Path, required=True, metavar="DIR",
+        help="folder for frame_0000.png, frame_0001.png, ... (created)",
+    )  # fmt: skip
+    t.add_argument("--frames", type=int, default=36, metavar="N", help="frames (default 36)")
+    t.add_argument("--width", type=int, default=640)
+    t.add_argument("--height", type=int, default=360)
+    t.add_argument(
+        "--technique",
+        choices=RASTER_TECHNIQUES,
+        default=None,
+        help="default: the scene file's, else forward",
+    )
+    t.add_argument(
+        "--shading",
+        choices=SHADING_MODES,
+        default=None,
+        help="default: the scene file's, else phong",
+    )
+    tone_arguments(t)
+    msaa_argument(t)
+    allow_path_argument(t)
+    t.add_argument("--gif", type=Path, default=None, help="also write the frames as this GIF")
+    t.add_argument(
+        "--mp4", type=Path, default=None,
+        help="also write them as this H.264 MP4 (needs ffmpeg: on PATH, or pip install "
+        "'vkrender[video]')",
+    )  # fmt: skip
+    t.add_argument("--fps", type=float, default=24.0, help="GIF / MP4 frame rate (default 24)")
+    t.set_defaults(func=cmd_turntable)

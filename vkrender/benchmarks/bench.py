@@ -38,6 +38,7 @@ from .micro import (
     bench_msaa,
     bench_occlusion,
     bench_readback_copy,
+    bench_render_again,
     bench_shadows,
     bench_texture_upload,
     bench_textured,
@@ -227,6 +228,8 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
         aw, ah = args.size
         for row in bench_aovs(aw, ah, args.frames, args.warmup, args.device):
             emit({**row, "cpu": cpu_name(), **extra})
+    if "textures" in args.micro:
+        emit({**bench_render_again(args.frames, args.warmup, args.device), **extra})
     if "brdf" in args.micro:
         empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
@@ -283,6 +286,7 @@ _RATIO_MARKS = (
     ("vs_no_water", "w"),  # with water / without
     ("vs_colour", "v"),  # with the AOVs / colour only
     ("vs_no_ao", "a"),  # with AO / without
+    ("vs_run_frame", "r"),  # render() again / run() + frame()
 )
 # What a mark means, printed under the table when a row has one (in this order).
 _FOOTNOTES = (
@@ -294,6 +298,7 @@ _FOOTNOTES = (
     ("vs_no_water", "NNw: spheres-1080p with water over its ground / without (forward)"),
     ("vs_no_ao", "NNa: spheres-1080p deferred with screen-space AO / without"),
     ("vs_colour", "NNv: spheres-1080p with the AOVs / the colour-only frame (same technique)"),
+    ("vs_run_frame", "NNr: a second render() of the unchanged scene / prepared.run() + frame()"),
     ("vs_untextured", "NNu: spheres-1080p-textured median / spheres-1080p median (same technique)"),
 )
 

@@ -51,7 +51,7 @@ EMISSIVE_MAP = 1 << MAP_SLOTS["emissive"]
 OCCLUSION_MAP = 1 << MAP_SLOTS["occlusion"]
 # The specialisation constants of the stages that read maps (lib/material_maps.glsl), among
 # a scene's features: passes that read the maps only through the G-buffer leave them out.
-MAP_FEATURES = ("MATERIAL_MAPS", "ALPHA_MASK")
+MAP_FEATURES = ("MATERIAL_MAPS", "ALPHA_MASK", "VERTEX_COLORS")
 # DrawMaps (lib/material_maps.glsl), a draw's push constants: which maps it has, its alpha
 # cutoff (0: no test) and its occlusion strength.
 # Checked against every stage that includes the file when its pipeline is built.

@@ -3,10 +3,11 @@ shadow-casting point lights and its prefiltered environment, with the specialisa
 constants of all three.
 
 `PreparedScene` is what a technique draws. It extends `SceneBuffers` (the geometry,
-instances, lights and maps a technique binds) with the two parts that are rendered or
-computed from them: `ShadowMaps` draws the buffers' meshes, `EnvironmentMaps` prefilters
-the scene's environment. Built here rather than inside `SceneBuffers`, so each of those
-modules depends on the buffers and never the other way round.
+instances, lights and maps a technique binds) with the parts that are rendered or computed
+from them: `Deformers` blend the meshes with morph targets or skins (the frame's first
+passes), `ShadowMaps` draws the buffers' meshes, `EnvironmentMaps` prefilters the scene's
+environment. Built here rather than inside `SceneBuffers`, so each of those modules
+depends on the buffers and never the other way round.
 """
 
 from __future__ import annotations
@@ -15,11 +16,26 @@ import numpy as np
 
 from ..gpu.device import Device
 from ..scene.fog import fog_constants
-from ..scene.lights import PointLight
+from ..scene.lights import DirectionalLight, PointLight, SpotLight
 from ..scene.scene import Scene
+from .deform import Deformers
 from .environment import EnvironmentMaps
 from .scene_buffers import SceneBuffers
-from .shadows import ShadowMaps
+from .shadows import ShadowMaps, bounding_sphere
+
+
+def scene_points(scene: Scene) -> np.ndarray:
+    """Every instance's vertices in world space (deformed meshes in their current pose)."""
+    from ..scene.transforms import transform_points
+
+    out = []
+    for inst in scene.instances:
+        mesh = inst.mesh
+        positions: np.ndarray = mesh.positions
+        if mesh.deformation is not None:
+            positions = mesh.deformation.posed(mesh.positions, mesh.normals)[0]
+        out.append(transform_points(inst.transform, positions))
+    return np.concatenate(out)
 
 
 class PreparedScene(SceneBuffers):
@@ -31,9 +47,20 @@ class PreparedScene(SceneBuffers):
         casters = [
             np.asarray(light.position, dtype=np.float64)
             for light in scene.lights
-            if isinstance(light, PointLight) and light.shadows
+            if isinstance(light, (PointLight, SpotLight)) and light.shadows
         ]
-        self.shadows = self.own(ShadowMaps(self, casters, self.vertex_layout))
+        planes = [
+            np.asarray(light.direction, dtype=np.float64)
+            for light in scene.lights
+            if isinstance(light, DirectionalLight) and light.shadows
+        ]
+        sphere = bounding_sphere(scene_points(scene)) if planes else (np.zeros(3), 1.0)
+        self.deformers = self.own(
+            Deformers(device, self.vertices, self.vertex_record, self.deformed)
+        )
+        self.shadows = self.own(
+            ShadowMaps(self, casters, self.vertex_layout, planes=planes, sphere=sphere)
+        )
         self.environment = self.own(EnvironmentMaps(device, scene.environment))
         self.features.update(self.shadows.features())
         self.features.update(self.environment.features())

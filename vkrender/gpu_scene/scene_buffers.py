@@ -33,8 +33,6 @@ from ..scene.transforms import normal_matrix
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
-# Scenes with texture maps: the tangent too (glsl/lib/vertex_tangent.glsl, location 11).
-VERTEX_DTYPE_TEXTURED = np.dtype(VERTEX_DTYPE.descr + [("tangent", "<f4", 4)])
 # The dtypes below mirror GLSL structs; `layouts.register` has every pipeline whose shaders
 # declare one check it against their SPIR-V when built (names, offsets, types, strides).
 # Material (glsl/lib/material.glsl): albedo rgb k_d; f0_shininess rgb F0, w s;
@@ -79,18 +77,47 @@ VERTEX_LAYOUT_WITH_ALBEDO = replace(
     VERTEX_LAYOUT,
     instance_attributes=(*VERTEX_LAYOUT.instance_attributes, (10, _VEC4, _ALBEDO_OFFSET)),
 )
-# Textured scenes (forward_textured.vert, gbuffer_textured.vert): + the tangent per vertex.
+# Scenes with normal maps: + the tangent per vertex (glsl/lib/vertex_tangent.glsl), after
+# position, normal and uv; see `textured_vertex_layout`.
 _TANGENT = (11, _VEC4, VERTEX_DTYPE.itemsize)
-VERTEX_LAYOUT_TEXTURED = replace(
-    VERTEX_LAYOUT,
-    stride=VERTEX_DTYPE_TEXTURED.itemsize,
-    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
-)
-VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO = replace(
-    VERTEX_LAYOUT_WITH_ALBEDO,
-    stride=VERTEX_DTYPE_TEXTURED.itemsize,
-    attributes=(*VERTEX_LAYOUT.attributes, _TANGENT),
-)
+_COLOR_LOCATION = 12  # glsl/lib/vertex_color.glsl
+
+
+def vertex_dtype(tangents: bool, colors: bool) -> np.dtype:
+    """A scene's vertex record: position, normal, uv, then the tangent where a normal map
+    needs it and the colour where some mesh has vertex colours (`Mesh.colors`)."""
+    fields = list(VERTEX_DTYPE.descr)
+    if tangents:
+        fields.append(("tangent", "<f4", (4,)))
+    if colors:
+        fields.append(("color", "<f4", (4,)))
+    return np.dtype(fields)
+
+
+def textured_vertex_layout(tangents: bool, colors: bool, albedo: bool = False) -> VertexLayout:
+    """The vertex layout of the textured stages (forward_textured_vert.glsl,
+    gbuffer_textured_vert.glsl; ``albedo``: the G-buffer's, with the instance albedo): the
+    tangent where ``tangents``, and the colour attribute (location 12) from the vertex
+    buffer where ``colors``, else from the instance buffer, a stand-in the stages do not
+    read (VERTEX_COLORS = 0), so that scenes without colours keep their vertex stride."""
+    base = VERTEX_LAYOUT_WITH_ALBEDO if albedo else VERTEX_LAYOUT
+    dtype = vertex_dtype(tangents, colors)
+    attributes = list(base.attributes)
+    if tangents:
+        attributes.append(_TANGENT)
+    instance_attributes = list(base.instance_attributes)
+    if colors:
+        attributes.append((_COLOR_LOCATION, _VEC4, layouts.field_offset(dtype, "color")))
+    else:
+        instance_attributes.append((_COLOR_LOCATION, _VEC4, _ALBEDO_OFFSET))
+    return replace(
+        base,
+        stride=dtype.itemsize,
+        attributes=tuple(attributes),
+        instance_attributes=tuple(instance_attributes),
+    )
+
+
 # Light (glsl/lib/lights.glsl), one element of the light buffer; baked lights are its floats.
 LIGHT_DTYPE = layouts.register(
     "Light",
@@ -142,12 +169,15 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
             "(one 64 KiB uniform buffer)"
         )
     out = np.zeros(capacity, dtype=LIGHT_DTYPE)
-    casters = 0
+    casters = planes = 0
     for rec, light in zip(out, lights, strict=False):  # out: capacity >= len(lights)
         rng = 0.0
         if isinstance(light, DirectionalLight):
             rec["position_type"] = (0.0, 0.0, 0.0, LIGHT_DIRECTIONAL)
             rec["direction_cos_outer"][:3] = light.direction
+            if light.shadows:  # 1 + its shadow plane (lib/shadows.glsl)
+                planes += 1
+                rec["cos_inner_pad"][2] = planes
         elif isinstance(light, SpotLight):
             rec["position_type"] = (*light.position, LIGHT_SPOT)
             rec["direction_cos_outer"] = (*light.direction, np.cos(np.radians(light.outer_deg)))
@@ -156,13 +186,44 @@ def pack_lights(lights: list[Light]) -> np.ndarray:
         elif isinstance(light, PointLight):
             rec["position_type"] = (*light.position, LIGHT_POINT)
             rng = light.range or 0.0
-            if light.shadows:  # 1 + its shadow cube's slot (lib/shadows.glsl)
-                casters += 1
-                rec["cos_inner_pad"][1] = casters
         else:
             raise TypeError(f"not a light: {light!r}")
+        if not isinstance(light, DirectionalLight) and light.shadows:
+            casters += 1  # 1 + its shadow cube's slot (lib/shadows.glsl)
+            rec["cos_inner_pad"][1] = casters
         rec["radiance_range"] = (*light.radiance, rng)
     return out
+
+
+def instance_matrices(transform: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """An Instance record's model and normal matrices (column-major, 4×4) of a transform."""
+    nm = np.eye(4)
+    nm[:3, :3] = normal_matrix(transform)
+    return gl_matrix(transform), gl_matrix(nm)
+
+
+def vertex_rows(mesh: Mesh, record: np.dtype) -> np.ndarray:
+    """A mesh's vertex records of dtype ``record`` (`vertex_dtype`): its attributes, the
+    tangents derived from its UVs and white where the record has colours it lacks."""
+    v = np.zeros(mesh.vertex_count, dtype=record)
+    v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
+    names = record.names or ()
+    if "color" in names:
+        v["color"] = 1.0 if mesh.colors is None else mesh.colors
+    if "tangent" in names:
+        v["tangent"] = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.indices)
+    return v
+
+
+def instance_record(inst: Instance) -> np.ndarray:
+    """An instance's INSTANCE_DTYPE record: its matrices and material."""
+    rec = np.zeros((), dtype=INSTANCE_DTYPE)
+    rec["model"], rec["normal_matrix"] = instance_matrices(inst.transform)
+    mat, out = inst.material, rec["material"]
+    out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
+    out["f0_shininess"] = (*cast(Color, mat.f0), mat.shininess)
+    out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
+    return rec
 
 
 def max_baked_lights() -> int:
@@ -232,30 +293,9 @@ def _draw_groups(
     return groups
 
 
-def _mesh_vertices(mesh: Mesh, dtype: np.dtype, tangents: bool) -> np.ndarray:
-    """``mesh``'s vertex records (with tangents where ``tangents``)."""
-    v = np.zeros(mesh.vertex_count, dtype=dtype)
-    v["position"], v["normal"], v["uv"] = mesh.positions, mesh.normals, mesh.uvs
-    if tangents:
-        v["tangent"] = vertex_tangents(mesh.positions, mesh.normals, mesh.uvs, mesh.indices)
-    return v
-
-
-def _instance_record(inst: Instance) -> np.ndarray:
-    """One INSTANCE_DTYPE record: model and normal matrices, the material's parameters."""
-    rec = np.zeros((), dtype=INSTANCE_DTYPE)
-    rec["model"] = gl_matrix(inst.transform)
-    nm = np.eye(4)
-    nm[:3, :3] = normal_matrix(inst.transform)
-    rec["normal_matrix"] = gl_matrix(nm)
-    mat, out = inst.material, rec["material"]
-    out["albedo"] = (*mat.albedo, mat.opacity)  # a: opacity (transparent draws)
-    out["f0_shininess"] = (*cast(Color, mat.f0), mat.shininess)  # RGB after __post_init__
-    out["params"] = (mat.roughness, mat.metallic, mat.model_id, mat.anisotropy)
-    return rec
-
-
-def _scene_features(scene: Scene, maps: MaterialMaps | None) -> dict[str, int | float]:
+def _scene_features(
+    scene: Scene, maps: MaterialMaps | None, colors: bool
+) -> dict[str, int | float]:
     """Specialisation constants that compile out what ``scene`` does not use (lavapipe
     runs both sides of every divergent branch); passes key their pipelines on them."""
     model_mask = 0
@@ -282,6 +322,8 @@ def _scene_features(scene: Scene, maps: MaterialMaps | None) -> dict[str, int | 
         features["MATERIAL_MAPS"] = maps.mask
         if maps.alpha_mask:  # the alpha test (lib/material_maps.glsl)
             features["ALPHA_MASK"] = 1
+        if colors:  # lib/vertex_color.glsl
+            features["VERTEX_COLORS"] = 1
     return features
 
 
@@ -314,7 +356,9 @@ class SceneBuffers(Owner):
         materials = [inst.material for inst in scene.instances]
         # Transparent materials take the textured stages too (their blending pipeline).
         self.transparent = any(m.opacity < 1.0 for m in materials)
-        needs_maps = self.transparent or scene_has_maps(materials)
+        # Vertex colours take the textured stages too (lib/vertex_color.glsl).
+        self.colors = any(inst.mesh.colors is not None for inst in scene.instances)
+        needs_maps = self.transparent or self.colors or scene_has_maps(materials)
         self.maps = self.own(MaterialMaps(device, materials)) if needs_maps else None
         self._upload(device, scene, bake_lights)
 
@@ -324,19 +368,27 @@ class SceneBuffers(Owner):
         maps = self.maps
         # Tangents only where a normal map needs them (the *_normal_mapped stages).
         self.tangents = maps is not None and bool(maps.mask & NORMAL_MAP)
+        self.vertex_record = vertex_dtype(self.tangents, self.colors)
+        self.deformed: list[tuple[Mesh, int]] = []  # (mesh, first vertex): gpu_scene/deform
         groups = _draw_groups(scene, maps, self.transparent)
         vertices, indices, records = self._pack(groups)
         self.scene_index = _scene_index(scene, [i for insts in groups.values() for i in insts])
-        self.features: dict[str, int | float] = _scene_features(scene, maps)
+        # Which instance record each scene instance is (gpu_scene/posing.py re-poses them).
+        self.record_of = [0] * len(scene.instances)
+        for record, k in enumerate(self.scene_index):
+            self.record_of[int(k)] = record
+        self.recorded = list(scene.instances)
+        self.features: dict[str, int | float] = _scene_features(scene, maps, self.colors)
         packed = pack_lights(scene.lights)
         self.baked_lights = bake_lights and 0 < len(scene.lights) <= max_baked_lights()
         if self.baked_lights:
             self.features.update(baked_light_constants(packed[: len(scene.lights)]))
         usage_storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         usage_instances = usage_storage | vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
-        self.vertices = self.own(
-            Buffer.from_array(device, vertices, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT)
-        )
+        vertex_usage = vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT
+        if self.deformed:  # written by the deform pre-pass
+            vertex_usage |= usage_storage
+        self.vertices = self.own(Buffer.from_array(device, vertices, vertex_usage))
         self.indices = self.own(
             Buffer.from_array(device, indices, vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT)
         )
@@ -358,15 +410,13 @@ class SceneBuffers(Owner):
             Buffer.from_array(device, count, usage_storage, name="light_count")
         )
         # Passes that draw positions alone (the shadow cubes) read them at this stride.
-        stride = VERTEX_DTYPE_TEXTURED.itemsize if self.tangents else VERTEX_DTYPE.itemsize
-        self.vertex_layout = replace(VERTEX_LAYOUT, stride=stride)
+        self.vertex_layout = replace(VERTEX_LAYOUT, stride=self.vertex_record.itemsize)
 
     def _pack(
         self, groups: dict[tuple[int, int | None, int], list[Instance]]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One `Draw` per group (``draws``), each mesh's vertices and indices once: the
         vertex, index (uint32) and instance arrays, in draw order."""
-        vertex_dtype = VERTEX_DTYPE_TEXTURED if self.tangents else VERTEX_DTYPE
         vertices, indices, records, draws = [], [], [], []
         self._instance_draws: list[tuple[object, Draw]] = []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
@@ -374,9 +424,11 @@ class SceneBuffers(Owner):
         for (key, group, alone), insts in groups.items():
             mesh = insts[0].mesh
             if key not in bases:
-                vertices.append(_mesh_vertices(mesh, vertex_dtype, self.tangents))
+                vertices.append(vertex_rows(mesh, self.vertex_record))
                 indices.append(mesh.indices.reshape(-1))
                 bases[key] = (v_base, i_base)
+                if mesh.deformation is not None:
+                    self.deformed.append((mesh, v_base))
                 v_base += mesh.vertex_count
                 i_base += mesh.indices.size
             first_vertex, first_index = bases[key]
@@ -395,7 +447,7 @@ class SceneBuffers(Owner):
             for j, inst in enumerate(insts):
                 alone_draw = Draw(mesh.indices.size, 1, first_index, first_vertex, n_inst + j)
                 self._instance_draws.append((inst, alone_draw))
-            records += [_instance_record(inst) for inst in insts]
+            records += [instance_record(inst) for inst in insts]
             n_inst += len(insts)
         self.draws = draws
         self.instance_count = n_inst

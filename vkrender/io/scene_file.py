@@ -221,6 +221,8 @@ class SceneFile:
     def shading(self) -> Shading:
         return self.options.shading
 
+    notes: list[str] = field(default_factory=list)  # what included glTF files left out
+
 
 def load(
     path: str | os.PathLike[str],
@@ -280,13 +282,20 @@ class _Builder(MaterialTables):
             for name, m in spec.materials.items()
         }
         gltf_scenes = []
+        gltf_objects: list[ObjectTable] = []
         for k, obj in enumerate(spec.objects):
             where = f"objects[{k}]"
             loaded = self.add_object(scene, obj, where, materials)
             if loaded is not None:
                 gltf_scenes.append((self.transform(obj), loaded))
+                gltf_objects.append(obj)
         for k, light in enumerate(spec.lights):
             scene.add_light(self.light(light, f"lights[{k}]"))
+        lit_by_default = [(t, g) for t, g in gltf_scenes if g.default_lights]
+        if not scene.lights and lit_by_default:  # the glTF's default rig, as it lights alone
+            transform, first = lit_by_default[0]
+            for light in first.scene.lights:
+                scene.add_light(_moved(light, transform))
         if not scene.instances:
             raise self.fail("no geometry: add an [[objects]] table")
         if self.gltf_camera is not None:
@@ -295,11 +304,17 @@ class _Builder(MaterialTables):
             )
         else:
             camera = self.camera(spec.camera, scene, gltf_scenes)
-        return SceneFile(self.path, scene, camera, options, settings)
+        notes = [
+            f"{Path(str(o.path)).name}: {n}"
+            for o, (_, g) in zip(gltf_objects, gltf_scenes, strict=True)
+            for n in g.notes
+        ]
+        return SceneFile(self.path, scene, camera, options, settings, notes)
 
     def environment(self, e: EnvironmentTable, where: str) -> Environment:
         """The [environment] table: ``type`` sky (its colours and sun, each optional),
-        constant (``radiance``) or equirect (``file``: a .npy float image, H × W × 3 or 4)."""
+        constant (``radiance``) or equirect (``file``: a .npy float image, H × W × 3 or 4, or
+        an .exr or .hdr file, `vkrender.io.environment_files`)."""
         allowed = {
             "sky": ("zenith", "horizon", "ground", "sun", "sun_direction", "sun_radius_deg"),
             "constant": ("radiance",),
@@ -335,8 +350,15 @@ class _Builder(MaterialTables):
 
     def float_image(self, relative: str, where: str) -> np.ndarray:
         path = self.file(relative, where)
+        if path.suffix.lower() in (".exr", ".hdr"):  # vkrender.io.environment_files
+            from .environment_files import read_environment_image
+
+            try:
+                return read_environment_image(path)
+            except SceneFileError as exc:
+                raise self.fail(f"{where}: {relative!r}: {exc.problem}") from None
         if path.suffix.lower() != ".npy":
-            raise self.fail(f"{where}: {relative!r} is not a .npy float image")
+            raise self.fail(f"{where}: {relative!r} is not a .npy, .exr or .hdr float image")
         image = read_npy(self.path, path, where, relative)
         if not isinstance(image, np.ndarray) or image.dtype.kind != "f":
             raise self.fail(f"{where}: {relative!r} does not hold a float image")

@@ -74,12 +74,20 @@ def check(source: str, camera: int | None = None) -> None:
 
 
 def load(
-    source: str, camera: int | None = None, allowed: Sequence[str | os.PathLike[str]] = ()
+    source: str,
+    camera: int | None = None,
+    allowed: Sequence[str | os.PathLike[str]] = (),
+    animation: int | None = None,
+    time: float | None = None,
 ) -> Loaded:
     """Load SCENE ``source`` (see the module docstring); ``camera``: the index of a camera
     the glTF or scene file holds (default: its first, or the default rig). A scene file
-    reads only files in its own folder tree and the folders ``allowed``."""
+    reads only files in its own folder tree and the folders ``allowed``. ``animation`` /
+    ``time``: the pose of an animated glTF (`vkrender.io.gltf.load`)."""
     check(source, camera)
+    suffix = Path(source).suffix.lower()
+    if (animation is not None or time is not None) and suffix not in (".gltf", ".glb"):
+        raise ValueError(f"--animation / --time pose a glTF file; scene {source!r} is not one")
     if source == "spheres-1080p":
         from ..scene.workloads import spheres_1080p
 
@@ -94,13 +102,13 @@ def load(
     if suffix in (".gltf", ".glb"):
         from . import gltf
 
-        loaded = gltf.load(source, allowed=allowed)
+        loaded = gltf.load(source, allowed=allowed, animation=animation, time=time)
         return Loaded(loaded.scene, loaded.camera(camera), notes=list(loaded.notes))
     if suffix == ".toml":
         from . import scene_file
 
         sf = scene_file.load(source, gltf_camera=camera, allowed=allowed)
-        return Loaded(sf.scene, sf.camera, sf.options, sf.settings)
+        return Loaded(sf.scene, sf.camera, sf.options, sf.settings, notes=list(sf.notes))
     return Loaded(*obj_scene(Path(source)))
 
 

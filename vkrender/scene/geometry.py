@@ -23,10 +23,12 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import transforms
+from . import mesh_colors, transforms
 
 if TYPE_CHECKING:
     import trimesh
+
+    from .deformation import Deformation
 
 _Fail = Callable[[str], ValueError]
 _UNIT_TOLERANCE = 1e-3
@@ -40,7 +42,11 @@ class Mesh:
     """An indexed triangle mesh in the layout the GPU vertex and index buffers use.
 
     ``positions`` (V, 3) float32, ``normals`` (V, 3) float32 of unit length,
-    ``uvs`` (V, 2) float32 and ``indices`` (T, 3) uint32. The constructor coerces
+    ``uvs`` (V, 2) float32 and ``indices`` (T, 3) uint32; optional ``colors``, per-vertex
+    linear RGBA in [0, 1] (V, 4) float32 (V × 3 gets alpha 1), which multiply the
+    material's albedo and opacity (glTF's COLOR_0); optional ``deformation``, its morph
+    targets and skin, which the GPU applies before each frame (`Deformation`). The
+    constructor coerces
     the arrays to those dtypes (C-contiguous, ready to copy into a buffer) and
     rejects anything a draw call would choke on, with a ``ValueError`` naming the
     mesh. The arrays are not copied when they already have the right layout.
@@ -51,6 +57,8 @@ class Mesh:
     uvs: NDArray[np.float32]
     indices: NDArray[np.uint32]
     name: str = ""
+    colors: NDArray[np.float32] | None = None
+    deformation: Deformation | None = None
 
     def __post_init__(self) -> None:
         label = f"mesh {self.name!r}" if self.name else "unnamed mesh"
@@ -75,6 +83,13 @@ class Mesh:
                 f"(first: vertex {bad[0]}, length {lengths[bad[0]]:.6g})"
             )
         indices = _index_array(self.indices, vertex_count, fail)
+        if self.colors is not None:
+            colors = _float_array(mesh_colors.rgba(self.colors), 4, "colors", fail)
+            mesh_colors.check(colors, vertex_count, fail)
+            object.__setattr__(self, "colors", colors)
+        d = self.deformation
+        if d is not None and d.position_deltas.shape[1:] != (vertex_count, 3):
+            raise fail(f"its deformation is for {d.position_deltas.shape[1]} vertices")
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "normals", normals)
         object.__setattr__(self, "uvs", uvs)
@@ -399,7 +414,9 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     Every triangle mesh in the file is merged (with its scene transform applied).
     Normals come from the file where it has a normal for every vertex (renormalised;
     any zero ones are replaced by computed ones), otherwise they are computed with
-    :func:`vertex_normals`. UVs come from the file where present, else zeros.
+    :func:`vertex_normals`. UVs come from the file where present, else zeros. Vertex
+    colours (``v x y z r g b``) become ``Mesh.colors``, decoded from sRGB to linear (white
+    for the vertices of parts without them); None when the file has none.
 
     Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the
     path for a file that is not UTF-8 text, cannot be parsed or holds no triangles; a face
@@ -454,24 +471,37 @@ def load_obj(path: str | os.PathLike[str]) -> Mesh:
     if not parts:
         raise ValueError(f"OBJ file {str(file)!r} contains no triangle faces")
 
-    positions, normals, uvs, indices = [], [], [], []
+    try:
+        return _merged(parts, file.stem)
+    except ValueError as exc:
+        raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
+
+
+def _merged(
+    parts: list[tuple[NDArray, NDArray, NDArray, NDArray, NDArray | None]], name: str
+) -> Mesh:
+    """One Mesh of the OBJ parts (`_obj_part`), indices offset; colours where any part
+    has them (white for the others)."""
+    positions, normals, uvs, indices, colors = [], [], [], [], []
     offset = 0
-    for part_positions, part_normals, part_uvs, part_indices in parts:
+    colored = any(part[4] is not None for part in parts)
+    for part_positions, part_normals, part_uvs, part_indices, part_colors in parts:
+        if colored:
+            white = np.ones((part_positions.shape[0], 4))
+            colors.append(white if part_colors is None else part_colors)
         positions.append(part_positions)
         normals.append(part_normals)
         uvs.append(part_uvs)
         indices.append(part_indices + offset)
         offset += part_positions.shape[0]
-    try:
-        return Mesh(
-            positions=np.concatenate(positions),
-            normals=np.concatenate(normals),
-            uvs=np.concatenate(uvs),
-            indices=np.concatenate(indices),
-            name=file.stem,
-        )
-    except ValueError as exc:
-        raise ValueError(f"OBJ file {str(file)!r} is not a valid mesh: {exc}") from exc
+    return Mesh(
+        positions=np.concatenate(positions),
+        normals=np.concatenate(normals),
+        uvs=np.concatenate(uvs),
+        indices=np.concatenate(indices),
+        name=name,
+        colors=np.concatenate(colors) if colored else None,
+    )
 
 
 _OBJ_ELEMENTS = {"v": "vertices", "vt": "texture coordinates", "vn": "normals"}
@@ -520,8 +550,9 @@ def _obj_index(token: str, kind: str, count: int, number: int, name: str, line: 
 
 def _obj_part(
     geometry: trimesh.Trimesh, transform: NDArray[np.float64]
-) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """Positions, normals, uvs and indices of one trimesh geometry, in world space.
+) -> tuple[NDArray, NDArray, NDArray, NDArray, NDArray | None]:
+    """Positions, normals, uvs, indices and vertex colours (None: the file has none) of one
+    trimesh geometry, in world space.
 
     trimesh keeps normals read from the file in its cache and computes them
     otherwise; its own OBJ exporter tells the two apart the same way as here.
@@ -550,4 +581,4 @@ def _obj_part(
         uvs = np.asarray(uv, dtype=np.float64)
     else:
         uvs = np.zeros((positions.shape[0], 2))
-    return positions, normals, uvs, indices
+    return positions, normals, uvs, indices, mesh_colors.from_trimesh(geometry)

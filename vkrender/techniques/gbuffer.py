@@ -49,10 +49,7 @@ from ..gpu_scene.material_maps import (
     textured_stages,
 )
 from ..gpu_scene.prepared import PreparedScene
-from ..gpu_scene.scene_buffers import (
-    VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO,
-    VERTEX_LAYOUT_WITH_ALBEDO,
-)
+from ..gpu_scene.scene_buffers import VERTEX_LAYOUT_WITH_ALBEDO, textured_vertex_layout
 from ..gpu_scene.view import ViewBuffer
 from .scene_pass import ScenePass, bind_scene, scene_resources
 
@@ -160,9 +157,9 @@ class GBuffer(Owner):
             stages,
             render_pass.handle,
             GraphicsState(
-                vertex=VERTEX_LAYOUT_TEXTURED_WITH_ALBEDO
-                if mask & NORMAL_MAP
-                else VERTEX_LAYOUT_WITH_ALBEDO,
+                vertex=textured_vertex_layout(
+                    bool(mask & NORMAL_MAP), "VERTEX_COLORS" in dict(key[1]), albedo=True
+                ),
                 color_count=len(render_pass.colors),
                 spec=dict(key[1]),
             ),
