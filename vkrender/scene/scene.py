@@ -16,6 +16,7 @@ from .fog import Fog
 from .geometry import Mesh, plane, uv_sphere
 from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
+from .strokes import LineSet, PointSet
 from .texture import Sampler, Texture
 from .transforms import scale, translate
 from .water import Water
@@ -60,7 +61,9 @@ class Scene:
     lighting from an `Environment` (sky, image or constant), which is also the background
     where it says so; None (default): none. ``fog``: an exponential height `Fog` lit by
     the first directional light (vkrender/scene/fog.py), or None (default). ``water``: a
-    `Water` surface (vkrender/scene/water.py, `add_water`), or None (default).
+    `Water` surface (vkrender/scene/water.py, `add_water`), or None (default). ``points``
+    and ``lines``: `PointSet`s and `LineSet`s drawn by colour after the surfaces
+    (vkrender/scene/strokes.py).
     """
 
     instances: list[Instance] = field(default_factory=list)
@@ -70,8 +73,14 @@ class Scene:
     environment: Environment | None = None
     fog: Fog | None = None
     water: Water | None = None
+    points: list[PointSet] = field(default_factory=list)
+    lines: list[LineSet] = field(default_factory=list)
 
     def __post_init__(self) -> None:
+        for name, cls in (("points", PointSet), ("lines", LineSet)):
+            bad = [type(s).__name__ for s in getattr(self, name) if not isinstance(s, cls)]
+            if bad:
+                raise TypeError(f"scene {name} must be {cls.__name__}s, got a {bad[0]}")
         if self.water is not None and not isinstance(self.water, Water):
             raise TypeError(
                 f"scene water must be a vkrender Water or None, got {type(self.water).__name__}"
