@@ -51,6 +51,7 @@ from .techniques.msaa import check_technique
 from .techniques.occlusion import OcclusionCulling
 from .techniques.path_tracing import PathBinding, check_output, display_colour, tracer
 from .techniques.sky import SkyPass
+from .techniques.strokes import strokes_pass
 from .techniques.water import READ_BACK as WATER_IMAGES
 from .techniques.water import WaterPasses
 
@@ -295,7 +296,12 @@ class PreparedFrame(Prepared):
                     renderer.display,
                 )
             )
-        backdrop = [self.sky] if self.sky is not None else []
+        backdrop: list[Pass] = [self.sky] if self.sky is not None else []
+        targets, view = self.pass_.backdrop_targets(), self.view
+        strokes = strokes_pass(device, targets, renderer.output, scene, view, renderer.display)
+        if strokes is not None:  # points and lines, after the surfaces (and the sky)
+            backdrop.append(self.own(strokes))
+            inputs += strokes.inputs()
         technique_passes = (
             [*self.culling.passes(), *backdrop]
             if self.culling is not None

@@ -57,13 +57,15 @@ TechniquePass = ForwardPass | DeferredPass
 
 class SceneState:
     """What `Renderer.render` compares to tell a scene unchanged since its last call: the
-    scene object, its instances' mesh and material objects and transforms, its lights,
+    scene object, its instances' mesh and material objects and transforms, its points and
+    lines (`PointSet`, `LineSet`: immutable, so by identity), its lights,
     ambient, background and environment (objects by identity, held so that no new object
     takes a freed one's id)."""
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        self.objects = [(i.mesh, i.material) for i in scene.instances]
+        self.objects: list[tuple[object, object]] = [(i.mesh, i.material) for i in scene.instances]
+        self.objects += [(s, None) for s in (*scene.points, *scene.lines)]  # strokes too
         self.transforms = [np.asarray(i.transform).tobytes() for i in scene.instances]
         self.values = (repr(scene.lights), repr(scene.ambient), repr(scene.background))
         self.environment = scene.environment

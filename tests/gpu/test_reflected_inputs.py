@@ -26,6 +26,7 @@ from vkrender.gpu.pipelines import ComputePipeline, VertexLayout
 from vkrender.gpu.vertex_input import attribute_format, check_vertex_input, shader_locations
 from vkrender.gpu_scene import material_maps, scene_buffers
 from vkrender.gpu_scene.scene_buffers import VERTEX_LAYOUT, textured_vertex_layout
+from vkrender.techniques.strokes import STROKE_LAYOUT
 
 STAGES = sorted(
     p.name for p in shaders.GLSL_DIR.iterdir() if p.suffix in (".vert", ".frag", ".geom", ".comp")
@@ -180,6 +181,7 @@ def test_the_scene_layouts_feed_every_vertex_stage_that_uses_them() -> None:
         ("gbuffer.vert", scene_buffers.VERTEX_LAYOUT_WITH_ALBEDO),
         ("gbuffer_textured.vert", textured_vertex_layout(False, True, albedo=True)),
         ("gbuffer_normal_mapped.vert", textured_vertex_layout(True, False, albedo=True)),
+        ("strokes.vert", STROKE_LAYOUT),
     ]
     for stage, layout in pairs:
         check_vertex_input(stage, reflection(stage), layout.attributes + layout.instance_attributes)

@@ -169,6 +169,8 @@ def _query_features(pd: object, extensions: set[str]) -> tuple[dict[str, bool], 
         "independentBlend": bool(base.independentBlend),
         # Planar mirrors and water: the reflected view clipped to one side of the plane.
         "shaderClipDistance": bool(base.shaderClipDistance),
+        # Points wider than one pixel (vkrender.techniques.strokes).
+        "largePoints": bool(base.largePoints),
     }
     if _CUSTOM_BORDER in extensions:
         border = vk.VkPhysicalDeviceCustomBorderColorFeaturesEXT()
@@ -203,6 +205,7 @@ def _enabled_features(f: dict[str, bool], base: Any) -> object:
         samplerAnisotropy=f["samplerAnisotropy"],
         independentBlend=f["independentBlend"],
         shaderClipDistance=f["shaderClipDistance"],
+        largePoints=f["largePoints"],
         fillModeNonSolid=bool(base.fillModeNonSolid),
         vertexPipelineStoresAndAtomics=bool(base.vertexPipelineStoresAndAtomics),
         fragmentStoresAndAtomics=bool(base.fragmentStoresAndAtomics),

@@ -348,7 +348,11 @@ class SceneBuffers(Owner):
         """``bake_lights``: compile the scene's lights into the pipelines (at most
         `max_baked_lights`; more are read from the light buffer), see `baked_light_constants`."""
         if not scene.instances:
-            raise ValueError("scene has no instances to render")
+            strokes = " (points and lines are drawn with surfaces: add a mesh)"
+            raise ValueError(
+                "scene has no instances to render"
+                + (strokes if scene.points or scene.lines else "")
+            )
         self.device = device
         self.scene = scene
         # Texture maps (passes/material_maps.py): uploaded now; instances are drawn in groups
