@@ -1,5 +1,5 @@
-"""glTF assets made here, with pygltflib, never downloaded: `GltfWriter` and the scenes the
-tests and the gallery use.
+"""glTF assets made here, with pygltflib, never downloaded: the scenes the tests and the
+gallery use, written with `GltfWriter` (`vkrender.io.gltf_writer`).
 
 * `textured_spot`: a 4 × 4 floor quad with a base-colour texture whose top-left quadrant
   (image rows and columns 0 .. n/2) is marked red, under a KHR spot light pointing straight
@@ -11,6 +11,8 @@ tests and the gallery use.
   TRS path).
 * `morphing_plane`: a plane with two morph targets, mesh weights and a weights animation.
 * `skinned_column`: a column on a two-joint skin, bent by its animation.
+* `points_and_lines`: the floor quad under POINTS (with COLOR_0), LINES, LINE_STRIP and
+  LINE_LOOP primitives, seen from above.
 
 ``python -m vkrender.io.gltf_assets DIR`` writes both (``.gltf`` + ``.bin`` + ``.png``, and
 ``.glb``) into DIR. The node parameters are module constants, so a test can compose them
@@ -19,8 +21,6 @@ with its own numpy.
 
 from __future__ import annotations
 
-import base64
-import io
 import math
 import sys
 from pathlib import Path
@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..scene.geometry import Mesh, cube, uv_sphere
+from .gltf_writer import GltfWriter
 
 FLOOR_HALF = 2.0
 TEXTURE_SIZE = 64
@@ -63,133 +64,6 @@ SUN_DIRECTION_NODE_ROTATION = (
     math.cos(math.radians(30.0)),
 )
 NESTED_CAMERA_TRANSLATION, NESTED_CAMERA_YFOV = (0.6, 1.2, 5.5), math.radians(45.0)
-
-
-class GltfWriter:
-    """Builds a glTF document with pygltflib: arrays into one buffer, meshes, materials,
-    images, nodes; `save` writes ``.gltf`` (buffer beside it or embedded) or ``.glb``."""
-
-    def __init__(self) -> None:
-        import pygltflib
-
-        self.lib = pygltflib
-        self.gltf = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0"), scene=0)
-        self.gltf.scenes.append(pygltflib.Scene(nodes=[]))
-        self.data = bytearray()
-
-    def view(self, raw: bytes, target: int | None = None) -> int:
-        """A bufferView of ``raw`` (4-byte aligned in the buffer)."""
-        self.data.extend(b"\0" * (-len(self.data) % 4))
-        self.gltf.bufferViews.append(
-            self.lib.BufferView(
-                buffer=0, byteOffset=len(self.data), byteLength=len(raw), target=target
-            )
-        )
-        self.data.extend(raw)
-        return len(self.gltf.bufferViews) - 1
-
-    def accessor(
-        self, array: np.ndarray, kind: str, target: int | None = None, normalized: bool = False
-    ) -> int:
-        a = np.ascontiguousarray(array)
-        names = {"float32": 5126, "uint32": 5125, "uint16": 5123, "uint8": 5121}
-        component = names[a.dtype.name]
-        view = self.view(a.tobytes(), target)
-        rows = a.reshape(a.shape[0], -1)
-        acc = self.lib.Accessor(
-            bufferView=view, componentType=component, count=int(a.shape[0]), type=kind
-        )
-        if normalized:
-            acc.normalized = True
-        if kind == "VEC3" and a.dtype == np.float32:
-            acc.min = [float(v) for v in rows.min(axis=0)]
-            acc.max = [float(v) for v in rows.max(axis=0)]
-        self.gltf.accessors.append(acc)
-        return len(self.gltf.accessors) - 1
-
-    def mesh(
-        self,
-        mesh: Mesh,
-        material: int | None = None,
-        name: str = "",
-        colors: np.ndarray | None = None,
-    ) -> int:
-        """A one-primitive glTF mesh of ``mesh`` (its UVs turned to glTF's v-down);
-        ``colors``: its COLOR_0 as given (float32, or uint8 / uint16 written normalised)."""
-        uv = np.stack([mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]], axis=1).astype(np.float32)
-        attrs = self.lib.Attributes(
-            POSITION=self.accessor(mesh.positions, "VEC3", 34962),
-            NORMAL=self.accessor(mesh.normals, "VEC3", 34962),
-            TEXCOORD_0=self.accessor(uv, "VEC2", 34962),
-        )
-        if colors is not None:
-            kind = f"VEC{colors.shape[1]}"
-            attrs.COLOR_0 = self.accessor(colors, kind, 34962, colors.dtype.kind == "u")
-        indices = self.accessor(mesh.indices.reshape(-1), "SCALAR", 34963)
-        prim = self.lib.Primitive(attributes=attrs, indices=indices, material=material)
-        self.gltf.meshes.append(self.lib.Mesh(primitives=[prim], name=name or mesh.name))
-        return len(self.gltf.meshes) - 1
-
-    def image_png(self, pixels: np.ndarray, uri: str | None = None) -> int:
-        """A PNG image: in the buffer (``uri`` None), or a file of that name beside the
-        document (written by `save`)."""
-        from PIL import Image
-
-        out = io.BytesIO()
-        Image.fromarray(pixels).save(out, format="PNG")
-        if uri is None:
-            image = self.lib.Image(bufferView=self.view(out.getvalue()), mimeType="image/png")
-        else:
-            image = self.lib.Image(uri=uri)
-            self.files = {**getattr(self, "files", {}), uri: out.getvalue()}
-        self.gltf.images.append(image)
-        return len(self.gltf.images) - 1
-
-    def texture(self, image: int, sampler: dict[str, int] | None = None) -> int:
-        s = None
-        if sampler is not None:
-            self.gltf.samplers.append(self.lib.Sampler(**sampler))
-            s = len(self.gltf.samplers) - 1
-        self.gltf.textures.append(self.lib.Texture(source=image, sampler=s))
-        return len(self.gltf.textures) - 1
-
-    def material(self, **fields: Any) -> int:
-        self.gltf.materials.append(self.lib.Material(**fields))
-        return len(self.gltf.materials) - 1
-
-    def node(self, root: bool = True, **fields: Any) -> int:
-        self.gltf.nodes.append(self.lib.Node(**fields))
-        index = len(self.gltf.nodes) - 1
-        if root:
-            self.gltf.scenes[0].nodes.append(index)
-        return index
-
-    def lights(self, *lights: dict[str, Any]) -> None:
-        """KHR_lights_punctual's light list (nodes refer to them by index)."""
-        self.gltf.extensions = {**(self.gltf.extensions or {}), "KHR_lights_punctual": {}}
-        self.gltf.extensions["KHR_lights_punctual"]["lights"] = list(lights)
-        self.gltf.extensionsUsed = sorted({*self.gltf.extensionsUsed, "KHR_lights_punctual"})
-
-    def save(self, path: str | Path, embed: bool = False) -> Path:
-        """Write ``path``: ``.glb`` (one file), ``.gltf`` with ``NAME.bin`` beside it, or with
-        ``embed`` the buffer as a base64 data URI."""
-        file = Path(path)
-        data = bytes(self.data) + b"\0" * (-len(self.data) % 4)
-        buffer = self.lib.Buffer(byteLength=len(data))
-        self.gltf.buffers = [buffer]
-        for uri, raw in getattr(self, "files", {}).items():
-            (file.parent / uri).write_bytes(raw)
-        if file.suffix.lower() == ".glb":
-            self.gltf.set_binary_blob(data)
-            self.gltf.save_binary(str(file))
-            return file
-        if embed:
-            buffer.uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode()
-        else:
-            buffer.uri = file.with_suffix(".bin").name
-            file.with_suffix(".bin").write_bytes(data)
-        file.write_text(self.gltf.gltf_to_json())
-        return file
 
 
 def floor_quad() -> Mesh:
@@ -551,6 +425,68 @@ def skinned_column(path: str | Path) -> Path:
     return w.save(path)
 
 
+# points_and_lines: one mesh of four primitives on a translated node, over the floor quad.
+STROKES_TRANSLATION = (0.25, 0.5, -0.15)
+STROKE_POINTS = np.array(
+    [[-1.5, 0.0, -1.2], [-0.7, 0.2, -1.3], [0.4, 0.0, -1.1], [1.1, 0.3, -0.9], [-1.2, 0.1, 1.3]],
+    dtype=np.float32,
+)
+STROKE_POINT_COLORS = np.array(  # COLOR_0, float RGB, under a white base colour
+    [[1.0, 0.2, 0.2], [0.2, 1.0, 0.2], [0.2, 0.2, 1.0], [1.0, 1.0, 0.2], [0.2, 1.0, 1.0]],
+    dtype=np.float32,
+)
+STROKE_LINES = np.array(  # LINES, indexed (uint16): two segments
+    [[-1.6, 0.0, -0.4], [1.4, 0.0, -0.2], [-1.0, 0.1, 0.9], [-0.3, 0.1, -0.6]], dtype=np.float32
+)
+STROKE_LINE_INDICES = np.array([0, 1, 2, 3], dtype=np.uint16)
+STROKE_STRIP = np.array(  # LINE_STRIP, not indexed: three segments
+    [[0.2, 0.0, 0.3], [0.9, 0.0, 0.5], [1.2, 0.2, 1.2], [0.5, 0.0, 1.4]], dtype=np.float32
+)
+STROKE_LOOP = np.array(  # LINE_LOOP, indexed (uint8): a triangle's three edges
+    [[-1.5, 0.0, 0.2], [-0.6, 0.0, 0.4], [-1.1, 0.0, 0.8]], dtype=np.float32
+)
+STROKE_LOOP_INDICES = np.array([0, 1, 2], dtype=np.uint8)
+STROKE_COLORS = {  # the base colour factor of each primitive's material
+    "points": (1.0, 1.0, 1.0), "lines": (1.0, 0.3, 0.1),
+    "strip": (0.1, 1.0, 0.3), "loop": (0.3, 0.4, 1.0),
+}  # fmt: skip
+
+
+def points_and_lines(path: str | Path) -> Path:
+    """The strokes above (see the constants) over the grey floor quad, a sun straight down
+    and the textured floor's camera."""
+    w = GltfWriter()
+    floor = w.lib.PbrMetallicRoughness(baseColorFactor=[0.5, 0.5, 0.5, 1.0], roughnessFactor=1.0)
+    w.node(mesh=w.mesh(floor_quad(), w.material(name="floor", pbrMetallicRoughness=floor)))
+    prims = []
+    parts = (
+        ("points", 0, STROKE_POINTS, None),
+        ("lines", 1, STROKE_LINES, STROKE_LINE_INDICES),
+        ("loop", 2, STROKE_LOOP, STROKE_LOOP_INDICES),
+        ("strip", 3, STROKE_STRIP, None),
+    )
+    for name, mode, positions, indices in parts:
+        pbr = w.lib.PbrMetallicRoughness(baseColorFactor=[*STROKE_COLORS[name], 1.0])
+        attrs = w.lib.Attributes(POSITION=w.accessor(positions, "VEC3", 34962))
+        if name == "points":
+            attrs.COLOR_0 = w.accessor(STROKE_POINT_COLORS, "VEC3", 34962)
+        index = None if indices is None else w.accessor(indices, "SCALAR", 34963)
+        material = w.material(name=name, pbrMetallicRoughness=pbr)
+        prims.append(w.lib.Primitive(attributes=attrs, indices=index, material=material, mode=mode))
+    w.gltf.meshes.append(w.lib.Mesh(primitives=prims, name="strokes"))
+    w.node(mesh=len(w.gltf.meshes) - 1, translation=list(STROKES_TRANSLATION), name="strokes")
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="perspective",
+            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
+        )
+    )
+    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    return w.save(path)
+
+
 def write_all(folder: str | Path) -> list[Path]:
     """Every asset into ``folder`` (made if missing): .gltf with .bin and .png, and .glb."""
     out = Path(folder)
@@ -564,6 +500,7 @@ def write_all(folder: str | Path) -> list[Path]:
         animated_boxes(out / "animated_boxes.glb"),
         morphing_plane(out / "morphing_plane.glb"),
         skinned_column(out / "skinned_column.glb"),
+        points_and_lines(out / "points_and_lines.glb"),
     ]
 
 
