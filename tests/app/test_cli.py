@@ -205,7 +205,7 @@ def test_gallery_renders_the_gltf_assets(tmp_path, renderer):
     assets = sorted((out / "assets").glob("*.glb"))
     order = [  # write_all's order
         "textured_spot.glb", "nested_hierarchy.glb", "vertex_colored.glb", "animated_boxes.glb",
-        "morphing_plane.glb", "skinned_column.glb",
+        "morphing_plane.glb", "skinned_column.glb", "points_and_lines.glb",
     ]  # fmt: skip
     assert [p.name for p in assets] == sorted(order)
     assert sorted(p.name for p in (out / "assets").glob("*.gltf")) == [

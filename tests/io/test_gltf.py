@@ -521,7 +521,10 @@ def test_missing_buffer_and_texture_files(files, tmp_path):
         (lambda d: d["accessors"][1].update(count=4), r"4 indices, not a multiple of 3"),
         (lambda d: d["bufferViews"][0].update(byteLength=400), r"beyond its buffer's 44"),
         (lambda d: d.update(nodes=[{}]), r"no geometry"),
-        (lambda d: d["meshes"][0]["primitives"][0].update(mode=1), r"no geometry"),
+        (
+            lambda d: d["meshes"][0]["primitives"][0].update(mode=1),
+            r"primitive 0: 3 indices, not a multiple of 2 \(LINES\)",
+        ),
         (
             lambda d: d.update(extensionsRequired=["KHR_draco_mesh_compression"]),
             r"requires extension",

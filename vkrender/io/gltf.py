@@ -17,7 +17,8 @@ How glTF maps onto the renderer:
   A primitive without normals gets area-weighted vertex normals. TANGENT is read and
   checked but not used: the renderer derives tangents from the UVs (Lengyel's
   per-triangle construction, the same as MikkTSpace on meshes without mirrored or split
-  UVs). Points and lines are skipped (noted).
+  UVs). POINTS, LINES, LINE_STRIP and LINE_LOOP become `PointSet`s and `LineSet`s drawn
+  by their base colour (`vkrender.io.gltf_strokes`), strips and loops as line lists.
 * **Materials** (metallic-roughness) become ``Material.metallic_roughness``: baseColorFactor
   × baseColorTexture (sRGB) as albedo; metallicFactor / roughnessFactor × the
   metallicRoughnessTexture, whose G (roughness) and B (metallic) channels are the
@@ -107,6 +108,7 @@ from ..scene.geometry import Mesh
 from ..scene.lights import DirectionalLight
 from ..scene.materials import Material
 from ..scene.scene import Instance, Scene
+from ..scene.strokes import LineSet, PointSet
 from ..scene.transforms import transform_points
 from .gltf_accessors import COMPONENT_DTYPES, MAX_ACCESSOR_BYTES, TYPE_SIZES, GltfDocument
 from .gltf_animation import (
@@ -126,23 +128,14 @@ from .gltf_animation import (
 from .gltf_materials import BLEND_MAP_OPACITY, MaterialReader
 from .gltf_meshes import TRIANGLE_FAN, TRIANGLE_STRIP, TRIANGLES, MeshReader, raw_weights
 from .gltf_punctual import read_camera, read_light
+from .gltf_strokes import STROKE_MODES, read_strokes
 from .resources import MAX_FILE_BYTES, ResourcePolicy, read_json, read_regular
 
 __all__ = [
-    "BLEND_MAP_OPACITY",
-    "COMPONENT_DTYPES",
-    "DEFAULT_LIGHTS",
-    "MAX_ACCESSOR_BYTES",
-    "MAX_NODE_PLACEMENTS",
-    "TRIANGLES",
-    "TRIANGLE_FAN",
-    "TRIANGLE_STRIP",
-    "TYPE_SIZES",
-    "GltfScene",
-    "default_camera",
-    "load",
-    "quaternion_matrix",
-]
+    "BLEND_MAP_OPACITY", "COMPONENT_DTYPES", "DEFAULT_LIGHTS", "MAX_ACCESSOR_BYTES",
+    "MAX_NODE_PLACEMENTS", "TRIANGLES", "TRIANGLE_FAN", "TRIANGLE_STRIP", "TYPE_SIZES",
+    "GltfScene", "default_camera", "load", "quaternion_matrix",
+]  # fmt: skip
 
 GLB_MAGIC = b"glTF"
 GLB_JSON, GLB_BIN = 0x4E4F534A, 0x004E4942
@@ -323,6 +316,7 @@ class _Loader:
         self.gltf: Any = None
         self.blob: bytes | None = None
         self.raw: dict[str, Any] = {}
+        self.strokes: list[PointSet | LineSet] = []  # the points and lines primitives
 
     def fail(self, problem: str) -> SceneFileError:
         return SceneFileError(self.path, problem)
@@ -428,11 +422,17 @@ class _Loader:
         worlds = rig.worlds(values)
         scene = Scene(ambient=(0.03, 0.03, 0.03))
         placements = self._placements(rig, worlds, skins, collapse=bool(animations))
-        if not placements:
-            raise self.fail("no geometry: no node of the scene draws a triangle")
+        if not placements and not self.strokes:
+            raise self.fail("no geometry: no node of the scene draws a triangle, line or point")
         check_weight_channels(self.doc, animations, placements)
         scene.instances = posed_instances(rig, placements, skins, values)
-        corners = np.concatenate([_world_points(inst) for inst in scene.instances])
+        scene.points = [s for s in self.strokes if isinstance(s, PointSet)]
+        scene.lines = [s for s in self.strokes if isinstance(s, LineSet)]
+        points = [
+            *map(_world_points, scene.instances),
+            *(s.world_positions() for s in self.strokes),
+        ]
+        corners = np.concatenate(points)
         bounds = (corners.min(axis=0), corners.max(axis=0))
         cameras = self._cameras_and_lights(rig, worlds, scene, bounds)
         default_lights = not scene.lights
@@ -507,6 +507,10 @@ class _Loader:
             self.doc.charge(joints * 16 * 8, f"node {i}: its skin's joint matrices")
             for k, prim in enumerate(gmesh.primitives):
                 material, needs = self.materials.material(prim.material)
+                if prim.mode in STROKE_MODES:
+                    made = read_strokes(self.doc, self.meshes, node, k, material, world, deformed)
+                    self.strokes += made
+                    continue
                 owner = i if deformed else None
                 mesh = self.meshes.mesh(node.mesh, k, needs, mirrored, owner, joints)
                 if mesh is None:

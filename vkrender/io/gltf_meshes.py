@@ -66,7 +66,7 @@ class MeshReader:
         what = f"mesh {mesh_index} ({name!r}) primitive {prim_index}"
         mode = TRIANGLES if prim.mode is None else prim.mode
         if mode not in (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN):
-            self.doc.note(f"{what}: mode {mode} (points or lines) is not drawn")
+            self.doc.note(f"{what}: mode {mode} is not a glTF primitive mode, not drawn")
             return None
         attrs = prim.attributes
         if getattr(attrs, "POSITION", None) is None:

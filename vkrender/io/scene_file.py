@@ -92,12 +92,13 @@ marked:
     inner_deg = 20.0                     # spot
     outer_deg = 30.0                     # spot
 
-A ``gltf`` object adds the file's instances and its lights, and lends its cameras, all under
-the object's transform (a camera's eye and target moved, its up turned, near / far scaled
-by the transform's mean scale); without [camera] its first camera is used. A broken glTF
-is named after the key path (``objects[2].path: model.glb: truncated .glb ...``). Without
-any light the scene has none (only ambient); without a camera and without a glTF camera,
-the glTF default rig's camera frames the scene's bounds (`vkrender.io.gltf.default_camera`).
+A ``gltf`` object adds the file's instances, points, lines and lights, and lends its
+cameras, all under the object's transform (a camera's eye and target moved, its up turned,
+near / far scaled by the transform's mean scale); without [camera] its first camera is
+used. A broken glTF is named after the key path (``objects[2].path: model.glb: truncated
+.glb ...``). Without any light the scene has none (only ambient); without a camera and
+without a glTF camera, the glTF default rig's camera frames the scene's bounds
+(`vkrender.io.gltf.default_camera`).
 """
 
 from __future__ import annotations
@@ -410,6 +411,12 @@ class _Builder(MaterialTables):
                 raise self.fail(f"{where}.path: {exc}") from None
             for inst in loaded.scene.instances:
                 scene.add(inst.mesh, inst.material, transform @ inst.transform, inst.name)
+            scene.points += [
+                replace(p, transform=transform @ p.transform) for p in loaded.scene.points
+            ]
+            scene.lines += [
+                replace(s, transform=transform @ s.transform) for s in loaded.scene.lines
+            ]
             if not loaded.default_lights:
                 for light in loaded.scene.lights:
                     scene.add_light(_moved(light, transform))
