@@ -179,3 +179,21 @@ def test_point_size_outside_the_device_range_is_refused(renderer):
     scene.points.append(PointSet([[0.0, 0.5, 0.0]], point_size=4000.0, name="huge"))
     with pytest.raises(OptionError, match=r"'huge'.*point_size 4000 .*pointSizeRange"):
         renderer(W, H).render(scene, CAMERA)
+
+
+def test_multisampled_points_keep_their_radiance():
+    """With MSAA 4 a one-pixel point covers exactly four sample positions (a unit square
+    holds one of each of the pattern's four, wherever it lies), so the resolved radiance
+    around it sums to its colour, whatever pixels it straddles."""
+    from vkrender.renderer import Renderer
+
+    points = scattered_points(np.random.default_rng(7), 8, spacing=4)
+    colors = point_colors(len(points))
+    scene = floor_scene()
+    scene.points.append(PointSet(points, colors))
+    with Renderer(W, H, msaa=4, validation=True) as r:
+        frame = r.render(scene, CAMERA)
+    for p, c in zip(points, colors, strict=True):
+        i, j = np.floor(project(CAMERA, p[None])[0]).astype(int)
+        around = frame.linear[j - 1 : j + 2, i - 1 : i + 2, :3].reshape(-1, 3)
+        np.testing.assert_allclose(around.sum(axis=0), c, atol=1e-5)
