@@ -36,12 +36,20 @@ from .display import Display
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 STROKE_DTYPE = np.dtype([("position", "<f4", 3), ("point_size", "<f4"), ("color", "<f4", 3)])
+
+
+def _offset(name: str) -> int:
+    fields = STROKE_DTYPE.fields
+    assert fields is not None
+    return int(fields[name][1])
+
+
 STROKE_LAYOUT = VertexLayout(
     stride=STROKE_DTYPE.itemsize,
     attributes=(
-        (0, vk.VK_FORMAT_R32G32B32_SFLOAT, STROKE_DTYPE.fields["position"][1]),
-        (1, vk.VK_FORMAT_R32_SFLOAT, STROKE_DTYPE.fields["point_size"][1]),
-        (2, vk.VK_FORMAT_R32G32B32_SFLOAT, STROKE_DTYPE.fields["color"][1]),
+        (0, vk.VK_FORMAT_R32G32B32_SFLOAT, _offset("position")),
+        (1, vk.VK_FORMAT_R32_SFLOAT, _offset("point_size")),
+        (2, vk.VK_FORMAT_R32G32B32_SFLOAT, _offset("color")),
     ),
 )
 
