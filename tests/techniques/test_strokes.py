@@ -197,3 +197,22 @@ def test_multisampled_points_keep_their_radiance():
         i, j = np.floor(project(CAMERA, p[None])[0]).astype(int)
         around = frame.linear[j - 1 : j + 2, i - 1 : i + 2, :3].reshape(-1, 3)
         np.testing.assert_allclose(around.sum(axis=0), c, atol=1e-5)
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_points_over_a_frame_with_transparency(renderer, technique):
+    """A transparent surface elsewhere in the frame sends it through the display encode of
+    the blended radiance (forward after the strokes, deferred before them): the points
+    still show, in the display colour too."""
+    points = scattered_points(np.random.default_rng(11), 6, spacing=3)
+    colors = point_colors(len(points))
+    scene = floor_scene()
+    glass = Material(albedo=(0.5, 0.5, 0.5), opacity=0.5, model="lambert")
+    scene.add(plane(0.5), glass, translate((0.0, 0.05, 3.5)))
+    scene.points.append(PointSet(points, colors))
+    frame = renderer(W, H).render(scene, CAMERA, technique=technique)
+    for p, c in zip(points, colors, strict=True):
+        i, j = np.floor(project(CAMERA, p[None])[0]).astype(int)
+        assert np.argwhere(lit(frame, c)).tolist() == [[j, i]]
+        srgb = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+        np.testing.assert_allclose(frame.color[j, i, :3], np.round(255 * srgb), atol=1)
