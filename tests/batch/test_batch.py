@@ -359,3 +359,24 @@ def test_scene_notes_reach_the_batch_result(tmp_path: Path) -> None:
     assert "extension KHR_materials_sheen is not read" in loaded.notes
     assert result.notes == {str(path): loaded.notes}
     assert result.as_dict()["notes"] == result.notes
+
+
+def test_allowed_folders_reach_the_scene_files_a_batch_loads(tmp_path: Path) -> None:
+    """A scene file reads only its own folder tree in a batch too; ``allowed`` (the CLI's
+    --allow-path) widens it for the whole batch, as for ``render``."""
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    (shared / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scenes = tmp_path / "scenes"
+    scenes.mkdir()
+    (scenes / "tri.toml").write_text('[[objects]]\nshape = "obj"\npath = "../shared/tri.obj"\n')
+    path = write_job(scenes, 'scenes = ["tri.toml"]\nsize = [32, 24]\n')
+    with pytest.raises(BatchError, match=r"tri\.toml: objects\[0\]\.path: .*outside"):
+        render_many([path], tmp_path / "refused", workers=1, progress=False)
+    result = render_many([path], tmp_path / "out", workers=1, progress=False, allowed=[shared])
+    assert (result.rendered, result.failed) == (1, {})
+    proc = run_cli(
+        str(path), "-o", str(tmp_path / "cli"), "--workers", "1", "--quiet",
+        "--allow-path", str(shared),
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr

@@ -143,6 +143,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
             cpus_per_worker=args.cpus_per_worker,
             device=args.device,
             progress=not args.quiet,
+            allowed=args.allow_path or (),
         )
     except BatchError as exc:
         print(f"vkrender: error: {exc}", file=sys.stderr)
@@ -409,6 +410,7 @@ def _batch_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
         help="Ray CPUs (and lavapipe threads) per worker (default 1)",
     )  # fmt: skip
     j.add_argument("--quiet", action="store_true", help="no progress bar")
+    allow_path_argument(j)
     j.add_argument(
         "--report", type=Path, default=None, metavar="FILE",
         help="also write what the batch did as JSON: frames, workers, seconds per phase",

@@ -63,13 +63,13 @@ class BatchResult:
         return {**dataclasses.asdict(self), "frames_per_second": self.frames_per_second}
 
 
-def _load_scene(result: BatchResult):
+def _load_scene(result: BatchResult, allowed: tuple[str, ...]):
     from ..io import scene_sources
 
     def load(ref: SceneRef) -> Loaded:
         t0 = time.perf_counter()
         try:
-            loaded = scene_sources.load(ref.source)
+            loaded = scene_sources.load(ref.source, allowed=allowed)
             if loaded.notes:
                 result.notes[ref.source] = list(loaded.notes)
             return loaded
@@ -94,6 +94,7 @@ def render_many(
     cpus_per_worker: int = 1,
     device: str | int | None = None,
     progress: bool = True,
+    allowed: Sequence[str | os.PathLike[str]] = (),
 ) -> BatchResult:
     """Render every shot of ``jobs`` (job file paths or `Job`) into ``out_dir``.
 
@@ -101,9 +102,11 @@ def render_many(
     renders in this process without Ray; otherwise Ray actors of ``cpus_per_worker``
     CPUs each, as many as fit when None. ``address``: a running Ray cluster
     (``HOST:PORT``); without one a local Ray is started for the batch and stopped after
-    it. ``progress``: a progress bar on stderr. Raises `JobFileError` for a bad job file or
-    scene (before any worker starts), `BatchError` when Ray is missing or the cluster
-    unreachable, or when shots failed (after all others are written).
+    it. ``progress``: a progress bar on stderr. ``allowed``: folders the scene files may
+    read besides their own (`vkrender.io.resources`; the CLI's ``--allow-path``). Raises
+    `JobFileError` for a bad job file or scene (before any worker starts), `BatchError`
+    when Ray is missing or the cluster unreachable, or when shots failed (after all others
+    are written).
     """
     t_start = time.perf_counter()
     if workers is not None and workers < 1:
@@ -122,7 +125,7 @@ def render_many(
         if not pending:
             result.setup = time.perf_counter() - t_start
             return result
-        load = _load_scene(result)
+        load = _load_scene(result, tuple(os.fspath(a) for a in allowed))
         use_ray = not (workers == 1 and address is None and not os.environ.get("RAY_ADDRESS"))
         pool = RayPool(load, workers, address, cpus_per_worker, device) if use_ray else None
         try:
