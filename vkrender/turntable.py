@@ -29,8 +29,7 @@ from numpy.typing import NDArray
 from .io.gltf import DEFAULT_FOV_DEG, DEFAULT_VIEW_DIRECTION
 from .options import Shading, Technique
 from .scene.camera import Camera
-from .scene.scene import Scene
-from .scene.transforms import transform_points
+from .scene.scene import Scene, world_bounds
 
 Bounds = tuple[NDArray[np.float64], NDArray[np.float64]]
 
@@ -52,13 +51,10 @@ def ffmpeg_program() -> str | None:
 
 
 def scene_bounds(scene: Scene) -> Bounds:
-    """The world-space axis-aligned bounds of every instance's vertices."""
+    """The world-space axis-aligned bounds of every instance's vertices (as posed)."""
     if not scene.instances:
         raise ValueError("the scene has no instances to orbit")
-    points = np.concatenate(
-        [transform_points(i.transform, i.mesh.positions) for i in scene.instances]
-    )
-    return points.min(axis=0).astype(np.float64), points.max(axis=0).astype(np.float64)
+    return world_bounds(scene)
 
 
 def orbit_camera(bounds: Bounds, k: int, frames: int, aspect: float = 16 / 9) -> Camera:

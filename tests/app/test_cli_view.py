@@ -10,9 +10,10 @@ import numpy as np
 from PIL import Image
 
 from vkrender.app.cli import main
-from vkrender.app.view_options import scene_bounds, studio_environment
+from vkrender.app.view_options import studio_environment
 from vkrender.gltf import default_camera, load
 from vkrender.io import gltf_assets as A
+from vkrender.scene.scene import world_bounds
 
 W, H = 64, 48
 
@@ -41,7 +42,7 @@ def test_frame_all_ignores_the_files_camera(tmp_path, renderer):
     spot = A.textured_spot(tmp_path / "spot.glb")
     got = cli_png(tmp_path, spot, "--frame-all")
     loaded = load(spot)
-    want = renderer(W, H).render(loaded.scene, default_camera(scene_bounds(loaded.scene)))
+    want = renderer(W, H).render(loaded.scene, default_camera(world_bounds(loaded.scene)))
     np.testing.assert_array_equal(got, want.color)
     own = renderer(W, H).render(loaded.scene, loaded.camera()).color
     assert not np.array_equal(got, own)

@@ -21,9 +21,11 @@ from .cli_common import (
     check_movie,
     encode_mp4,
     fill_defaults,
+    frame_progress,
     make_renderer,
     msaa_argument,
     tone_arguments,
+    write_gif,
 )
 from .view_options import add_view_arguments, apply_view
 
@@ -42,8 +44,6 @@ def frame_times(duration: float, fps: float, frames: int | None = None) -> np.nd
 
 def cmd_animate(args: argparse.Namespace) -> int:
     """Load the glTF, pose it at every frame's time, write ``frame_NNNN.png``."""
-    from tqdm import tqdm
-
     from ..io import gltf
     from ..io.images import display_rgba8, save_image
 
@@ -74,14 +74,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     with make_renderer(args) as r:
         options = {"technique": args.technique, "shading": args.shading, "readback": "color"}
         with r.prepare(scene, camera, **options) as prepared:
-            bar = "{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} [{elapsed} elapsed, "
-            progress = tqdm(
-                list(zip(names, times, strict=True)),
-                desc="animate",
-                unit=" frames",
-                file=sys.stderr,
-                bar_format=bar + "ETA {remaining}, {rate_fmt}]",
-            )
+            progress = frame_progress(list(zip(names, times, strict=True)), "animate")
             with progress:
                 for name, t in progress:
                     loaded.pose(float(t))
@@ -95,7 +88,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     written = [str(args.out.resolve())]
     if args.gif is not None:
-        _write_gif(args.gif, gif, args.fps)
+        write_gif(args.gif, gif, args.fps)
         written.append(str(args.gif.resolve()))
     if ffmpeg is not None:
         encode_mp4(ffmpeg, names, args.fps, args.mp4)
@@ -122,21 +115,6 @@ def _ffmpeg(mp4: Path | None) -> str | None:
             "--mp4 (--gif needs nothing more)"
         )
     return program
-
-
-def _write_gif(path: Path, frames: list[np.ndarray], fps: float) -> None:
-    from PIL import Image as PILImage
-
-    from ..io.files import write_atomic
-
-    images = [PILImage.fromarray(f, "RGB") for f in frames]
-    duration = max(1, round(1000.0 / fps))
-    write_atomic(
-        path,
-        lambda f: images[0].save(
-            f, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0
-        ),
-    )
 
 
 def add_animate_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:

@@ -255,3 +255,34 @@ def encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
             raise RuntimeError(f"ffmpeg failed to write {str(out)!r}: {message}")
 
     write_atomic_named(out, encode)
+
+
+def frame_progress(items: Any, desc: str, total: int | None = None) -> Any:
+    """A progress bar on stderr over ``items`` (frames done, elapsed, ETA, frames/s)."""
+    from tqdm import tqdm
+
+    return tqdm(
+        items,
+        total=total,
+        desc=desc,
+        unit=" frames",
+        file=sys.stderr,
+        bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
+        "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
+    )
+
+
+def write_gif(path: Path, frames: list[Any], fps: float) -> None:
+    """``frames`` (RGB uint8) as a looping GIF at ``fps``, through the one write path."""
+    from PIL import Image as PILImage
+
+    from ..io.files import write_atomic
+
+    images = [PILImage.fromarray(f, "RGB") for f in frames]
+    duration = max(1, round(1000.0 / fps))
+    write_atomic(
+        path,
+        lambda f: images[0].save(
+            f, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0
+        ),
+    )

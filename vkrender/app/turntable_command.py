@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -17,19 +16,18 @@ from .cli_common import (
     check_folder,
     check_movie,
     encode_mp4,
+    frame_progress,
     load_scene,
     make_renderer,
     msaa_argument,
     tone_arguments,
+    write_gif,
 )
 
 
 def cmd_turntable(args: argparse.Namespace) -> int:
     """``turntable SCENE -o DIR --frames N``: PNG frames of an orbit camera, as they come."""
-    from tqdm import tqdm
-
     from .. import turntable
-    from ..io.files import write_atomic
     from ..io.images import display_rgba8, save_image
 
     if args.frames < 1:
@@ -57,15 +55,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         frames = turntable.render(
             renderer, scene, bounds, args.frames, args.shading, args.technique
         )
-        progress = tqdm(
-            frames,
-            total=args.frames,
-            desc="turntable",
-            unit=" frames",
-            file=sys.stderr,
-            bar_format="{desc}: {percentage:3.0f}%|{bar:20}| {n_fmt}/{total_fmt} "
-            "[{elapsed} elapsed, ETA {remaining}, {rate_fmt}]",
-        )
+        progress = frame_progress(frames, "turntable", total=args.frames)
         with progress:
             for name, color in zip(names, progress, strict=True):
                 rgba = display_rgba8(color, "rgba8")
@@ -77,17 +67,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     written = [str(args.out.resolve())]
     if args.gif is not None:
-        from PIL import Image as PILImage
-
-        images = [PILImage.fromarray(f, "RGB") for f in gif]
-        duration = max(1, round(1000.0 / args.fps))
-        write_atomic(
-            args.gif,
-            lambda f: images[0].save(
-                f, format="GIF", save_all=True, append_images=images[1:], duration=duration,
-                loop=0,
-            ),
-        )  # fmt: skip
+        write_gif(args.gif, gif, args.fps)
         written.append(str(args.gif.resolve()))
     if args.mp4 is not None:
         assert ffmpeg is not None

@@ -14,8 +14,7 @@ import numpy as np
 from ..io.environment_files import read_environment_image
 from ..scene.camera import Camera
 from ..scene.environment import Environment
-from ..scene.scene import Scene
-from ..scene.transforms import transform_points
+from ..scene.scene import Scene, world_bounds
 
 STUDIO = "studio"
 
@@ -94,19 +93,6 @@ def add_view_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time", type=float, default=None, metavar="T", help="pose at T seconds (glTF)")
 
 
-def scene_bounds(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """The world-space box of every instance's vertices (deformed ones as posed)."""
-    points = []
-    for inst in scene.instances:
-        mesh = inst.mesh
-        positions: np.ndarray = mesh.positions
-        if mesh.deformation is not None:
-            positions = mesh.deformation.posed(mesh.positions, mesh.normals)[0]
-        points.append(transform_points(inst.transform, positions))
-    allp = np.concatenate(points)
-    return allp.min(axis=0), allp.max(axis=0)
-
-
 def apply_view(args: argparse.Namespace, scene: Scene, camera: Camera) -> tuple[Scene, Camera]:
     """``scene`` and ``camera`` with the view options applied (the scene changed in place)."""
     from ..io.gltf import default_camera
@@ -125,7 +111,7 @@ def apply_view(args: argparse.Namespace, scene: Scene, camera: Camera) -> tuple[
         if scene.environment is not None:
             scene.environment = replace(scene.environment, background=False)
     if args.frame_all:
-        camera = default_camera(scene_bounds(scene))
+        camera = default_camera(world_bounds(scene))
     moved = {
         k: v
         for k, v in (("eye", args.eye), ("target", args.target), ("up", args.up),

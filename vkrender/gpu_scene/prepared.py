@@ -17,25 +17,11 @@ import numpy as np
 from ..gpu.device import Device
 from ..scene.fog import fog_constants
 from ..scene.lights import DirectionalLight, PointLight, SpotLight
-from ..scene.scene import Scene
+from ..scene.scene import Scene, world_points
 from .deform import Deformers
 from .environment import EnvironmentMaps
 from .scene_buffers import SceneBuffers
 from .shadows import ShadowMaps, bounding_sphere
-
-
-def scene_points(scene: Scene) -> np.ndarray:
-    """Every instance's vertices in world space (deformed meshes in their current pose)."""
-    from ..scene.transforms import transform_points
-
-    out = []
-    for inst in scene.instances:
-        mesh = inst.mesh
-        positions: np.ndarray = mesh.positions
-        if mesh.deformation is not None:
-            positions = mesh.deformation.posed(mesh.positions, mesh.normals)[0]
-        out.append(transform_points(inst.transform, positions))
-    return np.concatenate(out)
 
 
 class PreparedScene(SceneBuffers):
@@ -54,7 +40,7 @@ class PreparedScene(SceneBuffers):
             for light in scene.lights
             if isinstance(light, DirectionalLight) and light.shadows
         ]
-        sphere = bounding_sphere(scene_points(scene)) if planes else (np.zeros(3), 1.0)
+        sphere = bounding_sphere(world_points(scene)) if planes else (np.zeros(3), 1.0)
         self.deformers = self.own(
             Deformers(device, self.vertices, self.vertex_record, self.deformed)
         )

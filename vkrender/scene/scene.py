@@ -17,7 +17,7 @@ from .geometry import Mesh, plane, uv_sphere
 from .lights import MAX_RADIANCE, DirectionalLight, Light, PointLight, SpotLight
 from .materials import Color, Material, _rgb
 from .texture import Sampler, Texture
-from .transforms import scale, translate
+from .transforms import scale, transform_points, translate
 from .water import Water
 
 
@@ -138,6 +138,26 @@ class Scene:
     @property
     def triangle_count(self) -> int:
         return sum(i.mesh.triangle_count for i in self.instances)
+
+
+def world_points(scene: Scene) -> np.ndarray:
+    """(N, 3) every instance's vertices in world space, deformed meshes as posed now."""
+    if not scene.instances:
+        raise ValueError("the scene has no instances")
+    out = []
+    for inst in scene.instances:
+        mesh = inst.mesh
+        positions: np.ndarray = mesh.positions
+        if mesh.deformation is not None:
+            positions = mesh.deformation.posed(mesh.positions, mesh.normals)[0]
+        out.append(transform_points(inst.transform, positions))
+    return np.concatenate(out)
+
+
+def world_bounds(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """The world-space axis-aligned box (float64 lo, hi) of `world_points`."""
+    points = world_points(scene)
+    return points.min(axis=0).astype(np.float64), points.max(axis=0).astype(np.float64)
 
 
 def default_scene(textures: bool = True) -> tuple[Scene, Camera]:
