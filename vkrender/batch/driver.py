@@ -63,7 +63,7 @@ class BatchResult:
         return {**dataclasses.asdict(self), "frames_per_second": self.frames_per_second}
 
 
-def _load_scene(result: BatchResult, allowed: tuple[str, ...]):
+def _load_scene(result: BatchResult, allowed: tuple[str, ...] = ()):
     from ..io import scene_sources
 
     def load(ref: SceneRef) -> Loaded:
