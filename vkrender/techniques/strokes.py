@@ -11,7 +11,8 @@ strict rule picks along the projected segment. Both are tested LESS_OR_EQUAL aga
 surfaces' depth, read-only (strokes write no depth), and show their colour unlit: the
 linear radiance and its display encode (`Display`), as the surfaces' passes write theirs.
 The vertices are world-space, uploaded when the frame is prepared: a re-posed glTF scene
-moves its surfaces, not its strokes.
+moves its surfaces, not its strokes. Prepared frames draw them; cube maps, planar mirrors'
+reflected views and the path tracer do not.
 """
 
 from __future__ import annotations
