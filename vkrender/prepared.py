@@ -302,11 +302,12 @@ class PreparedFrame(Prepared):
         if strokes is not None:  # points and lines, after the surfaces (and the sky)
             backdrop.append(self.own(strokes))
             inputs += strokes.inputs()
-        technique_passes = (
-            [*self.culling.passes(), *backdrop]
-            if self.culling is not None
-            else self.binding.passes(backdrop)
-        )
+        if self.culling is not None:  # forward (checked): its encode after transparency
+            assert isinstance(self.binding, ForwardBinding)
+            encode = [self.binding.encode] if self.binding.encode is not None else []
+            technique_passes = [*self.culling.passes(), *backdrop, *encode]
+        else:
+            technique_passes = self.binding.passes(backdrop)
         media = [p for m in self._media() for p in m.passes()]
         passes: list[Pass] = [
             *self.buffers.deformers.passes(),

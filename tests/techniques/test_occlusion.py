@@ -101,3 +101,33 @@ def test_a_camera_among_the_instances_culls_nothing_it_sees(renderer) -> None:
             np.testing.assert_array_equal(frames[0].depth, frames[1].depth, err_msg=f"{k}")
             if k:
                 assert 0 < frames[0].culling["culled"], frames[0].culling
+
+
+@pytest.mark.parametrize("transparent", [False, True])
+def test_textured_and_transparent_scenes_cull_to_the_unculled_image(renderer, transparent) -> None:
+    """A scene with texture maps draws each group of maps with its own set and constants,
+    in the culled passes too (one indirect call a group; without them lavapipe crashed on
+    the unbound set); transparent instances are drawn after the late pass, unculled."""
+    from dataclasses import replace
+
+    from vkrender import default_scene
+
+    scene, camera = default_scene()  # textured: albedo and normal maps
+    assert any(inst.material.albedo_texture is not None for inst in scene.instances)
+    if transparent:
+        first = scene.instances[0]
+        scene.instances[0] = replace(first, material=replace(first.material, opacity=0.5))
+    r = renderer(W, H)
+    with (
+        r.prepare(scene, camera) as plain,
+        r.prepare(scene, camera, occlusion_culling=True) as culled,
+    ):
+        for t in (0.0, 0.5):
+            cam = replace(camera, eye=tuple(np.asarray(camera.eye) + (t, 0.0, 0.0)))
+            frames = []
+            for prepared in (culled, plain):
+                prepared.set_camera(cam)
+                prepared.run()
+                frames.append(prepared.frame())
+            np.testing.assert_array_equal(frames[0].color, frames[1].color, err_msg=f"t={t}")
+            assert frames[0].culling["drawn"] + frames[0].culling["culled"] == len(scene.instances)

@@ -486,22 +486,8 @@ class SceneBuffers(Owner):
             e = np.asarray(eye, dtype=np.float64)
             draws.sort(key=lambda d: -float(np.linalg.norm(np.asarray(d.origin) - e)))
         for d in draws:
-            if d.maps >= 0 and layout is not None:
-                assert self.maps is not None
-                vk.vkCmdBindDescriptorSets(
-                    cmd,
-                    vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-                    layout.handle,
-                    MAP_SET,
-                    1,
-                    [map_sets[d.maps].handle],
-                    0,
-                    None,
-                )
-                push = self.maps.group_constants(d.maps)
-                vk.vkCmdPushConstants(
-                    cmd, layout.handle, layout.push_stages, 0, len(push), ffi.from_buffer(push)
-                )
+            if layout is not None:
+                self.bind_maps(cmd, d, layout, map_sets)
             vk.vkCmdDrawIndexed(
                 cmd,
                 d.index_count,
@@ -510,6 +496,29 @@ class SceneBuffers(Owner):
                 d.vertex_offset,
                 d.first_instance,
             )
+
+    def bind_maps(
+        self, cmd: object, d: Draw, layout: PipelineLayout, map_sets: Sequence[DescriptorSet]
+    ) -> None:
+        """Before draw ``d`` of a textured scene: its group's ``map_sets`` entry as set 1
+        of ``layout`` and its DrawMaps push constants (nothing for an untextured draw)."""
+        if d.maps < 0:
+            return
+        assert self.maps is not None
+        vk.vkCmdBindDescriptorSets(
+            cmd,
+            vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+            layout.handle,
+            MAP_SET,
+            1,
+            [map_sets[d.maps].handle],
+            0,
+            None,
+        )
+        push = self.maps.group_constants(d.maps)
+        vk.vkCmdPushConstants(
+            cmd, layout.handle, layout.push_stages, 0, len(push), ffi.from_buffer(push)
+        )
 
 
 def _scene_index(scene: Scene, drawn: list[Instance]) -> np.ndarray:

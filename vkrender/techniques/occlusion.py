@@ -104,9 +104,16 @@ class OcclusionCulling(Owner):
         ds.write_buffer("view", view.buffer)
         clears = forward.display.clears(buffers.scene.background)
         draw = (binding.pipeline, binding.descriptors, buffers, view)
+        transparent = binding.transparent.draws() if binding.transparent is not None else None
         self._passes: list[Pass] = [
             IndirectScenePass(
-                "forward_early", fb, *draw, clears, indirect=self.early, draw_count=self.count
+                "forward_early",
+                fb,
+                *draw,
+                clears,
+                indirect=self.early,
+                draw_count=self.count,
+                map_sets=binding.map_sets,
             ),
             *self.hiz.passes(),
             FillPass("cull_reset", self.counts, label="cull"),
@@ -125,7 +132,13 @@ class OcclusionCulling(Owner):
                 groups=(-(-self.count // CULL_GROUP), 1, 1),
             ),
             IndirectScenePass(
-                "forward_late", self.load_fb, *draw, indirect=self.late, draw_count=self.count
+                "forward_late",
+                self.load_fb,
+                *draw,
+                indirect=self.late,
+                draw_count=self.count,
+                map_sets=binding.map_sets,
+                transparent=transparent,
             ),
             LeavePass("cull_counts", [Use(self.counts, "host_read")], label="forward_late"),
         ]

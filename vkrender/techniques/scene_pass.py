@@ -163,7 +163,11 @@ class TransparentPass(ScenePass):
 
 class IndirectScenePass(ScenePass):
     """A `ScenePass` whose draws are ``draw_count`` VkDrawIndexedIndirectCommands
-    (`DRAW_COMMAND_DTYPE`) that an earlier pass wrote into ``indirect``."""
+    (`DRAW_COMMAND_DTYPE`) that an earlier pass wrote into ``indirect``, one per instance
+    record at its own slot. An untextured scene's list is one indirect call; a textured
+    scene's is one call per draw group, its maps bound first (the slots of a group are
+    consecutive: `SceneBuffers` records instances in draw order). Transparent instances
+    are never in the culled calls: the ``transparent`` draws, if given, follow them."""
 
     def __init__(self, *args: Any, indirect: Buffer, draw_count: int, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -177,4 +181,20 @@ class IndirectScenePass(ScenePass):
         vk.vkCmdBindVertexBuffers(cmd, 0, 2, [b.vertices.buffer, b.instances.buffer], [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, b.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
         stride = DRAW_COMMAND_DTYPE.itemsize
-        vk.vkCmdDrawIndexedIndirect(cmd, self.indirect.buffer, 0, self.draw_count, stride)
+        if b.maps is None:
+            vk.vkCmdDrawIndexedIndirect(cmd, self.indirect.buffer, 0, self.draw_count, stride)
+        else:
+            layout = self.pipeline.layout
+            for d in b.draws:
+                if d.transparent:
+                    continue
+                b.bind_maps(cmd, d, layout, self.map_sets)
+                offset = d.first_instance * stride
+                vk.vkCmdDrawIndexedIndirect(
+                    cmd, self.indirect.buffer, offset, d.instance_count, stride
+                )
+        if self.transparent is not None:
+            pipeline, descriptors, map_sets = self.transparent
+            pipeline.bind(cmd, descriptors)
+            eye = self.view.eye()
+            b.record_draws(cmd, pipeline.layout, map_sets, transparent=True, eye=eye)
