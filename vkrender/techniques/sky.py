@@ -21,13 +21,10 @@ from ..gpu.memory import Image
 from ..gpu.ownership import Owner
 from ..gpu.passes import FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
-from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu_scene.environment import EnvironmentMaps
 from ..gpu_scene.view import ViewBuffer
+from .backdrop import backdrop_framebuffer
 from .display import Display
-
-LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
-DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 
 
 class SkyPass(Owner):
@@ -49,30 +46,9 @@ class SkyPass(Owner):
         display: Display | None = None,
     ) -> None:
         display = display or Display.of(output)
-        linear = targets["linear"]
-        n = linear.samples
-        self.render_pass = self.own(
-            RenderPass(
-                device,
-                colors=[
-                    Attachment("color", output.vk_format, load="keep")
-                    if "color" in targets
-                    else None,
-                    Attachment("linear", LINEAR_FORMAT, then="sample", load="keep", samples=n),
-                ],
-                depth=Attachment(
-                    "depth", DEPTH_FORMAT, then="sample", load="keep", read_only=True, samples=n
-                ),
-            )
-        )
-        self.framebuffer = self.own(
-            Framebuffer(
-                self.render_pass,
-                linear.width,
-                linear.height,
-                borrow={a.name: targets[a.name] for a in self.render_pass.attachments},
-            )
-        )
+        self.framebuffer = backdrop_framebuffer(self, device, targets, output)
+        self.render_pass = self.framebuffer.render_pass
+        n = targets["linear"].samples
         self.pipeline = self.own(
             GraphicsPipeline(
                 device,

@@ -29,13 +29,11 @@ from ..gpu.graph import Resource, Use
 from ..gpu.memory import Buffer, Image
 from ..gpu.ownership import Owner
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState, VertexLayout
-from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
 from ..gpu_scene.view import ViewBuffer
 from ..scene.scene import Scene
+from .backdrop import backdrop_framebuffer
 from .display import Display
 
-LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
-DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 STROKE_DTYPE = np.dtype([("position", "<f4", 3), ("point_size", "<f4"), ("color", "<f4", 3)])
 
 
@@ -117,30 +115,9 @@ class StrokesPass(Owner):
                 device, vertices, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, name="strokes"
             )
         )
-        linear = targets["linear"]
-        n = linear.samples
-        self.render_pass = self.own(
-            RenderPass(
-                device,
-                colors=[
-                    Attachment("color", output.vk_format, load="keep")
-                    if "color" in targets
-                    else None,
-                    Attachment("linear", LINEAR_FORMAT, then="sample", load="keep", samples=n),
-                ],
-                depth=Attachment(
-                    "depth", DEPTH_FORMAT, then="sample", load="keep", read_only=True, samples=n
-                ),
-            )
-        )
-        self.framebuffer = self.own(
-            Framebuffer(
-                self.render_pass,
-                linear.width,
-                linear.height,
-                borrow={a.name: targets[a.name] for a in self.render_pass.attachments},
-            )
-        )
+        self.framebuffer = backdrop_framebuffer(self, device, targets, output)
+        self.render_pass = self.framebuffer.render_pass
+        n = targets["linear"].samples
         self.pipelines = {
             topology: self.own(self._pipeline(device, topology, n, display))
             for topology, count in (
