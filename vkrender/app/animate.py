@@ -23,6 +23,7 @@ from .cli_common import (
     fill_defaults,
     frame_progress,
     make_renderer,
+    mp4_encoder,
     msaa_argument,
     tone_arguments,
     write_gif,
@@ -50,7 +51,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     check_folder(args.out)
     check_movie(args.gif, ".gif", "--gif")
     check_movie(args.mp4, ".mp4", "--mp4")
-    ffmpeg = _ffmpeg(args.mp4)
+    ffmpeg = mp4_encoder(args.mp4)
     if Path(args.file).suffix.lower() not in (".gltf", ".glb"):
         raise ValueError(f"animate poses a glTF file; {args.file!r} is not .gltf or .glb")
     if args.time is not None:
@@ -99,22 +100,6 @@ def cmd_animate(args: argparse.Namespace) -> int:
         f"{args.technique}) in {elapsed:.2f} s on {device_name}"
     )
     return 0
-
-
-def _ffmpeg(mp4: Path | None) -> str | None:
-    """The ffmpeg program --mp4 needs (None without --mp4), found before rendering."""
-    if mp4 is None:
-        return None
-    from .. import turntable
-
-    program = turntable.ffmpeg_program()
-    if program is None:
-        raise ValueError(
-            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
-            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
-            "--mp4 (--gif needs nothing more)"
-        )
-    return program
 
 
 def add_animate_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:

@@ -218,6 +218,22 @@ def check_file(path: Path | None, option: str) -> None:
     check_folder(path.parent)
 
 
+def mp4_encoder(mp4: Path | None) -> str | None:
+    """The ffmpeg program --mp4 needs (None without --mp4), found before rendering."""
+    if mp4 is None:
+        return None
+    from .. import turntable
+
+    program = turntable.ffmpeg_program()
+    if program is None:
+        raise ValueError(
+            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
+            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
+            "--mp4 (--gif needs nothing more)"
+        )
+    return program
+
+
 def encode_mp4(ffmpeg: str, frames: list[Path], fps: float, out: Path) -> None:
     """H.264 (yuv420p, even sizes padded) of the PNG files ``frames`` (this run's, in
     order: never a pattern, which would take in an older, longer run's frames too) by the

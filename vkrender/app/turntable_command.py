@@ -19,6 +19,7 @@ from .cli_common import (
     frame_progress,
     load_scene,
     make_renderer,
+    mp4_encoder,
     msaa_argument,
     tone_arguments,
     write_gif,
@@ -37,13 +38,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     check_folder(args.out)
     check_movie(args.gif, ".gif", "--gif")
     check_movie(args.mp4, ".mp4", "--mp4")
-    ffmpeg = turntable.ffmpeg_program() if args.mp4 is not None else None
-    if args.mp4 is not None and ffmpeg is None:
-        raise ValueError(
-            "--mp4 needs the ffmpeg program, and none was found on PATH: install it "
-            "(Debian: apt-get install ffmpeg, or pip install 'vkrender[video]') or leave out "
-            "--mp4 (--gif needs nothing more)"
-        )
+    ffmpeg = mp4_encoder(args.mp4)
     args.scene_flag, args.obj, args.camera = None, None, None
     args, scene, _ = load_scene(args)
     bounds = turntable.scene_bounds(scene)
