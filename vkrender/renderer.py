@@ -359,7 +359,6 @@ class Renderer(Owner):
             # and a strong reference back would keep a dropped renderer alive through the
             # frame's finalizer (`vkrender.lifetime`).
             if chosen.technique != "path" and not chosen.occlusion_culling:
-                check_inputs(scene, camera)
                 prepared = PreparedFrame(weakref.proxy(self), scene, camera, chosen, (), (), ())
                 self._kept = (chosen, state, prepared)
             else:

@@ -213,6 +213,7 @@ class SceneFile:
     camera: Camera
     options: RenderOptions = field(default_factory=RenderOptions)
     settings: RendererSettings = field(default_factory=RendererSettings)
+    notes: list[str] = field(default_factory=list)  # what included glTF files left out
 
     @property
     def technique(self) -> Technique:
@@ -221,8 +222,6 @@ class SceneFile:
     @property
     def shading(self) -> Shading:
         return self.options.shading
-
-    notes: list[str] = field(default_factory=list)  # what included glTF files left out
 
 
 def load(
