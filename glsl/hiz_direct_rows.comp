@@ -3,7 +3,9 @@
 // Depth pyramid, a level straight from level 0 (SPEC §7), first half: for every level-0
 // row, the (min, max) over each of the level's texel footprints along x (hiz_footprint),
 // into the level's columns of `rows` (one row per level-0 row; the direct levels side by
-// side). Read from level 0, or from an earlier direct level's columns whose footprints
+// side, after the runs of hiz_direct_blocks.comp). Read from level 0 (whole runs of
+// HIZ_ROW_BLOCK depths from those runs, the ends from level 0 itself), or from an earlier
+// direct level's columns whose footprints
 // start and end where all of this level's do (vkrender.hiz.rows_sources): each texel is
 // then an exact union of that level's, and reads a few texels instead of hundreds. The
 // second half, hiz_direct_cols.comp, reduces the columns along y. Used for the levels where
@@ -12,7 +14,7 @@
 // keep each invocation's loop short: llvmpipe ends a shader's loops after 65535 iterations.
 #include "lib/hiz.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(set = 0, binding = 0, rg32f) uniform readonly image2D base;
+layout(set = 0, binding = 0, r32f) uniform readonly image2D base;  // level 0: the depths
 layout(set = 0, binding = 1, rg32f) uniform image2D rows;
 layout(push_constant) uniform Level {
     int width;       // the level's texels along x
@@ -31,9 +33,19 @@ void main() {
     hiz_footprint(ivec2(p.x, 0), size0, ivec2(level.width, 1), lo, hi);
     vec2 mm;
     if (level.src_column < 0) {
-        mm = imageLoad(base, ivec2(lo.x, p.y)).rg;
-        for (int x = lo.x + 1; x <= hi.x; x++) {
-            mm = hiz_merge(mm, imageLoad(base, ivec2(x, p.y)).rg);
+        // Runs a .. b - 1 lie inside the footprint; the depths before and after, one by one.
+        int a = (lo.x + HIZ_ROW_BLOCK - 1) / HIZ_ROW_BLOCK;
+        int b = (hi.x + 1) / HIZ_ROW_BLOCK;
+        int head = a < b ? a * HIZ_ROW_BLOCK - 1 : hi.x;
+        mm = vec2(imageLoad(base, ivec2(lo.x, p.y)).r);
+        for (int x = lo.x + 1; x <= head; x++) {
+            mm = hiz_merge(mm, vec2(imageLoad(base, ivec2(x, p.y)).r));
+        }
+        for (int t = a; t < b; t++) {
+            mm = hiz_merge(mm, imageLoad(rows, ivec2(t, p.y)).rg);
+        }
+        for (int x = max(b * HIZ_ROW_BLOCK, head + 1); x <= hi.x; x++) {
+            mm = hiz_merge(mm, vec2(imageLoad(base, ivec2(x, p.y)).r));
         }
     } else {
         // The source texels whose footprints start at lo.x and end at hi.x:

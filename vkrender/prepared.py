@@ -340,7 +340,7 @@ class PreparedFrame(Prepared):
         passes = self.hiz.passes()
         if read:
             self.hiz_readback = self.own(
-                PyramidReadback(self.renderer.device, self.hiz.image, self.hiz.shapes)
+                PyramidReadback(self.renderer.device, self.hiz.images, self.hiz.shapes)
             )
             passes += self.hiz_readback.passes()
         return passes

@@ -11,6 +11,20 @@
 // float rounding cannot drop a covered texel.
 #define HIZ_RANGE_EPS_INV 128
 
+// The direct levels' rows (hiz_direct_rows.comp) read level 0 through the (min, max) of
+// each run of HIZ_ROW_BLOCK depths of a row (hiz_direct_blocks.comp, the first
+// HIZ_ROW_BLOCK-th of the rows image's columns), level 0 itself only at a footprint's ends.
+#define HIZ_ROW_BLOCK 8
+
+// hiz_reduce*.comp: the taps (hiz_taps of the source level) as specialisation constants,
+// so the footprint loops unroll to exactly the texels they read: lavapipe runs a branch on
+// a value it cannot see is uniform for every lane, fetches included (3×3 fetches for 2×2).
+#ifdef HIZ_TAPS_SPEC
+#include "spec_ids.glsl"
+layout(constant_id = SPEC_HIZ_TAPS_X) const int HIZ_TAPS_X = 2;
+layout(constant_id = SPEC_HIZ_TAPS_Y) const int HIZ_TAPS_Y = 2;
+#endif
+
 // How many level-k texels per axis one level-(k+1) texel reduces: 1, 2 or 3.
 ivec2 hiz_taps(ivec2 src_size) {
     return ivec2(src_size.x == 1 ? 1 : 2 + (src_size.x & 1),
@@ -34,6 +48,7 @@ vec2 hiz_merge(vec2 a, vec2 b) {
 // pixel rectangle `rect` (x0, y0, x1, y1; level-0 pixels, row 0 at the top) is hidden:
 // true only if every level-0 depth under `rect` is nearer than `depth`. Takes the finest
 // level where `rect` covers at most 2×2 texels. An off-screen rectangle is hidden.
+// `pyramid`: the max pyramid (R32F, one mip a level; vkrender.techniques.depth_pyramid).
 bool hiz_is_occluded(sampler2D pyramid, vec4 rect, float depth) {
     ivec2 base = textureSize(pyramid, 0);
     rect.xy = max(rect.xy, vec2(0.0));
@@ -51,10 +66,10 @@ bool hiz_is_occluded(sampler2D pyramid, vec4 rect, float depth) {
         ivec2 lo = max(ivec2(floor(rect.xy * s - eps)), ivec2(0));
         ivec2 hi = min(ivec2(ceil(rect.zw * s + eps)) - 1, size - 1);
         if (all(lessThanEqual(hi - lo, ivec2(1)))) {
-            float far = max(max(texelFetch(pyramid, lo, k).g,
-                                texelFetch(pyramid, ivec2(hi.x, lo.y), k).g),
-                            max(texelFetch(pyramid, ivec2(lo.x, hi.y), k).g,
-                                texelFetch(pyramid, hi, k).g));
+            float far = max(max(texelFetch(pyramid, lo, k).r,
+                                texelFetch(pyramid, ivec2(hi.x, lo.y), k).r),
+                            max(texelFetch(pyramid, ivec2(lo.x, hi.y), k).r,
+                                texelFetch(pyramid, hi, k).r));
             return depth > far;
         }
     }

@@ -5,7 +5,8 @@
 // 2j+2, into the next block, so each level's region in shared memory carries an apron
 // (computed again by the neighbour, stored by its owner only); region width w_{m-1} =
 // 2 w_m + 1 on odd axes. The including stage defines SPD_SOURCE_SIZE and SPD_SOURCE(p)
-// (the level the dispatch starts from) and, to write level 0 too, SPD_WRITE_LEVEL0.
+// (the level the dispatch starts from, as (min, max)). Each level goes into the min and
+// the max pyramid (two R32F images).
 #ifndef VKR_HIZ_SPD_GLSL
 #define VKR_HIZ_SPD_GLSL
 
@@ -20,10 +21,14 @@
 
 layout(local_size_x = SPD_SIDE, local_size_y = SPD_SIDE) in;
 layout(constant_id = SPEC_SPD_LEVELS) const int SPD_LEVELS = SPD_MAX_LEVELS;
-layout(set = 0, binding = 2, rg32f) uniform writeonly image2D dst1;
-layout(set = 0, binding = 3, rg32f) uniform writeonly image2D dst2;
-layout(set = 0, binding = 4, rg32f) uniform writeonly image2D dst3;
-layout(set = 0, binding = 5, rg32f) uniform writeonly image2D dst4;
+layout(set = 0, binding = 2, r32f) uniform writeonly image2D dst_min1;
+layout(set = 0, binding = 3, r32f) uniform writeonly image2D dst_min2;
+layout(set = 0, binding = 4, r32f) uniform writeonly image2D dst_min3;
+layout(set = 0, binding = 5, r32f) uniform writeonly image2D dst_min4;
+layout(set = 0, binding = 6, r32f) uniform writeonly image2D dst_max1;
+layout(set = 0, binding = 7, r32f) uniform writeonly image2D dst_max2;
+layout(set = 0, binding = 8, r32f) uniform writeonly image2D dst_max3;
+layout(set = 0, binding = 9, r32f) uniform writeonly image2D dst_max4;
 
 shared vec2 sh_a[SPD_W1 * SPD_W1];  // regions of levels 1 and 3
 shared vec2 sh_b[SPD_W2 * SPD_W2];  // regions of levels 2 and 4
@@ -35,18 +40,18 @@ shared vec2 sh_b[SPD_W2 * SPD_W2];  // regions of levels 2 and 4
 // did reading the first level straight from the source (through shared memory: 2×).
 ivec2 spd_size(int m) {
     if (m == 0) return SPD_SOURCE_SIZE;
-    if (m == 1) return imageSize(dst1);
-    if (m == 2) return imageSize(dst2);
-    if (m == 3) return imageSize(dst3);
-    return imageSize(dst4);
+    if (m == 1) return imageSize(dst_min1);
+    if (m == 2) return imageSize(dst_min2);
+    if (m == 3) return imageSize(dst_min3);
+    return imageSize(dst_min4);
 }
 
 void spd_store(int m, ivec2 p, vec2 v) {
-    vec4 t = vec4(v, 0.0, 0.0);
-    if (m == 1) imageStore(dst1, p, t);
-    else if (m == 2) imageStore(dst2, p, t);
-    else if (m == 3) imageStore(dst3, p, t);
-    else imageStore(dst4, p, t);
+    vec4 lo = vec4(v.x), hi = vec4(v.y);
+    if (m == 1) { imageStore(dst_min1, p, lo); imageStore(dst_max1, p, hi); }
+    else if (m == 2) { imageStore(dst_min2, p, lo); imageStore(dst_max2, p, hi); }
+    else if (m == 3) { imageStore(dst_min3, p, lo); imageStore(dst_max3, p, hi); }
+    else { imageStore(dst_min4, p, lo); imageStore(dst_max4, p, hi); }
 }
 
 vec2 spd_prev(int m, int i) {  // region of level m - 1 (m >= 2)
@@ -127,20 +132,6 @@ void spd_main() {
     for (int m = SPD_LEVELS; m >= 1; m--) {
         w[m - 1] = 2 * w[m] + max(hiz_taps(n[m - 1]) - 2, ivec2(0));
     }
-#ifdef SPD_WRITE_LEVEL0
-    {
-        ivec2 owned = ivec2(SPD_TILE << SPD_LEVELS);
-        ivec2 origin = ivec2(gl_WorkGroupID.xy) * owned;
-        for (int y = int(gl_LocalInvocationID.y); y < owned.y; y += SPD_SIDE) {
-            for (int x = int(gl_LocalInvocationID.x); x < owned.x; x += SPD_SIDE) {
-                ivec2 p = origin + ivec2(x, y);
-                if (all(lessThan(p, n[0]))) {
-                    imageStore(dst0, p, vec4(SPD_SOURCE(p), 0.0, 0.0));
-                }
-            }
-        }
-    }
-#endif
     if (SPD_LEVELS >= 1) spd_level(1);
     if (SPD_LEVELS >= 2) spd_level(2);
     if (SPD_LEVELS >= 3) spd_level(3);

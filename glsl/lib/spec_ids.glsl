@@ -62,6 +62,8 @@
 #define SPEC_SHADOW_RADIUS 581
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
+#define SPEC_HIZ_TAPS_X 590       // hiz_reduce*.comp: texels a texel reduces along x (1-3)
+#define SPEC_HIZ_TAPS_Y 591
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
 
 // Fog (lib/fog.glsl): on or off, then the medium and its sun (vkrender/scene/fog.py).

@@ -29,6 +29,7 @@ SIZES = [
     (53, 1),
     (7, 5),
     (5, 7),
+    (67, 1001),
     (480, 640),
     (720, 1280),
     (1080, 1920),
@@ -60,6 +61,7 @@ def gpu_pyramid(device: Device, depth: np.ndarray, method: str) -> list[np.ndarr
     usage = (
         vk.VK_IMAGE_USAGE_SAMPLED_BIT
         | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
         | vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
     )
     with (
@@ -67,7 +69,7 @@ def gpu_pyramid(device: Device, depth: np.ndarray, method: str) -> list[np.ndarr
         Buffer.from_array(device, depth, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT) as staging,
     ):
         hiz = DepthPyramidPass(device, img, method)
-        rb = PyramidReadback(device, hiz.image, hiz.shapes)
+        rb = PyramidReadback(device, hiz.images, hiz.shapes)
         try:
             run_once(
                 device,
@@ -126,6 +128,7 @@ def test_glsl_is_occluded_is_conservative_and_agrees_with_the_host(device) -> No
     usage = (
         vk.VK_IMAGE_USAGE_SAMPLED_BIT
         | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
         | vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
     )
     storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
@@ -141,7 +144,10 @@ def test_glsl_is_occluded_is_conservative_and_agrees_with_the_host(device) -> No
         ds = DescriptorSet(kernel.layout)
         try:
             ds.write_image(
-                "pyramid", hiz.image.view, layout_of("sampled", hiz.image), hiz.sampler.handle
+                "pyramid",
+                hiz.max_image.view,
+                layout_of("sampled", hiz.max_image),
+                hiz.sampler.handle,
             )
             ds.write_buffer("Queries", rect_buf)
             ds.write_buffer("Depths", depth_buf)
@@ -151,7 +157,7 @@ def test_glsl_is_occluded_is_conservative_and_agrees_with_the_host(device) -> No
                 kernel,
                 ds,
                 [
-                    Use(hiz.image, "sampled"),
+                    Use(hiz.max_image, "sampled"),
                     Use(rect_buf, "storage_read"),
                     Use(depth_buf, "storage_read"),
                     Use(answers, "storage_write"),

@@ -1,12 +1,14 @@
 """The depth pyramid built on the GPU from a depth image (SPEC §7), and its readback.
 
-`DepthPyramidPass` owns an RG32F image with one mip per pyramid level (sizes and footprints
-of `vkrender.hiz`), one storage view per mip, the pipelines and their descriptor sets, and
-gives the frame graph its passes. Two methods:
+`DepthPyramidPass` owns two R32F images with one mip per pyramid level (sizes and
+footprints of `vkrender.hiz`): the min pyramid and the max pyramid (the occlusion test reads
+only the max), one storage view per mip, the pipelines and their descriptor sets, and gives
+the frame graph its passes. Level 0 of both is the depth itself, copied (depth → a buffer →
+mip 0 of each: lavapipe's copies are memcpy, while a shader storing the 1080p level 0 took
+longer than the rest of the pyramid). Then one of two methods:
 
 - ``"levels"``: the lecture's level-by-level reduction, one dispatch per level:
-  ``hiz_reduce_depth.comp`` level 1 from the depth (storing level 0 as it reads it),
-  ``hiz_reduce.comp`` each next level (``hiz_seed.comp`` copies a 1×1 depth).
+  ``hiz_reduce_depth.comp`` level 1 from the depth, ``hiz_reduce.comp`` each next level.
 - ``"single"``: few dispatches (``hiz_spd_depth.comp``, then ``hiz_spd.comp``): an 8×8
   workgroup reduces a 64×64 tile of a level into the four levels below it through shared
   memory, in the manner of AMD's single-pass downsampler; one dispatch per four levels
@@ -18,7 +20,7 @@ per such level (``hiz_direct_rows.comp`` along x into a scratch image of level-0
 level 0 or from an earlier such level's columns where those tile it exactly;
 ``hiz_direct_cols.comp`` along y); a run of "single" levels stops before each.
 
-The whole pyramid stays in GENERAL while it is built (the graph tracks layouts per image,
+The pyramids stay in GENERAL while they are built (the graph tracks layouts per image,
 not per mip); consecutive dispatches are ordered by the graph's barriers.
 """
 
@@ -28,6 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..glsl_constants import glsl_ids
 from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
@@ -40,12 +43,14 @@ from ..gpu.samplers import Sampler
 from ..hiz import DepthPyramid, level_plan, level_shapes, rows_sources
 from ..options import PYRAMID_METHODS, PyramidMethod, check_choice
 
-PYRAMID_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT
+PYRAMID_FORMAT = vk.VK_FORMAT_R32_SFLOAT  # of the min and the max pyramid
+ROWS_FORMAT = vk.VK_FORMAT_R32G32_SFLOAT  # the direct levels' scratch image: (min, max)
 METHODS = PYRAMID_METHODS
 # On lavapipe one dispatch per level is the faster (BENCHMARKS.md: its threads pay for
 # shared memory and barriers); a GPU favours "single".
 DEFAULT_METHOD: PyramidMethod = "levels"
-GROUP = 8  # hiz_seed / hiz_reduce workgroups are GROUP × GROUP
+GROUP = 8  # hiz_reduce workgroups are GROUP × GROUP
+ROW_BLOCK = glsl_ids("lib/hiz.glsl", "HIZ_")["row_block"]  # depths a run of a row holds
 SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_spd.glsl)
 SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
 # The direct levels' push constants (``Level``), checked against each kernel's SPIR-V.
@@ -64,8 +69,73 @@ def pyramid_method(name: str) -> PyramidMethod:
     return name  # type: ignore[return-value]  # one of METHODS, checked above
 
 
+def _taps(shape: tuple[int, int]) -> SpecValues:
+    """The footprint of a reduction of a level of ``shape`` (h, w), per axis: 1 texel on an
+    axis 1 wide, 3 on an odd one, else 2 (hiz_taps in glsl/lib/hiz.glsl)."""
+    h, w = shape
+    return {
+        "HIZ_TAPS_X": 1 if w == 1 else 2 + w % 2,
+        "HIZ_TAPS_Y": 1 if h == 1 else 2 + h % 2,
+    }
+
+
+def _copy_region(aspect: int, width: int, height: int, level: int = 0, offset: int = 0) -> object:
+    return vk.VkBufferImageCopy(
+        bufferOffset=offset,
+        imageSubresource=vk.VkImageSubresourceLayers(
+            aspectMask=aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
+        ),
+        imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+        imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
+    )
+
+
+class _DepthToBuffer:
+    """The depth image's texels into a buffer (vkCmdCopyImageToBuffer, tightly packed)."""
+
+    label = "depth_pyramid"
+    queue = "compute"
+
+    def __init__(self, depth: Image, buffer: Buffer) -> None:
+        self.name = "hiz_level_0_read"
+        self.depth, self.buffer = depth, buffer
+
+    def uses(self) -> list[Use]:
+        return [Use(self.depth, "transfer_src"), Use(self.buffer, "transfer_dst")]
+
+    def record(self, cmd: object) -> None:
+        region = _copy_region(vk.VK_IMAGE_ASPECT_DEPTH_BIT, self.depth.width, self.depth.height)
+        layout = layout_of("transfer_src", self.depth)
+        vk.vkCmdCopyImageToBuffer(
+            cmd, self.depth.image, layout, self.buffer.buffer, 1, [region]
+        )  # fmt: skip
+
+
+class _BufferToLevel0:
+    """Those depths into mip 0 of the min and of the max pyramid (level 0 is (d, d))."""
+
+    label = "depth_pyramid"
+    queue = "compute"
+
+    def __init__(self, buffer: Buffer, images: Sequence[Image]) -> None:
+        self.name = "hiz_level_0"
+        self.buffer, self.images = buffer, list(images)
+
+    def uses(self) -> list[Use]:
+        # Every mip of both is written by this frame's passes: nothing earlier is kept.
+        dst = [Use(image, "transfer_dst", discard=True) for image in self.images]
+        return [Use(self.buffer, "transfer_src"), *dst]
+
+    def record(self, cmd: object) -> None:
+        for image in self.images:
+            region = _copy_region(vk.VK_IMAGE_ASPECT_COLOR_BIT, image.width, image.height)
+            layout = layout_of("transfer_dst", image)
+            vk.vkCmdCopyBufferToImage(cmd, self.buffer.buffer, image.image, layout, 1, [region])
+
+
 class DepthPyramidPass(Owner):
-    """The pyramid of ``depth`` (a D32F image a shader may sample), built by ``method``."""
+    """The pyramid of ``depth`` (a D32F image a shader may sample), built by ``method``:
+    `min_image` and `max_image`, one mip a level."""
 
     label = "depth_pyramid"
 
@@ -73,79 +143,147 @@ class DepthPyramidPass(Owner):
         self.device = device
         self.depth = depth
         self.method = pyramid_method(method)
+        need = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+        if depth.usage & need != need:
+            raise ValueError(
+                f"depth pyramid: the depth image {depth.name!r} must be made with SAMPLED and "
+                "TRANSFER_SRC usage (level 0 is copied from it, level 1 sampled)"
+            )
         self.shapes = level_shapes(depth.height, depth.width)
         self.plan = level_plan(depth.height, depth.width)
         self._sources = rows_sources(depth.height, depth.width)  # direct level → its source
-        # Each direct level's first column in the rows image: the levels side by side.
+        # Each direct level's first column in the rows image: the levels side by side, after
+        # the runs of ROW_BLOCK depths of each row (hiz_direct_blocks.comp).
         self._columns: dict[int, int] = {}
         for k in self._sources:
-            self._columns[k] = sum(self.shapes[m][1] for m in self._columns)
-        self._direct: tuple[ComputePipeline, ComputePipeline] | None = None
+            self._columns[k] = -(-depth.width // ROW_BLOCK) + sum(
+                self.shapes[m][1] for m in self._columns
+            )
+        self._direct: tuple[ComputePipeline, ...] | None = None
         self._rows: Image | None = None
-        self.image = self.own(
-            Image(
+        self._reduce: dict[tuple[str, int, int], ComputePipeline] = {}
+        usage = (
+            vk.VK_IMAGE_USAGE_STORAGE_BIT
+            | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+            | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+            | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        )
+        self.min_image, self.max_image = (
+            self.own(
+                Image(
+                    device,
+                    depth.width,
+                    depth.height,
+                    PYRAMID_FORMAT,
+                    usage,
+                    mip_levels=len(self.shapes),
+                    name=f"depth_pyramid_{which}",
+                )
+            )
+            for which in ("min", "max")
+        )
+        self.images = (self.min_image, self.max_image)
+        self.min_views, self.max_views = (
+            [image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_mip=k, mip_count=1)
+             for k in range(len(self.shapes))]
+            for image in self.images
+        )  # fmt: skip
+        self._level0 = self.own(
+            Buffer(
                 device,
-                depth.width,
-                depth.height,
-                PYRAMID_FORMAT,
-                vk.VK_IMAGE_USAGE_STORAGE_BIT
-                | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-                | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                mip_levels=len(self.shapes),
-                name="depth_pyramid",
+                depth.width * depth.height * 4,
+                vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                name="depth_pyramid_level0",
             )
         )
-        self.mip_views = [
-            self.image.create_view(vk.VK_IMAGE_VIEW_TYPE_2D, base_mip=k, mip_count=1)
-            for k in range(len(self.shapes))
-        ]
         self.sampler = self.own(Sampler(device, "nearest"))
-        self._passes = self._levels_passes() if self.method == "levels" else self._single_passes()
+        copies: list[Pass] = [
+            _DepthToBuffer(depth, self._level0),
+            _BufferToLevel0(self._level0, self.images),
+        ]
+        built = self._levels_passes() if self.method == "levels" else self._single_passes()
+        self._passes = copies + built
+
+    def _reduce_pipeline(self, stage: str, source: tuple[int, int]) -> ComputePipeline:
+        """``stage`` specialised to the taps of a reduction of a level of ``source``'s shape."""
+        spec = _taps(source)
+        key = (stage, int(spec["HIZ_TAPS_X"]), int(spec["HIZ_TAPS_Y"]))
+        if key not in self._reduce:
+            self._reduce[key] = self.own(ComputePipeline(self.device, stage, spec))
+        return self._reduce[key]
 
     def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
         return self.own(DescriptorSet(pipeline.layout))
+
+    def _write_level(self, ds: DescriptorSet, prefix: str, k: int, suffix: str = "") -> None:
+        """Mip ``k`` of both pyramids to ``{prefix}_min{suffix}`` / ``{prefix}_max{suffix}``."""
+        general = layout_of("storage", self.min_image)
+        ds.write_image(f"{prefix}_min{suffix}", self.min_views[k], general)
+        ds.write_image(f"{prefix}_max{suffix}", self.max_views[k], general)
+
+    def _storage(self) -> list[Use]:
+        return [Use(image, "storage") for image in self.images]
+
+    def _blocks_pass(self, pipeline: ComputePipeline, rows: Image) -> Pass:
+        """The (min, max) of each run of ROW_BLOCK depths of each level-0 row, into the
+        first columns of ``rows``: what the direct levels read instead of most of level 0."""
+        ds = self._set(pipeline)
+        ds.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
+        ds.write_image("rows", rows.view, layout_of("storage", rows))
+        return ComputePass(
+            "hiz_direct_blocks",
+            pipeline,
+            ds,
+            [Use(self.min_image, "storage"), Use(rows, "storage_write", discard=True)],
+            groups=(
+                -(-self.depth.width // (ROW_BLOCK * GROUP)),
+                -(-self.depth.height // GROUP),
+                1,
+            ),
+            label=self.label,
+        )
 
     def _direct_passes(self, k: int) -> list[Pass]:
         """Level ``k`` straight from level 0: its columns of the rows image along x (from
         level 0 or an earlier direct level's columns, `vkrender.hiz.rows_sources`), then
         the level along y."""
+        blocks: list[Pass] = []
         if self._direct is None or self._rows is None:
             self._rows = self.own(
                 Image(
                     self.device,
-                    sum(self.shapes[m][1] for m in self._sources),
+                    -(-self.depth.width // ROW_BLOCK)
+                    + sum(self.shapes[m][1] for m in self._sources),
                     self.depth.height,
-                    PYRAMID_FORMAT,
+                    ROWS_FORMAT,
                     vk.VK_IMAGE_USAGE_STORAGE_BIT,
                     name="depth_pyramid_rows",
                 )
             )
-            self._direct = (
-                self.own(ComputePipeline(self.device, "hiz_direct_rows.comp")),
-                self.own(ComputePipeline(self.device, "hiz_direct_cols.comp")),
+            self._direct = tuple(
+                self.own(ComputePipeline(self.device, f"hiz_direct_{stage}.comp"))
+                for stage in ("blocks", "rows", "cols")
             )
-        rows_pipeline, cols_pipeline = self._direct
-        rows, general = self._rows, layout_of("storage", self.image)
+            blocks = [self._blocks_pass(self._direct[0], self._rows)]
+        _, rows_pipeline, cols_pipeline = self._direct
+        rows = self._rows
         h, w = self.shapes[k]
         source = self._sources[k]
         src_width = self.shapes[source][1]
         src_column = self._columns[source] if source else -1
         rows_set = self._set(rows_pipeline)
-        rows_set.write_image("base", self.mip_views[0], general)
+        rows_set.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
         rows_set.write_image("rows", rows.view, layout_of("storage", rows))
         cols_set = self._set(cols_pipeline)
         cols_set.write_image("rows", rows.view, layout_of("storage", rows))
-        cols_set.write_image("dst", self.mip_views[k], general)
-        first = k == next(iter(self._sources))  # nothing in the rows image to keep yet
+        self._write_level(cols_set, "dst", k)
         return [
+            *blocks,
             ComputePass(
                 f"hiz_direct_rows_{k}",
                 rows_pipeline,
                 rows_set,
-                [
-                    Use(self.image, "storage"),
-                    Use(rows, "storage_write", discard=True) if first else Use(rows, "storage"),
-                ],
+                [Use(self.min_image, "storage"), Use(rows, "storage")],
                 groups=(-(-w // GROUP), -(-self.depth.height // GROUP), 1),
                 label=self.label,
                 push=layouts.push_bytes(
@@ -160,7 +298,7 @@ class DepthPyramidPass(Owner):
                 f"hiz_direct_cols_{k}",
                 cols_pipeline,
                 cols_set,
-                [Use(rows, "storage"), Use(self.image, "storage")],
+                [Use(rows, "storage"), *self._storage()],
                 groups=(-(-w // GROUP), -(-h // GROUP), 1),
                 label=self.label,
                 push=layouts.push_bytes(_COLS_PUSH, column=self._columns[k]),
@@ -168,68 +306,64 @@ class DepthPyramidPass(Owner):
         ]
 
     def _levels_passes(self) -> list[Pass]:
-        """Level 1 (and level 0) from the depth, then one dispatch per level from the one
-        above; a 1×1 depth is only copied."""
-        img, general = self.image, layout_of("storage", self.image)
-        first = "hiz_reduce_depth.comp" if len(self.shapes) > 1 else "hiz_seed.comp"
-        seed = self.own(ComputePipeline(self.device, first))
-        ds = self._set(seed)
+        """Level 1 from the depth, then one dispatch per level from the one above."""
+        if len(self.shapes) == 1:
+            return []
+        first = self._reduce_pipeline("hiz_reduce_depth.comp", self.shapes[0])
+        ds = self._set(first)
         ds.write_image(
             "depth", self.depth.view, layout_of("sampled", self.depth), self.sampler.handle
         )
-        ds.write_image("dst0" if len(self.shapes) > 1 else "dst", self.mip_views[0], general)
-        if len(self.shapes) > 1:
-            ds.write_image("dst1", self.mip_views[1], general)
-        h, w = self.shapes[min(1, len(self.shapes) - 1)]
+        self._write_level(ds, "dst", 1)
+        h, w = self.shapes[1]
         passes: list[Pass] = [
             ComputePass(
                 "hiz_level_1",
-                seed,
+                first,
                 ds,
-                [Use(self.depth, "sampled"), Use(img, "storage_write", discard=True)],
+                [Use(self.depth, "sampled"), *self._storage()],
                 groups=(-(-w // GROUP), -(-h // GROUP), 1),
                 label=self.label,
             )
         ]
-        reduce = self.own(ComputePipeline(self.device, "hiz_reduce.comp"))
         for k in range(2, len(self.shapes)):
             if self.plan[k] == "direct":
                 passes += self._direct_passes(k)
                 continue
+            reduce = self._reduce_pipeline("hiz_reduce.comp", self.shapes[k - 1])
             ds = self._set(reduce)
-            ds.write_image("src", self.mip_views[k - 1], general)
-            ds.write_image("dst", self.mip_views[k], general)
+            self._write_level(ds, "src", k - 1)
+            self._write_level(ds, "dst", k)
             h, w = self.shapes[k]
             passes.append(
                 ComputePass(
                     f"hiz_level_{k}",
                     reduce,
                     ds,
-                    [Use(img, "storage")],
+                    self._storage(),
                     groups=(-(-w // GROUP), -(-h // GROUP), 1),
                     label=self.label,
                 )
             )
         return passes
 
+    # Long on purpose: one loop walks the plan, grouping "reduce" levels into dispatches of
+    # up to SPD_LEVELS and sending each "direct" level to its own two passes.
     def _single_passes(self) -> list[Pass]:
-        """Level 0 and up to SPD_LEVELS levels from the depth in one dispatch, then up to
-        SPD_LEVELS levels per dispatch from the last level written."""
-        img, general = self.image, layout_of("storage", self.image)
+        """Up to SPD_LEVELS levels from the depth in one dispatch, then up to SPD_LEVELS
+        levels per dispatch from the last level written."""
         passes: list[Pass] = []
         pipelines: dict[tuple[bool, int], ComputePipeline] = {}
         src, last = 0, len(self.shapes) - 1
-        while True:
+        while src < last:
             count = 0
             while count < min(SPD_LEVELS, last - src) and self.plan[src + count + 1] == "reduce":
                 count += 1
-            if count == 0 and passes:  # the next level from level 0 (level 1 never is)
+            if count == 0:  # the next level from level 0 (level 1 never is)
                 passes += self._direct_passes(src + 1)
                 src += 1
-                if src == last:
-                    return passes
                 continue
-            first = not passes
+            first = src == 0
             key = (first, count)
             if key not in pipelines:
                 stage = "hiz_spd_depth.comp" if first else "hiz_spd.comp"
@@ -239,55 +373,53 @@ class DepthPyramidPass(Owner):
             if first:
                 sampled = layout_of("sampled", self.depth)
                 ds.write_image("depth", self.depth.view, sampled, self.sampler.handle)
-                ds.write_image("dst0", self.mip_views[0], general)
             else:
-                ds.write_image("src", self.mip_views[src], general)
+                self._write_level(ds, "src", src)
             for m in range(1, SPD_LEVELS + 1):  # unused ones alias the last level written
-                ds.write_image(f"dst{m}", self.mip_views[src + min(m, count)], general)
+                self._write_level(ds, "dst", src + min(m, count), str(m))
             groups = [1, 1]
             for m in range(count + 1):
                 size = self.shapes[src + m]
                 owned = SPD_TILE << (count - m)
                 for axis in (0, 1):
                     groups[axis] = max(groups[axis], -(-size[1 - axis] // owned))
-            uses = (
-                [Use(self.depth, "sampled"), Use(img, "storage_write", discard=True)]
-                if first
-                else [Use(img, "storage")]
-            )
+            uses = [Use(self.depth, "sampled")] if first else []
             passes.append(
                 ComputePass(
                     f"hiz_spd_{src}",
                     pipelines[key],
                     ds,
-                    uses,
+                    [*uses, *self._storage()],
                     groups=(groups[0], groups[1], 1),
                     label=self.label,
                 )
             )
             src += count
-            if src == last:
-                return passes
+        return passes
 
     def passes(self) -> list[Pass]:
-        """The dispatches that build every level, in order."""
+        """The copies and dispatches that build every level, in order."""
         return list(self._passes)
 
 
 class PyramidReadback(Owner):
-    """A mapped buffer holding every level of a pyramid image, and the pass copying them."""
+    """A mapped buffer holding every level of the min and the max pyramid (``images``),
+    and the pass copying them."""
 
     name = label = "depth_pyramid_readback"
     queue = "compute"
 
-    def __init__(self, device: Device, image: Image, shapes: Sequence[tuple[int, int]]) -> None:
-        self.image = image
+    def __init__(
+        self, device: Device, images: Sequence[Image], shapes: Sequence[tuple[int, int]]
+    ) -> None:
+        self.images = list(images)
         self.shapes = list(shapes)
-        self.offsets = []
+        self.offsets: list[list[int]] = [[] for _ in self.images]  # per image, per level
         offset = 0
         for h, w in self.shapes:
-            self.offsets.append(offset)
-            offset += (h * w * 8 + 255) // 256 * 256
+            for offsets in self.offsets:
+                offsets.append(offset)
+                offset += (h * w * 4 + 255) // 256 * 256
         self.buffer = self.own(
             Buffer(
                 device, offset, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, name="depth_pyramid_readback"
@@ -298,37 +430,33 @@ class PyramidReadback(Owner):
         return [self, LeavePass("pyramid_host", [Use(self.buffer, "host_read")], label=self.label)]
 
     def uses(self) -> list[Use]:
-        return [Use(self.image, "transfer_src"), Use(self.buffer, "transfer_dst")]
+        reads = [Use(image, "transfer_src") for image in self.images]
+        return [*reads, Use(self.buffer, "transfer_dst")]
 
     def record(self, cmd: object) -> None:
-        regions = [
-            vk.VkBufferImageCopy(
-                bufferOffset=off,
-                imageSubresource=vk.VkImageSubresourceLayers(
-                    aspectMask=vk.VK_IMAGE_ASPECT_COLOR_BIT,
-                    mipLevel=k,
-                    baseArrayLayer=0,
-                    layerCount=1,
-                ),
-                imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-                imageExtent=vk.VkExtent3D(width=w, height=h, depth=1),
+        for image, offsets in zip(self.images, self.offsets, strict=True):
+            regions = [
+                _copy_region(vk.VK_IMAGE_ASPECT_COLOR_BIT, w, h, k, off)
+                for k, ((h, w), off) in enumerate(zip(self.shapes, offsets, strict=True))
+            ]
+            vk.vkCmdCopyImageToBuffer(
+                cmd,
+                image.image,
+                layout_of("transfer_src", image),
+                self.buffer.buffer,
+                len(regions),
+                regions,
             )
-            for k, ((h, w), off) in enumerate(zip(self.shapes, self.offsets, strict=True))
-        ]
-        vk.vkCmdCopyImageToBuffer(
-            cmd,
-            self.image.image,
-            layout_of("transfer_src", self.image),
-            self.buffer.buffer,
-            len(regions),
-            regions,
-        )
 
     def pyramid(self) -> DepthPyramid:
-        """A copy of every level, as a `DepthPyramid`."""
+        """A copy of every level, as a `DepthPyramid` ((min, max) per texel)."""
         return DepthPyramid(
             [
-                self.buffer.view(np.float32, (h, w, 2), offset=off).copy()
-                for (h, w), off in zip(self.shapes, self.offsets, strict=True)
+                np.stack(
+                    [self.buffer.view(np.float32, (h, w), offset=offsets[k])
+                     for offsets in self.offsets],
+                    axis=-1,
+                )
+                for k, (h, w) in enumerate(self.shapes)
             ]
-        )
+        )  # fmt: skip

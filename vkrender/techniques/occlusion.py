@@ -93,7 +93,7 @@ class OcclusionCulling(Owner):
         self.hiz = self.own(DepthPyramidPass(device, fb.images["depth"]))
         self.pipeline = self.own(ComputePipeline(device, "hiz_cull.comp"))
         ds = self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
-        pyramid = self.hiz.image
+        pyramid = self.hiz.max_image
         ds.write_image(
             "pyramid", pyramid.view, layout_of("sampled", pyramid), self.hiz.sampler.handle
         )
