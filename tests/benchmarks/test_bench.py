@@ -100,9 +100,20 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     assert pyramid == {
         (f"depth-pyramid-{size}", v)
         for size in ("64x48", "33x17")
-        for v in ("gpu-copy", "levels", "single")
+        for v in ("gpu-copy", "levels", "single", "levels-after-upload")
     }
     assert all(r["vs_copy_gpu"] > 0 for r in ours if r["workload"].startswith("depth"))
+    assert all(
+        r["vs_gl"] > 0 and r["vs_numpy"] > 0
+        for r in ours
+        if r["workload"].startswith("depth") and r["variant"] != "gpu-copy"
+    )
+    pyramid_peers = {
+        (r["renderer"], r["variant"]) for r in rows if r["workload"].startswith("depth")
+    }
+    assert {("moderngl", "lecture-passes"), ("numpy", "2x2-halving"), ("numpy", "exact")} <= (
+        pyramid_peers
+    )
     city = {r["variant"]: r for r in ours if r["workload"] == "occluded-city"}
     assert set(city) == {"forward", "forward-culled"}
     assert city["forward-culled"]["drawn"] < city["forward"]["drawn"] == 2004

@@ -33,7 +33,6 @@ from .micro import (
     bench_brdf,
     bench_cubemap,
     bench_culling,
-    bench_depth_pyramid,
     bench_ibl,
     bench_msaa,
     bench_occlusion,
@@ -46,6 +45,7 @@ from .micro import (
 )
 from .path_bench import bench_path, path_line
 from .peers.process import PeerProcessError, combine, run_peer
+from .pyramid_bench import bench_depth_pyramid
 from .timing import cpu_name, image_difference, time_frames
 
 
@@ -215,7 +215,8 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
         for row in bench_culling(cw, ch, args.frames, args.warmup, args.device):
             emit({**row, **extra})
     if "hiz" in args.micro:
-        for row in bench_depth_pyramid(args.hiz_sizes, args.frames, args.warmup, args.device):
+        sizes, peer = args.hiz_sizes, args.peer
+        for row in bench_depth_pyramid(sizes, args.frames, args.warmup, args.device, peer):
             emit({**row, **extra})
     if "occlusion" in args.micro:
         ow, oh = args.occlusion_size
@@ -285,6 +286,7 @@ _RATIO_MARKS = (
     ("vs_no_mirror", "m"),  # with the mirror / without
     ("vs_no_water", "w"),  # with water / without
     ("vs_colour", "v"),  # with the AOVs / colour only
+    ("vs_gl", "g"),  # the depth pyramid / the lecture's GL passes
     ("vs_no_ao", "a"),  # with AO / without
     ("vs_run_frame", "r"),  # render() again / run() + frame()
 )
@@ -298,6 +300,7 @@ _FOOTNOTES = (
     ("vs_no_water", "NNw: spheres-1080p with water over its ground / without (forward)"),
     ("vs_no_ao", "NNa: spheres-1080p deferred with screen-space AO / without"),
     ("vs_colour", "NNv: spheres-1080p with the AOVs / the colour-only frame (same technique)"),
+    ("vs_gl", "NNg: depth pyramid / the lecture's GL passes (own process; vs_numpy in the JSON)"),
     ("vs_run_frame", "NNr: a second render() of the unchanged scene / prepared.run() + frame()"),
     ("vs_untextured", "NNu: spheres-1080p-textured median / spheres-1080p median (same technique)"),
 )
