@@ -51,8 +51,8 @@ void main() {
         // The source texels whose footprints start at lo.x and end at hi.x:
         // floor(a n0 / n) = lo and ceil((b + 1) n0 / n) - 1 = hi, solved for a and b.
         int n = level.src_width;
-        int a = (lo.x * n + size0.x - 1) / size0.x;
-        int b = ((hi.x + 1) * n) / size0.x - 1;
+        int a = hiz_div(lo.x * n + size0.x - 1, size0.x);
+        int b = hiz_div((hi.x + 1) * n, size0.x) - 1;
         mm = imageLoad(rows, ivec2(level.src_column + a, p.y)).rg;
         for (int t = a + 1; t <= b; t++) {
             mm = hiz_merge(mm, imageLoad(rows, ivec2(level.src_column + t, p.y)).rg);

@@ -31,12 +31,28 @@ ivec2 hiz_taps(ivec2 src_size) {
                  src_size.y == 1 ? 1 : 2 + (src_size.y & 1));
 }
 
+// floor(a / b) for 0 <= a < 2^31, 0 < b, a / b < 2^22 (the pyramid's are below 16384),
+// exactly: the float quotient, then one step up or down where it rounded across an
+// integer. lavapipe divides integer vectors lane by lane (the direct levels' row passes
+// spent most of their time in four such divisions); float division and integer
+// multiplication run on all lanes at once.
+ivec2 hiz_div(ivec2 a, ivec2 b) {
+    ivec2 q = ivec2(vec2(a) / vec2(b));
+    q -= ivec2(greaterThan(q * b, a));
+    q += ivec2(lessThanEqual((q + 1) * b, a));
+    return q;
+}
+
+int hiz_div(int a, int b) {
+    return hiz_div(ivec2(a), ivec2(b)).x;
+}
+
 // The level-0 texels under texel p of a level of `size` texels, base level `size0`:
 // floor(p n0 / n) .. ceil((p+1) n0 / n) - 1 per axis, inclusive (exact in integers: sizes
 // are at most 16384, so p n0 < 2^31).
 void hiz_footprint(ivec2 p, ivec2 size0, ivec2 size, out ivec2 lo, out ivec2 hi) {
-    lo = (p * size0) / size;
-    hi = ((p + 1) * size0 + size - 1) / size - 1;
+    lo = hiz_div(p * size0, size);
+    hi = hiz_div((p + 1) * size0 + size - 1, size) - 1;
 }
 
 // (min, max) of two (min, max) pairs.

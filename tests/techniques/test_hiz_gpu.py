@@ -189,3 +189,41 @@ def test_glsl_is_occluded_is_conservative_and_agrees_with_the_host(device) -> No
         agree += bool(occluded) == host.is_occluded(tuple(rect.astype(np.float64)), float(z))
     assert culled > 200
     assert agree >= 0.99 * len(rects), agree
+
+
+def test_glsl_div_is_floor_division(device) -> None:
+    """lib/hiz.glsl's hiz_div (a float quotient, corrected by a step) against integer floor
+    division, over its domain (numerators below 2^31, quotients below 2^22; the pyramid's
+    are below 16384): random remainders, and the remainders 0 and b - 1 either side of a
+    multiple of the divisor, where a float quotient rounds across an integer."""
+    rng = np.random.default_rng(3)
+    b = rng.integers(1, 16385, 60000)
+    q = rng.integers(0, np.minimum(1 << 22, (2**31 - 1) // b - 1))
+    r = np.concatenate([rng.integers(0, b[:20000]), np.zeros(20000, int), b[40000:] - 1])
+    a = q * b + r
+    pairs = np.stack([a, b], axis=-1).astype(np.int32)
+    storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+    with (
+        Buffer.from_array(device, pairs, storage, name="pairs") as pair_buf,
+        Buffer(device, 4 * len(pairs), storage, name="quotients") as out,
+        ComputePipeline(device, KERNELS / "hiz_div.comp") as kernel,
+        DescriptorSet(kernel.layout) as ds,
+    ):
+        ds.write_buffer("Pairs", pair_buf)
+        ds.write_buffer("Quotients", out)
+        run_once(
+            device,
+            [
+                ComputePass(
+                    "div",
+                    kernel,
+                    ds,
+                    [Use(pair_buf, "storage_read"), Use(out, "storage_write")],
+                    groups=(-(-len(pairs) // 64), 1, 1),
+                ),
+                LeavePass("to_host", [Use(out, "host_read")]),
+            ],
+            inputs=[pair_buf],
+        )
+        got = out.view(np.int32).copy()
+    np.testing.assert_array_equal(got, pairs[:, 0] // pairs[:, 1])
