@@ -15,10 +15,13 @@ longer than the rest of the pyramid). Then one of two methods:
   (3 for 4096²).
 
 Both make the levels that a reduction of the level above cannot give exactly (those
-below an odd level: `vkrender.hiz.level_plan`) straight from level 0, in two dispatches
-per such level (``hiz_direct_rows.comp`` along x into a scratch image of level-0 rows, from
-level 0 or from an earlier such level's columns where those tile it exactly;
-``hiz_direct_cols.comp`` along y); a run of "single" levels stops before each.
+below an odd level: `vkrender.hiz.level_plan`) straight from level 0, reading it through
+the (min, max) of each run of 8 depths of each row (``hiz_direct_blocks.comp``, once for
+all of them): a level with small footprints in one pass (``hiz_direct_tile.comp``, one
+invocation a texel), a larger one in two (``hiz_direct_rows.comp`` along x into a scratch
+image of level-0 rows, from the runs or from an earlier such level's columns where those
+tile it exactly; ``hiz_direct_cols.comp`` along y); a run of "single" levels stops before
+each.
 
 The pyramids stay in GENERAL while they are built (the graph tracks layouts per image,
 not per mip); consecutive dispatches are ordered by the graph's barriers.
@@ -51,6 +54,11 @@ METHODS = PYRAMID_METHODS
 DEFAULT_METHOD: PyramidMethod = "levels"
 GROUP = 8  # hiz_reduce workgroups are GROUP × GROUP
 ROW_BLOCK = glsl_ids("lib/hiz.glsl", "HIZ_")["row_block"]  # depths a run of a row holds
+# A direct level whose invocations would read at most this many texels each is made in one
+# pass (hiz_direct_tile.comp, one invocation a texel), a larger one along x and then y
+# (1080p: levels 4 and 5 in one pass each; measured, three alternated runs: 58-64 ms
+# median against 71-73 with none in one pass and 60-74 with all five).
+TILE_READS = 1 << 10
 SPD_LEVELS = 4  # levels per hiz_spd dispatch (SPD_MAX_LEVELS in glsl/lib/hiz_spd.glsl)
 SPD_TILE = 4  # texels per axis of its last level a hiz_spd workgroup owns (SPD_TILE)
 # The direct levels' push constants (``Level``), checked against each kernel's SPIR-V.
@@ -77,6 +85,15 @@ def _taps(shape: tuple[int, int]) -> SpecValues:
         "HIZ_TAPS_X": 1 if w == 1 else 2 + w % 2,
         "HIZ_TAPS_Y": 1 if h == 1 else 2 + h % 2,
     }
+
+
+def _tile_reads(base: tuple[int, int], shape: tuple[int, int]) -> int:
+    """At most how many texels one invocation of hiz_direct_tile.comp reads for a level of
+    ``shape`` over a level 0 of ``base``: its footprint's rows times the runs and the
+    depths at both ends of a row."""
+    rows = -(-base[0] // shape[0]) + 1
+    across = -(-base[1] // shape[1]) + 1
+    return rows * (across // ROW_BLOCK + 2 * (ROW_BLOCK - 1))
 
 
 def _copy_region(aspect: int, width: int, height: int, level: int = 0, offset: int = 0) -> object:
@@ -162,6 +179,7 @@ class DepthPyramidPass(Owner):
         self._direct: tuple[ComputePipeline, ...] | None = None
         self._rows: Image | None = None
         self._reduce: dict[tuple[str, int, int], ComputePipeline] = {}
+        self._tiled: set[int] = set()  # direct levels made in one pass (hiz_direct_tile)
         usage = (
             vk.VK_IMAGE_USAGE_STORAGE_BIT
             | vk.VK_IMAGE_USAGE_SAMPLED_BIT
@@ -224,6 +242,22 @@ class DepthPyramidPass(Owner):
     def _storage(self) -> list[Use]:
         return [Use(image, "storage") for image in self.images]
 
+    def _tile_pass(self, pipeline: ComputePipeline, rows: Image, k: int) -> Pass:
+        """Level ``k`` from the runs and level 0 in one pass (hiz_direct_tile.comp)."""
+        ds = self._set(pipeline)
+        ds.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
+        ds.write_image("rows", rows.view, layout_of("storage", rows))
+        self._write_level(ds, "dst", k)
+        h, w = self.shapes[k]
+        return ComputePass(
+            f"hiz_direct_tile_{k}",
+            pipeline,
+            ds,
+            [Use(rows, "storage"), *self._storage()],
+            groups=(-(-w // GROUP), -(-h // GROUP), 1),
+            label=self.label,
+        )
+
     def _blocks_pass(self, pipeline: ComputePipeline, rows: Image) -> Pass:
         """The (min, max) of each run of ROW_BLOCK depths of each level-0 row, into the
         first columns of ``rows``: what the direct levels read instead of most of level 0."""
@@ -262,13 +296,18 @@ class DepthPyramidPass(Owner):
             )
             self._direct = tuple(
                 self.own(ComputePipeline(self.device, f"hiz_direct_{stage}.comp"))
-                for stage in ("blocks", "rows", "cols")
+                for stage in ("blocks", "rows", "cols", "tile")
             )
             blocks = [self._blocks_pass(self._direct[0], self._rows)]
-        _, rows_pipeline, cols_pipeline = self._direct
+        _, rows_pipeline, cols_pipeline, tile_pipeline = self._direct
         rows = self._rows
         h, w = self.shapes[k]
+        if _tile_reads(self.shapes[0], (h, w)) <= TILE_READS:
+            self._tiled.add(k)
+            return [*blocks, self._tile_pass(tile_pipeline, rows, k)]
         source = self._sources[k]
+        if source in self._tiled:  # its columns are not in the rows image: from level 0
+            source = 0
         src_width = self.shapes[source][1]
         src_column = self._columns[source] if source else -1
         rows_set = self._set(rows_pipeline)
