@@ -109,11 +109,15 @@ def test_bench_small_run_writes_complete_json(tmp_path):
         if r["workload"].startswith("depth") and r["variant"] != "gpu-copy"
     )
     pyramid_peers = {
-        (r["renderer"], r["variant"]) for r in rows if r["workload"].startswith("depth")
+        (r["renderer"], r["variant"])
+        for r in rows
+        if r["workload"].startswith("depth") and "renderer" in r
     }
-    assert {("moderngl", "lecture-passes"), ("numpy", "2x2-halving"), ("numpy", "exact")} <= (
-        pyramid_peers
-    )
+    assert pyramid_peers == {
+        ("moderngl", "lecture-passes"),
+        ("numpy", "2x2-halving"),
+        ("numpy", "exact"),
+    }
     city = {r["variant"]: r for r in ours if r["workload"] == "occluded-city"}
     assert set(city) == {"forward", "forward-culled"}
     assert city["forward-culled"]["drawn"] < city["forward"]["drawn"] == 2004
@@ -181,7 +185,7 @@ def test_bench_small_run_writes_complete_json(tmp_path):
     }
     assert path["spheres-1080p", "path-bvh-build"]["triangles"] == 577538
     assert all(r["rays_per_s"] > 0 for r in path.values() if "rays_per_s" in r)
-    peer = [r for r in rows if r.get("renderer") == "moderngl"]
+    peer = [r for r in rows if r.get("renderer") == "moderngl" and r["workload"] == "spheres-1080p"]
     assert {r["variant"] for r in peer} == variants
     for r in peer:
         assert r["image_vs_vkrender"]["mean_abs_lsb"] < 0.5, r["image_vs_vkrender"]
