@@ -24,14 +24,24 @@ from .transforms import scale, translate
 SPHERES_1080P_SIZE = (1920, 1080)
 
 
-def spheres_1080p() -> tuple[Scene, Camera]:
+def spheres_1080p(segments: int = 96, rings: int = 48, lights: int = 32) -> tuple[Scene, Camera]:
     """64 UV spheres (96×48) in an 8×8 grid on a 20×20 ground quad, 32 coloured point lights.
 
     Lambert + the lecture's energy-normalised Blinn-Phong, F0 = 0.04, shininess 64,
     ambient 0.03·k_d, lights L_i = (4/π)·HSV(i/32, 0.5, 1) falling off as 1/d².
+
+    The scaling benchmark varies one of ``segments`` × ``rings`` (the spheres' tessellation)
+    and ``lights`` at a time; with n lights, light i sits at angle 2πi/n on the same circle,
+    coloured HSV(i/n, 0.5, 1), of intensity (4/π)·32/n, so the scene's total light (and how
+    much of the image clamps) stays that of the standard workload.
     """
+    if segments < 3 or rings < 2 or lights < 0:
+        raise ValueError(
+            f"spheres_1080p needs segments >= 3, rings >= 2 and lights >= 0, got "
+            f"{segments}, {rings}, {lights}"
+        )
     scene = Scene(ambient=(0.03, 0.03, 0.03), background=(0.0, 0.0, 0.0))
-    sphere = uv_sphere(0.5, 96, 48, name="sphere96x48")
+    sphere = uv_sphere(0.5, segments, rings, name=f"sphere{segments}x{rings}")
     for iz in range(8):
         for ix in range(8):
             k = 8 * iz + ix
@@ -45,11 +55,15 @@ def spheres_1080p() -> tuple[Scene, Camera]:
         plane(20.0, name="ground"),
         Material(albedo=(0.5, 0.5, 0.5), f0=0.04, shininess=64, name="ground"),
     )
-    for i in range(32):
-        a = 2 * math.pi * i / 32
-        color = colorsys.hsv_to_rgb(i / 32, 0.5, 1.0)
+    for i in range(lights):
+        a = 2 * math.pi * i / lights
+        color = colorsys.hsv_to_rgb(i / lights, 0.5, 1.0)
         scene.add_light(
-            PointLight((6 * math.cos(a), 3.0, 6 * math.sin(a)), color=color, intensity=4 / math.pi)
+            PointLight(
+                (6 * math.cos(a), 3.0, 6 * math.sin(a)),
+                color=color,
+                intensity=4 / math.pi * 32 / lights,
+            )
         )
     camera = Camera(
         eye=(0.0, 6.0, 14.0), target=(0.0, 0.0, 0.0), fov_y_deg=45.0, near=0.1, far=100.0

@@ -49,8 +49,13 @@ def run_peer(
     workload: str = "spheres-1080p",
     peer: str = "moderngl",
     timeout_s: float = 600.0,
+    tessellation: tuple[int, int] | None = None,
+    lights: int | None = None,
 ) -> tuple[dict[str, Any], np.ndarray]:
     """Run ``warmup`` + ``frames`` frames of the peer's ``variant`` in a new process.
+
+    ``tessellation`` (segments, rings) and ``lights``: the workload's spheres and light count
+    where they differ from its defaults (`vkrender.scene.workloads.spheres_1080p`).
 
     Returns the child's result (its per-frame samples, their summary and what it says about
     its process) and its last frame, (H, W, 4) uint8 sRGB, row 0 = top. Raises
@@ -67,6 +72,10 @@ def run_peer(
         cmd += ["--frames", str(frames), "--warmup", str(warmup), "--out", out]
         if readback:
             cmd.append("--readback")
+        if tessellation is not None:
+            cmd += ["--tessellation", f"{tessellation[0]}x{tessellation[1]}"]
+        if lights is not None:
+            cmd += ["--lights", str(lights)]
         try:
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
         except subprocess.TimeoutExpired as exc:
@@ -150,13 +159,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--frames", type=int, required=True)
     p.add_argument("--warmup", type=int, default=2)
     p.add_argument("--out", type=Path, required=True, help=f"folder for {RESULT}, {IMAGE}")
+    p.add_argument("--tessellation", type=_size, default=None, help="spheres' SEGMENTSxRINGS")
+    p.add_argument("--lights", type=int, default=None, help="how many point lights")
     args = p.parse_args(argv)
     if args.frames < 1:
         p.error("--frames must be >= 1")
 
     from .moderngl_peer import ModernGLPeer
 
-    scene, camera = WORKLOADS[args.workload]()
+    shape: dict[str, int] = {}
+    if args.tessellation is not None:
+        shape["segments"], shape["rings"] = args.tessellation
+    if args.lights is not None:
+        shape["lights"] = args.lights
+    scene, camera = WORKLOADS[args.workload](**shape)
     width, height = args.size
     try:
         peer = ModernGLPeer(scene, camera, width, height)
