@@ -20,7 +20,9 @@ frames of a command buffer recorded once, reported as one JSON line; a table fol
 ``--peer moderngl`` renders the same workload with moderngl on llvmpipe (OpenGL) in a
 separate process that never loads Vulkan (`vkrender.benchmarks.peers.process`) and prints
 vkrender/peer ratios and how much the images differ; for each variant one peer process runs
-half of its frames just before ours and another the other half just after.
+half of its frames just before ours and another the other half just after. ``--scaling``
+instead sweeps triangles, pixels and lights one at a time around the workload, and the depth
+pyramid's size (`vkrender.benchmarks.scaling`).
 """
 
 from __future__ import annotations
@@ -82,6 +84,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _workload_arguments(p)
     _micro_arguments(p)
     _stress_arguments(p)
+    _scaling_arguments(p)
 
 
 def _workload_arguments(p: argparse.ArgumentParser) -> None:
@@ -196,3 +199,56 @@ def _stress_arguments(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="and at least this many renderers of it (default 40)",
     )
+
+
+def _scaling_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--scaling",
+        action="store_true",
+        help="instead of the benchmark: frame time against triangles, pixels and lights "
+        "around spheres-1080p (with --peer, the peer's too), and the depth pyramid against "
+        "its size (vkrender.benchmarks.scaling); plot with vkrender.benchmarks.scaling_plot",
+    )
+    p.add_argument(
+        "--scaling-tessellations",
+        type=_size,
+        nargs="+",
+        default=[(24, 12), (48, 24), (96, 48), (192, 96)],
+        metavar="SEGMENTSxRINGS",
+        help="the triangles axis: sphere tessellations (default 24x12 48x24 96x48 192x96, "
+        "34k to 2.3M triangles)",
+    )
+    p.add_argument(
+        "--scaling-sizes",
+        type=_size,
+        nargs="+",
+        default=[(480, 270), (960, 540), (1920, 1080), (2560, 1440)],
+        metavar="WxH",
+        help="the pixels axis: render sizes (default 480x270 960x540 1920x1080 2560x1440)",
+    )
+    p.add_argument(
+        "--scaling-lights",
+        type=int,
+        nargs="+",
+        default=[1, 8, 16, 32],
+        metavar="N",
+        help="the lights axis: light counts (default 1 8 16 32, all compiled into the "
+        "pipelines; up to 1024 are read from the light buffer)",
+    )
+    p.add_argument(
+        "--scaling-variants",
+        nargs="+",
+        choices=VARIANTS,
+        default=["forward+readback", "deferred+readback"],
+        help="the variants of each point (default forward+readback deferred+readback)",
+    )
+    p.add_argument(
+        "--scaling-pyramid-sizes",
+        type=_size,
+        nargs="+",
+        default=[(512, 512), (1024, 1024), (1920, 1080), (2048, 2048), (4096, 4096)],
+        metavar="WxH",
+        help="depth sizes of the pyramid's line (default 512² 1024² 1920x1080 2048² 4096²)",
+    )
+    p.add_argument("--scaling-frames", type=int, default=3, help="timed frames a point (>= 1)")
+    p.add_argument("--scaling-warmup", type=int, default=1, help="untimed frames a point")

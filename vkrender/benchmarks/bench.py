@@ -46,6 +46,7 @@ from .micro import (
 )
 from .path_bench import bench_path, path_line
 from .peers.process import PeerProcessError, combine, run_peer
+from .peers.pyramid import GLPyramidError
 from .timing import cpu_name, image_difference, time_frames
 
 
@@ -385,6 +386,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.stress is not None:
         return stress_main(args)
+    if args.scaling:
+        return scaling_main(args)
     if args.frames < 1:
         print("vkrender bench: error: --frames must be >= 1", file=sys.stderr)
         return 2
@@ -422,6 +425,47 @@ def stress_main(args: argparse.Namespace) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(line + "\n")
     return 1 if report["errors"] or report["warmup"]["errors"] else 0
+
+
+def scaling_main(args: argparse.Namespace) -> int:
+    """``--scaling``: the sweep's and the pyramid's rows as JSON lines (also to ``--json``),
+    then the fitted costs as a markdown table."""
+    from .scaling import pyramid_rows, run_sweep, sweep_points
+    from .scaling_plot import fit_table
+
+    if args.scaling_frames < 1:
+        print("vkrender bench: error: --scaling-frames must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        points = sweep_points(args.scaling_tessellations, args.scaling_sizes, args.scaling_lights)
+    except ValueError as exc:
+        print(f"vkrender bench: error: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text("")
+
+    def emit(row: dict) -> None:
+        line = json.dumps(row)
+        print(line, flush=True)
+        if args.json:
+            with args.json.open("a") as f:
+                f.write(line + "\n")
+
+    frames, warmup = args.scaling_frames, args.scaling_warmup
+    try:
+        rows = run_sweep(
+            points, args.scaling_variants, frames, warmup, args.device, args.peer, emit
+        )
+        pyramid = pyramid_rows(args.scaling_pyramid_sizes, frames, warmup, args.device, args.peer)
+    except (PeerProcessError, GLPyramidError) as exc:
+        print(f"vkrender bench: error: {exc}", file=sys.stderr)
+        return 1
+    for row in pyramid:
+        emit(row)
+    print()
+    print(fit_table(rows + pyramid))
+    return 0
 
 
 if __name__ == "__main__":
