@@ -82,6 +82,7 @@ def test_sweep_points_vary_one_thing_at_a_time_around_the_base() -> None:
         Point(12, 6, 32, 18, 4, ("pixels",)),
         Point(12, 6, 48, 27, 1, ("lights",)),
     ]
+    assert sweep_points([], [], [], base=TINY_BASE) == [base]  # an axis of the base alone
     with pytest.raises(ValueError, match="light counts must be >= 1"):
         sweep_points([], [], [0], base=TINY_BASE)
 
@@ -207,6 +208,7 @@ def test_pyramid_rows_hold_vkrender_numpy_and_the_gl_peer_at_each_size() -> None
         for w, h in sizes
     }
     assert len(rows) == len(who)
+    assert pyramid_rows([], frames=1, warmup=0, peer="moderngl") == []
     for r in rows:
         assert r["workload"] == "depth-pyramid-scaling" and r["scaling_axes"] == ["pyramid"]
         assert r["megapixels"] == pytest.approx(r["width"] * r["height"] / 1e6)

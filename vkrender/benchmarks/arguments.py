@@ -207,12 +207,13 @@ def _scaling_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="instead of the benchmark: frame time against triangles, pixels and lights "
         "around spheres-1080p (with --peer, the peer's too), and the depth pyramid against "
-        "its size (vkrender.benchmarks.scaling); plot with vkrender.benchmarks.scaling_plot",
+        "its size (vkrender.benchmarks.scaling); plot with vkrender.benchmarks.scaling_plot. "
+        "spheres-1080p itself is on every axis; an axis given no values has it alone",
     )
     p.add_argument(
         "--scaling-tessellations",
         type=_size,
-        nargs="+",
+        nargs="*",
         default=[(24, 12), (48, 24), (96, 48), (192, 96)],
         metavar="SEGMENTSxRINGS",
         help="the triangles axis: sphere tessellations (default 24x12 48x24 96x48 192x96, "
@@ -221,7 +222,7 @@ def _scaling_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scaling-sizes",
         type=_size,
-        nargs="+",
+        nargs="*",
         default=[(480, 270), (960, 540), (1920, 1080), (2560, 1440)],
         metavar="WxH",
         help="the pixels axis: render sizes (default 480x270 960x540 1920x1080 2560x1440)",
@@ -229,7 +230,7 @@ def _scaling_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scaling-lights",
         type=int,
-        nargs="+",
+        nargs="*",
         default=[1, 8, 16, 32],
         metavar="N",
         help="the lights axis: light counts (default 1 8 16 32, all compiled into the "
@@ -245,10 +246,11 @@ def _scaling_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scaling-pyramid-sizes",
         type=_size,
-        nargs="+",
+        nargs="*",
         default=[(512, 512), (1024, 1024), (1920, 1080), (2048, 2048), (4096, 4096)],
         metavar="WxH",
-        help="depth sizes of the pyramid's line (default 512² 1024² 1920x1080 2048² 4096²)",
+        help="depth sizes of the pyramid's line (default 512² 1024² 1920x1080 2048² 4096²; "
+        "none: no pyramid rows)",
     )
     p.add_argument("--scaling-frames", type=int, default=3, help="timed frames a point (>= 1)")
     p.add_argument("--scaling-warmup", type=int, default=1, help="untimed frames a point")

@@ -180,6 +180,8 @@ def pyramid_rows(
 ) -> list[dict]:
     """The depth pyramid at each size: vkrender's methods and its GPU copy, numpy on the
     host, and (with ``peer``) the lecture's one draw a level in OpenGL in its own process."""
+    if not sizes:
+        return []
     rows = []
     for row in bench_depth_pyramid(sizes, frames, warmup, device):
         rows.append({**row, "renderer": "vkrender"})
