@@ -15,7 +15,7 @@ GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 STAGES := $(wildcard glsl/*.vert glsl/*.frag glsl/*.geom glsl/*.comp)
 SPIRV := $(patsubst glsl/%,spirv/%.spv,$(STAGES))
 
-.PHONY: all render test test-fast lint bench gallery assets shaders system-deps venv venv-test clean
+.PHONY: all render test test-fast lint bench scaling gallery assets shaders system-deps venv venv-test clean
 all: render
 
 system-deps: .make/system-deps
@@ -79,6 +79,13 @@ test-fast: venv-test shaders
 
 bench: venv-test shaders
 	$(PY) -m vkrender.benchmarks.bench --peer moderngl --json out/bench.jsonl
+
+# Frame time against triangles, pixels and lights, the depth pyramid against its size: the
+# rows, then the pictures in docs/images and the fitted costs (BENCHMARKS.md, "Scaling").
+scaling: venv-test shaders
+	$(PY) -m vkrender.benchmarks.bench --scaling --peer moderngl --json out/scaling.jsonl \
+	  --scaling-lights 1 8 16 32 64 128
+	$(PY) -m vkrender.benchmarks.scaling_plot out/scaling.jsonl --images docs/images
 
 gallery: venv shaders
 	$(PY) -m vkrender gallery --out out/gallery
