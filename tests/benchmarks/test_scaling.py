@@ -8,6 +8,8 @@ Speed is never asserted here; ``bench --scaling`` measures it.
 
 from __future__ import annotations
 
+import functools
+import json
 import math
 import struct
 from pathlib import Path
@@ -215,3 +217,36 @@ def test_pyramid_rows_hold_vkrender_numpy_and_the_gl_peer_at_each_size() -> None
         assert r["ms_median"] > 0
         if r["renderer"] == "moderngl":  # in its own process, its 1×1 level numpy's
             assert r["top_matches_numpy"] and not r["vulkan_imported"]
+
+
+def test_bench_scaling_writes_its_rows_and_the_fit_table(tmp_path, monkeypatch, capsys) -> None:
+    from vkrender.benchmarks import bench, scaling
+
+    # The command line sweeps around spheres-1080p itself; a tiny base keeps this fast.
+    tiny = functools.partial(scaling.sweep_points, base=TINY_BASE)
+    monkeypatch.setattr(scaling, "sweep_points", tiny)
+    out = tmp_path / "out" / "scaling.jsonl"
+    argv = ["--scaling", "--scaling-tessellations", "8x4", "--scaling-sizes", "--scaling-lights"]
+    argv += [
+        "--scaling-pyramid-sizes",
+        "16x8",
+        "32x16",
+        "--scaling-frames",
+        "1",
+        "--json",
+        str(out),
+    ]
+    assert bench.main([*argv, "--scaling-variants", "forward"]) == 0
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    frames = [r for r in rows if r["workload"] == "spheres-scaling"]
+    assert [(r["segments"], r["rings"]) for r in frames] == [(12, 6), (8, 4)]
+    assert {r["renderer"] for r in rows if r["workload"] == "depth-pyramid-scaling"} == {
+        "vkrender",
+        "numpy",
+    }
+    printed = capsys.readouterr().out
+    assert "| triangles | vkrender forward | " in printed
+    assert "| pyramid | numpy host | " in printed
+    assert bench.main(["--scaling", "--scaling-frames", "0"]) == 2
+    assert bench.main(["--scaling", "--scaling-lights", "0"]) == 2
+    assert "light counts must be >= 1" in capsys.readouterr().err
