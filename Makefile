@@ -15,7 +15,7 @@ GLSL_FLAGS := -V --target-env vulkan1.2 -Iglsl
 STAGES := $(wildcard glsl/*.vert glsl/*.frag glsl/*.geom glsl/*.comp)
 SPIRV := $(patsubst glsl/%,spirv/%.spv,$(STAGES))
 
-.PHONY: all render test test-fast lint bench gallery assets shaders system-deps venv venv-test clean
+.PHONY: all render test test-fast lint bench bench-peers gallery assets shaders system-deps venv venv-test clean
 all: render
 
 system-deps: .make/system-deps
@@ -79,6 +79,19 @@ test-fast: venv-test shaders
 
 bench: venv-test shaders
 	$(PY) -m vkrender.benchmarks.bench --peer moderngl --json out/bench.jsonl
+
+# The real-scene benchmark against pygfx and pyrender (vkrender/benchmarks/real_scenes.py):
+# the peers live in a venv of their own, .venv-peers, pinned by the requirements file.
+PEERS_VENV := .venv-peers
+PEERS_REQUIREMENTS := vkrender/benchmarks/peers/requirements.txt
+$(PEERS_VENV)/.installed: $(PEERS_REQUIREMENTS) | .make/test-deps
+	@test -x $(PEERS_VENV)/bin/python || $(PYTHON) -m venv $(PEERS_VENV)
+	$(PEERS_VENV)/bin/python -m pip install --quiet -r $(PEERS_REQUIREMENTS)
+	@touch $@
+
+bench-peers: venv shaders $(PEERS_VENV)/.installed
+	$(PY) -m vkrender.benchmarks.real_scenes --peers-python $(PEERS_VENV)/bin/python \
+	  --json out/real-scenes.jsonl --picture out/real-scenes/real_scenes.png
 
 gallery: venv shaders
 	$(PY) -m vkrender gallery --out out/gallery
