@@ -107,6 +107,12 @@ def _workload_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         help="also render with this peer, in a separate process, and print ratios",
     )
+    p.add_argument(
+        "--real-scenes",
+        action="store_true",
+        help="the real-scene benchmark against pygfx and pyrender instead, with its own "
+        "options (python -m vkrender.benchmarks.real_scenes --help)",
+    )
     p.add_argument("--save", type=Path, default=None, help="write each variant's last frame")
     p.add_argument("--json", type=Path, default=None, help="write the JSON lines to a file")
     p.add_argument(

@@ -382,6 +382,12 @@ def table(rows: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if "--real-scenes" in argv:  # its own options (`vkrender.benchmarks.real_scenes`)
+        from .real_scenes import main as real_scenes_main
+
+        argv.remove("--real-scenes")
+        return real_scenes_main(argv)
     args = build_parser().parse_args(argv)
     if args.stress is not None:
         return stress_main(args)

@@ -332,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=10, help="timed frames per run")
     p.add_argument("--warmup", type=int, default=3)
     p.add_argument("--repeats", type=int, default=1, help="runs of each program, interleaved")
-    p.add_argument("--peers-python", type=Path, default=PEERS_PYTHON)
+    p.add_argument("--peers-python", type=Path, default=PEERS_PYTHON, help=PEERS_HINT)
     p.add_argument("--out", type=Path, default=Path("out/real-scenes"))
     p.add_argument("--json", type=Path, default=None, help="write the rows as JSON lines")
     p.add_argument("--picture", type=Path, default=None, help="write the comparison sheet")

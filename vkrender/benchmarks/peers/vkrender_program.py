@@ -2,7 +2,8 @@
 
 What a user writes with the public API: `vkrender.io.gltf.load` (no shadows, as the peers
 draw none), a `Renderer` at the image size with ``msaa`` samples and a transparent
-background (alpha marks the silhouette), the scene prepared once with ``readback="color"``,
+background (alpha marks the silhouette; the validation layer as ``VKRENDER_VALIDATION``
+says, off unless set, its messages in the result), the scene prepared once with ``readback="color"``,
 then per frame `PreparedFrame.set_camera`, ``run()`` and ``frame(into)`` (the display
 image copied into the same numpy array each time).
 """
@@ -29,9 +30,7 @@ class VkrenderProgram:
 
     def load(self, path: Path, width: int, height: int, samples: int, camera: dict) -> None:
         scene = self.gltf.load(path, shadows=False).scene
-        self.renderer = self.renderer_type(
-            width, height, validation=False, msaa=samples, background="transparent"
-        )
+        self.renderer = self.renderer_type(width, height, msaa=samples, background="transparent")
         self.prepared = self.renderer.prepare(scene, self._camera(camera), readback="color")
         self.moved = False
 
@@ -60,6 +59,8 @@ class VkrenderProgram:
             "library": "vkrender",
             "version": __version__,
             "device": self.renderer.device.info.name,
+            "validation": self.renderer.device.validation,
+            "validation_messages": list(self.renderer.device.log.messages),
         }
 
 
