@@ -3,8 +3,8 @@
 What a user writes with the public API: `vkrender.io.gltf.load` (no shadows, as the peers
 draw none), a `Renderer` at the image size with ``msaa`` samples and a transparent
 background (alpha marks the silhouette; the validation layer as ``VKRENDER_VALIDATION``
-says, off unless set, its messages in the result), the scene prepared once with ``readback="color"``,
-then per frame `PreparedFrame.set_camera`, ``run()`` and ``frame(into)`` (the display
+says, off unless set, its messages in the result), the scene prepared once with
+``readback="color"``, then per frame `PreparedFrame.set_camera`, ``run()`` and ``frame(into)`` (the display
 image copied into the same numpy array each time).
 """
 
