@@ -4,8 +4,8 @@ What a user writes with the public API: `vkrender.io.gltf.load` (no shadows, as 
 draw none), a `Renderer` at the image size with ``msaa`` samples and a transparent
 background (alpha marks the silhouette; the validation layer as ``VKRENDER_VALIDATION``
 says, off unless set, its messages in the result), the scene prepared once with
-``readback="color"``, then per frame `PreparedFrame.set_camera`, ``run()`` and ``frame(into)`` (the display
-image copied into the same numpy array each time).
+``readback="color"``, then per frame `PreparedFrame.set_camera`, ``run()`` and
+``frame(into)`` (the display image copied into the same numpy array each time).
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ from .real_scene_loop import run
 
 class VkrenderProgram:
     def __init__(self) -> None:
-        from ... import Camera
         from ...io import gltf
         from ...renderer import Renderer
+        from ...scene.camera import Camera
 
         self.camera_type, self.gltf, self.renderer_type = Camera, gltf, Renderer
         self.out: Any = None
@@ -53,11 +53,11 @@ class VkrenderProgram:
         return np.asarray(self.out.color)
 
     def describe(self) -> dict[str, Any]:
-        from ... import __version__
+        from ...package_data import package_version
 
         return {
             "library": "vkrender",
-            "version": __version__,
+            "version": package_version(),
             "device": self.renderer.device.info.name,
             "validation": self.renderer.device.validation,
             "validation_messages": list(self.renderer.device.log.messages),
