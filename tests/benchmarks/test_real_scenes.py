@@ -173,6 +173,13 @@ def test_vkrender_program_runs_as_the_peers_do(models: tuple[Path, dict], tmp_pa
     assert image.shape == (64, 96, 4) and image.dtype == np.uint8
     assert result["validation"] and result["validation_messages"] == []
     assert result["first_frame_s"] >= result["load_s"] > 0 and result["ms_median"] > 0
+    parts = result["parts_s"]
+    assert set(parts) == {"gltf_load", "renderer", "prepare", "first_render"}
+    load_parts = parts["gltf_load"] + parts["renderer"] + parts["prepare"]
+    assert load_parts <= result["load_s"] + 1e-3  # the parts are inside the load
+    assert result["load_s"] + parts["first_render"] == pytest.approx(
+        result["first_frame_s"], abs=2e-3
+    )
     coverage = real_scenes.silhouette(image).mean()
     assert 0.05 < coverage < 0.9
     row = real_scenes.combine_runs([result])

@@ -148,6 +148,8 @@ def combine_runs(runs: list[dict[str, Any]]) -> dict[str, Any]:
     row["size"] = f"{first['width']}x{first['height']}"
     for key in ("ms_median", "first_frame_s", "load_s", "import_s"):
         row[key] = round(statistics.median(r[key] for r in runs), 4)
+    parts = first.get("parts_s", {})
+    row["parts_s"] = {k: round(statistics.median(r["parts_s"][k] for r in runs), 4) for k in parts}
     row["ms_min"] = min(r["ms_min"] for r in runs)
     row["frames"] = sum(r["frames"] for r in runs)
     row["runs"] = len(runs)
@@ -209,6 +211,14 @@ def table(rows: list[dict[str, Any]]) -> str:
         lines.append(
             f"| {q['model']} | {q['size']} | vkrender {pair} | {q['steady_ratio']:.2f}× | "
             f"{q['first_frame_ratio']:.2f}× |"
+        )
+    lines += ["", "| model | size | library | samples | first frame s | its parts, s |"]
+    lines.append("|---|---|---|---|---|---|")
+    for r in rows:
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in r.get("parts_s", {}).items())
+        lines.append(
+            f"| {r['model']} | {r['size']} | {r['library']} | {r['samples']} | "
+            f"{r['first_frame_s']:.2f} (import {r['import_s']:.2f} before it) | {parts} |"
         )
     return "\n".join(lines)
 

@@ -19,6 +19,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -37,11 +38,14 @@ class PygfxProgram:
 
     def load(self, path: Path, width: int, height: int, samples: int, camera: dict) -> None:
         gfx = self.gfx
+        t0 = time.perf_counter()
         self.canvas = self.canvas_type(size=(width, height), pixel_ratio=1)
         scale = {1: 1, 4: 2}[samples]
         self.renderer = gfx.WgpuRenderer(self.canvas, pixel_scale=scale, ppaa="none")
+        t1 = time.perf_counter()
         self.scene = gfx.Scene()
         self.scene.add(gfx.load_gltf(str(path), quiet=True, remote_ok=False).scene)
+        self.parts = {"renderer": t1 - t0, "gltf_load": time.perf_counter() - t1}
         for direction, radiance in (KEY_LIGHT, FILL_LIGHT):
             light = gfx.DirectionalLight("#ffffff", intensity=math.pi * radiance)
             light.local.position = tuple(-10.0 * np.asarray(direction))

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +51,9 @@ class PyrenderProgram:
             pr.renderer.glRenderbufferStorageMultisample = single
         elif samples != 4:
             raise SystemExit(f"pyrender renders with 1 or 4 samples, not {samples}")
+        t0 = time.perf_counter()
         mesh = self.trimesh.load(str(path))
+        t1 = time.perf_counter()
         self.scene = pr.Scene.from_trimesh_scene(
             mesh, bg_color=[0.0, 0.0, 0.0, 0.0], ambient_light=[AMBIENT] * 3
         )
@@ -64,7 +67,10 @@ class PyrenderProgram:
             aspectRatio=width / height,
         )
         self.camera_node = self.scene.add(cam, pose=look_at(camera))
+        t2 = time.perf_counter()
         self.renderer = pr.OffscreenRenderer(width, height)
+        t3 = time.perf_counter()
+        self.parts = {"gltf_load": t1 - t0, "scene": t2 - t1, "renderer": t3 - t2}
 
     def render(self, camera: dict[str, Any]) -> np.ndarray:
         self.scene.set_pose(self.camera_node, look_at(camera))

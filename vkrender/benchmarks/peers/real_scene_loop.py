@@ -10,7 +10,9 @@ way for all of them and needs only numpy, so it runs in the peers' own venv:
 * ``import_s``: importing the library (from this process's ``main``);
 * ``first_frame_s``: from the start of the load to the first image in numpy (camera 0),
   with ``load_s``, the part until the program can render (file, images, scene graph,
-  renderer, and whatever the library uploads or compiles before its first draw);
+  renderer, and whatever the library uploads or compiles before its first draw), and
+  ``parts_s``, the steps of the load as the program times them (``program.parts``, names
+  to seconds) and ``first_render``, the first frame after the load;
 * ``ms_median`` / ``ms_min`` / ``ms_max``: ``warmup`` frames, then ``frames`` timed frames,
   each a camera move, a render and a read-back, the cameras going round the orbit.
 
@@ -125,6 +127,10 @@ def run(argv: list[str] | None, prog: str, make: Callable[[], Program]) -> int:
         "import_s": round(t1 - t0, 4),
         "load_s": round(t2 - t1, 4),
         "first_frame_s": round(t3 - t1, 4),
+        "parts_s": {
+            **{k: round(v, 4) for k, v in getattr(program, "parts", {}).items()},
+            "first_render": round(t3 - t2, 4),
+        },
         "frames": args.frames,
         "ms_median": round(statistics.median(wall), 3),
         "ms_min": round(min(wall), 3),

@@ -11,6 +11,7 @@ says, off unless set, its messages in the result), the scene prepared once with
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -29,9 +30,14 @@ class VkrenderProgram:
         self.out: Any = None
 
     def load(self, path: Path, width: int, height: int, samples: int, camera: dict) -> None:
+        t0 = time.perf_counter()
         scene = self.gltf.load(path, shadows=False).scene
+        t1 = time.perf_counter()
         self.renderer = self.renderer_type(width, height, msaa=samples, background="transparent")
+        t2 = time.perf_counter()
         self.prepared = self.renderer.prepare(scene, self._camera(camera), readback="color")
+        t3 = time.perf_counter()
+        self.parts = {"gltf_load": t1 - t0, "renderer": t2 - t1, "prepare": t3 - t2}
         self.moved = False
 
     def _camera(self, camera: dict[str, Any]) -> Any:
