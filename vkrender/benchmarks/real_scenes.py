@@ -63,9 +63,9 @@ def orbit_cameras(bounds: Any, width: int, height: int, steps: int = ORBIT_STEPS
         c = orbit_camera((lo, hi), k, steps, width / height)
         cameras.append(
             {
-                "eye": c.eye.tolist(),
-                "target": c.target.tolist(),
-                "up": c.up.tolist(),
+                "eye": np.asarray(c.eye).tolist(),
+                "target": np.asarray(c.target).tolist(),
+                "up": np.asarray(c.up).tolist(),
                 "fov_y_deg": float(c.fov_y_deg),
                 "near": float(c.near),
                 "far": float(c.far),

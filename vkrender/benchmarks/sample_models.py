@@ -255,7 +255,7 @@ def write_engine(path: Path, seed: int = SEED) -> dict[str, Any]:
     pairs: dict[tuple[int, int], int] = {}
     groups, triangles, points = [], 0, []
     for g in range(ENGINE_GROUPS):
-        children = []
+        children: list[int] = []
         for _ in range(ENGINE_PARTS):
             m, mat = int(rng.integers(len(meshes))), int(rng.integers(len(materials)))
             if (m, mat) not in pairs:
