@@ -294,29 +294,32 @@ def _save_png(image: np.ndarray, path: Path) -> None:
     Image.fromarray(np.ascontiguousarray(image), "RGBA").save(path)
 
 
-def picture(rows: list[dict[str, Any]], images: Path, path: Path) -> Path:
-    """One sheet of the first images at the rows' first size: a row per model, a column
-    per (library, samples), each labelled, on a grey ground so the silhouettes show."""
+def picture(rows: list[dict[str, Any]], images: Path, path: Path, tile: int = 320) -> Path:
+    """One sheet of the first images at the rows' first size, each scaled to ``tile`` pixels
+    wide: a row per model, a column per (library, samples), labelled, on a grey ground so
+    the silhouettes show."""
     from PIL import Image, ImageDraw
 
     size = rows[0]["size"]
     chosen = [r for r in rows if r["size"] == size]
     models = list(dict.fromkeys(r["model"] for r in chosen))
     columns = list(dict.fromkeys((r["library"], r["samples"]) for r in chosen))
-    w, h = (int(v) for v in size.split("x"))
+    width, height = (int(v) for v in size.split("x"))
+    w, h = tile, round(tile * height / width)
     sheet = Image.new("RGB", (w * len(columns), h * len(models)), (64, 64, 64))
     draw = ImageDraw.Draw(sheet)
     for r in chosen:
         x = w * columns.index((r["library"], r["samples"]))
         y = h * models.index(r["model"])
-        tile = Image.open(images / _image_name(r)).convert("RGBA")
-        sheet.paste(tile, (x, y), tile)
-        label = f"{r['library']} {r['samples']} spp, {r['model']}"
+        image = Image.open(images / _image_name(r)).convert("RGBA")
+        image = image.resize((w, h), Image.Resampling.LANCZOS)
+        sheet.paste(image, (x, y), image)
+        label = f"{r['library']}, {r['samples']} spp"
         if "iou_vs_vkrender" in r and r["library"] != "vkrender":
             label += f", IoU {r['iou_vs_vkrender']:.3f}"
-        draw.text((x + 8, y + 8), label, fill=(255, 255, 255))
+        draw.text((x + 6, y + 6), label, fill=(255, 255, 255))
     path.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(path)
+    sheet.save(path, optimize=True)
     return path
 
 
