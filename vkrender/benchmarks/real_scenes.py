@@ -347,6 +347,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repeats", type=int, default=1, help="runs of each program, interleaved")
     p.add_argument("--peers-python", type=Path, default=PEERS_PYTHON, help=PEERS_HINT)
     p.add_argument("--out", type=Path, default=Path("out/real-scenes"))
+    p.add_argument(
+        "--device",
+        default=None,
+        help="vkrender's Vulkan device (index or name), as VKRENDER_DEVICE for its program",
+    )
     p.add_argument("--json", type=Path, default=None, help="write the rows as JSON lines")
     p.add_argument("--picture", type=Path, default=None, help="write the comparison sheet")
     return p
@@ -354,6 +359,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.device is not None:
+        os.environ["VKRENDER_DEVICE"] = str(args.device)
     if args.frames < 1 or args.repeats < 1:
         print("real_scenes: error: --frames and --repeats must be >= 1", file=sys.stderr)
         return 2
