@@ -7,10 +7,11 @@ the same shape so that every library pays for what it pays for there:
   five 2048² PNG maps DamagedHelmet has (baseColor in sRGB, metallicRoughness, normal,
   occlusion, emissive), about 46,000 triangles (a displaced, UV-mapped, flattened sphere
   with a visor band), no tangents (as DamagedHelmet has none).
-* ``engine`` (2CylinderEngine): hundreds of nodes in a hierarchy (groups of parts under
-  transformed parents), about a hundred distinct meshes (cylinders, boxes, tori of several
-  sizes and tessellations, some shared between nodes) and a dozen plain materials (factors
-  only, no maps), about 100,000 triangles.
+* ``engine`` (2CylinderEngine): 277 nodes in a hierarchy (12 groups of 22 parts under
+  transformed parents), 96 distinct parts (cylinders, boxes, tori of several sizes and
+  tessellations) in 332 glTF meshes (a part with each material it wears, the parts'
+  accessors shared, some meshes used by several nodes) and 12 plain materials (factors
+  only, no maps): 119,568 triangles.
 
 Both are standard glTF 2.0 (``.gltf`` + ``.bin`` + PNG files beside it, written by
 `vkrender.io.gltf_writer.GltfWriter`), deterministic for a seed, with no cameras and no
