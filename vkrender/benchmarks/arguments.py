@@ -9,8 +9,10 @@ numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built b
 occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``; upload +
 mips of a 4096² RGBA8 texture against a numpy copy, and ``spheres-1080p-textured`` against
 the untextured workload; forward with each MSAA count the device offers against one sample a
-pixel; deferred with each screen-space AO method against none; each AOV alone and all four
-against the colour-only frame, forward and deferred (`vkrender.benchmarks.aov_bench`);
+pixel; the first frame of a glTF file with five 2048² PNG maps, by phase, each run a new
+process (`vkrender.benchmarks.first_frame`); deferred with each screen-space AO method
+against none; each AOV alone and all four against the colour-only frame, forward and
+deferred (`vkrender.benchmarks.aov_bench`);
 ``spheres-1080p`` and a sun under an exponential height fog against the same frames without
 fog (`vkrender.benchmarks.media`), and with a planar mirror and with water against neither;
 ``--batch-frames`` frames of ``--batch-size`` rendered sequentially against ``vkrender
@@ -41,6 +43,7 @@ MICRO = (
     "hiz",
     "occlusion",
     "textures",
+    "first-frame",
     "shadows",
     "ibl",
     "fog",
@@ -144,6 +147,20 @@ def _micro_arguments(p: argparse.ArgumentParser) -> None:
         type=_size,
         default=(1280, 720),
         help="size of the occlusion-culling micro-benchmark (occluded-city)",
+    )
+    p.add_argument(
+        "--first-frame-side",
+        type=int,
+        default=2048,
+        help="side of the first-frame micro-benchmark's five PNG maps (default 2048, "
+        "DamagedHelmet's)",
+    )
+    p.add_argument(
+        "--first-frame-runs",
+        type=int,
+        default=2,
+        help="warm-cache runs of the first-frame micro-benchmark, each a new process "
+        "(default 2; one cold run comes first)",
     )
     p.add_argument(
         "--batch-size",

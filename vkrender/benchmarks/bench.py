@@ -27,6 +27,7 @@ from ..scene.workloads import spheres_1080p
 from .aov_bench import bench_aovs
 from .arguments import build_parser
 from .batch_benchmark import bench_batch
+from .first_frame import bench_first_frame
 from .media import bench_fog, bench_mirror, bench_water
 from .micro import (
     bench_ao,
@@ -230,6 +231,10 @@ def _device_micro_rows(args: argparse.Namespace, base: dict, emit: Callable[[dic
             emit({**row, "cpu": cpu_name(), **extra})
     if "textures" in args.micro:
         emit({**bench_render_again(args.frames, args.warmup, args.device), **extra})
+    if "first-frame" in args.micro:
+        runs, side = args.first_frame_runs, args.first_frame_side
+        for row in bench_first_frame(runs=runs, device=args.device, side=side):
+            emit({**row, "cpu": cpu_name(), **extra})
     if "brdf" in args.micro:
         empty = {"width": 0, "height": 0, "triangles": 0, "lights": 0}
         for row in bench_brdf(1 << 20, args.frames, args.warmup):
