@@ -254,8 +254,9 @@ def test_upload_reads_the_host_array_in_place(device, import_host, channels, dty
     4-byte aligned, the upload reads the texture's own pages: a change made to the array
     after the GpuTexture was made still reaches the image, which a staging copy would not
     see. Arrays start ``start`` bytes into a larger one (not page-aligned, so the copy and
-    the conversion read from the import's offset); unaligned ones take the copy. Either
-    way mip 0 holds the array's texels exactly."""
+    the conversion read from the import's offset); unaligned ones take the copy, and so
+    do 8-bit arrays that need converting, converted on the host into it (`host_tables`).
+    Either way mip 0 holds the array's texels exactly."""
     from vkrender.gpu.host_memory import HostBuffer
     from vkrender.gpu_scene.textures import GpuTexture, TextureKernels
 
@@ -271,7 +272,10 @@ def test_upload_reads_the_host_array_in_place(device, import_host, channels, dty
         gpu = GpuTexture(device, tex, kernels, import_host=import_host)
         try:
             imported = isinstance(gpu.staging, HostBuffer)
-            assert imported == (import_host and device.host_import_alignment > 0 and start % 4 == 0)
+            on_host = gpu.host_converted
+            assert on_host == (dtype == "uint8" and channels != 4)
+            in_place = import_host and device.host_import_alignment > 0 and start % 4 == 0
+            assert imported == (in_place and not on_host)
             before = pixels.copy()
             pixels[0, 0] = pixels[1, 1]  # after the GpuTexture took the pixels
             gpu.upload()

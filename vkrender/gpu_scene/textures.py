@@ -29,6 +29,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..color import srgb_to_linear
 from ..glsl_constants import checked_ids, glsl_ids
 from ..gpu import layouts
 from ..gpu._vk import vk
@@ -101,6 +102,53 @@ def transfer_of(texture: Texture) -> int:
     return TRANSFER_NONE
 
 
+def host_tables(texture: Texture) -> tuple[np.ndarray, np.ndarray] | None:
+    """For 8-bit pixels whose device texels are 8- or 16-bit unsigned normalised RGBA (no
+    sRGB encode), the tables from a byte to the device value of a colour channel and of
+    alpha: `write_texels` then makes the texels on the host, straight into the staging
+    buffer, and one copy writes mip 0. A table lookup costs a fraction of
+    ``texture_convert.comp`` on a CPU driver (~100 ms for a 2048² RGB map on lavapipe),
+    and gives the same values: the kernel's float32 decode rounded as the table's float64
+    one, within a step of the format. None: the kernel converts."""
+    info = format_info(texture.format)
+    transfer = transfer_of(texture)
+    if texture.pixels.dtype != np.uint8 or transfer == TRANSFER_ENCODE_SRGB:
+        return None
+    codes = np.arange(256)
+    if info.dtype == np.uint8:
+        if transfer != TRANSFER_NONE:
+            return None
+        same = codes.astype(np.uint8)
+        return same, same
+    if info.dtype != np.uint16 or info.srgb:
+        return None
+    alpha = (codes * 257).astype(np.uint16)  # exactly round(c / 255 · 65535)
+    if transfer == TRANSFER_NONE:
+        return alpha, alpha
+    return np.round(srgb_to_linear(codes / 255.0) * 65535.0).astype(np.uint16), alpha
+
+
+def write_texels(
+    out: np.ndarray, pixels: np.ndarray, colour: np.ndarray, alpha: np.ndarray
+) -> None:
+    """``out`` (H, W, 4): the device texels of 8-bit ``pixels`` (H, W, 1-4) through the
+    tables of `host_tables`, with the kernel's rules (1 channel grey, 2 grey and alpha, 3
+    RGB, a missing alpha 1)."""
+    channels = pixels.shape[2]
+    identity = colour.dtype == np.uint8
+    # Bands of rows: a lookup's index array (intp) stays small, in the cache.
+    step = max(1, (1 << 16) // max(1, pixels.shape[1]))
+    for y in range(0, pixels.shape[0], step):
+        band, dst = pixels[y : y + step], out[y : y + step]
+        rgb = band[..., :3] if channels >= 3 else band[..., :1]
+        dst[..., :3] = rgb if identity else colour[rgb]
+        if channels in (2, 4):
+            a = band[..., channels - 1]
+            dst[..., 3] = a if identity else alpha[a]
+        else:
+            dst[..., 3] = alpha[255]
+
+
 class GpuTexture(Owner):
     """A `Texture` as a sampled, mipmapped device image: ``image`` (its ``view`` covers every
     level) and ``level_views`` (one per level, UNORM for an sRGB image).
@@ -116,12 +164,15 @@ class GpuTexture(Owner):
         kernels: TextureKernels,
         blit: bool = True,
         import_host: bool = True,
+        host_convert: bool = True,
     ) -> None:
         """``blit``: halve levels by a linear blit where both axes halve exactly (where the
         format allows it), the compute kernel otherwise (False: the kernel always).
         ``import_host``: read the texture's pixels in place where the device can import
         host memory (`HostBuffer`; the pixels must not change until the upload has run),
-        else through a staging copy (False: always the copy)."""
+        else through a staging copy (False: always the copy). ``host_convert``: 8-bit
+        pixels that need converting are converted on the host, into the staging buffer
+        (`host_tables`; False: by ``texture_convert.comp``)."""
         self.device = device
         self.import_host = import_host
         self.texture = texture
@@ -166,21 +217,32 @@ class GpuTexture(Owner):
         # conversion, then each level) cheap under a CPU driver (host_memory).
         req = vk.vkGetImageMemoryRequirements(device.device, image.image)
         advise_device_memory(device, image.memory, int(req.size), req.memoryTypeBits)
-        self._stage(np.ascontiguousarray(texture.pixels), f"{image.name} staging")
+        self.host_converted = False  # the device texels made on the host (`host_tables`)
+        self._stage(np.ascontiguousarray(texture.pixels), f"{image.name} staging", host_convert)
 
-    def _stage(self, host: np.ndarray, name: str) -> None:
+    def _stage(self, host: np.ndarray, name: str, host_convert: bool) -> None:
         """``staging``: the host texels as a buffer the upload reads, the array's own pages
-        where the device can import them (no copy), else a new buffer holding a copy."""
+        where the device can import them (no copy), else a new buffer holding a copy, or
+        the device texels written straight into it (`host_tables`)."""
         usage = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-        if self.import_host and HostBuffer.importable(self.device, host):
+        tables = host_tables(self.texture) if host_convert and not self.direct else None
+        if tables is None and self.import_host and HostBuffer.importable(self.device, host):
             self.staging = self._upload_only.own(HostBuffer(self.device, host, usage, name=name))
             return
+        info = format_info(self.texture.format)
+        t = self.texture
+        size = t.width * t.height * info.texel_bytes if tables is not None else host.nbytes
         staging = self.staging = self._upload_only.own(
-            Buffer(self.device, (host.nbytes + 3) // 4 * 4, usage, name=name)
+            Buffer(self.device, (size + 3) // 4 * 4, usage, name=name)
         )
         if self.device.info.device_type == "cpu":  # malloc'd pages (host_memory)
             advise_huge_pages(staging.bytes.ctypes.data, staging.size)
-        staging.write(host)
+        if tables is None:
+            staging.write(host)
+            return
+        texels = staging.view(info.dtype, (t.height, t.width, 4))
+        write_texels(texels, host, *tables)
+        self.host_converted = True
 
     @property
     def staging_offset(self) -> int:
@@ -191,7 +253,7 @@ class GpuTexture(Owner):
     def direct(self) -> bool:
         """Whether the host bytes are the device texels (one copy, no conversion pass)."""
         t = self.texture
-        return (
+        return self.host_converted or (
             t.channels == 4
             and t.pixels.dtype == format_info(t.format).dtype
             and transfer_of(t) == TRANSFER_NONE
