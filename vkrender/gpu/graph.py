@@ -27,11 +27,11 @@ from typing import Protocol
 
 from ..errors import GraphError
 from ._vk import vk
-from .commands import TimestampQueries, one_shot
+from .commands import CommandBuffer, TimestampQueries, one_shot
 from .device import Device
 from .formats import format_name
 from .memory import Buffer, Image
-from .ownership import Owner
+from .ownership import Owner, closed_on_error
 
 Resource = Image | Buffer
 
@@ -475,12 +475,29 @@ def run_once(
     image is left in the layout of its last use, and its ``layout`` attribute says which,
     so a later frame may take it as an input. ``timer``: GPU timestamps per label, read
     with ``timer.read_ms()`` afterwards."""
+    with submit_once(device, passes, inputs, timer):
+        pass  # closing the command buffer waits for it
+
+
+def submit_once(
+    device: Device,
+    passes: Sequence[Pass],
+    inputs: Sequence[Resource] = (),
+    timer: PassTimer | None = None,
+) -> CommandBuffer:
+    """`run_once` without the wait: the frame is recorded and submitted, and its command
+    buffer returned still running, so the host can work (compile pipelines) meanwhile.
+    Closing the buffer waits for it; until then the passes' resources must stay alive
+    and a frame that reads what they write must be submitted after it (one queue)."""
     graph = FrameGraph(device, passes, inputs, timer=timer)
-    with one_shot(device) as cmd:
-        graph.record(cmd)
+    with closed_on_error(CommandBuffer(device)) as commands:
+        graph.record(commands.begin(one_time=True))
+        commands.end()
+        commands.submit()
     for u in (u for uses in graph._uses for u in uses):
         if isinstance(u.resource, Image) and id(u.resource) not in graph._input_ids:
             u.resource.layout = graph.final_layouts[id(u.resource)]
+    return commands
 
 
 def _emit(cmd: object, b: _Barrier) -> None:

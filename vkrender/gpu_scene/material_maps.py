@@ -22,8 +22,9 @@ import numpy as np
 
 from ..glsl_constants import checked_ids
 from ..gpu import layouts
+from ..gpu.commands import CommandBuffer
 from ..gpu.device import Device
-from ..gpu.graph import Pass, Use, layout_of, run_once
+from ..gpu.graph import Pass, Resource, Use, layout_of, submit_once
 from ..gpu.memory import Image
 from ..gpu.ownership import Owner
 from ..gpu.pipelines import DescriptorSet, PipelineLayout
@@ -98,9 +99,10 @@ def scene_has_maps(materials: Sequence[Material]) -> bool:
 
 class MaterialMaps(Owner):
     """Every texture of ``materials`` uploaded (converted and mipmapped on the GPU, in one
-    submission), one VkSampler per distinct `Sampler`, and the groups of materials that
-    share maps, sampler, alpha cutoff and occlusion strength. ``mask``: bit i set when some
-    material has map i; ``alpha_mask``: some material can be cut out (`Material.cuts_out`)."""
+    submission, waited for by `wait_uploaded`), one VkSampler per distinct `Sampler`, and
+    the groups of materials that share maps, sampler, alpha cutoff and occlusion strength.
+    ``mask``: bit i set when some material has map i; ``alpha_mask``: some material can be
+    cut out (`Material.cuts_out`)."""
 
     def __init__(self, device: Device, materials: Sequence[Material]) -> None:
         self.device = device
@@ -131,9 +133,32 @@ class MaterialMaps(Owner):
                         passes += gpu.upload_passes()
                         inputs += gpu.inputs()
                 self.group(m)
-            run_once(device, passes, inputs)
-            for gpu in self._all():
-                gpu.release_staging()
+            # Recorded when submitted (`submit_upload`), not waited for: the pipelines the
+            # frame needs compile on the host while lavapipe's queue converts and mipmaps.
+            self._upload: tuple[list[Pass], list[Resource]] | None = (passes, inputs)
+            self._uploading: CommandBuffer | None = None
+            self.defer(self.wait_uploaded)  # first on close: before staging and images go
+
+    def submit_upload(self) -> None:
+        """Submit the maps' upload now without waiting for it (once). `PreparedScene` calls
+        it after its other set-up work, which waits for the queue (`run_once`) and would
+        wait for the upload too."""
+        if self._upload is not None:
+            passes, inputs = self._upload
+            self._upload = None
+            self._uploading = self.own(submit_once(self.device, passes, inputs))
+
+    def wait_uploaded(self) -> None:
+        """Finish the maps' upload (submitted here if it was not) and free its staging
+        buffers. Every way to the maps' images (`images`, `uses`: what a frame that
+        samples them takes) calls it first."""
+        self.submit_upload()
+        if self._uploading is None:
+            return
+        uploading, self._uploading = self._uploading, None
+        uploading.close()
+        for gpu in self._all():
+            gpu.release_staging()
 
     def _all(self) -> list[GpuTexture]:
         return [self.placeholder, *self.textures.values()]
@@ -155,7 +180,8 @@ class MaterialMaps(Owner):
         return self.groups[group][2]
 
     def images(self) -> list[Image]:
-        """Every map's image (inputs of the frames that sample them)."""
+        """Every map's image (inputs of the frames that sample them), uploaded."""
+        self.wait_uploaded()
         out = []
         for gpu in self._all():
             assert gpu.image is not None

@@ -51,3 +51,5 @@ class PreparedScene(SceneBuffers):
         self.features.update(self.shadows.features())
         self.features.update(self.environment.features())
         self.features.update(fog_constants(scene.fog, scene.lights))
+        if self.maps is not None:  # last: the set-up work above waits for the queue
+            self.maps.submit_upload()
