@@ -8,9 +8,12 @@ kept; a map that disagrees is dropped with a note, never the file.
 
 from __future__ import annotations
 
+import io
 import json
 import math
+import os
 import tempfile
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -18,11 +21,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import SceneFileError
 from ..options import Filter, MipmapMode, WrapMode
 from ..scene.geometry import Mesh
 from ..scene.materials import Material
 from ..scene.texture import Sampler, Texture, TextureFileError, read_image
-from .gltf_accessors import GltfDocument
+from .gltf_accessors import MAX_DECODED_BYTES, GltfDocument
 
 # glTF sampler enums (OpenGL's) → vkrender.Sampler fields.
 MAG_FILTERS: dict[int, Filter] = {9728: "nearest", 9729: "linear"}
@@ -57,10 +61,16 @@ class MaterialReader:
     def __init__(self, doc: GltfDocument) -> None:
         self.doc = doc
         self._images: dict[int, np.ndarray] = {}
+        # Images being decoded (`prefetch`): the file or bytes and the decode's future.
+        self._decoding: dict[int, tuple[Path | bytes, Future[np.ndarray]]] = {}
+        self._prefetched = False
         self._materials: dict[int, tuple[Material, MeshNeeds]] = {}
 
     def material(self, index: int | None) -> tuple[Material, MeshNeeds]:
         """The material and what its meshes need (`MeshNeeds`)."""
+        if not self._prefetched:  # the first material the load asks for: decode ahead
+            self._prefetched = True
+            self.prefetch()
         if index is None:
             default = Material.metallic_roughness((1.0, 1.0, 1.0), 1.0, 1.0, "glTF default")
             return default, MeshNeeds()
@@ -278,36 +288,107 @@ class MaterialReader:
         if not isinstance(index, int) or not 0 <= index < len(images):
             raise self.doc.fail(f"{what}: image {index} does not exist ({len(images)} images)")
         if index not in self._images:
-            pixels = self._read_image(images[index], f"image {index}")
-            self.doc.charge(pixels.nbytes, f"image {index}")  # its side was checked before
+            label = f"image {index}"
+            early = self._decoding.pop(index, None)
+            source, decoded = early if early is not None else (self._source(index), None)
+            try:
+                pixels = decoded.result() if decoded is not None else _decode(source)
+            except TextureFileError as exc:
+                if isinstance(source, Path):
+                    raise self.doc.fail(f"{label}: {exc}") from None
+                reason = str(exc).split(":", 1)[-1].strip() if ":" in str(exc) else str(exc)
+                raise self.doc.fail(f"{label} (embedded): {reason}") from None
+            self.doc.charge(pixels.nbytes, label)  # its side was checked before
             self._images[index] = pixels
         return self._images[index]
 
-    def _read_image(self, img: Any, label: str) -> np.ndarray:
+    def _source(self, index: int) -> Path | bytes:
+        """Image ``index``'s file (checked by the policy) or its embedded bytes."""
+        img, label = (self.doc.gltf.images or [])[index], f"image {index}"
         if img.uri is not None and not img.uri.startswith("data:"):
-            file = self.doc.uri_file(img.uri, label, image=True)
-            try:
-                return read_image(file)
-            except TextureFileError as exc:
-                raise self.doc.fail(f"{label}: {exc}") from None
+            return self.doc.uri_file(img.uri, label, image=True)
         if img.uri is not None:
-            data = self.doc.uri_bytes(img.uri, label)
-        elif img.bufferView is not None:
-            data = self.doc.view_bytes(img.bufferView, label)
-        else:
-            raise self.doc.fail(f"{label} has neither uri nor bufferView")
-        return self._decode(data, label)
+            return self.doc.uri_bytes(img.uri, label)
+        if img.bufferView is not None:
+            return self.doc.view_bytes(img.bufferView, label)
+        raise self.doc.fail(f"{label} has neither uri nor bufferView")
 
-    def _decode(self, data: bytes, what: str) -> np.ndarray:
-        """Embedded image bytes through the texture file reader (same formats and checks)."""
-        with tempfile.TemporaryDirectory() as tmp:
-            file = Path(tmp) / "embedded"
-            file.write_bytes(data)
+    def prefetch(self) -> None:
+        """Decode every image the materials of the document's meshes read (called with the
+        first `material` the load asks for) in threads, up to one a core: Pillow releases
+        the GIL while it decodes PNG and JPEG, so the decodes share the cores. `image`
+        takes the pixels. An image whose bytes cannot be had is left to `image`, which
+        reports it then, so errors come in the same order as without."""
+        try:
+            listed = _material_images(self.doc.gltf)
+        except (TypeError, AttributeError, ValueError):
+            return  # a malformed material: the load reports it where it reads it
+        wanted = [i for i in listed if i not in self._images]
+        sources: dict[int, Path | bytes] = {}
+        budget = MAX_DECODED_BYTES - self.doc.decoded  # no more decoded ahead than allowed
+        for index in wanted:
             try:
-                return read_image(file)
-            except TextureFileError as exc:
-                reason = str(exc).split(":", 1)[-1].strip() if ":" in str(exc) else str(exc)
-                raise self.doc.fail(f"{what} (embedded): {reason}") from None
+                source = self._source(index)
+            except SceneFileError:
+                continue
+            budget -= _decoded_size(source)
+            if budget < 0:
+                break
+            sources[index] = source
+        if len(sources) < 2:
+            return
+        with ThreadPoolExecutor(min(len(sources), os.cpu_count() or 1)) as pool:
+            for index, source in sources.items():
+                self._decoding[index] = (source, pool.submit(_decode, source))
+            # Leaving the block waits for the decodes: the document's load needs them all.
+
+
+def _decode(source: Path | bytes) -> np.ndarray:
+    """An image file, or embedded image bytes, through the texture file reader (the same
+    formats and checks); raises `TextureFileError`."""
+    if isinstance(source, Path):
+        return read_image(source)
+    with tempfile.TemporaryDirectory() as tmp:
+        file = Path(tmp) / "embedded"
+        file.write_bytes(source)
+        return read_image(file)
+
+
+def _decoded_size(source: Path | bytes) -> int:
+    """The bytes an image decodes to, from its header (a bound for 8-bit data read as 16
+    bits); an image Pillow cannot open counts as nothing (its decode reports it)."""
+    from PIL import Image
+
+    try:
+        with Image.open(source if isinstance(source, Path) else io.BytesIO(source)) as im:
+            return im.width * im.height * 4 * 2
+    except Exception:  # whatever it is, the decode says it
+        return 0
+
+
+def _material_images(gltf: Any) -> list[int]:
+    """The images (by index) that the materials of the document's mesh primitives read."""
+    materials, textures = gltf.materials or [], gltf.textures or []
+    used = sorted(
+        {
+            p.material
+            for mesh in gltf.meshes or []
+            for p in mesh.primitives or []
+            if isinstance(p.material, int) and 0 <= p.material < len(materials)
+        }
+    )
+    out: list[int] = []
+    for index in used:
+        gm = materials[index]
+        pbr = gm.pbrMetallicRoughness
+        infos = [pbr.baseColorTexture, pbr.metallicRoughnessTexture] if pbr else []
+        for info in [*infos, gm.normalTexture, gm.emissiveTexture, gm.occlusionTexture]:
+            tex = getattr(info, "index", None)
+            if isinstance(tex, int) and 0 <= tex < len(textures):
+                source = textures[tex].source
+                if isinstance(source, int) and source not in out:
+                    out.append(source)
+    return out
 
 
 ROLE_NAMES = {
