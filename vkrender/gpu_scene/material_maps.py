@@ -121,7 +121,7 @@ class MaterialMaps(Owner):
                 )
             )
             passes: list[Pass] = list(self.placeholder.upload_passes())
-            inputs = list(self.placeholder.inputs())
+            inputs: list[Resource] = list(self.placeholder.inputs())
             for m in materials:
                 for slot, tex in enumerate(m.textures):
                     if tex is None:

@@ -7,7 +7,9 @@ the array does not allow that from a staging copy. Where they already are the de
 format's texels (RGBA of the format's own type, no sRGB conversion) one
 ``vkCmdCopyBufferToImage`` writes mip 0 (`UploadPass`); otherwise ``texture_convert.comp``
 reads the staging buffer and writes mip 0 (unsigned normalised integers, float16/32, 1-4
-channels, sRGB decode or encode). Mips: ``texture_mip.comp`` once per level, each level the
+channels, sRGB decode or encode), except for 8-bit texels, which a byte table converts on
+the host straight into the staging buffer (`host_tables`: RGB into RGBA, sRGB into 16-bit
+linear; one copy then writes mip 0, in half the kernel's time on lavapipe). Mips: ``texture_mip.comp`` once per level, each level the
 area-weighted mean of the level above (`vkrender.scene.texture` for the rule); sRGB levels are
 averaged in linear space. An ``rgba8_srgb`` image is made ``MUTABLE_FORMAT`` with
 ``EXTENDED_USAGE`` so that the conversion and the mip passes read and write it through
