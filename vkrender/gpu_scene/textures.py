@@ -9,11 +9,12 @@ format's texels (RGBA of the format's own type, no sRGB conversion) one
 reads the staging buffer and writes mip 0 (unsigned normalised integers, float16/32, 1-4
 channels, sRGB decode or encode), except for 8-bit texels, which a byte table converts on
 the host straight into the staging buffer (`host_tables`: RGB into RGBA, sRGB into 16-bit
-linear; one copy then writes mip 0, in half the kernel's time on lavapipe). Mips: ``texture_mip.comp`` once per level, each level the
-area-weighted mean of the level above (`vkrender.scene.texture` for the rule); sRGB levels are
-averaged in linear space. An ``rgba8_srgb`` image is made ``MUTABLE_FORMAT`` with
-``EXTENDED_USAGE`` so that the conversion and the mip passes read and write it through
-``rgba8`` (UNORM) views: sRGB formats have no storage support.
+linear; one copy then writes mip 0, in half the kernel's time on lavapipe). Mips:
+``texture_mip.comp`` once per level, each level the area-weighted mean of the level above
+(`vkrender.scene.texture` for the rule); sRGB levels are averaged in linear space. An
+``rgba8_srgb`` image is made ``MUTABLE_FORMAT`` with ``EXTENDED_USAGE`` so that the
+conversion and the mip passes read and write it through ``rgba8`` (UNORM) views: sRGB
+formats have no storage support.
 
 Mips where both axes halve exactly (every level of a power-of-two texture) are linear
 ``vkCmdBlitImage`` calls instead of the kernel (the 2×2 mean, in linear space for sRGB;
