@@ -322,6 +322,13 @@ def _other_row(r: dict) -> str | None:
             + ", ".join(f"{k} {v:.1f}" for k, v in r["gpu_ms"].items())
             + f", host {r['host_ms']:.1f})"
         )
+    if "first_frame_ms" in r:
+        phases = ("load", "renderer", "maps", "pipelines", "upload_wait", "draw")
+        return (
+            f"{head} first frame {r['first_frame_ms']:.0f} ms ("
+            + ", ".join(f"{p} {r[p + '_ms']:.0f}" for p in phases)
+            + f"; import {r['import_ms']:.0f}, process cpu {r['cpu_ms']:.0f})"
+        )
     if "write_ms_per_frame" in r:
         return (
             f"{head} {r['frames_per_s']:.0f} frames/s of "
