@@ -9,8 +9,10 @@ numpy copy; BRDF evaluator throughput on 2^20 samples; the depth pyramid built b
 occlusion culling at ``--occlusion-size``; the cube-map methods on ``cube-room``; upload +
 mips of a 4096² RGBA8 texture against a numpy copy, and ``spheres-1080p-textured`` against
 the untextured workload; forward with each MSAA count the device offers against one sample a
-pixel; deferred with each screen-space AO method against none; each AOV alone and all four
-against the colour-only frame, forward and deferred (`vkrender.benchmarks.aov_bench`);
+pixel; the first frame of a glTF file with five 2048² PNG maps, by phase, each run a new
+process (`vkrender.benchmarks.first_frame`); deferred with each screen-space AO method
+against none; each AOV alone and all four against the colour-only frame, forward and
+deferred (`vkrender.benchmarks.aov_bench`);
 ``spheres-1080p`` and a sun under an exponential height fog against the same frames without
 fog (`vkrender.benchmarks.media`), and with a planar mirror and with water against neither;
 ``--batch-frames`` frames of ``--batch-size`` rendered sequentially against ``vkrender
@@ -43,6 +45,7 @@ MICRO = (
     "hiz",
     "occlusion",
     "textures",
+    "first-frame",
     "shadows",
     "ibl",
     "fog",
@@ -96,7 +99,14 @@ def _workload_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--frames", type=int, default=20, help="timed frames per result (>= 1)")
     p.add_argument("--warmup", type=int, default=2)
-    p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    p.add_argument(
+        "--variants",
+        nargs="*",
+        choices=VARIANTS,
+        default=list(VARIANTS),
+        help="variants of the workload to run (none: --variants with no names, for "
+        "micro-benchmarks alone)",
+    )
     p.add_argument(
         "--micro",
         nargs="*",
@@ -153,6 +163,20 @@ def _micro_arguments(p: argparse.ArgumentParser) -> None:
         type=_size,
         default=(1280, 720),
         help="size of the occlusion-culling micro-benchmark (occluded-city)",
+    )
+    p.add_argument(
+        "--first-frame-side",
+        type=int,
+        default=2048,
+        help="side of the first-frame micro-benchmark's five PNG maps (default 2048, "
+        "DamagedHelmet's)",
+    )
+    p.add_argument(
+        "--first-frame-runs",
+        type=int,
+        default=2,
+        help="warm-cache runs of the first-frame micro-benchmark, each a new process "
+        "(default 2; one cold run comes first)",
     )
     p.add_argument(
         "--batch-size",
