@@ -319,7 +319,7 @@ class PreparedFrame(Prepared):
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
         if self.aov is not None:
-            passes += self.aov.passes()
+            passes, inputs = passes + self.aov.passes(), inputs + self.aov.inputs()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()

@@ -10,7 +10,7 @@ layout(set = 0, binding = 3, std140) uniform ViewBlock {
     mat4 world_to_view;  // world → view (right-handed, looking down -Z)
     vec4 eye;            // xyz camera position (world)
     vec4 proj;           // x = P[0][0], y = P[1][1] (signed), z = near, w = far
-    uvec4 size;          // x, y = viewport size in pixels
+    uvec4 size;          // x, y = viewport size in pixels; z = 1: orthographic projection
 } view;
 
 #endif

@@ -75,7 +75,7 @@ class ViewBuffer(Owner):
         c["world_to_view"][0] = gl_matrix(view)
         c["eye"][0] = (*np.asarray(eye, dtype=np.float64), 1.0)
         c["proj"][0] = (proj[0, 0], proj[1, 1], near, far)
-        c["size"][0] = (w, h, 0, 0)
+        c["size"][0] = (w, h, int(proj[3, 3] == 1.0), 0)  # z: 1 for an orthographic view
 
     def eye(self) -> tuple[float, float, float]:
         """The camera position last set (world)."""

@@ -36,10 +36,10 @@ import numpy as np
 
 from ..gpu._vk import vk
 from ..gpu.device import Device
-from ..gpu.graph import Pass, Use, layout_of
-from ..gpu.memory import Image
+from ..gpu.graph import Pass, Resource, Use, layout_of
+from ..gpu.memory import Buffer, Image
 from ..gpu.ownership import Owner
-from ..gpu.passes import ComputePass
+from ..gpu.passes import ComputePass, LeavePass
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, PipelineCache
 from ..gpu.readback import Readback
 from ..gpu.samplers import Sampler
@@ -116,48 +116,80 @@ class SurfacePass(Owner):
         return [imgs["normal"], imgs["instance"], imgs["depth"]]
 
 
-NORMALS_GROUP = 8  # aov_normals.comp's workgroup is NORMALS_GROUP × NORMALS_GROUP
+AOV_GROUP = 8  # lib/aov_surfaces.glsl's workgroup is AOV_GROUP × AOV_GROUP
+SURFACE_WORDS = {"z_depth": 1, "normals": 3, "instance_ids": 1}
+"""The 32-bit words a pixel of each AOV the surface pass writes takes."""
 
 
-class NormalsDecode(Owner):
-    """The normals AOV decoded on the device (glsl/aov_normals.comp): the G-buffer's
-    ``depth`` and octahedral ``normal`` into an RGBA32F image of unit normals (0 where no
-    surface) that the readback copies; decoding on the host cost ~0.5-1.7 s at 1080p."""
+class SurfaceAovs(Owner):
+    """The frame's z_depth, normals and instance ids (those asked) made by one compute pass
+    (glsl/aov_surfaces.comp) from a depth, an octahedral normal and an instance-record
+    target, written into one host-visible buffer: the host copies each out once, with
+    nothing to decode, convert or mask."""
 
-    def __init__(self, device: Device, depth: Image, normal: Image) -> None:
-        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
-        self.image = self.own(
-            Image(
-                device,
-                normal.width,
-                normal.height,
-                vk.VK_FORMAT_R32G32B32A32_SFLOAT,
-                usage,
-                name="normals",
-            )
-        )
+    def __init__(
+        self,
+        device: Device,
+        aovs: tuple[str, ...],
+        images: tuple[Image, Image, Image],
+        view: ViewBuffer,
+        scene_index: np.ndarray,
+    ) -> None:
+        """``images``: depth, normal, instance (one sample, or multisampled: then sample 0
+        of each is read)."""
+        depth, normal, instance = images
+        self.shape = (depth.height, depth.width)
+        pixels = depth.width * depth.height
+        self.offsets: dict[str, int] = {}
+        words = 0
+        for name, size in SURFACE_WORDS.items():
+            if name in aovs:
+                self.offsets[name] = words
+                words += size * pixels
+        storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        self.buffer = self.own(Buffer(device, 4 * words, storage, name="aovs"))
+        index = np.ascontiguousarray(scene_index, dtype=np.int32)
+        self.index = self.own(Buffer.from_array(device, index, storage, name="scene_index"))
+        stage = "aov_surfaces_ms.comp" if depth.samples > 1 else "aov_surfaces.comp"
+        spec = {
+            "AOV_Z": self.offsets.get("z_depth", -1),
+            "AOV_NORMALS": self.offsets.get("normals", -1),
+            "AOV_IDS": self.offsets.get("instance_ids", -1),
+        }
+        self.pipeline = self.own(ComputePipeline(device, stage, spec))
         self.sampler = self.own(Sampler(device, "nearest"))
-        self.pipeline = self.own(ComputePipeline(device, "aov_normals.comp"))
         self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
-        for binding, img in (("g_depth", depth), ("g_normal", normal)):
+        for binding, img in zip(("g_depth", "g_normal", "g_instance"), images, strict=True):
             self.descriptors.write_image(
                 binding, img.view, layout_of("sampled", img), self.sampler.handle
             )
-        self.descriptors.write_image(
-            "out_normals", self.image.view, layout_of("storage_write", self.image)
-        )
-        groups = (-(-normal.width // NORMALS_GROUP), -(-normal.height // NORMALS_GROUP), 1)
+        self.descriptors.write_buffer("view", view.buffer)
+        self.descriptors.write_buffer("SceneIndex", self.index)
+        self.descriptors.write_buffer("Aovs", self.buffer)
+        groups = (-(-depth.width // AOV_GROUP), -(-depth.height // AOV_GROUP), 1)
         self.pass_ = ComputePass(
-            "aov_normals",
+            "aov_surfaces",
             self.pipeline,
             self.descriptors,
             [
-                Use(depth, "sampled"),
-                Use(normal, "sampled"),
-                Use(self.image, "storage_write", discard=True),
+                *(Use(img, "sampled") for img in dict.fromkeys(images)),
+                Use(view.buffer, "uniform"),
+                Use(self.index, "storage_read"),
+                Use(self.buffer, "storage_write"),
             ],
             groups=groups,
         )
+
+    def passes(self) -> list[Pass]:
+        """The compute pass, then the host's read of its buffer."""
+        return [self.pass_, LeavePass("aov_host", [Use(self.buffer, "host_read")])]
+
+    def read(self, name: str) -> np.ndarray:
+        """A new array of AOV ``name`` (one copy out of the mapped buffer)."""
+        h, w = self.shape
+        dtype = np.int32 if name == "instance_ids" else np.float32
+        shape = (h, w, 3) if name == "normals" else (h, w)
+        return self.buffer.view(dtype, shape, offset=4 * self.offsets[name]).copy()
 
 
 class AovOutputs(Owner):
@@ -175,17 +207,15 @@ class AovOutputs(Owner):
         """``depth``: the technique's frame depth (resolved with MSAA); ``gbuffer``: the
         deferred technique's targets by name, None for a forward frame."""
         self.aovs = options.aovs
-        self.scene_index = buffers.scene_index
         self.names = tuple(inst.name for inst in buffers.scene.instances)
         self.surface: SurfacePass | None = None
-        self.normals: NormalsDecode | None = None
+        self.surfaces: SurfaceAovs | None = None
         self.depth_readback: Readback | None = None
-        self.surface_readback: Readback | None = None
         device = renderer.device
         # Multisampled depth is the nearest sample's: z_depth takes the pixel centre's,
         # from the one-sample G-buffer pass, like the normals and ids.
         surfaces = any(a in SURFACE_AOVS for a in self.aovs) or (
-            "z_depth" in self.aovs and renderer.msaa > 1
+            "z_depth" in self.aovs and (renderer.msaa > 1 or gbuffer is not None)
         )
         if "z_depth" in self.aovs and not surfaces:
             self.depth_readback = self.own(Readback(device, [depth]))
@@ -194,43 +224,36 @@ class AovOutputs(Owner):
                 deferred = renderer._pass("deferred")
                 assert isinstance(deferred, DeferredPass)
                 self.surface = self.own(SurfacePass(deferred, buffers, view))
-                images = self.surface.images()
+                normal, instance, gdepth = self.surface.images()
             else:
-                images = [gbuffer["normal"], gbuffer["instance"], gbuffer["depth"]]
-            normal, instance, gdepth = images
-            if "normals" in self.aovs:
-                self.normals = self.own(NormalsDecode(device, gdepth, normal))
-            read = [instance, gdepth] + ([self.normals.image] if self.normals else [])
-            self.surface_readback = self.own(Readback(device, read))
+                normal, instance, gdepth = gbuffer["normal"], gbuffer["instance"], gbuffer["depth"]
+            wanted = tuple(a for a in self.aovs if a in SURFACE_WORDS)
+            self.surfaces = self.own(
+                SurfaceAovs(device, wanted, (gdepth, normal, instance), view, buffers.scene_index)
+            )
 
     def passes(self) -> list[Pass]:
-        """After the technique's passes: the forward frame's G-buffer pass, the copies."""
+        """After the technique's passes: the forward frame's G-buffer pass, the AOVs' pass
+        and copies."""
         passes: list[Pass] = [self.surface.pass_] if self.surface is not None else []
-        if self.normals is not None:
-            passes.append(self.normals.pass_)
-        for rb in (self.depth_readback, self.surface_readback):
-            if rb is not None:
-                passes += rb.passes()
+        if self.surfaces is not None:
+            passes += self.surfaces.passes()
+        if self.depth_readback is not None:
+            passes += self.depth_readback.passes()
         return passes
+
+    def inputs(self) -> list[Resource]:
+        """What the host writes for these passes: the record-to-instance map."""
+        return [self.surfaces.index] if self.surfaces is not None else []
 
     def decode(self, camera: Camera, color: np.ndarray) -> dict[str, np.ndarray]:
         """The AOVs of the last run as new arrays, by Frame field name."""
         out: dict[str, np.ndarray] = {}
         if self.depth_readback is not None:
             out["z_depth"] = z_depth(self.depth_readback.view("depth")[:, :, 0], camera)
-        if self.surface_readback is not None:
-            rb = self.surface_readback
-            depth = rb.view("depth")[:, :, 0]
-            covered = depth < 1.0
-            if "z_depth" in self.aovs:
-                out["z_depth"] = z_depth(depth, camera)
-            if "normals" in self.aovs:
-                out["normals"] = np.ascontiguousarray(rb.view("normals")[:, :, :3])
-            if "instance_ids" in self.aovs:
-                records = rb.view("instance")[:, :, 0]  # the background's 0 is masked below
-                ids = self.scene_index.take(records, mode="clip")
-                ids[~covered] = -1
-                out["instance_ids"] = ids
+        if self.surfaces is not None:
+            for name in self.surfaces.offsets:
+                out[name] = self.surfaces.read(name)
         if "alpha" in self.aovs:
             out["alpha"] = coverage(color)
         return out
@@ -238,20 +261,20 @@ class AovOutputs(Owner):
 
 def z_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
     """float32 (h, w) view-axis depth in scene units from Vulkan depth, 0 where it is 1
-    (no surface): the projection's depth mapping inverted (`Camera.linearize_depth`'s
-    formulas, in place)."""
-    n, f = camera.near, camera.far
-    z = np.asarray(depth, dtype=np.float64)  # float64: far from the camera f − d (f − n) cancels
-    z = z * -(f - n)
-    if camera.ortho_height is None:
-        z += f
-        np.divide(n * f, z, out=z)
+    (no surface): the projection's depth mapping inverted (`Camera.linearize_depth`), in
+    float32 in place. Perspective as ``n f / (n + (1 − d) (f − n))``: 1 − d is exact for
+    d in [0.5, 1], so nothing cancels near the far plane (lib/aov_surfaces.glsl's form)."""
+    n, f = np.float32(camera.near), np.float32(camera.far)
+    if camera.ortho_height is not None:
+        z = np.multiply(depth, f - n)
+        z += n
     else:
-        z -= n  # −(n + d (f − n))
-        np.negative(z, out=z)
-    out = z.astype(np.float32)
-    out[np.asarray(depth) >= 1.0] = 0.0
-    return out
+        z = np.subtract(np.float32(1.0), depth)
+        z *= f - n
+        z += n
+        np.divide(n * f, z, out=z)
+    z[depth >= 1.0] = 0.0
+    return z
 
 
 def coverage(color: np.ndarray) -> np.ndarray:
