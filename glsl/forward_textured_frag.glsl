@@ -2,7 +2,8 @@
 // its maps applied and its albedo × the vertex colour, the mapped normal, every light (as forward.frag's Phong path), plus
 // emission; with occlusion maps in the scene the indirect light scaled by the occlusion
 // factor (lib/shading.glsl's shade_occluded), with an alpha cutoff the alpha test.
-// Writes the display colour (location 0) and the linear radiance (location 1).
+// Writes the display colour (location 0) and the linear radiance (location 1); with VKR_AOV
+// also the AOV targets (lib/aov_outputs.glsl).
 // TRANSPARENT = 1: the pipeline of transparent draws, whose linear radiance carries the
 // opacity (the instance's, × the albedo map's alpha) as alpha and is blended "over" into the
 // linear target (forward_encode.frag encodes the display colour once, at the end).
@@ -10,6 +11,7 @@
 #include "lib/material_maps.glsl"
 #include "lib/shading.glsl"
 #include "lib/spec_ids.glsl"
+#include "lib/aov_outputs.glsl"
 
 layout(constant_id = SPEC_TRANSPARENT) const int TRANSPARENT = 0;
 
@@ -45,4 +47,5 @@ void main() {
     L = fog_apply(L, x);
     out_linear = vec4(L, alpha);
     out_color = display_color(L);
+    write_aovs(n, io_instance);
 }

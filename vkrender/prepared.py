@@ -212,7 +212,7 @@ class PreparedFrame(Prepared):
         self.buffers = self.own(PreparedScene(device, scene, options.bake_lights))
         self.view = self.own(ViewBuffer(device, renderer.width, renderer.height))
         self.binding = self.own(
-            self.pass_.bind(self.buffers, self.view, options.shading)
+            self.pass_.bind(self.buffers, self.view, options.shading, options)
             if isinstance(self.pass_, ForwardPass)
             else self.pass_.bind(
                 self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
@@ -241,7 +241,7 @@ class PreparedFrame(Prepared):
             gbuffer = (
                 self.binding.framebuffer.images
                 if isinstance(self.binding, DeferredBinding)
-                else None
+                else self.binding.aov_images
             )
             depth = renderer.targets(options.technique)["depth"]
             self.aov = self.own(

@@ -4,9 +4,7 @@
 //   normals       3 float unit world normal decoded from the octahedral target, 0 where none
 //   instance_ids  int    the instance record's place in scene.instances, -1 where none
 // Each at its word offset in `words` (a specialisation constant; -1 leaves it out). The
-// including stage defines AOV_SAMPLER / AOV_USAMPLER (sampler2D or sampler2DMS) and
-// AOV_FETCH_ARG (the lod, or sample 0: the G-buffer's one sample, or the forward pass's
-// sample 0, written for the fragment at the pixel centre).
+// targets are one-sample: the G-buffer's, or the forward pass's depth and AOV targets.
 #include "lib/normals.glsl"
 #include "lib/spec_ids.glsl"
 #include "lib/view.glsl"
@@ -16,9 +14,9 @@ layout(constant_id = SPEC_AOV_Z) const int AOV_Z = -1;
 layout(constant_id = SPEC_AOV_NORMALS) const int AOV_NORMALS = -1;
 layout(constant_id = SPEC_AOV_IDS) const int AOV_IDS = -1;
 
-layout(set = 0, binding = 0) uniform AOV_SAMPLER g_depth;
-layout(set = 0, binding = 1) uniform AOV_SAMPLER g_normal;
-layout(set = 0, binding = 2) uniform AOV_USAMPLER g_instance;
+layout(set = 0, binding = 0) uniform sampler2D g_depth;
+layout(set = 0, binding = 1) uniform sampler2D g_normal;
+layout(set = 0, binding = 2) uniform usampler2D g_instance;
 // binding 3: the view (lib/view.glsl): near, far, and size.z = 1 for orthographic.
 layout(set = 0, binding = 4, std430) readonly buffer SceneIndex { int scene_index[]; };
 layout(set = 0, binding = 5, std430) writeonly buffer Aovs { uint words[]; };
@@ -40,20 +38,20 @@ void main() {
         return;
     }
     uint i = uint(p.y * size.x + p.x);
-    float d = texelFetch(g_depth, p, AOV_FETCH_ARG).r;
+    float d = texelFetch(g_depth, p, 0).r;
     bool surface = d < 1.0;
     if (AOV_Z >= 0) {
         words[AOV_Z + i] = floatBitsToUint(surface ? view_depth(d) : 0.0);
     }
     if (AOV_NORMALS >= 0) {
-        vec3 n = surface ? oct_decode(texelFetch(g_normal, p, AOV_FETCH_ARG).rg) : vec3(0.0);
+        vec3 n = surface ? oct_decode(texelFetch(g_normal, p, 0).rg) : vec3(0.0);
         uint k = uint(AOV_NORMALS) + 3u * i;
         words[k] = floatBitsToUint(n.x);
         words[k + 1u] = floatBitsToUint(n.y);
         words[k + 2u] = floatBitsToUint(n.z);
     }
     if (AOV_IDS >= 0) {
-        int id = surface ? scene_index[texelFetch(g_instance, p, AOV_FETCH_ARG).r] : -1;
+        int id = surface ? scene_index[texelFetch(g_instance, p, 0).r] : -1;
         words[AOV_IDS + i] = uint(id);
     }
 }

@@ -29,6 +29,7 @@ from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import VERTEX_LAYOUT, textured_vertex_layout
 from ..gpu_scene.view import ViewBuffer
 from ..options import SHADING_MODES as SHADING_NAMES
+from ..options import RenderOptions
 from .display import Display
 from .msaa import Attachments, MsaaResolve, multisampled_attachments
 from .scene_pass import ScenePass, bind_scene, scene_inputs
@@ -39,6 +40,18 @@ SHADING_MODES = checked_ids(
 )
 LINEAR_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
+AOV_ATTACHMENTS = (
+    Attachment("aov_normal", vk.VK_FORMAT_R16G16_SNORM, then="sample"),
+    Attachment("aov_instance", vk.VK_FORMAT_R16_UINT, then="sample"),
+)
+"""The targets a one-sample forward pass with AOVs writes at locations 2 and 3
+(glsl/lib/aov_outputs.glsl): the octahedral normal and the instance record, as the G-buffer
+holds them."""
+AOV_STAGES = {
+    "forward.frag": "forward_aov.frag",
+    "forward_textured.frag": "forward_textured_aov.frag",
+    "forward_normal_mapped.frag": "forward_normal_mapped_aov.frag",
+}
 
 
 def output_attachments(output: FormatInfo) -> Attachments:
@@ -63,13 +76,15 @@ def forward_pipeline(
     key: tuple,
     display: Display,
     clip: tuple[float, ...] | None = None,
+    aovs: bool = False,
 ) -> GraphicsPipeline:
     """The forward pipeline of ``key`` (shading mode, the scene's features) for a render
     pass with the forward pass's attachments (colour, linear, depth): the forward pass's
     own, and with shading ``"transparent"`` the transparent draws, which deferred shading
     also draws after its lighting (`TransparentDraws`). ``clip``: the plane (n, d) of a
     mirror's reflected view (`vkrender.techniques.mirror`), Phong shading only: clipped
-    to n·x + d >= 0, front faces clockwise."""
+    to n·x + d >= 0, front faces clockwise. ``aovs``: the fragment stage that also writes
+    `AOV_ATTACHMENTS` (a render pass of `ForwardAovTargets`)."""
     shading, features = key[0], dict(key[1])
     stages = ["forward.vert", "forward.frag"]
     if clip is not None:
@@ -84,6 +99,8 @@ def forward_pipeline(
     tangents = textured and int(features["MATERIAL_MAPS"]) & NORMAL_MAP
     if shading == "transparent":  # transparent draws: blended into `linear`, over
         features["TRANSPARENT"] = 1
+    if aovs:
+        stages[-1] = AOV_STAGES[stages[-1]]
     state = GraphicsState(
         blend=(1,) if shading == "transparent" else (),
         masked=(0,) if shading == "transparent" else (),
@@ -92,7 +109,7 @@ def forward_pipeline(
         vertex=textured_vertex_layout(bool(tangents), "VERTEX_COLORS" in features)
         if textured
         else VERTEX_LAYOUT,
-        color_count=2,
+        color_count=2 + len(AOV_ATTACHMENTS) if aovs else 2,
         samples=render_pass.samples,
         spec={
             **({} if textured else {"SHADING": shading_mode(shading)}),  # textured: Phong
@@ -183,6 +200,47 @@ class TransparentDraws(Owner):
         return self.pipeline, self.scene_set, self.map_sets
 
 
+def writes_aovs(aovs: Sequence[str], samples: int, transparent: bool, culled: bool) -> bool:
+    """Whether a forward frame asking for ``aovs`` draws them in its own pass
+    (`ForwardAovTargets`): one sample a pixel, normals or instance ids asked; not with
+    transparent instances or occlusion culling, whose passes draw with the colour-only
+    pipelines. The others draw the G-buffer pass after theirs (`techniques.aovs`): with
+    MSAA a pixel's samples may hold several fragments, none of them at its centre."""
+    wanted = "normals" in aovs or "instance_ids" in aovs
+    return wanted and samples == 1 and not transparent and not culled
+
+
+class ForwardAovTargets(Owner):
+    """The forward pass with `AOV_ATTACHMENTS` besides its own: a render pass and
+    framebuffer that borrow the forward pass's images (so what reads those, the resolve,
+    the sky, a depth pyramid, sees the same frame) and own the AOV targets, and the
+    pipelines whose fragment stages write them. Made on a frame's first use of AOVs."""
+
+    def __init__(self, forward: ForwardPass) -> None:
+        self.forward = forward
+        rp, fb = forward.render_pass, forward.framebuffer
+        colors = [*rp.colors, *AOV_ATTACHMENTS]
+        self.render_pass = self.own(RenderPass(forward.device, colors, rp.depth))
+        self.framebuffer = self.own(
+            Framebuffer(self.render_pass, fb.width, fb.height, borrow=fb.images)
+        )
+        self.pipelines: PipelineCache[GraphicsPipeline] = self.own(PipelineCache(self._build))
+
+    def _build(self, key: tuple) -> GraphicsPipeline:
+        f = self.forward
+        return forward_pipeline(f.device, self.render_pass, key, f.display, aovs=True)
+
+    def images(self) -> dict[str, Image]:
+        """The targets lib/aov_surfaces.glsl reads, by the G-buffer's names: normal,
+        instance, depth."""
+        imgs = self.framebuffer.images
+        return {
+            "normal": imgs["aov_normal"],
+            "instance": imgs["aov_instance"],
+            "depth": imgs["depth"],
+        }
+
+
 class ForwardPass(Owner):
     """Render pass, framebuffer and one pipeline per shading mode, at one size and format;
     with ``samples`` > 1 multisampled, and the resolve that makes its outputs."""
@@ -213,6 +271,13 @@ class ForwardPass(Owner):
             )
         self.pipelines: PipelineCache[GraphicsPipeline] = self.own(PipelineCache(self._build))
         self._encode: DisplayEncode | None = None
+        self._aovs: ForwardAovTargets | None = None
+
+    def aov_targets(self) -> ForwardAovTargets:
+        """This pass with the AOV targets (made on first use)."""
+        if self._aovs is None:
+            self._aovs = self.own(ForwardAovTargets(self))
+        return self._aovs
 
     def encode_pass(self) -> DisplayEncode:
         """What frames with transparent materials add (made on first use): a render pass
@@ -227,10 +292,18 @@ class ForwardPass(Owner):
         return forward_pipeline(self.device, self.render_pass, key, self.display)
 
     def bind(
-        self, buffers: PreparedScene, view: ViewBuffer, shading: str = "phong"
+        self,
+        buffers: PreparedScene,
+        view: ViewBuffer,
+        shading: str = "phong",
+        options: RenderOptions | None = None,
     ) -> ForwardBinding:
-        """``buffers`` seen through ``view``, shaded in mode ``shading``."""
-        return ForwardBinding(self, buffers, view, shading)
+        """``buffers`` seen through ``view``, shaded in mode ``shading``; ``options``: the
+        frame's, whose AOVs are drawn in this pass where `writes_aovs` says so."""
+        written = options is not None and writes_aovs(
+            options.aovs, self.samples, bool(buffers.transparent), options.occlusion_culling
+        )
+        return ForwardBinding(self, buffers, view, shading, written)
 
     def outputs(self) -> list[Image]:
         """The frame's images: color, linear, depth (resolved, with MSAA)."""
@@ -253,8 +326,14 @@ class ForwardBinding(Owner):
     descriptor set and the frame-graph pass that draws it."""
 
     def __init__(
-        self, pass_: ForwardPass, buffers: PreparedScene, view: ViewBuffer, shading: str
+        self,
+        pass_: ForwardPass,
+        buffers: PreparedScene,
+        view: ViewBuffer,
+        shading: str,
+        aovs: bool = False,
     ) -> None:
+        """``aovs``: draw into `ForwardPass.aov_targets` too (`writes_aovs`)."""
         if buffers.maps is not None and shading != "phong":
             raise ValueError(
                 f"materials with texture maps are shaded per fragment; shading={shading!r} "
@@ -264,7 +343,10 @@ class ForwardBinding(Owner):
         self.view = view
         self.shading = shading
         self.map_sets: list[DescriptorSet] = []
-        self.pipeline = pass_.pipelines.borrow(self, PipelineCache.key(shading, buffers.features))
+        targets = pass_.aov_targets() if aovs else None
+        self.aov_images = targets.images() if targets is not None else None
+        pipelines = targets.pipelines if targets is not None else pass_.pipelines
+        self.pipeline = pipelines.borrow(self, PipelineCache.key(shading, buffers.features))
         self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
         bind_scene(self.descriptors, buffers, view)
         if buffers.maps is not None:
@@ -289,7 +371,7 @@ class ForwardBinding(Owner):
             self.encode = self.transparent.encode
         self.draw = ScenePass(
             "forward",
-            pass_.framebuffer,
+            targets.framebuffer if targets is not None else pass_.framebuffer,
             self.pipeline,
             self.descriptors,
             buffers,
