@@ -144,6 +144,54 @@ def test_colour_is_bit_identical_with_and_without_aovs(renderers, technique, sam
     assert plain.z_depth is None and plain.instance_ids is None
 
 
+@pytest.mark.parametrize(
+    ("samples", "options", "gbuffer"),
+    [(1, {}, False), (4, {}, True), (1, {"occlusion_culling": True}, True)],
+    ids=["own-pass", "msaa", "culled"],
+)
+def test_forward_draws_surface_aovs_in_its_own_pass_where_it_can(
+    renderers, samples, options, gbuffer
+) -> None:
+    """A one-sample forward frame writes normals and ids from its own pass (no G-buffer
+    pass); with MSAA or occlusion culling it draws the G-buffer pass after its own. Either
+    way the ids equal the ray-cast's off silhouettes and the normals are within 1e-3."""
+    r = renderers[samples]
+    with r.prepare(
+        spheres_scene(), CAMERA, aovs=("normals", "instance_ids"), **options
+    ) as prepared:
+        prepared.run()
+        frame = prepared.frame()
+        passes = prepared.gpu_ms()
+    assert ("aov_gbuffer" in passes) == gbuffer and "aov_surfaces" in passes
+    ids, _, normals = raycast(CAMERA)
+    inside = interior(ids)
+    np.testing.assert_array_equal(frame.instance_ids[inside], ids[inside])
+    surface = inside & (ids >= 0)
+    err = np.linalg.norm(frame.normals[surface] - normals[surface], axis=-1)
+    assert err.max() < 1e-3, err.max()
+
+
+@pytest.mark.parametrize("technique", ["forward", "deferred"])
+def test_normals_are_the_mapped_ones(renderers, technique) -> None:
+    """A floor with a constant tangent-space normal map n_t (the plane's tangent +X,
+    bitangent −Z, normal +Y): the normals AOV is n_t.x X + n_t.y (−Z) + n_t.z Y on every
+    covered pixel within 1e-3, from the forward pass's own targets and from the G-buffer."""
+    from vkrender.scene.texture import Texture
+
+    n_t = np.array([0.3, 0.45, 0.84])
+    n_t /= np.linalg.norm(n_t)
+    pixels = np.broadcast_to(np.r_[n_t * 0.5 + 0.5, 1.0], (4, 4, 4)).astype(np.float32)
+    scene = Scene()
+    scene.add(plane(6.0), Material(normal_texture=Texture(pixels)), name="floor")
+    scene.add_light(LIGHT)
+    frame = renderers[1].render(scene, CAMERA, technique=technique, aovs=("normals",))
+    covered = np.linalg.norm(frame.normals, axis=-1) > 0
+    assert covered.sum() > W * H // 4
+    expected = np.array([n_t[0], n_t[2], -n_t[1]])
+    err = np.linalg.norm(frame.normals[covered] - expected, axis=-1)
+    assert err.max() < 1e-3, err.max()
+
+
 def facing_plane(distance: float) -> Scene:
     """A 40×40 quad facing +Z at z = −distance (the camera at the origin looks down −Z)."""
     scene = Scene()
@@ -153,11 +201,15 @@ def facing_plane(distance: float) -> Scene:
 
 
 @pytest.mark.parametrize("ortho", [None, 3.0], ids=["perspective", "orthographic"])
-def test_plane_depth_and_point_cloud(renderers, ortho) -> None:
+@pytest.mark.parametrize(
+    "aovs", [("z_depth",), ("z_depth", "instance_ids")], ids=["host", "device"]
+)
+def test_plane_depth_and_point_cloud(renderers, ortho, aovs) -> None:
     """A plane 7.25 units away: z_depth is 7.25 within 1e-4 relative on every pixel, and
-    its point cloud lies in the plane z = −7.25 within 1e-4."""
+    its point cloud lies in the plane z = −7.25 within 1e-4. z_depth alone is linearised
+    on the host, beside the ids by the AOVs' compute pass."""
     camera = Camera(eye=(0, 0, 0), target=(0, 0, -1), ortho_height=ortho, near=0.5, far=50.0)
-    frame = renderers[1].render(facing_plane(7.25), camera, aovs=("z_depth",))
+    frame = renderers[1].render(facing_plane(7.25), camera, aovs=aovs)
     assert np.all(frame.z_depth > 0)
     np.testing.assert_allclose(frame.z_depth, 7.25, rtol=1e-4)
     points, colours = frame.point_cloud(camera)

@@ -3,23 +3,28 @@ only when a frame names it (`RenderOptions.aovs`), so a frame without them recor
 the work it did before.
 
 - ``z_depth``: camera-space depth along the view axis in scene units, 0 where no surface
-  (the OpenCV / pyrender depth map). Derived on the host from the depth buffer the frame
-  has anyway and the projection, exactly: perspective ``z = n f / (f − d (f − n))``,
-  orthographic ``z = n + d (f − n)`` (`Camera.linearize_depth`), at the pixel centre (with
-  MSAA or beside normals / ids, from the G-buffer pass below, not the nearest sample).
-  Cost alone, one sample: one D32F copy into the readback (8 MB at 1080p), a numpy pass.
+  (the OpenCV / pyrender depth map), from a depth buffer and the projection:
+  perspective ``z = n f / (n + (1 − d) (f − n))`` (`Camera.linearize_depth` rearranged so
+  nothing cancels near the far plane: float32 keeps the depth's precision), orthographic
+  ``z = n + d (f − n)``, at the pixel centre. Alone in a one-sample forward frame: one D32F
+  copy into the readback (8 MB at 1080p) and float32 numpy in place; otherwise written by
+  the surface pass below.
 - ``normals`` (world-space unit shading normals, after normal maps, 0 where no surface) and
-  ``instance_ids`` (the place in ``scene.instances``, −1 where no surface): deferred frames
-  decode their G-buffer (octahedral RG16 normals, R16 instance records mapped back to the
-  scene's order by `SceneBuffers.scene_index`; the background is told apart by the
-  G-buffer's depth, which every surface writes). Forward frames (MSAA or not) draw the
-  deferred technique's G-buffer pass after their own, one sample a pixel, so both come from
-  the surface at the pixel centre; that costs one more geometry pass without lighting.
-  The normals are decoded on the device (`NormalsDecode`, one compute pass into RGBA32F,
-  32 MB to copy at 1080p): the host's float64 decode took 1.7 s a 1080p frame. The ids are
-  one ``take`` on the host (~50 ms at 1080p).
-  Transparent instances are not in the G-buffer: these outputs show what is behind them.
-  Flat shading's face normals are not what the G-buffer holds (it interpolates).
+  ``instance_ids`` (the place in ``scene.instances``, −1 where no surface) come from an
+  octahedral RG16 normal and an R16 instance record per pixel: deferred frames' G-buffer;
+  one-sample forward frames' own pass, which writes both as two more targets
+  (`techniques.forward.ForwardAovTargets`, pipelines and targets made only for frames that
+  ask); forward frames with MSAA, transparent instances or occlusion culling draw the
+  deferred technique's G-buffer pass after their own (one more geometry pass, without
+  lighting). The background is told apart by the depth, which every surface writes.
+- One compute pass (`SurfaceAovs`, glsl/aov_surfaces.comp) makes those of the three asked
+  straight into a host-visible buffer: z_depth float32, the decoded unit normals as three
+  float32, the ids as int32 mapped through `SceneBuffers.scene_index` with −1 written on
+  the device; the host copies each out once (no image copy, decode, cast or mask there:
+  the host's float64 decode of the normals once took 1.7 s a 1080p frame).
+  Transparent instances are not drawn into these targets: these outputs show what is
+  behind them. Flat shading's normals in a forward frame are the face normals it lights
+  with; the G-buffer pass interpolates the vertex normals.
 - ``alpha``: the display colour's alpha as float32 coverage, with a transparent background
   (`Renderer(background="transparent")`): 0 exactly on background pixels, 1 on covered
   ones, the fraction of samples covered on multisampled edges. It costs nothing: the
@@ -66,7 +71,7 @@ class Renderer(Protocol):
 
 
 SURFACE_AOVS = ("normals", "instance_ids")
-"""The AOVs read from a G-buffer (forward frames draw one for them)."""
+"""The AOVs read from a G-buffer or a forward pass's AOV targets."""
 
 
 def check_aovs(renderer: Renderer, options: RenderOptions, instance_count: int) -> None:
@@ -84,8 +89,9 @@ def check_aovs(renderer: Renderer, options: RenderOptions, instance_count: int) 
 
 
 class SurfacePass(Owner):
-    """A forward frame's G-buffer for its surface AOVs: the deferred technique's G-buffer
-    pass (``deferred``'s pipelines and targets) drawn after the forward draws."""
+    """The G-buffer of a forward frame that cannot write its surface AOVs itself (MSAA,
+    transparent instances, occlusion culling: `techniques.forward.writes_aovs`): the
+    deferred technique's G-buffer pass (its pipelines and targets) after the forward draws."""
 
     def __init__(self, deferred: DeferredPass, buffers: PreparedScene, view: ViewBuffer) -> None:
         gbuffer = deferred.gbuffer
@@ -101,7 +107,7 @@ class SurfacePass(Owner):
         for ds in map_sets:
             self.own(ds)
         self.pass_ = ScenePass(
-            "aov_surfaces",
+            "aov_gbuffer",
             self.framebuffer,
             pipeline,
             self.descriptors,
@@ -205,7 +211,8 @@ class AovOutputs(Owner):
         gbuffer: dict[str, Image] | None,
     ) -> None:
         """``depth``: the technique's frame depth (resolved with MSAA); ``gbuffer``: the
-        deferred technique's targets by name, None for a forward frame."""
+        ``normal``, ``instance`` and ``depth`` targets the technique wrote (the deferred
+        G-buffer, a forward pass's AOV targets), None for a forward frame without them."""
         self.aovs = options.aovs
         self.names = tuple(inst.name for inst in buffers.scene.instances)
         self.surface: SurfacePass | None = None
@@ -213,7 +220,8 @@ class AovOutputs(Owner):
         self.depth_readback: Readback | None = None
         device = renderer.device
         # Multisampled depth is the nearest sample's: z_depth takes the pixel centre's,
-        # from the one-sample G-buffer pass, like the normals and ids.
+        # from the one-sample G-buffer pass, like the normals and ids. One-sample forward
+        # frames asking z_depth alone linearise their own depth on the host.
         surfaces = any(a in SURFACE_AOVS for a in self.aovs) or (
             "z_depth" in self.aovs and (renderer.msaa > 1 or gbuffer is not None)
         )

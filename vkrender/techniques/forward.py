@@ -5,7 +5,9 @@ Attachments, in fragment-output order: ``color`` (location 0, the chosen output 
 ``linear`` (location 1, RGBA32F radiance before clamping), then ``depth`` (D32F). The pass
 is independent of the scene's background: each bound scene clears to its own. With
 ``samples`` > 1 (MSAA) the pass renders ``linear`` and ``depth`` multisampled and
-`vkrender.techniques.msaa.MsaaResolve` makes the three outputs from them.
+`vkrender.techniques.msaa.MsaaResolve` makes the three outputs from them. A one-sample
+frame asking for normals or instance ids draws with `ForwardAovTargets`: the same images
+and two more targets for them (`AOV_ATTACHMENTS`), written by the same draws.
 """
 
 from __future__ import annotations
