@@ -11,7 +11,7 @@ import pytest
 from vkrender import Camera, Material, PointLight, Scene
 from vkrender.renderer import Renderer
 from vkrender.scene import plane, uv_sphere
-from vkrender.scene.transforms import rotate_x, translate
+from vkrender.scene.transforms import rotate_x, scale, translate
 
 W, H = 64, 48
 ALL = ("z_depth", "normals", "instance_ids", "alpha")
@@ -190,6 +190,49 @@ def test_normals_are_the_mapped_ones(renderers, technique) -> None:
     expected = np.array([n_t[0], n_t[2], -n_t[1]])
     err = np.linalg.norm(frame.normals[covered] - expected, axis=-1)
     assert err.max() < 1e-3, err.max()
+
+
+def test_ids_of_instances_drawn_out_of_the_scenes_order(renderers) -> None:
+    """Two instances of one sphere mesh around the floor (ball0, floor, ball1): the G-buffer
+    groups the sphere's instances, so its records are not in the scene's order, and the
+    ids are still places in ``scene.instances`` (equal to the ray-cast's off silhouettes)."""
+    sphere = uv_sphere(1.0, 192, 96)
+    scene = Scene()
+    (c0, r0), (c1, r1) = SPHERES
+    scene.add(sphere, Material(albedo=(0.8, 0.0, 0.1)), translate(c0) @ scale(r0), name="ball0")
+    scene.add(plane(6.0), Material(albedo=(0.5, 0.5, 0.5)), name="floor")
+    scene.add(sphere, Material(albedo=(0.8, 0.2, 0.1)), translate(c1) @ scale(r1), name="ball1")
+    scene.add_light(LIGHT)
+    ids, _, _ = raycast(CAMERA)
+    expected = np.array([1, 0, 2])[ids] * (ids >= 0) - (ids < 0)  # the ray-cast's order
+    inside = interior(ids)
+    for technique in ("forward", "deferred"):
+        frame = renderers[1].render(scene, CAMERA, technique=technique, aovs=("instance_ids",))
+        np.testing.assert_array_equal(frame.instance_ids[inside], expected[inside])
+
+
+def test_surface_aovs_of_an_odd_sized_frame(renderer) -> None:
+    """61×37 pixels (not a multiple of the four pixels an invocation of the AOVs' compute
+    pass makes): z_depth is the float64 linearisation of the frame's depth within 1e-5
+    relative, and the ids and unit normals cover exactly the pixels with a surface."""
+    r = renderer(61, 37)
+    frame = r.render(
+        spheres_scene(),
+        CAMERA,
+        technique="deferred",
+        readback=True,
+        aovs=("z_depth", "normals", "instance_ids"),
+    )
+    covered = frame.depth < 1.0
+    assert 0 < covered.sum() < covered.size
+    z_ref = CAMERA.linearize_depth(frame.depth)
+    np.testing.assert_allclose(frame.z_depth[covered], z_ref[covered], rtol=1e-5)
+    assert not frame.z_depth[~covered].any()
+    np.testing.assert_array_equal(frame.instance_ids >= 0, covered)
+    assert set(np.unique(frame.instance_ids).tolist()) == {-1, 0, 1, 2}
+    lengths = np.linalg.norm(frame.normals[covered], axis=-1)
+    np.testing.assert_allclose(lengths, 1.0, atol=1e-5)
+    assert not frame.normals[~covered].any()
 
 
 def facing_plane(distance: float) -> Scene:

@@ -122,7 +122,8 @@ class SurfacePass(Owner):
         return [imgs["normal"], imgs["instance"], imgs["depth"]]
 
 
-AOV_GROUP = 8  # lib/aov_surfaces.glsl's workgroup is AOV_GROUP × AOV_GROUP
+AOV_GROUP = 64  # lib/aov_surfaces.glsl's workgroup: 64 invocations of four pixels each
+MAX_GROUPS_X = 4096  # the dispatch's rows of groups, within every device's 65535
 SURFACE_WORDS = {"z_depth": 1, "normals": 3, "instance_ids": 1}
 """The 32-bit words a pixel of each AOV the surface pass writes takes."""
 
@@ -146,12 +147,13 @@ class SurfaceAovs(Owner):
         depth, normal, instance = images
         self.shape = (depth.height, depth.width)
         pixels = depth.width * depth.height
+        quads = -(-pixels // 4)  # the shader makes four pixels at a time, whole uvec4s
         self.offsets: dict[str, int] = {}
         words = 0
         for name, size in SURFACE_WORDS.items():
             if name in aovs:
                 self.offsets[name] = words
-                words += size * pixels
+                words += size * 4 * quads
         storage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
         self.buffer = self.own(Buffer(device, 4 * words, storage, name="aovs"))
         index = np.ascontiguousarray(scene_index, dtype=np.int32)
@@ -161,6 +163,7 @@ class SurfaceAovs(Owner):
             "AOV_Z": self.offsets.get("z_depth", -1),
             "AOV_NORMALS": self.offsets.get("normals", -1),
             "AOV_IDS": self.offsets.get("instance_ids", -1),
+            "AOV_REMAP": int(not np.array_equal(index, np.arange(len(index)))),
         }
         self.pipeline = self.own(ComputePipeline(device, stage, spec))
         self.sampler = self.own(Sampler(device, "nearest"))
@@ -172,7 +175,8 @@ class SurfaceAovs(Owner):
         self.descriptors.write_buffer("view", view.buffer)
         self.descriptors.write_buffer("SceneIndex", self.index)
         self.descriptors.write_buffer("Aovs", self.buffer)
-        groups = (-(-depth.width // AOV_GROUP), -(-depth.height // AOV_GROUP), 1)
+        needed = -(-quads // AOV_GROUP)
+        groups = (min(needed, MAX_GROUPS_X), -(-needed // MAX_GROUPS_X), 1)
         self.pass_ = ComputePass(
             "aov_surfaces",
             self.pipeline,
