@@ -416,7 +416,7 @@ class PreparedFrame(Prepared):
         if self.culling is not None:
             into.culling = self.culling.stats()
         if self.aov is not None:
-            for name, value in self.aov.decode(self.camera, into.color).items():
+            for name, value in self.aov.decode(self.camera, into.color, vars(into)).items():
                 setattr(into, name, value)
             into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()

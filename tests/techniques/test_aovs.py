@@ -162,6 +162,10 @@ def test_forward_draws_surface_aovs_in_its_own_pass_where_it_can(
         prepared.run()
         frame = prepared.frame()
         passes = prepared.gpu_ms()
+        arrays = (frame.normals, frame.instance_ids)
+        prepared.run()
+        prepared.frame(into=frame)  # the AOVs' arrays written over, not new ones
+    assert frame.normals is arrays[0] and frame.instance_ids is arrays[1]
     assert ("aov_gbuffer" in passes) == gbuffer and "aov_surfaces" in passes
     ids, _, normals = raycast(CAMERA)
     inside = interior(ids)

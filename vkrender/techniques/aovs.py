@@ -35,6 +35,7 @@ Each AOV a technique or renderer cannot give is refused by `check_aovs` before G
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Protocol
 
 import numpy as np
@@ -194,12 +195,17 @@ class SurfaceAovs(Owner):
         """The compute pass, then the host's read of its buffer."""
         return [self.pass_, LeavePass("aov_host", [Use(self.buffer, "host_read")])]
 
-    def read(self, name: str) -> np.ndarray:
-        """A new array of AOV ``name`` (one copy out of the mapped buffer)."""
+    def read(self, name: str, into: object = None) -> np.ndarray:
+        """AOV ``name`` copied out of the mapped buffer once: into ``into`` where it is an
+        array of its shape and type (an earlier frame's), else into a new array."""
         h, w = self.shape
         dtype = np.int32 if name == "instance_ids" else np.float32
         shape = (h, w, 3) if name == "normals" else (h, w)
-        return self.buffer.view(dtype, shape, offset=4 * self.offsets[name]).copy()
+        view = self.buffer.view(dtype, shape, offset=4 * self.offsets[name])
+        if isinstance(into, np.ndarray) and into.shape == shape and into.dtype == dtype:
+            np.copyto(into, view)
+            return into
+        return view.copy()
 
 
 class AovOutputs(Owner):
@@ -258,14 +264,19 @@ class AovOutputs(Owner):
         """What the host writes for these passes: the record-to-instance map."""
         return [self.surfaces.index] if self.surfaces is not None else []
 
-    def decode(self, camera: Camera, color: np.ndarray) -> dict[str, np.ndarray]:
-        """The AOVs of the last run as new arrays, by Frame field name."""
+    def decode(
+        self, camera: Camera, color: np.ndarray, into: Mapping[str, object] | None = None
+    ) -> dict[str, np.ndarray]:
+        """The AOVs of the last run by Frame field name: new arrays, or for the surface
+        AOVs the arrays of ``into`` (an earlier Frame's fields) written over, so a loop of
+        frames allocates none for them."""
+        into = into or {}
         out: dict[str, np.ndarray] = {}
         if self.depth_readback is not None:
             out["z_depth"] = z_depth(self.depth_readback.view("depth")[:, :, 0], camera)
         if self.surfaces is not None:
             for name in self.surfaces.offsets:
-                out[name] = self.surfaces.read(name)
+                out[name] = self.surfaces.read(name, into.get(name))
         if "alpha" in self.aovs:
             out["alpha"] = coverage(color)
         return out
