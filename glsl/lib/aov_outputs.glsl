@@ -1,6 +1,6 @@
 // The AOV targets the forward pass writes beside its colour when a one-sample frame asks
 // for normals or instance ids (vkrender/techniques/forward.py, AOV_ATTACHMENTS), in the
-// G-buffer's encodings, read with the pass's depth by lib/aov_surfaces.glsl:
+// G-buffer's encodings, read with the pass's depth by aov_surfaces.comp:
 //   location 2 aov_normal    RG16_SNORM  world shading normal, octahedral
 //   location 3 aov_instance  R16_UINT    instance record
 // Without VKR_AOV, write_aovs is nothing: the colour-only pipelines are unchanged.

@@ -60,10 +60,10 @@
 #define SPEC_SHADOW_CENTER_Y 579
 #define SPEC_SHADOW_CENTER_Z 580
 #define SPEC_SHADOW_RADIUS 581
-#define SPEC_AOV_Z 582             // lib/aov_surfaces.glsl: word offsets of the AOVs in the
+#define SPEC_AOV_Z 582             // aov_surfaces.comp: word offsets of the AOVs in the
 #define SPEC_AOV_NORMALS 583       // host buffer they are written to (-1: not asked)
 #define SPEC_AOV_IDS 584
-#define SPEC_AOV_REMAP 585          // lib/aov_surfaces.glsl: 0 where records are in the scene's order
+#define SPEC_AOV_REMAP 585          // aov_surfaces.comp: 0 where records are in the scene's order
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)

@@ -46,7 +46,13 @@ from ..gpu.graph import Pass, Resource, Use, layout_of
 from ..gpu.memory import Buffer, Image
 from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, LeavePass
-from ..gpu.pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline, PipelineCache
+from ..gpu.pipelines import (
+    ComputePipeline,
+    DescriptorSet,
+    GraphicsPipeline,
+    PipelineCache,
+    SpecValues,
+)
 from ..gpu.readback import Readback
 from ..gpu.samplers import Sampler
 from ..gpu_scene.material_maps import MAP_FEATURES
@@ -123,7 +129,7 @@ class SurfacePass(Owner):
         return [imgs["normal"], imgs["instance"], imgs["depth"]]
 
 
-AOV_GROUP = 64  # lib/aov_surfaces.glsl's workgroup: 64 invocations of four pixels each
+AOV_GROUP = 64  # glsl/aov_surfaces.comp's workgroup: 64 invocations of four pixels each
 MAX_GROUPS_X = 4096  # the dispatch's rows of groups, within every device's 65535
 SURFACE_WORDS = {"z_depth": 1, "normals": 3, "instance_ids": 1}
 """The 32-bit words a pixel of each AOV the surface pass writes takes."""
@@ -143,8 +149,7 @@ class SurfaceAovs(Owner):
         view: ViewBuffer,
         scene_index: np.ndarray,
     ) -> None:
-        """``images``: depth, normal, instance (one sample, or multisampled: then sample 0
-        of each is read)."""
+        """``images``: depth, normal, instance, one sample a pixel."""
         depth, normal, instance = images
         self.shape = (depth.height, depth.width)
         pixels = depth.width * depth.height
@@ -159,14 +164,13 @@ class SurfaceAovs(Owner):
         self.buffer = self.own(Buffer(device, 4 * words, storage, name="aovs"))
         index = np.ascontiguousarray(scene_index, dtype=np.int32)
         self.index = self.own(Buffer.from_array(device, index, storage, name="scene_index"))
-        stage = "aov_surfaces_ms.comp" if depth.samples > 1 else "aov_surfaces.comp"
-        spec = {
+        spec: SpecValues = {
             "AOV_Z": self.offsets.get("z_depth", -1),
             "AOV_NORMALS": self.offsets.get("normals", -1),
             "AOV_IDS": self.offsets.get("instance_ids", -1),
             "AOV_REMAP": int(not np.array_equal(index, np.arange(len(index)))),
         }
-        self.pipeline = self.own(ComputePipeline(device, stage, spec))
+        self.pipeline = self.own(ComputePipeline(device, "aov_surfaces.comp", spec))
         self.sampler = self.own(Sampler(device, "nearest"))
         self.descriptors = self.own(DescriptorSet(self.pipeline.layout))
         for binding, img in zip(("g_depth", "g_normal", "g_instance"), images, strict=True):
@@ -286,7 +290,7 @@ def z_depth(depth: np.ndarray, camera: Camera) -> np.ndarray:
     """float32 (h, w) view-axis depth in scene units from Vulkan depth, 0 where it is 1
     (no surface): the projection's depth mapping inverted (`Camera.linearize_depth`), in
     float32 in place. Perspective as ``n f / (n + (1 − d) (f − n))``: 1 − d is exact for
-    d in [0.5, 1], so nothing cancels near the far plane (lib/aov_surfaces.glsl's form)."""
+    d in [0.5, 1], so nothing cancels near the far plane (glsl/aov_surfaces.comp's form)."""
     n, f = np.float32(camera.near), np.float32(camera.far)
     if camera.ortho_height is not None:
         z = np.multiply(depth, f - n)

@@ -233,7 +233,7 @@ class ForwardAovTargets(Owner):
         return forward_pipeline(f.device, self.render_pass, key, f.display, aovs=True)
 
     def images(self) -> dict[str, Image]:
-        """The targets lib/aov_surfaces.glsl reads, by the G-buffer's names: normal,
+        """The targets glsl/aov_surfaces.comp reads, by the G-buffer's names: normal,
         instance, depth."""
         imgs = self.framebuffer.images
         return {
