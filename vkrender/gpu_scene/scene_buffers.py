@@ -30,6 +30,7 @@ from ..scene.lights import DirectionalLight, Light, PointLight, SpotLight
 from ..scene.materials import Color, Material
 from ..scene.scene import Instance, Scene
 from ..scene.transforms import normal_matrix
+from .draw_order import Run, front_to_back
 from .material_maps import MAP_SET, NORMAL_MAP, MaterialMaps, scene_has_maps
 
 VERTEX_DTYPE = np.dtype([("position", "<f4", 3), ("normal", "<f4", 3), ("uv", "<f4", 2)])
@@ -421,7 +422,7 @@ class SceneBuffers(Owner):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One `Draw` per group (``draws``), each mesh's vertices and indices once: the
         vertex, index (uint32) and instance arrays, in draw order."""
-        vertices, indices, records, draws = [], [], [], []
+        vertices, indices, records, draws, centres = [], [], [], [], []
         self._instance_draws: list[tuple[object, Draw]] = []
         bases: dict[int, tuple[int, int]] = {}  # mesh → (first vertex, first index)
         v_base = i_base = n_inst = 0
@@ -452,8 +453,12 @@ class SceneBuffers(Owner):
                 alone_draw = Draw(mesh.indices.size, 1, first_index, first_vertex, n_inst + j)
                 self._instance_draws.append((inst, alone_draw))
             records += [instance_record(inst) for inst in insts]
+            centre = np.append(mesh.positions.min(axis=0) + mesh.positions.max(axis=0), 2.0) / 2
+            centres += [(np.asarray(inst.transform) @ centre)[:3] for inst in insts]
             n_inst += len(insts)
         self.draws = draws
+        # Each instance record's bounding-box centre in the world (`draw_order`).
+        self.centres = np.array(centres, dtype=np.float64).reshape(-1, 3)
         self.instance_count = n_inst
         return (
             np.concatenate(vertices),
@@ -472,29 +477,33 @@ class SceneBuffers(Owner):
         layout: PipelineLayout | None = None,
         map_sets: Sequence[DescriptorSet] = (),
         transparent: bool = False,
-        eye: Sequence[float] = (0.0, 0.0, 0.0),
+        eye: Sequence[float] | None = None,
     ) -> None:
         """Bind vertex and index buffers and issue one instanced draw per mesh (per mesh
         and group of maps in a textured scene, binding the group's ``map_sets`` entry as
         set 1 of ``layout`` and pushing its DrawMaps constants; without ``layout``, geometry
-        only, as the shadow cubes draw it). ``transparent``: the transparent instances
-        instead of the opaque ones, back to front from ``eye``."""
+        only, as the shadow cubes draw it). With ``eye``, each mesh's opaque instances are
+        drawn nearest first (`draw_order.front_to_back`). ``transparent``: the transparent
+        instances instead of the opaque ones, back to front from ``eye`` (the origin if
+        None)."""
         vk.vkCmdBindVertexBuffers(cmd, 0, 2, [self.vertices.buffer, self.instances.buffer], [0, 0])
         vk.vkCmdBindIndexBuffer(cmd, self.indices.buffer, 0, vk.VK_INDEX_TYPE_UINT32)
         draws = [d for d in self.draws if d.transparent == transparent]
         if transparent:
-            e = np.asarray(eye, dtype=np.float64)
+            e = np.asarray(eye if eye is not None else (0.0, 0.0, 0.0), dtype=np.float64)
             draws.sort(key=lambda d: -float(np.linalg.norm(np.asarray(d.origin) - e)))
-        for d in draws:
-            if layout is not None:
+        if transparent or eye is None:
+            runs = [Run(d, d.first_instance, d.instance_count) for d in draws]
+        else:
+            runs = front_to_back(draws, self.centres, eye)
+        bound: Draw | None = None
+        for run in runs:
+            d = cast(Draw, run.draw)
+            if layout is not None and d is not bound:
                 self.bind_maps(cmd, d, layout, map_sets)
+                bound = d
             vk.vkCmdDrawIndexed(
-                cmd,
-                d.index_count,
-                d.instance_count,
-                d.first_index,
-                d.vertex_offset,
-                d.first_instance,
+                cmd, d.index_count, run.count, d.first_index, d.vertex_offset, run.first
             )
 
     def bind_maps(

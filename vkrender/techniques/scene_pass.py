@@ -140,12 +140,13 @@ class ScenePass:
 
     def record_draws(self, cmd: object) -> None:
         """The draws inside the render pass: one instanced draw per mesh (per group of
-        texture maps), then the transparent instances back to front."""
-        self.buffers.record_draws(cmd, self.pipeline.layout, self.map_sets)
+        texture maps), each mesh's instances nearest the view's eye first
+        (`vkrender.gpu_scene.draw_order`), then the transparent instances back to front."""
+        eye = self.view.eye()
+        self.buffers.record_draws(cmd, self.pipeline.layout, self.map_sets, eye=eye)
         if self.transparent is not None:
             pipeline, descriptors, map_sets = self.transparent
             pipeline.bind(cmd, descriptors)
-            eye = self.view.eye()
             self.buffers.record_draws(cmd, pipeline.layout, map_sets, transparent=True, eye=eye)
 
 
