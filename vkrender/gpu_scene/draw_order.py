@@ -40,11 +40,11 @@ class DrawLike(Protocol):
 
 
 class Run(NamedTuple):
-    """Instances ``first`` .. ``first + count - 1`` (instance records) of ``draw``."""
+    """Instances ``first`` .. ``first + instances - 1`` (instance records) of ``draw``."""
 
     draw: DrawLike
     first: int
-    count: int
+    instances: int
 
 
 def front_to_back(
@@ -72,8 +72,8 @@ def front_to_back(
         for i in np.argsort(distance, kind="stable"):
             d, k = pieces[int(i)]
             last = runs[-1] if runs else None
-            if last is not None and last.draw is d and last.first + last.count == k:
-                runs[-1] = Run(d, last.first, last.count + 1)
+            if last is not None and last.draw is d and last.first + last.instances == k:
+                runs[-1] = Run(d, last.first, last.instances + 1)
             else:
                 runs.append(Run(d, k, 1))
     return runs

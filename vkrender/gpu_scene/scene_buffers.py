@@ -503,7 +503,7 @@ class SceneBuffers(Owner):
                 self.bind_maps(cmd, d, layout, map_sets)
                 bound = d
             vk.vkCmdDrawIndexed(
-                cmd, d.index_count, run.count, d.first_index, d.vertex_offset, run.first
+                cmd, d.index_count, run.instances, d.first_index, d.vertex_offset, run.first
             )
 
     def bind_maps(
