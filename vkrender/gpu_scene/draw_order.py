@@ -22,8 +22,10 @@ from typing import NamedTuple, Protocol
 import numpy as np
 
 # Meshes with more instances than this keep their one instanced draw per group: the
-# sort would record that many draws, each a draw call for the driver to set up.
-MAX_SORTED_INSTANCES = 1024
+# sort would record that many draws, each a draw call for the driver to set up (1,000
+# towers of `occluded_city` sorted cost the forward frame 3 % more CPU time, their walls
+# hiding most of them whatever the order).
+MAX_SORTED_INSTANCES = 256
 
 
 class DrawLike(Protocol):
