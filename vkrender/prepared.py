@@ -212,7 +212,7 @@ class PreparedFrame(Prepared):
         self.buffers = self.own(PreparedScene(device, scene, options.bake_lights))
         self.view = self.own(ViewBuffer(device, renderer.width, renderer.height))
         self.binding = self.own(
-            self.pass_.bind(self.buffers, self.view, options.shading)
+            self.pass_.bind(self.buffers, self.view, options.shading, options)
             if isinstance(self.pass_, ForwardPass)
             else self.pass_.bind(
                 self.buffers, self.view, options.culling, extras=full, ao=renderer._ao_pass()
@@ -241,7 +241,7 @@ class PreparedFrame(Prepared):
             gbuffer = (
                 self.binding.framebuffer.images
                 if isinstance(self.binding, DeferredBinding)
-                else None
+                else self.binding.aov_images
             )
             depth = renderer.targets(options.technique)["depth"]
             self.aov = self.own(
@@ -319,7 +319,7 @@ class PreparedFrame(Prepared):
         if self.options.depth_pyramid is not False:
             passes += self._depth_pyramid(self.options.depth_pyramid, self.options.full_readback)
         if self.aov is not None:
-            passes += self.aov.passes()
+            passes, inputs = passes + self.aov.passes(), inputs + self.aov.inputs()
         passes += after
         if self.readback is not None:
             passes += self.readback.passes()
@@ -416,7 +416,7 @@ class PreparedFrame(Prepared):
         if self.culling is not None:
             into.culling = self.culling.stats()
         if self.aov is not None:
-            for name, value in self.aov.decode(self.camera, into.color).items():
+            for name, value in self.aov.decode(self.camera, into.color, vars(into)).items():
                 setattr(into, name, value)
             into.instance_names = self.aov.names
         into.gpu_ms = self.gpu_ms()

@@ -60,6 +60,10 @@
 #define SPEC_SHADOW_CENTER_Y 579
 #define SPEC_SHADOW_CENTER_Z 580
 #define SPEC_SHADOW_RADIUS 581
+#define SPEC_AOV_Z 582             // aov_surfaces.comp: word offsets of the AOVs in the
+#define SPEC_AOV_NORMALS 583       // host buffer they are written to (-1: not asked)
+#define SPEC_AOV_IDS 584
+#define SPEC_AOV_REMAP 585          // aov_surfaces.comp: 0 where records are in the scene's order
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 #define SPEC_HIZ_TAPS_X 590       // hiz_reduce*.comp: texels a texel reduces along x (1-3)

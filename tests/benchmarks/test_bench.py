@@ -56,6 +56,10 @@ def test_bench_small_run_writes_complete_json(tmp_path):
             "spheres-1080p",
             "--path-size",
             "32x18",
+            "--first-frame-side",
+            "32",
+            "--first-frame-runs",
+            "1",
             "--frames",
             "2",
             "--warmup",
@@ -114,9 +118,9 @@ def test_bench_small_run_writes_complete_json(tmp_path):
         if r["workload"].startswith("depth") and "renderer" in r
     }
     assert pyramid_peers == {
-        ("moderngl", "lecture-passes"),
-        ("numpy", "2x2-halving"),
-        ("numpy", "exact"),
+        ("moderngl", "one-draw-a-level"),
+        ("numpy", "host"),
+        ("numpy", "host-exact"),
     }
     city = {r["variant"]: r for r in ours if r["workload"] == "occluded-city"}
     assert set(city) == {"forward", "forward-culled"}

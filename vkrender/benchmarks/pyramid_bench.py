@@ -1,56 +1,48 @@
 """The depth-pyramid micro-benchmark (``--micro hiz``): vkrender's pyramid of a random D32F
 depth image, both methods, against a GPU copy of the same depth (vkCmdCopyImage, D32F to
 D32F); with ``--peer moderngl`` also against what a user would otherwise run on the same
-CPU, each in a process of its own (`vkrender.benchmarks.peers.moderngl_pyramid`: the
-lecture's one full-screen pass a level in OpenGL on llvmpipe, and numpy on the host), half
-of the peer's frames just before vkrender's and half just after. Each size also times the
+CPU: the lecture's one full-screen draw a level in OpenGL on llvmpipe, in a process of its
+own (`vkrender.benchmarks.peers.pyramid`), and numpy on the host (the same 2×2 halving,
+``host``, and `vkrender.hiz.build`, the exact footprints vkrender builds, ``host-exact``),
+half of their frames just before vkrender's and half just after. Each size also times the
 default method again after a 4096² texture upload + mips in the same process, since the
 pyramid's time once depended on what ran before it."""
 
 from __future__ import annotations
 
-import json
 import statistics
-import subprocess
-import sys
-from pathlib import Path
+import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from ..hiz import build as exact_pyramid
+from .peers.pyramid import numpy_pyramid, random_depth, run_gl_pyramid
 from .timing import stats, time_frames
 
-_PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the folder that holds vkrender/
-# The peer's rows: (variant, renderer) of each of its timings.
-PEER_ROWS = {
-    "gl": ("lecture-passes", "moderngl"),
-    "numpy": ("2x2-halving", "numpy"),
-    "numpy_exact": ("exact", "numpy"),
-}
+
+def _samples(step: Callable[[], object], frames: int, warmup: int) -> list[float]:
+    for _ in range(warmup):
+        step()
+    out = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        step()
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
 
 
-def run_pyramid_peer(width: int, height: int, frames: int, warmup: int) -> dict[str, list]:
-    """The peer's samples (`moderngl_pyramid.main`), from a new process."""
-    cmd = [
-        sys.executable,
-        "-m",
-        "vkrender.benchmarks.peers.moderngl_pyramid",
-        "--size",
-        f"{width}x{height}",
-        "--frames",
-        str(frames),
-        "--warmup",
-        str(warmup),
-    ]
-    done = subprocess.run(
-        cmd, cwd=_PACKAGE_ROOT, capture_output=True, text=True, timeout=600, check=False
-    )
-    if done.returncode != 0:
-        raise RuntimeError(
-            f"the depth-pyramid peer failed (exit {done.returncode}): {done.stderr.strip()}"
-        )
-    result: dict[str, list] = json.loads(done.stdout.strip().splitlines()[-1])
-    return result
+def _peer_half(width: int, height: int, frames: int, warmup: int) -> dict[str, list[float]]:
+    """One half of the peers' samples: the GL pyramid (its own process; its median stands
+    for its frames) and the two numpy builds."""
+    gl = run_gl_pyramid([(width, height)], frames, warmup)[0]
+    depth = random_depth(width, height)
+    return {
+        "one-draw-a-level": [gl["ms_median"]] * frames,
+        "host": _samples(lambda: numpy_pyramid(depth), frames, warmup),
+        "host-exact": _samples(lambda: exact_pyramid(depth), frames, warmup),
+    }
 
 
 def _upload_texture(device: Any, size: int = 4096) -> None:
@@ -100,18 +92,18 @@ def bench_depth_pyramid(
     warmup: int,
     device: str | None,
     peer: str | None = None,
-    upload: int = 4096,
+    upload: int | None = 4096,
 ) -> list[dict]:
     """Rows per size: ``gpu-copy``, each method, ``levels-after-upload`` (after an
-    ``upload``² texture), and with ``peer`` the peer's rows; the vkrender rows carry
-    ``vs_copy_gpu`` (GPU ms) and, with a peer, ``vs_gl`` / ``vs_numpy`` (wall ms medians)."""
+    ``upload``² texture; none without ``upload``), and with ``peer`` the peers' rows; the
+    vkrender rows carry ``vs_copy_gpu`` (GPU ms) and, with a peer, ``vs_gl`` / ``vs_numpy``
+    (wall ms medians)."""
     from ..gpu._vk import vk
     from ..gpu.device import Device
     from ..gpu.graph import Use, run_once
     from ..gpu.memory import Buffer, Image
     from ..gpu.passes import LeavePass, UploadPass
     from ..techniques.depth_pyramid import DEFAULT_METHOD, METHODS
-    from .peers.moderngl_pyramid import bench_depth
 
     rows = []
     usage = (
@@ -125,11 +117,11 @@ def bench_depth_pyramid(
         for w, h in sizes:
             peer_samples: dict[str, list[float]] = {}
             if peer:
-                for key, ms in run_pyramid_peer(w, h, half, warmup).items():
+                for key, ms in _peer_half(w, h, half, warmup).items():
                     peer_samples.setdefault(key, []).extend(ms)
             src = Image(dev, w, h, vk.VK_FORMAT_D32_SFLOAT, usage, name="depth")
             copy = Image(dev, w, h, vk.VK_FORMAT_D32_SFLOAT, usage, name="depth_copy")
-            depth = bench_depth(w, h)
+            depth = random_depth(w, h)
             with Buffer.from_array(dev, depth, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT) as staging:
                 run_once(
                     dev,
@@ -140,14 +132,15 @@ def bench_depth_pyramid(
                 results: dict[str, dict[str, Any]] = {}
                 for variant in ("copy", *METHODS):
                     results[variant] = _time_variant(dev, src, copy, variant, frames, warmup)
-                _upload_texture(dev, upload)
-                after = f"{DEFAULT_METHOD}-after-upload"
-                results[after] = _time_variant(dev, src, copy, after, frames, warmup)
+                if upload:
+                    _upload_texture(dev, upload)
+                    after = f"{DEFAULT_METHOD}-after-upload"
+                    results[after] = _time_variant(dev, src, copy, after, frames, warmup)
             finally:
                 copy.close()
                 src.close()
             if peer:
-                for key, ms in run_pyramid_peer(w, h, half, warmup).items():
+                for key, ms in _peer_half(w, h, half, warmup).items():
                     peer_samples.setdefault(key, []).extend(ms)
             base = {"workload": f"depth-pyramid-{w}x{h}", "width": w, "height": h}
             base |= {"triangles": 0, "lights": 0}
@@ -158,11 +151,11 @@ def bench_depth_pyramid(
                 row = {**base, "variant": "gpu-copy" if variant == "copy" else variant}
                 row["vs_copy_gpu"] = round(gpu / max(copy_gpu, 1e-9), 3)
                 if peer and variant != "copy":
-                    row["vs_gl"] = round(res["ms_median"] / peer_ms["gl"], 3)
-                    row["vs_numpy"] = round(res["ms_median"] / peer_ms["numpy"], 3)
+                    row["vs_gl"] = round(res["ms_median"] / peer_ms["one-draw-a-level"], 3)
+                    row["vs_numpy"] = round(res["ms_median"] / peer_ms["host"], 3)
                 rows.append({**row, **res})
-            for key, ms in peer_samples.items():
-                variant, renderer = PEER_ROWS[key]
+            for variant, ms in peer_samples.items():
+                renderer = "moderngl" if variant == "one-draw-a-level" else "numpy"
                 rows.append(
                     {
                         **base,
