@@ -2,12 +2,12 @@
 conservative occlusion test it answers.
 
 Sizes: level 0 is the depth image (h, w); level k+1 is max(1, floor(h_k / 2)) ×
-max(1, floor(w_k / 2)), down to 1×1 (Vulkan's mip sizes, so the pyramid is one mipmapped
-image). Footprints: a texel of level k holds the min and max of exactly the level-0 texels
-whose area overlaps its own when both are mapped onto [0, 1]²: along an axis of n_0 texels
-at n_k, texel j covers texels floor(j n_0 / n_k) .. ceil((j+1) n_0 / n_k) - 1. No level
-loses a sliver (as rounding the base down to a power of two does), and none holds more than
-its own footprint.
+max(1, floor(w_k / 2)), down to 1×1 (Vulkan's mip sizes, so the GPU keeps the mins and the
+maxes each in one mipmapped image). Footprints: a texel of level k holds the min and max of
+exactly the level-0 texels whose area overlaps its own when both are mapped onto [0, 1]²:
+along an axis of n_0 texels at n_k, texel j covers texels floor(j n_0 / n_k) ..
+ceil((j+1) n_0 / n_k) - 1. No level loses a sliver (as rounding the base down to a power of
+two does), and none holds more than its own footprint.
 
 How a level is made (`level_plan`): from the level above, each texel reducing texels 2j and
 2j+1 of it, also 2j+2 when that level is odd (3 wide), or texel 0 alone when it is 1 wide,
