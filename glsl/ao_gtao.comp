@@ -75,13 +75,14 @@ float arc(float h, float n) {
 }
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (!ao_inside(p)) {
+    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
+    if (!ao_inside_low(lp)) {
         return;
     }
+    ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
     float d = texelFetch(g_depth, p, 0).r;
     if (d >= 1.0) {
-        imageStore(ao_out, p, vec4(0.0, 0.0, 0.0, -1.0));
+        imageStore(ao_out, lp, vec4(0.0, 0.0, 0.0, -1.0));
         return;
     }
     // In world space (a rotation of view space): the surface x, its normal N, toward the
@@ -96,7 +97,7 @@ void main() {
     vec3 B2 = cross(V, B1);
     float r_px = ao_radius_pixels(x);
     int steps = max(ao_params.samples / (2 * AO_GTAO_SLICES), 1);
-    int k = ao_pattern(p);
+    int k = ao_pattern(lp);
     float jitter = (float((k * 5 + 3) & 15) + 0.5) / 16.0;
     vec2 c = vec2(p) + 0.5;
     float w;
@@ -123,5 +124,5 @@ void main() {
     }
     // Unclamped: one pixel's few slices may sum above 1 where the blur's mean over all the
     // pattern's slices is 1 (clamping here would bias open surfaces dark).
-    imageStore(ao_out, p, vec4(x, max(visibility / float(AO_GTAO_SLICES), 0.0)));
+    imageStore(ao_out, lp, vec4(x, max(visibility / float(AO_GTAO_SLICES), 0.0)));
 }

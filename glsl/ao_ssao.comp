@@ -17,13 +17,14 @@ float radical_inverse(uint i) {
 }
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (!ao_inside(p)) {
+    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
+    if (!ao_inside_low(lp)) {
         return;
     }
+    ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
     float d = texelFetch(g_depth, p, 0).r;
     if (d >= 1.0) {
-        imageStore(ao_out, p, vec4(0.0, 0.0, 0.0, -1.0));
+        imageStore(ao_out, lp, vec4(0.0, 0.0, 0.0, -1.0));
         return;
     }
     vec3 x = world_from_depth(p, d);
@@ -34,7 +35,7 @@ void main() {
     float b = n.x * n.y * a;
     vec3 t0 = vec3(1.0 + sz * n.x * n.x * a, sz * b, -sz * n.x);
     vec3 b0 = vec3(b, sz + n.y * n.y * a, -n.y);
-    float turn = 2.0 * AO_PI * (float(ao_pattern(p)) + 0.5) / 16.0;
+    float turn = 2.0 * AO_PI * (float(ao_pattern(lp)) + 0.5) / 16.0;
     vec3 t = cos(turn) * t0 + sin(turn) * b0;
     vec3 bt = cross(n, t);
     float radius = ao_params.radius;
@@ -64,5 +65,5 @@ void main() {
             occlusion += smoothstep(0.0, 1.0, radius / abs(z_p - surface.z));
         }
     }
-    imageStore(ao_out, p, vec4(x, 1.0 - occlusion / float(count)));
+    imageStore(ao_out, lp, vec4(x, 1.0 - occlusion / float(count)));
 }

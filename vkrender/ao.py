@@ -22,6 +22,11 @@ _LIMITS = glsl_ids("lib/ao.glsl", "AO_")
 MIN_SAMPLES, MAX_SAMPLES = _LIMITS["min_samples"], _LIMITS["max_samples"]
 GTAO_SLICES = _LIMITS["gtao_slices"]  # GTAO's slices a pixel, each marched both ways
 GTAO_SAMPLE_STEP = 2 * GTAO_SLICES  # GTAO's samples come in multiples of this
+MAX_DOWNSAMPLE = _LIMITS["max_downsample"]
+DOWNSAMPLES = tuple(f for f in (1, 2, 4, 8) if f <= MAX_DOWNSAMPLE)
+# downsample=None picks the largest divisor that leaves the AO images this many rows: the
+# radius then spans enough of their pixels for the accuracy measured at 160×90-320×180.
+AUTO_MIN_ROWS = 270
 
 
 @dataclass(frozen=True)
@@ -34,7 +39,10 @@ class AO:
     MAX_SAMPLES (GTAO: a multiple of GTAO_SAMPLE_STEP, split over its slices and their two
     sides); ``intensity``: the visibility is raised to this power (1: as measured);
     ``multi_bounce``: apply GTAO's multi-bounce fit with the surface's albedo in the
-    lighting (``frame.ao`` holds the visibility before it).
+    lighting (``frame.ao`` holds the visibility before it); ``downsample``: the method and
+    its blur run at 1/downsample of the frame's width and height (one of DOWNSAMPLES) and a
+    depth-aware upsample brings the result to the frame's; None: the largest that leaves at
+    least AUTO_MIN_ROWS rows (1 up to 539 rows, 2 up to 1079, 4 from 1080p).
     """
 
     method: Method = "gtao"
@@ -42,6 +50,7 @@ class AO:
     samples: int = 16
     intensity: float = 1.0
     multi_bounce: bool = True
+    downsample: int | None = None
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -69,6 +78,21 @@ class AO:
                 f"AO samples={self.samples}: GTAO takes a multiple of {GTAO_SAMPLE_STEP} "
                 f"({GTAO_SLICES} slices a pixel, each marched both ways)"
             )
+
+        if self.downsample is not None and (
+            isinstance(self.downsample, bool) or self.downsample not in DOWNSAMPLES
+        ):
+            raise OptionError(
+                f"AO downsample={self.downsample!r} is not one the passes support: choose "
+                f"one of {', '.join(map(str, DOWNSAMPLES))}, or None to pick by the frame's "
+                "height"
+            )
+
+    def divisor(self, height: int) -> int:
+        """The resolution divisor of the AO passes for frames ``height`` rows high."""
+        if self.downsample is not None:
+            return self.downsample
+        return max(f for f in DOWNSAMPLES if f == 1 or height // f >= AUTO_MIN_ROWS)
 
     @property
     def lighting_mode(self) -> int:

@@ -7,6 +7,7 @@
 #ifndef VKR_AO_GLSL
 #define VKR_AO_GLSL
 
+#include "ao_upsample.glsl"
 #include "deferred.glsl"
 #include "normals.glsl"
 
@@ -15,12 +16,16 @@
 #define AO_MAX_SAMPLES 64
 // GTAO: slices a pixel (each marched on both sides: samples / (2 · slices) taps a side).
 #define AO_GTAO_SLICES 2
+// The resolution divisors the passes take (vkrender.ao.AO checks it): the method and the
+// blur run at 1/downsample of the frame's width and height, the upsample at the frame's.
+#define AO_MAX_DOWNSAMPLE 4
 #define AO_PI 3.14159265358979
 
 layout(set = 0, binding = 5) uniform sampler2D g_normal;
-// The raw pass writes, for the blur, each pixel's world position (xyz) and raw visibility
-// (w; −1 on the sky), so a blur tap is one fetch; the blur writes the visibility (R32F).
-#ifdef VKR_AO_BLUR
+// The method's pass writes, for the blur, each low-resolution pixel's world position (xyz)
+// and raw visibility (w; −1 on the sky), so a blur tap is one fetch; the blur writes the
+// same with the blurred visibility, and the upsample the frame's visibility (R32F).
+#ifdef VKR_AO_UPSAMPLE
 layout(set = 0, binding = 23, r32f) uniform writeonly image2D ao_out;
 #else
 layout(set = 0, binding = 23, rgba32f) uniform writeonly image2D ao_out;
@@ -30,7 +35,26 @@ layout(push_constant) uniform AoParams {
     float radius;     // world units: geometry farther than this does not occlude
     int samples;      // depth taps a pixel (AO_MIN_SAMPLES..AO_MAX_SAMPLES)
     float intensity;  // the blur raises the visibility to this power
+    int downsample;   // the method and the blur run at 1/downsample of the frame's size
 } ao_params;
+
+// The size of the low-resolution images the method and the blur write.
+ivec2 ao_low_size() {
+    int f = ao_params.downsample;
+    return (ivec2(view.size.xy) + f - 1) / f;
+}
+
+// The frame's pixel that low-resolution pixel p stands for: the one at (f/2, f/2) of its
+// f × f block (p itself at full resolution), inside the frame at its borders.
+ivec2 ao_full_pixel(ivec2 p) {
+    int f = ao_params.downsample;
+    return min(p * f + f / 2, ivec2(view.size.xy) - 1);
+}
+
+// Whether low-resolution pixel p lies inside the low-resolution images.
+bool ao_inside_low(ivec2 p) {
+    return all(greaterThanEqual(p, ivec2(0))) && all(lessThan(p, ao_low_size()));
+}
 
 // Whether p lies inside the image.
 bool ao_inside(ivec2 p) {

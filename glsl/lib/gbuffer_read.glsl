@@ -5,6 +5,7 @@
 #define VKR_GBUFFER_READ_GLSL
 
 #include "ao_bounce.glsl"
+#include "ao_upsample.glsl"
 #include "deferred.glsl"
 #include "normals.glsl"
 #include "shading.glsl"
@@ -33,13 +34,17 @@ bool gbuffer_occlusion() {
     return (GBUFFER_MAPS & GBUFFER_OCCLUSION) != 0u;
 }
 
-// Screen-space ambient occlusion (vkrender.passes.ambient_occlusion): AO_NONE compiles it
-// out (the binding then holds a stand-in never read); AO_IMAGE scales the indirect light by
-// the AO image; AO_MULTI_BOUNCE by the multi-bounce fit of it (lib/ao_bounce.glsl).
+// Screen-space ambient occlusion (vkrender.techniques.ambient_occlusion): AO_NONE compiles
+// it out (the binding then holds a stand-in never read); AO_IMAGE scales the indirect light
+// by the AO, AO_MULTI_BOUNCE by the multi-bounce fit of it (lib/ao_bounce.glsl). g_ao is
+// the blurred AO at 1/AO_DOWNSAMPLE of the frame's size, upsampled here as the pixel is
+// shaded (lib/ao_upsample.glsl, with the radius AO_RADIUS).
 #define AO_NONE 0
 #define AO_IMAGE 1
 #define AO_MULTI_BOUNCE 2
 layout(constant_id = SPEC_AO) const int AO = AO_NONE;
+layout(constant_id = SPEC_AO_DOWNSAMPLE) const int AO_DOWNSAMPLE = 1;
+layout(constant_id = SPEC_AO_RADIUS) const float AO_RADIUS = 1.0;
 layout(set = 0, binding = 18) uniform sampler2D g_ao;
 
 // Whether the indirect light is occluded (a constant): by an occlusion target, or by AO.
@@ -76,7 +81,7 @@ Surface gbuffer_surface(ivec2 p, float d) {
     s.ao = gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0;
     s.ssao = vec3(1.0);
     if (AO != AO_NONE) {
-        float visibility = texelFetch(g_ao, p, 0).r;
+        float visibility = ao_upsampled(g_ao, p, s.x, s.n, AO_DOWNSAMPLE, AO_RADIUS);
         s.ssao = AO == AO_MULTI_BOUNCE ? ao_multi_bounce(visibility, albedo) : vec3(visibility);
     }
     return s;

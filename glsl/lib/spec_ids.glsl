@@ -63,6 +63,8 @@
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
+#define SPEC_AO_DOWNSAMPLE 590    // lib/gbuffer_read.glsl: its resolution divisor
+#define SPEC_AO_RADIUS 591        // lib/gbuffer_read.glsl: its radius (the upsample's scale)
 
 // Fog (lib/fog.glsl): on or off, then the medium and its sun (vkrender/scene/fog.py).
 #define SPEC_FOG 50

@@ -157,6 +157,42 @@ def test_gtao_and_ssao_match_ray_cast_reference(name: str) -> None:
         assert corr >= min_corr, (method, corr)
 
 
+def test_downsampled_ao_matches_ray_cast_reference() -> None:
+    """At 1/4 of the frame's width and height (what AO() picks at 1080p, here at 720p: an AO
+    image of 320×180, coarser than 1080p's 480×270) and upsampled depth-aware, GTAO still
+    meets the acceptance bounds on spheres-1080p (measured MAE 0.016, correlation 0.946);
+    SSAO MAE 0.05 and correlation 0.85 (measured 0.030, 0.903)."""
+    size = (1280, 720)
+    ref, mask = reference_ao(spheres_scene, size, stride=8)
+    scene, camera, _, _ = spheres_scene()
+    assert mask.sum() > 1000
+    for method, min_corr in (("gtao", MIN_CORRELATION), ("ssao", 0.85)):
+        options = AO(method, radius=RADIUS, downsample=4)
+        ao = render_ao(scene, camera, options, size)
+        mae, corr = metrics(ao, ref, mask)
+        print(
+            f"spheres_1080p at 1280x720, 1/4 resolution, {method}: MAE {mae:.4f}, corr {corr:.4f}"
+        )
+        assert mae <= MAX_MAE, (method, mae)
+        assert corr >= min_corr, (method, corr)
+
+
+def test_default_resolution_divisor() -> None:
+    """AO() runs at full resolution up to 539 rows (every accuracy test above at its
+    default), at half up to 1079, at a quarter from 1080p; an explicit one is kept."""
+    assert [AO().divisor(h) for h in (90, 180, 539, 540, 720, 1079, 1080, 2160)] == [
+        1,
+        1,
+        1,
+        2,
+        2,
+        2,
+        4,
+        4,
+    ]
+    assert AO(downsample=2).divisor(90) == 2
+
+
 @pytest.mark.parametrize("method", ["gtao", "ssao"])
 def test_open_plane_under_empty_sky_is_unoccluded(method: str) -> None:
     """No false self-occlusion: a plane alone, seen at grazing and steep angles, has AO 1
@@ -196,14 +232,15 @@ def test_ao_never_touches_direct_light(culling: str) -> None:
     np.testing.assert_array_equal(frames[0].color, frames[1].color)
 
 
-@pytest.mark.parametrize("multi_bounce", [False, True])
-def test_ambient_term_scaled_by_ao(multi_bounce: bool) -> None:
+@pytest.mark.parametrize(("multi_bounce", "downsample"), [(False, None), (True, None), (True, 4)])
+def test_ambient_term_scaled_by_ao(multi_bounce: bool, downsample: int | None) -> None:
     """Without lights the radiance is the ambient term k_d L_a, scaled by frame.ao, or by
-    GTAO's multi-bounce fit of it with the albedo (Jimenez et al. 2016, eq. 10)."""
+    GTAO's multi-bounce fit of it with the albedo (Jimenez et al. 2016, eq. 10); at a
+    lower AO resolution too, where the lighting upsamples the AO as frame.ao's pass does."""
     scene, camera, _, _ = sphere_on_plane()
     scene = dataclasses.replace(scene, lights=[])
     plain = renderer(None).render(scene, camera, technique="deferred")
-    options = AO("gtao", radius=RADIUS, samples=16, multi_bounce=multi_bounce)
+    options = AO("gtao", radius=RADIUS, multi_bounce=multi_bounce, downsample=downsample)
     occluded = renderer(options).render(scene, camera, technique="deferred")
     assert occluded.ao is not None and plain.linear is not None
     assert occluded.linear is not None and occluded.depth is not None
@@ -272,6 +309,8 @@ def test_frame_ao_readback() -> None:
         ({"samples": 16.0}, InputTypeError, "samples must be an integer"),
         ({"method": "hbao"}, OptionError, "method 'hbao' is unknown"),
         ({"radius": "big"}, InputTypeError, "radius must be a number"),
+        ({"downsample": 3}, OptionError, "downsample=3 is not one the passes support"),
+        ({"downsample": True}, OptionError, "choose one of 1, 2, 4"),
     ],
 )
 def test_bad_options_fail_when_made(kwargs: dict, error: type, message: str) -> None:

@@ -213,7 +213,8 @@ def bench_msaa(
 def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = None) -> list[dict]:
     """``spheres-1080p`` deferred with each screen-space AO method (`vkrender.AO`, its
     default radius and samples) as a ratio to the frame without, frames alternating between
-    two renderers of the same size; ``ao_share``: the AO passes' GPU time over the frame's."""
+    two renderers of the same size; ``ao_share``: the AO passes' GPU time (labels ``ao``,
+    ``ao_blur``, ``ao_upsample``) over the frame's."""
     from ..ao import AO, METHODS
 
     scene, camera = spheres_1080p()
@@ -227,8 +228,13 @@ def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = 
         res["no_ao_ms_median"] = res.pop("base_ms_median")
         res["vs_no_ao"] = round(res["ms_median"] / res["no_ao_ms_median"], 3)
         gpu = res["gpu_ms"]
-        res["ao_share"] = round(gpu.get("ao", 0.0) / max(sum(gpu.values()), 1e-9), 3)
-        res["ao"] = {"radius": options.radius, "samples": options.samples}
+        ao_ms = sum(ms for label, ms in gpu.items() if label.startswith("ao"))
+        res["ao_share"] = round(ao_ms / max(sum(gpu.values()), 1e-9), 3)
+        res["ao"] = {
+            "radius": options.radius,
+            "samples": options.samples,
+            "downsample": options.divisor(renderer.height),
+        }
         rows.append({"variant": f"deferred-{method}", **res})
     return rows
 

@@ -1,15 +1,17 @@
 """Screen-space ambient occlusion over the deferred G-buffer (docs/ambient_occlusion.md).
 
-Two compute passes after the G-buffer, before the lighting: the method's
-(``glsl/ao_gtao.comp`` or ``glsl/ao_ssao.comp``) writes the raw visibility of each pixel from
-the depth and octahedral normal targets into ``ao_raw`` (RGBA32F: beside it the pixel's
-world position, so the blur reads one texel a tap), each pixel's samples rotated by its
-place in a 4×4 pattern; ``glsl/ao_blur.comp`` averages that over the 4×4 window
-that holds every rotation once, weighted by the distance from the pixel's tangent plane (a
-bilateral blur), and raises
-it to the intensity into ``ao`` (R32F, the image ``frame.ao`` reads back). The lighting
-passes read ``ao`` (binding ``g_ao``) and scale only the indirect light by it
-(lib/gbuffer_read.glsl, SPEC_AO); without AO that constant compiles it out.
+Three compute passes after the G-buffer, before the lighting. The first two run at
+1/f of the frame's width and height (f: `AO.divisor`, 4 at 1080p by default): the method's
+(``glsl/ao_gtao.comp`` or ``glsl/ao_ssao.comp``) writes the raw visibility of one frame
+pixel of each f × f block from the depth and octahedral normal targets into ``ao_raw``
+(RGBA32F: beside it the pixel's world position, so later passes read one texel a tap), each
+pixel's samples rotated by its place in a 4×4 pattern; ``glsl/ao_blur.comp`` averages that
+over the 4×4 window that holds every rotation once, weighted by the distance from the
+pixel's tangent plane (a bilateral blur), into ``ao_low``. ``glsl/ao_upsample.comp`` brings
+that to the frame's size, depth-aware, and raises it to the intensity into ``ao`` (R32F, the
+image ``frame.ao`` reads back). The lighting passes read ``ao`` (binding ``g_ao``) and
+scale only the indirect light by it (lib/gbuffer_read.glsl, SPEC_AO); without AO that
+constant compiles it out.
 
 `AmbientOcclusionPass` owns the images and pipelines at one size (the Renderer's);
 `AmbientOcclusionBinding` is one view's descriptor sets and frame-graph passes.
@@ -33,24 +35,31 @@ AO_FORMAT = vk.VK_FORMAT_R32_SFLOAT
 RAW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT  # world position, raw AO (−1: the sky)
 GROUP = 8  # the AO shaders' workgroups are GROUP × GROUP pixels
 # lib/ao.glsl's AoParams, pushed to each AO kernel and checked against its SPIR-V.
-_AO_PARAMS = [("radius", "<f4"), ("samples", "<i4"), ("intensity", "<f4")]
+_AO_PARAMS = [("radius", "<f4"), ("samples", "<i4"), ("intensity", "<f4"), ("downsample", "<i4")]
 _PUSH = {
     name: layouts.register_push(
         name, _AO_PARAMS, "_AO_PARAMS (vkrender.techniques.ambient_occlusion)"
     )
-    for name in ("ao_ssao.comp", "ao_gtao.comp", "ao_blur.comp")
+    for name in ("ao_ssao.comp", "ao_gtao.comp", "ao_blur.comp", "ao_upsample.comp")
 }
 
 
+def _groups(width: int, height: int) -> tuple[int, int, int]:
+    return (-(-width // GROUP), -(-height // GROUP), 1)
+
+
 class AmbientOcclusionPass(Owner):
-    """The AO images (raw and blurred) and the method's and the blur's pipelines for
-    ``width`` × ``height`` frames."""
+    """The AO images (raw and blurred at the method's resolution, the frame's) and the
+    method's, the blur's and the upsample's pipelines for ``width`` × ``height`` frames."""
 
     def __init__(self, device: Device, width: int, height: int, options: AO) -> None:
         self.device, self.options = device, options
         self.width, self.height = width, height
+        self.divisor = f = options.divisor(height)
+        low = (-(-width // f), -(-height // f))
         usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-        self.raw = self.own(Image(device, width, height, RAW_FORMAT, usage, name="ao_raw"))
+        self.raw = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_raw"))
+        self.low = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_low"))
         self.image = self.own(
             Image(
                 device,
@@ -64,32 +73,47 @@ class AmbientOcclusionPass(Owner):
         self.sampler = self.own(Sampler(device, "nearest"))
         self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
         self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
+        self.upsample = self.own(ComputePipeline(device, "ao_upsample.comp"))
         self.push = layouts.push_bytes(
             _PUSH["ao_blur.comp"],
             radius=options.radius,
             samples=options.samples,
             intensity=options.intensity,
+            downsample=f,
         )
-        self.groups = (-(-width // GROUP), -(-height // GROUP), 1)
+        self.low_groups = _groups(*low)
+        self.groups = _groups(width, height)
 
-    def bind(self, view: ViewBuffer, depth: Image, normal: Image) -> AmbientOcclusionBinding:
-        """The passes of one view over a G-buffer's ``depth`` and ``normal`` targets."""
-        return AmbientOcclusionBinding(self, view, depth, normal)
+    def bind(
+        self, view: ViewBuffer, depth: Image, normal: Image, upsample: bool
+    ) -> AmbientOcclusionBinding:
+        """The passes of one view over a G-buffer's ``depth`` and ``normal`` targets;
+        ``upsample``: also write the frame-sized ``ao`` image (when it is read back)."""
+        return AmbientOcclusionBinding(self, view, depth, normal, upsample)
 
 
 class AmbientOcclusionBinding(Owner):
-    """One view's AO: the method's and the blur's descriptor sets and their passes."""
+    """One view's AO: the method's, the blur's and the upsample's descriptor sets and their
+    passes."""
 
     def __init__(
-        self, pass_: AmbientOcclusionPass, view: ViewBuffer, depth: Image, normal: Image
+        self,
+        pass_: AmbientOcclusionPass,
+        view: ViewBuffer,
+        depth: Image,
+        normal: Image,
+        upsample: bool,
     ) -> None:
         self.pass_, self.view = pass_, view
         self.depth, self.normal = depth, normal
-        self.image = pass_.image
+        self.image, self.low, self.upsample = pass_.image, pass_.low, upsample
         self.method_set = self._set(pass_.method, pass_.raw)
-        self.blur_set = self._set(pass_.blur, pass_.image)
-        self.blur_set.write_image(
-            "ao_raw", pass_.raw.view, layout_of("sampled", pass_.raw), pass_.sampler.handle
+        self.blur_set = self._set(pass_.blur, pass_.low)
+        self.upsample_set = self._set(pass_.upsample, pass_.image)
+        smp = pass_.sampler.handle
+        self.blur_set.write_image("ao_raw", pass_.raw.view, layout_of("sampled", pass_.raw), smp)
+        self.upsample_set.write_image(
+            "ao_low", pass_.low.view, layout_of("sampled", pass_.low), smp
         )
 
     def _set(self, pipeline: ComputePipeline, out: Image) -> DescriptorSet:
@@ -102,20 +126,21 @@ class AmbientOcclusionBinding(Owner):
         return ds
 
     def passes(self) -> list[Pass]:
-        """The method's pass, then the blur's: both under the GPU-timer label ``ao``."""
+        """The method's pass and the blur's (GPU-timer labels ``ao`` and ``ao_blur``), then,
+        when the frame-sized image is read back, the upsample's (``ao_upsample``)."""
         p = self.pass_
         reads = [
             Use(self.depth, "sampled", format=vk.VK_FORMAT_D32_SFLOAT),
             Use(self.normal, "sampled"),
             Use(self.view.buffer, "uniform"),
         ]
-        return [
+        passes = [
             ComputePass(
                 f"ao_{p.options.method}",
                 p.method,
                 self.method_set,
                 [*reads, Use(p.raw, "storage_write", discard=True)],
-                groups=p.groups,
+                groups=p.low_groups,
                 label="ao",
                 push=p.push,
             ),
@@ -123,9 +148,19 @@ class AmbientOcclusionBinding(Owner):
                 "ao_blur",
                 p.blur,
                 self.blur_set,
-                [*reads, Use(p.raw, "sampled"), Use(p.image, "storage_write", discard=True)],
-                groups=p.groups,
-                label="ao",
+                [*reads, Use(p.raw, "sampled"), Use(p.low, "storage_write", discard=True)],
+                groups=p.low_groups,
                 push=p.push,
             ),
         ]
+        if not self.upsample:
+            return passes
+        upsample = ComputePass(
+            "ao_upsample",
+            p.upsample,
+            self.upsample_set,
+            [*reads, Use(p.low, "sampled"), Use(p.image, "storage_write", discard=True)],
+            groups=p.groups,
+            push=p.push,
+        )
+        return [*passes, upsample]

@@ -122,17 +122,19 @@ class DeferredBinding(Owner):
         self.ao: AmbientOcclusionBinding | None = None
         if ao is not None:
             features["AO"] = ao.options.lighting_mode
+            features["AO_DOWNSAMPLE"] = ao.divisor
+            features["AO_RADIUS"] = float(ao.options.radius)
         key = PipelineCache.key("extras" if self.extras else "color", features)
         self.lighting: ComputePipeline | GraphicsPipeline = pipelines.borrow(self, key)
         self.transparent: TransparentDraws | None = None
-        self._bind(ao)
+        self._bind(ao, read_ao=extras)
 
     def material_outputs(self) -> list[Image]:
         """The material targets this scene's G-buffer has (roughness_metallic, emissive,
         occlusion: those its maps need), for a full readback."""
         return self.gbuffer.material_outputs()
 
-    def _bind(self, ao: AmbientOcclusionPass | None) -> None:
+    def _bind(self, ao: AmbientOcclusionPass | None, read_ao: bool) -> None:
         pass_, buffers = self.pass_, self.buffers
         lighting = self.lighting
         self.light_set = self.own(DescriptorSet(lighting.layout))
@@ -140,9 +142,12 @@ class DeferredBinding(Owner):
         images = self.framebuffer.images
         smp = pass_.sampler.handle
         if ao is not None:
-            self.ao = self.own(ao.bind(self.view, images["depth"], images["normal"]))
-        # Without AO the AO binding holds the albedo too, never read (AO compiled out).
-        ao_image = self.ao.image if self.ao is not None else images["albedo"]
+            self.ao = self.own(
+                ao.bind(self.view, images["depth"], images["normal"], upsample=read_ao)
+            )
+        # The lighting reads the blurred low-resolution AO and upsamples it itself; without
+        # AO the binding holds the albedo, never read (AO compiled out).
+        ao_image = self.ao.low if self.ao is not None else images["albedo"]
         self.light_set.write_image("g_ao", ao_image.view, layout_of("sampled", ao_image), smp)
         for target in (*GBUFFER_TARGETS, GBufferTarget(DEPTH, "g_depth")):
             # A target the scene lacks: its binding holds the albedo, never read.
@@ -206,7 +211,7 @@ class DeferredBinding(Owner):
     def _lighting_reads(self) -> list[Use]:
         """The lighting pass's reads: the G-buffer's (`GBufferDraws.reads`) and the AO
         image when on."""
-        ao = [Use(self.ao.image, "sampled")] if self.ao is not None else []
+        ao = [Use(self.ao.low, "sampled")] if self.ao is not None else []
         return [*self.gbuffer.reads(), *ao]
 
     def _fullscreen_lighting(self) -> FullscreenPass:
