@@ -24,16 +24,15 @@ void main() {
         return;
     }
     vec3 n = ao_normal(ao_full_pixel(p));
+    float scale = ao_plane_scale(ao_params.radius);
     float sum = 0.0;
     float weights = 0.0;
     ivec2 first = clamp(p - 2, ivec2(0), max(ao_low_size() - 4, ivec2(0)));
     for (int dy = 0; dy < 4; ++dy) {
         for (int dx = 0; dx < 4; ++dx) {
             vec4 tap = texelFetch(ao_raw, first + ivec2(dx, dy), 0);
-            if (tap.w < 0.0) {
-                continue;
-            }
-            float weight = ao_plane_weight(tap.xyz, centre.xyz, n, ao_params.radius);
+            // Sky taps (w = −1) weigh 0: no branch, so SIMD lanes stay together.
+            float weight = step(0.0, tap.w) * ao_plane_weight(tap.xyz, centre.xyz, n, scale);
             sum += weight * tap.w;
             weights += weight;
         }

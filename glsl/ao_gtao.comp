@@ -33,22 +33,22 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
     float r2 = ao_params.radius * ao_params.radius;
     for (int j = 0; j < steps; ++j) {
         float t = (float(j) + jitter) / float(steps);
-        float offset = max(t * r_px, float(j + 1));  // evenly spread, ≥ 1 px apart
-        if (offset > r_px + 1.0) {
+        // Evenly spread, ≥ one AO pixel (downsample frame pixels) apart.
+        float offset = max(t * r_px, float((j + 1) * ao_params.downsample));
+        if (offset > r_px + float(ao_params.downsample)) {
             break;
         }
         ivec2 q = ivec2(floor(c + dir * offset));
         if (!ao_inside(q)) {
             break;
         }
-        float d = texelFetch(g_depth, q, 0).r;
-        if (d >= 1.0) {
+        vec3 S;
+        if (!ao_surface_at(q, S)) {
             continue;
         }
         // Behind a tap the depth buffer is taken as solid (the heightfield assumption): the
         // part of its view ray beyond it that lies within the radius, a chord [t0, t1], is
         // the occluder, so the hidden back of a nearby object counts too.
-        vec3 S = world_from_depth(q, d);
         vec3 u = normalize(S - view.eye.xyz);
         vec3 H = S - x;
         float b = -dot(H, u);  // the ray's point nearest x
@@ -63,7 +63,6 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
             continue;
         }
         best = max(best, elevation(H + u * t0, N));
-        best = max(best, elevation(H + u * max(b, t0), N));
         best = max(best, elevation(H + u * t1, N));
     }
     return best;

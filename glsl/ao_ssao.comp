@@ -56,10 +56,11 @@ void main() {
         if (w <= 0.0 || !ao_inside(qp)) {
             continue;
         }
-        vec3 surface;
-        if (!ao_view_at(qp, surface)) {
+        vec3 world;
+        if (!ao_surface_at(qp, world)) {
             continue;
         }
+        vec3 surface = ao_to_view(world);
         float z_q = ao_to_view(q).z;
         if (surface.z >= z_q + bias) {  // the visible surface is in front of the point
             occlusion += smoothstep(0.0, 1.0, radius / abs(z_p - surface.z));

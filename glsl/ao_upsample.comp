@@ -3,7 +3,7 @@
 // The frame's visibility image `ao` (what frame.ao reads back) from the blurred
 // low-resolution AO: lib/ao_upsample.glsl's depth-aware upsample, the one the deferred
 // lighting applies as it shades. The sky is 1. Recorded only when `ao` is read back.
-#define VKR_AO_UPSAMPLE
+#define VKR_AO_R32F_OUT
 #include "lib/ao.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;

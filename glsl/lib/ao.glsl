@@ -25,7 +25,7 @@ layout(set = 0, binding = 5) uniform sampler2D g_normal;
 // The method's pass writes, for the blur, each low-resolution pixel's world position (xyz)
 // and raw visibility (w; −1 on the sky), so a blur tap is one fetch; the blur writes the
 // same with the blurred visibility, and the upsample the frame's visibility (R32F).
-#ifdef VKR_AO_UPSAMPLE
+#ifdef VKR_AO_R32F_OUT
 layout(set = 0, binding = 23, r32f) uniform writeonly image2D ao_out;
 #else
 layout(set = 0, binding = 23, rgba32f) uniform writeonly image2D ao_out;
@@ -37,6 +37,12 @@ layout(push_constant) uniform AoParams {
     float intensity;  // the blur raises the visibility to this power
     int downsample;   // the method and the blur run at 1/downsample of the frame's size
 } ao_params;
+
+// The methods' depth taps read the depth at their resolution (ao_depth.comp writes it, the
+// depth of each block's ao_full_pixel; at downsample 1 the G-buffer's depth itself): 1/f² of
+// the frame's depth buffer stays in the CPU's caches, where taps spread over the frame's
+// missed them (taps were most of the methods' cost).
+layout(set = 0, binding = 25) uniform sampler2D ao_depth;
 
 // The size of the low-resolution images the method and the blur write.
 ivec2 ao_low_size() {
@@ -70,10 +76,12 @@ vec3 ao_normal(ivec2 p) {
     return oct_decode(texelFetch(g_normal, p, 0).xy);
 }
 
-// The surface at pixel q in view space, or false for the sky (depth 1).
-bool ao_view_at(ivec2 q, out vec3 position) {
-    float d = texelFetch(g_depth, q, 0).r;
-    position = ao_to_view(world_from_depth(q, d));
+// The surface at the low-resolution pixel of frame pixel q (the depth there at its
+// ao_full_pixel) in world space, or false for the sky (depth 1).
+bool ao_surface_at(ivec2 q, out vec3 position) {
+    ivec2 lq = q >> findLSB(ao_params.downsample);  // a power of two: no vector division
+    float d = texelFetch(ao_depth, lq, 0).r;
+    position = world_from_depth(ao_full_pixel(lq), d);
     return d < 1.0;
 }
 

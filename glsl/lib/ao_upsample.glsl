@@ -8,9 +8,14 @@
 #define VKR_AO_UPSAMPLE_GLSL
 
 // The weight of a neighbour at world position y for a pixel at x with unit normal n: how
-// close it lies to the pixel's tangent plane, relative to 5 % of the AO radius.
-float ao_plane_weight(vec3 y, vec3 x, vec3 n, float radius) {
-    float plane = dot(y - x, n) / (0.05 * radius);
+// close it lies to the pixel's tangent plane, relative to 5 % of the AO radius (scale:
+// ao_plane_scale, 1 / (0.05 radius)).
+float ao_plane_scale(float radius) {
+    return 1.0 / (0.05 * radius);
+}
+
+float ao_plane_weight(vec3 y, vec3 x, vec3 n, float scale) {
+    float plane = dot(y - x, n) * scale;
     return 1.0 / (1.0 + plane * plane);
 }
 
@@ -30,11 +35,12 @@ float ao_upsampled(sampler2D low, ivec2 p, vec3 x, vec3 n, int f, float radius) 
     vec4 t2 = texelFetch(low, ivec2(q0.x, q1.y), 0);
     vec4 t3 = texelFetch(low, q1, 0);
     vec4 ao = vec4(t0.w, t1.w, t2.w, t3.w);
+    float scale = ao_plane_scale(radius);
     vec4 plane = step(0.0, ao) * vec4(
-        ao_plane_weight(t0.xyz, x, n, radius),
-        ao_plane_weight(t1.xyz, x, n, radius),
-        ao_plane_weight(t2.xyz, x, n, radius),
-        ao_plane_weight(t3.xyz, x, n, radius));
+        ao_plane_weight(t0.xyz, x, n, scale),
+        ao_plane_weight(t1.xyz, x, n, scale),
+        ao_plane_weight(t2.xyz, x, n, scale),
+        ao_plane_weight(t3.xyz, x, n, scale));
     vec4 w = plane * vec4((1.0 - b.x) * (1.0 - b.y), b.x * (1.0 - b.y), (1.0 - b.x) * b.y, b.x * b.y);
     float weights = w.x + w.y + w.z + w.w;
     if (weights > 1e-3) {

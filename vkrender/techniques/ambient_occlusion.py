@@ -40,7 +40,13 @@ _PUSH = {
     name: layouts.register_push(
         name, _AO_PARAMS, "_AO_PARAMS (vkrender.techniques.ambient_occlusion)"
     )
-    for name in ("ao_ssao.comp", "ao_gtao.comp", "ao_blur.comp", "ao_upsample.comp")
+    for name in (
+        "ao_depth.comp",
+        "ao_ssao.comp",
+        "ao_gtao.comp",
+        "ao_blur.comp",
+        "ao_upsample.comp",
+    )
 }
 
 
@@ -58,6 +64,10 @@ class AmbientOcclusionPass(Owner):
         self.divisor = f = options.divisor(height)
         low = (-(-width // f), -(-height // f))
         usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+        # The depth the methods tap, at their resolution (at f = 1 the G-buffer's own).
+        self.depth = (
+            self.own(Image(device, *low, AO_FORMAT, usage, name="ao_depth")) if f > 1 else None
+        )
         self.raw = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_raw"))
         self.low = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_low"))
         self.image = self.own(
@@ -72,6 +82,7 @@ class AmbientOcclusionPass(Owner):
         )
         self.sampler = self.own(Sampler(device, "nearest"))
         self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
+        self.downsample = self.own(ComputePipeline(device, "ao_depth.comp"))
         self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
         self.upsample = self.own(ComputePipeline(device, "ao_upsample.comp"))
         self.push = layouts.push_bytes(
@@ -107,6 +118,10 @@ class AmbientOcclusionBinding(Owner):
         self.pass_, self.view = pass_, view
         self.depth, self.normal = depth, normal
         self.image, self.low, self.upsample = pass_.image, pass_.low, upsample
+        self.low_depth = pass_.depth if pass_.depth is not None else depth
+        self.depth_set = (
+            self._set(pass_.downsample, pass_.depth, depth) if pass_.depth is not None else None
+        )
         self.method_set = self._set(pass_.method, pass_.raw)
         self.blur_set = self._set(pass_.blur, pass_.low)
         self.upsample_set = self._set(pass_.upsample, pass_.image)
@@ -116,11 +131,20 @@ class AmbientOcclusionBinding(Owner):
             "ao_low", pass_.low.view, layout_of("sampled", pass_.low), smp
         )
 
-    def _set(self, pipeline: ComputePipeline, out: Image) -> DescriptorSet:
+    def _set(
+        self, pipeline: ComputePipeline, out: Image, taps: Image | None = None
+    ) -> DescriptorSet:
+        """A set writing ``out``, its taps' depth ``ao_depth`` the low-resolution one (or
+        ``taps``: the depth pass's, which writes that one)."""
         ds = self.own(DescriptorSet(pipeline.layout))
         smp = self.pass_.sampler.handle
         ds.write_buffer("view", self.view.buffer)
-        for name, img in (("g_depth", self.depth), ("g_normal", self.normal)):
+        reads = (
+            ("g_depth", self.depth),
+            ("g_normal", self.normal),
+            ("ao_depth", taps or self.low_depth),
+        )
+        for name, img in reads:
             ds.write_image(name, img.view, layout_of("sampled", img), smp)
         ds.write_image("ao_out", out.view, layout_of("storage_write", out))
         return ds
@@ -134,7 +158,21 @@ class AmbientOcclusionBinding(Owner):
             Use(self.normal, "sampled"),
             Use(self.view.buffer, "uniform"),
         ]
-        passes = [
+        passes: list[Pass] = []
+        if p.depth is not None and self.depth_set is not None:
+            passes.append(
+                ComputePass(
+                    "ao_depth",
+                    p.downsample,
+                    self.depth_set,
+                    [*reads, Use(p.depth, "storage_write", discard=True)],
+                    groups=p.low_groups,
+                    label="ao",
+                    push=p.push,
+                )
+            )
+            reads.append(Use(p.depth, "sampled"))
+        passes += [
             ComputePass(
                 f"ao_{p.options.method}",
                 p.method,
