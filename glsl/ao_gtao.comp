@@ -79,15 +79,15 @@ void main() {
         return;
     }
     ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
-    float d = texelFetch(g_depth, p, 0).r;
-    if (d >= 1.0) {
-        imageStore(ao_out, lp, vec4(0.0, 0.0, 0.0, -1.0));
+    vec4 centre = texelFetch(ao_position, lp, 0);
+    if (centre.w < 0.0) {  // the sky
+        imageStore(ao_out, lp, centre);
         return;
     }
     // In world space (a rotation of view space): the surface x, its normal N, toward the
     // eye V, and a basis (B1, B2) of the plane normal to V for the slice directions, so
     // that slices are spread evenly about V.
-    vec3 x = world_from_depth(p, d);
+    vec3 x = centre.xyz;
     vec3 N = ao_normal(p);
     vec3 V = normalize(view.eye.xyz - x);
     mat4 m = view.world_to_view;

@@ -22,12 +22,12 @@ void main() {
         return;
     }
     ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
-    float d = texelFetch(g_depth, p, 0).r;
-    if (d >= 1.0) {
-        imageStore(ao_out, lp, vec4(0.0, 0.0, 0.0, -1.0));
+    vec4 centre = texelFetch(ao_position, lp, 0);
+    if (centre.w < 0.0) {  // the sky
+        imageStore(ao_out, lp, centre);
         return;
     }
-    vec3 x = world_from_depth(p, d);
+    vec3 x = centre.xyz;
     vec3 n = ao_normal(p);
     // An orthonormal basis about n (Duff et al. 2017), turned by the pixel's rotation.
     float sz = n.z >= 0.0 ? 1.0 : -1.0;

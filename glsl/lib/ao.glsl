@@ -38,11 +38,11 @@ layout(push_constant) uniform AoParams {
     int downsample;   // the method and the blur run at 1/downsample of the frame's size
 } ao_params;
 
-// The methods' depth taps read the depth at their resolution (ao_depth.comp writes it, the
-// depth of each block's ao_full_pixel; at downsample 1 the G-buffer's depth itself): 1/f² of
-// the frame's depth buffer stays in the CPU's caches, where taps spread over the frame's
-// missed them (taps were most of the methods' cost).
-layout(set = 0, binding = 25) uniform sampler2D ao_depth;
+// The methods' depth taps read the surface at their resolution (ao_position.comp writes
+// it: each AO pixel's world position at its ao_full_pixel, w 1, or w −1 for the sky): 1/f²
+// of the frame's depth stays in the CPU's caches, where taps spread over the frame's missed
+// them, and a tap is one fetch with no reconstruction (taps were most of the methods' cost).
+layout(set = 0, binding = 25) uniform sampler2D ao_position;
 
 // The size of the low-resolution images the method and the blur write.
 ivec2 ao_low_size() {
@@ -76,13 +76,12 @@ vec3 ao_normal(ivec2 p) {
     return oct_decode(texelFetch(g_normal, p, 0).xy);
 }
 
-// The surface at the low-resolution pixel of frame pixel q (the depth there at its
-// ao_full_pixel) in world space, or false for the sky (depth 1).
+// The surface at the AO pixel of frame pixel q (its ao_full_pixel's) in world space, or
+// false for the sky.
 bool ao_surface_at(ivec2 q, out vec3 position) {
-    ivec2 lq = q >> findLSB(ao_params.downsample);  // a power of two: no vector division
-    float d = texelFetch(ao_depth, lq, 0).r;
-    position = world_from_depth(ao_full_pixel(lq), d);
-    return d < 1.0;
+    vec4 s = texelFetch(ao_position, q >> findLSB(ao_params.downsample), 0);
+    position = s.xyz;
+    return s.w > 0.0;
 }
 
 // The continuous pixel coordinates of a world point (pixel p's centre is p + 0.5), and its

@@ -41,7 +41,7 @@ _PUSH = {
         name, _AO_PARAMS, "_AO_PARAMS (vkrender.techniques.ambient_occlusion)"
     )
     for name in (
-        "ao_depth.comp",
+        "ao_position.comp",
         "ao_ssao.comp",
         "ao_gtao.comp",
         "ao_blur.comp",
@@ -64,10 +64,8 @@ class AmbientOcclusionPass(Owner):
         self.divisor = f = options.divisor(height)
         low = (-(-width // f), -(-height // f))
         usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-        # The depth the methods tap, at their resolution (at f = 1 the G-buffer's own).
-        self.depth = (
-            self.own(Image(device, *low, AO_FORMAT, usage, name="ao_depth")) if f > 1 else None
-        )
+        # The surface the methods tap, at their resolution (ao_position.comp).
+        self.position = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_position"))
         self.raw = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_raw"))
         self.low = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_low"))
         self.image = self.own(
@@ -82,7 +80,7 @@ class AmbientOcclusionPass(Owner):
         )
         self.sampler = self.own(Sampler(device, "nearest"))
         self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
-        self.downsample = self.own(ComputePipeline(device, "ao_depth.comp"))
+        self.positions = self.own(ComputePipeline(device, "ao_position.comp"))
         self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
         self.upsample = self.own(ComputePipeline(device, "ao_upsample.comp"))
         self.push = layouts.push_bytes(
@@ -118,10 +116,7 @@ class AmbientOcclusionBinding(Owner):
         self.pass_, self.view = pass_, view
         self.depth, self.normal = depth, normal
         self.image, self.low, self.upsample = pass_.image, pass_.low, upsample
-        self.low_depth = pass_.depth if pass_.depth is not None else depth
-        self.depth_set = (
-            self._set(pass_.downsample, pass_.depth, depth) if pass_.depth is not None else None
-        )
+        self.position_set = self._set(pass_.positions, pass_.position, taps=False)
         self.method_set = self._set(pass_.method, pass_.raw)
         self.blur_set = self._set(pass_.blur, pass_.low)
         self.upsample_set = self._set(pass_.upsample, pass_.image)
@@ -131,18 +126,16 @@ class AmbientOcclusionBinding(Owner):
             "ao_low", pass_.low.view, layout_of("sampled", pass_.low), smp
         )
 
-    def _set(
-        self, pipeline: ComputePipeline, out: Image, taps: Image | None = None
-    ) -> DescriptorSet:
-        """A set writing ``out``, its taps' depth ``ao_depth`` the low-resolution one (or
-        ``taps``: the depth pass's, which writes that one)."""
+    def _set(self, pipeline: ComputePipeline, out: Image, taps: bool = True) -> DescriptorSet:
+        """A set writing ``out``; ``taps``: reading the taps' ``ao_position`` (the pass that
+        writes it gets the G-buffer's depth there, never read)."""
         ds = self.own(DescriptorSet(pipeline.layout))
         smp = self.pass_.sampler.handle
         ds.write_buffer("view", self.view.buffer)
         reads = (
             ("g_depth", self.depth),
             ("g_normal", self.normal),
-            ("ao_depth", taps or self.low_depth),
+            ("ao_position", self.pass_.position if taps else self.depth),
         )
         for name, img in reads:
             ds.write_image(name, img.view, layout_of("sampled", img), smp)
@@ -158,20 +151,18 @@ class AmbientOcclusionBinding(Owner):
             Use(self.normal, "sampled"),
             Use(self.view.buffer, "uniform"),
         ]
-        passes: list[Pass] = []
-        if p.depth is not None and self.depth_set is not None:
-            passes.append(
-                ComputePass(
-                    "ao_depth",
-                    p.downsample,
-                    self.depth_set,
-                    [*reads, Use(p.depth, "storage_write", discard=True)],
-                    groups=p.low_groups,
-                    label="ao",
-                    push=p.push,
-                )
+        passes: list[Pass] = [
+            ComputePass(
+                "ao_position",
+                p.positions,
+                self.position_set,
+                [*reads, Use(p.position, "storage_write", discard=True)],
+                groups=p.low_groups,
+                label="ao",
+                push=p.push,
             )
-            reads.append(Use(p.depth, "sampled"))
+        ]
+        reads.append(Use(p.position, "sampled"))
         passes += [
             ComputePass(
                 f"ao_{p.options.method}",
