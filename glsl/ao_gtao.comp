@@ -48,7 +48,8 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
         }
         // Behind a tap the depth buffer is taken as solid (the heightfield assumption): the
         // part of its view ray beyond it that lies within the radius, a chord [t0, t1], is
-        // the occluder, so the hidden back of a nearby object counts too.
+        // the occluder, so the hidden back of a nearby object counts too; its highest
+        // elevation is taken at its ends.
         vec3 u = normalize(S - view.eye.xyz);
         vec3 H = S - x;
         float b = -dot(H, u);  // the ray's point nearest x

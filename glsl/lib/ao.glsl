@@ -1,5 +1,6 @@
 // Screen-space ambient occlusion from the G-buffer (docs/ambient_occlusion.md), shared by
-// ao_ssao.comp, ao_gtao.comp and ao_blur.comp: a pixel's surface back from the G-buffer's
+// ao_position.comp, ao_ssao.comp, ao_gtao.comp, the blur (lib/ao_blur.glsl) and
+// ao_upsample.comp: a pixel's surface back from the G-buffer's
 // depth (lib/deferred.glsl) and octahedral normal (lib/normals.glsl), in world and view
 // space; where a world point lands on the screen; the 4×4 interleaved pattern that rotates
 // each pixel's samples (the blur's 4×4 window holds every rotation once); the parameters.

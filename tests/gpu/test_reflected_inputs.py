@@ -63,7 +63,10 @@ def test_every_stage_with_push_constants_has_a_checked_dtype() -> None:
         "cube_layer.vert",
         "ao_ssao.comp",
         "ao_gtao.comp",
-        "ao_blur.comp",
+        "ao_position.comp",
+        "ao_blur_x.comp",
+        "ao_blur_y.comp",
+        "ao_upsample.comp",
         "figure_spectrum.comp",
         "path_trace.comp",
     }

@@ -1,17 +1,19 @@
 """Screen-space ambient occlusion over the deferred G-buffer (docs/ambient_occlusion.md).
 
-Three compute passes after the G-buffer, before the lighting. The first two run at
-1/f of the frame's width and height (f: `AO.divisor`, 4 at 1080p by default): the method's
-(``glsl/ao_gtao.comp`` or ``glsl/ao_ssao.comp``) writes the raw visibility of one frame
-pixel of each f × f block from the depth and octahedral normal targets into ``ao_raw``
-(RGBA32F: beside it the pixel's world position, so later passes read one texel a tap), each
-pixel's samples rotated by its place in a 4×4 pattern; ``glsl/ao_blur.comp`` averages that
-over the 4×4 window that holds every rotation once, weighted by the distance from the
-pixel's tangent plane (a bilateral blur), into ``ao_low``. ``glsl/ao_upsample.comp`` brings
-that to the frame's size, depth-aware, and raises it to the intensity into ``ao`` (R32F, the
-image ``frame.ao`` reads back). The lighting passes read ``ao`` (binding ``g_ao``) and
-scale only the indirect light by it (lib/gbuffer_read.glsl, SPEC_AO); without AO that
-constant compiles it out.
+Compute passes after the G-buffer, before the lighting, at 1/f of the frame's width and
+height (f: `AO.divisor`, 4 from 1080p by default), AO pixel q standing for frame pixel
+q·f + f/2: ``glsl/ao_position.comp`` writes each AO pixel's world position from the depth
+(``ao_position``, what the methods' taps read); the method's (``glsl/ao_gtao.comp`` or
+``glsl/ao_ssao.comp``) writes its raw visibility from those and the octahedral normals
+into ``ao_raw`` (RGBA32F: beside it the position, so later passes read one texel a tap),
+each pixel's samples rotated by its place in a 4×4 pattern; the blur
+(``glsl/lib/ao_blur.glsl``, along x then along y) averages that over the 4×4 window that
+holds every rotation once, weighted by the distance from the pixel's tangent plane, and
+raises it to the intensity into ``ao_low``. The lighting passes read ``ao_low`` (binding
+``g_ao``), upsample it depth-aware as they shade (lib/ao_upsample.glsl) and scale only the
+indirect light by it (lib/gbuffer_read.glsl, SPEC_AO); without AO that constant compiles
+it out. Only when it is read back does ``glsl/ao_upsample.comp`` write the frame-sized
+``ao`` (R32F, ``frame.ao``), with the same upsample.
 
 `AmbientOcclusionPass` owns the images and pipelines at one size (the Renderer's);
 `AmbientOcclusionBinding` is one view's descriptor sets and frame-graph passes.
@@ -44,7 +46,8 @@ _PUSH = {
         "ao_position.comp",
         "ao_ssao.comp",
         "ao_gtao.comp",
-        "ao_blur.comp",
+        "ao_blur_x.comp",
+        "ao_blur_y.comp",
         "ao_upsample.comp",
     )
 }
@@ -67,6 +70,7 @@ class AmbientOcclusionPass(Owner):
         # The surface the methods tap, at their resolution (ao_position.comp).
         self.position = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_position"))
         self.raw = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_raw"))
+        self.blurred_x = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_blur_x"))
         self.low = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_low"))
         self.image = self.own(
             Image(
@@ -81,10 +85,12 @@ class AmbientOcclusionPass(Owner):
         self.sampler = self.own(Sampler(device, "nearest"))
         self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
         self.positions = self.own(ComputePipeline(device, "ao_position.comp"))
-        self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
+        # The blur in two passes: along x, then along y (lib/ao_blur.glsl).
+        self.blur_x = self.own(ComputePipeline(device, "ao_blur_x.comp"))
+        self.blur_y = self.own(ComputePipeline(device, "ao_blur_y.comp"))
         self.upsample = self.own(ComputePipeline(device, "ao_upsample.comp"))
         self.push = layouts.push_bytes(
-            _PUSH["ao_blur.comp"],
+            _PUSH["ao_position.comp"],
             radius=options.radius,
             samples=options.samples,
             intensity=options.intensity,
@@ -118,10 +124,12 @@ class AmbientOcclusionBinding(Owner):
         self.image, self.low, self.upsample = pass_.image, pass_.low, upsample
         self.position_set = self._set(pass_.positions, pass_.position, taps=False)
         self.method_set = self._set(pass_.method, pass_.raw)
-        self.blur_set = self._set(pass_.blur, pass_.low)
+        self.blur_x_set = self._set(pass_.blur_x, pass_.blurred_x)
+        self.blur_y_set = self._set(pass_.blur_y, pass_.low)
         self.upsample_set = self._set(pass_.upsample, pass_.image)
         smp = pass_.sampler.handle
-        self.blur_set.write_image("ao_raw", pass_.raw.view, layout_of("sampled", pass_.raw), smp)
+        for ds, source in ((self.blur_x_set, pass_.raw), (self.blur_y_set, pass_.blurred_x)):
+            ds.write_image("ao_raw", source.view, layout_of("sampled", source), smp)
         self.upsample_set.write_image(
             "ao_low", pass_.low.view, layout_of("sampled", pass_.low), smp
         )
@@ -174,11 +182,21 @@ class AmbientOcclusionBinding(Owner):
                 push=p.push,
             ),
             ComputePass(
-                "ao_blur",
-                p.blur,
-                self.blur_set,
-                [*reads, Use(p.raw, "sampled"), Use(p.low, "storage_write", discard=True)],
+                "ao_blur_x",
+                p.blur_x,
+                self.blur_x_set,
+                [*reads, Use(p.raw, "sampled"), Use(p.blurred_x, "storage_write", discard=True)],
                 groups=p.low_groups,
+                label="ao_blur",
+                push=p.push,
+            ),
+            ComputePass(
+                "ao_blur_y",
+                p.blur_y,
+                self.blur_y_set,
+                [*reads, Use(p.blurred_x, "sampled"), Use(p.low, "storage_write", discard=True)],
+                groups=p.low_groups,
+                label="ao_blur",
                 push=p.push,
             ),
         ]

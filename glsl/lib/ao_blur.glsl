@@ -1,0 +1,55 @@
+// The depth-aware (bilateral) blur of the raw AO, at the method's (low) resolution, in two
+// passes (ao_blur_x.comp, then ao_blur_y.comp: AO_BLUR_AXIS 0, then 1, defined before this
+// is included): the mean over the 4×4 window that holds each rotation of the interleaved
+// pattern once, as the mean along y of four means along x (offsets −2..1, moved inside the
+// image at its borders so the window still holds all sixteen); each neighbour weighted by how close it lies to the pixel's
+// tangent plane (relative to the radius), so occlusion does not bleed across depth edges
+// or creases. Eight taps a pixel instead of sixteen. Each pass reads and writes position
+// (xyz) and visibility (w; −1 on the sky) so that a tap is one fetch; the second raises
+// the visibility to the intensity, for the upsample (lib/ao_upsample.glsl).
+#ifndef VKR_AO_BLUR_GLSL
+#define VKR_AO_BLUR_GLSL
+
+#include "ao.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 24) uniform sampler2D ao_raw;  // xyz world position, w AO
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (!ao_inside_low(p)) {
+        return;
+    }
+    vec4 centre = texelFetch(ao_raw, p, 0);
+    if (centre.w < 0.0) {  // the sky
+        imageStore(ao_out, p, centre);
+        return;
+    }
+    vec3 n = ao_normal(ao_full_pixel(p));
+    float scale = ao_plane_scale(ao_params.radius);
+    // A preprocessor constant, not a specialisation one: lavapipe (Mesa 22.3) mis-evaluated
+    // a vector selected by a specialisation constant here, and the taps left the row.
+#if AO_BLUR_AXIS == 0
+    const ivec2 step_ = ivec2(1, 0);
+    ivec2 first = ivec2(clamp(p.x - 2, 0, max(ao_low_size().x - 4, 0)), p.y);
+#else
+    const ivec2 step_ = ivec2(0, 1);
+    ivec2 first = ivec2(p.x, clamp(p.y - 2, 0, max(ao_low_size().y - 4, 0)));
+#endif
+    float sum = 0.0;
+    float weights = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        vec4 tap = texelFetch(ao_raw, first + i * step_, 0);
+        // Sky taps (w = −1) weigh 0: no branch, so SIMD lanes stay together.
+        float weight = step(0.0, tap.w) * ao_plane_weight(tap.xyz, centre.xyz, n, scale);
+        sum += weight * tap.w;
+        weights += weight;
+    }
+    float ao = clamp(weights > 0.0 ? sum / weights : centre.w, 0.0, 1.0);
+    if (AO_BLUR_AXIS == 1) {
+        ao = pow(ao, ao_params.intensity);
+    }
+    imageStore(ao_out, p, vec4(centre.xyz, ao));
+}
+
+#endif
