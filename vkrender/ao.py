@@ -47,7 +47,7 @@ class AO:
 
     method: Method = "gtao"
     radius: float = 0.5
-    samples: int = 16
+    samples: int = 12
     intensity: float = 1.0
     multi_bounce: bool = True
     downsample: int | None = None

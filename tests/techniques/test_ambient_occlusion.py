@@ -142,15 +142,16 @@ SCENES = {
 
 @pytest.mark.parametrize("name", SCENES)
 def test_gtao_and_ssao_match_ray_cast_reference(name: str) -> None:
-    """Acceptance: GTAO within MAE 0.05 and correlation 0.9 of the ray-cast AO; SSAO,
-    the cruder estimate, within MAE 0.05 and correlation 0.85 (measured 0.88-0.91)."""
+    """Acceptance, at AO()'s defaults but the radius (here full resolution): GTAO within MAE
+    0.05 and correlation 0.9 of the ray-cast AO; SSAO, the cruder estimate, within MAE 0.05
+    and correlation 0.85 (measured 0.88-0.91)."""
     scene_fn, size = SCENES[name]
     ref, mask = reference_ao(scene_fn, size)
     scene, camera, _, _ = scene_fn()
     assert mask.sum() > 1000
     assert np.nanstd(ref) > 0.05  # the scene has occlusion to find
     for method, min_corr in (("gtao", MIN_CORRELATION), ("ssao", 0.85)):
-        ao = render_ao(scene, camera, AO(method, radius=RADIUS, samples=16), size)
+        ao = render_ao(scene, camera, AO(method, radius=RADIUS), size)
         mae, corr = metrics(ao, ref, mask)
         print(f"{name} {method}: MAE {mae:.4f}, correlation {corr:.4f}")
         assert mae <= MAX_MAE, (method, mae)
@@ -160,7 +161,7 @@ def test_gtao_and_ssao_match_ray_cast_reference(name: str) -> None:
 def test_downsampled_ao_matches_ray_cast_reference() -> None:
     """At 1/4 of the frame's width and height (what AO() picks at 1080p, here at 720p: an AO
     image of 320×180, coarser than 1080p's 480×270) and upsampled depth-aware, GTAO still
-    meets the acceptance bounds on spheres-1080p (measured MAE 0.016, correlation 0.946);
+    meets the acceptance bounds on spheres-1080p (measured MAE 0.018, correlation 0.946);
     SSAO MAE 0.05 and correlation 0.85 (measured 0.030, 0.903)."""
     size = (1280, 720)
     ref, mask = reference_ao(spheres_scene, size, stride=8)

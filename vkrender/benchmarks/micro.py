@@ -230,6 +230,10 @@ def bench_ao(renderer: Renderer, frames: int, warmup: int, device: str | None = 
         gpu = res["gpu_ms"]
         ao_ms = sum(ms for label, ms in gpu.items() if label.startswith("ao"))
         res["ao_share"] = round(ao_ms / max(sum(gpu.values()), 1e-9), 3)
+        # The lighting upsamples the AO as it shades: its cost shows in its own label.
+        base_lighting = res["base_gpu_ms"].get("lighting", 0.0)
+        if base_lighting > 0 and "lighting" in gpu:
+            res["lighting_vs_no_ao"] = round(gpu["lighting"] / base_lighting, 3)
         res["ao"] = {
             "radius": options.radius,
             "samples": options.samples,

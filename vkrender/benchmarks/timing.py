@@ -62,8 +62,9 @@ def alternated(
 ) -> dict[str, Any]:
     """``other``'s frames timed against ``base``'s, both prepared and alternating (one of
     each a round), so a drift of the shared machine's speed weighs on both alike:
-    ``other``'s statistics, and ``base_ms_median``. ``other_renderer``: render ``other``
-    with that renderer (another setting of the same size) instead."""
+    ``other``'s statistics, and ``base_ms_median`` and ``base_gpu_ms`` (``base``'s median
+    time per GPU label). ``other_renderer``: render ``other`` with that renderer (another
+    setting of the same size) instead."""
     plain = renderer.prepare(base, camera, technique=technique, readback=False)
     try:
         variant = (other_renderer or renderer).prepare(
@@ -74,6 +75,7 @@ def alternated(
             t_other: list[float] = []
             cpu: list[float] = []
             gpu: dict[str, list[float]] = {}
+            base_gpu: dict[str, list[float]] = {}
             for i in range(warmup + frames):
                 t0 = time.perf_counter()
                 plain.run()
@@ -86,6 +88,8 @@ def alternated(
                     cpu.append((c2 - c1) * 1e3)
                     for name, ms in variant.gpu_ms().items():
                         gpu.setdefault(name, []).append(ms)
+                    for name, ms in plain.gpu_ms().items():
+                        base_gpu.setdefault(name, []).append(ms)
         finally:
             variant.close()
     finally:
@@ -95,6 +99,7 @@ def alternated(
     res["gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in gpu.items()}
     res["python_cpu_ms"] = round(statistics.median(cpu), 3)
     res["base_ms_median"] = round(statistics.median(t_plain), 3)
+    res["base_gpu_ms"] = {k: round(statistics.median(v), 3) for k, v in base_gpu.items()}
     return res
 
 
