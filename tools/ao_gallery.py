@@ -1,5 +1,6 @@
 """The ambient-occlusion gallery sheet: the ray-cast reference, GTAO, SSAO and their
-differences on the three test scenes of tests/test_ambient_occlusion.py, with the metrics.
+differences on the three test scenes of tests/techniques/test_ambient_occlusion.py, with the
+metrics.
 
 Run from a checkout (it uses the test references):
     python tools/ao_gallery.py out/gallery/ambient_occlusion.png
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "tests"), str(ROOT)]
+sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "tests" / "techniques"), str(ROOT)]
 
 import test_ambient_occlusion as scenes  # noqa: E402
 
