@@ -33,22 +33,23 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
     float r2 = ao_params.radius * ao_params.radius;
     for (int j = 0; j < steps; ++j) {
         float t = (float(j) + jitter) / float(steps);
-        float offset = max(t * r_px, float(j + 1));  // evenly spread, ≥ 1 px apart
-        if (offset > r_px + 1.0) {
+        // Evenly spread, ≥ one AO pixel (downsample frame pixels) apart.
+        float offset = max(t * r_px, float((j + 1) * ao_params.downsample));
+        if (offset > r_px + float(ao_params.downsample)) {
             break;
         }
         ivec2 q = ivec2(floor(c + dir * offset));
         if (!ao_inside(q)) {
             break;
         }
-        float d = texelFetch(g_depth, q, 0).r;
-        if (d >= 1.0) {
+        vec3 S;
+        if (!ao_surface_at(q, S)) {
             continue;
         }
         // Behind a tap the depth buffer is taken as solid (the heightfield assumption): the
         // part of its view ray beyond it that lies within the radius, a chord [t0, t1], is
-        // the occluder, so the hidden back of a nearby object counts too.
-        vec3 S = world_from_depth(q, d);
+        // the occluder, so the hidden back of a nearby object counts too; its highest
+        // elevation is taken at its ends.
         vec3 u = normalize(S - view.eye.xyz);
         vec3 H = S - x;
         float b = -dot(H, u);  // the ray's point nearest x
@@ -63,7 +64,6 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
             continue;
         }
         best = max(best, elevation(H + u * t0, N));
-        best = max(best, elevation(H + u * max(b, t0), N));
         best = max(best, elevation(H + u * t1, N));
     }
     return best;
@@ -75,19 +75,20 @@ float arc(float h, float n) {
 }
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (!ao_inside(p)) {
+    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
+    if (!ao_inside_low(lp)) {
         return;
     }
-    float d = texelFetch(g_depth, p, 0).r;
-    if (d >= 1.0) {
-        imageStore(ao_out, p, vec4(0.0, 0.0, 0.0, -1.0));
+    ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
+    vec4 centre = texelFetch(ao_position, lp, 0);
+    if (centre.w < 0.0) {  // the sky
+        imageStore(ao_out, lp, centre);
         return;
     }
     // In world space (a rotation of view space): the surface x, its normal N, toward the
     // eye V, and a basis (B1, B2) of the plane normal to V for the slice directions, so
     // that slices are spread evenly about V.
-    vec3 x = world_from_depth(p, d);
+    vec3 x = centre.xyz;
     vec3 N = ao_normal(p);
     vec3 V = normalize(view.eye.xyz - x);
     mat4 m = view.world_to_view;
@@ -96,7 +97,7 @@ void main() {
     vec3 B2 = cross(V, B1);
     float r_px = ao_radius_pixels(x);
     int steps = max(ao_params.samples / (2 * AO_GTAO_SLICES), 1);
-    int k = ao_pattern(p);
+    int k = ao_pattern(lp);
     float jitter = (float((k * 5 + 3) & 15) + 0.5) / 16.0;
     vec2 c = vec2(p) + 0.5;
     float w;
@@ -123,5 +124,5 @@ void main() {
     }
     // Unclamped: one pixel's few slices may sum above 1 where the blur's mean over all the
     // pattern's slices is 1 (clamping here would bias open surfaces dark).
-    imageStore(ao_out, p, vec4(x, max(visibility / float(AO_GTAO_SLICES), 0.0)));
+    imageStore(ao_out, lp, vec4(x, max(visibility / float(AO_GTAO_SLICES), 0.0)));
 }

@@ -17,16 +17,17 @@ float radical_inverse(uint i) {
 }
 
 void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (!ao_inside(p)) {
+    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
+    if (!ao_inside_low(lp)) {
         return;
     }
-    float d = texelFetch(g_depth, p, 0).r;
-    if (d >= 1.0) {
-        imageStore(ao_out, p, vec4(0.0, 0.0, 0.0, -1.0));
+    ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
+    vec4 centre = texelFetch(ao_position, lp, 0);
+    if (centre.w < 0.0) {  // the sky
+        imageStore(ao_out, lp, centre);
         return;
     }
-    vec3 x = world_from_depth(p, d);
+    vec3 x = centre.xyz;
     vec3 n = ao_normal(p);
     // An orthonormal basis about n (Duff et al. 2017), turned by the pixel's rotation.
     float sz = n.z >= 0.0 ? 1.0 : -1.0;
@@ -34,7 +35,7 @@ void main() {
     float b = n.x * n.y * a;
     vec3 t0 = vec3(1.0 + sz * n.x * n.x * a, sz * b, -sz * n.x);
     vec3 b0 = vec3(b, sz + n.y * n.y * a, -n.y);
-    float turn = 2.0 * AO_PI * (float(ao_pattern(p)) + 0.5) / 16.0;
+    float turn = 2.0 * AO_PI * (float(ao_pattern(lp)) + 0.5) / 16.0;
     vec3 t = cos(turn) * t0 + sin(turn) * b0;
     vec3 bt = cross(n, t);
     float radius = ao_params.radius;
@@ -55,14 +56,15 @@ void main() {
         if (w <= 0.0 || !ao_inside(qp)) {
             continue;
         }
-        vec3 surface;
-        if (!ao_view_at(qp, surface)) {
+        vec3 world;
+        if (!ao_surface_at(qp, world)) {
             continue;
         }
+        vec3 surface = ao_to_view(world);
         float z_q = ao_to_view(q).z;
         if (surface.z >= z_q + bias) {  // the visible surface is in front of the point
             occlusion += smoothstep(0.0, 1.0, radius / abs(z_p - surface.z));
         }
     }
-    imageStore(ao_out, p, vec4(x, 1.0 - occlusion / float(count)));
+    imageStore(ao_out, lp, vec4(x, 1.0 - occlusion / float(count)));
 }

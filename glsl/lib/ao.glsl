@@ -1,5 +1,6 @@
 // Screen-space ambient occlusion from the G-buffer (docs/ambient_occlusion.md), shared by
-// ao_ssao.comp, ao_gtao.comp and ao_blur.comp: a pixel's surface back from the G-buffer's
+// ao_position.comp, ao_ssao.comp, ao_gtao.comp, the blur (lib/ao_blur.glsl) and
+// ao_upsample.comp: a pixel's surface back from the G-buffer's
 // depth (lib/deferred.glsl) and octahedral normal (lib/normals.glsl), in world and view
 // space; where a world point lands on the screen; the 4×4 interleaved pattern that rotates
 // each pixel's samples (the blur's 4×4 window holds every rotation once); the parameters.
@@ -7,6 +8,7 @@
 #ifndef VKR_AO_GLSL
 #define VKR_AO_GLSL
 
+#include "ao_upsample.glsl"
 #include "deferred.glsl"
 #include "normals.glsl"
 
@@ -15,12 +17,16 @@
 #define AO_MAX_SAMPLES 64
 // GTAO: slices a pixel (each marched on both sides: samples / (2 · slices) taps a side).
 #define AO_GTAO_SLICES 2
+// The resolution divisors the passes take (vkrender.ao.AO checks it): the method and the
+// blur run at 1/downsample of the frame's width and height, the upsample at the frame's.
+#define AO_MAX_DOWNSAMPLE 4
 #define AO_PI 3.14159265358979
 
 layout(set = 0, binding = 5) uniform sampler2D g_normal;
-// The raw pass writes, for the blur, each pixel's world position (xyz) and raw visibility
-// (w; −1 on the sky), so a blur tap is one fetch; the blur writes the visibility (R32F).
-#ifdef VKR_AO_BLUR
+// The method's pass writes, for the blur, each low-resolution pixel's world position (xyz)
+// and raw visibility (w; −1 on the sky), so a blur tap is one fetch; the blur writes the
+// same with the blurred visibility, and the upsample the frame's visibility (R32F).
+#ifdef VKR_AO_R32F_OUT
 layout(set = 0, binding = 23, r32f) uniform writeonly image2D ao_out;
 #else
 layout(set = 0, binding = 23, rgba32f) uniform writeonly image2D ao_out;
@@ -30,7 +36,32 @@ layout(push_constant) uniform AoParams {
     float radius;     // world units: geometry farther than this does not occlude
     int samples;      // depth taps a pixel (AO_MIN_SAMPLES..AO_MAX_SAMPLES)
     float intensity;  // the blur raises the visibility to this power
+    int downsample;   // the method and the blur run at 1/downsample of the frame's size
 } ao_params;
+
+// The methods' depth taps read the surface at their resolution (ao_position.comp writes
+// it: each AO pixel's world position at its ao_full_pixel, w 1, or w −1 for the sky): 1/f²
+// of the frame's depth stays in the CPU's caches, where taps spread over the frame's missed
+// them, and a tap is one fetch with no reconstruction (taps were most of the methods' cost).
+layout(set = 0, binding = 25) uniform sampler2D ao_position;
+
+// The size of the low-resolution images the method and the blur write.
+ivec2 ao_low_size() {
+    int f = ao_params.downsample;
+    return (ivec2(view.size.xy) + f - 1) / f;
+}
+
+// The frame's pixel that low-resolution pixel p stands for: the one at (f/2, f/2) of its
+// f × f block (p itself at full resolution), inside the frame at its borders.
+ivec2 ao_full_pixel(ivec2 p) {
+    int f = ao_params.downsample;
+    return min(p * f + f / 2, ivec2(view.size.xy) - 1);
+}
+
+// Whether low-resolution pixel p lies inside the low-resolution images.
+bool ao_inside_low(ivec2 p) {
+    return all(greaterThanEqual(p, ivec2(0))) && all(lessThan(p, ao_low_size()));
+}
 
 // Whether p lies inside the image.
 bool ao_inside(ivec2 p) {
@@ -46,11 +77,12 @@ vec3 ao_normal(ivec2 p) {
     return oct_decode(texelFetch(g_normal, p, 0).xy);
 }
 
-// The surface at pixel q in view space, or false for the sky (depth 1).
-bool ao_view_at(ivec2 q, out vec3 position) {
-    float d = texelFetch(g_depth, q, 0).r;
-    position = ao_to_view(world_from_depth(q, d));
-    return d < 1.0;
+// The surface at the AO pixel of frame pixel q (its ao_full_pixel's) in world space, or
+// false for the sky.
+bool ao_surface_at(ivec2 q, out vec3 position) {
+    vec4 s = texelFetch(ao_position, q >> findLSB(ao_params.downsample), 0);
+    position = s.xyz;
+    return s.w > 0.0;
 }
 
 // The continuous pixel coordinates of a world point (pixel p's centre is p + 0.5), and its

@@ -1,15 +1,19 @@
 """Screen-space ambient occlusion over the deferred G-buffer (docs/ambient_occlusion.md).
 
-Two compute passes after the G-buffer, before the lighting: the method's
-(``glsl/ao_gtao.comp`` or ``glsl/ao_ssao.comp``) writes the raw visibility of each pixel from
-the depth and octahedral normal targets into ``ao_raw`` (RGBA32F: beside it the pixel's
-world position, so the blur reads one texel a tap), each pixel's samples rotated by its
-place in a 4×4 pattern; ``glsl/ao_blur.comp`` averages that over the 4×4 window
-that holds every rotation once, weighted by the distance from the pixel's tangent plane (a
-bilateral blur), and raises
-it to the intensity into ``ao`` (R32F, the image ``frame.ao`` reads back). The lighting
-passes read ``ao`` (binding ``g_ao``) and scale only the indirect light by it
-(lib/gbuffer_read.glsl, SPEC_AO); without AO that constant compiles it out.
+Compute passes after the G-buffer, before the lighting, at 1/f of the frame's width and
+height (f: `AO.divisor`, 4 from 1080p by default), AO pixel q standing for frame pixel
+q·f + f/2: ``glsl/ao_position.comp`` writes each AO pixel's world position from the depth
+(``ao_position``, what the methods' taps read); the method's (``glsl/ao_gtao.comp`` or
+``glsl/ao_ssao.comp``) writes its raw visibility from those and the octahedral normals
+into ``ao_raw`` (RGBA32F: beside it the position, so later passes read one texel a tap),
+each pixel's samples rotated by its place in a 4×4 pattern; the blur
+(``glsl/lib/ao_blur.glsl``, along x then along y) averages that over the 4×4 window that
+holds every rotation once, weighted by the distance from the pixel's tangent plane, and
+raises it to the intensity into ``ao_low``. The lighting passes read ``ao_low`` (binding
+``g_ao``), upsample it depth-aware as they shade (lib/ao_upsample.glsl) and scale only the
+indirect light by it (lib/gbuffer_read.glsl, SPEC_AO); without AO that constant compiles
+it out. Only when it is read back does ``glsl/ao_upsample.comp`` write the frame-sized
+``ao`` (R32F, ``frame.ao``), with the same upsample.
 
 `AmbientOcclusionPass` owns the images and pipelines at one size (the Renderer's);
 `AmbientOcclusionBinding` is one view's descriptor sets and frame-graph passes.
@@ -33,24 +37,41 @@ AO_FORMAT = vk.VK_FORMAT_R32_SFLOAT
 RAW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT  # world position, raw AO (−1: the sky)
 GROUP = 8  # the AO shaders' workgroups are GROUP × GROUP pixels
 # lib/ao.glsl's AoParams, pushed to each AO kernel and checked against its SPIR-V.
-_AO_PARAMS = [("radius", "<f4"), ("samples", "<i4"), ("intensity", "<f4")]
+_AO_PARAMS = [("radius", "<f4"), ("samples", "<i4"), ("intensity", "<f4"), ("downsample", "<i4")]
 _PUSH = {
     name: layouts.register_push(
         name, _AO_PARAMS, "_AO_PARAMS (vkrender.techniques.ambient_occlusion)"
     )
-    for name in ("ao_ssao.comp", "ao_gtao.comp", "ao_blur.comp")
+    for name in (
+        "ao_position.comp",
+        "ao_ssao.comp",
+        "ao_gtao.comp",
+        "ao_blur_x.comp",
+        "ao_blur_y.comp",
+        "ao_upsample.comp",
+    )
 }
 
 
+def _groups(width: int, height: int) -> tuple[int, int, int]:
+    return (-(-width // GROUP), -(-height // GROUP), 1)
+
+
 class AmbientOcclusionPass(Owner):
-    """The AO images (raw and blurred) and the method's and the blur's pipelines for
-    ``width`` × ``height`` frames."""
+    """The AO images (raw and blurred at the method's resolution, the frame's) and the
+    method's, the blur's and the upsample's pipelines for ``width`` × ``height`` frames."""
 
     def __init__(self, device: Device, width: int, height: int, options: AO) -> None:
         self.device, self.options = device, options
         self.width, self.height = width, height
+        self.divisor = f = options.divisor(height)
+        low = (-(-width // f), -(-height // f))
         usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-        self.raw = self.own(Image(device, width, height, RAW_FORMAT, usage, name="ao_raw"))
+        # The surface the methods tap, at their resolution (ao_position.comp).
+        self.position = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_position"))
+        self.raw = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_raw"))
+        self.blurred_x = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_blur_x"))
+        self.low = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_low"))
         self.image = self.own(
             Image(
                 device,
@@ -63,69 +84,130 @@ class AmbientOcclusionPass(Owner):
         )
         self.sampler = self.own(Sampler(device, "nearest"))
         self.method = self.own(ComputePipeline(device, f"ao_{options.method}.comp"))
-        self.blur = self.own(ComputePipeline(device, "ao_blur.comp"))
+        self.positions = self.own(ComputePipeline(device, "ao_position.comp"))
+        # The blur in two passes: along x, then along y (lib/ao_blur.glsl).
+        self.blur_x = self.own(ComputePipeline(device, "ao_blur_x.comp"))
+        self.blur_y = self.own(ComputePipeline(device, "ao_blur_y.comp"))
+        self.upsample = self.own(ComputePipeline(device, "ao_upsample.comp"))
         self.push = layouts.push_bytes(
-            _PUSH["ao_blur.comp"],
+            _PUSH["ao_position.comp"],
             radius=options.radius,
             samples=options.samples,
             intensity=options.intensity,
+            downsample=f,
         )
-        self.groups = (-(-width // GROUP), -(-height // GROUP), 1)
+        self.low_groups = _groups(*low)
+        self.groups = _groups(width, height)
 
-    def bind(self, view: ViewBuffer, depth: Image, normal: Image) -> AmbientOcclusionBinding:
-        """The passes of one view over a G-buffer's ``depth`` and ``normal`` targets."""
-        return AmbientOcclusionBinding(self, view, depth, normal)
+    def bind(
+        self, view: ViewBuffer, depth: Image, normal: Image, upsample: bool
+    ) -> AmbientOcclusionBinding:
+        """The passes of one view over a G-buffer's ``depth`` and ``normal`` targets;
+        ``upsample``: also write the frame-sized ``ao`` image (when it is read back)."""
+        return AmbientOcclusionBinding(self, view, depth, normal, upsample)
 
 
 class AmbientOcclusionBinding(Owner):
-    """One view's AO: the method's and the blur's descriptor sets and their passes."""
+    """One view's AO: the method's, the blur's and the upsample's descriptor sets and their
+    passes."""
 
     def __init__(
-        self, pass_: AmbientOcclusionPass, view: ViewBuffer, depth: Image, normal: Image
+        self,
+        pass_: AmbientOcclusionPass,
+        view: ViewBuffer,
+        depth: Image,
+        normal: Image,
+        upsample: bool,
     ) -> None:
         self.pass_, self.view = pass_, view
         self.depth, self.normal = depth, normal
-        self.image = pass_.image
+        self.image, self.low, self.upsample = pass_.image, pass_.low, upsample
+        self.position_set = self._set(pass_.positions, pass_.position, taps=False)
         self.method_set = self._set(pass_.method, pass_.raw)
-        self.blur_set = self._set(pass_.blur, pass_.image)
-        self.blur_set.write_image(
-            "ao_raw", pass_.raw.view, layout_of("sampled", pass_.raw), pass_.sampler.handle
+        self.blur_x_set = self._set(pass_.blur_x, pass_.blurred_x)
+        self.blur_y_set = self._set(pass_.blur_y, pass_.low)
+        self.upsample_set = self._set(pass_.upsample, pass_.image)
+        smp = pass_.sampler.handle
+        for ds, source in ((self.blur_x_set, pass_.raw), (self.blur_y_set, pass_.blurred_x)):
+            ds.write_image("ao_raw", source.view, layout_of("sampled", source), smp)
+        self.upsample_set.write_image(
+            "ao_low", pass_.low.view, layout_of("sampled", pass_.low), smp
         )
 
-    def _set(self, pipeline: ComputePipeline, out: Image) -> DescriptorSet:
+    def _set(self, pipeline: ComputePipeline, out: Image, taps: bool = True) -> DescriptorSet:
+        """A set writing ``out``; ``taps``: reading the taps' ``ao_position`` (the pass that
+        writes it gets the G-buffer's depth there, never read)."""
         ds = self.own(DescriptorSet(pipeline.layout))
         smp = self.pass_.sampler.handle
         ds.write_buffer("view", self.view.buffer)
-        for name, img in (("g_depth", self.depth), ("g_normal", self.normal)):
+        reads = (
+            ("g_depth", self.depth),
+            ("g_normal", self.normal),
+            ("ao_position", self.pass_.position if taps else self.depth),
+        )
+        for name, img in reads:
             ds.write_image(name, img.view, layout_of("sampled", img), smp)
         ds.write_image("ao_out", out.view, layout_of("storage_write", out))
         return ds
 
     def passes(self) -> list[Pass]:
-        """The method's pass, then the blur's: both under the GPU-timer label ``ao``."""
+        """The method's pass and the blur's (GPU-timer labels ``ao`` and ``ao_blur``), then,
+        when the frame-sized image is read back, the upsample's (``ao_upsample``)."""
         p = self.pass_
         reads = [
             Use(self.depth, "sampled", format=vk.VK_FORMAT_D32_SFLOAT),
             Use(self.normal, "sampled"),
             Use(self.view.buffer, "uniform"),
         ]
-        return [
+        passes: list[Pass] = [
+            ComputePass(
+                "ao_position",
+                p.positions,
+                self.position_set,
+                [*reads, Use(p.position, "storage_write", discard=True)],
+                groups=p.low_groups,
+                label="ao",
+                push=p.push,
+            )
+        ]
+        reads.append(Use(p.position, "sampled"))
+        passes += [
             ComputePass(
                 f"ao_{p.options.method}",
                 p.method,
                 self.method_set,
                 [*reads, Use(p.raw, "storage_write", discard=True)],
-                groups=p.groups,
+                groups=p.low_groups,
                 label="ao",
                 push=p.push,
             ),
             ComputePass(
-                "ao_blur",
-                p.blur,
-                self.blur_set,
-                [*reads, Use(p.raw, "sampled"), Use(p.image, "storage_write", discard=True)],
-                groups=p.groups,
-                label="ao",
+                "ao_blur_x",
+                p.blur_x,
+                self.blur_x_set,
+                [*reads, Use(p.raw, "sampled"), Use(p.blurred_x, "storage_write", discard=True)],
+                groups=p.low_groups,
+                label="ao_blur",
+                push=p.push,
+            ),
+            ComputePass(
+                "ao_blur_y",
+                p.blur_y,
+                self.blur_y_set,
+                [*reads, Use(p.blurred_x, "sampled"), Use(p.low, "storage_write", discard=True)],
+                groups=p.low_groups,
+                label="ao_blur",
                 push=p.push,
             ),
         ]
+        if not self.upsample:
+            return passes
+        upsample = ComputePass(
+            "ao_upsample",
+            p.upsample,
+            self.upsample_set,
+            [*reads, Use(p.low, "sampled"), Use(p.image, "storage_write", discard=True)],
+            groups=p.groups,
+            push=p.push,
+        )
+        return [*passes, upsample]
