@@ -66,8 +66,8 @@
 #define SPEC_AOV_REMAP 585          // aov_surfaces.comp: 0 where records are in the scene's order
 #define SPEC_IBL 44                // lib/ibl.glsl: image-based lighting (0: no environment)
 #define SPEC_IBL_LEVELS 45         // lib/ibl.glsl: levels of the prefiltered specular cube
-#define SPEC_HIZ_TAPS_X 590       // hiz_reduce*.comp: texels a texel reduces along x (1-3)
-#define SPEC_HIZ_TAPS_Y 591
+#define SPEC_HIZ_TAPS_X 592       // hiz_reduce*.comp: texels a texel reduces along x (1-3)
+#define SPEC_HIZ_TAPS_Y 593
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
 #define SPEC_AO_DOWNSAMPLE 590    // lib/gbuffer_read.glsl: its resolution divisor
 #define SPEC_AO_RADIUS 591        // lib/gbuffer_read.glsl: its radius (the upsample's scale)

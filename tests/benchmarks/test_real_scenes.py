@@ -187,21 +187,13 @@ def test_vkrender_program_runs_as_the_peers_do(models: tuple[Path, dict], tmp_pa
     assert row["iou_vs_vkrender"] == 1.0 and len(row["mean_rgb"]) == 3
 
 
-def test_peer_programs(models: tuple[Path, dict], tmp_path: Path) -> None:
-    """pygfx and pyrender frame the helmet as vkrender does (silhouette IoU >= 0.98 at one
-    sample a pixel; measured 1.000 at 320×240 on Mesa 22.3.6). Needs the peers' venv."""
-    if not real_scenes.PEERS_PYTHON.exists():
-        pytest.skip(f"no peers' venv at {real_scenes.PEERS_PYTHON}: {real_scenes.PEERS_HINT}")
-    folder, manifest = models
-    info = manifest["models"]["helmet"]
-    cameras = tmp_path / "cameras.json"
-    cameras.write_text(json.dumps(real_scenes.orbit_cameras(info["bounds"], 96, 64)))
-    runs = {
-        lib: real_scenes.run_program(
-            lib, folder / info["file"], (96, 64), cameras, frames=1, warmup=0
-        )
-        for lib in real_scenes.LIBRARIES
-    }
-    ours = real_scenes.silhouette(runs["vkrender"][1])
-    for lib in ("pygfx", "pyrender"):
-        assert real_scenes.iou(real_scenes.silhouette(runs[lib][1]), ours) >= 0.98, lib
+def test_misframed_peer_rows_are_named() -> None:
+    """The benchmark exits 1 naming each peer row whose silhouette IoU is under 0.98 (the
+    peers' own framing is checked by every run of `bench --real-scenes`, where their venv is)."""
+    rows = [
+        {"library": "vkrender", "model": "helmet", "size": "96x64"},
+        {"library": "pygfx", "model": "helmet", "size": "96x64", "iou_vs_vkrender": 0.9801},
+        {"library": "pyrender", "model": "helmet", "size": "96x64", "iou_vs_vkrender": 0.97},
+    ]
+    assert real_scenes.misframed_rows(rows) == ["pyrender helmet 96x64 (IoU 0.970)"]
+    assert real_scenes.misframed_rows(rows[:2]) == []

@@ -377,7 +377,25 @@ def main(argv: list[str] | None = None) -> int:
         args.json.write_text("".join(json.dumps(r) + "\n" for r in lines))
     if args.picture:
         print(f"wrote {picture(rows, args.out / 'images', args.picture)}")
+    misframed = misframed_rows(rows)
+    if misframed:
+        print(f"real_scenes: error: framing differs from vkrender's: {misframed}", file=sys.stderr)
+        return 1
     return 0
+
+
+MIN_IOU = 0.98
+"""A peer's silhouette must overlap vkrender's at least this much (measured 1.000 at one
+sample a pixel on Mesa 22.3.6, 0.990 with 4x MSAA): below it the rows time different work."""
+
+
+def misframed_rows(rows: list[dict[str, Any]]) -> list[str]:
+    """``library model size`` of every row whose framing IoU is below `MIN_IOU`."""
+    return [
+        f"{r['library']} {r['model']} {r['size']} (IoU {r['iou_vs_vkrender']:.3f})"
+        for r in rows
+        if r.get("iou_vs_vkrender", 1.0) < MIN_IOU
+    ]
 
 
 if __name__ == "__main__":
