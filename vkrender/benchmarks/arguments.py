@@ -93,7 +93,13 @@ def _workload_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--frames", type=int, default=20, help="timed frames per result (>= 1)")
     p.add_argument("--warmup", type=int, default=2)
-    p.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
+    p.add_argument(
+        "--variants",
+        nargs="*",
+        choices=VARIANTS,
+        default=list(VARIANTS),
+        help="variants of the standard workload to run (none: --variants with no names)",
+    )
     p.add_argument(
         "--micro",
         nargs="*",
