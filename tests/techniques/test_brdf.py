@@ -505,19 +505,18 @@ def test_rendered_sphere_matches_reference(renderer, model: str) -> None:
 # ----------------------------------------------------------------------------- gallery
 
 
-def test_gallery_writes_labelled_sheets(tmp_path) -> None:
-    """write_gallery: a models × roughness sheet covering every model, and the F0 presets."""
+# Each cell of the sheets compiles pipelines of its own (its material is compiled in), so
+# the BRDF sheet and the other sheets are two tests, which the test runner's workers share.
+def test_gallery_writes_the_labelled_brdf_sheet(tmp_path) -> None:
+    """write_gallery: a models × roughness sheet covering every model."""
     from PIL import Image
 
     from vkrender.app import gallery
 
     assert sorted(gallery.ROWS) == sorted(BRDF_MODELS)
     size = 40
-    paths = gallery.write_gallery(tmp_path / "g", size=size)
-    assert [p.name for p in paths] == [
-        "brdf_models.png", "f0_presets.png", "assets.png", "media.png", "colour.png",
-        "path_tracing.png",
-    ]  # fmt: skip
+    paths = gallery.write_gallery(tmp_path / "g", size=size, sheets=["brdf_models"])
+    assert [p.name for p in paths] == ["brdf_models.png"]
     sheet = np.asarray(Image.open(paths[0]).convert("RGB")).astype(int)
     assert sheet.shape[:2] == (
         gallery.HEADER + len(gallery.ROWS) * size,
@@ -530,7 +529,25 @@ def test_gallery_writes_labelled_sheets(tmp_path) -> None:
             y, x = gallery.HEADER + i * size, gallery.LABEL_WIDTH + j * size
             cell = sheet[y : y + size, x : x + size]
             assert cell.std() > 5, (gallery.ROWS[i], j)  # a lit sphere, not an empty cell
-    presets = Image.open(paths[1])
+
+
+def test_gallery_writes_the_other_sheets(tmp_path) -> None:
+    """write_gallery: the F0 presets, the assets, the media, the colour figures and the
+    path-traced panels, in that order after the BRDF sheet; the default is every sheet."""
+    from PIL import Image
+
+    from vkrender.app import gallery
+
+    assert set(gallery.SHEETS) == {
+        "brdf_models", "f0_presets", "assets", "media", "colour", "path_tracing"
+    }  # fmt: skip
+    size = 40
+    others = [s for s in gallery.SHEETS if s != "brdf_models"]
+    paths = gallery.write_gallery(tmp_path / "g", size=size, sheets=others)
+    assert [p.name for p in paths] == [
+        "f0_presets.png", "assets.png", "media.png", "colour.png", "path_tracing.png",
+    ]  # fmt: skip
+    presets = Image.open(paths[0])
     assert presets.width == gallery.F0_PER_ROW * size
     by_name = {p.name: p for p in paths}
     media = np.asarray(Image.open(by_name["media.png"]).convert("RGB")).astype(float)
