@@ -64,15 +64,20 @@ lint: venv-test
 
 # Tests run in parallel processes (pytest-xdist), one per core up to 4: much of a test's time
 # is single-threaded (validation layer, pipeline compiles, Python), so two processes on two
-# cores took the suite from 11 to 6 minutes; worksteal evens out the few long tests.
+# cores took the suite from 11 to 6 minutes; worksteal evens out the few long tests, which
+# tests/conftest.py hands out first, spread over the processes (long_tests_first).
 TEST_WORKERS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); echo $$(( n < 4 ? n : 4 )))
 test: venv-test lint shaders
 	@$(PY) -m pytest tests -q -n $(TEST_WORKERS) --dist worksteal; rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
-# The inner loop: everything but the cluster, packaging and benchmark areas (tests/conftest.py
-# marks them by folder), no lint.
-FAST_MARKERS := not slow and not cluster and not packaging and not benchmark
+# The inner loop, no lint: everything but the two-node Ray cluster tests, the wheel built
+# into a new venv, the benchmark's end-to-end runs (tests/conftest.py marks these areas by
+# folder) and the other tests marked `heavy`: those that take a second or more on a quiet
+# machine by tests/durations.json (~120 of ~1,300, three quarters of the rest's time: the
+# shading-path property tests, the 1,000 dropped renderers, the BRDF gallery, the Ray
+# security test, the larger image comparisons). `make test` runs them all.
+FAST_MARKERS := not slow and not cluster and not packaging and not benchmark and not heavy
 test-fast: venv-test shaders
 	@$(PY) -m pytest tests -q -n $(TEST_WORKERS) --dist worksteal -m "$(FAST_MARKERS)"; rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc

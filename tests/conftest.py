@@ -6,6 +6,7 @@ vkrender is imported; every message it prints during a test fails that test.
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from collections.abc import Callable, Iterator
@@ -29,14 +30,65 @@ _AREA_MARKERS = {
     "benchmarks/": "benchmark",
 }
 
+# Seconds of the tests that take at least half a second on a quiet 2-core machine (two test
+# processes), written by tools/test_durations.py from a run of the whole suite. The long
+# tests are handed out first (`long_tests_first`); those of HEAVY_S or more outside the
+# areas above are marked ``heavy``, which `make test-fast` leaves out (`make test` runs
+# them). A test missing from the file counts as quick: rerun the tool after adding long ones.
+DURATIONS: dict[str, float] = json.loads((Path(_TESTS_DIR) / "durations.json").read_text())
+HEAVY_S = 1.0
 
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Mark each test with the marker of the area its file lives in (above)."""
+
+def _relative(item: pytest.Item) -> str:
+    return Path(str(item.fspath)).resolve().relative_to(_TESTS_DIR).as_posix()
+
+
+def _seconds(item: pytest.Item) -> float:
+    return DURATIONS.get(f"{_relative(item)}::{item.name}", 0.0)
+
+
+def long_tests_first(items: list[pytest.Item], workers: int) -> list[pytest.Item]:
+    """``items`` reordered so that the long tests (DURATIONS) start first and are spread
+    over the workers: pytest-xdist's worksteal scheduler first hands each of ``workers``
+    processes one contiguous block of the collection, then moves tests from the ends of
+    the longest queues, so a long test at the end of a block would start last. Each long
+    test, longest first, goes to the front of the block with the fewest long seconds; the
+    others keep their order."""
+    seconds = {id(item): _seconds(item) for item in items}
+    long = sorted((i for i in items if seconds[id(i)] > 0), key=lambda i: -seconds[id(i)])
+    rest = [i for i in items if seconds[id(i)] == 0]
+    sizes, left = [], len(items)
+    for k in range(workers):  # the blocks' sizes, as the scheduler cuts them
+        sizes.append(left // (workers - k))
+        left -= sizes[-1]
+    blocks: list[list[pytest.Item]] = [[] for _ in sizes]
+    load = [0.0] * len(sizes)
+    for item in long:
+        open_blocks = [k for k in range(len(sizes)) if len(blocks[k]) < sizes[k]]
+        k = min(open_blocks, key=lambda b: load[b])
+        blocks[k].append(item)
+        load[k] += seconds[id(item)]
+    for k, block in enumerate(blocks):
+        while len(block) < sizes[k]:
+            block.append(rest.pop(0))
+    return [item for block in blocks for item in block]
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> Iterator[None]:
+    """Mark each test with the marker of the area its file lives in, or ``heavy`` (above),
+    before ``-m`` deselects by them; then put the long tests of those kept first
+    (`long_tests_first`)."""
     for item in items:
-        where = Path(str(item.fspath)).resolve().relative_to(_TESTS_DIR).as_posix()
-        for prefix, marker in _AREA_MARKERS.items():
-            if where.startswith(prefix):
-                item.add_marker(marker)
+        where = _relative(item)
+        areas = [marker for prefix, marker in _AREA_MARKERS.items() if where.startswith(prefix)]
+        for marker in areas:
+            item.add_marker(marker)
+        if not areas and _seconds(item) >= HEAVY_S:
+            item.add_marker("heavy")
+    yield
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    items[:] = long_tests_first(items, max(1, workers))
 
 
 @pytest.fixture(autouse=True)
