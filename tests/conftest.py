@@ -35,7 +35,9 @@ _AREA_MARKERS = {
 # tests are handed out first (`long_tests_first`); those of HEAVY_S or more outside the
 # areas above are marked ``heavy``, which `make test-fast` leaves out (`make test` runs
 # them). A test missing from the file counts as quick: rerun the tool after adding long ones.
-DURATIONS: dict[str, float] = json.loads((Path(_TESTS_DIR) / "durations.json").read_text())
+# (A copy of this file elsewhere, as tests/gpu/test_validation.py makes, runs without it.)
+_DURATIONS = Path(_TESTS_DIR) / "durations.json"
+DURATIONS: dict[str, float] = json.loads(_DURATIONS.read_text()) if _DURATIONS.exists() else {}
 HEAVY_S = 1.0
 
 
