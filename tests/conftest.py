@@ -32,13 +32,13 @@ _AREA_MARKERS = {
 
 # Seconds of the tests that take at least half a second on a quiet 2-core machine (two test
 # processes), written by tools/test_durations.py from a run of the whole suite. The long
-# tests are handed out first (`long_tests_first`); those of HEAVY_S or more outside the
+# tests are handed out first (`long_tests_first`); those of HEAVY_S seconds or more outside the
 # areas above are marked ``heavy``, which `make test-fast` leaves out (`make test` runs
 # them). A test missing from the file counts as quick: rerun the tool after adding long ones.
 # (A copy of this file elsewhere, as tests/gpu/test_validation.py makes, runs without it.)
 _DURATIONS = Path(_TESTS_DIR) / "durations.json"
 DURATIONS: dict[str, float] = json.loads(_DURATIONS.read_text()) if _DURATIONS.exists() else {}
-HEAVY_S = 1.0
+HEAVY_S = 0.8
 
 
 def _relative(item: pytest.Item) -> str:
