@@ -73,8 +73,8 @@ test: venv-test lint shaders
 
 # The inner loop, no lint: everything but the two-node Ray cluster tests, the wheel built
 # into a new venv, the benchmark's end-to-end runs (tests/conftest.py marks these areas by
-# folder) and the other tests marked `heavy`: those that take 0.8 s or more on a quiet
-# machine by tests/durations.json (~240 of ~1,300, nine tenths of the rest's time: the
+# folder) and the other tests marked `heavy`: those that take 0.6 s or more on a quiet
+# machine by tests/durations.json (~270 of ~1,300, nine tenths of the rest's time: the
 # shading-path property tests, the 1,000 dropped renderers, the BRDF gallery, the Ray
 # security test, the larger image comparisons). `make test` runs them all.
 FAST_MARKERS := not slow and not cluster and not packaging and not benchmark and not heavy

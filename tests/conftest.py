@@ -38,7 +38,7 @@ _AREA_MARKERS = {
 # (A copy of this file elsewhere, as tests/gpu/test_validation.py makes, runs without it.)
 _DURATIONS = Path(_TESTS_DIR) / "durations.json"
 DURATIONS: dict[str, float] = json.loads(_DURATIONS.read_text()) if _DURATIONS.exists() else {}
-HEAVY_S = 0.8
+HEAVY_S = 0.6
 
 
 def _relative(item: pytest.Item) -> str:
