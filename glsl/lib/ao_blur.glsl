@@ -45,9 +45,12 @@ void main() {
         sum += weight * tap.w;
         weights += weight;
     }
-    float ao = clamp(weights > 0.0 ? sum / weights : centre.w, 0.0, 1.0);
+    float ao = weights > 0.0 ? sum / weights : centre.w;
+    // Clamped only once the window holds every rotation: the row's mean
+    // of the pixels' few slices may exceed 1 where the window's is 1 (clamping it there
+    // biased open surfaces dark).
     if (AO_BLUR_AXIS == 1) {
-        ao = pow(ao, ao_params.intensity);
+        ao = pow(clamp(ao, 0.0, 1.0), ao_params.intensity);
     }
     imageStore(ao_out, p, vec4(centre.xyz, ao));
 }
