@@ -9,7 +9,7 @@
 // between the horizons h1 < h2, clamped to the hemisphere, contributes
 //   |n_p| · ¼ Σ_{h ∈ {h1, h2}} (−cos(2h − n) + cos n + 2h sin n),
 // the exact integral of cos(θ − n)|sin θ| dθ. AO_GTAO_SLICES slices a pixel, rotated by the
-// pixel's place in the 4×4 pattern, so the blur averages 32 evenly spread slices.
+// pixel's place in the 4×4 pattern, so the blur averages 16 evenly spread slices.
 #include "lib/ao.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;

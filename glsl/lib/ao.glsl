@@ -16,7 +16,9 @@
 #define AO_MIN_SAMPLES 4
 #define AO_MAX_SAMPLES 64
 // GTAO: slices a pixel (each marched on both sides: samples / (2 · slices) taps a side).
-#define AO_GTAO_SLICES 2
+// One: the pass's cost is each slice's trigonometry more than its taps, and the blur's
+// 4×4 window still averages 16 slice directions (docs/ambient_occlusion.md).
+#define AO_GTAO_SLICES 1
 // The resolution divisors the passes take (vkrender.ao.AO checks it): the method and the
 // blur run at 1/downsample of the frame's width and height, the upsample at the frame's.
 #define AO_MAX_DOWNSAMPLE 4

@@ -39,7 +39,17 @@ void main() {
     float sum = 0.0;
     float weights = 0.0;
     for (int i = 0; i < 4; ++i) {
-        vec4 tap = texelFetch(ao_raw, first + i * step_, 0);
+        ivec2 q = first + i * step_;
+        vec4 tap = texelFetch(ao_raw, q, 0);
+        if (AO_BLUR_AXIS == 1 && tap.w < 0.0) {
+            // A sky tap: the one four rows further toward the centre's side holds the
+            // same rotations of the pattern, so the window still holds all of them (along
+            // y only: along x it cost more than it moved the accuracy figures).
+            ivec2 r = q + (i < 2 ? 4 : -4) * step_;
+            if (all(lessThan(uvec2(r), uvec2(ao_low_size())))) {
+                tap = texelFetch(ao_raw, r, 0);
+            }
+        }
         // Sky taps (w = −1) weigh 0: no branch, so SIMD lanes stay together.
         float weight = step(0.0, tap.w) * ao_plane_weight(tap.xyz, centre.xyz, n, scale);
         sum += weight * tap.w;

@@ -161,7 +161,7 @@ def test_gtao_and_ssao_match_ray_cast_reference(name: str) -> None:
 def test_downsampled_ao_matches_ray_cast_reference() -> None:
     """At 1/4 of the frame's width and height (what AO() picks at 1080p, here at 720p: an AO
     image of 320×180, coarser than 1080p's 480×270) and upsampled depth-aware, GTAO still
-    meets the acceptance bounds on spheres-1080p (measured MAE 0.018, correlation 0.946);
+    meets the acceptance bounds on spheres-1080p (measured MAE 0.019, correlation 0.930);
     SSAO MAE 0.05 and correlation 0.85 (measured 0.030, 0.903)."""
     size = (1280, 720)
     ref, mask = reference_ao(spheres_scene, size, stride=8)
@@ -306,7 +306,7 @@ def test_frame_ao_readback() -> None:
         ({"intensity": 0.0}, OptionError, "intensity"),
         ({"samples": 2}, OptionError, "outside the range the shaders support (4..64)"),
         ({"samples": 65}, OptionError, "(4..64)"),
-        ({"samples": 18}, OptionError, "GTAO takes a multiple of 4"),
+        ({"samples": 19}, OptionError, "GTAO takes a multiple of 2"),
         ({"samples": 16.0}, InputTypeError, "samples must be an integer"),
         ({"method": "hbao"}, OptionError, "method 'hbao' is unknown"),
         ({"radius": "big"}, InputTypeError, "radius must be a number"),
