@@ -69,8 +69,8 @@
 #define SPEC_HIZ_TAPS_X 592       // hiz_reduce*.comp: texels a texel reduces along x (1-3)
 #define SPEC_HIZ_TAPS_Y 593
 #define SPEC_AO 46                 // lib/gbuffer_read.glsl: screen-space AO image (0: none)
-#define SPEC_AO_DOWNSAMPLE 592    // lib/gbuffer_read.glsl: its resolution divisor
-#define SPEC_AO_RADIUS 593        // lib/gbuffer_read.glsl: its radius (the upsample's scale)
+#define SPEC_AO_DOWNSAMPLE 590    // lib/gbuffer_read.glsl: its resolution divisor
+#define SPEC_AO_RADIUS 591        // lib/gbuffer_read.glsl: its radius (the upsample's scale)
 
 // Fog (lib/fog.glsl): on or off, then the medium and its sun (vkrender/scene/fog.py).
 #define SPEC_FOG 50
