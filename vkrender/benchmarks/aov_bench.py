@@ -4,7 +4,10 @@ For forward and deferred, each AOV alone and all four together are timed against
 colour-only frame (both with ``readback="color"`` and a transparent background, so only the
 AOVs differ), frames alternating so a drift of the shared machine's speed weighs on both
 alike. A frame's time is its submission, wait and `PreparedFrame.frame` (the host's decode
-of the AOVs is part of their cost). Goal (issue 27): all four ≤ 1.25× the colour frame.
+of the AOVs is part of their cost). Each frame is written into the arrays of the one before
+(``frame(into)``), as a loop generating data does: a new `Frame` a call adds the page faults
+of ~40 MB of fresh arrays at 1080p (~10 ms), which the loop pays once. Goal (issue 27): all
+four ≤ 1.25× the colour frame.
 """
 
 from __future__ import annotations
@@ -68,13 +71,14 @@ def _alternated(
             t_plain: list[float] = []
             t_aovs: list[float] = []
             cpu: list[float] = []
+            out_plain = out_aovs = None
             for i in range(warmup + frames):
                 t0 = time.perf_counter()
                 plain.run()
-                plain.frame()
+                out_plain = plain.frame(out_plain)
                 t1, c1 = time.perf_counter(), time.thread_time()
                 with_aovs.run()
-                with_aovs.frame()
+                out_aovs = with_aovs.frame(out_aovs)
                 t2, c2 = time.perf_counter(), time.thread_time()
                 if i >= warmup:
                     t_plain.append((t1 - t0) * 1e3)
