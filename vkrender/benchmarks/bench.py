@@ -48,7 +48,7 @@ from .path_bench import bench_path, path_line
 from .peers.process import PeerProcessError, combine, run_peer
 from .peers.pyramid import GLPyramidError
 from .pyramid_bench import bench_depth_pyramid
-from .timing import cpu_name, image_difference, time_frames
+from .timing import cpu_name, image_difference, time_prepared
 
 
 def bench_variant(
@@ -69,19 +69,7 @@ def bench_variant(
         bake_lights=bake_lights,
     )
     try:
-        last = None
-        if rb:
-            prepared.run()
-            last = prepared.frame()
-
-            def step() -> None:
-                prepared.run()
-                prepared.frame(into=last)
-        else:
-            step = prepared.run
-        result = time_frames(step, frames, warmup, prepared.gpu_ms)
-        if last is None:
-            prepared.commands.wait()
+        result, last = time_prepared(prepared, bool(rb), frames, warmup)
         features = prepared.buffers.features
         result["specialised"] = {
             "baked_lights": int(features.get("BAKED_LIGHTS", 0)),

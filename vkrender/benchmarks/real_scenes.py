@@ -27,7 +27,6 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -35,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from .peers.child import run_child
 from .peers.real_scene_loop import FIRST_IMAGE, RESULT
 from .sample_models import MODELS, write_models
 
@@ -128,13 +128,7 @@ def run_program(
         cmd += ["--model", str(model), "--size", f"{size[0]}x{size[1]}", "--cameras", str(cameras)]
         cmd += ["--frames", str(frames), "--warmup", str(warmup), "--samples", str(samples)]
         cmd += ["--out", out]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
-        except subprocess.TimeoutExpired as exc:
-            raise RealSceneError(f"the {library} program took over {timeout_s} s") from exc
-        if proc.returncode != 0:
-            detail = (proc.stderr.strip() or proc.stdout.strip())[-4000:]
-            raise RealSceneError(f"the {library} program failed (exit {proc.returncode}): {detail}")
+        run_child(cmd, env, timeout_s, f"the {library} program", RealSceneError)
         result = json.loads((Path(out) / RESULT).read_text())
         image = np.load(Path(out) / FIRST_IMAGE)
     return result, image

@@ -24,7 +24,7 @@ from ..scene.workloads import SPHERES_1080P_SIZE, spheres_1080p
 from .peers.process import run_peer
 from .peers.pyramid import numpy_pyramid, random_depth, run_gl_pyramid
 from .pyramid_bench import bench_depth_pyramid
-from .timing import cpu_name, image_difference, time_frames
+from .timing import cpu_name, image_difference, time_frames, time_prepared
 
 AXES = ("triangles", "pixels", "lights")
 BASE_TESSELLATION = (96, 48)
@@ -100,19 +100,7 @@ def _measure(
     scene, camera = spheres_1080p(point.segments, point.rings, point.lights)
     prepared = r.prepare(scene, camera, technique=technique, readback="color" if rb else False)
     try:
-        last = None
-        if rb:
-            prepared.run()
-            last = prepared.frame()
-
-            def step() -> None:
-                prepared.run()
-                prepared.frame(into=last)
-        else:
-            step = prepared.run
-        res = time_frames(step, frames, warmup, prepared.gpu_ms)
-        if last is None:
-            prepared.commands.wait()
+        res, last = time_prepared(prepared, bool(rb), frames, warmup)
         res["lights_baked"] = int(prepared.buffers.features.get("BAKED_LIGHTS", 0))
         res["device"] = r.device.info.name
         res["driver"] = f"{r.device.info.driver_name} {r.device.info.driver_info}"

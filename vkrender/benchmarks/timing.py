@@ -24,6 +24,26 @@ def stats(samples_ms: list[float]) -> dict[str, float]:
     }
 
 
+def time_prepared(
+    prepared: Any, readback: bool, frames: int, warmup: int
+) -> tuple[dict[str, Any], Any]:
+    """`time_frames` of a prepared frame's ``run()``, with ``readback`` also its
+    ``frame(into=)`` the last frame's arrays (no allocation in the loop); the statistics and
+    that last `Frame` (None without readback, after waiting for the last run)."""
+    if not readback:
+        res = time_frames(prepared.run, frames, warmup, prepared.gpu_ms)
+        prepared.commands.wait()
+        return res, None
+    prepared.run()
+    last = prepared.frame()
+
+    def step() -> None:
+        prepared.run()
+        prepared.frame(into=last)
+
+    return time_frames(step, frames, warmup, prepared.gpu_ms), last
+
+
 def time_frames(
     step: Callable[[], object],
     frames: int,

@@ -17,7 +17,6 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -27,6 +26,7 @@ import numpy as np
 
 from ...options import RASTER_TECHNIQUES
 from ...scene.workloads import spheres_1080p
+from .child import run_child
 
 WORKLOADS = {"spheres-1080p": spheres_1080p}
 PEERS = ("moderngl",)
@@ -76,15 +76,7 @@ def run_peer(
             cmd += ["--tessellation", f"{tessellation[0]}x{tessellation[1]}"]
         if lights is not None:
             cmd += ["--lights", str(lights)]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
-        except subprocess.TimeoutExpired as exc:
-            raise PeerProcessError(f"the {peer} peer process took over {timeout_s} s") from exc
-        if proc.returncode != 0:
-            detail = (proc.stderr.strip() or proc.stdout.strip())[-4000:]
-            raise PeerProcessError(
-                f"the {peer} peer process failed (exit {proc.returncode}): {detail}"
-            )
+        run_child(cmd, env, timeout_s, f"the {peer} peer process", PeerProcessError)
         result = json.loads((Path(out) / RESULT).read_text())
         image = np.load(Path(out) / IMAGE)
     return result, image

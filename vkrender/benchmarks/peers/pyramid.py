@@ -20,7 +20,6 @@ import ctypes
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -28,6 +27,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .child import run_child
 
 RESULT = "pyramid.json"
 _PACKAGE_ROOT = Path(__file__).resolve().parents[3]  # the folder that holds vkrender/
@@ -110,15 +111,7 @@ def run_gl_pyramid(
         cmd = [sys.executable, "-m", "vkrender.benchmarks.peers.pyramid", "--out", out]
         cmd += ["--frames", str(frames), "--warmup", str(warmup), "--sizes"]
         cmd += [f"{w}x{h}" for w, h in sizes]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env)
-        except subprocess.TimeoutExpired as exc:
-            raise GLPyramidError(f"the OpenGL pyramid process took over {timeout_s} s") from exc
-        if proc.returncode != 0:
-            detail = (proc.stderr.strip() or proc.stdout.strip())[-4000:]
-            raise GLPyramidError(
-                f"the OpenGL pyramid process failed (exit {proc.returncode}): {detail}"
-            )
+        run_child(cmd, env, timeout_s, "the OpenGL pyramid process", GLPyramidError)
         rows: list[dict[str, Any]] = json.loads((Path(out) / RESULT).read_text())
     return rows
 
