@@ -120,5 +120,48 @@ def check_memory(
     return need
 
 
+# Bytes per pixel the AOVs add (vkrender.techniques.aovs): the surface pass's host buffer
+# (4-byte words: z_depth 1, normals 3, instance ids 1) and the frame's copies of them; and
+# the targets forward draws them into: its two AOV targets (RG16 normal, R16 instance), or
+# with MSAA a one-sample G-buffer pass (albedo, normal, instance, depth): the larger counted.
+_AOV_WORDS = {"z_depth": 1, "normals": 3, "instance_ids": 1}
+_FORWARD_AOV_TARGETS = sum(_GBUFFER) + _DEPTH
+
+
+def check_aov_memory(
+    device: Device,
+    width: int,
+    height: int,
+    output: FormatInfo,
+    technique: Technique,
+    aovs: tuple[str, ...],
+    held: int = 0,
+    samples: int = 1,
+) -> None:
+    """Refuse a frame whose AOVs, on top of its render (and ``held`` bytes), exceed the
+    device heap or the host limit; nothing to check for a frame without surface AOVs."""
+    words = sum(_AOV_WORDS.get(a, 0) for a in aovs)
+    if not words:
+        return
+    targets = _FORWARD_AOV_TARGETS if technique == "forward" and words > 1 else 0
+    extra = width * height * (4 * words + targets)
+    total = render_bytes(width, height, output, technique, samples) + held + extra
+    what = f"{technique} render of {width}x{height} with AOVs {', '.join(aovs)}"
+    if total > device.heap_bytes:
+        raise LimitError(
+            f"{what} needs {_mib(total)} of device memory (images, readback and the AOVs' "
+            f"buffer); {device.info.name}'s heap holds {_mib(device.heap_bytes)}"
+        )
+    host = host_limit()
+    copies = attachment_bytes(width, height, output, technique) + width * height * 4 * words
+    host_need = total + copies if device.info.device_type == "cpu" else copies
+    if host is not None and host_need > host:
+        raise LimitError(
+            f"{what} needs {_mib(host_need)} of host memory (images, readback, the AOVs and "
+            f"the frame's copies); the limit is {_mib(host)} ({HOST_FRACTION:.0%} of this "
+            "machine's)"
+        )
+
+
 def _mib(n: int) -> str:
     return f"{n / 2**20:.1f} MiB"

@@ -200,11 +200,13 @@ class Renderer(Owner):
             )
         return self._ao
 
-    def _held_bytes(self) -> int:
-        """Device memory of the passes made so far (technique passes and cube maps)."""
+    def _held_bytes(self, besides: str | None = None) -> int:
+        """Device memory of the passes made so far (technique passes and cube maps), less
+        the pass of technique ``besides``."""
         techniques = sum(
             limits.attachment_bytes(self.width, self.height, self.output, name, self.msaa)
             for name in self._passes
+            if name != besides
         )
         cubes = sum(
             limits.attachment_bytes(s, 6 * s, self.output, "forward") for s, _ in self._cube_passes
@@ -312,6 +314,17 @@ class Renderer(Owner):
                 )
             self._check_open()
             return PreparedPath(self, scene, camera, chosen)
+        self._check_open()
+        limits.check_aov_memory(
+            self.device,
+            self.width,
+            self.height,
+            self.output,
+            chosen.technique,
+            chosen.aovs,
+            self._held_bytes(besides=chosen.technique),
+            self.msaa,
+        )
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
     @staticmethod

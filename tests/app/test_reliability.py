@@ -419,3 +419,23 @@ def test_obj_with_a_byte_order_mark_keeps_its_first_vertex(tmp_path):
     mesh = load_obj(path)
     assert mesh.vertex_count == 3 and mesh.triangle_count == 1
     np.testing.assert_array_equal(mesh.positions, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_aovs_beyond_the_heap_are_refused_before_allocating():
+    """A forward render that fits the heap (48 bytes a pixel with its readback) but not with
+    its surface AOVs (20 bytes a pixel of buffer, 14 of targets): refused by `prepare`,
+    naming the AOVs, before its pass or their buffer is made."""
+    w, h = 8192, 4400
+    with Device() as dev:
+        heap = dev.heap_bytes
+    base = limits.render_bytes(w, h, format_info("rgba8"), "forward")
+    assert base < heap < base + w * h * 34, "the size no longer sits between the two"
+    scene, camera = default_scene()
+    r = Renderer(w, h)
+    try:
+        with pytest.raises(LimitError, match="with AOVs z_depth, normals, instance_ids") as info:
+            r.prepare(scene, camera, aovs=("z_depth", "normals", "instance_ids"))
+        assert "heap holds" in str(info.value)
+        assert not r._passes  # nothing of the frame was made
+    finally:
+        r.close()
