@@ -6,8 +6,8 @@ The estimate counts every image a technique renders into and the mapped buffer i
 readback copies them to (SPEC §6: forward colour + linear + depth; deferred also the
 G-buffer's albedo, normal, instance and the lights-per-pixel count), plus the host copy
 `PreparedFrame.frame` makes; a frame with surface AOVs is checked again with their buffer,
-targets and copies (`check_aov_memory`). Scene buffers are not counted: they grow with the scene, not
-the size, and their allocations are checked (and named) as they are made.
+targets and copies (`check_aov_memory`). Scene buffers are not counted: they grow with the
+scene, not the size, and their allocations are checked (and named) as they are made.
 """
 
 from __future__ import annotations
