@@ -6,13 +6,14 @@ The estimate counts every image a technique renders into and the mapped buffer i
 readback copies them to (SPEC §6: forward colour + linear + depth; deferred also the
 G-buffer's albedo, normal, instance and the lights-per-pixel count), plus the host copy
 `PreparedFrame.frame` makes; a frame with surface AOVs is checked again with their buffer,
-targets and copies (`check_aov_memory`). Scene buffers are not counted: they grow with the
+targets and copies (`check_memory`'s ``aovs``). Scene buffers are not counted: they grow with the
 scene, not the size, and their allocations are checked (and named) as they are made.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
 from .errors import LimitError
 from .gpu.device import Device
@@ -79,6 +80,22 @@ def check_size(device: Device, width: int, height: int) -> None:
         )
 
 
+# Bytes per pixel the AOVs add (vkrender.techniques.aovs): the surface pass's host buffer
+# (4-byte words: z_depth 1, normals 3, instance ids 1) and the frame's copies of them; and
+# the targets forward draws them into: its two AOV targets (RG16 normal, R16 instance), or
+# with MSAA a one-sample G-buffer pass (albedo, normal, instance, depth): the larger counted.
+_AOV_WORDS = {"z_depth": 1, "normals": 3, "instance_ids": 1}
+_FORWARD_AOV_TARGETS = sum(_GBUFFER) + _DEPTH
+
+
+def aov_bytes(width: int, height: int, technique: Technique, aovs: Sequence[str]) -> int:
+    """Device memory the surface AOVs among ``aovs`` add to a frame: their buffer, and
+    forward's targets for normals or ids (0 without surface AOVs)."""
+    words = sum(_AOV_WORDS.get(a, 0) for a in aovs)
+    targets = _FORWARD_AOV_TARGETS if technique == "forward" and words > 1 else 0
+    return width * height * (4 * words + targets) if words else 0
+
+
 def check_memory(
     device: Device,
     width: int,
@@ -88,17 +105,22 @@ def check_memory(
     held: int = 0,
     what: str | None = None,
     samples: int = 1,
+    aovs: Sequence[str] = (),
 ) -> int:
-    """Refuse a render of ``technique`` whose images and readback (plus ``held`` bytes the
-    renderer already holds) exceed the device heap, its largest allocation or the host
-    limit; returns the bytes it needs. ``what`` names the render in the error (default:
-    the technique and size)."""
-    need = render_bytes(width, height, output, technique, samples)
-    size = what or f"{technique} render of {width}x{height} {output.name}"
+    """Refuse a render of ``technique`` whose images and readback, with the buffer and
+    targets of its surface ``aovs`` (plus ``held`` bytes the renderer already holds),
+    exceed the device heap, its largest allocation or the host limit; returns the bytes it
+    needs. ``what`` names the render in the error (default: the technique, size and AOVs)."""
+    extra = aov_bytes(width, height, technique, aovs)
+    need = render_bytes(width, height, output, technique, samples) + extra
+    size = what or f"{technique} render of {width}x{height} {output.name}" + (
+        f" with AOVs {', '.join(aovs)}" if extra else ""
+    )
     total = need + held
     if total > device.heap_bytes:
+        parts = "images, readback and the AOVs' buffer" if extra else "images and readback"
         raise LimitError(
-            f"{size} needs {_mib(total)} of device memory (images and readback"
+            f"{size} needs {_mib(total)} of device memory ({parts}"
             f"{', with what the renderer holds' if held else ''}); "
             f"{device.info.name}'s heap holds {_mib(device.heap_bytes)}"
         )
@@ -110,8 +132,10 @@ def check_memory(
             f"{device.info.name} allows at most {_mib(device.max_allocation_bytes)}"
         )
     host = host_limit()
-    # On a CPU device the images live in host memory too; the frame's copy comes on top.
-    copy = attachment_bytes(width, height, output, technique)  # the one-sample outputs
+    # On a CPU device the images live in host memory too; the frame's copy comes on top
+    # (the one-sample outputs, and each AOV's array: as many bytes as its buffer's words).
+    words = sum(_AOV_WORDS.get(a, 0) for a in aovs)
+    copy = attachment_bytes(width, height, output, technique) + width * height * 4 * words
     host_need = total + copy if device.info.device_type == "cpu" else copy
     if host is not None and host_need > host:
         raise LimitError(
@@ -119,49 +143,6 @@ def check_memory(
             f"frame's copy); the limit is {_mib(host)} ({HOST_FRACTION:.0%} of this machine's)"
         )
     return need
-
-
-# Bytes per pixel the AOVs add (vkrender.techniques.aovs): the surface pass's host buffer
-# (4-byte words: z_depth 1, normals 3, instance ids 1) and the frame's copies of them; and
-# the targets forward draws them into: its two AOV targets (RG16 normal, R16 instance), or
-# with MSAA a one-sample G-buffer pass (albedo, normal, instance, depth): the larger counted.
-_AOV_WORDS = {"z_depth": 1, "normals": 3, "instance_ids": 1}
-_FORWARD_AOV_TARGETS = sum(_GBUFFER) + _DEPTH
-
-
-def check_aov_memory(
-    device: Device,
-    width: int,
-    height: int,
-    output: FormatInfo,
-    technique: Technique,
-    aovs: tuple[str, ...],
-    held: int = 0,
-    samples: int = 1,
-) -> None:
-    """Refuse a frame whose AOVs, on top of its render (and ``held`` bytes), exceed the
-    device heap or the host limit; nothing to check for a frame without surface AOVs."""
-    words = sum(_AOV_WORDS.get(a, 0) for a in aovs)
-    if not words:
-        return
-    targets = _FORWARD_AOV_TARGETS if technique == "forward" and words > 1 else 0
-    extra = width * height * (4 * words + targets)
-    total = render_bytes(width, height, output, technique, samples) + held + extra
-    what = f"{technique} render of {width}x{height} with AOVs {', '.join(aovs)}"
-    if total > device.heap_bytes:
-        raise LimitError(
-            f"{what} needs {_mib(total)} of device memory (images, readback and the AOVs' "
-            f"buffer); {device.info.name}'s heap holds {_mib(device.heap_bytes)}"
-        )
-    host = host_limit()
-    copies = attachment_bytes(width, height, output, technique) + width * height * 4 * words
-    host_need = total + copies if device.info.device_type == "cpu" else copies
-    if host is not None and host_need > host:
-        raise LimitError(
-            f"{what} needs {_mib(host_need)} of host memory (images, readback, the AOVs and "
-            f"the frame's copies); the limit is {_mib(host)} ({HOST_FRACTION:.0%} of this "
-            "machine's)"
-        )
 
 
 def _mib(n: int) -> str:

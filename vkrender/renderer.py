@@ -314,17 +314,18 @@ class Renderer(Owner):
                 )
             self._check_open()
             return PreparedPath(self, scene, camera, chosen)
-        self._check_open()
-        limits.check_aov_memory(
-            self.device,
-            self.width,
-            self.height,
-            self.output,
-            chosen.technique,
-            chosen.aovs,
-            self._held_bytes(besides=chosen.technique),
-            self.msaa,
-        )
+        if chosen.aovs:  # the technique's pass was checked without them when made
+            self._check_open()
+            limits.check_memory(
+                self.device,
+                self.width,
+                self.height,
+                self.output,
+                chosen.technique,
+                self._held_bytes(besides=chosen.technique),
+                samples=self.msaa,
+                aovs=chosen.aovs,
+            )
         return PreparedFrame(self, scene, camera, chosen, before, after, inputs)
 
     @staticmethod
