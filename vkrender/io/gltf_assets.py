@@ -97,13 +97,7 @@ def textured_spot(path: str | Path, embed: bool = False, external_image: bool = 
     )
     mat = w.material(name="floor", pbrMetallicRoughness=pbr)
     w.node(mesh=w.mesh(floor_quad(), mat), name="floor")
-    w.gltf.cameras.append(
-        w.lib.Camera(
-            type="perspective",
-            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
-        )
-    )
-    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
+    _down_camera(w)
     w.gltf.cameras.append(
         w.lib.Camera(
             type="orthographic",
@@ -189,15 +183,8 @@ def vertex_colored(path: str | Path, embed: bool = False) -> Path:
     )
     mat = w.material(name="painted", pbrMetallicRoughness=pbr)
     w.node(mesh=w.mesh(floor_quad(), mat, colors=CORNER_COLORS), name="floor")
-    w.gltf.cameras.append(
-        w.lib.Camera(
-            type="perspective",
-            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
-        )
-    )
-    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
-    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
-    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    _down_camera(w)
+    _sun_down(w)
     return w.save(path, embed)
 
 
@@ -243,8 +230,7 @@ def animated_boxes(path: str | Path) -> Path:
     spinner = w.node(mesh=box, name="spinner")
     bob = w.node(root=False, mesh=box, translation=[1.0, 1.0, 0.0], name="bob")
     w.gltf.nodes[spinner].children = [bob]
-    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
-    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    _sun_down(w)
 
     def sampler(times: np.ndarray, values: np.ndarray, kind: str, interpolation: str) -> Any:
         flat = values.reshape(-1, values.shape[-1])
@@ -336,8 +322,7 @@ def morphing_plane(path: str | Path) -> Path:
     ]
     w.gltf.meshes[mesh].weights = list(MORPH_WEIGHTS)
     node = w.node(mesh=mesh, name="sheet")
-    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
-    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    _sun_down(w)
     sampler = w.lib.AnimationSampler(
         input=w.accessor(MORPH_TIMES, "SCALAR"), output=w.accessor(MORPH_KEYS.reshape(-1), "SCALAR")
     )
@@ -402,8 +387,7 @@ def skinned_column(path: str | Path) -> Path:
     ibm = w.accessor(binds.transpose(0, 2, 1).reshape(2, 16), "MAT4")
     w.gltf.skins.append(w.lib.Skin(joints=[root, elbow], inverseBindMatrices=ibm))
     w.node(mesh=mesh, skin=0, translation=list(SKINNED_NODE_TRANSLATION), name="skinned")
-    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
-    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    _sun_down(w)
     quats = np.array(
         [
             [0.0, 0.0, math.sin(math.radians(a) / 2), math.cos(math.radians(a) / 2)]
@@ -475,15 +459,8 @@ def points_and_lines(path: str | Path) -> Path:
         prims.append(w.lib.Primitive(attributes=attrs, indices=index, material=material, mode=mode))
     w.gltf.meshes.append(w.lib.Mesh(primitives=prims, name="strokes"))
     w.node(mesh=len(w.gltf.meshes) - 1, translation=list(STROKES_TRANSLATION), name="strokes")
-    w.gltf.cameras.append(
-        w.lib.Camera(
-            type="perspective",
-            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
-        )
-    )
-    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
-    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
-    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
+    _down_camera(w)
+    _sun_down(w)
     return w.save(path)
 
 
@@ -502,6 +479,23 @@ def write_all(folder: str | Path) -> list[Path]:
         skinned_column(out / "skinned_column.glb"),
         points_and_lines(out / "points_and_lines.glb"),
     ]
+
+
+def _down_camera(w: GltfWriter) -> None:
+    """Camera 0: perspective, CAMERA_HEIGHT above the origin, looking straight down."""
+    w.gltf.cameras.append(
+        w.lib.Camera(
+            type="perspective",
+            perspective=w.lib.Perspective(yfov=CAMERA_YFOV, znear=0.5, zfar=20.0),
+        )
+    )
+    w.node(camera=0, translation=[0.0, CAMERA_HEIGHT, 0.0], rotation=list(DOWN), name="camera")
+
+
+def _sun_down(w: GltfWriter) -> None:
+    """Light 0: a directional sun of intensity π shining straight down (KHR_lights_punctual)."""
+    w.lights({"type": "directional", "name": "sun", "intensity": math.pi})
+    w.node(rotation=list(DOWN), extensions={"KHR_lights_punctual": {"light": 0}}, name="sun")
 
 
 if __name__ == "__main__":
