@@ -83,6 +83,24 @@ def check_mirror_frame(
             )
 
 
+def over_forward(
+    owner: Owner, device: Device, forward: ForwardPass, depth: Attachment, depth_image: Image
+) -> tuple[RenderPass, Framebuffer]:
+    """A render pass and framebuffer, owned by ``owner``, that draw over forward's finished
+    colour (kept, then copied out) and linear radiance (kept, then sampled), tested against
+    ``depth`` (``depth_image`` borrowed): the mirror's composite and the water's surface."""
+    images = forward.framebuffer.images
+    kept = [
+        Attachment("color", images["color"].format, then="copy", load="keep"),
+        Attachment("linear", images["linear"].format, then="sample", load="keep"),
+    ]
+    rp = owner.own(RenderPass(device, kept, depth=depth))
+    linear = images["linear"]
+    borrow = {"color": images["color"], "linear": linear, depth.name: depth_image}
+    fb = owner.own(Framebuffer(rp, linear.width, linear.height, borrow=borrow))
+    return rp, fb
+
+
 class ReflectionPass(ForwardPass):
     """A `ForwardPass` whose pipelines draw the reflected view: clipped to the mirror's
     front, front faces clockwise (the view's determinant is -1)."""
@@ -138,27 +156,10 @@ class MirrorPasses(Owner):
         self.composite = self._composite(device, forward, forward.display)
 
     def _composite(self, device: Device, forward: ForwardPass, display: Display) -> FullscreenPass:
-        images = forward.framebuffer.images
-        kept = [
-            Attachment("color", images["color"].format, then="copy", load="keep"),
-            Attachment("linear", images["linear"].format, then="sample", load="keep"),
-        ]
         depth = Attachment(
             "mirror_stencil", self.stencil.format, then="copy", load="keep", read_only=True
         )
-        rp = self.own(RenderPass(device, kept, depth=depth))
-        fb = self.own(
-            Framebuffer(
-                rp,
-                self.view.width,
-                self.view.height,
-                borrow={
-                    "color": images["color"],
-                    "linear": images["linear"],
-                    "mirror_stencil": self.stencil,
-                },
-            )
-        )
+        rp, fb = over_forward(self, device, forward, depth, self.stencil)
         tint = dict(
             zip(("MIRROR_TINT_R", "MIRROR_TINT_G", "MIRROR_TINT_B"), self.mirror.tint, strict=True)
         )

@@ -27,7 +27,7 @@ from ..gpu.memory import Image
 from ..gpu.ownership import Owner
 from ..gpu.passes import CopyImagePass, FullscreenPass
 from ..gpu.pipelines import DescriptorSet, GraphicsPipeline, GraphicsState
-from ..gpu.renderpass import Attachment, Framebuffer, RenderPass
+from ..gpu.renderpass import Attachment
 from ..gpu.samplers import Sampler
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.view import ViewBuffer
@@ -35,7 +35,7 @@ from ..scene.camera import Camera
 from ..scene.mirror import reflection_matrix
 from ..scene.water import Water
 from .forward import ForwardPass
-from .mirror import CLIP_EPSILON, ReflectionPass
+from .mirror import CLIP_EPSILON, ReflectionPass, over_forward
 
 LABEL = "water"
 """The timer's name of the water's passes together (`Frame.gpu_ms`)."""
@@ -112,20 +112,9 @@ class WaterPasses(Owner):
         self.surface = self._surface(device, forward, reflected)
 
     def _surface(self, device: Device, forward: ForwardPass, reflected: Image) -> _SurfacePass:
-        images = forward.framebuffer.images
-        kept = [
-            Attachment("color", images["color"].format, then="copy", load="keep"),
-            Attachment("linear", images["linear"].format, then="sample", load="keep"),
-        ]
-        depth = Attachment(
-            "depth", images["depth"].format, then="sample", load="keep", read_only=True
-        )
-        rp = self.own(RenderPass(device, kept, depth=depth))
-        fb = self.own(
-            Framebuffer(
-                rp, self.view.width, self.view.height, borrow={k: images[k] for k in images}
-            )
-        )
+        depth_image = forward.framebuffer.images["depth"]
+        depth = Attachment("depth", depth_image.format, then="sample", load="keep", read_only=True)
+        rp, fb = over_forward(self, device, forward, depth, depth_image)
         pipeline = self.own(
             GraphicsPipeline(
                 device,
@@ -141,7 +130,7 @@ class WaterPasses(Owner):
         )
         ds = self.own(DescriptorSet(pipeline.layout))
         sampled = {"reflection": reflected, "refraction": self.refraction}
-        sampled["scene_depth"] = images["depth"]
+        sampled["scene_depth"] = depth_image
         for name, image in sampled.items():
             ds.write_image(name, image.view, layout_of("sampled", image), self.sampler.handle)
         ds.write_buffer("view", self.view.buffer)
