@@ -19,14 +19,14 @@ from .cli_common import (
     allow_path_argument,
     check_folder,
     check_movie,
-    encode_mp4,
     fill_defaults,
+    frame_names,
     frame_progress,
     make_renderer,
     mp4_encoder,
     msaa_argument,
     tone_arguments,
-    write_gif,
+    write_movies,
 )
 from .view_options import add_view_arguments, apply_view
 
@@ -67,8 +67,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     times = frame_times(loaded.animations[loaded.animation].duration, args.fps, args.frames)
     fill_defaults(args)  # a glTF names no render options: the defaults
     scene, camera = apply_view(args, loaded.scene, loaded.camera(None))
-    digits = max(4, len(str(len(times) - 1)))
-    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(len(times))]
+    names = frame_names(args.out, len(times))
     args.out.mkdir(parents=True, exist_ok=True)
     gif = []
     t0 = time.perf_counter()
@@ -87,13 +86,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
         r.device.check_validation()
         device_name = r.device.info.name
     elapsed = time.perf_counter() - t0
-    written = [str(args.out.resolve())]
-    if args.gif is not None:
-        write_gif(args.gif, gif, args.fps)
-        written.append(str(args.gif.resolve()))
-    if ffmpeg is not None:
-        encode_mp4(ffmpeg, names, args.fps, args.mp4)
-        written.append(str(args.mp4.resolve()))
+    written = write_movies(args, names, gif, ffmpeg)
     print(
         f"wrote {len(times)} frames of animation {loaded.animation} (0 to {times[-1]:.3f} s at "
         f"{args.fps:g} frames/s) to {', '.join(written)} ({args.width}x{args.height}, "

@@ -302,3 +302,24 @@ def write_gif(path: Path, frames: list[Any], fps: float) -> None:
             f, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0
         ),
     )
+
+
+def frame_names(folder: Path, count: int) -> list[Path]:
+    """``frame_0000.png`` … in ``folder``: four digits, more where ``count`` needs them."""
+    digits = max(4, len(str(count - 1)))
+    return [folder / f"frame_{k:0{digits}d}.png" for k in range(count)]
+
+
+def write_movies(
+    args: argparse.Namespace, names: list[Path], gif: list[Any], ffmpeg: str | None
+) -> list[str]:
+    """The GIF (of ``gif``'s RGB frames) and the MP4 (of the PNG files ``names``) that
+    ``--gif`` / ``--mp4`` ask for; the resolved paths written, the frames' folder first."""
+    written = [str(args.out.resolve())]
+    if args.gif is not None:
+        write_gif(args.gif, gif, args.fps)
+        written.append(str(args.gif.resolve()))
+    if ffmpeg is not None:
+        encode_mp4(ffmpeg, names, args.fps, args.mp4)
+        written.append(str(args.mp4.resolve()))
+    return written

@@ -15,14 +15,14 @@ from .cli_common import (
     allow_path_argument,
     check_folder,
     check_movie,
-    encode_mp4,
+    frame_names,
     frame_progress,
     load_scene,
     make_renderer,
     mp4_encoder,
     msaa_argument,
     tone_arguments,
-    write_gif,
+    write_movies,
 )
 
 
@@ -42,8 +42,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
     args.scene_flag, args.obj, args.camera = None, None, None
     args, scene, _ = load_scene(args)
     bounds = turntable.scene_bounds(scene)
-    digits = max(4, len(str(args.frames - 1)))
-    names = [args.out / f"frame_{k:0{digits}d}.png" for k in range(args.frames)]
+    names = frame_names(args.out, args.frames)
     gif = []
     t0 = time.perf_counter()
     with make_renderer(args) as renderer:
@@ -60,14 +59,7 @@ def cmd_turntable(args: argparse.Namespace) -> int:
         renderer.device.check_validation()
         device_name = renderer.device.info.name
     elapsed = time.perf_counter() - t0
-    written = [str(args.out.resolve())]
-    if args.gif is not None:
-        write_gif(args.gif, gif, args.fps)
-        written.append(str(args.gif.resolve()))
-    if args.mp4 is not None:
-        assert ffmpeg is not None
-        encode_mp4(ffmpeg, names, args.fps, args.mp4)
-        written.append(str(args.mp4.resolve()))
+    written = write_movies(args, names, gif, ffmpeg)
     print(
         f"wrote {args.frames} frames to {', '.join(written)} ({args.width}x{args.height}, "
         f"{args.technique}, {args.shading} shading, {scene.triangle_count} triangles) in "
