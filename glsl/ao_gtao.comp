@@ -22,12 +22,6 @@ layout(local_size_x = 8, local_size_y = 8) in;
 // 0 where none. Measured from the tangent plane rather than as the angle to V, a tap on the
 // surface's own plane that falls beside the slice (taps snap to pixel centres) never
 // occludes; for a tap in the slice it is the same horizon.
-// sin of the elevation of offset h above the tangent plane of normal N.
-float elevation(vec3 h, vec3 N) {
-    float l2 = dot(h, h);
-    return l2 > 1e-12 ? dot(h, N) * inversesqrt(l2) : 0.0;
-}
-
 float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jitter) {
     float best = 0.0;
     float r2 = ao_params.radius * ao_params.radius;
@@ -49,11 +43,14 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
         // Behind a tap the depth buffer is taken as solid (the heightfield assumption): the
         // part of its view ray beyond it that lies within the radius, a chord [t0, t1], is
         // the occluder, so the hidden back of a nearby object counts too; its highest
-        // elevation is taken at its ends.
+        // elevation is taken at its ends. With u the ray's unit direction and b = −H·u, the
+        // point H + t u lies √(H·H − 2tb + t²) from x and H·N + t u·N above the plane: both
+        // ends' elevations from the same dot products.
         vec3 u = normalize(S - view.eye.xyz);
         vec3 H = S - x;
         float b = -dot(H, u);  // the ray's point nearest x
-        float disc = b * b - (dot(H, H) - r2);
+        float hh = dot(H, H);
+        float disc = b * b - (hh - r2);
         if (disc <= 0.0) {
             continue;
         }
@@ -63,50 +60,48 @@ float horizon(vec2 c, vec2 dir, vec3 x, vec3 N, float r_px, int steps, float jit
         if (t1 <= t0) {
             continue;
         }
-        best = max(best, elevation(H + u * t0, N));
-        best = max(best, elevation(H + u * t1, N));
+        float hn = dot(H, N), un = dot(u, N);
+        float l0 = hh + t0 * (t0 - 2.0 * b), l1 = hh + t1 * (t1 - 2.0 * b);
+        best = max(best, l0 > 1e-12 ? (hn + t0 * un) * inversesqrt(l0) : 0.0);
+        best = max(best, l1 > 1e-12 ? (hn + t1 * un) * inversesqrt(l1) : 0.0);
     }
     return best;
 }
 
-// ¼ (−cos(2h − n) + cos n + 2h sin n): one side's share of a slice's visible arc.
-float arc(float h, float n) {
-    return 0.25 * (-cos(2.0 * h - n) + cos(n) + 2.0 * h * sin(n));
+// A slice's visible arc: the sum over its two horizons h1 = n − a1 and h2 = n + a2 (a =
+// acos c, c = e / |n_p| in [0, 1]: the horizon's angle from the normal's) of
+// ¼ (−cos(2h − n) + cos n + 2h sin n), the cosines expanded so that none is evaluated:
+// cos(n ± 2a) = cos n (2c² − 1) ∓ sin n · 2c √(1 − c²), and h1 + h2 = 2n + a2 − a1.
+float visible_arc(float n, float cos_n, float sin_n, float c1, float c2) {
+    float cos2 = 2.0 * (c1 * c1 + c2 * c2) - 2.0;  // cos 2a1 + cos 2a2
+    float sin2 = 2.0 * (c2 * sqrt(1.0 - c2 * c2) - c1 * sqrt(1.0 - c1 * c1));  // sin 2a2 − sin 2a1
+    float h_sum = 2.0 * n + acos(c2) - acos(c1);
+    return 0.25 * (cos_n * (2.0 - cos2) + sin_n * (sin2 + 2.0 * h_sum));
 }
 
-void main() {
-    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
-    if (!ao_inside_low(lp)) {
-        return;
-    }
-    ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
-    vec4 centre = texelFetch(ao_position, lp, 0);
-    if (centre.w < 0.0) {  // the sky
-        imageStore(ao_out, lp, centre);
-        return;
-    }
+// The visibility of the surface at world point x, seen at low-resolution pixel lp (frame
+// pixel p).
+float gtao_visibility(ivec2 lp, ivec2 p, vec3 x) {
     // In world space (a rotation of view space): the surface x, its normal N, toward the
     // eye V, and a basis (B1, B2) of the plane normal to V for the slice directions, so
     // that slices are spread evenly about V.
-    vec3 x = centre.xyz;
     vec3 N = ao_normal(p);
     vec3 V = normalize(view.eye.xyz - x);
-    mat4 m = view.world_to_view;
-    vec3 up = vec3(m[0][1], m[1][1], m[2][1]);
-    vec3 B1 = normalize(cross(up, V));
+    vec3 B1 = normalize(cross(ao_up(), V));
     vec3 B2 = cross(V, B1);
-    float r_px = ao_radius_pixels(x);
+    vec4 clip = view.view_proj * vec4(x, 1.0);
+    float r_px = ao_radius_pixels(clip);
     int steps = max(ao_params.samples / (2 * AO_GTAO_SLICES), 1);
     int k = ao_pattern(lp);
     float jitter = (float((k * 5 + 3) & 15) + 0.5) / 16.0;
     vec2 c = vec2(p) + 0.5;
-    float w;
-    vec2 here = ao_pixel(x, w);
+    vec2 here = ao_screen(clip);
     float visibility = 0.0;
     for (int s = 0; s < AO_GTAO_SLICES; ++s) {
         float phi = AO_PI * (float(s) + (float(k) + 0.5) / 16.0) / float(AO_GTAO_SLICES);
         vec3 T = cos(phi) * B1 + sin(phi) * B2;  // the slice: span(V, T), through the eye
-        vec2 dir = normalize(ao_pixel(x + T * (0.01 * ao_params.radius), w) - here);
+        vec4 step_clip = view.view_proj * vec4(T * (0.01 * ao_params.radius), 0.0);
+        vec2 dir = normalize(ao_screen(clip + step_clip) - here);
         vec3 A = cross(V, T);  // the slice plane's normal
         vec3 np = N - A * dot(N, A);
         float np_len = length(np);
@@ -114,15 +109,28 @@ void main() {
             continue;
         }
         float cos_n = clamp(dot(np, V) / np_len, -1.0, 1.0);
-        float n = (dot(np, T) < 0.0 ? -1.0 : 1.0) * acos(cos_n);
+        float side = dot(np, T) < 0.0 ? -1.0 : 1.0;
+        float n = side * acos(cos_n);
+        float sin_n = side * sqrt(1.0 - cos_n * cos_n);
         // A horizon of elevation e above the tangent plane lies at n ± acos(e / |n_p|).
         float e2 = horizon(c, dir, x, N, r_px, steps, jitter);
         float e1 = horizon(c, -dir, x, N, r_px, steps, jitter);
-        float h2 = n + acos(min(e2 / np_len, 1.0));
-        float h1 = n - acos(min(e1 / np_len, 1.0));
-        visibility += np_len * (arc(h1, n) + arc(h2, n));
+        visibility += np_len * visible_arc(n, cos_n, sin_n, min(e1 / np_len, 1.0),
+                                           min(e2 / np_len, 1.0));
     }
     // Unclamped: one pixel's few slices may sum above 1 where the blur's mean over all the
     // pattern's slices is 1 (clamping here would bias open surfaces dark).
-    imageStore(ao_out, lp, vec4(x, max(visibility / float(AO_GTAO_SLICES), 0.0)));
+    return max(visibility / float(AO_GTAO_SLICES), 0.0);
+}
+
+void main() {
+    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
+    if (!ao_inside_low(lp)) {
+        return;
+    }
+    vec4 centre = imageLoad(ao_position, lp);
+    if (centre.w >= 0.0) {  // a surface (lib/ao.glsl: surfaces in an if); the sky keeps −1
+        centre.w = gtao_visibility(lp, ao_full_pixel(lp), centre.xyz);
+    }
+    imageStore(ao_out, lp, centre);
 }

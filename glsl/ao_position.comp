@@ -3,6 +3,7 @@
 // The surface the AO methods tap, at their resolution: each AO pixel's world position is
 // the frame's at the pixel it stands for (lib/ao.glsl's ao_full_pixel), back from the
 // depth once here rather than at every tap; w is 1 on a surface, −1 on the sky.
+#define AO_WRITES_POSITION
 #include "lib/ao.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;

@@ -16,18 +16,9 @@ float radical_inverse(uint i) {
     return float(bitfieldReverse(i)) * 2.3283064365386963e-10;
 }
 
-void main() {
-    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
-    if (!ao_inside_low(lp)) {
-        return;
-    }
-    ivec2 p = ao_full_pixel(lp);  // the frame's pixel it stands for
-    vec4 centre = texelFetch(ao_position, lp, 0);
-    if (centre.w < 0.0) {  // the sky
-        imageStore(ao_out, lp, centre);
-        return;
-    }
-    vec3 x = centre.xyz;
+// The visibility of the surface at world point x, seen at low-resolution pixel lp (frame
+// pixel p).
+float ssao_visibility(ivec2 lp, ivec2 p, vec3 x) {
     vec3 n = ao_normal(p);
     // An orthonormal basis about n (Duff et al. 2017), turned by the pixel's rotation.
     float sz = n.z >= 0.0 ? 1.0 : -1.0;
@@ -66,5 +57,17 @@ void main() {
             occlusion += smoothstep(0.0, 1.0, radius / abs(z_p - surface.z));
         }
     }
-    imageStore(ao_out, lp, vec4(x, 1.0 - occlusion / float(count)));
+    return 1.0 - occlusion / float(count);
+}
+
+void main() {
+    ivec2 lp = ivec2(gl_GlobalInvocationID.xy);  // the low-resolution pixel written
+    if (!ao_inside_low(lp)) {
+        return;
+    }
+    vec4 centre = imageLoad(ao_position, lp);
+    if (centre.w >= 0.0) {  // a surface (lib/ao.glsl: surfaces in an if); the sky keeps −1
+        centre.w = ssao_visibility(lp, ao_full_pixel(lp), centre.xyz);
+    }
+    imageStore(ao_out, lp, centre);
 }

@@ -5,9 +5,9 @@
 // lighting applies as it shades. The sky is 1. Recorded only when `ao` is read back.
 #define VKR_AO_R32F_OUT
 #include "lib/ao.glsl"
+#include "lib/ao_upsample.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(set = 0, binding = 24) uniform sampler2D ao_low;  // xyz world position, w blurred AO
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
@@ -18,7 +18,7 @@ void main() {
     float ao = 1.0;
     if (d < 1.0) {
         vec3 x = world_from_depth(p, d);
-        ao = ao_upsampled(ao_low, p, x, ao_normal(p), ao_params.downsample, ao_params.radius);
+        ao = ao_upsampled(p, x, ao_normal(p), ao_params.downsample, ao_params.radius);
     }
     imageStore(ao_out, p, vec4(ao));
 }

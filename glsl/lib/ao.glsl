@@ -5,10 +5,15 @@
 // space; where a world point lands on the screen; the 4×4 interleaved pattern that rotates
 // each pixel's samples (the blur's 4×4 window holds every rotation once); the parameters.
 // AO here is visibility: 1 = nothing within the radius above the surface, 0 = all occluded.
+//
+// The passes do a surface's work inside `if (surface) { ... }` rather than after an early
+// return for the sky: lavapipe runs a shader on 8 pixels at once and skips an if only when
+// it holds none of them, but goes on through the code after a return while any of them
+// remain (measured: 36 % of spheres-1080p is sky, and the GTAO pass took 8 % less).
 #ifndef VKR_AO_GLSL
 #define VKR_AO_GLSL
 
-#include "ao_upsample.glsl"
+#include "ao_plane.glsl"
 #include "deferred.glsl"
 #include "normals.glsl"
 
@@ -45,7 +50,11 @@ layout(push_constant) uniform AoParams {
 // it: each AO pixel's world position at its ao_full_pixel, w 1, or w −1 for the sky): 1/f²
 // of the frame's depth stays in the CPU's caches, where taps spread over the frame's missed
 // them, and a tap is one fetch with no reconstruction (taps were most of the methods' cost).
-layout(set = 0, binding = 25) uniform sampler2D ao_position;
+// A storage image, read with imageLoad (half a texelFetch's cost on lavapipe, measured);
+// ao_position.comp, which writes it, defines AO_WRITES_POSITION and has no such binding.
+#ifndef AO_WRITES_POSITION
+layout(set = 0, binding = 25, rgba32f) uniform readonly image2D ao_position;
+#endif
 
 // The size of the low-resolution images the method and the blur write.
 ivec2 ao_low_size() {
@@ -79,12 +88,19 @@ vec3 ao_normal(ivec2 p) {
     return oct_decode(texelFetch(g_normal, p, 0).xy);
 }
 
+#ifndef AO_WRITES_POSITION
 // The surface at the AO pixel of frame pixel q (its ao_full_pixel's) in world space, or
 // false for the sky.
 bool ao_surface_at(ivec2 q, out vec3 position) {
-    vec4 s = texelFetch(ao_position, q >> findLSB(ao_params.downsample), 0);
+    vec4 s = imageLoad(ao_position, q >> findLSB(ao_params.downsample));
     position = s.xyz;
     return s.w > 0.0;
+}
+#endif
+
+// The continuous pixel coordinates of clip-space point clip.
+vec2 ao_screen(vec4 clip) {
+    return (clip.xy / clip.w * 0.5 + 0.5) * vec2(view.size.xy);
 }
 
 // The continuous pixel coordinates of a world point (pixel p's centre is p + 0.5), and its
@@ -92,24 +108,33 @@ bool ao_surface_at(ivec2 q, out vec3 position) {
 vec2 ao_pixel(vec3 world, out float w) {
     vec4 clip = view.view_proj * vec4(world, 1.0);
     w = clip.w;
-    return (clip.xy / clip.w * 0.5 + 0.5) * vec2(view.size.xy);
+    return ao_screen(clip);
 }
 
-// How many pixels the radius spans at world point x (along the camera's up axis).
-float ao_radius_pixels(vec3 x) {
+// The camera's up axis in world space.
+vec3 ao_up() {
     mat4 m = view.world_to_view;
-    vec3 up = vec3(m[0][1], m[1][1], m[2][1]);
-    float w0, w1;
-    vec2 a = ao_pixel(x, w0);
-    vec2 b = ao_pixel(x + up * ao_params.radius, w1);
-    return length(b - a);
+    return vec3(m[0][1], m[1][1], m[2][1]);
+}
+
+// How many pixels the radius spans at the world point of clip-space position clip (along
+// the camera's up axis): the clip position of a point offset by world vector o is
+// clip + view_proj (o, 0).
+float ao_radius_pixels(vec4 clip) {
+    vec4 up = view.view_proj * vec4(ao_up() * ao_params.radius, 0.0);
+    return length(ao_screen(clip + up) - ao_screen(clip));
 }
 
 // Pixel p's place in the 4×4 interleaved pattern, 0..15, spread as a Bayer matrix so that
-// neighbours get distant rotations.
+// neighbours get distant rotations: rows 0 8 2 10 / 12 4 14 6 / 3 11 1 9 / 15 7 13 5, built
+// from the 2×2 one, b(x, y) = 2 (x ⊕ y) + y, as 4 b(p mod 2) + b(⌊p / 2⌋ mod 2), with bit
+// operations (an indexed constant array cost a per-lane lookup on lavapipe).
+int ao_bayer2(ivec2 b) {
+    return 2 * (b.x ^ b.y) + b.y;
+}
+
 int ao_pattern(ivec2 p) {
-    const int bayer[16] = int[16](0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5);
-    return bayer[(p.x & 3) + 4 * (p.y & 3)];
+    return 4 * ao_bayer2(p & 1) + ao_bayer2((p >> 1) & 1);
 }
 
 #endif

@@ -13,18 +13,11 @@
 #include "ao.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(set = 0, binding = 24) uniform sampler2D ao_raw;  // xyz world position, w AO
+// xyz world position, w AO; a storage image (lib/ao.glsl: imageLoad, not texelFetch)
+layout(set = 0, binding = 24, rgba32f) uniform readonly image2D ao_raw;
 
-void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (!ao_inside_low(p)) {
-        return;
-    }
-    vec4 centre = texelFetch(ao_raw, p, 0);
-    if (centre.w < 0.0) {  // the sky
-        imageStore(ao_out, p, centre);
-        return;
-    }
+// The blurred visibility of low-resolution pixel p, whose raw texel (a surface's) is centre.
+float blurred(ivec2 p, vec4 centre) {
     vec3 n = ao_normal(ao_full_pixel(p));
     float scale = ao_plane_scale(ao_params.radius);
     // A preprocessor constant, not a specialisation one: lavapipe (Mesa 22.3) mis-evaluated
@@ -40,14 +33,14 @@ void main() {
     float weights = 0.0;
     for (int i = 0; i < 4; ++i) {
         ivec2 q = first + i * step_;
-        vec4 tap = texelFetch(ao_raw, q, 0);
+        vec4 tap = imageLoad(ao_raw, q);
         if (AO_BLUR_AXIS == 1 && tap.w < 0.0) {
             // A sky tap: the one four rows further toward the centre's side holds the
             // same rotations of the pattern, so the window still holds all of them (along
             // y only: along x it cost more than it moved the accuracy figures).
             ivec2 r = q + (i < 2 ? 4 : -4) * step_;
             if (all(lessThan(uvec2(r), uvec2(ao_low_size())))) {
-                tap = texelFetch(ao_raw, r, 0);
+                tap = imageLoad(ao_raw, r);
             }
         }
         // Sky taps (w = −1) weigh 0: no branch, so SIMD lanes stay together.
@@ -60,9 +53,24 @@ void main() {
     // of the pixels' few slices may exceed 1 where the window's is 1 (clamping it there
     // biased open surfaces dark).
     if (AO_BLUR_AXIS == 1) {
-        ao = pow(clamp(ao, 0.0, 1.0), ao_params.intensity);
+        ao = clamp(ao, 0.0, 1.0);
+        if (ao_params.intensity != 1.0) {  // the same for every pixel: skipped at 1
+            ao = pow(ao, ao_params.intensity);
+        }
     }
-    imageStore(ao_out, p, vec4(centre.xyz, ao));
+    return ao;
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (!ao_inside_low(p)) {
+        return;
+    }
+    vec4 centre = imageLoad(ao_raw, p);
+    if (centre.w >= 0.0) {  // a surface (lib/ao.glsl: surfaces in an if); the sky keeps −1
+        centre.w = blurred(p, centre);
+    }
+    imageStore(ao_out, p, centre);
 }
 
 #endif

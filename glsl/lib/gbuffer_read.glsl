@@ -45,7 +45,6 @@ bool gbuffer_occlusion() {
 layout(constant_id = SPEC_AO) const int AO = AO_NONE;
 layout(constant_id = SPEC_AO_DOWNSAMPLE) const int AO_DOWNSAMPLE = 1;
 layout(constant_id = SPEC_AO_RADIUS) const float AO_RADIUS = 1.0;
-layout(set = 0, binding = 18) uniform sampler2D g_ao;
 
 // Whether the indirect light is occluded (a constant): by an occlusion target, or by AO.
 bool indirect_occluded() {
@@ -81,7 +80,7 @@ Surface gbuffer_surface(ivec2 p, float d) {
     s.ao = gbuffer_occlusion() ? texelFetch(g_occlusion, p, 0).r : 1.0;
     s.ssao = vec3(1.0);
     if (AO != AO_NONE) {
-        float visibility = ao_upsampled(g_ao, p, s.x, s.n, AO_DOWNSAMPLE, AO_RADIUS);
+        float visibility = ao_upsampled(p, s.x, s.n, AO_DOWNSAMPLE, AO_RADIUS);
         s.ssao = AO == AO_MULTI_BOUNCE ? ao_multi_bounce(visibility, albedo) : vec3(visibility);
     }
     return s;

@@ -377,11 +377,13 @@ def test_bindings_carry_the_names_glsl_reads_them_by() -> None:
     assert binding_names("deferred_tiles.comp") == {"view": 3, "g_depth": 7, "tile_list": 11}
     ao = {"view": 3, "g_normal": 5, "g_depth": 7, "tile_list": 11, "ao_out": 23, "ao_position": 25}
     assert binding_names("ao_gtao.comp") == binding_names("ao_ssao.comp") == ao
-    assert binding_names("ao_position.comp") == ao
+    # The pass that writes the taps' positions has no binding to read them by.
+    assert binding_names("ao_position.comp") == {k: v for k, v in ao.items() if k != "ao_position"}
     assert (
         binding_names("ao_blur_x.comp") == binding_names("ao_blur_y.comp") == {**ao, "ao_raw": 24}
     )
-    assert binding_names("ao_upsample.comp") == {**ao, "ao_low": 24}
+    # The frame-sized upsample reads the blurred AO by the lighting's binding (ao_upsample.glsl).
+    assert binding_names("ao_upsample.comp") == {**ao, "g_ao": 18}
     assert binding_names("brdf_eval.comp") == {"data": 0, "result": 1}
     aliases = {
         b.name: b.aliases for b in shaders.reflect(shaders.load_spirv("forward.frag")).bindings

@@ -9,8 +9,10 @@ into ``ao_raw`` (RGBA32F: beside it the position, so later passes read one texel
 each pixel's samples rotated by its place in a 4×4 pattern; the blur
 (``glsl/lib/ao_blur.glsl``, along x then along y) averages that over the 4×4 window that
 holds every rotation once, weighted by the distance from the pixel's tangent plane, and
-raises it to the intensity into ``ao_low``. The lighting passes read ``ao_low`` (binding
-``g_ao``), upsample it depth-aware as they shade (lib/ao_upsample.glsl) and scale only the
+raises it to the intensity into ``ao_low``. The low-resolution images are storage images
+that the next pass reads with imageLoad (on lavapipe about half the cost of a texelFetch
+through a sampler). The lighting passes read ``ao_low`` (binding ``g_ao``), upsample it
+depth-aware as they shade (lib/ao_upsample.glsl) and scale only the
 indirect light by it (lib/gbuffer_read.glsl, SPEC_AO); without AO that constant compiles
 it out. Only when it is read back does ``glsl/ao_upsample.comp`` write the frame-sized
 ``ao`` (R32F, ``frame.ao``), with the same upsample.
@@ -34,7 +36,8 @@ from ..gpu.samplers import Sampler
 from ..gpu_scene.view import ViewBuffer
 
 AO_FORMAT = vk.VK_FORMAT_R32_SFLOAT
-RAW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT  # world position, raw AO (−1: the sky)
+# The low-resolution images: world position and AO (raw, blurred; −1: the sky).
+LOW_FORMAT = vk.VK_FORMAT_R32G32B32A32_SFLOAT
 GROUP = 8  # the AO shaders' workgroups are GROUP × GROUP pixels
 # lib/ao.glsl's AoParams, pushed to each AO kernel and checked against its SPIR-V.
 _AO_PARAMS = [("radius", "<f4"), ("samples", "<i4"), ("intensity", "<f4"), ("downsample", "<i4")]
@@ -66,19 +69,20 @@ class AmbientOcclusionPass(Owner):
         self.width, self.height = width, height
         self.divisor = f = options.divisor(height)
         low = (-(-width // f), -(-height // f))
-        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+        # Storage images, read with imageLoad too (lib/ao.glsl: half a texelFetch's cost).
+        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT
         # The surface the methods tap, at their resolution (ao_position.comp).
-        self.position = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_position"))
-        self.raw = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_raw"))
-        self.blurred_x = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_blur_x"))
-        self.low = self.own(Image(device, *low, RAW_FORMAT, usage, name="ao_low"))
+        self.position = self.own(Image(device, *low, LOW_FORMAT, usage, name="ao_position"))
+        self.raw = self.own(Image(device, *low, LOW_FORMAT, usage, name="ao_raw"))
+        self.blurred_x = self.own(Image(device, *low, LOW_FORMAT, usage, name="ao_blur_x"))
+        self.low = self.own(Image(device, *low, LOW_FORMAT, usage, name="ao_low"))
         self.image = self.own(
             Image(
                 device,
                 width,
                 height,
                 AO_FORMAT,
-                usage | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                usage | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT,
                 name="ao",
             )
         )
@@ -127,26 +131,24 @@ class AmbientOcclusionBinding(Owner):
         self.blur_x_set = self._set(pass_.blur_x, pass_.blurred_x)
         self.blur_y_set = self._set(pass_.blur_y, pass_.low)
         self.upsample_set = self._set(pass_.upsample, pass_.image)
-        smp = pass_.sampler.handle
-        for ds, source in ((self.blur_x_set, pass_.raw), (self.blur_y_set, pass_.blurred_x)):
-            ds.write_image("ao_raw", source.view, layout_of("sampled", source), smp)
-        self.upsample_set.write_image(
-            "ao_low", pass_.low.view, layout_of("sampled", pass_.low), smp
-        )
+        for ds, name, source in (
+            (self.blur_x_set, "ao_raw", pass_.raw),
+            (self.blur_y_set, "ao_raw", pass_.blurred_x),
+            (self.upsample_set, "g_ao", pass_.low),
+        ):
+            ds.write_image(name, source.view, layout_of("storage_read", source))
 
     def _set(self, pipeline: ComputePipeline, out: Image, taps: bool = True) -> DescriptorSet:
         """A set writing ``out``; ``taps``: reading the taps' ``ao_position`` (the pass that
-        writes it gets the G-buffer's depth there, never read)."""
+        writes it has no such binding)."""
         ds = self.own(DescriptorSet(pipeline.layout))
         smp = self.pass_.sampler.handle
         ds.write_buffer("view", self.view.buffer)
-        reads = (
-            ("g_depth", self.depth),
-            ("g_normal", self.normal),
-            ("ao_position", self.pass_.position if taps else self.depth),
-        )
-        for name, img in reads:
+        for name, img in (("g_depth", self.depth), ("g_normal", self.normal)):
             ds.write_image(name, img.view, layout_of("sampled", img), smp)
+        if taps:
+            position = self.pass_.position
+            ds.write_image("ao_position", position.view, layout_of("storage_read", position))
         ds.write_image("ao_out", out.view, layout_of("storage_write", out))
         return ds
 
@@ -170,7 +172,7 @@ class AmbientOcclusionBinding(Owner):
                 push=p.push,
             )
         ]
-        reads.append(Use(p.position, "sampled"))
+        reads.append(Use(p.position, "storage_read"))
         passes += [
             ComputePass(
                 f"ao_{p.options.method}",
@@ -185,7 +187,11 @@ class AmbientOcclusionBinding(Owner):
                 "ao_blur_x",
                 p.blur_x,
                 self.blur_x_set,
-                [*reads, Use(p.raw, "sampled"), Use(p.blurred_x, "storage_write", discard=True)],
+                [
+                    *reads,
+                    Use(p.raw, "storage_read"),
+                    Use(p.blurred_x, "storage_write", discard=True),
+                ],
                 groups=p.low_groups,
                 label="ao_blur",
                 push=p.push,
@@ -194,7 +200,11 @@ class AmbientOcclusionBinding(Owner):
                 "ao_blur_y",
                 p.blur_y,
                 self.blur_y_set,
-                [*reads, Use(p.blurred_x, "sampled"), Use(p.low, "storage_write", discard=True)],
+                [
+                    *reads,
+                    Use(p.blurred_x, "storage_read"),
+                    Use(p.low, "storage_write", discard=True),
+                ],
                 groups=p.low_groups,
                 label="ao_blur",
                 push=p.push,
@@ -206,7 +216,7 @@ class AmbientOcclusionBinding(Owner):
             "ao_upsample",
             p.upsample,
             self.upsample_set,
-            [*reads, Use(p.low, "sampled"), Use(p.image, "storage_write", discard=True)],
+            [*reads, Use(p.low, "storage_read"), Use(p.image, "storage_write", discard=True)],
             groups=p.groups,
             push=p.push,
         )

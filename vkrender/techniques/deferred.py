@@ -37,10 +37,10 @@ from ..glsl_constants import glsl_ids
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.formats import FormatInfo, format_name
-from ..gpu.graph import Pass, Resource, Use, layout_of
+from ..gpu.graph import Pass, Resource, Use, layout_of, run_once
 from ..gpu.memory import Buffer, Image
 from ..gpu.ownership import Owner
-from ..gpu.passes import ClearPass, ComputePass, FillPass, FullscreenPass
+from ..gpu.passes import ClearPass, ComputePass, FillPass, FullscreenPass, LeavePass
 from ..gpu.pipelines import (
     ComputePipeline,
     DescriptorSet,
@@ -55,6 +55,7 @@ from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import LIGHT_FEATURE_RANGE
 from ..gpu_scene.view import ViewBuffer
 from ..options import CULLING_MODES, check_choice
+from .ambient_occlusion import LOW_FORMAT as AO_LOW_FORMAT
 from .ambient_occlusion import AmbientOcclusionBinding, AmbientOcclusionPass
 from .display import Display
 from .forward import DisplayEncode, TransparentDraws, forward_pipeline
@@ -146,9 +147,11 @@ class DeferredBinding(Owner):
                 ao.bind(self.view, images["depth"], images["normal"], upsample=read_ao)
             )
         # The lighting reads the blurred low-resolution AO and upsamples it itself; without
-        # AO the binding holds the albedo, never read (AO compiled out).
-        ao_image = self.ao.low if self.ao is not None else images["albedo"]
-        self.light_set.write_image("g_ao", ao_image.view, layout_of("sampled", ao_image), smp)
+        # AO the binding holds the pass's stand-in, never read (AO compiled out).
+        self.ao_image = self.ao.low if self.ao is not None else pass_.no_ao
+        self.light_set.write_image(
+            "g_ao", self.ao_image.view, layout_of("storage_read", self.ao_image)
+        )
         for target in (*GBUFFER_TARGETS, GBufferTarget(DEPTH, "g_depth")):
             # A target the scene lacks: its binding holds the albedo, never read.
             img = images.get(target.attachment.name, images["albedo"])
@@ -210,9 +213,8 @@ class DeferredBinding(Owner):
 
     def _lighting_reads(self) -> list[Use]:
         """The lighting pass's reads: the G-buffer's (`GBufferDraws.reads`) and the AO
-        image when on."""
-        ao = [Use(self.ao.low, "sampled")] if self.ao is not None else []
-        return [*self.gbuffer.reads(), *ao]
+        image (its stand-in without AO)."""
+        return [*self.gbuffer.reads(), Use(self.ao_image, "storage_read")]
 
     def _fullscreen_lighting(self) -> FullscreenPass:
         assert isinstance(self.lighting, GraphicsPipeline)
@@ -279,8 +281,10 @@ class DeferredBinding(Owner):
         return [*self._graph_passes, *backdrop]
 
     def inputs(self) -> list[Resource]:
-        """What the host writes for these passes: the scene's and the view's buffers."""
-        return scene_inputs(self.buffers, self.view)
+        """What the host writes for these passes: the scene's and the view's buffers (and
+        the AO binding's stand-in, in frames without AO)."""
+        stand_in = [self.ao_image] if self.ao is None else []
+        return [*scene_inputs(self.buffers, self.view), *stand_in]
 
 
 class DeferredPass(Owner):
@@ -322,6 +326,19 @@ class DeferredPass(Owner):
         )
         self._fullscreen_targets()
         self.sampler = self.own(Sampler(device, "nearest"))
+        # What the lighting's g_ao binding (a storage image) holds in frames without AO:
+        # never read (AO compiled out), but the binding must hold an image of its kind, in
+        # its layout (cleared once; those frames take it as an input).
+        stand_in = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+        self.no_ao = self.own(Image(device, 1, 1, AO_LOW_FORMAT, stand_in, name="no_ao"))
+        clear = vk.VkClearColorValue(float32=[1.0, 1.0, 1.0, 1.0])
+        run_once(
+            device,
+            [
+                ClearPass("no_ao", [(self.no_ao, clear)]),
+                LeavePass("to_lighting", [Use(self.no_ao, "storage_read")]),
+            ],
+        )
         self.tile_count = (-(-width // TILE_W)) * (-(-height // TILE_H))
         self.tile_list = self.own(
             Buffer(
