@@ -38,12 +38,13 @@ class AO:
     within which geometry occludes; ``samples``: depth taps a pixel, MIN_SAMPLES..
     MAX_SAMPLES (GTAO: a multiple of GTAO_SAMPLE_STEP, split over its slices and their two
     sides; 8 by default: 12 measured the same accuracy against ray-cast AO, within 0.006 of
-    correlation on the test scenes, for ~1 ms more a 1080p frame); ``intensity``: the visibility is raised to this power (1: as measured);
-    ``multi_bounce``: apply GTAO's multi-bounce fit with the surface's albedo in the
-    lighting (``frame.ao`` holds the visibility before it); ``downsample``: the method and
-    its blur run at 1/downsample of the frame's width and height (one of DOWNSAMPLES) and a
-    depth-aware upsample brings the result to the frame's; None: the largest that leaves at
-    least AUTO_MIN_ROWS rows (1 up to 539 rows, 2 up to 1079, 4 from 1080p).
+    correlation on the test scenes, for ~1 ms more a 1080p frame); ``intensity``: the
+    visibility is raised to this power (1: as measured); ``multi_bounce``: apply GTAO's
+    multi-bounce fit with the surface's albedo in the lighting (``frame.ao`` holds the
+    visibility before it); ``downsample``: the method and its blur run at 1/downsample of
+    the frame's width and height (one of DOWNSAMPLES) and a depth-aware upsample brings the
+    result to the frame's; None: the largest that leaves at least AUTO_MIN_ROWS rows (1 up
+    to 539 rows, 2 up to 1079, 4 from 1080p).
     """
 
     method: Method = "gtao"

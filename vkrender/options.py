@@ -51,6 +51,9 @@ POSE_CONVENTIONS: tuple[PoseConvention, ...] = get_args(PoseConvention)
 AOVS: tuple[AOV, ...] = get_args(AOV)
 BACKGROUNDS: tuple[Background, ...] = get_args(Background)
 AO_METHODS: tuple[AoMethod, ...] = get_args(AoMethod)
+# The output formats the deferred lighting can write: it stores its colour as a storage
+# image, and sRGB and packed 5-6-5 formats have no storage support (none on lavapipe).
+DEFERRED_OUTPUT_FORMATS: tuple[OutputFormat, ...] = ("rgba8", "rgba16", "rgba16f", "rgba32f")
 
 MAX_EXPOSURE_EV = 32.0
 """The largest exposure, in stops either way: 2^±32 stays a normal float32 factor for any
@@ -187,9 +190,10 @@ class RenderOptions:
 @dataclass(frozen=True)
 class RendererSettings:
     """What one `Renderer` is made with: the frame size, ``output_format``, ``tonemap``,
-    ``exposure`` (EV), ``msaa`` samples per pixel and ``background`` (documented on
-    `Renderer`). Frames of equal settings can share a renderer (a batch worker keeps one
-    per settings)."""
+    ``exposure`` (EV), ``msaa`` samples per pixel, ``background`` and
+    ``ambient_occlusion`` (the method of `vkrender.AO` at its defaults, or None: off;
+    documented on `Renderer`). Frames of equal settings can share a renderer (a batch worker
+    keeps one per settings)."""
 
     width: int = 1280
     height: int = 720
@@ -198,6 +202,7 @@ class RendererSettings:
     exposure: float = 0.0
     msaa: SampleCount = 1
     background: Background = "scene"
+    ambient_occlusion: AoMethod | None = None
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -208,6 +213,8 @@ class RendererSettings:
         check_choice(self.tonemap, TONEMAPS, "tonemap")
         check_choice(self.msaa, SAMPLE_COUNTS, "msaa sample count")
         check_choice(self.background, BACKGROUNDS, "background")
+        if self.ambient_occlusion is not None:
+            check_choice(self.ambient_occlusion, AO_METHODS, "ambient occlusion method")
         if self.background == "transparent" and self.output_format == "rgb565":
             raise ValueError('background = "transparent" needs an alpha channel; rgb565 has none')
         exposure = self.exposure

@@ -54,6 +54,41 @@ def test_render_writes_png_of_lit_spheres(tmp_path):
     assert r > 2 * g and r > 2 * b, (r, g, b)
 
 
+def test_the_default_scene_renders_deferred_with_gtao(tmp_path):
+    """The shipped default scene asks for deferred frames with GTAO ([render] in
+    scenes/default.toml): `vkrender render` writes, byte for byte, the library's frame with
+    `AO("gtao")`; `--ao none` the deferred frame without it; `--technique forward` the
+    forward frame, and so does `--msaa 4` (only forward multisamples), saying so (a scene
+    file's AO applies to its deferred frames only)."""
+    from vkrender import AO, Renderer
+
+    scene, camera = default_scene()
+    with Renderer(96, 64, ambient_occlusion=AO("gtao"), validation=True) as occluded:
+        want_ao = occluded.render(scene, camera, technique="deferred").color
+    with Renderer(96, 64, validation=True) as plain:
+        want_plain = plain.render(scene, camera, technique="deferred").color
+        want_forward = plain.render(scene, camera, technique="forward").color
+    with Renderer(96, 64, msaa=4, validation=True) as multisampled:
+        want_msaa = multisampled.render(scene, camera, technique="forward").color
+    assert not np.array_equal(want_ao, want_plain)  # the AO darkens something
+    runs = (
+        ([], want_ao, ""),
+        (["--ao", "none"], want_plain, ""),
+        (["--technique", "forward"], want_forward, ""),
+        (
+            ["--msaa", "4"],
+            want_msaa,
+            "note: --msaa 4 renders forward (the scene asks for deferred)",
+        ),
+    )
+    for k, (extra, want, note) in enumerate(runs):
+        out = tmp_path / f"render{k}.png"
+        proc = vkrender_cli("render", "-o", str(out), "--width", "96", "--height", "64", *extra)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stderr.strip() == note, extra
+        assert np.array_equal(np.asarray(Image.open(out)), want), extra
+
+
 def test_info_names_the_device():
     proc = subprocess.run(
         [sys.executable, "-m", "vkrender", "info"],
@@ -124,12 +159,20 @@ def test_render_toml_scene_takes_its_technique(tmp_path, renderer, technique, sh
     assert not np.array_equal(want.color, other.color)  # the choice shows in the image
 
 
-def test_render_builtin_name_is_the_shipped_default_file(tmp_path, renderer):
+def test_render_builtin_name_is_the_shipped_default_file(tmp_path):
+    """`render default` renders the shipped file as its [render] table asks."""
+    from vkrender import AO, Renderer
+    from vkrender.io import scene_file
+
     out = tmp_path / "d.png"
     proc = vkrender_cli("render", "default", "-o", str(out), "--width", "96", "--height", "64")
     assert proc.returncode == 0, proc.stderr
-    scene, camera = default_scene()
-    assert np.array_equal(np.asarray(Image.open(out)), renderer(96, 64).render(scene, camera).color)
+    shipped = scene_file.load(ROOT / "vkrender" / "scenes" / "default.toml")
+    method = shipped.settings.ambient_occlusion
+    assert method is not None
+    with Renderer(96, 64, ambient_occlusion=AO(method), validation=True) as r:
+        want = r.render(shipped.scene, shipped.camera, shipped.options).color
+    assert np.array_equal(np.asarray(Image.open(out)), want)
 
 
 def _broken_inputs(folder: Path, spot: Path) -> list[tuple[list[str], str]]:

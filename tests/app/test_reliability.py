@@ -270,10 +270,11 @@ def test_every_format_saves_a_displayable_png(tmp_path, capsys, fmt):
     (255/31 ≈ 8.2 codes: the driver's float-to-5-bit conversion may round either way;
     measured max 7), float and 16-bit formats (encoded in numpy) ±1."""
     out = tmp_path / f"{fmt}.png"
-    rc, _, err = _cli(["render", "--out", str(out), "--format", fmt, *SMALL], capsys)
+    forward = ["--technique", "forward"]  # every format (deferred writes four of them)
+    rc, _, err = _cli(["render", "--out", str(out), "--format", fmt, *forward, *SMALL], capsys)
     assert rc == 0, err
     ref_out = tmp_path / "ref.png"
-    assert _cli(["render", "--out", str(ref_out), *SMALL], capsys)[0] == 0
+    assert _cli(["render", "--out", str(ref_out), *forward, *SMALL], capsys)[0] == 0
     got = np.asarray(PILImage.open(out)).astype(int)
     ref = np.asarray(PILImage.open(ref_out)).astype(int)
     assert got.shape == ref.shape == (24, 40, 4)
@@ -310,7 +311,10 @@ def test_jpeg_is_written_without_alpha(tmp_path, capsys):
         (["render", "--out", "{tmp}/x.bmp"], ["unsupported extension '.bmp'"]),
         (["render", "--out", "/proc/vkrender/x.png", *SMALL], ["/proc/vkrender/x.png"]),
         (["render", "--out", "{tmp}/x.png", "--width", "20000"], ["20000"]),
-        (["render", "--out", "{tmp}/x.png", "--debug-views"], ["--technique deferred"]),
+        (
+            ["render", "--out", "{tmp}/x.png", "--technique", "forward", "--debug-views"],
+            ["--technique deferred"],
+        ),
         (["render", "--format", "rgb999"], ["rgb999"]),
         (
             ["render", "--out", "{tmp}/x.png", "--technique", "deferred", "--format", "rgb565"],

@@ -12,7 +12,7 @@ import numpy as np
 import OpenEXR
 import pytest
 
-from vkrender import default_scene
+from vkrender import AO, Renderer, default_scene
 from vkrender.io import scene_file
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -40,11 +40,13 @@ def read_exr(path: Path) -> tuple[np.ndarray, list[str]]:
 
 
 @pytest.fixture(scope="module")
-def linear(renderer):
-    """The library's linear frame of the default scene at W×H (some values above 1: the
-    specular highlights, which a clamped PNG loses)."""
+def linear():
+    """The library's linear frame of the default scene at W×H as `vkrender render` renders
+    it (scenes/default.toml's [render]: deferred, with GTAO); some values above 1: the
+    specular highlights, which a clamped PNG loses."""
     scene, camera = default_scene()
-    frame = renderer(W, H).render(scene, camera)
+    with Renderer(W, H, ambient_occlusion=AO("gtao"), validation=True) as r:
+        frame = r.render(scene, camera, technique="deferred")
     assert frame.linear.dtype == np.float32 and frame.linear.max() > 1.0
     return frame.linear
 

@@ -54,6 +54,11 @@ def test_without_a_render_table_the_defaults_and_top_level_keys_hold() -> None:
     assert loaded.settings == RendererSettings(msaa=4)
 
 
+def test_a_render_table_asks_for_ambient_occlusion_in_deferred_frames() -> None:
+    loaded = load('[render]\ntechnique = "deferred"\nambient_occlusion = "ssao"\n')
+    assert loaded.settings == RendererSettings(ambient_occlusion="ssao")
+
+
 @pytest.mark.parametrize(
     "text, problem",
     [
@@ -78,6 +83,14 @@ def test_without_a_render_table_the_defaults_and_top_level_keys_hold() -> None:
             "render.msaa = 4 anti-aliases the forward technique only",
         ),
         ("[render]\nreadback = false", "render.readback: unknown key"),
+        (
+            '[render]\nambient_occlusion = "hbao"',
+            "render.ambient_occlusion: expected one of ssao, gtao",
+        ),
+        (
+            '[render]\nambient_occlusion = "gtao"',
+            "render.ambient_occlusion = 'gtao' needs technique 'deferred'",
+        ),
     ],
 )
 def test_a_bad_render_table_names_the_key(text: str, problem: str) -> None:

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vkrender import ShaderError, default_scene, package_data
+from vkrender import AO, Renderer, ShaderError, default_scene, package_data
 from vkrender.gpu import shaders
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -125,7 +125,11 @@ def test_wheel_installs_and_renders_outside_the_source_tree(tmp_path, renderer):
         cwd=work,
     )
     assert str(work / "cli.png") in cli.stdout
-    np.testing.assert_array_equal(np.asarray(Image.open(work / "cli.png")), expected)
+    # The command renders the default scene as scenes/default.toml's [render] asks: deferred,
+    # with GTAO (so the AO shaders ship too).
+    with Renderer(64, 48, ambient_occlusion=AO("gtao"), validation=True) as occluded:
+        as_shipped = occluded.render(scene, camera, technique="deferred").color
+    np.testing.assert_array_equal(np.asarray(Image.open(work / "cli.png")), as_shipped)
 
 
 def test_wheel_without_spirv_compiles_on_first_use(monkeypatch, tmp_path):

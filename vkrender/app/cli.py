@@ -51,7 +51,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--debug-views shows the G-buffer: add --technique deferred")
     if args.cubemap and args.msaa > 1:
         raise ValueError("--msaa anti-aliases frames; cube maps (--cubemap) are not multisampled")
-    ao = ao_option(args)
+    ao_option(args)  # its errors before the device opens
     if args.cubemap and (args.aov or args.camera_json or args.background != "scene"):
         raise ValueError("--aov, --camera-json and --background are for frames, not --cubemap")
     if args.technique == "path":  # checked before the device opens
@@ -64,7 +64,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.camera_json is not None:
         check_writable(args.camera_json, {".json": "JSON"})
     t0 = time.perf_counter()
-    with make_renderer(args, ambient_occlusion=ao) as renderer:
+    with make_renderer(args) as renderer:
         if args.technique == "path":
             frame = path_progress.render_args(renderer, scene, camera, args)
         else:
@@ -326,9 +326,10 @@ def _render_command(sub_parser: Callable[..., argparse.ArgumentParser]) -> None:
     allow_path_argument(r)
     r.add_argument(
         "--ao",
-        choices=AO_METHODS,
+        choices=(*AO_METHODS, "none"),
         default=None,
-        help="screen-space ambient occlusion of the indirect light (deferred; default: none)",
+        help="screen-space ambient occlusion of the indirect light (deferred frames; "
+        "default: the scene file's, else none)",
     )
     r.add_argument(
         "--ao-radius",

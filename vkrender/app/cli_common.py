@@ -12,7 +12,13 @@ from typing import TYPE_CHECKING, Any
 
 from ..io.files import output_type
 from ..io.scene_sources import BUILTIN_SCENES
-from ..options import SAMPLE_COUNTS, TONEMAPS, RendererSettings, RenderOptions
+from ..options import (
+    DEFERRED_OUTPUT_FORMATS,
+    SAMPLE_COUNTS,
+    TONEMAPS,
+    RendererSettings,
+    RenderOptions,
+)
 
 if TYPE_CHECKING:
     from ..renderer import Renderer
@@ -67,13 +73,33 @@ def fill_defaults(
     (--width, --height, --format, --tonemap, --exposure, --msaa, --background) the command
     line left out (None) from a scene file's, else from the defaults."""
     options, settings = options or RenderOptions(), settings or RendererSettings()
+    chosen = getattr(args, "technique", None) is not None
     for name in ("technique", "shading", "culling"):
         if getattr(args, name, 0) is None:
             setattr(args, name, getattr(options, name))
     for name, field in SETTING_ARGS.items():
         if getattr(args, name, 0) is None:
             setattr(args, name, getattr(settings, field))
+    if not chosen and args.technique == "deferred" and _forward_only(args):
+        # The scene file asks for deferred frames, the command line for what only forward
+        # renders: the command line wins, and says so.
+        print(f"note: {_forward_only(args)} renders forward (the scene asks for deferred)",
+              file=sys.stderr)  # fmt: skip
+        args.technique = "forward"
+    if getattr(args, "ao", None) is None:
+        # A scene file's AO applies to its deferred frames (a frame the command line makes
+        # forward, or a cube map, has none; --ao none turns it off).
+        deferred = args.technique == "deferred" and not getattr(args, "cubemap", False)
+        args.ao = settings.ambient_occlusion if deferred else None
     return args
+
+
+def _forward_only(args: argparse.Namespace) -> str:
+    """The filled-in option of ``args`` only the forward technique renders ("" if none)."""
+    if getattr(args, "msaa", 1) > 1:
+        return f"--msaa {args.msaa}"
+    fmt = getattr(args, "format", "rgba8")
+    return "" if fmt in DEFERRED_OUTPUT_FORMATS else f"--format {fmt}"
 
 
 def render_options(args: argparse.Namespace) -> RenderOptions:
@@ -147,13 +173,14 @@ def msaa_argument(p: argparse.ArgumentParser) -> None:
     )
 
 
-def make_renderer(args: argparse.Namespace, ambient_occlusion: Any = None) -> Renderer:
+def make_renderer(args: argparse.Namespace) -> Renderer:
     """The Renderer of the command's settings (`renderer_settings`) on its --device, with
-    ``ambient_occlusion`` (an `AO` or None); a technique --msaa cannot apply to is refused
-    before the device opens."""
+    its AO (`ao_option`); a technique --msaa cannot apply to is refused before the device
+    opens."""
     from ..renderer import Renderer
     from ..techniques.msaa import check_technique
 
+    ambient_occlusion = ao_option(args)
     settings = renderer_settings(args)
     check_technique(args.technique, settings.msaa)
     return Renderer(
@@ -170,20 +197,21 @@ def make_renderer(args: argparse.Namespace, ambient_occlusion: Any = None) -> Re
 
 
 def ao_option(args: argparse.Namespace) -> Any:
-    """The AO of --ao / --ao-radius (None without --ao), checked before the device opens."""
-    if args.ao is None:
+    """The AO of --ao / --ao-radius (or of the scene file's [render] table; None without
+    either, or with --ao none), checked before the device opens."""
+    if getattr(args, "ao", None) in (None, "none"):
         return None
     from ..ao import AO
     from ..errors import OptionError
 
-    if args.cubemap:
+    if getattr(args, "cubemap", False):
         raise OptionError("--ao darkens frames; cube maps (--cubemap) are rendered without it")
     if args.technique != "deferred":
         raise OptionError(
             f"AO needs normals: use technique='deferred' (add --technique deferred; "
             f"{args.technique!r} writes no normal target)"
         )
-    return AO(method=args.ao, radius=args.ao_radius)
+    return AO(method=args.ao, radius=getattr(args, "ao_radius", AO.radius))
 
 
 def check_folder(folder: Path) -> None:

@@ -24,6 +24,7 @@ from typing import IO
 import numpy as np
 
 from .. import turntable
+from ..ao import AO
 from ..frame import Frame
 from ..gpu.ownership import Owner
 from ..io.files import IMAGE_TYPES
@@ -154,6 +155,9 @@ class FrameWorker(Owner):
             exposure=settings.exposure,
             msaa=settings.msaa,
             background=settings.background,
+            ambient_occlusion=None
+            if settings.ambient_occlusion is None
+            else AO(settings.ambient_occlusion),
         )
         return self.renderers[settings]
 

@@ -27,6 +27,7 @@ marked:
     exposure = 0.0                       # EV
     msaa = 1                             # samples per pixel (forward)
     background = "scene"                 # or "transparent": alpha 0 where no surface
+    ambient_occlusion = "gtao"           # or "ssao" (deferred; vkrender.AO's defaults); no key: off
 
     [environment]                        # image-based lighting and the sky (vkrender.Environment)
     type = "sky"                         # required: sky, constant, equirect

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..options import (
+    AoMethod,
     Background,
     Culling,
     OutputFormat,
@@ -40,6 +41,7 @@ class RenderTable:
     exposure: float = 0.0
     msaa: SampleCount = 1
     background: Background = "scene"
+    ambient_occlusion: AoMethod | None = None
 
 
 def render_table(
@@ -74,9 +76,16 @@ def render_table(
             exposure=r.exposure,
             msaa=r.msaa,
             background=r.background,
+            ambient_occlusion=r.ambient_occlusion,
         )
     except ValueError as exc:
         raise fail(f"render: {exc}") from None
+    if settings.ambient_occlusion is not None and options.technique != "deferred":
+        raise fail(
+            f"render.ambient_occlusion = {settings.ambient_occlusion!r} needs technique "
+            f"'deferred' (AO reads the G-buffer's normals; {options.technique!r} frames shade "
+            "before any normal target exists)"
+        )
     if settings.msaa > 1 and options.technique != "forward":
         raise fail(
             f"render.msaa = {settings.msaa} anti-aliases the forward technique only; "

@@ -54,7 +54,7 @@ from ..gpu_scene.material_maps import MAP_FEATURES
 from ..gpu_scene.prepared import PreparedScene
 from ..gpu_scene.scene_buffers import LIGHT_FEATURE_RANGE
 from ..gpu_scene.view import ViewBuffer
-from ..options import CULLING_MODES, check_choice
+from ..options import CULLING_MODES, DEFERRED_OUTPUT_FORMATS, check_choice
 from .ambient_occlusion import LOW_FORMAT as AO_LOW_FORMAT
 from .ambient_occlusion import AmbientOcclusionBinding, AmbientOcclusionPass
 from .display import Display
@@ -511,8 +511,9 @@ def _check_storage_output(device: Device, output: FormatInfo) -> None:
         raise FormatError(
             f"attachment 'color': format {format_name(output.vk_format)} "
             f"cannot be written by the deferred lighting pass (no storage-"
-            f"image support on {device.info.name}); use rgba8, rgba16, "
-            "rgba16f or rgba32f"
+            f"image support on {device.info.name}); use "
+            f"{', '.join(DEFERRED_OUTPUT_FORMATS[:-1])} or {DEFERRED_OUTPUT_FORMATS[-1]}, or "
+            "the forward technique"
         )
     if not device.features["shaderStorageImageWriteWithoutFormat"]:
         raise FormatError(
