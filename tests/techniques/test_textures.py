@@ -88,7 +88,9 @@ def test_sampler_matches_the_specification(probe, device, fmt, shape) -> None:
     random coordinates in [-1.5, 2.5]² and levels of detail -1..5 (on the 1/16 grid that
     the device's mipmapPrecisionBits = 4 resolves exactly, and off the ties of nearest mip
     selection), against the spec's formulas on the levels the GPU holds."""
-    rng = np.random.default_rng(hash((fmt, shape)) % 2**32)
+    # A seed fixed per format and size (not hash(), which changes with each process), so that
+    # a failure replays.
+    rng = np.random.default_rng(zlib.crc32(repr((fmt, shape)).encode()))
     tex = Texture.from_array(
         random_pixels(rng, (*shape, 4), SAMPLED[fmt]), format=fmt, srgb=fmt == "rgba8_srgb"
     )
@@ -111,8 +113,11 @@ def test_sampler_matches_the_specification(probe, device, fmt, shape) -> None:
             want = ref.sample(
                 levels, st, lod, ref.SamplerState(filt, filt, mip, wrap_u, wrap_v, border)
             )
-            err = np.abs(got - want).max()
-            assert err <= tolerance(fmt), (fmt, filt, mip, wrap_u, wrap_v, err * 255)
+            errs = np.abs(got - want).max(axis=1)
+            k = int(np.argmax(errs))
+            err = errs[k]
+            worst = {"st": st[k].tolist(), "lod": float(lod[k]), "got": got[k], "want": want[k]}
+            assert err <= tolerance(fmt), (fmt, filt, mip, wrap_u, wrap_v, err * 255, worst)
         # The test can fail: a wrong wrap (repeat read as clamp) is far off.
         wrong = ref.sample(
             levels, st, lod, ref.SamplerState(filt, filt, mip, "clamp_to_edge", wrap_v, border)
@@ -223,7 +228,7 @@ def test_upload_round_trips(probe, dtype, fmt) -> None:
     """Upload (1-4 channels, sRGB-encoded data too), then sample every texel centre with
     nearest filtering: the host value in the device format's precision. sRGB data into a
     linear format is decoded on upload, linear data into rgba8_srgb encoded."""
-    rng = np.random.default_rng(abs(hash((dtype, fmt))) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(repr((dtype, fmt)).encode()))  # fixed: replays
     h, w = 5, 7
     for channels, srgb in itertools.product((1, 2, 3, 4), (False, True)):
         pixels = random_pixels(rng, (h, w, channels), dtype)
