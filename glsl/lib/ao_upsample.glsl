@@ -28,13 +28,8 @@ float ao_upsampled(ivec2 p, vec3 x, vec3 n, int f, float radius) {
     q0 = max(q0, ivec2(0));
     vec4 t0 = imageLoad(g_ao, q0);
     vec4 t1 = imageLoad(g_ao, ivec2(q1.x, q0.y));
-    // On the rows that fall on the low-resolution rows (b.y = 0: a whole row of a SIMD
-    // group of pixels at once, which then skips the if), the lower two weigh nothing.
-    vec4 t2 = vec4(0.0, 0.0, 0.0, -1.0), t3 = t2;
-    if (b.y > 0.0) {
-        t2 = imageLoad(g_ao, ivec2(q0.x, q1.y));
-        t3 = imageLoad(g_ao, q1);
-    }
+    vec4 t2 = imageLoad(g_ao, ivec2(q0.x, q1.y));
+    vec4 t3 = imageLoad(g_ao, q1);
     vec4 ao = vec4(t0.w, t1.w, t2.w, t3.w);
     float scale = ao_plane_scale(radius);
     vec4 plane = step(0.0, ao) * vec4(
