@@ -23,6 +23,8 @@ it out. Only when it is read back does ``glsl/ao_upsample.comp`` write the frame
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ..ao import AO
 from ..gpu import layouts
 from ..gpu._vk import vk
@@ -111,9 +113,25 @@ class AmbientOcclusionPass(Owner):
         return AmbientOcclusionBinding(self, view, depth, normal, upsample)
 
 
+@dataclass(frozen=True)
+class _Stage:
+    """One AO pass: its pipeline, the low-resolution image it reads besides the G-buffer and
+    the taps' positions (``source``, by its binding name; None: none), the image it writes,
+    its dispatch and its GPU-timer label ("": its name)."""
+
+    name: str
+    pipeline: ComputePipeline
+    source: tuple[str, Image] | None
+    out: Image
+    groups: tuple[int, int, int]
+    label: str
+    taps: bool = True  # reads the taps' ao_position (all but the pass that writes it)
+
+
 class AmbientOcclusionBinding(Owner):
-    """One view's AO: the method's, the blur's and the upsample's descriptor sets and their
-    passes."""
+    """One view's AO: the descriptor sets and passes of its stages, the positions, the
+    method, the blur along x then y, and, when the frame-sized image is read back, the
+    upsample."""
 
     def __init__(
         self,
@@ -125,99 +143,57 @@ class AmbientOcclusionBinding(Owner):
     ) -> None:
         self.pass_, self.view = pass_, view
         self.depth, self.normal = depth, normal
-        self.image, self.low, self.upsample = pass_.image, pass_.low, upsample
-        self.position_set = self._set(pass_.positions, pass_.position, taps=False)
-        self.method_set = self._set(pass_.method, pass_.raw)
-        self.blur_x_set = self._set(pass_.blur_x, pass_.blurred_x)
-        self.blur_y_set = self._set(pass_.blur_y, pass_.low)
-        self.upsample_set = self._set(pass_.upsample, pass_.image)
-        for ds, name, source in (
-            (self.blur_x_set, "ao_raw", pass_.raw),
-            (self.blur_y_set, "ao_raw", pass_.blurred_x),
-            (self.upsample_set, "g_ao", pass_.low),
-        ):
-            ds.write_image(name, source.view, layout_of("storage_read", source))
+        self.image, self.low = pass_.image, pass_.low
+        p, low = pass_, pass_.low_groups
+        self.stages = [
+            _Stage("ao_position", p.positions, None, p.position, low, "ao", taps=False),
+            _Stage(f"ao_{p.options.method}", p.method, None, p.raw, low, "ao"),
+            _Stage("ao_blur_x", p.blur_x, ("ao_raw", p.raw), p.blurred_x, low, "ao_blur"),
+            _Stage("ao_blur_y", p.blur_y, ("ao_raw", p.blurred_x), p.low, low, "ao_blur"),
+        ]
+        if upsample:
+            up = _Stage("ao_upsample", p.upsample, ("g_ao", p.low), p.image, p.groups, "")
+            self.stages.append(up)
+        self.sets = [self._set(stage) for stage in self.stages]
 
-    def _set(self, pipeline: ComputePipeline, out: Image, taps: bool = True) -> DescriptorSet:
-        """A set writing ``out``; ``taps``: reading the taps' ``ao_position`` (the pass that
-        writes it has no such binding)."""
-        ds = self.own(DescriptorSet(pipeline.layout))
+    def _set(self, stage: _Stage) -> DescriptorSet:
+        """The descriptor set of ``stage``: the view, the G-buffer's depth and normals, the
+        taps' positions, its source and its output."""
+        ds = self.own(DescriptorSet(stage.pipeline.layout))
         smp = self.pass_.sampler.handle
         ds.write_buffer("view", self.view.buffer)
         for name, img in (("g_depth", self.depth), ("g_normal", self.normal)):
             ds.write_image(name, img.view, layout_of("sampled", img), smp)
-        if taps:
-            position = self.pass_.position
-            ds.write_image("ao_position", position.view, layout_of("storage_read", position))
-        ds.write_image("ao_out", out.view, layout_of("storage_write", out))
+        reads = [("ao_position", self.pass_.position)] if stage.taps else []
+        for name, img in [*reads, *([stage.source] if stage.source else [])]:
+            ds.write_image(name, img.view, layout_of("storage_read", img))
+        ds.write_image("ao_out", stage.out.view, layout_of("storage_write", stage.out))
         return ds
 
     def passes(self) -> list[Pass]:
-        """The method's pass and the blur's (GPU-timer labels ``ao`` and ``ao_blur``), then,
-        when the frame-sized image is read back, the upsample's (``ao_upsample``)."""
+        """The stages' passes (GPU-timer labels ``ao``, ``ao_blur`` and ``ao_upsample``)."""
         p = self.pass_
         reads = [
             Use(self.depth, "sampled", format=vk.VK_FORMAT_D32_SFLOAT),
             Use(self.normal, "sampled"),
             Use(self.view.buffer, "uniform"),
         ]
-        passes: list[Pass] = [
-            ComputePass(
-                "ao_position",
-                p.positions,
-                self.position_set,
-                [*reads, Use(p.position, "storage_write", discard=True)],
-                groups=p.low_groups,
-                label="ao",
-                push=p.push,
+        passes: list[Pass] = []
+        for stage, ds in zip(self.stages, self.sets, strict=True):
+            uses = [*reads, Use(stage.out, "storage_write", discard=True)]
+            if stage.taps:
+                uses.append(Use(p.position, "storage_read"))
+            if stage.source is not None:
+                uses.append(Use(stage.source[1], "storage_read"))
+            passes.append(
+                ComputePass(
+                    stage.name,
+                    stage.pipeline,
+                    ds,
+                    uses,
+                    groups=stage.groups,
+                    label=stage.label,
+                    push=p.push,
+                )
             )
-        ]
-        reads.append(Use(p.position, "storage_read"))
-        passes += [
-            ComputePass(
-                f"ao_{p.options.method}",
-                p.method,
-                self.method_set,
-                [*reads, Use(p.raw, "storage_write", discard=True)],
-                groups=p.low_groups,
-                label="ao",
-                push=p.push,
-            ),
-            ComputePass(
-                "ao_blur_x",
-                p.blur_x,
-                self.blur_x_set,
-                [
-                    *reads,
-                    Use(p.raw, "storage_read"),
-                    Use(p.blurred_x, "storage_write", discard=True),
-                ],
-                groups=p.low_groups,
-                label="ao_blur",
-                push=p.push,
-            ),
-            ComputePass(
-                "ao_blur_y",
-                p.blur_y,
-                self.blur_y_set,
-                [
-                    *reads,
-                    Use(p.blurred_x, "storage_read"),
-                    Use(p.low, "storage_write", discard=True),
-                ],
-                groups=p.low_groups,
-                label="ao_blur",
-                push=p.push,
-            ),
-        ]
-        if not self.upsample:
-            return passes
-        upsample = ComputePass(
-            "ao_upsample",
-            p.upsample,
-            self.upsample_set,
-            [*reads, Use(p.low, "storage_read"), Use(p.image, "storage_write", discard=True)],
-            groups=p.groups,
-            push=p.push,
-        )
-        return [*passes, upsample]
+        return passes
