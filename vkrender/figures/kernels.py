@@ -16,7 +16,7 @@ from ..gpu.device import Device
 from ..gpu.graph import Use, run_once
 from ..gpu.memory import Buffer
 from ..gpu.ownership import Owner
-from ..gpu.passes import ComputePass, LeavePass
+from ..gpu.passes import ComputePass, LeavePass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from . import fields as fg
 
@@ -136,7 +136,7 @@ def render_field(device: object, name: str, lay: object) -> np.ndarray:
             ds.write_buffer("cmf" if name == "spectrum" else "locus", table)
             uses.append(Use(table, "storage_read"))
             inputs.append(table)
-        groups = (-(-width // _LOCAL), -(-height // _LOCAL), 1)
+        groups = workgroups(width, height, _LOCAL)
         run_once(
             device,
             [

@@ -14,6 +14,12 @@ from .pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline
 from .renderpass import ClearValue, Framebuffer
 
 
+def workgroups(width: int, height: int, size: int, layers: int = 1) -> tuple[int, int, int]:
+    """The dispatch of ``size`` × ``size`` workgroups that covers ``width`` × ``height``
+    invocations (× ``layers``: a cube's faces, an array's layers)."""
+    return -(-width // size), -(-height // size), layers
+
+
 @dataclass
 class ComputePass:
     """Bind ``pipeline`` with ``descriptors`` and dispatch ``groups`` workgroups, or as

@@ -36,7 +36,7 @@ from ..gpu.device import Device
 from ..gpu.graph import Pass, Resource, Use, layout_of, run_once
 from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.ownership import Owner
-from ..gpu.passes import ClearPass, ComputePass, LeavePass, MipBlitPass, UploadPass
+from ..gpu.passes import ClearPass, ComputePass, LeavePass, MipBlitPass, UploadPass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
 from ..scene.environment import KINDS, Environment
@@ -85,10 +85,6 @@ _GROUP = 8  # 8×8 invocations a workgroup (source, specular, table)
 _SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT
 _STORAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT
 _TRANSFER = vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-
-
-def _groups(size: int, layers: int = 1) -> tuple[int, int, int]:
-    return -(-size // _GROUP), -(-size // _GROUP), layers
 
 
 def _trilinear(device: Device) -> Sampler:
@@ -178,7 +174,7 @@ class EnvironmentKernels(Owner):
                 table,
                 ds,
                 [Use(self.lut, "storage_write", discard=True)],
-                groups=_groups(LUT_SIZE),
+                groups=workgroups(LUT_SIZE, LUT_SIZE, _GROUP),
                 push=layouts.push_bytes(_TABLE_PUSH, size=LUT_SIZE, samples=LUT_SAMPLES),
             )
             run_once(device, [fill, LeavePass("to_shaders", [Use(self.lut, "sampled")])])
@@ -327,7 +323,7 @@ class EnvironmentMaps(Owner):
                     k.specular,
                     ds,
                     [*every_source_level, written],
-                    groups=_groups(level_size, 6),
+                    groups=workgroups(level_size, level_size, _GROUP, 6),
                     label="environment",
                     push=layouts.push_bytes(
                         _PREFILTER_PUSH,
@@ -397,7 +393,7 @@ class EnvironmentMaps(Owner):
                 k.source,
                 ds,
                 source_uses,
-                groups=_groups(env.size, 6),
+                groups=workgroups(env.size, env.size, _GROUP, 6),
                 label="environment",
                 push=_source_push(env),
             )

@@ -42,7 +42,7 @@ from ..gpu.graph import Pass, PassTimer, Use, layout_of, run_once
 from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
 from ..gpu.memory import Buffer, Image, ImageLevel
 from ..gpu.ownership import Owner, closed_on_error
-from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass
+from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
 from ..scene.texture import HOST_DTYPES, Texture, mip_size
@@ -66,10 +66,6 @@ _MUTABLE = vk.VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT | 0x100  # | EXTENDED_USAGE (Vu
 TRANSFER_NONE = _TRANSFERS["none"]
 TRANSFER_DECODE_SRGB = _TRANSFERS["decode_srgb"]
 TRANSFER_ENCODE_SRGB = _TRANSFERS["encode_srgb"]
-
-
-def _groups(width: int, height: int) -> tuple[int, int, int]:
-    return -(-width // _GROUP), -(-height // _GROUP), 1
 
 
 class TextureKernels(Owner):
@@ -304,7 +300,7 @@ class GpuTexture(Owner):
                         Use(self.staging, "storage_read"),
                         Use(levels[0], "storage_write", discard=True),
                     ],
-                    groups=_groups(t.width, t.height),
+                    groups=workgroups(t.width, t.height, _GROUP),
                     label="upload",
                     push=push,
                 )
@@ -328,7 +324,7 @@ class GpuTexture(Owner):
                     k.mip,
                     ds,
                     [Use(above, "sampled"), Use(this, "storage_write", discard=True)],
-                    groups=_groups(this.width, this.height),
+                    groups=workgroups(this.width, this.height, _GROUP),
                     label="mipmaps",
                     push=srgb,
                 )

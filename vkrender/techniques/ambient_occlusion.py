@@ -32,7 +32,7 @@ from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Image
 from ..gpu.ownership import Owner
-from ..gpu.passes import ComputePass
+from ..gpu.passes import ComputePass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
 from ..gpu.samplers import Sampler
 from ..gpu_scene.view import ViewBuffer
@@ -56,10 +56,6 @@ _PUSH = {
         "ao_upsample.comp",
     )
 }
-
-
-def _groups(width: int, height: int) -> tuple[int, int, int]:
-    return (-(-width // GROUP), -(-height // GROUP), 1)
 
 
 class AmbientOcclusionPass(Owner):
@@ -102,8 +98,8 @@ class AmbientOcclusionPass(Owner):
             intensity=options.intensity,
             downsample=f,
         )
-        self.low_groups = _groups(*low)
-        self.groups = _groups(width, height)
+        self.low_groups = workgroups(*low, GROUP)
+        self.groups = workgroups(width, height, GROUP)
 
     def bind(
         self, view: ViewBuffer, depth: Image, normal: Image, upsample: bool

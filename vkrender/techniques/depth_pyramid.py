@@ -40,7 +40,7 @@ from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
 from ..gpu.memory import Buffer, Image
 from ..gpu.ownership import Owner
-from ..gpu.passes import ComputePass, LeavePass
+from ..gpu.passes import ComputePass, LeavePass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
 from ..gpu.samplers import Sampler
 from ..hiz import DepthPyramid, level_plan, level_shapes, rows_sources
@@ -254,7 +254,7 @@ class DepthPyramidPass(Owner):
             pipeline,
             ds,
             [Use(rows, "storage"), *self._storage()],
-            groups=(-(-w // GROUP), -(-h // GROUP), 1),
+            groups=workgroups(w, h, GROUP),
             label=self.label,
         )
 
@@ -323,7 +323,7 @@ class DepthPyramidPass(Owner):
                 rows_pipeline,
                 rows_set,
                 [Use(self.min_image, "storage"), Use(rows, "storage")],
-                groups=(-(-w // GROUP), -(-self.depth.height // GROUP), 1),
+                groups=workgroups(w, self.depth.height, GROUP),
                 label=self.label,
                 push=layouts.push_bytes(
                     _ROWS_PUSH,
@@ -338,7 +338,7 @@ class DepthPyramidPass(Owner):
                 cols_pipeline,
                 cols_set,
                 [Use(rows, "storage"), *self._storage()],
-                groups=(-(-w // GROUP), -(-h // GROUP), 1),
+                groups=workgroups(w, h, GROUP),
                 label=self.label,
                 push=layouts.push_bytes(_COLS_PUSH, column=self._columns[k]),
             ),
@@ -361,7 +361,7 @@ class DepthPyramidPass(Owner):
                 first,
                 ds,
                 [Use(self.depth, "sampled"), *self._storage()],
-                groups=(-(-w // GROUP), -(-h // GROUP), 1),
+                groups=workgroups(w, h, GROUP),
                 label=self.label,
             )
         ]
@@ -380,7 +380,7 @@ class DepthPyramidPass(Owner):
                     reduce,
                     ds,
                     self._storage(),
-                    groups=(-(-w // GROUP), -(-h // GROUP), 1),
+                    groups=workgroups(w, h, GROUP),
                     label=self.label,
                 )
             )
