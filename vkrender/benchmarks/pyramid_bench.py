@@ -11,26 +11,13 @@ pyramid's time once depended on what ran before it."""
 from __future__ import annotations
 
 import statistics
-import time
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from ..hiz import build as exact_pyramid
 from .peers.pyramid import numpy_pyramid, random_depth, run_gl_pyramid
-from .timing import stats, time_frames
-
-
-def _samples(step: Callable[[], object], frames: int, warmup: int) -> list[float]:
-    for _ in range(warmup):
-        step()
-    out = []
-    for _ in range(frames):
-        t0 = time.perf_counter()
-        step()
-        out.append((time.perf_counter() - t0) * 1e3)
-    return out
+from .timing import stats, time_frames, wall_ms
 
 
 def _peer_half(width: int, height: int, frames: int, warmup: int) -> dict[str, list[float]]:
@@ -40,8 +27,8 @@ def _peer_half(width: int, height: int, frames: int, warmup: int) -> dict[str, l
     depth = random_depth(width, height)
     return {
         "one-draw-a-level": [gl["ms_median"]] * frames,
-        "host": _samples(lambda: numpy_pyramid(depth), frames, warmup),
-        "host-exact": _samples(lambda: exact_pyramid(depth), frames, warmup),
+        "host": wall_ms(lambda: numpy_pyramid(depth), frames, warmup),
+        "host-exact": wall_ms(lambda: exact_pyramid(depth), frames, warmup),
     }
 
 

@@ -7,13 +7,14 @@ import statistics
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..renderer import Renderer
-from ..scene.camera import Camera
-from ..scene.scene import Scene
+if TYPE_CHECKING:  # annotations only: the GL peers' processes import this without Vulkan
+    from ..renderer import Renderer
+    from ..scene.camera import Camera
+    from ..scene.scene import Scene
 
 
 def stats(samples_ms: list[float]) -> dict[str, float]:
@@ -22,6 +23,18 @@ def stats(samples_ms: list[float]) -> dict[str, float]:
         "ms_min": round(min(samples_ms), 3),
         "ms_max": round(max(samples_ms), 3),
     }
+
+
+def wall_ms(step: Callable[[], object], frames: int, warmup: int) -> list[float]:
+    """The wall time in ms of each of ``frames`` calls of ``step``, after ``warmup``."""
+    for _ in range(warmup):
+        step()
+    out = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        step()
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
 
 
 def time_prepared(

@@ -19,15 +19,14 @@ import argparse
 import ctypes
 import json
 import os
-import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..timing import stats, wall_ms
 from .child import run_child
 
 RESULT = "pyramid.json"
@@ -164,13 +163,7 @@ def _time_size(ctx: Any, width: int, height: int, frames: int, warmup: int) -> d
             reduce_draw.render(moderngl.TRIANGLES, vertices=3)
         ctx.finish()
 
-    for _ in range(warmup):
-        build()
-    wall = []
-    for _ in range(frames):
-        t0 = time.perf_counter()
-        build()
-        wall.append((time.perf_counter() - t0) * 1e3)
+    wall = wall_ms(build, frames, warmup)
     parameter(pyramid.glo, GL_TEXTURE_BASE_LEVEL, 0)
     parameter(pyramid.glo, GL_TEXTURE_MAX_LEVEL, len(sizes) - 1)
     top = np.frombuffer(pyramid.read(level=len(sizes) - 1), dtype=np.float32)
@@ -178,9 +171,7 @@ def _time_size(ctx: Any, width: int, height: int, frames: int, warmup: int) -> d
     for obj in (*fbos, pyramid, src, copy_draw, reduce_draw, copy, reduce):
         obj.release()
     return {
-        "ms_median": round(statistics.median(wall), 3),
-        "ms_min": round(min(wall), 3),
-        "ms_max": round(max(wall), 3),
+        **stats(wall),
         "frames": frames,
         "draws": len(sizes),
         "top_matches_numpy": bool(top[0] == lo[0, 0] and top[1] == hi[0, 0]),
