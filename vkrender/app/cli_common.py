@@ -80,11 +80,12 @@ def fill_defaults(
     for name, field in SETTING_ARGS.items():
         if getattr(args, name, 0) is None:
             setattr(args, name, getattr(settings, field))
-    if not chosen and args.technique == "deferred" and _forward_only(args):
-        # The scene file asks for deferred frames, the command line for what only forward
-        # renders: the command line wins, and says so.
-        print(f"note: {_forward_only(args)} renders forward (the scene asks for deferred)",
-              file=sys.stderr)  # fmt: skip
+    # The scene file asks for deferred frames, the command line for what only forward
+    # renders: the command line wins, and says so.
+    forward_only = "" if chosen or args.technique != "deferred" else _forward_only(args)
+    if forward_only:
+        note = f"note: {forward_only} renders forward (the scene asks for deferred)"
+        print(note, file=sys.stderr)
         args.technique = "forward"
     if getattr(args, "ao", None) is None:
         # A scene file's AO applies to its deferred frames (a frame the command line makes
