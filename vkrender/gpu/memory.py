@@ -174,6 +174,21 @@ class Buffer(Owner):
             raise ClosedError(f"buffer {self.name!r} is closed")
 
 
+def buffer_image_copy(
+    aspect: int, width: int, height: int, level: int = 0, layers: int = 1, offset: int = 0
+) -> object:
+    """The VkBufferImageCopy of mip ``level`` (``width`` × ``height``, its first ``layers``
+    layers, ``aspect``) and tightly packed texels from byte ``offset`` of a buffer."""
+    return vk.VkBufferImageCopy(
+        bufferOffset=offset,
+        imageSubresource=vk.VkImageSubresourceLayers(
+            aspectMask=aspect, mipLevel=level, baseArrayLayer=0, layerCount=layers
+        ),
+        imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+        imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
+    )
+
+
 def aspect_of(fmt: int) -> int:
     """The image aspect of a format: depth, depth+stencil, stencil or colour."""
     if fmt in (vk.VK_FORMAT_D32_SFLOAT, vk.VK_FORMAT_D16_UNORM, vk.VK_FORMAT_X8_D24_UNORM_PACK32):

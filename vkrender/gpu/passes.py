@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 from ._vk import ffi, vk
 from .graph import Use, layout_of
-from .memory import Buffer, Image, ImageLevel
+from .memory import Buffer, Image, ImageLevel, buffer_image_copy
 from .pipelines import ComputePipeline, DescriptorSet, GraphicsPipeline
 from .renderpass import ClearValue, Framebuffer
 
@@ -168,13 +168,8 @@ class UploadPass:
 
     def record(self, cmd: object) -> None:
         img = self.image
-        region = vk.VkBufferImageCopy(
-            bufferOffset=self.offset,
-            imageSubresource=vk.VkImageSubresourceLayers(
-                aspectMask=img.aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers
-            ),
-            imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-            imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1),
+        region = buffer_image_copy(
+            img.aspect, img.width, img.height, layers=img.layers, offset=self.offset
         )
         vk.vkCmdCopyBufferToImage(
             cmd, self.staging.buffer, img.image, layout_of("transfer_dst", img), 1, [region]

@@ -15,7 +15,7 @@ from ._vk import vk
 from .device import Device
 from .formats import STENCIL_TEXEL, format_info, has_stencil
 from .graph import Pass, Use, layout_of
-from .memory import Buffer, Image
+from .memory import Buffer, Image, buffer_image_copy
 from .ownership import Owner
 from .passes import LeavePass
 
@@ -73,13 +73,8 @@ class Readback(Owner):
         ]
         for img, key, depth_or_stencil in copies:
             aspect = depth_or_stencil or img.aspect
-            region = vk.VkBufferImageCopy(
-                bufferOffset=self.offsets[key],
-                imageSubresource=vk.VkImageSubresourceLayers(
-                    aspectMask=aspect, mipLevel=0, baseArrayLayer=0, layerCount=img.layers
-                ),
-                imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-                imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1),
+            region = buffer_image_copy(
+                aspect, img.width, img.height, layers=img.layers, offset=self.offsets[key]
             )
             vk.vkCmdCopyImageToBuffer(
                 cmd, img.image, layout_of("transfer_src", img), self.buffer.buffer, 1, [region]

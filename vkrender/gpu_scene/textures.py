@@ -40,7 +40,7 @@ from ..gpu.device import Device
 from ..gpu.formats import format_info
 from ..gpu.graph import Pass, PassTimer, Use, layout_of, run_once
 from ..gpu.host_memory import HostBuffer, advise_device_memory, advise_huge_pages
-from ..gpu.memory import Buffer, Image, ImageLevel
+from ..gpu.memory import Buffer, Image, ImageLevel, buffer_image_copy
 from ..gpu.ownership import Owner, closed_on_error
 from ..gpu.passes import ComputePass, LeavePass, MipBlitPass, UploadPass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet
@@ -391,16 +391,7 @@ class LevelReadback(Owner):
         regions = []
         for level, offset in enumerate(self.offsets):
             w, h = mip_size(img.width, img.height, level)
-            regions.append(
-                vk.VkBufferImageCopy(
-                    bufferOffset=offset,
-                    imageSubresource=vk.VkImageSubresourceLayers(
-                        aspectMask=img.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
-                    ),
-                    imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-                    imageExtent=vk.VkExtent3D(width=w, height=h, depth=1),
-                )
-            )
+            regions.append(buffer_image_copy(img.aspect, w, h, level, offset=offset))
         vk.vkCmdCopyImageToBuffer(
             cmd,
             img.image,

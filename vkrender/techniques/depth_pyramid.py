@@ -38,7 +38,7 @@ from ..gpu import layouts
 from ..gpu._vk import vk
 from ..gpu.device import Device
 from ..gpu.graph import Pass, Use, layout_of
-from ..gpu.memory import Buffer, Image
+from ..gpu.memory import Buffer, Image, buffer_image_copy
 from ..gpu.ownership import Owner
 from ..gpu.passes import ComputePass, LeavePass, workgroups
 from ..gpu.pipelines import ComputePipeline, DescriptorSet, SpecValues
@@ -96,17 +96,6 @@ def _tile_reads(base: tuple[int, int], shape: tuple[int, int]) -> int:
     return rows * (across // ROW_BLOCK + 2 * (ROW_BLOCK - 1))
 
 
-def _copy_region(aspect: int, width: int, height: int, level: int = 0, offset: int = 0) -> object:
-    return vk.VkBufferImageCopy(
-        bufferOffset=offset,
-        imageSubresource=vk.VkImageSubresourceLayers(
-            aspectMask=aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
-        ),
-        imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-        imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
-    )
-
-
 class _DepthToBuffer:
     """The depth image's texels into a buffer (vkCmdCopyImageToBuffer, tightly packed)."""
 
@@ -121,7 +110,9 @@ class _DepthToBuffer:
         return [Use(self.depth, "transfer_src"), Use(self.buffer, "transfer_dst")]
 
     def record(self, cmd: object) -> None:
-        region = _copy_region(vk.VK_IMAGE_ASPECT_DEPTH_BIT, self.depth.width, self.depth.height)
+        region = buffer_image_copy(
+            vk.VK_IMAGE_ASPECT_DEPTH_BIT, self.depth.width, self.depth.height
+        )
         layout = layout_of("transfer_src", self.depth)
         vk.vkCmdCopyImageToBuffer(
             cmd, self.depth.image, layout, self.buffer.buffer, 1, [region]
@@ -145,7 +136,7 @@ class _BufferToLevel0:
 
     def record(self, cmd: object) -> None:
         for image in self.images:
-            region = _copy_region(vk.VK_IMAGE_ASPECT_COLOR_BIT, image.width, image.height)
+            region = buffer_image_copy(vk.VK_IMAGE_ASPECT_COLOR_BIT, image.width, image.height)
             layout = layout_of("transfer_dst", image)
             vk.vkCmdCopyBufferToImage(cmd, self.buffer.buffer, image.image, layout, 1, [region])
 
@@ -475,7 +466,7 @@ class PyramidReadback(Owner):
     def record(self, cmd: object) -> None:
         for image, offsets in zip(self.images, self.offsets, strict=True):
             regions = [
-                _copy_region(vk.VK_IMAGE_ASPECT_COLOR_BIT, w, h, k, off)
+                buffer_image_copy(vk.VK_IMAGE_ASPECT_COLOR_BIT, w, h, k, offset=off)
                 for k, ((h, w), off) in enumerate(zip(self.shapes, offsets, strict=True))
             ]
             vk.vkCmdCopyImageToBuffer(
