@@ -224,6 +224,16 @@ class DepthPyramidPass(Owner):
     def _set(self, pipeline: ComputePipeline) -> DescriptorSet:
         return self.own(DescriptorSet(pipeline.layout))
 
+    def _direct_set(
+        self, pipeline: ComputePipeline, rows: Image, base: bool = True
+    ) -> DescriptorSet:
+        """A set of a direct level's kernel: the rows image, and with ``base`` level 0."""
+        ds = self._set(pipeline)
+        if base:
+            ds.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
+        ds.write_image("rows", rows.view, layout_of("storage", rows))
+        return ds
+
     def _write_level(self, ds: DescriptorSet, prefix: str, k: int, suffix: str = "") -> None:
         """Mip ``k`` of both pyramids to ``{prefix}_min{suffix}`` / ``{prefix}_max{suffix}``."""
         general = layout_of("storage", self.min_image)
@@ -235,9 +245,7 @@ class DepthPyramidPass(Owner):
 
     def _tile_pass(self, pipeline: ComputePipeline, rows: Image, k: int) -> Pass:
         """Level ``k`` from the runs and level 0 in one pass (hiz_direct_tile.comp)."""
-        ds = self._set(pipeline)
-        ds.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
-        ds.write_image("rows", rows.view, layout_of("storage", rows))
+        ds = self._direct_set(pipeline, rows)
         self._write_level(ds, "dst", k)
         h, w = self.shapes[k]
         return ComputePass(
@@ -252,9 +260,7 @@ class DepthPyramidPass(Owner):
     def _blocks_pass(self, pipeline: ComputePipeline, rows: Image) -> Pass:
         """The (min, max) of each run of ROW_BLOCK depths of each level-0 row, into the
         first columns of ``rows``: what the direct levels read instead of most of level 0."""
-        ds = self._set(pipeline)
-        ds.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
-        ds.write_image("rows", rows.view, layout_of("storage", rows))
+        ds = self._direct_set(pipeline, rows)
         return ComputePass(
             "hiz_direct_blocks",
             pipeline,
@@ -301,11 +307,8 @@ class DepthPyramidPass(Owner):
             source = 0
         src_width = self.shapes[source][1]
         src_column = self._columns[source] if source else -1
-        rows_set = self._set(rows_pipeline)
-        rows_set.write_image("base", self.min_views[0], layout_of("storage", self.min_image))
-        rows_set.write_image("rows", rows.view, layout_of("storage", rows))
-        cols_set = self._set(cols_pipeline)
-        cols_set.write_image("rows", rows.view, layout_of("storage", rows))
+        rows_set = self._direct_set(rows_pipeline, rows)
+        cols_set = self._direct_set(cols_pipeline, rows, base=False)
         self._write_level(cols_set, "dst", k)
         return [
             *blocks,
